@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+# C is enabled on purpose: Debian 12's PCL config loads VTK, whose VTK::mpi target needs MPI::MPI_C.
+project(gantrycal VERSION 0.1.0 LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GANTRYCAL_BUILD_TESTS "Build the test suite" ON)
+option(GANTRYCAL_WERROR "Treat warnings in gantrycal's own code as errors" OFF)
+# Real captures made by others (see ../shared/data/real/README.md). Read in place, never copied.
+# When the folder does not exist the tests that need it report themselves as skipped.
+set(GANTRYCAL_REAL_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/real" CACHE PATH
+    "Folder with the real captures used by the tests")
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GantrycalWarnings)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+find_package(yaml-cpp REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+find_package(fmt REQUIRED)
+
+add_subdirectory(calib)
+add_subdirectory(filters)
+add_subdirectory(pipeline)
+add_subdirectory(apps)
+
+if(GANTRYCAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(test)
+endif()

@@ -1,0 +1,73 @@
+// gantrycal validate DATASET: parses the dataset and loads every capture, printing what was found.
+#include "commands.h"
+
+#include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/pipeline/dataset.h>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <memory>
+#include <string>
+
+namespace gantrycal::app {
+
+Command addValidateCommand(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "validate",
+      "Check a dataset: parse dataset.yaml strictly and load every capture.\n"
+      "Prints one line per capture (size, valid points, depth range, image, units).\n"
+      "Exit code 0 when everything loads, 2 when anything is malformed.\n"
+      "Examples:\n"
+      "  gantrycal validate samples/demo\n"
+      "  gantrycal validate /data/cell3/dataset.yaml");
+  auto dataset_path = std::make_shared<std::string>();
+  cmd->add_option("DATASET", *dataset_path, "Dataset folder or its dataset.yaml")->required();
+
+  auto run = [dataset_path]() -> int {
+    pipeline::Dataset ds;
+    try {
+      ds = pipeline::loadDataset(*dataset_path);
+    } catch (const pipeline::DatasetError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    spdlog::info("{}: {} captures, board {} {} x {} ({:g} mm), {} contacts, {} checks", ds.file.string(),
+                 ds.captures.size(), pipeline::toString(ds.board.pattern), ds.board.rows, ds.board.cols,
+                 ds.board.spacing_mm, ds.contacts.size(), ds.checks.size());
+    spdlog::info("{:<12} {:>11} {:>7} {:>19} {:<26} {}", "capture", "size", "valid", "depth (mm)", "image",
+                 "units");
+    int failures = 0;
+    std::string first_error;
+    for (const auto& c : ds.captures) {
+      CaptureLoadOptions opts;
+      opts.units = ds.cloud_units;
+      opts.image_file = c.image;
+      try {
+        const Capture cap = loadCapture(c.cloud, opts);
+        const std::string units = fmt::format("{}{}", toString(cap.units),
+                                              cap.units_decided_automatically ? " (auto)" : "");
+        spdlog::info("{:<12} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {}", c.id,
+                     fmt::format("{}x{}", cap.width(), cap.height()), 100.0 * cap.validRatio(), cap.depth_min_mm,
+                     cap.depth_max_mm, cap.image_description, units);
+        for (const auto& w : cap.warnings) spdlog::warn("  warning: capture '{}': {}", c.id, w);
+      } catch (const CaptureLoadError& e) {
+        ++failures;
+        const std::string msg = fmt::format("capture '{}' ({}:{}): {}", c.id, ds.file.string(), c.line, e.what());
+        if (first_error.empty()) first_error = msg;
+        spdlog::info("{:<12} FAILED: {}", c.id, e.what());
+      }
+    }
+    if (failures > 0) {
+      std::cerr << "error: " << first_error
+                << (failures > 1 ? fmt::format(" (and {} more captures failed)", failures - 1) : "") << "\n";
+      return kExitBadInput;
+    }
+    spdlog::info("ok: the dataset is valid");
+    return kExitOk;
+  };
+  return {cmd, run};
+}
+
+}  // namespace gantrycal::app

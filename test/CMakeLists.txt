@@ -1,0 +1,43 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# Catch2's main, compiled once.
+add_library(gantrycal_test_main OBJECT support/catch_main.cpp)
+target_link_libraries(gantrycal_test_main PUBLIC Catch2::Catch2)
+
+if(EXISTS "${GANTRYCAL_REAL_DATA}")
+  message(STATUS "gantrycal: real test data at ${GANTRYCAL_REAL_DATA}")
+else()
+  message(WARNING "gantrycal: no real test data at ${GANTRYCAL_REAL_DATA}; "
+                  "the tests that read it will report themselves SKIPPED")
+endif()
+
+# gantrycal_add_test(NAME SOURCES... LIBS ...): one Catch2 executable, each TEST_CASE a ctest test.
+# A test that prints "GANTRYCAL SKIPPED" (test/support/test_support.h) is reported by ctest as skipped.
+function(gantrycal_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:gantrycal_test_main>)
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_compile_definitions(${name} PRIVATE
+    GANTRYCAL_REAL_DATA="${GANTRYCAL_REAL_DATA}"
+    GANTRYCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    GANTRYCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  gantrycal_warnings(${name})
+  catch_discover_tests(${name}
+    TEST_PREFIX "${name}:"
+    PROPERTIES SKIP_REGULAR_EXPRESSION "GANTRYCAL SKIPPED")
+endfunction()
+
+file(GLOB CALIB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calib/*.cpp)
+if(CALIB_TEST_SOURCES)
+  gantrycal_add_test(test_calib SOURCES ${CALIB_TEST_SOURCES} LIBS gantrycal::calib)
+endif()
+file(GLOB FILTERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/filters/*.cpp)
+if(FILTERS_TEST_SOURCES)
+  gantrycal_add_test(test_filters SOURCES ${FILTERS_TEST_SOURCES} LIBS gantrycal::filters)
+endif()
+file(GLOB PIPELINE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp)
+if(PIPELINE_TEST_SOURCES)
+  gantrycal_add_test(test_pipeline SOURCES ${PIPELINE_TEST_SOURCES} LIBS gantrycal::pipeline)
+endif()

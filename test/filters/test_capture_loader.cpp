@@ -1,0 +1,362 @@
+// The capture loader on real PCD files and on a corpus of broken files written here.
+#include "test_support.h"
+
+#include <gantrycal/filters/capture_loader.h>
+
+#include <pcl/io/pcd_io.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <random>
+
+namespace fs = std::filesystem;
+using namespace gantrycal;
+using Catch::Matchers::Contains;
+
+namespace {
+
+/// A small organized cloud 40 x 30 at ~400 mm, intensity a ramp, a few NaN points.
+pcl::PointCloud<pcl::PointXYZI> makeCloud(float scale = 1.0f) {
+  pcl::PointCloud<pcl::PointXYZI> cloud(40, 30);
+  for (int v = 0; v < 30; ++v) {
+    for (int u = 0; u < 40; ++u) {
+      auto& p = cloud.at(u, v);
+      p.x = scale * (u - 20) * 0.5f;
+      p.y = scale * (v - 15) * 0.5f;
+      p.z = scale * (400.0f + 0.01f * u);
+      p.intensity = static_cast<float>(u + 40 * v);
+    }
+  }
+  cloud.at(3, 4).x = cloud.at(3, 4).y = cloud.at(3, 4).z = std::numeric_limits<float>::quiet_NaN();
+  cloud.is_dense = false;
+  return cloud;
+}
+
+void writeText(const fs::path& file, const std::string& text) {
+  std::ofstream out(file, std::ios::binary);
+  out << text;
+}
+
+std::string readBytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::string loadError(const fs::path& file, const CaptureLoadOptions& options = {}) {
+  try {
+    loadCapture(file, options);
+  } catch (const CaptureLoadError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("loader reads an organized cloud in every PCD encoding, keeping it organized", "[loader]") {
+  const auto dir = test::scratchDir("loader_encodings");
+  const auto cloud = makeCloud();
+  for (const auto& [name, mode] : std::vector<std::pair<std::string, int>>{
+           {"ascii", 0}, {"binary", 1}, {"binary_compressed", 2}}) {
+    const fs::path file = dir / (name + ".pcd");
+    if (mode == 0) pcl::io::savePCDFileASCII(file.string(), cloud);
+    if (mode == 1) pcl::io::savePCDFileBinary(file.string(), cloud);
+    if (mode == 2) pcl::io::savePCDFileBinaryCompressed(file.string(), cloud);
+    const Capture cap = loadCapture(file, {CloudUnits::mm, std::nullopt});
+    INFO(name);
+    CHECK(cap.pcd_data == name);
+    REQUIRE(cap.width() == 40);
+    REQUIRE(cap.height() == 30);
+    CHECK(cap.cloud->isOrganized());
+    CHECK(cap.valid_points == 40 * 30 - 1);
+    CHECK(std::isnan(cap.cloud->at(3, 4).z));
+    CHECK(cap.cloud->at(10, 20).x == Approx(cloud.at(10, 20).x));
+    CHECK(cap.cloud->at(10, 20).z == Approx(cloud.at(10, 20).z));
+    CHECK(cap.image_source == ImageSource::pcd_intensity);
+    REQUIRE(cap.image.type() == CV_32FC1);
+    CHECK(cap.image.at<float>(20, 10) == Approx(10 + 40 * 20));
+    CHECK(cap.image.at<float>(4, 3) == Approx(3 + 40 * 4));  // an invalid point keeps its pixel
+    CHECK(cap.depth_min_mm == Approx(400.0).margin(1e-3));
+    CHECK(cap.depth_max_mm == Approx(400.39).margin(1e-3));
+    CHECK(cap.warnings.empty());
+  }
+}
+
+TEST_CASE("loader decides units automatically and scales metres to millimetres", "[loader]") {
+  const auto dir = test::scratchDir("loader_units");
+  pcl::io::savePCDFileBinary((dir / "m.pcd").string(), makeCloud(0.001f));
+  pcl::io::savePCDFileBinary((dir / "mm.pcd").string(), makeCloud(1.0f));
+
+  const Capture in_m = loadCapture(dir / "m.pcd");
+  CHECK(in_m.units == CloudUnits::m);
+  CHECK(in_m.units_decided_automatically);
+  CHECK(in_m.cloud->at(10, 20).z == Approx(400.1).margin(1e-3));  // in mm now
+
+  const Capture in_mm = loadCapture(dir / "mm.pcd");
+  CHECK(in_mm.units == CloudUnits::mm);
+  CHECK(in_mm.cloud->at(10, 20).z == Approx(400.1).margin(1e-3));
+
+  SECTION("an explicit unit that contradicts the data is kept, with a warning saying what to set") {
+    const Capture forced = loadCapture(dir / "m.pcd", {CloudUnits::mm, std::nullopt});
+    CHECK(forced.units == CloudUnits::mm);
+    CHECK_FALSE(forced.units_decided_automatically);
+    CHECK(forced.cloud->at(10, 20).z == Approx(0.4001).margin(1e-6));
+    REQUIRE(forced.warnings.size() == 1);
+    CHECK_THAT(forced.warnings[0], Contains("looks like metres") && Contains("cloud_units: m"));
+  }
+}
+
+TEST_CASE("loader reads rgb and rgba fields as a BGR image", "[loader]") {
+  const auto dir = test::scratchDir("loader_rgb");
+  pcl::PointCloud<pcl::PointXYZRGB> rgb(8, 6);
+  pcl::PointCloud<pcl::PointXYZRGBA> rgba(8, 6);
+  for (int i = 0; i < 48; ++i) {
+    rgb[i].x = rgba[i].x = 1;
+    rgb[i].y = rgba[i].y = 2;
+    rgb[i].z = rgba[i].z = 300;
+    rgb[i].r = rgba[i].r = static_cast<std::uint8_t>(i);
+    rgb[i].g = rgba[i].g = 100;
+    rgb[i].b = rgba[i].b = 200;
+    rgba[i].a = 7;
+  }
+  pcl::io::savePCDFileBinaryCompressed((dir / "rgb.pcd").string(), rgb);
+  pcl::io::savePCDFileASCII((dir / "rgba.pcd").string(), rgba);
+  const Capture a = loadCapture(dir / "rgb.pcd");
+  const Capture b = loadCapture(dir / "rgba.pcd");
+  CHECK(a.image_source == ImageSource::pcd_rgb);
+  CHECK(b.image_source == ImageSource::pcd_rgba);
+  for (const Capture* c : {&a, &b}) {
+    REQUIRE(c->image.type() == CV_8UC3);
+    const auto px = c->image.at<cv::Vec3b>(2, 5);  // point 21
+    CHECK(px[0] == 200);
+    CHECK(px[1] == 100);
+    CHECK(px[2] == 21);
+  }
+}
+
+TEST_CASE("loader reads uint8 and uint16 intensity fields", "[loader]") {
+  const auto dir = test::scratchDir("loader_intensity_types");
+  for (const auto& [type, size, cvtype] : std::vector<std::tuple<char, int, int>>{{'U', 1, CV_8UC1}, {'U', 2, CV_16UC1}}) {
+    std::string text = "VERSION 0.7\nFIELDS x y z intensity\nSIZE 4 4 4 " + std::to_string(size) + "\nTYPE F F F " +
+                       type + "\nCOUNT 1 1 1 1\nWIDTH 3\nHEIGHT 2\nPOINTS 6\nDATA ascii\n";
+    for (int i = 0; i < 6; ++i) text += "1 2 500 " + std::to_string(i * 40) + "\n";
+    const fs::path file = dir / ("i" + std::to_string(size) + ".pcd");
+    writeText(file, text);
+    const Capture c = loadCapture(file);
+    REQUIRE(c.image.type() == cvtype);
+    if (size == 1) CHECK(c.image.at<std::uint8_t>(1, 2) == 200);
+    if (size == 2) CHECK(c.image.at<std::uint16_t>(1, 2) == 200);
+  }
+}
+
+TEST_CASE("loader takes a separate pixel-aligned image, 8 or 16 bit, grey or colour", "[loader]") {
+  const auto dir = test::scratchDir("loader_image");
+  pcl::PointCloud<pcl::PointXYZ> xyz(40, 30);
+  for (auto& p : xyz) p = pcl::PointXYZ(1, 2, 400);
+  pcl::io::savePCDFileBinary((dir / "xyz.pcd").string(), xyz);
+
+  cv::Mat grey16(30, 40, CV_16UC1, cv::Scalar(40000));
+  cv::imwrite((dir / "grey16.png").string(), grey16);
+  cv::Mat colour8(30, 40, CV_8UC3, cv::Scalar(10, 20, 30));
+  cv::imwrite((dir / "colour8.tiff").string(), colour8);
+
+  const Capture a = loadCapture(dir / "xyz.pcd", {CloudUnits::automatic, dir / "grey16.png"});
+  CHECK(a.image_source == ImageSource::image_file);
+  REQUIRE(a.image.type() == CV_16UC1);
+  CHECK(a.image.at<std::uint16_t>(5, 5) == 40000);
+  CHECK(a.image_description == "image 16-bit grey");
+
+  const Capture b = loadCapture(dir / "xyz.pcd", {CloudUnits::automatic, dir / "colour8.tiff"});
+  REQUIRE(b.image.type() == CV_8UC3);
+  CHECK(b.image_description == "image 8-bit colour");
+
+  SECTION("an image overrides the PCD's own intensity") {
+    pcl::io::savePCDFileBinary((dir / "xyzi.pcd").string(), makeCloud());
+    const Capture c = loadCapture(dir / "xyzi.pcd", {CloudUnits::automatic, dir / "grey16.png"});
+    CHECK(c.image_source == ImageSource::image_file);
+  }
+}
+
+TEST_CASE("loader rejects broken files with a message naming the file and what to do", "[loader][errors]") {
+  const auto dir = test::scratchDir("loader_broken");
+  const auto cloud = makeCloud();
+  pcl::io::savePCDFileBinary((dir / "good_binary.pcd").string(), cloud);
+  pcl::io::savePCDFileBinaryCompressed((dir / "good_compressed.pcd").string(), cloud);
+  pcl::io::savePCDFileASCII((dir / "good_ascii.pcd").string(), cloud);
+  const std::string binary = readBytes(dir / "good_binary.pcd");
+  const std::string compressed = readBytes(dir / "good_compressed.pcd");
+  const std::string ascii = readBytes(dir / "good_ascii.pcd");
+  const std::string header = binary.substr(0, binary.find("DATA binary\n") + 12);
+
+  auto check = [&](const std::string& name, const std::string& bytes, const std::string& words,
+                   const CaptureLoadOptions& options = {}) {
+    const fs::path file = dir / name;
+    writeText(file, bytes);
+    const std::string msg = loadError(file, options);
+    INFO(name << ": " << msg);
+    CHECK_THAT(msg, Contains(file.string()) && Contains(words));
+  };
+
+  SECTION("missing and empty") {
+    CHECK_THAT(loadError(dir / "nope.pcd"), Contains("nope.pcd") && Contains("not found"));
+    check("empty.pcd", "", "empty");
+  }
+  SECTION("not a PCD") {
+    check("png.pcd", "\x89PNG\r\n\x1a\n\0\0\0\rIHDR", "not a PCD");
+    check("text.pcd", "hello world\nthis is not a cloud\n", "not a PCD");
+  }
+  SECTION("truncated") {
+    check("truncated_binary.pcd", binary.substr(0, binary.size() / 2), "truncated");
+    check("truncated_compressed.pcd", compressed.substr(0, compressed.size() - 100), "truncated");
+    check("truncated_ascii.pcd", ascii.substr(0, ascii.size() / 3), "truncated");
+  }
+  SECTION("corrupt compressed data") {
+    std::string bad = compressed;
+    for (std::size_t i = bad.size() - 200; i < bad.size(); ++i) bad[i] = static_cast<char>(0xff);
+    check("garbled_compressed.pcd", bad, "corrupt");
+  }
+  SECTION("header fields that disagree") {
+    std::string bad = binary;
+    bad.replace(bad.find("SIZE 4 4 4 4"), 12, "SIZE 4 4 4");
+    check("size_count.pcd", bad, "SIZE has 3");
+    bad = binary;
+    bad.replace(bad.find("TYPE F F F F"), 12, "TYPE F F F Q");
+    check("bad_type.pcd", bad, "TYPE Q");
+    bad = binary;
+    bad.replace(bad.find("SIZE 4 4 4 4"), 12, "SIZE 4 4 4 3");
+    check("bad_size.pcd", bad, "SIZE 3");
+  }
+  SECTION("WIDTH x HEIGHT not matching POINTS") {
+    std::string bad = binary;
+    bad.replace(bad.find("POINTS 1200"), 11, "POINTS 1100");
+    check("points.pcd", bad, "does not match POINTS 1100");
+  }
+  SECTION("a header claiming gigabytes is refused before allocating") {
+    std::string bad = binary;
+    bad.replace(bad.find("WIDTH 40"), 8, "WIDTH 400000");
+    bad.replace(bad.find("HEIGHT 30"), 9, "HEIGHT 300000");
+    bad.replace(bad.find("POINTS 1200"), 11, "POINTS 120000000000");
+    check("gigabytes.pcd", bad, "truncated");
+    std::string bad_c = compressed;
+    bad_c.replace(bad_c.find("WIDTH 40"), 8, "WIDTH 400000");
+    bad_c.replace(bad_c.find("HEIGHT 30"), 9, "HEIGHT 300000");
+    bad_c.replace(bad_c.find("POINTS 1200"), 11, "POINTS 120000000000");
+    check("gigabytes_compressed.pcd", bad_c, "corrupt");
+  }
+  SECTION("HEIGHT 1: not organized, with the hint that the grid is needed") {
+    pcl::PointCloud<pcl::PointXYZI> flat = cloud;
+    flat.width = 1200;
+    flat.height = 1;
+    pcl::io::savePCDFileBinary((dir / "flat.pcd").string(), flat);
+    const std::string msg = loadError(dir / "flat.pcd");
+    CHECK_THAT(msg, Contains("flat.pcd") && Contains("not organized") && Contains("HEIGHT"));
+  }
+  SECTION("all points invalid") {
+    pcl::PointCloud<pcl::PointXYZI> nan = cloud;
+    for (auto& p : nan) p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+    pcl::io::savePCDFileBinary((dir / "nan.pcd").string(), nan);
+    CHECK_THAT(loadError(dir / "nan.pcd"), Contains("nan.pcd") && Contains("all 1200 points are invalid"));
+  }
+  SECTION("infinities in xyz are invalid points, and said") {
+    pcl::PointCloud<pcl::PointXYZI> inf = cloud;
+    inf.at(5, 5).z = std::numeric_limits<float>::infinity();
+    pcl::io::savePCDFileBinary((dir / "inf.pcd").string(), inf);
+    const Capture c = loadCapture(dir / "inf.pcd");
+    CHECK(std::isnan(c.cloud->at(5, 5).z));
+    CHECK(c.valid_points == 1200 - 2);
+    REQUIRE(c.warnings.size() == 1);
+    CHECK_THAT(c.warnings[0], Contains("infinite"));
+  }
+  SECTION("no colour field and no image") {
+    pcl::PointCloud<pcl::PointXYZ> xyz(4, 3);
+    for (auto& p : xyz) p = pcl::PointXYZ(1, 2, 400);
+    pcl::io::savePCDFileBinary((dir / "xyz.pcd").string(), xyz);
+    CHECK_THAT(loadError(dir / "xyz.pcd"), Contains("xyz.pcd") && Contains("no rgb, rgba or intensity") &&
+                                              Contains("image:"));
+  }
+  SECTION("image of another size, and an unreadable image") {
+    cv::imwrite((dir / "small.png").string(), cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)));
+    const std::string msg = loadError(dir / "good_binary.pcd", {CloudUnits::automatic, dir / "small.png"});
+    CHECK_THAT(msg, Contains("small.png") && Contains("10 x 10") && Contains("40 x 30") && Contains("pixel-aligned"));
+    writeText(dir / "junk.png", "not an image");
+    CHECK_THAT(loadError(dir / "good_binary.pcd", {CloudUnits::automatic, dir / "junk.png"}),
+               Contains("junk.png") && Contains("not a readable image"));
+    CHECK_THAT(loadError(dir / "good_binary.pcd", {CloudUnits::automatic, dir / "missing.png"}),
+               Contains("missing.png") && Contains("not found"));
+  }
+  SECTION("a file cut inside its header") {
+    check("cut_header.pcd", header.substr(0, 120), "no DATA line");
+  }
+}
+
+TEST_CASE("loader on PCL's real organized test clouds (rgba, packed-float rgb, binary_compressed)", "[loader][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("pcl_test/office1.pcd");
+  const fs::path dir = test::realDataDir() / "pcl_test";
+  struct Case { const char* file; ImageSource source; };
+  for (const Case& c : {Case{"office1.pcd", ImageSource::pcd_rgb}, Case{"five_people.pcd", ImageSource::pcd_rgba},
+                        Case{"table_scene_mug_stereo_textured.pcd", ImageSource::pcd_rgba},
+                        Case{"milk_cartoon_all_small_clorox.pcd", ImageSource::pcd_rgba},
+                        Case{"grabber_frame_20121214T142255.814212.pcd", ImageSource::pcd_rgba}}) {
+    INFO(c.file);
+    const Capture cap = loadCapture(dir / c.file);
+    CHECK(cap.pcd_data == "binary_compressed");
+    CHECK(cap.width() == 640);
+    CHECK(cap.height() == 480);
+    CHECK(cap.units == CloudUnits::m);  // Kinect / stereo clouds are in metres
+    CHECK(cap.units_decided_automatically);
+    CHECK(cap.image_source == c.source);
+    REQUIRE(cap.image.type() == CV_8UC3);
+    CHECK(cap.validRatio() > 0.3);
+    CHECK(cap.validRatio() < 1.0);
+    CHECK(cap.depth_min_mm > 100.0);
+    CHECK(cap.depth_max_mm < 20000.0);
+    // The image is colour, not a constant.
+    cv::Scalar mean, stddev;
+    cv::meanStdDev(cap.image, mean, stddev);
+    CHECK(stddev[0] > 5.0);
+  }
+}
+
+TEST_CASE("loader keeps the colour of NaN points (the image has no holes where the cloud has)", "[loader][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("pcl_test/table_scene_mug_stereo_textured.pcd");
+  const Capture cap = loadCapture(test::realDataDir() / "pcl_test/table_scene_mug_stereo_textured.pcd");
+  std::size_t nan_points = 0, nan_with_colour = 0;
+  for (int v = 0; v < static_cast<int>(cap.height()); ++v) {
+    for (int u = 0; u < static_cast<int>(cap.width()); ++u) {
+      if (!std::isnan(cap.cloud->at(u, v).z)) continue;
+      ++nan_points;
+      const auto px = cap.image.at<cv::Vec3b>(v, u);
+      if (px[0] + px[1] + px[2] > 0) ++nan_with_colour;
+    }
+  }
+  REQUIRE(nan_points > 1000);
+  CHECK(nan_with_colour > nan_points / 2);
+}
+
+TEST_CASE("loader on the real structured-light captures with a separate BMP image", "[loader][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
+  const fs::path dir = test::realDataDir() / "open3dv_eye_to_hand";
+  for (int i = 0; i < 3; ++i) {
+    const fs::path pcd = dir / ("pos" + std::to_string(i) + ".pcd");
+    const fs::path bmp = dir / ("pos" + std::to_string(i) + ".bmp");
+    INFO(pcd);
+    const Capture cap = loadCapture(pcd, {CloudUnits::automatic, bmp});
+    CHECK(cap.width() == 1022);
+    CHECK(cap.height() == 768);
+    CHECK(cap.units == CloudUnits::mm);
+    CHECK(cap.image_source == ImageSource::image_file);
+    CHECK(cap.image.cols == 1022);
+    CHECK(cap.image.rows == 768);
+    // 58-64 % holes (README).
+    CHECK(cap.validRatio() > 0.30);
+    CHECK(cap.validRatio() < 0.45);
+    CHECK(cap.depth_min_mm > 200.0);
+    CHECK(cap.depth_max_mm < 3000.0);
+    // Without the BMP its rgb field (uint32) is used.
+    const Capture own = loadCapture(pcd);
+    CHECK(own.image_source == ImageSource::pcd_rgb);
+    CHECK(own.image_description == "rgb (packed uint32)");
+  }
+}

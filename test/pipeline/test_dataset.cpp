@@ -1,0 +1,221 @@
+// dataset.yaml: the strict parser and the writer (format gantrycal-dataset/1).
+#include "test_support.h"
+
+#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/file_io.h>
+
+#include <fstream>
+
+namespace fs = std::filesystem;
+using namespace gantrycal;
+using namespace gantrycal::pipeline;
+using Catch::Matchers::Contains;
+
+namespace {
+
+// The example of the spec (shared/spec/dataset-format.md), line for line.
+const std::string kSpecExample = R"(format: gantrycal-dataset/1
+units: mm
+mounting: eye_in_hand
+sensor:
+  cloud_units: mm
+board:
+  pattern: chessboard
+  rows: 7
+  cols: 9
+  spacing: 15.0
+tool_rotation: [[1,0,0],[0,1,0],[0,0,1]]
+captures:
+  - id: origin
+    cloud: captures/00_origin.pcd
+    image: captures/00_origin.png
+    robot: [270.0, 370.0, 347.0]
+  - id: x
+    cloud: captures/01_x.pcd
+    robot: [330.0, 370.0, 347.0]
+  - id: y
+    cloud: captures/02_y.pcd
+    robot: [270.0, 430.0, 347.0]
+contacts:
+  - marker: [6, 0]
+    base: [358.73, 131.83, 4.01]
+checks:
+  - marker: [3, 4]
+    base: [402.11, 171.90, 4.02]
+)";
+
+/// kSpecExample with `from` replaced by `to` (which must occur).
+std::string edited(const std::string& from, const std::string& to) {
+  std::string text = kSpecExample;
+  const auto pos = text.find(from);
+  REQUIRE(pos != std::string::npos);
+  text.replace(pos, from.size(), to);
+  return text;
+}
+
+std::string parseError(const std::string& text) {
+  try {
+    parseDataset(text, "/data/cell/dataset.yaml");
+  } catch (const DatasetError& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+}  // namespace
+
+TEST_CASE("the spec's example parses into the dataset model", "[dataset]") {
+  const Dataset ds = parseDataset(kSpecExample, "/data/cell/dataset.yaml");
+  CHECK(ds.cloud_units == CloudUnits::mm);
+  CHECK(ds.board.pattern == Pattern::chessboard);
+  CHECK(ds.board.rows == 7);
+  CHECK(ds.board.cols == 9);
+  CHECK(ds.board.spacing_mm == 15.0);
+  CHECK(ds.base_R_tool.isIdentity());
+  REQUIRE(ds.captures.size() == 3);
+  CHECK(ds.captures[0].id == "origin");
+  CHECK(ds.captures[0].cloud == fs::path("/data/cell/captures/00_origin.pcd"));
+  REQUIRE(ds.captures[0].image);
+  CHECK(*ds.captures[0].image == fs::path("/data/cell/captures/00_origin.png"));
+  CHECK_FALSE(ds.captures[1].image);
+  CHECK(ds.captures[1].robot_mm.isApprox(Eigen::Vector3d(330, 370, 347)));
+  CHECK(ds.captures[2].line == 20);
+  REQUIRE(ds.contacts.size() == 1);
+  CHECK(ds.contacts[0].marker == MarkerRef{6, 0, -1});
+  CHECK(ds.contacts[0].marker.index(ds.board) == 54);
+  CHECK(ds.contacts[0].base_mm.isApprox(Eigen::Vector3d(358.73, 131.83, 4.01)));
+  REQUIRE(ds.checks.size() == 1);
+  CHECK(ds.checks[0].marker.toString() == "[3, 4]");
+}
+
+TEST_CASE("optional keys take their defaults", "[dataset]") {
+  std::string text = kSpecExample;
+  for (const std::string& line : {std::string("units: mm\n"), std::string("mounting: eye_in_hand\n"),
+                                  std::string("sensor:\n  cloud_units: mm\n"),
+                                  std::string("tool_rotation: [[1,0,0],[0,1,0],[0,0,1]]\n")}) {
+    text.erase(text.find(line), line.size());
+  }
+  text.erase(text.find("checks:"));
+  const Dataset ds = parseDataset(text, "d/dataset.yaml");
+  CHECK(ds.cloud_units == CloudUnits::automatic);
+  CHECK(ds.base_R_tool.isIdentity());
+  CHECK(ds.checks.empty());
+  CHECK(ds.captures[1].cloud == fs::path("d/captures/01_x.pcd"));
+}
+
+TEST_CASE("absolute capture paths stay absolute", "[dataset]") {
+  const Dataset ds = parseDataset(edited("captures/01_x.pcd", "/mnt/scans/x.pcd"), "/data/cell/dataset.yaml");
+  CHECK(ds.captures[1].cloud == fs::path("/mnt/scans/x.pcd"));
+}
+
+TEST_CASE("a ChArUco board is described by its squares, and markers by corner id", "[dataset]") {
+  std::string text = edited("  pattern: chessboard\n  rows: 7\n  cols: 9\n  spacing: 15.0\n",
+                            "  pattern: charuco\n  squares_x: 5\n  squares_y: 7\n  square: 30\n  marker: 22.5\n"
+                            "  dictionary: DICT_6X6_250\n");
+  text.replace(text.find("marker: [6, 0]"), 14, "marker: 17");
+  text.replace(text.find("marker: [3, 4]"), 14, "marker: 0");
+  const Dataset ds = parseDataset(text, "d/dataset.yaml");
+  CHECK(ds.board.pattern == Pattern::charuco);
+  CHECK(ds.board.rows == 6);
+  CHECK(ds.board.cols == 4);
+  CHECK(ds.board.markerCount() == 24);
+  CHECK(ds.board.dictionary == "DICT_6X6_250");
+  CHECK(ds.contacts[0].marker.isId());
+  CHECK(ds.contacts[0].marker.index(ds.board) == 17);
+
+  std::string outside = text;
+  outside.replace(outside.find("marker: 17"), 10, "marker: 24");
+  CHECK_THAT(parseError(outside), Contains("corner id 24 is not on the board"));
+  std::string grid = text;
+  grid.replace(grid.find("marker: 17"), 10, "marker: [1, 2]");
+  CHECK_THAT(parseError(grid), Contains("corner id"));
+}
+
+TEST_CASE("errors name the file, the line and the key", "[dataset][errors]") {
+  struct Case { std::string text; std::vector<std::string> words; };
+  const std::vector<Case> cases{
+      {edited("units: mm", "unit: mm"), {"dataset.yaml:2:", "'unit'", "unknown key"}},
+      {edited("    robot: [330.0, 370.0, 347.0]", "    robot: [330.0, 370.0, 347.0]\n    rotation: 3"),
+       {"dataset.yaml:20:", "'captures[1].rotation'", "unknown key"}},
+      {edited("rows: 7", "rows: seven"), {"dataset.yaml:8:", "'board.rows'", "whole number", "seven"}},
+      {edited("rows: 7", "rows: 7.5"), {"'board.rows'", "whole number"}},
+      {edited("[330.0, 370.0, 347.0]", "[330.0, 370.0]"), {"dataset.yaml:19:", "'captures[1].robot'", "3 numbers"}},
+      {edited("[330.0, 370.0, 347.0]", "[330.0, abc, 347.0]"), {"'captures[1].robot[1]'", "number", "abc"}},
+      {edited("spacing: 15.0", "spacing: -1"), {"'board.spacing'", "positive"}},
+      {edited("    cloud: captures/01_x.pcd\n", ""), {"dataset.yaml:17:", "'captures[1].cloud'", "missing"}},
+      {edited("format: gantrycal-dataset/1\n", ""), {"'format'", "missing"}},
+      {edited("gantrycal-dataset/1", "gantrycal-dataset/2"), {"dataset.yaml:1:", "'format'", "gantrycal-dataset/1"}},
+      {edited("id: y", "id: x"), {"dataset.yaml:20:", "'captures[2].id'", "'x' is used twice", "line 17"}},
+      {edited("marker: [6, 0]", "marker: [7, 0]"), {"dataset.yaml:24:", "'contacts[0].marker'", "outside the 7 x 9 grid"}},
+      {edited("marker: [3, 4]", "marker: [3, 9]"), {"'checks[0].marker'", "outside"}},
+      {edited("marker: [6, 0]", "marker: 6"), {"'contacts[0].marker'", "[row, col]"}},
+      {edited("  - id: y\n    cloud: captures/02_y.pcd\n    robot: [270.0, 430.0, 347.0]\n", ""),
+       {"'captures'", "has 2", "at least 3"}},
+      {edited("contacts:\n  - marker: [6, 0]\n    base: [358.73, 131.83, 4.01]\n", "contacts: []\n"),
+       {"'contacts'", "is empty", "touch at least one marker"}},
+      {edited("contacts:\n  - marker: [6, 0]\n    base: [358.73, 131.83, 4.01]\n", ""), {"'contacts'", "missing"}},
+      {edited("pattern: chessboard", "pattern: dots"), {"'board.pattern'", "unknown pattern 'dots'"}},
+      {edited("cloud_units: mm", "cloud_units: cm"), {"'sensor.cloud_units'", "mm, m or auto"}},
+      {edited("units: mm", "units: inch"), {"'units'", "only 'mm'"}},
+      {edited("mounting: eye_in_hand", "mounting: eye_to_hand"), {"'mounting'", "eye_in_hand"}},
+      {edited("[[1,0,0],[0,1,0],[0,0,1]]", "[[1,0,0],[0,1,0],[0,0,2]]"), {"'tool_rotation'", "not a rotation"}},
+      {edited("[[1,0,0],[0,1,0],[0,0,1]]", "[[1,0,0],[0,1,0],[0,0,-1]]"), {"'tool_rotation'", "not a rotation"}},
+      {edited("  rows: 7\n", "  rows: 7\n  rows: 8\n"), {"dataset.yaml:9:", "'board.rows'", "given twice"}},
+      {edited("  spacing: 15.0\n", "  spacing: 15.0\n  squares_x: 5\n"), {"'board.squares_x'", "only for pattern: charuco"}},
+      {edited("board:\n", "board: 3\nboard2:\n"), {"'board2'", "unknown key"}},
+      {edited("  - id: origin", "  - id: origin\n   bad: [indent"), {"dataset.yaml:", "not valid YAML"}},
+      {"", {"dataset.yaml", "empty"}},
+      {"- a\n- b\n", {"dataset.yaml:1:", "expected a mapping"}},
+  };
+  for (const auto& c : cases) {
+    const std::string msg = parseError(c.text);
+    INFO(msg);
+    CHECK_THAT(msg, Contains("/data/cell/dataset.yaml"));
+    for (const auto& w : c.words) CHECK_THAT(msg, Contains(w));
+  }
+}
+
+TEST_CASE("loadDataset takes the folder or the file, and says when neither is there", "[dataset]") {
+  const auto dir = test::scratchDir("dataset_load");
+  writeFileAtomically(dir / "dataset.yaml", kSpecExample);
+  CHECK(loadDataset(dir).captures.size() == 3);
+  CHECK(loadDataset(dir / "dataset.yaml").captures[0].cloud == (dir / "captures/00_origin.pcd").lexically_normal());
+  const auto empty = test::scratchDir("dataset_load_empty");
+  try {
+    loadDataset(empty);
+    FAIL("no error");
+  } catch (const DatasetError& e) {
+    CHECK_THAT(e.what(), Contains("no dataset.yaml in this folder"));
+  }
+  CHECK_THROWS_WITH(loadDataset(empty / "missing.yaml"), Contains("missing.yaml") && Contains("not found"));
+}
+
+TEST_CASE("saveDataset writes what loadDataset reads back", "[dataset]") {
+  const auto dir = test::scratchDir("dataset_roundtrip");
+  Dataset ds = parseDataset(kSpecExample, dir / "dataset.yaml");
+  ds.cloud_units = CloudUnits::m;
+  ds.captures[1].id = "x: with: colons";
+  ds.base_R_tool = Eigen::Matrix3d::Identity();
+  ds.base_R_tool << 0, -1, 0, 1, 0, 0, 0, 0, 1;
+  ds.checks.push_back({MarkerRef{0, 8, -1}, Eigen::Vector3d(1.0 / 3.0, -2.5, 1e-7), 0});
+  saveDataset(ds, dir / "dataset.yaml");
+  const Dataset back = loadDataset(dir);
+  CHECK(back.cloud_units == CloudUnits::m);
+  CHECK(back.captures[1].id == "x: with: colons");
+  CHECK(back.captures[0].cloud == ds.captures[0].cloud);
+  CHECK(back.captures[0].image == ds.captures[0].image);
+  CHECK(back.base_R_tool.isApprox(ds.base_R_tool));
+  REQUIRE(back.checks.size() == 2);
+  CHECK(back.checks[1].marker == MarkerRef{0, 8, -1});
+  CHECK((back.checks[1].base_mm - ds.checks[1].base_mm).norm() < 1e-10);
+  CHECK(readFile(dir / "dataset.yaml").find("captures/00_origin.pcd") != std::string::npos);  // relative paths
+}
+
+TEST_CASE("writeFileAtomically replaces whole files and reports an unwritable folder", "[file_io]") {
+  const auto dir = test::scratchDir("atomic");
+  writeFileAtomically(dir / "a.txt", "first");
+  writeFileAtomically(dir / "a.txt", "second");
+  CHECK(readFile(dir / "a.txt") == "second");
+  CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // no temporary left
+  CHECK_THROWS_WITH(writeFileAtomically(dir / "no/such/dir/a.txt", "x"), Contains("cannot write") && Contains("a.txt"));
+}

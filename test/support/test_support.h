@@ -1,0 +1,35 @@
+#pragma once
+// Helpers shared by the gantrycal tests.
+#include <catch2/catch.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace gantrycal::test {
+
+/// Folder with the real captures (../shared/data/real), set once in CMake.
+inline std::filesystem::path realDataDir() { return GANTRYCAL_REAL_DATA; }
+
+/// Folder of the source tree (for samples/).
+inline std::filesystem::path sourceDir() { return GANTRYCAL_SOURCE_DIR; }
+
+/// A fresh, empty scratch folder for one test, below the build tree.
+inline std::filesystem::path scratchDir(const std::string& name) {
+  const auto dir = std::filesystem::path(GANTRYCAL_BINARY_DIR) / "test_scratch" / name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+}  // namespace gantrycal::test
+
+/// Skips the rest of a test case when a real-data file is missing, loudly: the line is printed
+/// and ctest reports the test as skipped (SKIP_REGULAR_EXPRESSION in test/CMakeLists.txt).
+#define GANTRYCAL_REQUIRE_REAL_DATA(relative_path)                                          \
+  do {                                                                                      \
+    const auto gantrycal_real_path_ = ::gantrycal::test::realDataDir() / (relative_path);   \
+    if (!std::filesystem::exists(gantrycal_real_path_)) {                                   \
+      WARN("GANTRYCAL SKIPPED: real data not found: " << gantrycal_real_path_.string());    \
+      return;                                                                               \
+    }                                                                                       \
+  } while (false)
