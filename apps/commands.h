@@ -2,6 +2,8 @@
 // The gantrycal sub-commands. Each add*Command() registers its CLI11 sub-command on `root` and
 // returns it with the function that runs it once parsing succeeded; that function returns the
 // exit code (0 success, 1 calibration not possible from this data, 2 bad input; docs/outputs.md).
+#include <gantrycal/pipeline/exit_codes.h>
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
@@ -13,12 +15,15 @@ struct Command {
   std::function<int()> run;
 };
 
+Command addBatchCommand(CLI::App& root);
+Command addCalibrateCommand(CLI::App& root);
+Command addInspectCommand(CLI::App& root);
+Command addRegressCommand(CLI::App& root);
 Command addSimulateCommand(CLI::App& root);
 Command addValidateCommand(CLI::App& root);
 
-/// Exit codes (docs/outputs.md).
-inline constexpr int kExitOk = 0;
-inline constexpr int kExitNotPossible = 1;
-inline constexpr int kExitBadInput = 2;
+using pipeline::kExitBadInput;
+using pipeline::kExitNotPossible;
+using pipeline::kExitOk;
 
 }  // namespace gantrycal::app

@@ -13,7 +13,10 @@ int main(int argc, char** argv) {
   CLI::App root{
       "gantrycal: hand-eye calibration of a 3D structured-light sensor on a gantry robot.\n"
       "Examples:\n"
+      "  gantrycal calibrate samples/demo\n"
       "  gantrycal validate samples/demo\n"
+      "  gantrycal inspect samples/demo --out /tmp/inspect\n"
+      "  gantrycal regress samples/regression\n"
       "  gantrycal simulate /tmp/sim --seed 7 --pattern circles\n",
       "gantrycal"};
   root.require_subcommand(1);
@@ -23,7 +26,9 @@ int main(int argc, char** argv) {
   root.add_flag("-q,--quiet", quiet, "Print errors only");
   root.add_flag("-v,--verbose", verbose, "Print what each step does");
 
-  const std::vector<Command> commands{addValidateCommand(root), addSimulateCommand(root)};
+  const std::vector<Command> commands{addCalibrateCommand(root), addValidateCommand(root),
+                                      addInspectCommand(root),   addBatchCommand(root),
+                                      addRegressCommand(root),   addSimulateCommand(root)};
 
   try {
     root.parse(argc, argv);

@@ -14,7 +14,10 @@
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
 
-void writeFileAtomically(const fs::path& file, std::string_view content) {
+namespace {
+
+/// Writes `content` to a new temporary file beside `file` and returns its path.
+fs::path writeTemporary(const fs::path& file, std::string_view content) {
   const fs::path dir = file.has_parent_path() ? file.parent_path() : fs::path(".");
   std::random_device rd;
   const fs::path tmp = dir / ("." + file.filename().string() + ".tmp-" + std::to_string(::getpid()) +
@@ -33,6 +36,35 @@ void writeFileAtomically(const fs::path& file, std::string_view content) {
     fs::remove(tmp, ignored);
     throw std::runtime_error("cannot write " + file.string() + ": " + why);
   }
+  return tmp;
+}
+
+}  // namespace
+
+void writeFilesAtomically(const std::vector<std::pair<fs::path, std::string>>& files) {
+  std::vector<fs::path> temporaries;
+  auto discard = [&]() {
+    std::error_code ignored;
+    for (const auto& t : temporaries) fs::remove(t, ignored);
+  };
+  try {
+    for (const auto& [file, content] : files) temporaries.push_back(writeTemporary(file, content));
+  } catch (...) {
+    discard();
+    throw;
+  }
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    std::error_code ec;
+    fs::rename(temporaries[i], files[i].first, ec);
+    if (ec) {
+      discard();
+      throw std::runtime_error("cannot write " + files[i].first.string() + ": " + ec.message());
+    }
+  }
+}
+
+void writeFileAtomically(const fs::path& file, std::string_view content) {
+  const fs::path tmp = writeTemporary(file, content);
   std::error_code ec;
   fs::rename(tmp, file, ec);
   if (ec) {

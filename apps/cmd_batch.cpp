@@ -1,0 +1,187 @@
+// gantrycal batch DATASET...: many calibrations in parallel, one summary, JSON lines and JUnit XML.
+#include "commands.h"
+
+#include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/report.h>
+#include <gantrycal/pipeline/runner.h>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace gantrycal::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct BatchArgs {
+  std::vector<std::string> datasets;
+  std::string out_root;
+  std::string jsonl;
+  std::string junit;
+  std::vector<std::string> sets;
+  int jobs = 2;
+};
+
+struct BatchRow {
+  std::string dataset;
+  int exit_code = kExitBadInput;
+  std::string error;
+  double seconds = 0;
+  double check_mean_mm = 0, check_max_mm = 0;
+  std::size_t checks = 0;
+  bool best_effort = false;
+  Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  std::string out;
+};
+
+std::string xmlEscape(const std::string& s) { return pipeline::htmlEscape(s); }
+
+}  // namespace
+
+Command addBatchCommand(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "batch",
+      "Calibrate many datasets, in parallel, and print one summary table. Keeps going past a failing\n"
+      "dataset and exits non-zero at the end if any failed (the largest exit code). Each dataset's\n"
+      "outputs go to DATASET/result, or to OUT_ROOT/<n>_<name> with --out-root.\n"
+      "Examples:\n"
+      "  gantrycal batch /data/cells/*/ --jsonl runs.jsonl --junit junit.xml\n"
+      "  gantrycal batch samples/demo samples/regression/* --out-root /tmp/batch");
+  auto a = std::make_shared<BatchArgs>();
+  cmd->add_option("DATASET", a->datasets, "Dataset folders or dataset.yaml files")->required();
+  cmd->add_option("--out-root", a->out_root, "Write each dataset's outputs below this folder");
+  cmd->add_option("--jsonl", a->jsonl, "Write one JSON line per dataset to this file");
+  cmd->add_option("--junit", a->junit, "Write a JUnit XML report (one test case per dataset) to this file");
+  cmd->add_option("-s,--set", a->sets, "Override one parameter for every dataset: stage.param=value");
+  cmd->add_option("-j,--jobs", a->jobs, "Datasets calibrated at once (default 2)")->check(CLI::Range(1, 64));
+
+  auto run = [a]() -> int {
+    pipeline::PipelineConfig config;
+    try {
+      for (const auto& s : a->sets) config.set(s);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    const std::size_t n = a->datasets.size();
+    std::vector<BatchRow> rows(n);
+    std::atomic<std::size_t> next{0}, done{0};
+    std::mutex print_mutex;
+    const bool tty = ::isatty(::fileno(stderr)) != 0;
+    const auto t_start = std::chrono::steady_clock::now();
+    auto worker = [&]() {
+      for (std::size_t i = next++; i < n; i = next++) {
+        BatchRow& row = rows[i];
+        row.dataset = a->datasets[i];
+        const auto t0 = std::chrono::steady_clock::now();
+        try {
+          const pipeline::Dataset ds = pipeline::loadDataset(a->datasets[i]);
+          pipeline::RunOptions options;
+          options.threads = 1;  // the datasets run in parallel instead
+          options.thumbnails = config.flag("report", "html");
+          const auto result = pipeline::runCalibration(ds, config, options);
+          const fs::path out = a->out_root.empty()
+                                   ? ds.file.parent_path() / "result"
+                                   : fs::path(a->out_root) / fmt::format("{:03d}_{}", i, ds.file.parent_path().filename().string());
+          pipeline::writeOutputs(result, out, config.flag("report", "html"));
+          row.out = out.string();
+          row.exit_code = result.exit_code;
+          row.error = result.error;
+          if (result.ok) {
+            row.check_mean_mm = result.solve->check_mean_mm;
+            row.check_max_mm = result.solve->check_max_mm;
+            row.checks = result.solve->checks.size();
+            row.best_effort = result.solve->best_effort;
+            row.t = result.solve->tool_t_sensor_mm;
+          }
+        } catch (const std::exception& e) {
+          row.exit_code = kExitBadInput;
+          row.error = e.what();
+        }
+        row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        const std::size_t finished = ++done;
+        std::lock_guard<std::mutex> lock(print_mutex);
+        if (tty) {
+          std::fprintf(stderr, "\r[%zu/%zu] %-60.60s", finished, n, row.dataset.c_str());
+          if (finished == n) std::fprintf(stderr, "\r%80s\r", "");
+          std::fflush(stderr);
+        } else {
+          spdlog::info("[{}/{}] {} {}", finished, n, row.exit_code == kExitOk ? "ok  " : "FAIL", row.dataset);
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 1; t < std::min<int>(a->jobs, static_cast<int>(n)); ++t) pool.emplace_back(worker);
+    worker();
+    for (auto& t : pool) t.join();
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+    int worst = kExitOk, failed = 0;
+    spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8}  {}", "dataset", "exit", "check mean", "check max", "seconds", "");
+    for (const auto& r : rows) {
+      worst = std::max(worst, r.exit_code);
+      failed += r.exit_code == kExitOk ? 0 : 1;
+      spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8.2f}  {}", r.dataset, r.exit_code,
+                   r.checks ? fmt::format("{:.4f}", r.check_mean_mm) : "-",
+                   r.checks ? fmt::format("{:.4f}", r.check_max_mm) : "-", r.seconds,
+                   r.exit_code == kExitOk ? (r.best_effort ? "best effort" : "") : "error: " + r.error);
+    }
+    spdlog::info("{} passed, {} failed ({:.2f} s wall)", n - static_cast<std::size_t>(failed), failed, wall);
+
+    try {
+      if (!a->jsonl.empty()) {
+        std::string lines;
+        for (const auto& r : rows) {
+          nlohmann::json j = {{"dataset", r.dataset}, {"ok", r.exit_code == kExitOk}, {"exit_code", r.exit_code},
+                              {"seconds", r.seconds}, {"out", r.out}};
+          if (r.exit_code == kExitOk) {
+            j["translation"] = {r.t.x(), r.t.y(), r.t.z()};
+            j["check_mean_mm"] = r.check_mean_mm;
+            j["check_max_mm"] = r.check_max_mm;
+            j["best_effort"] = r.best_effort;
+          } else {
+            j["error"] = r.error;
+          }
+          lines += j.dump() + "\n";
+        }
+        pipeline::writeFileAtomically(a->jsonl, lines);
+      }
+      if (!a->junit.empty()) {
+        std::ostringstream x;
+        x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"gantrycal batch\" tests=\"" << n
+          << "\" failures=\"" << failed << "\" time=\"" << fmt::format("{:.3f}", wall) << "\">\n";
+        for (const auto& r : rows) {
+          x << "  <testcase classname=\"gantrycal.calibrate\" name=\"" << xmlEscape(r.dataset) << "\" time=\""
+            << fmt::format("{:.3f}", r.seconds) << "\"";
+          if (r.exit_code == kExitOk) {
+            x << "/>\n";
+          } else {
+            x << ">\n    <failure message=\"" << xmlEscape(r.error) << "\">exit code " << r.exit_code
+              << "</failure>\n  </testcase>\n";
+          }
+        }
+        x << "</testsuite>\n";
+        pipeline::writeFileAtomically(a->junit, x.str());
+      }
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    return worst;
+  };
+  return {cmd, run};
+}
+
+}  // namespace gantrycal::app

@@ -1,0 +1,124 @@
+// gantrycal calibrate DATASET [--out DIR]: the whole pipeline, then calibration.yaml + reports.
+#include "commands.h"
+
+#include <gantrycal/pipeline/config.h>
+#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/report.h>
+#include <gantrycal/pipeline/runner.h>
+
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <memory>
+
+namespace gantrycal::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct CalibrateArgs {
+  std::string dataset;
+  std::string out;
+  std::string pipeline_file;
+  std::vector<std::string> sets;
+  bool best_effort = false;
+  bool json = false;
+  int threads = 2;
+};
+
+void printSummary(const pipeline::CalibrationRun& run) {
+  for (const auto& c : run.captures) {
+    if (!c.ok) continue;
+    spdlog::info("capture {:<10} {:>3}/{} markers, {} used, board plane RMS {:.3f} mm, {:.2f} s", c.id,
+                 c.markers_found, c.markers_expected, c.markers_valid, c.plane_rms_mm, c.seconds);
+  }
+  if (!run.solve || !run.solve->ok()) return;
+  const auto& s = *run.solve;
+  const auto& r = s.tool_R_sensor;
+  const auto& t = s.tool_t_sensor_mm;
+  spdlog::info("tool_T_sensor (p_tool = R * p_sensor + t, mm){}:", s.best_effort ? "  ** BEST EFFORT **" : "");
+  for (int i = 0; i < 3; ++i) {
+    spdlog::info("  [{:12.9f} {:12.9f} {:12.9f}]   [{:10.4f}]", r(i, 0), r(i, 1), r(i, 2), t(i));
+  }
+  if (s.uncertainty) {
+    spdlog::info("uncertainty (1 sigma): rotation {:.4f} deg, translation [{:.4f}, {:.4f}, {:.4f}] mm",
+                 s.uncertainty->rotation_deg, s.uncertainty->translation_mm.x(), s.uncertainty->translation_mm.y(),
+                 s.uncertainty->translation_mm.z());
+  }
+  int inliers = 0;
+  for (const auto& c : s.contacts) inliers += c.inlier ? 1 : 0;
+  spdlog::info("contacts: {} of {} agree{}", inliers, s.contacts.size(),
+               s.translation_redundant ? "" : " (one contact: the translation has no redundancy)");
+  if (!s.checks.empty()) {
+    spdlog::info("checks: mean {:.4f} mm, max {:.4f} mm over {} (expected {:.4f} mm)", s.check_mean_mm,
+                 s.check_max_mm, s.checks.size(), s.check_expected_mm);
+  }
+}
+
+}  // namespace
+
+Command addCalibrateCommand(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "calibrate",
+      "Calibrate: find tool_T_sensor from a dataset (captures, robot moves, touched markers).\n"
+      "Writes DIR/calibration.yaml, DIR/report.json and DIR/report.html, all or nothing; a failed run\n"
+      "writes only report.json (\"ok\": false) and never touches an earlier calibration.yaml.\n"
+      "Exit code 0 calibrated, 1 not possible from this data, 2 bad input.\n"
+      "Examples:\n"
+      "  gantrycal calibrate samples/demo\n"
+      "  gantrycal calibrate /data/cell3 --out /data/cell3/2026-12-13\n"
+      "  gantrycal calibrate /data/cell3 --set interpolate.method=area_ratio --set solve.method=paper\n"
+      "  gantrycal calibrate /data/cell3 --pipeline strict.yaml --json");
+  auto args = std::make_shared<CalibrateArgs>();
+  cmd->add_option("DATASET", args->dataset, "Dataset folder or its dataset.yaml")->required();
+  cmd->add_option("-o,--out", args->out, "Output folder (default: DATASET/result)");
+  cmd->add_option("-p,--pipeline", args->pipeline_file, "Pipeline file (format gantrycal-pipeline/1)");
+  cmd->add_option("-s,--set", args->sets, "Override one parameter: stage.param=value (repeatable)");
+  cmd->add_flag("--best-effort", args->best_effort,
+                "When the contacts disagree, give a best-effort translation (marked as such) instead of failing");
+  cmd->add_flag("--json", args->json, "Print report.json to standard output instead of the summary");
+  cmd->add_option("-j,--threads", args->threads, "Captures processed at once (default 2)")->check(CLI::Range(1, 64));
+
+  auto run = [args]() -> int {
+    pipeline::Dataset ds;
+    pipeline::PipelineConfig config;
+    try {
+      ds = pipeline::loadDataset(args->dataset);
+      if (!args->pipeline_file.empty()) config = pipeline::PipelineConfig::fromFile(args->pipeline_file);
+      for (const auto& s : args->sets) config.set(s);
+      if (args->best_effort) config.set("solve", "accept_best_effort", "true", "--best-effort");
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    const fs::path out = args->out.empty() ? ds.file.parent_path() / "result" : fs::path(args->out);
+    pipeline::RunOptions options;
+    options.threads = args->threads;
+    options.thumbnails = config.flag("report", "html");
+    spdlog::info("gantrycal calibrate {} ({} captures)", ds.file.string(), ds.captures.size());
+    pipeline::CalibrationRun result = pipeline::runCalibration(ds, config, options);
+    try {
+      writeOutputs(result, out, config.flag("report", "html"));
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return result.ok ? kExitBadInput : result.exit_code;
+    }
+    if (args->json) {
+      std::cout << pipeline::reportJson(result).dump(2) << "\n";
+    } else {
+      printSummary(result);
+      for (const auto& w : result.warnings) spdlog::warn("warning: {}", w);
+    }
+    if (!result.ok) {
+      std::cerr << "error: " << result.error << "\n";
+      spdlog::info("wrote {} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string());
+      return result.exit_code;
+    }
+    spdlog::info("wrote {}", (out / "calibration.yaml").string());
+    return kExitOk;
+  };
+  return {cmd, run};
+}
+
+}  // namespace gantrycal::app

@@ -1,0 +1,141 @@
+// gantrycal inspect DATASET|CAPTURE.pcd --out DIR: the per-capture stages, with annotated images.
+#include "commands.h"
+
+#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/report.h>
+#include <gantrycal/pipeline/runner.h>
+
+#include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+#include <memory>
+
+namespace gantrycal::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+struct InspectArgs {
+  std::string input;
+  std::string out;
+  std::string image;
+  std::string pattern = "chessboard";
+  int rows = 0;
+  int cols = 0;
+  double spacing_mm = 0;
+  std::string cloud_units = "auto";
+  std::vector<std::string> sets;
+};
+
+/// A one-capture dataset for `inspect CAPTURE.pcd` (the board described on the command line).
+pipeline::Dataset singleCapture(const InspectArgs& a) {
+  pipeline::Dataset ds;
+  ds.file = fs::path(a.input);
+  const auto pattern = pipeline::parsePattern(a.pattern);
+  if (!pattern || *pattern == pipeline::Pattern::charuco) {
+    throw std::invalid_argument("--pattern: use chessboard, circles or asymmetric_circles for a single capture "
+                                "(a ChArUco board needs its dataset.yaml)");
+  }
+  if (a.rows < 2 || a.cols < 2) {
+    throw std::invalid_argument("inspecting a single capture needs the board: --rows R --cols C (markers as seen)");
+  }
+  ds.board.pattern = *pattern;
+  ds.board.rows = a.rows;
+  ds.board.cols = a.cols;
+  ds.board.spacing_mm = a.spacing_mm > 0 ? a.spacing_mm : 1.0;
+  ds.cloud_units = parseCloudUnits(a.cloud_units).value_or(CloudUnits::automatic);
+  pipeline::CaptureSpec spec;
+  spec.id = fs::path(a.input).stem().string();
+  spec.cloud = a.input;
+  if (!a.image.empty()) spec.image = fs::path(a.image);
+  ds.captures.push_back(spec);
+  return ds;
+}
+
+}  // namespace
+
+Command addInspectCommand(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "inspect",
+      "Run the per-capture stages only and draw what they found: the board region, every marker with\n"
+      "its index ([row, col] or ChArUco id) and the NaN holes. This is how to see which marker is\n"
+      "[0, 0] before touching it. Writes DIR/report.json (the captures array) and DIR/<capture>.png.\n"
+      "Examples:\n"
+      "  gantrycal inspect samples/demo --out /tmp/inspect\n"
+      "  gantrycal inspect scan.pcd --image scan.png --pattern chessboard --rows 7 --cols 9 --out /tmp/i");
+  auto a = std::make_shared<InspectArgs>();
+  cmd->add_option("INPUT", a->input, "Dataset folder, its dataset.yaml, or one organized .pcd")->required();
+  cmd->add_option("-o,--out", a->out, "Output folder (default: DATASET/inspect, or beside the .pcd)");
+  cmd->add_option("--image", a->image, "Single capture: its pixel-aligned image");
+  cmd->add_option("--pattern", a->pattern, "Single capture: chessboard | circles | asymmetric_circles");
+  cmd->add_option("--rows", a->rows, "Single capture: markers per column, as seen in the image");
+  cmd->add_option("--cols", a->cols, "Single capture: markers per row, as seen in the image");
+  cmd->add_option("--spacing", a->spacing_mm, "Single capture: marker spacing, mm");
+  cmd->add_option("--cloud-units", a->cloud_units, "Single capture: mm | m | auto (default auto)");
+  cmd->add_option("-s,--set", a->sets, "Override one parameter: stage.param=value (repeatable)");
+
+  auto run = [a]() -> int {
+    pipeline::Dataset ds;
+    pipeline::PipelineConfig config;
+    const bool single = fs::path(a->input).extension() == ".pcd";
+    try {
+      ds = single ? singleCapture(*a) : pipeline::loadDataset(a->input);
+      for (const auto& s : a->sets) config.set(s);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    const fs::path out = !a->out.empty() ? fs::path(a->out)
+                         : single         ? fs::path(a->input).parent_path() / "inspect"
+                                          : ds.file.parent_path() / "inspect";
+    pipeline::RunOptions options;
+    options.annotate = true;
+    options.thumbnails = false;
+    const auto captures = pipeline::runCaptureStages(ds, config, options);
+
+    int code = kExitOk;
+    std::string first_error;
+    std::vector<std::pair<fs::path, std::string>> files;
+    for (const auto& c : captures) {
+      spdlog::info("capture {:<10} {}", c.id,
+                   c.ok ? fmt::format("{}/{} markers, {} measured, plane RMS {:.3f} mm", c.markers_found,
+                                      c.markers_expected, c.markers_valid, c.plane_rms_mm)
+                        : "FAILED: " + c.error);
+      if (!c.ok && code == kExitOk) {
+        code = c.exit_code;
+        first_error = c.error;
+      }
+      if (!c.annotated.empty()) {
+        std::vector<unsigned char> png;
+        if (cv::imencode(".png", c.annotated, png)) {
+          files.emplace_back(out / fmt::format("{:02d}_{}.png", c.index, c.id), std::string(png.begin(), png.end()));
+        }
+      }
+    }
+    nlohmann::json report = {{"format", "gantrycal-report/1"},
+                             {"ok", code == kExitOk},
+                             {"exit_code", code},
+                             {"dataset", ds.file.string()},
+                             {"captures", pipeline::capturesJson(ds, captures, std::nullopt)}};
+    if (code != kExitOk) report["error"] = first_error;
+    files.emplace_back(out / "report.json", report.dump(2) + "\n");
+    try {
+      std::error_code ec;
+      fs::create_directories(out, ec);
+      if (ec) throw std::runtime_error("cannot create the output folder " + out.string() + ": " + ec.message());
+      pipeline::writeFilesAtomically(files);
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
+    }
+    spdlog::info("wrote {} ({} annotated images)", (out / "report.json").string(), files.size() - 1);
+    if (code != kExitOk) std::cerr << "error: " << first_error << "\n";
+    return code;
+  };
+  return {cmd, run};
+}
+
+}  // namespace gantrycal::app

@@ -1,0 +1,78 @@
+#pragma once
+// Regression checks on stored datasets: each dataset folder holding an `expected.yaml`
+// (format gantrycal-expected/1) is calibrated and compared with it — and with its truth.yaml
+// when the dataset is simulated.
+//
+//   format: gantrycal-expected/1
+//   exit_code: 0                      # what calibrate must end with
+//   error_contains: "..."             # optional, for failing datasets: words of the error
+//   set: ["solve.accept_best_effort=true"]   # optional pipeline overrides
+//   rotation: [[...], [...], [...]]   # the stored result (exit_code 0)
+//   translation: [x, y, z]
+//   check_mean_mm: 0.031
+//   check_max_mm: 0.052
+//   tolerance:                        # how far the result may move from the stored one
+//     rotation_deg: 0.002
+//     translation_mm: 0.01
+//     check_mm: 0.005                 # check mean/max may grow by this much
+//   truth:                            # optional: bounds against truth.yaml
+//     rotation_deg: 0.01
+//     translation_mm: 0.05
+#include <gantrycal/pipeline/runner.h>
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gantrycal::pipeline {
+
+struct Expectation {
+  int exit_code = 0;
+  std::string error_contains;
+  std::vector<std::string> set;
+  std::optional<Eigen::Matrix3d> rotation;
+  std::optional<Eigen::Vector3d> translation_mm;
+  std::optional<double> check_mean_mm;
+  std::optional<double> check_max_mm;
+  double tolerance_rotation_deg = 0.002;
+  double tolerance_translation_mm = 0.01;
+  double tolerance_check_mm = 0.005;
+  std::optional<double> truth_rotation_deg;
+  std::optional<double> truth_translation_mm;
+};
+
+Expectation loadExpectation(const std::filesystem::path& file);
+void saveExpectation(const Expectation& expectation, const std::filesystem::path& file);
+
+/// One compared quantity.
+struct RegressionRow {
+  std::string quantity;  ///< e.g. "translation vs expected (mm)"
+  std::string expected;
+  std::string actual;
+  std::string limit;
+  bool ok = true;
+};
+
+struct RegressionResult {
+  std::filesystem::path dataset;
+  bool ok = false;
+  bool updated = false;
+  std::string error;  ///< the run's error, if it failed
+  std::vector<RegressionRow> rows;
+  double seconds = 0.0;
+};
+
+/// Every folder below `root` (and `root` itself) holding both dataset.yaml and expected.yaml, sorted.
+std::vector<std::filesystem::path> findRegressionDatasets(const std::filesystem::path& root);
+
+/// Calibrates `dataset_dir` in memory (nothing is written into it) and compares. With `update`,
+/// rewrites expected.yaml from this run (keeping its tolerances) instead of failing.
+RegressionResult runRegression(const std::filesystem::path& dataset_dir, bool update, int threads = 2);
+
+/// Angle of the rotation between two rotation matrices, degrees.
+double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
+
+}  // namespace gantrycal::pipeline

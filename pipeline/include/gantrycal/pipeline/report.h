@@ -1,0 +1,34 @@
+#pragma once
+// Report writers: calibration.yaml, report.json and report.html (docs/outputs.md).
+#include <gantrycal/pipeline/runner.h>
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <string>
+
+namespace gantrycal::pipeline {
+
+/// calibration.yaml (format gantrycal-calibration/1) of a successful run.
+std::string calibrationYaml(const CalibrationRun& run);
+
+/// report.json (format gantrycal-report/1): everything the run found, ok or not.
+nlohmann::json reportJson(const CalibrationRun& run);
+
+/// The captures array of report.json (also written by `inspect`).
+nlohmann::json capturesJson(const Dataset& dataset, const std::vector<CaptureResult>& captures,
+                            const std::optional<calib::SolveResult>& solve);
+
+/// report.html: self-contained (inline SVG plots and PNG thumbnails), opens offline.
+std::string reportHtml(const CalibrationRun& run);
+
+/// Writes the outputs of `run` into `out_dir` (created when missing), all or nothing:
+/// on success calibration.yaml, report.json (and report.html when `html`); on failure only
+/// report.json with "ok": false — an earlier calibration.yaml is left untouched. Throws
+/// std::runtime_error naming the folder when it cannot be written.
+void writeOutputs(const CalibrationRun& run, const std::filesystem::path& out_dir, bool html);
+
+/// Escapes text for HTML.
+std::string htmlEscape(const std::string& text);
+
+}  // namespace gantrycal::pipeline

@@ -1,0 +1,109 @@
+#pragma once
+// The pipeline runner: per-capture stages (load, segment, extract, interpolate) for the captures
+// in parallel, then the solve, once. Every stage's time and outcome is recorded.
+#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/board_pattern.h>
+#include <gantrycal/filters/marker_point.h>
+#include <gantrycal/pipeline/config.h>
+#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/exit_codes.h>
+
+#include <pcl/point_cloud.h>
+#include <opencv2/core/mat.hpp>
+
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gantrycal::pipeline {
+
+struct StageOutcome {
+  std::string stage;
+  bool ok = false;
+  double seconds = 0.0;
+  std::string message;  ///< empty when ok
+};
+
+/// What the per-capture stages made of one capture. The cloud itself is not kept.
+struct CaptureResult {
+  int index = 0;
+  std::string id;
+  bool ok = false;
+  int exit_code = kExitOk;  ///< on failure: kExitBadInput (unreadable) or kExitNotPossible (no board)
+  std::string error;        ///< on failure: names the capture and what to do
+  std::vector<StageOutcome> stages;
+  std::vector<std::string> warnings;
+
+  // load
+  int width = 0;
+  int height = 0;
+  double valid_ratio = 0.0;
+  double depth_min_mm = 0.0;
+  double depth_max_mm = 0.0;
+  std::string image_description;
+  std::string cloud_units;  ///< "mm", "m", "m (auto)" ...
+  // segment
+  BoardPlane plane;
+  double plane_rms_mm = 0.0;
+  std::size_t plane_inliers = 0;
+  std::vector<cv::Point2f> region_polygon;
+  // extract
+  int markers_found = 0;
+  int markers_expected = 0;
+  std::string polarity;
+  // interpolate: one point per marker found, x y z in mm (NaN when unusable)
+  pcl::PointCloud<PointMarker> markers;
+  int markers_valid = 0;
+  std::vector<std::string> unusable;
+
+  cv::Mat annotated;          ///< the image with what was found drawn on it (RunOptions::annotate)
+  std::string thumbnail_png;  ///< a small annotated PNG for report.html (RunOptions::thumbnails)
+  double seconds = 0.0;
+};
+
+struct RunOptions {
+  int threads = 2;            ///< captures processed at once (and so held in memory at once)
+  bool annotate = false;      ///< keep a full-size annotated image per capture
+  bool thumbnails = true;     ///< make a small annotated PNG per capture
+  int thumbnail_width_px = 360;
+};
+
+/// The whole run of `calibrate`.
+struct CalibrationRun {
+  bool ok = false;
+  int exit_code = kExitOk;
+  std::string error;  ///< on failure: one line naming the file, capture or marker and what to do
+  Dataset dataset;
+  PipelineConfig config;
+  std::vector<CaptureResult> captures;
+  std::optional<calib::SolveResult> solve;
+  std::vector<std::string> warnings;
+  std::map<std::string, double> timings_s;  ///< load, segment, extract, interpolate (summed over captures), solve, total
+};
+
+/// The board of the dataset as the stages see it.
+BoardPattern toBoardPattern(const Board& board);
+
+/// Runs load, segment, extract and interpolate on every capture, `options.threads` at a time.
+/// Never throws for bad data: each result says whether it worked.
+std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const PipelineConfig& config,
+                                            const RunOptions& options = {});
+
+/// The hand-eye problem of the captures' markers, the robot positions and the touched markers.
+calib::HandEyeProblem makeProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
+calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
+
+/// Rewrites the solver's "capture N" and "marker N" as the dataset names them
+/// ("capture 'x'", "marker [6, 0]").
+std::string nameIndices(const std::string& message, const Dataset& dataset);
+
+/// The per-capture stages and the solve. Never throws for bad data.
+CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
+
+/// Draws the board region, the markers with their indices and the NaN holes on `image`.
+cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud,
+                        const CaptureResult& result);
+
+}  // namespace gantrycal::pipeline

@@ -1,0 +1,366 @@
+// The pipeline runner: per-capture stages in parallel, then the solve.
+#include <gantrycal/pipeline/runner.h>
+
+#include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/marker_extraction.h>
+#include <gantrycal/filters/marker_interpolation.h>
+
+#include <fmt/format.h>
+
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <mutex>
+#include <regex>
+#include <thread>
+
+namespace gantrycal::pipeline {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+/// "capture 'x' (captures/01_x.pcd): " unless the message names the capture already.
+std::string forCapture(const CaptureSpec& spec, const std::string& message) {
+  if (message.find("capture '" + spec.id + "'") != std::string::npos) return message;
+  return "capture '" + spec.id + "': " + message;
+}
+
+CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig& config, const RunOptions& options) {
+  const CaptureSpec& spec = ds.captures[static_cast<std::size_t>(index)];
+  CaptureResult result;
+  result.index = index;
+  result.id = spec.id;
+  const auto t_capture = Clock::now();
+  auto fail = [&](const std::string& stage, double seconds, int code, const std::string& message) {
+    result.stages.push_back({stage, false, seconds, message});
+    result.ok = false;
+    result.exit_code = code;
+    result.error = forCapture(spec, message);
+    result.seconds = secondsSince(t_capture);
+    return result;
+  };
+
+  // load
+  auto t0 = Clock::now();
+  Capture capture;
+  try {
+    CaptureLoadOptions load;
+    const std::string& units = config.text("load", "cloud_units");
+    load.units = units == "dataset" ? ds.cloud_units : parseCloudUnits(units).value_or(CloudUnits::automatic);
+    load.image_file = spec.image;
+    capture = loadCapture(spec.cloud, load);
+  } catch (const CaptureLoadError& e) {
+    return fail("load", secondsSince(t0), kExitBadInput, e.what());
+  }
+  result.stages.push_back({"load", true, secondsSince(t0), {}});
+  result.width = static_cast<int>(capture.width());
+  result.height = static_cast<int>(capture.height());
+  result.valid_ratio = capture.validRatio();
+  result.depth_min_mm = capture.depth_min_mm;
+  result.depth_max_mm = capture.depth_max_mm;
+  result.image_description = capture.image_description;
+  result.cloud_units = std::string(toString(capture.units)) + (capture.units_decided_automatically ? " (auto)" : "");
+  for (const auto& w : capture.warnings) result.warnings.push_back(forCapture(spec, w));
+
+  auto finish_images = [&]() {
+    if (!options.annotate && !options.thumbnails) return;
+    cv::Mat annotated = annotateCapture(capture.image, *capture.cloud, result);
+    if (options.thumbnails && !annotated.empty()) {
+      cv::Mat small;
+      const double scale = std::min(1.0, options.thumbnail_width_px / static_cast<double>(annotated.cols));
+      cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
+      std::vector<unsigned char> png;
+      if (cv::imencode(".png", small, png)) result.thumbnail_png.assign(png.begin(), png.end());
+    }
+    if (options.annotate) result.annotated = annotated;
+  };
+
+  // segment
+  t0 = Clock::now();
+  BoardSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(capture.cloud);
+  seg.setDistanceThresholdMm(config.number("segment", "distance_threshold_mm"));
+  seg.setMaxIterations(config.integer("segment", "max_iterations"));
+  seg.setMaxDepthJumpMm(config.number("segment", "max_depth_jump_mm"));
+  seg.setMaxPlanes(config.integer("segment", "max_planes"));
+  seg.setMinBoardSizeMm(config.number("segment", "min_board_size_mm"));
+  const BoardSegmentationResult plane = seg.segment();
+  if (!plane) {
+    fail("segment", secondsSince(t0), kExitNotPossible, plane.message);
+    finish_images();
+    return result;
+  }
+  result.stages.push_back({"segment", true, secondsSince(t0), {}});
+  result.plane = plane.plane;
+  result.plane_rms_mm = plane.rms_mm;
+  result.plane_inliers = plane.inliers.indices.size();
+  result.region_polygon = plane.region_polygon;
+
+  // extract
+  t0 = Clock::now();
+  MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setInputCloud(capture.cloud);
+  ext.setInputImage(capture.image);
+  ext.setBoardPattern(toBoardPattern(ds.board));
+  const std::string& polarity = config.text("extract", "polarity");
+  ext.setPolarity(polarity == "dark_on_light"   ? Polarity::dark_on_light
+                  : polarity == "light_on_dark" ? Polarity::light_on_dark
+                                                : Polarity::automatic);
+  ext.setBoardRegion(plane.region_polygon);
+  ext.setRegionMarginPx(config.integer("extract", "region_margin_px"));
+  ext.setCoarseMaxPixels(config.number("extract", "coarse_max_pixels"));
+  ext.setMinCharucoCorners(config.integer("extract", "min_charuco_corners"));
+  ext.setCaptureName(spec.id);
+  auto found = pcl::make_shared<pcl::PointCloud<PointMarker>>();
+  const MarkerExtractionResult extracted = ext.extract(*found);
+  result.markers_expected = extracted.markers_expected;
+  if (!extracted) {
+    fail("extract", secondsSince(t0), kExitNotPossible, extracted.message);
+    finish_images();
+    return result;
+  }
+  result.stages.push_back({"extract", true, secondsSince(t0), {}});
+  result.markers_found = extracted.markers_found;
+  result.polarity = std::string(toString(extracted.polarity));
+
+  // interpolate
+  t0 = Clock::now();
+  MarkerInterpolation<pcl::PointXYZ> interp;
+  interp.setInputCloud(capture.cloud);
+  interp.setInputMarkers(found);
+  interp.setMethod(config.text("interpolate", "method") == "area_ratio" ? InterpolationMethod::area_ratio
+                                                                         : InterpolationMethod::ray_plane);
+  interp.setBoardPlane(plane.plane);
+  interp.setRayRadiusPx(config.number("interpolate", "ray_radius_px"));
+  interp.setMaxRayRadiusPx(config.number("interpolate", "max_ray_radius_px"));
+  interp.setMinRayPoints(config.integer("interpolate", "min_ray_points"));
+  const MarkerInterpolationResult measured = interp.compute(result.markers);
+  result.markers_valid = measured.markers_valid;
+  result.unusable = measured.unusable;
+  if (!measured) {
+    fail("interpolate", secondsSince(t0), kExitNotPossible, measured.message);
+    finish_images();
+    return result;
+  }
+  result.stages.push_back({"interpolate", true, secondsSince(t0), {}});
+  result.ok = true;
+  finish_images();
+  result.seconds = secondsSince(t_capture);
+  return result;
+}
+
+/// A translation-only robot cannot turn the board in the image: the grid axes of every capture
+/// must point the way they do in the first. A board turned or mirrored between captures would
+/// give every marker a wrong index, silently; this says so.
+std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  if (ds.board.pattern == Pattern::charuco) return std::nullopt;  // ids are printed on the board
+  auto axes = [&](const CaptureResult& c, Eigen::Vector2d& along_cols, Eigen::Vector2d& along_rows) {
+    const PointMarker* first = nullptr;
+    const PointMarker* last_col = nullptr;
+    const PointMarker* last_row = nullptr;
+    for (const auto& m : c.markers) {
+      if (m.row == 0 && m.col == 0) first = &m;
+      if (m.row == 0 && m.col == ds.board.cols - 1) last_col = &m;
+      if (m.row == ds.board.rows - 1 && m.col == 0) last_row = &m;
+    }
+    if (!first || !last_col || !last_row) return false;
+    along_cols = {last_col->u - first->u, last_col->v - first->v};
+    along_rows = {last_row->u - first->u, last_row->v - first->v};
+    return along_cols.norm() > 0 && along_rows.norm() > 0;
+  };
+  Eigen::Vector2d c0, r0;
+  if (!axes(captures.front(), c0, r0)) return std::nullopt;
+  const double cross0 = c0.x() * r0.y() - c0.y() * r0.x();
+  for (std::size_t k = 1; k < captures.size(); ++k) {
+    Eigen::Vector2d ck, rk;
+    if (!axes(captures[k], ck, rk)) continue;
+    const double angle = std::acos(std::clamp(c0.normalized().dot(ck.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+    const double crossk = ck.x() * rk.y() - ck.y() * rk.x();
+    if (angle > 15.0 || (cross0 > 0) != (crossk > 0)) {
+      return fmt::format(
+          "capture '{}': the board appears {} relative to capture '{}' (its rows turn by {:.0f} deg); a gantry "
+          "only translates, so the board or the sensor was moved between captures: capture the set again without "
+          "touching the board",
+          captures[k].id, (cross0 > 0) != (crossk > 0) ? "mirrored" : "rotated", captures.front().id, angle);
+    }
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
+BoardPattern toBoardPattern(const Board& board) {
+  switch (board.pattern) {
+    case Pattern::chessboard: return BoardPattern::chessboard(board.rows, board.cols, board.spacing_mm);
+    case Pattern::circles: return BoardPattern::circles(board.rows, board.cols, board.spacing_mm);
+    case Pattern::asymmetric_circles: return BoardPattern::asymmetricCircles(board.rows, board.cols, board.spacing_mm);
+    case Pattern::charuco:
+      return BoardPattern::charuco(board.squares_x, board.squares_y, board.square_mm, board.marker_mm, board.dictionary);
+  }
+  return {};
+}
+
+std::vector<CaptureResult> runCaptureStages(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
+  const int n = static_cast<int>(ds.captures.size());
+  std::vector<CaptureResult> results(static_cast<std::size_t>(n));
+  std::atomic<int> next{0};
+  auto worker = [&]() {
+    for (int i = next++; i < n; i = next++) {
+      try {
+        results[static_cast<std::size_t>(i)] = processCapture(ds, i, config, options);
+      } catch (const std::exception& e) {
+        CaptureResult& r = results[static_cast<std::size_t>(i)];
+        r.index = i;
+        r.id = ds.captures[static_cast<std::size_t>(i)].id;
+        r.ok = false;
+        r.exit_code = kExitBadInput;
+        r.error = forCapture(ds.captures[static_cast<std::size_t>(i)], std::string("could not be processed: ") + e.what());
+      }
+    }
+  };
+  const int threads = std::max(1, std::min(options.threads, n));
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return results;
+}
+
+calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  calib::HandEyeProblem problem;
+  problem.base_R_tool = ds.base_R_tool;
+  for (const auto& c : ds.captures) problem.robot_mm.push_back(c.robot_mm);
+  for (const auto& c : captures) {
+    for (const auto& m : c.markers) {
+      if (!m.valid()) continue;
+      problem.observations.push_back({c.index, m.id, Eigen::Vector3d(m.x, m.y, m.z), static_cast<double>(m.weight)});
+    }
+  }
+  for (const auto& t : ds.contacts) problem.contacts.push_back({t.marker.index(ds.board), t.base_mm});
+  for (const auto& t : ds.checks) problem.checks.push_back({t.marker.index(ds.board), t.base_mm});
+  return problem;
+}
+
+calib::SolveOptions makeSolveOptions(const PipelineConfig& config) {
+  calib::SolveOptions o;
+  o.method = config.text("solve", "method") == "paper" ? calib::Method::paper : calib::Method::procrustes;
+  const std::string& loss = config.text("solve", "loss");
+  o.loss = loss == "tukey" ? calib::RobustLoss::tukey : loss == "none" ? calib::RobustLoss::none : calib::RobustLoss::huber;
+  o.refine = config.flag("solve", "refine");
+  o.accept_best_effort = config.flag("solve", "accept_best_effort");
+  o.compensate_axes = config.flag("solve", "compensate_axes");
+  o.noise.sensor_sigma_mm = config.number("solve", "sensor_sigma_mm");
+  o.noise.robot_sigma_mm = config.number("solve", "robot_sigma_mm");
+  o.noise.contact_sigma_mm = config.number("solve", "contact_sigma_mm");
+  return o;
+}
+
+std::string nameIndices(const std::string& message, const Dataset& ds) {
+  static const std::regex pattern(R"(\b(capture|marker)s? (\d+)\b)");
+  std::string out;
+  auto begin = std::sregex_iterator(message.begin(), message.end(), pattern);
+  std::size_t last = 0;
+  for (auto it = begin; it != std::sregex_iterator(); ++it) {
+    const auto& m = *it;
+    out += message.substr(last, static_cast<std::size_t>(m.position()) - last);
+    const int value = std::stoi(m[2].str());
+    if (m[1] == "capture" && value >= 0 && value < static_cast<int>(ds.captures.size())) {
+      out += "capture '" + ds.captures[static_cast<std::size_t>(value)].id + "'";
+    } else if (m[1] == "marker" && value >= 0 && value < std::max(ds.board.markerCount(), 1)) {
+      out += "marker " + MarkerRef::fromIndex(ds.board, value).toString();
+    } else {
+      out += m.str();
+    }
+    last = static_cast<std::size_t>(m.position() + m.length());
+  }
+  out += message.substr(last);
+  return out;
+}
+
+CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
+  const auto t_total = Clock::now();
+  CalibrationRun run;
+  run.dataset = ds;
+  run.config = config;
+  run.captures = runCaptureStages(ds, config, options);
+  for (const char* stage : {"load", "segment", "extract", "interpolate"}) run.timings_s[stage] = 0.0;
+  for (const auto& c : run.captures) {
+    for (const auto& s : c.stages) run.timings_s[s.stage] += s.seconds;
+    run.warnings.insert(run.warnings.end(), c.warnings.begin(), c.warnings.end());
+  }
+  auto finish = [&](int code, const std::string& error) {
+    run.ok = code == kExitOk;
+    run.exit_code = code;
+    run.error = error;
+    run.timings_s["total"] = secondsSince(t_total);
+    return run;
+  };
+  for (const auto& c : run.captures) {
+    if (!c.ok) return finish(c.exit_code, c.error);
+  }
+  if (auto orientation = checkBoardOrientation(ds, run.captures)) return finish(kExitNotPossible, *orientation);
+
+  const auto t_solve = Clock::now();
+  const calib::HandEyeProblem problem = makeProblem(ds, run.captures);
+  run.solve = calib::solveHandEye(problem, makeSolveOptions(config));
+  run.timings_s["solve"] = secondsSince(t_solve);
+  for (const auto& w : run.solve->warnings) run.warnings.push_back(nameIndices(w, ds));
+  if (!run.solve->ok()) {
+    const int code = run.solve->status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
+    return finish(code, nameIndices(run.solve->message, ds));
+  }
+  if (run.solve->best_effort) {
+    run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
+  }
+  return finish(kExitOk, {});
+}
+
+cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud, const CaptureResult& result) {
+  if (image.empty()) return {};
+  cv::Mat grey = image;
+  if (grey.channels() == 3) cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
+  cv::Mat grey8;
+  if (grey.depth() == CV_8U) {
+    grey8 = grey;
+  } else {
+    cv::normalize(grey, grey8, 0, 255, cv::NORM_MINMAX, CV_8U);
+  }
+  cv::Mat out;
+  cv::cvtColor(grey8, out, cv::COLOR_GRAY2BGR);
+  // NaN holes tinted red.
+  if (static_cast<int>(cloud.width) == out.cols && static_cast<int>(cloud.height) == out.rows) {
+    for (int v = 0; v < out.rows; ++v) {
+      auto* row = out.ptr<cv::Vec3b>(v);
+      for (int u = 0; u < out.cols; ++u) {
+        if (std::isfinite(cloud.at(u, v).z)) continue;
+        row[u] = cv::Vec3b(static_cast<uchar>(row[u][0] / 2), static_cast<uchar>(row[u][1] / 2),
+                           static_cast<uchar>(128 + row[u][2] / 2));
+      }
+    }
+  }
+  const double scale = std::max(1.0, out.cols / 640.0);
+  if (result.region_polygon.size() >= 3) {
+    std::vector<cv::Point> poly;
+    for (const auto& p : result.region_polygon) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+    cv::polylines(out, poly, true, cv::Scalar(0, 200, 0), static_cast<int>(std::ceil(scale)), cv::LINE_AA);
+  }
+  for (const auto& m : result.markers) {
+    if (!std::isfinite(m.u) || !std::isfinite(m.v)) continue;
+    const cv::Point c(cvRound(m.u), cvRound(m.v));
+    const cv::Scalar colour = m.valid() ? cv::Scalar(255, 160, 0) : cv::Scalar(0, 0, 255);
+    cv::circle(out, c, static_cast<int>(4 * scale), colour, static_cast<int>(std::ceil(scale)), cv::LINE_AA);
+    const std::string label = m.row >= 0 ? fmt::format("{},{}", m.row, m.col) : std::to_string(m.id);
+    cv::putText(out, label, c + cv::Point(static_cast<int>(5 * scale), static_cast<int>(-5 * scale)),
+                cv::FONT_HERSHEY_SIMPLEX, 0.35 * scale, colour, 1, cv::LINE_AA);
+  }
+  return out;
+}
+
+}  // namespace gantrycal::pipeline
