@@ -1,0 +1,169 @@
+#pragma once
+// The hand-eye solve of a gantry (translation-only) robot carrying a 3D sensor (eye in hand):
+// tool_T_sensor with its uncertainty and the diagnostics a user needs to trust it.
+//
+//   1. input checks (invalid_input, insufficient_data);
+//   2. units: sensor displacements against robot moves (units_mismatch);
+//   3. rotation: robust weighted Procrustes over every pair of captures (rotation.h), or the
+//      published two-move construction (Method::paper);
+//   4. observability of the rotation for the measured noise (degenerate_motion);
+//   5. gantry axes from >= 3 non-coplanar moves (reported; compensated on request);
+//   6. translation: every contact in every capture where it is seen (translation.h), robust
+//      consensus (no_contact_consensus, unless accept_best_effort);
+//   7. refinement (Ceres) and covariance (refinement.h);
+//   8. residual tables, contacts, checks.
+//
+// The published method (Method::paper) is: jog the gantry from a reference pose (capture 0)
+// through two orthogonal moves (captures 1 and 2); the rotation's axes are the two displacement
+// directions, the third their cross product, orthonormalised; every touched marker gives t by
+// (4) in the reference capture and t is their mean. It is kept for comparison: no consensus,
+// no refinement, no uncertainty.
+#include "gantrycal/calib/diagnostics.h"
+#include "gantrycal/calib/noise.h"
+#include "gantrycal/calib/refinement.h"
+#include "gantrycal/calib/residuals.h"
+#include "gantrycal/calib/robust_loss.h"
+#include "gantrycal/calib/rotation.h"
+#include "gantrycal/calib/translation.h"
+#include "gantrycal/calib/types.h"
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gantrycal::calib {
+
+enum class Method {
+  procrustes,  ///< ours: robust Procrustes + contact consensus + joint refinement
+  paper,       ///< the published two-move method, for comparison
+};
+
+enum class Status {
+  ok,
+  invalid_input,         ///< malformed problem (bad capture index, NaN, duplicate observation...)
+  insufficient_data,     ///< too few captures, shared markers or usable contacts
+  units_mismatch,        ///< sensor and robot disagree on how far the board moved
+  degenerate_motion,     ///< the moves do not determine the rotation (collinear, too short)
+  no_contact_consensus,  ///< the contacts disagree and no set of them agrees
+};
+
+const char* statusName(Status status);
+const char* methodName(Method method);
+
+struct SolveOptions {
+  Method method = Method::procrustes;
+  RobustLoss loss = RobustLoss::huber;
+  /// Robust loss threshold c in sigma (rotation IRLS, refinement); 0: defaultLossThreshold(loss).
+  double loss_threshold_sigma = 0.0;
+  double outlier_threshold_sigma = 5.0;    ///< observations beyond are named outliers
+  double consensus_threshold_sigma = 4.5;  ///< contacts agree within this (translation.h)
+  bool refine = true;                      ///< Ceres refinement (Method::procrustes only)
+  /// false (default): rotation from the displacements, t from the contacts (two-stage); true:
+  /// the joint estimator, where the contacts also pull the rotation (refinement.h explains the
+  /// trade-off; docs/accuracy.md has the figures).
+  bool contacts_inform_rotation = false;
+  /// When the contacts have no consensus: return ok with a best-effort translation (the
+  /// geometric median of the contacts) marked `best_effort`, instead of no_contact_consensus.
+  bool accept_best_effort = false;
+  /// Estimate the gantry's axes (>= 3 non-coplanar moves) and solve in the corrected frame.
+  bool compensate_axes = false;
+  NoiseModel noise;  ///< priors (noise.h)
+  MotionOptions motion;
+  UnitsOptions units;
+  int max_iterations = 50;  ///< IRLS and refinement
+};
+
+/// 1-sigma uncertainty of the result.
+struct Uncertainty {
+  double rotation_deg = 0.0;  ///< RMS rotation angle error, sqrt(trace) of the theta block
+  Eigen::Vector3d rotation_axis_deg = Eigen::Vector3d::Zero();  ///< about tool x, y, z
+  Eigen::Vector3d translation_mm = Eigen::Vector3d::Zero();     ///< tool x, y, z
+  Matrix6d covariance = Matrix6d::Zero();  ///< (theta rad, t mm), see Refinement
+};
+
+/// One contact's row: what it said about t and how it fits the solution.
+struct ContactResult {
+  int contact = 0;  ///< index into HandEyeProblem::contacts
+  int marker = 0;
+  int captures = 0;  ///< captures where its marker is seen (0: unusable)
+  bool inlier = false;
+  Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();  ///< its own estimate (4)
+  /// |its estimate - the consensus t| (or the best-effort t when there is no consensus), mm,
+  /// and in units of the difference's sigma.
+  double disagreement_mm = 0.0;
+  double disagreement_sigma = 0.0;
+  int agrees_with = 0;                  ///< number of other contacts it agrees with
+  double nearest_mm = 0.0;              ///< distance to the nearest other contact's estimate
+  Eigen::Vector3d residual_mm = Eigen::Vector3d::Zero();  ///< predicted - touched base, mm
+  double residual_norm_mm = 0.0;
+};
+
+/// One check's row: measured (touched) vs predicted base position.
+struct CheckResult {
+  int check = 0;  ///< index into HandEyeProblem::checks
+  int marker = 0;
+  int captures = 0;  ///< 0: its marker is seen in no capture (nothing else is set)
+  Eigen::Vector3d measured_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d predicted_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d error_mm = Eigen::Vector3d::Zero();  ///< predicted - measured, per base axis
+  double error_norm_mm = 0.0;
+  /// 1 sigma per base axis of the prediction (solution uncertainty + the marker's own noise),
+  /// and the RMS error expected against a touch (adds the touch's noise).
+  Eigen::Vector3d predicted_sigma_mm = Eigen::Vector3d::Zero();
+  double expected_error_mm = 0.0;
+};
+
+struct SolveResult {
+  Status status = Status::insufficient_data;
+  std::string message;  ///< on failure: what is wrong and what to do; names captures/markers
+  Method method = Method::procrustes;
+
+  /// tool_T_sensor: p_tool = tool_R_sensor * p_sensor + tool_t_sensor_mm. The rotation is set
+  /// from step 3 on (also on degenerate_motion and no_contact_consensus); the translation only
+  /// when status is ok.
+  Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();
+  Eigen::Isometry3d tool_T_sensor() const;
+
+  std::optional<Uncertainty> uncertainty;  ///< Method::procrustes with status ok
+  bool refined = false;
+  bool best_effort = false;            ///< t is a best effort without consensus (see options)
+  bool translation_redundant = false;  ///< false: t rests on one contact
+  bool axes_compensated = false;       ///< the result is in the axes-corrected base frame
+
+  // Diagnostics before solving
+  UnitsCheck units;
+  MotionDiagnostics motion;
+  std::optional<AxisDiagnostics> axes;  ///< when the moves span three directions
+  NoiseReport noise;
+
+  // Rotation fit
+  std::vector<ObservationOutlier> outlier_observations;
+  std::vector<int> outlier_markers;
+  std::vector<int> outlier_captures;
+  DisplacementResiduals displacement;  ///< per capture pair and per marker, final rotation
+  std::vector<Eigen::Vector3d> robot_correction_mm;  ///< refinement's d_k (empty otherwise)
+
+  // Translation
+  std::vector<ContactResult> contacts;  ///< one row per contact, in input order
+  std::vector<int> outlier_contacts;    ///< contact indices outside the consensus
+  Eigen::MatrixXd contact_distance_mm;  ///< pairwise |t_c - t_d| of the usable contacts
+
+  // Checks
+  std::vector<CheckResult> checks;  ///< one row per check, in input order
+  double check_mean_mm = 0.0;       ///< over the checks whose marker is seen
+  double check_max_mm = 0.0;
+  double check_expected_mm = 0.0;   ///< mean of the checks' expected_error_mm
+
+  std::vector<std::string> warnings;
+
+  bool ok() const { return status == Status::ok; }
+};
+
+/// Solves `problem`. Never throws on bad data: every failure is a status with a message.
+SolveResult solveHandEye(const HandEyeProblem& problem, const SolveOptions& options = {});
+
+}  // namespace gantrycal::calib

@@ -1,0 +1,89 @@
+#pragma once
+// Internal: the residual terms of the joint model (refinement.h) and its normal equations,
+// shared by the Ceres refinement, the covariance and the observability check.
+#include "gantrycal/calib/noise.h"
+#include "gantrycal/calib/observation_index.h"
+#include "gantrycal/calib/robust_loss.h"
+#include "gantrycal/calib/types.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <utility>
+#include <vector>
+
+namespace gantrycal::calib::detail {
+
+inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d m;
+  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
+  return m;
+}
+
+/// Pair (j, a, b): whitened residual k (B R dp + dr + d_b - d_a), cost (1/2) scale rho(|r|^2).
+struct PairTerm {
+  int capture_a = 0;
+  int capture_b = 0;
+  Eigen::Vector3d sensor_delta = Eigen::Vector3d::Zero();  ///< p_b - p_a
+  Eigen::Vector3d robot_delta = Eigen::Vector3d::Zero();   ///< robot_b - robot_a
+  double inv_sigma = 1.0;  ///< k = 1 / (sensor sigma sqrt(1/w_a + 1/w_b))
+  double scale = 1.0;      ///< (w_a + w_b) / W_j: turns the pair sum into (3)
+};
+
+/// Contact c: whitened residual (B (R p_mean + t) + robot_mean + sum_k alpha_k d_k - q) / s.
+struct ContactTerm {
+  int contact = 0;
+  Eigen::Vector3d sensor_mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d robot_mean = Eigen::Vector3d::Zero();
+  Eigen::Vector3d base_q = Eigen::Vector3d::Zero();
+  std::vector<std::pair<int, double>> capture_weights;  ///< (k, alpha_k = w_k / W)
+  double inv_sigma = 1.0;
+};
+
+std::vector<PairTerm> buildPairTerms(const HandEyeProblem& problem, const ObservationIndex& index,
+                                     const std::vector<char>& use, double sensor_sigma_mm);
+
+std::vector<ContactTerm> buildContactTerms(const HandEyeProblem& problem,
+                                           const ObservationIndex& index,
+                                           const std::vector<char>& use,
+                                           const std::vector<int>& contacts,
+                                           const NoiseModel& noise);
+
+/// Captures that appear in any term (they get a robot-error unknown d_k).
+std::vector<char> capturesInTerms(int captures, const std::vector<PairTerm>& pairs,
+                                  const std::vector<ContactTerm>& contacts);
+
+/// Gauss-Newton normal matrix over x = (theta[3], t[3] if with_translation, d_k[3] for every
+/// capture in `active`, in capture order), robust weights rho'(s) at the given state.
+Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs,
+                             const std::vector<ContactTerm>& contacts,
+                             const std::vector<char>& active, const Eigen::Matrix3d& base_R_tool,
+                             const Eigen::Matrix3d& tool_R_sensor,
+                             const Eigen::Vector3d& tool_t_sensor,
+                             const std::vector<Eigen::Vector3d>& robot_correction,
+                             double robot_sigma_mm, bool with_translation, RobustLoss loss,
+                             double loss_threshold_sigma);
+
+/// Covariance of (theta, t) of the two-stage estimator: (theta, d) from pairs and priors (normal
+/// matrix H1), then t by weighted least squares over the contacts with theta, d fixed (H2).
+/// Linearised, e_t = -H2^-1 J_t^T r_C - L e_x with L = H2^-1 J_t^T J_x, and the contact
+/// residuals independent of the pair residuals (a marker's mean is independent of its
+/// deviations), so Cov(t) = H2^-1 + L Cov(x) L^T and Cov(theta, t) = -Cov(x)_theta L^T.
+std::optional<Eigen::Matrix<double, 6, 6>> separableCovariance(
+    const std::vector<PairTerm>& pairs, const std::vector<ContactTerm>& contacts,
+    const std::vector<char>& active, const Eigen::Matrix3d& base_R_tool,
+    const Eigen::Matrix3d& tool_R_sensor, const Eigen::Vector3d& tool_t_sensor,
+    const std::vector<Eigen::Vector3d>& robot_correction, double robot_sigma_mm, RobustLoss loss,
+    double loss_threshold_sigma);
+
+/// t minimising the contacts' whitened residuals for fixed rotation and robot corrections.
+Eigen::Vector3d contactTranslation(const std::vector<ContactTerm>& contacts,
+                                   const Eigen::Matrix3d& base_R_tool,
+                                   const Eigen::Matrix3d& tool_R_sensor,
+                                   const std::vector<Eigen::Vector3d>& robot_correction);
+
+/// The leading `size` x `size` block of the inverse of a symmetric positive semi-definite
+/// matrix, nullopt when that block is not determined (singular Schur complement).
+std::optional<Eigen::MatrixXd> marginalCovariance(const Eigen::MatrixXd& normal, int size);
+
+}  // namespace gantrycal::calib::detail

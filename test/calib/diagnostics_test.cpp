@@ -1,0 +1,244 @@
+// Diagnostics before solving: input checks, units, observability of the rotation, gantry axes.
+#include "gantrycal/calib/hand_eye.h"
+#include "gantrycal/calib/synthetic.h"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+using namespace gantrycal::calib;
+
+namespace {
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+SyntheticScene withMoves(SyntheticScene scene, const std::vector<Eigen::Vector3d>& moves) {
+  const Eigen::Vector3d reference = scene.robot_mm[0];
+  scene.robot_mm = {reference};
+  for (const auto& m : moves) scene.robot_mm.push_back(reference + m);
+  return scene;
+}
+
+}  // namespace
+
+TEST_CASE("collinear moves are degenerate motion that names a perpendicular move to add", "[calib][diagnostics]") {
+  const SyntheticScene scene = withMoves(goodCellScene(), {{60, 0, 0}, {120, 0, 0}});
+  const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 1));
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.problem == MotionProblem::collinear);
+  CHECK(r.motion.rank == 1);
+  CHECK(r.motion.condition > 50.0);
+  CHECK(contains(r.message, "collinear"));
+  CHECK(contains(r.message, "fewer than 2 directions"));
+  CHECK(contains(r.message, "from capture 0"));
+  // The move to add: across base X (the most orthogonal base axis is Y or Z), 120 mm long.
+  CHECK(std::abs(r.motion.suggested_direction.x()) < 1e-12);
+  CHECK(r.motion.suggested_move_mm >= 120.0);
+  CHECK((r.motion.suggested_robot_mm - (scene.robot_mm[0] + r.motion.suggested_move_mm * r.motion.suggested_direction)).norm() < 1e-9);
+}
+
+TEST_CASE("two captures at the same position leave fewer than 2 directions", "[calib][diagnostics]") {
+  const SyntheticScene scene = withMoves(goodCellScene(), {{0, 60, 0}, {0, 60, 0}});
+  const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 2));
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.problem == MotionProblem::collinear);
+  CHECK(contains(r.message, "base Y"));
+  CHECK(r.motion.suggested_direction.y() == 0.0);
+}
+
+TEST_CASE("a robot that does not move is degenerate motion", "[calib][diagnostics]") {
+  const SyntheticScene scene = withMoves(goodCellScene(), {{0, 0, 0}, {0, 0, 0}});
+  const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 3));
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.problem == MotionProblem::no_motion);
+  CHECK(contains(r.message, "did not move"));
+  CHECK(r.units.verdict == UnitsVerdict::not_checked);
+}
+
+TEST_CASE("moves too short for the noise are degenerate motion; longer moves or less noise fix it", "[calib][diagnostics]") {
+  // 2 mm moves with 0.01 mm noise: the rotation would be known to ~0.3 deg.
+  const SyntheticScene short_moves = withMoves(goodCellScene(), {{2, 0, 0}, {0, 2, 0}});
+  const SolveResult r = solveHandEye(makeSyntheticProblem(short_moves, 4));
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.problem == MotionProblem::too_short);
+  CHECK(r.motion.rotation_sigma_deg > 0.1);
+  CHECK(contains(r.message, "too short for the measured noise"));
+  CHECK(r.motion.suggested_move_mm > 2.0);
+
+  // The same moves with a cell 100x quieter are enough.
+  SyntheticScene quiet = short_moves;
+  quiet.sensor_sigma_mm = quiet.robot_sigma_mm = 1e-4;
+  quiet.contact_sigma_mm = 3e-4;
+  SolveOptions options;
+  options.noise = {1e-4, 1e-4, 3e-4};
+  const SolveResult ok = solveHandEye(makeSyntheticProblem(quiet, 4), options);
+  INFO(ok.message);
+  CHECK(ok.ok());
+}
+
+TEST_CASE("the noise that makes moves too short is the measured one, not only the prior", "[calib][diagnostics]") {
+  // 20 mm moves: fine for a 0.01 mm sensor, too short for a 0.5 mm one, even with priors of 0.01.
+  const SyntheticScene good = withMoves(goodCellScene(), {{20, 0, 0}, {0, 20, 0}});
+  CHECK(solveHandEye(makeSyntheticProblem(good, 5)).ok());
+  SyntheticScene noisy = good;
+  noisy.sensor_sigma_mm = 0.5;
+  const SolveResult r = solveHandEye(makeSyntheticProblem(noisy, 5));
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.problem == MotionProblem::too_short);
+  CHECK(r.noise.sensor.measured_mm == Approx(0.5).epsilon(0.1));
+  CHECK(r.noise.sensor.used_mm == Approx(r.noise.sensor.measured_mm));
+}
+
+TEST_CASE("clouds in metres are a units mismatch that says how to set them", "[calib][diagnostics][units]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 6);
+  for (auto& o : problem.observations) o.sensor_mm *= 0.001;
+  const SolveResult r = solveHandEye(problem);
+  INFO(r.message);
+  CHECK(r.status == Status::units_mismatch);
+  CHECK(r.units.verdict == UnitsVerdict::cloud_in_metres);
+  CHECK(r.units.sensor_to_robot == Approx(0.001).epsilon(0.01));
+  CHECK(contains(r.message, "look like metres"));
+  CHECK(contains(r.message, "cloud_units: m"));
+}
+
+TEST_CASE("sensor displacements 1000x the robot's say mm read as metres or a robot in metres", "[calib][diagnostics][units]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 7);
+  HandEyeProblem robot_in_metres = problem;
+  for (auto& o : problem.observations) o.sensor_mm *= 1000.0;
+  for (auto& r : robot_in_metres.robot_mm) r *= 0.001;
+  for (const HandEyeProblem& p : {problem, robot_in_metres}) {
+    const SolveResult r = solveHandEye(p);
+    INFO(r.message);
+    CHECK(r.status == Status::units_mismatch);
+    CHECK(r.units.verdict == UnitsVerdict::cloud_in_millimetres_or_robot_in_metres);
+    CHECK(contains(r.message, "cloud_units: mm"));
+    CHECK(contains(r.message, "robot positions are in metres"));
+  }
+}
+
+TEST_CASE("a small scale difference is a warning, a large one a mismatch", "[calib][diagnostics][units]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 8);
+  HandEyeProblem warn = problem, bad = problem;
+  for (auto& o : warn.observations) o.sensor_mm *= 1.03;
+  for (auto& o : bad.observations) o.sensor_mm *= 25.4;
+  const SolveResult w = solveHandEye(warn);
+  CHECK(w.units.verdict == UnitsVerdict::scale_warning);
+  CHECK(w.units.ok);
+  const SolveResult b = solveHandEye(bad);
+  CHECK(b.status == Status::units_mismatch);
+  CHECK(b.units.verdict == UnitsVerdict::mismatch);
+}
+
+TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar moves and compensated",
+          "[calib][diagnostics][axes]") {
+  SyntheticScene scene = withMoves(goodCellScene(), {{80, 0, 0}, {0, 80, 0}, {0, 0, 80}, {-80, 0, 40}, {0, -80, -40}, {60, 60, 0}});
+  const double rad = 3.14159265358979 / 180.0;
+  // X +500 ppm, Y -300 ppm, Z +200 ppm; Y 0.02 deg off square to X, Z 0.03 deg to X and 0.01 to Y.
+  scene.gantry_axes << 1.0005, std::sin(0.02 * rad) * 0.9997, std::sin(0.03 * rad) * 1.0002,
+                       0.0, std::cos(0.02 * rad) * 0.9997, std::sin(0.01 * rad) * 1.0002,
+                       0.0, 0.0, 1.0002;
+  scene.gantry_axes(2, 2) = std::sqrt(1.0002 * 1.0002 - std::pow(scene.gantry_axes(0, 2), 2) - std::pow(scene.gantry_axes(1, 2), 2));
+  scene.sensor_sigma_mm = scene.robot_sigma_mm = 0.001;
+  scene.contact_sigma_mm = 0.003;
+  SolveOptions options;
+  options.noise = {0.001, 0.001, 0.003};
+  const HandEyeProblem problem = makeSyntheticProblem(scene, 9);
+
+  // Uncompensated, the axis errors (up to 0.04 mm over these moves) make the 0.003 mm touches
+  // disagree: no consensus, but the axes are estimated and reported.
+  const SolveResult plain_strict = solveHandEye(problem, options);
+  CHECK(plain_strict.status == Status::no_contact_consensus);
+  CHECK(plain_strict.axes.has_value());
+  options.accept_best_effort = true;
+  const SolveResult plain = solveHandEye(problem, options);
+  INFO(plain.message);
+  REQUIRE(plain.ok());
+  REQUIRE(plain.axes.has_value());
+  const AxisDiagnostics& a = *plain.axes;
+  CHECK(a.scale_error_ppm.x() == Approx(500).margin(30));
+  CHECK(a.scale_error_ppm.y() == Approx(-300).margin(30));
+  CHECK(a.scale_error_ppm.z() == Approx(200).margin(30));
+  // angle(X, Y) - 90 = -0.02 deg (Y leans towards X), and so on.
+  CHECK(a.squareness_deg(0) == Approx(-0.02).margin(0.003));
+  CHECK(a.squareness_deg(1) == Approx(-0.03).margin(0.003));
+  CHECK(a.squareness_deg(2) == Approx(-0.01).margin(0.003));
+  CHECK((a.true_from_commanded - scene.gantry_axes).cwiseAbs().maxCoeff() < 5e-5);
+  bool warned = false;
+  for (const auto& w : plain.warnings) warned |= contains(w, "gantry axes");
+  CHECK(warned);
+
+  options.compensate_axes = true;
+  options.accept_best_effort = false;
+  const SolveResult fixed = solveHandEye(problem, options);
+  INFO(fixed.message);
+  REQUIRE(fixed.ok());
+  CHECK(fixed.axes_compensated);
+  CHECK_FALSE(fixed.best_effort);
+  CHECK(fixed.check_mean_mm < 0.5 * plain.check_mean_mm);
+  CHECK(rotationErrorDeg(fixed.tool_R_sensor, scene.tool_R_sensor) < 0.002);
+  CHECK((fixed.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 0.02);
+}
+
+TEST_CASE("axes are not estimated from coplanar moves", "[calib][diagnostics][axes]") {
+  SolveOptions options;
+  options.compensate_axes = true;
+  const SolveResult r = solveHandEye(makeSyntheticProblem(goodCellScene(5), 10), options);
+  REQUIRE(r.ok());
+  CHECK_FALSE(r.axes.has_value());
+  CHECK_FALSE(r.axes_compensated);
+  bool said = false;
+  for (const auto& w : r.warnings) said |= contains(w, "do not span three directions");
+  CHECK(said);
+}
+
+TEST_CASE("too few captures, shared markers or contacts are insufficient data", "[calib][diagnostics]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 11);
+  HandEyeProblem two = problem;
+  two.robot_mm.resize(2);
+  two.observations.erase(std::remove_if(two.observations.begin(), two.observations.end(),
+                                        [](const MarkerObservation& o) { return o.capture >= 2; }),
+                         two.observations.end());
+  const SolveResult r2 = solveHandEye(two);
+  CHECK(r2.status == Status::insufficient_data);
+  CHECK(contains(r2.message, "at least 3 captures"));
+
+  HandEyeProblem lonely = problem;  // capture 2 sees other markers than 0 and 1
+  for (auto& o : lonely.observations) {
+    if (o.capture == 2) o.marker += 1000;
+  }
+  const SolveResult rl = solveHandEye(lonely);
+  CHECK(rl.status == Status::insufficient_data);
+  CHECK(contains(rl.message, "no marker of capture 2 is seen in another capture"));
+
+  HandEyeProblem no_contacts = problem;
+  no_contacts.contacts.clear();
+  CHECK(solveHandEye(no_contacts).status == Status::insufficient_data);
+}
+
+TEST_CASE("malformed problems are invalid input, never a crash", "[calib][diagnostics]") {
+  const HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 12);
+  HandEyeProblem bad_capture = problem, nan = problem, duplicate = problem, bad_weight = problem,
+                 bad_tool = problem;
+  bad_capture.observations[5].capture = 7;
+  nan.observations[3].sensor_mm.x() = std::numeric_limits<double>::quiet_NaN();
+  duplicate.observations.push_back(duplicate.observations[0]);
+  bad_weight.observations[1].weight = 0.0;
+  bad_tool.base_R_tool(0, 0) = 2.0;
+  for (const HandEyeProblem& p : {bad_capture, nan, duplicate, bad_weight, bad_tool}) {
+    const SolveResult r = solveHandEye(p);
+    INFO(r.message);
+    CHECK(r.status == Status::invalid_input);
+    CHECK_FALSE(r.message.empty());
+  }
+  CHECK(contains(solveHandEye(duplicate).message, "observed twice in capture 0"));
+  CHECK(solveHandEye(HandEyeProblem{}).status == Status::insufficient_data);
+}
