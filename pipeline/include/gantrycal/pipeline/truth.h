@@ -1,0 +1,142 @@
+#pragma once
+// The ground truth of a simulated dataset: `truth.yaml` beside `dataset.yaml`
+// (format gantrycal-truth/1, docs/simulator.md). `gantrycal calibrate` never reads it; tests and
+// regression runs compare a calibration against it.
+//
+// Pixel convention: the centre of pixel (u, v) is at the integer coordinates (u, v); u is the
+// column (grows rightwards, sensor +x), v the row (grows downwards, sensor +y). The pixel covers
+// [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5]. This is OpenCV's convention (cv::projectPoints).
+#include <gantrycal/pipeline/dataset.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace gantrycal::pipeline {
+
+/// Pinhole camera with two radial distortion terms (OpenCV's model without tangential terms):
+/// x = X / Z, y = Y / Z, d = 1 + k1 r^2 + k2 r^4 (r^2 = x^2 + y^2), u = fx x d + cx, v = fy y d + cy.
+struct SensorIntrinsics {
+  int width_px = 0;
+  int height_px = 0;
+  double fx_px = 0.0;
+  double fy_px = 0.0;
+  double cx_px = 0.0;
+  double cy_px = 0.0;
+  double k1 = 0.0;
+  double k2 = 0.0;
+};
+
+/// Projects a point of the sensor frame (mm, Z > 0) to the image (px, pixel centres at integers).
+Eigen::Vector2d projectToImage(const SensorIntrinsics& intrinsics, const Eigen::Vector3d& p_sensor_mm);
+
+/// The ray through image point (u, v): the direction (x, y, 1) in the sensor frame, undistorted
+/// (Newton iterations on the radial model; exact inverse of projectToImage within 1e-12).
+Eigen::Vector3d backProject(const SensorIntrinsics& intrinsics, double u_px, double v_px);
+
+/// One marker as seen in one capture.
+struct TruthMarkerView {
+  MarkerRef marker;
+  Eigen::Vector3d sensor_mm = Eigen::Vector3d::Zero();  ///< true position in the sensor frame
+  Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();      ///< true projection (pixel convention above)
+  bool in_image = true;  ///< projection inside the image
+  bool in_hole = false;  ///< the pixel nearest to uv_px lies in a NaN hole blob of the cloud
+};
+
+/// A NaN blob cut into one capture's cloud.
+struct TruthHole {
+  Eigen::Vector2d center_px = Eigen::Vector2d::Zero();
+  double radius_px = 0.0;
+  bool on_marker = false;  ///< placed over a marker on purpose
+};
+
+struct TruthCapture {
+  std::string id;
+  Eigen::Vector3d robot_reported_mm = Eigen::Vector3d::Zero();  ///< as written in dataset.yaml
+  Eigen::Vector3d robot_true_mm = Eigen::Vector3d::Zero();  ///< where the TCP really was (base)
+  std::vector<TruthMarkerView> markers;  ///< every marker of the board, in index order
+  std::vector<TruthHole> holes;
+};
+
+/// A marker touched with the TCP (a contact or a check).
+struct TruthTouch {
+  MarkerRef marker;
+  Eigen::Vector3d base_true_mm = Eigen::Vector3d::Zero();      ///< the marker's true position
+  Eigen::Vector3d base_reported_mm = Eigen::Vector3d::Zero();  ///< as written in dataset.yaml
+  Eigen::Vector3d noise_mm = Eigen::Vector3d::Zero();          ///< contact noise drawn
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();         ///< injected offset (interference)
+};
+
+/// An object standing on the table.
+struct TruthClutter {
+  std::string shape;  ///< "box" or "cylinder"
+  Eigen::Vector2d center_mm = Eigen::Vector2d::Zero();  ///< base x, y of its axis
+  Eigen::Vector2d size_mm = Eigen::Vector2d::Zero();    ///< box: x and y extent; cylinder: diameter twice
+  double height_mm = 0.0;                                ///< above the table
+  double rotation_deg = 0.0;                             ///< about base Z (boxes)
+};
+
+/// The noise and imperfection settings the data was made with.
+struct TruthNoise {
+  double depth_noise_mm = 0.0;           ///< 1 sigma along the viewing ray, on light print
+  double dark_depth_noise_factor = 1.0;  ///< sigma multiplier on dark print
+  double dropout_fraction = 0.0;
+  double dark_dropout_fraction = 0.0;
+  int holes_per_capture = 0;
+  int holes_on_markers_per_capture = 0;
+  double hole_radius_px = 0.0;
+  double flying_pixel_fraction = 0.0;
+  double image_noise_dn = 0.0;  ///< 1 sigma, 8-bit grey levels
+  double blur_sigma_px = 0.0;
+  double vignetting = 0.0;
+  int supersample = 1;
+  double robot_noise_mm = 0.0;
+  double contact_noise_mm = 0.0;
+  Eigen::Vector3d gantry_scale_error_ppm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d gantry_nonorthogonality_deg = Eigen::Vector3d::Zero();  ///< xy, xz, yz
+};
+
+struct Truth {
+  std::string command;     ///< the exact command line that made the dataset
+  std::uint64_t seed = 0;
+  /// p_tool = tool_R_sensor * p_sensor + tool_t_sensor_mm.
+  Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
+  /// Physical TCP position = gantry_matrix * reported position (+ robot noise); identity when the
+  /// gantry's axes are perfect.
+  Eigen::Matrix3d gantry_matrix = Eigen::Matrix3d::Identity();
+  SensorIntrinsics intrinsics;
+  Board board;
+  std::string print = "dark_on_light";  ///< dark_on_light | light_on_dark
+  double table_z_mm = 0.0;              ///< base z of the table top
+  double board_top_z_mm = 0.0;          ///< base z of the board's printed top surface
+  double board_thickness_mm = 0.0;
+  double board_rotation_deg = 0.0;      ///< in-plane rotation of the board about base Z
+  double circle_diameter_mm = 0.0;      ///< circle grids only
+  std::vector<std::pair<MarkerRef, Eigen::Vector3d>> markers_base_mm;  ///< every marker, index order
+  std::vector<TruthCapture> captures;
+  std::vector<TruthTouch> contacts;
+  std::vector<TruthTouch> checks;
+  std::vector<TruthClutter> clutter;
+  TruthNoise noise;
+};
+
+/// truth.yaml that cannot be read; the message names the file and the key at fault.
+class TruthError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Writes `truth` as `file` (format gantrycal-truth/1).
+void saveTruth(const Truth& truth, const std::filesystem::path& file);
+
+/// Reads a truth.yaml (or the folder holding one); throws TruthError.
+Truth loadTruth(const std::filesystem::path& path);
+
+}  // namespace gantrycal::pipeline
