@@ -1,0 +1,134 @@
+#pragma once
+// Stage 1 of a capture: find the calibration board's plane in an organized cloud.
+//
+// The seed paper fits the board plane to the board's points before interpolating markers; we
+// make that fit robust: PCL's sample consensus (RANSAC, plane model) on the valid, non-flying
+// points, a least-squares (PCA) refit on its inliers, and the board chosen among up to
+// max_planes planar segments (the one in front of the others that is large enough), so a table, a
+// wall or clutter does not capture the fit. A board raised above a table and a sheet lying on
+// it both work (the latter yields the table plane, which is the board's plane).
+//
+// Usage (as PCL's SACSegmentation):
+//   gantrycal::BoardSegmentation<pcl::PointXYZ> seg;
+//   seg.setInputCloud(cloud);              // organized, mm, NaN invalid
+//   seg.setDistanceThresholdMm(1.0);
+//   const auto result = seg.segment();
+//   if (!result) { /* result.message says what failed */ }
+#include <pcl/pcl_base.h>
+#include <pcl/PointIndices.h>
+#include <pcl/point_cloud.h>
+
+#include <Eigen/Core>
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include <cstddef>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace gantrycal {
+
+/// A plane in the sensor frame: normal . p + offset_mm = 0 for points p on it (mm). The unit
+/// normal points towards the sensor's origin, so offset_mm > 0 is the origin's distance to it.
+struct BoardPlane {
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();
+  double offset_mm = 0.0;
+
+  /// Signed distance of p to the plane, mm (positive on the sensor's side).
+  double signedDistanceMm(const Eigen::Vector3d& p) const { return normal.dot(p) + offset_mm; }
+  /// (a, b, c, d) as in pcl::ModelCoefficients of a SACMODEL_PLANE.
+  Eigen::Vector4d coefficients() const { return {normal.x(), normal.y(), normal.z(), offset_mm}; }
+};
+
+struct BoardSegmentationResult {
+  bool ok = false;
+  std::string message;  ///< empty when ok; otherwise what failed and what to do
+
+  BoardPlane plane;
+  /// The board's points: indices into the original organized grid (index = row * width + col).
+  pcl::PointIndices inliers;
+  double rms_mm = 0.0;  ///< RMS distance of the inliers to the fitted plane
+  /// Board region in the image: CV_8UC1, height x width of the cloud, 255 inside (the filled
+  /// convex hull of the board's points), and that hull as a polygon (px, x = column, y = row).
+  cv::Mat region_mask;
+  std::vector<cv::Point2f> region_polygon;
+  std::size_t candidate_points = 0;  ///< valid, non-flying points the search started from
+  int planes_examined = 0;
+
+  explicit operator bool() const { return ok; }
+};
+
+template <typename PointT>
+class BoardSegmentation : public pcl::PCLBase<PointT> {
+ public:
+  using Ptr = std::shared_ptr<BoardSegmentation<PointT>>;
+  using ConstPtr = std::shared_ptr<const BoardSegmentation<PointT>>;
+  using PointCloud = pcl::PointCloud<PointT>;
+  using PointCloudConstPtr = typename PointCloud::ConstPtr;
+
+  BoardSegmentation() = default;
+
+  const std::string& getClassName() const { return class_name_; }
+
+  /// RANSAC inlier band and the band of the refit, mm (default 1.0). A few sigma of the depth
+  /// noise: larger lets flying pixels in, smaller drops good points of a noisy sensor.
+  void setDistanceThresholdMm(double threshold_mm) { threshold_mm_ = threshold_mm; }
+  double getDistanceThresholdMm() const { return threshold_mm_; }
+
+  /// RANSAC iterations per plane (default 1000; RANSAC stops earlier once confident).
+  void setMaxIterations(int iterations) { max_iterations_ = iterations; }
+  int getMaxIterations() const { return max_iterations_; }
+
+  /// Points whose depth differs from a 4-neighbour by more than this are flying pixels (mixed
+  /// depth at an edge) and are left out, mm (default 5.0; <= 0 disables the test).
+  void setMaxDepthJumpMm(double jump_mm) { max_depth_jump_mm_ = jump_mm; }
+  double getMaxDepthJumpMm() const { return max_depth_jump_mm_; }
+
+  /// Planar segments examined before choosing the board (default 3).
+  void setMaxPlanes(int planes) { max_planes_ = planes; }
+  int getMaxPlanes() const { return max_planes_; }
+
+  /// A plane segment with fewer points is not the board (default 500).
+  void setMinInliers(std::size_t points) { min_inliers_ = points; }
+  std::size_t getMinInliers() const { return min_inliers_; }
+
+  /// The board's smaller side is at least this long, mm (default 0: any size). Set it from the
+  /// board (e.g. 0.8 x the marker grid's smaller extent) to keep small planar clutter out.
+  void setMinBoardSizeMm(double size_mm) { min_board_size_mm_ = size_mm; }
+  double getMinBoardSizeMm() const { return min_board_size_mm_; }
+
+  /// Cell of the grid on which inliers are grouped into connected regions, px (default 8):
+  /// holes and gaps narrower than a cell do not split the board.
+  void setRegionCellPx(int cell_px) { region_cell_px_ = cell_px; }
+  int getRegionCellPx() const { return region_cell_px_; }
+
+  /// RANSAC samples from at most this many points, spread evenly over the candidates (default
+  /// 40000); the inliers and the refit always use all of them.
+  void setMaxSamplePoints(std::size_t points) { max_sample_points_ = points; }
+  std::size_t getMaxSamplePoints() const { return max_sample_points_; }
+
+  /// Finds the board. Never throws for bad data; result.ok says whether it worked.
+  BoardSegmentationResult segment();
+
+ protected:
+  using pcl::PCLBase<PointT>::input_;
+  using pcl::PCLBase<PointT>::indices_;
+
+  /// PCLBase::initCompute, and refuses an unorganized or empty cloud (message in error_).
+  bool initCompute();
+  BoardSegmentationResult segmentImpl();
+
+  std::string class_name_ = "BoardSegmentation";
+  std::string error_;
+  double threshold_mm_ = 1.0;
+  int max_iterations_ = 1000;
+  double max_depth_jump_mm_ = 5.0;
+  int max_planes_ = 3;
+  std::size_t min_inliers_ = 500;
+  double min_board_size_mm_ = 0.0;
+  int region_cell_px_ = 8;
+  std::size_t max_sample_points_ = 40000;
+};
+
+}  // namespace gantrycal

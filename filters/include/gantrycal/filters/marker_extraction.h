@@ -1,0 +1,143 @@
+#pragma once
+// Stage 2 of a capture: find the board's markers in the capture's image, at sub-pixel precision,
+// in the canonical order of docs/dataset-format.md.
+//
+// Chessboard corners (OpenCV's detector, refined by cornerSubPix), symmetric and asymmetric
+// circle grids (OpenCV's grid finder, refined by our perspective-correct centroid: each circle's
+// intensity centroid is taken on the board plane, through a local board->image homography, so
+// it is the image of the circle's centre and not the centre of its image ellipse), ChArUco
+// (OpenCV's aruco). Both print polarities are tried when setPolarity is `automatic`. On large
+// images the detector runs on a coarse (downscaled) copy and the refinement at full resolution.
+//
+// Usage:
+//   gantrycal::MarkerExtraction<pcl::PointXYZ> ext;
+//   ext.setInputCloud(cloud);                      // the organized cloud the image belongs to
+//   ext.setInputImage(image);                      // CV_8UC1/CV_16UC1/CV_8UC3/CV_16UC3/CV_32FC1
+//   ext.setBoardPattern(gantrycal::BoardPattern::chessboard(7, 9, 15.0));
+//   ext.setBoardRegion(segmentation_result.region_polygon);   // optional, speeds it up
+//   pcl::PointCloud<gantrycal::PointMarker> markers;           // u v row col id, x y z NaN
+//   const auto result = ext.extract(markers);
+#include <gantrycal/filters/board_pattern.h>
+#include <gantrycal/filters/marker_point.h>
+
+#include <pcl/pcl_base.h>
+#include <pcl/point_cloud.h>
+
+#include <opencv2/core/mat.hpp>
+#include <opencv2/core/types.hpp>
+
+#include <memory>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gantrycal {
+
+enum class Polarity { automatic, dark_on_light, light_on_dark };
+std::string_view toString(Polarity polarity);
+
+struct MarkerExtractionResult {
+  bool ok = false;
+  std::string message;  ///< empty when ok; otherwise what failed (naming the capture) and what to do
+
+  int markers_found = 0;
+  int markers_expected = 0;     ///< BoardPattern::markerCount()
+  Polarity polarity = Polarity::automatic;  ///< the print polarity the markers were found with
+  int row_shift_sign = +1;      ///< asymmetric grids: odd rows shifted by +/- spacing/2 along +u
+  int coarse_factor = 1;        ///< the detector ran on the image downscaled by this factor
+  /// RMS distance of the markers to a homography of the board model, px (grids; lens
+  /// distortion and detection errors show here).
+  double homography_rms_px = 0.0;
+
+  explicit operator bool() const { return ok; }
+};
+
+namespace detail {
+/// Marker detection on an image, independent of the point type (implemented in the library).
+struct ExtractionSettings {
+  BoardPattern board;
+  Polarity polarity = Polarity::automatic;
+  cv::Rect roi;                 ///< search area, px (empty: the whole image)
+  double coarse_max_pixels = 1.6e6;
+  int min_charuco_corners = 1;
+  std::string label;            ///< "MarkerExtraction (capture 'x')" for messages
+};
+struct DetectedMarker {
+  double u = 0, v = 0;
+  int row = -1, col = -1, id = -1;
+};
+MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSettings& settings,
+                                     std::vector<DetectedMarker>& markers);
+}  // namespace detail
+
+template <typename PointT>
+class MarkerExtraction : public pcl::PCLBase<PointT> {
+ public:
+  using Ptr = std::shared_ptr<MarkerExtraction<PointT>>;
+  using ConstPtr = std::shared_ptr<const MarkerExtraction<PointT>>;
+  using PointCloud = pcl::PointCloud<PointT>;
+  using MarkerCloud = pcl::PointCloud<PointMarker>;
+
+  MarkerExtraction() = default;
+
+  const std::string& getClassName() const { return class_name_; }
+
+  /// The capture's image, pixel-aligned with the input cloud (pixel (u, v) belongs to the point
+  /// at column u, row v). Any of CV_8UC1, CV_16UC1, CV_8UC3 / CV_16UC3 (BGR), CV_32FC1; it is
+  /// converted to float grey for the sub-pixel work and to 8 bit for OpenCV's detectors.
+  void setInputImage(const cv::Mat& image) { image_ = image; }
+  const cv::Mat& getInputImage() const { return image_; }
+
+  void setBoardPattern(const BoardPattern& board) { board_ = board; }
+  const BoardPattern& getBoardPattern() const { return board_; }
+
+  /// Print polarity (default automatic: dark on light first, then light on dark).
+  void setPolarity(Polarity polarity) { polarity_ = polarity; }
+  Polarity getPolarity() const { return polarity_; }
+
+  /// Search only in this image region (px; e.g. BoardSegmentationResult::region_polygon), with a
+  /// margin of region_margin_px around it. Empty: the whole image (or the bounding box of the
+  /// indices when setIndices was called).
+  void setBoardRegion(const std::vector<cv::Point2f>& polygon) { region_ = polygon; }
+  const std::vector<cv::Point2f>& getBoardRegion() const { return region_; }
+  void setRegionMarginPx(int margin_px) { region_margin_px_ = margin_px; }
+  int getRegionMarginPx() const { return region_margin_px_; }
+
+  /// Above this many pixels in the search region the detector runs on a copy downscaled by an
+  /// integer factor, the refinement at full resolution (default 1.6e6).
+  void setCoarseMaxPixels(double pixels) { coarse_max_pixels_ = pixels; }
+  double getCoarseMaxPixels() const { return coarse_max_pixels_; }
+
+  /// ChArUco: the extraction fails with fewer corners than this (default 1).
+  void setMinCharucoCorners(int corners) { min_charuco_corners_ = corners; }
+  int getMinCharucoCorners() const { return min_charuco_corners_; }
+
+  /// Names the capture in messages (e.g. its dataset id).
+  void setCaptureName(const std::string& name) { capture_name_ = name; }
+  const std::string& getCaptureName() const { return capture_name_; }
+
+  /// Finds the markers. `markers` gets one point per marker found, in canonical order (grids:
+  /// row-major [0, 0] first; ChArUco: ascending id), u v row col id set, x y z NaN, status
+  /// not_measured. Never throws for bad data; result.ok says whether it worked.
+  MarkerExtractionResult extract(MarkerCloud& markers);
+
+ protected:
+  using pcl::PCLBase<PointT>::input_;
+  using pcl::PCLBase<PointT>::indices_;
+
+  bool initCompute();
+  std::string label() const;
+
+  std::string class_name_ = "MarkerExtraction";
+  std::string error_;
+  cv::Mat image_;
+  BoardPattern board_;
+  Polarity polarity_ = Polarity::automatic;
+  std::vector<cv::Point2f> region_;
+  int region_margin_px_ = 24;
+  double coarse_max_pixels_ = 1.6e6;
+  int min_charuco_corners_ = 1;
+  std::string capture_name_;
+};
+
+}  // namespace gantrycal

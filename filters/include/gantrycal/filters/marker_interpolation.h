@@ -1,0 +1,112 @@
+#pragma once
+// Stage 3 of a capture: each marker's 3D position in the sensor frame from its sub-pixel image
+// position and the organized cloud.
+//
+// - area_ratio (the seed paper's step): the marker's point is the area-weighted (bilinear)
+//   combination of the four organized points around its sub-pixel position; each of them is
+//   weighted by the area of the sub-rectangle opposite to it. A NaN among the four makes the
+//   marker unusable (status nan_neighbour). The depth noise of those four points goes into the
+//   result nearly undiminished.
+// - ray_plane (ours, the default): the marker's point is where its viewing ray meets the fitted
+//   board plane (BoardSegmentation). The ray is modelled from the valid organized points around
+//   the marker, without intrinsics: a sensor writes each point on its pixel's ray through the
+//   sensor origin, so the normalized coordinates X/Z and Y/Z of the points are (for a pinhole,
+//   exactly) affine in the pixel position (u, v); a least-squares affine fit over a disc of
+//   valid points gives the ray at the sub-pixel position. Depth noise, which moves points along
+//   their rays, does not enter the ray, and the plane averages it over the whole board; NaN
+//   holes only shrink the disc (it grows up to setMaxRayRadiusPx to find enough points).
+//
+// Usage:
+//   gantrycal::MarkerInterpolation<pcl::PointXYZ> interp;
+//   interp.setInputCloud(cloud);
+//   interp.setInputMarkers(markers);               // from MarkerExtraction
+//   interp.setBoardPlane(segmentation.plane);      // needed by ray_plane
+//   pcl::PointCloud<gantrycal::PointMarker> measured;
+//   const auto result = interp.compute(measured);  // x y z (mm), weight, status per marker
+#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/marker_point.h>
+
+#include <pcl/pcl_base.h>
+#include <pcl/point_cloud.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gantrycal {
+
+enum class InterpolationMethod { area_ratio, ray_plane };
+std::string_view toString(InterpolationMethod method);
+
+struct MarkerInterpolationResult {
+  bool ok = false;
+  std::string message;  ///< empty when ok; otherwise what failed and what to do
+  int markers_in = 0;
+  int markers_valid = 0;
+  /// One line per unusable marker: "marker [3, 4] at (512.30, 400.10) px: nan_neighbour: ...".
+  std::vector<std::string> unusable;
+
+  explicit operator bool() const { return ok; }
+};
+
+template <typename PointT>
+class MarkerInterpolation : public pcl::PCLBase<PointT> {
+ public:
+  using Ptr = std::shared_ptr<MarkerInterpolation<PointT>>;
+  using ConstPtr = std::shared_ptr<const MarkerInterpolation<PointT>>;
+  using PointCloud = pcl::PointCloud<PointT>;
+  using MarkerCloud = pcl::PointCloud<PointMarker>;
+
+  MarkerInterpolation() = default;
+
+  const std::string& getClassName() const { return class_name_; }
+
+  /// The markers found in the image (u, v and their indices are used).
+  void setInputMarkers(const typename MarkerCloud::ConstPtr& markers) { markers_ = markers; }
+  typename MarkerCloud::ConstPtr getInputMarkers() const { return markers_; }
+
+  void setMethod(InterpolationMethod method) { method_ = method; }
+  InterpolationMethod getMethod() const { return method_; }
+
+  /// The board plane (BoardSegmentationResult::plane); required by ray_plane.
+  void setBoardPlane(const BoardPlane& plane) { plane_ = plane; }
+  const std::optional<BoardPlane>& getBoardPlane() const { return plane_; }
+
+  /// ray_plane: radius of the disc of organized points the ray is fitted to, px (default 8), and
+  /// the largest radius it grows to when holes leave fewer than min_ray_points (default 24, 12).
+  void setRayRadiusPx(double radius_px) { ray_radius_px_ = radius_px; }
+  double getRayRadiusPx() const { return ray_radius_px_; }
+  void setMaxRayRadiusPx(double radius_px) { max_ray_radius_px_ = radius_px; }
+  double getMaxRayRadiusPx() const { return max_ray_radius_px_; }
+  void setMinRayPoints(int points) { min_ray_points_ = points; }
+  int getMinRayPoints() const { return min_ray_points_; }
+
+  /// compute() fails when fewer markers than this are usable (default 1).
+  void setMinValidMarkers(int markers) { min_valid_markers_ = markers; }
+  int getMinValidMarkers() const { return min_valid_markers_; }
+
+  /// `output`: one point per input marker, in the input's order, with x y z (mm), weight and
+  /// status filled in. Never throws for bad data; result.ok says whether it worked.
+  MarkerInterpolationResult compute(MarkerCloud& output);
+
+ protected:
+  using pcl::PCLBase<PointT>::input_;
+
+  bool initCompute();
+  MarkerStatus areaRatio(float u, float v, Eigen::Vector3d& p) const;
+  MarkerStatus rayPlane(float u, float v, Eigen::Vector3d& p, int& points_used) const;
+
+  std::string class_name_ = "MarkerInterpolation";
+  std::string error_;
+  typename MarkerCloud::ConstPtr markers_;
+  InterpolationMethod method_ = InterpolationMethod::ray_plane;
+  std::optional<BoardPlane> plane_;
+  double ray_radius_px_ = 8.0;
+  double max_ray_radius_px_ = 24.0;
+  int min_ray_points_ = 12;
+  int min_valid_markers_ = 1;
+};
+
+}  // namespace gantrycal

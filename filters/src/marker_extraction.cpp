@@ -1,0 +1,605 @@
+// gantrycal::MarkerExtraction: marker detection (independent of the point type) and the explicit
+// instantiations for the common point types.
+#include <gantrycal/filters/impl/marker_extraction.hpp>
+
+#include <pcl/point_types.h>
+
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Core>
+#include <Eigen/Cholesky>
+#include <Eigen/LU>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <map>
+#include <numeric>
+#include <sstream>
+
+namespace gantrycal {
+
+std::string_view toString(Polarity polarity) {
+  switch (polarity) {
+    case Polarity::automatic: return "automatic";
+    case Polarity::dark_on_light: return "dark_on_light";
+    case Polarity::light_on_dark: return "light_on_dark";
+  }
+  return "unknown";
+}
+
+namespace detail {
+namespace {
+
+/// Float grey of any supported image type; empty for an unsupported type.
+cv::Mat toFloatGrey(const cv::Mat& image) {
+  cv::Mat f;
+  switch (image.type()) {
+    case CV_8UC1:
+    case CV_16UC1:
+      image.convertTo(f, CV_32F);
+      break;
+    case CV_32FC1:
+      f = image.clone();
+      cv::patchNaNs(f, 0.0);
+      break;
+    case CV_8UC3:
+    case CV_16UC3: {
+      cv::Mat t;
+      image.convertTo(t, CV_32F);
+      cv::cvtColor(t, f, cv::COLOR_BGR2GRAY);
+      break;
+    }
+    case CV_8UC4:
+    case CV_16UC4: {
+      cv::Mat t;
+      image.convertTo(t, CV_32F);
+      cv::cvtColor(t, f, cv::COLOR_BGRA2GRAY);
+      break;
+    }
+    default:
+      break;
+  }
+  return f;
+}
+
+/// 8-bit copy for OpenCV's detectors: the 0.5 % .. 99.5 % intensity range of the region is
+/// stretched to 0 .. 255 (16-bit and float images rarely use their full range). Returns false when
+/// the region has no contrast.
+bool toDetectorImage(const cv::Mat& grey, cv::Mat& out) {
+  std::vector<float> values;
+  const int step = std::max(1, static_cast<int>(std::sqrt(grey.total() / 200000.0)));
+  for (int r = 0; r < grey.rows; r += step) {
+    const float* row = grey.ptr<float>(r);
+    for (int c = 0; c < grey.cols; c += step) values.push_back(row[c]);
+  }
+  if (values.size() < 16) return false;
+  auto at = [&](double q) {
+    auto it = values.begin() + static_cast<long>(q * static_cast<double>(values.size() - 1));
+    std::nth_element(values.begin(), it, values.end());
+    return static_cast<double>(*it);
+  };
+  const double lo = at(0.005), hi = at(0.995);
+  if (!(hi - lo > 1e-6 * std::max(1.0, std::abs(hi)))) return false;
+  grey.convertTo(out, CV_8U, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  return true;
+}
+
+/// Bilinear sample of a CV_32FC1 image at (x, y) px (pixel centres at integers).
+bool sampleBilinear(const cv::Mat& img, double x, double y, double& value) {
+  if (!(x >= 0 && y >= 0 && x <= img.cols - 1 && y <= img.rows - 1)) return false;
+  const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
+  const double a = x - x0, b = y - y0;
+  const float* r0 = img.ptr<float>(y0);
+  const float* r1 = img.ptr<float>(y0 + 1);
+  value = (1 - a) * (1 - b) * r0[x0] + a * (1 - b) * r0[x0 + 1] + (1 - a) * b * r1[x0] + a * b * r1[x0 + 1];
+  return true;
+}
+
+Eigen::Vector2d applyH(const Eigen::Matrix3d& H, const Eigen::Vector2d& p) {
+  const Eigen::Vector3d q = H * p.homogeneous();
+  return q.hnormalized();
+}
+
+/// Homography src -> dst by least squares (cv::findHomography without robust loop).
+bool fitHomography(const std::vector<Eigen::Vector2d>& src, const std::vector<Eigen::Vector2d>& dst, Eigen::Matrix3d& H) {
+  if (src.size() < 4) return false;
+  std::vector<cv::Point2d> s, d;
+  for (std::size_t i = 0; i < src.size(); ++i) {
+    s.emplace_back(src[i].x(), src[i].y());
+    d.emplace_back(dst[i].x(), dst[i].y());
+  }
+  const cv::Mat h = cv::findHomography(s, d, 0);
+  if (h.empty()) return false;
+  for (int r = 0; r < 3; ++r)
+    for (int c = 0; c < 3; ++c) H(r, c) = h.at<double>(r, c);
+  return H.allFinite();
+}
+
+/// OpenCV's grid (row-major in its own order) re-ordered canonically: column index along image +u,
+/// row index along image +v, so [0, 0] is the top-left marker (docs/dataset-format.md). Of the
+/// index symmetries that keep the rows x cols shape (flips; transposes too for square symmetric
+/// grids) the one whose column and row directions best agree with +u and +v is taken.
+std::vector<cv::Point2f> canonicalGrid(const std::vector<cv::Point2f>& pts, int rows, int cols, bool asymmetric) {
+  struct Map { bool transpose, flip_r, flip_c; };
+  std::vector<Map> maps;
+  for (int t = 0; t < ((rows == cols && !asymmetric) ? 2 : 1); ++t)
+    for (int fr = 0; fr < 2; ++fr)
+      for (int fc = 0; fc < 2; ++fc) maps.push_back({t == 1, fr == 1, fc == 1});
+  const int row_step = asymmetric ? 2 : 1;  // rows of the same stagger phase
+  double best_score = -1e30;
+  std::vector<cv::Point2f> best;
+  for (const auto& m : maps) {
+    std::vector<cv::Point2f> g(pts.size());
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        int sr = m.flip_r ? rows - 1 - r : r, sc = m.flip_c ? cols - 1 - c : c;
+        if (m.transpose) std::swap(sr, sc);
+        g[static_cast<std::size_t>(r * cols + c)] = pts[static_cast<std::size_t>(sr * cols + sc)];
+      }
+    cv::Point2d du(0, 0), dv(0, 0);
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c + 1 < cols; ++c) du += cv::Point2d(g[r * cols + c + 1] - g[r * cols + c]);
+    for (int r = 0; r + row_step < rows; ++r)
+      for (int c = 0; c < cols; ++c) dv += cv::Point2d(g[(r + row_step) * cols + c] - g[r * cols + c]);
+    const double score = du.x / std::max(1e-9, cv::norm(du)) + dv.y / std::max(1e-9, cv::norm(dv));
+    if (score > best_score) {
+      best_score = score;
+      best = std::move(g);
+    }
+  }
+  return best;
+}
+
+/// Otsu split of samples: the means of the two classes.
+void twoLevels(std::vector<double> values, double& lo, double& hi) {
+  std::sort(values.begin(), values.end());
+  const std::size_t n = values.size();
+  std::vector<double> prefix(n + 1, 0.0);
+  for (std::size_t i = 0; i < n; ++i) prefix[i + 1] = prefix[i] + values[i];
+  double best = -1;
+  lo = values.front();
+  hi = values.back();
+  for (std::size_t k = 1; k < n; ++k) {
+    const double m0 = prefix[k] / static_cast<double>(k), m1 = (prefix[n] - prefix[k]) / static_cast<double>(n - k);
+    const double between = static_cast<double>(k) * static_cast<double>(n - k) * (m1 - m0) * (m1 - m0);
+    if (between > best) {
+      best = between;
+      lo = m0;
+      hi = m1;
+    }
+  }
+}
+
+/// Perspective-correct centre of one circle (ours). `H` maps board coordinates around the circle's
+/// nominal centre (mm, origin at the centre) to image px. The image of a circle is an ellipse
+/// whose centre is not the image of the circle's centre (the offset grows with radius^2 and
+/// tilt); the centroid taken on the board plane is. Samples on the board plane in a disc around
+/// the current centre, weights w = clamp((I - bg) / (fg - bg), 0, 1) (the coverage of an edge
+/// pixel, so anti-aliased edges count by their area), centroid, re-centre, shrink the disc to the
+/// measured radius plus a margin, repeat until it moves less than 1e-4 mm.
+bool refineCircle(const cv::Mat& grey, const Eigen::Matrix3d& H, double window_mm, bool light,
+                  Eigen::Vector2d& centre_image) {
+  // Local scale, px per mm, from the homography's Jacobian at the centre.
+  const Eigen::Vector3d h0 = H * Eigen::Vector3d(0, 0, 1);
+  const double eps = 1e-3;
+  const Eigen::Vector2d p0 = h0.hnormalized();
+  const Eigen::Vector2d px = applyH(H, {eps, 0}), py = applyH(H, {0, eps});
+  Eigen::Matrix2d J;
+  J.col(0) = (px - p0) / eps;
+  J.col(1) = (py - p0) / eps;
+  const double px_per_mm = std::sqrt(std::abs(J.determinant()));
+  if (!(px_per_mm > 0)) return false;
+  const double mm_per_px = 1.0 / px_per_mm;
+
+  Eigen::Vector2d q(0, 0);
+  double radius_window = window_mm;
+  double bg = 0, fg = 0, radius = -1;
+  for (int iter = 0; iter < 12; ++iter) {
+    const double step = std::max(0.4 * mm_per_px, radius_window / 40.0);
+    std::vector<Eigen::Vector3d> samples;  // x, y (mm), intensity
+    const int n = static_cast<int>(std::ceil(radius_window / step));
+    for (int iy = -n; iy <= n; ++iy)
+      for (int ix = -n; ix <= n; ++ix) {
+        const Eigen::Vector2d d(ix * step, iy * step);
+        if (d.squaredNorm() > radius_window * radius_window) continue;
+        const Eigen::Vector2d b = q + d;
+        const Eigen::Vector2d im = applyH(H, b);
+        double value = 0;
+        if (!sampleBilinear(grey, im.x(), im.y(), value)) return false;
+        samples.emplace_back(b.x(), b.y(), light ? value : -value);
+      }
+    if (samples.size() < 16) return false;
+    if (iter == 0) {
+      std::vector<double> values;
+      values.reserve(samples.size());
+      for (const auto& s : samples) values.push_back(s.z());
+      twoLevels(values, bg, fg);
+      if (!(fg - bg > 1e-6)) return false;
+    }
+    Eigen::Vector2d sum(0, 0);
+    double wsum = 0;
+    for (const auto& s : samples) {
+      const double w = std::clamp((s.z() - bg) / (fg - bg), 0.0, 1.0);
+      sum += w * s.head<2>();
+      wsum += w;
+    }
+    if (!(wsum > 0)) return false;
+    const Eigen::Vector2d q_new = sum / wsum;
+    radius = std::sqrt(wsum * step * step / M_PI);
+    const double moved = (q_new - q).norm();
+    q = q_new;
+    const double next_window = std::min(window_mm, radius + 3.0 * mm_per_px + 0.1 * radius);
+    if (moved < 1e-4 && std::abs(next_window - radius_window) < 0.5 * mm_per_px && iter > 0) break;
+    radius_window = next_window;
+  }
+  centre_image = applyH(H, q);
+  return centre_image.allFinite();
+}
+
+/// Chessboard corner refinement by point symmetry (ours). Around an inner corner the print is
+/// point-symmetric: I(c + d) = I(c - d) (opposite squares have the same colour), and so is its
+/// image under any affine map and any point-symmetric blur, i.e. locally under perspective. The
+/// corner c minimizes E(c) = sum_d w(d) (I(c + d) - I(c - d))^2 over a disc of radius_px with
+/// Gaussian weights; Gauss-Newton with J_d = grad I(c + d) - grad I(c - d). Unlike gradient-
+/// orthogonality (cornerSubPix), the estimate is unbiased on blurred, anti-aliased edges.
+bool refineCornerSymmetric(const cv::Mat& grey, double radius_px, Eigen::Vector2d& c) {
+  const double sigma = 0.5 * radius_px;
+  const int n = static_cast<int>(std::ceil(radius_px));
+  auto sample = [&](double x, double y, double& v, Eigen::Vector2d& g) {
+    double xm = 0, xp = 0, ym = 0, yp = 0;
+    if (!sampleBilinear(grey, x, y, v) || !sampleBilinear(grey, x - 0.5, y, xm) || !sampleBilinear(grey, x + 0.5, y, xp) ||
+        !sampleBilinear(grey, x, y - 0.5, ym) || !sampleBilinear(grey, x, y + 0.5, yp))
+      return false;
+    g = Eigen::Vector2d(xp - xm, yp - ym);
+    return true;
+  };
+  for (int iter = 0; iter < 20; ++iter) {
+    Eigen::Matrix2d JtJ = Eigen::Matrix2d::Zero();
+    Eigen::Vector2d Jtr = Eigen::Vector2d::Zero();
+    for (int dy = -n; dy <= n; ++dy)
+      for (int dx = 0; dx <= n; ++dx) {
+        if (dx == 0 && dy <= 0) continue;  // each pair (d, -d) once
+        const double r2 = dx * dx + dy * dy;
+        if (r2 > radius_px * radius_px) continue;
+        const double w = std::exp(-r2 / (2 * sigma * sigma));
+        double a = 0, b = 0;
+        Eigen::Vector2d ga, gb;
+        if (!sample(c.x() + dx, c.y() + dy, a, ga) || !sample(c.x() - dx, c.y() - dy, b, gb)) return false;
+        const double r = a - b;
+        const Eigen::Vector2d J = ga - gb;
+        JtJ.noalias() += w * J * J.transpose();
+        Jtr += w * J * r;
+      }
+    if (!(std::abs(JtJ.determinant()) > 1e-12)) return false;
+    const Eigen::Vector2d step = -JtJ.ldlt().solve(Jtr);
+    if (!step.allFinite() || step.norm() > radius_px) return false;
+    c += step;
+    if (step.norm() < 1e-5) break;
+  }
+  return c.allFinite();
+}
+
+struct Attempt {
+  std::vector<cv::Point2f> points;  // canonical order, ROI coordinates at full resolution
+  Polarity polarity = Polarity::automatic;
+};
+
+std::string gridName(const BoardPattern& b) {
+  std::ostringstream os;
+  os << b.rows << " x " << b.cols << " (rows x cols) " << toString(b.pattern);
+  return os.str();
+}
+
+}  // namespace
+
+MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSettings& settings,
+                                     std::vector<DetectedMarker>& markers) {
+  markers.clear();
+  MarkerExtractionResult result;
+  const BoardPattern& board = settings.board;
+  result.markers_expected = board.markerCount();
+  const std::string& label = settings.label;
+
+  const cv::Mat grey_full = toFloatGrey(image);
+  if (grey_full.empty()) {
+    result.message = label + ": unsupported image type " + cv::typeToString(image.type()) +
+                     "; give CV_8UC1, CV_16UC1, CV_8UC3, CV_16UC3 or CV_32FC1";
+    return result;
+  }
+  const cv::Rect roi = settings.roi.area() > 0 ? settings.roi & cv::Rect(0, 0, image.cols, image.rows)
+                                               : cv::Rect(0, 0, image.cols, image.rows);
+  const cv::Mat grey = grey_full(roi);
+  cv::Mat grey8;
+  if (!toDetectorImage(grey, grey8)) {
+    result.message = label + ": the image has no contrast in the board region (uniform); check the exposure";
+    return result;
+  }
+  // Coarse pass: the detector on a copy downscaled by k (pixel centres: full = k * coarse + (k - 1) / 2).
+  int k = 1;
+  while (static_cast<double>(roi.area()) / (k * k) > settings.coarse_max_pixels && k < 16) k *= 2;
+  result.coarse_factor = k;
+  cv::Mat coarse8;
+  if (k > 1)
+    cv::resize(grey8, coarse8, cv::Size(grey8.cols / k, grey8.rows / k), 0, 0, cv::INTER_AREA);
+  else
+    coarse8 = grey8;
+  cv::Mat coarse8_inverted = 255 - coarse8;
+  auto toFull = [&](cv::Point2f p) {
+    return cv::Point2f(static_cast<float>(k) * p.x + 0.5f * static_cast<float>(k - 1),
+                       static_cast<float>(k) * p.y + 0.5f * static_cast<float>(k - 1));
+  };
+  const bool try_dark = settings.polarity != Polarity::light_on_dark;
+  const bool try_light = settings.polarity != Polarity::dark_on_light;
+
+  if (board.pattern == PatternType::charuco) {
+    // ------------------------------------------------------------------ ChArUco (OpenCV aruco)
+    static const std::map<std::string, cv::aruco::PREDEFINED_DICTIONARY_NAME> names = {
+        {"DICT_4X4_50", cv::aruco::DICT_4X4_50}, {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+        {"DICT_4X4_250", cv::aruco::DICT_4X4_250}, {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+        {"DICT_5X5_50", cv::aruco::DICT_5X5_50}, {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+        {"DICT_5X5_250", cv::aruco::DICT_5X5_250}, {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+        {"DICT_6X6_50", cv::aruco::DICT_6X6_50}, {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+        {"DICT_6X6_250", cv::aruco::DICT_6X6_250}, {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+        {"DICT_7X7_50", cv::aruco::DICT_7X7_50}, {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+        {"DICT_7X7_250", cv::aruco::DICT_7X7_250}, {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+        {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+        {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5}, {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
+        {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10}, {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
+    const auto it = names.find(board.dictionary);
+    if (it == names.end()) {
+      result.message = label + ": unknown ArUco dictionary '" + board.dictionary +
+                       "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100";
+      return result;
+    }
+    const auto dictionary = cv::aruco::getPredefinedDictionary(it->second);
+    const auto charuco = cv::aruco::CharucoBoard::create(board.squares_x, board.squares_y,
+                                                         static_cast<float>(board.square_mm),
+                                                         static_cast<float>(board.marker_mm), dictionary);
+    const auto params = cv::aruco::DetectorParameters::create();
+    std::vector<cv::Point2f> best_corners;
+    std::vector<int> best_ids;
+    double best_square_px = 0;
+    int markers_seen = 0;
+    // The ArUco detector's thresholds are tuned to ordinary 8-bit photos: an 8-bit image is
+    // also tried as it is (unstretched), and the attempt with the most corners is kept.
+    std::vector<cv::Mat> plain;
+    if (image.depth() == CV_8U) {
+      cv::Mat p8;
+      grey.convertTo(p8, CV_8U);
+      if (k > 1) cv::resize(p8, p8, coarse8.size(), 0, 0, cv::INTER_AREA);
+      plain.push_back(p8);
+    }
+    plain.push_back(coarse8);
+    for (int pass = 0; pass < 2 * static_cast<int>(plain.size()); ++pass) {
+      const bool inverted = pass % 2 == 1;
+      if ((inverted && !try_light) || (!inverted && !try_dark)) continue;
+      if (static_cast<int>(best_ids.size()) == board.markerCount()) break;
+      const cv::Mat& base = plain[static_cast<std::size_t>(pass / 2)];
+      const cv::Mat img = inverted ? cv::Mat(255 - base) : base;
+      std::vector<std::vector<cv::Point2f>> marker_corners;
+      std::vector<int> marker_ids;
+      cv::aruco::detectMarkers(img, dictionary, marker_corners, marker_ids, params);
+      if (marker_ids.empty()) continue;
+      std::vector<cv::Point2f> corners;
+      std::vector<int> ids;
+      cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, img, charuco, corners, ids);
+      if (ids.size() > best_ids.size()) {
+        best_corners = corners;
+        best_ids = ids;
+        markers_seen = static_cast<int>(marker_ids.size());
+        result.polarity = inverted ? Polarity::light_on_dark : Polarity::dark_on_light;
+        double side = 0;
+        for (const auto& mc : marker_corners) side += cv::norm(mc[1] - mc[0]);
+        best_square_px = k * side / static_cast<double>(marker_corners.size()) * board.square_mm / board.marker_mm;
+      }
+    }
+    if (static_cast<int>(best_ids.size()) < std::max(1, settings.min_charuco_corners)) {
+      std::ostringstream os;
+      os << label << ": found " << best_ids.size() << " ChArUco corners (" << markers_seen << " ArUco markers of "
+         << board.dictionary << "), at least " << std::max(1, settings.min_charuco_corners)
+         << " needed; check the dictionary, squares_x x squares_y (" << board.squares_x << " x " << board.squares_y
+         << ") and that the board is in view";
+      result.message = os.str();
+      return result;
+    }
+    for (auto& c : best_corners) c = toFull(c);
+    if (k > 1) {
+      // Full-resolution refinement; the window stays inside the white margin around the markers.
+      const int win = std::clamp(static_cast<int>(0.4 * best_square_px * (1.0 - board.marker_mm / board.square_mm)), 2, 15);
+      cv::cornerSubPix(grey, best_corners, cv::Size(win, win), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4));
+    }
+    std::vector<std::size_t> order(best_ids.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return best_ids[a] < best_ids[b]; });
+    for (const auto i : order) {
+      DetectedMarker m;
+      m.u = best_corners[i].x + roi.x;
+      m.v = best_corners[i].y + roi.y;
+      m.id = best_ids[i];  // ChArUco markers are named by their corner id alone
+      markers.push_back(m);
+    }
+    result.markers_found = static_cast<int>(markers.size());
+    result.ok = true;
+    return result;
+  }
+
+  // ---------------------------------------------------------------------------- grids
+  const bool asymmetric = board.pattern == PatternType::asymmetric_circles;
+  const cv::Size pattern_size(board.cols, board.rows);  // OpenCV: points per row, rows
+  Attempt found;
+  bool ok = false;
+  if (board.pattern == PatternType::chessboard) {
+    const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+    std::vector<cv::Point2f> corners;
+    // Dark-on-light first, then the inverted image (a light-on-dark print), with OpenCV's fast
+    // check (a quick refusal when there is no board: the exhaustive quad search can take minutes
+    // on a textured image without one). Then the sector-based detector (findChessboardCornersSB)
+    // on a copy of at most ~0.5 Mpx, which finds boards under strong perspective or blur; the
+    // full-resolution refinement below makes up for the resolution.
+    for (int inv = 0; inv < 2 && !ok; ++inv) {
+      if ((inv == 1 && !try_light) || (inv == 0 && !try_dark)) continue;
+      ok = cv::findChessboardCorners(inv ? coarse8_inverted : coarse8, pattern_size, corners,
+                                     flags | cv::CALIB_CB_FAST_CHECK);
+      if (ok) found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
+    }
+    if (!ok) {
+      int k_sb = 1;
+      while (static_cast<double>(coarse8.total()) / (k_sb * k_sb) > 0.5e6 && k_sb < 16) k_sb *= 2;
+      cv::Mat small = coarse8;
+      if (k_sb > 1) cv::resize(coarse8, small, cv::Size(coarse8.cols / k_sb, coarse8.rows / k_sb), 0, 0, cv::INTER_AREA);
+      for (int inv = 0; inv < 2 && !ok; ++inv) {
+        if ((inv == 1 && !try_light) || (inv == 0 && !try_dark)) continue;
+        const cv::Mat img = inv ? cv::Mat(255 - small) : small;
+        ok = cv::findChessboardCornersSB(img, pattern_size, corners, cv::CALIB_CB_NORMALIZE_IMAGE);
+        if (ok) {
+          found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
+          for (auto& p : corners)
+            p = cv::Point2f(static_cast<float>(k_sb) * p.x + 0.5f * static_cast<float>(k_sb - 1),
+                            static_cast<float>(k_sb) * p.y + 0.5f * static_cast<float>(k_sb - 1));
+        }
+      }
+    }
+    if (ok) found.points = corners;
+  } else {
+    cv::SimpleBlobDetector::Params params;
+    params.minArea = 6;
+    params.maxArea = static_cast<float>(coarse8.total()) / static_cast<float>(board.markerCount());
+    params.minDistBetweenBlobs = 3;
+    const int flags = asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
+    for (int pass = 0; pass < 2 && !ok; ++pass) {
+      for (int light = 0; light < 2 && !ok; ++light) {
+        if ((light == 1 && !try_light) || (light == 0 && !try_dark)) continue;
+        params.blobColor = light ? 255 : 0;
+        const auto detector = cv::SimpleBlobDetector::create(params);
+        std::vector<cv::Point2f> centres;
+        ok = cv::findCirclesGrid(coarse8, pattern_size, centres, flags | (pass == 1 ? cv::CALIB_CB_CLUSTERING : 0), detector);
+        if (ok) {
+          found.points = centres;
+          found.polarity = light ? Polarity::light_on_dark : Polarity::dark_on_light;
+        }
+      }
+    }
+  }
+  if (!ok || static_cast<int>(found.points.size()) != board.markerCount()) {
+    std::ostringstream os;
+    os << label << ": the " << gridName(board) << " board was not found in the image (tried "
+       << (try_dark && try_light ? "both polarities" : std::string(toString(settings.polarity)))
+       << "); check that the whole board is in view and not hidden, and that rows x cols count the markers as seen"
+       << (board.pattern == PatternType::chessboard ? " (inner corners of a chessboard)" : " (circles)");
+    result.message = os.str();
+    return result;
+  }
+  result.polarity = found.polarity;
+  for (auto& p : found.points) p = toFull(p);
+  std::vector<cv::Point2f> pts = canonicalGrid(found.points, board.rows, board.cols, asymmetric);
+
+  // Row shift of an asymmetric grid: does row 1 start right (+1) or left (-1) of row 0?
+  int shift = +1;
+  if (asymmetric) {
+    const cv::Point2f du = pts[static_cast<std::size_t>(board.cols - 1)] - pts[0];
+    const cv::Point2f d = pts[static_cast<std::size_t>(board.cols)] - pts[0];
+    shift = (d.x * du.x + d.y * du.y) >= 0 ? +1 : -1;
+  }
+  result.row_shift_sign = shift;
+  const int rows = board.rows, cols = board.cols;
+  auto boardPos = [&](int r, int c) { return board.boardPosition(r, c, -1, shift); };
+
+  // Local marker spacing in px (median over grid neighbours along rows).
+  std::vector<double> spacing;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c + 1 < cols; ++c) spacing.push_back(cv::norm(pts[r * cols + c + 1] - pts[r * cols + c]));
+  std::nth_element(spacing.begin(), spacing.begin() + static_cast<long>(spacing.size() / 2), spacing.end());
+  const double spacing_px = spacing[spacing.size() / 2];  // between neighbours of a row
+
+  if (board.pattern == PatternType::chessboard) {
+    // Sub-pixel saddle points (OpenCV cornerSubPix) at full resolution on the float image; the
+    // half window (0.35 x the corner spacing) never reaches the next corner.
+    const int win = std::clamp(static_cast<int>(0.35 * spacing_px), 2, 25);
+    cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
+    // Then the point-symmetry refinement, with a disc inside the corner's four squares (the
+    // smallest distance to a grid neighbour bounds it under perspective).
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        double nearest = 1e30;
+        const cv::Point2f& p = pts[r * cols + c];
+        const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
+        for (const auto& q : nb)
+          if (q[0] >= 0 && q[0] < rows && q[1] >= 0 && q[1] < cols) nearest = std::min(nearest, cv::norm(pts[q[0] * cols + q[1]] - p));
+        Eigen::Vector2d corner(p.x, p.y);
+        const Eigen::Vector2d start = corner;
+        if (refineCornerSymmetric(grey, std::clamp(0.45 * nearest, 2.0, 40.0), corner) && (corner - start).norm() < 2.0)
+          pts[r * cols + c] = cv::Point2f(static_cast<float>(corner.x()), static_cast<float>(corner.y()));
+      }
+  } else {
+    // Circles: two rounds of the perspective-correct centroid, each with a homography fitted to
+    // the marker's grid neighbourhood (within 2 grid steps; 3 rows for staggered grids), which
+    // follows lens distortion better than one homography for the whole board.
+    const bool light = found.polarity == Polarity::light_on_dark;
+    const double nn_mm = asymmetric ? board.spacing_mm / std::sqrt(2.0) : board.spacing_mm;
+    const double window_mm = 0.45 * nn_mm;
+    const int reach_r = asymmetric ? 3 : 2, reach_c = 2;
+    for (int round = 0; round < 2; ++round) {
+      std::vector<cv::Point2f> refined = pts;
+      for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+          const Eigen::Vector2d b0 = boardPos(r, c);
+          std::vector<Eigen::Vector2d> src, dst;
+          for (int rr = std::max(0, r - reach_r); rr <= std::min(rows - 1, r + reach_r); ++rr)
+            for (int cc = std::max(0, c - reach_c); cc <= std::min(cols - 1, c + reach_c); ++cc) {
+              src.push_back(boardPos(rr, cc) - b0);
+              const cv::Point2f& p = pts[rr * cols + cc];
+              dst.emplace_back(p.x, p.y);
+            }
+          Eigen::Matrix3d H;
+          Eigen::Vector2d centre;
+          if (fitHomography(src, dst, H) && refineCircle(grey, H, window_mm, light, centre))
+            refined[r * cols + c] = cv::Point2f(static_cast<float>(centre.x()), static_cast<float>(centre.y()));
+        }
+      pts = refined;
+    }
+  }
+
+  // Consistency: RMS distance of the markers to one homography of the board model.
+  {
+    std::vector<Eigen::Vector2d> src, dst;
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        src.push_back(boardPos(r, c));
+        dst.emplace_back(pts[r * cols + c].x, pts[r * cols + c].y);
+      }
+    Eigen::Matrix3d H;
+    if (fitHomography(src, dst, H)) {
+      double ss = 0;
+      for (std::size_t i = 0; i < src.size(); ++i) ss += (applyH(H, src[i]) - dst[i]).squaredNorm();
+      result.homography_rms_px = std::sqrt(ss / static_cast<double>(src.size()));
+    }
+  }
+
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      DetectedMarker m;
+      m.u = static_cast<double>(pts[r * cols + c].x) + roi.x;
+      m.v = static_cast<double>(pts[r * cols + c].y) + roi.y;
+      m.row = r;
+      m.col = c;
+      m.id = r * cols + c;
+      markers.push_back(m);
+    }
+  result.markers_found = static_cast<int>(markers.size());
+  result.ok = true;
+  return result;
+}
+
+}  // namespace detail
+}  // namespace gantrycal
+
+template class gantrycal::MarkerExtraction<pcl::PointXYZ>;
+template class gantrycal::MarkerExtraction<pcl::PointXYZI>;
+template class gantrycal::MarkerExtraction<pcl::PointXYZRGB>;
+template class gantrycal::MarkerExtraction<pcl::PointXYZRGBA>;

@@ -1,0 +1,183 @@
+// BoardSegmentation: used as a PCL user would, on synthetic scenes with known planes, on real
+// structured-light captures, and on inputs it must refuse.
+#include "test_synthetic_board.h"
+#include "test_support.h"
+
+#include <gantrycal/filters/board_segmentation.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+using gantrycal::BoardSegmentation;
+using gantrycal::test::renderScene;
+using gantrycal::test::rotationXYZdeg;
+using gantrycal::test::SyntheticScene;
+
+namespace {
+double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
+}
+bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
+
+// Fraction of the segmentation's inliers that lie on the board.
+double onBoardFraction(const gantrycal::BoardSegmentationResult& r, const gantrycal::test::SyntheticCapture& c) {
+  std::size_t on = 0;
+  for (const auto i : r.inliers.indices) on += c.on_board[static_cast<std::size_t>(i)];
+  return r.inliers.indices.empty() ? 0.0 : static_cast<double>(on) / static_cast<double>(r.inliers.indices.size());
+}
+}  // namespace
+
+TEST_CASE("BoardSegmentation finds a board raised above a table, with clutter, holes and flying pixels",
+          "[filters][segmentation]") {
+  SyntheticScene s;
+  s.R = rotationXYZdeg(12.0, -8.0, 3.0);
+  s.depth_sigma_mm = 0.25;
+  s.flying_pixels = true;
+  s.holes = {{500, 400, 30}, {700, 300, 12}, {100, 900, 60}};
+  const auto capture = renderScene(s);
+
+  BoardSegmentation<pcl::PointXYZ>::Ptr seg(new BoardSegmentation<pcl::PointXYZ>);
+  seg->setInputCloud(capture.cloud);
+  seg->setDistanceThresholdMm(1.0);
+  seg->setMinBoardSizeMm(100.0);
+  const auto t0 = std::chrono::steady_clock::now();
+  const auto result = seg->segment();
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  REQUIRE(result.ok);
+  CHECK(result.message.empty());
+  CHECK(seg->getClassName() == "BoardSegmentation");
+  CHECK(angleDeg(result.plane.normal, capture.true_plane.normal) < 0.01);
+  CHECK(std::abs(result.plane.offset_mm - capture.true_plane.offset_mm) < 0.02);
+  CHECK(result.rms_mm == Approx(0.25).margin(0.02));
+  CHECK(onBoardFraction(result, capture) > 0.999);
+  CHECK(result.inliers.indices.size() > 200000);
+  // The region covers the marker grid.
+  REQUIRE(result.region_mask.rows == s.height);
+  REQUIRE(result.region_mask.cols == s.width);
+  for (const auto& uv : capture.true_uv)
+    CHECK(result.region_mask.at<std::uint8_t>(static_cast<int>(uv.y()), static_cast<int>(uv.x())) == 255);
+  CHECK(result.region_polygon.size() >= 4);
+  if (printFigures())
+    std::cout << "FIGURE segmentation raised sigma 0.25: normal error "
+              << angleDeg(result.plane.normal, capture.true_plane.normal) << " deg, offset error "
+              << result.plane.offset_mm - capture.true_plane.offset_mm << " mm, rms " << result.rms_mm << ", " << seconds
+              << " s\n";
+}
+
+TEST_CASE("BoardSegmentation fits a sheet lying on the table (one plane)", "[filters][segmentation]") {
+  SyntheticScene s;
+  s.R = rotationXYZdeg(-10.0, 6.0, 0.0);
+  s.sheet_on_table = true;
+  s.depth_sigma_mm = 0.05;
+  const auto capture = renderScene(s);
+  BoardSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(capture.cloud);
+  const auto result = seg.segment();
+  REQUIRE(result.ok);
+  CHECK(angleDeg(result.plane.normal, capture.true_plane.normal) < 0.01);
+  CHECK(result.rms_mm == Approx(0.05).margin(0.01));
+  CHECK(result.plane.offset_mm > 0);  // the normal faces the sensor
+}
+
+TEST_CASE("BoardSegmentation works on every common point type and honours setIndices", "[filters][segmentation]") {
+  SyntheticScene s;
+  s.depth_sigma_mm = 0.05;
+  const auto capture = renderScene(s);
+  pcl::PointCloud<pcl::PointXYZRGB>::Ptr rgb(new pcl::PointCloud<pcl::PointXYZRGB>);
+  pcl::copyPointCloud(*capture.cloud, *rgb);
+  BoardSegmentation<pcl::PointXYZRGB> seg;
+  seg.setInputCloud(rgb);
+  // Only the left half of the image: every inlier must come from there.
+  seg.setIndices(0, 0, static_cast<std::size_t>(s.height), static_cast<std::size_t>(s.width / 2));
+  const auto result = seg.segment();
+  REQUIRE(result.ok);
+  for (const auto i : result.inliers.indices) REQUIRE(i % s.width < s.width / 2);
+  CHECK(angleDeg(result.plane.normal, capture.true_plane.normal) < 0.01);
+
+  pcl::PointCloud<pcl::PointXYZI>::Ptr xyzi(new pcl::PointCloud<pcl::PointXYZI>);
+  pcl::copyPointCloud(*capture.cloud, *xyzi);
+  BoardSegmentation<pcl::PointXYZI> seg_i;
+  seg_i.setInputCloud(xyzi);
+  CHECK(seg_i.segment().ok);
+  pcl::PointCloud<pcl::PointXYZRGBA>::Ptr xyzrgba(new pcl::PointCloud<pcl::PointXYZRGBA>);
+  pcl::copyPointCloud(*capture.cloud, *xyzrgba);
+  BoardSegmentation<pcl::PointXYZRGBA> seg_a;
+  seg_a.setInputCloud(xyzrgba);
+  CHECK(seg_a.segment().ok);
+}
+
+TEST_CASE("BoardSegmentation refuses what it cannot use, saying why", "[filters][segmentation][failure]") {
+  BoardSegmentation<pcl::PointXYZ> seg;
+  SECTION("no input") {
+    const auto r = seg.segment();
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("setInputCloud"));
+  }
+  SECTION("unorganized cloud") {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr flat(new pcl::PointCloud<pcl::PointXYZ>);
+    for (int i = 0; i < 5000; ++i) flat->push_back(pcl::PointXYZ(static_cast<float>(i % 100), static_cast<float>(i / 100), 400.0f));
+    seg.setInputCloud(flat);
+    const auto r = seg.segment();
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("BoardSegmentation") && Catch::Contains("not organized"));
+  }
+  SECTION("all NaN") {
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    pcl::PointCloud<pcl::PointXYZ>::Ptr holes(new pcl::PointCloud<pcl::PointXYZ>(320, 240, pcl::PointXYZ(nan, nan, nan)));
+    seg.setInputCloud(holes);
+    const auto r = seg.segment();
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("0 valid points"));
+  }
+  SECTION("no plane: random depths") {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr noise(new pcl::PointCloud<pcl::PointXYZ>(320, 240));
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> z(300.0f, 900.0f);
+    for (int v = 0; v < 240; ++v)
+      for (int u = 0; u < 320; ++u) {
+        const float d = z(rng);
+        noise->at(u, v) = pcl::PointXYZ(static_cast<float>(u) * 2.0f, static_cast<float>(v) * 2.0f, d);
+      }
+    seg.setInputCloud(noise);
+    seg.setMaxDepthJumpMm(0);  // keep every point: the plane search itself must fail
+    const auto r = seg.segment();
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("no planar region"));
+  }
+  SECTION("board smaller than required") {
+    SyntheticScene s;
+    const auto capture = renderScene(s);
+    seg.setInputCloud(capture.cloud);
+    seg.setMinBoardSizeMm(2000.0);
+    const auto r = seg.segment();
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("2000 mm across"));
+  }
+}
+
+TEST_CASE("BoardSegmentation on real structured-light captures (Open3DV, 58-64 % holes)", "[filters][segmentation][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
+  for (const char* name : {"pos0", "pos1", "pos2"}) {
+    CAPTURE(name);
+    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
+    REQUIRE(pcl::io::loadPCDFile<pcl::PointXYZ>(
+                (gantrycal::test::realDataDir() / "open3dv_eye_to_hand" / (std::string(name) + ".pcd")).string(),
+                *cloud) == 0);
+    BoardSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(cloud);
+    seg.setMinBoardSizeMm(160.0);  // the 11 x 7 grid spans 240 x 200 mm
+    const auto r = seg.segment();
+    REQUIRE(r.ok);
+    // README: board plane RMS 0.20-0.26 mm when measured.
+    CHECK(r.rms_mm > 0.1);
+    CHECK(r.rms_mm < 0.35);
+    CHECK(r.inliers.indices.size() > 50000);
+    if (printFigures()) std::cout << "FIGURE real " << name << " plane rms " << r.rms_mm << " mm, inliers "
+                                  << r.inliers.indices.size() << "\n";
+  }
+}

@@ -1,0 +1,365 @@
+// MarkerExtraction: sub-pixel accuracy against the true projections of synthetic boards (all
+// patterns but ChArUco, both polarities, every image type), canonical order, the coarse pass on
+// large images, real photos and captures, and the failures a user must be told about.
+#include "test_synthetic_board.h"
+#include "test_support.h"
+
+#include <gantrycal/filters/marker_extraction.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+
+using gantrycal::BoardPattern;
+using gantrycal::MarkerExtraction;
+using gantrycal::PointMarker;
+using gantrycal::Polarity;
+using gantrycal::test::renderScene;
+using gantrycal::test::rotationXYZdeg;
+using gantrycal::test::SyntheticScene;
+
+namespace {
+bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
+
+double rmsPx(const pcl::PointCloud<PointMarker>& m, const std::vector<Eigen::Vector2d>& truth) {
+  double ss = 0;
+  for (std::size_t i = 0; i < m.size(); ++i)
+    ss += (Eigen::Vector2d(m[i].u, m[i].v) - truth[static_cast<std::size_t>(m[i].id)]).squaredNorm();
+  return std::sqrt(ss / static_cast<double>(m.size()));
+}
+
+gantrycal::MarkerExtractionResult extractFrom(const gantrycal::test::SyntheticCapture& c, const BoardPattern& b,
+                                              pcl::PointCloud<PointMarker>& markers, const cv::Mat& image = {}) {
+  MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setInputCloud(c.cloud);
+  ext.setInputImage(image.empty() ? c.image : image);
+  ext.setBoardPattern(b);
+  return ext.extract(markers);
+}
+
+// An organized cloud of NaN points, for photos without depth.
+pcl::PointCloud<pcl::PointXYZ>::Ptr emptyCloud(int w, int h) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  return pcl::PointCloud<pcl::PointXYZ>::Ptr(new pcl::PointCloud<pcl::PointXYZ>(
+      static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), pcl::PointXYZ(nan, nan, nan)));
+}
+}  // namespace
+
+TEST_CASE("MarkerExtraction: sub-pixel accuracy <= 0.03 px on synthetic boards, both polarities",
+          "[filters][extraction]") {
+  struct Case { const char* name; BoardPattern board; };
+  const Case cases[] = {{"chessboard", BoardPattern::chessboard(7, 9, 20.0)},
+                        {"circles", BoardPattern::circles(7, 9, 20.0)},
+                        {"asymmetric_circles", BoardPattern::asymmetricCircles(7, 9, 24.0)}};
+  for (const auto& c : cases) {
+    for (const bool light_on_dark : {false, true}) {
+      CAPTURE(c.name, light_on_dark);
+      SyntheticScene s;
+      s.board = c.board;
+      s.light_on_dark = light_on_dark;
+      s.R = rotationXYZdeg(14.0, -10.0, 4.0);
+      s.t = Eigen::Vector3d(-85.0, -55.0, 400.0);
+      const auto capture = renderScene(s);
+      pcl::PointCloud<PointMarker> markers;
+      const auto t0 = std::chrono::steady_clock::now();
+      const auto r = extractFrom(capture, c.board, markers);
+      const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      REQUIRE(r.ok);
+      REQUIRE(markers.size() == 63);
+      CHECK(r.polarity == (c.board.pattern == gantrycal::PatternType::chessboard
+                               ? r.polarity
+                               : (light_on_dark ? Polarity::light_on_dark : Polarity::dark_on_light)));
+      for (std::size_t i = 0; i < markers.size(); ++i) {
+        REQUIRE(markers[i].id == static_cast<int>(i));  // canonical order = as rendered
+        REQUIRE(markers[i].row * 9 + markers[i].col == markers[i].id);
+        REQUIRE(markers[i].markerStatus() == gantrycal::MarkerStatus::not_measured);
+      }
+      const double rms = rmsPx(markers, capture.true_uv);
+      CHECK(rms <= 0.03);
+      if (printFigures())
+        std::cout << "FIGURE extraction " << c.name << (light_on_dark ? " light_on_dark" : " dark_on_light")
+                  << " rms " << rms << " px, " << seconds << " s\n";
+    }
+  }
+}
+
+TEST_CASE("MarkerExtraction accepts every image type the loader gives", "[filters][extraction]") {
+  SyntheticScene s;
+  s.R = rotationXYZdeg(8.0, 5.0, 0.0);
+  const auto capture = renderScene(s);
+  pcl::PointCloud<PointMarker> reference;
+  REQUIRE(extractFrom(capture, s.board, reference).ok);
+  cv::Mat u16, bgr8, bgr16, f32;
+  capture.image.convertTo(u16, CV_16U, 257.0);
+  cv::cvtColor(capture.image, bgr8, cv::COLOR_GRAY2BGR);
+  bgr8.convertTo(bgr16, CV_16U, 257.0);
+  capture.image.convertTo(f32, CV_32F, 1.0 / 255.0);
+  for (const cv::Mat& image : {u16, bgr8, bgr16, f32}) {
+    CAPTURE(cv::typeToString(image.type()));
+    pcl::PointCloud<PointMarker> markers;
+    REQUIRE(extractFrom(capture, s.board, markers, image).ok);
+    REQUIRE(markers.size() == reference.size());
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      CHECK(markers[i].u == Approx(reference[i].u).margin(0.01));
+      CHECK(markers[i].v == Approx(reference[i].v).margin(0.01));
+    }
+  }
+  pcl::PointCloud<PointMarker> markers;
+  cv::Mat s8(capture.image.size(), CV_8SC1, cv::Scalar(0));
+  const auto r = extractFrom(capture, s.board, markers, s8);
+  CHECK_FALSE(r.ok);
+  CHECK_THAT(r.message, Catch::Contains("unsupported image type"));
+}
+
+TEST_CASE("MarkerExtraction orders markers canonically: [0, 0] top-left, stable under translation",
+          "[filters][extraction][order]") {
+  for (const auto& board : {BoardPattern::chessboard(7, 9, 20.0), BoardPattern::circles(7, 9, 20.0),
+                            BoardPattern::asymmetricCircles(7, 9, 24.0)}) {
+    CAPTURE(gantrycal::toString(board.pattern));
+    // Board upside down in the image (rolled 180 deg): OpenCV's order and the rendered order differ;
+    // the canonical [0, 0] is still the top-left marker as seen.
+    SyntheticScene s;
+    s.board = board;
+    s.R = rotationXYZdeg(5.0, 3.0, 180.0);
+    s.t = Eigen::Vector3d(85.0, 60.0, 400.0);
+    const auto capture = renderScene(s);
+    pcl::PointCloud<PointMarker> markers;
+    REQUIRE(extractFrom(capture, board, markers).ok);
+    REQUIRE(markers.size() == 63);
+    // Column index grows along +u, row index along +v.
+    CHECK(markers[1].u > markers[0].u);
+    CHECK(markers[static_cast<std::size_t>(2 * board.cols)].v > markers[0].v);
+    CHECK(markers[0].u + markers[0].v < markers[62].u + markers[62].v);
+    // The marker at canonical [r, c] is the rendered marker [rows-1-r, cols-1-c].
+    double worst = 0;
+    for (const auto& m : markers) {
+      const std::size_t truth = static_cast<std::size_t>((board.rows - 1 - m.row) * board.cols + (board.cols - 1 - m.col));
+      worst = std::max(worst, (Eigen::Vector2d(m.u, m.v) - capture.true_uv[truth]).norm());
+    }
+    CHECK(worst < 0.1);
+
+    // Translation-only robot: a second capture with the board elsewhere keeps each index on the
+    // same physical marker.
+    SyntheticScene moved = s;
+    moved.t += Eigen::Vector3d(-30.0, 25.0, 40.0);
+    const auto capture2 = renderScene(moved);
+    pcl::PointCloud<PointMarker> markers2;
+    REQUIRE(extractFrom(capture2, board, markers2).ok);
+    double worst2 = 0;
+    for (const auto& m : markers2) {
+      const std::size_t truth = static_cast<std::size_t>((board.rows - 1 - m.row) * board.cols + (board.cols - 1 - m.col));
+      worst2 = std::max(worst2, (Eigen::Vector2d(m.u, m.v) - capture2.true_uv[truth]).norm());
+    }
+    CHECK(worst2 < 0.1);
+  }
+}
+
+TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution refinement", "[filters][extraction]") {
+  for (const auto& board : {BoardPattern::chessboard(7, 9, 20.0), BoardPattern::circles(7, 9, 20.0)}) {
+    CAPTURE(gantrycal::toString(board.pattern));
+    SyntheticScene s;
+    s.width = 2448;
+    s.height = 2048;
+    s.f_px = 3480.0;  // 0.115 mm per px at 400 mm
+    s.cx = 1223.5;
+    s.cy = 1023.5;
+    s.board = board;
+    s.R = rotationXYZdeg(10.0, -6.0, 2.0);
+    s.blur_sigma_px = 1.0;
+    const auto capture = renderScene(s);
+    MarkerExtraction<pcl::PointXYZ> ext;
+    ext.setInputCloud(capture.cloud);
+    ext.setInputImage(capture.image);
+    ext.setBoardPattern(board);
+    pcl::PointCloud<PointMarker> markers;
+    const auto t0 = std::chrono::steady_clock::now();
+    const auto r = ext.extract(markers);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    REQUIRE(r.ok);
+    CHECK(r.coarse_factor == 2);
+    const double rms = rmsPx(markers, capture.true_uv);
+    CHECK(rms <= 0.03);
+    if (printFigures())
+      std::cout << "FIGURE extraction 2448x2048 " << gantrycal::toString(board.pattern) << " rms " << rms << " px, "
+                << seconds << " s\n";
+  }
+}
+
+TEST_CASE("MarkerExtraction searches only the board region when given one", "[filters][extraction]") {
+  SyntheticScene s;
+  const auto capture = renderScene(s);
+  std::vector<cv::Point2f> region;
+  for (const std::size_t i : {std::size_t{0}, std::size_t{8}, std::size_t{62}, std::size_t{54}})
+    region.emplace_back(static_cast<float>(capture.true_uv[i].x()), static_cast<float>(capture.true_uv[i].y()));
+  MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setInputCloud(capture.cloud);
+  ext.setInputImage(capture.image);
+  ext.setBoardPattern(s.board);
+  ext.setBoardRegion(region);
+  ext.setRegionMarginPx(60);
+  pcl::PointCloud<PointMarker> markers;
+  REQUIRE(ext.extract(markers).ok);
+  CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+  // A region away from the board: nothing to find there.
+  ext.setBoardRegion({{0, 0}, {100, 0}, {100, 100}, {0, 100}});
+  ext.setRegionMarginPx(0);
+  CHECK_FALSE(ext.extract(markers).ok);
+}
+
+TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[filters][extraction][failure]") {
+  SyntheticScene s;  // 640 x 512: the failure paths search the whole image
+  s.width = 640;
+  s.height = 512;
+  s.f_px = 870.0;
+  s.cx = 319.5;
+  s.cy = 255.5;
+  const auto capture = renderScene(s);
+  MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setCaptureName("x_plus_60");
+  pcl::PointCloud<PointMarker> markers;
+  SECTION("no image") {
+    ext.setInputCloud(capture.cloud);
+    ext.setBoardPattern(s.board);
+    const auto r = ext.extract(markers);
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("setInputImage"));
+  }
+  SECTION("unorganized cloud") {
+    pcl::PointCloud<pcl::PointXYZ>::Ptr flat(new pcl::PointCloud<pcl::PointXYZ>);
+    flat->resize(100);
+    ext.setInputCloud(flat);
+    ext.setInputImage(capture.image);
+    ext.setBoardPattern(s.board);
+    const auto r = ext.extract(markers);
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("MarkerExtraction") && Catch::Contains("not organized"));
+  }
+  SECTION("image not aligned with the cloud") {
+    ext.setInputCloud(capture.cloud);
+    ext.setInputImage(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));
+    ext.setBoardPattern(s.board);
+    CHECK_THAT(ext.extract(markers).message, Catch::Contains("pixel-aligned"));
+  }
+  SECTION("no board in the image") {
+    // A textured image without a board (small: OpenCV's fallback detector searches it all).
+    const auto small = emptyCloud(640, 512);
+    ext.setInputCloud(small);
+    cv::Mat blank(512, 640, CV_8UC1, cv::Scalar(128));
+    cv::randn(blank, 128, 20);
+    ext.setInputImage(blank);
+    ext.setBoardPattern(s.board);
+    const auto r = ext.extract(markers);
+    CHECK_FALSE(r.ok);
+    CHECK(markers.empty());
+    CHECK_THAT(r.message, Catch::Contains("capture 'x_plus_60'") && Catch::Contains("not found"));
+  }
+  SECTION("board cut off by the image border") {
+    SyntheticScene cut = s;
+    cut.t.x() = -220.0;  // the left columns fall outside the image
+    const auto c2 = renderScene(cut);
+    ext.setInputCloud(c2.cloud);
+    ext.setInputImage(c2.image);
+    ext.setBoardPattern(s.board);
+    const auto r = ext.extract(markers);
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("capture 'x_plus_60'") && Catch::Contains("whole board is in view"));
+  }
+  SECTION("wrong pattern size") {
+    ext.setInputCloud(capture.cloud);
+    ext.setInputImage(capture.image);
+    ext.setBoardPattern(BoardPattern::chessboard(6, 8, 20.0));
+    const auto r = ext.extract(markers);
+    CHECK_FALSE(r.ok);
+    CHECK_THAT(r.message, Catch::Contains("6 x 8"));
+  }
+  SECTION("invalid board description") {
+    ext.setInputCloud(capture.cloud);
+    ext.setInputImage(capture.image);
+    ext.setBoardPattern(BoardPattern::circles(1, 9, 20.0));
+    CHECK_THAT(ext.extract(markers).message, Catch::Contains("rows >= 2"));
+    ext.setBoardPattern(BoardPattern::charuco(5, 7, 30.0, 22.0, "DICT_NOPE"));
+    CHECK_THAT(ext.extract(markers).message, Catch::Contains("unknown ArUco dictionary"));
+  }
+}
+
+TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: all 54 corners in all 13", "[filters][extraction][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("opencv_chessboards/left01.jpg");
+  int photos = 0;
+  for (const int n : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
+    char name[32];
+    std::snprintf(name, sizeof name, "left%02d.jpg", n);
+    CAPTURE(name);
+    const cv::Mat image = cv::imread((gantrycal::test::realDataDir() / "opencv_chessboards" / name).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(!image.empty());
+    MarkerExtraction<pcl::PointXYZ> ext;
+    ext.setInputCloud(emptyCloud(image.cols, image.rows));
+    ext.setInputImage(image);
+    ext.setBoardPattern(BoardPattern::chessboard(6, 9, 25.0));
+    pcl::PointCloud<PointMarker> markers;
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(markers.size() == 54);
+    // Some photos hold the board turned by ~90 deg (its 9 corners then run down the image): the
+    // order is then only required to be a grid, with distinct corners.
+    for (std::size_t i = 1; i < markers.size(); ++i)
+      CHECK(std::hypot(markers[i].u - markers[i - 1].u, markers[i].v - markers[i - 1].v) > 5.0);
+    ++photos;
+  }
+  CHECK(photos == 13);
+}
+
+TEST_CASE("MarkerExtraction on ChArUco photos: at least the corners OpenCV finds, partly hidden boards too",
+          "[filters][extraction][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("charuco_images/charuco_unobscured.jpg");
+  const std::pair<const char*, int> expected[] = {
+      {"charuco_unobscured.jpg", 24}, {"charuco_obscured.jpg", 17}, {"charuco_one_corner.jpg", 1}};
+  for (const auto& [name, corners] : expected) {
+    CAPTURE(name);
+    const cv::Mat image = cv::imread((gantrycal::test::realDataDir() / "charuco_images" / name).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(!image.empty());
+    MarkerExtraction<pcl::PointXYZ> ext;
+    ext.setInputCloud(emptyCloud(image.cols, image.rows));
+    ext.setInputImage(image);
+    ext.setBoardPattern(BoardPattern::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250"));
+    pcl::PointCloud<PointMarker> markers;
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(static_cast<int>(markers.size()) >= corners);
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      CHECK(markers[i].id >= 0);
+      CHECK(markers[i].id < 24);
+      if (i > 0) CHECK(markers[i].id > markers[i - 1].id);
+    }
+    if (printFigures()) std::cout << "FIGURE charuco " << name << " corners " << markers.size() << "\n";
+  }
+}
+
+TEST_CASE("MarkerExtraction on real structured-light images: white circles on black, 77 in each",
+          "[filters][extraction][real]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.bmp");
+  for (const char* name : {"pos0", "pos1", "pos2"}) {
+    CAPTURE(name);
+    const auto dir = gantrycal::test::realDataDir() / "open3dv_eye_to_hand";
+    const cv::Mat image = cv::imread((dir / (std::string(name) + ".bmp")).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(!image.empty());
+    MarkerExtraction<pcl::PointXYZ> ext;
+    ext.setInputCloud(emptyCloud(image.cols, image.rows));
+    ext.setInputImage(image);
+    ext.setBoardPattern(BoardPattern::asymmetricCircles(11, 7, 40.0));
+    pcl::PointCloud<PointMarker> markers;
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(markers.size() == 77);
+    CHECK(r.polarity == Polarity::light_on_dark);
+    CHECK(markers[1].u > markers[0].u);
+    CHECK(markers[14].v > markers[0].v);
+    CHECK(r.homography_rms_px < 1.0);
+    if (printFigures()) std::cout << "FIGURE real " << name << " homography rms " << r.homography_rms_px << " px\n";
+  }
+}

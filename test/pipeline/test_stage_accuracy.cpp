@@ -1,0 +1,181 @@
+// Accuracy of the per-capture stages (filters/) against the simulator's ground truth, at the
+// issue's operating point: 1280 x 1024, a 9 x 7 board, ~0.24 mm per pixel. The figures printed
+// with GANTRYCAL_PRINT_FIGURES=1 are the ones in docs/accuracy.md.
+#include "test_support.h"
+
+#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/marker_extraction.h>
+#include <gantrycal/filters/marker_interpolation.h>
+#include <gantrycal/pipeline/simulator.h>
+#include <gantrycal/pipeline/truth.h>
+
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstdlib>
+#include <iostream>
+#include <string>
+
+namespace gp = gantrycal::pipeline;
+using gantrycal::BoardPattern;
+using gantrycal::InterpolationMethod;
+using gantrycal::PointMarker;
+
+namespace {
+bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
+
+BoardPattern toPattern(const gp::Board& b) {
+  switch (b.pattern) {
+    case gp::Pattern::chessboard: return BoardPattern::chessboard(b.rows, b.cols, b.spacing_mm);
+    case gp::Pattern::circles: return BoardPattern::circles(b.rows, b.cols, b.spacing_mm);
+    case gp::Pattern::asymmetric_circles: return BoardPattern::asymmetricCircles(b.rows, b.cols, b.spacing_mm);
+    case gp::Pattern::charuco:
+      return BoardPattern::charuco(b.squares_x, b.squares_y, b.square_mm, b.marker_mm, b.dictionary);
+  }
+  return {};
+}
+
+// The true board plane of one capture, through the true marker positions (sensor frame).
+Eigen::Vector3d truePlaneNormal(const gp::TruthCapture& c) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& m : c.markers) mean += m.sensor_mm;
+  mean /= static_cast<double>(c.markers.size());
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& m : c.markers) cov += (m.sensor_mm - mean) * (m.sensor_mm - mean).transpose();
+  Eigen::Vector3d n = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvectors().col(0);
+  return n.dot(mean) > 0 ? Eigen::Vector3d(-n) : n;
+}
+
+struct Figures {
+  double uv_rms_px = 0, ray_rms_mm = 0, area_rms_mm = 0, hole_max_mm = 0, normal_max_deg = 0, plane_rms_mm = 0;
+  int markers = 0, area_valid = 0, hole_markers = 0;
+};
+
+// Simulates a dataset and runs the three stages on every capture.
+Figures run(gp::SimulatorOptions o, const std::string& name) {
+  o.command_line = "test_stage_accuracy " + name;
+  const auto sim = gp::simulateDataset(o, gantrycal::test::scratchDir("stage_accuracy_" + name));
+  const BoardPattern board = toPattern(sim.dataset.board);
+  Figures f;
+  double uv_ss = 0, ray_ss = 0, area_ss = 0;
+  int ray_n = 0;
+  for (std::size_t k = 0; k < sim.dataset.captures.size(); ++k) {
+    const auto& spec = sim.dataset.captures[k];
+    const auto& truth = sim.truth.captures[k];
+    CAPTURE(name, spec.id);
+    gantrycal::CaptureLoadOptions load;
+    load.units = sim.dataset.cloud_units;
+    load.image_file = spec.image;
+    const auto capture = gantrycal::loadCapture(spec.cloud, load);
+
+    gantrycal::BoardSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(capture.cloud);
+    seg.setMinBoardSizeMm(0.8 * std::min(board.rows - 1, board.cols - 1) * board.spacing_mm *
+                          (board.pattern == gantrycal::PatternType::asymmetric_circles ? 0.5 : 1.0));
+    const auto plane = seg.segment();
+    INFO(plane.message);
+    REQUIRE(plane.ok);
+    const Eigen::Vector3d n_true = truePlaneNormal(truth);
+    f.normal_max_deg = std::max(f.normal_max_deg, std::acos(std::min(1.0, plane.plane.normal.dot(n_true))) * 180.0 / M_PI);
+    f.plane_rms_mm = std::max(f.plane_rms_mm, plane.rms_mm);
+
+    gantrycal::MarkerExtraction<pcl::PointXYZ> ext;
+    ext.setInputCloud(capture.cloud);
+    ext.setInputImage(capture.image);
+    ext.setBoardPattern(board);
+    ext.setBoardRegion(plane.region_polygon);
+    ext.setCaptureName(spec.id);
+    pcl::PointCloud<PointMarker>::Ptr markers(new pcl::PointCloud<PointMarker>);
+    const auto found = ext.extract(*markers);
+    INFO(found.message);
+    REQUIRE(found.ok);
+    REQUIRE(static_cast<int>(markers->size()) == board.markerCount());
+
+    gantrycal::MarkerInterpolation<pcl::PointXYZ> interp;
+    interp.setInputCloud(capture.cloud);
+    interp.setInputMarkers(markers);
+    interp.setBoardPlane(plane.plane);
+    pcl::PointCloud<PointMarker> ray, area;
+    REQUIRE(interp.compute(ray).ok);
+    interp.setMethod(InterpolationMethod::area_ratio);
+    interp.setMinValidMarkers(0);
+    REQUIRE(interp.compute(area).ok);
+
+    for (std::size_t i = 0; i < markers->size(); ++i) {
+      const auto& t = truth.markers[static_cast<std::size_t>((*markers)[i].id)];
+      uv_ss += (Eigen::Vector2d((*markers)[i].u, (*markers)[i].v) - t.uv_px).squaredNorm();
+      ++f.markers;
+      REQUIRE(ray[i].valid());
+      const double e_ray = (ray[i].getVector3fMap().cast<double>() - t.sensor_mm).norm();
+      if (t.in_hole) {
+        ++f.hole_markers;
+        f.hole_max_mm = std::max(f.hole_max_mm, e_ray);
+      } else {
+        ray_ss += e_ray * e_ray;
+        ++ray_n;
+      }
+      if (area[i].valid()) {
+        area_ss += (area[i].getVector3fMap().cast<double>() - t.sensor_mm).squaredNorm();
+        ++f.area_valid;
+      }
+    }
+  }
+  f.uv_rms_px = std::sqrt(uv_ss / f.markers);
+  f.ray_rms_mm = std::sqrt(ray_ss / std::max(1, ray_n));
+  f.area_rms_mm = std::sqrt(area_ss / std::max(1, f.area_valid));
+  if (printFigures())
+    std::cout << "FIGURE stages " << name << ": uv rms " << f.uv_rms_px << " px, ray_plane rms " << f.ray_rms_mm
+              << " mm, area_ratio rms " << f.area_rms_mm << " mm (" << f.area_valid << "/" << f.markers
+              << " usable), hole markers " << f.hole_markers << " max " << f.hole_max_mm << " mm, normal max "
+              << f.normal_max_deg << " deg, plane rms max " << f.plane_rms_mm << " mm\n";
+  return f;
+}
+
+gp::SimulatorOptions operatingPoint(gp::Pattern pattern, double depth_noise_mm) {
+  gp::SimulatorOptions o;  // "good": 1280 x 1024, 9 x 7 markers, 20 mm spacing, ~0.24 mm/px
+  o.seed = 20240611;
+  o.pattern = pattern;
+  o.spacing_mm = pattern == gp::Pattern::asymmetric_circles ? 30.0 : 20.0;
+  if (pattern == gp::Pattern::asymmetric_circles) o.rows = 11, o.cols = 5;
+  o.depth_noise_mm = depth_noise_mm;
+  o.check_count = 4;
+  return o;
+}
+}  // namespace
+
+TEST_CASE("Stage accuracy on simulated chessboard captures, depth noise 0.05 and 0.25 mm", "[pipeline][accuracy]") {
+  const Figures low = run(operatingPoint(gp::Pattern::chessboard, 0.05), "chessboard_0.05");
+  CHECK(low.uv_rms_px <= 0.03);
+  CHECK(low.ray_rms_mm <= 0.01);
+  CHECK(low.area_rms_mm > 2.0 * low.ray_rms_mm);
+  CHECK(low.normal_max_deg <= 0.01);
+  const Figures high = run(operatingPoint(gp::Pattern::chessboard, 0.25), "chessboard_0.25");
+  CHECK(high.uv_rms_px <= 0.03);
+  CHECK(high.ray_rms_mm <= 0.02);
+  CHECK(high.area_rms_mm > 2.0 * high.ray_rms_mm);
+  CHECK(high.normal_max_deg <= 0.01);
+}
+
+TEST_CASE("Stage accuracy on simulated circle grids: symmetric, and asymmetric printed light on dark", "[pipeline][accuracy]") {
+  auto o = operatingPoint(gp::Pattern::circles, 0.05);
+  const Figures sym = run(o, "circles_0.05");
+  CHECK(sym.uv_rms_px <= 0.03);
+  CHECK(sym.ray_rms_mm <= 0.01);
+  CHECK(sym.normal_max_deg <= 0.01);
+  auto a = operatingPoint(gp::Pattern::asymmetric_circles, 0.05);
+  a.print = gp::PrintPolarity::light_on_dark;
+  const Figures asym = run(a, "asymmetric_circles_light_on_dark_0.05");
+  CHECK(asym.uv_rms_px <= 0.03);
+  CHECK(asym.ray_rms_mm <= 0.01);
+}
+
+TEST_CASE("ray_plane measures markers under NaN hole blobs within 0.03 mm", "[pipeline][accuracy]") {
+  auto o = operatingPoint(gp::Pattern::chessboard, 0.05);
+  o.holes_on_markers_per_capture = 3;
+  o.hole_radius_px = 8.0;
+  const Figures f = run(o, "chessboard_holes_0.05");
+  CHECK(f.hole_markers >= 3);
+  CHECK(f.hole_max_mm <= 0.03);
+  CHECK(f.area_valid < f.markers);  // area_ratio loses them
+}
