@@ -39,3 +39,23 @@ if(GANTRYCAL_BUILD_TESTS)
   enable_testing()
   add_subdirectory(test)
 endif()
+
+# Installation: libraries, headers, the gantrycal tool and a CMake package, so another project
+# can `find_package(gantrycal)` and link gantrycal::filters / gantrycal::calib.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS gantrycal_calib gantrycal_filters gantrycal_pipeline EXPORT gantrycalTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS gantrycal RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(layer calib filters pipeline)
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${layer}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endforeach()
+install(EXPORT gantrycalTargets NAMESPACE gantrycal:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gantrycal)
+configure_package_config_file(cmake/gantrycalConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gantrycal)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfigVersion.cmake
+  COMPATIBILITY SameMajorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gantrycal)

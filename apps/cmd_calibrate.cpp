@@ -101,8 +101,10 @@ Command addCalibrateCommand(CLI::App& root) {
     try {
       writeOutputs(result, out, config.flag("report", "html"));
     } catch (const std::exception& e) {
+      // An unwritable --out is bad input whatever the run found: nothing of it could be kept.
+      if (!result.ok) std::cerr << "error: " << result.error << "\n";
       std::cerr << "error: " << e.what() << "\n";
-      return result.ok ? kExitBadInput : result.exit_code;
+      return kExitBadInput;
     }
     if (args->json) {
       std::cout << pipeline::reportJson(result).dump(2) << "\n";

@@ -43,15 +43,13 @@ Command addRegressCommand(CLI::App& root) {
       const std::string name = fs::relative(d, *dir, ec).string();
       spdlog::info("{:<4} {} ({:.1f} s){}", r.ok ? "ok" : "FAIL", name == "." ? d.string() : name, r.seconds,
                    r.updated ? " [expected.yaml updated]" : "");
-      if (!r.ok) {
-        ++failed;
-        spdlog::info("     {:<32} {:>14} {:>14} {:>16}", "quantity", "expected", "actual", "limit");
-        for (const auto& row : r.rows) {
-          spdlog::info("  {}  {:<32} {:>14} {:>14} {:>16}", row.ok ? " " : "!", row.quantity, row.expected, row.actual,
-                       row.limit);
-        }
-        if (!r.error.empty()) spdlog::info("     run error: {}", r.error);
+      failed += r.ok ? 0 : 1;
+      spdlog::info("     {:<32} {:>14} {:>14} {:>16}", "quantity", "expected", "actual", "limit");
+      for (const auto& row : r.rows) {
+        spdlog::info("  {}  {:<32} {:>14} {:>14} {:>16}", row.ok ? " " : "!", row.quantity, row.expected,
+                     row.actual.size() > 14 ? row.actual.substr(0, 11) + "..." : row.actual, row.limit);
       }
+      if (!r.ok && !r.error.empty()) spdlog::info("     run error: {}", r.error);
     }
     spdlog::info("{} passed, {} failed", datasets.size() - static_cast<std::size_t>(failed), failed);
     return failed ? kExitNotPossible : kExitOk;

@@ -31,7 +31,7 @@ endfunction()
 
 file(GLOB CALIB_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/calib/*.cpp)
 if(CALIB_TEST_SOURCES)
-  gantrycal_add_test(test_calib SOURCES ${CALIB_TEST_SOURCES} LIBS gantrycal::calib)
+  gantrycal_add_test(test_calib SOURCES ${CALIB_TEST_SOURCES} LIBS gantrycal::calib ${OpenCV_LIBS})
 endif()
 file(GLOB FILTERS_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/filters/*.cpp)
 if(FILTERS_TEST_SOURCES)
@@ -40,4 +40,11 @@ endif()
 file(GLOB PIPELINE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/*.cpp)
 if(PIPELINE_TEST_SOURCES)
   gantrycal_add_test(test_pipeline SOURCES ${PIPELINE_TEST_SOURCES} LIBS gantrycal::pipeline)
+  add_dependencies(test_pipeline gantrycal)  # test_cli.cpp runs the command line
 endif()
+
+# The installed package builds a user's program (samples/library_example) and it runs.
+add_test(NAME install:library_example_builds_against_installed_tree
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
+                 ${PROJECT_BINARY_DIR}/test_scratch/install)
+set_tests_properties(install:library_example_builds_against_installed_tree PROPERTIES TIMEOUT 900)

@@ -173,10 +173,17 @@ ContactConsensus findContactConsensus(const std::vector<ContactEstimate>& estima
 
   // One contact is the minimum: it is its own consensus (with no redundancy).
   const bool single = m == 1;
-  if (!single && (best < 2 || best_sets.size() != 1)) return result;
+  if (!single && best < 2) return result;
+  // Several largest sets that share at least two contacts are one group whose edge members sit
+  // near the threshold (e.g. {1, 2, 3} and {2, 3, 4} when only 1 and 4 are a little too far
+  // apart): their common core is the consensus, and the others may join it below. Largest sets
+  // that share fewer than two contacts say different things: no consensus.
+  std::uint64_t core = best_sets.empty() ? 0 : best_sets[0];
+  for (const std::uint64_t set : best_sets) core &= set;
+  if (!single && __builtin_popcountll(core) < 2) return result;
 
   std::vector<char> member(m, 0);
-  for (int i = 0; i < m; ++i) member[i] = (best_sets[0] >> i) & 1;
+  for (int i = 0; i < m; ++i) member[i] = (core >> i) & 1;
   std::vector<int> inliers;
   for (int i = 0; i < m; ++i) {
     if (member[i]) inliers.push_back(usable[i]);

@@ -47,8 +47,9 @@ std::vector<StageSpec> makeRegistry() {
          "points differing from a grid neighbour by more than this are flying pixels, mm", {}},
         {"max_planes", ParamType::integer, std::to_string(seg.getMaxPlanes()),
          "planes examined before giving up", {}},
-        {"min_board_size_mm", ParamType::number, num(seg.getMinBoardSizeMm()),
-         "smallest board extent accepted, mm", {}}}});
+        {"min_board_size_mm", ParamType::number, "0",
+         "smallest board extent accepted, mm; 0: 0.8 x the smaller extent of the dataset's marker grid "
+         "(keeps box tops of clutter from being taken for the board)", {}}}});
   stages.push_back(
       {"extract", "find the markers in the image to sub-pixel precision", true,
        {{"polarity", ParamType::choice, "auto", "print polarity; auto tries both",

@@ -43,6 +43,10 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
     result.ok = false;
     result.exit_code = code;
     result.error = forCapture(spec, message);
+    // A unit that contradicts the data is the likely cause of whatever failed after loading.
+    for (const auto& w : result.warnings) {
+      if (w.find("cloud_units") != std::string::npos) result.error += "; note: " + w;
+    }
     result.seconds = secondsSince(t_capture);
     return result;
   };
@@ -90,7 +94,16 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   seg.setMaxIterations(config.integer("segment", "max_iterations"));
   seg.setMaxDepthJumpMm(config.number("segment", "max_depth_jump_mm"));
   seg.setMaxPlanes(config.integer("segment", "max_planes"));
-  seg.setMinBoardSizeMm(config.number("segment", "min_board_size_mm"));
+  double min_board_mm = config.number("segment", "min_board_size_mm");
+  if (min_board_mm <= 0) {
+    // The marker grid's extents along its rows and columns (asymmetric circles: rows are
+    // staggered half a spacing apart).
+    const double along_cols = (ds.board.cols - 1) * ds.board.spacing_mm;
+    const double along_rows = (ds.board.rows - 1) * ds.board.spacing_mm *
+                              (ds.board.pattern == Pattern::asymmetric_circles ? 0.5 : 1.0);
+    min_board_mm = 0.8 * std::min(along_cols, along_rows);
+  }
+  seg.setMinBoardSizeMm(min_board_mm);
   const BoardSegmentationResult plane = seg.segment();
   if (!plane) {
     fail("segment", secondsSince(t0), kExitNotPossible, plane.message);
@@ -302,8 +315,11 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
-  for (const auto& c : run.captures) {
-    if (!c.ok) return finish(c.exit_code, c.error);
+  // Unreadable input (exit 2) is reported before data that only cannot calibrate (exit 1).
+  for (const int code : {kExitBadInput, kExitNotPossible}) {
+    for (const auto& c : run.captures) {
+      if (!c.ok && c.exit_code == code) return finish(c.exit_code, c.error);
+    }
   }
   if (auto orientation = checkBoardOrientation(ds, run.captures)) return finish(kExitNotPossible, *orientation);
 
