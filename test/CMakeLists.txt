@@ -48,3 +48,7 @@ add_test(NAME install:library_example_builds_against_installed_tree
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/check_install.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}
                  ${PROJECT_BINARY_DIR}/test_scratch/install)
 set_tests_properties(install:library_example_builds_against_installed_tree PROPERTIES TIMEOUT 900)
+
+# The stored regression datasets and the demo still calibrate as expected (samples/*/expected.yaml).
+add_test(NAME regress:samples_regression COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/regression)
+add_test(NAME regress:samples_demo COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/demo)
