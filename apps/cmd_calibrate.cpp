@@ -81,6 +81,7 @@ Command addCalibrateCommand(CLI::App& root) {
   cmd->add_option("-j,--threads", args->threads, "Captures processed at once (default 2)")->check(CLI::Range(1, 64));
 
   auto run = [args]() -> int {
+    if (args->json) spdlog::set_level(spdlog::level::err);  // stdout carries the JSON only
     pipeline::Dataset ds;
     pipeline::PipelineConfig config;
     try {

@@ -276,7 +276,7 @@ calib::SolveOptions makeSolveOptions(const PipelineConfig& config) {
 }
 
 std::string nameIndices(const std::string& message, const Dataset& ds) {
-  static const std::regex pattern(R"(\b(capture|marker)s? (\d+)\b)");
+  static const std::regex pattern(R"(\b(capture|marker|contact|check)s? (\d+)\b)");
   std::string out;
   auto begin = std::sregex_iterator(message.begin(), message.end(), pattern);
   std::size_t last = 0;
@@ -288,6 +288,10 @@ std::string nameIndices(const std::string& message, const Dataset& ds) {
       out += "capture '" + ds.captures[static_cast<std::size_t>(value)].id + "'";
     } else if (m[1] == "marker" && value >= 0 && value < std::max(ds.board.markerCount(), 1)) {
       out += "marker " + MarkerRef::fromIndex(ds.board, value).toString();
+    } else if (m[1] == "contact" && value >= 0 && value < static_cast<int>(ds.contacts.size())) {
+      out += "contacts[" + std::to_string(value) + "]";  // as dataset.yaml's keys are named
+    } else if (m[1] == "check" && value >= 0 && value < static_cast<int>(ds.checks.size())) {
+      out += "checks[" + std::to_string(value) + "]";
     } else {
       out += m.str();
     }

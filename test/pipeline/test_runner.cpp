@@ -149,4 +149,6 @@ TEST_CASE("solver indices are named as the dataset names them", "[runner]") {
   CHECK(nameIndices("capture 2 and marker 54 disagree; add a move from capture 0", ds) ==
         "capture 'y' and marker [6, 0] disagree; add a move from capture 'origin'");
   CHECK(nameIndices("63 markers in 3 captures", ds) == "63 markers in 3 captures");
+  ds.contacts.resize(4);
+  CHECK(nameIndices("contact 3 (marker 62) disagrees", ds) == "contacts[3] (marker [6, 8]) disagrees");
 }

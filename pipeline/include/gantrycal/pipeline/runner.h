@@ -95,8 +95,8 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const Pipeli
 calib::HandEyeProblem makeProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
 
-/// Rewrites the solver's "capture N" and "marker N" as the dataset names them
-/// ("capture 'x'", "marker [6, 0]").
+/// Rewrites the solver's "capture N", "marker N", "contact N" and "check N" as the dataset names
+/// them ("capture 'x'", "marker [6, 0]", "contacts[3]").
 std::string nameIndices(const std::string& message, const Dataset& dataset);
 
 /// The per-capture stages and the solve. Never throws for bad data.
