@@ -169,44 +169,6 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   return result;
 }
 
-/// A translation-only robot cannot turn the board in the image: the grid axes of every capture
-/// must point the way they do in the first. A board turned or mirrored between captures would
-/// give every marker a wrong index, silently; this says so.
-std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::vector<CaptureResult>& captures) {
-  if (ds.board.pattern == Pattern::charuco) return std::nullopt;  // ids are printed on the board
-  auto axes = [&](const CaptureResult& c, Eigen::Vector2d& along_cols, Eigen::Vector2d& along_rows) {
-    const PointMarker* first = nullptr;
-    const PointMarker* last_col = nullptr;
-    const PointMarker* last_row = nullptr;
-    for (const auto& m : c.markers) {
-      if (m.row == 0 && m.col == 0) first = &m;
-      if (m.row == 0 && m.col == ds.board.cols - 1) last_col = &m;
-      if (m.row == ds.board.rows - 1 && m.col == 0) last_row = &m;
-    }
-    if (!first || !last_col || !last_row) return false;
-    along_cols = {last_col->u - first->u, last_col->v - first->v};
-    along_rows = {last_row->u - first->u, last_row->v - first->v};
-    return along_cols.norm() > 0 && along_rows.norm() > 0;
-  };
-  Eigen::Vector2d c0, r0;
-  if (!axes(captures.front(), c0, r0)) return std::nullopt;
-  const double cross0 = c0.x() * r0.y() - c0.y() * r0.x();
-  for (std::size_t k = 1; k < captures.size(); ++k) {
-    Eigen::Vector2d ck, rk;
-    if (!axes(captures[k], ck, rk)) continue;
-    const double angle = std::acos(std::clamp(c0.normalized().dot(ck.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
-    const double crossk = ck.x() * rk.y() - ck.y() * rk.x();
-    if (angle > 15.0 || (cross0 > 0) != (crossk > 0)) {
-      return fmt::format(
-          "capture '{}': the board appears {} relative to capture '{}' (its rows turn by {:.0f} deg); a gantry "
-          "only translates, so the board or the sensor was moved between captures: capture the set again without "
-          "touching the board",
-          captures[k].id, (cross0 > 0) != (crossk > 0) ? "mirrored" : "rotated", captures.front().id, angle);
-    }
-  }
-  return std::nullopt;
-}
-
 }  // namespace
 
 BoardPattern toBoardPattern(const Board& board) {
@@ -325,7 +287,6 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
       if (!c.ok && c.exit_code == code) return finish(c.exit_code, c.error);
     }
   }
-  if (auto orientation = checkBoardOrientation(ds, run.captures)) return finish(kExitNotPossible, *orientation);
 
   const auto t_solve = Clock::now();
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);
