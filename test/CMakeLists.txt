@@ -52,3 +52,4 @@ set_tests_properties(install:library_example_builds_against_installed_tree PROPE
 # The stored regression datasets and the demo still calibrate as expected (samples/*/expected.yaml).
 add_test(NAME regress:samples_regression COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/regression)
 add_test(NAME regress:samples_demo COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/demo)
+add_subdirectory(bench)  # benchmarks; ctest runs them once as a smoke test (bench:smoke)

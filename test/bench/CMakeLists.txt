@@ -1,0 +1,15 @@
+# Benchmarks (issue 6): Catch2 v2 BENCHMARKs in one executable, gantrycal_bench, with its own main
+# (bench_main.cpp; every file defines CATCH_CONFIG_ENABLE_BENCHMARKING before catch.hpp). Full run and how to read it: docs/benchmarks.md.
+#
+#   build/test/bench/gantrycal_bench                      # all benchmarks, Catch's default samples
+#   build/test/bench/gantrycal_bench --benchmark-samples 10 --benchmark-no-analysis
+#
+# The ctest test below is only a smoke run (one sample, no timing thresholds) so the benchmarks
+# keep building and running; it says nothing about speed.
+add_executable(gantrycal_bench bench_main.cpp bench_stages.cpp)
+target_link_libraries(gantrycal_bench PRIVATE Catch2::Catch2 gantrycal::pipeline ${OpenCV_LIBS})
+gantrycal_warnings(gantrycal_bench)
+
+add_test(NAME bench:smoke
+         COMMAND gantrycal_bench --benchmark-samples 1 --benchmark-no-analysis --benchmark-warmup-time 0)
+set_tests_properties(bench:smoke PROPERTIES TIMEOUT 900)

@@ -1,0 +1,79 @@
+// gantrycal_bench's main: Catch2 v2 with benchmarking enabled, plus a listener that keeps every
+// benchmark's time and prints, at the end of the run, the ratios the performance budget of
+// issue 6 is stated in (docs/benchmarks.md), all from this one run.
+#define CATCH_CONFIG_MAIN
+#define CATCH_CONFIG_ENABLE_BENCHMARKING
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cstdio>
+#include <map>
+#include <string>
+
+namespace {
+
+struct Timing {
+  double mean_ns = 0.0;
+  double min_ns = 0.0;
+};
+
+class BudgetListener : public Catch::TestEventListenerBase {
+ public:
+  using Catch::TestEventListenerBase::TestEventListenerBase;
+
+  void benchmarkEnded(Catch::BenchmarkStats<> const& stats) override {
+    Timing t;
+    t.mean_ns = stats.mean.point.count();
+    t.min_ns = t.mean_ns;
+    for (const auto& s : stats.samples) t.min_ns = std::min(t.min_ns, s.count());
+    timings_[stats.info.name] = t;
+  }
+
+  void testRunEnded(Catch::TestRunStats const&) override {
+    if (timings_.empty()) return;
+    std::printf("\n=== gantrycal_bench: ratios of this run (mean; min of samples in brackets) ===\n");
+    ratio("loader / bare PCL load, 1280x1024", "load 1280x1024: gantrycal::loadCapture",
+          "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "<= 1.1");
+    ratio("loader / bare PCL load, 2448x2048", "load 2448x2048: gantrycal::loadCapture",
+          "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "<= 1.1");
+    ratio("read bytes / bare PCL load, 1280x1024", "load 1280x1024: read the file's bytes",
+          "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "(floor)");
+    ratio("read bytes / bare PCL load, 2448x2048", "load 2448x2048: read the file's bytes",
+          "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "(floor)");
+    ratio("calibrate 3 captures / 3 x bare PCL load, 1280x1024", "pipeline 1280x1024: runCalibration, 3 captures",
+          "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 3.0, "<= 1.5");
+    ratio("calibrate 3 captures / 3 x bare PCL load, 2448x2048", "pipeline 2448x2048: runCalibration, 3 captures",
+          "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>", 3.0, "<= 1.5");
+    ratio("our extraction (board region) / findChessboardCornersSB, 2448x2048",
+          "extract 2448x2048: MarkerExtraction chessboard, board region",
+          "extract 2448x2048: cv::findChessboardCornersSB, full image", 1.0, "<= 0.5");
+    ratio("our extraction (whole image) / findChessboardCornersSB, 2448x2048",
+          "extract 2448x2048: MarkerExtraction chessboard, whole image",
+          "extract 2448x2048: cv::findChessboardCornersSB, full image", 1.0, "<= 0.5");
+    absolute("closed-form solve (refine=false), 3 x 63 markers", "solve 3x63: closed form (refine=false)", 0.1);
+    absolute("solve with refinement, 3 x 63 markers", "solve 3x63: with refinement", 5.0);
+    std::printf("(every benchmark's own time is in Catch's table above)\n");
+  }
+
+ private:
+  void ratio(const char* label, const std::string& num, const std::string& den, double den_factor,
+             const char* budget) const {
+    const auto n = timings_.find(num);
+    const auto d = timings_.find(den);
+    if (n == timings_.end() || d == timings_.end()) return;  // not run (filtered out)
+    std::printf("%-70s %8.3f  [%8.3f]   budget %s\n", label, n->second.mean_ns / (den_factor * d->second.mean_ns),
+                n->second.min_ns / (den_factor * d->second.min_ns), budget);
+  }
+  void absolute(const char* label, const std::string& name, double budget_ms) const {
+    const auto n = timings_.find(name);
+    if (n == timings_.end()) return;
+    std::printf("%-70s %8.4f ms [%8.4f ms] budget < %g ms\n", label, n->second.mean_ns * 1e-6,
+                n->second.min_ns * 1e-6, budget_ms);
+  }
+
+  std::map<std::string, Timing> timings_;
+};
+
+}  // namespace
+
+CATCH_REGISTER_LISTENER(BudgetListener)

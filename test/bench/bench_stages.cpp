@@ -1,0 +1,289 @@
+// The benchmarks of issue 6 ("Benchmarks and the performance budget"), side by side in one run on
+// simulated captures made at startup (pipeline::simulateDataset, 1280x1024 and 2448x2048,
+// binary_compressed PCD, into a temporary folder removed at exit). The ratios of the budget are
+// printed at the end by bench_main.cpp's listener; docs/benchmarks.md has the figures.
+// Every file of gantrycal_bench enables benchmarking before including Catch (bench_main.cpp too).
+#define CATCH_CONFIG_ENABLE_BENCHMARKING
+#include <catch2/catch.hpp>
+
+#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/calib/synthetic.h>
+#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/marker_extraction.h>
+#include <gantrycal/filters/marker_interpolation.h>
+#include <gantrycal/pipeline/config.h>
+#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/runner.h>
+#include <gantrycal/pipeline/simulator.h>
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <opencv2/calib3d.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include <unistd.h>
+
+namespace fs = std::filesystem;
+using namespace gantrycal;
+
+namespace {
+
+struct SimulatedSet {
+  std::string size;  // "1280x1024"
+  pipeline::SimulationResult sim;
+  pipeline::Dataset dataset;  // as loadDataset reads it back (paths resolved)
+};
+
+// The simulated datasets, made once, in a temporary folder removed at exit.
+class Simulated {
+ public:
+  Simulated() {
+    root_ = fs::temp_directory_path() / ("gantrycal_bench_" + std::to_string(::getpid()));
+    fs::remove_all(root_);
+    fs::create_directories(root_);
+    small_ = make(1280, 1024, pipeline::Pattern::chessboard);
+    large_ = make(2448, 2048, pipeline::Pattern::chessboard);
+    circles_ = make(2448, 2048, pipeline::Pattern::circles);
+  }
+  ~Simulated() {
+    std::error_code ec;
+    fs::remove_all(root_, ec);
+  }
+  Simulated(const Simulated&) = delete;
+  Simulated& operator=(const Simulated&) = delete;
+
+  const SimulatedSet& get(int width) const { return width == 1280 ? small_ : large_; }
+  const SimulatedSet& circles() const { return circles_; }
+
+ private:
+  SimulatedSet make(int width, int height, pipeline::Pattern pattern) const {
+    pipeline::SimulatorOptions options;  // preset "good": 3 captures (reference, +X, +Y), clutter
+    options.width_px = width;
+    options.height_px = height;
+    options.pattern = pattern;  // 7 x 9 markers at 15 mm
+    options.pcd_encoding = pipeline::PcdEncoding::binary_compressed;
+    options.cloud_colour = pipeline::CloudColour::rgb;
+    SimulatedSet set;
+    set.size = std::to_string(width) + "x" + std::to_string(height);
+    const std::string folder = set.size + "_" + std::string(pipeline::toString(pattern));
+    const auto t0 = std::chrono::steady_clock::now();
+    set.sim = pipeline::simulateDataset(options, root_ / folder);
+    set.dataset = pipeline::loadDataset(set.sim.dataset_file);
+    std::printf("simulated %s %s: %zu captures in %.1f s\n", set.size.c_str(), folder.c_str() + set.size.size() + 1,
+                set.dataset.captures.size(),
+                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    return set;
+  }
+
+  fs::path root_;
+  SimulatedSet small_;
+  SimulatedSet large_;
+  SimulatedSet circles_;
+};
+
+const Simulated& simulated() {
+  static const Simulated instance;
+  return instance;
+}
+
+Capture load(const SimulatedSet& set, std::size_t index) {
+  CaptureLoadOptions options;
+  options.units = set.dataset.cloud_units;
+  return loadCapture(set.dataset.captures.at(index).cloud, options);
+}
+
+// The settings the runner uses (pipeline/src/runner.cpp) with the default configuration.
+BoardSegmentationResult segment(const SimulatedSet& set, const Capture& capture) {
+  const pipeline::PipelineConfig config;
+  BoardSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(capture.cloud);
+  seg.setDistanceThresholdMm(config.number("segment", "distance_threshold_mm"));
+  seg.setMaxIterations(config.integer("segment", "max_iterations"));
+  seg.setMaxDepthJumpMm(config.number("segment", "max_depth_jump_mm"));
+  seg.setMaxPlanes(config.integer("segment", "max_planes"));
+  const auto& board = set.dataset.board;
+  seg.setMinBoardSizeMm(0.8 * std::min((board.cols - 1) * board.spacing_mm, (board.rows - 1) * board.spacing_mm));
+  return seg.segment();
+}
+
+MarkerExtractionResult extract(const SimulatedSet& set, const Capture& capture,
+                               const std::vector<cv::Point2f>& region, pcl::PointCloud<PointMarker>& markers) {
+  const pipeline::PipelineConfig config;
+  MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setInputCloud(capture.cloud);
+  ext.setInputImage(capture.image);
+  ext.setBoardPattern(pipeline::toBoardPattern(set.dataset.board));
+  ext.setBoardRegion(region);
+  ext.setRegionMarginPx(config.integer("extract", "region_margin_px"));
+  ext.setCoarseMaxPixels(config.number("extract", "coarse_max_pixels"));
+  markers.clear();
+  return ext.extract(markers);
+}
+
+MarkerInterpolationResult interpolate(const Capture& capture, const BoardPlane& plane,
+                                      const pcl::PointCloud<PointMarker>::ConstPtr& markers,
+                                      InterpolationMethod method, pcl::PointCloud<PointMarker>& out) {
+  MarkerInterpolation<pcl::PointXYZ> interp;
+  interp.setInputCloud(capture.cloud);
+  interp.setInputMarkers(markers);
+  interp.setMethod(method);
+  interp.setBoardPlane(plane);
+  return interp.compute(out);
+}
+
+// RMS distance of each found point to the nearest true marker projection, px.
+double rmsToTruth(const std::vector<cv::Point2f>& found, const pipeline::TruthCapture& truth) {
+  if (found.empty()) return std::numeric_limits<double>::quiet_NaN();
+  double sum = 0.0;
+  for (const auto& p : found) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& m : truth.markers) {
+      const double du = p.x - m.uv_px.x(), dv = p.y - m.uv_px.y();
+      best = std::min(best, du * du + dv * dv);
+    }
+    sum += best;
+  }
+  return std::sqrt(sum / static_cast<double>(found.size()));
+}
+
+// The file into memory in one read: the floor of any loader.
+std::size_t readBytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::vector<char> bytes(static_cast<std::size_t>(fs::file_size(file)));
+  in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  return static_cast<std::size_t>(in.gcount());
+}
+
+}  // namespace
+
+TEST_CASE("load: gantrycal::loadCapture vs bare PCL vs reading the bytes", "[bench][load]") {
+  for (const int width : {1280, 2448}) {
+    const SimulatedSet& set = simulated().get(width);
+    const fs::path file = set.dataset.captures.at(0).cloud;
+    REQUIRE(readBytes(file) > 0);
+    std::printf("load %s: %s, %.1f MB\n", set.size.c_str(), file.filename().c_str(), fs::file_size(file) / 1e6);
+    BENCHMARK("load " + set.size + ": read the file's bytes") { return readBytes(file); };
+    BENCHMARK("load " + set.size + ": pcl::io::loadPCDFile<PointXYZRGB>") {
+      pcl::PointCloud<pcl::PointXYZRGB> cloud;
+      pcl::io::loadPCDFile<pcl::PointXYZRGB>(file.string(), cloud);
+      return cloud.size();
+    };
+    BENCHMARK("load " + set.size + ": gantrycal::loadCapture") { return load(set, 0).valid_points; };
+  }
+}
+
+TEST_CASE("per-capture stages: segment, extract, interpolate", "[bench][stages]") {
+  for (const int width : {1280, 2448}) {
+    const SimulatedSet& set = simulated().get(width);
+    const Capture capture = load(set, 0);
+    const BoardSegmentationResult plane = segment(set, capture);
+    REQUIRE(plane.ok);
+    auto markers = pcl::make_shared<pcl::PointCloud<PointMarker>>();
+    const MarkerExtractionResult found = extract(set, capture, plane.region_polygon, *markers);
+    REQUIRE(found.ok);
+    REQUIRE(found.markers_found == set.dataset.board.markerCount());
+
+    BENCHMARK("segment " + set.size + ": BoardSegmentation") { return segment(set, capture).inliers.indices.size(); };
+    BENCHMARK("extract " + set.size + ": MarkerExtraction chessboard, board region") {
+      pcl::PointCloud<PointMarker> out;
+      return extract(set, capture, plane.region_polygon, out).markers_found;
+    };
+    for (const auto method : {InterpolationMethod::ray_plane, InterpolationMethod::area_ratio}) {
+      pcl::PointCloud<PointMarker> out;
+      REQUIRE(interpolate(capture, plane.plane, markers, method, out).ok);
+      BENCHMARK("interpolate " + set.size + ": " + std::string(toString(method)) + ", 63 markers") {
+        pcl::PointCloud<PointMarker> measured;
+        return interpolate(capture, plane.plane, markers, method, measured).markers_valid;
+      };
+    }
+  }
+}
+
+TEST_CASE("circle grid extraction, 2448x2048", "[bench][circles]") {
+  const SimulatedSet& set = simulated().circles();
+  const Capture capture = load(set, 0);
+  const BoardSegmentationResult plane = segment(set, capture);
+  REQUIRE(plane.ok);
+  pcl::PointCloud<PointMarker> markers;
+  REQUIRE(extract(set, capture, plane.region_polygon, markers).ok);
+  REQUIRE(static_cast<int>(markers.size()) == set.dataset.board.markerCount());
+  std::vector<cv::Point2f> found;
+  for (const auto& m : markers) found.emplace_back(m.u, m.v);
+  std::printf("accuracy 2448x2048 circles (RMS to truth, %zu centres): MarkerExtraction %.4f px\n", found.size(),
+              rmsToTruth(found, set.sim.truth.captures.at(0)));
+  BENCHMARK("extract 2448x2048: MarkerExtraction circles, board region") {
+    pcl::PointCloud<PointMarker> out;
+    return extract(set, capture, plane.region_polygon, out).markers_found;
+  };
+}
+
+TEST_CASE("extraction vs cv::findChessboardCornersSB on the full 2448x2048 image", "[bench][opencv]") {
+  const SimulatedSet& set = simulated().get(2448);
+  const Capture capture = load(set, 0);
+  const cv::Size pattern(set.dataset.board.cols, set.dataset.board.rows);
+
+  // Accuracy, once: RMS distance to the simulator's true projections.
+  std::vector<cv::Point2f> ours, opencv;
+  pcl::PointCloud<PointMarker> markers;
+  REQUIRE(extract(set, capture, {}, markers).ok);
+  for (const auto& m : markers) ours.emplace_back(m.u, m.v);
+  REQUIRE(cv::findChessboardCornersSB(capture.image, pattern, opencv));
+  REQUIRE(opencv.size() == ours.size());
+  const auto& truth = set.sim.truth.captures.at(0);
+  std::printf("accuracy 2448x2048 (RMS to truth, %zu corners): MarkerExtraction %.4f px, "
+              "findChessboardCornersSB %.4f px\n",
+              ours.size(), rmsToTruth(ours, truth), rmsToTruth(opencv, truth));
+
+  BENCHMARK("extract 2448x2048: cv::findChessboardCornersSB, full image") {
+    std::vector<cv::Point2f> corners;
+    return cv::findChessboardCornersSB(capture.image, pattern, corners);
+  };
+  BENCHMARK("extract 2448x2048: MarkerExtraction chessboard, whole image") {
+    pcl::PointCloud<PointMarker> out;
+    return extract(set, capture, {}, out).markers_found;
+  };
+}
+
+TEST_CASE("solve: closed form and with refinement, 3 captures x 63 markers", "[bench][solve]") {
+  const calib::SyntheticScene scene = calib::goodCellScene(3, 60.0, 4);
+  const calib::HandEyeProblem problem = calib::makeSyntheticProblem(scene, 1);
+  REQUIRE(problem.observations.size() == 3u * 63u);
+  calib::SolveOptions closed;
+  closed.refine = false;
+  const calib::SolveOptions refined;  // refine = true
+  REQUIRE(calib::solveHandEye(problem, closed).ok());
+  REQUIRE(calib::solveHandEye(problem, refined).ok());
+  REQUIRE(calib::solveHandEye(problem, refined).refined);
+
+  BENCHMARK("solve 3x63: closed form (refine=false)") { return calib::solveHandEye(problem, closed).ok(); };
+  BENCHMARK("solve 3x63: with refinement") { return calib::solveHandEye(problem, refined).ok(); };
+}
+
+TEST_CASE("whole pipeline: runCalibration on 3 captures", "[bench][pipeline]") {
+  for (const int width : {1280, 2448}) {
+    const SimulatedSet& set = simulated().get(width);
+    REQUIRE(set.dataset.captures.size() == 3u);
+    const pipeline::PipelineConfig config;
+    const pipeline::CalibrationRun run = pipeline::runCalibration(set.dataset, config);
+    REQUIRE(run.ok);
+    std::printf("\nrunCalibration %s, stage times of one run (s; per-capture stages summed over the 3 captures):",
+                set.size.c_str());
+    for (const auto& [stage, seconds] : run.timings_s) std::printf(" %s %.3f", stage.c_str(), seconds);
+    std::printf("\n");
+    BENCHMARK("pipeline " + set.size + ": runCalibration, 3 captures") {
+      return pipeline::runCalibration(set.dataset, config).ok;
+    };
+  }
+}
