@@ -31,6 +31,15 @@ std::string_view toString(Polarity polarity) {
   return "unknown";
 }
 
+std::string_view toString(SquareShade shade) {
+  switch (shade) {
+    case SquareShade::unknown: return "unknown";
+    case SquareShade::dark: return "dark";
+    case SquareShade::light: return "light";
+  }
+  return "unknown";
+}
+
 namespace detail {
 namespace {
 
@@ -281,6 +290,60 @@ bool refineCornerSymmetric(const cv::Mat& grey, double radius_px, Eigen::Vector2
     if (step.norm() < 1e-5) break;
   }
   return c.allFinite();
+}
+
+/// The shade of the chessboard square diagonally outside corner [0, 0] (MarkerExtractionResult::
+/// corner_square), from the canonical corners `pts` on `grey`. Square S(i, j) spans corners
+/// [i, j] to [i + 1, j + 1] (i, j from -1, the board's outer corners taking the indices beyond
+/// the grid), so S(-1, -1) is the one outside [0, 0]; neighbouring squares alternate, so S(i, j)
+/// has S(-1, -1)'s colour when i + j is even. Around corner [r, c] the squares S(r - 1, c - 1)
+/// (up-left) and S(r, c) (down-right) therefore have S(-1, -1)'s colour when r + c is even, and
+/// the other two squares the other colour. Each corner votes with
+/// the sign of (mean of its diagonal squares - mean of the other two), flipped for odd r + c;
+/// intensity is compared only within a corner, so vignetting and uneven light do not matter.
+SquareShade chessboardCornerSquare(const cv::Mat& grey, const std::vector<cv::Point2f>& pts, int rows, int cols) {
+  auto at = [&](int r, int c) { return Eigen::Vector2d(pts[r * cols + c].x, pts[r * cols + c].y); };
+  // The local grid step along a row / a column: central differences, one-sided at the border.
+  auto step = [&](int r, int c, bool along_row) {
+    const int n = along_row ? cols : rows, i = along_row ? c : r;
+    auto p = [&](int k) { return along_row ? at(r, k) : at(k, c); };
+    if (i == 0) return Eigen::Vector2d(p(1) - p(0));
+    if (i == n - 1) return Eigen::Vector2d(p(n - 1) - p(n - 2));
+    return Eigen::Vector2d(0.5 * (p(i + 1) - p(i - 1)));
+  };
+  // Mean intensity of a square around its centre, sampled within +-0.2 of its side (away from
+  // the blurred edges).
+  auto squareMean = [&](const Eigen::Vector2d& centre, const Eigen::Vector2d& du, const Eigen::Vector2d& dv,
+                        double& mean) {
+    double sum = 0;
+    for (int i = -1; i <= 1; ++i)
+      for (int j = -1; j <= 1; ++j) {
+        const Eigen::Vector2d q = centre + 0.2 * i * du + 0.2 * j * dv;
+        double value = 0;
+        if (!sampleBilinear(grey, q.x(), q.y(), value)) return false;
+        sum += value;
+      }
+    mean = sum / 9.0;
+    return true;
+  };
+  int light = 0, dark = 0;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const Eigen::Vector2d p = at(r, c), du = step(r, c, true), dv = step(r, c, false);
+      double toward = 0, away = 0, across1 = 0, across2 = 0;  // S(r-1, c-1), S(r, c), S(r-1, c), S(r, c-1)
+      if (!squareMean(p - 0.5 * du - 0.5 * dv, du, dv, toward) || !squareMean(p + 0.5 * du + 0.5 * dv, du, dv, away) ||
+          !squareMean(p + 0.5 * du - 0.5 * dv, du, dv, across1) || !squareMean(p - 0.5 * du + 0.5 * dv, du, dv, across2))
+        continue;
+      double contrast = (toward + away) - (across1 + across2);
+      if ((r + c) % 2 == 1) contrast = -contrast;
+      if (contrast > 0) ++light;
+      if (contrast < 0) ++dark;
+    }
+  // A clear majority of all corners, so a few corners under glare or holes cannot decide it.
+  const int needed = (3 * rows * cols + 3) / 4;
+  if (light >= needed) return SquareShade::light;
+  if (dark >= needed) return SquareShade::dark;
+  return SquareShade::unknown;
 }
 
 struct Attempt {
@@ -564,6 +627,8 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
       pts = refined;
     }
   }
+
+  if (board.pattern == PatternType::chessboard) result.corner_square = chessboardCornerSquare(grey, pts, rows, cols);
 
   // Consistency: RMS distance of the markers to one homography of the board model.
   {

@@ -1,6 +1,7 @@
 // The pipeline runner: per-capture stages in parallel, then the solve.
 #include <gantrycal/pipeline/runner.h>
 
+#include <gantrycal/calib/board_consistency.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
@@ -142,6 +143,8 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   result.stages.push_back({"extract", true, secondsSince(t0), {}});
   result.markers_found = extracted.markers_found;
   result.polarity = std::string(toString(extracted.polarity));
+  result.row_shift_sign = extracted.row_shift_sign;
+  result.corner_square = extracted.corner_square;
 
   // interpolate
   t0 = Clock::now();
@@ -169,7 +172,106 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   return result;
 }
 
+/// The error of a capture whose board is turned or mirrored relative to the reference capture.
+std::string turnedBoardMessage(const Dataset& ds, const CaptureResult& c, const CaptureResult& reference,
+                               const std::string& turn, const std::string& evidence) {
+  const std::string consequence =
+      ds.board.pattern == Pattern::charuco
+          ? "ChArUco corners keep their ids, so the board itself was moved on the table and the calibration would "
+            "be wrong"
+          : "every marker of this capture would carry another marker's index and the calibration would be wrong";
+  return fmt::format(
+      "capture '{}': the board is {} relative to capture '{}' ({}): the image or the board was rotated or mirrored "
+      "between captures, so {}. Check that the camera's flip and rotate settings (such as ReverseX / ReverseY) are "
+      "the same for every capture, keep the board fixed on the table, and capture again",
+      c.id, turn, reference.id, evidence, consequence);
+}
+
 }  // namespace
+
+std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::vector<CaptureResult>& captures,
+                                                 std::vector<std::string>* warnings) {
+  if (captures.size() < 2) return std::nullopt;
+  auto warn = [&](const std::string& w) {
+    if (warnings) warnings->push_back(w);
+  };
+  const BoardPattern board = toBoardPattern(ds.board);
+  const bool charuco = board.pattern == PatternType::charuco;
+  const CaptureResult& reference = captures.front();  // indices are defined by the first capture's image
+
+  // 1. The grid axes in the sensor frame, from all valid markers with their board positions
+  //    (equation (1) of calib/board_consistency.h); markers missing in a capture do not matter.
+  auto axesOf = [&](const CaptureResult& c) {
+    std::vector<calib::BoardMarkerPosition> positions;
+    for (const auto& m : c.markers) {
+      if (!m.valid()) continue;
+      positions.push_back({board.boardPosition(m.row, m.col, m.id, c.row_shift_sign), Eigen::Vector3d(m.x, m.y, m.z)});
+    }
+    return calib::fitBoardAxes(positions);
+  };
+  const std::string rows_dir =
+      charuco ? fmt::format("corner 0 to {}", board.cols - 1) : fmt::format("[0, 0] to [0, {}]", board.cols - 1);
+  const std::string cols_dir = charuco ? fmt::format("corner 0 to {}", (board.rows - 1) * board.cols)
+                                       : fmt::format("[0, 0] to [{}, 0]", board.rows - 1);
+  const calib::BoardAxes reference_axes = axesOf(reference);
+  if (!reference_axes.ok) {
+    warn(fmt::format("capture '{}': the board's orientation between captures was not checked: {}", reference.id,
+                     reference_axes.reason));
+  } else {
+    for (std::size_t k = 1; k < captures.size(); ++k) {
+      const CaptureResult& c = captures[k];
+      const calib::BoardAxes axes = axesOf(c);
+      if (!axes.ok) {
+        warn(fmt::format("capture '{}': the board's orientation against capture '{}' was not checked: {}", c.id,
+                         reference.id, axes.reason));
+        continue;
+      }
+      const calib::BoardAxesComparison cmp = calib::compareBoardAxes(reference_axes, axes);
+      if (cmp.turn == calib::BoardTurn::same) continue;
+      return turnedBoardMessage(
+          ds, c, reference, calib::describe(cmp.turn, cmp.rotation_deg),
+          fmt::format("its rows ({}) turned by {:.1f} deg and its columns ({}) by {:.1f} deg in the sensor frame; "
+                      "a gantry only translates, so both must agree within {:.0f} deg",
+                      rows_dir, cmp.row_angle_deg, cols_dir, cmp.column_angle_deg, calib::kMaxBoardAxesAngleDeg));
+    }
+  }
+
+  // 2. A symmetric grid turned 180 deg on the table has the same axes; where the board shows its
+  //    orientation, that is compared too (docs/dataset-format.md, "Which marker is which").
+  if (board.pattern == PatternType::chessboard && (board.rows + board.cols) % 2 == 1) {
+    // The corner squares of a board with rows + cols odd differ in colour (marker_extraction.h).
+    for (const auto& c : captures) {
+      if (c.corner_square == SquareShade::unknown)
+        warn(fmt::format("capture '{}': the shade of the square outside marker [0, 0] could not be read, so a board "
+                         "turned 180 deg would not be seen in it", c.id));
+    }
+    for (std::size_t k = 1; k < captures.size(); ++k) {
+      const CaptureResult& c = captures[k];
+      if (c.corner_square == SquareShade::unknown || reference.corner_square == SquareShade::unknown) continue;
+      if (c.corner_square == reference.corner_square) continue;
+      return turnedBoardMessage(
+          ds, c, reference, "turned 180 deg",
+          fmt::format("the square diagonally outside marker [0, 0] is {} here and {} in capture '{}' while the grid "
+                      "axes agree; with {} x {} inner corners, rows + cols odd, that is a 180 deg turn on the table",
+                      toString(c.corner_square), toString(reference.corner_square), reference.id, board.rows,
+                      board.cols));
+    }
+  } else if (board.pattern == PatternType::asymmetric_circles && board.rows % 2 == 1) {
+    // With an odd number of staggered rows the first and last rows are shifted the same way, so
+    // turning the board 180 deg reverses the shift of row 1 against row 0.
+    for (std::size_t k = 1; k < captures.size(); ++k) {
+      const CaptureResult& c = captures[k];
+      if (c.row_shift_sign == reference.row_shift_sign) continue;
+      auto side = [](int sign) { return sign >= 0 ? "right" : "left"; };
+      return turnedBoardMessage(
+          ds, c, reference, "turned 180 deg",
+          fmt::format("row 1 of the grid is shifted {} of row 0 here and {} in capture '{}' while the grid axes "
+                      "agree; with {} staggered rows, an odd number, that is a 180 deg turn on the table",
+                      side(c.row_shift_sign), side(reference.row_shift_sign), reference.id, board.rows));
+    }
+  }
+  return std::nullopt;
+}
 
 BoardPattern toBoardPattern(const Board& board) {
   switch (board.pattern) {
@@ -238,7 +340,8 @@ calib::SolveOptions makeSolveOptions(const PipelineConfig& config) {
 }
 
 std::string nameIndices(const std::string& message, const Dataset& ds) {
-  static const std::regex pattern(R"(\b(capture|marker|contact|check)s? (\d+)\b)");
+  // "contact 3" is an index; "contact 0.800 mm" is a distance and stays as it is.
+  static const std::regex pattern(R"(\b(capture|marker|contact|check)s? (\d+)\b(?!\.\d))");
   std::string out;
   auto begin = std::sregex_iterator(message.begin(), message.end(), pattern);
   std::size_t last = 0;
@@ -287,6 +390,9 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
       if (!c.ok && c.exit_code == code) return finish(c.exit_code, c.error);
     }
   }
+  // Before the solve: a capture turned or mirrored against the first would give every marker a
+  // wrong index, and the solve a wrong result or a misleading error.
+  if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish(kExitNotPossible, *turned);
 
   const auto t_solve = Clock::now();
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);

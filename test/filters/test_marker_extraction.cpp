@@ -309,6 +309,9 @@ TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: all 54 corners in all
     // order is then only required to be a grid, with distinct corners.
     for (std::size_t i = 1; i < markers.size(); ++i)
       CHECK(std::hypot(markers[i].u - markers[i - 1].u, markers[i].v - markers[i - 1].v) > 5.0);
+    // 6 + 9 is odd: the square outside [0, 0] shows the board's orientation, in real light too.
+    CHECK(r.corner_square != gantrycal::SquareShade::unknown);
+    if (printFigures()) std::cout << "FIGURE chessboard " << name << " corner square " << toString(r.corner_square) << "\n";
     ++photos;
   }
   CHECK(photos == 13);
@@ -362,4 +365,71 @@ TEST_CASE("MarkerExtraction on real structured-light images: white circles on bl
     CHECK(r.homography_rms_px < 1.0);
     if (printFigures()) std::cout << "FIGURE real " << name << " homography rms " << r.homography_rms_px << " px\n";
   }
+}
+
+TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes shade when the board turns 180 deg",
+          "[filters][extraction][orientation]") {
+  using gantrycal::SquareShade;
+  auto scene = [](const BoardPattern& board, bool turned, bool light_on_dark = false) {
+    SyntheticScene s;
+    s.width = 640;
+    s.height = 512;
+    s.f_px = 870.0;
+    s.cx = 319.5;
+    s.cy = 255.5;
+    s.board = board;
+    s.light_on_dark = light_on_dark;
+    // The grid centred in view; turned: rolled 180 deg about the board normal (its [0, 0] at the
+    // other end of the grid, in the same place).
+    const double w = (board.cols - 1) * board.spacing_mm, h = (board.rows - 1) * board.spacing_mm;
+    s.R = rotationXYZdeg(5.0, 3.0, turned ? 180.0 : 0.0);
+    s.t = s.R * Eigen::Vector3d(-0.5 * w, -0.5 * h, 0.0) + Eigen::Vector3d(0.0, 0.0, 400.0);
+    return renderScene(s);
+  };
+  auto cue = [](const gantrycal::test::SyntheticCapture& c, const BoardPattern& b, const cv::Mat& image = {}) {
+    pcl::PointCloud<PointMarker> markers;
+    const auto r = extractFrom(c, b, markers, image);
+    REQUIRE(r.ok);
+    return r.corner_square;
+  };
+
+  // 7 x 8 inner corners (rows + cols odd): the board's corner squares differ. As rendered
+  // (test_synthetic_board.h) the square outside [0, 0] is dark; turned, the one outside the
+  // other end is light.
+  const BoardPattern odd = BoardPattern::chessboard(7, 8, 20.0);
+  const auto upright = scene(odd, false);
+  CHECK(cue(upright, odd) == SquareShade::dark);
+  CHECK(cue(scene(odd, true), odd) == SquareShade::light);
+  // The same capture's image turned 180 deg (a camera's ReverseX + ReverseY) shows it too.
+  cv::Mat rotated;
+  cv::rotate(upright.image, rotated, cv::ROTATE_180);
+  CHECK(cue(upright, odd, rotated) == SquareShade::light);
+  // The cue is the print's shade, not the detector's polarity: light on dark inverts it.
+  CHECK(cue(scene(odd, false, true), odd) == SquareShade::light);
+  // 16-bit, with vignetting-like uneven light: each corner compares only its own four squares.
+  cv::Mat u16;
+  upright.image.convertTo(u16, CV_16U, 257.0);
+  for (int v = 0; v < u16.rows; ++v)
+    for (int u = 0; u < u16.cols; ++u)
+      u16.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(u16.at<std::uint16_t>(v, u) * (0.5 + 0.5 * u / u16.cols));
+  CHECK(cue(upright, odd, u16) == SquareShade::dark);
+
+  // 7 x 9 (rows + cols even): both corner squares are dark, a turn does not show.
+  const BoardPattern even = BoardPattern::chessboard(7, 9, 20.0);
+  CHECK(cue(scene(even, false), even) == SquareShade::dark);
+  CHECK(cue(scene(even, true), even) == SquareShade::dark);
+
+  // Circle grids have no such cue; an asymmetric grid with an odd number of rows shows a turn
+  // by its row shift instead.
+  const BoardPattern circles = BoardPattern::circles(7, 8, 20.0);
+  CHECK(cue(scene(circles, false), circles) == SquareShade::unknown);
+  const BoardPattern asym = BoardPattern::asymmetricCircles(7, 6, 30.0);
+  pcl::PointCloud<PointMarker> m1, m2;
+  const auto a1 = extractFrom(scene(asym, false), asym, m1);
+  const auto a2 = extractFrom(scene(asym, true), asym, m2);
+  REQUIRE(a1.ok);
+  REQUIRE(a2.ok);
+  CHECK(a1.corner_square == SquareShade::unknown);
+  CHECK(a1.row_shift_sign == -a2.row_shift_sign);
+  CHECK(gantrycal::toString(SquareShade::light) == "light");
 }

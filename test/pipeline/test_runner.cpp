@@ -6,7 +6,11 @@
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 
+#include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
+
+#include <cstring>
+#include <functional>
 
 namespace fs = std::filesystem;
 using namespace gantrycal;
@@ -30,6 +34,64 @@ CalibrationRun simulateAndRun(const std::string& name, const SimulatorOptions& o
   RunOptions options;
   options.thumbnails = false;
   return runCalibration(loadDataset(dir), config, options);
+}
+
+/// Small and quick: 400 x 320 images, no clutter.
+SimulatorOptions tinyCell(std::uint64_t seed) {
+  SimulatorOptions o = smallCell(seed);
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  return o;
+}
+
+/// Re-writes a capture's organized cloud (and so its image, held in the cloud's rgb) flipped in
+/// its grid, as a camera's ReverseX / ReverseY setting does: the point at column u, row v moves
+/// to column W-1-u (flip_columns) and/or row H-1-v (flip_rows); the point values stay.
+void flipCapture(const fs::path& pcd, bool flip_columns, bool flip_rows) {
+  pcl::PCLPointCloud2 in;
+  REQUIRE(pcl::io::loadPCDFile(pcd.string(), in) == 0);
+  pcl::PCLPointCloud2 out = in;
+  const std::size_t w = in.width, h = in.height, step = in.point_step;
+  for (std::size_t v = 0; v < h; ++v)
+    for (std::size_t u = 0; u < w; ++u) {
+      const std::size_t su = flip_columns ? w - 1 - u : u, sv = flip_rows ? h - 1 - v : v;
+      std::memcpy(&out.data[(v * w + u) * step], &in.data[(sv * w + su) * step], step);
+    }
+  REQUIRE(pcl::io::savePCDFile(pcd.string(), out, Eigen::Vector4f::Zero(), Eigen::Quaternionf::Identity(), true) == 0);
+}
+
+/// A capture with markers at sensor_R_board * board position + origin, labelled by `label`
+/// (physical [r, c] -> the [row, col] it is given), for checkBoardOrientation on its own.
+CaptureResult syntheticCapture(const std::string& id, const BoardPattern& board, const Eigen::Vector3d& origin,
+                               const std::function<std::pair<int, int>(int, int)>& label) {
+  CaptureResult c;
+  c.id = id;
+  c.ok = true;
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.2, Eigen::Vector3d::UnitZ()).toRotationMatrix() *
+                            Eigen::AngleAxisd(3.1, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  for (int pr = 0; pr < board.rows; ++pr)
+    for (int pc = 0; pc < board.cols; ++pc) {
+      const auto [lr, lc] = label(pr, pc);
+      PointMarker m;
+      const int id_physical = pr * board.cols + pc;
+      const Eigen::Vector2d b = board.boardPosition(pr, pc, id_physical);
+      const Eigen::Vector3d p = r * Eigen::Vector3d(b.x(), b.y(), 0.0) + origin;
+      m.x = static_cast<float>(p.x());
+      m.y = static_cast<float>(p.y());
+      m.z = static_cast<float>(p.z());
+      if (board.isGrid()) {
+        m.row = lr;
+        m.col = lc;
+        m.id = lr * board.cols + lc;
+      } else {
+        m.id = id_physical;  // ChArUco: ids are printed, whatever the image's orientation
+      }
+      m.weight = 1.0f;
+      m.status = static_cast<std::int32_t>(MarkerStatus::ok);
+      c.markers.push_back(m);
+    }
+  return c;
 }
 
 }  // namespace
@@ -151,4 +213,108 @@ TEST_CASE("solver indices are named as the dataset names them", "[runner]") {
   CHECK(nameIndices("63 markers in 3 captures", ds) == "63 markers in 3 captures");
   ds.contacts.resize(4);
   CHECK(nameIndices("contact 3 (marker 62) disagrees", ds) == "contacts[3] (marker [6, 8]) disagrees");
+}
+
+TEST_CASE("a capture turned 180 deg or mirrored in its grid (camera flip settings): exit 1 naming it",
+          "[runner][sim][errors][orientation]") {
+  const auto dir = test::scratchDir("runner_flipped");
+  simulateDataset(tinyCell(21), dir);
+  const Dataset ds = loadDataset(dir);
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun plain = runCalibration(ds, {}, options);
+  INFO(plain.error);
+  REQUIRE(plain.ok);  // the unflipped dataset still calibrates
+  CHECK(plain.warnings.empty());
+
+  const fs::path x = ds.captures[1].cloud;
+  const fs::path original = dir / "x_original.pcd";
+  fs::copy_file(x, original);
+  struct Case { bool columns, rows; const char* turn; };
+  for (const Case& c : {Case{true, true, "turned 180 deg"}, Case{true, false, "mirrored left-right"},
+                        Case{false, true, "mirrored top-bottom"}}) {
+    CAPTURE(c.turn);
+    fs::copy_file(original, x, fs::copy_options::overwrite_existing);
+    flipCapture(x, c.columns, c.rows);
+    const CalibrationRun run = runCalibration(ds, {}, options);
+    CHECK_FALSE(run.ok);
+    CHECK(run.exit_code == kExitNotPossible);
+    CHECK_FALSE(run.solve);  // refused before the solve
+    CHECK_THAT(run.error, Contains("rotated or mirrored") && Contains("capture 'x'") && Contains("capture 'origin'") &&
+                              Contains(c.turn) && Contains("ReverseX") && Contains("keep the board fixed") &&
+                              Contains("capture again"));
+  }
+}
+
+TEST_CASE("a chessboard turned 180 deg on the table shows it by its corner square (rows + cols odd): exit 1",
+          "[runner][sim][errors][orientation]") {
+  // 7 x 8 inner corners: the squares at the board's two ends differ. Turned 180 deg about its
+  // centre, the board's markers lie where they were (its axes agree), but every square shows the
+  // other shade: the same pose printed light on dark is exactly what the turned board looks like
+  // inside the pattern.
+  SimulatorOptions o = tinyCell(22);
+  o.cols = 8;
+  const auto dir = test::scratchDir("runner_turned_on_table");
+  simulateDataset(o, dir);
+  o.print = PrintPolarity::light_on_dark;
+  const auto turned_dir = test::scratchDir("runner_turned_on_table_inverse");
+  simulateDataset(o, turned_dir);
+  const Dataset ds = loadDataset(dir);
+  fs::copy_file(loadDataset(turned_dir).captures[1].cloud, ds.captures[1].cloud, fs::copy_options::overwrite_existing);
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun run = runCalibration(ds, {}, options);
+  CHECK(run.exit_code == kExitNotPossible);
+  CHECK_THAT(run.error, Contains("rotated or mirrored") && Contains("capture 'x'") && Contains("turned 180 deg") &&
+                            Contains("square diagonally outside marker [0, 0] is light here and dark in capture 'origin'"));
+  REQUIRE(run.captures.size() == 3);
+  CHECK(run.captures[0].corner_square == SquareShade::dark);
+  CHECK(run.captures[2].corner_square == SquareShade::dark);
+}
+
+TEST_CASE("checkBoardOrientation: ChArUco ids, missing markers and captures too sparse to check",
+          "[runner][orientation]") {
+  Dataset ds;
+  ds.board.pattern = Pattern::charuco;
+  ds.board.squares_x = 6;
+  ds.board.squares_y = 5;
+  ds.board.square_mm = 20.0;
+  ds.board.marker_mm = 15.0;
+  ds.board.dictionary = "DICT_5X5_100";
+  const BoardPattern board = toBoardPattern(ds.board);
+  auto same = [](int r, int c) { return std::pair(r, c); };
+  std::vector<CaptureResult> captures = {syntheticCapture("origin", board, {-50, -40, 400}, same),
+                                         syntheticCapture("x", board, {10, -40, 400}, same),
+                                         syntheticCapture("y", board, {-50, 20, 400}, same)};
+  // Markers hidden in one capture, and a capture with only one row of corners: still agree, the
+  // sparse one is named as not checked.
+  captures[1].markers.erase(captures[1].markers.begin(), captures[1].markers.begin() + 7);
+  captures[2].markers.resize(static_cast<std::size_t>(board.cols));
+  std::vector<std::string> warnings;
+  CHECK_FALSE(checkBoardOrientation(ds, captures, &warnings));
+  REQUIRE(warnings.size() == 1);
+  CHECK_THAT(warnings[0], Contains("capture 'y'") && Contains("not checked") && Contains("one line"));
+
+  // A ChArUco board turned 180 deg on the table keeps its ids: its axes reverse.
+  captures[2] = syntheticCapture("y", board, {-50, 20, 400}, same);
+  for (auto& m : captures[2].markers) {
+    m.x = -m.x;
+    m.y = -m.y;
+  }
+  const auto turned = checkBoardOrientation(ds, captures);
+  REQUIRE(turned);
+  CHECK_THAT(*turned, Contains("capture 'y'") && Contains("turned 180 deg") && Contains("rotated or mirrored") &&
+                          Contains("ChArUco corners keep their ids"));
+
+  // A square chessboard grid numbered from an image turned a quarter.
+  Dataset grid;
+  grid.board.rows = grid.board.cols = 5;
+  grid.board.spacing_mm = 15.0;
+  const BoardPattern square = toBoardPattern(grid.board);
+  const std::vector<CaptureResult> quarter = {
+      syntheticCapture("origin", square, {-30, -30, 400}, same),
+      syntheticCapture("x", square, {30, -30, 400}, [](int r, int c) { return std::pair(c, 4 - r); })};
+  const auto q = checkBoardOrientation(grid, quarter);
+  REQUIRE(q);
+  CHECK_THAT(*q, Contains("turned by 90 deg") && Contains("capture 'x'"));
 }

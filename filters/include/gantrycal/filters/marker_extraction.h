@@ -36,6 +36,11 @@ namespace gantrycal {
 enum class Polarity { automatic, dark_on_light, light_on_dark };
 std::string_view toString(Polarity polarity);
 
+/// The shade of a printed square as seen in the image.
+enum class SquareShade { unknown, dark, light };
+/// "unknown", "dark", "light".
+std::string_view toString(SquareShade shade);
+
 struct MarkerExtractionResult {
   bool ok = false;
   std::string message;  ///< empty when ok; otherwise what failed (naming the capture) and what to do
@@ -44,6 +49,13 @@ struct MarkerExtractionResult {
   int markers_expected = 0;     ///< BoardPattern::markerCount()
   Polarity polarity = Polarity::automatic;  ///< the print polarity the markers were found with
   int row_shift_sign = +1;      ///< asymmetric grids: odd rows shifted by +/- spacing/2 along +u
+  /// Chessboards: the shade in this image of the square diagonally outside marker [0, 0] (the
+  /// board's corner square beyond [0, 0], away from [1, 1]). Every inner corner votes: its
+  /// up-left and down-right squares share a colour, which alternates with the corner's row + col,
+  /// and it compares their mean intensity with that of its other two squares. An orientation cue: when rows + cols is odd the board's corner squares differ,
+  /// and a board turned 180 deg shows the other shade (docs/dataset-format.md). `unknown` for the
+  /// other patterns and when fewer than 3 in 4 of the corners agree.
+  SquareShade corner_square = SquareShade::unknown;
   int coarse_factor = 1;        ///< the detector ran on the image downscaled by this factor
   /// RMS distance of the markers to a homography of the board model, px (grids; lens
   /// distortion and detection errors show here).

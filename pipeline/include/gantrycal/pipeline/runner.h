@@ -4,6 +4,7 @@
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/filters/board_segmentation.h>
 #include <gantrycal/filters/board_pattern.h>
+#include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_point.h>
 #include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/dataset.h>
@@ -53,6 +54,8 @@ struct CaptureResult {
   int markers_found = 0;
   int markers_expected = 0;
   std::string polarity;
+  int row_shift_sign = +1;  ///< asymmetric circles: odd rows shifted towards +u (+1) or -u (-1)
+  SquareShade corner_square = SquareShade::unknown;  ///< chessboards: the square outside [0, 0]
   // interpolate: one point per marker found, x y z in mm (NaN when unusable)
   pcl::PointCloud<PointMarker> markers;
   int markers_valid = 0;
@@ -99,7 +102,17 @@ calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
 /// them ("capture 'x'", "marker [6, 0]", "contacts[3]").
 std::string nameIndices(const std::string& message, const Dataset& dataset);
 
-/// The per-capture stages and the solve. Never throws for bad data.
+/// A gantry only translates, so the board must be oriented the same way in every capture as in
+/// the first (calib/board_consistency.h): compares each capture's grid axes in the sensor frame
+/// with the first capture's, then, where the board shows its orientation, the chessboard's
+/// corner square (rows + cols odd) or the asymmetric grid's row shift (odd rows). Returns the
+/// error for the first capture that is turned or mirrored (it says "rotated or mirrored", names
+/// both captures and what to do), nullopt when all agree; captures whose orientation cannot be
+/// read add a line to `warnings`. Uses the captures' valid markers; all must have succeeded.
+std::optional<std::string> checkBoardOrientation(const Dataset& dataset, const std::vector<CaptureResult>& captures,
+                                                 std::vector<std::string>* warnings = nullptr);
+
+/// The per-capture stages, the board-orientation check and the solve. Never throws for bad data.
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
 
 /// Draws the board region, the markers with their indices and the NaN holes on `image`.
