@@ -52,4 +52,8 @@ set_tests_properties(install:library_example_builds_against_installed_tree PROPE
 # The stored regression datasets and the demo still calibrate as expected (samples/*/expected.yaml).
 add_test(NAME regress:samples_regression COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/regression)
 add_test(NAME regress:samples_demo COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/demo)
-add_subdirectory(bench)  # benchmarks; ctest runs them once as a smoke test (bench:smoke)
+option(GANTRYCAL_BENCHMARKS "Build the benchmarks (test/bench) and their smoke test" ON)
+if(GANTRYCAL_BENCHMARKS)
+  add_subdirectory(bench)  # benchmarks; ctest runs them once as a smoke test (bench:smoke)
+endif()
+add_subdirectory(fuzz)  # fuzz targets; replayed by every build, fuzzed in build-asan (issue 7)

@@ -1,9 +1,7 @@
-// Capture loading: PCD (via PCL's reader) + pixel-aligned image, with the header checked first.
+// Capture loading: PCD (header checked first, data decoded by pcd_body.cpp) + pixel-aligned image.
 #include <gantrycal/filters/capture_loader.h>
 
-#include <pcl/PCLPointCloud2.h>
-#include <pcl/common/io.h>
-#include <pcl/io/pcd_io.h>
+#include "pcd_body.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -47,6 +45,13 @@ namespace {
   throw CaptureLoadError(file.string() + ": " + what);
 }
 
+/// A header that cannot describe its data: what is wrong, then what to do.
+[[noreturn]] void failHeader(const fs::path& file, const std::string& what) {
+  fail(file, "corrupt PCD header: " + what +
+                 "; the file is damaged or was not written by a PCD writer: copy the capture again, or export it "
+                 "again from the sensor's software");
+}
+
 std::vector<std::string> tokens(const std::string& line) {
   std::istringstream in(line);
   std::vector<std::string> out;
@@ -63,7 +68,7 @@ std::uint64_t parseCount(const fs::path& file, const std::string& key, const std
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size()) fail(file, "corrupt PCD header: " + key + " '" + text + "' is not a whole number");
+  if (used != text.size()) failHeader(file, key + " '" + text + "' is not a whole number");
   return value;
 }
 
@@ -90,7 +95,7 @@ PcdHeader readPcdHeader(const fs::path& file) {
   while (std::getline(in, line)) {
     consumed += line.size() + 1;
     if (consumed > kMaxHeaderBytes) fail(file, "not a PCD file (no DATA line in its first MiB)");
-    if (in.eof() && !first) fail(file, "corrupt PCD header: the file ends inside its header (no DATA line)");
+    if (in.eof() && !first) failHeader(file, "the file ends inside its header (no DATA line)");
     if (!line.empty() && line.back() == '\r') line.pop_back();
     const auto t = tokens(line);
     if (t.empty() || t[0][0] == '#') continue;
@@ -122,20 +127,21 @@ PcdHeader readPcdHeader(const fs::path& file) {
     } else if (first) {
       fail(file, "not a PCD file (it does not start with a PCD header; expected lines like 'VERSION 0.7', 'FIELDS x y z')");
     } else {
-      fail(file, "corrupt PCD header: unexpected line '" + line.substr(0, 60) + "'");
+      failHeader(file, "unexpected line '" + line.substr(0, 60) + "'");
     }
     first = false;
   }
   if (h.data.empty()) {
-    fail(file, first ? "not a PCD file (it does not start with a PCD header)" : "corrupt PCD header: no DATA line");
+    if (first) fail(file, "not a PCD file (it does not start with a PCD header)");
+    failHeader(file, "no DATA line");
   }
   if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed") {
-    fail(file, "corrupt PCD header: DATA '" + h.data + "' (expected ascii, binary or binary_compressed)");
+    failHeader(file, "DATA '" + h.data + "' (expected ascii, binary or binary_compressed)");
   }
-  if (names.empty()) fail(file, "corrupt PCD header: no FIELDS line");
+  if (names.empty()) failHeader(file, "no FIELDS line");
   if (sizes.size() != names.size() || types.size() != names.size() ||
       (!counts.empty() && counts.size() != names.size())) {
-    fail(file, "corrupt PCD header: FIELDS has " + std::to_string(names.size()) + " entries but SIZE has " +
+    failHeader(file, "FIELDS has " + std::to_string(names.size()) + " entries but SIZE has " +
                    std::to_string(sizes.size()) + ", TYPE " + std::to_string(types.size()) +
                    (counts.empty() ? "" : ", COUNT " + std::to_string(counts.size())) + "; they must agree");
   }
@@ -148,16 +154,16 @@ PcdHeader readPcdHeader(const fs::path& file) {
     f.type = types[i].size() == 1 ? types[i][0] : '?';
     f.count = counts.empty() ? 1 : static_cast<int>(parseCount(file, "COUNT", counts[i]));
     if (f.size != 1 && f.size != 2 && f.size != 4 && f.size != 8) {
-      fail(file, "corrupt PCD header: field '" + f.name + "' has SIZE " + sizes[i] + " (expected 1, 2, 4 or 8)");
+      failHeader(file, "field '" + f.name + "' has SIZE " + sizes[i] + " (expected 1, 2, 4 or 8)");
     }
     if (f.type != 'I' && f.type != 'U' && f.type != 'F') {
-      fail(file, "corrupt PCD header: field '" + f.name + "' has TYPE " + types[i] + " (expected I, U or F)");
+      failHeader(file, "field '" + f.name + "' has TYPE " + types[i] + " (expected I, U or F)");
     }
     if (f.type == 'F' && f.size != 4 && f.size != 8) {
-      fail(file, "corrupt PCD header: field '" + f.name + "' is TYPE F with SIZE " + sizes[i] + " (floats are 4 or 8 bytes)");
+      failHeader(file, "field '" + f.name + "' is TYPE F with SIZE " + sizes[i] + " (floats are 4 or 8 bytes)");
     }
     if (f.count < 1 || f.count > 4096) {
-      fail(file, "corrupt PCD header: field '" + f.name + "' has COUNT " + std::to_string(f.count));
+      failHeader(file, "field '" + f.name + "' has COUNT " + std::to_string(f.count));
     }
     f.offset = offset;
     offset += static_cast<std::size_t>(f.size) * static_cast<std::size_t>(f.count);
@@ -166,26 +172,28 @@ PcdHeader readPcdHeader(const fs::path& file) {
   }
   h.point_size = offset;
   if (h.point_size > (1u << 16)) {
-    fail(file, "corrupt PCD header: " + std::to_string(h.point_size) + " bytes per point");
+    failHeader(file, std::to_string(h.point_size) + " bytes per point");
   }
-  if (!have_width) fail(file, "corrupt PCD header: no WIDTH line");
+  if (!have_width) failHeader(file, "no WIDTH line");
   if (!have_height) h.height = 1;
   if (!have_points) h.points = h.width * h.height;
   constexpr std::uint64_t kMaxSide = 1u << 20;
   if (h.width == 0 || h.height == 0 || h.width > kMaxSide || h.height > kMaxSide) {
-    fail(file, "corrupt PCD header: WIDTH " + std::to_string(h.width) + " x HEIGHT " + std::to_string(h.height));
+    failHeader(file, "WIDTH " + std::to_string(h.width) + " x HEIGHT " + std::to_string(h.height));
   }
   if (h.width * h.height != h.points) {
-    fail(file, "corrupt PCD header: WIDTH x HEIGHT (" + std::to_string(h.width) + " x " + std::to_string(h.height) +
+    failHeader(file, "WIDTH x HEIGHT (" + std::to_string(h.width) + " x " + std::to_string(h.height) +
                    " = " + std::to_string(h.width * h.height) + ") does not match POINTS " + std::to_string(h.points));
   }
 
   // The file must be able to hold what the header claims, before anything is allocated.
   const std::uint64_t available = file_size > h.data_offset ? file_size - h.data_offset : 0;
   const std::uint64_t needed = h.points * h.point_size;
+  // A header claiming far more than the file holds is more likely corrupt than the file cut.
+  const std::string short_file = needed / 4 > file_size ? "truncated, or its header is corrupt" : "truncated";
   if (h.data == "binary") {
     if (needed > available) {
-      fail(file, "truncated: the header says " + std::to_string(h.points) + " points of " +
+      fail(file, short_file + ": the header says " + std::to_string(h.points) + " points of " +
                      std::to_string(h.point_size) + " bytes (" + std::to_string(needed) + " bytes) but the file holds " +
                      std::to_string(available) + " bytes of data; copy the capture again");
     }
@@ -201,7 +209,8 @@ PcdHeader readPcdHeader(const fs::path& file) {
     if (uncompressed != needed) {
       fail(file, "corrupt: the compressed block unpacks to " + std::to_string(uncompressed) + " bytes but " +
                      std::to_string(h.points) + " points of " + std::to_string(h.point_size) + " bytes need " +
-                     std::to_string(needed));
+                     std::to_string(needed) + "; the header's WIDTH, HEIGHT or POINTS or the data is damaged: copy "
+                     "the capture again, or export it again from the sensor's software");
     }
     if (compressed + 8 > available) {
       fail(file, "truncated: the compressed block is " + std::to_string(compressed) + " bytes but the file holds " +
@@ -210,7 +219,7 @@ PcdHeader readPcdHeader(const fs::path& file) {
   } else {
     // ascii: every value takes at least two characters ("0 ").
     if (elements * h.points * 2 > available + 1) {
-      fail(file, "truncated: the header says " + std::to_string(h.points) + " points but the file holds only " +
+      fail(file, short_file + ": the header says " + std::to_string(h.points) + " points but the file holds only " +
                      std::to_string(available) + " bytes of text; copy the capture again");
     }
   }
@@ -223,54 +232,18 @@ PcdHeader readPcdHeader(const fs::path& file) {
 
 namespace {
 
-double readScalar(const std::uint8_t* p, std::uint8_t datatype) {
-  switch (datatype) {
-    case pcl::PCLPointField::INT8: { std::int8_t v; std::memcpy(&v, p, 1); return v; }
-    case pcl::PCLPointField::UINT8: return *p;
-    case pcl::PCLPointField::INT16: { std::int16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::UINT16: { std::uint16_t v; std::memcpy(&v, p, 2); return v; }
-    case pcl::PCLPointField::INT32: { std::int32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::UINT32: { std::uint32_t v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT32: { float v; std::memcpy(&v, p, 4); return v; }
-    case pcl::PCLPointField::FLOAT64: { double v; std::memcpy(&v, p, 8); return v; }
-    default: return std::numeric_limits<double>::quiet_NaN();
-  }
-}
-
-const pcl::PCLPointField* findField(const pcl::PCLPointCloud2& blob, const std::string& name) {
-  for (const auto& f : blob.fields) {
-    if (f.name == name) return &f;
-  }
-  return nullptr;
-}
-
-const char* typeName(std::uint8_t datatype) {
-  switch (datatype) {
-    case pcl::PCLPointField::INT8: return "int8";
-    case pcl::PCLPointField::UINT8: return "uint8";
-    case pcl::PCLPointField::INT16: return "int16";
-    case pcl::PCLPointField::UINT16: return "uint16";
-    case pcl::PCLPointField::INT32: return "int32";
-    case pcl::PCLPointField::UINT32: return "uint32";
-    case pcl::PCLPointField::FLOAT32: return "float";
-    case pcl::PCLPointField::FLOAT64: return "double";
-    default: return "unknown";
-  }
-}
-
 /// The image stored in the cloud's colour or intensity field. Intensity is preferred (a
 /// structured-light sensor's native grey), then rgb, then rgba.
-bool imageFromFields(const pcl::PCLPointCloud2& blob, Capture& capture) {
-  const std::size_t w = blob.width, h = blob.height, step = blob.point_step;
-  const std::uint8_t* data = blob.data.data();
-  if (const auto* f = findField(blob, "intensity")) {
+bool imageFromFields(const PcdHeader& header, const detail::PcdBody& body, Capture& capture) {
+  const std::size_t w = header.width, h = header.height;
+  if (const auto* f = body.field("intensity")) {
     capture.image_source = ImageSource::pcd_intensity;
-    capture.image_description = std::string("intensity (") + typeName(f->datatype) + ")";
-    if (f->datatype == pcl::PCLPointField::UINT8 || f->datatype == pcl::PCLPointField::UINT16) {
-      const bool u8 = f->datatype == pcl::PCLPointField::UINT8;
+    capture.image_description = std::string("intensity (") + detail::typeName(f->type) + ")";
+    if (f->type == detail::PcdType::u8 || f->type == detail::PcdType::u16) {
+      const bool u8 = f->type == detail::PcdType::u8;
       cv::Mat img(static_cast<int>(h), static_cast<int>(w), u8 ? CV_8UC1 : CV_16UC1);
       for (std::size_t i = 0; i < w * h; ++i) {
-        const std::uint8_t* p = data + i * step + f->offset;
+        const std::uint8_t* p = f->base + i * f->stride;
         if (u8) {
           img.data[i] = *p;
         } else {
@@ -282,7 +255,7 @@ bool imageFromFields(const pcl::PCLPointCloud2& blob, Capture& capture) {
       cv::Mat img(static_cast<int>(h), static_cast<int>(w), CV_32FC1);
       float* out = img.ptr<float>();
       for (std::size_t i = 0; i < w * h; ++i) {
-        const double v = readScalar(data + i * step + f->offset, f->datatype);
+        const double v = f->at(i);
         out[i] = std::isfinite(v) ? static_cast<float>(v) : 0.0f;
       }
       capture.image = img;
@@ -290,17 +263,15 @@ bool imageFromFields(const pcl::PCLPointCloud2& blob, Capture& capture) {
     return true;
   }
   for (const char* name : {"rgb", "rgba"}) {
-    const auto* f = findField(blob, name);
-    if (!f) continue;
-    const int bytes = pcl::getFieldSize(f->datatype);
-    if (bytes != 4) continue;  // packed colour is 4 bytes: b g r a
+    const auto* f = body.field(name);
+    if (!f || header.field(name)->size != 4) continue;  // packed colour is 4 bytes: b g r a
     capture.image_source = std::string(name) == "rgb" ? ImageSource::pcd_rgb : ImageSource::pcd_rgba;
     capture.image_description = std::string(name) +
-                                (f->datatype == pcl::PCLPointField::FLOAT32 ? " (packed float)" : " (packed uint32)");
+                                (f->type == detail::PcdType::f32 ? " (packed float)" : " (packed uint32)");
     cv::Mat img(static_cast<int>(h), static_cast<int>(w), CV_8UC3);
     std::uint8_t* out = img.data;
     for (std::size_t i = 0; i < w * h; ++i) {
-      const std::uint8_t* p = data + i * step + f->offset;  // little-endian 0x00RRGGBB: b, g, r, a
+      const std::uint8_t* p = f->base + i * f->stride;  // little-endian 0x00RRGGBB: b, g, r, a
       out[3 * i + 0] = p[0];
       out[3 * i + 1] = p[1];
       out[3 * i + 2] = p[2];
@@ -361,30 +332,16 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
                      "in dataset.yaml (a pixel-aligned PNG/TIFF/JPEG)");
   }
 
-  pcl::PCLPointCloud2 blob;
-  int status = -1;
-  try {
-    pcl::PCDReader reader;
-    Eigen::Vector4f origin;
-    Eigen::Quaternionf orientation;
-    int version = 0;
-    status = reader.read(cloud_file.string(), blob, origin, orientation, version);
-  } catch (const std::exception& e) {
-    fail(cloud_file, std::string("corrupt PCD data: ") + e.what());
-  }
-  if (status < 0 || blob.width != header.width || blob.height != header.height ||
-      blob.data.size() < static_cast<std::size_t>(blob.point_step) * blob.width * blob.height) {
-    fail(cloud_file, "corrupt PCD data: PCL's reader could not read the points; copy the capture again");
-  }
+  // Decoded here, not by pcl::PCDReader: see pcd_body.h.
+  const detail::PcdBody body(cloud_file, header);
 
   Capture capture;
   capture.cloud_file = cloud_file;
   capture.pcd_data = header.data;
-  const std::size_t w = blob.width, h = blob.height, n = w * h, step = blob.point_step;
-  const auto* fx = findField(blob, "x");
-  const auto* fy = findField(blob, "y");
-  const auto* fz = findField(blob, "z");
-  if (!fx || !fy || !fz) fail(cloud_file, "has no x y z fields");
+  const std::size_t w = header.width, h = header.height, n = w * h;
+  const detail::FieldView* fx = body.field("x");
+  const detail::FieldView* fy = body.field("y");
+  const detail::FieldView* fz = body.field("z");
 
   // Coordinates in file units; invalid points (non-finite, or exactly (0, 0, 0) as some
   // sensors write holes) become NaN.
@@ -396,12 +353,8 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
   std::vector<float> ranges;
   ranges.reserve(std::min<std::size_t>(n, 65536));
   const std::size_t stride = std::max<std::size_t>(1, n / 65536);
-  const std::uint8_t* data = blob.data.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const std::uint8_t* p = data + i * step;
-    const double x = readScalar(p + fx->offset, fx->datatype);
-    const double y = readScalar(p + fy->offset, fy->datatype);
-    const double z = readScalar(p + fz->offset, fz->datatype);
+    const double x = fx->at(i), y = fy->at(i), z = fz->at(i);
     auto& q = (*cloud)[i];
     if (std::isinf(x) || std::isinf(y) || std::isinf(z)) ++infinite;
     if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0 && y == 0 && z == 0)) {
@@ -464,7 +417,7 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
                              " is " + std::to_string(w) + " x " + std::to_string(h) +
                              "; the image must be pixel-aligned with the cloud (same width and height)");
     }
-  } else if (!imageFromFields(blob, capture)) {
+  } else if (!imageFromFields(header, body, capture)) {
     fail(cloud_file, "has no usable rgb, rgba or intensity field and no image was given");
   }
   return capture;

@@ -6,7 +6,9 @@
 #include <pcl/io/pcd_io.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <random>
@@ -289,6 +291,28 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
   SECTION("a file cut inside its header") {
     check("cut_header.pcd", header.substr(0, 120), "no DATA line");
   }
+  SECTION("malformed ascii data: named by line, never read out of bounds") {
+    // The fuzzer's first finding (test/fuzz/corpus/capture_loader/regressions): a valid header
+    // followed by lines that are not points made PCL 1.13's reader read out of bounds.
+    const std::string ascii_header = ascii.substr(0, ascii.find("DATA ascii\n") + 11);
+    const std::string body = ascii.substr(ascii_header.size());
+    check("junk_line.pcd", ascii_header + std::string("COLUMNS\0\0\0 0\n", 13) + body, "data line 1");
+    check("short_line.pcd", ascii_header + "1 2\n" + body, "has 2 values but the header's fields need 4");
+    check("bad_number.pcd", ascii_header + "1 2 4x0 7\n" + body, "'4x0' is not a float value for field 'z'");
+    check("extra_lines.pcd", ascii + "1 2 3 4\n", "beyond the 1200 points");
+    std::string blank_lines = ascii_header + "\n\n" + body;
+    writeText(dir / "blank_lines.pcd", blank_lines);
+    CHECK(loadCapture(dir / "blank_lines.pcd").valid_points == 1200 - 1);  // blank lines are allowed, as in PCL
+  }
+  SECTION("binary_compressed block that does not unpack to its announced size") {
+    std::string bad = compressed;
+    const std::size_t data = bad.find("DATA binary_compressed\n") + 23;
+    std::uint32_t packed = 0;
+    std::memcpy(&packed, bad.data() + data, 4);
+    packed -= 7;  // the block is cut short inside a valid-looking file
+    std::memcpy(bad.data() + data, &packed, 4);
+    check("short_block.pcd", bad, "does not unpack");
+  }
 }
 
 TEST_CASE("loader on PCL's real organized test clouds (rgba, packed-float rgb, binary_compressed)", "[loader][real]") {
@@ -358,5 +382,40 @@ TEST_CASE("loader on the real structured-light captures with a separate BMP imag
     const Capture own = loadCapture(pcd);
     CHECK(own.image_source == ImageSource::pcd_rgb);
     CHECK(own.image_description == "rgb (packed uint32)");
+  }
+}
+
+TEST_CASE("loader: the real captures' clouds agree with their float depth TIFFs (z = depth x 1000)", "[loader][real]") {
+  // posN.tiff is the sensor's own float32 depth in metres (holes 0); posN.pcd was made from it
+  // (data README). The decoded cloud must give the same z at every pixel and the same holes.
+  GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.tiff");
+  const fs::path dir = test::realDataDir() / "open3dv_eye_to_hand";
+  for (int i = 0; i < 3; ++i) {
+    const std::string stem = "pos" + std::to_string(i);
+    INFO(stem);
+    const Capture cap = loadCapture(dir / (stem + ".pcd"), {CloudUnits::mm, dir / (stem + ".bmp")});
+    const cv::Mat depth = cv::imread((dir / (stem + ".tiff")).string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(depth.type() == CV_32FC1);
+    REQUIRE(depth.cols == static_cast<int>(cap.width()));
+    REQUIRE(depth.rows == static_cast<int>(cap.height()));
+    std::size_t holes_agree = 0, compared = 0;
+    double worst_mm = 0.0;
+    for (int v = 0; v < depth.rows; ++v) {
+      for (int u = 0; u < depth.cols; ++u) {
+        const float d = depth.at<float>(v, u);
+        const float z = cap.cloud->at(u, v).z;
+        const bool hole = !(d > 0.0f) || !std::isfinite(d);
+        if (hole) {
+          holes_agree += std::isnan(z) ? 1 : 0;
+          continue;
+        }
+        ++compared;
+        worst_mm = std::max(worst_mm, std::abs(static_cast<double>(z) - 1000.0 * d));
+      }
+    }
+    const std::size_t holes = depth.total() - compared;
+    CHECK(holes_agree == holes);
+    CHECK(compared == cap.valid_points);
+    CHECK(worst_mm < 1e-3);  // float rounding of mm values ~ 1000 mm
   }
 }
