@@ -6,6 +6,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
@@ -249,6 +250,52 @@ std::vector<TouchedMarker> readTouched(const Reader& r, const YAML::Node& list, 
   return out;
 }
 
+/// Where a marker lies on the board (mm, board frame: x along the columns, y along the rows).
+/// Asymmetric circles: the staggered rows' half-spacing shift is taken as +x (the distance check
+/// below tolerates the difference).
+Eigen::Vector2d boardPositionMm(const Board& board, const MarkerRef& m) {
+  if (board.pattern == Pattern::charuco) {
+    const int cols = std::max(board.squares_x - 1, 1);
+    return {(m.id % cols) * board.square_mm, (m.id / cols) * board.square_mm};
+  }
+  if (board.pattern == Pattern::asymmetric_circles) {
+    return {(m.col + 0.5 * (m.row % 2)) * board.spacing_mm, m.row * 0.5 * board.spacing_mm};
+  }
+  return {m.col * board.spacing_mm, m.row * board.spacing_mm};
+}
+
+/// The board is fixed and the tool only translates, so two touched markers' base positions lie
+/// exactly as far apart as the markers on the board. Positions written in metres in a millimetre
+/// dataset are 1000 times too close: said here, with what to do, instead of as a disagreement
+/// between contacts after the whole run. Compares the pair of touched markers farthest apart on
+/// the board (at least 2 spacings).
+void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::string& key,
+                       const std::vector<TouchedMarker>& touched, const Board& board) {
+  double best = 0.0;
+  std::size_t a = 0, b = 0;
+  for (std::size_t i = 0; i < touched.size(); ++i) {
+    for (std::size_t j = i + 1; j < touched.size(); ++j) {
+      const double d = (boardPositionMm(board, touched[i].marker) - boardPositionMm(board, touched[j].marker)).norm();
+      if (d > best) {
+        best = d;
+        a = i;
+        b = j;
+      }
+    }
+  }
+  if (!(best >= 2.0 * board.spacing_mm)) return;
+  const double touched_mm = (touched[a].base_mm - touched[b].base_mm).norm();
+  const double ratio = touched_mm / best;
+  if (ratio < 0.0003 || ratio > 0.003) return;
+  std::ostringstream msg;
+  msg.precision(4);
+  msg << key << "[" << a << "] (marker " << touched[a].marker.toString() << ") and " << key << "[" << b
+      << "] (marker " << touched[b].marker.toString() << ") lie " << touched_mm
+      << " mm apart as written, but the markers are " << best << " mm apart on the board: the " << key
+      << " look like metres; give every 'base' in mm (multiply by 1000)";
+  r.fail(list, key, msg.str());
+}
+
 }  // namespace
 
 Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
@@ -258,7 +305,8 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     loaded = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
     std::ostringstream msg;
-    msg << file.string() << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg;
+    msg << file.string() << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg
+        << "; check the brackets, quotes, colons and indentation on this line and the lines above it";
     throw DatasetError(msg.str());
   }
   const YAML::Node root = loaded;  // const: a look-up of a missing key must not insert it
@@ -340,8 +388,10 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   if (ds.contacts.empty()) {
     r.fail(root["contacts"], "contacts", "is empty; touch at least one marker with the TCP and list it here");
   }
+  checkTouchedUnits(r, root["contacts"], "contacts", ds.contacts, ds.board);
   if (const YAML::Node checks = root["checks"]; checks && !checks.IsNull()) {
     ds.checks = readTouched(r, checks, "checks", ds.board);
+    checkTouchedUnits(r, checks, "checks", ds.checks, ds.board);
   }
   return ds;
 }

@@ -42,6 +42,19 @@ fs::path writeTemporary(const fs::path& file, std::string_view content) {
 }  // namespace
 
 void writeFilesAtomically(const std::vector<std::pair<fs::path, std::string>>& files) {
+  // All or nothing: every file is first written beside its target; then each existing target
+  // gets a second name (hard link) and the new file is renamed over it, one atomic step per file.
+  // Should any step fail, the steps done so far are undone from those second names, so the
+  // earlier files (an earlier calibration.yaml above all) are left exactly as they were.
+  for (const auto& [file, content] : files) {
+    std::error_code ec;
+    const auto status = fs::symlink_status(file, ec);
+    if (fs::exists(status) && !fs::is_regular_file(status) && !fs::is_symlink(status)) {
+      throw std::runtime_error("cannot write " + file.string() + ": something that is not a file (" +
+                               (fs::is_directory(status) ? "a folder" : "a special file") +
+                               ") has that name; remove it or choose another output folder");
+    }
+  }
   std::vector<fs::path> temporaries;
   auto discard = [&]() {
     std::error_code ignored;
@@ -53,13 +66,54 @@ void writeFilesAtomically(const std::vector<std::pair<fs::path, std::string>>& f
     discard();
     throw;
   }
-  for (std::size_t i = 0; i < files.size(); ++i) {
-    std::error_code ec;
-    fs::rename(temporaries[i], files[i].first, ec);
-    if (ec) {
-      discard();
-      throw std::runtime_error("cannot write " + files[i].first.string() + ": " + ec.message());
+  struct Done {
+    fs::path target;
+    fs::path backup;  // empty when the target did not exist
+  };
+  std::vector<Done> done;
+  auto rollback = [&]() {
+    std::error_code ignored;
+    for (auto it = done.rbegin(); it != done.rend(); ++it) {
+      if (it->backup.empty()) {
+        fs::remove(it->target, ignored);
+      } else {
+        fs::rename(it->backup, it->target, ignored);
+      }
     }
+    discard();
+  };
+  for (std::size_t i = 0; i < files.size(); ++i) {
+    const fs::path& target = files[i].first;
+    std::error_code ec;
+    Done step{target, {}};
+    if (fs::exists(fs::symlink_status(target, ec))) {
+      // A second name for the old file (a copy where hard links are not possible): the target
+      // itself stays in place until the rename below replaces it in one step.
+      step.backup = temporaries[i].string() + ".old";
+      fs::create_hard_link(target, step.backup, ec);
+      if (ec) {
+        ec.clear();
+        fs::copy_file(target, step.backup, ec);
+      }
+      if (ec) {
+        rollback();
+        throw std::runtime_error("cannot replace " + target.string() + ": " + ec.message() + "; nothing was changed");
+      }
+    }
+    fs::rename(temporaries[i], target, ec);
+    if (ec) {
+      if (!step.backup.empty()) {
+        std::error_code ignored;
+        fs::remove(step.backup, ignored);
+      }
+      rollback();
+      throw std::runtime_error("cannot write " + target.string() + ": " + ec.message() + "; nothing was changed");
+    }
+    done.push_back(step);
+  }
+  std::error_code ignored;
+  for (const auto& d : done) {
+    if (!d.backup.empty()) fs::remove(d.backup, ignored);
   }
 }
 

@@ -1,4 +1,5 @@
 // The gantrycal command line as a user runs it: exit codes, messages, and what it writes.
+#include "cli_runner.h"
 #include "test_support.h"
 
 #include <gantrycal/pipeline/file_io.h>
@@ -7,32 +8,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include <cstdio>
-#include <sys/wait.h>
-
 namespace fs = std::filesystem;
 using namespace gantrycal;
 using namespace gantrycal::pipeline;
 using Catch::Matchers::Contains;
+using test::runCli;
 
 namespace {
-
-struct CliResult {
-  int code = -1;
-  std::string output;  ///< stdout and stderr
-};
-
-CliResult runCli(const std::string& args) {
-  const std::string cmd = std::string(GANTRYCAL_BINARY_DIR) + "/apps/gantrycal " + args + " 2>&1";
-  CliResult r;
-  FILE* pipe = ::popen(cmd.c_str(), "r");
-  REQUIRE(pipe);
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof(buf), pipe)) r.output.append(buf, n);
-  const int status = ::pclose(pipe);
-  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
-}
 
 fs::path simulated(const std::string& name, std::uint64_t seed, bool disagreeing_contacts = false) {
   const auto dir = test::scratchDir(name);

@@ -87,8 +87,10 @@ class DatasetError : public std::runtime_error {
 };
 
 /// Reads `path` (a dataset.yaml, or a folder holding one), strictly: unknown keys, wrong types,
-/// missing required keys, duplicate capture ids, markers outside the grid, fewer than 3 captures
-/// or no contact throw DatasetError. Paths in it are resolved relative to its folder.
+/// missing required keys, duplicate capture ids, markers outside the grid, fewer than 3 captures,
+/// no contact, or contacts (checks) that lie about 1000 times closer together than their markers
+/// on the board (written in metres) throw DatasetError. Paths in it are resolved relative to its
+/// folder.
 Dataset loadDataset(const std::filesystem::path& path);
 
 /// Parses dataset YAML held in memory; `file` names it in messages and anchors relative paths.
