@@ -24,8 +24,11 @@ function(gantrycal_add_test name)
     GANTRYCAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     GANTRYCAL_BINARY_DIR="${PROJECT_BINARY_DIR}")
   gantrycal_warnings(${name})
+  # -w NoTests: a ctest test whose name does not select its test case fails instead of passing
+  # without running anything (a ';' in a TEST_CASE name splits it in two; do not use one).
   catch_discover_tests(${name}
     TEST_PREFIX "${name}:"
+    EXTRA_ARGS -w NoTests
     PROPERTIES SKIP_REGULAR_EXPRESSION "GANTRYCAL SKIPPED")
 endfunction()
 

@@ -62,7 +62,7 @@ TEST_CASE("a robot that does not move is degenerate motion", "[calib][diagnostic
   CHECK(r.units.verdict == UnitsVerdict::not_checked);
 }
 
-TEST_CASE("moves too short for the noise are degenerate motion; longer moves or less noise fix it", "[calib][diagnostics]") {
+TEST_CASE("moves too short for the noise are degenerate motion, longer moves or less noise fix it", "[calib][diagnostics]") {
   // 2 mm moves with 0.01 mm noise: the rotation would be known to ~0.3 deg.
   const SyntheticScene short_moves = withMoves(goodCellScene(), {{2, 0, 0}, {0, 2, 0}});
   const SolveResult r = solveHandEye(makeSyntheticProblem(short_moves, 4));

@@ -112,7 +112,7 @@ std::vector<OpenCvResult> runOpenCv(const SyntheticScene& scene, const HandEyePr
 
 }  // namespace
 
-TEST_CASE("on pure-translation data OpenCV's calibrateHandEye cannot recover t; ours recovers R and t",
+TEST_CASE("on pure-translation data OpenCV's calibrateHandEye cannot recover t, ours recovers R and t",
           "[calib][opencv]") {
   for (const int captures : {3, 6}) {
     SyntheticScene scene = goodCellScene(captures);

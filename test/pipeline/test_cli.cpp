@@ -29,7 +29,7 @@ fs::path simulated(const std::string& name, std::uint64_t seed, bool disagreeing
 
 }  // namespace
 
-TEST_CASE("cli: --help lists the commands; usage errors exit 2", "[cli]") {
+TEST_CASE("cli: --help lists the commands, usage errors exit 2", "[cli]") {
   const auto help = runCli("--help");
   CHECK(help.code == 0);
   for (const char* c : {"calibrate", "validate", "inspect", "batch", "regress", "simulate"}) CHECK_THAT(help.output, Contains(c));
@@ -47,7 +47,7 @@ TEST_CASE("cli: validate a good dataset (0) and a missing one (2)", "[cli]") {
   CHECK_THAT(missing.output, Contains("error: ") && Contains("nope"));
 }
 
-TEST_CASE("cli: calibrate writes the outputs; a failing run keeps the earlier calibration.yaml byte for byte",
+TEST_CASE("cli: calibrate writes the outputs, a failing run keeps the earlier calibration.yaml byte for byte",
           "[cli]") {
   const auto good = simulated("cli_good", 22);
   const auto out = test::scratchDir("cli_out");

@@ -47,7 +47,7 @@ TEST_CASE("set overrides one parameter (stage.param=value), checking its type", 
   CHECK_THROWS_WITH(config.set("segment.distance_threshold_mm"), Contains("stage.param=value"));
 }
 
-TEST_CASE("a pipeline file overrides the defaults; errors name the file and line", "[config]") {
+TEST_CASE("a pipeline file overrides the defaults, and its errors name the file and line", "[config]") {
   const std::string text =
       "format: gantrycal-pipeline/1\n"
       "stages:\n"

@@ -142,7 +142,7 @@ TEST_CASE("report.html is self-contained and escapes all text", "[report]") {
   CHECK(htmlEscape("<a href=\"x\">'") == "&lt;a href=&quot;x&quot;&gt;&#39;");
 }
 
-TEST_CASE("writeOutputs: all on success; on failure only report.json, an earlier calibration.yaml untouched",
+TEST_CASE("writeOutputs: all on success, on failure only report.json, an earlier calibration.yaml untouched",
           "[report]") {
   const auto dir = test::scratchDir("outputs");
   writeOutputs(fakeRun(true), dir, true);

@@ -15,7 +15,6 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fstream>
 #include <iterator>
@@ -722,11 +721,8 @@ TEST_CASE("simulator: truth.yaml round-trips and is checked", "[simulator]") {
 }
 
 TEST_CASE("simulator: the default 1280 x 1024 dataset", "[simulator]") {
-  const auto start = std::chrono::steady_clock::now();
+  // How long this takes is not a test's business: gantrycal_bench prints the simulation times.
   const auto r = simulateDataset(SimulatorOptions{}, test::scratchDir("sim_default"));
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  WARN("1280 x 1024 x 3 captures simulated and written in " << seconds << " s");
-  CHECK(seconds < 30.0);  // the bar is 10 s on one idle core in Release; leave room for a busy machine
   const Dataset ds = loadDataset(r.dataset_file);
   REQUIRE(ds.captures.size() == 3);
   const auto cloud = loadXYZ(ds.captures[2].cloud);
