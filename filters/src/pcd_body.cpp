@@ -135,8 +135,8 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
   bool by_field = false;
 
   if (header.data == "binary") {
-    data_.resize(bytes);
-    if (!in.read(reinterpret_cast<char*>(data_.data()), static_cast<std::streamsize>(bytes))) {
+    data_.reset(new std::uint8_t[bytes]);
+    if (!in.read(reinterpret_cast<char*>(data_.get()), static_cast<std::streamsize>(bytes))) {
       fail(file, "truncated: the data ends before its " + std::to_string(n) + " points; copy the capture again");
     }
   } else if (header.data == "binary_compressed") {
@@ -146,10 +146,10 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
     if (!in || !in.read(packed.data(), static_cast<std::streamsize>(packed.size()))) {
       fail(file, "truncated: the compressed block ends early; copy the capture again");
     }
-    data_.resize(bytes);
+    data_.reset(new std::uint8_t[bytes]);
     const unsigned int got = bytes == 0 ? 0
                                         : pcl::lzfDecompress(packed.data(), static_cast<unsigned int>(packed.size()),
-                                                             data_.data(), static_cast<unsigned int>(bytes));
+                                                             data_.get(), static_cast<unsigned int>(bytes));
     if (got != bytes) {
       fail(file, "corrupt: the compressed block does not unpack to the " + std::to_string(bytes) +
                      " bytes its header announces; copy the capture again, or export it again from the sensor's software");
@@ -158,7 +158,7 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
   } else {  // ascii: one point per line, every element of every field in order
     std::size_t elements = 0;
     for (const auto& f : header.fields) elements += static_cast<std::size_t>(f.count);
-    data_.resize(bytes);
+    data_.reset(new std::uint8_t[bytes]);
     std::string line;
     std::size_t point = 0, line_no = 0;
     std::vector<std::string_view> tokens;
@@ -180,7 +180,7 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
         fail(file, where + " has " + (tokens.size() > elements ? "more than " : "") + std::to_string(tokens.size()) +
                        " values but the header's fields need " + std::to_string(elements) + "; copy the capture again");
       }
-      std::uint8_t* out = data_.data() + point * header.point_size;
+      std::uint8_t* out = data_.get() + point * header.point_size;
       std::size_t t = 0;
       for (const auto& f : header.fields) {
         const PcdType type = pcdType(f);
@@ -203,10 +203,10 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
     FieldView v;
     v.type = pcdType(f);
     if (by_field) {
-      v.base = data_.data() + n * f.offset;  // field blocks follow each other in header order
+      v.base = data_.get() + n * f.offset;  // field blocks follow each other in header order
       v.stride = static_cast<std::size_t>(f.size) * static_cast<std::size_t>(f.count);
     } else {
-      v.base = data_.data() + f.offset;
+      v.base = data_.get() + f.offset;
       v.stride = header.point_size;
     }
     views_.push_back(v);

@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <string_view>
 #include <vector>
 
@@ -42,7 +43,7 @@ class PcdBody {
 
  private:
   const PcdHeader& header_;
-  std::vector<std::uint8_t> data_;
+  std::unique_ptr<std::uint8_t[]> data_;  // not zero-filled: every byte is written before use
   std::vector<FieldView> views_;  // one per header field, same order
 };
 

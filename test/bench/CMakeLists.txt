@@ -6,10 +6,15 @@
 #
 # The ctest test below is only a smoke run (one sample, no timing thresholds) so the benchmarks
 # keep building and running; it says nothing about speed.
-add_executable(gantrycal_bench bench_main.cpp bench_stages.cpp)
+add_executable(gantrycal_bench bench_main.cpp bench_stages.cpp bench_process.cpp)
 target_link_libraries(gantrycal_bench PRIVATE Catch2::Catch2 gantrycal::pipeline ${OpenCV_LIBS})
 gantrycal_warnings(gantrycal_bench)
+add_executable(gantrycal_peak_rss peak_rss.cpp)  # bench_process.cpp measures peak memory through it
+gantrycal_warnings(gantrycal_peak_rss)
+target_compile_definitions(gantrycal_bench PRIVATE GANTRYCAL_TOOL="$<TARGET_FILE:gantrycal>"
+                                                   GANTRYCAL_PEAK_RSS="$<TARGET_FILE:gantrycal_peak_rss>")
+add_dependencies(gantrycal_bench gantrycal gantrycal_peak_rss)  # bench_process.cpp runs the tool
 
 add_test(NAME bench:smoke
          COMMAND gantrycal_bench --benchmark-samples 1 --benchmark-no-analysis --benchmark-warmup-time 0)
-set_tests_properties(bench:smoke PROPERTIES TIMEOUT 900)
+set_tests_properties(bench:smoke PROPERTIES TIMEOUT 900 ENVIRONMENT GANTRYCAL_BENCH_BATCH=2)

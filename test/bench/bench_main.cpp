@@ -44,6 +44,15 @@ class BudgetListener : public Catch::TestEventListenerBase {
           "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 3.0, "<= 1.5");
     ratio("calibrate 3 captures / 3 x bare PCL load, 2448x2048", "pipeline 2448x2048: runCalibration, 3 captures",
           "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>", 3.0, "<= 1.5");
+    ratio("gantrycal calibrate process, 3 captures / 3 x bare PCL load, 1280x1024",
+          "process 1280x1024: gantrycal calibrate, 3 captures", "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>",
+          3.0, "<= 1.5");
+    ratio("gantrycal calibrate process, 3 captures / 3 x bare PCL load, 2448x2048",
+          "process 2448x2048: gantrycal calibrate, 3 captures", "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>",
+          3.0, "<= 1.5");
+    ratio("gantrycal batch, N datasets / N single calibrate runs, 1280x1024",
+          "batch 1280x1024: gantrycal batch, N datasets",
+          "batch 1280x1024: N x gantrycal calibrate, one after another", 1.0, "<= 0.6");
     ratio("our extraction (board region) / findChessboardCornersSB, 2448x2048",
           "extract 2448x2048: MarkerExtraction chessboard, board region",
           "extract 2448x2048: cv::findChessboardCornersSB, full image", 1.0, "<= 0.5");

@@ -17,6 +17,8 @@
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 
+#include "bench_support.h"
+
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <opencv2/calib3d.hpp>
@@ -37,66 +39,10 @@
 
 namespace fs = std::filesystem;
 using namespace gantrycal;
+using bench::SimulatedSet;
+using bench::simulated;
 
 namespace {
-
-struct SimulatedSet {
-  std::string size;  // "1280x1024"
-  pipeline::SimulationResult sim;
-  pipeline::Dataset dataset;  // as loadDataset reads it back (paths resolved)
-};
-
-// The simulated datasets, made once, in a temporary folder removed at exit.
-class Simulated {
- public:
-  Simulated() {
-    root_ = fs::temp_directory_path() / ("gantrycal_bench_" + std::to_string(::getpid()));
-    fs::remove_all(root_);
-    fs::create_directories(root_);
-    small_ = make(1280, 1024, pipeline::Pattern::chessboard);
-    large_ = make(2448, 2048, pipeline::Pattern::chessboard);
-    circles_ = make(2448, 2048, pipeline::Pattern::circles);
-  }
-  ~Simulated() {
-    std::error_code ec;
-    fs::remove_all(root_, ec);
-  }
-  Simulated(const Simulated&) = delete;
-  Simulated& operator=(const Simulated&) = delete;
-
-  const SimulatedSet& get(int width) const { return width == 1280 ? small_ : large_; }
-  const SimulatedSet& circles() const { return circles_; }
-
- private:
-  SimulatedSet make(int width, int height, pipeline::Pattern pattern) const {
-    pipeline::SimulatorOptions options;  // preset "good": 3 captures (reference, +X, +Y), clutter
-    options.width_px = width;
-    options.height_px = height;
-    options.pattern = pattern;  // 7 x 9 markers at 15 mm
-    options.pcd_encoding = pipeline::PcdEncoding::binary_compressed;
-    options.cloud_colour = pipeline::CloudColour::rgb;
-    SimulatedSet set;
-    set.size = std::to_string(width) + "x" + std::to_string(height);
-    const std::string folder = set.size + "_" + std::string(pipeline::toString(pattern));
-    const auto t0 = std::chrono::steady_clock::now();
-    set.sim = pipeline::simulateDataset(options, root_ / folder);
-    set.dataset = pipeline::loadDataset(set.sim.dataset_file);
-    std::printf("simulated %s %s: %zu captures in %.1f s\n", set.size.c_str(), folder.c_str() + set.size.size() + 1,
-                set.dataset.captures.size(),
-                std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    return set;
-  }
-
-  fs::path root_;
-  SimulatedSet small_;
-  SimulatedSet large_;
-  SimulatedSet circles_;
-};
-
-const Simulated& simulated() {
-  static const Simulated instance;
-  return instance;
-}
 
 Capture load(const SimulatedSet& set, std::size_t index) {
   CaptureLoadOptions options;
