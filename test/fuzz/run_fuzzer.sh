@@ -8,7 +8,9 @@ set -euo pipefail
 fuzzer="$1" seeds="$2" work="$3" seconds="$4"
 name="$(basename "$fuzzer")"
 mkdir -p "$work/corpus" "$work/findings"
-if "$fuzzer" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
+# A fixed seed (GANTRYCAL_FUZZ_SEED, default 1): the same binary and corpus explore the same
+# inputs in every CI run, so a red run can be replayed; set another seed to explore further.
+if "$fuzzer" -seed="${GANTRYCAL_FUZZ_SEED:-1}" -max_total_time="$seconds" -max_len=65536 -rss_limit_mb=2048 -timeout=20 \
      -print_final_stats=1 -artifact_prefix="$work/findings/" "$work/corpus" "$seeds"; then
   echo "$name: no finding in ${seconds} s"
   exit 0
