@@ -1,4 +1,5 @@
 #include "gantrycal/calib/board_consistency.h"
+#include "gantrycal/calib/angles.h"
 
 #include "text.h"
 
@@ -9,8 +10,6 @@
 
 namespace gantrycal::calib {
 namespace {
-
-constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
 
 /// Angle between two directions, deg; atan2 of |a x b| and a . b stays accurate near 0 and 180
 /// deg, where acos of the dot product loses half the digits.

@@ -1,4 +1,5 @@
 #include "gantrycal/calib/diagnostics.h"
+#include "gantrycal/calib/angles.h"
 
 #include "text.h"
 
@@ -11,9 +12,6 @@
 
 namespace gantrycal::calib {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = 180.0 / kPi;
 
 // Captures with at least one used observation of a marker that has another used observation.
 std::vector<char> capturesInUse(const HandEyeProblem& problem, const ObservationIndex& index,
@@ -196,7 +194,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
   const double s = noise.sensor_sigma_mm, r = noise.robot_sigma_mm;
   // One move between two captures: both positions' robot error and their markers' mean error.
   m.move_noise_mm = std::sqrt(2.0 * (r * r + (markers > 0 ? s * s / markers : s * s)));
-  const double limit_rad = options.max_rotation_sigma_deg / kDeg;
+  const double limit_rad = options.max_rotation_sigma_deg / kDegPerRad;
   // A move of length L fixes its direction to about move_noise / L.
   m.required_move_mm = m.move_noise_mm / limit_rad;
   for (int i = 0; i < 3; ++i) m.rank += m.extent_mm(i) >= m.required_move_mm ? 1 : 0;
@@ -208,7 +206,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
     sigma_rad = std::sqrt(std::max(0.0, eig.eigenvalues()(2)));
     m.weakest_rotation_axis = problem.base_R_tool * eig.eigenvectors().col(2);
   }
-  m.rotation_sigma_deg = sigma_rad * kDeg;
+  m.rotation_sigma_deg = sigma_rad * kDegPerRad;
   m.ok = spread.count >= 2 && std::isfinite(sigma_rad) && sigma_rad <= limit_rad;
   if (m.ok) return m;
 
@@ -321,7 +319,7 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
   const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
   for (int p = 0; p < 3; ++p) {
     const Eigen::Vector3d a = s.col(pairs[p][0]).normalized(), b = s.col(pairs[p][1]).normalized();
-    axes.squareness_deg(p) = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * kDeg - 90.0;
+    axes.squareness_deg(p) = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * kDegPerRad - 90.0;
   }
   // Fit residual, overall and per capture (the part shared by a capture's markers).
   std::vector<Eigen::Vector3d> capture_sum(index.captures, Eigen::Vector3d::Zero());
@@ -370,7 +368,7 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
   for (int i = 0; i < 3; ++i) component(i) = std::sqrt(capture_var * scatter_inv(i, i));
   axes.scale_sigma_ppm = component * 1e6;
   for (int p = 0; p < 3; ++p) {
-    axes.squareness_sigma_deg(p) = std::hypot(component(pairs[p][0]), component(pairs[p][1])) * kDeg;
+    axes.squareness_sigma_deg(p) = std::hypot(component(pairs[p][0]), component(pairs[p][1])) * kDegPerRad;
   }
   return axes;
 }

@@ -1,4 +1,5 @@
 #include "gantrycal/calib/hand_eye.h"
+#include "gantrycal/calib/angles.h"
 
 #include "model.h"
 #include "text.h"
@@ -14,8 +15,6 @@
 namespace gantrycal::calib {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDeg = 180.0 / kPi;
 constexpr int kMaxContacts = 64;
 
 using detail::num;
@@ -110,9 +109,9 @@ std::optional<Eigen::Matrix3d> paperRotation(const HandEyeProblem& problem,
 Uncertainty makeUncertainty(const Matrix6d& covariance) {
   Uncertainty u;
   u.covariance = covariance;
-  u.rotation_deg = std::sqrt(std::max(0.0, covariance.topLeftCorner<3, 3>().trace())) * kDeg;
+  u.rotation_deg = std::sqrt(std::max(0.0, covariance.topLeftCorner<3, 3>().trace())) * kDegPerRad;
   for (int i = 0; i < 3; ++i) {
-    u.rotation_axis_deg(i) = std::sqrt(std::max(0.0, covariance(i, i))) * kDeg;
+    u.rotation_axis_deg(i) = std::sqrt(std::max(0.0, covariance(i, i))) * kDegPerRad;
     u.translation_mm(i) = std::sqrt(std::max(0.0, covariance(3 + i, 3 + i)));
   }
   return u;
@@ -218,7 +217,7 @@ SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options
     } else {
       const Eigen::Vector3d m1 = problem.robot_mm[1] - problem.robot_mm[0];
       const Eigen::Vector3d m2 = problem.robot_mm[2] - problem.robot_mm[0];
-      const double angle = std::acos(std::clamp(m1.normalized().dot(m2.normalized()), -1.0, 1.0)) * kDeg;
+      const double angle = std::acos(std::clamp(m1.normalized().dot(m2.normalized()), -1.0, 1.0)) * kDegPerRad;
       if (std::abs(angle - 90.0) > 1.0) {
         result.warnings.push_back("method paper expects orthogonal moves; captures 1 and 2 move " +
                                   num(angle, 2) + " deg apart from capture 0");

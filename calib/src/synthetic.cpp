@@ -1,4 +1,5 @@
 #include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/angles.h"
 
 #include <Eigen/Geometry>
 #include <Eigen/LU>
@@ -9,8 +10,6 @@
 
 namespace gantrycal::calib {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // An independent stream per noise source, so leaving one out keeps the others' draws.
 std::mt19937 stream(std::uint32_t seed, std::uint32_t id) {
@@ -109,7 +108,7 @@ HandEyeProblem makeSyntheticProblem(const SyntheticScene& scene, std::uint32_t s
 }
 
 double rotationErrorDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return Eigen::AngleAxisd(a * b.transpose()).angle() * 180.0 / kPi;
+  return Eigen::AngleAxisd(a * b.transpose()).angle() * kDegPerRad;
 }
 
 VolumeError workingVolumeError(const Eigen::Matrix3d& tool_R_sensor_est,
