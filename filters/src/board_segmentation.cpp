@@ -1,4 +1,4 @@
-// gantrycal::BoardSegmentation: the non-template helpers and explicit instantiations for the
+// gantrycal::filters::BoardSegmentation: the non-template helpers and explicit instantiations for the
 // common point types (the only translation unit that compiles PCL's sample consensus for them).
 #include <gantrycal/filters/impl/board_segmentation.hpp>
 
@@ -6,7 +6,7 @@
 
 #include <opencv2/imgproc.hpp>
 
-namespace gantrycal::detail {
+namespace gantrycal::filters::detail {
 
 std::vector<int> largestConnectedRegion(const std::vector<int>& points, int width, int height,
                                         int cell_px) {
@@ -59,9 +59,9 @@ void regionOfPoints(const std::vector<int>& points, int width, int height,
   for (const auto& p : hull) polygon.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
 }
 
-}  // namespace gantrycal::detail
+}  // namespace gantrycal::filters::detail
 
-template class gantrycal::BoardSegmentation<pcl::PointXYZ>;
-template class gantrycal::BoardSegmentation<pcl::PointXYZI>;
-template class gantrycal::BoardSegmentation<pcl::PointXYZRGB>;
-template class gantrycal::BoardSegmentation<pcl::PointXYZRGBA>;
+template class gantrycal::filters::BoardSegmentation<pcl::PointXYZ>;
+template class gantrycal::filters::BoardSegmentation<pcl::PointXYZI>;
+template class gantrycal::filters::BoardSegmentation<pcl::PointXYZRGB>;
+template class gantrycal::filters::BoardSegmentation<pcl::PointXYZRGBA>;

@@ -13,7 +13,7 @@
 #include <limits>
 #include <sstream>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 namespace fs = std::filesystem;
 
 std::string_view toString(ImageSource source) {
@@ -423,4 +423,4 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
   return capture;
 }
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters

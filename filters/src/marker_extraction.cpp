@@ -1,6 +1,7 @@
-// gantrycal::MarkerExtraction: marker detection (independent of the point type) and the explicit
+// gantrycal::filters::MarkerExtraction: marker detection (independent of the point type) and the explicit
 // instantiations for the common point types.
 #include <gantrycal/filters/impl/marker_extraction.hpp>
+#include <gantrycal/filters/charuco_board.h>
 
 #include <pcl/point_types.h>
 
@@ -20,16 +21,7 @@
 #include <numeric>
 #include <sstream>
 
-namespace gantrycal {
-
-std::string_view toString(Polarity polarity) {
-  switch (polarity) {
-    case Polarity::automatic: return "automatic";
-    case Polarity::dark_on_light: return "dark_on_light";
-    case Polarity::light_on_dark: return "light_on_dark";
-  }
-  return "unknown";
-}
+namespace gantrycal::filters {
 
 std::string_view toString(SquareShade shade) {
   switch (shade) {
@@ -351,7 +343,7 @@ struct Attempt {
   Polarity polarity = Polarity::automatic;
 };
 
-std::string gridName(const BoardPattern& b) {
+std::string gridName(const calib::Board& b) {
   std::ostringstream os;
   os << b.rows << " x " << b.cols << " (rows x cols) " << toString(b.pattern);
   return os.str();
@@ -363,7 +355,7 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
                                      std::vector<DetectedMarker>& markers) {
   markers.clear();
   MarkerExtractionResult result;
-  const BoardPattern& board = settings.board;
+  const calib::Board& board = settings.board;
   result.markers_expected = board.markerCount();
   const std::string& label = settings.label;
 
@@ -398,30 +390,15 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
   const bool try_dark = settings.polarity != Polarity::light_on_dark;
   const bool try_light = settings.polarity != Polarity::dark_on_light;
 
-  if (board.pattern == PatternType::charuco) {
+  if (board.pattern == calib::Pattern::charuco) {
     // ------------------------------------------------------------------ ChArUco (OpenCV aruco)
-    static const std::map<std::string, cv::aruco::PREDEFINED_DICTIONARY_NAME> names = {
-        {"DICT_4X4_50", cv::aruco::DICT_4X4_50}, {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-        {"DICT_4X4_250", cv::aruco::DICT_4X4_250}, {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-        {"DICT_5X5_50", cv::aruco::DICT_5X5_50}, {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-        {"DICT_5X5_250", cv::aruco::DICT_5X5_250}, {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-        {"DICT_6X6_50", cv::aruco::DICT_6X6_50}, {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-        {"DICT_6X6_250", cv::aruco::DICT_6X6_250}, {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-        {"DICT_7X7_50", cv::aruco::DICT_7X7_50}, {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-        {"DICT_7X7_250", cv::aruco::DICT_7X7_250}, {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-        {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
-        {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5}, {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
-        {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10}, {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
-    const auto it = names.find(board.dictionary);
-    if (it == names.end()) {
+    const auto charuco = makeCharucoBoard(board);
+    if (!charuco) {
       result.message = label + ": unknown ArUco dictionary '" + board.dictionary +
                        "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100";
       return result;
     }
-    const auto dictionary = cv::aruco::getPredefinedDictionary(it->second);
-    const auto charuco = cv::aruco::CharucoBoard::create(board.squares_x, board.squares_y,
-                                                         static_cast<float>(board.square_mm),
-                                                         static_cast<float>(board.marker_mm), dictionary);
+    const auto& dictionary = charuco->dictionary;
     const auto params = cv::aruco::DetectorParameters::create();
     std::vector<cv::Point2f> best_corners;
     std::vector<int> best_ids;
@@ -492,11 +469,11 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
   }
 
   // ---------------------------------------------------------------------------- grids
-  const bool asymmetric = board.pattern == PatternType::asymmetric_circles;
+  const bool asymmetric = board.pattern == calib::Pattern::asymmetric_circles;
   const cv::Size pattern_size(board.cols, board.rows);  // OpenCV: points per row, rows
   Attempt found;
   bool ok = false;
-  if (board.pattern == PatternType::chessboard) {
+  if (board.pattern == calib::Pattern::chessboard) {
     const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
     std::vector<cv::Point2f> corners;
     // Dark-on-light first, then the inverted image (a light-on-dark print), with OpenCV's fast
@@ -553,7 +530,7 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
     os << label << ": the " << gridName(board) << " board was not found in the image (tried "
        << (try_dark && try_light ? "both polarities" : std::string(toString(settings.polarity)))
        << "); check that the whole board is in view and not hidden, and that rows x cols count the markers as seen"
-       << (board.pattern == PatternType::chessboard ? " (inner corners of a chessboard)" : " (circles)");
+       << (board.pattern == calib::Pattern::chessboard ? " (inner corners of a chessboard)" : " (circles)");
     result.message = os.str();
     return result;
   }
@@ -570,7 +547,7 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
   }
   result.row_shift_sign = shift;
   const int rows = board.rows, cols = board.cols;
-  auto boardPos = [&](int r, int c) { return board.boardPosition(r, c, -1, shift); };
+  auto boardPos = [&](int r, int c) { return board.position(calib::MarkerRef{r, c, -1}, shift); };
 
   // Local marker spacing in px (median over grid neighbours along rows).
   std::vector<double> spacing;
@@ -579,7 +556,7 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
   std::nth_element(spacing.begin(), spacing.begin() + static_cast<long>(spacing.size() / 2), spacing.end());
   const double spacing_px = spacing[spacing.size() / 2];  // between neighbours of a row
 
-  if (board.pattern == PatternType::chessboard) {
+  if (board.pattern == calib::Pattern::chessboard) {
     // Sub-pixel saddle points (OpenCV cornerSubPix) at full resolution on the float image; the
     // half window (0.35 x the corner spacing) never reaches the next corner.
     const int win = std::clamp(static_cast<int>(0.35 * spacing_px), 2, 25);
@@ -628,7 +605,7 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
     }
   }
 
-  if (board.pattern == PatternType::chessboard) result.corner_square = chessboardCornerSquare(grey, pts, rows, cols);
+  if (board.pattern == calib::Pattern::chessboard) result.corner_square = chessboardCornerSquare(grey, pts, rows, cols);
 
   // Consistency: RMS distance of the markers to one homography of the board model.
   {
@@ -662,9 +639,9 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
 }
 
 }  // namespace detail
-}  // namespace gantrycal
+}  // namespace gantrycal::filters
 
-template class gantrycal::MarkerExtraction<pcl::PointXYZ>;
-template class gantrycal::MarkerExtraction<pcl::PointXYZI>;
-template class gantrycal::MarkerExtraction<pcl::PointXYZRGB>;
-template class gantrycal::MarkerExtraction<pcl::PointXYZRGBA>;
+template class gantrycal::filters::MarkerExtraction<pcl::PointXYZ>;
+template class gantrycal::filters::MarkerExtraction<pcl::PointXYZI>;
+template class gantrycal::filters::MarkerExtraction<pcl::PointXYZRGB>;
+template class gantrycal::filters::MarkerExtraction<pcl::PointXYZRGBA>;

@@ -14,7 +14,7 @@
 #include <limits>
 #include <string>
 
-namespace gantrycal::detail {
+namespace gantrycal::filters::detail {
 namespace fs = std::filesystem;
 
 namespace {
@@ -220,4 +220,4 @@ const FieldView* PcdBody::field(std::string_view name) const {
   return nullptr;
 }
 
-}  // namespace gantrycal::detail
+}  // namespace gantrycal::filters::detail

@@ -13,7 +13,7 @@
 #include <string_view>
 #include <vector>
 
-namespace gantrycal::detail {
+namespace gantrycal::filters::detail {
 
 /// Element type of a PCD field.
 enum class PcdType : std::uint8_t { i8, u8, i16, u16, i32, u32, i64, u64, f32, f64 };
@@ -47,4 +47,4 @@ class PcdBody {
   std::vector<FieldView> views_;  // one per header field, same order
 };
 
-}  // namespace gantrycal::detail
+}  // namespace gantrycal::filters::detail

@@ -1,6 +1,6 @@
 #include <gantrycal/filters/units.h>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 std::string_view toString(CloudUnits units) {
   switch (units) {
@@ -18,4 +18,4 @@ std::optional<CloudUnits> parseCloudUnits(std::string_view text) {
   return std::nullopt;
 }
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters

@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   }
   const int rows = std::atoi(argv[1]);
   const int cols = std::atoi(argv[2]);
-  const auto board = gantrycal::BoardPattern::chessboard(rows, cols, std::atof(argv[3]));
+  const auto board = gantrycal::calib::Board::chessboard(rows, cols, std::atof(argv[3]));
 
   gantrycal::calib::HandEyeProblem problem;
   int arg = 4;
@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
       }
 
     // 2. Segment the board's plane.
-    gantrycal::BoardSegmentation<pcl::PointXYZRGB> segmentation;
+    gantrycal::filters::BoardSegmentation<pcl::PointXYZRGB> segmentation;
     segmentation.setInputCloud(cloud);
     const auto plane = segmentation.segment();
     if (!plane) {
@@ -54,12 +54,12 @@ int main(int argc, char** argv) {
     }
 
     // 3. Extract the markers to sub-pixel precision.
-    gantrycal::MarkerExtraction<pcl::PointXYZRGB> extraction;
+    gantrycal::filters::MarkerExtraction<pcl::PointXYZRGB> extraction;
     extraction.setInputCloud(cloud);
     extraction.setInputImage(image);
-    extraction.setBoardPattern(board);
+    extraction.setBoard(board);
     extraction.setBoardRegion(plane.region_polygon);
-    auto found = pcl::make_shared<pcl::PointCloud<gantrycal::PointMarker>>();
+    auto found = pcl::make_shared<pcl::PointCloud<gantrycal::filters::PointMarker>>();
     const auto extracted = extraction.extract(*found);
     if (!extracted) {
       std::fprintf(stderr, "%s: %s\n", argv[arg], extracted.message.c_str());
@@ -67,11 +67,11 @@ int main(int argc, char** argv) {
     }
 
     // 4. Interpolate their 3D positions (viewing ray meets the board plane).
-    gantrycal::MarkerInterpolation<pcl::PointXYZRGB> interpolation;
+    gantrycal::filters::MarkerInterpolation<pcl::PointXYZRGB> interpolation;
     interpolation.setInputCloud(cloud);
     interpolation.setInputMarkers(found);
     interpolation.setBoardPlane(plane.plane);
-    pcl::PointCloud<gantrycal::PointMarker> markers;
+    pcl::PointCloud<gantrycal::filters::PointMarker> markers;
     if (!interpolation.compute(markers)) return 1;
     pcl::io::savePCDFileBinary("markers_" + std::to_string(capture) + ".pcd", markers);  // any PCL tool reads it
 

@@ -13,7 +13,7 @@
 #include <cstdlib>
 #include <iostream>
 
-using gantrycal::BoardSegmentation;
+using gantrycal::filters::BoardSegmentation;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
 using gantrycal::test::SyntheticScene;
@@ -25,7 +25,7 @@ double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
 
 // Fraction of the segmentation's inliers that lie on the board.
-double onBoardFraction(const gantrycal::BoardSegmentationResult& r, const gantrycal::test::SyntheticCapture& c) {
+double onBoardFraction(const gantrycal::filters::BoardSegmentationResult& r, const gantrycal::test::SyntheticCapture& c) {
   std::size_t on = 0;
   for (const auto i : r.inliers.indices) on += c.on_board[static_cast<std::size_t>(i)];
   return r.inliers.indices.empty() ? 0.0 : static_cast<double>(on) / static_cast<double>(r.inliers.indices.size());

@@ -46,10 +46,10 @@ std::string readBytes(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-std::string loadError(const fs::path& file, const CaptureLoadOptions& options = {}) {
+std::string loadError(const fs::path& file, const filters::CaptureLoadOptions& options = {}) {
   try {
-    loadCapture(file, options);
-  } catch (const CaptureLoadError& e) {
+    filters::loadCapture(file, options);
+  } catch (const filters::CaptureLoadError& e) {
     return e.what();
   }
   return "no error";
@@ -66,7 +66,7 @@ TEST_CASE("loader reads an organized cloud in every PCD encoding, keeping it org
     if (mode == 0) pcl::io::savePCDFileASCII(file.string(), cloud);
     if (mode == 1) pcl::io::savePCDFileBinary(file.string(), cloud);
     if (mode == 2) pcl::io::savePCDFileBinaryCompressed(file.string(), cloud);
-    const Capture cap = loadCapture(file, {CloudUnits::mm, std::nullopt});
+    const filters::Capture cap = filters::loadCapture(file, {filters::CloudUnits::mm, std::nullopt});
     INFO(name);
     CHECK(cap.pcd_data == name);
     REQUIRE(cap.width() == 40);
@@ -76,7 +76,7 @@ TEST_CASE("loader reads an organized cloud in every PCD encoding, keeping it org
     CHECK(std::isnan(cap.cloud->at(3, 4).z));
     CHECK(cap.cloud->at(10, 20).x == Approx(cloud.at(10, 20).x));
     CHECK(cap.cloud->at(10, 20).z == Approx(cloud.at(10, 20).z));
-    CHECK(cap.image_source == ImageSource::pcd_intensity);
+    CHECK(cap.image_source == filters::ImageSource::pcd_intensity);
     REQUIRE(cap.image.type() == CV_32FC1);
     CHECK(cap.image.at<float>(20, 10) == Approx(10 + 40 * 20));
     CHECK(cap.image.at<float>(4, 3) == Approx(3 + 40 * 4));  // an invalid point keeps its pixel
@@ -91,18 +91,18 @@ TEST_CASE("loader decides units automatically and scales metres to millimetres",
   pcl::io::savePCDFileBinary((dir / "m.pcd").string(), makeCloud(0.001f));
   pcl::io::savePCDFileBinary((dir / "mm.pcd").string(), makeCloud(1.0f));
 
-  const Capture in_m = loadCapture(dir / "m.pcd");
-  CHECK(in_m.units == CloudUnits::m);
+  const filters::Capture in_m = filters::loadCapture(dir / "m.pcd");
+  CHECK(in_m.units == filters::CloudUnits::m);
   CHECK(in_m.units_decided_automatically);
   CHECK(in_m.cloud->at(10, 20).z == Approx(400.1).margin(1e-3));  // in mm now
 
-  const Capture in_mm = loadCapture(dir / "mm.pcd");
-  CHECK(in_mm.units == CloudUnits::mm);
+  const filters::Capture in_mm = filters::loadCapture(dir / "mm.pcd");
+  CHECK(in_mm.units == filters::CloudUnits::mm);
   CHECK(in_mm.cloud->at(10, 20).z == Approx(400.1).margin(1e-3));
 
   SECTION("an explicit unit that contradicts the data is kept, with a warning saying what to set") {
-    const Capture forced = loadCapture(dir / "m.pcd", {CloudUnits::mm, std::nullopt});
-    CHECK(forced.units == CloudUnits::mm);
+    const filters::Capture forced = filters::loadCapture(dir / "m.pcd", {filters::CloudUnits::mm, std::nullopt});
+    CHECK(forced.units == filters::CloudUnits::mm);
     CHECK_FALSE(forced.units_decided_automatically);
     CHECK(forced.cloud->at(10, 20).z == Approx(0.4001).margin(1e-6));
     REQUIRE(forced.warnings.size() == 1);
@@ -125,11 +125,11 @@ TEST_CASE("loader reads rgb and rgba fields as a BGR image", "[loader]") {
   }
   pcl::io::savePCDFileBinaryCompressed((dir / "rgb.pcd").string(), rgb);
   pcl::io::savePCDFileASCII((dir / "rgba.pcd").string(), rgba);
-  const Capture a = loadCapture(dir / "rgb.pcd");
-  const Capture b = loadCapture(dir / "rgba.pcd");
-  CHECK(a.image_source == ImageSource::pcd_rgb);
-  CHECK(b.image_source == ImageSource::pcd_rgba);
-  for (const Capture* c : {&a, &b}) {
+  const filters::Capture a = filters::loadCapture(dir / "rgb.pcd");
+  const filters::Capture b = filters::loadCapture(dir / "rgba.pcd");
+  CHECK(a.image_source == filters::ImageSource::pcd_rgb);
+  CHECK(b.image_source == filters::ImageSource::pcd_rgba);
+  for (const filters::Capture* c : {&a, &b}) {
     REQUIRE(c->image.type() == CV_8UC3);
     const auto px = c->image.at<cv::Vec3b>(2, 5);  // point 21
     CHECK(px[0] == 200);
@@ -146,7 +146,7 @@ TEST_CASE("loader reads uint8 and uint16 intensity fields", "[loader]") {
     for (int i = 0; i < 6; ++i) text += "1 2 500 " + std::to_string(i * 40) + "\n";
     const fs::path file = dir / ("i" + std::to_string(size) + ".pcd");
     writeText(file, text);
-    const Capture c = loadCapture(file);
+    const filters::Capture c = filters::loadCapture(file);
     REQUIRE(c.image.type() == cvtype);
     if (size == 1) CHECK(c.image.at<std::uint8_t>(1, 2) == 200);
     if (size == 2) CHECK(c.image.at<std::uint16_t>(1, 2) == 200);
@@ -164,20 +164,20 @@ TEST_CASE("loader takes a separate pixel-aligned image, 8 or 16 bit, grey or col
   cv::Mat colour8(30, 40, CV_8UC3, cv::Scalar(10, 20, 30));
   cv::imwrite((dir / "colour8.tiff").string(), colour8);
 
-  const Capture a = loadCapture(dir / "xyz.pcd", {CloudUnits::automatic, dir / "grey16.png"});
-  CHECK(a.image_source == ImageSource::image_file);
+  const filters::Capture a = filters::loadCapture(dir / "xyz.pcd", {filters::CloudUnits::automatic, dir / "grey16.png"});
+  CHECK(a.image_source == filters::ImageSource::image_file);
   REQUIRE(a.image.type() == CV_16UC1);
   CHECK(a.image.at<std::uint16_t>(5, 5) == 40000);
   CHECK(a.image_description == "image 16-bit grey");
 
-  const Capture b = loadCapture(dir / "xyz.pcd", {CloudUnits::automatic, dir / "colour8.tiff"});
+  const filters::Capture b = filters::loadCapture(dir / "xyz.pcd", {filters::CloudUnits::automatic, dir / "colour8.tiff"});
   REQUIRE(b.image.type() == CV_8UC3);
   CHECK(b.image_description == "image 8-bit colour");
 
   SECTION("an image overrides the PCD's own intensity") {
     pcl::io::savePCDFileBinary((dir / "xyzi.pcd").string(), makeCloud());
-    const Capture c = loadCapture(dir / "xyzi.pcd", {CloudUnits::automatic, dir / "grey16.png"});
-    CHECK(c.image_source == ImageSource::image_file);
+    const filters::Capture c = filters::loadCapture(dir / "xyzi.pcd", {filters::CloudUnits::automatic, dir / "grey16.png"});
+    CHECK(c.image_source == filters::ImageSource::image_file);
   }
 }
 
@@ -193,7 +193,7 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
   const std::string header = binary.substr(0, binary.find("DATA binary\n") + 12);
 
   auto check = [&](const std::string& name, const std::string& bytes, const std::string& words,
-                   const CaptureLoadOptions& options = {}) {
+                   const filters::CaptureLoadOptions& options = {}) {
     const fs::path file = dir / name;
     writeText(file, bytes);
     const std::string msg = loadError(file, options);
@@ -265,7 +265,7 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
     pcl::PointCloud<pcl::PointXYZI> inf = cloud;
     inf.at(5, 5).z = std::numeric_limits<float>::infinity();
     pcl::io::savePCDFileBinary((dir / "inf.pcd").string(), inf);
-    const Capture c = loadCapture(dir / "inf.pcd");
+    const filters::Capture c = filters::loadCapture(dir / "inf.pcd");
     CHECK(std::isnan(c.cloud->at(5, 5).z));
     CHECK(c.valid_points == 1200 - 2);
     REQUIRE(c.warnings.size() == 1);
@@ -280,12 +280,12 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
   }
   SECTION("image of another size, and an unreadable image") {
     cv::imwrite((dir / "small.png").string(), cv::Mat(10, 10, CV_8UC1, cv::Scalar(0)));
-    const std::string msg = loadError(dir / "good_binary.pcd", {CloudUnits::automatic, dir / "small.png"});
+    const std::string msg = loadError(dir / "good_binary.pcd", {filters::CloudUnits::automatic, dir / "small.png"});
     CHECK_THAT(msg, Contains("small.png") && Contains("10 x 10") && Contains("40 x 30") && Contains("pixel-aligned"));
     writeText(dir / "junk.png", "not an image");
-    CHECK_THAT(loadError(dir / "good_binary.pcd", {CloudUnits::automatic, dir / "junk.png"}),
+    CHECK_THAT(loadError(dir / "good_binary.pcd", {filters::CloudUnits::automatic, dir / "junk.png"}),
                Contains("junk.png") && Contains("not a readable image"));
-    CHECK_THAT(loadError(dir / "good_binary.pcd", {CloudUnits::automatic, dir / "missing.png"}),
+    CHECK_THAT(loadError(dir / "good_binary.pcd", {filters::CloudUnits::automatic, dir / "missing.png"}),
                Contains("missing.png") && Contains("not found"));
   }
   SECTION("a file cut inside its header") {
@@ -302,7 +302,7 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
     check("extra_lines.pcd", ascii + "1 2 3 4\n", "beyond the 1200 points");
     std::string blank_lines = ascii_header + "\n\n" + body;
     writeText(dir / "blank_lines.pcd", blank_lines);
-    CHECK(loadCapture(dir / "blank_lines.pcd").valid_points == 1200 - 1);  // blank lines are allowed, as in PCL
+    CHECK(filters::loadCapture(dir / "blank_lines.pcd").valid_points == 1200 - 1);  // blank lines are allowed, as in PCL
   }
   SECTION("binary_compressed block that does not unpack to its announced size") {
     std::string bad = compressed;
@@ -318,17 +318,17 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
 TEST_CASE("loader on PCL's real organized test clouds (rgba, packed-float rgb, binary_compressed)", "[loader][real]") {
   GANTRYCAL_REQUIRE_REAL_DATA("pcl_test/office1.pcd");
   const fs::path dir = test::realDataDir() / "pcl_test";
-  struct Case { const char* file; ImageSource source; };
-  for (const Case& c : {Case{"office1.pcd", ImageSource::pcd_rgb}, Case{"five_people.pcd", ImageSource::pcd_rgba},
-                        Case{"table_scene_mug_stereo_textured.pcd", ImageSource::pcd_rgba},
-                        Case{"milk_cartoon_all_small_clorox.pcd", ImageSource::pcd_rgba},
-                        Case{"grabber_frame_20121214T142255.814212.pcd", ImageSource::pcd_rgba}}) {
+  struct Case { const char* file; filters::ImageSource source; };
+  for (const Case& c : {Case{"office1.pcd", filters::ImageSource::pcd_rgb}, Case{"five_people.pcd", filters::ImageSource::pcd_rgba},
+                        Case{"table_scene_mug_stereo_textured.pcd", filters::ImageSource::pcd_rgba},
+                        Case{"milk_cartoon_all_small_clorox.pcd", filters::ImageSource::pcd_rgba},
+                        Case{"grabber_frame_20121214T142255.814212.pcd", filters::ImageSource::pcd_rgba}}) {
     INFO(c.file);
-    const Capture cap = loadCapture(dir / c.file);
+    const filters::Capture cap = filters::loadCapture(dir / c.file);
     CHECK(cap.pcd_data == "binary_compressed");
     CHECK(cap.width() == 640);
     CHECK(cap.height() == 480);
-    CHECK(cap.units == CloudUnits::m);  // Kinect / stereo clouds are in metres
+    CHECK(cap.units == filters::CloudUnits::m);  // Kinect / stereo clouds are in metres
     CHECK(cap.units_decided_automatically);
     CHECK(cap.image_source == c.source);
     REQUIRE(cap.image.type() == CV_8UC3);
@@ -345,7 +345,7 @@ TEST_CASE("loader on PCL's real organized test clouds (rgba, packed-float rgb, b
 
 TEST_CASE("loader keeps the colour of NaN points (the image has no holes where the cloud has)", "[loader][real]") {
   GANTRYCAL_REQUIRE_REAL_DATA("pcl_test/table_scene_mug_stereo_textured.pcd");
-  const Capture cap = loadCapture(test::realDataDir() / "pcl_test/table_scene_mug_stereo_textured.pcd");
+  const filters::Capture cap = filters::loadCapture(test::realDataDir() / "pcl_test/table_scene_mug_stereo_textured.pcd");
   std::size_t nan_points = 0, nan_with_colour = 0;
   for (int v = 0; v < static_cast<int>(cap.height()); ++v) {
     for (int u = 0; u < static_cast<int>(cap.width()); ++u) {
@@ -366,11 +366,11 @@ TEST_CASE("loader on the real structured-light captures with a separate BMP imag
     const fs::path pcd = dir / ("pos" + std::to_string(i) + ".pcd");
     const fs::path bmp = dir / ("pos" + std::to_string(i) + ".bmp");
     INFO(pcd);
-    const Capture cap = loadCapture(pcd, {CloudUnits::automatic, bmp});
+    const filters::Capture cap = filters::loadCapture(pcd, {filters::CloudUnits::automatic, bmp});
     CHECK(cap.width() == 1022);
     CHECK(cap.height() == 768);
-    CHECK(cap.units == CloudUnits::mm);
-    CHECK(cap.image_source == ImageSource::image_file);
+    CHECK(cap.units == filters::CloudUnits::mm);
+    CHECK(cap.image_source == filters::ImageSource::image_file);
     CHECK(cap.image.cols == 1022);
     CHECK(cap.image.rows == 768);
     // 58-64 % holes (README).
@@ -379,8 +379,8 @@ TEST_CASE("loader on the real structured-light captures with a separate BMP imag
     CHECK(cap.depth_min_mm > 200.0);
     CHECK(cap.depth_max_mm < 3000.0);
     // Without the BMP its rgb field (uint32) is used.
-    const Capture own = loadCapture(pcd);
-    CHECK(own.image_source == ImageSource::pcd_rgb);
+    const filters::Capture own = filters::loadCapture(pcd);
+    CHECK(own.image_source == filters::ImageSource::pcd_rgb);
     CHECK(own.image_description == "rgb (packed uint32)");
   }
 }
@@ -393,7 +393,7 @@ TEST_CASE("loader: the real captures' clouds agree with their float depth TIFFs 
   for (int i = 0; i < 3; ++i) {
     const std::string stem = "pos" + std::to_string(i);
     INFO(stem);
-    const Capture cap = loadCapture(dir / (stem + ".pcd"), {CloudUnits::mm, dir / (stem + ".bmp")});
+    const filters::Capture cap = filters::loadCapture(dir / (stem + ".pcd"), {filters::CloudUnits::mm, dir / (stem + ".bmp")});
     const cv::Mat depth = cv::imread((dir / (stem + ".tiff")).string(), cv::IMREAD_UNCHANGED);
     REQUIRE(depth.type() == CV_32FC1);
     REQUIRE(depth.cols == static_cast<int>(cap.width()));

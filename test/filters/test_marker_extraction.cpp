@@ -16,10 +16,10 @@
 #include <cstdlib>
 #include <iostream>
 
-using gantrycal::BoardPattern;
-using gantrycal::MarkerExtraction;
-using gantrycal::PointMarker;
-using gantrycal::Polarity;
+using gantrycal::calib::Board;
+using gantrycal::filters::MarkerExtraction;
+using gantrycal::filters::PointMarker;
+using gantrycal::calib::Polarity;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
 using gantrycal::test::SyntheticScene;
@@ -34,12 +34,12 @@ double rmsPx(const pcl::PointCloud<PointMarker>& m, const std::vector<Eigen::Vec
   return std::sqrt(ss / static_cast<double>(m.size()));
 }
 
-gantrycal::MarkerExtractionResult extractFrom(const gantrycal::test::SyntheticCapture& c, const BoardPattern& b,
+gantrycal::filters::MarkerExtractionResult extractFrom(const gantrycal::test::SyntheticCapture& c, const Board& b,
                                               pcl::PointCloud<PointMarker>& markers, const cv::Mat& image = {}) {
   MarkerExtraction<pcl::PointXYZ> ext;
   ext.setInputCloud(c.cloud);
   ext.setInputImage(image.empty() ? c.image : image);
-  ext.setBoardPattern(b);
+  ext.setBoard(b);
   return ext.extract(markers);
 }
 
@@ -53,10 +53,10 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr emptyCloud(int w, int h) {
 
 TEST_CASE("MarkerExtraction: sub-pixel accuracy <= 0.03 px on synthetic boards, both polarities",
           "[filters][extraction]") {
-  struct Case { const char* name; BoardPattern board; };
-  const Case cases[] = {{"chessboard", BoardPattern::chessboard(7, 9, 20.0)},
-                        {"circles", BoardPattern::circles(7, 9, 20.0)},
-                        {"asymmetric_circles", BoardPattern::asymmetricCircles(7, 9, 24.0)}};
+  struct Case { const char* name; Board board; };
+  const Case cases[] = {{"chessboard", Board::chessboard(7, 9, 20.0)},
+                        {"circles", Board::circles(7, 9, 20.0)},
+                        {"asymmetric_circles", Board::asymmetricCircles(7, 9, 24.0)}};
   for (const auto& c : cases) {
     for (const bool light_on_dark : {false, true}) {
       CAPTURE(c.name, light_on_dark);
@@ -72,13 +72,13 @@ TEST_CASE("MarkerExtraction: sub-pixel accuracy <= 0.03 px on synthetic boards, 
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       REQUIRE(r.ok);
       REQUIRE(markers.size() == 63);
-      CHECK(r.polarity == (c.board.pattern == gantrycal::PatternType::chessboard
+      CHECK(r.polarity == (c.board.pattern == gantrycal::calib::Pattern::chessboard
                                ? r.polarity
                                : (light_on_dark ? Polarity::light_on_dark : Polarity::dark_on_light)));
       for (std::size_t i = 0; i < markers.size(); ++i) {
         REQUIRE(markers[i].id == static_cast<int>(i));  // canonical order = as rendered
         REQUIRE(markers[i].row * 9 + markers[i].col == markers[i].id);
-        REQUIRE(markers[i].markerStatus() == gantrycal::MarkerStatus::not_measured);
+        REQUIRE(markers[i].markerStatus() == gantrycal::filters::MarkerStatus::not_measured);
       }
       const double rms = rmsPx(markers, capture.true_uv);
       CHECK(rms <= 0.03);
@@ -119,9 +119,9 @@ TEST_CASE("MarkerExtraction accepts every image type the loader gives", "[filter
 
 TEST_CASE("MarkerExtraction orders markers canonically: [0, 0] top-left, stable under translation",
           "[filters][extraction][order]") {
-  for (const auto& board : {BoardPattern::chessboard(7, 9, 20.0), BoardPattern::circles(7, 9, 20.0),
-                            BoardPattern::asymmetricCircles(7, 9, 24.0)}) {
-    CAPTURE(gantrycal::toString(board.pattern));
+  for (const auto& board : {Board::chessboard(7, 9, 20.0), Board::circles(7, 9, 20.0),
+                            Board::asymmetricCircles(7, 9, 24.0)}) {
+    CAPTURE(gantrycal::calib::toString(board.pattern));
     // Board upside down in the image (rolled 180 deg): OpenCV's order and the rendered order differ;
     // the canonical [0, 0] is still the top-left marker as seen.
     SyntheticScene s;
@@ -161,8 +161,8 @@ TEST_CASE("MarkerExtraction orders markers canonically: [0, 0] top-left, stable 
 }
 
 TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution refinement", "[filters][extraction]") {
-  for (const auto& board : {BoardPattern::chessboard(7, 9, 20.0), BoardPattern::circles(7, 9, 20.0)}) {
-    CAPTURE(gantrycal::toString(board.pattern));
+  for (const auto& board : {Board::chessboard(7, 9, 20.0), Board::circles(7, 9, 20.0)}) {
+    CAPTURE(gantrycal::calib::toString(board.pattern));
     SyntheticScene s;
     s.width = 2448;
     s.height = 2048;
@@ -176,7 +176,7 @@ TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution r
     MarkerExtraction<pcl::PointXYZ> ext;
     ext.setInputCloud(capture.cloud);
     ext.setInputImage(capture.image);
-    ext.setBoardPattern(board);
+    ext.setBoard(board);
     pcl::PointCloud<PointMarker> markers;
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = ext.extract(markers);
@@ -186,7 +186,7 @@ TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution r
     const double rms = rmsPx(markers, capture.true_uv);
     CHECK(rms <= 0.03);
     if (printFigures())
-      std::cout << "FIGURE extraction 2448x2048 " << gantrycal::toString(board.pattern) << " rms " << rms << " px, "
+      std::cout << "FIGURE extraction 2448x2048 " << gantrycal::calib::toString(board.pattern) << " rms " << rms << " px, "
                 << seconds << " s\n";
   }
 }
@@ -200,7 +200,7 @@ TEST_CASE("MarkerExtraction searches only the board region when given one", "[fi
   MarkerExtraction<pcl::PointXYZ> ext;
   ext.setInputCloud(capture.cloud);
   ext.setInputImage(capture.image);
-  ext.setBoardPattern(s.board);
+  ext.setBoard(s.board);
   ext.setBoardRegion(region);
   ext.setRegionMarginPx(60);
   pcl::PointCloud<PointMarker> markers;
@@ -225,7 +225,7 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
   pcl::PointCloud<PointMarker> markers;
   SECTION("no image") {
     ext.setInputCloud(capture.cloud);
-    ext.setBoardPattern(s.board);
+    ext.setBoard(s.board);
     const auto r = ext.extract(markers);
     CHECK_FALSE(r.ok);
     CHECK_THAT(r.message, Catch::Contains("setInputImage"));
@@ -235,7 +235,7 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
     flat->resize(100);
     ext.setInputCloud(flat);
     ext.setInputImage(capture.image);
-    ext.setBoardPattern(s.board);
+    ext.setBoard(s.board);
     const auto r = ext.extract(markers);
     CHECK_FALSE(r.ok);
     CHECK_THAT(r.message, Catch::Contains("MarkerExtraction") && Catch::Contains("not organized"));
@@ -243,7 +243,7 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
   SECTION("image not aligned with the cloud") {
     ext.setInputCloud(capture.cloud);
     ext.setInputImage(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));
-    ext.setBoardPattern(s.board);
+    ext.setBoard(s.board);
     CHECK_THAT(ext.extract(markers).message, Catch::Contains("pixel-aligned"));
   }
   SECTION("no board in the image") {
@@ -253,7 +253,7 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
     cv::Mat blank(512, 640, CV_8UC1, cv::Scalar(128));
     cv::randn(blank, 128, 20);
     ext.setInputImage(blank);
-    ext.setBoardPattern(s.board);
+    ext.setBoard(s.board);
     const auto r = ext.extract(markers);
     CHECK_FALSE(r.ok);
     CHECK(markers.empty());
@@ -265,7 +265,7 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
     const auto c2 = renderScene(cut);
     ext.setInputCloud(c2.cloud);
     ext.setInputImage(c2.image);
-    ext.setBoardPattern(s.board);
+    ext.setBoard(s.board);
     const auto r = ext.extract(markers);
     CHECK_FALSE(r.ok);
     CHECK_THAT(r.message, Catch::Contains("capture 'x_plus_60'") && Catch::Contains("whole board is in view"));
@@ -273,7 +273,7 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
   SECTION("wrong pattern size") {
     ext.setInputCloud(capture.cloud);
     ext.setInputImage(capture.image);
-    ext.setBoardPattern(BoardPattern::chessboard(6, 8, 20.0));
+    ext.setBoard(Board::chessboard(6, 8, 20.0));
     const auto r = ext.extract(markers);
     CHECK_FALSE(r.ok);
     CHECK_THAT(r.message, Catch::Contains("6 x 8"));
@@ -281,9 +281,9 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
   SECTION("invalid board description") {
     ext.setInputCloud(capture.cloud);
     ext.setInputImage(capture.image);
-    ext.setBoardPattern(BoardPattern::circles(1, 9, 20.0));
+    ext.setBoard(Board::circles(1, 9, 20.0));
     CHECK_THAT(ext.extract(markers).message, Catch::Contains("rows >= 2"));
-    ext.setBoardPattern(BoardPattern::charuco(5, 7, 30.0, 22.0, "DICT_NOPE"));
+    ext.setBoard(Board::charuco(5, 7, 30.0, 22.0, "DICT_NOPE"));
     CHECK_THAT(ext.extract(markers).message, Catch::Contains("unknown ArUco dictionary"));
   }
 }
@@ -300,7 +300,7 @@ TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: all 54 corners in all
     MarkerExtraction<pcl::PointXYZ> ext;
     ext.setInputCloud(emptyCloud(image.cols, image.rows));
     ext.setInputImage(image);
-    ext.setBoardPattern(BoardPattern::chessboard(6, 9, 25.0));
+    ext.setBoard(Board::chessboard(6, 9, 25.0));
     pcl::PointCloud<PointMarker> markers;
     const auto r = ext.extract(markers);
     REQUIRE(r.ok);
@@ -310,7 +310,7 @@ TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: all 54 corners in all
     for (std::size_t i = 1; i < markers.size(); ++i)
       CHECK(std::hypot(markers[i].u - markers[i - 1].u, markers[i].v - markers[i - 1].v) > 5.0);
     // 6 + 9 is odd: the square outside [0, 0] shows the board's orientation, in real light too.
-    CHECK(r.corner_square != gantrycal::SquareShade::unknown);
+    CHECK(r.corner_square != gantrycal::filters::SquareShade::unknown);
     if (printFigures()) std::cout << "FIGURE chessboard " << name << " corner square " << toString(r.corner_square) << "\n";
     ++photos;
   }
@@ -329,7 +329,7 @@ TEST_CASE("MarkerExtraction on ChArUco photos: at least the corners OpenCV finds
     MarkerExtraction<pcl::PointXYZ> ext;
     ext.setInputCloud(emptyCloud(image.cols, image.rows));
     ext.setInputImage(image);
-    ext.setBoardPattern(BoardPattern::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250"));
+    ext.setBoard(Board::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250"));
     pcl::PointCloud<PointMarker> markers;
     const auto r = ext.extract(markers);
     REQUIRE(r.ok);
@@ -354,7 +354,7 @@ TEST_CASE("MarkerExtraction on real structured-light images: white circles on bl
     MarkerExtraction<pcl::PointXYZ> ext;
     ext.setInputCloud(emptyCloud(image.cols, image.rows));
     ext.setInputImage(image);
-    ext.setBoardPattern(BoardPattern::asymmetricCircles(11, 7, 40.0));
+    ext.setBoard(Board::asymmetricCircles(11, 7, 40.0));
     pcl::PointCloud<PointMarker> markers;
     const auto r = ext.extract(markers);
     REQUIRE(r.ok);
@@ -369,8 +369,8 @@ TEST_CASE("MarkerExtraction on real structured-light images: white circles on bl
 
 TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes shade when the board turns 180 deg",
           "[filters][extraction][orientation]") {
-  using gantrycal::SquareShade;
-  auto scene = [](const BoardPattern& board, bool turned, bool light_on_dark = false) {
+  using gantrycal::filters::SquareShade;
+  auto scene = [](const Board& board, bool turned, bool light_on_dark = false) {
     SyntheticScene s;
     s.width = 640;
     s.height = 512;
@@ -386,7 +386,7 @@ TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes
     s.t = s.R * Eigen::Vector3d(-0.5 * w, -0.5 * h, 0.0) + Eigen::Vector3d(0.0, 0.0, 400.0);
     return renderScene(s);
   };
-  auto cue = [](const gantrycal::test::SyntheticCapture& c, const BoardPattern& b, const cv::Mat& image = {}) {
+  auto cue = [](const gantrycal::test::SyntheticCapture& c, const Board& b, const cv::Mat& image = {}) {
     pcl::PointCloud<PointMarker> markers;
     const auto r = extractFrom(c, b, markers, image);
     REQUIRE(r.ok);
@@ -396,7 +396,7 @@ TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes
   // 7 x 8 inner corners (rows + cols odd): the board's corner squares differ. As rendered
   // (test_synthetic_board.h) the square outside [0, 0] is dark; turned, the one outside the
   // other end is light.
-  const BoardPattern odd = BoardPattern::chessboard(7, 8, 20.0);
+  const Board odd = Board::chessboard(7, 8, 20.0);
   const auto upright = scene(odd, false);
   CHECK(cue(upright, odd) == SquareShade::dark);
   CHECK(cue(scene(odd, true), odd) == SquareShade::light);
@@ -415,15 +415,15 @@ TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes
   CHECK(cue(upright, odd, u16) == SquareShade::dark);
 
   // 7 x 9 (rows + cols even): both corner squares are dark, a turn does not show.
-  const BoardPattern even = BoardPattern::chessboard(7, 9, 20.0);
+  const Board even = Board::chessboard(7, 9, 20.0);
   CHECK(cue(scene(even, false), even) == SquareShade::dark);
   CHECK(cue(scene(even, true), even) == SquareShade::dark);
 
   // Circle grids have no such cue; an asymmetric grid with an odd number of rows shows a turn
   // by its row shift instead.
-  const BoardPattern circles = BoardPattern::circles(7, 8, 20.0);
+  const Board circles = Board::circles(7, 8, 20.0);
   CHECK(cue(scene(circles, false), circles) == SquareShade::unknown);
-  const BoardPattern asym = BoardPattern::asymmetricCircles(7, 6, 30.0);
+  const Board asym = Board::asymmetricCircles(7, 6, 30.0);
   pcl::PointCloud<PointMarker> m1, m2;
   const auto a1 = extractFrom(scene(asym, false), asym, m1);
   const auto a2 = extractFrom(scene(asym, true), asym, m2);
@@ -431,5 +431,5 @@ TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes
   REQUIRE(a2.ok);
   CHECK(a1.corner_square == SquareShade::unknown);
   CHECK(a1.row_shift_sign == -a2.row_shift_sign);
-  CHECK(gantrycal::toString(SquareShade::light) == "light");
+  CHECK(gantrycal::filters::toString(SquareShade::light) == "light");
 }

@@ -17,13 +17,13 @@
 #include <cstdlib>
 #include <iostream>
 
-using gantrycal::BoardPattern;
-using gantrycal::BoardSegmentation;
-using gantrycal::InterpolationMethod;
-using gantrycal::MarkerExtraction;
-using gantrycal::MarkerInterpolation;
-using gantrycal::MarkerStatus;
-using gantrycal::PointMarker;
+using gantrycal::calib::Board;
+using gantrycal::filters::BoardSegmentation;
+using gantrycal::filters::InterpolationMethod;
+using gantrycal::filters::MarkerExtraction;
+using gantrycal::filters::MarkerInterpolation;
+using gantrycal::filters::MarkerStatus;
+using gantrycal::filters::PointMarker;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
 using gantrycal::test::SyntheticScene;
@@ -217,7 +217,7 @@ TEST_CASE("The three stages chained on real captures: 77 circles, 40 mm rows, sm
           "[filters][interpolation][real]") {
   GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
   const auto dir = gantrycal::test::realDataDir() / "open3dv_eye_to_hand";
-  const BoardPattern board = BoardPattern::asymmetricCircles(11, 7, 40.0);
+  const Board board = Board::asymmetricCircles(11, 7, 40.0);
   for (const char* name : {"pos0", "pos1", "pos2"}) {
     CAPTURE(name);
     pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
@@ -233,7 +233,7 @@ TEST_CASE("The three stages chained on real captures: 77 circles, 40 mm rows, sm
     MarkerExtraction<pcl::PointXYZ> ext;
     ext.setInputCloud(cloud);
     ext.setInputImage(image);
-    ext.setBoardPattern(board);
+    ext.setBoard(board);
     ext.setBoardRegion(plane.region_polygon);
     ext.setCaptureName(name);
     pcl::PointCloud<PointMarker>::Ptr markers(new pcl::PointCloud<PointMarker>);
@@ -242,7 +242,7 @@ TEST_CASE("The three stages chained on real captures: 77 circles, 40 mm rows, sm
     REQUIRE(markers->size() == 77);
 
     for (const auto method : {InterpolationMethod::ray_plane, InterpolationMethod::area_ratio}) {
-      CAPTURE(gantrycal::toString(method));
+      CAPTURE(gantrycal::filters::toString(method));
       MarkerInterpolation<pcl::PointXYZ> interp;
       interp.setInputCloud(cloud);
       interp.setInputMarkers(markers);
@@ -271,7 +271,7 @@ TEST_CASE("The three stages chained on real captures: 77 circles, 40 mm rows, sm
         CHECK(mean == Approx(39.8).margin(0.3));
       }
       if (printFigures())
-        std::cout << "FIGURE real " << name << " " << gantrycal::toString(method) << ": valid " << r.markers_valid
+        std::cout << "FIGURE real " << name << " " << gantrycal::filters::toString(method) << ": valid " << r.markers_valid
                   << ", row neighbours mean " << mean << " mm, std " << stdev << " mm (n " << d.size()
                   << "), plane rms " << plane.rms_mm << " mm, extraction homography rms " << found.homography_rms_px
                   << " px\n";

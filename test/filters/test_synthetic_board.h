@@ -3,7 +3,7 @@
 // datasets; this one is self-contained so the filters/ tests do not depend on it): a pinhole
 // sensor looking along +Z at a board in front of a table, an anti-aliased image of the board's
 // print and an organized cloud (mm) with depth noise along the rays, NaN holes and flying pixels.
-#include <gantrycal/filters/board_pattern.h>
+#include <gantrycal/calib/board.h>
 #include <gantrycal/filters/board_segmentation.h>
 
 #include <pcl/point_cloud.h>
@@ -27,7 +27,7 @@ struct SyntheticScene {
   double f_px = 1740.0;  // 400 mm / 0.23 mm per px
   double cx = 639.5, cy = 511.5;
 
-  BoardPattern board = BoardPattern::chessboard(7, 9, 20.0);
+  calib::Board board = calib::Board::chessboard(7, 9, 20.0);
   bool light_on_dark = false;
   double circle_radius_ratio = 0.3;  // of spacing (symmetric); asymmetric uses 0.2
   double margin_markers = 1.5;       // board border around the marker grid, in spacings
@@ -56,7 +56,7 @@ struct SyntheticCapture {
   cv::Mat image;  // CV_8UC1
   std::vector<Eigen::Vector2d> true_uv;    // canonical-as-rendered order: index r * cols + c
   std::vector<Eigen::Vector3d> true_xyz;
-  BoardPlane true_plane;
+  filters::BoardPlane true_plane;
   std::vector<std::uint8_t> on_board;      // per pixel
 };
 
@@ -70,19 +70,19 @@ inline Eigen::Matrix3d rotationXYZdeg(double rx, double ry, double rz) {
 namespace detail_synth {
 /// 1 = light, 0 = dark print at board coordinates (x, y) mm; -1 outside the board.
 inline int printAt(const SyntheticScene& s, double x, double y) {
-  const BoardPattern& b = s.board;
+  const calib::Board& b = s.board;
   const double sp = b.spacing_mm;
-  const bool asym = b.pattern == PatternType::asymmetric_circles;
+  const bool asym = b.pattern == calib::Pattern::asymmetric_circles;
   const double w = (b.cols - 1) * sp + (asym ? 0.5 * sp : 0.0);
   const double h = (b.rows - 1) * (asym ? 0.5 * sp : sp);
   const double m = s.margin_markers * sp;
   if (x < -m || y < -m || x > w + m || y > h + m) return -1;
   bool dark = false;
-  if (b.pattern == PatternType::chessboard) {
+  if (b.pattern == calib::Pattern::chessboard) {
     const double i = std::floor(x / sp), j = std::floor(y / sp);
     if (i >= -1 && i <= b.cols - 1 && j >= -1 && j <= b.rows - 1)
       dark = (static_cast<long>(i + j) % 2 + 2) % 2 == 0;
-  } else if (b.pattern == PatternType::circles) {
+  } else if (b.pattern == calib::Pattern::circles) {
     const double c = std::round(x / sp), r = std::round(y / sp);
     if (c >= 0 && c < b.cols && r >= 0 && r < b.rows)
       dark = std::hypot(x - c * sp, y - r * sp) <= s.circle_radius_ratio * sp;
@@ -206,11 +206,10 @@ inline SyntheticCapture renderScene(const SyntheticScene& s) {
   img.convertTo(out.image, CV_8U);
 
   // Truth: the markers' projections and sensor positions.
-  const BoardPattern& bp = s.board;
+  const calib::Board& bp = s.board;
   const int count = bp.markerCount();
   for (int i = 0; i < count; ++i) {
-    const Eigen::Vector2d b = bp.pattern == PatternType::charuco ? bp.boardPosition(-1, -1, i)
-                                                                  : bp.boardPosition(i / bp.cols, i % bp.cols, -1, +1);
+    const Eigen::Vector2d b = bp.position(i);
     const Eigen::Vector3d p = s.R * Eigen::Vector3d(b.x(), b.y(), 0.0) + s.t;
     out.true_xyz.push_back(p);
     out.true_uv.emplace_back(s.f_px * p.x() / p.z() + s.cx, s.f_px * p.y() / p.z() + s.cy);

@@ -29,18 +29,18 @@ const std::filesystem::path& scratchFile() {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;
-  gantrycal::CaptureLoadOptions options;
+  gantrycal::filters::CaptureLoadOptions options;
   switch (data[0] % 3) {
-    case 0: options.units = gantrycal::CloudUnits::automatic; break;
-    case 1: options.units = gantrycal::CloudUnits::mm; break;
-    default: options.units = gantrycal::CloudUnits::m; break;
+    case 0: options.units = gantrycal::filters::CloudUnits::automatic; break;
+    case 1: options.units = gantrycal::filters::CloudUnits::mm; break;
+    default: options.units = gantrycal::filters::CloudUnits::m; break;
   }
   {
     std::ofstream out(scratchFile(), std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data + 1), static_cast<std::streamsize>(size - 1));
   }
   try {
-    const gantrycal::Capture capture = gantrycal::loadCapture(scratchFile(), options);
+    const gantrycal::filters::Capture capture = gantrycal::filters::loadCapture(scratchFile(), options);
     // A loaded capture keeps the loader's guarantees: organized, image pixel-aligned.
     if (!capture.cloud || capture.cloud->width * capture.cloud->height != capture.cloud->size() ||
         capture.image.cols != static_cast<int>(capture.width()) ||
@@ -48,7 +48,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       std::fprintf(stderr, "loader returned a capture that breaks its contract\n");
       std::abort();
     }
-  } catch (const gantrycal::CaptureLoadError&) {
+  } catch (const gantrycal::filters::CaptureLoadError&) {
     // the expected answer to bad bytes
   }
   return 0;

@@ -9,11 +9,16 @@
 // it both work (the latter yields the table plane, which is the board's plane).
 //
 // Usage (as PCL's SACSegmentation):
-//   gantrycal::BoardSegmentation<pcl::PointXYZ> seg;
+//   gantrycal::filters::BoardSegmentation<pcl::PointXYZ> seg;
 //   seg.setInputCloud(cloud);              // organized, mm, NaN invalid
 //   seg.setDistanceThresholdMm(1.0);
 //   const auto result = seg.segment();
+//
+// or, with the parameters gantrycal's pipeline sets (its `segment` stage) and the minimum board
+// size derived from the board: configure(seg, BoardSegmentationOptions{}, board).
 //   if (!result) { /* result.message says what failed */ }
+#include <gantrycal/calib/board.h>
+
 #include <pcl/pcl_base.h>
 #include <pcl/PointIndices.h>
 #include <pcl/point_cloud.h>
@@ -27,7 +32,7 @@
 #include <string>
 #include <vector>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 /// A plane in the sensor frame: normal . p + offset_mm = 0 for points p on it (mm). The unit
 /// normal points towards the sensor's origin, so offset_mm > 0 is the origin's distance to it.
@@ -59,6 +64,24 @@ struct BoardSegmentationResult {
   explicit operator bool() const { return ok; }
 };
 
+/// The parameters of BoardSegmentation that gantrycal's pipeline configures (its `segment`
+/// stage; pipeline/config.h binds them to names). The in-class defaults are the stage's defaults.
+struct BoardSegmentationOptions {
+  double distance_threshold_mm = 1.0;  ///< setDistanceThresholdMm
+  int max_iterations = 1000;           ///< setMaxIterations
+  double max_depth_jump_mm = 5.0;      ///< setMaxDepthJumpMm
+  int max_planes = 3;                  ///< setMaxPlanes
+  /// setMinBoardSizeMm; 0 in configure(): derived from the board (minBoardSizeMm()).
+  double min_board_size_mm = 0.0;
+
+  /// min_board_size_mm when it is set (> 0), otherwise 0.8 x the smaller extent of the board's
+  /// marker grid (calib::Board::gridExtentMm()): a board seen whole is at least that large, and
+  /// planar clutter such as box tops is smaller.
+  double minBoardSizeMm(const calib::Board& board) const {
+    return min_board_size_mm > 0 ? min_board_size_mm : 0.8 * board.gridExtentMm().minCoeff();
+  }
+};
+
 template <typename PointT>
 class BoardSegmentation : public pcl::PCLBase<PointT> {
  public:
@@ -70,6 +93,19 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   BoardSegmentation() = default;
 
   const std::string& getClassName() const { return class_name_; }
+
+  /// Sets every parameter of `options` as it is (min_board_size_mm 0: any size; configure()
+  /// derives it from the board instead).
+  void setOptions(const BoardSegmentationOptions& options) {
+    threshold_mm_ = options.distance_threshold_mm;
+    max_iterations_ = options.max_iterations;
+    max_depth_jump_mm_ = options.max_depth_jump_mm;
+    max_planes_ = options.max_planes;
+    min_board_size_mm_ = options.min_board_size_mm;
+  }
+  BoardSegmentationOptions getOptions() const {
+    return {threshold_mm_, max_iterations_, max_depth_jump_mm_, max_planes_, min_board_size_mm_};
+  }
 
   /// RANSAC inlier band and the band of the refit, mm (default 1.0). A few sigma of the depth
   /// noise: larger lets flying pixels in, smaller drops good points of a noisy sensor.
@@ -121,14 +157,24 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
 
   std::string class_name_ = "BoardSegmentation";
   std::string error_;
-  double threshold_mm_ = 1.0;
-  int max_iterations_ = 1000;
-  double max_depth_jump_mm_ = 5.0;
-  int max_planes_ = 3;
+  double threshold_mm_ = BoardSegmentationOptions{}.distance_threshold_mm;
+  int max_iterations_ = BoardSegmentationOptions{}.max_iterations;
+  double max_depth_jump_mm_ = BoardSegmentationOptions{}.max_depth_jump_mm;
+  int max_planes_ = BoardSegmentationOptions{}.max_planes;
   std::size_t min_inliers_ = 500;
-  double min_board_size_mm_ = 0.0;
+  double min_board_size_mm_ = BoardSegmentationOptions{}.min_board_size_mm;
   int region_cell_px_ = 8;
   std::size_t max_sample_points_ = 40000;
 };
 
-}  // namespace gantrycal
+/// The one way gantrycal sets up the stage (its runner, benchmarks and accuracy tests): `options`
+/// with the minimum board size derived from `board` when it is 0.
+template <typename PointT>
+void configure(BoardSegmentation<PointT>& segmentation, const BoardSegmentationOptions& options,
+               const calib::Board& board) {
+  BoardSegmentationOptions resolved = options;
+  resolved.min_board_size_mm = options.minBoardSizeMm(board);
+  segmentation.setOptions(resolved);
+}
+
+}  // namespace gantrycal::filters

@@ -16,7 +16,7 @@
 #include <string>
 #include <vector>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 /// Where a capture's image came from.
 enum class ImageSource { pcd_rgb, pcd_rgba, pcd_intensity, image_file };
@@ -103,4 +103,4 @@ Capture loadCapture(const std::filesystem::path& cloud_file, const CaptureLoadOp
 /// Decides the unit of a cloud from the median distance of its valid points (file units).
 CloudUnits decideCloudUnits(double median_range);
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters

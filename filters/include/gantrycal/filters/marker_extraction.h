@@ -10,14 +10,14 @@
 // images the detector runs on a coarse (downscaled) copy and the refinement at full resolution.
 //
 // Usage:
-//   gantrycal::MarkerExtraction<pcl::PointXYZ> ext;
+//   gantrycal::filters::MarkerExtraction<pcl::PointXYZ> ext;
 //   ext.setInputCloud(cloud);                      // the organized cloud the image belongs to
 //   ext.setInputImage(image);                      // CV_8UC1/CV_16UC1/CV_8UC3/CV_16UC3/CV_32FC1
-//   ext.setBoardPattern(gantrycal::BoardPattern::chessboard(7, 9, 15.0));
+//   ext.setBoard(gantrycal::calib::Board::chessboard(7, 9, 15.0));
 //   ext.setBoardRegion(segmentation_result.region_polygon);   // optional, speeds it up
-//   pcl::PointCloud<gantrycal::PointMarker> markers;           // u v row col id, x y z NaN
+//   pcl::PointCloud<gantrycal::filters::PointMarker> markers;           // u v row col id, x y z NaN
 //   const auto result = ext.extract(markers);
-#include <gantrycal/filters/board_pattern.h>
+#include <gantrycal/calib/board.h>
 #include <gantrycal/filters/marker_point.h>
 
 #include <pcl/pcl_base.h>
@@ -31,10 +31,9 @@
 #include <string_view>
 #include <vector>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
-enum class Polarity { automatic, dark_on_light, light_on_dark };
-std::string_view toString(Polarity polarity);
+using calib::Polarity;  // the board's print polarity (calib/board.h)
 
 /// The shade of a printed square as seen in the image.
 enum class SquareShade { unknown, dark, light };
@@ -46,7 +45,7 @@ struct MarkerExtractionResult {
   std::string message;  ///< empty when ok; otherwise what failed (naming the capture) and what to do
 
   int markers_found = 0;
-  int markers_expected = 0;     ///< BoardPattern::markerCount()
+  int markers_expected = 0;     ///< calib::Board::markerCount()
   Polarity polarity = Polarity::automatic;  ///< the print polarity the markers were found with
   int row_shift_sign = +1;      ///< asymmetric grids: odd rows shifted by +/- spacing/2 along +u
   /// Chessboards: the shade in this image of the square diagonally outside marker [0, 0] (the
@@ -67,7 +66,7 @@ struct MarkerExtractionResult {
 namespace detail {
 /// Marker detection on an image, independent of the point type (implemented in the library).
 struct ExtractionSettings {
-  BoardPattern board;
+  calib::Board board;
   Polarity polarity = Polarity::automatic;
   cv::Rect roi;                 ///< search area, px (empty: the whole image)
   double coarse_max_pixels = 1.6e6;
@@ -82,6 +81,15 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
                                      std::vector<DetectedMarker>& markers);
 }  // namespace detail
 
+/// The parameters of MarkerExtraction that gantrycal's pipeline configures (its `extract` stage;
+/// pipeline/config.h binds them to names). The in-class defaults are the stage's defaults.
+struct MarkerExtractionOptions {
+  Polarity polarity = Polarity::automatic;  ///< setPolarity
+  int region_margin_px = 24;                ///< setRegionMarginPx
+  double coarse_max_pixels = 1.6e6;         ///< setCoarseMaxPixels
+  int min_charuco_corners = 1;              ///< setMinCharucoCorners
+};
+
 template <typename PointT>
 class MarkerExtraction : public pcl::PCLBase<PointT> {
  public:
@@ -94,14 +102,24 @@ class MarkerExtraction : public pcl::PCLBase<PointT> {
 
   const std::string& getClassName() const { return class_name_; }
 
+  void setOptions(const MarkerExtractionOptions& options) {
+    polarity_ = options.polarity;
+    region_margin_px_ = options.region_margin_px;
+    coarse_max_pixels_ = options.coarse_max_pixels;
+    min_charuco_corners_ = options.min_charuco_corners;
+  }
+  MarkerExtractionOptions getOptions() const {
+    return {polarity_, region_margin_px_, coarse_max_pixels_, min_charuco_corners_};
+  }
+
   /// The capture's image, pixel-aligned with the input cloud (pixel (u, v) belongs to the point
   /// at column u, row v). Any of CV_8UC1, CV_16UC1, CV_8UC3 / CV_16UC3 (BGR), CV_32FC1; it is
   /// converted to float grey for the sub-pixel work and to 8 bit for OpenCV's detectors.
   void setInputImage(const cv::Mat& image) { image_ = image; }
   const cv::Mat& getInputImage() const { return image_; }
 
-  void setBoardPattern(const BoardPattern& board) { board_ = board; }
-  const BoardPattern& getBoardPattern() const { return board_; }
+  void setBoard(const calib::Board& board) { board_ = board; }
+  const calib::Board& getBoard() const { return board_; }
 
   /// Print polarity (default automatic: dark on light first, then light on dark).
   void setPolarity(Polarity polarity) { polarity_ = polarity; }
@@ -143,13 +161,22 @@ class MarkerExtraction : public pcl::PCLBase<PointT> {
   std::string class_name_ = "MarkerExtraction";
   std::string error_;
   cv::Mat image_;
-  BoardPattern board_;
-  Polarity polarity_ = Polarity::automatic;
+  calib::Board board_;
+  Polarity polarity_ = MarkerExtractionOptions{}.polarity;
   std::vector<cv::Point2f> region_;
-  int region_margin_px_ = 24;
-  double coarse_max_pixels_ = 1.6e6;
-  int min_charuco_corners_ = 1;
+  int region_margin_px_ = MarkerExtractionOptions{}.region_margin_px;
+  double coarse_max_pixels_ = MarkerExtractionOptions{}.coarse_max_pixels;
+  int min_charuco_corners_ = MarkerExtractionOptions{}.min_charuco_corners;
   std::string capture_name_;
 };
 
-}  // namespace gantrycal
+/// The one way gantrycal sets up the stage (its runner, benchmarks and accuracy tests): the board
+/// and `options`.
+template <typename PointT>
+void configure(MarkerExtraction<PointT>& extraction, const MarkerExtractionOptions& options,
+               const calib::Board& board) {
+  extraction.setBoard(board);
+  extraction.setOptions(options);
+}
+
+}  // namespace gantrycal::filters

@@ -17,11 +17,11 @@
 //   holes only shrink the disc (it grows up to setMaxRayRadiusPx to find enough points).
 //
 // Usage:
-//   gantrycal::MarkerInterpolation<pcl::PointXYZ> interp;
+//   gantrycal::filters::MarkerInterpolation<pcl::PointXYZ> interp;
 //   interp.setInputCloud(cloud);
 //   interp.setInputMarkers(markers);               // from MarkerExtraction
 //   interp.setBoardPlane(segmentation.plane);      // needed by ray_plane
-//   pcl::PointCloud<gantrycal::PointMarker> measured;
+//   pcl::PointCloud<gantrycal::filters::PointMarker> measured;
 //   const auto result = interp.compute(measured);  // x y z (mm), weight, status per marker
 #include <gantrycal/filters/board_segmentation.h>
 #include <gantrycal/filters/marker_point.h>
@@ -35,7 +35,7 @@
 #include <string_view>
 #include <vector>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 enum class InterpolationMethod { area_ratio, ray_plane };
 std::string_view toString(InterpolationMethod method);
@@ -51,6 +51,15 @@ struct MarkerInterpolationResult {
   explicit operator bool() const { return ok; }
 };
 
+/// The parameters of MarkerInterpolation that gantrycal's pipeline configures (its `interpolate`
+/// stage; pipeline/config.h binds them to names). The in-class defaults are the stage's defaults.
+struct MarkerInterpolationOptions {
+  InterpolationMethod method = InterpolationMethod::ray_plane;  ///< setMethod
+  double ray_radius_px = 8.0;                                   ///< setRayRadiusPx
+  double max_ray_radius_px = 24.0;                              ///< setMaxRayRadiusPx
+  int min_ray_points = 12;                                      ///< setMinRayPoints
+};
+
 template <typename PointT>
 class MarkerInterpolation : public pcl::PCLBase<PointT> {
  public:
@@ -62,6 +71,16 @@ class MarkerInterpolation : public pcl::PCLBase<PointT> {
   MarkerInterpolation() = default;
 
   const std::string& getClassName() const { return class_name_; }
+
+  void setOptions(const MarkerInterpolationOptions& options) {
+    method_ = options.method;
+    ray_radius_px_ = options.ray_radius_px;
+    max_ray_radius_px_ = options.max_ray_radius_px;
+    min_ray_points_ = options.min_ray_points;
+  }
+  MarkerInterpolationOptions getOptions() const {
+    return {method_, ray_radius_px_, max_ray_radius_px_, min_ray_points_};
+  }
 
   /// The markers found in the image (u, v and their indices are used).
   void setInputMarkers(const typename MarkerCloud::ConstPtr& markers) { markers_ = markers; }
@@ -101,12 +120,18 @@ class MarkerInterpolation : public pcl::PCLBase<PointT> {
   std::string class_name_ = "MarkerInterpolation";
   std::string error_;
   typename MarkerCloud::ConstPtr markers_;
-  InterpolationMethod method_ = InterpolationMethod::ray_plane;
+  InterpolationMethod method_ = MarkerInterpolationOptions{}.method;
   std::optional<BoardPlane> plane_;
-  double ray_radius_px_ = 8.0;
-  double max_ray_radius_px_ = 24.0;
-  int min_ray_points_ = 12;
+  double ray_radius_px_ = MarkerInterpolationOptions{}.ray_radius_px;
+  double max_ray_radius_px_ = MarkerInterpolationOptions{}.max_ray_radius_px;
+  int min_ray_points_ = MarkerInterpolationOptions{}.min_ray_points;
   int min_valid_markers_ = 1;
 };
 
-}  // namespace gantrycal
+/// The one way gantrycal sets up the stage (its runner, benchmarks and accuracy tests).
+template <typename PointT>
+void configure(MarkerInterpolation<PointT>& interpolation, const MarkerInterpolationOptions& options) {
+  interpolation.setOptions(options);
+}
+
+}  // namespace gantrycal::filters

@@ -1,5 +1,5 @@
 #pragma once
-// gantrycal::PointMarker — one measured marker as a registered PCL point type, so a cloud of
+// gantrycal::filters::PointMarker — one measured marker as a registered PCL point type, so a cloud of
 // markers can be filtered, transformed and saved as PCD (pcl::io::savePCDFile) by a PCL user.
 #include <pcl/point_types.h>
 #include <pcl/register_point_struct.h>
@@ -8,7 +8,7 @@
 #include <limits>
 #include <string_view>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 /// Why a marker has no usable 3D position (PointMarker::status).
 enum class MarkerStatus : std::int32_t {
@@ -48,9 +48,9 @@ struct EIGEN_ALIGN16 PointMarker {
   PCL_MAKE_ALIGNED_OPERATOR_NEW
 };
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters
 
-POINT_CLOUD_REGISTER_POINT_STRUCT(gantrycal::PointMarker,
+POINT_CLOUD_REGISTER_POINT_STRUCT(gantrycal::filters::PointMarker,
                                   (float, x, x)(float, y, y)(float, z, z)
                                   (float, u, u)(float, v, v)
                                   (std::int32_t, row, row)(std::int32_t, col, col)

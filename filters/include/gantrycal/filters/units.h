@@ -4,7 +4,7 @@
 #include <string>
 #include <string_view>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 /// Unit of the x y z values in a capture's cloud. gantrycal works in millimetres throughout;
 /// clouds in metres are scaled by 1000 when loaded. `automatic` decides from the depth of the
@@ -17,4 +17,4 @@ std::string_view toString(CloudUnits units);
 /// Parses "mm", "m" or "auto"; std::nullopt for anything else.
 std::optional<CloudUnits> parseCloudUnits(std::string_view text);
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters

@@ -1,5 +1,5 @@
 #pragma once
-// Implementation of gantrycal::BoardSegmentation. Included by filters/src/board_segmentation.cpp
+// Implementation of gantrycal::filters::BoardSegmentation. Included by filters/src/board_segmentation.cpp
 // (explicit instantiations for the common point types) and by users of other point types.
 #include <gantrycal/filters/board_segmentation.h>
 
@@ -16,7 +16,7 @@
 #include <limits>
 #include <sstream>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 namespace detail {
 
 /// Least-squares plane of points (the PCA refit): the normal is the eigenvector of the smallest
@@ -264,4 +264,4 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
   return result;
 }
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters

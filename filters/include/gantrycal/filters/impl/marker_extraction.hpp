@@ -1,5 +1,5 @@
 #pragma once
-// Implementation of gantrycal::MarkerExtraction (the point-type part; the detection itself does
+// Implementation of gantrycal::filters::MarkerExtraction (the point-type part; the detection itself does
 // not depend on the point type and lives in filters/src/marker_extraction.cpp).
 #include <gantrycal/filters/marker_extraction.h>
 
@@ -9,7 +9,7 @@
 #include <exception>
 #include <sstream>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 template <typename PointT>
 std::string MarkerExtraction<PointT>::label() const {
@@ -106,4 +106,4 @@ MarkerExtractionResult MarkerExtraction<PointT>::extract(MarkerCloud& markers) {
   return result;
 }
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters

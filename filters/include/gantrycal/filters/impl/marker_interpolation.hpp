@@ -1,5 +1,5 @@
 #pragma once
-// Implementation of gantrycal::MarkerInterpolation.
+// Implementation of gantrycal::filters::MarkerInterpolation.
 #include <gantrycal/filters/marker_interpolation.h>
 
 #include <Eigen/Cholesky>
@@ -10,7 +10,7 @@
 #include <limits>
 #include <sstream>
 
-namespace gantrycal {
+namespace gantrycal::filters {
 
 template <typename PointT>
 bool MarkerInterpolation<PointT>::initCompute() {
@@ -171,4 +171,4 @@ MarkerInterpolationResult MarkerInterpolation<PointT>::compute(MarkerCloud& outp
   return result;
 }
 
-}  // namespace gantrycal
+}  // namespace gantrycal::filters
