@@ -38,7 +38,7 @@ std::string_view toString(Polarity polarity) {
 std::optional<Polarity> parsePolarity(std::string_view text) {
   std::string t(text);
   std::replace(t.begin(), t.end(), '-', '_');
-  if (t == "auto" || t == "automatic") return Polarity::automatic;
+  if (t == "auto") return Polarity::automatic;
   if (t == "dark_on_light") return Polarity::dark_on_light;
   if (t == "light_on_dark") return Polarity::light_on_dark;
   return std::nullopt;

@@ -31,7 +31,7 @@ enum class Polarity { automatic, dark_on_light, light_on_dark };
 
 /// "auto", "dark_on_light", "light_on_dark".
 std::string_view toString(Polarity polarity);
-/// Accepts the names toString gives (and "automatic", and '-' for '_').
+/// Accepts the names toString gives (also with '-' for '_', as the simulator's flags always did).
 std::optional<Polarity> parsePolarity(std::string_view text);
 
 /// A marker of the board: `[row, col]` for grids, an integer corner id for ChArUco.
