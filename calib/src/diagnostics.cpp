@@ -183,7 +183,8 @@ UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& ind
 MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const ObservationIndex& index,
                                 const std::vector<char>& use,
                                 const std::optional<Eigen::Matrix3d>& rotation_covariance,
-                                const NoiseModel& noise, const MotionOptions& options) {
+                                const NoiseModel& noise, const MotionOptions& options,
+                                const Naming& naming) {
   MotionDiagnostics m;
   double markers = 0.0;
   const std::vector<char> in_use = capturesInUse(problem, index, use, &markers);
@@ -225,8 +226,8 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
     m.message = "the robot did not move between the captures (largest distance " +
                 detail::num(e1) + " mm) " + noise_text +
                 ": the rotation needs moves in two directions; add captures moved at least " +
-                detail::num(m.suggested_move_mm, 0) + " mm along base X and along base Y from capture " +
-                std::to_string(from);
+                detail::num(m.suggested_move_mm, 0) + " mm along base X and along base Y from " +
+                naming.ofCapture(from);
   } else if (e2 < std::max(3.0 * m.move_noise_mm, 0.02 * e1)) {
     m.problem = MotionProblem::collinear;
     const Eigen::Vector3d along = spread.directions.col(0);
@@ -237,7 +238,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                 "; across it they span " + detail::num(e2) + " mm): fewer than 2 directions, " +
                 "the rotation about that line is " + sigma_text +
                 "; add a capture moved " + detail::num(m.suggested_move_mm, 0) + " mm along " +
-                detail::axisName(m.suggested_direction) + " from capture " + std::to_string(from);
+                detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from);
   } else {
     m.problem = MotionProblem::too_short;
     const Eigen::Vector3d across = spread.directions.col(e1 < m.required_move_mm ? 0 : 1);
@@ -252,7 +253,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                 " mm, which leaves the rotation " + sigma_text + " (limit " +
                 detail::num(options.max_rotation_sigma_deg, 3) + " deg); add a capture moved " +
                 detail::num(m.suggested_move_mm, 0) + " mm along " +
-                detail::axisName(m.suggested_direction) + " from capture " + std::to_string(from) +
+                detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from) +
                 (e1 < m.required_move_mm ? " and one as long along a second axis" : "");
   }
   m.suggested_robot_mm = problem.robot_mm.empty()

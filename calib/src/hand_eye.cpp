@@ -1,7 +1,9 @@
 #include "gantrycal/calib/hand_eye.h"
+
 #include "gantrycal/calib/angles.h"
 
 #include "model.h"
+#include "paper_method.h"
 #include "text.h"
 
 #include <Eigen/Eigenvalues>
@@ -20,17 +22,39 @@ constexpr int kMaxContacts = 64;
 using detail::num;
 using detail::vec;
 
-std::string contactName(const HandEyeProblem& problem, int c) {
-  return "contact " + std::to_string(c) + " (marker " + std::to_string(problem.contacts[c].marker) + ")";
+/// "contact 2 (marker 17)", as `naming` spells them.
+std::string contactName(const HandEyeProblem& problem, const Naming& naming, int c) {
+  return naming.ofContact(c) + " (" + naming.ofMarker(problem.contacts[c].marker) + ")";
+}
+
+/// "capture 1, capture 3", as `naming` spells them.
+std::string captureList(const std::vector<int>& captures, const Naming& naming) {
+  std::string names;
+  for (const int k : captures) names += (names.empty() ? "" : ", ") + naming.ofCapture(k);
+  return names;
 }
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
-// Returns an empty string when the problem is well formed, otherwise what is wrong.
-std::string validate(const HandEyeProblem& problem, const SolveOptions& options) {
+/// The solve stops with `status`: the message, what it concerns, no translation, no uncertainty.
+void fail(SolveResult& result, Status status, std::string message, Concerns concerns = {}) {
+  result.status = status;
+  result.message = std::move(message);
+  result.concerns = std::move(concerns);
+  result.uncertainty.reset();
+  result.tool_t_sensor_mm.setZero();
+}
+
+// ---- input checks -------------------------------------------------------------------------------
+
+/// Empty when the data are well formed, otherwise what is wrong (and in `about` what it names).
+std::string validateData(const HandEyeProblem& problem, const Naming& naming, Concerns* about) {
   const int captures = static_cast<int>(problem.robot_mm.size());
   for (int k = 0; k < captures; ++k) {
-    if (!finite(problem.robot_mm[k])) return "capture " + std::to_string(k) + ": robot position is not finite";
+    if (!finite(problem.robot_mm[k])) {
+      about->captures = {k};
+      return naming.ofCapture(k) + ": robot position is not finite";
+    }
   }
   const Eigen::Matrix3d& b = problem.base_R_tool;
   if (!b.allFinite() || (b.transpose() * b - Eigen::Matrix3d::Identity()).norm() > 1e-6 ||
@@ -40,8 +64,9 @@ std::string validate(const HandEyeProblem& problem, const SolveOptions& options)
   for (std::size_t o = 0; o < problem.observations.size(); ++o) {
     const MarkerObservation& ob = problem.observations[o];
     const auto where = [&] {
-      return "observation " + std::to_string(o) + " (capture " + std::to_string(ob.capture) + ", marker " +
-             std::to_string(ob.marker) + ")";
+      *about = Concerns{{ob.capture}, {ob.marker}, {}, {}, static_cast<int>(o)};
+      return "observation " + std::to_string(o) + " (" + naming.ofCapture(ob.capture) + ", " +
+             naming.ofMarker(ob.marker) + ")";
     };
     if (ob.capture < 0 || ob.capture >= captures) {
       return where() + ": capture index out of range (" + std::to_string(captures) + " captures)";
@@ -50,15 +75,26 @@ std::string validate(const HandEyeProblem& problem, const SolveOptions& options)
     if (!std::isfinite(ob.weight) || !(ob.weight > 0.0)) return where() + ": weight must be > 0";
   }
   for (std::size_t c = 0; c < problem.contacts.size(); ++c) {
-    if (!finite(problem.contacts[c].base_mm)) return "contact " + std::to_string(c) + ": base position is not finite";
+    if (!finite(problem.contacts[c].base_mm)) {
+      about->contacts = {static_cast<int>(c)};
+      return naming.ofContact(static_cast<int>(c)) + ": base position is not finite";
+    }
   }
   for (std::size_t c = 0; c < problem.checks.size(); ++c) {
-    if (!finite(problem.checks[c].base_mm)) return "check " + std::to_string(c) + ": base position is not finite";
+    if (!finite(problem.checks[c].base_mm)) {
+      about->checks = {static_cast<int>(c)};
+      return naming.ofCheck(static_cast<int>(c)) + ": base position is not finite";
+    }
   }
   if (problem.contacts.size() > static_cast<std::size_t>(kMaxContacts)) {
     return "at most " + std::to_string(kMaxContacts) + " contacts (got " +
            std::to_string(problem.contacts.size()) + ")";
   }
+  return {};
+}
+
+/// Empty when the options are usable, otherwise what is wrong.
+std::string validateOptions(const SolveOptions& options) {
   const NoiseModel& n = options.noise;
   for (const double s : {n.sensor_sigma_mm, n.robot_sigma_mm, n.contact_sigma_mm}) {
     if (!std::isfinite(s) || !(s > 0.0)) return "noise priors must be finite and > 0";
@@ -73,37 +109,420 @@ std::string validate(const HandEyeProblem& problem, const SolveOptions& options)
   return {};
 }
 
-// The published rotation (captures 0: reference, 1 and 2: the two moves), eq. in rotation.h.
-std::optional<Eigen::Matrix3d> paperRotation(const HandEyeProblem& problem,
-                                             const ObservationIndex& index, std::string* why) {
+/// Empty when no marker is observed twice in one capture, otherwise which one.
+std::string duplicateObservation(const HandEyeProblem& problem, const ObservationIndex& index,
+                                 const Naming& naming, Concerns* about) {
   const auto& obs = problem.observations;
-  Eigen::Vector3d shift[2] = {Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
-  int count[2] = {0, 0};
   for (const MarkerTrack& track : index.tracks) {
-    const MarkerObservation* at[3] = {nullptr, nullptr, nullptr};
-    for (int i = track.begin; i < track.end; ++i) {
-      const MarkerObservation& o = obs[index.order[i]];
-      if (o.capture <= 2) at[o.capture] = &o;
-    }
-    if (at[0] == nullptr) continue;
-    for (int m = 0; m < 2; ++m) {
-      if (at[m + 1] == nullptr) continue;
-      shift[m] += at[m + 1]->sensor_mm - at[0]->sensor_mm;
-      ++count[m];
+    for (int i = track.begin + 1; i < track.end; ++i) {
+      const int capture = obs[index.order[i]].capture;
+      if (capture == obs[index.order[i - 1]].capture) {
+        about->captures = {capture};
+        about->markers = {track.marker};
+        return naming.ofMarker(track.marker) + " is observed twice in " + naming.ofCapture(capture);
+      }
     }
   }
-  for (int m = 0; m < 2; ++m) {
-    if (count[m] == 0) {
-      *why = "method paper: no marker is seen in both capture 0 and capture " + std::to_string(m + 1);
-      return std::nullopt;
-    }
-    shift[m] /= count[m];
+  return {};
+}
+
+// ---- 1. enough data -----------------------------------------------------------------------------
+
+/// At least 3 captures that see common markers, and a contact. Captures that share no marker
+/// are recorded (unshared_captures), named in a warning and left out of the rotation.
+bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& index, const SolveOptions& options,
+                     SolveResult& result) {
+  const Naming& naming = options.naming;
+  const auto& obs = problem.observations;
+  const int captures = static_cast<int>(problem.robot_mm.size());
+  if (captures < 3) {
+    fail(result, Status::insufficient_data,
+         "the rotation needs at least 3 captures (a reference and moves in 2 directions); got " +
+             std::to_string(captures));
+    return false;
   }
-  const Eigen::Matrix3d tool_R_base = problem.base_R_tool.transpose();
-  auto r = twoMoveRotation(tool_R_base * (problem.robot_mm[1] - problem.robot_mm[0]), shift[0],
-                           tool_R_base * (problem.robot_mm[2] - problem.robot_mm[0]), shift[1]);
-  if (!r) *why = "method paper: the moves of captures 1 and 2 from capture 0 are parallel or zero";
-  return r;
+  std::vector<char> shares(captures, 0);
+  for (const MarkerTrack& track : index.tracks) {
+    if (track.size() < 2) continue;
+    for (int i = track.begin; i < track.end; ++i) shares[obs[index.order[i]].capture] = 1;
+  }
+  int sharing = 0;
+  for (int k = 0; k < captures; ++k) {
+    if (shares[k]) {
+      ++sharing;
+    } else {
+      result.unshared_captures.push_back(k);
+    }
+  }
+  const std::string lonely = captureList(result.unshared_captures, naming);
+  if (sharing < 3) {
+    fail(result, Status::insufficient_data,
+         "the rotation needs at least 3 captures that see common markers; " + std::to_string(sharing) + " do" +
+             (lonely.empty() ? std::string() : " (no marker of " + lonely + " is seen in another capture)"),
+         Concerns{result.unshared_captures, {}, {}, {}, -1});
+    return false;
+  }
+  if (!lonely.empty()) {
+    result.warnings.push_back("no marker of " + lonely + " is seen in another capture: not used for the rotation");
+  }
+  if (options.method == Method::paper) {
+    if (auto note = detail::paperCapturesWarning(problem, naming)) result.warnings.push_back(*note);
+  }
+  if (problem.contacts.empty()) {
+    fail(result, Status::insufficient_data, "the translation needs at least one contact (a marker touched with the TCP)");
+    return false;
+  }
+  return true;
+}
+
+// ---- 3. rotation --------------------------------------------------------------------------------
+
+/// Ours: robust weighted Procrustes over every pair of captures (rotation.h), the plain
+/// least-squares one when the robust fit does not converge. The outliers are recorded in
+/// `result`, named in its warnings and cleared in `use`.
+std::optional<Eigen::Matrix3d> robustRotation(const HandEyeProblem& problem, const ObservationIndex& index,
+                                              const SolveOptions& options, double loss_threshold,
+                                              std::vector<char>& use, SolveResult& result) {
+  const Naming& naming = options.naming;
+  RotationFitOptions fit_options;
+  fit_options.loss = options.loss;
+  fit_options.loss_threshold_sigma = loss_threshold;
+  fit_options.outlier_threshold_sigma = options.outlier_threshold_sigma;
+  fit_options.min_scale_mm = 0.5 * std::hypot(options.noise.sensor_sigma_mm, options.noise.robot_sigma_mm);
+  fit_options.max_iterations = std::max(options.max_iterations, 1) * 2;
+  std::optional<RotationFit> fit = fitRotation(problem, index, fit_options);
+  if (!fit && options.loss != RobustLoss::none) {
+    fit_options.loss = RobustLoss::none;
+    fit = fitRotation(problem, index, fit_options);
+    if (fit) {
+      result.warnings.push_back(std::string("the robust rotation fit (") + robustLossName(options.loss) +
+                                ") did not converge; the rotation is the plain least-squares one");
+    }
+  }
+  if (!fit) return std::nullopt;
+  result.outlier_observations = fit->outliers;
+  result.outlier_markers = fit->outlier_markers;
+  result.outlier_captures = fit->outlier_captures;
+  for (const ObservationOutlier& o : fit->outliers) use[o.observation] = 0;
+  if (!fit->outliers.empty()) {
+    std::string names;
+    for (const ObservationOutlier& o : fit->outliers) {
+      names += (names.empty() ? "" : ", ") + naming.ofMarker(o.marker) + " in " + naming.ofCapture(o.capture) +
+               " (" + num(o.residual_mm) + " mm)";
+    }
+    result.warnings.push_back("outliers left out of the rotation: " + names);
+  }
+  if (!fit->outlier_captures.empty()) {
+    result.warnings.push_back("in " + captureList(fit->outlier_captures, naming) +
+                              " at least half of the markers disagree with the other captures; check the "
+                              "robot position and the cloud");
+  }
+  return fit->tool_R_sensor;
+}
+
+/// The rotation to measure the noise with: the solved one; without one (moves in fewer than 2
+/// directions) the plain Procrustes one, as any rotation that aligns the one direction leaves
+/// the same residuals.
+Eigen::Matrix3d rotationForNoise(const HandEyeProblem& problem, const ObservationIndex& index,
+                                 const std::optional<Eigen::Matrix3d>& rotation) {
+  if (rotation) return *rotation;
+  const auto& obs = problem.observations;
+  std::vector<double> weights(obs.size());
+  for (std::size_t o = 0; o < obs.size(); ++o) weights[o] = obs[o].weight;
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(displacementCrossCovariance(problem, index, weights),
+                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
+  if (!(svd.singularValues()(0) > 0.0)) return Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
+  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
+  return svd.matrixU() * d * svd.matrixV().transpose();
+}
+
+// ---- 4. noise and observability -----------------------------------------------------------------
+
+/// Measures the noise from the displacements (`*noise`: the noise used from here on) and checks
+/// that the moves determine the rotation for it (`*rotation_covariance`, tool frame, rad^2).
+bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& index, const SolveOptions& options,
+                        const std::optional<Eigen::Matrix3d>& rotation, const std::vector<char>& use,
+                        SolveResult& result, NoiseModel* noise,
+                        std::optional<Eigen::Matrix3d>* rotation_covariance) {
+  result.noise = measureDisplacementNoise(problem, index, rotationForNoise(problem, index, rotation), use, options.noise);
+  noise->sensor_sigma_mm = result.noise.sensor.used_mm;
+  noise->robot_sigma_mm = result.noise.robot.used_mm;
+  noise->contact_sigma_mm = result.noise.contact.used_mm;
+  *rotation_covariance =
+      rotation ? displacementRotationCovariance(problem, index, use, *rotation, *noise) : std::nullopt;
+  result.motion = analyzeMotion(problem, index, use, *rotation_covariance, *noise, options.motion, options.naming);
+  if (!result.motion.ok || !rotation) {
+    Concerns about;
+    if (!result.motion.message.empty()) about.captures = {result.motion.suggested_from_capture};
+    fail(result, Status::degenerate_motion,
+         result.motion.message.empty() ? std::string("the moves do not determine the rotation") : result.motion.message,
+         about);
+    if (!rotation) result.tool_R_sensor.setIdentity();
+    return false;
+  }
+  if (result.units.verdict == UnitsVerdict::not_checked) {
+    result.warnings.push_back("units not checked: the moves are too short to compare");
+  }
+  return true;
+}
+
+// ---- 5. gantry axes -----------------------------------------------------------------------------
+
+SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation);
+
+/// The gantry's axes from >= 3 non-coplanar moves, in `result` and in a warning when notable.
+/// With compensate_axes (and `allow_compensation`) returns the solve in the axes-corrected frame.
+std::optional<SolveResult> gantryAxes(const HandEyeProblem& problem, const ObservationIndex& index,
+                                      const SolveOptions& options, const std::vector<char>& use,
+                                      const NoiseModel& noise, bool allow_compensation, SolveResult& result) {
+  NoiseModel axes_noise = noise;
+  axes_noise.robot_sigma_mm = options.noise.robot_sigma_mm;
+  result.axes = estimateGantryAxes(problem, index, use, axes_noise, result.motion.required_move_mm);
+  const bool compensate = options.compensate_axes && allow_compensation;
+  if (!result.axes) {
+    if (compensate) {
+      result.warnings.push_back(
+          "compensate_axes: the moves do not span three directions (add a move along Z); not compensated");
+    }
+    return std::nullopt;
+  }
+  const AxisDiagnostics& a = *result.axes;
+  bool notable = false;
+  for (int i = 0; i < 3; ++i) {
+    notable |= std::abs(a.scale_error_ppm(i)) > std::max(3.0 * a.scale_sigma_ppm(i), 100.0);
+    notable |= std::abs(a.squareness_deg(i)) > std::max(3.0 * a.squareness_sigma_deg(i), 0.005);
+  }
+  if (notable && !options.compensate_axes) {
+    result.warnings.push_back("gantry axes: scale error X, Y, Z " + vec(a.scale_error_ppm, 0) + " ppm (1 sigma " +
+                              vec(a.scale_sigma_ppm, 0) + "), squareness XY, XZ, YZ " + vec(a.squareness_deg, 4) +
+                              " deg (1 sigma " + vec(a.squareness_sigma_deg, 4) + "); compensate_axes corrects them");
+  }
+  if (!compensate) return std::nullopt;
+  SolveResult compensated = solveCore(compensateGantryAxes(problem, a), options, false);
+  compensated.axes = result.axes;
+  compensated.axes_compensated = true;
+  compensated.warnings.insert(compensated.warnings.begin(),
+                              "solved in the axes-corrected base frame: robot positions, contacts "
+                              "and checks mapped through true_from_commanded about " +
+                                  options.naming.ofCapture(0));
+  return compensated;
+}
+
+// ---- 6. translation -----------------------------------------------------------------------------
+
+/// What the contacts say about t, and which of them it rests on.
+struct Translation {
+  std::vector<double> position_weights;  ///< per observation; 0 for the rotation's outliers
+  std::vector<ContactEstimate> estimates;  ///< (4) of every contact, translation.h
+  std::vector<int> usable;                 ///< contacts whose marker is seen
+  ContactConsensus consensus;
+  std::vector<int> inliers;  ///< contacts t rests on
+  Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();
+  bool best_effort = false;  ///< no consensus: t is the contacts' geometric median
+};
+
+/// Every contact's estimate (4); contacts whose marker is not seen are named and not used.
+bool estimateContacts(const HandEyeProblem& problem, const ObservationIndex& index, const Naming& naming,
+                      const Eigen::Matrix3d& rotation, const std::vector<char>& use, const NoiseModel& noise,
+                      SolveResult& result, Translation* t) {
+  const auto& obs = problem.observations;
+  t->position_weights.assign(obs.size(), 0.0);
+  for (std::size_t o = 0; o < obs.size(); ++o) t->position_weights[o] = use[o] ? obs[o].weight : 0.0;
+  t->estimates = estimateContactTranslations(problem, index, rotation, t->position_weights, noise);
+  Concerns unseen;
+  for (const ContactEstimate& e : t->estimates) {
+    if (e.usable) {
+      t->usable.push_back(e.contact);
+    } else {
+      unseen.contacts.push_back(e.contact);
+      result.warnings.push_back(contactName(problem, naming, e.contact) + " is not seen in any capture and is not used");
+    }
+  }
+  if (t->usable.empty()) {
+    fail(result, Status::insufficient_data,
+         "no touched marker is seen in any capture: the translation needs at least one contact on a marker the "
+         "sensor sees",
+         unseen);
+    return false;
+  }
+  return true;
+}
+
+/// t from the contacts: the consensus (ours, outliers named), the mean (Method::paper), or
+/// without consensus their geometric median, marked best effort.
+void chooseTranslation(const HandEyeProblem& problem, const SolveOptions& options, const Eigen::Matrix3d& rotation,
+                       const std::optional<Eigen::Matrix3d>& rotation_covariance, SolveResult& result,
+                       Translation& t) {
+  t.consensus = findContactConsensus(t.estimates, rotation, rotation_covariance.value_or(Eigen::Matrix3d::Zero()),
+                                     ConsensusOptions{options.consensus_threshold_sigma});
+  result.contact_distance_mm = t.consensus.distance_mm;
+  if (options.method == Method::paper) {
+    t.tool_t_sensor_mm = detail::paperTranslation(t.estimates, t.usable);
+    t.inliers = t.usable;
+  } else if (t.consensus.found) {
+    t.inliers = t.consensus.inliers;
+    t.tool_t_sensor_mm = t.consensus.tool_t_sensor_mm;
+    result.outlier_contacts = t.consensus.outliers;
+    for (const int c : t.consensus.outliers) {
+      result.warnings.push_back(contactName(problem, options.naming, c) + " disagrees with the consensus of " +
+                                std::to_string(t.inliers.size()) + " contacts by " +
+                                num((t.estimates[c].tool_t_sensor_mm - t.tool_t_sensor_mm).norm()) +
+                                " mm and is left out");
+    }
+  } else {
+    std::vector<Eigen::Vector3d> points;
+    for (const int c : t.usable) points.push_back(t.estimates[c].tool_t_sensor_mm);
+    t.tool_t_sensor_mm = geometricMedian(points).value_or(combineContactTranslations(t.estimates, t.usable));
+    t.best_effort = true;
+  }
+}
+
+/// The contact noise measured from the spread of >= 3 agreeing contacts (into `result.noise`
+/// and, with >= 6 degrees of freedom, into `noise`).
+void measureContactNoise(const Translation& t, SolveResult& result, NoiseModel& noise) {
+  double spread = 0.0, other = 0.0;
+  for (const int c : t.inliers) {
+    spread += (t.estimates[c].tool_t_sensor_mm - t.tool_t_sensor_mm).squaredNorm();
+    other += t.estimates[c].sigma_mm * t.estimates[c].sigma_mm - noise.contact_sigma_mm * noise.contact_sigma_mm;
+  }
+  const int dof = 3 * (static_cast<int>(t.inliers.size()) - 1);
+  const double n_in = static_cast<double>(t.inliers.size());
+  result.noise.contact.dof = dof;
+  result.noise.contact.measured_mm = std::sqrt(std::max(0.0, spread / dof - other / n_in));
+  if (dof >= 6) {
+    result.noise.contact.used_mm = std::max(result.noise.contact.prior_mm, result.noise.contact.measured_mm);
+    noise.contact_sigma_mm = result.noise.contact.used_mm;
+  }
+}
+
+/// One row per contact: its own estimate and how it agrees with the others (before refinement).
+void contactRows(const Translation& t, double consensus_threshold_sigma, SolveResult& result) {
+  const int n_contacts = static_cast<int>(t.estimates.size());
+  result.contacts.resize(n_contacts);
+  for (int c = 0; c < n_contacts; ++c) {
+    ContactResult& row = result.contacts[c];
+    const ContactEstimate& e = t.estimates[c];
+    row.contact = c;
+    row.marker = e.marker;
+    row.captures = static_cast<int>(e.per_capture.size());
+    if (!e.usable) continue;
+    row.tool_t_sensor_mm = e.tool_t_sensor_mm;
+    row.nearest_mm = INFINITY;
+    for (const int d : t.usable) {
+      if (d == c) continue;
+      row.nearest_mm = std::min(row.nearest_mm, t.consensus.distance_mm(c, d));
+      if (t.consensus.distance_sigma(c, d) <= consensus_threshold_sigma) ++row.agrees_with;
+    }
+    if (!std::isfinite(row.nearest_mm)) row.nearest_mm = 0.0;
+    row.inlier = std::find(t.inliers.begin(), t.inliers.end(), c) != t.inliers.end();
+  }
+}
+
+/// "\n  contact 0 (marker 3): 0.812 mm from the median ..." per usable contact.
+std::string disagreementTable(const HandEyeProblem& problem, const Naming& naming,
+                              const std::vector<ContactResult>& rows) {
+  std::string table;
+  for (const ContactResult& row : rows) {
+    if (row.captures == 0) continue;
+    table += "\n  " + contactName(problem, naming, row.contact) + ": " + num(row.disagreement_mm) +
+             " mm from the median of the contacts, nearest other contact " + num(row.nearest_mm) +
+             " mm, agrees with " + std::to_string(row.agrees_with);
+  }
+  return table;
+}
+
+/// Without consensus: no_contact_consensus, or with accept_best_effort a warning; then whether t
+/// is redundant. Each contact's disagreement is with the best-effort t.
+bool settleConsensus(const HandEyeProblem& problem, const SolveOptions& options, const Translation& t,
+                     SolveResult& result) {
+  const Naming& naming = options.naming;
+  if (t.best_effort) {
+    for (const int c : t.usable) {
+      result.contacts[c].disagreement_mm = (t.estimates[c].tool_t_sensor_mm - t.tool_t_sensor_mm).norm();
+      result.contacts[c].disagreement_sigma = result.contacts[c].disagreement_mm / t.estimates[c].sigma_mm;
+    }
+    const ContactConsensus& consensus = t.consensus;
+    const std::size_t usable = t.usable.size();
+    const std::string what =
+        consensus.largest_agreeing >= 2
+            ? std::to_string(consensus.groups_of_that_size) + " groups of " +
+                  std::to_string(consensus.largest_agreeing) +
+                  " contacts agree within themselves but not with each other"
+            : usable == 2 ? std::string("the 2 contacts disagree")
+                          : "no two of the " + std::to_string(usable) + " contacts agree";
+    const std::string message =
+        what + " (within " + num(options.consensus_threshold_sigma, 1) +
+        " sigma of their noise): the contacts cannot tell which of them are right. Re-touch the "
+        "markers (or touch more) and check their base positions; or accept a best-effort answer." +
+        disagreementTable(problem, naming, result.contacts);
+    if (!options.accept_best_effort) {
+      fail(result, Status::no_contact_consensus, message, Concerns{{}, {}, t.usable, {}, -1});
+      return false;
+    }
+    result.warnings.push_back("best effort: " + message);
+  }
+  result.best_effort = t.best_effort;
+  result.translation_redundant = !t.best_effort && t.inliers.size() >= 2;
+  if (t.inliers.size() == 1 && !t.best_effort) {
+    result.warnings.push_back("the translation rests on one contact (" + contactName(problem, naming, t.inliers[0]) +
+                              "): it has no redundancy, a bad touch cannot be detected; touch at least 3 markers");
+  }
+  return true;
+}
+
+// ---- 7. joint refinement and covariance ---------------------------------------------------------
+
+/// Refines R and t jointly (ours, with refine) and returns their covariance (nullopt for
+/// Method::paper). Best effort: t is the disagreeing contacts' median with the final rotation,
+/// its uncertainty their spread.
+std::optional<Matrix6d> refineAndCovariance(const HandEyeProblem& problem, const ObservationIndex& index,
+                                            const SolveOptions& options, double loss_threshold,
+                                            const std::vector<char>& use, const NoiseModel& noise,
+                                            Translation& t, Eigen::Matrix3d& tool_R_sensor, SolveResult& result) {
+  if (options.method == Method::paper) return std::nullopt;
+  RefineOptions refine_options;
+  refine_options.loss = options.loss;
+  refine_options.loss_threshold_sigma = loss_threshold;
+  refine_options.max_iterations = options.max_iterations;
+  refine_options.contacts_inform_rotation = options.contacts_inform_rotation;
+  const std::vector<int> refine_contacts = t.best_effort ? std::vector<int>{} : t.inliers;
+  std::optional<Matrix6d> covariance;
+  if (options.refine) {
+    const std::optional<Refinement> refined = refineHandEye(problem, index, use, refine_contacts, tool_R_sensor,
+                                                            t.tool_t_sensor_mm, noise, refine_options);
+    if (refined) {
+      result.refined = true;
+      tool_R_sensor = refined->tool_R_sensor;
+      if (refined->translation_estimated) t.tool_t_sensor_mm = refined->tool_t_sensor_mm;
+      covariance = refined->covariance;
+      result.robot_correction_mm = refined->robot_correction_mm;
+      if (!refined->converged) {
+        result.warnings.push_back("the joint refinement stopped at its iteration limit (" +
+                                  std::to_string(options.max_iterations) + ")");
+      }
+    } else {
+      result.warnings.push_back("the joint refinement failed; the result is the closed-form one");
+    }
+  }
+  if (!covariance) {
+    covariance = handEyeCovariance(problem, index, use, refine_contacts, tool_R_sensor, t.tool_t_sensor_mm, noise,
+                                   refine_options);
+  }
+  if (t.best_effort) {
+    const std::vector<ContactEstimate> again =
+        estimateContactTranslations(problem, index, tool_R_sensor, t.position_weights, noise);
+    std::vector<Eigen::Vector3d> points;
+    for (const int c : t.usable) points.push_back(again[c].tool_t_sensor_mm);
+    t.tool_t_sensor_mm = geometricMedian(points).value_or(t.tool_t_sensor_mm);
+    if (covariance) {
+      Eigen::Vector3d var = Eigen::Vector3d::Zero();
+      for (const auto& p : points) var += (p - t.tool_t_sensor_mm).cwiseAbs2();
+      var /= static_cast<double>(points.size() * std::max<std::size_t>(points.size() - 1, 1));
+      covariance->block<3, 3>(3, 3) = var.asDiagonal();
+    }
+  }
+  return covariance;
 }
 
 Uncertainty makeUncertainty(const Matrix6d& covariance) {
@@ -117,410 +536,39 @@ Uncertainty makeUncertainty(const Matrix6d& covariance) {
   return u;
 }
 
-std::string disagreementTable(const HandEyeProblem& problem, const std::vector<ContactResult>& rows) {
-  std::string table;
-  for (const ContactResult& row : rows) {
-    if (row.captures == 0) continue;
-    table += "\n  " + contactName(problem, row.contact) + ": " + num(row.disagreement_mm) +
-             " mm from the median of the contacts, nearest other contact " + num(row.nearest_mm) +
-             " mm, agrees with " + std::to_string(row.agrees_with);
-  }
-  return table;
-}
+// ---- 8. residual tables, contacts, checks -------------------------------------------------------
 
-SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation);
-
-SolveResult fail(SolveResult result, Status status, std::string message) {
-  result.status = status;
-  result.message = std::move(message);
-  result.uncertainty.reset();
-  result.tool_t_sensor_mm.setZero();
-  return result;
-}
-
-SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options,
-                      bool allow_compensation) {
-  SolveResult result;
-  result.method = options.method;
-  const bool paper = options.method == Method::paper;
-  const double loss_threshold = options.loss_threshold_sigma > 0.0 ? options.loss_threshold_sigma
-                                                                    : defaultLossThreshold(options.loss);
-  if (const std::string wrong = validate(problem, options); !wrong.empty()) {
-    return fail(result, Status::invalid_input, wrong);
-  }
-  const auto& obs = problem.observations;
-  const int n_obs = static_cast<int>(obs.size());
-  const int captures = static_cast<int>(problem.robot_mm.size());
-  const ObservationIndex index = indexObservations(problem);
-  for (const MarkerTrack& track : index.tracks) {
-    for (int i = track.begin + 1; i < track.end; ++i) {
-      if (obs[index.order[i]].capture == obs[index.order[i - 1]].capture) {
-        return fail(result, Status::invalid_input,
-                    "marker " + std::to_string(track.marker) + " is observed twice in capture " +
-                        std::to_string(obs[index.order[i]].capture));
-      }
-    }
-  }
-
-  // ---- 1. enough data -------------------------------------------------------------------------
-  if (captures < 3) {
-    return fail(result, Status::insufficient_data,
-                "the rotation needs at least 3 captures (a reference and moves in 2 directions); got " +
-                    std::to_string(captures));
-  }
-  std::vector<char> shares(captures, 0);
-  for (const MarkerTrack& track : index.tracks) {
-    if (track.size() < 2) continue;
-    for (int i = track.begin; i < track.end; ++i) shares[obs[index.order[i]].capture] = 1;
-  }
-  std::string lonely;
-  int sharing = 0;
-  for (int k = 0; k < captures; ++k) {
-    if (shares[k]) {
-      ++sharing;
-    } else {
-      lonely += (lonely.empty() ? "" : ", ") + std::string("capture ") + std::to_string(k);
-    }
-  }
-  if (sharing < 3) {
-    return fail(result, Status::insufficient_data,
-                "the rotation needs at least 3 captures that see common markers; " +
-                    std::to_string(sharing) + " do" +
-                    (lonely.empty() ? std::string() : " (no marker of " + lonely + " is seen in another capture)"));
-  }
-  if (!lonely.empty()) {
-    result.warnings.push_back("no marker of " + lonely + " is seen in another capture: not used for the rotation");
-  }
-  if (paper && captures > 3) {
-    result.warnings.push_back("method paper uses captures 0 (reference), 1 and 2 only for the rotation");
-  }
-  if (problem.contacts.empty()) {
-    return fail(result, Status::insufficient_data,
-                "the translation needs at least one contact (a marker touched with the TCP)");
-  }
-
-  // ---- 2. units -------------------------------------------------------------------------------
-  result.units = checkUnits(problem, index, options.noise, options.units);
-  if (!result.units.ok) return fail(result, Status::units_mismatch, result.units.message);
-  if (result.units.verdict == UnitsVerdict::scale_warning) result.warnings.push_back(result.units.message);
-
-  // ---- 3. rotation ----------------------------------------------------------------------------
-  std::vector<char> use(n_obs, 1);  // observations not named outliers
-  std::optional<Eigen::Matrix3d> rotation;
-  const double prior_scale = std::hypot(options.noise.sensor_sigma_mm, options.noise.robot_sigma_mm);
-  if (paper) {
-    std::string why;
-    rotation = paperRotation(problem, index, &why);
-    if (!rotation) {
-      // Parallel or zero moves: let the observability check below say which move to add.
-      result.warnings.push_back(why);
-    } else {
-      const Eigen::Vector3d m1 = problem.robot_mm[1] - problem.robot_mm[0];
-      const Eigen::Vector3d m2 = problem.robot_mm[2] - problem.robot_mm[0];
-      const double angle = std::acos(std::clamp(m1.normalized().dot(m2.normalized()), -1.0, 1.0)) * kDegPerRad;
-      if (std::abs(angle - 90.0) > 1.0) {
-        result.warnings.push_back("method paper expects orthogonal moves; captures 1 and 2 move " +
-                                  num(angle, 2) + " deg apart from capture 0");
-      }
-    }
-  } else {
-    RotationFitOptions fit_options;
-    fit_options.loss = options.loss;
-    fit_options.loss_threshold_sigma = loss_threshold;
-    fit_options.outlier_threshold_sigma = options.outlier_threshold_sigma;
-    fit_options.min_scale_mm = 0.5 * prior_scale;
-    fit_options.max_iterations = std::max(options.max_iterations, 1) * 2;
-    std::optional<RotationFit> fit = fitRotation(problem, index, fit_options);
-    if (!fit && options.loss != RobustLoss::none) {
-      fit_options.loss = RobustLoss::none;
-      fit = fitRotation(problem, index, fit_options);
-      if (fit) {
-        result.warnings.push_back(std::string("the robust rotation fit (") + robustLossName(options.loss) +
-                                  ") did not converge; the rotation is the plain least-squares one");
-      }
-    }
-    if (fit) {
-      rotation = fit->tool_R_sensor;
-      result.outlier_observations = fit->outliers;
-      result.outlier_markers = fit->outlier_markers;
-      result.outlier_captures = fit->outlier_captures;
-      for (const ObservationOutlier& o : fit->outliers) use[o.observation] = 0;
-      if (!fit->outliers.empty()) {
-        std::string names;
-        for (const ObservationOutlier& o : fit->outliers) {
-          names += (names.empty() ? "" : ", ") + std::string("marker ") + std::to_string(o.marker) +
-                   " in capture " + std::to_string(o.capture) + " (" + num(o.residual_mm) + " mm)";
-        }
-        result.warnings.push_back("outliers left out of the rotation: " + names);
-      }
-      if (!fit->outlier_captures.empty()) {
-        std::string names;
-        for (const int k : fit->outlier_captures) {
-          names += (names.empty() ? "" : ", ") + std::string("capture ") + std::to_string(k);
-        }
-        result.warnings.push_back("in " + names + " at least half of the markers disagree with the other captures; check the robot position and the cloud");
-      }
-    }
-  }
-  // Without a rotation (moves in fewer than 2 directions) the noise is still measurable: any
-  // rotation that aligns the one direction leaves the same residuals.
-  Eigen::Matrix3d rotation_for_noise = Eigen::Matrix3d::Identity();
-  if (rotation) {
-    rotation_for_noise = *rotation;
-  } else {
-    std::vector<double> weights(n_obs);
-    for (int o = 0; o < n_obs; ++o) weights[o] = obs[o].weight;
-    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(displacementCrossCovariance(problem, index, weights),
-                                                Eigen::ComputeFullU | Eigen::ComputeFullV);
-    if (svd.singularValues()(0) > 0.0) {
-      Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-      d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-      rotation_for_noise = svd.matrixU() * d * svd.matrixV().transpose();
-    }
-  }
-  if (rotation) result.tool_R_sensor = *rotation;
-
-  // ---- 4. noise and observability ---------------------------------------------------------------
-  result.noise = measureDisplacementNoise(problem, index, rotation_for_noise, use, options.noise);
-  NoiseModel noise;
-  noise.sensor_sigma_mm = result.noise.sensor.used_mm;
-  noise.robot_sigma_mm = result.noise.robot.used_mm;
-  noise.contact_sigma_mm = result.noise.contact.used_mm;
-  const std::optional<Eigen::Matrix3d> rotation_covariance =
-      rotation ? displacementRotationCovariance(problem, index, use, *rotation, noise) : std::nullopt;
-  result.motion = analyzeMotion(problem, index, use, rotation_covariance, noise, options.motion);
-  if (!result.motion.ok || !rotation) {
-    SolveResult failed = fail(result, Status::degenerate_motion,
-                              result.motion.message.empty()
-                                  ? std::string("the moves do not determine the rotation")
-                                  : result.motion.message);
-    if (!rotation) failed.tool_R_sensor.setIdentity();
-    return failed;
-  }
-  if (result.units.verdict == UnitsVerdict::not_checked) {
-    result.warnings.push_back("units not checked: the moves are too short to compare");
-  }
-
-  // ---- 5. gantry axes -----------------------------------------------------------------------------
-  NoiseModel axes_noise = noise;
-  axes_noise.robot_sigma_mm = options.noise.robot_sigma_mm;
-  result.axes = estimateGantryAxes(problem, index, use, axes_noise, result.motion.required_move_mm);
-  if (result.axes) {
-    const AxisDiagnostics& a = *result.axes;
-    bool notable = false;
-    for (int i = 0; i < 3; ++i) {
-      notable |= std::abs(a.scale_error_ppm(i)) > std::max(3.0 * a.scale_sigma_ppm(i), 100.0);
-      notable |= std::abs(a.squareness_deg(i)) > std::max(3.0 * a.squareness_sigma_deg(i), 0.005);
-    }
-    if (notable && !options.compensate_axes) {
-      result.warnings.push_back(
-          "gantry axes: scale error X, Y, Z " + vec(a.scale_error_ppm, 0) + " ppm (1 sigma " +
-          vec(a.scale_sigma_ppm, 0) + "), squareness XY, XZ, YZ " + vec(a.squareness_deg, 4) +
-          " deg (1 sigma " + vec(a.squareness_sigma_deg, 4) + "); compensate_axes corrects them");
-    }
-    if (options.compensate_axes && allow_compensation) {
-      SolveResult compensated = solveCore(compensateGantryAxes(problem, a), options, false);
-      compensated.axes = result.axes;
-      compensated.axes_compensated = true;
-      compensated.warnings.insert(compensated.warnings.begin(),
-                                  "solved in the axes-corrected base frame: robot positions, contacts "
-                                  "and checks mapped through true_from_commanded about capture 0");
-      return compensated;
-    }
-  } else if (options.compensate_axes && allow_compensation) {
-    result.warnings.push_back("compensate_axes: the moves do not span three directions (add a move along Z); not compensated");
-  }
-
-  // ---- 6. translation -----------------------------------------------------------------------------
-  std::vector<double> position_weights(n_obs, 0.0);
-  for (int o = 0; o < n_obs; ++o) position_weights[o] = use[o] ? obs[o].weight : 0.0;
-  const std::vector<ContactEstimate> estimates =
-      estimateContactTranslations(problem, index, *rotation, position_weights, noise);
-  const int n_contacts = static_cast<int>(estimates.size());
-  std::vector<int> usable;
-  for (const ContactEstimate& e : estimates) {
-    if (e.usable) {
-      usable.push_back(e.contact);
-    } else {
-      result.warnings.push_back(contactName(problem, e.contact) + " is not seen in any capture and is not used");
-    }
-  }
-  if (usable.empty()) {
-    return fail(result, Status::insufficient_data,
-                "no touched marker is seen in any capture: the translation needs at least one contact on a marker the sensor sees");
-  }
-
-  const ContactConsensus consensus = findContactConsensus(
-      estimates, *rotation, rotation_covariance.value_or(Eigen::Matrix3d::Zero()),
-      ConsensusOptions{options.consensus_threshold_sigma});
-  result.contact_distance_mm = consensus.distance_mm;
-  std::vector<int> inliers;
-  Eigen::Vector3d translation = Eigen::Vector3d::Zero();
-  bool best_effort = false;
-  if (paper) {
-    // The published estimate: (4) in the reference capture (or the first that sees the
-    // marker), averaged over all contacts.
-    for (const int c : usable) {
-      const ContactEstimate& e = estimates[c];
-      const auto it = std::find_if(e.per_capture.begin(), e.per_capture.end(),
-                                   [](const CaptureTranslation& ct) { return ct.capture == 0; });
-      translation += (it != e.per_capture.end() ? *it : e.per_capture.front()).tool_t_sensor_mm;
-    }
-    translation /= static_cast<double>(usable.size());
-    inliers = usable;
-  } else if (consensus.found) {
-    inliers = consensus.inliers;
-    translation = consensus.tool_t_sensor_mm;
-    result.outlier_contacts = consensus.outliers;
-    for (const int c : consensus.outliers) {
-      result.warnings.push_back(contactName(problem, c) + " disagrees with the consensus of " +
-                                std::to_string(inliers.size()) + " contacts by " +
-                                num((estimates[c].tool_t_sensor_mm - translation).norm()) +
-                                " mm and is left out");
-    }
-  } else {
-    std::vector<Eigen::Vector3d> points;
-    for (const int c : usable) points.push_back(estimates[c].tool_t_sensor_mm);
-    translation = geometricMedian(points).value_or(combineContactTranslations(estimates, usable));
-    best_effort = true;
-  }
-
-  // Contact noise measured from the spread of >= 3 agreeing contacts.
-  if (!paper && !best_effort && inliers.size() >= 3) {
-    double spread = 0.0, other = 0.0;
-    for (const int c : inliers) {
-      spread += (estimates[c].tool_t_sensor_mm - translation).squaredNorm();
-      other += estimates[c].sigma_mm * estimates[c].sigma_mm - noise.contact_sigma_mm * noise.contact_sigma_mm;
-    }
-    const int dof = 3 * (static_cast<int>(inliers.size()) - 1);
-    const double n_in = static_cast<double>(inliers.size());
-    result.noise.contact.dof = dof;
-    result.noise.contact.measured_mm = std::sqrt(std::max(0.0, spread / dof - other / n_in));
-    if (dof >= 6) {
-      result.noise.contact.used_mm = std::max(result.noise.contact.prior_mm, result.noise.contact.measured_mm);
-      noise.contact_sigma_mm = result.noise.contact.used_mm;
-    }
-  }
-
-  // Contact rows (before refinement: the contacts' own estimates and agreement).
-  result.contacts.resize(n_contacts);
-  for (int c = 0; c < n_contacts; ++c) {
-    ContactResult& row = result.contacts[c];
-    const ContactEstimate& e = estimates[c];
-    row.contact = c;
-    row.marker = e.marker;
-    row.captures = static_cast<int>(e.per_capture.size());
-    if (!e.usable) continue;
-    row.tool_t_sensor_mm = e.tool_t_sensor_mm;
-    row.nearest_mm = INFINITY;
-    for (const int d : usable) {
-      if (d == c) continue;
-      row.nearest_mm = std::min(row.nearest_mm, consensus.distance_mm(c, d));
-      if (consensus.distance_sigma(c, d) <= options.consensus_threshold_sigma) ++row.agrees_with;
-    }
-    if (!std::isfinite(row.nearest_mm)) row.nearest_mm = 0.0;
-    row.inlier = std::find(inliers.begin(), inliers.end(), c) != inliers.end();
-  }
-
-  if (best_effort) {
-    for (int c = 0; c < n_contacts; ++c) {
-      if (!estimates[c].usable) continue;
-      result.contacts[c].disagreement_mm = (estimates[c].tool_t_sensor_mm - translation).norm();
-      result.contacts[c].disagreement_sigma = result.contacts[c].disagreement_mm / estimates[c].sigma_mm;
-    }
-    const std::string what =
-        consensus.largest_agreeing >= 2
-            ? std::to_string(consensus.groups_of_that_size) + " groups of " +
-                  std::to_string(consensus.largest_agreeing) +
-                  " contacts agree within themselves but not with each other"
-            : usable.size() == 2 ? std::string("the 2 contacts disagree")
-                                 : "no two of the " + std::to_string(usable.size()) + " contacts agree";
-    const std::string message =
-        what + " (within " + num(options.consensus_threshold_sigma, 1) +
-        " sigma of their noise): the contacts cannot tell which of them are right. Re-touch the "
-        "markers (or touch more) and check their base positions; or accept a best-effort answer." +
-        disagreementTable(problem, result.contacts);
-    if (!options.accept_best_effort) {
-      return fail(result, Status::no_contact_consensus, message);
-    }
-    result.warnings.push_back("best effort: " + message);
-  }
-  result.best_effort = best_effort;
-  result.translation_redundant = !best_effort && inliers.size() >= 2;
-  if (inliers.size() == 1 && !best_effort) {
-    result.warnings.push_back("the translation rests on one contact (" + contactName(problem, inliers[0]) +
-                              "): it has no redundancy, a bad touch cannot be detected; touch at least 3 markers");
-  }
-
-  // ---- 7. joint refinement and covariance ---------------------------------------------------------
-  Eigen::Matrix3d tool_R_sensor = *rotation;
-  RefineOptions refine_options;
-  refine_options.loss = options.loss;
-  refine_options.loss_threshold_sigma = loss_threshold;
-  refine_options.max_iterations = options.max_iterations;
-  refine_options.contacts_inform_rotation = options.contacts_inform_rotation;
-  const std::vector<int> refine_contacts = best_effort ? std::vector<int>{} : inliers;
-  std::optional<Matrix6d> covariance;
-  if (!paper && options.refine) {
-    const std::optional<Refinement> refined =
-        refineHandEye(problem, index, use, refine_contacts, tool_R_sensor, translation, noise, refine_options);
-    if (refined) {
-      result.refined = true;
-      tool_R_sensor = refined->tool_R_sensor;
-      if (refined->translation_estimated) translation = refined->tool_t_sensor_mm;
-      covariance = refined->covariance;
-      result.robot_correction_mm = refined->robot_correction_mm;
-      if (!refined->converged) {
-        result.warnings.push_back("the joint refinement stopped at its iteration limit (" +
-                                  std::to_string(options.max_iterations) + ")");
-      }
-    } else {
-      result.warnings.push_back("the joint refinement failed; the result is the closed-form one");
-    }
-  }
-  if (!paper && !covariance) {
-    covariance = handEyeCovariance(problem, index, use, refine_contacts, tool_R_sensor, translation, noise,
-                                   refine_options);
-  }
-  if (best_effort) {
-    // t from the disagreeing contacts: their median with the final rotation, its uncertainty
-    // their spread.
-    const std::vector<ContactEstimate> again =
-        estimateContactTranslations(problem, index, tool_R_sensor, position_weights, noise);
-    std::vector<Eigen::Vector3d> points;
-    for (const int c : usable) points.push_back(again[c].tool_t_sensor_mm);
-    translation = geometricMedian(points).value_or(translation);
-    if (covariance) {
-      Eigen::Vector3d var = Eigen::Vector3d::Zero();
-      for (const auto& p : points) var += (p - translation).cwiseAbs2();
-      var /= static_cast<double>(points.size() * std::max<std::size_t>(points.size() - 1, 1));
-      covariance->block<3, 3>(3, 3) = var.asDiagonal();
-    }
-  }
-  result.tool_R_sensor = tool_R_sensor;
-  result.tool_t_sensor_mm = translation;
-  if (covariance) result.uncertainty = makeUncertainty(*covariance);
-
-  // ---- 8. residual tables ---------------------------------------------------------------------------
-  result.displacement = displacementResiduals(problem, index, tool_R_sensor, use);
-  const Eigen::Matrix3d& base_R_tool = problem.base_R_tool;
+/// Each contact's final estimate (4), its residual in base and (with consensus) its
+/// disagreement with the final t.
+void contactResiduals(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
+                      const NoiseModel& noise, const Translation& t, SolveResult& result) {
+  const Eigen::Matrix3d& tool_R_sensor = result.tool_R_sensor;
+  const Eigen::Vector3d& translation = result.tool_t_sensor_mm;
   const std::vector<ContactEstimate> final_estimates =
-      estimateContactTranslations(problem, index, tool_R_sensor, position_weights, noise);
-  for (int c = 0; c < n_contacts; ++c) {
+      estimateContactTranslations(problem, index, tool_R_sensor, t.position_weights, noise);
+  for (std::size_t c = 0; c < result.contacts.size(); ++c) {
     ContactResult& row = result.contacts[c];
     if (!final_estimates[c].usable) continue;
     row.tool_t_sensor_mm = final_estimates[c].tool_t_sensor_mm;
     const BasePrediction p = predictBasePosition(problem, index, row.marker, tool_R_sensor, translation, use);
     row.residual_mm = p.base_mm - problem.contacts[c].base_mm;
     row.residual_norm_mm = row.residual_mm.norm();
-    if (!best_effort) {
+    if (!t.best_effort) {
       // Disagreement with the final t: (4) errs from t by the residual, in tool axes.
       const Eigen::Vector3d diff = final_estimates[c].tool_t_sensor_mm - translation;
       row.disagreement_mm = diff.norm();
       row.disagreement_sigma = diff.norm() / final_estimates[c].sigma_mm;
     }
   }
+}
 
+/// One row per check: predicted against touched base position, the prediction's 1 sigma and the
+/// error expected against a touch; checks whose marker is not seen are named and not evaluated.
+void checkRows(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
+               const NoiseModel& noise, const Naming& naming, const std::optional<Matrix6d>& covariance,
+               SolveResult& result) {
+  const Eigen::Matrix3d& base_R_tool = problem.base_R_tool;
+  const Eigen::Matrix3d& tool_R_sensor = result.tool_R_sensor;
   const double ss = noise.sensor_sigma_mm, sr = noise.robot_sigma_mm, sc = noise.contact_sigma_mm;
   int seen = 0;
   for (std::size_t c = 0; c < problem.checks.size(); ++c) {
@@ -528,10 +576,11 @@ SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options
     row.check = static_cast<int>(c);
     row.marker = problem.checks[c].marker;
     row.measured_mm = problem.checks[c].base_mm;
-    const BasePrediction p = predictBasePosition(problem, index, row.marker, tool_R_sensor, translation, use);
+    const BasePrediction p =
+        predictBasePosition(problem, index, row.marker, tool_R_sensor, result.tool_t_sensor_mm, use);
     row.captures = p.captures;
     if (p.captures == 0) {
-      result.warnings.push_back("check " + std::to_string(c) + " (marker " + std::to_string(row.marker) +
+      result.warnings.push_back(naming.ofCheck(row.check) + " (" + naming.ofMarker(row.marker) +
                                 ") is not seen in any capture and is not evaluated");
       result.checks.push_back(row);
       continue;
@@ -559,7 +608,77 @@ SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options
     result.check_mean_mm /= seen;
     result.check_expected_mm /= seen;
   }
+}
 
+// ---- the solve ----------------------------------------------------------------------------------
+
+/// The steps of hand_eye.h in order; each either fills its part of the result or ends the solve
+/// with a status.
+SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation) {
+  SolveResult result;
+  result.method = options.method;
+  const Naming& naming = options.naming;
+  Concerns about;
+  if (const std::string wrong = validateData(problem, naming, &about); !wrong.empty()) {
+    fail(result, Status::invalid_input, wrong, about);
+    return result;
+  }
+  if (const std::string wrong = validateOptions(options); !wrong.empty()) {
+    fail(result, Status::invalid_input, wrong);
+    return result;
+  }
+  const ObservationIndex index = indexObservations(problem);
+  if (const std::string wrong = duplicateObservation(problem, index, naming, &about); !wrong.empty()) {
+    fail(result, Status::invalid_input, wrong, about);
+    return result;
+  }
+  const double loss_threshold = options.loss_threshold_sigma > 0.0 ? options.loss_threshold_sigma
+                                                                    : defaultLossThreshold(options.loss);
+  // 1. enough data
+  if (!checkEnoughData(problem, index, options, result)) return result;
+  // 2. units
+  result.units = checkUnits(problem, index, options.noise, options.units);
+  if (!result.units.ok) {
+    fail(result, Status::units_mismatch, result.units.message);
+    return result;
+  }
+  if (result.units.verdict == UnitsVerdict::scale_warning) result.warnings.push_back(result.units.message);
+  // 3. rotation
+  std::vector<char> use(problem.observations.size(), 1);  // observations not named outliers
+  const std::optional<Eigen::Matrix3d> rotation =
+      options.method == Method::paper ? detail::paperRotation(problem, index, naming, &result.warnings)
+                                      : robustRotation(problem, index, options, loss_threshold, use, result);
+  if (rotation) result.tool_R_sensor = *rotation;
+  // 4. noise and observability
+  NoiseModel noise;
+  std::optional<Eigen::Matrix3d> rotation_covariance;
+  if (!checkObservability(problem, index, options, rotation, use, result, &noise, &rotation_covariance)) {
+    return result;
+  }
+  // 5. gantry axes
+  if (auto compensated = gantryAxes(problem, index, options, use, noise, allow_compensation, result)) {
+    return *compensated;
+  }
+  // 6. translation
+  Translation t;
+  if (!estimateContacts(problem, index, naming, *rotation, use, noise, result, &t)) return result;
+  chooseTranslation(problem, options, *rotation, rotation_covariance, result, t);
+  if (options.method != Method::paper && !t.best_effort && t.inliers.size() >= 3) {
+    measureContactNoise(t, result, noise);
+  }
+  contactRows(t, options.consensus_threshold_sigma, result);
+  if (!settleConsensus(problem, options, t, result)) return result;
+  // 7. joint refinement and covariance
+  Eigen::Matrix3d tool_R_sensor = *rotation;
+  const std::optional<Matrix6d> covariance =
+      refineAndCovariance(problem, index, options, loss_threshold, use, noise, t, tool_R_sensor, result);
+  result.tool_R_sensor = tool_R_sensor;
+  result.tool_t_sensor_mm = t.tool_t_sensor_mm;
+  if (covariance) result.uncertainty = makeUncertainty(*covariance);
+  // 8. residual tables, contacts, checks
+  result.displacement = displacementResiduals(problem, index, tool_R_sensor, use);
+  contactResiduals(problem, index, use, noise, t, result);
+  checkRows(problem, index, use, noise, naming, covariance, result);
   result.status = Status::ok;
   return result;
 }

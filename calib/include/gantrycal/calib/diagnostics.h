@@ -1,5 +1,6 @@
 #pragma once
 // Checks on the data before solving: units, observability of the rotation, the gantry's axes.
+#include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/noise.h"
 #include "gantrycal/calib/observation_index.h"
 #include "gantrycal/calib/types.h"
@@ -88,11 +89,13 @@ struct MotionDiagnostics {
 
 /// Rank and conditioning of the robot translations of the captures in use, and the predicted
 /// rotation error (`rotation_covariance`, tool frame, rad^2; nullopt when singular) against
-/// the limit. `use[o]` false leaves observation o out.
+/// the limit. `use[o]` false leaves observation o out. The message names the capture to move
+/// from (`suggested_from_capture`) through `naming`.
 MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const ObservationIndex& index,
                                 const std::vector<char>& use,
                                 const std::optional<Eigen::Matrix3d>& rotation_covariance,
-                                const NoiseModel& noise, const MotionOptions& options = {});
+                                const NoiseModel& noise, const MotionOptions& options = {},
+                                const Naming& naming = {});
 
 // ---------------------------------------------------------------------------------------------
 // Gantry axes

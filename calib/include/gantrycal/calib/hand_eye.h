@@ -13,12 +13,17 @@
 //   7. refinement (Ceres) and covariance (refinement.h);
 //   8. residual tables, contacts, checks.
 //
+// calib/src/hand_eye.cpp runs these steps, one function each; calib/src/paper_method.cpp holds
+// what Method::paper does instead in steps 3 and 6. Messages name captures, markers, contacts
+// and checks through SolveOptions::naming (naming.h); the result also carries their indices.
+//
 // The published method (Method::paper) is: jog the gantry from a reference pose (capture 0)
 // through two orthogonal moves (captures 1 and 2); the rotation's axes are the two displacement
 // directions, the third their cross product, orthonormalised; every touched marker gives t by
 // (4) in the reference capture and t is their mean. It is kept for comparison: no consensus,
 // no refinement, no uncertainty.
 #include "gantrycal/calib/diagnostics.h"
+#include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/noise.h"
 #include "gantrycal/calib/refinement.h"
 #include "gantrycal/calib/residuals.h"
@@ -74,6 +79,21 @@ struct SolveOptions {
   MotionOptions motion;
   UnitsOptions units;
   int max_iterations = 50;  ///< IRLS and refinement
+  Naming naming;  ///< how messages and warnings name captures, markers, contacts, checks
+};
+
+/// What a failure is about, by index, so that a caller can point at it without reading the
+/// message: captures, contacts and checks index HandEyeProblem's vectors, markers are ids.
+struct Concerns {
+  std::vector<int> captures;
+  std::vector<int> markers;
+  std::vector<int> contacts;
+  std::vector<int> checks;
+  int observation = -1;  ///< index into HandEyeProblem::observations, -1: none
+
+  bool empty() const {
+    return captures.empty() && markers.empty() && contacts.empty() && checks.empty() && observation < 0;
+  }
 };
 
 /// 1-sigma uncertainty of the result.
@@ -118,7 +138,8 @@ struct CheckResult {
 
 struct SolveResult {
   Status status = Status::insufficient_data;
-  std::string message;  ///< on failure: what is wrong and what to do; names captures/markers
+  std::string message;  ///< on failure: what is wrong and what to do (names via SolveOptions::naming)
+  Concerns concerns;    ///< on failure: the captures, markers, contacts, checks `message` names
   Method method = Method::procrustes;
 
   /// tool_T_sensor: p_tool = tool_R_sensor * p_sensor + tool_t_sensor_mm. The rotation is set
@@ -141,6 +162,7 @@ struct SolveResult {
   NoiseReport noise;
 
   // Rotation fit
+  std::vector<int> unshared_captures;  ///< captures sharing no marker with another (not used)
   std::vector<ObservationOutlier> outlier_observations;
   std::vector<int> outlier_markers;
   std::vector<int> outlier_captures;

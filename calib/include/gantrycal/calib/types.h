@@ -1,7 +1,7 @@
 #pragma once
 // The input of the hand-eye solve: what the sensor saw, where the robot was, what was touched.
 //
-// Frames (see shared/spec/dataset-format.md): `base` is the gantry's frame, `tool` the TCP frame
+// Frames (see docs/dataset-format.md#frames): `base` is the gantry's frame, `tool` the TCP frame
 // (on a gantry it only translates, so base_R_tool is constant), `sensor` the frame of the point
 // cloud. The solve estimates tool_T_sensor: p_tool = tool_R_sensor * p_sensor + tool_t_sensor.
 // A marker fixed in base at base_p is seen in capture k at
