@@ -4,6 +4,8 @@
 #include <gantrycal/pipeline/file_io.h>
 #include <gantrycal/pipeline/truth.h>
 
+#include "yaml_reader.h"
+
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
@@ -20,74 +22,44 @@ double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
 }
 
-namespace {
-
-[[noreturn]] void bad(const fs::path& file, const YAML::Node& at, const std::string& what) {
-  throw std::runtime_error(file.string() + (at.IsDefined() ? ":" + std::to_string(at.Mark().line + 1) : "") + ": " + what);
-}
-
-double number(const fs::path& file, const YAML::Node& n, const std::string& key) {
-  double v = 0;
-  if (!n.IsScalar() || !YAML::convert<double>::decode(n, v) || !std::isfinite(v)) bad(file, n, "'" + key + "': expected a number");
-  return v;
-}
-
-Eigen::Vector3d vector3(const fs::path& file, const YAML::Node& n, const std::string& key) {
-  if (!n.IsSequence() || n.size() != 3) bad(file, n, "'" + key + "': expected [x, y, z]");
-  return {number(file, n[0], key), number(file, n[1], key), number(file, n[2], key)};
-}
-
-}  // namespace
-
 Expectation loadExpectation(const fs::path& file) {
-  YAML::Node loaded;
-  try {
-    loaded = YAML::Load(readFile(file));
-  } catch (const YAML::Exception& e) {
-    throw std::runtime_error(file.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
+  const auto r = YamlReader::throwing<ExpectationError>(file, " (see gantrycal/pipeline/regression.h)");
+  const YAML::Node root = r.loadFile();  // const: a look-up of a missing key must not insert it
+  if (r.isEmpty(root)) r.failFile("the file is empty; expected 'format: gantrycal-expected/1'");
+  r.expectKeys(root, "", {"format", "exit_code", "error_contains", "set", "rotation", "translation",
+                          "check_mean_mm", "check_max_mm", "tolerance", "truth"});
+  const YAML::Node format = r.required(root, "", "format");
+  if (r.string(format, "format") != "gantrycal-expected/1") {
+    r.fail(format, "format", "expected 'gantrycal-expected/1', got '" + format.Scalar() + "'");
   }
-  const YAML::Node root = loaded;
-  if (!root.IsMap() || !root["format"] || root["format"].Scalar() != "gantrycal-expected/1") {
-    bad(file, root, "expected 'format: gantrycal-expected/1'");
-  }
+  // An optional key written with no value counts as left out.
+  auto given = [](const YAML::Node& map, const char* key) {
+    const YAML::Node n = map[key];
+    return n && !n.IsNull() ? n : YAML::Node(YAML::NodeType::Undefined);
+  };
   Expectation e;
-  for (const auto& kv : root) {
-    const std::string key = kv.first.Scalar();
-    const YAML::Node v = kv.second;
-    if (key == "format") continue;
-    if (key == "exit_code") {
-      e.exit_code = static_cast<int>(number(file, v, key));
-    } else if (key == "error_contains") {
-      e.error_contains = v.Scalar();
-    } else if (key == "set") {
-      if (!v.IsSequence()) bad(file, v, "'set': expected a list of stage.param=value");
-      for (const auto& s : v) e.set.push_back(s.Scalar());
-    } else if (key == "rotation") {
-      if (!v.IsSequence() || v.size() != 3) bad(file, v, "'rotation': expected 3 rows");
-      Eigen::Matrix3d r;
-      for (int i = 0; i < 3; ++i) r.row(i) = vector3(file, v[i], "rotation").transpose();
-      e.rotation = r;
-    } else if (key == "translation") {
-      e.translation_mm = vector3(file, v, key);
-    } else if (key == "check_mean_mm") {
-      e.check_mean_mm = number(file, v, key);
-    } else if (key == "check_max_mm") {
-      e.check_max_mm = number(file, v, key);
-    } else if (key == "tolerance" || key == "truth") {
-      if (!v.IsMap()) bad(file, v, "'" + key + "': expected a mapping");
-      for (const auto& t : v) {
-        const std::string name = t.first.Scalar();
-        const double value = number(file, t.second, key + "." + name);
-        if (key == "tolerance" && name == "rotation_deg") e.tolerance_rotation_deg = value;
-        else if (key == "tolerance" && name == "translation_mm") e.tolerance_translation_mm = value;
-        else if (key == "tolerance" && name == "check_mm") e.tolerance_check_mm = value;
-        else if (key == "truth" && name == "rotation_deg") e.truth_rotation_deg = value;
-        else if (key == "truth" && name == "translation_mm") e.truth_translation_mm = value;
-        else bad(file, t.first, "unknown key '" + key + "." + name + "'");
-      }
-    } else {
-      bad(file, kv.first, "unknown key '" + key + "'");
+  if (const YAML::Node n = given(root, "exit_code")) e.exit_code = r.integer(n, "exit_code");
+  if (const YAML::Node n = given(root, "error_contains")) e.error_contains = r.string(n, "error_contains");
+  if (const YAML::Node n = given(root, "set")) {
+    r.expectSequence(n, "set", "stage.param=value settings");
+    for (std::size_t i = 0; i < n.size(); ++i) e.set.push_back(r.string(n[i], "set[" + std::to_string(i) + "]"));
+  }
+  if (const YAML::Node n = given(root, "rotation")) e.rotation = r.matrix3(n, "rotation");
+  if (const YAML::Node n = given(root, "translation")) e.translation_mm = r.vector3(n, "translation", "mm");
+  if (const YAML::Node n = given(root, "check_mean_mm")) e.check_mean_mm = r.number(n, "check_mean_mm");
+  if (const YAML::Node n = given(root, "check_max_mm")) e.check_max_mm = r.number(n, "check_max_mm");
+  if (const YAML::Node tol = given(root, "tolerance")) {
+    r.expectKeys(tol, "tolerance", {"rotation_deg", "translation_mm", "check_mm"});
+    if (const YAML::Node n = given(tol, "rotation_deg")) e.tolerance_rotation_deg = r.number(n, "tolerance.rotation_deg");
+    if (const YAML::Node n = given(tol, "translation_mm")) {
+      e.tolerance_translation_mm = r.number(n, "tolerance.translation_mm");
     }
+    if (const YAML::Node n = given(tol, "check_mm")) e.tolerance_check_mm = r.number(n, "tolerance.check_mm");
+  }
+  if (const YAML::Node truth = given(root, "truth")) {
+    r.expectKeys(truth, "truth", {"rotation_deg", "translation_mm"});
+    if (const YAML::Node n = given(truth, "rotation_deg")) e.truth_rotation_deg = r.number(n, "truth.rotation_deg");
+    if (const YAML::Node n = given(truth, "translation_mm")) e.truth_translation_mm = r.number(n, "truth.translation_mm");
   }
   return e;
 }

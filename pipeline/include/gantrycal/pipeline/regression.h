@@ -24,6 +24,7 @@
 
 #include <filesystem>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,13 @@ struct Expectation {
   std::optional<double> truth_translation_mm;
 };
 
+/// An expected.yaml that cannot be read: the message names the file, the line and the key.
+class ExpectationError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// Reads an expected.yaml strictly (unknown or repeated keys, wrong types: ExpectationError).
 Expectation loadExpectation(const std::filesystem::path& file);
 void saveExpectation(const Expectation& expectation, const std::filesystem::path& file);
 
