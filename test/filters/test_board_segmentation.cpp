@@ -1,19 +1,18 @@
 // BoardSegmentation: used as a PCL user would, on synthetic scenes with known planes, on real
 // structured-light captures, and on inputs it must refuse.
-#include "test_synthetic_board.h"
+#include "stage_setup.h"
 #include "test_support.h"
 
 #include <gantrycal/filters/board_segmentation.h>
 
-#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 
 using gantrycal::filters::BoardSegmentation;
+using gantrycal::test::printFigures;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
 using gantrycal::test::SyntheticScene;
@@ -22,7 +21,6 @@ namespace {
 double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0)) * 180.0 / M_PI;
 }
-bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
 
 // Fraction of the segmentation's inliers that lie on the board.
 double onBoardFraction(const gantrycal::filters::BoardSegmentationResult& r, const gantrycal::test::SyntheticCapture& c) {
@@ -164,14 +162,8 @@ TEST_CASE("BoardSegmentation on real structured-light captures (Open3DV, 58-64 %
   GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
   for (const char* name : {"pos0", "pos1", "pos2"}) {
     CAPTURE(name);
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    REQUIRE(pcl::io::loadPCDFile<pcl::PointXYZ>(
-                (gantrycal::test::realDataDir() / "open3dv_eye_to_hand" / (std::string(name) + ".pcd")).string(),
-                *cloud) == 0);
-    BoardSegmentation<pcl::PointXYZ> seg;
-    seg.setInputCloud(cloud);
-    seg.setMinBoardSizeMm(160.0);  // the 11 x 7 grid spans 240 x 200 mm
-    const auto r = seg.segment();
+    const auto r = gantrycal::test::segmentBoard(gantrycal::test::open3dv::cloud(name),
+                                                 gantrycal::test::open3dv::kMinBoardSizeMm);
     REQUIRE(r.ok);
     // README: board plane RMS 0.20-0.26 mm when measured.
     CHECK(r.rms_mm > 0.1);

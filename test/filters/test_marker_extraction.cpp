@@ -1,53 +1,36 @@
 // MarkerExtraction: sub-pixel accuracy against the true projections of synthetic boards (all
 // patterns but ChArUco, both polarities, every image type), canonical order, the coarse pass on
 // large images, real photos and captures, and the failures a user must be told about.
-#include "test_synthetic_board.h"
+#include "stage_setup.h"
 #include "test_support.h"
 
 #include <gantrycal/filters/marker_extraction.h>
 
-#include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
-
-#include <opencv2/imgcodecs.hpp>
 
 #include <chrono>
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 
 using gantrycal::calib::Board;
 using gantrycal::filters::MarkerExtraction;
 using gantrycal::filters::PointMarker;
 using gantrycal::calib::Polarity;
+using gantrycal::test::emptyCloud;
+using gantrycal::test::extractFrom;
+using gantrycal::test::extractFromPhoto;
+using gantrycal::test::printFigures;
+using gantrycal::test::readRealImage;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
 using gantrycal::test::SyntheticScene;
 
 namespace {
-bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
-
 double rmsPx(const pcl::PointCloud<PointMarker>& m, const std::vector<Eigen::Vector2d>& truth) {
   double ss = 0;
   for (std::size_t i = 0; i < m.size(); ++i)
     ss += (Eigen::Vector2d(m[i].u, m[i].v) - truth[static_cast<std::size_t>(m[i].id)]).squaredNorm();
   return std::sqrt(ss / static_cast<double>(m.size()));
-}
-
-gantrycal::filters::MarkerExtractionResult extractFrom(const gantrycal::test::SyntheticCapture& c, const Board& b,
-                                              pcl::PointCloud<PointMarker>& markers, const cv::Mat& image = {}) {
-  MarkerExtraction<pcl::PointXYZ> ext;
-  ext.setInputCloud(c.cloud);
-  ext.setInputImage(image.empty() ? c.image : image);
-  ext.setBoard(b);
-  return ext.extract(markers);
-}
-
-// An organized cloud of NaN points, for photos without depth.
-pcl::PointCloud<pcl::PointXYZ>::Ptr emptyCloud(int w, int h) {
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  return pcl::PointCloud<pcl::PointXYZ>::Ptr(new pcl::PointCloud<pcl::PointXYZ>(
-      static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h), pcl::PointXYZ(nan, nan, nan)));
 }
 }  // namespace
 
@@ -72,9 +55,8 @@ TEST_CASE("MarkerExtraction: sub-pixel accuracy <= 0.03 px on synthetic boards, 
       const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       REQUIRE(r.ok);
       REQUIRE(markers.size() == 63);
-      CHECK(r.polarity == (c.board.pattern == gantrycal::calib::Pattern::chessboard
-                               ? r.polarity
-                               : (light_on_dark ? Polarity::light_on_dark : Polarity::dark_on_light)));
+      // The print as rendered, for chessboards too (the inverted search finds a light-on-dark one).
+      CHECK(r.polarity == (light_on_dark ? Polarity::light_on_dark : Polarity::dark_on_light));
       for (std::size_t i = 0; i < markers.size(); ++i) {
         REQUIRE(markers[i].id == static_cast<int>(i));  // canonical order = as rendered
         REQUIRE(markers[i].row * 9 + markers[i].col == markers[i].id);
@@ -295,14 +277,8 @@ TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: all 54 corners in all
     char name[32];
     std::snprintf(name, sizeof name, "left%02d.jpg", n);
     CAPTURE(name);
-    const cv::Mat image = cv::imread((gantrycal::test::realDataDir() / "opencv_chessboards" / name).string(), cv::IMREAD_UNCHANGED);
-    REQUIRE(!image.empty());
-    MarkerExtraction<pcl::PointXYZ> ext;
-    ext.setInputCloud(emptyCloud(image.cols, image.rows));
-    ext.setInputImage(image);
-    ext.setBoard(Board::chessboard(6, 9, 25.0));
     pcl::PointCloud<PointMarker> markers;
-    const auto r = ext.extract(markers);
+    const auto r = extractFromPhoto(readRealImage(std::string("opencv_chessboards/") + name), Board::chessboard(6, 9, 25.0), markers);
     REQUIRE(r.ok);
     CHECK(markers.size() == 54);
     // Some photos hold the board turned by ~90 deg (its 9 corners then run down the image): the
@@ -324,14 +300,9 @@ TEST_CASE("MarkerExtraction on ChArUco photos: at least the corners OpenCV finds
       {"charuco_unobscured.jpg", 24}, {"charuco_obscured.jpg", 17}, {"charuco_one_corner.jpg", 1}};
   for (const auto& [name, corners] : expected) {
     CAPTURE(name);
-    const cv::Mat image = cv::imread((gantrycal::test::realDataDir() / "charuco_images" / name).string(), cv::IMREAD_UNCHANGED);
-    REQUIRE(!image.empty());
-    MarkerExtraction<pcl::PointXYZ> ext;
-    ext.setInputCloud(emptyCloud(image.cols, image.rows));
-    ext.setInputImage(image);
-    ext.setBoard(Board::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250"));
     pcl::PointCloud<PointMarker> markers;
-    const auto r = ext.extract(markers);
+    const auto r = extractFromPhoto(readRealImage(std::string("charuco_images/") + name),
+                                    Board::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250"), markers);
     REQUIRE(r.ok);
     CHECK(static_cast<int>(markers.size()) >= corners);
     for (std::size_t i = 0; i < markers.size(); ++i) {
@@ -348,15 +319,8 @@ TEST_CASE("MarkerExtraction on real structured-light images: white circles on bl
   GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.bmp");
   for (const char* name : {"pos0", "pos1", "pos2"}) {
     CAPTURE(name);
-    const auto dir = gantrycal::test::realDataDir() / "open3dv_eye_to_hand";
-    const cv::Mat image = cv::imread((dir / (std::string(name) + ".bmp")).string(), cv::IMREAD_UNCHANGED);
-    REQUIRE(!image.empty());
-    MarkerExtraction<pcl::PointXYZ> ext;
-    ext.setInputCloud(emptyCloud(image.cols, image.rows));
-    ext.setInputImage(image);
-    ext.setBoard(Board::asymmetricCircles(11, 7, 40.0));
     pcl::PointCloud<PointMarker> markers;
-    const auto r = ext.extract(markers);
+    const auto r = extractFromPhoto(gantrycal::test::open3dv::image(name), gantrycal::test::open3dv::board(), markers);
     REQUIRE(r.ok);
     CHECK(markers.size() == 77);
     CHECK(r.polarity == Polarity::light_on_dark);

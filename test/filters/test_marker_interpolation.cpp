@@ -1,36 +1,28 @@
 // MarkerInterpolation: area_ratio (the seed paper) and ray_plane (ours) against the true 3D
 // positions of synthetic markers, NaN holes, the registered point type as PCD, real captures,
 // and the failures.
-#include "test_synthetic_board.h"
+#include "stage_setup.h"
 #include "test_support.h"
 
-#include <gantrycal/filters/board_segmentation.h>
-#include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
 
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <cmath>
-#include <cstdlib>
 #include <iostream>
 
-using gantrycal::calib::Board;
-using gantrycal::filters::BoardSegmentation;
 using gantrycal::filters::InterpolationMethod;
-using gantrycal::filters::MarkerExtraction;
 using gantrycal::filters::MarkerInterpolation;
 using gantrycal::filters::MarkerStatus;
 using gantrycal::filters::PointMarker;
+using gantrycal::test::printFigures;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
+using gantrycal::test::segmentBoard;
 using gantrycal::test::SyntheticScene;
 
 namespace {
-bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
-
 // Markers at their true image positions (isolates interpolation from extraction).
 pcl::PointCloud<PointMarker>::Ptr trueMarkers(const gantrycal::test::SyntheticCapture& c, int cols) {
   pcl::PointCloud<PointMarker>::Ptr m(new pcl::PointCloud<PointMarker>);
@@ -66,9 +58,7 @@ TEST_CASE("MarkerInterpolation: ray_plane beats area_ratio at sensor depth noise
     s.depth_sigma_mm = sigma;
     s.seed = 11;
     const auto capture = renderScene(s);
-    BoardSegmentation<pcl::PointXYZ> seg;
-    seg.setInputCloud(capture.cloud);
-    const auto plane = seg.segment();
+    const auto plane = segmentBoard(capture.cloud);
     REQUIRE(plane.ok);
 
     MarkerInterpolation<pcl::PointXYZ> interp;
@@ -100,9 +90,7 @@ TEST_CASE("MarkerInterpolation: a marker under a NaN hole is lost by area_ratio,
   auto truth_uv = renderScene(s).true_uv;  // where the markers fall
   s.holes = {{truth_uv[20].x() + 1.5, truth_uv[20].y() - 2.0, 9.0}, {truth_uv[40].x(), truth_uv[40].y(), 4.0}};
   const auto capture = renderScene(s);
-  BoardSegmentation<pcl::PointXYZ> seg;
-  seg.setInputCloud(capture.cloud);
-  const auto plane = seg.segment();
+  const auto plane = segmentBoard(capture.cloud);
   REQUIRE(plane.ok);
   MarkerInterpolation<pcl::PointXYZ> interp;
   interp.setInputCloud(capture.cloud);
@@ -130,9 +118,7 @@ TEST_CASE("MarkerInterpolation output is a registered PCL point type: saved and 
           "[filters][interpolation][pcd]") {
   SyntheticScene s;
   const auto capture = renderScene(s);
-  BoardSegmentation<pcl::PointXYZ> seg;
-  seg.setInputCloud(capture.cloud);
-  const auto plane = seg.segment();
+  const auto plane = segmentBoard(capture.cloud);
   REQUIRE(plane.ok);
   MarkerInterpolation<pcl::PointXYZ> interp;
   interp.setInputCloud(capture.cloud);
@@ -216,29 +202,15 @@ TEST_CASE("MarkerInterpolation refuses what it cannot use", "[filters][interpola
 TEST_CASE("The three stages chained on real captures: 77 circles, 40 mm rows, small spread",
           "[filters][interpolation][real]") {
   GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
-  const auto dir = gantrycal::test::realDataDir() / "open3dv_eye_to_hand";
-  const Board board = Board::asymmetricCircles(11, 7, 40.0);
+  namespace open3dv = gantrycal::test::open3dv;
   for (const char* name : {"pos0", "pos1", "pos2"}) {
     CAPTURE(name);
-    pcl::PointCloud<pcl::PointXYZ>::Ptr cloud(new pcl::PointCloud<pcl::PointXYZ>);
-    REQUIRE(pcl::io::loadPCDFile<pcl::PointXYZ>((dir / (std::string(name) + ".pcd")).string(), *cloud) == 0);
-    const cv::Mat image = cv::imread((dir / (std::string(name) + ".bmp")).string(), cv::IMREAD_UNCHANGED);
-
-    BoardSegmentation<pcl::PointXYZ> seg;
-    seg.setInputCloud(cloud);
-    seg.setMinBoardSizeMm(160.0);
-    const auto plane = seg.segment();
-    REQUIRE(plane.ok);
-
-    MarkerExtraction<pcl::PointXYZ> ext;
-    ext.setInputCloud(cloud);
-    ext.setInputImage(image);
-    ext.setBoard(board);
-    ext.setBoardRegion(plane.region_polygon);
-    ext.setCaptureName(name);
-    pcl::PointCloud<PointMarker>::Ptr markers(new pcl::PointCloud<PointMarker>);
-    const auto found = ext.extract(*markers);
-    REQUIRE(found.ok);
+    const auto cloud = open3dv::cloud(name);
+    const auto stages = gantrycal::test::segmentThenExtract(cloud, open3dv::image(name), open3dv::board(), name,
+                                                            open3dv::kMinBoardSizeMm);
+    const auto& plane = stages.plane;
+    const auto& found = stages.found;
+    const auto& markers = stages.markers;
     REQUIRE(markers->size() == 77);
 
     for (const auto method : {InterpolationMethod::ray_plane, InterpolationMethod::area_ratio}) {

@@ -2,6 +2,7 @@
 // Helpers shared by the gantrycal tests.
 #include <catch2/catch.hpp>
 
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -12,6 +13,10 @@ inline std::filesystem::path realDataDir() { return GANTRYCAL_REAL_DATA; }
 
 /// Folder of the source tree (for samples/).
 inline std::filesystem::path sourceDir() { return GANTRYCAL_SOURCE_DIR; }
+
+/// Whether the tests print the figures they measure ("FIGURE ..." lines, quoted in
+/// docs/accuracy.md): set GANTRYCAL_PRINT_FIGURES=1.
+inline bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
 
 /// A fresh, empty scratch folder for one test, below the build tree.
 inline std::filesystem::path scratchDir(const std::string& name) {
