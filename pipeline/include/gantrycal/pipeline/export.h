@@ -1,0 +1,89 @@
+#pragma once
+// calibration.yaml (format gantrycal-calibration/1, docs/outputs.md) read back, and written in
+// the notations of the systems it goes into: `gantrycal export` and `gantrycal locate`.
+#include <gantrycal/calib/conventions.h>
+
+#include <Eigen/Core>
+
+#include <filesystem>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gantrycal::pipeline {
+
+/// A calibration.yaml that cannot be used: names the file, the line and the key (exit 2).
+class CalibrationFileError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The optional correction of the sensor's own scale: apply to the sensor's points first,
+/// p = matrix * p_sensor (docs/outputs.md, sensor_correction).
+struct SensorCorrection {
+  Eigen::Matrix3d matrix = Eigen::Matrix3d::Identity();
+  std::optional<double> scale;  ///< set when the correction is uniform (matrix = scale * I)
+  double sigma = 0.0;
+};
+
+/// What calibration.yaml says.
+struct CalibrationFile {
+  std::filesystem::path file;
+  bool eye_to_hand = false;        ///< mounting: eye_to_hand (base_T_sensor) or eye_in_hand (tool_T_sensor)
+  std::string transform = "tool_T_sensor";
+  calib::RigidTransform target_T_sensor;  ///< tool_T_sensor or base_T_sensor, mm
+  std::optional<double> rotation_sigma_deg;          ///< uncertainty.rotation_deg (absent: not estimated)
+  std::optional<Eigen::Vector3d> translation_sigma_mm;  ///< uncertainty.translation_mm
+  std::optional<SensorCorrection> sensor_correction;
+  bool best_effort = false;
+
+  /// "tool" or "base": the frame the transform maps sensor points into.
+  std::string targetFrame() const { return eye_to_hand ? "base" : "tool"; }
+};
+
+/// Reads calibration.yaml strictly (unknown keys refused; rotation, matrix and quaternion must be
+/// a rotation and agree with each other). Throws CalibrationFileError.
+CalibrationFile loadCalibrationFile(const std::filesystem::path& file);
+CalibrationFile parseCalibrationYaml(const std::string& text, const std::filesystem::path& file);
+
+enum class ExportFormat { yaml, tf2, easy_handeye2, urdf, opencv, fanuc, kuka, abb, ur };
+std::string_view toString(ExportFormat format);
+std::optional<ExportFormat> parseExportFormat(std::string_view text);
+/// "yaml, tf2, easy_handeye2, urdf, opencv, fanuc, kuka, abb, ur".
+std::string exportFormatList();
+/// The file name `calibrate --export NAME` writes beside calibration.yaml, e.g. "export-tf2.sh".
+std::string exportFileName(ExportFormat format);
+
+struct ExportOptions {
+  ExportFormat format = ExportFormat::yaml;
+  bool inverse = false;  ///< the opposite direction: sensor_T_tool (sensor_T_base)
+  std::string parent;    ///< frame names; empty: tool / base and sensor, swapped by `inverse`
+  std::string child;
+};
+
+struct ExportResult {
+  std::string text;  ///< the block to paste, ending in a newline
+  /// Said on stderr: what the notation cannot carry (a sensor_correction) and what to do.
+  std::vector<std::string> notes;
+};
+
+/// The transform of `calibration` in the notation of `options.format` (docs/outputs.md states
+/// each convention). Throws std::invalid_argument for a combination that does not exist
+/// (easy_handeye2 with inverse).
+ExportResult exportCalibration(const CalibrationFile& calibration, const ExportOptions& options);
+
+/// A point seen by the sensor, in base: eye_in_hand: base = robot + base_R_tool (R C p + t);
+/// eye_to_hand: base = R C p + t (C: the sensor correction, identity when absent).
+struct LocatedPoint {
+  Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();
+  /// 1 sigma per base axis from the calibration's uncertainty ((E4) of calib/conventions.h);
+  /// empty when calibration.yaml has none. The sensor's own noise on p is not included.
+  std::optional<Eigen::Vector3d> sigma_mm;
+};
+LocatedPoint locatePoint(const CalibrationFile& calibration, const Eigen::Vector3d& sensor_mm,
+                         const Eigen::Vector3d& robot_mm = Eigen::Vector3d::Zero(),
+                         const Eigen::Matrix3d& base_R_tool = Eigen::Matrix3d::Identity());
+
+}  // namespace gantrycal::pipeline

@@ -1,0 +1,361 @@
+// calibration.yaml read back, and written for ROS 2, URDF, OpenCV and robot controllers
+// (docs/outputs.md, "gantrycal export").
+#include <gantrycal/pipeline/export.h>
+#include <gantrycal/calib/angles.h>
+
+#include <gantrycal/pipeline/file_io.h>
+
+#include "yaml_reader.h"
+
+#include <fmt/format.h>
+#include <opencv2/core.hpp>
+#include <opencv2/core/eigen.hpp>
+
+#include <Eigen/Dense>
+
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+namespace gantrycal::pipeline {
+namespace fs = std::filesystem;
+
+namespace {
+
+using calib::kRadPerDeg;
+
+/// How far a 3 x 3 matrix is from a rotation: max |R^T R - I| and |det R - 1|.
+double rotationDefect(const Eigen::Matrix3d& r) {
+  return std::max((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), std::abs(r.determinant() - 1.0));
+}
+
+SensorCorrection readCorrection(const YamlReader& r, const YAML::Node& node) {
+  r.expectKeys(node, "sensor_correction", {"scale", "matrix", "sigma"});
+  SensorCorrection c;
+  if (const YAML::Node scale = node["scale"]) {
+    c.scale = r.number(scale, "sensor_correction.scale");
+    if (!(*c.scale > 0.5 && *c.scale < 2.0)) r.fail(scale, "sensor_correction.scale", "must be a factor near 1");
+    c.matrix = *c.scale * Eigen::Matrix3d::Identity();
+  }
+  if (const YAML::Node matrix = node["matrix"]) {
+    c.matrix = r.matrix3(matrix, "sensor_correction.matrix");
+    if ((c.matrix - c.matrix.transpose()).cwiseAbs().maxCoeff() > 1e-9 ||
+        (c.matrix - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 0.5) {
+      r.fail(matrix, "sensor_correction.matrix", "must be a symmetric stretch near the identity");
+    }
+    if (c.scale && (c.matrix - *c.scale * Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() > 1e-9) {
+      r.fail(matrix, "sensor_correction.matrix", "disagrees with sensor_correction.scale; give one of them");
+    }
+  }
+  if (!node["scale"] && !node["matrix"]) r.fail(node, "sensor_correction", "needs scale or matrix");
+  if (const YAML::Node sigma = node["sigma"]) c.sigma = r.number(sigma, "sensor_correction.sigma");
+  return c;
+}
+
+void readUncertainty(const YamlReader& r, const YAML::Node& node, CalibrationFile& c) {
+  if (node.IsNull()) return;  // not estimated (method paper)
+  r.expectKeys(node, "uncertainty", {"rotation_deg", "translation_mm"});
+  c.rotation_sigma_deg = r.number(r.required(node, "uncertainty", "rotation_deg"), "uncertainty.rotation_deg");
+  c.translation_sigma_mm = r.vector3(r.required(node, "uncertainty", "translation_mm"), "uncertainty.translation_mm", "mm");
+  if (*c.rotation_sigma_deg < 0 || (c.translation_sigma_mm->array() < 0).any()) {
+    r.fail(node, "uncertainty", "1-sigma values cannot be negative");
+  }
+}
+
+/// rotation, translation, matrix and quaternion_xyzw must describe the same transform.
+void readTransform(const YamlReader& r, const YAML::Node& root, CalibrationFile& c) {
+  const YAML::Node rotation = r.required(root, "", "rotation");
+  c.target_T_sensor.rotation = r.matrix3(rotation, "rotation");
+  if (rotationDefect(c.target_T_sensor.rotation) > 1e-6) {
+    r.fail(rotation, "rotation", "is not a rotation matrix (orthonormal, determinant +1)");
+  }
+  c.target_T_sensor.translation_mm = r.vector3(r.required(root, "", "translation"), "translation", "mm");
+  if (const YAML::Node matrix = root["matrix"]) {
+    bool ok = matrix.IsSequence() && matrix.size() == 4;
+    Eigen::Matrix4d m = Eigen::Matrix4d::Zero();
+    for (std::size_t i = 0; ok && i < 4; ++i) {
+      ok = matrix[i].IsSequence() && matrix[i].size() == 4;
+      for (std::size_t j = 0; ok && j < 4; ++j) {
+        m(static_cast<int>(i), static_cast<int>(j)) = r.number(matrix[i][j], fmt::format("matrix[{}][{}]", i, j));
+      }
+    }
+    if (!ok) r.fail(matrix, "matrix", "expected 4 rows of 4 numbers");
+    Eigen::Matrix4d expected = Eigen::Matrix4d::Identity();
+    expected.topLeftCorner<3, 3>() = c.target_T_sensor.rotation;
+    expected.topRightCorner<3, 1>() = c.target_T_sensor.translation_mm;
+    if ((m - expected).cwiseAbs().maxCoeff() > 1e-6) r.fail(matrix, "matrix", "disagrees with rotation and translation");
+  }
+  if (const YAML::Node quaternion = root["quaternion_xyzw"]) {
+    if (!quaternion.IsSequence() || quaternion.size() != 4) r.fail(quaternion, "quaternion_xyzw", "expected [qx, qy, qz, qw]");
+    Eigen::Quaterniond q(r.number(quaternion[3], "quaternion_xyzw[3]"), r.number(quaternion[0], "quaternion_xyzw[0]"),
+                         r.number(quaternion[1], "quaternion_xyzw[1]"), r.number(quaternion[2], "quaternion_xyzw[2]"));
+    if (std::abs(q.norm() - 1.0) > 1e-6 ||
+        (q.normalized().toRotationMatrix() - c.target_T_sensor.rotation).cwiseAbs().maxCoeff() > 1e-6) {
+      r.fail(quaternion, "quaternion_xyzw", "disagrees with rotation (or is not a unit quaternion)");
+    }
+  }
+}
+
+}  // namespace
+
+CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& file) {
+  const auto r = YamlReader::throwing<CalibrationFileError>(file, " (see docs/outputs.md)");
+  const YAML::Node root = r.load(text);
+  if (YamlReader::isEmpty(root)) r.failFile("the file is empty; it should be a calibration.yaml written by gantrycal calibrate");
+  r.expectKeys(root, "", {"format", "mounting", "transform", "units", "rotation", "translation", "matrix",
+                          "quaternion_xyzw", "uncertainty", "sensor_correction", "best_effort", "dataset", "created"});
+  const YAML::Node format = r.required(root, "", "format");
+  if (r.string(format, "format") != "gantrycal-calibration/1") {
+    r.fail(format, "format", "expected 'gantrycal-calibration/1', got '" + format.Scalar() + "'");
+  }
+  CalibrationFile c;
+  c.file = file;
+  const YAML::Node mounting = r.required(root, "", "mounting");
+  const std::string m = r.string(mounting, "mounting");
+  if (m != "eye_in_hand" && m != "eye_to_hand") r.fail(mounting, "mounting", "use eye_in_hand or eye_to_hand");
+  c.eye_to_hand = m == "eye_to_hand";
+  c.transform = c.eye_to_hand ? "base_T_sensor" : "tool_T_sensor";
+  const YAML::Node transform = r.required(root, "", "transform");
+  if (r.string(transform, "transform") != c.transform) {
+    r.fail(transform, "transform", "a " + m + " calibration holds " + c.transform + ", not '" + transform.Scalar() + "'");
+  }
+  if (const YAML::Node units = root["units"]; units && r.string(units, "units") != "mm") {
+    r.fail(units, "units", "only mm is written by gantrycal");
+  }
+  readTransform(r, root, c);
+  if (const YAML::Node u = root["uncertainty"]) readUncertainty(r, u, c);
+  if (const YAML::Node sc = root["sensor_correction"]) c.sensor_correction = readCorrection(r, sc);
+  if (const YAML::Node be = root["best_effort"]) c.best_effort = r.boolean(be, "best_effort");
+  return c;
+}
+
+CalibrationFile loadCalibrationFile(const fs::path& file) {
+  std::string text;
+  try {
+    text = readFile(file);
+  } catch (const std::runtime_error& e) {
+    throw CalibrationFileError(e.what());
+  }
+  return parseCalibrationYaml(text, file);
+}
+
+std::string_view toString(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::yaml: return "yaml";
+    case ExportFormat::tf2: return "tf2";
+    case ExportFormat::easy_handeye2: return "easy_handeye2";
+    case ExportFormat::urdf: return "urdf";
+    case ExportFormat::opencv: return "opencv";
+    case ExportFormat::fanuc: return "fanuc";
+    case ExportFormat::kuka: return "kuka";
+    case ExportFormat::abb: return "abb";
+    case ExportFormat::ur: return "ur";
+  }
+  return "unknown";
+}
+
+namespace {
+constexpr ExportFormat kFormats[] = {ExportFormat::yaml,   ExportFormat::tf2,   ExportFormat::easy_handeye2,
+                                     ExportFormat::urdf,   ExportFormat::opencv, ExportFormat::fanuc,
+                                     ExportFormat::kuka,   ExportFormat::abb,   ExportFormat::ur};
+}  // namespace
+
+std::optional<ExportFormat> parseExportFormat(std::string_view text) {
+  for (const ExportFormat f : kFormats) {
+    if (text == toString(f)) return f;
+  }
+  return std::nullopt;
+}
+
+std::string exportFormatList() {
+  std::string list;
+  for (const ExportFormat f : kFormats) list += (list.empty() ? "" : ", ") + std::string(toString(f));
+  return list;
+}
+
+std::string exportFileName(ExportFormat format) {
+  switch (format) {
+    case ExportFormat::yaml: return "export-yaml.yaml";
+    case ExportFormat::tf2: return "export-tf2.sh";
+    case ExportFormat::easy_handeye2: return "export-easy_handeye2.calib";
+    case ExportFormat::urdf: return "export-urdf.xml";
+    case ExportFormat::opencv: return "export-opencv.yml";
+    case ExportFormat::fanuc:
+    case ExportFormat::kuka:
+    case ExportFormat::abb:
+    case ExportFormat::ur: return "export-" + std::string(toString(format)) + ".txt";
+  }
+  return "export.txt";
+}
+
+namespace {
+
+/// Fixed-point text of `v` with `decimals` digits, never "-0.000".
+std::string fixed(double v, int decimals) {
+  std::string s = fmt::format("{:.{}f}", v, decimals);
+  if (s.find_first_not_of("-0.") == std::string::npos && s[0] == '-') s.erase(0, 1);
+  return s;
+}
+// mm and degrees with 6 decimals, metres and radians with 9, quaternions with 9: at least
+// 0.001 mm and 0.0001 deg everywhere (docs/outputs.md).
+std::string mm(double v) { return fixed(v, 6); }
+std::string metres(double v_mm) { return fixed(v_mm / 1000.0, 9); }
+std::string deg(double v_rad) { return fixed(v_rad / kRadPerDeg, 6); }
+std::string rad(double v) { return fixed(v, 9); }
+std::string unit(double v) { return fixed(v, 9); }
+
+std::string yamlText(const calib::RigidTransform& x, const std::string& name, const std::string& parent,
+                     const std::string& child, const std::optional<SensorCorrection>& correction) {
+  const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
+  const Eigen::Matrix3d& r = x.rotation;
+  std::ostringstream os;
+  os << "# " << name << ": p_" << parent << " = rotation * " << (correction ? "(C * p_" + child + ")" : "p_" + child)
+     << " + translation (mm)\n";
+  os << "rotation: [";
+  for (int i = 0; i < 3; ++i) {
+    os << (i ? ", " : "") << "[" << unit(r(i, 0)) << ", " << unit(r(i, 1)) << ", " << unit(r(i, 2)) << "]";
+  }
+  os << "]\n";
+  os << "translation: [" << mm(x.translation_mm.x()) << ", " << mm(x.translation_mm.y()) << ", "
+     << mm(x.translation_mm.z()) << "]\n";
+  os << "quaternion_xyzw: [" << unit(q.x()) << ", " << unit(q.y()) << ", " << unit(q.z()) << ", " << unit(q.w()) << "]\n";
+  if (correction) {
+    os << "sensor_correction:                 # apply to the sensor's points first: p = C * p_sensor\n";
+    if (correction->scale) os << "  scale: " << fixed(*correction->scale, 9) << "\n";
+    const Eigen::Matrix3d& c = correction->matrix;
+    os << "  matrix: [";
+    for (int i = 0; i < 3; ++i) {
+      os << (i ? ", " : "") << "[" << unit(c(i, 0)) << ", " << unit(c(i, 1)) << ", " << unit(c(i, 2)) << "]";
+    }
+    os << "]\n  sigma: " << fixed(correction->sigma, 9) << "\n";
+  }
+  return os.str();
+}
+
+std::string easyHandeyeText(const calib::RigidTransform& x, bool eye_to_hand, const std::string& parent,
+                            const std::string& child) {
+  // easy_handeye2's .calib file (its tests/data/*.calib): the transform from the robot frame
+  // (effector for eye_in_hand, base for eye_on_base) to the tracking (sensor) base frame.
+  const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
+  std::ostringstream os;
+  os << "parameters:\n"
+     << "  name: gantrycal\n"
+     << "  calibration_type: " << (eye_to_hand ? "eye_on_base" : "eye_in_hand") << "\n"
+     << "  robot_base_frame: " << (eye_to_hand ? parent : std::string("base")) << "\n"
+     << "  robot_effector_frame: " << (eye_to_hand ? std::string("tool") : parent) << "\n"
+     << "  tracking_base_frame: " << child << "\n"
+     << "  tracking_marker_frame: board\n"
+     << "  freehand_robot_movement: true\n"
+     << "  move_group_namespace: /\n"
+     << "  move_group: manipulator\n"
+     << "transform:\n"
+     << "  translation:\n"
+     << "    x: " << metres(x.translation_mm.x()) << "\n"
+     << "    y: " << metres(x.translation_mm.y()) << "\n"
+     << "    z: " << metres(x.translation_mm.z()) << "\n"
+     << "  rotation:\n"
+     << "    x: " << unit(q.x()) << "\n"
+     << "    y: " << unit(q.y()) << "\n"
+     << "    z: " << unit(q.z()) << "\n"
+     << "    w: " << unit(q.w()) << "\n";
+  return os.str();
+}
+
+std::string openCvText(const calib::RigidTransform& x, const std::string& name) {
+  Eigen::Matrix4d m = Eigen::Matrix4d::Identity();
+  m.topLeftCorner<3, 3>() = x.rotation;
+  m.topRightCorner<3, 1>() = x.translation_mm;
+  cv::Mat mat;
+  cv::eigen2cv(m, mat);
+  cv::FileStorage fs(".yml", cv::FileStorage::WRITE | cv::FileStorage::MEMORY | cv::FileStorage::FORMAT_YAML);
+  fs << name << mat;
+  return fs.releaseAndGetString();
+}
+
+/// A FileStorage key: letters, digits, '_' and '-', not starting with a digit.
+std::string storageKey(std::string name) {
+  for (char& ch : name) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-') ch = '_';
+  }
+  if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) name.insert(0, "T_");
+  return name;
+}
+
+}  // namespace
+
+ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& options) {
+  if (options.inverse && options.format == ExportFormat::easy_handeye2) {
+    throw std::invalid_argument("easy_handeye2 stores the transform from the robot frame to the sensor; "
+                                "--inverse does not apply to it");
+  }
+  const calib::RigidTransform x = options.inverse ? c.target_T_sensor.inverse() : c.target_T_sensor;
+  const std::string target = c.targetFrame();
+  const std::string parent = !options.parent.empty() ? options.parent : options.inverse ? "sensor" : target;
+  const std::string child = !options.child.empty() ? options.child : options.inverse ? target : "sensor";
+  const std::string name = parent + "_T_" + child;
+  ExportResult out;
+  // Only calibration.yaml's own notation carries the sensor's scale correction, and only forwards.
+  const bool carries_correction = options.format == ExportFormat::yaml && !options.inverse;
+  if (c.sensor_correction && !carries_correction) {
+    out.notes.push_back("this calibration corrects the sensor's scale (sensor_correction in " + c.file.string() +
+                        "); " + std::string(toString(options.format)) +
+                        " holds only the rigid part: correct the sensor's points first (p = C * p_sensor) or "
+                        "have the sensor recalibrated");
+  }
+  const Eigen::Vector3d& t = x.translation_mm;
+  const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
+  const Eigen::Vector3d rpy = calib::rpyFromRotation(x.rotation);
+  switch (options.format) {
+    case ExportFormat::yaml:
+      out.text = yamlText(x, name, parent, child, carries_correction ? c.sensor_correction : std::nullopt);
+      break;
+    case ExportFormat::tf2:
+      out.text = "ros2 run tf2_ros static_transform_publisher --x " + metres(t.x()) + " --y " + metres(t.y()) +
+                 " --z " + metres(t.z()) + " --qx " + unit(q.x()) + " --qy " + unit(q.y()) + " --qz " +
+                 unit(q.z()) + " --qw " + unit(q.w()) + " --frame-id " + parent + " --child-frame-id " + child + "\n";
+      break;
+    case ExportFormat::easy_handeye2: out.text = easyHandeyeText(x, c.eye_to_hand, parent, child); break;
+    case ExportFormat::urdf:
+      out.text = "<origin xyz=\"" + metres(t.x()) + " " + metres(t.y()) + " " + metres(t.z()) + "\" rpy=\"" +
+                 rad(rpy.x()) + " " + rad(rpy.y()) + " " + rad(rpy.z()) + "\"/>\n";
+      break;
+    case ExportFormat::opencv: out.text = openCvText(x, storageKey(name)); break;
+    case ExportFormat::fanuc:
+      out.text = "X " + mm(t.x()) + " Y " + mm(t.y()) + " Z " + mm(t.z()) + " W " + deg(rpy.x()) + " P " +
+                 deg(rpy.y()) + " R " + deg(rpy.z()) + "\n";
+      break;
+    case ExportFormat::kuka:
+      out.text = "{X " + mm(t.x()) + ", Y " + mm(t.y()) + ", Z " + mm(t.z()) + ", A " + deg(rpy.z()) + ", B " +
+                 deg(rpy.y()) + ", C " + deg(rpy.x()) + "}\n";
+      break;
+    case ExportFormat::abb:
+      out.text = "[[" + mm(t.x()) + "," + mm(t.y()) + "," + mm(t.z()) + "],[" + unit(q.w()) + "," + unit(q.x()) +
+                 "," + unit(q.y()) + "," + unit(q.z()) + "]]\n";
+      break;
+    case ExportFormat::ur: {
+      const Eigen::Vector3d rv = calib::rotationVectorFromRotation(x.rotation);
+      out.text = "p[" + metres(t.x()) + ", " + metres(t.y()) + ", " + metres(t.z()) + ", " + rad(rv.x()) + ", " +
+                 rad(rv.y()) + ", " + rad(rv.z()) + "]\n";
+      break;
+    }
+  }
+  return out;
+}
+
+LocatedPoint locatePoint(const CalibrationFile& c, const Eigen::Vector3d& sensor_mm, const Eigen::Vector3d& robot_mm,
+                         const Eigen::Matrix3d& base_R_tool) {
+  const Eigen::Vector3d corrected = c.sensor_correction ? Eigen::Vector3d(c.sensor_correction->matrix * sensor_mm)
+                                                        : sensor_mm;
+  const Eigen::Vector3d in_target = c.target_T_sensor.apply(corrected);
+  const Eigen::Matrix3d base_R_target = c.eye_to_hand ? Eigen::Matrix3d::Identity() : base_R_tool;
+  LocatedPoint out;
+  out.base_mm = (c.eye_to_hand ? Eigen::Vector3d::Zero() : robot_mm) + base_R_target * in_target;
+  if (c.rotation_sigma_deg && c.translation_sigma_mm) {
+    const Eigen::Matrix3d cov_target = calib::pointCovariance(c.target_T_sensor.rotation * corrected,
+                                                              *c.translation_sigma_mm, *c.rotation_sigma_deg * kRadPerDeg);
+    out.sigma_mm = (base_R_target * cov_target * base_R_target.transpose()).diagonal().cwiseSqrt();
+  }
+  return out;
+}
+
+}  // namespace gantrycal::pipeline
