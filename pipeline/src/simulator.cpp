@@ -2,6 +2,7 @@
 // of dataset.yaml, the captures and truth.yaml. Rendering: simulator_render.cpp.
 #include "simulator_scene.h"
 
+#include <gantrycal/filters/charuco_board.h>
 #include <gantrycal/pipeline/simulator.h>
 
 #include <opencv2/aruco/charuco.hpp>
@@ -16,7 +17,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -25,107 +25,7 @@
 
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
-using sim::kPi;
-
-// ---------------------------------------------------------------------------------------------
-// Names of the enums.
-
-std::string_view toString(PrintPolarity polarity) {
-  switch (polarity) {
-    case PrintPolarity::dark_on_light: return "dark_on_light";
-    case PrintPolarity::light_on_dark: return "light_on_dark";
-  }
-  return "?";
-}
-
-std::optional<PrintPolarity> parsePrintPolarity(std::string_view text) {
-  if (text == "dark_on_light" || text == "dark-on-light") return PrintPolarity::dark_on_light;
-  if (text == "light_on_dark" || text == "light-on-dark") return PrintPolarity::light_on_dark;
-  return std::nullopt;
-}
-
-std::string_view toString(PcdEncoding encoding) {
-  switch (encoding) {
-    case PcdEncoding::ascii: return "ascii";
-    case PcdEncoding::binary: return "binary";
-    case PcdEncoding::binary_compressed: return "binary_compressed";
-  }
-  return "?";
-}
-
-std::optional<PcdEncoding> parsePcdEncoding(std::string_view text) {
-  if (text == "ascii") return PcdEncoding::ascii;
-  if (text == "binary") return PcdEncoding::binary;
-  if (text == "binary_compressed") return PcdEncoding::binary_compressed;
-  return std::nullopt;
-}
-
-std::string_view toString(CloudColour colour) {
-  switch (colour) {
-    case CloudColour::rgb: return "rgb";
-    case CloudColour::rgba: return "rgba";
-    case CloudColour::intensity: return "intensity";
-    case CloudColour::image: return "image";
-  }
-  return "?";
-}
-
-std::optional<CloudColour> parseCloudColour(std::string_view text) {
-  if (text == "rgb") return CloudColour::rgb;
-  if (text == "rgba") return CloudColour::rgba;
-  if (text == "intensity") return CloudColour::intensity;
-  if (text == "image") return CloudColour::image;
-  return std::nullopt;
-}
-
-// ---------------------------------------------------------------------------------------------
-// Presets.
-
-std::vector<std::string> simulatorPresetNames() { return {"good", "paper", "demo", "ideal"}; }
-
-SimulatorOptions simulatorPreset(std::string_view name) {
-  SimulatorOptions o;  // "good": the in-class defaults
-  if (name == "good") return o;
-  if (name == "paper" || name == "demo") {
-    o.depth_noise_mm = 0.10;
-    o.dark_depth_noise_factor = 2.5;
-    o.dropout_fraction = 0.005;
-    o.dark_dropout_fraction = 0.01;
-    o.holes_per_capture = 2;
-    o.hole_radius_px = 10.0;
-    o.flying_pixel_fraction = 0.6;
-    o.clutter_count = 0;  // the paper's table is clear; "good" (and --clutter) put objects on it
-    o.image_noise_dn = 2.0;
-    o.blur_sigma_px = 1.0;
-    o.vignetting = 0.3;
-    o.robot_noise_mm = 0.02;
-    o.contact_noise_mm = 0.05;
-    if (name == "demo") {
-      o.width_px = 640;
-      o.height_px = 512;
-      o.hole_radius_px = 6.0;
-      o.blur_sigma_px = 0.7;
-      o.seed = 20240611;
-    }
-    return o;
-  }
-  if (name == "ideal") {
-    o.depth_noise_mm = 0.0;
-    o.dark_depth_noise_factor = 1.0;
-    o.dropout_fraction = 0.0;
-    o.flying_pixel_fraction = 0.0;
-    o.clutter_count = 0;
-    o.image_noise_dn = 0.0;
-    o.blur_sigma_px = 0.0;
-    o.vignetting = 0.0;
-    o.robot_noise_mm = 0.0;
-    o.contact_noise_mm = 0.0;
-    return o;
-  }
-  std::string names;
-  for (const auto& n : simulatorPresetNames()) names += (names.empty() ? "" : ", ") + n;
-  throw std::invalid_argument("unknown simulator preset '" + std::string(name) + "'; use one of: " + names);
-}
+using calib::kPi;
 
 namespace {
 
@@ -141,206 +41,25 @@ std::string fmtVector(const Eigen::Vector3d& v) {
   return "[" + fmtNumber(v.x()) + ", " + fmtNumber(v.y()) + ", " + fmtNumber(v.z()) + "]";
 }
 
+/// Degrees to radians as d * pi / 180 (not d * (pi / 180): the same bits as the datasets made so far).
+double deg(double d) { return d * kPi / 180.0; }
+
 Eigen::Matrix3d rotX(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitX()).toRotationMatrix(); }
 Eigen::Matrix3d rotY(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitY()).toRotationMatrix(); }
 Eigen::Matrix3d rotZ(double a) { return Eigen::AngleAxisd(a, Eigen::Vector3d::UnitZ()).toRotationMatrix(); }
-double deg(double d) { return d * kPi / 180.0; }
 
-const std::map<std::string, int>& dictionaryNames() {
-  static const std::map<std::string, int> names{
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},       {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},     {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},       {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},     {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},       {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},     {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},       {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},     {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
-      {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},
-      {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
-      {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10},
-      {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11}};
-  return names;
-}
-
-/// The dataset's board for these options.
-Board boardOf(const SimulatorOptions& o) {
-  Board b;
-  b.pattern = o.pattern;
-  if (o.pattern == Pattern::charuco) {
-    b.squares_x = o.squares_x;
-    b.squares_y = o.squares_y;
-    b.square_mm = o.square_mm;
-    b.marker_mm = o.marker_mm;
-    b.dictionary = o.dictionary;
-    b.rows = o.squares_y - 1;
-    b.cols = o.squares_x - 1;
-    b.spacing_mm = o.square_mm;
-  } else {
-    b.rows = o.rows;
-    b.cols = o.cols;
-    b.spacing_mm = o.spacing_mm;
-  }
-  return b;
-}
-
-double circleDiameter(const SimulatorOptions& o) {
-  if (o.circle_diameter_mm > 0.0) return o.circle_diameter_mm;
-  return o.pattern == Pattern::asymmetric_circles ? 0.35 * o.spacing_mm : 0.5 * o.spacing_mm;
-}
-
-void checkMarker(const Board& board, const MarkerRef& m, const std::string& what) {
-  if (board.pattern == Pattern::charuco) {
-    if (!m.isId() || m.id >= board.markerCount()) {
-      bad(what + " " + m.toString() + ": a ChArUco board of " + std::to_string(board.squares_x) + " x " +
-          std::to_string(board.squares_y) + " squares has corner ids 0 to " + std::to_string(board.markerCount() - 1));
-    }
-  } else {
-    if (m.isId() || m.row < 0 || m.row >= board.rows || m.col < 0 || m.col >= board.cols) {
-      bad(what + " " + m.toString() + " is outside the " + std::to_string(board.rows) + " x " +
-          std::to_string(board.cols) + " grid; give [row, col] with row 0 to " + std::to_string(board.rows - 1) +
-          " and col 0 to " + std::to_string(board.cols - 1));
-    }
-  }
-}
-
-/// The option values on their own (the scene's geometry is checked by buildGeometry()).
+/// The option values on their own (the scene's geometry is checked by buildGeometry()): the
+/// parameter table's checks, and whether the ChArUco dictionary has markers enough.
 void checkValues(const SimulatorOptions& o) {
-  auto require = [](bool ok, const std::string& what) {
-    if (!ok) bad(what);
-  };
-  require(o.width_px >= 32 && o.width_px <= 8192 && o.height_px >= 32 && o.height_px <= 8192,
-          "image size " + std::to_string(o.width_px) + " x " + std::to_string(o.height_px) +
-              " px: width and height must be 32 to 8192 (--width, --height)");
-  for (const auto& [name, value] : {std::pair{"fx", o.fx_px}, std::pair{"fy", o.fy_px}}) {
-    require(!value || (*value > 0.0 && std::isfinite(*value)),
-            std::string("focal length ") + name + " must be a positive number of pixels (--" + name + ")");
-  }
-  require(!o.cx_px || (*o.cx_px >= 0 && *o.cx_px <= o.width_px - 1),
-          "principal point cx must lie inside the image, 0 to width - 1 (--cx)");
-  require(!o.cy_px || (*o.cy_px >= 0 && *o.cy_px <= o.height_px - 1),
-          "principal point cy must lie inside the image, 0 to height - 1 (--cy)");
-  require(std::abs(o.k1) < 2.0 && std::abs(o.k2) < 2.0, "radial distortion |k1|, |k2| must be below 2 (--k1, --k2)");
-  require(o.sensor_tilt_deg.cwiseAbs().maxCoeff() <= 20.0,
-          "sensor tilt " + fmtVector(o.sensor_tilt_deg) +
-              " deg: each angle must be within +-20 deg of looking straight down (--tilt)");
-  require(o.tool_t_sensor_mm.allFinite() && o.tool_t_sensor_mm.norm() < 1000.0,
-          "tool_t_sensor " + fmtVector(o.tool_t_sensor_mm) + " mm: must be finite and within 1 m (--sensor-offset)");
-
-  if (o.pattern == Pattern::charuco) {
-    require(o.squares_x >= 3 && o.squares_y >= 3 && o.squares_x <= 100 && o.squares_y <= 100,
-            "a ChArUco board needs 3 to 100 squares each way (--squares-x, --squares-y)");
-    require(o.square_mm > 0.0, "ChArUco square size must be positive (--square)");
-    require(o.marker_mm > 0.0 && o.marker_mm < o.square_mm,
-            "ChArUco marker size must be positive and smaller than the square (--marker < --square)");
-    const auto& names = dictionaryNames();
-    const auto it = names.find(o.dictionary);
-    if (it == names.end()) {
-      std::string list;
-      for (const auto& kv : names) list += (list.empty() ? "" : ", ") + kv.first;
-      bad("unknown ArUco dictionary '" + o.dictionary + "' (--dictionary); use one of: " + list);
-    }
-    const auto dict = cv::aruco::getPredefinedDictionary(it->second);
-    const int needed = o.squares_x * o.squares_y / 2;
-    require(dict->bytesList.rows >= needed, "dictionary " + o.dictionary + " has " +
-                                                std::to_string(dict->bytesList.rows) + " markers; a board of " +
-                                                std::to_string(o.squares_x) + " x " + std::to_string(o.squares_y) +
-                                                " squares needs " + std::to_string(needed) +
-                                                ": choose a larger dictionary or fewer squares");
-    require(o.charuco_texels_per_mm >= 2.0 && o.charuco_texels_per_mm <= 50.0,
-            "ChArUco texture resolution must be 2 to 50 texels per mm");
-  } else {
-    require(o.rows >= 2 && o.cols >= 2 && o.rows <= 200 && o.cols <= 200,
-            "board of " + std::to_string(o.rows) + " x " + std::to_string(o.cols) +
-                " markers: rows and cols must be 2 to 200 (--rows, --cols)");
-    require(o.spacing_mm > 0.0 && std::isfinite(o.spacing_mm), "marker spacing must be positive (--spacing)");
-    if (o.pattern == Pattern::circles || o.pattern == Pattern::asymmetric_circles) {
-      const double limit = o.pattern == Pattern::circles ? 0.9 * o.spacing_mm : 0.9 * o.spacing_mm / std::sqrt(2.0);
-      require(o.circle_diameter_mm >= 0.0 && circleDiameter(o) < limit,
-              "circle diameter " + fmtNumber(circleDiameter(o)) + " mm: circles would touch their neighbours; "
-              "use below " + fmtNumber(limit) + " mm (--circle-diameter)");
-    }
-  }
-  require(o.dark_reflectance >= 0.0 && o.dark_reflectance < o.light_reflectance && o.light_reflectance <= 1.0,
-          "reflectances must satisfy 0 <= dark < light <= 1 (--dark-reflectance, --light-reflectance)");
-  require(o.table_reflectance >= 0.0 && o.table_reflectance <= 1.0, "table reflectance must be 0 to 1");
-  require(o.board_thickness_mm > 0.0 && o.board_thickness_mm <= 100.0,
-          "board thickness must be above 0 and at most 100 mm (--board-thickness)");
-  require(o.board_margin_mm >= 0.0, "board margin must be >= 0 mm (--board-margin)");
-  require(std::abs(o.board_rotation_deg) <= 30.0,
-          "board rotation " + fmtNumber(o.board_rotation_deg) +
-              " deg: must be within +-30 deg so that the grid's rows run along image +u (--board-rotation)");
-  require(o.clutter_count >= 0 && o.clutter_count <= 20, "clutter count must be 0 to 20 (--clutter)");
-  require(o.supersample >= 1 && o.supersample <= 8, "supersampling must be 1 to 8 rays per axis (--supersample)");
-  require(o.blur_sigma_px >= 0.0 && o.blur_sigma_px <= 20.0, "blur sigma must be 0 to 20 px (--blur)");
-  require(o.vignetting >= 0.0 && o.vignetting <= 0.9, "vignetting must be 0 to 0.9 (--vignetting)");
-  require(o.image_noise_dn >= 0.0, "image noise must be >= 0 grey levels (--image-noise)");
-  require(o.brightness_dn > 0.0 && o.brightness_dn <= 255.0,
-          "brightness must be above 0 and at most 255 (--brightness)");
-  require(o.image_bits == 8 || o.image_bits == 16, "image bits must be 8 or 16 (--image-bits)");
-  require(o.depth_noise_mm >= 0.0 && o.depth_noise_mm <= 50.0, "depth noise must be 0 to 50 mm (--depth-noise)");
-  require(o.dark_depth_noise_factor >= 0.0, "dark depth noise factor must be >= 0 (--dark-depth-noise-factor)");
-  require(o.dropout_fraction >= 0.0 && o.dropout_fraction <= 1.0, "dropout fraction must be 0 to 1 (--dropouts)");
-  require(o.dark_dropout_fraction >= 0.0 && o.dark_dropout_fraction <= 1.0,
-          "dark dropout fraction must be 0 to 1 (--dark-dropouts)");
-  require(o.holes_per_capture >= 0 && o.holes_per_capture <= 1000, "holes per capture must be 0 to 1000 (--holes)");
-  require(o.holes_on_markers_per_capture >= 0, "holes on markers must be >= 0 (--holes-on-markers)");
-  require(o.hole_radius_px > 0.0, "hole radius must be positive (--hole-radius)");
-  require(o.flying_pixel_fraction >= 0.0 && o.flying_pixel_fraction <= 1.0,
-          "flying pixel fraction must be 0 to 1 (--flying-pixels)");
-  require(o.flying_pixel_min_step_mm > 0.0, "flying pixel depth step must be positive (--flying-step)");
-  require(o.robot_origin_mm.allFinite(), "robot origin must be finite (--robot-origin)");
-  require(o.moves_mm.size() >= 2,
-          "a dataset needs >= 3 captures: give >= 2 moves (--move X,Y,Z, e.g. --move 60,0,0 --move 0,60,0)");
-  for (std::size_t i = 0; i < o.moves_mm.size(); ++i) {
-    require(o.moves_mm[i].allFinite() && o.moves_mm[i].norm() > 1e-6,
-            "move " + std::to_string(i + 1) + " " + fmtVector(o.moves_mm[i]) +
-                " is not a translation: give a non-zero move");
-    for (std::size_t j = 0; j < i; ++j) {
-      require((o.moves_mm[i] - o.moves_mm[j]).norm() > 1e-6,
-              "moves " + std::to_string(j + 1) + " and " + std::to_string(i + 1) + " are the same " +
-                  fmtVector(o.moves_mm[i]) + ": give each capture its own position");
-    }
-  }
-  require(o.robot_noise_mm >= 0.0, "robot noise must be >= 0 mm (--robot-noise)");
-  require(o.contact_noise_mm >= 0.0, "contact noise must be >= 0 mm (--contact-noise)");
-  require(o.gantry_scale_error_ppm.cwiseAbs().maxCoeff() <= 1e4,
-          "gantry scale errors must be within +-10000 ppm (--gantry-scale-ppm)");
-  require(o.gantry_nonorthogonality_deg.cwiseAbs().maxCoeff() <= 5.0,
-          "gantry non-orthogonality must be within +-5 deg per axis pair (--gantry-nonortho-deg)");
-  require(o.cloud_units == CloudUnits::mm || o.cloud_units == CloudUnits::m,
-          "cloud units must be mm or m (--cloud-units)");
-  require(!o.view_margin_px || *o.view_margin_px >= 0.0, "view margin must be >= 0 px (--view-margin)");
-
-  const Board board = boardOf(o);
-  const int n_markers = board.markerCount();
-  std::set<int> touched;
-  for (const auto& m : o.contact_markers) {
-    checkMarker(board, m, "contact marker");
-    if (!touched.insert(m.index(board)).second) bad("contact marker " + m.toString() + " is listed twice");
-  }
-  for (const auto& m : o.check_markers) {
-    checkMarker(board, m, "check marker");
-    if (!touched.insert(m.index(board)).second) {
-      bad("marker " + m.toString() + " is listed twice among contacts and checks; a check is never a contact");
-    }
-  }
-  const int n_contacts = o.contact_markers.empty() ? o.contact_count : static_cast<int>(o.contact_markers.size());
-  const int n_checks = o.check_markers.empty() ? o.check_count : static_cast<int>(o.check_markers.size());
-  require(n_contacts >= 1, "a dataset needs >= 1 contact (--contacts N or --contact MARKER)");
-  require(o.contact_count >= 0 && o.check_count >= 0, "contact and check counts must be >= 0");
-  require(n_contacts + n_checks <= n_markers,
-          std::to_string(n_contacts) + " contacts and " + std::to_string(n_checks) + " checks: the board has only " +
-              std::to_string(n_markers) + " markers; touch fewer (--contacts, --checks)");
-  for (const auto& off : o.contact_offsets) {
-    require(off.offset_mm.allFinite(), "contact offset must be finite");
-    if (off.contact_number != 0) {
-      require(off.contact_number >= 1 && off.contact_number <= n_contacts,
-              "contact offset #" + std::to_string(off.contact_number) + ": there are contacts #1 to #" +
-                  std::to_string(n_contacts));
-    } else {
-      checkMarker(board, off.marker, "contact offset on marker");
+  checkSimulatorParameters(o);
+  const calib::Board board = simulatedBoard(o);
+  if (board.pattern == calib::Pattern::charuco) {
+    const auto dict = filters::arucoDictionary(board);
+    const int needed = board.squares_x * board.squares_y / 2;
+    if (dict->bytesList.rows < needed) {
+      bad("dictionary " + board.dictionary + " has " + std::to_string(dict->bytesList.rows) +
+          " markers; a board of " + std::to_string(board.squares_x) + " x " + std::to_string(board.squares_y) +
+          " squares needs " + std::to_string(needed) + ": choose a larger dictionary or fewer squares");
     }
   }
 }
@@ -423,35 +142,37 @@ void checkDistortion(const SensorIntrinsics& in) {
 
 sim::PrintedPattern printOf(const SimulatorOptions& o) {
   sim::PrintedPattern p;
-  p.pattern = o.pattern;
-  p.inverted = o.print == PrintPolarity::light_on_dark;
+  p.board = simulatedBoard(o);
+  p.inverted = o.print == calib::Polarity::light_on_dark;
   p.dark = o.dark_reflectance;
   p.light = o.light_reflectance;
-  if (o.pattern == Pattern::charuco) {
-    p.rows = o.squares_y - 1;
-    p.cols = o.squares_x - 1;
-    p.spacing = o.square_mm;
-    const auto dict = cv::aruco::getPredefinedDictionary(dictionaryNames().at(o.dictionary));
-    const auto board = cv::aruco::CharucoBoard::create(o.squares_x, o.squares_y, static_cast<float>(o.square_mm),
-                                                       static_cast<float>(o.marker_mm), dict);
+  if (p.board.pattern == calib::Pattern::charuco) {
+    const calib::Board& b = p.board;
+    const auto board = filters::makeCharucoBoard(b);
     // OpenCV 4.6 lays ChArUco object points with y growing down the drawn image (a marker's
     // corner 0, its top-left in the image, has the smallest y); the texture relies on it.
     const auto& first = board->objPoints.at(0);
     if (!(first[0].y < first[3].y)) {
       throw std::logic_error("this OpenCV lays ChArUco object points with y up; the simulator expects y down");
     }
-    const int px_per_square = std::max(8, static_cast<int>(std::lround(o.square_mm * o.charuco_texels_per_mm)));
-    board->draw(cv::Size(o.squares_x * px_per_square, o.squares_y * px_per_square), p.charuco_texture, 0, 1);
-    p.texels_per_mm = px_per_square / o.square_mm;
-    for (const auto& c : board->chessboardCorners) p.charuco_corners.emplace_back(c.x, c.y);
+    // The markers' positions are calib::Board's; they must be OpenCV's chessboard corners.
+    for (std::size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+      const auto& c = board->chessboardCorners[i];
+      if ((b.position(static_cast<int>(i)) - Eigen::Vector2d(c.x, c.y)).norm() > 1e-4 * b.square_mm) {
+        throw std::logic_error("simulator: calib::Board's ChArUco corner positions differ from OpenCV's");
+      }
+    }
+    const int px_per_square = std::max(8, static_cast<int>(std::lround(b.square_mm * o.charuco_texels_per_mm)));
+    board->draw(cv::Size(b.squares_x * px_per_square, b.squares_y * px_per_square), p.charuco_texture, 0, 1);
+    p.texels_per_mm = px_per_square / b.square_mm;
   } else {
-    p.rows = o.rows;
-    p.cols = o.cols;
-    p.spacing = o.spacing_mm;
-    p.circle_radius = 0.5 * circleDiameter(o);
+    p.circle_radius = 0.5 * circleDiameterMm(o);
   }
   return p;
 }
+
+void projectMarkers(const SimulatorOptions& o, Geometry& g);
+void checkMarkerOrder(const Geometry& g);
 
 /// Builds the geometry and checks it: the sensor looks down from above the board, every marker
 /// projects inside every image, the grid runs along +u / +v in the first image.
@@ -460,7 +181,7 @@ Geometry buildGeometry(const SimulatorOptions& o) {
   Geometry g;
   g.intrinsics = intrinsicsOf(o);
   checkDistortion(g.intrinsics);
-  g.board = boardOf(o);
+  g.board = simulatedBoard(o);
   // Looking straight down: sensor x = base +X (image +u), y = base -Y (image +v), z = base -Z.
   const Eigen::Matrix3d straight_down = Eigen::Vector3d(1.0, -1.0, -1.0).asDiagonal();
   g.tool_R_sensor = straight_down * rotX(deg(o.sensor_tilt_deg.x())) * rotY(deg(o.sensor_tilt_deg.y())) *
@@ -515,7 +236,14 @@ Geometry buildGeometry(const SimulatorOptions& o) {
   const Eigen::Vector2d box_centre(0.5 * (s.board_box[0] + s.board_box[2]), 0.5 * (s.board_box[1] + s.board_box[3]));
   s.board_origin = Eigen::Vector3d(centre.x(), centre.y(), s.top_z) - box_centre.x() * s.ex - box_centre.y() * s.ey;
 
-  // Markers in base, in each sensor frame, in each image.
+  projectMarkers(o, g);
+  checkMarkerOrder(g);
+  return g;
+}
+
+/// Every marker in base, in each sensor frame and in each image; each must be in view.
+void projectMarkers(const SimulatorOptions& o, Geometry& g) {
+  const sim::Scene& s = g.scene;
   const int n_markers = s.print.markerCount();
   for (int i = 0; i < n_markers; ++i) g.markers_base.push_back(s.boardToBase(s.print.markerXY(i)));
   const double margin = o.view_margin_px.value_or(0.008 * o.width_px);
@@ -532,7 +260,7 @@ Geometry buildGeometry(const SimulatorOptions& o) {
       in_image.push_back(uv);
       const bool inside = p.z() > 0.0 && uv.x() >= margin && uv.y() >= margin &&
                           uv.x() <= o.width_px - 1 - margin && uv.y() <= o.height_px - 1 - margin;
-      if (!inside) outside.push_back(MarkerRef::fromIndex(g.board, i).toString());
+      if (!inside) outside.push_back(g.board.marker(i).toString());
     }
     if (!outside.empty()) {
       std::string list;
@@ -546,11 +274,13 @@ Geometry buildGeometry(const SimulatorOptions& o) {
     g.markers_sensor.push_back(std::move(in_sensor));
     g.markers_uv.push_back(std::move(in_image));
   }
+}
 
-  // The spec's marker order: in the first image, columns grow along +u and rows along +v.
+/// The spec's marker order: in the first image, columns grow along +u and rows along +v.
+void checkMarkerOrder(const Geometry& g) {
   const auto& uv0 = g.markers_uv.front();
-  const int rows = s.print.rows;
-  const int cols = s.print.cols;
+  const int rows = g.board.rows;
+  const int cols = g.board.cols;
   for (int r = 0; r < rows; ++r) {
     for (int c = 0; c < cols; ++c) {
       const Eigen::Vector2d here = uv0[static_cast<std::size_t>(r * cols + c)];
@@ -560,13 +290,12 @@ Geometry buildGeometry(const SimulatorOptions& o) {
       }
       if (r + 1 < rows) {
         const Eigen::Vector2d step = uv0[static_cast<std::size_t>((r + 1) * cols + c)] - here;
-        if (!(step.y() > 0.0 && (o.pattern == Pattern::asymmetric_circles || step.y() > std::abs(step.x())))) {
+        if (!(step.y() > 0.0 && (g.board.pattern == calib::Pattern::asymmetric_circles || step.y() > std::abs(step.x())))) {
           throw std::logic_error("simulator: grid rows do not run along +v");
         }
       }
     }
   }
-  return g;
 }
 
 /// Warnings for captures in which the board's outline leaves the image (its markers are all in
@@ -666,8 +395,8 @@ void placeClutter(const SimulatorOptions& o, Geometry& g, std::vector<std::strin
 /// Contacts spread over the board: its four corners first (bottom-left first, as in the paper),
 /// then farthest-point sampling.
 std::vector<int> chooseContacts(const Geometry& g, int count) {
-  const int rows = g.scene.print.rows;
-  const int cols = g.scene.print.cols;
+  const int rows = g.board.rows;
+  const int cols = g.board.cols;
   std::vector<int> chosen;
   for (const int i : {(rows - 1) * cols, cols - 1, 0, rows * cols - 1}) {
     if (static_cast<int>(chosen.size()) < count && std::find(chosen.begin(), chosen.end(), i) == chosen.end()) {
@@ -701,7 +430,7 @@ std::pair<std::vector<int>, std::vector<int>> resolveTouches(const SimulatorOpti
   if (o.contact_markers.empty()) {
     contacts = chooseContacts(g, o.contact_count);
   } else {
-    for (const auto& m : o.contact_markers) contacts.push_back(m.index(g.board));
+    for (const auto& m : o.contact_markers) contacts.push_back(g.board.index(m));
   }
   std::vector<int> checks;
   if (o.check_markers.empty()) {
@@ -719,7 +448,7 @@ std::pair<std::vector<int>, std::vector<int>> resolveTouches(const SimulatorOpti
     std::sort(checks.begin(), checks.end());
   } else {
     for (const auto& m : o.check_markers) {
-      const int i = m.index(g.board);
+      const int i = g.board.index(m);
       if (std::find(contacts.begin(), contacts.end(), i) != contacts.end()) {
         bad("marker " + m.toString() + " is both a contact and a check; a check is never a contact");
       }
@@ -727,9 +456,9 @@ std::pair<std::vector<int>, std::vector<int>> resolveTouches(const SimulatorOpti
     }
   }
   for (const auto& off : o.contact_offsets) {
-    if (off.contact_number == 0 && std::find(contacts.begin(), contacts.end(), off.marker.index(g.board)) ==
+    if (off.contact_number == 0 && std::find(contacts.begin(), contacts.end(), g.board.index(off.marker)) ==
                                        contacts.end() &&
-        std::find(checks.begin(), checks.end(), off.marker.index(g.board)) == checks.end()) {
+        std::find(checks.begin(), checks.end(), g.board.index(off.marker)) == checks.end()) {
       bad("contact offset on marker " + off.marker.toString() +
           ": that marker is not touched; add it with --contact or --check, or use #N for the N-th contact");
     }
@@ -841,6 +570,102 @@ void validateSimulatorOptions(const SimulatorOptions& options) {
   (void)resolveTouches(options, g);
 }
 
+namespace {
+
+/// What the truth records before any capture is rendered: the options, the geometry, the
+/// clutter and the touches (contact noise and injected offsets drawn here).
+void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vector<int>& contacts,
+                   const std::vector<int>& checks, Truth& truth) {
+  truth.options = o;
+  truth.tool_R_sensor = g.tool_R_sensor;
+  truth.tool_t_sensor_mm = g.tool_t_sensor;
+  truth.gantry_matrix = g.gantry;
+  truth.intrinsics = g.intrinsics;
+  truth.board = g.board;
+  truth.board_top_z_mm = g.scene.top_z;
+  truth.circle_diameter_mm = g.board.isCircles() ? circleDiameterMm(o) : 0.0;
+  for (std::size_t i = 0; i < g.markers_base.size(); ++i) {
+    truth.markers_base_mm.emplace_back(g.board.marker(static_cast<int>(i)), g.markers_base[i]);
+  }
+  for (const auto& c : g.scene.clutter) {
+    TruthClutter t;
+    t.shape = c.cylinder ? "cylinder" : "box";
+    t.center_mm = c.center;
+    t.size_mm = 2.0 * c.half;
+    t.height_mm = c.height;
+    t.rotation_deg = c.rotation_rad * 180.0 / kPi;
+    truth.clutter.push_back(t);
+  }
+
+  sim::Rng contact_rng(sim::streamSeed(o.seed, sim::kStreamContactNoise));
+  const Eigen::Matrix3d gantry_inverse = g.gantry.inverse();
+  auto touch = [&](int index, int contact_number) {
+    TruthTouch t;
+    t.marker = g.board.marker(index);
+    t.base_true_mm = g.markers_base[static_cast<std::size_t>(index)];
+    for (int a = 0; a < 3; ++a) t.noise_mm[a] = o.contact_noise_mm * contact_rng.normal();
+    for (const auto& off : o.contact_offsets) {
+      const bool hit = off.contact_number != 0 ? off.contact_number == contact_number
+                                               : g.board.index(off.marker) == index;
+      if (hit) t.offset_mm += off.offset_mm;
+    }
+    // The robot reports its own axes' coordinates of where the TCP physically is.
+    t.base_reported_mm = gantry_inverse * (t.base_true_mm + t.noise_mm) + t.offset_mm;
+    return t;
+  };
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    truth.contacts.push_back(touch(contacts[i], static_cast<int>(i) + 1));
+  }
+  for (const int i : checks) truth.checks.push_back(touch(i, 0));
+}
+
+/// Renders capture k, writes its cloud (and image), and returns its spec and its truth.
+std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, const Geometry& g, std::size_t k,
+                                                   const fs::path& dir) {
+  TruthCapture tc;
+  tc.id = g.ids[k];
+  tc.robot_reported_mm = g.robot_reported[k];
+  tc.robot_true_mm = g.robot_true[k];
+  tc.holes = chooseHoles(o, g, k);
+  const sim::SensorView view{g.intrinsics, g.tool_R_sensor, g.sensorOrigin(k)};
+  const sim::RenderedCapture r = sim::renderCapture(g.scene, o.render, view, o.seed, static_cast<int>(k), tc.holes);
+  for (std::size_t i = 0; i < g.markers_base.size(); ++i) {
+    TruthMarkerView m;
+    m.marker = g.board.marker(static_cast<int>(i));
+    m.sensor_mm = g.markers_sensor[k][i];
+    m.uv_px = g.markers_uv[k][i];
+    const long u = std::lround(m.uv_px.x());
+    const long v = std::lround(m.uv_px.y());
+    m.in_image = u >= 0 && v >= 0 && u < o.width_px && v < o.height_px;
+    m.in_hole = m.in_image && r.in_hole[static_cast<std::size_t>(v) * o.width_px + static_cast<std::size_t>(u)];
+    tc.markers.push_back(m);
+  }
+
+  char prefix[24];
+  std::snprintf(prefix, sizeof(prefix), "%02zu_", k);
+  const fs::path cloud_file = dir / "captures" / (prefix + tc.id + ".pcd");
+  CaptureSpec spec;
+  spec.id = tc.id;
+  spec.cloud = cloud_file;
+  spec.robot_mm = tc.robot_reported_mm;
+  const float scale = o.cloud_units == filters::CloudUnits::m ? 0.001f : 1.0f;
+  switch (o.cloud_colour) {
+    case CloudColour::rgb: savePcd(cloud_file, makeCloud<pcl::PointXYZRGB>(r, scale), o.pcd_encoding); break;
+    case CloudColour::rgba: savePcd(cloud_file, makeCloud<pcl::PointXYZRGBA>(r, scale), o.pcd_encoding); break;
+    case CloudColour::intensity: savePcd(cloud_file, makeCloud<pcl::PointXYZI>(r, scale), o.pcd_encoding); break;
+    case CloudColour::image: {
+      savePcd(cloud_file, makeCloud<pcl::PointXYZ>(r, scale), o.pcd_encoding);
+      const fs::path image_file = dir / "captures" / (prefix + tc.id + ".png");
+      if (!cv::imwrite(image_file.string(), r.image)) throw std::runtime_error("cannot write " + image_file.string());
+      spec.image = image_file;
+      break;
+    }
+  }
+  return {spec, tc};
+}
+
+}  // namespace
+
 SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_dir) {
   const auto start = std::chrono::steady_clock::now();
   SimulationResult result;
@@ -852,72 +677,7 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
   const fs::path dir = fs::absolute(out_dir);
 
   Truth& truth = result.truth;
-  truth.command = o.command_line;
-  truth.seed = o.seed;
-  truth.tool_R_sensor = g.tool_R_sensor;
-  truth.tool_t_sensor_mm = g.tool_t_sensor;
-  truth.gantry_matrix = g.gantry;
-  truth.intrinsics = g.intrinsics;
-  truth.board = g.board;
-  truth.print = std::string(toString(o.print));
-  truth.table_z_mm = g.scene.table_z;
-  truth.board_top_z_mm = g.scene.top_z;
-  truth.board_thickness_mm = o.board_thickness_mm;
-  truth.board_rotation_deg = o.board_rotation_deg;
-  truth.circle_diameter_mm =
-      (o.pattern == Pattern::circles || o.pattern == Pattern::asymmetric_circles) ? circleDiameter(o) : 0.0;
-  for (std::size_t i = 0; i < g.markers_base.size(); ++i) {
-    truth.markers_base_mm.emplace_back(MarkerRef::fromIndex(g.board, static_cast<int>(i)), g.markers_base[i]);
-  }
-  for (const auto& c : g.scene.clutter) {
-    TruthClutter t;
-    t.shape = c.cylinder ? "cylinder" : "box";
-    t.center_mm = c.center;
-    t.size_mm = 2.0 * c.half;
-    t.height_mm = c.height;
-    t.rotation_deg = c.rotation_rad * 180.0 / kPi;
-    truth.clutter.push_back(t);
-  }
-  TruthNoise& n = truth.noise;
-  n.depth_noise_mm = o.depth_noise_mm;
-  n.dark_depth_noise_factor = o.dark_depth_noise_factor;
-  n.dropout_fraction = o.dropout_fraction;
-  n.dark_dropout_fraction = o.dark_dropout_fraction;
-  n.holes_per_capture = o.holes_per_capture;
-  n.holes_on_markers_per_capture = o.holes_on_markers_per_capture;
-  n.hole_radius_px = o.hole_radius_px;
-  n.flying_pixel_fraction = o.flying_pixel_fraction;
-  n.image_noise_dn = o.image_noise_dn;
-  n.blur_sigma_px = o.blur_sigma_px;
-  n.vignetting = o.vignetting;
-  n.supersample = o.supersample;
-  n.robot_noise_mm = o.robot_noise_mm;
-  n.contact_noise_mm = o.contact_noise_mm;
-  n.gantry_scale_error_ppm = o.gantry_scale_error_ppm;
-  n.gantry_nonorthogonality_deg = o.gantry_nonorthogonality_deg;
-
-  sim::Rng contact_rng(sim::streamSeed(o.seed, sim::kStreamContactNoise));
-  const Eigen::Matrix3d gantry_inverse = g.gantry.inverse();
-  auto touch = [&](int index, int contact_number) {
-    TruthTouch t;
-    t.marker = MarkerRef::fromIndex(g.board, index);
-    t.base_true_mm = g.markers_base[static_cast<std::size_t>(index)];
-    for (int a = 0; a < 3; ++a) t.noise_mm[a] = o.contact_noise_mm * contact_rng.normal();
-    for (const auto& off : o.contact_offsets) {
-      const bool hit = off.contact_number != 0 ? off.contact_number == contact_number
-                                               : off.marker.index(g.board) == index;
-      if (hit) t.offset_mm += off.offset_mm;
-    }
-    // The robot reports its own axes' coordinates of where the TCP physically is.
-    t.base_reported_mm = gantry_inverse * (t.base_true_mm + t.noise_mm) + t.offset_mm;
-    return t;
-  };
-  for (std::size_t i = 0; i < contacts.size(); ++i) {
-    truth.contacts.push_back(touch(contacts[i], static_cast<int>(i) + 1));
-  }
-  for (const int i : checks) truth.checks.push_back(touch(i, 0));
-
-  // Dataset.
+  describeTruth(o, g, contacts, checks, truth);
   Dataset& ds = result.dataset;
   ds.file = dir / "dataset.yaml";
   ds.cloud_units = o.cloud_units;
@@ -925,64 +685,10 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
   for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0});
   for (const auto& t : truth.checks) ds.checks.push_back({t.marker, t.base_reported_mm, 0});
 
-  // Render and write each capture.
-  sim::RenderSettings rs;
-  rs.intrinsics = g.intrinsics;
-  rs.supersample = o.supersample;
-  rs.blur_sigma_px = o.blur_sigma_px;
-  rs.vignetting = o.vignetting;
-  rs.image_noise_dn = o.image_noise_dn;
-  rs.brightness_dn = o.brightness_dn;
-  rs.image_bits = o.image_bits;
-  rs.depth_noise_mm = o.depth_noise_mm;
-  rs.dark_depth_noise_factor = o.dark_depth_noise_factor;
-  rs.dropout_fraction = o.dropout_fraction;
-  rs.dark_dropout_fraction = o.dark_dropout_fraction;
-  rs.flying_pixel_fraction = o.flying_pixel_fraction;
-  rs.flying_pixel_min_step_mm = o.flying_pixel_min_step_mm;
-  rs.seed = o.seed;
-  const float scale = o.cloud_units == CloudUnits::m ? 0.001f : 1.0f;
   for (std::size_t k = 0; k < g.ids.size(); ++k) {
     const auto t0 = std::chrono::steady_clock::now();
-    TruthCapture tc;
-    tc.id = g.ids[k];
-    tc.robot_reported_mm = g.robot_reported[k];
-    tc.robot_true_mm = g.robot_true[k];
-    tc.holes = chooseHoles(o, g, k);
-    const sim::RenderedCapture r =
-        sim::renderCapture(g.scene, rs, g.tool_R_sensor, g.sensorOrigin(k), static_cast<int>(k), tc.holes);
-    for (std::size_t i = 0; i < g.markers_base.size(); ++i) {
-      TruthMarkerView m;
-      m.marker = MarkerRef::fromIndex(g.board, static_cast<int>(i));
-      m.sensor_mm = g.markers_sensor[k][i];
-      m.uv_px = g.markers_uv[k][i];
-      const long u = std::lround(m.uv_px.x());
-      const long v = std::lround(m.uv_px.y());
-      m.in_image = u >= 0 && v >= 0 && u < o.width_px && v < o.height_px;
-      m.in_hole = m.in_image && r.in_hole[static_cast<std::size_t>(v) * o.width_px + static_cast<std::size_t>(u)];
-      tc.markers.push_back(m);
-    }
-
-    char prefix[24];
-    std::snprintf(prefix, sizeof(prefix), "%02zu_", k);
-    const fs::path cloud_file = dir / "captures" / (prefix + tc.id + ".pcd");
-    CaptureSpec spec;
-    spec.id = tc.id;
-    spec.cloud = cloud_file;
-    spec.robot_mm = tc.robot_reported_mm;
-    switch (o.cloud_colour) {
-      case CloudColour::rgb: savePcd(cloud_file, makeCloud<pcl::PointXYZRGB>(r, scale), o.pcd_encoding); break;
-      case CloudColour::rgba: savePcd(cloud_file, makeCloud<pcl::PointXYZRGBA>(r, scale), o.pcd_encoding); break;
-      case CloudColour::intensity: savePcd(cloud_file, makeCloud<pcl::PointXYZI>(r, scale), o.pcd_encoding); break;
-      case CloudColour::image: {
-        savePcd(cloud_file, makeCloud<pcl::PointXYZ>(r, scale), o.pcd_encoding);
-        const fs::path image_file = dir / "captures" / (prefix + tc.id + ".png");
-        if (!cv::imwrite(image_file.string(), r.image)) throw std::runtime_error("cannot write " + image_file.string());
-        spec.image = image_file;
-        break;
-      }
-    }
-    ds.captures.push_back(spec);
+    auto [spec, tc] = writeCapture(o, g, k, dir);
+    ds.captures.push_back(std::move(spec));
     truth.captures.push_back(std::move(tc));
     spdlog::debug("simulate: capture '{}' in {:.2f} s", g.ids[k],
                   std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());

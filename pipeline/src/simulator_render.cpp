@@ -72,12 +72,36 @@ class Undistorter {
   std::vector<double> table_;
 };
 
+/// Marks the pixels inside each hole blob (a disc with a wavy rim) in the row-major `in_hole`.
+void cutHoles(const std::vector<TruthHole>& holes, int width, int height, std::vector<std::uint8_t>& in_hole) {
+  for (std::size_t hi = 0; hi < holes.size(); ++hi) {
+    const TruthHole& hole = holes[hi];
+    const double phase = 1.7 * static_cast<double>(hi) + 0.3;
+    const double reach = hole.radius_px * 1.2;
+    const int u0 = std::max(0, static_cast<int>(std::floor(hole.center_px.x() - reach)));
+    const int u1 = std::min(width - 1, static_cast<int>(std::ceil(hole.center_px.x() + reach)));
+    const int v0 = std::max(0, static_cast<int>(std::floor(hole.center_px.y() - reach)));
+    const int v1 = std::min(height - 1, static_cast<int>(std::ceil(hole.center_px.y() + reach)));
+    for (int v = v0; v <= v1; ++v) {
+      for (int u = u0; u <= u1; ++u) {
+        const double dx = u - hole.center_px.x();
+        const double dy = v - hole.center_px.y();
+        const double rim = hole.radius_px * (1.0 + 0.15 * std::sin(3.0 * std::atan2(dy, dx) + phase));
+        if (dx * dx + dy * dy <= rim * rim) in_hole[static_cast<std::size_t>(v) * width + u] = 1;
+      }
+    }
+  }
+}
+
 }  // namespace
 
 double PrintedPattern::reflectance(double x, double y) const {
+  const int rows = board.rows;
+  const int cols = board.cols;
+  const double spacing = board.spacing_mm;
   bool is_dark = false;
-  switch (pattern) {
-    case Pattern::chessboard: {
+  switch (board.pattern) {
+    case calib::Pattern::chessboard: {
       // (rows + 1) x (cols + 1) squares; the square up-left of inner corner [0, 0] is dark.
       if (x >= -spacing && x < cols * spacing && y >= -spacing && y < rows * spacing) {
         const int j = static_cast<int>(std::floor(x / spacing));
@@ -86,7 +110,7 @@ double PrintedPattern::reflectance(double x, double y) const {
       }
       break;
     }
-    case Pattern::circles: {
+    case calib::Pattern::circles: {
       const int j = std::clamp(static_cast<int>(std::lround(x / spacing)), 0, cols - 1);
       const int i = std::clamp(static_cast<int>(std::lround(y / spacing)), 0, rows - 1);
       const double dx = x - j * spacing;
@@ -94,7 +118,7 @@ double PrintedPattern::reflectance(double x, double y) const {
       is_dark = dx * dx + dy * dy < circle_radius * circle_radius;
       break;
     }
-    case Pattern::asymmetric_circles: {
+    case calib::Pattern::asymmetric_circles: {
       // OpenCV's layout: row i at y = i * spacing / 2, odd rows shifted by spacing / 2.
       const double row_pitch = 0.5 * spacing;
       const int i0 = static_cast<int>(std::floor(y / row_pitch));
@@ -108,7 +132,7 @@ double PrintedPattern::reflectance(double x, double y) const {
       }
       break;
     }
-    case Pattern::charuco: {
+    case calib::Pattern::charuco: {
       const double tx = std::floor(x * texels_per_mm);
       const double ty = std::floor(y * texels_per_mm);
       if (tx >= 0 && ty >= 0 && tx < charuco_texture.cols && ty < charuco_texture.rows) {
@@ -120,22 +144,17 @@ double PrintedPattern::reflectance(double x, double y) const {
   return is_dark != inverted ? dark : light;
 }
 
-Eigen::Vector2d PrintedPattern::markerXY(int index) const {
-  if (pattern == Pattern::charuco) return charuco_corners.at(static_cast<std::size_t>(index));
-  const int r = index / cols;
-  const int c = index % cols;
-  if (pattern == Pattern::asymmetric_circles) return {(c + ((r & 1) ? 0.5 : 0.0)) * spacing, r * 0.5 * spacing};
-  return {c * spacing, r * spacing};
-}
-
 Eigen::Vector4d PrintedPattern::printedBounds() const {
   const double rad = circle_radius;
-  switch (pattern) {
-    case Pattern::chessboard: return {-spacing, -spacing, cols * spacing, rows * spacing};
-    case Pattern::circles: return {-rad, -rad, (cols - 1) * spacing + rad, (rows - 1) * spacing + rad};
-    case Pattern::asymmetric_circles:
+  const int rows = board.rows;
+  const int cols = board.cols;
+  const double spacing = board.spacing_mm;
+  switch (board.pattern) {
+    case calib::Pattern::chessboard: return {-spacing, -spacing, cols * spacing, rows * spacing};
+    case calib::Pattern::circles: return {-rad, -rad, (cols - 1) * spacing + rad, (rows - 1) * spacing + rad};
+    case calib::Pattern::asymmetric_circles:
       return {-rad, -rad, (cols - 1 + (rows > 1 ? 0.5 : 0.0)) * spacing + rad, (rows - 1) * 0.5 * spacing + rad};
-    case Pattern::charuco:
+    case calib::Pattern::charuco:
       return {0.0, 0.0, charuco_texture.cols / texels_per_mm, charuco_texture.rows / texels_per_mm};
   }
   return Eigen::Vector4d::Zero();
@@ -243,10 +262,11 @@ bool Scene::overlaps(const ClutterObject& object, double clearance) const {
   return false;
 }
 
-RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const Eigen::Matrix3d& base_R_sensor,
-                              const Eigen::Vector3d& base_t_sensor, int capture_index,
-                              const std::vector<TruthHole>& holes) {
-  const SensorIntrinsics& in = s.intrinsics;
+RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const SensorView& view,
+                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes) {
+  const SensorIntrinsics& in = view.intrinsics;
+  const Eigen::Matrix3d& base_R_sensor = view.base_R_sensor;
+  const Eigen::Vector3d& base_t_sensor = view.base_t_sensor;
   const int width = in.width_px;
   const int height = in.height_px;
   const int n_sub = std::max(1, s.supersample);
@@ -260,24 +280,7 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
   out.points.assign(n_pixels, Eigen::Vector3f::Constant(std::numeric_limits<float>::quiet_NaN()));
   out.in_hole.assign(n_pixels, 0);
 
-  // Hole blobs: discs with a wavy rim.
-  for (std::size_t hi = 0; hi < holes.size(); ++hi) {
-    const TruthHole& hole = holes[hi];
-    const double phase = 1.7 * static_cast<double>(hi) + 0.3;
-    const double reach = hole.radius_px * 1.2;
-    const int u0 = std::max(0, static_cast<int>(std::floor(hole.center_px.x() - reach)));
-    const int u1 = std::min(width - 1, static_cast<int>(std::ceil(hole.center_px.x() + reach)));
-    const int v0 = std::max(0, static_cast<int>(std::floor(hole.center_px.y() - reach)));
-    const int v1 = std::min(height - 1, static_cast<int>(std::ceil(hole.center_px.y() + reach)));
-    for (int v = v0; v <= v1; ++v) {
-      for (int u = u0; u <= u1; ++u) {
-        const double dx = u - hole.center_px.x();
-        const double dy = v - hole.center_px.y();
-        const double rim = hole.radius_px * (1.0 + 0.15 * std::sin(3.0 * std::atan2(dy, dx) + phase));
-        if (dx * dx + dy * dy <= rim * rim) out.in_hole[static_cast<std::size_t>(v) * width + u] = 1;
-      }
-    }
-  }
+  cutHoles(holes, width, height, out.in_hole);
 
   // Largest distorted radius^2 a ray can have (image corners plus half a pixel).
   const double x_far = (std::max(in.cx_px, width - 1 - in.cx_px) + 1.0) / in.fx_px;
@@ -293,7 +296,7 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
   const double contrast = std::max(1e-9, light - dark);
   cv::Mat radiance(height, width, CV_32FC1);
   for (int v = 0; v < height; ++v) {
-    Rng rng(streamSeed(s.seed, kStreamDepthRow + static_cast<std::uint64_t>(capture_index),
+    Rng rng(streamSeed(seed, kStreamDepthRow + static_cast<std::uint64_t>(capture_index),
                        static_cast<std::uint64_t>(v)));
     float* radiance_row = radiance.ptr<float>(v);
     for (int u = 0; u < width; ++u) {
@@ -348,7 +351,7 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
                          std::max(in.cy_px * in.cy_px, (height - 1 - in.cy_px) * (height - 1 - in.cy_px));
   out.image.create(height, width, s.image_bits == 16 ? CV_16UC1 : CV_8UC1);
   for (int v = 0; v < height; ++v) {
-    Rng rng(streamSeed(s.seed, kStreamImageRow + static_cast<std::uint64_t>(capture_index),
+    Rng rng(streamSeed(seed, kStreamImageRow + static_cast<std::uint64_t>(capture_index),
                        static_cast<std::uint64_t>(v)));
     const float* radiance_row = radiance.ptr<float>(v);
     for (int u = 0; u < width; ++u) {

@@ -1,7 +1,9 @@
 #pragma once
 // Internal to the simulator (simulator.cpp, simulator_render.cpp): the scene, its ray caster,
 // the printed pattern, the seeded random streams and the renderer of one capture.
-#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/calib/angles.h>
+#include <gantrycal/calib/board.h>
+#include <gantrycal/pipeline/simulator_options.h>
 #include <gantrycal/pipeline/truth.h>
 
 #include <Eigen/Core>
@@ -15,8 +17,6 @@
 #include <vector>
 
 namespace gantrycal::pipeline::sim {
-
-inline constexpr double kPi = 3.14159265358979323846;
 
 /// SplitMix64 of (seed, stream, index): the seed of one independent random stream, so that every
 /// draw depends only on the seed and on what it is for, never on the order of other draws.
@@ -50,7 +50,7 @@ class Rng {
     while (u1 <= 0.0) u1 = uniform();
     const double u2 = uniform();
     const double radius = std::sqrt(-2.0 * std::log(u1));
-    const double angle = 2.0 * kPi * u2;
+    const double angle = 2.0 * calib::kPi * u2;
     spare_ = radius * std::sin(angle);
     has_spare_ = true;
     return radius * std::cos(angle);
@@ -97,10 +97,7 @@ struct Hit {
 /// The printed pattern, in board coordinates (mm): x along image +u, y along image +v (as seen
 /// in the first capture), origin at marker [0, 0] (ChArUco: the outer corner of square (0, 0)).
 struct PrintedPattern {
-  Pattern pattern = Pattern::chessboard;
-  int rows = 0;
-  int cols = 0;
-  double spacing = 0.0;
+  calib::Board board;        ///< as simulatedBoard() makes it
   double circle_radius = 0.0;
   cv::Mat charuco_texture;  ///< CV_8UC1, CharucoBoard::draw, texel (i, j) covers [i, i+1) / tpm
   double texels_per_mm = 1.0;
@@ -111,12 +108,10 @@ struct PrintedPattern {
   /// Reflectance of the print at (x, y); outside the pattern: the paper.
   double reflectance(double x, double y) const;
   /// The position of marker `index` (row * cols + col, or the ChArUco id) in board coordinates.
-  Eigen::Vector2d markerXY(int index) const;
-  int markerCount() const { return rows * cols; }
+  Eigen::Vector2d markerXY(int index) const { return board.position(index); }
+  int markerCount() const { return board.markerCount(); }
   /// Bounding box of what is printed (x0, y0, x1, y1).
   Eigen::Vector4d printedBounds() const;
-
-  std::vector<Eigen::Vector2d> charuco_corners;  ///< CharucoBoard::chessboardCorners, mm
 };
 
 struct Scene {
@@ -141,34 +136,22 @@ struct Scene {
   bool overlaps(const ClutterObject& object, double clearance) const;
 };
 
-/// What the renderer needs besides the scene.
-struct RenderSettings {
-  SensorIntrinsics intrinsics;
-  int supersample = 3;
-  double blur_sigma_px = 0.0;
-  double vignetting = 0.0;
-  double image_noise_dn = 0.0;  ///< 8-bit grey levels
-  double brightness_dn = 225.0; ///< 8-bit grey level of light print
-  int image_bits = 8;
-  double depth_noise_mm = 0.0;
-  double dark_depth_noise_factor = 1.0;
-  double dropout_fraction = 0.0;
-  double dark_dropout_fraction = 0.0;
-  double flying_pixel_fraction = 0.0;
-  double flying_pixel_min_step_mm = 1.0;
-  std::uint64_t seed = 0;
-};
-
 struct RenderedCapture {
   cv::Mat image;                        ///< CV_8UC1 or CV_16UC1
   std::vector<Eigen::Vector3f> points;  ///< row-major, sensor frame, mm; NaN where invalid
   std::vector<std::uint8_t> in_hole;    ///< row-major, 1 inside a hole blob
 };
 
-/// Renders one capture taken with the sensor at base_t_sensor (its origin in base) and
-/// base_R_sensor; `holes` are cut into the cloud as NaN.
-RenderedCapture renderCapture(const Scene& scene, const RenderSettings& settings,
-                              const Eigen::Matrix3d& base_R_sensor, const Eigen::Vector3d& base_t_sensor,
-                              int capture_index, const std::vector<TruthHole>& holes);
+/// The sensor of one capture: its intrinsics, and its pose in base (origin base_t_sensor).
+struct SensorView {
+  SensorIntrinsics intrinsics;
+  Eigen::Matrix3d base_R_sensor = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d base_t_sensor = Eigen::Vector3d::Zero();
+};
+
+/// Renders capture number `capture_index` (its noise streams come from `seed` and it) as the
+/// sensor `view` sees the scene; `holes` are cut into the cloud as NaN.
+RenderedCapture renderCapture(const Scene& scene, const RenderSettings& settings, const SensorView& view,
+                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes);
 
 }  // namespace gantrycal::pipeline::sim

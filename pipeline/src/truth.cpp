@@ -1,10 +1,13 @@
 // truth.yaml (format gantrycal-truth/1): the ground truth of a simulated dataset.
+#include "yaml_reader.h"
+
 #include <gantrycal/pipeline/file_io.h>
 #include <gantrycal/pipeline/truth.h>
 
 #include <yaml-cpp/yaml.h>
 
 #include <cmath>
+#include <set>
 #include <sstream>
 
 namespace gantrycal::pipeline {
@@ -60,7 +63,7 @@ void emitMatrix(YAML::Emitter& out, const Eigen::Matrix3d& m) {
   out << YAML::EndSeq;
 }
 
-void emitMarker(YAML::Emitter& out, const MarkerRef& m) {
+void emitMarker(YAML::Emitter& out, const calib::MarkerRef& m) {
   if (m.isId()) {
     out << m.id;
   } else {
@@ -87,193 +90,9 @@ void emitTouches(YAML::Emitter& out, const char* key, const std::vector<TruthTou
   out << YAML::EndSeq;
 }
 
-/// Reads the tree of one truth.yaml; every error names the file and the key.
-class Reader {
- public:
-  explicit Reader(fs::path file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw TruthError(file_.string() + ": '" + key + "': " + what);
-  }
-
-  YAML::Node get(const YAML::Node& map, const std::string& key, const std::string& path) const {
-    if (!map.IsMap()) fail(path, "expected a mapping");
-    YAML::Node node = map[key];
-    if (!node) fail(path.empty() ? key : path + "." + key, "missing");
-    return node;
-  }
-
-  template <typename T>
-  T scalar(const YAML::Node& map, const std::string& key, const std::string& path) const {
-    const YAML::Node node = get(map, key, path);
-    try {
-      return node.as<T>();
-    } catch (const YAML::Exception&) {
-      fail(path.empty() ? key : path + "." + key, "not a valid value");
-    }
-  }
-
-  template <int N>
-  Eigen::Matrix<double, N, 1> vector(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != N) fail(key, "expected " + std::to_string(N) + " numbers");
-    Eigen::Matrix<double, N, 1> v;
-    try {
-      for (int i = 0; i < N; ++i) v[i] = node[i].as<double>();
-    } catch (const YAML::Exception&) {
-      fail(key, "expected numbers");
-    }
-    return v;
-  }
-
-  template <int N>
-  Eigen::Matrix<double, N, 1> vector(const YAML::Node& map, const std::string& key, const std::string& path) const {
-    return vector<N>(get(map, key, path), path.empty() ? key : path + "." + key);
-  }
-
-  Eigen::Matrix3d matrix(const YAML::Node& map, const std::string& key, const std::string& path) const {
-    const YAML::Node node = get(map, key, path);
-    const std::string full = path.empty() ? key : path + "." + key;
-    if (!node.IsSequence() || node.size() != 3) fail(full, "expected 3 rows of 3 numbers");
-    Eigen::Matrix3d m;
-    for (int r = 0; r < 3; ++r) m.row(r) = vector<3>(node[r], full).transpose();
-    return m;
-  }
-
-  MarkerRef marker(const YAML::Node& map, const std::string& path) const {
-    const YAML::Node node = get(map, "marker", path);
-    MarkerRef ref;
-    try {
-      if (node.IsSequence() && node.size() == 2) {
-        ref.row = node[0].as<int>();
-        ref.col = node[1].as<int>();
-      } else if (node.IsScalar()) {
-        ref.id = node.as<int>();
-      } else {
-        fail(path + ".marker", "expected [row, col] or an integer id");
-      }
-    } catch (const YAML::Exception&) {
-      fail(path + ".marker", "expected [row, col] or an integer id");
-    }
-    return ref;
-  }
-
-  std::vector<TruthTouch> touches(const YAML::Node& root, const std::string& key) const {
-    std::vector<TruthTouch> out;
-    const YAML::Node list = get(root, key, "");
-    if (!list.IsSequence()) fail(key, "expected a list");
-    for (std::size_t i = 0; i < list.size(); ++i) {
-      const std::string path = key + "[" + std::to_string(i) + "]";
-      TruthTouch t;
-      t.marker = marker(list[i], path);
-      t.base_true_mm = vector<3>(list[i], "base_true", path);
-      t.base_reported_mm = vector<3>(list[i], "base_reported", path);
-      t.noise_mm = vector<3>(list[i], "noise", path);
-      t.offset_mm = vector<3>(list[i], "offset", path);
-      out.push_back(t);
-    }
-    return out;
-  }
-
- private:
-  fs::path file_;
-};
-
-}  // namespace
-
-void saveTruth(const Truth& truth, const fs::path& file) {
-  YAML::Emitter out;
-  out.SetDoublePrecision(12);
-  out << YAML::Comment(
-      "Ground truth of a simulated gantrycal dataset (docs/simulator.md). Units mm. Pixel (u, v) "
-      "centre at integer coordinates, u = column (right), v = row (down).");
-  out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << "gantrycal-truth/1";
-  out << YAML::Key << "command" << YAML::Value << YAML::DoubleQuoted << truth.command;
-  out << YAML::Key << "seed" << YAML::Value << truth.seed;
-  out << YAML::Key << "units" << YAML::Value << "mm";
-  out << YAML::Key << "pixel_convention" << YAML::Value << "center_at_integer";
-
-  out << YAML::Key << "tool_T_sensor" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "rotation" << YAML::Value;
-  emitMatrix(out, truth.tool_R_sensor);
-  out << YAML::Key << "translation" << YAML::Value;
-  emitVector(out, truth.tool_t_sensor_mm);
-  out << YAML::EndMap;
-  out << YAML::Key << "base_R_tool" << YAML::Value;
-  emitMatrix(out, truth.base_R_tool);
-  out << YAML::Key << "gantry_matrix" << YAML::Value;
-  emitMatrix(out, truth.gantry_matrix);
-
-  const auto& in = truth.intrinsics;
-  out << YAML::Key << "intrinsics" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "width" << YAML::Value << in.width_px;
-  out << YAML::Key << "height" << YAML::Value << in.height_px;
-  out << YAML::Key << "fx" << YAML::Value << in.fx_px;
-  out << YAML::Key << "fy" << YAML::Value << in.fy_px;
-  out << YAML::Key << "cx" << YAML::Value << in.cx_px;
-  out << YAML::Key << "cy" << YAML::Value << in.cy_px;
-  out << YAML::Key << "k1" << YAML::Value << in.k1;
-  out << YAML::Key << "k2" << YAML::Value << in.k2;
-  out << YAML::EndMap;
-
-  const auto& b = truth.board;
-  out << YAML::Key << "board" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "pattern" << YAML::Value << std::string(toString(b.pattern));
-  out << YAML::Key << "rows" << YAML::Value << b.rows;
-  out << YAML::Key << "cols" << YAML::Value << b.cols;
-  out << YAML::Key << "spacing" << YAML::Value << b.spacing_mm;
-  if (b.pattern == Pattern::charuco) {
-    out << YAML::Key << "squares_x" << YAML::Value << b.squares_x;
-    out << YAML::Key << "squares_y" << YAML::Value << b.squares_y;
-    out << YAML::Key << "square" << YAML::Value << b.square_mm;
-    out << YAML::Key << "marker" << YAML::Value << b.marker_mm;
-    out << YAML::Key << "dictionary" << YAML::Value << b.dictionary;
-  }
-  if (b.pattern == Pattern::circles || b.pattern == Pattern::asymmetric_circles) {
-    out << YAML::Key << "circle_diameter" << YAML::Value << truth.circle_diameter_mm;
-  }
-  out << YAML::Key << "print" << YAML::Value << truth.print;
-  out << YAML::Key << "thickness" << YAML::Value << truth.board_thickness_mm;
-  out << YAML::Key << "top_z" << YAML::Value << truth.board_top_z_mm;
-  out << YAML::Key << "rotation_deg" << YAML::Value << truth.board_rotation_deg;
-  out << YAML::EndMap;
-  out << YAML::Key << "table_z" << YAML::Value << truth.table_z_mm;
-
-  const auto& n = truth.noise;
-  out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "depth_noise_mm" << YAML::Value << n.depth_noise_mm;
-  out << YAML::Key << "dark_depth_noise_factor" << YAML::Value << n.dark_depth_noise_factor;
-  out << YAML::Key << "dropout_fraction" << YAML::Value << n.dropout_fraction;
-  out << YAML::Key << "dark_dropout_fraction" << YAML::Value << n.dark_dropout_fraction;
-  out << YAML::Key << "holes_per_capture" << YAML::Value << n.holes_per_capture;
-  out << YAML::Key << "holes_on_markers_per_capture" << YAML::Value << n.holes_on_markers_per_capture;
-  out << YAML::Key << "hole_radius_px" << YAML::Value << n.hole_radius_px;
-  out << YAML::Key << "flying_pixel_fraction" << YAML::Value << n.flying_pixel_fraction;
-  out << YAML::Key << "image_noise_dn" << YAML::Value << n.image_noise_dn;
-  out << YAML::Key << "blur_sigma_px" << YAML::Value << n.blur_sigma_px;
-  out << YAML::Key << "vignetting" << YAML::Value << n.vignetting;
-  out << YAML::Key << "supersample" << YAML::Value << n.supersample;
-  out << YAML::Key << "robot_noise_mm" << YAML::Value << n.robot_noise_mm;
-  out << YAML::Key << "contact_noise_mm" << YAML::Value << n.contact_noise_mm;
-  out << YAML::Key << "gantry_scale_error_ppm" << YAML::Value;
-  emitVector(out, n.gantry_scale_error_ppm);
-  out << YAML::Key << "gantry_nonorthogonality_deg" << YAML::Value;
-  emitVector(out, n.gantry_nonorthogonality_deg);
-  out << YAML::EndMap;
-
-  out << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
-  for (const auto& [marker, base] : truth.markers_base_mm) {
-    out << YAML::Flow << YAML::BeginMap;
-    out << YAML::Key << "marker" << YAML::Value;
-    emitMarker(out, marker);
-    out << YAML::Key << "base" << YAML::Value;
-    emitVector(out, base);
-    out << YAML::EndMap;
-  }
-  out << YAML::EndSeq;
-
+void emitCaptures(YAML::Emitter& out, const std::vector<TruthCapture>& captures) {
   out << YAML::Key << "captures" << YAML::Value << YAML::BeginSeq;
-  for (const auto& c : truth.captures) {
+  for (const auto& c : captures) {
     out << YAML::BeginMap;
     out << YAML::Key << "id" << YAML::Value << c.id;
     out << YAML::Key << "robot_reported" << YAML::Value;
@@ -307,6 +126,96 @@ void saveTruth(const Truth& truth, const fs::path& file) {
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
+}
+
+}  // namespace
+
+void saveTruth(const Truth& truth, const fs::path& file) {
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out << YAML::Comment(
+      "Ground truth of a simulated gantrycal dataset (docs/simulator.md). Units mm. Pixel (u, v) "
+      "centre at integer coordinates, u = column (right), v = row (down).");
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << "gantrycal-truth/1";
+  out << YAML::Key << "command" << YAML::Value << YAML::DoubleQuoted << truth.options.command_line;
+  out << YAML::Key << "seed" << YAML::Value << truth.options.seed;
+  out << YAML::Key << "units" << YAML::Value << "mm";
+  out << YAML::Key << "pixel_convention" << YAML::Value << "center_at_integer";
+
+  out << YAML::Key << "tool_T_sensor" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "rotation" << YAML::Value;
+  emitMatrix(out, truth.tool_R_sensor);
+  out << YAML::Key << "translation" << YAML::Value;
+  emitVector(out, truth.tool_t_sensor_mm);
+  out << YAML::EndMap;
+  out << YAML::Key << "base_R_tool" << YAML::Value;
+  emitMatrix(out, truth.base_R_tool);
+  out << YAML::Key << "gantry_matrix" << YAML::Value;
+  emitMatrix(out, truth.gantry_matrix);
+
+  const auto& in = truth.intrinsics;
+  out << YAML::Key << "intrinsics" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "width" << YAML::Value << in.width_px;
+  out << YAML::Key << "height" << YAML::Value << in.height_px;
+  out << YAML::Key << "fx" << YAML::Value << in.fx_px;
+  out << YAML::Key << "fy" << YAML::Value << in.fy_px;
+  out << YAML::Key << "cx" << YAML::Value << in.cx_px;
+  out << YAML::Key << "cy" << YAML::Value << in.cy_px;
+  out << YAML::Key << "k1" << YAML::Value << in.k1;
+  out << YAML::Key << "k2" << YAML::Value << in.k2;
+  out << YAML::EndMap;
+
+  const auto& b = truth.board;
+  out << YAML::Key << "board" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "pattern" << YAML::Value << std::string(toString(b.pattern));
+  out << YAML::Key << "rows" << YAML::Value << b.rows;
+  out << YAML::Key << "cols" << YAML::Value << b.cols;
+  out << YAML::Key << "spacing" << YAML::Value << b.spacing_mm;
+  if (b.pattern == calib::Pattern::charuco) {
+    out << YAML::Key << "squares_x" << YAML::Value << b.squares_x;
+    out << YAML::Key << "squares_y" << YAML::Value << b.squares_y;
+    out << YAML::Key << "square" << YAML::Value << b.square_mm;
+    out << YAML::Key << "marker" << YAML::Value << b.marker_mm;
+    out << YAML::Key << "dictionary" << YAML::Value << b.dictionary;
+  }
+  if (b.isCircles()) out << YAML::Key << "circle_diameter" << YAML::Value << truth.circle_diameter_mm;
+  const SimulatorOptions& o = truth.options;
+  out << YAML::Key << "print" << YAML::Value << std::string(calib::toString(o.print));
+  out << YAML::Key << "thickness" << YAML::Value << o.board_thickness_mm;
+  out << YAML::Key << "top_z" << YAML::Value << truth.board_top_z_mm;
+  out << YAML::Key << "rotation_deg" << YAML::Value << o.board_rotation_deg;
+  out << YAML::EndMap;
+  out << YAML::Key << "table_z" << YAML::Value << o.table_z_mm;
+
+  // Every parameter the table records, in its order.
+  out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
+  for (const auto& p : simulatorParameters()) {
+    if (p.truth_key.empty()) continue;
+    const std::vector<double> v = p.truth_get(o);
+    out << YAML::Key << p.truth_key << YAML::Value;
+    if (p.truth_size > 1) {
+      emitVector(out, v.data(), p.truth_size);
+    } else if (p.truth_integer) {
+      out << static_cast<long long>(v[0]);
+    } else {
+      out << v[0];
+    }
+  }
+  out << YAML::EndMap;
+
+  out << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
+  for (const auto& [marker, base] : truth.markers_base_mm) {
+    out << YAML::Flow << YAML::BeginMap;
+    out << YAML::Key << "marker" << YAML::Value;
+    emitMarker(out, marker);
+    out << YAML::Key << "base" << YAML::Value;
+    emitVector(out, base);
+    out << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+
+  emitCaptures(out, truth.captures);
 
   emitTouches(out, "contacts", truth.contacts);
   emitTouches(out, "checks", truth.checks);
@@ -329,135 +238,227 @@ void saveTruth(const Truth& truth, const fs::path& file) {
   writeFileAtomically(file, std::string(out.c_str()) + "\n");
 }
 
-Truth loadTruth(const fs::path& source) {
-  const fs::path file = fs::is_directory(source) ? source / "truth.yaml" : source;
-  YAML::Node root;
-  try {
-    root = YAML::Load(readFile(file));
-  } catch (const YAML::Exception& e) {
-    throw TruthError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  } catch (const std::runtime_error& e) {
-    throw TruthError(e.what());
-  }
-  const Reader r(file);
-  if (!root.IsMap()) r.fail("format", "expected a mapping with format: gantrycal-truth/1");
-  const auto format = r.scalar<std::string>(root, "format", "");
-  if (format != "gantrycal-truth/1") r.fail("format", "is '" + format + "', expected gantrycal-truth/1");
+namespace {
 
-  Truth t;
-  t.command = r.scalar<std::string>(root, "command", "");
-  t.seed = r.scalar<std::uint64_t>(root, "seed", "");
-  const YAML::Node pose = r.get(root, "tool_T_sensor", "");
-  t.tool_R_sensor = r.matrix(pose, "rotation", "tool_T_sensor");
-  t.tool_t_sensor_mm = r.vector<3>(pose, "translation", "tool_T_sensor");
-  t.base_R_tool = r.matrix(root, "base_R_tool", "");
-  t.gantry_matrix = r.matrix(root, "gantry_matrix", "");
+/// Reads truth.yaml strictly (YamlReader: every error names the file, the line and the key;
+/// unknown keys are refused).
+class TruthReader {
+ public:
+  explicit TruthReader(const fs::path& file) : r_(YamlReader::throwing<TruthError>(file)) {}
 
-  const YAML::Node in = r.get(root, "intrinsics", "");
-  t.intrinsics.width_px = r.scalar<int>(in, "width", "intrinsics");
-  t.intrinsics.height_px = r.scalar<int>(in, "height", "intrinsics");
-  t.intrinsics.fx_px = r.scalar<double>(in, "fx", "intrinsics");
-  t.intrinsics.fy_px = r.scalar<double>(in, "fy", "intrinsics");
-  t.intrinsics.cx_px = r.scalar<double>(in, "cx", "intrinsics");
-  t.intrinsics.cy_px = r.scalar<double>(in, "cy", "intrinsics");
-  t.intrinsics.k1 = r.scalar<double>(in, "k1", "intrinsics");
-  t.intrinsics.k2 = r.scalar<double>(in, "k2", "intrinsics");
+  Truth read() const {
+    const YAML::Node root = r_.loadFile();
+    if (YamlReader::isEmpty(root) || !root.IsMap()) r_.failFile("expected a mapping with format: gantrycal-truth/1");
+    const std::string format = r_.string(r_.required(root, "", "format"), "format");
+    if (format != "gantrycal-truth/1") r_.fail(root["format"], "format", "is '" + format + "', expected gantrycal-truth/1");
+    r_.expectKeys(root, "", {"format", "command", "seed", "units", "pixel_convention", "tool_T_sensor", "base_R_tool",
+                             "gantry_matrix", "intrinsics", "board", "table_z", "noise", "markers", "captures",
+                             "contacts", "checks", "clutter"});
+    expectWord(root, "", "units", "mm");
+    expectWord(root, "", "pixel_convention", "center_at_integer");
 
-  const YAML::Node b = r.get(root, "board", "");
-  const auto pattern = parsePattern(r.scalar<std::string>(b, "pattern", "board"));
-  if (!pattern) r.fail("board.pattern", "unknown pattern");
-  t.board.pattern = *pattern;
-  t.board.rows = r.scalar<int>(b, "rows", "board");
-  t.board.cols = r.scalar<int>(b, "cols", "board");
-  t.board.spacing_mm = r.scalar<double>(b, "spacing", "board");
-  if (t.board.pattern == Pattern::charuco) {
-    t.board.squares_x = r.scalar<int>(b, "squares_x", "board");
-    t.board.squares_y = r.scalar<int>(b, "squares_y", "board");
-    t.board.square_mm = r.scalar<double>(b, "square", "board");
-    t.board.marker_mm = r.scalar<double>(b, "marker", "board");
-    t.board.dictionary = r.scalar<std::string>(b, "dictionary", "board");
-  }
-  if (b["circle_diameter"]) t.circle_diameter_mm = r.scalar<double>(b, "circle_diameter", "board");
-  t.print = r.scalar<std::string>(b, "print", "board");
-  t.board_thickness_mm = r.scalar<double>(b, "thickness", "board");
-  t.board_top_z_mm = r.scalar<double>(b, "top_z", "board");
-  t.board_rotation_deg = r.scalar<double>(b, "rotation_deg", "board");
-  t.table_z_mm = r.scalar<double>(root, "table_z", "");
+    Truth t;
+    SimulatorOptions& o = t.options;
+    o.command_line = r_.string(r_.required(root, "", "command"), "command");
+    o.seed = r_.unsignedInteger(r_.required(root, "", "seed"), "seed");
+    const YAML::Node pose = r_.required(root, "", "tool_T_sensor");
+    r_.expectKeys(pose, "tool_T_sensor", {"rotation", "translation"});
+    t.tool_R_sensor = r_.matrix3(r_.required(pose, "tool_T_sensor", "rotation"), "tool_T_sensor.rotation");
+    t.tool_t_sensor_mm = r_.vector3(r_.required(pose, "tool_T_sensor", "translation"), "tool_T_sensor.translation", "mm");
+    t.base_R_tool = r_.matrix3(r_.required(root, "", "base_R_tool"), "base_R_tool");
+    t.gantry_matrix = r_.matrix3(r_.required(root, "", "gantry_matrix"), "gantry_matrix");
+    t.intrinsics = intrinsics(r_.required(root, "", "intrinsics"));
+    board(r_.required(root, "", "board"), t);
+    o.table_z_mm = number(root, "", "table_z");
+    noise(r_.required(root, "", "noise"), o);
 
-  const YAML::Node n = r.get(root, "noise", "");
-  t.noise.depth_noise_mm = r.scalar<double>(n, "depth_noise_mm", "noise");
-  t.noise.dark_depth_noise_factor = r.scalar<double>(n, "dark_depth_noise_factor", "noise");
-  t.noise.dropout_fraction = r.scalar<double>(n, "dropout_fraction", "noise");
-  t.noise.dark_dropout_fraction = r.scalar<double>(n, "dark_dropout_fraction", "noise");
-  t.noise.holes_per_capture = r.scalar<int>(n, "holes_per_capture", "noise");
-  t.noise.holes_on_markers_per_capture = r.scalar<int>(n, "holes_on_markers_per_capture", "noise");
-  t.noise.hole_radius_px = r.scalar<double>(n, "hole_radius_px", "noise");
-  t.noise.flying_pixel_fraction = r.scalar<double>(n, "flying_pixel_fraction", "noise");
-  t.noise.image_noise_dn = r.scalar<double>(n, "image_noise_dn", "noise");
-  t.noise.blur_sigma_px = r.scalar<double>(n, "blur_sigma_px", "noise");
-  t.noise.vignetting = r.scalar<double>(n, "vignetting", "noise");
-  t.noise.supersample = r.scalar<int>(n, "supersample", "noise");
-  t.noise.robot_noise_mm = r.scalar<double>(n, "robot_noise_mm", "noise");
-  t.noise.contact_noise_mm = r.scalar<double>(n, "contact_noise_mm", "noise");
-  t.noise.gantry_scale_error_ppm = r.vector<3>(n, "gantry_scale_error_ppm", "noise");
-  t.noise.gantry_nonorthogonality_deg = r.vector<3>(n, "gantry_nonorthogonality_deg", "noise");
-
-  const YAML::Node markers = r.get(root, "markers", "");
-  if (!markers.IsSequence()) r.fail("markers", "expected a list");
-  for (std::size_t i = 0; i < markers.size(); ++i) {
-    const std::string path = "markers[" + std::to_string(i) + "]";
-    t.markers_base_mm.emplace_back(r.marker(markers[i], path), r.vector<3>(markers[i], "base", path));
+    const YAML::Node markers = r_.required(root, "", "markers");
+    r_.expectSequence(markers, "markers", "markers");
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      const std::string path = "markers[" + std::to_string(i) + "]";
+      r_.expectKeys(markers[i], path, {"marker", "base"});
+      t.markers_base_mm.emplace_back(marker(markers[i], path), vector3(markers[i], path, "base"));
+    }
+    const YAML::Node captures = r_.required(root, "", "captures");
+    r_.expectSequence(captures, "captures", "captures");
+    for (std::size_t i = 0; i < captures.size(); ++i) {
+      t.captures.push_back(capture(captures[i], "captures[" + std::to_string(i) + "]"));
+    }
+    t.contacts = touches(root, "contacts");
+    t.checks = touches(root, "checks");
+    const YAML::Node clutter = r_.required(root, "", "clutter");
+    r_.expectSequence(clutter, "clutter", "clutter objects");
+    for (std::size_t i = 0; i < clutter.size(); ++i) {
+      const std::string path = "clutter[" + std::to_string(i) + "]";
+      r_.expectKeys(clutter[i], path, {"shape", "center", "size", "height", "rotation_deg"});
+      TruthClutter c;
+      c.shape = r_.string(r_.required(clutter[i], path, "shape"), path + ".shape");
+      c.center_mm = r_.vector2(r_.required(clutter[i], path, "center"), path + ".center", "mm");
+      c.size_mm = r_.vector2(r_.required(clutter[i], path, "size"), path + ".size", "mm");
+      c.height_mm = number(clutter[i], path, "height");
+      c.rotation_deg = number(clutter[i], path, "rotation_deg");
+      t.clutter.push_back(c);
+    }
+    return t;
   }
 
-  const YAML::Node captures = r.get(root, "captures", "");
-  if (!captures.IsSequence()) r.fail("captures", "expected a list");
-  for (std::size_t i = 0; i < captures.size(); ++i) {
-    const YAML::Node& cn = captures[i];
-    const std::string path = "captures[" + std::to_string(i) + "]";
+ private:
+  double number(const YAML::Node& map, const std::string& path, const std::string& key) const {
+    return r_.number(r_.required(map, path, key), YamlReader::join(path, key));
+  }
+  int integer(const YAML::Node& map, const std::string& path, const std::string& key) const {
+    return r_.integer(r_.required(map, path, key), YamlReader::join(path, key));
+  }
+  Eigen::Vector3d vector3(const YAML::Node& map, const std::string& path, const std::string& key) const {
+    return r_.vector3(r_.required(map, path, key), YamlReader::join(path, key));
+  }
+  bool boolean(const YAML::Node& map, const std::string& path, const std::string& key) const {
+    return r_.boolean(r_.required(map, path, key), YamlReader::join(path, key));
+  }
+  void expectWord(const YAML::Node& map, const std::string& path, const std::string& key, const std::string& word) const {
+    const std::string full = YamlReader::join(path, key);
+    if (r_.string(r_.required(map, path, key), full) != word) r_.fail(map[key], full, "expected " + word);
+  }
+
+  SensorIntrinsics intrinsics(const YAML::Node& n) const {
+    r_.expectKeys(n, "intrinsics", {"width", "height", "fx", "fy", "cx", "cy", "k1", "k2"});
+    SensorIntrinsics in;
+    in.width_px = integer(n, "intrinsics", "width");
+    in.height_px = integer(n, "intrinsics", "height");
+    in.fx_px = number(n, "intrinsics", "fx");
+    in.fy_px = number(n, "intrinsics", "fy");
+    in.cx_px = number(n, "intrinsics", "cx");
+    in.cy_px = number(n, "intrinsics", "cy");
+    in.k1 = number(n, "intrinsics", "k1");
+    in.k2 = number(n, "intrinsics", "k2");
+    return in;
+  }
+
+  void board(const YAML::Node& b, Truth& t) const {
+    r_.expectKeys(b, "board", {"pattern", "rows", "cols", "spacing", "squares_x", "squares_y", "square", "marker",
+                               "dictionary", "circle_diameter", "print", "thickness", "top_z", "rotation_deg"});
+    const auto pattern = calib::parsePattern(r_.string(r_.required(b, "board", "pattern"), "board.pattern"));
+    if (!pattern) r_.fail(b["pattern"], "board.pattern", "unknown pattern; use " + calib::patternChoices());
+    t.board.pattern = *pattern;
+    t.board.rows = integer(b, "board", "rows");
+    t.board.cols = integer(b, "board", "cols");
+    t.board.spacing_mm = number(b, "board", "spacing");
+    if (t.board.pattern == calib::Pattern::charuco) {
+      t.board.squares_x = integer(b, "board", "squares_x");
+      t.board.squares_y = integer(b, "board", "squares_y");
+      t.board.square_mm = number(b, "board", "square");
+      t.board.marker_mm = number(b, "board", "marker");
+      t.board.dictionary = r_.string(r_.required(b, "board", "dictionary"), "board.dictionary");
+    }
+    if (b["circle_diameter"]) t.circle_diameter_mm = number(b, "board", "circle_diameter");
+    const auto print = calib::parsePolarity(r_.string(r_.required(b, "board", "print"), "board.print"));
+    if (!print || *print == calib::Polarity::automatic) {
+      r_.fail(b["print"], "board.print", "expected dark_on_light or light_on_dark");
+    }
+    SimulatorOptions& o = t.options;
+    o.board = t.board;
+    o.circle_diameter_mm = t.circle_diameter_mm;
+    o.print = *print;
+    o.board_thickness_mm = number(b, "board", "thickness");
+    t.board_top_z_mm = number(b, "board", "top_z");
+    o.board_rotation_deg = number(b, "board", "rotation_deg");
+  }
+
+  /// The `noise:` mapping: every parameter the table records, and only those.
+  void noise(const YAML::Node& n, SimulatorOptions& o) const {
+    std::set<std::string> keys;
+    for (const auto& p : simulatorParameters()) {
+      if (!p.truth_key.empty()) keys.insert(p.truth_key);
+    }
+    r_.expectKeys(n, "noise", keys);
+    for (const auto& p : simulatorParameters()) {
+      if (p.truth_key.empty()) continue;
+      const std::string key = "noise." + p.truth_key;
+      const YAML::Node v = r_.required(n, "noise", p.truth_key);
+      if (p.truth_size == 3) {
+        const Eigen::Vector3d x = r_.vector3(v, key);
+        p.truth_set(o, {x.x(), x.y(), x.z()});
+      } else {
+        p.truth_set(o, {p.truth_integer ? static_cast<double>(r_.integer(v, key)) : r_.number(v, key)});
+      }
+    }
+  }
+
+  calib::MarkerRef marker(const YAML::Node& map, const std::string& path) const {
+    const std::string key = path + ".marker";
+    const YAML::Node node = r_.required(map, path, "marker");
+    calib::MarkerRef ref;
+    if (node.IsSequence() && node.size() == 2) {
+      ref.row = r_.integer(node[0], key);
+      ref.col = r_.integer(node[1], key);
+    } else if (node.IsScalar()) {
+      ref.id = r_.integer(node, key);
+    } else {
+      r_.fail(node, key, "expected [row, col] or an integer id, got " + YamlReader::describe(node));
+    }
+    return ref;
+  }
+
+  TruthCapture capture(const YAML::Node& cn, const std::string& path) const {
+    r_.expectKeys(cn, path, {"id", "robot_reported", "robot_true", "markers", "holes"});
     TruthCapture c;
-    c.id = r.scalar<std::string>(cn, "id", path);
-    c.robot_reported_mm = r.vector<3>(cn, "robot_reported", path);
-    c.robot_true_mm = r.vector<3>(cn, "robot_true", path);
-    const YAML::Node ms = r.get(cn, "markers", path);
-    if (!ms.IsSequence()) r.fail(path + ".markers", "expected a list");
+    c.id = r_.string(r_.required(cn, path, "id"), path + ".id");
+    c.robot_reported_mm = vector3(cn, path, "robot_reported");
+    c.robot_true_mm = vector3(cn, path, "robot_true");
+    const YAML::Node ms = r_.required(cn, path, "markers");
+    r_.expectSequence(ms, path + ".markers", "markers");
     for (std::size_t j = 0; j < ms.size(); ++j) {
       const std::string mpath = path + ".markers[" + std::to_string(j) + "]";
+      r_.expectKeys(ms[j], mpath, {"marker", "sensor", "uv", "in_image", "in_hole"});
       TruthMarkerView m;
-      m.marker = r.marker(ms[j], mpath);
-      m.sensor_mm = r.vector<3>(ms[j], "sensor", mpath);
-      m.uv_px = r.vector<2>(ms[j], "uv", mpath);
-      m.in_image = r.scalar<bool>(ms[j], "in_image", mpath);
-      m.in_hole = r.scalar<bool>(ms[j], "in_hole", mpath);
+      m.marker = marker(ms[j], mpath);
+      m.sensor_mm = vector3(ms[j], mpath, "sensor");
+      m.uv_px = r_.vector2(r_.required(ms[j], mpath, "uv"), mpath + ".uv", "px");
+      m.in_image = boolean(ms[j], mpath, "in_image");
+      m.in_hole = boolean(ms[j], mpath, "in_hole");
       c.markers.push_back(m);
     }
-    const YAML::Node hs = r.get(cn, "holes", path);
-    if (!hs.IsSequence()) r.fail(path + ".holes", "expected a list");
+    // An empty list is written as `holes: []`, which is a sequence; a missing key is an error.
+    const YAML::Node hs = r_.required(cn, path, "holes");
+    r_.expectSequence(hs, path + ".holes", "holes");
     for (std::size_t j = 0; j < hs.size(); ++j) {
       const std::string hpath = path + ".holes[" + std::to_string(j) + "]";
+      r_.expectKeys(hs[j], hpath, {"center", "radius", "on_marker"});
       TruthHole h;
-      h.center_px = r.vector<2>(hs[j], "center", hpath);
-      h.radius_px = r.scalar<double>(hs[j], "radius", hpath);
-      h.on_marker = r.scalar<bool>(hs[j], "on_marker", hpath);
+      h.center_px = r_.vector2(r_.required(hs[j], hpath, "center"), hpath + ".center", "px");
+      h.radius_px = number(hs[j], hpath, "radius");
+      h.on_marker = boolean(hs[j], hpath, "on_marker");
       c.holes.push_back(h);
     }
-    t.captures.push_back(std::move(c));
+    return c;
   }
-  t.contacts = r.touches(root, "contacts");
-  t.checks = r.touches(root, "checks");
 
-  const YAML::Node clutter = r.get(root, "clutter", "");
-  if (!clutter.IsSequence()) r.fail("clutter", "expected a list");
-  for (std::size_t i = 0; i < clutter.size(); ++i) {
-    const std::string path = "clutter[" + std::to_string(i) + "]";
-    TruthClutter c;
-    c.shape = r.scalar<std::string>(clutter[i], "shape", path);
-    c.center_mm = r.vector<2>(clutter[i], "center", path);
-    c.size_mm = r.vector<2>(clutter[i], "size", path);
-    c.height_mm = r.scalar<double>(clutter[i], "height", path);
-    c.rotation_deg = r.scalar<double>(clutter[i], "rotation_deg", path);
-    t.clutter.push_back(c);
+  std::vector<TruthTouch> touches(const YAML::Node& root, const std::string& key) const {
+    std::vector<TruthTouch> out;
+    const YAML::Node list = r_.required(root, "", key);
+    r_.expectSequence(list, key, "touched markers");
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const std::string path = key + "[" + std::to_string(i) + "]";
+      r_.expectKeys(list[i], path, {"marker", "base_true", "base_reported", "noise", "offset"});
+      TruthTouch t;
+      t.marker = marker(list[i], path);
+      t.base_true_mm = vector3(list[i], path, "base_true");
+      t.base_reported_mm = vector3(list[i], path, "base_reported");
+      t.noise_mm = vector3(list[i], path, "noise");
+      t.offset_mm = vector3(list[i], path, "offset");
+      out.push_back(t);
+    }
+    return out;
   }
-  return t;
+
+  YamlReader r_;
+};
+
+}  // namespace
+
+Truth loadTruth(const fs::path& source) {
+  const fs::path file = fs::is_directory(source) ? source / "truth.yaml" : source;
+  return TruthReader(file).read();
 }
 
 }  // namespace gantrycal::pipeline

@@ -126,7 +126,7 @@ void checkSaddles(const SimulationResult& r, double quadrant_px, double toleranc
       // so the same rule holds.
       const int rr = m.marker.isId() ? m.marker.id / truth.board.cols : m.marker.row;
       const int cc = m.marker.isId() ? m.marker.id % truth.board.cols : m.marker.col;
-      const bool up_left_dark = ((rr + cc) % 2 == 0) != (truth.print == "light_on_dark");
+      const bool up_left_dark = ((rr + cc) % 2 == 0) != (truth.options.print == calib::Polarity::light_on_dark);
       INFO("capture " << truth.captures[k].id << " marker " << m.marker.toString() << " tl " << tl << " tr " << tr
                       << " bl " << bl << " br " << br);
       const double lo_max = up_left_dark ? std::max(tl, br) : std::max(tr, bl);
@@ -257,7 +257,7 @@ TEST_CASE("simulator: truth markers satisfy p_base = r_k + R p_sensor + t and pr
   }
   // Markers on the board's top, a few mm above the table.
   for (const auto& [marker, base] : truth.markers_base_mm) CHECK(base.z() == Approx(truth.board_top_z_mm));
-  CHECK(truth.board_top_z_mm - truth.table_z_mm == Approx(3.0));
+  CHECK(truth.board_top_z_mm - truth.options.table_z_mm == Approx(3.0));
 
   // dataset.yaml loads strictly and agrees with the truth.
   const Dataset ds = loadDataset(r.dataset_file);
@@ -286,9 +286,9 @@ TEST_CASE("simulator: truth markers satisfy p_base = r_k + R p_sensor + t and pr
 
 TEST_CASE("simulator: chessboard corners are drawn at their true projections", "[simulator]") {
   SimulatorOptions o = quiet();
-  o.supersample = 4;
-  o.blur_sigma_px = 0.8;
-  o.image_bits = 16;
+  o.render.supersample = 4;
+  o.render.blur_sigma_px = 0.8;
+  o.render.image_bits = 16;
   o.cloud_colour = CloudColour::image;
   SECTION("pinhole") {
     const auto r = simulateDataset(o, test::scratchDir("sim_chessboard"));
@@ -297,11 +297,11 @@ TEST_CASE("simulator: chessboard corners are drawn at their true projections", "
   SECTION("radial distortion, light on dark, 8-bit rgb in the PCD, a little noise") {
     o.k1 = -0.15;
     o.k2 = 0.05;
-    o.print = PrintPolarity::light_on_dark;
-    o.image_bits = 8;
+    o.print = calib::Polarity::light_on_dark;
+    o.render.image_bits = 8;
     o.cloud_colour = CloudColour::rgb;
-    o.image_noise_dn = 1.0;
-    o.vignetting = 0.3;
+    o.render.image_noise_dn = 1.0;
+    o.render.vignetting = 0.3;
     const auto r = simulateDataset(o, test::scratchDir("sim_chessboard_distorted"));
     checkSaddles(r, 0.3 * r.truth.board.spacing_mm * 850.0 / 400.0, 0.15);
   }
@@ -309,22 +309,22 @@ TEST_CASE("simulator: chessboard corners are drawn at their true projections", "
 
 TEST_CASE("simulator: circle centroids are at their true projections", "[simulator]") {
   SimulatorOptions o = quiet();
-  o.supersample = 4;
-  o.blur_sigma_px = 0.8;
-  o.image_bits = 16;
+  o.render.supersample = 4;
+  o.render.blur_sigma_px = 0.8;
+  o.render.image_bits = 16;
   o.cloud_colour = CloudColour::image;
   SECTION("symmetric circles, dark on light") {
-    o.pattern = Pattern::circles;
+    o.board.pattern = Pattern::circles;
     const auto r = simulateDataset(o, test::scratchDir("sim_circles"));
     CHECK(r.truth.circle_diameter_mm == Approx(0.5 * r.truth.board.spacing_mm));
     checkCircleCentroids(r, false, 0.05);
   }
   SECTION("asymmetric circles, light on dark (OpenCV's layout: odd rows shifted by half)") {
-    o.pattern = Pattern::asymmetric_circles;
-    o.rows = 11;
-    o.cols = 7;
-    o.spacing_mm = 24.0;
-    o.print = PrintPolarity::light_on_dark;
+    o.board.pattern = Pattern::asymmetric_circles;
+    o.board.rows = 11;
+    o.board.cols = 7;
+    o.board.spacing_mm = 24.0;
+    o.print = calib::Polarity::light_on_dark;
     const auto r = simulateDataset(o, test::scratchDir("sim_asymmetric"));
     const auto& ms = r.truth.markers_base_mm;
     // Row 1 starts half a spacing along the row, half a spacing down (board rotation aside).
@@ -337,14 +337,14 @@ TEST_CASE("simulator: circle centroids are at their true projections", "[simulat
 
 TEST_CASE("simulator: ChArUco corner ids are where OpenCV's board puts them", "[simulator]") {
   SimulatorOptions o = quiet();
-  o.pattern = Pattern::charuco;
-  o.squares_x = 8;
-  o.squares_y = 6;
-  o.square_mm = 22.0;
-  o.marker_mm = 16.0;
-  o.dictionary = "DICT_5X5_100";
-  o.supersample = 4;
-  o.blur_sigma_px = 0.8;
+  o.board.pattern = Pattern::charuco;
+  o.board.squares_x = 8;
+  o.board.squares_y = 6;
+  o.board.square_mm = 22.0;
+  o.board.marker_mm = 16.0;
+  o.board.dictionary = "DICT_5X5_100";
+  o.render.supersample = 4;
+  o.render.blur_sigma_px = 0.8;
   o.cloud_colour = CloudColour::image;
   const auto r = simulateDataset(o, test::scratchDir("sim_charuco"));
   REQUIRE(r.truth.markers_base_mm.size() == 35);
@@ -381,7 +381,7 @@ TEST_CASE("simulator: ChArUco corner ids are where OpenCV's board puts them", "[
 
 TEST_CASE("simulator: cloud points at the markers lie on the board's top plane", "[simulator]") {
   SimulatorOptions o = quiet();
-  o.depth_noise_mm = 0.01;
+  o.render.depth_noise_mm = 0.01;
   const auto r = simulateDataset(o, test::scratchDir("sim_plane"));
   const Truth& t = r.truth;
   for (std::size_t k = 0; k < t.captures.size(); ++k) {
@@ -406,9 +406,9 @@ TEST_CASE("simulator: cloud units m write values 1000 times smaller", "[simulato
   o.width_px = 160;
   o.height_px = 128;
   const auto mm = simulateDataset(o, test::scratchDir("sim_units_mm"));
-  o.cloud_units = CloudUnits::m;
+  o.cloud_units = filters::CloudUnits::m;
   const auto m = simulateDataset(o, test::scratchDir("sim_units_m"));
-  CHECK(loadDataset(m.dataset_file).cloud_units == CloudUnits::m);
+  CHECK(loadDataset(m.dataset_file).cloud_units == filters::CloudUnits::m);
   const auto a = loadXYZ(mm.dataset.captures[1].cloud);
   const auto b = loadXYZ(m.dataset.captures[1].cloud);
   REQUIRE(a.size() == b.size());
@@ -537,7 +537,7 @@ TEST_CASE("simulator: holes over markers appear when asked", "[simulator]") {
 TEST_CASE("simulator: clutter stands on the table and flying pixels sit at depth edges", "[simulator]") {
   SimulatorOptions o = quiet(320, 256);
   o.clutter_count = 4;
-  o.flying_pixel_fraction = 1.0;
+  o.render.flying_pixel_fraction = 1.0;
   const auto r = simulateDataset(o, test::scratchDir("sim_clutter"));
   const Truth& t = r.truth;
   REQUIRE(t.clutter.size() >= 2);
@@ -548,8 +548,8 @@ TEST_CASE("simulator: clutter stands on the table and flying pixels sit at depth
   };
   int seen = 0;
   for (const auto& c : t.clutter) {
-    CHECK(c.height_mm > t.board_thickness_mm);
-    const Eigen::Vector3d top(c.center_mm.x(), c.center_mm.y(), t.table_z_mm + c.height_mm);
+    CHECK(c.height_mm > t.options.board_thickness_mm);
+    const Eigen::Vector3d top(c.center_mm.x(), c.center_mm.y(), t.options.table_z_mm + c.height_mm);
     const Eigen::Vector3d p_sensor = t.tool_R_sensor.transpose() * (top - c0.robot_true_mm - t.tool_t_sensor_mm);
     const Eigen::Vector2d uv = projectToImage(t.intrinsics, p_sensor);
     if (uv.x() < 1 || uv.y() < 1 || uv.x() > 318 || uv.y() > 254) continue;
@@ -564,11 +564,11 @@ TEST_CASE("simulator: clutter stands on the table and flying pixels sit at depth
   for (const auto& p : cloud) {
     if (!std::isfinite(p.z)) continue;
     const double z = toBase(p).z();
-    if (z > t.table_z_mm + 0.2 && z < t.board_top_z_mm - 0.2) ++between;
+    if (z > t.options.table_z_mm + 0.2 && z < t.board_top_z_mm - 0.2) ++between;
   }
   CHECK(between > 20);
   // ... and none without them (the board's side walls are nearly edge-on).
-  o.flying_pixel_fraction = 0.0;
+  o.render.flying_pixel_fraction = 0.0;
   o.clutter_count = 0;
   const auto clean = simulateDataset(o, test::scratchDir("sim_no_clutter"));
   CHECK(clean.truth.clutter.empty());
@@ -577,7 +577,7 @@ TEST_CASE("simulator: clutter stands on the table and flying pixels sit at depth
   for (const auto& p : clean_cloud) {
     if (!std::isfinite(p.z)) continue;
     const double z = toBase(p).z();
-    if (z > t.table_z_mm + 0.2 && z < t.board_top_z_mm - 0.2) ++clean_between;
+    if (z > t.options.table_z_mm + 0.2 && z < t.board_top_z_mm - 0.2) ++clean_between;
   }
   CHECK(clean_between < between / 4);
 }
@@ -625,7 +625,7 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o.width_px = 8;
   refuses(o, "width and height must be 32 to 8192");
   o = base();
-  o.spacing_mm = 60.0;
+  o.board.spacing_mm = 60.0;
   refuses(o, "fall outside the image");
   o = base();
   o.moves_mm = {{60, 0, 0}};
@@ -647,30 +647,30 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o.contact_count = 0;
   refuses(o, ">= 1 contact");
   o = base();
-  o.pattern = Pattern::asymmetric_circles;
+  o.board.pattern = Pattern::asymmetric_circles;
   o.circle_diameter_mm = 15.0;
   refuses(o, "would touch their neighbours");
   o = base();
-  o.pattern = Pattern::charuco;
-  o.marker_mm = 30.0;
+  o.board.pattern = Pattern::charuco;
+  o.board.marker_mm = 30.0;
   refuses(o, "smaller than the square");
   o = base();
-  o.pattern = Pattern::charuco;
-  o.dictionary = "DICT_4X4_50";
-  o.squares_x = 12;
-  o.squares_y = 10;
-  o.square_mm = 10.0;
-  o.marker_mm = 7.0;
+  o.board.pattern = Pattern::charuco;
+  o.board.dictionary = "DICT_4X4_50";
+  o.board.squares_x = 12;
+  o.board.squares_y = 10;
+  o.board.square_mm = 10.0;
+  o.board.marker_mm = 7.0;
   refuses(o, "choose a larger dictionary");
   o = base();
-  o.dictionary = "DICT_NOPE";
-  o.pattern = Pattern::charuco;
+  o.board.dictionary = "DICT_NOPE";
+  o.board.pattern = Pattern::charuco;
   refuses(o, "unknown ArUco dictionary");
   o = base();
   o.k1 = -1.5;
   refuses(o, "folds over");
   o = base();
-  o.cloud_units = CloudUnits::automatic;
+  o.cloud_units = filters::CloudUnits::automatic;
   refuses(o, "mm or m");
   o = base();
   o.robot_origin_mm.z() = -100.0;
@@ -702,14 +702,14 @@ TEST_CASE("simulator: truth.yaml round-trips and is checked", "[simulator]") {
   const auto r = simulateDataset(o, test::scratchDir("sim_truth"));
   const Truth a = r.truth;
   const Truth b = loadTruth(r.truth_file.parent_path());
-  CHECK(b.command == o.command_line);
-  CHECK(b.seed == o.seed);
+  CHECK(b.options.command_line == o.command_line);
+  CHECK(b.options.seed == o.seed);
   CHECK((a.tool_R_sensor - b.tool_R_sensor).norm() < 1e-10);
   CHECK((a.tool_t_sensor_mm - b.tool_t_sensor_mm).norm() < 1e-10);
   CHECK(b.intrinsics.fx_px == Approx(a.intrinsics.fx_px));
   CHECK(b.intrinsics.width_px == 160);
   CHECK(b.board.rows == 7);
-  CHECK(b.noise.depth_noise_mm == Approx(0.1));
+  CHECK(b.options.render.depth_noise_mm == Approx(0.1));
   CHECK(b.clutter.size() == a.clutter.size());
   REQUIRE(b.captures.size() == a.captures.size());
   CHECK((b.captures[2].markers[5].uv_px - a.captures[2].markers[5].uv_px).norm() < 1e-8);

@@ -6,11 +6,11 @@
 // Pixel convention: the centre of pixel (u, v) is at the integer coordinates (u, v); u is the
 // column (grows rightwards, sensor +x), v the row (grows downwards, sensor +y). The pixel covers
 // [u - 0.5, u + 0.5] x [v - 0.5, v + 0.5]. This is OpenCV's convention (cv::projectPoints).
-#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/calib/board.h>
+#include <gantrycal/pipeline/simulator_options.h>
 
 #include <Eigen/Core>
 
-#include <cstdint>
 #include <filesystem>
 #include <stdexcept>
 #include <string>
@@ -41,7 +41,7 @@ Eigen::Vector3d backProject(const SensorIntrinsics& intrinsics, double u_px, dou
 
 /// One marker as seen in one capture.
 struct TruthMarkerView {
-  MarkerRef marker;
+  calib::MarkerRef marker;
   Eigen::Vector3d sensor_mm = Eigen::Vector3d::Zero();  ///< true position in the sensor frame
   Eigen::Vector2d uv_px = Eigen::Vector2d::Zero();      ///< true projection (pixel convention above)
   bool in_image = true;  ///< projection inside the image
@@ -65,7 +65,7 @@ struct TruthCapture {
 
 /// A marker touched with the TCP (a contact or a check).
 struct TruthTouch {
-  MarkerRef marker;
+  calib::MarkerRef marker;
   Eigen::Vector3d base_true_mm = Eigen::Vector3d::Zero();      ///< the marker's true position
   Eigen::Vector3d base_reported_mm = Eigen::Vector3d::Zero();  ///< as written in dataset.yaml
   Eigen::Vector3d noise_mm = Eigen::Vector3d::Zero();          ///< contact noise drawn
@@ -81,29 +81,12 @@ struct TruthClutter {
   double rotation_deg = 0.0;                             ///< about base Z (boxes)
 };
 
-/// The noise and imperfection settings the data was made with.
-struct TruthNoise {
-  double depth_noise_mm = 0.0;           ///< 1 sigma along the viewing ray, on light print
-  double dark_depth_noise_factor = 1.0;  ///< sigma multiplier on dark print
-  double dropout_fraction = 0.0;
-  double dark_dropout_fraction = 0.0;
-  int holes_per_capture = 0;
-  int holes_on_markers_per_capture = 0;
-  double hole_radius_px = 0.0;
-  double flying_pixel_fraction = 0.0;
-  double image_noise_dn = 0.0;  ///< 1 sigma, 8-bit grey levels
-  double blur_sigma_px = 0.0;
-  double vignetting = 0.0;
-  int supersample = 1;
-  double robot_noise_mm = 0.0;
-  double contact_noise_mm = 0.0;
-  Eigen::Vector3d gantry_scale_error_ppm = Eigen::Vector3d::Zero();
-  Eigen::Vector3d gantry_nonorthogonality_deg = Eigen::Vector3d::Zero();  ///< xy, xz, yz
-};
-
 struct Truth {
-  std::string command;     ///< the exact command line that made the dataset
-  std::uint64_t seed = 0;
+  /// The options the data was made with: simulateDataset() records all of them; loadTruth()
+  /// fills what truth.yaml holds (command_line, seed, the board and its print, board thickness
+  /// and rotation, table_z_mm and every parameter with a truth key: the noise) and leaves the
+  /// rest at their defaults.
+  SimulatorOptions options;
   /// p_tool = tool_R_sensor * p_sensor + tool_t_sensor_mm.
   Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();
@@ -112,19 +95,14 @@ struct Truth {
   /// gantry's axes are perfect.
   Eigen::Matrix3d gantry_matrix = Eigen::Matrix3d::Identity();
   SensorIntrinsics intrinsics;
-  Board board;
-  std::string print = "dark_on_light";  ///< dark_on_light | light_on_dark
-  double table_z_mm = 0.0;              ///< base z of the table top
-  double board_top_z_mm = 0.0;          ///< base z of the board's printed top surface
-  double board_thickness_mm = 0.0;
-  double board_rotation_deg = 0.0;      ///< in-plane rotation of the board about base Z
-  double circle_diameter_mm = 0.0;      ///< circle grids only
-  std::vector<std::pair<MarkerRef, Eigen::Vector3d>> markers_base_mm;  ///< every marker, index order
+  calib::Board board;               ///< as printed and in dataset.yaml (simulatedBoard())
+  double board_top_z_mm = 0.0;      ///< base z of the board's printed top surface
+  double circle_diameter_mm = 0.0;  ///< circle grids only: as printed (circleDiameterMm())
+  std::vector<std::pair<calib::MarkerRef, Eigen::Vector3d>> markers_base_mm;  ///< every marker, index order
   std::vector<TruthCapture> captures;
   std::vector<TruthTouch> contacts;
   std::vector<TruthTouch> checks;
   std::vector<TruthClutter> clutter;
-  TruthNoise noise;
 };
 
 /// truth.yaml that cannot be read; the message names the file and the key at fault.

@@ -1,0 +1,183 @@
+#pragma once
+// What the simulator models (docs/simulator.md), described once: SimulatorOptions holds every
+// setting (the board is a calib::Board, the renderer's settings a member struct), and
+// simulatorParameters() is the one table of them -- command-line flag, help, check, and the key
+// under which truth.yaml records it. The simulate command, truth.yaml and the checks all come
+// from that table, so adding a parameter is a field, a table row and its use.
+#include <gantrycal/calib/board.h>
+#include <gantrycal/filters/units.h>
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace gantrycal::pipeline {
+
+/// PCD encodings PCL writes.
+enum class PcdEncoding { ascii, binary, binary_compressed };
+std::string_view toString(PcdEncoding encoding);
+std::optional<PcdEncoding> parsePcdEncoding(std::string_view text);
+
+/// Where the intensity goes: a PCD field (grey packed as r = g = b), or a separate PNG beside an
+/// x y z cloud.
+enum class CloudColour { rgb, rgba, intensity, image };
+std::string_view toString(CloudColour colour);
+std::optional<CloudColour> parseCloudColour(std::string_view text);
+
+/// An offset added to what the robot reports when touching one marker (interference, as in the
+/// paper's table: "contact 4 by Y + 1 mm").
+struct ContactOffset {
+  calib::MarkerRef marker;  ///< the touched marker (used when contact_number is 0)
+  int contact_number = 0;   ///< 1-based position in the list of contacts; 0: use `marker`
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();  ///< base frame
+};
+
+/// How one capture is rendered: the intensity image and the imperfections of the depth.
+struct RenderSettings {
+  // --- Intensity image.
+  int supersample = 3;            ///< rays per pixel along each axis (anti-aliasing)
+  double blur_sigma_px = 0.8;     ///< optical blur (Gaussian)
+  double vignetting = 0.2;        ///< brightness lost in the image corners (0..1)
+  double image_noise_dn = 1.0;    ///< 1 sigma, in 8-bit grey levels
+  double brightness_dn = 225.0;   ///< grey level of light print at the image centre (8-bit)
+  int image_bits = 8;             ///< 8 or 16
+
+  // --- Depth.
+  double depth_noise_mm = 0.05;          ///< 1 sigma along the viewing ray, on light print
+  double dark_depth_noise_factor = 2.0;  ///< sigma multiplier on dark print
+  double dropout_fraction = 0.002;       ///< pixels that return no point
+  double dark_dropout_fraction = 0.0;    ///< more dropouts on dark print
+  double flying_pixel_fraction = 0.5;    ///< of the pixels across a depth edge
+  double flying_pixel_min_step_mm = 1.0; ///< a depth step within one pixel this large is an edge
+};
+
+/// The simulator's default board: a chessboard of 7 x 9 inner corners at 15 mm; its ChArUco
+/// fields (used with pattern charuco) 8 x 6 squares of 20 mm, markers of 15 mm, DICT_5X5_100.
+calib::Board defaultSimulatorBoard();
+
+/// Everything the simulator models. In-class defaults: a realistic, good cell (preset "good").
+struct SimulatorOptions {
+  std::uint64_t seed = 1;
+
+  // --- Sensor: pinhole with radial distortion, on the gantry head, looking down.
+  int width_px = 1280;
+  int height_px = 1024;
+  std::optional<double> fx_px;  ///< default 1.328125 * width_px (1700 px at 1280: ~41 deg across)
+  std::optional<double> fy_px;  ///< default fx_px
+  std::optional<double> cx_px;  ///< default (width_px - 1) / 2 (pixel centres at integers)
+  std::optional<double> cy_px;  ///< default (height_px - 1) / 2
+  double k1 = 0.0;              ///< radial distortion (OpenCV model)
+  double k2 = 0.0;
+  /// Tilt of the sensor away from looking straight down: rotations about the sensor's x, y and z
+  /// axes (applied in that order after the straight-down pose: x = base +X, y = base -Y).
+  Eigen::Vector3d sensor_tilt_deg{1.8, -2.4, 0.9};
+  Eigen::Vector3d tool_t_sensor_mm{48.3, -31.7, 62.4};  ///< sensor origin in the tool frame
+
+  // --- Board on the table. `board` holds both the grid fields (rows, cols, spacing_mm) and the
+  // ChArUco ones; its pattern says which are used (simulatedBoard()).
+  calib::Board board = defaultSimulatorBoard();
+  double circle_diameter_mm = 0.0;      ///< 0: half the spacing (asymmetric: 0.35 of it)
+  double charuco_texels_per_mm = 12.0;  ///< resolution of the drawn ChArUco texture
+  calib::Polarity print = calib::Polarity::dark_on_light;  ///< dark_on_light or light_on_dark
+  double dark_reflectance = 0.06;
+  double light_reflectance = 0.85;
+  double board_thickness_mm = 3.0;   ///< its top above the table
+  double board_margin_mm = 12.0;     ///< plain print around the pattern
+  double board_rotation_deg = 1.2;   ///< in-plane, about base Z (|angle| <= 30)
+  Eigen::Vector2d board_offset_mm{0.0, 0.0};  ///< from the centre of the views, base x y
+  double table_z_mm = 0.0;
+  double table_reflectance = 0.35;
+  int clutter_count = 2;             ///< boxes and cylinders standing on the table
+
+  // --- Rendering: intensity image and depth.
+  RenderSettings render;
+  int holes_per_capture = 0;             ///< NaN blobs at random places
+  int holes_on_markers_per_capture = 0;  ///< NaN blobs over randomly chosen markers
+  double hole_radius_px = 10.0;          ///< mean blob radius
+
+  // --- Robot.
+  Eigen::Vector3d robot_origin_mm{270.0, 370.0, 347.0};  ///< reported TCP of the first capture
+  /// Later captures, each a translation from the origin (the paper: two orthogonal 60 mm moves).
+  std::vector<Eigen::Vector3d> moves_mm{{60.0, 0.0, 0.0}, {0.0, 60.0, 0.0}};
+  double robot_noise_mm = 0.01;  ///< 1 sigma per axis, true minus reported TCP
+  Eigen::Vector3d gantry_scale_error_ppm{0.0, 0.0, 0.0};
+  Eigen::Vector3d gantry_nonorthogonality_deg{0.0, 0.0, 0.0};  ///< xy, xz, yz
+
+  // --- Contacts (used to solve) and checks (only reported).
+  std::vector<calib::MarkerRef> contact_markers;  ///< empty: contact_count chosen spread over the board
+  int contact_count = 4;
+  std::vector<calib::MarkerRef> check_markers;    ///< empty: check_count chosen among the others
+  int check_count = 16;
+  double contact_noise_mm = 0.02;  ///< 1 sigma per axis
+  std::vector<ContactOffset> contact_offsets;
+
+  // --- Output.
+  filters::CloudUnits cloud_units = filters::CloudUnits::mm;  ///< mm or m
+  PcdEncoding pcd_encoding = PcdEncoding::binary_compressed;
+  CloudColour cloud_colour = CloudColour::rgb;
+  /// Every marker must project at least this far inside every image; default 0.8 % of the width.
+  std::optional<double> view_margin_px;
+  bool overwrite = false;        ///< write into a non-empty folder (replacing our files)
+  std::string command_line;      ///< recorded in truth.yaml
+};
+
+/// The board as printed and as dataset.yaml / truth.yaml record it: for ChArUco
+/// calib::Board::charuco() of the options' squares (rows and cols its inner corners), for grids
+/// the options' rows, cols and spacing.
+calib::Board simulatedBoard(const SimulatorOptions& options);
+
+/// The circles' diameter as printed (circle_diameter_mm, or its default from the spacing).
+double circleDiameterMm(const SimulatorOptions& options);
+
+/// One simulator parameter, as the command line, the checks and truth.yaml see it.
+struct SimulatorParameter {
+  std::string flag;          ///< "--depth-noise"
+  std::string group;         ///< help section: Options, Sensor, Board, Image, Depth, Robot, Contacts, Output
+  std::string help;
+  std::string default_text;  ///< shown in the help ("" shows none)
+  std::string type_name = "TEXT";  ///< shown in the help: INT, UINT, FLOAT or TEXT
+  bool repeatable = false;   ///< one value per occurrence (--move, --contact ...)
+  /// Sets the field from the text given on the command line (every occurrence for repeatable
+  /// ones; otherwise one); throws std::invalid_argument naming the flag.
+  std::function<void(SimulatorOptions&, const std::vector<std::string>&)> parse;
+  /// Empty when the options are valid as far as this parameter goes, otherwise what is wrong
+  /// and which option fixes it. Null for parameters without a check of their own.
+  std::function<std::string(const SimulatorOptions&)> check;
+
+  /// Key in truth.yaml's `noise:` mapping ("" when truth.yaml does not record it); the value is
+  /// an integer, a number or 3 numbers (truth_size).
+  std::string truth_key;
+  bool truth_integer = false;
+  int truth_size = 1;
+  std::function<std::vector<double>(const SimulatorOptions&)> truth_get;
+  std::function<void(SimulatorOptions&, const std::vector<double>&)> truth_set;
+};
+
+/// Every parameter, in the order they are applied and checked (the board before the markers
+/// read according to it) and truth.yaml's noise keys are written.
+const std::vector<SimulatorParameter>& simulatorParameters();
+/// The help sections, in the order the command line lists them.
+const std::vector<std::string>& simulatorParameterGroups();
+
+/// Each parameter's own check, in table order; throws std::invalid_argument with the first
+/// failure. (validateSimulatorOptions() also checks the scene they make.)
+void checkSimulatorParameters(const SimulatorOptions& options);
+
+/// A marker as the command line names it: "R,C" for grids, "ID" for ChArUco (an integer also
+/// names a grid marker by row * cols + col). Throws std::invalid_argument naming `what`.
+calib::MarkerRef parseSimulatorMarker(const std::string& text, const calib::Board& board, const std::string& what);
+/// "MARKER:DX,DY,DZ" or "#N:DX,DY,DZ" (the N-th contact, 1-based).
+ContactOffset parseContactOffset(const std::string& text, const calib::Board& board);
+
+/// The presets: "good" (the defaults: a realistic good cell, with clutter), "paper" (noise like
+/// the paper's cell, clear table), "demo" (paper at 640 x 512, as samples/demo), "ideal" (no
+/// noise, no blur, no clutter). Throws std::invalid_argument for another name.
+SimulatorOptions simulatorPreset(std::string_view name);
+std::vector<std::string> simulatorPresetNames();
+
+}  // namespace gantrycal::pipeline
