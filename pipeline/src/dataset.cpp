@@ -2,6 +2,8 @@
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/file_io.h>
 
+#include "yaml_reader.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Dense>
@@ -15,131 +17,10 @@
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
 
-std::string_view toString(Pattern pattern) {
-  switch (pattern) {
-    case Pattern::chessboard: return "chessboard";
-    case Pattern::circles: return "circles";
-    case Pattern::asymmetric_circles: return "asymmetric_circles";
-    case Pattern::charuco: return "charuco";
-  }
-  return "?";
-}
-
-std::optional<Pattern> parsePattern(std::string_view text) {
-  if (text == "chessboard") return Pattern::chessboard;
-  if (text == "circles") return Pattern::circles;
-  if (text == "asymmetric_circles") return Pattern::asymmetric_circles;
-  if (text == "charuco") return Pattern::charuco;
-  return std::nullopt;
-}
-
-std::string MarkerRef::toString() const {
-  if (isId()) return std::to_string(id);
-  return "[" + std::to_string(row) + ", " + std::to_string(col) + "]";
-}
-
-MarkerRef MarkerRef::fromIndex(const Board& board, int index) {
-  MarkerRef ref;
-  if (board.pattern == Pattern::charuco) {
-    ref.id = index;
-  } else {
-    ref.row = index / board.cols;
-    ref.col = index % board.cols;
-  }
-  return ref;
-}
-
 namespace {
 
-/// Strict reader over a yaml-cpp tree: every error names file, line and the key's path.
-class Reader {
- public:
-  explicit Reader(fs::path file) : file_(std::move(file)) {}
-
-  [[noreturn]] void fail(const YAML::Node& at, const std::string& key, const std::string& what) const {
-    std::ostringstream msg;
-    msg << file_.string();
-    if (at.IsDefined() && at.Mark().line >= 0) msg << ":" << at.Mark().line + 1;
-    msg << ": ";
-    if (!key.empty()) msg << "'" << key << "': ";
-    msg << what;
-    throw DatasetError(msg.str());
-  }
-
-  /// Checks that `map` is a mapping whose keys are all in `allowed`, each once.
-  void expectKeys(const YAML::Node& map, const std::string& path, const std::set<std::string>& allowed) const {
-    if (!map.IsMap()) fail(map, path, "expected a mapping (key: value lines), got " + describe(map));
-    std::set<std::string> seen;
-    for (const auto& kv : map) {
-      if (!kv.first.IsScalar()) fail(kv.first, path, "keys must be plain words");
-      const std::string key = kv.first.Scalar();
-      const std::string full = path.empty() ? key : path + "." + key;
-      if (!allowed.count(key)) {
-        std::string list;
-        for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-        fail(kv.first, full, "unknown key; the keys allowed here are: " + list);
-      }
-      if (!seen.insert(key).second) fail(kv.first, full, "given twice; keep one");
-    }
-  }
-
-  YAML::Node required(const YAML::Node& map, const std::string& path, const std::string& key) const {
-    const YAML::Node node = map[key];
-    if (!node.IsDefined() || node.IsNull()) {
-      fail(map, join(path, key), "missing; this key is required (see docs/dataset-format.md)");
-    }
-    return node;
-  }
-
-  std::string string(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a text value, got " + describe(node));
-    return node.Scalar();
-  }
-
-  double number(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a number, got " + describe(node));
-    double value = 0;
-    if (!YAML::convert<double>::decode(node, value) || !std::isfinite(value)) {
-      fail(node, key, "expected a finite number, got '" + node.Scalar() + "'");
-    }
-    return value;
-  }
-
-  int integer(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsScalar()) fail(node, key, "expected a whole number, got " + describe(node));
-    long long value = 0;
-    if (!YAML::convert<long long>::decode(node, value) || value < -1000000000LL || value > 1000000000LL) {
-      fail(node, key, "expected a whole number, got '" + node.Scalar() + "'");
-    }
-    return static_cast<int>(value);
-  }
-
-  Eigen::Vector3d vector3(const YAML::Node& node, const std::string& key) const {
-    if (!node.IsSequence() || node.size() != 3) {
-      fail(node, key, "expected a list of 3 numbers [x, y, z] in mm, got " + describe(node));
-    }
-    return {number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]")};
-  }
-
-  static std::string join(const std::string& path, const std::string& key) {
-    return path.empty() ? key : path + "." + key;
-  }
-
-  static std::string describe(const YAML::Node& node) {
-    switch (node.Type()) {
-      case YAML::NodeType::Null: return "nothing";
-      case YAML::NodeType::Scalar: return "'" + node.Scalar() + "'";
-      case YAML::NodeType::Sequence: return "a list of " + std::to_string(node.size());
-      case YAML::NodeType::Map: return "a mapping";
-      default: return "nothing";
-    }
-  }
-
-  const fs::path& file() const { return file_; }
-
- private:
-  fs::path file_;
-};
+/// The strict reader (yaml_reader.h); its errors are DatasetErrors naming file, line and key.
+using Reader = YamlReader;
 
 fs::path resolve(const fs::path& file, const std::string& value) {
   const fs::path p(value);
@@ -154,7 +35,7 @@ Board readBoard(const Reader& r, const YAML::Node& node) {
   Board board;
   const YAML::Node pattern_node = r.required(node, "board", "pattern");
   const std::string pattern = r.string(pattern_node, "board.pattern");
-  const auto parsed = parsePattern(pattern);
+  const auto parsed = calib::parsePattern(pattern);
   if (!parsed) {
     r.fail(pattern_node, "board.pattern",
            "unknown pattern '" + pattern + "'; use chessboard, circles, asymmetric_circles or charuco");
@@ -175,17 +56,19 @@ Board readBoard(const Reader& r, const YAML::Node& node) {
   };
 
   if (board.pattern == Pattern::charuco) {
-    board.squares_x = positive_int("squares_x");
-    board.squares_y = positive_int("squares_y");
-    board.square_mm = positive_number("square");
-    board.marker_mm = positive_number("marker");
-    if (board.marker_mm >= board.square_mm) {
+    const int squares_x = positive_int("squares_x");
+    const int squares_y = positive_int("squares_y");
+    const double square_mm = positive_number("square");
+    const double marker_mm = positive_number("marker");
+    if (marker_mm >= square_mm) {
       r.fail(node["marker"], "board.marker", "the ArUco marker must be smaller than the square");
     }
-    board.dictionary = r.string(r.required(node, "board", "dictionary"), "board.dictionary");
-    board.cols = board.squares_x - 1;
-    board.rows = board.squares_y - 1;
-    board.spacing_mm = board.square_mm;
+    const YAML::Node dictionary = r.required(node, "board", "dictionary");
+    board = Board::charuco(squares_x, squares_y, square_mm, marker_mm, r.string(dictionary, "board.dictionary"));
+    if (!calib::arucoDictionaryId(board.dictionary)) {
+      r.fail(dictionary, "board.dictionary",
+             "unknown ArUco dictionary '" + board.dictionary + "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100");
+    }
     // rows / cols / spacing are implied; when given they must agree.
     if (node["rows"] && r.integer(node["rows"], "board.rows") != board.rows) {
       r.fail(node["rows"], "board.rows", "a ChArUco board of squares_y " + std::to_string(board.squares_y) +
@@ -233,35 +116,21 @@ MarkerRef readMarker(const Reader& r, const YAML::Node& node, const std::string&
   return ref;
 }
 
-std::vector<TouchedMarker> readTouched(const Reader& r, const YAML::Node& list, const std::string& key,
+std::vector<TouchEntry> readTouched(const Reader& r, const YAML::Node& list, const std::string& key,
                                        const Board& board) {
   if (!list.IsSequence()) r.fail(list, key, "expected a list of '- marker: ..., base: [x, y, z]' entries");
-  std::vector<TouchedMarker> out;
+  std::vector<TouchEntry> out;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string path = key + "[" + std::to_string(i) + "]";
     const YAML::Node entry = list[i];
     r.expectKeys(entry, path, {"marker", "base"});
-    TouchedMarker t;
+    TouchEntry t;
     t.line = entry.Mark().line + 1;
     t.marker = readMarker(r, r.required(entry, path, "marker"), path + ".marker", board);
-    t.base_mm = r.vector3(r.required(entry, path, "base"), path + ".base");
+    t.base_mm = r.vector3(r.required(entry, path, "base"), path + ".base", "mm");
     out.push_back(t);
   }
   return out;
-}
-
-/// Where a marker lies on the board (mm, board frame: x along the columns, y along the rows).
-/// Asymmetric circles: the staggered rows' half-spacing shift is taken as +x (the distance check
-/// below tolerates the difference).
-Eigen::Vector2d boardPositionMm(const Board& board, const MarkerRef& m) {
-  if (board.pattern == Pattern::charuco) {
-    const int cols = std::max(board.squares_x - 1, 1);
-    return {(m.id % cols) * board.square_mm, (m.id / cols) * board.square_mm};
-  }
-  if (board.pattern == Pattern::asymmetric_circles) {
-    return {(m.col + 0.5 * (m.row % 2)) * board.spacing_mm, m.row * 0.5 * board.spacing_mm};
-  }
-  return {m.col * board.spacing_mm, m.row * board.spacing_mm};
 }
 
 /// The board is fixed and the tool only translates, so two touched markers' base positions lie
@@ -270,12 +139,12 @@ Eigen::Vector2d boardPositionMm(const Board& board, const MarkerRef& m) {
 /// between contacts after the whole run. Compares the pair of touched markers farthest apart on
 /// the board (at least 2 spacings).
 void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::string& key,
-                       const std::vector<TouchedMarker>& touched, const Board& board) {
+                       const std::vector<TouchEntry>& touched, const Board& board) {
   double best = 0.0;
   std::size_t a = 0, b = 0;
   for (std::size_t i = 0; i < touched.size(); ++i) {
     for (std::size_t j = i + 1; j < touched.size(); ++j) {
-      const double d = (boardPositionMm(board, touched[i].marker) - boardPositionMm(board, touched[j].marker)).norm();
+      const double d = (board.position(touched[i].marker) - board.position(touched[j].marker)).norm();
       if (d > best) {
         best = d;
         a = i;
@@ -299,20 +168,9 @@ void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::strin
 }  // namespace
 
 Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
-  const Reader r(file);
-  YAML::Node loaded;
-  try {
-    loaded = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    std::ostringstream msg;
-    msg << file.string() << ":" << e.mark.line + 1 << ": not valid YAML: " << e.msg
-        << "; check the brackets, quotes, colons and indentation on this line and the lines above it";
-    throw DatasetError(msg.str());
-  }
-  const YAML::Node root = loaded;  // const: a look-up of a missing key must not insert it
-  if (!root.IsDefined() || root.IsNull()) {
-    throw DatasetError(file.string() + ": the file is empty; see docs/dataset-format.md for what it holds");
-  }
+  const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/dataset-format.md)");
+  const YAML::Node root = r.load(yaml_text);  // const: a look-up of a missing key must not insert it
+  if (r.isEmpty(root)) r.failFile("the file is empty; see docs/dataset-format.md for what it holds");
   r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "captures",
                           "contacts", "checks"});
   Dataset ds;
@@ -330,11 +188,11 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
       r.fail(mounting, "mounting", "only 'eye_in_hand' (sensor on the gantry head) is supported");
     }
   }
-  ds.cloud_units = CloudUnits::automatic;
+  ds.cloud_units = filters::CloudUnits::automatic;
   if (const YAML::Node sensor = root["sensor"]) {
     r.expectKeys(sensor, "sensor", {"cloud_units"});
     if (const YAML::Node cu = sensor["cloud_units"]) {
-      const auto units = parseCloudUnits(r.string(cu, "sensor.cloud_units"));
+      const auto units = filters::parseCloudUnits(r.string(cu, "sensor.cloud_units"));
       if (!units) r.fail(cu, "sensor.cloud_units", "use mm, m or auto, got '" + cu.Scalar() + "'");
       ds.cloud_units = *units;
     }
@@ -342,13 +200,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   ds.board = readBoard(r, r.required(root, "", "board"));
 
   if (const YAML::Node rot = root["tool_rotation"]) {
-    if (!rot.IsSequence() || rot.size() != 3) r.fail(rot, "tool_rotation", "expected 3 rows of 3 numbers");
-    for (int i = 0; i < 3; ++i) {
-      const YAML::Node row = rot[i];
-      const std::string key = "tool_rotation[" + std::to_string(i) + "]";
-      if (!row.IsSequence() || row.size() != 3) r.fail(row, key, "expected a row of 3 numbers");
-      for (int j = 0; j < 3; ++j) ds.base_R_tool(i, j) = r.number(row[j], key + "[" + std::to_string(j) + "]");
-    }
+    ds.base_R_tool = r.matrix3(rot, "tool_rotation");
     const double orth = (ds.base_R_tool.transpose() * ds.base_R_tool - Eigen::Matrix3d::Identity()).norm();
     if (orth > 1e-6 || ds.base_R_tool.determinant() < 0) {
       r.fail(rot, "tool_rotation", "not a rotation matrix (orthonormal, determinant +1); give base_R_tool to 7 digits");
@@ -375,7 +227,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     if (const YAML::Node image = entry["image"]; image && !image.IsNull()) {
       c.image = resolve(file, r.string(image, path + ".image"));
     }
-    c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot");
+    c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot", "mm");
     ds.captures.push_back(c);
   }
   if (ds.captures.size() < 3) {
@@ -437,7 +289,7 @@ std::string relativeTo(const fs::path& p, const fs::path& dir) {
   return abs.generic_string();
 }
 
-void emitTouched(YAML::Emitter& out, const char* key, const std::vector<TouchedMarker>& list) {
+void emitTouched(YAML::Emitter& out, const char* key, const std::vector<TouchEntry>& list) {
   out << YAML::Key << key << YAML::Value << YAML::BeginSeq;
   for (const auto& t : list) {
     out << YAML::BeginMap << YAML::Key << "marker" << YAML::Value;

@@ -4,6 +4,8 @@
 #include <gantrycal/pipeline/file_io.h>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
 
@@ -11,8 +13,10 @@
 #include <chrono>
 #include <cmath>
 #include <ctime>
+#include <initializer_list>
 #include <set>
 #include <sstream>
+#include <string_view>
 
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
@@ -29,10 +33,6 @@ std::string isoNow() {
   return buf;
 }
 
-std::string g(double v) { return fmt::format("{:.12g}", v); }
-
-std::string row3(double a, double b, double c) { return "[" + g(a) + ", " + g(b) + ", " + g(c) + "]"; }
-
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 json mat(const Eigen::Matrix3d& m) {
@@ -42,7 +42,7 @@ json mat(const Eigen::Matrix3d& m) {
 }
 
 json markerName(const Board& board, int index) {
-  const MarkerRef ref = MarkerRef::fromIndex(board, index);
+  const MarkerRef ref = board.marker(index);
   if (ref.isId()) return ref.id;
   return json::array({ref.row, ref.col});
 }
@@ -58,38 +58,74 @@ Eigen::Quaterniond quaternion(const Eigen::Matrix3d& r) {
 
 }  // namespace
 
+namespace {
+
+/// Writes `text` as a comment starting at column 35, where calibration.yaml has always put its
+/// comments. `pending` counts what the emitter still owes the line before the comment (1: the
+/// ':' of a key whose block value follows).
+void alignedComment(YAML::Emitter& out, const std::string& text, std::size_t pending = 0) {
+  constexpr std::size_t kColumn = 35;
+  const std::string_view written(out.c_str(), out.size());
+  const std::size_t newline = written.rfind('\n');
+  const std::size_t column = written.size() - (newline == std::string_view::npos ? 0 : newline + 1) + pending;
+  out.SetPreCommentIndent(column + 1 < kColumn ? kColumn - column : 1);
+  out << YAML::Comment(text);
+}
+
+void emitRow(YAML::Emitter& out, std::initializer_list<double> values) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (const double v : values) out << v;
+  out << YAML::EndSeq;
+}
+
+}  // namespace
+
 std::string calibrationYaml(const CalibrationRun& run) {
   const calib::SolveResult& s = *run.solve;
   const Eigen::Matrix3d& r = s.tool_R_sensor;
   const Eigen::Vector3d& t = s.tool_t_sensor_mm;
   const Eigen::Quaterniond q = quaternion(r);
-  std::ostringstream out;
-  out << "format: gantrycal-calibration/1\n"
-      << "mounting: eye_in_hand\n"
-      << "transform: tool_T_sensor           # p_tool = rotation * p_sensor + translation\n"
-      << "units: mm\n"
-      << "rotation: [" << row3(r(0, 0), r(0, 1), r(0, 2)) << ", " << row3(r(1, 0), r(1, 1), r(1, 2)) << ", "
-      << row3(r(2, 0), r(2, 1), r(2, 2)) << "]\n"
-      << "translation: " << row3(t.x(), t.y(), t.z()) << "\n"
-      << "matrix: [";
-  for (int i = 0; i < 3; ++i) {
-    out << "[" << g(r(i, 0)) << ", " << g(r(i, 1)) << ", " << g(r(i, 2)) << ", " << g(t(i)) << "], ";
-  }
-  out << "[0, 0, 0, 1]]\n"
-      << "quaternion_xyzw: [" << g(q.x()) << ", " << g(q.y()) << ", " << g(q.z()) << ", " << g(q.w()) << "]\n";
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out.SetNullFormat(YAML::LowerNull);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << "gantrycal-calibration/1";
+  out << YAML::Key << "mounting" << YAML::Value << "eye_in_hand";
+  out << YAML::Key << "transform" << YAML::Value << "tool_T_sensor";
+  alignedComment(out, "p_tool = rotation * p_sensor + translation");
+  out << YAML::Key << "units" << YAML::Value << "mm";
+  out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) emitRow(out, {r(i, 0), r(i, 1), r(i, 2)});
+  out << YAML::EndSeq;
+  out << YAML::Key << "translation" << YAML::Value;
+  emitRow(out, {t.x(), t.y(), t.z()});
+  out << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) emitRow(out, {r(i, 0), r(i, 1), r(i, 2), t(i)});
+  out << YAML::Flow << YAML::BeginSeq << 0 << 0 << 0 << 1 << YAML::EndSeq << YAML::EndSeq;
+  out << YAML::Key << "quaternion_xyzw" << YAML::Value;
+  emitRow(out, {q.x(), q.y(), q.z(), q.w()});
   if (s.uncertainty) {
-    out << "uncertainty:                       # 1 sigma, from the solve's own residuals\n"
-        << "  rotation_deg: " << g(s.uncertainty->rotation_deg) << "\n"
-        << "  translation_mm: "
-        << row3(s.uncertainty->translation_mm.x(), s.uncertainty->translation_mm.y(), s.uncertainty->translation_mm.z())
-        << "\n";
+    out << YAML::Key << "uncertainty" << YAML::Value;
+    alignedComment(out, "1 sigma, from the solve's own residuals", 1);
+    out << YAML::BeginMap << YAML::Key << "rotation_deg" << YAML::Value << s.uncertainty->rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value;
+    emitRow(out, {s.uncertainty->translation_mm.x(), s.uncertainty->translation_mm.y(),
+                  s.uncertainty->translation_mm.z()});
+    out << YAML::EndMap;
   } else {
-    out << "uncertainty: null                  # not estimated by method '" << calib::methodName(s.method) << "'\n";
+    out << YAML::Key << "uncertainty" << YAML::Value << YAML::Null;
+    alignedComment(out, "not estimated by method '" + std::string(calib::methodName(s.method)) + "'");
   }
-  if (s.best_effort) out << "best_effort: true                  # the contacts disagree; see report.json\n";
-  out << "dataset: " << json(fs::absolute(run.dataset.file).lexically_normal().string()).dump() << "\n"
-      << "created: " << isoNow() << "\n";
-  return out.str();
+  if (s.best_effort) {
+    out << YAML::Key << "best_effort" << YAML::Value << true;
+    alignedComment(out, "the contacts disagree; see report.json");
+  }
+  out << YAML::Key << "dataset" << YAML::Value << YAML::DoubleQuoted
+      << fs::absolute(run.dataset.file).lexically_normal().string();
+  out << YAML::Key << "created" << YAML::Value << isoNow();
+  out << YAML::EndMap;
+  if (!out.good()) throw std::runtime_error("cannot write calibration.yaml: " + out.GetLastError());
+  return std::string(out.c_str()) + "\n";
 }
 
 json capturesJson(const Dataset& ds, const std::vector<CaptureResult>& captures,
@@ -160,7 +196,7 @@ json reportJson(const CalibrationRun& run) {
   const calib::SolveResult& s = *run.solve;
   report["solve"] = {{"status", calib::statusName(s.status)},
                      {"method", calib::methodName(s.method)},
-                     {"message", nameIndices(s.message, ds)},
+                     {"message", s.message},
                      {"refined", s.refined},
                      {"best_effort", s.best_effort},
                      {"translation_redundant", s.translation_redundant},
@@ -237,9 +273,9 @@ json reportJson(const CalibrationRun& run) {
                        {"checks", s.checks.size()}};
   report["diagnostics"] = {
       {"motion", {{"ok", s.motion.ok}, {"rank", s.motion.rank}, {"condition", finiteOrNull(s.motion.condition)},
-                  {"rotation_sigma_deg", s.motion.rotation_sigma_deg}, {"message", nameIndices(s.motion.message, ds)}}},
+                  {"rotation_sigma_deg", s.motion.rotation_sigma_deg}, {"message", s.motion.message}}},
       {"units", {{"ok", s.units.ok}, {"sensor_to_robot", s.units.sensor_to_robot},
-                 {"message", nameIndices(s.units.message, ds)}}}};
+                 {"message", s.units.message}}}};
   if (s.axes) {
     report["diagnostics"]["gantry_axes"] = {{"scale_error_ppm", vec(s.axes->scale_error_ppm)},
                                             {"scale_sigma_ppm", vec(s.axes->scale_sigma_ppm)},
@@ -405,14 +441,14 @@ std::string reportHtml(const CalibrationRun& run) {
     std::vector<double> values;
     std::vector<bool> flagged;
     for (const auto& m : s.displacement.markers) {
-      labels.push_back(MarkerRef::fromIndex(ds.board, m.marker).toString());
+      labels.push_back(ds.board.marker(m.marker).toString());
       values.push_back(m.rms_mm);
       flagged.push_back(outlier_markers.count(m.marker) > 0);
     }
     h << "<h2>Residuals</h2>" << barChart("Displacement residual per marker, RMS (mm); red: outlier", labels, values, flagged);
     labels.clear(); values.clear(); flagged.clear();
     for (const auto& c : s.contacts) {
-      labels.push_back(MarkerRef::fromIndex(ds.board, c.marker).toString());
+      labels.push_back(ds.board.marker(c.marker).toString());
       values.push_back(c.disagreement_mm);
       flagged.push_back(!c.inlier);
     }
@@ -420,7 +456,7 @@ std::string reportHtml(const CalibrationRun& run) {
                   values, flagged);
     labels.clear(); values.clear(); flagged.clear();
     for (const auto& c : s.checks) {
-      labels.push_back(MarkerRef::fromIndex(ds.board, c.marker).toString());
+      labels.push_back(ds.board.marker(c.marker).toString());
       values.push_back(c.error_norm_mm);
       flagged.push_back(false);
     }
@@ -433,7 +469,8 @@ std::string reportHtml(const CalibrationRun& run) {
   return h.str();
 }
 
-void writeOutputs(const CalibrationRun& run, const fs::path& out_dir, bool html) {
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path& out_dir, bool html,
+                                      const std::vector<ExportFormat>& exports) {
   std::error_code ec;
   fs::create_directories(out_dir, ec);
   if (ec || !fs::is_directory(out_dir)) {
@@ -443,11 +480,25 @@ void writeOutputs(const CalibrationRun& run, const fs::path& out_dir, bool html)
   }
   std::vector<std::pair<fs::path, std::string>> files;
   files.emplace_back(out_dir / "report.json", reportJson(run).dump(2) + "\n");
+  std::vector<std::string> notes;
   if (run.ok) {
-    files.emplace_back(out_dir / "calibration.yaml", calibrationYaml(run));
+    const fs::path calibration_file = out_dir / "calibration.yaml";
+    files.emplace_back(calibration_file, calibrationYaml(run));
     if (html) files.emplace_back(out_dir / "report.html", reportHtml(run));
+    if (!exports.empty()) {
+      // From the file's own text, so an export says exactly what calibration.yaml says.
+      const CalibrationFile calibration = parseCalibrationYaml(files[1].second, calibration_file);
+      for (const ExportFormat format : exports) {
+        ExportOptions options;
+        options.format = format;
+        ExportResult exported = exportCalibration(calibration, options);
+        files.emplace_back(out_dir / exportFileName(format), std::move(exported.text));
+        for (auto& note : exported.notes) notes.push_back(std::move(note));
+      }
+    }
   }
   writeFilesAtomically(files);
+  return notes;
 }
 
 }  // namespace gantrycal::pipeline
