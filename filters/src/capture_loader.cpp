@@ -72,22 +72,28 @@ std::uint64_t parseCount(const fs::path& file, const std::string& key, const std
   return value;
 }
 
-}  // namespace
-
-PcdHeader readPcdHeader(const fs::path& file) {
+/// The size of `file`, bytes, after checking that it is a regular file with something in it.
+std::uint64_t checkedFileSize(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) fail(file, "not found; check the path (relative paths start at the dataset's folder)");
   if (!fs::is_regular_file(file, ec)) fail(file, "is not a regular file");
   const std::uint64_t file_size = fs::file_size(file, ec);
   if (ec) fail(file, "cannot read its size: " + ec.message());
   if (file_size == 0) fail(file, "is empty (0 bytes); the capture was not written");
+  return file_size;
+}
 
-  std::ifstream in(file, std::ios::binary);
-  if (!in) fail(file, std::string("cannot open: ") + std::strerror(errno));
-
-  PcdHeader h;
-  std::vector<std::string> names, sizes, types, counts;
+/// The header's lines as written, before they are checked against each other.
+struct HeaderLines {
+  std::vector<std::string> names, sizes, types, counts;  // FIELDS (or COLUMNS), SIZE, TYPE, COUNT
   bool have_width = false, have_height = false, have_points = false;
+};
+
+/// Reads the header up to and including its DATA line: WIDTH, HEIGHT, POINTS, DATA and the data's
+/// offset go into `h`, the field lines are returned as written. Refuses a file that is not a PCD
+/// file and a line that does not belong in a header.
+HeaderLines readHeaderLines(const fs::path& file, std::istream& in, PcdHeader& h) {
+  HeaderLines lines;
   constexpr std::size_t kMaxHeaderBytes = 1 << 20;
   std::string line;
   std::size_t consumed = 0;
@@ -103,22 +109,22 @@ PcdHeader readPcdHeader(const fs::path& file) {
     const std::vector<std::string> rest(t.begin() + 1, t.end());
     if (key == "VERSION") {
     } else if (key == "FIELDS" || key == "COLUMNS") {
-      names = rest;
+      lines.names = rest;
     } else if (key == "SIZE") {
-      sizes = rest;
+      lines.sizes = rest;
     } else if (key == "TYPE") {
-      types = rest;
+      lines.types = rest;
     } else if (key == "COUNT") {
-      counts = rest;
+      lines.counts = rest;
     } else if (key == "WIDTH" && rest.size() == 1) {
       h.width = parseCount(file, key, rest[0]);
-      have_width = true;
+      lines.have_width = true;
     } else if (key == "HEIGHT" && rest.size() == 1) {
       h.height = parseCount(file, key, rest[0]);
-      have_height = true;
+      lines.have_height = true;
     } else if (key == "POINTS" && rest.size() == 1) {
       h.points = parseCount(file, key, rest[0]);
-      have_points = true;
+      lines.have_points = true;
     } else if (key == "VIEWPOINT") {
     } else if (key == "DATA" && rest.size() == 1) {
       h.data = rest[0];
@@ -135,9 +141,16 @@ PcdHeader readPcdHeader(const fs::path& file) {
     if (first) fail(file, "not a PCD file (it does not start with a PCD header)");
     failHeader(file, "no DATA line");
   }
-  if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed") {
-    failHeader(file, "DATA '" + h.data + "' (expected ascii, binary or binary_compressed)");
-  }
+  return lines;
+}
+
+/// The fields of FIELDS / SIZE / TYPE / COUNT, checked and laid out one after the other, into
+/// `h.fields` and `h.point_size`. Returns the number of values per point.
+std::uint64_t readFields(const fs::path& file, const HeaderLines& lines, PcdHeader& h) {
+  const auto& names = lines.names;
+  const auto& sizes = lines.sizes;
+  const auto& types = lines.types;
+  const auto& counts = lines.counts;
   if (names.empty()) failHeader(file, "no FIELDS line");
   if (sizes.size() != names.size() || types.size() != names.size() ||
       (!counts.empty() && counts.size() != names.size())) {
@@ -174,9 +187,14 @@ PcdHeader readPcdHeader(const fs::path& file) {
   if (h.point_size > (1u << 16)) {
     failHeader(file, std::to_string(h.point_size) + " bytes per point");
   }
-  if (!have_width) failHeader(file, "no WIDTH line");
-  if (!have_height) h.height = 1;
-  if (!have_points) h.points = h.width * h.height;
+  return elements;
+}
+
+/// WIDTH, HEIGHT and POINTS (the last two may be left out) agree and are of a sensible size.
+void checkDimensions(const fs::path& file, const HeaderLines& lines, PcdHeader& h) {
+  if (!lines.have_width) failHeader(file, "no WIDTH line");
+  if (!lines.have_height) h.height = 1;
+  if (!lines.have_points) h.points = h.width * h.height;
   constexpr std::uint64_t kMaxSide = 1u << 20;
   if (h.width == 0 || h.height == 0 || h.width > kMaxSide || h.height > kMaxSide) {
     failHeader(file, "WIDTH " + std::to_string(h.width) + " x HEIGHT " + std::to_string(h.height));
@@ -185,8 +203,12 @@ PcdHeader readPcdHeader(const fs::path& file) {
     failHeader(file, "WIDTH x HEIGHT (" + std::to_string(h.width) + " x " + std::to_string(h.height) +
                    " = " + std::to_string(h.width * h.height) + ") does not match POINTS " + std::to_string(h.points));
   }
+}
 
-  // The file must be able to hold what the header claims, before anything is allocated.
+/// The file can hold what the header claims (checked before anything is allocated); `elements`
+/// is the number of values per point, `in` the open file (read for a compressed block's sizes).
+void checkDataFits(const fs::path& file, std::istream& in, std::uint64_t file_size, std::uint64_t elements,
+                   const PcdHeader& h) {
   const std::uint64_t available = file_size > h.data_offset ? file_size - h.data_offset : 0;
   const std::uint64_t needed = h.points * h.point_size;
   // A header claiming far more than the file holds is more likely corrupt than the file cut.
@@ -223,6 +245,23 @@ PcdHeader readPcdHeader(const fs::path& file) {
                      std::to_string(available) + " bytes of text; copy the capture again");
     }
   }
+}
+
+}  // namespace
+
+PcdHeader readPcdHeader(const fs::path& file) {
+  const std::uint64_t file_size = checkedFileSize(file);
+  std::ifstream in(file, std::ios::binary);
+  if (!in) fail(file, std::string("cannot open: ") + std::strerror(errno));
+
+  PcdHeader h;
+  const HeaderLines lines = readHeaderLines(file, in, h);
+  if (h.data != "ascii" && h.data != "binary" && h.data != "binary_compressed") {
+    failHeader(file, "DATA '" + h.data + "' (expected ascii, binary or binary_compressed)");
+  }
+  const std::uint64_t elements = readFields(file, lines, h);
+  checkDimensions(file, lines, h);
+  checkDataFits(file, in, file_size, elements, h);
   if (h.height == 1) {
     fail(file, "not organized (HEIGHT 1): the loader needs the cloud as the sensor's " "width x height grid; "
                "export the capture organized (WIDTH = image width, HEIGHT = image height)");

@@ -19,6 +19,7 @@
 #include <cmath>
 #include <map>
 #include <numeric>
+#include <optional>
 #include <sstream>
 
 namespace gantrycal::filters {
@@ -339,7 +340,8 @@ SquareShade chessboardCornerSquare(const cv::Mat& grey, const std::vector<cv::Po
 }
 
 struct Attempt {
-  std::vector<cv::Point2f> points;  // canonical order, ROI coordinates at full resolution
+  bool ok = false;
+  std::vector<cv::Point2f> points;  // OpenCV's order, coarse-image coordinates
   Polarity polarity = Polarity::automatic;
 };
 
@@ -349,194 +351,306 @@ std::string gridName(const calib::Board& b) {
   return os.str();
 }
 
-}  // namespace
-
-MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSettings& settings,
-                                     std::vector<DetectedMarker>& markers) {
-  markers.clear();
-  MarkerExtractionResult result;
-  const calib::Board& board = settings.board;
-  result.markers_expected = board.markerCount();
-  const std::string& label = settings.label;
-
-  const cv::Mat grey_full = toFloatGrey(image);
-  if (grey_full.empty()) {
-    result.message = label + ": unsupported image type " + cv::typeToString(image.type()) +
-                     "; give CV_8UC1, CV_16UC1, CV_8UC3, CV_16UC3 or CV_32FC1";
-    return result;
-  }
-  const cv::Rect roi = settings.roi.area() > 0 ? settings.roi & cv::Rect(0, 0, image.cols, image.rows)
-                                               : cv::Rect(0, 0, image.cols, image.rows);
-  const cv::Mat grey = grey_full(roi);
-  cv::Mat grey8;
-  if (!toDetectorImage(grey, grey8)) {
-    result.message = label + ": the image has no contrast in the board region (uniform); check the exposure";
-    return result;
-  }
-  // Coarse pass: the detector on a copy downscaled by k (pixel centres: full = k * coarse + (k - 1) / 2).
+/// The images the detectors work on: the search area of the image as float grey at full
+/// resolution, and an 8-bit copy downscaled by `k` for the detectors themselves (pixel centres:
+/// full = k * coarse + (k - 1) / 2).
+struct SearchImages {
+  cv::Rect roi;                // the search area in the image, px
+  cv::Mat grey;                // float grey of the search area, full resolution
+  cv::Mat coarse8;             // 8-bit grey downscaled by k
+  cv::Mat coarse8_inverted;    // 255 - coarse8: a light-on-dark print seen as dark on light
   int k = 1;
-  while (static_cast<double>(roi.area()) / (k * k) > settings.coarse_max_pixels && k < 16) k *= 2;
-  result.coarse_factor = k;
-  cv::Mat coarse8;
-  if (k > 1)
-    cv::resize(grey8, coarse8, cv::Size(grey8.cols / k, grey8.rows / k), 0, 0, cv::INTER_AREA);
-  else
-    coarse8 = grey8;
-  cv::Mat coarse8_inverted = 255 - coarse8;
-  auto toFull = [&](cv::Point2f p) {
+  bool try_dark = true;        // the polarities to try (ExtractionSettings::polarity)
+  bool try_light = true;
+
+  cv::Point2f toFull(cv::Point2f p) const {
     return cv::Point2f(static_cast<float>(k) * p.x + 0.5f * static_cast<float>(k - 1),
                        static_cast<float>(k) * p.y + 0.5f * static_cast<float>(k - 1));
-  };
-  const bool try_dark = settings.polarity != Polarity::light_on_dark;
-  const bool try_light = settings.polarity != Polarity::dark_on_light;
-
-  if (board.pattern == calib::Pattern::charuco) {
-    // ------------------------------------------------------------------ ChArUco (OpenCV aruco)
-    const auto charuco = makeCharucoBoard(board);
-    if (!charuco) {
-      result.message = label + ": unknown ArUco dictionary '" + board.dictionary +
-                       "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100";
-      return result;
-    }
-    const auto& dictionary = charuco->dictionary;
-    const auto params = cv::aruco::DetectorParameters::create();
-    std::vector<cv::Point2f> best_corners;
-    std::vector<int> best_ids;
-    double best_square_px = 0;
-    int markers_seen = 0;
-    // The ArUco detector's thresholds are tuned to ordinary 8-bit photos: an 8-bit image is
-    // also tried as it is (unstretched), and the attempt with the most corners is kept.
-    std::vector<cv::Mat> plain;
-    if (image.depth() == CV_8U) {
-      cv::Mat p8;
-      grey.convertTo(p8, CV_8U);
-      if (k > 1) cv::resize(p8, p8, coarse8.size(), 0, 0, cv::INTER_AREA);
-      plain.push_back(p8);
-    }
-    plain.push_back(coarse8);
-    for (int pass = 0; pass < 2 * static_cast<int>(plain.size()); ++pass) {
-      const bool inverted = pass % 2 == 1;
-      if ((inverted && !try_light) || (!inverted && !try_dark)) continue;
-      if (static_cast<int>(best_ids.size()) == board.markerCount()) break;
-      const cv::Mat& base = plain[static_cast<std::size_t>(pass / 2)];
-      const cv::Mat img = inverted ? cv::Mat(255 - base) : base;
-      std::vector<std::vector<cv::Point2f>> marker_corners;
-      std::vector<int> marker_ids;
-      cv::aruco::detectMarkers(img, dictionary, marker_corners, marker_ids, params);
-      if (marker_ids.empty()) continue;
-      std::vector<cv::Point2f> corners;
-      std::vector<int> ids;
-      cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, img, charuco, corners, ids);
-      if (ids.size() > best_ids.size()) {
-        best_corners = corners;
-        best_ids = ids;
-        markers_seen = static_cast<int>(marker_ids.size());
-        result.polarity = inverted ? Polarity::light_on_dark : Polarity::dark_on_light;
-        double side = 0;
-        for (const auto& mc : marker_corners) side += cv::norm(mc[1] - mc[0]);
-        best_square_px = k * side / static_cast<double>(marker_corners.size()) * board.square_mm / board.marker_mm;
-      }
-    }
-    if (static_cast<int>(best_ids.size()) < std::max(1, settings.min_charuco_corners)) {
-      std::ostringstream os;
-      os << label << ": found " << best_ids.size() << " ChArUco corners (" << markers_seen << " ArUco markers of "
-         << board.dictionary << "), at least " << std::max(1, settings.min_charuco_corners)
-         << " needed; check the dictionary, squares_x x squares_y (" << board.squares_x << " x " << board.squares_y
-         << ") and that the board is in view";
-      result.message = os.str();
-      return result;
-    }
-    for (auto& c : best_corners) c = toFull(c);
-    if (k > 1) {
-      // Full-resolution refinement; the window stays inside the white margin around the markers.
-      const int win = std::clamp(static_cast<int>(0.4 * best_square_px * (1.0 - board.marker_mm / board.square_mm)), 2, 15);
-      cv::cornerSubPix(grey, best_corners, cv::Size(win, win), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4));
-    }
-    std::vector<std::size_t> order(best_ids.size());
-    std::iota(order.begin(), order.end(), 0);
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return best_ids[a] < best_ids[b]; });
-    for (const auto i : order) {
-      DetectedMarker m;
-      m.u = best_corners[i].x + roi.x;
-      m.v = best_corners[i].y + roi.y;
-      m.id = best_ids[i];  // ChArUco markers are named by their corner id alone
-      markers.push_back(m);
-    }
-    result.markers_found = static_cast<int>(markers.size());
-    result.ok = true;
-    return result;
   }
+};
 
-  // ---------------------------------------------------------------------------- grids
-  const bool asymmetric = board.pattern == calib::Pattern::asymmetric_circles;
-  const cv::Size pattern_size(board.cols, board.rows);  // OpenCV: points per row, rows
-  Attempt found;
-  bool ok = false;
-  if (board.pattern == calib::Pattern::chessboard) {
-    const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+/// The search images of `image`; empty `message` when they could be made, otherwise why not.
+SearchImages makeSearchImages(const cv::Mat& image, const ExtractionSettings& settings, std::string& message) {
+  SearchImages s;
+  const cv::Mat grey_full = toFloatGrey(image);
+  if (grey_full.empty()) {
+    message = settings.label + ": unsupported image type " + cv::typeToString(image.type()) +
+              "; give CV_8UC1, CV_16UC1, CV_8UC3, CV_16UC3 or CV_32FC1";
+    return s;
+  }
+  s.roi = settings.roi.area() > 0 ? settings.roi & cv::Rect(0, 0, image.cols, image.rows)
+                                  : cv::Rect(0, 0, image.cols, image.rows);
+  s.grey = grey_full(s.roi);
+  cv::Mat grey8;
+  if (!toDetectorImage(s.grey, grey8)) {
+    message = settings.label + ": the image has no contrast in the board region (uniform); check the exposure";
+    return s;
+  }
+  // Coarse pass: the detector on a copy downscaled by k.
+  while (static_cast<double>(s.roi.area()) / (s.k * s.k) > settings.coarse_max_pixels && s.k < 16) s.k *= 2;
+  if (s.k > 1)
+    cv::resize(grey8, s.coarse8, cv::Size(grey8.cols / s.k, grey8.rows / s.k), 0, 0, cv::INTER_AREA);
+  else
+    s.coarse8 = grey8;
+  s.coarse8_inverted = 255 - s.coarse8;
+  s.try_dark = settings.polarity != Polarity::light_on_dark;
+  s.try_light = settings.polarity != Polarity::dark_on_light;
+  return s;
+}
+
+// ------------------------------------------------------------------------------------ ChArUco
+
+/// ChArUco corners (OpenCV aruco), named by their corner id, in id order.
+void detectCharuco(const cv::Mat& image, const ExtractionSettings& settings, const SearchImages& s,
+                   MarkerExtractionResult& result, std::vector<DetectedMarker>& markers) {
+  const calib::Board& board = settings.board;
+  const auto charuco = makeCharucoBoard(board);
+  if (!charuco) {
+    result.message = settings.label + ": unknown ArUco dictionary '" + board.dictionary +
+                     "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100";
+    return;
+  }
+  const auto& dictionary = charuco->dictionary;
+  const auto params = cv::aruco::DetectorParameters::create();
+  std::vector<cv::Point2f> best_corners;
+  std::vector<int> best_ids;
+  double best_square_px = 0;
+  int markers_seen = 0;
+  // The ArUco detector's thresholds are tuned to ordinary 8-bit photos: an 8-bit image is
+  // also tried as it is (unstretched), and the attempt with the most corners is kept.
+  std::vector<cv::Mat> plain;
+  if (image.depth() == CV_8U) {
+    cv::Mat p8;
+    s.grey.convertTo(p8, CV_8U);
+    if (s.k > 1) cv::resize(p8, p8, s.coarse8.size(), 0, 0, cv::INTER_AREA);
+    plain.push_back(p8);
+  }
+  plain.push_back(s.coarse8);
+  for (int pass = 0; pass < 2 * static_cast<int>(plain.size()); ++pass) {
+    const bool inverted = pass % 2 == 1;
+    if ((inverted && !s.try_light) || (!inverted && !s.try_dark)) continue;
+    if (static_cast<int>(best_ids.size()) == board.markerCount()) break;
+    const cv::Mat& base = plain[static_cast<std::size_t>(pass / 2)];
+    const cv::Mat img = inverted ? cv::Mat(255 - base) : base;
+    std::vector<std::vector<cv::Point2f>> marker_corners;
+    std::vector<int> marker_ids;
+    cv::aruco::detectMarkers(img, dictionary, marker_corners, marker_ids, params);
+    if (marker_ids.empty()) continue;
     std::vector<cv::Point2f> corners;
-    // Dark-on-light first, then the inverted image (a light-on-dark print), with OpenCV's fast
-    // check (a quick refusal when there is no board: the exhaustive quad search can take minutes
-    // on a textured image without one). Then the sector-based detector (findChessboardCornersSB)
-    // on a copy of at most ~0.5 Mpx, which finds boards under strong perspective or blur; the
-    // full-resolution refinement below makes up for the resolution.
-    for (int inv = 0; inv < 2 && !ok; ++inv) {
-      if ((inv == 1 && !try_light) || (inv == 0 && !try_dark)) continue;
-      ok = cv::findChessboardCorners(inv ? coarse8_inverted : coarse8, pattern_size, corners,
-                                     flags | cv::CALIB_CB_FAST_CHECK);
-      if (ok) found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
+    std::vector<int> ids;
+    cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, img, charuco, corners, ids);
+    if (ids.size() > best_ids.size()) {
+      best_corners = corners;
+      best_ids = ids;
+      markers_seen = static_cast<int>(marker_ids.size());
+      result.polarity = inverted ? Polarity::light_on_dark : Polarity::dark_on_light;
+      double side = 0;
+      for (const auto& mc : marker_corners) side += cv::norm(mc[1] - mc[0]);
+      best_square_px = s.k * side / static_cast<double>(marker_corners.size()) * board.square_mm / board.marker_mm;
     }
-    if (!ok) {
-      int k_sb = 1;
-      while (static_cast<double>(coarse8.total()) / (k_sb * k_sb) > 0.5e6 && k_sb < 16) k_sb *= 2;
-      cv::Mat small = coarse8;
-      if (k_sb > 1) cv::resize(coarse8, small, cv::Size(coarse8.cols / k_sb, coarse8.rows / k_sb), 0, 0, cv::INTER_AREA);
-      for (int inv = 0; inv < 2 && !ok; ++inv) {
-        if ((inv == 1 && !try_light) || (inv == 0 && !try_dark)) continue;
-        const cv::Mat img = inv ? cv::Mat(255 - small) : small;
-        ok = cv::findChessboardCornersSB(img, pattern_size, corners, cv::CALIB_CB_NORMALIZE_IMAGE);
-        if (ok) {
-          found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
-          for (auto& p : corners)
-            p = cv::Point2f(static_cast<float>(k_sb) * p.x + 0.5f * static_cast<float>(k_sb - 1),
-                            static_cast<float>(k_sb) * p.y + 0.5f * static_cast<float>(k_sb - 1));
-        }
-      }
-    }
-    if (ok) found.points = corners;
-  } else {
-    cv::SimpleBlobDetector::Params params;
-    params.minArea = 6;
-    params.maxArea = static_cast<float>(coarse8.total()) / static_cast<float>(board.markerCount());
-    params.minDistBetweenBlobs = 3;
-    const int flags = asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
-    for (int pass = 0; pass < 2 && !ok; ++pass) {
-      for (int light = 0; light < 2 && !ok; ++light) {
-        if ((light == 1 && !try_light) || (light == 0 && !try_dark)) continue;
-        params.blobColor = light ? 255 : 0;
-        const auto detector = cv::SimpleBlobDetector::create(params);
-        std::vector<cv::Point2f> centres;
-        ok = cv::findCirclesGrid(coarse8, pattern_size, centres, flags | (pass == 1 ? cv::CALIB_CB_CLUSTERING : 0), detector);
-        if (ok) {
-          found.points = centres;
-          found.polarity = light ? Polarity::light_on_dark : Polarity::dark_on_light;
-        }
+  }
+  if (static_cast<int>(best_ids.size()) < std::max(1, settings.min_charuco_corners)) {
+    std::ostringstream os;
+    os << settings.label << ": found " << best_ids.size() << " ChArUco corners (" << markers_seen
+       << " ArUco markers of " << board.dictionary << "), at least " << std::max(1, settings.min_charuco_corners)
+       << " needed; check the dictionary, squares_x x squares_y (" << board.squares_x << " x " << board.squares_y
+       << ") and that the board is in view";
+    result.message = os.str();
+    return;
+  }
+  for (auto& c : best_corners) c = s.toFull(c);
+  if (s.k > 1) {
+    // Full-resolution refinement; the window stays inside the white margin around the markers.
+    const int win = std::clamp(static_cast<int>(0.4 * best_square_px * (1.0 - board.marker_mm / board.square_mm)), 2, 15);
+    cv::cornerSubPix(s.grey, best_corners, cv::Size(win, win), cv::Size(-1, -1),
+                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4));
+  }
+  std::vector<std::size_t> order(best_ids.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return best_ids[a] < best_ids[b]; });
+  for (const auto i : order) {
+    DetectedMarker m;
+    m.u = best_corners[i].x + s.roi.x;
+    m.v = best_corners[i].y + s.roi.y;
+    m.id = best_ids[i];  // ChArUco markers are named by their corner id alone
+    markers.push_back(m);
+  }
+  result.markers_found = static_cast<int>(markers.size());
+  result.ok = true;
+}
+
+// -------------------------------------------------------------------------------------- grids
+
+/// OpenCV's chessboard detectors, in the coarse image.
+Attempt findChessboard(const calib::Board& board, const SearchImages& s) {
+  const cv::Size pattern_size(board.cols, board.rows);  // OpenCV: points per row, rows
+  const int flags = cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE;
+  Attempt found;
+  std::vector<cv::Point2f> corners;
+  // Dark-on-light first, then the inverted image (a light-on-dark print), with OpenCV's fast
+  // check (a quick refusal when there is no board: the exhaustive quad search can take minutes
+  // on a textured image without one). Then the sector-based detector (findChessboardCornersSB)
+  // on a copy of at most ~0.5 Mpx, which finds boards under strong perspective or blur; the
+  // full-resolution refinement afterwards makes up for the resolution.
+  for (int inv = 0; inv < 2 && !found.ok; ++inv) {
+    if ((inv == 1 && !s.try_light) || (inv == 0 && !s.try_dark)) continue;
+    found.ok = cv::findChessboardCorners(inv ? s.coarse8_inverted : s.coarse8, pattern_size, corners,
+                                         flags | cv::CALIB_CB_FAST_CHECK);
+    if (found.ok) found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
+  }
+  if (!found.ok) {
+    int k_sb = 1;
+    while (static_cast<double>(s.coarse8.total()) / (k_sb * k_sb) > 0.5e6 && k_sb < 16) k_sb *= 2;
+    cv::Mat small = s.coarse8;
+    if (k_sb > 1) cv::resize(s.coarse8, small, cv::Size(s.coarse8.cols / k_sb, s.coarse8.rows / k_sb), 0, 0, cv::INTER_AREA);
+    for (int inv = 0; inv < 2 && !found.ok; ++inv) {
+      if ((inv == 1 && !s.try_light) || (inv == 0 && !s.try_dark)) continue;
+      const cv::Mat img = inv ? cv::Mat(255 - small) : small;
+      found.ok = cv::findChessboardCornersSB(img, pattern_size, corners, cv::CALIB_CB_NORMALIZE_IMAGE);
+      if (found.ok) {
+        found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
+        for (auto& p : corners)
+          p = cv::Point2f(static_cast<float>(k_sb) * p.x + 0.5f * static_cast<float>(k_sb - 1),
+                          static_cast<float>(k_sb) * p.y + 0.5f * static_cast<float>(k_sb - 1));
       }
     }
   }
-  if (!ok || static_cast<int>(found.points.size()) != board.markerCount()) {
-    std::ostringstream os;
-    os << label << ": the " << gridName(board) << " board was not found in the image (tried "
-       << (try_dark && try_light ? "both polarities" : std::string(toString(settings.polarity)))
-       << "); check that the whole board is in view and not hidden, and that rows x cols count the markers as seen"
-       << (board.pattern == calib::Pattern::chessboard ? " (inner corners of a chessboard)" : " (circles)");
-    result.message = os.str();
-    return result;
+  if (found.ok) found.points = corners;
+  return found;
+}
+
+/// OpenCV's circle-grid detector (blobs of either shade, then with clustering), in the coarse image.
+Attempt findCircleGrid(const calib::Board& board, const SearchImages& s) {
+  const cv::Size pattern_size(board.cols, board.rows);  // OpenCV: points per row, rows
+  cv::SimpleBlobDetector::Params params;
+  params.minArea = 6;
+  params.maxArea = static_cast<float>(s.coarse8.total()) / static_cast<float>(board.markerCount());
+  params.minDistBetweenBlobs = 3;
+  const int flags =
+      board.pattern == calib::Pattern::asymmetric_circles ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
+  Attempt found;
+  for (int pass = 0; pass < 2 && !found.ok; ++pass) {
+    for (int light = 0; light < 2 && !found.ok; ++light) {
+      if ((light == 1 && !s.try_light) || (light == 0 && !s.try_dark)) continue;
+      params.blobColor = light ? 255 : 0;
+      const auto detector = cv::SimpleBlobDetector::create(params);
+      std::vector<cv::Point2f> centres;
+      found.ok = cv::findCirclesGrid(s.coarse8, pattern_size, centres,
+                                     flags | (pass == 1 ? cv::CALIB_CB_CLUSTERING : 0), detector);
+      if (found.ok) {
+        found.points = centres;
+        found.polarity = light ? Polarity::light_on_dark : Polarity::dark_on_light;
+      }
+    }
+  }
+  return found;
+}
+
+std::string gridNotFoundMessage(const ExtractionSettings& settings, const SearchImages& s) {
+  const calib::Board& board = settings.board;
+  std::ostringstream os;
+  os << settings.label << ": the " << gridName(board) << " board was not found in the image (tried "
+     << (s.try_dark && s.try_light ? "both polarities" : std::string(toString(settings.polarity)))
+     << "); check that the whole board is in view and not hidden, and that rows x cols count the markers as seen"
+     << (board.pattern == calib::Pattern::chessboard ? " (inner corners of a chessboard)" : " (circles)");
+  return os.str();
+}
+
+/// Chessboard corners in `pts` (canonical order, full resolution) refined in place: OpenCV's
+/// cornerSubPix, then the point-symmetry refinement.
+void refineChessboardCorners(const cv::Mat& grey, int rows, int cols, std::vector<cv::Point2f>& pts) {
+  // Local marker spacing in px (median over grid neighbours along rows).
+  std::vector<double> spacing;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c + 1 < cols; ++c) spacing.push_back(cv::norm(pts[r * cols + c + 1] - pts[r * cols + c]));
+  std::nth_element(spacing.begin(), spacing.begin() + static_cast<long>(spacing.size() / 2), spacing.end());
+  const double spacing_px = spacing[spacing.size() / 2];  // between neighbours of a row
+
+  // Sub-pixel saddle points (OpenCV cornerSubPix) at full resolution on the float image; the
+  // half window (0.35 x the corner spacing) never reaches the next corner.
+  const int win = std::clamp(static_cast<int>(0.35 * spacing_px), 2, 25);
+  cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
+  // Then the point-symmetry refinement, with a disc inside the corner's four squares (the
+  // smallest distance to a grid neighbour bounds it under perspective).
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      double nearest = 1e30;
+      const cv::Point2f& p = pts[r * cols + c];
+      const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
+      for (const auto& q : nb)
+        if (q[0] >= 0 && q[0] < rows && q[1] >= 0 && q[1] < cols) nearest = std::min(nearest, cv::norm(pts[q[0] * cols + q[1]] - p));
+      Eigen::Vector2d corner(p.x, p.y);
+      const Eigen::Vector2d start = corner;
+      if (refineCornerSymmetric(grey, std::clamp(0.45 * nearest, 2.0, 40.0), corner) && (corner - start).norm() < 2.0)
+        pts[r * cols + c] = cv::Point2f(static_cast<float>(corner.x()), static_cast<float>(corner.y()));
+    }
+}
+
+/// Circle centres in `pts` (canonical order, full resolution) refined in place: two rounds of the
+/// perspective-correct centroid, each with a homography fitted to the marker's grid neighbourhood
+/// (within 2 grid steps; 3 rows for staggered grids), which follows lens distortion better than
+/// one homography for the whole board.
+void refineCircleCentres(const cv::Mat& grey, const calib::Board& board, int shift, bool light,
+                         std::vector<cv::Point2f>& pts) {
+  const bool asymmetric = board.pattern == calib::Pattern::asymmetric_circles;
+  const int rows = board.rows, cols = board.cols;
+  auto boardPos = [&](int r, int c) { return board.position(calib::MarkerRef{r, c, -1}, shift); };
+  const double nn_mm = asymmetric ? board.spacing_mm / std::sqrt(2.0) : board.spacing_mm;
+  const double window_mm = 0.45 * nn_mm;
+  const int reach_r = asymmetric ? 3 : 2, reach_c = 2;
+  for (int round = 0; round < 2; ++round) {
+    std::vector<cv::Point2f> refined = pts;
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c) {
+        const Eigen::Vector2d b0 = boardPos(r, c);
+        std::vector<Eigen::Vector2d> src, dst;
+        for (int rr = std::max(0, r - reach_r); rr <= std::min(rows - 1, r + reach_r); ++rr)
+          for (int cc = std::max(0, c - reach_c); cc <= std::min(cols - 1, c + reach_c); ++cc) {
+            src.push_back(boardPos(rr, cc) - b0);
+            const cv::Point2f& p = pts[rr * cols + cc];
+            dst.emplace_back(p.x, p.y);
+          }
+        Eigen::Matrix3d H;
+        Eigen::Vector2d centre;
+        if (fitHomography(src, dst, H) && refineCircle(grey, H, window_mm, light, centre))
+          refined[r * cols + c] = cv::Point2f(static_cast<float>(centre.x()), static_cast<float>(centre.y()));
+      }
+    pts = refined;
+  }
+}
+
+/// Consistency: RMS distance of the markers to one homography of the board model, px; nullopt
+/// when no homography could be fitted.
+std::optional<double> homographyRmsPx(const calib::Board& board, int shift, const std::vector<cv::Point2f>& pts) {
+  std::vector<Eigen::Vector2d> src, dst;
+  for (int r = 0; r < board.rows; ++r)
+    for (int c = 0; c < board.cols; ++c) {
+      src.push_back(board.position(calib::MarkerRef{r, c, -1}, shift));
+      dst.emplace_back(pts[r * board.cols + c].x, pts[r * board.cols + c].y);
+    }
+  Eigen::Matrix3d H;
+  if (!fitHomography(src, dst, H)) return std::nullopt;
+  double ss = 0;
+  for (std::size_t i = 0; i < src.size(); ++i) ss += (applyH(H, src[i]) - dst[i]).squaredNorm();
+  return std::sqrt(ss / static_cast<double>(src.size()));
+}
+
+/// Chessboards and circle grids: OpenCV's detector on the coarse image, the canonical order,
+/// then the sub-pixel refinement at full resolution.
+void detectGrid(const ExtractionSettings& settings, const SearchImages& s, MarkerExtractionResult& result,
+                std::vector<DetectedMarker>& markers) {
+  const calib::Board& board = settings.board;
+  const bool asymmetric = board.pattern == calib::Pattern::asymmetric_circles;
+  const Attempt found = board.pattern == calib::Pattern::chessboard ? findChessboard(board, s) : findCircleGrid(board, s);
+  if (!found.ok || static_cast<int>(found.points.size()) != board.markerCount()) {
+    result.message = gridNotFoundMessage(settings, s);
+    return;
   }
   result.polarity = found.polarity;
-  for (auto& p : found.points) p = toFull(p);
-  std::vector<cv::Point2f> pts = canonicalGrid(found.points, board.rows, board.cols, asymmetric);
+  std::vector<cv::Point2f> full = found.points;
+  for (auto& p : full) p = s.toFull(p);
+  std::vector<cv::Point2f> pts = canonicalGrid(full, board.rows, board.cols, asymmetric);
 
   // Row shift of an asymmetric grid: does row 1 start right (+1) or left (-1) of row 0?
   int shift = +1;
@@ -546,95 +660,48 @@ MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSetti
     shift = (d.x * du.x + d.y * du.y) >= 0 ? +1 : -1;
   }
   result.row_shift_sign = shift;
-  const int rows = board.rows, cols = board.cols;
-  auto boardPos = [&](int r, int c) { return board.position(calib::MarkerRef{r, c, -1}, shift); };
-
-  // Local marker spacing in px (median over grid neighbours along rows).
-  std::vector<double> spacing;
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c + 1 < cols; ++c) spacing.push_back(cv::norm(pts[r * cols + c + 1] - pts[r * cols + c]));
-  std::nth_element(spacing.begin(), spacing.begin() + static_cast<long>(spacing.size() / 2), spacing.end());
-  const double spacing_px = spacing[spacing.size() / 2];  // between neighbours of a row
 
   if (board.pattern == calib::Pattern::chessboard) {
-    // Sub-pixel saddle points (OpenCV cornerSubPix) at full resolution on the float image; the
-    // half window (0.35 x the corner spacing) never reaches the next corner.
-    const int win = std::clamp(static_cast<int>(0.35 * spacing_px), 2, 25);
-    cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
-    // Then the point-symmetry refinement, with a disc inside the corner's four squares (the
-    // smallest distance to a grid neighbour bounds it under perspective).
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < cols; ++c) {
-        double nearest = 1e30;
-        const cv::Point2f& p = pts[r * cols + c];
-        const int nb[4][2] = {{r - 1, c}, {r + 1, c}, {r, c - 1}, {r, c + 1}};
-        for (const auto& q : nb)
-          if (q[0] >= 0 && q[0] < rows && q[1] >= 0 && q[1] < cols) nearest = std::min(nearest, cv::norm(pts[q[0] * cols + q[1]] - p));
-        Eigen::Vector2d corner(p.x, p.y);
-        const Eigen::Vector2d start = corner;
-        if (refineCornerSymmetric(grey, std::clamp(0.45 * nearest, 2.0, 40.0), corner) && (corner - start).norm() < 2.0)
-          pts[r * cols + c] = cv::Point2f(static_cast<float>(corner.x()), static_cast<float>(corner.y()));
-      }
+    refineChessboardCorners(s.grey, board.rows, board.cols, pts);
+    result.corner_square = chessboardCornerSquare(s.grey, pts, board.rows, board.cols);
   } else {
-    // Circles: two rounds of the perspective-correct centroid, each with a homography fitted to
-    // the marker's grid neighbourhood (within 2 grid steps; 3 rows for staggered grids), which
-    // follows lens distortion better than one homography for the whole board.
-    const bool light = found.polarity == Polarity::light_on_dark;
-    const double nn_mm = asymmetric ? board.spacing_mm / std::sqrt(2.0) : board.spacing_mm;
-    const double window_mm = 0.45 * nn_mm;
-    const int reach_r = asymmetric ? 3 : 2, reach_c = 2;
-    for (int round = 0; round < 2; ++round) {
-      std::vector<cv::Point2f> refined = pts;
-      for (int r = 0; r < rows; ++r)
-        for (int c = 0; c < cols; ++c) {
-          const Eigen::Vector2d b0 = boardPos(r, c);
-          std::vector<Eigen::Vector2d> src, dst;
-          for (int rr = std::max(0, r - reach_r); rr <= std::min(rows - 1, r + reach_r); ++rr)
-            for (int cc = std::max(0, c - reach_c); cc <= std::min(cols - 1, c + reach_c); ++cc) {
-              src.push_back(boardPos(rr, cc) - b0);
-              const cv::Point2f& p = pts[rr * cols + cc];
-              dst.emplace_back(p.x, p.y);
-            }
-          Eigen::Matrix3d H;
-          Eigen::Vector2d centre;
-          if (fitHomography(src, dst, H) && refineCircle(grey, H, window_mm, light, centre))
-            refined[r * cols + c] = cv::Point2f(static_cast<float>(centre.x()), static_cast<float>(centre.y()));
-        }
-      pts = refined;
-    }
+    refineCircleCentres(s.grey, board, shift, found.polarity == Polarity::light_on_dark, pts);
   }
+  if (const auto rms = homographyRmsPx(board, shift, pts)) result.homography_rms_px = *rms;
 
-  if (board.pattern == calib::Pattern::chessboard) result.corner_square = chessboardCornerSquare(grey, pts, rows, cols);
-
-  // Consistency: RMS distance of the markers to one homography of the board model.
-  {
-    std::vector<Eigen::Vector2d> src, dst;
-    for (int r = 0; r < rows; ++r)
-      for (int c = 0; c < cols; ++c) {
-        src.push_back(boardPos(r, c));
-        dst.emplace_back(pts[r * cols + c].x, pts[r * cols + c].y);
-      }
-    Eigen::Matrix3d H;
-    if (fitHomography(src, dst, H)) {
-      double ss = 0;
-      for (std::size_t i = 0; i < src.size(); ++i) ss += (applyH(H, src[i]) - dst[i]).squaredNorm();
-      result.homography_rms_px = std::sqrt(ss / static_cast<double>(src.size()));
-    }
-  }
-
-  for (int r = 0; r < rows; ++r)
-    for (int c = 0; c < cols; ++c) {
+  for (int r = 0; r < board.rows; ++r)
+    for (int c = 0; c < board.cols; ++c) {
       DetectedMarker m;
-      m.u = static_cast<double>(pts[r * cols + c].x) + roi.x;
-      m.v = static_cast<double>(pts[r * cols + c].y) + roi.y;
+      m.u = static_cast<double>(pts[r * board.cols + c].x) + s.roi.x;
+      m.v = static_cast<double>(pts[r * board.cols + c].y) + s.roi.y;
       m.row = r;
       m.col = c;
-      m.id = r * cols + c;
+      m.id = r * board.cols + c;
       markers.push_back(m);
     }
   result.markers_found = static_cast<int>(markers.size());
   result.ok = true;
+}
+
+}  // namespace
+
+MarkerExtractionResult detectMarkers(const cv::Mat& image, const ExtractionSettings& settings,
+                                     std::vector<DetectedMarker>& markers) {
+  markers.clear();
+  MarkerExtractionResult result;
+  result.markers_expected = settings.board.markerCount();
+  std::string message;
+  const SearchImages search = makeSearchImages(image, settings, message);
+  if (!message.empty()) {
+    result.message = message;
+    return result;
+  }
+  result.coarse_factor = search.k;
+  if (settings.board.pattern == calib::Pattern::charuco) {
+    detectCharuco(image, settings, search, result, markers);
+  } else {
+    detectGrid(settings, search, result, markers);
+  }
   return result;
 }
 
