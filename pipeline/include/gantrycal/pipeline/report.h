@@ -1,7 +1,10 @@
 #pragma once
 // Report writers: calibration.yaml, report.json and report.html (docs/outputs.md).
+#include <gantrycal/pipeline/export.h>
 #include <gantrycal/pipeline/runner.h>
 
+// report.json is handed out as nlohmann::json: a dependency of this header, which the installed
+// package declares (gantrycalConfig.cmake: find_dependency(nlohmann_json), linked to gantrycal::pipeline).
 #include <nlohmann/json.hpp>
 
 #include <filesystem>
@@ -25,8 +28,11 @@ std::string reportHtml(const CalibrationRun& run);
 /// Writes the outputs of `run` into `out_dir` (created when missing), all or nothing:
 /// on success calibration.yaml, report.json (and report.html when `html`); on failure only
 /// report.json with "ok": false — an earlier calibration.yaml is left untouched. Throws
-/// std::runtime_error naming the folder when it cannot be written.
-void writeOutputs(const CalibrationRun& run, const std::filesystem::path& out_dir, bool html);
+/// std::runtime_error naming the folder when it cannot be written. `exports`: the calibration in
+/// these notations too, beside calibration.yaml (exportFileName(), export.h), made from the
+/// calibration.yaml text itself; returns what they cannot carry (ExportResult::notes).
+std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::filesystem::path& out_dir, bool html,
+                                      const std::vector<ExportFormat>& exports = {});
 
 /// Escapes text for HTML.
 std::string htmlEscape(const std::string& text);
