@@ -132,6 +132,9 @@ std::string Board::validate() const {
       os << "a ChArUco board needs its dictionary (OpenCV name, e.g. DICT_6X6_250)";
     else if (!arucoDictionaryId(dictionary))
       os << "unknown ArUco dictionary '" << dictionary << "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100";
+    else if (rows != squares_y - 1 || cols != squares_x - 1)
+      os << "a ChArUco board's rows and cols are its inner corners, squares_y - 1 and squares_x - 1 (got " << rows
+         << " x " << cols << " for " << squares_x << " x " << squares_y << " squares); make it with Board::charuco()";
     return os.str();
   }
   const int min_rows = pattern == Pattern::asymmetric_circles ? 3 : 2;

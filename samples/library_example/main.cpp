@@ -84,7 +84,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "give the touched marker: --contact ROW COL X Y Z\n");
     return 2;
   }
-  problem.contacts.push_back({board.index(std::atoi(argv[arg + 1]), std::atoi(argv[arg + 2])),
+  problem.contacts.push_back({board.index(gantrycal::calib::MarkerRef{std::atoi(argv[arg + 1]), std::atoi(argv[arg + 2])}),
                               Eigen::Vector3d(std::atof(argv[arg + 3]), std::atof(argv[arg + 4]), std::atof(argv[arg + 5]))});
 
   // 5. Solve tool_T_sensor.
