@@ -1,17 +1,19 @@
-// Pipeline configuration: the stage registry and the pipeline file (gantrycal-pipeline/1).
+// Pipeline configuration: one field table per stage's options struct, the stage registry built
+// from them, and the pipeline file (gantrycal-pipeline/1).
 #include <gantrycal/pipeline/config.h>
 
-#include <gantrycal/calib/hand_eye.h>
-#include <gantrycal/filters/board_segmentation.h>
-#include <gantrycal/filters/marker_extraction.h>
-#include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/pipeline/file_io.h>
+
+#include "yaml_reader.h"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <climits>
 #include <cmath>
+#include <initializer_list>
 #include <sstream>
+#include <utility>
 
 namespace gantrycal::pipeline {
 
@@ -22,133 +24,292 @@ const ParamSpec* StageSpec::param(const std::string& param_name) const {
   return nullptr;
 }
 
+std::string ParamSpec::typeText() const {
+  switch (type) {
+    case ParamType::boolean: return "true|false";
+    case ParamType::integer: return "whole number";
+    case ParamType::number: return "number";
+    case ParamType::choice: {
+      std::string list;
+      for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
+      return list;
+    }
+  }
+  return {};
+}
+
 namespace {
 
+/// The canonical text of a number: what reports echo and what a value is kept at.
 std::string num(double v) { return fmt::format("{:g}", v); }
 
-std::vector<StageSpec> makeRegistry() {
-  // Defaults come from the stage classes themselves, so the registry cannot drift from them.
-  const BoardSegmentation<pcl::PointXYZ> seg;
-  const MarkerExtraction<pcl::PointXYZ> ext;
-  const MarkerInterpolation<pcl::PointXYZ> interp;
-  const calib::SolveOptions solve;
-  std::vector<StageSpec> stages;
-  stages.push_back({"load", "read each capture's organized cloud and image", true,
-                    {{"cloud_units", ParamType::choice, "dataset",
-                      "unit of x y z in the PCD files; 'dataset' takes sensor.cloud_units of dataset.yaml",
-                      {"dataset", "mm", "m", "auto"}}}});
-  stages.push_back(
-      {"segment", "find the board's plane in the organized cloud", true,
-       {{"distance_threshold_mm", ParamType::number, num(seg.getDistanceThresholdMm()),
-         "sample-consensus inlier distance to the plane, mm", {}},
-        {"max_iterations", ParamType::integer, std::to_string(seg.getMaxIterations()),
-         "sample-consensus iterations per plane", {}},
-        {"max_depth_jump_mm", ParamType::number, num(seg.getMaxDepthJumpMm()),
-         "points differing from a grid neighbour by more than this are flying pixels, mm", {}},
-        {"max_planes", ParamType::integer, std::to_string(seg.getMaxPlanes()),
-         "planes examined before giving up", {}},
-        {"min_board_size_mm", ParamType::number, "0",
-         "smallest board extent accepted, mm; 0: 0.8 x the smaller extent of the dataset's marker grid "
-         "(keeps box tops of clutter from being taken for the board)", {}}}});
-  stages.push_back(
-      {"extract", "find the markers in the image to sub-pixel precision", true,
-       {{"polarity", ParamType::choice, "auto", "print polarity; auto tries both",
-         {"auto", "dark_on_light", "light_on_dark"}},
-        {"region_margin_px", ParamType::integer, std::to_string(ext.getRegionMarginPx()),
-         "margin around the board region searched, px", {}},
-        {"coarse_max_pixels", ParamType::number, num(ext.getCoarseMaxPixels()),
-         "above this many pixels the detector runs on a downscaled copy first", {}},
-        {"min_charuco_corners", ParamType::integer, std::to_string(ext.getMinCharucoCorners()),
-         "ChArUco: fewest corners accepted", {}}}});
-  stages.push_back(
-      {"interpolate", "read each marker's 3D position from the organized cloud", true,
-       {{"method", ParamType::choice, std::string(toString(interp.getMethod())),
-         "ray_plane: the viewing ray meets the board plane; area_ratio: the published bilinear "
-         "interpolation of the four neighbours",
-         {"ray_plane", "area_ratio"}},
-        {"ray_radius_px", ParamType::number, num(interp.getRayRadiusPx()),
-         "ray_plane: radius of the disc of points the ray is fitted to, px", {}},
-        {"max_ray_radius_px", ParamType::number, num(interp.getMaxRayRadiusPx()),
-         "ray_plane: largest radius the disc grows to over holes, px", {}},
-        {"min_ray_points", ParamType::integer, std::to_string(interp.getMinRayPoints()),
-         "ray_plane: fewest valid points to model a ray", {}}}});
-  stages.push_back(
-      {"solve", "compute tool_T_sensor from the markers, the moves and the contacts", false,
-       {{"method", ParamType::choice, "procrustes",
-         "procrustes: every capture pair (ours); paper: the published two-move construction",
-         {"procrustes", "paper"}},
-        {"loss", ParamType::choice, calib::robustLossName(solve.loss), "robust loss against outlier markers",
-         {"huber", "tukey", "none"}},
-        {"refine", ParamType::boolean, solve.refine ? "true" : "false",
-         "joint nonlinear refinement (Ceres) after the closed forms", {}},
-        {"accept_best_effort", ParamType::boolean, solve.accept_best_effort ? "true" : "false",
-         "when contacts disagree, return a best-effort translation (marked as such) instead of failing", {}},
-        {"compensate_axes", ParamType::boolean, solve.compensate_axes ? "true" : "false",
-         "with >= 3 non-coplanar moves, correct the gantry's axis scale and squareness errors", {}},
-        {"sensor_sigma_mm", ParamType::number, num(solve.noise.sensor_sigma_mm),
-         "expected noise of a marker position (prior; the solve also measures it), mm", {}},
-        {"robot_sigma_mm", ParamType::number, num(solve.noise.robot_sigma_mm), "expected robot positioning noise, mm", {}},
-        {"contact_sigma_mm", ParamType::number, num(solve.noise.contact_sigma_mm),
-         "expected noise of a touched position, mm", {}}}});
-  stages.push_back({"report", "write calibration.yaml, report.json and report.html", false,
-                    {{"html", ParamType::boolean, "true", "also write report.html", {}}}});
-  return stages;
+// Parsers of a parameter's text: nullopt when it fits (`out` set), otherwise why it does not.
+std::optional<std::string> parseFlag(const std::string& v, bool& out) {
+  if (v == "true" || v == "yes" || v == "on" || v == "1") { out = true; return std::nullopt; }
+  if (v == "false" || v == "no" || v == "off" || v == "0") { out = false; return std::nullopt; }
+  return "expected true or false";
 }
 
-bool parseBool(const std::string& v, bool& out) {
-  if (v == "true" || v == "yes" || v == "on" || v == "1") { out = true; return true; }
-  if (v == "false" || v == "no" || v == "off" || v == "0") { out = false; return true; }
-  return false;
-}
-
-/// The canonical text of `value` for `spec`, or an explanation of why it does not fit.
-std::optional<std::string> canonical(const ParamSpec& spec, const std::string& value, std::string& why) {
-  switch (spec.type) {
-    case ParamType::boolean: {
-      bool b = false;
-      if (!parseBool(value, b)) { why = "expected true or false"; return std::nullopt; }
-      return std::string(b ? "true" : "false");
-    }
-    case ParamType::integer: {
-      std::size_t used = 0;
-      long long v = 0;
-      try { v = std::stoll(value, &used); } catch (const std::exception&) { used = 0; }
-      if (used == 0 || used != value.size()) { why = "expected a whole number"; return std::nullopt; }
-      if (v < 0) { why = "must not be negative"; return std::nullopt; }
-      return std::to_string(v);
-    }
-    case ParamType::number: {
-      std::size_t used = 0;
-      double v = 0;
-      try { v = std::stod(value, &used); } catch (const std::exception&) { used = 0; }
-      if (used == 0 || used != value.size() || !std::isfinite(v)) { why = "expected a number"; return std::nullopt; }
-      if (v < 0) { why = "must not be negative"; return std::nullopt; }
-      return num(v);
-    }
-    case ParamType::choice: {
-      for (const auto& c : spec.choices) {
-        if (c == value) return value;
-      }
-      std::string list;
-      for (const auto& c : spec.choices) list += (list.empty() ? "" : ", ") + c;
-      why = "expected one of " + list;
-      return std::nullopt;
-    }
-    case ParamType::text: return value;
-  }
+std::optional<std::string> parseInteger(const std::string& value, int& out) {
+  std::size_t used = 0;
+  long long v = 0;
+  try { v = std::stoll(value, &used); } catch (const std::exception&) { used = 0; }
+  if (used == 0 || used != value.size()) return "expected a whole number";
+  if (v < 0) return "must not be negative";
+  if (v > INT_MAX) return "must be at most " + std::to_string(INT_MAX);
+  out = static_cast<int>(v);
   return std::nullopt;
 }
 
-std::string stageList() {
+std::optional<std::string> parseNumber(const std::string& value, double& out) {
+  std::size_t used = 0;
+  double v = 0;
+  try { v = std::stod(value, &used); } catch (const std::exception&) { used = 0; }
+  if (used == 0 || used != value.size() || !std::isfinite(v)) return "expected a number";
+  if (v < 0) return "must not be negative";
+  out = std::stod(num(v));  // kept as it is echoed, so a report's configuration reruns the same
+  return std::nullopt;
+}
+
+std::string joined(const std::vector<std::string>& items, const char* separator) {
   std::string list;
-  for (const auto& s : stageRegistry()) list += (list.empty() ? "" : ", ") + s.name;
+  for (const auto& item : items) list += (list.empty() ? "" : separator) + item;
   return list;
 }
 
+/// A row of an options struct's field table: a name bound to a field (the way COLMAP's option
+/// manager binds names to members), with its type, help and allowed values.
+template <typename Options>
+struct Field {
+  std::string name;
+  ParamType type = ParamType::number;
+  std::string help;
+  std::vector<std::string> choices;
+  std::function<std::string(const Options&)> get;
+  std::function<std::optional<std::string>(Options&, const std::string&)> set;
+};
+
+/// The field `m` of an options struct, mutable or const.
+template <typename Options, typename T>
+auto member(T Options::*m) {
+  return [m](auto& options) -> auto& { return options.*m; };
+}
+
+/// An enum's values with their names, as the enum's own toString / name function gives them.
+template <typename E, typename NameFn>
+std::vector<std::pair<E, std::string>> named(std::initializer_list<E> values, NameFn name) {
+  std::vector<std::pair<E, std::string>> out;
+  for (const E v : values) out.emplace_back(v, std::string(name(v)));
+  return out;
+}
+
+/// The field table of one options struct. `access` is member(&Options::x) or a lambda
+/// `[](auto& o) -> auto& { return o.nested.x; }`.
+template <typename Options>
+class FieldTable {
+ public:
+  template <typename Access>
+  FieldTable& number(std::string name, Access access, std::string help) {
+    return add({std::move(name), ParamType::number, std::move(help), {},
+                [access](const Options& o) { return num(access(o)); },
+                [access](Options& o, const std::string& text) { return parseNumber(text, access(o)); }});
+  }
+  template <typename Access>
+  FieldTable& integer(std::string name, Access access, std::string help) {
+    return add({std::move(name), ParamType::integer, std::move(help), {},
+                [access](const Options& o) { return std::to_string(access(o)); },
+                [access](Options& o, const std::string& text) { return parseInteger(text, access(o)); }});
+  }
+  template <typename Access>
+  FieldTable& flag(std::string name, Access access, std::string help) {
+    return add({std::move(name), ParamType::boolean, std::move(help), {},
+                [access](const Options& o) { return std::string(access(o) ? "true" : "false"); },
+                [access](Options& o, const std::string& text) { return parseFlag(text, access(o)); }});
+  }
+  /// A field of type E that takes one of `names` (in the order --help and messages list them).
+  template <typename E, typename Access>
+  FieldTable& choice(std::string name, Access access, std::vector<std::pair<E, std::string>> names,
+                     std::string help) {
+    std::vector<std::string> choices;
+    for (const auto& n : names) choices.push_back(n.second);
+    const std::string field = name;
+    auto get = [access, names, field](const Options& o) {
+      for (const auto& n : names) {
+        if (n.first == access(o)) return n.second;
+      }
+      throw std::logic_error("gantrycal: the field table of '" + field + "' has no name for its value");
+    };
+    auto set = [access, names](Options& o, const std::string& text) -> std::optional<std::string> {
+      for (const auto& n : names) {
+        if (n.second == text) {
+          access(o) = n.first;
+          return std::nullopt;
+        }
+      }
+      std::vector<std::string> list;
+      for (const auto& n : names) list.push_back(n.second);
+      return "expected one of " + joined(list, ", ");
+    };
+    return add({std::move(name), ParamType::choice, std::move(help), std::move(choices), get, set});
+  }
+
+  const std::vector<Field<Options>>& fields() const { return fields_; }
+
+ private:
+  FieldTable& add(Field<Options> field) {
+    fields_.push_back(std::move(field));
+    return *this;
+  }
+  std::vector<Field<Options>> fields_;
+};
+
+FieldTable<LoadOptions> loadFields() {
+  using filters::CloudUnits;
+  std::vector<std::pair<std::optional<CloudUnits>, std::string>> units{{std::nullopt, "dataset"}};
+  for (const CloudUnits u : {CloudUnits::mm, CloudUnits::m, CloudUnits::automatic})
+    units.emplace_back(u, std::string(filters::toString(u)));
+  FieldTable<LoadOptions> t;
+  t.choice("cloud_units", member(&LoadOptions::cloud_units), units,
+           "unit of x y z in the PCD files; 'dataset' takes sensor.cloud_units of dataset.yaml");
+  return t;
+}
+
+FieldTable<filters::BoardSegmentationOptions> segmentFields() {
+  using O = filters::BoardSegmentationOptions;
+  FieldTable<O> t;
+  t.number("distance_threshold_mm", member(&O::distance_threshold_mm),
+           "sample-consensus inlier distance to the plane, mm")
+      .integer("max_iterations", member(&O::max_iterations), "sample-consensus iterations per plane")
+      .number("max_depth_jump_mm", member(&O::max_depth_jump_mm),
+              "points differing from a grid neighbour by more than this are flying pixels, mm")
+      .integer("max_planes", member(&O::max_planes), "planes examined before giving up")
+      .number("min_board_size_mm", member(&O::min_board_size_mm),
+              "smallest board extent accepted, mm; 0: 0.8 x the smaller extent of the dataset's marker grid "
+              "(keeps box tops of clutter from being taken for the board)");
+  return t;
+}
+
+FieldTable<filters::MarkerExtractionOptions> extractFields() {
+  using O = filters::MarkerExtractionOptions;
+  using calib::Polarity;
+  FieldTable<O> t;
+  t.choice("polarity", member(&O::polarity),
+           named({Polarity::automatic, Polarity::dark_on_light, Polarity::light_on_dark},
+                 [](Polarity p) { return calib::toString(p); }),
+           "print polarity; auto tries both")
+      .integer("region_margin_px", member(&O::region_margin_px), "margin around the board region searched, px")
+      .number("coarse_max_pixels", member(&O::coarse_max_pixels),
+              "above this many pixels the detector runs on a downscaled copy first")
+      .integer("min_charuco_corners", member(&O::min_charuco_corners), "ChArUco: fewest corners accepted");
+  return t;
+}
+
+FieldTable<filters::MarkerInterpolationOptions> interpolateFields() {
+  using O = filters::MarkerInterpolationOptions;
+  using filters::InterpolationMethod;
+  FieldTable<O> t;
+  t.choice("method", member(&O::method),
+           named({InterpolationMethod::ray_plane, InterpolationMethod::area_ratio},
+                 [](InterpolationMethod m) { return filters::toString(m); }),
+           "ray_plane: the viewing ray meets the board plane; area_ratio: the published bilinear "
+           "interpolation of the four neighbours")
+      .number("ray_radius_px", member(&O::ray_radius_px),
+              "ray_plane: radius of the disc of points the ray is fitted to, px")
+      .number("max_ray_radius_px", member(&O::max_ray_radius_px),
+              "ray_plane: largest radius the disc grows to over holes, px")
+      .integer("min_ray_points", member(&O::min_ray_points), "ray_plane: fewest valid points to model a ray");
+  return t;
+}
+
+FieldTable<calib::SolveOptions> solveFields() {
+  using O = calib::SolveOptions;
+  using calib::Method;
+  using calib::RobustLoss;
+  FieldTable<O> t;
+  t.choice("method", member(&O::method), named({Method::procrustes, Method::paper}, calib::methodName),
+           "procrustes: every capture pair (ours); paper: the published two-move construction")
+      .choice("loss", member(&O::loss),
+              named({RobustLoss::huber, RobustLoss::tukey, RobustLoss::none}, calib::robustLossName),
+              "robust loss against outlier markers")
+      .flag("refine", member(&O::refine), "joint nonlinear refinement (Ceres) after the closed forms")
+      .flag("accept_best_effort", member(&O::accept_best_effort),
+            "when contacts disagree, return a best-effort translation (marked as such) instead of failing")
+      .flag("compensate_axes", member(&O::compensate_axes),
+            "with >= 3 non-coplanar moves, correct the gantry's axis scale and squareness errors")
+      .number("sensor_sigma_mm", [](auto& o) -> auto& { return o.noise.sensor_sigma_mm; },
+              "expected noise of a marker position (prior; the solve also measures it), mm")
+      .number("robot_sigma_mm", [](auto& o) -> auto& { return o.noise.robot_sigma_mm; },
+              "expected robot positioning noise, mm")
+      .number("contact_sigma_mm", [](auto& o) -> auto& { return o.noise.contact_sigma_mm; },
+              "expected noise of a touched position, mm");
+  return t;
+}
+
+FieldTable<ReportOptions> reportFields() {
+  FieldTable<ReportOptions> t;
+  t.flag("html", member(&ReportOptions::html), "also write report.html");
+  return t;
+}
+
+/// A stage: its options struct in PipelineConfig (`stage`) seen through that struct's table.
+template <typename Options>
+StageSpec bindStage(std::string name, std::string help, bool per_capture, Options PipelineConfig::*stage,
+                    const FieldTable<Options>& table) {
+  StageSpec spec{std::move(name), std::move(help), per_capture, {}};
+  const Options defaults{};
+  for (const auto& f : table.fields()) {
+    ParamSpec p;
+    p.name = f.name;
+    p.type = f.type;
+    p.default_value = f.get(defaults);
+    p.help = f.help;
+    p.choices = f.choices;
+    p.get = [stage, get = f.get](const PipelineConfig& c) { return get(c.*stage); };
+    p.set = [stage, set = f.set](PipelineConfig& c, const std::string& v) { return set(c.*stage, v); };
+    spec.params.push_back(std::move(p));
+  }
+  return spec;
+}
+
+std::vector<StageSpec> makeRegistry() {
+  std::vector<StageSpec> stages;
+  stages.push_back(bindStage("load", "read each capture's organized cloud and image", true, &PipelineConfig::load,
+                             loadFields()));
+  stages.push_back(bindStage("segment", "find the board's plane in the organized cloud", true,
+                             &PipelineConfig::segment, segmentFields()));
+  stages.push_back(bindStage("extract", "find the markers in the image to sub-pixel precision", true,
+                             &PipelineConfig::extract, extractFields()));
+  stages.push_back(bindStage("interpolate", "read each marker's 3D position from the organized cloud", true,
+                             &PipelineConfig::interpolate, interpolateFields()));
+  stages.push_back(bindStage("solve", "compute tool_T_sensor from the markers, the moves and the contacts", false,
+                             &PipelineConfig::solve, solveFields()));
+  stages.push_back(bindStage("report", "write calibration.yaml, report.json and report.html", false,
+                             &PipelineConfig::report, reportFields()));
+  return stages;
+}
+
+std::string stageList() {
+  std::vector<std::string> names;
+  for (const auto& s : stageRegistry()) names.push_back(s.name);
+  return joined(names, ", ");
+}
+
 std::string paramList(const StageSpec& stage) {
-  std::string list;
-  for (const auto& p : stage.params) list += (list.empty() ? "" : ", ") + p.name;
-  return list;
+  std::vector<std::string> names;
+  for (const auto& p : stage.params) names.push_back(p.name);
+  return joined(names, ", ");
+}
+
+/// The parameter `stage.param`, or a ConfigError beginning with `origin` naming what exists.
+const ParamSpec& lookup(const std::string& stage, const std::string& param, const std::string& origin) {
+  const StageSpec* spec = findStage(stage);
+  if (!spec) throw ConfigError(origin + ": unknown stage '" + stage + "'; the stages are " + stageList());
+  const ParamSpec* p = spec->param(param);
+  if (!p) {
+    throw ConfigError(origin + ": stage '" + stage + "' has no parameter '" + param + "'; its parameters are " +
+                      paramList(*spec));
+  }
+  return *p;
 }
 
 }  // namespace
@@ -165,26 +326,25 @@ const StageSpec* findStage(const std::string& name) {
   return nullptr;
 }
 
-PipelineConfig::PipelineConfig() {
+std::string parameterHelp() {
+  std::ostringstream out;
+  out << "Pipeline parameters (--set stage.param=value, or a --pipeline file of format gantrycal-pipeline/1):\n";
   for (const auto& stage : stageRegistry()) {
-    auto& params = values_[stage.name];
-    for (const auto& p : stage.params) params[p.name] = p.default_value;
+    out << "  " << stage.name << ": " << stage.help << (stage.per_capture ? " (per capture)" : "") << "\n";
+    for (const auto& p : stage.params) {
+      out << "    " << stage.name << "." << p.name << " = " << p.default_value << "  [" << p.typeText() << "]\n"
+          << "        " << p.help << "\n";
+    }
   }
+  return out.str();
 }
 
 void PipelineConfig::set(const std::string& stage, const std::string& param, const std::string& value,
                          const std::string& origin) {
-  const StageSpec* spec = findStage(stage);
-  if (!spec) throw ConfigError(origin + ": unknown stage '" + stage + "'; the stages are " + stageList());
-  const ParamSpec* p = spec->param(param);
-  if (!p) {
-    throw ConfigError(origin + ": stage '" + stage + "' has no parameter '" + param + "'; its parameters are " +
-                      paramList(*spec));
+  const ParamSpec& p = lookup(stage, param, origin);
+  if (const auto why = p.set(*this, value)) {
+    throw ConfigError(origin + ": '" + stage + "." + param + "' = '" + value + "': " + *why);
   }
-  std::string why;
-  const auto v = canonical(*p, value, why);
-  if (!v) throw ConfigError(origin + ": '" + stage + "." + param + "' = '" + value + "': " + why);
-  values_[stage][param] = *v;
 }
 
 void PipelineConfig::set(const std::string& assignment) {
@@ -198,51 +358,48 @@ void PipelineConfig::set(const std::string& assignment) {
 }
 
 PipelineConfig PipelineConfig::fromYaml(const std::string& text, const std::filesystem::path& file) {
-  auto where = [&](const YAML::Node& n) {
-    return file.string() + (n.IsDefined() ? ":" + std::to_string(n.Mark().line + 1) : std::string());
-  };
-  YAML::Node loaded;
-  try {
-    loaded = YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    throw ConfigError(file.string() + ":" + std::to_string(e.mark.line + 1) + ": not valid YAML: " + e.msg);
-  }
-  const YAML::Node root = loaded;
-  if (!root.IsMap()) throw ConfigError(file.string() + ": expected 'format: gantrycal-pipeline/1' and 'stages:'");
+  const auto r = YamlReader::throwing<ConfigError>(file);
+  const YAML::Node root = r.load(text);  // const: a look-up of a missing key must not insert it
+  if (!root.IsMap()) r.failFile("expected 'format: gantrycal-pipeline/1' and 'stages:'");
+  r.expectUniqueKeys(root, "");
   for (const auto& kv : root) {
     const std::string key = kv.first.Scalar();
     if (key != "format" && key != "stages") {
-      throw ConfigError(where(kv.first) + ": unknown key '" + key + "'; a pipeline file has format and stages");
+      r.fail(kv.first, "", "unknown key '" + key + "'; the keys allowed here are: format, stages");
     }
   }
-  if (!root["format"] || root["format"].Scalar() != "gantrycal-pipeline/1") {
-    throw ConfigError(where(root["format"] ? root["format"] : root) + ": 'format' must be gantrycal-pipeline/1");
+  const YAML::Node format = root["format"];
+  if (!format) r.fail(root, "format", "missing; a pipeline file starts with 'format: gantrycal-pipeline/1'");
+  if (r.string(format, "format") != "gantrycal-pipeline/1") {
+    r.fail(format, "format", "must be gantrycal-pipeline/1, got '" + format.Scalar() + "'");
   }
   PipelineConfig config;
   const YAML::Node stages = root["stages"];
-  if (!stages) return config;
-  if (!stages.IsSequence()) throw ConfigError(where(stages) + ": 'stages' must be a list of '- stage: NAME' entries");
+  if (!stages || stages.IsNull()) return config;
+  r.expectSequence(stages, "stages", "'- stage: NAME' entries");
   int last_order = -1;
-  for (const auto& entry : stages) {
-    if (!entry.IsMap() || !entry["stage"] || !entry["stage"].IsScalar()) {
-      throw ConfigError(where(entry) + ": each entry of 'stages' needs 'stage: NAME'");
-    }
-    const std::string name = entry["stage"].Scalar();
+  for (std::size_t i = 0; i < stages.size(); ++i) {
+    const YAML::Node entry = stages[i];
+    const std::string path = "stages[" + std::to_string(i) + "]";
+    if (!entry.IsMap()) r.fail(entry, path, "each entry of 'stages' needs 'stage: NAME', got " + r.describe(entry));
+    r.expectUniqueKeys(entry, path);
+    const std::string name = r.string(r.required(entry, path, "stage"), path + ".stage");
     const StageSpec* spec = findStage(name);
-    if (!spec) throw ConfigError(where(entry["stage"]) + ": unknown stage '" + name + "'; the stages are " + stageList());
+    if (!spec) r.fail(entry["stage"], path + ".stage", "unknown stage '" + name + "'; the stages are " + stageList());
     const int order = static_cast<int>(spec - stageRegistry().data());
     if (order <= last_order) {
-      throw ConfigError(where(entry["stage"]) + ": stage '" + name + "' is out of order or repeated; the stages run as " +
-                        stageList());
+      r.fail(entry["stage"], path + ".stage",
+             "stage '" + name + "' is out of order or repeated; the stages run as " + stageList());
     }
     last_order = order;
     for (const auto& kv : entry) {
       const std::string param = kv.first.Scalar();
       if (param == "stage") continue;
-      if (!kv.second.IsScalar()) {
-        throw ConfigError(where(kv.second) + ": '" + name + "." + param + "' must be a single value");
-      }
-      config.set(name, param, kv.second.Scalar(), where(kv.first));
+      const std::string key = path + "." + param;
+      if (!kv.second.IsScalar()) r.fail(kv.second, key, "must be a single value, got " + r.describe(kv.second));
+      // set() checks the parameter's name and type; its message starts with where the value is.
+      config.set(name, param, kv.second.Scalar(),
+                 file.string() + ":" + std::to_string(kv.first.Mark().line + 1) + ": '" + key + "'");
     }
   }
   return config;
@@ -258,26 +415,26 @@ PipelineConfig PipelineConfig::fromFile(const std::filesystem::path& file) {
   return fromYaml(text, file);
 }
 
-const std::string& PipelineConfig::raw(const std::string& stage, const std::string& param) const {
-  const auto s = values_.find(stage);
-  if (s != values_.end()) {
-    const auto p = s->second.find(param);
-    if (p != s->second.end()) return p->second;
-  }
-  throw std::logic_error("gantrycal: no pipeline parameter " + stage + "." + param);
+std::string PipelineConfig::text(const std::string& stage, const std::string& param) const {
+  return lookup(stage, param, "pipeline parameter " + stage + "." + param).get(*this);
 }
-
 bool PipelineConfig::flag(const std::string& stage, const std::string& param) const {
-  return raw(stage, param) == "true";
+  return text(stage, param) == "true";
 }
 int PipelineConfig::integer(const std::string& stage, const std::string& param) const {
-  return std::stoi(raw(stage, param));
+  return std::stoi(text(stage, param));
 }
 double PipelineConfig::number(const std::string& stage, const std::string& param) const {
-  return std::stod(raw(stage, param));
+  return std::stod(text(stage, param));
 }
-const std::string& PipelineConfig::text(const std::string& stage, const std::string& param) const {
-  return raw(stage, param);
+
+std::map<std::string, std::map<std::string, std::string>> PipelineConfig::values() const {
+  std::map<std::string, std::map<std::string, std::string>> out;
+  for (const auto& stage : stageRegistry()) {
+    auto& params = out[stage.name];
+    for (const auto& p : stage.params) params[p.name] = p.get(*this);
+  }
+  return out;
 }
 
 std::string PipelineConfig::toYaml() const {
@@ -286,7 +443,7 @@ std::string PipelineConfig::toYaml() const {
   out << YAML::Key << "stages" << YAML::Value << YAML::BeginSeq;
   for (const auto& stage : stageRegistry()) {
     out << YAML::BeginMap << YAML::Key << "stage" << YAML::Value << stage.name;
-    for (const auto& p : stage.params) out << YAML::Key << p.name << YAML::Value << values_.at(stage.name).at(p.name);
+    for (const auto& p : stage.params) out << YAML::Key << p.name << YAML::Value << p.get(*this);
     out << YAML::EndMap;
   }
   out << YAML::EndSeq << YAML::EndMap;

@@ -32,9 +32,9 @@ class BudgetListener : public Catch::TestEventListenerBase {
   void testRunEnded(Catch::TestRunStats const&) override {
     if (timings_.empty()) return;
     std::printf("\n=== gantrycal_bench: ratios of this run (mean; min of samples in brackets) ===\n");
-    ratio("loader / bare PCL load, 1280x1024", "load 1280x1024: gantrycal::loadCapture",
+    ratio("loader / bare PCL load, 1280x1024", "load 1280x1024: gantrycal::filters::loadCapture",
           "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "<= 1.1");
-    ratio("loader / bare PCL load, 2448x2048", "load 2448x2048: gantrycal::loadCapture",
+    ratio("loader / bare PCL load, 2448x2048", "load 2448x2048: gantrycal::filters::loadCapture",
           "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "<= 1.1");
     ratio("read bytes / bare PCL load, 1280x1024", "load 1280x1024: read the file's bytes",
           "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "(floor)");

@@ -93,9 +93,9 @@ std::vector<std::string> batchDatasets(const SimulatedSet& set, int n) {
 /// In-memory size of one capture as the pipeline holds it: the organized PointXYZ cloud plus the
 /// pixel-aligned image.
 double captureBytes(const SimulatedSet& set) {
-  CaptureLoadOptions options;
+  filters::CaptureLoadOptions options;
   options.units = set.dataset.cloud_units;
-  const Capture c = loadCapture(set.dataset.captures.at(0).cloud, options);
+  const filters::Capture c = filters::loadCapture(set.dataset.captures.at(0).cloud, options);
   return static_cast<double>(c.cloud->size() * sizeof(pcl::PointXYZ) + c.image.total() * c.image.elemSize());
 }
 

@@ -44,47 +44,49 @@ using bench::simulated;
 
 namespace {
 
-Capture load(const SimulatedSet& set, std::size_t index) {
-  CaptureLoadOptions options;
-  options.units = set.dataset.cloud_units;
-  return loadCapture(set.dataset.captures.at(index).cloud, options);
+// The stages as `gantrycal calibrate` sets them up: filters::configure() with the default
+// PipelineConfig, as pipeline/src/runner.cpp does, so the figures measure the shipped configuration.
+const pipeline::PipelineConfig& shipped() {
+  static const pipeline::PipelineConfig config;
+  return config;
 }
 
-// The settings the runner uses (pipeline/src/runner.cpp) with the default configuration.
-BoardSegmentationResult segment(const SimulatedSet& set, const Capture& capture) {
-  const pipeline::PipelineConfig config;
-  BoardSegmentation<pcl::PointXYZ> seg;
+filters::Capture load(const SimulatedSet& set, std::size_t index) {
+  filters::CaptureLoadOptions options;
+  options.units = shipped().load.cloud_units.value_or(set.dataset.cloud_units);
+  return filters::loadCapture(set.dataset.captures.at(index).cloud, options);
+}
+
+filters::BoardSegmentationResult segment(const SimulatedSet& set, const filters::Capture& capture) {
+  filters::BoardSegmentation<pcl::PointXYZ> seg;
   seg.setInputCloud(capture.cloud);
-  seg.setDistanceThresholdMm(config.number("segment", "distance_threshold_mm"));
-  seg.setMaxIterations(config.integer("segment", "max_iterations"));
-  seg.setMaxDepthJumpMm(config.number("segment", "max_depth_jump_mm"));
-  seg.setMaxPlanes(config.integer("segment", "max_planes"));
-  const auto& board = set.dataset.board;
-  seg.setMinBoardSizeMm(0.8 * std::min((board.cols - 1) * board.spacing_mm, (board.rows - 1) * board.spacing_mm));
+  filters::configure(seg, shipped().segment, set.dataset.board);
   return seg.segment();
 }
 
-MarkerExtractionResult extract(const SimulatedSet& set, const Capture& capture,
-                               const std::vector<cv::Point2f>& region, pcl::PointCloud<PointMarker>& markers) {
-  const pipeline::PipelineConfig config;
-  MarkerExtraction<pcl::PointXYZ> ext;
+filters::MarkerExtractionResult extract(const SimulatedSet& set, const filters::Capture& capture,
+                                        const std::vector<cv::Point2f>& region,
+                                        pcl::PointCloud<filters::PointMarker>& markers) {
+  filters::MarkerExtraction<pcl::PointXYZ> ext;
   ext.setInputCloud(capture.cloud);
   ext.setInputImage(capture.image);
-  ext.setBoardPattern(pipeline::toBoardPattern(set.dataset.board));
+  filters::configure(ext, shipped().extract, set.dataset.board);
   ext.setBoardRegion(region);
-  ext.setRegionMarginPx(config.integer("extract", "region_margin_px"));
-  ext.setCoarseMaxPixels(config.number("extract", "coarse_max_pixels"));
   markers.clear();
   return ext.extract(markers);
 }
 
-MarkerInterpolationResult interpolate(const Capture& capture, const BoardPlane& plane,
-                                      const pcl::PointCloud<PointMarker>::ConstPtr& markers,
-                                      InterpolationMethod method, pcl::PointCloud<PointMarker>& out) {
-  MarkerInterpolation<pcl::PointXYZ> interp;
+// The shipped interpolation parameters with `method`: both methods are measured.
+filters::MarkerInterpolationResult interpolate(const filters::Capture& capture, const filters::BoardPlane& plane,
+                                               const pcl::PointCloud<filters::PointMarker>::ConstPtr& markers,
+                                               filters::InterpolationMethod method,
+                                               pcl::PointCloud<filters::PointMarker>& out) {
+  filters::MarkerInterpolation<pcl::PointXYZ> interp;
   interp.setInputCloud(capture.cloud);
   interp.setInputMarkers(markers);
-  interp.setMethod(method);
+  filters::MarkerInterpolationOptions options = shipped().interpolate;
+  options.method = method;
+  filters::configure(interp, options);
   interp.setBoardPlane(plane);
   return interp.compute(out);
 }
@@ -114,7 +116,7 @@ std::size_t readBytes(const fs::path& file) {
 
 }  // namespace
 
-TEST_CASE("load: gantrycal::loadCapture vs bare PCL vs reading the bytes", "[bench][load]") {
+TEST_CASE("load: gantrycal::filters::loadCapture vs bare PCL vs reading the bytes", "[bench][load]") {
   for (const int width : {1280, 2448}) {
     const SimulatedSet& set = simulated().get(width);
     const fs::path file = set.dataset.captures.at(0).cloud;
@@ -126,31 +128,31 @@ TEST_CASE("load: gantrycal::loadCapture vs bare PCL vs reading the bytes", "[ben
       pcl::io::loadPCDFile<pcl::PointXYZRGB>(file.string(), cloud);
       return cloud.size();
     };
-    BENCHMARK("load " + set.size + ": gantrycal::loadCapture") { return load(set, 0).valid_points; };
+    BENCHMARK("load " + set.size + ": gantrycal::filters::loadCapture") { return load(set, 0).valid_points; };
   }
 }
 
 TEST_CASE("per-capture stages: segment, extract, interpolate", "[bench][stages]") {
   for (const int width : {1280, 2448}) {
     const SimulatedSet& set = simulated().get(width);
-    const Capture capture = load(set, 0);
-    const BoardSegmentationResult plane = segment(set, capture);
+    const filters::Capture capture = load(set, 0);
+    const filters::BoardSegmentationResult plane = segment(set, capture);
     REQUIRE(plane.ok);
-    auto markers = pcl::make_shared<pcl::PointCloud<PointMarker>>();
-    const MarkerExtractionResult found = extract(set, capture, plane.region_polygon, *markers);
+    auto markers = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
+    const filters::MarkerExtractionResult found = extract(set, capture, plane.region_polygon, *markers);
     REQUIRE(found.ok);
     REQUIRE(found.markers_found == set.dataset.board.markerCount());
 
     BENCHMARK("segment " + set.size + ": BoardSegmentation") { return segment(set, capture).inliers.indices.size(); };
     BENCHMARK("extract " + set.size + ": MarkerExtraction chessboard, board region") {
-      pcl::PointCloud<PointMarker> out;
+      pcl::PointCloud<filters::PointMarker> out;
       return extract(set, capture, plane.region_polygon, out).markers_found;
     };
-    for (const auto method : {InterpolationMethod::ray_plane, InterpolationMethod::area_ratio}) {
-      pcl::PointCloud<PointMarker> out;
+    for (const auto method : {filters::InterpolationMethod::ray_plane, filters::InterpolationMethod::area_ratio}) {
+      pcl::PointCloud<filters::PointMarker> out;
       REQUIRE(interpolate(capture, plane.plane, markers, method, out).ok);
       BENCHMARK("interpolate " + set.size + ": " + std::string(toString(method)) + ", 63 markers") {
-        pcl::PointCloud<PointMarker> measured;
+        pcl::PointCloud<filters::PointMarker> measured;
         return interpolate(capture, plane.plane, markers, method, measured).markers_valid;
       };
     }
@@ -159,10 +161,10 @@ TEST_CASE("per-capture stages: segment, extract, interpolate", "[bench][stages]"
 
 TEST_CASE("circle grid extraction, 2448x2048", "[bench][circles]") {
   const SimulatedSet& set = simulated().circles();
-  const Capture capture = load(set, 0);
-  const BoardSegmentationResult plane = segment(set, capture);
+  const filters::Capture capture = load(set, 0);
+  const filters::BoardSegmentationResult plane = segment(set, capture);
   REQUIRE(plane.ok);
-  pcl::PointCloud<PointMarker> markers;
+  pcl::PointCloud<filters::PointMarker> markers;
   REQUIRE(extract(set, capture, plane.region_polygon, markers).ok);
   REQUIRE(static_cast<int>(markers.size()) == set.dataset.board.markerCount());
   std::vector<cv::Point2f> found;
@@ -170,19 +172,19 @@ TEST_CASE("circle grid extraction, 2448x2048", "[bench][circles]") {
   std::printf("accuracy 2448x2048 circles (RMS to truth, %zu centres): MarkerExtraction %.4f px\n", found.size(),
               rmsToTruth(found, set.sim.truth.captures.at(0)));
   BENCHMARK("extract 2448x2048: MarkerExtraction circles, board region") {
-    pcl::PointCloud<PointMarker> out;
+    pcl::PointCloud<filters::PointMarker> out;
     return extract(set, capture, plane.region_polygon, out).markers_found;
   };
 }
 
 TEST_CASE("extraction vs cv::findChessboardCornersSB on the full 2448x2048 image", "[bench][opencv]") {
   const SimulatedSet& set = simulated().get(2448);
-  const Capture capture = load(set, 0);
+  const filters::Capture capture = load(set, 0);
   const cv::Size pattern(set.dataset.board.cols, set.dataset.board.rows);
 
   // Accuracy, once: RMS distance to the simulator's true projections.
   std::vector<cv::Point2f> ours, opencv;
-  pcl::PointCloud<PointMarker> markers;
+  pcl::PointCloud<filters::PointMarker> markers;
   REQUIRE(extract(set, capture, {}, markers).ok);
   for (const auto& m : markers) ours.emplace_back(m.u, m.v);
   REQUIRE(cv::findChessboardCornersSB(capture.image, pattern, opencv));
@@ -197,7 +199,7 @@ TEST_CASE("extraction vs cv::findChessboardCornersSB on the full 2448x2048 image
     return cv::findChessboardCornersSB(capture.image, pattern, corners);
   };
   BENCHMARK("extract 2448x2048: MarkerExtraction chessboard, whole image") {
-    pcl::PointCloud<PointMarker> out;
+    pcl::PointCloud<filters::PointMarker> out;
     return extract(set, capture, {}, out).markers_found;
   };
 }

@@ -65,13 +65,13 @@ class Simulated {
     pipeline::SimulatorOptions options;  // preset "good": 3 captures (reference, +X, +Y), clutter
     options.width_px = width;
     options.height_px = height;
-    options.pattern = pattern;  // 7 x 9 markers at 15 mm
+    options.board.pattern = pattern;  // 7 x 9 markers at 15 mm
     options.pcd_encoding = pipeline::PcdEncoding::binary_compressed;
     options.cloud_colour = pipeline::CloudColour::rgb;
     if (!moves.empty()) options.moves_mm = moves;
     SimulatedSet set;
     set.size = std::to_string(width) + "x" + std::to_string(height);
-    const std::string folder = set.size + "_" + std::string(pipeline::toString(pattern)) + "_" +
+    const std::string folder = set.size + "_" + std::string(calib::toString(pattern)) + "_" +
                                std::to_string(options.moves_mm.size() + 1) + "captures";
     const auto t0 = std::chrono::steady_clock::now();
     set.sim = pipeline::simulateDataset(options, root_ / folder);

@@ -1,4 +1,5 @@
 // The pipeline configuration: registry defaults, files, --set, and their errors.
+#include "cli_runner.h"
 #include "test_support.h"
 
 #include <gantrycal/filters/board_segmentation.h>
@@ -15,8 +16,8 @@ TEST_CASE("the registry lists the stages in order, with the stage classes' own d
   for (const auto& s : stageRegistry()) names.push_back(s.name);
   CHECK(names == std::vector<std::string>{"load", "segment", "extract", "interpolate", "solve", "report"});
   const PipelineConfig config;
-  const BoardSegmentation<pcl::PointXYZ> seg;
-  const MarkerInterpolation<pcl::PointXYZ> interp;
+  const filters::BoardSegmentation<pcl::PointXYZ> seg;
+  const filters::MarkerInterpolation<pcl::PointXYZ> interp;
   const calib::SolveOptions solve;
   CHECK(config.number("segment", "distance_threshold_mm") == Approx(seg.getDistanceThresholdMm()));
   CHECK(config.integer("segment", "max_iterations") == seg.getMaxIterations());
@@ -87,4 +88,104 @@ TEST_CASE("the configuration written into a report reads back the same", "[confi
   config.set("solve.sensor_sigma_mm=0.03");
   const PipelineConfig back = PipelineConfig::fromYaml(config.toYaml(), "report");
   CHECK(back.values() == config.values());
+}
+
+TEST_CASE("unknown parameters and choices are errors naming the key and what is allowed", "[config]") {
+  PipelineConfig config;
+  CHECK_THROWS_AS(config.set("segment.threshold=1"), ConfigError);
+  CHECK_THROWS_WITH(config.set("segment.threshold=1"),
+                    Contains("--set segment.threshold=1") && Contains("'segment' has no parameter 'threshold'") &&
+                        Contains("distance_threshold_mm, max_iterations, max_depth_jump_mm, max_planes, min_board_size_mm"));
+  CHECK_THROWS_WITH(config.set("solve.loss=cauchy"),
+                    Contains("'solve.loss' = 'cauchy'") && Contains("expected one of huber, tukey, none"));
+  CHECK_THROWS_WITH(config.set("extract.polarity=inverted"),
+                    Contains("'extract.polarity'") && Contains("expected one of auto, dark_on_light, light_on_dark"));
+  CHECK_THROWS_WITH(config.set("load.cloud_units=cm"), Contains("expected one of dataset, mm, m, auto"));
+  CHECK_THROWS_WITH(config.set("segment.max_planes=99999999999"), Contains("must be at most"));
+  // A failed set leaves the configuration as it was.
+  CHECK(config.values() == PipelineConfig().values());
+  // By name, an unknown parameter is a ConfigError too (never a std::logic_error).
+  CHECK_THROWS_AS(config.text("solve", "iterations"), ConfigError);
+
+  const std::string file =
+      "format: gantrycal-pipeline/1\n"
+      "stages:\n"
+      "  - stage: interpolate\n"
+      "    method: nearest\n";
+  try {
+    PipelineConfig::fromYaml(file, "p.yaml");
+    FAIL("no error");
+  } catch (const ConfigError& e) {
+    CHECK_THAT(e.what(), Contains("p.yaml:4") && Contains("nearest") && Contains("expected one of ray_plane, area_ratio"));
+  }
+}
+
+TEST_CASE("the typed fields are what the names set and read", "[config]") {
+  PipelineConfig config;
+  config.set("load.cloud_units=m");
+  config.set("segment.min_board_size_mm=120");
+  config.set("extract.polarity=light_on_dark");
+  config.set("extract.region_margin_px=40");
+  config.set("interpolate.method=area_ratio");
+  config.set("solve.loss=tukey");
+  config.set("solve.method=paper");
+  config.set("solve.robot_sigma_mm=0.02");
+  config.set("report.html=false");
+  CHECK(config.load.cloud_units == filters::CloudUnits::m);
+  CHECK(config.segment.min_board_size_mm == 120.0);
+  CHECK(config.extract.polarity == calib::Polarity::light_on_dark);
+  CHECK(config.extract.region_margin_px == 40);
+  CHECK(config.interpolate.method == filters::InterpolationMethod::area_ratio);
+  CHECK(config.solve.loss == calib::RobustLoss::tukey);
+  CHECK(config.solve.method == calib::Method::paper);
+  CHECK(config.solve.noise.robot_sigma_mm == 0.02);
+  CHECK_FALSE(config.report.html);
+  config.set("load.cloud_units=dataset");
+  CHECK_FALSE(config.load.cloud_units.has_value());
+  // Numbers are kept as they are echoed ({:g}), so a report's configuration reruns the same.
+  config.set("solve.sensor_sigma_mm=0.0123456789");
+  CHECK(config.text("solve", "sensor_sigma_mm") == "0.0123457");
+  CHECK(config.solve.noise.sensor_sigma_mm == 0.0123457);
+}
+
+TEST_CASE("every field of every table round-trips through its text and the pipeline file", "[config]") {
+  const PipelineConfig defaults;
+  for (const auto& stage : stageRegistry()) {
+    for (const auto& p : stage.params) {
+      CAPTURE(stage.name, p.name);
+      CHECK(p.get(defaults) == p.default_value);
+      std::vector<std::string> values = p.choices;
+      if (p.type == ParamType::boolean) values = {"true", "false"};
+      if (p.type == ParamType::integer) values = {"0", "7"};
+      if (p.type == ParamType::number) values = {"0", "2.5", "1.6e+06"};
+      for (const auto& v : values) {
+        PipelineConfig config;
+        config.set(stage.name, p.name, v, "test");
+        CHECK(config.text(stage.name, p.name) == v);
+        const PipelineConfig back = PipelineConfig::fromYaml(config.toYaml(), "echo");
+        CHECK(back.values() == config.values());
+      }
+    }
+  }
+}
+
+TEST_CASE("--help lists every parameter with its default and allowed values", "[config]") {
+  const std::string help = parameterHelp();
+  for (const auto& stage : stageRegistry()) {
+    CHECK_THAT(help, Contains("  " + stage.name + ": " + stage.help));
+    for (const auto& p : stage.params) {
+      CHECK_THAT(help, Contains(stage.name + "." + p.name + " = " + p.default_value + "  [" + p.typeText() + "]"));
+      CHECK_THAT(help, Contains(p.help));
+    }
+  }
+  CHECK_THAT(help, Contains("interpolate.method = ray_plane  [ray_plane|area_ratio]"));
+  for (const char* command : {"calibrate", "inspect", "batch"}) {
+    const auto cli = test::runCli(std::string(command) + " --help");
+    CAPTURE(command);
+    CHECK(cli.code == 0);
+    CHECK_THAT(cli.output, Contains(help.substr(0, help.find('\n'))));
+    for (const auto& stage : stageRegistry()) {
+      for (const auto& p : stage.params) CHECK_THAT(cli.output, Contains(stage.name + "." + p.name + " = "));
+    }
+  }
 }

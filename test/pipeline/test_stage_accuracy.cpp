@@ -1,12 +1,15 @@
 // Accuracy of the per-capture stages (filters/) against the simulator's ground truth, at the
 // issue's operating point: 1280 x 1024, a 9 x 7 board, ~0.24 mm per pixel. The figures printed
-// with GANTRYCAL_PRINT_FIGURES=1 are the ones in docs/accuracy.md.
+// with GANTRYCAL_PRINT_FIGURES=1 are the ones in docs/accuracy.md. The stages are set up as
+// gantrycal calibrate sets them up (filters::configure with the default PipelineConfig), so the
+// figures are those of the shipped configuration.
 #include "test_support.h"
 
 #include <gantrycal/filters/board_segmentation.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
+#include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/simulator.h>
 #include <gantrycal/pipeline/truth.h>
 
@@ -18,23 +21,12 @@
 #include <string>
 
 namespace gp = gantrycal::pipeline;
-using gantrycal::BoardPattern;
-using gantrycal::InterpolationMethod;
-using gantrycal::PointMarker;
+using gantrycal::calib::Board;
+using gantrycal::filters::InterpolationMethod;
+using gantrycal::filters::PointMarker;
 
 namespace {
 bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
-
-BoardPattern toPattern(const gp::Board& b) {
-  switch (b.pattern) {
-    case gp::Pattern::chessboard: return BoardPattern::chessboard(b.rows, b.cols, b.spacing_mm);
-    case gp::Pattern::circles: return BoardPattern::circles(b.rows, b.cols, b.spacing_mm);
-    case gp::Pattern::asymmetric_circles: return BoardPattern::asymmetricCircles(b.rows, b.cols, b.spacing_mm);
-    case gp::Pattern::charuco:
-      return BoardPattern::charuco(b.squares_x, b.squares_y, b.square_mm, b.marker_mm, b.dictionary);
-  }
-  return {};
-}
 
 // The true board plane of one capture, through the true marker positions (sensor frame).
 Eigen::Vector3d truePlaneNormal(const gp::TruthCapture& c) {
@@ -56,7 +48,8 @@ struct Figures {
 Figures run(gp::SimulatorOptions o, const std::string& name) {
   o.command_line = "test_stage_accuracy " + name;
   const auto sim = gp::simulateDataset(o, gantrycal::test::scratchDir("stage_accuracy_" + name));
-  const BoardPattern board = toPattern(sim.dataset.board);
+  const Board& board = sim.dataset.board;
+  const gp::PipelineConfig config;  // the shipped defaults
   Figures f;
   double uv_ss = 0, ray_ss = 0, area_ss = 0;
   int ray_n = 0;
@@ -64,15 +57,14 @@ Figures run(gp::SimulatorOptions o, const std::string& name) {
     const auto& spec = sim.dataset.captures[k];
     const auto& truth = sim.truth.captures[k];
     CAPTURE(name, spec.id);
-    gantrycal::CaptureLoadOptions load;
+    gantrycal::filters::CaptureLoadOptions load;
     load.units = sim.dataset.cloud_units;
     load.image_file = spec.image;
-    const auto capture = gantrycal::loadCapture(spec.cloud, load);
+    const auto capture = gantrycal::filters::loadCapture(spec.cloud, load);
 
-    gantrycal::BoardSegmentation<pcl::PointXYZ> seg;
+    gantrycal::filters::BoardSegmentation<pcl::PointXYZ> seg;
     seg.setInputCloud(capture.cloud);
-    seg.setMinBoardSizeMm(0.8 * std::min(board.rows - 1, board.cols - 1) * board.spacing_mm *
-                          (board.pattern == gantrycal::PatternType::asymmetric_circles ? 0.5 : 1.0));
+    gantrycal::filters::configure(seg, config.segment, board);
     const auto plane = seg.segment();
     INFO(plane.message);
     REQUIRE(plane.ok);
@@ -80,10 +72,10 @@ Figures run(gp::SimulatorOptions o, const std::string& name) {
     f.normal_max_deg = std::max(f.normal_max_deg, std::acos(std::min(1.0, plane.plane.normal.dot(n_true))) * 180.0 / M_PI);
     f.plane_rms_mm = std::max(f.plane_rms_mm, plane.rms_mm);
 
-    gantrycal::MarkerExtraction<pcl::PointXYZ> ext;
+    gantrycal::filters::MarkerExtraction<pcl::PointXYZ> ext;
     ext.setInputCloud(capture.cloud);
     ext.setInputImage(capture.image);
-    ext.setBoardPattern(board);
+    gantrycal::filters::configure(ext, config.extract, board);
     ext.setBoardRegion(plane.region_polygon);
     ext.setCaptureName(spec.id);
     pcl::PointCloud<PointMarker>::Ptr markers(new pcl::PointCloud<PointMarker>);
@@ -92,11 +84,13 @@ Figures run(gp::SimulatorOptions o, const std::string& name) {
     REQUIRE(found.ok);
     REQUIRE(static_cast<int>(markers->size()) == board.markerCount());
 
-    gantrycal::MarkerInterpolation<pcl::PointXYZ> interp;
+    gantrycal::filters::MarkerInterpolation<pcl::PointXYZ> interp;
     interp.setInputCloud(capture.cloud);
     interp.setInputMarkers(markers);
+    gantrycal::filters::configure(interp, config.interpolate);
     interp.setBoardPlane(plane.plane);
     pcl::PointCloud<PointMarker> ray, area;
+    interp.setMethod(InterpolationMethod::ray_plane);  // the default; both methods are measured
     REQUIRE(interp.compute(ray).ok);
     interp.setMethod(InterpolationMethod::area_ratio);
     interp.setMinValidMarkers(0);
@@ -135,10 +129,10 @@ Figures run(gp::SimulatorOptions o, const std::string& name) {
 gp::SimulatorOptions operatingPoint(gp::Pattern pattern, double depth_noise_mm) {
   gp::SimulatorOptions o;  // "good": 1280 x 1024, 9 x 7 markers, 20 mm spacing, ~0.24 mm/px
   o.seed = 20240611;
-  o.pattern = pattern;
-  o.spacing_mm = pattern == gp::Pattern::asymmetric_circles ? 30.0 : 20.0;
-  if (pattern == gp::Pattern::asymmetric_circles) o.rows = 11, o.cols = 5;
-  o.depth_noise_mm = depth_noise_mm;
+  o.board.pattern = pattern;
+  o.board.spacing_mm = pattern == gp::Pattern::asymmetric_circles ? 30.0 : 20.0;
+  if (pattern == gp::Pattern::asymmetric_circles) o.board.rows = 11, o.board.cols = 5;
+  o.render.depth_noise_mm = depth_noise_mm;
   o.check_count = 4;
   return o;
 }
@@ -164,7 +158,7 @@ TEST_CASE("Stage accuracy on simulated circle grids: symmetric, and asymmetric p
   CHECK(sym.ray_rms_mm <= 0.01);
   CHECK(sym.normal_max_deg <= 0.01);
   auto a = operatingPoint(gp::Pattern::asymmetric_circles, 0.05);
-  a.print = gp::PrintPolarity::light_on_dark;
+  a.print = gantrycal::calib::Polarity::light_on_dark;
   const Figures asym = run(a, "asymmetric_circles_light_on_dark_0.05");
   CHECK(asym.uv_rms_px <= 0.03);
   CHECK(asym.ray_rms_mm <= 0.01);

@@ -8,10 +8,22 @@
 //     - stage: interpolate
 //       method: area_ratio
 //
-// Every stage and parameter has a built-in default (the stage classes' own defaults), so no file
-// is needed; a file overrides some, and `--set stage.param=value` overrides a file. Unknown stages
-// or parameters, and values of the wrong type, are errors naming the file and the line.
+// Each stage has an options struct with in-class defaults (LoadOptions, the filters' stage
+// options, calib::SolveOptions, ReportOptions), so no file is needed; PipelineConfig holds one of
+// each. One field table per options struct binds a parameter's name to its field, with its type,
+// help and allowed values; that table (seen through stageRegistry()) is the only place names are
+// read or written: `--set stage.param=value`, pipeline files, the configuration echoed in
+// report.json / report.html and `--help`. A file overrides some defaults, and `--set` overrides a
+// file. Unknown stages, parameters or choices, and values of the wrong type, are ConfigErrors
+// naming where they came from (the file and line, or the --set) and what is allowed.
+#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/marker_extraction.h>
+#include <gantrycal/filters/marker_interpolation.h>
+#include <gantrycal/filters/units.h>
+
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <optional>
 #include <stdexcept>
@@ -20,15 +32,72 @@
 
 namespace gantrycal::pipeline {
 
-enum class ParamType { boolean, integer, number, choice, text };
+/// The load stage's parameters.
+struct LoadOptions {
+  /// Unit of x y z in the PCD files; nullopt ("dataset"): sensor.cloud_units of dataset.yaml.
+  std::optional<filters::CloudUnits> cloud_units;
+};
 
-/// One parameter of a stage, with its default (as text, the canonical form of its type).
+/// The report stage's parameters.
+struct ReportOptions {
+  bool html = true;  ///< also write report.html
+};
+
+/// A bad name or value in a pipeline file or a --set: the user's input (exit 2).
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The parameters actually used, stage by stage, typed (always complete: defaults filled in).
+struct PipelineConfig {
+  LoadOptions load;
+  filters::BoardSegmentationOptions segment;
+  filters::MarkerExtractionOptions extract;
+  filters::MarkerInterpolationOptions interpolate;
+  calib::SolveOptions solve;
+  ReportOptions report;
+
+  /// Reads a pipeline file over the defaults; throws ConfigError naming the file and line.
+  static PipelineConfig fromFile(const std::filesystem::path& file);
+  static PipelineConfig fromYaml(const std::string& text, const std::filesystem::path& file);
+
+  /// Applies "stage.param=value"; throws ConfigError naming the setting.
+  void set(const std::string& assignment);
+  /// Sets one parameter by name, checking its type; `origin` names where the value came from.
+  void set(const std::string& stage, const std::string& param, const std::string& value,
+           const std::string& origin);
+
+  /// One parameter by name, in its canonical text (as echoed in reports); for tools and tests,
+  /// code reads the typed fields. Throws ConfigError for an unknown stage or parameter.
+  std::string text(const std::string& stage, const std::string& param) const;
+  bool flag(const std::string& stage, const std::string& param) const;
+  int integer(const std::string& stage, const std::string& param) const;
+  double number(const std::string& stage, const std::string& param) const;
+
+  /// The whole configuration as a pipeline file (format gantrycal-pipeline/1), every value.
+  std::string toYaml() const;
+  /// stage -> param -> value text (the configuration echoed in report.json).
+  std::map<std::string, std::map<std::string, std::string>> values() const;
+};
+
+enum class ParamType { boolean, integer, number, choice };
+
+/// One parameter of a stage: a row of its options struct's field table, bound to that field of
+/// a PipelineConfig.
 struct ParamSpec {
   std::string name;
   ParamType type = ParamType::number;
-  std::string default_value;
+  std::string default_value;         ///< canonical text of the options struct's default
   std::string help;                  ///< what it does, with its unit
-  std::vector<std::string> choices;  ///< for ParamType::choice
+  std::vector<std::string> choices;  ///< ParamType::choice: the allowed values, in order
+  /// The field's value in canonical text (booleans true/false, numbers as "{:g}").
+  std::function<std::string(const PipelineConfig&)> get;
+  /// Parses `value` into the field; returns why it does not fit (nothing written) or nullopt.
+  std::function<std::optional<std::string>(PipelineConfig&, const std::string& value)> set;
+
+  /// "true|false", "whole number", "number" or the choices joined by '|', for --help.
+  std::string typeText() const;
 };
 
 /// A stage of the registry: its name, what it does and its parameters.
@@ -45,40 +114,8 @@ struct StageSpec {
 const std::vector<StageSpec>& stageRegistry();
 const StageSpec* findStage(const std::string& name);
 
-class ConfigError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-/// The parameters actually used, stage by stage (always complete: defaults filled in).
-class PipelineConfig {
- public:
-  /// The built-in defaults.
-  PipelineConfig();
-
-  /// Reads a pipeline file over the defaults; throws ConfigError naming the file and line.
-  static PipelineConfig fromFile(const std::filesystem::path& file);
-  static PipelineConfig fromYaml(const std::string& text, const std::filesystem::path& file);
-
-  /// Applies "stage.param=value"; throws ConfigError naming the setting.
-  void set(const std::string& assignment);
-  /// Sets one parameter, checking its type; `origin` names where the value came from.
-  void set(const std::string& stage, const std::string& param, const std::string& value,
-           const std::string& origin);
-
-  bool flag(const std::string& stage, const std::string& param) const;
-  int integer(const std::string& stage, const std::string& param) const;
-  double number(const std::string& stage, const std::string& param) const;
-  const std::string& text(const std::string& stage, const std::string& param) const;
-
-  /// The whole configuration as a pipeline file (format gantrycal-pipeline/1), every value.
-  std::string toYaml() const;
-  /// stage -> param -> value text, in registry order of stages.
-  const std::map<std::string, std::map<std::string, std::string>>& values() const { return values_; }
-
- private:
-  const std::string& raw(const std::string& stage, const std::string& param) const;
-  std::map<std::string, std::map<std::string, std::string>> values_;
-};
+/// Every stage and parameter with its type, default, allowed values and help: the text `--help`
+/// shows for --set and --pipeline.
+std::string parameterHelp();
 
 }  // namespace gantrycal::pipeline
