@@ -17,7 +17,9 @@ struct Command {
 
 Command addBatchCommand(CLI::App& root);
 Command addCalibrateCommand(CLI::App& root);
+Command addExportCommand(CLI::App& root);
 Command addInspectCommand(CLI::App& root);
+Command addLocateCommand(CLI::App& root);
 Command addRegressCommand(CLI::App& root);
 Command addSimulateCommand(CLI::App& root);
 Command addValidateCommand(CLI::App& root);

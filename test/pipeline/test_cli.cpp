@@ -37,6 +37,58 @@ TEST_CASE("cli: --help lists the commands, usage errors exit 2", "[cli]") {
   CHECK(runCli("frobnicate").code == 2);
 }
 
+TEST_CASE("cli: an unknown command is named with the list of commands (2)", "[cli]") {
+  for (const char* args : {"frobnicate", "-q frobnicate", "frobnicate samples/demo"}) {
+    const auto r = runCli(args);
+    INFO(args << "\n" << r.output);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.output, Contains("error: unknown command 'frobnicate'; the commands are: calibrate, validate, "
+                                  "inspect, batch, regress, simulate"));
+  }
+  const auto none = runCli("");
+  CHECK(none.code == 2);
+  CHECK_THAT(none.output, !Contains("unknown command"));
+}
+
+TEST_CASE("cli: the global flags -q, -v and --json work before and after the command", "[cli]") {
+  const auto dir = simulated("cli_global_flags", 29);
+  const auto normal = runCli("validate " + dir.string());
+  REQUIRE(normal.code == 0);
+  REQUIRE_THAT(normal.output, Contains("ok: the dataset is valid"));
+  for (const std::string& args : {"-q validate " + dir.string(), "validate " + dir.string() + " -q",
+                                  "validate --quiet " + dir.string()}) {
+    const auto r = runCli(args);
+    INFO(args << "\n" << r.output);
+    CHECK(r.code == 0);
+    CHECK(r.output.empty());  // errors only, and there are none
+  }
+  for (const std::string& args : {"-v validate " + dir.string(), "validate " + dir.string() + " -v",
+                                  "validate " + dir.string() + " --verbose"}) {
+    const auto r = runCli(args);
+    INFO(args << "\n" << r.output);
+    CHECK(r.code == 0);
+    CHECK_THAT(r.output, Contains("ok: the dataset is valid"));
+  }
+
+  const auto out = test::scratchDir("cli_global_flags_out");
+  for (const std::string& args : {"--json calibrate " + dir.string() + " --out " + (out / "before").string(),
+                                  "calibrate " + dir.string() + " --out " + (out / "after").string() + " --json",
+                                  "calibrate --json " + dir.string() + " -q --out " + (out / "mixed").string()}) {
+    const auto r = runCli(args);
+    INFO(args << "\n" << r.output);
+    CHECK(r.code == 0);
+    nlohmann::json j;
+    REQUIRE_NOTHROW(j = nlohmann::json::parse(r.output));  // stdout carries the JSON only
+    CHECK(j["ok"] == true);
+  }
+  const auto wrong = runCli("--json validate " + dir.string());
+  CHECK(wrong.code == 2);
+  CHECK_THAT(wrong.output, Contains("error: --json is an option of calibrate, not of validate"));
+  const auto wrong_after = runCli("validate " + dir.string() + " --json");
+  CHECK(wrong_after.code == 2);
+  CHECK_THAT(wrong_after.output, Contains("--json"));
+}
+
 TEST_CASE("cli: validate a good dataset (0) and a missing one (2)", "[cli]") {
   const auto dir = simulated("cli_validate", 21);
   const auto ok = runCli("validate " + dir.string());
