@@ -64,8 +64,10 @@ Command addBatchCommand(CLI::App& root) {
   cmd->add_option("--out-root", a->out_root, "Write each dataset's outputs below this folder");
   cmd->add_option("--jsonl", a->jsonl, "Write one JSON line per dataset to this file");
   cmd->add_option("--junit", a->junit, "Write a JUnit XML report (one test case per dataset) to this file");
-  cmd->add_option("-s,--set", a->sets, "Override one parameter for every dataset: stage.param=value");
+  cmd->add_option("-s,--set", a->sets, "Override one parameter for every dataset: stage.param=value (listed below)");
   cmd->add_option("-j,--jobs", a->jobs, "Datasets calibrated at once (default 2)")->check(CLI::Range(1, 64));
+
+  cmd->footer(pipeline::parameterHelp());
 
   auto run = [a]() -> int {
     pipeline::PipelineConfig config;
@@ -90,12 +92,12 @@ Command addBatchCommand(CLI::App& root) {
           const pipeline::Dataset ds = pipeline::loadDataset(a->datasets[i]);
           pipeline::RunOptions options;
           options.threads = 1;  // the datasets run in parallel instead
-          options.thumbnails = config.flag("report", "html");
+          options.thumbnails = config.report.html;
           const auto result = pipeline::runCalibration(ds, config, options);
           const fs::path out = a->out_root.empty()
                                    ? ds.file.parent_path() / "result"
                                    : fs::path(a->out_root) / fmt::format("{:03d}_{}", i, ds.file.parent_path().filename().string());
-          pipeline::writeOutputs(result, out, config.flag("report", "html"));
+          pipeline::writeOutputs(result, out, config.report.html);
           row.out = out.string();
           row.exit_code = result.exit_code;
           row.error = result.error;

@@ -25,6 +25,7 @@ struct CalibrateArgs {
   bool best_effort = false;
   bool json = false;
   int threads = 2;
+  std::vector<std::string> exports;
 };
 
 void printSummary(const pipeline::CalibrationRun& run) {
@@ -69,16 +70,27 @@ Command addCalibrateCommand(CLI::App& root) {
       "  gantrycal calibrate samples/demo\n"
       "  gantrycal calibrate /data/cell3 --out /data/cell3/2026-12-13\n"
       "  gantrycal calibrate /data/cell3 --set interpolate.method=area_ratio --set solve.method=paper\n"
-      "  gantrycal calibrate /data/cell3 --pipeline strict.yaml --json");
+      "  gantrycal calibrate /data/cell3 --pipeline strict.yaml --json\n"
+      "  gantrycal calibrate /data/cell3 --export tf2,urdf,kuka");
   auto args = std::make_shared<CalibrateArgs>();
   cmd->add_option("DATASET", args->dataset, "Dataset folder or its dataset.yaml")->required();
   cmd->add_option("-o,--out", args->out, "Output folder (default: DATASET/result)");
   cmd->add_option("-p,--pipeline", args->pipeline_file, "Pipeline file (format gantrycal-pipeline/1)");
-  cmd->add_option("-s,--set", args->sets, "Override one parameter: stage.param=value (repeatable)");
+  cmd->add_option("-s,--set", args->sets, "Override one parameter: stage.param=value (repeatable; listed below)");
   cmd->add_flag("--best-effort", args->best_effort,
                 "When the contacts disagree, give a best-effort translation (marked as such) instead of failing");
   cmd->add_flag("--json", args->json, "Print report.json to standard output instead of the summary");
   cmd->add_option("-j,--threads", args->threads, "Captures processed at once (default 2)")->check(CLI::Range(1, 64));
+  cmd->add_option("--export", args->exports,
+                  "Also write the calibration in these notations beside calibration.yaml (export-NAME.*), "
+                  "comma-separated: " + pipeline::exportFormatList())
+      ->delimiter(',')
+      ->check([](const std::string& v) {
+        return pipeline::parseExportFormat(v) ? std::string()
+                                              : "unknown format '" + v + "'; the formats are " + pipeline::exportFormatList();
+      });
+
+  cmd->footer(pipeline::parameterHelp());
 
   auto run = [args]() -> int {
     if (args->json) spdlog::set_level(spdlog::level::err);  // stdout carries the JSON only
@@ -96,11 +108,14 @@ Command addCalibrateCommand(CLI::App& root) {
     const fs::path out = args->out.empty() ? ds.file.parent_path() / "result" : fs::path(args->out);
     pipeline::RunOptions options;
     options.threads = args->threads;
-    options.thumbnails = config.flag("report", "html");
+    options.thumbnails = config.report.html;
     spdlog::info("gantrycal calibrate {} ({} captures)", ds.file.string(), ds.captures.size());
     pipeline::CalibrationRun result = pipeline::runCalibration(ds, config, options);
+    std::vector<pipeline::ExportFormat> exports;
+    for (const auto& e : args->exports) exports.push_back(*pipeline::parseExportFormat(e));
+    std::vector<std::string> export_notes;
     try {
-      writeOutputs(result, out, config.flag("report", "html"));
+      export_notes = writeOutputs(result, out, config.report.html, exports);
     } catch (const std::exception& e) {
       // An unwritable --out is bad input whatever the run found: nothing of it could be kept.
       if (!result.ok) std::cerr << "error: " << result.error << "\n";
@@ -118,7 +133,9 @@ Command addCalibrateCommand(CLI::App& root) {
       spdlog::info("wrote {} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string());
       return result.exit_code;
     }
+    for (const auto& note : export_notes) spdlog::warn("note: {}", note);
     spdlog::info("wrote {}", (out / "calibration.yaml").string());
+    for (const auto format : exports) spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());
     return kExitOk;
   };
   return {cmd, run};

@@ -34,25 +34,26 @@ Command addValidateCommand(CLI::App& root) {
       return kExitBadInput;
     }
     spdlog::info("{}: {} captures, board {} {} x {} ({:g} mm), {} contacts, {} checks", ds.file.string(),
-                 ds.captures.size(), pipeline::toString(ds.board.pattern), ds.board.rows, ds.board.cols,
+                 ds.captures.size(), calib::toString(ds.board.pattern), ds.board.rows, ds.board.cols,
                  ds.board.spacing_mm, ds.contacts.size(), ds.checks.size());
+    for (const auto& w : ds.warnings) spdlog::warn("warning: {}", w);
     spdlog::info("{:<12} {:>11} {:>7} {:>19} {:<26} {}", "capture", "size", "valid", "depth (mm)", "image",
                  "units");
     int failures = 0;
     std::string first_error;
     for (const auto& c : ds.captures) {
-      CaptureLoadOptions opts;
+      filters::CaptureLoadOptions opts;
       opts.units = ds.cloud_units;
       opts.image_file = c.image;
       try {
-        const Capture cap = loadCapture(c.cloud, opts);
+        const filters::Capture cap = filters::loadCapture(c.cloud, opts);
         const std::string units = fmt::format("{}{}", toString(cap.units),
                                               cap.units_decided_automatically ? " (auto)" : "");
         spdlog::info("{:<12} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {}", c.id,
                      fmt::format("{}x{}", cap.width(), cap.height()), 100.0 * cap.validRatio(), cap.depth_min_mm,
                      cap.depth_max_mm, cap.image_description, units);
         for (const auto& w : cap.warnings) spdlog::warn("  warning: capture '{}': {}", c.id, w);
-      } catch (const CaptureLoadError& e) {
+      } catch (const filters::CaptureLoadError& e) {
         ++failures;
         const std::string msg = fmt::format("capture '{}' ({}:{}): {}", c.id, ds.file.string(), c.line, e.what());
         if (first_error.empty()) first_error = msg;

@@ -165,6 +165,66 @@ void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::strin
   r.fail(list, key, msg.str());
 }
 
+/// Two entries of `captures` that read the same cloud file (or image) would be counted as two
+/// views of the board, and the stated sigma would shrink for nothing: refused, naming both.
+/// Two captures at the same robot position are legitimate repeats, but more often a position
+/// copied by mistake: a warning.
+void checkDuplicateCaptures(const YamlReader& r, const YAML::Node& list, Dataset& ds) {
+  auto same_file = [](const fs::path& a, const fs::path& b) {
+    std::error_code ec;
+    return a.lexically_normal() == b.lexically_normal() || fs::equivalent(a, b, ec);
+  };
+  for (std::size_t j = 1; j < ds.captures.size(); ++j) {
+    const CaptureSpec& b = ds.captures[j];
+    for (std::size_t i = 0; i < j; ++i) {
+      const CaptureSpec& a = ds.captures[i];
+      const std::string which = "captures[" + std::to_string(j) + "]";
+      if (same_file(a.cloud, b.cloud)) {
+        r.fail(list[j]["cloud"], which + ".cloud",
+               "the same file as capture '" + a.id + "' (line " + std::to_string(a.line) +
+                   "): each capture is its own stop of the robot with its own cloud; list each capture once");
+      }
+      if (a.image && b.image && same_file(*a.image, *b.image)) {
+        r.fail(list[j]["image"], which + ".image",
+               "the same file as the image of capture '" + a.id + "' (line " + std::to_string(a.line) +
+                   "); each capture needs the image taken with its own cloud");
+      }
+      if ((a.robot_mm - b.robot_mm).norm() < 1e-3) {
+        ds.warnings.push_back("captures '" + a.id + "' and '" + b.id +
+                              "' were taken at the same robot position: a repeated view adds no move; if the robot "
+                              "moved between them, correct the 'robot' of one of them");
+      }
+    }
+  }
+}
+
+/// A marker touched twice in `contacts` (or `checks`) would count as two agreeing touches:
+/// refused, with what to do. A check on a contact's marker is accepted with a warning: it does
+/// not test the calibration independently.
+void checkDuplicateTouches(const YamlReader& r, const YAML::Node& list, const std::string& key,
+                           const std::vector<TouchEntry>& touched, const Board& board) {
+  for (std::size_t j = 1; j < touched.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (board.index(touched[i].marker) != board.index(touched[j].marker)) continue;
+      r.fail(list[j]["marker"], key + "[" + std::to_string(j) + "].marker",
+             "marker " + touched[j].marker.toString() + " is already " + key + "[" + std::to_string(i) +
+                 "] (line " + std::to_string(touched[i].line) +
+                 "); give each touched marker once (average repeated touches yourself), or touch another marker");
+    }
+  }
+}
+
+void warnChecksOnContacts(Dataset& ds) {
+  for (std::size_t k = 0; k < ds.checks.size(); ++k) {
+    for (std::size_t c = 0; c < ds.contacts.size(); ++c) {
+      if (ds.board.index(ds.checks[k].marker) != ds.board.index(ds.contacts[c].marker)) continue;
+      ds.warnings.push_back("checks[" + std::to_string(k) + "] touches marker " + ds.checks[k].marker.toString() +
+                            ", which contacts[" + std::to_string(c) +
+                            "] already touches: it does not test the calibration independently; check another marker");
+    }
+  }
+}
+
 }  // namespace
 
 Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
@@ -230,6 +290,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot", "mm");
     ds.captures.push_back(c);
   }
+  checkDuplicateCaptures(r, captures, ds);
   if (ds.captures.size() < 3) {
     r.fail(captures, "captures",
            "has " + std::to_string(ds.captures.size()) +
@@ -241,10 +302,13 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     r.fail(root["contacts"], "contacts", "is empty; touch at least one marker with the TCP and list it here");
   }
   checkTouchedUnits(r, root["contacts"], "contacts", ds.contacts, ds.board);
+  checkDuplicateTouches(r, root["contacts"], "contacts", ds.contacts, ds.board);
   if (const YAML::Node checks = root["checks"]; checks && !checks.IsNull()) {
     ds.checks = readTouched(r, checks, "checks", ds.board);
     checkTouchedUnits(r, checks, "checks", ds.checks, ds.board);
+    checkDuplicateTouches(r, checks, "checks", ds.checks, ds.board);
   }
+  warnChecksOnContacts(ds);
   return ds;
 }
 

@@ -15,7 +15,8 @@
 #include <chrono>
 #include <cmath>
 #include <mutex>
-#include <regex>
+#include <optional>
+#include <stdexcept>
 #include <thread>
 
 namespace gantrycal::pipeline {
@@ -27,9 +28,8 @@ double secondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-/// "capture 'x' (captures/01_x.pcd): " unless the message names the capture already.
+/// "capture 'x': " + message.
 std::string forCapture(const CaptureSpec& spec, const std::string& message) {
-  if (message.find("capture '" + spec.id + "'") != std::string::npos) return message;
   return "capture '" + spec.id + "': " + message;
 }
 
@@ -39,29 +39,31 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   result.index = index;
   result.id = spec.id;
   const auto t_capture = Clock::now();
-  auto fail = [&](const std::string& stage, double seconds, int code, const std::string& message) {
+  // The loader's warning that the unit contradicts the data (set after loading): the likely
+  // cause of whatever failed after it.
+  std::optional<std::string> units_note;
+  // `names_capture`: the stage was given the capture's id (setCaptureName) and its message
+  // names it already.
+  auto fail = [&](const std::string& stage, double seconds, int code, const std::string& message,
+                  bool names_capture = false) {
     result.stages.push_back({stage, false, seconds, message});
     result.ok = false;
     result.exit_code = code;
-    result.error = forCapture(spec, message);
-    // A unit that contradicts the data is the likely cause of whatever failed after loading.
-    for (const auto& w : result.warnings) {
-      if (w.find("cloud_units") != std::string::npos) result.error += "; note: " + w;
-    }
+    result.error = names_capture ? message : forCapture(spec, message);
+    if (units_note) result.error += "; note: " + *units_note;
     result.seconds = secondsSince(t_capture);
     return result;
   };
 
   // load
   auto t0 = Clock::now();
-  Capture capture;
+  filters::Capture capture;
   try {
-    CaptureLoadOptions load;
-    const std::string& units = config.text("load", "cloud_units");
-    load.units = units == "dataset" ? ds.cloud_units : parseCloudUnits(units).value_or(CloudUnits::automatic);
+    filters::CaptureLoadOptions load;
+    load.units = config.load.cloud_units.value_or(ds.cloud_units);
     load.image_file = spec.image;
-    capture = loadCapture(spec.cloud, load);
-  } catch (const CaptureLoadError& e) {
+    capture = filters::loadCapture(spec.cloud, load);
+  } catch (const filters::CaptureLoadError& e) {
     return fail("load", secondsSince(t0), kExitBadInput, e.what());
   }
   result.stages.push_back({"load", true, secondsSince(t0), {}});
@@ -73,6 +75,12 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   result.image_description = capture.image_description;
   result.cloud_units = std::string(toString(capture.units)) + (capture.units_decided_automatically ? " (auto)" : "");
   for (const auto& w : capture.warnings) result.warnings.push_back(forCapture(spec, w));
+  // The unit was given (not decided from the data) and the data look like the other one:
+  // loadCapture then warns, and that warning is its last (capture_loader.cpp).
+  if (!capture.units_decided_automatically && !capture.warnings.empty() &&
+      filters::decideCloudUnits(capture.median_range_in_file) != capture.units) {
+    units_note = result.warnings.back();
+  }
 
   auto finish_images = [&]() {
     if (!options.annotate && !options.thumbnails) return;
@@ -89,23 +97,10 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
 
   // segment
   t0 = Clock::now();
-  BoardSegmentation<pcl::PointXYZ> seg;
+  filters::BoardSegmentation<pcl::PointXYZ> seg;
   seg.setInputCloud(capture.cloud);
-  seg.setDistanceThresholdMm(config.number("segment", "distance_threshold_mm"));
-  seg.setMaxIterations(config.integer("segment", "max_iterations"));
-  seg.setMaxDepthJumpMm(config.number("segment", "max_depth_jump_mm"));
-  seg.setMaxPlanes(config.integer("segment", "max_planes"));
-  double min_board_mm = config.number("segment", "min_board_size_mm");
-  if (min_board_mm <= 0) {
-    // The marker grid's extents along its rows and columns (asymmetric circles: rows are
-    // staggered half a spacing apart).
-    const double along_cols = (ds.board.cols - 1) * ds.board.spacing_mm;
-    const double along_rows = (ds.board.rows - 1) * ds.board.spacing_mm *
-                              (ds.board.pattern == Pattern::asymmetric_circles ? 0.5 : 1.0);
-    min_board_mm = 0.8 * std::min(along_cols, along_rows);
-  }
-  seg.setMinBoardSizeMm(min_board_mm);
-  const BoardSegmentationResult plane = seg.segment();
+  filters::configure(seg, config.segment, ds.board);
+  const filters::BoardSegmentationResult plane = seg.segment();
   if (!plane) {
     fail("segment", secondsSince(t0), kExitNotPossible, plane.message);
     finish_images();
@@ -119,24 +114,17 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
 
   // extract
   t0 = Clock::now();
-  MarkerExtraction<pcl::PointXYZ> ext;
+  filters::MarkerExtraction<pcl::PointXYZ> ext;
   ext.setInputCloud(capture.cloud);
   ext.setInputImage(capture.image);
-  ext.setBoardPattern(toBoardPattern(ds.board));
-  const std::string& polarity = config.text("extract", "polarity");
-  ext.setPolarity(polarity == "dark_on_light"   ? Polarity::dark_on_light
-                  : polarity == "light_on_dark" ? Polarity::light_on_dark
-                                                : Polarity::automatic);
+  filters::configure(ext, config.extract, ds.board);
   ext.setBoardRegion(plane.region_polygon);
-  ext.setRegionMarginPx(config.integer("extract", "region_margin_px"));
-  ext.setCoarseMaxPixels(config.number("extract", "coarse_max_pixels"));
-  ext.setMinCharucoCorners(config.integer("extract", "min_charuco_corners"));
   ext.setCaptureName(spec.id);
-  auto found = pcl::make_shared<pcl::PointCloud<PointMarker>>();
-  const MarkerExtractionResult extracted = ext.extract(*found);
+  auto found = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
+  const filters::MarkerExtractionResult extracted = ext.extract(*found);
   result.markers_expected = extracted.markers_expected;
   if (!extracted) {
-    fail("extract", secondsSince(t0), kExitNotPossible, extracted.message);
+    fail("extract", secondsSince(t0), kExitNotPossible, extracted.message, !spec.id.empty());
     finish_images();
     return result;
   }
@@ -148,16 +136,12 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
 
   // interpolate
   t0 = Clock::now();
-  MarkerInterpolation<pcl::PointXYZ> interp;
+  filters::MarkerInterpolation<pcl::PointXYZ> interp;
   interp.setInputCloud(capture.cloud);
   interp.setInputMarkers(found);
-  interp.setMethod(config.text("interpolate", "method") == "area_ratio" ? InterpolationMethod::area_ratio
-                                                                         : InterpolationMethod::ray_plane);
+  filters::configure(interp, config.interpolate);
   interp.setBoardPlane(plane.plane);
-  interp.setRayRadiusPx(config.number("interpolate", "ray_radius_px"));
-  interp.setMaxRayRadiusPx(config.number("interpolate", "max_ray_radius_px"));
-  interp.setMinRayPoints(config.integer("interpolate", "min_ray_points"));
-  const MarkerInterpolationResult measured = interp.compute(result.markers);
+  const filters::MarkerInterpolationResult measured = interp.compute(result.markers);
   result.markers_valid = measured.markers_valid;
   result.unusable = measured.unusable;
   if (!measured) {
@@ -195,8 +179,8 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   auto warn = [&](const std::string& w) {
     if (warnings) warnings->push_back(w);
   };
-  const BoardPattern board = toBoardPattern(ds.board);
-  const bool charuco = board.pattern == PatternType::charuco;
+  const Board& board = ds.board;
+  const bool charuco = board.pattern == Pattern::charuco;
   const CaptureResult& reference = captures.front();  // indices are defined by the first capture's image
 
   // 1. The grid axes in the sensor frame, from all valid markers with their board positions
@@ -205,7 +189,7 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
     std::vector<calib::BoardMarkerPosition> positions;
     for (const auto& m : c.markers) {
       if (!m.valid()) continue;
-      positions.push_back({board.boardPosition(m.row, m.col, m.id, c.row_shift_sign), Eigen::Vector3d(m.x, m.y, m.z)});
+      positions.push_back({board.position(MarkerRef{m.row, m.col, m.id}, c.row_shift_sign), Eigen::Vector3d(m.x, m.y, m.z)});
     }
     return calib::fitBoardAxes(positions);
   };
@@ -238,16 +222,16 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
 
   // 2. A symmetric grid turned 180 deg on the table has the same axes; where the board shows its
   //    orientation, that is compared too (docs/dataset-format.md, "Which marker is which").
-  if (board.pattern == PatternType::chessboard && (board.rows + board.cols) % 2 == 1) {
+  if (board.pattern == Pattern::chessboard && (board.rows + board.cols) % 2 == 1) {
     // The corner squares of a board with rows + cols odd differ in colour (marker_extraction.h).
     for (const auto& c : captures) {
-      if (c.corner_square == SquareShade::unknown)
+      if (c.corner_square == filters::SquareShade::unknown)
         warn(fmt::format("capture '{}': the shade of the square outside marker [0, 0] could not be read, so a board "
                          "turned 180 deg would not be seen in it", c.id));
     }
     for (std::size_t k = 1; k < captures.size(); ++k) {
       const CaptureResult& c = captures[k];
-      if (c.corner_square == SquareShade::unknown || reference.corner_square == SquareShade::unknown) continue;
+      if (c.corner_square == filters::SquareShade::unknown || reference.corner_square == filters::SquareShade::unknown) continue;
       if (c.corner_square == reference.corner_square) continue;
       return turnedBoardMessage(
           ds, c, reference, "turned 180 deg",
@@ -256,7 +240,7 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
                       toString(c.corner_square), toString(reference.corner_square), reference.id, board.rows,
                       board.cols));
     }
-  } else if (board.pattern == PatternType::asymmetric_circles && board.rows % 2 == 1) {
+  } else if (board.pattern == Pattern::asymmetric_circles && board.rows % 2 == 1) {
     // With an odd number of staggered rows the first and last rows are shifted the same way, so
     // turning the board 180 deg reverses the shift of row 1 against row 0.
     for (std::size_t k = 1; k < captures.size(); ++k) {
@@ -273,32 +257,27 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   return std::nullopt;
 }
 
-BoardPattern toBoardPattern(const Board& board) {
-  switch (board.pattern) {
-    case Pattern::chessboard: return BoardPattern::chessboard(board.rows, board.cols, board.spacing_mm);
-    case Pattern::circles: return BoardPattern::circles(board.rows, board.cols, board.spacing_mm);
-    case Pattern::asymmetric_circles: return BoardPattern::asymmetricCircles(board.rows, board.cols, board.spacing_mm);
-    case Pattern::charuco:
-      return BoardPattern::charuco(board.squares_x, board.squares_y, board.square_mm, board.marker_mm, board.dictionary);
-  }
-  return {};
-}
-
 std::vector<CaptureResult> runCaptureStages(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
   const int n = static_cast<int>(ds.captures.size());
   std::vector<CaptureResult> results(static_cast<std::size_t>(n));
   std::atomic<int> next{0};
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
-      try {
-        results[static_cast<std::size_t>(i)] = processCapture(ds, i, config, options);
-      } catch (const std::exception& e) {
+      auto failed = [&](int code, const std::string& message) {
         CaptureResult& r = results[static_cast<std::size_t>(i)];
         r.index = i;
         r.id = ds.captures[static_cast<std::size_t>(i)].id;
         r.ok = false;
-        r.exit_code = kExitBadInput;
-        r.error = forCapture(ds.captures[static_cast<std::size_t>(i)], std::string("could not be processed: ") + e.what());
+        r.exit_code = code;
+        r.error = forCapture(ds.captures[static_cast<std::size_t>(i)], message);
+      };
+      try {
+        results[static_cast<std::size_t>(i)] = processCapture(ds, i, config, options);
+      } catch (const std::logic_error& e) {
+        // A broken invariant of gantrycal's own code: not the user's input.
+        failed(kExitInternal, std::string("internal error (a bug in gantrycal, please report it): ") + e.what());
+      } catch (const std::exception& e) {
+        failed(kExitBadInput, std::string("could not be processed: ") + e.what());
       }
     }
   };
@@ -320,50 +299,62 @@ calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureRe
       problem.observations.push_back({c.index, m.id, Eigen::Vector3d(m.x, m.y, m.z), static_cast<double>(m.weight)});
     }
   }
-  for (const auto& t : ds.contacts) problem.contacts.push_back({t.marker.index(ds.board), t.base_mm});
-  for (const auto& t : ds.checks) problem.checks.push_back({t.marker.index(ds.board), t.base_mm});
+  for (const auto& t : ds.contacts) problem.contacts.push_back({ds.board.index(t.marker), t.base_mm});
+  for (const auto& t : ds.checks) problem.checks.push_back({ds.board.index(t.marker), t.base_mm});
   return problem;
 }
 
-calib::SolveOptions makeSolveOptions(const PipelineConfig& config) {
-  calib::SolveOptions o;
-  o.method = config.text("solve", "method") == "paper" ? calib::Method::paper : calib::Method::procrustes;
-  const std::string& loss = config.text("solve", "loss");
-  o.loss = loss == "tukey" ? calib::RobustLoss::tukey : loss == "none" ? calib::RobustLoss::none : calib::RobustLoss::huber;
-  o.refine = config.flag("solve", "refine");
-  o.accept_best_effort = config.flag("solve", "accept_best_effort");
-  o.compensate_axes = config.flag("solve", "compensate_axes");
-  o.noise.sensor_sigma_mm = config.number("solve", "sensor_sigma_mm");
-  o.noise.robot_sigma_mm = config.number("solve", "robot_sigma_mm");
-  o.noise.contact_sigma_mm = config.number("solve", "contact_sigma_mm");
-  return o;
+calib::SolveOptions makeSolveOptions(const PipelineConfig& config) { return config.solve; }
+
+calib::Naming datasetNaming(const Dataset& ds) {
+  // Copies, so that the Naming does not depend on the dataset's lifetime. Indices the dataset
+  // does not have keep calib's default spelling.
+  std::vector<std::string> ids;
+  for (const auto& c : ds.captures) ids.push_back(c.id);
+  const calib::Board board = ds.board;
+  const int contacts = static_cast<int>(ds.contacts.size()), checks = static_cast<int>(ds.checks.size());
+  calib::Naming naming;
+  naming.capture = [ids](int k) {
+    return k >= 0 && k < static_cast<int>(ids.size()) ? "capture '" + ids[static_cast<std::size_t>(k)] + "'"
+                                                      : "capture " + std::to_string(k);
+  };
+  naming.marker = [board](int id) {
+    return "marker " + (id >= 0 && id < std::max(board.markerCount(), 1) ? board.marker(id).toString()
+                                                                        : std::to_string(id));
+  };
+  // As dataset.yaml's keys are named.
+  naming.contact = [contacts](int c) {
+    return c >= 0 && c < contacts ? "contacts[" + std::to_string(c) + "]" : "contact " + std::to_string(c);
+  };
+  naming.check = [checks](int c) {
+    return c >= 0 && c < checks ? "checks[" + std::to_string(c) + "]" : "check " + std::to_string(c);
+  };
+  return naming;
 }
 
-std::string nameIndices(const std::string& message, const Dataset& ds) {
-  // "contact 3" is an index; "contact 0.800 mm" is a distance and stays as it is.
-  static const std::regex pattern(R"(\b(capture|marker|contact|check)s? (\d+)\b(?!\.\d))");
-  std::string out;
-  auto begin = std::sregex_iterator(message.begin(), message.end(), pattern);
-  std::size_t last = 0;
-  for (auto it = begin; it != std::sregex_iterator(); ++it) {
-    const auto& m = *it;
-    out += message.substr(last, static_cast<std::size_t>(m.position()) - last);
-    const int value = std::stoi(m[2].str());
-    if (m[1] == "capture" && value >= 0 && value < static_cast<int>(ds.captures.size())) {
-      out += "capture '" + ds.captures[static_cast<std::size_t>(value)].id + "'";
-    } else if (m[1] == "marker" && value >= 0 && value < std::max(ds.board.markerCount(), 1)) {
-      out += "marker " + MarkerRef::fromIndex(ds.board, value).toString();
-    } else if (m[1] == "contact" && value >= 0 && value < static_cast<int>(ds.contacts.size())) {
-      out += "contacts[" + std::to_string(value) + "]";  // as dataset.yaml's keys are named
-    } else if (m[1] == "check" && value >= 0 && value < static_cast<int>(ds.checks.size())) {
-      out += "checks[" + std::to_string(value) + "]";
-    } else {
-      out += m.str();
+std::optional<std::string> checkDistinctCaptures(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  // A real sensor never measures a board twice to the last bit: captures whose valid markers are
+  // equal in every coordinate are one capture's data listed twice (a copied file), which would
+  // count as two views and shrink the stated sigma for nothing.
+  auto same = [](const CaptureResult& a, const CaptureResult& b) {
+    if (a.markers.size() != b.markers.size() || a.markers_valid == 0) return false;
+    for (std::size_t m = 0; m < a.markers.size(); ++m) {
+      const auto& p = a.markers[m];
+      const auto& q = b.markers[m];
+      if (p.valid() != q.valid() || (p.valid() && (p.x != q.x || p.y != q.y || p.z != q.z))) return false;
     }
-    last = static_cast<std::size_t>(m.position() + m.length());
+    return true;
+  };
+  for (std::size_t j = 1; j < captures.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (!captures[i].ok || !captures[j].ok || !same(captures[i], captures[j])) continue;
+      return "captures '" + captures[i].id + "' and '" + captures[j].id + "' hold the same data (" + ds.captures[i].cloud.string() +
+             " and " + ds.captures[j].cloud.string() +
+             ": every marker equal to the last digit): one capture copied under two ids; list each stop of the robot "
+             "once, with the cloud captured there";
+    }
   }
-  out += message.substr(last);
-  return out;
+  return std::nullopt;
 }
 
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
@@ -372,6 +363,7 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   run.dataset = ds;
   run.config = config;
   run.captures = runCaptureStages(ds, config, options);
+  run.warnings = ds.warnings;
   for (const char* stage : {"load", "segment", "extract", "interpolate"}) run.timings_s[stage] = 0.0;
   for (const auto& c : run.captures) {
     for (const auto& s : c.stages) run.timings_s[s.stage] += s.seconds;
@@ -384,24 +376,27 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
-  // Unreadable input (exit 2) is reported before data that only cannot calibrate (exit 1).
-  for (const int code : {kExitBadInput, kExitNotPossible}) {
+  // An internal error first, then unreadable input (exit 2) before data that only cannot calibrate (exit 1).
+  for (const int code : {kExitInternal, kExitBadInput, kExitNotPossible}) {
     for (const auto& c : run.captures) {
       if (!c.ok && c.exit_code == code) return finish(c.exit_code, c.error);
     }
   }
+  if (auto same = checkDistinctCaptures(ds, run.captures)) return finish(kExitBadInput, *same);
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
   if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish(kExitNotPossible, *turned);
 
   const auto t_solve = Clock::now();
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);
-  run.solve = calib::solveHandEye(problem, makeSolveOptions(config));
+  calib::SolveOptions solve_options = makeSolveOptions(config);
+  solve_options.naming = datasetNaming(ds);
+  run.solve = calib::solveHandEye(problem, solve_options);
   run.timings_s["solve"] = secondsSince(t_solve);
-  for (const auto& w : run.solve->warnings) run.warnings.push_back(nameIndices(w, ds));
+  run.warnings.insert(run.warnings.end(), run.solve->warnings.begin(), run.solve->warnings.end());
   if (!run.solve->ok()) {
     const int code = run.solve->status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
-    return finish(code, nameIndices(run.solve->message, ds));
+    return finish(code, run.solve->message);
   }
   if (run.solve->best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");

@@ -204,7 +204,7 @@ fs::path makeRecipe(const std::string& recipe, const fs::path& dir) {
   } else if (recipe == "tiny_moves") {
     ds = subset({0, 4, 5});
   } else if (recipe == "cloud_units_1000") {
-    ds.cloud_units = CloudUnits::mm;
+    ds.cloud_units = filters::CloudUnits::mm;
     for (std::size_t k = 0; k < ds.captures.size(); ++k) {
       mutateCapture(ds, k, dir, [](Cloud& cloud, cv::Mat&) {
         for (auto& p : cloud) {

@@ -66,7 +66,7 @@ std::string parseError(const std::string& text) {
 
 TEST_CASE("the spec's example parses into the dataset model", "[dataset]") {
   const Dataset ds = parseDataset(kSpecExample, "/data/cell/dataset.yaml");
-  CHECK(ds.cloud_units == CloudUnits::mm);
+  CHECK(ds.cloud_units == filters::CloudUnits::mm);
   CHECK(ds.board.pattern == Pattern::chessboard);
   CHECK(ds.board.rows == 7);
   CHECK(ds.board.cols == 9);
@@ -82,7 +82,7 @@ TEST_CASE("the spec's example parses into the dataset model", "[dataset]") {
   CHECK(ds.captures[2].line == 20);
   REQUIRE(ds.contacts.size() == 1);
   CHECK(ds.contacts[0].marker == MarkerRef{6, 0, -1});
-  CHECK(ds.contacts[0].marker.index(ds.board) == 54);
+  CHECK(ds.board.index(ds.contacts[0].marker) == 54);
   CHECK(ds.contacts[0].base_mm.isApprox(Eigen::Vector3d(358.73, 131.83, 4.01)));
   REQUIRE(ds.checks.size() == 1);
   CHECK(ds.checks[0].marker.toString() == "[3, 4]");
@@ -97,7 +97,7 @@ TEST_CASE("optional keys take their defaults", "[dataset]") {
   }
   text.erase(text.find("checks:"));
   const Dataset ds = parseDataset(text, "d/dataset.yaml");
-  CHECK(ds.cloud_units == CloudUnits::automatic);
+  CHECK(ds.cloud_units == filters::CloudUnits::automatic);
   CHECK(ds.base_R_tool.isIdentity());
   CHECK(ds.checks.empty());
   CHECK(ds.captures[1].cloud == fs::path("d/captures/01_x.pcd"));
@@ -121,7 +121,7 @@ TEST_CASE("a ChArUco board is described by its squares, and markers by corner id
   CHECK(ds.board.markerCount() == 24);
   CHECK(ds.board.dictionary == "DICT_6X6_250");
   CHECK(ds.contacts[0].marker.isId());
-  CHECK(ds.contacts[0].marker.index(ds.board) == 17);
+  CHECK(ds.board.index(ds.contacts[0].marker) == 17);
 
   std::string outside = text;
   outside.replace(outside.find("marker: 17"), 10, "marker: 24");
@@ -193,14 +193,14 @@ TEST_CASE("loadDataset takes the folder or the file, and says when neither is th
 TEST_CASE("saveDataset writes what loadDataset reads back", "[dataset]") {
   const auto dir = test::scratchDir("dataset_roundtrip");
   Dataset ds = parseDataset(kSpecExample, dir / "dataset.yaml");
-  ds.cloud_units = CloudUnits::m;
+  ds.cloud_units = filters::CloudUnits::m;
   ds.captures[1].id = "x: with: colons";
   ds.base_R_tool = Eigen::Matrix3d::Identity();
   ds.base_R_tool << 0, -1, 0, 1, 0, 0, 0, 0, 1;
   ds.checks.push_back({MarkerRef{0, 8, -1}, Eigen::Vector3d(1.0 / 3.0, -2.5, 1e-7), 0});
   saveDataset(ds, dir / "dataset.yaml");
   const Dataset back = loadDataset(dir);
-  CHECK(back.cloud_units == CloudUnits::m);
+  CHECK(back.cloud_units == filters::CloudUnits::m);
   CHECK(back.captures[1].id == "x: with: colons");
   CHECK(back.captures[0].cloud == ds.captures[0].cloud);
   CHECK(back.captures[0].image == ds.captures[0].image);
@@ -218,4 +218,26 @@ TEST_CASE("writeFileAtomically replaces whole files and reports an unwritable fo
   CHECK(readFile(dir / "a.txt") == "second");
   CHECK(std::distance(fs::directory_iterator(dir), fs::directory_iterator()) == 1);  // no temporary left
   CHECK_THROWS_WITH(writeFileAtomically(dir / "no/such/dir/a.txt", "x"), Contains("cannot write") && Contains("a.txt"));
+}
+
+TEST_CASE("dataset: a capture or a touch listed twice is refused, a repeat position is a warning", "[dataset][errors]") {
+  // The same cloud under two ids would count as two views of the board.
+  CHECK_THAT(parseError(edited("cloud: captures/01_x.pcd", "cloud: captures/./00_origin.pcd")),
+             Contains("dataset.yaml:18: 'captures[1].cloud'") && Contains("the same file as capture 'origin'"));
+  CHECK_THAT(parseError(edited("    cloud: captures/01_x.pcd\n", "    cloud: captures/01_x.pcd\n    image: captures/00_origin.png\n")),
+             Contains("'captures[1].image'") && Contains("capture 'origin'"));
+  // The same marker touched twice would count as two agreeing contacts.
+  CHECK_THAT(parseError(edited("checks:\n", "  - marker: [6, 0]\n    base: [358.74, 131.83, 4.01]\nchecks:\n")),
+             Contains("'contacts[1].marker'") && Contains("marker [6, 0] is already contacts[0]"));
+  CHECK_THAT(parseError(kSpecExample + "  - marker: [3, 4]\n    base: [402.11, 171.90, 4.02]\n"),
+             Contains("'checks[1].marker'") && Contains("already checks[0]"));
+  // A check on a contact's marker, and two captures at one robot position: accepted, with a word.
+  const Dataset ds = parseDataset(
+      edited("  - marker: [3, 4]\n    base: [402.11", "  - marker: [6, 0]\n    base: [402.11")
+          .replace(kSpecExample.find("[330.0, 370.0, 347.0]"), 21, "[270.0, 370.0, 347.0]"),
+      "/data/cell/dataset.yaml");
+  REQUIRE(ds.warnings.size() == 2);
+  CHECK_THAT(ds.warnings[0], Contains("captures 'origin' and 'x' were taken at the same robot position"));
+  CHECK_THAT(ds.warnings[1], Contains("checks[0] touches marker [6, 0], which contacts[0] already touches"));
+  CHECK(parseDataset(kSpecExample, "/data/cell/dataset.yaml").warnings.empty());
 }

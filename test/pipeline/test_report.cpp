@@ -36,7 +36,7 @@ CalibrationRun fakeRun(bool ok) {
     c.markers_found = 1;
     c.markers_expected = 63;
     c.plane_rms_mm = 0.05;
-    PointMarker m;
+    filters::PointMarker m;
     m.x = 1; m.y = 2; m.z = 400; m.u = 10.5f; m.v = 20.25f; m.row = 6; m.col = 0; m.id = 54; m.weight = 1;
     m.status = 0;
     c.markers.push_back(m);
@@ -44,7 +44,7 @@ CalibrationRun fakeRun(bool ok) {
   }
   calib::SolveResult s;
   s.status = ok ? calib::Status::ok : calib::Status::no_contact_consensus;
-  s.message = ok ? "" : "contact 0 (marker 54) disagrees";
+  s.message = ok ? "" : "contact 0 (marker [6, 0]) disagrees";  // named by the solve (datasetNaming)
   s.tool_R_sensor = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
   s.tool_t_sensor_mm = {48.3, -31.7, 62.4};
   calib::Uncertainty u;

@@ -63,7 +63,7 @@ void flipCapture(const fs::path& pcd, bool flip_columns, bool flip_rows) {
 
 /// A capture with markers at sensor_R_board * board position + origin, labelled by `label`
 /// (physical [r, c] -> the [row, col] it is given), for checkBoardOrientation on its own.
-CaptureResult syntheticCapture(const std::string& id, const BoardPattern& board, const Eigen::Vector3d& origin,
+CaptureResult syntheticCapture(const std::string& id, const Board& board, const Eigen::Vector3d& origin,
                                const std::function<std::pair<int, int>(int, int)>& label) {
   CaptureResult c;
   c.id = id;
@@ -73,9 +73,9 @@ CaptureResult syntheticCapture(const std::string& id, const BoardPattern& board,
   for (int pr = 0; pr < board.rows; ++pr)
     for (int pc = 0; pc < board.cols; ++pc) {
       const auto [lr, lc] = label(pr, pc);
-      PointMarker m;
+      filters::PointMarker m;
       const int id_physical = pr * board.cols + pc;
-      const Eigen::Vector2d b = board.boardPosition(pr, pc, id_physical);
+      const Eigen::Vector2d b = board.position(id_physical);
       const Eigen::Vector3d p = r * Eigen::Vector3d(b.x(), b.y(), 0.0) + origin;
       m.x = static_cast<float>(p.x());
       m.y = static_cast<float>(p.y());
@@ -88,7 +88,7 @@ CaptureResult syntheticCapture(const std::string& id, const BoardPattern& board,
         m.id = id_physical;  // ChArUco: ids are printed, whatever the image's orientation
       }
       m.weight = 1.0f;
-      m.status = static_cast<std::int32_t>(MarkerStatus::ok);
+      m.status = static_cast<std::int32_t>(filters::MarkerStatus::ok);
       c.markers.push_back(m);
     }
   return c;
@@ -208,11 +208,16 @@ TEST_CASE("solver indices are named as the dataset names them", "[runner]") {
   ds.captures.resize(3);
   ds.captures[0].id = "origin";
   ds.captures[2].id = "y";
-  CHECK(nameIndices("capture 2 and marker 54 disagree; add a move from capture 0", ds) ==
+  const calib::Naming naming = datasetNaming(ds);
+  CHECK(naming.ofCapture(2) + " and " + naming.ofMarker(54) + " disagree; add a move from " + naming.ofCapture(0) ==
         "capture 'y' and marker [6, 0] disagree; add a move from capture 'origin'");
-  CHECK(nameIndices("63 markers in 3 captures", ds) == "63 markers in 3 captures");
+  CHECK(naming.ofCapture(3) == "capture 3");  // not in the dataset: calib's spelling
   ds.contacts.resize(4);
-  CHECK(nameIndices("contact 3 (marker 62) disagrees", ds) == "contacts[3] (marker [6, 8]) disagrees");
+  ds.checks.resize(1);
+  const calib::Naming more = datasetNaming(ds);
+  CHECK(more.ofContact(3) + " (" + more.ofMarker(62) + ") disagrees" == "contacts[3] (marker [6, 8]) disagrees");
+  CHECK(more.ofCheck(0) == "checks[0]");
+  CHECK(more.ofContact(4) == "contact 4");
 }
 
 TEST_CASE("a capture turned 180 deg or mirrored in its grid (camera flip settings): exit 1 naming it",
@@ -253,10 +258,10 @@ TEST_CASE("a chessboard turned 180 deg on the table shows it by its corner squar
   // other shade: the same pose printed light on dark is exactly what the turned board looks like
   // inside the pattern.
   SimulatorOptions o = tinyCell(22);
-  o.cols = 8;
+  o.board.cols = 8;
   const auto dir = test::scratchDir("runner_turned_on_table");
   simulateDataset(o, dir);
-  o.print = PrintPolarity::light_on_dark;
+  o.print = calib::Polarity::light_on_dark;
   const auto turned_dir = test::scratchDir("runner_turned_on_table_inverse");
   simulateDataset(o, turned_dir);
   const Dataset ds = loadDataset(dir);
@@ -268,20 +273,15 @@ TEST_CASE("a chessboard turned 180 deg on the table shows it by its corner squar
   CHECK_THAT(run.error, Contains("rotated or mirrored") && Contains("capture 'x'") && Contains("turned 180 deg") &&
                             Contains("square diagonally outside marker [0, 0] is light here and dark in capture 'origin'"));
   REQUIRE(run.captures.size() == 3);
-  CHECK(run.captures[0].corner_square == SquareShade::dark);
-  CHECK(run.captures[2].corner_square == SquareShade::dark);
+  CHECK(run.captures[0].corner_square == filters::SquareShade::dark);
+  CHECK(run.captures[2].corner_square == filters::SquareShade::dark);
 }
 
 TEST_CASE("checkBoardOrientation: ChArUco ids, missing markers and captures too sparse to check",
           "[runner][orientation]") {
   Dataset ds;
-  ds.board.pattern = Pattern::charuco;
-  ds.board.squares_x = 6;
-  ds.board.squares_y = 5;
-  ds.board.square_mm = 20.0;
-  ds.board.marker_mm = 15.0;
-  ds.board.dictionary = "DICT_5X5_100";
-  const BoardPattern board = toBoardPattern(ds.board);
+  ds.board = Board::charuco(6, 5, 20.0, 15.0, "DICT_5X5_100");
+  const Board board = ds.board;
   auto same = [](int r, int c) { return std::pair(r, c); };
   std::vector<CaptureResult> captures = {syntheticCapture("origin", board, {-50, -40, 400}, same),
                                          syntheticCapture("x", board, {10, -40, 400}, same),
@@ -310,11 +310,29 @@ TEST_CASE("checkBoardOrientation: ChArUco ids, missing markers and captures too 
   Dataset grid;
   grid.board.rows = grid.board.cols = 5;
   grid.board.spacing_mm = 15.0;
-  const BoardPattern square = toBoardPattern(grid.board);
+  const Board square = grid.board;
   const std::vector<CaptureResult> quarter = {
       syntheticCapture("origin", square, {-30, -30, 400}, same),
       syntheticCapture("x", square, {30, -30, 400}, [](int r, int c) { return std::pair(c, 4 - r); })};
   const auto q = checkBoardOrientation(grid, quarter);
   REQUIRE(q);
   CHECK_THAT(*q, Contains("turned by 90 deg") && Contains("capture 'x'"));
+}
+
+TEST_CASE("runCalibration: one capture's data copied under two ids is bad input (2), not a smaller sigma",
+          "[runner][sim][errors]") {
+  const auto dir = test::scratchDir("runner_copied_capture");
+  SimulatorOptions o = tinyCell(23);
+  o.moves_mm = {{40.0, 0.0, 0.0}, {0.0, 40.0, 0.0}, {30.0, 30.0, 0.0}};
+  simulateDataset(o, dir);
+  const Dataset ds = loadDataset(dir);
+  fs::copy_file(ds.captures[1].cloud, ds.captures[3].cloud, fs::copy_options::overwrite_existing);
+  if (ds.captures[1].image) fs::copy_file(*ds.captures[1].image, *ds.captures[3].image, fs::copy_options::overwrite_existing);
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun run = runCalibration(ds, PipelineConfig(), options);
+  CHECK_FALSE(run.ok);
+  CHECK(run.exit_code == kExitBadInput);
+  CHECK_THAT(run.error, Contains("captures '" + ds.captures[1].id + "' and '" + ds.captures[3].id + "'") &&
+                            Contains("hold the same data"));
 }

@@ -1,6 +1,7 @@
 #pragma once
 // The dataset model: one calibration session of one gantry cell, as `dataset.yaml` describes it
 // (format gantrycal-dataset/1, docs/dataset-format.md).
+#include <gantrycal/calib/board.h>
 #include <gantrycal/filters/units.h>
 
 #include <Eigen/Core>
@@ -13,44 +14,12 @@
 
 namespace gantrycal::pipeline {
 
-enum class Pattern { chessboard, circles, asymmetric_circles, charuco };
-std::string_view toString(Pattern pattern);
-std::optional<Pattern> parsePattern(std::string_view text);
+// The board and its markers are the one model of calib/board.h.
+using calib::Board;
+using calib::MarkerRef;
+using calib::Pattern;
 
 enum class Mounting { eye_in_hand };
-
-/// The printed calibration board.
-struct Board {
-  Pattern pattern = Pattern::chessboard;
-  int rows = 0;             ///< markers per column, as seen in the image of the first capture
-  int cols = 0;             ///< markers per row, as seen in the image of the first capture
-  double spacing_mm = 0.0;  ///< between neighbouring markers (asymmetric circles: within a row)
-  // ChArUco only (squares_x x squares_y squares of square_mm, ArUco markers of marker_mm).
-  int squares_x = 0;
-  int squares_y = 0;
-  double square_mm = 0.0;
-  double marker_mm = 0.0;
-  std::string dictionary;  ///< OpenCV name, e.g. DICT_6X6_250
-
-  /// Number of markers the board has: rows * cols (ChArUco: its inner corners).
-  int markerCount() const { return rows * cols; }
-};
-
-/// A marker of the board: `[row, col]` for grids, an integer corner id for ChArUco.
-struct MarkerRef {
-  int row = 0;
-  int col = 0;
-  int id = -1;  ///< >= 0 for ChArUco, -1 for grids
-
-  bool isId() const { return id >= 0; }
-  /// The marker's integer index on `board`: row * cols + col, or the ChArUco id.
-  int index(const Board& board) const { return isId() ? id : row * board.cols + col; }
-  /// "[6, 0]" or "17".
-  std::string toString() const;
-  /// Inverse of index().
-  static MarkerRef fromIndex(const Board& board, int index);
-  bool operator==(const MarkerRef& o) const { return row == o.row && col == o.col && id == o.id; }
-};
 
 struct CaptureSpec {
   std::string id;
@@ -60,8 +29,9 @@ struct CaptureSpec {
   int line = 0;                               ///< line of the entry in dataset.yaml (1-based)
 };
 
-/// A marker touched with the TCP: a contact (used to solve t) or a check (only reported).
-struct TouchedMarker {
+/// A marker touched with the TCP, as dataset.yaml lists it: a contact (used to solve t) or a
+/// check (only reported). The solver's own record of it is calib::TouchedMarker.
+struct TouchEntry {
   MarkerRef marker;
   Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();  ///< TCP position in base while touching
   int line = 0;
@@ -71,12 +41,15 @@ struct Dataset {
   std::filesystem::path file;  ///< the dataset.yaml that was read
   std::string units = "mm";
   Mounting mounting = Mounting::eye_in_hand;
-  CloudUnits cloud_units = CloudUnits::mm;
+  filters::CloudUnits cloud_units = filters::CloudUnits::mm;
   Board board;
   Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
   std::vector<CaptureSpec> captures;
-  std::vector<TouchedMarker> contacts;
-  std::vector<TouchedMarker> checks;
+  std::vector<TouchEntry> contacts;
+  std::vector<TouchEntry> checks;
+  /// What the parser noticed but could accept (e.g. two captures at one robot position, a check
+  /// on a contact's marker); calibrate and validate print them.
+  std::vector<std::string> warnings;
 };
 
 /// A dataset that cannot be read: the message names the file, the line and the key at fault
@@ -99,5 +72,23 @@ Dataset parseDataset(const std::string& yaml_text, const std::filesystem::path& 
 /// Writes `dataset` as `file` in format gantrycal-dataset/1, with capture paths written relative
 /// to the file's folder where they lie below it. Written atomically (temporary file + rename).
 void saveDataset(const Dataset& dataset, const std::filesystem::path& file);
+
+/// One capture and its board as a command line gives them (`gantrycal inspect CAPTURE.pcd
+/// --pattern P --rows R --cols C --spacing MM --cloud-units U`), as text where the user typed it.
+struct SingleCaptureOptions {
+  std::filesystem::path cloud;                 ///< the organized .pcd
+  std::optional<std::filesystem::path> image;  ///< its pixel-aligned image, when not in the PCD
+  std::string pattern = "chessboard";          ///< chessboard | circles | asymmetric_circles
+  int rows = 0;                                ///< 0: not given
+  int cols = 0;
+  double spacing_mm = 0.0;                     ///< 0: not given
+  std::string cloud_units = "auto";            ///< mm | m | auto
+};
+
+/// A dataset of the one capture `options.cloud` (id: the file's stem), for the per-capture stages
+/// only: no moves, no contacts. Its board and cloud units are checked as dataset.yaml's are
+/// (calib::Board::validate, filters::parseCloudUnits); a bad or missing value throws DatasetError
+/// naming the option (--pattern, --rows, --cols, --spacing, --cloud-units) and what it takes.
+Dataset singleCaptureDataset(const SingleCaptureOptions& options);
 
 }  // namespace gantrycal::pipeline

@@ -3,7 +3,6 @@
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/filters/board_segmentation.h>
-#include <gantrycal/filters/board_pattern.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_point.h>
 #include <gantrycal/pipeline/config.h>
@@ -46,7 +45,7 @@ struct CaptureResult {
   std::string image_description;
   std::string cloud_units;  ///< "mm", "m", "m (auto)" ...
   // segment
-  BoardPlane plane;
+  filters::BoardPlane plane;
   double plane_rms_mm = 0.0;
   std::size_t plane_inliers = 0;
   std::vector<cv::Point2f> region_polygon;
@@ -55,9 +54,9 @@ struct CaptureResult {
   int markers_expected = 0;
   std::string polarity;
   int row_shift_sign = +1;  ///< asymmetric circles: odd rows shifted towards +u (+1) or -u (-1)
-  SquareShade corner_square = SquareShade::unknown;  ///< chessboards: the square outside [0, 0]
+  filters::SquareShade corner_square = filters::SquareShade::unknown;  ///< chessboards: the square outside [0, 0]
   // interpolate: one point per marker found, x y z in mm (NaN when unusable)
-  pcl::PointCloud<PointMarker> markers;
+  pcl::PointCloud<filters::PointMarker> markers;
   int markers_valid = 0;
   std::vector<std::string> unusable;
 
@@ -86,9 +85,6 @@ struct CalibrationRun {
   std::map<std::string, double> timings_s;  ///< load, segment, extract, interpolate (summed over captures), solve, total
 };
 
-/// The board of the dataset as the stages see it.
-BoardPattern toBoardPattern(const Board& board);
-
 /// Runs load, segment, extract and interpolate on every capture, `options.threads` at a time.
 /// Never throws for bad data: each result says whether it worked.
 std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const PipelineConfig& config,
@@ -98,9 +94,10 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const Pipeli
 calib::HandEyeProblem makeProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
 
-/// Rewrites the solver's "capture N", "marker N", "contact N" and "check N" as the dataset names
-/// them ("capture 'x'", "marker [6, 0]", "contacts[3]").
-std::string nameIndices(const std::string& message, const Dataset& dataset);
+/// How the solver's messages name captures, markers, contacts and checks: as the dataset names
+/// them ("capture 'x'", "marker [6, 0]", "contacts[3]", "checks[0]"); runCalibration sets it
+/// as the SolveOptions' naming.
+calib::Naming datasetNaming(const Dataset& dataset);
 
 /// A gantry only translates, so the board must be oriented the same way in every capture as in
 /// the first (calib/board_consistency.h): compares each capture's grid axes in the sensor frame
@@ -111,6 +108,10 @@ std::string nameIndices(const std::string& message, const Dataset& dataset);
 /// read add a line to `warnings`. Uses the captures' valid markers; all must have succeeded.
 std::optional<std::string> checkBoardOrientation(const Dataset& dataset, const std::vector<CaptureResult>& captures,
                                                  std::vector<std::string>* warnings = nullptr);
+
+/// The error when two captures hold the same data (their valid markers equal to the last bit:
+/// one file copied under two ids), nullopt when all differ. Exit 2 (bad input).
+std::optional<std::string> checkDistinctCaptures(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 
 /// The per-capture stages, the board-orientation check and the solve. Never throws for bad data.
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
