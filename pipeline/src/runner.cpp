@@ -33,127 +33,146 @@ std::string forCapture(const CaptureSpec& spec, const std::string& message) {
   return "capture '" + spec.id + "': " + message;
 }
 
-CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig& config, const RunOptions& options) {
-  const CaptureSpec& spec = ds.captures[static_cast<std::size_t>(index)];
-  CaptureResult result;
-  result.index = index;
-  result.id = spec.id;
-  const auto t_capture = Clock::now();
-  // The loader's warning that the unit contradicts the data (set after loading): the likely
-  // cause of whatever failed after it.
-  std::optional<std::string> units_note;
-  // `names_capture`: the stage was given the capture's id (setCaptureName) and its message
-  // names it already.
-  auto fail = [&](const std::string& stage, double seconds, int code, const std::string& message,
-                  bool names_capture = false) {
-    result.stages.push_back({stage, false, seconds, message});
-    result.ok = false;
-    result.exit_code = code;
-    result.error = names_capture ? message : forCapture(spec, message);
-    if (units_note) result.error += "; note: " + *units_note;
-    result.seconds = secondsSince(t_capture);
-    return result;
-  };
-
-  // load
-  auto t0 = Clock::now();
-  filters::Capture capture;
-  try {
-    filters::CaptureLoadOptions load;
-    load.units = config.load.cloud_units.value_or(ds.cloud_units);
-    load.image_file = spec.image;
-    capture = filters::loadCapture(spec.cloud, load);
-  } catch (const filters::CaptureLoadError& e) {
-    return fail("load", secondsSince(t0), kExitBadInput, e.what());
-  }
-  result.stages.push_back({"load", true, secondsSince(t0), {}});
-  result.width = static_cast<int>(capture.width());
-  result.height = static_cast<int>(capture.height());
-  result.valid_ratio = capture.validRatio();
-  result.depth_min_mm = capture.depth_min_mm;
-  result.depth_max_mm = capture.depth_max_mm;
-  result.image_description = capture.image_description;
-  result.cloud_units = std::string(toString(capture.units)) + (capture.units_decided_automatically ? " (auto)" : "");
-  for (const auto& w : capture.warnings) result.warnings.push_back(forCapture(spec, w));
-  // The unit was given (not decided from the data) and the data look like the other one:
-  // loadCapture then warns, and that warning is its last (capture_loader.cpp).
-  if (!capture.units_decided_automatically && !capture.warnings.empty() &&
-      filters::decideCloudUnits(capture.median_range_in_file) != capture.units) {
-    units_note = result.warnings.back();
+/// One capture through load, segment, extract and interpolate; each step records its outcome in
+/// `result` and returns false when the capture cannot go on.
+class CaptureRun {
+ public:
+  CaptureRun(const Dataset& ds, int index, const PipelineConfig& config, const RunOptions& options)
+      : ds_(ds), spec_(ds.captures[static_cast<std::size_t>(index)]), config_(config), options_(options) {
+    result_.index = index;
+    result_.id = spec_.id;
   }
 
-  auto finish_images = [&]() {
-    if (!options.annotate && !options.thumbnails) return;
-    cv::Mat annotated = annotateCapture(capture.image, *capture.cloud, result);
-    if (options.thumbnails && !annotated.empty()) {
+  CaptureResult run() {
+    if (!load()) return result_;
+    const bool ok = segment() && extract() && interpolate();
+    result_.ok = ok;
+    makeImages();
+    if (ok) result_.seconds = secondsSince(t_capture_);
+    return std::move(result_);
+  }
+
+ private:
+  /// Records the failed stage. `names_capture`: the stage was given the capture's id
+  /// (setCaptureName) and its message names it already.
+  bool fail(const std::string& stage, double seconds, int code, const std::string& message, bool names_capture = false) {
+    result_.stages.push_back({stage, false, seconds, message});
+    result_.ok = false;
+    result_.exit_code = code;
+    result_.error = names_capture ? message : forCapture(spec_, message);
+    if (units_note_) result_.error += "; note: " + *units_note_;
+    result_.seconds = secondsSince(t_capture_);
+    return false;
+  }
+
+  bool load() {
+    const auto t0 = Clock::now();
+    try {
+      filters::CaptureLoadOptions load;
+      load.units = config_.load.cloud_units.value_or(ds_.cloud_units);
+      load.image_file = spec_.image;
+      capture_ = filters::loadCapture(spec_.cloud, load);
+    } catch (const filters::CaptureLoadError& e) {
+      return fail("load", secondsSince(t0), kExitBadInput, e.what());
+    }
+    result_.stages.push_back({"load", true, secondsSince(t0), {}});
+    result_.width = static_cast<int>(capture_.width());
+    result_.height = static_cast<int>(capture_.height());
+    result_.valid_ratio = capture_.validRatio();
+    result_.depth_min_mm = capture_.depth_min_mm;
+    result_.depth_max_mm = capture_.depth_max_mm;
+    result_.image_description = capture_.image_description;
+    result_.cloud_units =
+        std::string(toString(capture_.units)) + (capture_.units_decided_automatically ? " (auto)" : "");
+    for (const auto& w : capture_.warnings) result_.warnings.push_back(forCapture(spec_, w));
+    // The unit was given (not decided from the data) and the data look like the other one:
+    // loadCapture then warns, and that warning is its last (capture_loader.cpp). It is the
+    // likely cause of whatever fails after it.
+    if (!capture_.units_decided_automatically && !capture_.warnings.empty() &&
+        filters::decideCloudUnits(capture_.median_range_in_file) != capture_.units) {
+      units_note_ = result_.warnings.back();
+    }
+    return true;
+  }
+
+  bool segment() {
+    const auto t0 = Clock::now();
+    filters::BoardSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(capture_.cloud);
+    filters::configure(seg, config_.segment, ds_.board);
+    plane_ = seg.segment();
+    if (!plane_) return fail("segment", secondsSince(t0), kExitNotPossible, plane_.message);
+    result_.stages.push_back({"segment", true, secondsSince(t0), {}});
+    result_.plane = plane_.plane;
+    result_.plane_rms_mm = plane_.rms_mm;
+    result_.plane_inliers = plane_.inliers.indices.size();
+    result_.region_polygon = plane_.region_polygon;
+    return true;
+  }
+
+  bool extract() {
+    const auto t0 = Clock::now();
+    filters::MarkerExtraction<pcl::PointXYZ> ext;
+    ext.setInputCloud(capture_.cloud);
+    ext.setInputImage(capture_.image);
+    filters::configure(ext, config_.extract, ds_.board);
+    ext.setBoardRegion(plane_.region_polygon);
+    ext.setCaptureName(spec_.id);
+    found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
+    const filters::MarkerExtractionResult extracted = ext.extract(*found_);
+    result_.markers_expected = extracted.markers_expected;
+    if (!extracted) return fail("extract", secondsSince(t0), kExitNotPossible, extracted.message, !spec_.id.empty());
+    result_.stages.push_back({"extract", true, secondsSince(t0), {}});
+    result_.markers_found = extracted.markers_found;
+    result_.polarity = std::string(toString(extracted.polarity));
+    result_.row_shift_sign = extracted.row_shift_sign;
+    result_.corner_square = extracted.corner_square;
+    return true;
+  }
+
+  bool interpolate() {
+    const auto t0 = Clock::now();
+    filters::MarkerInterpolation<pcl::PointXYZ> interp;
+    interp.setInputCloud(capture_.cloud);
+    interp.setInputMarkers(found_);
+    filters::configure(interp, config_.interpolate);
+    interp.setBoardPlane(plane_.plane);
+    const filters::MarkerInterpolationResult measured = interp.compute(result_.markers);
+    result_.markers_valid = measured.markers_valid;
+    result_.unusable = measured.unusable;
+    if (!measured) return fail("interpolate", secondsSince(t0), kExitNotPossible, measured.message);
+    result_.stages.push_back({"interpolate", true, secondsSince(t0), {}});
+    return true;
+  }
+
+  /// The annotated image and its thumbnail, of whatever the stages found.
+  void makeImages() {
+    if (!options_.annotate && !options_.thumbnails) return;
+    cv::Mat annotated = annotateCapture(capture_.image, *capture_.cloud, result_);
+    if (options_.thumbnails && !annotated.empty()) {
       cv::Mat small;
-      const double scale = std::min(1.0, options.thumbnail_width_px / static_cast<double>(annotated.cols));
+      const double scale = std::min(1.0, options_.thumbnail_width_px / static_cast<double>(annotated.cols));
       cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
       std::vector<unsigned char> png;
-      if (cv::imencode(".png", small, png)) result.thumbnail_png.assign(png.begin(), png.end());
+      if (cv::imencode(".png", small, png)) result_.thumbnail_png.assign(png.begin(), png.end());
     }
-    if (options.annotate) result.annotated = annotated;
-  };
-
-  // segment
-  t0 = Clock::now();
-  filters::BoardSegmentation<pcl::PointXYZ> seg;
-  seg.setInputCloud(capture.cloud);
-  filters::configure(seg, config.segment, ds.board);
-  const filters::BoardSegmentationResult plane = seg.segment();
-  if (!plane) {
-    fail("segment", secondsSince(t0), kExitNotPossible, plane.message);
-    finish_images();
-    return result;
+    if (options_.annotate) result_.annotated = annotated;
   }
-  result.stages.push_back({"segment", true, secondsSince(t0), {}});
-  result.plane = plane.plane;
-  result.plane_rms_mm = plane.rms_mm;
-  result.plane_inliers = plane.inliers.indices.size();
-  result.region_polygon = plane.region_polygon;
 
-  // extract
-  t0 = Clock::now();
-  filters::MarkerExtraction<pcl::PointXYZ> ext;
-  ext.setInputCloud(capture.cloud);
-  ext.setInputImage(capture.image);
-  filters::configure(ext, config.extract, ds.board);
-  ext.setBoardRegion(plane.region_polygon);
-  ext.setCaptureName(spec.id);
-  auto found = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
-  const filters::MarkerExtractionResult extracted = ext.extract(*found);
-  result.markers_expected = extracted.markers_expected;
-  if (!extracted) {
-    fail("extract", secondsSince(t0), kExitNotPossible, extracted.message, !spec.id.empty());
-    finish_images();
-    return result;
-  }
-  result.stages.push_back({"extract", true, secondsSince(t0), {}});
-  result.markers_found = extracted.markers_found;
-  result.polarity = std::string(toString(extracted.polarity));
-  result.row_shift_sign = extracted.row_shift_sign;
-  result.corner_square = extracted.corner_square;
+  const Dataset& ds_;
+  const CaptureSpec& spec_;
+  const PipelineConfig& config_;
+  const RunOptions& options_;
+  const Clock::time_point t_capture_ = Clock::now();
+  CaptureResult result_;
+  filters::Capture capture_;
+  filters::BoardSegmentationResult plane_;
+  pcl::PointCloud<filters::PointMarker>::Ptr found_;
+  std::optional<std::string> units_note_;
+};
 
-  // interpolate
-  t0 = Clock::now();
-  filters::MarkerInterpolation<pcl::PointXYZ> interp;
-  interp.setInputCloud(capture.cloud);
-  interp.setInputMarkers(found);
-  filters::configure(interp, config.interpolate);
-  interp.setBoardPlane(plane.plane);
-  const filters::MarkerInterpolationResult measured = interp.compute(result.markers);
-  result.markers_valid = measured.markers_valid;
-  result.unusable = measured.unusable;
-  if (!measured) {
-    fail("interpolate", secondsSince(t0), kExitNotPossible, measured.message);
-    finish_images();
-    return result;
-  }
-  result.stages.push_back({"interpolate", true, secondsSince(t0), {}});
-  result.ok = true;
-  finish_images();
-  result.seconds = secondsSince(t_capture);
-  return result;
+CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig& config, const RunOptions& options) {
+  return CaptureRun(ds, index, config, options).run();
 }
 
 /// The error of a capture whose board is turned or mirrored relative to the reference capture.
