@@ -22,38 +22,9 @@ struct InspectArgs {
   std::string input;
   std::string out;
   std::string image;
-  std::string pattern = "chessboard";
-  int rows = 0;
-  int cols = 0;
-  double spacing_mm = 0;
-  std::string cloud_units = "auto";
+  pipeline::SingleCaptureOptions single;  ///< the board of a lone .pcd, as given
   std::vector<std::string> sets;
 };
-
-/// A one-capture dataset for `inspect CAPTURE.pcd` (the board described on the command line).
-pipeline::Dataset singleCapture(const InspectArgs& a) {
-  pipeline::Dataset ds;
-  ds.file = fs::path(a.input);
-  const auto pattern = pipeline::parsePattern(a.pattern);
-  if (!pattern || *pattern == pipeline::Pattern::charuco) {
-    throw std::invalid_argument("--pattern: use chessboard, circles or asymmetric_circles for a single capture "
-                                "(a ChArUco board needs its dataset.yaml)");
-  }
-  if (a.rows < 2 || a.cols < 2) {
-    throw std::invalid_argument("inspecting a single capture needs the board: --rows R --cols C (markers as seen)");
-  }
-  ds.board.pattern = *pattern;
-  ds.board.rows = a.rows;
-  ds.board.cols = a.cols;
-  ds.board.spacing_mm = a.spacing_mm > 0 ? a.spacing_mm : 1.0;
-  ds.cloud_units = parseCloudUnits(a.cloud_units).value_or(CloudUnits::automatic);
-  pipeline::CaptureSpec spec;
-  spec.id = fs::path(a.input).stem().string();
-  spec.cloud = a.input;
-  if (!a.image.empty()) spec.image = fs::path(a.image);
-  ds.captures.push_back(spec);
-  return ds;
-}
 
 }  // namespace
 
@@ -65,24 +36,31 @@ Command addInspectCommand(CLI::App& root) {
       "[0, 0] before touching it. Writes DIR/report.json (the captures array) and DIR/<capture>.png.\n"
       "Examples:\n"
       "  gantrycal inspect samples/demo --out /tmp/inspect\n"
-      "  gantrycal inspect scan.pcd --image scan.png --pattern chessboard --rows 7 --cols 9 --out /tmp/i");
+      "  gantrycal inspect scan.pcd --image scan.png --pattern chessboard --rows 7 --cols 9 --spacing 20 --out /tmp/i");
   auto a = std::make_shared<InspectArgs>();
   cmd->add_option("INPUT", a->input, "Dataset folder, its dataset.yaml, or one organized .pcd")->required();
   cmd->add_option("-o,--out", a->out, "Output folder (default: DATASET/inspect, or beside the .pcd)");
   cmd->add_option("--image", a->image, "Single capture: its pixel-aligned image");
-  cmd->add_option("--pattern", a->pattern, "Single capture: chessboard | circles | asymmetric_circles");
-  cmd->add_option("--rows", a->rows, "Single capture: markers per column, as seen in the image");
-  cmd->add_option("--cols", a->cols, "Single capture: markers per row, as seen in the image");
-  cmd->add_option("--spacing", a->spacing_mm, "Single capture: marker spacing, mm");
-  cmd->add_option("--cloud-units", a->cloud_units, "Single capture: mm | m | auto (default auto)");
-  cmd->add_option("-s,--set", a->sets, "Override one parameter: stage.param=value (repeatable)");
+  cmd->add_option("--pattern", a->single.pattern, "Single capture: chessboard | circles | asymmetric_circles");
+  cmd->add_option("--rows", a->single.rows, "Single capture: markers per column, as seen in the image");
+  cmd->add_option("--cols", a->single.cols, "Single capture: markers per row, as seen in the image");
+  cmd->add_option("--spacing", a->single.spacing_mm, "Single capture: distance between neighbouring markers, mm");
+  cmd->add_option("--cloud-units", a->single.cloud_units, "Single capture: mm | m | auto (default auto)");
+  cmd->add_option("-s,--set", a->sets, "Override one parameter: stage.param=value (repeatable; listed below)");
+  cmd->footer(pipeline::parameterHelp());
 
   auto run = [a]() -> int {
     pipeline::Dataset ds;
     pipeline::PipelineConfig config;
     const bool single = fs::path(a->input).extension() == ".pcd";
     try {
-      ds = single ? singleCapture(*a) : pipeline::loadDataset(a->input);
+      if (single) {
+        a->single.cloud = a->input;
+        if (!a->image.empty()) a->single.image = fs::path(a->image);
+        ds = pipeline::singleCaptureDataset(a->single);
+      } else {
+        ds = pipeline::loadDataset(a->input);
+      }
       for (const auto& s : a->sets) config.set(s);
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";

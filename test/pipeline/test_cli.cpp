@@ -8,6 +8,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <sstream>
+
 namespace fs = std::filesystem;
 using namespace gantrycal;
 using namespace gantrycal::pipeline;
@@ -185,4 +187,43 @@ TEST_CASE("cli: inspect writes an annotated image per capture and the captures a
   const auto j = nlohmann::json::parse(readFile(out / "report.json"));
   REQUIRE(j["captures"].size() == 3);
   CHECK(j["captures"][0]["markers"].size() == 63);
+}
+
+TEST_CASE("cli: inspect of a lone capture checks its board options as dataset.yaml's board (2)", "[cli]") {
+  const auto dir = simulated("cli_inspect_single", 30);
+  const Dataset ds = loadDataset(dir);
+  REQUIRE(ds.board.pattern == Pattern::chessboard);
+  const std::string pcd = ds.captures.front().cloud.string();
+  std::ostringstream spacing;
+  spacing << " --spacing " << ds.board.spacing_mm;
+  const std::string grid = " --rows " + std::to_string(ds.board.rows) + " --cols " + std::to_string(ds.board.cols);
+  const auto out = test::scratchDir("cli_inspect_single_out");
+
+  const auto ok = runCli("inspect " + pcd + grid + spacing.str() + " --cloud-units mm --out " + (out / "ok").string());
+  INFO(ok.output);
+  CHECK(ok.code == 0);
+  const auto j = nlohmann::json::parse(readFile(out / "ok" / "report.json"));
+  REQUIRE(j["captures"].size() == 1);
+  CHECK(j["captures"][0]["markers"].size() == 63);
+
+  struct Bad {
+    std::string args;
+    std::vector<std::string> words;
+  };
+  const std::vector<Bad> bad = {
+      {grid + spacing.str() + " --cloud-units milimetres", {"error: --cloud-units", "use mm, m or auto", "'milimetres'"}},
+      {grid, {"error: --spacing", "in mm", "not given"}},
+      {grid + " --spacing -5", {"error: --spacing", "got -5"}},
+      {spacing.str(), {"error: --rows and --cols", "got 0 x 0"}},
+      {grid + spacing.str() + " --pattern charuco", {"error: --pattern 'charuco'", "dataset.yaml"}},
+      {grid + spacing.str() + " --pattern squares", {"error: --pattern 'squares'", "chessboard, circles or asymmetric_circles"}},
+      {" --pattern asymmetric_circles --rows 2 --cols 5" + spacing.str(), {"error: --pattern, --rows, --cols, --spacing", "rows >= 3"}},
+  };
+  for (const auto& b : bad) {
+    const auto r = runCli("inspect " + pcd + b.args + " --out " + (out / "bad").string());
+    INFO(b.args << "\n" << r.output);
+    CHECK(r.code == 2);
+    for (const auto& w : b.words) CHECK_THAT(r.output, Contains(w));
+    CHECK_FALSE(fs::exists(out / "bad"));  // refused before anything ran
+  }
 }
