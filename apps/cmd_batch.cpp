@@ -48,6 +48,155 @@ struct BatchRow {
 
 std::string xmlEscape(const std::string& s) { return pipeline::htmlEscape(s); }
 
+/// Calibrates dataset i of the batch and writes its outputs; never throws for bad data (the row
+/// holds the exit code and the error).
+BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, std::size_t i) {
+  BatchRow row;
+  row.dataset = a.datasets[i];
+  const auto t0 = std::chrono::steady_clock::now();
+  try {
+    const pipeline::Dataset ds = pipeline::loadDataset(a.datasets[i]);
+    pipeline::RunOptions options;
+    options.threads = 1;  // the datasets run in parallel instead
+    options.thumbnails = config.report.html;
+    const auto result = pipeline::runCalibration(ds, config, options);
+    const fs::path out = a.out_root.empty()
+                             ? ds.file.parent_path() / "result"
+                             : fs::path(a.out_root) / fmt::format("{:03d}_{}", i, ds.file.parent_path().filename().string());
+    pipeline::writeOutputs(result, out, config.report.html);
+    row.out = out.string();
+    row.exit_code = result.exit_code;
+    row.error = result.error;
+    if (result.ok) {
+      row.check_mean_mm = result.solve->check_mean_mm;
+      row.check_max_mm = result.solve->check_max_mm;
+      row.checks = result.solve->checks.size();
+      row.best_effort = result.solve->best_effort;
+      row.t = result.solve->tool_t_sensor_mm;
+    }
+  } catch (const std::exception& e) {
+    row.exit_code = kExitBadInput;
+    row.error = e.what();
+  }
+  row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return row;
+}
+
+/// Progress after `finished` of n datasets: one overwritten line on a terminal, a log line
+/// otherwise.
+void printProgress(const BatchRow& row, std::size_t finished, std::size_t n, bool tty) {
+  if (tty) {
+    std::fprintf(stderr, "\r[%zu/%zu] %-60.60s", finished, n, row.dataset.c_str());
+    if (finished == n) std::fprintf(stderr, "\r%80s\r", "");
+    std::fflush(stderr);
+  } else {
+    spdlog::info("[{}/{}] {} {}", finished, n, row.exit_code == kExitOk ? "ok  " : "FAIL", row.dataset);
+  }
+}
+
+/// Runs every dataset of the batch on a.jobs threads; the rows are in the order of a.datasets.
+std::vector<BatchRow> runDatasets(const BatchArgs& a, const pipeline::PipelineConfig& config) {
+  const std::size_t n = a.datasets.size();
+  std::vector<BatchRow> rows(n);
+  std::atomic<std::size_t> next{0}, done{0};
+  std::mutex print_mutex;
+  const bool tty = ::isatty(::fileno(stderr)) != 0;
+  auto worker = [&]() {
+    for (std::size_t i = next++; i < n; i = next++) {
+      rows[i] = runDataset(a, config, i);
+      const std::size_t finished = ++done;
+      std::lock_guard<std::mutex> lock(print_mutex);
+      printProgress(rows[i], finished, n, tty);
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < std::min<int>(a.jobs, static_cast<int>(n)); ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  return rows;
+}
+
+/// Prints the summary table; returns the number of failed datasets.
+int printSummary(const std::vector<BatchRow>& rows, double wall) {
+  int failed = 0;
+  spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8}  {}", "dataset", "exit", "check mean", "check max", "seconds", "");
+  for (const auto& r : rows) {
+    failed += r.exit_code == kExitOk ? 0 : 1;
+    spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8.2f}  {}", r.dataset, r.exit_code,
+                 r.checks ? fmt::format("{:.4f}", r.check_mean_mm) : "-",
+                 r.checks ? fmt::format("{:.4f}", r.check_max_mm) : "-", r.seconds,
+                 r.exit_code == kExitOk ? (r.best_effort ? "best effort" : "") : "error: " + r.error);
+  }
+  spdlog::info("{} passed, {} failed ({:.2f} s wall)", rows.size() - static_cast<std::size_t>(failed), failed, wall);
+  return failed;
+}
+
+/// One JSON line per dataset (--jsonl).
+std::string jsonLines(const std::vector<BatchRow>& rows) {
+  std::string lines;
+  for (const auto& r : rows) {
+    nlohmann::json j = {{"dataset", r.dataset}, {"ok", r.exit_code == kExitOk}, {"exit_code", r.exit_code},
+                        {"seconds", r.seconds}, {"out", r.out}};
+    if (r.exit_code == kExitOk) {
+      j["translation"] = {r.t.x(), r.t.y(), r.t.z()};
+      j["check_mean_mm"] = r.check_mean_mm;
+      j["check_max_mm"] = r.check_max_mm;
+      j["best_effort"] = r.best_effort;
+    } else {
+      j["error"] = r.error;
+    }
+    lines += j.dump() + "\n";
+  }
+  return lines;
+}
+
+/// The JUnit XML report, one test case per dataset (--junit).
+std::string junitXml(const std::vector<BatchRow>& rows, int failed, double wall) {
+  std::ostringstream x;
+  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"gantrycal batch\" tests=\"" << rows.size()
+    << "\" failures=\"" << failed << "\" time=\"" << fmt::format("{:.3f}", wall) << "\">\n";
+  for (const auto& r : rows) {
+    x << "  <testcase classname=\"gantrycal.calibrate\" name=\"" << xmlEscape(r.dataset) << "\" time=\""
+      << fmt::format("{:.3f}", r.seconds) << "\"";
+    if (r.exit_code == kExitOk) {
+      x << "/>\n";
+    } else {
+      x << ">\n    <failure message=\"" << xmlEscape(r.error) << "\">exit code " << r.exit_code
+        << "</failure>\n  </testcase>\n";
+    }
+  }
+  x << "</testsuite>\n";
+  return x.str();
+}
+
+/// gantrycal batch: the exit code is the largest of the datasets' (kExitBadInput for a bad --set
+/// or an output file that cannot be written).
+int runBatch(const BatchArgs& a) {
+  pipeline::PipelineConfig config;
+  try {
+    for (const auto& s : a.sets) config.set(s);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const auto t_start = std::chrono::steady_clock::now();
+  const std::vector<BatchRow> rows = runDatasets(a, config);
+  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  const int failed = printSummary(rows, wall);
+  int worst = kExitOk;
+  for (const auto& r : rows) worst = std::max(worst, r.exit_code);
+
+  try {
+    if (!a.jsonl.empty()) pipeline::writeFileAtomically(a.jsonl, jsonLines(rows));
+    if (!a.junit.empty()) pipeline::writeFileAtomically(a.junit, junitXml(rows, failed, wall));
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  return worst;
+}
+
 }  // namespace
 
 Command addBatchCommand(CLI::App& root) {
@@ -69,120 +218,7 @@ Command addBatchCommand(CLI::App& root) {
 
   cmd->footer(pipeline::parameterHelp());
 
-  auto run = [a]() -> int {
-    pipeline::PipelineConfig config;
-    try {
-      for (const auto& s : a->sets) config.set(s);
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    }
-    const std::size_t n = a->datasets.size();
-    std::vector<BatchRow> rows(n);
-    std::atomic<std::size_t> next{0}, done{0};
-    std::mutex print_mutex;
-    const bool tty = ::isatty(::fileno(stderr)) != 0;
-    const auto t_start = std::chrono::steady_clock::now();
-    auto worker = [&]() {
-      for (std::size_t i = next++; i < n; i = next++) {
-        BatchRow& row = rows[i];
-        row.dataset = a->datasets[i];
-        const auto t0 = std::chrono::steady_clock::now();
-        try {
-          const pipeline::Dataset ds = pipeline::loadDataset(a->datasets[i]);
-          pipeline::RunOptions options;
-          options.threads = 1;  // the datasets run in parallel instead
-          options.thumbnails = config.report.html;
-          const auto result = pipeline::runCalibration(ds, config, options);
-          const fs::path out = a->out_root.empty()
-                                   ? ds.file.parent_path() / "result"
-                                   : fs::path(a->out_root) / fmt::format("{:03d}_{}", i, ds.file.parent_path().filename().string());
-          pipeline::writeOutputs(result, out, config.report.html);
-          row.out = out.string();
-          row.exit_code = result.exit_code;
-          row.error = result.error;
-          if (result.ok) {
-            row.check_mean_mm = result.solve->check_mean_mm;
-            row.check_max_mm = result.solve->check_max_mm;
-            row.checks = result.solve->checks.size();
-            row.best_effort = result.solve->best_effort;
-            row.t = result.solve->tool_t_sensor_mm;
-          }
-        } catch (const std::exception& e) {
-          row.exit_code = kExitBadInput;
-          row.error = e.what();
-        }
-        row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-        const std::size_t finished = ++done;
-        std::lock_guard<std::mutex> lock(print_mutex);
-        if (tty) {
-          std::fprintf(stderr, "\r[%zu/%zu] %-60.60s", finished, n, row.dataset.c_str());
-          if (finished == n) std::fprintf(stderr, "\r%80s\r", "");
-          std::fflush(stderr);
-        } else {
-          spdlog::info("[{}/{}] {} {}", finished, n, row.exit_code == kExitOk ? "ok  " : "FAIL", row.dataset);
-        }
-      }
-    };
-    std::vector<std::thread> pool;
-    for (int t = 1; t < std::min<int>(a->jobs, static_cast<int>(n)); ++t) pool.emplace_back(worker);
-    worker();
-    for (auto& t : pool) t.join();
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-
-    int worst = kExitOk, failed = 0;
-    spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8}  {}", "dataset", "exit", "check mean", "check max", "seconds", "");
-    for (const auto& r : rows) {
-      worst = std::max(worst, r.exit_code);
-      failed += r.exit_code == kExitOk ? 0 : 1;
-      spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8.2f}  {}", r.dataset, r.exit_code,
-                   r.checks ? fmt::format("{:.4f}", r.check_mean_mm) : "-",
-                   r.checks ? fmt::format("{:.4f}", r.check_max_mm) : "-", r.seconds,
-                   r.exit_code == kExitOk ? (r.best_effort ? "best effort" : "") : "error: " + r.error);
-    }
-    spdlog::info("{} passed, {} failed ({:.2f} s wall)", n - static_cast<std::size_t>(failed), failed, wall);
-
-    try {
-      if (!a->jsonl.empty()) {
-        std::string lines;
-        for (const auto& r : rows) {
-          nlohmann::json j = {{"dataset", r.dataset}, {"ok", r.exit_code == kExitOk}, {"exit_code", r.exit_code},
-                              {"seconds", r.seconds}, {"out", r.out}};
-          if (r.exit_code == kExitOk) {
-            j["translation"] = {r.t.x(), r.t.y(), r.t.z()};
-            j["check_mean_mm"] = r.check_mean_mm;
-            j["check_max_mm"] = r.check_max_mm;
-            j["best_effort"] = r.best_effort;
-          } else {
-            j["error"] = r.error;
-          }
-          lines += j.dump() + "\n";
-        }
-        pipeline::writeFileAtomically(a->jsonl, lines);
-      }
-      if (!a->junit.empty()) {
-        std::ostringstream x;
-        x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"gantrycal batch\" tests=\"" << n
-          << "\" failures=\"" << failed << "\" time=\"" << fmt::format("{:.3f}", wall) << "\">\n";
-        for (const auto& r : rows) {
-          x << "  <testcase classname=\"gantrycal.calibrate\" name=\"" << xmlEscape(r.dataset) << "\" time=\""
-            << fmt::format("{:.3f}", r.seconds) << "\"";
-          if (r.exit_code == kExitOk) {
-            x << "/>\n";
-          } else {
-            x << ">\n    <failure message=\"" << xmlEscape(r.error) << "\">exit code " << r.exit_code
-              << "</failure>\n  </testcase>\n";
-          }
-        }
-        x << "</testsuite>\n";
-        pipeline::writeFileAtomically(a->junit, x.str());
-      }
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
-      return kExitBadInput;
-    }
-    return worst;
-  };
+  auto run = [a]() -> int { return runBatch(*a); };
   return {cmd, run};
 }
 

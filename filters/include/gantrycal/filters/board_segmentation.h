@@ -27,12 +27,17 @@
 #include <opencv2/core/mat.hpp>
 #include <opencv2/core/types.hpp>
 
+#include <algorithm>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
 namespace gantrycal::filters {
+namespace detail {
+struct PlaneSegment;  // a planar segment of the search (impl/board_segmentation.hpp)
+}  // namespace detail
 
 /// A plane in the sensor frame: normal . p + offset_mm = 0 for points p on it (mm). The unit
 /// normal points towards the sensor's origin, so offset_mm > 0 is the origin's distance to it.
@@ -154,6 +159,23 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   /// PCLBase::initCompute, and refuses an unorganized or empty cloud (message in error_).
   bool initCompute();
   BoardSegmentationResult segmentImpl();
+
+  /// Fewest points of a plane segment (and of the candidates): min_inliers_, at least 3.
+  std::size_t minSegmentPoints() const { return std::max<std::size_t>(min_inliers_, 3); }
+  /// Valid points of the indices without flying pixels: the points the search starts from.
+  std::vector<int> candidatePoints() const;
+  /// Up to max_planes_ planar segments among the candidates, each counted in planes_examined.
+  std::vector<detail::PlaneSegment> findPlaneSegments(const std::vector<int>& candidates,
+                                                      int& planes_examined) const;
+  /// RANSAC plane among `remaining` (an even subsample of it); false when none is found.
+  bool ransacPlane(const std::vector<int>& remaining, BoardPlane& plane) const;
+  /// The largest connected piece of the RANSAC plane, refit by least squares; marks the points
+  /// the plane takes from the search in `taken`. False when the piece is not a usable segment.
+  bool refinePlaneSegment(const std::vector<int>& candidates, const std::vector<int>& remaining,
+                          const BoardPlane& plane, std::vector<std::uint8_t>& taken,
+                          detail::PlaneSegment& segment) const;
+  /// The board among the segments (nullptr when none is large enough).
+  const detail::PlaneSegment* chooseBoard(const std::vector<detail::PlaneSegment>& segments) const;
 
   std::string class_name_ = "BoardSegmentation";
   std::string error_;

@@ -31,6 +31,12 @@ struct PlaneFit {
   bool ok = false;
 };
 
+/// A planar segment found by the search: its connected inliers and their least-squares plane.
+struct PlaneSegment {
+  PlaneFit fit;
+  std::vector<int> inliers;
+};
+
 template <typename PointT>
 PlaneFit fitPlaneLeastSquares(const pcl::PointCloud<PointT>& cloud, const std::vector<int>& idx) {
   PlaneFit fit;
@@ -123,6 +129,48 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
     result.message = error_;
     return result;
   }
+  const std::vector<int> candidates = candidatePoints();
+  result.candidate_points = candidates.size();
+  if (candidates.size() < minSegmentPoints()) {
+    std::ostringstream os;
+    os << class_name_ << ": only " << candidates.size() << " valid points in the "
+       << (this->fake_indices_ ? "cloud" : "given indices") << " (at least " << min_inliers_
+       << " needed); is the board in the sensor's view and lit, or is the cloud all NaN?";
+    result.message = os.str();
+    return result;
+  }
+
+  const std::vector<detail::PlaneSegment> segments = findPlaneSegments(candidates, result.planes_examined);
+  const detail::PlaneSegment* best = chooseBoard(segments);
+  if (!best) {
+    std::ostringstream os;
+    os << class_name_ << ": no planar region of at least " << min_inliers_ << " points";
+    if (min_board_size_mm_ > 0) os << " and " << min_board_size_mm_ << " mm across";
+    os << " among " << result.planes_examined << " planes fitted to " << candidates.size()
+       << " valid points (threshold " << threshold_mm_
+       << " mm); check that the board is in view, or raise setDistanceThresholdMm for a noisy sensor";
+    result.message = os.str();
+    return result;
+  }
+
+  const PointCloud& cloud = *input_;
+  result.plane = best->fit.plane;
+  result.rms_mm = best->fit.rms_mm;
+  result.inliers.header = cloud.header;
+  result.inliers.indices.assign(best->inliers.begin(), best->inliers.end());
+  try {
+    detail::regionOfPoints(best->inliers, static_cast<int>(cloud.width), static_cast<int>(cloud.height),
+                           result.region_polygon, result.region_mask);
+  } catch (const std::exception& e) {
+    result.message = class_name_ + ": could not outline the board region (" + e.what() + ")";
+    return result;
+  }
+  result.ok = true;
+  return result;
+}
+
+template <typename PointT>
+std::vector<int> BoardSegmentation<PointT>::candidatePoints() const {
   const PointCloud& cloud = *input_;
   const int width = static_cast<int>(cloud.width);
   const int height = static_cast<int>(cloud.height);
@@ -155,79 +203,93 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
     }
     candidates.push_back(i);
   }
-  result.candidate_points = candidates.size();
-  if (candidates.size() < std::max<std::size_t>(min_inliers_, 3)) {
-    std::ostringstream os;
-    os << class_name_ << ": only " << candidates.size() << " valid points in the "
-       << (this->fake_indices_ ? "cloud" : "given indices") << " (at least " << min_inliers_
-       << " needed); is the board in the sensor's view and lit, or is the cloud all NaN?";
-    result.message = os.str();
-    return result;
-  }
+  return candidates;
+}
 
-  struct Segment {
-    detail::PlaneFit fit;
-    std::vector<int> inliers;
-  };
-  std::vector<Segment> segments;
+template <typename PointT>
+std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
+    const std::vector<int>& candidates, int& planes_examined) const {
+  std::vector<detail::PlaneSegment> segments;
   std::vector<int> remaining = candidates;
-  std::vector<std::uint8_t> taken(static_cast<std::size_t>(n_points), 0);
+  std::vector<std::uint8_t> taken(static_cast<std::size_t>(input_->width) * input_->height, 0);
 
-  for (int k = 0; k < max_planes_ && remaining.size() >= std::max<std::size_t>(min_inliers_, 3); ++k) {
-    ++result.planes_examined;
-    // RANSAC (PCL's sample consensus, plane model) on an even subsample of the candidates.
-    pcl::Indices sample;
-    const std::size_t step = std::max<std::size_t>(1, remaining.size() / std::max<std::size_t>(max_sample_points_, 3));
-    for (std::size_t s = 0; s < remaining.size(); s += step) sample.push_back(remaining[s]);
-    auto model = std::make_shared<pcl::SampleConsensusModelPlane<PointT>>(input_, sample, false);
-    pcl::RandomSampleConsensus<PointT> ransac(model, threshold_mm_);
-    ransac.setMaxIterations(max_iterations_);
-    ransac.setProbability(0.999);
-    if (!ransac.computeModel()) break;
-    Eigen::VectorXf coefficients;
-    ransac.getModelCoefficients(coefficients);
-    if (coefficients.size() != 4 || !coefficients.allFinite()) break;
+  for (int k = 0; k < max_planes_ && remaining.size() >= minSegmentPoints(); ++k) {
+    ++planes_examined;
     BoardPlane plane;
-    const double norm = coefficients.head<3>().cast<double>().norm();
-    if (!(norm > 0)) break;
-    plane.normal = coefficients.head<3>().cast<double>() / norm;
-    plane.offset_mm = coefficients(3) / norm;
-
-    // The board is one connected piece of the plane: keep the largest connected piece of the
-    // inliers, refit by least squares on it, re-select the inliers of the refit among all the
-    // candidates, and repeat. (Refitting on all inliers instead can converge to a plane through
-    // part of a thin board and part of the table it lies on; a connected piece cannot.)
-    std::vector<int> plane_inliers = detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_);
-    std::vector<int> piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_);
-    detail::PlaneFit fit;
-    for (int it = 0; it < 3 && piece.size() >= std::max<std::size_t>(min_inliers_, 3); ++it) {
-      fit = detail::fitPlaneLeastSquares(cloud, piece);
-      if (!fit.ok) break;
-      plane_inliers = detail::pointsNearPlane(cloud, candidates, fit.plane, threshold_mm_);
-      piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_);
-    }
-    for (const int i : plane_inliers) taken[static_cast<std::size_t>(i)] = 1;
-    if (!fit.ok || piece.size() < std::max<std::size_t>(min_inliers_, 3)) {
-      // Not a usable plane: drop its RANSAC inliers from the search and go on.
-      for (const int i : detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_)) taken[static_cast<std::size_t>(i)] = 1;
-    } else {
-      Segment segment;
-      segment.inliers = std::move(piece);
-      segment.fit = detail::fitPlaneLeastSquares(cloud, segment.inliers);
-      if (segment.fit.ok) segments.push_back(std::move(segment));
-    }
+    if (!ransacPlane(remaining, plane)) break;
+    detail::PlaneSegment segment;
+    if (refinePlaneSegment(candidates, remaining, plane, taken, segment)) segments.push_back(std::move(segment));
     std::vector<int> rest;  // the next plane is searched among the points this one did not take
     rest.reserve(remaining.size());
     for (const int i : remaining)
       if (!taken[static_cast<std::size_t>(i)]) rest.push_back(i);
     remaining.swap(rest);
   }
+  return segments;
+}
 
+template <typename PointT>
+bool BoardSegmentation<PointT>::ransacPlane(const std::vector<int>& remaining, BoardPlane& plane) const {
+  // RANSAC (PCL's sample consensus, plane model) on an even subsample of the candidates.
+  pcl::Indices sample;
+  const std::size_t step = std::max<std::size_t>(1, remaining.size() / std::max<std::size_t>(max_sample_points_, 3));
+  for (std::size_t s = 0; s < remaining.size(); s += step) sample.push_back(remaining[s]);
+  auto model = std::make_shared<pcl::SampleConsensusModelPlane<PointT>>(input_, sample, false);
+  pcl::RandomSampleConsensus<PointT> ransac(model, threshold_mm_);
+  ransac.setMaxIterations(max_iterations_);
+  ransac.setProbability(0.999);
+  if (!ransac.computeModel()) return false;
+  Eigen::VectorXf coefficients;
+  ransac.getModelCoefficients(coefficients);
+  if (coefficients.size() != 4 || !coefficients.allFinite()) return false;
+  const double norm = coefficients.head<3>().cast<double>().norm();
+  if (!(norm > 0)) return false;
+  plane.normal = coefficients.head<3>().cast<double>() / norm;
+  plane.offset_mm = coefficients(3) / norm;
+  return true;
+}
+
+template <typename PointT>
+bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candidates,
+                                                   const std::vector<int>& remaining, const BoardPlane& plane,
+                                                   std::vector<std::uint8_t>& taken,
+                                                   detail::PlaneSegment& segment) const {
+  const PointCloud& cloud = *input_;
+  const int width = static_cast<int>(cloud.width);
+  const int height = static_cast<int>(cloud.height);
+
+  // The board is one connected piece of the plane: keep the largest connected piece of the
+  // inliers, refit by least squares on it, re-select the inliers of the refit among all the
+  // candidates, and repeat. (Refitting on all inliers instead can converge to a plane through
+  // part of a thin board and part of the table it lies on; a connected piece cannot.)
+  std::vector<int> plane_inliers = detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_);
+  std::vector<int> piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_);
+  detail::PlaneFit fit;
+  for (int it = 0; it < 3 && piece.size() >= minSegmentPoints(); ++it) {
+    fit = detail::fitPlaneLeastSquares(cloud, piece);
+    if (!fit.ok) break;
+    plane_inliers = detail::pointsNearPlane(cloud, candidates, fit.plane, threshold_mm_);
+    piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_);
+  }
+  for (const int i : plane_inliers) taken[static_cast<std::size_t>(i)] = 1;
+  if (!fit.ok || piece.size() < minSegmentPoints()) {
+    // Not a usable plane: drop its RANSAC inliers from the search and go on.
+    for (const int i : detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_)) taken[static_cast<std::size_t>(i)] = 1;
+    return false;
+  }
+  segment.inliers = std::move(piece);
+  segment.fit = detail::fitPlaneLeastSquares(cloud, segment.inliers);
+  return segment.fit.ok;
+}
+
+template <typename PointT>
+const detail::PlaneSegment* BoardSegmentation<PointT>::chooseBoard(
+    const std::vector<detail::PlaneSegment>& segments) const {
   // The board: of the segments large enough, the one lying in front of the most other planes
   // (a board stands on the table, so its points are on the sensor's side of the table's plane:
   // that plane's signed distance of the board's centroid is > 0, normals facing the sensor);
   // ties go to the larger segment. Nearest-centroid would fail for a board off the image centre.
-  const Segment* best = nullptr;
+  const detail::PlaneSegment* best = nullptr;
   int best_in_front = -1;
   for (const auto& s : segments) {
     if (s.fit.minor_side_mm < min_board_size_mm_) continue;
@@ -239,29 +301,7 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
       best_in_front = in_front;
     }
   }
-  if (!best) {
-    std::ostringstream os;
-    os << class_name_ << ": no planar region of at least " << min_inliers_ << " points";
-    if (min_board_size_mm_ > 0) os << " and " << min_board_size_mm_ << " mm across";
-    os << " among " << result.planes_examined << " planes fitted to " << candidates.size()
-       << " valid points (threshold " << threshold_mm_
-       << " mm); check that the board is in view, or raise setDistanceThresholdMm for a noisy sensor";
-    result.message = os.str();
-    return result;
-  }
-
-  result.plane = best->fit.plane;
-  result.rms_mm = best->fit.rms_mm;
-  result.inliers.header = cloud.header;
-  result.inliers.indices.assign(best->inliers.begin(), best->inliers.end());
-  try {
-    detail::regionOfPoints(best->inliers, width, height, result.region_polygon, result.region_mask);
-  } catch (const std::exception& e) {
-    result.message = class_name_ + ": could not outline the board region (" + e.what() + ")";
-    return result;
-  }
-  result.ok = true;
-  return result;
+  return best;
 }
 
 }  // namespace gantrycal::filters
