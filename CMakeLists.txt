@@ -21,6 +21,7 @@ set(GANTRYCAL_REAL_DATA "${CMAKE_CURRENT_SOURCE_DIR}/../shared/data/real" CACHE 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GantrycalWarnings)
 include(GantrycalSanitizers)
+include(GantrycalLayer)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

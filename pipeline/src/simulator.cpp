@@ -1,6 +1,7 @@
 // The simulator: options, presets, the scene's geometry and its checks, contacts, and the writing
 // of dataset.yaml, the captures and truth.yaml. Rendering: simulator_render.cpp.
 #include "simulator_scene.h"
+#include "simulator_text.h"
 
 #include <gantrycal/filters/charuco_board.h>
 #include <gantrycal/pipeline/simulator.h>
@@ -29,17 +30,9 @@ using calib::kPi;
 
 namespace {
 
-[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument(what); }
-
-std::string fmtNumber(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-std::string fmtVector(const Eigen::Vector3d& v) {
-  return "[" + fmtNumber(v.x()) + ", " + fmtNumber(v.y()) + ", " + fmtNumber(v.z()) + "]";
-}
+using sim::bad;
+using sim::fmtNumber;
+using sim::fmtVector;
 
 /// Degrees to radians as d * pi / 180 (not d * (pi / 180): the same bits as the datasets made so far).
 double deg(double d) { return d * kPi / 180.0; }

@@ -2,6 +2,7 @@
 // parameter table (flag, help, check, truth key), the text parsers the command line uses, and
 // the presets.
 #include <gantrycal/pipeline/simulator_options.h>
+#include "simulator_text.h"
 
 #include <algorithm>
 #include <cmath>
@@ -15,17 +16,9 @@
 namespace gantrycal::pipeline {
 namespace {
 
-[[noreturn]] void bad(const std::string& what) { throw std::invalid_argument(what); }
-
-std::string fmtNumber(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-std::string fmtVector(const Eigen::Vector3d& v) {
-  return "[" + fmtNumber(v.x()) + ", " + fmtNumber(v.y()) + ", " + fmtNumber(v.z()) + "]";
-}
+using sim::bad;
+using sim::fmtNumber;
+using sim::fmtVector;
 
 /// An enum's names, in one table per enum: toString, parse and the list for messages.
 template <typename E>

@@ -146,14 +146,14 @@ cases:
     what: inspect on one truncated PCD
     command: inspect
     input: pcd/truncated_binary.pcd
-    args: ["--rows", "7", "--cols", "9"]
+    args: ["--rows", "7", "--cols", "9", "--spacing", "20"]
     exit: 2
     words: ["truncated_binary.pcd", "truncated"]
   - name: inspect_single_gigabytes
     what: inspect on one PCD whose header claims gigabytes
     command: inspect
     input: pcd/gigabytes.pcd
-    args: ["--rows", "7", "--cols", "9"]
+    args: ["--rows", "7", "--cols", "9", "--spacing", "20"]
     exit: 2
     words: ["gigabytes.pcd", "truncated, or its header is corrupt"]
 
