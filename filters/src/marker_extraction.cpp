@@ -1,6 +1,7 @@
 // gantrycal::filters::MarkerExtraction: marker detection (independent of the point type) and the explicit
 // instantiations for the common point types.
 #include <gantrycal/filters/impl/marker_extraction.hpp>
+#include <gantrycal/calib/angles.h>
 #include <gantrycal/filters/charuco_board.h>
 
 #include <pcl/point_types.h>
@@ -231,7 +232,7 @@ bool refineCircle(const cv::Mat& grey, const Eigen::Matrix3d& H, double window_m
     }
     if (!(wsum > 0)) return false;
     const Eigen::Vector2d q_new = sum / wsum;
-    radius = std::sqrt(wsum * step * step / M_PI);
+    radius = std::sqrt(wsum * step * step / calib::kPi);
     const double moved = (q_new - q).norm();
     q = q_new;
     const double next_window = std::min(window_mm, radius + 3.0 * mm_per_px + 0.1 * radius);

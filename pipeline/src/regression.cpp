@@ -1,6 +1,7 @@
 // Regression checks against expected.yaml and truth.yaml.
 #include <gantrycal/pipeline/regression.h>
 
+#include <gantrycal/calib/angles.h>
 #include <gantrycal/pipeline/file_io.h>
 #include <gantrycal/pipeline/truth.h>
 
@@ -19,7 +20,7 @@ namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
 
 double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
-  return Eigen::AngleAxisd(a.transpose() * b).angle() * 180.0 / M_PI;
+  return Eigen::AngleAxisd(a.transpose() * b).angle() * calib::kDegPerRad;
 }
 
 Expectation loadExpectation(const fs::path& file) {

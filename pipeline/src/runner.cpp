@@ -124,7 +124,7 @@ class CaptureRun {
     if (!extracted) return fail("extract", secondsSince(t0), kExitNotPossible, extracted.message, !spec_.id.empty());
     result_.stages.push_back({"extract", true, secondsSince(t0), {}});
     result_.markers_found = extracted.markers_found;
-    result_.polarity = std::string(toString(extracted.polarity));
+    result_.polarity = extracted.polarity;
     result_.row_shift_sign = extracted.row_shift_sign;
     result_.corner_square = extracted.corner_square;
     return true;

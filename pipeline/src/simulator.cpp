@@ -136,7 +136,7 @@ void checkDistortion(const SensorIntrinsics& in) {
 sim::PrintedPattern printOf(const SimulatorOptions& o) {
   sim::PrintedPattern p;
   p.board = simulatedBoard(o);
-  p.inverted = o.print == calib::Polarity::light_on_dark;
+  p.polarity = o.print;
   p.dark = o.dark_reflectance;
   p.light = o.light_reflectance;
   if (p.board.pattern == calib::Pattern::charuco) {

@@ -141,7 +141,7 @@ double PrintedPattern::reflectance(double x, double y) const {
       break;
     }
   }
-  return is_dark != inverted ? dark : light;
+  return is_dark != (polarity == calib::Polarity::light_on_dark) ? dark : light;
 }
 
 Eigen::Vector4d PrintedPattern::printedBounds() const {

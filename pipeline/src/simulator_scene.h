@@ -101,7 +101,7 @@ struct PrintedPattern {
   double circle_radius = 0.0;
   cv::Mat charuco_texture;  ///< CV_8UC1, CharucoBoard::draw, texel (i, j) covers [i, i+1) / tpm
   double texels_per_mm = 1.0;
-  bool inverted = false;
+  calib::Polarity polarity = calib::Polarity::dark_on_light;  ///< as printed
   double dark = 0.06;
   double light = 0.85;
 

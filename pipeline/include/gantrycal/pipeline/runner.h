@@ -52,7 +52,7 @@ struct CaptureResult {
   // extract
   int markers_found = 0;
   int markers_expected = 0;
-  std::string polarity;
+  std::optional<calib::Polarity> polarity;  ///< the print polarity the markers were found with
   int row_shift_sign = +1;  ///< asymmetric circles: odd rows shifted towards +u (+1) or -u (-1)
   filters::SquareShade corner_square = filters::SquareShade::unknown;  ///< chessboards: the square outside [0, 0]
   // interpolate: one point per marker found, x y z in mm (NaN when unusable)
