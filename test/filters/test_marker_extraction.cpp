@@ -11,19 +11,12 @@
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <string>
 
 using gantrycal::calib::Board;
-using gantrycal::filters::MarkerExtraction;
-using gantrycal::filters::PointMarker;
 using gantrycal::calib::Polarity;
-using gantrycal::test::emptyCloud;
-using gantrycal::test::extractFrom;
-using gantrycal::test::extractFromPhoto;
-using gantrycal::test::printFigures;
-using gantrycal::test::readRealImage;
-using gantrycal::test::renderScene;
-using gantrycal::test::rotationXYZdeg;
-using gantrycal::test::SyntheticScene;
+using namespace gantrycal::filters;
+using namespace gantrycal::test;  // the stage-test helpers: stage_setup.h, synthetic_board.h, test_support.h
 
 namespace {
 double rmsPx(const pcl::PointCloud<PointMarker>& m, const std::vector<Eigen::Vector2d>& truth) {
@@ -31,6 +24,21 @@ double rmsPx(const pcl::PointCloud<PointMarker>& m, const std::vector<Eigen::Vec
   for (std::size_t i = 0; i < m.size(); ++i)
     ss += (Eigen::Vector2d(m[i].u, m[i].v) - truth[static_cast<std::size_t>(m[i].id)]).squaredNorm();
   return std::sqrt(ss / static_cast<double>(m.size()));
+}
+
+/// Gives `ext` the cloud, the image and the board it works on.
+void setInputs(MarkerExtraction<pcl::PointXYZ>& ext, const pcl::PointCloud<pcl::PointXYZ>::ConstPtr& cloud,
+               const cv::Mat& image, const Board& board) {
+  ext.setInputCloud(cloud);
+  ext.setInputImage(image);
+  ext.setBoard(board);
+}
+
+/// Runs `ext` into `markers`, checks that it fails, and returns what it says.
+std::string failureOf(MarkerExtraction<pcl::PointXYZ>& ext, pcl::PointCloud<PointMarker>& markers) {
+  const auto r = ext.extract(markers);
+  CHECK_FALSE(r.ok);
+  return r.message;
 }
 }  // namespace
 
@@ -145,20 +153,13 @@ TEST_CASE("MarkerExtraction orders markers canonically: [0, 0] top-left, stable 
 TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution refinement", "[filters][extraction]") {
   for (const auto& board : {Board::chessboard(7, 9, 20.0), Board::circles(7, 9, 20.0)}) {
     CAPTURE(gantrycal::calib::toString(board.pattern));
-    SyntheticScene s;
-    s.width = 2448;
-    s.height = 2048;
-    s.f_px = 3480.0;  // 0.115 mm per px at 400 mm
-    s.cx = 1223.5;
-    s.cy = 1023.5;
+    SyntheticScene s = sceneWithCamera(2448, 2048, 3480.0, 1223.5, 1023.5);  // 0.115 mm per px at 400 mm
     s.board = board;
     s.R = rotationXYZdeg(10.0, -6.0, 2.0);
     s.blur_sigma_px = 1.0;
     const auto capture = renderScene(s);
     MarkerExtraction<pcl::PointXYZ> ext;
-    ext.setInputCloud(capture.cloud);
-    ext.setInputImage(capture.image);
-    ext.setBoard(board);
+    setInputs(ext, capture.cloud, capture.image, board);
     pcl::PointCloud<PointMarker> markers;
     const auto t0 = std::chrono::steady_clock::now();
     const auto r = ext.extract(markers);
@@ -180,9 +181,7 @@ TEST_CASE("MarkerExtraction searches only the board region when given one", "[fi
   for (const std::size_t i : {std::size_t{0}, std::size_t{8}, std::size_t{62}, std::size_t{54}})
     region.emplace_back(static_cast<float>(capture.true_uv[i].x()), static_cast<float>(capture.true_uv[i].y()));
   MarkerExtraction<pcl::PointXYZ> ext;
-  ext.setInputCloud(capture.cloud);
-  ext.setInputImage(capture.image);
-  ext.setBoard(s.board);
+  setInputs(ext, capture.cloud, capture.image, s.board);
   ext.setBoardRegion(region);
   ext.setRegionMarginPx(60);
   pcl::PointCloud<PointMarker> markers;
@@ -195,12 +194,8 @@ TEST_CASE("MarkerExtraction searches only the board region when given one", "[fi
 }
 
 TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[filters][extraction][failure]") {
-  SyntheticScene s;  // 640 x 512: the failure paths search the whole image
-  s.width = 640;
-  s.height = 512;
-  s.f_px = 870.0;
-  s.cx = 319.5;
-  s.cy = 255.5;
+  // 640 x 512: the failure paths search the whole image
+  const SyntheticScene s = sceneWithCamera(640, 512, 870.0, 319.5, 255.5);
   const auto capture = renderScene(s);
   MarkerExtraction<pcl::PointXYZ> ext;
   ext.setCaptureName("x_plus_60");
@@ -208,62 +203,40 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
   SECTION("no image") {
     ext.setInputCloud(capture.cloud);
     ext.setBoard(s.board);
-    const auto r = ext.extract(markers);
-    CHECK_FALSE(r.ok);
-    CHECK_THAT(r.message, Catch::Contains("setInputImage"));
+    CHECK_THAT(failureOf(ext, markers), Catch::Contains("setInputImage"));
   }
   SECTION("unorganized cloud") {
     pcl::PointCloud<pcl::PointXYZ>::Ptr flat(new pcl::PointCloud<pcl::PointXYZ>);
     flat->resize(100);
-    ext.setInputCloud(flat);
-    ext.setInputImage(capture.image);
-    ext.setBoard(s.board);
-    const auto r = ext.extract(markers);
-    CHECK_FALSE(r.ok);
-    CHECK_THAT(r.message, Catch::Contains("MarkerExtraction") && Catch::Contains("not organized"));
+    setInputs(ext, flat, capture.image, s.board);
+    CHECK_THAT(failureOf(ext, markers), Catch::Contains("MarkerExtraction") && Catch::Contains("not organized"));
   }
   SECTION("image not aligned with the cloud") {
-    ext.setInputCloud(capture.cloud);
-    ext.setInputImage(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)));
-    ext.setBoard(s.board);
+    setInputs(ext, capture.cloud, cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)), s.board);
     CHECK_THAT(ext.extract(markers).message, Catch::Contains("pixel-aligned"));
   }
   SECTION("no board in the image") {
     // A textured image without a board (small: OpenCV's fallback detector searches it all).
-    const auto small = emptyCloud(640, 512);
-    ext.setInputCloud(small);
     cv::Mat blank(512, 640, CV_8UC1, cv::Scalar(128));
     cv::randn(blank, 128, 20);
-    ext.setInputImage(blank);
-    ext.setBoard(s.board);
-    const auto r = ext.extract(markers);
-    CHECK_FALSE(r.ok);
+    setInputs(ext, emptyCloud(640, 512), blank, s.board);
+    const std::string message = failureOf(ext, markers);
     CHECK(markers.empty());
-    CHECK_THAT(r.message, Catch::Contains("capture 'x_plus_60'") && Catch::Contains("not found"));
+    CHECK_THAT(message, Catch::Contains("capture 'x_plus_60'") && Catch::Contains("not found"));
   }
   SECTION("board cut off by the image border") {
     SyntheticScene cut = s;
     cut.t.x() = -220.0;  // the left columns fall outside the image
     const auto c2 = renderScene(cut);
-    ext.setInputCloud(c2.cloud);
-    ext.setInputImage(c2.image);
-    ext.setBoard(s.board);
-    const auto r = ext.extract(markers);
-    CHECK_FALSE(r.ok);
-    CHECK_THAT(r.message, Catch::Contains("capture 'x_plus_60'") && Catch::Contains("whole board is in view"));
+    setInputs(ext, c2.cloud, c2.image, s.board);
+    CHECK_THAT(failureOf(ext, markers), Catch::Contains("capture 'x_plus_60'") && Catch::Contains("whole board is in view"));
   }
   SECTION("wrong pattern size") {
-    ext.setInputCloud(capture.cloud);
-    ext.setInputImage(capture.image);
-    ext.setBoard(Board::chessboard(6, 8, 20.0));
-    const auto r = ext.extract(markers);
-    CHECK_FALSE(r.ok);
-    CHECK_THAT(r.message, Catch::Contains("6 x 8"));
+    setInputs(ext, capture.cloud, capture.image, Board::chessboard(6, 8, 20.0));
+    CHECK_THAT(failureOf(ext, markers), Catch::Contains("6 x 8"));
   }
   SECTION("invalid board description") {
-    ext.setInputCloud(capture.cloud);
-    ext.setInputImage(capture.image);
-    ext.setBoard(Board::circles(1, 9, 20.0));
+    setInputs(ext, capture.cloud, capture.image, Board::circles(1, 9, 20.0));
     CHECK_THAT(ext.extract(markers).message, Catch::Contains("rows >= 2"));
     ext.setBoard(Board::charuco(5, 7, 30.0, 22.0, "DICT_NOPE"));
     CHECK_THAT(ext.extract(markers).message, Catch::Contains("unknown ArUco dictionary"));
@@ -335,12 +308,7 @@ TEST_CASE("MarkerExtraction's orientation cue: the square outside [0, 0] changes
           "[filters][extraction][orientation]") {
   using gantrycal::filters::SquareShade;
   auto scene = [](const Board& board, bool turned, bool light_on_dark = false) {
-    SyntheticScene s;
-    s.width = 640;
-    s.height = 512;
-    s.f_px = 870.0;
-    s.cx = 319.5;
-    s.cy = 255.5;
+    SyntheticScene s = sceneWithCamera(640, 512, 870.0, 319.5, 255.5);
     s.board = board;
     s.light_on_dark = light_on_dark;
     // The grid centred in view; turned: rolled 180 deg about the board normal (its [0, 0] at the

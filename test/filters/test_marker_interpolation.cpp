@@ -12,15 +12,8 @@
 #include <cmath>
 #include <iostream>
 
-using gantrycal::filters::InterpolationMethod;
-using gantrycal::filters::MarkerInterpolation;
-using gantrycal::filters::MarkerStatus;
-using gantrycal::filters::PointMarker;
-using gantrycal::test::printFigures;
-using gantrycal::test::renderScene;
-using gantrycal::test::rotationXYZdeg;
-using gantrycal::test::segmentBoard;
-using gantrycal::test::SyntheticScene;
+using namespace gantrycal::filters;
+using namespace gantrycal::test;  // the stage-test helpers: stage_setup.h, synthetic_board.h, test_support.h
 
 namespace {
 // Markers at their true image positions (isolates interpolation from extraction).
@@ -48,6 +41,17 @@ double rms3d(const pcl::PointCloud<PointMarker>& m, const std::vector<Eigen::Vec
   }
   return n ? std::sqrt(ss / n) : -1.0;
 }
+
+/// Gives `interp` the capture's cloud, its true markers and the board plane segmented from the
+/// cloud (required to be found).
+void onSegmentedPlane(MarkerInterpolation<pcl::PointXYZ>& interp, const gantrycal::test::SyntheticCapture& capture,
+                      int cols) {
+  const auto plane = segmentBoard(capture.cloud);
+  REQUIRE(plane.ok);
+  interp.setInputCloud(capture.cloud);
+  interp.setInputMarkers(trueMarkers(capture, cols));
+  interp.setBoardPlane(plane.plane);
+}
 }  // namespace
 
 TEST_CASE("MarkerInterpolation: ray_plane beats area_ratio at sensor depth noise", "[filters][interpolation]") {
@@ -58,13 +62,8 @@ TEST_CASE("MarkerInterpolation: ray_plane beats area_ratio at sensor depth noise
     s.depth_sigma_mm = sigma;
     s.seed = 11;
     const auto capture = renderScene(s);
-    const auto plane = segmentBoard(capture.cloud);
-    REQUIRE(plane.ok);
-
     MarkerInterpolation<pcl::PointXYZ> interp;
-    interp.setInputCloud(capture.cloud);
-    interp.setInputMarkers(trueMarkers(capture, s.board.cols));
-    interp.setBoardPlane(plane.plane);
+    onSegmentedPlane(interp, capture, s.board.cols);
     pcl::PointCloud<PointMarker> ray, area;
     const auto r_ray = interp.compute(ray);
     interp.setMethod(InterpolationMethod::area_ratio);
@@ -90,12 +89,8 @@ TEST_CASE("MarkerInterpolation: a marker under a NaN hole is lost by area_ratio,
   auto truth_uv = renderScene(s).true_uv;  // where the markers fall
   s.holes = {{truth_uv[20].x() + 1.5, truth_uv[20].y() - 2.0, 9.0}, {truth_uv[40].x(), truth_uv[40].y(), 4.0}};
   const auto capture = renderScene(s);
-  const auto plane = segmentBoard(capture.cloud);
-  REQUIRE(plane.ok);
   MarkerInterpolation<pcl::PointXYZ> interp;
-  interp.setInputCloud(capture.cloud);
-  interp.setInputMarkers(trueMarkers(capture, s.board.cols));
-  interp.setBoardPlane(plane.plane);
+  onSegmentedPlane(interp, capture, s.board.cols);
   pcl::PointCloud<PointMarker> ray, area;
   REQUIRE(interp.compute(ray).ok);
   interp.setMethod(InterpolationMethod::area_ratio);
@@ -118,12 +113,8 @@ TEST_CASE("MarkerInterpolation output is a registered PCL point type: saved and 
           "[filters][interpolation][pcd]") {
   SyntheticScene s;
   const auto capture = renderScene(s);
-  const auto plane = segmentBoard(capture.cloud);
-  REQUIRE(plane.ok);
   MarkerInterpolation<pcl::PointXYZ> interp;
-  interp.setInputCloud(capture.cloud);
-  interp.setInputMarkers(trueMarkers(capture, s.board.cols));
-  interp.setBoardPlane(plane.plane);
+  onSegmentedPlane(interp, capture, s.board.cols);
   pcl::PointCloud<PointMarker> measured;
   REQUIRE(interp.compute(measured).ok);
   const auto file = (gantrycal::test::scratchDir("marker_pcd") / "markers.pcd").string();
@@ -143,12 +134,7 @@ TEST_CASE("MarkerInterpolation output is a registered PCL point type: saved and 
 }
 
 TEST_CASE("MarkerInterpolation refuses what it cannot use", "[filters][interpolation][failure]") {
-  SyntheticScene s;
-  s.width = 320;
-  s.height = 256;
-  s.f_px = 435.0;
-  s.cx = 159.5;
-  s.cy = 127.5;
+  const SyntheticScene s = sceneWithCamera(320, 256, 435.0, 159.5, 127.5);
   const auto capture = renderScene(s);
   MarkerInterpolation<pcl::PointXYZ> interp;
   pcl::PointCloud<PointMarker> out;

@@ -36,6 +36,17 @@ SimulatorOptions quiet(int width = 640, int height = 512) {
   return o;
 }
 
+/// quiet(), drawn for sub-pixel geometry checks: supersampled 4x, a little blur, 16-bit images,
+/// the image as the cloud's colour.
+SimulatorOptions quietDrawnFine() {
+  SimulatorOptions o = quiet();
+  o.render.supersample = 4;
+  o.render.blur_sigma_px = 0.8;
+  o.render.image_bits = 16;
+  o.cloud_colour = CloudColour::image;
+  return o;
+}
+
 std::string fileBytes(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
@@ -285,11 +296,7 @@ TEST_CASE("simulator: truth markers satisfy p_base = r_k + R p_sensor + t and pr
 }
 
 TEST_CASE("simulator: chessboard corners are drawn at their true projections", "[simulator]") {
-  SimulatorOptions o = quiet();
-  o.render.supersample = 4;
-  o.render.blur_sigma_px = 0.8;
-  o.render.image_bits = 16;
-  o.cloud_colour = CloudColour::image;
+  SimulatorOptions o = quietDrawnFine();
   SECTION("pinhole") {
     const auto r = simulateDataset(o, test::scratchDir("sim_chessboard"));
     checkSaddles(r, 0.3 * r.truth.board.spacing_mm * 850.0 / 400.0, 0.1);
@@ -308,11 +315,7 @@ TEST_CASE("simulator: chessboard corners are drawn at their true projections", "
 }
 
 TEST_CASE("simulator: circle centroids are at their true projections", "[simulator]") {
-  SimulatorOptions o = quiet();
-  o.render.supersample = 4;
-  o.render.blur_sigma_px = 0.8;
-  o.render.image_bits = 16;
-  o.cloud_colour = CloudColour::image;
+  SimulatorOptions o = quietDrawnFine();
   SECTION("symmetric circles, dark on light") {
     o.board.pattern = Pattern::circles;
     const auto r = simulateDataset(o, test::scratchDir("sim_circles"));

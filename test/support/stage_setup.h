@@ -24,6 +24,18 @@ namespace gantrycal::test {
 
 // ------------------------------------------------------------------------- synthetic captures
 
+/// A scene as seen by a camera of `width` x `height` px, focal length `f_px`, principal point
+/// (`cx`, `cy`); the rest as SyntheticScene has it.
+inline SyntheticScene sceneWithCamera(int width, int height, double f_px, double cx, double cy) {
+  SyntheticScene s;
+  s.width = width;
+  s.height = height;
+  s.f_px = f_px;
+  s.cx = cx;
+  s.cy = cy;
+  return s;
+}
+
 /// MarkerExtraction of `board` on a synthetic capture: its image, or `image` in its place.
 inline filters::MarkerExtractionResult extractFrom(const SyntheticCapture& c, const calib::Board& board,
                                                    pcl::PointCloud<filters::PointMarker>& markers,
