@@ -145,7 +145,7 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
     } else {
       j["error"] = r.error;
     }
-    lines += j.dump() + "\n";
+    lines += pipeline::jsonText(j, -1) + "\n";
   }
   return lines;
 }

@@ -99,7 +99,7 @@ Command addInspectCommand(CLI::App& root) {
                              {"dataset", ds.file.string()},
                              {"captures", pipeline::capturesJson(ds, captures, std::nullopt)}};
     if (code != kExitOk) report["error"] = first_error;
-    files.emplace_back(out / "report.json", report.dump(2) + "\n");
+    files.emplace_back(out / "report.json", pipeline::jsonText(report) + "\n");
     try {
       std::error_code ec;
       fs::create_directories(out, ec);

@@ -257,20 +257,36 @@ json reportJson(const CalibrationRun& run) {
   }
   report["contacts"] = contacts;
   json checks = json::array();
-  for (const auto& c : s.checks) {
+  const auto& gate = run.check_gate;
+  for (std::size_t k = 0; k < s.checks.size(); ++k) {
+    const calib::CheckResult& c = s.checks[k];
     checks.push_back({{"marker", markerName(ds.board, c.marker)},
                       {"captures", c.captures},
                       {"measured", vec(c.measured_mm)},
                       {"predicted", vec(c.predicted_mm)},
                       {"error_xyz_mm", vec(c.error_mm)},
                       {"error_mm", c.error_norm_mm},
+                      {"predicted_sigma_xyz_mm", vec(c.predicted_sigma_mm)},
                       {"expected_error_mm", c.expected_error_mm}});
+    if (gate && k < gate->normalised.size()) checks.back()["normalised_error"] = gate->normalised[k];
   }
   report["checks"] = checks;
   report["summary"] = {{"check_mean_mm", s.check_mean_mm},
                        {"check_max_mm", s.check_max_mm},
                        {"check_expected_mm", s.check_expected_mm},
                        {"checks", s.checks.size()}};
+  if (gate) {
+    // The checks' gate (calib/check_gate.h): worst and off index "checks".
+    report["check_gate"] = {{"verdict", calib::checkVerdictName(gate->verdict)},
+                            {"pass", gate->pass()},
+                            {"evaluated", gate->evaluated},
+                            {"statistic", gate->statistic},
+                            {"dof", gate->dof},
+                            {"threshold", gate->threshold},
+                            {"single_threshold", gate->single_threshold},
+                            {"worst", gate->worst},
+                            {"off", gate->off}};
+  }
   report["diagnostics"] = {
       {"motion", {{"ok", s.motion.ok}, {"rank", s.motion.rank}, {"condition", finiteOrNull(s.motion.condition)},
                   {"rotation_sigma_deg", s.motion.rotation_sigma_deg}, {"message", s.motion.message}}},
@@ -479,7 +495,7 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
                              "; choose another with --out");
   }
   std::vector<std::pair<fs::path, std::string>> files;
-  files.emplace_back(out_dir / "report.json", reportJson(run).dump(2) + "\n");
+  files.emplace_back(out_dir / "report.json", jsonText(reportJson(run)) + "\n");
   std::vector<std::string> notes;
   if (run.ok) {
     const fs::path calibration_file = out_dir / "calibration.yaml";
@@ -498,7 +514,20 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
     }
   }
   writeFilesAtomically(files);
+  if (!run.ok || !html) {
+    // A report.html of an earlier run would contradict this report.json; the earlier
+    // calibration.yaml itself is left as it was.
+    std::error_code removed;
+    fs::remove(out_dir / "report.html", removed);
+    if (removed) {
+      throw std::runtime_error("cannot remove the earlier " + (out_dir / "report.html").string() + ": " + removed.message());
+    }
+  }
   return notes;
+}
+
+std::string jsonText(const nlohmann::json& j, int indent) {
+  return j.dump(indent, ' ', false, nlohmann::json::error_handler_t::replace);
 }
 
 }  // namespace gantrycal::pipeline

@@ -159,3 +159,24 @@ TEST_CASE("writeOutputs: all on success, on failure only report.json, an earlier
   CHECK_THROWS_WITH(writeOutputs(fakeRun(true), blocked / "file" / "out", true),
                     Contains("cannot create the output folder") && Contains("--out"));
 }
+
+TEST_CASE("writeOutputs: a failed run leaves no report.html of an earlier run; text that is not UTF-8 is replaced",
+          "[report][errors]") {
+  const auto dir = test::scratchDir("outputs_stale_html");
+  writeOutputs(fakeRun(true), dir, true);
+  REQUIRE(fs::exists(dir / "report.html"));
+  const std::string before = readFile(dir / "calibration.yaml");
+  writeOutputs(fakeRun(false), dir, true);
+  CHECK_FALSE(fs::exists(dir / "report.html"));  // it described the earlier success
+  CHECK(readFile(dir / "calibration.yaml") == before);
+  writeOutputs(fakeRun(true), dir, false);  // html off: an old report.html would be stale too
+  CHECK_FALSE(fs::exists(dir / "report.html"));
+
+  // A Latin-1 path in a message (0xE9 is not UTF-8 on its own) is written, not thrown.
+  CalibrationRun run = fakeRun(false);
+  run.error = "capture 'x': /data/caf\xE9/00.pcd: truncated";
+  REQUIRE_NOTHROW(writeOutputs(run, dir, true));
+  const auto j = nlohmann::json::parse(readFile(dir / "report.json"));
+  CHECK(j["ok"] == false);
+  CHECK_THAT(j.dump(), Contains("caf\xEF\xBF\xBD/00.pcd"));  // U+FFFD in place of the byte
+}

@@ -34,6 +34,11 @@ std::string reportHtml(const CalibrationRun& run);
 std::vector<std::string> writeOutputs(const CalibrationRun& run, const std::filesystem::path& out_dir, bool html,
                                       const std::vector<ExportFormat>& exports = {});
 
+/// `j` as JSON text (indented by `indent`, or on one line with -1). Bytes that are not UTF-8 (a
+/// path or a PCD header in another encoding) are written as U+FFFD instead of failing, so
+/// report.json is always written.
+std::string jsonText(const nlohmann::json& j, int indent = 2);
+
 /// Escapes text for HTML.
 std::string htmlEscape(const std::string& text);
 
