@@ -13,6 +13,35 @@
 namespace gantrycal::calib {
 namespace {
 
+// Calls fn(o, a, b) for each used observation o of a track with at least two: a its sensor
+// position, b its robot position, both about the weighted means of the track's used observations.
+template <typename Fn>
+void forEachCentred(const HandEyeProblem& problem, const ObservationIndex& index, const MarkerTrack& track,
+                    const std::vector<char>& use, Fn&& fn) {
+  const auto& obs = problem.observations;
+  double w_sum = 0.0;
+  int count = 0;
+  Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), r_mean = Eigen::Vector3d::Zero();
+  for (int i = track.begin; i < track.end; ++i) {
+    const int o = index.order[i];
+    if (!use[o]) continue;
+    w_sum += obs[o].weight;
+    ++count;
+    p_mean += obs[o].weight * obs[o].sensor_mm;
+    r_mean += obs[o].weight * problem.robot_mm[obs[o].capture];
+  }
+  if (count < 2) return;
+  p_mean /= w_sum;
+  r_mean /= w_sum;
+  for (int i = track.begin; i < track.end; ++i) {
+    const int o = index.order[i];
+    if (!use[o]) continue;
+    const Eigen::Vector3d a = obs[o].sensor_mm - p_mean;
+    const Eigen::Vector3d b = problem.robot_mm[obs[o].capture] - r_mean;
+    fn(o, a, b);
+  }
+}
+
 // Captures with at least one used observation of a marker that has another used observation.
 std::vector<char> capturesInUse(const HandEyeProblem& problem, const ObservationIndex& index,
                                 const std::vector<char>& use, double* mean_markers) {
@@ -278,28 +307,10 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
   const auto& obs = problem.observations;
   Eigen::Matrix3d ab = Eigen::Matrix3d::Zero(), bb = Eigen::Matrix3d::Zero();
   for (const MarkerTrack& track : index.tracks) {
-    double w_sum = 0.0;
-    int count = 0;
-    Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), r_mean = Eigen::Vector3d::Zero();
-    for (int i = track.begin; i < track.end; ++i) {
-      const int o = index.order[i];
-      if (!use[o]) continue;
-      w_sum += obs[o].weight;
-      ++count;
-      p_mean += obs[o].weight * obs[o].sensor_mm;
-      r_mean += obs[o].weight * problem.robot_mm[obs[o].capture];
-    }
-    if (count < 2) continue;
-    p_mean /= w_sum;
-    r_mean /= w_sum;
-    for (int i = track.begin; i < track.end; ++i) {
-      const int o = index.order[i];
-      if (!use[o]) continue;
-      const Eigen::Vector3d a = obs[o].sensor_mm - p_mean;
-      const Eigen::Vector3d b = problem.robot_mm[obs[o].capture] - r_mean;
+    forEachCentred(problem, index, track, use, [&](int o, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
       ab += obs[o].weight * a * b.transpose();
       bb += obs[o].weight * b * b.transpose();
-    }
+    });
   }
   const Eigen::LDLT<Eigen::Matrix3d> bb_ldlt(bb);
   if (bb_ldlt.info() != Eigen::Success) return std::nullopt;
@@ -328,29 +339,13 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
   double sum_sq = 0.0;
   int count = 0;
   for (const MarkerTrack& track : index.tracks) {
-    double w_sum = 0.0;
-    int used = 0;
-    Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), r_mean = Eigen::Vector3d::Zero();
-    for (int i = track.begin; i < track.end; ++i) {
-      const int o = index.order[i];
-      if (!use[o]) continue;
-      w_sum += obs[o].weight;
-      ++used;
-      p_mean += obs[o].weight * obs[o].sensor_mm;
-      r_mean += obs[o].weight * problem.robot_mm[obs[o].capture];
-    }
-    if (used < 2) continue;
-    p_mean /= w_sum;
-    r_mean /= w_sum;
-    for (int i = track.begin; i < track.end; ++i) {
-      const int o = index.order[i];
-      if (!use[o]) continue;
-      const Eigen::Vector3d e = obs[o].sensor_mm - p_mean - s * (problem.robot_mm[obs[o].capture] - r_mean);
+    forEachCentred(problem, index, track, use, [&](int o, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      const Eigen::Vector3d e = a - s * b;
       sum_sq += e.squaredNorm();
       capture_sum[obs[o].capture] += e;
       ++capture_count[obs[o].capture];
       ++count;
-    }
+    });
   }
   axes.fit_rms_mm = count > 0 ? std::sqrt(sum_sq / count) : 0.0;
   double between = 0.0;

@@ -489,8 +489,8 @@ std::optional<Matrix6d> refineAndCovariance(const HandEyeProblem& problem, const
   const std::vector<int> refine_contacts = t.best_effort ? std::vector<int>{} : t.inliers;
   std::optional<Matrix6d> covariance;
   if (options.refine) {
-    const std::optional<Refinement> refined = refineHandEye(problem, index, use, refine_contacts, tool_R_sensor,
-                                                            t.tool_t_sensor_mm, noise, refine_options);
+    const std::optional<Refinement> refined = refineHandEye(
+        {problem, index, use, refine_contacts, tool_R_sensor, t.tool_t_sensor_mm, noise, refine_options});
     if (refined) {
       result.refined = true;
       tool_R_sensor = refined->tool_R_sensor;
@@ -506,8 +506,8 @@ std::optional<Matrix6d> refineAndCovariance(const HandEyeProblem& problem, const
     }
   }
   if (!covariance) {
-    covariance = handEyeCovariance(problem, index, use, refine_contacts, tool_R_sensor, t.tool_t_sensor_mm, noise,
-                                   refine_options);
+    covariance = handEyeCovariance(
+        {problem, index, use, refine_contacts, tool_R_sensor, t.tool_t_sensor_mm, noise, refine_options});
   }
   if (t.best_effort) {
     const std::vector<ContactEstimate> again =

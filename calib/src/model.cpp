@@ -22,22 +22,16 @@ std::vector<PairTerm> buildPairTerms(const HandEyeProblem& problem, const Observ
       ++count;
     }
     if (count < 2) continue;
-    for (int i = track.begin; i < track.end; ++i) {
-      const int a = index.order[i];
-      if (!use[a]) continue;
-      for (int j = i + 1; j < track.end; ++j) {
-        const int b = index.order[j];
-        if (!use[b]) continue;
-        PairTerm t;
-        t.capture_a = obs[a].capture;
-        t.capture_b = obs[b].capture;
-        t.sensor_delta = obs[b].sensor_mm - obs[a].sensor_mm;
-        t.robot_delta = problem.robot_mm[t.capture_b] - problem.robot_mm[t.capture_a];
-        t.inv_sigma = 1.0 / (sensor_sigma_mm * std::sqrt(1.0 / obs[a].weight + 1.0 / obs[b].weight));
-        t.scale = (obs[a].weight + obs[b].weight) / w_sum;
-        terms.push_back(t);
-      }
-    }
+    forEachUsedPair(track, index, use, [&](int a, int b) {
+      PairTerm t;
+      t.capture_a = obs[a].capture;
+      t.capture_b = obs[b].capture;
+      t.sensor_delta = obs[b].sensor_mm - obs[a].sensor_mm;
+      t.robot_delta = problem.robot_mm[t.capture_b] - problem.robot_mm[t.capture_a];
+      t.inv_sigma = 1.0 / (sensor_sigma_mm * std::sqrt(1.0 / obs[a].weight + 1.0 / obs[b].weight));
+      t.scale = (obs[a].weight + obs[b].weight) / w_sum;
+      terms.push_back(t);
+    });
   }
   return terms;
 }
@@ -89,14 +83,11 @@ std::vector<char> capturesInTerms(int captures, const std::vector<PairTerm>& pai
   return active;
 }
 
-Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs,
-                             const std::vector<ContactTerm>& contacts,
-                             const std::vector<char>& active, const Eigen::Matrix3d& base_R_tool,
-                             const Eigen::Matrix3d& tool_R_sensor,
-                             const Eigen::Vector3d& tool_t_sensor,
-                             const std::vector<Eigen::Vector3d>& robot_correction,
-                             double robot_sigma_mm, bool with_translation, RobustLoss loss,
-                             double loss_threshold_sigma) {
+Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs, const std::vector<ContactTerm>& contacts,
+                             const std::vector<char>& active, const Linearisation& at, bool with_translation) {
+  const Eigen::Matrix3d& base_R_tool = at.base_R_tool;
+  const Eigen::Matrix3d& tool_R_sensor = at.tool_R_sensor;
+  const std::vector<Eigen::Vector3d>& robot_correction = at.robot_correction;
   const int captures = static_cast<int>(active.size());
   std::vector<int> column(captures, -1);
   int size = with_translation ? 6 : 3;
@@ -126,7 +117,7 @@ Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs,
     const Eigen::Vector3d v = tool_R_sensor * p.sensor_delta;
     const Eigen::Vector3d r = p.inv_sigma * (base_R_tool * v + p.robot_delta +
                                              correction(p.capture_b) - correction(p.capture_a));
-    const double w = p.scale * robustWeight(loss, r.norm(), loss_threshold_sigma) * p.inv_sigma * p.inv_sigma;
+    const double w = p.scale * robustWeight(at.loss, r.norm(), at.loss_threshold_sigma) * p.inv_sigma * p.inv_sigma;
     Accumulator& a = acc[static_cast<std::size_t>(p.capture_a) * captures + p.capture_b];
     a.w += w;
     a.v += w * v;
@@ -151,10 +142,10 @@ Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs,
   if (with_translation) {
     for (const ContactTerm& c : contacts) {
       const Eigen::Vector3d rotated = tool_R_sensor * c.sensor_mean;
-      Eigen::Vector3d r = base_R_tool * (rotated + tool_t_sensor) + c.robot_mean - c.base_q;
+      Eigen::Vector3d r = base_R_tool * (rotated + at.tool_t_sensor) + c.robot_mean - c.base_q;
       for (const auto& [k, alpha] : c.capture_weights) r += alpha * correction(k);
       r *= c.inv_sigma;
-      const double w = robustWeight(loss, r.norm(), loss_threshold_sigma) * c.inv_sigma * c.inv_sigma;
+      const double w = robustWeight(at.loss, r.norm(), at.loss_threshold_sigma) * c.inv_sigma * c.inv_sigma;
       Eigen::MatrixXd j = Eigen::MatrixXd::Zero(3, size);
       j.block<3, 3>(0, 0) = -base_R_tool * skew(rotated);
       j.block<3, 3>(0, 3) = base_R_tool;
@@ -163,7 +154,7 @@ Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs,
     }
   }
   // Robot priors d_k / sigma_r.
-  const double prior = 1.0 / (robot_sigma_mm * robot_sigma_mm);
+  const double prior = 1.0 / (at.robot_sigma_mm * at.robot_sigma_mm);
   for (int k = 0; k < captures; ++k) {
     if (column[k] >= 0) normal.block<3, 3>(column[k], column[k]) += prior * identity;
   }
@@ -190,18 +181,17 @@ std::optional<Eigen::MatrixXd> marginalCovariance(const Eigen::MatrixXd& normal,
                          eig.eigenvectors().transpose());
 }
 
-std::optional<Eigen::Matrix<double, 6, 6>> separableCovariance(
-    const std::vector<PairTerm>& pairs, const std::vector<ContactTerm>& contacts,
-    const std::vector<char>& active, const Eigen::Matrix3d& base_R_tool,
-    const Eigen::Matrix3d& tool_R_sensor, const Eigen::Vector3d& tool_t_sensor,
-    const std::vector<Eigen::Vector3d>& robot_correction, double robot_sigma_mm, RobustLoss loss,
-    double loss_threshold_sigma) {
+std::optional<Eigen::Matrix<double, 6, 6>> separableCovariance(const std::vector<PairTerm>& pairs,
+                                                               const std::vector<ContactTerm>& contacts,
+                                                               const std::vector<char>& active,
+                                                               const Linearisation& at) {
+  const Eigen::Matrix3d& base_R_tool = at.base_R_tool;
+  const Eigen::Matrix3d& tool_R_sensor = at.tool_R_sensor;
+  const std::vector<Eigen::Vector3d>& robot_correction = at.robot_correction;
   // Stage 1: x = (theta, d) over the captures in the pairs.
   std::vector<char> pair_active(active.size(), 0);
   for (const PairTerm& p : pairs) pair_active[p.capture_a] = pair_active[p.capture_b] = 1;
-  const Eigen::MatrixXd h1 = normalMatrix(pairs, {}, pair_active, base_R_tool, tool_R_sensor,
-                                          tool_t_sensor, robot_correction, robot_sigma_mm, false,
-                                          loss, loss_threshold_sigma);
+  const Eigen::MatrixXd h1 = normalMatrix(pairs, {}, pair_active, at, false);
   const int size = static_cast<int>(h1.rows());
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(h1);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().minCoeff() > 0.0)) return std::nullopt;
@@ -218,12 +208,12 @@ std::optional<Eigen::Matrix<double, 6, 6>> separableCovariance(
   Eigen::MatrixXd a = Eigen::MatrixXd::Zero(3, size);
   for (const ContactTerm& c : contacts) {
     const Eigen::Vector3d rotated = tool_R_sensor * c.sensor_mean;
-    Eigen::Vector3d r = base_R_tool * (rotated + tool_t_sensor) + c.robot_mean - c.base_q;
+    Eigen::Vector3d r = base_R_tool * (rotated + at.tool_t_sensor) + c.robot_mean - c.base_q;
     for (const auto& [k, alpha] : c.capture_weights) {
       if (!robot_correction.empty()) r += alpha * robot_correction[k];
     }
     r *= c.inv_sigma;
-    const double w = robustWeight(loss, r.norm(), loss_threshold_sigma) * c.inv_sigma * c.inv_sigma;
+    const double w = robustWeight(at.loss, r.norm(), at.loss_threshold_sigma) * c.inv_sigma * c.inv_sigma;
     const Eigen::Matrix3d jt = base_R_tool;
     h2 += w * jt.transpose() * jt;
     a.leftCols<3>() += w * jt.transpose() * (-base_R_tool * skew(rotated));

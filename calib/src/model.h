@@ -40,6 +40,22 @@ struct ContactTerm {
   double inv_sigma = 1.0;
 };
 
+/// Calls fn(a, b) for every pair of used observations a, b (use[o] true) of the track, a before
+/// b in the index's order (ascending capture): the pairs (j, a, b) of the displacements (2).
+template <typename Fn>
+void forEachUsedPair(const MarkerTrack& track, const ObservationIndex& index, const std::vector<char>& use,
+                     Fn&& fn) {
+  for (int i = track.begin; i < track.end; ++i) {
+    const int a = index.order[i];
+    if (!use[a]) continue;
+    for (int j = i + 1; j < track.end; ++j) {
+      const int b = index.order[j];
+      if (!use[b]) continue;
+      fn(a, b);
+    }
+  }
+}
+
 std::vector<PairTerm> buildPairTerms(const HandEyeProblem& problem, const ObservationIndex& index,
                                      const std::vector<char>& use, double sensor_sigma_mm);
 
@@ -53,28 +69,32 @@ std::vector<ContactTerm> buildContactTerms(const HandEyeProblem& problem,
 std::vector<char> capturesInTerms(int captures, const std::vector<PairTerm>& pairs,
                                   const std::vector<ContactTerm>& contacts);
 
+/// Where and how the model is linearised: the state (tool_R_sensor, tool_t_sensor, the d_k in
+/// robot_correction; empty: all zero), the robot prior and the robust loss with its threshold.
+struct Linearisation {
+  Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d tool_t_sensor = Eigen::Vector3d::Zero();
+  std::vector<Eigen::Vector3d> robot_correction;
+  double robot_sigma_mm = 1.0;
+  RobustLoss loss = RobustLoss::none;
+  double loss_threshold_sigma = 1.0;
+};
+
 /// Gauss-Newton normal matrix over x = (theta[3], t[3] if with_translation, d_k[3] for every
-/// capture in `active`, in capture order), robust weights rho'(s) at the given state.
-Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs,
-                             const std::vector<ContactTerm>& contacts,
-                             const std::vector<char>& active, const Eigen::Matrix3d& base_R_tool,
-                             const Eigen::Matrix3d& tool_R_sensor,
-                             const Eigen::Vector3d& tool_t_sensor,
-                             const std::vector<Eigen::Vector3d>& robot_correction,
-                             double robot_sigma_mm, bool with_translation, RobustLoss loss,
-                             double loss_threshold_sigma);
+/// capture in `active`, in capture order), robust weights rho'(s) at `at`.
+Eigen::MatrixXd normalMatrix(const std::vector<PairTerm>& pairs, const std::vector<ContactTerm>& contacts,
+                             const std::vector<char>& active, const Linearisation& at, bool with_translation);
 
 /// Covariance of (theta, t) of the two-stage estimator: (theta, d) from pairs and priors (normal
 /// matrix H1), then t by weighted least squares over the contacts with theta, d fixed (H2).
 /// Linearised, e_t = -H2^-1 J_t^T r_C - L e_x with L = H2^-1 J_t^T J_x, and the contact
 /// residuals independent of the pair residuals (a marker's mean is independent of its
 /// deviations), so Cov(t) = H2^-1 + L Cov(x) L^T and Cov(theta, t) = -Cov(x)_theta L^T.
-std::optional<Eigen::Matrix<double, 6, 6>> separableCovariance(
-    const std::vector<PairTerm>& pairs, const std::vector<ContactTerm>& contacts,
-    const std::vector<char>& active, const Eigen::Matrix3d& base_R_tool,
-    const Eigen::Matrix3d& tool_R_sensor, const Eigen::Vector3d& tool_t_sensor,
-    const std::vector<Eigen::Vector3d>& robot_correction, double robot_sigma_mm, RobustLoss loss,
-    double loss_threshold_sigma);
+std::optional<Eigen::Matrix<double, 6, 6>> separableCovariance(const std::vector<PairTerm>& pairs,
+                                                               const std::vector<ContactTerm>& contacts,
+                                                               const std::vector<char>& active,
+                                                               const Linearisation& at);
 
 /// t minimising the contacts' whitened residuals for fixed rotation and robot corrections.
 Eigen::Vector3d contactTranslation(const std::vector<ContactTerm>& contacts,

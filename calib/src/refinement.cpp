@@ -80,22 +80,35 @@ std::unique_ptr<ceres::LossFunction> makeLoss(RobustLoss loss, double c) {
   return nullptr;
 }
 
-// Covariance of (theta, t) of the estimator chosen by options, at the given state.
-std::optional<Matrix6d> covarianceAt(const HandEyeProblem& problem,
-                                     const std::vector<detail::PairTerm>& pairs,
-                                     const std::vector<detail::ContactTerm>& contact_terms,
+// The terms of the joint model over the input's observations and contacts, and the loss threshold.
+struct Terms {
+  std::vector<detail::PairTerm> pairs;
+  std::vector<detail::ContactTerm> contacts;
+  double threshold = 1.0;
+};
+
+Terms buildTerms(const RefinementInput& in) {
+  Terms terms;
+  terms.pairs = detail::buildPairTerms(in.problem, in.index, in.use, in.noise.sensor_sigma_mm);
+  terms.contacts = detail::buildContactTerms(in.problem, in.index, in.use, in.contacts, in.noise);
+  terms.threshold = in.options.loss_threshold_sigma > 0.0 ? in.options.loss_threshold_sigma
+                                                          : defaultLossThreshold(in.options.loss);
+  return terms;
+}
+
+// Covariance of (theta, t) of the estimator chosen by in.options, at the given state.
+std::optional<Matrix6d> covarianceAt(const RefinementInput& in, const Terms& terms,
                                      const Eigen::Matrix3d& tool_R_sensor, const Eigen::Vector3d& t,
-                                     const std::vector<Eigen::Vector3d>& d, const NoiseModel& noise,
-                                     const RefineOptions& options, double threshold) {
-  const bool with_translation = !contact_terms.empty();
-  const auto active = detail::capturesInTerms(static_cast<int>(problem.robot_mm.size()), pairs, contact_terms);
-  if (with_translation && !options.contacts_inform_rotation) {
-    return detail::separableCovariance(pairs, contact_terms, active, problem.base_R_tool, tool_R_sensor, t, d,
-                                       noise.robot_sigma_mm, options.loss, threshold);
+                                     const std::vector<Eigen::Vector3d>& d) {
+  const bool with_translation = !terms.contacts.empty();
+  const auto active =
+      detail::capturesInTerms(static_cast<int>(in.problem.robot_mm.size()), terms.pairs, terms.contacts);
+  const detail::Linearisation at{in.problem.base_R_tool, tool_R_sensor, t, d,
+                                 in.noise.robot_sigma_mm, in.options.loss, terms.threshold};
+  if (with_translation && !in.options.contacts_inform_rotation) {
+    return detail::separableCovariance(terms.pairs, terms.contacts, active, at);
   }
-  const Eigen::MatrixXd normal =
-      detail::normalMatrix(pairs, contact_terms, active, problem.base_R_tool, tool_R_sensor, t, d,
-                           noise.robot_sigma_mm, with_translation, options.loss, threshold);
+  const Eigen::MatrixXd normal = detail::normalMatrix(terms.pairs, terms.contacts, active, at, with_translation);
   const auto covariance = detail::marginalCovariance(normal, with_translation ? 6 : 3);
   if (!covariance) return std::nullopt;
   Matrix6d result = Matrix6d::Zero();
@@ -107,55 +120,30 @@ std::optional<Matrix6d> covarianceAt(const HandEyeProblem& problem,
   return result;
 }
 
-}  // namespace
-
-std::optional<Refinement> refineHandEye(const HandEyeProblem& problem,
-                                        const ObservationIndex& index,
-                                        const std::vector<char>& use,
-                                        const std::vector<int>& contacts,
-                                        const Eigen::Matrix3d& tool_R_sensor,
-                                        const Eigen::Vector3d& tool_t_sensor_mm,
-                                        const NoiseModel& noise, const RefineOptions& options) {
-  const auto pairs = detail::buildPairTerms(problem, index, use, noise.sensor_sigma_mm);
-  const auto contact_terms = detail::buildContactTerms(problem, index, use, contacts, noise);
-  const bool with_translation = !contact_terms.empty();
-  // Two-stage: the Ceres problem holds the pairs and priors only; t follows by least squares.
-  const bool joint = with_translation && options.contacts_inform_rotation;
-  const auto active = detail::capturesInTerms(index.captures, pairs,
-                                              joint ? contact_terms : std::vector<detail::ContactTerm>{});
-  if (pairs.empty()) return std::nullopt;
-  const double threshold = options.loss_threshold_sigma > 0.0 ? options.loss_threshold_sigma
-                                                              : defaultLossThreshold(options.loss);
-
-  Eigen::Quaterniond q(tool_R_sensor);
-  q.normalize();
-  Eigen::Vector3d t = tool_t_sensor_mm;
-  std::vector<Eigen::Vector3d> d(index.captures, Eigen::Vector3d::Zero());
-
-  // Declared before the problem, so that it outlives it (the problem does not own it).
-  const std::unique_ptr<ceres::LossFunction> base_loss =
-      makeLoss(options.loss, threshold);
-  ceres::Problem::Options problem_options;
-  problem_options.enable_fast_removal = false;
-  ceres::Problem ceres_problem(problem_options);
+// Adds the residual blocks of the estimator (refinement.h) on the parameters q, t (joint only)
+// and d to `ceres_problem`: robot priors, pairs, and with `joint` the contacts.
+void addResiduals(const RefinementInput& in, const Terms& terms, bool joint, const std::vector<char>& active,
+                  ceres::LossFunction* base_loss, Eigen::Quaterniond& q, Eigen::Vector3d& t,
+                  std::vector<Eigen::Vector3d>& d, ceres::Problem& ceres_problem) {
   ceres_problem.AddParameterBlock(q.coeffs().data(), 4, new ceres::EigenQuaternionManifold);
   if (joint) ceres_problem.AddParameterBlock(t.data(), 3);
-  for (int k = 0; k < index.captures; ++k) {
+  for (int k = 0; k < in.index.captures; ++k) {
     if (!active[k]) continue;
     ceres_problem.AddParameterBlock(d[k].data(), 3);
     ceres_problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(new PriorCost(1.0 / noise.robot_sigma_mm)),
+        new ceres::AutoDiffCostFunction<PriorCost, 3, 3>(new PriorCost(1.0 / in.noise.robot_sigma_mm)),
         nullptr, d[k].data());
   }
-  for (const detail::PairTerm& p : pairs) {
+  for (const detail::PairTerm& p : terms.pairs) {
     ceres_problem.AddResidualBlock(
-        new ceres::AutoDiffCostFunction<PairCost, 3, 4, 3, 3>(new PairCost(p, problem.base_R_tool)),
-        new ceres::ScaledLoss(base_loss.get(), p.scale, ceres::DO_NOT_TAKE_OWNERSHIP),
+        new ceres::AutoDiffCostFunction<PairCost, 3, 4, 3, 3>(new PairCost(p, in.problem.base_R_tool)),
+        new ceres::ScaledLoss(base_loss, p.scale, ceres::DO_NOT_TAKE_OWNERSHIP),
         q.coeffs().data(), d[p.capture_a].data(), d[p.capture_b].data());
   }
-  for (const detail::ContactTerm& c : joint ? contact_terms : std::vector<detail::ContactTerm>{}) {
+  if (!joint) return;
+  for (const detail::ContactTerm& c : terms.contacts) {
     auto* cost = new ceres::DynamicAutoDiffCostFunction<ContactCost, 4>(
-        new ContactCost(c, problem.base_R_tool));
+        new ContactCost(c, in.problem.base_R_tool));
     std::vector<double*> blocks = {q.coeffs().data(), t.data()};
     cost->AddParameterBlock(4);
     cost->AddParameterBlock(3);
@@ -165,12 +153,36 @@ std::optional<Refinement> refineHandEye(const HandEyeProblem& problem,
     }
     cost->SetNumResiduals(3);
     ceres_problem.AddResidualBlock(
-        cost, new ceres::ScaledLoss(base_loss.get(), 1.0, ceres::DO_NOT_TAKE_OWNERSHIP), blocks);
+        cost, new ceres::ScaledLoss(base_loss, 1.0, ceres::DO_NOT_TAKE_OWNERSHIP), blocks);
   }
+}
+
+}  // namespace
+
+std::optional<Refinement> refineHandEye(const RefinementInput& input) {
+  const Terms terms = buildTerms(input);
+  const bool with_translation = !terms.contacts.empty();
+  // Two-stage: the Ceres problem holds the pairs and priors only; t follows by least squares.
+  const bool joint = with_translation && input.options.contacts_inform_rotation;
+  const auto active = detail::capturesInTerms(input.index.captures, terms.pairs,
+                                              joint ? terms.contacts : std::vector<detail::ContactTerm>{});
+  if (terms.pairs.empty()) return std::nullopt;
+
+  Eigen::Quaterniond q(input.tool_R_sensor);
+  q.normalize();
+  Eigen::Vector3d t = input.tool_t_sensor_mm;
+  std::vector<Eigen::Vector3d> d(input.index.captures, Eigen::Vector3d::Zero());
+
+  // Declared before the problem, so that it outlives it (the problem does not own it).
+  const std::unique_ptr<ceres::LossFunction> base_loss = makeLoss(input.options.loss, terms.threshold);
+  ceres::Problem::Options problem_options;
+  problem_options.enable_fast_removal = false;
+  ceres::Problem ceres_problem(problem_options);
+  addResiduals(input, terms, joint, active, base_loss.get(), q, t, d, ceres_problem);
 
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // whitened: well conditioned
-  solver_options.max_num_iterations = options.max_iterations;
+  solver_options.max_num_iterations = input.options.max_iterations;
   solver_options.function_tolerance = 1e-14;
   solver_options.gradient_tolerance = 1e-14;
   solver_options.parameter_tolerance = 1e-13;
@@ -185,7 +197,7 @@ std::optional<Refinement> refineHandEye(const HandEyeProblem& problem,
   q.normalize();
   result.tool_R_sensor = q.toRotationMatrix();
   if (with_translation && !joint) {
-    t = detail::contactTranslation(contact_terms, problem.base_R_tool, result.tool_R_sensor, d);
+    t = detail::contactTranslation(terms.contacts, input.problem.base_R_tool, result.tool_R_sensor, d);
   }
   result.tool_t_sensor_mm = t;
   result.translation_estimated = with_translation;
@@ -195,26 +207,16 @@ std::optional<Refinement> refineHandEye(const HandEyeProblem& problem,
   result.final_cost = summary.final_cost;
   result.converged = summary.termination_type == ceres::CONVERGENCE;
 
-  const auto covariance = covarianceAt(problem, pairs, contact_terms, result.tool_R_sensor, t, d,
-                                       noise, options, threshold);
+  const auto covariance = covarianceAt(input, terms, result.tool_R_sensor, t, d);
   if (!covariance) return std::nullopt;
   result.covariance = *covariance;
   return result;
 }
 
-std::optional<Matrix6d> handEyeCovariance(const HandEyeProblem& problem,
-                                          const ObservationIndex& index,
-                                          const std::vector<char>& use,
-                                          const std::vector<int>& contacts,
-                                          const Eigen::Matrix3d& tool_R_sensor,
-                                          const Eigen::Vector3d& tool_t_sensor_mm,
-                                          const NoiseModel& noise, const RefineOptions& options) {
-  const auto pairs = detail::buildPairTerms(problem, index, use, noise.sensor_sigma_mm);
-  const auto contact_terms = detail::buildContactTerms(problem, index, use, contacts, noise);
-  if (pairs.empty()) return std::nullopt;
-  return covarianceAt(problem, pairs, contact_terms, tool_R_sensor, tool_t_sensor_mm, {}, noise, options,
-                      options.loss_threshold_sigma > 0.0 ? options.loss_threshold_sigma
-                                                         : defaultLossThreshold(options.loss));
+std::optional<Matrix6d> handEyeCovariance(const RefinementInput& input) {
+  const Terms terms = buildTerms(input);
+  if (terms.pairs.empty()) return std::nullopt;
+  return covarianceAt(input, terms, input.tool_R_sensor, input.tool_t_sensor_mm, {});
 }
 
 std::optional<Eigen::Matrix3d> displacementRotationCovariance(const HandEyeProblem& problem,
@@ -225,9 +227,9 @@ std::optional<Eigen::Matrix3d> displacementRotationCovariance(const HandEyeProbl
   const auto pairs = detail::buildPairTerms(problem, index, use, noise.sensor_sigma_mm);
   if (pairs.empty()) return std::nullopt;
   const auto active = detail::capturesInTerms(index.captures, pairs, {});
-  const Eigen::MatrixXd normal = detail::normalMatrix(
-      pairs, {}, active, problem.base_R_tool, tool_R_sensor, Eigen::Vector3d::Zero(), {},
-      noise.robot_sigma_mm, false, RobustLoss::none, 1.0);
+  const detail::Linearisation at{problem.base_R_tool, tool_R_sensor, Eigen::Vector3d::Zero(), {},
+                                 noise.robot_sigma_mm, RobustLoss::none, 1.0};
+  const Eigen::MatrixXd normal = detail::normalMatrix(pairs, {}, active, at, false);
   const auto covariance = detail::marginalCovariance(normal, 3);
   if (!covariance) return std::nullopt;
   return Eigen::Matrix3d(*covariance);

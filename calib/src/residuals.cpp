@@ -1,5 +1,7 @@
 #include "gantrycal/calib/residuals.h"
 
+#include "model.h"
+
 #include <cmath>
 
 namespace gantrycal::calib {
@@ -25,33 +27,27 @@ DisplacementResiduals displacementResiduals(const HandEyeProblem& problem,
     MarkerResidual marker;
     marker.marker = track.marker;
     double marker_sq = 0.0;
-    for (int i = track.begin; i < track.end; ++i) {
-      const int a = index.order[i];
-      if (!use[a]) continue;
-      for (int j = i + 1; j < track.end; ++j) {
-        const int b = index.order[j];
-        if (!use[b]) continue;
-        const int ca = obs[a].capture, cb = obs[b].capture;
-        // (2): base_R_tool R (p_b - p_a) + (robot_b - robot_a)
-        const Eigen::Vector3d e = base_R_sensor * (obs[b].sensor_mm - obs[a].sensor_mm) +
-                                  problem.robot_mm[cb] - problem.robot_mm[ca];
-        const double norm = e.norm();
-        Accumulator& acc = pair[static_cast<std::size_t>(ca) * n + cb];
-        ++acc.count;
-        acc.sum_sq += norm * norm;
-        acc.sum += e;
-        if (norm >= acc.max) {
-          acc.max = norm;
-          acc.max_marker = track.marker;
-        }
-        ++marker.pairs;
-        marker_sq += norm * norm;
-        marker.max_mm = std::max(marker.max_mm, norm);
-        total_sq += norm * norm;
-        ++total;
-        result.max_mm = std::max(result.max_mm, norm);
+    detail::forEachUsedPair(track, index, use, [&](int a, int b) {
+      const int ca = obs[a].capture, cb = obs[b].capture;
+      // (2): base_R_tool R (p_b - p_a) + (robot_b - robot_a)
+      const Eigen::Vector3d e = base_R_sensor * (obs[b].sensor_mm - obs[a].sensor_mm) +
+                                problem.robot_mm[cb] - problem.robot_mm[ca];
+      const double norm = e.norm();
+      Accumulator& acc = pair[static_cast<std::size_t>(ca) * n + cb];
+      ++acc.count;
+      acc.sum_sq += norm * norm;
+      acc.sum += e;
+      if (norm >= acc.max) {
+        acc.max = norm;
+        acc.max_marker = track.marker;
       }
-    }
+      ++marker.pairs;
+      marker_sq += norm * norm;
+      marker.max_mm = std::max(marker.max_mm, norm);
+      total_sq += norm * norm;
+      ++total;
+      result.max_mm = std::max(result.max_mm, norm);
+    });
     if (marker.pairs > 0) {
       marker.rms_mm = std::sqrt(marker_sq / marker.pairs);
       result.markers.push_back(marker);

@@ -64,27 +64,28 @@ struct Refinement {
   bool converged = false;  ///< false: hit max_iterations (the solution is still usable)
 };
 
-/// Refines from (tool_R_sensor, tool_t_sensor_mm). `use[o]` false leaves an observation out;
-/// `contacts` lists the contacts to use (indices into problem.contacts; empty: rotation only,
-/// t is kept as given). Returns nullopt when Ceres finds no usable solution.
-std::optional<Refinement> refineHandEye(const HandEyeProblem& problem,
-                                        const ObservationIndex& index,
-                                        const std::vector<char>& use,
-                                        const std::vector<int>& contacts,
-                                        const Eigen::Matrix3d& tool_R_sensor,
-                                        const Eigen::Vector3d& tool_t_sensor_mm,
-                                        const NoiseModel& noise, const RefineOptions& options = {});
+/// The inputs of refineHandEye and handEyeCovariance. `use[o]` false leaves an observation out;
+/// `contacts` lists the contacts to use (indices into problem.contacts). problem, index, use and
+/// contacts are referred to, not copied: they must outlive the call.
+struct RefinementInput {
+  const HandEyeProblem& problem;
+  const ObservationIndex& index;
+  const std::vector<char>& use;
+  const std::vector<int>& contacts;
+  Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();
+  NoiseModel noise;
+  RefineOptions options;
+};
 
-/// Covariance of (theta, t) of the joint model evaluated at (tool_R_sensor, tool_t_sensor_mm)
-/// with the robot errors at zero (e.g. for a closed-form solution); nullopt when singular.
-/// Without usable contacts the t rows and columns are zero.
-std::optional<Matrix6d> handEyeCovariance(const HandEyeProblem& problem,
-                                          const ObservationIndex& index,
-                                          const std::vector<char>& use,
-                                          const std::vector<int>& contacts,
-                                          const Eigen::Matrix3d& tool_R_sensor,
-                                          const Eigen::Vector3d& tool_t_sensor_mm,
-                                          const NoiseModel& noise, const RefineOptions& options = {});
+/// Refines from (input.tool_R_sensor, input.tool_t_sensor_mm). `input.contacts` empty: rotation
+/// only, t is kept as given. Returns nullopt when Ceres finds no usable solution.
+std::optional<Refinement> refineHandEye(const RefinementInput& input);
+
+/// Covariance of (theta, t) of the joint model evaluated at (input.tool_R_sensor,
+/// input.tool_t_sensor_mm) with the robot errors at zero (e.g. for a closed-form solution);
+/// nullopt when singular. Without usable contacts the t rows and columns are zero.
+std::optional<Matrix6d> handEyeCovariance(const RefinementInput& input);
 
 /// Covariance (rad^2, tool frame) of the rotation determined by the displacements (2) alone,
 /// with the robot's errors modelled as above; nullopt when the rotation is not determined.
