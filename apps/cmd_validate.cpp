@@ -47,6 +47,8 @@ Command addValidateCommand(CLI::App& root) {
       opts.image_file = c.image;
       try {
         const filters::Capture cap = filters::loadCapture(c.cloud, opts);
+        // As calibrate: a declared unit the data contradict is bad input, not a warning.
+        if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
         const std::string units = fmt::format("{}{}", toString(cap.units),
                                               cap.units_decided_automatically ? " (auto)" : "");
         spdlog::info("{:<12} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {}", c.id,

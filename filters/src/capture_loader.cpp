@@ -429,7 +429,8 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
           << " but the median distance of its points is " << capture.median_range_in_file << ", which looks like "
           << (looks_like == CloudUnits::m ? "metres" : "millimetres") << "; set sensor: cloud_units: "
           << toString(looks_like) << " (or auto) in dataset.yaml if that is so";
-      capture.warnings.push_back(msg.str());
+      capture.units_conflict = msg.str();
+      capture.warnings.push_back(capture.units_conflict);
     }
   }
   const float scale = capture.units == CloudUnits::m ? 1000.0f : 1.0f;

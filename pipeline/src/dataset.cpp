@@ -134,10 +134,11 @@ std::vector<TouchEntry> readTouched(const Reader& r, const YAML::Node& list, con
 }
 
 /// The board is fixed and the tool only translates, so two touched markers' base positions lie
-/// exactly as far apart as the markers on the board. Positions written in metres in a millimetre
-/// dataset are 1000 times too close: said here, with what to do, instead of as a disagreement
-/// between contacts after the whole run. Compares the pair of touched markers farthest apart on
-/// the board (at least 2 spacings).
+/// exactly as far apart as the markers on the board. Positions written in metres, centimetres or
+/// inches in a millimetre dataset are 1000, 10 or 25.4 times too close: said here, with what to
+/// do, instead of as a disagreement between contacts after the whole run. Compares the pair of
+/// touched markers farthest apart on the board (at least 2 spacings); each unit's window is
+/// +-30 % around its ratio, far from 1 (a print scale or touch noise) and from each other.
 void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::string& key,
                        const std::vector<TouchEntry>& touched, const Board& board) {
   double best = 0.0;
@@ -155,13 +156,22 @@ void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::strin
   if (!(best >= 2.0 * board.spacing_mm)) return;
   const double touched_mm = (touched[a].base_mm - touched[b].base_mm).norm();
   const double ratio = touched_mm / best;
-  if (ratio < 0.0003 || ratio > 0.003) return;
+  struct Unit {
+    const char* name;
+    double mm_per_unit;
+  };
+  const Unit* unit = nullptr;
+  static const Unit units[] = {{"metres", 1000.0}, {"centimetres", 10.0}, {"inches", 25.4}};
+  for (const Unit& u : units) {
+    if (std::abs(ratio * u.mm_per_unit - 1.0) < 0.3) unit = &u;
+  }
+  if (unit == nullptr) return;
   std::ostringstream msg;
   msg.precision(4);
   msg << key << "[" << a << "] (marker " << touched[a].marker.toString() << ") and " << key << "[" << b
       << "] (marker " << touched[b].marker.toString() << ") lie " << touched_mm
       << " mm apart as written, but the markers are " << best << " mm apart on the board: the " << key
-      << " look like metres; give every 'base' in mm (multiply by 1000)";
+      << " look like " << unit->name << "; give every 'base' in mm (multiply by " << unit->mm_per_unit << ")";
   r.fail(list, key, msg.str());
 }
 

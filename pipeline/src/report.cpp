@@ -257,7 +257,6 @@ json reportJson(const CalibrationRun& run) {
   }
   report["contacts"] = contacts;
   json checks = json::array();
-  const auto& gate = run.check_gate;
   for (std::size_t k = 0; k < s.checks.size(); ++k) {
     const calib::CheckResult& c = s.checks[k];
     checks.push_back({{"marker", markerName(ds.board, c.marker)},
@@ -268,25 +267,12 @@ json reportJson(const CalibrationRun& run) {
                       {"error_mm", c.error_norm_mm},
                       {"predicted_sigma_xyz_mm", vec(c.predicted_sigma_mm)},
                       {"expected_error_mm", c.expected_error_mm}});
-    if (gate && k < gate->normalised.size()) checks.back()["normalised_error"] = gate->normalised[k];
   }
   report["checks"] = checks;
   report["summary"] = {{"check_mean_mm", s.check_mean_mm},
                        {"check_max_mm", s.check_max_mm},
                        {"check_expected_mm", s.check_expected_mm},
                        {"checks", s.checks.size()}};
-  if (gate) {
-    // The checks' gate (calib/check_gate.h): worst and off index "checks".
-    report["check_gate"] = {{"verdict", calib::checkVerdictName(gate->verdict)},
-                            {"pass", gate->pass()},
-                            {"evaluated", gate->evaluated},
-                            {"statistic", gate->statistic},
-                            {"dof", gate->dof},
-                            {"threshold", gate->threshold},
-                            {"single_threshold", gate->single_threshold},
-                            {"worst", gate->worst},
-                            {"off", gate->off}};
-  }
   report["diagnostics"] = {
       {"motion", {{"ok", s.motion.ok}, {"rank", s.motion.rank}, {"condition", finiteOrNull(s.motion.condition)},
                   {"rotation_sigma_deg", s.motion.rotation_sigma_deg}, {"message", s.motion.message}}},

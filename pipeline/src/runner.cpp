@@ -60,7 +60,6 @@ class CaptureRun {
     result_.ok = false;
     result_.exit_code = code;
     result_.error = names_capture ? message : forCapture(spec_, message);
-    if (units_note_) result_.error += "; note: " + *units_note_;
     result_.seconds = secondsSince(t_capture_);
     return false;
   }
@@ -84,14 +83,10 @@ class CaptureRun {
     result_.image_description = capture_.image_description;
     result_.cloud_units =
         std::string(toString(capture_.units)) + (capture_.units_decided_automatically ? " (auto)" : "");
+    // A declared unit the data contradict (clouds in metres declared mm, or the other way) would
+    // fail later as "no planar region" or as moves 1000 times off: bad input, said here.
+    if (!capture_.units_conflict.empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.units_conflict);
     for (const auto& w : capture_.warnings) result_.warnings.push_back(forCapture(spec_, w));
-    // The unit was given (not decided from the data) and the data look like the other one:
-    // loadCapture then warns, and that warning is its last (capture_loader.cpp). It is the
-    // likely cause of whatever fails after it.
-    if (!capture_.units_decided_automatically && !capture_.warnings.empty() &&
-        filters::decideCloudUnits(capture_.median_range_in_file) != capture_.units) {
-      units_note_ = result_.warnings.back();
-    }
     return true;
   }
 
@@ -168,7 +163,6 @@ class CaptureRun {
   filters::Capture capture_;
   filters::BoardSegmentationResult plane_;
   pcl::PointCloud<filters::PointMarker>::Ptr found_;
-  std::optional<std::string> units_note_;
 };
 
 CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig& config, const RunOptions& options) {
@@ -188,6 +182,16 @@ std::string turnedBoardMessage(const Dataset& ds, const CaptureResult& c, const 
       "between captures, so {}. Check that the camera's flip and rotate settings (such as ReverseX / ReverseY) are "
       "the same for every capture, keep the board fixed on the table, and capture again",
       c.id, turn, reference.id, evidence, consequence);
+}
+
+/// With one contact and no checks nothing can show a wrong marker index or a bad touch: say so.
+void warnUnverifiable(CalibrationRun& run) {
+  const calib::SolveResult& s = *run.solve;
+  if (!s.ok() || s.translation_redundant || s.best_effort || !s.checks.empty()) return;
+  run.warnings.push_back(
+      "the translation rests on one contact and no check is given, so it cannot be verified: a wrong marker index "
+      "or a bad touch would give a wrong calibration without a word; touch 2 or more markers as contacts, or add "
+      "checks (touched markers never used to solve)");
 }
 
 }  // namespace
@@ -420,6 +424,7 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   if (run.solve->best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
   }
+  warnUnverifiable(run);
   return finish(kExitOk, {});
 }
 

@@ -241,3 +241,20 @@ TEST_CASE("dataset: a capture or a touch listed twice is refused, a repeat posit
   CHECK_THAT(ds.warnings[1], Contains("checks[0] touches marker [6, 0], which contacts[0] already touches"));
   CHECK(parseDataset(kSpecExample, "/data/cell/dataset.yaml").warnings.empty());
 }
+
+TEST_CASE("dataset: contacts in centimetres or inches are named like metres", "[dataset][errors]") {
+  // [0, 0] and [6, 8] lie 15 * sqrt(6^2 + 8^2) = 150 mm apart on the board; written 15 cm or
+  // 5.906 in apart, the contacts are 10 or 25.4 times too close.
+  auto contacts = [](double scale) {
+    return "contacts:\n  - marker: [0, 0]\n    base: [" + std::to_string(400.0 / scale) + ", " + std::to_string(100.0 / scale) +
+           ", " + std::to_string(4.0 / scale) + "]\n  - marker: [6, 8]\n    base: [" + std::to_string(490.0 / scale) +
+           ", " + std::to_string(220.0 / scale) + ", " + std::to_string(4.0 / scale) + "]\n";
+  };
+  auto with = [&](double scale) {
+    return edited("contacts:\n  - marker: [6, 0]\n    base: [358.73, 131.83, 4.01]\n", contacts(scale));
+  };
+  CHECK(parseDataset(with(1.0), "/data/cell/dataset.yaml").contacts.size() == 2);
+  CHECK_THAT(parseError(with(10.0)), Contains("'contacts'") && Contains("look like centimetres") && Contains("multiply by 10)"));
+  CHECK_THAT(parseError(with(25.4)), Contains("look like inches") && Contains("multiply by 25.4)"));
+  CHECK_THAT(parseError(with(1000.0)), Contains("look like metres") && Contains("multiply by 1000)"));
+}

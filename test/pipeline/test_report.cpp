@@ -160,7 +160,7 @@ TEST_CASE("writeOutputs: all on success, on failure only report.json, an earlier
                     Contains("cannot create the output folder") && Contains("--out"));
 }
 
-TEST_CASE("writeOutputs: a failed run leaves no report.html of an earlier run; text that is not UTF-8 is replaced",
+TEST_CASE("writeOutputs: a failed run leaves no report.html of an earlier run, text that is not UTF-8 is replaced",
           "[report][errors]") {
   const auto dir = test::scratchDir("outputs_stale_html");
   writeOutputs(fakeRun(true), dir, true);

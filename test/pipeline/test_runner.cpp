@@ -144,13 +144,15 @@ TEST_CASE("collinear moves cannot give the rotation: exit 1, saying which move t
   CHECK_THAT(run.error, Contains("move"));
 }
 
-TEST_CASE("clouds declared in metres that are in millimetres: exit 1, naming the units", "[runner][sim][errors]") {
+TEST_CASE("clouds declared in metres that are in millimetres: bad input (2), naming the units and the fix",
+          "[runner][sim][errors]") {
+  // Issue 12: a declared unit the data contradict is bad input (it was exit 1 from a later stage).
   PipelineConfig config;
   config.set("load.cloud_units=m");
   const CalibrationRun run = simulateAndRun("runner_units", smallCell(14), config);
   CHECK_FALSE(run.ok);
-  CHECK(run.exit_code == kExitNotPossible);
-  CHECK_THAT(run.error, Contains("units") || Contains("metres") || Contains("mm"));
+  CHECK(run.exit_code == kExitBadInput);
+  CHECK_THAT(run.error, Contains("capture '") && Contains("looks like millimetres") && Contains("cloud_units: mm"));
 }
 
 TEST_CASE("contacts that disagree with no consensus: exit 1, unless a best effort is asked for",
@@ -335,4 +337,21 @@ TEST_CASE("runCalibration: one capture's data copied under two ids is bad input 
   CHECK(run.exit_code == kExitBadInput);
   CHECK_THAT(run.error, Contains("captures '" + ds.captures[1].id + "' and '" + ds.captures[3].id + "'") &&
                             Contains("hold the same data"));
+}
+
+TEST_CASE("one contact and no checks: a warning that the translation cannot be verified", "[runner][sim]") {
+  SimulatorOptions o = tinyCell(62);
+  o.contact_count = 1;
+  o.check_count = 0;
+  const CalibrationRun run = simulateAndRun("runner_one_contact", o);
+  INFO(run.error);
+  REQUIRE(run.ok);
+  std::string all;
+  for (const auto& w : run.warnings) all += w + "\n";
+  CHECK_THAT(all, Contains("cannot be verified") && Contains("touch 2 or more markers") && Contains("add checks"));
+
+  o.check_count = 4;  // with checks the translation can be verified: no such warning
+  const CalibrationRun checked = simulateAndRun("runner_one_contact_checks", o);
+  REQUIRE(checked.ok);
+  for (const auto& w : checked.warnings) CHECK_THAT(w, !Contains("cannot be verified"));
 }

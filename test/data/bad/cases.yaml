@@ -236,8 +236,9 @@ cases:
     what: every cloud scaled by 1/1000 (metres) while dataset.yaml says cloud_units mm
     command: calibrate
     recipe: cloud_units_1000
-    exit: 1
-    words: ["capture 'origin'", "no planar region", "looks like metres", "set sensor: cloud_units: m"]
+    exit: 2
+    words: ["capture 'origin'", "looks like metres", "set sensor: cloud_units: m"]
+    absent: ["no planar region"]
   - name: board_missing
     what: the board blanked out of capture 'y''s image
     command: calibrate
@@ -282,11 +283,12 @@ cases:
     words: ["no two of the 4 contacts agree", "mm from the median of the contacts"]
     absent: ["other contacts["]
   - name: validate_cloud_units_1000
-    what: validate says what the scaled clouds look like
+    what: validate refuses the scaled clouds as calibrate does, saying what they look like
     command: validate
     recipe: cloud_units_1000
-    exit: 0
-    words: ["warning: capture 'origin'", "looks like metres", "cloud_units: m"]
+    exit: 2
+    words: ["capture 'origin'", "FAILED", "looks like metres", "cloud_units: m"]
+    absent: ["ok: the dataset is valid"]
 
   # ---------------------------------------------------------------- the output folder
   # The good simulated dataset (recipe unchanged): the run itself succeeds, only --out is bad.

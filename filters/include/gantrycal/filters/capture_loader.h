@@ -79,6 +79,9 @@ struct Capture {
   double depth_min_mm = 0;  ///< z range of the valid points
   double depth_max_mm = 0;
   std::vector<std::string> warnings;
+  /// Set when a declared unit (not automatic) contradicts the data: what the points look like and
+  /// what to set (also the last of `warnings`). gantrycal refuses such a capture (exit 2).
+  std::string units_conflict;
 
   std::size_t width() const { return cloud ? cloud->width : 0; }
   std::size_t height() const { return cloud ? cloud->height : 0; }

@@ -1,0 +1,127 @@
+#include "gantrycal/calib/check_gate.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace gantrycal::calib {
+
+const char* checkVerdictName(CheckVerdict verdict) {
+  switch (verdict) {
+    case CheckVerdict::not_evaluated: return "not_evaluated";
+    case CheckVerdict::pass: return "pass";
+    case CheckVerdict::few_checks_off: return "few_checks_off";
+    case CheckVerdict::most_checks_off: return "most_checks_off";
+  }
+  return "unknown";
+}
+
+double normalQuantile(double p) {
+  if (!(p > 0.0 && p < 1.0)) return std::numeric_limits<double>::quiet_NaN();
+  // Bisection on the normal CDF 0.5 erfc(-z / sqrt 2): 0.5^100 of [-40, 40] is far below a double's step.
+  double lo = -40.0, hi = 40.0;
+  for (int i = 0; i < 100; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(-mid / std::sqrt(2.0)) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+double chiSquareQuantile(double p, int dof) {
+  if (dof <= 0) return 0.0;
+  const double k = dof;
+  const double v = 2.0 / (9.0 * k);
+  const double c = 1.0 - v + normalQuantile(p) * std::sqrt(v);
+  return k * c * c * c;
+}
+
+namespace {
+
+/// The two parts of a set of checks' errors: their common shift (the mean error, which carries
+/// the solution's own error shared by every check, e.g. the translation's) and their spread about
+/// it. Each is normalised by the check's whole predicted variance, an upper bound of its part.
+struct Parts {
+  double spread = 0.0;  ///< sum_k sum_i (error_ki - mean_i)^2 / var_ki, ~ chi2(3 (K - 1)) at most
+  double common = 0.0;  ///< sum_i mean_i^2 / mean_k var_ki, ~ chi2(3) at most
+};
+
+Parts parts(const SolveResult& result, const std::vector<int>& rows, double touch_sq) {
+  Parts p;
+  if (rows.empty()) return p;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero(), var_mean = Eigen::Vector3d::Zero();
+  for (const int k : rows) {
+    const CheckResult& c = result.checks[static_cast<std::size_t>(k)];
+    mean += c.error_mm;
+    var_mean += c.predicted_sigma_mm.cwiseAbs2() + Eigen::Vector3d::Constant(touch_sq);
+  }
+  mean /= static_cast<double>(rows.size());
+  var_mean /= static_cast<double>(rows.size());
+  auto ratio = [](double x2, double var) {
+    return var > 0.0 ? x2 / var : (x2 == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
+  };
+  for (int i = 0; i < 3; ++i) p.common += ratio(mean(i) * mean(i), var_mean(i));
+  for (const int k : rows) {
+    const CheckResult& c = result.checks[static_cast<std::size_t>(k)];
+    for (int i = 0; i < 3; ++i) {
+      const double d = c.error_mm(i) - mean(i);
+      p.spread += ratio(d * d, c.predicted_sigma_mm(i) * c.predicted_sigma_mm(i) + touch_sq);
+    }
+  }
+  return p;
+}
+
+bool partsPass(const Parts& p, int count, double probability) {
+  return p.common <= chiSquareQuantile(probability, 3) &&
+         (count < 2 || p.spread <= chiSquareQuantile(probability, 3 * (count - 1)));
+}
+
+}  // namespace
+
+CheckGate gateChecks(const SolveResult& result, const CheckGateOptions& options) {
+  CheckGate gate;
+  gate.normalised.assign(result.checks.size(), 0.0);
+  const double touch_sq = options.contact_sigma_mm * options.contact_sigma_mm;
+  for (std::size_t k = 0; k < result.checks.size(); ++k) {
+    const CheckResult& c = result.checks[k];
+    if (c.captures == 0) continue;
+    double e = 0.0;
+    for (int i = 0; i < 3; ++i) {
+      const double var = c.predicted_sigma_mm(i) * c.predicted_sigma_mm(i) + touch_sq;
+      // A zero variance (no noise at all) makes any error infinitely unlikely.
+      e += var > 0.0 ? c.error_mm(i) * c.error_mm(i) / var
+                     : (c.error_mm(i) == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
+    }
+    gate.normalised[k] = e;
+    gate.worst.push_back(static_cast<int>(k));
+    ++gate.evaluated;
+  }
+  if (gate.evaluated == 0) return gate;
+  std::stable_sort(gate.worst.begin(), gate.worst.end(), [&](int a, int b) {
+    return gate.normalised[static_cast<std::size_t>(a)] > gate.normalised[static_cast<std::size_t>(b)];
+  });
+  const Parts all = parts(result, gate.worst, touch_sq);
+  gate.statistic = all.spread;
+  gate.dof = 3 * (gate.evaluated - 1);
+  gate.threshold = chiSquareQuantile(options.total_probability, gate.dof);
+  gate.common_statistic = all.common;
+  gate.common_threshold = chiSquareQuantile(options.total_probability, 3);
+  gate.single_threshold = chiSquareQuantile(options.single_probability, 3);
+  for (const int k : gate.worst) {
+    if (!(gate.normalised[static_cast<std::size_t>(k)] > gate.single_threshold)) break;
+    gate.off.push_back(k);
+  }
+  if (gate.off.empty() && partsPass(all, gate.evaluated, options.total_probability)) {
+    gate.verdict = CheckVerdict::pass;
+    return gate;
+  }
+  // A few checks far off while the others are consistent: those checks are wrong, not the
+  // calibration. Otherwise the checks as a whole disagree with it.
+  const std::vector<int> rest(gate.worst.begin() + static_cast<std::ptrdiff_t>(gate.off.size()), gate.worst.end());
+  const bool few = !gate.off.empty() && 2 * gate.off.size() <= static_cast<std::size_t>(gate.evaluated);
+  const bool rest_consistent =
+      !rest.empty() && partsPass(parts(result, rest, touch_sq), static_cast<int>(rest.size()), options.total_probability);
+  gate.verdict = few && rest_consistent ? CheckVerdict::few_checks_off : CheckVerdict::most_checks_off;
+  return gate;
+}
+
+}  // namespace gantrycal::calib

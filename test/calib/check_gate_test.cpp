@@ -1,0 +1,128 @@
+// The checks' gate (check_gate.h): chi-square quantiles, consistent checks pass, one gross check
+// or a wrong calibration fails and is named; good synthetic cells pass over many draws.
+#include "gantrycal/calib/check_gate.h"
+#include "gantrycal/calib/synthetic.h"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include <random>
+
+using namespace gantrycal::calib;
+
+namespace {
+
+/// K checks on a 3 x 4 grid of markers 15 mm apart, predicted sigma 0.02 mm per axis, their errors
+/// drawn from the predicted error (touch noise 0.03 mm) with `seed`.
+SolveResult consistentChecks(int count, std::uint32_t seed) {
+  SolveResult r;
+  r.status = Status::ok;
+  std::mt19937 rng(seed);
+  const double sigma = std::sqrt(0.02 * 0.02 + 0.03 * 0.03);
+  std::normal_distribution<double> noise(0.0, sigma);
+  for (int k = 0; k < count; ++k) {
+    CheckResult c;
+    c.check = k;
+    c.marker = k;
+    c.captures = 3;
+    c.measured_mm = Eigen::Vector3d(15.0 * (k % 4), 15.0 * (k / 4), 3.0);
+    c.error_mm = Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    c.predicted_mm = c.measured_mm + c.error_mm;
+    c.error_norm_mm = c.error_mm.norm();
+    c.predicted_sigma_mm = Eigen::Vector3d::Constant(0.02);
+    c.expected_error_mm = std::sqrt(3.0) * sigma;
+    r.checks.push_back(c);
+  }
+  return r;
+}
+
+void setError(CheckResult& c, const Eigen::Vector3d& error) {
+  c.error_mm = error;
+  c.predicted_mm = c.measured_mm + error;
+  c.error_norm_mm = error.norm();
+}
+
+}  // namespace
+
+TEST_CASE("chi-square quantiles by Wilson-Hilferty are close to the exact ones", "[calib][check_gate]") {
+  CHECK(normalQuantile(0.5) == Approx(0.0).margin(1e-12));
+  CHECK(normalQuantile(0.999) == Approx(3.090232).epsilon(1e-6));
+  // Exact: chi2(3) 0.9999 = 21.108, chi2(36) 0.999 = 67.985, chi2(48) 0.999 = 84.037.
+  CHECK(chiSquareQuantile(0.9999, 3) == Approx(21.108).epsilon(0.04));
+  CHECK(chiSquareQuantile(0.9999, 3) >= 21.108);
+  CHECK(chiSquareQuantile(0.999, 36) == Approx(67.985).epsilon(0.005));
+  CHECK(chiSquareQuantile(0.999, 48) == Approx(84.037).epsilon(0.005));
+}
+
+TEST_CASE("checks consistent with their predicted error pass the gate", "[calib][check_gate]") {
+  int failed = 0;
+  for (std::uint32_t seed = 1; seed <= 200; ++seed) {
+    const CheckGate gate = gateChecks(consistentChecks(12, seed), {});
+    REQUIRE(gate.evaluated == 12);
+    CHECK(gate.dof == 33);
+    failed += gate.pass() ? 0 : 1;
+  }
+  // At 0.999 and 0.9999 x 12 the false alarm rate is about 0.2 %.
+  CHECK(failed <= 2);
+  const CheckGate none = gateChecks(SolveResult{}, {});
+  CHECK(none.verdict == CheckVerdict::not_evaluated);
+  CHECK(none.pass());
+}
+
+TEST_CASE("one check 15 mm off fails the gate and is named first", "[calib][check_gate]") {
+  SolveResult r = consistentChecks(12, 7);
+  setError(r.checks[5], Eigen::Vector3d(15.0, 0.2, 0.0));  // a check written one marker off
+  r.checks[2].captures = 0;                                 // a check not seen: not evaluated
+  const CheckGate gate = gateChecks(r, {});
+  CHECK_FALSE(gate.pass());
+  CHECK(gate.verdict == CheckVerdict::few_checks_off);
+  CHECK(gate.evaluated == 11);
+  REQUIRE(gate.off.size() == 1);
+  CHECK(gate.off[0] == 5);
+  CHECK(gate.worst.front() == 5);
+  CHECK(gate.normalised[2] == 0.0);
+  CHECK(gate.common_statistic > gate.common_threshold);
+}
+
+TEST_CASE("all checks off by a rotation of the calibration fail the gate as a whole", "[calib][check_gate]") {
+  SolveResult r = consistentChecks(12, 3);
+  // The calibration turned by 1 deg about base z around the board's middle: errors grow with
+  // the distance from it (0.1 to 0.5 mm), far below the 15 mm of a wrong marker index.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(1.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  const Eigen::Vector3d centre(22.5, 15.0, 3.0);
+  for (auto& c : r.checks) setError(c, c.error_mm + (turn - Eigen::Matrix3d::Identity()) * (c.measured_mm - centre));
+  const CheckGate gate = gateChecks(r, {});
+  CHECK_FALSE(gate.pass());
+  CHECK(gate.verdict == CheckVerdict::most_checks_off);
+  CHECK(gate.statistic > gate.threshold);
+  REQUIRE(gate.worst.size() == 12);
+  CHECK(gate.normalised[static_cast<std::size_t>(gate.worst.front())] >=
+        gate.normalised[static_cast<std::size_t>(gate.worst.back())]);
+
+  SolveResult shifted = consistentChecks(12, 4);  // a wrong contact: every check 15 mm off
+  for (auto& c : shifted.checks) setError(c, c.error_mm + Eigen::Vector3d(15.0, 0.0, 0.0));
+  const CheckGate all = gateChecks(shifted, {});
+  CHECK(all.verdict == CheckVerdict::most_checks_off);
+  CHECK(all.off.size() == 12);
+  CHECK(all.common_statistic > all.common_threshold);
+}
+
+TEST_CASE("solves of good synthetic cells pass the gate over many draws", "[calib][check_gate]") {
+  int failed = 0, evaluated = 0;
+  for (const int contacts : {1, 4}) {
+    const SyntheticScene scene = goodCellScene(3, 60.0, contacts);
+    for (std::uint32_t seed = 1; seed <= 40; ++seed) {
+      const SolveResult r = solveHandEye(makeSyntheticProblem(scene, seed));
+      REQUIRE(r.ok());
+      CheckGateOptions options;
+      options.contact_sigma_mm = r.noise.contact.used_mm;
+      const CheckGate gate = gateChecks(r, options);
+      ++evaluated;
+      INFO("contacts " << contacts << " seed " << seed << ": T " << gate.statistic << " limit " << gate.threshold);
+      failed += gate.pass() ? 0 : 1;
+    }
+  }
+  CHECK(evaluated == 80);
+  CHECK(failed <= 1);
+}
