@@ -65,8 +65,7 @@ Command addCalibrateCommand(CLI::App& root) {
       "Calibrate: find tool_T_sensor from a dataset (captures, robot moves, touched markers).\n"
       "Writes DIR/calibration.yaml, DIR/report.json and DIR/report.html, all or nothing; a failed run\n"
       "writes only report.json (\"ok\": false) and never touches an earlier calibration.yaml.\n"
-      "Exit code 0 calibrated, 1 not possible from this data (also: the checks disagree with the result),\n"
-      "2 bad input.\n"
+      "Exit code 0 calibrated, 1 not possible from this data, 2 bad input, 3 internal error (a bug).\n"
       "Examples:\n"
       "  gantrycal calibrate samples/demo\n"
       "  gantrycal calibrate /data/cell3 --out /data/cell3/2026-12-13\n"
@@ -86,10 +85,7 @@ Command addCalibrateCommand(CLI::App& root) {
                   "Also write the calibration in these notations beside calibration.yaml (export-NAME.*), "
                   "comma-separated: " + pipeline::exportFormatList())
       ->delimiter(',')
-      ->check([](const std::string& v) {
-        return pipeline::parseExportFormat(v) ? std::string()
-                                              : "unknown format '" + v + "'; the formats are " + pipeline::exportFormatList();
-      });
+      ->check(pipeline::checkExportFormat);
 
   cmd->footer(pipeline::parameterHelp());
 
@@ -117,6 +113,9 @@ Command addCalibrateCommand(CLI::App& root) {
     std::vector<std::string> export_notes;
     try {
       export_notes = writeOutputs(result, out, config.report.html, exports);
+    } catch (const std::logic_error& e) {
+      std::cerr << "internal error (a bug in gantrycal, please report it): " << e.what() << "\n";
+      return pipeline::kExitInternal;
     } catch (const std::exception& e) {
       // An unwritable --out is bad input whatever the run found: nothing of it could be kept.
       if (!result.ok) std::cerr << "error: " << result.error << "\n";

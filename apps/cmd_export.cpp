@@ -32,10 +32,7 @@ Command addExportCommand(CLI::App& root) {
   auto a = std::make_shared<ExportArgs>();
   cmd->add_option("CALIBRATION", a->calibration, "A calibration.yaml written by gantrycal calibrate")->required();
   cmd->add_option("--format", a->format, "One of: " + pipeline::exportFormatList())
-      ->check([](const std::string& v) {
-        return pipeline::parseExportFormat(v) ? std::string()
-                                              : "unknown format '" + v + "'; the formats are " + pipeline::exportFormatList();
-      })
+      ->check(pipeline::checkExportFormat)
       ->capture_default_str();
   cmd->add_flag("--inverse", a->inverse, "The inverse transform (sensor_T_tool, sensor_T_base)");
   cmd->add_option("--parent", a->parent, "Name of the parent frame (default tool, or base for eye_to_hand; sensor with --inverse)");

@@ -55,7 +55,11 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   const auto units = filters::parseCloudUnits(a.cloud_units);
   if (!units) throw std::invalid_argument("--cloud-units '" + a.cloud_units + "': use mm, m or auto");
   options.units = *units;
+  options.geometry_only = true;  // a plain x y z scan is enough to transform
   const filters::Capture capture = filters::loadCapture(a.cloud, options);
+  // As calibrate: a declared unit the data contradict would give a cloud 1000 times off.
+  if (!capture.units_conflict.empty()) throw std::invalid_argument(capture.units_conflict);
+  for (const auto& w : capture.warnings) std::cerr << "warning: " << w << "\n";
   pcl::PointCloud<pcl::PointXYZ> base = *capture.cloud;
   for (auto& p : base.points) {
     if (!std::isfinite(p.x)) continue;

@@ -93,7 +93,7 @@ Command addSimulateCommand(CLI::App& root) {
       "Render a dataset of a structured-light sensor on a gantry head, with its ground truth.\n"
       "Writes OUT/dataset.yaml, OUT/captures/NN_<id>.pcd (+ .png), OUT/truth.yaml. Deterministic for a\n"
       "seed. A preset sets every option first (defaults shown below are preset 'good'); any option\n"
-      "given overrides it. Exit code 0 when written, 2 on bad options or an unwritable OUT.\n"
+      "given overrides it. Exit code 0 when written, 2 on bad options or an unwritable OUT, 3 internal error.\n"
       "Presets: good (a realistic good cell, clutter on the table), paper (noise like the paper's\n"
       "cell, a clear table), demo (paper at 640 x 512, as samples/demo), ideal (no noise, no blur,\n"
       "no clutter).\n"
@@ -133,10 +133,13 @@ Command addSimulateCommand(CLI::App& root) {
                    calib::toString(result.dataset.board.pattern), result.dataset.contacts.size(),
                    result.dataset.checks.size(), result.seconds);
       return kExitOk;
-    } catch (const std::invalid_argument& e) {
+    } catch (const std::invalid_argument& e) {  // the options, said by the checks
       std::cerr << "error: " << e.what() << "\n";
       return kExitBadInput;
-    } catch (const std::exception& e) {
+    } catch (const std::logic_error& e) {  // any other logic error is a broken invariant
+      std::cerr << "internal error (a bug in gantrycal, please report it): " << e.what() << "\n";
+      return pipeline::kExitInternal;
+    } catch (const std::exception& e) {  // files that cannot be written
       std::cerr << "error: " << e.what() << "\n";
       return kExitBadInput;
     }

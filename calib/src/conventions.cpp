@@ -48,7 +48,8 @@ Eigen::Matrix3d rotationFromRotationVector(const Eigen::Vector3d& v) {
 
 Eigen::Matrix3d pointCovariance(const Eigen::Vector3d& q, const Eigen::Vector3d& translation_sigma_mm,
                                 double rotation_sigma_rad) {
-  // (E4): d(Rp) = [theta]x Rp = -[Rp]x theta, Cov = [Rp]x S [Rp]x^T with S = s^2 I.
+  // (E4): d(Rp) = [theta]x Rp = -[Rp]x theta, Cov = [Rp]x S [Rp]x^T with S = s2 I, s2 the
+  // per-axis variance (the RMS angle's square shared by three axes).
   const double s2 = rotation_sigma_rad * rotation_sigma_rad / 3.0;
   Eigen::Matrix3d cov = s2 * (q.squaredNorm() * Eigen::Matrix3d::Identity() - q * q.transpose());
   cov.diagonal() += translation_sigma_mm.cwiseAbs2();

@@ -465,8 +465,13 @@ bool settleConsensus(const HandEyeProblem& problem, const SolveOptions& options,
   result.best_effort = t.best_effort;
   result.translation_redundant = !t.best_effort && t.inliers.size() >= 2;
   if (t.inliers.size() == 1 && !t.best_effort) {
-    result.warnings.push_back("the translation rests on one contact (" + contactName(problem, naming, t.inliers[0]) +
-                              "): it has no redundancy, a bad touch cannot be detected; touch at least 3 markers");
+    // With no check either, nothing at all can show a wrong marker index or a bad touch.
+    result.warnings.push_back(
+        "the translation rests on one contact (" + contactName(problem, naming, t.inliers[0]) +
+        "): it has no redundancy, a bad touch cannot be detected; touch at least 3 markers" +
+        (problem.checks.empty() ? std::string("; with no check given it cannot be verified either: touch 2 or more "
+                                              "markers as contacts, or add checks (touched markers never used to solve)")
+                                : std::string()));
   }
   return true;
 }

@@ -366,7 +366,7 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
   const bool has_colour = header.field("intensity") ||
                           (header.field("rgb") && header.field("rgb")->size == 4) ||
                           (header.field("rgba") && header.field("rgba")->size == 4);
-  if (!has_colour && !options.image_file) {
+  if (!has_colour && !options.image_file && !options.geometry_only) {
     fail(cloud_file, "has no rgb, rgba or intensity field and no image was given; add 'image:' to the capture "
                      "in dataset.yaml (a pixel-aligned PNG/TIFF/JPEG)");
   }
@@ -457,7 +457,7 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
                              " is " + std::to_string(w) + " x " + std::to_string(h) +
                              "; the image must be pixel-aligned with the cloud (same width and height)");
     }
-  } else if (!imageFromFields(header, body, capture)) {
+  } else if (!(options.geometry_only && !has_colour) && !imageFromFields(header, body, capture)) {
     fail(cloud_file, "has no usable rgb, rgba or intensity field and no image was given");
   }
   return capture;

@@ -65,10 +65,7 @@ Board readBoard(const Reader& r, const YAML::Node& node) {
     }
     const YAML::Node dictionary = r.required(node, "board", "dictionary");
     board = Board::charuco(squares_x, squares_y, square_mm, marker_mm, r.string(dictionary, "board.dictionary"));
-    if (!calib::arucoDictionaryId(board.dictionary)) {
-      r.fail(dictionary, "board.dictionary",
-             "unknown ArUco dictionary '" + board.dictionary + "'; use an OpenCV name such as DICT_6X6_250 or DICT_5X5_100");
-    }
+    if (const std::string bad = board.validate(); !bad.empty()) r.fail(dictionary, "board.dictionary", bad);
     // rows / cols / spacing are implied; when given they must agree.
     if (node["rows"] && r.integer(node["rows"], "board.rows") != board.rows) {
       r.fail(node["rows"], "board.rows", "a ChArUco board of squares_y " + std::to_string(board.squares_y) +

@@ -13,7 +13,9 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cctype>
+#include <iterator>
 #include <cmath>
 #include <sstream>
 
@@ -165,6 +167,15 @@ std::optional<ExportFormat> parseExportFormat(std::string_view text) {
     if (text == toString(f)) return f;
   }
   return std::nullopt;
+}
+
+const std::vector<ExportFormat>& allExportFormats() {
+  static const std::vector<ExportFormat> all(std::begin(kFormats), std::end(kFormats));
+  return all;
+}
+
+std::string checkExportFormat(const std::string& name) {
+  return parseExportFormat(name) ? std::string() : "unknown format '" + name + "'; the formats are " + exportFormatList();
 }
 
 std::string exportFormatList() {

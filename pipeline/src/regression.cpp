@@ -131,6 +131,11 @@ RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
     options.threads = threads;
     options.thumbnails = false;
     run = runCalibration(ds, config, options);
+  } catch (const std::logic_error& e) {
+    // The readers throw runtime errors for bad files; a logic error is gantrycal's own bug.
+    run.ok = false;
+    run.exit_code = kExitInternal;
+    run.error = std::string("internal error (a bug in gantrycal, please report it): ") + e.what();
   } catch (const std::exception& e) {
     run.ok = false;
     run.exit_code = kExitBadInput;

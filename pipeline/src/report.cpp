@@ -485,11 +485,17 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
   std::vector<std::string> notes;
   if (run.ok) {
     const fs::path calibration_file = out_dir / "calibration.yaml";
-    files.emplace_back(calibration_file, calibrationYaml(run));
+    const std::string calibration_text = calibrationYaml(run);
+    files.emplace_back(calibration_file, calibration_text);
     if (html) files.emplace_back(out_dir / "report.html", reportHtml(run));
     if (!exports.empty()) {
       // From the file's own text, so an export says exactly what calibration.yaml says.
-      const CalibrationFile calibration = parseCalibrationYaml(files[1].second, calibration_file);
+      CalibrationFile calibration;
+      try {
+        calibration = parseCalibrationYaml(calibration_text, calibration_file);
+      } catch (const CalibrationFileError& e) {  // we wrote it: not the user's input
+        throw std::logic_error(std::string("calibration.yaml as written does not read back: ") + e.what());
+      }
       for (const ExportFormat format : exports) {
         ExportOptions options;
         options.format = format;
@@ -500,6 +506,14 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
     }
   }
   writeFilesAtomically(files);
+  if (run.ok) {
+    // Exports of an earlier calibration.yaml would contradict the new one.
+    for (const ExportFormat format : allExportFormats()) {
+      if (std::find(exports.begin(), exports.end(), format) != exports.end()) continue;
+      std::error_code ignored;
+      fs::remove(out_dir / exportFileName(format), ignored);
+    }
+  }
   if (!run.ok || !html) {
     // A report.html of an earlier run would contradict this report.json; the earlier
     // calibration.yaml itself is left as it was.

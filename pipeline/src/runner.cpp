@@ -11,9 +11,11 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -182,16 +184,6 @@ std::string turnedBoardMessage(const Dataset& ds, const CaptureResult& c, const 
       "between captures, so {}. Check that the camera's flip and rotate settings (such as ReverseX / ReverseY) are "
       "the same for every capture, keep the board fixed on the table, and capture again",
       c.id, turn, reference.id, evidence, consequence);
-}
-
-/// With one contact and no checks nothing can show a wrong marker index or a bad touch: say so.
-void warnUnverifiable(CalibrationRun& run) {
-  const calib::SolveResult& s = *run.solve;
-  if (!s.ok() || s.translation_redundant || s.best_effort || !s.checks.empty()) return;
-  run.warnings.push_back(
-      "the translation rests on one contact and no check is given, so it cannot be verified: a wrong marker index "
-      "or a bad touch would give a wrong calibration without a word; touch 2 or more markers as contacts, or add "
-      "checks (touched markers never used to solve)");
 }
 
 }  // namespace
@@ -373,9 +365,55 @@ std::optional<std::string> checkDistinctCaptures(const Dataset& ds, const std::v
       if (!captures[i].ok || !captures[j].ok || !same(captures[i], captures[j])) continue;
       return "captures '" + captures[i].id + "' and '" + captures[j].id + "' hold the same data (" + ds.captures[i].cloud.string() +
              " and " + ds.captures[j].cloud.string() +
-             ": every marker equal to the last digit): one capture copied under two ids; list each stop of the robot "
+             ": every marker equal to the last bit): one capture copied under two ids; list each stop of the robot "
              "once, with the cloud captured there";
     }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vector<CaptureResult>& captures,
+                                             std::vector<std::string>* warnings) {
+  // Neighbours along a row (col, col + 1) lie spacing apart on the board; their distance in the
+  // clouds, over every capture, is the board's measured pitch (in the sensor's own scale).
+  const Board& board = ds.board;
+  std::vector<double> ratios;
+  int seen_in = 0;
+  for (const auto& c : captures) {
+    if (!c.ok) continue;
+    std::map<int, Eigen::Vector3d> valid;  // marker index -> sensor position, mm
+    for (const auto& m : c.markers) {
+      if (m.valid()) valid[m.id] = Eigen::Vector3d(m.x, m.y, m.z);
+    }
+    const std::size_t before = ratios.size();
+    for (const auto& [index, p] : valid) {
+      if ((index % std::max(1, board.cols)) + 1 >= board.cols) continue;  // the row's last marker
+      const auto next = valid.find(index + 1);
+      if (next == valid.end()) continue;
+      const double on_board = (board.position(index, c.row_shift_sign) - board.position(index + 1, c.row_shift_sign)).norm();
+      if (on_board > 0) ratios.push_back((next->second - p).norm() / on_board);
+    }
+    seen_in += ratios.size() > before ? 1 : 0;
+  }
+  if (ratios.size() < 3) return std::nullopt;
+  std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
+  const double ratio = ratios[ratios.size() / 2];
+  const double measured_mm = ratio * board.spacing_mm;
+  const std::string what = board.pattern == Pattern::charuco ? "board.square" : "board.spacing";
+  if (ratio < 0.9 || ratio > 1.1) {
+    // No printer or sensor is off by 10 %: the board's definition is wrong (issue 12, 18).
+    return fmt::format(
+        "{} is {:g} mm, but neighbouring markers are {:.2f} mm apart in the clouds (median of {} pairs in {} captures, "
+        "{:.3f} times the declared): the board definition does not match the board; set {}: {:.2f}{} (or check rows, "
+        "cols and the pattern with `gantrycal inspect`)",
+        what, board.spacing_mm, measured_mm, ratios.size(), seen_in, ratio, what, measured_mm,
+        board.pattern == Pattern::asymmetric_circles ? " (between neighbouring circles of one row)" : "");
+  }
+  if (warnings && std::abs(ratio - 1.0) > 0.01) {
+    warnings->push_back(fmt::format(
+        "neighbouring markers are {:.3f} mm apart in the clouds, not {:g} mm ({:.1f} %): the board was printed at "
+        "that scale, or the sensor measures distances {} by that much; check the print with a ruler",
+        measured_mm, board.spacing_mm, 100.0 * ratio, ratio < 1.0 ? "short" : "long"));
   }
   return std::nullopt;
 }
@@ -406,6 +444,7 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     }
   }
   if (auto same = checkDistinctCaptures(ds, run.captures)) return finish(kExitBadInput, *same);
+  if (auto spacing = checkBoardSpacing(ds, run.captures, &run.warnings)) return finish(kExitBadInput, *spacing);
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
   if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish(kExitNotPossible, *turned);
@@ -424,7 +463,6 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   if (run.solve->best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
   }
-  warnUnverifiable(run);
   return finish(kExitOk, {});
 }
 

@@ -231,3 +231,61 @@ TEST_CASE("locate: a sensor point in base, with its 1 sigma", "[export]") {
       parseCalibrationYaml(calibrationText(rz90(), kT, "sensor_correction:\n  scale: 1.01\n"), "c.yaml");
   CHECK((locatePoint(scaled, {0, 0, 400}, {0, 0, 0}).base_mm - Eigen::Vector3d(10, -20, 704.5)).norm() < 1e-9);
 }
+
+TEST_CASE("export: +-90 deg about each single axis in every angle notation", "[export]") {
+  // Each row: the rotation written out, then what each notation must say, worked out by hand:
+  // Rx(a) is roll a (FANUC W, KUKA C), Ry(a) pitch a (FANUC P, KUKA B), Rz(a) yaw a (FANUC R,
+  // KUKA A); the quaternion of a turn a about axis n is (n sin(a/2), cos(a/2)), sin 45 = 0.707106781;
+  // the rotation vector is a n.
+  struct Row {
+    const char* name;
+    double r[9];
+    const char* fanuc;  // W P R
+    const char* kuka;   // A B C
+    const char* rpy;    // urdf roll pitch yaw
+    const char* quat;   // abb q1 (w), q2, q3, q4
+    const char* rotvec; // ur
+  };
+  const Row rows[] = {
+      {"Rx(+90)", {1, 0, 0, 0, 0, -1, 0, 1, 0}, "W 90.000000 P 0.000000 R 0.000000", "A 0.000000, B 0.000000, C 90.000000",
+       "1.570796327 0.000000000 0.000000000", "0.707106781,0.707106781,0.000000000,0.000000000",
+       "1.570796327, 0.000000000, 0.000000000"},
+      {"Rx(-90)", {1, 0, 0, 0, 0, 1, 0, -1, 0}, "W -90.000000 P 0.000000 R 0.000000", "A 0.000000, B 0.000000, C -90.000000",
+       "-1.570796327 0.000000000 0.000000000", "0.707106781,-0.707106781,0.000000000,0.000000000",
+       "-1.570796327, 0.000000000, 0.000000000"},
+      {"Ry(+90)", {0, 0, 1, 0, 1, 0, -1, 0, 0}, "W 0.000000 P 90.000000 R 0.000000", "A 0.000000, B 90.000000, C 0.000000",
+       "0.000000000 1.570796327 0.000000000", "0.707106781,0.000000000,0.707106781,0.000000000",
+       "0.000000000, 1.570796327, 0.000000000"},
+      {"Ry(-90)", {0, 0, -1, 0, 1, 0, 1, 0, 0}, "W 0.000000 P -90.000000 R 0.000000", "A 0.000000, B -90.000000, C 0.000000",
+       "0.000000000 -1.570796327 0.000000000", "0.707106781,0.000000000,-0.707106781,0.000000000",
+       "0.000000000, -1.570796327, 0.000000000"},
+      {"Rz(+90)", {0, -1, 0, 1, 0, 0, 0, 0, 1}, "W 0.000000 P 0.000000 R 90.000000", "A 90.000000, B 0.000000, C 0.000000",
+       "0.000000000 0.000000000 1.570796327", "0.707106781,0.000000000,0.000000000,0.707106781",
+       "0.000000000, 0.000000000, 1.570796327"},
+      {"Rz(-90)", {0, 1, 0, -1, 0, 0, 0, 0, 1}, "W 0.000000 P 0.000000 R -90.000000", "A -90.000000, B 0.000000, C 0.000000",
+       "0.000000000 0.000000000 -1.570796327", "0.707106781,0.000000000,0.000000000,-0.707106781",
+       "0.000000000, 0.000000000, -1.570796327"},
+  };
+  for (const Row& row : rows) {
+    CAPTURE(row.name);
+    Eigen::Matrix3d r;
+    r << row.r[0], row.r[1], row.r[2], row.r[3], row.r[4], row.r[5], row.r[6], row.r[7], row.r[8];
+    const CalibrationFile c = parseCalibrationYaml(calibrationText(r, kT), "calibration.yaml");
+    CHECK(exported(c, ExportFormat::fanuc) == "X 10.000000 Y -20.000000 Z 300.500000 " + std::string(row.fanuc) + "\n");
+    CHECK(exported(c, ExportFormat::kuka) == "{X 10.000000, Y -20.000000, Z 300.500000, " + std::string(row.kuka) + "}\n");
+    CHECK(exported(c, ExportFormat::urdf) ==
+          "<origin xyz=\"0.010000000 -0.020000000 0.300500000\" rpy=\"" + std::string(row.rpy) + "\"/>\n");
+    CHECK(exported(c, ExportFormat::abb) == "[[10.000000,-20.000000,300.500000],[" + std::string(row.quat) + "]]\n");
+    CHECK(exported(c, ExportFormat::ur) == "p[0.010000000, -0.020000000, 0.300500000, " + std::string(row.rotvec) + "]\n");
+    // tf2: the same quaternion, x y z w.
+    const std::string q = row.quat;
+    const auto comma = [&](int n) {
+      std::size_t p = 0;
+      for (int i = 0; i < n; ++i) p = q.find(',', p) + 1;
+      return p;
+    };
+    const std::string w = q.substr(0, comma(1) - 1), x = q.substr(comma(1), comma(2) - comma(1) - 1),
+                      y = q.substr(comma(2), comma(3) - comma(2) - 1), z = q.substr(comma(3));
+    CHECK_THAT(exported(c, ExportFormat::tf2), Contains("--qx " + x + " --qy " + y + " --qz " + z + " --qw " + w + " "));
+  }
+}

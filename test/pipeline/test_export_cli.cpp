@@ -7,8 +7,12 @@
 
 #include <catch2/catch.hpp>
 #include <fmt/format.h>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 
 namespace fs = std::filesystem;
 using namespace gantrycal;
@@ -51,6 +55,16 @@ TEST_CASE("cli: calibrate --export writes each notation, the same as gantrycal e
     CHECK(printed.output == pipeline::readFile(written));
   }
   CHECK_THAT(runCli("export " + calibration + " --format kuka --inverse").output, Contains("{X "));
+  // A new calibration without --export removes the exports of the earlier one; --export tf2 keeps tf2 only.
+  REQUIRE(runCli("calibrate " + shellQuote((test::sourceDir() / "samples/demo").string()) + " --out " +
+                 shellQuote(dir.string()) + " -q --export tf2")
+              .code == 0);
+  CHECK(fs::exists(dir / "export-tf2.sh"));
+  CHECK_FALSE(fs::exists(dir / "export-kuka.txt"));
+  REQUIRE(runCli("calibrate " + shellQuote((test::sourceDir() / "samples/demo").string()) + " --out " +
+                 shellQuote(dir.string()) + " -q")
+              .code == 0);
+  CHECK_FALSE(fs::exists(dir / "export-tf2.sh"));
   const auto bad = runCli("calibrate " + shellQuote((test::sourceDir() / "samples/demo").string()) + " --out " +
                           shellQuote(dir.string()) + " --export tf3");
   CHECK(bad.code == 2);
@@ -88,4 +102,32 @@ TEST_CASE("cli: locate a point and a whole capture in base", "[cli][export]") {
   REQUIRE(cloud.code == 0);
   CHECK(fs::file_size(out) > 640u * 512u * 12u);
   CHECK(runCli("locate " + calibration + " --robot 270 370 347 --cloud " + shellQuote(capture.string())).code == 2);
+}
+
+TEST_CASE("cli: locate --cloud takes a plain x y z scan and refuses a unit the data contradict", "[cli][export]") {
+  const std::string calibration = shellQuote((demoCalibrated() / "calibration.yaml").string());
+  const fs::path dir = test::scratchDir("export_cli_locate_xyz");
+  pcl::PointCloud<pcl::PointXYZ> scan(4, 3);  // organized, no colour: only the geometry matters here
+  for (std::size_t i = 0; i < scan.size(); ++i) scan[i] = pcl::PointXYZ(static_cast<float>(i), 2.0f, 400.0f);
+  scan[5].x = scan[5].y = scan[5].z = std::numeric_limits<float>::quiet_NaN();
+  pcl::io::savePCDFileBinary((dir / "scan.pcd").string(), scan);
+  const auto r = runCli("locate " + calibration + " --robot 270 370 347 --cloud " + shellQuote((dir / "scan.pcd").string()) +
+                        " --out " + shellQuote((dir / "base.pcd").string()));
+  INFO(r.output);
+  REQUIRE(r.code == 0);
+  pcl::PointCloud<pcl::PointXYZ> base;
+  REQUIRE(pcl::io::loadPCDFile((dir / "base.pcd").string(), base) == 0);
+  REQUIRE(base.width == 4);
+  REQUIRE(base.height == 3);
+  CHECK(std::isnan(base[5].x));
+  const auto c = pipeline::loadCalibrationFile(demoCalibrated() / "calibration.yaml");
+  const Eigen::Vector3d expected = pipeline::locatePoint(c, {2, 2, 400}, {270, 370, 347}).base_mm;
+  CHECK((base[2].getVector3fMap().cast<double>() - expected).norm() < 1e-3);
+  // The same scan declared in metres: its points lie 400 m away, which they do not.
+  const auto wrong = runCli("locate " + calibration + " --robot 270 370 347 --cloud " +
+                            shellQuote((dir / "scan.pcd").string()) + " --cloud-units m --out " +
+                            shellQuote((dir / "wrong.pcd").string()));
+  CHECK(wrong.code == 2);
+  CHECK_THAT(wrong.output, Contains("looks like millimetres"));
+  CHECK_FALSE(fs::exists(dir / "wrong.pcd"));
 }

@@ -6,6 +6,7 @@
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 
+#include <fmt/format.h>
 #include <pcl/PCLPointCloud2.h>
 #include <pcl/io/pcd_io.h>
 
@@ -354,4 +355,39 @@ TEST_CASE("one contact and no checks: a warning that the translation cannot be v
   const CalibrationRun checked = simulateAndRun("runner_one_contact_checks", o);
   REQUIRE(checked.ok);
   for (const auto& w : checked.warnings) CHECK_THAT(w, !Contains("cannot be verified"));
+}
+
+TEST_CASE("board.spacing against the markers' measured pitch: a gross mismatch is bad input, a small one a warning",
+          "[runner][sim][errors]") {
+  const auto dir = test::scratchDir("runner_spacing");
+  const SimulatorOptions o = tinyCell(24);
+  simulateDataset(o, dir);
+  Dataset ds = loadDataset(dir);
+  const double real_mm = ds.board.spacing_mm;
+  RunOptions options;
+  options.thumbnails = false;
+
+  ds.board.spacing_mm = 2.0 * real_mm;  // the spacing of a board twice as large
+  const CalibrationRun doubled = runCalibration(ds, PipelineConfig(), options);
+  CHECK_FALSE(doubled.ok);
+  CHECK(doubled.exit_code == kExitBadInput);
+  // The measured pitch is the simulated cell's own (within 1 % of the true spacing at 400 x 320).
+  CHECK_THAT(doubled.error, Contains("board.spacing is " + fmt::format("{:g}", 2.0 * real_mm) + " mm") &&
+                                Contains("mm apart in the clouds") && Contains("set board.spacing: "));
+  const auto at = doubled.error.find("set board.spacing: ");
+  REQUIRE(at != std::string::npos);
+  CHECK(std::stod(doubled.error.substr(at + 19)) == Approx(real_mm).epsilon(0.01));
+
+  ds.board.spacing_mm = 1.02 * real_mm;  // "fit to page": a 2 % smaller print than declared
+  const CalibrationRun scaled = runCalibration(ds, PipelineConfig(), options);
+  INFO(scaled.error);
+  CHECK(scaled.ok);
+  std::string all;
+  for (const auto& w : scaled.warnings) all += w + "\n";
+  CHECK_THAT(all, Contains("neighbouring markers are") && Contains(fmt::format("not {:g} mm", 1.02 * real_mm)));
+
+  ds.board.spacing_mm = real_mm;
+  const CalibrationRun exact = runCalibration(ds, PipelineConfig(), options);
+  REQUIRE(exact.ok);
+  for (const auto& w : exact.warnings) CHECK_THAT(w, !Contains("neighbouring markers are"));
 }

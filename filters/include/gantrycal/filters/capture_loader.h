@@ -55,6 +55,9 @@ struct CaptureLoadOptions {
   /// Optional pixel-aligned image (PNG/TIFF/JPEG/BMP, 8 or 16 bit, grey or colour); overrides the
   /// colour or intensity stored in the PCD.
   std::optional<std::filesystem::path> image_file;
+  /// Only the geometry is wanted (e.g. to transform the cloud): a cloud without colour or
+  /// intensity and without image_file is accepted, and Capture::image stays empty.
+  bool geometry_only = false;
 };
 
 /// One loaded capture.

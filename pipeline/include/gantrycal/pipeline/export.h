@@ -53,6 +53,11 @@ std::string_view toString(ExportFormat format);
 std::optional<ExportFormat> parseExportFormat(std::string_view text);
 /// "yaml, tf2, easy_handeye2, urdf, opencv, fanuc, kuka, abb, ur".
 std::string exportFormatList();
+/// Every format, in that order.
+const std::vector<ExportFormat>& allExportFormats();
+/// Empty when `name` is a format, otherwise "unknown format 'x'; the formats are ..." (for a
+/// command line's check).
+std::string checkExportFormat(const std::string& name);
 /// The file name `calibrate --export NAME` writes beside calibration.yaml, e.g. "export-tf2.sh".
 std::string exportFileName(ExportFormat format);
 

@@ -113,6 +113,13 @@ std::optional<std::string> checkBoardOrientation(const Dataset& dataset, const s
 /// one file copied under two ids), nullopt when all differ. Exit 2 (bad input).
 std::optional<std::string> checkDistinctCaptures(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 
+/// The board's measured pitch (neighbouring markers of a row, in every capture's cloud) against
+/// the declared spacing: off by more than 10 % is an error (exit 2: the board definition is
+/// wrong; set the measured value), off by more than 1 % a warning to `warnings` (a print scale
+/// or the sensor's own scale). nullopt when it agrees or too few markers are valid.
+std::optional<std::string> checkBoardSpacing(const Dataset& dataset, const std::vector<CaptureResult>& captures,
+                                             std::vector<std::string>* warnings = nullptr);
+
 /// The per-capture stages, the board-orientation check and the solve. Never throws for bad data.
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
 
