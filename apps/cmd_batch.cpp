@@ -74,6 +74,9 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
       row.best_effort = result.solve->best_effort;
       row.t = result.solve->tool_t_sensor_mm;
     }
+  } catch (const std::logic_error& e) {  // a broken invariant of gantrycal, not the dataset's fault
+    row.exit_code = pipeline::kExitInternal;
+    row.error = std::string("internal error (a bug in gantrycal, please report it): ") + e.what();
   } catch (const std::exception& e) {
     row.exit_code = kExitBadInput;
     row.error = e.what();
