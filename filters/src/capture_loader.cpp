@@ -1,7 +1,10 @@
-// Capture loading: PCD (header checked first, data decoded by pcd_body.cpp) + pixel-aligned image.
+// Capture loading: PCD (header checked first, data decoded by pcd_body.cpp), organized PLY
+// (ply_reader.cpp) or a depth map (depth_map.cpp), + pixel-aligned image. The PLY and depth forms
+// implement docs/dataset-format.md, "Other capture formats (additive to version 1)".
 #include <gantrycal/filters/capture_loader.h>
 
 #include "pcd_body.h"
+#include "ply_body.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -22,6 +25,8 @@ std::string_view toString(ImageSource source) {
     case ImageSource::pcd_rgba: return "pcd rgba";
     case ImageSource::pcd_intensity: return "pcd intensity";
     case ImageSource::image_file: return "image file";
+    case ImageSource::ply_rgb: return "ply rgb";
+    case ImageSource::ply_intensity: return "ply intensity";
   }
   return "?";
 }
@@ -354,7 +359,114 @@ cv::Mat loadImageFile(const fs::path& file, std::string& description) {
 
 }  // namespace
 
-Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& options) {
+namespace {
+
+/// The median distance of `cloud`'s valid points (a subsample of at most 64 Ki of them).
+double medianRange(const pcl::PointCloud<pcl::PointXYZ>& cloud, std::size_t valid) {
+  std::vector<float> ranges;
+  ranges.reserve(std::min<std::size_t>(valid, 65536) + 1);
+  const std::size_t stride = std::max<std::size_t>(1, valid / 65536);
+  std::size_t k = 0;
+  for (const auto& q : cloud.points) {
+    if (!std::isfinite(q.x)) continue;
+    if (k++ % stride == 0) ranges.push_back(std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z));
+  }
+  if (ranges.empty()) return 0.0;
+  std::nth_element(ranges.begin(), ranges.begin() + static_cast<std::ptrdiff_t>(ranges.size() / 2), ranges.end());
+  return ranges[ranges.size() / 2];
+}
+
+/// The z range of `capture.cloud`'s valid points (mm).
+void depthRange(Capture& capture) {
+  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
+  for (const auto& q : capture.cloud->points) {
+    if (!std::isfinite(q.x)) continue;
+    zmin = std::min(zmin, q.z);
+    zmax = std::max(zmax, q.z);
+  }
+  capture.depth_min_mm = zmin;
+  capture.depth_max_mm = zmax;
+}
+
+/// The geometry of a cloud file (PCD or PLY) of w x h points: `get(i, x, y, z)` reads point i in
+/// file units. Invalid points (non-finite, or exactly (0, 0, 0) as some sensors write holes)
+/// become NaN; the unit is decided or checked (units_conflict) and the cloud scaled to mm.
+template <typename Get>
+void readGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h, Get get, const CaptureLoadOptions& options,
+                  Capture& capture) {
+  const std::size_t n = w * h;
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>(static_cast<std::uint32_t>(w),
+                                                                 static_cast<std::uint32_t>(h));
+  cloud->is_dense = false;
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::size_t infinite = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    double x, y, z;
+    get(i, x, y, z);
+    auto& q = (*cloud)[i];
+    if (std::isinf(x) || std::isinf(y) || std::isinf(z)) ++infinite;
+    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0 && y == 0 && z == 0)) {
+      q.x = q.y = q.z = nan;
+      continue;
+    }
+    q.x = static_cast<float>(x);
+    q.y = static_cast<float>(y);
+    q.z = static_cast<float>(z);
+    ++capture.valid_points;
+  }
+  if (capture.valid_points == 0) {
+    fail(cloud_file, "all " + std::to_string(n) + " points are invalid (NaN or 0); the sensor saw nothing, "
+                     "or this is not the capture you meant");
+  }
+  if (infinite > 0) {
+    capture.warnings.push_back(cloud_file.filename().string() + ": " + std::to_string(infinite) +
+                               " points with infinite coordinates were treated as invalid");
+  }
+  capture.median_range_in_file = medianRange(*cloud, capture.valid_points);
+  const CloudUnits looks_like = decideCloudUnits(capture.median_range_in_file);
+  if (options.units == CloudUnits::automatic) {
+    capture.units = looks_like;
+    capture.units_decided_automatically = true;
+  } else {
+    capture.units = options.units;
+    if (looks_like != options.units) {
+      std::ostringstream msg;
+      msg << cloud_file.filename().string() << ": cloud_units is " << toString(options.units)
+          << " but the median distance of its points is " << capture.median_range_in_file << ", which looks like "
+          << (looks_like == CloudUnits::m ? "metres" : "millimetres") << "; set sensor: cloud_units: "
+          << toString(looks_like) << " (or auto) in dataset.yaml if that is so";
+      capture.units_conflict = msg.str();
+      capture.warnings.push_back(capture.units_conflict);
+    }
+  }
+  const float scale = capture.units == CloudUnits::m ? 1000.0f : 1.0f;
+  if (scale != 1.0f) {
+    for (auto& q : cloud->points) {
+      q.x *= scale;
+      q.y *= scale;
+      q.z *= scale;
+    }
+  }
+  capture.cloud = cloud;
+  depthRange(capture);
+}
+
+/// options.image_file into the capture; it must have the grid's size.
+void attachImageFile(const fs::path& source, const CaptureLoadOptions& options, Capture& capture,
+                     const char* what = "the cloud") {
+  capture.image_file = options.image_file;
+  capture.image = loadImageFile(*options.image_file, capture.image_description);
+  capture.image_source = ImageSource::image_file;
+  const std::size_t w = capture.width(), h = capture.height();
+  if (capture.image.cols != static_cast<int>(w) || capture.image.rows != static_cast<int>(h)) {
+    throw CaptureLoadError(options.image_file->string() + ": the image is " + std::to_string(capture.image.cols) +
+                           " x " + std::to_string(capture.image.rows) + " but " + what + " " + source.string() +
+                           " is " + std::to_string(w) + " x " + std::to_string(h) +
+                           "; the image must be pixel-aligned with it (same width and height)");
+  }
+}
+
+Capture loadPcdCapture(const fs::path& cloud_file, const CaptureLoadOptions& options) {
   const PcdHeader header = readPcdHeader(cloud_file);
   for (const char* axis : {"x", "y", "z"}) {
     const auto* f = header.field(axis);
@@ -376,91 +488,287 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
 
   Capture capture;
   capture.cloud_file = cloud_file;
+  capture.format = CaptureFormat::pcd;
   capture.pcd_data = header.data;
-  const std::size_t w = header.width, h = header.height, n = w * h;
+  capture.format_description = "PCD " + header.data;
   const detail::FieldView* fx = body.field("x");
   const detail::FieldView* fy = body.field("y");
   const detail::FieldView* fz = body.field("z");
-
-  // Coordinates in file units; invalid points (non-finite, or exactly (0, 0, 0) as some
-  // sensors write holes) become NaN.
-  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>(static_cast<std::uint32_t>(w),
-                                                                 static_cast<std::uint32_t>(h));
-  cloud->is_dense = false;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::size_t infinite = 0;
-  std::vector<float> ranges;
-  ranges.reserve(std::min<std::size_t>(n, 65536));
-  const std::size_t stride = std::max<std::size_t>(1, n / 65536);
-  for (std::size_t i = 0; i < n; ++i) {
-    const double x = fx->at(i), y = fy->at(i), z = fz->at(i);
-    auto& q = (*cloud)[i];
-    if (std::isinf(x) || std::isinf(y) || std::isinf(z)) ++infinite;
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0 && y == 0 && z == 0)) {
-      q.x = q.y = q.z = nan;
-      continue;
-    }
-    q.x = static_cast<float>(x);
-    q.y = static_cast<float>(y);
-    q.z = static_cast<float>(z);
-    ++capture.valid_points;
-    if (i % stride == 0) ranges.push_back(static_cast<float>(std::sqrt(x * x + y * y + z * z)));
-  }
-  if (capture.valid_points == 0) {
-    fail(cloud_file, "all " + std::to_string(n) + " points are invalid (NaN or 0); the sensor saw nothing, "
-                     "or this is not the capture you meant");
-  }
-  if (infinite > 0) {
-    capture.warnings.push_back(cloud_file.filename().string() + ": " + std::to_string(infinite) +
-                               " points with infinite coordinates were treated as invalid");
-  }
-  if (ranges.empty()) ranges.push_back(0.0f);
-  std::nth_element(ranges.begin(), ranges.begin() + static_cast<std::ptrdiff_t>(ranges.size() / 2), ranges.end());
-  capture.median_range_in_file = ranges[ranges.size() / 2];
-  const CloudUnits looks_like = decideCloudUnits(capture.median_range_in_file);
-  if (options.units == CloudUnits::automatic) {
-    capture.units = looks_like;
-    capture.units_decided_automatically = true;
-  } else {
-    capture.units = options.units;
-    if (looks_like != options.units) {
-      std::ostringstream msg;
-      msg << cloud_file.filename().string() << ": cloud_units is " << toString(options.units)
-          << " but the median distance of its points is " << capture.median_range_in_file << ", which looks like "
-          << (looks_like == CloudUnits::m ? "metres" : "millimetres") << "; set sensor: cloud_units: "
-          << toString(looks_like) << " (or auto) in dataset.yaml if that is so";
-      capture.units_conflict = msg.str();
-      capture.warnings.push_back(capture.units_conflict);
-    }
-  }
-  const float scale = capture.units == CloudUnits::m ? 1000.0f : 1.0f;
-  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
-  for (auto& q : cloud->points) {
-    if (!std::isfinite(q.x)) continue;
-    q.x *= scale;
-    q.y *= scale;
-    q.z *= scale;
-    zmin = std::min(zmin, q.z);
-    zmax = std::max(zmax, q.z);
-  }
-  capture.depth_min_mm = zmin;
-  capture.depth_max_mm = zmax;
-  capture.cloud = cloud;
+  readGeometry(
+      cloud_file, header.width, header.height,
+      [&](std::size_t i, double& x, double& y, double& z) {
+        x = fx->at(i);
+        y = fy->at(i);
+        z = fz->at(i);
+      },
+      options, capture);
 
   if (options.image_file) {
-    capture.image_file = options.image_file;
-    capture.image = loadImageFile(*options.image_file, capture.image_description);
-    capture.image_source = ImageSource::image_file;
-    if (capture.image.cols != static_cast<int>(w) || capture.image.rows != static_cast<int>(h)) {
-      throw CaptureLoadError(options.image_file->string() + ": the image is " + std::to_string(capture.image.cols) +
-                             " x " + std::to_string(capture.image.rows) + " but the cloud " + cloud_file.string() +
-                             " is " + std::to_string(w) + " x " + std::to_string(h) +
-                             "; the image must be pixel-aligned with the cloud (same width and height)");
-    }
+    attachImageFile(cloud_file, options, capture);
   } else if (!(options.geometry_only && !has_colour) && !imageFromFields(header, body, capture)) {
     fail(cloud_file, "has no usable rgb, rgba or intensity field and no image was given");
   }
   return capture;
+}
+
+/// The image stored in a PLY's vertices: intensity (or scalar_intensity) as uchar, ushort or
+/// float; else red green blue as uchar. False when there is none of those.
+bool imageFromPly(const PlyHeader& header, const detail::PlyBody& body, Capture& capture) {
+  const int w = static_cast<int>(capture.width()), h = static_cast<int>(capture.height());
+  const std::size_t n = capture.width() * capture.height();
+  for (const char* name : {"intensity", "scalar_intensity"}) {
+    const auto* p = header.vertex().property(name);
+    if (!p) continue;
+    const detail::PlyView* view = body.property(name);
+    const int type = p->type == PlyScalar::uint8 ? CV_8UC1 : p->type == PlyScalar::uint16 ? CV_16UC1
+                   : p->type == PlyScalar::float32 ? CV_32FC1 : -1;
+    if (type < 0) continue;
+    cv::Mat img(h, w, type);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double v = view->at(i);
+      if (type == CV_8UC1) {
+        img.data[i] = static_cast<std::uint8_t>(v);
+      } else if (type == CV_16UC1) {
+        img.ptr<std::uint16_t>()[i] = static_cast<std::uint16_t>(v);
+      } else {
+        img.ptr<float>()[i] = std::isfinite(v) ? static_cast<float>(v) : 0.0f;
+      }
+    }
+    capture.image = img;
+    capture.image_source = ImageSource::ply_intensity;
+    capture.image_description = std::string(name) + " (" + std::string(toString(p->type)) + ")";
+    return true;
+  }
+  const auto* r = header.vertex().property("red");
+  const auto* g = header.vertex().property("green");
+  const auto* b = header.vertex().property("blue");
+  if (r && g && b && r->type == PlyScalar::uint8 && g->type == PlyScalar::uint8 && b->type == PlyScalar::uint8) {
+    const detail::PlyView* vr = body.property("red");
+    const detail::PlyView* vg = body.property("green");
+    const detail::PlyView* vb = body.property("blue");
+    cv::Mat img(h, w, CV_8UC3);
+    std::uint8_t* out = img.data;
+    for (std::size_t i = 0; i < n; ++i) {
+      out[3 * i + 0] = *(vb->base + i * vb->stride);
+      out[3 * i + 1] = *(vg->base + i * vg->stride);
+      out[3 * i + 2] = *(vr->base + i * vr->stride);
+    }
+    capture.image = img;
+    capture.image_source = ImageSource::ply_rgb;
+    capture.image_description = "red green blue (uchar)";
+    return true;
+  }
+  return false;
+}
+
+/// What the PLY's vertices hold besides x y z that could be an image, for a refusal.
+std::string plyColourProperties(const PlyHeader& header) {
+  std::string out;
+  for (const auto& p : header.vertex().properties) {
+    if (p.name == "x" || p.name == "y" || p.name == "z") continue;
+    out += (out.empty() ? "" : ", ") + p.name + " (" + std::string(toString(p.type)) + ")";
+  }
+  return out.empty() ? "only x y z" : out;
+}
+
+Capture loadPlyCapture(const fs::path& cloud_file, const CaptureLoadOptions& options) {
+  const PlyHeader header = readPlyHeader(cloud_file);
+  const std::uint64_t count = header.vertex().count;
+  Capture capture;
+  capture.cloud_file = cloud_file;
+  capture.format = CaptureFormat::ply;
+  capture.format_description = "PLY " + std::string(toString(header.format));
+  // The grid: obj_info num_cols / num_rows (PCL's convention), else the image's size.
+  std::uint64_t w = header.num_cols, h = header.num_rows;
+  cv::Mat image;
+  std::string image_description;
+  if (w == 0 || h == 0) {
+    if (!options.image_file) {
+      bool pcl_camera = false;
+      for (const auto& e : header.elements) pcl_camera = pcl_camera || (e.name == "camera" && e.property("viewportx"));
+      fail(cloud_file, "is not organized as far as its header says: it has no 'obj_info num_cols W' and 'obj_info "
+                       "num_rows H' lines and the capture has no image to take the size from; add 'image:' (the "
+                       "pixel-aligned image) to the capture in dataset.yaml, or add the two obj_info lines to the "
+                       "PLY header (W x H = " + std::to_string(count) + " vertices)" +
+                       (pcl_camera ? "; PCL wrote its grid into an 'element camera', which is not read: save with "
+                                     "pcl::PLYWriter::write(file, cloud, binary, false) (use_camera false) to get the "
+                                     "obj_info lines"
+                                   : ""));
+    }
+    image = loadImageFile(*options.image_file, image_description);
+    w = static_cast<std::uint64_t>(image.cols);
+    h = static_cast<std::uint64_t>(image.rows);
+  }
+  if (w * h != count) {
+    fail(cloud_file, "holds " + std::to_string(count) + " vertices but its grid is " + std::to_string(w) + " x " +
+                         std::to_string(h) + (header.num_cols && header.num_rows ? " (obj_info num_cols / num_rows)" : " (the image's size)") +
+                         " = " + std::to_string(w * h) +
+                         "; an organized PLY has one vertex per pixel, holes included (as NaN or 0 0 0): export it "
+                         "organized, without removing invalid points");
+  }
+  if (h == 1) {
+    fail(cloud_file, "not organized (one row of " + std::to_string(w) + " points): the loader needs the sensor's "
+                     "width x height grid; export the capture organized or give its image");
+  }
+  const bool has_colour = [&] {
+    for (const char* name : {"intensity", "scalar_intensity"}) {
+      const auto* p = header.vertex().property(name);
+      if (p && (p->type == PlyScalar::uint8 || p->type == PlyScalar::uint16 || p->type == PlyScalar::float32)) return true;
+    }
+    const auto* r = header.vertex().property("red");
+    return r && r->type == PlyScalar::uint8 && header.vertex().property("green") &&
+           header.vertex().property("green")->type == PlyScalar::uint8 && header.vertex().property("blue") &&
+           header.vertex().property("blue")->type == PlyScalar::uint8;
+  }();
+  if (!has_colour && !options.image_file && !options.geometry_only) {
+    fail(cloud_file, "has no usable colour or intensity (its vertices hold " + plyColourProperties(header) +
+                         "; red green blue must be uchar, intensity uchar, ushort or float) and no image was given; "
+                         "add 'image:' to the capture in dataset.yaml (a pixel-aligned PNG/TIFF/JPEG)");
+  }
+
+  const detail::PlyBody body(cloud_file, header);
+  const detail::PlyView* fx = body.property("x");
+  const detail::PlyView* fy = body.property("y");
+  const detail::PlyView* fz = body.property("z");
+  if (fx->type == PlyScalar::float32 && fy->type == PlyScalar::float32 && fz->type == PlyScalar::float32 && !fx->swap) {
+    // The common case (binary little endian floats, or ascii): no type switch per value.
+    readGeometry(
+        cloud_file, w, h,
+        [&](std::size_t i, double& x, double& y, double& z) {
+          float v[3];
+          std::memcpy(&v[0], fx->base + i * fx->stride, 4);
+          std::memcpy(&v[1], fy->base + i * fy->stride, 4);
+          std::memcpy(&v[2], fz->base + i * fz->stride, 4);
+          x = v[0];
+          y = v[1];
+          z = v[2];
+        },
+        options, capture);
+  } else {
+    readGeometry(
+        cloud_file, w, h,
+        [&](std::size_t i, double& x, double& y, double& z) {
+          x = fx->at(i);
+          y = fy->at(i);
+          z = fz->at(i);
+        },
+        options, capture);
+  }
+  if (options.image_file) {
+    if (!image.empty()) {
+      capture.image_file = options.image_file;
+      capture.image = image;
+      capture.image_description = image_description;
+      capture.image_source = ImageSource::image_file;
+    } else {
+      attachImageFile(cloud_file, options, capture);
+    }
+  } else if (!(options.geometry_only && !has_colour) && !imageFromPly(header, body, capture)) {
+    fail(cloud_file, "has no usable colour or intensity and no image was given");
+  }
+  return capture;
+}
+
+/// The first bytes of `file` (fewer when it is shorter).
+std::string magicOf(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  char buf[8] = {};
+  in.read(buf, sizeof(buf));
+  return std::string(buf, static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
+}
+
+bool looksLikeImage(const std::string& m) {
+  return m.rfind("\x89PNG", 0) == 0 || m.rfind("II*", 0) == 0 || m.rfind("MM\0*", 0) == 0 ||
+         (m.size() >= 4 && m[0] == 'M' && m[1] == 'M' && m[2] == 0 && m[3] == '*');
+}
+
+Capture loadDepthCapture(const fs::path& depth_file, const CaptureLoadOptions& options) {
+  const DepthMapOptions& d = *options.depth;
+  if (const std::string bad = d.intrinsics.problem(); !bad.empty()) {
+    fail(depth_file, "the depth map's intrinsics are not usable: " + bad + "; give sensor.intrinsics (fx, fy, cx, cy "
+                     "in pixels) as the sensor's calibration states them");
+  }
+  if (!(d.mm_per_unit > 0) || !std::isfinite(d.mm_per_unit)) {
+    fail(depth_file, "depth units must be a positive number of mm per stored value; set sensor.depth_units to m, mm "
+                     "or e.g. 0.1");
+  }
+  if (!options.image_file && !options.geometry_only) {
+    fail(depth_file, "a depth map has no image of its own; add 'image:' (the pixel-aligned intensity or colour image) "
+                     "to the capture in dataset.yaml");
+  }
+  const cv::Mat depth = readDepthMap(depth_file);
+  Capture capture;
+  capture.cloud_file = depth_file;
+  capture.format = CaptureFormat::depth;
+  std::ostringstream desc;
+  desc << "depth " << (depth.depth() == CV_16U ? "16-bit" : "float") << " x " << d.mm_per_unit << " mm";
+  capture.format_description = desc.str();
+  capture.units = d.mm_per_unit == 1000.0 ? CloudUnits::m : CloudUnits::mm;
+  if (options.image_file) {
+    // Checked before the back-projection: a depth map and an image of different sizes are not
+    // one capture.
+    std::string description;
+    cv::Mat image = loadImageFile(*options.image_file, description);
+    if (image.cols != depth.cols || image.rows != depth.rows) {
+      throw CaptureLoadError(options.image_file->string() + ": the image is " + std::to_string(image.cols) + " x " +
+                             std::to_string(image.rows) + " but the depth map " + depth_file.string() + " is " +
+                             std::to_string(depth.cols) + " x " + std::to_string(depth.rows) +
+                             "; give the image taken with this depth map, pixel-aligned (same width and height)");
+    }
+    capture.image = image;
+    capture.image_file = options.image_file;
+    capture.image_description = description;
+    capture.image_source = ImageSource::image_file;
+  }
+  try {
+    capture.cloud = depthToOrganizedCloud(depth, d.intrinsics, d.mm_per_unit);
+  } catch (const std::invalid_argument& e) {
+    fail(depth_file, e.what());
+  }
+  for (const auto& q : capture.cloud->points) capture.valid_points += std::isfinite(q.z) ? 1 : 0;
+  if (capture.valid_points == 0) {
+    fail(depth_file, "all " + std::to_string(depth.total()) + " depth values are holes (0 or NaN); the sensor saw "
+                     "nothing, or this is not the depth map you meant");
+  }
+  const double median_mm = medianRange(*capture.cloud, capture.valid_points);
+  capture.median_range_in_file = median_mm / d.mm_per_unit;
+  // As for clouds: a structured-light sensor measures from a few cm to a few m.
+  if (median_mm < 20.0 || median_mm > 20000.0) {
+    std::ostringstream msg;
+    msg << depth_file.filename().string() << ": depth_units say " << d.mm_per_unit
+        << " mm per stored value, so the median distance of its points is " << median_mm << " mm, which no "
+        << "structured-light sensor measures; "
+        << (median_mm < 20.0 ? "are the values metres? set sensor: depth_units: m"
+                             : "are the values millimetres (or 0.1 mm)? set sensor: depth_units: mm (or 0.1)")
+        << " in dataset.yaml if that is so";
+    capture.units_conflict = msg.str();
+    capture.warnings.push_back(capture.units_conflict);
+  }
+  depthRange(capture);
+  return capture;
+}
+
+}  // namespace
+
+std::string_view toString(CaptureFormat format) {
+  switch (format) {
+    case CaptureFormat::pcd: return "PCD";
+    case CaptureFormat::ply: return "PLY";
+    case CaptureFormat::depth: return "depth";
+  }
+  return "?";
+}
+
+Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& options) {
+  if (options.depth) return loadDepthCapture(cloud_file, options);
+  checkedFileSize(cloud_file);
+  if (isPlyFile(cloud_file)) return loadPlyCapture(cloud_file, options);
+  if (looksLikeImage(magicOf(cloud_file))) {
+    fail(cloud_file, "is an image, not a PCD or PLY point cloud; if it is a depth map give it as 'depth:' (not 'cloud:') with "
+                     "sensor.depth_units and sensor.intrinsics in dataset.yaml; if it is the capture's picture give "
+                     "it as 'image:'");
+  }
+  return loadPcdCapture(cloud_file, options);
 }
 
 }  // namespace gantrycal::filters

@@ -1,7 +1,11 @@
 #pragma once
-// Loading one capture: an organized point cloud (PCD) and its pixel-aligned intensity image.
+// Loading one capture: an organized point cloud (PCD or PLY) or a depth map with intrinsics, and
+// its pixel-aligned intensity image (docs/dataset-format.md, "Captures" and "Other capture formats").
 // The first stage of the pipeline; a PCL user who already holds an organized
 // pcl::PointCloud<PointT> and an image can skip it and hand those to the later stages.
+#include <gantrycal/filters/capture_error.h>
+#include <gantrycal/filters/depth_map.h>
+#include <gantrycal/filters/ply_reader.h>
 #include <gantrycal/filters/units.h>
 
 #include <pcl/point_cloud.h>
@@ -18,9 +22,13 @@
 
 namespace gantrycal::filters {
 
-/// Where a capture's image came from.
-enum class ImageSource { pcd_rgb, pcd_rgba, pcd_intensity, image_file };
+/// Where a capture's image came from (ply_*: the colour or intensity of a PLY's vertices).
+enum class ImageSource { pcd_rgb, pcd_rgba, pcd_intensity, image_file, ply_rgb, ply_intensity };
 std::string_view toString(ImageSource source);
+
+/// What a capture's geometry was read from.
+enum class CaptureFormat { pcd, ply, depth };
+std::string_view toString(CaptureFormat format);  ///< "PCD", "PLY", "depth"
 
 /// The facts of a PCD header that the loader checks before any allocation.
 struct PcdHeader {
@@ -42,12 +50,6 @@ struct PcdHeader {
   const Field* field(std::string_view name) const;
 };
 
-/// Thrown for a capture that cannot be loaded; the message names the file and what to do.
-class CaptureLoadError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
 struct CaptureLoadOptions {
   /// Unit of x y z in the file. `automatic` decides from the median distance of the valid points
   /// (below 20 it is metres: no structured-light sensor measures at 20 mm or less).
@@ -58,6 +60,10 @@ struct CaptureLoadOptions {
   /// Only the geometry is wanted (e.g. to transform the cloud): a cloud without colour or
   /// intensity and without image_file is accepted, and Capture::image stays empty.
   bool geometry_only = false;
+  /// Set: the file given to loadCapture is a depth map (16-bit PNG/TIFF or 32-bit float TIFF)
+  /// back-projected with these intrinsics and units; image_file is then required (unless
+  /// geometry_only) and `units` is not used. Unset: the file is a PCD or PLY cloud.
+  std::optional<DepthMapOptions> depth = std::nullopt;
 };
 
 /// One loaded capture.
@@ -71,10 +77,14 @@ struct Capture {
   ImageSource image_source = ImageSource::pcd_rgb;
   std::string image_description;  ///< e.g. "rgb (packed float)", "image 16-bit grey"
 
-  std::filesystem::path cloud_file;
+  std::filesystem::path cloud_file;  ///< the cloud (PCD, PLY) or depth map that was read
   std::optional<std::filesystem::path> image_file;
-  std::string pcd_data;             ///< ascii | binary | binary_compressed
-  CloudUnits units = CloudUnits::mm;  ///< unit the file was in (never automatic)
+  CaptureFormat format = CaptureFormat::pcd;
+  /// e.g. "PCD binary_compressed", "PLY binary_little_endian", "depth 16-bit PNG x 0.1 mm"
+  std::string format_description;
+  std::string pcd_data;             ///< ascii | binary | binary_compressed (PCD only)
+  /// Unit the file was in (never automatic); a depth map: m for depth_units m, otherwise mm.
+  CloudUnits units = CloudUnits::mm;
   bool units_decided_automatically = false;
   double median_range_in_file = 0;  ///< median distance of the valid points, in file units
 
@@ -100,10 +110,15 @@ struct Capture {
 /// Throws CaptureLoadError naming the file.
 PcdHeader readPcdHeader(const std::filesystem::path& file);
 
-/// Loads `cloud_file` (PCD ascii, binary or binary_compressed; organized; x y z plus rgb, rgba or
-/// intensity unless options.image_file is given). Throws CaptureLoadError with a message naming
-/// the file: not found, not a PCD, truncated or corrupt, not organized, no colour/intensity and no
-/// image, image size differing from the cloud, all points invalid.
+/// Loads one capture. `cloud_file` is, with options.depth unset, an organized PCD (ascii, binary
+/// or binary_compressed; x y z plus rgb, rgba or intensity unless options.image_file is given) or
+/// an organized PLY (recognised by its `ply` magic; ascii or binary; x y z plus red green blue or
+/// intensity / scalar_intensity unless options.image_file is given; grid from `obj_info num_cols`
+/// / `num_rows`, else from the image's size); with options.depth set, a depth map (readDepthMap)
+/// back-projected by depthToOrganizedCloud. Throws CaptureLoadError with a message naming the file
+/// and what to do: not found, not a PCD or PLY, truncated or corrupt, not organized, vertex count
+/// not W x H, no colour/intensity and no image, image size differing from the cloud or depth map,
+/// a depth map without options.depth, all points invalid.
 Capture loadCapture(const std::filesystem::path& cloud_file, const CaptureLoadOptions& options = {});
 
 /// Decides the unit of a cloud from the median distance of its valid points (file units).

@@ -1,0 +1,182 @@
+// Depth map + intrinsics to an organized cloud. Implements docs/dataset-format.md (and
+// ../shared/spec/dataset-format.md), "Other capture formats (additive to version 1)", a depth map
+// with intrinsics: the stored value is z along the optical axis (0 or NaN: a hole), the point of
+// pixel (u, v) is z * undistorted_ray(u, v) with the ray's z = 1, OpenCV pinhole model, pixel
+// centres at integer coordinates.
+#include <gantrycal/filters/capture_error.h>
+#include <gantrycal/filters/depth_map.h>
+
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+
+namespace gantrycal::filters {
+namespace fs = std::filesystem;
+
+std::string DepthIntrinsics::problem() const {
+  for (const double v : {fx, fy, cx, cy}) {
+    if (!std::isfinite(v)) return "fx, fy, cx and cy must be finite numbers";
+  }
+  for (const double v : distortion) {
+    if (!std::isfinite(v)) return "the distortion coefficients must be finite numbers";
+  }
+  if (fx <= 0 || fy <= 0) return "fx and fy must be positive focal lengths in pixels";
+  return {};
+}
+
+bool DepthIntrinsics::operator==(const DepthIntrinsics& o) const {
+  return fx == o.fx && fy == o.fy && cx == o.cx && cy == o.cy && distortion == o.distortion;
+}
+
+std::optional<double> parseDepthUnits(std::string_view text) {
+  if (text == "m") return 1000.0;
+  if (text == "mm") return 1.0;
+  double v = 0;
+  const auto r = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (r.ec != std::errc() || r.ptr != text.data() + text.size() || !std::isfinite(v) || v <= 0) return std::nullopt;
+  return v;
+}
+
+DepthBackProjector::DepthBackProjector(const DepthIntrinsics& intrinsics, int width, int height)
+    : intrinsics_(intrinsics), width_(width), height_(height) {
+  if (const std::string bad = intrinsics.problem(); !bad.empty()) throw std::invalid_argument("intrinsics: " + bad);
+  if (width <= 0 || height <= 0) throw std::invalid_argument("depth map size must be positive");
+  const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+  rays_.resize(2 * n);
+  const auto& d = intrinsics.distortion;
+  const bool distorted = d[0] != 0 || d[1] != 0 || d[2] != 0 || d[3] != 0 || d[4] != 0;
+  if (!distorted) {
+    // Exact: no iteration needed.
+    for (int v = 0; v < height; ++v) {
+      const double ry = (v - intrinsics.cy) / intrinsics.fy;
+      float* row = rays_.data() + 2 * static_cast<std::size_t>(v) * static_cast<std::size_t>(width);
+      for (int u = 0; u < width; ++u) {
+        row[2 * u] = static_cast<float>((u - intrinsics.cx) / intrinsics.fx);
+        row[2 * u + 1] = static_cast<float>(ry);
+      }
+    }
+    return;
+  }
+  // Every pixel centre of the grid at once, then OpenCV's iterative undistortion (more iterations
+  // than its default 5, so strong distortion converges to float precision).
+  cv::Mat pixels(static_cast<int>(n), 1, CV_64FC2);
+  auto* p = pixels.ptr<cv::Vec2d>();
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) *p++ = cv::Vec2d(u, v);
+  }
+  const cv::Matx33d K(intrinsics.fx, 0, intrinsics.cx, 0, intrinsics.fy, intrinsics.cy, 0, 0, 1);
+  const cv::Matx<double, 1, 5> D(d[0], d[1], d[2], d[3], d[4]);
+  cv::Mat normalized;
+  cv::undistortPoints(pixels, normalized, K, D, cv::noArray(), cv::noArray(),
+                      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
+  const auto* q = normalized.ptr<cv::Vec2d>();
+  for (std::size_t i = 0; i < n; ++i) {
+    rays_[2 * i] = static_cast<float>(q[i][0]);
+    rays_[2 * i + 1] = static_cast<float>(q[i][1]);
+  }
+}
+
+namespace {
+
+template <typename T>
+std::size_t projectRows(const cv::Mat& depth, const float* rays, float scale, pcl::PointCloud<pcl::PointXYZ>& out) {
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  std::size_t valid = 0;
+  pcl::PointXYZ* dst = out.points.data();
+  for (int v = 0; v < depth.rows; ++v) {
+    const T* row = depth.ptr<T>(v);
+    for (int u = 0; u < depth.cols; ++u, rays += 2, ++dst) {
+      const float z = static_cast<float>(row[u]) * scale;
+      if (z > 0 && z < std::numeric_limits<float>::infinity()) {  // false for NaN too
+        dst->x = z * rays[0];
+        dst->y = z * rays[1];
+        dst->z = z;
+        ++valid;
+      } else {
+        dst->x = dst->y = dst->z = nan;
+      }
+    }
+  }
+  return valid;
+}
+
+}  // namespace
+
+std::size_t DepthBackProjector::project(const cv::Mat& depth, double mm_per_unit,
+                                        pcl::PointCloud<pcl::PointXYZ>& out) const {
+  if (depth.cols != width_ || depth.rows != height_) {
+    throw std::invalid_argument("depth map is " + std::to_string(depth.cols) + " x " + std::to_string(depth.rows) +
+                                " but the back-projector's grid is " + std::to_string(width_) + " x " +
+                                std::to_string(height_));
+  }
+  if (!(mm_per_unit > 0) || !std::isfinite(mm_per_unit)) throw std::invalid_argument("mm_per_unit must be positive");
+  out.width = static_cast<std::uint32_t>(width_);
+  out.height = static_cast<std::uint32_t>(height_);
+  out.points.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
+  out.is_dense = false;
+  const float scale = static_cast<float>(mm_per_unit);
+  switch (depth.type()) {
+    case CV_16UC1: return projectRows<std::uint16_t>(depth, rays_.data(), scale, out);
+    case CV_32FC1: return projectRows<float>(depth, rays_.data(), scale, out);
+    case CV_64FC1: return projectRows<double>(depth, rays_.data(), scale, out);
+    default: throw std::invalid_argument("a depth map must be one channel of 16-bit unsigned, float or double values");
+  }
+}
+
+pcl::PointCloud<pcl::PointXYZ>::Ptr depthToOrganizedCloud(const cv::Mat& depth, const DepthIntrinsics& intrinsics,
+                                                           double mm_per_unit) {
+  // The rays of the last grid, shared between calls (and threads: a projector is immutable).
+  static std::mutex mutex;
+  static std::shared_ptr<const DepthBackProjector> last;
+  std::shared_ptr<const DepthBackProjector> projector;
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (last && last->width() == depth.cols && last->height() == depth.rows && last->intrinsics() == intrinsics) {
+      projector = last;
+    }
+  }
+  if (!projector) {
+    projector = std::make_shared<const DepthBackProjector>(intrinsics, depth.cols, depth.rows);
+    std::lock_guard<std::mutex> lock(mutex);
+    last = projector;
+  }
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  projector->project(depth, mm_per_unit, *cloud);
+  return cloud;
+}
+
+cv::Mat readDepthMap(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::exists(file, ec)) {
+    throw CaptureLoadError(file.string() + ": not found; check the path (relative paths start at the dataset's folder)");
+  }
+  if (!fs::is_regular_file(file, ec)) throw CaptureLoadError(file.string() + ": is not a regular file");
+  cv::Mat depth;
+  try {
+    depth = cv::imread(file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_UNCHANGED);
+  } catch (const cv::Exception& e) {
+    throw CaptureLoadError(file.string() + ": cannot read the depth map: " + e.what());
+  }
+  if (depth.empty()) {
+    throw CaptureLoadError(file.string() + ": not a readable depth map (expected a 16-bit PNG or TIFF, or a 32-bit "
+                                           "float TIFF); export the depth again from the sensor's software");
+  }
+  if (depth.channels() != 1) {
+    throw CaptureLoadError(file.string() + ": a depth map has one channel, this image has " +
+                           std::to_string(depth.channels()) +
+                           "; give the sensor's raw depth (16-bit or float), not a coloured depth picture");
+  }
+  if (depth.depth() != CV_16U && depth.depth() != CV_32F) {
+    const std::string what = depth.depth() == CV_8U || depth.depth() == CV_8S ? "8-bit" : "of an unsupported type";
+    throw CaptureLoadError(file.string() + ": the depth map is " + what +
+                           "; depth needs a 16-bit PNG/TIFF (with sensor.depth_units) or a 32-bit float TIFF");
+  }
+  return depth;
+}
+
+}  // namespace gantrycal::filters
