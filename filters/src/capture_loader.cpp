@@ -761,10 +761,14 @@ std::string_view toString(CaptureFormat format) {
 
 Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& options) {
   if (options.depth) return loadDepthCapture(cloud_file, options);
+  if (cloud_file.empty()) {
+    throw CaptureLoadError("no cloud file given; a capture given as 'depth:' is loaded with its intrinsics "
+                           "(CaptureLoadOptions::depth, pipeline::captureLoadOptions) from CaptureSpec::source()");
+  }
   checkedFileSize(cloud_file);
   if (isPlyFile(cloud_file)) return loadPlyCapture(cloud_file, options);
   if (looksLikeImage(magicOf(cloud_file))) {
-    fail(cloud_file, "is an image, not a PCD or PLY point cloud; if it is a depth map give it as 'depth:' (not 'cloud:') with "
+    fail(cloud_file, "is an image, not a PCD file (nor a PLY); if it is a depth map give it as 'depth:' (not 'cloud:') with "
                      "sensor.depth_units and sensor.intrinsics in dataset.yaml; if it is the capture's picture give "
                      "it as 'image:'");
   }

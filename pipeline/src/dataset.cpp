@@ -2,6 +2,8 @@
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/file_io.h>
 
+#include <gantrycal/filters/capture_loader.h>
+
 #include "yaml_reader.h"
 
 #include <yaml-cpp/yaml.h>
@@ -186,10 +188,11 @@ void checkDuplicateCaptures(const YamlReader& r, const YAML::Node& list, Dataset
     for (std::size_t i = 0; i < j; ++i) {
       const CaptureSpec& a = ds.captures[i];
       const std::string which = "captures[" + std::to_string(j) + "]";
-      if (same_file(a.cloud, b.cloud)) {
-        r.fail(list[j]["cloud"], which + ".cloud",
+      if (same_file(a.source(), b.source())) {
+        const char* key = b.depth ? "depth" : "cloud";
+        r.fail(list[j][key], which + "." + key,
                "the same file as capture '" + a.id + "' (line " + std::to_string(a.line) +
-                   "): each capture is its own stop of the robot with its own cloud; list each capture once");
+                   "): each capture is its own stop of the robot with its own cloud or depth map; list each capture once");
       }
       if (a.image && b.image && same_file(*a.image, *b.image)) {
         r.fail(list[j]["image"], which + ".image",
@@ -232,6 +235,83 @@ void warnChecksOnContacts(Dataset& ds) {
   }
 }
 
+/// `sensor:`: cloud_units, depth_units and intrinsics (docs/dataset-format.md, "Other capture
+/// formats": a depth map with intrinsics).
+void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
+  r.expectKeys(sensor, "sensor", {"cloud_units", "depth_units", "intrinsics"});
+  if (const YAML::Node cu = sensor["cloud_units"]) {
+    const auto units = filters::parseCloudUnits(r.string(cu, "sensor.cloud_units"));
+    if (!units) r.fail(cu, "sensor.cloud_units", "use mm, m or auto, got '" + cu.Scalar() + "'");
+    ds.cloud_units = *units;
+  }
+  if (const YAML::Node du = sensor["depth_units"]) {
+    ds.depth_units = r.string(du, "sensor.depth_units");
+    ds.depth_mm_per_unit = filters::parseDepthUnits(ds.depth_units);
+    if (!ds.depth_mm_per_unit) {
+      r.fail(du, "sensor.depth_units",
+             "use m, mm or a positive number of millimetres per stored value (e.g. 0.1), got '" + du.Scalar() + "'");
+    }
+  }
+  if (const YAML::Node in = sensor["intrinsics"]) {
+    r.expectKeys(in, "sensor.intrinsics", {"fx", "fy", "cx", "cy", "distortion"});
+    filters::DepthIntrinsics k;
+    k.fx = r.number(r.required(in, "sensor.intrinsics", "fx"), "sensor.intrinsics.fx");
+    k.fy = r.number(r.required(in, "sensor.intrinsics", "fy"), "sensor.intrinsics.fy");
+    k.cx = r.number(r.required(in, "sensor.intrinsics", "cx"), "sensor.intrinsics.cx");
+    k.cy = r.number(r.required(in, "sensor.intrinsics", "cy"), "sensor.intrinsics.cy");
+    for (const char* key : {"fx", "fy"}) {
+      if (r.number(in[key], std::string("sensor.intrinsics.") + key) <= 0) {
+        r.fail(in[key], std::string("sensor.intrinsics.") + key,
+               "must be a positive focal length in pixels (the sensor's camera matrix K[0][0], K[1][1])");
+      }
+    }
+    if (const YAML::Node d = in["distortion"]; d && !d.IsNull()) {
+      if (!d.IsSequence() || d.size() != 5) {
+        r.fail(d, "sensor.intrinsics.distortion",
+               "expected [k1, k2, p1, p2, k3] (5 numbers, OpenCV order), got " + Reader::describe(d));
+      }
+      for (std::size_t i = 0; i < 5; ++i) {
+        k.distortion[i] = r.number(d[i], "sensor.intrinsics.distortion[" + std::to_string(i) + "]");
+      }
+    }
+    ds.intrinsics = k;
+  }
+}
+
+/// A capture's `cloud:` or `depth:` (never both) and its `image:` (required with `depth:`, which
+/// also needs sensor.depth_units and sensor.intrinsics).
+void readCaptureSource(const Reader& r, const YAML::Node& entry, const std::string& path, const Dataset& ds,
+                       CaptureSpec& c) {
+  const YAML::Node cloud = entry["cloud"];
+  const YAML::Node depth = entry["depth"];
+  if (cloud && depth) {
+    r.fail(depth, path + ".depth",
+           "a capture gives 'cloud:' (PCD or PLY) or 'depth:' (a depth map with intrinsics), not both; remove one");
+  }
+  if (const YAML::Node image = entry["image"]; image && !image.IsNull()) {
+    c.image = resolve(ds.file, r.string(image, path + ".image"));
+  }
+  if (!depth) {
+    c.cloud = resolve(ds.file, r.string(r.required(entry, path, "cloud"), path + ".cloud"));
+    return;
+  }
+  c.depth = resolve(ds.file, r.string(depth, path + ".depth"));
+  if (!c.image) {
+    r.fail(depth, path + ".depth",
+           "a depth map needs its pixel-aligned image: add 'image:' (the intensity or colour image taken with it)");
+  }
+  if (!ds.intrinsics) {
+    r.fail(depth, path + ".depth",
+           "a depth map needs the intrinsics of its pixel grid: add sensor: intrinsics: {fx, fy, cx, cy} (pixels; "
+           "distortion: [k1, k2, p1, p2, k3] optional) at the top of dataset.yaml");
+  }
+  if (!ds.depth_mm_per_unit) {
+    r.fail(depth, path + ".depth",
+           "a depth map needs the unit of its values: add sensor: depth_units: m, mm or the millimetres per stored "
+           "value (e.g. 0.1) at the top of dataset.yaml");
+  }
+}
+
 }  // namespace
 
 Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
@@ -256,14 +336,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     }
   }
   ds.cloud_units = filters::CloudUnits::automatic;
-  if (const YAML::Node sensor = root["sensor"]) {
-    r.expectKeys(sensor, "sensor", {"cloud_units"});
-    if (const YAML::Node cu = sensor["cloud_units"]) {
-      const auto units = filters::parseCloudUnits(r.string(cu, "sensor.cloud_units"));
-      if (!units) r.fail(cu, "sensor.cloud_units", "use mm, m or auto, got '" + cu.Scalar() + "'");
-      ds.cloud_units = *units;
-    }
-  }
+  if (const YAML::Node sensor = root["sensor"]) readSensor(r, sensor, ds);
   ds.board = readBoard(r, r.required(root, "", "board"));
 
   if (const YAML::Node rot = root["tool_rotation"]) {
@@ -280,7 +353,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   for (std::size_t i = 0; i < captures.size(); ++i) {
     const std::string path = "captures[" + std::to_string(i) + "]";
     const YAML::Node entry = captures[i];
-    r.expectKeys(entry, path, {"id", "cloud", "image", "robot"});
+    r.expectKeys(entry, path, {"id", "cloud", "depth", "image", "robot"});
     CaptureSpec c;
     c.line = entry.Mark().line + 1;
     const YAML::Node id = r.required(entry, path, "id");
@@ -290,14 +363,16 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
       r.fail(id, path + ".id", "capture id '" + c.id + "' is used twice (also at line " +
                                    std::to_string(it->second) + "); ids must be unique");
     }
-    c.cloud = resolve(file, r.string(r.required(entry, path, "cloud"), path + ".cloud"));
-    if (const YAML::Node image = entry["image"]; image && !image.IsNull()) {
-      c.image = resolve(file, r.string(image, path + ".image"));
-    }
+    readCaptureSource(r, entry, path, ds, c);
     c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot", "mm");
     ds.captures.push_back(c);
   }
   checkDuplicateCaptures(r, captures, ds);
+  const bool any_depth = std::any_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) { return c.depth.has_value(); });
+  if (!any_depth && (ds.intrinsics || ds.depth_mm_per_unit)) {
+    ds.warnings.push_back("sensor.intrinsics and sensor.depth_units are used only by captures given as 'depth:'; no "
+                          "capture is, so they are ignored");
+  }
   if (ds.captures.size() < 3) {
     r.fail(captures, "captures",
            "has " + std::to_string(ds.captures.size()) +
@@ -317,6 +392,16 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   }
   warnChecksOnContacts(ds);
   return ds;
+}
+
+filters::CaptureLoadOptions captureLoadOptions(const Dataset& ds, const CaptureSpec& c) {
+  filters::CaptureLoadOptions o;
+  o.units = ds.cloud_units;
+  o.image_file = c.image;
+  if (c.depth && ds.intrinsics && ds.depth_mm_per_unit) {
+    o.depth = filters::DepthMapOptions{*ds.intrinsics, *ds.depth_mm_per_unit};
+  }
+  return o;
 }
 
 Dataset loadDataset(const fs::path& path) {
@@ -383,7 +468,25 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
   out << YAML::Key << "units" << YAML::Value << "mm";
   out << YAML::Key << "mounting" << YAML::Value << "eye_in_hand";
   out << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "cloud_units" << YAML::Value
-      << std::string(toString(ds.cloud_units)) << YAML::EndMap;
+      << std::string(toString(ds.cloud_units));
+  if (ds.depth_mm_per_unit) {
+    out << YAML::Key << "depth_units" << YAML::Value;
+    if (ds.depth_units.empty()) {
+      out << *ds.depth_mm_per_unit;
+    } else {
+      out << ds.depth_units;
+    }
+  }
+  if (ds.intrinsics) {
+    const auto& k = *ds.intrinsics;
+    out << YAML::Key << "intrinsics" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "fx" << YAML::Value << k.fx << YAML::Key << "fy" << YAML::Value << k.fy;
+    out << YAML::Key << "cx" << YAML::Value << k.cx << YAML::Key << "cy" << YAML::Value << k.cy;
+    out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const double v : k.distortion) out << v;
+    out << YAML::EndSeq << YAML::EndMap;
+  }
+  out << YAML::EndMap;
   out << YAML::Key << "board" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "pattern" << YAML::Value << std::string(toString(ds.board.pattern));
   if (ds.board.pattern == Pattern::charuco) {
@@ -410,7 +513,11 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
   for (const auto& c : ds.captures) {
     out << YAML::BeginMap;
     out << YAML::Key << "id" << YAML::Value << c.id;
-    out << YAML::Key << "cloud" << YAML::Value << relativeTo(c.cloud, dir);
+    if (c.depth) {
+      out << YAML::Key << "depth" << YAML::Value << relativeTo(*c.depth, dir);
+    } else {
+      out << YAML::Key << "cloud" << YAML::Value << relativeTo(c.cloud, dir);
+    }
     if (c.image) out << YAML::Key << "image" << YAML::Value << relativeTo(*c.image, dir);
     out << YAML::Key << "robot" << YAML::Value;
     emitVector(out, c.robot_mm);

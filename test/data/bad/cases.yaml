@@ -320,3 +320,128 @@ cases:
     out: report_html_is_a_folder
     exit: 2
     words: ["cannot write", "report.html"]
+  # ------------------------------------ other capture formats (issue 13): PLY and depth maps
+  - name: ply_good
+    what: an organized binary PLY (obj_info 8 x 6, uchar intensity, an empty face element after the vertices)
+    command: validate
+    input: datasets/ply_good.yaml
+    exit: 0
+    words: ["intensity (uchar)", "ok: the dataset is valid"]
+  - name: ply_count
+    what: a PLY of 40 vertices whose obj_info says 8 x 6
+    command: validate
+    input: datasets/ply_count.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_count.ply", "holds 40 vertices but its grid is 8 x 6", "export it organized"]
+  - name: ply_no_grid
+    what: a PLY without obj_info num_cols / num_rows and no image to take the size from
+    command: validate
+    input: datasets/ply_no_grid.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_no_grid.ply", "not organized", "obj_info num_cols", "add 'image:'"]
+  - name: ply_no_z
+    what: a PLY whose vertices have x y but no z
+    command: validate
+    input: datasets/ply_no_z.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_no_z.ply", "no vertex property 'z'", "needs x y z"]
+  - name: ply_type_unknown
+    what: a PLY property of type half
+    command: validate
+    input: datasets/ply_type.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_type.ply", "unknown type 'half'", "export the capture again"]
+  - name: ply_list_in_vertex
+    what: a list property in the vertex element
+    command: validate
+    input: datasets/ply_list.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_list.ply", "list property 'neighbours'", "one point per vertex"]
+  - name: ply_truncated
+    what: a binary PLY cut in half
+    command: validate
+    input: datasets/ply_truncated.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_truncated.ply", "truncated", "624 bytes", "copy the capture again"]
+  - name: ply_gigabytes
+    what: a big-endian PLY header claiming 120 billion vertices over 624 bytes of data
+    command: validate
+    input: datasets/ply_gigabytes.yaml
+    exit: 2
+    words: ["capture 'x'", "ply_gigabytes.ply", "header is corrupt", "copy the capture again"]
+  - name: depth_and_cloud
+    what: capture 'x' gives both cloud and depth
+    command: validate
+    input: datasets/depth_and_cloud.yaml
+    exit: 2
+    words: ["depth_and_cloud.yaml:17", "captures[1].depth", "not both"]
+  - name: depth_no_image
+    what: a depth capture without its image
+    command: validate
+    input: datasets/depth_no_image.yaml
+    exit: 2
+    words: ["depth_no_image.yaml:16", "captures[1].depth", "add 'image:'"]
+  - name: depth_no_intrinsics
+    what: a depth capture and no sensor.intrinsics
+    command: validate
+    input: datasets/depth_no_intrinsics.yaml
+    exit: 2
+    words: ["depth_no_intrinsics.yaml:15", "captures[1].depth", "sensor: intrinsics", "fx, fy, cx, cy"]
+  - name: depth_no_units
+    what: a depth capture and no sensor.depth_units
+    command: validate
+    input: datasets/depth_no_units.yaml
+    exit: 2
+    words: ["depth_no_units.yaml:15", "captures[1].depth", "depth_units: m, mm"]
+  - name: depth_units_unknown
+    what: sensor.depth_units cm
+    command: validate
+    input: datasets/depth_units_unknown.yaml
+    exit: 2
+    words: ["depth_units_unknown.yaml:4", "sensor.depth_units", "got 'cm'", "use m, mm or a positive number"]
+  - name: depth_fx_zero
+    what: sensor.intrinsics with fx 0
+    command: validate
+    input: datasets/depth_fx_zero.yaml
+    exit: 2
+    words: ["depth_fx_zero.yaml:5", "sensor.intrinsics.fx", "must be a positive focal length"]
+  - name: depth_distortion_4
+    what: a distortion of 4 coefficients
+    command: validate
+    input: datasets/depth_distortion_4.yaml
+    exit: 2
+    words: ["depth_distortion_4.yaml:5", "sensor.intrinsics.distortion", "k1, k2, p1, p2, k3", "a list of 4"]
+  - name: depth_intrinsics_unknown_key
+    what: k1 given as a key of sensor.intrinsics
+    command: validate
+    input: datasets/depth_intrinsics_key.yaml
+    exit: 2
+    words: ["depth_intrinsics_key.yaml:5", "sensor.intrinsics.k1", "unknown key"]
+  - name: depth_good
+    what: an 8 x 6 16-bit depth PNG in 0.1 mm with its image
+    command: validate
+    input: datasets/depth_good.yaml
+    exit: 0
+    words: ["depth16.png", "ok: the dataset is valid"]
+    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)
+  - name: depth_image_size
+    what: an 8 x 6 depth map with a 5 x 4 image
+    command: validate
+    input: datasets/depth_image_size.yaml
+    exit: 2
+    words: ["capture 'x'", "small.png", "is 5 x 4", "depth16.png is 8 x 6", "pixel-aligned"]
+    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)
+  - name: depth_8bit
+    what: an 8-bit image given as the depth map
+    command: validate
+    input: datasets/depth_8bit.yaml
+    exit: 2
+    words: ["capture 'x'", "grey8.png", "8-bit", "16-bit PNG/TIFF"]
+    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)
+  - name: depth_small
+    what: a 5 x 4 depth map with an 8 x 6 image
+    command: validate
+    input: datasets/depth_small.yaml
+    exit: 2
+    words: ["capture 'x'", "grey8.png", "is 8 x 6", "depth16_small.png is 5 x 4"]
+    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)

@@ -89,6 +89,37 @@ def png(name, width, height, bits, value):
     write(name, data, IMG)
 
 
+def ply_header(fmt, n, props, grid_lines=True, extra=""):
+    """A PLY header of n vertices (props: the vertex property lines), 8 x 6 obj_info lines."""
+    text = f"ply\nformat {fmt} 1.0\ncomment bad-input corpus\n"
+    if grid_lines:
+        text += f"obj_info num_cols {W}\nobj_info num_rows {H}\n"
+    return (text + f"element vertex {n}\n" + props + extra + "end_header\n").encode()
+
+
+PLY_XYZI = "property float x\nproperty float y\nproperty float z\nproperty uchar intensity\n"
+
+
+def ply_body(pts):
+    return b"".join(struct.pack("<fffB", p[0], p[1], p[2], int(p[3]) % 256) for p in pts)
+
+
+def plys(good):
+    """Organized PLY captures (docs/dataset-format.md, "Other capture formats"): one good, the rest broken."""
+    n = W * H
+    body = ply_body(good)
+    write("good_binary.ply", ply_header("binary_little_endian", n, PLY_XYZI,
+                                        extra="element face 0\nproperty list uchar int vertex_indices\n") + body)
+    write("ply_count.ply", ply_header("binary_little_endian", 40, PLY_XYZI) + body[: 40 * 13])
+    write("ply_no_grid.ply", ply_header("binary_little_endian", n, PLY_XYZI, grid_lines=False) + body)
+    write("ply_no_z.ply", ply_header("binary_little_endian", n, PLY_XYZI.replace("property float z\n", "")) +
+          b"".join(struct.pack("<ffB", p[0], p[1], int(p[3])) for p in good))
+    write("ply_type.ply", ply_header("binary_little_endian", n, PLY_XYZI.replace("uchar intensity", "half intensity")) + body)
+    write("ply_list.ply", ply_header("binary_little_endian", n, PLY_XYZI + "property list uchar int neighbours\n") + body)
+    write("ply_truncated.ply", ply_header("binary_little_endian", n, PLY_XYZI) + body[: len(body) // 2])
+    write("ply_gigabytes.ply", ply_header("binary_big_endian", 120000000000, PLY_XYZI) + body)
+
+
 def main():
     os.makedirs(PCD, exist_ok=True)
     os.makedirs(IMG, exist_ok=True)
@@ -122,6 +153,10 @@ def main():
     png("grey8.png", W, H, 8, 120)
     png("grey16.png", W, H, 16, 40000)
     png("small.png", 5, 4, 8, 120)
+    # Depth maps (z = 400 mm): 16-bit in 0.1 mm, and one of the wrong size.
+    png("depth16.png", W, H, 16, 4000)
+    png("depth16_small.png", 5, 4, 16, 4000)
+    plys(good)
     write("junk.png", b"this is not an image\n", IMG)
     datasets()
 
@@ -131,8 +166,12 @@ CONTACTS = ("contacts:\n  - marker: [0, 0]\n    base: [300.0, 400.0, 4.0]\n"
             "  - marker: [6, 8]\n    base: [420.0, 490.0, 4.0]\n")
 
 
-def capture(cid, cloud, robot, image=None):
-    text = f"  - id: {cid}\n    cloud: ../pcd/{cloud}\n"
+def capture(cid, cloud, robot, image=None, depth=None):
+    text = f"  - id: {cid}\n"
+    if cloud:
+        text += f"    cloud: ../pcd/{cloud}\n"
+    if depth:
+        text += f"    depth: ../img/{depth}\n"
     if image:
         text += f"    image: ../img/{image}\n"
     return text + f"    robot: [{robot}]\n"
@@ -173,6 +212,29 @@ def datasets():
     dataset("marker_outside_grid", contacts=CONTACTS.replace("[6, 8]", "[7, 0]"))
     dataset("two_captures", captures=(capture("origin", "good_ascii.pcd", "270.0, 370.0, 347.0") +
                                       capture("x", "good_binary.pcd", "330.0, 370.0, 347.0")))
+    # Other capture formats (issue 13): PLY clouds and depth maps with intrinsics.
+    for name in ["count", "no_grid", "no_z", "type", "list", "truncated", "gigabytes"]:
+        dataset("ply_" + name, "ply_" + name + ".ply")
+    dataset("ply_good", "good_binary.ply")
+    depth_head = ("format: gantrycal-dataset/1\nunits: mm\nsensor:\n  depth_units: 0.1\n"
+                  "  intrinsics: {fx: 10.0, fy: 10.0, cx: 3.5, cy: 2.5}\n")
+
+    def depth_dataset(name, head=depth_head, cloud=None, depth="depth16.png", image="grey8.png"):
+        dataset(name, head=head, captures=(capture("origin", "good_ascii.pcd", "270.0, 370.0, 347.0") +
+                                           capture("x", cloud, "330.0, 370.0, 347.0", image, depth) +
+                                           capture("y", "good_compressed.pcd", "270.0, 430.0, 347.0")))
+    depth_dataset("depth_good")
+    depth_dataset("depth_and_cloud", cloud="good_binary.pcd")
+    depth_dataset("depth_no_image", image=None)
+    depth_dataset("depth_no_intrinsics", head=depth_head.split("  intrinsics")[0])
+    depth_dataset("depth_no_units", head=depth_head.replace("  depth_units: 0.1\n", ""))
+    depth_dataset("depth_units_unknown", head=depth_head.replace("depth_units: 0.1", "depth_units: cm"))
+    depth_dataset("depth_fx_zero", head=depth_head.replace("fx: 10.0", "fx: 0"))
+    depth_dataset("depth_distortion_4", head=depth_head.replace("cy: 2.5}", "cy: 2.5, distortion: [0, 0, 0, 0]}"))
+    depth_dataset("depth_intrinsics_key", head=depth_head.replace("cy: 2.5}", "cy: 2.5, k1: 0.1}"))
+    depth_dataset("depth_image_size", image="small.png")
+    depth_dataset("depth_8bit", depth="grey8.png")
+    depth_dataset("depth_small", depth="depth16_small.png")
     dataset("contacts_in_metres", contacts=("contacts:\n  - marker: [0, 0]\n    base: [0.3, 0.4, 0.004]\n"
                                             "  - marker: [6, 8]\n    base: [0.42, 0.49, 0.004]\n"))
 

@@ -2,6 +2,7 @@
 // The dataset model: one calibration session of one gantry cell, as `dataset.yaml` describes it
 // (format gantrycal-dataset/1, docs/dataset-format.md).
 #include <gantrycal/calib/board.h>
+#include <gantrycal/filters/depth_intrinsics.h>
 #include <gantrycal/filters/units.h>
 
 #include <Eigen/Core>
@@ -11,6 +12,10 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+namespace gantrycal::filters {
+struct CaptureLoadOptions;  // capture_loader.h
+}
 
 namespace gantrycal::pipeline {
 
@@ -23,10 +28,14 @@ enum class Mounting { eye_in_hand };
 
 struct CaptureSpec {
   std::string id;
-  std::filesystem::path cloud;                ///< resolved (absolute or relative to the cwd)
-  std::optional<std::filesystem::path> image; ///< optional pixel-aligned image, resolved
+  std::filesystem::path cloud;                ///< PCD or PLY, resolved (absolute or relative to the cwd); empty for a depth capture
+  std::optional<std::filesystem::path> depth; ///< a depth map instead of `cloud` (docs/dataset-format.md, "Other capture formats")
+  std::optional<std::filesystem::path> image; ///< pixel-aligned image, resolved (required with `depth`)
   Eigen::Vector3d robot_mm = Eigen::Vector3d::Zero();  ///< TCP position in base
   int line = 0;                               ///< line of the entry in dataset.yaml (1-based)
+
+  /// The file the capture's geometry is read from: `depth` when given, else `cloud`.
+  const std::filesystem::path& source() const { return depth ? *depth : cloud; }
 };
 
 /// A marker touched with the TCP, as dataset.yaml lists it: a contact (used to solve t) or a
@@ -42,6 +51,12 @@ struct Dataset {
   std::string units = "mm";
   Mounting mounting = Mounting::eye_in_hand;
   filters::CloudUnits cloud_units = filters::CloudUnits::mm;
+  /// sensor.depth_units as written ("m", "mm" or a number) and in mm per stored value; set when
+  /// given (required when a capture has `depth`).
+  std::string depth_units;
+  std::optional<double> depth_mm_per_unit;
+  /// sensor.intrinsics of the depth maps' pixel grid (required when a capture has `depth`).
+  std::optional<filters::DepthIntrinsics> intrinsics;
   Board board;
   Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
   std::vector<CaptureSpec> captures;
@@ -58,6 +73,10 @@ class DatasetError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// How to load `capture` of `dataset` with filters::loadCapture(capture.source(), options):
+/// units (sensor.cloud_units), image and, for a depth capture, depth_units and intrinsics.
+filters::CaptureLoadOptions captureLoadOptions(const Dataset& dataset, const CaptureSpec& capture);
 
 /// Reads `path` (a dataset.yaml, or a folder holding one), strictly: unknown keys, wrong types,
 /// missing required keys, duplicate capture ids, markers outside the grid, fewer than 3 captures,
