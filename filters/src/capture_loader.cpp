@@ -404,8 +404,11 @@ void readGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h, Get 
     double x, y, z;
     get(i, x, y, z);
     auto& q = (*cloud)[i];
-    if (std::isinf(x) || std::isinf(y) || std::isinf(z)) ++infinite;
-    if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(z) || (x == 0 && y == 0 && z == 0)) {
+    // Beyond float's range (a double field) counts as infinite: a cast would be undefined.
+    constexpr double kFloatMax = std::numeric_limits<float>::max();
+    if (std::abs(x) > kFloatMax || std::abs(y) > kFloatMax || std::abs(z) > kFloatMax) ++infinite;
+    if (!(std::abs(x) <= kFloatMax) || !(std::abs(y) <= kFloatMax) || !(std::abs(z) <= kFloatMax) ||
+        (x == 0 && y == 0 && z == 0)) {
       q.x = q.y = q.z = nan;
       continue;
     }

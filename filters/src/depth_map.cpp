@@ -14,6 +14,7 @@
 #include <limits>
 #include <mutex>
 #include <stdexcept>
+#include <type_traits>
 
 namespace gantrycal::filters {
 namespace fs = std::filesystem;
@@ -91,8 +92,11 @@ std::size_t projectRows(const cv::Mat& depth, const float* rays, float scale, pc
   for (int v = 0; v < depth.rows; ++v) {
     const T* row = depth.ptr<T>(v);
     for (int u = 0; u < depth.cols; ++u, rays += 2, ++dst) {
-      const float z = static_cast<float>(row[u]) * scale;
-      if (z > 0 && z < std::numeric_limits<float>::infinity()) {  // false for NaN too
+      // In double for a double map (beyond float's range a cast is undefined); float otherwise.
+      using Wide = std::conditional_t<std::is_same_v<T, double>, double, float>;
+      const Wide zw = static_cast<Wide>(row[u]) * static_cast<Wide>(scale);
+      if (zw > 0 && zw <= std::numeric_limits<float>::max()) {  // false for NaN too
+        const float z = static_cast<float>(zw);
         dst->x = z * rays[0];
         dst->y = z * rays[1];
         dst->z = z;

@@ -263,7 +263,10 @@ bool parseToken(std::string_view token, PlyScalar type, std::uint8_t* out) {
       } else if (r.ec != std::errc() || r.ptr != last) {
         return false;
       }
-      return type == PlyScalar::float32 ? store(static_cast<float>(v)) : store(v);
+      if (type == PlyScalar::float64) return store(v);
+      // Beyond float's range is infinity (a cast would be undefined behaviour).
+      if (std::abs(v) > std::numeric_limits<float>::max()) v = v > 0 ? HUGE_VAL : -HUGE_VAL;
+      return store(static_cast<float>(v));
     }
   }
   return false;
