@@ -84,16 +84,17 @@ DepthBackProjector::DepthBackProjector(const DepthIntrinsics& intrinsics, int wi
 
 namespace {
 
+/// Writes the points of `depth` into `out` (sized to the grid).
 template <typename T>
 std::size_t projectRows(const cv::Mat& depth, const float* rays, float scale, pcl::PointCloud<pcl::PointXYZ>& out) {
+  // In double for a double map (beyond float's range a cast is undefined); float otherwise.
+  using Wide = std::conditional_t<std::is_same_v<T, double>, double, float>;
   const float nan = std::numeric_limits<float>::quiet_NaN();
   std::size_t valid = 0;
   pcl::PointXYZ* dst = out.points.data();
   for (int v = 0; v < depth.rows; ++v) {
     const T* row = depth.ptr<T>(v);
     for (int u = 0; u < depth.cols; ++u, rays += 2, ++dst) {
-      // In double for a double map (beyond float's range a cast is undefined); float otherwise.
-      using Wide = std::conditional_t<std::is_same_v<T, double>, double, float>;
       const Wide zw = static_cast<Wide>(row[u]) * static_cast<Wide>(scale);
       if (zw > 0 && zw <= std::numeric_limits<float>::max()) {  // false for NaN too
         const float z = static_cast<float>(zw);
@@ -119,17 +120,20 @@ std::size_t DepthBackProjector::project(const cv::Mat& depth, double mm_per_unit
                                 std::to_string(height_));
   }
   if (!(mm_per_unit > 0) || !std::isfinite(mm_per_unit)) throw std::invalid_argument("mm_per_unit must be positive");
+  const int type = depth.type();
+  if (type != CV_16UC1 && type != CV_32FC1 && type != CV_64FC1) {
+    throw std::invalid_argument("a depth map must be one channel of 16-bit unsigned, float or double values");
+  }
+  out.points.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
+  const float scale = static_cast<float>(mm_per_unit);
+  std::size_t valid = 0;
+  if (type == CV_16UC1) valid = projectRows<std::uint16_t>(depth, rays_.data(), scale, out);
+  if (type == CV_32FC1) valid = projectRows<float>(depth, rays_.data(), scale, out);
+  if (type == CV_64FC1) valid = projectRows<double>(depth, rays_.data(), scale, out);
   out.width = static_cast<std::uint32_t>(width_);
   out.height = static_cast<std::uint32_t>(height_);
-  out.points.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
   out.is_dense = false;
-  const float scale = static_cast<float>(mm_per_unit);
-  switch (depth.type()) {
-    case CV_16UC1: return projectRows<std::uint16_t>(depth, rays_.data(), scale, out);
-    case CV_32FC1: return projectRows<float>(depth, rays_.data(), scale, out);
-    case CV_64FC1: return projectRows<double>(depth, rays_.data(), scale, out);
-    default: throw std::invalid_argument("a depth map must be one channel of 16-bit unsigned, float or double values");
-  }
+  return valid;
 }
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr depthToOrganizedCloud(const cv::Mat& depth, const DepthIntrinsics& intrinsics,

@@ -59,6 +59,11 @@ class BudgetListener : public Catch::TestEventListenerBase {
     ratio("our extraction (whole image) / findChessboardCornersSB, 2448x2048",
           "extract 2448x2048: MarkerExtraction chessboard, whole image",
           "extract 2448x2048: cv::findChessboardCornersSB, full image", 1.0, "<= 0.5");
+    ratio("binary PLY load / binary PCD load, same capture, 2448x2048",
+          "load 2448x2048: binary PLY (x y z red green blue), loadCapture",
+          "load 2448x2048: binary PCD (x y z rgb), loadCapture", 1.0, "<= 1.1");
+    absolute("depth back-projection 2448x2048 (5 MP), float metres", "depth 2448x2048: depthToOrganizedCloud, float metres",
+             50.0);
     absolute("closed-form solve (refine=false), 3 x 63 markers", "solve 3x63: closed form (refine=false)", 0.1);
     absolute("solve with refinement, 3 x 63 markers", "solve 3x63: with refinement", 5.0);
     std::printf("(every benchmark's own time is in Catch's table above)\n");
