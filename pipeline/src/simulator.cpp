@@ -4,6 +4,7 @@
 #include "simulator_text.h"
 
 #include <gantrycal/filters/charuco_board.h>
+#include <gantrycal/filters/ply_reader.h>
 #include <gantrycal/pipeline/simulator.h>
 
 #include <opencv2/aruco/charuco.hpp>
@@ -612,6 +613,61 @@ void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vect
   for (const int i : checks) truth.checks.push_back(touch(i, 0));
 }
 
+/// Capture `stem` written in one of the other capture formats (docs/dataset-format.md, "Other
+/// capture formats"): an organized binary PLY, or a depth map (16-bit PNG in 0.1 mm, float TIFF in
+/// metres) with its image as a PNG. `scale` takes mm to the cloud's unit (PLY only).
+void writeOtherFormat(const SimulatorOptions& o, const sim::RenderedCapture& r, const fs::path& folder,
+                      const std::string& stem, float scale, CaptureSpec& spec) {
+  const int w = r.image.cols, h = r.image.rows;
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  auto write_image = [&] {
+    const fs::path image_file = folder / (stem + ".png");
+    if (!cv::imwrite(image_file.string(), r.image)) throw std::runtime_error("cannot write " + image_file.string());
+    spec.image = image_file;
+  };
+  if (o.capture_format == CaptureFileFormat::ply) {
+    std::vector<float> xyz(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (int c = 0; c < 3; ++c) xyz[3 * i + static_cast<std::size_t>(c)] = r.points[i][c] * scale;
+    }
+    // The colour in the vertices when it is 8-bit (as the PCD fields hold it), else beside.
+    cv::Mat grey8;
+    if (r.image.depth() == CV_8U && o.cloud_colour != CloudColour::image) grey8 = r.image;
+    std::vector<std::uint8_t> bgr;
+    if (!grey8.empty() && o.cloud_colour != CloudColour::intensity) {
+      bgr.resize(3 * n);
+      for (std::size_t i = 0; i < n; ++i) bgr[3 * i] = bgr[3 * i + 1] = bgr[3 * i + 2] = grey8.data[i];
+    }
+    const fs::path file = folder / (stem + ".ply");
+    filters::writeOrganizedPly(file, static_cast<std::size_t>(w), static_cast<std::size_t>(h), xyz.data(),
+                               !grey8.empty() && bgr.empty() ? grey8.data : nullptr, bgr.empty() ? nullptr : bgr.data());
+    spec.cloud = file;
+    if (grey8.empty()) write_image();
+    return;
+  }
+  const bool png = o.capture_format == CaptureFileFormat::depth_png;
+  cv::Mat depth(h, w, png ? CV_16UC1 : CV_32FC1);
+  for (std::size_t i = 0; i < n; ++i) {
+    const float z = r.points[i].z();
+    const bool hole = !std::isfinite(z) || z <= 0.0f;
+    if (png) {
+      const double units = std::round(static_cast<double>(z) * 10.0);  // 0.1 mm
+      if (!hole && units > 65535.0) {
+        bad("a depth of " + fmtNumber(z) + " mm does not fit a 16-bit depth PNG in 0.1 mm (at most 6553.5 mm); "
+            "use --format depth_tiff");
+      }
+      depth.ptr<std::uint16_t>()[i] = hole ? 0 : static_cast<std::uint16_t>(units);
+    } else {
+      depth.ptr<float>()[i] = hole ? 0.0f : static_cast<float>(0.001 * static_cast<double>(z));  // metres
+    }
+  }
+  const fs::path file = folder / (stem + (png ? ".depth.png" : ".tiff"));
+  if (!cv::imwrite(file.string(), depth)) throw std::runtime_error("cannot write " + file.string());
+  spec.cloud.clear();
+  spec.depth = file;
+  write_image();
+}
+
 /// Renders capture k, writes its cloud (and image), and returns its spec and its truth.
 std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, const Geometry& g, std::size_t k,
                                                    const fs::path& dir) {
@@ -642,6 +698,10 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
   spec.cloud = cloud_file;
   spec.robot_mm = tc.robot_reported_mm;
   const float scale = o.cloud_units == filters::CloudUnits::m ? 0.001f : 1.0f;
+  if (o.capture_format != CaptureFileFormat::pcd) {
+    writeOtherFormat(o, r, dir / "captures", prefix + tc.id, scale, spec);
+    return {spec, tc};
+  }
   switch (o.cloud_colour) {
     case CloudColour::rgb: savePcd(cloud_file, makeCloud<pcl::PointXYZRGB>(r, scale), o.pcd_encoding); break;
     case CloudColour::rgba: savePcd(cloud_file, makeCloud<pcl::PointXYZRGBA>(r, scale), o.pcd_encoding); break;
@@ -674,6 +734,19 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
   Dataset& ds = result.dataset;
   ds.file = dir / "dataset.yaml";
   ds.cloud_units = o.cloud_units;
+  if (o.capture_format == CaptureFileFormat::depth_png || o.capture_format == CaptureFileFormat::depth_tiff) {
+    // The depth maps' units and the sensor's pinhole model (its radial k1 k2 in OpenCV's order).
+    const bool png = o.capture_format == CaptureFileFormat::depth_png;
+    ds.depth_units = png ? "0.1" : "m";
+    ds.depth_mm_per_unit = png ? 0.1 : 1000.0;
+    filters::DepthIntrinsics k;
+    k.fx = g.intrinsics.fx_px;
+    k.fy = g.intrinsics.fy_px;
+    k.cx = g.intrinsics.cx_px;
+    k.cy = g.intrinsics.cy_px;
+    k.distortion = {g.intrinsics.k1, g.intrinsics.k2, 0.0, 0.0, 0.0};
+    ds.intrinsics = k;
+  }
   ds.board = g.board;
   for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0});
   for (const auto& t : truth.checks) ds.checks.push_back({t.marker, t.base_reported_mm, 0});

@@ -63,12 +63,22 @@ const Names<CloudColour>& colourNames() {
   return names;
 }
 
+const Names<CaptureFileFormat>& formatNames() {
+  static const Names<CaptureFileFormat> names{{CaptureFileFormat::pcd, "pcd"},
+                                              {CaptureFileFormat::ply, "ply"},
+                                              {CaptureFileFormat::depth_png, "depth_png"},
+                                              {CaptureFileFormat::depth_tiff, "depth_tiff"}};
+  return names;
+}
+
 }  // namespace
 
 std::string_view toString(PcdEncoding encoding) { return nameOf(pcdNames(), encoding); }
 std::optional<PcdEncoding> parsePcdEncoding(std::string_view text) { return valueOf(pcdNames(), text); }
 std::string_view toString(CloudColour colour) { return nameOf(colourNames(), colour); }
 std::optional<CloudColour> parseCloudColour(std::string_view text) { return valueOf(colourNames(), text); }
+std::string_view toString(CaptureFileFormat format) { return nameOf(formatNames(), format); }
+std::optional<CaptureFileFormat> parseCaptureFileFormat(std::string_view text) { return valueOf(formatNames(), text); }
 
 calib::Board defaultSimulatorBoard() {
   calib::Board b = calib::Board::chessboard(7, 9, 15.0);
@@ -241,6 +251,8 @@ struct EnumText {
   static const Names<E>& table() {
     if constexpr (std::is_same_v<E, PcdEncoding>) {
       return pcdNames();
+    } else if constexpr (std::is_same_v<E, CaptureFileFormat>) {
+      return formatNames();
     } else {
       return colourNames();
     }
@@ -250,6 +262,8 @@ template <>
 struct Text<PcdEncoding> : EnumText<PcdEncoding> {};
 template <>
 struct Text<CloudColour> : EnumText<CloudColour> {};
+template <>
+struct Text<CaptureFileFormat> : EnumText<CaptureFileFormat> {};
 
 }  // namespace
 
@@ -754,6 +768,11 @@ void addOutputParameters(Table& t) {
   t.push_back(field("--pcd", "Output", "ascii | binary | binary_compressed", GANTRYCAL_FIELD(pcd_encoding)));
   t.push_back(field("--field", "Output", "rgb | rgba | intensity | image (x y z cloud + separate PNG)",
                     GANTRYCAL_FIELD(cloud_colour)));
+  t.push_back(field("--format", "Output",
+                    "pcd | ply (organized binary PLY) | depth_png (16-bit PNG, 0.1 mm) | depth_tiff (float TIFF, "
+                    "metres): what each capture is written as; depth maps come with a PNG image and "
+                    "sensor.intrinsics",
+                    GANTRYCAL_FIELD(capture_format)));
   t.push_back(withCheck(shown(field("--view-margin", "Output", "Every marker must project this far inside every image, px",
                                     GANTRYCAL_FIELD(view_margin_px)),
                               "0.008 * width"),

@@ -29,6 +29,14 @@ enum class CloudColour { rgb, rgba, intensity, image };
 std::string_view toString(CloudColour colour);
 std::optional<CloudColour> parseCloudColour(std::string_view text);
 
+/// What each capture is written as (docs/dataset-format.md, "Other capture formats"): a PCD
+/// (--pcd, --field), an organized binary PLY (x y z, the colour as --field says), or a depth map
+/// with its image PNG: a 16-bit PNG in 0.1 mm or a 32-bit float TIFF in metres, with
+/// sensor.depth_units and sensor.intrinsics in dataset.yaml.
+enum class CaptureFileFormat { pcd, ply, depth_png, depth_tiff };
+std::string_view toString(CaptureFileFormat format);
+std::optional<CaptureFileFormat> parseCaptureFileFormat(std::string_view text);
+
 /// An offset added to what the robot reports when touching one marker (interference, as in the
 /// paper's table: "contact 4 by Y + 1 mm").
 struct ContactOffset {
@@ -120,6 +128,7 @@ struct SimulatorOptions {
   filters::CloudUnits cloud_units = filters::CloudUnits::mm;  ///< mm or m
   PcdEncoding pcd_encoding = PcdEncoding::binary_compressed;
   CloudColour cloud_colour = CloudColour::rgb;
+  CaptureFileFormat capture_format = CaptureFileFormat::pcd;
   /// Every marker must project at least this far inside every image; default 0.8 % of the width.
   std::optional<double> view_margin_px;
   bool overwrite = false;        ///< write into a non-empty folder (replacing our files)
