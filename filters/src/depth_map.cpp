@@ -138,20 +138,17 @@ std::size_t DepthBackProjector::project(const cv::Mat& depth, double mm_per_unit
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr depthToOrganizedCloud(const cv::Mat& depth, const DepthIntrinsics& intrinsics,
                                                            double mm_per_unit) {
-  // The rays of the last grid, shared between calls (and threads: a projector is immutable).
+  // The rays of the last grid, shared between calls and threads (a projector is immutable).
+  // Computed under the lock: captures loaded in parallel wait for one computation, not one each.
   static std::mutex mutex;
   static std::shared_ptr<const DepthBackProjector> last;
   std::shared_ptr<const DepthBackProjector> projector;
   {
     std::lock_guard<std::mutex> lock(mutex);
-    if (last && last->width() == depth.cols && last->height() == depth.rows && last->intrinsics() == intrinsics) {
-      projector = last;
+    if (!last || last->width() != depth.cols || last->height() != depth.rows || last->intrinsics() != intrinsics) {
+      last = std::make_shared<const DepthBackProjector>(intrinsics, depth.cols, depth.rows);
     }
-  }
-  if (!projector) {
-    projector = std::make_shared<const DepthBackProjector>(intrinsics, depth.cols, depth.rows);
-    std::lock_guard<std::mutex> lock(mutex);
-    last = projector;
+    projector = last;
   }
   auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
   projector->project(depth, mm_per_unit, *cloud);
