@@ -9,6 +9,7 @@
 #include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/filters/ply_reader.h>
 
+#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -509,4 +510,28 @@ TEST_CASE("real Open3DV depth maps (posN.tiff, metres, param.txt) give the 77 ci
     mean /= n;
     CHECK(mean == Approx(39.8).margin(0.3));  // as the PCDs (test_marker_interpolation.cpp)
   }
+}
+
+TEST_CASE("PLY and PCD are told apart by their magic, not by the file's extension", "[loader][ply]") {
+  const auto dir = test::scratchDir("ply_magic");
+  const Grid g = makeGrid();
+  const fs::path ply_named_pcd = dir / "really_a_ply.pcd";
+  filters::writeOrganizedPly(ply_named_pcd, kW, kH, g.xyz.data(), g.grey.data(), nullptr);
+  const filters::Capture a = filters::loadCapture(ply_named_pcd, {filters::CloudUnits::mm, std::nullopt});
+  CHECK(a.format == filters::CaptureFormat::ply);
+  checkGrid(a, g);
+  CHECK(filters::isPlyFile(ply_named_pcd));
+  pcl::PointCloud<pcl::PointXYZI> cloud(kW, kH);
+  for (std::size_t i = 0; i < cloud.size(); ++i) {
+    cloud[i].x = g.xyz[3 * i];
+    cloud[i].y = g.xyz[3 * i + 1];
+    cloud[i].z = g.xyz[3 * i + 2];
+    cloud[i].intensity = g.grey[i];
+  }
+  const fs::path pcd_named_ply = dir / "really_a_pcd.ply";
+  REQUIRE(pcl::io::savePCDFileBinary(pcd_named_ply.string(), cloud) == 0);
+  CHECK_FALSE(filters::isPlyFile(pcd_named_ply));
+  const filters::Capture b = filters::loadCapture(pcd_named_ply, {filters::CloudUnits::mm, std::nullopt});
+  CHECK(b.format == filters::CaptureFormat::pcd);
+  checkGrid(b, g);
 }
