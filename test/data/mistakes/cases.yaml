@@ -1,0 +1,270 @@
+# The mistakes corpus of issue 12 part 10: the mistakes a user makes at a cell, each made from a
+# simulated dataset and a few edits, with what gantrycal must answer. Format and fields: README.md
+# in this folder. Run by test/pipeline/test_mistakes.cpp (test_pipeline "[mistakes]").
+format: gantrycal-mistakes/1
+cases:
+  # ---------------------------------------------------------------- which marker was touched
+  - name: one_contact_wrong_index
+    what: the only contact written [3, 5] for the [3, 4] touched, 12 checks (was exit 0, "checks mean 15.0 mm" and nothing else)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12
+    mutate:
+      - contact_marker: {index: 0, to: [3, 5]}
+    command: calibrate
+    exit: 1
+    words: ["the checks disagree with the calibration", "contacts[0] names [3, 5]", "touched at [3, 4]"]
+  - name: contacts_rows_from_bottom
+    what: 8 contacts with their rows counted from the bottom (r -> rows-1-r), the checks right (was exit 0, 4 of 8 agree, 90 mm off)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 8 --checks 12
+    mutate:
+      - contacts_rows_from_bottom: true
+    command: calibrate
+    exit: 1
+    words: ["rows are counted from the bottom", "gantrycal inspect", "renumber"]
+  - name: contacts_and_checks_rows_from_bottom
+    what: 8 contacts and 12 checks, all with their rows counted from the bottom
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 8 --checks 12
+    mutate:
+      - contacts_rows_from_bottom: true
+      - checks_rows_from_bottom: true
+    command: calibrate
+    exit: 1
+    words: ["the contacts and checks agree when their rows are counted from the bottom", "gantrycal inspect"]
+  - name: check_wrong_index
+    what: checks[2] written [3, 6] for the [1, 1] touched, among 12 checks
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - check_marker: {index: 2, to: [3, 6]}
+    command: calibrate
+    exit: 1
+    words: ["checks[2] was touched", "not [3, 6]", "write [1, 1]", "those checks are wrong, not the calibration"]
+  - name: contact_wrong_index_of_4
+    what: contacts[1] written [0, 6] for the [0, 8] touched, among 4 contacts (the other 3 still determine the answer)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - contact_marker: {index: 1, to: [0, 6]}
+    command: calibrate
+    exit: 0
+    words: ["contacts[1] (marker [0, 6]) disagrees", "left out", "contacts[1] was touched", "write [0, 8]"]
+  - name: one_contact_no_checks
+    what: one contact and no checks (a wrong index would go unseen)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 0
+    mutate:
+      - drop_checks: true
+    command: calibrate
+    exit: 0
+    words: ["rests on one contact", "cannot be verified", "touch 2 or more markers", "add checks"]
+
+  # ---------------------------------------------------------------- units of the touches
+  - name: one_contact_in_metres
+    what: the only contact in metres, the 12 checks in mm (was exit 0, checks 379 mm)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12
+    mutate:
+      - contact_scale: {index: 0, factor: 0.001}
+    command: calibrate
+    exit: 2
+    words: ["contacts[0]", "metres", "multiply by 1000"]
+    pending: "the units of a lone contact are not tested against the checks: now exit 1 'the checks disagree ... check the contacts' marker indices and units' without naming metres"
+  - name: contacts_in_cm
+    what: every contact in centimetres (was only "no two contacts agree")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - contacts_scale: 0.1
+    command: calibrate
+    exit: 2
+    words: ["'contacts'", "look like centimetres", "multiply by 10"]
+  - name: contacts_in_inches
+    what: every contact in inches
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - contacts_scale: 0.03937007874015748
+    command: calibrate
+    exit: 2
+    words: ["'contacts'", "look like inches", "multiply by 25.4"]
+  - name: checks_in_cm
+    what: every check in centimetres, the contacts in mm
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - checks_scale: 0.1
+    command: calibrate
+    exit: 2
+    words: ["'checks'", "look like centimetres", "multiply by 10"]
+
+  # ---------------------------------------------------------------- robot positions
+  - name: robot_positions_swapped
+    what: the robot positions of captures x and y swapped (was "no two of the 4 contacts agree ... re-touch the markers")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - swap_robot: [x, y]
+    command: calibrate
+    exit: 1
+    words: ["capture 'x' and capture 'y' look swapped", "exchange their robot positions"]
+    absent: ["re-touch", "no two of the 4 contacts agree"]
+    pending: "the swap is named only after 'Likely:' at the end: the message still leads with 'no two of the 4 contacts agree ... Re-touch the markers', the advice the issue calls wrong (the contacts are fine)"
+  - name: robot_positions_swapped_6_captures
+    what: the robot positions of captures x and y swapped among 6 captures (was "add captures moved at least 15546 mm")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,60,0 --move 0,0,-40 --move -60,0,0 --move 0,-60,0
+    mutate:
+      - swap_robot: [x, y]
+    command: calibrate
+    exit: 1
+    words: ["capture 'x' and capture 'y' look swapped", "exchange their robot positions"]
+    absent: ["add a capture moved", "add captures moved", "re-touch", "stretch"]
+  - name: robot_coordinate_mistyped
+    what: capture y's robot Y mistyped by 2 mm (was "the robot moves are too short ... add a capture moved 537 mm", no capture named)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_offset: {capture: y, by: [0, 2, 0]}
+    command: calibrate
+    exit: 1
+    words: ["capture 'y'", "the robot says 62.00 mm", "the robot position of capture 'y' is off by about", "check its robot position"]
+    absent: ["too short", "add a capture moved"]
+  - name: board_partly_out_of_view_of_6
+    what: 6 captures, the board partly out of view in capture x (was the whole run refused)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,60,0 --move 0,0,-40 --move -60,0,0 --move 0,-60,0
+    mutate:
+      - blank_capture: {capture: x, side: left, fraction: 0.4}
+    command: calibrate
+    exit: 0
+    words: ["capture 'x' is left out", "5 captures remain", "check that the whole board is in view"]
+
+  # ---------------------------------------------------------------- the board definition
+  - name: rows_cols_swapped
+    what: rows and cols swapped in dataset.yaml, every touch inside both grids (was accepted, markers numbered rotated by 90 deg)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 0,0 --contact 6,0 --contact 0,6 --contact 6,6 --check 3,3 --check 1,5 --check 5,1 --check 2,2
+    mutate:
+      - swap_rows_cols: true
+    command: calibrate
+    exit: 2
+    words: ["swap rows and cols", "board"]
+    absent: ["re-touch"]
+    pending: "a grid with its rows along image +u is not recognised yet (issue 12 part 4): now exit 1 'no two of the 4 contacts agree ... Re-touch the markers'"
+  - name: board_spacing_doubled
+    what: board.spacing 30 for a 15 mm board (was "the robot moves are too short")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - board_spacing: 30
+    command: calibrate
+    exit: 2
+    words: ["board.spacing is 30 mm", "markers are 15.0", "set board.spacing: 15.0"]
+    absent: ["too short"]
+  - name: board_spacing_16_for_15
+    what: board.spacing 16 for a 15 mm board (was silent); read as a print at 93.8 % against the robot's moves, the calibration not depending on it
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - board_spacing: 16
+    command: calibrate
+    exit: 0
+    words: ["warning: the board is printed at 93.8 %", "15.000 mm apart, not 16", "set board.spacing: 15.000"]
+  - name: board_printed_98_5
+    what: the board printed at 98.5 % ("fit to page"), dataset.yaml declaring 15 mm
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --print-scale 0.985
+    command: calibrate
+    exit: 0
+    words: ["warning: the board is printed at 98.5 %", "not 15", "print it again at 100 %"]
+    absent: ["the sensor measures"]
+
+  # ---------------------------------------------------------------- the sensor
+  - name: cloud_mm_declared_m_validate
+    what: "clouds in mm declared cloud_units m (was a warning, then \"ok: the dataset is valid\")"
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - cloud_units: m
+    command: validate
+    exit: 2
+    words: ["cloud_units is m", "looks like millimetres", "cloud_units: mm"]
+    absent: ["ok: the dataset is valid"]
+  - name: cloud_mm_declared_m_calibrate
+    what: clouds in mm declared cloud_units m, given to calibrate (was led by a segmentation error)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - cloud_units: m
+    command: calibrate
+    exit: 2
+    words: ["cloud_units is m", "looks like millimetres", "cloud_units: mm"]
+    absent: ["segment", "plane"]
+  - name: sensor_short_corrected
+    what: a sensor measuring 0.5 % short, with a Z move (the robot is the ruler)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 71 --checks 12 --depth-scale 0.995 --move 60,0,0 --move 0,60,0 --move 0,0,-40
+    command: calibrate
+    exit: 0
+    words: ["warning: the sensor measures 0.5", "% short against the robot's moves", "corrected"]
+    absent: ["printed at", "left out"]
+  - name: sensor_short_fixed
+    what: the same sensor with the rigid model asked for (solve.sensor_scale=fixed)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 71 --checks 12 --depth-scale 0.995 --move 60,0,0 --move 0,60,0 --move 0,0,-40
+    command: calibrate
+    args: ["--set", "solve.sensor_scale=fixed"]
+    exit: 1
+    words: ["the sensor measures 0.5", "with solve.sensor_scale=fixed the rigid model does not fit", "solve.sensor_scale=auto"]
+    absent: ["too short"]
+  - name: sensor_short_uniform_seed_12
+    what: the same 0.5 % short sensor (uniform, the same in every direction), another seed
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --depth-scale 0.995 --move 60,0,0 --move 0,60,0 --move 0,0,-40
+    command: calibrate
+    exit: 0
+    words: ["warning: the sensor measures 0.5", "corrected"]
+    absent: ["differs by direction", "left out"]
+    pending: "a uniform 0.5 % short sensor is taken for a stretch that differs by direction (principal stretches 0.99455, 0.99474, 0.99692, sigma about 0.0002) and a good contact is then left out at 0.22 mm; seed 71 gives the uniform answer"
+
+  # ---------------------------------------------------------------- duplicates
+  - name: same_cloud_two_ids
+    what: the same cloud file listed twice, as captures x and x2 (was accepted, the sigma shrinking)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - duplicate_capture: {of: x, as: x2}
+    command: calibrate
+    exit: 2
+    words: ["'captures[3].cloud'", "the same file as capture 'x'", "list each capture once"]
+  - name: copied_capture
+    what: capture x's cloud copied to another file and listed as x2 at another robot position
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - copy_capture: {of: x, as: x2, robot_by: [0, 0, 20]}
+    command: calibrate
+    exit: 2
+    words: ["captures 'x' and 'x2' hold the same data", "list each stop of the robot once"]
+  - name: contact_twice
+    what: contacts[0] listed a second time (was "5 of 5 agree")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - duplicate_contact: 0
+    command: calibrate
+    exit: 2
+    words: ["'contacts[4].marker'", "is already contacts[0]", "touch another marker"]
+  - name: check_twice
+    what: checks[0] listed a second time
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - duplicate_check: 0
+    command: calibrate
+    exit: 2
+    words: ["'checks[12].marker'", "is already checks[0]", "touch another marker"]
+
+  # ---------------------------------------------------------------- outputs and batch
+  - name: failed_run_after_success
+    what: a failing run (the only contact's index wrong) into an --out holding a successful run's outputs (was the old report.html left beside the new report.json)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12
+    mutate:
+      - contact_marker: {index: 0, to: [3, 5]}
+    command: calibrate
+    out: after_success
+    exit: 1
+    words: ["the checks disagree with the calibration", "calibration.yaml was not written"]
+  - name: path_not_utf8
+    what: a failing run in a folder whose name is not UTF-8 (was json.exception.type_error.316, no report.json at all)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12
+    mutate:
+      - contact_marker: {index: 0, to: [3, 5]}
+    command: calibrate
+    folder_suffix_hex: ff
+    exit: 1
+    words: ["the checks disagree with the calibration", "report.json (\"ok\": false)"]
+    absent: ["type_error", "internal error"]
+  - name: batch_counts_check_failure
+    what: batch over a good dataset and one whose checks are 15 mm off (the only contact's index wrong) (was counted as ok)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12
+    mutate:
+      - contact_marker: {index: 0, to: [3, 5]}
+    command: batch
+    exit: 1
+    words: ["] FAIL", "1 passed, 1 failed", "the checks disagree with the calibration"]

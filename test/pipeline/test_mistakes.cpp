@@ -1,0 +1,506 @@
+// The mistakes corpus of issue 12 part 10 (test/data/mistakes/cases.yaml, described in its
+// README.md): the mistakes a user makes at a cell, each made from a simulated dataset (the real
+// `gantrycal simulate`, a fixed seed) and a few edits of its dataset.yaml (or files), then run
+// through the real gantrycal binary, which must end with the case's exit code and say its words.
+#include "cli_runner.h"
+#include "test_support.h"
+
+#include <gantrycal/pipeline/file_io.h>
+
+#include <nlohmann/json.hpp>
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <limits>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace gantrycal;
+
+namespace {
+
+const fs::path& corpusDir() {
+  static const fs::path dir = test::sourceDir() / "test" / "data" / "mistakes";
+  return dir;
+}
+
+/// One entry of cases.yaml (README.md in its folder).
+struct MistakeCase {
+  int line = 0;  ///< of the entry in cases.yaml
+  std::string name;
+  std::string what;
+  std::string simulate;          ///< options of `gantrycal simulate OUT ...`
+  std::vector<YAML::Node> mutate;  ///< each a map of one key: the mutation and its argument
+  std::string command;           ///< calibrate | validate | batch
+  std::vector<std::string> args;
+  std::string out;               ///< calibrate: "after_success" runs the unchanged dataset into --out first
+  std::string folder_suffix_hex;  ///< bytes appended to the case's folder name (a path that is not UTF-8)
+  int exit_code = -1;
+  std::vector<std::string> words;
+  std::vector<std::string> absent;
+  std::string pending;  ///< non-empty: not checked yet, and why
+
+  std::string where() const { return "cases.yaml:" + std::to_string(line) + " '" + name + "'"; }
+};
+
+const std::set<std::string> kMutations{
+    "contact_marker",   "check_marker",       "contacts_rows_from_bottom", "checks_rows_from_bottom",
+    "contact_scale",    "contacts_scale",     "checks_scale",              "swap_robot",
+    "robot_offset",     "swap_rows_cols",     "board_spacing",             "cloud_units",
+    "duplicate_capture", "copy_capture",      "duplicate_contact",         "duplicate_check",
+    "drop_checks",      "blank_capture"};
+const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
+
+std::vector<std::string> stringList(const YAML::Node& node) {
+  std::vector<std::string> out;
+  for (const auto& item : node) out.push_back(item.as<std::string>());
+  return out;
+}
+
+std::vector<MistakeCase> loadCases() {
+  const YAML::Node root = YAML::LoadFile((corpusDir() / "cases.yaml").string());
+  REQUIRE(root["format"].as<std::string>() == "gantrycal-mistakes/1");
+  std::vector<MistakeCase> cases;
+  for (const auto& entry : root["cases"]) {
+    MistakeCase c;
+    c.line = entry.Mark().line + 1;
+    for (const auto& kv : entry) {
+      const std::string key = kv.first.as<std::string>();
+      if (key == "name") {
+        c.name = kv.second.as<std::string>();
+      } else if (key == "what") {
+        c.what = kv.second.as<std::string>();
+      } else if (key == "simulate") {
+        c.simulate = kv.second.as<std::string>();
+      } else if (key == "mutate") {
+        for (const auto& m : kv.second) c.mutate.push_back(m);
+      } else if (key == "command") {
+        c.command = kv.second.as<std::string>();
+      } else if (key == "args") {
+        c.args = stringList(kv.second);
+      } else if (key == "out") {
+        c.out = kv.second.as<std::string>();
+      } else if (key == "folder_suffix_hex") {
+        c.folder_suffix_hex = kv.second.as<std::string>();
+      } else if (key == "exit") {
+        c.exit_code = kv.second.as<int>();
+      } else if (key == "words") {
+        c.words = stringList(kv.second);
+      } else if (key == "absent") {
+        c.absent = stringList(kv.second);
+      } else if (key == "pending") {
+        c.pending = kv.second.as<std::string>();
+      } else {
+        FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
+      }
+    }
+    cases.push_back(c);
+  }
+  return cases;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return s;
+}
+
+/// "ff" -> "\xff": the bytes of a hex string.
+std::string hexBytes(const std::string& hex) {
+  REQUIRE(hex.size() % 2 == 0);
+  std::string out;
+  for (std::size_t i = 0; i < hex.size(); i += 2) out += static_cast<char>(std::stoi(hex.substr(i, 2), nullptr, 16));
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------------
+// Mutations of a simulated dataset
+// ------------------------------------------------------------------------------------------------
+
+/// The capture with id `id` in dataset.yaml.
+YAML::Node captureById(YAML::Node& root, const std::string& id) {
+  for (auto c : root["captures"]) {
+    if (c["id"].as<std::string>() == id) return c;
+  }
+  FAIL("dataset.yaml has no capture '" << id << "'");
+  return YAML::Node();
+}
+
+/// Entry `index` of contacts: or checks:.
+YAML::Node touch(YAML::Node& root, const char* list, const YAML::Node& index) {
+  const int i = index.as<int>();
+  REQUIRE(root[list].IsSequence());
+  REQUIRE(i >= 0);
+  REQUIRE(static_cast<std::size_t>(i) < root[list].size());
+  return root[list][static_cast<std::size_t>(i)];
+}
+
+YAML::Node flowVector(const std::vector<double>& v) {
+  YAML::Node n(YAML::NodeType::Sequence);
+  for (const double x : v) n.push_back(x);
+  n.SetStyle(YAML::EmitterStyle::Flow);
+  return n;
+}
+
+void scaleBase(YAML::Node entry, double factor) {
+  std::vector<double> base = entry["base"].as<std::vector<double>>();
+  for (double& b : base) b *= factor;
+  entry["base"] = flowVector(base);
+}
+
+void rowsFromBottom(YAML::Node& root, const char* list) {
+  const int rows = root["board"]["rows"].as<int>();
+  for (auto entry : root[list]) {
+    std::vector<double> m = entry["marker"].as<std::vector<double>>();
+    REQUIRE(m.size() == 2);
+    m[0] = rows - 1 - m[0];
+    entry["marker"] = flowVector(m);
+  }
+}
+
+/// A copy of capture `of` listed again as `as` (a new, deep copy of its node).
+YAML::Node appendCopy(YAML::Node& root, const std::string& of, const std::string& as) {
+  YAML::Node copy = YAML::Clone(captureById(root, of));
+  copy["id"] = as;
+  root["captures"].push_back(copy);
+  return copy;
+}
+
+/// Capture `id`'s cloud (PointXYZRGB, as `simulate` writes it by default): a band along one side
+/// of its grid becomes NaN and black, as if that part of the board were out of the sensor's view.
+void blankCapture(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& arg) {
+  const YAML::Node cap = captureById(root, arg["capture"].as<std::string>());
+  const std::string side = arg["side"].as<std::string>();
+  const double fraction = arg["fraction"].as<double>();
+  REQUIRE((side == "left" || side == "right" || side == "top" || side == "bottom"));
+  REQUIRE(fraction > 0.0);
+  REQUIRE(fraction < 1.0);
+  REQUIRE(!cap["image"]);  // the image lives in the cloud's rgb
+  const fs::path file = ds_dir / cap["cloud"].as<std::string>();
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  REQUIRE(pcl::io::loadPCDFile(file.string(), cloud) == 0);
+  REQUIRE(cloud.height > 1);
+  const int w = static_cast<int>(cloud.width), h = static_cast<int>(cloud.height);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (int v = 0; v < h; ++v) {
+    for (int u = 0; u < w; ++u) {
+      const bool out = (side == "left" && u < fraction * w) || (side == "right" && u >= (1.0 - fraction) * w) ||
+                       (side == "top" && v < fraction * h) || (side == "bottom" && v >= (1.0 - fraction) * h);
+      if (!out) continue;
+      auto& p = cloud.at(u, v);
+      p.x = p.y = p.z = nan;
+      p.r = p.g = p.b = 0;
+    }
+  }
+  REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
+}
+
+/// Applies one mutation (a map of one key) to dataset.yaml's tree `root` (and files in `ds_dir`).
+void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& mutation) {
+  REQUIRE(mutation.IsMap());
+  REQUIRE(mutation.size() == 1);
+  const std::string kind = mutation.begin()->first.as<std::string>();
+  const YAML::Node arg = mutation.begin()->second;
+  INFO("mutation " << kind);
+  if (kind == "contact_marker" || kind == "check_marker") {
+    YAML::Node entry = touch(root, kind == "contact_marker" ? "contacts" : "checks", arg["index"]);
+    entry["marker"] = flowVector(arg["to"].as<std::vector<double>>());
+  } else if (kind == "contacts_rows_from_bottom") {
+    if (arg.as<bool>()) rowsFromBottom(root, "contacts");
+  } else if (kind == "checks_rows_from_bottom") {
+    if (arg.as<bool>()) rowsFromBottom(root, "checks");
+  } else if (kind == "contact_scale") {
+    scaleBase(touch(root, "contacts", arg["index"]), arg["factor"].as<double>());
+  } else if (kind == "contacts_scale" || kind == "checks_scale") {
+    for (auto entry : root[kind == "contacts_scale" ? "contacts" : "checks"]) scaleBase(entry, arg.as<double>());
+  } else if (kind == "swap_robot") {
+    const auto ids = stringList(arg);
+    REQUIRE(ids.size() == 2);
+    YAML::Node a = captureById(root, ids[0]), b = captureById(root, ids[1]);
+    const auto ra = a["robot"].as<std::vector<double>>(), rb = b["robot"].as<std::vector<double>>();
+    a["robot"] = flowVector(rb);
+    b["robot"] = flowVector(ra);
+  } else if (kind == "robot_offset") {
+    YAML::Node cap = captureById(root, arg["capture"].as<std::string>());
+    std::vector<double> r = cap["robot"].as<std::vector<double>>();
+    const auto by = arg["by"].as<std::vector<double>>();
+    REQUIRE(by.size() == r.size());
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] += by[i];
+    cap["robot"] = flowVector(r);
+  } else if (kind == "swap_rows_cols") {
+    if (arg.as<bool>()) {
+      const YAML::Node rows = YAML::Clone(root["board"]["rows"]);
+      root["board"]["rows"] = YAML::Clone(root["board"]["cols"]);
+      root["board"]["cols"] = rows;
+    }
+  } else if (kind == "board_spacing") {
+    root["board"]["spacing"] = arg.as<double>();
+  } else if (kind == "cloud_units") {
+    root["sensor"]["cloud_units"] = arg.as<std::string>();
+  } else if (kind == "duplicate_capture") {
+    // The same cloud file listed a second time under another id (same robot position).
+    appendCopy(root, arg["of"].as<std::string>(), arg["as"].as<std::string>());
+  } else if (kind == "copy_capture") {
+    // A byte-for-byte copy of the cloud under a new file name and id, at another robot position.
+    const std::string as = arg["as"].as<std::string>();
+    YAML::Node copy = appendCopy(root, arg["of"].as<std::string>(), as);
+    const fs::path from = ds_dir / copy["cloud"].as<std::string>();
+    const std::string to = "captures/copy_" + as + from.extension().string();
+    fs::copy_file(from, ds_dir / to);
+    copy["cloud"] = to;
+    std::vector<double> r = copy["robot"].as<std::vector<double>>();
+    const auto by = arg["robot_by"].as<std::vector<double>>();
+    REQUIRE(by.size() == r.size());
+    for (std::size_t i = 0; i < r.size(); ++i) r[i] += by[i];
+    copy["robot"] = flowVector(r);
+  } else if (kind == "duplicate_contact" || kind == "duplicate_check") {
+    const char* list = kind == "duplicate_contact" ? "contacts" : "checks";
+    root[list].push_back(YAML::Clone(touch(root, list, arg)));
+  } else if (kind == "drop_checks") {
+    if (arg.as<bool>()) root.remove("checks");
+  } else if (kind == "blank_capture") {
+    blankCapture(ds_dir, root, arg);
+  } else {
+    FAIL("unknown mutation '" << kind << "'");
+  }
+}
+
+/// Edits OUT/dataset.yaml as the case says and writes it back.
+void mutateDataset(const MistakeCase& c, const fs::path& ds_dir) {
+  const fs::path file = ds_dir / "dataset.yaml";
+  YAML::Node root = YAML::LoadFile(file.string());
+  for (const auto& m : c.mutate) applyMutation(ds_dir, root, m);
+  YAML::Emitter emitter;
+  emitter << root;
+  REQUIRE(emitter.good());
+  pipeline::writeFileAtomically(file, std::string(emitter.c_str()) + "\n");
+}
+
+// ------------------------------------------------------------------------------------------------
+// Running the cases
+// ------------------------------------------------------------------------------------------------
+
+/// One case's folders and command lines; the results of its runs.
+struct Prepared {
+  const MistakeCase* c = nullptr;
+  fs::path dir;   ///< the case's scratch folder
+  fs::path ds;    ///< the mutated dataset
+  fs::path good;  ///< the unchanged dataset (batch, out: after_success)
+  fs::path out;   ///< --out / --out-root
+  std::vector<std::string> simulate;  ///< simulate command lines (ds, then good if any)
+  std::string before;                 ///< run first (out: after_success)
+  std::string cmd;
+  std::vector<test::CliResult> sim_results;
+  test::CliResult before_result;
+  test::CliResult result;
+  std::string earlier_calibration;  ///< calibration.yaml after `before`
+};
+
+Prepared prepare(const MistakeCase& c) {
+  Prepared p;
+  p.c = &c;
+  p.dir = test::scratchDir("mistake_" + c.name);
+  if (!c.folder_suffix_hex.empty()) {
+    const fs::path odd = p.dir.string() + hexBytes(c.folder_suffix_hex);
+    fs::remove_all(p.dir);
+    fs::remove_all(odd);
+    fs::create_directories(odd);
+    p.dir = odd;
+  }
+  p.ds = p.dir / "ds";
+  p.out = p.dir / "out";
+  p.simulate.push_back("simulate " + test::shellQuote(p.ds.string()) + " " + c.simulate);
+  if (c.command == "batch" || c.out == "after_success") {
+    p.good = p.dir / "good";
+    p.simulate.push_back("simulate " + test::shellQuote(p.good.string()) + " " + c.simulate);
+  }
+  if (c.command == "calibrate") {
+    p.cmd = "calibrate " + test::shellQuote(p.ds.string()) + " --out " + test::shellQuote(p.out.string());
+    if (c.out == "after_success") {
+      p.before = "calibrate " + test::shellQuote(p.good.string()) + " --out " + test::shellQuote(p.out.string());
+    }
+  } else if (c.command == "validate") {
+    p.cmd = "validate " + test::shellQuote(p.ds.string());
+  } else {
+    p.cmd = "batch " + test::shellQuote(p.good.string()) + " " + test::shellQuote(p.ds.string()) + " --out-root " +
+            test::shellQuote(p.out.string());
+  }
+  for (const auto& a : c.args) p.cmd += " " + test::shellQuote(a);
+  return p;
+}
+
+/// Runs `job(i)` for every i, two gantrycal processes at a time. No Catch2 macro inside.
+void inParallel(std::size_t n, const std::function<void(std::size_t)>& job) {
+  std::atomic<std::size_t> next{0};
+  auto worker = [&]() {
+    for (std::size_t i = next++; i < n; i = next++) job(i);
+  };
+  std::thread other(worker);
+  worker();
+  other.join();
+}
+
+std::string readIfThere(const fs::path& file) { return fs::is_regular_file(file) ? pipeline::readFile(file) : ""; }
+
+void check(const Prepared& p) {
+  const MistakeCase& c = *p.c;
+  const test::CliResult& r = p.result;
+  INFO(c.where() << ": " << c.what);
+  INFO("gantrycal " << p.cmd << "\n--- exit " << r.code << ", output:\n" << r.output << "---");
+  REQUIRE(r.code != -1);  // the process started
+  CHECK(r.signal == 0);   // never a crash
+  CHECK((r.code == 0 || r.code == 1 || r.code == 2));
+  CHECK(r.code == c.exit_code);
+  const std::string said = lower(r.output);
+  for (const auto& w : c.words) {
+    INFO("the message must contain: " << w);
+    CHECK(said.find(lower(w)) != std::string::npos);
+  }
+  for (const auto& w : c.absent) {
+    INFO("the message must not contain: " << w);
+    CHECK(said.find(lower(w)) == std::string::npos);
+  }
+  if (c.exit_code != 0) CHECK(r.output.find("error: ") != std::string::npos);
+  if (c.command != "calibrate") return;
+  // --out stays coherent with what the run said: report.json valid JSON (even when a path is
+  // not UTF-8), written by every run that got past reading dataset.yaml (bad input found there,
+  // exit 2, may leave none, as in the bad-input corpus); calibration.yaml and report.html only
+  // from a successful run.
+  const fs::path report = p.out / "report.json";
+  if (c.exit_code != 2 || !c.out.empty() || !c.folder_suffix_hex.empty()) REQUIRE(fs::is_regular_file(report));
+  nlohmann::json json;
+  if (fs::is_regular_file(report)) {
+    INFO("report.json must be valid JSON (UTF-8)");
+    CHECK_NOTHROW(json = nlohmann::json::parse(pipeline::readFile(report)));
+  }
+  if (json.is_object()) {
+    CHECK(json["ok"] == (c.exit_code == 0));
+    if (c.exit_code != 0) CHECK(json["exit_code"] == c.exit_code);
+  }
+  if (c.exit_code == 0) {
+    CHECK(fs::is_regular_file(p.out / "calibration.yaml"));
+    CHECK(fs::is_regular_file(p.out / "report.html"));
+    return;
+  }
+  {
+    INFO("a failing run must not leave a report.html that contradicts report.json");
+    CHECK(!fs::exists(p.out / "report.html"));
+  }
+  if (c.out == "after_success") {
+    INFO("a failing run never touches an earlier calibration.yaml");
+    CHECK(!p.earlier_calibration.empty());
+    CHECK(readIfThere(p.out / "calibration.yaml") == p.earlier_calibration);
+  } else {
+    CHECK(!fs::exists(p.out / "calibration.yaml"));
+  }
+}
+
+/// A pending case is skipped with a loud warning, unless GANTRYCAL_MISTAKES_PENDING=1 asks to
+/// check it like any other (to see whether what it waits for has landed).
+bool skipPending(const MistakeCase& c) {
+  if (c.pending.empty()) return false;
+  const char* check_pending = std::getenv("GANTRYCAL_MISTAKES_PENDING");
+  if (check_pending != nullptr && std::string(check_pending) == "1") {
+    WARN("checking pending " << c.where() << " (GANTRYCAL_MISTAKES_PENDING=1)");
+    return false;
+  }
+  WARN("PENDING " << c.where() << ": skipped, " << c.pending << " (expects exit " << c.exit_code
+                  << " and the words of the manifest)");
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("mistakes: the manifest is well formed and covers the list of issue 12", "[mistakes]") {
+  const auto cases = loadCases();
+  std::set<std::string> names;
+  for (const auto& c : cases) {
+    INFO(c.where());
+    CHECK(names.insert(c.name).second);
+    CHECK(!c.what.empty());
+    CHECK(!c.simulate.empty());
+    CHECK(c.simulate.find("--seed ") != std::string::npos);  // deterministic
+    CHECK(kCommands.count(c.command) == 1);
+    for (const auto& m : c.mutate) {
+      CHECK(m.IsMap());
+      CHECK(m.size() == 1);
+      if (m.IsMap() && m.size() == 1) CHECK(kMutations.count(m.begin()->first.as<std::string>()) == 1);
+    }
+    if (!c.out.empty()) {
+      CHECK(c.command == "calibrate");
+      CHECK(c.out == "after_success");
+    }
+    CHECK((c.exit_code == 0 || c.exit_code == 1 || c.exit_code == 2));
+    CHECK(c.words.size() >= (c.exit_code == 0 ? 1u : 2u));
+  }
+  // One case per mistake class of issue 12's "Why" list (and the rule of each class).
+  for (const char* required :
+       {"one_contact_wrong_index", "contacts_rows_from_bottom", "contacts_and_checks_rows_from_bottom",
+        "check_wrong_index", "contact_wrong_index_of_4", "one_contact_in_metres", "contacts_in_cm",
+        "contacts_in_inches", "checks_in_cm", "robot_positions_swapped", "robot_positions_swapped_6_captures",
+        "robot_coordinate_mistyped", "rows_cols_swapped", "board_spacing_doubled", "board_spacing_16_for_15",
+        "board_printed_98_5", "cloud_mm_declared_m_validate", "cloud_mm_declared_m_calibrate",
+        "same_cloud_two_ids", "copied_capture", "contact_twice", "check_twice",
+        "board_partly_out_of_view_of_6", "failed_run_after_success", "path_not_utf8", "batch_counts_check_failure",
+        "one_contact_no_checks", "sensor_short_corrected", "sensor_short_fixed"}) {
+    INFO("issue 12 lists a mistake the manifest lacks: " << required);
+    CHECK(names.count(required) == 1);
+  }
+}
+
+TEST_CASE("mistakes: every case simulated, mutated and run through the real binary", "[mistakes]") {
+  const auto cases = loadCases();
+  std::vector<const MistakeCase*> run;
+  for (const auto& c : cases) {
+    if (!skipPending(c)) run.push_back(&c);
+  }
+  std::vector<Prepared> prepared;
+  for (const auto* c : run) prepared.push_back(prepare(*c));
+
+  // Simulate (two processes at a time), then mutate on this thread.
+  std::vector<std::pair<std::size_t, std::size_t>> sims;  // (case, simulate line)
+  for (std::size_t i = 0; i < prepared.size(); ++i) {
+    prepared[i].sim_results.resize(prepared[i].simulate.size());
+    for (std::size_t k = 0; k < prepared[i].simulate.size(); ++k) sims.emplace_back(i, k);
+  }
+  inParallel(sims.size(), [&](std::size_t j) {
+    Prepared& p = prepared[sims[j].first];
+    p.sim_results[sims[j].second] = test::runCliUnchecked(p.simulate[sims[j].second]);
+  });
+  for (auto& p : prepared) {
+    INFO(p.c->where());
+    for (std::size_t k = 0; k < p.simulate.size(); ++k) {
+      INFO("gantrycal " << p.simulate[k] << "\n" << p.sim_results[k].output);
+      REQUIRE(p.sim_results[k].code == 0);
+    }
+    mutateDataset(*p.c, p.ds);
+  }
+
+  // Run every case's command (after its earlier successful run, if any), then check in order.
+  inParallel(prepared.size(), [&](std::size_t i) {
+    Prepared& p = prepared[i];
+    if (!p.before.empty()) {
+      p.before_result = test::runCliUnchecked(p.before);
+      p.earlier_calibration = readIfThere(p.out / "calibration.yaml");
+    }
+    p.result = test::runCliUnchecked(p.cmd);
+  });
+  for (const auto& p : prepared) {
+    INFO(p.c->where());
+    if (!p.before.empty()) {
+      INFO("the earlier, successful run: gantrycal " << p.before << "\n" << p.before_result.output);
+      REQUIRE(p.before_result.code == 0);
+    }
+    check(p);
+  }
+}
