@@ -1,4 +1,5 @@
 #include "gantrycal/calib/check_gate.h"
+#include "gantrycal/calib/hand_eye.h"
 
 #include <algorithm>
 #include <cmath>
@@ -75,21 +76,71 @@ bool partsPass(const Parts& p, int count, double probability) {
          (count < 2 || p.spread <= chiSquareQuantile(probability, 3 * (count - 1)));
 }
 
+/// Per axis, the median of the evaluated checks' errors (zero with fewer than 3).
+Eigen::Vector3d medianShift(const SolveResult& result) {
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 3; ++i) {
+    std::vector<double> e;
+    for (const CheckResult& c : result.checks) {
+      if (c.captures > 0) e.push_back(c.error_mm(i));
+    }
+    if (e.size() < 3) return Eigen::Vector3d::Zero();
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    shift(i) = e[e.size() / 2];
+  }
+  return shift;
+}
+
+/// The touch noise per axis from the checks' scatter about their median shift: the median of
+/// the squared deviations over that of chi-square(1) (0.4549), less the predicted part.
+double measuredTouchNoise(const SolveResult& result) {
+  std::vector<int> rows;
+  for (std::size_t k = 0; k < result.checks.size(); ++k) {
+    if (result.checks[k].captures > 0) rows.push_back(static_cast<int>(k));
+  }
+  if (rows.size() < 4) return 0.0;
+  std::vector<double> excess;
+  for (int i = 0; i < 3; ++i) {
+    std::vector<double> e;
+    for (const int k : rows) e.push_back(result.checks[static_cast<std::size_t>(k)].error_mm(i));
+    std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
+    const double median = e[e.size() / 2];
+    for (const int k : rows) {
+      const CheckResult& c = result.checks[static_cast<std::size_t>(k)];
+      const double d = c.error_mm(i) - median;
+      excess.push_back(d * d - c.predicted_sigma_mm(i) * c.predicted_sigma_mm(i));
+    }
+  }
+  std::nth_element(excess.begin(), excess.begin() + static_cast<std::ptrdiff_t>(excess.size() / 2), excess.end());
+  const double var = excess[excess.size() / 2] / 0.4549;
+  return var > 0.0 ? std::sqrt(var) : 0.0;
+}
+
 }  // namespace
 
 CheckGate gateChecks(const SolveResult& result, const CheckGateOptions& options) {
   CheckGate gate;
   gate.normalised.assign(result.checks.size(), 0.0);
-  const double touch_sq = options.contact_sigma_mm * options.contact_sigma_mm;
+  double touch = options.contact_sigma_mm;
+  if (options.measure_touch_noise) {
+    gate.touch_measured_mm = measuredTouchNoise(result);
+    touch = std::max(touch, std::min(gate.touch_measured_mm, options.max_touch_factor * options.contact_sigma_mm));
+  }
+  gate.touch_sigma_mm = touch;
+  const double touch_sq = touch * touch;
+  // Each check is tested about the checks' median shift (with >= 3): the shift they share (the
+  // solution's own error, e.g. one contact's) is the common test's, so one unlucky contact does
+  // not make every check look wrong, while a check on the wrong marker stands out.
+  const Eigen::Vector3d shift = medianShift(result);
   for (std::size_t k = 0; k < result.checks.size(); ++k) {
     const CheckResult& c = result.checks[k];
     if (c.captures == 0) continue;
     double e = 0.0;
     for (int i = 0; i < 3; ++i) {
       const double var = c.predicted_sigma_mm(i) * c.predicted_sigma_mm(i) + touch_sq;
+      const double d = c.error_mm(i) - shift(i);
       // A zero variance (no noise at all) makes any error infinitely unlikely.
-      e += var > 0.0 ? c.error_mm(i) * c.error_mm(i) / var
-                     : (c.error_mm(i) == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
+      e += var > 0.0 ? d * d / var : (d == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
     }
     gate.normalised[k] = e;
     gate.worst.push_back(static_cast<int>(k));

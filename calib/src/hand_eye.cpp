@@ -175,6 +175,54 @@ bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& inde
   return true;
 }
 
+// ---- 2b. robot moves against the sensor -------------------------------------------------------------
+
+SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation,
+                      bool allow_scale);
+
+/// Every capture pair's move against what the sensor saw (move_consistency.h), in `result.moves`.
+/// One capture off among enough others: the solve without it (returned, the capture named). Any
+/// other disagreement: inconsistent_moves.
+std::optional<SolveResult> checkMoves(const HandEyeProblem& problem, const ObservationIndex& index,
+                                      const SolveOptions& options, bool allow_compensation, SolveResult& result) {
+  const std::vector<char> all(problem.observations.size(), 1);
+  result.moves = checkMoveConsistency(problem, index, all, options.noise, options.moves, options.naming);
+  if (result.moves.ok) return std::nullopt;
+  if (result.moves.off && result.moves.off_droppable) {
+    const int k = *result.moves.off;
+    HandEyeProblem rest = problem;
+    rest.observations.clear();
+    for (const MarkerObservation& o : problem.observations) {
+      if (o.capture != k) rest.observations.push_back(o);
+    }
+    SolveResult solved = solveCore(rest, options, allow_compensation, true);
+    solved.moves = result.moves;
+    solved.dropped_captures.insert(solved.dropped_captures.begin(), k);
+    // The capture has no observations now: not "unshared", but left out, said once.
+    solved.unshared_captures.erase(std::remove(solved.unshared_captures.begin(), solved.unshared_captures.end(), k),
+                                   solved.unshared_captures.end());
+    solved.warnings.erase(std::remove_if(solved.warnings.begin(), solved.warnings.end(),
+                                         [&](const std::string& w) {
+                                           return w.rfind("no marker of " + options.naming.ofCapture(k) + " is seen", 0) == 0;
+                                         }),
+                          solved.warnings.end());
+    solved.warnings.insert(solved.warnings.begin(),
+                           options.naming.ofCapture(k) + " is left out, the others determine the rotation: " +
+                               result.moves.message);
+    return solved;
+  }
+  // The units' scale warning is the mistake's echo, not the sensor's scale.
+  if (result.units.verdict == UnitsVerdict::scale_warning) {
+    result.warnings.erase(std::remove(result.warnings.begin(), result.warnings.end(), result.units.message),
+                          result.warnings.end());
+  }
+  Concerns about;
+  if (result.moves.swapped) about.captures = {result.moves.swapped->first, result.moves.swapped->second};
+  if (result.moves.off) about.captures = {*result.moves.off};
+  fail(result, Status::inconsistent_moves, result.moves.message, about);
+  return std::nullopt;
+}
+
 // ---- 3. rotation --------------------------------------------------------------------------------
 
 /// Ours: robust weighted Procrustes over every pair of captures (rotation.h), the plain
@@ -237,6 +285,106 @@ Eigen::Matrix3d rotationForNoise(const HandEyeProblem& problem, const Observatio
   return svd.matrixU() * d * svd.matrixV().transpose();
 }
 
+Uncertainty makeUncertainty(const Matrix6d& covariance);
+
+// ---- 3b. the sensor's scale ----------------------------------------------------------------------
+
+SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation,
+                      bool allow_scale);
+
+/// "0.49 % short", "0.12 % long".
+std::string scaleWords(double sensor_vs_robot) {
+  const double percent = (sensor_vs_robot - 1.0) * 100.0;
+  return num(std::abs(percent), std::abs(percent) < 0.1 ? 3 : 2) + " % " + (percent < 0.0 ? "short" : "long");
+}
+
+/// The sensor's scale against the robot's moves (sensor_scale.h), measured for the rigid
+/// rotation: recorded in `result`; beyond its noise, the solve on corrected sensor points
+/// (returned), or with SensorScaleMode::fixed the failure (false in `*carry_on`).
+std::optional<SolveResult> sensorScale(const HandEyeProblem& problem, const ObservationIndex& index,
+                                       const SolveOptions& options, const Eigen::Matrix3d& rotation,
+                                       const std::vector<char>& use, bool allow_compensation, SolveResult& result,
+                                       bool* carry_on) {
+  *carry_on = true;
+  // A scale error makes whole captures look like outliers of the rigid fit (their residual grows
+  // with the move), so the first estimate uses every observation; the robust fit on the points it
+  // corrects then names the real outliers, and the estimate without them is the one kept.
+  std::vector<double> weights(problem.observations.size(), 0.0);
+  for (std::size_t o = 0; o < weights.size(); ++o) weights[o] = problem.observations[o].weight;
+  SensorScale s = estimateSensorScale(problem, index, rotation, weights, options.noise, options.sensor_scale);
+  if (!s.measured) return std::nullopt;
+  {
+    const bool full_first = options.sensor_scale.mode == SensorScaleMode::automatic && s.full_measured;
+    RotationFitOptions fit_options;
+    fit_options.loss = options.loss == RobustLoss::none ? RobustLoss::huber : options.loss;
+    fit_options.outlier_threshold_sigma = options.outlier_threshold_sigma;
+    fit_options.min_scale_mm = 0.5 * std::hypot(options.noise.sensor_sigma_mm, options.noise.robot_sigma_mm);
+    fit_options.max_iterations = std::max(options.max_iterations, 1) * 2;
+    const std::optional<RotationFit> fit =
+        fitRotation(correctSensorPoints(problem, s.correction(full_first)), index, fit_options);
+    if (fit) {
+      for (const ObservationOutlier& o : fit->outliers) weights[o.observation] = 0.0;
+      s = estimateSensorScale(problem, index, fit->tool_R_sensor, weights, options.noise, options.sensor_scale);
+      if (!s.measured) return std::nullopt;
+    }
+  }
+  result.sensor_scale = s;
+  // compensate_axes puts the linear error on the robot's side (the two cannot be told apart).
+  if (options.compensate_axes && allow_compensation && s.full_measured) return std::nullopt;
+  const SensorScaleMode mode = options.sensor_scale.mode;
+  const bool anisotropic = s.full_measured && s.anisotropic;
+  const bool full = mode == SensorScaleMode::automatic && anisotropic;
+  if (!s.significant && !(anisotropic && mode != SensorScaleMode::uniform)) return std::nullopt;
+  const Eigen::Matrix3d correction = s.correction(full || (mode == SensorScaleMode::fixed && anisotropic));
+  const double shift = uncorrectedTranslationShiftMm(problem, rotation, correction);
+  const std::string measured =
+      anisotropic && mode != SensorScaleMode::uniform
+          ? "the sensor's scale differs by direction: principal stretches " + vec(s.principal, 5) + " (1 sigma " +
+                vec(s.principal_sigma, 5) +
+                ") against the robot's moves (a gantry whose axes are off in scale or squareness looks the same; "
+                "compensate_axes puts it on the robot's side)"
+           : "the sensor measures " + scaleWords(s.sensor_vs_robot) + " against the robot's moves (sensor vs robot " +
+                 num(s.sensor_vs_robot, 5) + ", 1 sigma " + num(s.sigma, 5) + ")";
+  if (mode == SensorScaleMode::fixed) {
+    *carry_on = false;
+    fail(result, Status::sensor_scale_mismatch,
+         measured + "; with solve.sensor_scale=fixed the rigid model does not fit: uncorrected the translation is off "
+                    "by about " + num(shift, 2) +
+             " mm. Have the sensor's calibration checked, or let gantrycal correct it (solve.sensor_scale=auto)");
+    return std::nullopt;
+  }
+  SolveResult corrected = solveCore(correctSensorPoints(problem, correction), options, allow_compensation, false);
+  corrected.units = result.units;  // as the data were given
+  if (corrected.axes) {
+    // The gantry's axes as the robot and the uncorrected sensor disagree (what compensate_axes would use).
+    NoiseModel axes_noise = options.noise;
+    if (auto axes = estimateGantryAxes(problem, index, use, axes_noise, corrected.motion.required_move_mm)) {
+      corrected.axes = axes;
+    }
+  }
+  corrected.sensor_scale = s;
+  corrected.sensor_corrected = true;
+  corrected.sensor_correction_full = full;
+  corrected.sensor_correction = correction;
+  corrected.sensor_correction_sigma = s.sigma;
+  corrected.uncorrected_translation_shift_mm = shift;
+  corrected.warnings.insert(corrected.warnings.begin(),
+                            measured + "; corrected (sensor_correction in calibration.yaml); uncorrected the "
+                                       "translation would move by " + num(shift, 2) +
+                                " mm; have the sensor's calibration checked");
+  if (corrected.ok() && corrected.uncertainty) {
+    // The factor's own uncertainty moves t along the mean sensor point (7).
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const MarkerObservation& o : problem.observations) mean += o.sensor_mm;
+    mean /= static_cast<double>(problem.observations.size());
+    const Eigen::Vector3d dt = corrected.tool_R_sensor * mean * (s.sigma / s.sensor_vs_robot);
+    Matrix6d covariance = corrected.uncertainty->covariance;
+    covariance.block<3, 3>(3, 3) += dt * dt.transpose();
+    corrected.uncertainty = makeUncertainty(covariance);
+  }
+  return corrected;
+}
+
 // ---- 4. noise and observability -----------------------------------------------------------------
 
 /// Measures the noise from the displacements (`*noise`: the noise used from here on) and checks
@@ -269,8 +417,6 @@ bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& i
 
 // ---- 5. gantry axes -----------------------------------------------------------------------------
 
-SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation);
-
 /// The gantry's axes from >= 3 non-coplanar moves, in `result` and in a warning when notable.
 /// With compensate_axes (and `allow_compensation`) returns the solve in the axes-corrected frame.
 std::optional<SolveResult> gantryAxes(const HandEyeProblem& problem, const ObservationIndex& index,
@@ -299,7 +445,7 @@ std::optional<SolveResult> gantryAxes(const HandEyeProblem& problem, const Obser
                               " deg (1 sigma " + vec(a.squareness_sigma_deg, 4) + "); compensate_axes corrects them");
   }
   if (!compensate) return std::nullopt;
-  SolveResult compensated = solveCore(compensateGantryAxes(problem, a), options, false);
+  SolveResult compensated = solveCore(compensateGantryAxes(problem, a), options, false, false);
   compensated.axes = result.axes;
   compensated.axes_compensated = true;
   compensated.warnings.insert(compensated.warnings.begin(),
@@ -571,7 +717,11 @@ void contactResiduals(const HandEyeProblem& problem, const ObservationIndex& ind
 /// error expected against a touch; checks whose marker is not seen are named and not evaluated.
 void checkRows(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
                const NoiseModel& noise, const Naming& naming, const std::optional<Matrix6d>& covariance,
-               SolveResult& result) {
+               int contacts_used, SolveResult& result) {
+  // A marker's repeating bias shifts the check's own prediction and, through t, every check by
+  // the mean bias of the contacts t rests on.
+  const double bias_var = noise.marker_bias_sigma_mm * noise.marker_bias_sigma_mm *
+                          (1.0 + 1.0 / static_cast<double>(std::max(contacts_used, 1)));
   const Eigen::Matrix3d& base_R_tool = problem.base_R_tool;
   const Eigen::Matrix3d& tool_R_sensor = result.tool_R_sensor;
   const double ss = noise.sensor_sigma_mm, sr = noise.robot_sigma_mm, sc = noise.contact_sigma_mm;
@@ -594,7 +744,8 @@ void checkRows(const HandEyeProblem& problem, const ObservationIndex& index, con
     row.error_mm = p.base_mm - row.measured_mm;
     row.error_norm_mm = row.error_mm.norm();
     // Prediction covariance: J Sigma J^T with J = [-B [R p]x, B], plus the marker's own noise.
-    Eigen::Matrix3d cov = (ss * ss / p.weight_sum + sr * sr * p.robot_weight_sq) * Eigen::Matrix3d::Identity();
+    Eigen::Matrix3d cov =
+        (ss * ss / p.weight_sum + sr * sr * p.robot_weight_sq + bias_var) * Eigen::Matrix3d::Identity();
     if (covariance) {
       Eigen::Matrix<double, 3, 6> j;
       j.leftCols<3>() = -base_R_tool * detail::skew(tool_R_sensor * p.sensor_mean_mm);
@@ -615,11 +766,60 @@ void checkRows(const HandEyeProblem& problem, const ObservationIndex& index, con
   }
 }
 
+// ---- 9. the checks' gate -------------------------------------------------------------------------
+
+/// The checks against their predicted error (check_gate.h). When they disagree: the status
+/// checks_disagree naming the worst checks (the solution and every table kept for the report),
+/// or with accept_check_failures a warning. False when the solve stops here.
+bool gateTheChecks(const HandEyeProblem& problem, const SolveOptions& options, const NoiseModel& noise,
+                   SolveResult& result) {
+  // Without an uncertainty (Method::paper) there is no predicted error to test against.
+  if (result.checks.empty() || !result.uncertainty) return true;
+  CheckGateOptions gate_options;
+  gate_options.contact_sigma_mm = noise.contact_sigma_mm;
+  gate_options.total_probability = options.check_total_probability;
+  gate_options.single_probability = options.check_single_probability;
+  result.check_gate = gateChecks(result, gate_options);
+  const CheckGate& gate = *result.check_gate;
+  if (gate.pass()) return true;
+  const Naming& naming = options.naming;
+  const bool few = gate.verdict == CheckVerdict::few_checks_off;
+  const std::vector<int>& named = few ? gate.off : gate.worst;
+  std::string worst;
+  const std::size_t shown = std::min<std::size_t>(named.size(), 3);
+  for (std::size_t i = 0; i < shown; ++i) {
+    const CheckResult& c = result.checks[static_cast<std::size_t>(named[i])];
+    worst += (i ? ", " : "") + naming.ofCheck(c.check) + " (" + naming.ofMarker(problem.checks[c.check].marker) +
+             ") " + num(c.error_norm_mm, c.error_norm_mm < 1.0 ? 3 : 1) + " mm off (expected " +
+             num(c.expected_error_mm, 2) + " mm)";
+  }
+  const std::string message =
+      few ? std::to_string(gate.off.size()) + " of " + std::to_string(gate.evaluated) +
+                " checks disagree with the calibration far beyond their expected error while the others agree: " +
+                worst + ". Those checks are wrong, not the calibration: a wrong marker index or a bad touch; check "
+                "their [row, col] with `gantrycal inspect` and touch them again"
+          : "the checks disagree with the calibration beyond their expected error (" +
+                std::to_string(gate.evaluated) + " checks, mean " + num(result.check_mean_mm, 3) +
+                " mm against an expected " + num(result.check_expected_mm, 3) + " mm): " + worst +
+                ". The calibration is wrong: check the contacts' marker indices and units, and that the board did "
+                "not move; `gantrycal inspect` shows every marker's index";
+  if (options.accept_check_failures) {
+    result.warnings.push_back(message + " (accepted: accept_check_failures)");
+    return true;
+  }
+  result.status = Status::checks_disagree;
+  result.message = message;
+  result.concerns = Concerns{};
+  result.concerns.checks = std::vector<int>(named.begin(), named.begin() + static_cast<std::ptrdiff_t>(shown));
+  return false;
+}
+
 // ---- the solve ----------------------------------------------------------------------------------
 
 /// The steps of hand_eye.h in order; each either fills its part of the result or ends the solve
 /// with a status.
-SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation) {
+SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation,
+                      bool allow_scale) {
   SolveResult result;
   result.method = options.method;
   const Naming& naming = options.naming;
@@ -648,12 +848,25 @@ SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options
     return result;
   }
   if (result.units.verdict == UnitsVerdict::scale_warning) result.warnings.push_back(result.units.message);
+  // 2b. robot moves against the sensor, once on the data as given (not on its corrections)
+  if (allow_scale && options.method != Method::paper) {
+    if (auto dropped = checkMoves(problem, index, options, allow_compensation, result)) return *dropped;
+    if (!result.moves.ok) return result;
+  }
   // 3. rotation
   std::vector<char> use(problem.observations.size(), 1);  // observations not named outliers
   const std::optional<Eigen::Matrix3d> rotation =
       options.method == Method::paper ? detail::paperRotation(problem, index, naming, &result.warnings)
                                       : robustRotation(problem, index, options, loss_threshold, use, result);
   if (rotation) result.tool_R_sensor = *rotation;
+  // 3b. the sensor's scale
+  if (rotation && allow_scale && options.method != Method::paper) {
+    bool carry_on = true;
+    if (auto corrected = sensorScale(problem, index, options, *rotation, use, allow_compensation, result, &carry_on)) {
+      return *corrected;
+    }
+    if (!carry_on) return result;
+  }
   // 4. noise and observability
   NoiseModel noise;
   std::optional<Eigen::Matrix3d> rotation_covariance;
@@ -683,7 +896,10 @@ SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options
   // 8. residual tables, contacts, checks
   result.displacement = displacementResiduals(problem, index, tool_R_sensor, use);
   contactResiduals(problem, index, use, noise, t, result);
-  checkRows(problem, index, use, noise, naming, covariance, result);
+  checkRows(problem, index, use, noise, naming, covariance,
+            t.best_effort ? static_cast<int>(t.usable.size()) : static_cast<int>(t.inliers.size()), result);
+  // 9. the checks against their predicted error
+  if (!gateTheChecks(problem, options, noise, result)) return result;
   result.status = Status::ok;
   return result;
 }
@@ -698,6 +914,9 @@ const char* statusName(Status status) {
     case Status::units_mismatch: return "units_mismatch";
     case Status::degenerate_motion: return "degenerate_motion";
     case Status::no_contact_consensus: return "no_contact_consensus";
+    case Status::sensor_scale_mismatch: return "sensor_scale_mismatch";
+    case Status::checks_disagree: return "checks_disagree";
+    case Status::inconsistent_moves: return "inconsistent_moves";
   }
   return "unknown";
 }
@@ -718,7 +937,7 @@ Eigen::Isometry3d SolveResult::tool_T_sensor() const {
 }
 
 SolveResult solveHandEye(const HandEyeProblem& problem, const SolveOptions& options) {
-  return solveCore(problem, options, true);
+  return solveCore(problem, options, true, true);
 }
 
 }  // namespace gantrycal::calib

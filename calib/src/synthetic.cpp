@@ -92,7 +92,8 @@ HandEyeProblem makeSyntheticProblem(const SyntheticScene& scene, std::uint32_t s
                                 scene.tool_R_sensor.transpose() * scene.tool_t_sensor_mm;
       const Eigen::Vector3d noise = gaussian(marker_rng, scene.sensor_sigma_mm);
       problem.observations.push_back(
-          {static_cast<int>(k), static_cast<int>(j), exact_markers ? p : Eigen::Vector3d(p + noise), 1.0});
+          {static_cast<int>(k), static_cast<int>(j),
+           exact_markers ? p : Eigen::Vector3d(scene.sensor_stretch * (p + noise)), 1.0});
     }
   }
   // A touch reads the commanded position that brings the TCP onto the marker.
@@ -116,9 +117,18 @@ VolumeError workingVolumeError(const Eigen::Matrix3d& tool_R_sensor_est,
                                const Eigen::Matrix3d& tool_R_sensor_true,
                                const Eigen::Vector3d& tool_t_sensor_true,
                                const WorkingVolume& volume) {
+  const Eigen::Matrix3d identity = Eigen::Matrix3d::Identity();
+  return workingVolumeError(tool_R_sensor_est, tool_t_sensor_est, identity, tool_R_sensor_true, tool_t_sensor_true,
+                            identity, volume);
+}
+
+VolumeError workingVolumeError(const Eigen::Matrix3d& tool_R_sensor_est, const Eigen::Vector3d& tool_t_sensor_est,
+                               const Eigen::Matrix3d& correction, const Eigen::Matrix3d& tool_R_sensor_true,
+                               const Eigen::Vector3d& tool_t_sensor_true, const Eigen::Matrix3d& stretch,
+                               const WorkingVolume& volume) {
   VolumeError error;
   const int n = std::max(volume.samples_per_axis, 2);
-  const Eigen::Matrix3d dr = tool_R_sensor_est - tool_R_sensor_true;
+  const Eigen::Matrix3d dr = tool_R_sensor_est * correction * stretch - tool_R_sensor_true;
   const Eigen::Vector3d dt = tool_t_sensor_est - tool_t_sensor_true;
   int count = 0;
   for (int i = 0; i < n; ++i) {

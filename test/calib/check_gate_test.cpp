@@ -1,6 +1,7 @@
 // The checks' gate (check_gate.h): chi-square quantiles, consistent checks pass, one gross check
 // or a wrong calibration fails and is named; good synthetic cells pass over many draws.
 #include "gantrycal/calib/check_gate.h"
+#include "gantrycal/calib/hand_eye.h"
 #include "gantrycal/calib/synthetic.h"
 
 #include <catch2/catch.hpp>
@@ -104,7 +105,8 @@ TEST_CASE("all checks off by a rotation of the calibration fail the gate as a wh
   for (auto& c : shifted.checks) setError(c, c.error_mm + Eigen::Vector3d(15.0, 0.0, 0.0));
   const CheckGate all = gateChecks(shifted, {});
   CHECK(all.verdict == CheckVerdict::most_checks_off);
-  CHECK(all.off.size() == 12);
+  // Shared by all, the shift is the common test's: no check stands out from the others.
+  CHECK(all.off.empty());
   CHECK(all.common_statistic > all.common_threshold);
 }
 

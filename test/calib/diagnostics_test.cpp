@@ -153,15 +153,16 @@ TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar
   options.noise = {0.001, 0.001, 0.003};
   const HandEyeProblem problem = makeSyntheticProblem(scene, 9);
 
-  // Uncompensated, the axis errors (up to 0.04 mm over these moves) make the 0.003 mm touches
-  // disagree: no consensus, but the axes are estimated and reported.
-  const SolveResult plain_strict = solveHandEye(problem, options);
-  CHECK(plain_strict.status == Status::no_contact_consensus);
-  CHECK(plain_strict.axes.has_value());
-  options.accept_best_effort = true;
+  // The robot is the trusted ruler: the linear error is put on the sensor's side (a full stretch;
+  // the two cannot be told apart), and the axes are still estimated and reported from the data as
+  // given. (Markers good to 1 um show anisotropy far below the default floor of 0.25 %, which
+  // keeps a real pipeline's small depth biases from reading as a stretch.)
+  options.sensor_scale.min_anisotropy = 1e-4;
   const SolveResult plain = solveHandEye(problem, options);
   INFO(plain.message);
   REQUIRE(plain.ok());
+  CHECK(plain.sensor_corrected);
+  CHECK(plain.sensor_correction_full);
   REQUIRE(plain.axes.has_value());
   const AxisDiagnostics& a = *plain.axes;
   CHECK(a.scale_error_ppm.x() == Approx(500).margin(30));
@@ -173,17 +174,26 @@ TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar
   CHECK(a.squareness_deg(2) == Approx(-0.01).margin(0.003));
   CHECK((a.true_from_commanded - scene.gantry_axes).cwiseAbs().maxCoeff() < 5e-5);
   bool warned = false;
-  for (const auto& w : plain.warnings) warned |= contains(w, "gantry axes");
+  for (const auto& w : plain.warnings) warned |= contains(w, "gantry whose axes are off");
   CHECK(warned);
+
+  // The rigid model on request: the data disagree with it, and the solve says so.
+  SolveOptions rigid = options;
+  rigid.sensor_scale.mode = SensorScaleMode::fixed;
+  const SolveResult plain_strict = solveHandEye(problem, rigid);
+  CHECK(plain_strict.status == Status::sensor_scale_mismatch);
+  CHECK(contains(plain_strict.message, "compensate_axes"));
 
   options.compensate_axes = true;
   options.accept_best_effort = false;
+  options.sensor_scale.min_anisotropy = SensorScaleOptions{}.min_anisotropy;
   const SolveResult fixed = solveHandEye(problem, options);
   INFO(fixed.message);
   REQUIRE(fixed.ok());
   CHECK(fixed.axes_compensated);
   CHECK_FALSE(fixed.best_effort);
-  CHECK(fixed.check_mean_mm < 0.5 * plain.check_mean_mm);
+  CHECK_FALSE(fixed.sensor_corrected);
+  CHECK(fixed.check_mean_mm < 0.02);
   CHECK(rotationErrorDeg(fixed.tool_R_sensor, scene.tool_R_sensor) < 0.002);
   CHECK((fixed.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 0.02);
 }

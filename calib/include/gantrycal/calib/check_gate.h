@@ -19,14 +19,21 @@
 // is wrong), or when any e_k exceeds the `single_probability` quantile of chi-square(3) (one gross
 // error among many checks: a wrong marker index or a bad touch). The thresholds are in units of
 // the predicted error, never a fixed mm limit. Pure function, no I/O.
-#include "gantrycal/calib/hand_eye.h"
-
 #include <vector>
 
 namespace gantrycal::calib {
 
+struct SolveResult;  // hand_eye.h, which holds a CheckGate
+
 struct CheckGateOptions {
   double contact_sigma_mm = 0.03;      ///< touch noise per axis, mm (the solve's contact noise)
+  /// With >= 4 checks, the touch noise is also measured from the checks' own scatter about their
+  /// common shift (robustly: the median, so a few wrong checks do not inflate it) and the larger
+  /// of the two used, at most `max_touch_factor` x contact_sigma_mm: a prior that is too
+  /// optimistic for the cell's touches does not fail good calibrations, and checks that scatter
+  /// more than touches do still fail.
+  bool measure_touch_noise = true;
+  double max_touch_factor = 3.0;
   double total_probability = 0.999;    ///< quantile of chi-square(3K) the sum must stay below
   double single_probability = 0.9999;  ///< quantile of chi-square(3) each check must stay below
 };
@@ -50,6 +57,8 @@ struct CheckGate {
   double common_statistic = 0.0; ///< C, their common shift
   double common_threshold = 0.0; ///< total_probability quantile of chi-square(3)
   double single_threshold = 0.0; ///< single_probability quantile of chi-square(3)
+  double touch_sigma_mm = 0.0;   ///< the touch noise the gate used, per axis
+  double touch_measured_mm = 0.0;  ///< measured from the checks' scatter (0: not measured)
   /// e_k per row of SolveResult::checks (0 for a check not evaluated).
   std::vector<double> normalised;
   /// Rows of SolveResult::checks that were evaluated, largest e_k first.

@@ -3,9 +3,14 @@
 // tool_T_sensor with its uncertainty and the diagnostics a user needs to trust it.
 //
 //   1. input checks (invalid_input, insufficient_data);
-//   2. units: sensor displacements against robot moves (units_mismatch);
+//   2. units: sensor displacements against robot moves (units_mismatch); then every capture
+//      pair's move against the sensor's view of it (move_consistency.h: inconsistent_moves, a
+//      swapped pair or a capture off named; one capture off among >= 4 is left out);
 //   3. rotation: robust weighted Procrustes over every pair of captures (rotation.h), or the
 //      published two-move construction (Method::paper);
+//      then the sensor's scale against the robot's moves (sensor_scale.h): beyond its noise the
+//      solve continues on corrected sensor points (or, with SensorScaleMode::fixed, stops with
+//      sensor_scale_mismatch);
 //   4. observability of the rotation for the measured noise (degenerate_motion);
 //   5. gantry axes from >= 3 non-coplanar moves (reported; compensated on request);
 //   6. translation: every contact in every capture where it is seen (translation.h), robust
@@ -22,13 +27,16 @@
 // directions, the third their cross product, orthonormalised; every touched marker gives t by
 // (4) in the reference capture and t is their mean. It is kept for comparison: no consensus,
 // no refinement, no uncertainty.
+#include "gantrycal/calib/check_gate.h"
 #include "gantrycal/calib/diagnostics.h"
+#include "gantrycal/calib/move_consistency.h"
 #include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/noise.h"
 #include "gantrycal/calib/refinement.h"
 #include "gantrycal/calib/residuals.h"
 #include "gantrycal/calib/robust_loss.h"
 #include "gantrycal/calib/rotation.h"
+#include "gantrycal/calib/sensor_scale.h"
 #include "gantrycal/calib/translation.h"
 #include "gantrycal/calib/types.h"
 
@@ -53,6 +61,9 @@ enum class Status {
   units_mismatch,        ///< sensor and robot disagree on how far the board moved
   degenerate_motion,     ///< the moves do not determine the rotation (collinear, too short)
   no_contact_consensus,  ///< the contacts disagree and no set of them agrees
+  sensor_scale_mismatch, ///< SensorScaleMode::fixed, and the sensor's scale is off beyond noise
+  checks_disagree,       ///< the checks' errors are inconsistent with the predicted error (check_gate.h)
+  inconsistent_moves,    ///< robot moves and what the sensor saw disagree (move_consistency.h)
 };
 
 const char* statusName(Status status);
@@ -75,7 +86,15 @@ struct SolveOptions {
   bool accept_best_effort = false;
   /// Estimate the gantry's axes (>= 3 non-coplanar moves) and solve in the corrected frame.
   bool compensate_axes = false;
+  /// When the checks disagree with the result beyond their predicted error (check_gate.h): false
+  /// (default) stops with checks_disagree, keeping the solution and the check table; true
+  /// returns ok with a warning.
+  bool accept_check_failures = false;
+  double check_total_probability = 0.999;    ///< CheckGateOptions::total_probability
+  double check_single_probability = 0.9999;  ///< CheckGateOptions::single_probability
   NoiseModel noise;  ///< priors (noise.h)
+  SensorScaleOptions sensor_scale;  ///< measure / correct / refuse the sensor's scale (sensor_scale.h)
+  MoveConsistencyOptions moves;     ///< robot moves against the sensor (move_consistency.h)
   MotionOptions motion;
   UnitsOptions units;
   int max_iterations = 50;  ///< IRLS and refinement
@@ -160,6 +179,21 @@ struct SolveResult {
   MotionDiagnostics motion;
   std::optional<AxisDiagnostics> axes;  ///< when the moves span three directions
   NoiseReport noise;
+  /// The sensor's scale measured against the robot's moves on the data as given (Method::procrustes,
+  /// moves in >= 2 directions).
+  std::optional<SensorScale> sensor_scale;
+  /// Robot moves against what the sensor saw, on the data as given (move_consistency.h).
+  MoveConsistency moves;
+  /// Captures left out because they alone disagreed with the others (the rest determine the
+  /// rotation); named in a warning.
+  std::vector<int> dropped_captures;
+  /// The solve ran on corrected sensor points p = sensor_correction * p_sensor (sensor_scale.h);
+  /// tool_T_sensor applies to corrected points. sigma: 1 sigma of the (mean) factor.
+  bool sensor_corrected = false;
+  bool sensor_correction_full = false;  ///< the full stretch (else a uniform factor)
+  Eigen::Matrix3d sensor_correction = Eigen::Matrix3d::Identity();
+  double sensor_correction_sigma = 0.0;
+  double uncorrected_translation_shift_mm = 0.0;  ///< what the correction moved t by, about
 
   // Rotation fit
   std::vector<int> unshared_captures;  ///< captures sharing no marker with another (not used)
@@ -179,6 +213,8 @@ struct SolveResult {
   double check_mean_mm = 0.0;       ///< over the checks whose marker is seen
   double check_max_mm = 0.0;
   double check_expected_mm = 0.0;   ///< mean of the checks' expected_error_mm
+  /// The checks against their predicted error (check_gate.h); set when the solve got that far.
+  std::optional<CheckGate> check_gate;
 
   std::vector<std::string> warnings;
 

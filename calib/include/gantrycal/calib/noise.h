@@ -16,6 +16,11 @@ struct NoiseModel {
   double sensor_sigma_mm = 0.01;   ///< a marker's 3D position in one capture (weight 1)
   double robot_sigma_mm = 0.01;    ///< a recorded robot position vs. where the TCP really was
   double contact_sigma_mm = 0.03;  ///< a touched marker's base position (touch repeatability)
+  /// A marker's position error that repeats in every capture (extraction bias, print defects),
+  /// per axis, mm: invisible in the displacements, it shifts a touched marker's prediction. The
+  /// pipeline sets it from the board fit's residual (board_pitch.h); 0: none. Used only in the
+  /// checks' predicted error.
+  double marker_bias_sigma_mm = 0.0;
 };
 
 /// One noise level: prior, measured (when it could be) and the level used.

@@ -36,6 +36,9 @@ struct SyntheticScene {
   /// The gantry's true axes: a commanded position c is reached at
   /// robot_mm[0] + gantry_axes * (c - robot_mm[0]) (identity: a perfect gantry).
   Eigen::Matrix3d gantry_axes = Eigen::Matrix3d::Identity();
+  /// The sensor's own metric error: it reports stretch * p for a point at p (sensor frame;
+  /// identity: exact; 0.995 I: every length 0.5 % short). The oracle sees the true points.
+  Eigen::Matrix3d sensor_stretch = Eigen::Matrix3d::Identity();
 };
 
 /// The cell of the issue: 7 x 9 board at 15 mm, sensor ~400 mm above it, looking down;
@@ -75,6 +78,14 @@ VolumeError workingVolumeError(const Eigen::Matrix3d& tool_R_sensor_est,
                                const Eigen::Vector3d& tool_t_sensor_est,
                                const Eigen::Matrix3d& tool_R_sensor_true,
                                const Eigen::Vector3d& tool_t_sensor_true,
+                               const WorkingVolume& volume = {});
+
+/// The same for a sensor that measures `stretch` * p for a true point p, calibrated with the
+/// sensor correction `correction` (sensor_scale.h): |(R_est C S p + t_est) - (R p + t)| over the
+/// working volume's true points p.
+VolumeError workingVolumeError(const Eigen::Matrix3d& tool_R_sensor_est, const Eigen::Vector3d& tool_t_sensor_est,
+                               const Eigen::Matrix3d& correction, const Eigen::Matrix3d& tool_R_sensor_true,
+                               const Eigen::Vector3d& tool_t_sensor_true, const Eigen::Matrix3d& stretch,
                                const WorkingVolume& volume = {});
 
 }  // namespace gantrycal::calib

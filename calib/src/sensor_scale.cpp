@@ -1,0 +1,182 @@
+#include "gantrycal/calib/sensor_scale.h"
+
+#include "gantrycal/calib/rotation.h"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
+
+#include <cmath>
+#include <cstring>
+
+namespace gantrycal::calib {
+
+const char* sensorScaleModeName(SensorScaleMode mode) {
+  switch (mode) {
+    case SensorScaleMode::automatic: return "auto";
+    case SensorScaleMode::uniform: return "uniform";
+    case SensorScaleMode::fixed: return "fixed";
+  }
+  return "unknown";
+}
+
+std::optional<SensorScaleMode> parseSensorScaleMode(const char* text) {
+  for (const SensorScaleMode m : {SensorScaleMode::automatic, SensorScaleMode::uniform, SensorScaleMode::fixed}) {
+    if (std::strcmp(text, sensorScaleModeName(m)) == 0) return m;
+  }
+  return std::nullopt;
+}
+
+Eigen::Matrix3d SensorScale::correction(bool use_full) const {
+  if (use_full && full_measured) return stretch.inverse();
+  return Eigen::Matrix3d::Identity() / sensor_vs_robot;
+}
+
+namespace {
+
+/// The centred pairs (a_o, b_o) of (3) with their weights and captures.
+struct Centred {
+  std::vector<Eigen::Vector3d> a, b;  ///< sensor side, robot side (tool frame)
+  std::vector<double> w;
+  std::vector<int> capture;
+};
+
+Centred centre(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<double>& weights) {
+  Centred c;
+  const auto& obs = problem.observations;
+  const Eigen::Matrix3d tool_R_base = problem.base_R_tool.transpose();
+  for (const MarkerTrack& track : index.tracks) {
+    if (track.size() < 2) continue;
+    double w_sum = 0.0;
+    Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), r_mean = Eigen::Vector3d::Zero();
+    int used = 0;
+    for (int i = track.begin; i < track.end; ++i) {
+      const int o = index.order[i];
+      if (!(weights[o] > 0.0)) continue;
+      ++used;
+      w_sum += weights[o];
+      p_mean += weights[o] * obs[o].sensor_mm;
+      r_mean += weights[o] * problem.robot_mm[obs[o].capture];
+    }
+    if (used < 2) continue;
+    p_mean /= w_sum;
+    r_mean /= w_sum;
+    for (int i = track.begin; i < track.end; ++i) {
+      const int o = index.order[i];
+      if (!(weights[o] > 0.0)) continue;
+      c.a.push_back(obs[o].sensor_mm - p_mean);
+      c.b.push_back(-tool_R_base * (problem.robot_mm[obs[o].capture] - r_mean));
+      c.w.push_back(weights[o]);
+      c.capture.push_back(obs[o].capture);
+    }
+  }
+  return c;
+}
+
+/// (7) for the component of a_o along `u` (all of it when `u` is empty): the 1 sigma of the
+/// factor c that maps the sensor side onto the robot side.
+double factorSigma(const Centred& c, int captures, double factor, double sensor_sigma, double robot_sigma,
+                   const Eigen::Vector3d* u) {
+  double d = 0.0;
+  std::vector<Eigen::Vector3d> per_capture(static_cast<std::size_t>(captures), Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < c.a.size(); ++i) {
+    const Eigen::Vector3d a = u ? Eigen::Vector3d(u->dot(c.a[i]) * *u) : c.a[i];
+    d += c.w[i] * a.squaredNorm();
+    per_capture[static_cast<std::size_t>(c.capture[i])] += c.w[i] * a;
+  }
+  if (!(d > 0.0)) return INFINITY;
+  double robot = 0.0;
+  for (const Eigen::Vector3d& s : per_capture) robot += s.squaredNorm();
+  return std::sqrt(factor * factor * sensor_sigma * sensor_sigma * d + robot_sigma * robot_sigma * robot) / d;
+}
+
+}  // namespace
+
+SensorScale estimateSensorScale(const HandEyeProblem& problem, const ObservationIndex& index,
+                                const Eigen::Matrix3d& tool_R_sensor, const std::vector<double>& weights,
+                                const NoiseModel& prior, const SensorScaleOptions& options) {
+  SensorScale s;
+  const Centred c = centre(problem, index, weights);
+  double d = 0.0, n = 0.0;
+  Eigen::Matrix3d a_cov = Eigen::Matrix3d::Zero(), h = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < c.a.size(); ++i) {
+    d += c.w[i] * c.a[i].squaredNorm();
+    n += c.w[i] * c.b[i].dot(tool_R_sensor * c.a[i]);
+    a_cov += c.w[i] * c.a[i] * c.a[i].transpose();
+    h += c.w[i] * c.b[i] * c.a[i].transpose();
+  }
+  if (!(d > 0.0) || !(n > 0.0) || !std::isfinite(n / d)) return s;
+  const double factor = n / d;  // (6)
+  s.measured = true;
+  s.sensor_vs_robot = 1.0 / factor;
+  s.observations = static_cast<int>(c.a.size());
+  for (std::size_t i = 0; i < c.capture.size(); ++i) s.captures = std::max(s.captures, c.capture[i] + 1);
+
+  const int captures = static_cast<int>(problem.robot_mm.size());
+  std::vector<char> use(weights.size(), 0);
+  for (std::size_t o = 0; o < weights.size(); ++o) use[o] = weights[o] > 0.0 ? 1 : 0;
+
+  // Full stretch: G = H A^-1, G = R C (polar decomposition), when the moves span 3 directions.
+  std::optional<Eigen::Matrix3d> full_correction;
+  Eigen::Matrix3d full_rotation = tool_R_sensor;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> spread(a_cov);
+  if (spread.info() == Eigen::Success && spread.eigenvalues()(0) > 1e-6 * spread.eigenvalues()(2)) {
+    const Eigen::Matrix3d g = h * a_cov.inverse();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(g, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const Eigen::Matrix3d u_vt = svd.matrixU() * svd.matrixV().transpose();
+    if (u_vt.determinant() > 0.0 && svd.singularValues()(2) > 0.0) {
+      full_correction = svd.matrixV() * svd.singularValues().asDiagonal() * svd.matrixV().transpose();  // C
+      full_rotation = u_vt;
+    }
+  }
+
+  // The noise of (7), measured on the corrected data (a scale left in would read as noise), by
+  // the most general model the moves determine.
+  const HandEyeProblem corrected = correctSensorPoints(
+      problem, full_correction ? *full_correction : Eigen::Matrix3d(Eigen::Matrix3d::Identity() * factor));
+  const NoiseReport noise =
+      measureDisplacementNoise(corrected, index, full_correction ? full_rotation : tool_R_sensor, use, prior);
+  s.sensor_sigma_mm = noise.sensor.used_mm;
+  s.robot_sigma_mm = noise.robot.used_mm;
+  const double factor_sigma = factorSigma(c, captures, factor, s.sensor_sigma_mm, s.robot_sigma_mm, nullptr);
+  s.sigma = factor_sigma / (factor * factor);
+  const double off = std::abs(s.sensor_vs_robot - 1.0);
+  s.significant = off > options.significance_sigma * s.sigma && off > options.min_relative_error;
+  if (!full_correction) return s;
+
+  s.stretch = full_correction->inverse();
+  s.stretch = 0.5 * (s.stretch + s.stretch.transpose()).eval();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> principal(s.stretch);
+  if (principal.info() != Eigen::Success || !(principal.eigenvalues()(0) > 0.0)) {
+    s.stretch.setIdentity();
+    return s;
+  }
+  s.full_measured = true;
+  s.principal = principal.eigenvalues();
+  s.principal_axes = principal.eigenvectors();
+  const double mean = s.principal.mean();
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d u = s.principal_axes.col(i);
+    const double f = 1.0 / s.principal(i);
+    s.principal_sigma(i) = factorSigma(c, captures, f, s.sensor_sigma_mm, s.robot_sigma_mm, &u) / (f * f);
+    const double aniso = std::abs(s.principal(i) - mean);
+    s.anisotropic |= aniso > options.significance_sigma * s.principal_sigma(i) && aniso > options.min_anisotropy;
+  }
+  return s;
+}
+
+HandEyeProblem correctSensorPoints(const HandEyeProblem& problem, const Eigen::Matrix3d& correction) {
+  HandEyeProblem corrected = problem;
+  for (MarkerObservation& o : corrected.observations) o.sensor_mm = correction * o.sensor_mm;
+  return corrected;
+}
+
+double uncorrectedTranslationShiftMm(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor,
+                                     const Eigen::Matrix3d& correction) {
+  if (problem.observations.empty()) return 0.0;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const MarkerObservation& o : problem.observations) mean += o.sensor_mm;
+  mean /= static_cast<double>(problem.observations.size());
+  return (tool_R_sensor * (correction - Eigen::Matrix3d::Identity()) * mean).norm();
+}
+
+}  // namespace gantrycal::calib
