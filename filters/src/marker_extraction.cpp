@@ -126,7 +126,10 @@ bool fitHomography(const std::vector<Eigen::Vector2d>& src, const std::vector<Ei
 /// row index along image +v, so [0, 0] is the top-left marker (docs/dataset-format.md). Of the
 /// index symmetries that keep the rows x cols shape (flips; transposes too for square symmetric
 /// grids) the one whose column and row directions best agree with +u and +v is taken.
-std::vector<cv::Point2f> canonicalGrid(const std::vector<cv::Point2f>& pts, int rows, int cols, bool asymmetric) {
+/// `*alignment`: the chosen order's cos(column direction, +u) + cos(row direction, +v), 2 for a
+/// grid square to the image; below 1 the declared rows run along +u (rows and cols swapped).
+std::vector<cv::Point2f> canonicalGrid(const std::vector<cv::Point2f>& pts, int rows, int cols, bool asymmetric,
+                                       double* alignment) {
   struct Map { bool transpose, flip_r, flip_c; };
   std::vector<Map> maps;
   for (int t = 0; t < ((rows == cols && !asymmetric) ? 2 : 1); ++t)
@@ -154,6 +157,7 @@ std::vector<cv::Point2f> canonicalGrid(const std::vector<cv::Point2f>& pts, int 
       best = std::move(g);
     }
   }
+  if (alignment) *alignment = best_score;
   return best;
 }
 
@@ -651,7 +655,18 @@ void detectGrid(const ExtractionSettings& settings, const SearchImages& s, Marke
   result.polarity = found.polarity;
   std::vector<cv::Point2f> full = found.points;
   for (auto& p : full) p = s.toFull(p);
-  std::vector<cv::Point2f> pts = canonicalGrid(full, board.rows, board.cols, asymmetric);
+  double alignment = 2.0;
+  std::vector<cv::Point2f> pts = canonicalGrid(full, board.rows, board.cols, asymmetric, &alignment);
+  if (board.rows != board.cols && alignment < 1.0) {
+    // The grid's rows run along +u: the image shows a cols x rows board (issue 12, part 4).
+    result.board_definition_wrong = true;
+    result.message = settings.label + ": the board's " + std::to_string(board.cols) + " columns run down the image (along +v) and its " +
+                     std::to_string(board.rows) +
+                     " rows across it: markers are numbered as the image shows them, columns to the right, so swap "
+                     "rows and cols in dataset.yaml (rows: " + std::to_string(board.cols) + ", cols: " +
+                     std::to_string(board.rows) + ")";
+    return;
+  }
 
   // Row shift of an asymmetric grid: does row 1 start right (+1) or left (-1) of row 0?
   int shift = +1;

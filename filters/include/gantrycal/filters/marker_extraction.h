@@ -56,6 +56,9 @@ struct MarkerExtractionResult {
   /// other patterns and when fewer than 3 in 4 of the corners agree.
   SquareShade corner_square = SquareShade::unknown;
   int coarse_factor = 1;        ///< the detector ran on the image downscaled by this factor
+  /// Not ok because the board as declared contradicts the image (its rows run along +u: rows and
+  /// cols swapped): bad input, not a board that cannot be found.
+  bool board_definition_wrong = false;
   /// RMS distance of the markers to a homography of the board model, px (grids; lens
   /// distortion and detection errors show here).
   double homography_rms_px = 0.0;
