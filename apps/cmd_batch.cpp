@@ -17,6 +17,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -32,6 +33,7 @@ struct BatchArgs {
   std::string junit;
   std::vector<std::string> sets;
   int jobs = 2;
+  std::optional<double> tolerance_mm;
 };
 
 struct BatchRow {
@@ -44,6 +46,17 @@ struct BatchRow {
   bool best_effort = false;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   std::string out;
+  std::optional<pipeline::Verdict> verdict;  ///< when the dataset was calibrated (or its run failed)
+
+  /// A failed row: the run failed, or its verdict is FAIL (a check beyond the tolerance).
+  bool failed() const {
+    return exit_code != kExitOk || (verdict && verdict->state == pipeline::Verdict::State::fail);
+  }
+  bool notVerified() const {
+    return !failed() && verdict && verdict->state == pipeline::Verdict::State::not_verified;
+  }
+  /// What the table and JUnit say of a failed row.
+  std::string failure() const { return exit_code != kExitOk ? "error: " + error : "FAIL: " + verdict->reason; }
 };
 
 std::string xmlEscape(const std::string& s) { return pipeline::htmlEscape(s); }
@@ -59,6 +72,7 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
     pipeline::RunOptions options;
     options.threads = 1;  // the datasets run in parallel instead
     options.thumbnails = config.report.html;
+    options.thumbnail_width_px = pipeline::kReportPictureWidthPx;
     const auto result = pipeline::runCalibration(ds, config, options);
     const fs::path out = a.out_root.empty()
                              ? ds.file.parent_path() / "result"
@@ -67,6 +81,7 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
     row.out = out.string();
     row.exit_code = result.exit_code;
     row.error = result.error;
+    row.verdict = pipeline::runVerdict(result);
     if (result.ok) {
       row.check_mean_mm = result.solve->check_mean_mm;
       row.check_max_mm = result.solve->check_max_mm;
@@ -93,7 +108,7 @@ void printProgress(const BatchRow& row, std::size_t finished, std::size_t n, boo
     if (finished == n) std::fprintf(stderr, "\r%80s\r", "");
     std::fflush(stderr);
   } else {
-    spdlog::info("[{}/{}] {} {}", finished, n, row.exit_code == kExitOk ? "ok  " : "FAIL", row.dataset);
+    spdlog::info("[{}/{}] {} {}", finished, n, row.failed() ? "FAIL" : "ok  ", row.dataset);
   }
 }
 
@@ -122,13 +137,17 @@ std::vector<BatchRow> runDatasets(const BatchArgs& a, const pipeline::PipelineCo
 /// Prints the summary table; returns the number of failed datasets.
 int printSummary(const std::vector<BatchRow>& rows, double wall) {
   int failed = 0;
-  spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8}  {}", "dataset", "exit", "check mean", "check max", "seconds", "");
+  spdlog::info("{:<40} {:>4} {:<12} {:>10} {:>10} {:>10} {:>8}  {}", "dataset", "exit", "verdict", "check mean",
+               "check max", "tolerance", "seconds", "");
   for (const auto& r : rows) {
-    failed += r.exit_code == kExitOk ? 0 : 1;
-    spdlog::info("{:<40} {:>4} {:>10} {:>10} {:>8.2f}  {}", r.dataset, r.exit_code,
+    failed += r.failed() ? 1 : 0;
+    const bool tolerance = r.verdict && r.verdict->tolerance_mm > 0;
+    spdlog::info("{:<40} {:>4} {:<12} {:>10} {:>10} {:>10} {:>8.2f}  {}", r.dataset, r.exit_code,
+                 r.verdict ? pipeline::verdictLabel(r.verdict->state) : "FAIL",
                  r.checks ? fmt::format("{:.4f}", r.check_mean_mm) : "-",
-                 r.checks ? fmt::format("{:.4f}", r.check_max_mm) : "-", r.seconds,
-                 r.exit_code == kExitOk ? (r.best_effort ? "best effort" : "") : "error: " + r.error);
+                 r.checks ? fmt::format("{:.4f}", r.check_max_mm) : "-",
+                 tolerance ? fmt::format("{:.4f}", r.verdict->tolerance_mm) : "-", r.seconds,
+                 r.failed() ? r.failure() : r.notVerified() ? r.verdict->reason : (r.best_effort ? "best effort" : ""));
   }
   spdlog::info("{} passed, {} failed ({:.2f} s wall)", rows.size() - static_cast<std::size_t>(failed), failed, wall);
   return failed;
@@ -140,6 +159,7 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
   for (const auto& r : rows) {
     nlohmann::json j = {{"dataset", r.dataset}, {"ok", r.exit_code == kExitOk}, {"exit_code", r.exit_code},
                         {"seconds", r.seconds}, {"out", r.out}};
+    if (r.verdict) j["verdict"] = pipeline::verdictJson(*r.verdict);
     if (r.exit_code == kExitOk) {
       j["translation"] = {r.t.x(), r.t.y(), r.t.z()};
       j["check_mean_mm"] = r.check_mean_mm;
@@ -154,18 +174,26 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
 }
 
 /// The JUnit XML report, one test case per dataset (--junit).
+/// A dataset whose verdict is NOT VERIFIED (no checks) is a skipped test case: it calibrated, but
+/// nothing measured it.
 std::string junitXml(const std::vector<BatchRow>& rows, int failed, double wall) {
+  std::size_t skipped = 0;
+  for (const auto& r : rows) skipped += r.notVerified() ? 1 : 0;
   std::ostringstream x;
   x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"gantrycal batch\" tests=\"" << rows.size()
-    << "\" failures=\"" << failed << "\" time=\"" << fmt::format("{:.3f}", wall) << "\">\n";
+    << "\" failures=\"" << failed << "\" skipped=\"" << skipped << "\" time=\"" << fmt::format("{:.3f}", wall)
+    << "\">\n";
   for (const auto& r : rows) {
     x << "  <testcase classname=\"gantrycal.calibrate\" name=\"" << xmlEscape(r.dataset) << "\" time=\""
       << fmt::format("{:.3f}", r.seconds) << "\"";
-    if (r.exit_code == kExitOk) {
-      x << "/>\n";
-    } else {
-      x << ">\n    <failure message=\"" << xmlEscape(r.error) << "\">exit code " << r.exit_code
+    if (r.failed()) {
+      x << ">\n    <failure message=\"" << xmlEscape(r.exit_code != kExitOk ? r.error : r.verdict->reason)
+        << "\">" << (r.exit_code != kExitOk ? fmt::format("exit code {}", r.exit_code) : std::string("verdict FAIL"))
         << "</failure>\n  </testcase>\n";
+    } else if (r.notVerified()) {
+      x << ">\n    <skipped message=\"" << xmlEscape(r.verdict->reason) << "\"/>\n  </testcase>\n";
+    } else {
+      x << "/>\n";
     }
   }
   x << "</testsuite>\n";
@@ -178,6 +206,7 @@ int runBatch(const BatchArgs& a) {
   pipeline::PipelineConfig config;
   try {
     for (const auto& s : a.sets) config.set(s);
+    if (a.tolerance_mm) config.report.tolerance_mm = *a.tolerance_mm;
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
@@ -188,7 +217,10 @@ int runBatch(const BatchArgs& a) {
 
   const int failed = printSummary(rows, wall);
   int worst = kExitOk;
-  for (const auto& r : rows) worst = std::max(worst, r.exit_code);
+  for (const auto& r : rows) {
+    // A dataset that calibrated but failed its verdict: the data did not give a calibration within tolerance.
+    worst = std::max(worst, r.failed() && r.exit_code == kExitOk ? kExitNotPossible : r.exit_code);
+  }
 
   try {
     if (!a.jsonl.empty()) pipeline::writeFileAtomically(a.jsonl, jsonLines(rows));
@@ -206,7 +238,8 @@ Command addBatchCommand(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "batch",
       "Calibrate many datasets, in parallel, and print one summary table. Keeps going past a failing\n"
-      "dataset and exits non-zero at the end if any failed (the largest exit code). Each dataset's\n"
+      "dataset and exits non-zero at the end if any failed (the largest exit code; 1 for a dataset that\n"
+      "calibrated but whose verdict is FAIL: a check beyond --tolerance). Each dataset's\n"
       "outputs go to DATASET/result, or to OUT_ROOT/<n>_<name> with --out-root.\n"
       "Examples:\n"
       "  gantrycal batch /data/cells/*/ --jsonl runs.jsonl --junit junit.xml\n"
@@ -218,6 +251,10 @@ Command addBatchCommand(CLI::App& root) {
   cmd->add_option("--junit", a->junit, "Write a JUnit XML report (one test case per dataset) to this file");
   cmd->add_option("-s,--set", a->sets, "Override one parameter for every dataset: stage.param=value (listed below)");
   cmd->add_option("-j,--jobs", a->jobs, "Datasets calibrated at once (default 2)")->check(CLI::Range(1, 64));
+  cmd->add_option("--tolerance", a->tolerance_mm,
+                  "The verdict's tolerance on every check's error, mm, for every dataset (default: 3 x each "
+                  "dataset's expected check error); a FAIL verdict is a failed row")
+      ->check(pipeline::checkToleranceText);
 
   cmd->footer(pipeline::parameterHelp());
 

@@ -11,6 +11,7 @@
 
 #include <iostream>
 #include <memory>
+#include <optional>
 
 namespace gantrycal::app {
 namespace fs = std::filesystem;
@@ -26,6 +27,7 @@ struct CalibrateArgs {
   bool json = false;
   int threads = 2;
   std::vector<std::string> exports;
+  std::optional<double> tolerance_mm;
 };
 
 void printSummary(const pipeline::CalibrationRun& run) {
@@ -47,6 +49,19 @@ void printSummary(const pipeline::CalibrationRun& run) {
                  s.uncertainty->rotation_deg, s.uncertainty->translation_mm.x(), s.uncertainty->translation_mm.y(),
                  s.uncertainty->translation_mm.z());
   }
+  // The three rulers: robot (trusted), sensor, board.
+  std::string scales;
+  if (s.sensor_scale) {
+    scales = fmt::format("sensor vs robot {:.5f} (1 sigma {:.5f}){}", s.sensor_scale->sensor_vs_robot,
+                         s.sensor_scale->sigma,
+                         s.sensor_corrected ? (s.sensor_correction_full ? ", corrected (full stretch)" : ", corrected")
+                                            : "");
+  }
+  if (run.board_pitch) {
+    scales += fmt::format("{}board vs declared {:.5f} (1 sigma {:.5f})", scales.empty() ? "" : "; ",
+                          run.board_pitch->ratio, run.board_pitch->sigma);
+  }
+  if (!scales.empty()) spdlog::info("scales: {}", scales);
   int inliers = 0;
   for (const auto& c : s.contacts) inliers += c.inlier ? 1 : 0;
   spdlog::info("contacts: {} of {} agree{}", inliers, s.contacts.size(),
@@ -86,6 +101,10 @@ Command addCalibrateCommand(CLI::App& root) {
                   "comma-separated: " + pipeline::exportFormatList())
       ->delimiter(',')
       ->check(pipeline::checkExportFormat);
+  cmd->add_option("--tolerance", args->tolerance_mm,
+                  "The verdict's tolerance on every check's error, mm (PASS/FAIL at the top of report.html and in "
+                  "report.json; default: 3 x the checks' expected error)")
+      ->check(pipeline::checkToleranceText);
 
   cmd->footer(pipeline::parameterHelp());
 
@@ -98,6 +117,7 @@ Command addCalibrateCommand(CLI::App& root) {
       if (!args->pipeline_file.empty()) config = pipeline::PipelineConfig::fromFile(args->pipeline_file);
       for (const auto& s : args->sets) config.set(s);
       if (args->best_effort) config.set("solve", "accept_best_effort", "true", "--best-effort");
+      if (args->tolerance_mm) config.report.tolerance_mm = *args->tolerance_mm;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";
       return kExitBadInput;
@@ -106,6 +126,7 @@ Command addCalibrateCommand(CLI::App& root) {
     pipeline::RunOptions options;
     options.threads = args->threads;
     options.thumbnails = config.report.html;
+    options.thumbnail_width_px = pipeline::kReportPictureWidthPx;
     spdlog::info("gantrycal calibrate {} ({} captures)", ds.file.string(), ds.captures.size());
     pipeline::CalibrationRun result = pipeline::runCalibration(ds, config, options);
     std::vector<pipeline::ExportFormat> exports;
@@ -133,6 +154,8 @@ Command addCalibrateCommand(CLI::App& root) {
       spdlog::info("wrote {} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string());
       return result.exit_code;
     }
+    const pipeline::Verdict verdict = pipeline::runVerdict(result);
+    spdlog::info("verdict: {}: {}", pipeline::verdictLabel(verdict.state), verdict.reason);
     for (const auto& note : export_notes) spdlog::warn("note: {}", note);
     spdlog::info("wrote {}", (out / "calibration.yaml").string());
     for (const auto format : exports) spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());

@@ -93,11 +93,36 @@ Command addInspectCommand(CLI::App& root) {
         }
       }
     }
+    // The board's pitch against the declared one: without the robot's moves it cannot tell a
+    // print scale from the sensor's own scale, and says so (calib/board_pitch.h).
+    calib::BoardPitch pitch;
+    std::vector<std::string> warnings;
+    if (auto wrong = pipeline::checkBoardSpacing(ds, captures, &pitch); wrong && code == kExitOk) {
+      code = kExitBadInput;
+      first_error = *wrong;
+    }
+    nlohmann::json scales = {{"sensor_vs_robot", nullptr}, {"sensor_vs_robot_sigma", nullptr},
+                             {"board_vs_declared", nullptr}, {"board_vs_declared_sigma", nullptr},
+                             {"board_vs_declared_after_sensor_correction", false}};
+    if (pitch.measured) {
+      const double declared = ds.board.pattern == calib::Pattern::charuco ? ds.board.square_mm : ds.board.spacing_mm;
+      spdlog::info("board pitch {:.3f} mm against the declared {:g} mm (ratio {:.5f}, 1 sigma {:.5f}; in the sensor's "
+                   "own scale: without robot moves a print scale and a sensor scale look the same)",
+                   pitch.ratio * declared, declared, pitch.ratio, pitch.sigma);
+      scales["board_vs_declared"] = pitch.ratio;
+      scales["board_vs_declared_sigma"] = pitch.sigma;
+      if (auto w = pipeline::printScaleWarning(ds.board, pitch, false)) {
+        warnings.push_back(*w);
+        spdlog::warn("warning: {}", *w);
+      }
+    }
     nlohmann::json report = {{"format", "gantrycal-report/1"},
                              {"ok", code == kExitOk},
                              {"exit_code", code},
                              {"dataset", ds.file.string()},
-                             {"captures", pipeline::capturesJson(ds, captures, std::nullopt)}};
+                             {"captures", pipeline::capturesJson(ds, captures, std::nullopt)},
+                             {"diagnostics", {{"scales", scales}}},
+                             {"warnings", warnings}};
     if (code != kExitOk) report["error"] = first_error;
     files.emplace_back(out / "report.json", pipeline::jsonText(report) + "\n");
     try {

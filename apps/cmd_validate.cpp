@@ -37,23 +37,22 @@ Command addValidateCommand(CLI::App& root) {
                  ds.captures.size(), calib::toString(ds.board.pattern), ds.board.rows, ds.board.cols,
                  ds.board.spacing_mm, ds.contacts.size(), ds.checks.size());
     for (const auto& w : ds.warnings) spdlog::warn("warning: {}", w);
-    spdlog::info("{:<12} {:>11} {:>7} {:>19} {:<26} {}", "capture", "size", "valid", "depth (mm)", "image",
-                 "units");
+    spdlog::info("{:<12} {:<22} {:>11} {:>7} {:>19} {:<26} {:<10} {}", "capture", "format", "size", "valid",
+                 "depth (mm)", "image", "units", "file");
     int failures = 0;
     std::string first_error;
     for (const auto& c : ds.captures) {
-      filters::CaptureLoadOptions opts;
-      opts.units = ds.cloud_units;
-      opts.image_file = c.image;
+      // PCD, organized PLY or depth map + intrinsics, as calibrate loads them.
+      const filters::CaptureLoadOptions opts = pipeline::captureLoadOptions(ds, c);
       try {
-        const filters::Capture cap = filters::loadCapture(c.cloud, opts);
+        const filters::Capture cap = filters::loadCapture(c.source(), opts);
         // As calibrate: a declared unit the data contradict is bad input, not a warning.
         if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
         const std::string units = fmt::format("{}{}", toString(cap.units),
                                               cap.units_decided_automatically ? " (auto)" : "");
-        spdlog::info("{:<12} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {}", c.id,
-                     fmt::format("{}x{}", cap.width(), cap.height()), 100.0 * cap.validRatio(), cap.depth_min_mm,
-                     cap.depth_max_mm, cap.image_description, units);
+        spdlog::info("{:<12} {:<22} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {:<10} {}", c.id,
+                     cap.format_description, fmt::format("{}x{}", cap.width(), cap.height()), 100.0 * cap.validRatio(),
+                     cap.depth_min_mm, cap.depth_max_mm, cap.image_description, units, c.source().filename().string());
         for (const auto& w : cap.warnings) spdlog::warn("  warning: capture '{}': {}", c.id, w);
       } catch (const filters::CaptureLoadError& e) {
         ++failures;

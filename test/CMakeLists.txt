@@ -45,6 +45,13 @@ if(PIPELINE_TEST_SOURCES)
   gantrycal_add_test(test_pipeline SOURCES ${PIPELINE_TEST_SOURCES} LIBS gantrycal::pipeline)
   add_dependencies(test_pipeline gantrycal)  # test_cli.cpp runs the command line
 endif()
+# report.html rendered in headless Chromium (issue 16); each test says GANTRYCAL SKIPPED where
+# chromium is absent (scripts/setup installs it as a test dependency).
+file(GLOB BROWSER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/browser/*.cpp)
+if(BROWSER_TEST_SOURCES)
+  gantrycal_add_test(test_browser SOURCES ${BROWSER_TEST_SOURCES} LIBS gantrycal::pipeline)
+  add_dependencies(test_browser gantrycal)  # calibrates samples/demo with the command line
+endif()
 
 # The installed package builds a user's program (samples/library_example) and it runs.
 add_test(NAME install:library_example_builds_against_installed_tree

@@ -236,6 +236,13 @@ FieldTable<calib::SolveOptions> solveFields() {
             "when contacts disagree, return a best-effort translation (marked as such) instead of failing")
       .flag("compensate_axes", member(&O::compensate_axes),
             "with >= 3 non-coplanar moves, correct the gantry's axis scale and squareness errors")
+      .choice("sensor_scale", [](auto& o) -> auto& { return o.sensor_scale.mode; },
+              named({calib::SensorScaleMode::automatic, calib::SensorScaleMode::uniform,
+                     calib::SensorScaleMode::fixed},
+                    calib::sensorScaleModeName),
+              "the sensor's scale against the robot's moves: auto corrects it beyond its noise (a full "
+              "stretch when >= 3 non-coplanar moves show one), uniform only a factor, fixed keeps the rigid "
+              "model and fails when the data disagree")
       .number("sensor_sigma_mm", [](auto& o) -> auto& { return o.noise.sensor_sigma_mm; },
               "expected noise of a marker position (prior; the solve also measures it), mm")
       .number("robot_sigma_mm", [](auto& o) -> auto& { return o.noise.robot_sigma_mm; },
@@ -248,6 +255,8 @@ FieldTable<calib::SolveOptions> solveFields() {
 FieldTable<ReportOptions> reportFields() {
   FieldTable<ReportOptions> t;
   t.flag("html", member(&ReportOptions::html), "also write report.html");
+  t.number("tolerance_mm", member(&ReportOptions::tolerance_mm),
+           "the verdict's tolerance on every check's error, mm; 0: 3 x the checks' expected error (--tolerance)");
   return t;
 }
 

@@ -174,6 +174,51 @@ void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::strin
   r.fail(list, key, msg.str());
 }
 
+/// One touched position in another unit than the rest (the only contact in metres, the checks in
+/// mm): checkTouchedUnits cannot see it within one list. For each entry, the distances to every
+/// other touch (at least 2 spacings apart on the board) against the board's: when they only agree
+/// with the entry multiplied by 1000, 10 or 25.4 (median within 10 %, while as written they are
+/// more than 30 % off), the entry is in that unit.
+void checkTouchedUnitsAcross(const Reader& r, const YAML::Node& root, const Dataset& ds) {
+  struct Entry {
+    const TouchEntry* touch;
+    const char* key;
+    std::size_t index;
+  };
+  std::vector<Entry> all;
+  for (std::size_t i = 0; i < ds.contacts.size(); ++i) all.push_back({&ds.contacts[i], "contacts", i});
+  for (std::size_t i = 0; i < ds.checks.size(); ++i) all.push_back({&ds.checks[i], "checks", i});
+  if (all.size() < 3) return;
+  const Board& board = ds.board;
+  auto medianRatio = [&](const Entry& e, double factor) {
+    std::vector<double> ratios;
+    for (const Entry& o : all) {
+      if (o.touch == e.touch) continue;
+      const double d = (board.position(e.touch->marker) - board.position(o.touch->marker)).norm();
+      if (!(d >= 2.0 * board.spacing_mm)) continue;
+      ratios.push_back((factor * e.touch->base_mm - o.touch->base_mm).norm() / d);
+    }
+    if (ratios.size() < 2) return -1.0;
+    std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
+    return ratios[ratios.size() / 2];
+  };
+  static const std::pair<const char*, double> units[] = {{"metres", 1000.0}, {"centimetres", 10.0}, {"inches", 25.4}};
+  for (const Entry& e : all) {
+    const double as_written = medianRatio(e, 1.0);
+    if (as_written < 0.0 || std::abs(as_written - 1.0) < 0.3) continue;
+    for (const auto& [name, factor] : units) {
+      const double scaled = medianRatio(e, factor);
+      if (scaled < 0.0 || std::abs(scaled - 1.0) > 0.1) continue;
+      const YAML::Node list = root[e.key];
+      std::ostringstream msg;
+      msg << e.key << "[" << e.index << "] (marker " << e.touch->marker.toString()
+          << ") lies as written nowhere near the other touched markers, but where the board puts it when read in "
+          << name << ": give its 'base' in mm (multiply by " << factor << ")";
+      r.fail(list[e.index]["base"], std::string(e.key) + "[" + std::to_string(e.index) + "].base", msg.str());
+    }
+  }
+}
+
 /// Two entries of `captures` that read the same cloud file (or image) would be counted as two
 /// views of the board, and the stated sigma would shrink for nothing: refused, naming both.
 /// Two captures at the same robot position are legitimate repeats, but more often a position
@@ -390,6 +435,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     checkTouchedUnits(r, checks, "checks", ds.checks, ds.board);
     checkDuplicateTouches(r, checks, "checks", ds.checks, ds.board);
   }
+  checkTouchedUnitsAcross(r, root, ds);
   warnChecksOnContacts(ds);
   return ds;
 }

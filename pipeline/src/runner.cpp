@@ -1,6 +1,8 @@
 // The pipeline runner: per-capture stages in parallel, then the solve.
 #include <gantrycal/pipeline/runner.h>
 
+#include <gantrycal/pipeline/diagnosis.h>
+
 #include <gantrycal/calib/board_consistency.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/marker_extraction.h>
@@ -69,10 +71,10 @@ class CaptureRun {
   bool load() {
     const auto t0 = Clock::now();
     try {
-      filters::CaptureLoadOptions load;
+      // PCD, organized PLY or depth map + intrinsics (docs/dataset-format.md, capture formats).
+      filters::CaptureLoadOptions load = captureLoadOptions(ds_, spec_);
       load.units = config_.load.cloud_units.value_or(ds_.cloud_units);
-      load.image_file = spec_.image;
-      capture_ = filters::loadCapture(spec_.cloud, load);
+      capture_ = filters::loadCapture(spec_.source(), load);
     } catch (const filters::CaptureLoadError& e) {
       return fail("load", secondsSince(t0), kExitBadInput, e.what());
     }
@@ -118,7 +120,10 @@ class CaptureRun {
     found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
     const filters::MarkerExtractionResult extracted = ext.extract(*found_);
     result_.markers_expected = extracted.markers_expected;
-    if (!extracted) return fail("extract", secondsSince(t0), kExitNotPossible, extracted.message, !spec_.id.empty());
+    if (!extracted) {
+      return fail("extract", secondsSince(t0), extracted.board_definition_wrong ? kExitBadInput : kExitNotPossible,
+                  extracted.message, !spec_.id.empty());
+    }
     result_.stages.push_back({"extract", true, secondsSince(t0), {}});
     result_.markers_found = extracted.markers_found;
     result_.polarity = extracted.polarity;
@@ -219,6 +224,7 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   } else {
     for (std::size_t k = 1; k < captures.size(); ++k) {
       const CaptureResult& c = captures[k];
+      if (!c.ok) continue;  // left out (runCalibration)
       const calib::BoardAxes axes = axesOf(c);
       if (!axes.ok) {
         warn(fmt::format("capture '{}': the board's orientation against capture '{}' was not checked: {}", c.id,
@@ -240,12 +246,13 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   if (board.pattern == Pattern::chessboard && (board.rows + board.cols) % 2 == 1) {
     // The corner squares of a board with rows + cols odd differ in colour (marker_extraction.h).
     for (const auto& c : captures) {
-      if (c.corner_square == filters::SquareShade::unknown)
+      if (c.ok && c.corner_square == filters::SquareShade::unknown)
         warn(fmt::format("capture '{}': the shade of the square outside marker [0, 0] could not be read, so a board "
                          "turned 180 deg would not be seen in it", c.id));
     }
     for (std::size_t k = 1; k < captures.size(); ++k) {
       const CaptureResult& c = captures[k];
+      if (!c.ok) continue;  // left out (runCalibration)
       if (c.corner_square == filters::SquareShade::unknown || reference.corner_square == filters::SquareShade::unknown) continue;
       if (c.corner_square == reference.corner_square) continue;
       return turnedBoardMessage(
@@ -260,6 +267,7 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
     // turning the board 180 deg reverses the shift of row 1 against row 0.
     for (std::size_t k = 1; k < captures.size(); ++k) {
       const CaptureResult& c = captures[k];
+      if (!c.ok) continue;  // left out (runCalibration)
       if (c.row_shift_sign == reference.row_shift_sign) continue;
       auto side = [](int sign) { return sign >= 0 ? "right" : "left"; };
       return turnedBoardMessage(
@@ -309,6 +317,7 @@ calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureRe
   problem.base_R_tool = ds.base_R_tool;
   for (const auto& c : ds.captures) problem.robot_mm.push_back(c.robot_mm);
   for (const auto& c : captures) {
+    if (!c.ok) continue;  // left out
     for (const auto& m : c.markers) {
       if (!m.valid()) continue;
       problem.observations.push_back({c.index, m.id, Eigen::Vector3d(m.x, m.y, m.z), static_cast<double>(m.weight)});
@@ -363,8 +372,8 @@ std::optional<std::string> checkDistinctCaptures(const Dataset& ds, const std::v
   for (std::size_t j = 1; j < captures.size(); ++j) {
     for (std::size_t i = 0; i < j; ++i) {
       if (!captures[i].ok || !captures[j].ok || !same(captures[i], captures[j])) continue;
-      return "captures '" + captures[i].id + "' and '" + captures[j].id + "' hold the same data (" + ds.captures[i].cloud.string() +
-             " and " + ds.captures[j].cloud.string() +
+      return "captures '" + captures[i].id + "' and '" + captures[j].id + "' hold the same data (" + ds.captures[i].source().string() +
+             " and " + ds.captures[j].source().string() +
              ": every marker equal to the last bit): one capture copied under two ids; list each stop of the robot "
              "once, with the cloud captured there";
     }
@@ -372,50 +381,66 @@ std::optional<std::string> checkDistinctCaptures(const Dataset& ds, const std::v
   return std::nullopt;
 }
 
-std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vector<CaptureResult>& captures,
-                                             std::vector<std::string>* warnings) {
-  // Neighbours along a row (col, col + 1) lie spacing apart on the board; their distance in the
-  // clouds, over every capture, is the board's measured pitch (in the sensor's own scale).
-  const Board& board = ds.board;
-  std::vector<double> ratios;
-  int seen_in = 0;
-  for (const auto& c : captures) {
+std::vector<std::vector<calib::BoardMarkerPosition>> boardPositions(const Dataset& ds,
+                                                                    const std::vector<CaptureResult>& captures) {
+  std::vector<std::vector<calib::BoardMarkerPosition>> all(captures.size());
+  for (std::size_t k = 0; k < captures.size(); ++k) {
+    const CaptureResult& c = captures[k];
     if (!c.ok) continue;
-    std::map<int, Eigen::Vector3d> valid;  // marker index -> sensor position, mm
     for (const auto& m : c.markers) {
-      if (m.valid()) valid[m.id] = Eigen::Vector3d(m.x, m.y, m.z);
+      if (!m.valid()) continue;
+      all[k].push_back({ds.board.position(MarkerRef{m.row, m.col, m.id}, c.row_shift_sign), Eigen::Vector3d(m.x, m.y, m.z)});
     }
-    const std::size_t before = ratios.size();
-    for (const auto& [index, p] : valid) {
-      if ((index % std::max(1, board.cols)) + 1 >= board.cols) continue;  // the row's last marker
-      const auto next = valid.find(index + 1);
-      if (next == valid.end()) continue;
-      const double on_board = (board.position(index, c.row_shift_sign) - board.position(index + 1, c.row_shift_sign)).norm();
-      if (on_board > 0) ratios.push_back((next->second - p).norm() / on_board);
-    }
-    seen_in += ratios.size() > before ? 1 : 0;
   }
-  if (ratios.size() < 3) return std::nullopt;
-  std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
-  const double ratio = ratios[ratios.size() / 2];
-  const double measured_mm = ratio * board.spacing_mm;
-  const std::string what = board.pattern == Pattern::charuco ? "board.square" : "board.spacing";
+  return all;
+}
+
+namespace {
+std::string spacingKey(const Board& board) { return board.pattern == Pattern::charuco ? "board.square" : "board.spacing"; }
+double declaredPitch(const Board& board) { return board.pattern == Pattern::charuco ? board.square_mm : board.spacing_mm; }
+}  // namespace
+
+std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vector<CaptureResult>& captures,
+                                             calib::BoardPitch* pitch_out, const Eigen::Matrix3d& correction) {
+  // Every capture's markers against their board positions (calib/board_pitch.h): the board's
+  // measured pitch, in the sensor's scale (after `correction`).
+  const Board& board = ds.board;
+  const calib::BoardPitch pitch = calib::measureBoardPitch(boardPositions(ds, captures), correction);
+  if (pitch_out) *pitch_out = pitch;
+  if (!pitch.measured) return std::nullopt;
+  const double ratio = pitch.ratio;
+  const double measured_mm = ratio * declaredPitch(board);
+  const std::string what = spacingKey(board);
   if (ratio < 0.9 || ratio > 1.1) {
-    // No printer or sensor is off by 10 %: the board's definition is wrong (issue 12, 18).
+    // No printer or sensor is off by 10 %: the board's definition is wrong (issues 12, 18).
     return fmt::format(
-        "{} is {:g} mm, but neighbouring markers are {:.2f} mm apart in the clouds (median of {} pairs in {} captures, "
-        "{:.3f} times the declared): the board definition does not match the board; set {}: {:.2f}{} (or check rows, "
-        "cols and the pattern with `gantrycal inspect`)",
-        what, board.spacing_mm, measured_mm, ratios.size(), seen_in, ratio, what, measured_mm,
+        "{} is {:g} mm, but the markers are {:.2f} mm apart in the clouds ({} markers in {} captures, {:.3f} times the "
+        "declared): the board definition does not match the board; set {}: {:.2f}{} (or check rows, cols and the "
+        "pattern with `gantrycal inspect`)",
+        what, declaredPitch(board), measured_mm, pitch.markers, pitch.captures, ratio, what, measured_mm,
         board.pattern == Pattern::asymmetric_circles ? " (between neighbouring circles of one row)" : "");
   }
-  if (warnings && std::abs(ratio - 1.0) > 0.01) {
-    warnings->push_back(fmt::format(
-        "neighbouring markers are {:.3f} mm apart in the clouds, not {:g} mm ({:.1f} %): the board was printed at "
-        "that scale, or the sensor measures distances {} by that much; check the print with a ruler",
-        measured_mm, board.spacing_mm, 100.0 * ratio, ratio < 1.0 ? "short" : "long"));
-  }
   return std::nullopt;
+}
+
+std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected) {
+  if (!pitch.measured) return std::nullopt;
+  const double off = std::abs(pitch.ratio - 1.0);
+  if (!(off > 4.0 * pitch.sigma && off > 1e-3)) return std::nullopt;
+  const double declared = declaredPitch(board);
+  const double measured = pitch.ratio * declared;
+  if (corrected) {
+    return fmt::format(
+        "the board is printed at {:.1f} %: its markers are {:.3f} mm apart, not {:g} (1 sigma {:.3f} mm, measured "
+        "against the robot's moves); the calibration does not depend on it; set {}: {:.3f} to record the board as "
+        "it is, or print it again at 100 % (no \"fit to page\")",
+        100.0 * pitch.ratio, measured, declared, pitch.sigma * declared, spacingKey(board), measured);
+  }
+  return fmt::format(
+      "the markers are {:.3f} mm apart in the clouds, not {:g} ({:.1f} %, 1 sigma {:.3f} mm): the board is printed at "
+      "that scale or the sensor measures that much {}; without robot moves to compare with, gantrycal cannot tell "
+      "which: check the print with a ruler",
+      measured, declared, 100.0 * pitch.ratio, pitch.sigma * declared, pitch.ratio < 1.0 ? "short" : "long");
 }
 
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
@@ -438,13 +463,35 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     return run;
   };
   // An internal error first, then unreadable input (exit 2) before data that only cannot calibrate (exit 1).
-  for (const int code : {kExitInternal, kExitBadInput, kExitNotPossible}) {
+  for (const int code : {kExitInternal, kExitBadInput}) {
     for (const auto& c : run.captures) {
       if (!c.ok && c.exit_code == code) return finish(c.exit_code, c.error);
     }
   }
+  // Drop, don't sink: a capture whose board is not found is left out when the first capture
+  // (which defines the markers' numbering) and at least 3 in all remain; the solve then says
+  // whether the rest determine the rotation.
+  int usable = 0;
+  for (const auto& c : run.captures) usable += c.ok ? 1 : 0;
+  for (const auto& c : run.captures) {
+    if (c.ok) continue;
+    if (c.index == 0 || usable < 3) {
+      std::string error = c.error;
+      if (c.index != 0 && run.captures.size() > 1) {
+        error += fmt::format(" (it cannot be left out: {} of {} captures remain, at least 3 are needed)", usable,
+                             run.captures.size());
+      }
+      return finish(c.exit_code, error);
+    }
+    run.warnings.push_back(fmt::format("capture '{}' is left out ({} captures remain): {}", c.id, usable, c.error));
+  }
   if (auto same = checkDistinctCaptures(ds, run.captures)) return finish(kExitBadInput, *same);
-  if (auto spacing = checkBoardSpacing(ds, run.captures, &run.warnings)) return finish(kExitBadInput, *spacing);
+  calib::BoardPitch pitch;
+  if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch)) {
+    run.board_pitch = pitch;
+    return finish(kExitBadInput, *spacing);
+  }
+  if (pitch.measured) run.board_pitch = pitch;
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
   if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish(kExitNotPossible, *turned);
@@ -453,58 +500,57 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);
   calib::SolveOptions solve_options = makeSolveOptions(config);
   solve_options.naming = datasetNaming(ds);
+  // What a marker errs by against the printed grid, its repeating bias included: part of a
+  // check's predicted error (calib/noise.h).
+  if (pitch.measured) solve_options.noise.marker_bias_sigma_mm = pitch.residual_rms_mm;
   run.solve = calib::solveHandEye(problem, solve_options);
   run.timings_s["solve"] = secondsSince(t_solve);
-  run.warnings.insert(run.warnings.end(), run.solve->warnings.begin(), run.solve->warnings.end());
+  for (const auto& w : run.solve->warnings) {
+    // A capture left out above has no markers: the solve's "not seen in another capture" repeats it.
+    const bool repeats = std::any_of(run.captures.begin(), run.captures.end(), [&](const CaptureResult& c) {
+      return !c.ok && w.rfind("no marker of capture '" + c.id + "' is seen", 0) == 0;
+    });
+    if (!repeats) run.warnings.push_back(w);
+  }
+  // The print scale: with the robot as the ruler (the sensor corrected, or measured to agree)
+  // the pitch left is the print's; otherwise it may be either.
+  const bool robot_ruler = run.solve->sensor_scale.has_value() && run.solve->status != calib::Status::sensor_scale_mismatch;
+  if (robot_ruler && run.board_pitch) {
+    run.board_pitch = calib::measureBoardPitch(boardPositions(ds, run.captures), run.solve->sensor_correction);
+    run.board_pitch_corrected = true;
+    // The robot's ruler reaches the board through the sensor's scale: its sigma adds.
+    run.board_pitch->sigma = std::hypot(run.board_pitch->sigma, run.solve->sensor_scale->sigma);
+  }
+  if (run.board_pitch) {
+    if (auto w = printScaleWarning(ds.board, *run.board_pitch, run.board_pitch_corrected)) run.warnings.push_back(*w);
+  }
+  // Which mistake explains touches that disagree (a wrong index, another numbering)?
+  const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, *run.solve);
   if (!run.solve->ok()) {
     const int code = run.solve->status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
-    return finish(code, run.solve->message);
+    // The likely cause right after the first line, before any table the message holds.
+    std::string error = run.solve->message;
+    std::size_t line_end = std::min(error.find('\n'), error.size());
+    if (!findings.empty() && run.solve->status == calib::Status::no_contact_consensus) {
+      // The finding explains the disagreement: it replaces the advice to re-touch (the table stays).
+      std::string lead;
+      for (const auto& f : findings) lead += (lead.empty() ? "" : "; ") + f;
+      error = lead + error.substr(line_end);
+    } else {
+      if (!findings.empty() && line_end > 0 && error[line_end - 1] == '.') error.erase(--line_end, 1);
+      std::string likely;
+      for (const auto& f : findings) likely += ". Likely: " + f;
+      error.insert(line_end, likely);
+    }
+    return finish(code, error);
   }
+  run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   if (run.solve->best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
   }
   return finish(kExitOk, {});
 }
 
-cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud, const CaptureResult& result) {
-  if (image.empty()) return {};
-  cv::Mat grey = image;
-  if (grey.channels() == 3) cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
-  cv::Mat grey8;
-  if (grey.depth() == CV_8U) {
-    grey8 = grey;
-  } else {
-    cv::normalize(grey, grey8, 0, 255, cv::NORM_MINMAX, CV_8U);
-  }
-  cv::Mat out;
-  cv::cvtColor(grey8, out, cv::COLOR_GRAY2BGR);
-  // NaN holes tinted red.
-  if (static_cast<int>(cloud.width) == out.cols && static_cast<int>(cloud.height) == out.rows) {
-    for (int v = 0; v < out.rows; ++v) {
-      auto* row = out.ptr<cv::Vec3b>(v);
-      for (int u = 0; u < out.cols; ++u) {
-        if (std::isfinite(cloud.at(u, v).z)) continue;
-        row[u] = cv::Vec3b(static_cast<uchar>(row[u][0] / 2), static_cast<uchar>(row[u][1] / 2),
-                           static_cast<uchar>(128 + row[u][2] / 2));
-      }
-    }
-  }
-  const double scale = std::max(1.0, out.cols / 640.0);
-  if (result.region_polygon.size() >= 3) {
-    std::vector<cv::Point> poly;
-    for (const auto& p : result.region_polygon) poly.emplace_back(cvRound(p.x), cvRound(p.y));
-    cv::polylines(out, poly, true, cv::Scalar(0, 200, 0), static_cast<int>(std::ceil(scale)), cv::LINE_AA);
-  }
-  for (const auto& m : result.markers) {
-    if (!std::isfinite(m.u) || !std::isfinite(m.v)) continue;
-    const cv::Point c(cvRound(m.u), cvRound(m.v));
-    const cv::Scalar colour = m.valid() ? cv::Scalar(255, 160, 0) : cv::Scalar(0, 0, 255);
-    cv::circle(out, c, static_cast<int>(4 * scale), colour, static_cast<int>(std::ceil(scale)), cv::LINE_AA);
-    const std::string label = m.row >= 0 ? fmt::format("{},{}", m.row, m.col) : std::to_string(m.id);
-    cv::putText(out, label, c + cv::Point(static_cast<int>(5 * scale), static_cast<int>(-5 * scale)),
-                cv::FONT_HERSHEY_SIMPLEX, 0.35 * scale, colour, 1, cv::LINE_AA);
-  }
-  return out;
-}
+// annotateCapture: annotate.cpp.
 
 }  // namespace gantrycal::pipeline

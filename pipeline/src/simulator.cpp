@@ -136,7 +136,7 @@ void checkDistortion(const SensorIntrinsics& in) {
 
 sim::PrintedPattern printOf(const SimulatorOptions& o) {
   sim::PrintedPattern p;
-  p.board = simulatedBoard(o);
+  p.board = printedBoard(o);
   p.polarity = o.print;
   p.dark = o.dark_reflectance;
   p.light = o.light_reflectance;
@@ -160,7 +160,7 @@ sim::PrintedPattern printOf(const SimulatorOptions& o) {
     board->draw(cv::Size(b.squares_x * px_per_square, b.squares_y * px_per_square), p.charuco_texture, 0, 1);
     p.texels_per_mm = px_per_square / b.square_mm;
   } else {
-    p.circle_radius = 0.5 * circleDiameterMm(o);
+    p.circle_radius = 0.5 * circleDiameterMm(o) * o.print_scale;
   }
   return p;
 }

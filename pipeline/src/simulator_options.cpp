@@ -102,6 +102,14 @@ calib::Board simulatedBoard(const SimulatorOptions& o) {
   return b;
 }
 
+calib::Board printedBoard(const SimulatorOptions& o) {
+  calib::Board b = simulatedBoard(o);
+  b.spacing_mm *= o.print_scale;
+  b.square_mm *= o.print_scale;
+  b.marker_mm *= o.print_scale;
+  return b;
+}
+
 double circleDiameterMm(const SimulatorOptions& o) {
   if (o.circle_diameter_mm > 0.0) return o.circle_diameter_mm;
   return o.board.pattern == calib::Pattern::asymmetric_circles ? 0.35 * o.board.spacing_mm : 0.5 * o.board.spacing_mm;
@@ -378,9 +386,10 @@ SimulatorParameter field(std::string flag, std::string group, std::string help, 
 
 /// Recorded in truth.yaml's `noise:` under `key`.
 template <typename Access>
-SimulatorParameter recorded(SimulatorParameter p, std::string key, Access access) {
+SimulatorParameter recorded(SimulatorParameter p, std::string key, Access access, bool optional = false) {
   using T = std::decay_t<decltype(access(std::declval<SimulatorOptions&>()))>;
   p.truth_key = std::move(key);
+  p.truth_optional = optional;
   if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
     p.truth_size = 3;
     p.truth_get = [access](const SimulatorOptions& o) {
@@ -632,6 +641,11 @@ void addBoardParameters(Table& t) {
                                            " deg: must be within +-30 deg so that the grid's rows run along image +u "
                                            "(--board-rotation)";
                         }));
+  t.push_back(recorded(field("--print-scale", "Board",
+                             "The board as printed against the declared spacing (0.99: printed at 99 %); "
+                             "dataset.yaml keeps the declared spacing",
+                             GANTRYCAL_FIELD(print_scale), between(0.5, 2.0, "print scale")),
+                       "print_scale", GANTRYCAL_FIELD(print_scale), true));
   t.push_back(field("--board-offset", "Board", "DX,DY: board centre from the centre of the views, mm",
                     GANTRYCAL_FIELD(board_offset_mm)));
   t.push_back(field("--table-z", "Board", "Table top, base z mm", GANTRYCAL_FIELD(table_z_mm)));
@@ -646,6 +660,22 @@ void addRenderParameters(Table& t) {
   t.push_back(recorded(field("--depth-noise", "Depth", "Depth noise sigma along the viewing ray on light print, mm",
                              GANTRYCAL_FIELD(render.depth_noise_mm), between(0.0, 50.0, "depth noise", "mm")),
                        "depth_noise_mm", GANTRYCAL_FIELD(render.depth_noise_mm)));
+  t.push_back(recorded(field("--depth-scale", "Depth",
+                             "The sensor's metric scale: every point is this times the true one about the sensor "
+                             "(0.995: lengths 0.5 % short)",
+                             GANTRYCAL_FIELD(render.depth_scale), between(0.5, 2.0, "depth scale")),
+                       "depth_scale", GANTRYCAL_FIELD(render.depth_scale), true));
+  t.push_back(recorded(withCheck(field("--sensor-stretch", "Depth",
+                                       "SX,SY,SZ: the sensor's scale along its own x, y, z axes (on top of "
+                                       "--depth-scale)",
+                                       GANTRYCAL_FIELD(render.sensor_stretch)),
+                                 [](const SimulatorOptions& o) {
+                                   return (o.render.sensor_stretch.array() > 0.5).all() &&
+                                                  (o.render.sensor_stretch.array() < 2.0).all()
+                                              ? std::string()
+                                              : "sensor stretch factors must be between 0.5 and 2 (--sensor-stretch)";
+                                 }),
+                       "sensor_stretch", GANTRYCAL_FIELD(render.sensor_stretch), true));
   t.push_back(recorded(field("--dark-depth-noise-factor", "Depth", "Depth noise multiplier on dark print",
                              GANTRYCAL_FIELD(render.dark_depth_noise_factor), atLeast(0.0, "dark depth noise factor")),
                        "dark_depth_noise_factor", GANTRYCAL_FIELD(render.dark_depth_noise_factor)));

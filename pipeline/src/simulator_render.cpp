@@ -291,6 +291,8 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
     return {(u - in.cx_px) / in.fx_px, (v - in.cy_px) / in.fy_px, 1.0};
   };
 
+  const Eigen::Vector3d stretch = s.depth_scale * s.sensor_stretch;
+  const bool stretched = stretch != Eigen::Vector3d::Ones();
   const double light = scene.print.light;
   const double dark = scene.print.dark;
   const double contrast = std::max(1e-9, light - dark);
@@ -338,6 +340,7 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
       Eigen::Vector3d p = ray_sensor * depth;
       const double sigma = s.depth_noise_mm * (1.0 + (s.dark_depth_noise_factor - 1.0) * darkness);
       p += (sigma * n_depth / p.norm()) * p;  // noise along the viewing ray
+      if (stretched) p = stretch.cwiseProduct(p);  // the sensor's own metric error
       out.points[idx] = p.cast<float>();
     }
   }

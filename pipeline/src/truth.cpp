@@ -374,6 +374,8 @@ class TruthReader {
     for (const auto& p : simulatorParameters()) {
       if (p.truth_key.empty()) continue;
       const std::string key = "noise." + p.truth_key;
+      // Keys added after truth files were written read as the default when absent.
+      if (p.truth_optional && !n[p.truth_key]) continue;
       const YAML::Node v = r_.required(n, "noise", p.truth_key);
       if (p.truth_size == 3) {
         const Eigen::Vector3d x = r_.vector3(v, key);

@@ -3,6 +3,7 @@
 #include "test_support.h"
 
 #include <gantrycal/pipeline/regression.h>
+#include <gantrycal/pipeline/report.h>
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 
@@ -384,10 +385,70 @@ TEST_CASE("board.spacing against the markers' measured pitch: a gross mismatch i
   CHECK(scaled.ok);
   std::string all;
   for (const auto& w : scaled.warnings) all += w + "\n";
-  CHECK_THAT(all, Contains("neighbouring markers are") && Contains(fmt::format("not {:g} mm", 1.02 * real_mm)));
+  // The robot is the ruler: the sensor measured to agree with it, so the pitch left is the print's.
+  CHECK_THAT(all, Contains("the board is printed at 98.0 %") && Contains(fmt::format("not {:g}", 1.02 * real_mm)));
+  REQUIRE(scaled.board_pitch);
+  CHECK(scaled.board_pitch_corrected);
+  CHECK(std::abs(scaled.board_pitch->ratio - 1.0 / 1.02) < 3.0 * scaled.board_pitch->sigma + 2e-4);
 
   ds.board.spacing_mm = real_mm;
   const CalibrationRun exact = runCalibration(ds, PipelineConfig(), options);
   REQUIRE(exact.ok);
-  for (const auto& w : exact.warnings) CHECK_THAT(w, !Contains("neighbouring markers are"));
+  for (const auto& w : exact.warnings) CHECK_THAT(w, !Contains("printed at"));
+  REQUIRE(exact.board_pitch);
+  CHECK(std::abs(exact.board_pitch->ratio - 1.0) < 3.0 * exact.board_pitch->sigma + 2e-4);
+}
+
+TEST_CASE("the robot as the ruler: a sensor 0.5 % short is measured, corrected and stated", "[runner][sim][scale]") {
+  SimulatorOptions o = tinyCell(71);
+  o.render.depth_scale = 0.995;
+  o.moves_mm = {{60, 0, 0}, {0, 60, 0}, {0, 0, -40}};
+  Truth truth;
+  const CalibrationRun run = simulateAndRun("runner_sensor_scale", o, {}, &truth);
+  INFO(run.error);
+  REQUIRE(run.ok);
+  const auto& s = *run.solve;
+  REQUIRE(s.sensor_scale);
+  CHECK(s.sensor_corrected);
+  CHECK(std::abs(s.sensor_scale->sensor_vs_robot - 0.995) < 3.0 * s.sensor_scale->sigma);
+  CHECK((s.tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 0.4);
+  CHECK(s.uncorrected_translation_shift_mm > 1.0);
+  std::string all;
+  for (const auto& w : run.warnings) all += w + "\n";
+  CHECK_THAT(all, Contains("the sensor measures 0.") && Contains("% short") && Contains("corrected"));
+  for (const auto& w : run.warnings) CHECK_THAT(w, !Contains("printed at"));  // the board is as declared
+  // calibration.yaml carries the correction, report.json the three rulers.
+  const std::string yaml = calibrationYaml(run);
+  CHECK_THAT(yaml, Contains("sensor_correction:") && Contains("scale: ") && Contains("sigma: "));
+  const auto scales = reportJson(run)["diagnostics"]["scales"];
+  CHECK(scales["sensor_vs_robot"].get<double>() == Approx(s.sensor_scale->sensor_vs_robot));
+  CHECK(scales["sensor_corrected"].get<bool>());
+  CHECK(std::abs(scales["board_vs_declared"].get<double>() - 1.0) < 3.0 * scales["board_vs_declared_sigma"].get<double>() + 2e-4);
+
+  // The rigid model on request: exit 1 naming the scale, never "moves too short".
+  PipelineConfig fixed;
+  fixed.solve.sensor_scale.mode = gantrycal::calib::SensorScaleMode::fixed;
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun rigid =
+      runCalibration(loadDataset(fs::path(GANTRYCAL_BINARY_DIR) / "test_scratch" / "runner_sensor_scale"), fixed, options);
+  CHECK(rigid.exit_code == kExitNotPossible);
+  CHECK_THAT(rigid.error, Contains("the sensor measures 0.") && Contains("solve.sensor_scale=fixed") &&
+                              !Contains("too short"));
+}
+
+TEST_CASE("a board printed at 98.5 %: named with its real pitch, the calibration unchanged", "[runner][sim][scale]") {
+  SimulatorOptions o = tinyCell(72);
+  o.print_scale = 0.985;
+  Truth truth;
+  const CalibrationRun run = simulateAndRun("runner_print_scale", o, {}, &truth);
+  INFO(run.error);
+  REQUIRE(run.ok);
+  REQUIRE(run.board_pitch);
+  CHECK(std::abs(run.board_pitch->ratio - 0.985) < 3.0 * run.board_pitch->sigma + 2e-4);
+  std::string all;
+  for (const auto& w : run.warnings) all += w + "\n";
+  CHECK_THAT(all, Contains("the board is printed at 98.5 %") && Contains("not 15"));
+  CHECK_FALSE(run.solve->sensor_corrected);
+  CHECK((run.solve->tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 0.4);
 }

@@ -423,25 +423,21 @@ cases:
     input: datasets/depth_good.yaml
     exit: 0
     words: ["depth16.png", "ok: the dataset is valid"]
-    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)
   - name: depth_image_size
     what: an 8 x 6 depth map with a 5 x 4 image
     command: validate
     input: datasets/depth_image_size.yaml
     exit: 2
     words: ["capture 'x'", "small.png", "is 5 x 4", "depth16.png is 8 x 6", "pixel-aligned"]
-    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)
   - name: depth_8bit
     what: an 8-bit image given as the depth map
     command: validate
     input: datasets/depth_8bit.yaml
     exit: 2
     words: ["capture 'x'", "grey8.png", "8-bit", "16-bit PNG/TIFF"]
-    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)
   - name: depth_small
     what: a 5 x 4 depth map with an 8 x 6 image
     command: validate
     input: datasets/depth_small.yaml
     exit: 2
     words: ["capture 'x'", "grey8.png", "is 8 x 6", "depth16_small.png is 5 x 4"]
-    pending: validate (apps/cmd_validate.cpp) must load c.source() with pipeline::captureLoadOptions(ds, c)

@@ -41,6 +41,9 @@ struct LoadOptions {
 /// The report stage's parameters.
 struct ReportOptions {
   bool html = true;  ///< also write report.html
+  /// The verdict's tolerance on the checks' error, mm; 0: 3 x the checks' expected error
+  /// (SolveResult::check_expected_mm). `calibrate --tolerance` / `batch --tolerance`.
+  double tolerance_mm = 0.0;
 };
 
 /// A bad name or value in a pipeline file or a --set: the user's input (exit 2).

@@ -1,6 +1,7 @@
 #pragma once
 // The pipeline runner: per-capture stages (load, segment, extract, interpolate) for the captures
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
+#include <gantrycal/calib/board_pitch.h>
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/filters/board_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
@@ -83,6 +84,10 @@ struct CalibrationRun {
   std::optional<calib::SolveResult> solve;
   std::vector<std::string> warnings;
   std::map<std::string, double> timings_s;  ///< load, segment, extract, interpolate (summed over captures), solve, total
+  /// The board's measured pitch against the declared (calib/board_pitch.h): after the sensor's
+  /// correction when the solve made one (`board_pitch_corrected`), else in the sensor's own scale.
+  std::optional<calib::BoardPitch> board_pitch;
+  bool board_pitch_corrected = false;
 };
 
 /// Runs load, segment, extract and interpolate on every capture, `options.threads` at a time.
@@ -113,17 +118,30 @@ std::optional<std::string> checkBoardOrientation(const Dataset& dataset, const s
 /// one file copied under two ids), nullopt when all differ. Exit 2 (bad input).
 std::optional<std::string> checkDistinctCaptures(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 
-/// The board's measured pitch (neighbouring markers of a row, in every capture's cloud) against
-/// the declared spacing: off by more than 10 % is an error (exit 2: the board definition is
-/// wrong; set the measured value), off by more than 1 % a warning to `warnings` (a print scale
-/// or the sensor's own scale). nullopt when it agrees or too few markers are valid.
+/// Each capture's valid markers with their board positions (calib::BoardMarkerPosition), in
+/// capture order (failed captures give an empty list).
+std::vector<std::vector<calib::BoardMarkerPosition>> boardPositions(const Dataset& dataset,
+                                                                    const std::vector<CaptureResult>& captures);
+
+/// The board's measured pitch (calib::measureBoardPitch over every capture's markers, after
+/// `correction`) against the declared spacing: off by more than 10 % (a factor no printer or
+/// sensor makes) is the error returned (exit 2: the board definition is wrong; set the measured
+/// value). nullopt when it is within that or too few markers are valid; `*pitch` receives the
+/// measurement.
 std::optional<std::string> checkBoardSpacing(const Dataset& dataset, const std::vector<CaptureResult>& captures,
-                                             std::vector<std::string>* warnings = nullptr);
+                                             calib::BoardPitch* pitch = nullptr,
+                                             const Eigen::Matrix3d& correction = Eigen::Matrix3d::Identity());
+
+/// The warning for a print scale (board vs declared beyond its noise, at least 0.1 %), nullopt
+/// when the board is as declared. `corrected`: the pitch is measured after the sensor's
+/// correction (the robot was the ruler); otherwise it cannot tell print from sensor and says so.
+std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected);
 
 /// The per-capture stages, the board-orientation check and the solve. Never throws for bad data.
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
 
-/// Draws the board region, the markers with their indices and the NaN holes on `image`.
+/// Draws the board region, the markers with their indices and the NaN holes on `image`, with a
+/// legend strip below it naming each mark (annotate.cpp); pixel (u, v) stays where it was.
 cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud,
                         const CaptureResult& result);
 

@@ -62,6 +62,11 @@ struct RenderSettings {
   double dark_dropout_fraction = 0.0;    ///< more dropouts on dark print
   double flying_pixel_fraction = 0.5;    ///< of the pixels across a depth edge
   double flying_pixel_min_step_mm = 1.0; ///< a depth step within one pixel this large is an edge
+  /// The sensor's own metric error: every point the cloud holds is diag(sensor_stretch) *
+  /// depth_scale times the true one (sensor frame, about its origin; 0.995: every length 0.5 %
+  /// short). The image is unaffected.
+  double depth_scale = 1.0;
+  Eigen::Vector3d sensor_stretch{1.0, 1.0, 1.0};
 };
 
 /// The simulator's default board: a chessboard of 7 x 9 inner corners at 15 mm; its ChArUco
@@ -97,6 +102,9 @@ struct SimulatorOptions {
   double board_thickness_mm = 3.0;   ///< its top above the table
   double board_margin_mm = 12.0;     ///< plain print around the pattern
   double board_rotation_deg = 1.2;   ///< in-plane, about base Z (|angle| <= 30)
+  /// The board as printed is this times the declared one (0.99: "fit to page" at 99 %); dataset.yaml
+  /// keeps the declared spacing, truth.yaml's marker positions are the printed ones.
+  double print_scale = 1.0;
   Eigen::Vector2d board_offset_mm{0.0, 0.0};  ///< from the centre of the views, base x y
   double table_z_mm = 0.0;
   double table_reflectance = 0.35;
@@ -139,6 +147,8 @@ struct SimulatorOptions {
 /// calib::Board::charuco() of the options' squares (rows and cols its inner corners), for grids
 /// the options' rows, cols and spacing.
 calib::Board simulatedBoard(const SimulatorOptions& options);
+/// The board as printed: simulatedBoard() with every length times print_scale.
+calib::Board printedBoard(const SimulatorOptions& options);
 
 /// The circles' diameter as printed (circle_diameter_mm, or its default from the spacing).
 double circleDiameterMm(const SimulatorOptions& options);
@@ -163,6 +173,7 @@ struct SimulatorParameter {
   std::string truth_key;
   bool truth_integer = false;
   int truth_size = 1;
+  bool truth_optional = false;  ///< absent from truth.yaml: the default (keys newer than some files)
   std::function<std::vector<double>(const SimulatorOptions&)> truth_get;
   std::function<void(SimulatorOptions&, const std::vector<double>&)> truth_set;
 };

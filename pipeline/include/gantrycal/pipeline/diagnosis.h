@@ -1,0 +1,28 @@
+#pragma once
+// Which mistake explains the data? When touches disagree with the calibration (contacts left out
+// of the consensus, no consensus, checks that fail the gate), the usual causes at a cell are a
+// wrong marker index (the touch was on the neighbour), or the whole grid numbered another way
+// (rows counted from the bottom, columns from the right, the board read turned 180 deg, rows and
+// columns swapped). These tests turn those hypotheses into sentences that name the marker and
+// the fix, using the board's geometry (so they live here, not in calib/).
+#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/pipeline/dataset.h>
+
+#include <string>
+#include <vector>
+
+namespace gantrycal::pipeline {
+
+/// Findings for `result` (the solve of `problem`, made from `dataset` by makeProblem, with
+/// `options`), most telling first; empty when nothing stands out or there is nothing to explain:
+///  - a contact left out, or a check off, whose touched point lies on another marker's predicted
+///    position ("checks[3] was touched 0.04 mm from where marker [3, 5] is, not [3, 4]");
+///  - every check shifted by the same whole number of rows/columns: the contacts' indices are
+///    off by that ("contacts[0] names [3, 5]: touched at [3, 4]?");
+///  - contacts (and checks) that agree only under one of the board's symmetries ("the contacts
+///    agree when their rows are counted from the bottom").
+/// Re-solves `problem` for the symmetries (a few ms each).
+std::vector<std::string> diagnoseTouches(const Dataset& dataset, const calib::HandEyeProblem& problem,
+                                         const calib::SolveOptions& options, const calib::SolveResult& result);
+
+}  // namespace gantrycal::pipeline

@@ -1,0 +1,227 @@
+#include <gantrycal/pipeline/diagnosis.h>
+
+#include <gantrycal/calib/residuals.h>
+#include <gantrycal/calib/sensor_scale.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <optional>
+
+namespace gantrycal::pipeline {
+namespace {
+
+using Grid = std::pair<int, int>;  // row, col
+
+double pitchMm(const Board& board) { return board.pattern == Pattern::charuco ? board.square_mm : board.spacing_mm; }
+
+std::string markerText(const Board& board, int id) {
+  return id >= 0 && id < board.markerCount() ? board.marker(id).toString() : std::to_string(id);
+}
+
+/// Every marker's predicted base position under `result` (markers the sensor sees).
+std::map<int, Eigen::Vector3d> predictAll(const calib::HandEyeProblem& given, const calib::SolveResult& result) {
+  const calib::HandEyeProblem problem =
+      result.sensor_corrected ? calib::correctSensorPoints(given, result.sensor_correction) : given;
+  const calib::ObservationIndex index = calib::indexObservations(problem);
+  std::vector<char> use(problem.observations.size(), 1);
+  for (const auto& o : result.outlier_observations) use[static_cast<std::size_t>(o.observation)] = 0;
+  std::map<int, Eigen::Vector3d> base;
+  for (const calib::MarkerTrack& track : index.tracks) {
+    const calib::BasePrediction p =
+        calib::predictBasePosition(problem, index, track.marker, result.tool_R_sensor, result.tool_t_sensor_mm, use);
+    if (p.captures > 0) base[track.marker] = p.base_mm;
+  }
+  return base;
+}
+
+/// The marker whose predicted position is nearest to `touched`, when it is clearly that one:
+/// within 0.3 pitch, and the declared marker at least 3x farther.
+struct Nearest {
+  int marker = -1;
+  double distance_mm = 0.0;
+};
+std::optional<Nearest> nearestMarker(const std::map<int, Eigen::Vector3d>& base, const Board& board, int declared,
+                                     const Eigen::Vector3d& touched) {
+  Nearest best;
+  double best_d = INFINITY;
+  for (const auto& [id, p] : base) {
+    const double d = (p - touched).norm();
+    if (d < best_d) {
+      best_d = d;
+      best.marker = id;
+    }
+  }
+  if (best.marker < 0 || best.marker == declared || !(best_d < 0.3 * pitchMm(board))) return std::nullopt;
+  const auto at = base.find(declared);
+  if (at != base.end() && (at->second - touched).norm() < 3.0 * best_d) return std::nullopt;
+  best.distance_mm = best_d;
+  return best;
+}
+
+Grid gridOf(const Board& board, int id) { return {id / std::max(board.cols, 1), id % std::max(board.cols, 1)}; }
+
+std::optional<int> idOf(const Board& board, Grid g) {
+  if (g.first < 0 || g.second < 0 || g.first >= board.rows || g.second >= board.cols) return std::nullopt;
+  return g.first * board.cols + g.second;
+}
+
+std::string touchName(const calib::Naming& naming, bool check, int index) {
+  return check ? naming.ofCheck(index) : naming.ofContact(index);
+}
+
+/// The board's symmetries a user's numbering can fall into.
+struct Symmetry {
+  const char* what;
+  std::function<Grid(Grid)> map;
+};
+std::vector<Symmetry> symmetries(const Board& board) {
+  const int rows = board.rows, cols = board.cols;
+  std::vector<Symmetry> s{
+      {"their rows are counted from the bottom ([r, c] -> [rows - 1 - r, c])",
+       [rows](Grid g) { return Grid{rows - 1 - g.first, g.second}; }},
+      {"their columns are counted from the right ([r, c] -> [r, cols - 1 - c])",
+       [cols](Grid g) { return Grid{g.first, cols - 1 - g.second}; }},
+      {"the board is read turned 180 deg ([r, c] -> [rows - 1 - r, cols - 1 - c])",
+       [rows, cols](Grid g) { return Grid{rows - 1 - g.first, cols - 1 - g.second}; }},
+  };
+  if (rows == cols) s.push_back({"their rows and columns are swapped ([r, c] -> [c, r])", [](Grid g) { return Grid{g.second, g.first}; }});
+  return s;
+}
+
+bool clean(const calib::SolveResult& r) {
+  return r.ok() && r.outlier_contacts.empty() && !r.best_effort && r.warnings.end() == std::find_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
+           return w.find("accept_check_failures") != std::string::npos;
+         });
+}
+
+/// The touches' markers mapped by `sym` (checks too when `with_checks`); nullopt when a mapped
+/// marker is off the board.
+std::optional<calib::HandEyeProblem> remapped(const calib::HandEyeProblem& problem, const Board& board,
+                                              const Symmetry& sym, bool with_checks) {
+  calib::HandEyeProblem p = problem;
+  auto map = [&](std::vector<calib::TouchedMarker>& touches) {
+    for (auto& t : touches) {
+      const auto id = idOf(board, sym.map(gridOf(board, t.marker)));
+      if (!id) return false;
+      t.marker = *id;
+    }
+    return true;
+  };
+  if (!map(p.contacts)) return std::nullopt;
+  if (with_checks && !map(p.checks)) return std::nullopt;
+  return p;
+}
+
+}  // namespace
+
+std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEyeProblem& problem,
+                                         const calib::SolveOptions& options, const calib::SolveResult& result) {
+  std::vector<std::string> findings;
+  const Board& board = ds.board;
+  if (board.rows < 1 || board.cols < 1 || result.axes_compensated) return findings;
+  const calib::Naming& naming = options.naming;
+  const bool gate_failed = result.check_gate && !result.check_gate->pass();
+  const bool no_consensus = result.status == calib::Status::no_contact_consensus;
+  const bool has_solution = result.ok() || result.status == calib::Status::checks_disagree;
+  if (!gate_failed && !no_consensus && result.outlier_contacts.empty()) return findings;
+
+  // 1. Two captures' robot positions swapped: with three captures of two equal, orthogonal moves
+  //    the moves alone cannot show it (a 180 deg turn of the sensor fits them too), the contacts can.
+  if (problem.contacts.size() >= 2 && (no_consensus || result.outlier_contacts.size() >= 2 || gate_failed)) {
+    calib::SolveOptions strict = options;
+    strict.accept_best_effort = false;
+    strict.accept_check_failures = false;
+    const int n = static_cast<int>(problem.robot_mm.size());
+    for (int a = 0; a < n; ++a) {
+      for (int b = a + 1; b < n; ++b) {
+        calib::HandEyeProblem p = problem;
+        std::swap(p.robot_mm[static_cast<std::size_t>(a)], p.robot_mm[static_cast<std::size_t>(b)]);
+        if (!clean(calib::solveHandEye(p, strict))) continue;
+        findings.push_back(fmt::format(
+            "the robot positions of {} and {} look swapped: exchanged, every contact agrees; exchange their robot "
+            "positions in the dataset",
+            naming.ofCapture(a), naming.ofCapture(b)));
+        return findings;
+      }
+    }
+  }
+  // 2. Symmetries: do the touches agree when numbered another way?
+  const bool testable = problem.contacts.size() >= 2 || !problem.checks.empty();
+  if (testable && (no_consensus || gate_failed || result.outlier_contacts.size() >= 2)) {
+    calib::SolveOptions strict = options;
+    strict.accept_best_effort = false;
+    strict.accept_check_failures = false;
+    for (const Symmetry& sym : symmetries(board)) {
+      for (const bool with_checks : {false, true}) {
+        if (with_checks && problem.checks.empty()) continue;
+        const auto p = remapped(problem, board, sym, with_checks);
+        if (!p) continue;
+        const calib::SolveResult r = calib::solveHandEye(*p, strict);
+        if (!clean(r)) continue;
+        findings.push_back(fmt::format(
+            "the {} agree when {}: markers are [row, col] as the first capture's image shows them, [0, 0] top left, "
+            "columns to the right, rows downwards; run `gantrycal inspect` and renumber them",
+            with_checks ? "contacts and checks" : "contacts", sym.what));
+        return findings;
+      }
+    }
+  }
+  if (!has_solution) return findings;
+
+  const auto base = predictAll(problem, result);
+  // 3. Every check on the same neighbour of the marker it names: the contacts are numbered off.
+  if (gate_failed && result.check_gate->verdict == calib::CheckVerdict::most_checks_off && problem.checks.size() >= 3) {
+    std::map<Grid, int> shifts;
+    int evaluated = 0;
+    for (const auto& c : problem.checks) {
+      ++evaluated;
+      const auto n = nearestMarker(base, board, c.marker, c.base_mm);
+      if (!n) continue;
+      const Grid a = gridOf(board, c.marker), b = gridOf(board, n->marker);
+      ++shifts[{b.first - a.first, b.second - a.second}];
+    }
+    const auto top = std::max_element(shifts.begin(), shifts.end(),
+                                      [](const auto& x, const auto& y) { return x.second < y.second; });
+    if (top != shifts.end() && 5 * top->second >= 3 * evaluated) {
+      const Grid d = top->first;
+      std::string contacts;
+      for (std::size_t i = 0; i < problem.contacts.size(); ++i) {
+        if (std::find(result.outlier_contacts.begin(), result.outlier_contacts.end(), static_cast<int>(i)) !=
+            result.outlier_contacts.end()) {
+          continue;
+        }
+        const Grid g = gridOf(board, problem.contacts[i].marker);
+        const auto real = idOf(board, {g.first - d.first, g.second - d.second});
+        contacts += fmt::format("{}{} names {}{}", contacts.empty() ? "" : ", ", naming.ofContact(static_cast<int>(i)),
+                                markerText(board, problem.contacts[i].marker),
+                                real ? ": touched at " + markerText(board, *real) + "?" : "");
+      }
+      findings.push_back(fmt::format(
+          "{} of {} checks lie on the marker {} row(s) and {} column(s) from the one they name: the checks agree with "
+          "each other, so the contacts' indices are off by that ({})",
+          top->second, evaluated, d.first, d.second, contacts));
+    }
+  }
+  // 4. Single touches on another marker than they name.
+  auto name = [&](bool check, int index, const calib::TouchedMarker& t) {
+    if (const auto n = nearestMarker(base, board, t.marker, t.base_mm)) {
+      findings.push_back(fmt::format("{} was touched {:.2f} mm from where marker {} is, not {}: write {}",
+                                     touchName(naming, check, index), n->distance_mm, markerText(board, n->marker),
+                                     markerText(board, t.marker), markerText(board, n->marker)));
+    }
+  };
+  for (const int c : result.outlier_contacts) name(false, c, problem.contacts[static_cast<std::size_t>(c)]);
+  if (gate_failed && result.check_gate->verdict == calib::CheckVerdict::few_checks_off) {
+    for (const int row : result.check_gate->off) {
+      const int c = result.checks[static_cast<std::size_t>(row)].check;
+      name(true, c, problem.checks[static_cast<std::size_t>(c)]);
+    }
+  }
+  return findings;
+}
+
+}  // namespace gantrycal::pipeline
