@@ -24,6 +24,7 @@ struct CalibrateArgs {
   std::string pipeline_file;
   std::vector<std::string> sets;
   bool best_effort = false;
+  bool accept_check_failures = false;
   bool json = false;
   int threads = 2;
   std::vector<std::string> exports;
@@ -94,6 +95,9 @@ Command addCalibrateCommand(CLI::App& root) {
   cmd->add_option("-s,--set", args->sets, "Override one parameter: stage.param=value (repeatable; listed below)");
   cmd->add_flag("--best-effort", args->best_effort,
                 "When the contacts disagree, give a best-effort translation (marked as such) instead of failing");
+  cmd->add_flag("--accept-check-failures", args->accept_check_failures,
+                "When the checks disagree with the result beyond their expected error, write the calibration anyway "
+                "(with a warning) instead of failing with exit 1");
   cmd->add_flag("--json", args->json, "Print report.json to standard output instead of the summary");
   cmd->add_option("-j,--threads", args->threads, "Captures processed at once (default 2)")->check(CLI::Range(1, 64));
   cmd->add_option("--export", args->exports,
@@ -117,6 +121,9 @@ Command addCalibrateCommand(CLI::App& root) {
       if (!args->pipeline_file.empty()) config = pipeline::PipelineConfig::fromFile(args->pipeline_file);
       for (const auto& s : args->sets) config.set(s);
       if (args->best_effort) config.set("solve", "accept_best_effort", "true", "--best-effort");
+      if (args->accept_check_failures) {
+        config.set("solve", "accept_check_failures", "true", "--accept-check-failures");
+      }
       if (args->tolerance_mm) config.report.tolerance_mm = *args->tolerance_mm;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";

@@ -234,6 +234,9 @@ FieldTable<calib::SolveOptions> solveFields() {
       .flag("refine", member(&O::refine), "joint nonlinear refinement (Ceres) after the closed forms")
       .flag("accept_best_effort", member(&O::accept_best_effort),
             "when contacts disagree, return a best-effort translation (marked as such) instead of failing")
+      .flag("accept_check_failures", member(&O::accept_check_failures),
+            "when the checks disagree with the result beyond their expected error, return it with a warning "
+            "instead of failing (exit 1)")
       .flag("compensate_axes", member(&O::compensate_axes),
             "with >= 3 non-coplanar moves, correct the gantry's axis scale and squareness errors")
       .choice("sensor_scale", [](auto& o) -> auto& { return o.sensor_scale.mode; },
