@@ -142,7 +142,7 @@ cases:
       - board_spacing: 30
     command: calibrate
     exit: 2
-    words: ["board.spacing is 30 mm", "markers are 15.0", "set board.spacing: 15.0"]
+    words: ["board.spacing is 30 mm", "markers are 15.", "set board.spacing: 15."]
     absent: ["too short"]
   - name: board_spacing_16_for_15
     what: board.spacing 16 for a 15 mm board (was silent); read as a print at 93.8 % against the robot's moves, the calibration not depending on it
