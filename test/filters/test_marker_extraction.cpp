@@ -246,24 +246,42 @@ TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[
 TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: all 54 corners in all 13", "[filters][extraction][real]") {
   GANTRYCAL_REQUIRE_REAL_DATA("opencv_chessboards/left01.jpg");
   int photos = 0;
+  int turned = 0;
   for (const int n : {1, 2, 3, 4, 5, 6, 7, 8, 9, 11, 12, 13, 14}) {
     char name[32];
     std::snprintf(name, sizeof name, "left%02d.jpg", n);
     CAPTURE(name);
+    const cv::Mat photo = readRealImage(std::string("opencv_chessboards/") + name);
     pcl::PointCloud<PointMarker> markers;
-    const auto r = extractFromPhoto(readRealImage(std::string("opencv_chessboards/") + name), Board::chessboard(6, 9, 25.0), markers);
+    auto r = extractFromPhoto(photo, Board::chessboard(6, 9, 25.0), markers);
+    const bool is_turned = !r.ok;
+    if (is_turned) {
+      // Some photos hold the board turned by ~90 deg: the image shows 9 rows of 6 corners. The
+      // spec numbers markers as the image shows them, so 6 x 9 is a wrong declaration there, and
+      // the refusal must name the fix (issue 12, part 4) -- which must then work.
+      CHECK(r.board_definition_wrong);
+      CHECK_THAT(r.message, Catch::Contains("swap rows and cols") && Catch::Contains("rows: 9, cols: 6"));
+      r = extractFromPhoto(photo, Board::chessboard(9, 6, 25.0), markers);
+      ++turned;
+    }
     REQUIRE(r.ok);
     CHECK(markers.size() == 54);
-    // Some photos hold the board turned by ~90 deg (its 9 corners then run down the image): the
-    // order is then only required to be a grid, with distinct corners.
     for (std::size_t i = 1; i < markers.size(); ++i)
       CHECK(std::hypot(markers[i].u - markers[i - 1].u, markers[i].v - markers[i - 1].v) > 5.0);
+    // Column index grows along image +u, row index along +v (spec: marker order).
+    const int cols = is_turned ? 6 : 9;
+    const PointMarker& first = markers[0];
+    const PointMarker& along_row = markers[static_cast<std::size_t>(cols - 1)];
+    const PointMarker& down_col = markers[static_cast<std::size_t>(cols)];
+    CHECK(along_row.u - first.u > std::abs(along_row.v - first.v));
+    CHECK(down_col.v - first.v > 0.0);
     // 6 + 9 is odd: the square outside [0, 0] shows the board's orientation, in real light too.
     CHECK(r.corner_square != gantrycal::filters::SquareShade::unknown);
     if (printFigures()) std::cout << "FIGURE chessboard " << name << " corner square " << toString(r.corner_square) << "\n";
     ++photos;
   }
   CHECK(photos == 13);
+  CHECK(turned >= 1);  // left02.jpg, at least, holds the board turned
 }
 
 TEST_CASE("MarkerExtraction on ChArUco photos: at least the corners OpenCV finds, partly hidden boards too",
