@@ -2,6 +2,7 @@
 #include "commands.h"
 
 #include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/report.h>
 #include <gantrycal/pipeline/runner.h>
 
@@ -34,6 +35,7 @@ struct BatchArgs {
   std::vector<std::string> sets;
   int jobs = 2;
   std::optional<double> tolerance_mm;
+  std::string shard;  ///< "K/N", empty for every dataset
 };
 
 struct BatchRow {
@@ -112,16 +114,18 @@ void printProgress(const BatchRow& row, std::size_t finished, std::size_t n, boo
   }
 }
 
-/// Runs every dataset of the batch on a.jobs threads; the rows are in the order of a.datasets.
-std::vector<BatchRow> runDatasets(const BatchArgs& a, const pipeline::PipelineConfig& config) {
-  const std::size_t n = a.datasets.size();
+/// Runs the datasets of the batch at positions `selected` of a.datasets on a.jobs threads; the
+/// rows are in the order of `selected`.
+std::vector<BatchRow> runDatasets(const BatchArgs& a, const pipeline::PipelineConfig& config,
+                                  const std::vector<std::size_t>& selected) {
+  const std::size_t n = selected.size();
   std::vector<BatchRow> rows(n);
   std::atomic<std::size_t> next{0}, done{0};
   std::mutex print_mutex;
   const bool tty = ::isatty(::fileno(stderr)) != 0;
   auto worker = [&]() {
     for (std::size_t i = next++; i < n; i = next++) {
-      rows[i] = runDataset(a, config, i);
+      rows[i] = runDataset(a, config, selected[i]);
       const std::size_t finished = ++done;
       std::lock_guard<std::mutex> lock(print_mutex);
       printProgress(rows[i], finished, n, tty);
@@ -211,8 +215,19 @@ int runBatch(const BatchArgs& a) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
   }
+  // A shard keeps each dataset's position in the whole list, so --out-root names its folders as
+  // the unsharded run does and the shards' JSON lines concatenate into the whole batch's.
+  std::vector<std::size_t> selected(a.datasets.size());
+  for (std::size_t i = 0; i < selected.size(); ++i) selected[i] = i;
+  if (!a.shard.empty()) {
+    const auto shard = pipeline::parseShard(a.shard);  // checked when parsed
+    std::vector<std::string> keys;
+    for (const auto& d : a.datasets) keys.push_back(pipeline::shardKey(d));
+    selected = pipeline::shardSelection(keys, *shard);
+    spdlog::info("shard {}/{}: {} of {} datasets", shard->index, shard->count, selected.size(), a.datasets.size());
+  }
   const auto t_start = std::chrono::steady_clock::now();
-  const std::vector<BatchRow> rows = runDatasets(a, config);
+  const std::vector<BatchRow> rows = runDatasets(a, config, selected);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const int failed = printSummary(rows, wall);
@@ -243,7 +258,11 @@ Command addBatchCommand(CLI::App& root) {
       "outputs go to DATASET/result, or to OUT_ROOT/<n>_<name> with --out-root.\n"
       "Examples:\n"
       "  gantrycal batch /data/cells/*/ --jsonl runs.jsonl --junit junit.xml\n"
-      "  gantrycal batch samples/demo samples/regression/* --out-root /tmp/batch");
+      "  gantrycal batch samples/demo samples/regression/* --out-root /tmp/batch\n"
+      "  gantrycal batch /data/cells/*/ --shard 3/8 --jsonl runs-3.jsonl   # one machine's eighth\n"
+      "With --shard K/N only a share of the datasets runs: the paths are sorted and every N-th from\n"
+      "the K-th on is taken, whatever order they are listed in; the N shards' JSON lines together are\n"
+      "the whole batch's (docs/large-runs.md).");
   auto a = std::make_shared<BatchArgs>();
   cmd->add_option("DATASET", a->datasets, "Dataset folders or dataset.yaml files")->required();
   cmd->add_option("--out-root", a->out_root, "Write each dataset's outputs below this folder");
@@ -255,6 +274,9 @@ Command addBatchCommand(CLI::App& root) {
                   "The verdict's tolerance on every check's error, mm, for every dataset (default: 3 x each "
                   "dataset's expected check error); a FAIL verdict is a failed row")
       ->check(pipeline::checkToleranceText);
+  cmd->add_option("--shard", a->shard,
+                  "Run only shard K of N of the datasets (K from 1): for CI matrices, Slurm arrays, GNU parallel")
+      ->check(pipeline::checkShardText);
 
   cmd->footer(pipeline::parameterHelp());
 

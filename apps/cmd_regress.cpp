@@ -1,9 +1,12 @@
 // gantrycal regress DIR: every dataset below DIR with an expected.yaml, compared.
 #include "commands.h"
 
+#include <gantrycal/pipeline/file_io.h>
 #include <gantrycal/pipeline/regression.h>
+#include <gantrycal/pipeline/report.h>
 
 #include <fmt/format.h>
+#include <nlohmann/json.hpp>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -21,27 +24,61 @@ Command addRegressCommand(CLI::App& root) {
       "Exit code 0 when every dataset matches, 1 on any regression, 2 when DIR holds none.\n"
       "Examples:\n"
       "  gantrycal regress samples/regression\n"
-      "  gantrycal regress /data/cells --update");
+      "  gantrycal regress /data/cells --update\n"
+      "  gantrycal regress /data/cells --shard 2/4 --jsonl regress-2.jsonl   # a quarter of them\n"
+      "With --shard K/N only a share runs: the datasets' paths relative to DIR are sorted and every\n"
+      "N-th from the K-th on is taken; the N shards' JSON lines together are the whole run's\n"
+      "(docs/large-runs.md). A shard that gets no dataset exits 0.");
   auto dir = std::make_shared<std::string>();
   auto update = std::make_shared<bool>(false);
   cmd->add_option("DIR", *dir, "Folder searched for datasets with an expected.yaml")->required();
+  auto shard_text = std::make_shared<std::string>();
+  auto jsonl = std::make_shared<std::string>();
   cmd->add_flag("--update", *update, "Rewrite every expected.yaml from this run");
-  auto run = [dir, update]() -> int {
+  cmd->add_option("--shard", *shard_text,
+                  "Run only shard K of N of the datasets (K from 1): for CI matrices, Slurm arrays, GNU parallel")
+      ->check(pipeline::checkShardText);
+  cmd->add_option("--jsonl", *jsonl, "Write one JSON line per dataset (its comparisons) to this file");
+  auto run = [dir, update, shard_text, jsonl]() -> int {
     std::error_code ec;
     if (!fs::is_directory(*dir, ec)) {
       std::cerr << "error: " << *dir << ": not a folder\n";
       return kExitBadInput;
     }
-    const auto datasets = pipeline::findRegressionDatasets(*dir);
-    if (datasets.empty()) {
+    const auto found = pipeline::findRegressionDatasets(*dir);
+    if (found.empty()) {
       std::cerr << "error: " << *dir << ": no dataset with both dataset.yaml and expected.yaml below it\n";
       return kExitBadInput;
     }
+    // Named relative to DIR (the shard key too), so the same tree sharded from any folder splits
+    // the same way.
+    auto nameOf = [&](const fs::path& d) {
+      const std::string name = fs::relative(d, *dir, ec).generic_string();
+      return name.empty() || name == "." ? d.generic_string() : name;
+    };
+    std::vector<fs::path> datasets = found;
+    if (!shard_text->empty()) {
+      const auto shard = pipeline::parseShard(*shard_text);  // checked when parsed
+      std::vector<std::string> keys;
+      for (const auto& d : found) keys.push_back(pipeline::shardKey(fs::relative(d, *dir, ec)));
+      datasets.clear();
+      for (const std::size_t i : pipeline::shardSelection(keys, *shard)) datasets.push_back(found[i]);
+      spdlog::info("shard {}/{}: {} of {} datasets", shard->index, shard->count, datasets.size(), found.size());
+    }
+    std::string lines;
     int failed = 0;
     for (const auto& d : datasets) {
       const auto r = pipeline::runRegression(d, *update);
-      const std::string name = fs::relative(d, *dir, ec).string();
-      spdlog::info("{:<4} {} ({:.1f} s){}", r.ok ? "ok" : "FAIL", name == "." ? d.string() : name, r.seconds,
+      const std::string name = nameOf(d);
+      nlohmann::json j = {{"dataset", name}, {"ok", r.ok}, {"updated", r.updated}, {"seconds", r.seconds}};
+      if (!r.error.empty()) j["error"] = r.error;
+      j["rows"] = nlohmann::json::array();
+      for (const auto& row : r.rows) {
+        j["rows"].push_back({{"quantity", row.quantity}, {"expected", row.expected}, {"actual", row.actual},
+                             {"limit", row.limit}, {"ok", row.ok}});
+      }
+      lines += pipeline::jsonText(j, -1) + "\n";
+      spdlog::info("{:<4} {} ({:.1f} s){}", r.ok ? "ok" : "FAIL", name, r.seconds,
                    r.updated ? " [expected.yaml updated]" : "");
       failed += r.ok ? 0 : 1;
       spdlog::info("     {:<32} {:>14} {:>14} {:>16}", "quantity", "expected", "actual", "limit");
@@ -52,6 +89,14 @@ Command addRegressCommand(CLI::App& root) {
       if (!r.ok && !r.error.empty()) spdlog::info("     run error: {}", r.error);
     }
     spdlog::info("{} passed, {} failed", datasets.size() - static_cast<std::size_t>(failed), failed);
+    if (!jsonl->empty()) {
+      try {
+        pipeline::writeFileAtomically(*jsonl, lines);
+      } catch (const std::exception& e) {
+        std::cerr << "error: " << e.what() << "\n";
+        return kExitBadInput;
+      }
+    }
     return failed ? kExitNotPossible : kExitOk;
   };
   return {cmd, run};

@@ -17,7 +17,7 @@ endif()
 function(gantrycal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:gantrycal_test_main>)
-  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS})
+  target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS} pcl_io)  # tests write and read PCD with PCL too
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     GANTRYCAL_REAL_DATA="${GANTRYCAL_REAL_DATA}"
@@ -45,6 +45,10 @@ if(PIPELINE_TEST_SOURCES)
   gantrycal_add_test(test_pipeline SOURCES ${PIPELINE_TEST_SOURCES} LIBS gantrycal::pipeline)
   add_dependencies(test_pipeline gantrycal)  # test_cli.cpp runs the command line
 endif()
+# Issue 17 (footprint): --shard of batch and regress, the PCD writer and the loader's one pass.
+file(GLOB FOOTPRINT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/footprint/*.cpp)
+gantrycal_add_test(test_footprint SOURCES ${FOOTPRINT_TEST_SOURCES} LIBS gantrycal::pipeline)
+add_dependencies(test_footprint gantrycal)  # test_shard.cpp runs the command line
 # report.html rendered in headless Chromium (issue 16); each test says GANTRYCAL SKIPPED where
 # chromium is absent (scripts/setup installs it as a test dependency).
 file(GLOB BROWSER_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/browser/*.cpp)

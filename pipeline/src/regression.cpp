@@ -13,8 +13,10 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
+#include <charconv>
 #include <chrono>
 #include <cmath>
+#include <numeric>
 
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
@@ -111,6 +113,56 @@ std::vector<fs::path> findRegressionDatasets(const fs::path& root) {
   }
   std::sort(out.begin(), out.end());
   return out;
+}
+
+std::optional<Shard> parseShard(const std::string& text, std::string* error) {
+  auto refuse = [&](const std::string& why) -> std::optional<Shard> {
+    if (error) *error = "'" + text + "' " + why + "; write K/N for shard K of N, K from 1 to N (e.g. 1/4 ... 4/4)";
+    return std::nullopt;
+  };
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos) return refuse("is not K/N");
+  auto number = [](const char* first, const char* last, int& out) {
+    const auto r = std::from_chars(first, last, out);
+    return first != last && r.ec == std::errc() && r.ptr == last;
+  };
+  Shard s;
+  if (!number(text.data(), text.data() + slash, s.index) ||
+      !number(text.data() + slash + 1, text.data() + text.size(), s.count)) {
+    return refuse("is not two whole numbers K/N");
+  }
+  constexpr int kMaxShards = 100000;
+  if (s.count < 1 || s.count > kMaxShards) return refuse("has N outside 1.." + std::to_string(kMaxShards));
+  if (s.index < 1 || s.index > s.count) {
+    return refuse("has K = " + std::to_string(s.index) + " outside 1.." + std::to_string(s.count) +
+                  " (shards are numbered from 1)");
+  }
+  return s;
+}
+
+std::string checkShardText(const std::string& text) {
+  std::string error;
+  return parseShard(text, &error) ? std::string() : error;
+}
+
+std::vector<std::size_t> shardSelection(const std::vector<std::string>& keys, const Shard& shard) {
+  std::vector<std::size_t> order(keys.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return keys[a] < keys[b]; });
+  std::vector<std::size_t> mine;
+  const auto n = static_cast<std::size_t>(shard.count);
+  const auto k = static_cast<std::size_t>(shard.index - 1);
+  for (std::size_t i = k; i < order.size(); i += n) mine.push_back(order[i]);
+  std::sort(mine.begin(), mine.end());  // back in the order given
+  return mine;
+}
+
+std::string shardKey(const fs::path& dataset) {
+  fs::path p = dataset.lexically_normal();
+  if (p.filename() == "dataset.yaml") p = p.parent_path();
+  std::string s = p.generic_string();
+  while (s.size() > 1 && s.back() == '/') s.pop_back();
+  return s.empty() ? "." : s;
 }
 
 RegressionResult runRegression(const fs::path& dir, bool update, int threads) {

@@ -80,6 +80,30 @@ std::vector<std::filesystem::path> findRegressionDatasets(const std::filesystem:
 /// rewrites expected.yaml from this run (keeping its tolerances) instead of failing.
 RegressionResult runRegression(const std::filesystem::path& dataset_dir, bool update, int threads = 2);
 
+/// One share of a long list of datasets, for spreading a batch or regression run over machines
+/// (`--shard K/N`: shard K of N, numbered from 1).
+struct Shard {
+  int index = 1;  ///< K, 1..count
+  int count = 1;  ///< N
+};
+
+/// Parses "K/N" (whole numbers, 1 <= K <= N <= 100000). On failure returns nullopt and, when
+/// `error` is given, says what is wrong and what to write instead.
+std::optional<Shard> parseShard(const std::string& text, std::string* error = nullptr);
+/// For a CLI11 check: empty when `text` is a shard, else parseShard's message.
+std::string checkShardText(const std::string& text);
+
+/// The positions in `keys` of the datasets that belong to `shard`, in the order of `keys`. The
+/// keys are sorted (byte order; equal keys by position) and the i-th of them (from 0) belongs
+/// to shard K when i % N == K - 1: every dataset is in exactly one shard, shard sizes differ by
+/// at most one, and the split does not depend on the order the datasets are listed or found.
+std::vector<std::size_t> shardSelection(const std::vector<std::string>& keys, const Shard& shard);
+
+/// The key a dataset is sharded by: its path as given, lexically normalised, without a trailing
+/// '/' or a final "dataset.yaml" (so "d", "d/" and "d/dataset.yaml" are one dataset); for regress
+/// the path relative to the searched folder.
+std::string shardKey(const std::filesystem::path& dataset);
+
 /// Angle of the rotation between two rotation matrices, degrees.
 double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b);
 
