@@ -405,6 +405,43 @@ SearchImages makeSearchImages(const cv::Mat& image, const ExtractionSettings& se
 
 // ------------------------------------------------------------------------------------ ChArUco
 
+/// The offset of OpenCV's ChArUco corners from the integer-centre convention, px of the image
+/// they were detected in (see detectCharuco).
+#if CV_VERSION_MAJOR > 4 || (CV_VERSION_MAJOR == 4 && (CV_VERSION_MINOR > 5 || (CV_VERSION_MINOR == 5 && CV_VERSION_REVISION >= 4)))
+constexpr float kOpenCvCharucoShiftPx = 0.5f;
+#else
+constexpr float kOpenCvCharucoShiftPx = 0.0f;
+#endif
+
+/// ChArUco corners (integer-centre convention, full resolution) refined in place as chessboard
+/// corners are (refineChessboardCorners): cornerSubPix, then the point-symmetry refinement.
+/// Around a ChArUco corner the print is point-symmetric only inside the white rim of the two
+/// marker squares: the markers themselves differ. The rim is (square - marker) / 2 wide, so the
+/// nearest marker point is rim x sqrt(2) from the corner; both windows stay within 0.9 of that,
+/// scaled by the corner's own square size in px (the distance to its nearest detected corner,
+/// which follows perspective; `square_px` when it has no neighbour or one farther than 1.5 x it).
+void refineCharucoCorners(const cv::Mat& grey, const calib::Board& board, double square_px,
+                          std::vector<cv::Point2f>& pts) {
+  const double rim = 0.5 * (1.0 - board.marker_mm / board.square_mm);  // of the square
+  const std::vector<cv::Point2f> start = pts;
+  const int win = std::clamp(static_cast<int>(0.9 * rim * square_px), 2, 15);  // half side: corners at win sqrt(2)
+  cv::cornerSubPix(grey, pts, cv::Size(win, win), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    // cornerSubPix may wander off when the window holds no corner (a hidden one): keep OpenCV's.
+    if (!(cv::norm(pts[i] - start[i]) < 2.0)) pts[i] = start[i];
+    double nearest = 1e30;
+    for (std::size_t j = 0; j < pts.size(); ++j)
+      if (j != i) nearest = std::min(nearest, static_cast<double>(cv::norm(pts[j] - pts[i])));
+    const double local = nearest < 1.5 * square_px && nearest > 0.5 * square_px ? nearest : square_px;
+    Eigen::Vector2d corner(pts[i].x, pts[i].y);
+    const Eigen::Vector2d before = corner;
+    if (refineCornerSymmetric(grey, std::clamp(0.9 * std::sqrt(2.0) * rim * local, 2.0, 40.0), corner) &&
+        (corner - before).norm() < 1.0)
+      pts[i] = cv::Point2f(static_cast<float>(corner.x()), static_cast<float>(corner.y()));
+  }
+}
+
 /// ChArUco corners (OpenCV aruco), named by their corner id, in id order.
 void detectCharuco(const cv::Mat& image, const ExtractionSettings& settings, const SearchImages& s,
                    MarkerExtractionResult& result, std::vector<DetectedMarker>& markers) {
@@ -463,13 +500,17 @@ void detectCharuco(const cv::Mat& image, const ExtractionSettings& settings, con
     result.message = os.str();
     return;
   }
-  for (auto& c : best_corners) c = s.toFull(c);
-  if (s.k > 1) {
-    // Full-resolution refinement; the window stays inside the white margin around the markers.
-    const int win = std::clamp(static_cast<int>(0.4 * best_square_px * (1.0 - board.marker_mm / board.square_mm)), 2, 15);
-    cv::cornerSubPix(s.grey, best_corners, cv::Size(win, win), cv::Size(-1, -1),
-                     cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-4));
-  }
+  // Pixel centres at integers, as everywhere else here (issue 12 part 11): OpenCV's own
+  // cornerSubPix and findChessboardCorners, projectPoints, and the organized cloud, whose point
+  // (u, v) is measured through the centre of pixel (u, v). OpenCV's ChArUco corners are not: since
+  // 4.5.4 (opencv_contrib PR 3024) interpolateCornersCharuco refines at p - (0.5, 0.5) and returns
+  // the result + (0.5, 0.5), i.e. in the pixel-corner convention (pixel (i, j) spans [i, i + 1)),
+  // half a pixel down-right of the saddle cornerSubPix finds (measured on the real ChArUco photos
+  // and on area-sampled synthetic boards: docs/accuracy.md). Undo that shift in the image OpenCV
+  // worked on, then refine at full resolution as chessboard corners are refined, so the result
+  // does not rest on the shift's exact value.
+  for (auto& c : best_corners) c = s.toFull(c - cv::Point2f(kOpenCvCharucoShiftPx, kOpenCvCharucoShiftPx));
+  refineCharucoCorners(s.grey, board, best_square_px, best_corners);
   std::vector<std::size_t> order(best_ids.size());
   std::iota(order.begin(), order.end(), 0);
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return best_ids[a] < best_ids[b]; });

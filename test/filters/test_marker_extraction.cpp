@@ -1,16 +1,24 @@
-// MarkerExtraction: sub-pixel accuracy against the true projections of synthetic boards (all
-// patterns but ChArUco, both polarities, every image type), canonical order, the coarse pass on
-// large images, real photos and captures, and the failures a user must be told about.
+// MarkerExtraction: sub-pixel accuracy against the true projections of synthetic boards (every
+// pattern, both polarities, every image type), canonical order, the coarse pass on large images,
+// real photos and captures (ChArUco corners against the squares' own edge lines), and the
+// failures a user must be told about.
 #include "stage_setup.h"
 #include "test_support.h"
 
+#include <gantrycal/filters/charuco_board.h>
 #include <gantrycal/filters/marker_extraction.h>
 
 #include <pcl/point_types.h>
 
+#include <Eigen/Eigenvalues>
+#include <opencv2/aruco/charuco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <chrono>
 #include <cmath>
 #include <iostream>
+#include <map>
 #include <string>
 
 using gantrycal::calib::Board;
@@ -39,6 +47,193 @@ std::string failureOf(MarkerExtraction<pcl::PointXYZ>& ext, pcl::PointCloud<Poin
   const auto r = ext.extract(markers);
   CHECK_FALSE(r.ok);
   return r.message;
+}
+
+// ------------------------------------------------------------------------------ ChArUco helpers
+
+/// A ChArUco board as OpenCV prints it (CharucoBoard::draw, 40 texels per square) on white paper
+/// (a rim of 0.75 squares), lying in the plane z = 0 of the board frame of `s` (x along
+/// squares_x, y along squares_y, origin the board's top-left corner; p_sensor = s.R p + s.t), seen
+/// by the pinhole camera of `s` in front of a grey table. Pixel centres at integers: pixel (u, v)
+/// is the mean over 8 x 8 sub-samples at u + (i + 0.5) / 8 - 0.5 (area sampling; fewer where
+/// the pixel is uniform), then blur and noise as in renderScene. `true_uv[id]`: the corners'
+/// exact projections.
+struct CharucoCapture {
+  cv::Mat image;  // CV_8UC1
+  std::vector<Eigen::Vector2d> true_uv;
+};
+
+CharucoCapture renderCharuco(const SyntheticScene& s, const Board& board) {
+  const auto cv_board = makeCharucoBoard(board);
+  REQUIRE(cv_board);
+  constexpr int kTexelsPerSquare = 40;
+  cv::Mat texture;
+  cv_board->draw(cv::Size(board.squares_x * kTexelsPerSquare, board.squares_y * kTexelsPerSquare), texture, 0, 1);
+  const double texels_per_mm = kTexelsPerSquare / board.square_mm;
+  const double rim = 0.75 * board.square_mm;
+  const double width = board.squares_x * board.square_mm, height = board.squares_y * board.square_mm;
+  const double lo = 25.0, hi = 230.0, table_grey = 120.0;
+  // Grey of the print at board point (x, y) mm; table grey off the paper.
+  auto print = [&](double x, double y) {
+    if (x < -rim || y < -rim || x > width + rim || y > height + rim) return table_grey;
+    bool dark = false;
+    if (x >= 0 && y >= 0 && x < width && y < height)
+      dark = texture.at<std::uint8_t>(static_cast<int>(y * texels_per_mm), static_cast<int>(x * texels_per_mm)) < 128;
+    if (s.light_on_dark) dark = !dark;
+    return dark ? lo : hi;
+  };
+  // Image -> board homography of the plane z = 0: image ~ K [r1 r2 t] (x, y, 1).
+  Eigen::Matrix3d K;
+  K << s.f_px, 0, s.cx, 0, s.f_px, s.cy, 0, 0, 1;
+  Eigen::Matrix3d P;
+  P << s.R.col(0), s.R.col(1), s.t;
+  const Eigen::Matrix3d board_to_image = K * P;
+  const Eigen::Matrix3d image_to_board = board_to_image.inverse();
+  auto toBoard = [&](double u, double v) -> Eigen::Vector2d { return (image_to_board * Eigen::Vector3d(u, v, 1.0)).hnormalized(); };
+
+  cv::Mat img(s.height, s.width, CV_32FC1);
+  for (int v = 0; v < s.height; ++v)
+    for (int u = 0; u < s.width; ++u) {
+      const Eigen::Vector2d c = toBoard(u, v);
+      const double centre = print(c.x(), c.y());
+      bool uniform = true;
+      for (const double du : {-0.5, 0.5})
+        for (const double dv : {-0.5, 0.5}) {
+          const Eigen::Vector2d q = toBoard(u + du, v + dv);
+          if (print(q.x(), q.y()) != centre) uniform = false;
+        }
+      double grey = centre;
+      if (!uniform) {
+        double acc = 0;
+        for (int i = 0; i < 8; ++i)
+          for (int j = 0; j < 8; ++j) {
+            const Eigen::Vector2d q = toBoard(u + (i + 0.5) / 8.0 - 0.5, v + (j + 0.5) / 8.0 - 0.5);
+            acc += print(q.x(), q.y());
+          }
+        grey = acc / 64.0;
+      }
+      img.at<float>(v, u) = static_cast<float>(grey);
+    }
+  if (s.blur_sigma_px > 0) cv::GaussianBlur(img, img, cv::Size(0, 0), s.blur_sigma_px);
+  if (s.image_sigma > 0) {
+    cv::RNG rng(s.seed);
+    cv::Mat noise(img.size(), CV_32FC1);
+    rng.fill(noise, cv::RNG::NORMAL, 0.0, s.image_sigma);
+    img += noise;
+  }
+  CharucoCapture out;
+  img.convertTo(out.image, CV_8U);
+  for (int id = 0; id < board.markerCount(); ++id)
+    out.true_uv.push_back((board_to_image * board.position(id).homogeneous()).hnormalized());
+  return out;
+}
+
+/// The scene of the ChArUco tests: `board` centred in view, tilted by (rx, ry, rz) deg, 400 mm away.
+SyntheticScene charucoScene(const Board& board, double rx, double ry, double rz) {
+  SyntheticScene s;
+  s.R = rotationXYZdeg(rx, ry, rz);
+  s.t = s.R * Eigen::Vector3d(-0.5 * board.squares_x * board.square_mm, -0.5 * board.squares_y * board.square_mm, 0.0) +
+        Eigen::Vector3d(0.0, 0.0, 400.0);
+  return s;
+}
+
+/// Mean of (found - truth) over the found corners, px.
+Eigen::Vector2d meanOffset(const std::vector<Eigen::Vector2d>& found, const std::vector<Eigen::Vector2d>& truth) {
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  for (std::size_t i = 0; i < found.size(); ++i) sum += found[i] - truth[i];
+  return sum / static_cast<double>(std::max<std::size_t>(1, found.size()));
+}
+
+/// OpenCV's own ChArUco corners (detectMarkers + interpolateCornersCharuco, default parameters),
+/// by corner id.
+std::map<int, Eigen::Vector2d> opencvCharuco(const cv::Mat& image, const Board& board) {
+  const auto cv_board = makeCharucoBoard(board);
+  std::vector<std::vector<cv::Point2f>> marker_corners;
+  std::vector<int> marker_ids;
+  cv::aruco::detectMarkers(image, cv_board->dictionary, marker_corners, marker_ids);
+  std::vector<cv::Point2f> corners;
+  std::vector<int> ids;
+  if (!marker_ids.empty()) cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, image, cv_board, corners, ids);
+  std::map<int, Eigen::Vector2d> out;
+  for (std::size_t i = 0; i < ids.size(); ++i) out[ids[i]] = Eigen::Vector2d(corners[i].x, corners[i].y);
+  return out;
+}
+
+/// `points` refined by OpenCV's cornerSubPix (integer pixel centres, as findChessboardCorners) on
+/// `image`, half window `win` px.
+std::vector<Eigen::Vector2d> cornerSubPixOf(const cv::Mat& image, const std::vector<Eigen::Vector2d>& points, int win) {
+  std::vector<cv::Point2f> p;
+  for (const auto& q : points) p.emplace_back(static_cast<float>(q.x()), static_cast<float>(q.y()));
+  cv::Mat grey;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY); else grey = image;
+  cv::cornerSubPix(grey, p, cv::Size(win, win), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 100, 1e-5));
+  std::vector<Eigen::Vector2d> out;
+  for (const auto& q : p) out.emplace_back(q.x, q.y);
+  return out;
+}
+
+/// A chessboard corner measured without any corner detector: where the two grid lines through it
+/// cross, each line fitted (total least squares) to points of the square edges on both sides of
+/// the corner, between 25 % and 75 % of the way to the neighbouring corners. An edge point is the
+/// 50 % crossing of the intensity profile across the edge (within +-`half_width_px`; bilinear
+/// samples with pixel centres at integers), nearest to the segment; for a straight edge under a
+/// point-symmetric blur it lies on the edge. `left`, `right`, `up`, `down`: the neighbouring
+/// corners' approximate positions, `c` the corner's. False when an edge leaves the image.
+bool edgeLineCorner(const cv::Mat& grey, const Eigen::Vector2d& c, const Eigen::Vector2d& left, const Eigen::Vector2d& right,
+                    const Eigen::Vector2d& up, const Eigen::Vector2d& down, double half_width_px, Eigen::Vector2d& corner) {
+  auto sample = [&](const Eigen::Vector2d& p, double& value) {
+    if (!(p.x() >= 0 && p.y() >= 0 && p.x() < grey.cols - 1 && p.y() < grey.rows - 1)) return false;
+    const int x0 = static_cast<int>(p.x()), y0 = static_cast<int>(p.y());
+    const double a = p.x() - x0, b = p.y() - y0;
+    value = (1 - a) * (1 - b) * grey.at<float>(y0, x0) + a * (1 - b) * grey.at<float>(y0, x0 + 1) +
+            (1 - a) * b * grey.at<float>(y0 + 1, x0) + a * b * grey.at<float>(y0 + 1, x0 + 1);
+    return true;
+  };
+  auto edgePoints = [&](const Eigen::Vector2d& p, const Eigen::Vector2d& q, std::vector<Eigen::Vector2d>& out) {
+    const Eigen::Vector2d along = (q - p).normalized(), across(-along.y(), along.x());
+    const double step = 0.05;
+    const int n = static_cast<int>(half_width_px / step);
+    for (int k = 0; k <= 12; ++k) {
+      const Eigen::Vector2d m = p + (0.25 + 0.5 * k / 12.0) * (q - p);
+      std::vector<double> profile;
+      for (int i = -n; i <= n; ++i) {
+        double value = 0;
+        if (!sample(m + i * step * across, value)) return false;
+        profile.push_back(value);
+      }
+      const auto [mn, mx] = std::minmax_element(profile.begin(), profile.end());
+      const double mid = 0.5 * (*mn + *mx);
+      double best = 1e30;
+      for (std::size_t i = 0; i + 1 < profile.size(); ++i)
+        if ((profile[i] - mid) * (profile[i + 1] - mid) <= 0 && profile[i] != profile[i + 1]) {
+          const double t = (static_cast<double>(i) + (mid - profile[i]) / (profile[i + 1] - profile[i]) - n) * step;
+          if (std::abs(t) < std::abs(best)) best = t;
+        }
+      if (std::abs(best) < half_width_px) out.push_back(m + best * across);
+    }
+    return true;
+  };
+  // Line a x + b y = d through points (total least squares).
+  auto fitLine = [](const std::vector<Eigen::Vector2d>& pts, Eigen::Vector3d& line) {
+    if (pts.size() < 10) return false;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& p : pts) mean += p / static_cast<double>(pts.size());
+    Eigen::Matrix2d cov = Eigen::Matrix2d::Zero();
+    for (const auto& p : pts) cov += (p - mean) * (p - mean).transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(cov);
+    const Eigen::Vector2d normal = eig.eigenvectors().col(0);
+    line = Eigen::Vector3d(normal.x(), normal.y(), -normal.dot(mean));
+    return true;
+  };
+  std::vector<Eigen::Vector2d> row_pts, col_pts;
+  if (!edgePoints(left, c, row_pts) || !edgePoints(c, right, row_pts) || !edgePoints(up, c, col_pts) ||
+      !edgePoints(c, down, col_pts))
+    return false;
+  Eigen::Vector3d row_line, col_line;
+  if (!fitLine(row_pts, row_line) || !fitLine(col_pts, col_line)) return false;
+  corner = row_line.cross(col_line).hnormalized();
+  return corner.allFinite();
 }
 }  // namespace
 
@@ -75,6 +270,95 @@ TEST_CASE("MarkerExtraction: sub-pixel accuracy <= 0.03 px on synthetic boards, 
       if (printFigures())
         std::cout << "FIGURE extraction " << c.name << (light_on_dark ? " light_on_dark" : " dark_on_light")
                   << " rms " << rms << " px, " << seconds << " s\n";
+    }
+  }
+}
+
+
+// Issue 12 part 11: ChArUco corners came out (+0.48, +0.48) px from the truth. Pixel centres are
+// at integers throughout (OpenCV's cornerSubPix, findChessboardCorners and projectPoints, the
+// organized cloud's grid); the renderer here area-samples with that convention, so the true
+// projections are exact. OpenCV's interpolateCornersCharuco (since 4.5.4) returns corners in the
+// pixel-corner convention, +0.5 px; the extraction must not.
+TEST_CASE("MarkerExtraction: ChArUco sub-pixel accuracy <= 0.03 px on synthetic boards, both polarities, no half-pixel offset",
+          "[filters][extraction][charuco]") {
+  const Board board = Board::charuco(9, 7, 20.0, 15.0, "DICT_5X5_100");  // 8 x 6 = 48 corners
+  REQUIRE(board.markerCount() == 48);
+  struct Case { const char* name; SyntheticScene scene; bool coarse; };
+  std::vector<Case> cases;
+  cases.push_back({"tilted, dark on light", charucoScene(board, 14.0, -10.0, 4.0), false});
+  cases.push_back({"tilted, light on dark", charucoScene(board, -12.0, 9.0, -3.0), false});
+  cases.back().scene.light_on_dark = true;
+  {
+    // Square to the camera, corner 0 exactly at pixel centre (400, 300): the analytic case.
+    SyntheticScene s = charucoScene(board, 0.0, 0.0, 0.0);
+    const Eigen::Vector2d c0 = board.position(0);
+    s.t.x() = (400.0 - s.cx) * s.t.z() / s.f_px - c0.x();
+    s.t.y() = (300.0 - s.cy) * s.t.z() / s.f_px - c0.y();
+    cases.push_back({"square to the camera, corner 0 at (400, 300)", s, false});
+  }
+  {
+    // 2448 x 2048: detected on the 2x coarse copy, refined at full resolution.
+    SyntheticScene s = sceneWithCamera(2448, 2048, 3480.0, 1223.5, 1023.5);
+    const SyntheticScene tilted = charucoScene(board, 10.0, -6.0, 2.0);
+    s.R = tilted.R;
+    s.t = tilted.t;
+    s.blur_sigma_px = 1.0;
+    cases.push_back({"2448 x 2048, coarse pass", s, true});
+  }
+  const bool opencv_shifts = CV_VERSION_MAJOR > 4 ||
+                             (CV_VERSION_MAJOR == 4 && (CV_VERSION_MINOR > 5 || (CV_VERSION_MINOR == 5 && CV_VERSION_REVISION >= 4)));
+  for (const auto& c : cases) {
+    CAPTURE(c.name);
+    const CharucoCapture capture = renderCharuco(c.scene, board);
+    if (std::string(c.name).find("(400, 300)") != std::string::npos) {
+      REQUIRE(capture.true_uv[0].x() == Approx(400.0).margin(1e-9));
+      REQUIRE(capture.true_uv[0].y() == Approx(300.0).margin(1e-9));
+    }
+    pcl::PointCloud<PointMarker> markers;
+    const auto r = extractFromPhoto(capture.image, board, markers);
+    INFO(r.message);
+    REQUIRE(r.ok);
+    REQUIRE(markers.size() == 48);
+    CHECK(r.coarse_factor == (c.coarse ? 2 : 1));
+    CHECK(r.polarity == (c.scene.light_on_dark ? Polarity::light_on_dark : Polarity::dark_on_light));
+    std::vector<Eigen::Vector2d> found, truth;
+    for (std::size_t i = 0; i < markers.size(); ++i) {
+      REQUIRE(markers[i].id == static_cast<int>(i));
+      found.emplace_back(markers[i].u, markers[i].v);
+      truth.push_back(capture.true_uv[i]);
+    }
+    const double rms = rmsPx(markers, capture.true_uv);
+    const Eigen::Vector2d mean = meanOffset(found, truth);
+    CHECK(rms <= 0.03);
+    CHECK(std::abs(mean.x()) <= 0.01);
+    CHECK(std::abs(mean.y()) <= 0.01);
+
+    // The evidence, on the same image. cornerSubPix started at the truth stays there: the
+    // renderer's convention is OpenCV's chessboard convention. OpenCV's own ChArUco corners are
+    // half a pixel down-right of it (if this changes, revisit kOpenCvCharucoShiftPx in
+    // marker_extraction.cpp).
+    cv::Mat detector_image = capture.image;
+    if (c.scene.light_on_dark) detector_image = 255 - capture.image;
+    const Eigen::Vector2d subpix = meanOffset(cornerSubPixOf(capture.image, truth, c.coarse ? 6 : 3), truth);
+    CHECK(subpix.norm() <= 0.02);
+    if (!c.coarse) {
+      const auto raw = opencvCharuco(detector_image, board);
+      REQUIRE(raw.size() >= 40);
+      std::vector<Eigen::Vector2d> raw_found, raw_truth;
+      for (const auto& [id, uv] : raw) {
+        raw_found.push_back(uv);
+        raw_truth.push_back(capture.true_uv[static_cast<std::size_t>(id)]);
+      }
+      const Eigen::Vector2d raw_mean = meanOffset(raw_found, raw_truth);
+      CHECK(raw_mean.x() == Approx(opencv_shifts ? 0.5 : 0.0).margin(0.08));
+      CHECK(raw_mean.y() == Approx(opencv_shifts ? 0.5 : 0.0).margin(0.08));
+      if (printFigures())
+        std::cout << "FIGURE extraction charuco " << c.name << ": rms " << rms << " px, mean " << mean.transpose()
+                  << " px; OpenCV interpolateCornersCharuco mean " << raw_mean.transpose() << " px; cornerSubPix from the truth "
+                  << subpix.transpose() << " px\n";
+    } else if (printFigures()) {
+      std::cout << "FIGURE extraction charuco " << c.name << ": rms " << rms << " px, mean " << mean.transpose() << " px\n";
     }
   }
 }
@@ -302,6 +586,159 @@ TEST_CASE("MarkerExtraction on ChArUco photos: at least the corners OpenCV finds
       if (i > 0) CHECK(markers[i].id > markers[i - 1].id);
     }
     if (printFigures()) std::cout << "FIGURE charuco " << name << " corners " << markers.size() << "\n";
+  }
+}
+
+TEST_CASE("MarkerExtraction on ChArUco photos: corners where the squares' edge lines cross, as on chessboard photos",
+          "[filters][extraction][real][charuco]") {
+  // Evidence independent of our simulator and of our refinement (issue 12 part 11): on a real
+  // photo each ChArUco corner is a chessboard corner of the board's squares, so it lies where the
+  // edge lines of its squares cross (edgeLineCorner: no corner detector, pixel centres at
+  // integers). Against that, and against OpenCV's cornerSubPix and a homography of the board
+  // fitted to cornerSubPix's corners, our corners must agree to 0.1 px on average, and OpenCV's
+  // own interpolateCornersCharuco shows the half pixel (> 0.35 px) that the extraction once
+  // returned. Our chessboard path on OpenCV's chessboard photos meets the same measure.
+  GANTRYCAL_REQUIRE_REAL_DATA("charuco_images/charuco_unobscured.jpg");
+  GANTRYCAL_REQUIRE_REAL_DATA("opencv_chessboards/left01.jpg");
+  auto toGrey = [](const cv::Mat& photo, cv::Mat& grey8, cv::Mat& grey32) {
+    if (photo.channels() == 3) cv::cvtColor(photo, grey8, cv::COLOR_BGR2GRAY); else grey8 = photo;
+    grey8.convertTo(grey32, CV_32F);
+  };
+  SECTION("ChArUco photos, 5 x 7 squares, DICT_6X6_250") {
+    const Board board = Board::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250");
+    const int per_row = board.squares_x - 1, rows = board.squares_y - 1;
+    int measured = 0;
+    for (const auto& [name, least] : {std::pair<const char*, int>{"charuco_unobscured.jpg", 8}, {"charuco_obscured.jpg", 4}}) {
+      CAPTURE(name);
+      const cv::Mat photo = readRealImage(std::string("charuco_images/") + name);
+      cv::Mat grey8, grey;
+      toGrey(photo, grey8, grey);
+      pcl::PointCloud<PointMarker> markers;
+      const auto r = extractFromPhoto(photo, board, markers);
+      REQUIRE(r.ok);
+      std::map<int, Eigen::Vector2d> ours;
+      for (const auto& m : markers) ours[m.id] = Eigen::Vector2d(m.u, m.v);
+      const auto raw = opencvCharuco(grey8, board);
+
+      // (a) the edge lines of the squares.
+      std::vector<Eigen::Vector2d> ours_at, raw_at, edge_for_ours, edge_for_raw;
+      double worst = 0;
+      for (const auto& [id, uv] : ours) {
+        const int x = id % per_row, y = id / per_row;
+        auto at = [&](int xx, int yy) -> const Eigen::Vector2d* {
+          if (xx < 0 || yy < 0 || xx >= per_row || yy >= rows) return nullptr;
+          const auto it = ours.find(yy * per_row + xx);
+          return it == ours.end() ? nullptr : &it->second;
+        };
+        const auto *l = at(x - 1, y), *rt = at(x + 1, y), *u = at(x, y - 1), *d = at(x, y + 1);
+        if (!l || !rt || !u || !d) continue;
+        const double square_px = 0.25 * ((*l - uv).norm() + (*rt - uv).norm() + (*u - uv).norm() + (*d - uv).norm());
+        Eigen::Vector2d edge;
+        // Profiles within +-0.1 square: inside the white rim (0.125 square) around the markers.
+        if (!edgeLineCorner(grey, uv, *l, *rt, *u, *d, 0.1 * square_px, edge)) continue;
+        ours_at.push_back(uv);
+        edge_for_ours.push_back(edge);
+        worst = std::max(worst, (uv - edge).norm());
+        if (raw.count(id)) {
+          raw_at.push_back(raw.at(id));
+          edge_for_raw.push_back(edge);
+        }
+      }
+      CHECK(static_cast<int>(ours_at.size()) >= least);
+      measured += static_cast<int>(ours_at.size());
+      const Eigen::Vector2d ours_vs_edge = meanOffset(ours_at, edge_for_ours);
+      const Eigen::Vector2d raw_vs_edge = meanOffset(raw_at, edge_for_raw);
+      CHECK(std::abs(ours_vs_edge.x()) <= 0.1);
+      CHECK(std::abs(ours_vs_edge.y()) <= 0.1);
+      CHECK(worst <= 0.3);
+      REQUIRE(raw_at.size() == ours_at.size());
+      CHECK(raw_vs_edge.x() > 0.35);
+      CHECK(raw_vs_edge.y() > 0.35);
+
+      // (b) OpenCV's cornerSubPix (the chessboard detector's refinement) from our corners, and
+      // (c) a homography of the board fitted to those: our corners' mean residual against it.
+      std::vector<Eigen::Vector2d> all_ours, all_raw;
+      std::vector<cv::Point2f> board_mm, raw_board_mm;
+      for (const auto& [id, uv] : ours) {
+        all_ours.push_back(uv);
+        const Eigen::Vector2d b = board.position(id);
+        board_mm.emplace_back(static_cast<float>(b.x()), static_cast<float>(b.y()));
+      }
+      const auto subpix = cornerSubPixOf(grey8, all_ours, 4);
+      const Eigen::Vector2d ours_vs_subpix = meanOffset(all_ours, subpix);
+      CHECK(std::abs(ours_vs_subpix.x()) <= 0.1);
+      CHECK(std::abs(ours_vs_subpix.y()) <= 0.1);
+      std::vector<cv::Point2f> subpix_cv;
+      for (const auto& p : subpix) subpix_cv.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+      const cv::Mat h = cv::findHomography(board_mm, subpix_cv, 0);
+      REQUIRE(!h.empty());
+      Eigen::Matrix3d H;
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) H(i, j) = h.at<double>(i, j);
+      std::vector<Eigen::Vector2d> predicted, raw_found, raw_predicted;
+      double ss = 0;
+      for (const auto& [id, uv] : ours) {
+        predicted.push_back((H * board.position(id).homogeneous()).hnormalized());
+        ss += (uv - predicted.back()).squaredNorm();
+        if (raw.count(id)) {
+          raw_found.push_back(raw.at(id));
+          raw_predicted.push_back(predicted.back());
+        }
+      }
+      const double homography_rms = std::sqrt(ss / static_cast<double>(predicted.size()));
+      const Eigen::Vector2d ours_vs_h = meanOffset(all_ours, predicted);
+      const Eigen::Vector2d raw_vs_h = meanOffset(raw_found, raw_predicted);
+      CHECK(std::abs(ours_vs_h.x()) <= 0.1);
+      CHECK(std::abs(ours_vs_h.y()) <= 0.1);
+      CHECK(homography_rms <= 0.5);
+      CHECK(raw_vs_h.x() > 0.35);
+      CHECK(raw_vs_h.y() > 0.35);
+      if (printFigures())
+        std::cout << "FIGURE charuco photo " << name << ": " << ours_at.size() << " corners with 4 neighbours; ours - edge lines "
+                  << ours_vs_edge.transpose() << " px (worst " << worst << "), OpenCV interpolateCornersCharuco - edge lines "
+                  << raw_vs_edge.transpose() << " px; " << all_ours.size() << " corners: ours - cornerSubPix "
+                  << ours_vs_subpix.transpose() << " px, ours - homography of cornerSubPix's " << ours_vs_h.transpose()
+                  << " px (rms " << homography_rms << "), OpenCV's - that homography " << raw_vs_h.transpose() << " px\n";
+    }
+    CHECK(measured >= 12);
+  }
+  SECTION("the chessboard path on OpenCV's chessboard photos, the same measure") {
+    for (const char* name : {"left01.jpg", "left06.jpg", "left12.jpg"}) {
+      CAPTURE(name);
+      const cv::Mat photo = readRealImage(std::string("opencv_chessboards/") + name);
+      cv::Mat grey8, grey;
+      toGrey(photo, grey8, grey);
+      pcl::PointCloud<PointMarker> markers;
+      Board board = Board::chessboard(6, 9, 25.0);
+      auto r = extractFromPhoto(photo, board, markers);
+      if (!r.ok && r.board_definition_wrong) {
+        board = Board::chessboard(9, 6, 25.0);
+        r = extractFromPhoto(photo, board, markers);
+      }
+      REQUIRE(r.ok);
+      auto at = [&](int row, int col) { return Eigen::Vector2d(markers[static_cast<std::size_t>(row * board.cols + col)].u,
+                                                               markers[static_cast<std::size_t>(row * board.cols + col)].v); };
+      std::vector<Eigen::Vector2d> found, edges;
+      for (int row = 1; row + 1 < board.rows; ++row)
+        for (int col = 1; col + 1 < board.cols; ++col) {
+          const Eigen::Vector2d c = at(row, col);
+          const double square_px = 0.5 * ((at(row, col + 1) - at(row, col - 1)).norm() + (at(row + 1, col) - at(row - 1, col)).norm()) / 2.0;
+          Eigen::Vector2d edge;
+          if (!edgeLineCorner(grey, c, at(row, col - 1), at(row, col + 1), at(row - 1, col), at(row + 1, col), 0.25 * square_px, edge))
+            continue;
+          found.push_back(c);
+          edges.push_back(edge);
+        }
+      CHECK(found.size() >= 20);
+      // 0.15 px: these webcam photos are strongly distorted and JPEG-compressed (left06.jpg
+      // measures 0.09 px along u); still a third of the half pixel.
+      const Eigen::Vector2d mean = meanOffset(found, edges);
+      CHECK(std::abs(mean.x()) <= 0.15);
+      CHECK(std::abs(mean.y()) <= 0.15);
+      if (printFigures())
+        std::cout << "FIGURE chessboard photo " << name << ": " << found.size() << " inner corners, ours - edge lines "
+                  << mean.transpose() << " px\n";
+    }
   }
 }
 

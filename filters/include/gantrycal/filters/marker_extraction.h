@@ -8,6 +8,10 @@
 // it is the image of the circle's centre and not the centre of its image ellipse), ChArUco
 // (OpenCV's aruco). Both print polarities are tried when setPolarity is `automatic`. On large
 // images the detector runs on a coarse (downscaled) copy and the refinement at full resolution.
+// Every position returned has pixel centres at integers (OpenCV's cornerSubPix convention, and the
+// organized cloud's: point (u, v) is seen through the centre of pixel (u, v)); ChArUco corners,
+// which OpenCV's aruco returns half a pixel down-right of that, are shifted back and refined as
+// chessboard corners (docs/accuracy.md, "ChArUco's half pixel").
 //
 // Usage:
 //   gantrycal::filters::MarkerExtraction<pcl::PointXYZ> ext;
