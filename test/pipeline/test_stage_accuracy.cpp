@@ -173,3 +173,21 @@ TEST_CASE("ray_plane measures markers under NaN hole blobs within 0.03 mm", "[pi
   CHECK(f.hole_max_mm <= 0.03);
   CHECK(f.area_valid < f.markers);  // area_ratio loses them
 }
+
+TEST_CASE("Stage accuracy on simulated ChArUco captures: no half-pixel offset", "[pipeline][accuracy][charuco]") {
+  // 10 x 8 squares of 20 mm (markers 15 mm, DICT_5X5_100): 9 x 7 = 63 corners 20 mm apart, the
+  // chessboard's operating point. Issue 12 part 11: the corners were (+0.48, +0.48) px off, which
+  // the image RMS and ray_plane limits below would not let through (0.68 px, ~0.16 mm).
+  auto o = operatingPoint(gp::Pattern::charuco, 0.05);
+  o.board.squares_x = 10;
+  o.board.squares_y = 8;
+  o.board.square_mm = 20.0;
+  o.board.marker_mm = 15.0;
+  o.board.dictionary = "DICT_5X5_100";
+  const Figures f = run(o, "charuco_0.05");
+  CHECK(f.markers == 3 * 63);
+  CHECK(f.uv_rms_px <= 0.03);
+  CHECK(f.ray_rms_mm <= 0.01);
+  CHECK(f.area_rms_mm > 2.0 * f.ray_rms_mm);
+  CHECK(f.normal_max_deg <= 0.01);
+}
