@@ -41,7 +41,9 @@ void printSummary(const pipeline::CalibrationRun& run) {
   const auto& s = *run.solve;
   const auto& r = s.tool_R_sensor;
   const auto& t = s.tool_t_sensor_mm;
-  spdlog::info("tool_T_sensor (p_tool = R * p_sensor + t, mm){}:", s.best_effort ? "  ** BEST EFFORT **" : "");
+  const bool fixed_sensor = run.dataset.mounting == pipeline::Mounting::eye_to_hand;
+  spdlog::info("{}{}:", fixed_sensor ? "base_T_sensor (p_base = R * p_sensor + t, mm)" : "tool_T_sensor (p_tool = R * p_sensor + t, mm)",
+               s.best_effort ? "  ** BEST EFFORT **" : "");
   for (int i = 0; i < 3; ++i) {
     spdlog::info("  [{:12.9f} {:12.9f} {:12.9f}]   [{:10.4f}]", r(i, 0), r(i, 1), r(i, 2), t(i));
   }
@@ -66,7 +68,9 @@ void printSummary(const pipeline::CalibrationRun& run) {
   int inliers = 0;
   for (const auto& c : s.contacts) inliers += c.inlier ? 1 : 0;
   spdlog::info("contacts: {} of {} agree{}", inliers, s.contacts.size(),
-               s.translation_redundant ? "" : " (one contact: the translation has no redundancy)");
+               s.translation_redundant ? ""
+               : fixed_sensor          ? " (3 touched markers: a bad touch among them would not be found)"
+                                       : " (one contact: the translation has no redundancy)");
   if (!s.checks.empty()) {
     spdlog::info("checks: mean {:.4f} mm, max {:.4f} mm over {} (expected {:.4f} mm)", s.check_mean_mm,
                  s.check_max_mm, s.checks.size(), s.check_expected_mm);
@@ -78,7 +82,8 @@ void printSummary(const pipeline::CalibrationRun& run) {
 Command addCalibrateCommand(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "calibrate",
-      "Calibrate: find tool_T_sensor from a dataset (captures, robot moves, touched markers).\n"
+      "Calibrate: find tool_T_sensor from a dataset (captures, robot moves, touched markers), or\n"
+      "base_T_sensor for a fixed sensor (mounting: eye_to_hand: captures of the static board, touched markers).\n"
       "Writes DIR/calibration.yaml, DIR/report.json and DIR/report.html, all or nothing; a failed run\n"
       "writes only report.json (\"ok\": false) and never touches an earlier calibration.yaml.\n"
       "Exit code 0 calibrated, 1 not possible from this data, 2 bad input, 3 internal error (a bug).\n"

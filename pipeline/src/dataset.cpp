@@ -244,7 +244,7 @@ void checkDuplicateCaptures(const YamlReader& r, const YAML::Node& list, Dataset
                "the same file as the image of capture '" + a.id + "' (line " + std::to_string(a.line) +
                    "); each capture needs the image taken with its own cloud");
       }
-      if ((a.robot_mm - b.robot_mm).norm() < 1e-3) {
+      if (ds.mounting == Mounting::eye_in_hand && (a.robot_mm - b.robot_mm).norm() < 1e-3) {
         ds.warnings.push_back("captures '" + a.id + "' and '" + b.id +
                               "' were taken at the same robot position: a repeated view adds no move; if the robot "
                               "moved between them, correct the 'robot' of one of them");
@@ -359,6 +359,11 @@ void readCaptureSource(const Reader& r, const YAML::Node& entry, const std::stri
 
 }  // namespace
 
+const char* toString(Mounting mounting) { return mounting == Mounting::eye_to_hand ? "eye_to_hand" : "eye_in_hand"; }
+const char* transformName(Mounting mounting) {
+  return mounting == Mounting::eye_to_hand ? "base_T_sensor" : "tool_T_sensor";
+}
+
 Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/dataset-format.md)");
   const YAML::Node root = r.load(yaml_text);  // const: a look-up of a missing key must not insert it
@@ -376,10 +381,16 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     if (r.string(units, "units") != "mm") r.fail(units, "units", "only 'mm' is supported in version 1");
   }
   if (const YAML::Node mounting = root["mounting"]) {
-    if (r.string(mounting, "mounting") != "eye_in_hand") {
-      r.fail(mounting, "mounting", "only 'eye_in_hand' (sensor on the gantry head) is supported");
+    const std::string m = r.string(mounting, "mounting");
+    if (m == "eye_to_hand") {
+      ds.mounting = Mounting::eye_to_hand;
+    } else if (m != "eye_in_hand") {
+      r.fail(mounting, "mounting",
+             "use eye_in_hand (sensor on the gantry head) or eye_to_hand (sensor fixed above the work area), got '" + m +
+                 "'");
     }
   }
+  const bool fixed_sensor = ds.mounting == Mounting::eye_to_hand;
   ds.cloud_units = filters::CloudUnits::automatic;
   if (const YAML::Node sensor = root["sensor"]) readSensor(r, sensor, ds);
   ds.board = readBoard(r, r.required(root, "", "board"));
@@ -398,6 +409,11 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   for (std::size_t i = 0; i < captures.size(); ++i) {
     const std::string path = "captures[" + std::to_string(i) + "]";
     const YAML::Node entry = captures[i];
+    if (fixed_sensor && entry.IsMap() && entry["robot"]) {
+      r.fail(entry["robot"], path + ".robot",
+             "mounting: eye_to_hand has no robot positions: the sensor is fixed and the board static, so every capture "
+             "is a view of the same scene; remove 'robot' (or use mounting: eye_in_hand for a sensor on the head)");
+    }
     r.expectKeys(entry, path, {"id", "cloud", "depth", "image", "robot"});
     CaptureSpec c;
     c.line = entry.Mark().line + 1;
@@ -409,7 +425,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
                                    std::to_string(it->second) + "); ids must be unique");
     }
     readCaptureSource(r, entry, path, ds, c);
-    c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot", "mm");
+    if (!fixed_sensor) c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot", "mm");
     ds.captures.push_back(c);
   }
   checkDuplicateCaptures(r, captures, ds);
@@ -418,7 +434,10 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     ds.warnings.push_back("sensor.intrinsics and sensor.depth_units are used only by captures given as 'depth:'; no "
                           "capture is, so they are ignored");
   }
-  if (ds.captures.size() < 3) {
+  if (fixed_sensor && ds.captures.empty()) {
+    r.fail(captures, "captures", "is empty; capture the board on the table at least once (several views average the noise)");
+  }
+  if (!fixed_sensor && ds.captures.size() < 3) {
     r.fail(captures, "captures",
            "has " + std::to_string(ds.captures.size()) +
                "; at least 3 are needed: a reference and 2 moves in different directions");
@@ -427,6 +446,12 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   ds.contacts = readTouched(r, r.required(root, "", "contacts"), "contacts", ds.board);
   if (ds.contacts.empty()) {
     r.fail(root["contacts"], "contacts", "is empty; touch at least one marker with the TCP and list it here");
+  }
+  if (fixed_sensor && ds.contacts.size() < 3) {
+    r.fail(root["contacts"], "contacts",
+           "has " + std::to_string(ds.contacts.size()) +
+               "; a fixed sensor (eye_to_hand) needs at least 3 touched markers not on one line, 4 or more spread over "
+               "the board (its corners) so that a bad touch is found and named");
   }
   checkTouchedUnits(r, root["contacts"], "contacts", ds.contacts, ds.board);
   checkDuplicateTouches(r, root["contacts"], "contacts", ds.contacts, ds.board);
@@ -512,7 +537,7 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "gantrycal-dataset/1";
   out << YAML::Key << "units" << YAML::Value << "mm";
-  out << YAML::Key << "mounting" << YAML::Value << "eye_in_hand";
+  out << YAML::Key << "mounting" << YAML::Value << toString(ds.mounting);
   out << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "cloud_units" << YAML::Value
       << std::string(toString(ds.cloud_units));
   if (ds.depth_mm_per_unit) {
@@ -565,8 +590,10 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
       out << YAML::Key << "cloud" << YAML::Value << relativeTo(c.cloud, dir);
     }
     if (c.image) out << YAML::Key << "image" << YAML::Value << relativeTo(*c.image, dir);
-    out << YAML::Key << "robot" << YAML::Value;
-    emitVector(out, c.robot_mm);
+    if (ds.mounting == Mounting::eye_in_hand) {
+      out << YAML::Key << "robot" << YAML::Value;
+      emitVector(out, c.robot_mm);
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;

@@ -91,9 +91,12 @@ std::string calibrationYaml(const CalibrationRun& run) {
   out.SetNullFormat(YAML::LowerNull);
   out << YAML::BeginMap;
   out << YAML::Key << "format" << YAML::Value << "gantrycal-calibration/1";
-  out << YAML::Key << "mounting" << YAML::Value << "eye_in_hand";
-  out << YAML::Key << "transform" << YAML::Value << "tool_T_sensor";
-  alignedComment(out, "p_tool = rotation * p_sensor + translation");
+  // docs/outputs.md: eye_to_hand says so and names base_T_sensor; every other key is the same.
+  const Mounting mounting = run.dataset.mounting;
+  out << YAML::Key << "mounting" << YAML::Value << toString(mounting);
+  out << YAML::Key << "transform" << YAML::Value << transformName(mounting);
+  alignedComment(out, mounting == Mounting::eye_to_hand ? "p_base = rotation * p_sensor + translation"
+                                                        : "p_tool = rotation * p_sensor + translation");
   out << YAML::Key << "units" << YAML::Value << "mm";
   out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   for (int i = 0; i < 3; ++i) emitRow(out, {r(i, 0), r(i, 1), r(i, 2)});
@@ -243,7 +246,7 @@ json reportJson(const CalibrationRun& run) {
                      {"translation_redundant", s.translation_redundant},
                      {"axes_compensated", s.axes_compensated}};
   if (s.ok()) {
-    report["calibration"] = {{"transform", "tool_T_sensor"},
+    report["calibration"] = {{"transform", transformName(ds.mounting)},
                              {"rotation", mat(s.tool_R_sensor)},
                              {"translation", vec(s.tool_t_sensor_mm)}};
     const Eigen::Quaterniond q = quaternion(s.tool_R_sensor);
@@ -350,6 +353,31 @@ json reportJson(const CalibrationRun& run) {
                                             {"squareness_deg", vec(s.axes->squareness_deg)},
                                             {"squareness_sigma_deg", vec(s.axes->squareness_sigma_deg)},
                                             {"fit_rms_mm", s.axes->fit_rms_mm}};
+  }
+  // The fixed sensor's own diagnostics (calib/eye_to_hand.h): the real status, the board model
+  // that ties every marker to the touched ones, each capture against the others, the touches' spread.
+  if (run.eye_to_hand) {
+    const calib::EyeToHandResult& e = *run.eye_to_hand;
+    report["solve"]["status"] = calib::eyeToHandStatusName(e.status);
+    report["solve"]["method"] = "eye_to_hand";
+    json views = json::array();
+    for (const auto& c : e.captures) {
+      views.push_back({{"capture", ds.captures[static_cast<std::size_t>(c.capture)].id}, {"markers", c.markers},
+                       {"shift_mm", vec(c.shift_mm)}, {"rms_mm", c.rms_mm}, {"sigma", c.sigma}, {"moved", c.moved}});
+    }
+    json suggested = json::array();
+    for (const int m : e.suggested_markers) suggested.push_back(markerName(ds.board, m));
+    report["diagnostics"]["eye_to_hand"] = {
+        {"board_model", {{"fitted", e.board.fitted}, {"markers", e.board.markers},
+                         {"pitch_ratio", e.board.pitch_ratio}, {"residual_rms_mm", e.board.residual_rms_mm},
+                         {"bias_sigma_mm", e.board.bias_sigma_mm}}},
+        {"captures", views},
+        {"touch_condition", finiteOrNull(e.touch_condition)},
+        {"suggested_markers", suggested},
+        {"contact_rms_mm", e.contact_rms_mm},
+        {"noise", {{"sensor_used_mm", e.noise.sensor.used_mm}, {"sensor_measured_mm", e.noise.sensor.measured_mm},
+                   {"contact_used_mm", e.noise.contact.used_mm}, {"contact_measured_mm", e.noise.contact.measured_mm},
+                   {"contact_dof", e.noise.contact.dof}}}};
   }
   return report;
 }
@@ -790,7 +818,8 @@ std::string summarySection(const CalibrationRun& run) {
   if (run.solve && run.solve->ok()) {
     const auto& s = *run.solve;
     const Eigen::Quaterniond q = quaternion(s.tool_R_sensor);
-    h << "<p>tool_T_sensor (p_tool = R p_sensor + t, mm)";
+    h << (run.dataset.mounting == Mounting::eye_to_hand ? "<p>base_T_sensor (p_base = R p_sensor + t, mm)"
+                                                        : "<p>tool_T_sensor (p_tool = R p_sensor + t, mm)");
     if (s.best_effort) h << " — <strong class='warn'>BEST EFFORT: the contacts disagree</strong>";
     h << "</p><div class='scroll'><table><tr><th colspan='3'>R</th><th>t (mm)</th></tr>";
     for (int i = 0; i < 3; ++i) {

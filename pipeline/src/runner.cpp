@@ -330,6 +330,84 @@ calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureRe
 
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config) { return config.solve; }
 
+calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  calib::EyeToHandProblem problem;
+  problem.captures = static_cast<int>(ds.captures.size());
+  int row_shift_sign = +1;
+  bool first = true;
+  for (const auto& c : captures) {
+    if (!c.ok) continue;  // left out
+    if (first) row_shift_sign = c.row_shift_sign;
+    first = false;
+    for (const auto& m : c.markers) {
+      if (!m.valid()) continue;
+      problem.observations.push_back({c.index, m.id, Eigen::Vector3d(m.x, m.y, m.z), static_cast<double>(m.weight)});
+    }
+  }
+  for (int i = 0; i < ds.board.markerCount(); ++i) problem.board_mm.push_back(ds.board.position(i, row_shift_sign));
+  for (const auto& t : ds.contacts) problem.contacts.push_back({ds.board.index(t.marker), t.base_mm});
+  for (const auto& t : ds.checks) problem.checks.push_back({ds.board.index(t.marker), t.base_mm});
+  return problem;
+}
+
+calib::EyeToHandOptions makeEyeToHandOptions(const PipelineConfig& config) {
+  const calib::SolveOptions& s = config.solve;
+  calib::EyeToHandOptions o;
+  o.noise = s.noise;
+  o.consensus_threshold_sigma = s.consensus_threshold_sigma;
+  o.accept_check_failures = s.accept_check_failures;
+  o.check_total_probability = s.check_total_probability;
+  o.check_single_probability = s.check_single_probability;
+  return o;
+}
+
+calib::SolveResult asSolveResult(const calib::EyeToHandResult& e) {
+  using calib::EyeToHandStatus;
+  using calib::Status;
+  calib::SolveResult s;
+  switch (e.status) {
+    case EyeToHandStatus::ok: s.status = Status::ok; break;
+    case EyeToHandStatus::invalid_input: s.status = Status::invalid_input; break;
+    case EyeToHandStatus::insufficient_data: s.status = Status::insufficient_data; break;
+    case EyeToHandStatus::units_mismatch: s.status = Status::units_mismatch; break;
+    case EyeToHandStatus::collinear_touches: s.status = Status::degenerate_motion; break;
+    case EyeToHandStatus::no_contact_consensus: s.status = Status::no_contact_consensus; break;
+    case EyeToHandStatus::board_moved: s.status = Status::inconsistent_moves; break;
+    case EyeToHandStatus::checks_disagree: s.status = Status::checks_disagree; break;
+  }
+  s.message = e.message;
+  s.concerns = e.concerns;
+  s.tool_R_sensor = e.base_R_sensor;
+  s.tool_t_sensor_mm = e.base_t_sensor_mm;
+  s.uncertainty = e.uncertainty;
+  s.translation_redundant = e.translation_redundant;
+  s.noise = e.noise;
+  // No robot moves: the motion and units diagnostics of the hand-eye solve do not apply.
+  s.motion.ok = true;
+  s.units.ok = true;
+  s.units.sensor_to_robot = 1.0;
+  for (const auto& c : e.contacts) {
+    calib::ContactResult row;
+    row.contact = c.contact;
+    row.marker = c.marker;
+    row.captures = c.captures;
+    row.inlier = c.inlier;
+    row.residual_mm = c.residual_mm;
+    row.residual_norm_mm = c.residual_norm_mm;
+    row.disagreement_mm = c.residual_norm_mm;
+    row.disagreement_sigma = c.residual_sigma;
+    s.contacts.push_back(row);
+  }
+  s.outlier_contacts = e.outlier_contacts;
+  s.checks = e.checks;
+  s.check_mean_mm = e.check_mean_mm;
+  s.check_max_mm = e.check_max_mm;
+  s.check_expected_mm = e.check_expected_mm;
+  s.check_gate = e.check_gate;
+  s.warnings = e.warnings;
+  return s;
+}
+
 calib::Naming datasetNaming(const Dataset& ds) {
   // Copies, so that the Naming does not depend on the dataset's lifetime. Indices the dataset
   // does not have keep calib's default spelling.
@@ -471,15 +549,18 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   // Drop, don't sink: a capture whose board is not found is left out when the first capture
   // (which defines the markers' numbering) and at least 3 in all remain; the solve then says
   // whether the rest determine the rotation.
+  // eye_to_hand: one capture of the static board is enough.
+  const bool fixed_sensor = ds.mounting == Mounting::eye_to_hand;
+  const int needed = fixed_sensor ? 1 : 3;
   int usable = 0;
   for (const auto& c : run.captures) usable += c.ok ? 1 : 0;
   for (const auto& c : run.captures) {
     if (c.ok) continue;
-    if (c.index == 0 || usable < 3) {
+    if (c.index == 0 || usable < needed) {
       std::string error = c.error;
       if (c.index != 0 && run.captures.size() > 1) {
-        error += fmt::format(" (it cannot be left out: {} of {} captures remain, at least 3 are needed)", usable,
-                             run.captures.size());
+        error += fmt::format(" (it cannot be left out: {} of {} captures remain, at least {} {} needed)", usable,
+                             run.captures.size(), needed, needed == 1 ? "is" : "are");
       }
       return finish(c.exit_code, error);
     }
@@ -495,6 +576,26 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
   if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish(kExitNotPossible, *turned);
+
+  if (fixed_sensor) {
+    // The fixed sensor (calib/eye_to_hand.h): no moves, the touches tie the sensor to base.
+    const auto t_solve = Clock::now();
+    calib::EyeToHandOptions options_e = makeEyeToHandOptions(config);
+    options_e.naming = datasetNaming(ds);
+    run.eye_to_hand = calib::solveEyeToHand(makeEyeToHandProblem(ds, run.captures), options_e);
+    run.solve = asSolveResult(*run.eye_to_hand);
+    run.timings_s["solve"] = secondsSince(t_solve);
+    for (const auto& w : run.solve->warnings) run.warnings.push_back(w);
+    if (run.board_pitch) {
+      if (auto w = printScaleWarning(ds.board, *run.board_pitch, false)) run.warnings.push_back(*w);
+    }
+    if (!run.eye_to_hand->ok()) {
+      const calib::EyeToHandStatus st = run.eye_to_hand->status;
+      const bool bad_input = st == calib::EyeToHandStatus::invalid_input || st == calib::EyeToHandStatus::units_mismatch;
+      return finish(bad_input ? kExitBadInput : kExitNotPossible, run.eye_to_hand->message);
+    }
+    return finish(kExitOk, {});
+  }
 
   const auto t_solve = Clock::now();
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);

@@ -183,11 +183,19 @@ Geometry buildGeometry(const SimulatorOptions& o) {
   g.tool_t_sensor = o.tool_t_sensor_mm;
   g.gantry = gantryMatrix(o);
 
-  // Captures: ids, reported and true TCP positions.
+  // Captures: ids, reported and true TCP positions. eye_to_hand: the sensor stays where the
+  // head's first capture puts it, every view at that one pose (no robot noise: nothing moves).
   std::set<std::string> used{"origin"};
-  g.ids.push_back("origin");
-  g.robot_reported.push_back(o.robot_origin_mm);
-  for (std::size_t i = 0; i < o.moves_mm.size(); ++i) {
+  if (o.eye_to_hand) {
+    for (int k = 0; k < o.views; ++k) {
+      g.ids.push_back("view" + std::to_string(k + 1));
+      g.robot_reported.push_back(o.robot_origin_mm);
+    }
+  } else {
+    g.ids.push_back("origin");
+    g.robot_reported.push_back(o.robot_origin_mm);
+  }
+  for (std::size_t i = 0; i < (o.eye_to_hand ? 0 : o.moves_mm.size()); ++i) {
     std::string id = captureName(o.moves_mm[i]);
     if (id.empty() || used.count(id)) id = "m" + std::to_string(i + 1);
     used.insert(id);
@@ -200,7 +208,7 @@ Geometry buildGeometry(const SimulatorOptions& o) {
     robot_nominal.push_back(g.gantry * q);
     Eigen::Vector3d noise;
     for (int a = 0; a < 3; ++a) noise[a] = o.robot_noise_mm * robot_rng.normal();
-    g.robot_true.push_back(robot_nominal.back() + noise);
+    g.robot_true.push_back(robot_nominal.back() + (o.eye_to_hand ? Eigen::Vector3d::Zero() : noise));
   }
 
   // The scene: table, board centred below the mean of the optical axes (nominal poses).
@@ -573,6 +581,10 @@ void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vect
   truth.options = o;
   truth.tool_R_sensor = g.tool_R_sensor;
   truth.tool_t_sensor_mm = g.tool_t_sensor;
+  if (o.eye_to_hand) {
+    // The calibration's transform is base_T_sensor: the fixed sensor's pose (base_R_tool = I).
+    truth.tool_t_sensor_mm = g.sensorOrigin(0);
+  }
   truth.gantry_matrix = g.gantry;
   truth.intrinsics = g.intrinsics;
   truth.board = g.board;
@@ -733,6 +745,7 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
   describeTruth(o, g, contacts, checks, truth);
   Dataset& ds = result.dataset;
   ds.file = dir / "dataset.yaml";
+  ds.mounting = o.eye_to_hand ? Mounting::eye_to_hand : Mounting::eye_in_hand;
   ds.cloud_units = o.cloud_units;
   if (o.capture_format == CaptureFileFormat::depth_png || o.capture_format == CaptureFileFormat::depth_tiff) {
     // The depth maps' units and the sensor's pinhole model (its radial k1 k2 in OpenCV's order).

@@ -482,6 +482,7 @@ std::string checkBoardOptions(const SimulatorOptions& o) {
 }
 
 std::string checkMoves(const SimulatorOptions& o) {
+  if (o.eye_to_hand) return {};  // the sensor is fixed: no moves
   if (o.moves_mm.size() < 2) {
     return "a dataset needs >= 3 captures: give >= 2 moves (--move X,Y,Z, e.g. --move 60,0,0 --move 0,60,0)";
   }
@@ -736,6 +737,24 @@ void addRobotAndContactParameters(Table& t) {
                                    for (const auto& s : all) o.moves_mm.push_back(parseVector3(s, "--move"));
                                  }),
                         checkMoves));
+  {
+    SimulatorParameter m;
+    m.flag = "--mounting";
+    m.group = "Robot";
+    m.help = "eye_in_hand (the sensor on the head, moved by --move) | eye_to_hand (the sensor fixed above the table "
+             "where the head's first capture would put it; --views captures of the static board, no moves)";
+    m.default_text = "eye_in_hand";
+    m.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
+      const std::string& v = values.back();
+      if (v != "eye_in_hand" && v != "eye_to_hand") {
+        throw std::invalid_argument("--mounting: use eye_in_hand or eye_to_hand, got '" + v + "'");
+      }
+      o.eye_to_hand = v == "eye_to_hand";
+    };
+    t.push_back(m);
+  }
+  t.push_back(field("--views", "Robot", "eye_to_hand: captures of the static board (their noise averages)",
+                    GANTRYCAL_FIELD(views), between(1.0, 100.0, "views")));
   t.push_back(field("--contacts", "Contacts", "Number of contacts chosen spread over the board (when no --contact)",
                     GANTRYCAL_FIELD(contact_count)));
   t.push_back(withCheck(repeated("--contact", "Contacts", "R,C (or a ChArUco id): a marker touched to solve (repeat)",

@@ -143,7 +143,12 @@ void saveTruth(const Truth& truth, const fs::path& file) {
   out << YAML::Key << "units" << YAML::Value << "mm";
   out << YAML::Key << "pixel_convention" << YAML::Value << "center_at_integer";
 
-  out << YAML::Key << "tool_T_sensor" << YAML::Value << YAML::BeginMap;
+  const bool fixed_sensor = truth.options.eye_to_hand;
+  if (fixed_sensor) {
+    out << YAML::Key << "mounting" << YAML::Value << "eye_to_hand";
+    out << YAML::Key << "views" << YAML::Value << truth.options.views;
+  }
+  out << YAML::Key << (fixed_sensor ? "base_T_sensor" : "tool_T_sensor") << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "rotation" << YAML::Value;
   emitMatrix(out, truth.tool_R_sensor);
   out << YAML::Key << "translation" << YAML::Value;
@@ -251,7 +256,8 @@ class TruthReader {
     if (YamlReader::isEmpty(root) || !root.IsMap()) r_.failFile("expected a mapping with format: gantrycal-truth/1");
     const std::string format = r_.string(r_.required(root, "", "format"), "format");
     if (format != "gantrycal-truth/1") r_.fail(root["format"], "format", "is '" + format + "', expected gantrycal-truth/1");
-    r_.expectKeys(root, "", {"format", "command", "seed", "units", "pixel_convention", "tool_T_sensor", "base_R_tool",
+    r_.expectKeys(root, "", {"format", "command", "seed", "units", "pixel_convention", "mounting", "views",
+                             "tool_T_sensor", "base_T_sensor", "base_R_tool",
                              "gantry_matrix", "intrinsics", "board", "table_z", "noise", "markers", "captures",
                              "contacts", "checks", "clutter"});
     expectWord(root, "", "units", "mm");
@@ -261,10 +267,18 @@ class TruthReader {
     SimulatorOptions& o = t.options;
     o.command_line = r_.string(r_.required(root, "", "command"), "command");
     o.seed = r_.unsignedInteger(r_.required(root, "", "seed"), "seed");
-    const YAML::Node pose = r_.required(root, "", "tool_T_sensor");
-    r_.expectKeys(pose, "tool_T_sensor", {"rotation", "translation"});
-    t.tool_R_sensor = r_.matrix3(r_.required(pose, "tool_T_sensor", "rotation"), "tool_T_sensor.rotation");
-    t.tool_t_sensor_mm = r_.vector3(r_.required(pose, "tool_T_sensor", "translation"), "tool_T_sensor.translation", "mm");
+    // eye_to_hand: the fixed sensor's base_T_sensor in the transform's fields (truth.h).
+    if (const YAML::Node m = root["mounting"]) {
+      const std::string mounting = r_.string(m, "mounting");
+      if (mounting != "eye_to_hand" && mounting != "eye_in_hand") r_.fail(m, "mounting", "use eye_in_hand or eye_to_hand");
+      o.eye_to_hand = mounting == "eye_to_hand";
+    }
+    if (const YAML::Node v = root["views"]) o.views = static_cast<int>(r_.unsignedInteger(v, "views"));
+    const std::string key = o.eye_to_hand ? "base_T_sensor" : "tool_T_sensor";
+    const YAML::Node pose = r_.required(root, "", key);
+    r_.expectKeys(pose, key, {"rotation", "translation"});
+    t.tool_R_sensor = r_.matrix3(r_.required(pose, key, "rotation"), key + ".rotation");
+    t.tool_t_sensor_mm = r_.vector3(r_.required(pose, key, "translation"), key + ".translation", "mm");
     t.base_R_tool = r_.matrix3(r_.required(root, "", "base_R_tool"), "base_R_tool");
     t.gantry_matrix = r_.matrix3(r_.required(root, "", "gantry_matrix"), "gantry_matrix");
     t.intrinsics = intrinsics(r_.required(root, "", "intrinsics"));

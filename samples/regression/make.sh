@@ -31,5 +31,8 @@ dataset clutter_on_table     0 "" 0.1 0.6 -- --seed 108 --clutter 3
 dataset holes_over_markers   0 "" 0.1 0.6 -- --seed 105 --holes-on-markers 3
 dataset one_bad_contact      0 "" 0.1 0.6 -- --seed 106 --contact-offset '#4:0,1,0'
 dataset contacts_disagree    1 "contact" 0 0 -- --seed 107 --contact-offset '#1:0.5,0.5,0' --contact-offset '#3:0,-1,0' --contact-offset '#4:1,0,0'
+# A fixed sensor over the table (mounting: eye_to_hand, issue 15): 3 views of the static board, 5
+# touched markers, the 2nd touched 1 mm off (named and left out); truth.yaml holds base_T_sensor.
+dataset fixed_sensor_one_bad_touch 0 "" 0.15 1.0 -- --seed 109 --mounting eye_to_hand --views 3 --contacts 5 --contact-offset '#2:0,1,0'
 
 "$gantrycal" regress "$here" --update

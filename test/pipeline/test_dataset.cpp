@@ -157,7 +157,10 @@ TEST_CASE("errors name the file, the line and the key", "[dataset][errors]") {
       {edited("pattern: chessboard", "pattern: dots"), {"'board.pattern'", "unknown pattern 'dots'"}},
       {edited("cloud_units: mm", "cloud_units: cm"), {"'sensor.cloud_units'", "mm, m or auto"}},
       {edited("units: mm", "units: inch"), {"'units'", "only 'mm'"}},
-      {edited("mounting: eye_in_hand", "mounting: eye_to_hand"), {"'mounting'", "eye_in_hand"}},
+      {edited("mounting: eye_in_hand", "mounting: sideways"), {"'mounting'", "eye_in_hand", "eye_to_hand", "sideways"}},
+      // A fixed sensor has no robot positions: the spec's eye_in_hand example relabelled is refused at its first robot.
+      {edited("mounting: eye_in_hand", "mounting: eye_to_hand"),
+       {"dataset.yaml:16:", "'captures[0].robot'", "eye_to_hand has no robot positions", "remove 'robot'"}},
       {edited("[[1,0,0],[0,1,0],[0,0,1]]", "[[1,0,0],[0,1,0],[0,0,2]]"), {"'tool_rotation'", "not a rotation"}},
       {edited("[[1,0,0],[0,1,0],[0,0,1]]", "[[1,0,0],[0,1,0],[0,0,-1]]"), {"'tool_rotation'", "not a rotation"}},
       {edited("  rows: 7\n", "  rows: 7\n  rows: 8\n"), {"dataset.yaml:9:", "'board.rows'", "given twice"}},
@@ -257,4 +260,93 @@ TEST_CASE("dataset: contacts in centimetres or inches are named like metres", "[
   CHECK_THAT(parseError(with(10.0)), Contains("'contacts'") && Contains("look like centimetres") && Contains("multiply by 10)"));
   CHECK_THAT(parseError(with(25.4)), Contains("look like inches") && Contains("multiply by 25.4)"));
   CHECK_THAT(parseError(with(1000.0)), Contains("look like metres") && Contains("multiply by 1000)"));
+}
+
+namespace {
+
+// The eye_to_hand example of the spec (shared/spec/dataset-format.md, "Mounting eye_to_hand"),
+// with the 4 corners touched and a check.
+const std::string kFixedSensor = R"(format: gantrycal-dataset/1
+units: mm
+mounting: eye_to_hand
+board:
+  pattern: chessboard
+  rows: 7
+  cols: 9
+  spacing: 15.0
+captures:
+  - id: a
+    cloud: captures/00.pcd
+  - id: b
+    cloud: captures/01.pcd
+contacts:
+  - marker: [0, 0]
+    base: [212.4, 301.7, 4.0]
+  - marker: [0, 8]
+    base: [332.4, 301.7, 4.0]
+  - marker: [6, 0]
+    base: [212.4, 211.7, 4.0]
+  - marker: [6, 8]
+    base: [332.4, 211.7, 4.0]
+checks:
+  - marker: [3, 4]
+    base: [272.4, 256.7, 4.0]
+)";
+
+}  // namespace
+
+TEST_CASE("dataset: mounting eye_to_hand has captures without robot and at least 3 contacts", "[dataset][eye_to_hand]") {
+  const auto dir = test::scratchDir("dataset_eye_to_hand");
+  const Dataset ds = parseDataset(kFixedSensor, dir / "dataset.yaml");
+  CHECK(ds.mounting == Mounting::eye_to_hand);
+  CHECK(std::string(transformName(ds.mounting)) == "base_T_sensor");
+  REQUIRE(ds.captures.size() == 2);
+  CHECK(ds.captures[1].robot_mm == Eigen::Vector3d::Zero());
+  CHECK(ds.contacts.size() == 4);
+  CHECK(ds.warnings.empty());  // no "same robot position" warning: there is no robot
+  // One capture is enough.
+  auto edited = [&](const std::string& from, const std::string& to) {
+    std::string t = kFixedSensor;
+    const auto at = t.find(from);
+    REQUIRE(at != std::string::npos);
+    return t.replace(at, from.size(), to);
+  };
+  CHECK(parseDataset(edited("  - id: b\n    cloud: captures/01.pcd\n", ""), dir / "dataset.yaml").captures.size() == 1);
+  // Written back without robot keys, read again the same.
+  saveDataset(ds, dir / "dataset.yaml");
+  const std::string text = readFile(dir / "dataset.yaml");
+  CHECK_THAT(text, Contains("mounting: eye_to_hand"));
+  CHECK_THAT(text, !Contains("robot"));
+  const Dataset back = loadDataset(dir);
+  CHECK(back.mounting == Mounting::eye_to_hand);
+  CHECK(back.contacts.size() == 4);
+  CHECK(back.checks.size() == 1);
+
+  struct Bad {
+    std::string text;
+    std::vector<std::string> words;
+  };
+  const std::vector<Bad> cases = {
+      {edited("    cloud: captures/01.pcd\n", "    cloud: captures/01.pcd\n    robot: [0, 0, 0]\n"),
+       {"'captures[1].robot'", "eye_to_hand has no robot positions"}},
+      {edited("captures:\n  - id: a\n    cloud: captures/00.pcd\n  - id: b\n    cloud: captures/01.pcd\n", "captures: []\n"),
+       {"'captures'", "is empty", "at least once"}},
+      {edited("base: [332.4, 301.7, 4.0]", "base: [0.3324, 0.3017, 0.004]"), {"'contacts[1].base'", "metres", "1000"}},
+  };
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    INFO("case " << i);
+    try {
+      parseDataset(cases[i].text, dir / "dataset.yaml");
+      FAIL("no error");
+    } catch (const DatasetError& e) {
+      INFO(e.what());
+      for (const auto& w : cases[i].words) CHECK_THAT(e.what(), Contains(w));
+    }
+  }
+  // Two contacts: not enough for a fixed sensor (bad input, naming what to touch).
+  std::string two = kFixedSensor;
+  const std::string drop = "  - marker: [6, 0]\n    base: [212.4, 211.7, 4.0]\n  - marker: [6, 8]\n    base: [332.4, 211.7, 4.0]\n";
+  two.erase(two.find(drop), drop.size());
+  CHECK_THROWS_WITH(parseDataset(two, dir / "dataset.yaml"),
+                    Contains("'contacts'") && Contains("has 2") && Contains("at least 3 touched markers not on one line"));
 }

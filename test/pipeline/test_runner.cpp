@@ -437,18 +437,125 @@ TEST_CASE("the robot as the ruler: a sensor 0.5 % short is measured, corrected a
                               !Contains("too short"));
 }
 
-TEST_CASE("a board printed at 98.5 %: named with its real pitch, the calibration unchanged", "[runner][sim][scale]") {
-  SimulatorOptions o = tinyCell(72);
-  o.print_scale = 0.985;
+TEST_CASE("a board printed at 97 to 103 %: named with its real pitch, the calibration unchanged", "[runner][sim][scale]") {
+  // The same cell printed true: what "unchanged" is measured against.
   Truth truth;
-  const CalibrationRun run = simulateAndRun("runner_print_scale", o, {}, &truth);
+  const CalibrationRun exact = simulateAndRun("runner_print_exact", tinyCell(72), {}, &truth);
+  REQUIRE(exact.ok);
+  const auto [print, words] = GENERATE(table<double, const char*>(
+      {{0.97, "the board is printed at 97.0 %"}, {0.985, "the board is printed at 98.5 %"}, {1.03, "the board is printed at 103.0 %"}}));
+  CAPTURE(print);
+  SimulatorOptions o = tinyCell(72);
+  o.print_scale = print;
+  const CalibrationRun run = simulateAndRun("runner_print_scale", o);
   INFO(run.error);
   REQUIRE(run.ok);
   REQUIRE(run.board_pitch);
-  CHECK(std::abs(run.board_pitch->ratio - 0.985) < 3.0 * run.board_pitch->sigma + 2e-4);
+  CHECK(std::abs(run.board_pitch->ratio - print) < 3.0 * run.board_pitch->sigma + 2e-4);
   std::string all;
   for (const auto& w : run.warnings) all += w + "\n";
-  CHECK_THAT(all, Contains("the board is printed at 98.5 %") && Contains("not 15"));
+  INFO(all);
+  CHECK_THAT(all, Contains(words) && Contains("not 15"));
   CHECK_FALSE(run.solve->sensor_corrected);
   CHECK((run.solve->tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 0.4);
+  // Unchanged: the board's print does not enter the solve (the same noise draws as the exact print).
+  CHECK((run.solve->tool_t_sensor_mm - exact.solve->tool_t_sensor_mm).norm() < 0.1);
+  CHECK(rotationAngleDeg(run.solve->tool_R_sensor, exact.solve->tool_R_sensor) < 0.02);
+}
+
+// ---- mounting: eye_to_hand (issue 15) ------------------------------------------------------------
+
+namespace {
+
+/// A fixed sensor over a tiny cell: `views` captures of the static board, 5 touched markers.
+SimulatorOptions fixedSensorCell(std::uint64_t seed, int views = 3) {
+  SimulatorOptions o = tinyCell(seed);
+  o.eye_to_hand = true;
+  o.views = views;
+  o.contact_count = 5;
+  return o;
+}
+
+}  // namespace
+
+TEST_CASE("eye_to_hand: calibrate recovers the simulator's base_T_sensor and writes it as such",
+          "[runner][sim][eye_to_hand]") {
+  Truth truth;
+  const auto dir = test::scratchDir("runner_eye_to_hand");
+  const SimulationResult sim = simulateDataset(fixedSensorCell(31), dir);
+  truth = loadTruth(dir);  // base_T_sensor read back from truth.yaml
+  CHECK(truth.options.eye_to_hand);
+  CHECK((truth.tool_t_sensor_mm - sim.truth.tool_t_sensor_mm).norm() < 1e-9);
+  const Dataset ds = loadDataset(dir);
+  REQUIRE(ds.mounting == Mounting::eye_to_hand);
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun run = runCalibration(ds, {}, options);
+  INFO(run.error);
+  REQUIRE(run.ok);
+  REQUIRE(run.eye_to_hand);
+  const auto& s = *run.solve;
+  REQUIRE(s.uncertainty);
+  const Eigen::Vector3d t_error = s.tool_t_sensor_mm - truth.tool_t_sensor_mm;
+  INFO("t error " << t_error.transpose() << ", sigma " << s.uncertainty->translation_mm.transpose());
+  CHECK(rotationAngleDeg(s.tool_R_sensor, truth.tool_R_sensor) < 4.0 * s.uncertainty->rotation_deg);
+  for (int axis = 0; axis < 3; ++axis) CHECK(std::abs(t_error(axis)) < 4.0 * s.uncertainty->translation_mm(axis));
+  CHECK(run.eye_to_hand->board.fitted);
+  CHECK(run.eye_to_hand->outlier_contacts.empty());
+  CHECK(s.checks.size() == 16);
+  REQUIRE(s.check_gate);
+  CHECK(s.check_gate->pass());
+  // calibration.yaml says which transform it holds (docs/outputs.md).
+  const std::string yaml = calibrationYaml(run);
+  CHECK_THAT(yaml, Contains("mounting: eye_to_hand"));
+  CHECK_THAT(yaml, Contains("transform: base_T_sensor"));
+  CHECK_THAT(yaml, Contains("p_base = rotation * p_sensor + translation"));
+  const auto report = reportJson(run);
+  CHECK(report["calibration"]["transform"] == "base_T_sensor");
+  CHECK(report["solve"]["status"] == "ok");
+  CHECK(report["diagnostics"]["eye_to_hand"]["board_model"]["fitted"] == true);
+  CHECK(report["diagnostics"]["eye_to_hand"]["captures"].size() == 3);
+}
+
+TEST_CASE("eye_to_hand: one capture is enough, and a bad touch among 5 is named and left out",
+          "[runner][sim][eye_to_hand]") {
+  SimulatorOptions o = fixedSensorCell(32, 1);
+  o.contact_offsets.push_back({{}, 2, Eigen::Vector3d(0.0, 1.0, 0.0)});  // the 2nd contact 1 mm off in Y
+  Truth truth;
+  const CalibrationRun run = simulateAndRun("runner_eye_to_hand_bad_touch", o, {}, &truth);
+  INFO(run.error);
+  REQUIRE(run.ok);
+  REQUIRE(run.captures.size() == 1);
+  REQUIRE(run.eye_to_hand);
+  CHECK(run.eye_to_hand->outlier_contacts == std::vector<int>{1});
+  bool named = false;
+  for (const auto& w : run.warnings) named = named || (w.find("contacts[1]") != std::string::npos && w.find("left out") != std::string::npos);
+  CHECK(named);
+  CHECK((run.solve->tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 4.0 * run.solve->uncertainty->translation_mm.norm());
+}
+
+TEST_CASE("eye_to_hand: touches on one line: exit 1 naming markers to touch instead", "[runner][sim][eye_to_hand][errors]") {
+  SimulatorOptions o = fixedSensorCell(33);
+  o.contact_markers = {{3, 0, -1}, {3, 4, -1}, {3, 8, -1}};
+  const CalibrationRun run = simulateAndRun("runner_eye_to_hand_line", o);
+  CHECK_FALSE(run.ok);
+  CHECK(run.exit_code == kExitNotPossible);
+  CHECK_THAT(run.error, Contains("one line") && Contains("contacts[0] (marker [3, 0])") && Contains("touch also marker ["));
+}
+
+TEST_CASE("eye_to_hand: a capture whose board had moved is named: exit 1", "[runner][sim][eye_to_hand][errors]") {
+  const auto dir = test::scratchDir("runner_eye_to_hand_moved");
+  const auto moved = test::scratchDir("runner_eye_to_hand_moved_other");
+  SimulatorOptions o = fixedSensorCell(34);
+  simulateDataset(o, dir);
+  o.board_offset_mm = Eigen::Vector2d(1.0, 0.0);  // the same cell with the board 1 mm along X
+  simulateDataset(o, moved);
+  fs::copy_file(moved / "captures" / "02_view3.pcd", dir / "captures" / "02_view3.pcd",
+                fs::copy_options::overwrite_existing);
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun run = runCalibration(loadDataset(dir), {}, options);
+  CHECK_FALSE(run.ok);
+  CHECK(run.exit_code == kExitNotPossible);
+  CHECK_THAT(run.error, Contains("capture 'view3'") && Contains("moved"));
 }

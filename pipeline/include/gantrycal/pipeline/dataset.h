@@ -24,14 +24,20 @@ using calib::Board;
 using calib::MarkerRef;
 using calib::Pattern;
 
-enum class Mounting { eye_in_hand };
+/// eye_in_hand: the sensor on the gantry head, result tool_T_sensor; eye_to_hand: the sensor fixed
+/// above the work area, the board static on the table, no robot moves, result base_T_sensor
+/// (docs/dataset-format.md, "Mounting eye_to_hand").
+enum class Mounting { eye_in_hand, eye_to_hand };
+const char* toString(Mounting mounting);
+/// "tool_T_sensor" or "base_T_sensor".
+const char* transformName(Mounting mounting);
 
 struct CaptureSpec {
   std::string id;
   std::filesystem::path cloud;                ///< PCD or PLY, resolved (absolute or relative to the cwd); empty for a depth capture
   std::optional<std::filesystem::path> depth; ///< a depth map instead of `cloud` (docs/dataset-format.md, "Other capture formats")
   std::optional<std::filesystem::path> image; ///< pixel-aligned image, resolved (required with `depth`)
-  Eigen::Vector3d robot_mm = Eigen::Vector3d::Zero();  ///< TCP position in base
+  Eigen::Vector3d robot_mm = Eigen::Vector3d::Zero();  ///< TCP position in base (eye_to_hand: none, zero)
   int line = 0;                               ///< line of the entry in dataset.yaml (1-based)
 
   /// The file the capture's geometry is read from: `depth` when given, else `cloud`.
@@ -79,8 +85,8 @@ class DatasetError : public std::runtime_error {
 filters::CaptureLoadOptions captureLoadOptions(const Dataset& dataset, const CaptureSpec& capture);
 
 /// Reads `path` (a dataset.yaml, or a folder holding one), strictly: unknown keys, wrong types,
-/// missing required keys, duplicate capture ids, markers outside the grid, fewer than 3 captures,
-/// no contact, or contacts (checks) that lie about 1000 times closer together than their markers
+/// missing required keys, duplicate capture ids, markers outside the grid, fewer than 3 captures
+/// (eye_to_hand: none; and no `robot` key), no contact (eye_to_hand: fewer than 3), or contacts (checks) that lie about 1000 times closer together than their markers
 /// on the board (written in metres) throw DatasetError. Paths in it are resolved relative to its
 /// folder.
 Dataset loadDataset(const std::filesystem::path& path);

@@ -2,6 +2,7 @@
 // The pipeline runner: per-capture stages (load, segment, extract, interpolate) for the captures
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
 #include <gantrycal/calib/board_pitch.h>
+#include <gantrycal/calib/eye_to_hand.h>
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/filters/board_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
@@ -81,7 +82,13 @@ struct CalibrationRun {
   Dataset dataset;
   PipelineConfig config;
   std::vector<CaptureResult> captures;
+  /// The solve's result. eye_to_hand: the rows of `eye_to_hand` in the same shape (tool_R_sensor and
+  /// tool_t_sensor_mm hold base_T_sensor; Status::degenerate_motion = touches on one line,
+  /// inconsistent_moves = the board moved between captures), so that reports and regressions read
+  /// both mountings alike.
   std::optional<calib::SolveResult> solve;
+  /// mounting: eye_to_hand: the fixed sensor's solve (calib/eye_to_hand.h).
+  std::optional<calib::EyeToHandResult> eye_to_hand;
   std::vector<std::string> warnings;
   std::map<std::string, double> timings_s;  ///< load, segment, extract, interpolate (summed over captures), solve, total
   /// The board's measured pitch against the declared (calib/board_pitch.h): after the sensor's
@@ -98,6 +105,14 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const Pipeli
 /// The hand-eye problem of the captures' markers, the robot positions and the touched markers.
 calib::HandEyeProblem makeProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
+
+/// The eye-to-hand problem (calib/eye_to_hand.h): the captures' markers, the board's declared
+/// positions (as read in the first usable capture) and the touched markers.
+calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
+/// The eye-to-hand options from the pipeline's solve settings (noise priors, consensus, checks).
+calib::EyeToHandOptions makeEyeToHandOptions(const PipelineConfig& config);
+/// `result` in the shape of the hand-eye solve's result (CalibrationRun::solve).
+calib::SolveResult asSolveResult(const calib::EyeToHandResult& result);
 
 /// How the solver's messages name captures, markers, contacts and checks: as the dataset names
 /// them ("capture 'x'", "marker [6, 0]", "contacts[3]", "checks[0]"); runCalibration sets it

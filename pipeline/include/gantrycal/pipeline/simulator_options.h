@@ -116,6 +116,13 @@ struct SimulatorOptions {
   int holes_on_markers_per_capture = 0;  ///< NaN blobs over randomly chosen markers
   double hole_radius_px = 10.0;          ///< mean blob radius
 
+  // --- Mounting. eye_to_hand (--mounting eye_to_hand): the sensor is fixed where the head's
+  // first capture would put it (robot_origin_mm + tool_t_sensor_mm, looking down as configured),
+  // the static board is captured `views` times with independent noise, the robot only touches
+  // (moves_mm and robot_noise_mm do not apply); truth.yaml records base_T_sensor.
+  bool eye_to_hand = false;
+  int views = 3;  ///< eye_to_hand: captures of the static board
+
   // --- Robot.
   Eigen::Vector3d robot_origin_mm{270.0, 370.0, 347.0};  ///< reported TCP of the first capture
   /// Later captures, each a translation from the origin (the paper: two orthogonal 60 mm moves).

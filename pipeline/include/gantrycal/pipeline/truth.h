@@ -87,7 +87,9 @@ struct Truth {
   /// and rotation, table_z_mm and every parameter with a truth key: the noise) and leaves the
   /// rest at their defaults.
   SimulatorOptions options;
-  /// p_tool = tool_R_sensor * p_sensor + tool_t_sensor_mm.
+  /// The calibration's transform: p_tool = tool_R_sensor * p_sensor + tool_t_sensor_mm; with
+  /// options.eye_to_hand (truth.yaml's `mounting: eye_to_hand`) base_T_sensor instead, p_base =
+  /// tool_R_sensor * p_sensor + tool_t_sensor_mm (truth.yaml's key `base_T_sensor`).
   Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();
   Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();
   Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();

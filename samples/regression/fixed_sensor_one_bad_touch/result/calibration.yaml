@@ -1,0 +1,13 @@
+format: gantrycal-calibration/1
+mounting: eye_to_hand
+transform: base_T_sensor           # p_base = rotation * p_sensor + translation
+units: mm
+rotation: [[0.99895679412, -0.0155997608021, -0.042918188974], [-0.0142969303213, -0.999432591847, 0.0304974119923], [-0.0433695891758, -0.0298519985555, -0.998613006583]]
+translation: [318.729544634, 338.660202974, 409.356332472]
+matrix: [[0.99895679412, -0.0155997608021, -0.042918188974, 318.729544634], [-0.0142969303213, -0.999432591847, 0.0304974119923, 338.660202974], [-0.0433695891758, -0.0298519985555, -0.998613006583, 409.356332472], [0, 0, 0, 1]]
+quaternion_xyzw: [-0.999625228842, 0.00747697493539, 0.0215800321111, 0.0150930090614]
+uncertainty:                       # 1 sigma, from the solve's own residuals
+  rotation_deg: 0.060110054085
+  translation_mm: [0.233588425602, 0.317169562733, 0.0314072654719]
+dataset: "/work/main/samples/regression/fixed_sensor_one_bad_touch/dataset.yaml"
+created: 2026-12-21T17:58:11Z
