@@ -3,6 +3,7 @@
 // implement docs/dataset-format.md, "Other capture formats (additive to version 1)".
 #include <gantrycal/filters/capture_loader.h>
 
+#include "fresh_memory.h"
 #include "pcd_body.h"
 #include "ply_body.h"
 
@@ -14,6 +15,7 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <optional>
 #include <sstream>
 
 namespace gantrycal::filters {
@@ -388,44 +390,55 @@ void depthRange(Capture& capture) {
   capture.depth_max_mm = zmax;
 }
 
+/// A point of a cloud file that is a measurement: finite within float's range (beyond it a cast
+/// would be undefined) and not exactly (0, 0, 0), as some sensors write holes.
+inline bool validPoint(double x, double y, double z) {
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  return std::abs(x) <= kFloatMax && std::abs(y) <= kFloatMax && std::abs(z) <= kFloatMax &&
+         !(x == 0 && y == 0 && z == 0);
+}
+
+/// The median distance of the valid points of a cloud file of n points (`get` as for
+/// readGeometry), in file units, from about 64 Ki points spread evenly over the grid — read
+/// before the cloud is built, so the cloud is written once, already in mm. A grid with too few
+/// valid points among those is read whole. Nothing when no point is valid.
+template <typename Get>
+std::optional<double> sampledMedianRange(std::size_t n, Get get) {
+  constexpr std::size_t kSample = 65536;
+  constexpr std::size_t kEnough = 1024;
+  std::vector<float> ranges;
+  auto take = [&](std::size_t stride) {
+    ranges.clear();
+    for (std::size_t i = 0; i < n; i += stride) {
+      double x, y, z;
+      get(i, x, y, z);
+      if (validPoint(x, y, z)) ranges.push_back(static_cast<float>(std::sqrt(x * x + y * y + z * z)));
+    }
+  };
+  const std::size_t stride = std::max<std::size_t>(1, n / kSample);
+  ranges.reserve(n / stride + 1);
+  take(stride);
+  if (ranges.size() < kEnough && stride > 1) take(1);  // sparse: every valid point (few of them)
+  if (ranges.empty()) return std::nullopt;
+  std::nth_element(ranges.begin(), ranges.begin() + static_cast<std::ptrdiff_t>(ranges.size() / 2), ranges.end());
+  return ranges[ranges.size() / 2];
+}
+
 /// The geometry of a cloud file (PCD or PLY) of w x h points: `get(i, x, y, z)` reads point i in
 /// file units. Invalid points (non-finite, or exactly (0, 0, 0) as some sensors write holes)
-/// become NaN; the unit is decided or checked (units_conflict) and the cloud scaled to mm.
+/// become NaN; the unit is decided or checked (units_conflict) from a sample of the points first,
+/// then the cloud is built in one pass, already in mm: each point is constructed once from the
+/// file's value (reserve + emplace_back: no zero-filled cloud overwritten, no second scaling pass).
 template <typename Get>
 void readGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h, Get get, const CaptureLoadOptions& options,
                   Capture& capture) {
   const std::size_t n = w * h;
-  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>(static_cast<std::uint32_t>(w),
-                                                                 static_cast<std::uint32_t>(h));
-  cloud->is_dense = false;
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  std::size_t infinite = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    double x, y, z;
-    get(i, x, y, z);
-    auto& q = (*cloud)[i];
-    // Beyond float's range (a double field) counts as infinite: a cast would be undefined.
-    constexpr double kFloatMax = std::numeric_limits<float>::max();
-    if (std::abs(x) > kFloatMax || std::abs(y) > kFloatMax || std::abs(z) > kFloatMax) ++infinite;
-    if (!(std::abs(x) <= kFloatMax) || !(std::abs(y) <= kFloatMax) || !(std::abs(z) <= kFloatMax) ||
-        (x == 0 && y == 0 && z == 0)) {
-      q.x = q.y = q.z = nan;
-      continue;
-    }
-    q.x = static_cast<float>(x);
-    q.y = static_cast<float>(y);
-    q.z = static_cast<float>(z);
-    ++capture.valid_points;
-  }
-  if (capture.valid_points == 0) {
+  const std::optional<double> median = sampledMedianRange(n, get);
+  if (!median) {
     fail(cloud_file, "all " + std::to_string(n) + " points are invalid (NaN or 0); the sensor saw nothing, "
                      "or this is not the capture you meant");
   }
-  if (infinite > 0) {
-    capture.warnings.push_back(cloud_file.filename().string() + ": " + std::to_string(infinite) +
-                               " points with infinite coordinates were treated as invalid");
-  }
-  capture.median_range_in_file = medianRange(*cloud, capture.valid_points);
+  capture.median_range_in_file = *median;
   const CloudUnits looks_like = decideCloudUnits(capture.median_range_in_file);
   if (options.units == CloudUnits::automatic) {
     capture.units = looks_like;
@@ -443,15 +456,42 @@ void readGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h, Get 
     }
   }
   const float scale = capture.units == CloudUnits::m ? 1000.0f : 1.0f;
-  if (scale != 1.0f) {
-    for (auto& q : cloud->points) {
-      q.x *= scale;
-      q.y *= scale;
-      q.z *= scale;
+
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  auto& points = cloud->points;
+  points.reserve(n);  // allocated, not touched: each point's memory is first written by its constructor
+  detail::adviseHugePages(points.data(), points.capacity() * sizeof(pcl::PointXYZ));
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  constexpr double kFloatMax = std::numeric_limits<float>::max();
+  std::size_t infinite = 0, valid = 0;
+  float zmin = std::numeric_limits<float>::infinity(), zmax = -zmin;
+  for (std::size_t i = 0; i < n; ++i) {
+    double x, y, z;
+    get(i, x, y, z);
+    if (!validPoint(x, y, z)) {
+      // Beyond float's range (a double field) counts as infinite.
+      if (std::abs(x) > kFloatMax || std::abs(y) > kFloatMax || std::abs(z) > kFloatMax) ++infinite;
+      points.emplace_back(nan, nan, nan);
+      continue;
     }
+    // As a float first, then scaled in float: the same values as the cloud in file units scaled.
+    const float zs = static_cast<float>(z) * scale;
+    points.emplace_back(static_cast<float>(x) * scale, static_cast<float>(y) * scale, zs);
+    zmin = std::min(zmin, zs);
+    zmax = std::max(zmax, zs);
+    ++valid;
+  }
+  cloud->width = static_cast<std::uint32_t>(w);
+  cloud->height = static_cast<std::uint32_t>(h);
+  cloud->is_dense = false;
+  capture.valid_points = valid;
+  if (infinite > 0) {
+    capture.warnings.push_back(cloud_file.filename().string() + ": " + std::to_string(infinite) +
+                               " points with infinite coordinates were treated as invalid");
   }
   capture.cloud = cloud;
-  depthRange(capture);
+  capture.depth_min_mm = zmin;
+  capture.depth_max_mm = zmax;
 }
 
 /// options.image_file into the capture; it must have the grid's size.

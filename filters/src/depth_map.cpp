@@ -6,6 +6,8 @@
 #include <gantrycal/filters/capture_error.h>
 #include <gantrycal/filters/depth_map.h>
 
+#include "fresh_memory.h"
+
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -84,26 +86,42 @@ DepthBackProjector::DepthBackProjector(const DepthIntrinsics& intrinsics, int wi
 
 namespace {
 
-/// Writes the points of `depth` into `out` (sized to the grid).
-template <typename T>
+/// Writes the points of `depth` into `out`: over its points when it already has the grid's size
+/// (a reused cloud), else constructing each point once as it is computed (reserve +
+/// emplace_back: a fresh cloud is not value-initialised first and then overwritten).
+template <typename T, bool kReuse>
 std::size_t projectRows(const cv::Mat& depth, const float* rays, float scale, pcl::PointCloud<pcl::PointXYZ>& out) {
   // In double for a double map (beyond float's range a cast is undefined); float otherwise.
   using Wide = std::conditional_t<std::is_same_v<T, double>, double, float>;
   const float nan = std::numeric_limits<float>::quiet_NaN();
+  if constexpr (!kReuse) {
+    out.points.clear();
+    out.points.shrink_to_fit();  // a smaller cloud's buffer would be copied by the growth otherwise
+    out.points.reserve(depth.total());
+    detail::adviseHugePages(out.points.data(), out.points.capacity() * sizeof(pcl::PointXYZ));
+  }
   std::size_t valid = 0;
   pcl::PointXYZ* dst = out.points.data();
+  auto emit = [&](float x, float y, float z) {
+    if constexpr (kReuse) {
+      dst->x = x;
+      dst->y = y;
+      dst->z = z;
+      ++dst;
+    } else {
+      out.points.emplace_back(x, y, z);
+    }
+  };
   for (int v = 0; v < depth.rows; ++v) {
     const T* row = depth.ptr<T>(v);
-    for (int u = 0; u < depth.cols; ++u, rays += 2, ++dst) {
+    for (int u = 0; u < depth.cols; ++u, rays += 2) {
       const Wide zw = static_cast<Wide>(row[u]) * static_cast<Wide>(scale);
       if (zw > 0 && zw <= std::numeric_limits<float>::max()) {  // false for NaN too
         const float z = static_cast<float>(zw);
-        dst->x = z * rays[0];
-        dst->y = z * rays[1];
-        dst->z = z;
+        emit(z * rays[0], z * rays[1], z);
         ++valid;
       } else {
-        dst->x = dst->y = dst->z = nan;
+        emit(nan, nan, nan);
       }
     }
   }
@@ -124,12 +142,19 @@ std::size_t DepthBackProjector::project(const cv::Mat& depth, double mm_per_unit
   if (type != CV_16UC1 && type != CV_32FC1 && type != CV_64FC1) {
     throw std::invalid_argument("a depth map must be one channel of 16-bit unsigned, float or double values");
   }
-  out.points.resize(static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_));
   const float scale = static_cast<float>(mm_per_unit);
   std::size_t valid = 0;
-  if (type == CV_16UC1) valid = projectRows<std::uint16_t>(depth, rays_.data(), scale, out);
-  if (type == CV_32FC1) valid = projectRows<float>(depth, rays_.data(), scale, out);
-  if (type == CV_64FC1) valid = projectRows<double>(depth, rays_.data(), scale, out);
+  const bool reuse = out.points.size() == static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
+  if (type == CV_16UC1) {
+    valid = reuse ? projectRows<std::uint16_t, true>(depth, rays_.data(), scale, out)
+                  : projectRows<std::uint16_t, false>(depth, rays_.data(), scale, out);
+  } else if (type == CV_32FC1) {
+    valid = reuse ? projectRows<float, true>(depth, rays_.data(), scale, out)
+                  : projectRows<float, false>(depth, rays_.data(), scale, out);
+  } else {
+    valid = reuse ? projectRows<double, true>(depth, rays_.data(), scale, out)
+                  : projectRows<double, false>(depth, rays_.data(), scale, out);
+  }
   out.width = static_cast<std::uint32_t>(width_);
   out.height = static_cast<std::uint32_t>(height_);
   out.is_dense = false;

@@ -5,8 +5,11 @@
 // another, every point's value of field 0, then of field 1, ...), as pcl::PCDWriter writes them.
 #include "pcd_body.h"
 
-#include <pcl/io/lzf.h>
+#include "fresh_memory.h"
 
+#include "lzf.h"
+
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -136,20 +139,23 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
 
   if (header.data == "binary") {
     data_.reset(new std::uint8_t[bytes]);
+    adviseHugePages(data_.get(), bytes);
     if (!in.read(reinterpret_cast<char*>(data_.get()), static_cast<std::streamsize>(bytes))) {
       fail(file, "truncated: the data ends before its " + std::to_string(n) + " points; copy the capture again");
     }
   } else if (header.data == "binary_compressed") {
     std::uint32_t sizes[2] = {0, 0};
     in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
-    std::vector<char> packed(sizes[0]);
-    if (!in || !in.read(packed.data(), static_cast<std::streamsize>(packed.size()))) {
+    // Not zero-filled (a std::vector would be): read() writes every byte or the load fails.
+    const std::unique_ptr<char[]> packed(new char[std::max<std::size_t>(1, sizes[0])]);
+    if (!in || !in.read(packed.get(), static_cast<std::streamsize>(sizes[0]))) {
       fail(file, "truncated: the compressed block ends early; copy the capture again");
     }
     data_.reset(new std::uint8_t[bytes]);
-    const unsigned int got = bytes == 0 ? 0
-                                        : pcl::lzfDecompress(packed.data(), static_cast<unsigned int>(packed.size()),
-                                                             data_.get(), static_cast<unsigned int>(bytes));
+    adviseHugePages(data_.get(), bytes);
+    const std::size_t got = bytes == 0 ? 0
+                                       : lzfDecompress(reinterpret_cast<const std::uint8_t*>(packed.get()), sizes[0],
+                                                       data_.get(), bytes);
     if (got != bytes) {
       fail(file, "corrupt: the compressed block does not unpack to the " + std::to_string(bytes) +
                      " bytes its header announces; copy the capture again, or export it again from the sensor's software");
@@ -159,6 +165,7 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
     std::size_t elements = 0;
     for (const auto& f : header.fields) elements += static_cast<std::size_t>(f.count);
     data_.reset(new std::uint8_t[bytes]);
+    adviseHugePages(data_.get(), bytes);
     std::string line;
     std::size_t point = 0, line_no = 0;
     std::vector<std::string_view> tokens;

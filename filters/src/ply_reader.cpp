@@ -7,6 +7,8 @@
 
 #include "ply_body.h"
 
+#include "fresh_memory.h"
+
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -389,7 +391,8 @@ PlyBody::PlyBody(const fs::path& file, const PlyHeader& header) : vertex_(header
   const std::size_t bytes = n * rec;
   std::ifstream in(file, std::ios::binary);
   if (!in) fail(file, std::string("cannot open: ") + std::strerror(errno));
-  data_.reset(new std::uint8_t[bytes]);
+  data_.reset(new std::uint8_t[bytes]);  // not zero-filled: read or parsed into, every byte
+  adviseHugePages(data_.get(), bytes);
   if (header.format != PlyHeader::Format::ascii) {
     in.seekg(static_cast<std::streamoff>(header.vertex_offset));
     if (!in.read(reinterpret_cast<char*>(data_.get()), static_cast<std::streamsize>(bytes))) {

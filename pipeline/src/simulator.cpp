@@ -9,7 +9,7 @@
 
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgcodecs.hpp>
-#include <pcl/io/pcd_io.h>
+#include <gantrycal/filters/pcd_writer.h>
 #include <pcl/point_types.h>
 #include <spdlog/spdlog.h>
 
@@ -499,13 +499,14 @@ std::vector<TruthHole> chooseHoles(const SimulatorOptions& o, const Geometry& g,
 
 template <typename PointT>
 void savePcd(const fs::path& file, const pcl::PointCloud<PointT>& cloud, PcdEncoding encoding) {
-  int status = 0;
+  // gantrycal's own PCD writer (no pcl_io in the tool); throws std::runtime_error naming the file.
+  filters::PcdDataFormat format = filters::PcdDataFormat::binary_compressed;
   switch (encoding) {
-    case PcdEncoding::ascii: status = pcl::io::savePCDFileASCII(file.string(), cloud); break;
-    case PcdEncoding::binary: status = pcl::io::savePCDFileBinary(file.string(), cloud); break;
-    case PcdEncoding::binary_compressed: status = pcl::io::savePCDFileBinaryCompressed(file.string(), cloud); break;
+    case PcdEncoding::ascii: format = filters::PcdDataFormat::ascii; break;
+    case PcdEncoding::binary: format = filters::PcdDataFormat::binary; break;
+    case PcdEncoding::binary_compressed: format = filters::PcdDataFormat::binary_compressed; break;
   }
-  if (status < 0) throw std::runtime_error("cannot write " + file.string());
+  filters::savePcd(file, cloud, format);
 }
 
 template <typename PointT>

@@ -7,7 +7,7 @@
 # The ctest test below is only a smoke run (one sample, no timing thresholds) so the benchmarks
 # keep building and running; it says nothing about speed.
 add_executable(gantrycal_bench bench_main.cpp bench_stages.cpp bench_process.cpp bench_formats.cpp)
-target_link_libraries(gantrycal_bench PRIVATE Catch2::Catch2 gantrycal::pipeline ${OpenCV_LIBS})
+target_link_libraries(gantrycal_bench PRIVATE Catch2::Catch2 gantrycal::pipeline pcl_io ${OpenCV_LIBS})  # bare PCL loads
 gantrycal_warnings(gantrycal_bench)
 add_executable(gantrycal_peak_rss peak_rss.cpp)  # bench_process.cpp measures peak memory through it
 gantrycal_warnings(gantrycal_peak_rss)

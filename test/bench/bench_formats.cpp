@@ -7,6 +7,8 @@
 
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/depth_map.h>
+
+#include "../../filters/src/fresh_memory.h"
 #include <gantrycal/filters/ply_reader.h>
 
 #include "bench_support.h"
@@ -15,6 +17,7 @@
 #include <pcl/point_types.h>
 
 #include <cmath>
+#include <limits>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -96,6 +99,23 @@ TEST_CASE("depth back-projection of a 5 MP depth map", "[bench][depth]") {
   // The floor of any fresh 5 MP cloud (80 MB): allocating and initialising it.
   BENCHMARK("depth 2448x2048: a fresh pcl::PointCloud<PointXYZ> of the grid (allocation floor)") {
     return pcl::PointCloud<pcl::PointXYZ>(static_cast<std::uint32_t>(w), static_cast<std::uint32_t>(h)).size();
+  };
+  // The same cloud without value-initialisation: reserve, then each point constructed once (how
+  // the loader and depthToOrganizedCloud build theirs), without and with the huge-page advice.
+  const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  BENCHMARK("depth 2448x2048: a fresh cloud, reserve + emplace_back (no zero-fill), 4 KiB pages") {
+    pcl::PointCloud<pcl::PointXYZ> c;
+    c.points.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) c.points.emplace_back(nan, nan, nan);
+    return c.size();
+  };
+  BENCHMARK("depth 2448x2048: a fresh cloud, reserve + emplace_back, huge pages advised") {
+    pcl::PointCloud<pcl::PointXYZ> c;
+    c.points.reserve(n);
+    filters::detail::adviseHugePages(c.points.data(), n * sizeof(pcl::PointXYZ));
+    for (std::size_t i = 0; i < n; ++i) c.points.emplace_back(nan, nan, nan);
+    return c.size();
   };
   BENCHMARK("depth 2448x2048: depthToOrganizedCloud, float metres") {
     return filters::depthToOrganizedCloud(depth, k, 1000.0)->size();
