@@ -338,7 +338,13 @@ std::optional<SolveResult> sensorScale(const HandEyeProblem& problem, const Obse
   const Eigen::Matrix3d correction = s.correction(full || (mode == SensorScaleMode::fixed && anisotropic));
   const double shift = uncorrectedTranslationShiftMm(problem, rotation, correction);
   const std::string measured =
-      anisotropic && mode != SensorScaleMode::uniform
+      anisotropic && mode != SensorScaleMode::uniform && s.depth_axis_explains
+          ? "the sensor's depth scale differs from its lateral one: along its optical axis it measures " +
+                scaleWords(s.depth_axis_stretch(1)) + ", across it " + scaleWords(s.depth_axis_stretch(0)) +
+                " against the robot's moves (stretch " + num(s.depth_axis_stretch(1), 5) + " and " +
+                num(s.depth_axis_stretch(0), 5) + ", 1 sigma " + num(s.depth_axis_sigma(1), 5) + " and " +
+                num(s.depth_axis_sigma(0), 5) + ")"
+      : anisotropic && mode != SensorScaleMode::uniform
           ? "the sensor's scale differs by direction: principal stretches " + vec(s.principal, 5) + " (1 sigma " +
                 vec(s.principal_sigma, 5) +
                 ") against the robot's moves (a gantry whose axes are off in scale or squareness looks the same; "
@@ -366,7 +372,7 @@ std::optional<SolveResult> sensorScale(const HandEyeProblem& problem, const Obse
   corrected.sensor_corrected = true;
   corrected.sensor_correction_full = full;
   corrected.sensor_correction = correction;
-  corrected.sensor_correction_sigma = s.sigma;
+  corrected.sensor_correction_sigma = full && s.depth_axis_explains ? s.depth_axis_sigma.maxCoeff() : s.sigma;
   corrected.uncorrected_translation_shift_mm = shift;
   corrected.warnings.insert(corrected.warnings.begin(),
                             measured + "; corrected (sensor_correction in calibration.yaml); uncorrected the "
@@ -377,9 +383,18 @@ std::optional<SolveResult> sensorScale(const HandEyeProblem& problem, const Obse
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const MarkerObservation& o : problem.observations) mean += o.sensor_mm;
     mean /= static_cast<double>(problem.observations.size());
-    const Eigen::Vector3d dt = corrected.tool_R_sensor * mean * (s.sigma / s.sensor_vs_robot);
     Matrix6d covariance = corrected.uncertainty->covariance;
-    covariance.block<3, 3>(3, 3) += dt * dt.transpose();
+    if (full && s.depth_axis_explains) {
+      // (8): the lateral and the depth factor, independent, each along its part of the point.
+      const Eigen::Vector3d lateral = corrected.tool_R_sensor * Eigen::Vector3d(mean.x(), mean.y(), 0.0) *
+                                      (s.depth_axis_sigma(0) / s.depth_axis_stretch(0));
+      const Eigen::Vector3d depth = corrected.tool_R_sensor * Eigen::Vector3d(0.0, 0.0, mean.z()) *
+                                    (s.depth_axis_sigma(1) / s.depth_axis_stretch(1));
+      covariance.block<3, 3>(3, 3) += lateral * lateral.transpose() + depth * depth.transpose();
+    } else {
+      const Eigen::Vector3d dt = corrected.tool_R_sensor * mean * (s.sigma / s.sensor_vs_robot);
+      covariance.block<3, 3>(3, 3) += dt * dt.transpose();
+    }
     corrected.uncertainty = makeUncertainty(covariance);
   }
   return corrected;

@@ -27,6 +27,10 @@ std::optional<SensorScaleMode> parseSensorScaleMode(const char* text) {
 }
 
 Eigen::Matrix3d SensorScale::correction(bool use_full) const {
+  if (use_full && full_measured && depth_axis_measured && depth_axis_explains) {
+    return Eigen::Vector3d(1.0 / depth_axis_stretch(0), 1.0 / depth_axis_stretch(0), 1.0 / depth_axis_stretch(1))
+        .asDiagonal();
+  }
   if (use_full && full_measured) return stretch.inverse();
   return Eigen::Matrix3d::Identity() / sensor_vs_robot;
 }
@@ -72,14 +76,14 @@ Centred centre(const HandEyeProblem& problem, const ObservationIndex& index, con
   return c;
 }
 
-/// (7) for the component of a_o along `u` (all of it when `u` is empty): the 1 sigma of the
-/// factor c that maps the sensor side onto the robot side.
+/// (7) for the component P a_o of a_o (P a projector; all of it when `projector` is empty):
+/// the 1 sigma of the factor c that maps that part of the sensor side onto the robot side.
 double factorSigma(const Centred& c, int captures, double factor, double sensor_sigma, double robot_sigma,
-                   const Eigen::Vector3d* u) {
+                   const Eigen::Matrix3d* projector) {
   double d = 0.0;
   std::vector<Eigen::Vector3d> per_capture(static_cast<std::size_t>(captures), Eigen::Vector3d::Zero());
   for (std::size_t i = 0; i < c.a.size(); ++i) {
-    const Eigen::Vector3d a = u ? Eigen::Vector3d(u->dot(c.a[i]) * *u) : c.a[i];
+    const Eigen::Vector3d a = projector ? Eigen::Vector3d(*projector * c.a[i]) : c.a[i];
     d += c.w[i] * a.squaredNorm();
     per_capture[static_cast<std::size_t>(c.capture[i])] += c.w[i] * a;
   }
@@ -87,6 +91,48 @@ double factorSigma(const Centred& c, int captures, double factor, double sensor_
   double robot = 0.0;
   for (const Eigen::Vector3d& s : per_capture) robot += s.squaredNorm();
   return std::sqrt(factor * factor * sensor_sigma * sensor_sigma * d + robot_sigma * robot_sigma * robot) / d;
+}
+
+/// The depth-axis model of (5): C = diag(l, l, z) in the sensor frame (a lateral factor and one
+/// along the optical axis, the error a structured-light sensor's depth calibration makes), with
+/// its rotation, by alternating least squares: R from the Procrustes problem of b_o against
+/// C a_o [Arun, Huang, Blostein, IEEE TPAMI 9(5), 1987], then (l, z) linear for R:
+///   l = sum w (q_x a_x + q_y a_y) / sum w (a_x^2 + a_y^2),  z = sum w q_z a_z / sum w a_z^2,
+/// q_o = R^T b_o. Starts at the uniform factor and the rigid rotation.
+struct DepthAxisFit {
+  bool ok = false;
+  double lateral = 1.0, depth = 1.0;  ///< the correction's factors
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+};
+
+DepthAxisFit fitDepthAxis(const Centred& c, const Eigen::Matrix3d& start_rotation, double start_factor) {
+  DepthAxisFit f;
+  f.rotation = start_rotation;
+  f.lateral = f.depth = start_factor;
+  for (int iteration = 0; iteration < 20; ++iteration) {
+    const Eigen::Vector3d d(f.lateral, f.lateral, f.depth);
+    Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < c.a.size(); ++i) h += c.w[i] * c.b[i] * d.cwiseProduct(c.a[i]).transpose();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    Eigen::Vector3d sign(1.0, 1.0, (svd.matrixU() * svd.matrixV().transpose()).determinant() > 0.0 ? 1.0 : -1.0);
+    f.rotation = svd.matrixU() * sign.asDiagonal() * svd.matrixV().transpose();
+    double nl = 0.0, dl = 0.0, nz = 0.0, dz = 0.0;
+    for (std::size_t i = 0; i < c.a.size(); ++i) {
+      const Eigen::Vector3d q = f.rotation.transpose() * c.b[i];
+      nl += c.w[i] * (q.x() * c.a[i].x() + q.y() * c.a[i].y());
+      dl += c.w[i] * (c.a[i].x() * c.a[i].x() + c.a[i].y() * c.a[i].y());
+      nz += c.w[i] * q.z() * c.a[i].z();
+      dz += c.w[i] * c.a[i].z() * c.a[i].z();
+    }
+    if (!(dl > 0.0) || !(dz > 0.0)) return f;
+    const double lateral = nl / dl, depth = nz / dz;
+    const bool settled = std::abs(lateral - f.lateral) < 1e-12 && std::abs(depth - f.depth) < 1e-12;
+    f.lateral = lateral;
+    f.depth = depth;
+    if (settled) break;
+  }
+  f.ok = f.lateral > 0.0 && f.depth > 0.0 && std::isfinite(f.lateral) && std::isfinite(f.depth);
+  return f;
 }
 
 }  // namespace
@@ -156,10 +202,41 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
   const double mean = s.principal.mean();
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d u = s.principal_axes.col(i);
+    const Eigen::Matrix3d along_u = u * u.transpose();
     const double f = 1.0 / s.principal(i);
-    s.principal_sigma(i) = factorSigma(c, captures, f, s.sensor_sigma_mm, s.robot_sigma_mm, &u) / (f * f);
+    s.principal_sigma(i) = factorSigma(c, captures, f, s.sensor_sigma_mm, s.robot_sigma_mm, &along_u) / (f * f);
     const double aniso = std::abs(s.principal(i) - mean);
     s.anisotropic |= aniso > options.significance_sigma * s.principal_sigma(i) && aniso > options.min_anisotropy;
+  }
+
+  // The depth-axis model: 2 parameters where the full stretch has 6, so the same moves measure
+  // it with less noise. It stands in for the full stretch when the full one does not differ from
+  // it beyond noise along any of its principal directions.
+  const DepthAxisFit depth_axis = fitDepthAxis(c, tool_R_sensor, factor);
+  if (depth_axis.ok) {
+    s.depth_axis_measured = true;
+    s.depth_axis_stretch = Eigen::Vector2d(1.0 / depth_axis.lateral, 1.0 / depth_axis.depth);
+    const Eigen::Matrix3d lateral_part = Eigen::Vector3d(1.0, 1.0, 0.0).asDiagonal();
+    const Eigen::Matrix3d depth_part = Eigen::Vector3d(0.0, 0.0, 1.0).asDiagonal();
+    s.depth_axis_sigma = Eigen::Vector2d(
+        factorSigma(c, captures, depth_axis.lateral, s.sensor_sigma_mm, s.robot_sigma_mm, &lateral_part) /
+            (depth_axis.lateral * depth_axis.lateral),
+        factorSigma(c, captures, depth_axis.depth, s.sensor_sigma_mm, s.robot_sigma_mm, &depth_part) /
+            (depth_axis.depth * depth_axis.depth));
+    const Eigen::Matrix3d depth_stretch =
+        Eigen::Vector3d(s.depth_axis_stretch(0), s.depth_axis_stretch(0), s.depth_axis_stretch(1)).asDiagonal();
+    bool explains = true;
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d u = s.principal_axes.col(i);
+      const double misfit = std::abs(s.principal(i) - u.dot(depth_stretch * u));
+      explains &= misfit <= options.significance_sigma * s.principal_sigma(i) || misfit <= options.min_relative_error;
+    }
+    s.depth_axis_explains = explains;
+    if (explains) {
+      // Lateral against depth: one difference, measured with the two factors' noise.
+      const double aniso = std::abs(s.depth_axis_stretch(0) - s.depth_axis_stretch(1));
+      s.anisotropic = aniso > options.significance_sigma * s.depth_axis_sigma.norm() && aniso > options.min_anisotropy;
+    }
   }
   return s;
 }

@@ -501,7 +501,8 @@ std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vecto
   return std::nullopt;
 }
 
-std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected) {
+std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected,
+                                             const std::string& why_unknown) {
   if (!pitch.measured) return std::nullopt;
   const double off = std::abs(pitch.ratio - 1.0);
   if (!(off > 4.0 * pitch.sigma && off > 1e-3)) return std::nullopt;
@@ -516,9 +517,8 @@ std::optional<std::string> printScaleWarning(const Board& board, const calib::Bo
   }
   return fmt::format(
       "the markers are {:.3f} mm apart in the clouds, not {:g} ({:.1f} %, 1 sigma {:.3f} mm): the board is printed at "
-      "that scale or the sensor measures that much {}; without robot moves to compare with, gantrycal cannot tell "
-      "which: check the print with a ruler",
-      measured, declared, 100.0 * pitch.ratio, pitch.sigma * declared, pitch.ratio < 1.0 ? "short" : "long");
+      "that scale or the sensor measures that much {}; {}, gantrycal cannot tell which: check the print with a ruler",
+      measured, declared, 100.0 * pitch.ratio, pitch.sigma * declared, pitch.ratio < 1.0 ? "short" : "long", why_unknown);
 }
 
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
@@ -623,7 +623,13 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     run.board_pitch->sigma = std::hypot(run.board_pitch->sigma, run.solve->sensor_scale->sigma);
   }
   if (run.board_pitch) {
-    if (auto w = printScaleWarning(ds.board, *run.board_pitch, run.board_pitch_corrected)) run.warnings.push_back(*w);
+    const bool scale_refused = run.solve->status == calib::Status::sensor_scale_mismatch;
+    if (auto w = printScaleWarning(ds.board, *run.board_pitch, run.board_pitch_corrected,
+                                   scale_refused ? "as the sensor's own scale is off against the robot's moves "
+                                                   "(solve.sensor_scale=fixed keeps it uncorrected)"
+                                                 : kNoRobotRuler)) {
+      run.warnings.push_back(*w);
+    }
   }
   // Which mistake explains touches that disagree (a wrong index, another numbering)?
   const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, *run.solve);

@@ -35,6 +35,10 @@ std::vector<double> allWeights(const HandEyeProblem& p) { return std::vector<dou
 struct ScaleStats {
   int draws = 0, failures = 0, corrected = 0, beyond_3_sigma = 0;
   double z_sq = 0.0;  // (estimate - truth) / sigma, squared
+  // The depth-axis model's (lateral, depth) stretch against the truth, when it is the truth's form.
+  int depth_axis_draws = 0, depth_axis_beyond_3_sigma = 0;
+  double depth_axis_z_sq = 0.0;
+  double depth_axis_z_rms() const { return std::sqrt(depth_axis_z_sq / std::max(1, 2 * depth_axis_draws)); }
   double check_mean = 0.0, volume_mean = 0.0, volume_max = 0.0;
   double z_rms() const { return std::sqrt(z_sq / std::max(1, draws - failures)); }
 };
@@ -64,6 +68,15 @@ ScaleStats monteCarlo(const SyntheticScene& scene, int draws, std::uint32_t seed
       const double z = (r.sensor_scale->sensor_vs_robot - true_sensor_vs_robot) / r.sensor_scale->sigma;
       s.z_sq += z * z;
       s.beyond_3_sigma += std::abs(z) > 3.0 ? 1 : 0;
+      const Eigen::Matrix3d& truth = scene.sensor_stretch;
+      const bool depth_axis_truth = truth.isDiagonal() && truth(0, 0) == truth(1, 1);
+      if (depth_axis_truth && r.sensor_scale->depth_axis_measured) {
+        ++s.depth_axis_draws;
+        const Eigen::Vector2d zs = (r.sensor_scale->depth_axis_stretch - Eigen::Vector2d(truth(0, 0), truth(2, 2)))
+                                       .cwiseQuotient(r.sensor_scale->depth_axis_sigma);
+        s.depth_axis_z_sq += zs.squaredNorm();
+        s.depth_axis_beyond_3_sigma += zs.cwiseAbs().maxCoeff() > 3.0 ? 1 : 0;
+      }
     }
   }
   const int n = std::max(1, s.draws - s.failures);
@@ -100,6 +113,30 @@ TEST_CASE("exact displacements give the sensor's uniform scale and full stretch 
     CHECK(s.anisotropic);
     CHECK((s.stretch - scene.sensor_stretch).norm() < 1e-9);
     CHECK((s.correction(true) * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 1e-9);
+    // Not a depth error: the depth-axis model does not explain it, the full stretch corrects.
+    REQUIRE(s.depth_axis_measured);
+    CHECK_FALSE(s.depth_axis_explains);
+  }
+  SECTION("depth-axis: 0.5 % short along the optical axis, exact across it") {
+    scene.sensor_stretch = Eigen::Vector3d(1.0, 1.0, 0.995).asDiagonal();
+    scene.contact_sigma_mm = 0.0;
+    const HandEyeProblem p = makeSyntheticProblem(scene, 1);
+    const SensorScale s = estimateSensorScale(p, indexObservations(p), scene.tool_R_sensor, allWeights(p), {});
+    REQUIRE(s.full_measured);
+    REQUIRE(s.depth_axis_measured);
+    CHECK(s.depth_axis_explains);
+    CHECK(s.anisotropic);
+    CHECK(s.depth_axis_stretch(0) == Approx(1.0).epsilon(1e-9));
+    CHECK(s.depth_axis_stretch(1) == Approx(0.995).epsilon(1e-9));
+    CHECK((s.correction(true) * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 1e-9);
+    // The solve corrects it with the depth-axis model and finds the truth.
+    const SolveResult r = solveHandEye(p, {});
+    REQUIRE(r.ok());
+    CHECK(r.sensor_corrected);
+    CHECK(r.sensor_correction_full);
+    CHECK((r.sensor_correction * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 1e-6);
+    CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 1e-3);
+    CHECK(contains(r.warnings.front(), "along its optical axis it measures 0.50 % short"));
   }
   SECTION("moves in two directions measure the uniform factor only") {
     SyntheticScene flat = goodCellScene();
@@ -189,26 +226,31 @@ TEST_CASE("Monte Carlo with sensor scale errors: within 1.25x of the oracle, the
                                 {"0.5 % short along z", Eigen::Vector3d(1.0, 1.0, 0.995).asDiagonal(), 0.0}};
   const int draws = 100;
   for (const Case& c : cases) {
-    // The full stretch has 6 parameters: long moves in every direction measure it.
+    // The stretch along the optical axis is measured by the Z moves: 100 mm of them here.
     SyntheticScene scene = c.uniform > 0.0 ? cellWithZ() : cellWithZ(6, 100.0);
     scene.sensor_stretch = c.stretch;
     const ScaleStats ours = monteCarlo(scene, draws, 9000, false, c.uniform);
     const ScaleStats oracle = monteCarlo(scene, draws, 9000, true, c.uniform);
     INFO(c.name << ": ours check " << ours.check_mean << " volume " << ours.volume_mean << " / " << ours.volume_max
                 << ", oracle check " << oracle.check_mean << " volume " << oracle.volume_mean << " / "
-                << oracle.volume_max << ", z RMS " << ours.z_rms() << ", beyond 3 sigma " << ours.beyond_3_sigma);
+                << oracle.volume_max << ", z RMS " << ours.z_rms() << ", beyond 3 sigma " << ours.beyond_3_sigma
+                << ", depth-axis z RMS " << ours.depth_axis_z_rms() << ", beyond 3 sigma " << ours.depth_axis_beyond_3_sigma);
     CHECK(ours.failures == 0);
     CHECK(ours.corrected == draws);
     CHECK(ours.check_mean <= 1.25 * oracle.check_mean);
-    // A uniform factor costs little against the oracle; the full stretch's 6 parameters from
-    // 0.01 mm robot noise cost more at the working volume's corners (docs/accuracy.md).
-    const double factor = c.uniform > 0.0 ? 1.25 : 1.8;
-    CHECK(ours.volume_mean <= factor * oracle.volume_mean);
-    CHECK(ours.volume_max <= factor * oracle.volume_max);
+    // The anisotropic sensor is corrected by the depth-axis model (2 parameters): its full
+    // stretch (6) from 0.01 mm robot noise cost 1.4-1.8x at the working volume's corners.
+    CHECK(ours.volume_mean <= 1.25 * oracle.volume_mean);
+    CHECK(ours.volume_max <= 1.25 * oracle.volume_max);
     if (c.uniform > 0.0) {
       CHECK(ours.z_rms() > 0.6);
       CHECK(ours.z_rms() < 1.5);
       CHECK(ours.beyond_3_sigma <= draws / 50);
+    } else {
+      CHECK(ours.depth_axis_draws == draws);
+      CHECK(ours.depth_axis_z_rms() > 0.6);
+      CHECK(ours.depth_axis_z_rms() < 1.5);
+      CHECK(ours.depth_axis_beyond_3_sigma <= draws / 50);
     }
   }
 }

@@ -2,6 +2,7 @@
 // data can make calibration impossible ends in the right exit code with a message naming it.
 #include "test_support.h"
 
+#include <gantrycal/pipeline/export.h>
 #include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/report.h>
 #include <gantrycal/pipeline/runner.h>
@@ -435,6 +436,12 @@ TEST_CASE("the robot as the ruler: a sensor 0.5 % short is measured, corrected a
   CHECK(rigid.exit_code == kExitNotPossible);
   CHECK_THAT(rigid.error, Contains("the sensor measures 0.") && Contains("solve.sensor_scale=fixed") &&
                               !Contains("too short"));
+  // The pitch in the clouds (the sensor's 0.5 % short) is named, with why its cause stays open:
+  // not "without robot moves" -- there are moves; the sensor's scale was refused.
+  std::string rigid_warnings;
+  for (const auto& w : rigid.warnings) rigid_warnings += w + "\n";
+  CHECK_THAT(rigid_warnings, Contains("the sensor's own scale is off against the robot's moves") &&
+                      !Contains("without robot moves"));
 }
 
 TEST_CASE("a board printed at 97 to 103 %: named with its real pitch, the calibration unchanged", "[runner][sim][scale]") {
@@ -515,6 +522,22 @@ TEST_CASE("eye_to_hand: calibrate recovers the simulator's base_T_sensor and wri
   CHECK(report["solve"]["status"] == "ok");
   CHECK(report["diagnostics"]["eye_to_hand"]["board_model"]["fitted"] == true);
   CHECK(report["diagnostics"]["eye_to_hand"]["captures"].size() == 3);
+  // export and locate read it as base_T_sensor: frames base / sensor, points without a robot.
+  const CalibrationFile file = parseCalibrationYaml(yaml, dir / "result" / "calibration.yaml");
+  CHECK(file.eye_to_hand);
+  ExportOptions tf2;
+  tf2.format = ExportFormat::tf2;
+  CHECK_THAT(exportCalibration(file, tf2).text, Contains("--frame-id base --child-frame-id sensor"));
+  for (const auto& c : s.checks) {
+    const auto m = std::find_if(run.eye_to_hand->markers.begin(), run.eye_to_hand->markers.end(),
+                                [&](const calib::EyeToHandMarker& e) { return e.marker == c.marker; });
+    REQUIRE(m != run.eye_to_hand->markers.end());
+    const LocatedPoint located = locatePoint(file, m->mean_mm);
+    INFO("check on marker " << c.marker << ": located " << located.base_mm.transpose() << ", touched "
+                            << c.measured_mm.transpose());
+    CHECK((located.base_mm - c.measured_mm).norm() < 4.0 * c.expected_error_mm + 0.05);
+    REQUIRE(located.sigma_mm);
+  }
 }
 
 TEST_CASE("eye_to_hand: one capture is enough, and a bad touch among 5 is named and left out",

@@ -188,9 +188,12 @@ struct SolveResult {
   /// rotation); named in a warning.
   std::vector<int> dropped_captures;
   /// The solve ran on corrected sensor points p = sensor_correction * p_sensor (sensor_scale.h);
-  /// tool_T_sensor applies to corrected points. sigma: 1 sigma of the (mean) factor.
+  /// tool_T_sensor applies to corrected points. sigma: 1 sigma of the (mean) factor; of the
+  /// depth-axis model, the larger of its two factors' sigmas.
   bool sensor_corrected = false;
-  bool sensor_correction_full = false;  ///< the full stretch (else a uniform factor)
+  /// Direction-dependent: the depth-axis model (8) when it explains the full stretch, else the
+  /// full stretch; false: a uniform factor.
+  bool sensor_correction_full = false;
   Eigen::Matrix3d sensor_correction = Eigen::Matrix3d::Identity();
   double sensor_correction_sigma = 0.0;
   double uncorrected_translation_shift_mm = 0.0;  ///< what the correction moved t by, about

@@ -29,6 +29,11 @@
 // polar decomposition G = R C (C symmetric positive definite). Along each principal direction
 // u of C, (7) with a_o replaced by its component along u gives the direction's sigma.
 //
+// Depth-axis model (moves spanning 3 directions): a structured-light sensor's own calibration
+// errs mostly in depth, so C = diag(l, l, z) in the sensor frame (z the optical axis), fitted
+// with its rotation by alternating least squares (sensor_scale.cpp). Its two factors' sigmas
+// are (7) with a_o replaced by its lateral part and its depth part.                        (8)
+//
 // The robot is the trusted ruler: a gantry's own axis scale errors (AxisDiagnostics) cannot be
 // told apart from the sensor's and are part of this measurement.
 #include "gantrycal/calib/noise.h"
@@ -81,13 +86,23 @@ struct SensorScale {
   Eigen::Matrix3d principal_axes = Eigen::Matrix3d::Identity(); ///< columns, sensor frame
   bool anisotropic = false;  ///< the principal values differ from their mean beyond noise
 
+  /// The depth-axis model (8): S = diag(l, l, d) in the sensor frame, a lateral stretch and one
+  /// along the optical axis, measured with the full stretch. `depth_axis_explains`: the full
+  /// stretch agrees with it within noise along its principal directions; the anisotropic
+  /// correction is then this model's (2 parameters measured with less noise than 6).
+  bool depth_axis_measured = false;
+  Eigen::Vector2d depth_axis_stretch = Eigen::Vector2d::Ones();  ///< (lateral, along the optical axis)
+  Eigen::Vector2d depth_axis_sigma = Eigen::Vector2d::Zero();    ///< their 1 sigma
+  bool depth_axis_explains = false;
+
   /// The noise the sigmas rest on (measured on the corrected data, at least the priors).
   double sensor_sigma_mm = 0.0;
   double robot_sigma_mm = 0.0;
   int observations = 0;
   int captures = 0;
 
-  /// C = S^-1 (uniform: I / sensor_vs_robot; with `use_full`, the full stretch's inverse).
+  /// C = S^-1 (uniform: I / sensor_vs_robot; with `use_full`, the depth-axis model's inverse
+  /// when it explains the full stretch, else the full stretch's inverse).
   Eigen::Matrix3d correction(bool use_full) const;
 };
 

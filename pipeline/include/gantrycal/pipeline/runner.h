@@ -149,8 +149,11 @@ std::optional<std::string> checkBoardSpacing(const Dataset& dataset, const std::
 
 /// The warning for a print scale (board vs declared beyond its noise, at least 0.1 %), nullopt
 /// when the board is as declared. `corrected`: the pitch is measured after the sensor's
-/// correction (the robot was the ruler); otherwise it cannot tell print from sensor and says so.
-std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected);
+/// correction (the robot was the ruler); otherwise it cannot tell print from sensor and says so,
+/// with `why_unknown` saying why the robot could not be the ruler.
+inline constexpr const char* kNoRobotRuler = "without robot moves to compare with";
+std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected,
+                                             const std::string& why_unknown = kNoRobotRuler);
 
 /// The per-capture stages, the board-orientation check and the solve. Never throws for bad data.
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});

@@ -1,0 +1,159 @@
+// Is the reported 1-sigma honest? The whole pipeline (simulated images -> markers -> solve) on
+// independent simulated cells, each error against its own reported sigma (issue 12, part 9).
+//
+// For every run: the rotation's error angle against Uncertainty::rotation_deg (the RMS angle,
+// sqrt of the trace of the theta block), each translation axis' error against its sigma, and
+// the squared Mahalanobis distance of the 6-vector (theta, t) under the reported covariance
+// (chi-square with 6 degrees of freedom when the covariance is right: mean 6). Over many seeds
+// the RMS of error / sigma should be near 1: well above means a sigma too small (a confident
+// wrong answer), well below a sigma too large (a user told to re-collect good data).
+//
+// The CI case asserts it on the demo's cell; "[.coverage]" prints the table of docs/accuracy.md
+// (noise levels x move patterns x seeds).
+#include "test_support.h"
+
+#include <gantrycal/calib/synthetic.h>
+#include <gantrycal/pipeline/runner.h>
+#include <gantrycal/pipeline/simulator.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/LU>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace gantrycal;
+using namespace gantrycal::pipeline;
+
+namespace {
+
+struct Coverage {
+  int runs = 0;
+  int failed = 0;
+  double rotation_z_sq = 0.0;     // sum of (angle / rotation_deg)^2
+  double translation_z_sq = 0.0;  // sum over axes of (error / sigma)^2
+  double mahalanobis_sq = 0.0;    // sum of d^2 (chi-square 6 each)
+  double rotation_error_sq = 0.0;
+  double rotation_sigma = 0.0;
+  double translation_error_sq = 0.0;
+  double translation_sigma_sq = 0.0;
+  std::string first_failure;
+
+  int ok() const { return runs - failed; }
+  double rotationRms() const { return std::sqrt(rotation_z_sq / ok()); }
+  double translationRms() const { return std::sqrt(translation_z_sq / (3.0 * ok())); }
+  double mahalanobisMean() const { return mahalanobis_sq / (6.0 * ok()); }  // 1 when right
+  double rotationErrorRmsDeg() const { return std::sqrt(rotation_error_sq / ok()); }
+  double rotationSigmaMeanDeg() const { return rotation_sigma / ok(); }
+  double translationErrorRmsMm() const { return std::sqrt(translation_error_sq / (3.0 * ok())); }
+  double translationSigmaRmsMm() const { return std::sqrt(translation_sigma_sq / (3.0 * ok())); }
+};
+
+struct MovePattern {
+  const char* name;
+  std::vector<Eigen::Vector3d> moves_mm;
+};
+
+const std::vector<MovePattern>& patterns() {
+  static const std::vector<MovePattern> p = {
+      {"2 moves X, Y (the paper's)", {{60, 0, 0}, {0, 60, 0}}},
+      {"3 moves X, Y, Z", {{60, 0, 0}, {0, 60, 0}, {0, 0, -60}}},
+      {"5 moves X, Y, Z, XY, -X", {{60, 0, 0}, {0, 60, 0}, {0, 0, -60}, {60, 60, 0}, {-60, 0, 0}}},
+  };
+  return p;
+}
+
+/// The demo's cell (docs: samples/demo/README.md) with its noise scaled by `noise`.
+SimulatorOptions cell(const MovePattern& pattern, double noise, std::uint64_t seed) {
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = seed;
+  o.clutter_count = 0;
+  o.moves_mm = pattern.moves_mm;
+  o.render.depth_noise_mm *= noise;
+  o.render.image_noise_dn *= noise;
+  o.robot_noise_mm *= noise;
+  o.contact_noise_mm *= noise;
+  return o;
+}
+
+void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c) {
+  const fs::path dir = test::scratchDir(scratch);
+  const SimulationResult sim = simulateDataset(o, dir);
+  RunOptions options;
+  options.thumbnails = false;
+  const CalibrationRun run = runCalibration(loadDataset(dir), {}, options);
+  ++c.runs;
+  if (!run.ok || !run.solve || !run.solve->uncertainty) {
+    ++c.failed;
+    if (c.first_failure.empty()) c.first_failure = "seed " + std::to_string(o.seed) + ": " + run.error;
+    return;
+  }
+  const calib::SolveResult& r = *run.solve;
+  const calib::Uncertainty& u = *r.uncertainty;
+  // Refinement's convention: R_true = exp([theta]x) R (tool frame).
+  const Eigen::AngleAxisd d(sim.truth.tool_R_sensor * r.tool_R_sensor.transpose());
+  const Eigen::Vector3d theta = d.angle() * d.axis();
+  const Eigen::Vector3d dt = sim.truth.tool_t_sensor_mm - r.tool_t_sensor_mm;
+  const double angle_deg = d.angle() * 180.0 / M_PI;
+  c.rotation_z_sq += std::pow(angle_deg / u.rotation_deg, 2);
+  c.rotation_error_sq += angle_deg * angle_deg;
+  c.rotation_sigma += u.rotation_deg;
+  for (int i = 0; i < 3; ++i) {
+    c.translation_z_sq += std::pow(dt(i) / u.translation_mm(i), 2);
+    c.translation_error_sq += dt(i) * dt(i);
+    c.translation_sigma_sq += u.translation_mm(i) * u.translation_mm(i);
+  }
+  Eigen::Matrix<double, 6, 1> e;
+  e << theta, dt;
+  c.mahalanobis_sq += e.dot(u.covariance.fullPivLu().solve(e));
+}
+
+Coverage coverage(const MovePattern& pattern, double noise, int seeds, std::uint64_t first_seed) {
+  Coverage c;
+  for (int s = 0; s < seeds; ++s) addRun(cell(pattern, noise, first_seed + static_cast<std::uint64_t>(s)), "coverage", c);
+  return c;
+}
+
+}  // namespace
+
+TEST_CASE("the reported 1-sigma of the demo's cell is honest over 24 independent simulated cells",
+          "[pipeline][uncertainty]") {
+  const Coverage c = coverage(patterns()[0], 1.0, 24, 7100);
+  INFO("first failure: " << c.first_failure);
+  REQUIRE(c.failed == 0);
+  INFO("rotation: error RMS " << c.rotationErrorRmsDeg() << " deg, sigma mean " << c.rotationSigmaMeanDeg()
+                              << " deg; RMS(error/sigma) " << c.rotationRms());
+  INFO("translation: error RMS " << c.translationErrorRmsMm() << " mm, sigma RMS " << c.translationSigmaRmsMm()
+                                 << " mm; RMS(error/sigma) " << c.translationRms());
+  INFO("Mahalanobis^2 / 6: " << c.mahalanobisMean());
+  // 24 draws: RMS(z) of a right sigma lies within about +-0.15 of 1 (2 sigma); a sigma 1.6x too
+  // large or too small falls outside these bounds.
+  CHECK(c.rotationRms() > 0.65);
+  CHECK(c.rotationRms() < 1.5);
+  CHECK(c.translationRms() > 0.65);
+  CHECK(c.translationRms() < 1.5);
+  CHECK(c.mahalanobisMean() > 0.5);
+  CHECK(c.mahalanobisMean() < 2.0);
+}
+
+// Prints the coverage table of docs/accuracy.md: test_pipeline "[.coverage]"
+TEST_CASE("uncertainty coverage table for docs/accuracy.md", "[.coverage]") {
+  constexpr int kSeeds = 40;
+  std::printf("\n%d seeds per row (first 7100), the demo's cell (640 x 512, chessboard 7 x 9 x 15 mm, 4 contacts), "
+              "noise x the demo's (depth 0.1 mm, image 2 DN, robot 0.02 mm, touch 0.05 mm)\n",
+              kSeeds);
+  std::printf("| moves | noise | failed | rotation error RMS / sigma (deg) | RMS(err/sigma) rotation | translation error RMS / sigma (mm) "
+              "| RMS(err/sigma) translation | Mahalanobis^2 / 6 |\n|---|---|---|---|---|---|---|---|\n");
+  for (const MovePattern& p : patterns()) {
+    for (const double noise : {0.5, 1.0, 2.0}) {
+      const Coverage c = coverage(p, noise, kSeeds, 7100);
+      std::printf("| %s | x%.1f | %d | %.4f / %.4f | %.2f | %.4f / %.4f | %.2f | %.2f |\n", p.name, noise, c.failed,
+                  c.rotationErrorRmsDeg(), c.rotationSigmaMeanDeg(), c.rotationRms(), c.translationErrorRmsMm(),
+                  c.translationSigmaRmsMm(), c.translationRms(), c.mahalanobisMean());
+      std::fflush(stdout);
+    }
+  }
+}
