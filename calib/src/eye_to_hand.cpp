@@ -19,6 +19,8 @@ namespace {
 
 constexpr double kDegPerRad = 57.29577951308232;
 constexpr double kInf = std::numeric_limits<double>::infinity();
+/// The consensus's touch noise is at most this times the prior (as check_gate.h's max_touch_factor).
+constexpr double kMaxConsensusTouchFactor = 3.0;
 
 std::string num(double v, int decimals) {
   char buf[64];
@@ -472,8 +474,23 @@ bool refuseCollinear(const std::vector<Touch>& touches, const std::vector<int>& 
 bool findConsensus(const std::vector<Touch>& touches, const EyeToHandOptions& o, std::vector<int>* inliers,
                    EyeToHandResult& r) {
   const int n = static_cast<int>(touches.size());
-  const double sigma = o.noise.contact_sigma_mm;
   const double thr = o.consensus_threshold_sigma * o.consensus_threshold_sigma;
+  // The touch noise the consensus tests against: the prior, or what a fit to all the touches
+  // scatters by (robustly: the median residual, chi-square(3)'s median 2.366 per 3 axes), at most
+  // 3 times the prior: a cell whose touches are somewhat worse than the prior is not split into
+  // "disagreeing" sets, while a gross touch (~1 mm against 0.03) still stands out.
+  const double prior = o.noise.contact_sigma_mm;
+  double sigma = prior;
+  {
+    std::vector<int> all_set(static_cast<std::size_t>(n));
+    for (int i = 0; i < n; ++i) all_set[static_cast<std::size_t>(i)] = i;
+    const SetFit f = fitSet(touches, all_set, sigma);
+    std::vector<double> r2;
+    for (const Touch& t : touches) r2.push_back(residualOf(f, t).squaredNorm());
+    const double dof_factor = 3.0 * n / std::max(1.0, 3.0 * n - 6.0);  // the fit's own share
+    const double measured = std::sqrt(median(r2) / 2.366 * dof_factor);
+    sigma = std::max(sigma, std::min(kMaxConsensusTouchFactor * o.noise.contact_sigma_mm, measured));
+  }
   std::set<std::vector<int>> found;
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
@@ -486,8 +503,11 @@ bool findConsensus(const std::vector<Touch>& touches, const EyeToHandOptions& o,
           bool members_ok = true;
           for (int i = 0; i < n; ++i) {
             const bool member = std::find(set.begin(), set.end(), i) != set.end();
-            const bool agrees = distanceSq(f, touches[static_cast<std::size_t>(i)], member, sigma) <= thr;
-            if (member && !agrees) members_ok = false;
+            const Touch& t = touches[static_cast<std::size_t>(i)];
+            const bool agrees = distanceSq(f, t, member, sigma) <= thr;
+            // The seed triple must agree within itself at the prior: a triple holding a bad touch
+            // absorbs part of it, and only the prior's scale tells it from a good one.
+            if (iter == 0 && member && distanceSq(f, t, true, prior) > thr) members_ok = false;
             if (agrees) next.push_back(i);
           }
           if (iter == 0 && !members_ok) {

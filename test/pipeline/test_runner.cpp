@@ -582,3 +582,58 @@ TEST_CASE("eye_to_hand: a capture whose board had moved is named: exit 1", "[run
   CHECK(run.exit_code == kExitNotPossible);
   CHECK_THAT(run.error, Contains("capture 'view3'") && Contains("moved"));
 }
+
+TEST_CASE("eye_to_hand: on rendered cells within 1.25x of an oracle handed the true marker positions",
+          "[runner][sim][eye_to_hand][accuracy]") {
+  // The oracle fits the true sensor-frame positions of the touched markers (truth.yaml) to the
+  // same touches; ours sees only the rendered clouds. Check error: predicted - touched over the
+  // checks; working volume: the base error of base_T_sensor over x +-120, y +-100, z 300-500 mm.
+  double ours_check = 0.0, oracle_check = 0.0, ours_vol = 0.0, oracle_vol = 0.0;
+  int checks = 0, cells = 0;
+  auto volume = [](const Eigen::Matrix3d& r, const Eigen::Vector3d& t, const Truth& truth) {
+    double ss = 0.0;
+    int n = 0;
+    for (double x = -120.0; x <= 120.0; x += 60.0)
+      for (double y = -100.0; y <= 100.0; y += 50.0)
+        for (double z = 300.0; z <= 500.0; z += 50.0) {
+          const Eigen::Vector3d p(x, y, z);
+          ss += (r * p + t - (truth.tool_R_sensor * p + truth.tool_t_sensor_mm)).squaredNorm();
+          ++n;
+        }
+    return ss / n;
+  };
+  for (std::uint64_t seed = 40; seed < 48; ++seed) {
+    SimulatorOptions o = fixedSensorCell(seed);
+    o.contact_count = 4;
+    Truth truth;
+    const CalibrationRun run = simulateAndRun("runner_eye_to_hand_oracle", o, {}, &truth);
+    INFO("seed " << seed << ": " << run.error);
+    REQUIRE(run.ok);
+    const auto& s = *run.solve;
+    std::vector<Eigen::Vector3d> from, to;
+    for (const auto& c : run.dataset.contacts) {
+      from.push_back(truth.captures[0].markers[static_cast<std::size_t>(run.dataset.board.index(c.marker))].sensor_mm);
+      to.push_back(c.base_mm);
+    }
+    const calib::RigidFit oracle = calib::fitRigidWeighted(from, to, std::vector<double>(from.size(), 1.0));
+    for (const auto& c : s.checks) {
+      ours_check += c.error_mm.squaredNorm();
+      const Eigen::Vector3d x = truth.captures[0].markers[static_cast<std::size_t>(c.marker)].sensor_mm;
+      oracle_check += (oracle.R * x + oracle.t - c.measured_mm).squaredNorm();
+      ++checks;
+    }
+    ours_vol += volume(s.tool_R_sensor, s.tool_t_sensor_mm, truth);
+    oracle_vol += volume(oracle.R, oracle.t, truth);
+    ++cells;
+  }
+  const double check_ratio = std::sqrt(ours_check / oracle_check), vol_ratio = std::sqrt(ours_vol / oracle_vol);
+  if (test::printFigures()) {
+    std::printf("FIGURE eye_to_hand rendered (%d cells 400 x 320, 3 views, 4 touches): check RMS ours %.4f oracle "
+                "%.4f (%.3fx); volume RMS ours %.4f oracle %.4f (%.3fx)\n",
+                cells, std::sqrt(ours_check / checks), std::sqrt(oracle_check / checks), check_ratio,
+                std::sqrt(ours_vol / cells), std::sqrt(oracle_vol / cells), vol_ratio);
+  }
+  INFO("check ratio " << check_ratio << ", volume ratio " << vol_ratio);
+  CHECK(check_ratio <= 1.25);
+  CHECK(vol_ratio <= 1.25);
+}

@@ -24,10 +24,12 @@
 //      touched markers' spread: on one line (or nearly: the condition number s1/s2 of their
 //      centred positions above max_touch_condition) the rotation about that line is not
 //      determined (collinear_touches, naming markers to touch instead);
-//   5. consensus: every well-conditioned triple of contacts fitted, its support grown and
-//      refitted (Mahalanobis distance of each contact's residual, touch + marker noise + the
-//      fit's prediction); the unique largest consistent set is kept, the rest named and left out
-//      (no_contact_consensus when there is no such set);
+//   5. consensus: every well-conditioned triple of contacts that agrees within itself at the
+//      touch-noise prior is fitted, its support grown and refitted (Mahalanobis distance of each
+//      contact's residual, touch + marker noise + the fit's prediction, the touch noise the larger
+//      of the prior and the robust scatter of a fit to all touches, at most 3 x the prior); the
+//      unique largest consistent set is kept, the rest named and left out (no_contact_consensus
+//      when there is no such set);
 //   6. weighted absolute orientation on the inliers (weights 1 / (s_touch^2 + var x^_m)): the
 //      SVD solution of Umeyama (1991, "Least-squares estimation of transformation parameters
 //      between two point patterns", IEEE PAMI 13(4)); Arun, Huang & Blostein (1987) and Horn
