@@ -956,9 +956,12 @@ std::string captureCard(const CalibrationRun& run, const CaptureResult& c, const
   for (const auto& m : c.markers) used += m.valid() && !outliers.count({c.index, m.id}) ? 1 : 0;
   std::ostringstream h;
   h << "<div id='" << card_id << "' class='card " << (c.ok ? "ok" : "fail") << "'><h3>capture " << htmlEscape(c.id)
-    << "</h3><p><code>" << htmlEscape(spec.source().string()) << "</code>, robot "
-    << fmt::format("[{:.3f}, {:.3f}, {:.3f}]", spec.robot_mm.x(), spec.robot_mm.y(), spec.robot_mm.z())
-    << " mm</p><div class='row'>";
+    << "</h3><p><code>" << htmlEscape(spec.source().string()) << "</code>";
+  if (ds.mounting == Mounting::eye_in_hand) {
+    h << ", robot " << fmt::format("[{:.3f}, {:.3f}, {:.3f}]", spec.robot_mm.x(), spec.robot_mm.y(), spec.robot_mm.z())
+      << " mm";
+  }
+  h << "</p><div class='row'>";
   if (!c.thumbnail_png.empty()) {
     h << zoomable(card_id + "-image", card_id, pictureUri(c.thumbnail_png),
                   "capture " + c.id + " with the board region and the markers found",
@@ -1121,8 +1124,39 @@ std::string robotView(const CalibrationRun& run, int a0, int a1, const std::stri
   return svg.str();
 }
 
+/// eye_to_hand: no moves; each capture against the others, the board model, the touches' spread.
+std::string fixedSensorSection(const CalibrationRun& run) {
+  std::ostringstream h;
+  h << "<section id='moves'><h2>Fixed sensor</h2><p class='note'>mounting: eye_to_hand: the sensor and the board stay "
+       "put, so every capture must see the board in the same place; the touched markers tie the sensor to base.</p>";
+  if (!run.eye_to_hand) return h.str() + "</section>";
+  const calib::EyeToHandResult& e = *run.eye_to_hand;
+  if (!e.captures.empty()) {
+    h << "<div class='scroll'><table><tr><th class='l'>capture</th><th>markers</th><th>shift (mm)</th>"
+         "<th>RMS per axis (mm)</th><th>in sigma</th><th class='l'>moved</th></tr>";
+    for (const auto& c : e.captures) {
+      h << "<tr><td class='l'>" << htmlEscape(run.dataset.captures[static_cast<std::size_t>(c.capture)].id) << "</td><td>"
+        << c.markers << "</td><td>" << fmt::format("[{:+.4f}, {:+.4f}, {:+.4f}]", c.shift_mm.x(), c.shift_mm.y(), c.shift_mm.z())
+        << "</td><td>" << f(c.rms_mm) << "</td><td>" << f(c.sigma, 1) << "</td><td class='l'>" << (c.moved ? "yes" : "no")
+        << "</td></tr>";
+    }
+    h << "</table></div>";
+  }
+  if (e.board.fitted) {
+    h << "<p>Board model over " << e.board.markers << " markers: pitch " << f(e.board.pitch_ratio, 5)
+      << " x the declared, residual RMS " << f(e.board.residual_rms_mm) << " mm per axis, of which the markers' own "
+      << "repeating deviation " << f(e.board.bias_sigma_mm) << " mm.</p>";
+  }
+  h << "<p>Touched markers' spread: condition number "
+    << (std::isfinite(e.touch_condition) ? f(e.touch_condition, 2) : std::string("infinite (on one line)"))
+    << "; touch noise used " << f(e.noise.contact.used_mm) << " mm (measured " << f(e.noise.contact.measured_mm)
+    << " mm over " << e.noise.contact.dof << " degrees of freedom).</p></section>";
+  return h.str();
+}
+
 /// The robot's stops (top and side views), the directions of the moves and the gantry's axes.
 std::string movesSection(const CalibrationRun& run) {
+  if (run.dataset.mounting == Mounting::eye_to_hand) return fixedSensorSection(run);
   std::ostringstream h;
   h << "<section id='moves'><h2>Robot moves</h2><div class='row'>"
     << robotView(run, 0, 1, "robot-xy", "Stops in base, top view (X right, Y up)")
@@ -1265,7 +1299,8 @@ std::string reportHtml(const CalibrationRun& run) {
   h << "<h1>gantrycal calibration report</h1><p>Dataset: <code>" << htmlEscape(ds.file.string()) << "</code></p>";
   h << verdictSection(verdict);
   h << "<nav><a href='#summary'>Result</a><a href='#checks'>Checks</a><a href='#captures'>Captures</a>"
-    << "<a href='#residuals'>Residuals</a><a href='#moves'>Robot moves</a><a href='#config'>Configuration</a></nav>";
+    << "<a href='#residuals'>Residuals</a><a href='#moves'>"
+    << (ds.mounting == Mounting::eye_to_hand ? "Fixed sensor" : "Robot moves") << "</a><a href='#config'>Configuration</a></nav>";
   h << summarySection(run) << checksSection(run, verdict) << capturesSection(run, outliers) << residualsSection(run)
     << movesSection(run) << scalesSection(run);
   h << "<section id='config'><h2>Pipeline configuration used</h2><pre>" << htmlEscape(run.config.toYaml()) << "</pre>";

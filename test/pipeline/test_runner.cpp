@@ -522,6 +522,10 @@ TEST_CASE("eye_to_hand: calibrate recovers the simulator's base_T_sensor and wri
   CHECK(report["solve"]["status"] == "ok");
   CHECK(report["diagnostics"]["eye_to_hand"]["board_model"]["fitted"] == true);
   CHECK(report["diagnostics"]["eye_to_hand"]["captures"].size() == 3);
+  // report.html: the fixed sensor's section instead of the robot's stops, no robot positions.
+  const std::string html = reportHtml(run);
+  CHECK_THAT(html, Contains("<h2>Fixed sensor</h2>") && Contains("base_T_sensor (p_base = R p_sensor + t, mm)"));
+  CHECK_THAT(html, !Contains("Robot moves") && !Contains(", robot ["));
   // export and locate read it as base_T_sensor: frames base / sensor, points without a robot.
   const CalibrationFile file = parseCalibrationYaml(yaml, dir / "result" / "calibration.yaml");
   CHECK(file.eye_to_hand);
