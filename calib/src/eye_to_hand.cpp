@@ -445,6 +445,46 @@ std::vector<int> suggestMarkers(const std::vector<Touch>& touches, const std::ve
   return out;
 }
 
+/// The similarity scale s of base = s R x + t over `set` (Umeyama 1991, eq. (42)) and its 1
+/// sigma from the touches' radial information; returned as the sensor's scale 1 / s.
+struct ScaleFit {
+  double sensor_vs_touches = 1.0;
+  double sigma = 0.0;
+  RigidFit fit;  ///< with R scaled: base = R x + t, R = s R0
+};
+
+ScaleFit fitScale(const std::vector<Touch>& touches, const std::vector<int>& set, double contact_sigma) {
+  double wsum = 0.0;
+  Eigen::Vector3d cx = Eigen::Vector3d::Zero(), cq = Eigen::Vector3d::Zero();
+  std::vector<double> w;
+  for (const int i : set) {
+    const Touch& t = touches[static_cast<std::size_t>(i)];
+    w.push_back(1.0 / touchVar(t, contact_sigma));
+    wsum += w.back();
+    cx += w.back() * t.marker->sensor_mm;
+    cq += w.back() * t.base_mm;
+  }
+  cx /= wsum;
+  cq /= wsum;
+  Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
+  double sxx = 0.0;
+  for (std::size_t k = 0; k < set.size(); ++k) {
+    const Touch& t = touches[static_cast<std::size_t>(set[k])];
+    h += w[k] * (t.base_mm - cq) * (t.marker->sensor_mm - cx).transpose();
+    sxx += w[k] * (t.marker->sensor_mm - cx).squaredNorm();
+  }
+  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Vector3d d(1.0, 1.0, 1.0);
+  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2) = -1.0;
+  const double scale = svd.singularValues().dot(d) / sxx;
+  ScaleFit out;
+  out.fit.R = scale * svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
+  out.fit.t = cq - out.fit.R * cx;
+  out.sensor_vs_touches = 1.0 / scale;
+  out.sigma = 1.0 / std::sqrt(sxx);  // d(scale) = sum w r.(x - cx) / sxx: variance 1 / sxx
+  return out;
+}
+
 bool refuseCollinear(const std::vector<Touch>& touches, const std::vector<int>& set, const EyeToHandOptions& o,
                      EyeToHandResult& r) {
   const double cond = conditionOf(touches, set);
@@ -539,6 +579,23 @@ bool findConsensus(const std::vector<Touch>& touches, const EyeToHandOptions& o,
   }
   Concerns about;
   for (const Touch& t : touches) about.contacts.push_back(t.contact);
+  // Does a scale alone reconcile them (the sensor measuring long or short against the robot)?
+  std::string scale_hint;
+  {
+    const ScaleFit sf = fitScale(touches, all, sigma);
+    bool all_agree = true;
+    for (const Touch& t : touches) {
+      const Eigen::Vector3d res = sf.fit.R * t.marker->sensor_mm + sf.fit.t - t.base_mm;
+      if (res.squaredNorm() / touchVar(t, sigma) > thr) all_agree = false;
+    }
+    const double off = sf.sensor_vs_touches - 1.0;
+    if (all_agree && std::abs(off) > 4.0 * sf.sigma) {
+      scale_hint = ". They all agree when the sensor's lengths are scaled: the sensor measures " +
+                   num(100.0 * std::abs(off), 2) + " % " + (off < 0.0 ? "short" : "long") +
+                   " against the robot (1 sigma " + num(100.0 * sf.sigma, 2) +
+                   " %): have the sensor's calibration checked, or check the board's declared spacing";
+    }
+  }
   if (best.empty()) {
     // What a fit to all of them leaves, to show how far apart they are.
     const SetFit f = fitSet(touches, all, sigma);
@@ -553,7 +610,7 @@ bool findConsensus(const std::vector<Touch>& touches, const EyeToHandOptions& o,
          "the touched markers disagree with the board as the sensor sees it: no 3 of them agree within " +
              num(o.consensus_threshold_sigma, 1) + " sigma of the touch noise (" + num(sigma, 3) +
              " mm); residuals of a fit to all: " + table + (n >= 4 ? "" : " (with 3 touches a bad one cannot be named)") +
-             ". Check the touched markers' [row, col] with `gantrycal inspect` and touch them again" +
+             scale_hint + ". Check the touched markers' [row, col] with `gantrycal inspect` and touch them again" +
              (n >= 4 ? "" : "; 4 or more let gantrycal find and leave out a bad touch"),
          about);
   } else {
@@ -562,8 +619,8 @@ bool findConsensus(const std::vector<Touch>& touches, const EyeToHandOptions& o,
     fail(r, EyeToHandStatus::no_contact_consensus,
          std::to_string(best.size()) + " sets of " + std::to_string(largest) +
              " touched markers each agree with the board but not with each other (" + groups +
-             "): gantrycal cannot tell which touches are wrong; touch them again, or touch more markers spread over "
-             "the board",
+             ")" + scale_hint + ": gantrycal cannot tell which touches are wrong; touch them again, or touch more "
+             "markers spread over the board",
          about);
   }
   return false;
@@ -852,6 +909,20 @@ EyeToHandResult solveEyeToHand(const EyeToHandProblem& p, const EyeToHandOptions
     }
   }
   r.contact_rms_mm = std::sqrt(inlier_ss / (3.0 * static_cast<double>(inliers.size())));
+  {
+    const ScaleFit sf = fitScale(touches, inliers, cn.used_mm);
+    r.scale_measured = true;
+    r.sensor_vs_touches = sf.sensor_vs_touches;
+    r.sensor_vs_touches_sigma = sf.sigma;
+    const double off = sf.sensor_vs_touches - 1.0;
+    if (std::abs(off) > 4.0 * sf.sigma && std::abs(off) > 1e-3) {
+      r.warnings.push_back("the sensor measures " + num(100.0 * std::abs(off), 2) + " % " +
+                           (off < 0.0 ? "short" : "long") + " against the touched markers (1 sigma " +
+                           num(100.0 * sf.sigma, 2) +
+                           " %): the rigid base_T_sensor absorbs it only near the touched markers; have the "
+                           "sensor's calibration checked");
+    }
+  }
   r.translation_redundant = inliers.size() >= 4;
   if (!r.translation_redundant) {
     r.warnings.push_back("the calibration rests on 3 touched markers: a bad touch among them would not be found; "

@@ -367,6 +367,11 @@ json reportJson(const CalibrationRun& run) {
     }
     json suggested = json::array();
     for (const int m : e.suggested_markers) suggested.push_back(markerName(ds.board, m));
+    // The robot's ruler here is the touches: the sensor's scale against them (calib/eye_to_hand.h).
+    if (e.scale_measured) {
+      report["diagnostics"]["scales"]["sensor_vs_robot"] = e.sensor_vs_touches;
+      report["diagnostics"]["scales"]["sensor_vs_robot_sigma"] = e.sensor_vs_touches_sigma;
+    }
     report["diagnostics"]["eye_to_hand"] = {
         {"board_model", {{"fitted", e.board.fitted}, {"markers", e.board.markers},
                          {"pitch_ratio", e.board.pitch_ratio}, {"residual_rms_mm", e.board.residual_rms_mm},
@@ -375,6 +380,8 @@ json reportJson(const CalibrationRun& run) {
         {"touch_condition", finiteOrNull(e.touch_condition)},
         {"suggested_markers", suggested},
         {"contact_rms_mm", e.contact_rms_mm},
+        {"sensor_vs_touches", e.scale_measured ? json(e.sensor_vs_touches) : json(nullptr)},
+        {"sensor_vs_touches_sigma", e.scale_measured ? json(e.sensor_vs_touches_sigma) : json(nullptr)},
         {"noise", {{"sensor_used_mm", e.noise.sensor.used_mm}, {"sensor_measured_mm", e.noise.sensor.measured_mm},
                    {"contact_used_mm", e.noise.contact.used_mm}, {"contact_measured_mm", e.noise.contact.measured_mm},
                    {"contact_dof", e.noise.contact.dof}}}};

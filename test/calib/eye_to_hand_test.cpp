@@ -429,3 +429,37 @@ TEST_CASE("eye_to_hand: malformed problems are invalid input", "[calib][eye_to_h
     CHECK(solveEyeToHand(p, optionsFor(n)).status == EyeToHandStatus::insufficient_data);
   }
 }
+
+TEST_CASE("eye_to_hand: the sensor's scale is measured against the touches and named when off",
+          "[calib][eye_to_hand]") {
+  const CellNoise n;
+  std::mt19937 rng(23);
+  const Cell cell = makeCell(rng, 1.0);
+  SECTION("a good sensor: 1 within its sigma") {
+    const EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), {});
+    const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
+    REQUIRE(r.ok());
+    REQUIRE(r.scale_measured);
+    CHECK(std::abs(r.sensor_vs_touches - 1.0) < 4.0 * r.sensor_vs_touches_sigma);
+    CHECK(r.sensor_vs_touches_sigma < 5e-4);
+  }
+  for (const double scale : {0.995, 1.004}) {
+    DYNAMIC_SECTION("a sensor measuring every length times " << scale) {
+      EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), {});
+      for (auto& o : p.observations) o.sensor_mm *= scale;
+      const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
+      INFO(r.message);
+      const std::string words = scale < 1.0 ? "% short against" : "% long against";
+      if (r.ok()) {
+        std::string all;
+        for (const auto& w : r.warnings) all += w;
+        CHECK_THAT(all, Catch::Contains(words));
+        CHECK(r.sensor_vs_touches == Approx(scale).margin(1e-3));
+      } else {
+        CHECK(r.status == EyeToHandStatus::no_contact_consensus);
+        CHECK_THAT(r.message, Catch::Contains(words) && Catch::Contains("sensor's calibration") &&
+                                  Catch::Contains(scale < 1.0 ? "measures 0.5" : "measures 0.3"));
+      }
+    }
+  }
+}

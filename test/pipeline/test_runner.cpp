@@ -522,6 +522,9 @@ TEST_CASE("eye_to_hand: calibrate recovers the simulator's base_T_sensor and wri
   CHECK(report["solve"]["status"] == "ok");
   CHECK(report["diagnostics"]["eye_to_hand"]["board_model"]["fitted"] == true);
   CHECK(report["diagnostics"]["eye_to_hand"]["captures"].size() == 3);
+  // The simulated sensor's scale is exact: the touches measure 1 within 4 sigma.
+  const double scale = report["diagnostics"]["scales"]["sensor_vs_robot"].get<double>();
+  CHECK(std::abs(scale - 1.0) < 4.0 * report["diagnostics"]["scales"]["sensor_vs_robot_sigma"].get<double>());
   // report.html: the fixed sensor's section instead of the robot's stops, no robot positions.
   const std::string html = reportHtml(run);
   CHECK_THAT(html, Contains("<h2>Fixed sensor</h2>") && Contains("base_T_sensor (p_base = R p_sensor + t, mm)"));

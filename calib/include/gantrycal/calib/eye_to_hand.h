@@ -162,6 +162,14 @@ struct EyeToHandResult {
   double touch_condition = 0.0;
   std::vector<int> suggested_markers;  ///< on collinear_touches: markers to touch instead
 
+  /// The sensor's scale against the touches (the robot as the ruler): the lengths the sensor
+  /// sees between the touched markers over those the robot touched (Umeyama's similarity scale,
+  /// inverted), with its 1 sigma; set when >= 3 touches were fitted. Beyond 4 sigma (and 0.1 %) a
+  /// warning; on no_contact_consensus the message says when a scale alone reconciles the touches.
+  bool scale_measured = false;
+  double sensor_vs_touches = 1.0;
+  double sensor_vs_touches_sigma = 0.0;
+
   std::vector<EyeToHandContact> contacts;  ///< one row per contact, in input order
   std::vector<int> outlier_contacts;
   double contact_rms_mm = 0.0;  ///< RMS per axis of the inliers' residuals
