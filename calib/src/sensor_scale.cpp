@@ -175,14 +175,22 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
     }
   }
 
-  // The noise of (7), measured on the corrected data (a scale left in would read as noise), by
-  // the most general model the moves determine.
-  const HandEyeProblem corrected = correctSensorPoints(
-      problem, full_correction ? *full_correction : Eigen::Matrix3d(Eigen::Matrix3d::Identity() * factor));
-  const NoiseReport noise =
-      measureDisplacementNoise(corrected, index, full_correction ? full_rotation : tool_R_sensor, use, prior);
-  s.sensor_sigma_mm = noise.sensor.used_mm;
-  s.robot_sigma_mm = noise.robot.used_mm;
+  // The noise of (7), measured on the data corrected by the model under test (a scale left in
+  // would read as noise). Each model's parameters take their degrees of freedom from the robot
+  // level, as the per-capture errors they absorb are the robot's: the uniform factor 1, the
+  // depth-axis model 2, the full stretch 6 -- which 3 moves determine exactly, leaving nothing to
+  // measure its noise with (it is then not tested).
+  const auto levels = [&](const Eigen::Matrix3d& correction, const Eigen::Matrix3d& rotation, int parameters,
+                          double* sensor_mm, double* robot_mm) {
+    const NoiseReport level = measureDisplacementNoise(correctSensorPoints(problem, correction), index, rotation, use, prior);
+    *sensor_mm = level.sensor.used_mm;
+    const int dof = level.robot.dof - parameters;
+    *robot_mm = prior.robot_sigma_mm;
+    if (dof < 3) return false;
+    *robot_mm = std::max(prior.robot_sigma_mm, level.robot.measured_mm * std::sqrt(static_cast<double>(level.robot.dof) / dof));
+    return true;
+  };
+  levels(Eigen::Matrix3d::Identity() * factor, tool_R_sensor, 1, &s.sensor_sigma_mm, &s.robot_sigma_mm);
   const double factor_sigma = factorSigma(c, captures, factor, s.sensor_sigma_mm, s.robot_sigma_mm, nullptr);
   s.sigma = factor_sigma / (factor * factor);
   const double off = std::abs(s.sensor_vs_robot - 1.0);
@@ -199,14 +207,17 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
   s.full_measured = true;
   s.principal = principal.eigenvalues();
   s.principal_axes = principal.eigenvectors();
+  double full_sensor_mm = 0.0, full_robot_mm = 0.0;
+  s.full_tested = levels(*full_correction, full_rotation, 6, &full_sensor_mm, &full_robot_mm);
   const double mean = s.principal.mean();
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d u = s.principal_axes.col(i);
     const Eigen::Matrix3d along_u = u * u.transpose();
     const double f = 1.0 / s.principal(i);
-    s.principal_sigma(i) = factorSigma(c, captures, f, s.sensor_sigma_mm, s.robot_sigma_mm, &along_u) / (f * f);
+    s.principal_sigma(i) = factorSigma(c, captures, f, full_sensor_mm, full_robot_mm, &along_u) / (f * f);
     const double aniso = std::abs(s.principal(i) - mean);
-    s.anisotropic |= aniso > options.significance_sigma * s.principal_sigma(i) && aniso > options.min_anisotropy;
+    s.anisotropic |=
+        s.full_tested && aniso > options.significance_sigma * s.principal_sigma(i) && aniso > options.min_anisotropy;
   }
 
   // The depth-axis model: 2 parameters where the full stretch has 6, so the same moves measure
@@ -218,15 +229,21 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
     s.depth_axis_stretch = Eigen::Vector2d(1.0 / depth_axis.lateral, 1.0 / depth_axis.depth);
     const Eigen::Matrix3d lateral_part = Eigen::Vector3d(1.0, 1.0, 0.0).asDiagonal();
     const Eigen::Matrix3d depth_part = Eigen::Vector3d(0.0, 0.0, 1.0).asDiagonal();
+    double depth_sensor_mm = 0.0, depth_robot_mm = 0.0;
+    const bool depth_tested =
+        levels(Eigen::Vector3d(depth_axis.lateral, depth_axis.lateral, depth_axis.depth).asDiagonal(), depth_axis.rotation,
+               2, &depth_sensor_mm, &depth_robot_mm);
     s.depth_axis_sigma = Eigen::Vector2d(
-        factorSigma(c, captures, depth_axis.lateral, s.sensor_sigma_mm, s.robot_sigma_mm, &lateral_part) /
+        factorSigma(c, captures, depth_axis.lateral, depth_sensor_mm, depth_robot_mm, &lateral_part) /
             (depth_axis.lateral * depth_axis.lateral),
-        factorSigma(c, captures, depth_axis.depth, s.sensor_sigma_mm, s.robot_sigma_mm, &depth_part) /
+        factorSigma(c, captures, depth_axis.depth, depth_sensor_mm, depth_robot_mm, &depth_part) /
             (depth_axis.depth * depth_axis.depth));
     const Eigen::Matrix3d depth_stretch =
         Eigen::Vector3d(s.depth_axis_stretch(0), s.depth_axis_stretch(0), s.depth_axis_stretch(1)).asDiagonal();
-    bool explains = true;
-    for (int i = 0; i < 3; ++i) {
+    // Untested full stretch (too few moves): the depth-axis model is the only direction-dependent
+    // one the data can test.
+    bool explains = depth_tested;
+    for (int i = 0; i < 3 && s.full_tested; ++i) {
       const Eigen::Vector3d u = s.principal_axes.col(i);
       const double misfit = std::abs(s.principal(i) - u.dot(depth_stretch * u));
       explains &= misfit <= options.significance_sigma * s.principal_sigma(i) || misfit <= options.min_relative_error;

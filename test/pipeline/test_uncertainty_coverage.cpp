@@ -19,7 +19,9 @@
 #include <Eigen/Geometry>
 #include <Eigen/LU>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstdio>
 #include <string>
 #include <vector>
@@ -139,9 +141,11 @@ TEST_CASE("the reported 1-sigma of the demo's cell is honest over 24 independent
   CHECK(c.mahalanobisMean() < 2.0);
 }
 
-// Prints the coverage table of docs/accuracy.md: test_pipeline "[.coverage]"
+// Prints the coverage table of docs/accuracy.md: test_pipeline "[.coverage]" (~8 min here;
+// GANTRYCAL_COVERAGE_SEEDS=10 for a quick look).
 TEST_CASE("uncertainty coverage table for docs/accuracy.md", "[.coverage]") {
-  constexpr int kSeeds = 40;
+  const char* seeds_env = std::getenv("GANTRYCAL_COVERAGE_SEEDS");
+  const int kSeeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : 40;
   std::printf("\n%d seeds per row (first 7100), the demo's cell (640 x 512, chessboard 7 x 9 x 15 mm, 4 contacts), "
               "noise x the demo's (depth 0.1 mm, image 2 DN, robot 0.02 mm, touch 0.05 mm)\n",
               kSeeds);

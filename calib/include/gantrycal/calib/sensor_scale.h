@@ -85,6 +85,9 @@ struct SensorScale {
   Eigen::Vector3d principal_sigma = Eigen::Vector3d::Zero();   ///< their 1 sigma
   Eigen::Matrix3d principal_axes = Eigen::Matrix3d::Identity(); ///< columns, sensor frame
   bool anisotropic = false;  ///< the principal values differ from their mean beyond noise
+  /// The full stretch's noise could be measured: its 6 parameters leave the robot level >= 3
+  /// degrees of freedom (4+ moves spanning 3 directions). Untested, it is only reported.
+  bool full_tested = false;
 
   /// The depth-axis model (8): S = diag(l, l, d) in the sensor frame, a lateral stretch and one
   /// along the optical axis, measured with the full stretch. `depth_axis_explains`: the full
