@@ -60,6 +60,10 @@ void printSummary(const pipeline::CalibrationRun& run) {
                          s.sensor_corrected ? (s.sensor_correction_full ? ", corrected (full stretch)" : ", corrected")
                                             : "");
   }
+  if (run.eye_to_hand && run.eye_to_hand->scale_measured) {
+    scales = fmt::format("sensor vs touches {:.5f} (1 sigma {:.5f})", run.eye_to_hand->sensor_vs_touches,
+                         run.eye_to_hand->sensor_vs_touches_sigma);
+  }
   if (run.board_pitch) {
     scales += fmt::format("{}board vs declared {:.5f} (1 sigma {:.5f})", scales.empty() ? "" : "; ",
                           run.board_pitch->ratio, run.board_pitch->sigma);
