@@ -3,8 +3,9 @@
 gantrycal_add_layer(filters)
 target_include_directories(gantrycal_filters SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(gantrycal_filters PUBLIC ${PCL_DEFINITIONS})
-# Only the PCL modules used (PCL_LIBRARIES would also link VTK, OpenNI and Qt); no pcl_io: the
-# loader decodes and the writer writes PCD itself (LZF included), so a user of the installed
-# package needs neither pcl_io nor the VTK it brings.
-target_link_libraries(gantrycal_filters PUBLIC gantrycal::calib
-  pcl_common pcl_sample_consensus pcl_segmentation pcl_search pcl_kdtree ${OpenCV_LIBS})
+# Only the PCL modules used: pcl_common (clouds, PCLBase) and pcl_sample_consensus (RANSAC, the
+# plane model). No pcl_io: the loader decodes and the writer writes PCD itself (LZF included), so
+# a user of the installed package needs neither pcl_io nor the VTK it brings. No
+# pcl_segmentation: nothing of it is used, and loading it costs every process ~35 ms of start-up
+# (35 000 exported symbols to relocate; issue 17).
+target_link_libraries(gantrycal_filters PUBLIC gantrycal::calib pcl_common pcl_sample_consensus ${OpenCV_LIBS})
