@@ -19,6 +19,12 @@ namespace {
 
 constexpr int kMaxContacts = 64;
 
+// The steps below call back into the whole solve (a capture dropped, the sensor's points
+// corrected) and share the covariance's summary.
+SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation,
+                      bool allow_scale);
+Uncertainty makeUncertainty(const Matrix6d& covariance);
+
 using detail::num;
 using detail::vec;
 
@@ -177,9 +183,6 @@ bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& inde
 
 // ---- 2b. robot moves against the sensor -------------------------------------------------------------
 
-SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation,
-                      bool allow_scale);
-
 /// Every capture pair's move against what the sensor saw (move_consistency.h), in `result.moves`.
 /// One capture off among enough others: the solve without it (returned, the capture named). Any
 /// other disagreement: inconsistent_moves.
@@ -285,12 +288,7 @@ Eigen::Matrix3d rotationForNoise(const HandEyeProblem& problem, const Observatio
   return svd.matrixU() * d * svd.matrixV().transpose();
 }
 
-Uncertainty makeUncertainty(const Matrix6d& covariance);
-
 // ---- 3b. the sensor's scale ----------------------------------------------------------------------
-
-SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options, bool allow_compensation,
-                      bool allow_scale);
 
 /// "0.49 % short", "0.12 % long".
 std::string scaleWords(double sensor_vs_robot) {

@@ -25,6 +25,13 @@ Eigen::Vector3d gaussian(std::mt19937& rng, double sigma) {
 
 }  // namespace
 
+SyntheticScene withMoves(SyntheticScene scene, const std::vector<Eigen::Vector3d>& moves) {
+  const Eigen::Vector3d reference = scene.robot_mm[0];
+  scene.robot_mm = {reference};
+  for (const auto& m : moves) scene.robot_mm.push_back(reference + m);
+  return scene;
+}
+
 SyntheticScene goodCellScene(int captures, double move_mm, int contacts) {
   SyntheticScene s;
   // Sensor looking down (its z along base -z), turned and tilted a little on the head.

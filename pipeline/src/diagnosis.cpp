@@ -128,13 +128,14 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
   const bool no_consensus = result.status == calib::Status::no_contact_consensus;
   const bool has_solution = result.ok() || result.status == calib::Status::checks_disagree;
   if (!gate_failed && !no_consensus && result.outlier_contacts.empty()) return findings;
+  // A hypothesis explains the data only when the solve under it succeeds without help.
+  calib::SolveOptions strict = options;
+  strict.accept_best_effort = false;
+  strict.accept_check_failures = false;
 
   // 1. Two captures' robot positions swapped: with three captures of two equal, orthogonal moves
   //    the moves alone cannot show it (a 180 deg turn of the sensor fits them too), the contacts can.
   if (problem.contacts.size() >= 2 && (no_consensus || result.outlier_contacts.size() >= 2 || gate_failed)) {
-    calib::SolveOptions strict = options;
-    strict.accept_best_effort = false;
-    strict.accept_check_failures = false;
     const int n = static_cast<int>(problem.robot_mm.size());
     for (int a = 0; a < n; ++a) {
       for (int b = a + 1; b < n; ++b) {
@@ -152,9 +153,6 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
   // 2. Symmetries: do the touches agree when numbered another way?
   const bool testable = problem.contacts.size() >= 2 || !problem.checks.empty();
   if (testable && (no_consensus || gate_failed || result.outlier_contacts.size() >= 2)) {
-    calib::SolveOptions strict = options;
-    strict.accept_best_effort = false;
-    strict.accept_check_failures = false;
     for (const Symmetry& sym : symmetries(board)) {
       for (const bool with_checks : {false, true}) {
         if (with_checks && problem.checks.empty()) continue;

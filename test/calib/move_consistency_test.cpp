@@ -14,13 +14,6 @@ namespace {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-SyntheticScene withMoves(SyntheticScene scene, const std::vector<Eigen::Vector3d>& moves) {
-  const Eigen::Vector3d reference = scene.robot_mm[0];
-  scene.robot_mm = {reference};
-  for (const auto& m : moves) scene.robot_mm.push_back(reference + m);
-  return scene;
-}
-
 MoveConsistency check(const HandEyeProblem& p) {
   return checkMoveConsistency(p, indexObservations(p), std::vector<char>(p.observations.size(), 1), NoiseModel{});
 }

@@ -48,6 +48,10 @@ struct SyntheticScene {
 /// other markers; noise: markers 0.01, robot 0.01, contacts 0.03 mm.
 SyntheticScene goodCellScene(int captures = 3, double move_mm = 60.0, int contacts = 4);
 
+/// `scene` with its captures replaced: the first one's robot position, then one capture per move
+/// (each a translation from the first, mm).
+SyntheticScene withMoves(SyntheticScene scene, const std::vector<Eigen::Vector3d>& moves);
+
 /// True base position of every marker, indexed by id.
 std::vector<Eigen::Vector3d> markerBasePositions(const SyntheticScene& scene);
 
