@@ -175,8 +175,11 @@ bool compareCaptures(const EyeToHandProblem& p, const EyeToHandOptions& o, const
   about.captures = moved;
   std::string message;
   if (p.captures == 2 || 2 * moved.size() > static_cast<std::size_t>(p.captures)) {
-    message = "the captures see the board in different places (up to " + num(worst, 3) + " mm RMS per axis apart, " +
-              num(worst / scale, 0) + " times the sensor's noise of " + num(scale, 3) +
+    // Each capture's deviation is from the reference (with 2 captures their mean, half way
+    // between them): 2 captures are twice their deviation apart.
+    const double apart = p.captures == 2 ? 2.0 * worst : worst;
+    message = "the captures see the board in different places (up to " + num(apart, 3) + " mm RMS per axis apart, " +
+              num(apart / scale, 0) + " times the sensor's noise of " + num(scale, 3) +
               " mm): the board moved between captures (or the sensor did); fix the board and the sensor and capture "
               "again, or keep only the captures taken after the last move";
   } else {

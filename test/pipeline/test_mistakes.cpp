@@ -59,7 +59,7 @@ const std::set<std::string> kMutations{
     "contact_scale",    "contacts_scale",     "checks_scale",              "swap_robot",
     "robot_offset",     "swap_rows_cols",     "board_spacing",             "cloud_units",
     "duplicate_capture", "copy_capture",      "duplicate_contact",         "duplicate_check",
-    "drop_checks",      "blank_capture"};
+    "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<std::string> stringList(const YAML::Node& node) {
@@ -205,6 +205,30 @@ void blankCapture(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& ar
   REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
 }
 
+/// Capture `id`'s cloud (PointXYZRGB, as `simulate` writes it by default): every valid point moved
+/// by `by` mm in the sensor frame, the image unchanged, as if the board had been pushed (or the
+/// sensor bumped) before that capture.
+void shiftCapture(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& arg) {
+  const YAML::Node cap = captureById(root, arg["capture"].as<std::string>());
+  const auto by = arg["by"].as<std::vector<double>>();
+  REQUIRE(by.size() == 3);
+  REQUIRE(!cap["image"]);
+  const fs::path file = ds_dir / cap["cloud"].as<std::string>();
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  REQUIRE(pcl::io::loadPCDFile(file.string(), cloud) == 0);
+  REQUIRE(cloud.height > 1);
+  std::size_t moved = 0;
+  for (auto& p : cloud.points) {
+    if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+    p.x += static_cast<float>(by[0]);
+    p.y += static_cast<float>(by[1]);
+    p.z += static_cast<float>(by[2]);
+    ++moved;
+  }
+  REQUIRE(moved > cloud.size() / 2);
+  REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
+}
+
 /// Applies one mutation (a map of one key) to dataset.yaml's tree `root` (and files in `ds_dir`).
 void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& mutation) {
   REQUIRE(mutation.IsMap());
@@ -270,6 +294,13 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     if (arg.as<bool>()) root.remove("checks");
   } else if (kind == "blank_capture") {
     blankCapture(ds_dir, root, arg);
+  } else if (kind == "capture_robot") {
+    // A robot position left in a capture (e.g. an eye_in_hand dataset.yaml edited by hand).
+    YAML::Node cap = captureById(root, arg["capture"].as<std::string>());
+    REQUIRE(!cap["robot"]);
+    cap["robot"] = flowVector(arg["robot"].as<std::vector<double>>());
+  } else if (kind == "shift_capture") {
+    shiftCapture(ds_dir, root, arg);
   } else {
     FAIL("unknown mutation '" << kind << "'");
   }
@@ -452,7 +483,11 @@ TEST_CASE("mistakes: the manifest is well formed and covers the list of issue 12
         "board_printed_98_5", "cloud_mm_declared_m_validate", "cloud_mm_declared_m_calibrate",
         "same_cloud_two_ids", "copied_capture", "contact_twice", "check_twice",
         "board_partly_out_of_view_of_6", "failed_run_after_success", "path_not_utf8", "batch_counts_check_failure",
-        "one_contact_no_checks", "sensor_short_corrected", "sensor_short_fixed"}) {
+        "one_contact_no_checks", "sensor_short_corrected", "sensor_short_fixed",
+        // a fixed sensor (mounting: eye_to_hand)
+        "fixed_sensor_contact_wrong_index_of_5", "fixed_sensor_contacts_on_one_row",
+        "fixed_sensor_contacts_on_one_row_of_4", "fixed_sensor_contacts_in_metres", "fixed_sensor_robot_left_in_capture",
+        "fixed_sensor_board_moved_before_view3", "fixed_sensor_board_moved_of_2_views"}) {
     INFO("issue 12 lists a mistake the manifest lacks: " << required);
     CHECK(names.count(required) == 1);
   }

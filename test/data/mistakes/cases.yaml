@@ -264,3 +264,62 @@ cases:
     command: batch
     exit: 1
     words: ["] FAIL", "1 passed, 1 failed", "the checks disagree with the calibration"]
+
+  # ---------------------------------------------------------------- a fixed sensor (mounting: eye_to_hand)
+  - name: fixed_sensor_contact_wrong_index_of_5
+    what: a fixed sensor, 3 views; contacts[3] written [6, 7] for the [6, 8] touched, among 5 contacts (the other 4 determine base_T_sensor)
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - contact_marker: {index: 3, to: [6, 7]}
+    command: calibrate
+    exit: 0
+    words: ["contacts: 4 of 5 agree", "warning: contacts[3] (marker [6, 7]) is 14.", "mm from where the other touched markers put it", "a bad touch or a wrong marker index", "it is left out", "verdict: pass"]
+    absent: ["5 of 5 agree", "contacts[0] (marker", "contacts[1] (marker", "contacts[2] (marker", "contacts[4] (marker"]
+  - name: fixed_sensor_contacts_on_one_row
+    what: "a fixed sensor; the 3 contacts all on row 0 ([0, 0], [0, 4], [0, 8]): the rotation about that row is not determined"
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 0,0 --contact 0,4 --contact 0,8 --checks 12
+    command: calibrate
+    exit: 1
+    words: ["contacts[0] (marker [0, 0]), contacts[1] (marker [0, 4]), contacts[2] (marker [0, 8])", "nearly on one line", "rotation about that line is not determined", "touch also marker [6, ", "and marker [6, ", "far from that line"]
+    absent: ["left out"]
+  - name: fixed_sensor_contacts_on_one_row_of_4
+    what: "a fixed sensor; 4 contacts all on the middle row 3: the markers to touch instead lie on both sides of it"
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,0 --contact 3,3 --contact 3,5 --contact 3,8 --checks 12
+    command: calibrate
+    exit: 1
+    words: ["contacts[3] (marker [3, 8])", "nearly on one line", "rotation about that line is not determined", "touch also marker [0, ", "and marker [6, ", "far from that line"]
+    absent: ["left out", "no 3 of them agree"]
+  - name: fixed_sensor_contacts_in_metres
+    what: a fixed sensor; every contact in metres, the checks in mm
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - contacts_scale: 0.001
+    command: calibrate
+    exit: 2
+    words: ["'contacts'", "the contacts look like metres", "multiply by 1000"]
+    absent: ["on one line", "disagree"]
+  - name: fixed_sensor_robot_left_in_capture
+    what: a fixed sensor; a robot position left in capture view2 (an eye_in_hand dataset.yaml edited by hand)
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - capture_robot: {capture: view2, robot: [270, 370, 347]}
+    command: calibrate
+    exit: 2
+    words: ["'captures[1].robot'", "mounting: eye_to_hand has no robot positions", "remove 'robot'", "mounting: eye_in_hand"]
+  - name: fixed_sensor_board_moved_before_view3
+    what: a fixed sensor; the board pushed 2 mm (sensor x) before the last of 3 views
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - shift_capture: {capture: view3, by: [2, 0, 0]}
+    command: calibrate
+    exit: 1
+    words: ["capture 'view3' (1.15", "mm rms per axis", "sees the board elsewhere than the other captures", "remove that capture"]
+    absent: ["capture 'view1' (", "capture 'view2' (", "in different places"]
+  - name: fixed_sensor_board_moved_of_2_views
+    what: a fixed sensor, 2 views, the board pushed 2 mm (sensor x) before the second (which one moved cannot be told; was "0.577 mm RMS per axis apart", half their distance)
+    simulate: --mounting eye_to_hand --views 2 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - shift_capture: {capture: view2, by: [2, 0, 0]}
+    command: calibrate
+    exit: 1
+    words: ["the captures see the board in different places", "up to 1.15", "mm rms per axis apart", "capture again"]
