@@ -3,10 +3,10 @@
 #include "commands.h"
 
 #include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/pcd_writer.h>
 #include <gantrycal/pipeline/export.h>
 
 #include <fmt/format.h>
-#include <pcl/io/pcd_io.h>
 
 #include <Eigen/Core>
 
@@ -68,13 +68,9 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   }
   base.sensor_origin_ = Eigen::Vector4f::Zero();
   base.sensor_orientation_ = Eigen::Quaternionf::Identity();
-  // Written beside the target and renamed, so a failure never leaves half a file.
+  // savePcd writes beside the target and renames, so a failure never leaves half a file.
   const fs::path target(a.out);
-  const fs::path partial = target.string() + ".partial";
-  if (pcl::io::savePCDFileBinary(partial.string(), base) != 0) {
-    throw std::runtime_error("cannot write " + partial.string());
-  }
-  fs::rename(partial, target);
+  filters::savePcd(target, base, filters::PcdDataFormat::binary);
   std::cout << fmt::format("{}: {} x {} points ({} valid) in base, mm\n", target.string(), base.width, base.height,
                            capture.valid_points);
   return kExitOk;

@@ -35,4 +35,4 @@ endforeach()
 
 # Writes the capture loader's seed corpus (see make_seed_corpus.cpp); not run by ctest.
 add_executable(fuzz_make_seed_corpus EXCLUDE_FROM_ALL make_seed_corpus.cpp)
-target_link_libraries(fuzz_make_seed_corpus PRIVATE gantrycal::filters)  # for its PCL io
+target_link_libraries(fuzz_make_seed_corpus PRIVATE gantrycal::filters pcl_io)  # writes its seeds with PCL io

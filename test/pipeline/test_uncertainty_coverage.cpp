@@ -81,12 +81,19 @@ SimulatorOptions cell(const MovePattern& pattern, double noise, std::uint64_t se
   return o;
 }
 
-void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c) {
+/// `priors_from_cell`: the solve's noise priors set to the cell's (solve.robot_sigma_mm,
+/// solve.contact_sigma_mm), as a user who knows the cell's noise would.
+void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c, bool priors_from_cell = false) {
   const fs::path dir = test::scratchDir(scratch);
   const SimulationResult sim = simulateDataset(o, dir);
   RunOptions options;
   options.thumbnails = false;
-  const CalibrationRun run = runCalibration(loadDataset(dir), {}, options);
+  PipelineConfig config;
+  if (priors_from_cell) {
+    config.solve.noise.robot_sigma_mm = o.robot_noise_mm;
+    config.solve.noise.contact_sigma_mm = o.contact_noise_mm;
+  }
+  const CalibrationRun run = runCalibration(loadDataset(dir), config, options);
   ++c.runs;
   if (!run.ok || !run.solve || !run.solve->uncertainty) {
     ++c.failed;
@@ -113,9 +120,14 @@ void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c) 
   c.mahalanobis_sq += e.dot(u.covariance.fullPivLu().solve(e));
 }
 
-Coverage coverage(const MovePattern& pattern, double noise, int seeds, std::uint64_t first_seed) {
+Coverage coverage(const MovePattern& pattern, double noise, int seeds, std::uint64_t first_seed,
+                  bool priors_from_cell = false) {
   Coverage c;
-  for (int s = 0; s < seeds; ++s) addRun(cell(pattern, noise, first_seed + static_cast<std::uint64_t>(s)), "coverage", c);
+  for (int s = 0; s < seeds; ++s) {
+    // One scratch folder per pattern: the patterns' rows may run side by side.
+    const std::string scratch = "coverage_" + std::to_string(pattern.moves_mm.size());
+    addRun(cell(pattern, noise, first_seed + static_cast<std::uint64_t>(s)), scratch, c, priors_from_cell);
+  }
   return c;
 }
 
@@ -141,8 +153,8 @@ TEST_CASE("the reported 1-sigma of the demo's cell is honest over 24 independent
   CHECK(c.mahalanobisMean() < 2.0);
 }
 
-// Prints the coverage table of docs/accuracy.md: test_pipeline "[.coverage]" (~8 min here;
-// GANTRYCAL_COVERAGE_SEEDS=10 for a quick look).
+// Prints the coverage table of docs/accuracy.md: test_pipeline "[.coverage]" (~25 min here;
+// GANTRYCAL_COVERAGE_SEEDS=10 for a quick look, GANTRYCAL_COVERAGE_PATTERN=i for one pattern).
 TEST_CASE("uncertainty coverage table for docs/accuracy.md", "[.coverage]") {
   const char* seeds_env = std::getenv("GANTRYCAL_COVERAGE_SEEDS");
   const int kSeeds = seeds_env ? std::max(1, std::atoi(seeds_env)) : 40;
@@ -151,11 +163,16 @@ TEST_CASE("uncertainty coverage table for docs/accuracy.md", "[.coverage]") {
               kSeeds);
   std::printf("| moves | noise | failed | rotation error RMS / sigma (deg) | RMS(err/sigma) rotation | translation error RMS / sigma (mm) "
               "| RMS(err/sigma) translation | Mahalanobis^2 / 6 |\n|---|---|---|---|---|---|---|---|\n");
-  for (const MovePattern& p : patterns()) {
-    for (const double noise : {0.5, 1.0, 2.0}) {
-      const Coverage c = coverage(p, noise, kSeeds, 7100);
-      std::printf("| %s | x%.1f | %d | %.4f / %.4f | %.2f | %.4f / %.4f | %.2f | %.2f |\n", p.name, noise, c.failed,
-                  c.rotationErrorRmsDeg(), c.rotationSigmaMeanDeg(), c.rotationRms(), c.translationErrorRmsMm(),
+  // GANTRYCAL_COVERAGE_PATTERN=i: only the i-th pattern's rows (0-based), to run them side by side.
+  const char* only_env = std::getenv("GANTRYCAL_COVERAGE_PATTERN");
+  const int only = only_env ? std::atoi(only_env) : -1;
+  for (std::size_t i = 0; i < patterns().size(); ++i) {
+    if (only >= 0 && static_cast<std::size_t>(only) != i) continue;
+    const MovePattern& p = patterns()[i];
+    for (const auto& [noise, priors] : {std::pair{0.5, false}, {1.0, false}, {2.0, false}, {2.0, true}}) {
+      const Coverage c = coverage(p, noise, kSeeds, 7100, priors);
+      std::printf("| %s | x%.1f%s | %d | %.4f / %.4f | %.2f | %.4f / %.4f | %.2f | %.2f |\n", p.name, noise,
+                  priors ? ", priors set" : "", c.failed, c.rotationErrorRmsDeg(), c.rotationSigmaMeanDeg(), c.rotationRms(), c.translationErrorRmsMm(),
                   c.translationSigmaRmsMm(), c.translationRms(), c.mahalanobisMean());
       std::fflush(stdout);
     }
