@@ -47,6 +47,7 @@ struct BatchRow {
   std::size_t checks = 0;
   bool best_effort = false;
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
+  std::string transform;  ///< whose translation t is: tool_T_sensor, or base_T_sensor (eye_to_hand)
   std::string out;
   std::optional<pipeline::Verdict> verdict;  ///< when the dataset was calibrated (or its run failed)
 
@@ -89,7 +90,8 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
       row.check_max_mm = result.solve->check_max_mm;
       row.checks = result.solve->checks.size();
       row.best_effort = result.solve->best_effort;
-      row.t = result.solve->tool_t_sensor_mm;
+      row.t = result.solve->tool_t_sensor_mm;  // base_T_sensor's for eye_to_hand
+      row.transform = pipeline::transformName(ds.mounting);
     }
   } catch (const std::logic_error& e) {  // a broken invariant of gantrycal, not the dataset's fault
     row.exit_code = pipeline::kExitInternal;
@@ -165,6 +167,7 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
                         {"seconds", r.seconds}, {"out", r.out}};
     if (r.verdict) j["verdict"] = pipeline::verdictJson(*r.verdict);
     if (r.exit_code == kExitOk) {
+      j["transform"] = r.transform;
       j["translation"] = {r.t.x(), r.t.y(), r.t.z()};
       j["check_mean_mm"] = r.check_mean_mm;
       j["check_max_mm"] = r.check_max_mm;
