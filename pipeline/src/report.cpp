@@ -207,6 +207,14 @@ json scalesJson(const CalibrationRun& run) {
     scales["sensor_stretch"] = mat(sensor->stretch);
     scales["sensor_stretch_principal"] = vec(sensor->principal);
     scales["sensor_stretch_principal_sigma"] = vec(sensor->principal_sigma);
+    scales["sensor_stretch_tested"] = sensor->full_tested;
+  }
+  if (sensor && sensor->depth_axis_measured) {
+    // calib/sensor_scale.h (8): [across the optical axis, along it], and whether it stands in
+    // for the full stretch.
+    scales["sensor_stretch_depth_axis"] = {sensor->depth_axis_stretch(0), sensor->depth_axis_stretch(1)};
+    scales["sensor_stretch_depth_axis_sigma"] = {sensor->depth_axis_sigma(0), sensor->depth_axis_sigma(1)};
+    scales["sensor_stretch_depth_axis_explains"] = sensor->depth_axis_explains;
   }
   scales["sensor_corrected"] = run.solve && run.solve->sensor_corrected;
   if (run.solve && run.solve->sensor_corrected) {
