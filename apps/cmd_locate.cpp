@@ -4,6 +4,7 @@
 
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/pcd_writer.h>
+#include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/export.h>
 
 #include <fmt/format.h>
@@ -31,6 +32,9 @@ struct LocateArgs {
   std::vector<double> tool_rotation;
   std::string cloud;
   std::string cloud_units = "auto";
+  bool cloud_units_given = false;
+  std::string depth;
+  std::string dataset;
   std::string out;
 };
 
@@ -47,16 +51,70 @@ Eigen::Matrix3d toolRotation(const LocateArgs& a) {
 
 std::string vec(const Eigen::Vector3d& v) { return fmt::format("[{:.4f}, {:.4f}, {:.4f}]", v.x(), v.y(), v.z()); }
 
+/// --depth FILE's intrinsics and units: the `sensor:` section of --dataset (the dataset.yaml
+/// reader's own), refused with what to add when either is missing.
+filters::DepthMapOptions depthOptions(const LocateArgs& a) {
+  if (a.dataset.empty()) {
+    throw std::invalid_argument("--depth " + a.depth +
+                                ": a depth map needs the intrinsics and depth units of its pixel grid; add --dataset "
+                                "DATASET.yaml (a dataset.yaml of this sensor, or a file holding just its sensor: "
+                                "section with depth_units and intrinsics, docs/dataset-format.md)");
+  }
+  const pipeline::Dataset sensor = pipeline::loadSensorSection(a.dataset);
+  const std::string where = sensor.file.string();
+  if (!sensor.intrinsics) {
+    throw std::invalid_argument(where + ": sensor: has no intrinsics, which --depth " + a.depth +
+                                " needs; add sensor: intrinsics: {fx, fy, cx, cy} (pixels, distortion: [k1, k2, p1, "
+                                "p2, k3] optional) of the depth map's pixel grid");
+  }
+  if (!sensor.depth_mm_per_unit) {
+    throw std::invalid_argument(where + ": sensor: has no depth_units, which --depth " + a.depth +
+                                " needs; add sensor: depth_units: m, mm or the millimetres per stored value (e.g. 0.1)");
+  }
+  return {*sensor.intrinsics, *sensor.depth_mm_per_unit};
+}
+
+/// The capture of --cloud (PCD or PLY) or --depth (a depth map with --dataset's intrinsics), geometry only.
+filters::Capture loadLocateCapture(const LocateArgs& a) {
+  const std::string& file = a.depth.empty() ? a.cloud : a.depth;
+  if (std::error_code ec; !fs::exists(file, ec)) {
+    throw std::invalid_argument(std::string(a.depth.empty() ? "--cloud " : "--depth ") + file +
+                                ": not found; check the path (relative paths start at the current folder)");
+  }
+  filters::CaptureLoadOptions options;
+  options.geometry_only = true;  // a plain x y z scan (or a depth map without its image) is enough to transform
+  if (a.depth.empty()) {
+    const auto units = filters::parseCloudUnits(a.cloud_units);
+    if (!units) throw std::invalid_argument("--cloud-units '" + a.cloud_units + "': use mm, m or auto");
+    options.units = *units;
+    return filters::loadCapture(a.cloud, options);
+  }
+  if (a.cloud_units_given) {
+    throw std::invalid_argument("--cloud-units is for --cloud; the unit of --depth " + a.depth +
+                                " is sensor: depth_units in --dataset; leave out --cloud-units");
+  }
+  options.depth = depthOptions(a);
+  filters::Capture capture = filters::loadCapture(a.depth, options);
+  // Intrinsics of another resolution (or another sensor) put the principal point off this grid.
+  const auto& k = options.depth->intrinsics;
+  if (!(k.cx >= 0 && k.cx < static_cast<double>(capture.width()) && k.cy >= 0 &&
+        k.cy < static_cast<double>(capture.height()))) {
+    throw std::invalid_argument(fmt::format(
+        "--depth {} is {} x {} pixels, but the intrinsics in {} put the principal point at ({}, {}), off that grid: "
+        "they belong to another resolution or sensor; give --dataset with the intrinsics of this depth map",
+        a.depth, capture.width(), capture.height(), a.dataset, k.cx, k.cy));
+  }
+  return capture;
+}
+
 /// Every valid point of the capture into base, written as an organized PCD (NaN stays NaN).
 int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const Eigen::Vector3d& robot,
                 const Eigen::Matrix3d& base_R_tool) {
-  if (a.out.empty()) throw std::invalid_argument("--cloud needs --out FILE.pcd, where the cloud in base is written");
-  filters::CaptureLoadOptions options;
-  const auto units = filters::parseCloudUnits(a.cloud_units);
-  if (!units) throw std::invalid_argument("--cloud-units '" + a.cloud_units + "': use mm, m or auto");
-  options.units = *units;
-  options.geometry_only = true;  // a plain x y z scan is enough to transform
-  const filters::Capture capture = filters::loadCapture(a.cloud, options);
+  const char* input = a.depth.empty() ? "--cloud" : "--depth";
+  if (a.out.empty()) {
+    throw std::invalid_argument(std::string(input) + " needs --out FILE.pcd, where the cloud in base is written");
+  }
+  const filters::Capture capture = loadLocateCapture(a);
   // As calibrate: a declared unit the data contradict would give a cloud 1000 times off.
   if (!capture.units_conflict.empty()) throw std::invalid_argument(capture.units_conflict);
   for (const auto& w : capture.warnings) std::cerr << "warning: " << w << "\n";
@@ -87,24 +145,46 @@ Command addLocateCommand(CLI::App& root) {
       "calibration's uncertainty.\n"
       "Examples:\n"
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --point 12.5 -3.1 402.7\n"
-      "  gantrycal locate result/calibration.yaml --robot 270 370 347 --cloud scan.pcd --out scan_base.pcd");
+      "  gantrycal locate result/calibration.yaml --robot 270 370 347 --cloud scan.pcd --out scan_base.pcd\n"
+      "  gantrycal locate result/calibration.yaml --robot 270 370 347 --depth scan.png --dataset dataset.yaml \\\n"
+      "      --out scan_base.pcd   (a depth map, with the intrinsics and depth_units of dataset.yaml's sensor:)");
   auto a = std::make_shared<LocateArgs>();
   cmd->add_option("CALIBRATION", a->calibration, "A calibration.yaml written by gantrycal calibrate")->required();
   cmd->add_option("--robot", a->robot, "TCP position in base when the sensor saw the point, mm (eye_in_hand)")
       ->expected(3);
   cmd->add_option("--point", a->point, "A point in the sensor frame, mm")->expected(3);
-  cmd->add_option("--cloud", a->cloud, "An organized capture (.pcd) to transform as a whole");
-  cmd->add_option("--cloud-units", a->cloud_units, "Unit of x y z in --cloud: mm, m or auto")->capture_default_str();
-  cmd->add_option("--out", a->out, "With --cloud: the PCD file to write (binary, organized, mm, base frame)");
+  cmd->add_option("--cloud", a->cloud, "An organized capture (.pcd or .ply) to transform as a whole");
+  auto* cloud_units = cmd->add_option("--cloud-units", a->cloud_units, "Unit of x y z in --cloud: mm, m or auto")
+                          ->capture_default_str();
+  cmd->add_option("--depth", a->depth,
+                  "A depth map (16-bit PNG/TIFF or 32-bit float TIFF, z along the optical axis) to transform as a "
+                  "whole, instead of --cloud; needs --dataset");
+  cmd->add_option("--dataset", a->dataset,
+                  "With --depth: a dataset.yaml (or its folder, or a file holding just sensor:) whose sensor: "
+                  "intrinsics and depth_units describe the depth map");
+  cmd->add_option("--out", a->out,
+                  "With --cloud or --depth: the PCD file to write (binary, organized, mm, base frame)");
   cmd->add_option("--tool-rotation", a->tool_rotation,
                   "base_R_tool row by row (9 numbers), as tool_rotation in dataset.yaml; default identity")
       ->expected(9);
 
-  auto run = [a]() -> int {
+  auto run = [a, cloud_units]() -> int {
     try {
+      a->cloud_units_given = cloud_units->count() > 0;
       const pipeline::CalibrationFile c = pipeline::loadCalibrationFile(a->calibration);
-      if (a->point.empty() == a->cloud.empty()) {
-        throw std::invalid_argument("give either --point x y z or --cloud FILE (with --out FILE.pcd)");
+      if (!a->cloud.empty() && !a->depth.empty()) {
+        throw std::invalid_argument("give --cloud FILE (a PCD or PLY) or --depth FILE (a depth map, with --dataset), "
+                                    "not both: " + a->cloud + " and " + a->depth);
+      }
+      const bool whole = !a->cloud.empty() || !a->depth.empty();
+      if (a->point.empty() == !whole) {
+        throw std::invalid_argument("give one of --point x y z, --cloud FILE or --depth FILE --dataset DATASET.yaml "
+                                    "(the last two with --out FILE.pcd)");
+      }
+      if (!a->dataset.empty() && a->depth.empty()) {
+        throw std::invalid_argument("--dataset " + a->dataset +
+                                    " gives the intrinsics of a depth map, for --depth FILE; a --cloud or --point "
+                                    "needs none: leave out --dataset");
       }
       if (c.eye_to_hand && !a->robot.empty()) {
         throw std::invalid_argument("an eye_to_hand calibration maps sensor points straight into base; leave out --robot");
@@ -116,7 +196,7 @@ Command addLocateCommand(CLI::App& root) {
       const Eigen::Vector3d robot = a->robot.empty() ? Eigen::Vector3d::Zero()
                                                      : Eigen::Vector3d(a->robot[0], a->robot[1], a->robot[2]);
       const Eigen::Matrix3d base_R_tool = toolRotation(*a);
-      if (!a->cloud.empty()) return locateCloud(c, *a, robot, base_R_tool);
+      if (whole) return locateCloud(c, *a, robot, base_R_tool);
       const pipeline::LocatedPoint p =
           pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool);
       std::cout << "base: " << vec(p.base_mm) << " mm\n";
@@ -129,6 +209,8 @@ Command addLocateCommand(CLI::App& root) {
       }
       return kExitOk;
     } catch (const pipeline::CalibrationFileError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+    } catch (const pipeline::DatasetError& e) {
       std::cerr << "error: " << e.what() << "\n";
     } catch (const filters::CaptureLoadError& e) {
       std::cerr << "error: " << e.what() << "\n";

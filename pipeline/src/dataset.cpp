@@ -475,7 +475,10 @@ filters::CaptureLoadOptions captureLoadOptions(const Dataset& ds, const CaptureS
   return o;
 }
 
-Dataset loadDataset(const fs::path& path) {
+namespace {
+
+/// `path` (a dataset.yaml or a folder holding one) as its file and text; DatasetError when absent.
+std::pair<fs::path, std::string> readDatasetText(const fs::path& path) {
   fs::path file = path;
   std::error_code ec;
   if (fs::is_directory(path, ec)) file = path / "dataset.yaml";
@@ -491,7 +494,29 @@ Dataset loadDataset(const fs::path& path) {
   } catch (const std::runtime_error& e) {
     throw DatasetError(e.what());
   }
+  return {file, text};
+}
+
+}  // namespace
+
+Dataset loadDataset(const fs::path& path) {
+  const auto [file, text] = readDatasetText(path);
   return parseDataset(text, file);
+}
+
+Dataset loadSensorSection(const fs::path& path) {
+  const auto [file, text] = readDatasetText(path);
+  const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/dataset-format.md)");
+  const YAML::Node root = r.load(text);
+  if (r.isEmpty(root) || !root.IsMap() || !root["sensor"]) {
+    r.failFile("has no 'sensor:' section; add sensor: depth_units and sensor: intrinsics {fx, fy, cx, cy} (the "
+               "dataset.yaml keys of docs/dataset-format.md, \"Other capture formats\")");
+  }
+  Dataset ds;
+  ds.file = file;
+  ds.cloud_units = filters::CloudUnits::automatic;
+  readSensor(r, root["sensor"], ds);
+  return ds;
 }
 
 namespace {

@@ -131,3 +131,126 @@ TEST_CASE("cli: locate --cloud takes a plain x y z scan and refuses a unit the d
   CHECK_THAT(wrong.output, Contains("looks like millimetres"));
   CHECK_FALSE(fs::exists(dir / "wrong.pcd"));
 }
+
+namespace {
+
+/// `out` (written by locate) against `reference` point by point: the same grid and holes, and the
+/// largest distance between the valid points (mm) and their number.
+std::pair<double, std::size_t> compareLocated(const fs::path& reference, const fs::path& out) {
+  pcl::PointCloud<pcl::PointXYZ> a, b;
+  REQUIRE(pcl::io::loadPCDFile(reference.string(), a) == 0);
+  REQUIRE(pcl::io::loadPCDFile(out.string(), b) == 0);
+  REQUIRE(b.width == a.width);
+  REQUIRE(b.height == a.height);
+  double worst = 0.0;
+  std::size_t valid = 0, hole_mismatch = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const bool va = std::isfinite(a[i].x), vb = std::isfinite(b[i].x);
+    if (va != vb) ++hole_mismatch;
+    if (!va || !vb) continue;
+    ++valid;
+    worst = std::max(worst, static_cast<double>((a[i].getVector3fMap() - b[i].getVector3fMap()).norm()));
+  }
+  CHECK(hole_mismatch == 0);
+  return {worst, valid};
+}
+
+}  // namespace
+
+TEST_CASE("cli: locate --depth gives what --cloud gives for the same capture written as PCD", "[cli][export][depth]") {
+  const std::string calibration = shellQuote((demoCalibrated() / "calibration.yaml").string());
+  const fs::path dir = test::scratchDir("export_cli_locate_depth");
+  // One simulated capture in three forms (same seed, a distorted lens so the rays are not trivial).
+  const std::string sim = " --seed 5 --width 320 --height 256 --k1 -0.08 --k2 0.02 --format ";
+  for (const char* f : {"pcd", "depth_png", "depth_tiff"}) {
+    REQUIRE(runCli("simulate " + shellQuote((dir / f).string()) + sim + f).code == 0);
+  }
+  const std::string robot = " --robot 270 370 347";
+  const auto ref = runCli("locate " + calibration + robot + " --cloud " +
+                          shellQuote((dir / "pcd/captures/00_origin.pcd").string()) + " --out " +
+                          shellQuote((dir / "pcd.pcd").string()));
+  INFO(ref.output);
+  REQUIRE(ref.code == 0);
+
+  // 16-bit PNG in 0.1 mm, with dataset.yaml: within its quantisation.
+  const auto png = runCli("locate " + calibration + robot + " --depth " +
+                          shellQuote((dir / "depth_png/captures/00_origin.depth.png").string()) + " --dataset " +
+                          shellQuote((dir / "depth_png/dataset.yaml").string()) + " --out " +
+                          shellQuote((dir / "png.pcd").string()));
+  INFO(png.output);
+  REQUIRE(png.code == 0);
+  CHECK_THAT(png.output, Contains("320 x 256 points"));
+  const auto [png_worst, png_valid] = compareLocated(dir / "pcd.pcd", dir / "png.pcd");
+  INFO("png: worst " << png_worst << " mm over " << png_valid << " points");
+  CHECK(png_valid > 320u * 256u / 2u);
+  CHECK(png_worst < 0.1);
+
+  // Float TIFF in metres, with the dataset's folder: within float precision.
+  const auto tiff = runCli("locate " + calibration + robot + " --depth " +
+                           shellQuote((dir / "depth_tiff/captures/00_origin.tiff").string()) + " --dataset " +
+                           shellQuote((dir / "depth_tiff").string()) + " --out " + shellQuote((dir / "tiff.pcd").string()));
+  INFO(tiff.output);
+  REQUIRE(tiff.code == 0);
+  const auto [tiff_worst, tiff_valid] = compareLocated(dir / "pcd.pcd", dir / "tiff.pcd");
+  INFO("tiff: worst " << tiff_worst << " mm over " << tiff_valid << " points");
+  CHECK(tiff_valid == png_valid);
+  CHECK(tiff_worst < 5e-4);
+
+  // A file holding just the sensor: section does as well as the whole dataset.yaml.
+  std::ofstream(dir / "sensor.yaml") << "sensor:\n  depth_units: m\n  intrinsics: {fx: 425, fy: 425, cx: 159.5, cy: 127.5, "
+                                        "distortion: [-0.08, 0.02, 0, 0, 0]}\n";
+  const auto bare = runCli("locate " + calibration + robot + " --depth " +
+                           shellQuote((dir / "depth_tiff/captures/00_origin.tiff").string()) + " --dataset " +
+                           shellQuote((dir / "sensor.yaml").string()) + " --out " + shellQuote((dir / "bare.pcd").string()));
+  INFO(bare.output);
+  REQUIRE(bare.code == 0);
+  CHECK(compareLocated(dir / "pcd.pcd", dir / "bare.pcd").first < 5e-4);
+}
+
+TEST_CASE("cli: locate --depth refuses what it cannot use with one message and exit 2", "[cli][export][depth]") {
+  const std::string calibration = shellQuote((demoCalibrated() / "calibration.yaml").string());
+  const fs::path dir = test::scratchDir("export_cli_locate_depth_bad");
+  REQUIRE(runCli("simulate " + shellQuote((dir / "sim").string()) + " --seed 3 --width 160 --height 128 --format depth_png")
+              .code == 0);
+  const fs::path depth = dir / "sim/captures/00_origin.depth.png";
+  const fs::path out = dir / "out.pcd";
+  const std::string head = "locate " + calibration + " --robot 270 370 347 ";
+  const std::string tail = " --out " + shellQuote(out.string());
+  auto run = [&](const std::string& args) {
+    const auto r = runCli(head + args + tail);
+    CAPTURE(args, r.output);
+    CHECK(r.code == 2);
+    CHECK_THAT(r.output, Contains("error: "));
+    CHECK_FALSE(fs::exists(out));
+    return r.output;
+  };
+  const std::string d = " --depth " + shellQuote(depth.string());
+  const std::string ds = " --dataset " + shellQuote((dir / "sim/dataset.yaml").string());
+
+  CHECK_THAT(run(d), Contains(depth.string()) && Contains("add --dataset"));
+  CHECK_THAT(run(d + ds + " --cloud " + shellQuote((test::sourceDir() / "samples/demo/captures/00_origin.pcd").string())),
+             Contains("not both") && Contains(depth.string()));
+  CHECK_THAT(run(d + ds + " --cloud-units mm"), Contains("depth_units") && Contains("leave out --cloud-units"));
+  CHECK_THAT(run(ds + " --cloud " + shellQuote((test::sourceDir() / "samples/demo/captures/00_origin.pcd").string())),
+             Contains("leave out --dataset"));
+  CHECK_THAT(run(" --depth " + shellQuote((dir / "missing.png").string()) + ds), Contains("missing.png") && Contains("not found"));
+
+  std::ofstream(dir / "no_intrinsics.yaml") << "sensor:\n  depth_units: 0.1\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "no_intrinsics.yaml").string())),
+             Contains("no_intrinsics.yaml") && Contains("add sensor: intrinsics"));
+  std::ofstream(dir / "no_units.yaml") << "sensor:\n  intrinsics: {fx: 212.5, fy: 212.5, cx: 79.5, cy: 63.5}\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "no_units.yaml").string())),
+             Contains("no_units.yaml") && Contains("add sensor: depth_units"));
+  std::ofstream(dir / "no_sensor.yaml") << "format: gantrycal-dataset/1\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "no_sensor.yaml").string())),
+             Contains("no_sensor.yaml") && Contains("no 'sensor:' section"));
+  std::ofstream(dir / "bad_fx.yaml") << "sensor:\n  depth_units: 0.1\n  intrinsics: {fx: -1, fy: 212.5, cx: 79.5, cy: 63.5}\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "bad_fx.yaml").string())),
+             Contains("bad_fx.yaml:3") && Contains("sensor.intrinsics.fx"));
+  // Intrinsics of the sensor's full resolution on a map of another size.
+  std::ofstream(dir / "other_size.yaml") << "sensor:\n  depth_units: 0.1\n  intrinsics: {fx: 850, fy: 850, cx: 319.5, cy: 255.5}\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "other_size.yaml").string())),
+             Contains("160 x 128") && Contains("principal point") && Contains(depth.string()));
+  // An 8-bit image is not a depth map.
+  CHECK_THAT(run(" --depth " + shellQuote((dir / "sim/captures/00_origin.png").string()) + ds), Contains("00_origin.png"));
+}
