@@ -514,7 +514,7 @@ void chooseTranslation(const HandEyeProblem& problem, const SolveOptions& option
                        const std::optional<Eigen::Matrix3d>& rotation_covariance, SolveResult& result,
                        Translation& t) {
   t.consensus = findContactConsensus(t.estimates, rotation, rotation_covariance.value_or(Eigen::Matrix3d::Zero()),
-                                     ConsensusOptions{options.consensus_threshold_sigma});
+                                     ConsensusOptions{options.consensus_threshold_sigma, options.noise.contact_sigma_mm});
   result.contact_distance_mm = t.consensus.distance_mm;
   if (options.method == Method::paper) {
     t.tool_t_sensor_mm = detail::paperTranslation(t.estimates, t.usable);

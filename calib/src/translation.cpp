@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -143,26 +144,66 @@ ContactConsensus findContactConsensus(const std::vector<ContactEstimate>& estima
   const int m = static_cast<int>(usable.size());
   if (m == 0 || m > 64) return result;
 
-  // The "agree" graph over the usable contacts (bit i: usable[i]).
+  // The "agree" graph over the usable contacts (bit i: usable[i]). `extra_var`: added to each
+  // contact's variance per axis (the touch noise above its prior, below).
+  const auto distances = [&](double extra_var) {
+    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(m, m);
+    for (int i = 0; i < m; ++i) {
+      const ContactEstimate& a = estimates[usable[i]];
+      for (int j = i + 1; j < m; ++j) {
+        const ContactEstimate& b = estimates[usable[j]];
+        z(i, j) = z(j, i) = mahalanobis(a.tool_t_sensor_mm - b.tool_t_sensor_mm,
+                                        a.sigma_mm * a.sigma_mm + b.sigma_mm * b.sigma_mm + 2.0 * extra_var,
+                                        tool_R_sensor * (a.sensor_mean_mm - b.sensor_mean_mm), tool_rotation_covariance);
+      }
+    }
+    return z;
+  };
+  // Touches somewhat worse than their prior (a hand-jogged TCP) must not split good contacts
+  // into "disagreeing" groups: with >= 4 contacts the touch noise is raised, in steps up to
+  // max_scatter_factor times the prior, until the contacts' robust scatter is what it predicts
+  // (the median over contacts of each one's median squared distance to the others at most
+  // chi-square(3)'s median 2.366; the median of medians ignores one bad contact among 4). Only
+  // the touch noise is raised, at most 3x: a gross touch (~1 mm against 0.03) still stands out.
+  const double q = options.contact_sigma_mm;
+  Eigen::MatrixXd z = distances(0.0);
+  if (m >= 4 && q > 0.0 && options.max_scatter_factor > 1.0) {
+    const auto scatter = [&](const Eigen::MatrixXd& d) {
+      std::vector<double> per_contact;
+      for (int i = 0; i < m; ++i) {
+        std::vector<double> z2;
+        for (int j = 0; j < m; ++j) {
+          if (j != i) z2.push_back(d(i, j) * d(i, j));
+        }
+        std::nth_element(z2.begin(), z2.begin() + static_cast<std::ptrdiff_t>(z2.size() / 2), z2.end());
+        per_contact.push_back(z2[z2.size() / 2]);
+      }
+      std::nth_element(per_contact.begin(), per_contact.begin() + static_cast<std::ptrdiff_t>(per_contact.size() / 2),
+                       per_contact.end());
+      return per_contact[per_contact.size() / 2];
+    };
+    constexpr int kSteps = 16;
+    for (int step = 1; step <= kSteps && scatter(z) > 2.366; ++step) {
+      const double factor = 1.0 + (options.max_scatter_factor - 1.0) * step / kSteps;
+      result.touch_noise_factor = factor;
+      z = distances((factor * factor - 1.0) * q * q);
+    }
+  }
   std::vector<std::uint64_t> adjacent(m, 0);
   for (int i = 0; i < m; ++i) {
-    const ContactEstimate& a = estimates[usable[i]];
     result.distance_mm(usable[i], usable[i]) = 0.0;
     result.distance_sigma(usable[i], usable[i]) = 0.0;
     for (int j = i + 1; j < m; ++j) {
-      const ContactEstimate& b = estimates[usable[j]];
-      const Eigen::Vector3d diff = a.tool_t_sensor_mm - b.tool_t_sensor_mm;
-      const double z = mahalanobis(diff, a.sigma_mm * a.sigma_mm + b.sigma_mm * b.sigma_mm,
-                                   tool_R_sensor * (a.sensor_mean_mm - b.sensor_mean_mm),
-                                   tool_rotation_covariance);
-      result.distance_mm(usable[i], usable[j]) = result.distance_mm(usable[j], usable[i]) = diff.norm();
-      result.distance_sigma(usable[i], usable[j]) = result.distance_sigma(usable[j], usable[i]) = z;
-      if (z <= options.threshold_sigma) {
+      result.distance_mm(usable[i], usable[j]) = result.distance_mm(usable[j], usable[i]) =
+          (estimates[usable[i]].tool_t_sensor_mm - estimates[usable[j]].tool_t_sensor_mm).norm();
+      result.distance_sigma(usable[i], usable[j]) = result.distance_sigma(usable[j], usable[i]) = z(i, j);
+      if (z(i, j) <= options.threshold_sigma) {
         adjacent[i] |= std::uint64_t{1} << j;
         adjacent[j] |= std::uint64_t{1} << i;
       }
     }
   }
+  const double extra_var = (result.touch_noise_factor * result.touch_noise_factor - 1.0) * q * q;
 
   int best = 0;
   std::vector<std::uint64_t> best_sets;
@@ -202,11 +243,11 @@ ContactConsensus findContactConsensus(const std::vector<ContactEstimate>& estima
   for (int i = 0; i < m; ++i) {
     if (member[i]) continue;
     const ContactEstimate& e = estimates[usable[i]];
-    const double z = mahalanobis(e.tool_t_sensor_mm - clique_t,
-                                 e.sigma_mm * e.sigma_mm + 1.0 / clique_info,
-                                 tool_R_sensor * (e.sensor_mean_mm - clique_p),
-                                 tool_rotation_covariance);
-    if (z <= options.threshold_sigma) member[i] = 2;
+    const double joins = mahalanobis(e.tool_t_sensor_mm - clique_t,
+                                     e.sigma_mm * e.sigma_mm + extra_var + 1.0 / clique_info,
+                                     tool_R_sensor * (e.sensor_mean_mm - clique_p),
+                                     tool_rotation_covariance);
+    if (joins <= options.threshold_sigma) member[i] = 2;
   }
   result.found = true;
   for (int i = 0; i < m; ++i) {

@@ -229,3 +229,46 @@ TEST_CASE("geometric median resists one far point", "[calib][translation]") {
   CHECK(m->norm() < 1.6);
   CHECK_FALSE(geometricMedian({}).has_value());
 }
+
+TEST_CASE("touches noisier than their prior are not split into disagreeing groups, a 1 mm touch still is named",
+          "[calib][translation][touch_noise]") {
+  // Hand-jogged touches: 0.08 mm per axis against the default prior of 0.03, 6 contacts.
+  SyntheticScene scene = goodCellScene(3, 60.0, 6);
+  scene.contact_sigma_mm = 0.08;
+  SolveOptions prior_only;
+  prior_only.noise.contact_sigma_mm = 0.03;
+  int split_before = 0, raised = 0, named = 0;
+  const int draws = 40;
+  for (int seed = 0; seed < draws; ++seed) {
+    HandEyeProblem problem = makeSyntheticProblem(scene, 3000 + seed);
+    problem.checks.clear();  // the contacts' consensus alone (the checks' gate has its own test)
+    const SolveResult r = solveHandEye(problem, prior_only);
+    INFO("seed " << seed << ": " << r.message);
+    // Good data: a consensus of every contact (or all but one at the 4.5-sigma edge), never a refusal.
+    REQUIRE(r.ok());
+    CHECK(r.outlier_contacts.size() <= 1);
+    // The same contacts tested against the prior alone (the raise turned off) split more often.
+    ContactConsensus fixed = findContactConsensus(
+        estimateContactTranslations(problem, indexObservations(problem), r.tool_R_sensor,
+                                    std::vector<double>(problem.observations.size(), 1.0), prior_only.noise),
+        r.tool_R_sensor, Eigen::Matrix3d::Zero(), ConsensusOptions{4.5, 0.03, 1.0});
+    split_before += !fixed.found || !fixed.outliers.empty() ? 1 : 0;
+    const ContactConsensus raised_consensus = findContactConsensus(
+        estimateContactTranslations(problem, indexObservations(problem), r.tool_R_sensor,
+                                    std::vector<double>(problem.observations.size(), 1.0), prior_only.noise),
+        r.tool_R_sensor, Eigen::Matrix3d::Zero(), ConsensusOptions{4.5, 0.03, 3.0});
+    CHECK(raised_consensus.touch_noise_factor >= 1.0);
+    CHECK(raised_consensus.touch_noise_factor <= 3.0);
+    raised += raised_consensus.touch_noise_factor > 1.0 ? 1 : 0;
+    // One touch 1 mm off among them: still named and left out (3x the prior is 0.09 mm).
+    HandEyeProblem bad = problem;
+    bad.contacts[2].base_mm.y() += 1.0;
+    const SolveResult rb = solveHandEye(bad, prior_only);
+    INFO("bad: " << rb.message);
+    REQUIRE(rb.ok());
+    named += rb.outlier_contacts == std::vector<int>{2} ? 1 : 0;
+  }
+  CHECK(raised >= draws / 2);
+  CHECK(split_before > 0);
+  CHECK(named == draws);
+}

@@ -121,11 +121,11 @@ void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c, 
 }
 
 Coverage coverage(const MovePattern& pattern, double noise, int seeds, std::uint64_t first_seed,
-                  bool priors_from_cell = false) {
+                  bool priors_from_cell = false, const std::string& scratch_prefix = "coverage") {
   Coverage c;
   for (int s = 0; s < seeds; ++s) {
     // One scratch folder per pattern: the patterns' rows may run side by side.
-    const std::string scratch = "coverage_" + std::to_string(pattern.moves_mm.size());
+    const std::string scratch = scratch_prefix + "_" + std::to_string(pattern.moves_mm.size());
     addRun(cell(pattern, noise, first_seed + static_cast<std::uint64_t>(s)), scratch, c, priors_from_cell);
   }
   return c;
@@ -135,7 +135,7 @@ Coverage coverage(const MovePattern& pattern, double noise, int seeds, std::uint
 
 TEST_CASE("the reported 1-sigma of the demo's cell is honest over 24 independent simulated cells",
           "[pipeline][uncertainty]") {
-  const Coverage c = coverage(patterns()[0], 1.0, 24, 7100);
+  const Coverage c = coverage(patterns()[0], 1.0, 24, 7100, false, "coverage_ci");
   INFO("first failure: " << c.first_failure);
   REQUIRE(c.failed == 0);
   INFO("rotation: error RMS " << c.rotationErrorRmsDeg() << " deg, sigma mean " << c.rotationSigmaMeanDeg()

@@ -52,6 +52,11 @@ struct ConsensusOptions {
   /// noise and the rotation's uncertainty times their lever arm), is at most this (Mahalanobis
   /// distance in 3D; 4.5 sigma: chi-square(3) tail 1.1e-4).
   double threshold_sigma = 4.5;
+  /// The touch noise's prior (1 sigma per axis, mm; the part of each estimate's sigma that is the
+  /// touch's). With >= 4 contacts it is raised up to max_scatter_factor times when the contacts'
+  /// robust scatter says so (ContactConsensus::touch_noise_factor). 0 or a factor 1: never.
+  double contact_sigma_mm = 0.0;
+  double max_scatter_factor = 3.0;
 };
 
 /// How the contacts agree with each other.
@@ -65,6 +70,9 @@ struct ContactConsensus {
   Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();  ///< combined inliers (when found)
   int largest_agreeing = 0;  ///< size of the largest set of mutually agreeing contacts
   int groups_of_that_size = 0;  ///< > 1: ambiguous (two groups say different things)
+  /// The touch noise the agreement tests used, over its prior (1: the prior; see
+  /// ConsensusOptions::contact_sigma_mm). `distance_sigma` is measured with it.
+  double touch_noise_factor = 1.0;
 };
 
 /// The largest set of mutually agreeing contacts (maximum clique of the "agree" graph, exact;
