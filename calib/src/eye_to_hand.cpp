@@ -150,10 +150,14 @@ bool compareCaptures(const EyeToHandProblem& p, const EyeToHandOptions& o, const
     ++count[k];
     for (int a = 0; a < 3; ++a) all_abs.push_back(std::abs(d(a)));
   }
+  // The captures that hold markers: a capture left out upstream (its board not found) counts
+  // as none, so 3 views with one left out compare as 2.
+  const int seen = static_cast<int>(std::count_if(count.begin(), count.end(), [](int n) { return n > 0; }));
+  if (seen < 2) return true;
   // The noise scale: the prior, or with >= 3 captures the robust scatter of all deviations (a
   // moved capture among them is a minority); with 2 the prior alone (their deviations are equal).
   double scale = o.noise.sensor_sigma_mm;
-  if (p.captures >= 3 && !all_abs.empty()) scale = std::max(scale, median(all_abs) / 0.6745);
+  if (seen >= 3 && !all_abs.empty()) scale = std::max(scale, median(all_abs) / 0.6745);
   std::vector<int> moved;
   double worst = 0.0;
   for (int k = 0; k < p.captures; ++k) {
@@ -174,10 +178,10 @@ bool compareCaptures(const EyeToHandProblem& p, const EyeToHandOptions& o, const
   Concerns about;
   about.captures = moved;
   std::string message;
-  if (p.captures == 2 || 2 * moved.size() > static_cast<std::size_t>(p.captures)) {
+  if (seen == 2 || 2 * moved.size() > static_cast<std::size_t>(seen)) {
     // Each capture's deviation is from the reference (with 2 captures their mean, half way
     // between them): 2 captures are twice their deviation apart.
-    const double apart = p.captures == 2 ? 2.0 * worst : worst;
+    const double apart = seen == 2 ? 2.0 * worst : worst;
     message = "the captures see the board in different places (up to " + num(apart, 3) + " mm RMS per axis apart, " +
               num(apart / scale, 0) + " times the sensor's noise of " + num(scale, 3) +
               " mm): the board moved between captures (or the sensor did); fix the board and the sensor and capture "

@@ -406,13 +406,13 @@ template <typename Get>
 std::optional<double> sampledMedianRange(std::size_t n, Get get) {
   constexpr std::size_t kSample = 65536;
   constexpr std::size_t kEnough = 1024;
-  std::vector<float> ranges;
+  std::vector<double> ranges;  // double: a range of coordinates near FLT_MAX exceeds a float
   auto take = [&](std::size_t stride) {
     ranges.clear();
     for (std::size_t i = 0; i < n; i += stride) {
       double x, y, z;
       get(i, x, y, z);
-      if (validPoint(x, y, z)) ranges.push_back(static_cast<float>(std::sqrt(x * x + y * y + z * z)));
+      if (validPoint(x, y, z)) ranges.push_back(std::sqrt(x * x + y * y + z * z));
     }
   };
   const std::size_t stride = std::max<std::size_t>(1, n / kSample);

@@ -510,8 +510,8 @@ std::optional<std::string> printScaleWarning(const Board& board, const calib::Bo
   const double measured = pitch.ratio * declared;
   if (corrected) {
     return fmt::format(
-        "the board is printed at {:.1f} %: its markers are {:.3f} mm apart, not {:g} (1 sigma {:.3f} mm, measured "
-        "against the robot's moves); the calibration does not depend on it; set {}: {:.3f} to record the board as "
+        "the board is printed at {:.1f} %: its markers are {:.3f} mm apart, not {:g} (1 sigma {:.3f} mm, with the "
+        "robot as the ruler); the calibration does not depend on it; set {}: {:.3f} to record the board as "
         "it is, or print it again at 100 % (no \"fit to page\")",
         100.0 * pitch.ratio, measured, declared, pitch.sigma * declared, spacingKey(board), measured);
   }
@@ -587,7 +587,18 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     run.timings_s["solve"] = secondsSince(t_solve);
     for (const auto& w : run.solve->warnings) run.warnings.push_back(w);
     if (run.board_pitch) {
-      if (auto w = printScaleWarning(ds.board, *run.board_pitch, false)) run.warnings.push_back(*w);
+      // The touches are the robot's ruler here: the pitch over the sensor's scale against them is
+      // the print's (calib/eye_to_hand.h); with fewer than 3 touches fitted it stays open.
+      const calib::EyeToHandResult& e = *run.eye_to_hand;
+      if (e.scale_measured && e.sensor_vs_touches > 0.0) {
+        calib::BoardPitch print = *run.board_pitch;
+        print.ratio = run.board_pitch->ratio / e.sensor_vs_touches;
+        print.sigma = std::hypot(run.board_pitch->sigma, e.sensor_vs_touches_sigma);
+        if (auto w = printScaleWarning(ds.board, print, true)) run.warnings.push_back(*w);
+      } else if (auto w = printScaleWarning(ds.board, *run.board_pitch, false,
+                                            "with fewer than 3 touches to measure the sensor against")) {
+        run.warnings.push_back(*w);
+      }
     }
     if (!run.eye_to_hand->ok()) {
       const calib::EyeToHandStatus st = run.eye_to_hand->status;

@@ -379,6 +379,23 @@ TEST_CASE("eye_to_hand: a capture whose board had moved is named", "[calib][eye_
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(two));
     CHECK(r.status == EyeToHandStatus::board_moved);
   }
+  SECTION("two of three left after one capture lost its markers upstream") {
+    // The runner drops a capture whose board was not found: it has no observations, and the
+    // two that remain compare as two (with 3 counted, their median is their mean and the robust
+    // scatter grows with the move, so no move was ever seen).
+    EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), {});
+    std::vector<MarkerObservation> kept;
+    for (auto& o : p.observations) {
+      if (o.capture == 1) continue;
+      if (o.capture == 2) o.sensor_mm += Eigen::Vector3d(0.0, 0.4, 0.0);
+      kept.push_back(o);
+    }
+    p.observations = kept;
+    const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
+    REQUIRE(r.status == EyeToHandStatus::board_moved);
+    // Two captures 0.4 mm apart along one axis: 0.23 mm RMS per axis apart.
+    CHECK_THAT(r.message, Catch::Contains("different places (up to 0.2"));
+  }
   SECTION("captures that agree within the noise pass") {
     const EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), {});
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));

@@ -177,7 +177,7 @@ TEST_CASE("pcd writer: every encoding of every point type reads back bit for bit
   writeAndReadBack<pcl::PointXYZRGBA>("xyzrgba");
 }
 
-TEST_CASE("pcd writer: the header is laid out as PCL lays it out", "[pcd_writer]") {
+TEST_CASE("pcd writer: the header is laid out as PCL lays it out, rgb typed U", "[pcd_writer]") {
   const auto dir = test::scratchDir("pcd_writer_header");
   filters::savePcd(dir / "c.pcd", testCloud<pcl::PointXYZRGB>(40, 30), filters::PcdDataFormat::binary_compressed);
   CHECK(firstLines(dir / "c.pcd", 11) ==

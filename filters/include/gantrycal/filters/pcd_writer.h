@@ -2,8 +2,9 @@
 // Writing organized clouds as PCD files (PCL's PCD v0.7: ascii, binary, binary_compressed), the
 // counterpart of the loader's own decoder, without pcl_io: the gantrycal tool writes its
 // simulated captures and located clouds with it, and a user's program may too. The files are
-// laid out as pcl::PCDWriter lays them out (same header lines, fields and types; rgb / rgba as
-// 4-byte unsigned), so PCL, CloudCompare and gantrycal read them alike.
+// laid out as pcl::PCDWriter lays them out (same header lines and fields), except that rgb is
+// typed 4-byte unsigned (U) where PCL writes F for PointXYZRGB: PCL, CloudCompare and gantrycal
+// read both alike.
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
