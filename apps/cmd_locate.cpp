@@ -49,6 +49,19 @@ Eigen::Matrix3d toolRotation(const LocateArgs& a) {
   return r;
 }
 
+/// The tool's rotation for --depth with --dataset: the dataset's tool_rotation when it has one
+/// and --tool-rotation is not given; both given and different is refused (which one is right?).
+Eigen::Matrix3d datasetToolRotation(const LocateArgs& a, const Eigen::Matrix3d& given) {
+  const pipeline::Dataset ds = pipeline::loadSensorSection(a.dataset);
+  if (ds.base_R_tool.isIdentity(0.0)) return given;
+  if (a.tool_rotation.empty()) return ds.base_R_tool;
+  if ((ds.base_R_tool - given).cwiseAbs().maxCoeff() > 1e-6) {
+    throw std::invalid_argument("--tool-rotation differs from tool_rotation in " + ds.file.string() +
+                                "; give the tool's rotation once: leave out --tool-rotation to use the dataset's");
+  }
+  return given;
+}
+
 std::string vec(const Eigen::Vector3d& v) { return fmt::format("[{:.4f}, {:.4f}, {:.4f}]", v.x(), v.y(), v.z()); }
 
 /// --depth FILE's intrinsics and units: the `sensor:` section of --dataset (the dataset.yaml
@@ -165,7 +178,8 @@ Command addLocateCommand(CLI::App& root) {
   cmd->add_option("--out", a->out,
                   "With --cloud or --depth: the PCD file to write (binary, organized, mm, base frame)");
   cmd->add_option("--tool-rotation", a->tool_rotation,
-                  "base_R_tool row by row (9 numbers), as tool_rotation in dataset.yaml; default identity")
+                  "base_R_tool row by row (9 numbers), as tool_rotation in dataset.yaml; default identity (with --depth "
+                  "--dataset: that dataset's tool_rotation)")
       ->expected(9);
 
   auto run = [a, cloud_units]() -> int {
@@ -195,7 +209,8 @@ Command addLocateCommand(CLI::App& root) {
       }
       const Eigen::Vector3d robot = a->robot.empty() ? Eigen::Vector3d::Zero()
                                                      : Eigen::Vector3d(a->robot[0], a->robot[1], a->robot[2]);
-      const Eigen::Matrix3d base_R_tool = toolRotation(*a);
+      Eigen::Matrix3d base_R_tool = toolRotation(*a);
+      if (!a->depth.empty() && !a->dataset.empty()) base_R_tool = datasetToolRotation(*a, base_R_tool);
       if (whole) return locateCloud(c, *a, robot, base_R_tool);
       const pipeline::LocatedPoint p =
           pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool);

@@ -280,6 +280,17 @@ void warnChecksOnContacts(Dataset& ds) {
   }
 }
 
+/// `tool_rotation:` (base_R_tool, row by row), when given: refused unless a rotation.
+void readToolRotation(const Reader& r, const YAML::Node& root, Dataset& ds) {
+  const YAML::Node rot = root["tool_rotation"];
+  if (!rot) return;
+  ds.base_R_tool = r.matrix3(rot, "tool_rotation");
+  const double orth = (ds.base_R_tool.transpose() * ds.base_R_tool - Eigen::Matrix3d::Identity()).norm();
+  if (orth > 1e-6 || ds.base_R_tool.determinant() < 0) {
+    r.fail(rot, "tool_rotation", "not a rotation matrix (orthonormal, determinant +1); give base_R_tool to 7 digits");
+  }
+}
+
 /// `sensor:`: cloud_units, depth_units and intrinsics (docs/dataset-format.md, "Other capture
 /// formats": a depth map with intrinsics).
 void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
@@ -395,13 +406,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   if (const YAML::Node sensor = root["sensor"]) readSensor(r, sensor, ds);
   ds.board = readBoard(r, r.required(root, "", "board"));
 
-  if (const YAML::Node rot = root["tool_rotation"]) {
-    ds.base_R_tool = r.matrix3(rot, "tool_rotation");
-    const double orth = (ds.base_R_tool.transpose() * ds.base_R_tool - Eigen::Matrix3d::Identity()).norm();
-    if (orth > 1e-6 || ds.base_R_tool.determinant() < 0) {
-      r.fail(rot, "tool_rotation", "not a rotation matrix (orthonormal, determinant +1); give base_R_tool to 7 digits");
-    }
-  }
+  readToolRotation(r, root, ds);
 
   const YAML::Node captures = r.required(root, "", "captures");
   if (!captures.IsSequence()) r.fail(captures, "captures", "expected a list of captures");
@@ -516,6 +521,7 @@ Dataset loadSensorSection(const fs::path& path) {
   ds.file = file;
   ds.cloud_units = filters::CloudUnits::automatic;
   readSensor(r, root["sensor"], ds);
+  readToolRotation(r, root, ds);  // locate --depth --dataset takes the tool's rotation from it too
   return ds;
 }
 

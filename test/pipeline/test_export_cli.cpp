@@ -205,6 +205,31 @@ TEST_CASE("cli: locate --depth gives what --cloud gives for the same capture wri
   INFO(bare.output);
   REQUIRE(bare.code == 0);
   CHECK(compareLocated(dir / "pcd.pcd", dir / "bare.pcd").first < 5e-4);
+
+  // The dataset's tool_rotation is the capture's, as --tool-rotation is for --cloud.
+  const std::string turn = "0, -1, 0, 1, 0, 0, 0, 0, 1";  // 90 deg about base z
+  std::ofstream(dir / "turned.yaml") << "tool_rotation: [[0, -1, 0], [1, 0, 0], [0, 0, 1]]\n"
+                                        "sensor:\n  depth_units: m\n  intrinsics: {fx: 425, fy: 425, cx: 159.5, "
+                                        "cy: 127.5, distortion: [-0.08, 0.02, 0, 0, 0]}\n";
+  const std::string turned_depth = "locate " + calibration + robot + " --depth " +
+                                   shellQuote((dir / "depth_tiff/captures/00_origin.tiff").string()) + " --dataset " +
+                                   shellQuote((dir / "turned.yaml").string());
+  REQUIRE(runCli(turned_depth + " --out " + shellQuote((dir / "turned_depth.pcd").string())).code == 0);
+  std::string turn_args = " --tool-rotation ";
+  for (char ch : turn) turn_args += ch == ',' ? ' ' : ch;
+  REQUIRE(runCli("locate " + calibration + robot + " --cloud " +
+                 shellQuote((dir / "pcd/captures/00_origin.pcd").string()) + turn_args + " --out " +
+                 shellQuote((dir / "turned_cloud.pcd").string()))
+              .code == 0);
+  CHECK(compareLocated(dir / "turned_cloud.pcd", dir / "turned_depth.pcd").first < 5e-4);
+  CHECK(compareLocated(dir / "pcd.pcd", dir / "turned_depth.pcd").first > 1.0);  // the rotation was applied
+  // The same rotation given twice is fine; two different ones are refused.
+  CHECK(runCli(turned_depth + turn_args + " --out " + shellQuote((dir / "turned_twice.pcd").string())).code == 0);
+  const auto clash = runCli(turned_depth + " --tool-rotation 1 0 0 0 1 0 0 0 1 --out " +
+                            shellQuote((dir / "clash.pcd").string()));
+  CHECK(clash.code == 2);
+  CHECK_THAT(clash.output, Contains("turned.yaml") && Contains("--tool-rotation differs"));
+  CHECK_FALSE(fs::exists(dir / "clash.pcd"));
 }
 
 TEST_CASE("cli: locate --depth refuses what it cannot use with one message and exit 2", "[cli][export][depth]") {
@@ -251,6 +276,10 @@ TEST_CASE("cli: locate --depth refuses what it cannot use with one message and e
   std::ofstream(dir / "other_size.yaml") << "sensor:\n  depth_units: 0.1\n  intrinsics: {fx: 850, fy: 850, cx: 319.5, cy: 255.5}\n";
   CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "other_size.yaml").string())),
              Contains("160 x 128") && Contains("principal point") && Contains(depth.string()));
+  std::ofstream(dir / "bad_rotation.yaml") << "sensor:\n  depth_units: 0.1\n  intrinsics: {fx: 212.5, fy: 212.5, cx: 79.5, "
+                                              "cy: 63.5}\ntool_rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 2]]\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "bad_rotation.yaml").string())),
+             Contains("bad_rotation.yaml:4") && Contains("not a rotation matrix"));
   // An 8-bit image is not a depth map.
   CHECK_THAT(run(" --depth " + shellQuote((dir / "sim/captures/00_origin.png").string()) + ds), Contains("00_origin.png"));
 }

@@ -93,8 +93,9 @@ Dataset loadDataset(const std::filesystem::path& path);
 
 /// Only the `sensor:` section of `path` (a dataset.yaml, a folder holding one, or a file holding
 /// just `sensor:`), read by the same strict reader as loadDataset: cloud_units (automatic when
-/// absent), depth_units and intrinsics of the returned Dataset are set, nothing else is read or
-/// checked. For a depth map taken outside a dataset (`gantrycal locate --depth`). Throws
+/// absent), depth_units and intrinsics of the returned Dataset are set, and base_R_tool from a
+/// top-level `tool_rotation:` when there is one; nothing else is read or checked. For a depth map
+/// taken outside a dataset (`gantrycal locate --depth`). Throws
 /// DatasetError naming the file, line and key; also when there is no `sensor:` section.
 Dataset loadSensorSection(const std::filesystem::path& path);
 
