@@ -1120,7 +1120,8 @@ std::string robotView(const CalibrationRun& run, int a0, int a1, const std::stri
     }
     labels[first] += (labels[first].empty() ? "" : ", ") + ds.captures[k].id;
   }
-  for (std::size_t k = 0; k < ds.captures.size(); ++k) {
+  // Last stop first, so that the first (red) stays visible where other stops fall on it.
+  for (std::size_t k = ds.captures.size(); k-- > 0;) {
     const auto& c = ds.captures[k];
     const auto [x, y] = px(c.robot_mm);
     svg << "<g><title>"
