@@ -26,7 +26,13 @@ include(GantrycalLayer)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)
 find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentation)
-find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+# No imgcodecs: it loads GDAL and ~140 shared libraries into every process (issue 17). Images are
+# read and written through libpng, libtiff and libjpeg-turbo directly (filters/image_io.h); only
+# the tests link imgcodecs, as an independent reference (test/CMakeLists.txt).
+find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
+find_package(PNG REQUIRED)
+find_package(TIFF REQUIRED)
+find_package(JPEG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)

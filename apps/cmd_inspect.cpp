@@ -1,13 +1,13 @@
 // gantrycal inspect DATASET|CAPTURE.pcd --out DIR: the per-capture stages, with annotated images.
 #include "commands.h"
 
+#include <gantrycal/filters/image_io.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/file_io.h>
 #include <gantrycal/pipeline/report.h>
 #include <gantrycal/pipeline/runner.h>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
@@ -87,9 +87,11 @@ Command addInspectCommand(CLI::App& root) {
         first_error = c.error;
       }
       if (!c.annotated.empty()) {
-        std::vector<unsigned char> png;
-        if (cv::imencode(".png", c.annotated, png)) {
+        try {
+          const std::vector<std::uint8_t> png = gantrycal::filters::encodePng(c.annotated);
           files.emplace_back(out / fmt::format("{:02d}_{}.png", c.index, c.id), std::string(png.begin(), png.end()));
+        } catch (const gantrycal::filters::ImageIoError& e) {
+          spdlog::warn("capture {}: annotated image not written: {}", c.id, e.reason());
         }
       }
     }

@@ -9,3 +9,5 @@ target_compile_definitions(gantrycal_filters PUBLIC ${PCL_DEFINITIONS})
 # pcl_segmentation: nothing of it is used, and loading it costs every process ~35 ms of start-up
 # (35 000 exported symbols to relocate; issue 17).
 target_link_libraries(gantrycal_filters PUBLIC gantrycal::calib pcl_common pcl_sample_consensus ${OpenCV_LIBS})
+# Image and depth-map files (image_io.h): the codec libraries themselves, not OpenCV's imgcodecs.
+target_link_libraries(gantrycal_filters PRIVATE PNG::PNG TIFF::TIFF JPEG::JPEG)

@@ -18,6 +18,9 @@ function(gantrycal_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES} $<TARGET_OBJECTS:gantrycal_test_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${ARG_LIBS} pcl_io)  # tests write and read PCD with PCL too
+  # ... and images with OpenCV's imgcodecs, the independent reference for filters/image_io.h;
+  # libpng and libjpeg to write the odd files cv::imwrite cannot (palette PNG, CMYK JPEG).
+  target_link_libraries(${name} PRIVATE opencv_imgcodecs PNG::PNG JPEG::JPEG)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_compile_definitions(${name} PRIVATE
     GANTRYCAL_REAL_DATA="${GANTRYCAL_REAL_DATA}"

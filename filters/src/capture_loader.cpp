@@ -2,12 +2,12 @@
 // (ply_reader.cpp) or a depth map (depth_map.cpp), + pixel-aligned image. The PLY and depth forms
 // implement docs/dataset-format.md, "Other capture formats (additive to version 1)".
 #include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/image_io.h>
 
 #include "fresh_memory.h"
 #include "pcd_body.h"
 #include "ply_body.h"
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -333,12 +333,9 @@ cv::Mat loadImageFile(const fs::path& file, std::string& description) {
   if (!fs::exists(file, ec)) throw CaptureLoadError(file.string() + ": image not found; check the path");
   cv::Mat img;
   try {
-    img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw CaptureLoadError(file.string() + ": cannot read the image: " + e.what());
-  }
-  if (img.empty()) {
-    throw CaptureLoadError(file.string() + ": not a readable image (PNG, TIFF, JPEG or BMP expected)");
+    img = readImage(file);
+  } catch (const ImageIoError& e) {
+    throw CaptureLoadError(file.string() + ": not a readable image (PNG, TIFF, JPEG or BMP expected): " + e.reason());
   }
   if (img.channels() == 4) {
     cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);

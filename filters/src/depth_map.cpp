@@ -5,11 +5,11 @@
 // centres at integer coordinates.
 #include <gantrycal/filters/capture_error.h>
 #include <gantrycal/filters/depth_map.h>
+#include <gantrycal/filters/image_io.h>
 
 #include "fresh_memory.h"
 
 #include <opencv2/calib3d.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include <charconv>
 #include <cmath>
@@ -188,13 +188,10 @@ cv::Mat readDepthMap(const fs::path& file) {
   if (!fs::is_regular_file(file, ec)) throw CaptureLoadError(file.string() + ": is not a regular file");
   cv::Mat depth;
   try {
-    depth = cv::imread(file.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    throw CaptureLoadError(file.string() + ": cannot read the depth map: " + e.what());
-  }
-  if (depth.empty()) {
+    depth = readImage(file);
+  } catch (const ImageIoError& e) {
     throw CaptureLoadError(file.string() + ": not a readable depth map (expected a 16-bit PNG or TIFF, or a 32-bit "
-                                           "float TIFF); export the depth again from the sensor's software");
+                                           "float TIFF; export the depth again from the sensor's software): " + e.reason());
   }
   if (depth.channels() != 1) {
     throw CaptureLoadError(file.string() + ": a depth map has one channel, this image has " +

@@ -2,10 +2,11 @@
 #include <gantrycal/pipeline/report.h>
 
 #include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/filters/image_io.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
@@ -554,11 +555,14 @@ std::string base64(const std::string& bytes) {
 /// The annotated thumbnail as a data: URI, re-encoded as JPEG at moderate quality (a 1024 px wide
 /// picture of a grey image is a tenth of its PNG); the PNG itself when it cannot be decoded.
 std::string pictureUri(const std::string& png) {
-  const std::vector<unsigned char> bytes(png.begin(), png.end());
-  const cv::Mat image = cv::imdecode(bytes, cv::IMREAD_COLOR);
-  std::vector<unsigned char> jpeg;
-  if (!image.empty() && cv::imencode(".jpg", image, jpeg, {cv::IMWRITE_JPEG_QUALITY, 82})) {
+  try {
+    cv::Mat image = filters::decodeImage(reinterpret_cast<const std::uint8_t*>(png.data()), png.size(), "thumbnail");
+    if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
+    if (image.depth() == CV_16U) image.convertTo(image, CV_8U, 1.0 / 257.0);
+    const std::vector<std::uint8_t> jpeg = filters::encodeJpeg(image, 82);
     return "data:image/jpeg;base64," + base64(std::string(jpeg.begin(), jpeg.end()));
+  } catch (const filters::ImageIoError&) {
+    // not decodable or not JPEG-able: the PNG as it is
   }
   return "data:image/png;base64," + base64(png);
 }

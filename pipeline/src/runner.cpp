@@ -5,12 +5,12 @@
 
 #include <gantrycal/calib/board_consistency.h>
 #include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/image_io.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
 
 #include <fmt/format.h>
 
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -155,8 +155,12 @@ class CaptureRun {
       cv::Mat small;
       const double scale = std::min(1.0, options_.thumbnail_width_px / static_cast<double>(annotated.cols));
       cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
-      std::vector<unsigned char> png;
-      if (cv::imencode(".png", small, png)) result_.thumbnail_png.assign(png.begin(), png.end());
+      try {
+        const std::vector<std::uint8_t> png = filters::encodePng(small);
+        result_.thumbnail_png.assign(png.begin(), png.end());
+      } catch (const filters::ImageIoError&) {
+        // a type PNG cannot hold: no thumbnail, as before
+      }
     }
     if (options_.annotate) result_.annotated = annotated;
   }

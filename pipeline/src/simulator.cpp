@@ -8,7 +8,7 @@
 #include <gantrycal/pipeline/simulator.h>
 
 #include <opencv2/aruco/charuco.hpp>
-#include <opencv2/imgcodecs.hpp>
+#include <gantrycal/filters/image_io.h>
 #include <gantrycal/filters/pcd_writer.h>
 #include <pcl/point_types.h>
 #include <spdlog/spdlog.h>
@@ -626,6 +626,15 @@ void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vect
   for (const int i : checks) truth.checks.push_back(touch(i, 0));
 }
 
+/// `image` into `file` (PNG or TIFF, by its extension; filters/image_io.h).
+void writeSimulatedImage(const fs::path& file, const cv::Mat& image) {
+  try {
+    filters::writeImage(file, image);
+  } catch (const filters::ImageIoError& e) {
+    throw std::runtime_error("cannot write " + file.string() + ": " + e.reason());
+  }
+}
+
 /// Capture `stem` written in one of the other capture formats (docs/dataset-format.md, "Other
 /// capture formats"): an organized binary PLY, or a depth map (16-bit PNG in 0.1 mm, float TIFF in
 /// metres) with its image as a PNG. `scale` takes mm to the cloud's unit (PLY only).
@@ -635,7 +644,7 @@ void writeOtherFormat(const SimulatorOptions& o, const sim::RenderedCapture& r, 
   const std::size_t n = static_cast<std::size_t>(w) * static_cast<std::size_t>(h);
   auto write_image = [&] {
     const fs::path image_file = folder / (stem + ".png");
-    if (!cv::imwrite(image_file.string(), r.image)) throw std::runtime_error("cannot write " + image_file.string());
+    writeSimulatedImage(image_file, r.image);
     spec.image = image_file;
   };
   if (o.capture_format == CaptureFileFormat::ply) {
@@ -675,7 +684,7 @@ void writeOtherFormat(const SimulatorOptions& o, const sim::RenderedCapture& r, 
     }
   }
   const fs::path file = folder / (stem + (png ? ".depth.png" : ".tiff"));
-  if (!cv::imwrite(file.string(), depth)) throw std::runtime_error("cannot write " + file.string());
+  writeSimulatedImage(file, depth);
   spec.cloud.clear();
   spec.depth = file;
   write_image();
@@ -722,7 +731,7 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
     case CloudColour::image: {
       savePcd(cloud_file, makeCloud<pcl::PointXYZ>(r, scale), o.pcd_encoding);
       const fs::path image_file = dir / "captures" / (prefix + tc.id + ".png");
-      if (!cv::imwrite(image_file.string(), r.image)) throw std::runtime_error("cannot write " + image_file.string());
+      writeSimulatedImage(image_file, r.image);
       spec.image = image_file;
       break;
     }

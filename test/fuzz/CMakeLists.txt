@@ -16,13 +16,13 @@ set(_fuzz_lib_dataset_parser gantrycal::pipeline)
 
 foreach(name IN LISTS _fuzz_targets)
   add_executable(fuzz_${name}_replay fuzz_${name}.cpp replay_main.cpp)
-  target_link_libraries(fuzz_${name}_replay PRIVATE ${_fuzz_lib_${name}})
+  target_link_libraries(fuzz_${name}_replay PRIVATE ${_fuzz_lib_${name}} opencv_imgcodecs)  # fuzz_ply_reader writes an image
   gantrycal_warnings(fuzz_${name}_replay)
   add_test(NAME fuzz:replay_${name}
            COMMAND fuzz_${name}_replay ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${name})
   if(GANTRYCAL_FUZZ)
     add_executable(fuzz_${name} fuzz_${name}.cpp)
-    target_link_libraries(fuzz_${name} PRIVATE ${_fuzz_lib_${name}})
+    target_link_libraries(fuzz_${name} PRIVATE ${_fuzz_lib_${name}} opencv_imgcodecs)
     target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer)
     gantrycal_warnings(fuzz_${name})
     add_test(NAME fuzz:${name}
