@@ -525,37 +525,27 @@ std::optional<std::string> printScaleWarning(const Board& board, const calib::Bo
       measured, declared, 100.0 * pitch.ratio, pitch.sigma * declared, pitch.ratio < 1.0 ? "short" : "long", why_unknown);
 }
 
-CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
-  const auto t_total = Clock::now();
-  CalibrationRun run;
-  run.dataset = ds;
-  run.config = config;
-  run.captures = runCaptureStages(ds, config, options);
-  run.warnings = ds.warnings;
-  for (const char* stage : {"load", "segment", "extract", "interpolate"}) run.timings_s[stage] = 0.0;
-  for (const auto& c : run.captures) {
-    for (const auto& s : c.stages) run.timings_s[s.stage] += s.seconds;
-    run.warnings.insert(run.warnings.end(), c.warnings.begin(), c.warnings.end());
-  }
-  auto finish = [&](int code, const std::string& error) {
-    run.ok = code == kExitOk;
-    run.exit_code = code;
-    run.error = error;
-    run.timings_s["total"] = secondsSince(t_total);
-    return run;
-  };
-  // An internal error first, then unreadable input (exit 2) before data that only cannot calibrate (exit 1).
+namespace {
+
+/// How a calibration ends: its exit code and, unless ok, the one message.
+struct Outcome {
+  int code = kExitOk;
+  std::string error;
+};
+
+/// The captures' stages done: the failed captures that end the run (an internal error first,
+/// then unreadable input, exit 2, before data that only cannot calibrate, exit 1), or a warning
+/// for each one left out. Drop, don't sink: a capture whose board is not found is left out when
+/// the first capture (which defines the markers' numbering) and at least 3 in all remain (1 for
+/// eye_to_hand: one capture of the static board is enough); the solve then says whether the rest
+/// determine the rotation.
+std::optional<Outcome> leaveOutFailedCaptures(const Dataset& ds, CalibrationRun& run) {
   for (const int code : {kExitInternal, kExitBadInput}) {
     for (const auto& c : run.captures) {
-      if (!c.ok && c.exit_code == code) return finish(c.exit_code, c.error);
+      if (!c.ok && c.exit_code == code) return Outcome{c.exit_code, c.error};
     }
   }
-  // Drop, don't sink: a capture whose board is not found is left out when the first capture
-  // (which defines the markers' numbering) and at least 3 in all remain; the solve then says
-  // whether the rest determine the rotation.
-  // eye_to_hand: one capture of the static board is enough.
-  const bool fixed_sensor = ds.mounting == Mounting::eye_to_hand;
-  const int needed = fixed_sensor ? 1 : 3;
+  const int needed = ds.mounting == Mounting::eye_to_hand ? 1 : 3;
   int usable = 0;
   for (const auto& c : run.captures) usable += c.ok ? 1 : 0;
   for (const auto& c : run.captures) {
@@ -566,52 +556,87 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
         error += fmt::format(" (it cannot be left out: {} of {} captures remain, at least {} {} needed)", usable,
                              run.captures.size(), needed, needed == 1 ? "is" : "are");
       }
-      return finish(c.exit_code, error);
+      return Outcome{c.exit_code, error};
     }
     run.warnings.push_back(fmt::format("capture '{}' is left out ({} captures remain): {}", c.id, usable, c.error));
   }
-  if (auto same = checkDistinctCaptures(ds, run.captures)) return finish(kExitBadInput, *same);
-  calib::BoardPitch pitch;
-  if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch)) {
-    run.board_pitch = pitch;
-    return finish(kExitBadInput, *spacing);
-  }
-  if (pitch.measured) run.board_pitch = pitch;
-  // Before the solve: a capture turned or mirrored against the first would give every marker a
-  // wrong index, and the solve a wrong result or a misleading error.
-  if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish(kExitNotPossible, *turned);
+  return std::nullopt;
+}
 
-  if (fixed_sensor) {
-    // The fixed sensor (calib/eye_to_hand.h): no moves, the touches tie the sensor to base.
-    const auto t_solve = Clock::now();
-    calib::EyeToHandOptions options_e = makeEyeToHandOptions(config);
-    options_e.naming = datasetNaming(ds);
-    run.eye_to_hand = calib::solveEyeToHand(makeEyeToHandProblem(ds, run.captures), options_e);
-    run.solve = asSolveResult(*run.eye_to_hand);
-    run.timings_s["solve"] = secondsSince(t_solve);
-    for (const auto& w : run.solve->warnings) run.warnings.push_back(w);
-    if (run.board_pitch) {
-      // The touches are the robot's ruler here: the pitch over the sensor's scale against them is
-      // the print's (calib/eye_to_hand.h); with fewer than 3 touches fitted it stays open.
-      const calib::EyeToHandResult& e = *run.eye_to_hand;
-      if (e.scale_measured && e.sensor_vs_touches > 0.0) {
-        calib::BoardPitch print = *run.board_pitch;
-        print.ratio = run.board_pitch->ratio / e.sensor_vs_touches;
-        print.sigma = std::hypot(run.board_pitch->sigma, e.sensor_vs_touches_sigma);
-        if (auto w = printScaleWarning(ds.board, print, true)) run.warnings.push_back(*w);
-      } else if (auto w = printScaleWarning(ds.board, *run.board_pitch, false,
-                                            "with fewer than 3 touches to measure the sensor against")) {
-        run.warnings.push_back(*w);
-      }
+/// The fixed sensor (calib/eye_to_hand.h): no moves, the touches tie the sensor to base.
+Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, CalibrationRun& run) {
+  const auto t_solve = Clock::now();
+  calib::EyeToHandOptions options = makeEyeToHandOptions(config);
+  options.naming = datasetNaming(ds);
+  run.eye_to_hand = calib::solveEyeToHand(makeEyeToHandProblem(ds, run.captures), options);
+  run.solve = asSolveResult(*run.eye_to_hand);
+  run.timings_s["solve"] = secondsSince(t_solve);
+  for (const auto& w : run.solve->warnings) run.warnings.push_back(w);
+  if (run.board_pitch) {
+    // The touches are the robot's ruler here: the pitch over the sensor's scale against them is
+    // the print's (calib/eye_to_hand.h); with fewer than 3 touches fitted it stays open.
+    const calib::EyeToHandResult& e = *run.eye_to_hand;
+    if (e.scale_measured && e.sensor_vs_touches > 0.0) {
+      calib::BoardPitch print = *run.board_pitch;
+      print.ratio = run.board_pitch->ratio / e.sensor_vs_touches;
+      print.sigma = std::hypot(run.board_pitch->sigma, e.sensor_vs_touches_sigma);
+      if (auto w = printScaleWarning(ds.board, print, true)) run.warnings.push_back(*w);
+    } else if (auto w = printScaleWarning(ds.board, *run.board_pitch, false,
+                                          "with fewer than 3 touches to measure the sensor against")) {
+      run.warnings.push_back(*w);
     }
-    if (!run.eye_to_hand->ok()) {
-      const calib::EyeToHandStatus st = run.eye_to_hand->status;
-      const bool bad_input = st == calib::EyeToHandStatus::invalid_input || st == calib::EyeToHandStatus::units_mismatch;
-      return finish(bad_input ? kExitBadInput : kExitNotPossible, run.eye_to_hand->message);
-    }
-    return finish(kExitOk, {});
   }
+  if (!run.eye_to_hand->ok()) {
+    const calib::EyeToHandStatus st = run.eye_to_hand->status;
+    const bool bad_input = st == calib::EyeToHandStatus::invalid_input || st == calib::EyeToHandStatus::units_mismatch;
+    return {bad_input ? kExitBadInput : kExitNotPossible, run.eye_to_hand->message};
+  }
+  return {};
+}
 
+/// The print scale of an eye_in_hand run: with the robot as the ruler (the sensor corrected, or
+/// measured to agree) the pitch left is the print's; otherwise it may be either.
+void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
+  const bool scale_refused = run.solve->status == calib::Status::sensor_scale_mismatch;
+  const bool robot_ruler = run.solve->sensor_scale.has_value() && !scale_refused;
+  if (robot_ruler && run.board_pitch) {
+    run.board_pitch = calib::measureBoardPitch(boardPositions(ds, run.captures), run.solve->sensor_correction);
+    run.board_pitch_corrected = true;
+    // The robot's ruler reaches the board through the sensor's scale: its sigma adds.
+    run.board_pitch->sigma = std::hypot(run.board_pitch->sigma, run.solve->sensor_scale->sigma);
+  }
+  if (run.board_pitch) {
+    if (auto w = printScaleWarning(ds.board, *run.board_pitch, run.board_pitch_corrected,
+                                   scale_refused ? "as the sensor's own scale is off against the robot's moves "
+                                                   "(solve.sensor_scale=fixed keeps it uncorrected)"
+                                                 : kNoRobotRuler)) {
+      run.warnings.push_back(*w);
+    }
+  }
+}
+
+/// A failed solve's message with the likely cause (a finding of diagnoseTouches) right after its
+/// first line, before any table the message holds.
+std::string withFindings(const calib::SolveResult& solve, const std::vector<std::string>& findings) {
+  std::string error = solve.message;
+  std::size_t line_end = std::min(error.find('\n'), error.size());
+  if (!findings.empty() && solve.status == calib::Status::no_contact_consensus) {
+    // The finding explains the disagreement: it replaces the advice to re-touch (the table stays).
+    std::string lead;
+    for (const auto& f : findings) lead += (lead.empty() ? "" : "; ") + f;
+    return lead + error.substr(line_end);
+  }
+  if (!findings.empty() && line_end > 0 && error[line_end - 1] == '.') error.erase(--line_end, 1);
+  std::string likely;
+  for (const auto& f : findings) likely += ". Likely: " + f;
+  error.insert(line_end, likely);
+  return error;
+}
+
+/// The sensor on the tool (calib/hand_eye.h): the moves give the rotation, the touches the
+/// translation; `pitch` is the board's measured pitch (its residual enters the checks' error).
+Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const calib::BoardPitch& pitch,
+                          CalibrationRun& run) {
   const auto t_solve = Clock::now();
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);
   calib::SolveOptions solve_options = makeSolveOptions(config);
@@ -628,49 +653,54 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     });
     if (!repeats) run.warnings.push_back(w);
   }
-  // The print scale: with the robot as the ruler (the sensor corrected, or measured to agree)
-  // the pitch left is the print's; otherwise it may be either.
-  const bool robot_ruler = run.solve->sensor_scale.has_value() && run.solve->status != calib::Status::sensor_scale_mismatch;
-  if (robot_ruler && run.board_pitch) {
-    run.board_pitch = calib::measureBoardPitch(boardPositions(ds, run.captures), run.solve->sensor_correction);
-    run.board_pitch_corrected = true;
-    // The robot's ruler reaches the board through the sensor's scale: its sigma adds.
-    run.board_pitch->sigma = std::hypot(run.board_pitch->sigma, run.solve->sensor_scale->sigma);
-  }
-  if (run.board_pitch) {
-    const bool scale_refused = run.solve->status == calib::Status::sensor_scale_mismatch;
-    if (auto w = printScaleWarning(ds.board, *run.board_pitch, run.board_pitch_corrected,
-                                   scale_refused ? "as the sensor's own scale is off against the robot's moves "
-                                                   "(solve.sensor_scale=fixed keeps it uncorrected)"
-                                                 : kNoRobotRuler)) {
-      run.warnings.push_back(*w);
-    }
-  }
+  judgePrintScale(ds, run);
   // Which mistake explains touches that disagree (a wrong index, another numbering)?
   const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, *run.solve);
   if (!run.solve->ok()) {
     const int code = run.solve->status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
-    // The likely cause right after the first line, before any table the message holds.
-    std::string error = run.solve->message;
-    std::size_t line_end = std::min(error.find('\n'), error.size());
-    if (!findings.empty() && run.solve->status == calib::Status::no_contact_consensus) {
-      // The finding explains the disagreement: it replaces the advice to re-touch (the table stays).
-      std::string lead;
-      for (const auto& f : findings) lead += (lead.empty() ? "" : "; ") + f;
-      error = lead + error.substr(line_end);
-    } else {
-      if (!findings.empty() && line_end > 0 && error[line_end - 1] == '.') error.erase(--line_end, 1);
-      std::string likely;
-      for (const auto& f : findings) likely += ". Likely: " + f;
-      error.insert(line_end, likely);
-    }
-    return finish(code, error);
+    return {code, withFindings(*run.solve, findings)};
   }
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   if (run.solve->best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
   }
-  return finish(kExitOk, {});
+  return {};
+}
+
+}  // namespace
+
+CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
+  const auto t_total = Clock::now();
+  CalibrationRun run;
+  run.dataset = ds;
+  run.config = config;
+  run.captures = runCaptureStages(ds, config, options);
+  run.warnings = ds.warnings;
+  for (const char* stage : {"load", "segment", "extract", "interpolate"}) run.timings_s[stage] = 0.0;
+  for (const auto& c : run.captures) {
+    for (const auto& s : c.stages) run.timings_s[s.stage] += s.seconds;
+    run.warnings.insert(run.warnings.end(), c.warnings.begin(), c.warnings.end());
+  }
+  auto finish = [&](const Outcome& outcome) {
+    run.ok = outcome.code == kExitOk;
+    run.exit_code = outcome.code;
+    run.error = outcome.error;
+    run.timings_s["total"] = secondsSince(t_total);
+    return run;
+  };
+  if (auto failed = leaveOutFailedCaptures(ds, run)) return finish(*failed);
+  if (auto same = checkDistinctCaptures(ds, run.captures)) return finish({kExitBadInput, *same});
+  calib::BoardPitch pitch;
+  if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch)) {
+    run.board_pitch = pitch;
+    return finish({kExitBadInput, *spacing});
+  }
+  if (pitch.measured) run.board_pitch = pitch;
+  // Before the solve: a capture turned or mirrored against the first would give every marker a
+  // wrong index, and the solve a wrong result or a misleading error.
+  if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish({kExitNotPossible, *turned});
+  return finish(ds.mounting == Mounting::eye_to_hand ? solveFixedSensor(ds, config, run)
+                                                     : solveMovingSensor(ds, config, pitch, run));
 }
 
 // annotateCapture: annotate.cpp.
