@@ -6,6 +6,9 @@
 
 #include <exception>
 #include <iostream>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -49,6 +52,14 @@ bool forwardFlag(const CLI::App& root, const std::string& name, const Command& c
 
 int main(int argc, char** argv) {
   using namespace gantrycal::app;
+#if defined(__GLIBC__)
+  // Each capture's large blocks (its cloud, the file's decoded data: 20-80 MB) are allocated and
+  // freed once per capture. glibc raises its mmap threshold to the size of the largest block freed
+  // (mallopt(3), M_MMAP_THRESHOLD, dynamic up to 32 MiB), so from the second capture on they came
+  // from the heap, which keeps what is freed: the peak grew with every capture. A fixed threshold
+  // keeps every block over 1 MiB its own mapping, returned to the system when freed.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
+#endif
   CLI::App root{
       "gantrycal: hand-eye calibration of a 3D structured-light sensor on a gantry robot.\n"
       "The global options may come before or after the command.\n"
