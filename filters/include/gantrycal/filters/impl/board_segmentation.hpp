@@ -66,13 +66,18 @@ PlaneFit fitPlaneLeastSquares(const pcl::PointCloud<PointT>& cloud, const std::v
 template <typename PointT>
 std::vector<int> pointsNearPlane(const pcl::PointCloud<PointT>& cloud, const std::vector<int>& idx,
                                  const BoardPlane& plane, double threshold_mm) {
-  std::vector<int> out;
-  out.reserve(idx.size());
   const Eigen::Vector3f n = plane.normal.cast<float>();
   const auto d = static_cast<float>(plane.offset_mm);
   const auto t = static_cast<float>(threshold_mm);
+  auto near = [&](int i) { return std::abs(n.dot(cloud[i].getVector3fMap()) + d) <= t; };
+  // Counted first, so that the list holds what it needs: reserving idx.size() held a whole
+  // grid's worth for every plane tried (a few MB each at 1280 x 1024, several alive at once).
+  std::size_t count = 0;
+  for (const int i : idx) count += near(i) ? 1 : 0;
+  std::vector<int> out;
+  out.reserve(count);
   for (const int i : idx)
-    if (std::abs(n.dot(cloud[i].getVector3fMap()) + d) <= t) out.push_back(i);
+    if (near(i)) out.push_back(i);
   return out;
 }
 
@@ -210,20 +215,25 @@ template <typename PointT>
 std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
     const std::vector<int>& candidates, int& planes_examined) const {
   std::vector<detail::PlaneSegment> segments;
-  std::vector<int> remaining = candidates;
+  // The first plane is searched among all the candidates (no copy of them); each next one among
+  // the points the planes before did not take.
+  std::vector<int> rest;
+  const std::vector<int>* remaining = &candidates;
   std::vector<std::uint8_t> taken(static_cast<std::size_t>(input_->width) * input_->height, 0);
 
-  for (int k = 0; k < max_planes_ && remaining.size() >= minSegmentPoints(); ++k) {
+  for (int k = 0; k < max_planes_ && remaining->size() >= minSegmentPoints(); ++k) {
     ++planes_examined;
     BoardPlane plane;
-    if (!ransacPlane(remaining, plane)) break;
+    if (!ransacPlane(*remaining, plane)) break;
     detail::PlaneSegment segment;
-    if (refinePlaneSegment(candidates, remaining, plane, taken, segment)) segments.push_back(std::move(segment));
-    std::vector<int> rest;  // the next plane is searched among the points this one did not take
-    rest.reserve(remaining.size());
-    for (const int i : remaining)
-      if (!taken[static_cast<std::size_t>(i)]) rest.push_back(i);
-    remaining.swap(rest);
+    if (refinePlaneSegment(candidates, *remaining, plane, taken, segment)) segments.push_back(std::move(segment));
+    std::vector<int> next;
+    next.reserve(static_cast<std::size_t>(
+        std::count_if(remaining->begin(), remaining->end(), [&](int i) { return !taken[static_cast<std::size_t>(i)]; })));
+    for (const int i : *remaining)
+      if (!taken[static_cast<std::size_t>(i)]) next.push_back(i);
+    rest.swap(next);
+    remaining = &rest;
   }
   return segments;
 }
