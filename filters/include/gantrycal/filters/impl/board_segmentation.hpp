@@ -69,15 +69,12 @@ std::vector<int> pointsNearPlane(const pcl::PointCloud<PointT>& cloud, const std
   const Eigen::Vector3f n = plane.normal.cast<float>();
   const auto d = static_cast<float>(plane.offset_mm);
   const auto t = static_cast<float>(threshold_mm);
-  auto near = [&](int i) { return std::abs(n.dot(cloud[i].getVector3fMap()) + d) <= t; };
-  // Counted first, so that the list holds what it needs: reserving idx.size() held a whole
-  // grid's worth for every plane tried (a few MB each at 1280 x 1024, several alive at once).
-  std::size_t count = 0;
-  for (const int i : idx) count += near(i) ? 1 : 0;
+  // Reserved for all of idx in one pass: a block this large is its own mapping (in the tool,
+  // apps/main.cpp fixes glibc's mmap threshold), whose pages never written are never resident.
   std::vector<int> out;
-  out.reserve(count);
+  out.reserve(idx.size());
   for (const int i : idx)
-    if (near(i)) out.push_back(i);
+    if (std::abs(n.dot(cloud[i].getVector3fMap()) + d) <= t) out.push_back(i);
   return out;
 }
 
@@ -228,8 +225,7 @@ std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
     detail::PlaneSegment segment;
     if (refinePlaneSegment(candidates, *remaining, plane, taken, segment)) segments.push_back(std::move(segment));
     std::vector<int> next;
-    next.reserve(static_cast<std::size_t>(
-        std::count_if(remaining->begin(), remaining->end(), [&](int i) { return !taken[static_cast<std::size_t>(i)]; })));
+    next.reserve(remaining->size());
     for (const int i : *remaining)
       if (!taken[static_cast<std::size_t>(i)]) next.push_back(i);
     rest.swap(next);
