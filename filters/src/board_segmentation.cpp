@@ -8,14 +8,45 @@
 
 namespace gantrycal::filters::detail {
 
+namespace {
+
+/// The cell (row-major in a cw-wide grid of cell x cell pixels) of grid index i of a width-wide
+/// grid, without an integer division per point: the row comes from a multiplication by 1/width,
+/// corrected by one where rounding put it off, the cell column from a table.
+class CellOfIndex {
+ public:
+  CellOfIndex(int width, int height, int cell) : width_(width), inv_width_(1.0 / width), cw_((width + cell - 1) / cell) {
+    col_.resize(static_cast<std::size_t>(width));
+    for (int u = 0; u < width; ++u) col_[static_cast<std::size_t>(u)] = u / cell;
+    row_.resize(static_cast<std::size_t>(height));
+    for (int v = 0; v < height; ++v) row_[static_cast<std::size_t>(v)] = (v / cell) * cw_;
+  }
+  int operator()(int i) const {
+    int v = static_cast<int>(i * inv_width_);
+    if (v * width_ > i) --v;
+    else if ((v + 1) * width_ <= i) ++v;
+    return row_[static_cast<std::size_t>(v)] + col_[static_cast<std::size_t>(i - v * width_)];
+  }
+
+ private:
+  int width_;
+  double inv_width_;
+  int cw_;
+  std::vector<int> col_, row_;
+};
+
+}  // namespace
+
 std::vector<int> largestConnectedRegion(const std::vector<int>& points, int width, int height,
                                         int cell_px) {
   if (points.empty() || width <= 0 || height <= 0) return {};
   const int cell = std::max(1, cell_px);
   const int cw = (width + cell - 1) / cell;
   const int ch = (height + cell - 1) / cell;
+  const CellOfIndex cell_of(width, height, cell);
   cv::Mat counts(ch, cw, CV_32SC1, cv::Scalar(0));
-  for (const int i : points) counts.at<int>((i / width) / cell, (i % width) / cell) += 1;
+  int* const count = counts.ptr<int>();  // continuous: made here
+  for (const int i : points) ++count[cell_of(i)];
   const int min_count = std::max(1, cell * cell / 8);
   cv::Mat cells = counts >= min_count;  // CV_8UC1, 255 where set
   if (cell > 1) cv::morphologyEx(cells, cells, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8UC1));
@@ -24,14 +55,14 @@ std::vector<int> largestConnectedRegion(const std::vector<int>& points, int widt
   if (n_labels <= 1) return {};
   // The component holding most points (not most cells).
   std::vector<long long> weight(static_cast<std::size_t>(n_labels), 0);
-  for (int r = 0; r < ch; ++r)
-    for (int c = 0; c < cw; ++c) weight[static_cast<std::size_t>(labels.at<int>(r, c))] += counts.at<int>(r, c);
+  const int* const label = labels.ptr<int>();  // continuous: made by connectedComponents
+  for (int k = 0; k < ch * cw; ++k) weight[static_cast<std::size_t>(label[k])] += count[k];
   weight[0] = -1;  // background
   const int best = static_cast<int>(std::max_element(weight.begin(), weight.end()) - weight.begin());
   std::vector<int> out;
   out.reserve(points.size());
   for (const int i : points)
-    if (labels.at<int>((i / width) / cell, (i % width) / cell) == best) out.push_back(i);
+    if (label[cell_of(i)] == best) out.push_back(i);
   return out;
 }
 
