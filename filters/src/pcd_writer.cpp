@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -150,13 +151,18 @@ void savePcd(const fs::path& file, const pcl::PointCloud<PointT>& cloud, PcdData
                            body(fields, base, sizeof(PointT), n, format, file);
   const fs::path tmp = file.string() + ".tmp" + std::to_string(::getpid());
   {
+    errno = 0;
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     out.close();
     if (!out) {
+      // iostreams do not promise errno; it is the system's reason when one set it.
+      const int why = errno;
       std::error_code ec;
       fs::remove(tmp, ec);
-      throw std::runtime_error("cannot write " + file.string() + ": " + std::strerror(errno));
+      throw std::runtime_error("cannot write " + file.string() + ": " +
+                               (why != 0 ? std::string(std::strerror(why)) : std::string("the write failed")) +
+                               " (check that the folder exists, is writable and has space)");
     }
   }
   std::error_code ec;
