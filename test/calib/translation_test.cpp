@@ -6,6 +6,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -238,6 +239,7 @@ TEST_CASE("touches noisier than their prior are not split into disagreeing group
   SolveOptions prior_only;
   prior_only.noise.contact_sigma_mm = 0.03;
   int split_before = 0, raised = 0, named = 0;
+  std::vector<double> factors;
   const int draws = 40;
   for (int seed = 0; seed < draws; ++seed) {
     HandEyeProblem problem = makeSyntheticProblem(scene, 3000 + seed);
@@ -260,6 +262,7 @@ TEST_CASE("touches noisier than their prior are not split into disagreeing group
     CHECK(raised_consensus.touch_noise_factor >= 1.0);
     CHECK(raised_consensus.touch_noise_factor <= 3.0);
     raised += raised_consensus.touch_noise_factor > 1.0 ? 1 : 0;
+    factors.push_back(raised_consensus.touch_noise_factor);
     // One touch 1 mm off among them: still named and left out (3x the prior is 0.09 mm).
     HandEyeProblem bad = problem;
     bad.contacts[2].base_mm.y() += 1.0;
@@ -271,4 +274,11 @@ TEST_CASE("touches noisier than their prior are not split into disagreeing group
   CHECK(raised >= draws / 2);
   CHECK(split_before > 0);
   CHECK(named == draws);
+  // The raise finds the touches' real noise: 0.08 / 0.03 = 2.7x the prior (median over the draws;
+  // one draw of 6 contacts scatters widely).
+  std::nth_element(factors.begin(), factors.begin() + draws / 2, factors.end());
+  const double median_factor = factors[static_cast<std::size_t>(draws / 2)];
+  INFO("median touch-noise factor " << median_factor);
+  CHECK(median_factor > 2.0);
+  CHECK(median_factor < 3.0 + 1e-9);
 }
