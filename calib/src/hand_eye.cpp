@@ -412,7 +412,14 @@ bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& i
   noise->contact_sigma_mm = result.noise.contact.used_mm;
   *rotation_covariance =
       rotation ? displacementRotationCovariance(problem, index, use, *rotation, *noise) : std::nullopt;
-  result.motion = analyzeMotion(problem, index, use, *rotation_covariance, *noise, options.motion, options.naming);
+  // The refusal judges by the point estimates, not by the levels with Student's allowance
+  // (NoiseLevel::estimate_mm): else the runs kept would be those whose noise came out low.
+  NoiseModel point = *noise;
+  point.sensor_sigma_mm = result.noise.sensor.estimate_mm;
+  point.robot_sigma_mm = result.noise.robot.estimate_mm;
+  const std::optional<Eigen::Matrix3d> point_covariance =
+      rotation ? displacementRotationCovariance(problem, index, use, *rotation, point) : std::nullopt;
+  result.motion = analyzeMotion(problem, index, use, point_covariance, point, options.motion, options.naming);
   if (!result.motion.ok || !rotation) {
     Concerns about;
     if (!result.motion.message.empty()) about.captures = {result.motion.suggested_from_capture};
@@ -547,12 +554,20 @@ void measureContactNoise(const Translation& t, SolveResult& result, NoiseModel& 
   }
   const int dof = 3 * (static_cast<int>(t.inliers.size()) - 1);
   const double n_in = static_cast<double>(t.inliers.size());
-  result.noise.contact.dof = dof;
-  result.noise.contact.measured_mm = std::sqrt(std::max(0.0, spread / dof - other / n_in));
-  if (dof >= 6) {
-    result.noise.contact.used_mm = std::max(result.noise.contact.prior_mm, result.noise.contact.measured_mm);
-    noise.contact_sigma_mm = result.noise.contact.used_mm;
-  }
+  // The prior tested against the measurement, as the robot's (noise.h): with 4 contacts nu = 9.
+  result.noise.contact = noiseLevel(result.noise.contact.prior_mm, std::sqrt(std::max(0.0, spread / dof - other / n_in)),
+                                    dof, 6);
+  noise.contact_sigma_mm = result.noise.contact.used_mm;
+}
+
+/// A stated 1 sigma that rests on the robot's level measured from few degrees of freedom
+/// against its prior (noise.h) is said, with what would measure it better. The touches' level
+/// needs no such warning: it is measured only from 3 or more agreeing contacts, nu >= 6.
+void fewDofWarnings(SolveResult& result) {
+  const std::string robot = fewDofWarning(result.noise.robot, "the robot's noise",
+                                          "add a capture (4 or more) or set solve.robot_sigma_mm to the robot's "
+                                          "repeatability");
+  if (!robot.empty()) result.warnings.push_back(robot);
 }
 
 /// One row per contact: its own estimate and how it agrees with the others (before refinement).
@@ -905,7 +920,10 @@ SolveResult solveCore(const HandEyeProblem& problem, const SolveOptions& options
       refineAndCovariance(problem, index, options, loss_threshold, use, noise, t, tool_R_sensor, result);
   result.tool_R_sensor = tool_R_sensor;
   result.tool_t_sensor_mm = t.tool_t_sensor_mm;
-  if (covariance) result.uncertainty = makeUncertainty(*covariance);
+  if (covariance) {
+    result.uncertainty = makeUncertainty(*covariance);
+    fewDofWarnings(result);
+  }
   // 8. residual tables, contacts, checks
   result.displacement = displacementResiduals(problem, index, tool_R_sensor, use);
   contactResiduals(problem, index, use, noise, t, result);

@@ -88,7 +88,12 @@ TEST_CASE("the noise that makes moves too short is the measured one, not only th
   CHECK(r.status == Status::degenerate_motion);
   CHECK(r.motion.problem == MotionProblem::too_short);
   CHECK(r.noise.sensor.measured_mm == Approx(0.5).epsilon(0.1));
-  CHECK(r.noise.sensor.used_mm == Approx(r.noise.sensor.measured_mm));
+  // The prior rejected: the measured level with Student's allowance sqrt(nu / (nu - 2)) (noise.h),
+  // about 1.003 for the sensor's hundreds of degrees of freedom.
+  CHECK(r.noise.sensor.prior_rejected);
+  CHECK(r.noise.sensor.used_mm ==
+        Approx(r.noise.sensor.measured_mm * std::sqrt(r.noise.sensor.dof / (r.noise.sensor.dof - 2.0))));
+  CHECK(r.noise.sensor.used_mm == Approx(r.noise.sensor.measured_mm).epsilon(0.01));
 }
 
 TEST_CASE("clouds in metres are a units mismatch that says how to set them", "[calib][diagnostics][units]") {

@@ -35,6 +35,7 @@ namespace {
 struct Coverage {
   int runs = 0;
   int failed = 0;
+  int warned = 0;  // runs whose stated 1 sigma rests on a noise measured from few dof (calib/noise.h)
   double rotation_z_sq = 0.0;     // sum of (angle / rotation_deg)^2
   double translation_z_sq = 0.0;  // sum over axes of (error / sigma)^2
   double mahalanobis_sq = 0.0;    // sum of d^2 (chi-square 6 each)
@@ -102,6 +103,12 @@ void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c, 
   }
   const calib::SolveResult& r = *run.solve;
   const calib::Uncertainty& u = *r.uncertainty;
+  // The warning reaches the run's warnings (CLI and report.json) as the solve words it.
+  if (std::any_of(run.warnings.begin(), run.warnings.end(), [](const std::string& w) {
+        return w.find("degrees of freedom and is above its prior") != std::string::npos;
+      })) {
+    ++c.warned;
+  }
   // Refinement's convention: R_true = exp([theta]x) R (tool frame).
   const Eigen::AngleAxisd d(sim.truth.tool_R_sensor * r.tool_R_sensor.transpose());
   const Eigen::Vector3d theta = d.angle() * d.axis();
@@ -162,7 +169,7 @@ TEST_CASE("uncertainty coverage table for docs/accuracy.md", "[.coverage]") {
               "noise x the demo's (depth 0.1 mm, image 2 DN, robot 0.02 mm, touch 0.05 mm)\n",
               kSeeds);
   std::printf("| moves | noise | failed | rotation error RMS / sigma (deg) | RMS(err/sigma) rotation | translation error RMS / sigma (mm) "
-              "| RMS(err/sigma) translation | Mahalanobis^2 / 6 |\n|---|---|---|---|---|---|---|---|\n");
+              "| RMS(err/sigma) translation | Mahalanobis^2 / 6 | warned |\n|---|---|---|---|---|---|---|---|---|\n");
   // GANTRYCAL_COVERAGE_PATTERN=i: only the i-th pattern's rows (0-based), to run them side by side.
   const char* only_env = std::getenv("GANTRYCAL_COVERAGE_PATTERN");
   const int only = only_env ? std::atoi(only_env) : -1;
@@ -171,9 +178,9 @@ TEST_CASE("uncertainty coverage table for docs/accuracy.md", "[.coverage]") {
     const MovePattern& p = patterns()[i];
     for (const auto& [noise, priors] : {std::pair{0.5, false}, {1.0, false}, {2.0, false}, {2.0, true}}) {
       const Coverage c = coverage(p, noise, kSeeds, 7100, priors);
-      std::printf("| %s | x%.1f%s | %d | %.4f / %.4f | %.2f | %.4f / %.4f | %.2f | %.2f |\n", p.name, noise,
+      std::printf("| %s | x%.1f%s | %d | %.4f / %.4f | %.2f | %.4f / %.4f | %.2f | %.2f | %d / %d |\n", p.name, noise,
                   priors ? ", priors set" : "", c.failed, c.rotationErrorRmsDeg(), c.rotationSigmaMeanDeg(), c.rotationRms(), c.translationErrorRmsMm(),
-                  c.translationSigmaRmsMm(), c.translationRms(), c.mahalanobisMean());
+                  c.translationSigmaRmsMm(), c.translationRms(), c.mahalanobisMean(), c.warned, c.ok());
       std::fflush(stdout);
     }
   }
