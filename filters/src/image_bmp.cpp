@@ -53,10 +53,13 @@ BmpHeader readBmpHeader(const std::uint8_t* d, std::size_t n, const std::string&
     h.bits = u16(info + 14);
     h.compression = u32(info + 16);
     h.colours_used = u32(info + 32);
-    const bool masks_after = h.header_size == 40 && h.compression == kBiBitfields;
-    if (masks_after && n < 14 + 40 + 12) throw ImageIoError(name, "truncated BMP (the file ends inside its colour masks)");
+    // BI_BITFIELDS: the R G B masks follow a header too short to hold them (BITMAPINFOHEADER);
+    // from BITMAPV2INFOHEADER (52 bytes) on they are its bytes 40..51, the alpha mask 52..55 (V3).
+    const bool masks_after = h.header_size < 52 && h.compression == kBiBitfields;
     if (h.compression == kBiBitfields) {
-      for (int i = 0; i < 3; ++i) h.masks[i] = u32(info + 40 + 4 * i);
+      const std::size_t at = masks_after ? 14 + static_cast<std::size_t>(h.header_size) : 14 + 40;
+      if (n < at + 12) throw ImageIoError(name, "truncated BMP (the file ends inside its colour masks)");
+      for (int i = 0; i < 3; ++i) h.masks[i] = u32(d + at + 4 * static_cast<std::size_t>(i));
       if (h.header_size >= 56) h.masks[3] = u32(info + 52);
     }
     h.palette_offset = 14 + h.header_size + (masks_after ? 12 : 0);

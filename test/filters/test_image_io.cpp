@@ -440,6 +440,11 @@ TEST_CASE("image_io refuses bad files with a message naming the file and what is
     std::vector<std::uint8_t> odd = makeBmp(8, 8, 24, 0, {});
     odd[28] = 7;  // 7 bits per pixel
     writeBytes(dir / "odd.bmp", odd);
+    std::vector<std::uint8_t> masks = makeBmp(8, 8, 16, 0, {0xF800, 0x07E0, 0x001F});
+    masks[14] = 44;  // a 44-byte header with BI_BITFIELDS: the masks would lie past the file
+    masks.resize(14 + 44 + 6);
+    writeBytes(dir / "masks.bmp", masks);
+    CHECK_THAT(readError(dir / "masks.bmp"), Contains("masks.bmp") && Contains("truncated BMP"));
     CHECK_THAT(readError(dir / "odd.bmp"), Contains("odd.bmp") && Contains("bit depth 7 not supported"));
   }
   SECTION("a corrupt PNG data stream") {

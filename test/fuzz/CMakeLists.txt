@@ -1,5 +1,6 @@
 # Fuzz targets (issue 7): the capture loader on PCD bytes and the dataset parser on YAML bytes;
-# (issue 13) the PLY reader on PLY bytes.
+# (issue 13) the PLY reader on PLY bytes; (issue 17) the image reader on PNG / JPEG / TIFF / BMP
+# bytes.
 #
 # Every build compiles each target with a small replay main (replay_main.cpp) and ctest runs the
 # seed corpus and every kept finding through it (fuzz:replay_<name>), so a fixed crash stays
@@ -9,9 +10,10 @@
 #   build-asan/test/fuzz/fuzz_capture_loader -max_len=65536 WORK_DIR test/fuzz/corpus/capture_loader
 set(GANTRYCAL_FUZZ_SECONDS 60 CACHE STRING "Seconds each fuzz target runs in ctest")
 
-set(_fuzz_targets capture_loader dataset_parser ply_reader)
+set(_fuzz_targets capture_loader dataset_parser ply_reader image_io)
 set(_fuzz_lib_capture_loader gantrycal::filters)
 set(_fuzz_lib_ply_reader gantrycal::filters)
+set(_fuzz_lib_image_io gantrycal::filters)
 set(_fuzz_lib_dataset_parser gantrycal::pipeline)
 
 foreach(name IN LISTS _fuzz_targets)
