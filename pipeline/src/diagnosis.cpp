@@ -222,4 +222,32 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
   return findings;
 }
 
+std::vector<std::string> diagnoseFixedSensorTouches(const Dataset& dataset, const calib::EyeToHandProblem& problem,
+                                                    const calib::EyeToHandResult& result, const calib::Naming& naming) {
+  std::vector<std::string> findings;
+  // base_T_sensor is set when ok and on checks_disagree (calib/eye_to_hand.h); else nothing to test.
+  const bool fitted = result.ok() || result.status == calib::EyeToHandStatus::checks_disagree;
+  if (!fitted || result.markers.empty()) return findings;
+  // Where the fit puts every marker the sensor sees, in base: a touch that lies on another
+  // marker than it names is that marker's (nearestMarker: within 0.3 pitch, 3x nearer).
+  std::map<int, Eigen::Vector3d> base;
+  for (const auto& m : result.markers) base[m.marker] = result.base_R_sensor * m.sensor_mm + result.base_t_sensor_mm;
+  const Board& board = dataset.board;
+  auto name = [&](bool check, int index, const calib::TouchedMarker& t) {
+    if (const auto n = nearestMarker(base, board, t.marker, t.base_mm)) {
+      findings.push_back(fmt::format("{} was touched {:.2f} mm from where marker {} is, not {}: write {}",
+                                     touchName(naming, check, index), n->distance_mm, markerText(board, n->marker),
+                                     markerText(board, t.marker), markerText(board, n->marker)));
+    }
+  };
+  for (const int c : result.outlier_contacts) name(false, c, problem.contacts[static_cast<std::size_t>(c)]);
+  if (result.check_gate && result.check_gate->verdict == calib::CheckVerdict::few_checks_off) {
+    for (const int row : result.check_gate->off) {
+      const int c = result.checks[static_cast<std::size_t>(row)].check;
+      name(true, c, problem.checks[static_cast<std::size_t>(c)]);
+    }
+  }
+  return findings;
+}
+
 }  // namespace gantrycal::pipeline

@@ -563,12 +563,31 @@ std::optional<Outcome> leaveOutFailedCaptures(const Dataset& ds, CalibrationRun&
   return std::nullopt;
 }
 
+/// A failed solve's message with the likely cause (diagnoseTouches, diagnoseFixedSensorTouches) right after its
+/// first line, before any table the message holds.
+std::string withFindings(const calib::SolveResult& solve, const std::vector<std::string>& findings) {
+  std::string error = solve.message;
+  std::size_t line_end = std::min(error.find('\n'), error.size());
+  if (!findings.empty() && solve.status == calib::Status::no_contact_consensus) {
+    // The finding explains the disagreement: it replaces the advice to re-touch (the table stays).
+    std::string lead;
+    for (const auto& f : findings) lead += (lead.empty() ? "" : "; ") + f;
+    return lead + error.substr(line_end);
+  }
+  if (!findings.empty() && line_end > 0 && error[line_end - 1] == '.') error.erase(--line_end, 1);
+  std::string likely;
+  for (const auto& f : findings) likely += ". Likely: " + f;
+  error.insert(line_end, likely);
+  return error;
+}
+
 /// The fixed sensor (calib/eye_to_hand.h): no moves, the touches tie the sensor to base.
 Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, CalibrationRun& run) {
   const auto t_solve = Clock::now();
   calib::EyeToHandOptions options = makeEyeToHandOptions(config);
   options.naming = datasetNaming(ds);
-  run.eye_to_hand = calib::solveEyeToHand(makeEyeToHandProblem(ds, run.captures), options);
+  const calib::EyeToHandProblem problem = makeEyeToHandProblem(ds, run.captures);
+  run.eye_to_hand = calib::solveEyeToHand(problem, options);
   run.solve = asSolveResult(*run.eye_to_hand);
   run.timings_s["solve"] = secondsSince(t_solve);
   for (const auto& w : run.solve->warnings) run.warnings.push_back(w);
@@ -586,11 +605,14 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
       run.warnings.push_back(*w);
     }
   }
+  // A touch left out, or a check off, that lies on another marker: which one it was.
+  const std::vector<std::string> findings = diagnoseFixedSensorTouches(ds, problem, *run.eye_to_hand, options.naming);
   if (!run.eye_to_hand->ok()) {
     const calib::EyeToHandStatus st = run.eye_to_hand->status;
     const bool bad_input = st == calib::EyeToHandStatus::invalid_input || st == calib::EyeToHandStatus::units_mismatch;
-    return {bad_input ? kExitBadInput : kExitNotPossible, run.eye_to_hand->message};
+    return {bad_input ? kExitBadInput : kExitNotPossible, withFindings(*run.solve, findings)};
   }
+  run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   return {};
 }
 
@@ -613,24 +635,6 @@ void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
       run.warnings.push_back(*w);
     }
   }
-}
-
-/// A failed solve's message with the likely cause (a finding of diagnoseTouches) right after its
-/// first line, before any table the message holds.
-std::string withFindings(const calib::SolveResult& solve, const std::vector<std::string>& findings) {
-  std::string error = solve.message;
-  std::size_t line_end = std::min(error.find('\n'), error.size());
-  if (!findings.empty() && solve.status == calib::Status::no_contact_consensus) {
-    // The finding explains the disagreement: it replaces the advice to re-touch (the table stays).
-    std::string lead;
-    for (const auto& f : findings) lead += (lead.empty() ? "" : "; ") + f;
-    return lead + error.substr(line_end);
-  }
-  if (!findings.empty() && line_end > 0 && error[line_end - 1] == '.') error.erase(--line_end, 1);
-  std::string likely;
-  for (const auto& f : findings) likely += ". Likely: " + f;
-  error.insert(line_end, likely);
-  return error;
 }
 
 /// The sensor on the tool (calib/hand_eye.h): the moves give the rotation, the touches the

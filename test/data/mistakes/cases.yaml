@@ -273,8 +273,16 @@ cases:
       - contact_marker: {index: 3, to: [6, 7]}
     command: calibrate
     exit: 0
-    words: ["contacts: 4 of 5 agree", "warning: contacts[3] (marker [6, 7]) is 14.", "mm from where the other touched markers put it", "a bad touch or a wrong marker index", "it is left out", "verdict: pass"]
+    words: ["contacts: 4 of 5 agree", "warning: contacts[3] (marker [6, 7]) is 14.", "mm from where the other touched markers put it", "a bad touch or a wrong marker index", "it is left out", "warning: contacts[3] was touched 0.", "mm from where marker [6, 8] is, not [6, 7]: write [6, 8]", "verdict: pass"]
     absent: ["5 of 5 agree", "contacts[0] (marker", "contacts[1] (marker", "contacts[2] (marker", "contacts[4] (marker"]
+  - name: fixed_sensor_check_wrong_index
+    what: a fixed sensor, 3 views; checks[1] written [0, 6] for the [0, 7] touched, among 12 checks
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - check_marker: {index: 1, to: [0, 6]}
+    command: calibrate
+    exit: 1
+    words: ["checks[1] (marker [0, 6])", "those checks are wrong, not the calibration", "checks[1] was touched 0.", "mm from where marker [0, 7] is, not [0, 6]: write [0, 7]"]
   - name: fixed_sensor_contacts_on_one_row
     what: "a fixed sensor; the 3 contacts all on row 0 ([0, 0], [0, 4], [0, 8]): the rotation about that row is not determined"
     simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 0,0 --contact 0,4 --contact 0,8 --checks 12

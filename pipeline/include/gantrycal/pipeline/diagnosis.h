@@ -5,6 +5,7 @@
 // (rows counted from the bottom, columns from the right, the board read turned 180 deg, rows and
 // columns swapped). These tests turn those hypotheses into sentences that name the marker and
 // the fix, using the board's geometry (so they live here, not in calib/).
+#include <gantrycal/calib/eye_to_hand.h>
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/pipeline/dataset.h>
 
@@ -24,5 +25,11 @@ namespace gantrycal::pipeline {
 /// Re-solves `problem` for the symmetries (a few ms each).
 std::vector<std::string> diagnoseTouches(const Dataset& dataset, const calib::HandEyeProblem& problem,
                                          const calib::SolveOptions& options, const calib::SolveResult& result);
+
+/// eye_to_hand: a contact left out, or a check off, whose touched point lies on another marker's
+/// position in base (as the fitted base_T_sensor puts it): "contacts[2] was touched 0.05 mm from
+/// where marker [6, 8] is, not [6, 7]: write [6, 8]". Empty when nothing stands out.
+std::vector<std::string> diagnoseFixedSensorTouches(const Dataset& dataset, const calib::EyeToHandProblem& problem,
+                                                    const calib::EyeToHandResult& result, const calib::Naming& naming);
 
 }  // namespace gantrycal::pipeline
