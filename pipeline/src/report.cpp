@@ -2,11 +2,9 @@
 #include <gantrycal/pipeline/report.h>
 
 #include <gantrycal/pipeline/file_io.h>
-#include <gantrycal/filters/image_io.h>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
 #include <Eigen/Geometry>
@@ -552,20 +550,8 @@ std::string base64(const std::string& bytes) {
   return out;
 }
 
-/// The annotated thumbnail as a data: URI, re-encoded as JPEG at moderate quality (a 1024 px wide
-/// picture of a grey image is a tenth of its PNG); the PNG itself when it cannot be decoded.
-std::string pictureUri(const std::string& png) {
-  try {
-    cv::Mat image = filters::decodeImage(reinterpret_cast<const std::uint8_t*>(png.data()), png.size(), "thumbnail");
-    if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
-    if (image.depth() == CV_16U) image.convertTo(image, CV_8U, 1.0 / 257.0);
-    const std::vector<std::uint8_t> jpeg = filters::encodeJpeg(image, 82);
-    return "data:image/jpeg;base64," + base64(std::string(jpeg.begin(), jpeg.end()));
-  } catch (const filters::ImageIoError&) {
-    // not decodable or not JPEG-able: the PNG as it is
-  }
-  return "data:image/png;base64," + base64(png);
-}
+/// The capture's annotated picture (runner.cpp writes it as JPEG) as a data: URI.
+std::string pictureUri(const std::string& jpeg) { return "data:image/jpeg;base64," + base64(jpeg); }
 
 /// The smallest of 1, 2, 5 x 10^n at or above v (v > 0); 1 for v <= 0.
 double niceCeil(double v) {
@@ -981,8 +967,8 @@ std::string captureCard(const CalibrationRun& run, const CaptureResult& c, const
       << " mm";
   }
   h << "</p><div class='row'>";
-  if (!c.thumbnail_png.empty()) {
-    h << zoomable(card_id + "-image", card_id, pictureUri(c.thumbnail_png),
+  if (!c.thumbnail_jpeg.empty()) {
+    h << zoomable(card_id + "-image", card_id, pictureUri(c.thumbnail_jpeg),
                   "capture " + c.id + " with the board region and the markers found",
                   "capture " + c.id + ": board region, markers and their indices, NaN holes (legend below the image)");
   }

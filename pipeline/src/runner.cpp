@@ -37,6 +37,9 @@ std::string forCapture(const CaptureSpec& spec, const std::string& message) {
   return "capture '" + spec.id + "': " + message;
 }
 
+/// JPEG quality of report.html's capture pictures (markers and indices stay sharp at 82).
+constexpr int kThumbnailJpegQuality = 82;
+
 /// One capture through load, segment, extract and interpolate; each step records its outcome in
 /// `result` and returns false when the capture cannot go on.
 class CaptureRun {
@@ -155,11 +158,15 @@ class CaptureRun {
       cv::Mat small;
       const double scale = std::min(1.0, options_.thumbnail_width_px / static_cast<double>(annotated.cols));
       cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
+      // JPEG at moderate quality, as report.html embeds it: a 1024 px wide picture of a grey
+      // image is a tenth of its PNG (and the report keeps one per capture until it is written).
+      if (small.channels() == 4) cv::cvtColor(small, small, cv::COLOR_BGRA2BGR);
+      if (small.depth() == CV_16U) small.convertTo(small, CV_8U, 1.0 / 257.0);
       try {
-        const std::vector<std::uint8_t> png = filters::encodePng(small);
-        result_.thumbnail_png.assign(png.begin(), png.end());
+        const std::vector<std::uint8_t> jpeg = filters::encodeJpeg(small, kThumbnailJpegQuality);
+        result_.thumbnail_jpeg.assign(jpeg.begin(), jpeg.end());
       } catch (const filters::ImageIoError&) {
-        // a type PNG cannot hold: no thumbnail, as before
+        // a type JPEG cannot hold: no thumbnail
       }
     }
     if (options_.annotate) result_.annotated = annotated;

@@ -283,7 +283,7 @@ TEST_CASE("report.html of three 1280 x 1024 captures stays under 3 MB with reada
   options.thumbnail_width_px = kReportPictureWidthPx;
   const CalibrationRun run = runCalibration(loadDataset(dir), PipelineConfig{}, options);
   REQUIRE(run.ok);
-  for (const auto& c : run.captures) CHECK_FALSE(c.thumbnail_png.empty());
+  for (const auto& c : run.captures) CHECK_FALSE(c.thumbnail_jpeg.empty());
   const std::string html = reportHtml(run);
   CHECK(html.size() < 3u * 1000 * 1000);
   std::size_t pictures = 0;

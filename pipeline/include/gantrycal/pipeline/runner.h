@@ -63,14 +63,14 @@ struct CaptureResult {
   std::vector<std::string> unusable;
 
   cv::Mat annotated;          ///< the image with what was found drawn on it (RunOptions::annotate)
-  std::string thumbnail_png;  ///< a small annotated PNG for report.html (RunOptions::thumbnails)
+  std::string thumbnail_jpeg;  ///< the annotated picture for report.html, JPEG (RunOptions::thumbnails)
   double seconds = 0.0;
 };
 
 struct RunOptions {
   int threads = 2;            ///< captures processed at once (and so held in memory at once)
   bool annotate = false;      ///< keep a full-size annotated image per capture
-  bool thumbnails = true;     ///< make a small annotated PNG per capture
+  bool thumbnails = true;     ///< make an annotated JPEG per capture (thumbnail_width_px wide at most)
   int thumbnail_width_px = 360;
 };
 
