@@ -296,6 +296,28 @@ std::string scaleWords(double sensor_vs_robot) {
   return num(std::abs(percent), std::abs(percent) < 0.1 ? 3 : 2) + " % " + (percent < 0.0 ? "short" : "long");
 }
 
+/// The correction factor's own uncertainty added to a corrected solve's covariance: it moves t
+/// along the mean sensor point (7).
+void addScaleCovariance(const HandEyeProblem& problem, const SensorScale& s, bool full, SolveResult& corrected) {
+  if (!corrected.ok() || !corrected.uncertainty) return;
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const MarkerObservation& o : problem.observations) mean += o.sensor_mm;
+  mean /= static_cast<double>(problem.observations.size());
+  Matrix6d covariance = corrected.uncertainty->covariance;
+  if (full && s.depth_axis_explains) {
+    // (8): the lateral and the depth factor, independent, each along its part of the point.
+    const Eigen::Vector3d lateral = corrected.tool_R_sensor * Eigen::Vector3d(mean.x(), mean.y(), 0.0) *
+                                    (s.depth_axis_sigma(0) / s.depth_axis_stretch(0));
+    const Eigen::Vector3d depth = corrected.tool_R_sensor * Eigen::Vector3d(0.0, 0.0, mean.z()) *
+                                  (s.depth_axis_sigma(1) / s.depth_axis_stretch(1));
+    covariance.block<3, 3>(3, 3) += lateral * lateral.transpose() + depth * depth.transpose();
+  } else {
+    const Eigen::Vector3d dt = corrected.tool_R_sensor * mean * (s.sigma / s.sensor_vs_robot);
+    covariance.block<3, 3>(3, 3) += dt * dt.transpose();
+  }
+  corrected.uncertainty = makeUncertainty(covariance);
+}
+
 /// The sensor's scale against the robot's moves (sensor_scale.h), measured for the rigid
 /// rotation: recorded in `result`; beyond its noise, the solve on corrected sensor points
 /// (returned), or with SensorScaleMode::fixed the failure (false in `*carry_on`).
@@ -372,29 +394,18 @@ std::optional<SolveResult> sensorScale(const HandEyeProblem& problem, const Obse
   corrected.sensor_correction = correction;
   corrected.sensor_correction_sigma = full && s.depth_axis_explains ? s.depth_axis_sigma.maxCoeff() : s.sigma;
   corrected.uncorrected_translation_shift_mm = shift;
+  // With 3 captures the uniform factor leaves the robot level 2 dof (sensor_scale.cpp, levels):
+  // its sigma is the scale of a t(2) variable, which no finite allowance makes honest.
+  const std::string few_dof =
+      full || s.robot_dof >= 3 ? std::string()
+      : s.robot_dof < 2        ? std::string("; its 1 sigma rests on the robot's prior alone and may be small: add a capture")
+                               : "; its 1 sigma rests on the robot's noise from only " + std::to_string(s.robot_dof) +
+                              " degrees of freedom (the scale takes 1 of 3 captures' 3) and may be small: add a capture";
   corrected.warnings.insert(corrected.warnings.begin(),
                             measured + "; corrected (sensor_correction in calibration.yaml); uncorrected the "
                                        "translation would move by " + num(shift, 2) +
-                                " mm; have the sensor's calibration checked");
-  if (corrected.ok() && corrected.uncertainty) {
-    // The factor's own uncertainty moves t along the mean sensor point (7).
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const MarkerObservation& o : problem.observations) mean += o.sensor_mm;
-    mean /= static_cast<double>(problem.observations.size());
-    Matrix6d covariance = corrected.uncertainty->covariance;
-    if (full && s.depth_axis_explains) {
-      // (8): the lateral and the depth factor, independent, each along its part of the point.
-      const Eigen::Vector3d lateral = corrected.tool_R_sensor * Eigen::Vector3d(mean.x(), mean.y(), 0.0) *
-                                      (s.depth_axis_sigma(0) / s.depth_axis_stretch(0));
-      const Eigen::Vector3d depth = corrected.tool_R_sensor * Eigen::Vector3d(0.0, 0.0, mean.z()) *
-                                    (s.depth_axis_sigma(1) / s.depth_axis_stretch(1));
-      covariance.block<3, 3>(3, 3) += lateral * lateral.transpose() + depth * depth.transpose();
-    } else {
-      const Eigen::Vector3d dt = corrected.tool_R_sensor * mean * (s.sigma / s.sensor_vs_robot);
-      covariance.block<3, 3>(3, 3) += dt * dt.transpose();
-    }
-    corrected.uncertainty = makeUncertainty(covariance);
-  }
+                                " mm; have the sensor's calibration checked" + few_dof);
+  addScaleCovariance(problem, s, full, corrected);
   return corrected;
 }
 

@@ -179,18 +179,27 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
   // would read as noise). Each model's parameters take their degrees of freedom from the robot
   // level, as the per-capture errors they absorb are the robot's: the uniform factor 1, the
   // depth-axis model 2, the full stretch 6 -- which 3 moves determine exactly, leaving nothing to
-  // measure its noise with (it is then not tested).
+  // measure its noise with (it is then not tested). The robot level is chosen as noise.h chooses
+  // it (noiseLevel): from nu >= 3 dof the prior tested against it by chi-square(nu), rejected ->
+  // s sqrt(nu / (nu - 2)), else max(prior, s). 3 captures leave the uniform factor nu = 2 (3 robot
+  // dof, 1 its own): its allowance would be infinite (a t(2) has no variance), so max(prior, s)
+  // without one, and the test (scale - 1) / sigma is at worst a t(2) variable: P(|t_2| > 5) =
+  // 1 - 5 / sqrt(27) = 3.8 % false alarms on an exact sensor when the prior is low. Resting on
+  // the prior alone there (as before) made it N(0,1) times prior / sigma: at 4x, 21 %.
   const auto levels = [&](const Eigen::Matrix3d& correction, const Eigen::Matrix3d& rotation, int parameters,
-                          double* sensor_mm, double* robot_mm) {
+                          double* sensor_mm, double* robot_mm, int* robot_dof) {
     const NoiseReport level = measureDisplacementNoise(correctSensorPoints(problem, correction), index, rotation, use, prior);
     *sensor_mm = level.sensor.used_mm;
     const int dof = level.robot.dof - parameters;
     *robot_mm = prior.robot_sigma_mm;
-    if (dof < 3) return false;
-    *robot_mm = std::max(prior.robot_sigma_mm, level.robot.measured_mm * std::sqrt(static_cast<double>(level.robot.dof) / dof));
-    return true;
+    if (dof < 2) return false;
+    if (robot_dof) *robot_dof = dof;
+    // measureDisplacementNoise divided by all the robot's dof; the model took `parameters` of them.
+    const double measured = level.robot.measured_mm * std::sqrt(static_cast<double>(level.robot.dof) / dof);
+    *robot_mm = noiseLevel(prior.robot_sigma_mm, measured, dof, 2).used_mm;
+    return dof >= 3;
   };
-  levels(Eigen::Matrix3d::Identity() * factor, tool_R_sensor, 1, &s.sensor_sigma_mm, &s.robot_sigma_mm);
+  levels(Eigen::Matrix3d::Identity() * factor, tool_R_sensor, 1, &s.sensor_sigma_mm, &s.robot_sigma_mm, &s.robot_dof);
   const double factor_sigma = factorSigma(c, captures, factor, s.sensor_sigma_mm, s.robot_sigma_mm, nullptr);
   s.sigma = factor_sigma / (factor * factor);
   const double off = std::abs(s.sensor_vs_robot - 1.0);
@@ -208,7 +217,7 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
   s.principal = principal.eigenvalues();
   s.principal_axes = principal.eigenvectors();
   double full_sensor_mm = 0.0, full_robot_mm = 0.0;
-  s.full_tested = levels(*full_correction, full_rotation, 6, &full_sensor_mm, &full_robot_mm);
+  s.full_tested = levels(*full_correction, full_rotation, 6, &full_sensor_mm, &full_robot_mm, nullptr);
   const double mean = s.principal.mean();
   for (int i = 0; i < 3; ++i) {
     const Eigen::Vector3d u = s.principal_axes.col(i);
@@ -232,7 +241,7 @@ SensorScale estimateSensorScale(const HandEyeProblem& problem, const Observation
     double depth_sensor_mm = 0.0, depth_robot_mm = 0.0;
     const bool depth_tested =
         levels(Eigen::Vector3d(depth_axis.lateral, depth_axis.lateral, depth_axis.depth).asDiagonal(), depth_axis.rotation,
-               2, &depth_sensor_mm, &depth_robot_mm);
+               2, &depth_sensor_mm, &depth_robot_mm, nullptr);
     s.depth_axis_sigma = Eigen::Vector2d(
         factorSigma(c, captures, depth_axis.lateral, depth_sensor_mm, depth_robot_mm, &lateral_part) /
             (depth_axis.lateral * depth_axis.lateral),

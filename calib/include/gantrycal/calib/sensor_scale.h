@@ -60,7 +60,8 @@ std::optional<SensorScaleMode> parseSensorScaleMode(const char* text);
 struct SensorScaleOptions {
   SensorScaleMode mode = SensorScaleMode::automatic;
   /// The scale differs from 1 (or the stretch from uniform) when it is this many sigma off
-  /// (5: the robot noise the sigma rests on is measured from few captures, and may be low),
+  /// (5: the robot noise the sigma rests on is measured from few captures, and may be low; with
+  /// 3 captures the uniform factor's test is a t(2) one, P(|t_2| > 5) = 3.8 % at most),
   double significance_sigma = 5.0;
   /// and at least this much (relative): below it no cell's result changes measurably
   /// (2e-4 at 400 mm is 0.08 mm).
@@ -98,9 +99,15 @@ struct SensorScale {
   Eigen::Vector2d depth_axis_sigma = Eigen::Vector2d::Zero();    ///< their 1 sigma
   bool depth_axis_explains = false;
 
-  /// The noise the sigmas rest on (measured on the corrected data, at least the priors).
+  /// The noise the uniform factor's sigma rests on, measured on the corrected data with its
+  /// parameter's dof taken off the robot's and chosen as noiseLevel does (noise.h): the prior
+  /// tested from nu >= 3 dof, Student's allowance when rejected, else max(prior, measured); with
+  /// nu = 2 (3 captures) max(prior, measured), the allowance being infinite there.
   double sensor_sigma_mm = 0.0;
   double robot_sigma_mm = 0.0;
+  /// The dof robot_sigma_mm was measured from (0: the prior alone). 2 (3 captures): the sigma is
+  /// a t(2) variable's scale, with no finite allowance, and may be small (the solve says so).
+  int robot_dof = 0;
   int observations = 0;
   int captures = 0;
 
