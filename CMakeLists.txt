@@ -31,7 +31,7 @@ find_package(PCL 1.12 REQUIRED COMPONENTS common io sample_consensus segmentatio
 # the tests link imgcodecs, as an independent reference (test/CMakeLists.txt).
 find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
 find_package(PNG REQUIRED)
-find_package(TIFF REQUIRED)
+find_package(TIFF 4.5 REQUIRED)  # TIFFClientOpenExt and per-handle error handlers
 find_package(JPEG REQUIRED)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)

@@ -2,6 +2,8 @@
 // in image_png.cpp, image_jpeg.cpp, image_tiff.cpp and image_bmp.cpp.
 #include "image_codecs.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cctype>
 #include <fstream>
@@ -113,7 +115,7 @@ void writeImage(const fs::path& file, const cv::Mat& image, int jpeg_quality) {
     throw ImageIoError(file.string(), e.reason());
   }
   fs::path tmp = file;
-  tmp += ".tmp";
+  tmp += ".tmp" + std::to_string(::getpid());  // two writers of one file do not share a temporary
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));

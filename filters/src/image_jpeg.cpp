@@ -5,8 +5,9 @@
 // its header: libjpeg fills the rest grey) are not fatal, as they are not for cv::imread.
 #include "image_codecs.h"
 
-#include <cstdio>
 #include <csetjmp>
+#include <cstdio>
+#include <cstdlib>
 
 #include <jpeglib.h>
 
@@ -131,13 +132,23 @@ std::vector<std::uint8_t> encodeJpeg(const cv::Mat& image, int quality) {
   err.mgr.error_exit = onJpegError;
   err.mgr.emit_message = onJpegMessage;
   jpeg_create_compress(&cinfo);
-  unsigned char* buffer = nullptr;
-  unsigned long size = 0;
+  // Our own buffer, larger than any baseline JPEG of the image: jpeg_mem_dest then never grows it
+  // (when libjpeg grows its own, an error before jpeg_finish_compress leaves the caller a pointer
+  // to the buffer it freed). Untouched pages of it are never resident.
+  const std::size_t bound = image.total() * image.elemSize() * 2 + 65536;
+  unsigned char* const own = static_cast<unsigned char*>(std::malloc(bound));
+  if (own == nullptr) {
+    jpeg_destroy_compress(&cinfo);
+    throw ImageIoError(name, "cannot encode: out of memory");
+  }
+  unsigned char* buffer = own;
+  unsigned long size = static_cast<unsigned long>(bound);
   const bool ok = writeJpegRows(&cinfo, &err, image, quality, &buffer, &size);
   jpeg_destroy_compress(&cinfo);
   std::vector<std::uint8_t> out;
-  if (ok && buffer) out.assign(buffer, buffer + size);
-  std::free(buffer);  // jpeg_mem_dest's buffer is malloc'ed and the caller's (libjpeg.txt)
+  if (ok) out.assign(buffer, buffer + size);
+  if (buffer != own) std::free(buffer);  // libjpeg grew it after all: the new buffer is ours too (libjpeg.txt)
+  std::free(own);
   if (!ok) throw ImageIoError(name, std::string("cannot encode: ") + err.message);
   return out;
 }

@@ -16,6 +16,9 @@ namespace detail {
 
 namespace {
 
+/// cv::Mat holds 16-bit samples in the host's order; PNG's are big-endian (PNG spec 7.1).
+constexpr bool kLittleEndianHost = __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__;
+
 /// What the callbacks share: the bytes being read or the buffer being written, and the first
 /// error libpng reported.
 struct PngIo {
@@ -85,7 +88,7 @@ bool readPngRows(png_structp png, png_infop info, const PngHeader& h, int channe
   if (channels == 4 && h.trns) png_set_tRNS_to_alpha(png);
   if (channels == 4 && h.color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
   if (channels >= 3) png_set_bgr(png);
-  if (h.bit_depth == 16) png_set_swap(png);  // PNG stores 16-bit samples big-endian (7.1); cv::Mat is native
+  if (h.bit_depth == 16 && kLittleEndianHost) png_set_swap(png);  // PNG stores 16-bit samples big-endian (7.1); cv::Mat is native
   png_set_interlace_handling(png);
   png_read_update_info(png, info);
   if (png_get_rowbytes(png, info) != expected_rowbytes) {
@@ -127,7 +130,7 @@ bool writePngRows(png_structp png, png_infop info, const cv::Mat& image, png_byt
   png_set_compression_strategy(png, Z_RLE);
   png_write_info(png, info);
   if (image.channels() >= 3) png_set_bgr(png);
-  if (image.depth() == CV_16U) png_set_swap(png);
+  if (image.depth() == CV_16U && kLittleEndianHost) png_set_swap(png);
   png_write_image(png, rows);
   png_write_end(png, info);
   return true;

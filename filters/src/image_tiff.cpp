@@ -77,6 +77,8 @@ TIFF* openTiff(TiffStream& s, const char* name, const char* mode) {
   TIFFOpenOptions* opts = TIFFOpenOptionsAlloc();
   TIFFOpenOptionsSetErrorHandlerExtR(opts, onTiffError, &s);
   TIFFOpenOptionsSetWarningHandlerExtR(opts, onTiffWarning, &s);
+  // libtiff's own buffers (strips, the RGBA path's tiles) bounded like ours (image_io.cpp: 1 GiB).
+  TIFFOpenOptionsSetMaxSingleMemAlloc(opts, tmsize_t{1} << 30);
   TIFF* tif = TIFFClientOpenExt(name, mode, &s, tiffRead, tiffWrite, tiffSeek, tiffClose, tiffSize, tiffMap, tiffUnmap, opts);
   TIFFOpenOptionsFree(opts);
   return tif;
@@ -150,7 +152,14 @@ bool readStored(TIFF* tif, const TiffLayout& l, cv::Mat& image) {
   std::uint32_t tw = 0, th = 0;
   TIFFGetField(tif, TIFFTAG_TILEWIDTH, &tw);
   TIFFGetField(tif, TIFFTAG_TILELENGTH, &th);
-  if (tw == 0 || th == 0 || tw > 65536 || th > 65536) return false;
+  // Tiles may overhang a small image (256 x 256 tiles on a 100 x 100 image are common), but a
+  // header's huge tiles are not allocated: at most 4x the image's samples (checked before), or
+  // 16 MiB for small images.
+  const std::uint64_t image_bytes = static_cast<std::uint64_t>(l.width) * l.height * l.samples * elem;
+  const std::uint64_t tile_bytes = static_cast<std::uint64_t>(TIFFTileSize64(tif));
+  if (tw == 0 || th == 0 || tile_bytes == 0 || tile_bytes > std::max<std::uint64_t>(std::uint64_t{16} << 20, 4 * image_bytes)) {
+    return false;
+  }
   std::vector<std::uint8_t> tile(static_cast<std::size_t>(TIFFTileSize64(tif)));
   const std::size_t tile_row = static_cast<std::size_t>(tw) * l.samples * elem;
   if (tile.size() < tile_row * th) return false;
@@ -170,7 +179,9 @@ bool readStored(TIFF* tif, const TiffLayout& l, cv::Mat& image) {
 /// libtiff's RGBA rendering (any photometric, 1..8 bits) into 8-bit grey, B G R or B G R A.
 bool readRgba(TIFF* tif, const TiffLayout& l, cv::Mat& image) {
   std::vector<std::uint32_t> raster(static_cast<std::size_t>(l.width) * l.height);
-  if (!TIFFReadRGBAImageOriented(tif, l.width, l.height, raster.data(), ORIENTATION_TOPLEFT, 0)) return false;
+  // stop_on_error 1: a strip or tile that cannot be read fails the image (cv::imread refuses such
+  // a file too) instead of leaving its rows blank.
+  if (!TIFFReadRGBAImageOriented(tif, l.width, l.height, raster.data(), ORIENTATION_TOPLEFT, 1)) return false;
   const int channels = image.channels();
   for (std::uint32_t y = 0; y < l.height; ++y) {
     std::uint8_t* out = image.ptr<std::uint8_t>(static_cast<int>(y));

@@ -399,6 +399,17 @@ TEST_CASE("image_io refuses bad files with a message naming the file and what is
     writeBytes(dir / "text.png", {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'});
     CHECK_THAT(readError(dir / "text.png"), Contains("text.png") && Contains("unknown image format"));
   }
+  SECTION("TIFFs a review found: huge tiles on a 16 x 16 image, an RGB image whose strips end past the file") {
+    // Kept in the fuzz corpus (test/fuzz/corpus/image_io/regressions). The tiles were allocated
+    // (4 GiB zero-filled, or std::bad_alloc) before any check; the missing strips came back as
+    // blank rows where cv::imread refuses the file.
+    const fs::path found = test::sourceDir() / "test/fuzz/corpus/image_io/regressions";
+    for (const char* name : {"tiff_tiles_64k_on_16x16.tiff.seed", "tiff_tiles_8k_on_16x16.tiff.seed",
+                             "tiff_rgb_strips_past_end.tiff.seed", "tiff_rgb_strips_past_end_small.tiff.seed"}) {
+      INFO(name);
+      CHECK_THAT(readError(found / name), Contains(name) && Contains("TIFF"));
+    }
+  }
   SECTION("truncated PNG, TIFF, BMP") {
     writeBytes(dir / "cut.png", std::vector<std::uint8_t>(png.begin(), png.begin() + static_cast<long>(png.size() / 2)));
     CHECK_THAT(readError(dir / "cut.png"), Contains("cut.png") && Contains("truncated"));

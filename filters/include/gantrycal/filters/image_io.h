@@ -46,7 +46,7 @@ ImageFormat sniffImageFormat(const std::uint8_t* data, std::size_t size);
 
 /// The image in `file`, as cv::imread(file, cv::IMREAD_UNCHANGED) gives it (see the top of this
 /// header). Throws ImageIoError naming the file for a missing or unreadable file, an unknown
-/// format, a truncated or corrupt file, a kind of pixel not supported (e.g. CMYK JPEG), or a
+/// format, a truncated or corrupt file, a kind of pixel not supported (e.g. a 12-bit JPEG), or a
 /// header whose size is implausible (checked before any pixel memory is allocated: at most
 /// 65535 pixels a side and 1 GiB of pixels, and no more than 4096 times the file's size).
 cv::Mat readImage(const std::filesystem::path& file);
