@@ -53,7 +53,7 @@ Eigen::Matrix3d toolRotation(const LocateArgs& a) {
 /// and --tool-rotation is not given; both given and different is refused (which one is right?).
 Eigen::Matrix3d datasetToolRotation(const LocateArgs& a, const Eigen::Matrix3d& given) {
   const pipeline::Dataset ds = pipeline::loadSensorSection(a.dataset);
-  if (ds.base_R_tool.isIdentity(0.0)) return given;
+  if (!ds.tool_rotation_given) return given;
   if (a.tool_rotation.empty()) return ds.base_R_tool;
   if ((ds.base_R_tool - given).cwiseAbs().maxCoeff() > 1e-6) {
     throw std::invalid_argument("--tool-rotation differs from tool_rotation in " + ds.file.string() +
@@ -210,7 +210,8 @@ Command addLocateCommand(CLI::App& root) {
       const Eigen::Vector3d robot = a->robot.empty() ? Eigen::Vector3d::Zero()
                                                      : Eigen::Vector3d(a->robot[0], a->robot[1], a->robot[2]);
       Eigen::Matrix3d base_R_tool = toolRotation(*a);
-      if (!a->depth.empty() && !a->dataset.empty()) base_R_tool = datasetToolRotation(*a, base_R_tool);
+      // eye_to_hand: the sensor maps straight into base, no tool rotation enters.
+      if (!c.eye_to_hand && !a->depth.empty() && !a->dataset.empty()) base_R_tool = datasetToolRotation(*a, base_R_tool);
       if (whole) return locateCloud(c, *a, robot, base_R_tool);
       const pipeline::LocatedPoint p =
           pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool);

@@ -284,6 +284,7 @@ void warnChecksOnContacts(Dataset& ds) {
 void readToolRotation(const Reader& r, const YAML::Node& root, Dataset& ds) {
   const YAML::Node rot = root["tool_rotation"];
   if (!rot) return;
+  ds.tool_rotation_given = true;
   ds.base_R_tool = r.matrix3(rot, "tool_rotation");
   const double orth = (ds.base_R_tool.transpose() * ds.base_R_tool - Eigen::Matrix3d::Identity()).norm();
   if (orth > 1e-6 || ds.base_R_tool.determinant() < 0) {

@@ -230,6 +230,16 @@ TEST_CASE("cli: locate --depth gives what --cloud gives for the same capture wri
   CHECK(clash.code == 2);
   CHECK_THAT(clash.output, Contains("turned.yaml") && Contains("--tool-rotation differs"));
   CHECK_FALSE(fs::exists(dir / "clash.pcd"));
+  // A tool_rotation written as the identity is a rotation given, too.
+  std::ofstream(dir / "straight.yaml") << "tool_rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"
+                                          "sensor:\n  depth_units: m\n  intrinsics: {fx: 425, fy: 425, cx: 159.5, "
+                                          "cy: 127.5, distortion: [-0.08, 0.02, 0, 0, 0]}\n";
+  const auto straight = runCli("locate " + calibration + robot + " --depth " +
+                               shellQuote((dir / "depth_tiff/captures/00_origin.tiff").string()) + " --dataset " +
+                               shellQuote((dir / "straight.yaml").string()) + turn_args + " --out " +
+                               shellQuote((dir / "straight.pcd").string()));
+  CHECK(straight.code == 2);
+  CHECK_THAT(straight.output, Contains("straight.yaml") && Contains("--tool-rotation differs"));
 }
 
 TEST_CASE("cli: locate --depth refuses what it cannot use with one message and exit 2", "[cli][export][depth]") {

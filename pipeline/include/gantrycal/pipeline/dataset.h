@@ -65,6 +65,7 @@ struct Dataset {
   std::optional<filters::DepthIntrinsics> intrinsics;
   Board board;
   Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
+  bool tool_rotation_given = false;  ///< dataset.yaml has `tool_rotation:` (even the identity)
   std::vector<CaptureSpec> captures;
   std::vector<TouchEntry> contacts;
   std::vector<TouchEntry> checks;
