@@ -275,10 +275,9 @@ TEST_CASE("touches noisier than their prior are not split into disagreeing group
   CHECK(split_before > 0);
   CHECK(named == draws);
   // The raise finds the touches' real noise: 0.08 / 0.03 = 2.7x the prior (median over the draws;
-  // one draw of 6 contacts scatters widely).
+  // one draw of 6 contacts scatters widely; each factor is at most 3, checked above).
   std::nth_element(factors.begin(), factors.begin() + draws / 2, factors.end());
   const double median_factor = factors[static_cast<std::size_t>(draws / 2)];
   INFO("median touch-noise factor " << median_factor);
   CHECK(median_factor > 2.0);
-  CHECK(median_factor < 3.0 + 1e-9);
 }
