@@ -73,6 +73,36 @@ std::string touchName(const calib::Naming& naming, bool check, int index) {
   return check ? naming.ofCheck(index) : naming.ofContact(index);
 }
 
+/// What the touches' test needs of either mounting's problem and result.
+struct TouchesSolved {
+  const std::vector<calib::TouchedMarker>& contacts;
+  const std::vector<calib::TouchedMarker>& checks;
+  const std::vector<int>& outlier_contacts;   ///< indices into contacts
+  const std::vector<calib::CheckResult>& check_rows;  ///< .check indexes checks
+  const std::optional<calib::CheckGate>& check_gate;
+};
+
+/// Each contact left out, and each check off when only a few are, that lies on another marker
+/// than it names (`base`: every marker's predicted position): "checks[3] was touched 0.04 mm
+/// from where marker [3, 5] is, not [3, 4]: write [3, 5]".
+void nameTouchedMarkers(const std::map<int, Eigen::Vector3d>& base, const Board& board, const calib::Naming& naming,
+                        const TouchesSolved& t, std::vector<std::string>& findings) {
+  auto name = [&](bool check, int index, const calib::TouchedMarker& touch) {
+    if (const auto n = nearestMarker(base, board, touch.marker, touch.base_mm)) {
+      findings.push_back(fmt::format("{} was touched {:.2f} mm from where marker {} is, not {}: write {}",
+                                     touchName(naming, check, index), n->distance_mm, markerText(board, n->marker),
+                                     markerText(board, touch.marker), markerText(board, n->marker)));
+    }
+  };
+  for (const int c : t.outlier_contacts) name(false, c, t.contacts[static_cast<std::size_t>(c)]);
+  if (t.check_gate && t.check_gate->verdict == calib::CheckVerdict::few_checks_off) {
+    for (const int row : t.check_gate->off) {
+      const int c = t.check_rows[static_cast<std::size_t>(row)].check;
+      name(true, c, t.checks[static_cast<std::size_t>(c)]);
+    }
+  }
+}
+
 /// The board's symmetries a user's numbering can fall into.
 struct Symmetry {
   const char* what;
@@ -205,20 +235,9 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
     }
   }
   // 4. Single touches on another marker than they name.
-  auto name = [&](bool check, int index, const calib::TouchedMarker& t) {
-    if (const auto n = nearestMarker(base, board, t.marker, t.base_mm)) {
-      findings.push_back(fmt::format("{} was touched {:.2f} mm from where marker {} is, not {}: write {}",
-                                     touchName(naming, check, index), n->distance_mm, markerText(board, n->marker),
-                                     markerText(board, t.marker), markerText(board, n->marker)));
-    }
-  };
-  for (const int c : result.outlier_contacts) name(false, c, problem.contacts[static_cast<std::size_t>(c)]);
-  if (gate_failed && result.check_gate->verdict == calib::CheckVerdict::few_checks_off) {
-    for (const int row : result.check_gate->off) {
-      const int c = result.checks[static_cast<std::size_t>(row)].check;
-      name(true, c, problem.checks[static_cast<std::size_t>(c)]);
-    }
-  }
+  nameTouchedMarkers(base, board, naming, {problem.contacts, problem.checks, result.outlier_contacts, result.checks,
+                                           result.check_gate},
+                     findings);
   return findings;
 }
 
@@ -232,21 +251,9 @@ std::vector<std::string> diagnoseFixedSensorTouches(const Dataset& dataset, cons
   // marker than it names is that marker's (nearestMarker: within 0.3 pitch, 3x nearer).
   std::map<int, Eigen::Vector3d> base;
   for (const auto& m : result.markers) base[m.marker] = result.base_R_sensor * m.sensor_mm + result.base_t_sensor_mm;
-  const Board& board = dataset.board;
-  auto name = [&](bool check, int index, const calib::TouchedMarker& t) {
-    if (const auto n = nearestMarker(base, board, t.marker, t.base_mm)) {
-      findings.push_back(fmt::format("{} was touched {:.2f} mm from where marker {} is, not {}: write {}",
-                                     touchName(naming, check, index), n->distance_mm, markerText(board, n->marker),
-                                     markerText(board, t.marker), markerText(board, n->marker)));
-    }
-  };
-  for (const int c : result.outlier_contacts) name(false, c, problem.contacts[static_cast<std::size_t>(c)]);
-  if (result.check_gate && result.check_gate->verdict == calib::CheckVerdict::few_checks_off) {
-    for (const int row : result.check_gate->off) {
-      const int c = result.checks[static_cast<std::size_t>(row)].check;
-      name(true, c, problem.checks[static_cast<std::size_t>(c)]);
-    }
-  }
+  nameTouchedMarkers(base, dataset.board, naming,
+                     {problem.contacts, problem.checks, result.outlier_contacts, result.checks, result.check_gate},
+                     findings);
   return findings;
 }
 
