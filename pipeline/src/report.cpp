@@ -223,6 +223,133 @@ json scalesJson(const CalibrationRun& run) {
   return scales;
 }
 
+namespace {
+
+/// report.json rotation_fit: the displacement residuals, per capture pair and per marker.
+json rotationFitJson(const Dataset& ds, const calib::SolveResult& s) {
+  json outliers = json::array();
+  for (const auto& o : s.outlier_observations) {
+    outliers.push_back({{"capture", ds.captures[static_cast<std::size_t>(o.capture)].id},
+                        {"marker", markerName(ds.board, o.marker)},
+                        {"residual_mm", o.residual_mm},
+                        {"residual_sigma", o.residual_sigma}});
+  }
+  json pairs = json::array();
+  for (const auto& p : s.displacement.pairs) {
+    pairs.push_back({{"captures", json::array({ds.captures[static_cast<std::size_t>(p.capture_a)].id,
+                                               ds.captures[static_cast<std::size_t>(p.capture_b)].id})},
+                     {"robot_move_mm", p.robot_move_mm},
+                     {"markers", p.markers},
+                     {"rms_mm", p.rms_mm},
+                     {"max_mm", p.max_mm}});
+  }
+  json per_marker = json::array();
+  for (const auto& m : s.displacement.markers) {
+    per_marker.push_back({{"marker", markerName(ds.board, m.marker)}, {"pairs", m.pairs},
+                          {"rms_mm", m.rms_mm}, {"max_mm", m.max_mm}});
+  }
+  return {{"residual_rms_mm", s.displacement.rms_mm},
+          {"residual_max_mm", s.displacement.max_mm},
+          {"outliers", outliers},
+          {"pairs", pairs},
+          {"markers", per_marker}};
+}
+
+/// report.json contacts: each contact's translation estimate against the consensus.
+json contactsJson(const Dataset& ds, const calib::SolveResult& s) {
+  json contacts = json::array();
+  for (const auto& c : s.contacts) {
+    contacts.push_back({{"marker", markerName(ds.board, c.marker)},
+                        {"captures", c.captures},
+                        {"inlier", c.inlier},
+                        {"residual_mm", c.residual_norm_mm},
+                        {"residual_xyz_mm", vec(c.residual_mm)},
+                        {"estimate_mm", vec(c.tool_t_sensor_mm)},
+                        {"disagreement_mm", c.disagreement_mm},
+                        {"disagreement_sigma", c.disagreement_sigma},
+                        {"agrees_with", c.agrees_with},
+                        {"nearest_mm", c.nearest_mm}});
+  }
+  return contacts;
+}
+
+/// report.json checks: each check against its prediction.
+json checksJson(const Dataset& ds, const calib::SolveResult& s) {
+  json checks = json::array();
+  for (std::size_t k = 0; k < s.checks.size(); ++k) {
+    const calib::CheckResult& c = s.checks[k];
+    checks.push_back({{"marker", markerName(ds.board, c.marker)},
+                      {"captures", c.captures},
+                      {"measured", vec(c.measured_mm)},
+                      {"predicted", vec(c.predicted_mm)},
+                      {"error_xyz_mm", vec(c.error_mm)},
+                      {"error_mm", c.error_norm_mm},
+                      {"predicted_sigma_xyz_mm", vec(c.predicted_sigma_mm)},
+                      {"expected_error_mm", c.expected_error_mm}});
+  }
+  return checks;
+}
+
+/// diagnostics.moves: the robot's moves against what the sensor saw, per capture pair
+/// (calib/move_consistency.h).
+json movesJson(const Dataset& ds, const calib::SolveResult& s) {
+  json move_pairs = json::array();
+  for (const auto& p : s.moves.pairs) {
+    move_pairs.push_back({{"captures", {ds.captures[static_cast<std::size_t>(p.a)].id, ds.captures[static_cast<std::size_t>(p.b)].id}},
+                          {"robot_mm", p.robot_mm}, {"sensor_mm", p.sensor_mm}, {"error_mm", p.error_mm},
+                          {"limit_mm", p.limit_mm}, {"consistent", p.consistent}});
+  }
+  json dropped = json::array();
+  for (const int k : s.dropped_captures) dropped.push_back(ds.captures[static_cast<std::size_t>(k)].id);
+  return {{"ok", s.moves.ok}, {"pairs", move_pairs}, {"dropped_captures", dropped},
+          {"message", s.moves.message}};
+}
+
+/// check_gate: the checks against their predicted error (calib/check_gate.h).
+json checkGateJson(const calib::CheckGate& g) {
+  json off = json::array();
+  for (const int k : g.off) off.push_back(k);
+  return {{"pass", g.pass()}, {"verdict", calib::checkVerdictName(g.verdict)},
+          {"evaluated", g.evaluated}, {"spread_statistic", g.statistic},
+          {"spread_threshold", g.threshold}, {"common_statistic", g.common_statistic},
+          {"common_threshold", g.common_threshold}, {"single_threshold", g.single_threshold},
+          {"touch_sigma_mm", g.touch_sigma_mm}, {"off_checks", off}};
+}
+
+/// The fixed sensor's own diagnostics (calib/eye_to_hand.h) added to `report`: the real status,
+/// the board model that ties every marker to the touched ones, each capture against the others,
+/// the touches' spread.
+void addEyeToHandJson(const Dataset& ds, const calib::EyeToHandResult& e, json& report) {
+  report["solve"]["status"] = calib::eyeToHandStatusName(e.status);
+  report["solve"]["method"] = "eye_to_hand";
+  json views = json::array();
+  for (const auto& c : e.captures) {
+    views.push_back({{"capture", ds.captures[static_cast<std::size_t>(c.capture)].id}, {"markers", c.markers},
+                     {"shift_mm", vec(c.shift_mm)}, {"rms_mm", c.rms_mm}, {"sigma", c.sigma}, {"moved", c.moved}});
+  }
+  json suggested = json::array();
+  for (const int m : e.suggested_markers) suggested.push_back(markerName(ds.board, m));
+  // The robot's ruler here is the touches: the sensor's scale against them (calib/eye_to_hand.h).
+  if (e.scale_measured) {
+    report["diagnostics"]["scales"]["sensor_vs_robot"] = e.sensor_vs_touches;
+    report["diagnostics"]["scales"]["sensor_vs_robot_sigma"] = e.sensor_vs_touches_sigma;
+  }
+  report["diagnostics"]["eye_to_hand"] = {
+      {"board_model", {{"fitted", e.board.fitted}, {"markers", e.board.markers},
+                       {"pitch_ratio", e.board.pitch_ratio}, {"residual_rms_mm", e.board.residual_rms_mm},
+                       {"bias_sigma_mm", e.board.bias_sigma_mm}}},
+      {"captures", views},
+      {"touch_condition", finiteOrNull(e.touch_condition)},
+      {"suggested_markers", suggested},
+      {"contact_rms_mm", e.contact_rms_mm},
+      {"sensor_vs_touches", e.scale_measured ? json(e.sensor_vs_touches) : json(nullptr)},
+      {"sensor_vs_touches_sigma", e.scale_measured ? json(e.sensor_vs_touches_sigma) : json(nullptr)},
+      {"noise", {{"sensor_used_mm", e.noise.sensor.used_mm}, {"sensor_measured_mm", e.noise.sensor.measured_mm},
+                 {"contact_used_mm", e.noise.contact.used_mm}, {"contact_measured_mm", e.noise.contact.measured_mm},
+                 {"contact_dof", e.noise.contact.dof}}}};
+}
+}  // namespace
+
 json reportJson(const CalibrationRun& run) {
   const Dataset& ds = run.dataset;
   json report = {{"format", "gantrycal-report/1"},
@@ -267,59 +394,9 @@ json reportJson(const CalibrationRun& run) {
     report["calibration"] = nullptr;
   }
 
-  json outliers = json::array();
-  for (const auto& o : s.outlier_observations) {
-    outliers.push_back({{"capture", ds.captures[static_cast<std::size_t>(o.capture)].id},
-                        {"marker", markerName(ds.board, o.marker)},
-                        {"residual_mm", o.residual_mm},
-                        {"residual_sigma", o.residual_sigma}});
-  }
-  json pairs = json::array();
-  for (const auto& p : s.displacement.pairs) {
-    pairs.push_back({{"captures", json::array({ds.captures[static_cast<std::size_t>(p.capture_a)].id,
-                                               ds.captures[static_cast<std::size_t>(p.capture_b)].id})},
-                     {"robot_move_mm", p.robot_move_mm},
-                     {"markers", p.markers},
-                     {"rms_mm", p.rms_mm},
-                     {"max_mm", p.max_mm}});
-  }
-  json per_marker = json::array();
-  for (const auto& m : s.displacement.markers) {
-    per_marker.push_back({{"marker", markerName(ds.board, m.marker)}, {"pairs", m.pairs},
-                          {"rms_mm", m.rms_mm}, {"max_mm", m.max_mm}});
-  }
-  report["rotation_fit"] = {{"residual_rms_mm", s.displacement.rms_mm},
-                            {"residual_max_mm", s.displacement.max_mm},
-                            {"outliers", outliers},
-                            {"pairs", pairs},
-                            {"markers", per_marker}};
-  json contacts = json::array();
-  for (const auto& c : s.contacts) {
-    contacts.push_back({{"marker", markerName(ds.board, c.marker)},
-                        {"captures", c.captures},
-                        {"inlier", c.inlier},
-                        {"residual_mm", c.residual_norm_mm},
-                        {"residual_xyz_mm", vec(c.residual_mm)},
-                        {"estimate_mm", vec(c.tool_t_sensor_mm)},
-                        {"disagreement_mm", c.disagreement_mm},
-                        {"disagreement_sigma", c.disagreement_sigma},
-                        {"agrees_with", c.agrees_with},
-                        {"nearest_mm", c.nearest_mm}});
-  }
-  report["contacts"] = contacts;
-  json checks = json::array();
-  for (std::size_t k = 0; k < s.checks.size(); ++k) {
-    const calib::CheckResult& c = s.checks[k];
-    checks.push_back({{"marker", markerName(ds.board, c.marker)},
-                      {"captures", c.captures},
-                      {"measured", vec(c.measured_mm)},
-                      {"predicted", vec(c.predicted_mm)},
-                      {"error_xyz_mm", vec(c.error_mm)},
-                      {"error_mm", c.error_norm_mm},
-                      {"predicted_sigma_xyz_mm", vec(c.predicted_sigma_mm)},
-                      {"expected_error_mm", c.expected_error_mm}});
-  }
-  report["checks"] = checks;
+  report["rotation_fit"] = rotationFitJson(ds, s);
+  report["contacts"] = contactsJson(ds, s);
+  report["checks"] = checksJson(ds, s);
   report["summary"] = {{"check_mean_mm", s.check_mean_mm},
                        {"check_max_mm", s.check_max_mm},
                        {"check_expected_mm", s.check_expected_mm},
@@ -330,30 +407,8 @@ json reportJson(const CalibrationRun& run) {
       {"units", {{"ok", s.units.ok}, {"sensor_to_robot", s.units.sensor_to_robot},
                  {"message", s.units.message}}}};
   report["diagnostics"]["scales"] = scalesJson(run);
-  // Robot moves against what the sensor saw, per capture pair (calib/move_consistency.h).
-  if (s.moves.checked) {
-    json move_pairs = json::array();
-    for (const auto& p : s.moves.pairs) {
-      move_pairs.push_back({{"captures", {ds.captures[static_cast<std::size_t>(p.a)].id, ds.captures[static_cast<std::size_t>(p.b)].id}},
-                       {"robot_mm", p.robot_mm}, {"sensor_mm", p.sensor_mm}, {"error_mm", p.error_mm},
-                       {"limit_mm", p.limit_mm}, {"consistent", p.consistent}});
-    }
-    json dropped = json::array();
-    for (const int k : s.dropped_captures) dropped.push_back(ds.captures[static_cast<std::size_t>(k)].id);
-    report["diagnostics"]["moves"] = {{"ok", s.moves.ok}, {"pairs", move_pairs}, {"dropped_captures", dropped},
-                                      {"message", s.moves.message}};
-  }
-  // The checks against their predicted error (calib/check_gate.h).
-  if (s.check_gate) {
-    const auto& g = *s.check_gate;
-    json off = json::array();
-    for (const int k : g.off) off.push_back(k);
-    report["check_gate"] = {{"pass", g.pass()}, {"verdict", calib::checkVerdictName(g.verdict)},
-                            {"evaluated", g.evaluated}, {"spread_statistic", g.statistic},
-                            {"spread_threshold", g.threshold}, {"common_statistic", g.common_statistic},
-                            {"common_threshold", g.common_threshold}, {"single_threshold", g.single_threshold},
-                            {"touch_sigma_mm", g.touch_sigma_mm}, {"off_checks", off}};
-  }
+  if (s.moves.checked) report["diagnostics"]["moves"] = movesJson(ds, s);
+  if (s.check_gate) report["check_gate"] = checkGateJson(*s.check_gate);
   if (s.axes) {
     report["diagnostics"]["gantry_axes"] = {{"scale_error_ppm", vec(s.axes->scale_error_ppm)},
                                             {"scale_sigma_ppm", vec(s.axes->scale_sigma_ppm)},
@@ -361,38 +416,7 @@ json reportJson(const CalibrationRun& run) {
                                             {"squareness_sigma_deg", vec(s.axes->squareness_sigma_deg)},
                                             {"fit_rms_mm", s.axes->fit_rms_mm}};
   }
-  // The fixed sensor's own diagnostics (calib/eye_to_hand.h): the real status, the board model
-  // that ties every marker to the touched ones, each capture against the others, the touches' spread.
-  if (run.eye_to_hand) {
-    const calib::EyeToHandResult& e = *run.eye_to_hand;
-    report["solve"]["status"] = calib::eyeToHandStatusName(e.status);
-    report["solve"]["method"] = "eye_to_hand";
-    json views = json::array();
-    for (const auto& c : e.captures) {
-      views.push_back({{"capture", ds.captures[static_cast<std::size_t>(c.capture)].id}, {"markers", c.markers},
-                       {"shift_mm", vec(c.shift_mm)}, {"rms_mm", c.rms_mm}, {"sigma", c.sigma}, {"moved", c.moved}});
-    }
-    json suggested = json::array();
-    for (const int m : e.suggested_markers) suggested.push_back(markerName(ds.board, m));
-    // The robot's ruler here is the touches: the sensor's scale against them (calib/eye_to_hand.h).
-    if (e.scale_measured) {
-      report["diagnostics"]["scales"]["sensor_vs_robot"] = e.sensor_vs_touches;
-      report["diagnostics"]["scales"]["sensor_vs_robot_sigma"] = e.sensor_vs_touches_sigma;
-    }
-    report["diagnostics"]["eye_to_hand"] = {
-        {"board_model", {{"fitted", e.board.fitted}, {"markers", e.board.markers},
-                         {"pitch_ratio", e.board.pitch_ratio}, {"residual_rms_mm", e.board.residual_rms_mm},
-                         {"bias_sigma_mm", e.board.bias_sigma_mm}}},
-        {"captures", views},
-        {"touch_condition", finiteOrNull(e.touch_condition)},
-        {"suggested_markers", suggested},
-        {"contact_rms_mm", e.contact_rms_mm},
-        {"sensor_vs_touches", e.scale_measured ? json(e.sensor_vs_touches) : json(nullptr)},
-        {"sensor_vs_touches_sigma", e.scale_measured ? json(e.sensor_vs_touches_sigma) : json(nullptr)},
-        {"noise", {{"sensor_used_mm", e.noise.sensor.used_mm}, {"sensor_measured_mm", e.noise.sensor.measured_mm},
-                   {"contact_used_mm", e.noise.contact.used_mm}, {"contact_measured_mm", e.noise.contact.measured_mm},
-                   {"contact_dof", e.noise.contact.dof}}}};
-  }
+  if (run.eye_to_hand) addEyeToHandJson(ds, *run.eye_to_hand, report);
   return report;
 }
 
