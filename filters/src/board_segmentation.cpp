@@ -38,7 +38,7 @@ class CellOfIndex {
 }  // namespace
 
 std::vector<int> largestConnectedRegion(const std::vector<int>& points, int width, int height,
-                                        int cell_px) {
+                                        int cell_px, int stride) {
   if (points.empty() || width <= 0 || height <= 0) return {};
   const int cell = std::max(1, cell_px);
   const int cw = (width + cell - 1) / cell;
@@ -47,7 +47,8 @@ std::vector<int> largestConnectedRegion(const std::vector<int>& points, int widt
   cv::Mat counts(ch, cw, CV_32SC1, cv::Scalar(0));
   int* const count = counts.ptr<int>();  // continuous: made here
   for (const int i : points) ++count[cell_of(i)];
-  const int min_count = std::max(1, cell * cell / 8);
+  const int step = std::max(1, stride);
+  const int min_count = std::max(1, cell * cell / (8 * step * step));
   cv::Mat cells = counts >= min_count;  // CV_8UC1, 255 where set
   if (cell > 1) cv::morphologyEx(cells, cells, cv::MORPH_CLOSE, cv::Mat::ones(3, 3, CV_8UC1));
   cv::Mat labels;
@@ -64,6 +65,19 @@ std::vector<int> largestConnectedRegion(const std::vector<int>& points, int widt
   for (const int i : points)
     if (label[cell_of(i)] == best) out.push_back(i);
   return out;
+}
+
+cv::Mat cellsAround(const std::vector<int>& points, int width, int height, int cell_px) {
+  const int cell = std::max(1, cell_px);
+  const int cw = (width + cell - 1) / cell;
+  const int ch = (height + cell - 1) / cell;
+  cv::Mat cells(ch, cw, CV_8UC1, cv::Scalar(0));
+  if (points.empty() || width <= 0 || height <= 0) return cells;
+  const CellOfIndex cell_of(width, height, cell);
+  std::uint8_t* const c = cells.ptr<std::uint8_t>();  // continuous: made here
+  for (const int i : points) c[cell_of(i)] = 255;
+  cv::dilate(cells, cells, cv::Mat::ones(3, 3, CV_8UC1));
+  return cells;
 }
 
 void regionOfPoints(const std::vector<int>& points, int width, int height,

@@ -173,3 +173,92 @@ TEST_CASE("BoardSegmentation on real structured-light captures (Open3DV, 58-64 %
                                   << r.inliers.indices.size() << "\n";
   }
 }
+
+TEST_CASE("BoardSegmentation chooses its coarse search grid from the cloud's size", "[filters][segmentation]") {
+  BoardSegmentation<pcl::PointXYZ> seg;
+  CHECK(seg.getSearchStridePx() == 0);  // automatic
+  const auto stride_of = [&](int w, int h) {
+    seg.setInputCloud(pcl::PointCloud<pcl::PointXYZ>::Ptr(new pcl::PointCloud<pcl::PointXYZ>(w, h)));
+    return seg.searchStride();
+  };
+  CHECK(stride_of(640, 480) == 1);
+  CHECK(stride_of(1024, 1000) == 1);  // just under 1 MP (2^20 points)
+  CHECK(stride_of(1280, 1024) == 2);
+  CHECK(stride_of(2048, 2048) == 4);
+  CHECK(stride_of(2448, 2048) == 4);
+  seg.setSearchStridePx(3);
+  CHECK(stride_of(640, 480) == 3);
+  seg.setRegionCellPx(2);  // never coarser than the region's cells
+  CHECK(stride_of(640, 480) == 2);
+}
+
+TEST_CASE("BoardSegmentation's coarse-to-fine search finds what the full-grid search finds",
+          "[filters][segmentation]") {
+  // A board raised above a table, with clutter, holes and flying pixels (the first test's scene):
+  // the coarse search (every 2nd or 4th row and column) must end with the full grid's board.
+  SyntheticScene s;
+  s.R = rotationXYZdeg(12.0, -8.0, 3.0);
+  s.depth_sigma_mm = 0.25;
+  s.flying_pixels = true;
+  s.holes = {{500, 400, 30}, {700, 300, 12}, {100, 900, 60}};
+  const auto capture = renderScene(s);
+  const auto run = [&](int stride) {
+    BoardSegmentation<pcl::PointXYZ> seg;
+    seg.setInputCloud(capture.cloud);
+    seg.setMinBoardSizeMm(100.0);
+    seg.setSearchStridePx(stride);
+    return seg.segment();
+  };
+  const auto full = run(1);
+  REQUIRE(full.ok);
+  CHECK(full.search_stride == 1);
+  std::vector<std::uint8_t> in_full(capture.on_board.size(), 0);
+  for (const auto i : full.inliers.indices) in_full[static_cast<std::size_t>(i)] = 1;
+  for (const int stride : {2, 4}) {
+    CAPTURE(stride);
+    const auto coarse = run(stride);
+    REQUIRE(coarse.ok);
+    CHECK(coarse.search_stride == stride);
+    // The search saw about 1 / stride^2 of the points; the board was refit on the full grid.
+    CHECK(static_cast<double>(coarse.candidate_points) <
+          1.1 * static_cast<double>(full.candidate_points) / (stride * stride));
+    CHECK(coarse.board_candidate_points < full.candidate_points);
+    CHECK(angleDeg(coarse.plane.normal, full.plane.normal) < 1e-3);
+    CHECK(std::abs(coarse.plane.offset_mm - full.plane.offset_mm) < 0.005);
+    CHECK(coarse.rms_mm == Approx(full.rms_mm).epsilon(0.01));
+    std::size_t shared = 0;
+    for (const auto i : coarse.inliers.indices) shared += in_full[static_cast<std::size_t>(i)];
+    const double n_full = static_cast<double>(full.inliers.indices.size());
+    CHECK(static_cast<double>(shared) > 0.999 * n_full);                             // nothing of the board lost
+    CHECK(static_cast<double>(coarse.inliers.indices.size()) < 1.001 * n_full);      // nothing added
+    CHECK(onBoardFraction(coarse, capture) > 0.999);
+    for (const auto& uv : capture.true_uv)
+      CHECK(coarse.region_mask.at<std::uint8_t>(static_cast<int>(uv.y()), static_cast<int>(uv.x())) == 255);
+  }
+}
+
+TEST_CASE("BoardSegmentation's coarse search honours setIndices and says what it counted", "[filters][segmentation]") {
+  SyntheticScene s;
+  s.depth_sigma_mm = 0.05;
+  const auto capture = renderScene(s);
+  BoardSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(capture.cloud);
+  seg.setSearchStridePx(4);
+  seg.setIndices(0, 0, static_cast<std::size_t>(s.height), static_cast<std::size_t>(s.width / 2));
+  const auto result = seg.segment();
+  REQUIRE(result.ok);
+  CHECK(result.search_stride == 4);
+  for (const auto i : result.inliers.indices) REQUIRE(i % s.width < s.width / 2);
+  CHECK(angleDeg(result.plane.normal, capture.true_plane.normal) < 0.01);
+
+  // All NaN on a grid searched coarsely: the count is named as an estimate.
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  BoardSegmentation<pcl::PointXYZ> empty;
+  empty.setInputCloud(pcl::PointCloud<pcl::PointXYZ>::Ptr(
+      new pcl::PointCloud<pcl::PointXYZ>(1280, 1024, pcl::PointXYZ(nan, nan, nan))));
+  const auto r = empty.segment();
+  CHECK_FALSE(r.ok);
+  CHECK(r.search_stride == 2);
+  CHECK_THAT(r.message, Catch::Contains("only 0 valid points in the cloud") &&
+                            Catch::Contains("one point in every 2 x 2 pixels"));
+}

@@ -8,6 +8,12 @@
 // wall or clutter does not capture the fit. A board raised above a table and a sheet lying on
 // it both work (the latter yields the table plane, which is the board's plane).
 //
+// Coarse to fine: on a large grid the planes are searched among the points of every s-th row and
+// column (s = 2 from 1 MP, 4 from 4 MP: a few 100 000 points, enough for every plane the search
+// must tell apart); the board chosen there is then refit on the full grid, inside the cells its
+// coarse points cover grown by one cell. The inliers, the plane and the region come from the full
+// grid, so they are what a search on the full grid finds, for a fraction of its time and memory.
+//
 // Usage (as PCL's SACSegmentation):
 //   gantrycal::filters::BoardSegmentation<pcl::PointXYZ> seg;
 //   seg.setInputCloud(cloud);              // organized, mm, NaN invalid
@@ -63,7 +69,11 @@ struct BoardSegmentationResult {
   /// convex hull of the board's points), and that hull as a polygon (px, x = column, y = row).
   cv::Mat region_mask;
   std::vector<cv::Point2f> region_polygon;
-  std::size_t candidate_points = 0;  ///< valid, non-flying points the search started from
+  /// Valid, non-flying points the plane search started from (on its coarse grid: every
+  /// search_stride-th row and column), and the board's on the full grid inside its region.
+  std::size_t candidate_points = 0;
+  std::size_t board_candidate_points = 0;
+  int search_stride = 1;  ///< px, see BoardSegmentation::setSearchStridePx
   int planes_examined = 0;
 
   explicit operator bool() const { return ok; }
@@ -149,6 +159,14 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   void setMaxSamplePoints(std::size_t points) { max_sample_points_ = points; }
   std::size_t getMaxSamplePoints() const { return max_sample_points_; }
 
+  /// Stride of the coarse grid on which the planes are searched, px (default 0: automatic, 1
+  /// below 1 MP, 2 below 4 MP, 4 above; at most the region cell). 1 searches the full grid. The
+  /// board's inliers, plane and region always come from the full grid.
+  void setSearchStridePx(int stride_px) { search_stride_px_ = stride_px; }
+  int getSearchStridePx() const { return search_stride_px_; }
+  /// The stride segment() uses on the input cloud (the automatic choice when it is 0).
+  int searchStride() const;
+
   /// Finds the board. Never throws for bad data; result.ok says whether it worked.
   BoardSegmentationResult segment();
 
@@ -160,19 +178,26 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   bool initCompute();
   BoardSegmentationResult segmentImpl();
 
-  /// Fewest points of a plane segment (and of the candidates): min_inliers_, at least 3.
-  std::size_t minSegmentPoints() const { return std::max<std::size_t>(min_inliers_, 3); }
-  /// Valid points of the indices without flying pixels: the points the search starts from.
-  std::vector<int> candidatePoints() const;
-  /// Up to max_planes_ planar segments among the candidates, each counted in planes_examined.
-  std::vector<detail::PlaneSegment> findPlaneSegments(const std::vector<int>& candidates,
+  /// Fewest points of a plane segment (and of the candidates) on a grid of stride s:
+  /// min_inliers_ / s^2, at least 3.
+  std::size_t minSegmentPoints(int stride = 1) const {
+    const auto s2 = static_cast<std::size_t>(stride) * static_cast<std::size_t>(stride);
+    return std::max<std::size_t>((min_inliers_ + s2 - 1) / s2, 3);
+  }
+  /// Valid points of the indices without flying pixels (4-neighbours on the full grid), on
+  /// every stride-th row and column; with `cells` (CV_8UC1, one per region cell, 0 outside)
+  /// only inside the cells set.
+  std::vector<int> candidatePoints(int stride, const cv::Mat& cells = cv::Mat()) const;
+  /// Up to max_planes_ planar segments among the candidates (points of a grid of `stride`),
+  /// each counted in planes_examined.
+  std::vector<detail::PlaneSegment> findPlaneSegments(const std::vector<int>& candidates, int stride,
                                                       int& planes_examined) const;
   /// RANSAC plane among `remaining` (an even subsample of it); false when none is found.
   bool ransacPlane(const std::vector<int>& remaining, BoardPlane& plane) const;
   /// The largest connected piece of the RANSAC plane, refit by least squares; marks the points
   /// the plane takes from the search in `taken`. False when the piece is not a usable segment.
   bool refinePlaneSegment(const std::vector<int>& candidates, const std::vector<int>& remaining,
-                          const BoardPlane& plane, std::vector<std::uint8_t>& taken,
+                          const BoardPlane& plane, int stride, std::vector<std::uint8_t>& taken,
                           detail::PlaneSegment& segment) const;
   /// The board among the segments (nullptr when none is large enough).
   const detail::PlaneSegment* chooseBoard(const std::vector<detail::PlaneSegment>& segments) const;
@@ -187,6 +212,8 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   double min_board_size_mm_ = BoardSegmentationOptions{}.min_board_size_mm;
   int region_cell_px_ = 8;
   std::size_t max_sample_points_ = 40000;
+  int search_stride_px_ = 0;
+  bool all_points_ = true;  ///< no indices given: every point of the grid (initCompute)
 };
 
 /// The one way gantrycal sets up the stage (its runner, benchmarks and accuracy tests): `options`

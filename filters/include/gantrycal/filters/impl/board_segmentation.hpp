@@ -80,9 +80,15 @@ std::vector<int> pointsNearPlane(const pcl::PointCloud<PointT>& cloud, const std
 
 /// The largest connected region of `points` (indices into a width x height grid), found on a
 /// grid of cell_px cells so that holes narrower than a cell do not split it: a cell counts when
-/// at least 1/8 of its pixels are points, then one closing step bridges single-cell gaps.
+/// at least 1/8 of its pixels are points, then one closing step bridges single-cell gaps. Points
+/// of a coarse grid (every stride-th row and column) count for stride^2 pixels each.
 std::vector<int> largestConnectedRegion(const std::vector<int>& points, int width, int height,
-                                        int cell_px);
+                                        int cell_px, int stride = 1);
+
+/// The cells (CV_8UC1, one per cell_px x cell_px cell of a width x height grid, 255 set) holding
+/// any of `points`, grown by one cell: where the full grid is searched for a board found on a
+/// coarse one.
+cv::Mat cellsAround(const std::vector<int>& points, int width, int height, int cell_px);
 
 /// Convex hull (px) of points of a width-wide grid, from the leftmost and rightmost point of
 /// each row, and that hull filled as a CV_8UC1 mask of width x height.
@@ -106,11 +112,25 @@ bool BoardSegmentation<PointT>::initCompute() {
     error_ = os.str();
     return false;
   }
+  // No indices given: every point of the grid, visited in place (PCLBase::initCompute would
+  // build a list of all of them, 20 MB at 5 MP).
+  all_points_ = !indices_ || this->fake_indices_;
+  if (all_points_) return true;
   if (!pcl::PCLBase<PointT>::initCompute()) {
     error_ = class_name_ + ": the indices do not fit the input cloud (more indices than points)";
     return false;
   }
   return true;
+}
+
+template <typename PointT>
+int BoardSegmentation<PointT>::searchStride() const {
+  int stride = search_stride_px_;
+  if (stride <= 0) {
+    const std::size_t n = input_ ? static_cast<std::size_t>(input_->width) * input_->height : 0;
+    stride = n >= (std::size_t{4} << 20) ? 4 : n >= (std::size_t{1} << 20) ? 2 : 1;
+  }
+  return std::max(1, std::min(stride, std::max(1, region_cell_px_)));
 }
 
 template <typename PointT>
@@ -131,38 +151,64 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
     result.message = error_;
     return result;
   }
-  const std::vector<int> candidates = candidatePoints();
+  const int stride = searchStride();
+  result.search_stride = stride;
+  const std::vector<int> candidates = candidatePoints(stride);
   result.candidate_points = candidates.size();
-  if (candidates.size() < minSegmentPoints()) {
+  const auto s2 = static_cast<std::size_t>(stride) * static_cast<std::size_t>(stride);
+  if (candidates.size() < minSegmentPoints(stride)) {
     std::ostringstream os;
-    os << class_name_ << ": only " << candidates.size() << " valid points in the "
-       << (this->fake_indices_ ? "cloud" : "given indices") << " (at least " << min_inliers_
-       << " needed); is the board in the sensor's view and lit, or is the cloud all NaN?";
+    os << class_name_ << ": only " << candidates.size() * s2 << " valid points in the "
+       << (all_points_ ? "cloud" : "given indices");
+    if (stride > 1) os << " (estimated from one point in every " << stride << " x " << stride << " pixels)";
+    os << " (at least " << min_inliers_ << " needed); is the board in the sensor's view and lit, or is the cloud all NaN?";
     result.message = os.str();
     return result;
   }
 
-  const std::vector<detail::PlaneSegment> segments = findPlaneSegments(candidates, result.planes_examined);
+  const std::vector<detail::PlaneSegment> segments = findPlaneSegments(candidates, stride, result.planes_examined);
   const detail::PlaneSegment* best = chooseBoard(segments);
-  if (!best) {
+  auto no_plane = [&] {
     std::ostringstream os;
     os << class_name_ << ": no planar region of at least " << min_inliers_ << " points";
     if (min_board_size_mm_ > 0) os << " and " << min_board_size_mm_ << " mm across";
-    os << " among " << result.planes_examined << " planes fitted to " << candidates.size()
-       << " valid points (threshold " << threshold_mm_
+    os << " among " << result.planes_examined << " planes fitted to " << (stride > 1 ? "about " : "")
+       << candidates.size() * s2 << " valid points (threshold " << threshold_mm_
        << " mm); check that the board is in view, or raise setDistanceThresholdMm for a noisy sensor";
-    result.message = os.str();
+    return os.str();
+  };
+  if (!best) {
+    result.message = no_plane();
     return result;
   }
 
   const PointCloud& cloud = *input_;
-  result.plane = best->fit.plane;
-  result.rms_mm = best->fit.rms_mm;
+  const int width = static_cast<int>(cloud.width);
+  const int height = static_cast<int>(cloud.height);
+  detail::PlaneSegment board;
+  if (stride > 1) {
+    // The board on the full grid, inside the cells its coarse points cover grown by one cell,
+    // starting from the coarse plane: the refinement a full-grid search would end with.
+    const std::vector<int> board_candidates =
+        candidatePoints(1, detail::cellsAround(best->inliers, width, height, region_cell_px_));
+    result.board_candidate_points = board_candidates.size();
+    std::vector<std::uint8_t> taken(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
+    if (!refinePlaneSegment(board_candidates, board_candidates, best->fit.plane, 1, taken, board) ||
+        board.fit.minor_side_mm < min_board_size_mm_) {
+      result.message = no_plane();
+      return result;
+    }
+  } else {
+    board = *best;
+    result.board_candidate_points = candidates.size();
+  }
+
+  result.plane = board.fit.plane;
+  result.rms_mm = board.fit.rms_mm;
   result.inliers.header = cloud.header;
-  result.inliers.indices.assign(best->inliers.begin(), best->inliers.end());
+  result.inliers.indices.assign(board.inliers.begin(), board.inliers.end());
   try {
-    detail::regionOfPoints(best->inliers, static_cast<int>(cloud.width), static_cast<int>(cloud.height),
-                           result.region_polygon, result.region_mask);
+    detail::regionOfPoints(board.inliers, width, height, result.region_polygon, result.region_mask);
   } catch (const std::exception& e) {
     result.message = class_name_ + ": could not outline the board region (" + e.what() + ")";
     return result;
@@ -172,11 +218,13 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
 }
 
 template <typename PointT>
-std::vector<int> BoardSegmentation<PointT>::candidatePoints() const {
+std::vector<int> BoardSegmentation<PointT>::candidatePoints(int stride, const cv::Mat& cells) const {
   const PointCloud& cloud = *input_;
   const int width = static_cast<int>(cloud.width);
   const int height = static_cast<int>(cloud.height);
   const int n_points = width * height;
+  const int cell = std::max(1, region_cell_px_);
+  const bool in_cells = !cells.empty();
 
   // Candidates: valid points of the indices, without flying pixels. A flying pixel mixes the
   // depths of both sides of an edge; it differs in z from a valid 4-neighbour by more than
@@ -185,32 +233,55 @@ std::vector<int> BoardSegmentation<PointT>::candidatePoints() const {
     const PointT& p = cloud[i];
     return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
   };
-  std::vector<int> candidates;
-  candidates.reserve(indices_->size());
   const auto jump = static_cast<float>(max_depth_jump_mm_);
+  const bool test_jump = max_depth_jump_mm_ > 0;
+  auto candidate = [&](int u, int v) {
+    const int i = v * width + u;
+    if (!finite(i)) return false;
+    if (!test_jump) return true;
+    const float z = cloud[i].z;
+    auto jumps = [&](int j) { return finite(j) && std::abs(cloud[j].z - z) > jump; };
+    return !((u > 0 && jumps(i - 1)) || (u + 1 < width && jumps(i + 1)) || (v > 0 && jumps(i - width)) ||
+             (v + 1 < height && jumps(i + width)));
+  };
+  auto cell_set = [&](int u, int v) { return cells.at<std::uint8_t>(v / cell, u / cell) != 0; };
+
+  std::vector<int> candidates;
+  if (all_points_) {
+    // Every point of the grid, row by row (only the rows and columns of the stride, only
+    // inside the cells).
+    const std::size_t s2 = static_cast<std::size_t>(stride) * static_cast<std::size_t>(stride);
+    candidates.reserve(static_cast<std::size_t>(n_points) / s2 + 1);
+    for (int v = 0; v < height; v += stride) {
+      if (in_cells) {
+        const std::uint8_t* row = cells.ptr<std::uint8_t>(v / cell);
+        for (int c = 0; c < cells.cols; ++c) {
+          if (!row[c]) continue;
+          const int u_end = std::min(width, (c + 1) * cell);
+          for (int u = (c * cell + stride - 1) / stride * stride; u < u_end; u += stride)
+            if (candidate(u, v)) candidates.push_back(v * width + u);
+        }
+      } else {
+        for (int u = 0; u < width; u += stride)
+          if (candidate(u, v)) candidates.push_back(v * width + u);
+      }
+    }
+    return candidates;
+  }
+  candidates.reserve(indices_->size() / (static_cast<std::size_t>(stride) * static_cast<std::size_t>(stride)) + 1);
   for (const auto index : *indices_) {
     const int i = static_cast<int>(index);
-    if (i < 0 || i >= n_points || !finite(i)) continue;
-    if (max_depth_jump_mm_ > 0) {
-      const int u = i % width, v = i / width;
-      const float z = cloud[i].z;
-      bool flying = false;
-      const int nb[4][2] = {{u - 1, v}, {u + 1, v}, {u, v - 1}, {u, v + 1}};
-      for (const auto& q : nb) {
-        if (q[0] < 0 || q[0] >= width || q[1] < 0 || q[1] >= height) continue;
-        const int j = q[1] * width + q[0];
-        if (finite(j) && std::abs(cloud[j].z - z) > jump) { flying = true; break; }
-      }
-      if (flying) continue;
-    }
-    candidates.push_back(i);
+    if (i < 0 || i >= n_points) continue;
+    const int u = i % width, v = i / width;
+    if ((stride > 1 && (u % stride != 0 || v % stride != 0)) || (in_cells && !cell_set(u, v))) continue;
+    if (candidate(u, v)) candidates.push_back(i);
   }
   return candidates;
 }
 
 template <typename PointT>
 std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
-    const std::vector<int>& candidates, int& planes_examined) const {
+    const std::vector<int>& candidates, int stride, int& planes_examined) const {
   std::vector<detail::PlaneSegment> segments;
   // The first plane is searched among all the candidates (no copy of them); each next one among
   // the points the planes before did not take.
@@ -218,12 +289,13 @@ std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
   const std::vector<int>* remaining = &candidates;
   std::vector<std::uint8_t> taken(static_cast<std::size_t>(input_->width) * input_->height, 0);
 
-  for (int k = 0; k < max_planes_ && remaining->size() >= minSegmentPoints(); ++k) {
+  for (int k = 0; k < max_planes_ && remaining->size() >= minSegmentPoints(stride); ++k) {
     ++planes_examined;
     BoardPlane plane;
     if (!ransacPlane(*remaining, plane)) break;
     detail::PlaneSegment segment;
-    if (refinePlaneSegment(candidates, *remaining, plane, taken, segment)) segments.push_back(std::move(segment));
+    if (refinePlaneSegment(candidates, *remaining, plane, stride, taken, segment))
+      segments.push_back(std::move(segment));
     std::vector<int> next;
     next.reserve(remaining->size());
     for (const int i : *remaining)
@@ -258,7 +330,7 @@ bool BoardSegmentation<PointT>::ransacPlane(const std::vector<int>& remaining, B
 template <typename PointT>
 bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candidates,
                                                    const std::vector<int>& remaining, const BoardPlane& plane,
-                                                   std::vector<std::uint8_t>& taken,
+                                                   int stride, std::vector<std::uint8_t>& taken,
                                                    detail::PlaneSegment& segment) const {
   const PointCloud& cloud = *input_;
   const int width = static_cast<int>(cloud.width);
@@ -269,16 +341,16 @@ bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candi
   // candidates, and repeat. (Refitting on all inliers instead can converge to a plane through
   // part of a thin board and part of the table it lies on; a connected piece cannot.)
   std::vector<int> plane_inliers = detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_);
-  std::vector<int> piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_);
+  std::vector<int> piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_, stride);
   detail::PlaneFit fit;
-  for (int it = 0; it < 3 && piece.size() >= minSegmentPoints(); ++it) {
+  for (int it = 0; it < 3 && piece.size() >= minSegmentPoints(stride); ++it) {
     fit = detail::fitPlaneLeastSquares(cloud, piece);
     if (!fit.ok) break;
     plane_inliers = detail::pointsNearPlane(cloud, candidates, fit.plane, threshold_mm_);
-    piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_);
+    piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_, stride);
   }
   for (const int i : plane_inliers) taken[static_cast<std::size_t>(i)] = 1;
-  if (!fit.ok || piece.size() < minSegmentPoints()) {
+  if (!fit.ok || piece.size() < minSegmentPoints(stride)) {
     // Not a usable plane: drop its RANSAC inliers from the search and go on.
     for (const int i : detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_)) taken[static_cast<std::size_t>(i)] = 1;
     return false;
