@@ -37,7 +37,7 @@ std::string_view toString(SquareShade shade) {
 namespace detail {
 namespace {
 
-/// Float grey of any supported image type; empty for an unsupported type.
+/// Float grey of any supported image type (those makeSearchImages accepts); empty for another.
 cv::Mat toFloatGrey(const cv::Mat& image) {
   cv::Mat f;
   switch (image.type()) {
@@ -377,15 +377,17 @@ struct SearchImages {
 /// The search images of `image`; empty `message` when they could be made, otherwise why not.
 SearchImages makeSearchImages(const cv::Mat& image, const ExtractionSettings& settings, std::string& message) {
   SearchImages s;
-  const cv::Mat grey_full = toFloatGrey(image);
-  if (grey_full.empty()) {
-    message = settings.label + ": unsupported image type " + cv::typeToString(image.type()) +
-              "; give CV_8UC1, CV_16UC1, CV_8UC3, CV_16UC3 or CV_32FC1";
-    return s;
-  }
   s.roi = settings.roi.area() > 0 ? settings.roi & cv::Rect(0, 0, image.cols, image.rows)
                                   : cv::Rect(0, 0, image.cols, image.rows);
-  s.grey = grey_full(s.roi);
+  const int type = image.type();
+  if (type != CV_8UC1 && type != CV_16UC1 && type != CV_32FC1 && type != CV_8UC3 && type != CV_16UC3 &&
+      type != CV_8UC4 && type != CV_16UC4) {
+    message = settings.label + ": unsupported image type " + cv::typeToString(image.type()) +
+              "; give CV_8UC1, CV_16UC1, CV_32FC1, CV_8UC3, CV_16UC3, CV_8UC4 or CV_16UC4";
+    return s;
+  }
+  // Only the search area is converted (the board's region, not the whole image).
+  if (s.roi.area() > 0) s.grey = toFloatGrey(image(s.roi));
   cv::Mat grey8;
   if (!toDetectorImage(s.grey, grey8)) {
     message = settings.label + ": the image has no contrast in the board region (uniform); check the exposure";

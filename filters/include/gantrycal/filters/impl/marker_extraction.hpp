@@ -19,6 +19,8 @@ std::string MarkerExtraction<PointT>::label() const {
 template <typename PointT>
 bool MarkerExtraction<PointT>::initCompute() {
   error_.clear();
+  // PCLBase::initCompute only for indices a caller gave: without them it would build a list of
+  // every point (20 MB at 5 MP) that this stage never reads.
   std::ostringstream os;
   if (!input_) {
     os << label() << ": no input cloud; call setInputCloud() with the organized cloud the image belongs to";
@@ -32,7 +34,7 @@ bool MarkerExtraction<PointT>::initCompute() {
        << input_->width << " x " << input_->height << "; they must be pixel-aligned";
   } else if (const std::string bad = board_.validate(); !bad.empty()) {
     os << label() << ": " << bad;
-  } else if (!pcl::PCLBase<PointT>::initCompute()) {
+  } else if (this->indices_ && !this->fake_indices_ && !pcl::PCLBase<PointT>::initCompute()) {
     os << label() << ": the indices do not fit the input cloud";
   }
   error_ = os.str();
@@ -56,7 +58,7 @@ MarkerExtractionResult MarkerExtraction<PointT>::extract(MarkerCloud& markers) {
     roi = cv::Rect(r.x - region_margin_px_, r.y - region_margin_px_, r.width + 2 * region_margin_px_,
                    r.height + 2 * region_margin_px_) & full;
   }
-  if (!this->fake_indices_ && !indices_->empty()) {
+  if (indices_ && !this->fake_indices_ && !indices_->empty()) {
     const int w = static_cast<int>(input_->width);
     int u0 = w, v0 = static_cast<int>(input_->height), u1 = -1, v1 = -1;
     for (const auto i : *indices_) {

@@ -15,6 +15,8 @@ namespace gantrycal::filters {
 template <typename PointT>
 bool MarkerInterpolation<PointT>::initCompute() {
   error_.clear();
+  // PCLBase::initCompute only for indices a caller gave: without them it would build a list of
+  // every point (20 MB at 5 MP) that this stage never reads.
   std::ostringstream os;
   if (!input_) {
     os << class_name_ << ": no input cloud; call setInputCloud() with the capture's organized cloud";
@@ -29,7 +31,7 @@ bool MarkerInterpolation<PointT>::initCompute() {
   } else if (method_ == InterpolationMethod::ray_plane &&
              !(std::abs(plane_->normal.norm() - 1.0) < 1e-6 && std::isfinite(plane_->offset_mm))) {
     os << class_name_ << ": the board plane's normal is not a unit vector";
-  } else if (!pcl::PCLBase<PointT>::initCompute()) {
+  } else if (this->indices_ && !this->fake_indices_ && !pcl::PCLBase<PointT>::initCompute()) {
     os << class_name_ << ": the indices do not fit the input cloud";
   }
   error_ = os.str();
