@@ -148,6 +148,7 @@ PcdBody::PcdBody(const fs::path& file, const PcdHeader& header) : header_(header
     in.read(reinterpret_cast<char*>(sizes), sizeof(sizes));
     // Not zero-filled (a std::vector would be): read() writes every byte or the load fails.
     const std::unique_ptr<char[]> packed(new char[std::max<std::size_t>(1, sizes[0])]);
+    adviseHugePages(packed.get(), sizes[0]);  // read() faults it in: 2 MiB at a time, not 4 KiB
     if (!in || !in.read(packed.get(), static_cast<std::streamsize>(sizes[0]))) {
       fail(file, "truncated: the compressed block ends early; copy the capture again");
     }
