@@ -183,7 +183,7 @@ TEST_CASE("BoardSegmentation chooses its coarse search grid from the cloud's siz
   };
   CHECK(stride_of(640, 480) == 1);
   CHECK(stride_of(1024, 1000) == 1);  // just under 1 MP (2^20 points)
-  CHECK(stride_of(1280, 1024) == 2);
+  CHECK(stride_of(1280, 1024) == 4);
   CHECK(stride_of(2048, 2048) == 4);
   CHECK(stride_of(2448, 2048) == 4);
   seg.setSearchStridePx(3);
@@ -258,7 +258,7 @@ TEST_CASE("BoardSegmentation's coarse search honours setIndices and says what it
       new pcl::PointCloud<pcl::PointXYZ>(1280, 1024, pcl::PointXYZ(nan, nan, nan))));
   const auto r = empty.segment();
   CHECK_FALSE(r.ok);
-  CHECK(r.search_stride == 2);
+  CHECK(r.search_stride == 4);
   CHECK_THAT(r.message, Catch::Contains("only 0 valid points in the cloud") &&
-                            Catch::Contains("one point in every 2 x 2 pixels"));
+                            Catch::Contains("one point in every 4 x 4 pixels"));
 }

@@ -8,9 +8,9 @@
 // wall or clutter does not capture the fit. A board raised above a table and a sheet lying on
 // it both work (the latter yields the table plane, which is the board's plane).
 //
-// Coarse to fine: on a large grid the planes are searched among the points of every s-th row and
-// column (s = 2 from 1 MP, 4 from 4 MP: a few 100 000 points, enough for every plane the search
-// must tell apart); the board chosen there is then refit on the full grid, inside the cells its
+// Coarse to fine: on a large grid the planes are searched among the points of every 4th row and
+// column (from 1 MP: 80 000 points at 1280 x 1024, 310 000 at 2448 x 2048, more than the RANSAC's
+// 40 000 samples); the board chosen there is then refit on the full grid, inside the cells its
 // coarse points cover grown by one cell. The inliers, the plane and the region come from the full
 // grid, so they are what a search on the full grid finds, for a fraction of its time and memory.
 //
@@ -160,7 +160,7 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   std::size_t getMaxSamplePoints() const { return max_sample_points_; }
 
   /// Stride of the coarse grid on which the planes are searched, px (default 0: automatic, 1
-  /// below 1 MP, 2 below 4 MP, 4 above; at most the region cell). 1 searches the full grid. The
+  /// below 1 MP, 4 from 1 MP; at most the region cell). 1 searches the full grid. The
   /// board's inliers, plane and region always come from the full grid.
   void setSearchStridePx(int stride_px) { search_stride_px_ = stride_px; }
   int getSearchStridePx() const { return search_stride_px_; }

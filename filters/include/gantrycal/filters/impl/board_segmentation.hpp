@@ -128,7 +128,7 @@ int BoardSegmentation<PointT>::searchStride() const {
   int stride = search_stride_px_;
   if (stride <= 0) {
     const std::size_t n = input_ ? static_cast<std::size_t>(input_->width) * input_->height : 0;
-    stride = n >= (std::size_t{4} << 20) ? 4 : n >= (std::size_t{1} << 20) ? 2 : 1;
+    stride = n >= (std::size_t{1} << 20) ? 4 : 1;
   }
   return std::max(1, std::min(stride, std::max(1, region_cell_px_)));
 }
@@ -343,11 +343,15 @@ bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candi
   std::vector<int> plane_inliers = detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_);
   std::vector<int> piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_, stride);
   detail::PlaneFit fit;
+  bool converged = false;
   for (int it = 0; it < 3 && piece.size() >= minSegmentPoints(stride); ++it) {
     fit = detail::fitPlaneLeastSquares(cloud, piece);
     if (!fit.ok) break;
     plane_inliers = detail::pointsNearPlane(cloud, candidates, fit.plane, threshold_mm_);
-    piece = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_, stride);
+    std::vector<int> next = detail::largestConnectedRegion(plane_inliers, width, height, region_cell_px_, stride);
+    converged = next == piece;  // the same piece: `fit` is its fit, and the next one would be too
+    piece = std::move(next);
+    if (converged) break;
   }
   for (const int i : plane_inliers) taken[static_cast<std::size_t>(i)] = 1;
   if (!fit.ok || piece.size() < minSegmentPoints(stride)) {
@@ -356,7 +360,7 @@ bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candi
     return false;
   }
   segment.inliers = std::move(piece);
-  segment.fit = detail::fitPlaneLeastSquares(cloud, segment.inliers);
+  segment.fit = converged ? fit : detail::fitPlaneLeastSquares(cloud, segment.inliers);
   return segment.fit.ok;
 }
 
