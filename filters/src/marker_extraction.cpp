@@ -49,7 +49,18 @@ cv::Mat toFloatGrey(const cv::Mat& image) {
       f = image.clone();
       cv::patchNaNs(f, 0.0);
       break;
-    case CV_8UC3:
+    case CV_8UC3: {
+      // In one pass (no float copy of the three channels): OpenCV's BGR2GRAY weights for float.
+      f.create(image.size(), CV_32FC1);
+      for (int r = 0; r < image.rows; ++r) {
+        const auto* in = image.ptr<cv::Vec3b>(r);
+        auto* out = f.ptr<float>(r);
+        for (int c = 0; c < image.cols; ++c)
+          out[c] = 0.114f * static_cast<float>(in[c][0]) + 0.587f * static_cast<float>(in[c][1]) +
+                   0.299f * static_cast<float>(in[c][2]);
+      }
+      break;
+    }
     case CV_16UC3: {
       cv::Mat t;
       image.convertTo(t, CV_32F);
