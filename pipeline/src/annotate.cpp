@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cstdint>
 #include <cmath>
 #include <string>
 
@@ -26,8 +27,8 @@ cv::Vec3b nanTint(const cv::Vec3b& px) {
   return {static_cast<uchar>(px[0] / 2), static_cast<uchar>(px[1] / 2), static_cast<uchar>(128 + px[2] / 2)};
 }
 
-/// The image as 8-bit BGR grey.
-cv::Mat greyBgr(const cv::Mat& image) {
+/// The image as 8-bit BGR grey, shrunk to `size` (area averaging) when that is smaller.
+cv::Mat greyBgr(const cv::Mat& image, cv::Size size) {
   cv::Mat grey = image;
   if (grey.channels() == 3) cv::cvtColor(grey, grey, cv::COLOR_BGR2GRAY);
   cv::Mat grey8;
@@ -36,6 +37,7 @@ cv::Mat greyBgr(const cv::Mat& image) {
   } else {
     cv::normalize(grey, grey8, 0, 255, cv::NORM_MINMAX, CV_8U);
   }
+  if (size.width < grey8.cols) cv::resize(grey8, grey8, size, 0, 0, cv::INTER_AREA);
   cv::Mat out;
   cv::cvtColor(grey8, out, cv::COLOR_GRAY2BGR);
   return out;
@@ -111,25 +113,50 @@ cv::Mat legendStrip(int cols, double scale, bool charuco) {
 
 }  // namespace
 
-cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud, const CaptureResult& result) {
+cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud, const CaptureResult& result,
+                        double zoom) {
   if (image.empty()) return {};
-  cv::Mat out = greyBgr(image);
-  if (static_cast<int>(cloud.width) == out.cols && static_cast<int>(cloud.height) == out.rows) {
+  const bool aligned = static_cast<int>(cloud.width) == image.cols && static_cast<int>(cloud.height) == image.rows;
+  // Indexed by hand: PCL's at(u, v) refuses a cloud one row high (it calls it unorganized).
+  auto hole = [&](int u, int v) {
+    return !std::isfinite(cloud.points[static_cast<std::size_t>(v) * cloud.width + static_cast<std::size_t>(u)].z);
+  };
+  const cv::Size shrunk(std::max(1, static_cast<int>(std::lround(image.cols * zoom))),
+                        std::max(1, static_cast<int>(std::lround(image.rows * zoom))));
+  const bool shrink = zoom > 0 && zoom < 1 && shrunk.width < image.cols;
+  cv::Mat out = greyBgr(image, shrink ? shrunk : image.size());
+  zoom = shrink ? static_cast<double>(out.cols) / image.cols : 1.0;
+  if (aligned && !shrink) {
     for (int v = 0; v < out.rows; ++v) {
       auto* row = out.ptr<cv::Vec3b>(v);
-      for (int u = 0; u < out.cols; ++u) {
-        // Indexed by hand: PCL's at(u, v) refuses a cloud one row high (it calls it unorganized).
-        if (!std::isfinite(cloud.points[static_cast<std::size_t>(v) * cloud.width + static_cast<std::size_t>(u)].z)) {
-          row[u] = nanTint(row[u]);
-        }
-      }
+      for (int u = 0; u < out.cols; ++u)
+        if (hole(u, v)) row[u] = nanTint(row[u]);
+    }
+  } else if (aligned) {
+    // A shrunk pixel is tinted where at least half of the pixels it averages are holes.
+    cv::Mat holes(image.rows, image.cols, CV_8UC1);
+    for (int v = 0; v < holes.rows; ++v) {
+      auto* row = holes.ptr<std::uint8_t>(v);
+      for (int u = 0; u < holes.cols; ++u) row[u] = hole(u, v) ? 255 : 0;
+    }
+    cv::resize(holes, holes, out.size(), 0, 0, cv::INTER_AREA);
+    for (int v = 0; v < out.rows; ++v) {
+      auto* row = out.ptr<cv::Vec3b>(v);
+      const auto* h = holes.ptr<std::uint8_t>(v);
+      for (int u = 0; u < out.cols; ++u)
+        if (h[u] >= 128) row[u] = nanTint(row[u]);
     }
   }
+  // Image coordinates (pixel centres at integers) on the drawn picture.
+  auto at = [&](double u, double v) {
+    return cv::Point(static_cast<int>(std::lround((u + 0.5) * zoom - 0.5)),
+                     static_cast<int>(std::lround((v + 0.5) * zoom - 0.5)));
+  };
   const double scale = std::max(1.0, out.cols / 640.0);
   const int thick = std::max(1, static_cast<int>(std::lround(scale)));
   if (result.region_polygon.size() >= 3) {
     std::vector<cv::Point> poly;
-    for (const auto& p : result.region_polygon) poly.emplace_back(cvRound(p.x), cvRound(p.y));
+    for (const auto& p : result.region_polygon) poly.push_back(at(p.x, p.y));
     cv::polylines(out, poly, true, kRegionColour, static_cast<int>(std::ceil(scale)), cv::LINE_AA);
   }
   // Labels no wider than about the markers' spacing in the image, so that neighbours stay apart.
@@ -139,7 +166,7 @@ cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXY
     double best = 1e30;
     for (const auto& b : result.markers) {
       if (&a == &b || !std::isfinite(b.u) || !std::isfinite(b.v)) continue;
-      best = std::min(best, std::hypot(double(a.u) - b.u, double(a.v) - b.v));
+      best = std::min(best, zoom * std::hypot(double(a.u) - b.u, double(a.v) - b.v));
     }
     if (best < 1e30) nearest.push_back(best);
   }
@@ -153,7 +180,7 @@ cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXY
   bool charuco = false;
   for (const auto& m : result.markers) {
     if (!std::isfinite(m.u) || !std::isfinite(m.v)) continue;
-    const cv::Point c(cvRound(m.u), cvRound(m.v));
+    const cv::Point c = at(m.u, m.v);
     const cv::Scalar colour = m.valid() ? kUsedColour : kUnusableColour;
     cv::circle(out, c, static_cast<int>(4 * scale), colour, thick, cv::LINE_AA);
     charuco = charuco || m.row < 0;

@@ -153,11 +153,19 @@ class CaptureRun {
   /// The annotated image and its thumbnail, of whatever the stages found.
   void makeImages() {
     if (!options_.annotate && !options_.thumbnails) return;
-    cv::Mat annotated = annotateCapture(capture_.image, *capture_.cloud, result_);
+    // The thumbnail alone (calibrate, batch) is drawn at its own size, not shrunk from a
+    // full-size annotated image (15 MB at 5 MP).
+    const double zoom = capture_.image.cols > 0
+                            ? std::min(1.0, options_.thumbnail_width_px / static_cast<double>(capture_.image.cols))
+                            : 1.0;
+    cv::Mat annotated = annotateCapture(capture_.image, *capture_.cloud, result_, options_.annotate ? 1.0 : zoom);
     if (options_.thumbnails && !annotated.empty()) {
       cv::Mat small;
       const double scale = std::min(1.0, options_.thumbnail_width_px / static_cast<double>(annotated.cols));
-      cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
+      if (scale < 1)
+        cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
+      else
+        small = annotated;
       // JPEG at moderate quality, as report.html embeds it: a 1024 px wide picture of a grey
       // image is a tenth of its PNG (and the report keeps one per capture until it is written).
       if (small.channels() == 4) cv::cvtColor(small, small, cv::COLOR_BGRA2BGR);

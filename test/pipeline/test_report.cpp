@@ -359,6 +359,41 @@ TEST_CASE("annotateCapture: a legend strip below the image, none below one too n
   CHECK(annotateCapture(cv::Mat(), pcl::PointCloud<pcl::PointXYZ>(), CaptureResult()).empty());
 }
 
+TEST_CASE("annotateCapture at a zoom: the marks drawn on the shrunk image where their pixels went",
+          "[report]") {
+  const int w = 1280, h = 1024;
+  cv::Mat image(h, w, CV_8UC1, cv::Scalar(128));
+  pcl::PointCloud<pcl::PointXYZ> cloud(w, h, pcl::PointXYZ(0, 0, 400));
+  for (int v = 900; v < 1000; ++v)  // a 100 x 100 hole: red
+    for (int u = 100; u < 200; ++u) cloud.points[static_cast<std::size_t>(v) * w + u].z = std::nanf("");
+  cloud.points[static_cast<std::size_t>(10) * w + 1000].z = std::nanf("");  // one pixel: averaged away
+  CaptureResult result;
+  filters::PointMarker m;
+  m.u = 800.0f; m.v = 300.0f; m.row = 0; m.col = 0; m.id = 0;
+  m.x = m.y = m.z = std::nanf("");  // found, not usable: magenta
+  result.markers.push_back(m);
+  const cv::Mat full = annotateCapture(image, cloud, result);
+  const cv::Mat half = annotateCapture(image, cloud, result, 0.5);
+  REQUIRE(half.type() == CV_8UC3);
+  CHECK(half.cols == w / 2);
+  CHECK(half.rows > h / 2);  // the legend below, drawn at the picture's own width
+  CHECK(half.rows < full.rows);
+  const cv::Vec3b hole = half.at<cv::Vec3b>(475, 75);
+  CHECK(int(hole[2]) > int(hole[1]) + 40);
+  const cv::Vec3b speck = half.at<cv::Vec3b>(5, 500);
+  CHECK(int(speck[2]) == int(speck[1]));  // grey: one hole pixel of four is not a hole
+  // The marker's circle (radius 4 x 640 / 640 px) around (400, 150) on the shrunk picture.
+  int magenta = 0;
+  for (int v = 140; v <= 160; ++v)
+    for (int u = 390; u <= 410; ++u) {
+      const cv::Vec3b p = half.at<cv::Vec3b>(v, u);
+      magenta += p[0] > 200 && p[2] > 200 && p[1] < 100;
+    }
+  CHECK(magenta > 5);
+  CHECK(annotateCapture(image, cloud, result, 1.0).size() == full.size());
+  CHECK(annotateCapture(image, cloud, result, 2.0).size() == full.size());  // never enlarged
+}
+
 TEST_CASE("writeOutputs: all on success, on failure only report.json, an earlier calibration.yaml untouched",
           "[report]") {
   const auto dir = test::scratchDir("outputs");

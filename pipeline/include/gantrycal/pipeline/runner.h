@@ -159,8 +159,11 @@ std::optional<std::string> printScaleWarning(const Board& board, const calib::Bo
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
 
 /// Draws the board region, the markers with their indices and the NaN holes on `image`, with a
-/// legend strip below it naming each mark (annotate.cpp); pixel (u, v) stays where it was.
+/// legend strip below it naming each mark (annotate.cpp); pixel (u, v) stays where it was. With
+/// zoom < 1 the image is first shrunk to zoom x its size (area averaging) and the marks are drawn
+/// on that, at the sizes they would have on a picture of that width: pixel (u, v) is then at
+/// zoom x (u, v). report.html's pictures are made so, without an annotated full-size image.
 cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXYZ>& cloud,
-                        const CaptureResult& result);
+                        const CaptureResult& result, double zoom = 1.0);
 
 }  // namespace gantrycal::pipeline
