@@ -17,6 +17,26 @@ namespace {
 
 using gantrycal::app::Command;
 
+/// glibc's mmap threshold (mallopt(3), M_MMAP_THRESHOLD) for `command`. Left alone, glibc raises
+/// it to the size of the largest block freed (up to 32 MiB), so a capture's large blocks come
+/// from the heap from the second capture on, and the heap keeps what was freed: the peak of a
+/// calibrate grew with every capture. Every fresh block of its own mapping instead costs a page
+/// fault per 4 KiB page touched (~8 us on the VM of docs/benchmarks.md; the huge buffers of a
+/// capture are advised huge pages by the loaders). So: a dataset's commands keep blocks of 2 MiB
+/// and more their own mappings (the cloud, the decoded data, the image; segmentation's and
+/// extraction's smaller working arrays are reused from the heap): peak flat in the captures.
+/// batch and regress, which run dataset after dataset in one process, keep blocks up to 32 MiB
+/// (a 1280x1024 capture's) on the heap for the next dataset to reuse: faster by a quarter, and
+/// a peak flat in the number of datasets (docs/benchmarks.md, "Peak memory").
+void tuneAllocator(const Command& command) {
+#if defined(__GLIBC__)
+  const std::string& name = command.app->get_name();
+  mallopt(M_MMAP_THRESHOLD, name == "batch" || name == "regress" ? 32 << 20 : 2 << 20);
+#else
+  (void)command;
+#endif
+}
+
 /// "calibrate, validate, ..." in the order they were registered.
 std::string commandNames(const std::vector<Command>& commands) {
   std::string names;
@@ -52,14 +72,6 @@ bool forwardFlag(const CLI::App& root, const std::string& name, const Command& c
 
 int main(int argc, char** argv) {
   using namespace gantrycal::app;
-#if defined(__GLIBC__)
-  // Each capture's large blocks (its cloud, the file's decoded data: 20-80 MB) are allocated and
-  // freed once per capture. glibc raises its mmap threshold to the size of the largest block freed
-  // (mallopt(3), M_MMAP_THRESHOLD, dynamic up to 32 MiB), so from the second capture on they came
-  // from the heap, which keeps what is freed: the peak grew with every capture. A fixed threshold
-  // keeps every block over 1 MiB its own mapping, returned to the system when freed.
-  mallopt(M_MMAP_THRESHOLD, 1 << 20);
-#endif
   CLI::App root{
       "gantrycal: hand-eye calibration of a 3D structured-light sensor on a gantry robot.\n"
       "The global options may come before or after the command.\n"
@@ -115,6 +127,7 @@ int main(int argc, char** argv) {
         std::cerr << "error: --json is an option of " << owners << ", not of " << command.app->get_name() << "\n";
         return kExitBadInput;
       }
+      tuneAllocator(command);
       return command.run();
     }
   } catch (const std::logic_error& e) {
