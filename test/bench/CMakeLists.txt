@@ -18,9 +18,10 @@ gantrycal_warnings(gantrycal_bare_pcl_load)
 add_executable(gantrycal_peak_rss peak_rss.cpp)  # bench_process.cpp measures peak memory through it
 gantrycal_warnings(gantrycal_peak_rss)
 target_compile_definitions(gantrycal_bench PRIVATE GANTRYCAL_TOOL="$<TARGET_FILE:gantrycal>"
-                                                   GANTRYCAL_PEAK_RSS="$<TARGET_FILE:gantrycal_peak_rss>")
+                                                   GANTRYCAL_PEAK_RSS="$<TARGET_FILE:gantrycal_peak_rss>"
+                                                   GANTRYCAL_BARE_PCL_LOAD="$<TARGET_FILE:gantrycal_bare_pcl_load>")
 add_dependencies(gantrycal_bench gantrycal gantrycal_peak_rss gantrycal_bare_pcl_load)  # bench_process.cpp runs the tool
 
 add_test(NAME bench:smoke
          COMMAND gantrycal_bench --benchmark-samples 1 --benchmark-no-analysis --benchmark-warmup-time 0)
-set_tests_properties(bench:smoke PROPERTIES TIMEOUT 900 ENVIRONMENT GANTRYCAL_BENCH_BATCH=2)
+set_tests_properties(bench:smoke PROPERTIES TIMEOUT 900 ENVIRONMENT "GANTRYCAL_BENCH_BATCH=2;GANTRYCAL_BENCH_RUNS=1")

@@ -1,9 +1,11 @@
 // gantrycal_bench's main: Catch2 v2 with benchmarking enabled, plus a listener that keeps every
-// benchmark's time and prints, at the end of the run, the ratios the performance budget of
-// issue 6 is stated in (docs/benchmarks.md), all from this one run.
+// benchmark's time and prints, at the end of the run, the ratios the performance budgets of
+// issues 6, 13 and 17 are stated in (docs/benchmarks.md), all from this one run.
 #define CATCH_CONFIG_MAIN
 #define CATCH_CONFIG_ENABLE_BENCHMARKING
 #include <catch2/catch.hpp>
+
+#include "bench_figures.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -49,7 +51,15 @@ class BudgetListener : public Catch::TestEventListenerBase {
           3.0, "<= 1.5");
     ratio("gantrycal calibrate process, 3 captures / 3 x bare PCL load, 2448x2048",
           "process 2448x2048: gantrycal calibrate, 3 captures", "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>",
-          3.0, "<= 1.5");
+          3.0, "<= 1.5 (issue 6)");
+    ratio("gantrycal calibrate process, 3 captures / 3 bare PCL programs, 1280x1024",
+          "process 1280x1024: gantrycal calibrate, 3 captures", "process 1280x1024: 3 x bare PCL program, one capture each",
+          1.0, "<= 1.2");
+    ratio("gantrycal calibrate process, 3 captures / 3 bare PCL programs, 2448x2048",
+          "process 2448x2048: gantrycal calibrate, 3 captures", "process 2448x2048: 3 x bare PCL program, one capture each",
+          1.0, "<= 1.1");
+    ratio("gantrycal --version / bare PCL program, one 1280x1024 binary capture", "startup: gantrycal --version",
+          "startup: bare PCL program, one 1280x1024 binary capture", 1.0, "<= 0.3");
     ratio("gantrycal batch, N datasets / N single calibrate runs, 1280x1024",
           "batch 1280x1024: gantrycal batch, N datasets",
           "batch 1280x1024: N x gantrycal calibrate, one after another", 1.0, "<= 0.6");
@@ -66,6 +76,9 @@ class BudgetListener : public Catch::TestEventListenerBase {
              50.0);
     absolute("closed-form solve (refine=false), 3 x 63 markers", "solve 3x63: closed form (refine=false)", 0.1);
     absolute("solve with refinement, 3 x 63 markers", "solve 3x63: with refinement", 5.0);
+    for (const auto& f : gantrycal::bench::figures())
+      std::printf("%-70s %8.3f  (%s)   budget %s\n", f.label.c_str(), f.value, f.detail.c_str(),
+                  f.budget.empty() ? "-" : f.budget.c_str());
     std::printf("(every benchmark's own time is in Catch's table above)\n");
   }
 

@@ -1,6 +1,8 @@
-// Whole-process figures of issue 6: the `gantrycal` tool as a user runs it (process start, every
-// stage, the reports written), `gantrycal batch` on N datasets against N single runs one after
-// another, and the peak memory of `calibrate` against the in-memory size of one capture.
+// Whole-process figures of issues 6 and 17: the `gantrycal` tool as a user runs it (process start,
+// every stage, the reports written) against bare PCL programs that load the same captures,
+// `gantrycal --version` against the bare PCL program, `gantrycal batch` on N datasets against N
+// single runs one after another, and the peak memory of `calibrate` against one capture's
+// in-memory size and against the bare PCL program holding one capture.
 // N is 20 (the issue's figure); GANTRYCAL_BENCH_BATCH overrides it (the ctest smoke run uses 2).
 #define CATCH_CONFIG_ENABLE_BENCHMARKING
 #include <catch2/catch.hpp>
@@ -8,7 +10,13 @@
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/dataset.h>
 
+#include "bench_figures.h"
 #include "bench_support.h"
+
+#include <pcl/io/pcd_io.h>
+#include <pcl/point_types.h>
+
+#include <algorithm>
 
 #include <cstdio>
 #include <cstdlib>
@@ -36,13 +44,13 @@ struct ProcessRun {
   long max_rss_kb = 0;  ///< peak resident set, when measured through gantrycal_peak_rss
 };
 
-/// Runs the gantrycal tool with `args`, output to /dev/null, and waits for it. With
-/// `measure_memory` it runs through gantrycal_peak_rss (see peak_rss.cpp for why).
-ProcessRun runTool(const std::vector<std::string>& args, bool measure_memory = false) {
+/// Runs `program` with `args`, output to /dev/null, and waits for it. With `measure_memory` it
+/// runs through gantrycal_peak_rss (see peak_rss.cpp for why).
+ProcessRun runProgram(const std::string& program, const std::vector<std::string>& args, bool measure_memory = false) {
   const std::string rss_file = (fs::temp_directory_path() / ("gantrycal_bench_rss_" + std::to_string(::getpid()))).string();
   std::vector<std::string> all;
   if (measure_memory) all = {GANTRYCAL_PEAK_RSS, rss_file};
-  all.push_back(GANTRYCAL_TOOL);
+  all.push_back(program);
   all.insert(all.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (auto& a : all) argv.push_back(a.data());
@@ -69,6 +77,43 @@ ProcessRun runTool(const std::vector<std::string>& args, bool measure_memory = f
     std::remove(rss_file.c_str());
   }
   return run;
+}
+
+/// The gantrycal tool with `args` (runProgram).
+ProcessRun runTool(const std::vector<std::string>& args, bool measure_memory = false) {
+  return runProgram(GANTRYCAL_TOOL, args, measure_memory);
+}
+
+/// The bare PCL program of issue 17 (bare_pcl_load.cpp) on `capture`.
+ProcessRun runBarePcl(const std::string& capture, bool measure_memory = false) {
+  return runProgram(GANTRYCAL_BARE_PCL_LOAD, {capture}, measure_memory);
+}
+
+/// Capture 0 of the 1280x1024 set written again as binary PCD (x y z rgb), as issue 17's
+/// start-up and memory budgets name it.
+const std::string& binary1280() {
+  static const std::string file = [] {
+    const fs::path out = simulated().root() / "footprint_1280x1024_binary.pcd";
+    pcl::PointCloud<pcl::PointXYZRGB> cloud;
+    if (pcl::io::loadPCDFile(simulated().get(1280).dataset.captures.at(0).cloud.string(), cloud) != 0 ||
+        pcl::io::savePCDFileBinary(out.string(), cloud) != 0)
+      return std::string();
+    return out.string();
+  }();
+  return file;
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+/// Runs per figure of the memory benchmark (median of them): 5; GANTRYCAL_BENCH_RUNS overrides it
+/// (the ctest smoke run uses 1).
+int memoryRuns() {
+  const char* env = std::getenv("GANTRYCAL_BENCH_RUNS");
+  const int n = env ? std::atoi(env) : 5;
+  return n > 0 ? n : 5;
 }
 
 int batchSize() {
@@ -112,6 +157,25 @@ TEST_CASE("process: gantrycal calibrate as a user runs it, 3 captures", "[bench]
   }
 }
 
+TEST_CASE("process: bare PCL programs, one per capture, and start-up", "[bench][process][footprint]") {
+  // Issue 17's references, as processes: the bare PCL program (pcl_io's loadPCDFile of one
+  // capture, then exit) on each of the 3 captures the calibrate benchmark reads, and on one
+  // 1280x1024 binary capture against `gantrycal --version`.
+  for (const int width : {1280, 2448}) {
+    const SimulatedSet& set = simulated().get(width);
+    for (const auto& c : set.dataset.captures) REQUIRE(runBarePcl(c.cloud.string()).exit_code == 0);
+    BENCHMARK("process " + set.size + ": 3 x bare PCL program, one capture each") {
+      int worst = 0;
+      for (const auto& c : set.dataset.captures) worst = std::max(worst, runBarePcl(c.cloud.string()).exit_code);
+      return worst;
+    };
+  }
+  REQUIRE_FALSE(binary1280().empty());
+  REQUIRE(runTool({"--version"}).exit_code == 0);
+  BENCHMARK("startup: gantrycal --version") { return runTool({"--version"}).exit_code; };
+  BENCHMARK("startup: bare PCL program, one 1280x1024 binary capture") { return runBarePcl(binary1280()).exit_code; };
+}
+
 TEST_CASE("process: gantrycal batch on N datasets vs N single runs", "[bench][batch]") {
   const SimulatedSet& set = simulated().get(1280);
   const int n = batchSize();
@@ -134,13 +198,40 @@ TEST_CASE("process: gantrycal batch on N datasets vs N single runs", "[bench][ba
 }
 
 TEST_CASE("process: peak memory of calibrate against one capture's in-memory size", "[bench][memory]") {
-  // The tool's footprint before any capture: its libraries (PCL, VTK, OpenCV, Ceres) mapped in.
+  // Issue 17: the peak of a 3-capture 1280x1024 calibrate (default threads) against the peak of
+  // the bare PCL program holding one 1280x1024 binary capture, each the median of 5 runs
+  // (memoryRuns), alternating; the same for 6 captures and for 2448x2048, for information.
+  REQUIRE_FALSE(binary1280().empty());
+  std::printf("\npeak memory (max RSS of the process, median of %d alternating runs):\n", memoryRuns());
+  std::vector<double> bare;
+  const SimulatedSet* sets[] = {&simulated().get(1280), &simulated().get(2448), &simulated().sixCaptures()};
+  for (const SimulatedSet* set : sets) {
+    std::vector<double> peaks;
+    for (int k = 0; k < memoryRuns(); ++k) {
+      const ProcessRun ref = runBarePcl(binary1280(), true);
+      REQUIRE(ref.exit_code == 0);
+      bare.push_back(ref.max_rss_kb / 1024.0);
+      const std::string out = (simulated().root() / ("memory_out_" + set->size)).string();
+      const ProcessRun run = runTool({"calibrate", set->dataset.file.string(), "--out", out}, true);
+      REQUIRE(run.exit_code == 0);
+      peaks.push_back(run.max_rss_kb / 1024.0);
+    }
+    const double peak = median(peaks), ref = median(bare);
+    const std::string what = set->size + ", " + std::to_string(set->dataset.captures.size()) + " captures";
+    std::printf("  calibrate %s: %.1f MiB; bare PCL program holding one 1280x1024 capture: %.1f MiB: %.2f\n",
+                what.c_str(), peak, ref, peak / ref);
+    char detail[96];
+    std::snprintf(detail, sizeof detail, "%.1f MiB / %.1f MiB", peak, ref);
+    const bool budget_set = set == &simulated().get(1280);
+    bench::figures().push_back({"peak RSS of calibrate, " + what + " / bare PCL program holding one 1280x1024",
+                                peak / ref, detail, budget_set ? "<= 1.5" : ""});
+  }
+
+  // Issue 6: the same peaks against the in-memory size of one capture (cloud + image), with one
+  // thread and with two.
   const ProcessRun idle = runTool({"--help"}, true);
   REQUIRE(idle.exit_code == 0);
-  std::printf("\npeak memory (max RSS of the process; one capture = PointXYZ cloud + image as held):\n");
-  std::printf("  gantrycal --help: %.1f MB (the libraries alone: PCL, VTK, OpenCV, GDAL, Ceres, ...)\n",
-              idle.max_rss_kb / 1024.0);
-  const SimulatedSet* sets[] = {&simulated().get(1280), &simulated().get(2448), &simulated().sixCaptures()};
+  std::printf("  gantrycal --help: %.1f MiB (the libraries alone)\n", idle.max_rss_kb / 1024.0);
   for (const SimulatedSet* set : sets) {
     const double capture_mb = captureBytes(*set) / (1024.0 * 1024.0);
     for (const char* threads : {"1", "2"}) {
@@ -149,10 +240,16 @@ TEST_CASE("process: peak memory of calibrate against one capture's in-memory siz
           runTool({"calibrate", set->dataset.file.string(), "--out", out, "--threads", threads}, true);
       REQUIRE(run.exit_code == 0);
       const double peak_mb = run.max_rss_kb / 1024.0;
-      std::printf("  %s, %zu captures, --threads %s: peak %.1f MB, one capture %.1f MB: ratio %.2f "
-                  "(%.2f without the libraries' %.1f MB)  budget <= 3\n",
+      std::printf("  %s, %zu captures, --threads %s: peak %.1f MiB, one capture %.1f MiB: ratio %.2f "
+                  "(%.2f without the libraries' %.1f MiB)  budget <= 3\n",
                   set->size.c_str(), set->dataset.captures.size(), threads, peak_mb, capture_mb, peak_mb / capture_mb,
                   (peak_mb - idle.max_rss_kb / 1024.0) / capture_mb, idle.max_rss_kb / 1024.0);
+      char detail[96];
+      std::snprintf(detail, sizeof detail, "%.1f MiB / %.1f MiB", peak_mb, capture_mb);
+      bench::figures().push_back({"peak RSS of calibrate, " + set->size + ", " +
+                                      std::to_string(set->dataset.captures.size()) + " captures, --threads " +
+                                      threads + " / one capture in memory",
+                                  peak_mb / capture_mb, detail, "<= 3"});
     }
   }
 }
