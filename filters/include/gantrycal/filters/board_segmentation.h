@@ -195,9 +195,10 @@ class BoardSegmentation : public pcl::PCLBase<PointT> {
   /// RANSAC plane among `remaining` (an even subsample of it); false when none is found.
   bool ransacPlane(const std::vector<int>& remaining, BoardPlane& plane) const;
   /// The largest connected piece of the RANSAC plane, refit by least squares; marks the points
-  /// the plane takes from the search in `taken`. False when the piece is not a usable segment.
+  /// the plane takes from the search in `taken` (one byte per point of the grid) unless it is
+  /// null. False when the piece is not a usable segment.
   bool refinePlaneSegment(const std::vector<int>& candidates, const std::vector<int>& remaining,
-                          const BoardPlane& plane, int stride, std::vector<std::uint8_t>& taken,
+                          const BoardPlane& plane, int stride, std::vector<std::uint8_t>* taken,
                           detail::PlaneSegment& segment) const;
   /// The board among the segments (nullptr when none is large enough).
   const detail::PlaneSegment* chooseBoard(const std::vector<detail::PlaneSegment>& segments) const;

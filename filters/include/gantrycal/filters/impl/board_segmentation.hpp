@@ -192,8 +192,7 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
     const std::vector<int> board_candidates =
         candidatePoints(1, detail::cellsAround(best->inliers, width, height, region_cell_px_));
     result.board_candidate_points = board_candidates.size();
-    std::vector<std::uint8_t> taken(static_cast<std::size_t>(width) * static_cast<std::size_t>(height), 0);
-    if (!refinePlaneSegment(board_candidates, board_candidates, best->fit.plane, 1, taken, board) ||
+    if (!refinePlaneSegment(board_candidates, board_candidates, best->fit.plane, 1, nullptr, board) ||
         board.fit.minor_side_mm < min_board_size_mm_) {
       result.message = no_plane();
       return result;
@@ -294,7 +293,7 @@ std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
     BoardPlane plane;
     if (!ransacPlane(*remaining, plane)) break;
     detail::PlaneSegment segment;
-    if (refinePlaneSegment(candidates, *remaining, plane, stride, taken, segment))
+    if (refinePlaneSegment(candidates, *remaining, plane, stride, &taken, segment))
       segments.push_back(std::move(segment));
     std::vector<int> next;
     next.reserve(remaining->size());
@@ -330,7 +329,7 @@ bool BoardSegmentation<PointT>::ransacPlane(const std::vector<int>& remaining, B
 template <typename PointT>
 bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candidates,
                                                    const std::vector<int>& remaining, const BoardPlane& plane,
-                                                   int stride, std::vector<std::uint8_t>& taken,
+                                                   int stride, std::vector<std::uint8_t>* taken,
                                                    detail::PlaneSegment& segment) const {
   const PointCloud& cloud = *input_;
   const int width = static_cast<int>(cloud.width);
@@ -353,10 +352,13 @@ bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candi
     piece = std::move(next);
     if (converged) break;
   }
-  for (const int i : plane_inliers) taken[static_cast<std::size_t>(i)] = 1;
+  if (taken)
+    for (const int i : plane_inliers) (*taken)[static_cast<std::size_t>(i)] = 1;
   if (!fit.ok || piece.size() < minSegmentPoints(stride)) {
     // Not a usable plane: drop its RANSAC inliers from the search and go on.
-    for (const int i : detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_)) taken[static_cast<std::size_t>(i)] = 1;
+    if (taken)
+      for (const int i : detail::pointsNearPlane(cloud, remaining, plane, threshold_mm_))
+        (*taken)[static_cast<std::size_t>(i)] = 1;
     return false;
   }
   segment.inliers = std::move(piece);
