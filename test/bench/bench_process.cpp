@@ -17,6 +17,7 @@
 #include <pcl/point_types.h>
 
 #include <algorithm>
+#include <map>
 
 #include <cstdio>
 #include <cstdlib>
@@ -89,19 +90,20 @@ ProcessRun runBarePcl(const std::string& capture, bool measure_memory = false) {
   return runProgram(GANTRYCAL_BARE_PCL_LOAD, {capture}, measure_memory);
 }
 
-/// Capture 0 of the 1280x1024 set written again as binary PCD (x y z rgb), as issue 17's
-/// start-up and memory budgets name it.
-const std::string& binary1280() {
-  static const std::string file = [] {
-    const fs::path out = simulated().root() / "footprint_1280x1024_binary.pcd";
-    pcl::PointCloud<pcl::PointXYZRGB> cloud;
-    if (pcl::io::loadPCDFile(simulated().get(1280).dataset.captures.at(0).cloud.string(), cloud) != 0 ||
-        pcl::io::savePCDFileBinary(out.string(), cloud) != 0)
-      return std::string();
-    return out.string();
-  }();
-  return file;
+/// Capture 0 of the set of this width written again as binary PCD (x y z rgb), as issue 17's
+/// start-up and memory budgets name it (made once per width).
+const std::string& binaryCapture(int width) {
+  static std::map<int, std::string> files;
+  auto it = files.find(width);
+  if (it != files.end()) return it->second;
+  const SimulatedSet& set = simulated().get(width);
+  const fs::path out = simulated().root() / ("footprint_" + set.size + "_binary.pcd");
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  const bool ok = pcl::io::loadPCDFile(set.dataset.captures.at(0).cloud.string(), cloud) == 0 &&
+                  pcl::io::savePCDFileBinary(out.string(), cloud) == 0;
+  return files[width] = ok ? out.string() : std::string();
 }
+const std::string& binary1280() { return binaryCapture(1280); }
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -200,15 +202,17 @@ TEST_CASE("process: gantrycal batch on N datasets vs N single runs", "[bench][ba
 TEST_CASE("process: peak memory of calibrate against one capture's in-memory size", "[bench][memory]") {
   // Issue 17: the peak of a 3-capture 1280x1024 calibrate (default threads) against the peak of
   // the bare PCL program holding one 1280x1024 binary capture, each the median of 5 runs
-  // (memoryRuns), alternating; the same for 6 captures and for 2448x2048, for information.
-  REQUIRE_FALSE(binary1280().empty());
+  // (memoryRuns), alternating; the same at 2448x2048 with 3 and 6 captures, against the bare
+  // program holding one 2448x2048 capture, for information (and flatness).
   std::printf("\npeak memory (max RSS of the process, median of %d alternating runs):\n", memoryRuns());
-  std::vector<double> bare;
   const SimulatedSet* sets[] = {&simulated().get(1280), &simulated().get(2448), &simulated().sixCaptures()};
   for (const SimulatedSet* set : sets) {
-    std::vector<double> peaks;
+    const int width = set == &simulated().get(1280) ? 1280 : 2448;
+    const std::string& reference = binaryCapture(width);
+    REQUIRE_FALSE(reference.empty());
+    std::vector<double> peaks, bare;
     for (int k = 0; k < memoryRuns(); ++k) {
-      const ProcessRun ref = runBarePcl(binary1280(), true);
+      const ProcessRun ref = runBarePcl(reference, true);
       REQUIRE(ref.exit_code == 0);
       bare.push_back(ref.max_rss_kb / 1024.0);
       const std::string out = (simulated().root() / ("memory_out_" + set->size)).string();
@@ -218,13 +222,12 @@ TEST_CASE("process: peak memory of calibrate against one capture's in-memory siz
     }
     const double peak = median(peaks), ref = median(bare);
     const std::string what = set->size + ", " + std::to_string(set->dataset.captures.size()) + " captures";
-    std::printf("  calibrate %s: %.1f MiB; bare PCL program holding one 1280x1024 capture: %.1f MiB: %.2f\n",
-                what.c_str(), peak, ref, peak / ref);
+    std::printf("  calibrate %s: %.1f MiB; bare PCL program holding one %s capture: %.1f MiB: %.2f\n",
+                what.c_str(), peak, set->size.c_str(), ref, peak / ref);
     char detail[96];
     std::snprintf(detail, sizeof detail, "%.1f MiB / %.1f MiB", peak, ref);
-    const bool budget_set = set == &simulated().get(1280);
-    bench::figures().push_back({"peak RSS of calibrate, " + what + " / bare PCL program holding one 1280x1024",
-                                peak / ref, detail, budget_set ? "<= 1.5" : ""});
+    bench::figures().push_back({"peak RSS of calibrate, " + what + " / bare PCL program holding one " + set->size,
+                                peak / ref, detail, width == 1280 ? "<= 1.5" : ""});
   }
 
   // Issue 6: the same peaks against the in-memory size of one capture (cloud + image), with one
