@@ -262,3 +262,41 @@ TEST_CASE("BoardSegmentation's coarse search honours setIndices and says what it
   CHECK_THAT(r.message, Catch::Contains("only 0 valid points in the cloud") &&
                             Catch::Contains("one point in every 4 x 4 pixels"));
 }
+
+TEST_CASE("BoardSegmentation's coarse search on real structured-light captures (Open3DV, 58-64 % holes)",
+          "[filters][segmentation][real]") {
+  // These captures (1022 x 768) are searched on the full grid by default; forced onto the coarse
+  // grid of a larger sensor (every 4th row and column) the board must come out the same.
+  GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
+  for (const char* name : {"pos0", "pos1", "pos2"}) {
+    CAPTURE(name);
+    const auto cloud = gantrycal::test::open3dv::cloud(name);
+    const auto run = [&](int stride) {
+      BoardSegmentation<pcl::PointXYZ> seg;
+      seg.setInputCloud(cloud);
+      seg.setMinBoardSizeMm(gantrycal::test::open3dv::kMinBoardSizeMm);
+      seg.setSearchStridePx(stride);
+      return seg.segment();
+    };
+    const auto full = run(0);  // automatic: the full grid at this size
+    REQUIRE(full.ok);
+    CHECK(full.search_stride == 1);
+    const auto coarse = run(4);
+    REQUIRE(coarse.ok);
+    CHECK(coarse.search_stride == 4);
+    CHECK(angleDeg(coarse.plane.normal, full.plane.normal) < 0.005);
+    CHECK(std::abs(coarse.plane.offset_mm - full.plane.offset_mm) < 0.05);
+    std::vector<std::uint8_t> in_full(cloud->size(), 0);
+    for (const auto i : full.inliers.indices) in_full[static_cast<std::size_t>(i)] = 1;
+    std::size_t shared = 0;
+    for (const auto i : coarse.inliers.indices) shared += in_full[static_cast<std::size_t>(i)];
+    const double n_full = static_cast<double>(full.inliers.indices.size());
+    CHECK(static_cast<double>(shared) > 0.995 * n_full);
+    CHECK(static_cast<double>(coarse.inliers.indices.size()) < 1.005 * n_full);
+    if (printFigures())
+      std::cout << "FIGURE real " << name << " coarse (stride 4) vs full: normal "
+                << angleDeg(coarse.plane.normal, full.plane.normal) << " deg, offset "
+                << coarse.plane.offset_mm - full.plane.offset_mm << " mm, inliers " << coarse.inliers.indices.size()
+                << " / " << full.inliers.indices.size() << "\n";
+  }
+}
