@@ -28,15 +28,21 @@ double onBoardFraction(const gantrycal::filters::BoardSegmentationResult& r, con
   for (const auto i : r.inliers.indices) on += c.on_board[static_cast<std::size_t>(i)];
   return r.inliers.indices.empty() ? 0.0 : static_cast<double>(on) / static_cast<double>(r.inliers.indices.size());
 }
-}  // namespace
 
-TEST_CASE("BoardSegmentation finds a board raised above a table, with clutter, holes and flying pixels",
-          "[filters][segmentation]") {
+// A board raised above a table, tilted, with clutter, depth noise, holes and flying pixels.
+SyntheticScene raisedBoardScene() {
   SyntheticScene s;
   s.R = rotationXYZdeg(12.0, -8.0, 3.0);
   s.depth_sigma_mm = 0.25;
   s.flying_pixels = true;
   s.holes = {{500, 400, 30}, {700, 300, 12}, {100, 900, 60}};
+  return s;
+}
+}  // namespace
+
+TEST_CASE("BoardSegmentation finds a board raised above a table, with clutter, holes and flying pixels",
+          "[filters][segmentation]") {
+  const SyntheticScene s = raisedBoardScene();
   const auto capture = renderScene(s);
 
   BoardSegmentation<pcl::PointXYZ>::Ptr seg(new BoardSegmentation<pcl::PointXYZ>);
@@ -194,13 +200,9 @@ TEST_CASE("BoardSegmentation chooses its coarse search grid from the cloud's siz
 
 TEST_CASE("BoardSegmentation's coarse-to-fine search finds what the full-grid search finds",
           "[filters][segmentation]") {
-  // A board raised above a table, with clutter, holes and flying pixels (the first test's scene):
-  // the coarse search (every 2nd or 4th row and column) must end with the full grid's board.
-  SyntheticScene s;
-  s.R = rotationXYZdeg(12.0, -8.0, 3.0);
-  s.depth_sigma_mm = 0.25;
-  s.flying_pixels = true;
-  s.holes = {{500, 400, 30}, {700, 300, 12}, {100, 900, 60}};
+  // The first test's scene: the coarse search (every 2nd or 4th row and column) must end with
+  // the full grid's board.
+  const SyntheticScene s = raisedBoardScene();
   const auto capture = renderScene(s);
   const auto run = [&](int stride) {
     BoardSegmentation<pcl::PointXYZ> seg;
