@@ -137,7 +137,7 @@ struct Base {
 
 const Base& base() {
   static const Base b = [] {
-    const fs::path dir = test::scratchDir("bad_base");
+    const fs::path dir = test::processScratchDir("bad_base");
     SimulatorOptions o = simulatorPreset("paper");
     o.seed = 7007;
     o.width_px = 400;

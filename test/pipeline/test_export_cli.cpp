@@ -22,10 +22,10 @@ using test::shellQuote;
 
 namespace {
 
-/// samples/demo calibrated once into a scratch folder with every export.
+/// samples/demo calibrated once per test process into a scratch folder with every export.
 fs::path demoCalibrated() {
   static const fs::path out = [] {
-    const fs::path dir = test::scratchDir("export_cli_demo");
+    const fs::path dir = test::processScratchDir("export_cli_demo");
     const auto r = runCli("calibrate " + shellQuote((test::sourceDir() / "samples/demo").string()) + " --out " +
                           shellQuote(dir.string()) + " -q");
     REQUIRE(r.code == 0);

@@ -4,7 +4,12 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <memory>
 #include <string>
+#include <system_error>
+#include <vector>
+
+#include <unistd.h>
 
 namespace gantrycal::test {
 
@@ -24,6 +29,24 @@ inline std::filesystem::path scratchDir(const std::string& name) {
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+/// A scratch folder for a fixture made once per test process and shared by its test cases
+/// (`static` in a helper). ctest runs each test case as a process of its own, several at once,
+/// so such a folder carries the process id -- with a fixed name one process would empty it while
+/// another reads it -- and it is removed when the process ends. Call it once per name and keep
+/// the path (in a function-local static).
+inline std::filesystem::path processScratchDir(const std::string& name) {
+  struct Removed {
+    std::filesystem::path dir;
+    ~Removed() {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  };
+  static std::vector<std::unique_ptr<Removed>> folders;  // destroyed at exit, each folder with it
+  folders.push_back(std::make_unique<Removed>(Removed{scratchDir(name + "_" + std::to_string(::getpid()))}));
+  return folders.back()->dir;
 }
 
 }  // namespace gantrycal::test
