@@ -29,6 +29,22 @@ void onJpegError(j_common_ptr cinfo) {
 
 void onJpegMessage(j_common_ptr, int) {}  // warnings and traces: not shown
 
+/// Creates the decompressor over `size` bytes; false after a libjpeg error (out of memory, or an
+/// empty source). jpeg_create_* may already call error_exit, so it runs behind a jump point too.
+bool createJpegDecompress(jpeg_decompress_struct* cinfo, JpegError* err, const std::uint8_t* data, std::size_t size) {
+  if (setjmp(err->jump)) return false;
+  jpeg_create_decompress(cinfo);
+  jpeg_mem_src(cinfo, data, static_cast<unsigned long>(size));
+  return true;
+}
+
+/// Creates the compressor; false after a libjpeg error (out of memory).
+bool createJpegCompress(jpeg_compress_struct* cinfo, JpegError* err) {
+  if (setjmp(err->jump)) return false;
+  jpeg_create_compress(cinfo);
+  return true;
+}
+
 /// Reads the header; false after a libjpeg error.
 bool readJpegHeader(jpeg_decompress_struct* cinfo, JpegError* err) {
   if (setjmp(err->jump)) return false;
@@ -98,9 +114,10 @@ cv::Mat decodeJpeg(const std::uint8_t* data, std::size_t size, const std::string
   cinfo.err = jpeg_std_error(&err.mgr);
   err.mgr.error_exit = onJpegError;
   err.mgr.emit_message = onJpegMessage;
-  jpeg_create_decompress(&cinfo);
-  DecompressGuard guard{&cinfo};
-  jpeg_mem_src(&cinfo, data, static_cast<unsigned long>(size));
+  DecompressGuard guard{&cinfo};  // jpeg_destroy_* frees what a failed create left (cinfo starts zeroed)
+  if (!createJpegDecompress(&cinfo, &err, data, size)) {
+    throw ImageIoError(name, std::string("cannot start the JPEG decoder: ") + err.message);
+  }
   if (!readJpegHeader(&cinfo, &err)) throw ImageIoError(name, std::string("not a readable JPEG: ") + err.message);
   const bool cmyk = cinfo.jpeg_color_space == JCS_CMYK || cinfo.jpeg_color_space == JCS_YCCK;
   const bool grey = cinfo.jpeg_color_space == JCS_GRAYSCALE;
@@ -131,7 +148,10 @@ std::vector<std::uint8_t> encodeJpeg(const cv::Mat& image, int quality) {
   cinfo.err = jpeg_std_error(&err.mgr);
   err.mgr.error_exit = onJpegError;
   err.mgr.emit_message = onJpegMessage;
-  jpeg_create_compress(&cinfo);
+  if (!createJpegCompress(&cinfo, &err)) {
+    jpeg_destroy_compress(&cinfo);
+    throw ImageIoError(name, std::string("cannot start the JPEG encoder: ") + err.message);
+  }
   // Our own buffer, larger than any baseline JPEG of the image: jpeg_mem_dest then never grows it
   // (when libjpeg grows its own, an error before jpeg_finish_compress leaves the caller a pointer
   // to the buffer it freed). Untouched pages of it are never resident.

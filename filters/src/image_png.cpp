@@ -10,6 +10,7 @@
 #include <csetjmp>
 #include <cstdio>
 #include <cstring>
+#include <new>
 
 namespace gantrycal::filters {
 namespace detail {
@@ -49,7 +50,16 @@ void readPngBytes(png_structp png, png_bytep out, std::size_t n) {
 
 void writePngBytes(png_structp png, png_bytep in, std::size_t n) {
   auto* io = static_cast<PngIo*>(png_get_io_ptr(png));
-  io->out->insert(io->out->end(), in, in + n);
+  bool grown = true;
+  try {
+    io->out->insert(io->out->end(), in, in + n);
+  } catch (const std::bad_alloc&) {  // an exception must not cross libpng's C frames
+    grown = false;
+  }
+  if (!grown) {  // outside the handler: the jump leaves no exception half-handled
+    std::snprintf(io->error, sizeof(io->error), "out of memory growing the encoded PNG");
+    png_longjmp(png, 1);
+  }
 }
 
 void flushPng(png_structp) {}

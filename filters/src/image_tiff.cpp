@@ -11,6 +11,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <new>
 
 namespace gantrycal::filters {
 
@@ -41,7 +42,14 @@ tmsize_t tiffWrite(thandle_t h, void* buf, tmsize_t n) {
   TiffStream& s = stream(h);
   if (!s.out) return 0;
   const std::uint64_t end = s.pos + static_cast<std::uint64_t>(n);
-  if (end > s.out->size()) s.out->resize(end);
+  if (end > s.out->size()) {
+    try {
+      s.out->resize(end);
+    } catch (const std::bad_alloc&) {  // an exception must not cross libtiff's C frames
+      if (!s.error[0]) std::snprintf(s.error, sizeof(s.error), "out of memory growing the encoded TIFF");
+      return 0;  // a short write: libtiff fails the call that wrote
+    }
+  }
   std::memcpy(s.out->data() + s.pos, buf, static_cast<std::size_t>(n));
   s.pos = end;
   s.size = std::max(s.size, end);
