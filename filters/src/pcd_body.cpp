@@ -5,12 +5,12 @@
 // another, every point's value of field 0, then of field 1, ...), as pcl::PCDWriter writes them.
 #include "pcd_body.h"
 
+#include "ascii_number.h"
 #include "fresh_memory.h"
 
 #include "lzf.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstring>
 #include <fstream>
@@ -46,37 +46,17 @@ T load(const std::uint8_t* p) {
 /// Parses one ascii token as `type` into `out` (typeSize(type) bytes); false when it is not a
 /// number of that type.
 bool parseToken(std::string_view token, PcdType type, std::uint8_t* out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  const char* first = token.data();
-  const char* last = token.data() + token.size();
-  auto store = [&](auto v) {
-    std::memcpy(out, &v, sizeof(v));
-    return true;
-  };
-  auto integer = [&](auto v) {
-    const auto r = std::from_chars(first, last, v);
-    return r.ec == std::errc() && r.ptr == last && store(v);
-  };
   switch (type) {
-    case PcdType::i8: return integer(std::int8_t{});
-    case PcdType::u8: return integer(std::uint8_t{});
-    case PcdType::i16: return integer(std::int16_t{});
-    case PcdType::u16: return integer(std::uint16_t{});
-    case PcdType::i32: return integer(std::int32_t{});
-    case PcdType::u32: return integer(std::uint32_t{});
-    case PcdType::i64: return integer(std::int64_t{});
-    case PcdType::u64: return integer(std::uint64_t{});
-    case PcdType::f32:
-    case PcdType::f64: {
-      double v = 0;
-      const auto r = std::from_chars(first, last, v);  // also "nan", "inf"
-      if (r.ec == std::errc::result_out_of_range && r.ptr == last) {
-        v = token.front() == '-' ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-      } else if (r.ec != std::errc() || r.ptr != last) {
-        return false;
-      }
-      return type == PcdType::f32 ? store(static_cast<float>(v)) : store(v);
-    }
+    case PcdType::i8: return detail::parseNumber<std::int8_t>(token, out);
+    case PcdType::u8: return detail::parseNumber<std::uint8_t>(token, out);
+    case PcdType::i16: return detail::parseNumber<std::int16_t>(token, out);
+    case PcdType::u16: return detail::parseNumber<std::uint16_t>(token, out);
+    case PcdType::i32: return detail::parseNumber<std::int32_t>(token, out);
+    case PcdType::u32: return detail::parseNumber<std::uint32_t>(token, out);
+    case PcdType::i64: return detail::parseNumber<std::int64_t>(token, out);
+    case PcdType::u64: return detail::parseNumber<std::uint64_t>(token, out);
+    case PcdType::f32: return detail::parseNumber<float>(token, out);
+    case PcdType::f64: return detail::parseNumber<double>(token, out);
   }
   return false;
 }

@@ -7,6 +7,7 @@
 
 #include "ply_body.h"
 
+#include "ascii_number.h"
 #include "fresh_memory.h"
 
 #include <charconv>
@@ -238,38 +239,15 @@ T loadSwapped(const std::uint8_t* p) {
 
 /// Parses one ascii token as `type` into `out` (native byte order).
 bool parseToken(std::string_view token, PlyScalar type, std::uint8_t* out) {
-  if (!token.empty() && token.front() == '+') token.remove_prefix(1);
-  const char* first = token.data();
-  const char* last = token.data() + token.size();
-  auto store = [&](auto v) {
-    std::memcpy(out, &v, sizeof(v));
-    return true;
-  };
-  auto integer = [&](auto v) {
-    const auto r = std::from_chars(first, last, v);
-    return r.ec == std::errc() && r.ptr == last && store(v);
-  };
   switch (type) {
-    case PlyScalar::int8: return integer(std::int8_t{});
-    case PlyScalar::uint8: return integer(std::uint8_t{});
-    case PlyScalar::int16: return integer(std::int16_t{});
-    case PlyScalar::uint16: return integer(std::uint16_t{});
-    case PlyScalar::int32: return integer(std::int32_t{});
-    case PlyScalar::uint32: return integer(std::uint32_t{});
-    case PlyScalar::float32:
-    case PlyScalar::float64: {
-      double v = 0;
-      const auto r = std::from_chars(first, last, v);  // also "nan", "inf"
-      if (r.ec == std::errc::result_out_of_range && r.ptr == last) {
-        v = token.front() == '-' ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
-      } else if (r.ec != std::errc() || r.ptr != last) {
-        return false;
-      }
-      if (type == PlyScalar::float64) return store(v);
-      // Beyond float's range is infinity (a cast would be undefined behaviour).
-      if (std::abs(v) > std::numeric_limits<float>::max()) v = v > 0 ? HUGE_VAL : -HUGE_VAL;
-      return store(static_cast<float>(v));
-    }
+    case PlyScalar::int8: return detail::parseNumber<std::int8_t>(token, out);
+    case PlyScalar::uint8: return detail::parseNumber<std::uint8_t>(token, out);
+    case PlyScalar::int16: return detail::parseNumber<std::int16_t>(token, out);
+    case PlyScalar::uint16: return detail::parseNumber<std::uint16_t>(token, out);
+    case PlyScalar::int32: return detail::parseNumber<std::int32_t>(token, out);
+    case PlyScalar::uint32: return detail::parseNumber<std::uint32_t>(token, out);
+    case PlyScalar::float32: return detail::parseNumber<float>(token, out);
+    case PlyScalar::float64: return detail::parseNumber<double>(token, out);
   }
   return false;
 }
