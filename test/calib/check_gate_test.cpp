@@ -6,6 +6,9 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
+#include <limits>
+
 #include <Eigen/Geometry>
 
 #include <random>
@@ -49,11 +52,36 @@ void setError(CheckResult& c, const Eigen::Vector3d& error) {
 TEST_CASE("chi-square quantiles by Wilson-Hilferty are close to the exact ones", "[calib][check_gate]") {
   CHECK(normalQuantile(0.5) == Approx(0.0).margin(1e-12));
   CHECK(normalQuantile(0.999) == Approx(3.090232).epsilon(1e-6));
+  // Tables (e.g. Abramowitz & Stegun 26.2): z_0.975 = 1.959963984540054, z_0.9999 = 3.719016485455709.
+  CHECK(normalQuantile(0.975) == Approx(1.959963984540054).epsilon(1e-13));
+  CHECK(normalQuantile(0.9999) == Approx(3.719016485455709).epsilon(1e-12));
+  CHECK(normalQuantile(0.125) == -normalQuantile(0.875));  // 1 - 0.875 is exact
+  CHECK(std::isnan(normalQuantile(0.0)));
+  CHECK(std::isnan(normalQuantile(1.0)));
+  CHECK(std::isnan(normalQuantile(std::nan(""))));
   // Exact: chi2(3) 0.9999 = 21.108, chi2(36) 0.999 = 67.985, chi2(48) 0.999 = 84.037.
   CHECK(chiSquareQuantile(0.9999, 3) == Approx(21.108).epsilon(0.04));
   CHECK(chiSquareQuantile(0.9999, 3) >= 21.108);
   CHECK(chiSquareQuantile(0.999, 36) == Approx(67.985).epsilon(0.005));
   CHECK(chiSquareQuantile(0.999, 48) == Approx(84.037).epsilon(0.005));
+}
+
+TEST_CASE("the normal quantile inverts the normal CDF to a double's precision, tails included", "[calib][check_gate]") {
+  // Both sides of Acklam's 0.02425 switch, the far tail and the centre: z(p) within a few
+  // rounding steps of the exact quantile, i.e. |Phi(z) - p| / phi(z) <= 4 (eps |z| + eps p / phi(z)):
+  // a few ulps of z, plus what one ulp of p moves z by. (Abramowitz & Stegun 26.2.)
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  for (const double p : {1e-300, 1e-100, 1e-20, 1e-10, 1e-5, 1e-3, 0.02, 0.02425, 0.0243, 0.1, 0.3, 0.4999, 0.5}) {
+    CAPTURE(p);
+    const double z = normalQuantile(p);
+    REQUIRE(std::isfinite(z));
+    const double density = std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI);
+    const double phi_error = std::abs(0.5 * std::erfc(-z / std::sqrt(2.0)) - p);
+    CHECK(phi_error / density <= 4.0 * (eps * std::abs(z) + eps * p / density));
+  }
+  // Monotone across the switch between the two forms.
+  CHECK(normalQuantile(0.0242499) < normalQuantile(0.02425));
+  CHECK(normalQuantile(0.02425) < normalQuantile(0.0242501));
 }
 
 TEST_CASE("checks consistent with their predicted error pass the gate", "[calib][check_gate]") {

@@ -75,7 +75,8 @@ struct CheckGate {
 /// (slightly above it, so the gate errs towards passing).
 double chiSquareQuantile(double p, int dof);
 
-/// The standard normal p-quantile (0 < p < 1).
+/// The standard normal p-quantile (0 < p < 1; NaN outside), to a double's precision: Acklam's
+/// rational approximation refined by one Halley step.
 double normalQuantile(double p);
 
 /// Tests `result.checks` (a successful solve) against their predicted error.
