@@ -1,14 +1,16 @@
 // The eye-to-hand solve (eye_to_hand.h): one function per step of the header's list.
 #include "gantrycal/calib/eye_to_hand.h"
+#include "gantrycal/calib/length_units.h"
+
+#include "geometry.h"
+#include "text.h"
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 #include <limits>
 #include <map>
 #include <set>
@@ -22,17 +24,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 /// The consensus's touch noise is at most this times the prior (as check_gate.h's max_touch_factor).
 constexpr double kMaxConsensusTouchFactor = 3.0;
 
-std::string num(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.*f", decimals, v);
-  return buf;
-}
-
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
+using detail::num;
+using detail::skew;
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
 
@@ -480,12 +473,10 @@ ScaleFit fitScale(const std::vector<Touch>& touches, const std::vector<int>& set
     h += w[k] * (t.base_mm - cq) * (t.marker->sensor_mm - cx).transpose();
     sxx += w[k] * (t.marker->sensor_mm - cx).squaredNorm();
   }
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Vector3d d(1.0, 1.0, 1.0);
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2) = -1.0;
-  const double scale = svd.singularValues().dot(d) / sxx;
+  const detail::Procrustes p = detail::procrustes(h);
+  const double scale = p.trace_ds / sxx;  // Umeyama (42)
   ScaleFit out;
-  out.fit.R = scale * svd.matrixU() * d.asDiagonal() * svd.matrixV().transpose();
+  out.fit.R = scale * p.rotation;
   out.fit.t = cq - out.fit.R * cx;
   out.sensor_vs_touches = 1.0 / scale;
   out.sigma = 1.0 / std::sqrt(sxx);  // d(scale) = sum w r.(x - cx) / sxx: variance 1 / sxx
@@ -744,8 +735,7 @@ bool refuseUnits(const std::vector<Touch>& touches, const EyeToHandOptions& o, E
   }
   if (!(best > 0.0)) return false;
   const double ratio = (touches[a].base_mm - touches[b].base_mm).norm() / best;
-  static const std::pair<const char*, double> units[] = {{"metres", 1000.0}, {"centimetres", 10.0}, {"inches", 25.4}};
-  for (const auto& [name, factor] : units) {
+  for (const auto& [name, factor] : kForeignLengthUnits) {
     if (std::abs(ratio * factor - 1.0) >= 0.3) continue;
     Concerns about;
     about.contacts = {touches[a].contact, touches[b].contact};
@@ -800,10 +790,7 @@ RigidFit fitRigidWeighted(const std::vector<Eigen::Vector3d>& from, const std::v
   ct /= wsum;
   Eigen::Matrix3d h = Eigen::Matrix3d::Zero();
   for (std::size_t i = 0; i < from.size(); ++i) h += weights[i] * (to[i] - ct) * (from[i] - cf).transpose();
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(h, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  if ((svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0) d(2, 2) = -1.0;
-  out.R = svd.matrixU() * d * svd.matrixV().transpose();
+  out.R = detail::procrustes(h).rotation;
   out.t = ct - out.R * cf;
   return out;
 }

@@ -8,7 +8,6 @@
 
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -280,12 +279,8 @@ Eigen::Matrix3d rotationForNoise(const HandEyeProblem& problem, const Observatio
   const auto& obs = problem.observations;
   std::vector<double> weights(obs.size());
   for (std::size_t o = 0; o < obs.size(); ++o) weights[o] = obs[o].weight;
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(displacementCrossCovariance(problem, index, weights),
-                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
-  if (!(svd.singularValues()(0) > 0.0)) return Eigen::Matrix3d::Identity();
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  return svd.matrixU() * d * svd.matrixV().transpose();
+  const detail::Procrustes p = detail::procrustes(displacementCrossCovariance(problem, index, weights));
+  return p.largest > 0.0 ? p.rotation : Eigen::Matrix3d::Identity();
 }
 
 // ---- 3b. the sensor's scale ----------------------------------------------------------------------

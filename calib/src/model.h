@@ -5,6 +5,7 @@
 #include "gantrycal/calib/observation_index.h"
 #include "gantrycal/calib/robust_loss.h"
 #include "gantrycal/calib/types.h"
+#include "geometry.h"
 
 #include <Eigen/Core>
 
@@ -13,12 +14,6 @@
 #include <vector>
 
 namespace gantrycal::calib::detail {
-
-inline Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
 
 /// Pair (j, a, b): whitened residual k (B R dp + dr + d_b - d_a), cost (1/2) scale rho(|r|^2).
 struct PairTerm {

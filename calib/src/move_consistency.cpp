@@ -10,6 +10,9 @@
 #include <algorithm>
 #include <cmath>
 #include <map>
+#include <optional>
+#include <utility>
+#include <vector>
 
 namespace gantrycal::calib {
 namespace {
@@ -177,6 +180,79 @@ bool spansTwoDirections(const HandEyeProblem& problem, const std::vector<int>& c
   return ev(2) > 0.0 && ev(1) > 1e-2 * ev(2);
 }
 
+/// Hypothesis 1: two captures' robot positions swapped -- the exchange after which every move
+/// agrees, the one that fits best when several do.
+std::optional<std::pair<int, int>> swappedPair(const HandEyeProblem& problem, const ObservationIndex& index,
+                                               const std::vector<char>& use, const NoiseModel& noise,
+                                               const MoveConsistencyOptions& options, const Evaluation& all) {
+  std::optional<std::pair<int, int>> swapped;
+  double best = INFINITY;
+  for (std::size_t i = 0; i < all.captures.size(); ++i) {
+    for (std::size_t j = i + 1; j < all.captures.size(); ++j) {
+      HandEyeProblem exchanged = problem;
+      std::swap(exchanged.robot_mm[all.captures[i]], exchanged.robot_mm[all.captures[j]]);
+      const Evaluation e = evaluate(exchanged, index, use, noise, options);
+      if (!e.checked || !e.ok) continue;
+      const double worst = *std::max_element(e.misfit.begin(), e.misfit.end());
+      if (worst < best) {
+        best = worst;
+        swapped = std::make_pair(all.captures[i], all.captures[j]);
+      }
+    }
+  }
+  return swapped;
+}
+
+/// Hypothesis 2: the captures whose leaving out makes the rest agree (one capture off: its
+/// robot position, or the board moved before it).
+std::vector<int> offCandidates(const HandEyeProblem& problem, const ObservationIndex& index,
+                               const std::vector<char>& use, const NoiseModel& noise,
+                               const MoveConsistencyOptions& options, const Evaluation& all) {
+  std::vector<int> candidates;
+  for (const int k : all.captures) {
+    if (all.captures.size() >= 4) {
+      const Evaluation e = evaluate(problem, index, without(problem, use, k), noise, options);
+      if (e.checked && e.ok) candidates.push_back(k);
+    } else {
+      // Three captures: the pairs without k agree, every pair with k disagrees.
+      bool fits = true;
+      for (const PairMove& p : all.pairs) fits &= (p.a == k || p.b == k) ? !p.consistent : p.consistent;
+      if (fits) candidates.push_back(k);
+    }
+  }
+  return candidates;
+}
+
+/// How far capture k's robot position is from where the others (>= 3, their fit `others`,
+/// made without k; `use` still holds k's observations) put it: robot_k = mean_j [mean_q (robot_q + B R s p_jq) - B R s p_jk] over the
+/// markers k shares with them (t cancels); its robot position minus that is the offset.
+Eigen::Vector3d offsetFromOthers(const HandEyeProblem& problem, const ObservationIndex& index,
+                                 const std::vector<char>& use, const Evaluation& others, int k) {
+  const Eigen::Matrix3d m = problem.base_R_tool * others.rotation / others.scale;
+  const auto& obs = problem.observations;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const MarkerTrack& t : index.tracks) {
+    Eigen::Vector3d base = Eigen::Vector3d::Zero();
+    int seen = 0;
+    const MarkerObservation* in_k = nullptr;
+    for (int i = t.begin; i < t.end; ++i) {
+      const int o = index.order[i];
+      if (!use[o]) continue;
+      if (obs[o].capture == k) {
+        in_k = &obs[o];
+      } else {
+        base += problem.robot_mm[obs[o].capture] + m * obs[o].sensor_mm;
+        ++seen;
+      }
+    }
+    if (!in_k || seen == 0) continue;
+    sum += base / seen - m * in_k->sensor_mm;
+    ++n;
+  }
+  return n > 0 ? Eigen::Vector3d(problem.robot_mm[k] - sum / n) : Eigen::Vector3d::Zero();
+}
+
 }  // namespace
 
 MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const ObservationIndex& index,
@@ -193,21 +269,7 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
   if (!all.checked || all.ok) return result;
   const double c = 1.0 / all.scale;
 
-  // Hypothesis 1: two captures' robot positions swapped.
-  double best = INFINITY;
-  for (std::size_t i = 0; i < all.captures.size(); ++i) {
-    for (std::size_t j = i + 1; j < all.captures.size(); ++j) {
-      HandEyeProblem swapped = problem;
-      std::swap(swapped.robot_mm[all.captures[i]], swapped.robot_mm[all.captures[j]]);
-      const Evaluation e = evaluate(swapped, index, use, noise, options);
-      if (!e.checked || !e.ok) continue;
-      const double worst = *std::max_element(e.misfit.begin(), e.misfit.end());
-      if (worst < best) {
-        best = worst;
-        result.swapped = std::make_pair(all.captures[i], all.captures[j]);
-      }
-    }
-  }
+  result.swapped = swappedPair(problem, index, use, noise, options, all);
   if (result.swapped) {
     const auto [a, b] = *result.swapped;
     result.message = "the robot positions of " + naming.ofCapture(a) + " and " + naming.ofCapture(b) +
@@ -218,20 +280,7 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
     return result;
   }
 
-  // Hypothesis 2: one capture off (its robot position, or the board moved before it).
-  std::vector<int> candidates;
-  for (const int k : all.captures) {
-    if (all.captures.size() >= 4) {
-      const std::vector<char> u = without(problem, use, k);
-      const Evaluation e = evaluate(problem, index, u, noise, options);
-      if (e.checked && e.ok) candidates.push_back(k);
-    } else {
-      // Three captures: the pairs without k agree, every pair with k disagrees.
-      bool fits = true;
-      for (const PairMove& p : all.pairs) fits &= (p.a == k || p.b == k) ? !p.consistent : p.consistent;
-      if (fits) candidates.push_back(k);
-    }
-  }
+  const std::vector<int> candidates = offCandidates(problem, index, use, noise, options, all);
   if (candidates.size() == 1) {
     const int k = candidates.front();
     result.off = k;
@@ -243,33 +292,8 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
     // How far off: its misfit in the fit of the others (with >= 3 others), else its length error.
     double off_mm = 0.0;
     if (rest.size() >= 3) {
-      // Where the others put capture k: robot_k = mean_j [mean_q (robot_q + B R s p_jq) - B R s p_jk]
-      // over the markers k shares with them (t cancels); its robot position minus that is the offset.
-      const std::vector<char> u = without(problem, use, k);
-      const Evaluation e = evaluate(problem, index, u, noise, options);
-      const Eigen::Matrix3d m = problem.base_R_tool * e.rotation / e.scale;
-      const auto& obs = problem.observations;
-      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-      int n = 0;
-      for (const MarkerTrack& t : index.tracks) {
-        Eigen::Vector3d base = Eigen::Vector3d::Zero();
-        int seen = 0;
-        const MarkerObservation* in_k = nullptr;
-        for (int i = t.begin; i < t.end; ++i) {
-          const int o = index.order[i];
-          if (!use[o]) continue;
-          if (obs[o].capture == k) {
-            in_k = &obs[o];
-          } else {
-            base += problem.robot_mm[obs[o].capture] + m * obs[o].sensor_mm;
-            ++seen;
-          }
-        }
-        if (!in_k || seen == 0) continue;
-        sum += base / seen - m * in_k->sensor_mm;
-        ++n;
-      }
-      if (n > 0) result.off_by_mm = problem.robot_mm[k] - sum / n;
+      const Evaluation others = evaluate(problem, index, without(problem, use, k), noise, options);
+      result.off_by_mm = offsetFromOthers(problem, index, use, others, k);
       off_mm = result.off_by_mm.norm();
     } else {
       for (const PairMove& p : all.pairs) {

@@ -1,7 +1,8 @@
 #include "gantrycal/calib/rotation.h"
 
+#include "geometry.h"
+
 #include <Eigen/Geometry>
-#include <Eigen/SVD>
 
 #include <algorithm>
 #include <cmath>
@@ -11,13 +12,6 @@ namespace {
 
 // Median of the 3D norm of a vector with N(0, I) components: sqrt of chi-square(3)'s median.
 constexpr double kChi3Median = 1.5381722;
-
-Eigen::Matrix3d nearestRotation(const Eigen::Matrix3d& m) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(m, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  return svd.matrixU() * d * svd.matrixV().transpose();
-}
 
 double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   const double c = std::clamp(((a * b.transpose()).trace() - 1.0) / 2.0, -1.0, 1.0);
@@ -30,14 +24,11 @@ double rotationAngle(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
 }  // namespace
 
 std::optional<Eigen::Matrix3d> procrustesRotation(const Eigen::Matrix3d& cross_covariance) {
-  const Eigen::JacobiSVD<Eigen::Matrix3d> svd(cross_covariance,
-                                              Eigen::ComputeFullU | Eigen::ComputeFullV);
-  const Eigen::Vector3d& s = svd.singularValues();
-  if (!std::isfinite(s(0)) || !(s(0) > 0.0) || s(1) <= 1e-12 * s(0)) return std::nullopt;
-  // Reflection guard [Umeyama 1991, eq. (39)]: the third axis follows from the first two.
-  Eigen::Matrix3d d = Eigen::Matrix3d::Identity();
-  d(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0.0 ? -1.0 : 1.0;
-  return svd.matrixU() * d * svd.matrixV().transpose();
+  // With the reflection guard [Umeyama 1991, eq. (39)] the third axis follows from the first
+  // two, so rank 2 is enough.
+  const detail::Procrustes p = detail::procrustes(cross_covariance);
+  if (!std::isfinite(p.largest) || !(p.largest > 0.0) || p.second <= 1e-12 * p.largest) return std::nullopt;
+  return p.rotation;
 }
 
 std::optional<Eigen::Matrix3d> twoMoveRotation(const Eigen::Vector3d& tool_move_1_mm,
@@ -61,7 +52,7 @@ std::optional<Eigen::Matrix3d> twoMoveRotation(const Eigen::Vector3d& tool_move_
   if (u.col(2).norm() < 1e-9 || v.col(2).norm() < 1e-9) return std::nullopt;
   // R v_i = u_i for the three axes; for orthogonal moves U is a rotation and the nearest
   // rotation of U V^-1 equals that of U V^T (the published "axes as rows" form).
-  return nearestRotation(u * v.inverse());
+  return detail::procrustes(u * v.inverse()).rotation;
 }
 
 Eigen::Matrix3d displacementCrossCovariance(const HandEyeProblem& problem,

@@ -1,5 +1,7 @@
 #include "gantrycal/calib/translation.h"
 
+#include "geometry.h"
+
 #include <Eigen/Cholesky>
 #include <Eigen/Geometry>
 
@@ -11,11 +13,7 @@
 namespace gantrycal::calib {
 namespace {
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d m;
-  m << 0.0, -v.z(), v.y(), v.z(), 0.0, -v.x(), -v.y(), v.x(), 0.0;
-  return m;
-}
+using detail::skew;
 
 // Mahalanobis distance between two contacts' estimates. Their difference has the covariance
 // (s_c^2 + s_d^2) I + L Sigma_theta L^T: with R_true = exp([theta]x) R, (4) errs by
@@ -127,6 +125,122 @@ Eigen::Vector3d combineContactTranslations(const std::vector<ContactEstimate>& e
   return w_sum > 0.0 ? Eigen::Vector3d(sum / w_sum) : Eigen::Vector3d::Zero();
 }
 
+namespace {
+
+/// What the consensus steps share: the usable contacts (at most 64, one bit each) and the
+/// rotation's uncertainty that couples their estimates.
+struct ConsensusInput {
+  const std::vector<ContactEstimate>& estimates;
+  const std::vector<int>& usable;
+  const Eigen::Matrix3d& tool_R_sensor;
+  const Eigen::Matrix3d& rotation_covariance;
+  int size() const { return static_cast<int>(usable.size()); }
+  const ContactEstimate& operator[](int i) const { return estimates[usable[i]]; }
+};
+
+/// Mahalanobis distances between the usable contacts; `extra_var` is added to each contact's
+/// variance per axis (the touch noise above its prior).
+Eigen::MatrixXd pairDistances(const ConsensusInput& in, double extra_var) {
+  const int m = in.size();
+  Eigen::MatrixXd z = Eigen::MatrixXd::Zero(m, m);
+  for (int i = 0; i < m; ++i) {
+    for (int j = i + 1; j < m; ++j) {
+      z(i, j) = z(j, i) = mahalanobis(in[i].tool_t_sensor_mm - in[j].tool_t_sensor_mm,
+                                      in[i].sigma_mm * in[i].sigma_mm + in[j].sigma_mm * in[j].sigma_mm + 2.0 * extra_var,
+                                      in.tool_R_sensor * (in[i].sensor_mean_mm - in[j].sensor_mean_mm),
+                                      in.rotation_covariance);
+    }
+  }
+  return z;
+}
+
+/// The contacts' robust scatter: the median over contacts of each one's median squared distance
+/// to the others (the median of medians ignores one bad contact among 4).
+double medianScatter(const Eigen::MatrixXd& z) {
+  const int m = static_cast<int>(z.rows());
+  std::vector<double> per_contact;
+  for (int i = 0; i < m; ++i) {
+    std::vector<double> z2;
+    for (int j = 0; j < m; ++j) {
+      if (j != i) z2.push_back(z(i, j) * z(i, j));
+    }
+    std::nth_element(z2.begin(), z2.begin() + static_cast<std::ptrdiff_t>(z2.size() / 2), z2.end());
+    per_contact.push_back(z2[z2.size() / 2]);
+  }
+  std::nth_element(per_contact.begin(), per_contact.begin() + static_cast<std::ptrdiff_t>(per_contact.size() / 2),
+                   per_contact.end());
+  return per_contact[per_contact.size() / 2];
+}
+
+/// Touches somewhat worse than their prior (a hand-jogged TCP) must not split good contacts
+/// into "disagreeing" groups: with >= 4 contacts the touch noise is raised, in steps up to
+/// max_scatter_factor times the prior, until the contacts' robust scatter is what it predicts
+/// (medianScatter at most chi-square(3)'s median 2.366). Only the touch noise is raised, at most
+/// 3x: a gross touch (~1 mm against 0.03) still stands out. Returns the factor (1: not raised)
+/// and leaves the distances it gives in `z`.
+double raiseTouchNoise(const ConsensusInput& in, const ConsensusOptions& options, Eigen::MatrixXd& z) {
+  const double q = options.contact_sigma_mm;
+  double factor = 1.0;
+  if (in.size() < 4 || !(q > 0.0) || !(options.max_scatter_factor > 1.0)) return factor;
+  constexpr int kSteps = 16;
+  for (int step = 1; step <= kSteps && medianScatter(z) > 2.366; ++step) {
+    factor = 1.0 + (options.max_scatter_factor - 1.0) * step / kSteps;
+    z = pairDistances(in, (factor * factor - 1.0) * q * q);
+  }
+  return factor;
+}
+
+/// Fills the n x n tables of `result` for the usable contacts and returns the "agree" graph
+/// (bit j of entry i: usable[i] and usable[j] within threshold_sigma).
+std::vector<std::uint64_t> agreeGraph(const ConsensusInput& in, const Eigen::MatrixXd& z, double threshold_sigma,
+                                      ContactConsensus& result) {
+  const int m = in.size();
+  std::vector<std::uint64_t> adjacent(m, 0);
+  for (int i = 0; i < m; ++i) {
+    const int a = in.usable[i];
+    result.distance_mm(a, a) = 0.0;
+    result.distance_sigma(a, a) = 0.0;
+    for (int j = i + 1; j < m; ++j) {
+      const int b = in.usable[j];
+      result.distance_mm(a, b) = result.distance_mm(b, a) = (in[i].tool_t_sensor_mm - in[j].tool_t_sensor_mm).norm();
+      result.distance_sigma(a, b) = result.distance_sigma(b, a) = z(i, j);
+      if (z(i, j) <= threshold_sigma) {
+        adjacent[i] |= std::uint64_t{1} << j;
+        adjacent[j] |= std::uint64_t{1} << i;
+      }
+    }
+  }
+  return adjacent;
+}
+
+/// Contacts outside the clique `member` that still agree with its combined estimate join it
+/// (a chain near the threshold): one pass, against the clique's estimate; they are marked 2.
+void joinClique(const ConsensusInput& in, double extra_var, double threshold_sigma, std::vector<char>& member) {
+  const int m = in.size();
+  std::vector<int> clique;
+  for (int i = 0; i < m; ++i) {
+    if (member[i]) clique.push_back(in.usable[i]);
+  }
+  const Eigen::Vector3d clique_t = combineContactTranslations(in.estimates, clique);
+  double clique_info = 0.0;
+  Eigen::Vector3d clique_p = Eigen::Vector3d::Zero();
+  for (const int c : clique) {
+    const double w = 1.0 / (in.estimates[c].sigma_mm * in.estimates[c].sigma_mm);
+    clique_info += w;
+    clique_p += w * in.estimates[c].sensor_mean_mm;
+  }
+  clique_p /= clique_info;
+  for (int i = 0; i < m; ++i) {
+    if (member[i]) continue;
+    const ContactEstimate& e = in[i];
+    const double joins = mahalanobis(e.tool_t_sensor_mm - clique_t, e.sigma_mm * e.sigma_mm + extra_var + 1.0 / clique_info,
+                                     in.tool_R_sensor * (e.sensor_mean_mm - clique_p), in.rotation_covariance);
+    if (joins <= threshold_sigma) member[i] = 2;
+  }
+}
+
+}  // namespace
+
 ContactConsensus findContactConsensus(const std::vector<ContactEstimate>& estimates,
                                       const Eigen::Matrix3d& tool_R_sensor,
                                       const Eigen::Matrix3d& tool_rotation_covariance,
@@ -143,67 +257,13 @@ ContactConsensus findContactConsensus(const std::vector<ContactEstimate>& estima
   }
   const int m = static_cast<int>(usable.size());
   if (m == 0 || m > 64) return result;
+  const ConsensusInput in{estimates, usable, tool_R_sensor, tool_rotation_covariance};
 
-  // The "agree" graph over the usable contacts (bit i: usable[i]). `extra_var`: added to each
-  // contact's variance per axis (the touch noise above its prior, below).
-  const auto distances = [&](double extra_var) {
-    Eigen::MatrixXd z = Eigen::MatrixXd::Zero(m, m);
-    for (int i = 0; i < m; ++i) {
-      const ContactEstimate& a = estimates[usable[i]];
-      for (int j = i + 1; j < m; ++j) {
-        const ContactEstimate& b = estimates[usable[j]];
-        z(i, j) = z(j, i) = mahalanobis(a.tool_t_sensor_mm - b.tool_t_sensor_mm,
-                                        a.sigma_mm * a.sigma_mm + b.sigma_mm * b.sigma_mm + 2.0 * extra_var,
-                                        tool_R_sensor * (a.sensor_mean_mm - b.sensor_mean_mm), tool_rotation_covariance);
-      }
-    }
-    return z;
-  };
-  // Touches somewhat worse than their prior (a hand-jogged TCP) must not split good contacts
-  // into "disagreeing" groups: with >= 4 contacts the touch noise is raised, in steps up to
-  // max_scatter_factor times the prior, until the contacts' robust scatter is what it predicts
-  // (the median over contacts of each one's median squared distance to the others at most
-  // chi-square(3)'s median 2.366; the median of medians ignores one bad contact among 4). Only
-  // the touch noise is raised, at most 3x: a gross touch (~1 mm against 0.03) still stands out.
+  Eigen::MatrixXd z = pairDistances(in, 0.0);
+  result.touch_noise_factor = raiseTouchNoise(in, options, z);
   const double q = options.contact_sigma_mm;
-  Eigen::MatrixXd z = distances(0.0);
-  if (m >= 4 && q > 0.0 && options.max_scatter_factor > 1.0) {
-    const auto scatter = [&](const Eigen::MatrixXd& d) {
-      std::vector<double> per_contact;
-      for (int i = 0; i < m; ++i) {
-        std::vector<double> z2;
-        for (int j = 0; j < m; ++j) {
-          if (j != i) z2.push_back(d(i, j) * d(i, j));
-        }
-        std::nth_element(z2.begin(), z2.begin() + static_cast<std::ptrdiff_t>(z2.size() / 2), z2.end());
-        per_contact.push_back(z2[z2.size() / 2]);
-      }
-      std::nth_element(per_contact.begin(), per_contact.begin() + static_cast<std::ptrdiff_t>(per_contact.size() / 2),
-                       per_contact.end());
-      return per_contact[per_contact.size() / 2];
-    };
-    constexpr int kSteps = 16;
-    for (int step = 1; step <= kSteps && scatter(z) > 2.366; ++step) {
-      const double factor = 1.0 + (options.max_scatter_factor - 1.0) * step / kSteps;
-      result.touch_noise_factor = factor;
-      z = distances((factor * factor - 1.0) * q * q);
-    }
-  }
-  std::vector<std::uint64_t> adjacent(m, 0);
-  for (int i = 0; i < m; ++i) {
-    result.distance_mm(usable[i], usable[i]) = 0.0;
-    result.distance_sigma(usable[i], usable[i]) = 0.0;
-    for (int j = i + 1; j < m; ++j) {
-      result.distance_mm(usable[i], usable[j]) = result.distance_mm(usable[j], usable[i]) =
-          (estimates[usable[i]].tool_t_sensor_mm - estimates[usable[j]].tool_t_sensor_mm).norm();
-      result.distance_sigma(usable[i], usable[j]) = result.distance_sigma(usable[j], usable[i]) = z(i, j);
-      if (z(i, j) <= options.threshold_sigma) {
-        adjacent[i] |= std::uint64_t{1} << j;
-        adjacent[j] |= std::uint64_t{1} << i;
-      }
-    }
-  }
   const double extra_var = (result.touch_noise_factor * result.touch_noise_factor - 1.0) * q * q;
+  const std::vector<std::uint64_t> adjacent = agreeGraph(in, z, options.threshold_sigma, result);
 
   int best = 0;
   std::vector<std::uint64_t> best_sets;
@@ -225,30 +285,7 @@ ContactConsensus findContactConsensus(const std::vector<ContactEstimate>& estima
 
   std::vector<char> member(m, 0);
   for (int i = 0; i < m; ++i) member[i] = (core >> i) & 1;
-  std::vector<int> inliers;
-  for (int i = 0; i < m; ++i) {
-    if (member[i]) inliers.push_back(usable[i]);
-  }
-  // Contacts outside the clique that still agree with its combined estimate join it (a chain
-  // near the threshold); one pass, against the clique's estimate.
-  const Eigen::Vector3d clique_t = combineContactTranslations(estimates, inliers);
-  double clique_info = 0.0;
-  Eigen::Vector3d clique_p = Eigen::Vector3d::Zero();
-  for (const int c : inliers) {
-    const double w = 1.0 / (estimates[c].sigma_mm * estimates[c].sigma_mm);
-    clique_info += w;
-    clique_p += w * estimates[c].sensor_mean_mm;
-  }
-  clique_p /= clique_info;
-  for (int i = 0; i < m; ++i) {
-    if (member[i]) continue;
-    const ContactEstimate& e = estimates[usable[i]];
-    const double joins = mahalanobis(e.tool_t_sensor_mm - clique_t,
-                                     e.sigma_mm * e.sigma_mm + extra_var + 1.0 / clique_info,
-                                     tool_R_sensor * (e.sensor_mean_mm - clique_p),
-                                     tool_rotation_covariance);
-    if (joins <= options.threshold_sigma) member[i] = 2;
-  }
+  joinClique(in, extra_var, options.threshold_sigma, member);
   result.found = true;
   for (int i = 0; i < m; ++i) {
     (member[i] ? result.inliers : result.outliers).push_back(usable[i]);

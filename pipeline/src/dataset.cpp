@@ -3,6 +3,7 @@
 #include <gantrycal/pipeline/file_io.h>
 
 #include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/calib/length_units.h>
 
 #include "yaml_reader.h"
 
@@ -155,13 +156,8 @@ void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::strin
   if (!(best >= 2.0 * board.spacing_mm)) return;
   const double touched_mm = (touched[a].base_mm - touched[b].base_mm).norm();
   const double ratio = touched_mm / best;
-  struct Unit {
-    const char* name;
-    double mm_per_unit;
-  };
-  const Unit* unit = nullptr;
-  static const Unit units[] = {{"metres", 1000.0}, {"centimetres", 10.0}, {"inches", 25.4}};
-  for (const Unit& u : units) {
+  const calib::ForeignLengthUnit* unit = nullptr;
+  for (const calib::ForeignLengthUnit& u : calib::kForeignLengthUnits) {
     if (std::abs(ratio * u.mm_per_unit - 1.0) < 0.3) unit = &u;
   }
   if (unit == nullptr) return;
@@ -202,11 +198,10 @@ void checkTouchedUnitsAcross(const Reader& r, const YAML::Node& root, const Data
     std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
     return ratios[ratios.size() / 2];
   };
-  static const std::pair<const char*, double> units[] = {{"metres", 1000.0}, {"centimetres", 10.0}, {"inches", 25.4}};
   for (const Entry& e : all) {
     const double as_written = medianRatio(e, 1.0);
     if (as_written < 0.0 || std::abs(as_written - 1.0) < 0.3) continue;
-    for (const auto& [name, factor] : units) {
+    for (const auto& [name, factor] : calib::kForeignLengthUnits) {
       const double scaled = medianRatio(e, factor);
       if (scaled < 0.0 || std::abs(scaled - 1.0) > 0.1) continue;
       const YAML::Node list = root[e.key];
