@@ -18,10 +18,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <map>
 #include <numeric>
 #include <optional>
 #include <sstream>
+#include <string>
 
 namespace gantrycal::filters {
 
@@ -37,7 +39,25 @@ std::string_view toString(SquareShade shade) {
 namespace detail {
 namespace {
 
-/// Float grey of any supported image type (those makeSearchImages accepts); empty for another.
+/// The image types the extraction reads: toFloatGrey converts each of them, makeSearchImages
+/// refuses any other naming this list.
+constexpr int kImageTypes[] = {CV_8UC1, CV_16UC1, CV_32FC1, CV_8UC3, CV_16UC3, CV_8UC4, CV_16UC4};
+
+bool supportedImageType(int type) {
+  return std::find(std::begin(kImageTypes), std::end(kImageTypes), type) != std::end(kImageTypes);
+}
+
+/// "CV_8UC1, ... or CV_16UC4".
+std::string supportedImageTypeNames() {
+  std::string names;
+  const std::size_t n = std::size(kImageTypes);
+  for (std::size_t i = 0; i < n; ++i) {
+    names += (i == 0 ? "" : i + 1 == n ? " or " : ", ") + cv::typeToString(kImageTypes[i]);
+  }
+  return names;
+}
+
+/// Float grey of each of kImageTypes; empty for another type.
 cv::Mat toFloatGrey(const cv::Mat& image) {
   cv::Mat f;
   switch (image.type()) {
@@ -390,11 +410,9 @@ SearchImages makeSearchImages(const cv::Mat& image, const ExtractionSettings& se
   SearchImages s;
   s.roi = settings.roi.area() > 0 ? settings.roi & cv::Rect(0, 0, image.cols, image.rows)
                                   : cv::Rect(0, 0, image.cols, image.rows);
-  const int type = image.type();
-  if (type != CV_8UC1 && type != CV_16UC1 && type != CV_32FC1 && type != CV_8UC3 && type != CV_16UC3 &&
-      type != CV_8UC4 && type != CV_16UC4) {
-    message = settings.label + ": unsupported image type " + cv::typeToString(image.type()) +
-              "; give CV_8UC1, CV_16UC1, CV_32FC1, CV_8UC3, CV_16UC3, CV_8UC4 or CV_16UC4";
+  if (!supportedImageType(image.type())) {
+    message = settings.label + ": unsupported image type " + cv::typeToString(image.type()) + "; give " +
+              supportedImageTypeNames();
     return s;
   }
   // Only the search area is converted (the board's region, not the whole image).

@@ -369,12 +369,14 @@ TEST_CASE("MarkerExtraction accepts every image type the loader gives", "[filter
   const auto capture = renderScene(s);
   pcl::PointCloud<PointMarker> reference;
   REQUIRE(extractFrom(capture, s.board, reference).ok);
-  cv::Mat u16, bgr8, bgr16, f32;
+  cv::Mat u16, bgr8, bgr16, bgra8, bgra16, f32;
   capture.image.convertTo(u16, CV_16U, 257.0);
   cv::cvtColor(capture.image, bgr8, cv::COLOR_GRAY2BGR);
   bgr8.convertTo(bgr16, CV_16U, 257.0);
+  cv::cvtColor(capture.image, bgra8, cv::COLOR_GRAY2BGRA);
+  bgra8.convertTo(bgra16, CV_16U, 257.0);
   capture.image.convertTo(f32, CV_32F, 1.0 / 255.0);
-  for (const cv::Mat& image : {u16, bgr8, bgr16, f32}) {
+  for (const cv::Mat& image : {u16, bgr8, bgr16, bgra8, bgra16, f32}) {
     CAPTURE(cv::typeToString(image.type()));
     pcl::PointCloud<PointMarker> markers;
     REQUIRE(extractFrom(capture, s.board, markers, image).ok);
@@ -388,7 +390,8 @@ TEST_CASE("MarkerExtraction accepts every image type the loader gives", "[filter
   cv::Mat s8(capture.image.size(), CV_8SC1, cv::Scalar(0));
   const auto r = extractFrom(capture, s.board, markers, s8);
   CHECK_FALSE(r.ok);
-  CHECK_THAT(r.message, Catch::Contains("unsupported image type"));
+  CHECK_THAT(r.message, Catch::Contains("unsupported image type CV_8SC1; give CV_8UC1, CV_16UC1, CV_32FC1, "
+                                        "CV_8UC3, CV_16UC3, CV_8UC4 or CV_16UC4"));
 }
 
 TEST_CASE("MarkerExtraction orders markers canonically: [0, 0] top-left, stable under translation",
