@@ -3,6 +3,7 @@
 // and a message holding its words; a failing `calibrate` must leave an earlier calibration.yaml
 // in --out byte for byte and write nothing but report.json beside it.
 #include "cli_runner.h"
+#include "corpus.h"
 #include "test_support.h"
 
 #include <gantrycal/pipeline/dataset.h>
@@ -39,22 +40,11 @@ const fs::path& corpusDir() {
   return dir;
 }
 
-/// One entry of cases.yaml.
-struct BadCase {
-  int line = 0;  ///< of the entry in cases.yaml
-  std::string name;
-  std::string what;
-  std::string command;  ///< validate | calibrate | inspect
-  std::string input;    ///< static: relative to test/data/bad
-  std::string recipe;   ///< generated at test time (recipes below)
-  std::vector<std::string> args;
-  std::string out;      ///< how --out is prepared (calibrate only); empty: a folder with a calibration.yaml
-  int exit_code = -1;
-  std::vector<std::string> words;
-  std::vector<std::string> absent;  ///< substrings the output must not contain
-  std::string pending;  ///< non-empty: not checked yet, and why
-
-  std::string where() const { return "cases.yaml:" + std::to_string(line) + " '" + name + "'"; }
+/// One entry of cases.yaml: command validate | calibrate | inspect; `out` empty: a folder with a
+/// calibration.yaml.
+struct BadCase : test::CorpusCase {
+  std::string input;   ///< static: relative to test/data/bad
+  std::string recipe;  ///< generated at test time (recipes below)
 };
 
 const std::set<std::string> kRecipes{"unchanged",          "two_captures",  "collinear_moves",
@@ -63,12 +53,6 @@ const std::set<std::string> kRecipes{"unchanged",          "two_captures",  "col
                                      "contacts_in_metres", "contacts_disagree"};
 const std::set<std::string> kOutSetups{"below_a_file", "is_a_file", "report_json_is_a_folder",
                                        "report_html_is_a_folder"};
-
-std::vector<std::string> stringList(const YAML::Node& node) {
-  std::vector<std::string> out;
-  for (const auto& item : node) out.push_back(item.as<std::string>());
-  return out;
-}
 
 std::vector<BadCase> loadCases() {
   const YAML::Node root = YAML::LoadFile((corpusDir() / "cases.yaml").string());
@@ -79,28 +63,12 @@ std::vector<BadCase> loadCases() {
     c.line = entry.Mark().line + 1;
     for (const auto& kv : entry) {
       const std::string key = kv.first.as<std::string>();
-      if (key == "name") {
-        c.name = kv.second.as<std::string>();
-      } else if (key == "what") {
-        c.what = kv.second.as<std::string>();
-      } else if (key == "command") {
-        c.command = kv.second.as<std::string>();
+      if (test::readCommonKey(key, kv.second, c)) {
+        continue;
       } else if (key == "input") {
         c.input = kv.second.as<std::string>();
       } else if (key == "recipe") {
         c.recipe = kv.second.as<std::string>();
-      } else if (key == "args") {
-        c.args = stringList(kv.second);
-      } else if (key == "out") {
-        c.out = kv.second.as<std::string>();
-      } else if (key == "exit") {
-        c.exit_code = kv.second.as<int>();
-      } else if (key == "words") {
-        c.words = stringList(kv.second);
-      } else if (key == "absent") {
-        c.absent = stringList(kv.second);
-      } else if (key == "pending") {
-        c.pending = kv.second.as<std::string>();
       } else {
         FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
       }
@@ -110,10 +78,6 @@ std::vector<BadCase> loadCases() {
   return cases;
 }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return s;
-}
 
 std::string readBytes(const fs::path& file) { return readFile(file); }
 
@@ -380,15 +344,7 @@ void check(const Prepared& p, const test::CliResult& r) {
   CHECK(r.signal == 0);  // never a crash
   CHECK((r.code == 0 || r.code == 1 || r.code == 2));
   CHECK(r.code == c.exit_code);
-  const std::string said = lower(r.output);
-  for (const auto& w : c.words) {
-    INFO("the message must contain: " << w);
-    CHECK(said.find(lower(w)) != std::string::npos);
-  }
-  for (const auto& w : c.absent) {
-    INFO("the message must not contain: " << w);
-    CHECK(said.find(lower(w)) == std::string::npos);
-  }
+  test::checkWords(c, r.output);
   if (c.exit_code != 0) {
     CHECK(r.output.find("error: ") != std::string::npos);
     if (c.command == "calibrate") checkNothingLost(c, p.out);
@@ -415,19 +371,8 @@ void runAll(const std::vector<Prepared>& prepared) {
   }
 }
 
-/// A pending case is skipped with a warning, unless GANTRYCAL_BAD_PENDING=1 asks to check it
-/// like any other (to see whether what it waits for has landed).
-bool skipPending(const BadCase& c) {
-  if (c.pending.empty()) return false;
-  const char* check_pending = std::getenv("GANTRYCAL_BAD_PENDING");
-  if (check_pending != nullptr && std::string(check_pending) == "1") {
-    WARN("checking pending " << c.where() << " (GANTRYCAL_BAD_PENDING=1)");
-    return false;
-  }
-  WARN("PENDING " << c.where() << ": skipped, " << c.pending << " (expects exit " << c.exit_code
-                  << " and the words of the manifest)");
-  return true;
-}
+/// A pending case is skipped with a warning, unless GANTRYCAL_BAD_PENDING=1 asks to check it.
+bool skipPending(const BadCase& c) { return test::skipPending(c, "GANTRYCAL_BAD_PENDING"); }
 
 }  // namespace
 

@@ -3,6 +3,7 @@
 // `gantrycal simulate`, a fixed seed) and a few edits of its dataset.yaml (or files), then run
 // through the real gantrycal binary, which must end with the case's exit code and say its words.
 #include "cli_runner.h"
+#include "corpus.h"
 #include "test_support.h"
 
 #include <gantrycal/pipeline/file_io.h>
@@ -35,23 +36,12 @@ const fs::path& corpusDir() {
   return dir;
 }
 
-/// One entry of cases.yaml (README.md in its folder).
-struct MistakeCase {
-  int line = 0;  ///< of the entry in cases.yaml
-  std::string name;
-  std::string what;
-  std::string simulate;          ///< options of `gantrycal simulate OUT ...`
+/// One entry of cases.yaml (README.md in its folder): command calibrate | validate | batch;
+/// `out` "after_success" runs the unchanged dataset into --out first.
+struct MistakeCase : test::CorpusCase {
+  std::string simulate;            ///< options of `gantrycal simulate OUT ...`
   std::vector<YAML::Node> mutate;  ///< each a map of one key: the mutation and its argument
-  std::string command;           ///< calibrate | validate | batch
-  std::vector<std::string> args;
-  std::string out;               ///< calibrate: "after_success" runs the unchanged dataset into --out first
-  std::string folder_suffix_hex;  ///< bytes appended to the case's folder name (a path that is not UTF-8)
-  int exit_code = -1;
-  std::vector<std::string> words;
-  std::vector<std::string> absent;
-  std::string pending;  ///< non-empty: not checked yet, and why
-
-  std::string where() const { return "cases.yaml:" + std::to_string(line) + " '" + name + "'"; }
+  std::string folder_suffix_hex;   ///< bytes appended to the case's folder name (a path that is not UTF-8)
 };
 
 const std::set<std::string> kMutations{
@@ -62,12 +52,6 @@ const std::set<std::string> kMutations{
     "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
-std::vector<std::string> stringList(const YAML::Node& node) {
-  std::vector<std::string> out;
-  for (const auto& item : node) out.push_back(item.as<std::string>());
-  return out;
-}
-
 std::vector<MistakeCase> loadCases() {
   const YAML::Node root = YAML::LoadFile((corpusDir() / "cases.yaml").string());
   REQUIRE(root["format"].as<std::string>() == "gantrycal-mistakes/1");
@@ -77,30 +61,14 @@ std::vector<MistakeCase> loadCases() {
     c.line = entry.Mark().line + 1;
     for (const auto& kv : entry) {
       const std::string key = kv.first.as<std::string>();
-      if (key == "name") {
-        c.name = kv.second.as<std::string>();
-      } else if (key == "what") {
-        c.what = kv.second.as<std::string>();
+      if (test::readCommonKey(key, kv.second, c)) {
+        continue;
       } else if (key == "simulate") {
         c.simulate = kv.second.as<std::string>();
       } else if (key == "mutate") {
         for (const auto& m : kv.second) c.mutate.push_back(m);
-      } else if (key == "command") {
-        c.command = kv.second.as<std::string>();
-      } else if (key == "args") {
-        c.args = stringList(kv.second);
-      } else if (key == "out") {
-        c.out = kv.second.as<std::string>();
       } else if (key == "folder_suffix_hex") {
         c.folder_suffix_hex = kv.second.as<std::string>();
-      } else if (key == "exit") {
-        c.exit_code = kv.second.as<int>();
-      } else if (key == "words") {
-        c.words = stringList(kv.second);
-      } else if (key == "absent") {
-        c.absent = stringList(kv.second);
-      } else if (key == "pending") {
-        c.pending = kv.second.as<std::string>();
       } else {
         FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
       }
@@ -110,10 +78,6 @@ std::vector<MistakeCase> loadCases() {
   return cases;
 }
 
-std::string lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
-  return s;
-}
 
 /// "ff" -> "\xff": the bytes of a hex string.
 std::string hexBytes(const std::string& hex) {
@@ -248,7 +212,7 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
   } else if (kind == "contacts_scale" || kind == "checks_scale") {
     for (auto entry : root[kind == "contacts_scale" ? "contacts" : "checks"]) scaleBase(entry, arg.as<double>());
   } else if (kind == "swap_robot") {
-    const auto ids = stringList(arg);
+    const auto ids = test::stringList(arg);
     REQUIRE(ids.size() == 2);
     YAML::Node a = captureById(root, ids[0]), b = captureById(root, ids[1]);
     const auto ra = a["robot"].as<std::vector<double>>(), rb = b["robot"].as<std::vector<double>>();
@@ -392,15 +356,7 @@ void check(const Prepared& p) {
   CHECK(r.signal == 0);   // never a crash
   CHECK((r.code == 0 || r.code == 1 || r.code == 2));
   CHECK(r.code == c.exit_code);
-  const std::string said = lower(r.output);
-  for (const auto& w : c.words) {
-    INFO("the message must contain: " << w);
-    CHECK(said.find(lower(w)) != std::string::npos);
-  }
-  for (const auto& w : c.absent) {
-    INFO("the message must not contain: " << w);
-    CHECK(said.find(lower(w)) == std::string::npos);
-  }
+  test::checkWords(c, r.output);
   if (c.exit_code != 0) CHECK(r.output.find("error: ") != std::string::npos);
   if (c.command != "calibrate") return;
   // --out stays coherent with what the run said: report.json valid JSON (even when a path is
@@ -437,18 +393,8 @@ void check(const Prepared& p) {
 }
 
 /// A pending case is skipped with a loud warning, unless GANTRYCAL_MISTAKES_PENDING=1 asks to
-/// check it like any other (to see whether what it waits for has landed).
-bool skipPending(const MistakeCase& c) {
-  if (c.pending.empty()) return false;
-  const char* check_pending = std::getenv("GANTRYCAL_MISTAKES_PENDING");
-  if (check_pending != nullptr && std::string(check_pending) == "1") {
-    WARN("checking pending " << c.where() << " (GANTRYCAL_MISTAKES_PENDING=1)");
-    return false;
-  }
-  WARN("PENDING " << c.where() << ": skipped, " << c.pending << " (expects exit " << c.exit_code
-                  << " and the words of the manifest)");
-  return true;
-}
+/// check it.
+bool skipPending(const MistakeCase& c) { return test::skipPending(c, "GANTRYCAL_MISTAKES_PENDING"); }
 
 }  // namespace
 

@@ -1,0 +1,96 @@
+#pragma once
+// The manifests of the two corpora of wrong inputs, test/data/bad/cases.yaml (bad input files and
+// datasets) and test/data/mistakes/cases.yaml (a user's mistakes in a simulated dataset): the keys
+// they share, how a case's output is held against its words, and pending cases.
+#include <catch2/catch.hpp>
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+namespace gantrycal::test {
+
+/// What every case of either manifest has.
+struct CorpusCase {
+  int line = 0;  ///< of the entry in cases.yaml
+  std::string name;
+  std::string what;
+  std::string command;
+  std::vector<std::string> args;
+  std::string out;  ///< how --out is prepared (calibrate only); each corpus names its own setups
+  int exit_code = -1;
+  std::vector<std::string> words;   ///< substrings the output must contain (case-insensitive)
+  std::vector<std::string> absent;  ///< substrings the output must not contain
+  std::string pending;              ///< non-empty: not checked yet, and why
+
+  std::string where() const { return "cases.yaml:" + std::to_string(line) + " '" + name + "'"; }
+};
+
+inline std::vector<std::string> stringList(const YAML::Node& node) {
+  std::vector<std::string> out;
+  for (const auto& item : node) out.push_back(item.as<std::string>());
+  return out;
+}
+
+/// Reads one of the shared keys into `c`; false for a key of the corpus's own.
+inline bool readCommonKey(const std::string& key, const YAML::Node& value, CorpusCase& c) {
+  if (key == "name") {
+    c.name = value.as<std::string>();
+  } else if (key == "what") {
+    c.what = value.as<std::string>();
+  } else if (key == "command") {
+    c.command = value.as<std::string>();
+  } else if (key == "args") {
+    c.args = stringList(value);
+  } else if (key == "out") {
+    c.out = value.as<std::string>();
+  } else if (key == "exit") {
+    c.exit_code = value.as<int>();
+  } else if (key == "words") {
+    c.words = stringList(value);
+  } else if (key == "absent") {
+    c.absent = stringList(value);
+  } else if (key == "pending") {
+    c.pending = value.as<std::string>();
+  } else {
+    return false;
+  }
+  return true;
+}
+
+inline std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return s;
+}
+
+/// The case's words are in `output`, its absent ones not (case-insensitive).
+inline void checkWords(const CorpusCase& c, const std::string& output) {
+  const std::string said = lower(output);
+  for (const auto& w : c.words) {
+    INFO("the message must contain: " << w);
+    CHECK(said.find(lower(w)) != std::string::npos);
+  }
+  for (const auto& w : c.absent) {
+    INFO("the message must not contain: " << w);
+    CHECK(said.find(lower(w)) == std::string::npos);
+  }
+}
+
+/// A pending case is skipped with a loud warning, unless the environment variable `check_all`
+/// is 1 and asks to check it like any other (to see whether what it waits for has landed).
+inline bool skipPending(const CorpusCase& c, const char* check_all) {
+  if (c.pending.empty()) return false;
+  const char* check_pending = std::getenv(check_all);
+  if (check_pending != nullptr && std::string(check_pending) == "1") {
+    WARN("checking pending " << c.where() << " (" << check_all << "=1)");
+    return false;
+  }
+  WARN("PENDING " << c.where() << ": skipped, " << c.pending << " (expects exit " << c.exit_code
+                  << " and the words of the manifest)");
+  return true;
+}
+
+}  // namespace gantrycal::test
