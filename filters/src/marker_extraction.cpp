@@ -583,7 +583,10 @@ Attempt findChessboard(const calib::Board& board, const SearchImages& s) {
     for (int inv = 0; inv < 2 && !found.ok; ++inv) {
       if ((inv == 1 && !s.try_light) || (inv == 0 && !s.try_dark)) continue;
       const cv::Mat img = inv ? cv::Mat(255 - small) : small;
-      found.ok = cv::findChessboardCornersSB(img, pattern_size, corners, cv::CALIB_CB_NORMALIZE_IMAGE);
+      // Exhaustive rather than with NORMALIZE_IMAGE: on real IR images (a Kinect v2's, with bright
+      // highlights and boards at 1-2 m) the histogram equalisation loses boards it finds without,
+      // and the exhaustive search finds the rest, for about the same time (docs/accuracy.md).
+      found.ok = cv::findChessboardCornersSB(img, pattern_size, corners, cv::CALIB_CB_EXHAUSTIVE);
       if (found.ok) {
         found.polarity = inv ? Polarity::light_on_dark : Polarity::dark_on_light;
         for (auto& p : corners)
@@ -628,7 +631,7 @@ std::string gridNotFoundMessage(const ExtractionSettings& settings, const Search
   std::ostringstream os;
   os << settings.label << ": the " << gridName(board) << " board was not found in the image (tried "
      << (s.try_dark && s.try_light ? "both polarities" : std::string(toString(settings.polarity)))
-     << "); check that the whole board is in view and not hidden, and that rows x cols count the markers as seen"
+     << (settings.searched.empty() ? "" : "; " + settings.searched) << "); check that the whole board is in view and not hidden, and that rows x cols count the markers as seen"
      << (board.pattern == calib::Pattern::chessboard ? " (inner corners of a chessboard)" : " (circles)");
   return os.str();
 }

@@ -21,6 +21,7 @@ std::string_view toString(MarkerStatus status) {
     case MarkerStatus::outside_cloud: return "outside_cloud";
     case MarkerStatus::no_valid_rays: return "no_valid_rays";
     case MarkerStatus::ray_misses_plane: return "ray_misses_plane";
+    case MarkerStatus::off_plane: return "off_plane";
   }
   return "unknown";
 }

@@ -16,7 +16,8 @@ namespace {
 
 // The marks' colours (BGR). Markers that cannot be used are magenta, so that they are not taken
 // for the red tint of the NaN holes.
-const cv::Scalar kRegionColour(0, 200, 0);
+const cv::Scalar kRegionColour(0, 200, 0);     // the board's area, where its plane was fitted
+const cv::Scalar kSegmentColour(0, 190, 230);  // the cloud's planar segments (dark yellow)
 const cv::Scalar kUsedColour(255, 160, 0);
 const cv::Scalar kUnusableColour(255, 0, 255);
 const cv::Scalar kTextColour(235, 235, 235);
@@ -50,12 +51,13 @@ cv::Mat legendStrip(int cols, double scale, bool charuco) {
   const int line_h = static_cast<int>(std::ceil(22 * scale));
   const int pad = static_cast<int>(std::ceil(6 * scale));
   struct Item {
-    int kind;  // 0 NaN swatch, 1 region line, 2 used marker, 3 unusable marker
+    int kind;  // 0 NaN swatch, 1 board area line, 2 used marker, 3 unusable marker, 4 segment line
     std::string text;
   };
   const std::string index = charuco ? "corner id" : "row,col";
   const Item items[] = {{0, "no depth (NaN) in the cloud"},
-                        {1, "board region (segmentation)"},
+                        {4, "planar segments of the cloud (searched first)"},
+                        {1, "board area (its plane fitted here)"},
                         {2, "marker used, labelled " + index},
                         {3, "marker found, not usable (no depth / off the plane)"}};
   // As many items per line as fit; the font smaller where the longest item alone would not.
@@ -99,7 +101,9 @@ cv::Mat legendStrip(int cols, double scale, bool charuco) {
         break;
       }
       case 1:
-        cv::line(strip, {box.x, mid.y}, {box.x + swatch, mid.y}, kRegionColour, thick + 1, cv::LINE_AA);
+      case 4:
+        cv::line(strip, {box.x, mid.y}, {box.x + swatch, mid.y}, items[i].kind == 1 ? kRegionColour : kSegmentColour,
+                 items[i].kind == 1 ? thick + 1 : thick, cv::LINE_AA);
         break;
       default:
         cv::circle(strip, mid, static_cast<int>(4 * scale), items[i].kind == 2 ? kUsedColour : kUnusableColour,
@@ -154,11 +158,14 @@ cv::Mat annotateCapture(const cv::Mat& image, const pcl::PointCloud<pcl::PointXY
   };
   const double scale = std::max(1.0, out.cols / 640.0);
   const int thick = std::max(1, static_cast<int>(std::lround(scale)));
-  if (result.region_polygon.size() >= 3) {
+  auto outline = [&](const std::vector<cv::Point2f>& polygon, const cv::Scalar& colour, int width) {
+    if (polygon.size() < 3) return;
     std::vector<cv::Point> poly;
-    for (const auto& p : result.region_polygon) poly.push_back(at(p.x, p.y));
-    cv::polylines(out, poly, true, kRegionColour, static_cast<int>(std::ceil(scale)), cv::LINE_AA);
-  }
+    for (const auto& p : polygon) poly.push_back(at(p.x, p.y));
+    cv::polylines(out, poly, true, colour, width, cv::LINE_AA);
+  };
+  for (const auto& region : result.segment_regions) outline(region, kSegmentColour, thick);
+  outline(result.board_area_polygon, kRegionColour, static_cast<int>(std::ceil(scale)) + 1);
   // Labels no wider than about the markers' spacing in the image, so that neighbours stay apart.
   std::vector<double> nearest;
   for (const auto& a : result.markers) {

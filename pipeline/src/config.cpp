@@ -174,15 +174,15 @@ FieldTable<LoadOptions> loadFields() {
   return t;
 }
 
-FieldTable<filters::BoardSegmentationOptions> segmentFields() {
-  using O = filters::BoardSegmentationOptions;
+FieldTable<filters::PlaneSegmentationOptions> segmentFields() {
+  using O = filters::PlaneSegmentationOptions;
   FieldTable<O> t;
   t.number("distance_threshold_mm", member(&O::distance_threshold_mm),
-           "sample-consensus inlier distance to the plane, mm")
+           "sample-consensus inlier distance to a planar segment, mm")
       .integer("max_iterations", member(&O::max_iterations), "sample-consensus iterations per plane")
       .number("max_depth_jump_mm", member(&O::max_depth_jump_mm),
               "points differing from a grid neighbour by more than this are flying pixels, mm")
-      .integer("max_planes", member(&O::max_planes), "planes examined before giving up")
+      .integer("max_planes", member(&O::max_planes), "planar segments searched for")
       .number("min_board_size_mm", member(&O::min_board_size_mm),
               "smallest board extent accepted, mm; 0: 0.8 x the smaller extent of the dataset's marker grid "
               "(keeps box tops of clutter from being taken for the board)");
@@ -201,6 +201,19 @@ FieldTable<filters::MarkerExtractionOptions> extractFields() {
       .number("coarse_max_pixels", member(&O::coarse_max_pixels),
               "above this many pixels the detector runs on a downscaled copy first")
       .integer("min_charuco_corners", member(&O::min_charuco_corners), "ChArUco: fewest corners accepted");
+  return t;
+}
+
+FieldTable<filters::BoardPlaneEstimationOptions> planeFields() {
+  using O = filters::BoardPlaneEstimationOptions;
+  FieldTable<O> t;
+  t.number("area_margin", member(&O::area_margin),
+           "the board's area reaches this many marker spacings beyond the outer markers found")
+      .number("noise_sigmas", member(&O::noise_sigmas),
+              "inlier band in units of the board's measured depth noise; markers whose surroundings lie farther "
+              "off the plane are left out")
+      .number("min_threshold_mm", member(&O::min_threshold_mm), "the inlier band is never narrower than this, mm")
+      .integer("min_points", member(&O::min_points), "fewest points with depth on the board's area");
   return t;
 }
 
@@ -287,10 +300,16 @@ std::vector<StageSpec> makeRegistry() {
   std::vector<StageSpec> stages;
   stages.push_back(bindStage("load", "read each capture's organized cloud and image", true, &PipelineConfig::load,
                              loadFields()));
-  stages.push_back(bindStage("segment", "find the board's plane in the organized cloud", true,
-                             &PipelineConfig::segment, segmentFields()));
+  stages.push_back(bindStage("segment",
+                             "find the planar segments of the organized cloud: where the markers are looked for first "
+                             "(then in the whole image) and what the board's plane is cross-checked with",
+                             true, &PipelineConfig::segment, segmentFields()));
   stages.push_back(bindStage("extract", "find the markers in the image to sub-pixel precision", true,
                              &PipelineConfig::extract, extractFields()));
+  stages.push_back(bindStage("plane",
+                             "fit the board's plane to the cloud at and around the markers found (robustly, with a "
+                             "band that follows the measured noise)",
+                             true, &PipelineConfig::plane, planeFields()));
   stages.push_back(bindStage("interpolate", "read each marker's 3D position from the organized cloud", true,
                              &PipelineConfig::interpolate, interpolateFields()));
   stages.push_back(bindStage("solve", "compute tool_T_sensor from the markers, the moves and the contacts", false,

@@ -174,7 +174,15 @@ json capturesJson(const Dataset& ds, const std::vector<CaptureResult>& captures,
                 {"markers_used", used},
                 {"board_plane_rms_mm", c.plane_rms_mm},
                 {"board_plane", {{"normal", vec(c.plane.normal)}, {"offset_mm", c.plane.offset_mm},
-                                 {"inliers", c.plane_inliers}}},
+                                 {"inliers", c.plane_inliers}, {"noise_mm", c.plane_noise_mm},
+                                 {"threshold_mm", c.plane_threshold_mm},
+                                 {"area_no_depth_share", c.board_area_no_depth_share},
+                                 {"segment", c.plane_segment >= 0 ? json(c.plane_segment) : json(nullptr)}}},
+                {"planar_segments", c.segment_regions.size()},
+                {"found_in", c.found_in_region < 0    ? json(nullptr)
+                             : c.found_in_region == 0 ? json("whole image")
+                                                      : json(fmt::format("segment {}", c.found_in_region - 1))},
+                {"markers_off_plane", c.markers_off_plane},
                 {"size", json::array({c.width, c.height})},
                 {"valid_ratio", c.valid_ratio},
                 {"depth_mm", json::array({c.depth_min_mm, c.depth_max_mm})},
@@ -1015,10 +1023,11 @@ std::string captureCard(const CalibrationRun& run, const CaptureResult& c, const
   h << boardMap(ds.board, cells, vmax, card_id + "-residuals",
                 "Residual on the board: distance of each marker's base position from its mean over the captures (mm)")
     << "</div>";
-  h << "<div class='scroll'><table><tr><th>size</th><th>valid</th><th>plane RMS (mm)</th><th>markers found</th>"
-       "<th>used</th><th>left out</th><th>seconds</th></tr><tr><td>"
+  h << "<div class='scroll'><table><tr><th>size</th><th>valid</th><th>board without depth</th><th>plane RMS (mm)</th>"
+       "<th>markers found</th><th>used</th><th>left out</th><th>seconds</th></tr><tr><td>"
     << c.width << " x " << c.height << "</td><td>" << fmt::format("{:.1f}%", 100 * c.valid_ratio) << "</td><td>"
-    << f(c.plane_rms_mm) << "</td><td>" << c.markers_found << " / " << c.markers_expected << "</td><td>" << used
+    << fmt::format("{:.0f}%", 100 * c.board_area_no_depth_share) << "</td><td>" << f(c.plane_rms_mm) << "</td><td>"
+    << c.markers_found << " / " << c.markers_expected << "</td><td>" << used
     << "</td><td>" << c.markers_found - used << "</td><td>" << f(c.seconds, 3) << "</td></tr></table></div>";
   if (!c.ok) h << "<p><strong>error:</strong> " << htmlEscape(c.error) << "</p>";
   for (const auto& u : c.unusable) h << "<p class='warn'>" << htmlEscape(u) << "</p>";

@@ -4,6 +4,7 @@
 #include <gantrycal/pipeline/diagnosis.h>
 
 #include <gantrycal/calib/board_consistency.h>
+#include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/image_io.h>
 #include <gantrycal/filters/marker_extraction.h>
@@ -52,7 +53,8 @@ class CaptureRun {
 
   CaptureResult run() {
     if (!load()) return result_;
-    const bool ok = segment() && extract() && interpolate();
+    segment();  // a hint and a cross-check only: the board is where the markers are
+    const bool ok = extract() && fitPlane() && interpolate();
     result_.ok = ok;
     makeImages();
     if (ok) result_.seconds = secondsSince(t_capture_);
@@ -97,19 +99,17 @@ class CaptureRun {
     return true;
   }
 
-  bool segment() {
+  /// The cloud's planar segments: where the extraction looks first, and what the board's plane
+  /// is cross-checked with. Never ends the capture: without a segment the whole image is searched.
+  void segment() {
     const auto t0 = Clock::now();
-    filters::BoardSegmentation<pcl::PointXYZ> seg;
+    filters::PlaneSegmentation<pcl::PointXYZ> seg;
     seg.setInputCloud(capture_.cloud);
     filters::configure(seg, config_.segment, ds_.board);
-    plane_ = seg.segment();
-    if (!plane_) return fail("segment", secondsSince(t0), kExitNotPossible, plane_.message);
-    result_.stages.push_back({"segment", true, secondsSince(t0), {}});
-    result_.plane = plane_.plane;
-    result_.plane_rms_mm = plane_.rms_mm;
-    result_.plane_inliers = plane_.inliers.indices.size();
-    result_.region_polygon = plane_.region_polygon;
-    return true;
+    segments_ = seg.segment();
+    result_.stages.push_back({"segment", true, secondsSince(t0), segments_.ok ? std::string() : segments_.message});
+    result_.segment_regions = segments_.regions();
+    result_.region_polygon = segments_.region_polygon;
   }
 
   bool extract() {
@@ -118,7 +118,7 @@ class CaptureRun {
     ext.setInputCloud(capture_.cloud);
     ext.setInputImage(capture_.image);
     filters::configure(ext, config_.extract, ds_.board);
-    ext.setBoardRegion(plane_.region_polygon);
+    ext.setBoardRegions(segments_.regions());
     ext.setCaptureName(spec_.id);
     found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
     const filters::MarkerExtractionResult extracted = ext.extract(*found_);
@@ -132,7 +132,56 @@ class CaptureRun {
     result_.polarity = extracted.polarity;
     result_.row_shift_sign = extracted.row_shift_sign;
     result_.corner_square = extracted.corner_square;
+    result_.found_in_region = extracted.found_in_region;
     return true;
+  }
+
+  /// The board's plane from the cloud at and around the markers found (BoardPlaneEstimation).
+  bool fitPlane() {
+    const auto t0 = Clock::now();
+    filters::BoardPlaneEstimation<pcl::PointXYZ> est;
+    est.setInputCloud(capture_.cloud);
+    est.setInputMarkers(found_);
+    est.setInputImage(capture_.image);
+    filters::configure(est, config_.plane, ds_.board);
+    est.setRowShiftSign(result_.row_shift_sign);
+    est.setPlaneSegments(segments_.planes());
+    plane_ = est.estimate();
+    result_.board_area_polygon = plane_.area_polygon;
+    result_.board_area_no_depth_share = plane_.noDepthShare();
+    if (!plane_) return fail("plane", secondsSince(t0), kExitNotPossible, plane_.message);
+    if (plane_.depth_reading != filters::DepthReading::as_given)
+      return fail("plane", secondsSince(t0), kExitBadInput, depthReadingMessage());
+    result_.stages.push_back({"plane", true, secondsSince(t0), {}});
+    result_.plane = plane_.plane;
+    result_.plane_rms_mm = plane_.rms_mm;
+    result_.plane_noise_mm = plane_.noise_mm;
+    result_.plane_threshold_mm = plane_.threshold_mm;
+    result_.plane_inliers = plane_.inliers.indices.size();
+    result_.plane_segment = plane_.segment;
+    return true;
+  }
+
+  /// The refusal when the board is flat only in another reading of the depth (range or z).
+  std::string depthReadingMessage() const {
+    const bool range_as_z = plane_.depth_reading == filters::DepthReading::range_read_as_z;
+    const double other = range_as_z ? plane_.noise_range_read_as_z_mm : plane_.noise_z_read_as_range_mm;
+    const std::string fit = fmt::format(
+        "the board reads curved: its points scatter {:.2f} mm about its plane (1 sigma), {:.2f} mm when each depth value "
+        "is read as {}",
+        plane_.noise_mm, other, range_as_z ? "the distance along the pixel's ray" : "z");
+    if (spec_.depth) {
+      return range_as_z
+                 ? fmt::format("{}: the depth map holds the distance along each ray (range), not z; set sensor: "
+                               "depth_kind: range in dataset.yaml",
+                               fit)
+                 : fmt::format("{}: the depth map holds z, not range; remove sensor: depth_kind: range (or set it to z)",
+                               fit);
+    }
+    return fmt::format("{}: the cloud was made from a depth map whose values were read the wrong way ({}); make it "
+                       "again from the sensor's own export, or give the depth map itself as 'depth:' with the right "
+                       "sensor: depth_kind",
+                       fit, range_as_z ? "ranges taken for z" : "z taken for ranges");
   }
 
   bool interpolate() {
@@ -142,12 +191,41 @@ class CaptureRun {
     interp.setInputMarkers(found_);
     filters::configure(interp, config_.interpolate);
     interp.setBoardPlane(plane_.plane);
+    // A marker is measured only where the cloud around it is the board's (the plane's band).
+    interp.setPlaneToleranceMm(plane_.threshold_mm);
     const filters::MarkerInterpolationResult measured = interp.compute(result_.markers);
     result_.markers_valid = measured.markers_valid;
+    result_.markers_off_plane = measured.markers_off_plane;
     result_.unusable = measured.unusable;
-    if (!measured) return fail("interpolate", secondsSince(t0), kExitNotPossible, measured.message);
+    if (!measured) {
+      std::string message = measured.message;
+      if (result_.board_area_no_depth_share >= 0.5)
+        message += fmt::format("; {:.0f} % of the board's area has no depth", 100 * result_.board_area_no_depth_share);
+      return fail("interpolate", secondsSince(t0), kExitNotPossible, message);
+    }
+    if (measured.markers_off_plane > 0) {
+      result_.warnings.push_back(forCapture(
+          spec_, fmt::format("{} of {} markers were left out: the cloud around them lies more than {:.2f} mm off the "
+                             "board's plane (another surface in front of or behind the board there, or the board is "
+                             "bent); first: {}",
+                             measured.markers_off_plane, measured.markers_in, plane_.threshold_mm,
+                             firstOffPlane(measured))));
+    }
     result_.stages.push_back({"interpolate", true, secondsSince(t0), {}});
     return true;
+  }
+
+  /// The line of the first marker left out as off the plane (`unusable` lists the unusable
+  /// markers in their order).
+  std::string firstOffPlane(const filters::MarkerInterpolationResult& measured) const {
+    std::size_t k = 0;
+    for (const auto& m : result_.markers) {
+      if (m.valid()) continue;
+      if (m.markerStatus() == filters::MarkerStatus::off_plane && k < measured.unusable.size())
+        return measured.unusable[k];
+      ++k;
+    }
+    return {};
   }
 
   /// The annotated image and its thumbnail, of whatever the stages found.
@@ -187,7 +265,8 @@ class CaptureRun {
   const Clock::time_point t_capture_ = Clock::now();
   CaptureResult result_;
   filters::Capture capture_;
-  filters::BoardSegmentationResult plane_;
+  filters::PlaneSegmentationResult segments_;
+  filters::BoardPlaneEstimationResult plane_;
   pcl::PointCloud<filters::PointMarker>::Ptr found_;
 };
 
@@ -695,7 +774,7 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   run.config = config;
   run.captures = runCaptureStages(ds, config, options);
   run.warnings = ds.warnings;
-  for (const char* stage : {"load", "segment", "extract", "interpolate"}) run.timings_s[stage] = 0.0;
+  for (const char* stage : {"load", "segment", "extract", "plane", "interpolate"}) run.timings_s[stage] = 0.0;
   for (const auto& c : run.captures) {
     for (const auto& s : c.stages) run.timings_s[s.stage] += s.seconds;
     run.warnings.insert(run.warnings.end(), c.warnings.begin(), c.warnings.end());

@@ -6,7 +6,8 @@
 // Each capture is an organized PCD with an rgb field (the sensor's intensity) and the TCP
 // position in mm at which it was taken; the contact is a chessboard corner touched with the TCP.
 #include <gantrycal/calib/hand_eye.h>
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/board_plane_estimation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
 
@@ -44,21 +45,17 @@ int main(int argc, char** argv) {
         image.at<cv::Vec3b>(v, u) = cv::Vec3b(p.b, p.g, p.r);
       }
 
-    // 2. Segment the board's plane.
-    gantrycal::filters::BoardSegmentation<pcl::PointXYZRGB> segmentation;
+    // 2. The cloud's planar segments: where the board is looked for first.
+    gantrycal::filters::PlaneSegmentation<pcl::PointXYZRGB> segmentation;
     segmentation.setInputCloud(cloud);
-    const auto plane = segmentation.segment();
-    if (!plane) {
-      std::fprintf(stderr, "%s: %s\n", argv[arg], plane.message.c_str());
-      return 1;
-    }
+    const auto segments = segmentation.segment();  // a hint: without one the whole image is searched
 
-    // 3. Extract the markers to sub-pixel precision.
+    // 3. Extract the markers to sub-pixel precision, wherever the board is in the image.
     gantrycal::filters::MarkerExtraction<pcl::PointXYZRGB> extraction;
     extraction.setInputCloud(cloud);
     extraction.setInputImage(image);
     extraction.setBoard(board);
-    extraction.setBoardRegion(plane.region_polygon);
+    extraction.setBoardRegions(segments.regions());
     auto found = pcl::make_shared<pcl::PointCloud<gantrycal::filters::PointMarker>>();
     const auto extracted = extraction.extract(*found);
     if (!extracted) {
@@ -66,11 +63,25 @@ int main(int argc, char** argv) {
       return 1;
     }
 
-    // 4. Interpolate their 3D positions (viewing ray meets the board plane).
+    // 4. The board's plane, from the cloud at and around the markers.
+    gantrycal::filters::BoardPlaneEstimation<pcl::PointXYZRGB> estimation;
+    estimation.setInputCloud(cloud);
+    estimation.setInputMarkers(found);
+    estimation.setInputImage(image);
+    estimation.setBoard(board);
+    const auto plane = estimation.estimate();
+    if (!plane) {
+      std::fprintf(stderr, "%s: %s\n", argv[arg], plane.message.c_str());
+      return 1;
+    }
+
+    // 5. Interpolate their 3D positions (viewing ray meets the board plane; markers whose
+    //    surroundings lie off the plane are left out).
     gantrycal::filters::MarkerInterpolation<pcl::PointXYZRGB> interpolation;
     interpolation.setInputCloud(cloud);
     interpolation.setInputMarkers(found);
     interpolation.setBoardPlane(plane.plane);
+    interpolation.setPlaneToleranceMm(plane.threshold_mm);
     pcl::PointCloud<gantrycal::filters::PointMarker> markers;
     if (!interpolation.compute(markers)) return 1;
     pcl::io::savePCDFileBinary("markers_" + std::to_string(capture) + ".pcd", markers);  // any PCL tool reads it
@@ -87,7 +98,7 @@ int main(int argc, char** argv) {
   problem.contacts.push_back({board.index(gantrycal::calib::MarkerRef{std::atoi(argv[arg + 1]), std::atoi(argv[arg + 2])}),
                               Eigen::Vector3d(std::atof(argv[arg + 3]), std::atof(argv[arg + 4]), std::atof(argv[arg + 5]))});
 
-  // 5. Solve tool_T_sensor.
+  // 6. Solve tool_T_sensor.
   const auto result = gantrycal::calib::solveHandEye(problem);
   if (!result.ok()) {
     std::fprintf(stderr, "%s\n", result.message.c_str());

@@ -8,7 +8,8 @@
 
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/calib/synthetic.h>
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/board_plane_estimation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
@@ -57,8 +58,8 @@ filters::Capture load(const SimulatedSet& set, std::size_t index) {
   return filters::loadCapture(set.dataset.captures.at(index).cloud, options);
 }
 
-filters::BoardSegmentationResult segment(const SimulatedSet& set, const filters::Capture& capture) {
-  filters::BoardSegmentation<pcl::PointXYZ> seg;
+filters::PlaneSegmentationResult segment(const SimulatedSet& set, const filters::Capture& capture) {
+  filters::PlaneSegmentation<pcl::PointXYZ> seg;
   seg.setInputCloud(capture.cloud);
   filters::configure(seg, shipped().segment, set.dataset.board);
   return seg.segment();
@@ -74,6 +75,18 @@ filters::MarkerExtractionResult extract(const SimulatedSet& set, const filters::
   ext.setBoardRegion(region);
   markers.clear();
   return ext.extract(markers);
+}
+
+filters::BoardPlaneEstimationResult fitPlane(const SimulatedSet& set, const filters::Capture& capture,
+                                             const filters::PlaneSegmentationResult& segments,
+                                             const pcl::PointCloud<filters::PointMarker>::ConstPtr& markers) {
+  filters::BoardPlaneEstimation<pcl::PointXYZ> est;
+  est.setInputCloud(capture.cloud);
+  est.setInputMarkers(markers);
+  est.setInputImage(capture.image);
+  filters::configure(est, shipped().plane, set.dataset.board);
+  est.setPlaneSegments(segments.planes());
+  return est.estimate();
 }
 
 // The shipped interpolation parameters with `method`: both methods are measured.
@@ -132,21 +145,26 @@ TEST_CASE("load: gantrycal::filters::loadCapture vs bare PCL vs reading the byte
   }
 }
 
-TEST_CASE("per-capture stages: segment, extract, interpolate", "[bench][stages]") {
+TEST_CASE("per-capture stages: segment, extract, plane, interpolate", "[bench][stages]") {
   for (const int width : {1280, 2448}) {
     const SimulatedSet& set = simulated().get(width);
     const filters::Capture capture = load(set, 0);
-    const filters::BoardSegmentationResult plane = segment(set, capture);
-    REQUIRE(plane.ok);
+    const filters::PlaneSegmentationResult segments = segment(set, capture);
+    REQUIRE(segments.ok);
     auto markers = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
-    const filters::MarkerExtractionResult found = extract(set, capture, plane.region_polygon, *markers);
+    const filters::MarkerExtractionResult found = extract(set, capture, segments.region_polygon, *markers);
     REQUIRE(found.ok);
     REQUIRE(found.markers_found == set.dataset.board.markerCount());
+    const filters::BoardPlaneEstimationResult plane = fitPlane(set, capture, segments, markers);
+    REQUIRE(plane.ok);
 
-    BENCHMARK("segment " + set.size + ": BoardSegmentation") { return segment(set, capture).inliers.indices.size(); };
+    BENCHMARK("segment " + set.size + ": PlaneSegmentation") { return segment(set, capture).inliers.indices.size(); };
     BENCHMARK("extract " + set.size + ": MarkerExtraction chessboard, board region") {
       pcl::PointCloud<filters::PointMarker> out;
-      return extract(set, capture, plane.region_polygon, out).markers_found;
+      return extract(set, capture, segments.region_polygon, out).markers_found;
+    };
+    BENCHMARK("plane " + set.size + ": BoardPlaneEstimation, 63 markers") {
+      return fitPlane(set, capture, segments, markers).inliers.indices.size();
     };
     for (const auto method : {filters::InterpolationMethod::ray_plane, filters::InterpolationMethod::area_ratio}) {
       pcl::PointCloud<filters::PointMarker> out;
@@ -162,7 +180,7 @@ TEST_CASE("per-capture stages: segment, extract, interpolate", "[bench][stages]"
 TEST_CASE("circle grid extraction, 2448x2048", "[bench][circles]") {
   const SimulatedSet& set = simulated().circles();
   const filters::Capture capture = load(set, 0);
-  const filters::BoardSegmentationResult plane = segment(set, capture);
+  const filters::PlaneSegmentationResult plane = segment(set, capture);
   REQUIRE(plane.ok);
   pcl::PointCloud<filters::PointMarker> markers;
   REQUIRE(extract(set, capture, plane.region_polygon, markers).ok);
@@ -217,6 +235,21 @@ TEST_CASE("solve: closed form and with refinement, 3 captures x 63 markers", "[b
 
   BENCHMARK("solve 3x63: closed form (refine=false)") { return calib::solveHandEye(problem, closed).ok(); };
   BENCHMARK("solve 3x63: with refinement") { return calib::solveHandEye(problem, refined).ok(); };
+}
+
+TEST_CASE("per-capture stages as calibrate runs them: one capture", "[bench][stages]") {
+  // runCaptureStages on the first capture (load, segment, extract, plane, interpolate and the
+  // report's thumbnail): the per-capture time issue 24 holds to today's.
+  for (const int width : {1280, 2448}) {
+    const SimulatedSet& set = simulated().get(width);
+    pipeline::Dataset one = set.dataset;
+    one.captures.resize(1);
+    const pipeline::PipelineConfig config;
+    REQUIRE(pipeline::runCaptureStages(one, config).front().ok);
+    BENCHMARK("capture " + set.size + ": runCaptureStages, one capture") {
+      return pipeline::runCaptureStages(one, config).front().markers_valid;
+    };
+  }
 }
 
 TEST_CASE("whole pipeline: runCalibration on 3 captures", "[bench][pipeline]") {

@@ -461,23 +461,53 @@ TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution r
   }
 }
 
-TEST_CASE("MarkerExtraction searches only the board region when given one", "[filters][extraction]") {
+TEST_CASE("MarkerExtraction searches the regions given first, then the whole image", "[filters][extraction]") {
   SyntheticScene s;
   const auto capture = renderScene(s);
   std::vector<cv::Point2f> region;
   for (const std::size_t i : {std::size_t{0}, std::size_t{8}, std::size_t{62}, std::size_t{54}})
     region.emplace_back(static_cast<float>(capture.true_uv[i].x()), static_cast<float>(capture.true_uv[i].y()));
+  const std::vector<cv::Point2f> elsewhere{{0, 0}, {100, 0}, {100, 100}, {0, 100}};
   MarkerExtraction<pcl::PointXYZ> ext;
   setInputs(ext, capture.cloud, capture.image, s.board);
-  ext.setBoardRegion(region);
-  ext.setRegionMarginPx(60);
   pcl::PointCloud<PointMarker> markers;
-  REQUIRE(ext.extract(markers).ok);
-  CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
-  // A region away from the board: nothing to find there.
-  ext.setBoardRegion({{0, 0}, {100, 0}, {100, 100}, {0, 100}});
-  ext.setRegionMarginPx(0);
-  CHECK_FALSE(ext.extract(markers).ok);
+  SECTION("the board in the first region: one search") {
+    ext.setBoardRegion(region);
+    ext.setRegionMarginPx(60);
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(r.found_in_region == 1);
+    CHECK(r.areas_searched == 1);
+    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+  }
+  SECTION("the board in the second region (the first is a nearer plane elsewhere)") {
+    ext.setBoardRegions({elsewhere, region});
+    ext.setRegionMarginPx(60);
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(r.found_in_region == 2);
+    CHECK(r.areas_searched == 2);
+    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+  }
+  SECTION("the board in no region: the whole image") {
+    ext.setBoardRegions({elsewhere});
+    ext.setRegionMarginPx(0);
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(r.found_in_region == 0);
+    CHECK(r.areas_searched == 2);
+    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+  }
+  SECTION("the regions only, when asked: nothing to find there, and the message says what was searched") {
+    ext.setBoardRegions({elsewhere, {{120, 0}, {200, 0}, {200, 80}}});
+    ext.setRegionMarginPx(0);
+    ext.setSearchWholeImage(false);
+    const auto r = ext.extract(markers);
+    CHECK_FALSE(r.ok);
+    CHECK(r.found_in_region == -1);
+    CHECK(r.areas_searched == 2);
+    CHECK_THAT(r.message, Catch::Contains("searched 2 candidate regions"));
+  }
 }
 
 TEST_CASE("MarkerExtraction failures name the capture and say what to check", "[filters][extraction][failure]") {

@@ -4,10 +4,7 @@
 // PNG within its quantisation. And dataset.yaml's depth keys survive saveDataset + parseDataset.
 #include "test_support.h"
 
-#include <gantrycal/filters/board_segmentation.h>
 #include <gantrycal/filters/capture_loader.h>
-#include <gantrycal/filters/marker_extraction.h>
-#include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/runner.h>
@@ -42,29 +39,21 @@ struct Stages {
   pcl::PointCloud<filters::PointMarker> markers;
 };
 
+/// The capture loaded, and its markers as calibrate's per-capture stages measure them.
 Stages runStages(const Dataset& ds, const CaptureSpec& spec) {
   static const PipelineConfig config;
   Stages s;
   s.capture = filters::loadCapture(spec.source(), captureLoadOptions(ds, spec));
   REQUIRE(s.capture.units_conflict.empty());
-  filters::BoardSegmentation<pcl::PointXYZ> seg;
-  seg.setInputCloud(s.capture.cloud);
-  filters::configure(seg, config.segment, ds.board);
-  const auto plane = seg.segment();
-  REQUIRE(plane.ok);
-  filters::MarkerExtraction<pcl::PointXYZ> ext;
-  ext.setInputCloud(s.capture.cloud);
-  ext.setInputImage(s.capture.image);
-  filters::configure(ext, config.extract, ds.board);
-  ext.setBoardRegion(plane.region_polygon);
-  pcl::PointCloud<filters::PointMarker>::Ptr found(new pcl::PointCloud<filters::PointMarker>);
-  REQUIRE(ext.extract(*found).ok);
-  filters::MarkerInterpolation<pcl::PointXYZ> interp;
-  interp.setInputCloud(s.capture.cloud);
-  interp.setInputMarkers(found);
-  filters::configure(interp, config.interpolate);
-  interp.setBoardPlane(plane.plane);
-  REQUIRE(interp.compute(s.markers).ok);
+  Dataset one = ds;
+  one.captures = {spec};
+  RunOptions quiet;
+  quiet.thumbnails = false;
+  const auto result = runCaptureStages(one, config, quiet);
+  REQUIRE(result.size() == 1);
+  INFO(result.front().error);
+  REQUIRE(result.front().ok);
+  s.markers = result.front().markers;
   return s;
 }
 

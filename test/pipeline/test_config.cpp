@@ -2,7 +2,8 @@
 #include "cli_runner.h"
 #include "test_support.h"
 
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/board_plane_estimation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/calib/hand_eye.h>
 #include <gantrycal/pipeline/config.h>
@@ -14,13 +15,18 @@ using Catch::Matchers::Contains;
 TEST_CASE("the registry lists the stages in order, with the stage classes' own defaults", "[config]") {
   std::vector<std::string> names;
   for (const auto& s : stageRegistry()) names.push_back(s.name);
-  CHECK(names == std::vector<std::string>{"load", "segment", "extract", "interpolate", "solve", "report"});
+  CHECK(names == std::vector<std::string>{"load", "segment", "extract", "plane", "interpolate", "solve", "report"});
   const PipelineConfig config;
-  const filters::BoardSegmentation<pcl::PointXYZ> seg;
+  const filters::PlaneSegmentation<pcl::PointXYZ> seg;
+  const filters::BoardPlaneEstimation<pcl::PointXYZ> plane;
   const filters::MarkerInterpolation<pcl::PointXYZ> interp;
   const calib::SolveOptions solve;
   CHECK(config.number("segment", "distance_threshold_mm") == Approx(seg.getDistanceThresholdMm()));
   CHECK(config.integer("segment", "max_iterations") == seg.getMaxIterations());
+  CHECK(config.number("plane", "noise_sigmas") == Approx(plane.getNoiseSigmas()));
+  CHECK(config.number("plane", "min_threshold_mm") == Approx(plane.getMinThresholdMm()));
+  CHECK(config.number("plane", "area_margin") == Approx(plane.getAreaMargin()));
+  CHECK(config.integer("plane", "min_points") == plane.getMinPoints());
   CHECK(config.text("interpolate", "method") == "ray_plane");
   CHECK(config.number("interpolate", "ray_radius_px") == Approx(interp.getRayRadiusPx()));
   CHECK(config.text("solve", "method") == "procrustes");

@@ -109,7 +109,10 @@ TEST_CASE("calibrate recovers the simulator's tool_T_sensor on a paper-like cell
   for (const auto& c : run.captures) {
     CHECK(c.markers_found == 63);
     CHECK(c.markers_valid == 63);
-    CHECK(c.stages.size() == 4);
+    CHECK(c.stages.size() == 5);  // load, segment, extract, plane, interpolate
+    CHECK(c.found_in_region == 1);  // the board is the first planar segment here: one search
+    CHECK(c.plane_segment == 0);
+    CHECK(c.markers_off_plane == 0);
   }
   const auto& s = *run.solve;
   CHECK(rotationAngleDeg(s.tool_R_sensor, truth.tool_R_sensor) < 0.05);

@@ -1,15 +1,12 @@
 // Accuracy of the per-capture stages (filters/) against the simulator's ground truth, at the
 // issue's operating point: 1280 x 1024, a 9 x 7 board, ~0.24 mm per pixel. The figures printed
-// with GANTRYCAL_PRINT_FIGURES=1 are the ones in docs/accuracy.md. The stages are set up as
-// gantrycal calibrate sets them up (filters::configure with the default PipelineConfig), so the
-// figures are those of the shipped configuration.
+// with GANTRYCAL_PRINT_FIGURES=1 are the ones in docs/accuracy.md. The stages run as gantrycal
+// calibrate runs them (pipeline::runCaptureStages with the default PipelineConfig), so the figures
+// are those of the shipped configuration.
 #include "test_support.h"
 
-#include <gantrycal/filters/board_segmentation.h>
-#include <gantrycal/filters/capture_loader.h>
-#include <gantrycal/filters/marker_extraction.h>
-#include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/pipeline/config.h>
+#include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 #include <gantrycal/pipeline/truth.h>
 
@@ -22,8 +19,6 @@
 
 namespace gp = gantrycal::pipeline;
 using gantrycal::calib::Board;
-using gantrycal::filters::InterpolationMethod;
-using gantrycal::filters::PointMarker;
 
 namespace {
 bool printFigures() { return std::getenv("GANTRYCAL_PRINT_FIGURES") != nullptr; }
@@ -44,64 +39,40 @@ struct Figures {
   int markers = 0, area_valid = 0, hole_markers = 0;
 };
 
-// Simulates a dataset and runs the three stages on every capture.
+// Simulates a dataset and runs the per-capture stages on every capture, as calibrate runs them
+// (runCaptureStages: segment, extract, plane, interpolate), once with each interpolation method.
 Figures run(gp::SimulatorOptions o, const std::string& name) {
   o.command_line = "test_stage_accuracy " + name;
   const auto sim = gp::simulateDataset(o, gantrycal::test::scratchDir("stage_accuracy_" + name));
-  const Board& board = sim.dataset.board;
-  const gp::PipelineConfig config;  // the shipped defaults
+  gp::RunOptions quiet;
+  quiet.thumbnails = false;
+  const gp::PipelineConfig config;  // the shipped defaults: ray_plane
+  gp::PipelineConfig area_config;
+  area_config.set("interpolate.method=area_ratio");
+  const auto ray = gp::runCaptureStages(sim.dataset, config, quiet);
+  const auto area = gp::runCaptureStages(sim.dataset, area_config, quiet);
   Figures f;
   double uv_ss = 0, ray_ss = 0, area_ss = 0;
   int ray_n = 0;
   for (std::size_t k = 0; k < sim.dataset.captures.size(); ++k) {
-    const auto& spec = sim.dataset.captures[k];
     const auto& truth = sim.truth.captures[k];
-    CAPTURE(name, spec.id);
-    gantrycal::filters::CaptureLoadOptions load;
-    load.units = sim.dataset.cloud_units;
-    load.image_file = spec.image;
-    const auto capture = gantrycal::filters::loadCapture(spec.cloud, load);
-
-    gantrycal::filters::BoardSegmentation<pcl::PointXYZ> seg;
-    seg.setInputCloud(capture.cloud);
-    gantrycal::filters::configure(seg, config.segment, board);
-    const auto plane = seg.segment();
-    INFO(plane.message);
-    REQUIRE(plane.ok);
+    const auto& c = ray[k];
+    CAPTURE(name, c.id);
+    INFO(c.error);
+    REQUIRE(c.ok);
+    REQUIRE(area[k].ok);
     const Eigen::Vector3d n_true = truePlaneNormal(truth);
-    f.normal_max_deg = std::max(f.normal_max_deg, std::acos(std::min(1.0, plane.plane.normal.dot(n_true))) * 180.0 / M_PI);
-    f.plane_rms_mm = std::max(f.plane_rms_mm, plane.rms_mm);
-
-    gantrycal::filters::MarkerExtraction<pcl::PointXYZ> ext;
-    ext.setInputCloud(capture.cloud);
-    ext.setInputImage(capture.image);
-    gantrycal::filters::configure(ext, config.extract, board);
-    ext.setBoardRegion(plane.region_polygon);
-    ext.setCaptureName(spec.id);
-    pcl::PointCloud<PointMarker>::Ptr markers(new pcl::PointCloud<PointMarker>);
-    const auto found = ext.extract(*markers);
-    INFO(found.message);
-    REQUIRE(found.ok);
-    REQUIRE(static_cast<int>(markers->size()) == board.markerCount());
-
-    gantrycal::filters::MarkerInterpolation<pcl::PointXYZ> interp;
-    interp.setInputCloud(capture.cloud);
-    interp.setInputMarkers(markers);
-    gantrycal::filters::configure(interp, config.interpolate);
-    interp.setBoardPlane(plane.plane);
-    pcl::PointCloud<PointMarker> ray, area;
-    interp.setMethod(InterpolationMethod::ray_plane);  // the default; both methods are measured
-    REQUIRE(interp.compute(ray).ok);
-    interp.setMethod(InterpolationMethod::area_ratio);
-    interp.setMinValidMarkers(0);
-    REQUIRE(interp.compute(area).ok);
-
-    for (std::size_t i = 0; i < markers->size(); ++i) {
-      const auto& t = truth.markers[static_cast<std::size_t>((*markers)[i].id)];
-      uv_ss += (Eigen::Vector2d((*markers)[i].u, (*markers)[i].v) - t.uv_px).squaredNorm();
+    f.normal_max_deg = std::max(f.normal_max_deg, std::acos(std::min(1.0, c.plane.normal.dot(n_true))) * 180.0 / M_PI);
+    f.plane_rms_mm = std::max(f.plane_rms_mm, c.plane_rms_mm);
+    REQUIRE(static_cast<int>(c.markers.size()) == sim.dataset.board.markerCount());
+    REQUIRE(area[k].markers.size() == c.markers.size());
+    for (std::size_t i = 0; i < c.markers.size(); ++i) {
+      const auto& m = c.markers[i];
+      const auto& t = truth.markers[static_cast<std::size_t>(m.id)];
+      uv_ss += (Eigen::Vector2d(m.u, m.v) - t.uv_px).squaredNorm();
       ++f.markers;
-      REQUIRE(ray[i].valid());
-      const double e_ray = (ray[i].getVector3fMap().cast<double>() - t.sensor_mm).norm();
+      REQUIRE(m.valid());
+      const double e_ray = (m.getVector3fMap().cast<double>() - t.sensor_mm).norm();
       if (t.in_hole) {
         ++f.hole_markers;
         f.hole_max_mm = std::max(f.hole_max_mm, e_ray);
@@ -109,8 +80,8 @@ Figures run(gp::SimulatorOptions o, const std::string& name) {
         ray_ss += e_ray * e_ray;
         ++ray_n;
       }
-      if (area[i].valid()) {
-        area_ss += (area[i].getVector3fMap().cast<double>() - t.sensor_mm).squaredNorm();
+      if (area[k].markers[i].valid()) {
+        area_ss += (area[k].markers[i].getVector3fMap().cast<double>() - t.sensor_mm).squaredNorm();
         ++f.area_valid;
       }
     }

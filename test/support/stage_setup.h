@@ -6,7 +6,7 @@
 #include "test_support.h"
 
 #include <gantrycal/calib/board.h>
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
 
 #include <pcl/io/pcd_io.h>
@@ -100,18 +100,18 @@ inline cv::Mat image(const std::string& name) { return readRealImage(std::filesy
 
 // ----------------------------------------------------------------- segment, then extract
 
-/// BoardSegmentation of `cloud` with its defaults; `min_board_size_mm` > 0 replaces the default
+/// PlaneSegmentation of `cloud` with its defaults; `min_board_size_mm` > 0 replaces the default
 /// minimum board size.
-inline filters::BoardSegmentationResult segmentBoard(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
+inline filters::PlaneSegmentationResult segmentBoard(const pcl::PointCloud<pcl::PointXYZ>::Ptr& cloud,
                                                      double min_board_size_mm = 0.0) {
-  filters::BoardSegmentation<pcl::PointXYZ> seg;
+  filters::PlaneSegmentation<pcl::PointXYZ> seg;
   seg.setInputCloud(cloud);
   if (min_board_size_mm > 0) seg.setMinBoardSizeMm(min_board_size_mm);
   return seg.segment();
 }
 
 struct SegmentedMarkers {
-  filters::BoardSegmentationResult plane;
+  filters::PlaneSegmentationResult plane;
   filters::MarkerExtractionResult found;
   pcl::PointCloud<filters::PointMarker>::Ptr markers{new pcl::PointCloud<filters::PointMarker>};
 };

@@ -4,7 +4,7 @@
 // sensor looking along +Z at a board in front of a table, an anti-aliased image of the board's
 // print and an organized cloud (mm) with depth noise along the rays, NaN holes and flying pixels.
 #include <gantrycal/calib/board.h>
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>

@@ -8,6 +8,9 @@
 // it is the image of the circle's centre and not the centre of its image ellipse), ChArUco
 // (OpenCV's aruco). Both print polarities are tried when setPolarity is `automatic`. On large
 // images the detector runs on a coarse (downscaled) copy and the refinement at full resolution.
+// Where to look: the candidate regions given (setBoardRegions, e.g. the planar segments of the
+// cloud, most likely first), each with a margin, then the whole image (setSearchWholeImage): the
+// board is found wherever it is in the image, and the regions only make the usual case fast.
 // Every position returned has pixel centres at integers (OpenCV's cornerSubPix convention, and the
 // organized cloud's: point (u, v) is seen through the centre of pixel (u, v)); ChArUco corners,
 // which OpenCV's aruco returns half a pixel down-right of that, are shifted back and refined as
@@ -18,7 +21,7 @@
 //   ext.setInputCloud(cloud);                      // the organized cloud the image belongs to
 //   ext.setInputImage(image);                      // CV_8UC1/CV_16UC1/CV_8UC3/CV_16UC3/CV_32FC1
 //   ext.setBoard(gantrycal::calib::Board::chessboard(7, 9, 15.0));
-//   ext.setBoardRegion(segmentation_result.region_polygon);   // optional, speeds it up
+//   ext.setBoardRegions(segments.regions());     // optional: where to look first (speeds it up)
 //   pcl::PointCloud<gantrycal::filters::PointMarker> markers;           // u v row col id, x y z NaN
 //   const auto result = ext.extract(markers);
 #include <gantrycal/calib/board.h>
@@ -66,6 +69,10 @@ struct MarkerExtractionResult {
   /// RMS distance of the markers to a homography of the board model, px (grids; lens
   /// distortion and detection errors show here).
   double homography_rms_px = 0.0;
+  /// Where the board was found: 1.. the candidate region (setBoardRegions) it was found in, 0
+  /// the whole image; -1 when not found. `areas_searched` counts the searches made.
+  int found_in_region = -1;
+  int areas_searched = 0;
 
   explicit operator bool() const { return ok; }
 };
@@ -79,6 +86,9 @@ struct ExtractionSettings {
   double coarse_max_pixels = 1.6e6;
   int min_charuco_corners = 1;
   std::string label;            ///< "MarkerExtraction (capture 'x')" for messages
+  /// What was searched, for messages ("searched the whole image and, before it, 2 candidate
+  /// regions ..."); empty for a single search.
+  std::string searched;
 };
 struct DetectedMarker {
   double u = 0, v = 0;
@@ -132,11 +142,21 @@ class MarkerExtraction : public pcl::PCLBase<PointT> {
   void setPolarity(Polarity polarity) { polarity_ = polarity; }
   Polarity getPolarity() const { return polarity_; }
 
-  /// Search only in this image region (px; e.g. BoardSegmentationResult::region_polygon), with a
-  /// margin of region_margin_px around it. Empty: the whole image (or the bounding box of the
-  /// indices when setIndices was called).
-  void setBoardRegion(const std::vector<cv::Point2f>& polygon) { region_ = polygon; }
-  const std::vector<cv::Point2f>& getBoardRegion() const { return region_; }
+  /// Where the board may be, most likely first (px; e.g. the planar segments' regions): each is
+  /// searched with a margin of region_margin_px around it, in order, then the whole image unless
+  /// setSearchWholeImage(false). Empty: the whole image. Always within the bounding box of the
+  /// indices when setIndices was called.
+  void setBoardRegions(const std::vector<std::vector<cv::Point2f>>& polygons) { regions_ = polygons; }
+  const std::vector<std::vector<cv::Point2f>>& getBoardRegions() const { return regions_; }
+  /// One region: setBoardRegions({polygon}) (an empty polygon: none).
+  void setBoardRegion(const std::vector<cv::Point2f>& polygon) {
+    regions_.clear();
+    if (!polygon.empty()) regions_.push_back(polygon);
+  }
+  /// Search the whole image when the board is not in the regions (default true; false: the
+  /// regions only).
+  void setSearchWholeImage(bool search) { search_whole_image_ = search; }
+  bool getSearchWholeImage() const { return search_whole_image_; }
   void setRegionMarginPx(int margin_px) { region_margin_px_ = margin_px; }
   int getRegionMarginPx() const { return region_margin_px_; }
 
@@ -170,7 +190,8 @@ class MarkerExtraction : public pcl::PCLBase<PointT> {
   cv::Mat image_;
   calib::Board board_;
   Polarity polarity_ = MarkerExtractionOptions{}.polarity;
-  std::vector<cv::Point2f> region_;
+  std::vector<std::vector<cv::Point2f>> regions_;
+  bool search_whole_image_ = true;
   int region_margin_px_ = MarkerExtractionOptions{}.region_margin_px;
   double coarse_max_pixels_ = MarkerExtractionOptions{}.coarse_max_pixels;
   int min_charuco_corners_ = MarkerExtractionOptions{}.min_charuco_corners;

@@ -8,7 +8,7 @@
 //   marker unusable (status nan_neighbour). The depth noise of those four points goes into the
 //   result nearly undiminished.
 // - ray_plane (ours, the default): the marker's point is where its viewing ray meets the fitted
-//   board plane (BoardSegmentation). The ray is modelled from the valid organized points around
+//   board plane (PlaneSegmentation). The ray is modelled from the valid organized points around
 //   the marker, without intrinsics: a sensor writes each point on its pixel's ray through the
 //   sensor origin, so the normalized coordinates X/Z and Y/Z of the points are (for a pinhole,
 //   exactly) affine in the pixel position (u, v); a least-squares affine fit over a disc of
@@ -16,14 +16,21 @@
 //   their rays, does not enter the ray, and the plane averages it over the whole board; NaN
 //   holes only shrink the disc (it grows up to setMaxRayRadiusPx to find enough points).
 //
+// Either way a marker is measured only where the cloud around it is the board's: with a plane
+// tolerance set (setPlaneToleranceMm, e.g. BoardPlaneEstimation's inlier band), a marker whose
+// organized points lie off the board's plane by more than it (the median distance of the disc's
+// points for ray_plane, the interpolated point's own for area_ratio) is left out with status
+// off_plane and counted, never measured on another surface.
+//
 // Usage:
 //   gantrycal::filters::MarkerInterpolation<pcl::PointXYZ> interp;
 //   interp.setInputCloud(cloud);
 //   interp.setInputMarkers(markers);               // from MarkerExtraction
-//   interp.setBoardPlane(segmentation.plane);      // needed by ray_plane
+//   interp.setBoardPlane(plane.plane);             // BoardPlaneEstimation's; needed by ray_plane
+//   interp.setPlaneToleranceMm(plane.threshold_mm); // optional: leave out markers off the plane
 //   pcl::PointCloud<gantrycal::filters::PointMarker> measured;
 //   const auto result = interp.compute(measured);  // x y z (mm), weight, status per marker
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_point.h>
 
 #include <pcl/pcl_base.h>
@@ -45,6 +52,7 @@ struct MarkerInterpolationResult {
   std::string message;  ///< empty when ok; otherwise what failed and what to do
   int markers_in = 0;
   int markers_valid = 0;
+  int markers_off_plane = 0;  ///< left out because the cloud around them is off the plane
   /// One line per unusable marker: "marker [3, 4] at (512.30, 400.10) px: nan_neighbour: ...".
   std::vector<std::string> unusable;
 
@@ -89,9 +97,14 @@ class MarkerInterpolation : public pcl::PCLBase<PointT> {
   void setMethod(InterpolationMethod method) { method_ = method; }
   InterpolationMethod getMethod() const { return method_; }
 
-  /// The board plane (BoardSegmentationResult::plane); required by ray_plane.
+  /// The board plane (BoardPlaneEstimationResult::plane); required by ray_plane.
   void setBoardPlane(const BoardPlane& plane) { plane_ = plane; }
   const std::optional<BoardPlane>& getBoardPlane() const { return plane_; }
+
+  /// A marker whose surrounding points lie farther than this from the board plane is left out
+  /// (status off_plane), mm; 0 (the default): no such test. Needs the board plane.
+  void setPlaneToleranceMm(double tolerance_mm) { plane_tolerance_mm_ = tolerance_mm; }
+  double getPlaneToleranceMm() const { return plane_tolerance_mm_; }
 
   /// ray_plane: radius of the disc of organized points the ray is fitted to, px (default 8), and
   /// the largest radius it grows to when holes leave fewer than min_ray_points (default 24, 12).
@@ -116,12 +129,15 @@ class MarkerInterpolation : public pcl::PCLBase<PointT> {
   bool initCompute();
   MarkerStatus areaRatio(float u, float v, Eigen::Vector3d& p) const;
   MarkerStatus rayPlane(float u, float v, Eigen::Vector3d& p, int& points_used) const;
+  /// off_plane when the tolerance is set and `distance_mm` exceeds it, else ok.
+  MarkerStatus onPlane(double distance_mm) const;
 
   std::string class_name_ = "MarkerInterpolation";
   std::string error_;
   typename MarkerCloud::ConstPtr markers_;
   InterpolationMethod method_ = MarkerInterpolationOptions{}.method;
   std::optional<BoardPlane> plane_;
+  double plane_tolerance_mm_ = 0.0;
   double ray_radius_px_ = MarkerInterpolationOptions{}.ray_radius_px;
   double max_ray_radius_px_ = MarkerInterpolationOptions{}.max_ray_radius_px;
   int min_ray_points_ = MarkerInterpolationOptions{}.min_ray_points;

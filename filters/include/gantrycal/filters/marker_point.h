@@ -17,7 +17,8 @@ enum class MarkerStatus : std::int32_t {
   nan_neighbour = 2,   ///< area_ratio: one of the four organized points around it is NaN
   outside_cloud = 3,   ///< its image position is outside the organized grid
   no_valid_rays = 4,   ///< ray_plane: too few valid organized points around it to model its ray
-  ray_misses_plane = 5 ///< ray_plane: its ray is (nearly) parallel to the plane or meets it behind
+  ray_misses_plane = 5, ///< ray_plane: its ray is (nearly) parallel to the plane or meets it behind
+  off_plane = 6        ///< the cloud around it lies off the board's plane (another surface, a bent board)
 };
 
 /// "ok", "not_measured", "nan_neighbour", ...

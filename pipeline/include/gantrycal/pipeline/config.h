@@ -17,7 +17,8 @@
 // file. Unknown stages, parameters or choices, and values of the wrong type, are ConfigErrors
 // naming where they came from (the file and line, or the --set) and what is allowed.
 #include <gantrycal/calib/hand_eye.h>
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/board_plane_estimation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/filters/units.h>
@@ -55,8 +56,9 @@ class ConfigError : public std::runtime_error {
 /// The parameters actually used, stage by stage, typed (always complete: defaults filled in).
 struct PipelineConfig {
   LoadOptions load;
-  filters::BoardSegmentationOptions segment;
+  filters::PlaneSegmentationOptions segment;
   filters::MarkerExtractionOptions extract;
+  filters::BoardPlaneEstimationOptions plane;
   filters::MarkerInterpolationOptions interpolate;
   calib::SolveOptions solve;
   ReportOptions report;
@@ -113,7 +115,7 @@ struct StageSpec {
   const ParamSpec* param(const std::string& param_name) const;
 };
 
-/// The stages gantrycal runs, in order: load, segment, extract, interpolate, solve, report.
+/// The stages gantrycal runs, in order: load, segment, extract, plane, interpolate, solve, report.
 const std::vector<StageSpec>& stageRegistry();
 const StageSpec* findStage(const std::string& name);
 

@@ -1,10 +1,10 @@
 #pragma once
-// The pipeline runner: per-capture stages (load, segment, extract, interpolate) for the captures
+// The pipeline runner: per-capture stages (load, segment, extract, plane, interpolate) for the captures
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
 #include <gantrycal/calib/board_pitch.h>
 #include <gantrycal/calib/eye_to_hand.h>
 #include <gantrycal/calib/hand_eye.h>
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_point.h>
 #include <gantrycal/pipeline/config.h>
@@ -46,20 +46,30 @@ struct CaptureResult {
   double depth_max_mm = 0.0;
   std::string image_description;
   std::string cloud_units;  ///< "mm", "m", "m (auto)" ...
-  // segment
-  filters::BoardPlane plane;
-  double plane_rms_mm = 0.0;
-  std::size_t plane_inliers = 0;
+  // segment: the planar segments' regions, ranked as board candidates (the first also as
+  // region_polygon); where the extraction looked first
+  std::vector<std::vector<cv::Point2f>> segment_regions;
   std::vector<cv::Point2f> region_polygon;
+  // plane: the board's plane from the cloud around the markers (filters/board_plane_estimation.h)
+  filters::BoardPlane plane;
+  double plane_rms_mm = 0.0;        ///< the board's own residual (RMS of its inliers)
+  double plane_noise_mm = 0.0;      ///< robust 1 sigma of the board's points about the plane
+  double plane_threshold_mm = 0.0;  ///< the inlier band, which also leaves markers off the plane out
+  std::size_t plane_inliers = 0;
+  int plane_segment = -1;           ///< the planar segment (rank, 0 first) the board lies on; -1 none
+  std::vector<cv::Point2f> board_area_polygon;  ///< the board's area in the image, px
+  double board_area_no_depth_share = 0.0;       ///< of that area, the share without depth
   // extract
   int markers_found = 0;
   int markers_expected = 0;
   std::optional<calib::Polarity> polarity;  ///< the print polarity the markers were found with
   int row_shift_sign = +1;  ///< asymmetric circles: odd rows shifted towards +u (+1) or -u (-1)
   filters::SquareShade corner_square = filters::SquareShade::unknown;  ///< chessboards: the square outside [0, 0]
+  int found_in_region = -1;  ///< 1.. the candidate region (segment_regions) the board was found in, 0 the whole image
   // interpolate: one point per marker found, x y z in mm (NaN when unusable)
   pcl::PointCloud<filters::PointMarker> markers;
   int markers_valid = 0;
+  int markers_off_plane = 0;  ///< left out: the cloud around them is off the board's plane
   std::vector<std::string> unusable;
 
   cv::Mat annotated;          ///< the image with what was found drawn on it (RunOptions::annotate)
@@ -90,14 +100,14 @@ struct CalibrationRun {
   /// mounting: eye_to_hand: the fixed sensor's solve (calib/eye_to_hand.h).
   std::optional<calib::EyeToHandResult> eye_to_hand;
   std::vector<std::string> warnings;
-  std::map<std::string, double> timings_s;  ///< load, segment, extract, interpolate (summed over captures), solve, total
+  std::map<std::string, double> timings_s;  ///< load, segment, extract, plane, interpolate (summed over captures), solve, total
   /// The board's measured pitch against the declared (calib/board_pitch.h): after the sensor's
   /// correction when the solve made one (`board_pitch_corrected`), else in the sensor's own scale.
   std::optional<calib::BoardPitch> board_pitch;
   bool board_pitch_corrected = false;
 };
 
-/// Runs load, segment, extract and interpolate on every capture, `options.threads` at a time.
+/// Runs load, segment, extract, plane and interpolate on every capture, `options.threads` at a time.
 /// Never throws for bad data: each result says whether it worked.
 std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const PipelineConfig& config,
                                             const RunOptions& options = {});

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <limits>
 #include <sstream>
+#include <vector>
+#include <algorithm>
 
 namespace gantrycal::filters {
 
@@ -27,9 +29,11 @@ bool MarkerInterpolation<PointT>::initCompute() {
     os << class_name_ << ": no markers; call setInputMarkers() with MarkerExtraction's output";
   } else if (method_ == InterpolationMethod::ray_plane && !plane_) {
     os << class_name_ << ": ray_plane needs the board plane; call setBoardPlane() with "
-       << "BoardSegmentation's plane, or setMethod(area_ratio)";
-  } else if (method_ == InterpolationMethod::ray_plane &&
-             !(std::abs(plane_->normal.norm() - 1.0) < 1e-6 && std::isfinite(plane_->offset_mm))) {
+       << "PlaneSegmentation's plane, or setMethod(area_ratio)";
+  } else if (plane_tolerance_mm_ > 0 && !plane_) {
+    os << class_name_ << ": a plane tolerance needs the board plane; call setBoardPlane() with "
+       << "BoardPlaneEstimation's plane, or setPlaneToleranceMm(0)";
+  } else if (plane_ && !(std::abs(plane_->normal.norm() - 1.0) < 1e-6 && std::isfinite(plane_->offset_mm))) {
     os << class_name_ << ": the board plane's normal is not a unit vector";
   } else if (this->indices_ && !this->fake_indices_ && !pcl::PCLBase<PointT>::initCompute()) {
     os << class_name_ << ": the indices do not fit the input cloud";
@@ -60,13 +64,21 @@ MarkerStatus MarkerInterpolation<PointT>::areaRatio(float u, float v, Eigen::Vec
     if (!(std::isfinite(q.x) && std::isfinite(q.y) && std::isfinite(q.z))) return MarkerStatus::nan_neighbour;
     p += weights[k] * q.getVector3fMap().template cast<double>();
   }
-  return MarkerStatus::ok;
+  return plane_ ? onPlane(plane_->signedDistanceMm(p)) : MarkerStatus::ok;
+}
+
+template <typename PointT>
+MarkerStatus MarkerInterpolation<PointT>::onPlane(double distance_mm) const {
+  return plane_tolerance_mm_ > 0 && !(std::abs(distance_mm) <= plane_tolerance_mm_) ? MarkerStatus::off_plane
+                                                                                      : MarkerStatus::ok;
 }
 
 // Ours: the ray through (u, v) from an affine model of the points' normalized coordinates,
 // x = X/Z = a0 + a1 (u' ) + a2 (v'), y = Y/Z = b0 + b1 u' + b2 v' with (u', v') relative to the
 // marker (so a0, b0 are the ray at the marker), fitted by least squares to the valid points of a
 // disc around it; then the plane n.p + d = 0 is met at p = t r, r = (x, y, 1), t = -d / (n.r).
+// The disc's points must lie on the plane (their median distance to it within the tolerance): the
+// ray would meet the plane anyway, and a marker over another surface would be measured there.
 template <typename PointT>
 MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vector3d& p, int& points_used) const {
   const int w = static_cast<int>(input_->width), h = static_cast<int>(input_->height);
@@ -74,9 +86,14 @@ MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vect
   if (!(u >= -0.5f && v >= -0.5f && u <= w - 0.5f && v <= h - 0.5f)) return MarkerStatus::outside_cloud;
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   Eigen::Matrix<double, 3, 2> atb = Eigen::Matrix<double, 3, 2>::Zero();
+  const bool test_plane = plane_tolerance_mm_ > 0;
+  std::vector<float> distances;
+  const Eigen::Vector3f normal = plane_->normal.cast<float>();
+  const auto offset = static_cast<float>(plane_->offset_mm);
   for (double radius = ray_radius_px_; ; radius = std::min(max_ray_radius_px_, radius * 1.5)) {
     ata.setZero();
     atb.setZero();
+    distances.clear();
     int n = 0;
     double su = 0, sv = 0, suu = 0, svv = 0;
     const int r = static_cast<int>(std::ceil(radius));
@@ -92,6 +109,7 @@ MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vect
         atb.col(0) += row * (static_cast<double>(q.x) / q.z);
         atb.col(1) += row * (static_cast<double>(q.y) / q.z);
         su += dx; sv += dy; suu += dx * dx; svv += dy * dy;
+        if (test_plane) distances.push_back(normal.dot(q.getVector3fMap()) + offset);
         ++n;
       }
     // Enough points, spread in both directions (not a single line of them).
@@ -108,7 +126,10 @@ MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vect
         if (!(t > 0)) return MarkerStatus::ray_misses_plane;
         p = t * ray;
         points_used = n;
-        return MarkerStatus::ok;
+        if (!test_plane) return MarkerStatus::ok;
+        const auto mid = distances.begin() + static_cast<long>(distances.size() / 2);
+        std::nth_element(distances.begin(), mid, distances.end());
+        return onPlane(*mid);
       }
     }
     if (radius >= max_ray_radius_px_) break;
@@ -133,6 +154,7 @@ MarkerInterpolationResult MarkerInterpolation<PointT>::compute(MarkerCloud& outp
     const MarkerStatus status =
         method_ == InterpolationMethod::area_ratio ? areaRatio(m.u, m.v, p) : rayPlane(m.u, m.v, p, used);
     m.status = static_cast<std::int32_t>(status);
+    if (status == MarkerStatus::off_plane) ++result.markers_off_plane;
     if (status == MarkerStatus::ok) {
       m.x = static_cast<float>(p.x());
       m.y = static_cast<float>(p.y());
@@ -156,6 +178,7 @@ MarkerInterpolationResult MarkerInterpolation<PointT>::compute(MarkerCloud& outp
         case MarkerStatus::outside_cloud: os << " (outside the organized grid)"; break;
         case MarkerStatus::no_valid_rays: os << " (fewer than " << min_ray_points_ << " valid points within " << max_ray_radius_px_ << " px)"; break;
         case MarkerStatus::ray_misses_plane: os << " (its ray does not meet the board plane in front of the sensor)"; break;
+        case MarkerStatus::off_plane: os << " (the cloud around it lies more than " << plane_tolerance_mm_ << " mm off the board's plane: another surface in front of or behind the board, or the board bent there)"; break;
         default: break;
       }
       result.unusable.push_back(os.str());

@@ -1,6 +1,6 @@
-// gantrycal::filters::BoardSegmentation: the non-template helpers and explicit instantiations for the
+// gantrycal::filters::PlaneSegmentation: the non-template helpers and explicit instantiations for the
 // common point types (the only translation unit that compiles PCL's sample consensus for them).
-#include <gantrycal/filters/impl/board_segmentation.hpp>
+#include <gantrycal/filters/impl/plane_segmentation.hpp>
 
 #include <pcl/point_types.h>
 
@@ -81,9 +81,9 @@ cv::Mat cellsAround(const std::vector<int>& points, int width, int height, int c
 }
 
 void regionOfPoints(const std::vector<int>& points, int width, int height,
-                    std::vector<cv::Point2f>& polygon, cv::Mat& mask) {
+                    std::vector<cv::Point2f>& polygon, cv::Mat& mask, bool fill_mask) {
   polygon.clear();
-  mask = cv::Mat(height, width, CV_8UC1, cv::Scalar(0));
+  mask = fill_mask ? cv::Mat(height, width, CV_8UC1, cv::Scalar(0)) : cv::Mat();
   if (points.empty()) return;
   std::vector<int> row_min(static_cast<std::size_t>(height), width), row_max(static_cast<std::size_t>(height), -1);
   for (const int i : points) {
@@ -100,13 +100,13 @@ void regionOfPoints(const std::vector<int>& points, int width, int height,
   }
   std::vector<cv::Point> hull;
   cv::convexHull(extremes, hull);
-  cv::fillConvexPoly(mask, hull, cv::Scalar(255));
+  if (fill_mask) cv::fillConvexPoly(mask, hull, cv::Scalar(255));
   for (const auto& p : hull) polygon.emplace_back(static_cast<float>(p.x), static_cast<float>(p.y));
 }
 
 }  // namespace gantrycal::filters::detail
 
-template class gantrycal::filters::BoardSegmentation<pcl::PointXYZ>;
-template class gantrycal::filters::BoardSegmentation<pcl::PointXYZI>;
-template class gantrycal::filters::BoardSegmentation<pcl::PointXYZRGB>;
-template class gantrycal::filters::BoardSegmentation<pcl::PointXYZRGBA>;
+template class gantrycal::filters::PlaneSegmentation<pcl::PointXYZ>;
+template class gantrycal::filters::PlaneSegmentation<pcl::PointXYZI>;
+template class gantrycal::filters::PlaneSegmentation<pcl::PointXYZRGB>;
+template class gantrycal::filters::PlaneSegmentation<pcl::PointXYZRGBA>;

@@ -1,9 +1,9 @@
-// BoardSegmentation: used as a PCL user would, on synthetic scenes with known planes, on real
+// PlaneSegmentation: used as a PCL user would, on synthetic scenes with known planes, on real
 // structured-light captures, and on inputs it must refuse.
 #include "stage_setup.h"
 #include "test_support.h"
 
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 
 #include <pcl/point_types.h>
 
@@ -11,7 +11,7 @@
 #include <cmath>
 #include <iostream>
 
-using gantrycal::filters::BoardSegmentation;
+using gantrycal::filters::PlaneSegmentation;
 using gantrycal::test::printFigures;
 using gantrycal::test::renderScene;
 using gantrycal::test::rotationXYZdeg;
@@ -23,7 +23,7 @@ double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 // Fraction of the segmentation's inliers that lie on the board.
-double onBoardFraction(const gantrycal::filters::BoardSegmentationResult& r, const gantrycal::test::SyntheticCapture& c) {
+double onBoardFraction(const gantrycal::filters::PlaneSegmentationResult& r, const gantrycal::test::SyntheticCapture& c) {
   std::size_t on = 0;
   for (const auto i : r.inliers.indices) on += c.on_board[static_cast<std::size_t>(i)];
   return r.inliers.indices.empty() ? 0.0 : static_cast<double>(on) / static_cast<double>(r.inliers.indices.size());
@@ -40,12 +40,12 @@ SyntheticScene raisedBoardScene() {
 }
 }  // namespace
 
-TEST_CASE("BoardSegmentation finds a board raised above a table, with clutter, holes and flying pixels",
+TEST_CASE("PlaneSegmentation finds a board raised above a table, with clutter, holes and flying pixels",
           "[filters][segmentation]") {
   const SyntheticScene s = raisedBoardScene();
   const auto capture = renderScene(s);
 
-  BoardSegmentation<pcl::PointXYZ>::Ptr seg(new BoardSegmentation<pcl::PointXYZ>);
+  PlaneSegmentation<pcl::PointXYZ>::Ptr seg(new PlaneSegmentation<pcl::PointXYZ>);
   seg->setInputCloud(capture.cloud);
   seg->setDistanceThresholdMm(1.0);
   seg->setMinBoardSizeMm(100.0);
@@ -54,7 +54,7 @@ TEST_CASE("BoardSegmentation finds a board raised above a table, with clutter, h
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   REQUIRE(result.ok);
   CHECK(result.message.empty());
-  CHECK(seg->getClassName() == "BoardSegmentation");
+  CHECK(seg->getClassName() == "PlaneSegmentation");
   CHECK(angleDeg(result.plane.normal, capture.true_plane.normal) < 0.01);
   CHECK(std::abs(result.plane.offset_mm - capture.true_plane.offset_mm) < 0.02);
   CHECK(result.rms_mm == Approx(0.25).margin(0.02));
@@ -73,13 +73,13 @@ TEST_CASE("BoardSegmentation finds a board raised above a table, with clutter, h
               << " s\n";
 }
 
-TEST_CASE("BoardSegmentation fits a sheet lying on the table (one plane)", "[filters][segmentation]") {
+TEST_CASE("PlaneSegmentation fits a sheet lying on the table (one plane)", "[filters][segmentation]") {
   SyntheticScene s;
   s.R = rotationXYZdeg(-10.0, 6.0, 0.0);
   s.sheet_on_table = true;
   s.depth_sigma_mm = 0.05;
   const auto capture = renderScene(s);
-  BoardSegmentation<pcl::PointXYZ> seg;
+  PlaneSegmentation<pcl::PointXYZ> seg;
   seg.setInputCloud(capture.cloud);
   const auto result = seg.segment();
   REQUIRE(result.ok);
@@ -88,13 +88,13 @@ TEST_CASE("BoardSegmentation fits a sheet lying on the table (one plane)", "[fil
   CHECK(result.plane.offset_mm > 0);  // the normal faces the sensor
 }
 
-TEST_CASE("BoardSegmentation works on every common point type and honours setIndices", "[filters][segmentation]") {
+TEST_CASE("PlaneSegmentation works on every common point type and honours setIndices", "[filters][segmentation]") {
   SyntheticScene s;
   s.depth_sigma_mm = 0.05;
   const auto capture = renderScene(s);
   pcl::PointCloud<pcl::PointXYZRGB>::Ptr rgb(new pcl::PointCloud<pcl::PointXYZRGB>);
   pcl::copyPointCloud(*capture.cloud, *rgb);
-  BoardSegmentation<pcl::PointXYZRGB> seg;
+  PlaneSegmentation<pcl::PointXYZRGB> seg;
   seg.setInputCloud(rgb);
   // Only the left half of the image: every inlier must come from there.
   seg.setIndices(0, 0, static_cast<std::size_t>(s.height), static_cast<std::size_t>(s.width / 2));
@@ -105,18 +105,18 @@ TEST_CASE("BoardSegmentation works on every common point type and honours setInd
 
   pcl::PointCloud<pcl::PointXYZI>::Ptr xyzi(new pcl::PointCloud<pcl::PointXYZI>);
   pcl::copyPointCloud(*capture.cloud, *xyzi);
-  BoardSegmentation<pcl::PointXYZI> seg_i;
+  PlaneSegmentation<pcl::PointXYZI> seg_i;
   seg_i.setInputCloud(xyzi);
   CHECK(seg_i.segment().ok);
   pcl::PointCloud<pcl::PointXYZRGBA>::Ptr xyzrgba(new pcl::PointCloud<pcl::PointXYZRGBA>);
   pcl::copyPointCloud(*capture.cloud, *xyzrgba);
-  BoardSegmentation<pcl::PointXYZRGBA> seg_a;
+  PlaneSegmentation<pcl::PointXYZRGBA> seg_a;
   seg_a.setInputCloud(xyzrgba);
   CHECK(seg_a.segment().ok);
 }
 
-TEST_CASE("BoardSegmentation refuses what it cannot use, saying why", "[filters][segmentation][failure]") {
-  BoardSegmentation<pcl::PointXYZ> seg;
+TEST_CASE("PlaneSegmentation refuses what it cannot use, saying why", "[filters][segmentation][failure]") {
+  PlaneSegmentation<pcl::PointXYZ> seg;
   SECTION("no input") {
     const auto r = seg.segment();
     CHECK_FALSE(r.ok);
@@ -128,7 +128,7 @@ TEST_CASE("BoardSegmentation refuses what it cannot use, saying why", "[filters]
     seg.setInputCloud(flat);
     const auto r = seg.segment();
     CHECK_FALSE(r.ok);
-    CHECK_THAT(r.message, Catch::Contains("BoardSegmentation") && Catch::Contains("not organized"));
+    CHECK_THAT(r.message, Catch::Contains("PlaneSegmentation") && Catch::Contains("not organized"));
   }
   SECTION("all NaN") {
     const float nan = std::numeric_limits<float>::quiet_NaN();
@@ -164,7 +164,7 @@ TEST_CASE("BoardSegmentation refuses what it cannot use, saying why", "[filters]
   }
 }
 
-TEST_CASE("BoardSegmentation on real structured-light captures (Open3DV, 58-64 % holes)", "[filters][segmentation][real]") {
+TEST_CASE("PlaneSegmentation on real structured-light captures (Open3DV, 58-64 % holes)", "[filters][segmentation][real]") {
   GANTRYCAL_REQUIRE_REAL_DATA("open3dv_eye_to_hand/pos0.pcd");
   for (const char* name : {"pos0", "pos1", "pos2"}) {
     CAPTURE(name);
@@ -180,8 +180,8 @@ TEST_CASE("BoardSegmentation on real structured-light captures (Open3DV, 58-64 %
   }
 }
 
-TEST_CASE("BoardSegmentation chooses its coarse search grid from the cloud's size", "[filters][segmentation]") {
-  BoardSegmentation<pcl::PointXYZ> seg;
+TEST_CASE("PlaneSegmentation chooses its coarse search grid from the cloud's size", "[filters][segmentation]") {
+  PlaneSegmentation<pcl::PointXYZ> seg;
   CHECK(seg.getSearchStridePx() == 0);  // automatic
   const auto stride_of = [&](int w, int h) {
     seg.setInputCloud(pcl::PointCloud<pcl::PointXYZ>::Ptr(new pcl::PointCloud<pcl::PointXYZ>(w, h)));
@@ -198,14 +198,14 @@ TEST_CASE("BoardSegmentation chooses its coarse search grid from the cloud's siz
   CHECK(stride_of(640, 480) == 2);
 }
 
-TEST_CASE("BoardSegmentation's coarse-to-fine search finds what the full-grid search finds",
+TEST_CASE("PlaneSegmentation's coarse-to-fine search finds what the full-grid search finds",
           "[filters][segmentation]") {
   // The first test's scene: the coarse search (every 2nd or 4th row and column) must end with
   // the full grid's board.
   const SyntheticScene s = raisedBoardScene();
   const auto capture = renderScene(s);
   const auto run = [&](int stride) {
-    BoardSegmentation<pcl::PointXYZ> seg;
+    PlaneSegmentation<pcl::PointXYZ> seg;
     seg.setInputCloud(capture.cloud);
     seg.setMinBoardSizeMm(100.0);
     seg.setSearchStridePx(stride);
@@ -239,11 +239,11 @@ TEST_CASE("BoardSegmentation's coarse-to-fine search finds what the full-grid se
   }
 }
 
-TEST_CASE("BoardSegmentation's coarse search honours setIndices and says what it counted", "[filters][segmentation]") {
+TEST_CASE("PlaneSegmentation's coarse search honours setIndices and says what it counted", "[filters][segmentation]") {
   SyntheticScene s;
   s.depth_sigma_mm = 0.05;
   const auto capture = renderScene(s);
-  BoardSegmentation<pcl::PointXYZ> seg;
+  PlaneSegmentation<pcl::PointXYZ> seg;
   seg.setInputCloud(capture.cloud);
   seg.setSearchStridePx(4);
   seg.setIndices(0, 0, static_cast<std::size_t>(s.height), static_cast<std::size_t>(s.width / 2));
@@ -255,7 +255,7 @@ TEST_CASE("BoardSegmentation's coarse search honours setIndices and says what it
 
   // All NaN on a grid searched coarsely: the count is named as an estimate.
   const float nan = std::numeric_limits<float>::quiet_NaN();
-  BoardSegmentation<pcl::PointXYZ> empty;
+  PlaneSegmentation<pcl::PointXYZ> empty;
   empty.setInputCloud(pcl::PointCloud<pcl::PointXYZ>::Ptr(
       new pcl::PointCloud<pcl::PointXYZ>(1280, 1024, pcl::PointXYZ(nan, nan, nan))));
   const auto r = empty.segment();
@@ -265,7 +265,7 @@ TEST_CASE("BoardSegmentation's coarse search honours setIndices and says what it
                             Catch::Contains("one point in every 4 x 4 pixels"));
 }
 
-TEST_CASE("BoardSegmentation's coarse search on real structured-light captures (Open3DV, 58-64 % holes)",
+TEST_CASE("PlaneSegmentation's coarse search on real structured-light captures (Open3DV, 58-64 % holes)",
           "[filters][segmentation][real]") {
   // These captures (1022 x 768) are searched on the full grid by default; forced onto the coarse
   // grid of a larger sensor (every 4th row and column) the board must come out the same.
@@ -274,7 +274,7 @@ TEST_CASE("BoardSegmentation's coarse search on real structured-light captures (
     CAPTURE(name);
     const auto cloud = gantrycal::test::open3dv::cloud(name);
     const auto run = [&](int stride) {
-      BoardSegmentation<pcl::PointXYZ> seg;
+      PlaneSegmentation<pcl::PointXYZ> seg;
       seg.setInputCloud(cloud);
       seg.setMinBoardSizeMm(gantrycal::test::open3dv::kMinBoardSizeMm);
       seg.setSearchStridePx(stride);

@@ -1,7 +1,7 @@
 #pragma once
-// Implementation of gantrycal::filters::BoardSegmentation. Included by filters/src/board_segmentation.cpp
+// Implementation of gantrycal::filters::PlaneSegmentation. Included by filters/src/plane_segmentation.cpp
 // (explicit instantiations for the common point types) and by users of other point types.
-#include <gantrycal/filters/board_segmentation.h>
+#include <gantrycal/filters/plane_segmentation.h>
 
 #include <pcl/sample_consensus/ransac.h>
 #include <pcl/sample_consensus/sac_model_plane.h>
@@ -93,12 +93,12 @@ cv::Mat cellsAround(const std::vector<int>& points, int width, int height, int c
 /// Convex hull (px) of points of a width-wide grid, from the leftmost and rightmost point of
 /// each row, and that hull filled as a CV_8UC1 mask of width x height.
 void regionOfPoints(const std::vector<int>& points, int width, int height,
-                    std::vector<cv::Point2f>& polygon, cv::Mat& mask);
+                    std::vector<cv::Point2f>& polygon, cv::Mat& mask, bool fill_mask = true);
 
 }  // namespace detail
 
 template <typename PointT>
-bool BoardSegmentation<PointT>::initCompute() {
+bool PlaneSegmentation<PointT>::initCompute() {
   error_.clear();
   if (!input_) {
     error_ = class_name_ + ": no input cloud; call setInputCloud() first";
@@ -124,7 +124,7 @@ bool BoardSegmentation<PointT>::initCompute() {
 }
 
 template <typename PointT>
-int BoardSegmentation<PointT>::searchStride() const {
+int PlaneSegmentation<PointT>::searchStride() const {
   int stride = search_stride_px_;
   if (stride <= 0) {
     const std::size_t n = input_ ? static_cast<std::size_t>(input_->width) * input_->height : 0;
@@ -134,19 +134,19 @@ int BoardSegmentation<PointT>::searchStride() const {
 }
 
 template <typename PointT>
-BoardSegmentationResult BoardSegmentation<PointT>::segment() {
+PlaneSegmentationResult PlaneSegmentation<PointT>::segment() {
   try {
     return segmentImpl();
   } catch (const std::exception& e) {  // bad_alloc, cv::Exception: reported, never thrown
-    BoardSegmentationResult result;
+    PlaneSegmentationResult result;
     result.message = class_name_ + ": failed (" + e.what() + ")";
     return result;
   }
 }
 
 template <typename PointT>
-BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
-  BoardSegmentationResult result;
+PlaneSegmentationResult PlaneSegmentation<PointT>::segmentImpl() {
+  PlaneSegmentationResult result;
   if (!initCompute()) {
     result.message = error_;
     return result;
@@ -167,7 +167,26 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
   }
 
   const std::vector<detail::PlaneSegment> segments = findPlaneSegments(candidates, stride, result.planes_examined);
-  const detail::PlaneSegment* best = chooseBoard(segments);
+  const PointCloud& cloud = *input_;
+  const int width = static_cast<int>(cloud.width);
+  const int height = static_cast<int>(cloud.height);
+  std::vector<int> planes_behind;
+  const std::vector<std::size_t> order = rankCandidates(segments, planes_behind);
+  for (const std::size_t k : order) {
+    const detail::PlaneSegment& s = segments[k];
+    PlaneCandidate c;
+    c.plane = s.fit.plane;
+    c.rms_mm = s.fit.rms_mm;
+    c.points = s.inliers.size();
+    c.minor_side_mm = s.fit.minor_side_mm;
+    c.large_enough = s.fit.minor_side_mm >= min_board_size_mm_;
+    c.planes_behind = planes_behind[k];
+    cv::Mat unused;
+    detail::regionOfPoints(s.inliers, width, height, c.region_polygon, unused, false);
+    result.candidates.push_back(std::move(c));
+  }
+  const detail::PlaneSegment* best =
+      !order.empty() && result.candidates.front().large_enough ? &segments[order.front()] : nullptr;
   auto no_plane = [&] {
     std::ostringstream os;
     os << class_name_ << ": no planar region of at least " << min_inliers_ << " points";
@@ -182,9 +201,6 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
     return result;
   }
 
-  const PointCloud& cloud = *input_;
-  const int width = static_cast<int>(cloud.width);
-  const int height = static_cast<int>(cloud.height);
   detail::PlaneSegment board;
   if (stride > 1) {
     // The board on the full grid, inside the cells its coarse points cover grown by one cell,
@@ -204,10 +220,16 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
 
   result.plane = board.fit.plane;
   result.rms_mm = board.fit.rms_mm;
+  PlaneCandidate& first = result.candidates.front();  // now as the full grid gives it
+  first.plane = board.fit.plane;
+  first.rms_mm = board.fit.rms_mm;
+  first.points = board.inliers.size();
+  first.minor_side_mm = board.fit.minor_side_mm;
   result.inliers.header = cloud.header;
   result.inliers.indices.assign(board.inliers.begin(), board.inliers.end());
   try {
     detail::regionOfPoints(board.inliers, width, height, result.region_polygon, result.region_mask);
+    first.region_polygon = result.region_polygon;
   } catch (const std::exception& e) {
     result.message = class_name_ + ": could not outline the board region (" + e.what() + ")";
     return result;
@@ -217,7 +239,7 @@ BoardSegmentationResult BoardSegmentation<PointT>::segmentImpl() {
 }
 
 template <typename PointT>
-std::vector<int> BoardSegmentation<PointT>::candidatePoints(int stride, const cv::Mat& cells) const {
+std::vector<int> PlaneSegmentation<PointT>::candidatePoints(int stride, const cv::Mat& cells) const {
   const PointCloud& cloud = *input_;
   const int width = static_cast<int>(cloud.width);
   const int height = static_cast<int>(cloud.height);
@@ -279,7 +301,7 @@ std::vector<int> BoardSegmentation<PointT>::candidatePoints(int stride, const cv
 }
 
 template <typename PointT>
-std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
+std::vector<detail::PlaneSegment> PlaneSegmentation<PointT>::findPlaneSegments(
     const std::vector<int>& candidates, int stride, int& planes_examined) const {
   std::vector<detail::PlaneSegment> segments;
   // The first plane is searched among all the candidates (no copy of them); each next one among
@@ -306,7 +328,7 @@ std::vector<detail::PlaneSegment> BoardSegmentation<PointT>::findPlaneSegments(
 }
 
 template <typename PointT>
-bool BoardSegmentation<PointT>::ransacPlane(const std::vector<int>& remaining, BoardPlane& plane) const {
+bool PlaneSegmentation<PointT>::ransacPlane(const std::vector<int>& remaining, BoardPlane& plane) const {
   // RANSAC (PCL's sample consensus, plane model) on an even subsample of the candidates.
   pcl::Indices sample;
   const std::size_t step = std::max<std::size_t>(1, remaining.size() / std::max<std::size_t>(max_sample_points_, 3));
@@ -327,7 +349,7 @@ bool BoardSegmentation<PointT>::ransacPlane(const std::vector<int>& remaining, B
 }
 
 template <typename PointT>
-bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candidates,
+bool PlaneSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candidates,
                                                    const std::vector<int>& remaining, const BoardPlane& plane,
                                                    int stride, std::vector<std::uint8_t>* taken,
                                                    detail::PlaneSegment& segment) const {
@@ -367,25 +389,27 @@ bool BoardSegmentation<PointT>::refinePlaneSegment(const std::vector<int>& candi
 }
 
 template <typename PointT>
-const detail::PlaneSegment* BoardSegmentation<PointT>::chooseBoard(
-    const std::vector<detail::PlaneSegment>& segments) const {
-  // The board: of the segments large enough, the one lying in front of the most other planes
-  // (a board stands on the table, so its points are on the sensor's side of the table's plane:
-  // that plane's signed distance of the board's centroid is > 0, normals facing the sensor);
-  // ties go to the larger segment. Nearest-centroid would fail for a board off the image centre.
-  const detail::PlaneSegment* best = nullptr;
-  int best_in_front = -1;
-  for (const auto& s : segments) {
-    if (s.fit.minor_side_mm < min_board_size_mm_) continue;
-    int in_front = 0;
+std::vector<std::size_t> PlaneSegmentation<PointT>::rankCandidates(const std::vector<detail::PlaneSegment>& segments,
+                                                                   std::vector<int>& planes_behind) const {
+  // The board's likely segment: of those large enough, the one lying in front of the most other
+  // planes (a board stands on the table, so its points are on the sensor's side of the table's
+  // plane: that plane's signed distance of the board's centroid is > 0, normals facing the
+  // sensor); ties go to the larger segment. Nearest-centroid would fail for a board off the image
+  // centre. Only a ranking: the markers in the image decide (MarkerExtraction).
+  planes_behind.assign(segments.size(), 0);
+  for (std::size_t k = 0; k < segments.size(); ++k)
     for (const auto& other : segments)
-      if (&other != &s && other.fit.plane.signedDistanceMm(s.fit.centroid) > threshold_mm_) ++in_front;
-    if (!best || in_front > best_in_front || (in_front == best_in_front && s.inliers.size() > best->inliers.size())) {
-      best = &s;
-      best_in_front = in_front;
-    }
-  }
-  return best;
+      if (&other != &segments[k] && other.fit.plane.signedDistanceMm(segments[k].fit.centroid) > threshold_mm_)
+        ++planes_behind[k];
+  std::vector<std::size_t> order(segments.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  auto large = [&](std::size_t k) { return segments[k].fit.minor_side_mm >= min_board_size_mm_; };
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    if (large(a) != large(b)) return large(a);
+    if (planes_behind[a] != planes_behind[b]) return planes_behind[a] > planes_behind[b];
+    return segments[a].inliers.size() > segments[b].inliers.size();
+  });
+  return order;
 }
 
 }  // namespace gantrycal::filters

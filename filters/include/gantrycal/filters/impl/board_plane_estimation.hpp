@@ -1,0 +1,337 @@
+#pragma once
+// Implementation of gantrycal::filters::BoardPlaneEstimation. Included by
+// filters/src/board_plane_estimation.cpp (explicit instantiations for the common point types) and
+// by users of other point types; the robust fit itself is not a template (detail::robustPlane).
+#include <gantrycal/filters/board_plane_estimation.h>
+#include <gantrycal/filters/impl/plane_segmentation.hpp>
+
+#include <pcl/point_types.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include <Eigen/Eigenvalues>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <exception>
+#include <sstream>
+#include <vector>
+
+namespace gantrycal::filters {
+namespace detail {
+
+/// The shade of each point's print, 0 dark and 1 light (or all 0 without an image), and the
+/// noise, band and weight of each shade about a plane: a print's two shades return depth of
+/// different quality (a dark square reflects less: a time-of-flight sensor's depth there is
+/// noisier and often biased, a structured-light sensor's too), so each point's band and weight
+/// follow its own shade's noise.
+struct ShadeNoise {
+  double sigma_mm[2] = {0.0, 0.0};  ///< 1.4826 x the median |distance| of the shade's points
+  double band_mm[2] = {0.0, 0.0};   ///< max(min band, sigmas x sigma)
+  double weight[2] = {1.0, 1.0};    ///< 1 / sigma^2, sigma at least min band / sigmas
+  std::size_t count[2] = {0, 0};
+};
+
+/// A plane fitted to points of two shades (BoardPlaneEstimation, step 2): from `plane`, `rounds`
+/// times the noise of each shade about the current plane, the points within their shade's band,
+/// and a weighted least-squares (PCA) refit on them; stops when the inliers settle.
+struct BandedFit {
+  bool ok = false;
+  BoardPlane plane;
+  ShadeNoise noise;
+  double noise_mm = 0.0;       ///< 1.4826 x the median |distance| of all the points
+  std::vector<int> inliers;    ///< grid indices within their shade's band
+  double rms_mm = 0.0;         ///< RMS distance of the inliers
+  double minor_side_mm = 0.0;  ///< of the inliers (0: on a line)
+};
+
+/// 1.4826 x the median of |values| (the normal's sigma from the median absolute deviation about
+/// a known centre, 0); `values` is reordered.
+double robustSigma(std::vector<float>& values);
+
+/// Each shade's noise, band and weight from the signed distances `d` of points of `shade`.
+ShadeNoise shadeNoise(const std::vector<float>& d, const std::vector<std::uint8_t>& shade, double sigmas,
+                      double min_band_mm);
+
+/// Least-squares plane of the points `idx` of `cloud`, point k weighted by weight[shade[k]].
+template <typename PointT>
+PlaneFit fitPlaneWeighted(const pcl::PointCloud<PointT>& cloud, const std::vector<int>& idx,
+                          const std::vector<std::uint8_t>& shade, const double weight[2]) {
+  PlaneFit fit;
+  if (idx.size() < 3) return fit;
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  double w_sum = 0.0;
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const double w = weight[shade[k]];
+    c += w * cloud[idx[k]].getVector3fMap().template cast<double>();
+    w_sum += w;
+  }
+  if (!(w_sum > 0)) return fit;
+  c /= w_sum;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const Eigen::Vector3d d = cloud[idx[k]].getVector3fMap().template cast<double>() - c;
+    cov.noalias() += weight[shade[k]] * d * d.transpose();
+  }
+  cov /= w_sum;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return fit;
+  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
+  if (n.dot(c) > 0) n = -n;  // towards the sensor origin
+  fit.plane.normal = n;
+  fit.plane.offset_mm = -n.dot(c);
+  fit.rms_mm = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+  fit.minor_side_mm = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)));
+  fit.centroid = c;
+  fit.ok = true;
+  return fit;
+}
+
+template <typename PointT>
+BandedFit bandedRefit(const pcl::PointCloud<PointT>& cloud, const std::vector<int>& points,
+                      const std::vector<std::uint8_t>& shade, BoardPlane plane, double sigmas, double min_band_mm,
+                      int rounds) {
+  BandedFit fit;
+  std::vector<float> d(points.size());
+  std::vector<int> inliers;
+  std::vector<std::uint8_t> inlier_shade;
+  for (int round = 0; round < rounds; ++round) {
+    const Eigen::Vector3f n = plane.normal.cast<float>();
+    const auto offset = static_cast<float>(plane.offset_mm);
+    for (std::size_t k = 0; k < points.size(); ++k) d[k] = n.dot(cloud[points[k]].getVector3fMap()) + offset;
+    fit.noise = shadeNoise(d, shade, sigmas, min_band_mm);
+    std::vector<int> next;
+    std::vector<std::uint8_t> next_shade;
+    next.reserve(points.size());
+    next_shade.reserve(points.size());
+    for (std::size_t k = 0; k < points.size(); ++k)
+      if (std::abs(d[k]) <= fit.noise.band_mm[shade[k]]) {
+        next.push_back(points[k]);
+        next_shade.push_back(shade[k]);
+      }
+    if (next.size() < 3) return fit;
+    const bool settled = next == inliers;
+    inliers = std::move(next);
+    inlier_shade = std::move(next_shade);
+    if (settled) break;
+    const PlaneFit refit = fitPlaneWeighted(cloud, inliers, inlier_shade, fit.noise.weight);
+    if (!refit.ok || !(refit.minor_side_mm > 0)) return fit;
+    plane = refit.plane;
+    fit.minor_side_mm = refit.minor_side_mm;
+  }
+  // The inliers, their RMS and the noise about the final plane (with the last bands measured).
+  const Eigen::Vector3f n = plane.normal.cast<float>();
+  const auto offset = static_cast<float>(plane.offset_mm);
+  double ss = 0.0;
+  fit.inliers.clear();
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    d[k] = n.dot(cloud[points[k]].getVector3fMap()) + offset;
+    if (std::abs(d[k]) <= fit.noise.band_mm[shade[k]]) {
+      ss += static_cast<double>(d[k]) * d[k];
+      fit.inliers.push_back(points[k]);
+    }
+  }
+  fit.plane = plane;
+  fit.rms_mm = fit.inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(fit.inliers.size()));
+  fit.noise_mm = robustSigma(d);
+  fit.ok = fit.minor_side_mm > 0 && fit.inliers.size() >= 3;
+  return fit;
+}
+
+/// A plane fitted robustly to a small cloud (BoardPlaneEstimation, steps 1-2): least median of
+/// squares for a start that needs no threshold, then bandedRefit until the inliers settle.
+BandedFit robustPlane(const pcl::PointCloud<pcl::PointXYZ>& sample, const std::vector<std::uint8_t>& shade,
+                      double sigmas, double min_band_mm);
+
+/// Median of |n . p + d| over `fit`'s inliers of `sample` (positions into it), for `other`: how
+/// far the board's points lie from another plane.
+double medianDistanceOfInliers(const pcl::PointCloud<pcl::PointXYZ>& sample, const BandedFit& fit,
+                               const BoardPlane& other);
+
+/// The print's shade (0 dark, 1 light) of each intensity: Otsu's split of them, when it is clear
+/// (both shades at least 5 % of the points, their means more than 3 pooled standard deviations
+/// apart); all 0 otherwise.
+std::vector<std::uint8_t> printShades(const std::vector<float>& intensity);
+
+/// The board's area in the image: the markers' bounding box on the board (board frame, mm) grown
+/// by `margin_mm`, mapped through the homography of `board_xy` -> `image_uv`; when no homography
+/// fits (fewer than 4 markers, or on one line), the convex hull of `image_uv` grown by half the
+/// markers' typical distance (or 10 px). Convex, px; empty without markers.
+std::vector<cv::Point2f> boardAreaPolygon(const std::vector<Eigen::Vector2d>& board_xy,
+                                          const std::vector<Eigen::Vector2d>& image_uv, double margin_mm);
+
+/// The pixels of a width x height grid inside the convex `polygon` (row-major indices).
+std::vector<int> pixelsInside(const std::vector<cv::Point2f>& polygon, int width, int height);
+
+/// The grey value (float) of `image` at each of `pixels` (row-major indices of its grid); any
+/// of 1, 3 (BGR) or 4 (BGRA) channels of 8 or 16 bit or float.
+std::vector<float> greyAt(const cv::Mat& image, const std::vector<int>& pixels);
+
+/// Normalized image coordinates' ray factor sqrt(1 + (x/z)^2 + (y/z)^2) = |p| / z of a point.
+inline double rayFactor(const Eigen::Vector3f& p) {
+  const double x = p.x() / p.z(), y = p.y() / p.z();
+  return std::sqrt(1.0 + x * x + y * y);
+}
+
+}  // namespace detail
+
+template <typename PointT>
+bool BoardPlaneEstimation<PointT>::initCompute() {
+  error_.clear();
+  std::ostringstream os;
+  if (!input_) {
+    os << class_name_ << ": no input cloud; call setInputCloud() with the capture's organized cloud";
+  } else if (!input_->isOrganized() || input_->width < 2) {
+    os << class_name_ << ": the input cloud is not organized (width " << input_->width << ", height "
+       << input_->height << "); give it the sensor's organized grid (height > 1)";
+  } else if (!markers_ || markers_->empty()) {
+    os << class_name_ << ": no markers; call setInputMarkers() with MarkerExtraction's output";
+  } else if (const std::string bad = board_.validate(); !bad.empty()) {
+    os << class_name_ << ": " << bad;
+  } else if (!(noise_sigmas_ > 0) || !(min_threshold_mm_ >= 0) || !(area_margin_ >= 0)) {
+    os << class_name_ << ": noise_sigmas must be > 0, min_threshold_mm and area_margin >= 0";
+  }
+  error_ = os.str();
+  return error_.empty();
+}
+
+template <typename PointT>
+std::vector<cv::Point2f> BoardPlaneEstimation<PointT>::boardArea() const {
+  std::vector<Eigen::Vector2d> board_xy, image_uv;
+  for (const auto& m : *markers_) {
+    if (!std::isfinite(m.u) || !std::isfinite(m.v)) continue;
+    const calib::MarkerRef ref{m.row, m.col, board_.pattern == calib::Pattern::charuco ? m.id : -1};
+    if (!board_.contains(ref)) continue;
+    board_xy.push_back(board_.position(ref, row_shift_sign_));
+    image_uv.emplace_back(m.u, m.v);
+  }
+  return detail::boardAreaPolygon(board_xy, image_uv, area_margin_ * board_.spacing_mm);
+}
+
+template <typename PointT>
+BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimate() {
+  try {
+    return estimateImpl();
+  } catch (const std::exception& e) {  // bad_alloc, cv::Exception: reported, never thrown
+    BoardPlaneEstimationResult result;
+    result.message = class_name_ + ": failed (" + e.what() + ")";
+    return result;
+  }
+}
+
+template <typename PointT>
+BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimateImpl() {
+  BoardPlaneEstimationResult result;
+  if (!initCompute()) {
+    result.message = error_;
+    return result;
+  }
+  const PointCloud& cloud = *input_;
+  const int width = static_cast<int>(cloud.width), height = static_cast<int>(cloud.height);
+  result.area_polygon = boardArea();
+  const std::vector<int> area = detail::pixelsInside(result.area_polygon, width, height);
+  result.area_pixels = area.size();
+  std::vector<int> points;
+  points.reserve(area.size());
+  for (const int i : area) {
+    const PointT& p = cloud[i];
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.z > 0) points.push_back(i);
+  }
+  result.area_points = points.size();
+  auto no_depth = [&](const std::string& why) {
+    std::ostringstream os;
+    os << class_name_ << ": the board was found in the image (" << markers_->size() << " markers), but "
+       << static_cast<int>(std::lround(100.0 * result.noDepthShare())) << " % of its area has no depth ("
+       << result.area_points << " of " << result.area_pixels << " pixels have a point" << why
+       << "); check that the sensor returns depth on the board (a saturated or very dark print, a board beyond the "
+          "working range or at a grazing angle return none) and that the image is the cloud's own, pixel-aligned";
+    return os.str();
+  };
+  if (points.size() < static_cast<std::size_t>(std::max(3, min_points_))) {
+    result.message = no_depth(", at least " + std::to_string(std::max(3, min_points_)) + " needed");
+    return result;
+  }
+
+  // The print's shade at each point, from the image when one is given (pixel-aligned).
+  std::vector<std::uint8_t> shade(points.size(), 0);
+  if (!image_.empty() && image_.cols == width && image_.rows == height) shade = detail::printShades(detail::greyAt(image_, points));
+
+  // Steps 1-2 on an even subsample of the area's points.
+  constexpr std::size_t kSamplePoints = 4000;
+  const std::size_t step = std::max<std::size_t>(1, points.size() / kSamplePoints);
+  pcl::PointCloud<pcl::PointXYZ> sample;
+  std::vector<std::uint8_t> sample_shade;
+  sample.reserve(points.size() / step + 1);
+  for (std::size_t k = 0; k < points.size(); k += step) {
+    const PointT& p = cloud[points[k]];
+    sample.push_back(pcl::PointXYZ(p.x, p.y, p.z));
+    sample_shade.push_back(shade[k]);
+  }
+  const detail::BandedFit fit = detail::robustPlane(sample, sample_shade, noise_sigmas_, min_threshold_mm_);
+  const std::string flat = "; they do not span a plane: they lie along a line or at one point";
+  if (!fit.ok) {
+    result.message = no_depth(flat);
+    return result;
+  }
+  // Step 3 on all of them, from the sample's plane.
+  const detail::BandedFit full =
+      detail::bandedRefit(cloud, points, shade, fit.plane, noise_sigmas_, min_threshold_mm_, 3);
+  if (!full.ok || full.inliers.size() < 3) {
+    result.message = no_depth(flat);
+    return result;
+  }
+  result.plane = full.plane;
+  result.noise_mm = full.noise_mm;
+  for (int c = 0; c < 2; ++c) result.noise_by_shade_mm[c] = full.noise.count[c] ? full.noise.sigma_mm[c] : 0.0;
+  result.shades = full.noise.count[1] > 0 ? 2 : 1;
+  // The board's points: those within the band of the noise of all of them (what a marker's
+  // surroundings, which mix both shades, are tested against), and their RMS distance.
+  result.threshold_mm = std::max(min_threshold_mm_, noise_sigmas_ * result.noise_mm);
+  const std::vector<int> inliers = detail::pointsNearPlane(cloud, points, result.plane, result.threshold_mm);
+  double ss = 0.0;
+  for (const int i : inliers) {
+    const double d = result.plane.signedDistanceMm(cloud[i].getVector3fMap().template cast<double>());
+    ss += d * d;
+  }
+  result.rms_mm = inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(inliers.size()));
+  result.off_plane_points = points.size() - inliers.size();
+  result.inliers.header = cloud.header;
+  result.inliers.indices.assign(inliers.begin(), inliers.end());
+
+  // The cross-check: the first planar segment the board's points lie on.
+  for (std::size_t s = 0; s < segments_.size() && result.segment < 0; ++s)
+    if (detail::medianDistanceOfInliers(sample, fit, segments_[s]) <= result.threshold_mm)
+      result.segment = static_cast<int>(s);
+
+  // The other readings of the depth: the sample divided or multiplied by each point's ray factor.
+  if (check_depth_reading_) {
+    auto noiseWhenScaled = [&](bool divide) {
+      pcl::PointCloud<pcl::PointXYZ> scaled = sample;
+      for (auto& p : scaled) {
+        const auto f = static_cast<float>(detail::rayFactor(p.getVector3fMap()));
+        p.getVector3fMap() = divide ? Eigen::Vector3f(p.getVector3fMap() / f) : Eigen::Vector3f(p.getVector3fMap() * f);
+      }
+      const detail::BandedFit other = detail::robustPlane(scaled, sample_shade, noise_sigmas_, min_threshold_mm_);
+      return other.ok ? other.noise_mm : 0.0;
+    };
+    result.noise_range_read_as_z_mm = noiseWhenScaled(true);
+    result.noise_z_read_as_range_mm = noiseWhenScaled(false);
+    // Another reading is named only when it makes the board clearly flatter: at most half the
+    // noise, and the curvature it removes at least 0.1 mm RMS (a board bent that much is rare,
+    // and a range map read as z bends a board across a quarter of the view by millimetres).
+    auto clearlyFlatter = [&](double other) {
+      return other > 0 && other <= 0.5 * fit.noise_mm && fit.noise_mm * fit.noise_mm - other * other >= 0.1 * 0.1;
+    };
+    const double a = result.noise_range_read_as_z_mm, b = result.noise_z_read_as_range_mm;
+    if (clearlyFlatter(a) && (!clearlyFlatter(b) || a <= b)) {
+      result.depth_reading = DepthReading::range_read_as_z;
+    } else if (clearlyFlatter(b)) {
+      result.depth_reading = DepthReading::z_read_as_range;
+    }
+  }
+  result.ok = true;
+  return result;
+}
+
+}  // namespace gantrycal::filters
