@@ -741,7 +741,10 @@ Capture loadDepthCapture(const fs::path& depth_file, const CaptureLoadOptions& o
   capture.cloud_file = depth_file;
   capture.format = CaptureFormat::depth;
   std::ostringstream desc;
-  desc << "depth " << (depth.depth() == CV_16U ? "16-bit" : "float") << " x " << d.mm_per_unit << " mm";
+  // A range map says so ("range 16-bit x 0.1 mm", in validate's format column); z, the default,
+  // keeps the text it always had.
+  desc << (d.kind == DepthKind::range ? "range " : "depth ") << (depth.depth() == CV_16U ? "16-bit" : "float") << " x "
+       << d.mm_per_unit << " mm";
   capture.format_description = desc.str();
   capture.units = d.mm_per_unit == 1000.0 ? CloudUnits::m : CloudUnits::mm;
   if (options.image_file) {
@@ -761,7 +764,7 @@ Capture loadDepthCapture(const fs::path& depth_file, const CaptureLoadOptions& o
     capture.image_source = ImageSource::image_file;
   }
   try {
-    capture.cloud = depthToOrganizedCloud(depth, d.intrinsics, d.mm_per_unit);
+    capture.cloud = depthToOrganizedCloud(depth, d.intrinsics, d.mm_per_unit, d.kind);
   } catch (const std::invalid_argument& e) {
     fail(depth_file, e.what());
   }

@@ -2,7 +2,8 @@
 // ../shared/spec/dataset-format.md), "Other capture formats (additive to version 1)", a depth map
 // with intrinsics: the stored value is z along the optical axis (0 or NaN: a hole), the point of
 // pixel (u, v) is z * undistorted_ray(u, v) with the ray's z = 1, OpenCV pinhole model, pixel
-// centres at integer coordinates.
+// centres at integer coordinates. Additive to that (`sensor.depth_kind: range`): the stored value
+// is the range along the pixel's ray, the point value * ray / |ray|.
 #include <gantrycal/filters/capture_error.h>
 #include <gantrycal/filters/depth_map.h>
 #include <gantrycal/filters/image_io.h>
@@ -36,6 +37,14 @@ bool DepthIntrinsics::operator==(const DepthIntrinsics& o) const {
   return fx == o.fx && fy == o.fy && cx == o.cx && cy == o.cy && distortion == o.distortion;
 }
 
+std::string_view toString(DepthKind kind) { return kind == DepthKind::range ? "range" : "z"; }
+
+std::optional<DepthKind> parseDepthKind(std::string_view text) {
+  if (text == "z") return DepthKind::z;
+  if (text == "range") return DepthKind::range;
+  return std::nullopt;
+}
+
 std::optional<double> parseDepthUnits(std::string_view text) {
   if (text == "m") return 1000.0;
   if (text == "mm") return 1.0;
@@ -45,23 +54,34 @@ std::optional<double> parseDepthUnits(std::string_view text) {
   return v;
 }
 
-DepthBackProjector::DepthBackProjector(const DepthIntrinsics& intrinsics, int width, int height)
-    : intrinsics_(intrinsics), width_(width), height_(height) {
+DepthBackProjector::DepthBackProjector(const DepthIntrinsics& intrinsics, int width, int height, DepthKind kind)
+    : intrinsics_(intrinsics), width_(width), height_(height), kind_(kind) {
   if (const std::string bad = intrinsics.problem(); !bad.empty()) throw std::invalid_argument("intrinsics: " + bad);
   if (width <= 0 || height <= 0) throw std::invalid_argument("depth map size must be positive");
   const std::size_t n = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  rays_.resize(2 * n);
+  const bool range = kind == DepthKind::range;
+  rays_.resize((range ? 3 : 2) * n);
+  // The ray (rx, ry, 1) of pixel i, in double until stored: for a range map its unit vector, so
+  // that projecting a range map is one multiplication per coordinate, as for a z map.
+  auto store = [&](std::size_t i, double rx, double ry) {
+    if (!range) {
+      rays_[2 * i] = static_cast<float>(rx);
+      rays_[2 * i + 1] = static_cast<float>(ry);
+      return;
+    }
+    const double inv_norm = 1.0 / std::sqrt(rx * rx + ry * ry + 1.0);
+    rays_[3 * i] = static_cast<float>(rx * inv_norm);
+    rays_[3 * i + 1] = static_cast<float>(ry * inv_norm);
+    rays_[3 * i + 2] = static_cast<float>(inv_norm);
+  };
   const auto& d = intrinsics.distortion;
   const bool distorted = d[0] != 0 || d[1] != 0 || d[2] != 0 || d[3] != 0 || d[4] != 0;
   if (!distorted) {
     // Exact: no iteration needed.
     for (int v = 0; v < height; ++v) {
       const double ry = (v - intrinsics.cy) / intrinsics.fy;
-      float* row = rays_.data() + 2 * static_cast<std::size_t>(v) * static_cast<std::size_t>(width);
-      for (int u = 0; u < width; ++u) {
-        row[2 * u] = static_cast<float>((u - intrinsics.cx) / intrinsics.fx);
-        row[2 * u + 1] = static_cast<float>(ry);
-      }
+      const std::size_t row = static_cast<std::size_t>(v) * static_cast<std::size_t>(width);
+      for (int u = 0; u < width; ++u) store(row + static_cast<std::size_t>(u), (u - intrinsics.cx) / intrinsics.fx, ry);
     }
     return;
   }
@@ -78,10 +98,7 @@ DepthBackProjector::DepthBackProjector(const DepthIntrinsics& intrinsics, int wi
   cv::undistortPoints(pixels, normalized, K, D, cv::noArray(), cv::noArray(),
                       cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
   const auto* q = normalized.ptr<cv::Vec2d>();
-  for (std::size_t i = 0; i < n; ++i) {
-    rays_[2 * i] = static_cast<float>(q[i][0]);
-    rays_[2 * i + 1] = static_cast<float>(q[i][1]);
-  }
+  for (std::size_t i = 0; i < n; ++i) store(i, q[i][0], q[i][1]);
 }
 
 namespace {
@@ -89,7 +106,9 @@ namespace {
 /// Writes the points of `depth` into `out`: over its points when it already has the grid's size
 /// (a reused cloud), else constructing each point once as it is computed (reserve +
 /// emplace_back: a fresh cloud is not value-initialised first and then overwritten).
-template <typename T, bool kReuse>
+/// kRange: `rays` holds the unit ray (3 floats) per pixel and the value is the range along it;
+/// otherwise (rx, ry) per pixel and the value is z.
+template <typename T, bool kReuse, bool kRange>
 std::size_t projectRows(const cv::Mat& depth, const float* rays, float scale, pcl::PointCloud<pcl::PointXYZ>& out) {
   // In double for a double map (beyond float's range a cast is undefined); float otherwise.
   using Wide = std::conditional_t<std::is_same_v<T, double>, double, float>;
@@ -112,13 +131,18 @@ std::size_t projectRows(const cv::Mat& depth, const float* rays, float scale, pc
       out.points.emplace_back(x, y, z);
     }
   };
+  constexpr int kStride = kRange ? 3 : 2;
   for (int v = 0; v < depth.rows; ++v) {
     const T* row = depth.ptr<T>(v);
-    for (int u = 0; u < depth.cols; ++u, rays += 2) {
+    for (int u = 0; u < depth.cols; ++u, rays += kStride) {
       const Wide zw = static_cast<Wide>(row[u]) * static_cast<Wide>(scale);
       if (zw > 0 && zw <= std::numeric_limits<float>::max()) {  // false for NaN too
-        const float z = static_cast<float>(zw);
-        emit(z * rays[0], z * rays[1], z);
+        const float z = static_cast<float>(zw);  // the range, for a range map
+        if constexpr (kRange) {
+          emit(z * rays[0], z * rays[1], z * rays[2]);
+        } else {
+          emit(z * rays[0], z * rays[1], z);
+        }
         ++valid;
       } else {
         emit(nan, nan, nan);
@@ -143,17 +167,24 @@ std::size_t DepthBackProjector::project(const cv::Mat& depth, double mm_per_unit
     throw std::invalid_argument("a depth map must be one channel of 16-bit unsigned, float or double values");
   }
   const float scale = static_cast<float>(mm_per_unit);
-  std::size_t valid = 0;
   const bool reuse = out.points.size() == static_cast<std::size_t>(width_) * static_cast<std::size_t>(height_);
+  // The map's value type, a reused or a fresh cloud, z or range: each its own loop.
+  auto rows = [&](auto value_type) {
+    using T = decltype(value_type);
+    if (kind_ == DepthKind::range) {
+      return reuse ? projectRows<T, true, true>(depth, rays_.data(), scale, out)
+                   : projectRows<T, false, true>(depth, rays_.data(), scale, out);
+    }
+    return reuse ? projectRows<T, true, false>(depth, rays_.data(), scale, out)
+                 : projectRows<T, false, false>(depth, rays_.data(), scale, out);
+  };
+  std::size_t valid = 0;
   if (type == CV_16UC1) {
-    valid = reuse ? projectRows<std::uint16_t, true>(depth, rays_.data(), scale, out)
-                  : projectRows<std::uint16_t, false>(depth, rays_.data(), scale, out);
+    valid = rows(std::uint16_t{});
   } else if (type == CV_32FC1) {
-    valid = reuse ? projectRows<float, true>(depth, rays_.data(), scale, out)
-                  : projectRows<float, false>(depth, rays_.data(), scale, out);
+    valid = rows(float{});
   } else {
-    valid = reuse ? projectRows<double, true>(depth, rays_.data(), scale, out)
-                  : projectRows<double, false>(depth, rays_.data(), scale, out);
+    valid = rows(double{});
   }
   out.width = static_cast<std::uint32_t>(width_);
   out.height = static_cast<std::uint32_t>(height_);
@@ -162,7 +193,7 @@ std::size_t DepthBackProjector::project(const cv::Mat& depth, double mm_per_unit
 }
 
 pcl::PointCloud<pcl::PointXYZ>::Ptr depthToOrganizedCloud(const cv::Mat& depth, const DepthIntrinsics& intrinsics,
-                                                           double mm_per_unit) {
+                                                           double mm_per_unit, DepthKind kind) {
   // The rays of the last grid, shared between calls and threads (a projector is immutable).
   // Computed under the lock: captures loaded in parallel wait for one computation, not one each.
   static std::mutex mutex;
@@ -170,8 +201,9 @@ pcl::PointCloud<pcl::PointXYZ>::Ptr depthToOrganizedCloud(const cv::Mat& depth, 
   std::shared_ptr<const DepthBackProjector> projector;
   {
     std::lock_guard<std::mutex> lock(mutex);
-    if (!last || last->width() != depth.cols || last->height() != depth.rows || last->intrinsics() != intrinsics) {
-      last = std::make_shared<const DepthBackProjector>(intrinsics, depth.cols, depth.rows);
+    if (!last || last->width() != depth.cols || last->height() != depth.rows || last->intrinsics() != intrinsics ||
+        last->kind() != kind) {
+      last = std::make_shared<const DepthBackProjector>(intrinsics, depth.cols, depth.rows, kind);
     }
     projector = last;
   }

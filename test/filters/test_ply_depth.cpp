@@ -367,6 +367,72 @@ TEST_CASE("depth maps: 16-bit PNG and float TIFF back-projected with and without
   }
 }
 
+TEST_CASE("depth maps: a range map back-projects to the points of the z map of the same scene",
+          "[loader][depth][range]") {
+  const auto dir = test::scratchDir("depth_range");
+  const int w = 64, h = 48;
+  cv::imwrite((dir / "image.png").string(), cv::Mat(h, w, CV_8UC1, cv::Scalar(128)));
+  CHECK(filters::parseDepthKind("z") == filters::DepthKind::z);
+  CHECK(filters::parseDepthKind("range") == filters::DepthKind::range);
+  CHECK_FALSE(filters::parseDepthKind("radial"));
+  CHECK(filters::toString(filters::DepthKind::range) == "range");
+  for (const bool distorted : {false, true}) {
+    CAPTURE(distorted);
+    const filters::DepthIntrinsics k = sampleIntrinsics(distorted);
+    // The plane as z (metres), and as the range along each pixel's ray: z |(x, y, 1)| with (x, y)
+    // what OpenCV's undistortion gives for the pixel, independently of the back-projector.
+    cv::Mat z = planeDepth(k, w, h, CV_32FC1, 1000.0);
+    cv::Mat range(h, w, CV_32FC1);
+    const cv::Matx33d K(k.fx, 0, k.cx, 0, k.fy, k.cy, 0, 0, 1);
+    for (int v = 0; v < h; ++v) {
+      for (int u = 0; u < w; ++u) {
+        std::vector<cv::Point2d> px{{static_cast<double>(u), static_cast<double>(v)}}, n;
+        cv::undistortPoints(px, n, K, k.distortion, cv::noArray(), cv::noArray(),
+                            cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 50, 1e-12));
+        const double norm = std::sqrt(n[0].x * n[0].x + n[0].y * n[0].y + 1.0);
+        range.at<float>(v, u) = static_cast<float>(static_cast<double>(z.at<float>(v, u)) * norm);
+      }
+    }
+    z.at<float>(5, 7) = 0.0f;
+    range.at<float>(5, 7) = 0.0f;
+    REQUIRE(cv::imwrite((dir / "z.tiff").string(), z));
+    REQUIRE(cv::imwrite((dir / "range.tiff").string(), range));
+    filters::CaptureLoadOptions o;
+    o.image_file = dir / "image.png";
+    o.depth = filters::DepthMapOptions{k, 1000.0};
+    const filters::Capture from_z = filters::loadCapture(dir / "z.tiff", o);
+    o.depth->kind = filters::DepthKind::range;
+    const filters::Capture from_range = filters::loadCapture(dir / "range.tiff", o);
+    CHECK(from_z.format_description == "depth float x 1000 mm");
+    CHECK(from_range.format_description == "range float x 1000 mm");  // what validate shows
+    REQUIRE(from_range.width() == static_cast<std::size_t>(w));
+    REQUIRE(from_range.height() == static_cast<std::size_t>(h));
+    CHECK(from_range.valid_points == from_z.valid_points);
+    CHECK(std::isnan(from_range.cloud->at(7, 5).z));
+    // The same points within float rounding (a few units in the last place of ~500 mm).
+    double worst = 0;
+    for (std::size_t i = 0; i < from_z.cloud->size(); ++i) {
+      const auto& a = (*from_z.cloud)[i];
+      const auto& b = (*from_range.cloud)[i];
+      REQUIRE(std::isfinite(a.z) == std::isfinite(b.z));
+      if (!std::isfinite(a.z)) continue;
+      worst = std::max(worst, static_cast<double>((a.getVector3fMap() - b.getVector3fMap()).norm() /
+                                                  a.getVector3fMap().norm()));
+    }
+    CHECK(worst < 1e-6);
+    // Read as z, the range map's points lie off the plane: the kind is what tells them apart.
+    const auto as_z = filters::depthToOrganizedCloud(range, k, 1000.0);
+    CHECK(as_z->at(0, 0).z > from_z.cloud->at(0, 0).z + 1.0f);
+    // The projector of one grid and kind: a range projector gives the same points as the loader.
+    const filters::DepthBackProjector projector(k, w, h, filters::DepthKind::range);
+    CHECK(projector.kind() == filters::DepthKind::range);
+    pcl::PointCloud<pcl::PointXYZ> reused = *as_z;  // the grid's size: its points are overwritten
+    CHECK(projector.project(range, 1000.0, reused) == from_range.valid_points);
+    CHECK(reused.at(40, 30).x == from_range.cloud->at(40, 30).x);
+    CHECK(reused.at(40, 30).z == from_range.cloud->at(40, 30).z);
+  }
+}
+
 TEST_CASE("depthToOrganizedCloud: the library function for users' own PCL code", "[depth]") {
   const filters::DepthIntrinsics k = sampleIntrinsics(false);
   cv::Mat depth(48, 64, CV_32FC1, cv::Scalar(0.8f));

@@ -61,7 +61,7 @@ struct CaptureLoadOptions {
   /// intensity and without image_file is accepted, and Capture::image stays empty.
   bool geometry_only = false;
   /// Set: the file given to loadCapture is a depth map (16-bit PNG/TIFF or 32-bit float TIFF)
-  /// back-projected with these intrinsics and units; image_file is then required (unless
+  /// back-projected with these intrinsics, units and depth kind; image_file is then required (unless
   /// geometry_only) and `units` is not used. Unset: the file is a PCD or PLY cloud.
   std::optional<DepthMapOptions> depth = std::nullopt;
 };
@@ -80,7 +80,8 @@ struct Capture {
   std::filesystem::path cloud_file;  ///< the cloud (PCD, PLY) or depth map that was read
   std::optional<std::filesystem::path> image_file;
   CaptureFormat format = CaptureFormat::pcd;
-  /// e.g. "PCD binary_compressed", "PLY binary_little_endian", "depth 16-bit PNG x 0.1 mm"
+  /// e.g. "PCD binary_compressed", "PLY binary_little_endian", "depth 16-bit x 0.1 mm", "range float
+  /// x 1000 mm" (a map of ranges along the pixels' rays, DepthKind::range)
   std::string format_description;
   std::string pcd_data;             ///< ascii | binary | binary_compressed (PCD only)
   /// Unit the file was in (never automatic); a depth map: m for depth_units m, otherwise mm.

@@ -25,10 +25,23 @@ struct DepthIntrinsics {
 /// stored unit (e.g. "0.1"); std::nullopt for anything else.
 std::optional<double> parseDepthUnits(std::string_view text);
 
+/// What a depth map's stored value measures (`sensor.depth_kind`). `z`: the depth along the
+/// optical axis, the point is value * (x, y, 1) with (x, y, 1) the pixel's undistorted ray (the
+/// shared spec's depth map). `range`: the distance along the pixel's viewing ray from the sensor's
+/// origin, the point is value * ray / |ray| (the "distance" or "radial" image some time-of-flight
+/// sensors write).
+enum class DepthKind { z, range };
+
+/// "z", "range".
+std::string_view toString(DepthKind kind);
+/// Parses "z" or "range"; std::nullopt for anything else.
+std::optional<DepthKind> parseDepthKind(std::string_view text);
+
 /// What loadCapture needs to read a depth map (CaptureLoadOptions::depth).
 struct DepthMapOptions {
   DepthIntrinsics intrinsics;
   double mm_per_unit = 1.0;  ///< millimetres per stored value (1000 for a float map in metres)
+  DepthKind kind = DepthKind::z;
 };
 
 }  // namespace gantrycal::filters
