@@ -64,8 +64,9 @@ Eigen::Matrix3d datasetToolRotation(const LocateArgs& a, const Eigen::Matrix3d& 
 
 std::string vec(const Eigen::Vector3d& v) { return fmt::format("[{:.4f}, {:.4f}, {:.4f}]", v.x(), v.y(), v.z()); }
 
-/// --depth FILE's intrinsics and units: the `sensor:` section of --dataset (the dataset.yaml
-/// reader's own), refused with what to add when either is missing.
+/// --depth FILE's intrinsics, units and depth kind (z unless sensor.depth_kind says range): the
+/// `sensor:` section of --dataset (the dataset.yaml reader's own), refused with what to add when
+/// the intrinsics or the units are missing.
 filters::DepthMapOptions depthOptions(const LocateArgs& a) {
   if (a.dataset.empty()) {
     throw std::invalid_argument("--depth " + a.depth +
@@ -84,7 +85,7 @@ filters::DepthMapOptions depthOptions(const LocateArgs& a) {
     throw std::invalid_argument(where + ": sensor: has no depth_units, which --depth " + a.depth +
                                 " needs; add sensor: depth_units: m, mm or the millimetres per stored value (e.g. 0.1)");
   }
-  return {*sensor.intrinsics, *sensor.depth_mm_per_unit};
+  return {*sensor.intrinsics, *sensor.depth_mm_per_unit, sensor.depthKind()};
 }
 
 /// The capture of --cloud (PCD or PLY) or --depth (a depth map with --dataset's intrinsics), geometry only.
@@ -160,7 +161,8 @@ Command addLocateCommand(CLI::App& root) {
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --point 12.5 -3.1 402.7\n"
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --cloud scan.pcd --out scan_base.pcd\n"
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --depth scan.png --dataset dataset.yaml \\\n"
-      "      --out scan_base.pcd   (a depth map, with the intrinsics and depth_units of dataset.yaml's sensor:)");
+      "      --out scan_base.pcd   (a depth map, with the intrinsics, depth_units and depth_kind of dataset.yaml's\n"
+      "      sensor:)");
   auto a = std::make_shared<LocateArgs>();
   cmd->add_option("CALIBRATION", a->calibration, "A calibration.yaml written by gantrycal calibrate")->required();
   cmd->add_option("--robot", a->robot, "TCP position in base when the sensor saw the point, mm (eye_in_hand)")
@@ -170,11 +172,12 @@ Command addLocateCommand(CLI::App& root) {
   auto* cloud_units = cmd->add_option("--cloud-units", a->cloud_units, "Unit of x y z in --cloud: mm, m or auto")
                           ->capture_default_str();
   cmd->add_option("--depth", a->depth,
-                  "A depth map (16-bit PNG/TIFF or 32-bit float TIFF, z along the optical axis) to transform as a "
-                  "whole, instead of --cloud; needs --dataset");
+                  "A depth map (16-bit PNG/TIFF or 32-bit float TIFF, z along the optical axis, or the range along "
+                  "each pixel's ray with sensor: depth_kind: range) to transform as a whole, instead of --cloud; needs "
+                  "--dataset");
   cmd->add_option("--dataset", a->dataset,
                   "With --depth: a dataset.yaml (or its folder, or a file holding just sensor:) whose sensor: "
-                  "intrinsics and depth_units describe the depth map");
+                  "intrinsics, depth_units and depth_kind (default z) describe the depth map");
   cmd->add_option("--out", a->out,
                   "With --cloud or --depth: the PCD file to write (binary, organized, mm, base frame)");
   cmd->add_option("--tool-rotation", a->tool_rotation,

@@ -287,10 +287,10 @@ void readToolRotation(const Reader& r, const YAML::Node& root, Dataset& ds) {
   }
 }
 
-/// `sensor:`: cloud_units, depth_units and intrinsics (docs/dataset-format.md, "Other capture
-/// formats": a depth map with intrinsics).
+/// `sensor:`: cloud_units, depth_units, depth_kind and intrinsics (docs/dataset-format.md, "Other
+/// capture formats": a depth map with intrinsics).
 void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
-  r.expectKeys(sensor, "sensor", {"cloud_units", "depth_units", "intrinsics"});
+  r.expectKeys(sensor, "sensor", {"cloud_units", "depth_units", "depth_kind", "intrinsics"});
   if (const YAML::Node cu = sensor["cloud_units"]) {
     const auto units = filters::parseCloudUnits(r.string(cu, "sensor.cloud_units"));
     if (!units) r.fail(cu, "sensor.cloud_units", "use mm, m or auto, got '" + cu.Scalar() + "'");
@@ -302,6 +302,14 @@ void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
     if (!ds.depth_mm_per_unit) {
       r.fail(du, "sensor.depth_units",
              "use m, mm or a positive number of millimetres per stored value (e.g. 0.1), got '" + du.Scalar() + "'");
+    }
+  }
+  if (const YAML::Node dk = sensor["depth_kind"]) {
+    ds.depth_kind = filters::parseDepthKind(r.string(dk, "sensor.depth_kind"));
+    if (!ds.depth_kind) {
+      r.fail(dk, "sensor.depth_kind",
+             "use z (the depth along the optical axis, the default) or range (the distance along each pixel's ray "
+             "from the sensor, as time-of-flight 'distance' or 'radial' images hold), got '" + dk.Scalar() + "'");
     }
   }
   if (const YAML::Node in = sensor["intrinsics"]) {
@@ -431,9 +439,19 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   }
   checkDuplicateCaptures(r, captures, ds);
   const bool any_depth = std::any_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) { return c.depth.has_value(); });
-  if (!any_depth && (ds.intrinsics || ds.depth_mm_per_unit)) {
-    ds.warnings.push_back("sensor.intrinsics and sensor.depth_units are used only by captures given as 'depth:'; no "
-                          "capture is, so they are ignored");
+  if (!any_depth && (ds.intrinsics || ds.depth_mm_per_unit || ds.depth_kind)) {
+    // Name the keys given: a depth_kind alone is as unused as the pair.
+    std::vector<std::string> unused;
+    if (ds.intrinsics) unused.emplace_back("sensor.intrinsics");
+    if (ds.depth_mm_per_unit) unused.emplace_back("sensor.depth_units");
+    if (ds.depth_kind) unused.emplace_back("sensor.depth_kind");
+    std::string keys;
+    for (std::size_t i = 0; i < unused.size(); ++i) {
+      keys += (i == 0 ? "" : i + 1 == unused.size() ? " and " : ", ") + unused[i];
+    }
+    ds.warnings.push_back(keys + (unused.size() == 1 ? " is" : " are") +
+                          " used only by captures given as 'depth:'; no capture is, so " +
+                          (unused.size() == 1 ? "it is" : "they are") + " ignored");
   }
   if (fixed_sensor && ds.captures.empty()) {
     r.fail(captures, "captures", "is empty; capture the board on the table at least once (several views average the noise)");
@@ -471,7 +489,7 @@ filters::CaptureLoadOptions captureLoadOptions(const Dataset& ds, const CaptureS
   o.units = ds.cloud_units;
   o.image_file = c.image;
   if (c.depth && ds.intrinsics && ds.depth_mm_per_unit) {
-    o.depth = filters::DepthMapOptions{*ds.intrinsics, *ds.depth_mm_per_unit};
+    o.depth = filters::DepthMapOptions{*ds.intrinsics, *ds.depth_mm_per_unit, ds.depthKind()};
   }
   return o;
 }
@@ -575,6 +593,8 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
       out << ds.depth_units;
     }
   }
+  // Only when given: z is the default, and datasets written without the key keep their bytes.
+  if (ds.depth_kind) out << YAML::Key << "depth_kind" << YAML::Value << std::string(filters::toString(*ds.depth_kind));
   if (ds.intrinsics) {
     const auto& k = *ds.intrinsics;
     out << YAML::Key << "intrinsics" << YAML::Value << YAML::BeginMap;

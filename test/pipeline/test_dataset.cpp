@@ -1,6 +1,7 @@
 // dataset.yaml: the strict parser and the writer (format gantrycal-dataset/1).
 #include "test_support.h"
 
+#include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/file_io.h>
 
@@ -212,6 +213,68 @@ TEST_CASE("saveDataset writes what loadDataset reads back", "[dataset]") {
   CHECK(back.checks[1].marker == MarkerRef{0, 8, -1});
   CHECK((back.checks[1].base_mm - ds.checks[1].base_mm).norm() < 1e-10);
   CHECK(readFile(dir / "dataset.yaml").find("captures/00_origin.pcd") != std::string::npos);  // relative paths
+}
+
+TEST_CASE("dataset: sensor.depth_kind is z or range, z when absent, and survives saveDataset", "[dataset][depth]") {
+  const std::string depth_text = R"(format: gantrycal-dataset/1
+units: mm
+mounting: eye_in_hand
+sensor:
+  depth_units: 0.1
+  intrinsics: {fx: 850, fy: 850, cx: 319.5, cy: 255.5}
+board: {pattern: chessboard, rows: 7, cols: 9, spacing: 15.0}
+captures:
+  - {id: origin, depth: captures/00_origin.depth.png, image: captures/00_origin.png, robot: [270, 370, 347]}
+  - {id: x, depth: captures/01_x.depth.png, image: captures/01_x.png, robot: [330, 370, 347]}
+  - {id: y, depth: captures/02_y.depth.png, image: captures/02_y.png, robot: [270, 430, 347]}
+contacts:
+  - {marker: [6, 0], base: [358.73, 131.83, 4.01]}
+)";
+  auto with_kind = [&](const std::string& kind) {
+    std::string text = depth_text;
+    text.insert(text.find("  intrinsics:"), "  depth_kind: " + kind + "\n");
+    return text;
+  };
+
+  const Dataset absent = parseDataset(depth_text, "/data/cell/dataset.yaml");
+  CHECK_FALSE(absent.depth_kind);
+  CHECK(absent.depthKind() == filters::DepthKind::z);
+  REQUIRE(captureLoadOptions(absent, absent.captures[0]).depth);
+  CHECK(captureLoadOptions(absent, absent.captures[0]).depth->kind == filters::DepthKind::z);
+  CHECK(absent.warnings.empty());
+  for (const auto& [word, kind] : {std::pair{"z", filters::DepthKind::z}, std::pair{"range", filters::DepthKind::range}}) {
+    CAPTURE(word);
+    const Dataset ds = parseDataset(with_kind(word), "/data/cell/dataset.yaml");
+    REQUIRE(ds.depth_kind);
+    CHECK(*ds.depth_kind == kind);
+    CHECK(captureLoadOptions(ds, ds.captures[2]).depth->kind == kind);
+    CHECK(ds.warnings.empty());
+  }
+  // Anything else: refused, naming the file, the line, the key and the two values it takes.
+  for (const char* other : {"radial", "Z", "distance", "''"}) {
+    CAPTURE(other);
+    const std::string msg = parseError(with_kind(other));
+    CHECK_THAT(msg, Contains("/data/cell/dataset.yaml:6:"));
+    CHECK_THAT(msg, Contains("'sensor.depth_kind'"));
+    CHECK_THAT(msg, Contains("use z (") && Contains("or range ("));
+  }
+  // Without a depth capture it is ignored, with a warning, as intrinsics and depth_units are.
+  const Dataset pcd = parseDataset(edited("  cloud_units: mm\n", "  cloud_units: mm\n  depth_kind: range\n"),
+                                   "/data/cell/dataset.yaml");
+  REQUIRE(pcd.warnings.size() == 1);
+  CHECK_THAT(pcd.warnings[0], Contains("sensor.depth_kind is used only by captures given as 'depth:'") &&
+                                  Contains("it is ignored"));
+  CHECK_FALSE(captureLoadOptions(pcd, pcd.captures[0]).depth);
+
+  // Written back when given, and only then (a dataset without it keeps its bytes).
+  const auto dir = test::scratchDir("dataset_depth_kind");
+  saveDataset(parseDataset(with_kind("range"), dir / "dataset.yaml"), dir / "dataset.yaml");
+  CHECK(readFile(dir / "dataset.yaml").find("depth_kind: range") != std::string::npos);
+  CHECK(loadDataset(dir).depth_kind == filters::DepthKind::range);
+  CHECK(loadSensorSection(dir).depthKind() == filters::DepthKind::range);  // what locate --depth reads
+  saveDataset(absent, dir / "dataset.yaml");
+  CHECK(readFile(dir / "dataset.yaml").find("depth_kind") == std::string::npos);
+  CHECK_FALSE(loadDataset(dir).depth_kind);
 }
 
 TEST_CASE("writeFileAtomically replaces whole files and reports an unwritable folder", "[file_io]") {

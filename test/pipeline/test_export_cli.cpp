@@ -282,6 +282,10 @@ TEST_CASE("cli: locate --depth refuses what it cannot use with one message and e
   std::ofstream(dir / "bad_fx.yaml") << "sensor:\n  depth_units: 0.1\n  intrinsics: {fx: -1, fy: 212.5, cx: 79.5, cy: 63.5}\n";
   CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "bad_fx.yaml").string())),
              Contains("bad_fx.yaml:3") && Contains("sensor.intrinsics.fx"));
+  std::ofstream(dir / "bad_kind.yaml") << "sensor:\n  depth_units: 0.1\n  depth_kind: radial\n  intrinsics: {fx: 212.5, "
+                                          "fy: 212.5, cx: 79.5, cy: 63.5}\n";
+  CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "bad_kind.yaml").string())),
+             Contains("bad_kind.yaml:3") && Contains("sensor.depth_kind") && Contains("radial"));
   // Intrinsics of the sensor's full resolution on a map of another size.
   std::ofstream(dir / "other_size.yaml") << "sensor:\n  depth_units: 0.1\n  intrinsics: {fx: 850, fy: 850, cx: 319.5, cy: 255.5}\n";
   CHECK_THAT(run(d + " --dataset " + shellQuote((dir / "other_size.yaml").string())),

@@ -399,6 +399,12 @@ cases:
     input: datasets/depth_units_unknown.yaml
     exit: 2
     words: ["depth_units_unknown.yaml:4", "sensor.depth_units", "got 'cm'", "use m, mm or a positive number"]
+  - name: depth_kind_unknown
+    what: sensor.depth_kind radial (neither z nor range)
+    command: validate
+    input: datasets/depth_kind_unknown.yaml
+    exit: 2
+    words: ["depth_kind_unknown.yaml:5", "sensor.depth_kind", "got 'radial'", "use z (", "or range ("]
   - name: depth_fx_zero
     what: sensor.intrinsics with fx 0
     command: validate

@@ -229,6 +229,7 @@ def datasets():
     depth_dataset("depth_no_intrinsics", head=depth_head.split("  intrinsics")[0])
     depth_dataset("depth_no_units", head=depth_head.replace("  depth_units: 0.1\n", ""))
     depth_dataset("depth_units_unknown", head=depth_head.replace("depth_units: 0.1", "depth_units: cm"))
+    depth_dataset("depth_kind_unknown", head=depth_head.replace("  intrinsics", "  depth_kind: radial\n  intrinsics"))
     depth_dataset("depth_fx_zero", head=depth_head.replace("fx: 10.0", "fx: 0"))
     depth_dataset("depth_distortion_4", head=depth_head.replace("cy: 2.5}", "cy: 2.5, distortion: [0, 0, 0, 0]}"))
     depth_dataset("depth_intrinsics_key", head=depth_head.replace("cy: 2.5}", "cy: 2.5, k1: 0.1}"))

@@ -61,6 +61,9 @@ struct Dataset {
   /// given (required when a capture has `depth`).
   std::string depth_units;
   std::optional<double> depth_mm_per_unit;
+  /// sensor.depth_kind when given: what the depth maps' values are, z along the optical axis or
+  /// the range along each pixel's ray. Absent means z (depthKind()).
+  std::optional<filters::DepthKind> depth_kind;
   /// sensor.intrinsics of the depth maps' pixel grid (required when a capture has `depth`).
   std::optional<filters::DepthIntrinsics> intrinsics;
   Board board;
@@ -72,6 +75,9 @@ struct Dataset {
   /// What the parser noticed but could accept (e.g. two captures at one robot position, a check
   /// on a contact's marker); calibrate and validate print them.
   std::vector<std::string> warnings;
+
+  /// sensor.depth_kind, z when not given.
+  filters::DepthKind depthKind() const { return depth_kind.value_or(filters::DepthKind::z); }
 };
 
 /// A dataset that cannot be read: the message names the file, the line and the key at fault
@@ -82,7 +88,7 @@ class DatasetError : public std::runtime_error {
 };
 
 /// How to load `capture` of `dataset` with filters::loadCapture(capture.source(), options):
-/// units (sensor.cloud_units), image and, for a depth capture, depth_units and intrinsics.
+/// units (sensor.cloud_units), image and, for a depth capture, depth_units, depth_kind and intrinsics.
 filters::CaptureLoadOptions captureLoadOptions(const Dataset& dataset, const CaptureSpec& capture);
 
 /// Reads `path` (a dataset.yaml, or a folder holding one), strictly: unknown keys, wrong types,
@@ -94,7 +100,7 @@ Dataset loadDataset(const std::filesystem::path& path);
 
 /// Only the `sensor:` section of `path` (a dataset.yaml, a folder holding one, or a file holding
 /// just `sensor:`), read by the same strict reader as loadDataset: cloud_units (automatic when
-/// absent), depth_units and intrinsics of the returned Dataset are set, and base_R_tool from a
+/// absent), depth_units, depth_kind and intrinsics of the returned Dataset are set, and base_R_tool from a
 /// top-level `tool_rotation:` when there is one; nothing else is read or checked. For a depth map
 /// taken outside a dataset (`gantrycal locate --depth`). Throws
 /// DatasetError naming the file, line and key; also when there is no `sensor:` section.
