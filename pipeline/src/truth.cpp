@@ -193,11 +193,13 @@ void saveTruth(const Truth& truth, const fs::path& file) {
   out << YAML::EndMap;
   out << YAML::Key << "table_z" << YAML::Value << o.table_z_mm;
 
-  // Every parameter the table records, in its order.
+  // Every parameter the table records, in its order (those recorded only when set: when set).
+  static const SimulatorOptions defaults;
   out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
   for (const auto& p : simulatorParameters()) {
     if (p.truth_key.empty()) continue;
     const std::vector<double> v = p.truth_get(o);
+    if (p.truth_when_set && v == p.truth_get(defaults)) continue;
     out << YAML::Key << p.truth_key << YAML::Value;
     if (p.truth_size > 1) {
       emitVector(out, v.data(), p.truth_size);
@@ -394,6 +396,14 @@ class TruthReader {
       if (p.truth_size == 3) {
         const Eigen::Vector3d x = r_.vector3(v, key);
         p.truth_set(o, {x.x(), x.y(), x.z()});
+      } else if (p.truth_size > 1) {
+        const auto size = static_cast<std::size_t>(p.truth_size);
+        if (!v.IsSequence() || v.size() != size) {
+          r_.fail(v, key, "expected a list of " + std::to_string(size) + " numbers, got " + YamlReader::describe(v));
+        }
+        std::vector<double> x;
+        for (std::size_t i = 0; i < size; ++i) x.push_back(r_.number(v[i], key + "[" + std::to_string(i) + "]"));
+        p.truth_set(o, x);
       } else {
         p.truth_set(o, {p.truth_integer ? static_cast<double>(r_.integer(v, key)) : r_.number(v, key)});
       }

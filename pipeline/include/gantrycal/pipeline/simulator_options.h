@@ -176,11 +176,15 @@ struct SimulatorParameter {
   std::function<std::string(const SimulatorOptions&)> check;
 
   /// Key in truth.yaml's `noise:` mapping ("" when truth.yaml does not record it); the value is
-  /// an integer, a number or 3 numbers (truth_size).
+  /// an integer, a number or a list of truth_size numbers.
   std::string truth_key;
   bool truth_integer = false;
   int truth_size = 1;
   bool truth_optional = false;  ///< absent from truth.yaml: the default (keys newer than some files)
+  /// Written only when the value differs from the in-class default (SimulatorOptions{}): a feature
+  /// that is off leaves truth.yaml byte for byte as it was before the feature existed. Such keys
+  /// are truth_optional.
+  bool truth_when_set = false;
   std::function<std::vector<double>(const SimulatorOptions&)> truth_get;
   std::function<void(SimulatorOptions&, const std::vector<double>&)> truth_set;
 };
