@@ -668,19 +668,22 @@ void writeOtherFormat(const SimulatorOptions& o, const sim::RenderedCapture& r, 
     return;
   }
   const bool png = o.capture_format == CaptureFileFormat::depth_png;
+  const bool range = o.depth_kind == filters::DepthKind::range;
   cv::Mat depth(h, w, png ? CV_16UC1 : CV_32FC1);
   for (std::size_t i = 0; i < n; ++i) {
     const float z = r.points[i].z();
     const bool hole = !std::isfinite(z) || z <= 0.0f;
+    // z, or the range |p| (the point lies on its pixel's ray: p = |p| ray / |ray|), in double.
+    const double value = range && !hole ? r.points[i].cast<double>().norm() : static_cast<double>(z);
     if (png) {
-      const double units = std::round(static_cast<double>(z) * 10.0);  // 0.1 mm
+      const double units = std::round(value * 10.0);  // 0.1 mm
       if (!hole && units > 65535.0) {
-        bad("a depth of " + fmtNumber(z) + " mm does not fit a 16-bit depth PNG in 0.1 mm (at most 6553.5 mm); "
-            "use --format depth_tiff");
+        bad(std::string(range ? "a range" : "a depth") + " of " + fmtNumber(value) +
+            " mm does not fit a 16-bit depth PNG in 0.1 mm (at most 6553.5 mm); use --format depth_tiff");
       }
       depth.ptr<std::uint16_t>()[i] = hole ? 0 : static_cast<std::uint16_t>(units);
     } else {
-      depth.ptr<float>()[i] = hole ? 0.0f : static_cast<float>(0.001 * static_cast<double>(z));  // metres
+      depth.ptr<float>()[i] = hole ? 0.0f : static_cast<float>(0.001 * value);  // metres
     }
   }
   const fs::path file = folder / (stem + (png ? ".depth.png" : ".tiff"));
@@ -769,6 +772,8 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
     k.cy = g.intrinsics.cy_px;
     k.distortion = {g.intrinsics.k1, g.intrinsics.k2, 0.0, 0.0, 0.0};
     ds.intrinsics = k;
+    // Only a range map says so: z is the default, and z datasets keep the bytes they had.
+    if (o.depth_kind == filters::DepthKind::range) ds.depth_kind = o.depth_kind;
   }
   ds.board = g.board;
   for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0});

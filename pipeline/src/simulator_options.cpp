@@ -243,6 +243,15 @@ struct Text<filters::CloudUnits> {
   }
   static std::string show(filters::CloudUnits v) { return std::string(filters::toString(v)); }
 };
+template <>
+struct Text<filters::DepthKind> {
+  static filters::DepthKind parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
+    const auto k = filters::parseDepthKind(s);
+    if (!k) bad(flag + " '" + s + "': use z (along the optical axis) or range (along each pixel's ray)");
+    return *k;
+  }
+  static std::string show(filters::DepthKind v) { return std::string(filters::toString(v)); }
+};
 template <typename E>
 struct EnumText {
   static E parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
@@ -822,6 +831,19 @@ void addOutputParameters(Table& t) {
                     "metres): what each capture is written as; depth maps come with a PNG image and "
                     "sensor.intrinsics",
                     GANTRYCAL_FIELD(capture_format)));
+  t.push_back(withCheck(field("--depth-kind", "Output",
+                              "z | range: what the depth maps of --format depth_png / depth_tiff store, the depth "
+                              "along the optical axis or the distance along each pixel's ray (sensor.depth_kind)",
+                              GANTRYCAL_FIELD(depth_kind)),
+                        [](const SimulatorOptions& o) {
+                          const bool depth_map = o.capture_format == CaptureFileFormat::depth_png ||
+                                                 o.capture_format == CaptureFileFormat::depth_tiff;
+                          return depth_map || o.depth_kind == filters::DepthKind::z
+                                     ? std::string()
+                                     : "--depth-kind range is for depth maps: give --format depth_png or depth_tiff "
+                                       "(--format " + std::string(toString(o.capture_format)) +
+                                           " writes points, whose x y z need no depth kind)";
+                        }));
   t.push_back(withCheck(shown(field("--view-margin", "Output", "Every marker must project this far inside every image, px",
                                     GANTRYCAL_FIELD(view_margin_px)),
                               "0.008 * width"),

@@ -196,6 +196,25 @@ TEST_CASE("cli: locate --depth gives what --cloud gives for the same capture wri
   CHECK(tiff_valid == png_valid);
   CHECK(tiff_worst < 5e-4);
 
+  // A float TIFF of ranges along the pixels' rays: dataset.yaml's sensor: depth_kind: range says so,
+  // and locate takes it from there (read as z, the same map would be off by millimetres).
+  REQUIRE(runCli("simulate " + shellQuote((dir / "depth_range").string()) + sim + "depth_tiff --depth-kind range").code ==
+          0);
+  const std::string range_depth = " --depth " + shellQuote((dir / "depth_range/captures/00_origin.tiff").string());
+  const auto range = runCli("locate " + calibration + robot + range_depth + " --dataset " +
+                            shellQuote((dir / "depth_range").string()) + " --out " +
+                            shellQuote((dir / "range.pcd").string()));
+  INFO(range.output);
+  REQUIRE(range.code == 0);
+  const auto [range_worst, range_valid] = compareLocated(dir / "pcd.pcd", dir / "range.pcd");
+  INFO("range: worst " << range_worst << " mm over " << range_valid << " points");
+  CHECK(range_valid == tiff_valid);
+  CHECK(range_worst < 5e-4);
+  REQUIRE(runCli("locate " + calibration + robot + range_depth + " --dataset " +
+                 shellQuote((dir / "depth_tiff").string()) + " --out " + shellQuote((dir / "range_as_z.pcd").string()))
+              .code == 0);
+  CHECK(compareLocated(dir / "pcd.pcd", dir / "range_as_z.pcd").first > 1.0);
+
   // A file holding just the sensor: section does as well as the whole dataset.yaml.
   std::ofstream(dir / "sensor.yaml") << "sensor:\n  depth_units: m\n  intrinsics: {fx: 425, fy: 425, cx: 159.5, cy: 127.5, "
                                         "distortion: [-0.08, 0.02, 0, 0, 0]}\n";

@@ -1,5 +1,6 @@
 // The simulator (pipeline/simulator.h): determinism, its geometry checked against what it drew
 // (without any detector), its output formats, its noise features and its option checks.
+#include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/simulator.h>
 #include <gantrycal/pipeline/truth.h>
@@ -203,6 +204,12 @@ void checkCircleCentroids(const SimulationResult& r, bool light_on_dark, double 
     INFO("worst centroid distance " << worst << " px");
     CHECK(worst < tolerance_px);
   }
+}
+
+/// Capture k of a simulated dataset as gantrycal loads it (PCD, PLY or depth map + dataset.yaml's sensor:).
+filters::Capture loadSimulated(const SimulationResult& r, std::size_t k) {
+  const Dataset ds = loadDataset(r.dataset_file);
+  return filters::loadCapture(ds.captures.at(k).source(), captureLoadOptions(ds, ds.captures.at(k)));
 }
 
 }  // namespace
@@ -585,6 +592,61 @@ TEST_CASE("simulator: clutter stands on the table and flying pixels sit at depth
   CHECK(clean_between < between / 4);
 }
 
+TEST_CASE("simulator: --depth-kind range stores |p| of each point, and reads back to the z map's points",
+          "[simulator][range]") {
+  SimulatorOptions o = simulatorPreset("paper");  // noise, dropouts and holes: the same in both
+  o.width_px = 320;
+  o.height_px = 256;
+  o.k1 = -0.08;  // the rays' norms differ from pixel to pixel beyond the pinhole's
+  o.capture_format = CaptureFileFormat::depth_tiff;
+  const auto z = simulateDataset(o, test::scratchDir("sim_range_z"));
+  o.depth_kind = filters::DepthKind::range;
+  const auto range = simulateDataset(o, test::scratchDir("sim_range"));
+  CHECK_FALSE(loadDataset(z.dataset_file).depth_kind);
+  CHECK(loadDataset(range.dataset_file).depth_kind == filters::DepthKind::range);
+  CHECK(fileBytes(range.dataset_file).find("depth_kind: range") != std::string::npos);
+  for (std::size_t k = 0; k < range.dataset.captures.size(); ++k) {
+    CAPTURE(k);
+    // The image is the same; the stored value of every pixel is the range |p| of the z map's point.
+    CHECK(fileBytes(*range.dataset.captures[k].image) == fileBytes(*z.dataset.captures[k].image));
+    const filters::Capture from_z = loadSimulated(z, k);
+    const cv::Mat stored = cv::imread(range.dataset.captures[k].depth->string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(stored.type() == CV_32FC1);
+    REQUIRE(stored.total() == from_z.cloud->size());
+    const filters::Capture from_range = loadSimulated(range, k);
+    CHECK(from_range.format_description == "range float x 1000 mm");
+    double worst_value = 0, worst_point = 0;
+    std::size_t valid = 0;
+    for (std::size_t i = 0; i < from_z.cloud->size(); ++i) {
+      const auto& p = (*from_z.cloud)[i];
+      const float value_m = stored.ptr<float>()[i];
+      REQUIRE(std::isfinite(p.z) == (value_m > 0.0f));
+      if (!std::isfinite(p.z)) continue;
+      ++valid;
+      const double norm = p.getVector3fMap().cast<double>().norm();
+      worst_value = std::max(worst_value, std::abs(1000.0 * value_m - norm) / norm);
+      const auto& q = (*from_range.cloud)[i];
+      worst_point = std::max(worst_point, static_cast<double>((q.getVector3fMap() - p.getVector3fMap()).norm()) / norm);
+    }
+    CHECK(valid > from_z.cloud->size() / 2);
+    CHECK(worst_value < 1e-6);  // float rounding of a value near 0.4 m
+    CHECK(worst_point < 1e-6);
+  }
+  // 16-bit PNG in 0.1 mm: the same, within the quantisation.
+  o.capture_format = CaptureFileFormat::depth_png;
+  const auto png = simulateDataset(o, test::scratchDir("sim_range_png"));
+  const cv::Mat stored = cv::imread(png.dataset.captures[1].depth->string(), cv::IMREAD_UNCHANGED);
+  REQUIRE(stored.type() == CV_16UC1);
+  const filters::Capture from_z = loadSimulated(z, 1);
+  double worst = 0;
+  for (std::size_t i = 0; i < from_z.cloud->size(); ++i) {
+    const auto& p = (*from_z.cloud)[i];
+    if (!std::isfinite(p.z)) continue;
+    worst = std::max(worst, std::abs(0.1 * stored.ptr<std::uint16_t>()[i] - p.getVector3fMap().cast<double>().norm()));
+  }
+  CHECK(worst < 0.05 + 1e-3);
+}
+
 TEST_CASE("simulator: contacts, checks and injected offsets", "[simulator]") {
   SimulatorOptions o = quiet(160, 128);
   o.contact_markers = {{6, 0, -1}, {0, 8, -1}, {0, 0, -1}, {6, 8, -1}, {3, 4, -1}};
@@ -683,6 +745,13 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o = base();
   o.contact_offsets = {off};
   refuses(o, "there are contacts #1 to #4");
+  o = base();
+  o.depth_kind = filters::DepthKind::range;
+  refuses(o, "--depth-kind range is for depth maps");
+  o.capture_format = CaptureFileFormat::ply;
+  refuses(o, "--depth-kind range is for depth maps");
+  o.capture_format = CaptureFileFormat::depth_png;
+  CHECK_NOTHROW(validateSimulatorOptions(o));
   CHECK_THROWS_AS(simulatorPreset("nope"), std::invalid_argument);
   CHECK_NOTHROW(validateSimulatorOptions(base()));
 

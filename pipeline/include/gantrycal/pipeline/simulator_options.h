@@ -5,6 +5,7 @@
 // under which truth.yaml records it. The simulate command, truth.yaml and the checks all come
 // from that table, so adding a parameter is a field, a table row and its use.
 #include <gantrycal/calib/board.h>
+#include <gantrycal/filters/depth_intrinsics.h>
 #include <gantrycal/filters/units.h>
 
 #include <Eigen/Core>
@@ -144,6 +145,9 @@ struct SimulatorOptions {
   PcdEncoding pcd_encoding = PcdEncoding::binary_compressed;
   CloudColour cloud_colour = CloudColour::rgb;
   CaptureFileFormat capture_format = CaptureFileFormat::pcd;
+  /// What the depth maps store (depth_png, depth_tiff only): z along the optical axis, or the range
+  /// along each pixel's ray (dataset.yaml then says sensor.depth_kind: range).
+  filters::DepthKind depth_kind = filters::DepthKind::z;
   /// Every marker must project at least this far inside every image; default 0.8 % of the width.
   std::optional<double> view_margin_px;
   bool overwrite = false;        ///< write into a non-empty folder (replacing our files)
