@@ -426,6 +426,13 @@ SimulatorParameter repeated(std::string flag, std::string group, std::string hel
   return p;
 }
 
+/// Recorded in truth.yaml only when set (SimulatorParameter::truth_when_set).
+SimulatorParameter onlyWhenSet(SimulatorParameter p) {
+  p.truth_optional = true;
+  p.truth_when_set = true;
+  return p;
+}
+
 SimulatorParameter withCheck(SimulatorParameter p, Check check) {
   p.check = std::move(check);
   return p;
@@ -695,6 +702,11 @@ void addRenderParameters(Table& t) {
   t.push_back(recorded(field("--dark-dropouts", "Depth", "Extra dropout fraction on dark print",
                              GANTRYCAL_FIELD(render.dark_dropout_fraction), between(0.0, 1.0, "dark dropout fraction")),
                        "dark_dropout_fraction", GANTRYCAL_FIELD(render.dark_dropout_fraction)));
+  t.push_back(onlyWhenSet(recorded(field("--light-dropouts", "Depth",
+                                         "Extra dropout fraction on light print (its IR saturates the camera)",
+                                         GANTRYCAL_FIELD(render.light_dropout_fraction),
+                                         between(0.0, 1.0, "light dropout fraction")),
+                                   "light_dropout_fraction", GANTRYCAL_FIELD(render.light_dropout_fraction))));
   t.push_back(recorded(field("--holes", "Depth", "NaN hole blobs per capture, at random places",
                              GANTRYCAL_FIELD(holes_per_capture), between(0.0, 1000.0, "holes per capture")),
                        "holes_per_capture", GANTRYCAL_FIELD(holes_per_capture)));

@@ -332,7 +332,13 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
       const Hit centre = scene.intersect(base_t_sensor, base_R_sensor * ray_sensor);
       if (centre.surface == Surface::none) continue;
       const double darkness = std::clamp((light - sum_reflectance * inv_samples) / contrast, 0.0, 1.0);
-      if (p_drop < s.dropout_fraction + s.dark_dropout_fraction * darkness) continue;
+      // Dark print starves the camera, light print saturates it: each adds dropouts in proportion
+      // to its share of the pixel. One draw for all, so that with light dropouts at 0 the sum and
+      // every pixel's outcome are exactly what they were without them.
+      if (p_drop < s.dropout_fraction + s.dark_dropout_fraction * darkness +
+                       s.light_dropout_fraction * (1.0 - darkness)) {
+        continue;
+      }
       double depth = centre.t;
       if (t_max - t_min > s.flying_pixel_min_step_mm && p_fly < s.flying_pixel_fraction) {
         depth = t_min + (0.15 + 0.7 * a_fly) * (t_max - t_min);  // mixed fore- and background

@@ -647,6 +647,44 @@ TEST_CASE("simulator: --depth-kind range stores |p| of each point, and reads bac
   CHECK(worst < 0.05 + 1e-3);
 }
 
+TEST_CASE("simulator: --light-dropouts loses depth on light print, as often as asked, and not on dark print",
+          "[simulator][dropouts]") {
+  SimulatorOptions o = quiet(640, 512);
+  o.render.supersample = 1;  // a pixel is wholly light or dark but at the squares' edges
+  const auto clear = simulateDataset(o, test::scratchDir("sim_light_clear"));
+  o.render.light_dropout_fraction = 0.3;
+  const auto r = simulateDataset(o, test::scratchDir("sim_light"));
+  CHECK(loadTruth(r.truth_file).options.render.light_dropout_fraction == Approx(0.3));
+  CHECK(fileBytes(clear.truth_file).find("light_dropout_fraction") == std::string::npos);
+  for (std::size_t k = 0; k < r.truth.captures.size(); ++k) {
+    CAPTURE(k);
+    const cv::Mat image = loadImage(clear, k);  // the same image with and without the dropouts
+    const auto lossy = loadXYZ(r.dataset.captures[k].cloud);
+    const auto full = loadXYZ(clear.dataset.captures[k].cloud);
+    std::size_t light = 0, light_lost = 0, dark = 0, dark_changed = 0;
+    for (int v = 0; v < 512; ++v) {
+      for (int u = 0; u < 640; ++u) {
+        const double grey = image.at<double>(v, u);
+        const auto& a = lossy.at(u, v);
+        const auto& b = full.at(u, v);
+        if (!std::isfinite(b.z)) continue;
+        if (grey > 200.0) {  // light print (brightness 225 at reflectance 0.85)
+          ++light;
+          light_lost += std::isfinite(a.z) ? 0 : 1;
+        } else if (grey < 30.0) {  // dark print (~16)
+          ++dark;
+          dark_changed += std::isfinite(a.z) && a.z == b.z ? 0 : 1;
+        }
+      }
+    }
+    REQUIRE(light > 20000);
+    REQUIRE(dark > 20000);
+    INFO("light print: " << light_lost << " of " << light << " lost");
+    CHECK(static_cast<double>(light_lost) / static_cast<double>(light) == Approx(0.3).margin(0.02));
+    CHECK(dark_changed == 0);
+  }
+}
+
 TEST_CASE("simulator: contacts, checks and injected offsets", "[simulator]") {
   SimulatorOptions o = quiet(160, 128);
   o.contact_markers = {{6, 0, -1}, {0, 8, -1}, {0, 0, -1}, {6, 8, -1}, {3, 4, -1}};
@@ -745,6 +783,9 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o = base();
   o.contact_offsets = {off};
   refuses(o, "there are contacts #1 to #4");
+  o = base();
+  o.render.light_dropout_fraction = 1.5;
+  refuses(o, "light dropout fraction must be 0 to 1 (--light-dropouts)");
   o = base();
   o.depth_kind = filters::DepthKind::range;
   refuses(o, "--depth-kind range is for depth maps");

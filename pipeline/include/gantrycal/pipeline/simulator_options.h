@@ -61,6 +61,9 @@ struct RenderSettings {
   double dark_depth_noise_factor = 2.0;  ///< sigma multiplier on dark print
   double dropout_fraction = 0.002;       ///< pixels that return no point
   double dark_dropout_fraction = 0.0;    ///< more dropouts on dark print
+  /// More dropouts on light print (its IR saturates the camera: a Kinect v2's white squares often
+  /// have no depth), in proportion to the pixel's light share as dark dropouts to its darkness.
+  double light_dropout_fraction = 0.0;
   double flying_pixel_fraction = 0.5;    ///< of the pixels across a depth edge
   double flying_pixel_min_step_mm = 1.0; ///< a depth step within one pixel this large is an edge
   /// The sensor's own metric error: every point the cloud holds is diag(sensor_stretch) *
