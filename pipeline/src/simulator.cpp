@@ -100,8 +100,13 @@ struct Geometry {
   std::vector<Eigen::Vector3d> markers_base;
   std::vector<std::vector<Eigen::Vector3d>> markers_sensor;  ///< [capture][marker]
   std::vector<std::vector<Eigen::Vector2d>> markers_uv;
+  Eigen::Vector3d board_centre = Eigen::Vector3d::Zero();  ///< the centre of the board's top, base
 
   Eigen::Vector3d sensorOrigin(std::size_t k) const { return robot_true[k] + tool_t_sensor; }
+  /// A base point in capture k's sensor frame: p_sensor = R^T (p_base - r_k - t).
+  Eigen::Vector3d toSensor(std::size_t k, const Eigen::Vector3d& p_base) const {
+    return tool_R_sensor.transpose() * (p_base - sensorOrigin(k));
+  }
 };
 
 SensorIntrinsics intrinsicsOf(const SimulatorOptions& o) {
@@ -236,7 +241,8 @@ Geometry buildGeometry(const SimulatorOptions& o) {
   const Eigen::Vector4d printed = s.print.printedBounds();
   s.board_box = printed + Eigen::Vector4d(-o.board_margin_mm, -o.board_margin_mm, o.board_margin_mm, o.board_margin_mm);
   const Eigen::Vector2d box_centre(0.5 * (s.board_box[0] + s.board_box[2]), 0.5 * (s.board_box[1] + s.board_box[3]));
-  s.board_origin = Eigen::Vector3d(centre.x(), centre.y(), s.top_z) - box_centre.x() * s.ex - box_centre.y() * s.ey;
+  g.board_centre = Eigen::Vector3d(centre.x(), centre.y(), s.top_z);
+  s.board_origin = g.board_centre - box_centre.x() * s.ex - box_centre.y() * s.ey;
 
   projectMarkers(o, g);
   checkMarkerOrder(g);
@@ -702,7 +708,9 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
   tc.robot_true_mm = g.robot_true[k];
   tc.holes = chooseHoles(o, g, k);
   const sim::SensorView view{g.intrinsics, g.tool_R_sensor, g.sensorOrigin(k)};
-  const sim::RenderedCapture r = sim::renderCapture(g.scene, o.render, view, o.seed, static_cast<int>(k), tc.holes);
+  const Eigen::Vector2d band_centre = projectToImage(g.intrinsics, g.toSensor(k, g.board_centre));
+  const sim::RenderedCapture r =
+      sim::renderCapture(g.scene, o.render, view, o.seed, static_cast<int>(k), tc.holes, band_centre);
   for (std::size_t i = 0; i < g.markers_base.size(); ++i) {
     TruthMarkerView m;
     m.marker = g.board.marker(static_cast<int>(i));

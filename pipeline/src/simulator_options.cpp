@@ -570,6 +570,45 @@ std::string checkTouches(const SimulatorOptions& o) {
 
 using Table = std::vector<SimulatorParameter>;
 
+/// --depth-band W[,ANGLE_DEG]; truth.yaml `depth_band: [width_px, angle_deg]` when there is one.
+SimulatorParameter depthBandParameter() {
+  SimulatorParameter p;
+  p.flag = "--depth-band";
+  p.group = "Depth";
+  p.help = "W[,ANGLE_DEG]: in every capture a straight band W px wide without depth through the image of the "
+           "board's centre, at ANGLE deg to the image rows (default 0); the image is unaffected";
+  p.default_text = "0";
+  p.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
+    const std::string& text = values.back();
+    const auto v = parseNumbers(text, text.find(',') == std::string::npos ? 1 : 2, "--depth-band");
+    o.render.depth_band_width_px = v[0];
+    o.render.depth_band_angle_deg = v.size() > 1 ? v[1] : 0.0;
+  };
+  p.check = [](const SimulatorOptions& o) -> std::string {
+    const double w = o.render.depth_band_width_px;
+    const double limit = 0.5 * std::min(o.width_px, o.height_px);
+    if (!(w >= 0.0 && w <= limit)) {
+      return "depth band width " + fmtNumber(w) + " px must be 0 (none) to half the image's smaller side, " +
+             fmtNumber(limit) + " px (--depth-band W[,ANGLE_DEG])";
+    }
+    if (!(std::abs(o.render.depth_band_angle_deg) <= 90.0)) {
+      return "depth band angle " + fmtNumber(o.render.depth_band_angle_deg) +
+             " deg must be within +-90 deg of the image rows (--depth-band W[,ANGLE_DEG])";
+    }
+    return {};
+  };
+  p.truth_key = "depth_band";
+  p.truth_size = 2;
+  p.truth_get = [](const SimulatorOptions& o) {
+    return std::vector<double>{o.render.depth_band_width_px, o.render.depth_band_angle_deg};
+  };
+  p.truth_set = [](SimulatorOptions& o, const std::vector<double>& v) {
+    o.render.depth_band_width_px = v[0];
+    o.render.depth_band_angle_deg = v[1];
+  };
+  return onlyWhenSet(p);
+}
+
 void addSensorParameters(Table& t) {
   t.push_back(field("--seed", "Options", "Seed of every random draw (same seed, same bytes)", GANTRYCAL_FIELD(seed)));
 
@@ -716,6 +755,7 @@ void addRenderParameters(Table& t) {
   t.push_back(recorded(field("--hole-radius", "Depth", "Mean hole radius, px", GANTRYCAL_FIELD(hole_radius_px),
                              positive("hole radius")),
                        "hole_radius_px", GANTRYCAL_FIELD(hole_radius_px)));
+  t.push_back(depthBandParameter());
   t.push_back(recorded(field("--flying-pixels", "Depth", "Fraction of depth-edge pixels that mix fore- and background",
                              GANTRYCAL_FIELD(render.flying_pixel_fraction), between(0.0, 1.0, "flying pixel fraction")),
                        "flying_pixel_fraction", GANTRYCAL_FIELD(render.flying_pixel_fraction)));

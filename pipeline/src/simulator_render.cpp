@@ -263,7 +263,8 @@ bool Scene::overlaps(const ClutterObject& object, double clearance) const {
 }
 
 RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const SensorView& view,
-                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes) {
+                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes,
+                              const Eigen::Vector2d& band_centre_px) {
   const SensorIntrinsics& in = view.intrinsics;
   const Eigen::Matrix3d& base_R_sensor = view.base_R_sensor;
   const Eigen::Vector3d& base_t_sensor = view.base_t_sensor;
@@ -289,6 +290,17 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
   auto sensorRay = [&](double u, double v) -> Eigen::Vector3d {
     if (distorted) return undistorter.ray(u, v);
     return {(u - in.cx_px) / in.fx_px, (v - in.cy_px) / in.fy_px, 1.0};
+  };
+
+  // The band without depth: pixels whose distance from the line through band_centre_px at
+  // depth_band_angle_deg to the rows is below half its width.
+  const bool banded = s.depth_band_width_px > 0.0;
+  const double band_angle = s.depth_band_angle_deg * calib::kPi / 180.0;
+  const double band_nu = -std::sin(band_angle);  // the line's normal, in (u, v)
+  const double band_nv = std::cos(band_angle);
+  const double band_half = 0.5 * s.depth_band_width_px;
+  auto inBand = [&](int u, int v) {
+    return banded && std::abs(band_nu * (u - band_centre_px.x()) + band_nv * (v - band_centre_px.y())) < band_half;
   };
 
   const Eigen::Vector3d stretch = s.depth_scale * s.sensor_stretch;
@@ -327,7 +339,7 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
       const double p_fly = rng.uniform();
       const double a_fly = rng.uniform();
       const std::size_t idx = static_cast<std::size_t>(v) * width + u;
-      if (out.in_hole[idx]) continue;
+      if (out.in_hole[idx] || inBand(u, v)) continue;
       const Eigen::Vector3d ray_sensor = sensorRay(u, v);
       const Hit centre = scene.intersect(base_t_sensor, base_R_sensor * ray_sensor);
       if (centre.surface == Surface::none) continue;

@@ -150,8 +150,11 @@ struct SensorView {
 };
 
 /// Renders capture number `capture_index` (its noise streams come from `seed` and it) as the
-/// sensor `view` sees the scene; `holes` are cut into the cloud as NaN.
+/// sensor `view` sees the scene; `holes` are cut into the cloud as NaN, and so is the band of
+/// settings.depth_band_width_px (when not 0) through `band_centre_px`, this capture's image of the
+/// board's centre.
 RenderedCapture renderCapture(const Scene& scene, const RenderSettings& settings, const SensorView& view,
-                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes);
+                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes,
+                              const Eigen::Vector2d& band_centre_px);
 
 }  // namespace gantrycal::pipeline::sim

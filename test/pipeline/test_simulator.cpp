@@ -1,5 +1,6 @@
 // The simulator (pipeline/simulator.h): determinism, its geometry checked against what it drew
 // (without any detector), its output formats, its noise features and its option checks.
+#include <gantrycal/calib/angles.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/simulator.h>
@@ -210,6 +211,23 @@ void checkCircleCentroids(const SimulationResult& r, bool light_on_dark, double 
 filters::Capture loadSimulated(const SimulationResult& r, std::size_t k) {
   const Dataset ds = loadDataset(r.dataset_file);
   return filters::loadCapture(ds.captures.at(k).source(), captureLoadOptions(ds, ds.captures.at(k)));
+}
+
+/// The centre of the board's top in base: for a chessboard (its margins alike all round) the mean
+/// of its markers.
+Eigen::Vector3d boardCentre(const Truth& t) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& [marker, base] : t.markers_base_mm) sum += base;
+  return sum / static_cast<double>(t.markers_base_mm.size());
+}
+
+/// A base point in capture k's sensor frame.
+Eigen::Vector3d toSensor(const Truth& t, std::size_t k, const Eigen::Vector3d& base) {
+  return t.tool_R_sensor.transpose() * (base - t.captures[k].robot_true_mm - t.tool_t_sensor_mm);
+}
+
+Eigen::Vector3d toBase(const Truth& t, std::size_t k, const pcl::PointXYZ& p) {
+  return t.captures[k].robot_true_mm + t.tool_R_sensor * Eigen::Vector3d(p.x, p.y, p.z) + t.tool_t_sensor_mm;
 }
 
 }  // namespace
@@ -647,6 +665,46 @@ TEST_CASE("simulator: --depth-kind range stores |p| of each point, and reads bac
   CHECK(worst < 0.05 + 1e-3);
 }
 
+TEST_CASE("simulator: --depth-band cuts a band of no depth through the board's centre, the image unchanged",
+          "[simulator][band]") {
+  SimulatorOptions o = quiet(320, 256);
+  o.cloud_colour = CloudColour::image;
+  const auto clear = simulateDataset(o, test::scratchDir("sim_band_clear"));
+  o.render.depth_band_width_px = 10.0;
+  o.render.depth_band_angle_deg = 20.0;
+  const auto r = simulateDataset(o, test::scratchDir("sim_band"));
+  const Truth t = loadTruth(r.truth_file);
+  CHECK(t.options.render.depth_band_width_px == 10.0);
+  CHECK(t.options.render.depth_band_angle_deg == 20.0);
+  CHECK(loadTruth(clear.truth_file).options.render.depth_band_width_px == 0.0);
+  const double angle = 20.0 * calib::kPi / 180.0;
+  for (std::size_t k = 0; k < t.captures.size(); ++k) {
+    CAPTURE(k);
+    CHECK(fileBytes(*r.dataset.captures[k].image) == fileBytes(*clear.dataset.captures[k].image));
+    const auto banded = loadXYZ(r.dataset.captures[k].cloud);
+    const auto full = loadXYZ(clear.dataset.captures[k].cloud);
+    const Eigen::Vector2d c = projectToImage(t.intrinsics, toSensor(t, k, boardCentre(t)));
+    int board_in_band = 0, kept_in_band = 0, changed_outside = 0;
+    for (int v = 0; v < 256; ++v) {
+      for (int u = 0; u < 320; ++u) {
+        const double d = std::abs(-std::sin(angle) * (u - c.x()) + std::cos(angle) * (v - c.y()));
+        const auto& a = banded.at(u, v);
+        const auto& b = full.at(u, v);
+        if (d < 4.5) {  // inside the band (half width 5 px)
+          if (std::isfinite(b.z) && std::abs(toBase(t, k, b).z() - t.board_top_z_mm) < 0.01) ++board_in_band;
+          if (std::isfinite(a.z)) ++kept_in_band;
+        } else if (d > 5.5) {  // outside: every point as without the band
+          const bool same = std::isfinite(a.z) ? (a.x == b.x && a.y == b.y && a.z == b.z) : !std::isfinite(b.z);
+          if (!same) ++changed_outside;
+        }
+      }
+    }
+    CHECK(board_in_band > 9 * 120);  // across the board (~150 px wide here), about 9 px of it
+    CHECK(kept_in_band == 0);
+    CHECK(changed_outside == 0);
+  }
+}
+
 TEST_CASE("simulator: --light-dropouts loses depth on light print, as often as asked, and not on dark print",
           "[simulator][dropouts]") {
   SimulatorOptions o = quiet(640, 512);
@@ -786,6 +844,12 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o = base();
   o.render.light_dropout_fraction = 1.5;
   refuses(o, "light dropout fraction must be 0 to 1 (--light-dropouts)");
+  o = base();
+  o.render.depth_band_width_px = 100.0;
+  refuses(o, "(--depth-band W[,ANGLE_DEG])");
+  o = base();
+  o.render.depth_band_angle_deg = 120.0;
+  refuses(o, "within +-90 deg");
   o = base();
   o.depth_kind = filters::DepthKind::range;
   refuses(o, "--depth-kind range is for depth maps");

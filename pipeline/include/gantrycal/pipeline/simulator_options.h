@@ -64,6 +64,12 @@ struct RenderSettings {
   /// More dropouts on light print (its IR saturates the camera: a Kinect v2's white squares often
   /// have no depth), in proportion to the pixel's light share as dark dropouts to its darkness.
   double light_dropout_fraction = 0.0;
+  /// A straight band of this width with no depth in every capture, through the image projection
+  /// of the board's centre at depth_band_angle_deg to the image rows (positive: from +u towards +v;
+  /// structured light's stripe of
+  /// lost depth, a reflection); 0: none. The intensity image is unaffected.
+  double depth_band_width_px = 0.0;
+  double depth_band_angle_deg = 0.0;
   double flying_pixel_fraction = 0.5;    ///< of the pixels across a depth edge
   double flying_pixel_min_step_mm = 1.0; ///< a depth step within one pixel this large is an edge
   /// The sensor's own metric error: every point the cloud holds is diag(sensor_stretch) *
