@@ -172,6 +172,7 @@ sim::PrintedPattern printOf(const SimulatorOptions& o) {
 
 void projectMarkers(const SimulatorOptions& o, Geometry& g);
 void checkMarkerOrder(const Geometry& g);
+void placePlate(const SimulatorOptions& o, Geometry& g);
 
 /// Builds the geometry and checks it: the sensor looks down from above the board, every marker
 /// projects inside every image, the grid runs along +u / +v in the first image.
@@ -246,6 +247,7 @@ Geometry buildGeometry(const SimulatorOptions& o) {
 
   projectMarkers(o, g);
   checkMarkerOrder(g);
+  placePlate(o, g);
   return g;
 }
 
@@ -327,6 +329,26 @@ void warnBoardOutline(const Geometry& g, double margin, std::vector<std::string>
   }
 }
 
+/// A warning when the plate is out of view in every capture (it then changes nothing).
+void warnPlateOutOfView(const Geometry& g, std::vector<std::string>& warnings) {
+  if (!g.scene.plate) return;
+  const sim::PlateBox& p = *g.scene.plate;
+  const auto& in = g.intrinsics;
+  for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+    for (const double fx : {0.0, 0.5, 1.0}) {
+      for (const double fy : {0.0, 0.5, 1.0}) {
+        const Eigen::Vector3d top(p.lo.x() + fx * (p.hi.x() - p.lo.x()), p.lo.y() + fy * (p.hi.y() - p.lo.y()), p.hi.z());
+        const Eigen::Vector3d q = g.toSensor(k, top);
+        if (q.z() <= 0.0) continue;
+        const Eigen::Vector2d uv = projectToImage(in, q);
+        if (uv.x() >= 0 && uv.y() >= 0 && uv.x() <= in.width_px - 1 && uv.y() <= in.height_px - 1) return;
+      }
+    }
+  }
+  warnings.push_back("the plate is out of view in every capture, so it changes nothing; bring it nearer the board "
+                     "(--plate DX,DY: its centre from the board's centre)");
+}
+
 /// The table area the first capture sees (base x y bounds, 5 % inside the image), for clutter.
 Eigen::Vector4d viewedTable(const Geometry& g) {
   Eigen::Vector4d bounds(1e300, 1e300, -1e300, -1e300);
@@ -359,6 +381,91 @@ bool markersVisible(const Geometry& g, const sim::Scene& scene) {
     }
   }
   return true;
+}
+
+/// The markers whose ray from capture k's sensor meets something before the board's top.
+std::vector<int> hiddenMarkers(const Geometry& g, const sim::Scene& scene, std::size_t k) {
+  std::vector<int> hidden;
+  for (std::size_t i = 0; i < g.markers_sensor[k].size(); ++i) {
+    const Eigen::Vector3d& p = g.markers_sensor[k][i];
+    const Eigen::Vector3d ray = g.tool_R_sensor * (p / p.z());
+    const sim::Hit hit = scene.intersect(g.sensorOrigin(k), ray);
+    if (hit.surface != sim::Surface::board_top || std::abs(hit.t - p.z()) > 1e-6) hidden.push_back(static_cast<int>(i));
+  }
+  return hidden;
+}
+
+sim::PlateBox plateBox(const Geometry& g, const PlateOptions& plate) {
+  sim::PlateBox box;
+  const Eigen::Vector2d centre = g.board_centre.head<2>() + plate.offset_mm;
+  const double top = g.scene.table_z + plate.top_mm;
+  box.lo = Eigen::Vector3d(centre.x() - 0.5 * plate.size_mm.x(), centre.y() - 0.5 * plate.size_mm.y(),
+                           top - kPlateThicknessMm);
+  box.hi = Eigen::Vector3d(centre.x() + 0.5 * plate.size_mm.x(), centre.y() + 0.5 * plate.size_mm.y(), top);
+  return box;
+}
+
+/// "--plate DX,DY,W,D,H" of `plate`.
+std::string plateFlag(const PlateOptions& plate) {
+  return "--plate " + fmtNumber(plate.offset_mm.x()) + "," + fmtNumber(plate.offset_mm.y()) + "," +
+         fmtNumber(plate.size_mm.x()) + "," + fmtNumber(plate.size_mm.y()) + "," + fmtNumber(plate.top_mm);
+}
+
+/// The plate into the scene, refused when it is not below every sensor or hides a marker in any
+/// capture; the refusal names the nearest offset (1 mm steps along base +-x, +-y, or away from
+/// the board's centre) at which it hides none.
+void placePlate(const SimulatorOptions& o, Geometry& g) {
+  if (!o.plate) return;
+  const PlateOptions& plate = *o.plate;
+  g.scene.plate = plateBox(g, plate);
+  for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+    const double sensor_z = g.sensorOrigin(k).z();
+    if (sensor_z < g.scene.plate->hi.z() + 20.0) {
+      bad("the plate's top (base z " + fmtNumber(g.scene.plate->hi.z()) + " mm) is not below the sensor (z " +
+          fmtNumber(sensor_z) + " mm) in capture '" + g.ids[k] + "'; lower it (" + plateFlag(plate) +
+          ": H) or raise the robot (--robot-origin)");
+    }
+  }
+  auto hides = [&](const sim::Scene& scene) {
+    for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+      if (!hiddenMarkers(g, scene, k).empty()) return true;
+    }
+    return false;
+  };
+  if (!hides(g.scene)) return;
+
+  std::size_t worst = 0;
+  std::vector<int> hidden;
+  for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+    std::vector<int> h = hiddenMarkers(g, g.scene, k);
+    if (h.size() > hidden.size()) {
+      hidden = std::move(h);
+      worst = k;
+    }
+  }
+  std::string list;
+  for (std::size_t j = 0; j < hidden.size() && j < 5; ++j) list += (j ? ", " : "") + g.board.marker(hidden[j]).toString();
+  if (hidden.size() > 5) list += ", ...";
+  std::vector<Eigen::Vector2d> directions;
+  if (plate.offset_mm.norm() > 1e-9) directions.push_back(plate.offset_mm.normalized());
+  directions.insert(directions.end(), {Eigen::Vector2d::UnitX(), -Eigen::Vector2d::UnitX(), Eigen::Vector2d::UnitY(),
+                                       -Eigen::Vector2d::UnitY()});
+  std::string suggestion;
+  sim::Scene trial = g.scene;
+  for (int step_mm = 1; step_mm <= 1000 && suggestion.empty(); ++step_mm) {
+    for (const Eigen::Vector2d& dir : directions) {
+      PlateOptions moved = plate;
+      moved.offset_mm = (plate.offset_mm + step_mm * dir).array().round().matrix();
+      trial.plate = plateBox(g, moved);
+      if (!hides(trial)) {
+        suggestion = " (e.g. " + plateFlag(moved) + ")";
+        break;
+      }
+    }
+  }
+  bad("the plate (" + plateFlag(plate) + ") hides " + std::to_string(hidden.size()) + " markers (" + list +
+      ") in capture '" + g.ids[worst] + "'; a plate must leave every marker in view in every capture: move it off "
+      "the board (DX, DY)" + suggestion + ", make it smaller (W, D) or lower it (H)");
 }
 
 void placeClutter(const SimulatorOptions& o, Geometry& g, std::vector<std::string>& warnings) {
@@ -757,6 +864,7 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
   SimulationResult result;
   Geometry g = buildGeometry(o);
   warnBoardOutline(g, o.view_margin_px.value_or(0.008 * o.width_px), result.warnings);
+  warnPlateOutOfView(g, result.warnings);
   placeClutter(o, g, result.warnings);
   const auto [contacts, checks] = resolveTouches(o, g);
   prepareOutput(out_dir, o.overwrite);

@@ -570,6 +570,52 @@ std::string checkTouches(const SimulatorOptions& o) {
 
 using Table = std::vector<SimulatorParameter>;
 
+/// --plate DX,DY,W,D,H; truth.yaml `plate: [dx, dy, w, d, h]` (mm) when there is one. Whether it
+/// hides a marker is the scene's check (simulator.cpp), which knows where the board is.
+SimulatorParameter plateParameter() {
+  SimulatorParameter p;
+  p.flag = "--plate";
+  p.group = "Board";
+  p.help = "DX,DY,W,D,H: a flat plate held above the table (a fixture, a clamp plate), W x D mm along base x, y, " +
+           fmtNumber(kPlateThicknessMm) + " mm thick, its top H mm above the table, centred at the board's centre + "
+           "(DX, DY); nearer the sensor than the board, it must hide no marker";
+  p.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
+    const auto v = parseNumbers(values.back(), 5, "--plate");
+    o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+  };
+  p.check = [](const SimulatorOptions& o) -> std::string {
+    if (!o.plate) return {};
+    const PlateOptions& plate = *o.plate;
+    if (!(plate.offset_mm.allFinite() && plate.size_mm.allFinite() && std::isfinite(plate.top_mm))) {
+      return "plate: every value must be a finite number of mm (--plate DX,DY,W,D,H)";
+    }
+    if (!(plate.size_mm.minCoeff() > 0.0 && plate.size_mm.maxCoeff() <= 2000.0)) {
+      return "plate size " + fmtNumber(plate.size_mm.x()) + " x " + fmtNumber(plate.size_mm.y()) +
+             " mm: W and D must be positive, at most 2000 mm (--plate DX,DY,W,D,H)";
+    }
+    // Its underside above the board's top: nearer the sensor than the board wherever it is, and
+    // never cutting into the board.
+    const double lowest = o.board_thickness_mm + kPlateThicknessMm;
+    if (!(plate.top_mm > lowest)) {
+      return "plate top " + fmtNumber(plate.top_mm) + " mm above the table: a " + fmtNumber(kPlateThicknessMm) +
+             " mm plate held above the board's top (" + fmtNumber(o.board_thickness_mm) +
+             " mm) needs H above " + fmtNumber(lowest) + " mm (--plate DX,DY,W,D,H)";
+    }
+    return {};
+  };
+  p.truth_key = "plate";
+  p.truth_size = 5;
+  p.truth_get = [](const SimulatorOptions& o) {
+    if (!o.plate) return std::vector<double>(5, 0.0);
+    const PlateOptions& q = *o.plate;
+    return std::vector<double>{q.offset_mm.x(), q.offset_mm.y(), q.size_mm.x(), q.size_mm.y(), q.top_mm};
+  };
+  p.truth_set = [](SimulatorOptions& o, const std::vector<double>& v) {
+    o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+  };
+  return onlyWhenSet(p);
+}
+
 /// --depth-band W[,ANGLE_DEG]; truth.yaml `depth_band: [width_px, angle_deg]` when there is one.
 SimulatorParameter depthBandParameter() {
   SimulatorParameter p;
@@ -709,6 +755,7 @@ void addBoardParameters(Table& t) {
                     between(0.0, 1.0, "table reflectance")));
   t.push_back(field("--clutter", "Board", "Boxes and cylinders on the table", GANTRYCAL_FIELD(clutter_count),
                     between(0.0, 20.0, "clutter count")));
+  t.push_back(plateParameter());
 }
 
 /// Depth, then image: the order of truth.yaml's noise keys.

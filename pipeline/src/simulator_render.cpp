@@ -1,5 +1,5 @@
 // The simulator's renderer: ray casting of the table, the board (a box whose top carries the
-// print) and the clutter, seen by a pinhole sensor. Per pixel, supersample x supersample rays make
+// print), the clutter and the plate, seen by a pinhole sensor. Per pixel, supersample x supersample rays make
 // the anti-aliased intensity; the ray through the pixel centre makes the point of the cloud.
 #include "simulator_scene.h"
 
@@ -244,6 +244,18 @@ Hit Scene::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
       }
     }
   }
+  if (plate) {
+    const double ob[3] = {o.x(), o.y(), o.z()};
+    const double db[3] = {d.x(), d.y(), d.z()};
+    double t = 0.0;
+    int axis = 0;
+    if (boxEntry(ob, db, plate->lo.data(), plate->hi.data(), t, axis) && t < best.t) {
+      best.t = t;
+      best.surface = Surface::plate;
+      best.reflectance = plate->reflectance * (axis == 2 ? 1.0 : 0.8);
+      best.cos_incidence = std::abs(db[axis]) / d_norm;
+    }
+  }
   return best;
 }
 
@@ -256,6 +268,11 @@ bool Scene::overlaps(const ClutterObject& object, double clearance) const {
   const double qx = std::clamp(bx, board_box[0], board_box[2]);
   const double qy = std::clamp(by, board_box[1], board_box[3]);
   if (std::hypot(bx - qx, by - qy) < r_obj) return true;
+  if (plate) {  // nothing stands under the plate (a tall object would cut through it)
+    const double px = std::clamp(object.center.x(), plate->lo.x(), plate->hi.x());
+    const double py = std::clamp(object.center.y(), plate->lo.y(), plate->hi.y());
+    if (std::hypot(object.center.x() - px, object.center.y() - py) < r_obj) return true;
+  }
   for (const auto& other : clutter) {
     if ((other.center - object.center).norm() < r_obj + other.half.norm()) return true;
   }

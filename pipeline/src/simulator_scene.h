@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -73,7 +74,7 @@ enum Stream : std::uint64_t {
   kStreamImageRow = 2000,    // + capture, index = row
 };
 
-enum class Surface : std::uint8_t { none, table, board_top, board_side, clutter };
+enum class Surface : std::uint8_t { none, table, board_top, board_side, clutter, plate };
 
 /// A box or a vertical cylinder standing on the table.
 struct ClutterObject {
@@ -85,6 +86,13 @@ struct ClutterObject {
   double cos_rotation = 1.0;                         ///< of rotation_rad, kept for the ray caster
   double sin_rotation = 0.0;
   double reflectance = 0.5;
+};
+
+/// A plate held above the table (--plate): a box with its sides along base x and y.
+struct PlateBox {
+  Eigen::Vector3d lo = Eigen::Vector3d::Zero();  ///< base x y of one corner, z of its underside
+  Eigen::Vector3d hi = Eigen::Vector3d::Zero();  ///< base x y of the other, z of its top
+  double reflectance = 0.6;                      ///< of its top; its sides a little darker
 };
 
 struct Hit {
@@ -126,13 +134,15 @@ struct Scene {
   Eigen::Vector4d board_box = Eigen::Vector4d::Zero();  ///< x0, y0, x1, y1 in board coordinates
   PrintedPattern print;
   std::vector<ClutterObject> clutter;
+  std::optional<PlateBox> plate;
 
   Eigen::Vector3d boardToBase(const Eigen::Vector2d& xy) const {
     return board_origin + xy.x() * ex + xy.y() * ey;
   }
   /// The first thing the ray o + t d (t > 0) meets.
   Hit intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const;
-  /// Whether the footprint of `object` (grown by `clearance`) overlaps the board or other clutter.
+  /// Whether the footprint of `object` (grown by `clearance`) overlaps the board, the plate or
+  /// other clutter.
   bool overlaps(const ClutterObject& object, double clearance) const;
 };
 

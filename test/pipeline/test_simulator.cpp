@@ -665,6 +665,68 @@ TEST_CASE("simulator: --depth-kind range stores |p| of each point, and reads bac
   CHECK(worst < 0.05 + 1e-3);
 }
 
+TEST_CASE("simulator: --plate puts a plate nearer the sensor than the board, hiding no marker", "[simulator][plate]") {
+  SimulatorOptions o = quiet(320, 256);
+  o.render.depth_noise_mm = 0.01;
+  o.render.flying_pixel_fraction = 1.0;
+  const auto clear = simulateDataset(o, test::scratchDir("sim_plate_clear"));
+  o.plate = PlateOptions{{0.0, -90.0}, {160.0, 60.0}, 40.0};
+  const auto r = simulateDataset(o, test::scratchDir("sim_plate"));
+  const Truth t = loadTruth(r.truth_file);
+  REQUIRE(t.options.plate);
+  CHECK(t.options.plate->offset_mm == Eigen::Vector2d(0.0, -90.0));
+  CHECK(t.options.plate->size_mm == Eigen::Vector2d(160.0, 60.0));
+  CHECK(t.options.plate->top_mm == 40.0);
+  CHECK_FALSE(loadTruth(clear.truth_file).options.plate);
+  CHECK(fileBytes(clear.truth_file).find("plate") == std::string::npos);
+
+  const Eigen::Vector3d centre = boardCentre(t);
+  const double plate_top_z = t.options.table_z_mm + 40.0;
+  for (std::size_t k = 0; k < t.captures.size(); ++k) {
+    CAPTURE(k);
+    const auto cloud = loadXYZ(r.dataset.captures[k].cloud);
+    // Every marker is still seen on the board's top: the plate hides none.
+    double farthest_marker_z = 0.0, nearest_marker_z = 1e9;
+    for (std::size_t i = 0; i < t.captures[k].markers.size(); ++i) {
+      const auto& m = t.captures[k].markers[i];
+      const auto& p = cloud.at(static_cast<int>(std::lround(m.uv_px.x())), static_cast<int>(std::lround(m.uv_px.y())));
+      REQUIRE(std::isfinite(p.z));
+      CHECK(toBase(t, k, p).z() == Approx(t.board_top_z_mm).margin(0.05));
+      nearest_marker_z = std::min(nearest_marker_z, m.sensor_mm.z());
+      farthest_marker_z = std::max(farthest_marker_z, m.sensor_mm.z());
+    }
+    // Where the image sees the plate's top, the points are on it, nearer the sensor than any
+    // point of the board.
+    int on_plate = 0;
+    for (double dx = -70.0; dx <= 70.0; dx += 10.0) {
+      for (double dy = -115.0; dy <= -65.0; dy += 10.0) {
+        const Eigen::Vector3d top(centre.x() + dx, centre.y() + dy, plate_top_z);
+        const Eigen::Vector2d uv = projectToImage(t.intrinsics, toSensor(t, k, top));
+        if (uv.x() < 2 || uv.y() < 2 || uv.x() > 317 || uv.y() > 253) continue;
+        const auto& p = cloud.at(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+        REQUIRE(std::isfinite(p.z));
+        CHECK(toBase(t, k, p).z() == Approx(plate_top_z).margin(0.05));
+        CHECK(p.z < nearest_marker_z - 20.0);
+        ++on_plate;
+      }
+    }
+    if (k == 0) CHECK(on_plate >= 20);  // the first capture sees much of it
+    // Its edges are depth steps: flying pixels between its top and the table or board below.
+    if (k == 0) {
+      int between = 0;
+      for (const auto& p : cloud) {
+        if (!std::isfinite(p.z)) continue;
+        const double z = toBase(t, k, p).z();
+        if (z > t.board_top_z_mm + 2.0 && z < plate_top_z - 2.0) ++between;
+      }
+      CHECK(between > 20);
+    }
+    (void)farthest_marker_z;
+  }
+  // The plate shows in the image too.
+  CHECK(fileBytes(r.dataset.captures[0].cloud) != fileBytes(clear.dataset.captures[0].cloud));
+}
+
 TEST_CASE("simulator: --depth-band cuts a band of no depth through the board's centre, the image unchanged",
           "[simulator][band]") {
   SimulatorOptions o = quiet(320, 256);
@@ -841,6 +903,31 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o = base();
   o.contact_offsets = {off};
   refuses(o, "there are contacts #1 to #4");
+  // A plate over the board hides markers: refused, saying where it would hide none.
+  o = base();
+  o.plate = PlateOptions{{0.0, 0.0}, {100.0, 80.0}, 40.0};
+  refuses(o, "the plate (--plate 0,0,100,80,40) hides");
+  refuses(o, "move it off the board (DX, DY) (e.g. --plate ");
+  try {
+    validateSimulatorOptions(o);
+  } catch (const std::invalid_argument& e) {
+    // The offset it names is one at which the plate hides no marker.
+    const std::string msg = e.what();
+    const auto at = msg.find("(e.g. --plate ") + 14;
+    std::stringstream numbers(msg.substr(at, msg.find(')', at) - at));
+    std::vector<double> v;
+    for (std::string item; std::getline(numbers, item, ',');) v.push_back(std::stod(item));
+    REQUIRE(v.size() == 5);
+    SimulatorOptions moved = base();
+    moved.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+    CHECK_NOTHROW(validateSimulatorOptions(moved));
+  }
+  o.plate = PlateOptions{{0.0, -90.0}, {100.0, 60.0}, 6.0};
+  refuses(o, "needs H above 8 mm (--plate");
+  o.plate = PlateOptions{{0.0, -90.0}, {0.0, 60.0}, 40.0};
+  refuses(o, "W and D must be positive");
+  o.plate = PlateOptions{{0.0, -90.0}, {100.0, 60.0}, 500.0};
+  refuses(o, "is not below the sensor");
   o = base();
   o.render.light_dropout_fraction = 1.5;
   refuses(o, "light dropout fraction must be 0 to 1 (--light-dropouts)");

@@ -38,6 +38,18 @@ enum class CaptureFileFormat { pcd, ply, depth_png, depth_tiff };
 std::string_view toString(CaptureFileFormat format);
 std::optional<CaptureFileFormat> parseCaptureFileFormat(std::string_view text);
 
+/// A flat plate held above the table (`--plate`): a fixture, a clamp plate, part of the gantry
+/// frame. A horizontal box, its sides along base x and y, kPlateThicknessMm thick, nearer the
+/// sensor than the board (its underside above the board's top), never hiding a marker: the
+/// nearest large plane in view is then not the board.
+struct PlateOptions {
+  Eigen::Vector2d offset_mm = Eigen::Vector2d::Zero();  ///< its centre from the board's centre, base x y
+  Eigen::Vector2d size_mm = Eigen::Vector2d::Zero();    ///< W along base x, D along base y
+  double top_mm = 0.0;                                   ///< its top above the table
+};
+/// A plate's thickness: a few mm, as a fixture or clamp plate is.
+inline constexpr double kPlateThicknessMm = 5.0;
+
 /// An offset added to what the robot reports when touching one marker (interference, as in the
 /// paper's table: "contact 4 by Y + 1 mm").
 struct ContactOffset {
@@ -119,6 +131,7 @@ struct SimulatorOptions {
   double table_z_mm = 0.0;
   double table_reflectance = 0.35;
   int clutter_count = 2;             ///< boxes and cylinders standing on the table
+  std::optional<PlateOptions> plate;  ///< a plate held above the table (--plate); none by default
 
   // --- Rendering: intensity image and depth.
   RenderSettings render;
