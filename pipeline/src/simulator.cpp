@@ -100,8 +100,13 @@ struct Geometry {
   std::vector<Eigen::Vector3d> markers_base;
   std::vector<std::vector<Eigen::Vector3d>> markers_sensor;  ///< [capture][marker]
   std::vector<std::vector<Eigen::Vector2d>> markers_uv;
+  Eigen::Vector3d board_centre = Eigen::Vector3d::Zero();  ///< the centre of the board's top, base
 
   Eigen::Vector3d sensorOrigin(std::size_t k) const { return robot_true[k] + tool_t_sensor; }
+  /// A base point in capture k's sensor frame: p_sensor = R^T (p_base - r_k - t).
+  Eigen::Vector3d toSensor(std::size_t k, const Eigen::Vector3d& p_base) const {
+    return tool_R_sensor.transpose() * (p_base - sensorOrigin(k));
+  }
 };
 
 SensorIntrinsics intrinsicsOf(const SimulatorOptions& o) {
@@ -167,6 +172,7 @@ sim::PrintedPattern printOf(const SimulatorOptions& o) {
 
 void projectMarkers(const SimulatorOptions& o, Geometry& g);
 void checkMarkerOrder(const Geometry& g);
+void placePlate(const SimulatorOptions& o, Geometry& g);
 
 /// Builds the geometry and checks it: the sensor looks down from above the board, every marker
 /// projects inside every image, the grid runs along +u / +v in the first image.
@@ -236,10 +242,12 @@ Geometry buildGeometry(const SimulatorOptions& o) {
   const Eigen::Vector4d printed = s.print.printedBounds();
   s.board_box = printed + Eigen::Vector4d(-o.board_margin_mm, -o.board_margin_mm, o.board_margin_mm, o.board_margin_mm);
   const Eigen::Vector2d box_centre(0.5 * (s.board_box[0] + s.board_box[2]), 0.5 * (s.board_box[1] + s.board_box[3]));
-  s.board_origin = Eigen::Vector3d(centre.x(), centre.y(), s.top_z) - box_centre.x() * s.ex - box_centre.y() * s.ey;
+  g.board_centre = Eigen::Vector3d(centre.x(), centre.y(), s.top_z);
+  s.board_origin = g.board_centre - box_centre.x() * s.ex - box_centre.y() * s.ey;
 
   projectMarkers(o, g);
   checkMarkerOrder(g);
+  placePlate(o, g);
   return g;
 }
 
@@ -321,6 +329,26 @@ void warnBoardOutline(const Geometry& g, double margin, std::vector<std::string>
   }
 }
 
+/// A warning when the plate is out of view in every capture (it then changes nothing).
+void warnPlateOutOfView(const Geometry& g, std::vector<std::string>& warnings) {
+  if (!g.scene.plate) return;
+  const sim::PlateBox& p = *g.scene.plate;
+  const auto& in = g.intrinsics;
+  for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+    for (const double fx : {0.0, 0.5, 1.0}) {
+      for (const double fy : {0.0, 0.5, 1.0}) {
+        const Eigen::Vector3d top(p.lo.x() + fx * (p.hi.x() - p.lo.x()), p.lo.y() + fy * (p.hi.y() - p.lo.y()), p.hi.z());
+        const Eigen::Vector3d q = g.toSensor(k, top);
+        if (q.z() <= 0.0) continue;
+        const Eigen::Vector2d uv = projectToImage(in, q);
+        if (uv.x() >= 0 && uv.y() >= 0 && uv.x() <= in.width_px - 1 && uv.y() <= in.height_px - 1) return;
+      }
+    }
+  }
+  warnings.push_back("the plate is out of view in every capture, so it changes nothing; bring it nearer the board "
+                     "(--plate DX,DY: its centre from the board's centre)");
+}
+
 /// The table area the first capture sees (base x y bounds, 5 % inside the image), for clutter.
 Eigen::Vector4d viewedTable(const Geometry& g) {
   Eigen::Vector4d bounds(1e300, 1e300, -1e300, -1e300);
@@ -353,6 +381,91 @@ bool markersVisible(const Geometry& g, const sim::Scene& scene) {
     }
   }
   return true;
+}
+
+/// The markers whose ray from capture k's sensor meets something before the board's top.
+std::vector<int> hiddenMarkers(const Geometry& g, const sim::Scene& scene, std::size_t k) {
+  std::vector<int> hidden;
+  for (std::size_t i = 0; i < g.markers_sensor[k].size(); ++i) {
+    const Eigen::Vector3d& p = g.markers_sensor[k][i];
+    const Eigen::Vector3d ray = g.tool_R_sensor * (p / p.z());
+    const sim::Hit hit = scene.intersect(g.sensorOrigin(k), ray);
+    if (hit.surface != sim::Surface::board_top || std::abs(hit.t - p.z()) > 1e-6) hidden.push_back(static_cast<int>(i));
+  }
+  return hidden;
+}
+
+sim::PlateBox plateBox(const Geometry& g, const PlateOptions& plate) {
+  sim::PlateBox box;
+  const Eigen::Vector2d centre = g.board_centre.head<2>() + plate.offset_mm;
+  const double top = g.scene.table_z + plate.top_mm;
+  box.lo = Eigen::Vector3d(centre.x() - 0.5 * plate.size_mm.x(), centre.y() - 0.5 * plate.size_mm.y(),
+                           top - kPlateThicknessMm);
+  box.hi = Eigen::Vector3d(centre.x() + 0.5 * plate.size_mm.x(), centre.y() + 0.5 * plate.size_mm.y(), top);
+  return box;
+}
+
+/// "--plate DX,DY,W,D,H" of `plate`.
+std::string plateFlag(const PlateOptions& plate) {
+  return "--plate " + fmtNumber(plate.offset_mm.x()) + "," + fmtNumber(plate.offset_mm.y()) + "," +
+         fmtNumber(plate.size_mm.x()) + "," + fmtNumber(plate.size_mm.y()) + "," + fmtNumber(plate.top_mm);
+}
+
+/// The plate into the scene, refused when it is not below every sensor or hides a marker in any
+/// capture; the refusal names the nearest offset (1 mm steps along base +-x, +-y, or away from
+/// the board's centre) at which it hides none.
+void placePlate(const SimulatorOptions& o, Geometry& g) {
+  if (!o.plate) return;
+  const PlateOptions& plate = *o.plate;
+  g.scene.plate = plateBox(g, plate);
+  for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+    const double sensor_z = g.sensorOrigin(k).z();
+    if (sensor_z < g.scene.plate->hi.z() + 20.0) {
+      bad("the plate's top (base z " + fmtNumber(g.scene.plate->hi.z()) + " mm) is not below the sensor (z " +
+          fmtNumber(sensor_z) + " mm) in capture '" + g.ids[k] + "'; lower it (" + plateFlag(plate) +
+          ": H) or raise the robot (--robot-origin)");
+    }
+  }
+  auto hides = [&](const sim::Scene& scene) {
+    for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+      if (!hiddenMarkers(g, scene, k).empty()) return true;
+    }
+    return false;
+  };
+  if (!hides(g.scene)) return;
+
+  std::size_t worst = 0;
+  std::vector<int> hidden;
+  for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
+    std::vector<int> h = hiddenMarkers(g, g.scene, k);
+    if (h.size() > hidden.size()) {
+      hidden = std::move(h);
+      worst = k;
+    }
+  }
+  std::string list;
+  for (std::size_t j = 0; j < hidden.size() && j < 5; ++j) list += (j ? ", " : "") + g.board.marker(hidden[j]).toString();
+  if (hidden.size() > 5) list += ", ...";
+  std::vector<Eigen::Vector2d> directions;
+  if (plate.offset_mm.norm() > 1e-9) directions.push_back(plate.offset_mm.normalized());
+  directions.insert(directions.end(), {Eigen::Vector2d::UnitX(), -Eigen::Vector2d::UnitX(), Eigen::Vector2d::UnitY(),
+                                       -Eigen::Vector2d::UnitY()});
+  std::string suggestion;
+  sim::Scene trial = g.scene;
+  for (int step_mm = 1; step_mm <= 1000 && suggestion.empty(); ++step_mm) {
+    for (const Eigen::Vector2d& dir : directions) {
+      PlateOptions moved = plate;
+      moved.offset_mm = (plate.offset_mm + step_mm * dir).array().round().matrix();
+      trial.plate = plateBox(g, moved);
+      if (!hides(trial)) {
+        suggestion = " (e.g. " + plateFlag(moved) + ")";
+        break;
+      }
+    }
+  }
+  bad("the plate (" + plateFlag(plate) + ") hides " + std::to_string(hidden.size()) + " markers (" + list +
+      ") in capture '" + g.ids[worst] + "'; a plate must leave every marker in view in every capture: move it off "
+      "the board (DX, DY)" + suggestion + ", make it smaller (W, D) or lower it (H)");
 }
 
 void placeClutter(const SimulatorOptions& o, Geometry& g, std::vector<std::string>& warnings) {
@@ -668,19 +781,22 @@ void writeOtherFormat(const SimulatorOptions& o, const sim::RenderedCapture& r, 
     return;
   }
   const bool png = o.capture_format == CaptureFileFormat::depth_png;
+  const bool range = o.depth_kind == filters::DepthKind::range;
   cv::Mat depth(h, w, png ? CV_16UC1 : CV_32FC1);
   for (std::size_t i = 0; i < n; ++i) {
     const float z = r.points[i].z();
     const bool hole = !std::isfinite(z) || z <= 0.0f;
+    // z, or the range |p| (the point lies on its pixel's ray: p = |p| ray / |ray|), in double.
+    const double value = range && !hole ? r.points[i].cast<double>().norm() : static_cast<double>(z);
     if (png) {
-      const double units = std::round(static_cast<double>(z) * 10.0);  // 0.1 mm
+      const double units = std::round(value * 10.0);  // 0.1 mm
       if (!hole && units > 65535.0) {
-        bad("a depth of " + fmtNumber(z) + " mm does not fit a 16-bit depth PNG in 0.1 mm (at most 6553.5 mm); "
-            "use --format depth_tiff");
+        bad(std::string(range ? "a range" : "a depth") + " of " + fmtNumber(value) +
+            " mm does not fit a 16-bit depth PNG in 0.1 mm (at most 6553.5 mm); use --format depth_tiff");
       }
       depth.ptr<std::uint16_t>()[i] = hole ? 0 : static_cast<std::uint16_t>(units);
     } else {
-      depth.ptr<float>()[i] = hole ? 0.0f : static_cast<float>(0.001 * static_cast<double>(z));  // metres
+      depth.ptr<float>()[i] = hole ? 0.0f : static_cast<float>(0.001 * value);  // metres
     }
   }
   const fs::path file = folder / (stem + (png ? ".depth.png" : ".tiff"));
@@ -699,7 +815,9 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
   tc.robot_true_mm = g.robot_true[k];
   tc.holes = chooseHoles(o, g, k);
   const sim::SensorView view{g.intrinsics, g.tool_R_sensor, g.sensorOrigin(k)};
-  const sim::RenderedCapture r = sim::renderCapture(g.scene, o.render, view, o.seed, static_cast<int>(k), tc.holes);
+  const Eigen::Vector2d band_centre = projectToImage(g.intrinsics, g.toSensor(k, g.board_centre));
+  const sim::RenderedCapture r =
+      sim::renderCapture(g.scene, o.render, view, o.seed, static_cast<int>(k), tc.holes, band_centre);
   for (std::size_t i = 0; i < g.markers_base.size(); ++i) {
     TruthMarkerView m;
     m.marker = g.board.marker(static_cast<int>(i));
@@ -746,6 +864,7 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
   SimulationResult result;
   Geometry g = buildGeometry(o);
   warnBoardOutline(g, o.view_margin_px.value_or(0.008 * o.width_px), result.warnings);
+  warnPlateOutOfView(g, result.warnings);
   placeClutter(o, g, result.warnings);
   const auto [contacts, checks] = resolveTouches(o, g);
   prepareOutput(out_dir, o.overwrite);
@@ -769,6 +888,8 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
     k.cy = g.intrinsics.cy_px;
     k.distortion = {g.intrinsics.k1, g.intrinsics.k2, 0.0, 0.0, 0.0};
     ds.intrinsics = k;
+    // Only a range map says so: z is the default, and z datasets keep the bytes they had.
+    if (o.depth_kind == filters::DepthKind::range) ds.depth_kind = o.depth_kind;
   }
   ds.board = g.board;
   for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0});

@@ -243,6 +243,15 @@ struct Text<filters::CloudUnits> {
   }
   static std::string show(filters::CloudUnits v) { return std::string(filters::toString(v)); }
 };
+template <>
+struct Text<filters::DepthKind> {
+  static filters::DepthKind parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
+    const auto k = filters::parseDepthKind(s);
+    if (!k) bad(flag + " '" + s + "': use z (along the optical axis) or range (along each pixel's ray)");
+    return *k;
+  }
+  static std::string show(filters::DepthKind v) { return std::string(filters::toString(v)); }
+};
 template <typename E>
 struct EnumText {
   static E parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
@@ -417,6 +426,13 @@ SimulatorParameter repeated(std::string flag, std::string group, std::string hel
   return p;
 }
 
+/// Recorded in truth.yaml only when set (SimulatorParameter::truth_when_set).
+SimulatorParameter onlyWhenSet(SimulatorParameter p) {
+  p.truth_optional = true;
+  p.truth_when_set = true;
+  return p;
+}
+
 SimulatorParameter withCheck(SimulatorParameter p, Check check) {
   p.check = std::move(check);
   return p;
@@ -554,6 +570,91 @@ std::string checkTouches(const SimulatorOptions& o) {
 
 using Table = std::vector<SimulatorParameter>;
 
+/// --plate DX,DY,W,D,H; truth.yaml `plate: [dx, dy, w, d, h]` (mm) when there is one. Whether it
+/// hides a marker is the scene's check (simulator.cpp), which knows where the board is.
+SimulatorParameter plateParameter() {
+  SimulatorParameter p;
+  p.flag = "--plate";
+  p.group = "Board";
+  p.help = "DX,DY,W,D,H: a flat plate held above the table (a fixture, a clamp plate), W x D mm along base x, y, " +
+           fmtNumber(kPlateThicknessMm) + " mm thick, its top H mm above the table, centred at the board's centre + "
+           "(DX, DY); nearer the sensor than the board, it must hide no marker";
+  p.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
+    const auto v = parseNumbers(values.back(), 5, "--plate");
+    o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+  };
+  p.check = [](const SimulatorOptions& o) -> std::string {
+    if (!o.plate) return {};
+    const PlateOptions& plate = *o.plate;
+    if (!(plate.offset_mm.allFinite() && plate.size_mm.allFinite() && std::isfinite(plate.top_mm))) {
+      return "plate: every value must be a finite number of mm (--plate DX,DY,W,D,H)";
+    }
+    if (!(plate.size_mm.minCoeff() > 0.0 && plate.size_mm.maxCoeff() <= 2000.0)) {
+      return "plate size " + fmtNumber(plate.size_mm.x()) + " x " + fmtNumber(plate.size_mm.y()) +
+             " mm: W and D must be positive, at most 2000 mm (--plate DX,DY,W,D,H)";
+    }
+    // Its underside above the board's top: nearer the sensor than the board wherever it is, and
+    // never cutting into the board.
+    const double lowest = o.board_thickness_mm + kPlateThicknessMm;
+    if (!(plate.top_mm > lowest)) {
+      return "plate top " + fmtNumber(plate.top_mm) + " mm above the table: a " + fmtNumber(kPlateThicknessMm) +
+             " mm plate held above the board's top (" + fmtNumber(o.board_thickness_mm) +
+             " mm) needs H above " + fmtNumber(lowest) + " mm (--plate DX,DY,W,D,H)";
+    }
+    return {};
+  };
+  p.truth_key = "plate";
+  p.truth_size = 5;
+  p.truth_get = [](const SimulatorOptions& o) {
+    if (!o.plate) return std::vector<double>(5, 0.0);
+    const PlateOptions& q = *o.plate;
+    return std::vector<double>{q.offset_mm.x(), q.offset_mm.y(), q.size_mm.x(), q.size_mm.y(), q.top_mm};
+  };
+  p.truth_set = [](SimulatorOptions& o, const std::vector<double>& v) {
+    o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+  };
+  return onlyWhenSet(p);
+}
+
+/// --depth-band W[,ANGLE_DEG]; truth.yaml `depth_band: [width_px, angle_deg]` when there is one.
+SimulatorParameter depthBandParameter() {
+  SimulatorParameter p;
+  p.flag = "--depth-band";
+  p.group = "Depth";
+  p.help = "W[,ANGLE_DEG]: in every capture a straight band W px wide without depth through the image of the "
+           "board's centre, at ANGLE deg to the image rows (default 0); the image is unaffected";
+  p.default_text = "0";
+  p.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
+    const std::string& text = values.back();
+    const auto v = parseNumbers(text, text.find(',') == std::string::npos ? 1 : 2, "--depth-band");
+    o.render.depth_band_width_px = v[0];
+    o.render.depth_band_angle_deg = v.size() > 1 ? v[1] : 0.0;
+  };
+  p.check = [](const SimulatorOptions& o) -> std::string {
+    const double w = o.render.depth_band_width_px;
+    const double limit = 0.5 * std::min(o.width_px, o.height_px);
+    if (!(w >= 0.0 && w <= limit)) {
+      return "depth band width " + fmtNumber(w) + " px must be 0 (none) to half the image's smaller side, " +
+             fmtNumber(limit) + " px (--depth-band W[,ANGLE_DEG])";
+    }
+    if (!(std::abs(o.render.depth_band_angle_deg) <= 90.0)) {
+      return "depth band angle " + fmtNumber(o.render.depth_band_angle_deg) +
+             " deg must be within +-90 deg of the image rows (--depth-band W[,ANGLE_DEG])";
+    }
+    return {};
+  };
+  p.truth_key = "depth_band";
+  p.truth_size = 2;
+  p.truth_get = [](const SimulatorOptions& o) {
+    return std::vector<double>{o.render.depth_band_width_px, o.render.depth_band_angle_deg};
+  };
+  p.truth_set = [](SimulatorOptions& o, const std::vector<double>& v) {
+    o.render.depth_band_width_px = v[0];
+    o.render.depth_band_angle_deg = v[1];
+  };
+  return onlyWhenSet(p);
+}
+
 void addSensorParameters(Table& t) {
   t.push_back(field("--seed", "Options", "Seed of every random draw (same seed, same bytes)", GANTRYCAL_FIELD(seed)));
 
@@ -654,6 +755,7 @@ void addBoardParameters(Table& t) {
                     between(0.0, 1.0, "table reflectance")));
   t.push_back(field("--clutter", "Board", "Boxes and cylinders on the table", GANTRYCAL_FIELD(clutter_count),
                     between(0.0, 20.0, "clutter count")));
+  t.push_back(plateParameter());
 }
 
 /// Depth, then image: the order of truth.yaml's noise keys.
@@ -686,6 +788,11 @@ void addRenderParameters(Table& t) {
   t.push_back(recorded(field("--dark-dropouts", "Depth", "Extra dropout fraction on dark print",
                              GANTRYCAL_FIELD(render.dark_dropout_fraction), between(0.0, 1.0, "dark dropout fraction")),
                        "dark_dropout_fraction", GANTRYCAL_FIELD(render.dark_dropout_fraction)));
+  t.push_back(onlyWhenSet(recorded(field("--light-dropouts", "Depth",
+                                         "Extra dropout fraction on light print (its IR saturates the camera)",
+                                         GANTRYCAL_FIELD(render.light_dropout_fraction),
+                                         between(0.0, 1.0, "light dropout fraction")),
+                                   "light_dropout_fraction", GANTRYCAL_FIELD(render.light_dropout_fraction))));
   t.push_back(recorded(field("--holes", "Depth", "NaN hole blobs per capture, at random places",
                              GANTRYCAL_FIELD(holes_per_capture), between(0.0, 1000.0, "holes per capture")),
                        "holes_per_capture", GANTRYCAL_FIELD(holes_per_capture)));
@@ -695,6 +802,7 @@ void addRenderParameters(Table& t) {
   t.push_back(recorded(field("--hole-radius", "Depth", "Mean hole radius, px", GANTRYCAL_FIELD(hole_radius_px),
                              positive("hole radius")),
                        "hole_radius_px", GANTRYCAL_FIELD(hole_radius_px)));
+  t.push_back(depthBandParameter());
   t.push_back(recorded(field("--flying-pixels", "Depth", "Fraction of depth-edge pixels that mix fore- and background",
                              GANTRYCAL_FIELD(render.flying_pixel_fraction), between(0.0, 1.0, "flying pixel fraction")),
                        "flying_pixel_fraction", GANTRYCAL_FIELD(render.flying_pixel_fraction)));
@@ -822,6 +930,19 @@ void addOutputParameters(Table& t) {
                     "metres): what each capture is written as; depth maps come with a PNG image and "
                     "sensor.intrinsics",
                     GANTRYCAL_FIELD(capture_format)));
+  t.push_back(withCheck(field("--depth-kind", "Output",
+                              "z | range: what the depth maps of --format depth_png / depth_tiff store, the depth "
+                              "along the optical axis or the distance along each pixel's ray (sensor.depth_kind)",
+                              GANTRYCAL_FIELD(depth_kind)),
+                        [](const SimulatorOptions& o) {
+                          const bool depth_map = o.capture_format == CaptureFileFormat::depth_png ||
+                                                 o.capture_format == CaptureFileFormat::depth_tiff;
+                          return depth_map || o.depth_kind == filters::DepthKind::z
+                                     ? std::string()
+                                     : "--depth-kind range is for depth maps: give --format depth_png or depth_tiff "
+                                       "(--format " + std::string(toString(o.capture_format)) +
+                                           " writes points, whose x y z need no depth kind)";
+                        }));
   t.push_back(withCheck(shown(field("--view-margin", "Output", "Every marker must project this far inside every image, px",
                                     GANTRYCAL_FIELD(view_margin_px)),
                               "0.008 * width"),

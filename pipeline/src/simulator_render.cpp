@@ -1,5 +1,5 @@
 // The simulator's renderer: ray casting of the table, the board (a box whose top carries the
-// print) and the clutter, seen by a pinhole sensor. Per pixel, supersample x supersample rays make
+// print), the clutter and the plate, seen by a pinhole sensor. Per pixel, supersample x supersample rays make
 // the anti-aliased intensity; the ray through the pixel centre makes the point of the cloud.
 #include "simulator_scene.h"
 
@@ -244,6 +244,18 @@ Hit Scene::intersect(const Eigen::Vector3d& o, const Eigen::Vector3d& d) const {
       }
     }
   }
+  if (plate) {
+    const double ob[3] = {o.x(), o.y(), o.z()};
+    const double db[3] = {d.x(), d.y(), d.z()};
+    double t = 0.0;
+    int axis = 0;
+    if (boxEntry(ob, db, plate->lo.data(), plate->hi.data(), t, axis) && t < best.t) {
+      best.t = t;
+      best.surface = Surface::plate;
+      best.reflectance = plate->reflectance * (axis == 2 ? 1.0 : 0.8);
+      best.cos_incidence = std::abs(db[axis]) / d_norm;
+    }
+  }
   return best;
 }
 
@@ -256,6 +268,11 @@ bool Scene::overlaps(const ClutterObject& object, double clearance) const {
   const double qx = std::clamp(bx, board_box[0], board_box[2]);
   const double qy = std::clamp(by, board_box[1], board_box[3]);
   if (std::hypot(bx - qx, by - qy) < r_obj) return true;
+  if (plate) {  // nothing stands under the plate (a tall object would cut through it)
+    const double px = std::clamp(object.center.x(), plate->lo.x(), plate->hi.x());
+    const double py = std::clamp(object.center.y(), plate->lo.y(), plate->hi.y());
+    if (std::hypot(object.center.x() - px, object.center.y() - py) < r_obj) return true;
+  }
   for (const auto& other : clutter) {
     if ((other.center - object.center).norm() < r_obj + other.half.norm()) return true;
   }
@@ -263,7 +280,8 @@ bool Scene::overlaps(const ClutterObject& object, double clearance) const {
 }
 
 RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const SensorView& view,
-                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes) {
+                              std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes,
+                              const Eigen::Vector2d& band_centre_px) {
   const SensorIntrinsics& in = view.intrinsics;
   const Eigen::Matrix3d& base_R_sensor = view.base_R_sensor;
   const Eigen::Vector3d& base_t_sensor = view.base_t_sensor;
@@ -289,6 +307,17 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
   auto sensorRay = [&](double u, double v) -> Eigen::Vector3d {
     if (distorted) return undistorter.ray(u, v);
     return {(u - in.cx_px) / in.fx_px, (v - in.cy_px) / in.fy_px, 1.0};
+  };
+
+  // The band without depth: pixels whose distance from the line through band_centre_px at
+  // depth_band_angle_deg to the rows is below half its width.
+  const bool banded = s.depth_band_width_px > 0.0;
+  const double band_angle = s.depth_band_angle_deg * calib::kPi / 180.0;
+  const double band_nu = -std::sin(band_angle);  // the line's normal, in (u, v)
+  const double band_nv = std::cos(band_angle);
+  const double band_half = 0.5 * s.depth_band_width_px;
+  auto inBand = [&](int u, int v) {
+    return banded && std::abs(band_nu * (u - band_centre_px.x()) + band_nv * (v - band_centre_px.y())) < band_half;
   };
 
   const Eigen::Vector3d stretch = s.depth_scale * s.sensor_stretch;
@@ -327,12 +356,18 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
       const double p_fly = rng.uniform();
       const double a_fly = rng.uniform();
       const std::size_t idx = static_cast<std::size_t>(v) * width + u;
-      if (out.in_hole[idx]) continue;
+      if (out.in_hole[idx] || inBand(u, v)) continue;
       const Eigen::Vector3d ray_sensor = sensorRay(u, v);
       const Hit centre = scene.intersect(base_t_sensor, base_R_sensor * ray_sensor);
       if (centre.surface == Surface::none) continue;
       const double darkness = std::clamp((light - sum_reflectance * inv_samples) / contrast, 0.0, 1.0);
-      if (p_drop < s.dropout_fraction + s.dark_dropout_fraction * darkness) continue;
+      // Dark print starves the camera, light print saturates it: each adds dropouts in proportion
+      // to its share of the pixel. One draw for all, so that with light dropouts at 0 the sum and
+      // every pixel's outcome are exactly what they were without them.
+      if (p_drop < s.dropout_fraction + s.dark_dropout_fraction * darkness +
+                       s.light_dropout_fraction * (1.0 - darkness)) {
+        continue;
+      }
       double depth = centre.t;
       if (t_max - t_min > s.flying_pixel_min_step_mm && p_fly < s.flying_pixel_fraction) {
         depth = t_min + (0.15 + 0.7 * a_fly) * (t_max - t_min);  // mixed fore- and background

@@ -1,5 +1,7 @@
 // The simulator (pipeline/simulator.h): determinism, its geometry checked against what it drew
 // (without any detector), its output formats, its noise features and its option checks.
+#include <gantrycal/calib/angles.h>
+#include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/simulator.h>
 #include <gantrycal/pipeline/truth.h>
@@ -203,6 +205,29 @@ void checkCircleCentroids(const SimulationResult& r, bool light_on_dark, double 
     INFO("worst centroid distance " << worst << " px");
     CHECK(worst < tolerance_px);
   }
+}
+
+/// Capture k of a simulated dataset as gantrycal loads it (PCD, PLY or depth map + dataset.yaml's sensor:).
+filters::Capture loadSimulated(const SimulationResult& r, std::size_t k) {
+  const Dataset ds = loadDataset(r.dataset_file);
+  return filters::loadCapture(ds.captures.at(k).source(), captureLoadOptions(ds, ds.captures.at(k)));
+}
+
+/// The centre of the board's top in base: for a chessboard (its margins alike all round) the mean
+/// of its markers.
+Eigen::Vector3d boardCentre(const Truth& t) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  for (const auto& [marker, base] : t.markers_base_mm) sum += base;
+  return sum / static_cast<double>(t.markers_base_mm.size());
+}
+
+/// A base point in capture k's sensor frame.
+Eigen::Vector3d toSensor(const Truth& t, std::size_t k, const Eigen::Vector3d& base) {
+  return t.tool_R_sensor.transpose() * (base - t.captures[k].robot_true_mm - t.tool_t_sensor_mm);
+}
+
+Eigen::Vector3d toBase(const Truth& t, std::size_t k, const pcl::PointXYZ& p) {
+  return t.captures[k].robot_true_mm + t.tool_R_sensor * Eigen::Vector3d(p.x, p.y, p.z) + t.tool_t_sensor_mm;
 }
 
 }  // namespace
@@ -585,6 +610,201 @@ TEST_CASE("simulator: clutter stands on the table and flying pixels sit at depth
   CHECK(clean_between < between / 4);
 }
 
+TEST_CASE("simulator: --depth-kind range stores |p| of each point, and reads back to the z map's points",
+          "[simulator][range]") {
+  SimulatorOptions o = simulatorPreset("paper");  // noise, dropouts and holes: the same in both
+  o.width_px = 320;
+  o.height_px = 256;
+  o.k1 = -0.08;  // the rays' norms differ from pixel to pixel beyond the pinhole's
+  o.capture_format = CaptureFileFormat::depth_tiff;
+  const auto z = simulateDataset(o, test::scratchDir("sim_range_z"));
+  o.depth_kind = filters::DepthKind::range;
+  const auto range = simulateDataset(o, test::scratchDir("sim_range"));
+  CHECK_FALSE(loadDataset(z.dataset_file).depth_kind);
+  CHECK(loadDataset(range.dataset_file).depth_kind == filters::DepthKind::range);
+  CHECK(fileBytes(range.dataset_file).find("depth_kind: range") != std::string::npos);
+  for (std::size_t k = 0; k < range.dataset.captures.size(); ++k) {
+    CAPTURE(k);
+    // The image is the same; the stored value of every pixel is the range |p| of the z map's point.
+    CHECK(fileBytes(*range.dataset.captures[k].image) == fileBytes(*z.dataset.captures[k].image));
+    const filters::Capture from_z = loadSimulated(z, k);
+    const cv::Mat stored = cv::imread(range.dataset.captures[k].depth->string(), cv::IMREAD_UNCHANGED);
+    REQUIRE(stored.type() == CV_32FC1);
+    REQUIRE(stored.total() == from_z.cloud->size());
+    const filters::Capture from_range = loadSimulated(range, k);
+    CHECK(from_range.format_description == "range float x 1000 mm");
+    double worst_value = 0, worst_point = 0;
+    std::size_t valid = 0;
+    for (std::size_t i = 0; i < from_z.cloud->size(); ++i) {
+      const auto& p = (*from_z.cloud)[i];
+      const float value_m = stored.ptr<float>()[i];
+      REQUIRE(std::isfinite(p.z) == (value_m > 0.0f));
+      if (!std::isfinite(p.z)) continue;
+      ++valid;
+      const double norm = p.getVector3fMap().cast<double>().norm();
+      worst_value = std::max(worst_value, std::abs(1000.0 * value_m - norm) / norm);
+      const auto& q = (*from_range.cloud)[i];
+      worst_point = std::max(worst_point, static_cast<double>((q.getVector3fMap() - p.getVector3fMap()).norm()) / norm);
+    }
+    CHECK(valid > from_z.cloud->size() / 2);
+    CHECK(worst_value < 1e-6);  // float rounding of a value near 0.4 m
+    CHECK(worst_point < 1e-6);
+  }
+  // 16-bit PNG in 0.1 mm: the same, within the quantisation.
+  o.capture_format = CaptureFileFormat::depth_png;
+  const auto png = simulateDataset(o, test::scratchDir("sim_range_png"));
+  const cv::Mat stored = cv::imread(png.dataset.captures[1].depth->string(), cv::IMREAD_UNCHANGED);
+  REQUIRE(stored.type() == CV_16UC1);
+  const filters::Capture from_z = loadSimulated(z, 1);
+  double worst = 0;
+  for (std::size_t i = 0; i < from_z.cloud->size(); ++i) {
+    const auto& p = (*from_z.cloud)[i];
+    if (!std::isfinite(p.z)) continue;
+    worst = std::max(worst, std::abs(0.1 * stored.ptr<std::uint16_t>()[i] - p.getVector3fMap().cast<double>().norm()));
+  }
+  CHECK(worst < 0.05 + 1e-3);
+}
+
+TEST_CASE("simulator: --plate puts a plate nearer the sensor than the board, hiding no marker", "[simulator][plate]") {
+  SimulatorOptions o = quiet(320, 256);
+  o.render.depth_noise_mm = 0.01;
+  o.render.flying_pixel_fraction = 1.0;
+  const auto clear = simulateDataset(o, test::scratchDir("sim_plate_clear"));
+  o.plate = PlateOptions{{0.0, -90.0}, {160.0, 60.0}, 40.0};
+  const auto r = simulateDataset(o, test::scratchDir("sim_plate"));
+  const Truth t = loadTruth(r.truth_file);
+  REQUIRE(t.options.plate);
+  CHECK(t.options.plate->offset_mm == Eigen::Vector2d(0.0, -90.0));
+  CHECK(t.options.plate->size_mm == Eigen::Vector2d(160.0, 60.0));
+  CHECK(t.options.plate->top_mm == 40.0);
+  CHECK_FALSE(loadTruth(clear.truth_file).options.plate);
+  CHECK(fileBytes(clear.truth_file).find("plate") == std::string::npos);
+
+  const Eigen::Vector3d centre = boardCentre(t);
+  const double plate_top_z = t.options.table_z_mm + 40.0;
+  for (std::size_t k = 0; k < t.captures.size(); ++k) {
+    CAPTURE(k);
+    const auto cloud = loadXYZ(r.dataset.captures[k].cloud);
+    // Every marker is still seen on the board's top: the plate hides none.
+    double farthest_marker_z = 0.0, nearest_marker_z = 1e9;
+    for (std::size_t i = 0; i < t.captures[k].markers.size(); ++i) {
+      const auto& m = t.captures[k].markers[i];
+      const auto& p = cloud.at(static_cast<int>(std::lround(m.uv_px.x())), static_cast<int>(std::lround(m.uv_px.y())));
+      REQUIRE(std::isfinite(p.z));
+      CHECK(toBase(t, k, p).z() == Approx(t.board_top_z_mm).margin(0.05));
+      nearest_marker_z = std::min(nearest_marker_z, m.sensor_mm.z());
+      farthest_marker_z = std::max(farthest_marker_z, m.sensor_mm.z());
+    }
+    // Where the image sees the plate's top, the points are on it, nearer the sensor than any
+    // point of the board.
+    int on_plate = 0;
+    for (double dx = -70.0; dx <= 70.0; dx += 10.0) {
+      for (double dy = -115.0; dy <= -65.0; dy += 10.0) {
+        const Eigen::Vector3d top(centre.x() + dx, centre.y() + dy, plate_top_z);
+        const Eigen::Vector2d uv = projectToImage(t.intrinsics, toSensor(t, k, top));
+        if (uv.x() < 2 || uv.y() < 2 || uv.x() > 317 || uv.y() > 253) continue;
+        const auto& p = cloud.at(static_cast<int>(std::lround(uv.x())), static_cast<int>(std::lround(uv.y())));
+        REQUIRE(std::isfinite(p.z));
+        CHECK(toBase(t, k, p).z() == Approx(plate_top_z).margin(0.05));
+        CHECK(p.z < nearest_marker_z - 20.0);
+        ++on_plate;
+      }
+    }
+    if (k == 0) CHECK(on_plate >= 20);  // the first capture sees much of it
+    // Its edges are depth steps: flying pixels between its top and the table or board below.
+    if (k == 0) {
+      int between = 0;
+      for (const auto& p : cloud) {
+        if (!std::isfinite(p.z)) continue;
+        const double z = toBase(t, k, p).z();
+        if (z > t.board_top_z_mm + 2.0 && z < plate_top_z - 2.0) ++between;
+      }
+      CHECK(between > 20);
+    }
+    (void)farthest_marker_z;
+  }
+  // The plate shows in the image too.
+  CHECK(fileBytes(r.dataset.captures[0].cloud) != fileBytes(clear.dataset.captures[0].cloud));
+}
+
+TEST_CASE("simulator: --depth-band cuts a band of no depth through the board's centre, the image unchanged",
+          "[simulator][band]") {
+  SimulatorOptions o = quiet(320, 256);
+  o.cloud_colour = CloudColour::image;
+  const auto clear = simulateDataset(o, test::scratchDir("sim_band_clear"));
+  o.render.depth_band_width_px = 10.0;
+  o.render.depth_band_angle_deg = 20.0;
+  const auto r = simulateDataset(o, test::scratchDir("sim_band"));
+  const Truth t = loadTruth(r.truth_file);
+  CHECK(t.options.render.depth_band_width_px == 10.0);
+  CHECK(t.options.render.depth_band_angle_deg == 20.0);
+  CHECK(loadTruth(clear.truth_file).options.render.depth_band_width_px == 0.0);
+  const double angle = 20.0 * calib::kPi / 180.0;
+  for (std::size_t k = 0; k < t.captures.size(); ++k) {
+    CAPTURE(k);
+    CHECK(fileBytes(*r.dataset.captures[k].image) == fileBytes(*clear.dataset.captures[k].image));
+    const auto banded = loadXYZ(r.dataset.captures[k].cloud);
+    const auto full = loadXYZ(clear.dataset.captures[k].cloud);
+    const Eigen::Vector2d c = projectToImage(t.intrinsics, toSensor(t, k, boardCentre(t)));
+    int board_in_band = 0, kept_in_band = 0, changed_outside = 0;
+    for (int v = 0; v < 256; ++v) {
+      for (int u = 0; u < 320; ++u) {
+        const double d = std::abs(-std::sin(angle) * (u - c.x()) + std::cos(angle) * (v - c.y()));
+        const auto& a = banded.at(u, v);
+        const auto& b = full.at(u, v);
+        if (d < 4.5) {  // inside the band (half width 5 px)
+          if (std::isfinite(b.z) && std::abs(toBase(t, k, b).z() - t.board_top_z_mm) < 0.01) ++board_in_band;
+          if (std::isfinite(a.z)) ++kept_in_band;
+        } else if (d > 5.5) {  // outside: every point as without the band
+          const bool same = std::isfinite(a.z) ? (a.x == b.x && a.y == b.y && a.z == b.z) : !std::isfinite(b.z);
+          if (!same) ++changed_outside;
+        }
+      }
+    }
+    CHECK(board_in_band > 9 * 120);  // across the board (~150 px wide here), about 9 px of it
+    CHECK(kept_in_band == 0);
+    CHECK(changed_outside == 0);
+  }
+}
+
+TEST_CASE("simulator: --light-dropouts loses depth on light print, as often as asked, and not on dark print",
+          "[simulator][dropouts]") {
+  SimulatorOptions o = quiet(640, 512);
+  o.render.supersample = 1;  // a pixel is wholly light or dark but at the squares' edges
+  const auto clear = simulateDataset(o, test::scratchDir("sim_light_clear"));
+  o.render.light_dropout_fraction = 0.3;
+  const auto r = simulateDataset(o, test::scratchDir("sim_light"));
+  CHECK(loadTruth(r.truth_file).options.render.light_dropout_fraction == Approx(0.3));
+  CHECK(fileBytes(clear.truth_file).find("light_dropout_fraction") == std::string::npos);
+  for (std::size_t k = 0; k < r.truth.captures.size(); ++k) {
+    CAPTURE(k);
+    const cv::Mat image = loadImage(clear, k);  // the same image with and without the dropouts
+    const auto lossy = loadXYZ(r.dataset.captures[k].cloud);
+    const auto full = loadXYZ(clear.dataset.captures[k].cloud);
+    std::size_t light = 0, light_lost = 0, dark = 0, dark_changed = 0;
+    for (int v = 0; v < 512; ++v) {
+      for (int u = 0; u < 640; ++u) {
+        const double grey = image.at<double>(v, u);
+        const auto& a = lossy.at(u, v);
+        const auto& b = full.at(u, v);
+        if (!std::isfinite(b.z)) continue;
+        if (grey > 200.0) {  // light print (brightness 225 at reflectance 0.85)
+          ++light;
+          light_lost += std::isfinite(a.z) ? 0 : 1;
+        } else if (grey < 30.0) {  // dark print (~16)
+          ++dark;
+          dark_changed += std::isfinite(a.z) && a.z == b.z ? 0 : 1;
+        }
+      }
+    }
+    REQUIRE(light > 20000);
+    REQUIRE(dark > 20000);
+    INFO("light print: " << light_lost << " of " << light << " lost");
+    CHECK(static_cast<double>(light_lost) / static_cast<double>(light) == Approx(0.3).margin(0.02));
+    CHECK(dark_changed == 0);
+  }
+}
+
 TEST_CASE("simulator: contacts, checks and injected offsets", "[simulator]") {
   SimulatorOptions o = quiet(160, 128);
   o.contact_markers = {{6, 0, -1}, {0, 8, -1}, {0, 0, -1}, {6, 8, -1}, {3, 4, -1}};
@@ -683,6 +903,47 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o = base();
   o.contact_offsets = {off};
   refuses(o, "there are contacts #1 to #4");
+  // A plate over the board hides markers: refused, saying where it would hide none.
+  o = base();
+  o.plate = PlateOptions{{0.0, 0.0}, {100.0, 80.0}, 40.0};
+  refuses(o, "the plate (--plate 0,0,100,80,40) hides");
+  refuses(o, "move it off the board (DX, DY) (e.g. --plate ");
+  try {
+    validateSimulatorOptions(o);
+  } catch (const std::invalid_argument& e) {
+    // The offset it names is one at which the plate hides no marker.
+    const std::string msg = e.what();
+    const auto at = msg.find("(e.g. --plate ") + 14;
+    std::stringstream numbers(msg.substr(at, msg.find(')', at) - at));
+    std::vector<double> v;
+    for (std::string item; std::getline(numbers, item, ',');) v.push_back(std::stod(item));
+    REQUIRE(v.size() == 5);
+    SimulatorOptions moved = base();
+    moved.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+    CHECK_NOTHROW(validateSimulatorOptions(moved));
+  }
+  o.plate = PlateOptions{{0.0, -90.0}, {100.0, 60.0}, 6.0};
+  refuses(o, "needs H above 8 mm (--plate");
+  o.plate = PlateOptions{{0.0, -90.0}, {0.0, 60.0}, 40.0};
+  refuses(o, "W and D must be positive");
+  o.plate = PlateOptions{{0.0, -90.0}, {100.0, 60.0}, 500.0};
+  refuses(o, "is not below the sensor");
+  o = base();
+  o.render.light_dropout_fraction = 1.5;
+  refuses(o, "light dropout fraction must be 0 to 1 (--light-dropouts)");
+  o = base();
+  o.render.depth_band_width_px = 100.0;
+  refuses(o, "(--depth-band W[,ANGLE_DEG])");
+  o = base();
+  o.render.depth_band_angle_deg = 120.0;
+  refuses(o, "within +-90 deg");
+  o = base();
+  o.depth_kind = filters::DepthKind::range;
+  refuses(o, "--depth-kind range is for depth maps");
+  o.capture_format = CaptureFileFormat::ply;
+  refuses(o, "--depth-kind range is for depth maps");
+  o.capture_format = CaptureFileFormat::depth_png;
+  CHECK_NOTHROW(validateSimulatorOptions(o));
   CHECK_THROWS_AS(simulatorPreset("nope"), std::invalid_argument);
   CHECK_NOTHROW(validateSimulatorOptions(base()));
 

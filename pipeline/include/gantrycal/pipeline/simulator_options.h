@@ -5,6 +5,7 @@
 // under which truth.yaml records it. The simulate command, truth.yaml and the checks all come
 // from that table, so adding a parameter is a field, a table row and its use.
 #include <gantrycal/calib/board.h>
+#include <gantrycal/filters/depth_intrinsics.h>
 #include <gantrycal/filters/units.h>
 
 #include <Eigen/Core>
@@ -37,6 +38,18 @@ enum class CaptureFileFormat { pcd, ply, depth_png, depth_tiff };
 std::string_view toString(CaptureFileFormat format);
 std::optional<CaptureFileFormat> parseCaptureFileFormat(std::string_view text);
 
+/// A flat plate held above the table (`--plate`): a fixture, a clamp plate, part of the gantry
+/// frame. A horizontal box, its sides along base x and y, kPlateThicknessMm thick, nearer the
+/// sensor than the board (its underside above the board's top), never hiding a marker: the
+/// nearest large plane in view is then not the board.
+struct PlateOptions {
+  Eigen::Vector2d offset_mm = Eigen::Vector2d::Zero();  ///< its centre from the board's centre, base x y
+  Eigen::Vector2d size_mm = Eigen::Vector2d::Zero();    ///< W along base x, D along base y
+  double top_mm = 0.0;                                   ///< its top above the table
+};
+/// A plate's thickness: a few mm, as a fixture or clamp plate is.
+inline constexpr double kPlateThicknessMm = 5.0;
+
 /// An offset added to what the robot reports when touching one marker (interference, as in the
 /// paper's table: "contact 4 by Y + 1 mm").
 struct ContactOffset {
@@ -60,6 +73,15 @@ struct RenderSettings {
   double dark_depth_noise_factor = 2.0;  ///< sigma multiplier on dark print
   double dropout_fraction = 0.002;       ///< pixels that return no point
   double dark_dropout_fraction = 0.0;    ///< more dropouts on dark print
+  /// More dropouts on light print (its IR saturates the camera: a Kinect v2's white squares often
+  /// have no depth), in proportion to the pixel's light share as dark dropouts to its darkness.
+  double light_dropout_fraction = 0.0;
+  /// A straight band of this width with no depth in every capture, through the image projection
+  /// of the board's centre at depth_band_angle_deg to the image rows (positive: from +u towards +v;
+  /// structured light's stripe of
+  /// lost depth, a reflection); 0: none. The intensity image is unaffected.
+  double depth_band_width_px = 0.0;
+  double depth_band_angle_deg = 0.0;
   double flying_pixel_fraction = 0.5;    ///< of the pixels across a depth edge
   double flying_pixel_min_step_mm = 1.0; ///< a depth step within one pixel this large is an edge
   /// The sensor's own metric error: every point the cloud holds is diag(sensor_stretch) *
@@ -109,6 +131,7 @@ struct SimulatorOptions {
   double table_z_mm = 0.0;
   double table_reflectance = 0.35;
   int clutter_count = 2;             ///< boxes and cylinders standing on the table
+  std::optional<PlateOptions> plate;  ///< a plate held above the table (--plate); none by default
 
   // --- Rendering: intensity image and depth.
   RenderSettings render;
@@ -144,6 +167,9 @@ struct SimulatorOptions {
   PcdEncoding pcd_encoding = PcdEncoding::binary_compressed;
   CloudColour cloud_colour = CloudColour::rgb;
   CaptureFileFormat capture_format = CaptureFileFormat::pcd;
+  /// What the depth maps store (depth_png, depth_tiff only): z along the optical axis, or the range
+  /// along each pixel's ray (dataset.yaml then says sensor.depth_kind: range).
+  filters::DepthKind depth_kind = filters::DepthKind::z;
   /// Every marker must project at least this far inside every image; default 0.8 % of the width.
   std::optional<double> view_margin_px;
   bool overwrite = false;        ///< write into a non-empty folder (replacing our files)
@@ -176,11 +202,15 @@ struct SimulatorParameter {
   std::function<std::string(const SimulatorOptions&)> check;
 
   /// Key in truth.yaml's `noise:` mapping ("" when truth.yaml does not record it); the value is
-  /// an integer, a number or 3 numbers (truth_size).
+  /// an integer, a number or a list of truth_size numbers.
   std::string truth_key;
   bool truth_integer = false;
   int truth_size = 1;
   bool truth_optional = false;  ///< absent from truth.yaml: the default (keys newer than some files)
+  /// Written only when the value differs from the in-class default (SimulatorOptions{}): a feature
+  /// that is off leaves truth.yaml byte for byte as it was before the feature existed. Such keys
+  /// are truth_optional.
+  bool truth_when_set = false;
   std::function<std::vector<double>(const SimulatorOptions&)> truth_get;
   std::function<void(SimulatorOptions&, const std::vector<double>&)> truth_set;
 };
