@@ -69,6 +69,13 @@ set_tests_properties(install:library_example_builds_against_installed_tree PROPE
 # The stored regression datasets and the demo still calibrate as expected (samples/*/expected.yaml).
 add_test(NAME regress:samples_regression COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/regression)
 add_test(NAME regress:samples_demo COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/demo)
+# The regression datasets rendered at test time from their recipes (samples/regression/rendered.sh:
+# the scenes that broke on real data), then calibrated and compared as the stored ones are.
+add_test(NAME regress:render COMMAND ${PROJECT_SOURCE_DIR}/samples/regression/rendered.sh $<TARGET_FILE:gantrycal>
+                                     ${PROJECT_BINARY_DIR}/test_scratch/rendered_regression)
+set_tests_properties(regress:render PROPERTIES FIXTURES_SETUP rendered_regression)
+add_test(NAME regress:rendered COMMAND gantrycal regress ${PROJECT_BINARY_DIR}/test_scratch/rendered_regression)
+set_tests_properties(regress:rendered PROPERTIES FIXTURES_REQUIRED rendered_regression)
 option(GANTRYCAL_BENCHMARKS "Build the benchmarks (test/bench) and their smoke test" ON)
 if(GANTRYCAL_BENCHMARKS)
   add_subdirectory(bench)  # benchmarks; ctest runs them once as a smoke test (bench:smoke)

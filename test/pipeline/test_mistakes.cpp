@@ -49,7 +49,8 @@ const std::set<std::string> kMutations{
     "contact_scale",    "contacts_scale",     "checks_scale",              "swap_robot",
     "robot_offset",     "swap_rows_cols",     "board_spacing",             "cloud_units",
     "duplicate_capture", "copy_capture",      "duplicate_contact",         "duplicate_check",
-    "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture"};
+    "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture",
+    "depth_kind",       "no_depth"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
@@ -193,6 +194,27 @@ void shiftCapture(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& ar
   REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
 }
 
+/// Capture `id`'s cloud (PointXYZRGB): every point without depth (NaN) but those of a band of
+/// `border` (default 0.08) of the grid along its sides, its colour kept, as a sensor that sees the
+/// board in its image but returns no depth from it (saturated, too far, too steep).
+void noDepth(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& arg) {
+  const YAML::Node cap = captureById(root, arg["capture"].as<std::string>());
+  const double border = arg["border"] ? arg["border"].as<double>() : 0.08;
+  REQUIRE(!cap["image"]);
+  const fs::path file = ds_dir / cap["cloud"].as<std::string>();
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  REQUIRE(pcl::io::loadPCDFile(file.string(), cloud) == 0);
+  REQUIRE(cloud.height > 1);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const double w = cloud.width, h = cloud.height;
+  for (std::uint32_t v = 0; v < cloud.height; ++v)
+    for (std::uint32_t u = 0; u < cloud.width; ++u) {
+      const bool edge = u < border * w || u >= (1 - border) * w || v < border * h || v >= (1 - border) * h;
+      if (!edge) cloud.at(u, v).x = cloud.at(u, v).y = cloud.at(u, v).z = nan;
+    }
+  REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
+}
+
 /// Applies one mutation (a map of one key) to dataset.yaml's tree `root` (and files in `ds_dir`).
 void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& mutation) {
   REQUIRE(mutation.IsMap());
@@ -265,6 +287,11 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     cap["robot"] = flowVector(arg["robot"].as<std::vector<double>>());
   } else if (kind == "shift_capture") {
     shiftCapture(ds_dir, root, arg);
+  } else if (kind == "depth_kind") {
+    // The depth maps declared another kind (a range map taken for z, or the other way).
+    root["sensor"]["depth_kind"] = arg.as<std::string>();
+  } else if (kind == "no_depth") {
+    noDepth(ds_dir, root, arg);
   } else {
     FAIL("unknown mutation '" << kind << "'");
   }

@@ -201,6 +201,31 @@ cases:
     exit: 0
     words: ["warning: the sensor measures 0.", "% short", "corrected"]
     absent: ["differs by direction", "left out"]
+  - name: range_map_read_as_z
+    what: depth maps that hold the distance along each ray, declared as z (was "board not found")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png --depth-kind range
+    mutate:
+      - depth_kind: z
+    command: calibrate
+    exit: 2
+    words: ["capture 'origin'", "the board reads curved", "holds the distance along each ray (range), not z", "set sensor: depth_kind: range"]
+  - name: z_map_declared_range
+    what: depth maps that hold z, declared as range
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - depth_kind: range
+    command: calibrate
+    exit: 2
+    words: ["the board reads curved", "the depth map holds z, not range", "depth_kind"]
+  - name: board_seen_without_depth
+    what: one capture whose board is in the image but has no depth at all (was "no planar region ... raise setDistanceThresholdMm")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - no_depth: {capture: x}
+    command: calibrate
+    exit: 1
+    words: ["capture 'x'", "the board was found in the image (63 markers)", "100 % of its area has no depth", "check that the sensor returns depth on the board"]
+    absent: ["setDistanceThresholdMm", "not found"]
 
   # ---------------------------------------------------------------- duplicates
   - name: same_cloud_two_ids
