@@ -54,12 +54,17 @@ BandedFit robustPlane(const pcl::PointCloud<pcl::PointXYZ>& sample, const std::v
                       double sigmas, double min_band_mm) {
   if (sample.size() < 3 || shade.size() != sample.size()) return {};
   // 1. Least median of squares: the plane of 3 sampled points with the smallest median distance
-  //    of all; 200 draws miss an all-board triple with probability (1 - 0.5^3)^200 ~ 1e-12 when
-  //    half the points are the board's.
-  const auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>(sample);
+  //    of all; 150 draws miss an all-board triple with probability (1 - 0.5^3)^150 ~ 2e-9 when
+  //    half the points are the board's. On at most 1500 of the points, evenly spread: the
+  //    median, and so the start, is as well defined there.
+  constexpr std::size_t kLmedsPoints = 1500;
+  const std::size_t step = std::max<std::size_t>(1, sample.size() / kLmedsPoints);
+  auto cloud = pcl::make_shared<pcl::PointCloud<pcl::PointXYZ>>();
+  cloud->reserve(sample.size() / step + 1);
+  for (std::size_t k = 0; k < sample.size(); k += step) cloud->push_back(sample[k]);
   auto model = std::make_shared<pcl::SampleConsensusModelPlane<pcl::PointXYZ>>(cloud, false);
   pcl::LeastMedianSquares<pcl::PointXYZ> lmeds(model, 1e30);  // inliers: ours, below
-  lmeds.setMaxIterations(200);
+  lmeds.setMaxIterations(150);
   if (!lmeds.computeModel()) return {};
   Eigen::VectorXf c;
   lmeds.getModelCoefficients(c);

@@ -117,7 +117,8 @@ struct PlaneSegmentationResult {
 };
 
 /// The parameters of PlaneSegmentation that gantrycal's pipeline configures (its `segment`
-/// stage; pipeline/config.h binds them to names). The in-class defaults are the stage's defaults.
+/// stage; pipeline/config.h binds them to names). The in-class defaults are the pipeline's: the
+/// stage's own but for full_grid_refit (a PlaneSegmentation made alone refits on the full grid).
 struct PlaneSegmentationOptions {
   double distance_threshold_mm = 1.0;  ///< setDistanceThresholdMm
   int max_iterations = 1000;           ///< setMaxIterations
@@ -125,6 +126,9 @@ struct PlaneSegmentationOptions {
   int max_planes = 3;                  ///< setMaxPlanes
   /// setMinBoardSizeMm; 0 in configure(): derived from the board (minBoardSizeMm()).
   double min_board_size_mm = 0.0;
+  /// setFullGridRefit: false in the pipeline, whose segments are only where the markers are
+  /// looked for first (the board's plane is BoardPlaneEstimation's).
+  bool full_grid_refit = false;
 
   /// min_board_size_mm when it is set (> 0), otherwise 0.8 x the smaller extent of the board's
   /// marker grid (calib::Board::gridExtentMm()): a board seen whole is at least that large, and
@@ -154,9 +158,10 @@ class PlaneSegmentation : public pcl::PCLBase<PointT> {
     max_depth_jump_mm_ = options.max_depth_jump_mm;
     max_planes_ = options.max_planes;
     min_board_size_mm_ = options.min_board_size_mm;
+    full_grid_refit_ = options.full_grid_refit;
   }
   PlaneSegmentationOptions getOptions() const {
-    return {threshold_mm_, max_iterations_, max_depth_jump_mm_, max_planes_, min_board_size_mm_};
+    return {threshold_mm_, max_iterations_, max_depth_jump_mm_, max_planes_, min_board_size_mm_, full_grid_refit_};
   }
 
   /// RANSAC inlier band and the band of the refit, mm (default 1.0). A few sigma of the depth
@@ -206,6 +211,13 @@ class PlaneSegmentation : public pcl::PCLBase<PointT> {
   int getSearchStridePx() const { return search_stride_px_; }
   /// The stride segment() uses on the input cloud (the automatic choice when it is 0).
   int searchStride() const;
+
+  /// Refit the first candidate on the full grid when the search ran on a coarse one (default
+  /// true). false: every candidate as the coarse search found it (its inliers on every
+  /// search_stride-th row and column), for a fraction of the time -- enough where the segments
+  /// are only where to look first (gantrycal's pipeline, PlaneSegmentationOptions::full_grid_refit).
+  void setFullGridRefit(bool refit) { full_grid_refit_ = refit; }
+  bool getFullGridRefit() const { return full_grid_refit_; }
 
   /// Finds the planar segments and ranks them. Never throws for bad data; result.ok says whether
   /// a candidate large enough for the board was found.
@@ -257,6 +269,7 @@ class PlaneSegmentation : public pcl::PCLBase<PointT> {
   int region_cell_px_ = 8;
   std::size_t max_sample_points_ = 10000;
   int search_stride_px_ = 0;
+  bool full_grid_refit_ = true;
   bool all_points_ = true;  ///< no indices given: every point of the grid (initCompute)
 };
 

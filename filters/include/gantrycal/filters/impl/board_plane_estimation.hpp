@@ -253,66 +253,86 @@ BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimateImpl() {
     return result;
   }
 
-  // The print's shade at each point, from the image when one is given (pixel-aligned).
-  std::vector<std::uint8_t> shade(points.size(), 0);
-  if (!image_.empty() && image_.cols == width && image_.rows == height) shade = detail::printShades(detail::greyAt(image_, points));
-
-  // Steps 1-2 on an even subsample of the area's points.
-  constexpr std::size_t kSamplePoints = 4000;
-  const std::size_t step = std::max<std::size_t>(1, points.size() / kSamplePoints);
+  // Steps 1-2 on an even subsample of the area's points (its plane is as precise as all of
+  // theirs would give, the noise sigma / sqrt(points) far below the noise), with the print's
+  // shade of each from the image when one is given (pixel-aligned).
+  constexpr std::size_t kFitPoints = 20000;
+  const std::size_t step = std::max<std::size_t>(1, points.size() / kFitPoints);
   pcl::PointCloud<pcl::PointXYZ> sample;
-  std::vector<std::uint8_t> sample_shade;
+  std::vector<int> sample_pixels;
   sample.reserve(points.size() / step + 1);
+  sample_pixels.reserve(points.size() / step + 1);
   for (std::size_t k = 0; k < points.size(); k += step) {
     const PointT& p = cloud[points[k]];
     sample.push_back(pcl::PointXYZ(p.x, p.y, p.z));
-    sample_shade.push_back(shade[k]);
+    sample_pixels.push_back(points[k]);
   }
-  const detail::BandedFit fit = detail::robustPlane(sample, sample_shade, noise_sigmas_, min_threshold_mm_);
-  const std::string flat = "; they do not span a plane: they lie along a line or at one point";
+  const std::vector<std::uint8_t> shade = !image_.empty() && image_.cols == width && image_.rows == height
+                                              ? detail::printShades(detail::greyAt(image_, sample_pixels))
+                                              : std::vector<std::uint8_t>(sample.size(), 0);
+  const detail::BandedFit fit = detail::robustPlane(sample, shade, noise_sigmas_, min_threshold_mm_);
   if (!fit.ok) {
-    result.message = no_depth(flat);
+    result.message = no_depth("; they do not span a plane: they lie along a line or at one point");
     return result;
   }
-  // Step 3 on all of them, from the sample's plane.
-  const detail::BandedFit full =
-      detail::bandedRefit(cloud, points, shade, fit.plane, noise_sigmas_, min_threshold_mm_, 3);
-  if (!full.ok || full.inliers.size() < 3) {
-    result.message = no_depth(flat);
-    return result;
-  }
-  result.plane = full.plane;
-  result.noise_mm = full.noise_mm;
-  for (int c = 0; c < 2; ++c) result.noise_by_shade_mm[c] = full.noise.count[c] ? full.noise.sigma_mm[c] : 0.0;
-  result.shades = full.noise.count[1] > 0 ? 2 : 1;
-  // The board's points: those within the band of the noise of all of them (what a marker's
-  // surroundings, which mix both shades, are tested against), and their RMS distance.
+  result.plane = fit.plane;
+  result.noise_mm = fit.noise_mm;
+  for (int c = 0; c < 2; ++c) result.noise_by_shade_mm[c] = fit.noise.count[c] ? fit.noise.sigma_mm[c] : 0.0;
+  result.shades = fit.noise.count[1] > 0 ? 2 : 1;
+
+  // Step 3 on all of them: the board's points are those within the band of the noise of all
+  // (what a marker's surroundings, which mix both shades, are tested against), in one pass.
   result.threshold_mm = std::max(min_threshold_mm_, noise_sigmas_ * result.noise_mm);
-  const std::vector<int> inliers = detail::pointsNearPlane(cloud, points, result.plane, result.threshold_mm);
-  double ss = 0.0;
-  for (const int i : inliers) {
-    const double d = result.plane.signedDistanceMm(cloud[i].getVector3fMap().template cast<double>());
-    ss += d * d;
+  {
+    const Eigen::Vector3f n = result.plane.normal.cast<float>();
+    const auto offset = static_cast<float>(result.plane.offset_mm);
+    const auto band = static_cast<float>(result.threshold_mm);
+    double ss = 0.0;
+    std::vector<int>& inliers = result.inliers.indices;
+    inliers.reserve(points.size());
+    for (const int i : points) {
+      const float d = n.dot(cloud[i].getVector3fMap()) + offset;
+      if (std::abs(d) > band) continue;
+      ss += static_cast<double>(d) * d;
+      inliers.push_back(i);
+    }
+    result.inliers.header = cloud.header;
+    result.rms_mm = inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(inliers.size()));
+    result.off_plane_points = points.size() - inliers.size();
   }
-  result.rms_mm = inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(inliers.size()));
-  result.off_plane_points = points.size() - inliers.size();
-  result.inliers.header = cloud.header;
-  result.inliers.indices.assign(inliers.begin(), inliers.end());
 
   // The cross-check: the first planar segment the board's points lie on.
   for (std::size_t s = 0; s < segments_.size() && result.segment < 0; ++s)
     if (detail::medianDistanceOfInliers(sample, fit, segments_[s]) <= result.threshold_mm)
       result.segment = static_cast<int>(s);
 
-  // The other readings of the depth: the sample divided or multiplied by each point's ray factor.
+  // The other readings of the depth: every 5th point of the sample divided or multiplied by its
+  // ray factor, refit from the plane found (its offset scaled by the factors' mean): the same
+  // surface, bent the other way; compared with the noise of the same points as given.
   if (check_depth_reading_) {
+    pcl::PointCloud<pcl::PointXYZ> few;
+    std::vector<std::uint8_t> few_shade;
+    for (std::size_t k = 0; k < sample.size(); k += 5) {
+      few.push_back(sample[k]);
+      few_shade.push_back(shade[k]);
+    }
+    std::vector<int> all(few.size());
+    for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
+    const detail::BandedFit as_given =
+        detail::bandedRefit(few, all, few_shade, fit.plane, noise_sigmas_, min_threshold_mm_, 2);
     auto noiseWhenScaled = [&](bool divide) {
-      pcl::PointCloud<pcl::PointXYZ> scaled = sample;
+      pcl::PointCloud<pcl::PointXYZ> scaled = few;
+      double mean_factor = 0.0;
       for (auto& p : scaled) {
-        const auto f = static_cast<float>(detail::rayFactor(p.getVector3fMap()));
-        p.getVector3fMap() = divide ? Eigen::Vector3f(p.getVector3fMap() / f) : Eigen::Vector3f(p.getVector3fMap() * f);
+        const double f = detail::rayFactor(p.getVector3fMap());
+        mean_factor += f;
+        p.getVector3fMap() *= static_cast<float>(divide ? 1.0 / f : f);
       }
-      const detail::BandedFit other = detail::robustPlane(scaled, sample_shade, noise_sigmas_, min_threshold_mm_);
+      mean_factor /= static_cast<double>(scaled.size());
+      BoardPlane start = fit.plane;
+      start.offset_mm *= divide ? 1.0 / mean_factor : mean_factor;
+      const detail::BandedFit other =
+          detail::bandedRefit(scaled, all, few_shade, start, noise_sigmas_, min_threshold_mm_, 6);
       return other.ok ? other.noise_mm : 0.0;
     };
     result.noise_range_read_as_z_mm = noiseWhenScaled(true);
@@ -320,8 +340,9 @@ BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimateImpl() {
     // Another reading is named only when it makes the board clearly flatter: at most half the
     // noise, and the curvature it removes at least 0.1 mm RMS (a board bent that much is rare,
     // and a range map read as z bends a board across a quarter of the view by millimetres).
+    const double given = as_given.ok ? as_given.noise_mm : fit.noise_mm;
     auto clearlyFlatter = [&](double other) {
-      return other > 0 && other <= 0.5 * fit.noise_mm && fit.noise_mm * fit.noise_mm - other * other >= 0.1 * 0.1;
+      return other > 0 && other <= 0.5 * given && given * given - other * other >= 0.1 * 0.1;
     };
     const double a = result.noise_range_read_as_z_mm, b = result.noise_z_read_as_range_mm;
     if (clearlyFlatter(a) && (!clearlyFlatter(b) || a <= b)) {

@@ -202,7 +202,7 @@ PlaneSegmentationResult PlaneSegmentation<PointT>::segmentImpl() {
   }
 
   detail::PlaneSegment board;
-  if (stride > 1) {
+  if (stride > 1 && full_grid_refit_) {
     // The board on the full grid, inside the cells its coarse points cover grown by one cell,
     // starting from the coarse plane: the refinement a full-grid search would end with.
     const std::vector<int> board_candidates =
