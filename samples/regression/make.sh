@@ -1,7 +1,10 @@
 #!/usr/bin/env bash
-# Regenerates the regression datasets with the simulator (same seed, same bytes) and their
-# expected.yaml from a fresh run. Run from anywhere after building:  samples/regression/make.sh
+# Regenerates the stored regression datasets with the simulator and their expected.yaml from a
+# fresh run. Run from anywhere after building:  samples/regression/make.sh
 # Only rerun it when a change is meant to alter the results; then review the diff of expected.yaml.
+# The stored captures were rendered by an earlier simulator: today's renders other bytes for some
+# of them (the noise streams changed since), so a rerun replaces the captures too. New scenes are
+# not stored: rendered.sh renders them when the tests run.
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 gantrycal="${GANTRYCAL:-$here/../../build/apps/gantrycal}"

@@ -38,6 +38,12 @@ class BudgetListener : public Catch::TestEventListenerBase {
           "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "<= 1.1");
     ratio("loader / bare PCL load, 2448x2048", "load 2448x2048: gantrycal::filters::loadCapture",
           "load 2448x2048: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "<= 1.1");
+    ratio("per-capture stages now / before issue 24, 1280x1024",
+          "stages 1280x1024: now (segments as hints, plane from the markers)",
+          "stages 1280x1024: before issue 24 (nearest plane as the board)", 1.0, "<= 1 (issue 24)");
+    ratio("per-capture stages now / before issue 24, 2448x2048",
+          "stages 2448x2048: now (segments as hints, plane from the markers)",
+          "stages 2448x2048: before issue 24 (nearest plane as the board)", 1.0, "(<= 1)");
     ratio("read bytes / bare PCL load, 1280x1024", "load 1280x1024: read the file's bytes",
           "load 1280x1024: pcl::io::loadPCDFile<PointXYZRGB>", 1.0, "(floor)");
     ratio("read bytes / bare PCL load, 2448x2048", "load 2448x2048: read the file's bytes",

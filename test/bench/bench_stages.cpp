@@ -237,6 +237,77 @@ TEST_CASE("solve: closed form and with refinement, 3 captures x 63 markers", "[b
   BENCHMARK("solve 3x63: with refinement") { return calib::solveHandEye(problem, refined).ok(); };
 }
 
+namespace {
+
+// The per-capture stages on a loaded capture as calibrate runs them now (issue 24): the planar
+// segments as hints (coarse, 10 000 RANSAC samples), the markers in the first region, the
+// board's plane from the cloud around the markers, ray_plane with the off-plane test.
+int stagesNow(const SimulatedSet& set, const filters::Capture& capture) {
+  const filters::PlaneSegmentationResult segments = segment(set, capture);
+  auto markers = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
+  filters::MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setInputCloud(capture.cloud);
+  ext.setInputImage(capture.image);
+  filters::configure(ext, shipped().extract, set.dataset.board);
+  ext.setBoardRegions(segments.regions());
+  if (!ext.extract(*markers).ok) return -1;
+  const filters::BoardPlaneEstimationResult plane = fitPlane(set, capture, segments, markers);
+  filters::MarkerInterpolation<pcl::PointXYZ> interp;
+  interp.setInputCloud(capture.cloud);
+  interp.setInputMarkers(markers);
+  filters::configure(interp, shipped().interpolate);
+  interp.setBoardPlane(plane.plane);
+  interp.setPlaneToleranceMm(plane.threshold_mm);
+  pcl::PointCloud<filters::PointMarker> out;
+  return interp.compute(out).markers_valid;
+}
+
+// The same stages as they ran before issue 24, with today's classes set up as they were then: the
+// nearest large plane as the board (40 000 RANSAC samples, refit on the full grid), the markers
+// in its region only, ray_plane on that plane.
+int stagesBefore(const SimulatedSet& set, const filters::Capture& capture) {
+  filters::PlaneSegmentation<pcl::PointXYZ> seg;
+  seg.setInputCloud(capture.cloud);
+  filters::PlaneSegmentationOptions options = shipped().segment;
+  options.full_grid_refit = true;
+  filters::configure(seg, options, set.dataset.board);
+  seg.setMaxSamplePoints(40000);
+  const filters::PlaneSegmentationResult board = seg.segment();
+  if (!board.ok) return -1;
+  auto markers = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
+  filters::MarkerExtraction<pcl::PointXYZ> ext;
+  ext.setInputCloud(capture.cloud);
+  ext.setInputImage(capture.image);
+  filters::configure(ext, shipped().extract, set.dataset.board);
+  ext.setBoardRegion(board.region_polygon);
+  ext.setSearchWholeImage(false);
+  if (!ext.extract(*markers).ok) return -1;
+  filters::MarkerInterpolation<pcl::PointXYZ> interp;
+  interp.setInputCloud(capture.cloud);
+  interp.setInputMarkers(markers);
+  filters::configure(interp, shipped().interpolate);
+  interp.setBoardPlane(board.plane);
+  pcl::PointCloud<filters::PointMarker> out;
+  return interp.compute(out).markers_valid;
+}
+
+}  // namespace
+
+TEST_CASE("per-capture stages: now against before issue 24 side by side", "[bench][stages]") {
+  for (const int width : {1280, 2448}) {
+    const SimulatedSet& set = simulated().get(width);
+    const filters::Capture capture = load(set, 0);
+    REQUIRE(stagesNow(set, capture) == set.dataset.board.markerCount());
+    REQUIRE(stagesBefore(set, capture) == set.dataset.board.markerCount());
+    BENCHMARK("stages " + set.size + ": before issue 24 (nearest plane as the board)") {
+      return stagesBefore(set, capture);
+    };
+    BENCHMARK("stages " + set.size + ": now (segments as hints, plane from the markers)") {
+      return stagesNow(set, capture);
+    };
+  }
+}
+
 TEST_CASE("per-capture stages as calibrate runs them: one capture", "[bench][stages]") {
   // runCaptureStages on the first capture (load, segment, extract, plane, interpolate and the
   // report's thumbnail): the per-capture time issue 24 holds to today's.
