@@ -89,6 +89,51 @@ double medianDistanceOfInliers(const pcl::PointCloud<pcl::PointXYZ>& sample, con
   return robustSigma(d) / 1.4826;
 }
 
+void checkDepthReading(const pcl::PointCloud<pcl::PointXYZ>& sample, const std::vector<std::uint8_t>& shade,
+                       const BandedFit& fit, double sigmas, double min_band_mm, BoardPlaneEstimationResult& result) {
+  pcl::PointCloud<pcl::PointXYZ> few;
+  std::vector<std::uint8_t> few_shade;
+  for (std::size_t k = 0; k < sample.size(); k += 5) {
+    few.push_back(sample[k]);
+    few_shade.push_back(shade[k]);
+  }
+  std::vector<int> all(few.size());
+  std::iota(all.begin(), all.end(), 0);
+  const BandedFit as_given = bandedRefit(few, all, few_shade, fit.plane, sigmas, min_band_mm, 2);
+  // A range map read as z puts each point too far by its ray factor (divide to undo it); a z map
+  // read as range too near (multiply). The same surface bent the other way: refit from the plane
+  // found, its offset scaled by the factors' mean.
+  auto noiseWhenScaled = [&](bool divide) {
+    pcl::PointCloud<pcl::PointXYZ> scaled = few;
+    double mean_factor = 0.0;
+    for (auto& p : scaled) {
+      const double f = rayFactor(p.getVector3fMap());
+      mean_factor += f;
+      p.getVector3fMap() *= static_cast<float>(divide ? 1.0 / f : f);
+    }
+    mean_factor /= static_cast<double>(std::max<std::size_t>(1, scaled.size()));
+    BoardPlane start = fit.plane;
+    start.offset_mm *= divide ? 1.0 / mean_factor : mean_factor;
+    const BandedFit other = bandedRefit(scaled, all, few_shade, start, sigmas, min_band_mm, 6);
+    return other.ok ? other.noise_mm : 0.0;
+  };
+  result.noise_range_read_as_z_mm = noiseWhenScaled(true);
+  result.noise_z_read_as_range_mm = noiseWhenScaled(false);
+  // Another reading is named only when it makes the board clearly flatter: at most half the
+  // noise, and the curvature it removes at least 0.1 mm RMS (a board bent that much is rare, and
+  // a range map read as z bends a board across a quarter of the view by millimetres).
+  const double given = as_given.ok ? as_given.noise_mm : fit.noise_mm;
+  auto clearlyFlatter = [&](double other) {
+    return other > 0 && other <= 0.5 * given && given * given - other * other >= 0.1 * 0.1;
+  };
+  const double a = result.noise_range_read_as_z_mm, b = result.noise_z_read_as_range_mm;
+  if (clearlyFlatter(a) && (!clearlyFlatter(b) || a <= b)) {
+    result.depth_reading = DepthReading::range_read_as_z;
+  } else if (clearlyFlatter(b)) {
+    result.depth_reading = DepthReading::z_read_as_range;
+  }
+}
+
 std::vector<std::uint8_t> printShades(const std::vector<float>& intensity) {
   std::vector<std::uint8_t> shade(intensity.size(), 0);
   if (intensity.size() < 20) return shade;

@@ -185,6 +185,8 @@ class BoardPlaneEstimation : public pcl::PCLBase<PointT> {
   BoardPlaneEstimationResult estimateImpl();
   /// The board's area in the image (convex, px); empty when the markers cannot place it.
   std::vector<cv::Point2f> boardArea() const;
+  /// The valid points of the board's area (grid indices); sets the result's area fields.
+  std::vector<int> areaPoints(BoardPlaneEstimationResult& result) const;
 
   std::string class_name_ = "BoardPlaneEstimation";
   std::string error_;

@@ -25,7 +25,7 @@ struct StageOutcome {
   std::string stage;
   bool ok = false;
   double seconds = 0.0;
-  std::string message;  ///< empty when ok
+  std::string message;  ///< empty when ok (segment: why there is no planar segment, the capture going on)
 };
 
 /// What the per-capture stages made of one capture. The cloud itself is not kept.

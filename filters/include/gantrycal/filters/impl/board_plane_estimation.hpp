@@ -42,7 +42,6 @@ struct BandedFit {
   ShadeNoise noise;
   double noise_mm = 0.0;       ///< 1.4826 x the median |distance| of all the points
   std::vector<int> inliers;    ///< grid indices within their shade's band
-  double rms_mm = 0.0;         ///< RMS distance of the inliers
   double minor_side_mm = 0.0;  ///< of the inliers (0: on a line)
 };
 
@@ -120,20 +119,15 @@ BandedFit bandedRefit(const pcl::PointCloud<PointT>& cloud, const std::vector<in
     plane = refit.plane;
     fit.minor_side_mm = refit.minor_side_mm;
   }
-  // The inliers, their RMS and the noise about the final plane (with the last bands measured).
+  // The inliers and the noise about the final plane (with the last bands measured).
   const Eigen::Vector3f n = plane.normal.cast<float>();
   const auto offset = static_cast<float>(plane.offset_mm);
-  double ss = 0.0;
   fit.inliers.clear();
   for (std::size_t k = 0; k < points.size(); ++k) {
     d[k] = n.dot(cloud[points[k]].getVector3fMap()) + offset;
-    if (std::abs(d[k]) <= fit.noise.band_mm[shade[k]]) {
-      ss += static_cast<double>(d[k]) * d[k];
-      fit.inliers.push_back(points[k]);
-    }
+    if (std::abs(d[k]) <= fit.noise.band_mm[shade[k]]) fit.inliers.push_back(points[k]);
   }
   fit.plane = plane;
-  fit.rms_mm = fit.inliers.empty() ? 0.0 : std::sqrt(ss / static_cast<double>(fit.inliers.size()));
   fit.noise_mm = robustSigma(d);
   fit.ok = fit.minor_side_mm > 0 && fit.inliers.size() >= 3;
   return fit;
@@ -148,6 +142,13 @@ BandedFit robustPlane(const pcl::PointCloud<pcl::PointXYZ>& sample, const std::v
 /// far the board's points lie from another plane.
 double medianDistanceOfInliers(const pcl::PointCloud<pcl::PointXYZ>& sample, const BandedFit& fit,
                                const BoardPlane& other);
+
+/// How the depth of `sample` (its shades `shade`, its plane `fit`) reads best (BoardPlaneEstimation):
+/// every 5th point divided or multiplied by its ray factor and refit from `fit`'s plane (its
+/// offset scaled by the factors' mean), against the same points as given. Sets the result's
+/// depth_reading and the two noises.
+void checkDepthReading(const pcl::PointCloud<pcl::PointXYZ>& sample, const std::vector<std::uint8_t>& shade,
+                       const BandedFit& fit, double sigmas, double min_band_mm, BoardPlaneEstimationResult& result);
 
 /// The print's shade (0 dark, 1 light) of each intensity: Otsu's split of them, when it is clear
 /// (both shades at least 5 % of the points, their means more than 3 pooled standard deviations
@@ -210,6 +211,23 @@ std::vector<cv::Point2f> BoardPlaneEstimation<PointT>::boardArea() const {
 }
 
 template <typename PointT>
+std::vector<int> BoardPlaneEstimation<PointT>::areaPoints(BoardPlaneEstimationResult& result) const {
+  const PointCloud& cloud = *input_;
+  result.area_polygon = boardArea();
+  const std::vector<int> area =
+      detail::pixelsInside(result.area_polygon, static_cast<int>(cloud.width), static_cast<int>(cloud.height));
+  result.area_pixels = area.size();
+  std::vector<int> points;
+  points.reserve(area.size());
+  for (const int i : area) {
+    const PointT& p = cloud[i];
+    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.z > 0) points.push_back(i);
+  }
+  result.area_points = points.size();
+  return points;
+}
+
+template <typename PointT>
 BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimate() {
   try {
     return estimateImpl();
@@ -229,16 +247,7 @@ BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimateImpl() {
   }
   const PointCloud& cloud = *input_;
   const int width = static_cast<int>(cloud.width), height = static_cast<int>(cloud.height);
-  result.area_polygon = boardArea();
-  const std::vector<int> area = detail::pixelsInside(result.area_polygon, width, height);
-  result.area_pixels = area.size();
-  std::vector<int> points;
-  points.reserve(area.size());
-  for (const int i : area) {
-    const PointT& p = cloud[i];
-    if (std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) && p.z > 0) points.push_back(i);
-  }
-  result.area_points = points.size();
+  const std::vector<int> points = areaPoints(result);
   auto no_depth = [&](const std::string& why) {
     std::ostringstream os;
     os << class_name_ << ": the board was found in the image (" << markers_->size() << " markers), but "
@@ -306,51 +315,8 @@ BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimateImpl() {
     if (detail::medianDistanceOfInliers(sample, fit, segments_[s]) <= result.threshold_mm)
       result.segment = static_cast<int>(s);
 
-  // The other readings of the depth: every 5th point of the sample divided or multiplied by its
-  // ray factor, refit from the plane found (its offset scaled by the factors' mean): the same
-  // surface, bent the other way; compared with the noise of the same points as given.
-  if (check_depth_reading_) {
-    pcl::PointCloud<pcl::PointXYZ> few;
-    std::vector<std::uint8_t> few_shade;
-    for (std::size_t k = 0; k < sample.size(); k += 5) {
-      few.push_back(sample[k]);
-      few_shade.push_back(shade[k]);
-    }
-    std::vector<int> all(few.size());
-    for (std::size_t k = 0; k < all.size(); ++k) all[k] = static_cast<int>(k);
-    const detail::BandedFit as_given =
-        detail::bandedRefit(few, all, few_shade, fit.plane, noise_sigmas_, min_threshold_mm_, 2);
-    auto noiseWhenScaled = [&](bool divide) {
-      pcl::PointCloud<pcl::PointXYZ> scaled = few;
-      double mean_factor = 0.0;
-      for (auto& p : scaled) {
-        const double f = detail::rayFactor(p.getVector3fMap());
-        mean_factor += f;
-        p.getVector3fMap() *= static_cast<float>(divide ? 1.0 / f : f);
-      }
-      mean_factor /= static_cast<double>(scaled.size());
-      BoardPlane start = fit.plane;
-      start.offset_mm *= divide ? 1.0 / mean_factor : mean_factor;
-      const detail::BandedFit other =
-          detail::bandedRefit(scaled, all, few_shade, start, noise_sigmas_, min_threshold_mm_, 6);
-      return other.ok ? other.noise_mm : 0.0;
-    };
-    result.noise_range_read_as_z_mm = noiseWhenScaled(true);
-    result.noise_z_read_as_range_mm = noiseWhenScaled(false);
-    // Another reading is named only when it makes the board clearly flatter: at most half the
-    // noise, and the curvature it removes at least 0.1 mm RMS (a board bent that much is rare,
-    // and a range map read as z bends a board across a quarter of the view by millimetres).
-    const double given = as_given.ok ? as_given.noise_mm : fit.noise_mm;
-    auto clearlyFlatter = [&](double other) {
-      return other > 0 && other <= 0.5 * given && given * given - other * other >= 0.1 * 0.1;
-    };
-    const double a = result.noise_range_read_as_z_mm, b = result.noise_z_read_as_range_mm;
-    if (clearlyFlatter(a) && (!clearlyFlatter(b) || a <= b)) {
-      result.depth_reading = DepthReading::range_read_as_z;
-    } else if (clearlyFlatter(b)) {
-      result.depth_reading = DepthReading::z_read_as_range;
-    }
-  }
+  // The other readings of the depth: range for z, z for range.
+  if (check_depth_reading_) detail::checkDepthReading(sample, shade, fit, noise_sigmas_, min_threshold_mm_, result);
   result.ok = true;
   return result;
 }
