@@ -86,12 +86,13 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
     row.error = result.error;
     row.verdict = pipeline::runVerdict(result);
     if (result.ok) {
-      row.check_mean_mm = result.solve->check_mean_mm;
-      row.check_max_mm = result.solve->check_max_mm;
-      row.checks = result.solve->checks.size();
-      row.best_effort = result.solve->best_effort;
-      row.t = result.solve->tool_t_sensor_mm;  // base_T_sensor's for eye_to_hand
-      row.transform = pipeline::transformName(ds.mounting);
+      const gantrycal::calib::Calibration& c = *result.calibration();
+      row.check_mean_mm = c.check_mean_mm;
+      row.check_max_mm = c.check_max_mm;
+      row.checks = c.checks.size();
+      row.best_effort = c.best_effort;
+      row.t = c.translation_mm;
+      row.transform = c.transformName();
     }
   } catch (const std::logic_error& e) {  // a broken invariant of gantrycal, not the dataset's fault
     row.exit_code = pipeline::kExitInternal;
@@ -261,7 +262,7 @@ Command addBatchCommand(CLI::App& root) {
       "outputs go to DATASET/result, or to OUT_ROOT/<n>_<name> with --out-root.\n"
       "Examples:\n"
       "  gantrycal batch /data/cells/*/ --jsonl runs.jsonl --junit junit.xml\n"
-      "  gantrycal batch samples/demo samples/regression/* --out-root /tmp/batch\n"
+      "  gantrycal batch samples/demo /data/cells/*/ --out-root /tmp/batch\n"
       "  gantrycal batch /data/cells/*/ --shard 3/8 --jsonl runs-3.jsonl   # one machine's eighth\n"
       "With --shard K/N only a share of the datasets runs: the paths are sorted and every N-th from\n"
       "the K-th on is taken, whatever order they are listed in; the N shards' JSON lines together are\n"

@@ -37,12 +37,13 @@ void printSummary(const pipeline::CalibrationRun& run) {
     spdlog::info("capture {:<10} {:>3}/{} markers, {} used, board plane RMS {:.3f} mm, {:.2f} s", c.id,
                  c.markers_found, c.markers_expected, c.markers_valid, c.plane_rms_mm, c.seconds);
   }
-  if (!run.solve || !run.solve->ok()) return;
-  const auto& s = *run.solve;
-  const auto& r = s.tool_R_sensor;
-  const auto& t = s.tool_t_sensor_mm;
-  const bool fixed_sensor = run.dataset.mounting == pipeline::Mounting::eye_to_hand;
-  spdlog::info("{}{}:", fixed_sensor ? "base_T_sensor (p_base = R * p_sensor + t, mm)" : "tool_T_sensor (p_tool = R * p_sensor + t, mm)",
+  const gantrycal::calib::Calibration* solved = run.calibration();
+  if (!solved || !solved->ok()) return;
+  const auto& s = *solved;
+  const auto& r = s.rotation;
+  const auto& t = s.translation_mm;
+  const bool fixed_sensor = s.frame == gantrycal::calib::TargetFrame::base;
+  spdlog::info("{} ({} = R * p_sensor + t, mm){}:", s.transformName(), fixed_sensor ? "p_base" : "p_tool",
                s.best_effort ? "  ** BEST EFFORT **" : "");
   for (int i = 0; i < 3; ++i) {
     spdlog::info("  [{:12.9f} {:12.9f} {:12.9f}]   [{:10.4f}]", r(i, 0), r(i, 1), r(i, 2), t(i));
@@ -54,11 +55,12 @@ void printSummary(const pipeline::CalibrationRun& run) {
   }
   // The three rulers: robot (trusted), sensor, board.
   std::string scales;
-  if (s.sensor_scale) {
-    scales = fmt::format("sensor vs robot {:.5f} (1 sigma {:.5f}){}", s.sensor_scale->sensor_vs_robot,
-                         s.sensor_scale->sigma,
-                         s.sensor_corrected ? (s.sensor_correction_full ? ", corrected (full stretch)" : ", corrected")
-                                            : "");
+  if (run.eye_in_hand && run.eye_in_hand->sensor_scale) {
+    const auto& scale = *run.eye_in_hand->sensor_scale;
+    scales = fmt::format("sensor vs robot {:.5f} (1 sigma {:.5f}){}", scale.sensor_vs_robot, scale.sigma,
+                         s.sensor_correction.applied
+                             ? (s.sensor_correction.full ? ", corrected (full stretch)" : ", corrected")
+                             : "");
   }
   if (run.eye_to_hand && run.eye_to_hand->scale_measured) {
     scales = fmt::format("sensor vs touches {:.5f} (1 sigma {:.5f})", run.eye_to_hand->sensor_vs_touches,

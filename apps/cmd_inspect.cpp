@@ -96,7 +96,7 @@ Command addInspectCommand(CLI::App& root) {
       }
     }
     // The board's pitch against the declared one: without the robot's moves it cannot tell a
-    // print scale from the sensor's own scale, and says so (calib/board_pitch.h).
+    // print scale from the sensor's own scale, and says so (calib/common/board_pitch.h).
     calib::BoardPitch pitch;
     std::vector<std::string> warnings;
     if (auto wrong = pipeline::checkBoardSpacing(ds, captures, &pitch); wrong && code == kExitOk) {

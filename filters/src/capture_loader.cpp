@@ -4,6 +4,7 @@
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/image_io.h>
 
+#include "reader_common.h"
 #include "fresh_memory.h"
 #include "pcd_body.h"
 #include "ply_body.h"
@@ -48,23 +49,10 @@ CloudUnits decideCloudUnits(double median_range) {
 
 namespace {
 
-[[noreturn]] void fail(const fs::path& file, const std::string& what) {
-  throw CaptureLoadError(file.string() + ": " + what);
-}
+[[noreturn]] void fail(const fs::path& file, const std::string& what) { detail::failLoading(file, what); }
+[[noreturn]] void failHeader(const fs::path& file, const std::string& what) { detail::failHeader(file, "PCD", what); }
 
-/// A header that cannot describe its data: what is wrong, then what to do.
-[[noreturn]] void failHeader(const fs::path& file, const std::string& what) {
-  fail(file, "corrupt PCD header: " + what +
-                 "; the file is damaged or was not written by a PCD writer: copy the capture again, or export it "
-                 "again from the sensor's software");
-}
-
-std::vector<std::string> tokens(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> out;
-  for (std::string t; in >> t;) out.push_back(t);
-  return out;
-}
+std::vector<std::string> tokens(const std::string& line) { return detail::headerTokens(line); }
 
 std::uint64_t parseCount(const fs::path& file, const std::string& key, const std::string& text) {
   std::uint64_t value = 0;
@@ -79,16 +67,7 @@ std::uint64_t parseCount(const fs::path& file, const std::string& key, const std
   return value;
 }
 
-/// The size of `file`, bytes, after checking that it is a regular file with something in it.
-std::uint64_t checkedFileSize(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) fail(file, "not found; check the path (relative paths start at the dataset's folder)");
-  if (!fs::is_regular_file(file, ec)) fail(file, "is not a regular file");
-  const std::uint64_t file_size = fs::file_size(file, ec);
-  if (ec) fail(file, "cannot read its size: " + ec.message());
-  if (file_size == 0) fail(file, "is empty (0 bytes); the capture was not written");
-  return file_size;
-}
+using detail::checkedFileSize;
 
 /// The header's lines as written, before they are checked against each other.
 struct HeaderLines {
@@ -491,6 +470,20 @@ void readGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h, Get 
   capture.depth_max_mm = zmax;
 }
 
+/// readGeometry of the x, y, z fields of a PCD body (detail::FieldView) or a PLY one (PlyView).
+template <typename View>
+void readFieldGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h, const View* fx, const View* fy,
+                       const View* fz, const CaptureLoadOptions& options, Capture& capture) {
+  readGeometry(
+      cloud_file, w, h,
+      [&](std::size_t i, double& x, double& y, double& z) {
+        x = fx->at(i);
+        y = fy->at(i);
+        z = fz->at(i);
+      },
+      options, capture);
+}
+
 /// options.image_file into the capture; it must have the grid's size.
 void attachImageFile(const fs::path& source, const CaptureLoadOptions& options, Capture& capture,
                      const char* what = "the cloud") {
@@ -534,14 +527,7 @@ Capture loadPcdCapture(const fs::path& cloud_file, const CaptureLoadOptions& opt
   const detail::FieldView* fx = body.field("x");
   const detail::FieldView* fy = body.field("y");
   const detail::FieldView* fz = body.field("z");
-  readGeometry(
-      cloud_file, header.width, header.height,
-      [&](std::size_t i, double& x, double& y, double& z) {
-        x = fx->at(i);
-        y = fy->at(i);
-        z = fz->at(i);
-      },
-      options, capture);
+  readFieldGeometry(cloud_file, header.width, header.height, fx, fy, fz, options, capture);
 
   if (options.image_file) {
     attachImageFile(cloud_file, options, capture);
@@ -685,14 +671,7 @@ Capture loadPlyCapture(const fs::path& cloud_file, const CaptureLoadOptions& opt
         },
         options, capture);
   } else {
-    readGeometry(
-        cloud_file, w, h,
-        [&](std::size_t i, double& x, double& y, double& z) {
-          x = fx->at(i);
-          y = fy->at(i);
-          z = fz->at(i);
-        },
-        options, capture);
+    readFieldGeometry(cloud_file, w, h, fx, fy, fz, options, capture);
   }
   if (options.image_file) {
     if (!image.empty()) {

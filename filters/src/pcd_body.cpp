@@ -3,6 +3,7 @@
 // binary (points back to back, header.point_size bytes each) and binary_compressed (a 4-byte
 // compressed size, a 4-byte uncompressed size, then one LZF block holding the fields one after
 // another, every point's value of field 0, then of field 1, ...), as pcl::PCDWriter writes them.
+#include "reader_common.h"
 #include "pcd_body.h"
 
 #include "ascii_number.h"
@@ -22,9 +23,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void fail(const fs::path& file, const std::string& what) {
-  throw CaptureLoadError(file.string() + ": " + what);
-}
+[[noreturn]] void fail(const fs::path& file, const std::string& what) { detail::failLoading(file, what); }
 
 std::size_t typeSize(PcdType t) {
   switch (t) {

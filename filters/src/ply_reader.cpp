@@ -5,6 +5,7 @@
 #include <gantrycal/filters/capture_error.h>
 #include <gantrycal/filters/ply_reader.h>
 
+#include "reader_common.h"
 #include "ply_body.h"
 
 #include "ascii_number.h"
@@ -22,15 +23,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-[[noreturn]] void fail(const fs::path& file, const std::string& what) {
-  throw CaptureLoadError(file.string() + ": " + what);
-}
-
-[[noreturn]] void failHeader(const fs::path& file, const std::string& what) {
-  fail(file, "corrupt PLY header: " + what +
-                 "; the file is damaged or was not written by a PLY writer: copy the capture again, or export it "
-                 "again from the sensor's software");
-}
+[[noreturn]] void fail(const fs::path& file, const std::string& what) { detail::failLoading(file, what); }
+[[noreturn]] void failHeader(const fs::path& file, const std::string& what) { detail::failHeader(file, "PLY", what); }
 
 std::optional<PlyScalar> parseScalar(std::string_view t) {
   if (t == "char" || t == "int8") return PlyScalar::int8;
@@ -44,12 +38,7 @@ std::optional<PlyScalar> parseScalar(std::string_view t) {
   return std::nullopt;
 }
 
-std::vector<std::string> tokens(const std::string& line) {
-  std::istringstream in(line);
-  std::vector<std::string> out;
-  for (std::string t; in >> t;) out.push_back(t);
-  return out;
-}
+std::vector<std::string> tokens(const std::string& line) { return detail::headerTokens(line); }
 
 std::uint64_t parseCount(const fs::path& file, const std::string& what, const std::string& text) {
   std::uint64_t v = 0;
@@ -314,12 +303,7 @@ bool isPlyFile(const fs::path& file) {
 }
 
 PlyHeader readPlyHeader(const fs::path& file) {
-  std::error_code ec;
-  if (!fs::exists(file, ec)) fail(file, "not found; check the path (relative paths start at the dataset's folder)");
-  if (!fs::is_regular_file(file, ec)) fail(file, "is not a regular file");
-  const std::uint64_t file_size = fs::file_size(file, ec);
-  if (ec) fail(file, "cannot read its size: " + ec.message());
-  if (file_size == 0) fail(file, "is empty (0 bytes); the capture was not written");
+  const std::uint64_t file_size = detail::checkedFileSize(file);
   std::ifstream in(file, std::ios::binary);
   if (!in) fail(file, std::string("cannot open: ") + std::strerror(errno));
   PlyHeader h;

@@ -1,7 +1,7 @@
 #include <gantrycal/pipeline/diagnosis.h>
 
-#include <gantrycal/calib/residuals.h>
-#include <gantrycal/calib/sensor_scale.h>
+#include <gantrycal/calib/eye_in_hand/residuals.h>
+#include <gantrycal/calib/eye_in_hand/sensor_scale.h>
 
 #include <fmt/format.h>
 
@@ -25,14 +25,14 @@ std::string markerText(const Board& board, int id) {
 /// Every marker's predicted base position under `result` (markers the sensor sees).
 std::map<int, Eigen::Vector3d> predictAll(const calib::HandEyeProblem& given, const calib::SolveResult& result) {
   const calib::HandEyeProblem problem =
-      result.sensor_corrected ? calib::correctSensorPoints(given, result.sensor_correction) : given;
+      result.sensor_correction.applied ? calib::correctSensorPoints(given, result.sensor_correction.matrix) : given;
   const calib::ObservationIndex index = calib::indexObservations(problem);
   std::vector<char> use(problem.observations.size(), 1);
   for (const auto& o : result.outlier_observations) use[static_cast<std::size_t>(o.observation)] = 0;
   std::map<int, Eigen::Vector3d> base;
   for (const calib::MarkerTrack& track : index.tracks) {
     const calib::BasePrediction p =
-        calib::predictBasePosition(problem, index, track.marker, result.tool_R_sensor, result.tool_t_sensor_mm, use);
+        calib::predictBasePosition(problem, index, track.marker, result.rotation, result.translation_mm, use);
     if (p.captures > 0) base[track.marker] = p.base_mm;
   }
   return base;
@@ -123,9 +123,9 @@ std::vector<Symmetry> symmetries(const Board& board) {
 }
 
 bool clean(const calib::SolveResult& r) {
-  return r.ok() && r.outlier_contacts.empty() && !r.best_effort && r.warnings.end() == std::find_if(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
-           return w.find("accept_check_failures") != std::string::npos;
-         });
+  return r.ok() && r.outlier_contacts.empty() && !r.best_effort &&
+         std::none_of(r.warnings.begin(), r.warnings.end(),
+                      [](const calib::Warning& w) { return w.kind == calib::WarningKind::checks_accepted; });
 }
 
 /// The touches' markers mapped by `sym` (checks too when `with_checks`); nullopt when a mapped
@@ -244,13 +244,13 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
 std::vector<std::string> diagnoseFixedSensorTouches(const Dataset& dataset, const calib::EyeToHandProblem& problem,
                                                     const calib::EyeToHandResult& result, const calib::Naming& naming) {
   std::vector<std::string> findings;
-  // base_T_sensor is set when ok and on checks_disagree (calib/eye_to_hand.h); else nothing to test.
-  const bool fitted = result.ok() || result.status == calib::EyeToHandStatus::checks_disagree;
+  // base_T_sensor is set when ok and on checks_disagree (calib/eye_to_hand/eye_to_hand.h); else nothing to test.
+  const bool fitted = result.ok() || result.status == calib::Status::checks_disagree;
   if (!fitted || result.markers.empty()) return findings;
   // Where the fit puts every marker the sensor sees, in base: a touch that lies on another
   // marker than it names is that marker's (nearestMarker: within 0.3 pitch, 3x nearer).
   std::map<int, Eigen::Vector3d> base;
-  for (const auto& m : result.markers) base[m.marker] = result.base_R_sensor * m.sensor_mm + result.base_t_sensor_mm;
+  for (const auto& m : result.markers) base[m.marker] = result.rotation * m.sensor_mm + result.translation_mm;
   nameTouchedMarkers(base, dataset.board, naming,
                      {problem.contacts, problem.checks, result.outlier_contacts, result.checks, result.check_gate},
                      findings);

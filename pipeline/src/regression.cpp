@@ -203,11 +203,12 @@ RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
     fresh.check_mean_mm.reset();
     fresh.check_max_mm.reset();
     if (run.ok) {
-      fresh.rotation = run.solve->tool_R_sensor;
-      fresh.translation_mm = run.solve->tool_t_sensor_mm;
-      if (!run.solve->checks.empty()) {
-        fresh.check_mean_mm = run.solve->check_mean_mm;
-        fresh.check_max_mm = run.solve->check_max_mm;
+      const calib::Calibration& c = *run.calibration();
+      fresh.rotation = c.rotation;
+      fresh.translation_mm = c.translation_mm;
+      if (!c.checks.empty()) {
+        fresh.check_mean_mm = c.check_mean_mm;
+        fresh.check_max_mm = c.check_max_mm;
       }
     }
     saveExpectation(fresh, dir / "expected.yaml");
@@ -221,15 +222,15 @@ RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
     row("error names", expected.error_contains, run.error.empty() ? "(none)" : run.error, "contains",
         run.error.find(expected.error_contains) != std::string::npos);
   }
-  if (run.ok && run.solve) {
-    const auto& s = *run.solve;
+  if (run.ok && run.calibration()) {
+    const calib::Calibration& s = *run.calibration();
     if (expected.rotation) {
-      const double d = rotationAngleDeg(*expected.rotation, s.tool_R_sensor);
+      const double d = rotationAngleDeg(*expected.rotation, s.rotation);
       row("rotation vs expected (deg)", "0", fmt::format("{:.5f}", d), fmt::format("<= {}", expected.tolerance_rotation_deg),
           d <= expected.tolerance_rotation_deg);
     }
     if (expected.translation_mm) {
-      const double d = (*expected.translation_mm - s.tool_t_sensor_mm).norm();
+      const double d = (*expected.translation_mm - s.translation_mm).norm();
       row("translation vs expected (mm)", "0", fmt::format("{:.5f}", d),
           fmt::format("<= {}", expected.tolerance_translation_mm), d <= expected.tolerance_translation_mm);
     }
@@ -247,12 +248,12 @@ RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
       try {
         const Truth truth = loadTruth(dir / "truth.yaml");
         if (expected.truth_rotation_deg) {
-          const double d = rotationAngleDeg(truth.tool_R_sensor, s.tool_R_sensor);
+          const double d = rotationAngleDeg(truth.tool_R_sensor, s.rotation);
           row("rotation vs truth (deg)", "0", fmt::format("{:.5f}", d), fmt::format("<= {}", *expected.truth_rotation_deg),
               d <= *expected.truth_rotation_deg);
         }
         if (expected.truth_translation_mm) {
-          const double d = (truth.tool_t_sensor_mm - s.tool_t_sensor_mm).norm();
+          const double d = (truth.tool_t_sensor_mm - s.translation_mm).norm();
           row("translation vs truth (mm)", "0", fmt::format("{:.5f}", d),
               fmt::format("<= {}", *expected.truth_translation_mm), d <= *expected.truth_translation_mm);
         }

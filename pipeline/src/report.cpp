@@ -49,6 +49,19 @@ json markerName(const Board& board, int index) {
 
 json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
+/// The moves' diagnostics of a run (the eye-in-hand solve's result); a fixed sensor has none: an
+/// empty one, whose keys report.json still writes (docs/outputs.md).
+const calib::SolveResult& movesOf(const CalibrationRun& run) {
+  static const calib::SolveResult kNoMoves = [] {
+    calib::SolveResult none;
+    none.motion.ok = true;
+    none.units.ok = true;
+    none.units.sensor_to_robot = 1.0;
+    return none;
+  }();
+  return run.eye_in_hand ? *run.eye_in_hand : kNoMoves;
+}
+
 Eigen::Quaterniond quaternion(const Eigen::Matrix3d& r) {
   Eigen::Quaterniond q(r);
   q.normalize();
@@ -81,9 +94,9 @@ void emitRow(YAML::Emitter& out, std::initializer_list<double> values) {
 }  // namespace
 
 std::string calibrationYaml(const CalibrationRun& run) {
-  const calib::SolveResult& s = *run.solve;
-  const Eigen::Matrix3d& r = s.tool_R_sensor;
-  const Eigen::Vector3d& t = s.tool_t_sensor_mm;
+  const calib::Calibration& s = *run.calibration();
+  const Eigen::Matrix3d& r = s.rotation;
+  const Eigen::Vector3d& t = s.translation_mm;
   const Eigen::Quaterniond q = quaternion(r);
   YAML::Emitter out;
   out.SetDoublePrecision(12);
@@ -117,19 +130,21 @@ std::string calibrationYaml(const CalibrationRun& run) {
     out << YAML::EndMap;
   } else {
     out << YAML::Key << "uncertainty" << YAML::Value << YAML::Null;
-    alignedComment(out, "not estimated by method '" + std::string(calib::methodName(s.method)) + "'");
+    alignedComment(out, "not estimated by method '" +
+                            std::string(run.eye_in_hand ? calib::methodName(run.eye_in_hand->method) : "eye_to_hand") +
+                            "'");
   }
-  if (s.sensor_corrected) {
+  if (s.sensor_correction.applied) {
     // docs/outputs.md, sensor_correction: p = C * p_sensor, then p_tool = rotation * p + translation.
-    const Eigen::Matrix3d& c = s.sensor_correction;
+    const Eigen::Matrix3d& c = s.sensor_correction.matrix;
     out << YAML::Key << "sensor_correction" << YAML::Value;
     alignedComment(out, "apply to the sensor's points first: p = C * p_sensor", 1);
     out << YAML::BeginMap;
-    if (!s.sensor_correction_full) out << YAML::Key << "scale" << YAML::Value << c(0, 0);
+    if (!s.sensor_correction.full) out << YAML::Key << "scale" << YAML::Value << c(0, 0);
     out << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (int i = 0; i < 3; ++i) emitRow(out, {c(i, 0), c(i, 1), c(i, 2)});
     out << YAML::EndSeq;
-    out << YAML::Key << "sigma" << YAML::Value << s.sensor_correction_sigma;
+    out << YAML::Key << "sigma" << YAML::Value << s.sensor_correction.sigma;
     out << YAML::EndMap;
   }
   if (s.best_effort) {
@@ -203,7 +218,7 @@ json capturesJson(const Dataset& ds, const std::vector<CaptureResult>& captures,
 /// diagnostics.scales (docs/outputs.md): the three rulers. Null members: not measured.
 json scalesJson(const CalibrationRun& run) {
   json scales = json::object();
-  const auto& sensor = run.solve ? run.solve->sensor_scale : std::nullopt;
+  const auto& sensor = run.eye_in_hand ? run.eye_in_hand->sensor_scale : std::nullopt;
   scales["sensor_vs_robot"] = sensor ? json(sensor->sensor_vs_robot) : json(nullptr);
   scales["sensor_vs_robot_sigma"] = sensor ? json(sensor->sigma) : json(nullptr);
   scales["board_vs_declared"] = run.board_pitch ? json(run.board_pitch->ratio) : json(nullptr);
@@ -217,16 +232,17 @@ json scalesJson(const CalibrationRun& run) {
     scales["sensor_stretch_tested"] = sensor->full_tested;
   }
   if (sensor && sensor->depth_axis_measured) {
-    // calib/sensor_scale.h (8): [across the optical axis, along it], and whether it stands in
+    // calib/eye_in_hand/sensor_scale.h (8): [across the optical axis, along it], and whether it stands in
     // for the full stretch.
     scales["sensor_stretch_depth_axis"] = {sensor->depth_axis_stretch(0), sensor->depth_axis_stretch(1)};
     scales["sensor_stretch_depth_axis_sigma"] = {sensor->depth_axis_sigma(0), sensor->depth_axis_sigma(1)};
     scales["sensor_stretch_depth_axis_explains"] = sensor->depth_axis_explains;
   }
-  scales["sensor_corrected"] = run.solve && run.solve->sensor_corrected;
-  if (run.solve && run.solve->sensor_corrected) {
-    scales["sensor_correction"] = mat(run.solve->sensor_correction);
-    scales["uncorrected_translation_shift_mm"] = run.solve->uncorrected_translation_shift_mm;
+  const calib::Calibration* solved = run.calibration();
+  scales["sensor_corrected"] = solved && solved->sensor_correction.applied;
+  if (solved && solved->sensor_correction.applied) {
+    scales["sensor_correction"] = mat(solved->sensor_correction.matrix);
+    scales["uncorrected_translation_shift_mm"] = solved->sensor_correction.uncorrected_translation_shift_mm;
   }
   return scales;
 }
@@ -264,7 +280,7 @@ json rotationFitJson(const Dataset& ds, const calib::SolveResult& s) {
 }
 
 /// report.json contacts: each contact's translation estimate against the consensus.
-json contactsJson(const Dataset& ds, const calib::SolveResult& s) {
+json contactsJson(const Dataset& ds, const calib::Calibration& s) {
   json contacts = json::array();
   for (const auto& c : s.contacts) {
     contacts.push_back({{"marker", markerName(ds.board, c.marker)},
@@ -282,7 +298,7 @@ json contactsJson(const Dataset& ds, const calib::SolveResult& s) {
 }
 
 /// report.json checks: each check against its prediction.
-json checksJson(const Dataset& ds, const calib::SolveResult& s) {
+json checksJson(const Dataset& ds, const calib::Calibration& s) {
   json checks = json::array();
   for (std::size_t k = 0; k < s.checks.size(); ++k) {
     const calib::CheckResult& c = s.checks[k];
@@ -299,7 +315,7 @@ json checksJson(const Dataset& ds, const calib::SolveResult& s) {
 }
 
 /// diagnostics.moves: the robot's moves against what the sensor saw, per capture pair
-/// (calib/move_consistency.h).
+/// (calib/eye_in_hand/move_consistency.h).
 json movesJson(const Dataset& ds, const calib::SolveResult& s) {
   json move_pairs = json::array();
   for (const auto& p : s.moves.pairs) {
@@ -313,7 +329,7 @@ json movesJson(const Dataset& ds, const calib::SolveResult& s) {
           {"message", s.moves.message}};
 }
 
-/// check_gate: the checks against their predicted error (calib/check_gate.h).
+/// check_gate: the checks against their predicted error (calib/common/check_gate.h).
 json checkGateJson(const calib::CheckGate& g) {
   json off = json::array();
   for (const int k : g.off) off.push_back(k);
@@ -324,11 +340,10 @@ json checkGateJson(const calib::CheckGate& g) {
           {"touch_sigma_mm", g.touch_sigma_mm}, {"off_checks", off}};
 }
 
-/// The fixed sensor's own diagnostics (calib/eye_to_hand.h) added to `report`: the real status,
+/// The fixed sensor's own diagnostics (calib/eye_to_hand/eye_to_hand.h) added to `report`: the real status,
 /// the board model that ties every marker to the touched ones, each capture against the others,
 /// the touches' spread.
 void addEyeToHandJson(const Dataset& ds, const calib::EyeToHandResult& e, json& report) {
-  report["solve"]["status"] = calib::eyeToHandStatusName(e.status);
   report["solve"]["method"] = "eye_to_hand";
   json views = json::array();
   for (const auto& c : e.captures) {
@@ -337,7 +352,7 @@ void addEyeToHandJson(const Dataset& ds, const calib::EyeToHandResult& e, json& 
   }
   json suggested = json::array();
   for (const int m : e.suggested_markers) suggested.push_back(markerName(ds.board, m));
-  // The robot's ruler here is the touches: the sensor's scale against them (calib/eye_to_hand.h).
+  // The robot's ruler here is the touches: the sensor's scale against them (calib/eye_to_hand/eye_to_hand.h).
   if (e.scale_measured) {
     report["diagnostics"]["scales"]["sensor_vs_robot"] = e.sensor_vs_touches;
     report["diagnostics"]["scales"]["sensor_vs_robot_sigma"] = e.sensor_vs_touches_sigma;
@@ -366,7 +381,7 @@ json reportJson(const CalibrationRun& run) {
                  {"dataset", fs::absolute(ds.file).lexically_normal().string()},
                  {"created", isoNow()}};
   if (!run.ok) report["error"] = run.error;
-  report["captures"] = capturesJson(ds, run.captures, run.solve);
+  report["captures"] = capturesJson(ds, run.captures, run.eye_in_hand);
   json warnings = run.warnings;
   report["warnings"] = warnings;
   json timings = json::object();
@@ -374,24 +389,26 @@ json reportJson(const CalibrationRun& run) {
   report["timings_s"] = timings;
   report["config"] = run.config.values();
   report["verdict"] = verdictJson(runVerdict(run));
-  if (!run.solve) {
+  const calib::Calibration* solved = run.calibration();
+  if (!solved) {
     report["diagnostics"] = {{"scales", scalesJson(run)}};
     return report;
   }
 
-  const calib::SolveResult& s = *run.solve;
+  const calib::Calibration& s = *solved;
+  const calib::SolveResult& m = movesOf(run);
   report["solve"] = {{"status", calib::statusName(s.status)},
-                     {"method", calib::methodName(s.method)},
+                     {"method", run.eye_in_hand ? calib::methodName(m.method) : "eye_to_hand"},
                      {"message", s.message},
-                     {"refined", s.refined},
+                     {"refined", m.refined},
                      {"best_effort", s.best_effort},
                      {"translation_redundant", s.translation_redundant},
-                     {"axes_compensated", s.axes_compensated}};
+                     {"axes_compensated", m.axes_compensated}};
   if (s.ok()) {
-    report["calibration"] = {{"transform", transformName(ds.mounting)},
-                             {"rotation", mat(s.tool_R_sensor)},
-                             {"translation", vec(s.tool_t_sensor_mm)}};
-    const Eigen::Quaterniond q = quaternion(s.tool_R_sensor);
+    report["calibration"] = {{"transform", s.transformName()},
+                             {"rotation", mat(s.rotation)},
+                             {"translation", vec(s.translation_mm)}};
+    const Eigen::Quaterniond q = quaternion(s.rotation);
     report["calibration"]["quaternion_xyzw"] = json::array({q.x(), q.y(), q.z(), q.w()});
     if (s.uncertainty) {
       report["calibration"]["uncertainty"] = {{"rotation_deg", s.uncertainty->rotation_deg},
@@ -402,7 +419,7 @@ json reportJson(const CalibrationRun& run) {
     report["calibration"] = nullptr;
   }
 
-  report["rotation_fit"] = rotationFitJson(ds, s);
+  report["rotation_fit"] = rotationFitJson(ds, m);
   report["contacts"] = contactsJson(ds, s);
   report["checks"] = checksJson(ds, s);
   report["summary"] = {{"check_mean_mm", s.check_mean_mm},
@@ -410,19 +427,19 @@ json reportJson(const CalibrationRun& run) {
                        {"check_expected_mm", s.check_expected_mm},
                        {"checks", s.checks.size()}};
   report["diagnostics"] = {
-      {"motion", {{"ok", s.motion.ok}, {"rank", s.motion.rank}, {"condition", finiteOrNull(s.motion.condition)},
-                  {"rotation_sigma_deg", s.motion.rotation_sigma_deg}, {"message", s.motion.message}}},
-      {"units", {{"ok", s.units.ok}, {"sensor_to_robot", s.units.sensor_to_robot},
-                 {"message", s.units.message}}}};
+      {"motion", {{"ok", m.motion.ok}, {"rank", m.motion.rank}, {"condition", finiteOrNull(m.motion.condition)},
+                  {"rotation_sigma_deg", m.motion.rotation_sigma_deg}, {"message", m.motion.message}}},
+      {"units", {{"ok", m.units.ok}, {"sensor_to_robot", m.units.sensor_to_robot},
+                 {"message", m.units.message}}}};
   report["diagnostics"]["scales"] = scalesJson(run);
-  if (s.moves.checked) report["diagnostics"]["moves"] = movesJson(ds, s);
+  if (m.moves.checked) report["diagnostics"]["moves"] = movesJson(ds, m);
   if (s.check_gate) report["check_gate"] = checkGateJson(*s.check_gate);
-  if (s.axes) {
-    report["diagnostics"]["gantry_axes"] = {{"scale_error_ppm", vec(s.axes->scale_error_ppm)},
-                                            {"scale_sigma_ppm", vec(s.axes->scale_sigma_ppm)},
-                                            {"squareness_deg", vec(s.axes->squareness_deg)},
-                                            {"squareness_sigma_deg", vec(s.axes->squareness_sigma_deg)},
-                                            {"fit_rms_mm", s.axes->fit_rms_mm}};
+  if (m.axes) {
+    report["diagnostics"]["gantry_axes"] = {{"scale_error_ppm", vec(m.axes->scale_error_ppm)},
+                                            {"scale_sigma_ppm", vec(m.axes->scale_sigma_ppm)},
+                                            {"squareness_deg", vec(m.axes->squareness_deg)},
+                                            {"squareness_sigma_deg", vec(m.axes->squareness_sigma_deg)},
+                                            {"fit_rms_mm", m.axes->fit_rms_mm}};
   }
   if (run.eye_to_hand) addEyeToHandJson(ds, *run.eye_to_hand, report);
   return report;
@@ -451,7 +468,7 @@ std::string f(double v, int decimals = 4) { return fmt::format("{:.{}f}", v, dec
 std::string markerText(const Board& board, int index) { return board.marker(index).toString(); }
 
 /// The checks whose marker is seen in a capture (the others have no prediction).
-std::vector<const calib::CheckResult*> seenChecks(const calib::SolveResult& s) {
+std::vector<const calib::CheckResult*> seenChecks(const calib::Calibration& s) {
   std::vector<const calib::CheckResult*> out;
   for (const auto& c : s.checks) {
     if (c.captures > 0) out.push_back(&c);
@@ -472,7 +489,7 @@ const char* verdictLabel(Verdict::State state) {
 
 Verdict runVerdict(const CalibrationRun& run) {
   Verdict v;
-  const double expected = run.solve ? run.solve->check_expected_mm : 0.0;
+  const double expected = run.calibration() ? run.calibration()->check_expected_mm : 0.0;
   if (run.config.report.tolerance_mm > 0) {
     v.tolerance_mm = run.config.report.tolerance_mm;
     v.tolerance_rule = "--tolerance " + fmt::format("{:g}", v.tolerance_mm) + " mm";
@@ -485,7 +502,7 @@ Verdict runVerdict(const CalibrationRun& run) {
     v.reason = "The calibration failed, so there is no result to use: " + run.error;
     return v;
   }
-  const calib::SolveResult& s = *run.solve;
+  const calib::Calibration& s = *run.calibration();
   const auto seen = seenChecks(s);
   v.checks_seen = static_cast<int>(seen.size());
   if (s.checks.empty()) {
@@ -500,7 +517,7 @@ Verdict runVerdict(const CalibrationRun& run) {
   }
   if (v.tolerance_mm <= 0) {
     v.reason = "Not verified: the checks have no expected error to derive a tolerance from (method '" +
-               std::string(calib::methodName(s.method)) + "'); give one with --tolerance MM.";
+               std::string(calib::methodName(movesOf(run).method)) + "'); give one with --tolerance MM.";
     return v;
   }
   const calib::CheckResult* worst = seen.front();
@@ -726,9 +743,9 @@ std::vector<std::vector<double>> captureResiduals(const CalibrationRun& run,
                                                   const std::set<std::pair<int, int>>& outliers) {
   const Dataset& ds = run.dataset;
   const int markers = std::max(ds.board.markerCount(), 1);
-  const calib::SolveResult& s = *run.solve;
-  const Eigen::Matrix3d r =
-      ds.base_R_tool * s.tool_R_sensor * (s.sensor_corrected ? s.sensor_correction : Eigen::Matrix3d::Identity());
+  const calib::Calibration& s = *run.calibration();
+  const Eigen::Matrix3d r = ds.base_R_tool * s.rotation *
+                            (s.sensor_correction.applied ? s.sensor_correction.matrix : Eigen::Matrix3d::Identity());
   std::vector<Eigen::Vector3d> sum(static_cast<std::size_t>(markers), Eigen::Vector3d::Zero());
   std::vector<int> count(static_cast<std::size_t>(markers), 0);
   std::vector<std::vector<std::pair<int, Eigen::Vector3d>>> base(run.captures.size());
@@ -852,17 +869,17 @@ std::string summarySection(const CalibrationRun& run) {
   h << "<section id='summary' class='card " << (run.ok ? "ok" : "fail") << "'><h2>"
     << (run.ok ? "Calibrated" : "Failed") << "</h2>";
   if (!run.ok) h << "<p><strong>error:</strong> " << htmlEscape(run.error) << "</p>";
-  if (run.solve && run.solve->ok()) {
-    const auto& s = *run.solve;
-    const Eigen::Quaterniond q = quaternion(s.tool_R_sensor);
+  if (run.calibration() && run.calibration()->ok()) {
+    const calib::Calibration& s = *run.calibration();
+    const Eigen::Quaterniond q = quaternion(s.rotation);
     h << (run.dataset.mounting == Mounting::eye_to_hand ? "<p>base_T_sensor (p_base = R p_sensor + t, mm)"
                                                         : "<p>tool_T_sensor (p_tool = R p_sensor + t, mm)");
     if (s.best_effort) h << " — <strong class='warn'>BEST EFFORT: the contacts disagree</strong>";
     h << "</p><div class='scroll'><table><tr><th colspan='3'>R</th><th>t (mm)</th></tr>";
     for (int i = 0; i < 3; ++i) {
       h << "<tr>";
-      for (int j = 0; j < 3; ++j) h << "<td>" << f(s.tool_R_sensor(i, j), 9) << "</td>";
-      h << "<td><strong>" << f(s.tool_t_sensor_mm(i)) << "</strong></td></tr>";
+      for (int j = 0; j < 3; ++j) h << "<td>" << f(s.rotation(i, j), 9) << "</td>";
+      h << "<td><strong>" << f(s.translation_mm(i)) << "</strong></td></tr>";
     }
     h << "</table></div><p>quaternion xyzw: "
       << fmt::format("[{:.9f}, {:.9f}, {:.9f}, {:.9f}]", q.x(), q.y(), q.z(), q.w()) << "</p>";
@@ -891,12 +908,12 @@ std::string summarySection(const CalibrationRun& run) {
 std::string checksSection(const CalibrationRun& run, const Verdict& v) {
   std::ostringstream h;
   h << "<section id='checks'><h2>Checks</h2>";
-  if (!run.solve || run.solve->checks.empty()) {
+  if (!run.calibration() || run.calibration()->checks.empty()) {
     h << "<p>No checks in this dataset: nothing measures the calibration's accuracy. Touch a few markers and list "
          "them as <code>checks:</code> in dataset.yaml.</p></section>";
     return h.str();
   }
-  const auto& s = *run.solve;
+  const calib::Calibration& s = *run.calibration();
   const auto seen = seenChecks(s);
   // Per axis, the error expected against a touch: the prediction's sigma and the touch's noise
   // (expected_error_mm^2 = sum of the prediction's variances + 3 touch variances).
@@ -1040,7 +1057,7 @@ std::string captureCard(const CalibrationRun& run, const CaptureResult& c, const
 std::string capturesSection(const CalibrationRun& run, const std::set<std::pair<int, int>>& outliers) {
   std::vector<std::vector<double>> residuals;
   double top = 0.0;
-  if (run.solve && run.solve->ok()) {
+  if (run.calibration() && run.calibration()->ok()) {
     residuals = captureResiduals(run, outliers);
     for (std::size_t k = 0; k < residuals.size(); ++k) {
       for (std::size_t i = 0; i < residuals[k].size(); ++i) {
@@ -1064,7 +1081,7 @@ std::string capturesSection(const CalibrationRun& run, const std::set<std::pair<
 /// principal directions of the stops (those that constrain the rotation solid), a scale bar.
 std::string robotView(const CalibrationRun& run, int a0, int a1, const std::string& id, const std::string& caption) {
   const Dataset& ds = run.dataset;
-  const calib::SolveResult* s = run.solve ? &*run.solve : nullptr;
+  const calib::SolveResult* s = run.eye_in_hand ? &*run.eye_in_hand : nullptr;
   if (ds.captures.empty()) return {};
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
   for (const auto& c : ds.captures) centre += c.robot_mm;
@@ -1202,8 +1219,8 @@ std::string movesSection(const CalibrationRun& run) {
     << robotView(run, 0, 2, "robot-xz", "Stops in base, side view (X right, Z up)") << "</div>"
     << "<p class='note'>Red: the first stop, arrows: the moves from it. Coloured lines: the principal directions of "
        "the stops over their extent; solid ones are long enough to constrain the rotation, dashed ones are not.</p>";
-  if (run.solve) {
-    const calib::MotionDiagnostics& m = run.solve->motion;
+  if (run.eye_in_hand) {
+    const calib::MotionDiagnostics& m = run.eye_in_hand->motion;
     h << "<div class='scroll'><table><tr><th class='l'>direction (base)</th><th>extent (mm)</th>"
          "<th class='l'>constrains the rotation</th></tr>";
     for (int j = 0; j < 3; ++j) {
@@ -1219,7 +1236,7 @@ std::string movesSection(const CalibrationRun& run) {
       << ".</p>";
     if (!m.message.empty()) h << "<p class='warn'>" << htmlEscape(m.message) << "</p>";
     h << "<h3 id='gantry-axes'>Gantry axes</h3>";
-    if (const auto& a = run.solve->axes) {
+    if (const auto& a = run.eye_in_hand->axes) {
       h << "<div class='scroll'><table><tr><th class='l'></th><th>X</th><th>Y</th><th>Z</th></tr>"
         << "<tr><td class='l'>scale error (ppm)</td>";
       for (int i = 0; i < 3; ++i) {
@@ -1232,7 +1249,7 @@ std::string movesSection(const CalibrationRun& run) {
           << fmt::format("{:+.4f} &plusmn; {:.4f}", a->squareness_deg(i), a->squareness_sigma_deg(i)) << "</td>";
       }
       h << "</tr></table></div><p class='note'>Measured from the moves (fit RMS " << f(a->fit_rms_mm)
-        << " mm); " << (run.solve->axes_compensated ? "the result is corrected for them." : "not corrected (solve.compensate_axes=false).")
+        << " mm); " << (run.eye_in_hand->axes_compensated ? "the result is corrected for them." : "not corrected (solve.compensate_axes=false).")
         << "</p>";
     } else {
       h << "<p class='note'>Not measured: the moves do not span three directions (add a move along Z).</p>";
@@ -1244,16 +1261,17 @@ std::string movesSection(const CalibrationRun& run) {
 
 /// Where the residuals of the whole solve are: per marker on the board, and the contacts.
 std::string residualsSection(const CalibrationRun& run) {
-  if (!run.solve) return {};
-  const auto& s = *run.solve;
+  if (!run.calibration()) return {};
+  const calib::Calibration& s = *run.calibration();
+  const calib::SolveResult& moves = movesOf(run);
   const Dataset& ds = run.dataset;
   std::ostringstream h;
   h << "<section id='residuals'><h2>Residuals</h2><div class='row'>";
   const int markers = std::max(ds.board.markerCount(), 1);
   std::vector<BoardCell> cells(static_cast<std::size_t>(markers));
   double top = 0.0;
-  const std::set<int> outlier_markers(s.outlier_markers.begin(), s.outlier_markers.end());
-  for (const auto& m : s.displacement.markers) {
+  const std::set<int> outlier_markers(moves.outlier_markers.begin(), moves.outlier_markers.end());
+  for (const auto& m : moves.displacement.markers) {
     if (m.marker < 0 || m.marker >= markers) continue;
     const bool outlier = outlier_markers.count(m.marker) > 0;
     cells[static_cast<std::size_t>(m.marker)] = {outlier ? BoardCell::left_out : BoardCell::value, m.rms_mm,
@@ -1262,7 +1280,7 @@ std::string residualsSection(const CalibrationRun& run) {
   }
   h << boardMap(ds.board, cells, niceCeil(top), "marker-rms",
                 fmt::format("Displacement residual per marker, RMS over {} capture pairs (mm); overall RMS {:.4f} mm",
-                            s.displacement.pairs.size(), s.displacement.rms_mm));
+                            moves.displacement.pairs.size(), moves.displacement.rms_mm));
   std::vector<std::string> labels;
   std::vector<double> values;
   std::vector<bool> flagged;
@@ -1280,19 +1298,20 @@ std::string residualsSection(const CalibrationRun& run) {
 /// The three rulers (docs/outputs.md): the sensor and the board against the robot's moves, and
 /// what the solve did about them.
 std::string scalesSection(const CalibrationRun& run) {
-  const auto& sensor = run.solve ? run.solve->sensor_scale : std::nullopt;
+  const auto& sensor = run.eye_in_hand ? run.eye_in_hand->sensor_scale : std::nullopt;
   if (!sensor && !run.board_pitch) return {};
   std::ostringstream h;
   h << "<section id='scales'><h2>Rulers: robot, sensor, board</h2><table><tr><th>ruler</th><th>measured</th>"
        "<th>1 sigma</th><th>what it means</th></tr>";
   if (sensor) {
     const double pct = (sensor->sensor_vs_robot - 1.0) * 100.0;
-    std::string meaning = run.solve->sensor_corrected
+    const calib::SensorCorrection& correction = run.eye_in_hand->sensor_correction;
+    std::string meaning = correction.applied
                               ? fmt::format("the sensor measures {:.2f} % {}; corrected{} (sensor_correction in "
                                             "calibration.yaml); uncorrected t would move by {:.2f} mm",
                                             std::abs(pct), pct < 0 ? "short" : "long",
-                                            run.solve->sensor_correction_full ? " with the full stretch" : "",
-                                            run.solve->uncorrected_translation_shift_mm)
+                                            correction.full ? " with the full stretch" : "",
+                                            correction.uncorrected_translation_shift_mm)
                               : "within its noise of the robot's moves: not corrected";
     h << "<tr><td>sensor vs robot</td><td>" << fmt::format("{:.5f}", sensor->sensor_vs_robot) << "</td><td>"
       << fmt::format("{:.5f}", sensor->sigma) << "</td><td>" << htmlEscape(meaning) << "</td></tr>";
@@ -1327,9 +1346,7 @@ std::string reportHtml(const CalibrationRun& run) {
   const Dataset& ds = run.dataset;
   const Verdict verdict = runVerdict(run);
   std::set<std::pair<int, int>> outliers;  // (capture, marker)
-  if (run.solve) {
-    for (const auto& o : run.solve->outlier_observations) outliers.insert({o.capture, o.marker});
-  }
+  for (const auto& o : movesOf(run).outlier_observations) outliers.insert({o.capture, o.marker});
   std::ostringstream h;
   h << "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
     << "<meta name='viewport' content='width=device-width, initial-scale=1'><title>gantrycal report: "

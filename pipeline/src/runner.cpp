@@ -3,7 +3,7 @@
 
 #include <gantrycal/pipeline/diagnosis.h>
 
-#include <gantrycal/calib/board_consistency.h>
+#include <gantrycal/calib/common/board_consistency.h>
 #include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/image_io.h>
@@ -302,7 +302,7 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   const CaptureResult& reference = captures.front();  // indices are defined by the first capture's image
 
   // 1. The grid axes in the sensor frame, from all valid markers with their board positions
-  //    (equation (1) of calib/board_consistency.h); markers missing in a capture do not matter.
+  //    (equation (1) of calib/common/board_consistency.h); markers missing in a capture do not matter.
   auto axesOf = [&](const CaptureResult& c) {
     std::vector<calib::BoardMarkerPosition> positions;
     for (const auto& m : c.markers) {
@@ -451,60 +451,10 @@ calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& ds, const std::vecto
 calib::EyeToHandOptions makeEyeToHandOptions(const PipelineConfig& config) {
   const calib::SolveOptions& s = config.solve;
   calib::EyeToHandOptions o;
-  o.noise = s.noise;
-  o.consensus_threshold_sigma = s.consensus_threshold_sigma;
-  o.accept_check_failures = s.accept_check_failures;
-  o.check_total_probability = s.check_total_probability;
-  o.check_single_probability = s.check_single_probability;
+  static_cast<calib::CalibrationOptions&>(o) = s;  // noise, consensus, the checks' gate, naming
   return o;
 }
 
-calib::SolveResult asSolveResult(const calib::EyeToHandResult& e) {
-  using calib::EyeToHandStatus;
-  using calib::Status;
-  calib::SolveResult s;
-  switch (e.status) {
-    case EyeToHandStatus::ok: s.status = Status::ok; break;
-    case EyeToHandStatus::invalid_input: s.status = Status::invalid_input; break;
-    case EyeToHandStatus::insufficient_data: s.status = Status::insufficient_data; break;
-    case EyeToHandStatus::units_mismatch: s.status = Status::units_mismatch; break;
-    case EyeToHandStatus::collinear_touches: s.status = Status::degenerate_motion; break;
-    case EyeToHandStatus::no_contact_consensus: s.status = Status::no_contact_consensus; break;
-    case EyeToHandStatus::board_moved: s.status = Status::inconsistent_moves; break;
-    case EyeToHandStatus::checks_disagree: s.status = Status::checks_disagree; break;
-  }
-  s.message = e.message;
-  s.concerns = e.concerns;
-  s.tool_R_sensor = e.base_R_sensor;
-  s.tool_t_sensor_mm = e.base_t_sensor_mm;
-  s.uncertainty = e.uncertainty;
-  s.translation_redundant = e.translation_redundant;
-  s.noise = e.noise;
-  // No robot moves: the motion and units diagnostics of the hand-eye solve do not apply.
-  s.motion.ok = true;
-  s.units.ok = true;
-  s.units.sensor_to_robot = 1.0;
-  for (const auto& c : e.contacts) {
-    calib::ContactResult row;
-    row.contact = c.contact;
-    row.marker = c.marker;
-    row.captures = c.captures;
-    row.inlier = c.inlier;
-    row.residual_mm = c.residual_mm;
-    row.residual_norm_mm = c.residual_norm_mm;
-    row.disagreement_mm = c.residual_norm_mm;
-    row.disagreement_sigma = c.residual_sigma;
-    s.contacts.push_back(row);
-  }
-  s.outlier_contacts = e.outlier_contacts;
-  s.checks = e.checks;
-  s.check_mean_mm = e.check_mean_mm;
-  s.check_max_mm = e.check_max_mm;
-  s.check_expected_mm = e.check_expected_mm;
-  s.check_gate = e.check_gate;
-  s.warnings = e.warnings;
-  return s;
-}
 
 calib::Naming datasetNaming(const Dataset& ds) {
   // Copies, so that the Naming does not depend on the dataset's lifetime. Indices the dataset
@@ -578,7 +528,7 @@ double declaredPitch(const Board& board) { return board.pattern == Pattern::char
 
 std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vector<CaptureResult>& captures,
                                              calib::BoardPitch* pitch_out, const Eigen::Matrix3d& correction) {
-  // Every capture's markers against their board positions (calib/board_pitch.h): the board's
+  // Every capture's markers against their board positions (calib/common/board_pitch.h): the board's
   // measured pitch, in the sensor's scale (after `correction`).
   const Board& board = ds.board;
   const calib::BoardPitch pitch = calib::measureBoardPitch(boardPositions(ds, captures), correction);
@@ -659,7 +609,7 @@ std::optional<Outcome> leaveOutFailedCaptures(const Dataset& ds, CalibrationRun&
 
 /// A failed solve's message with the likely cause (diagnoseTouches, diagnoseFixedSensorTouches) right after its
 /// first line, before any table the message holds.
-std::string withFindings(const calib::SolveResult& solve, const std::vector<std::string>& findings) {
+std::string withFindings(const calib::Calibration& solve, const std::vector<std::string>& findings) {
   std::string error = solve.message;
   std::size_t line_end = std::min(error.find('\n'), error.size());
   if (!findings.empty() && solve.status == calib::Status::no_contact_consensus) {
@@ -675,19 +625,18 @@ std::string withFindings(const calib::SolveResult& solve, const std::vector<std:
   return error;
 }
 
-/// The fixed sensor (calib/eye_to_hand.h): no moves, the touches tie the sensor to base.
+/// The fixed sensor (calib/eye_to_hand/eye_to_hand.h): no moves, the touches tie the sensor to base.
 Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, CalibrationRun& run) {
   const auto t_solve = Clock::now();
   calib::EyeToHandOptions options = makeEyeToHandOptions(config);
   options.naming = datasetNaming(ds);
   const calib::EyeToHandProblem problem = makeEyeToHandProblem(ds, run.captures);
   run.eye_to_hand = calib::solveEyeToHand(problem, options);
-  run.solve = asSolveResult(*run.eye_to_hand);
   run.timings_s["solve"] = secondsSince(t_solve);
-  for (const auto& w : run.solve->warnings) run.warnings.push_back(w);
+  for (const auto& w : run.eye_to_hand->warnings) run.warnings.push_back(w.message);
   if (run.board_pitch) {
     // The touches are the robot's ruler here: the pitch over the sensor's scale against them is
-    // the print's (calib/eye_to_hand.h); with fewer than 3 touches fitted it stays open.
+    // the print's (calib/eye_to_hand/eye_to_hand.h); with fewer than 3 touches fitted it stays open.
     const calib::EyeToHandResult& e = *run.eye_to_hand;
     if (e.scale_measured && e.sensor_vs_touches > 0.0) {
       calib::BoardPitch print = *run.board_pitch;
@@ -702,9 +651,9 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
   // A touch left out, or a check off, that lies on another marker: which one it was.
   const std::vector<std::string> findings = diagnoseFixedSensorTouches(ds, problem, *run.eye_to_hand, options.naming);
   if (!run.eye_to_hand->ok()) {
-    const calib::EyeToHandStatus st = run.eye_to_hand->status;
-    const bool bad_input = st == calib::EyeToHandStatus::invalid_input || st == calib::EyeToHandStatus::units_mismatch;
-    return {bad_input ? kExitBadInput : kExitNotPossible, withFindings(*run.solve, findings)};
+    const calib::Status st = run.eye_to_hand->status;
+    const bool bad_input = st == calib::Status::invalid_input || st == calib::Status::units_mismatch;
+    return {bad_input ? kExitBadInput : kExitNotPossible, withFindings(*run.eye_to_hand, findings)};
   }
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   return {};
@@ -713,13 +662,14 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
 /// The print scale of an eye_in_hand run: with the robot as the ruler (the sensor corrected, or
 /// measured to agree) the pitch left is the print's; otherwise it may be either.
 void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
-  const bool scale_refused = run.solve->status == calib::Status::sensor_scale_mismatch;
-  const bool robot_ruler = run.solve->sensor_scale.has_value() && !scale_refused;
+  const calib::SolveResult& solve = *run.eye_in_hand;
+  const bool scale_refused = solve.status == calib::Status::sensor_scale_mismatch;
+  const bool robot_ruler = solve.sensor_scale.has_value() && !scale_refused;
   if (robot_ruler && run.board_pitch) {
-    run.board_pitch = calib::measureBoardPitch(boardPositions(ds, run.captures), run.solve->sensor_correction);
+    run.board_pitch = calib::measureBoardPitch(boardPositions(ds, run.captures), solve.sensor_correction.matrix);
     run.board_pitch_corrected = true;
     // The robot's ruler reaches the board through the sensor's scale: its sigma adds.
-    run.board_pitch->sigma = std::hypot(run.board_pitch->sigma, run.solve->sensor_scale->sigma);
+    run.board_pitch->sigma = std::hypot(run.board_pitch->sigma, solve.sensor_scale->sigma);
   }
   if (run.board_pitch) {
     if (auto w = printScaleWarning(ds.board, *run.board_pitch, run.board_pitch_corrected,
@@ -731,7 +681,7 @@ void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
   }
 }
 
-/// The sensor on the tool (calib/hand_eye.h): the moves give the rotation, the touches the
+/// The sensor on the tool (calib/eye_in_hand/hand_eye.h): the moves give the rotation, the touches the
 /// translation; `pitch` is the board's measured pitch (its residual enters the checks' error).
 Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const calib::BoardPitch& pitch,
                           CalibrationRun& run) {
@@ -740,26 +690,27 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   calib::SolveOptions solve_options = makeSolveOptions(config);
   solve_options.naming = datasetNaming(ds);
   // What a marker errs by against the printed grid, its repeating bias included: part of a
-  // check's predicted error (calib/noise.h).
+  // check's predicted error (calib/common/noise.h).
   if (pitch.measured) solve_options.noise.marker_bias_sigma_mm = pitch.residual_rms_mm;
-  run.solve = calib::solveHandEye(problem, solve_options);
+  run.eye_in_hand = calib::solveHandEye(problem, solve_options);
+  const calib::SolveResult& solve = *run.eye_in_hand;
   run.timings_s["solve"] = secondsSince(t_solve);
-  for (const auto& w : run.solve->warnings) {
+  for (const auto& w : solve.warnings) {
     // A capture left out above has no markers: the solve's "not seen in another capture" repeats it.
-    const bool repeats = std::any_of(run.captures.begin(), run.captures.end(), [&](const CaptureResult& c) {
-      return !c.ok && w.rfind("no marker of capture '" + c.id + "' is seen", 0) == 0;
-    });
-    if (!repeats) run.warnings.push_back(w);
+    const bool repeats = w.kind == calib::WarningKind::capture_unshared &&
+                         std::all_of(w.concerns.captures.begin(), w.concerns.captures.end(),
+                                     [&](int k) { return !run.captures[static_cast<std::size_t>(k)].ok; });
+    if (!repeats) run.warnings.push_back(w.message);
   }
   judgePrintScale(ds, run);
   // Which mistake explains touches that disagree (a wrong index, another numbering)?
-  const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, *run.solve);
-  if (!run.solve->ok()) {
-    const int code = run.solve->status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
-    return {code, withFindings(*run.solve, findings)};
+  const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, solve);
+  if (!solve.ok()) {
+    const int code = solve.status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
+    return {code, withFindings(solve, findings)};
   }
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
-  if (run.solve->best_effort) {
+  if (solve.best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
   }
   return {};

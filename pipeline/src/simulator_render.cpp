@@ -279,6 +279,37 @@ bool Scene::overlaps(const ClutterObject& object, double clearance) const {
   return false;
 }
 
+/// The camera's image of `radiance` (the pixels' mean reflectance x cos(incidence)): gain, the
+/// lens' vignetting, the image noise (its own random stream per row), quantised to 8 or 16 bits.
+static cv::Mat exposeImage(const cv::Mat& radiance, const RenderSettings& s, const SensorIntrinsics& in, double light,
+                           std::uint64_t seed, int capture_index) {
+  const int width = in.width_px;
+  const int height = in.height_px;
+  const double scale = s.image_bits == 16 ? 257.0 : 1.0;
+  const double max_value = s.image_bits == 16 ? 65535.0 : 255.0;
+  const double gain = s.brightness_dn * scale / light;
+  const double corner2 = std::max(in.cx_px * in.cx_px, (width - 1 - in.cx_px) * (width - 1 - in.cx_px)) +
+                         std::max(in.cy_px * in.cy_px, (height - 1 - in.cy_px) * (height - 1 - in.cy_px));
+  cv::Mat image(height, width, s.image_bits == 16 ? CV_16UC1 : CV_8UC1);
+  for (int v = 0; v < height; ++v) {
+    Rng rng(streamSeed(seed, kStreamImageRow + static_cast<std::uint64_t>(capture_index),
+                       static_cast<std::uint64_t>(v)));
+    const float* radiance_row = radiance.ptr<float>(v);
+    for (int u = 0; u < width; ++u) {
+      const double r2 = (u - in.cx_px) * (u - in.cx_px) + (v - in.cy_px) * (v - in.cy_px);
+      const double vignette = 1.0 - s.vignetting * r2 / corner2;
+      const double value = gain * radiance_row[u] * vignette + s.image_noise_dn * scale * rng.normal();
+      const double q = std::clamp(std::round(value), 0.0, max_value);
+      if (s.image_bits == 16) {
+        image.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(q);
+      } else {
+        image.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(q);
+      }
+    }
+  }
+  return image;
+}
+
 RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const SensorView& view,
                               std::uint64_t seed, int capture_index, const std::vector<TruthHole>& holes,
                               const Eigen::Vector2d& band_centre_px) {
@@ -381,29 +412,7 @@ RenderedCapture renderCapture(const Scene& scene, const RenderSettings& s, const
   }
 
   if (s.blur_sigma_px > 0.0) cv::GaussianBlur(radiance, radiance, cv::Size(0, 0), s.blur_sigma_px);
-
-  const double scale = s.image_bits == 16 ? 257.0 : 1.0;
-  const double max_value = s.image_bits == 16 ? 65535.0 : 255.0;
-  const double gain = s.brightness_dn * scale / light;
-  const double corner2 = std::max(in.cx_px * in.cx_px, (width - 1 - in.cx_px) * (width - 1 - in.cx_px)) +
-                         std::max(in.cy_px * in.cy_px, (height - 1 - in.cy_px) * (height - 1 - in.cy_px));
-  out.image.create(height, width, s.image_bits == 16 ? CV_16UC1 : CV_8UC1);
-  for (int v = 0; v < height; ++v) {
-    Rng rng(streamSeed(seed, kStreamImageRow + static_cast<std::uint64_t>(capture_index),
-                       static_cast<std::uint64_t>(v)));
-    const float* radiance_row = radiance.ptr<float>(v);
-    for (int u = 0; u < width; ++u) {
-      const double r2 = (u - in.cx_px) * (u - in.cx_px) + (v - in.cy_px) * (v - in.cy_px);
-      const double vignette = 1.0 - s.vignetting * r2 / corner2;
-      const double value = gain * radiance_row[u] * vignette + s.image_noise_dn * scale * rng.normal();
-      const double q = std::clamp(std::round(value), 0.0, max_value);
-      if (s.image_bits == 16) {
-        out.image.at<std::uint16_t>(v, u) = static_cast<std::uint16_t>(q);
-      } else {
-        out.image.at<std::uint8_t>(v, u) = static_cast<std::uint8_t>(q);
-      }
-    }
-  }
+  out.image = exposeImage(radiance, s, in, light, seed, capture_index);
   return out;
 }
 

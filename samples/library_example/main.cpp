@@ -5,7 +5,7 @@
 //
 // Each capture is an organized PCD with an rgb field (the sensor's intensity) and the TCP
 // position in mm at which it was taken; the contact is a chessboard corner touched with the TCP.
-#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/calib/eye_in_hand/hand_eye.h>
 #include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
@@ -104,9 +104,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", result.message.c_str());
     return 1;
   }
-  const auto& r = result.tool_R_sensor;
-  const auto& t = result.tool_t_sensor_mm;
-  std::printf("tool_T_sensor:\n");
+  const auto& r = result.rotation;  // the calibration's transform, named by result.transformName()
+  const auto& t = result.translation_mm;
+  std::printf("%s:\n", result.transformName());
   for (int i = 0; i < 3; ++i) std::printf("  %12.9f %12.9f %12.9f   %10.4f\n", r(i, 0), r(i, 1), r(i, 2), t(i));
   return 0;
 }

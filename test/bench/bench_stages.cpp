@@ -6,8 +6,8 @@
 #define CATCH_CONFIG_ENABLE_BENCHMARKING
 #include <catch2/catch.hpp>
 
-#include <gantrycal/calib/hand_eye.h>
-#include <gantrycal/calib/synthetic.h>
+#include <gantrycal/calib/eye_in_hand/hand_eye.h>
+#include <gantrycal/calib/eye_in_hand/synthetic.h>
 #include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/capture_loader.h>

@@ -1,7 +1,7 @@
 // Accuracy on synthetic cells (Monte Carlo with fixed seeds): against the oracle that knows the
 // true marker positions, side by side with the published method, and as the data grow.
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -36,13 +36,13 @@ struct Stats {
     }
     check_mean += r.check_mean_mm;
     check_max += r.check_max_mm;
-    const VolumeError v = workingVolumeError(r.tool_R_sensor, r.tool_t_sensor_mm, scene.tool_R_sensor,
+    const VolumeError v = workingVolumeError(r.rotation, r.translation_mm, scene.tool_R_sensor,
                                              scene.tool_t_sensor_mm);
     volume_mean += v.mean_mm;
     volume_max += v.max_mm;
-    const double angle = rotationErrorDeg(r.tool_R_sensor, scene.tool_R_sensor);
+    const double angle = rotationErrorDeg(r.rotation, scene.tool_R_sensor);
     rotation_deg_sq += angle * angle;
-    translation_sq += (r.tool_t_sensor_mm - scene.tool_t_sensor_mm).cwiseAbs2();
+    translation_sq += (r.translation_mm - scene.tool_t_sensor_mm).cwiseAbs2();
     if (r.uncertainty) {
       reported_rotation_deg += r.uncertainty->rotation_deg;
       reported_translation += r.uncertainty->translation_mm;
@@ -226,8 +226,8 @@ TEST_CASE("accuracy report for docs/accuracy.md", "[.report]") {
       one.contacts[3].base_mm.y() += 1.0;
       two.contacts[2].base_mm.x() -= 1.0;
       two.contacts[3].base_mm.y() += 1.0;
-      const double d1 = (solveHandEye(one, o).tool_t_sensor_mm - clean.tool_t_sensor_mm).norm();
-      const double d2 = (solveHandEye(two, o).tool_t_sensor_mm - clean.tool_t_sensor_mm).norm();
+      const double d1 = (solveHandEye(one, o).translation_mm - clean.translation_mm).norm();
+      const double d2 = (solveHandEye(two, o).translation_mm - clean.translation_mm).norm();
       sq[0] += d1 * d1;
       sq[1] += d2 * d2;
       mx[0] = std::max(mx[0], d1);
@@ -253,8 +253,8 @@ TEST_CASE("accuracy report for docs/accuracy.md", "[.report]") {
       po.method = Method::paper;
       bo.accept_best_effort = true;
       refused += solveHandEye(problem, cellOptions(scene)).status == Status::no_contact_consensus ? 1 : 0;
-      const double pe = (solveHandEye(problem, po).tool_t_sensor_mm - scene.tool_t_sensor_mm).norm();
-      const double be = (solveHandEye(problem, bo).tool_t_sensor_mm - scene.tool_t_sensor_mm).norm();
+      const double pe = (solveHandEye(problem, po).translation_mm - scene.tool_t_sensor_mm).norm();
+      const double be = (solveHandEye(problem, bo).translation_mm - scene.tool_t_sensor_mm).norm();
       paper_sum += pe;
       best_sum += be;
       paper_max = std::max(paper_max, pe);
@@ -277,7 +277,7 @@ TEST_CASE("accuracy report for docs/accuracy.md", "[.report]") {
     const int runs = refine ? 300 : 3000;
     const double start = cpu_us();
     double sink = 0.0;
-    for (int i = 0; i < runs; ++i) sink += solveHandEye(problem, o).tool_t_sensor_mm.x();
+    for (int i = 0; i < runs; ++i) sink += solveHandEye(problem, o).translation_mm.x();
     std::printf("solve %s: %.1f us CPU per solve (checksum %.3f)\n", refine ? "with refinement" : "closed form",
                 (cpu_us() - start) / runs, sink / runs);
   }

@@ -2,7 +2,7 @@
 // translation-only robot, and a capture numbered from a turned or mirrored image is told apart
 // (turned 180 deg, mirrored either way, turned by 90 deg), while measurement noise, a partial
 // view and missing markers pass; too few or collinear markers say why the axes are unknown.
-#include "gantrycal/calib/board_consistency.h"
+#include "gantrycal/calib/common/board_consistency.h"
 
 #include <catch2/catch.hpp>
 

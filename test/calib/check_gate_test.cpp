@@ -1,8 +1,8 @@
 // The checks' gate (check_gate.h): chi-square quantiles, consistent checks pass, one gross check
 // or a wrong calibration fails and is named; good synthetic cells pass over many draws.
-#include "gantrycal/calib/check_gate.h"
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/common/check_gate.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -87,14 +87,14 @@ TEST_CASE("the normal quantile inverts the normal CDF to a double's precision, t
 TEST_CASE("checks consistent with their predicted error pass the gate", "[calib][check_gate]") {
   int failed = 0;
   for (std::uint32_t seed = 1; seed <= 200; ++seed) {
-    const CheckGate gate = gateChecks(consistentChecks(12, seed), {});
+    const CheckGate gate = gateChecks(consistentChecks(12, seed).checks, {});
     REQUIRE(gate.evaluated == 12);
     CHECK(gate.dof == 33);
     failed += gate.pass() ? 0 : 1;
   }
   // At 0.999 and 0.9999 x 12 the false alarm rate is about 0.2 %.
   CHECK(failed <= 2);
-  const CheckGate none = gateChecks(SolveResult{}, {});
+  const CheckGate none = gateChecks(std::vector<CheckResult>{}, {});
   CHECK(none.verdict == CheckVerdict::not_evaluated);
   CHECK(none.pass());
 }
@@ -103,7 +103,7 @@ TEST_CASE("one check 15 mm off fails the gate and is named first", "[calib][chec
   SolveResult r = consistentChecks(12, 7);
   setError(r.checks[5], Eigen::Vector3d(15.0, 0.2, 0.0));  // a check written one marker off
   r.checks[2].captures = 0;                                 // a check not seen: not evaluated
-  const CheckGate gate = gateChecks(r, {});
+  const CheckGate gate = gateChecks(r.checks, {});
   CHECK_FALSE(gate.pass());
   CHECK(gate.verdict == CheckVerdict::few_checks_off);
   CHECK(gate.evaluated == 11);
@@ -121,7 +121,7 @@ TEST_CASE("all checks off by a rotation of the calibration fail the gate as a wh
   const Eigen::Matrix3d turn = Eigen::AngleAxisd(1.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
   const Eigen::Vector3d centre(22.5, 15.0, 3.0);
   for (auto& c : r.checks) setError(c, c.error_mm + (turn - Eigen::Matrix3d::Identity()) * (c.measured_mm - centre));
-  const CheckGate gate = gateChecks(r, {});
+  const CheckGate gate = gateChecks(r.checks, {});
   CHECK_FALSE(gate.pass());
   CHECK(gate.verdict == CheckVerdict::most_checks_off);
   CHECK(gate.statistic > gate.threshold);
@@ -131,7 +131,7 @@ TEST_CASE("all checks off by a rotation of the calibration fail the gate as a wh
 
   SolveResult shifted = consistentChecks(12, 4);  // a wrong contact: every check 15 mm off
   for (auto& c : shifted.checks) setError(c, c.error_mm + Eigen::Vector3d(15.0, 0.0, 0.0));
-  const CheckGate all = gateChecks(shifted, {});
+  const CheckGate all = gateChecks(shifted.checks, {});
   CHECK(all.verdict == CheckVerdict::most_checks_off);
   // Shared by all, the shift is the common test's: no check stands out from the others.
   CHECK(all.off.empty());
@@ -147,7 +147,7 @@ TEST_CASE("solves of good synthetic cells pass the gate over many draws", "[cali
       REQUIRE(r.ok());
       CheckGateOptions options;
       options.contact_sigma_mm = r.noise.contact.used_mm;
-      const CheckGate gate = gateChecks(r, options);
+      const CheckGate gate = gateChecks(r.checks, options);
       ++evaluated;
       INFO("contacts " << contacts << " seed " << seed << ": T " << gate.statistic << " limit " << gate.threshold);
       failed += gate.pass() ? 0 : 1;

@@ -1,6 +1,6 @@
 // Diagnostics before solving: input checks, units, observability of the rotation, gantry axes.
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -159,8 +159,8 @@ TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar
   const SolveResult plain = solveHandEye(problem, options);
   INFO(plain.message);
   REQUIRE(plain.ok());
-  CHECK(plain.sensor_corrected);
-  CHECK(plain.sensor_correction_full);
+  CHECK(plain.sensor_correction.applied);
+  CHECK(plain.sensor_correction.full);
   REQUIRE(plain.axes.has_value());
   const AxisDiagnostics& a = *plain.axes;
   CHECK(a.scale_error_ppm.x() == Approx(500).margin(30));
@@ -172,7 +172,7 @@ TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar
   CHECK(a.squareness_deg(2) == Approx(-0.01).margin(0.003));
   CHECK((a.true_from_commanded - scene.gantry_axes).cwiseAbs().maxCoeff() < 5e-5);
   bool warned = false;
-  for (const auto& w : plain.warnings) warned |= contains(w, "gantry whose axes are off");
+  for (const std::string& w : plain.warningMessages()) warned |= contains(w, "gantry whose axes are off");
   CHECK(warned);
 
   // The rigid model on request: the data disagree with it, and the solve says so.
@@ -190,10 +190,10 @@ TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar
   REQUIRE(fixed.ok());
   CHECK(fixed.axes_compensated);
   CHECK_FALSE(fixed.best_effort);
-  CHECK_FALSE(fixed.sensor_corrected);
+  CHECK_FALSE(fixed.sensor_correction.applied);
   CHECK(fixed.check_mean_mm < 0.02);
-  CHECK(rotationErrorDeg(fixed.tool_R_sensor, scene.tool_R_sensor) < 0.002);
-  CHECK((fixed.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 0.02);
+  CHECK(rotationErrorDeg(fixed.rotation, scene.tool_R_sensor) < 0.002);
+  CHECK((fixed.translation_mm - scene.tool_t_sensor_mm).norm() < 0.02);
 }
 
 TEST_CASE("axes are not estimated from coplanar moves", "[calib][diagnostics][axes]") {
@@ -204,7 +204,7 @@ TEST_CASE("axes are not estimated from coplanar moves", "[calib][diagnostics][ax
   CHECK_FALSE(r.axes.has_value());
   CHECK_FALSE(r.axes_compensated);
   bool said = false;
-  for (const auto& w : r.warnings) said |= contains(w, "do not span three directions");
+  for (const std::string& w : r.warningMessages()) said |= contains(w, "do not span three directions");
   CHECK(said);
 }
 

@@ -2,7 +2,7 @@
 // the table, markers touched with the TCP. Accuracy against the truth and against an oracle handed
 // the true sensor-frame marker positions; the failure paths (too few touches, touches on a line or
 // nearly, a bad touch, no consensus, metres, a board moved between captures, wrong checks).
-#include "gantrycal/calib/eye_to_hand.h"
+#include "gantrycal/calib/eye_to_hand/eye_to_hand.h"
 
 #include <catch2/catch.hpp>
 
@@ -163,10 +163,10 @@ TEST_CASE("eye_to_hand: a good cell gives base_T_sensor within its stated uncert
     CHECK(r.translation_redundant);
     CHECK(r.board.fitted);
     CHECK(r.board.pitch_ratio == Approx(1.0).margin(1e-3));
-    CHECK(rotationErrorDeg(r.base_R_sensor, cell.base_R_sensor) < 4.0 * r.uncertainty->rotation_deg);
-    CHECK((r.base_t_sensor_mm - cell.base_t_sensor).norm() < 0.5);
+    CHECK(rotationErrorDeg(r.rotation, cell.base_R_sensor) < 4.0 * r.uncertainty->rotation_deg);
+    CHECK((r.translation_mm - cell.base_t_sensor).norm() < 0.5);
     for (int i = 0; i < 3; ++i) {
-      z_ss += std::pow((r.base_t_sensor_mm(i) - cell.base_t_sensor(i)) / r.uncertainty->translation_mm(i), 2);
+      z_ss += std::pow((r.translation_mm(i) - cell.base_t_sensor(i)) / r.uncertainty->translation_mm(i), 2);
       ++z_n;
     }
     REQUIRE(r.check_gate);
@@ -211,8 +211,8 @@ TEST_CASE("eye_to_hand: within 1.25x of an oracle handed the true marker positio
       REQUIRE(r.ok());
       std::vector<Eigen::Vector3d> estimated(cell.truth_sensor.size());
       for (const auto& m : r.markers) estimated[static_cast<std::size_t>(m.marker)] = m.sensor_mm;
-      ours_check += std::pow(checkRms(r.base_R_sensor, r.base_t_sensor_mm, p, estimated), 2);
-      ours_vol += std::pow(workingVolumeRms(r.base_R_sensor, r.base_t_sensor_mm, cell), 2);
+      ours_check += std::pow(checkRms(r.rotation, r.translation_mm, p, estimated), 2);
+      ours_vol += std::pow(workingVolumeRms(r.rotation, r.translation_mm, cell), 2);
       // The oracle: the true sensor-frame positions of the touched markers fitted to the same touches.
       std::vector<Eigen::Vector3d> from, to;
       for (const auto& t : p.contacts) {
@@ -229,8 +229,8 @@ TEST_CASE("eye_to_hand: within 1.25x of an oracle handed the true marker positio
       REQUIRE(own.ok());
       std::vector<Eigen::Vector3d> own_markers(cell.truth_sensor.size());
       for (const auto& m : own.markers) own_markers[static_cast<std::size_t>(m.marker)] = m.sensor_mm;
-      own_check += std::pow(checkRms(own.base_R_sensor, own.base_t_sensor_mm, p, own_markers), 2);
-      own_vol += std::pow(workingVolumeRms(own.base_R_sensor, own.base_t_sensor_mm, cell), 2);
+      own_check += std::pow(checkRms(own.rotation, own.translation_mm, p, own_markers), 2);
+      own_vol += std::pow(workingVolumeRms(own.rotation, own.translation_mm, cell), 2);
     }
     const double check_ratio = std::sqrt(ours_check / oracle_check);
     const double vol_ratio = std::sqrt(ours_vol / oracle_vol);
@@ -262,9 +262,9 @@ TEST_CASE("eye_to_hand: a bad touch among 4 is named and left out", "[calib][eye
     REQUIRE(r.outlier_contacts == std::vector<int>{3});
     CHECK_FALSE(r.contacts[3].inlier);
     CHECK(r.contacts[3].residual_norm_mm == Approx(1.0).margin(0.2));
-    CHECK((r.base_t_sensor_mm - cell.base_t_sensor).norm() < 0.5);
+    CHECK((r.translation_mm - cell.base_t_sensor).norm() < 0.5);
     bool named = false;
-    for (const auto& w : r.warnings) named = named || w.find("contact 3 (marker " + std::to_string(id(6, 8)) + ")") != std::string::npos;
+    for (const std::string& w : r.warningMessages()) named = named || w.find("contact 3 (marker " + std::to_string(id(6, 8)) + ")") != std::string::npos;
     CHECK(named);
     CHECK_FALSE(r.translation_redundant);
   }
@@ -278,7 +278,7 @@ TEST_CASE("eye_to_hand: touches that do not agree give no consensus", "[calib][e
     EyeToHandProblem p = makeProblem(cell, n, rng, {id(6, 0), id(0, 8), id(0, 0)}, {});
     p.contacts[1].base_mm += Eigen::Vector3d(1.0, 0.0, 0.0);
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-    CHECK(r.status == EyeToHandStatus::no_contact_consensus);
+    CHECK(r.status == Status::no_contact_consensus);
     CHECK_THAT(r.message, Catch::Contains("4 or more"));
   }
   SECTION("two bad touches among 4") {
@@ -286,7 +286,7 @@ TEST_CASE("eye_to_hand: touches that do not agree give no consensus", "[calib][e
     p.contacts[1].base_mm += Eigen::Vector3d(1.0, 0.0, 0.0);
     p.contacts[2].base_mm += Eigen::Vector3d(0.0, -1.5, 0.0);
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-    CHECK(r.status == EyeToHandStatus::no_contact_consensus);
+    CHECK(r.status == Status::no_contact_consensus);
     CHECK(r.concerns.contacts.size() == 4);
   }
 }
@@ -297,7 +297,7 @@ TEST_CASE("eye_to_hand: fewer than 3 touched markers are not enough", "[calib][e
   const Cell cell = makeCell(rng, 1.0);
   const EyeToHandProblem p = makeProblem(cell, n, rng, {id(6, 0), id(0, 8)}, {});
   const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-  CHECK(r.status == EyeToHandStatus::insufficient_data);
+  CHECK(r.status == Status::insufficient_data);
   CHECK_THAT(r.message, Catch::Contains("at least 3"));
   // A touched marker the sensor does not see does not count.
   EyeToHandProblem unseen = makeProblem(cell, n, rng, {id(6, 0), id(0, 8), id(0, 0)}, {});
@@ -305,7 +305,7 @@ TEST_CASE("eye_to_hand: fewer than 3 touched markers are not enough", "[calib][e
                                            [](const MarkerObservation& o) { return o.marker == id(0, 0); }),
                             unseen.observations.end());
   const EyeToHandResult r2 = solveEyeToHand(unseen, optionsFor(n));
-  CHECK(r2.status == EyeToHandStatus::insufficient_data);
+  CHECK(r2.status == Status::insufficient_data);
 }
 
 TEST_CASE("eye_to_hand: touches on one line are refused, naming markers to touch instead", "[calib][eye_to_hand]") {
@@ -315,7 +315,7 @@ TEST_CASE("eye_to_hand: touches on one line are refused, naming markers to touch
   SECTION("exactly on a row") {
     const EyeToHandProblem p = makeProblem(cell, n, rng, {id(3, 0), id(3, 4), id(3, 8), id(3, 2)}, {});
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-    REQUIRE(r.status == EyeToHandStatus::collinear_touches);
+    REQUIRE(r.status == Status::collinear_touches);
     CHECK(r.touch_condition > 1e3);  // on one line up to the sensor's noise
     REQUIRE(r.suggested_markers.size() == 2);
     // The markers offered lie off row 3, on both sides of it.
@@ -331,7 +331,7 @@ TEST_CASE("eye_to_hand: touches on one line are refused, naming markers to touch
     CHECK(solveEyeToHand(p, optionsFor(n)).touch_condition == Approx(9.0).epsilon(0.05));
     EyeToHandOptions o = optionsFor(n);
     const EyeToHandResult r = solveEyeToHand(p, o);
-    REQUIRE(r.status == EyeToHandStatus::collinear_touches);
+    REQUIRE(r.status == Status::collinear_touches);
     CHECK(std::isfinite(r.touch_condition));
     CHECK(r.touch_condition > o.max_touch_condition);
     CHECK_THAT(r.message, Catch::Contains("nearly on one line (condition number"));
@@ -348,7 +348,7 @@ TEST_CASE("eye_to_hand: contacts in metres are a units mismatch", "[calib][eye_t
   EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), {});
   for (auto& c : p.contacts) c.base_mm *= 0.001;
   const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-  CHECK(r.status == EyeToHandStatus::units_mismatch);
+  CHECK(r.status == Status::units_mismatch);
   CHECK_THAT(r.message, Catch::Contains("metres") && Catch::Contains("multiply by 1000"));
 }
 
@@ -363,7 +363,7 @@ TEST_CASE("eye_to_hand: a capture whose board had moved is named", "[calib][eye_
       if (o.capture == 2) o.sensor_mm = turn * o.sensor_mm + Eigen::Vector3d(0.3, 0.0, 0.0);
     }
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-    REQUIRE(r.status == EyeToHandStatus::board_moved);
+    REQUIRE(r.status == Status::board_moved);
     CHECK(r.concerns.captures == std::vector<int>{2});
     CHECK_THAT(r.message, Catch::Contains("capture 2") && Catch::Contains("moved"));
     CHECK(r.captures[2].moved);
@@ -377,7 +377,7 @@ TEST_CASE("eye_to_hand: a capture whose board had moved is named", "[calib][eye_
       if (o.capture == 1) o.sensor_mm += Eigen::Vector3d(0.0, 0.4, 0.0);
     }
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(two));
-    CHECK(r.status == EyeToHandStatus::board_moved);
+    CHECK(r.status == Status::board_moved);
   }
   SECTION("two of three left after one capture lost its markers upstream") {
     // The runner drops a capture whose board was not found: it has no observations, and the
@@ -392,7 +392,7 @@ TEST_CASE("eye_to_hand: a capture whose board had moved is named", "[calib][eye_
     }
     p.observations = kept;
     const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
-    REQUIRE(r.status == EyeToHandStatus::board_moved);
+    REQUIRE(r.status == Status::board_moved);
     // Two captures 0.4 mm apart along one axis: 0.23 mm RMS per axis apart.
     CHECK_THAT(r.message, Catch::Contains("different places (up to 0.2"));
   }
@@ -412,7 +412,7 @@ TEST_CASE("eye_to_hand: checks on the wrong marker fail the gate, or warn when a
   p.checks[2].marker = p.checks[2].marker + 1;  // the touched marker's neighbour written down
   EyeToHandOptions o = optionsFor(n);
   const EyeToHandResult r = solveEyeToHand(p, o);
-  REQUIRE(r.status == EyeToHandStatus::checks_disagree);
+  REQUIRE(r.status == Status::checks_disagree);
   REQUIRE(r.check_gate);
   CHECK(r.check_gate->verdict == CheckVerdict::few_checks_off);
   CHECK(r.concerns.checks == std::vector<int>{2});
@@ -430,20 +430,20 @@ TEST_CASE("eye_to_hand: malformed problems are invalid input", "[calib][eye_to_h
   EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), {});
   SECTION("a NaN position") {
     p.observations[5].sensor_mm.x() = std::nan("");
-    CHECK(solveEyeToHand(p, optionsFor(n)).status == EyeToHandStatus::invalid_input);
+    CHECK(solveEyeToHand(p, optionsFor(n)).status == Status::invalid_input);
   }
   SECTION("a capture index out of range") {
     p.observations[5].capture = 7;
-    CHECK(solveEyeToHand(p, optionsFor(n)).status == EyeToHandStatus::invalid_input);
+    CHECK(solveEyeToHand(p, optionsFor(n)).status == Status::invalid_input);
   }
   SECTION("a marker touched twice") {
     p.contacts.push_back(p.contacts.front());
-    CHECK(solveEyeToHand(p, optionsFor(n)).status == EyeToHandStatus::invalid_input);
+    CHECK(solveEyeToHand(p, optionsFor(n)).status == Status::invalid_input);
   }
   SECTION("no capture") {
     p.captures = 0;
     p.observations.clear();
-    CHECK(solveEyeToHand(p, optionsFor(n)).status == EyeToHandStatus::insufficient_data);
+    CHECK(solveEyeToHand(p, optionsFor(n)).status == Status::insufficient_data);
   }
 }
 
@@ -469,11 +469,11 @@ TEST_CASE("eye_to_hand: the sensor's scale is measured against the touches and n
       const std::string words = scale < 1.0 ? "% short against" : "% long against";
       if (r.ok()) {
         std::string all;
-        for (const auto& w : r.warnings) all += w;
+        for (const std::string& w : r.warningMessages()) all += w;
         CHECK_THAT(all, Catch::Contains(words));
         CHECK(r.sensor_vs_touches == Approx(scale).margin(1e-3));
       } else {
-        CHECK(r.status == EyeToHandStatus::no_contact_consensus);
+        CHECK(r.status == Status::no_contact_consensus);
         CHECK_THAT(r.message, Catch::Contains(words) && Catch::Contains("sensor's calibration") &&
                                   Catch::Contains(scale < 1.0 ? "measures 0.5" : "measures 0.3"));
       }

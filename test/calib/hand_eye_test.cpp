@@ -1,6 +1,6 @@
 // solveHandEye end to end on synthetic cells: exactness, tables, outliers, the published method.
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -29,8 +29,8 @@ TEST_CASE("noise-free captures give R and t exact to 1e-9", "[calib][hand_eye]")
     INFO("refine " << refine << ": " << r.message);
     REQUIRE(r.ok());
     CHECK(r.refined == refine);
-    CHECK((r.tool_R_sensor - scene.tool_R_sensor).cwiseAbs().maxCoeff() < 1e-9);
-    CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((r.rotation - scene.tool_R_sensor).cwiseAbs().maxCoeff() < 1e-9);
+    CHECK((r.translation_mm - scene.tool_t_sensor_mm).cwiseAbs().maxCoeff() < 1e-9);
     CHECK(r.check_max_mm < 1e-9);
     CHECK(r.translation_redundant);
     CHECK_FALSE(r.best_effort);
@@ -45,8 +45,8 @@ TEST_CASE("noise-free captures are exact with a rotated tool and more captures",
   const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 2));
   INFO(r.message);
   REQUIRE(r.ok());
-  CHECK((r.tool_R_sensor - scene.tool_R_sensor).cwiseAbs().maxCoeff() < 1e-9);
-  CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((r.rotation - scene.tool_R_sensor).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((r.translation_mm - scene.tool_t_sensor_mm).cwiseAbs().maxCoeff() < 1e-9);
 }
 
 TEST_CASE("the published method is exact on noise-free data from its two orthogonal moves", "[calib][hand_eye][paper]") {
@@ -59,8 +59,8 @@ TEST_CASE("the published method is exact on noise-free data from its two orthogo
   CHECK(r.method == Method::paper);
   CHECK_FALSE(r.refined);
   CHECK_FALSE(r.uncertainty.has_value());
-  CHECK((r.tool_R_sensor - scene.tool_R_sensor).cwiseAbs().maxCoeff() < 1e-9);
-  CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((r.rotation - scene.tool_R_sensor).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((r.translation_mm - scene.tool_t_sensor_mm).cwiseAbs().maxCoeff() < 1e-9);
 }
 
 TEST_CASE("the result carries residual tables per pair, per marker, per contact and per check", "[calib][hand_eye]") {
@@ -136,8 +136,8 @@ TEST_CASE("outlier markers are named with their captures and do not move the res
       CHECK(o.residual_sigma > options.outlier_threshold_sigma);
     }
     CHECK(r.outlier_captures.empty());
-    CHECK(rotationErrorDeg(r.tool_R_sensor, reference.tool_R_sensor) < 2e-3);
-    CHECK((r.tool_t_sensor_mm - reference.tool_t_sensor_mm).norm() < 0.01);
+    CHECK(rotationErrorDeg(r.rotation, reference.rotation) < 2e-3);
+    CHECK((r.translation_mm - reference.translation_mm).norm() < 0.01);
   }
   // Without the robust loss they are still named, but the rotation moves.
   SolveOptions plain;
@@ -148,10 +148,10 @@ TEST_CASE("outlier markers are named with their captures and do not move the res
 
 TEST_CASE("tool_T_sensor maps sensor points into the tool frame", "[calib][hand_eye]") {
   SolveResult r;
-  r.tool_R_sensor = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-  r.tool_t_sensor_mm = Eigen::Vector3d(1, 2, 3);
+  r.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  r.translation_mm = Eigen::Vector3d(1, 2, 3);
   const Eigen::Vector3d p(10, 20, 30);
-  CHECK((r.tool_T_sensor() * p - (r.tool_R_sensor * p + r.tool_t_sensor_mm)).norm() < 1e-12);
+  CHECK((r.transform() * p - (r.rotation * p + r.translation_mm)).norm() < 1e-12);
   CHECK(std::string(statusName(Status::no_contact_consensus)) == "no_contact_consensus");
   CHECK(std::string(methodName(Method::paper)) == "paper");
 }

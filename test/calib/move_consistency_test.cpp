@@ -1,8 +1,8 @@
 // Robot moves against what the sensor saw (move_consistency.h): mistakes named, a capture off
 // left out, a sensor's own scale not taken for a mistake.
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/move_consistency.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/move_consistency.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -85,9 +85,9 @@ TEST_CASE("drop, don't sink: one capture off among six is left out and the rest 
   REQUIRE(r.ok());
   CHECK(r.dropped_captures == std::vector<int>{3});
   REQUIRE_FALSE(r.warnings.empty());
-  CHECK(contains(r.warnings.front(), "capture 3 is left out"));
-  CHECK(rotationErrorDeg(r.tool_R_sensor, scene.tool_R_sensor) < 0.05);
-  CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 0.3);
+  CHECK(contains(r.warnings.front().message, "capture 3 is left out"));
+  CHECK(rotationErrorDeg(r.rotation, scene.tool_R_sensor) < 0.05);
+  CHECK((r.translation_mm - scene.tool_t_sensor_mm).norm() < 0.3);
 }
 
 TEST_CASE("the published method is not gated by the moves check", "[calib][moves]") {

@@ -1,7 +1,7 @@
 // Structured diagnostics: what a failure concerns is in the result by index, and the message
 // names it the way the caller's Naming says (the pipeline: capture ids, [row, col], contacts[i]).
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -74,7 +74,7 @@ TEST_CASE("captures that share no marker are recorded and named", "[calib][namin
   REQUIRE(r.ok());
   CHECK(r.unshared_captures == std::vector<int>{3});
   bool said = false;
-  for (const auto& w : r.warnings) said |= contains(w, "no marker of capture 'd' is seen in another capture");
+  for (const std::string& w : r.warningMessages()) said |= contains(w, "no marker of capture 'd' is seen in another capture");
   CHECK(said);
 
   for (auto& o : problem.observations) {
@@ -131,7 +131,7 @@ TEST_CASE("the published method's warnings name its captures through the Naming"
   const SolveResult r = solveHandEye(makeSyntheticProblem(goodCellScene(4), 3), options);
   REQUIRE(r.ok());
   bool said = false;
-  for (const auto& w : r.warnings) {
+  for (const std::string& w : r.warningMessages()) {
     said |= w == "method paper uses capture 'a' (reference), capture 'b' and capture 'c' only for the rotation";
   }
   CHECK(said);
@@ -141,7 +141,7 @@ TEST_CASE("the published method's warnings name its captures through the Naming"
   const SolveResult parallel = solveHandEye(makeSyntheticProblem(scene, 3), options);
   CHECK(parallel.status == Status::degenerate_motion);
   bool named_parallel = false;
-  for (const auto& w : parallel.warnings) {
+  for (const std::string& w : parallel.warningMessages()) {
     named_parallel |= w == "method paper: the moves of capture 'b' and capture 'c' from capture 'a' are parallel or zero";
   }
   CHECK(named_parallel);
@@ -155,6 +155,6 @@ TEST_CASE("checks not seen are named through the Naming", "[calib][naming]") {
   REQUIRE(r.ok());
   CHECK(r.checks[0].captures == 0);
   bool said = false;
-  for (const auto& w : r.warnings) said |= w == "checks[0] (marker #5000) is not seen in any capture and is not evaluated";
+  for (const std::string& w : r.warningMessages()) said |= w == "checks[0] (marker #5000) is not seen in any capture and is not evaluated";
   CHECK(said);
 }

@@ -1,10 +1,10 @@
 // Noise levels against their priors (noise.h): the prior tested against the measurement by
 // chi-square(nu), Student's allowance when the data reject it, and the warning that says when
 // the stated 1 sigma rests on few degrees of freedom (issue 12, part 9).
-#include "gantrycal/calib/check_gate.h"
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/noise.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/common/check_gate.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/common/noise.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -45,8 +45,8 @@ struct Coverage {
 };
 
 bool fewDofWarned(const SolveResult& r) {
-  return std::any_of(r.warnings.begin(), r.warnings.end(), [](const std::string& w) {
-    return w.find("degrees of freedom and is above its prior") != std::string::npos;
+  return std::any_of(r.warnings.begin(), r.warnings.end(), [](const gantrycal::calib::Warning& w) {
+    return w.message.find("degrees of freedom and is above its prior") != std::string::npos;
   });
 }
 
@@ -72,12 +72,12 @@ Coverage monteCarlo(int captures, double factor, bool priors_right, int draws, s
       if (c.first_failure.empty()) c.first_failure = r.message;
       continue;
     }
-    const double angle = rotationErrorDeg(r.tool_R_sensor, scene.tool_R_sensor);
+    const double angle = rotationErrorDeg(r.rotation, scene.tool_R_sensor);
     c.rotation_z_sq += std::pow(angle / r.uncertainty->rotation_deg, 2);
     c.rotation_z_sq_max_rule +=
         std::pow(angle * r.noise.robot.used_mm / (r.uncertainty->rotation_deg * r.noise.robot.estimate_mm), 2);
     for (int k = 0; k < 3; ++k) {
-      c.translation_z_sq += std::pow((r.tool_t_sensor_mm(k) - scene.tool_t_sensor_mm(k)) / r.uncertainty->translation_mm(k), 2);
+      c.translation_z_sq += std::pow((r.translation_mm(k) - scene.tool_t_sensor_mm(k)) / r.uncertainty->translation_mm(k), 2);
     }
     if (fewDofWarned(r)) ++c.warned;
   }

@@ -1,9 +1,9 @@
 // OpenCV's calibrateHandEye on the same pure-translation data: a gantry's tool never rotates,
 // so AX = XB loses t_X ((R_A - I) t_X = R_X t_B - t_A with R_A = I) and the rotation rests on
 // rotation axes that do not exist. Figures for docs/comparison.md: test_calib "[.report]".
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/rotation.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/rotation.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -120,7 +120,7 @@ TEST_CASE("on pure-translation data OpenCV's calibrateHandEye cannot recover t, 
     const HandEyeProblem problem = makeSyntheticProblem(scene, 1);
     const SolveResult ours = solveHandEye(problem);
     REQUIRE(ours.ok());
-    CHECK((ours.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 1e-9);
+    CHECK((ours.translation_mm - scene.tool_t_sensor_mm).norm() < 1e-9);
     for (const OpenCvResult& r : runOpenCv(scene, problem)) {
       INFO(captures << " captures, " << r.method << ": threw " << r.threw << ", finite " << r.finite << ", t "
                     << r.translation.transpose() << ", error " << r.translation_error_mm);
@@ -141,9 +141,9 @@ TEST_CASE("OpenCV comparison report for docs/comparison.md", "[.report]") {
       std::printf("\n%s, %d captures (truth t = [%.1f, %.1f, %.1f] mm)\n", noisy ? "good-cell noise" : "noise-free",
                   captures, scene.tool_t_sensor_mm.x(), scene.tool_t_sensor_mm.y(), scene.tool_t_sensor_mm.z());
       std::printf("| method | R error (deg) | R returned is identity | t returned (mm) | t error (mm) |\n");
-      std::printf("| ours | %.6f | no | [%.3f, %.3f, %.3f] | %.4f |\n", rotationErrorDeg(ours.tool_R_sensor, scene.tool_R_sensor),
-                  ours.tool_t_sensor_mm.x(), ours.tool_t_sensor_mm.y(), ours.tool_t_sensor_mm.z(),
-                  (ours.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm());
+      std::printf("| ours | %.6f | no | [%.3f, %.3f, %.3f] | %.4f |\n", rotationErrorDeg(ours.rotation, scene.tool_R_sensor),
+                  ours.translation_mm.x(), ours.translation_mm.y(), ours.translation_mm.z(),
+                  (ours.translation_mm - scene.tool_t_sensor_mm).norm());
       for (const OpenCvResult& r : runOpenCv(scene, problem)) {
         if (r.threw) {
           std::string error = r.error;

@@ -1,7 +1,7 @@
 // The rotation solvers: weighted Procrustes (minimal, over-determined, degenerate, reflection
 // guard), the published two-move construction, and the robust all-pairs fit.
-#include "gantrycal/calib/rotation.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/rotation.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 

@@ -2,9 +2,9 @@
 // captures and the robot noisier than its prior, an exact sensor must not be "corrected" (nor a
 // fixed one refused) beyond the test's false-alarm rate, while a real 0.5 % scale at the demo's
 // noise is still found.
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/sensor_scale.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/sensor_scale.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -47,7 +47,7 @@ ScaleAlarms scaleAlarms(int captures, double factor, bool priors_right, double s
     const HandEyeProblem problem = makeSyntheticProblem(scene, first_seed + static_cast<std::uint32_t>(i));
     const SolveResult r = solveHandEye(problem, automatic);
     ++a.draws;
-    a.corrected += r.sensor_corrected ? 1 : 0;
+    a.corrected += r.sensor_correction.applied ? 1 : 0;
     if (r.sensor_scale && r.sensor_scale->sigma > 0.0) {
       a.z_sq += std::pow((r.sensor_scale->sensor_vs_robot - stretch) / r.sensor_scale->sigma, 2);
     }
@@ -127,12 +127,12 @@ TEST_CASE("a correction whose sigma rests on 2 robot dof says so, one from 4 cap
     scene.robot_sigma_mm *= 2.0;
     scene.sensor_stretch = 0.995 * Eigen::Matrix3d::Identity();
     const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 5));
-    INFO(captures << " captures: " << (r.warnings.empty() ? std::string("no warning") : r.warnings.front()));
-    REQUIRE(r.sensor_corrected);
+    INFO(captures << " captures: " << (r.warnings.empty() ? std::string("no warning") : r.warnings.front().message));
+    REQUIRE(r.sensor_correction.applied);
     REQUIRE(r.sensor_scale);
     CHECK(r.sensor_scale->robot_dof == 3 * (captures - 1) - 3 - 1);
     REQUIRE_FALSE(r.warnings.empty());
-    const bool said = r.warnings.front().find("rests on the robot's noise from only 2 degrees of freedom") !=
+    const bool said = r.warnings.front().message.find("rests on the robot's noise from only 2 degrees of freedom") !=
                       std::string::npos;
     CHECK(said == (captures == 3));
   }

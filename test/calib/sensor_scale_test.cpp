@@ -1,9 +1,9 @@
 // The robot as the ruler: the sensor's scale (sensor_scale.h) and the board's pitch
 // (board_pitch.h) measured, corrected, refused, and their accuracy on synthetic cells.
-#include "gantrycal/calib/board_pitch.h"
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/sensor_scale.h"
-#include "gantrycal/calib/synthetic.h"
+#include "gantrycal/calib/common/board_pitch.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/sensor_scale.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
 
@@ -57,10 +57,10 @@ ScaleStats monteCarlo(const SyntheticScene& scene, int draws, std::uint32_t seed
       ++s.failures;
       continue;
     }
-    s.corrected += r.sensor_corrected ? 1 : 0;
+    s.corrected += r.sensor_correction.applied ? 1 : 0;
     s.check_mean += r.check_mean_mm;
     const Eigen::Matrix3d stretch = oracle ? Eigen::Matrix3d::Identity() : scene.sensor_stretch;
-    const VolumeError v = workingVolumeError(r.tool_R_sensor, r.tool_t_sensor_mm, r.sensor_correction,
+    const VolumeError v = workingVolumeError(r.rotation, r.translation_mm, r.sensor_correction.matrix,
                                              scene.tool_R_sensor, scene.tool_t_sensor_mm, stretch);
     s.volume_mean += v.mean_mm;
     s.volume_max += v.max_mm;
@@ -132,11 +132,11 @@ TEST_CASE("exact displacements give the sensor's uniform scale and full stretch 
     // The solve corrects it with the depth-axis model and finds the truth.
     const SolveResult r = solveHandEye(p, {});
     REQUIRE(r.ok());
-    CHECK(r.sensor_corrected);
-    CHECK(r.sensor_correction_full);
-    CHECK((r.sensor_correction * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 1e-6);
-    CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 1e-3);
-    CHECK(contains(r.warnings.front(), "along its optical axis it measures 0.50 % short"));
+    CHECK(r.sensor_correction.applied);
+    CHECK(r.sensor_correction.full);
+    CHECK((r.sensor_correction.matrix * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 1e-6);
+    CHECK((r.translation_mm - scene.tool_t_sensor_mm).norm() < 1e-3);
+    CHECK(contains(r.warnings.front().message, "along its optical axis it measures 0.50 % short"));
   }
   SECTION("moves in two directions measure the uniform factor only") {
     SyntheticScene flat = goodCellScene();
@@ -165,19 +165,19 @@ TEST_CASE("a sensor 0.5 % short is corrected, not taken for robot noise", "[cali
     const SolveResult r = solveHandEye(problem);
     INFO(r.message);
     REQUIRE(r.ok());
-    CHECK(r.sensor_corrected);
-    CHECK_FALSE(r.sensor_correction_full);
+    CHECK(r.sensor_correction.applied);
+    CHECK_FALSE(r.sensor_correction.full);
     REQUIRE(r.sensor_scale);
     CHECK(std::abs(r.sensor_scale->sensor_vs_robot - 0.995) < 3.0 * r.sensor_scale->sigma);
-    CHECK(r.sensor_correction(0, 0) == Approx(1.0 / 0.995).epsilon(1e-3));
+    CHECK(r.sensor_correction.matrix(0, 0) == Approx(1.0 / 0.995).epsilon(1e-3));
     // Uncorrected a 0.5 % scale at ~400 mm moves t by ~2 mm; corrected it is at the noise.
-    CHECK(r.uncorrected_translation_shift_mm > 1.5);
-    CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 0.3);
+    CHECK(r.sensor_correction.uncorrected_translation_shift_mm > 1.5);
+    CHECK((r.translation_mm - scene.tool_t_sensor_mm).norm() < 0.3);
     REQUIRE_FALSE(r.warnings.empty());
-    CHECK(contains(r.warnings.front(), "the sensor measures 0.5"));
-    CHECK(contains(r.warnings.front(), "% short"));
-    CHECK(contains(r.warnings.front(), "corrected"));
-    CHECK(contains(r.warnings.front(), "have the sensor's calibration checked"));
+    CHECK(contains(r.warnings.front().message, "the sensor measures 0.5"));
+    CHECK(contains(r.warnings.front().message, "% short"));
+    CHECK(contains(r.warnings.front().message, "corrected"));
+    CHECK(contains(r.warnings.front().message, "have the sensor's calibration checked"));
     CHECK(r.check_mean_mm < 0.1);
   }
   SECTION("fixed refuses with the scale, not with moves too short") {
@@ -195,12 +195,12 @@ TEST_CASE("a sensor 0.5 % short is corrected, not taken for robot noise", "[cali
     SolveOptions options;
     options.sensor_scale.mode = SensorScaleMode::uniform;
     const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 7), options);
-    if (r.ok()) CHECK_FALSE(r.sensor_correction_full);
+    if (r.ok()) CHECK_FALSE(r.sensor_correction.full);
     SolveOptions automatic;
     const SolveResult a = solveHandEye(makeSyntheticProblem(scene, 7), automatic);
     REQUIRE(a.ok());
-    CHECK(a.sensor_correction_full);
-    CHECK((a.sensor_correction * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 2e-3);
+    CHECK(a.sensor_correction.full);
+    CHECK((a.sensor_correction.matrix * scene.sensor_stretch - Eigen::Matrix3d::Identity()).norm() < 2e-3);
   }
 }
 
@@ -210,7 +210,7 @@ TEST_CASE("an exact sensor is left alone", "[calib][scale]") {
   for (std::uint32_t seed = 1; seed <= 40; ++seed) {
     const SolveResult r = solveHandEye(makeSyntheticProblem(scene, seed));
     REQUIRE(r.ok());
-    corrected += r.sensor_corrected ? 1 : 0;
+    corrected += r.sensor_correction.applied ? 1 : 0;
   }
   // 4 sigma and 1e-4 are the thresholds: a false correction is rare (and harmless when it happens).
   CHECK(corrected <= 1);
@@ -313,7 +313,7 @@ TEST_CASE("sensor scale report for docs/accuracy.md", "[.scale_report]") {
     for (int i = 0; i < draws; ++i) {
       const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 9000 + i), rigid);
       if (!r.ok()) continue;
-      uncorrected += workingVolumeError(r.tool_R_sensor, r.tool_t_sensor_mm, Eigen::Matrix3d::Identity(),
+      uncorrected += workingVolumeError(r.rotation, r.translation_mm, Eigen::Matrix3d::Identity(),
                                         scene.tool_R_sensor, scene.tool_t_sensor_mm, scene.sensor_stretch)
                          .mean_mm;
       ++n;

@@ -1,8 +1,8 @@
 // The translation from contacts and the consensus among them: the published interference
 // table, one contact, two contacts, ambiguous groups, unseen contacts.
-#include "gantrycal/calib/hand_eye.h"
-#include "gantrycal/calib/synthetic.h"
-#include "gantrycal/calib/translation.h"
+#include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/eye_in_hand/synthetic.h"
+#include "gantrycal/calib/eye_in_hand/translation.h"
 
 #include <catch2/catch.hpp>
 
@@ -61,7 +61,7 @@ TEST_CASE("interference table: 1 or 2 of 4 contacts off by 1 mm move t by <= 0.0
       const SolveResult r = solveHandEye(perturb(problem, c));
       INFO("seed " << seed << ", contacts " << c.name << ": " << r.message);
       REQUIRE(r.ok());
-      CHECK((r.tool_t_sensor_mm - clean.tool_t_sensor_mm).norm() <= 0.03);
+      CHECK((r.translation_mm - clean.translation_mm).norm() <= 0.03);
       CHECK(r.outlier_contacts == perturbedContacts(c));
       for (const int k : perturbedContacts(c)) {
         CHECK_FALSE(r.contacts[k].inlier);
@@ -90,7 +90,7 @@ TEST_CASE("interference table with the cell's touch noise: perturbed contacts ar
       INFO("seed " << seed << ", contacts " << c.name << ": " << r.message);
       REQUIRE(r.ok());
       CHECK(r.outlier_contacts == perturbedContacts(c));
-      const double shift = (r.tool_t_sensor_mm - clean.tool_t_sensor_mm).norm();
+      const double shift = (r.translation_mm - clean.translation_mm).norm();
       sq[i] += shift * shift;
       max[i] = std::max(max[i], shift);
     }
@@ -114,7 +114,7 @@ TEST_CASE("interference table: 3 or 4 of 4 contacts off stop with no_contact_con
     INFO("contacts " << c.name << ": " << r.message);
     CHECK(r.status == Status::no_contact_consensus);
     CHECK_FALSE(r.ok());
-    CHECK(r.tool_t_sensor_mm.isZero());
+    CHECK(r.translation_mm.isZero());
     CHECK_FALSE(r.uncertainty.has_value());
     // The table: every contact, its disagreement, and that it agrees with no other.
     REQUIRE(r.contacts.size() == 4);
@@ -137,14 +137,14 @@ TEST_CASE("interference table: 3 or 4 of 4 contacts off stop with no_contact_con
     REQUIRE(best.uncertainty.has_value());
     CHECK(best.uncertainty->translation_mm.maxCoeff() > 0.1);  // honest about its spread
     CHECK_FALSE(best.warnings.empty());
-    CHECK(best.warnings.back().find("best effort") != std::string::npos);
+    CHECK(best.warnings.back().message.find("best effort") != std::string::npos);
 
     // The published method returns a number without a word.
     SolveOptions paper;
     paper.method = Method::paper;
     const SolveResult published = solveHandEye(bad, paper);
     REQUIRE(published.ok());
-    CHECK((published.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() > 0.3);
+    CHECK((published.translation_mm - scene.tool_t_sensor_mm).norm() > 0.3);
   }
 }
 
@@ -158,9 +158,9 @@ TEST_CASE("one contact is the minimum: ok, with no redundancy said", "[calib][tr
   CHECK(r.contacts.size() == 1);
   CHECK(r.contacts[0].inlier);
   bool said = false;
-  for (const auto& w : r.warnings) said |= w.find("no redundancy") != std::string::npos;
+  for (const std::string& w : r.warningMessages()) said |= w.find("no redundancy") != std::string::npos;
   CHECK(said);
-  CHECK((r.tool_t_sensor_mm - scene.tool_t_sensor_mm).norm() < 0.15);
+  CHECK((r.translation_mm - scene.tool_t_sensor_mm).norm() < 0.15);
 }
 
 TEST_CASE("two contacts: agreeing ones are a consensus, disagreeing ones cannot be resolved",
@@ -251,14 +251,14 @@ TEST_CASE("touches noisier than their prior are not split into disagreeing group
     CHECK(r.outlier_contacts.size() <= 1);
     // The same contacts tested against the prior alone (the raise turned off) split more often.
     ContactConsensus fixed = findContactConsensus(
-        estimateContactTranslations(problem, indexObservations(problem), r.tool_R_sensor,
+        estimateContactTranslations(problem, indexObservations(problem), r.rotation,
                                     std::vector<double>(problem.observations.size(), 1.0), prior_only.noise),
-        r.tool_R_sensor, Eigen::Matrix3d::Zero(), ConsensusOptions{4.5, 0.03, 1.0});
+        r.rotation, Eigen::Matrix3d::Zero(), ConsensusOptions{4.5, 0.03, 1.0});
     split_before += !fixed.found || !fixed.outliers.empty() ? 1 : 0;
     const ContactConsensus raised_consensus = findContactConsensus(
-        estimateContactTranslations(problem, indexObservations(problem), r.tool_R_sensor,
+        estimateContactTranslations(problem, indexObservations(problem), r.rotation,
                                     std::vector<double>(problem.observations.size(), 1.0), prior_only.noise),
-        r.tool_R_sensor, Eigen::Matrix3d::Zero(), ConsensusOptions{4.5, 0.03, 3.0});
+        r.rotation, Eigen::Matrix3d::Zero(), ConsensusOptions{4.5, 0.03, 3.0});
     CHECK(raised_consensus.touch_noise_factor >= 1.0);
     CHECK(raised_consensus.touch_noise_factor <= 3.0);
     raised += raised_consensus.touch_noise_factor > 1.0 ? 1 : 0;

@@ -1,4 +1,5 @@
 // The capture loader on real PCD files and on a corpus of broken files written here.
+#include "load_error.h"
 #include "test_support.h"
 
 #include <gantrycal/filters/capture_loader.h>
@@ -46,14 +47,7 @@ std::string readBytes(const fs::path& file) {
   return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
 }
 
-std::string loadError(const fs::path& file, const filters::CaptureLoadOptions& options = {}) {
-  try {
-    filters::loadCapture(file, options);
-  } catch (const filters::CaptureLoadError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::loadError;
 
 }  // namespace
 
@@ -181,25 +175,40 @@ TEST_CASE("loader takes a separate pixel-aligned image, 8 or 16 bit, grey or col
   }
 }
 
-TEST_CASE("loader rejects broken files with a message naming the file and what to do", "[loader][errors]") {
-  const auto dir = test::scratchDir("loader_broken");
-  const auto cloud = makeCloud();
-  pcl::io::savePCDFileBinary((dir / "good_binary.pcd").string(), cloud);
-  pcl::io::savePCDFileBinaryCompressed((dir / "good_compressed.pcd").string(), cloud);
-  pcl::io::savePCDFileASCII((dir / "good_ascii.pcd").string(), cloud);
-  const std::string binary = readBytes(dir / "good_binary.pcd");
-  const std::string compressed = readBytes(dir / "good_compressed.pcd");
-  const std::string ascii = readBytes(dir / "good_ascii.pcd");
-  const std::string header = binary.substr(0, binary.find("DATA binary\n") + 12);
+namespace {
 
-  auto check = [&](const std::string& name, const std::string& bytes, const std::string& words,
-                   const filters::CaptureLoadOptions& options = {}) {
+/// A good cloud written binary, binary_compressed and ascii in a scratch folder, to break.
+struct BrokenFiles {
+  explicit BrokenFiles(const std::string& scratch) : dir(test::scratchDir(scratch)), cloud(makeCloud()) {
+    pcl::io::savePCDFileBinary((dir / "good_binary.pcd").string(), cloud);
+    pcl::io::savePCDFileBinaryCompressed((dir / "good_compressed.pcd").string(), cloud);
+    pcl::io::savePCDFileASCII((dir / "good_ascii.pcd").string(), cloud);
+    binary = readBytes(dir / "good_binary.pcd");
+    compressed = readBytes(dir / "good_compressed.pcd");
+    ascii = readBytes(dir / "good_ascii.pcd");
+    header = binary.substr(0, binary.find("DATA binary\n") + 12);
+  }
+  /// `bytes` written as `name` is refused with a message naming the file and holding `words`.
+  void check(const std::string& name, const std::string& bytes, const std::string& words,
+             const filters::CaptureLoadOptions& options = {}) const {
     const fs::path file = dir / name;
     writeText(file, bytes);
     const std::string msg = loadError(file, options);
     INFO(name << ": " << msg);
     CHECK_THAT(msg, Contains(file.string()) && Contains(words));
-  };
+  }
+  fs::path dir;
+  pcl::PointCloud<pcl::PointXYZI> cloud;
+  std::string binary, compressed, ascii, header;
+};
+
+}  // namespace
+
+TEST_CASE("loader rejects broken files and headers with a message naming the file and what to do",
+          "[loader][errors]") {
+  const BrokenFiles f("loader_broken");
+  const auto& [dir, cloud, binary, compressed, ascii, header] = f;
+  const auto check = [&f](auto&&... args) { f.check(args...); };
 
   SECTION("missing and empty") {
     CHECK_THAT(loadError(dir / "nope.pcd"), Contains("nope.pcd") && Contains("not found"));
@@ -247,6 +256,13 @@ TEST_CASE("loader rejects broken files with a message naming the file and what t
     bad_c.replace(bad_c.find("POINTS 1200"), 11, "POINTS 120000000000");
     check("gigabytes_compressed.pcd", bad_c, "corrupt");
   }
+}
+
+TEST_CASE("loader rejects clouds it cannot use and broken data with a message naming the file and what to do",
+          "[loader][errors]") {
+  const BrokenFiles f("loader_broken_data");
+  const auto& [dir, cloud, binary, compressed, ascii, header] = f;
+  const auto check = [&f](auto&&... args) { f.check(args...); };
   SECTION("HEIGHT 1: not organized, with the hint that the grid is needed") {
     pcl::PointCloud<pcl::PointXYZI> flat = cloud;
     flat.width = 1200;

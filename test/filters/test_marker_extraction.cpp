@@ -471,32 +471,29 @@ TEST_CASE("MarkerExtraction searches the regions given first, then the whole ima
   MarkerExtraction<pcl::PointXYZ> ext;
   setInputs(ext, capture.cloud, capture.image, s.board);
   pcl::PointCloud<PointMarker> markers;
+  // The board found (in region `in`, 0: the whole image) after `searched` searches, as precisely
+  // as without regions.
+  const auto checkFound = [&](int in, int searched) {
+    const auto r = ext.extract(markers);
+    REQUIRE(r.ok);
+    CHECK(r.found_in_region == in);
+    CHECK(r.areas_searched == searched);
+    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+  };
   SECTION("the board in the first region: one search") {
     ext.setBoardRegion(region);
     ext.setRegionMarginPx(60);
-    const auto r = ext.extract(markers);
-    REQUIRE(r.ok);
-    CHECK(r.found_in_region == 1);
-    CHECK(r.areas_searched == 1);
-    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+    checkFound(1, 1);
   }
   SECTION("the board in the second region (the first is a nearer plane elsewhere)") {
     ext.setBoardRegions({elsewhere, region});
     ext.setRegionMarginPx(60);
-    const auto r = ext.extract(markers);
-    REQUIRE(r.ok);
-    CHECK(r.found_in_region == 2);
-    CHECK(r.areas_searched == 2);
-    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+    checkFound(2, 2);
   }
   SECTION("the board in no region: the whole image") {
     ext.setBoardRegions({elsewhere});
     ext.setRegionMarginPx(0);
-    const auto r = ext.extract(markers);
-    REQUIRE(r.ok);
-    CHECK(r.found_in_region == 0);
-    CHECK(r.areas_searched == 2);
-    CHECK(rmsPx(markers, capture.true_uv) <= 0.03);
+    checkFound(0, 2);
   }
   SECTION("the regions only, when asked: nothing to find there, and the message says what was searched") {
     ext.setBoardRegions({elsewhere, {{120, 0}, {200, 0}, {200, 80}}});
@@ -622,7 +619,17 @@ TEST_CASE("MarkerExtraction on ChArUco photos: at least the corners OpenCV finds
   }
 }
 
-TEST_CASE("MarkerExtraction on ChArUco photos: corners where the squares' edge lines cross, as on chessboard photos",
+namespace {
+
+/// A photo as 8-bit grey and as float grey.
+void toGrey(const cv::Mat& photo, cv::Mat& grey8, cv::Mat& grey32) {
+  if (photo.channels() == 3) cv::cvtColor(photo, grey8, cv::COLOR_BGR2GRAY); else grey8 = photo;
+  grey8.convertTo(grey32, CV_32F);
+}
+
+}  // namespace
+
+TEST_CASE("MarkerExtraction on ChArUco photos (5 x 7 squares, DICT_6X6_250): corners where the squares' edge lines cross",
           "[filters][extraction][real][charuco]") {
   // Evidence independent of our simulator and of our refinement (issue 12 part 11): on a real
   // photo each ChArUco corner is a chessboard corner of the board's squares, so it lies where the
@@ -632,12 +639,7 @@ TEST_CASE("MarkerExtraction on ChArUco photos: corners where the squares' edge l
   // own interpolateCornersCharuco shows the half pixel (> 0.35 px) that the extraction once
   // returned. Our chessboard path on OpenCV's chessboard photos meets the same measure.
   GANTRYCAL_REQUIRE_REAL_DATA("charuco_images/charuco_unobscured.jpg");
-  GANTRYCAL_REQUIRE_REAL_DATA("opencv_chessboards/left01.jpg");
-  auto toGrey = [](const cv::Mat& photo, cv::Mat& grey8, cv::Mat& grey32) {
-    if (photo.channels() == 3) cv::cvtColor(photo, grey8, cv::COLOR_BGR2GRAY); else grey8 = photo;
-    grey8.convertTo(grey32, CV_32F);
-  };
-  SECTION("ChArUco photos, 5 x 7 squares, DICT_6X6_250") {
+  {
     const Board board = Board::charuco(5, 7, 40.0, 30.0, "DICT_6X6_250");
     const int per_row = board.squares_x - 1, rows = board.squares_y - 1;
     int measured = 0;
@@ -735,7 +737,13 @@ TEST_CASE("MarkerExtraction on ChArUco photos: corners where the squares' edge l
     }
     CHECK(measured >= 12);
   }
-  SECTION("the chessboard path on OpenCV's chessboard photos, the same measure") {
+}
+
+TEST_CASE("MarkerExtraction on OpenCV's chessboard photos: corners where the squares' edge lines cross, the ChArUco "
+          "photos' measure",
+          "[filters][extraction][real][charuco]") {
+  GANTRYCAL_REQUIRE_REAL_DATA("opencv_chessboards/left01.jpg");
+  {
     for (const char* name : {"left01.jpg", "left06.jpg", "left12.jpg"}) {
       CAPTURE(name);
       const cv::Mat photo = readRealImage(std::string("opencv_chessboards/") + name);

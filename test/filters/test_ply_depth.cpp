@@ -2,6 +2,7 @@
 // formats"): every encoding read back to the points written, holes, the grid from obj_info or the
 // image, the refusals (each naming the file and what to do), and the real Open3DV depth maps.
 #include "stage_setup.h"
+#include "load_error.h"
 #include "test_support.h"
 
 #include <gantrycal/filters/capture_loader.h>
@@ -54,14 +55,7 @@ void writeText(const fs::path& file, const std::string& text) {
   out << text;
 }
 
-std::string loadError(const fs::path& file, const filters::CaptureLoadOptions& options = {}) {
-  try {
-    filters::loadCapture(file, options);
-  } catch (const filters::CaptureLoadError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::loadError;
 
 void checkGrid(const filters::Capture& cap, const Grid& g) {
   REQUIRE(cap.width() == kW);

@@ -55,27 +55,17 @@ const std::set<std::string> kOutSetups{"below_a_file", "is_a_file", "report_json
                                        "report_html_is_a_folder"};
 
 std::vector<BadCase> loadCases() {
-  const YAML::Node root = YAML::LoadFile((corpusDir() / "cases.yaml").string());
-  REQUIRE(root["format"].as<std::string>() == "gantrycal-bad-inputs/1");
-  std::vector<BadCase> cases;
-  for (const auto& entry : root["cases"]) {
-    BadCase c;
-    c.line = entry.Mark().line + 1;
-    for (const auto& kv : entry) {
-      const std::string key = kv.first.as<std::string>();
-      if (test::readCommonKey(key, kv.second, c)) {
-        continue;
-      } else if (key == "input") {
-        c.input = kv.second.as<std::string>();
-      } else if (key == "recipe") {
-        c.recipe = kv.second.as<std::string>();
-      } else {
-        FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
-      }
-    }
-    cases.push_back(c);
-  }
-  return cases;
+  return test::loadCorpus<BadCase>((corpusDir() / "cases.yaml").string(), "gantrycal-bad-inputs/1",
+                                   [](const std::string& key, const YAML::Node& value, BadCase& c) {
+                                     if (key == "input") {
+                                       c.input = value.as<std::string>();
+                                     } else if (key == "recipe") {
+                                       c.recipe = value.as<std::string>();
+                                     } else {
+                                       return false;
+                                     }
+                                     return true;
+                                   });
 }
 
 

@@ -138,11 +138,11 @@ TEST_CASE("the same simulated cell as PCD, PLY, 16-bit depth PNG and float TIFF:
     }
     INFO(run.error);
     REQUIRE(run.ok);
-    const auto& a = *pcd_run.solve;
-    const auto& b = *run.solve;
-    CHECK((a.tool_t_sensor_mm - b.tool_t_sensor_mm).norm() <= f.t_mm);
-    CHECK(rotationAngleDeg(a.tool_R_sensor, b.tool_R_sensor) <= f.r_deg);
-    CHECK((b.tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 0.5);
+    const auto& a = *pcd_run.eye_in_hand;
+    const auto& b = *run.eye_in_hand;
+    CHECK((a.translation_mm - b.translation_mm).norm() <= f.t_mm);
+    CHECK(rotationAngleDeg(a.rotation, b.rotation) <= f.r_deg);
+    CHECK((b.translation_mm - truth.tool_t_sensor_mm).norm() < 0.5);
   }
 }
 

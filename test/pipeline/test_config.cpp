@@ -5,7 +5,7 @@
 #include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_interpolation.h>
-#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/calib/eye_in_hand/hand_eye.h>
 #include <gantrycal/pipeline/config.h>
 
 using namespace gantrycal;

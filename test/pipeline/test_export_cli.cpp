@@ -172,48 +172,43 @@ TEST_CASE("cli: locate --depth gives what --cloud gives for the same capture wri
   INFO(ref.output);
   REQUIRE(ref.code == 0);
 
+  // locate of one depth map with `dataset`'s sensor into `out`: exit 0, the output's message, and
+  // the worst difference to the PCD capture's (mm) over the points valid in both.
+  struct Located {
+    std::string output;
+    double worst = 0.0;
+    std::size_t valid = 0;
+  };
+  const auto locateDepth = [&](const std::string& depth, const std::string& dataset, const std::string& out) {
+    const auto run = runCli("locate " + calibration + robot + " --depth " + shellQuote((dir / depth).string()) +
+                            " --dataset " + shellQuote((dir / dataset).string()) + " --out " +
+                            shellQuote((dir / out).string()));
+    INFO(run.output);
+    REQUIRE(run.code == 0);
+    const auto [worst, valid] = compareLocated(dir / "pcd.pcd", dir / out);
+    INFO(out << ": worst " << worst << " mm over " << valid << " points");
+    return Located{run.output, worst, valid};
+  };
+
   // 16-bit PNG in 0.1 mm, with dataset.yaml: within its quantisation.
-  const auto png = runCli("locate " + calibration + robot + " --depth " +
-                          shellQuote((dir / "depth_png/captures/00_origin.depth.png").string()) + " --dataset " +
-                          shellQuote((dir / "depth_png/dataset.yaml").string()) + " --out " +
-                          shellQuote((dir / "png.pcd").string()));
-  INFO(png.output);
-  REQUIRE(png.code == 0);
+  const Located png = locateDepth("depth_png/captures/00_origin.depth.png", "depth_png/dataset.yaml", "png.pcd");
   CHECK_THAT(png.output, Contains("320 x 256 points"));
-  const auto [png_worst, png_valid] = compareLocated(dir / "pcd.pcd", dir / "png.pcd");
-  INFO("png: worst " << png_worst << " mm over " << png_valid << " points");
-  CHECK(png_valid > 320u * 256u / 2u);
-  CHECK(png_worst < 0.1);
+  CHECK(png.valid > 320u * 256u / 2u);
+  CHECK(png.worst < 0.1);
 
   // Float TIFF in metres, with the dataset's folder: within float precision.
-  const auto tiff = runCli("locate " + calibration + robot + " --depth " +
-                           shellQuote((dir / "depth_tiff/captures/00_origin.tiff").string()) + " --dataset " +
-                           shellQuote((dir / "depth_tiff").string()) + " --out " + shellQuote((dir / "tiff.pcd").string()));
-  INFO(tiff.output);
-  REQUIRE(tiff.code == 0);
-  const auto [tiff_worst, tiff_valid] = compareLocated(dir / "pcd.pcd", dir / "tiff.pcd");
-  INFO("tiff: worst " << tiff_worst << " mm over " << tiff_valid << " points");
-  CHECK(tiff_valid == png_valid);
-  CHECK(tiff_worst < 5e-4);
+  const Located tiff = locateDepth("depth_tiff/captures/00_origin.tiff", "depth_tiff", "tiff.pcd");
+  CHECK(tiff.valid == png.valid);
+  CHECK(tiff.worst < 5e-4);
 
   // A float TIFF of ranges along the pixels' rays: dataset.yaml's sensor: depth_kind: range says so,
   // and locate takes it from there (read as z, the same map would be off by millimetres).
   REQUIRE(runCli("simulate " + shellQuote((dir / "depth_range").string()) + sim + "depth_tiff --depth-kind range").code ==
           0);
-  const std::string range_depth = " --depth " + shellQuote((dir / "depth_range/captures/00_origin.tiff").string());
-  const auto range = runCli("locate " + calibration + robot + range_depth + " --dataset " +
-                            shellQuote((dir / "depth_range").string()) + " --out " +
-                            shellQuote((dir / "range.pcd").string()));
-  INFO(range.output);
-  REQUIRE(range.code == 0);
-  const auto [range_worst, range_valid] = compareLocated(dir / "pcd.pcd", dir / "range.pcd");
-  INFO("range: worst " << range_worst << " mm over " << range_valid << " points");
-  CHECK(range_valid == tiff_valid);
-  CHECK(range_worst < 5e-4);
-  REQUIRE(runCli("locate " + calibration + robot + range_depth + " --dataset " +
-                 shellQuote((dir / "depth_tiff").string()) + " --out " + shellQuote((dir / "range_as_z.pcd").string()))
-              .code == 0);
-  CHECK(compareLocated(dir / "pcd.pcd", dir / "range_as_z.pcd").first > 1.0);
+  const Located range = locateDepth("depth_range/captures/00_origin.tiff", "depth_range", "range.pcd");
+  CHECK(range.valid == tiff.valid);
+  CHECK(range.worst < 5e-4);
+  CHECK(locateDepth("depth_range/captures/00_origin.tiff", "depth_tiff", "range_as_z.pcd").worst > 1.0);
 
   // A file holding just the sensor: section does as well as the whole dataset.yaml.
   std::ofstream(dir / "sensor.yaml") << "sensor:\n  depth_units: m\n  intrinsics: {fx: 425, fy: 425, cx: 159.5, cy: 127.5, "

@@ -15,6 +15,7 @@
 
 #include <cmath>
 #include <map>
+#include <cstdint>
 #include <sstream>
 #include <string>
 #include <utility>
@@ -28,15 +29,21 @@ using test::runCli;
 
 namespace {
 
+/// The demo preset as a small 400 x 320 px cell without clutter, seeded with `seed`.
+SimulatorOptions smallCell(std::uint64_t seed) {
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = seed;
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  return o;
+}
+
 /// A fixed sensor's cell: 2 views of the static board, 5 contacts of which contacts[1] reads 1 mm
 /// off in base y (a bad touch), 10 checks.
 fs::path fixedSensorCell(const std::string& name) {
   const auto dir = test::scratchDir(name);
-  SimulatorOptions o = simulatorPreset("demo");
-  o.seed = 21;
-  o.width_px = 400;
-  o.height_px = 320;
-  o.clutter_count = 0;
+  SimulatorOptions o = smallCell(21);
   o.eye_to_hand = true;
   o.views = 2;
   o.contact_count = 5;
@@ -49,11 +56,7 @@ fs::path fixedSensorCell(const std::string& name) {
 /// The same small cell with the sensor on the head (eye_in_hand).
 fs::path headSensorCell(const std::string& name) {
   const auto dir = test::scratchDir(name);
-  SimulatorOptions o = simulatorPreset("demo");
-  o.seed = 12;
-  o.width_px = 400;
-  o.height_px = 320;
-  o.clutter_count = 0;
+  SimulatorOptions o = smallCell(12);
   o.check_count = 12;
   simulateDataset(o, dir);
   return dir;

@@ -54,29 +54,19 @@ const std::set<std::string> kMutations{
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
-  const YAML::Node root = YAML::LoadFile((corpusDir() / "cases.yaml").string());
-  REQUIRE(root["format"].as<std::string>() == "gantrycal-mistakes/1");
-  std::vector<MistakeCase> cases;
-  for (const auto& entry : root["cases"]) {
-    MistakeCase c;
-    c.line = entry.Mark().line + 1;
-    for (const auto& kv : entry) {
-      const std::string key = kv.first.as<std::string>();
-      if (test::readCommonKey(key, kv.second, c)) {
-        continue;
-      } else if (key == "simulate") {
-        c.simulate = kv.second.as<std::string>();
-      } else if (key == "mutate") {
-        for (const auto& m : kv.second) c.mutate.push_back(m);
-      } else if (key == "folder_suffix_hex") {
-        c.folder_suffix_hex = kv.second.as<std::string>();
-      } else {
-        FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
-      }
-    }
-    cases.push_back(c);
-  }
-  return cases;
+  return test::loadCorpus<MistakeCase>((corpusDir() / "cases.yaml").string(), "gantrycal-mistakes/1",
+                                       [](const std::string& key, const YAML::Node& value, MistakeCase& c) {
+                                         if (key == "simulate") {
+                                           c.simulate = value.as<std::string>();
+                                         } else if (key == "mutate") {
+                                           for (const auto& m : value) c.mutate.push_back(m);
+                                         } else if (key == "folder_suffix_hex") {
+                                           c.folder_suffix_hex = value.as<std::string>();
+                                         } else {
+                                           return false;
+                                         }
+                                         return true;
+                                       });
 }
 
 

@@ -53,8 +53,8 @@ CalibrationRun fakeRun(bool ok) {
   calib::SolveResult s;
   s.status = ok ? calib::Status::ok : calib::Status::no_contact_consensus;
   s.message = ok ? "" : "contact 0 (marker [6, 0]) disagrees";  // named by the solve (datasetNaming)
-  s.tool_R_sensor = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
-  s.tool_t_sensor_mm = {48.3, -31.7, 62.4};
+  s.rotation = Eigen::AngleAxisd(0.3, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  s.translation_mm = {48.3, -31.7, 62.4};
   calib::Uncertainty u;
   u.rotation_deg = 0.004;
   u.translation_mm = {0.01, 0.01, 0.02};
@@ -75,7 +75,7 @@ CalibrationRun fakeRun(bool ok) {
   s.check_mean_mm = 0.03;
   s.check_max_mm = 0.03;
   s.check_expected_mm = 0.04;
-  run.solve = s;
+  run.eye_in_hand = s;
   run.ok = ok;
   run.exit_code = ok ? kExitOk : kExitNotPossible;
   run.error = ok ? "" : "contact 1 disagrees";
@@ -99,9 +99,9 @@ TEST_CASE("calibration.yaml holds the transform in every documented form, consis
     for (int j = 0; j < 3; ++j) r(i, j) = y["rotation"][i][j].as<double>();
   for (int i = 0; i < 4; ++i)
     for (int j = 0; j < 4; ++j) m(i, j) = y["matrix"][i][j].as<double>();
-  CHECK((r - run.solve->tool_R_sensor).norm() < 1e-10);
+  CHECK((r - run.eye_in_hand->rotation).norm() < 1e-10);
   CHECK((m.topLeftCorner<3, 3>() - r).norm() < 1e-10);
-  CHECK((m.topRightCorner<3, 1>() - run.solve->tool_t_sensor_mm).norm() < 1e-10);
+  CHECK((m.topRightCorner<3, 1>() - run.eye_in_hand->translation_mm).norm() < 1e-10);
   CHECK(m.row(3).isApprox(Eigen::RowVector4d(0, 0, 0, 1)));
   const Eigen::Quaterniond q(y["quaternion_xyzw"][3].as<double>(), y["quaternion_xyzw"][0].as<double>(),
                              y["quaternion_xyzw"][1].as<double>(), y["quaternion_xyzw"][2].as<double>());
@@ -189,7 +189,7 @@ TEST_CASE("verdict: PASS within the tolerance, FAIL beyond it naming the worst c
 
 TEST_CASE("verdict: not verified without checks, without a seen check or without any tolerance", "[report][errors]") {
   CalibrationRun run = fakeRun(true);
-  run.solve->checks.clear();
+  run.eye_in_hand->checks.clear();
   Verdict v = runVerdict(run);
   CHECK(v.state == Verdict::State::not_verified);
   CHECK_FALSE(v.pass());
@@ -201,13 +201,13 @@ TEST_CASE("verdict: not verified without checks, without a seen check or without
   CHECK_THAT(reportHtml(run), Contains("NOT VERIFIED") && Contains("v-not_verified") && Contains("No checks in this dataset"));
 
   run = fakeRun(true);
-  run.solve->checks[0].captures = 0;  // its marker is seen nowhere
+  run.eye_in_hand->checks[0].captures = 0;  // its marker is seen nowhere
   v = runVerdict(run);
   CHECK(v.state == Verdict::State::not_verified);
   CHECK_THAT(v.reason, Contains("none of the 1 checks' markers is seen"));
 
   run = fakeRun(true);
-  run.solve->check_expected_mm = 0;  // e.g. a method without uncertainty, and no --tolerance
+  run.eye_in_hand->check_expected_mm = 0;  // e.g. a method without uncertainty, and no --tolerance
   v = runVerdict(run);
   CHECK(v.state == Verdict::State::not_verified);
   CHECK(v.tolerance_mm == 0);
@@ -224,7 +224,7 @@ TEST_CASE("verdict: not verified without checks, without a seen check or without
   j = reportJson(run);
   CHECK(j["verdict"]["pass"] == false);
   CHECK(j["verdict"]["state"] == "fail");
-  run.solve.reset();  // failed before the solve: the verdict is still there
+  run.eye_in_hand.reset();  // failed before the solve: the verdict is still there
   CHECK(reportJson(run)["verdict"]["state"] == "fail");
 }
 

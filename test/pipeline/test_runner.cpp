@@ -114,12 +114,12 @@ TEST_CASE("calibrate recovers the simulator's tool_T_sensor on a paper-like cell
     CHECK(c.plane_segment == 0);
     CHECK(c.markers_off_plane == 0);
   }
-  const auto& s = *run.solve;
-  CHECK(rotationAngleDeg(s.tool_R_sensor, truth.tool_R_sensor) < 0.05);
+  const auto& s = *run.eye_in_hand;
+  CHECK(rotationAngleDeg(s.rotation, truth.tool_R_sensor) < 0.05);
   // t is the sensor's origin, ~400 mm from the board: the rotation's uncertainty times that
   // lever arm dominates it. It must lie within 4 of its own reported sigmas of the truth.
   REQUIRE(s.uncertainty);
-  const Eigen::Vector3d t_error = s.tool_t_sensor_mm - truth.tool_t_sensor_mm;
+  const Eigen::Vector3d t_error = s.translation_mm - truth.tool_t_sensor_mm;
   INFO("t error " << t_error.transpose() << ", sigma " << s.uncertainty->translation_mm.transpose());
   for (int axis = 0; axis < 3; ++axis) CHECK(std::abs(t_error(axis)) < 4.0 * s.uncertainty->translation_mm(axis));
   CHECK(t_error.norm() < 0.5);
@@ -137,8 +137,8 @@ TEST_CASE("the published interpolation and rotation are selectable and give a re
   const CalibrationRun run = simulateAndRun("runner_paper", smallCell(12), config, &truth);
   INFO(run.error);
   REQUIRE(run.ok);
-  CHECK(run.solve->method == calib::Method::paper);
-  CHECK((run.solve->tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 1.0);
+  CHECK(run.eye_in_hand->method == calib::Method::paper);
+  CHECK((run.eye_in_hand->translation_mm - truth.tool_t_sensor_mm).norm() < 1.0);
 }
 
 TEST_CASE("collinear moves cannot give the rotation: exit 1, saying which move to add", "[runner][sim][errors]") {
@@ -179,7 +179,7 @@ TEST_CASE("contacts that disagree with no consensus: exit 1, unless a best effor
   lenient.set("solve.accept_best_effort=true");
   const CalibrationRun best = runCalibration(ds, lenient, options);
   REQUIRE(best.ok);
-  CHECK(best.solve->best_effort);
+  CHECK(best.eye_in_hand->best_effort);
   CHECK_FALSE(best.warnings.empty());
 }
 
@@ -252,7 +252,7 @@ TEST_CASE("a capture turned 180 deg or mirrored in its grid (camera flip setting
     const CalibrationRun run = runCalibration(ds, {}, options);
     CHECK_FALSE(run.ok);
     CHECK(run.exit_code == kExitNotPossible);
-    CHECK_FALSE(run.solve);  // refused before the solve
+    CHECK_FALSE(run.eye_in_hand);  // refused before the solve
     CHECK_THAT(run.error, Contains("rotated or mirrored") && Contains("capture 'x'") && Contains("capture 'origin'") &&
                               Contains(c.turn) && Contains("ReverseX") && Contains("keep the board fixed") &&
                               Contains("capture again"));
@@ -411,12 +411,12 @@ TEST_CASE("the robot as the ruler: a sensor 0.5 % short is measured, corrected a
   const CalibrationRun run = simulateAndRun("runner_sensor_scale", o, {}, &truth);
   INFO(run.error);
   REQUIRE(run.ok);
-  const auto& s = *run.solve;
+  const auto& s = *run.eye_in_hand;
   REQUIRE(s.sensor_scale);
-  CHECK(s.sensor_corrected);
+  CHECK(s.sensor_correction.applied);
   CHECK(std::abs(s.sensor_scale->sensor_vs_robot - 0.995) < 3.0 * s.sensor_scale->sigma);
-  CHECK((s.tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 0.4);
-  CHECK(s.uncorrected_translation_shift_mm > 1.0);
+  CHECK((s.translation_mm - truth.tool_t_sensor_mm).norm() < 0.4);
+  CHECK(s.sensor_correction.uncorrected_translation_shift_mm > 1.0);
   std::string all;
   for (const auto& w : run.warnings) all += w + "\n";
   CHECK_THAT(all, Contains("the sensor measures 0.") && Contains("% short") && Contains("corrected"));
@@ -466,11 +466,11 @@ TEST_CASE("a board printed at 97 to 103 %: named with its real pitch, the calibr
   for (const auto& w : run.warnings) all += w + "\n";
   INFO(all);
   CHECK_THAT(all, Contains(words) && Contains("not 15"));
-  CHECK_FALSE(run.solve->sensor_corrected);
-  CHECK((run.solve->tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 0.4);
+  CHECK_FALSE(run.eye_in_hand->sensor_correction.applied);
+  CHECK((run.eye_in_hand->translation_mm - truth.tool_t_sensor_mm).norm() < 0.4);
   // Unchanged: the board's print does not enter the solve (the same noise draws as the exact print).
-  CHECK((run.solve->tool_t_sensor_mm - exact.solve->tool_t_sensor_mm).norm() < 0.1);
-  CHECK(rotationAngleDeg(run.solve->tool_R_sensor, exact.solve->tool_R_sensor) < 0.02);
+  CHECK((run.eye_in_hand->translation_mm - exact.eye_in_hand->translation_mm).norm() < 0.1);
+  CHECK(rotationAngleDeg(run.eye_in_hand->rotation, exact.eye_in_hand->rotation) < 0.02);
 }
 
 // ---- mounting: eye_to_hand (issue 15) ------------------------------------------------------------
@@ -504,11 +504,11 @@ TEST_CASE("eye_to_hand: calibrate recovers the simulator's base_T_sensor and wri
   INFO(run.error);
   REQUIRE(run.ok);
   REQUIRE(run.eye_to_hand);
-  const auto& s = *run.solve;
+  const auto& s = *run.calibration();
   REQUIRE(s.uncertainty);
-  const Eigen::Vector3d t_error = s.tool_t_sensor_mm - truth.tool_t_sensor_mm;
+  const Eigen::Vector3d t_error = s.translation_mm - truth.tool_t_sensor_mm;
   INFO("t error " << t_error.transpose() << ", sigma " << s.uncertainty->translation_mm.transpose());
-  CHECK(rotationAngleDeg(s.tool_R_sensor, truth.tool_R_sensor) < 4.0 * s.uncertainty->rotation_deg);
+  CHECK(rotationAngleDeg(s.rotation, truth.tool_R_sensor) < 4.0 * s.uncertainty->rotation_deg);
   for (int axis = 0; axis < 3; ++axis) CHECK(std::abs(t_error(axis)) < 4.0 * s.uncertainty->translation_mm(axis));
   CHECK(run.eye_to_hand->board.fitted);
   CHECK(run.eye_to_hand->outlier_contacts.empty());
@@ -564,7 +564,7 @@ TEST_CASE("eye_to_hand: one capture is enough, and a bad touch among 5 is named 
   bool named = false;
   for (const auto& w : run.warnings) named = named || (w.find("contacts[1]") != std::string::npos && w.find("left out") != std::string::npos);
   CHECK(named);
-  CHECK((run.solve->tool_t_sensor_mm - truth.tool_t_sensor_mm).norm() < 4.0 * run.solve->uncertainty->translation_mm.norm());
+  CHECK((run.calibration()->translation_mm - truth.tool_t_sensor_mm).norm() < 4.0 * run.calibration()->uncertainty->translation_mm.norm());
 }
 
 TEST_CASE("eye_to_hand: touches on one line: exit 1 naming markers to touch instead", "[runner][sim][eye_to_hand][errors]") {
@@ -619,7 +619,7 @@ TEST_CASE("eye_to_hand: on rendered cells within 1.25x of an oracle handed the t
     const CalibrationRun run = simulateAndRun("runner_eye_to_hand_oracle", o, {}, &truth);
     INFO("seed " << seed << ": " << run.error);
     REQUIRE(run.ok);
-    const auto& s = *run.solve;
+    const auto& s = *run.calibration();
     std::vector<Eigen::Vector3d> from, to;
     for (const auto& c : run.dataset.contacts) {
       from.push_back(truth.captures[0].markers[static_cast<std::size_t>(run.dataset.board.index(c.marker))].sensor_mm);
@@ -632,7 +632,7 @@ TEST_CASE("eye_to_hand: on rendered cells within 1.25x of an oracle handed the t
       oracle_check += (oracle.R * x + oracle.t - c.measured_mm).squaredNorm();
       ++checks;
     }
-    ours_vol += volume(s.tool_R_sensor, s.tool_t_sensor_mm, truth);
+    ours_vol += volume(s.rotation, s.translation_mm, truth);
     oracle_vol += volume(oracle.R, oracle.t, truth);
     ++cells;
   }

@@ -12,7 +12,7 @@
 // (noise levels x move patterns x seeds).
 #include "test_support.h"
 
-#include <gantrycal/calib/synthetic.h>
+#include <gantrycal/calib/eye_in_hand/synthetic.h>
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 
@@ -35,7 +35,7 @@ namespace {
 struct Coverage {
   int runs = 0;
   int failed = 0;
-  int warned = 0;  // runs whose stated 1 sigma rests on a noise measured from few dof (calib/noise.h)
+  int warned = 0;  // runs whose stated 1 sigma rests on a noise measured from few dof (calib/common/noise.h)
   double rotation_z_sq = 0.0;     // sum of (angle / rotation_deg)^2
   double translation_z_sq = 0.0;  // sum over axes of (error / sigma)^2
   double mahalanobis_sq = 0.0;    // sum of d^2 (chi-square 6 each)
@@ -96,12 +96,12 @@ void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c, 
   }
   const CalibrationRun run = runCalibration(loadDataset(dir), config, options);
   ++c.runs;
-  if (!run.ok || !run.solve || !run.solve->uncertainty) {
+  if (!run.ok || !run.eye_in_hand || !run.eye_in_hand->uncertainty) {
     ++c.failed;
     if (c.first_failure.empty()) c.first_failure = "seed " + std::to_string(o.seed) + ": " + run.error;
     return;
   }
-  const calib::SolveResult& r = *run.solve;
+  const calib::SolveResult& r = *run.eye_in_hand;
   const calib::Uncertainty& u = *r.uncertainty;
   // The warning reaches the run's warnings (CLI and report.json) as the solve words it.
   if (std::any_of(run.warnings.begin(), run.warnings.end(), [](const std::string& w) {
@@ -110,9 +110,9 @@ void addRun(const SimulatorOptions& o, const std::string& scratch, Coverage& c, 
     ++c.warned;
   }
   // Refinement's convention: R_true = exp([theta]x) R (tool frame).
-  const Eigen::AngleAxisd d(sim.truth.tool_R_sensor * r.tool_R_sensor.transpose());
+  const Eigen::AngleAxisd d(sim.truth.tool_R_sensor * r.rotation.transpose());
   const Eigen::Vector3d theta = d.angle() * d.axis();
-  const Eigen::Vector3d dt = sim.truth.tool_t_sensor_mm - r.tool_t_sensor_mm;
+  const Eigen::Vector3d dt = sim.truth.tool_t_sensor_mm - r.translation_mm;
   const double angle_deg = d.angle() * 180.0 / M_PI;
   c.rotation_z_sq += std::pow(angle_deg / u.rotation_deg, 2);
   c.rotation_error_sq += angle_deg * angle_deg;

@@ -61,6 +61,28 @@ inline bool readCommonKey(const std::string& key, const YAML::Node& value, Corpu
   return true;
 }
 
+/// The cases of the manifest `manifest` (whose `format:` must be `format`): each entry's shared
+/// keys through readCommonKey, the corpus's own through `own_key(key, value, case)` (false: an
+/// unknown key, which fails the test naming its line).
+template <typename Case, typename OwnKey>
+std::vector<Case> loadCorpus(const std::string& manifest, const std::string& format, OwnKey own_key) {
+  const YAML::Node root = YAML::LoadFile(manifest);
+  REQUIRE(root["format"].as<std::string>() == format);
+  std::vector<Case> cases;
+  for (const auto& entry : root["cases"]) {
+    Case c;
+    c.line = entry.Mark().line + 1;
+    for (const auto& kv : entry) {
+      const std::string key = kv.first.as<std::string>();
+      if (!readCommonKey(key, kv.second, c) && !own_key(key, kv.second, c)) {
+        FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
+      }
+    }
+    cases.push_back(c);
+  }
+  return cases;
+}
+
 inline std::string lower(std::string s) {
   std::transform(s.begin(), s.end(), s.begin(), [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
   return s;

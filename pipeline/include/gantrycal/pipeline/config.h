@@ -16,7 +16,7 @@
 // report.json / report.html and `--help`. A file overrides some defaults, and `--set` overrides a
 // file. Unknown stages, parameters or choices, and values of the wrong type, are ConfigErrors
 // naming where they came from (the file and line, or the --set) and what is allowed.
-#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/calib/eye_in_hand/hand_eye.h>
 #include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>

@@ -5,8 +5,8 @@
 // (rows counted from the bottom, columns from the right, the board read turned 180 deg, rows and
 // columns swapped). These tests turn those hypotheses into sentences that name the marker and
 // the fix, using the board's geometry (so they live here, not in calib/).
-#include <gantrycal/calib/eye_to_hand.h>
-#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/calib/eye_to_hand/eye_to_hand.h>
+#include <gantrycal/calib/eye_in_hand/hand_eye.h>
 #include <gantrycal/pipeline/dataset.h>
 
 #include <string>

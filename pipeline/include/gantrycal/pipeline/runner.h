@@ -1,9 +1,9 @@
 #pragma once
 // The pipeline runner: per-capture stages (load, segment, extract, plane, interpolate) for the captures
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
-#include <gantrycal/calib/board_pitch.h>
-#include <gantrycal/calib/eye_to_hand.h>
-#include <gantrycal/calib/hand_eye.h>
+#include <gantrycal/calib/common/board_pitch.h>
+#include <gantrycal/calib/eye_to_hand/eye_to_hand.h>
+#include <gantrycal/calib/eye_in_hand/hand_eye.h>
 #include <gantrycal/filters/plane_segmentation.h>
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_point.h>
@@ -92,16 +92,21 @@ struct CalibrationRun {
   Dataset dataset;
   PipelineConfig config;
   std::vector<CaptureResult> captures;
-  /// The solve's result. eye_to_hand: the rows of `eye_to_hand` in the same shape (tool_R_sensor and
-  /// tool_t_sensor_mm hold base_T_sensor; Status::degenerate_motion = touches on one line,
-  /// inconsistent_moves = the board moved between captures), so that reports and regressions read
-  /// both mountings alike.
-  std::optional<calib::SolveResult> solve;
-  /// mounting: eye_to_hand: the fixed sensor's solve (calib/eye_to_hand.h).
+  /// The solve's result, whichever mounting made it (calib/common/calibration.h): the transform
+  /// (tool_T_sensor or base_T_sensor, as its frame says), its uncertainty, contacts, checks and
+  /// warnings. Null before the solve ran (a capture failed, the dataset refused).
+  const calib::Calibration* calibration() const {
+    if (eye_in_hand) return &*eye_in_hand;
+    if (eye_to_hand) return &*eye_to_hand;
+    return nullptr;
+  }
+  /// mounting: eye_in_hand: the moving sensor's solve, with its diagnostics (calib/eye_in_hand/hand_eye.h).
+  std::optional<calib::SolveResult> eye_in_hand;
+  /// mounting: eye_to_hand: the fixed sensor's solve, with its diagnostics (calib/eye_to_hand/eye_to_hand.h).
   std::optional<calib::EyeToHandResult> eye_to_hand;
   std::vector<std::string> warnings;
   std::map<std::string, double> timings_s;  ///< load, segment, extract, plane, interpolate (summed over captures), solve, total
-  /// The board's measured pitch against the declared (calib/board_pitch.h): after the sensor's
+  /// The board's measured pitch against the declared (calib/common/board_pitch.h): after the sensor's
   /// correction when the solve made one (`board_pitch_corrected`), else in the sensor's own scale.
   std::optional<calib::BoardPitch> board_pitch;
   bool board_pitch_corrected = false;
@@ -116,13 +121,11 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const Pipeli
 calib::HandEyeProblem makeProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
 
-/// The eye-to-hand problem (calib/eye_to_hand.h): the captures' markers, the board's declared
+/// The eye-to-hand problem (calib/eye_to_hand/eye_to_hand.h): the captures' markers, the board's declared
 /// positions (as read in the first usable capture) and the touched markers.
 calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 /// The eye-to-hand options from the pipeline's solve settings (noise priors, consensus, checks).
 calib::EyeToHandOptions makeEyeToHandOptions(const PipelineConfig& config);
-/// `result` in the shape of the hand-eye solve's result (CalibrationRun::solve).
-calib::SolveResult asSolveResult(const calib::EyeToHandResult& result);
 
 /// How the solver's messages name captures, markers, contacts and checks: as the dataset names
 /// them ("capture 'x'", "marker [6, 0]", "contacts[3]", "checks[0]"); runCalibration sets it
@@ -130,7 +133,7 @@ calib::SolveResult asSolveResult(const calib::EyeToHandResult& result);
 calib::Naming datasetNaming(const Dataset& dataset);
 
 /// A gantry only translates, so the board must be oriented the same way in every capture as in
-/// the first (calib/board_consistency.h): compares each capture's grid axes in the sensor frame
+/// the first (calib/common/board_consistency.h): compares each capture's grid axes in the sensor frame
 /// with the first capture's, then, where the board shows its orientation, the chessboard's
 /// corner square (rows + cols odd) or the asymmetric grid's row shift (odd rows). Returns the
 /// error for the first capture that is turned or mirrored (it says "rotated or mirrored", names

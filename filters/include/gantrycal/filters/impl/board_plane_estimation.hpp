@@ -3,6 +3,7 @@
 // filters/src/board_plane_estimation.cpp (explicit instantiations for the common point types) and
 // by users of other point types; the robust fit itself is not a template (detail::robustPlane).
 #include <gantrycal/filters/board_plane_estimation.h>
+#include <gantrycal/filters/impl/stage_input.hpp>
 #include <gantrycal/filters/impl/plane_segmentation.hpp>
 
 #include <pcl/point_types.h>
@@ -74,17 +75,7 @@ PlaneFit fitPlaneWeighted(const pcl::PointCloud<PointT>& cloud, const std::vecto
     cov.noalias() += weight[shade[k]] * d * d.transpose();
   }
   cov /= w_sum;
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  if (es.info() != Eigen::Success) return fit;
-  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
-  if (n.dot(c) > 0) n = -n;  // towards the sensor origin
-  fit.plane.normal = n;
-  fit.plane.offset_mm = -n.dot(c);
-  fit.rms_mm = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
-  fit.minor_side_mm = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)));
-  fit.centroid = c;
-  fit.ok = true;
-  return fit;
+  return planeOfMoments(c, cov);
 }
 
 template <typename PointT>
@@ -181,13 +172,8 @@ template <typename PointT>
 bool BoardPlaneEstimation<PointT>::initCompute() {
   error_.clear();
   std::ostringstream os;
-  if (!input_) {
-    os << class_name_ << ": no input cloud; call setInputCloud() with the capture's organized cloud";
-  } else if (!input_->isOrganized() || input_->width < 2) {
-    os << class_name_ << ": the input cloud is not organized (width " << input_->width << ", height "
-       << input_->height << "); give it the sensor's organized grid (height > 1)";
-  } else if (!markers_ || markers_->empty()) {
-    os << class_name_ << ": no markers; call setInputMarkers() with MarkerExtraction's output";
+  if (const std::string wrong_input = detail::cloudAndMarkersProblem(class_name_, input_, markers_, false); !wrong_input.empty()) {
+    os << wrong_input;
   } else if (const std::string bad = board_.validate(); !bad.empty()) {
     os << class_name_ << ": " << bad;
   } else if (!(noise_sigmas_ > 0) || !(min_threshold_mm_ >= 0) || !(area_margin_ >= 0)) {
@@ -229,13 +215,7 @@ std::vector<int> BoardPlaneEstimation<PointT>::areaPoints(BoardPlaneEstimationRe
 
 template <typename PointT>
 BoardPlaneEstimationResult BoardPlaneEstimation<PointT>::estimate() {
-  try {
-    return estimateImpl();
-  } catch (const std::exception& e) {  // bad_alloc, cv::Exception: reported, never thrown
-    BoardPlaneEstimationResult result;
-    result.message = class_name_ + ": failed (" + e.what() + ")";
-    return result;
-  }
+  return detail::reportingExceptions<BoardPlaneEstimationResult>(class_name_, [this] { return estimateImpl(); });
 }
 
 template <typename PointT>

@@ -2,6 +2,7 @@
 // Implementation of gantrycal::filters::MarkerExtraction (the point-type part; the detection itself does
 // not depend on the point type and lives in filters/src/marker_extraction.cpp).
 #include <gantrycal/filters/marker_extraction.h>
+#include <gantrycal/filters/impl/stage_input.hpp>
 
 #include <opencv2/imgproc.hpp>
 
@@ -24,11 +25,10 @@ bool MarkerExtraction<PointT>::initCompute() {
   // PCLBase::initCompute only for indices a caller gave: without them it would build a list of
   // every point (20 MB at 5 MP) that this stage never reads.
   std::ostringstream os;
-  if (!input_) {
-    os << label() << ": no input cloud; call setInputCloud() with the organized cloud the image belongs to";
-  } else if (!input_->isOrganized() || input_->width < 2) {
-    os << label() << ": the input cloud is not organized (width " << input_->width << ", height "
-       << input_->height << "); give it the sensor's organized grid (height > 1)";
+  if (const std::string wrong_input = detail::organizedInputProblem(
+          label(), input_, "call setInputCloud() with the organized cloud the image belongs to");
+      !wrong_input.empty()) {
+    os << wrong_input;
   } else if (image_.empty()) {
     os << label() << ": no image; call setInputImage() with the capture's pixel-aligned image";
   } else if (image_.cols != static_cast<int>(input_->width) || image_.rows != static_cast<int>(input_->height)) {

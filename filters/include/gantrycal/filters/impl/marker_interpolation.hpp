@@ -1,6 +1,7 @@
 #pragma once
 // Implementation of gantrycal::filters::MarkerInterpolation.
 #include <gantrycal/filters/marker_interpolation.h>
+#include <gantrycal/filters/impl/stage_input.hpp>
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
@@ -20,13 +21,8 @@ bool MarkerInterpolation<PointT>::initCompute() {
   // PCLBase::initCompute only for indices a caller gave: without them it would build a list of
   // every point (20 MB at 5 MP) that this stage never reads.
   std::ostringstream os;
-  if (!input_) {
-    os << class_name_ << ": no input cloud; call setInputCloud() with the capture's organized cloud";
-  } else if (!input_->isOrganized() || input_->width < 2) {
-    os << class_name_ << ": the input cloud is not organized (width " << input_->width << ", height "
-       << input_->height << "); give it the sensor's organized grid (height > 1)";
-  } else if (!markers_) {
-    os << class_name_ << ": no markers; call setInputMarkers() with MarkerExtraction's output";
+  if (const std::string bad = detail::cloudAndMarkersProblem(class_name_, input_, markers_, true); !bad.empty()) {
+    os << bad;
   } else if (method_ == InterpolationMethod::ray_plane && !plane_) {
     os << class_name_ << ": ray_plane needs the board plane; call setBoardPlane() with "
        << "PlaneSegmentation's plane, or setMethod(area_ratio)";

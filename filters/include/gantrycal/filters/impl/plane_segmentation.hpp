@@ -2,6 +2,7 @@
 // Implementation of gantrycal::filters::PlaneSegmentation. Included by filters/src/plane_segmentation.cpp
 // (explicit instantiations for the common point types) and by users of other point types.
 #include <gantrycal/filters/plane_segmentation.h>
+#include <gantrycal/filters/impl/stage_input.hpp>
 
 #include <pcl/sample_consensus/ransac.h>
 #include <pcl/sample_consensus/sac_model_plane.h>
@@ -37,6 +38,23 @@ struct PlaneSegment {
   std::vector<int> inliers;
 };
 
+/// The plane through centroid `c` across the smallest eigenvector of the points' covariance `cov`
+/// (mm^2), its normal towards the sensor origin.
+inline PlaneFit planeOfMoments(const Eigen::Vector3d& c, const Eigen::Matrix3d& cov) {
+  PlaneFit fit;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
+  if (es.info() != Eigen::Success) return fit;
+  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
+  if (n.dot(c) > 0) n = -n;  // towards the sensor origin
+  fit.plane.normal = n;
+  fit.plane.offset_mm = -n.dot(c);
+  fit.rms_mm = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
+  fit.minor_side_mm = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)));
+  fit.centroid = c;
+  fit.ok = true;
+  return fit;
+}
+
 template <typename PointT>
 PlaneFit fitPlaneLeastSquares(const pcl::PointCloud<PointT>& cloud, const std::vector<int>& idx) {
   PlaneFit fit;
@@ -50,17 +68,7 @@ PlaneFit fitPlaneLeastSquares(const pcl::PointCloud<PointT>& cloud, const std::v
     cov.noalias() += d * d.transpose();
   }
   cov /= static_cast<double>(idx.size());
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(cov);
-  if (es.info() != Eigen::Success) return fit;
-  Eigen::Vector3d n = es.eigenvectors().col(0).normalized();
-  if (n.dot(c) > 0) n = -n;  // towards the sensor origin
-  fit.plane.normal = n;
-  fit.plane.offset_mm = -n.dot(c);
-  fit.rms_mm = std::sqrt(std::max(0.0, es.eigenvalues()(0)));
-  fit.minor_side_mm = std::sqrt(12.0 * std::max(0.0, es.eigenvalues()(1)));
-  fit.centroid = c;
-  fit.ok = true;
-  return fit;
+  return planeOfMoments(c, cov);
 }
 
 template <typename PointT>
@@ -100,18 +108,8 @@ void regionOfPoints(const std::vector<int>& points, int width, int height,
 template <typename PointT>
 bool PlaneSegmentation<PointT>::initCompute() {
   error_.clear();
-  if (!input_) {
-    error_ = class_name_ + ": no input cloud; call setInputCloud() first";
-    return false;
-  }
-  if (!input_->isOrganized() || input_->width < 2) {
-    std::ostringstream os;
-    os << class_name_ << ": the input cloud is not organized (width " << input_->width
-       << ", height " << input_->height
-       << "); give it the sensor's organized grid (height > 1), not a filtered cloud";
-    error_ = os.str();
-    return false;
-  }
+  error_ = detail::organizedInputProblem(class_name_, input_, "call setInputCloud() first");
+  if (!error_.empty()) return false;
   // No indices given: every point of the grid, visited in place (PCLBase::initCompute would
   // build a list of all of them, 20 MB at 5 MP).
   all_points_ = !indices_ || this->fake_indices_;
@@ -135,13 +133,7 @@ int PlaneSegmentation<PointT>::searchStride() const {
 
 template <typename PointT>
 PlaneSegmentationResult PlaneSegmentation<PointT>::segment() {
-  try {
-    return segmentImpl();
-  } catch (const std::exception& e) {  // bad_alloc, cv::Exception: reported, never thrown
-    PlaneSegmentationResult result;
-    result.message = class_name_ + ": failed (" + e.what() + ")";
-    return result;
-  }
+  return detail::reportingExceptions<PlaneSegmentationResult>(class_name_, [this] { return segmentImpl(); });
 }
 
 template <typename PointT>

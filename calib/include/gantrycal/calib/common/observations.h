@@ -1,0 +1,23 @@
+#pragma once
+// What the sensor saw and what was touched: the observations every solve takes (eye in hand,
+// eye to hand). All lengths are millimetres.
+#include <Eigen/Core>
+
+namespace gantrycal::calib {
+
+/// One marker as seen in one capture.
+struct MarkerObservation {
+  int capture = 0;  ///< index into HandEyeProblem::robot_mm
+  int marker = 0;   ///< marker id (the pipeline maps grid [row, col] to row * cols + col)
+  Eigen::Vector3d sensor_mm = Eigen::Vector3d::Zero();  ///< sensor_p: position in the sensor frame
+  /// Relative inverse variance: this observation's noise is sensor_sigma_mm / sqrt(weight).
+  double weight = 1.0;
+};
+
+/// A marker touched with the TCP: the TCP position in base while touching it.
+struct TouchedMarker {
+  int marker = 0;
+  Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();
+};
+
+}  // namespace gantrycal::calib

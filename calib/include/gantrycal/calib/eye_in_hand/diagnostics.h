@@ -1,0 +1,135 @@
+#pragma once
+// Checks on the data before solving: units, observability of the rotation, the gantry's axes.
+#include "gantrycal/calib/naming.h"
+#include "gantrycal/calib/common/noise.h"
+#include "gantrycal/calib/eye_in_hand/observation_index.h"
+#include "gantrycal/calib/eye_in_hand/problem.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace gantrycal::calib {
+
+// ---------------------------------------------------------------------------------------------
+// Units
+// ---------------------------------------------------------------------------------------------
+
+enum class UnitsVerdict {
+  not_checked,      ///< neither the robot nor the board moved measurably
+  consistent,       ///< the sensor sees the board move as far as the robot moved (within 1 %)
+  scale_warning,    ///< within tolerance but more than 1 % off (sensor or gantry scale error)
+  cloud_in_metres,  ///< sensor displacements ~0.001x the robot's
+  cloud_in_millimetres_or_robot_in_metres,  ///< sensor displacements ~1000x the robot's
+  mismatch,         ///< any other ratio beyond tolerance
+};
+
+struct UnitsCheck {
+  bool ok = true;  ///< false: the solve stops with Status::units_mismatch
+  UnitsVerdict verdict = UnitsVerdict::not_checked;
+  /// Least-squares scale s of |sensor displacement| = s |robot move| over the longer moves.
+  double sensor_to_robot = 1.0;
+  int pairs_used = 0;
+  std::string message;  ///< what it looks like and how to set the units (empty when consistent)
+};
+
+struct UnitsOptions {
+  double tolerance = 0.2;     ///< ok while 1/(1+tol) <= ratio <= 1+tol
+  double warn_above = 0.01;   ///< warn when |ratio - 1| is above this
+};
+
+/// Compares how far the sensor saw each marker move with how far the robot moved, for the
+/// capture pairs with a move of at least half the longest (a rigidly mounted sensor sees the
+/// board move exactly as far as the robot moved, eq. (2)).
+UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& index,
+                      const NoiseModel& noise, const UnitsOptions& options = {});
+
+// ---------------------------------------------------------------------------------------------
+// Observability of the rotation
+// ---------------------------------------------------------------------------------------------
+
+enum class MotionProblem {
+  none,
+  no_motion,  ///< the robot did not move measurably
+  collinear,  ///< the moves span one direction: the rotation about it is not observable
+  too_short,  ///< two directions, but too short for the measured noise
+};
+
+struct MotionOptions {
+  /// Largest acceptable predicted 1-sigma rotation error about any axis, degrees.
+  double max_rotation_sigma_deg = 0.1;
+};
+
+struct MotionDiagnostics {
+  bool ok = false;
+  MotionProblem problem = MotionProblem::none;
+  std::string message;  ///< what is wrong and which move to add (empty when ok)
+  int captures_used = 0;  ///< captures with a marker also seen in another capture
+  /// Principal directions of the robot positions of those captures (columns, base frame) and
+  /// the extent (max - min of the positions along each), descending.
+  Eigen::Matrix3d directions = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d extent_mm = Eigen::Vector3d::Zero();
+  int rank = 0;            ///< directions whose extent reaches required_move_mm
+  double condition = 0.0;  ///< extent(0) / extent(1) (infinite when collinear)
+  double move_noise_mm = 0.0;  ///< 1 sigma per axis of one measured move (robot + mean sensor)
+  /// Shortest move in a second direction that gives max_rotation_sigma_deg.
+  double required_move_mm = 0.0;
+  /// Predicted 1-sigma rotation error about the worst-determined axis, degrees (inf: none).
+  double rotation_sigma_deg = 0.0;
+  Eigen::Vector3d weakest_rotation_axis = Eigen::Vector3d::UnitX();  ///< base frame
+  /// When !ok: a capture to add, `suggested_move_mm` from capture `suggested_from_capture`
+  /// along the base axis `suggested_direction`, i.e. at robot position `suggested_robot_mm`.
+  int suggested_from_capture = 0;
+  Eigen::Vector3d suggested_direction = Eigen::Vector3d::Zero();
+  double suggested_move_mm = 0.0;
+  Eigen::Vector3d suggested_robot_mm = Eigen::Vector3d::Zero();
+};
+
+/// Rank and conditioning of the robot translations of the captures in use, and the predicted
+/// rotation error (`rotation_covariance`, tool frame, rad^2; nullopt when singular) against
+/// the limit. `use[o]` false leaves observation o out. The message names the capture to move
+/// from (`suggested_from_capture`) through `naming`.
+MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const ObservationIndex& index,
+                                const std::vector<char>& use,
+                                const std::optional<Eigen::Matrix3d>& rotation_covariance,
+                                const NoiseModel& noise, const MotionOptions& options = {},
+                                const Naming& naming = {});
+
+// ---------------------------------------------------------------------------------------------
+// Gantry axes
+// ---------------------------------------------------------------------------------------------
+
+/// The gantry's axes as the sensor saw them move. With A the true moves of the commanded unit
+/// moves (columns: X, Y, Z axes), (2) becomes sensor_shift = -R^T base_R_tool^T A robot_move;
+/// the 3x3 map S = -R^T base_R_tool^T A is fitted by least squares from >= 3 non-coplanar moves.
+/// Column norms and angles of S are those of A: each axis' scale and the angles between them.
+/// A = base_R_tool R (-S) is unique up to a rotation of the whole base; the QR decomposition
+/// -S = Q U fixes it with the true X axis along x and Y in the xy plane: A = U (upper triangular).
+/// The scale includes the sensor's own scale error (the two cannot be told apart).
+struct AxisDiagnostics {
+  Eigen::Vector3d scale_error_ppm = Eigen::Vector3d::Zero();  ///< |A_i| - 1 for X, Y, Z
+  Eigen::Vector3d scale_sigma_ppm = Eigen::Vector3d::Zero();
+  /// angle(X, Y) - 90, angle(X, Z) - 90, angle(Y, Z) - 90, degrees
+  Eigen::Vector3d squareness_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d squareness_sigma_deg = Eigen::Vector3d::Zero();
+  /// U: true move = U * commanded move, in the base frame fixed as above.
+  Eigen::Matrix3d true_from_commanded = Eigen::Matrix3d::Identity();
+  double fit_rms_mm = 0.0;  ///< RMS residual of the linear fit
+};
+
+/// Estimates the axes; nullopt when the moves of the captures in use do not span three
+/// directions by at least `min_extent_mm` each. `noise` should hold the robot's prior (the
+/// robot noise a rigid fit measures includes the axis errors); the 1-sigma figures use the
+/// larger of it and what the linear fit leaves per capture.
+std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
+                                                  const ObservationIndex& index,
+                                                  const std::vector<char>& use,
+                                                  const NoiseModel& noise, double min_extent_mm);
+
+/// `problem` with every robot position, contact and check mapped through the axes:
+/// x -> robot_0 + U (x - robot_0), so that the solve runs in a metric, orthogonal base frame.
+HandEyeProblem compensateGantryAxes(const HandEyeProblem& problem, const AxisDiagnostics& axes);
+
+}  // namespace gantrycal::calib

@@ -1,0 +1,71 @@
+#pragma once
+// Robot moves against what the sensor saw. A board fixed on the table moves in the sensor's view
+// exactly as the robot moved ((2) of rotation.h): for a capture pair (a, b) the mean displacement
+// of their shared markers has the length of the move, and one rotation maps every pair's
+// displacement onto its move. A robot position mistyped, two captures' positions swapped, or
+// the board nudged between captures breaks that for the pairs of the captures concerned only:
+//
+//   length error   d_ab = s |mean_j (p_jb - p_ja)| - |robot_b - robot_a|,
+//   capture misfit e_k  = mean_j (B R s p_jk + robot_k) - (the marker's mean of the same),
+//
+// with R the least-squares rotation and s = 1: the robot is the ruler, and a sensor's own scale
+// error up to floor_relative passes (sensor_scale.h measures and corrects it). A mistake changes
+// some lengths, a scale all of them by one factor. Hypotheses tested when the data disagree: two
+// captures' robot positions swapped (the misfit falls to the noise when they are exchanged), one
+// capture off (the rest agree without it: that capture is named, and with enough captures left it
+// is dropped); when neither holds but one least-squares s (Umeyama) makes all agree, it is a
+// larger scale error of the sensor, not a mistake, and passes to the scale's own measurement.
+#include "gantrycal/calib/naming.h"
+#include "gantrycal/calib/common/noise.h"
+#include "gantrycal/calib/eye_in_hand/observation_index.h"
+#include "gantrycal/calib/eye_in_hand/problem.h"
+
+#include <Eigen/Core>
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace gantrycal::calib {
+
+struct MoveConsistencyOptions {
+  double significance_sigma = 8.0;  ///< a disagreement must exceed this many sigma of its noise,
+  double floor_mm = 0.05;           ///< and this plus
+  double floor_relative = 0.015;    ///< this fraction of the move (scale, axis errors, anisotropy)
+};
+
+/// One capture pair: the robot's move and the board's move the sensor saw.
+struct PairMove {
+  int a = 0, b = 0;
+  int markers = 0;  ///< shared markers the sensor's move is the mean of
+  double robot_mm = 0.0;   ///< |robot_b - robot_a|
+  double sensor_mm = 0.0;  ///< |mean displacement| / s
+  double error_mm = 0.0;   ///< sensor_mm - robot_mm
+  double limit_mm = 0.0;   ///< |error_mm| above this is a disagreement
+  bool consistent = true;
+};
+
+struct MoveConsistency {
+  bool checked = false;  ///< at least 3 captures with shared markers
+  bool ok = true;
+  double scale = 1.0;    ///< s of the evaluation (1, or a least-squares s when only a scale explains the data)
+  std::vector<PairMove> pairs;
+  /// |e_k| per capture (0 for captures not used) and its limit.
+  std::vector<double> capture_misfit_mm;
+  double misfit_limit_mm = 0.0;
+  std::optional<std::pair<int, int>> swapped;  ///< the robot positions of these two look swapped
+  std::optional<int> off;       ///< this capture alone disagrees: the rest agree without it
+  bool off_droppable = false;   ///< ... and the rest still span 2 directions with >= 3 captures
+  /// With >= 3 other captures: its robot position minus where the others put it, base frame.
+  Eigen::Vector3d off_by_mm = Eigen::Vector3d::Zero();
+  std::string message;  ///< when !ok: what disagrees, the likely cause and the fix
+};
+
+/// Checks the moves of the captures whose observations `use` keeps (all, before any robust fit:
+/// a whole capture's mistake must not hide as outliers), with the noise floors `noise`.
+MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const ObservationIndex& index,
+                                     const std::vector<char>& use, const NoiseModel& noise,
+                                     const MoveConsistencyOptions& options = {}, const Naming& naming = {});
+
+}  // namespace gantrycal::calib

@@ -1,0 +1,383 @@
+#include "gantrycal/calib/eye_in_hand/diagnostics.h"
+#include "gantrycal/calib/angles.h"
+
+#include "common/text.h"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/QR>
+
+#include <cmath>
+
+namespace gantrycal::calib {
+namespace {
+
+// Calls fn(o, a, b) for each used observation o of a track with at least two: a its sensor
+// position, b its robot position, both about the weighted means of the track's used observations.
+template <typename Fn>
+void forEachCentred(const HandEyeProblem& problem, const ObservationIndex& index, const MarkerTrack& track,
+                    const std::vector<char>& use, Fn&& fn) {
+  const auto& obs = problem.observations;
+  double w_sum = 0.0;
+  int count = 0;
+  Eigen::Vector3d p_mean = Eigen::Vector3d::Zero(), r_mean = Eigen::Vector3d::Zero();
+  for (int i = track.begin; i < track.end; ++i) {
+    const int o = index.order[i];
+    if (!use[o]) continue;
+    w_sum += obs[o].weight;
+    ++count;
+    p_mean += obs[o].weight * obs[o].sensor_mm;
+    r_mean += obs[o].weight * problem.robot_mm[obs[o].capture];
+  }
+  if (count < 2) return;
+  p_mean /= w_sum;
+  r_mean /= w_sum;
+  for (int i = track.begin; i < track.end; ++i) {
+    const int o = index.order[i];
+    if (!use[o]) continue;
+    const Eigen::Vector3d a = obs[o].sensor_mm - p_mean;
+    const Eigen::Vector3d b = problem.robot_mm[obs[o].capture] - r_mean;
+    fn(o, a, b);
+  }
+}
+
+// Captures with at least one used observation of a marker that has another used observation.
+std::vector<char> capturesInUse(const HandEyeProblem& problem, const ObservationIndex& index,
+                                const std::vector<char>& use, double* mean_markers) {
+  const auto& obs = problem.observations;
+  std::vector<char> in_use(index.captures, 0);
+  std::vector<int> count(index.captures, 0);
+  for (const MarkerTrack& track : index.tracks) {
+    int used = 0;
+    for (int i = track.begin; i < track.end; ++i) used += use[index.order[i]] ? 1 : 0;
+    if (used < 2) continue;
+    for (int i = track.begin; i < track.end; ++i) {
+      const int o = index.order[i];
+      if (!use[o]) continue;
+      in_use[obs[o].capture] = 1;
+      ++count[obs[o].capture];
+    }
+  }
+  if (mean_markers != nullptr) {
+    double inv = 0.0;
+    int n = 0;
+    for (int k = 0; k < index.captures; ++k) {
+      if (count[k] > 0) {
+        inv += 1.0 / count[k];
+        ++n;
+      }
+    }
+    *mean_markers = n > 0 ? n / inv : 0.0;  // harmonic mean
+  }
+  return in_use;
+}
+
+struct Spread {
+  Eigen::Matrix3d directions = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  int count = 0;
+  int first = -1;
+};
+
+// Principal directions and extents of the robot positions of the captures in use.
+Spread robotSpread(const HandEyeProblem& problem, const std::vector<char>& in_use) {
+  Spread s;
+  for (std::size_t k = 0; k < in_use.size(); ++k) {
+    if (!in_use[k]) continue;
+    if (s.first < 0) s.first = static_cast<int>(k);
+    s.mean += problem.robot_mm[k];
+    ++s.count;
+  }
+  if (s.count == 0) return s;
+  s.mean /= s.count;
+  for (std::size_t k = 0; k < in_use.size(); ++k) {
+    if (!in_use[k]) continue;
+    const Eigen::Vector3d c = problem.robot_mm[k] - s.mean;
+    s.scatter += c * c.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(s.scatter);
+  for (int i = 0; i < 3; ++i) s.directions.col(i) = eig.eigenvectors().col(2 - i);
+  for (int i = 0; i < 3; ++i) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (std::size_t k = 0; k < in_use.size(); ++k) {
+      if (!in_use[k]) continue;
+      const double x = s.directions.col(i).dot(problem.robot_mm[k]);
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    s.extent(i) = hi - lo;
+  }
+  return s;
+}
+
+// The base axis (signed +) most aligned with (most = true) or most orthogonal to `v`.
+Eigen::Vector3d baseAxis(const Eigen::Vector3d& v, bool most) {
+  int best = 0;
+  for (int i = 1; i < 3; ++i) {
+    if (most ? std::abs(v(i)) > std::abs(v(best)) : std::abs(v(i)) < std::abs(v(best))) best = i;
+  }
+  return Eigen::Vector3d::Unit(best);
+}
+
+}  // namespace
+
+UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& index,
+                      const NoiseModel& noise, const UnitsOptions& options) {
+  const auto& obs = problem.observations;
+  const int n = index.captures;
+  // Mean |sensor displacement| of the markers shared by each pair of captures.
+  std::vector<double> sum(static_cast<std::size_t>(n) * n, 0.0);
+  std::vector<int> count(static_cast<std::size_t>(n) * n, 0);
+  for (const MarkerTrack& track : index.tracks) {
+    for (int i = track.begin; i < track.end; ++i) {
+      const int a = index.order[i];
+      for (int j = i + 1; j < track.end; ++j) {
+        const int b = index.order[j];
+        const std::size_t cell = static_cast<std::size_t>(obs[a].capture) * n + obs[b].capture;
+        sum[cell] += (obs[b].sensor_mm - obs[a].sensor_mm).norm();
+        ++count[cell];
+      }
+    }
+  }
+  double max_robot = 0.0, max_sensor = 0.0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const std::size_t cell = static_cast<std::size_t>(a) * n + b;
+      if (count[cell] == 0) continue;
+      max_robot = std::max(max_robot, (problem.robot_mm[b] - problem.robot_mm[a]).norm());
+      max_sensor = std::max(max_sensor, sum[cell] / count[cell]);
+    }
+  }
+  UnitsCheck check;
+  if (max_robot <= 10.0 * noise.robot_sigma_mm && max_sensor <= 10.0 * noise.sensor_sigma_mm) {
+    return check;  // nothing moved measurably: the motion check reports it
+  }
+  if (max_robot <= 0.0) {
+    check.ok = false;
+    check.verdict = UnitsVerdict::mismatch;
+    check.sensor_to_robot = INFINITY;
+    check.message = "the sensor saw the board move by up to " + detail::num(max_sensor) +
+                    " mm but all robot positions are the same: the robot positions do not "
+                    "belong to the captures";
+    return check;
+  }
+  // Least-squares scale over the pairs whose move is at least half the longest.
+  double sr = 0.0, rr = 0.0;
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const std::size_t cell = static_cast<std::size_t>(a) * n + b;
+      if (count[cell] == 0) continue;
+      const double r = (problem.robot_mm[b] - problem.robot_mm[a]).norm();
+      if (r < 0.5 * max_robot) continue;
+      sr += (sum[cell] / count[cell]) * r;
+      rr += r * r;
+      ++check.pairs_used;
+    }
+  }
+  const double ratio = sr / rr;
+  check.sensor_to_robot = ratio;
+  const double decades = std::log10(std::max(ratio, 1e-300));
+  const std::string seen = "the sensor saw the board move " + detail::num(ratio, ratio < 0.01 ? 6 : 3) +
+                           " times as far as the robot moved";
+  if (std::abs(decades + 3.0) < 0.35) {
+    check.ok = false;
+    check.verdict = UnitsVerdict::cloud_in_metres;
+    check.message = seen + ": the clouds look like metres; set the cloud units to m "
+                           "(sensor.cloud_units: m) so that they are converted to mm";
+  } else if (std::abs(decades - 3.0) < 0.35) {
+    check.ok = false;
+    check.verdict = UnitsVerdict::cloud_in_millimetres_or_robot_in_metres;
+    check.message = seen + ": the clouds look like millimetres read as metres (set "
+                           "sensor.cloud_units: mm), or the robot positions are in metres "
+                           "(give them in mm)";
+  } else if (ratio > 1.0 + options.tolerance || ratio < 1.0 / (1.0 + options.tolerance)) {
+    check.ok = false;
+    check.verdict = UnitsVerdict::mismatch;
+    check.message = seen + ": a rigidly mounted sensor sees the board move exactly as far as "
+                           "the robot moved; check the units of the clouds and of the robot "
+                           "positions, and that each robot position belongs to its capture";
+  } else if (std::abs(ratio - 1.0) > options.warn_above) {
+    check.verdict = UnitsVerdict::scale_warning;
+    check.message = seen + " (" + detail::num((ratio - 1.0) * 100.0, 2) +
+                    " %): the sensor's or the gantry's scale is off by that much";
+  } else {
+    check.verdict = UnitsVerdict::consistent;
+  }
+  return check;
+}
+
+MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const ObservationIndex& index,
+                                const std::vector<char>& use,
+                                const std::optional<Eigen::Matrix3d>& rotation_covariance,
+                                const NoiseModel& noise, const MotionOptions& options,
+                                const Naming& naming) {
+  MotionDiagnostics m;
+  double markers = 0.0;
+  const std::vector<char> in_use = capturesInUse(problem, index, use, &markers);
+  const Spread spread = robotSpread(problem, in_use);
+  m.captures_used = spread.count;
+  m.directions = spread.directions;
+  m.extent_mm = spread.extent;
+  const double s = noise.sensor_sigma_mm, r = noise.robot_sigma_mm;
+  // One move between two captures: both positions' robot error and their markers' mean error.
+  m.move_noise_mm = std::sqrt(2.0 * (r * r + (markers > 0 ? s * s / markers : s * s)));
+  const double limit_rad = options.max_rotation_sigma_deg / kDegPerRad;
+  // A move of length L fixes its direction to about move_noise / L.
+  m.required_move_mm = m.move_noise_mm / limit_rad;
+  for (int i = 0; i < 3; ++i) m.rank += m.extent_mm(i) >= m.required_move_mm ? 1 : 0;
+  m.condition = m.extent_mm(1) > 0.0 ? m.extent_mm(0) / m.extent_mm(1) : INFINITY;
+
+  double sigma_rad = INFINITY;
+  if (rotation_covariance) {
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(*rotation_covariance);
+    sigma_rad = std::sqrt(std::max(0.0, eig.eigenvalues()(2)));
+    m.weakest_rotation_axis = problem.base_R_tool * eig.eigenvectors().col(2);
+  }
+  m.rotation_sigma_deg = sigma_rad * kDegPerRad;
+  m.ok = spread.count >= 2 && std::isfinite(sigma_rad) && sigma_rad <= limit_rad;
+  if (m.ok) return m;
+
+  const int from = std::max(spread.first, 0);
+  m.suggested_from_capture = from;
+  const double e1 = m.extent_mm(0), e2 = m.extent_mm(1);
+  const std::string noise_text = "(measured noise: sensor " + detail::num(s, 4) + " mm, robot " +
+                                 detail::num(r, 4) + " mm per axis)";
+  const std::string sigma_text =
+      std::isfinite(m.rotation_sigma_deg) ? "+-" + detail::num(m.rotation_sigma_deg, 3) + " deg"
+                                          : "undetermined";
+  if (e1 < 3.0 * m.move_noise_mm) {
+    m.problem = MotionProblem::no_motion;
+    m.suggested_direction = Eigen::Vector3d::UnitX();
+    m.suggested_move_mm = std::ceil(m.required_move_mm);
+    m.message = "the robot did not move between the captures (largest distance " +
+                detail::num(e1) + " mm) " + noise_text +
+                ": the rotation needs moves in two directions; add captures moved at least " +
+                detail::num(m.suggested_move_mm, 0) + " mm along base X and along base Y from " +
+                naming.ofCapture(from);
+  } else if (e2 < std::max(3.0 * m.move_noise_mm, 0.02 * e1)) {
+    m.problem = MotionProblem::collinear;
+    const Eigen::Vector3d along = spread.directions.col(0);
+    m.suggested_direction = baseAxis(along, false);
+    m.suggested_move_mm = std::ceil(std::max(m.required_move_mm, e1));
+    m.message = "the robot moves are collinear (all along " +
+                detail::axisName(baseAxis(along, true)) + ", direction " + detail::vec(along, 3) +
+                "; across it they span " + detail::num(e2) + " mm): fewer than 2 directions, " +
+                "the rotation about that line is " + sigma_text +
+                "; add a capture moved " + detail::num(m.suggested_move_mm, 0) + " mm along " +
+                detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from);
+  } else {
+    m.problem = MotionProblem::too_short;
+    const Eigen::Vector3d across = spread.directions.col(e1 < m.required_move_mm ? 0 : 1);
+    m.suggested_direction = baseAxis(across, true);
+    // The rotation error falls as 1 / L: scale the existing extent up to the limit.
+    const double needed = std::isfinite(m.rotation_sigma_deg)
+                              ? e2 * m.rotation_sigma_deg / options.max_rotation_sigma_deg
+                              : m.required_move_mm;
+    m.suggested_move_mm = std::ceil(std::max(needed, m.required_move_mm));
+    m.message = "the robot moves are too short for the measured noise " + noise_text +
+                ": they span " + detail::num(e1) + " mm and " + detail::num(e2) +
+                " mm, which leaves the rotation " + sigma_text + " (limit " +
+                detail::num(options.max_rotation_sigma_deg, 3) + " deg); add a capture moved " +
+                detail::num(m.suggested_move_mm, 0) + " mm along " +
+                detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from) +
+                (e1 < m.required_move_mm ? " and one as long along a second axis" : "");
+  }
+  m.suggested_robot_mm = problem.robot_mm.empty()
+                             ? Eigen::Vector3d::Zero()
+                             : Eigen::Vector3d(problem.robot_mm[from] +
+                                               m.suggested_move_mm * m.suggested_direction);
+  m.message += " (robot " + detail::vec(m.suggested_robot_mm, 1) + ")";
+  return m;
+}
+
+std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
+                                                  const ObservationIndex& index,
+                                                  const std::vector<char>& use,
+                                                  const NoiseModel& noise, double min_extent_mm) {
+  double markers = 0.0;
+  const std::vector<char> in_use = capturesInUse(problem, index, use, &markers);
+  const Spread spread = robotSpread(problem, in_use);
+  if (spread.count < 4 || !(spread.extent(2) >= min_extent_mm)) return std::nullopt;
+
+  // Least squares for S in a_o = S b_o (a: sensor_p about its marker's mean, b: robot_k about
+  // the same mean): S = (sum w a b^T) (sum w b b^T)^-1.
+  const auto& obs = problem.observations;
+  Eigen::Matrix3d ab = Eigen::Matrix3d::Zero(), bb = Eigen::Matrix3d::Zero();
+  for (const MarkerTrack& track : index.tracks) {
+    forEachCentred(problem, index, track, use, [&](int o, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      ab += obs[o].weight * a * b.transpose();
+      bb += obs[o].weight * b * b.transpose();
+    });
+  }
+  const Eigen::LDLT<Eigen::Matrix3d> bb_ldlt(bb);
+  if (bb_ldlt.info() != Eigen::Success) return std::nullopt;
+  const Eigen::Matrix3d s = bb_ldlt.solve(ab.transpose()).transpose();
+
+  // -S = (B R)^T A = Q U: Q orthogonal, U upper triangular with a positive diagonal.
+  const Eigen::Matrix3d m = -s;
+  if (!(m.determinant() > 0.0)) return std::nullopt;  // mirrored axes: not a rigid sensor
+  const Eigen::HouseholderQR<Eigen::Matrix3d> qr(m);
+  Eigen::Matrix3d u = qr.matrixQR().triangularView<Eigen::Upper>();
+  for (int i = 0; i < 3; ++i) {
+    if (u(i, i) < 0.0) u.row(i) *= -1.0;
+  }
+
+  AxisDiagnostics axes;
+  axes.true_from_commanded = u;
+  for (int i = 0; i < 3; ++i) axes.scale_error_ppm(i) = (s.col(i).norm() - 1.0) * 1e6;
+  const int pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (int p = 0; p < 3; ++p) {
+    const Eigen::Vector3d a = s.col(pairs[p][0]).normalized(), b = s.col(pairs[p][1]).normalized();
+    axes.squareness_deg(p) = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * kDegPerRad - 90.0;
+  }
+  // Fit residual, overall and per capture (the part shared by a capture's markers).
+  std::vector<Eigen::Vector3d> capture_sum(index.captures, Eigen::Vector3d::Zero());
+  std::vector<int> capture_count(index.captures, 0);
+  double sum_sq = 0.0;
+  int count = 0;
+  for (const MarkerTrack& track : index.tracks) {
+    forEachCentred(problem, index, track, use, [&](int o, const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+      const Eigen::Vector3d e = a - s * b;
+      sum_sq += e.squaredNorm();
+      capture_sum[obs[o].capture] += e;
+      ++capture_count[obs[o].capture];
+      ++count;
+    });
+  }
+  axes.fit_rms_mm = count > 0 ? std::sqrt(sum_sq / count) : 0.0;
+  double between = 0.0;
+  for (int k = 0; k < index.captures; ++k) {
+    if (capture_count[k] > 0) between += (capture_sum[k] / capture_count[k]).squaredNorm();
+  }
+  // 1 sigma: the capture positions' scatter with the noise of one capture's mean position, the
+  // larger of the given noise and what the fit leaves per capture (3 (N - 1) - 9 dof). The
+  // robot noise measured by a rigid rotation fit would include the axis errors themselves.
+  const double sr = noise.robot_sigma_mm, ss = noise.sensor_sigma_mm;
+  const int dof = 3 * (spread.count - 1) - 9;
+  const double fitted = dof > 0 ? between / dof : 0.0;
+  const double capture_var = std::max(sr * sr + (markers > 0 ? ss * ss / markers : ss * ss), fitted);
+  const Eigen::Matrix3d scatter_inv = spread.scatter.inverse();
+  Eigen::Vector3d component;
+  for (int i = 0; i < 3; ++i) component(i) = std::sqrt(capture_var * scatter_inv(i, i));
+  axes.scale_sigma_ppm = component * 1e6;
+  for (int p = 0; p < 3; ++p) {
+    axes.squareness_sigma_deg(p) = std::hypot(component(pairs[p][0]), component(pairs[p][1])) * kDegPerRad;
+  }
+  return axes;
+}
+
+HandEyeProblem compensateGantryAxes(const HandEyeProblem& problem, const AxisDiagnostics& axes) {
+  HandEyeProblem corrected = problem;
+  if (problem.robot_mm.empty()) return corrected;
+  const Eigen::Vector3d origin = problem.robot_mm[0];
+  const Eigen::Matrix3d& u = axes.true_from_commanded;
+  for (auto& r : corrected.robot_mm) r = origin + u * (r - origin);
+  for (auto& c : corrected.contacts) c.base_mm = origin + u * (c.base_mm - origin);
+  for (auto& c : corrected.checks) c.base_mm = origin + u * (c.base_mm - origin);
+  return corrected;
+}
+
+}  // namespace gantrycal::calib
