@@ -23,7 +23,7 @@ Command addRegressCommand(CLI::App& root) {
       "unless --update is given, which rewrites expected.yaml from this run (keeping its tolerances).\n"
       "Exit code 0 when every dataset matches, 1 on any regression, 2 when DIR holds none.\n"
       "Examples:\n"
-      "  gantrycal regress samples/regression\n"
+      "  gantrycal regress samples/demo\n"
       "  gantrycal regress /data/cells --update\n"
       "  gantrycal regress /data/cells --shard 2/4 --jsonl regress-2.jsonl   # a quarter of them\n"
       "With --shard K/N only a share runs: the datasets' paths relative to DIR are sorted and every\n"

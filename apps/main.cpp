@@ -79,7 +79,7 @@ int main(int argc, char** argv) {
       "  gantrycal calibrate samples/demo\n"
       "  gantrycal validate samples/demo\n"
       "  gantrycal inspect samples/demo --out /tmp/inspect\n"
-      "  gantrycal regress samples/regression -q\n"
+      "  gantrycal regress samples/demo -q\n"
       "  gantrycal simulate /tmp/sim --seed 7 --pattern circles\n",
       "gantrycal"};
   root.require_subcommand(1);

@@ -66,11 +66,10 @@ add_test(NAME install:library_example_builds_against_installed_tree
                  ${PROJECT_BINARY_DIR}/test_scratch/install)
 set_tests_properties(install:library_example_builds_against_installed_tree PROPERTIES TIMEOUT 900)
 
-# The stored regression datasets and the demo still calibrate as expected (samples/*/expected.yaml).
-add_test(NAME regress:samples_regression COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/regression)
+# The stored demo still calibrates as expected (samples/demo/expected.yaml).
 add_test(NAME regress:samples_demo COMMAND gantrycal regress ${PROJECT_SOURCE_DIR}/samples/demo)
-# The regression datasets rendered at test time from their recipes (samples/regression/rendered.sh:
-# the scenes that broke on real data), then calibrated and compared as the stored ones are.
+# The regression datasets, rendered at test time from their recipes (samples/regression/rendered.sh),
+# then calibrated and compared with samples/regression/rendered/*/expected.yaml.
 add_test(NAME regress:render COMMAND ${PROJECT_SOURCE_DIR}/samples/regression/rendered.sh $<TARGET_FILE:gantrycal>
                                      ${PROJECT_BINARY_DIR}/test_scratch/rendered_regression)
 set_tests_properties(regress:render PROPERTIES FIXTURES_SETUP rendered_regression)

@@ -1,16 +1,20 @@
 #!/usr/bin/env bash
-# The regression datasets whose captures are rendered when the tests run instead of stored: each
-# recipe below is simulated (the simulator is deterministic: the same options give the same bytes)
-# into OUT/NAME, beside the expected.yaml kept in samples/regression/rendered/NAME/. ctest runs it
-# (regress:render) before `gantrycal regress OUT` (regress:rendered).
+# The regression datasets: their captures are rendered when the tests run, not stored. Each recipe
+# below is simulated into OUT/NAME, beside the expected.yaml kept in
+# samples/regression/rendered/NAME/. ctest runs it (regress:render) before `gantrycal regress OUT`
+# (regress:rendered).
 #
 #   rendered.sh GANTRYCAL OUT            render them into OUT
 #   rendered.sh GANTRYCAL OUT --update   render them, then write each fresh expected.yaml back here
 #                                        (only when a change is meant to alter the results; review
 #                                        the diff)
 #
-# The scenes are what broke on real data (issue 24): a plane nearer the sensor than the board, a
-# band of the board without depth, depth maps that hold range, a noisier (time-of-flight) sensor.
+# The simulator is deterministic for one build (the same options give the same bytes), but GCC's
+# Release build and the sanitizer pass's clang build render the last bits of some floats
+# differently (the maths library and constant folding), so a scene's results move a little with
+# the compiler. On the clean scenes that stays far inside the default tolerances (0.0003 deg,
+# 0.002 mm); the noisy time-of-flight scene turns it into 0.0023 deg and 0.016 mm, so its
+# expected.yaml allows 0.005 deg and 0.04 mm (--update keeps a scene's tolerances).
 set -euo pipefail
 here="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 gantrycal="$1"
@@ -35,6 +39,21 @@ scene() {  # scene NAME -- simulate options...
 }
 
 mkdir -p "$out"
+# The first regression datasets (stored until issue 30; the same recipes).
+scene paper_like                 -- --seed 101
+scene more_moves_with_z          -- --seed 102 --move 60,0,0 --move 0,60,0 --move 0,0,40 --move 45,45,-20
+scene circles_light_on_dark      -- --seed 103 --pattern circles --print light_on_dark
+scene cloud_in_metres            -- --seed 104 --cloud-units m
+scene holes_over_markers         -- --seed 105 --holes-on-markers 3
+scene one_bad_contact            -- --seed 106 --contact-offset '#4:0,1,0'
+# Three contacts off by 0.5 to 1 mm: no consensus, exit 1 naming the contacts.
+scene contacts_disagree          -- --seed 107 --contact-offset '#1:0.5,0.5,0' --contact-offset '#3:0,-1,0' --contact-offset '#4:1,0,0'
+scene clutter_on_table           -- --seed 108 --clutter 3
+# A fixed sensor over the table (mounting: eye_to_hand, issue 15): 3 views of the static board, 5
+# touched markers, the 2nd touched 1 mm off (named and left out); truth.yaml holds base_T_sensor.
+scene fixed_sensor_one_bad_touch -- --seed 109 --mounting eye_to_hand --views 3 --contacts 5 --contact-offset '#2:0,1,0'
+
+# The scenes of what broke on real data (issue 24).
 # A fixture plate along the left of the view, 57 mm nearer than the board and larger in view: the
 # nearest large plane is not the board (segmentation took it, and the board was not found there).
 scene nearer_plate       -- --seed 110 --plate -150,0,160,300,60

@@ -160,8 +160,22 @@ TEST_CASE("shard: batch shards' JSON lines concatenated are the unsharded batch'
 }
 
 TEST_CASE("shard: regress shards' JSON lines concatenated are the unsharded run's", "[shard][cli]") {
-  const fs::path samples = test::sourceDir() / "samples" / "regression";
+  // Eight small regression datasets of their own (the demo preset at 320 x 256 px), their
+  // expected.yaml from one --update run.
   const auto root = test::scratchDir("shard_regress");
+  const fs::path samples = root / "datasets";
+  for (int i = 0; i < 8; ++i) {
+    SimulatorOptions o = simulatorPreset("demo");
+    o.seed = 180 + static_cast<std::uint64_t>(i);
+    o.width_px = 320;
+    o.height_px = 256;
+    const fs::path dir = samples / ("cell_" + std::to_string(i));
+    simulateDataset(o, dir);
+    writeFileAtomically(dir / "expected.yaml", "format: gantrycal-expected/1\nexit_code: 0\n");
+  }
+  const auto update = runCli("regress " + shellQuote(samples.string()) + " -q --update");
+  INFO(update.output);
+  REQUIRE(update.code == 0);
   const auto whole = runCli("regress " + shellQuote(samples.string()) + " -q --jsonl " +
                             shellQuote((root / "all.jsonl").string()));
   INFO(whole.output);

@@ -5,8 +5,8 @@ translation: [48.190149532, -31.5735237929, 62.3816303379]
 check_mean_mm: 0.0823645048596
 check_max_mm: 0.151736455258
 tolerance:
-  rotation_deg: 0.002
-  translation_mm: 0.01
+  rotation_deg: 0.005
+  translation_mm: 0.04
   check_mm: 0.005
 truth:
   rotation_deg: 0.1
