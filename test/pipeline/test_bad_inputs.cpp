@@ -371,8 +371,7 @@ TEST_CASE("bad inputs: the manifest is well formed and covers the list of issue 
   std::set<std::string> names;
   for (const auto& c : cases) {
     INFO(c.where());
-    CHECK(names.insert(c.name).second);
-    CHECK(!c.what.empty());
+    test::checkCommonFields(c, names);
     CHECK((c.command == "validate" || c.command == "calibrate" || c.command == "inspect"));
     CHECK(c.input.empty() != c.recipe.empty());  // exactly one
     if (!c.input.empty()) CHECK(fs::exists(corpusDir() / c.input));
@@ -381,8 +380,6 @@ TEST_CASE("bad inputs: the manifest is well formed and covers the list of issue 
       CHECK(c.command == "calibrate");
       CHECK(kOutSetups.count(c.out) == 1);
     }
-    CHECK((c.exit_code == 0 || c.exit_code == 1 || c.exit_code == 2));
-    CHECK(c.words.size() >= (c.exit_code == 0 ? 1u : 2u));
   }
   for (const char* required :
        {"file_missing", "file_empty", "file_not_a_pcd", "file_truncated_binary", "file_truncated_compressed",

@@ -420,8 +420,7 @@ TEST_CASE("mistakes: the manifest is well formed and covers the list of issue 12
   std::set<std::string> names;
   for (const auto& c : cases) {
     INFO(c.where());
-    CHECK(names.insert(c.name).second);
-    CHECK(!c.what.empty());
+    test::checkCommonFields(c, names);
     CHECK(!c.simulate.empty());
     CHECK(c.simulate.find("--seed ") != std::string::npos);  // deterministic
     CHECK(kCommands.count(c.command) == 1);
@@ -434,8 +433,6 @@ TEST_CASE("mistakes: the manifest is well formed and covers the list of issue 12
       CHECK(c.command == "calibrate");
       CHECK(c.out == "after_success");
     }
-    CHECK((c.exit_code == 0 || c.exit_code == 1 || c.exit_code == 2));
-    CHECK(c.words.size() >= (c.exit_code == 0 ? 1u : 2u));
   }
   // One case per mistake class of issue 12's "Why" list (and the rule of each class).
   for (const char* required :

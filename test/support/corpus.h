@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -81,6 +82,15 @@ std::vector<Case> loadCorpus(const std::string& manifest, const std::string& for
     cases.push_back(c);
   }
   return cases;
+}
+
+/// What every case of either manifest must have: a name not used before (collected in `names`),
+/// what it is, an exit code of 0, 1 or 2 and its words (two or more for a failure).
+inline void checkCommonFields(const CorpusCase& c, std::set<std::string>& names) {
+  CHECK(names.insert(c.name).second);
+  CHECK(!c.what.empty());
+  CHECK((c.exit_code == 0 || c.exit_code == 1 || c.exit_code == 2));
+  CHECK(c.words.size() >= (c.exit_code == 0 ? 1u : 2u));
 }
 
 inline std::string lower(std::string s) {
