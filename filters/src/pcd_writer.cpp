@@ -23,6 +23,15 @@
 namespace gantrycal::filters {
 namespace fs = std::filesystem;
 
+std::string_view toString(PcdDataFormat format) {
+  switch (format) {
+    case PcdDataFormat::ascii: return "ascii";
+    case PcdDataFormat::binary: return "binary";
+    case PcdDataFormat::binary_compressed: return "binary_compressed";
+  }
+  return "binary";
+}
+
 namespace {
 
 /// One 4-byte field of a point type: its name, PCD type (F float, U unsigned) and where it is in
@@ -49,15 +58,6 @@ std::vector<Field> fieldsOf() {
   return f;
 }
 
-const char* dataName(PcdDataFormat format) {
-  switch (format) {
-    case PcdDataFormat::ascii: return "ascii";
-    case PcdDataFormat::binary: return "binary";
-    case PcdDataFormat::binary_compressed: return "binary_compressed";
-  }
-  return "binary";
-}
-
 std::string header(const std::vector<Field>& fields, std::uint32_t width, std::uint32_t height, PcdDataFormat format) {
   std::string names, sizes, types, counts;
   for (const auto& f : fields) {
@@ -69,7 +69,7 @@ std::string header(const std::vector<Field>& fields, std::uint32_t width, std::u
   const std::uint64_t n = std::uint64_t{width} * height;
   return "# .PCD v0.7 - Point Cloud Data file format\nVERSION 0.7\nFIELDS" + names + "\nSIZE" + sizes + "\nTYPE" + types +
          "\nCOUNT" + counts + "\nWIDTH " + std::to_string(width) + "\nHEIGHT " + std::to_string(height) +
-         "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + dataName(format) + "\n";
+         "\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS " + std::to_string(n) + "\nDATA " + std::string(toString(format)) + "\n";
 }
 
 /// One float as the shortest text that reads back to the same value; nan / inf / -inf.

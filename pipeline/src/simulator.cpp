@@ -611,18 +611,6 @@ std::vector<TruthHole> chooseHoles(const SimulatorOptions& o, const Geometry& g,
 }
 
 template <typename PointT>
-void savePcd(const fs::path& file, const pcl::PointCloud<PointT>& cloud, PcdEncoding encoding) {
-  // gantrycal's own PCD writer (no pcl_io in the tool); throws std::runtime_error naming the file.
-  filters::PcdDataFormat format = filters::PcdDataFormat::binary_compressed;
-  switch (encoding) {
-    case PcdEncoding::ascii: format = filters::PcdDataFormat::ascii; break;
-    case PcdEncoding::binary: format = filters::PcdDataFormat::binary; break;
-    case PcdEncoding::binary_compressed: format = filters::PcdDataFormat::binary_compressed; break;
-  }
-  filters::savePcd(file, cloud, format);
-}
-
-template <typename PointT>
 pcl::PointCloud<PointT> makeCloud(const sim::RenderedCapture& r, float scale) {
   pcl::PointCloud<PointT> cloud(static_cast<std::uint32_t>(r.image.cols), static_cast<std::uint32_t>(r.image.rows));
   cloud.is_dense = false;
@@ -842,12 +830,13 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
     writeOtherFormat(o, r, dir / "captures", prefix + tc.id, scale, spec);
     return {spec, tc};
   }
+  // gantrycal's own PCD writer (no pcl_io in the tool); throws std::runtime_error naming the file.
   switch (o.cloud_colour) {
-    case CloudColour::rgb: savePcd(cloud_file, makeCloud<pcl::PointXYZRGB>(r, scale), o.pcd_encoding); break;
-    case CloudColour::rgba: savePcd(cloud_file, makeCloud<pcl::PointXYZRGBA>(r, scale), o.pcd_encoding); break;
-    case CloudColour::intensity: savePcd(cloud_file, makeCloud<pcl::PointXYZI>(r, scale), o.pcd_encoding); break;
+    case CloudColour::rgb: filters::savePcd(cloud_file, makeCloud<pcl::PointXYZRGB>(r, scale), o.pcd_encoding); break;
+    case CloudColour::rgba: filters::savePcd(cloud_file, makeCloud<pcl::PointXYZRGBA>(r, scale), o.pcd_encoding); break;
+    case CloudColour::intensity: filters::savePcd(cloud_file, makeCloud<pcl::PointXYZI>(r, scale), o.pcd_encoding); break;
     case CloudColour::image: {
-      savePcd(cloud_file, makeCloud<pcl::PointXYZ>(r, scale), o.pcd_encoding);
+      filters::savePcd(cloud_file, makeCloud<pcl::PointXYZ>(r, scale), o.pcd_encoding);
       const fs::path image_file = dir / "captures" / (prefix + tc.id + ".png");
       writeSimulatedImage(image_file, r.image);
       spec.image = image_file;

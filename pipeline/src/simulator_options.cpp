@@ -49,9 +49,13 @@ std::string choices(const std::vector<std::string_view>& names) {
   return out;
 }
 
-const Names<PcdEncoding>& pcdNames() {
-  static const Names<PcdEncoding> names{
-      {PcdEncoding::ascii, "ascii"}, {PcdEncoding::binary, "binary"}, {PcdEncoding::binary_compressed, "binary_compressed"}};
+/// filters::PcdDataFormat as filters names it (its DATA line's word).
+const Names<filters::PcdDataFormat>& pcdNames() {
+  using filters::PcdDataFormat;
+  static const Names<PcdDataFormat> names{
+      {PcdDataFormat::ascii, filters::toString(PcdDataFormat::ascii)},
+      {PcdDataFormat::binary, filters::toString(PcdDataFormat::binary)},
+      {PcdDataFormat::binary_compressed, filters::toString(PcdDataFormat::binary_compressed)}};
   return names;
 }
 
@@ -73,8 +77,6 @@ const Names<CaptureFileFormat>& formatNames() {
 
 }  // namespace
 
-std::string_view toString(PcdEncoding encoding) { return nameOf(pcdNames(), encoding); }
-std::optional<PcdEncoding> parsePcdEncoding(std::string_view text) { return valueOf(pcdNames(), text); }
 std::string_view toString(CloudColour colour) { return nameOf(colourNames(), colour); }
 std::optional<CloudColour> parseCloudColour(std::string_view text) { return valueOf(colourNames(), text); }
 std::string_view toString(CaptureFileFormat format) { return nameOf(formatNames(), format); }
@@ -266,7 +268,7 @@ struct EnumText {
   }
   static std::string show(E v) { return std::string(nameOf(table(), v)); }
   static const Names<E>& table() {
-    if constexpr (std::is_same_v<E, PcdEncoding>) {
+    if constexpr (std::is_same_v<E, filters::PcdDataFormat>) {
       return pcdNames();
     } else if constexpr (std::is_same_v<E, CaptureFileFormat>) {
       return formatNames();
@@ -276,7 +278,7 @@ struct EnumText {
   }
 };
 template <>
-struct Text<PcdEncoding> : EnumText<PcdEncoding> {};
+struct Text<filters::PcdDataFormat> : EnumText<filters::PcdDataFormat> {};
 template <>
 struct Text<CloudColour> : EnumText<CloudColour> {};
 template <>

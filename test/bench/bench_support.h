@@ -66,7 +66,7 @@ class Simulated {
     options.width_px = width;
     options.height_px = height;
     options.board.pattern = pattern;  // 7 x 9 markers at 15 mm
-    options.pcd_encoding = pipeline::PcdEncoding::binary_compressed;
+    options.pcd_encoding = filters::PcdDataFormat::binary_compressed;
     options.cloud_colour = pipeline::CloudColour::rgb;
     if (!moves.empty()) options.moves_mm = moves;
     SimulatedSet set;

@@ -108,7 +108,7 @@ const Base& base() {
     o.height_px = 320;
     o.hole_radius_px = 4.0;
     o.cloud_colour = CloudColour::image;  // a PNG beside an x y z cloud: both can be mutated
-    o.pcd_encoding = PcdEncoding::binary;
+    o.pcd_encoding = filters::PcdDataFormat::binary;
     o.moves_mm = {{60.0, 0.0, 0.0}, {0.0, 60.0, 0.0}, {30.0, 0.0, 0.0}, {0.01, 0.0, 0.0}, {0.0, 0.01, 0.0}};
     o.check_count = 4;
     const SimulationResult sim = simulateDataset(o, dir);

@@ -452,10 +452,10 @@ TEST_CASE("simulator: cloud units m write values 1000 times smaller", "[simulato
 }
 
 TEST_CASE("simulator: every PCD encoding and colour field round-trips through PCL", "[simulator]") {
-  const std::vector<std::pair<PcdEncoding, std::string>> encodings{
-      {PcdEncoding::ascii, "ascii"},
-      {PcdEncoding::binary, "binary"},
-      {PcdEncoding::binary_compressed, "binary_compressed"}};
+  const std::vector<std::pair<filters::PcdDataFormat, std::string>> encodings{
+      {filters::PcdDataFormat::ascii, "ascii"},
+      {filters::PcdDataFormat::binary, "binary"},
+      {filters::PcdDataFormat::binary_compressed, "binary_compressed"}};
   const std::vector<std::pair<CloudColour, std::string>> fields{{CloudColour::rgb, "rgb"},
                                                                  {CloudColour::rgba, "rgba"},
                                                                  {CloudColour::intensity, "intensity"},

@@ -9,10 +9,15 @@
 #include <pcl/point_types.h>
 
 #include <filesystem>
+#include <string_view>
 
 namespace gantrycal::filters {
 
 enum class PcdDataFormat { ascii, binary, binary_compressed };
+
+/// "ascii", "binary", "binary_compressed": the word of the file's DATA line, and the names the
+/// simulator's --pcd takes.
+std::string_view toString(PcdDataFormat format);
 
 /// Writes `cloud` (its width x height grid as is; NaN points kept) to `file` in `format`.
 /// Written to a temporary file beside it and renamed, so a reader never sees half a file.

@@ -6,6 +6,7 @@
 // from that table, so adding a parameter is a field, a table row and its use.
 #include <gantrycal/calib/board.h>
 #include <gantrycal/filters/depth_intrinsics.h>
+#include <gantrycal/filters/pcd_writer.h>
 #include <gantrycal/filters/units.h>
 
 #include <Eigen/Core>
@@ -18,11 +19,6 @@
 #include <vector>
 
 namespace gantrycal::pipeline {
-
-/// PCD encodings PCL writes.
-enum class PcdEncoding { ascii, binary, binary_compressed };
-std::string_view toString(PcdEncoding encoding);
-std::optional<PcdEncoding> parsePcdEncoding(std::string_view text);
 
 /// Where the intensity goes: a PCD field (grey packed as r = g = b), or a separate PNG beside an
 /// x y z cloud.
@@ -164,7 +160,8 @@ struct SimulatorOptions {
 
   // --- Output.
   filters::CloudUnits cloud_units = filters::CloudUnits::mm;  ///< mm or m
-  PcdEncoding pcd_encoding = PcdEncoding::binary_compressed;
+  /// How the PCD captures are written (--pcd ascii | binary | binary_compressed).
+  filters::PcdDataFormat pcd_encoding = filters::PcdDataFormat::binary_compressed;
   CloudColour cloud_colour = CloudColour::rgb;
   CaptureFileFormat capture_format = CaptureFileFormat::pcd;
   /// What the depth maps store (depth_png, depth_tiff only): z along the optical axis, or the range
