@@ -1,5 +1,5 @@
-// Pipeline configuration: one field table per stage's options struct, the stage registry built
-// from them, and the pipeline file (gantrycal-pipeline/1).
+// Pipeline configuration: one option table (option_table.h) per stage's options struct, the
+// stage registry built from them, and the pipeline file (gantrycal-pipeline/1).
 #include <gantrycal/pipeline/config.h>
 
 #include <gantrycal/pipeline/file_io.h>
@@ -11,7 +11,6 @@
 
 #include <climits>
 #include <cmath>
-#include <initializer_list>
 #include <sstream>
 #include <utility>
 
@@ -24,252 +23,171 @@ const ParamSpec* StageSpec::param(const std::string& param_name) const {
   return nullptr;
 }
 
-std::string ParamSpec::typeText() const {
-  switch (type) {
-    case ParamType::boolean: return "true|false";
-    case ParamType::integer: return "whole number";
-    case ParamType::number: return "number";
-    case ParamType::choice: {
-      std::string list;
-      for (const auto& c : choices) list += (list.empty() ? "" : "|") + c;
-      return list;
-    }
-  }
-  return {};
-}
-
 namespace {
 
 /// The canonical text of a number: what reports echo and what a value is kept at.
 std::string num(double v) { return fmt::format("{:g}", v); }
 
-// Parsers of a parameter's text: nullopt when it fits (`out` set), otherwise why it does not.
-std::optional<std::string> parseFlag(const std::string& v, bool& out) {
-  if (v == "true" || v == "yes" || v == "on" || v == "1") { out = true; return std::nullopt; }
-  if (v == "false" || v == "no" || v == "off" || v == "0") { out = false; return std::nullopt; }
-  return "expected true or false";
-}
+/// How the stages' parameters are spelled (in --set, pipeline files and reports): flags as true or
+/// false, whole numbers and numbers that must not be negative (numbers kept as they are echoed),
+/// choices by name. A refusal is why the value does not fit; PipelineConfig::set says where.
+struct StageSyntax {
+  static Refusal read(const std::string&, const std::string& v, bool& out) {
+    if (v == "true" || v == "yes" || v == "on" || v == "1") { out = true; return std::nullopt; }
+    if (v == "false" || v == "no" || v == "off" || v == "0") { out = false; return std::nullopt; }
+    return "expected true or false";
+  }
+  static Refusal read(const std::string&, const std::string& value, int& out) {
+    std::size_t used = 0;
+    long long v = 0;
+    try { v = std::stoll(value, &used); } catch (const std::exception&) { used = 0; }
+    if (used == 0 || used != value.size()) return "expected a whole number";
+    if (v < 0) return "must not be negative";
+    if (v > INT_MAX) return "must be at most " + std::to_string(INT_MAX);
+    out = static_cast<int>(v);
+    return std::nullopt;
+  }
+  static Refusal read(const std::string&, const std::string& value, double& out) {
+    std::size_t used = 0;
+    double v = 0;
+    try { v = std::stod(value, &used); } catch (const std::exception&) { used = 0; }
+    if (used == 0 || used != value.size() || !std::isfinite(v)) return "expected a number";
+    if (v < 0) return "must not be negative";
+    out = std::stod(num(v));  // kept as it is echoed, so a report's configuration reruns the same
+    return std::nullopt;
+  }
 
-std::optional<std::string> parseInteger(const std::string& value, int& out) {
-  std::size_t used = 0;
-  long long v = 0;
-  try { v = std::stoll(value, &used); } catch (const std::exception&) { used = 0; }
-  if (used == 0 || used != value.size()) return "expected a whole number";
-  if (v < 0) return "must not be negative";
-  if (v > INT_MAX) return "must be at most " + std::to_string(INT_MAX);
-  out = static_cast<int>(v);
-  return std::nullopt;
-}
+  static std::string show(bool v) { return v ? "true" : "false"; }
+  static std::string show(int v) { return std::to_string(v); }
+  static std::string show(double v) { return num(v); }
 
-std::optional<std::string> parseNumber(const std::string& value, double& out) {
-  std::size_t used = 0;
-  double v = 0;
-  try { v = std::stod(value, &used); } catch (const std::exception&) { used = 0; }
-  if (used == 0 || used != value.size() || !std::isfinite(v)) return "expected a number";
-  if (v < 0) return "must not be negative";
-  out = std::stod(num(v));  // kept as it is echoed, so a report's configuration reruns the same
-  return std::nullopt;
-}
-
-std::string joined(const std::vector<std::string>& items, const char* separator) {
-  std::string list;
-  for (const auto& item : items) list += (list.empty() ? "" : separator) + item;
-  return list;
-}
-
-/// A row of an options struct's field table: a name bound to a field (the way COLMAP's option
-/// manager binds names to members), with its type, help and allowed values.
-template <typename Options>
-struct Field {
-  std::string name;
-  ParamType type = ParamType::number;
-  std::string help;
-  std::vector<std::string> choices;
-  std::function<std::string(const Options&)> get;
-  std::function<std::optional<std::string>(Options&, const std::string&)> set;
+  /// "true|false", "whole number", "number" or the choices joined by '|'.
+  template <typename T>
+  static std::string typeName(OptionKind kind, const std::vector<std::string>& choices) {
+    switch (kind) {
+      case OptionKind::boolean: return "true|false";
+      case OptionKind::integer: return "whole number";
+      case OptionKind::number: return "number";
+      case OptionKind::choice: return joinNames(choices, "|", "|");
+      default: break;
+    }
+    throw std::logic_error("gantrycal: a stage parameter is a flag, a whole number, a number or a choice");
+  }
+  static std::string refuseChoice(const std::string&, const std::string&, const std::vector<std::string>& names) {
+    return "expected one of " + joinNames(names, ", ", ", ");
+  }
 };
 
-/// The field `m` of an options struct, mutable or const.
-template <typename Options, typename T>
-auto member(T Options::*m) {
-  return [m](auto& options) -> auto& { return options.*m; };
-}
-
-/// An enum's values with their names, as the enum's own toString / name function gives them.
-template <typename E, typename NameFn>
-std::vector<std::pair<E, std::string>> named(std::initializer_list<E> values, NameFn name) {
-  std::vector<std::pair<E, std::string>> out;
-  for (const E v : values) out.emplace_back(v, std::string(name(v)));
-  return out;
-}
-
-/// The field table of one options struct. `access` is member(&Options::x) or a lambda
-/// `[](auto& o) -> auto& { return o.nested.x; }`.
+/// The option table of one stage's options struct.
 template <typename Options>
-class FieldTable {
- public:
-  template <typename Access>
-  FieldTable& number(std::string name, Access access, std::string help) {
-    return add({std::move(name), ParamType::number, std::move(help), {},
-                [access](const Options& o) { return num(access(o)); },
-                [access](Options& o, const std::string& text) { return parseNumber(text, access(o)); }});
-  }
-  template <typename Access>
-  FieldTable& integer(std::string name, Access access, std::string help) {
-    return add({std::move(name), ParamType::integer, std::move(help), {},
-                [access](const Options& o) { return std::to_string(access(o)); },
-                [access](Options& o, const std::string& text) { return parseInteger(text, access(o)); }});
-  }
-  template <typename Access>
-  FieldTable& flag(std::string name, Access access, std::string help) {
-    return add({std::move(name), ParamType::boolean, std::move(help), {},
-                [access](const Options& o) { return std::string(access(o) ? "true" : "false"); },
-                [access](Options& o, const std::string& text) { return parseFlag(text, access(o)); }});
-  }
-  /// A field of type E that takes one of `names` (in the order --help and messages list them).
-  template <typename E, typename Access>
-  FieldTable& choice(std::string name, Access access, std::vector<std::pair<E, std::string>> names,
-                     std::string help) {
-    std::vector<std::string> choices;
-    for (const auto& n : names) choices.push_back(n.second);
-    const std::string field = name;
-    auto get = [access, names, field](const Options& o) {
-      for (const auto& n : names) {
-        if (n.first == access(o)) return n.second;
-      }
-      throw std::logic_error("gantrycal: the field table of '" + field + "' has no name for its value");
-    };
-    auto set = [access, names](Options& o, const std::string& text) -> std::optional<std::string> {
-      for (const auto& n : names) {
-        if (n.second == text) {
-          access(o) = n.first;
-          return std::nullopt;
-        }
-      }
-      std::vector<std::string> list;
-      for (const auto& n : names) list.push_back(n.second);
-      return "expected one of " + joined(list, ", ");
-    };
-    return add({std::move(name), ParamType::choice, std::move(help), std::move(choices), get, set});
-  }
+using StageTable = OptionTable<Options, StageSyntax>;
 
-  const std::vector<Field<Options>>& fields() const { return fields_; }
-
- private:
-  FieldTable& add(Field<Options> field) {
-    fields_.push_back(std::move(field));
-    return *this;
-  }
-  std::vector<Field<Options>> fields_;
-};
-
-FieldTable<LoadOptions> loadFields() {
+StageTable<LoadOptions> loadFields() {
   using filters::CloudUnits;
-  std::vector<std::pair<std::optional<CloudUnits>, std::string>> units{{std::nullopt, "dataset"}};
-  for (const CloudUnits u : {CloudUnits::mm, CloudUnits::m, CloudUnits::automatic})
-    units.emplace_back(u, std::string(filters::toString(u)));
-  FieldTable<LoadOptions> t;
+  EnumNames<std::optional<CloudUnits>> units{{std::nullopt, "dataset"}};
+  for (const CloudUnits u : {CloudUnits::mm, CloudUnits::m, CloudUnits::automatic}) units.add(u, filters::toString(u));
+  StageTable<LoadOptions> t;
   t.choice("cloud_units", member(&LoadOptions::cloud_units), units,
            "unit of x y z in the PCD files; 'dataset' takes sensor.cloud_units of dataset.yaml");
   return t;
 }
 
-FieldTable<filters::PlaneSegmentationOptions> segmentFields() {
+StageTable<filters::PlaneSegmentationOptions> segmentFields() {
   using O = filters::PlaneSegmentationOptions;
-  FieldTable<O> t;
+  StageTable<O> t;
   t.number("distance_threshold_mm", member(&O::distance_threshold_mm),
-           "sample-consensus inlier distance to a planar segment, mm")
-      .integer("max_iterations", member(&O::max_iterations), "sample-consensus iterations per plane")
-      .number("max_depth_jump_mm", member(&O::max_depth_jump_mm),
-              "points differing from a grid neighbour by more than this are flying pixels, mm")
-      .integer("max_planes", member(&O::max_planes), "planar segments searched for")
-      .number("min_board_size_mm", member(&O::min_board_size_mm),
-              "smallest board extent accepted, mm; 0: 0.8 x the smaller extent of the dataset's marker grid "
-              "(keeps box tops of clutter from being taken for the board)");
+           "sample-consensus inlier distance to a planar segment, mm");
+  t.integer("max_iterations", member(&O::max_iterations), "sample-consensus iterations per plane");
+  t.number("max_depth_jump_mm", member(&O::max_depth_jump_mm),
+           "points differing from a grid neighbour by more than this are flying pixels, mm");
+  t.integer("max_planes", member(&O::max_planes), "planar segments searched for");
+  t.number("min_board_size_mm", member(&O::min_board_size_mm),
+           "smallest board extent accepted, mm; 0: 0.8 x the smaller extent of the dataset's marker grid "
+           "(keeps box tops of clutter from being taken for the board)");
   return t;
 }
 
-FieldTable<filters::MarkerExtractionOptions> extractFields() {
+StageTable<filters::MarkerExtractionOptions> extractFields() {
   using O = filters::MarkerExtractionOptions;
   using calib::Polarity;
-  FieldTable<O> t;
+  StageTable<O> t;
   t.choice("polarity", member(&O::polarity),
-           named({Polarity::automatic, Polarity::dark_on_light, Polarity::light_on_dark},
-                 [](Polarity p) { return calib::toString(p); }),
-           "print polarity; auto tries both")
-      .integer("region_margin_px", member(&O::region_margin_px), "margin around the board region searched, px")
-      .number("coarse_max_pixels", member(&O::coarse_max_pixels),
-              "above this many pixels the detector runs on a downscaled copy first")
-      .integer("min_charuco_corners", member(&O::min_charuco_corners), "ChArUco: fewest corners accepted");
+           EnumNames<Polarity>::of({Polarity::automatic, Polarity::dark_on_light, Polarity::light_on_dark},
+                                   [](Polarity p) { return calib::toString(p); }),
+           "print polarity; auto tries both");
+  t.integer("region_margin_px", member(&O::region_margin_px), "margin around the board region searched, px");
+  t.number("coarse_max_pixels", member(&O::coarse_max_pixels),
+           "above this many pixels the detector runs on a downscaled copy first");
+  t.integer("min_charuco_corners", member(&O::min_charuco_corners), "ChArUco: fewest corners accepted");
   return t;
 }
 
-FieldTable<filters::BoardPlaneEstimationOptions> planeFields() {
+StageTable<filters::BoardPlaneEstimationOptions> planeFields() {
   using O = filters::BoardPlaneEstimationOptions;
-  FieldTable<O> t;
+  StageTable<O> t;
   t.number("area_margin", member(&O::area_margin),
-           "the board's area reaches this many marker spacings beyond the outer markers found")
-      .number("noise_sigmas", member(&O::noise_sigmas),
-              "inlier band in units of the board's measured depth noise; markers whose surroundings lie farther "
-              "off the plane are left out")
-      .number("min_threshold_mm", member(&O::min_threshold_mm), "the inlier band is never narrower than this, mm")
-      .integer("min_points", member(&O::min_points), "fewest points with depth on the board's area");
+           "the board's area reaches this many marker spacings beyond the outer markers found");
+  t.number("noise_sigmas", member(&O::noise_sigmas),
+           "inlier band in units of the board's measured depth noise; markers whose surroundings lie farther "
+           "off the plane are left out");
+  t.number("min_threshold_mm", member(&O::min_threshold_mm), "the inlier band is never narrower than this, mm");
+  t.integer("min_points", member(&O::min_points), "fewest points with depth on the board's area");
   return t;
 }
 
-FieldTable<filters::MarkerInterpolationOptions> interpolateFields() {
+StageTable<filters::MarkerInterpolationOptions> interpolateFields() {
   using O = filters::MarkerInterpolationOptions;
   using filters::InterpolationMethod;
-  FieldTable<O> t;
+  StageTable<O> t;
   t.choice("method", member(&O::method),
-           named({InterpolationMethod::ray_plane, InterpolationMethod::area_ratio},
-                 [](InterpolationMethod m) { return filters::toString(m); }),
+           EnumNames<InterpolationMethod>::of({InterpolationMethod::ray_plane, InterpolationMethod::area_ratio},
+                                              [](InterpolationMethod m) { return filters::toString(m); }),
            "ray_plane: the viewing ray meets the board plane; area_ratio: the published bilinear "
-           "interpolation of the four neighbours")
-      .number("ray_radius_px", member(&O::ray_radius_px),
-              "ray_plane: radius of the disc of points the ray is fitted to, px")
-      .number("max_ray_radius_px", member(&O::max_ray_radius_px),
-              "ray_plane: largest radius the disc grows to over holes, px")
-      .integer("min_ray_points", member(&O::min_ray_points), "ray_plane: fewest valid points to model a ray");
+           "interpolation of the four neighbours");
+  t.number("ray_radius_px", member(&O::ray_radius_px), "ray_plane: radius of the disc of points the ray is fitted to, px");
+  t.number("max_ray_radius_px", member(&O::max_ray_radius_px),
+           "ray_plane: largest radius the disc grows to over holes, px");
+  t.integer("min_ray_points", member(&O::min_ray_points), "ray_plane: fewest valid points to model a ray");
   return t;
 }
 
-FieldTable<calib::SolveOptions> solveFields() {
+StageTable<calib::SolveOptions> solveFields() {
   using O = calib::SolveOptions;
   using calib::Method;
   using calib::RobustLoss;
-  FieldTable<O> t;
-  t.choice("method", member(&O::method), named({Method::procrustes, Method::paper}, calib::methodName),
-           "procrustes: every capture pair (ours); paper: the published two-move construction")
-      .choice("loss", member(&O::loss),
-              named({RobustLoss::huber, RobustLoss::tukey, RobustLoss::none}, calib::robustLossName),
-              "robust loss against outlier markers")
-      .flag("refine", member(&O::refine), "joint nonlinear refinement (Ceres) after the closed forms")
-      .flag("accept_best_effort", member(&O::accept_best_effort),
-            "when contacts disagree, return a best-effort translation (marked as such) instead of failing")
-      .flag("accept_check_failures", member(&O::accept_check_failures),
-            "when the checks disagree with the result beyond their expected error, return it with a warning "
-            "instead of failing (exit 1)")
-      .flag("compensate_axes", member(&O::compensate_axes),
-            "with >= 3 non-coplanar moves, correct the gantry's axis scale and squareness errors")
-      .choice("sensor_scale", [](auto& o) -> auto& { return o.sensor_scale.mode; },
-              named({calib::SensorScaleMode::automatic, calib::SensorScaleMode::uniform,
-                     calib::SensorScaleMode::fixed},
-                    calib::sensorScaleModeName),
-              "the sensor's scale against the robot's moves: auto corrects it beyond its noise (a full "
-              "stretch when >= 3 non-coplanar moves show one), uniform only a factor, fixed keeps the rigid "
-              "model and fails when the data disagree")
-      .number("sensor_sigma_mm", [](auto& o) -> auto& { return o.noise.sensor_sigma_mm; },
-              "expected noise of a marker position (prior; the solve also measures it), mm")
-      .number("robot_sigma_mm", [](auto& o) -> auto& { return o.noise.robot_sigma_mm; },
-              "expected robot positioning noise, mm")
-      .number("contact_sigma_mm", [](auto& o) -> auto& { return o.noise.contact_sigma_mm; },
-              "expected noise of a touched position, mm");
+  using calib::SensorScaleMode;
+  StageTable<O> t;
+  t.choice("method", member(&O::method), EnumNames<Method>::of({Method::procrustes, Method::paper}, calib::methodName),
+           "procrustes: every capture pair (ours); paper: the published two-move construction");
+  t.choice("loss", member(&O::loss),
+           EnumNames<RobustLoss>::of({RobustLoss::huber, RobustLoss::tukey, RobustLoss::none}, calib::robustLossName),
+           "robust loss against outlier markers");
+  t.flag("refine", member(&O::refine), "joint nonlinear refinement (Ceres) after the closed forms");
+  t.flag("accept_best_effort", member(&O::accept_best_effort),
+         "when contacts disagree, return a best-effort translation (marked as such) instead of failing");
+  t.flag("accept_check_failures", member(&O::accept_check_failures),
+         "when the checks disagree with the result beyond their expected error, return it with a warning "
+         "instead of failing (exit 1)");
+  t.flag("compensate_axes", member(&O::compensate_axes),
+         "with >= 3 non-coplanar moves, correct the gantry's axis scale and squareness errors");
+  t.choice("sensor_scale", [](auto& o) -> auto& { return o.sensor_scale.mode; },
+           EnumNames<SensorScaleMode>::of(
+               {SensorScaleMode::automatic, SensorScaleMode::uniform, SensorScaleMode::fixed},
+               calib::sensorScaleModeName),
+           "the sensor's scale against the robot's moves: auto corrects it beyond its noise (a full "
+           "stretch when >= 3 non-coplanar moves show one), uniform only a factor, fixed keeps the rigid "
+           "model and fails when the data disagree");
+  t.number("sensor_sigma_mm", [](auto& o) -> auto& { return o.noise.sensor_sigma_mm; },
+           "expected noise of a marker position (prior; the solve also measures it), mm");
+  t.number("robot_sigma_mm", [](auto& o) -> auto& { return o.noise.robot_sigma_mm; },
+           "expected robot positioning noise, mm");
+  t.number("contact_sigma_mm", [](auto& o) -> auto& { return o.noise.contact_sigma_mm; },
+           "expected noise of a touched position, mm");
   return t;
 }
 
-FieldTable<ReportOptions> reportFields() {
-  FieldTable<ReportOptions> t;
+StageTable<ReportOptions> reportFields() {
+  StageTable<ReportOptions> t;
   t.flag("html", member(&ReportOptions::html), "also write report.html");
   t.number("tolerance_mm", member(&ReportOptions::tolerance_mm),
            "the verdict's tolerance on every check's error, mm; 0: 3 x the checks' expected error (--tolerance)");
@@ -279,20 +197,9 @@ FieldTable<ReportOptions> reportFields() {
 /// A stage: its options struct in PipelineConfig (`stage`) seen through that struct's table.
 template <typename Options>
 StageSpec bindStage(std::string name, std::string help, bool per_capture, Options PipelineConfig::*stage,
-                    const FieldTable<Options>& table) {
+                    const StageTable<Options>& table) {
   StageSpec spec{std::move(name), std::move(help), per_capture, {}};
-  const Options defaults{};
-  for (const auto& f : table.fields()) {
-    ParamSpec p;
-    p.name = f.name;
-    p.type = f.type;
-    p.default_value = f.get(defaults);
-    p.help = f.help;
-    p.choices = f.choices;
-    p.get = [stage, get = f.get](const PipelineConfig& c) { return get(c.*stage); };
-    p.set = [stage, set = f.set](PipelineConfig& c, const std::string& v) { return set(c.*stage, v); };
-    spec.params.push_back(std::move(p));
-  }
+  for (const auto& row : table.options()) spec.params.push_back(within(row, stage));
   return spec;
 }
 
@@ -322,13 +229,13 @@ std::vector<StageSpec> makeRegistry() {
 std::string stageList() {
   std::vector<std::string> names;
   for (const auto& s : stageRegistry()) names.push_back(s.name);
-  return joined(names, ", ");
+  return joinNames(names, ", ", ", ");
 }
 
 std::string paramList(const StageSpec& stage) {
   std::vector<std::string> names;
   for (const auto& p : stage.params) names.push_back(p.name);
-  return joined(names, ", ");
+  return joinNames(names, ", ", ", ");
 }
 
 /// The parameter `stage.param`, or a ConfigError beginning with `origin` naming what exists.
@@ -363,7 +270,7 @@ std::string parameterHelp() {
   for (const auto& stage : stageRegistry()) {
     out << "  " << stage.name << ": " << stage.help << (stage.per_capture ? " (per capture)" : "") << "\n";
     for (const auto& p : stage.params) {
-      out << "    " << stage.name << "." << p.name << " = " << p.default_value << "  [" << p.typeText() << "]\n"
+      out << "    " << stage.name << "." << p.name << " = " << p.default_value << "  [" << p.type_name << "]\n"
           << "        " << p.help << "\n";
     }
   }
@@ -373,7 +280,7 @@ std::string parameterHelp() {
 void PipelineConfig::set(const std::string& stage, const std::string& param, const std::string& value,
                          const std::string& origin) {
   const ParamSpec& p = lookup(stage, param, origin);
-  if (const auto why = p.set(*this, value)) {
+  if (const Refusal why = p.set(*this, {value})) {
     throw ConfigError(origin + ": '" + stage + "." + param + "' = '" + value + "': " + *why);
   }
 }

@@ -180,7 +180,7 @@ TEST_CASE("--help lists every parameter with its default and allowed values", "[
   for (const auto& stage : stageRegistry()) {
     CHECK_THAT(help, Contains("  " + stage.name + ": " + stage.help));
     for (const auto& p : stage.params) {
-      CHECK_THAT(help, Contains(stage.name + "." + p.name + " = " + p.default_value + "  [" + p.typeText() + "]"));
+      CHECK_THAT(help, Contains(stage.name + "." + p.name + " = " + p.default_value + "  [" + p.type_name + "]"));
       CHECK_THAT(help, Contains(p.help));
     }
   }

@@ -10,10 +10,10 @@
 //
 // Each stage has an options struct with in-class defaults (LoadOptions, the filters' stage
 // options, calib::SolveOptions, ReportOptions), so no file is needed; PipelineConfig holds one of
-// each. One field table per options struct binds a parameter's name to its field, with its type,
-// help and allowed values; that table (seen through stageRegistry()) is the only place names are
-// read or written: `--set stage.param=value`, pipeline files, the configuration echoed in
-// report.json / report.html and `--help`. A file overrides some defaults, and `--set` overrides a
+// each. One option table per options struct (option_table.h) binds a parameter's name to its
+// field, with its type, help and allowed values; that table (seen through stageRegistry()) is the
+// only place names are read or written: `--set stage.param=value`, pipeline files, the
+// configuration echoed in report.json / report.html and `--help`. A file overrides some defaults, and `--set` overrides a
 // file. Unknown stages, parameters or choices, and values of the wrong type, are ConfigErrors
 // naming where they came from (the file and line, or the --set) and what is allowed.
 #include <gantrycal/calib/hand_eye.h>
@@ -22,6 +22,7 @@
 #include <gantrycal/filters/marker_extraction.h>
 #include <gantrycal/filters/marker_interpolation.h>
 #include <gantrycal/filters/units.h>
+#include <gantrycal/pipeline/option_table.h>
 
 #include <filesystem>
 #include <functional>
@@ -86,24 +87,16 @@ struct PipelineConfig {
   std::map<std::string, std::map<std::string, std::string>> values() const;
 };
 
-enum class ParamType { boolean, integer, number, choice };
+/// What a stage parameter takes: boolean, integer, number or choice (the stages use no other
+/// OptionKind).
+using ParamType = OptionKind;
 
-/// One parameter of a stage: a row of its options struct's field table, bound to that field of
-/// a PipelineConfig.
-struct ParamSpec {
-  std::string name;
-  ParamType type = ParamType::number;
-  std::string default_value;         ///< canonical text of the options struct's default
-  std::string help;                  ///< what it does, with its unit
-  std::vector<std::string> choices;  ///< ParamType::choice: the allowed values, in order
-  /// The field's value in canonical text (booleans true/false, numbers as "{:g}").
-  std::function<std::string(const PipelineConfig&)> get;
-  /// Parses `value` into the field; returns why it does not fit (nothing written) or nullopt.
-  std::function<std::optional<std::string>(PipelineConfig&, const std::string& value)> set;
-
-  /// "true|false", "whole number", "number" or the choices joined by '|', for --help.
-  std::string typeText() const;
-};
+/// One parameter of a stage: a row of its options struct's option table (option_table.h), bound
+/// to that struct in a PipelineConfig. `type_name` is "true|false", "whole number", "number" or
+/// the choices joined by '|', for --help; `get` gives the field's value in canonical text
+/// (booleans true/false, numbers as "{:g}"), `default_value` the options struct's default in it;
+/// `set` parses a value into the field, or returns why it does not fit (nothing written).
+using ParamSpec = Option<PipelineConfig>;
 
 /// A stage of the registry: its name, what it does and its parameters.
 struct StageSpec {
