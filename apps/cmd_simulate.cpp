@@ -29,23 +29,25 @@ class SimulatorCli {
       for (std::size_t i = 0; i < table.size(); ++i) {
         const auto& p = table[i];
         if (p.group != group) continue;
-        CLI::Option* opt = app->add_option(p.flag, values_[i], p.help)->group(p.group)->type_name(p.type_name);
+        CLI::Option* opt = app->add_option(p.name, values_[i], p.help)->group(p.group)->type_name(p.type_name);
         if (p.repeatable) {
           opt->expected(1)->take_all();
         } else {
           opt->expected(1);
         }
-        if (!p.default_text.empty()) opt->default_str(p.default_text);
+        if (!p.default_value.empty()) opt->default_str(p.default_value);
         options_[i] = opt;
       }
     }
   }
 
-  /// Every option given, over `o`; throws std::invalid_argument for a value that does not parse.
+  /// Every option given, over `o`; throws std::invalid_argument for a value that does not parse
+  /// (the table's message names the flag and the value).
   void apply(SimulatorOptions& o) const {
     const auto& table = pipeline::simulatorParameters();
     for (std::size_t i = 0; i < table.size(); ++i) {
-      if (options_[i] != nullptr && options_[i]->count() > 0) table[i].parse(o, values_[i]);
+      if (options_[i] == nullptr || options_[i]->count() == 0) continue;
+      if (const pipeline::Refusal why = table[i].set(o, values_[i])) throw std::invalid_argument(*why);
     }
   }
 

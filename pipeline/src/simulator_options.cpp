@@ -1,6 +1,6 @@
 // The simulator's options described once (simulator_options.h): the names of its enums, the
-// parameter table (flag, help, check, truth key), the text parsers the command line uses, and
-// the presets.
+// parameter table (an option table, option_table.h: flag, help, check, truth key), the text
+// readers the command line uses, and the presets.
 #include <gantrycal/pipeline/simulator_options.h>
 #include "simulator_text.h"
 
@@ -20,67 +20,31 @@ using sim::bad;
 using sim::fmtNumber;
 using sim::fmtVector;
 
-/// An enum's names, in one table per enum: toString, parse and the list for messages.
-template <typename E>
-using Names = std::vector<std::pair<E, std::string_view>>;
+// The names of the simulator's own enums, each listed once here: toString, parse, the --field and
+// --format choices and their messages read them.
 
-template <typename E>
-std::string_view nameOf(const Names<E>& names, E value) {
-  for (const auto& [v, n] : names) {
-    if (v == value) return n;
-  }
-  return "?";
-}
-
-template <typename E>
-std::optional<E> valueOf(const Names<E>& names, std::string_view text) {
-  for (const auto& [v, n] : names) {
-    if (n == text) return v;
-  }
-  return std::nullopt;
-}
-
-/// "a, b or c".
-std::string choices(const std::vector<std::string_view>& names) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    out += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + std::string(names[i]);
-  }
-  return out;
-}
-
-/// filters::PcdDataFormat as filters names it (its DATA line's word).
-const Names<filters::PcdDataFormat>& pcdNames() {
-  using filters::PcdDataFormat;
-  static const Names<PcdDataFormat> names{
-      {PcdDataFormat::ascii, filters::toString(PcdDataFormat::ascii)},
-      {PcdDataFormat::binary, filters::toString(PcdDataFormat::binary)},
-      {PcdDataFormat::binary_compressed, filters::toString(PcdDataFormat::binary_compressed)}};
+const EnumNames<CloudColour>& colourNames() {
+  static const EnumNames<CloudColour> names{{CloudColour::rgb, "rgb"},
+                                            {CloudColour::rgba, "rgba"},
+                                            {CloudColour::intensity, "intensity"},
+                                            {CloudColour::image, "image"}};
   return names;
 }
 
-const Names<CloudColour>& colourNames() {
-  static const Names<CloudColour> names{{CloudColour::rgb, "rgb"},
-                                        {CloudColour::rgba, "rgba"},
-                                        {CloudColour::intensity, "intensity"},
-                                        {CloudColour::image, "image"}};
-  return names;
-}
-
-const Names<CaptureFileFormat>& formatNames() {
-  static const Names<CaptureFileFormat> names{{CaptureFileFormat::pcd, "pcd"},
-                                              {CaptureFileFormat::ply, "ply"},
-                                              {CaptureFileFormat::depth_png, "depth_png"},
-                                              {CaptureFileFormat::depth_tiff, "depth_tiff"}};
+const EnumNames<CaptureFileFormat>& formatNames() {
+  static const EnumNames<CaptureFileFormat> names{{CaptureFileFormat::pcd, "pcd"},
+                                                  {CaptureFileFormat::ply, "ply"},
+                                                  {CaptureFileFormat::depth_png, "depth_png"},
+                                                  {CaptureFileFormat::depth_tiff, "depth_tiff"}};
   return names;
 }
 
 }  // namespace
 
-std::string_view toString(CloudColour colour) { return nameOf(colourNames(), colour); }
-std::optional<CloudColour> parseCloudColour(std::string_view text) { return valueOf(colourNames(), text); }
-std::string_view toString(CaptureFileFormat format) { return nameOf(formatNames(), format); }
-std::optional<CaptureFileFormat> parseCaptureFileFormat(std::string_view text) { return valueOf(formatNames(), text); }
+std::string_view toString(CloudColour colour) { return colourNames().name(colour); }
+std::optional<CloudColour> parseCloudColour(std::string_view text) { return colourNames().parse(text); }
+std::string_view toString(CaptureFileFormat format) { return formatNames().name(format); }
+std::optional<CaptureFileFormat> parseCaptureFileFormat(std::string_view text) { return formatNames().parse(text); }
 
 calib::Board defaultSimulatorBoard() {
   calib::Board b = calib::Board::chessboard(7, 9, 15.0);
@@ -118,210 +82,175 @@ double circleDiameterMm(const SimulatorOptions& o) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Text of the command line.
+// Text of the command line. Each reader returns the refusal, a message naming the flag ("what")
+// and the text as given: "--move '1,2': expected 3 numbers separated by commas".
 
 namespace {
 
-/// Parses "X,Y,Z" (or with `n` numbers); throws std::invalid_argument naming `what`.
-std::vector<double> parseNumbers(const std::string& text, std::size_t n, const std::string& what) {
+/// Reads "X,Y,Z" (or `n` numbers) into `out`.
+Refusal readNumbers(const std::string& text, std::size_t n, const std::string& what, std::vector<double>& out) {
   std::vector<double> values;
   std::stringstream in(text);
   std::string item;
   while (std::getline(in, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
     try {
-      std::size_t used = 0;
-      values.push_back(std::stod(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
+      v = std::stod(item, &used);
     } catch (const std::exception&) {
-      bad(what + " '" + text + "': '" + item + "' is not a number");
+      used = 0;
     }
+    if (used == 0 || used != item.size()) return what + " '" + text + "': '" + item + "' is not a number";
+    values.push_back(v);
   }
   if (values.size() != n) {
-    bad(what + " '" + text + "': expected " + std::to_string(n) + (n == 1 ? " number" : " numbers separated by commas"));
+    return what + " '" + text + "': expected " + std::to_string(n) +
+           (n == 1 ? " number" : " numbers separated by commas");
   }
-  return values;
-}
-
-Eigen::Vector3d parseVector3(const std::string& text, const std::string& what) {
-  const auto v = parseNumbers(text, 3, what);
-  return {v[0], v[1], v[2]};
+  out = std::move(values);
+  return std::nullopt;
 }
 
 template <typename T>
-T parseInteger(const std::string& text, const std::string& what) {
+Refusal readInteger(const std::string& text, const std::string& what, T& out) {
   try {
     std::size_t used = 0;
     if (!text.empty() && text[0] != '-') {
       const unsigned long long v = std::stoull(text, &used, 10);
       if (used == text.size() && v <= static_cast<unsigned long long>(std::numeric_limits<T>::max())) {
-        return static_cast<T>(v);
+        out = static_cast<T>(v);
+        return std::nullopt;
       }
     } else if (std::is_signed_v<T>) {
       const long long v = std::stoll(text, &used, 10);
-      if (used == text.size() && v >= static_cast<long long>(std::numeric_limits<T>::min())) return static_cast<T>(v);
+      if (used == text.size() && v >= static_cast<long long>(std::numeric_limits<T>::min())) {
+        out = static_cast<T>(v);
+        return std::nullopt;
+      }
     }
   } catch (const std::exception&) {
   }
-  bad(what + " '" + text + "': expected an integer");
+  return what + " '" + text + "': expected an integer";
 }
 
-/// How the command line reads and shows a value of type T.
-template <typename T>
-struct Text;
-
-template <>
-struct Text<int> {
-  static int parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    return parseInteger<int>(s, flag);
+/// How the simulator's flags spell values: whole numbers in decimal, numbers as the stream prints
+/// them (6 significant digits), fixed vectors as numbers separated by commas, choices by name;
+/// --help shows INT, UINT, FLOAT or TEXT. Refusals name the flag and the text as given.
+struct FlagSyntax {
+  static Refusal read(const std::string& flag, const std::string& text, int& out) {
+    return readInteger(text, flag, out);
   }
+  static Refusal read(const std::string& flag, const std::string& text, std::uint64_t& out) {
+    return readInteger(text, flag, out);
+  }
+  static Refusal read(const std::string& flag, const std::string& text, double& out) {
+    std::vector<double> v;
+    if (Refusal why = readNumbers(text, 1, flag, v)) return why;
+    out = v[0];
+    return std::nullopt;
+  }
+  static Refusal read(const std::string& flag, const std::string& text, std::optional<double>& out) {
+    double v = 0.0;
+    if (Refusal why = read(flag, text, v)) return why;
+    out = v;
+    return std::nullopt;
+  }
+  static Refusal read(const std::string&, const std::string& text, std::string& out) {
+    out = text;
+    return std::nullopt;
+  }
+  template <int N, int Flags, int MaxRows, int MaxCols>
+  static Refusal read(const std::string& flag, const std::string& text, Eigen::Matrix<double, N, 1, Flags, MaxRows, MaxCols>& out) {
+    std::vector<double> v;
+    if (Refusal why = readNumbers(text, static_cast<std::size_t>(N), flag, v)) return why;
+    for (int i = 0; i < N; ++i) out[i] = v[static_cast<std::size_t>(i)];
+    return std::nullopt;
+  }
+
   static std::string show(int v) { return std::to_string(v); }
-};
-template <>
-struct Text<std::uint64_t> {
-  static std::uint64_t parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    return parseInteger<std::uint64_t>(s, flag);
-  }
   static std::string show(std::uint64_t v) { return std::to_string(v); }
-};
-template <>
-struct Text<double> {
-  static double parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    return parseNumbers(s, 1, flag)[0];
-  }
   static std::string show(double v) { return fmtNumber(v); }
-};
-template <>
-struct Text<std::optional<double>> {
-  static std::optional<double> parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    return parseNumbers(s, 1, flag)[0];
-  }
-};
-template <>
-struct Text<std::string> {
-  static std::string parse(const std::string& s, const std::string&, const SimulatorOptions&) { return s; }
+  /// A number whose default follows other options shows none (its row says what it follows).
+  static std::string show(const std::optional<double>& v) { return v ? fmtNumber(*v) : std::string(); }
   static std::string show(const std::string& v) { return v; }
-};
-template <>
-struct Text<Eigen::Vector3d> {
-  static Eigen::Vector3d parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    return parseVector3(s, flag);
+  template <int N, int Flags, int MaxRows, int MaxCols>
+  static std::string show(const Eigen::Matrix<double, N, 1, Flags, MaxRows, MaxCols>& v) {
+    std::string out;
+    for (int i = 0; i < N; ++i) out += (i == 0 ? "" : ",") + fmtNumber(v[i]);
+    return out;
   }
-  static std::string show(const Eigen::Vector3d& v) {
-    return fmtNumber(v.x()) + "," + fmtNumber(v.y()) + "," + fmtNumber(v.z());
-  }
-};
-template <>
-struct Text<Eigen::Vector2d> {
-  static Eigen::Vector2d parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    const auto v = parseNumbers(s, 2, flag);
-    return {v[0], v[1]};
-  }
-  static std::string show(const Eigen::Vector2d& v) { return fmtNumber(v.x()) + "," + fmtNumber(v.y()); }
-};
-template <>
-struct Text<calib::Pattern> {
-  static calib::Pattern parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    const auto p = calib::parsePattern(s);
-    if (!p) bad(flag + " '" + s + "': use " + calib::patternChoices());
-    return *p;
-  }
-  static std::string show(calib::Pattern v) { return std::string(calib::toString(v)); }
-};
-template <>
-struct Text<calib::Polarity> {
-  static calib::Polarity parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    const auto p = calib::parsePolarity(s);
-    if (!p || *p == calib::Polarity::automatic) bad(flag + " '" + s + "': use dark_on_light or light_on_dark");
-    return *p;
-  }
-  static std::string show(calib::Polarity v) { return std::string(calib::toString(v)); }
-};
-template <>
-struct Text<filters::CloudUnits> {
-  static filters::CloudUnits parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    const auto u = filters::parseCloudUnits(s);
-    if (!u || *u == filters::CloudUnits::automatic) bad(flag + " '" + s + "': use mm or m");
-    return *u;
-  }
-  static std::string show(filters::CloudUnits v) { return std::string(filters::toString(v)); }
-};
-template <>
-struct Text<filters::DepthKind> {
-  static filters::DepthKind parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    const auto k = filters::parseDepthKind(s);
-    if (!k) bad(flag + " '" + s + "': use z (along the optical axis) or range (along each pixel's ray)");
-    return *k;
-  }
-  static std::string show(filters::DepthKind v) { return std::string(filters::toString(v)); }
-};
-template <typename E>
-struct EnumText {
-  static E parse(const std::string& s, const std::string& flag, const SimulatorOptions&) {
-    const Names<E>& names = table();
-    const auto v = valueOf(names, s);
-    if (!v) {
-      std::vector<std::string_view> all;
-      for (const auto& kv : names) all.push_back(kv.second);
-      bad(flag + " '" + s + "': use " + choices(all));
-    }
-    return *v;
-  }
-  static std::string show(E v) { return std::string(nameOf(table(), v)); }
-  static const Names<E>& table() {
-    if constexpr (std::is_same_v<E, filters::PcdDataFormat>) {
-      return pcdNames();
-    } else if constexpr (std::is_same_v<E, CaptureFileFormat>) {
-      return formatNames();
-    } else {
-      return colourNames();
-    }
-  }
-};
-template <>
-struct Text<filters::PcdDataFormat> : EnumText<filters::PcdDataFormat> {};
-template <>
-struct Text<CloudColour> : EnumText<CloudColour> {};
-template <>
-struct Text<CaptureFileFormat> : EnumText<CaptureFileFormat> {};
 
-}  // namespace
+  /// A number whose default follows other options (std::optional<double>) shows TEXT, as its
+  /// shown default is a formula ("TEXT=1.328125 * width").
+  template <typename T>
+  static std::string typeName(OptionKind, const std::vector<std::string>&) {
+    if constexpr (std::is_same_v<T, int>) return "INT";
+    if constexpr (std::is_same_v<T, std::uint64_t>) return "UINT";
+    if constexpr (std::is_same_v<T, double>) return "FLOAT";
+    return "TEXT";
+  }
+  /// "--pcd 'x': use ascii, binary or binary_compressed".
+  static std::string refuseChoice(const std::string& flag, const std::string& text, const std::vector<std::string>& names) {
+    return flag + " '" + text + "': use " + joinNames(names, ", ", " or ");
+  }
+};
 
-calib::MarkerRef parseSimulatorMarker(const std::string& text, const calib::Board& board, const std::string& what) {
+Refusal readMarker(const std::string& text, const calib::Board& board, const std::string& what, calib::MarkerRef& out) {
   calib::MarkerRef m;
   const bool charuco = board.pattern == calib::Pattern::charuco;
+  std::vector<double> v;
   if (text.find(',') != std::string::npos) {
-    if (charuco) bad(what + " '" + text + "': ChArUco markers are corner ids, e.g. 17");
-    const auto v = parseNumbers(text, 2, what);
+    if (charuco) return what + " '" + text + "': ChArUco markers are corner ids, e.g. 17";
+    if (Refusal why = readNumbers(text, 2, what, v)) return why;
     m.row = static_cast<int>(v[0]);
     m.col = static_cast<int>(v[1]);
-    if (m.row != v[0] || m.col != v[1]) bad(what + " '" + text + "': expected integers");
-    return m;
+    if (m.row != v[0] || m.col != v[1]) return what + " '" + text + "': expected integers";
+    out = m;
+    return std::nullopt;
   }
-  const auto v = parseNumbers(text, 1, what);
+  if (Refusal why = readNumbers(text, 1, what, v)) return why;
   const int index = static_cast<int>(v[0]);
-  if (index != v[0] || index < 0) bad(what + " '" + text + "': expected an integer >= 0");
+  if (index != v[0] || index < 0) return what + " '" + text + "': expected an integer >= 0";
   if (charuco) {
     m.id = index;
   } else {
     m.row = index / board.cols;
     m.col = index % board.cols;
   }
+  out = m;
+  return std::nullopt;
+}
+
+Refusal readContactOffset(const std::string& text, const calib::Board& board, ContactOffset& out) {
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) {
+    return "--contact-offset '" + text + "': expected MARKER:DX,DY,DZ, e.g. 6,0:0,1,0 or #4:0,1,0";
+  }
+  ContactOffset off;
+  const std::string who = text.substr(0, colon);
+  if (Refusal why = FlagSyntax::read("--contact-offset", text.substr(colon + 1), off.offset_mm)) return why;
+  if (!who.empty() && who[0] == '#') {
+    std::vector<double> n;
+    if (Refusal why = readNumbers(who.substr(1), 1, "--contact-offset contact number", n)) return why;
+    off.contact_number = static_cast<int>(n[0]);
+  } else if (Refusal why = readMarker(who, board, "--contact-offset marker", off.marker)) {
+    return why;
+  }
+  out = off;
+  return std::nullopt;
+}
+
+}  // namespace
+
+calib::MarkerRef parseSimulatorMarker(const std::string& text, const calib::Board& board, const std::string& what) {
+  calib::MarkerRef m;
+  if (Refusal why = readMarker(text, board, what, m)) bad(*why);
   return m;
 }
 
 ContactOffset parseContactOffset(const std::string& text, const calib::Board& board) {
-  const auto colon = text.find(':');
-  if (colon == std::string::npos) {
-    bad("--contact-offset '" + text + "': expected MARKER:DX,DY,DZ, e.g. 6,0:0,1,0 or #4:0,1,0");
-  }
   ContactOffset off;
-  const std::string who = text.substr(0, colon);
-  off.offset_mm = parseVector3(text.substr(colon + 1), "--contact-offset");
-  if (!who.empty() && who[0] == '#') {
-    off.contact_number = static_cast<int>(parseNumbers(who.substr(1), 1, "--contact-offset contact number")[0]);
-  } else {
-    off.marker = parseSimulatorMarker(who, board, "--contact-offset marker");
-  }
+  if (Refusal why = readContactOffset(text, board, off)) bad(*why);
   return off;
 }
 
@@ -333,6 +262,7 @@ namespace {
 using Check = std::function<std::string(const SimulatorOptions&)>;
 
 /// "what must be lo to hi unit (--flag)" and its one-sided forms; `open_lo`: above lo (not at).
+/// A value check of the table (OptionBinding::checkValue): "" when the value holds.
 struct Range {
   double lo = -std::numeric_limits<double>::infinity();
   double hi = std::numeric_limits<double>::infinity();
@@ -353,6 +283,7 @@ struct Range {
     }
     return what + " must be " + text + (flag.empty() ? "" : " (" + flag + ")");
   }
+  std::string operator()(double v, const std::string& flag) const { return holds(v) ? std::string() : message(flag); }
 };
 
 Range between(double lo, double hi, std::string what, std::string unit = {}) { return {lo, hi, false, std::move(what), std::move(unit)}; }
@@ -362,87 +293,6 @@ Range atLeast(double lo, std::string what, std::string unit = {}) {
 Range positive(std::string what) { return {0.0, std::numeric_limits<double>::infinity(), true, std::move(what), {}}; }
 Range aboveZeroAtMost(double hi, std::string what, std::string unit = {}) {
   return {0.0, hi, true, std::move(what), std::move(unit)};
-}
-
-/// A parameter held in one field (reached by `access`, a generic lambda returning a reference).
-template <typename Access>
-SimulatorParameter field(std::string flag, std::string group, std::string help, Access access) {
-  using T = std::decay_t<decltype(access(std::declval<SimulatorOptions&>()))>;
-  SimulatorParameter p;
-  p.flag = std::move(flag);
-  p.group = std::move(group);
-  p.help = std::move(help);
-  if constexpr (std::is_same_v<T, int>) p.type_name = "INT";
-  if constexpr (std::is_same_v<T, std::uint64_t>) p.type_name = "UINT";
-  if constexpr (std::is_same_v<T, double>) p.type_name = "FLOAT";
-  if constexpr (!std::is_same_v<T, std::optional<double>>) {
-    static const SimulatorOptions defaults;  // preset "good"
-    p.default_text = Text<T>::show(access(defaults));
-  }
-  p.parse = [access, name = p.flag](SimulatorOptions& o, const std::vector<std::string>& values) {
-    access(o) = Text<T>::parse(values.back(), name, o);
-  };
-  return p;
-}
-
-/// ... with a range check.
-template <typename Access>
-SimulatorParameter field(std::string flag, std::string group, std::string help, Access access, Range range) {
-  SimulatorParameter p = field(std::move(flag), std::move(group), std::move(help), access);
-  p.check = [access, range, name = p.flag](const SimulatorOptions& o) {
-    return range.holds(static_cast<double>(access(o))) ? std::string() : range.message(name);
-  };
-  return p;
-}
-
-/// Recorded in truth.yaml's `noise:` under `key`.
-template <typename Access>
-SimulatorParameter recorded(SimulatorParameter p, std::string key, Access access, bool optional = false) {
-  using T = std::decay_t<decltype(access(std::declval<SimulatorOptions&>()))>;
-  p.truth_key = std::move(key);
-  p.truth_optional = optional;
-  if constexpr (std::is_same_v<T, Eigen::Vector3d>) {
-    p.truth_size = 3;
-    p.truth_get = [access](const SimulatorOptions& o) {
-      const Eigen::Vector3d& v = access(o);
-      return std::vector<double>{v.x(), v.y(), v.z()};
-    };
-    p.truth_set = [access](SimulatorOptions& o, const std::vector<double>& v) { access(o) = {v[0], v[1], v[2]}; };
-  } else {
-    p.truth_integer = std::is_integral_v<T>;
-    p.truth_get = [access](const SimulatorOptions& o) { return std::vector<double>{static_cast<double>(access(o))}; };
-    p.truth_set = [access](SimulatorOptions& o, const std::vector<double>& v) { access(o) = static_cast<T>(v[0]); };
-  }
-  return p;
-}
-
-/// A parameter given once per value; `apply` gets every value.
-SimulatorParameter repeated(std::string flag, std::string group, std::string help,
-                            std::function<void(SimulatorOptions&, const std::vector<std::string>&)> apply) {
-  SimulatorParameter p;
-  p.flag = std::move(flag);
-  p.group = std::move(group);
-  p.help = std::move(help);
-  p.repeatable = true;
-  p.parse = std::move(apply);
-  return p;
-}
-
-/// Recorded in truth.yaml only when set (SimulatorParameter::truth_when_set).
-SimulatorParameter onlyWhenSet(SimulatorParameter p) {
-  p.truth_optional = true;
-  p.truth_when_set = true;
-  return p;
-}
-
-SimulatorParameter withCheck(SimulatorParameter p, Check check) {
-  p.check = std::move(check);
-  return p;
-}
-
-SimulatorParameter shown(SimulatorParameter p, std::string default_text) {
-  p.default_text = std::move(default_text);
-  return p;
 }
 
 // The checks that look at more than one field.
@@ -570,389 +420,438 @@ std::string checkTouches(const SimulatorOptions& o) {
 // non-const options alike.
 #define GANTRYCAL_FIELD(member) [](auto& o) -> auto& { return o.member; }
 
-using Table = std::vector<SimulatorParameter>;
+using Table = OptionTable<SimulatorOptions, FlagSyntax>;
+
+/// A marker of --contact / --check, read on the board as the options so far make it.
+Refusal readTouchedMarker(const std::string& flag, const std::string& text, const SimulatorOptions& o,
+                          calib::MarkerRef& out) {
+  return readMarker(text, simulatedBoard(o), flag, out);
+}
 
 /// --plate DX,DY,W,D,H; truth.yaml `plate: [dx, dy, w, d, h]` (mm) when there is one. Whether it
 /// hides a marker is the scene's check (simulator.cpp), which knows where the board is.
-SimulatorParameter plateParameter() {
-  SimulatorParameter p;
-  p.flag = "--plate";
-  p.group = "Board";
-  p.help = "DX,DY,W,D,H: a flat plate held above the table (a fixture, a clamp plate), W x D mm along base x, y, " +
-           fmtNumber(kPlateThicknessMm) + " mm thick, its top H mm above the table, centred at the board's centre + "
-           "(DX, DY); nearer the sensor than the board, it must hide no marker";
-  p.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
-    const auto v = parseNumbers(values.back(), 5, "--plate");
-    o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
-  };
-  p.check = [](const SimulatorOptions& o) -> std::string {
-    if (!o.plate) return {};
-    const PlateOptions& plate = *o.plate;
-    if (!(plate.offset_mm.allFinite() && plate.size_mm.allFinite() && std::isfinite(plate.top_mm))) {
-      return "plate: every value must be a finite number of mm (--plate DX,DY,W,D,H)";
-    }
-    if (!(plate.size_mm.minCoeff() > 0.0 && plate.size_mm.maxCoeff() <= 2000.0)) {
-      return "plate size " + fmtNumber(plate.size_mm.x()) + " x " + fmtNumber(plate.size_mm.y()) +
-             " mm: W and D must be positive, at most 2000 mm (--plate DX,DY,W,D,H)";
-    }
-    // Its underside above the board's top: nearer the sensor than the board wherever it is, and
-    // never cutting into the board.
-    const double lowest = o.board_thickness_mm + kPlateThicknessMm;
-    if (!(plate.top_mm > lowest)) {
-      return "plate top " + fmtNumber(plate.top_mm) + " mm above the table: a " + fmtNumber(kPlateThicknessMm) +
-             " mm plate held above the board's top (" + fmtNumber(o.board_thickness_mm) +
-             " mm) needs H above " + fmtNumber(lowest) + " mm (--plate DX,DY,W,D,H)";
-    }
-    return {};
-  };
-  p.truth_key = "plate";
-  p.truth_size = 5;
-  p.truth_get = [](const SimulatorOptions& o) {
+std::string checkPlate(const SimulatorOptions& o) {
+  if (!o.plate) return {};
+  const PlateOptions& plate = *o.plate;
+  if (!(plate.offset_mm.allFinite() && plate.size_mm.allFinite() && std::isfinite(plate.top_mm))) {
+    return "plate: every value must be a finite number of mm (--plate DX,DY,W,D,H)";
+  }
+  if (!(plate.size_mm.minCoeff() > 0.0 && plate.size_mm.maxCoeff() <= 2000.0)) {
+    return "plate size " + fmtNumber(plate.size_mm.x()) + " x " + fmtNumber(plate.size_mm.y()) +
+           " mm: W and D must be positive, at most 2000 mm (--plate DX,DY,W,D,H)";
+  }
+  // Its underside above the board's top: nearer the sensor than the board wherever it is, and
+  // never cutting into the board.
+  const double lowest = o.board_thickness_mm + kPlateThicknessMm;
+  if (!(plate.top_mm > lowest)) {
+    return "plate top " + fmtNumber(plate.top_mm) + " mm above the table: a " + fmtNumber(kPlateThicknessMm) +
+           " mm plate held above the board's top (" + fmtNumber(o.board_thickness_mm) +
+           " mm) needs H above " + fmtNumber(lowest) + " mm (--plate DX,DY,W,D,H)";
+  }
+  return {};
+}
+
+void addPlateParameter(Table& t) {
+  NumberRecord<SimulatorOptions> record;
+  record.key = "plate";
+  record.size = 5;
+  record.get = [](const SimulatorOptions& o) {
     if (!o.plate) return std::vector<double>(5, 0.0);
     const PlateOptions& q = *o.plate;
     return std::vector<double>{q.offset_mm.x(), q.offset_mm.y(), q.size_mm.x(), q.size_mm.y(), q.top_mm};
   };
-  p.truth_set = [](SimulatorOptions& o, const std::vector<double>& v) {
+  record.set = [](SimulatorOptions& o, const std::vector<double>& v) {
     o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
   };
-  return onlyWhenSet(p);
+  t.custom("--plate",
+           [](const std::string& flag, const std::string& text, SimulatorOptions& o) -> Refusal {
+             std::vector<double> v;
+             if (Refusal why = readNumbers(text, 5, flag, v)) return why;
+             o.plate = PlateOptions{{v[0], v[1]}, {v[2], v[3]}, v[4]};
+             return std::nullopt;
+           },
+           "DX,DY,W,D,H: a flat plate held above the table (a fixture, a clamp plate), W x D mm along base x, y, " +
+               fmtNumber(kPlateThicknessMm) +
+               " mm thick, its top H mm above the table, centred at the board's centre + "
+               "(DX, DY); nearer the sensor than the board, it must hide no marker")
+      .in("Board")
+      .check(checkPlate)
+      .record(record, RecordPresence::when_set);
 }
 
 /// --depth-band W[,ANGLE_DEG]; truth.yaml `depth_band: [width_px, angle_deg]` when there is one.
-SimulatorParameter depthBandParameter() {
-  SimulatorParameter p;
-  p.flag = "--depth-band";
-  p.group = "Depth";
-  p.help = "W[,ANGLE_DEG]: in every capture a straight band W px wide without depth through the image of the "
-           "board's centre, at ANGLE deg to the image rows (default 0); the image is unaffected";
-  p.default_text = "0";
-  p.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
-    const std::string& text = values.back();
-    const auto v = parseNumbers(text, text.find(',') == std::string::npos ? 1 : 2, "--depth-band");
-    o.render.depth_band_width_px = v[0];
-    o.render.depth_band_angle_deg = v.size() > 1 ? v[1] : 0.0;
-  };
-  p.check = [](const SimulatorOptions& o) -> std::string {
-    const double w = o.render.depth_band_width_px;
-    const double limit = 0.5 * std::min(o.width_px, o.height_px);
-    if (!(w >= 0.0 && w <= limit)) {
-      return "depth band width " + fmtNumber(w) + " px must be 0 (none) to half the image's smaller side, " +
-             fmtNumber(limit) + " px (--depth-band W[,ANGLE_DEG])";
-    }
-    if (!(std::abs(o.render.depth_band_angle_deg) <= 90.0)) {
-      return "depth band angle " + fmtNumber(o.render.depth_band_angle_deg) +
-             " deg must be within +-90 deg of the image rows (--depth-band W[,ANGLE_DEG])";
-    }
-    return {};
-  };
-  p.truth_key = "depth_band";
-  p.truth_size = 2;
-  p.truth_get = [](const SimulatorOptions& o) {
+std::string checkDepthBand(const SimulatorOptions& o) {
+  const double w = o.render.depth_band_width_px;
+  const double limit = 0.5 * std::min(o.width_px, o.height_px);
+  if (!(w >= 0.0 && w <= limit)) {
+    return "depth band width " + fmtNumber(w) + " px must be 0 (none) to half the image's smaller side, " +
+           fmtNumber(limit) + " px (--depth-band W[,ANGLE_DEG])";
+  }
+  if (!(std::abs(o.render.depth_band_angle_deg) <= 90.0)) {
+    return "depth band angle " + fmtNumber(o.render.depth_band_angle_deg) +
+           " deg must be within +-90 deg of the image rows (--depth-band W[,ANGLE_DEG])";
+  }
+  return {};
+}
+
+void addDepthBandParameter(Table& t) {
+  NumberRecord<SimulatorOptions> record;
+  record.key = "depth_band";
+  record.size = 2;
+  record.get = [](const SimulatorOptions& o) {
     return std::vector<double>{o.render.depth_band_width_px, o.render.depth_band_angle_deg};
   };
-  p.truth_set = [](SimulatorOptions& o, const std::vector<double>& v) {
+  record.set = [](SimulatorOptions& o, const std::vector<double>& v) {
     o.render.depth_band_width_px = v[0];
     o.render.depth_band_angle_deg = v[1];
   };
-  return onlyWhenSet(p);
+  t.custom("--depth-band",
+           [](const std::string& flag, const std::string& text, SimulatorOptions& o) -> Refusal {
+             std::vector<double> v;
+             if (Refusal why = readNumbers(text, text.find(',') == std::string::npos ? 1 : 2, flag, v)) return why;
+             o.render.depth_band_width_px = v[0];
+             o.render.depth_band_angle_deg = v.size() > 1 ? v[1] : 0.0;
+             return std::nullopt;
+           },
+           "W[,ANGLE_DEG]: in every capture a straight band W px wide without depth through the image of the "
+           "board's centre, at ANGLE deg to the image rows (default 0); the image is unaffected")
+      .in("Depth")
+      .shown("0")
+      .check(checkDepthBand)
+      .record(record, RecordPresence::when_set);
 }
 
 void addSensorParameters(Table& t) {
-  t.push_back(field("--seed", "Options", "Seed of every random draw (same seed, same bytes)", GANTRYCAL_FIELD(seed)));
+  t.integer("--seed", GANTRYCAL_FIELD(seed), "Seed of every random draw (same seed, same bytes)").in("Options");
 
-  t.push_back(withCheck(field("--width", "Sensor", "Image width, px", GANTRYCAL_FIELD(width_px)), checkImageSize));
-  t.push_back(field("--height", "Sensor", "Image height, px", GANTRYCAL_FIELD(height_px)));
-  t.push_back(withCheck(shown(field("--fx", "Sensor", "Focal length x, px", GANTRYCAL_FIELD(fx_px)), "1.328125 * width"),
-                        checkFocal(&SimulatorOptions::fx_px, "fx")));
-  t.push_back(withCheck(shown(field("--fy", "Sensor", "Focal length y, px", GANTRYCAL_FIELD(fy_px)), "fx"),
-                        checkFocal(&SimulatorOptions::fy_px, "fy")));
-  t.push_back(withCheck(shown(field("--cx", "Sensor", "Principal point x, px (pixel centres at integers)",
-                                    GANTRYCAL_FIELD(cx_px)),
-                              "(width - 1) / 2"),
-                        [](const SimulatorOptions& o) {
-                          return !o.cx_px || (*o.cx_px >= 0 && *o.cx_px <= o.width_px - 1)
-                                     ? std::string()
-                                     : "principal point cx must lie inside the image, 0 to width - 1 (--cx)";
-                        }));
-  t.push_back(withCheck(shown(field("--cy", "Sensor", "Principal point y, px", GANTRYCAL_FIELD(cy_px)), "(height - 1) / 2"),
-                        [](const SimulatorOptions& o) {
-                          return !o.cy_px || (*o.cy_px >= 0 && *o.cy_px <= o.height_px - 1)
-                                     ? std::string()
-                                     : "principal point cy must lie inside the image, 0 to height - 1 (--cy)";
-                        }));
-  t.push_back(withCheck(field("--k1", "Sensor", "Radial distortion k1 (OpenCV model)", GANTRYCAL_FIELD(k1)),
-                        [](const SimulatorOptions& o) {
-                          return std::abs(o.k1) < 2.0 && std::abs(o.k2) < 2.0
-                                     ? std::string()
-                                     : "radial distortion |k1|, |k2| must be below 2 (--k1, --k2)";
-                        }));
-  t.push_back(field("--k2", "Sensor", "Radial distortion k2", GANTRYCAL_FIELD(k2)));
-  t.push_back(withCheck(field("--tilt", "Sensor", "RX,RY,RZ: tilt from looking straight down, deg about sensor x, y, z",
-                              GANTRYCAL_FIELD(sensor_tilt_deg)),
-                        [](const SimulatorOptions& o) {
-                          return o.sensor_tilt_deg.cwiseAbs().maxCoeff() <= 20.0
-                                     ? std::string()
-                                     : "sensor tilt " + fmtVector(o.sensor_tilt_deg) +
-                                           " deg: each angle must be within +-20 deg of looking straight down (--tilt)";
-                        }));
-  t.push_back(withCheck(field("--sensor-offset", "Sensor", "TX,TY,TZ: the sensor origin in the tool frame, mm",
-                              GANTRYCAL_FIELD(tool_t_sensor_mm)),
-                        [](const SimulatorOptions& o) {
-                          return o.tool_t_sensor_mm.allFinite() && o.tool_t_sensor_mm.norm() < 1000.0
-                                     ? std::string()
-                                     : "tool_t_sensor " + fmtVector(o.tool_t_sensor_mm) +
-                                           " mm: must be finite and within 1 m (--sensor-offset)";
-                        }));
+  t.integer("--width", GANTRYCAL_FIELD(width_px), "Image width, px").in("Sensor").check(checkImageSize);
+  t.integer("--height", GANTRYCAL_FIELD(height_px), "Image height, px").in("Sensor");
+  t.number("--fx", GANTRYCAL_FIELD(fx_px), "Focal length x, px")
+      .in("Sensor")
+      .shown("1.328125 * width")
+      .check(checkFocal(&SimulatorOptions::fx_px, "fx"));
+  t.number("--fy", GANTRYCAL_FIELD(fy_px), "Focal length y, px")
+      .in("Sensor")
+      .shown("fx")
+      .check(checkFocal(&SimulatorOptions::fy_px, "fy"));
+  t.number("--cx", GANTRYCAL_FIELD(cx_px), "Principal point x, px (pixel centres at integers)")
+      .in("Sensor")
+      .shown("(width - 1) / 2")
+      .check([](const SimulatorOptions& o) {
+        return !o.cx_px || (*o.cx_px >= 0 && *o.cx_px <= o.width_px - 1)
+                   ? std::string()
+                   : "principal point cx must lie inside the image, 0 to width - 1 (--cx)";
+      });
+  t.number("--cy", GANTRYCAL_FIELD(cy_px), "Principal point y, px")
+      .in("Sensor")
+      .shown("(height - 1) / 2")
+      .check([](const SimulatorOptions& o) {
+        return !o.cy_px || (*o.cy_px >= 0 && *o.cy_px <= o.height_px - 1)
+                   ? std::string()
+                   : "principal point cy must lie inside the image, 0 to height - 1 (--cy)";
+      });
+  t.number("--k1", GANTRYCAL_FIELD(k1), "Radial distortion k1 (OpenCV model)")
+      .in("Sensor")
+      .check([](const SimulatorOptions& o) {
+        return std::abs(o.k1) < 2.0 && std::abs(o.k2) < 2.0 ? std::string()
+                                                             : "radial distortion |k1|, |k2| must be below 2 (--k1, --k2)";
+      });
+  t.number("--k2", GANTRYCAL_FIELD(k2), "Radial distortion k2").in("Sensor");
+  t.numbers("--tilt", GANTRYCAL_FIELD(sensor_tilt_deg), "RX,RY,RZ: tilt from looking straight down, deg about sensor x, y, z")
+      .in("Sensor")
+      .check([](const SimulatorOptions& o) {
+        return o.sensor_tilt_deg.cwiseAbs().maxCoeff() <= 20.0
+                   ? std::string()
+                   : "sensor tilt " + fmtVector(o.sensor_tilt_deg) +
+                         " deg: each angle must be within +-20 deg of looking straight down (--tilt)";
+      });
+  t.numbers("--sensor-offset", GANTRYCAL_FIELD(tool_t_sensor_mm), "TX,TY,TZ: the sensor origin in the tool frame, mm")
+      .in("Sensor")
+      .check([](const SimulatorOptions& o) {
+        return o.tool_t_sensor_mm.allFinite() && o.tool_t_sensor_mm.norm() < 1000.0
+                   ? std::string()
+                   : "tool_t_sensor " + fmtVector(o.tool_t_sensor_mm) + " mm: must be finite and within 1 m (--sensor-offset)";
+      });
+}
+
+/// The board's pattern and print: their names as calib names them; --print takes '-' for '_' as
+/// calib::parsePolarity does.
+void addBoardGridParameters(Table& t) {
+  using calib::Pattern;
+  using calib::Polarity;
+  auto name = [](auto v) { return calib::toString(v); };
+  t.choice("--pattern", GANTRYCAL_FIELD(board.pattern),
+           EnumNames<Pattern>::of({Pattern::chessboard, Pattern::circles, Pattern::asymmetric_circles, Pattern::charuco}, name),
+           "chessboard | circles | asymmetric_circles | charuco")
+      .in("Board")
+      .check(checkBoardOptions);
+  t.integer("--rows", GANTRYCAL_FIELD(board.rows), "Markers per column as seen in the image (inner corners / circles)")
+      .in("Board");
+  t.integer("--cols", GANTRYCAL_FIELD(board.cols), "Markers per row as seen in the image").in("Board");
+  t.number("--spacing", GANTRYCAL_FIELD(board.spacing_mm), "Between neighbouring markers, mm (asymmetric circles: within a row)")
+      .in("Board");
+  t.number("--circle-diameter", GANTRYCAL_FIELD(circle_diameter_mm),
+           "Circle diameter, mm; 0: half the spacing (asymmetric: 0.35 of it)")
+      .in("Board");
+  t.integer("--squares-x", GANTRYCAL_FIELD(board.squares_x), "ChArUco squares along +u").in("Board");
+  t.integer("--squares-y", GANTRYCAL_FIELD(board.squares_y), "ChArUco squares along +v").in("Board");
+  t.number("--square", GANTRYCAL_FIELD(board.square_mm), "ChArUco square, mm").in("Board");
+  t.number("--marker", GANTRYCAL_FIELD(board.marker_mm), "ChArUco marker, mm").in("Board");
+  t.text("--dictionary", GANTRYCAL_FIELD(board.dictionary), "ChArUco dictionary (OpenCV name)").in("Board");
+  t.choice("--print", GANTRYCAL_FIELD(print),
+           EnumNames<Polarity>::of({Polarity::dark_on_light, Polarity::light_on_dark}, name).parsedBy(calib::parsePolarity),
+           "dark_on_light | light_on_dark")
+      .in("Board");
 }
 
 void addBoardParameters(Table& t) {
-  t.push_back(withCheck(field("--pattern", "Board", "chessboard | circles | asymmetric_circles | charuco",
-                              GANTRYCAL_FIELD(board.pattern)),
-                        checkBoardOptions));
-  t.push_back(field("--rows", "Board", "Markers per column as seen in the image (inner corners / circles)",
-                    GANTRYCAL_FIELD(board.rows)));
-  t.push_back(field("--cols", "Board", "Markers per row as seen in the image", GANTRYCAL_FIELD(board.cols)));
-  t.push_back(field("--spacing", "Board", "Between neighbouring markers, mm (asymmetric circles: within a row)",
-                    GANTRYCAL_FIELD(board.spacing_mm)));
-  t.push_back(field("--circle-diameter", "Board", "Circle diameter, mm; 0: half the spacing (asymmetric: 0.35 of it)",
-                    GANTRYCAL_FIELD(circle_diameter_mm)));
-  t.push_back(field("--squares-x", "Board", "ChArUco squares along +u", GANTRYCAL_FIELD(board.squares_x)));
-  t.push_back(field("--squares-y", "Board", "ChArUco squares along +v", GANTRYCAL_FIELD(board.squares_y)));
-  t.push_back(field("--square", "Board", "ChArUco square, mm", GANTRYCAL_FIELD(board.square_mm)));
-  t.push_back(field("--marker", "Board", "ChArUco marker, mm", GANTRYCAL_FIELD(board.marker_mm)));
-  t.push_back(field("--dictionary", "Board", "ChArUco dictionary (OpenCV name)", GANTRYCAL_FIELD(board.dictionary)));
-  t.push_back(field("--print", "Board", "dark_on_light | light_on_dark", GANTRYCAL_FIELD(print)));
-  t.push_back(withCheck(field("--dark-reflectance", "Board", "Reflectance of dark print, 0..1",
-                              GANTRYCAL_FIELD(dark_reflectance)),
-                        [](const SimulatorOptions& o) {
-                          return o.dark_reflectance >= 0.0 && o.dark_reflectance < o.light_reflectance &&
-                                         o.light_reflectance <= 1.0
-                                     ? std::string()
-                                     : "reflectances must satisfy 0 <= dark < light <= 1 (--dark-reflectance, "
-                                       "--light-reflectance)";
-                        }));
-  t.push_back(field("--light-reflectance", "Board", "Reflectance of light print, 0..1", GANTRYCAL_FIELD(light_reflectance)));
-  t.push_back(field("--board-thickness", "Board", "Board top above the table, mm", GANTRYCAL_FIELD(board_thickness_mm),
-                    aboveZeroAtMost(100.0, "board thickness", "mm")));
-  t.push_back(field("--board-margin", "Board", "Plain print around the pattern, mm", GANTRYCAL_FIELD(board_margin_mm),
-                    atLeast(0.0, "board margin", "mm")));
-  t.push_back(withCheck(field("--board-rotation", "Board", "In-plane rotation of the board about base Z, deg (|r| <= 30)",
-                              GANTRYCAL_FIELD(board_rotation_deg)),
-                        [](const SimulatorOptions& o) {
-                          return std::abs(o.board_rotation_deg) <= 30.0
-                                     ? std::string()
-                                     : "board rotation " + fmtNumber(o.board_rotation_deg) +
-                                           " deg: must be within +-30 deg so that the grid's rows run along image +u "
-                                           "(--board-rotation)";
-                        }));
-  t.push_back(recorded(field("--print-scale", "Board",
-                             "The board as printed against the declared spacing (0.99: printed at 99 %); "
-                             "dataset.yaml keeps the declared spacing",
-                             GANTRYCAL_FIELD(print_scale), between(0.5, 2.0, "print scale")),
-                       "print_scale", GANTRYCAL_FIELD(print_scale), true));
-  t.push_back(field("--board-offset", "Board", "DX,DY: board centre from the centre of the views, mm",
-                    GANTRYCAL_FIELD(board_offset_mm)));
-  t.push_back(field("--table-z", "Board", "Table top, base z mm", GANTRYCAL_FIELD(table_z_mm)));
-  t.push_back(field("--table-reflectance", "Board", "Reflectance of the table, 0..1", GANTRYCAL_FIELD(table_reflectance),
-                    between(0.0, 1.0, "table reflectance")));
-  t.push_back(field("--clutter", "Board", "Boxes and cylinders on the table", GANTRYCAL_FIELD(clutter_count),
-                    between(0.0, 20.0, "clutter count")));
-  t.push_back(plateParameter());
+  addBoardGridParameters(t);
+  t.number("--dark-reflectance", GANTRYCAL_FIELD(dark_reflectance), "Reflectance of dark print, 0..1")
+      .in("Board")
+      .check([](const SimulatorOptions& o) {
+        return o.dark_reflectance >= 0.0 && o.dark_reflectance < o.light_reflectance && o.light_reflectance <= 1.0
+                   ? std::string()
+                   : "reflectances must satisfy 0 <= dark < light <= 1 (--dark-reflectance, --light-reflectance)";
+      });
+  t.number("--light-reflectance", GANTRYCAL_FIELD(light_reflectance), "Reflectance of light print, 0..1").in("Board");
+  t.number("--board-thickness", GANTRYCAL_FIELD(board_thickness_mm), "Board top above the table, mm")
+      .in("Board")
+      .checkValue(aboveZeroAtMost(100.0, "board thickness", "mm"));
+  t.number("--board-margin", GANTRYCAL_FIELD(board_margin_mm), "Plain print around the pattern, mm")
+      .in("Board")
+      .checkValue(atLeast(0.0, "board margin", "mm"));
+  t.number("--board-rotation", GANTRYCAL_FIELD(board_rotation_deg), "In-plane rotation of the board about base Z, deg (|r| <= 30)")
+      .in("Board")
+      .check([](const SimulatorOptions& o) {
+        return std::abs(o.board_rotation_deg) <= 30.0
+                   ? std::string()
+                   : "board rotation " + fmtNumber(o.board_rotation_deg) +
+                         " deg: must be within +-30 deg so that the grid's rows run along image +u (--board-rotation)";
+      });
+  t.number("--print-scale", GANTRYCAL_FIELD(print_scale),
+           "The board as printed against the declared spacing (0.99: printed at 99 %); dataset.yaml keeps the "
+           "declared spacing")
+      .in("Board")
+      .checkValue(between(0.5, 2.0, "print scale"))
+      .record("print_scale", RecordPresence::optional);
+  t.numbers("--board-offset", GANTRYCAL_FIELD(board_offset_mm), "DX,DY: board centre from the centre of the views, mm")
+      .in("Board");
+  t.number("--table-z", GANTRYCAL_FIELD(table_z_mm), "Table top, base z mm").in("Board");
+  t.number("--table-reflectance", GANTRYCAL_FIELD(table_reflectance), "Reflectance of the table, 0..1")
+      .in("Board")
+      .checkValue(between(0.0, 1.0, "table reflectance"));
+  t.integer("--clutter", GANTRYCAL_FIELD(clutter_count), "Boxes and cylinders on the table")
+      .in("Board")
+      .checkValue(between(0.0, 20.0, "clutter count"));
+  addPlateParameter(t);
 }
 
-/// Depth, then image: the order of truth.yaml's noise keys.
-void addRenderParameters(Table& t) {
-  t.push_back(recorded(field("--depth-noise", "Depth", "Depth noise sigma along the viewing ray on light print, mm",
-                             GANTRYCAL_FIELD(render.depth_noise_mm), between(0.0, 50.0, "depth noise", "mm")),
-                       "depth_noise_mm", GANTRYCAL_FIELD(render.depth_noise_mm)));
-  t.push_back(recorded(field("--depth-scale", "Depth",
-                             "The sensor's metric scale: every point is this times the true one about the sensor "
-                             "(0.995: lengths 0.5 % short)",
-                             GANTRYCAL_FIELD(render.depth_scale), between(0.5, 2.0, "depth scale")),
-                       "depth_scale", GANTRYCAL_FIELD(render.depth_scale), true));
-  t.push_back(recorded(withCheck(field("--sensor-stretch", "Depth",
-                                       "SX,SY,SZ: the sensor's scale along its own x, y, z axes (on top of "
-                                       "--depth-scale)",
-                                       GANTRYCAL_FIELD(render.sensor_stretch)),
-                                 [](const SimulatorOptions& o) {
-                                   return (o.render.sensor_stretch.array() > 0.5).all() &&
-                                                  (o.render.sensor_stretch.array() < 2.0).all()
-                                              ? std::string()
-                                              : "sensor stretch factors must be between 0.5 and 2 (--sensor-stretch)";
-                                 }),
-                       "sensor_stretch", GANTRYCAL_FIELD(render.sensor_stretch), true));
-  t.push_back(recorded(field("--dark-depth-noise-factor", "Depth", "Depth noise multiplier on dark print",
-                             GANTRYCAL_FIELD(render.dark_depth_noise_factor), atLeast(0.0, "dark depth noise factor")),
-                       "dark_depth_noise_factor", GANTRYCAL_FIELD(render.dark_depth_noise_factor)));
-  t.push_back(recorded(field("--dropouts", "Depth", "Fraction of pixels with no point",
-                             GANTRYCAL_FIELD(render.dropout_fraction), between(0.0, 1.0, "dropout fraction")),
-                       "dropout_fraction", GANTRYCAL_FIELD(render.dropout_fraction)));
-  t.push_back(recorded(field("--dark-dropouts", "Depth", "Extra dropout fraction on dark print",
-                             GANTRYCAL_FIELD(render.dark_dropout_fraction), between(0.0, 1.0, "dark dropout fraction")),
-                       "dark_dropout_fraction", GANTRYCAL_FIELD(render.dark_dropout_fraction)));
-  t.push_back(onlyWhenSet(recorded(field("--light-dropouts", "Depth",
-                                         "Extra dropout fraction on light print (its IR saturates the camera)",
-                                         GANTRYCAL_FIELD(render.light_dropout_fraction),
-                                         between(0.0, 1.0, "light dropout fraction")),
-                                   "light_dropout_fraction", GANTRYCAL_FIELD(render.light_dropout_fraction))));
-  t.push_back(recorded(field("--holes", "Depth", "NaN hole blobs per capture, at random places",
-                             GANTRYCAL_FIELD(holes_per_capture), between(0.0, 1000.0, "holes per capture")),
-                       "holes_per_capture", GANTRYCAL_FIELD(holes_per_capture)));
-  t.push_back(recorded(field("--holes-on-markers", "Depth", "NaN hole blobs per capture over random markers",
-                             GANTRYCAL_FIELD(holes_on_markers_per_capture), atLeast(0.0, "holes on markers")),
-                       "holes_on_markers_per_capture", GANTRYCAL_FIELD(holes_on_markers_per_capture)));
-  t.push_back(recorded(field("--hole-radius", "Depth", "Mean hole radius, px", GANTRYCAL_FIELD(hole_radius_px),
-                             positive("hole radius")),
-                       "hole_radius_px", GANTRYCAL_FIELD(hole_radius_px)));
-  t.push_back(depthBandParameter());
-  t.push_back(recorded(field("--flying-pixels", "Depth", "Fraction of depth-edge pixels that mix fore- and background",
-                             GANTRYCAL_FIELD(render.flying_pixel_fraction), between(0.0, 1.0, "flying pixel fraction")),
-                       "flying_pixel_fraction", GANTRYCAL_FIELD(render.flying_pixel_fraction)));
-  t.push_back(field("--flying-step", "Depth", "Depth step within a pixel that makes an edge, mm",
-                    GANTRYCAL_FIELD(render.flying_pixel_min_step_mm), positive("flying pixel depth step")));
-  t.push_back(recorded(field("--image-noise", "Image", "Image noise sigma, 8-bit grey levels",
-                             GANTRYCAL_FIELD(render.image_noise_dn), atLeast(0.0, "image noise", "grey levels")),
-                       "image_noise_dn", GANTRYCAL_FIELD(render.image_noise_dn)));
-  t.push_back(recorded(field("--blur", "Image", "Optical blur sigma, px", GANTRYCAL_FIELD(render.blur_sigma_px),
-                             between(0.0, 20.0, "blur sigma", "px")),
-                       "blur_sigma_px", GANTRYCAL_FIELD(render.blur_sigma_px)));
-  t.push_back(recorded(field("--vignetting", "Image", "Brightness lost in the image corners, 0..0.9",
-                             GANTRYCAL_FIELD(render.vignetting), between(0.0, 0.9, "vignetting")),
-                       "vignetting", GANTRYCAL_FIELD(render.vignetting)));
-  t.push_back(recorded(field("--supersample", "Image", "Rays per pixel along each axis (anti-aliasing)",
-                             GANTRYCAL_FIELD(render.supersample), between(1.0, 8.0, "supersampling", "rays per axis")),
-                       "supersample", GANTRYCAL_FIELD(render.supersample)));
-  t.push_back(field("--brightness", "Image", "Grey level of light print at the image centre (8-bit)",
-                    GANTRYCAL_FIELD(render.brightness_dn), aboveZeroAtMost(255.0, "brightness")));
-  t.push_back(withCheck(field("--image-bits", "Image", "8 or 16", GANTRYCAL_FIELD(render.image_bits)),
-                        [](const SimulatorOptions& o) {
-                          return o.render.image_bits == 8 || o.render.image_bits == 16
-                                     ? std::string()
-                                     : "image bits must be 8 or 16 (--image-bits)";
-                        }));
+/// Depth, in the order of truth.yaml's noise keys.
+void addDepthParameters(Table& t) {
+  t.number("--depth-noise", GANTRYCAL_FIELD(render.depth_noise_mm), "Depth noise sigma along the viewing ray on light print, mm")
+      .in("Depth")
+      .checkValue(between(0.0, 50.0, "depth noise", "mm"))
+      .record("depth_noise_mm");
+  t.number("--depth-scale", GANTRYCAL_FIELD(render.depth_scale),
+           "The sensor's metric scale: every point is this times the true one about the sensor (0.995: lengths 0.5 % "
+           "short)")
+      .in("Depth")
+      .checkValue(between(0.5, 2.0, "depth scale"))
+      .record("depth_scale", RecordPresence::optional);
+  t.numbers("--sensor-stretch", GANTRYCAL_FIELD(render.sensor_stretch),
+            "SX,SY,SZ: the sensor's scale along its own x, y, z axes (on top of --depth-scale)")
+      .in("Depth")
+      .check([](const SimulatorOptions& o) {
+        return (o.render.sensor_stretch.array() > 0.5).all() && (o.render.sensor_stretch.array() < 2.0).all()
+                   ? std::string()
+                   : "sensor stretch factors must be between 0.5 and 2 (--sensor-stretch)";
+      })
+      .record("sensor_stretch", RecordPresence::optional);
+  t.number("--dark-depth-noise-factor", GANTRYCAL_FIELD(render.dark_depth_noise_factor), "Depth noise multiplier on dark print")
+      .in("Depth")
+      .checkValue(atLeast(0.0, "dark depth noise factor"))
+      .record("dark_depth_noise_factor");
+  t.number("--dropouts", GANTRYCAL_FIELD(render.dropout_fraction), "Fraction of pixels with no point")
+      .in("Depth")
+      .checkValue(between(0.0, 1.0, "dropout fraction"))
+      .record("dropout_fraction");
+  t.number("--dark-dropouts", GANTRYCAL_FIELD(render.dark_dropout_fraction), "Extra dropout fraction on dark print")
+      .in("Depth")
+      .checkValue(between(0.0, 1.0, "dark dropout fraction"))
+      .record("dark_dropout_fraction");
+  t.number("--light-dropouts", GANTRYCAL_FIELD(render.light_dropout_fraction),
+           "Extra dropout fraction on light print (its IR saturates the camera)")
+      .in("Depth")
+      .checkValue(between(0.0, 1.0, "light dropout fraction"))
+      .record("light_dropout_fraction", RecordPresence::when_set);
+  t.integer("--holes", GANTRYCAL_FIELD(holes_per_capture), "NaN hole blobs per capture, at random places")
+      .in("Depth")
+      .checkValue(between(0.0, 1000.0, "holes per capture"))
+      .record("holes_per_capture");
+  t.integer("--holes-on-markers", GANTRYCAL_FIELD(holes_on_markers_per_capture), "NaN hole blobs per capture over random markers")
+      .in("Depth")
+      .checkValue(atLeast(0.0, "holes on markers"))
+      .record("holes_on_markers_per_capture");
+  t.number("--hole-radius", GANTRYCAL_FIELD(hole_radius_px), "Mean hole radius, px")
+      .in("Depth")
+      .checkValue(positive("hole radius"))
+      .record("hole_radius_px");
+  addDepthBandParameter(t);
+  t.number("--flying-pixels", GANTRYCAL_FIELD(render.flying_pixel_fraction),
+           "Fraction of depth-edge pixels that mix fore- and background")
+      .in("Depth")
+      .checkValue(between(0.0, 1.0, "flying pixel fraction"))
+      .record("flying_pixel_fraction");
+  t.number("--flying-step", GANTRYCAL_FIELD(render.flying_pixel_min_step_mm), "Depth step within a pixel that makes an edge, mm")
+      .in("Depth")
+      .checkValue(positive("flying pixel depth step"));
 }
 
-void addRobotAndContactParameters(Table& t) {
-  t.push_back(withCheck(field("--robot-origin", "Robot", "X,Y,Z: reported TCP of the first capture, mm",
-                              GANTRYCAL_FIELD(robot_origin_mm)),
-                        [](const SimulatorOptions& o) {
-                          return o.robot_origin_mm.allFinite() ? std::string()
-                                                               : "robot origin must be finite (--robot-origin)";
-                        }));
-  t.push_back(withCheck(repeated("--move", "Robot",
-                                 "X,Y,Z: one more capture, translated from the origin, mm (repeat; default 60,0,0 and "
-                                 "0,60,0)",
-                                 [](SimulatorOptions& o, const std::vector<std::string>& all) {
-                                   o.moves_mm.clear();
-                                   for (const auto& s : all) o.moves_mm.push_back(parseVector3(s, "--move"));
-                                 }),
-                        checkMoves));
-  {
-    SimulatorParameter m;
-    m.flag = "--mounting";
-    m.group = "Robot";
-    m.help = "eye_in_hand (the sensor on the head, moved by --move) | eye_to_hand (the sensor fixed above the table "
-             "where the head's first capture would put it; --views captures of the static board, no moves)";
-    m.default_text = "eye_in_hand";
-    m.parse = [](SimulatorOptions& o, const std::vector<std::string>& values) {
-      const std::string& v = values.back();
-      if (v != "eye_in_hand" && v != "eye_to_hand") {
-        throw std::invalid_argument("--mounting: use eye_in_hand or eye_to_hand, got '" + v + "'");
-      }
-      o.eye_to_hand = v == "eye_to_hand";
-    };
-    t.push_back(m);
-  }
-  t.push_back(field("--views", "Robot", "eye_to_hand: captures of the static board (their noise averages)",
-                    GANTRYCAL_FIELD(views), between(1.0, 100.0, "views")));
-  t.push_back(field("--contacts", "Contacts", "Number of contacts chosen spread over the board (when no --contact)",
-                    GANTRYCAL_FIELD(contact_count)));
-  t.push_back(withCheck(repeated("--contact", "Contacts", "R,C (or a ChArUco id): a marker touched to solve (repeat)",
-                                 [](SimulatorOptions& o, const std::vector<std::string>& all) {
-                                   const calib::Board board = simulatedBoard(o);
-                                   for (const auto& s : all) {
-                                     o.contact_markers.push_back(parseSimulatorMarker(s, board, "--contact"));
-                                   }
-                                 }),
-                        checkTouches));
-  t.push_back(field("--checks", "Contacts", "Number of checks drawn among the other markers (when no --check)",
-                    GANTRYCAL_FIELD(check_count)));
-  t.push_back(repeated("--check", "Contacts", "R,C (or a ChArUco id): a marker touched only to check (repeat)",
-                       [](SimulatorOptions& o, const std::vector<std::string>& all) {
-                         const calib::Board board = simulatedBoard(o);
-                         for (const auto& s : all) o.check_markers.push_back(parseSimulatorMarker(s, board, "--check"));
-                       }));
-  // Robot and contact noise, then the gantry's errors: the order of truth.yaml's noise keys.
-  t.push_back(recorded(field("--robot-noise", "Robot", "Positioning noise sigma per axis, mm",
-                             GANTRYCAL_FIELD(robot_noise_mm), atLeast(0.0, "robot noise", "mm")),
-                       "robot_noise_mm", GANTRYCAL_FIELD(robot_noise_mm)));
-  t.push_back(recorded(field("--contact-noise", "Contacts", "Contact noise sigma per axis, mm",
-                             GANTRYCAL_FIELD(contact_noise_mm), atLeast(0.0, "contact noise", "mm")),
-                       "contact_noise_mm", GANTRYCAL_FIELD(contact_noise_mm)));
-  t.push_back(recorded(withCheck(field("--gantry-scale-ppm", "Robot", "SX,SY,SZ: scale errors of the gantry's axes, ppm",
-                                       GANTRYCAL_FIELD(gantry_scale_error_ppm)),
-                                 [](const SimulatorOptions& o) {
-                                   return o.gantry_scale_error_ppm.cwiseAbs().maxCoeff() <= 1e4
-                                              ? std::string()
-                                              : "gantry scale errors must be within +-10000 ppm (--gantry-scale-ppm)";
-                                 }),
-                       "gantry_scale_error_ppm", GANTRYCAL_FIELD(gantry_scale_error_ppm)));
-  t.push_back(recorded(withCheck(field("--gantry-nonortho-deg", "Robot",
-                                       "XY,XZ,YZ: non-orthogonality of the gantry's axes, deg",
-                                       GANTRYCAL_FIELD(gantry_nonorthogonality_deg)),
-                                 [](const SimulatorOptions& o) {
-                                   return o.gantry_nonorthogonality_deg.cwiseAbs().maxCoeff() <= 5.0
-                                              ? std::string()
-                                              : "gantry non-orthogonality must be within +-5 deg per axis pair "
-                                                "(--gantry-nonortho-deg)";
-                                 }),
-                       "gantry_nonorthogonality_deg", GANTRYCAL_FIELD(gantry_nonorthogonality_deg)));
-  t.push_back(repeated("--contact-offset", "Contacts",
-                       "MARKER:DX,DY,DZ or #N:DX,DY,DZ: add an offset (mm) to what the robot reports when touching "
-                       "that marker, or the N-th contact (repeat; e.g. '#4:0,1,0' = contact 4 by Y+1 mm)",
-                       [](SimulatorOptions& o, const std::vector<std::string>& all) {
-                         const calib::Board board = simulatedBoard(o);
-                         for (const auto& s : all) o.contact_offsets.push_back(parseContactOffset(s, board));
-                       }));
+/// The image, in the order of truth.yaml's noise keys.
+void addImageParameters(Table& t) {
+  t.number("--image-noise", GANTRYCAL_FIELD(render.image_noise_dn), "Image noise sigma, 8-bit grey levels")
+      .in("Image")
+      .checkValue(atLeast(0.0, "image noise", "grey levels"))
+      .record("image_noise_dn");
+  t.number("--blur", GANTRYCAL_FIELD(render.blur_sigma_px), "Optical blur sigma, px")
+      .in("Image")
+      .checkValue(between(0.0, 20.0, "blur sigma", "px"))
+      .record("blur_sigma_px");
+  t.number("--vignetting", GANTRYCAL_FIELD(render.vignetting), "Brightness lost in the image corners, 0..0.9")
+      .in("Image")
+      .checkValue(between(0.0, 0.9, "vignetting"))
+      .record("vignetting");
+  t.integer("--supersample", GANTRYCAL_FIELD(render.supersample), "Rays per pixel along each axis (anti-aliasing)")
+      .in("Image")
+      .checkValue(between(1.0, 8.0, "supersampling", "rays per axis"))
+      .record("supersample");
+  t.number("--brightness", GANTRYCAL_FIELD(render.brightness_dn), "Grey level of light print at the image centre (8-bit)")
+      .in("Image")
+      .checkValue(aboveZeroAtMost(255.0, "brightness"));
+  t.integer("--image-bits", GANTRYCAL_FIELD(render.image_bits), "8 or 16")
+      .in("Image")
+      .check([](const SimulatorOptions& o) {
+        return o.render.image_bits == 8 || o.render.image_bits == 16 ? std::string()
+                                                                     : "image bits must be 8 or 16 (--image-bits)";
+      });
 }
 
+/// Where the robot is and how the sensor is mounted.
+void addRobotParameters(Table& t) {
+  t.numbers("--robot-origin", GANTRYCAL_FIELD(robot_origin_mm), "X,Y,Z: reported TCP of the first capture, mm")
+      .in("Robot")
+      .check([](const SimulatorOptions& o) {
+        return o.robot_origin_mm.allFinite() ? std::string() : "robot origin must be finite (--robot-origin)";
+      });
+  t.list("--move", GANTRYCAL_FIELD(moves_mm),
+         [](const std::string& flag, const std::string& text, const SimulatorOptions&, Eigen::Vector3d& move) {
+           return FlagSyntax::read(flag, text, move);
+         },
+         "X,Y,Z: one more capture, translated from the origin, mm (repeat; default 60,0,0 and 0,60,0)")
+      .in("Robot")
+      .check(checkMoves);
+  t.choice("--mounting", GANTRYCAL_FIELD(eye_to_hand), EnumNames<bool>{{false, "eye_in_hand"}, {true, "eye_to_hand"}},
+           "eye_in_hand (the sensor on the head, moved by --move) | eye_to_hand (the sensor fixed above the table "
+           "where the head's first capture would put it; --views captures of the static board, no moves)",
+           [](const std::string& text) { return "--mounting: use eye_in_hand or eye_to_hand, got '" + text + "'"; })
+      .in("Robot");
+  t.integer("--views", GANTRYCAL_FIELD(views), "eye_to_hand: captures of the static board (their noise averages)")
+      .in("Robot")
+      .checkValue(between(1.0, 100.0, "views"));
+}
+
+/// The touched markers, then robot and contact noise and the gantry's errors: the order of
+/// truth.yaml's noise keys.
+void addContactParameters(Table& t) {
+  t.integer("--contacts", GANTRYCAL_FIELD(contact_count), "Number of contacts chosen spread over the board (when no --contact)")
+      .in("Contacts");
+  t.list("--contact", GANTRYCAL_FIELD(contact_markers), readTouchedMarker,
+         "R,C (or a ChArUco id): a marker touched to solve (repeat)")
+      .in("Contacts")
+      .check(checkTouches);
+  t.integer("--checks", GANTRYCAL_FIELD(check_count), "Number of checks drawn among the other markers (when no --check)")
+      .in("Contacts");
+  t.list("--check", GANTRYCAL_FIELD(check_markers), readTouchedMarker,
+         "R,C (or a ChArUco id): a marker touched only to check (repeat)")
+      .in("Contacts");
+  t.number("--robot-noise", GANTRYCAL_FIELD(robot_noise_mm), "Positioning noise sigma per axis, mm")
+      .in("Robot")
+      .checkValue(atLeast(0.0, "robot noise", "mm"))
+      .record("robot_noise_mm");
+  t.number("--contact-noise", GANTRYCAL_FIELD(contact_noise_mm), "Contact noise sigma per axis, mm")
+      .in("Contacts")
+      .checkValue(atLeast(0.0, "contact noise", "mm"))
+      .record("contact_noise_mm");
+  t.numbers("--gantry-scale-ppm", GANTRYCAL_FIELD(gantry_scale_error_ppm), "SX,SY,SZ: scale errors of the gantry's axes, ppm")
+      .in("Robot")
+      .check([](const SimulatorOptions& o) {
+        return o.gantry_scale_error_ppm.cwiseAbs().maxCoeff() <= 1e4
+                   ? std::string()
+                   : "gantry scale errors must be within +-10000 ppm (--gantry-scale-ppm)";
+      })
+      .record("gantry_scale_error_ppm");
+  t.numbers("--gantry-nonortho-deg", GANTRYCAL_FIELD(gantry_nonorthogonality_deg),
+            "XY,XZ,YZ: non-orthogonality of the gantry's axes, deg")
+      .in("Robot")
+      .check([](const SimulatorOptions& o) {
+        return o.gantry_nonorthogonality_deg.cwiseAbs().maxCoeff() <= 5.0
+                   ? std::string()
+                   : "gantry non-orthogonality must be within +-5 deg per axis pair (--gantry-nonortho-deg)";
+      })
+      .record("gantry_nonorthogonality_deg");
+  t.list("--contact-offset", GANTRYCAL_FIELD(contact_offsets),
+         [](const std::string&, const std::string& text, const SimulatorOptions& o, ContactOffset& offset) {
+           return readContactOffset(text, simulatedBoard(o), offset);
+         },
+         "MARKER:DX,DY,DZ or #N:DX,DY,DZ: add an offset (mm) to what the robot reports when touching that marker, "
+         "or the N-th contact (repeat; e.g. '#4:0,1,0' = contact 4 by Y+1 mm)")
+      .in("Contacts");
+}
+
+/// What is written, and how; the choices named as their layers name them (filters::toString).
 void addOutputParameters(Table& t) {
-  t.push_back(withCheck(field("--cloud-units", "Output", "mm | m: unit of x y z in the PCD files",
-                              GANTRYCAL_FIELD(cloud_units)),
-                        [](const SimulatorOptions& o) {
-                          return o.cloud_units == filters::CloudUnits::mm || o.cloud_units == filters::CloudUnits::m
-                                     ? std::string()
-                                     : "cloud units must be mm or m (--cloud-units)";
-                        }));
-  t.push_back(field("--pcd", "Output", "ascii | binary | binary_compressed", GANTRYCAL_FIELD(pcd_encoding)));
-  t.push_back(field("--field", "Output", "rgb | rgba | intensity | image (x y z cloud + separate PNG)",
-                    GANTRYCAL_FIELD(cloud_colour)));
-  t.push_back(field("--format", "Output",
-                    "pcd | ply (organized binary PLY) | depth_png (16-bit PNG, 0.1 mm) | depth_tiff (float TIFF, "
-                    "metres): what each capture is written as; depth maps come with a PNG image and "
-                    "sensor.intrinsics",
-                    GANTRYCAL_FIELD(capture_format)));
-  t.push_back(withCheck(field("--depth-kind", "Output",
-                              "z | range: what the depth maps of --format depth_png / depth_tiff store, the depth "
-                              "along the optical axis or the distance along each pixel's ray (sensor.depth_kind)",
-                              GANTRYCAL_FIELD(depth_kind)),
-                        [](const SimulatorOptions& o) {
-                          const bool depth_map = o.capture_format == CaptureFileFormat::depth_png ||
-                                                 o.capture_format == CaptureFileFormat::depth_tiff;
-                          return depth_map || o.depth_kind == filters::DepthKind::z
-                                     ? std::string()
-                                     : "--depth-kind range is for depth maps: give --format depth_png or depth_tiff "
-                                       "(--format " + std::string(toString(o.capture_format)) +
-                                           " writes points, whose x y z need no depth kind)";
-                        }));
-  t.push_back(withCheck(shown(field("--view-margin", "Output", "Every marker must project this far inside every image, px",
-                                    GANTRYCAL_FIELD(view_margin_px)),
-                              "0.008 * width"),
-                        [](const SimulatorOptions& o) {
-                          return !o.view_margin_px || *o.view_margin_px >= 0.0
-                                     ? std::string()
-                                     : "view margin must be >= 0 px (--view-margin)";
-                        }));
+  using filters::CloudUnits;
+  using filters::DepthKind;
+  using filters::PcdDataFormat;
+  auto name = [](auto v) { return filters::toString(v); };
+  t.choice("--cloud-units", GANTRYCAL_FIELD(cloud_units), EnumNames<CloudUnits>::of({CloudUnits::mm, CloudUnits::m}, name),
+           "mm | m: unit of x y z in the PCD files")
+      .in("Output")
+      .check([](const SimulatorOptions& o) {
+        return o.cloud_units == CloudUnits::mm || o.cloud_units == CloudUnits::m ? std::string()
+                                                                                 : "cloud units must be mm or m (--cloud-units)";
+      });
+  t.choice("--pcd", GANTRYCAL_FIELD(pcd_encoding),
+           EnumNames<PcdDataFormat>::of({PcdDataFormat::ascii, PcdDataFormat::binary, PcdDataFormat::binary_compressed}, name),
+           "ascii | binary | binary_compressed")
+      .in("Output");
+  t.choice("--field", GANTRYCAL_FIELD(cloud_colour), colourNames(), "rgb | rgba | intensity | image (x y z cloud + separate PNG)")
+      .in("Output");
+  t.choice("--format", GANTRYCAL_FIELD(capture_format), formatNames(),
+           "pcd | ply (organized binary PLY) | depth_png (16-bit PNG, 0.1 mm) | depth_tiff (float TIFF, metres): what "
+           "each capture is written as; depth maps come with a PNG image and sensor.intrinsics")
+      .in("Output");
+  t.choice("--depth-kind", GANTRYCAL_FIELD(depth_kind), EnumNames<DepthKind>::of({DepthKind::z, DepthKind::range}, name),
+           "z | range: what the depth maps of --format depth_png / depth_tiff store, the depth along the optical axis "
+           "or the distance along each pixel's ray (sensor.depth_kind)",
+           [](const std::string& text) {
+             return "--depth-kind '" + text + "': use z (along the optical axis) or range (along each pixel's ray)";
+           })
+      .in("Output")
+      .check([](const SimulatorOptions& o) {
+        const bool depth_map =
+            o.capture_format == CaptureFileFormat::depth_png || o.capture_format == CaptureFileFormat::depth_tiff;
+        return depth_map || o.depth_kind == DepthKind::z
+                   ? std::string()
+                   : "--depth-kind range is for depth maps: give --format depth_png or depth_tiff (--format " +
+                         std::string(toString(o.capture_format)) + " writes points, whose x y z need no depth kind)";
+      });
+  t.number("--view-margin", GANTRYCAL_FIELD(view_margin_px), "Every marker must project this far inside every image, px")
+      .in("Output")
+      .shown("0.008 * width")
+      .check([](const SimulatorOptions& o) {
+        return !o.view_margin_px || *o.view_margin_px >= 0.0 ? std::string() : "view margin must be >= 0 px (--view-margin)";
+      });
 }
 
 /// Order: the board before the markers read according to it; the noise keys in truth.yaml's
@@ -961,8 +860,10 @@ Table makeParameters() {
   Table t;
   addSensorParameters(t);
   addBoardParameters(t);
-  addRenderParameters(t);
-  addRobotAndContactParameters(t);
+  addDepthParameters(t);
+  addImageParameters(t);
+  addRobotParameters(t);
+  addContactParameters(t);
   addOutputParameters(t);
   return t;
 }
@@ -972,8 +873,8 @@ Table makeParameters() {
 }  // namespace
 
 const std::vector<SimulatorParameter>& simulatorParameters() {
-  static const std::vector<SimulatorParameter> table = makeParameters();
-  return table;
+  static const Table table = makeParameters();
+  return table.options();
 }
 
 const std::vector<std::string>& simulatorParameterGroups() {

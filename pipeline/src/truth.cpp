@@ -128,6 +128,28 @@ void emitCaptures(YAML::Emitter& out, const std::vector<TruthCapture>& captures)
   out << YAML::EndSeq;
 }
 
+/// The `noise:` mapping: every parameter the table records, in its order (those recorded only
+/// when set: when set).
+void emitNoise(YAML::Emitter& out, const SimulatorOptions& o) {
+  static const SimulatorOptions defaults;
+  out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
+  for (const auto& p : simulatorParameters()) {
+    if (!p.record) continue;
+    const NumberRecord<SimulatorOptions>& record = *p.record;
+    const std::vector<double> v = record.get(o);
+    if (record.when_set && v == record.get(defaults)) continue;
+    out << YAML::Key << record.key << YAML::Value;
+    if (record.size > 1) {
+      emitVector(out, v.data(), record.size);
+    } else if (record.integer) {
+      out << static_cast<long long>(v[0]);
+    } else {
+      out << v[0];
+    }
+  }
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 void saveTruth(const Truth& truth, const fs::path& file) {
@@ -193,23 +215,7 @@ void saveTruth(const Truth& truth, const fs::path& file) {
   out << YAML::EndMap;
   out << YAML::Key << "table_z" << YAML::Value << o.table_z_mm;
 
-  // Every parameter the table records, in its order (those recorded only when set: when set).
-  static const SimulatorOptions defaults;
-  out << YAML::Key << "noise" << YAML::Value << YAML::BeginMap;
-  for (const auto& p : simulatorParameters()) {
-    if (p.truth_key.empty()) continue;
-    const std::vector<double> v = p.truth_get(o);
-    if (p.truth_when_set && v == p.truth_get(defaults)) continue;
-    out << YAML::Key << p.truth_key << YAML::Value;
-    if (p.truth_size > 1) {
-      emitVector(out, v.data(), p.truth_size);
-    } else if (p.truth_integer) {
-      out << static_cast<long long>(v[0]);
-    } else {
-      out << v[0];
-    }
-  }
-  out << YAML::EndMap;
+  emitNoise(out, o);
 
   out << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
   for (const auto& [marker, base] : truth.markers_base_mm) {
@@ -384,28 +390,29 @@ class TruthReader {
   void noise(const YAML::Node& n, SimulatorOptions& o) const {
     std::set<std::string> keys;
     for (const auto& p : simulatorParameters()) {
-      if (!p.truth_key.empty()) keys.insert(p.truth_key);
+      if (p.record) keys.insert(p.record->key);
     }
     r_.expectKeys(n, "noise", keys);
     for (const auto& p : simulatorParameters()) {
-      if (p.truth_key.empty()) continue;
-      const std::string key = "noise." + p.truth_key;
+      if (!p.record) continue;
+      const NumberRecord<SimulatorOptions>& record = *p.record;
+      const std::string key = "noise." + record.key;
       // Keys added after truth files were written read as the default when absent.
-      if (p.truth_optional && !n[p.truth_key]) continue;
-      const YAML::Node v = r_.required(n, "noise", p.truth_key);
-      if (p.truth_size == 3) {
+      if (record.optional && !n[record.key]) continue;
+      const YAML::Node v = r_.required(n, "noise", record.key);
+      if (record.size == 3) {
         const Eigen::Vector3d x = r_.vector3(v, key);
-        p.truth_set(o, {x.x(), x.y(), x.z()});
-      } else if (p.truth_size > 1) {
-        const auto size = static_cast<std::size_t>(p.truth_size);
+        record.set(o, {x.x(), x.y(), x.z()});
+      } else if (record.size > 1) {
+        const auto size = static_cast<std::size_t>(record.size);
         if (!v.IsSequence() || v.size() != size) {
           r_.fail(v, key, "expected a list of " + std::to_string(size) + " numbers, got " + YamlReader::describe(v));
         }
         std::vector<double> x;
         for (std::size_t i = 0; i < size; ++i) x.push_back(r_.number(v[i], key + "[" + std::to_string(i) + "]"));
-        p.truth_set(o, x);
+        record.set(o, x);
       } else {
-        p.truth_set(o, {p.truth_integer ? static_cast<double>(r_.integer(v, key)) : r_.number(v, key)});
+        record.set(o, {record.integer ? static_cast<double>(r_.integer(v, key)) : r_.number(v, key)});
       }
     }
   }

@@ -1,13 +1,15 @@
 #pragma once
 // What the simulator models (docs/simulator.md), described once: SimulatorOptions holds every
 // setting (the board is a calib::Board, the renderer's settings a member struct), and
-// simulatorParameters() is the one table of them -- command-line flag, help, check, and the key
-// under which truth.yaml records it. The simulate command, truth.yaml and the checks all come
-// from that table, so adding a parameter is a field, a table row and its use.
+// simulatorParameters() is the one table of them (an option table, option_table.h, as the
+// pipeline's stages have) -- command-line flag, help, check, and the key under which truth.yaml
+// records it. The simulate command, truth.yaml and the checks all come from that table, so adding
+// a parameter is a field, a table row and its use.
 #include <gantrycal/calib/board.h>
 #include <gantrycal/filters/depth_intrinsics.h>
 #include <gantrycal/filters/pcd_writer.h>
 #include <gantrycal/filters/units.h>
+#include <gantrycal/pipeline/option_table.h>
 
 #include <Eigen/Core>
 
@@ -183,34 +185,15 @@ calib::Board printedBoard(const SimulatorOptions& options);
 /// The circles' diameter as printed (circle_diameter_mm, or its default from the spacing).
 double circleDiameterMm(const SimulatorOptions& options);
 
-/// One simulator parameter, as the command line, the checks and truth.yaml see it.
-struct SimulatorParameter {
-  std::string flag;          ///< "--depth-noise"
-  std::string group;         ///< help section: Options, Sensor, Board, Image, Depth, Robot, Contacts, Output
-  std::string help;
-  std::string default_text;  ///< shown in the help ("" shows none)
-  std::string type_name = "TEXT";  ///< shown in the help: INT, UINT, FLOAT or TEXT
-  bool repeatable = false;   ///< one value per occurrence (--move, --contact ...)
-  /// Sets the field from the text given on the command line (every occurrence for repeatable
-  /// ones; otherwise one); throws std::invalid_argument naming the flag.
-  std::function<void(SimulatorOptions&, const std::vector<std::string>&)> parse;
-  /// Empty when the options are valid as far as this parameter goes, otherwise what is wrong
-  /// and which option fixes it. Null for parameters without a check of their own.
-  std::function<std::string(const SimulatorOptions&)> check;
-
-  /// Key in truth.yaml's `noise:` mapping ("" when truth.yaml does not record it); the value is
-  /// an integer, a number or a list of truth_size numbers.
-  std::string truth_key;
-  bool truth_integer = false;
-  int truth_size = 1;
-  bool truth_optional = false;  ///< absent from truth.yaml: the default (keys newer than some files)
-  /// Written only when the value differs from the in-class default (SimulatorOptions{}): a feature
-  /// that is off leaves truth.yaml byte for byte as it was before the feature existed. Such keys
-  /// are truth_optional.
-  bool truth_when_set = false;
-  std::function<std::vector<double>(const SimulatorOptions&)> truth_get;
-  std::function<void(SimulatorOptions&, const std::vector<double>&)> truth_set;
-};
+/// One simulator parameter, as the command line, the checks and truth.yaml see it: a row of the
+/// simulator's option table. `name` is its flag ("--depth-noise"), `group` its help section
+/// (Options, Sensor, Board, Image, Depth, Robot, Contacts, Output), `type_name` what --help shows
+/// (INT, UINT, FLOAT or TEXT), `default_value` the default shown ("" none); `set` reads the texts
+/// given on the command line (every occurrence for repeatable ones, otherwise the last) and
+/// returns the message naming the flag when one does not parse; `check` says what is wrong and
+/// which option fixes it; `record` is its key in truth.yaml's `noise:` mapping (an integer, a
+/// number or a list of `size` numbers; optional keys read as the default when absent).
+using SimulatorParameter = Option<SimulatorOptions>;
 
 /// Every parameter, in the order they are applied and checked (the board before the markers
 /// read according to it) and truth.yaml's noise keys are written.
