@@ -828,21 +828,28 @@ TEST_CASE("simulator: contacts, checks and injected offsets", "[simulator]") {
   CHECK((r.dataset.checks[0].base_mm - r.truth.checks[0].base_true_mm).norm() < 1e-9);
 }
 
+namespace {
+
+/// simulateDataset(o) into out/ds is refused with a message holding `message`, and writes nothing.
+void checkRefused(const SimulatorOptions& o, const std::string& message, const fs::path& out) {
+  INFO("expected: " << message);
+  bool refused = false;
+  try {
+    simulateDataset(o, out / "ds");
+  } catch (const std::invalid_argument& e) {
+    refused = true;
+    INFO("message: " << e.what());
+    CHECK(std::string(e.what()).find(message) != std::string::npos);
+  }
+  CHECK(refused);
+  CHECK_FALSE(fs::exists(out / "ds"));
+}
+
+}  // namespace
+
 TEST_CASE("simulator: bad options are refused with what to fix, and nothing is written", "[simulator]") {
   const fs::path out = test::scratchDir("sim_bad");
-  auto refuses = [&](const SimulatorOptions& o, const std::string& message) {
-    INFO("expected: " << message);
-    bool refused = false;
-    try {
-      simulateDataset(o, out / "ds");
-    } catch (const std::invalid_argument& e) {
-      refused = true;
-      INFO("message: " << e.what());
-      CHECK(std::string(e.what()).find(message) != std::string::npos);
-    }
-    CHECK(refused);
-    CHECK_FALSE(fs::exists(out / "ds"));
-  };
+  const auto refuses = [&out](const SimulatorOptions& o, const std::string& message) { checkRefused(o, message, out); };
   auto base = [] { return quiet(160, 128); };
   SimulatorOptions o = base();
   o.width_px = 8;
@@ -903,8 +910,28 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   o = base();
   o.contact_offsets = {off};
   refuses(o, "there are contacts #1 to #4");
-  // A plate over the board hides markers: refused, saying where it would hide none.
+  CHECK_THROWS_AS(simulatorPreset("nope"), std::invalid_argument);
+  CHECK_NOTHROW(validateSimulatorOptions(base()));
+
+  // A non-empty OUT is refused unless overwriting.
+  const fs::path full = test::scratchDir("sim_full");
+  std::ofstream(full / "keep.txt") << "mine";
+  CHECK_THROWS_WITH(simulateDataset(base(), full), Catch::Contains("--force"));
   o = base();
+  o.overwrite = true;
+  const auto r = simulateDataset(o, full);
+  CHECK(fs::exists(full / "keep.txt"));
+  CHECK(fs::exists(r.truth_file));
+}
+
+TEST_CASE("simulator: a plate over the board, a band without depth, light dropouts and range depth are refused with "
+          "what to fix",
+          "[simulator]") {
+  const fs::path out = test::scratchDir("sim_bad_scene");
+  const auto refuses = [&out](const SimulatorOptions& o, const std::string& message) { checkRefused(o, message, out); };
+  auto base = [] { return quiet(160, 128); };
+  // A plate over the board hides markers: refused, saying where it would hide none.
+  SimulatorOptions o = base();
   o.plate = PlateOptions{{0.0, 0.0}, {100.0, 80.0}, 40.0};
   refuses(o, "the plate (--plate 0,0,100,80,40) hides");
   refuses(o, "move it off the board (DX, DY) (e.g. --plate ");
@@ -944,18 +971,6 @@ TEST_CASE("simulator: bad options are refused with what to fix, and nothing is w
   refuses(o, "--depth-kind range is for depth maps");
   o.capture_format = CaptureFileFormat::depth_png;
   CHECK_NOTHROW(validateSimulatorOptions(o));
-  CHECK_THROWS_AS(simulatorPreset("nope"), std::invalid_argument);
-  CHECK_NOTHROW(validateSimulatorOptions(base()));
-
-  // A non-empty OUT is refused unless overwriting.
-  const fs::path full = test::scratchDir("sim_full");
-  std::ofstream(full / "keep.txt") << "mine";
-  CHECK_THROWS_WITH(simulateDataset(base(), full), Catch::Contains("--force"));
-  o = base();
-  o.overwrite = true;
-  const auto r = simulateDataset(o, full);
-  CHECK(fs::exists(full / "keep.txt"));
-  CHECK(fs::exists(r.truth_file));
 }
 
 TEST_CASE("simulator: truth.yaml round-trips and is checked", "[simulator]") {

@@ -19,7 +19,6 @@
 namespace gantrycal::calib {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 /// The consensus's touch noise is at most this times the prior (as check_gate.h's max_touch_factor).
 constexpr double kMaxConsensusTouchFactor = 3.0;
 
