@@ -4,6 +4,7 @@
 #include <gantrycal/pipeline/file_io.h>
 #include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/report.h>
+#include <gantrycal/pipeline/verdict.h>
 #include <gantrycal/pipeline/runner.h>
 
 #include <fmt/format.h>

@@ -1,0 +1,104 @@
+// calibration.yaml (docs/outputs.md): the transform of a successful run, written with yaml-cpp so
+// that every consumer (locate, export, other tools) reads it back as YAML.
+#include <gantrycal/pipeline/report.h>
+
+#include "report_common.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <initializer_list>
+#include <stdexcept>
+#include <string_view>
+
+namespace gantrycal::pipeline {
+namespace fs = std::filesystem;
+using reporting::isoNow;
+using reporting::quaternion;
+
+namespace {
+
+/// Writes `text` as a comment starting at column 35, where calibration.yaml has always put its
+/// comments. `pending` counts what the emitter still owes the line before the comment (1: the
+/// ':' of a key whose block value follows).
+void alignedComment(YAML::Emitter& out, const std::string& text, std::size_t pending = 0) {
+  constexpr std::size_t kColumn = 35;
+  const std::string_view written(out.c_str(), out.size());
+  const std::size_t newline = written.rfind('\n');
+  const std::size_t column = written.size() - (newline == std::string_view::npos ? 0 : newline + 1) + pending;
+  out.SetPreCommentIndent(column + 1 < kColumn ? kColumn - column : 1);
+  out << YAML::Comment(text);
+}
+
+void emitRow(YAML::Emitter& out, std::initializer_list<double> values) {
+  out << YAML::Flow << YAML::BeginSeq;
+  for (const double v : values) out << v;
+  out << YAML::EndSeq;
+}
+
+}  // namespace
+
+std::string calibrationYaml(const CalibrationRun& run) {
+  const calib::SolveResult& s = *run.solve;
+  const Eigen::Matrix3d& r = s.tool_R_sensor;
+  const Eigen::Vector3d& t = s.tool_t_sensor_mm;
+  const Eigen::Quaterniond q = quaternion(r);
+  YAML::Emitter out;
+  out.SetDoublePrecision(12);
+  out.SetNullFormat(YAML::LowerNull);
+  out << YAML::BeginMap;
+  out << YAML::Key << "format" << YAML::Value << "gantrycal-calibration/1";
+  // docs/outputs.md: eye_to_hand says so and names base_T_sensor; every other key is the same.
+  const Mounting mounting = run.dataset.mounting;
+  out << YAML::Key << "mounting" << YAML::Value << toString(mounting);
+  out << YAML::Key << "transform" << YAML::Value << transformName(mounting);
+  alignedComment(out, mounting == Mounting::eye_to_hand ? "p_base = rotation * p_sensor + translation"
+                                                        : "p_tool = rotation * p_sensor + translation");
+  out << YAML::Key << "units" << YAML::Value << "mm";
+  out << YAML::Key << "rotation" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) emitRow(out, {r(i, 0), r(i, 1), r(i, 2)});
+  out << YAML::EndSeq;
+  out << YAML::Key << "translation" << YAML::Value;
+  emitRow(out, {t.x(), t.y(), t.z()});
+  out << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 3; ++i) emitRow(out, {r(i, 0), r(i, 1), r(i, 2), t(i)});
+  out << YAML::Flow << YAML::BeginSeq << 0 << 0 << 0 << 1 << YAML::EndSeq << YAML::EndSeq;
+  out << YAML::Key << "quaternion_xyzw" << YAML::Value;
+  emitRow(out, {q.x(), q.y(), q.z(), q.w()});
+  if (s.uncertainty) {
+    out << YAML::Key << "uncertainty" << YAML::Value;
+    alignedComment(out, "1 sigma, from the solve's own residuals", 1);
+    out << YAML::BeginMap << YAML::Key << "rotation_deg" << YAML::Value << s.uncertainty->rotation_deg;
+    out << YAML::Key << "translation_mm" << YAML::Value;
+    emitRow(out, {s.uncertainty->translation_mm.x(), s.uncertainty->translation_mm.y(),
+                  s.uncertainty->translation_mm.z()});
+    out << YAML::EndMap;
+  } else {
+    out << YAML::Key << "uncertainty" << YAML::Value << YAML::Null;
+    alignedComment(out, "not estimated by method '" + std::string(calib::methodName(s.method)) + "'");
+  }
+  if (s.sensor_corrected) {
+    // docs/outputs.md, sensor_correction: p = C * p_sensor, then p_tool = rotation * p + translation.
+    const Eigen::Matrix3d& c = s.sensor_correction;
+    out << YAML::Key << "sensor_correction" << YAML::Value;
+    alignedComment(out, "apply to the sensor's points first: p = C * p_sensor", 1);
+    out << YAML::BeginMap;
+    if (!s.sensor_correction_full) out << YAML::Key << "scale" << YAML::Value << c(0, 0);
+    out << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < 3; ++i) emitRow(out, {c(i, 0), c(i, 1), c(i, 2)});
+    out << YAML::EndSeq;
+    out << YAML::Key << "sigma" << YAML::Value << s.sensor_correction_sigma;
+    out << YAML::EndMap;
+  }
+  if (s.best_effort) {
+    out << YAML::Key << "best_effort" << YAML::Value << true;
+    alignedComment(out, "the contacts disagree; see report.json");
+  }
+  out << YAML::Key << "dataset" << YAML::Value << YAML::DoubleQuoted
+      << fs::absolute(run.dataset.file).lexically_normal().string();
+  out << YAML::Key << "created" << YAML::Value << isoNow();
+  out << YAML::EndMap;
+  if (!out.good()) throw std::runtime_error("cannot write calibration.yaml: " + out.GetLastError());
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace gantrycal::pipeline

@@ -1,0 +1,120 @@
+// The verdict of a run (verdict.h): the checks against the tolerance, for report.json, report.html,
+// calibrate's last line and batch's rows.
+#include <gantrycal/pipeline/verdict.h>
+
+#include "report_common.h"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace gantrycal::pipeline {
+using nlohmann::json;
+using reporting::markerText;
+using reporting::seenChecks;
+
+namespace reporting {
+
+const char* verdictStateName(Verdict::State state) {
+  switch (state) {
+    case Verdict::State::pass: return "pass";
+    case Verdict::State::fail: return "fail";
+    case Verdict::State::not_verified: break;
+  }
+  return "not_verified";
+}
+
+}  // namespace reporting
+
+const char* verdictLabel(Verdict::State state) {
+  switch (state) {
+    case Verdict::State::pass: return "PASS";
+    case Verdict::State::fail: return "FAIL";
+    case Verdict::State::not_verified: break;
+  }
+  return "NOT VERIFIED";
+}
+
+Verdict runVerdict(const CalibrationRun& run) {
+  Verdict v;
+  const double expected = run.solve ? run.solve->check_expected_mm : 0.0;
+  if (run.config.report.tolerance_mm > 0) {
+    v.tolerance_mm = run.config.report.tolerance_mm;
+    v.tolerance_rule = "--tolerance " + fmt::format("{:g}", v.tolerance_mm) + " mm";
+  } else if (expected > 0) {
+    v.tolerance_mm = kDefaultToleranceFactor * expected;
+    v.tolerance_rule = fmt::format("{:g} x the checks' expected error {:.4f} mm", kDefaultToleranceFactor, expected);
+  }
+  if (!run.ok) {
+    v.state = Verdict::State::fail;
+    v.reason = "The calibration failed, so there is no result to use: " + run.error;
+    return v;
+  }
+  const calib::SolveResult& s = *run.solve;
+  const auto seen = seenChecks(s);
+  v.checks_seen = static_cast<int>(seen.size());
+  if (s.checks.empty()) {
+    v.reason = "Not verified: the dataset has no checks (touched markers kept out of the solve), so nothing "
+               "measures this calibration's accuracy; touch a few markers and list them as checks: in dataset.yaml.";
+    return v;
+  }
+  if (seen.empty()) {
+    v.reason = fmt::format("Not verified: none of the {} checks' markers is seen in a capture, so none can be "
+                           "predicted; touch markers that every capture sees.", s.checks.size());
+    return v;
+  }
+  if (v.tolerance_mm <= 0) {
+    v.reason = "Not verified: the checks have no expected error to derive a tolerance from (method '" +
+               std::string(calib::methodName(s.method)) + "'); give one with --tolerance MM.";
+    return v;
+  }
+  const calib::CheckResult* worst = seen.front();
+  for (const auto* c : seen) {
+    if (c->error_norm_mm > v.tolerance_mm) ++v.checks_outside;
+    if (c->error_norm_mm > worst->error_norm_mm) worst = c;
+  }
+  const std::string worst_name = markerText(run.dataset.board, worst->marker);
+  if (v.checks_outside > 0) {
+    v.state = Verdict::State::fail;
+    v.reason = fmt::format("{} of {} checks are outside the tolerance of {:.4f} mm ({}): the worst, marker {}, is "
+                           "{:.4f} mm from where the TCP touched it, so the calibration (or that touch) is off by more "
+                           "than the cell allows.",
+                           v.checks_outside, v.checks_seen, v.tolerance_mm, v.tolerance_rule, worst_name,
+                           worst->error_norm_mm);
+    return v;
+  }
+  v.state = Verdict::State::pass;
+  v.reason = fmt::format("All {} checks are within the tolerance of {:.4f} mm ({}); the largest error is {:.4f} mm "
+                         "(marker {}){}.",
+                         v.checks_seen, v.tolerance_mm, v.tolerance_rule, worst->error_norm_mm, worst_name,
+                         s.best_effort ? ", although the translation is a best effort (the contacts disagree)" : "");
+  return v;
+}
+
+std::string checkToleranceText(const std::string& text) {
+  std::size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != text.size() || !std::isfinite(v) || v <= 0) {
+    return "--tolerance takes a positive number of mm (the largest check error that passes), e.g. --tolerance 0.2; "
+           "got '" + text + "'";
+  }
+  return {};
+}
+
+nlohmann::json verdictJson(const Verdict& v) {
+  return {{"pass", v.pass()},
+          {"state", reporting::verdictStateName(v.state)},
+          {"tolerance_mm", v.tolerance_mm > 0 ? json(v.tolerance_mm) : json(nullptr)},
+          {"tolerance_rule", v.tolerance_rule},
+          {"reason", v.reason},
+          {"checks", v.checks_seen},
+          {"checks_outside", v.checks_outside}};
+}
+
+}  // namespace gantrycal::pipeline
