@@ -22,6 +22,7 @@ list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GantrycalWarnings)
 include(GantrycalSanitizers)
 include(GantrycalLayer)
+include(GantrycalEmbedStylesheet)
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres REQUIRED)

@@ -1,6 +1,6 @@
 // report.html (docs/outputs.md): one self-contained page — the verdict, the result, the checks,
 // every capture, the residuals, the robot's moves, the rulers and the configuration, with its
-// figures as inline SVG and its stylesheet inline.
+// figures as inline SVG; its stylesheet is report.css (embedded at build time).
 #include <gantrycal/pipeline/report.h>
 
 #include "report_common.h"
@@ -13,6 +13,11 @@
 #include <sstream>
 
 namespace gantrycal::pipeline {
+
+/// report.css as text: generated from pipeline/src/report.css when the library is built
+/// (pipeline/CMakeLists.txt, cmake/GantrycalEmbedStylesheet.cmake).
+extern const char kReportCss[];
+
 using reporting::markerText;
 using reporting::outlierObservations;
 using reporting::quaternion;
@@ -282,40 +287,6 @@ std::string barChart(const std::string& id, const std::string& title, const std:
   svg << "</svg></figure>";
   return svg.str();
 }
-
-const char* kCss =
-    "*{box-sizing:border-box}"
-    "body{font-family:sans-serif;margin:1.5em auto;padding:0 1em;max-width:1100px;color:#222;line-height:1.35}"
-    "h1{font-size:1.6em}h2{margin-top:1.6em;border-bottom:1px solid #ddd}"
-    ".card{border:1px solid #ccc;border-radius:6px;padding:.8em 1em;margin-bottom:1.2em}"
-    ".ok{border-left:6px solid #3c763d}.fail{border-left:6px solid #d9534f}.card>h2:first-child{margin-top:.2em}"
-    ".verdict{border-radius:6px;padding:.8em 1.2em;margin:1em 0;color:#fff;-webkit-print-color-adjust:exact;"
-    "print-color-adjust:exact}.verdict .big{font-size:2.2em;font-weight:bold;margin:0}.verdict p{margin:.3em 0}"
-    ".v-pass{background:#2e7d32}.v-fail{background:#c62828}.v-not_verified{background:#9a6700}"
-    "table{border-collapse:collapse;margin:.4em 0}td,th{border:1px solid #ddd;padding:3px 7px;font-size:13px;"
-    "text-align:right}th{background:#f4f4f4}td.l,th.l{text-align:left}.scroll{overflow-x:auto;max-width:100%}"
-    "pre{background:#f7f7f7;padding:.8em;overflow:auto;white-space:pre-wrap;font-size:12px}"
-    ".warn{color:#8a6d3b}.bad{color:#c62828;font-weight:bold}.good{color:#2e7d32}code{word-break:break-all}"
-    "td.n{white-space:nowrap}"
-    "figure{margin:.6em 0}figcaption{font-weight:bold;margin-bottom:4px;font-size:14px}"
-    ".row{display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start}.row>figure{flex:1 1 300px;min-width:0}"
-    "svg{max-width:100%;height:auto;font-family:sans-serif}svg .ax{font-size:10px;fill:#444}svg .id{font-size:8px}"
-    "svg .lbl{font-size:11px;fill:#222}.note{font-size:12px;color:#555;margin:.2em 0}"
-    ".shot img{width:100%;max-width:560px;height:auto;display:block;border:1px solid #ccc;cursor:zoom-in}"
-    ".shot .close{display:none}.hint{font-weight:normal;color:#777;font-size:12px}"
-    ".shot:target{position:fixed;top:0;left:0;right:0;bottom:0;margin:0;z-index:9;background:rgba(20,20,20,.94);"
-    "overflow:auto;padding:.5em;color:#eee}"
-    ".shot:target img{width:auto;max-width:100%;max-width:none;cursor:default;margin:0 auto}"
-    ".shot:target .close{display:inline-block;color:#fff;font-size:18px;margin:.3em 0}"
-    ".shot:target figcaption{color:#eee}"
-    "nav a{margin-right:1em}"
-    "@media (max-width:600px){body{margin:.5em auto;padding:0 .5em}td,th{font-size:11px;padding:2px 4px}"
-    ".verdict .big{font-size:1.6em}}"
-    "@page{size:A4;margin:12mm}"
-    "@media print{body{max-width:none;margin:0;padding:0;font-size:10pt}nav,.hint,.shot .close{display:none}"
-    ".card,figure,.verdict{break-inside:avoid}h2{break-after:avoid}td,th{font-size:8pt;padding:1px 4px}"
-    ".shot:target{position:static;background:none;padding:0;color:#222}"
-    ".shot img,.shot:target img{max-width:100%;width:100%;max-height:120mm;object-fit:contain}}";
 
 /// The verdict banner.
 std::string verdictSection(const Verdict& v) {
@@ -814,7 +785,7 @@ std::string reportHtml(const CalibrationRun& run) {
   std::ostringstream h;
   h << "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
     << "<meta name='viewport' content='width=device-width, initial-scale=1'><title>gantrycal report: "
-    << verdictLabel(verdict.state) << ", " << htmlEscape(ds.file.string()) << "</title><style>" << kCss
+    << verdictLabel(verdict.state) << ", " << htmlEscape(ds.file.string()) << "</title><style>" << kReportCss
     << "</style></head><body>";
   h << "<h1>gantrycal calibration report</h1><p>Dataset: <code>" << htmlEscape(ds.file.string()) << "</code></p>";
   h << verdictSection(verdict);
