@@ -7,6 +7,8 @@
 
 #include <gantrycal/pipeline/file_io.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -42,6 +44,8 @@ json markerName(const Board& board, int index) {
 }
 
 std::string markerText(const Board& board, int index) { return board.marker(index).toString(); }
+
+std::string fixed(double v, int decimals) { return fmt::format("{:.{}f}", v, decimals); }
 
 json finiteOrNull(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 

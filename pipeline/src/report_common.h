@@ -28,6 +28,8 @@ nlohmann::json mat(const Eigen::Matrix3d& m);
 nlohmann::json markerName(const Board& board, int index);
 /// Marker `index` as the verdict and report.html name it: "[6, 0]", or the ChArUco corner id "17".
 std::string markerText(const Board& board, int index);
+/// `v` with `decimals` decimals: how report.html writes its millimetres and degrees.
+std::string fixed(double v, int decimals = 4);
 /// JSON has no NaN or infinity: those are written as null.
 nlohmann::json finiteOrNull(double v);
 
