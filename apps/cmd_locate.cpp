@@ -130,6 +130,7 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   }
   const filters::Capture capture = loadLocateCapture(a);
   // As calibrate: a declared unit the data contradict would give a cloud 1000 times off.
+  if (!capture.frame_problem.empty()) throw std::invalid_argument(capture.frame_problem);
   if (!capture.units_conflict.empty()) throw std::invalid_argument(capture.units_conflict);
   for (const auto& w : capture.warnings) std::cerr << "warning: " << w << "\n";
   pcl::PointCloud<pcl::PointXYZ> base = *capture.cloud;

@@ -47,6 +47,7 @@ Command addValidateCommand(CLI::App& root) {
       try {
         const filters::Capture cap = filters::loadCapture(c.source(), opts);
         // As calibrate: a declared unit the data contradict is bad input, not a warning.
+        if (!cap.frame_problem.empty()) throw filters::CaptureLoadError(cap.frame_problem);
         if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
         const std::string units = fmt::format("{}{}", toString(cap.units),
                                               cap.units_decided_automatically ? " (auto)" : "");

@@ -781,6 +781,29 @@ std::string_view toString(CaptureFormat format) {
   return "?";
 }
 
+namespace {
+
+/// A cloud file's frame: `options.frame` converted, then checked (cloud_frame.h).
+Capture inCameraFrame(Capture capture, const CaptureLoadOptions& options) {
+  toCameraFrame(*capture.cloud, options.frame);
+  if (options.frame != CloudFrame::camera) {
+    std::swap(capture.depth_min_mm, capture.depth_max_mm);
+    capture.depth_min_mm = -capture.depth_min_mm;
+    capture.depth_max_mm = -capture.depth_max_mm;
+  }
+  if (!options.verify_frame) return capture;
+  const CloudFrameCheck check = checkCloudFrame(*capture.cloud, capture.cloud_file.filename().string());
+  capture.frame = check.fit;
+  if (!check.warning.empty()) capture.warnings.push_back(check.warning);
+  if (!check.problem.empty()) {
+    capture.frame_problem = check.problem;
+    capture.warnings.push_back(check.problem);
+  }
+  return capture;
+}
+
+}  // namespace
+
 Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& options) {
   if (options.depth) return loadDepthCapture(cloud_file, options);
   if (cloud_file.empty()) {
@@ -788,13 +811,13 @@ Capture loadCapture(const fs::path& cloud_file, const CaptureLoadOptions& option
                            "(CaptureLoadOptions::depth, pipeline::captureLoadOptions) from CaptureSpec::source()");
   }
   checkedFileSize(cloud_file);
-  if (isPlyFile(cloud_file)) return loadPlyCapture(cloud_file, options);
+  if (isPlyFile(cloud_file)) return inCameraFrame(loadPlyCapture(cloud_file, options), options);
   if (looksLikeImage(magicOf(cloud_file))) {
     fail(cloud_file, "is an image, not a PCD file (nor a PLY); if it is a depth map give it as 'depth:' (not 'cloud:') with "
                      "sensor.depth_units and sensor.intrinsics in dataset.yaml; if it is the capture's picture give "
                      "it as 'image:'");
   }
-  return loadPcdCapture(cloud_file, options);
+  return inCameraFrame(loadPcdCapture(cloud_file, options), options);
 }
 
 }  // namespace gantrycal::filters

@@ -89,6 +89,9 @@ StageTable<LoadOptions> loadFields() {
   StageTable<LoadOptions> t;
   t.choice("cloud_units", member(&LoadOptions::cloud_units), units,
            "unit of x y z in the PCD files; 'dataset' takes sensor.cloud_units of dataset.yaml");
+  t.flag("verify_frame", member(&LoadOptions::verify_frame),
+         "refuse a PCD or PLY cloud that is not in its sensor's camera frame (mirrored, behind the sensor, moved "
+         "into another frame), checked from its grid");
   return t;
 }
 

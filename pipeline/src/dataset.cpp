@@ -287,14 +287,24 @@ void readToolRotation(const Reader& r, const YAML::Node& root, Dataset& ds) {
   }
 }
 
-/// `sensor:`: cloud_units, depth_units, depth_kind and intrinsics (docs/dataset-format.md, "Other
-/// capture formats": a depth map with intrinsics).
+/// `sensor:`: cloud_units, cloud_frame, depth_units, depth_kind and intrinsics
+/// (docs/dataset-format.md, "Frames and conventions" and "Other capture formats": a depth map with
+/// intrinsics).
 void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
-  r.expectKeys(sensor, "sensor", {"cloud_units", "depth_units", "depth_kind", "intrinsics"});
+  r.expectKeys(sensor, "sensor", {"cloud_units", "cloud_frame", "depth_units", "depth_kind", "intrinsics"});
   if (const YAML::Node cu = sensor["cloud_units"]) {
     const auto units = filters::parseCloudUnits(r.string(cu, "sensor.cloud_units"));
     if (!units) r.fail(cu, "sensor.cloud_units", "use mm, m or auto, got '" + cu.Scalar() + "'");
     ds.cloud_units = *units;
+  }
+  if (const YAML::Node cf = sensor["cloud_frame"]) {
+    const auto frame = filters::parseCloudFrame(r.string(cf, "sensor.cloud_frame"));
+    if (!frame) {
+      r.fail(cf, "sensor.cloud_frame",
+             "use camera (x along the image's columns, y along its rows, z forward) or opengl (x right, y up, z "
+             "backwards), got '" + cf.Scalar() + "'");
+    }
+    ds.cloud_frame = *frame;
   }
   if (const YAML::Node du = sensor["depth_units"]) {
     ds.depth_units = r.string(du, "sensor.depth_units");
@@ -487,6 +497,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
 filters::CaptureLoadOptions captureLoadOptions(const Dataset& ds, const CaptureSpec& c) {
   filters::CaptureLoadOptions o;
   o.units = ds.cloud_units;
+  o.frame = ds.cloud_frame;
   o.image_file = c.image;
   if (c.depth && ds.intrinsics && ds.depth_mm_per_unit) {
     o.depth = filters::DepthMapOptions{*ds.intrinsics, *ds.depth_mm_per_unit, ds.depthKind()};
@@ -585,6 +596,10 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
   out << YAML::Key << "mounting" << YAML::Value << toString(ds.mounting);
   out << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap << YAML::Key << "cloud_units" << YAML::Value
       << std::string(toString(ds.cloud_units));
+  // Only when not the default: datasets written without the key keep their bytes.
+  if (ds.cloud_frame != filters::CloudFrame::camera) {
+    out << YAML::Key << "cloud_frame" << YAML::Value << std::string(filters::toString(ds.cloud_frame));
+  }
   if (ds.depth_mm_per_unit) {
     out << YAML::Key << "depth_units" << YAML::Value;
     if (ds.depth_units.empty()) {

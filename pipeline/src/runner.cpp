@@ -79,6 +79,7 @@ class CaptureRun {
       // PCD, organized PLY or depth map + intrinsics (docs/dataset-format.md, capture formats).
       filters::CaptureLoadOptions load = captureLoadOptions(ds_, spec_);
       load.units = config_.load.cloud_units.value_or(ds_.cloud_units);
+      load.verify_frame = config_.load.verify_frame;
       capture_ = filters::loadCapture(spec_.source(), load);
     } catch (const filters::CaptureLoadError& e) {
       return fail("load", secondsSince(t0), kExitBadInput, e.what());
@@ -92,6 +93,10 @@ class CaptureRun {
     result_.image_description = capture_.image_description;
     result_.cloud_units =
         std::string(toString(capture_.units)) + (capture_.units_decided_automatically ? " (auto)" : "");
+    // A cloud in another frame than its sensor's camera frame (mirrored, behind the sensor, moved
+    // into a robot frame) gives a calibration no check on the board's plane shows wrong (issue
+    // 25); checked before the unit, which such a cloud can seem to contradict.
+    if (!capture_.frame_problem.empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.frame_problem);
     // A declared unit the data contradict (clouds in metres declared mm, or the other way) would
     // fail later as "no planar region" or as moves 1000 times off: bad input, said here.
     if (!capture_.units_conflict.empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.units_conflict);

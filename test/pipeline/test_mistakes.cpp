@@ -8,6 +8,7 @@
 
 #include <gantrycal/pipeline/file_io.h>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
@@ -50,7 +51,7 @@ const std::set<std::string> kMutations{
     "robot_offset",     "swap_rows_cols",     "board_spacing",             "cloud_units",
     "duplicate_capture", "copy_capture",      "duplicate_contact",         "duplicate_check",
     "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture",
-    "depth_kind",       "no_depth"};
+    "depth_kind",       "no_depth",           "transform_cloud",           "cloud_frame"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
@@ -184,6 +185,42 @@ void shiftCapture(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& ar
   REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
 }
 
+/// Capture `capture`'s cloud (PointXYZRGB), or every capture's with `capture: all`: every valid
+/// point p written as matrix * p + by (mm), the image unchanged: a cloud exported in another frame
+/// than the sensor's camera frame (a mirrored axis, OpenGL's y up z back, a robot frame).
+void transformCloud(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& arg) {
+  const auto rows = arg["matrix"].as<std::vector<std::vector<double>>>();
+  REQUIRE(rows.size() == 3);
+  Eigen::Matrix3f m;
+  for (int i = 0; i < 3; ++i) {
+    REQUIRE(rows[static_cast<std::size_t>(i)].size() == 3);
+    for (int j = 0; j < 3; ++j) m(i, j) = static_cast<float>(rows[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)]);
+  }
+  Eigen::Vector3f by = Eigen::Vector3f::Zero();
+  if (arg["by"]) {
+    const auto b = arg["by"].as<std::vector<double>>();
+    REQUIRE(b.size() == 3);
+    by = Eigen::Vector3d(b[0], b[1], b[2]).cast<float>();
+  }
+  const std::string which = arg["capture"].as<std::string>();
+  int transformed = 0;
+  for (const auto& cap : root["captures"]) {
+    if (which != "all" && cap["id"].as<std::string>() != which) continue;
+    REQUIRE(!cap["image"]);
+    const fs::path file = ds_dir / cap["cloud"].as<std::string>();
+    pcl::PointCloud<pcl::PointXYZRGB> cloud;
+    REQUIRE(pcl::io::loadPCDFile(file.string(), cloud) == 0);
+    REQUIRE(cloud.height > 1);
+    for (auto& p : cloud.points) {
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+      p.getVector3fMap() = m * p.getVector3fMap() + by;
+    }
+    REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
+    ++transformed;
+  }
+  REQUIRE(transformed > 0);
+}
+
 /// Capture `id`'s cloud (PointXYZRGB): every point without depth (NaN) but those of a band of
 /// `border` (default 0.08) of the grid along its sides, its colour kept, as a sensor that sees the
 /// board in its image but returns no depth from it (saturated, too far, too steep).
@@ -282,6 +319,10 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     root["sensor"]["depth_kind"] = arg.as<std::string>();
   } else if (kind == "no_depth") {
     noDepth(ds_dir, root, arg);
+  } else if (kind == "transform_cloud") {
+    transformCloud(ds_dir, root, arg);
+  } else if (kind == "cloud_frame") {
+    root["sensor"]["cloud_frame"] = arg.as<std::string>();
   } else {
     FAIL("unknown mutation '" << kind << "'");
   }

@@ -228,7 +228,7 @@ TEST_CASE("solver indices are named as the dataset names them", "[runner]") {
   CHECK(more.ofContact(4) == "contact 4");
 }
 
-TEST_CASE("a capture turned 180 deg or mirrored in its grid (camera flip settings): exit 1 naming it",
+TEST_CASE("a capture turned 180 deg in its grid (camera flip settings): exit 1 naming it, mirrored: exit 2",
           "[runner][sim][errors][orientation]") {
   const auto dir = test::scratchDir("runner_flipped");
   simulateDataset(tinyCell(21), dir);
@@ -243,19 +243,31 @@ TEST_CASE("a capture turned 180 deg or mirrored in its grid (camera flip setting
   const fs::path x = ds.captures[1].cloud;
   const fs::path original = dir / "x_original.pcd";
   fs::copy_file(x, original);
-  struct Case { bool columns, rows; const char* turn; };
-  for (const Case& c : {Case{true, true, "turned 180 deg"}, Case{true, false, "mirrored left-right"},
-                        Case{false, true, "mirrored top-bottom"}}) {
-    CAPTURE(c.turn);
+  // Turned 180 deg: the grid stays right-handed against its points (a warning when loaded), and
+  // the capture is refused against the first.
+  fs::copy_file(original, x, fs::copy_options::overwrite_existing);
+  flipCapture(x, true, true);
+  const CalibrationRun turned = runCalibration(ds, {}, options);
+  CHECK_FALSE(turned.ok);
+  CHECK(turned.exit_code == kExitNotPossible);
+  CHECK_FALSE(turned.eye_in_hand);  // refused before the solve
+  CHECK_THAT(turned.error, Contains("rotated or mirrored") && Contains("capture 'x'") && Contains("capture 'origin'") &&
+                               Contains("turned 180 deg") && Contains("ReverseX") && Contains("keep the board fixed") &&
+                               Contains("capture again"));
+  // Mirrored: the grid is left-handed against its points, refused when loaded (issue 25), naming
+  // the flip setting among the causes.
+  struct Case { bool columns, rows; const char* axis; const char* setting; };
+  for (const Case& c : {Case{true, false, "x decreases along the image's columns", "ReverseX"},
+                        Case{false, true, "y decreases along the image's rows", "ReverseY"}}) {
+    CAPTURE(c.axis);
     fs::copy_file(original, x, fs::copy_options::overwrite_existing);
     flipCapture(x, c.columns, c.rows);
     const CalibrationRun run = runCalibration(ds, {}, options);
     CHECK_FALSE(run.ok);
-    CHECK(run.exit_code == kExitNotPossible);
-    CHECK_FALSE(run.eye_in_hand);  // refused before the solve
-    CHECK_THAT(run.error, Contains("rotated or mirrored") && Contains("capture 'x'") && Contains("capture 'origin'") &&
-                              Contains(c.turn) && Contains("ReverseX") && Contains("keep the board fixed") &&
-                              Contains("capture again"));
+    CHECK(run.exit_code == kExitBadInput);
+    CHECK_FALSE(run.eye_in_hand);
+    CHECK_THAT(run.error, Contains("capture 'x'") && Contains("left-handed against its grid") && Contains(c.axis) &&
+                              Contains(c.setting) && Contains("turn it off and capture again"));
   }
 }
 

@@ -258,11 +258,11 @@ cases:
     exit: 1
     words: ["capture 'y'", "turned 180 deg relative to capture 'origin'", "rotated or mirrored", "capture again"]
   - name: board_mirrored
-    what: capture 'x''s organized cloud and image mirrored left-right (u -> W-1-u)
+    what: capture 'x''s organized cloud and image mirrored left-right (u -> W-1-u); its grid is then left-handed against its points, refused when loaded (exit 2; was exit 1, "mirrored relative to capture 'origin'")
     command: calibrate
     recipe: board_mirrored
-    exit: 1
-    words: ["capture 'x'", "mirrored left-right relative to capture 'origin'", "rotated or mirrored", "capture again"]
+    exit: 2
+    words: ["capture 'x'", "left-handed against its grid", "ReverseX", "turn it off and capture again"]
   - name: contacts_in_metres
     what: every contact divided by 1000
     command: calibrate

@@ -179,6 +179,70 @@ cases:
     exit: 2
     words: ["cloud_units is m", "looks like millimetres", "cloud_units: mm"]
     absent: ["segment", "plane"]
+  # ---------------------------------------------------------------- the cloud's frame (issue 25)
+  - name: cloud_x_mirrored
+    what: every cloud's x mirrored (a left-handed export), moves x, y (was PASS, 177 deg and 792 mm off, sigma 0.02 deg)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]]}
+    command: calibrate
+    exit: 2
+    words: ["capture 'origin'", "the cloud's frame is left-handed", "x decreases along the image's columns", "negate x in every point", "ReverseX"]
+    absent: ["PASS", "cloud_units"]
+  - name: cloud_y_mirrored_validate
+    what: every cloud's y mirrored, given to validate (was "ok")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[1, 0, 0], [0, -1, 0], [0, 0, 1]]}
+    command: validate
+    exit: 2
+    words: ["left-handed", "y decreases along the image's rows", "negate y in every point", "x along the image's columns, y along its rows, z forward"]
+    absent: ["ok: the dataset is valid"]
+  - name: cloud_opengl
+    what: clouds in OpenGL's camera frame, y up and z backwards (validate said "ok" with depths of -400 mm)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[1, 0, 0], [0, -1, 0], [0, 0, -1]]}
+    command: validate
+    exit: 2
+    words: ["points lie at z < 0", "OpenGL's camera frame", "cloud_frame: opengl", "under 'sensor:'"]
+    absent: ["ok: the dataset is valid"]
+  - name: cloud_opengl_declared
+    what: clouds in OpenGL's camera frame declared sensor.cloud_frame opengl are converted and calibrate
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[1, 0, 0], [0, -1, 0], [0, 0, -1]]}
+      - cloud_frame: opengl
+    command: calibrate
+    exit: 0
+    words: ["PASS", "63/63 markers"]
+    absent: ["left-handed", "camera frame", "z < 0"]
+  - name: cloud_in_robot_frame
+    what: clouds already moved into the gantry's base frame by the sensor's software (was called a unit error)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[1, 0, 0], [0, -1, 0], [0, 0, -1]], by: [270, 370, 347]}
+    command: calibrate
+    exit: 2
+    words: ["do not lie on the rays of the grid's pixels", "transformed into another frame", "export it in the sensor's own frame"]
+    absent: ["cloud_units", "PASS"]
+  - name: cloud_turned_180
+    what: every cloud turned 180 deg about the optical axis (right-handed; the calibration is of that frame)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[-1, 0, 0], [0, -1, 0], [0, 0, 1]]}
+    command: calibrate
+    exit: 0
+    words: ["turned by 180 deg about the optical axis", "the calibration is of this frame", "PASS"]
+  - name: fixed_sensor_cloud_x_mirrored
+    what: a fixed sensor whose clouds have x mirrored (was PASS, 179 deg and 792 mm off, sigma 0.03 deg)
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - transform_cloud: {capture: all, matrix: [[-1, 0, 0], [0, 1, 0], [0, 0, 1]]}
+    command: calibrate
+    exit: 2
+    words: ["the cloud's frame is left-handed", "x decreases along the image's columns", "negate x in every point"]
+    absent: ["PASS"]
   - name: sensor_short_corrected
     what: a sensor measuring 0.5 % short, with a Z move (the robot is the ruler)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 71 --checks 12 --depth-scale 0.995 --move 60,0,0 --move 0,60,0 --move 0,0,-40

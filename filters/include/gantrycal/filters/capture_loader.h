@@ -4,6 +4,7 @@
 // The first stage of the pipeline; a PCL user who already holds an organized
 // pcl::PointCloud<PointT> and an image can skip it and hand those to the later stages.
 #include <gantrycal/filters/capture_error.h>
+#include <gantrycal/filters/cloud_frame.h>
 #include <gantrycal/filters/depth_map.h>
 #include <gantrycal/filters/ply_reader.h>
 #include <gantrycal/filters/units.h>
@@ -64,6 +65,12 @@ struct CaptureLoadOptions {
   /// back-projected with these intrinsics, units and depth kind; image_file is then required (unless
   /// geometry_only) and `units` is not used. Unset: the file is a PCD or PLY cloud.
   std::optional<DepthMapOptions> depth = std::nullopt;
+  /// The convention of a PCD or PLY cloud's frame (`sensor.cloud_frame`): converted to the camera
+  /// frame when loaded. Not used for a depth map (its points are made in the camera frame).
+  CloudFrame frame = CloudFrame::camera;
+  /// Check that a PCD or PLY cloud is, after `frame`'s conversion, in its sensor's camera frame
+  /// (checkCloudFrame): Capture::frame, frame_problem and a warning for a turned frame.
+  bool verify_frame = true;
 };
 
 /// One loaded capture.
@@ -96,6 +103,13 @@ struct Capture {
   /// Set when a declared unit (not automatic) contradicts the data: what the points look like and
   /// what to set (also the last of `warnings`). gantrycal refuses such a capture (exit 2).
   std::string units_conflict;
+  /// What checkCloudFrame found (finding `undecided` when not checked: a depth map, or
+  /// verify_frame off).
+  calib::SensorFrameResult frame;
+  /// Set when the cloud is not in a camera frame gantrycal can calibrate (mirrored, behind the
+  /// sensor, not on the grid's rays): what was seen and what to do (also the last of `warnings`).
+  /// gantrycal refuses such a capture (exit 2).
+  std::string frame_problem;
 
   std::size_t width() const { return cloud ? cloud->width : 0; }
   std::size_t height() const { return cloud ? cloud->height : 0; }

@@ -38,6 +38,9 @@ namespace gantrycal::pipeline {
 struct LoadOptions {
   /// Unit of x y z in the PCD files; nullopt ("dataset"): sensor.cloud_units of dataset.yaml.
   std::optional<filters::CloudUnits> cloud_units;
+  /// Check that each PCD / PLY cloud is in its sensor's camera frame (filters/cloud_frame.h); a
+  /// cloud that is not (mirrored, behind the sensor, moved into another frame) is refused.
+  bool verify_frame = true;
 };
 
 /// The report stage's parameters.

@@ -2,6 +2,7 @@
 // The dataset model: one calibration session of one gantry cell, as `dataset.yaml` describes it
 // (format gantrycal-dataset/1, docs/dataset-format.md).
 #include <gantrycal/calib/board.h>
+#include <gantrycal/filters/cloud_frame_convention.h>
 #include <gantrycal/filters/depth_intrinsics.h>
 #include <gantrycal/filters/units.h>
 
@@ -57,6 +58,9 @@ struct Dataset {
   std::string units = "mm";
   Mounting mounting = Mounting::eye_in_hand;
   filters::CloudUnits cloud_units = filters::CloudUnits::mm;
+  /// sensor.cloud_frame: the convention the PCD / PLY clouds are written in, converted to the
+  /// camera frame when loaded (filters/cloud_frame.h).
+  filters::CloudFrame cloud_frame = filters::CloudFrame::camera;
   /// sensor.depth_units as written ("m", "mm" or a number) and in mm per stored value; set when
   /// given (required when a capture has `depth`).
   std::string depth_units;
