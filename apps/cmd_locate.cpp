@@ -129,7 +129,8 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
     throw std::invalid_argument(std::string(input) + " needs --out FILE.pcd, where the cloud in base is written");
   }
   const filters::Capture capture = loadLocateCapture(a);
-  // As calibrate: a declared unit the data contradict would give a cloud 1000 times off.
+  // As calibrate: a cloud not in its sensor's camera frame, or a declared unit the data
+  // contradict, would give a cloud in base that is mirrored, moved or 1000 times off.
   if (!capture.frame_problem.empty()) throw std::invalid_argument(capture.frame_problem);
   if (!capture.units_conflict.empty()) throw std::invalid_argument(capture.units_conflict);
   for (const auto& w : capture.warnings) std::cerr << "warning: " << w << "\n";

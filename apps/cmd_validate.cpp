@@ -46,7 +46,8 @@ Command addValidateCommand(CLI::App& root) {
       const filters::CaptureLoadOptions opts = pipeline::captureLoadOptions(ds, c);
       try {
         const filters::Capture cap = filters::loadCapture(c.source(), opts);
-        // As calibrate: a declared unit the data contradict is bad input, not a warning.
+        // As calibrate: a cloud not in its sensor's camera frame, or a declared unit the data
+        // contradict, is bad input, not a warning.
         if (!cap.frame_problem.empty()) throw filters::CaptureLoadError(cap.frame_problem);
         if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
         const std::string units = fmt::format("{}{}", toString(cap.units),
