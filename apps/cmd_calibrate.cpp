@@ -175,6 +175,8 @@ Command addCalibrateCommand(CLI::App& root) {
     }
     const pipeline::Verdict verdict = pipeline::runVerdict(result);
     spdlog::info("verdict: {}: {}", pipeline::verdictLabel(verdict.state), verdict.reason);
+    for (const auto& item : verdict.verified) spdlog::info("  verified: {}", item);
+    for (const auto& item : verdict.not_verified) spdlog::info("  not verified: {}", item);
     for (const auto& note : export_notes) spdlog::warn("note: {}", note);
     spdlog::info("wrote {}", (out / "calibration.yaml").string());
     for (const auto format : exports) spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());

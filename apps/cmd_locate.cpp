@@ -121,6 +121,11 @@ filters::Capture loadLocateCapture(const LocateArgs& a) {
   return capture;
 }
 
+/// Where the calibration has robot_axes: " (in the controller's axes [x, y, -z])".
+std::string axesNote(const pipeline::CalibrationFile& c) {
+  return c.robot_axes.identity() ? std::string() : " (in the controller's axes " + c.robot_axes.toString() + ")";
+}
+
 /// Every valid point of the capture into base, written as an organized PCD (NaN stays NaN).
 int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const Eigen::Vector3d& robot,
                 const Eigen::Matrix3d& base_R_tool) {
@@ -131,13 +136,14 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   const filters::Capture capture = loadLocateCapture(a);
   // As calibrate: a cloud not in its sensor's camera frame, or a declared unit the data
   // contradict, would give a cloud in base that is mirrored, moved or 1000 times off.
-  if (!capture.frame_problem.empty()) throw std::invalid_argument(capture.frame_problem);
+  if (!capture.refusal().empty()) throw std::invalid_argument(capture.refusal());
   if (!capture.units_conflict.empty()) throw std::invalid_argument(capture.units_conflict);
   for (const auto& w : capture.warnings) std::cerr << "warning: " << w << "\n";
   pcl::PointCloud<pcl::PointXYZ> base = *capture.cloud;
   for (auto& p : base.points) {
     if (!std::isfinite(p.x)) continue;
-    const Eigen::Vector3d q = pipeline::locatePoint(c, p.getVector3fMap().cast<double>(), robot, base_R_tool).base_mm;
+    const Eigen::Vector3d q =
+        pipeline::locatePoint(c, p.getVector3fMap().cast<double>(), robot, base_R_tool).controller_mm;
     p.getVector3fMap() = q.cast<float>();
   }
   base.sensor_origin_ = Eigen::Vector4f::Zero();
@@ -145,8 +151,8 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   // savePcd writes beside the target and renames, so a failure never leaves half a file.
   const fs::path target(a.out);
   filters::savePcd(target, base, filters::PcdDataFormat::binary);
-  std::cout << fmt::format("{}: {} x {} points ({} valid) in base, mm\n", target.string(), base.width, base.height,
-                           capture.valid_points);
+  std::cout << fmt::format("{}: {} x {} points ({} valid) in base, mm{}\n", target.string(), base.width, base.height,
+                           capture.valid_points, axesNote(c));
   return kExitOk;
 }
 }  // namespace
@@ -157,8 +163,9 @@ Command addLocateCommand(CLI::App& root) {
       "Use a calibration: a point the sensor saw (mm, sensor frame), or every point of an organized\n"
       "capture, in the robot's base frame. eye_in_hand: base = robot + base_R_tool (R p + t), with\n"
       "--robot the TCP position when the sensor saw it; eye_to_hand: base = R p + t. A sensor\n"
-      "correction in the calibration is applied to p first. Prints the 1-sigma propagated from the\n"
-      "calibration's uncertainty.\n"
+      "correction in the calibration is applied to p first. With robot_axes in the calibration,\n"
+      "--robot and the output are in the controller's axes, as the controller gives and takes them.\n"
+      "Prints the 1-sigma propagated from the calibration's uncertainty.\n"
       "Examples:\n"
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --point 12.5 -3.1 402.7\n"
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --cloud scan.pcd --out scan_base.pcd\n"
@@ -167,7 +174,8 @@ Command addLocateCommand(CLI::App& root) {
       "      sensor:)");
   auto a = std::make_shared<LocateArgs>();
   cmd->add_option("CALIBRATION", a->calibration, "A calibration.yaml written by gantrycal calibrate")->required();
-  cmd->add_option("--robot", a->robot, "TCP position in base when the sensor saw the point, mm (eye_in_hand)")
+  cmd->add_option("--robot", a->robot,
+                  "TCP position in base when the sensor saw the point, mm, as the controller gives it (eye_in_hand)")
       ->expected(3);
   cmd->add_option("--point", a->point, "A point in the sensor frame, mm")->expected(3);
   cmd->add_option("--cloud", a->cloud, "An organized capture (.pcd or .ply) to transform as a whole");
@@ -220,9 +228,9 @@ Command addLocateCommand(CLI::App& root) {
       if (whole) return locateCloud(c, *a, robot, base_R_tool);
       const pipeline::LocatedPoint p =
           pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool);
-      std::cout << "base: " << vec(p.base_mm) << " mm\n";
-      if (p.sigma_mm) {
-        std::cout << "sigma: " << vec(*p.sigma_mm)
+      std::cout << "base: " << vec(p.controller_mm) << " mm" << axesNote(c) << "\n";
+      if (p.controller_sigma_mm) {
+        std::cout << "sigma: " << vec(*p.controller_sigma_mm)
                   << " mm (1 sigma from the calibration's uncertainty; the sensor's own noise on the point is not "
                      "included)\n";
       } else {

@@ -48,7 +48,7 @@ Command addValidateCommand(CLI::App& root) {
         const filters::Capture cap = filters::loadCapture(c.source(), opts);
         // As calibrate: a cloud not in its sensor's camera frame, or a declared unit the data
         // contradict, is bad input, not a warning.
-        if (!cap.frame_problem.empty()) throw filters::CaptureLoadError(cap.frame_problem);
+        if (!cap.refusal().empty()) throw filters::CaptureLoadError(cap.refusal());
         if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
         const std::string units = fmt::format("{}{}", toString(cap.units),
                                               cap.units_decided_automatically ? " (auto)" : "");

@@ -3,6 +3,7 @@
 // implement docs/dataset-format.md, "Other capture formats (additive to version 1)".
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/image_io.h>
+#include <gantrycal/filters/image_registration.h>
 
 #include "reader_common.h"
 #include "fresh_memory.h"
@@ -484,6 +485,18 @@ void readFieldGeometry(const fs::path& cloud_file, std::size_t w, std::size_t h,
       options, capture);
 }
 
+/// The given image (in `capture`) against the cloud's own intensity or colour (in `own`):
+/// Capture::image_problem when it is shifted or mirrored against it (image_registration.h).
+void checkGivenImage(const Capture& own, const fs::path& cloud_file, Capture& capture) {
+  const std::string own_name = "the cloud's own " + own.image_description + " in " + cloud_file.filename().string();
+  const ImageRegistration r = checkImageRegistration(own.image, capture.image, own_name);
+  if (r.problem.empty()) return;
+  capture.image_problem = capture.image_file->string() + ": " + r.problem +
+                          " (if the two are different cameras' views by design, --set load.verify_image=false skips "
+                          "this check)";
+  capture.warnings.push_back(capture.image_problem);
+}
+
 /// options.image_file into the capture; it must have the grid's size.
 void attachImageFile(const fs::path& source, const CaptureLoadOptions& options, Capture& capture,
                      const char* what = "the cloud") {
@@ -531,6 +544,10 @@ Capture loadPcdCapture(const fs::path& cloud_file, const CaptureLoadOptions& opt
 
   if (options.image_file) {
     attachImageFile(cloud_file, options, capture);
+    Capture own;
+    if (has_colour && options.verify_image && imageFromFields(header, body, own)) {
+      checkGivenImage(own, cloud_file, capture);
+    }
   } else if (!(options.geometry_only && !has_colour) && !imageFromFields(header, body, capture)) {
     fail(cloud_file, "has no usable rgb, rgba or intensity field and no image was given");
   }
@@ -681,6 +698,11 @@ Capture loadPlyCapture(const fs::path& cloud_file, const CaptureLoadOptions& opt
       capture.image_source = ImageSource::image_file;
     } else {
       attachImageFile(cloud_file, options, capture);
+    }
+    Capture own;
+    own.cloud = capture.cloud;  // imageFromPly takes the grid's size from it
+    if (has_colour && options.verify_image && imageFromPly(header, body, own)) {
+      checkGivenImage(own, cloud_file, capture);
     }
   } else if (!(options.geometry_only && !has_colour) && !imageFromPly(header, body, capture)) {
     fail(cloud_file, "has no usable colour or intensity and no image was given");

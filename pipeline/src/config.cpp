@@ -92,6 +92,9 @@ StageTable<LoadOptions> loadFields() {
   t.flag("verify_frame", member(&LoadOptions::verify_frame),
          "refuse a PCD or PLY cloud that is not in its sensor's camera frame (mirrored, behind the sensor, moved "
          "into another frame), checked from its grid");
+  t.flag("verify_image", member(&LoadOptions::verify_image),
+         "refuse a capture's image that is shifted or mirrored against the cloud's own intensity or colour (when the "
+         "cloud has one)");
   return t;
 }
 

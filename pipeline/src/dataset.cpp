@@ -287,6 +287,30 @@ void readToolRotation(const Reader& r, const YAML::Node& root, Dataset& ds) {
   }
 }
 
+/// `robot_axes:` ([x, y, -z]), when given: how the controller counts its axes.
+void readRobotAxes(const Reader& r, const YAML::Node& root, Dataset& ds) {
+  const YAML::Node axes = root["robot_axes"];
+  if (!axes) return;
+  if (!axes.IsSequence()) {
+    r.fail(axes, "robot_axes", "expected a list of 3 axes, e.g. [x, y, -z] for a controller whose Z counts downwards");
+  }
+  std::vector<std::string> entries;
+  for (std::size_t i = 0; i < axes.size(); ++i) entries.push_back(r.string(axes[i], "robot_axes"));
+  std::string why;
+  const auto parsed = calib::parseRobotAxes(entries, &why);
+  if (!parsed) r.fail(axes, "robot_axes", why);
+  ds.robot_axes = *parsed;
+  ds.robot_axes_given = true;
+}
+
+/// The robot positions and touches, read in the controller's axes, into the right-handed base.
+void toBaseAxes(Dataset& ds) {
+  if (ds.robot_axes.identity()) return;
+  for (CaptureSpec& c : ds.captures) c.robot_mm = ds.robot_axes.toBase(c.robot_mm);
+  for (TouchEntry& t : ds.contacts) t.base_mm = ds.robot_axes.toBase(t.base_mm);
+  for (TouchEntry& t : ds.checks) t.base_mm = ds.robot_axes.toBase(t.base_mm);
+}
+
 /// `sensor:`: cloud_units, cloud_frame, depth_units, depth_kind and intrinsics
 /// (docs/dataset-format.md, "Frames and conventions" and "Other capture formats": a depth map with
 /// intrinsics).
@@ -393,8 +417,8 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/dataset-format.md)");
   const YAML::Node root = r.load(yaml_text);  // const: a look-up of a missing key must not insert it
   if (r.isEmpty(root)) r.failFile("the file is empty; see docs/dataset-format.md for what it holds");
-  r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "captures",
-                          "contacts", "checks"});
+  r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes",
+                          "captures", "contacts", "checks"});
   Dataset ds;
   ds.file = file;
 
@@ -421,6 +445,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   ds.board = readBoard(r, r.required(root, "", "board"));
 
   readToolRotation(r, root, ds);
+  readRobotAxes(r, root, ds);
 
   const YAML::Node captures = r.required(root, "", "captures");
   if (!captures.IsSequence()) r.fail(captures, "captures", "expected a list of captures");
@@ -491,6 +516,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   }
   checkTouchedUnitsAcross(r, root, ds);
   warnChecksOnContacts(ds);
+  toBaseAxes(ds);
   return ds;
 }
 
@@ -572,13 +598,14 @@ std::string relativeTo(const fs::path& p, const fs::path& dir) {
   return abs.generic_string();
 }
 
-void emitTouched(YAML::Emitter& out, const char* key, const std::vector<TouchEntry>& list) {
+void emitTouched(YAML::Emitter& out, const char* key, const std::vector<TouchEntry>& list,
+                 const calib::RobotAxes& axes) {
   out << YAML::Key << key << YAML::Value << YAML::BeginSeq;
   for (const auto& t : list) {
     out << YAML::BeginMap << YAML::Key << "marker" << YAML::Value;
     emitMarker(out, t.marker);
     out << YAML::Key << "base" << YAML::Value;
-    emitVector(out, t.base_mm);
+    emitVector(out, axes.toController(t.base_mm));
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -642,6 +669,16 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
     }
     out << YAML::EndSeq;
   }
+  // Only when given or not the identity: datasets written without the key keep their bytes. The
+  // positions go back in the controller's axes, as the user wrote them.
+  const bool axes = ds.robot_axes_given || !ds.robot_axes.identity();
+  if (axes) {
+    out << YAML::Key << "robot_axes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (std::size_t i = 0; i < 3; ++i) {
+      out << (std::string(ds.robot_axes.sign[i] < 0 ? "-" : "") + static_cast<char>('x' + ds.robot_axes.axis[i]));
+    }
+    out << YAML::EndSeq;
+  }
   out << YAML::Key << "captures" << YAML::Value << YAML::BeginSeq;
   for (const auto& c : ds.captures) {
     out << YAML::BeginMap;
@@ -654,13 +691,13 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
     if (c.image) out << YAML::Key << "image" << YAML::Value << relativeTo(*c.image, dir);
     if (ds.mounting == Mounting::eye_in_hand) {
       out << YAML::Key << "robot" << YAML::Value;
-      emitVector(out, c.robot_mm);
+      emitVector(out, ds.robot_axes.toController(c.robot_mm));
     }
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
-  emitTouched(out, "contacts", ds.contacts);
-  if (!ds.checks.empty()) emitTouched(out, "checks", ds.checks);
+  emitTouched(out, "contacts", ds.contacts, ds.robot_axes);
+  if (!ds.checks.empty()) emitTouched(out, "checks", ds.checks, ds.robot_axes);
   out << YAML::EndMap;
   if (!out.good()) throw std::runtime_error("cannot write " + file.string() + ": " + out.GetLastError());
   writeFileAtomically(file, std::string(out.c_str()) + "\n");

@@ -103,22 +103,33 @@ void nameTouchedMarkers(const std::map<int, Eigen::Vector3d>& base, const Board&
   }
 }
 
-/// The board's symmetries a user's numbering can fall into.
+/// The board's symmetries a user's numbering can fall into, and the touch frame each one also
+/// is: touches recorded in a frame other than the robot positions' lie on the board's markers
+/// renumbered by the same symmetry (a reflection or a turn in the board's plane), so the two
+/// causes fit the data alike and only where the sensor then sits tells them apart.
 struct Symmetry {
   const char* what;
+  const char* frame;  ///< the touch frame that looks the same
   std::function<Grid(Grid)> map;
 };
 std::vector<Symmetry> symmetries(const Board& board) {
   const int rows = board.rows, cols = board.cols;
   std::vector<Symmetry> s{
       {"their rows are counted from the bottom ([r, c] -> [rows - 1 - r, c])",
+       "a frame mirrored against the robot positions' (one axis in the board's plane counting the other way)",
        [rows](Grid g) { return Grid{rows - 1 - g.first, g.second}; }},
       {"their columns are counted from the right ([r, c] -> [r, cols - 1 - c])",
+       "a frame mirrored against the robot positions' (one axis in the board's plane counting the other way)",
        [cols](Grid g) { return Grid{g.first, cols - 1 - g.second}; }},
       {"the board is read turned 180 deg ([r, c] -> [rows - 1 - r, cols - 1 - c])",
+       "a frame turned 180 deg about Z against the robot positions' (a user or work frame)",
        [rows, cols](Grid g) { return Grid{rows - 1 - g.first, cols - 1 - g.second}; }},
   };
-  if (rows == cols) s.push_back({"their rows and columns are swapped ([r, c] -> [c, r])", [](Grid g) { return Grid{g.second, g.first}; }});
+  if (rows == cols) {
+    s.push_back({"their rows and columns are swapped ([r, c] -> [c, r])",
+                 "a frame with X and Y exchanged against the robot positions'",
+                 [](Grid g) { return Grid{g.second, g.first}; }});
+  }
   return s;
 }
 
@@ -190,10 +201,15 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
         if (!p) continue;
         const calib::SolveResult r = calib::solveHandEye(*p, strict);
         if (!clean(r)) continue;
+        const Eigen::Vector3d& t = r.translation_mm;
         findings.push_back(fmt::format(
-            "the {} agree when {}: markers are [row, col] as the first capture's image shows them, [0, 0] top left, "
-            "columns to the right, rows downwards; run `gantrycal inspect` and renumber them",
-            with_checks ? "contacts and checks" : "contacts", sym.what));
+            "the {} agree when {}: either they were numbered so (markers are [row, col] as the first capture's image "
+            "shows them, [0, 0] top left, columns to the right, rows downwards: run `gantrycal inspect` and renumber "
+            "them), or the touches were recorded in {}: record every position in one frame. "
+            "Renumbered, the sensor's origin would sit at [{:.1f}, {:.1f}, {:.1f}] mm from the TCP (tool frame, "
+            "{:.0f} mm away): if the sensor is not mounted there, it is the touches' frame, and renumbering would "
+            "give a wrong calibration",
+            with_checks ? "contacts and checks" : "contacts", sym.what, sym.frame, t.x(), t.y(), t.z(), t.norm()));
         return findings;
       }
     }

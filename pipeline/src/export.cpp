@@ -105,7 +105,8 @@ CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& fi
   const YAML::Node root = r.load(text);
   if (YamlReader::isEmpty(root)) r.failFile("the file is empty; it should be a calibration.yaml written by gantrycal calibrate");
   r.expectKeys(root, "", {"format", "mounting", "transform", "units", "rotation", "translation", "matrix",
-                          "quaternion_xyzw", "uncertainty", "sensor_correction", "best_effort", "dataset", "created"});
+                          "quaternion_xyzw", "uncertainty", "sensor_correction", "best_effort", "robot_axes",
+                          "controller_axes", "dataset", "created"});
   const YAML::Node format = r.required(root, "", "format");
   if (r.string(format, "format") != "gantrycal-calibration/1") {
     r.fail(format, "format", "expected 'gantrycal-calibration/1', got '" + format.Scalar() + "'");
@@ -128,6 +129,17 @@ CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& fi
   if (const YAML::Node u = root["uncertainty"]) readUncertainty(r, u, c);
   if (const YAML::Node sc = root["sensor_correction"]) c.sensor_correction = readCorrection(r, sc);
   if (const YAML::Node be = root["best_effort"]) c.best_effort = r.boolean(be, "best_effort");
+  // controller_axes is derived (the transform in the controller's axes, for a person to read).
+  if (const YAML::Node axes = root["robot_axes"]) {
+    std::vector<std::string> entries;
+    if (axes.IsSequence()) {
+      for (std::size_t i = 0; i < axes.size(); ++i) entries.push_back(r.string(axes[i], "robot_axes"));
+    }
+    std::string why = "expected a list of 3 axes, e.g. [x, y, -z]";
+    const auto parsed = calib::parseRobotAxes(entries, &why);
+    if (!axes.IsSequence() || !parsed) r.fail(axes, "robot_axes", why);
+    c.robot_axes = *parsed;
+  }
   return c;
 }
 
@@ -313,6 +325,14 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
                         " holds only the rigid part: correct the sensor's points first (p = C * p_sensor) or "
                         "have the sensor recalibrated");
   }
+  if (!c.robot_axes.identity()) {
+    out.notes.push_back("the controller counts its axes as " + c.robot_axes.toString() +
+                        " (robot_axes in " + c.file.string() + "); " + std::string(toString(options.format)) +
+                        " holds the transform in the right-handed " + target +
+                        " frame those axes map to, as every rotation must be" +
+                        (c.robot_axes.leftHanded() ? " (the controller's own frame is left-handed)" : "") +
+                        "; `gantrycal locate` gives points in the controller's axes");
+  }
   const Eigen::Vector3d& t = x.translation_mm;
   const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
   const Eigen::Vector3d rpy = calib::rpyFromRotation(x.rotation);
@@ -360,11 +380,15 @@ LocatedPoint locatePoint(const CalibrationFile& c, const Eigen::Vector3d& sensor
   const Eigen::Vector3d in_target = c.target_T_sensor.apply(corrected);
   const Eigen::Matrix3d base_R_target = c.eye_to_hand ? Eigen::Matrix3d::Identity() : base_R_tool;
   LocatedPoint out;
-  out.base_mm = (c.eye_to_hand ? Eigen::Vector3d::Zero() : robot_mm) + base_R_target * in_target;
+  out.base_mm = (c.eye_to_hand ? Eigen::Vector3d::Zero() : c.robot_axes.toBase(robot_mm)) + base_R_target * in_target;
+  out.controller_mm = c.robot_axes.toController(out.base_mm);
   if (c.rotation_sigma_deg && c.translation_sigma_mm) {
     const Eigen::Matrix3d cov_target = calib::pointCovariance(c.target_T_sensor.rotation * corrected,
                                                               *c.translation_sigma_mm, *c.rotation_sigma_deg * kRadPerDeg);
-    out.sigma_mm = (base_R_target * cov_target * base_R_target.transpose()).diagonal().cwiseSqrt();
+    const Eigen::Matrix3d cov_base = base_R_target * cov_target * base_R_target.transpose();
+    const Eigen::Matrix3d m = c.robot_axes.baseFromController();
+    out.sigma_mm = cov_base.diagonal().cwiseSqrt();
+    out.controller_sigma_mm = (m.transpose() * cov_base * m).diagonal().cwiseSqrt();
   }
   return out;
 }

@@ -95,6 +95,32 @@ std::string calibrationYaml(const CalibrationRun& run) {
     out << YAML::Key << "best_effort" << YAML::Value << true;
     alignedComment(out, "the contacts disagree; see report.json");
   }
+  const calib::RobotAxes& axes = run.dataset.robot_axes;
+  if (run.dataset.robot_axes_given || !axes.identity()) {
+    // docs/outputs.md, robot_axes: the transform above is in the right-handed frame; the same in
+    // the controller's axes, p_controller = M^T p: a person's reading, locate converts itself.
+    out << YAML::Key << "robot_axes" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (std::size_t i = 0; i < 3; ++i) {
+      out << (std::string(axes.sign[i] < 0 ? "-" : "") + static_cast<char>('x' + axes.axis[i]));
+    }
+    out << YAML::EndSeq;
+    alignedComment(out, "the controller's axes; the transform above is in the right-handed frame they map to");
+    const Eigen::Matrix3d mt = axes.baseFromController().transpose();
+    const Eigen::Matrix3d b = mounting == Mounting::eye_to_hand ? Eigen::Matrix3d::Identity() : run.dataset.base_R_tool;
+    const Eigen::Matrix3d cm = mt * b * r;
+    const Eigen::Vector3d ct = mt * b * t;
+    out << YAML::Key << "controller_axes" << YAML::Value;
+    alignedComment(out, mounting == Mounting::eye_to_hand
+                            ? "p_controller = matrix * p_sensor + translation"
+                            : "p_controller = robot + matrix * p_sensor + translation",
+                   1);
+    out << YAML::BeginMap << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < 3; ++i) emitRow(out, {cm(i, 0), cm(i, 1), cm(i, 2)});
+    out << YAML::EndSeq;
+    out << YAML::Key << "translation" << YAML::Value;
+    emitRow(out, {ct.x(), ct.y(), ct.z()});
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "dataset" << YAML::Value << YAML::DoubleQuoted
       << fs::absolute(run.dataset.file).lexically_normal().string();
   out << YAML::Key << "created" << YAML::Value << isoNow();

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <utility>
 #include <sstream>
 
 namespace gantrycal::pipeline {
@@ -138,6 +139,10 @@ std::string verdictSection(const Verdict& v) {
   if (v.tolerance_mm > 0) {
     h << "<p>Tolerance on each check's error: " << fixed(v.tolerance_mm) << " mm (" << htmlEscape(v.tolerance_rule)
       << ").</p>";
+  }
+  for (const auto& [label, items] :
+       {std::pair{"Also verified: ", &v.verified}, std::pair{"Not verified: ", &v.not_verified}}) {
+    for (const std::string& item : *items) h << "<p class='scope'>" << label << htmlEscape(item) << ".</p>";
   }
   h << "</section>";
   return h.str();

@@ -273,6 +273,10 @@ json reportJson(const CalibrationRun& run) {
                              {"translation", vec(s.translation_mm)}};
     const Eigen::Quaterniond q = quaternion(s.rotation);
     report["calibration"]["quaternion_xyzw"] = json::array({q.x(), q.y(), q.z(), q.w()});
+    // The frame the transform is in: right-handed, the controller's axes as robot_axes maps them
+    // (null: the controller's axes are base's).
+    report["calibration"]["robot_axes"] =
+        ds.robot_axes_given || !ds.robot_axes.identity() ? json(ds.robot_axes.toString()) : json(nullptr);
     if (s.uncertainty) {
       report["calibration"]["uncertainty"] = {{"rotation_deg", s.uncertainty->rotation_deg},
                                               {"rotation_axis_deg", vec(s.uncertainty->rotation_axis_deg)},

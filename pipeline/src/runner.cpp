@@ -80,6 +80,7 @@ class CaptureRun {
       filters::CaptureLoadOptions load = captureLoadOptions(ds_, spec_);
       load.units = config_.load.cloud_units.value_or(ds_.cloud_units);
       load.verify_frame = config_.load.verify_frame;
+      load.verify_image = config_.load.verify_image;
       capture_ = filters::loadCapture(spec_.source(), load);
     } catch (const filters::CaptureLoadError& e) {
       return fail("load", secondsSince(t0), kExitBadInput, e.what());
@@ -96,7 +97,7 @@ class CaptureRun {
     // A cloud in another frame than its sensor's camera frame (mirrored, behind the sensor, moved
     // into a robot frame) gives a calibration no check on the board's plane shows wrong (issue
     // 25); checked before the unit, which such a cloud can seem to contradict.
-    if (!capture_.frame_problem.empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.frame_problem);
+    if (!capture_.refusal().empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.refusal());
     // A declared unit the data contradict (clouds in metres declared mm, or the other way) would
     // fail later as "no planar region" or as moves 1000 times off: bad input, said here.
     if (!capture_.units_conflict.empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.units_conflict);
@@ -635,6 +636,7 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
   const auto t_solve = Clock::now();
   calib::EyeToHandOptions options = makeEyeToHandOptions(config);
   options.naming = datasetNaming(ds);
+  options.robot_axes_declared = ds.robot_axes_given;
   const calib::EyeToHandProblem problem = makeEyeToHandProblem(ds, run.captures);
   run.eye_to_hand = calib::solveEyeToHand(problem, options);
   run.timings_s["solve"] = secondsSince(t_solve);
@@ -656,9 +658,8 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
   // A touch left out, or a check off, that lies on another marker: which one it was.
   const std::vector<std::string> findings = diagnoseFixedSensorTouches(ds, problem, *run.eye_to_hand, options.naming);
   if (!run.eye_to_hand->ok()) {
-    const calib::Status st = run.eye_to_hand->status;
-    const bool bad_input = st == calib::Status::invalid_input || st == calib::Status::units_mismatch;
-    return {bad_input ? kExitBadInput : kExitNotPossible, withFindings(*run.eye_to_hand, findings)};
+    return {calib::isBadInput(run.eye_to_hand->status) ? kExitBadInput : kExitNotPossible,
+            withFindings(*run.eye_to_hand, findings)};
   }
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   return {};
@@ -711,7 +712,7 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   // Which mistake explains touches that disagree (a wrong index, another numbering)?
   const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, solve);
   if (!solve.ok()) {
-    const int code = solve.status == calib::Status::invalid_input ? kExitBadInput : kExitNotPossible;
+    const int code = calib::isBadInput(solve.status) ? kExitBadInput : kExitNotPossible;
     return {code, withFindings(solve, findings)};
   }
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());

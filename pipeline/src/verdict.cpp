@@ -37,6 +37,43 @@ const char* verdictLabel(Verdict::State state) {
   return "NOT VERIFIED";
 }
 
+namespace {
+
+/// What the data verified of the frames, and what no data can show (Verdict::verified).
+void verdictScope(const CalibrationRun& run, Verdict& v) {
+  const bool axes = run.dataset.robot_axes_given;
+  const std::string declared =
+      axes ? " (as robot_axes " + run.dataset.robot_axes.toString() + " declares the controller's axes)" : "";
+  if (run.eye_in_hand) {
+    const calib::SolveResult& s = *run.eye_in_hand;
+    if (s.handedness_from_moves) {
+      v.verified.push_back("the robot frame's handedness against the sensor's, from the moves in 3 directions" +
+                           declared);
+    } else if (s.head_side.checked) {
+      v.verified.push_back("the robot frame's handedness against the sensor's, from the TCP being on the sensor's "
+                           "side of the board at every capture" + declared +
+                           "; the moves lie in one plane and cannot show it themselves: a capture moved along Z "
+                           "would");
+    } else {
+      v.not_verified.push_back("the robot frame's handedness (the moves lie in one plane): add a capture moved "
+                               "along Z");
+    }
+  } else if (run.eye_to_hand) {
+    v.verified.push_back("the touch frame's X and Y against the sensor's (the sensor looks down at the board)");
+    if (axes) {
+      v.verified.push_back("the direction of Z as robot_axes " + run.dataset.robot_axes.toString() +
+                           " declares it (touches on one plane cannot show it)");
+    } else {
+      v.not_verified.push_back("whether the robot's Z counts upwards: touches on one plane cannot show it; declare "
+                               "robot_axes in dataset.yaml");
+    }
+  }
+  v.not_verified.push_back("that the touches were made with the TCP the robot positions refer to: no data can show "
+                           "it (another tool length shifts the result along the tool's axis by the difference)");
+}
+
+}  // namespace
+
 Verdict runVerdict(const CalibrationRun& run) {
   Verdict v;
   const double expected = run.calibration() ? run.calibration()->check_expected_mm : 0.0;
@@ -53,6 +90,7 @@ Verdict runVerdict(const CalibrationRun& run) {
     return v;
   }
   const calib::Calibration& s = *run.calibration();
+  verdictScope(run, v);
   const auto seen = seenChecks(s);
   v.checks_seen = static_cast<int>(seen.size());
   if (s.checks.empty()) {
@@ -115,7 +153,9 @@ nlohmann::json verdictJson(const Verdict& v) {
           {"tolerance_rule", v.tolerance_rule},
           {"reason", v.reason},
           {"checks", v.checks_seen},
-          {"checks_outside", v.checks_outside}};
+          {"checks_outside", v.checks_outside},
+          {"verified", v.verified},
+          {"not_verified", v.not_verified}};
 }
 
 }  // namespace gantrycal::pipeline

@@ -5,10 +5,13 @@
 #include "test_support.h"
 
 #include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/filters/image_io.h>
 #include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
+
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <map>
@@ -176,4 +179,32 @@ TEST_CASE("dataset.yaml: depth captures, depth_units and intrinsics survive save
   REQUIRE(c.warnings.size() == 1);
   CHECK_THAT(c.warnings[0], Contains("ignored"));
   CHECK_FALSE(captureLoadOptions(c, c.captures[0]).depth);
+}
+
+TEST_CASE("an image given beside a PLY or PCD with its own colour is checked against it", "[capture_formats][image]") {
+  for (const CaptureFileFormat format : {CaptureFileFormat::ply, CaptureFileFormat::pcd}) {
+    const fs::path dir = test::scratchDir(format == CaptureFileFormat::ply ? "image_beside_ply" : "image_beside_pcd");
+    SimulatorOptions o = formatsCell(format);
+    o.width_px = 320;
+    o.height_px = 256;
+    simulateDataset(o, dir);
+    const Dataset ds = loadDataset(dir);
+    const CaptureSpec& spec = ds.captures.front();
+    const filters::Capture own = filters::loadCapture(spec.source(), captureLoadOptions(ds, spec));
+    REQUIRE(!own.image.empty());
+    REQUIRE(own.image_source != filters::ImageSource::image_file);
+    // Its own colour as a file: accepted; moved 6 px: refused, naming both files.
+    filters::CaptureLoadOptions given = captureLoadOptions(ds, spec);
+    given.image_file = dir / "own.png";
+    filters::writeImage(*given.image_file, own.image);
+    CHECK(filters::loadCapture(spec.source(), given).refusal().empty());
+    cv::Mat moved;
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, 0, 0, 1, 6);
+    cv::warpAffine(own.image, moved, m, own.image.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+    given.image_file = dir / "moved.png";
+    filters::writeImage(*given.image_file, moved);
+    const filters::Capture refused = filters::loadCapture(spec.source(), given);
+    CHECK_THAT(refused.image_problem, Contains("moved.png") && Contains("6.0 px off the cloud's own") &&
+                                          Contains(spec.source().filename().string()));
+  }
 }

@@ -413,3 +413,46 @@ TEST_CASE("dataset: mounting eye_to_hand has captures without robot and at least
   CHECK_THROWS_WITH(parseDataset(two, dir / "dataset.yaml"),
                     Contains("'contacts'") && Contains("has 2") && Contains("at least 3 touched markers not on one line"));
 }
+
+TEST_CASE("dataset: robot_axes converts robot positions and touches into the right-handed base, and back when written",
+          "[dataset][robot_axes]") {
+  const Dataset plain = parseDataset(kSpecExample, "/data/cell/dataset.yaml");
+  CHECK_FALSE(plain.robot_axes_given);
+  CHECK(plain.robot_axes.identity());
+  // The same cell read by a controller whose Z counts downwards.
+  std::string text = edited("tool_rotation:", "robot_axes: [x, y, -z]\ntool_rotation:");
+  for (const auto& [from, to] :
+       {std::pair<std::string, std::string>{"[270.0, 370.0, 347.0]", "[270.0, 370.0, -347.0]"},
+        {"[330.0, 370.0, 347.0]", "[330.0, 370.0, -347.0]"},
+        {"[270.0, 430.0, 347.0]", "[270.0, 430.0, -347.0]"},
+        {"[358.73, 131.83, 4.01]", "[358.73, 131.83, -4.01]"},
+        {"[402.11, 171.90, 4.02]", "[402.11, 171.90, -4.02]"}}) {
+    const auto pos = text.find(from);
+    REQUIRE(pos != std::string::npos);
+    text.replace(pos, from.size(), to);
+  }
+  const auto dir = test::scratchDir("dataset_robot_axes");
+  const Dataset ds = parseDataset(text, dir / "dataset.yaml");
+  CHECK(ds.robot_axes_given);
+  CHECK(ds.robot_axes.toString() == "[x, y, -z]");
+  for (std::size_t k = 0; k < 3; ++k) CHECK(ds.captures[k].robot_mm.isApprox(plain.captures[k].robot_mm));
+  CHECK(ds.contacts[0].base_mm.isApprox(plain.contacts[0].base_mm));
+  CHECK(ds.checks[0].base_mm.isApprox(plain.checks[0].base_mm));
+  // Written back in the controller's axes, as the user wrote them.
+  saveDataset(ds, dir / "dataset.yaml");
+  const std::string written = readFile(dir / "dataset.yaml");
+  CHECK_THAT(written, Contains("robot_axes: [x, y, -z]"));
+  CHECK_THAT(written, Contains("robot: [270, 370, -347]"));
+  const Dataset back = loadDataset(dir);
+  CHECK(back.robot_axes_given);
+  CHECK(back.captures[1].robot_mm.isApprox(plain.captures[1].robot_mm));
+  CHECK(back.checks[0].base_mm.isApprox(plain.checks[0].base_mm));
+  // Malformed: named with the key and what to write.
+  CHECK_THAT(parseError(edited("tool_rotation:", "robot_axes: [x, y]\ntool_rotation:")),
+             Contains("'robot_axes'") && Contains("expected 3 entries"));
+  CHECK_THAT(parseError(edited("tool_rotation:", "robot_axes: [x, -x, z]\ntool_rotation:")),
+             Contains("named twice"));
+  CHECK_THAT(parseError(edited("tool_rotation:", "robot_axes: x\ntool_rotation:")), Contains("e.g. [x, y, -z]"));
+  CHECK_THAT(parseError(edited("tool_rotation:", "robot_axes: [x, y, up]\ntool_rotation:")),
+             Contains("entry 3 is 'up'"));
+}

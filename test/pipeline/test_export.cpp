@@ -289,3 +289,35 @@ TEST_CASE("export: +-90 deg about each single axis in every angle notation", "[e
     CHECK_THAT(exported(c, ExportFormat::tf2), Contains("--qx " + x + " --qy " + y + " --qz " + z + " --qw " + w + " "));
   }
 }
+
+TEST_CASE("locate and export with robot_axes: the controller's axes in and out, the rotation right-handed",
+          "[export][robot_axes]") {
+  const CalibrationFile c =
+      parseCalibrationYaml(calibrationText(rz90(), kT, "robot_axes: [x, y, -z]\ncontroller_axes:\n  matrix: "
+                                                       "[[0, -1, 0], [1, 0, 0], [0, 0, -1]]\n  translation: [10, -20, "
+                                                       "-300.5]\n"),
+                           "calibration.yaml");
+  CHECK(c.robot_axes.toString() == "[x, y, -z]");
+  // The robot at controller (270, 370, -347) is base (270, 370, 347); the point is base
+  // (280, 350, 1047.5) as in the test above, controller (280, 350, -1047.5).
+  const LocatedPoint p = locatePoint(c, {0, 0, 400}, {270, 370, -347});
+  CHECK((p.base_mm - Eigen::Vector3d(280, 350, 1047.5)).norm() < 1e-9);
+  CHECK((p.controller_mm - Eigen::Vector3d(280, 350, -1047.5)).norm() < 1e-9);
+  REQUIRE(p.controller_sigma_mm);
+  CHECK(p.controller_sigma_mm->isApprox(*p.sigma_mm));  // a signed permutation keeps each axis' sigma
+  // Without robot_axes the controller's axes are base's.
+  const CalibrationFile plain = parseCalibrationYaml(calibrationText(rz90(), kT), "calibration.yaml");
+  CHECK(locatePoint(plain, {0, 0, 400}, {270, 370, 347}).controller_mm.isApprox(Eigen::Vector3d(280, 350, 1047.5)));
+  // Every export stays right-handed and says in which frame it is.
+  for (const ExportFormat f : allExportFormats()) {
+    ExportOptions o;
+    o.format = f;
+    const ExportResult out = exportCalibration(c, o);
+    CHECK(out.text == exportCalibration(plain, o).text);
+    REQUIRE(out.notes.size() == 1);
+    CHECK_THAT(out.notes[0], Contains("[x, y, -z]") && Contains("right-handed tool frame") && Contains("left-handed"));
+    CHECK(exportCalibration(plain, o).notes.empty());
+  }
+  CHECK_THROWS_WITH(parseCalibrationYaml(calibrationText(rz90(), kT, "robot_axes: [x, y, y]\n"), "c.yaml"),
+                    Contains("'robot_axes'") && Contains("named twice"));
+}

@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
+#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 #include <fstream>
@@ -102,6 +103,42 @@ TEST_CASE("cli: locate a point and a whole capture in base", "[cli][export]") {
   REQUIRE(cloud.code == 0);
   CHECK(fs::file_size(out) > 640u * 512u * 12u);
   CHECK(runCli("locate " + calibration + " --robot 270 370 347 --cloud " + shellQuote(capture.string())).code == 2);
+}
+
+TEST_CASE("cli: a controller whose Z counts downwards, declared: the demo's calibration, locate in its axes",
+          "[cli][export][robot_axes]") {
+  // samples/demo as that controller writes it: z negated in every robot position and touch.
+  const fs::path ds = test::scratchDir("export_cli_z_down") / "ds";
+  fs::copy(test::sourceDir() / "samples/demo", ds, fs::copy_options::recursive);
+  YAML::Node root = YAML::LoadFile((ds / "dataset.yaml").string());
+  auto negateZ = [](YAML::Node v) { v[2] = -v[2].as<double>(); };
+  for (auto cap : root["captures"]) negateZ(cap["robot"]);
+  for (const char* list : {"contacts", "checks"}) {
+    for (auto t : root[list]) negateZ(t["base"]);
+  }
+  YAML::Node axes(YAML::NodeType::Sequence);
+  for (const char* a : {"x", "y", "-z"}) axes.push_back(a);
+  root["robot_axes"] = axes;
+  std::ofstream(ds / "dataset.yaml") << YAML::Dump(root) << "\n";
+  const fs::path out = ds.parent_path() / "out";
+  const auto run = runCli("calibrate " + shellQuote(ds.string()) + " --out " + shellQuote(out.string()) + " -q");
+  REQUIRE(run.code == 0);
+  const auto c = pipeline::loadCalibrationFile(out / "calibration.yaml");
+  const auto demo = pipeline::loadCalibrationFile(demoCalibrated() / "calibration.yaml");
+  CHECK(c.robot_axes.toString() == "[x, y, -z]");
+  CHECK((c.target_T_sensor.rotation - demo.target_T_sensor.rotation).cwiseAbs().maxCoeff() < 1e-9);
+  CHECK((c.target_T_sensor.translation_mm - demo.target_T_sensor.translation_mm).norm() < 1e-9);
+  CHECK_THAT(pipeline::readFile(out / "calibration.yaml"), Contains("controller_axes:"));
+  // locate takes the TCP and gives the point in the controller's axes.
+  const Eigen::Vector3d in_base = pipeline::locatePoint(demo, {10, 5, 400}, {270, 370, 347}).base_mm;
+  const auto r = runCli("locate " + shellQuote((out / "calibration.yaml").string()) +
+                        " --robot 270 370 -347 --point 10 5 400");
+  REQUIRE(r.code == 0);
+  CHECK_THAT(r.output, Contains(fmt::format("base: [{:.4f}, {:.4f}, {:.4f}] mm (in the controller's axes [x, y, -z])",
+                                            in_base.x(), in_base.y(), -in_base.z())));
+  const auto tf2 = runCli("export " + shellQuote((out / "calibration.yaml").string()) + " --format tf2");
+  CHECK(tf2.code == 0);
+  CHECK_THAT(tf2.output, Contains("note: the controller counts its axes as [x, y, -z]"));
 }
 
 TEST_CASE("cli: locate --cloud takes a plain x y z scan and refuses a unit the data contradict", "[cli][export]") {

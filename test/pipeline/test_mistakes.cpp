@@ -6,15 +6,18 @@
 #include "corpus.h"
 #include "test_support.h"
 
+#include <gantrycal/filters/image_io.h>
 #include <gantrycal/pipeline/file_io.h>
 
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 #include <pcl/io/pcd_io.h>
 #include <pcl/point_types.h>
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cctype>
 #include <cmath>
@@ -51,7 +54,8 @@ const std::set<std::string> kMutations{
     "robot_offset",     "swap_rows_cols",     "board_spacing",             "cloud_units",
     "duplicate_capture", "copy_capture",      "duplicate_contact",         "duplicate_check",
     "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture",
-    "depth_kind",       "no_depth",           "transform_cloud",           "cloud_frame"};
+    "depth_kind",       "no_depth",           "transform_cloud",           "cloud_frame",
+    "robot_frame",      "robot_axes",         "transform_touches",         "image_file"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
@@ -242,6 +246,96 @@ void noDepth(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& arg) {
   REQUIRE(pcl::io::savePCDFileBinaryCompressed(file.string(), cloud) == 0);
 }
 
+/// A controller that counts its axes another way: every `robot` (when `robot`, default true) and
+/// every touch's `base` (when `touches`, default true) rewritten as new[i] = sign_i * old[axis_i]
+/// for `axes` such as [x, y, -z] (the key robot_axes declares the same).
+void robotFrame(YAML::Node& root, const YAML::Node& arg) {
+  const auto axes = test::stringList(arg["axes"]);
+  REQUIRE(axes.size() == 3);
+  std::array<int, 3> axis{}, sign{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    sign[i] = axes[i][0] == '-' ? -1 : 1;
+    axis[i] = axes[i].back() - 'x';
+    REQUIRE(axis[i] >= 0);
+    REQUIRE(axis[i] <= 2);
+  }
+  const auto map = [&](const YAML::Node& v) {
+    const auto old = v.as<std::vector<double>>();
+    REQUIRE(old.size() == 3);
+    std::vector<double> out(3);
+    for (std::size_t i = 0; i < 3; ++i) out[i] = sign[i] * old[static_cast<std::size_t>(axis[i])];
+    return flowVector(out);
+  };
+  if (!arg["robot"] || arg["robot"].as<bool>()) {
+    for (auto cap : root["captures"]) {
+      if (cap["robot"]) cap["robot"] = map(cap["robot"]);
+    }
+  }
+  if (!arg["touches"] || arg["touches"].as<bool>()) {
+    for (const char* list : {"contacts", "checks"}) {
+      for (auto entry : root[list]) entry["base"] = map(entry["base"]);
+    }
+  }
+}
+
+/// Every touch's `base` (contacts and checks) written as `matrix * base + by`: touches recorded
+/// in another frame than the robot positions (a user frame turned about Z).
+void transformTouches(YAML::Node& root, const YAML::Node& arg) {
+  Eigen::Matrix3d m;
+  const YAML::Node rows = arg["matrix"];
+  REQUIRE(rows.size() == 3);
+  for (int i = 0; i < 3; ++i) {
+    const auto row = rows[i].as<std::vector<double>>();
+    REQUIRE(row.size() == 3);
+    for (int j = 0; j < 3; ++j) m(i, j) = row[static_cast<std::size_t>(j)];
+  }
+  Eigen::Vector3d by = Eigen::Vector3d::Zero();
+  if (arg["by"]) {
+    const auto b = arg["by"].as<std::vector<double>>();
+    REQUIRE(b.size() == 3);
+    by = Eigen::Vector3d(b[0], b[1], b[2]);
+  }
+  for (const char* list : {"contacts", "checks"}) {
+    for (auto entry : root[list]) {
+      const auto b = entry["base"].as<std::vector<double>>();
+      const Eigen::Vector3d q = m * Eigen::Vector3d(b[0], b[1], b[2]) + by;
+      entry["base"] = flowVector({q.x(), q.y(), q.z()});
+    }
+  }
+}
+
+/// Capture `capture` given an `image:` file: the colour of capture `from`'s cloud (default its
+/// own, PointXYZRGB) as a PNG, moved by `shift` [dx, dy] px and flipped by `flip` (lr, tb, 180):
+/// an image not pixel-aligned with the cloud (shifted, mirrored, another capture's).
+void imageFile(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& arg) {
+  const std::string id = arg["capture"].as<std::string>();
+  YAML::Node cap = captureById(root, id);
+  const YAML::Node from = captureById(root, arg["from"] ? arg["from"].as<std::string>() : id);
+  pcl::PointCloud<pcl::PointXYZRGB> cloud;
+  REQUIRE(pcl::io::loadPCDFile((ds_dir / from["cloud"].as<std::string>()).string(), cloud) == 0);
+  REQUIRE(cloud.height > 1);
+  cv::Mat image(static_cast<int>(cloud.height), static_cast<int>(cloud.width), CV_8UC3);
+  for (int v = 0; v < image.rows; ++v)
+    for (int u = 0; u < image.cols; ++u) {
+      const auto& p = cloud.at(static_cast<std::size_t>(u), static_cast<std::size_t>(v));
+      image.at<cv::Vec3b>(v, u) = cv::Vec3b(p.b, p.g, p.r);
+    }
+  if (arg["shift"]) {
+    const auto d = arg["shift"].as<std::vector<double>>();
+    REQUIRE(d.size() == 2);
+    const cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, d[0], 0, 1, d[1]);
+    cv::warpAffine(image, image, m, image.size(), cv::INTER_LINEAR, cv::BORDER_REPLICATE);
+  }
+  if (arg["flip"]) {
+    const std::string f = arg["flip"].as<std::string>();
+    REQUIRE((f == "lr" || f == "tb" || f == "180"));
+    cv::flip(image, image, f == "lr" ? 1 : f == "tb" ? 0 : -1);
+  }
+  const std::string name = "captures/image_" + id + ".png";
+  filters::writeImage(ds_dir / name, image);
+  cap["image"] = name;
+}
+
 /// Applies one mutation (a map of one key) to dataset.yaml's tree `root` (and files in `ds_dir`).
 void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& mutation) {
   REQUIRE(mutation.IsMap());
@@ -323,6 +417,17 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     transformCloud(ds_dir, root, arg);
   } else if (kind == "cloud_frame") {
     root["sensor"]["cloud_frame"] = arg.as<std::string>();
+  } else if (kind == "robot_frame") {
+    robotFrame(root, arg);
+  } else if (kind == "robot_axes") {
+    YAML::Node axes(YAML::NodeType::Sequence);
+    axes.SetStyle(YAML::EmitterStyle::Flow);
+    for (const auto& a : test::stringList(arg)) axes.push_back(a);
+    root["robot_axes"] = axes;
+  } else if (kind == "transform_touches") {
+    transformTouches(root, arg);
+  } else if (kind == "image_file") {
+    imageFile(ds_dir, root, arg);
   } else {
     FAIL("unknown mutation '" << kind << "'");
   }

@@ -22,9 +22,14 @@ const char* statusName(Status status) {
     case Status::sensor_scale_mismatch: return "sensor_scale_mismatch";
     case Status::checks_disagree: return "checks_disagree";
     case Status::inconsistent_moves: return "inconsistent_moves";
+    case Status::mirrored_frame: return "mirrored_frame";
     case Status::board_moved: return "board_moved";
   }
   return "unknown";
+}
+
+bool isBadInput(Status status) {
+  return status == Status::invalid_input || status == Status::units_mismatch || status == Status::mirrored_frame;
 }
 
 const char* warningKindName(WarningKind kind) {
@@ -53,6 +58,7 @@ const char* warningKindName(WarningKind kind) {
     case WarningKind::check_unseen: return "check_unseen";
     case WarningKind::checks_accepted: return "checks_accepted";
     case WarningKind::sensor_vs_touches: return "sensor_vs_touches";
+    case WarningKind::handedness_unverified: return "handedness_unverified";
   }
   return "unknown";
 }

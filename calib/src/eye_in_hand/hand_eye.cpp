@@ -224,7 +224,7 @@ bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& inde
 
 /// Every capture pair's move against what the sensor saw (move_consistency.h), in `result.moves`.
 /// One capture off among enough others: the decision to solve without it (the capture named).
-/// Any other disagreement: inconsistent_moves.
+/// A mirrored robot frame: mirrored_frame. Any other disagreement: inconsistent_moves.
 std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const ObservationIndex& index,
                                 const SolveOptions& options, SolveResult& result) {
   const std::vector<char> all(problem.observations.size(), 1);
@@ -244,7 +244,8 @@ std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const Observation
   Concerns about;
   if (result.moves.swapped) about.captures = {result.moves.swapped->first, result.moves.swapped->second};
   if (result.moves.off) about.captures = {*result.moves.off};
-  fail(result, Status::inconsistent_moves, result.moves.message, about);
+  fail(result, result.moves.mirrored ? Status::mirrored_frame : Status::inconsistent_moves, result.moves.message,
+       about);
   return std::nullopt;
 }
 
@@ -861,6 +862,15 @@ void solveTranslation(const HandEyeProblem& problem, const ObservationIndex& ind
       refineAndCovariance(problem, index, options, loss_threshold, use, noise, t, tool_R_sensor, result);
   result.rotation = tool_R_sensor;
   result.translation_mm = t.tool_t_sensor_mm;
+  // 7b. the head on the sensor's side of the board: a mirrored robot frame that moves in one
+  // plane cannot show (handedness.h)
+  result.handedness_from_moves = spansThreeDirections(problem, observedCaptures(problem));
+  result.head_side = checkHeadSide(problem, use, tool_R_sensor, t.tool_t_sensor_mm, {}, naming);
+  if (!result.head_side.ok) {
+    fail(result, Status::mirrored_frame, result.head_side.message,
+         Concerns{{result.head_side.capture}, {}, {}, {}, -1});
+    return;
+  }
   if (covariance) {
     result.uncertainty = uncertaintyOf(*covariance);
     fewDofWarnings(result);
@@ -872,6 +882,12 @@ void solveTranslation(const HandEyeProblem& problem, const ObservationIndex& ind
             t.best_effort ? static_cast<int>(t.usable.size()) : static_cast<int>(t.inliers.size()), result);
   // 9. the checks against their predicted error
   if (!gateTheChecks(problem, options, noise, result)) return;
+  if (!result.handedness_from_moves && !result.head_side.checked) {
+    warn(result, WarningKind::handedness_unverified,
+         "the moves lie in one plane, so they cannot show a robot axis that counts the other way (a Z counted "
+         "downwards, an inverted axis), and no capture sees 3 markers off one line to check the head's side of the "
+         "board; the checks on the board's plane cannot show it either: add a capture moved along Z (e.g. 40 mm)");
+  }
   result.status = Status::ok;
 }
 

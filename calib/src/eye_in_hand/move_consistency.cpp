@@ -1,6 +1,7 @@
 #include "gantrycal/calib/eye_in_hand/move_consistency.h"
 
 #include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/eye_in_hand/handedness.h"
 #include "gantrycal/calib/eye_in_hand/rotation.h"
 
 #include "common/text.h"
@@ -171,13 +172,36 @@ std::string moveSentence(const HandEyeProblem& problem, const ObservationIndex& 
 /// Whether the robot positions of the captures `use` keeps span two directions (the rotation).
 bool spansTwoDirections(const HandEyeProblem& problem, const std::vector<int>& captures) {
   if (captures.size() < 3) return false;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const int k : captures) mean += problem.robot_mm[k];
-  mean /= static_cast<double>(captures.size());
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (const int k : captures) cov += (problem.robot_mm[k] - mean) * (problem.robot_mm[k] - mean).transpose();
-  const Eigen::Vector3d ev = Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(cov).eigenvalues();
+  const Eigen::Vector3d ev = robotSpread(problem, captures);
   return ev(2) > 0.0 && ev(1) > 1e-2 * ev(2);
+}
+
+/// The robot positions with base z negated: a left-handed robot frame made right-handed (any
+/// other axis would do for the test; they differ by a rotation, which the fit absorbs).
+HandEyeProblem zNegated(const HandEyeProblem& problem) {
+  HandEyeProblem m = problem;
+  for (Eigen::Vector3d& r : m.robot_mm) r.z() = -r.z();
+  return m;
+}
+
+/// Which robot axis most likely counts the other way, from where the sensor looks once the frame
+/// is made right-handed: a gantry's sensor looks down at the board on its table. `z_negated` is
+/// the fit of the moves with base z negated (tool_R_sensor in that frame). The cause and the
+/// dataset.yaml key that declares it.
+std::pair<std::string, std::string> mirroredAxis(const HandEyeProblem& problem, const Evaluation& z_negated) {
+  const Eigen::Vector3d view = problem.base_R_tool * z_negated.rotation * Eigen::Vector3d::UnitZ();
+  // Negating z: the view as fitted; negating x or y instead: the same view turned 180 deg about
+  // z, which keeps its z. Looking down with z negated names Z; looking up, X or Y.
+  if (view.z() < -0.5) {
+    return {"the robot's Z axis counts downwards (negated, the sensor looks down at the board; as given it would "
+            "look up)",
+            "'robot_axes: [x, y, -z]'"};
+  }
+  if (view.z() > 0.5) {
+    return {"the robot's X or Y axis counts the other way (with either negated the sensor looks down at the board)",
+            "'robot_axes: [x, -y, z]' (or [-x, y, z])"};
+  }
+  return {"one robot axis counts the other way", "'robot_axes: [x, y, -z]' for a Z that counts downwards"};
 }
 
 /// Hypothesis 1: two captures' robot positions swapped -- the exchange after which every move
@@ -269,7 +293,32 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
   if (!all.checked || all.ok) return result;
   const double c = 1.0 / all.scale;
 
-  result.swapped = swappedPair(problem, index, use, noise, options, all);
+  // Hypothesis 0: a mirrored robot frame (moves spanning 3 directions). Before the swap: two
+  // captures' positions exchanged between equal moves along x and y are a mirror too.
+  const std::optional<std::pair<int, int>> swapped = swappedPair(problem, index, use, noise, options, all);
+  if (spansThreeDirections(problem, all.captures)) {
+    const HandEyeProblem flipped = zNegated(problem);
+    Evaluation mirrored = evaluate(flipped, index, use, noise, options);
+    if (mirrored.checked && !mirrored.ok) mirrored = evaluate(flipped, index, use, noise, options, true);
+    if (mirrored.checked && mirrored.ok) {
+      result.mirrored = true;
+      const auto axis = mirroredAxis(problem, mirrored);
+      result.message =
+          "the robot's moves are a mirror image of what the sensor saw: they agree once one robot axis is negated "
+          "(as given, they disagree by up to " +
+          num(*std::max_element(all.misfit.begin(), all.misfit.end()), 2) +
+          " mm), so the robot's frame is left-handed against the sensor's camera frame: " +
+          axis.first + ". Declare how the controller counts its axes in dataset.yaml, e.g. " + axis.second +
+          " (the robot positions and touches stay as the controller gave them)";
+      if (swapped) {
+        result.message += "; or else the robot positions of " + naming.ofCapture(swapped->first) + " and " +
+                          naming.ofCapture(swapped->second) + " are swapped (exchanged, the moves agree too)";
+      }
+      return result;
+    }
+  }
+
+  result.swapped = swapped;
   if (result.swapped) {
     const auto [a, b] = *result.swapped;
     result.message = "the robot positions of " + naming.ofCapture(a) + " and " + naming.ofCapture(b) +

@@ -1,5 +1,7 @@
 // The eye-to-hand solve (eye_to_hand.h): one function per step of the header's list.
 #include "gantrycal/calib/eye_to_hand/eye_to_hand.h"
+
+#include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/length_units.h"
 
 #include "common/procrustes.h"
@@ -760,6 +762,42 @@ double fitInliers(const std::vector<Touch>& touches, const std::vector<int>& inl
   return cn.used_mm;
 }
 
+/// The touch frame's handedness against the sensor's, as far as touches on one plane show it.
+/// The head touches the board's printed face from above (base +Z), and the sensor sees that
+/// face, so it must look down at it: a fit that has it look up came from touches mirrored in the
+/// board's plane (X or Y counted the other way, or exchanged), which Procrustes turns into a
+/// rotation that flips the sensor to the far side. A Z counted downwards mirrors the touches
+/// through a plane parallel to the board: no fit can show it (the board only moves along Z by
+/// twice its height), so it is said unless robot_axes declares the axes. False: refused.
+bool checkTouchHandedness(const std::vector<Touch>& touches, const std::vector<int>& inliers,
+                          const EyeToHandOptions& o, EyeToHandResult& r) {
+  const Eigen::Vector3d view = r.rotation * Eigen::Vector3d::UnitZ();
+  if (view.z() > 0.5) {
+    fail(r, Status::mirrored_frame,
+         "the calibration puts the fixed sensor under the touched board, looking up at it (its optical axis " +
+             num(std::acos(std::clamp(view.z(), -1.0, 1.0)) * kDegPerRad, 0) +
+             " deg from base +Z), though the head touches the board's face from above: the touches are mirrored "
+             "against the sensor's camera frame -- the robot's X or Y axis counts the other way (or X and Y are "
+             "exchanged). Declare how the controller counts its axes in dataset.yaml, e.g. 'robot_axes: [x, -y, z]' "
+             "(or [-x, y, z], [y, x, z]); the touches stay as the controller gave them");
+    return false;
+  }
+  if (!o.robot_axes_declared) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (const int i : inliers) c += touches[static_cast<std::size_t>(i)].base_mm;
+    c /= static_cast<double>(inliers.size());
+    const std::string looks = view.z() < -0.5 ? "X and Y are verified (the sensor looks down at the board)"
+                                              : "nor X and Y (the sensor looks at the board from the side)";
+    warn(r, WarningKind::handedness_unverified,
+         "the touches lie in the board's plane, so they cannot show a robot Z that counts downwards (the calibration "
+         "would then be " +
+             num(2.0 * std::abs(c.z()), 1) + " mm off along Z, twice the board's height " + num(c.z(), 1) +
+             " mm); " + looks + ". State how the controller counts its axes in dataset.yaml, 'robot_axes: [x, y, z]' "
+             "(or [x, y, -z] for a Z that counts downwards), and this is not said again");
+  }
+  return true;
+}
+
 /// The sensor's scale against the touches (EyeToHandResult::sensor_vs_touches), a warning beyond
 /// 4 sigma and 0.1 %.
 void measureScale(const std::vector<Touch>& touches, const std::vector<int>& inliers, double contact_sigma,
@@ -824,6 +862,7 @@ EyeToHandResult solveEyeToHand(const EyeToHandProblem& p, const EyeToHandOptions
 
   // 6.-7. the fit, the touch noise from its residuals, the covariance
   const double contact_sigma = fitInliers(touches, inliers, o, r);
+  if (!checkTouchHandedness(touches, inliers, o, r)) return r;
   measureScale(touches, inliers, contact_sigma, r);
   r.translation_redundant = inliers.size() >= 4;
   if (!r.translation_redundant) {

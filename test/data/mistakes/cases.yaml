@@ -420,3 +420,161 @@ cases:
     command: calibrate
     exit: 1
     words: ["the captures see the board in different places", "up to 1.15", "mm rms per axis apart", "capture again"]
+  # Issue 25: the robot's frame (and the touches') against the sensor's.
+  - name: robot_z_down_moves_xyz
+    what: a gantry whose Z counts downwards (Z negated in robot positions and touches), moves x, y, z (was "robot positions of 'x' and 'y' look swapped")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,45,0 --move 0,0,40
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+    command: calibrate
+    exit: 2
+    words: ["mirror image of what the sensor saw", "left-handed", "z axis counts downwards", "robot_axes: [x, y, -z]"]
+    absent: ["look swapped", "PASS"]
+  - name: robot_y_inverted_moves_xyz
+    what: one robot axis inverted (Y negated everywhere), moves x, y, z
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,45,0 --move 0,0,40
+    mutate:
+      - robot_frame: {axes: [x, -y, z]}
+    command: calibrate
+    exit: 2
+    words: ["mirror image of what the sensor saw", "x or y axis counts the other way", "robot_axes: [x, -y, z]"]
+    absent: ["look swapped", "PASS"]
+  - name: robot_z_down_moves_xy
+    what: a gantry whose Z counts downwards, moves x, y only (was PASS, 687 mm off along z, sigma 0.016 mm)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+    command: calibrate
+    exit: 2
+    words: ["mm behind the board", "z axis counts downwards", "robot_axes: [x, y, -z]"]
+    absent: ["PASS"]
+  - name: robot_y_inverted_moves_xy
+    what: one robot axis inverted (Y negated everywhere), moves x, y only (was PASS, 180 deg and 904 mm off, sigma 0.02 deg)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_frame: {axes: [x, -y, z]}
+    command: calibrate
+    exit: 2
+    words: ["mm behind the board", "x or y axis counts the other way", "robot_axes: [x, -y, z]"]
+    absent: ["PASS"]
+  - name: robot_x_y_exchanged_moves_xy
+    what: a controller whose X and Y are exchanged (a left-handed frame), moves x, y only
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_frame: {axes: [y, x, z]}
+    command: calibrate
+    exit: 2
+    words: ["mm behind the board", "mirrored against the sensor's camera frame", "robot_axes"]
+    absent: ["PASS"]
+  - name: robot_z_down_declared
+    what: a gantry whose Z counts downwards, declared with robot_axes [x, y, -z]; moves x, y, z
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,45,0 --move 0,0,40
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+      - robot_axes: [x, y, -z]
+    command: calibrate
+    exit: 0
+    words: ["verdict: PASS"]
+    absent: ["mirror", "counts downwards"]
+  - name: robot_z_down_declared_moves_xy
+    what: a gantry whose Z counts downwards, declared with robot_axes [x, y, -z]; moves x, y only
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+      - robot_axes: [x, y, -z]
+    command: calibrate
+    exit: 0
+    words: ["verdict: PASS"]
+    absent: ["behind the board"]
+  - name: robot_axes_misdeclared
+    what: robot_axes [x, y, -z] declared for a controller whose Z counts upwards, moves x, y only
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_axes: [x, y, -z]
+    command: calibrate
+    exit: 2
+    words: ["mm behind the board", "mirrored against the sensor's camera frame"]
+    absent: ["PASS"]
+  - name: robot_axes_invalid
+    what: robot_axes naming one axis twice
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_axes: [x, x, -z]
+    command: validate
+    exit: 2
+    words: ["robot_axes", "named twice", "name each of x, y and z once"]
+  - name: touches_in_user_frame_turned_180
+    what: touches recorded in a user frame turned 180 deg about Z, robot positions in base (was "renumber them", which then passes 458 mm off)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_touches: {matrix: [[-1, 0, 0], [0, -1, 0], [0, 0, 1]], by: [200, 300, 0]}
+    command: calibrate
+    exit: 1
+    words: ["turned 180 deg", "a frame turned 180 deg about z against the robot positions'", "record every position in one frame", "renumbered, the sensor's origin would sit at", "renumbering would give a wrong calibration"]
+    absent: ["PASS"]
+  - name: fixed_sensor_touches_y_inverted
+    what: a fixed sensor, touches with Y negated (a left-handed touch frame; was PASS, 179 deg off)
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - robot_frame: {axes: [x, -y, z]}
+    command: calibrate
+    exit: 2
+    words: ["under the touched board, looking up at it", "x or y axis counts the other way", "robot_axes: [x, -y, z]"]
+    absent: ["PASS"]
+  - name: fixed_sensor_touches_z_down
+    what: a fixed sensor, touches with Z negated (was PASS, 8 mm off at 400 sigma; touches on one plane cannot show it)
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+    command: calibrate
+    exit: 0
+    words: ["cannot show a robot z that counts downwards", "robot_axes: [x, y, z]", "[x, y, -z]"]
+  - name: fixed_sensor_touches_z_down_declared
+    what: a fixed sensor, touches with Z negated and declared with robot_axes [x, y, -z]
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+      - robot_axes: [x, y, -z]
+    command: calibrate
+    exit: 0
+    words: ["verdict: PASS"]
+    absent: ["cannot show a robot z"]
+  - name: image_shifted_8_px
+    what: the image registered 8 px off the cloud (was PASS, 2.0 mm off at 19 sigma)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - image_file: {capture: origin, shift: [8, 0]}
+      - image_file: {capture: x, shift: [8, 0]}
+      - image_file: {capture: y, shift: [8, 0]}
+    command: calibrate
+    exit: 2
+    words: ["image_origin.png", "px off the cloud's own rgb", "give the image taken with this cloud", "load.verify_image=false"]
+    absent: ["PASS"]
+  - name: image_mirrored
+    what: one capture's image mirrored left-right against its cloud
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - image_file: {capture: x, flip: lr}
+    command: validate
+    exit: 2
+    words: ["image_x.png", "mirrored left-right against the cloud's own rgb", "flip or rotate setting"]
+  - name: image_of_another_capture
+    what: capture 'y' given the image of capture 'x'
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - image_file: {capture: y, from: x}
+    command: calibrate
+    exit: 2
+    words: ["image_y.png", "an image of another capture", "give the image taken with this cloud"]
+    absent: ["PASS"]
+  - name: image_aligned_given
+    what: every capture given its own image as a file (the same pixels as the cloud's colour)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - image_file: {capture: origin}
+      - image_file: {capture: x}
+      - image_file: {capture: y}
+    command: calibrate
+    exit: 0
+    words: ["verdict: PASS"]
+    absent: ["px off", "mirrored"]

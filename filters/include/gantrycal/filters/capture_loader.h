@@ -71,6 +71,10 @@ struct CaptureLoadOptions {
   /// Check that a PCD or PLY cloud is, after `frame`'s conversion, in its sensor's camera frame
   /// (checkCloudFrame): Capture::frame, frame_problem and a warning for a turned frame.
   bool verify_frame = true;
+  /// With image_file given for a PCD or PLY cloud that has its own intensity or colour: check that
+  /// the image shows the same as the cloud's own at the same pixels (image_registration.h):
+  /// Capture::image_problem when shifted or mirrored.
+  bool verify_image = true;
 };
 
 /// One loaded capture.
@@ -110,6 +114,11 @@ struct Capture {
   /// sensor, not on the grid's rays): what was seen and what to do (also the last of `warnings`).
   /// gantrycal refuses such a capture (exit 2).
   std::string frame_problem;
+  /// Set when the given image is not pixel-aligned with the cloud's own intensity or colour
+  /// (shifted, mirrored): what was seen and what to do. gantrycal refuses such a capture (exit 2).
+  std::string image_problem;
+  /// The first reason to refuse the capture (frame_problem, else image_problem), empty when none.
+  const std::string& refusal() const { return frame_problem.empty() ? image_problem : frame_problem; }
 
   std::size_t width() const { return cloud ? cloud->width : 0; }
   std::size_t height() const { return cloud ? cloud->height : 0; }

@@ -41,6 +41,9 @@ struct LoadOptions {
   /// Check that each PCD / PLY cloud is in its sensor's camera frame (filters/cloud_frame.h); a
   /// cloud that is not (mirrored, behind the sensor, moved into another frame) is refused.
   bool verify_frame = true;
+  /// Check that a given image is pixel-aligned with the cloud's own intensity or colour
+  /// (filters/image_registration.h); a shifted or mirrored one is refused.
+  bool verify_image = true;
 };
 
 /// The report stage's parameters.

@@ -6,6 +6,8 @@
 #include <gantrycal/filters/depth_intrinsics.h>
 #include <gantrycal/filters/units.h>
 
+#include <gantrycal/calib/robot_axes.h>
+
 #include <Eigen/Core>
 
 #include <filesystem>
@@ -49,7 +51,7 @@ struct CaptureSpec {
 /// check (only reported). The solver's own record of it is calib::TouchedMarker.
 struct TouchEntry {
   MarkerRef marker;
-  Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();  ///< TCP position in base while touching
+  Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();  ///< TCP position in base while touching (robot_axes applied)
   int line = 0;
 };
 
@@ -72,7 +74,12 @@ struct Dataset {
   std::optional<filters::DepthIntrinsics> intrinsics;
   Board board;
   Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
-  bool tool_rotation_given = false;  ///< dataset.yaml has `tool_rotation:` (even the identity)
+  bool tool_rotation_given = false;
+  /// `robot_axes`: how the controller counts its axes against the right-handed base frame. Every
+  /// robot_mm and base_mm here is already in base (converted when read, converted back when
+  /// written); outputs fed back to the controller convert with robot_axes.toController.
+  calib::RobotAxes robot_axes;
+  bool robot_axes_given = false;  ///< dataset.yaml has `tool_rotation:` (even the identity)
   std::vector<CaptureSpec> captures;
   std::vector<TouchEntry> contacts;
   std::vector<TouchEntry> checks;

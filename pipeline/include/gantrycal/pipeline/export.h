@@ -2,6 +2,7 @@
 // calibration.yaml (format gantrycal-calibration/1, docs/outputs.md) read back, and written in
 // the notations of the systems it goes into: `gantrycal export` and `gantrycal locate`.
 #include <gantrycal/calib/conventions.h>
+#include <gantrycal/calib/robot_axes.h>
 
 #include <Eigen/Core>
 
@@ -38,6 +39,9 @@ struct CalibrationFile {
   std::optional<Eigen::Vector3d> translation_sigma_mm;  ///< uncertainty.translation_mm
   std::optional<SensorCorrection> sensor_correction;
   bool best_effort = false;
+  /// robot_axes: how the controller counts its axes against the right-handed frame the transform
+  /// is in (identity when absent). locate takes and gives positions in the controller's axes.
+  calib::RobotAxes robot_axes;
 
   /// "tool" or "base": the frame the transform maps sensor points into.
   std::string targetFrame() const { return eye_to_hand ? "base" : "tool"; }
@@ -79,14 +83,20 @@ struct ExportResult {
 /// (easy_handeye2 with inverse).
 ExportResult exportCalibration(const CalibrationFile& calibration, const ExportOptions& options);
 
-/// A point seen by the sensor, in base: eye_in_hand: base = robot + base_R_tool (R C p + t);
-/// eye_to_hand: base = R C p + t (C: the sensor correction, identity when absent).
+/// A point seen by the sensor, in base: eye_in_hand: base = M robot + base_R_tool (R C p + t);
+/// eye_to_hand: base = R C p + t (C: the sensor correction, identity when absent; M: robot_axes,
+/// robot given in the controller's axes).
 struct LocatedPoint {
-  Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();  ///< right-handed base
+  /// The same in the controller's axes (M^T base_mm): what goes back to the controller; equal to
+  /// base_mm without robot_axes.
+  Eigen::Vector3d controller_mm = Eigen::Vector3d::Zero();
   /// 1 sigma per base axis from the calibration's uncertainty ((E4) of calib/conventions.h);
   /// empty when calibration.yaml has none. The sensor's own noise on p is not included.
   std::optional<Eigen::Vector3d> sigma_mm;
+  std::optional<Eigen::Vector3d> controller_sigma_mm;  ///< the same along the controller's axes
 };
+/// `robot_mm`: the TCP position as the controller gives it (in its axes, robot_axes).
 LocatedPoint locatePoint(const CalibrationFile& calibration, const Eigen::Vector3d& sensor_mm,
                          const Eigen::Vector3d& robot_mm = Eigen::Vector3d::Zero(),
                          const Eigen::Matrix3d& base_R_tool = Eigen::Matrix3d::Identity());

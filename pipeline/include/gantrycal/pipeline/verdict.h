@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include <string>
+#include <vector>
 
 namespace gantrycal::pipeline {
 
@@ -22,6 +23,11 @@ struct Verdict {
   std::string reason;          ///< one sentence: why it failed, why it is not verified, or what passed
   int checks_seen = 0;         ///< checks whose marker is seen in a capture
   int checks_outside = 0;      ///< of those, beyond the tolerance
+  /// The verdict's scope (a solved run): what the data verified beyond the checks' errors, and
+  /// what they did not or cannot (the checks lie on the board's plane, so a mirror through it or
+  /// a shift along its normal is invisible to them), one sentence each.
+  std::vector<std::string> verified;
+  std::vector<std::string> not_verified;
   bool pass() const { return state == State::pass; }
 };
 
@@ -32,7 +38,7 @@ Verdict runVerdict(const CalibrationRun& run);
 /// "PASS", "FAIL" or "NOT VERIFIED".
 const char* verdictLabel(Verdict::State state);
 /// report.json's "verdict": {"pass", "state" (pass|fail|not_verified), "tolerance_mm", "tolerance_rule",
-/// "reason", "checks", "checks_outside"}.
+/// "reason", "checks", "checks_outside", "verified", "not_verified"}.
 nlohmann::json verdictJson(const Verdict& verdict);
 /// A CLI11 check of `--tolerance MM`: empty when `text` is a positive, finite number, otherwise
 /// what is wrong with it.

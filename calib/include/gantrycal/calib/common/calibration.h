@@ -44,7 +44,12 @@ enum class Status {
   checks_disagree,        ///< the checks' errors are inconsistent with the predicted error (check_gate.h)
   inconsistent_moves,     ///< eye in hand: robot moves and what the sensor saw disagree (move_consistency.h)
   board_moved,            ///< eye to hand: a capture sees the board elsewhere than the others
+  mirrored_frame,         ///< the robot's (or the touches') frame mirrored against the sensor's: an axis counted the other way
 };
+
+/// Whether a failure is the input's fault (exit 2: a setting or a file to correct) rather than
+/// the data's disagreeing (exit 1): malformed input, units, a mirrored frame.
+bool isBadInput(Status status);
 
 /// "ok", "invalid_input", ... (report.json's solve.status).
 const char* statusName(Status status);
@@ -90,6 +95,7 @@ enum class WarningKind {
   check_unseen,            ///< a check's marker is seen in no capture
   checks_accepted,         ///< the checks disagree; accepted (accept_check_failures)
   sensor_vs_touches,       ///< eye to hand: the sensor's scale against the touched markers
+  handedness_unverified,   ///< the data cannot show a robot (or touch) axis that counts the other way
 };
 
 /// "capture_unshared", ... (report.json's warnings keep their messages; the kind is additive).

@@ -33,6 +33,7 @@
 #include "gantrycal/calib/common/check_gate.h"
 #include "gantrycal/calib/eye_in_hand/diagnostics.h"
 #include "gantrycal/calib/eye_in_hand/displacement_noise.h"
+#include "gantrycal/calib/eye_in_hand/handedness.h"
 #include "gantrycal/calib/eye_in_hand/move_consistency.h"
 #include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/common/noise.h"
@@ -104,6 +105,12 @@ struct SolveResult : Calibration {
   std::optional<SensorScale> sensor_scale;
   /// Robot moves against what the sensor saw, on the data as given (move_consistency.h).
   MoveConsistency moves;
+  /// The robot frame's handedness against the sensor's: true when the moves span 3 directions
+  /// (they show a mirror themselves); otherwise only head_side verifies it.
+  bool handedness_from_moves = false;
+  /// The TCP on the sensor's side of the board at every capture (handedness.h), for the final
+  /// rotation and translation.
+  HeadSide head_side;
   /// Captures left out because they alone disagreed with the others (the rest determine the
   /// rotation); named in a warning.
   std::vector<int> dropped_captures;

@@ -13,8 +13,10 @@
 // some lengths, a scale all of them by one factor. Hypotheses tested when the data disagree: two
 // captures' robot positions swapped (the misfit falls to the noise when they are exchanged), one
 // capture off (the rest agree without it: that capture is named, and with enough captures left it
-// is dropped); when neither holds but one least-squares s (Umeyama) makes all agree, it is a
-// larger scale error of the sensor, not a mistake, and passes to the scale's own measurement.
+// is dropped); before these, with moves spanning 3 directions: every move agrees once one robot
+// axis is negated (a mirror: det -1 between the frames, which no rotation fits), the robot's
+// frame counts one axis the other way (Z downwards, an inverted axis); when none holds but one
+// least-squares s (Umeyama) makes all agree, it is a larger scale error of the sensor, not a mistake, and passes to the scale's own measurement.
 #include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/common/noise.h"
 #include "gantrycal/calib/eye_in_hand/observation_index.h"
@@ -54,6 +56,9 @@ struct MoveConsistency {
   /// |e_k| per capture (0 for captures not used) and its limit.
   std::vector<double> capture_misfit_mm;
   double misfit_limit_mm = 0.0;
+  /// The moves span 3 directions and agree once one robot axis is negated (and not as given):
+  /// the robot's frame is left-handed against the sensor's (one axis counts the other way).
+  bool mirrored = false;
   std::optional<std::pair<int, int>> swapped;  ///< the robot positions of these two look swapped
   std::optional<int> off;       ///< this capture alone disagrees: the rest agree without it
   bool off_droppable = false;   ///< ... and the rest still span 2 directions with >= 3 captures

@@ -81,6 +81,9 @@ struct EyeToHandOptions : CalibrationOptions {
   /// A capture whose markers lie this many sigma (RMS per axis, of the sensor noise) from the
   /// others' is one where the board had moved.
   double board_moved_threshold_sigma = 6.0;
+  /// The user declared how the controller counts its axes (dataset.yaml's robot_axes): touches in
+  /// one plane cannot show a Z counted downwards, so without it a warning says so.
+  bool robot_axes_declared = false;
 };
 
 /// One marker as the solve estimates it in the sensor frame.
