@@ -1,9 +1,12 @@
 #include <gantrycal/pipeline/diagnosis.h>
 
+#include <gantrycal/calib/angles.h>
+
 #include <gantrycal/calib/eye_in_hand/residuals.h>
 #include <gantrycal/calib/eye_in_hand/sensor_scale.h>
 
 #include <fmt/format.h>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -255,6 +258,76 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
                                            result.check_gate},
                      findings);
   return findings;
+}
+
+std::optional<std::string> checksInAnotherFrame(const calib::Calibration& result,
+                                                const std::vector<calib::TouchedMarker>& contacts,
+                                                const calib::Naming& naming) {
+  if (!result.check_gate || result.check_gate->verdict != calib::CheckVerdict::most_checks_off) return std::nullopt;
+  std::vector<const calib::CheckResult*> seen;
+  double expected = 0.0;
+  for (const calib::CheckResult& c : result.checks) {
+    if (c.captures == 0) continue;
+    seen.push_back(&c);
+    expected += c.expected_error_mm;
+  }
+  if (seen.size() < 3) return std::nullopt;
+  expected /= static_cast<double>(seen.size());
+  Eigen::Matrix3Xd touched(3, static_cast<Eigen::Index>(seen.size())), predicted(3, touched.cols());
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    touched.col(static_cast<Eigen::Index>(i)) = seen[i]->measured_mm;
+    predicted.col(static_cast<Eigen::Index>(i)) = seen[i]->predicted_mm;
+  }
+  // Checks on one line leave the turn about it open: a shift alone then.
+  Eigen::Matrix3Xd centred = touched.colwise() - touched.rowwise().mean();
+  const Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(centred);
+  const bool spread = svd.singularValues()(1) > 1e-3 * svd.singularValues()(0);
+  Eigen::Matrix4d fit = Eigen::Matrix4d::Identity();
+  if (spread) {
+    fit = Eigen::umeyama(touched, predicted, false);
+  } else {
+    fit.block<3, 1>(0, 3) = (predicted - touched).rowwise().mean();
+  }
+  const Eigen::Matrix3d r = fit.block<3, 3>(0, 0);
+  const Eigen::Vector3d t = fit.block<3, 1>(0, 3);
+  double rss = 0.0, moved = 0.0;
+  for (Eigen::Index i = 0; i < touched.cols(); ++i) {
+    const Eigen::Vector3d q = r * touched.col(i) + t;
+    rss += (q - predicted.col(i)).squaredNorm();
+    moved = std::max(moved, (q - touched.col(i)).norm());
+  }
+  const double rms = std::sqrt(rss / static_cast<double>(touched.cols()));
+  if (!(rms <= std::max(3.0 * expected, 0.3)) || !(moved > 10.0 * std::max(expected, 0.03))) return std::nullopt;
+  const double turn_deg = Eigen::AngleAxisd(r).angle() * calib::kDegPerRad;
+  // A shift of a few mm is a bad touch of the one contact the translation rests on, not a frame:
+  // another frame moves the checks off the board (or by exactly a contact's position).
+  constexpr double kFarMm = 50.0;
+  const std::string agree = fmt::format(" (then within {:.2f} mm RMS of where the calibration puts their markers)", rms);
+  if (turn_deg < 0.5) {
+    const Eigen::Vector3d d = (predicted - touched).rowwise().mean();
+    // Written as offsets from a contact: the shift is that contact's position.
+    for (std::size_t k = 0; k < contacts.size(); ++k) {
+      if ((d - contacts[k].base_mm).norm() <= std::max(5.0 * expected, 1.0)) {
+        return fmt::format(
+            "the checks agree with the calibration once {} is added to each{}: they were written as offsets from "
+            "{}; write every check as the TCP position the controller showed when touching it",
+            naming.ofContact(static_cast<int>(k)), agree, naming.ofContact(static_cast<int>(k)));
+      }
+    }
+    if (!(d.norm() > kFarMm)) return std::nullopt;
+    return fmt::format(
+        "the checks agree with the calibration once each is moved by [{:.2f}, {:.2f}, {:.2f}] mm{}: they were written "
+        "in another frame than the robot positions and contacts (a user or work frame, or relative to a point); write "
+        "every check as the TCP position the controller showed, in the frame of the robot positions",
+        d.x(), d.y(), d.z(), agree);
+  }
+  if (!(moved > kFarMm)) return std::nullopt;
+  const Eigen::AngleAxisd aa(r);
+  return fmt::format(
+      "the checks agree with the calibration once turned {:.1f} deg about [{:.2f}, {:.2f}, {:.2f}] and moved by "
+      "[{:.1f}, {:.1f}, {:.1f}] mm{}: they were recorded in another frame than the robot positions and contacts (a "
+      "user or work frame); record them in the frame of the robot positions",
+      turn_deg, aa.axis().x(), aa.axis().y(), aa.axis().z(), t.x(), t.y(), t.z(), agree);
 }
 
 std::vector<std::string> diagnoseFixedSensorTouches(const Dataset& dataset, const calib::EyeToHandProblem& problem,

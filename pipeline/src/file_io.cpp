@@ -129,6 +129,8 @@ void writeFileAtomically(const fs::path& file, std::string_view content) {
 }
 
 std::string readFile(const fs::path& file) {
+  std::error_code ec;
+  if (fs::is_directory(file, ec)) throw std::runtime_error("cannot read " + file.string() + ": it is a folder, not a file");
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + file.string() + ": " + std::strerror(errno));
   std::ostringstream text;

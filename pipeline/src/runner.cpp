@@ -613,6 +613,13 @@ std::optional<Outcome> leaveOutFailedCaptures(const Dataset& ds, CalibrationRun&
   return std::nullopt;
 }
 
+/// A failed solve's message led by `cause` in place of its first line (the tables after it kept):
+/// the checks written in another frame are that, not a wrong calibration.
+std::string ledBy(const calib::Calibration& solve, const std::string& cause) {
+  const std::string& error = solve.message;
+  return cause + error.substr(std::min(error.find('\n'), error.size()));
+}
+
 /// A failed solve's message with the likely cause (diagnoseTouches, diagnoseFixedSensorTouches) right after its
 /// first line, before any table the message holds.
 std::string withFindings(const calib::Calibration& solve, const std::vector<std::string>& findings) {
@@ -657,6 +664,11 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
   }
   // A touch left out, or a check off, that lies on another marker: which one it was.
   const std::vector<std::string> findings = diagnoseFixedSensorTouches(ds, problem, *run.eye_to_hand, options.naming);
+  if (const auto frame = run.eye_to_hand->status == calib::Status::checks_disagree && findings.empty()
+                             ? checksInAnotherFrame(*run.eye_to_hand, problem.contacts, options.naming)
+                             : std::nullopt) {
+    return {kExitNotPossible, ledBy(*run.eye_to_hand, *frame)};
+  }
   if (!run.eye_to_hand->ok()) {
     return {calib::isBadInput(run.eye_to_hand->status) ? kExitBadInput : kExitNotPossible,
             withFindings(*run.eye_to_hand, findings)};
@@ -711,6 +723,11 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   judgePrintScale(ds, run);
   // Which mistake explains touches that disagree (a wrong index, another numbering)?
   const std::vector<std::string> findings = diagnoseTouches(ds, problem, solve_options, solve);
+  if (const auto frame = solve.status == calib::Status::checks_disagree && findings.empty()
+                             ? checksInAnotherFrame(solve, problem.contacts, solve_options.naming)
+                             : std::nullopt) {
+    return {kExitNotPossible, ledBy(solve, *frame)};
+  }
   if (!solve.ok()) {
     const int code = calib::isBadInput(solve.status) ? kExitBadInput : kExitNotPossible;
     return {code, withFindings(solve, findings)};

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <sstream>
+#include <vector>
 
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
@@ -14,7 +15,13 @@ YamlReader::YamlReader(fs::path file, Raise raise_fn, std::string missing_hint)
 
 YAML::Node YamlReader::load(const std::string& text) const {
   try {
-    return YAML::Load(text);
+    // Every document: a second one (after '---') would otherwise be dropped without a word.
+    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
+    if (documents.size() > 1) {
+      raise(file_.string() + ":" + std::to_string(documents[1].Mark().line + 1) + ": a second YAML document (after "
+            "'---') would be ignored; a gantrycal file is one document: remove the '---' line or merge the two");
+    }
+    return documents.empty() ? YAML::Node() : documents.front();
   } catch (const YAML::Exception& e) {
     std::ostringstream msg;
     msg << file_.string();
@@ -143,7 +150,21 @@ Eigen::Vector3d YamlReader::vector3(const YAML::Node& node, const std::string& k
     fail(node, key, "expected a list of 3 numbers [x, y, z]" + (unit.empty() ? "" : " in " + unit) + ", got " +
                         describe(node));
   }
-  return {number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]")};
+  const Eigen::Vector3d v(number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]"));
+  // A position in mm beyond a kilometre is a typo (an exponent, a missing decimal point), not a
+  // cell: refused here rather than answered with moves of 1e300 mm.
+  constexpr double kMaxMm = 1e6;
+  if (unit == "mm") {
+    for (int i = 0; i < 3; ++i) {
+      if (std::abs(v(i)) > kMaxMm) {
+        std::ostringstream value;
+        value << v(i);
+        fail(node[i], key + "[" + std::to_string(i) + "]",
+             value.str() + " mm is beyond any gantry's travel (1 km); check the value");
+      }
+    }
+  }
+  return v;
 }
 
 Eigen::Matrix3d YamlReader::matrix3(const YAML::Node& node, const std::string& key) const {

@@ -170,6 +170,12 @@ TEST_CASE("errors name the file, the line and the key", "[dataset][errors]") {
       {edited("  - id: origin", "  - id: origin\n   bad: [indent"), {"dataset.yaml:", "not valid YAML"}},
       {"", {"dataset.yaml", "empty"}},
       {"- a\n- b\n", {"dataset.yaml:1:", "expected a mapping"}},
+      // A second document would be dropped without a word by a reader of the first.
+      {kSpecExample + "---\nchecks: []\n", {"dataset.yaml:30:", "a second YAML document", "remove the '---'"}},
+      // A robot value of 1e300 (an exponent typo) is bad input, not a move of 1e300 mm.
+      {edited("[330.0, 370.0, 347.0]", "[1e300, 370.0, 347.0]"),
+       {"dataset.yaml:19:", "'captures[1].robot[0]'", "1e+300 mm is beyond any gantry's travel"}},
+      {edited("[402.11, 171.90, 4.02]", "[402.11, -2e6, 4.02]"), {"'checks[0].base[1]'", "beyond any gantry's travel"}},
   };
   for (const auto& c : cases) {
     const std::string msg = parseError(c.text);
@@ -192,6 +198,10 @@ TEST_CASE("loadDataset takes the folder or the file, and says when neither is th
     CHECK_THAT(e.what(), Contains("no dataset.yaml in this folder"));
   }
   CHECK_THROWS_WITH(loadDataset(empty / "missing.yaml"), Contains("missing.yaml") && Contains("not found"));
+  // A folder where dataset.yaml should be a file: said so, not "the file is empty".
+  const auto folder = test::scratchDir("dataset_load_folder");
+  fs::create_directories(folder / "dataset.yaml");
+  CHECK_THROWS_WITH(loadDataset(folder), Contains("dataset.yaml") && Contains("is a folder, not a file"));
 }
 
 TEST_CASE("saveDataset writes what loadDataset reads back", "[dataset]") {

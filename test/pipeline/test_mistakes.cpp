@@ -55,7 +55,8 @@ const std::set<std::string> kMutations{
     "duplicate_capture", "copy_capture",      "duplicate_contact",         "duplicate_check",
     "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture",
     "depth_kind",       "no_depth",           "transform_cloud",           "cloud_frame",
-    "robot_frame",      "robot_axes",         "transform_touches",         "image_file"};
+    "robot_frame",      "robot_axes",         "transform_touches",         "image_file",
+    "checks_relative_to_contact"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
@@ -278,8 +279,8 @@ void robotFrame(YAML::Node& root, const YAML::Node& arg) {
   }
 }
 
-/// Every touch's `base` (contacts and checks) written as `matrix * base + by`: touches recorded
-/// in another frame than the robot positions (a user frame turned about Z).
+/// Every touch's `base` (contacts and checks, or those `which` names) written as `matrix * base +
+/// by`: touches recorded in another frame than the robot positions (a user frame turned about Z).
 void transformTouches(YAML::Node& root, const YAML::Node& arg) {
   Eigen::Matrix3d m;
   const YAML::Node rows = arg["matrix"];
@@ -295,12 +296,26 @@ void transformTouches(YAML::Node& root, const YAML::Node& arg) {
     REQUIRE(b.size() == 3);
     by = Eigen::Vector3d(b[0], b[1], b[2]);
   }
+  const std::string which = arg["which"] ? arg["which"].as<std::string>() : "all";
+  REQUIRE((which == "all" || which == "contacts" || which == "checks"));
   for (const char* list : {"contacts", "checks"}) {
+    if (which != "all" && which != list) continue;
     for (auto entry : root[list]) {
       const auto b = entry["base"].as<std::vector<double>>();
       const Eigen::Vector3d q = m * Eigen::Vector3d(b[0], b[1], b[2]) + by;
       entry["base"] = flowVector({q.x(), q.y(), q.z()});
     }
+  }
+}
+
+/// Every check's `base` written relative to contacts[I]'s (base - contact base): checks written
+/// as offsets from a contact.
+void checksRelativeTo(YAML::Node& root, const YAML::Node& arg) {
+  const auto c = touch(root, "contacts", arg)["base"].as<std::vector<double>>();
+  for (auto entry : root["checks"]) {
+    auto b = entry["base"].as<std::vector<double>>();
+    for (std::size_t i = 0; i < 3; ++i) b[i] -= c[i];
+    entry["base"] = flowVector(b);
   }
 }
 
@@ -426,6 +441,8 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     root["robot_axes"] = axes;
   } else if (kind == "transform_touches") {
     transformTouches(root, arg);
+  } else if (kind == "checks_relative_to_contact") {
+    checksRelativeTo(root, arg);
   } else if (kind == "image_file") {
     imageFile(ds_dir, root, arg);
   } else {

@@ -661,7 +661,8 @@ bool settleConsensus(const HandEyeProblem& problem, const SolveOptions& options,
     const std::string message =
         what + " (within " + num(options.consensus_threshold_sigma, 1) +
         " sigma of their noise): the contacts cannot tell which of them are right. Re-touch the "
-        "markers (or touch more) and check their base positions; or accept a best-effort answer." +
+        "markers (or touch more) and check their base positions; or accept a best-effort answer "
+        "(calibrate --best-effort; SolveOptions::accept_best_effort)." +
         disagreementTable(problem, naming, result.contacts);
     if (!options.accept_best_effort) {
       fail(result, Status::no_contact_consensus, message, Concerns{{}, {}, t.usable, {}, -1});

@@ -578,3 +578,37 @@ cases:
     exit: 0
     words: ["verdict: PASS"]
     absent: ["px off", "mirrored"]
+  - name: checks_as_offsets_from_contact
+    what: every check written as its offset from contacts[0] (was told the calibration is wrong and to check the contacts marker indices)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - checks_relative_to_contact: 0
+    command: calibrate
+    exit: 1
+    words: ["the checks agree with the calibration once contacts[0] is added to each", "written as offsets from contacts[0]", "as the tcp position the controller showed"]
+    absent: ["the calibration is wrong", "marker indices"]
+  - name: checks_in_user_frame_turned
+    what: the checks recorded in a user frame turned 90 deg about Z, contacts and robot positions in base
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_touches: {which: checks, matrix: [[0, -1, 0], [1, 0, 0], [0, 0, 1]], by: [500, -100, 0]}
+    command: calibrate
+    exit: 1
+    words: ["the checks agree with the calibration once turned 90.0 deg", "recorded in another frame than the robot positions and contacts", "record them in the frame of the robot positions"]
+    absent: ["the calibration is wrong"]
+  - name: fixed_sensor_checks_as_offsets_from_contact
+    what: a fixed sensor, every check written as its offset from contacts[1]
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12
+    mutate:
+      - checks_relative_to_contact: 1
+    command: calibrate
+    exit: 1
+    words: ["once contacts[1] is added to each", "written as offsets from contacts[1]"]
+    absent: ["the calibration is wrong"]
+  - name: one_contact_touched_3mm_off
+    what: the only contact touched 3 mm off its marker, 12 checks (the checks all move by one vector, which is not another frame)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12 --contact-offset '#1:0,3,0'
+    command: calibrate
+    exit: 1
+    words: ["the checks disagree with the calibration", "check the contacts"]
+    absent: ["another frame", "offsets from"]

@@ -9,6 +9,7 @@
 #include <gantrycal/calib/eye_in_hand/hand_eye.h>
 #include <gantrycal/pipeline/dataset.h>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,20 @@ namespace gantrycal::pipeline {
 /// Re-solves `problem` for the symmetries (a few ms each).
 std::vector<std::string> diagnoseTouches(const Dataset& dataset, const calib::HandEyeProblem& problem,
                                          const calib::SolveOptions& options, const calib::SolveResult& result);
+
+/// Checks that agree with the calibration once moved (and turned) together: they were written in
+/// another frame than the robot positions and contacts -- as offsets from a contact ("as offsets
+/// from contacts[0]"), or in a user frame shifted or turned about Z. Tested when the check gate
+/// failed with most checks off and >= 3 checks are seen: a rigid fit (Umeyama, no scale) of the
+/// touched positions onto the predicted ones whose residuals are within 3 x the checks' expected
+/// error (at least 0.3 mm) while the fit moves them by more than 10 x it -- by a contact's
+/// position, or by more than 50 mm (a shift of a few mm is a bad touch of a lone contact, not a
+/// frame). The sentence names the shift (and turn) and says what to write; nullopt otherwise.
+/// Either mounting; the runner asks only when diagnoseTouches found nothing (a wrong contact
+/// index also moves every check by one vector: a whole number of markers).
+std::optional<std::string> checksInAnotherFrame(const calib::Calibration& result,
+                                                const std::vector<calib::TouchedMarker>& contacts,
+                                                const calib::Naming& naming);
 
 /// eye_to_hand: a contact left out, or a check off, whose touched point lies on another marker's
 /// position in base (as the fitted base_T_sensor puts it): "contacts[2] was touched 0.05 mm from

@@ -185,7 +185,8 @@ PlaneSegmentationResult PlaneSegmentation<PointT>::segmentImpl() {
     if (min_board_size_mm_ > 0) os << " and " << min_board_size_mm_ << " mm across";
     os << " among " << result.planes_examined << " planes fitted to " << (stride > 1 ? "about " : "")
        << candidates.size() * s2 << " valid points (threshold " << threshold_mm_
-       << " mm); check that the board is in view, or raise setDistanceThresholdMm for a noisy sensor";
+       << " mm); check that the board is in view, or raise the threshold for a noisy sensor (on the command line "
+       << "--set segment.distance_threshold_mm=" << 2.0 * threshold_mm_ << "; setDistanceThresholdMm in code)";
     return os.str();
   };
   if (!best) {
