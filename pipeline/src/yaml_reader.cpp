@@ -5,7 +5,6 @@
 
 #include <cmath>
 #include <sstream>
-#include <vector>
 
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
@@ -15,13 +14,7 @@ YamlReader::YamlReader(fs::path file, Raise raise_fn, std::string missing_hint)
 
 YAML::Node YamlReader::load(const std::string& text) const {
   try {
-    // Every document: a second one (after '---') would otherwise be dropped without a word.
-    const std::vector<YAML::Node> documents = YAML::LoadAll(text);
-    if (documents.size() > 1) {
-      raise(file_.string() + ":" + std::to_string(documents[1].Mark().line + 1) + ": a second YAML document (after "
-            "'---') would be ignored; a gantrycal file is one document: remove the '---' line or merge the two");
-    }
-    return documents.empty() ? YAML::Node() : documents.front();
+    return YAML::Load(text);
   } catch (const YAML::Exception& e) {
     std::ostringstream msg;
     msg << file_.string();

@@ -170,8 +170,6 @@ TEST_CASE("errors name the file, the line and the key", "[dataset][errors]") {
       {edited("  - id: origin", "  - id: origin\n   bad: [indent"), {"dataset.yaml:", "not valid YAML"}},
       {"", {"dataset.yaml", "empty"}},
       {"- a\n- b\n", {"dataset.yaml:1:", "expected a mapping"}},
-      // A second document would be dropped without a word by a reader of the first.
-      {kSpecExample + "---\nchecks: []\n", {"dataset.yaml:30:", "a second YAML document", "remove the '---'"}},
       // A robot value of 1e300 (an exponent typo) is bad input, not a move of 1e300 mm.
       {edited("[330.0, 370.0, 347.0]", "[1e300, 370.0, 347.0]"),
        {"dataset.yaml:19:", "'captures[1].robot[0]'", "1e+300 mm is beyond any gantry's travel"}},
