@@ -43,6 +43,7 @@ struct BatchRow {
   std::string dataset;
   int exit_code = kExitBadInput;
   std::string error;
+  std::string refusal;  ///< the failed run's stable code (docs/refusals.md)
   double seconds = 0;
   double check_mean_mm = 0, check_max_mm = 0;
   std::size_t checks = 0;
@@ -60,7 +61,9 @@ struct BatchRow {
     return !failed() && verdict && verdict->state == pipeline::Verdict::State::not_verified;
   }
   /// What the table and JUnit say of a failed row.
-  std::string failure() const { return exit_code != kExitOk ? "error: " + error : "FAIL: " + verdict->reason; }
+  std::string failure() const {
+    return exit_code != kExitOk ? "error: " + error + " [code: " + refusal + "]" : "FAIL: " + verdict->reason;
+  }
 };
 
 std::string xmlEscape(const std::string& s) { return pipeline::htmlEscape(s); }
@@ -85,6 +88,7 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
     row.out = out.string();
     row.exit_code = result.exit_code;
     row.error = result.error;
+    row.refusal = result.refusal;
     row.verdict = pipeline::runVerdict(result);
     if (result.ok) {
       const gantrycal::calib::Calibration& c = *result.calibration();
@@ -98,9 +102,11 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
   } catch (const std::logic_error& e) {  // a broken invariant of gantrycal, not the dataset's fault
     row.exit_code = pipeline::kExitInternal;
     row.error = std::string("internal error (a bug in gantrycal, please report it): ") + e.what();
+    row.refusal = "internal_error";
   } catch (const std::exception& e) {
     row.exit_code = kExitBadInput;
     row.error = e.what();
+    row.refusal = "dataset_invalid";
   }
   row.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return row;
@@ -176,6 +182,7 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
       j["best_effort"] = r.best_effort;
     } else {
       j["error"] = r.error;
+      j["refusal"] = r.refusal;
     }
     lines += pipeline::jsonText(j, -1) + "\n";
   }

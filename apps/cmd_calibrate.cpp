@@ -1,6 +1,7 @@
 // gantrycal calibrate DATASET [--out DIR]: the whole pipeline, then calibration.yaml + reports.
 #include "commands.h"
 
+#include <gantrycal/pipeline/refusal.h>
 #include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/report.h>
@@ -92,7 +93,8 @@ Command addCalibrateCommand(CLI::App& root) {
       "Calibrate: find tool_T_sensor from a dataset (captures, robot moves, touched markers), or\n"
       "base_T_sensor for a fixed sensor (mounting: eye_to_hand: captures of the static board, touched markers).\n"
       "Writes DIR/calibration.yaml, DIR/report.json and DIR/report.html, all or nothing; a failed run\n"
-      "writes only report.json (\"ok\": false) and never touches an earlier calibration.yaml.\n"
+      "writes report.json (\"ok\": false, the refusal's code) and report.html (the refusal, what the run saw)\n"
+      "and never touches an earlier calibration.yaml. Refusal codes: docs/refusals.md.\n"
       "Exit code 0 calibrated, 1 not possible from this data, 2 bad input, 3 internal error (a bug).\n"
       "Examples:\n"
       "  gantrycal calibrate samples/demo\n"
@@ -137,8 +139,11 @@ Command addCalibrateCommand(CLI::App& root) {
         config.set("solve", "accept_check_failures", "true", "--accept-check-failures");
       }
       if (args->tolerance_mm) config.report.tolerance_mm = *args->tolerance_mm;
+    } catch (const pipeline::ConfigError& e) {
+      std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("options_invalid") << "\n";
+      return kExitBadInput;
     } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n";
+      std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("dataset_invalid") << "\n";
       return kExitBadInput;
     }
     const fs::path out = args->out.empty() ? ds.file.parent_path() / "result" : fs::path(args->out);
@@ -158,8 +163,8 @@ Command addCalibrateCommand(CLI::App& root) {
       return pipeline::kExitInternal;
     } catch (const std::exception& e) {
       // An unwritable --out is bad input whatever the run found: nothing of it could be kept.
-      if (!result.ok) std::cerr << "error: " << result.error << "\n";
-      std::cerr << "error: " << e.what() << "\n";
+      if (!result.ok) std::cerr << "error: " << result.error << "\n" << pipeline::refusalLine(result.refusal) << "\n";
+      std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("output_unwritable") << "\n";
       return kExitBadInput;
     }
     if (args->json) {
@@ -169,8 +174,9 @@ Command addCalibrateCommand(CLI::App& root) {
       for (const auto& w : result.warnings) spdlog::warn("warning: {}", w);
     }
     if (!result.ok) {
-      std::cerr << "error: " << result.error << "\n";
-      spdlog::info("wrote {} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string());
+      std::cerr << "error: " << result.error << "\n" << pipeline::refusalLine(result.refusal) << "\n";
+      spdlog::info("wrote {}{} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string(),
+                   config.report.html ? " and report.html" : "");
       return result.exit_code;
     }
     const pipeline::Verdict verdict = pipeline::runVerdict(result);

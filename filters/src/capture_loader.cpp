@@ -14,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <limits>
@@ -723,6 +724,36 @@ bool looksLikeImage(const std::string& m) {
          (m.size() >= 4 && m[0] == 'M' && m[1] == 'M' && m[2] == 0 && m[3] == '*');
 }
 
+/// Why intrinsics cannot be those of a `width` x `height` depth map, empty when they can: a
+/// principal point outside the map, or one near (width, height) or (width / 4, height / 4) --
+/// intrinsics of twice or half this resolution, whose back-projection scales the grid across the
+/// view and reads as a wrong board spacing (issue 26). A real sensor's lies within about 10 % of
+/// the centre.
+std::string principalPointProblem(const DepthIntrinsics& k, int width, int height) {
+  const double u = k.cx / width, v = k.cy / height;
+  char text[512];
+  const auto at = [&](const char* what, double factor) {
+    std::snprintf(text, sizeof text,
+                  "sensor.intrinsics put the principal point at (cx %.1f, cy %.1f) px, %s of this %d x %d depth map: "
+                  "they look like the intrinsics of a %d x %d image; give the intrinsics for this resolution "
+                  "(fx, fy, cx and cy times %g)",
+                  k.cx, k.cy, what, width, height, static_cast<int>(std::lround(width * factor)),
+                  static_cast<int>(std::lround(height * factor)), 1.0 / factor);
+    return std::string(text);
+  };
+  if (std::abs(u - 1.0) < 0.15 && std::abs(v - 1.0) < 0.15) return at("near the far corner", 2.0);
+  if (std::abs(u - 0.25) < 0.06 && std::abs(v - 0.25) < 0.06) return at("a quarter of the way in", 0.5);
+  if (u < 0.0 || u > 1.0 || v < 0.0 || v > 1.0) {
+    std::snprintf(text, sizeof text,
+                  "sensor.intrinsics put the principal point at (cx %.1f, cy %.1f) px, outside this %d x %d depth map: "
+                  "they are not this sensor's (or not for this resolution); give its intrinsics as its calibration "
+                  "states them, in pixels of this map",
+                  k.cx, k.cy, width, height);
+    return text;
+  }
+  return {};
+}
+
 Capture loadDepthCapture(const fs::path& depth_file, const CaptureLoadOptions& options) {
   const DepthMapOptions& d = *options.depth;
   if (const std::string bad = d.intrinsics.problem(); !bad.empty()) {
@@ -764,6 +795,7 @@ Capture loadDepthCapture(const fs::path& depth_file, const CaptureLoadOptions& o
     capture.image_description = description;
     capture.image_source = ImageSource::image_file;
   }
+  capture.intrinsics_problem = principalPointProblem(d.intrinsics, depth.cols, depth.rows);
   try {
     capture.cloud = depthToOrganizedCloud(depth, d.intrinsics, d.mm_per_unit, d.kind);
   } catch (const std::invalid_argument& e) {

@@ -5,6 +5,7 @@
 // centres at integer coordinates. Additive to that (`sensor.depth_kind: range`): the stored value
 // is the range along the pixel's ray, the point value * ray / |ray|.
 #include <gantrycal/filters/capture_error.h>
+#include "gantrycal/filters/file_kind.h"
 #include <gantrycal/filters/depth_map.h>
 #include <gantrycal/filters/image_io.h>
 
@@ -217,7 +218,7 @@ cv::Mat readDepthMap(const fs::path& file) {
   if (!fs::exists(file, ec)) {
     throw CaptureLoadError(file.string() + ": not found; check the path (relative paths start at the dataset's folder)");
   }
-  if (!fs::is_regular_file(file, ec)) throw CaptureLoadError(file.string() + ": is not a regular file");
+  if (!fs::is_regular_file(file, ec)) throw CaptureLoadError(file.string() + ": " + notAFileProblem(file));
   cv::Mat depth;
   try {
     depth = readImage(file);

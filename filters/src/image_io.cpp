@@ -1,6 +1,7 @@
 // Format sniffing, size limits and file handling of gantrycal/filters/image_io.h; the codecs are
 // in image_png.cpp, image_jpeg.cpp, image_tiff.cpp and image_bmp.cpp.
 #include "image_codecs.h"
+#include "gantrycal/filters/file_kind.h"
 
 #include <unistd.h>
 
@@ -24,7 +25,7 @@ constexpr std::uint64_t kSmallImageBytes = 16ull << 20;  // a tiny file may alwa
 std::vector<std::uint8_t> readFileBytes(const fs::path& file) {
   std::error_code ec;
   if (!fs::exists(file, ec)) throw ImageIoError(file.string(), "image not found; check the path");
-  if (!fs::is_regular_file(file, ec)) throw ImageIoError(file.string(), "is not a regular file");
+  if (!fs::is_regular_file(file, ec)) throw ImageIoError(file.string(), notAFileProblem(file));
   std::ifstream in(file, std::ios::binary);
   if (!in) throw ImageIoError(file.string(), "cannot be opened for reading; check its permissions");
   std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

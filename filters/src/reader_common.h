@@ -2,6 +2,7 @@
 // What the capture readers (PCD, PLY) share: how they refuse a file (one CaptureLoadError naming
 // the file, what is wrong and what to do) and how they split a header line. Internal to filters/src.
 #include <gantrycal/filters/capture_error.h>
+#include "gantrycal/filters/file_kind.h"
 
 #include <cstdint>
 #include <filesystem>
@@ -27,7 +28,7 @@ inline std::uint64_t checkedFileSize(const std::filesystem::path& file) {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (!fs::exists(file, ec)) failLoading(file, "not found; check the path (relative paths start at the dataset's folder)");
-  if (!fs::is_regular_file(file, ec)) failLoading(file, "is not a regular file");
+  if (!fs::is_regular_file(file, ec)) failLoading(file, notAFileProblem(file));
   const std::uint64_t file_size = fs::file_size(file, ec);
   if (ec) failLoading(file, "cannot read its size: " + ec.message());
   if (file_size == 0) failLoading(file, "is empty (0 bytes); the capture was not written");

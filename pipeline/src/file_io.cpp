@@ -1,4 +1,5 @@
 #include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/filters/file_kind.h>
 
 #include <cerrno>
 #include <cstdio>
@@ -130,7 +131,9 @@ void writeFileAtomically(const fs::path& file, std::string_view content) {
 
 std::string readFile(const fs::path& file) {
   std::error_code ec;
-  if (fs::is_directory(file, ec)) throw std::runtime_error("cannot read " + file.string() + ": it is a folder, not a file");
+  if (const std::string kind = filters::notAFileProblem(file); !kind.empty()) {
+    throw std::runtime_error("cannot read " + file.string() + ": " + kind);  // a FIFO would block the open
+  }
   std::ifstream in(file, std::ios::binary);
   if (!in) throw std::runtime_error("cannot read " + file.string() + ": " + std::strerror(errno));
   std::ostringstream text;

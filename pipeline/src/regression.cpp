@@ -187,10 +187,12 @@ RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
     // The readers throw runtime errors for bad files; a logic error is gantrycal's own bug.
     run.ok = false;
     run.exit_code = kExitInternal;
+    run.refusal = "internal_error";
     run.error = std::string("internal error (a bug in gantrycal, please report it): ") + e.what();
   } catch (const std::exception& e) {
     run.ok = false;
     run.exit_code = kExitBadInput;
+    run.refusal = "dataset_invalid";
     run.error = e.what();
   }
   result.error = run.error;

@@ -96,12 +96,13 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
   }
   std::vector<std::pair<fs::path, std::string>> files;
   files.emplace_back(out_dir / "report.json", jsonText(reportJson(run)) + "\n");
+  // A refusal has its page too: the cause on top, then what the run saw (issue 26).
+  if (html) files.emplace_back(out_dir / "report.html", reportHtml(run));
   std::vector<std::string> notes;
   if (run.ok) {
     const fs::path calibration_file = out_dir / "calibration.yaml";
     const std::string calibration_text = calibrationYaml(run);
     files.emplace_back(calibration_file, calibration_text);
-    if (html) files.emplace_back(out_dir / "report.html", reportHtml(run));
     if (!exports.empty()) {
       // From the file's own text, so an export says exactly what calibration.yaml says.
       CalibrationFile calibration;
@@ -128,7 +129,7 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
       fs::remove(out_dir / exportFileName(format), ignored);
     }
   }
-  if (!run.ok || !html) {
+  if (!html) {
     // A report.html of an earlier run would contradict this report.json; the earlier
     // calibration.yaml itself is left as it was.
     std::error_code removed;

@@ -3,6 +3,8 @@
 // are drawn by report_figures.cpp, its stylesheet is report.css (embedded at build time).
 #include <gantrycal/pipeline/report.h>
 
+#include <gantrycal/pipeline/refusal.h>
+
 #include "report_common.h"
 #include "report_figures.h"
 
@@ -148,6 +150,25 @@ std::string verdictSection(const Verdict& v) {
   return h.str();
 }
 
+/// A failed run's banner: the refusal with its code, the cause and what to do (the message), and
+/// that nothing below is a result (issue 26).
+std::string refusalSection(const CalibrationRun& run) {
+  const RefusalCode* code = findRefusal(run.refusal);
+  const std::string name = code ? code->code : "internal_error";
+  std::ostringstream h;
+  h << "<section id='refusal' class='verdict v-fail'><p class='big'>REFUSED</p><p>Exit " << run.exit_code
+    << ", refusal <code>" << htmlEscape(name) << "</code>" << (code ? std::string(": ") + htmlEscape(code->what) : "")
+    << " (docs/refusals.md#" << htmlEscape(name) << ": how to confirm it and the fix).</p><p><strong>error:</strong> "
+    << htmlEscape(run.error) << "</p><p class='scope'>No calibration.yaml was written and nothing on this page is a "
+    << "calibration: the pictures and tables below show what the run saw up to the refusal.</p></section>";
+  if (!run.warnings.empty()) {
+    h << "<section id='summary' class='card fail'><h2>Warnings</h2><ul>";
+    for (const auto& w : run.warnings) h << "<li class='warn'>" << htmlEscape(w) << "</li>";
+    h << "</ul></section>";
+  }
+  return h.str();
+}
+
 /// The result: transform, uncertainty, check summary, warnings.
 std::string summarySection(const CalibrationRun& run) {
   std::ostringstream h;
@@ -193,6 +214,9 @@ std::string summarySection(const CalibrationRun& run) {
 std::string checksSection(const CalibrationRun& run, const Verdict& v) {
   std::ostringstream h;
   h << "<section id='checks'><h2>Checks</h2>";
+  if (!run.ok && run.calibration() && !run.calibration()->checks.empty()) {
+    h << "<p class='warn'>Against the refused solve: what disagrees, not a result to use.</p>";
+  }
   if (!run.calibration() || run.calibration()->checks.empty()) {
     h << "<p>No checks in this dataset: nothing measures the calibration's accuracy. Touch a few markers and list "
          "them as <code>checks:</code> in dataset.yaml.</p></section>";
@@ -259,9 +283,11 @@ std::string captureCard(const CalibrationRun& run, const CaptureResult& c, const
       bc = {BoardCell::left_out, std::nan(""), "seen in no other capture"};
     }
   }
-  h << boardMap(ds.board, cells, vmax, card_id + "-residuals",
-                "Residual on the board: distance of each marker's base position from its mean over the captures (mm)")
-    << "</div>";
+  if (residuals) {
+    h << boardMap(ds.board, cells, vmax, card_id + "-residuals",
+                  "Residual on the board: distance of each marker's base position from its mean over the captures (mm)");
+  }
+  h << "</div>";
   h << "<div class='scroll'><table><tr><th>size</th><th>valid</th><th>board without depth</th><th>plane RMS (mm)</th>"
        "<th>markers found</th><th>used</th><th>left out</th><th>seconds</th></tr><tr><td>"
     << c.width << " x " << c.height << "</td><td>" << fmt::format("{:.1f}%", 100 * c.valid_ratio) << "</td><td>"
@@ -290,8 +316,11 @@ std::string capturesSection(const CalibrationRun& run, const std::set<std::pair<
   }
   const double vmax = niceCeil(top);
   std::ostringstream h;
-  h << "<section id='captures'><h2>Captures</h2><p class='note'>Each map is the board as seen in the first capture "
-       "([0, 0] top left); one colour scale for all captures. Hover a marker for its value.</p>";
+  h << "<section id='captures'><h2>Captures</h2><p class='note'>"
+    << (residuals.empty() ? "What each capture showed: the board's region and the markers found, with their indices."
+                          : "Each map is the board as seen in the first capture ([0, 0] top left); one colour scale "
+                            "for all captures. Hover a marker for its value.")
+    << "</p>";
   for (std::size_t k = 0; k < run.captures.size(); ++k) {
     h << captureCard(run, run.captures[k], residuals.empty() ? nullptr : &residuals[k], outliers, vmax);
   }
@@ -468,15 +497,32 @@ std::string reportHtml(const CalibrationRun& run) {
   std::ostringstream h;
   h << "<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
     << "<meta name='viewport' content='width=device-width, initial-scale=1'><title>gantrycal report: "
-    << verdictLabel(verdict.state) << ", " << htmlEscape(ds.file.string()) << "</title><style>" << kReportCss
+    << (run.ok ? verdictLabel(verdict.state) : "REFUSED") << ", " << htmlEscape(ds.file.string()) << "</title><style>" << kReportCss
     << "</style></head><body>";
   h << "<h1>gantrycal calibration report</h1><p>Dataset: <code>" << htmlEscape(ds.file.string()) << "</code></p>";
-  h << verdictSection(verdict);
-  h << "<nav><a href='#summary'>Result</a><a href='#checks'>Checks</a><a href='#captures'>Captures</a>"
-    << "<a href='#residuals'>Residuals</a><a href='#moves'>"
-    << (ds.mounting == Mounting::eye_to_hand ? "Fixed sensor" : "Robot moves") << "</a><a href='#config'>Configuration</a></nav>";
-  h << summarySection(run) << checksSection(run, verdict) << capturesSection(run, outliers) << residualsSection(run)
-    << movesSection(run) << scalesSection(run);
+  const std::string moves_link =
+      std::string("<a href='#moves'>") + (ds.mounting == Mounting::eye_to_hand ? "Fixed sensor" : "Robot moves") + "</a>";
+  if (!run.ok) {
+    // A refusal: the cause on top, then what the run got to; no transform, no verdict, no rulers.
+    // Only what the solve got to: checks predicted, contacts weighed, moves analysed.
+    const calib::Calibration* s = run.calibration();
+    const bool checked = s && !seenChecks(*s).empty();
+    const bool weighed = s && !s->contacts.empty() && !movesOf(run).displacement.markers.empty();
+    const bool moved = s != nullptr;
+    h << refusalSection(run) << "<nav><a href='#refusal'>Refusal</a>" << (checked ? "<a href='#checks'>Checks</a>" : "")
+      << "<a href='#captures'>Captures</a>" << (weighed ? "<a href='#residuals'>Residuals</a>" : "")
+      << (moved ? moves_link : "") << "<a href='#config'>Configuration</a></nav>";
+    if (checked) h << checksSection(run, verdict);
+    h << capturesSection(run, outliers);
+    if (weighed) h << residualsSection(run);
+    if (moved) h << movesSection(run);
+  } else {
+    h << verdictSection(verdict);
+    h << "<nav><a href='#summary'>Result</a><a href='#checks'>Checks</a><a href='#captures'>Captures</a>"
+      << "<a href='#residuals'>Residuals</a>" << moves_link << "<a href='#config'>Configuration</a></nav>";
+    h << summarySection(run) << checksSection(run, verdict) << capturesSection(run, outliers) << residualsSection(run)
+      << movesSection(run) << scalesSection(run);
+  }
   h << "<section id='config'><h2>Pipeline configuration used</h2><pre>" << htmlEscape(run.config.toYaml()) << "</pre>";
   h << "<p>Timings (s): ";
   for (const auto& [k, v] : run.timings_s) h << htmlEscape(k) << " " << fixed(v, 3) << "; ";

@@ -2,6 +2,8 @@
 // also what `inspect` writes.
 #include <gantrycal/pipeline/report.h>
 
+#include <gantrycal/pipeline/refusal.h>
+
 #include "report_common.h"
 
 #include <fmt/format.h>
@@ -68,7 +70,10 @@ json captureJson(const Dataset& ds, const CaptureResult& c, const std::set<std::
               {"unusable", c.unusable},
               {"warnings", c.warnings},
               {"markers", markers}};
-  if (!c.ok) cap["error"] = c.error;
+  if (!c.ok) {
+    cap["error"] = c.error;
+    cap["refusal"] = c.refusal;
+  }
   return cap;
 }
 
@@ -243,7 +248,14 @@ json reportJson(const CalibrationRun& run) {
                  {"exit_code", run.exit_code},
                  {"dataset", fs::absolute(ds.file).lexically_normal().string()},
                  {"created", isoNow()}};
-  if (!run.ok) report["error"] = run.error;
+  if (!run.ok) {
+    report["error"] = run.error;
+    // The stable code (docs/refusals.md): what a script compares, not the message's words.
+    const RefusalCode* refusal = findRefusal(run.refusal);
+    report["refusal"] = {{"code", refusal ? refusal->code : "internal_error"},
+                         {"what", refusal ? refusal->what : "no code was recorded for this failure"},
+                         {"docs", "docs/refusals.md#" + std::string(refusal ? refusal->code : "internal_error")}};
+  }
   report["captures"] = capturesJson(ds, run.captures, run.eye_in_hand);
   json warnings = run.warnings;
   report["warnings"] = warnings;

@@ -1,5 +1,6 @@
 // The pipeline runner: per-capture stages in parallel, then the solve.
 #include <gantrycal/pipeline/runner.h>
+#include <gantrycal/pipeline/refusal.h>
 
 #include <gantrycal/pipeline/diagnosis.h>
 
@@ -11,6 +12,8 @@
 #include <gantrycal/filters/marker_interpolation.h>
 
 #include <fmt/format.h>
+
+#include <Eigen/Eigenvalues>
 
 #include <opencv2/imgproc.hpp>
 
@@ -64,10 +67,14 @@ class CaptureRun {
  private:
   /// Records the failed stage. `names_capture`: the stage was given the capture's id
   /// (setCaptureName) and its message names it already.
-  bool fail(const std::string& stage, double seconds, int code, const std::string& message, bool names_capture = false) {
+  bool fail(const std::string& stage, double seconds, const char* refusal, const std::string& message,
+            bool names_capture = false) {
+    const RefusalCode* entry = findRefusal(refusal);
+    if (!entry) throw std::logic_error(std::string("no such refusal code: ") + refusal);
     result_.stages.push_back({stage, false, seconds, message});
     result_.ok = false;
-    result_.exit_code = code;
+    result_.exit_code = entry->exit_code;
+    result_.refusal = entry->code;
     result_.error = names_capture ? message : forCapture(spec_, message);
     result_.seconds = secondsSince(t_capture_);
     return false;
@@ -83,7 +90,7 @@ class CaptureRun {
       load.verify_image = config_.load.verify_image;
       capture_ = filters::loadCapture(spec_.source(), load);
     } catch (const filters::CaptureLoadError& e) {
-      return fail("load", secondsSince(t0), kExitBadInput, e.what());
+      return fail("load", secondsSince(t0), "capture_unreadable", e.what());
     }
     result_.stages.push_back({"load", true, secondsSince(t0), {}});
     result_.width = static_cast<int>(capture_.width());
@@ -97,10 +104,16 @@ class CaptureRun {
     // A cloud in another frame than its sensor's camera frame (mirrored, behind the sensor, moved
     // into a robot frame) gives a calibration no check on the board's plane shows wrong (issue
     // 25); checked before the unit, which such a cloud can seem to contradict.
-    if (!capture_.refusal().empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.refusal());
+    if (!capture_.refusal().empty()) {
+      return fail("load", secondsSince(t0),
+                  !capture_.intrinsics_problem.empty() ? "depth_intrinsics"
+                  : capture_.frame_problem.empty()     ? "image_not_registered"
+                                                       : "cloud_frame",
+                  capture_.refusal());
+    }
     // A declared unit the data contradict (clouds in metres declared mm, or the other way) would
     // fail later as "no planar region" or as moves 1000 times off: bad input, said here.
-    if (!capture_.units_conflict.empty()) return fail("load", secondsSince(t0), kExitBadInput, capture_.units_conflict);
+    if (!capture_.units_conflict.empty()) return fail("load", secondsSince(t0), "cloud_units", capture_.units_conflict);
     for (const auto& w : capture_.warnings) result_.warnings.push_back(forCapture(spec_, w));
     return true;
   }
@@ -130,7 +143,7 @@ class CaptureRun {
     const filters::MarkerExtractionResult extracted = ext.extract(*found_);
     result_.markers_expected = extracted.markers_expected;
     if (!extracted) {
-      return fail("extract", secondsSince(t0), extracted.board_definition_wrong ? kExitBadInput : kExitNotPossible,
+      return fail("extract", secondsSince(t0), extracted.board_definition_wrong ? "board_definition" : "board_not_found",
                   extracted.message, !spec_.id.empty());
     }
     result_.stages.push_back({"extract", true, secondsSince(t0), {}});
@@ -155,9 +168,9 @@ class CaptureRun {
     plane_ = est.estimate();
     result_.board_area_polygon = plane_.area_polygon;
     result_.board_area_no_depth_share = plane_.noDepthShare();
-    if (!plane_) return fail("plane", secondsSince(t0), kExitNotPossible, plane_.message);
+    if (!plane_) return fail("plane", secondsSince(t0), "board_plane_not_found", plane_.message);
     if (plane_.depth_reading != filters::DepthReading::as_given)
-      return fail("plane", secondsSince(t0), kExitBadInput, depthReadingMessage());
+      return fail("plane", secondsSince(t0), "depth_kind", depthReadingMessage());
     result_.stages.push_back({"plane", true, secondsSince(t0), {}});
     result_.plane = plane_.plane;
     result_.plane_rms_mm = plane_.rms_mm;
@@ -207,7 +220,7 @@ class CaptureRun {
       std::string message = measured.message;
       if (result_.board_area_no_depth_share >= 0.5)
         message += fmt::format("; {:.0f} % of the board's area has no depth", 100 * result_.board_area_no_depth_share);
-      return fail("interpolate", secondsSince(t0), kExitNotPossible, message);
+      return fail("interpolate", secondsSince(t0), "board_without_depth", message);
     }
     if (measured.markers_off_plane > 0) {
       result_.warnings.push_back(forCapture(
@@ -390,21 +403,22 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& ds, const PipelineCon
   std::atomic<int> next{0};
   auto worker = [&]() {
     for (int i = next++; i < n; i = next++) {
-      auto failed = [&](int code, const std::string& message) {
+      auto failed = [&](const char* refusal, const std::string& message) {
         CaptureResult& r = results[static_cast<std::size_t>(i)];
         r.index = i;
         r.id = ds.captures[static_cast<std::size_t>(i)].id;
         r.ok = false;
-        r.exit_code = code;
+        r.refusal = refusal;
+        r.exit_code = findRefusal(refusal)->exit_code;
         r.error = forCapture(ds.captures[static_cast<std::size_t>(i)], message);
       };
       try {
         results[static_cast<std::size_t>(i)] = processCapture(ds, i, config, options);
       } catch (const std::logic_error& e) {
         // A broken invariant of gantrycal's own code: not the user's input.
-        failed(kExitInternal, std::string("internal error (a bug in gantrycal, please report it): ") + e.what());
+        failed("internal_error", std::string("internal error (a bug in gantrycal, please report it): ") + e.what());
       } catch (const std::exception& e) {
-        failed(kExitBadInput, std::string("could not be processed: ") + e.what());
+        failed("capture_unreadable", std::string("could not be processed: ") + e.what());
       }
     }
   };
@@ -532,8 +546,72 @@ std::string spacingKey(const Board& board) { return board.pattern == Pattern::ch
 double declaredPitch(const Board& board) { return board.pattern == Pattern::charuco ? board.square_mm : board.spacing_mm; }
 }  // namespace
 
+namespace {
+
+/// How far the sensor saw the board move against how far the robot moved (least squares over the
+/// capture pairs moved >= 10 mm, the markers both saw), nullopt without such a pair.
+std::optional<double> sensorToRobot(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  if (ds.mounting != Mounting::eye_in_hand) return std::nullopt;
+  double sr = 0.0, rr = 0.0;
+  for (std::size_t a = 0; a < captures.size(); ++a) {
+    for (std::size_t b = a + 1; b < captures.size(); ++b) {
+      if (!captures[a].ok || !captures[b].ok) continue;
+      const double robot = (ds.captures[b].robot_mm - ds.captures[a].robot_mm).norm();
+      if (!(robot >= 10.0)) continue;
+      std::map<int, Eigen::Vector3d> seen;
+      for (const auto& m : captures[a].markers) {
+        if (m.valid()) seen[m.id] = Eigen::Vector3d(m.x, m.y, m.z);
+      }
+      Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+      int n = 0;
+      for (const auto& m : captures[b].markers) {
+        const auto it = seen.find(m.id);
+        if (!m.valid() || it == seen.end()) continue;
+        sum += Eigen::Vector3d(m.x, m.y, m.z) - it->second;
+        ++n;
+      }
+      if (n < 3) continue;
+      sr += (sum / n).norm() * robot;
+      rr += robot * robot;
+    }
+  }
+  if (!(rr > 0.0)) return std::nullopt;
+  return sr / rr;
+}
+
+/// The depth maps' grid scale along the sensor's x and y (kx, ky: a measured length along x is kx
+/// times the true one), z taken as right: every pair of markers of a capture gives
+/// dx^2 / kx^2 + dy^2 / ky^2 = d0^2 - dz^2 with d0 their distance on the board -- linear in 1/kx^2
+/// and 1/ky^2. A focal length off (fx or fy, or intrinsics of another resolution) scales one axis
+/// alone; a board prints alike along both. nullopt when the pairs do not tell x from y.
+std::optional<Eigen::Vector2d> gridScaleXY(const std::vector<std::vector<calib::BoardMarkerPosition>>& captures) {
+  Eigen::Matrix2d ata = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d atb = Eigen::Vector2d::Zero();
+  for (const auto& markers : captures) {
+    const std::size_t n = std::min<std::size_t>(markers.size(), 200);
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const Eigen::Vector3d d = markers[j].sensor_mm - markers[i].sensor_mm;
+        const double d0 = (markers[j].board_mm - markers[i].board_mm).norm();
+        const Eigen::Vector2d a(d.x() * d.x(), d.y() * d.y());
+        ata += a * a.transpose();
+        atb += a * (d0 * d0 - d.z() * d.z());
+      }
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(ata);
+  if (!(eig.eigenvalues()(0) > 1e-4 * eig.eigenvalues()(1))) return std::nullopt;
+  const Eigen::Vector2d pq = ata.ldlt().solve(atb);
+  if (!(pq.x() > 0.0 && pq.y() > 0.0)) return std::nullopt;
+  return Eigen::Vector2d(1.0 / std::sqrt(pq.x()), 1.0 / std::sqrt(pq.y()));
+}
+
+}  // namespace
+
 std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vector<CaptureResult>& captures,
-                                             calib::BoardPitch* pitch_out, const Eigen::Matrix3d& correction) {
+                                             calib::BoardPitch* pitch_out, const Eigen::Matrix3d& correction,
+                                             std::string* refusal) {
+  if (refusal) *refusal = "board_spacing";
   // Every capture's markers against their board positions (calib/common/board_pitch.h): the board's
   // measured pitch, in the sensor's scale (after `correction`).
   const Board& board = ds.board;
@@ -543,14 +621,60 @@ std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vecto
   const double ratio = pitch.ratio;
   const double measured_mm = ratio * declaredPitch(board);
   const std::string what = spacingKey(board);
+  const bool depth_maps = std::any_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) {
+    return c.depth.has_value();
+  });
+  // A grid stretched along one of the sensor's axes: no print is 8 % uneven, a focal length can
+  // be (issue 26); the fit says which and by how much, so the edit offered is one the data fit.
+  if (const auto k = depth_maps && ds.intrinsics ? gridScaleXY(boardPositions(ds, captures)) : std::nullopt;
+      k && std::abs(k->x() / k->y() - 1.0) > 0.08) {
+    if (refusal) *refusal = "depth_intrinsics";
+    const filters::DepthIntrinsics& in = *ds.intrinsics;
+    return fmt::format(
+        "the board reads {:.3f} times its size along the sensor's x and {:.3f} times along its y ({} markers in {} "
+        "captures): no print is that uneven, the focal lengths of sensor.intrinsics are off (fx {:g}, fy {:g}); these "
+        "data fit fx: {:.1f}, fy: {:.1f} (check the intrinsics are this sensor's, for this image size)",
+        k->x(), k->y(), pitch.markers, pitch.captures, in.fx, in.fy, in.fx * k->x(), in.fy * k->y());
+  }
   if (ratio < 0.9 || ratio > 1.1) {
+    // The robot as the judge (issue 26): a board defined wrong reads off in its pitch only; the
+    // sensor's own lengths off (depth units, a focal length, cloud units) read off in the robot's
+    // moves by the same factor. Only the edit the data fit is offered.
+    if (const std::optional<double> moves = sensorToRobot(ds, captures)) {
+      if (std::abs(*moves / ratio - 1.0) < 0.1) {
+        if (refusal) *refusal = "sensor_lengths";
+        const std::string seen = fmt::format(
+            "the sensor's lengths are off, not the board: the markers are {:.2f} mm apart in the clouds ({:.3f} times "
+            "{} {:g} mm) and the sensor saw the board move {:.3f} times as far as the robot moved",
+            measured_mm, ratio, what, declaredPitch(board), *moves);
+        if (!depth_maps) {
+          return seen + "; check sensor.cloud_units in dataset.yaml (the clouds' unit) and the sensor's own calibration";
+        }
+        const double units = ds.depth_mm_per_unit.value_or(1.0);
+        // A factor of ten (or 25.4) is a unit; any other a focal length.
+        const double decades = std::log10(ratio);
+        const bool unit_factor = std::abs(decades - std::round(decades)) < 0.02 || std::abs(ratio / 25.4 - 1.0) < 0.02 ||
+                                 std::abs(ratio * 25.4 - 1.0) < 0.02;
+        const std::string units_text = fmt::format("sensor.depth_units (the values read as {:g} mm each; {:.3g} would "
+                                                   "fit)", units, units / ratio);
+        const std::string focal_text = "the focal lengths fx, fy of sensor.intrinsics (off by that factor, or given "
+                                       "for another image size)";
+        return fmt::format("{}; in a depth map that is {} or {}: correct the one that is wrong, and keep {}: {:g}", seen,
+                           unit_factor ? units_text : focal_text, unit_factor ? focal_text : units_text, what,
+                           declaredPitch(board));
+      }
+    }
     // No printer or sensor is off by 10 %: the board's definition is wrong (issues 12, 18).
     return fmt::format(
         "{} is {:g} mm, but the markers are {:.2f} mm apart in the clouds ({} markers in {} captures, {:.3f} times the "
         "declared): the board definition does not match the board; set {}: {:.2f}{} (or check rows, cols and the "
         "pattern with `gantrycal inspect`)",
         what, declaredPitch(board), measured_mm, pitch.markers, pitch.captures, ratio, what, measured_mm,
-        board.pattern == Pattern::asymmetric_circles ? " (between neighbouring circles of one row)" : "");
+        board.pattern == Pattern::asymmetric_circles ? " (between neighbouring circles of one row)" : "") +
+           (depth_maps && !sensorToRobot(ds, captures)
+                ? "; in a depth map sensor.depth_units or the focal lengths of sensor.intrinsics off by that factor "
+                  "read the same (robot moves would tell which)"
+                : "");
   }
   return std::nullopt;
 }
@@ -581,7 +705,20 @@ namespace {
 struct Outcome {
   int code = kExitOk;
   std::string error;
+  std::string refusal;  ///< the stable code (refusal.h), unless ok
 };
+
+/// The outcome of a refusal by its code.
+Outcome refused(const char* refusal, std::string error) {
+  const RefusalCode* entry = findRefusal(refusal);
+  if (!entry) throw std::logic_error(std::string("no such refusal code: ") + refusal);
+  return {entry->exit_code, std::move(error), entry->code};
+}
+
+/// The outcome of a failed solve: its status is its code.
+Outcome refused(const calib::Calibration& solve, std::string error) {
+  return refused(refusalOf(solve.status), std::move(error));
+}
 
 /// The captures' stages done: the failed captures that end the run (an internal error first,
 /// then unreadable input, exit 2, before data that only cannot calibrate, exit 1), or a warning
@@ -592,7 +729,7 @@ struct Outcome {
 std::optional<Outcome> leaveOutFailedCaptures(const Dataset& ds, CalibrationRun& run) {
   for (const int code : {kExitInternal, kExitBadInput}) {
     for (const auto& c : run.captures) {
-      if (!c.ok && c.exit_code == code) return Outcome{c.exit_code, c.error};
+      if (!c.ok && c.exit_code == code) return Outcome{c.exit_code, c.error, c.refusal};
     }
   }
   const int needed = ds.mounting == Mounting::eye_to_hand ? 1 : 3;
@@ -606,7 +743,7 @@ std::optional<Outcome> leaveOutFailedCaptures(const Dataset& ds, CalibrationRun&
         error += fmt::format(" (it cannot be left out: {} of {} captures remain, at least {} {} needed)", usable,
                              run.captures.size(), needed, needed == 1 ? "is" : "are");
       }
-      return Outcome{c.exit_code, error};
+      return Outcome{c.exit_code, error, c.refusal};
     }
     run.warnings.push_back(fmt::format("capture '{}' is left out ({} captures remain): {}", c.id, usable, c.error));
   }
@@ -667,12 +804,9 @@ Outcome solveFixedSensor(const Dataset& ds, const PipelineConfig& config, Calibr
   if (const auto frame = run.eye_to_hand->status == calib::Status::checks_disagree && findings.empty()
                              ? checksInAnotherFrame(*run.eye_to_hand, problem.contacts, options.naming)
                              : std::nullopt) {
-    return {kExitNotPossible, ledBy(*run.eye_to_hand, *frame)};
+    return refused("checks_in_another_frame", ledBy(*run.eye_to_hand, *frame));
   }
-  if (!run.eye_to_hand->ok()) {
-    return {calib::isBadInput(run.eye_to_hand->status) ? kExitBadInput : kExitNotPossible,
-            withFindings(*run.eye_to_hand, findings)};
-  }
+  if (!run.eye_to_hand->ok()) return refused(*run.eye_to_hand, withFindings(*run.eye_to_hand, findings));
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   return {};
 }
@@ -726,12 +860,9 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   if (const auto frame = solve.status == calib::Status::checks_disagree && findings.empty()
                              ? checksInAnotherFrame(solve, problem.contacts, solve_options.naming)
                              : std::nullopt) {
-    return {kExitNotPossible, ledBy(solve, *frame)};
+    return refused("checks_in_another_frame", ledBy(solve, *frame));
   }
-  if (!solve.ok()) {
-    const int code = calib::isBadInput(solve.status) ? kExitBadInput : kExitNotPossible;
-    return {code, withFindings(solve, findings)};
-  }
+  if (!solve.ok()) return refused(solve, withFindings(solve, findings));
   run.warnings.insert(run.warnings.end(), findings.begin(), findings.end());
   if (solve.best_effort) {
     run.warnings.push_back("best effort: the contacts do not agree, the translation is the best guess the user asked for");
@@ -757,20 +888,24 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
     run.ok = outcome.code == kExitOk;
     run.exit_code = outcome.code;
     run.error = outcome.error;
+    run.refusal = outcome.refusal;
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
   if (auto failed = leaveOutFailedCaptures(ds, run)) return finish(*failed);
-  if (auto same = checkDistinctCaptures(ds, run.captures)) return finish({kExitBadInput, *same});
+  if (auto same = checkDistinctCaptures(ds, run.captures)) return finish(refused("captures_identical", *same));
   calib::BoardPitch pitch;
-  if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch)) {
+  std::string spacing_refusal;
+  if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch, Eigen::Matrix3d::Identity(), &spacing_refusal)) {
     run.board_pitch = pitch;
-    return finish({kExitBadInput, *spacing});
+    return finish(refused(spacing_refusal.c_str(), *spacing));
   }
   if (pitch.measured) run.board_pitch = pitch;
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
-  if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) return finish({kExitNotPossible, *turned});
+  if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) {
+    return finish(refused("board_turned", *turned));
+  }
   return finish(ds.mounting == Mounting::eye_to_hand ? solveFixedSensor(ds, config, run)
                                                      : solveMovingSensor(ds, config, pitch, run));
 }

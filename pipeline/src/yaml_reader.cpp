@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <sstream>
+#include <string_view>
+#include <algorithm>
 
 namespace gantrycal::pipeline {
 namespace fs = std::filesystem;
@@ -12,7 +14,45 @@ namespace fs = std::filesystem;
 YamlReader::YamlReader(fs::path file, Raise raise_fn, std::string missing_hint)
     : file_(std::move(file)), raise_(raise_fn), missing_hint_(std::move(missing_hint)) {}
 
+namespace {
+
+/// The line (1-based) of the `---` or `...` after which a second YAML document has content, or 0.
+/// A text scan: yaml-cpp 0.7's LoadAll does not return on some inputs (found by the fuzzer).
+/// Document markers cannot sit inside a scalar at column 0 (YAML 1.2, sec. 9.1.1), so the scan
+/// cannot be fooled by a value.
+int secondDocumentLine(const std::string& text) {
+  bool content = false;
+  int line = 0, ended = 0;  // ended: the line of the marker that ended the first document
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = std::min(text.find('\n', at), text.size());
+    const std::string_view l(text.data() + at, end - at);
+    ++line;
+    at = end + 1;
+    const auto marker = [&](std::string_view m) {
+      return l.substr(0, 3) == m && (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r');
+    };
+    const std::size_t first = l.find_first_not_of(" \t\r");
+    if (first == std::string_view::npos || l[first] == '#') continue;  // blank or a comment
+    if (marker("---") || marker("...")) {
+      if (content && !ended) ended = line;
+      continue;
+    }
+    if (ended) return ended;  // content in a second document (an empty one is harmless)
+    if (!content && l[0] == '%') continue;  // a directive before the document
+    content = true;
+  }
+  return 0;
+}
+
+}  // namespace
+
 YAML::Node YamlReader::load(const std::string& text) const {
+  if (const int second = secondDocumentLine(text)) {
+    raise(file_.string() + ":" + std::to_string(second) +
+          ": a second YAML document starts here; gantrycal reads one document per file, so everything from this "
+          "line on would be ignored: remove the '---' (or '...') line, or put the second document in a file of its own");
+  }
   try {
     return YAML::Load(text);
   } catch (const YAML::Exception& e) {

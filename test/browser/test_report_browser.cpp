@@ -205,3 +205,37 @@ TEST_CASE("browser: a FAIL verdict renders at the top with its reason", "[browse
   CHECK(r.dom.find("id=\"verdict\"") < r.dom.find("id=\"summary\""));
   CHECK(screenshot(*chromium, dir / "out" / "report.html", dir, dir / "fail.png", 1200, 900));
 }
+
+TEST_CASE("browser: a refused run's page shows the refusal on top and the captures, no result", "[browser]") {
+  GANTRYCAL_REQUIRE_CHROMIUM(chromium);
+  const auto dir = test::scratchDir("browser_refused");
+  // The demo with one robot value typed 3300 for 330: refused, capture 'x' named.
+  const fs::path demo = test::sourceDir() / "samples" / "demo";
+  std::string yaml = pipeline::readFile(demo / "dataset.yaml");
+  const auto replace = [&](const std::string& from, const std::string& to) {
+    for (std::size_t at = yaml.find(from); at != std::string::npos; at = yaml.find(from, at + to.size())) {
+      yaml.replace(at, from.size(), to);
+    }
+  };
+  replace("cloud: captures/", "cloud: " + (demo / "captures").string() + "/");
+  replace("robot: [330, 370, 347]", "robot: [3300, 370, 347]");
+  REQUIRE(yaml.find("[3300, 370, 347]") != std::string::npos);
+  pipeline::writeFileAtomically(dir / "dataset.yaml", yaml);
+  const auto run = test::runCli("calibrate " + test::shellQuote((dir / "dataset.yaml").string()) + " --out " +
+                                test::shellQuote((dir / "out").string()));
+  INFO(run.output);
+  REQUIRE(run.code == 1);
+  REQUIRE(fs::exists(dir / "out" / "report.html"));
+  CHECK_FALSE(fs::exists(dir / "out" / "calibration.yaml"));
+  const Render r = renderDom(*chromium, dir / "out" / "report.html", dir);
+  INFO("chromium log:\n" << r.log);
+  REQUIRE(r.code == 0);
+  CHECK(joined(r.console).empty());
+  CHECK_THAT(r.dom, Contains("class=\"big\">REFUSED</p>") && Contains("<code>inconsistent_moves</code>") &&
+                        Contains("the robot position of capture 'x' is off by about"));
+  CHECK(r.dom.find("id=\"refusal\"") < r.dom.find("id=\"captures\""));
+  CHECK(joined(missingIds(r.dom, {"cap0-image", "cap1-image", "cap2-image", "moves", "config"})).empty());
+  CHECK(r.dom.find("tool_T_sensor (p_tool") == std::string::npos);
+  CHECK(r.dom.find("id=\"verdict\"") == std::string::npos);
+  CHECK(screenshot(*chromium, dir / "out" / "report.html", dir, dir / "refused.png", 1200, 900));
+}

@@ -1,5 +1,8 @@
 // Diagnostics before solving: input checks, units, observability of the rotation, gantry axes.
 #include "gantrycal/calib/eye_in_hand/hand_eye.h"
+#include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/eye_in_hand/move_consistency.h"
+#include "gantrycal/calib/eye_in_hand/observation_index.h"
 #include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
@@ -133,7 +136,90 @@ TEST_CASE("a small scale difference is a warning, a large one a mismatch", "[cal
   CHECK(w.units.ok);
   const SolveResult b = solveHandEye(bad);
   CHECK(b.status == Status::units_mismatch);
-  CHECK(b.units.verdict == UnitsVerdict::mismatch);
+  CHECK(b.units.verdict == UnitsVerdict::robot_in_foreign_units);
+  CHECK(contains(b.message, "the robot positions look like inches"));
+  CHECK(contains(b.message, "multiply every captures[].robot by 25.4"));
+  // Centimetres too; a factor no unit has is a mismatch that names none.
+  HandEyeProblem cm = problem, odd = problem;
+  for (auto& o : cm.observations) o.sensor_mm *= 10.0;
+  for (auto& o : odd.observations) o.sensor_mm *= 5.0;
+  CHECK(contains(solveHandEye(cm).message, "look like centimetres"));
+  const SolveResult o = solveHandEye(odd);
+  CHECK(o.units.verdict == UnitsVerdict::mismatch);
+  CHECK_FALSE(contains(o.message, "look like"));
+}
+
+TEST_CASE("one robot position mistyped at any size is named with its capture, not taken for units",
+          "[calib][diagnostics][units]") {
+  // 3300 for 330 (a digit typed twice), 33000 (thrice): every pair with that capture is off by a
+  // ratio no unit has, and the other captures agree with each other.
+  for (const double typed : {3300.0, 33000.0}) {
+    INFO(typed);
+    HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 4);
+    problem.robot_mm[1].x() = typed;
+    const SolveResult r = solveHandEye(problem);
+    INFO(r.message);
+    CHECK(r.units.verdict == UnitsVerdict::one_capture_off);
+    CHECK(r.units.capture == 1);
+    CHECK(r.units.sensor_to_robot == Approx(1.0).margin(0.01));
+    CHECK(r.status == Status::inconsistent_moves);
+    CHECK(contains(r.message, "the robot position of capture 1 is off by about"));
+    CHECK_FALSE(contains(r.message, "units"));
+  }
+}
+
+TEST_CASE("two captures at one robot position the sensor saw apart: one was given the other's",
+          "[calib][diagnostics]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 5);
+  problem.robot_mm[2] = problem.robot_mm[1];
+  const SolveResult r = solveHandEye(problem);
+  INFO(r.message);
+  CHECK(r.status == Status::inconsistent_moves);
+  CHECK(contains(r.message, "capture 1 and capture 2 have the same robot position"));
+  CHECK(contains(r.message, "was given the other's robot position"));
+  CHECK_FALSE(contains(r.message, "did not move"));
+  // Two captures truly taken at one stop (seen at one place) are no mistake.
+  const SyntheticScene repeated = withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 60, 0}});
+  Concerns about;
+  const HandEyeProblem same = makeSyntheticProblem(repeated, 6);
+  CHECK(sharedRobotPosition(same, indexObservations(same), {}, &about).empty());
+}
+
+TEST_CASE("a head turned in one capture is named, not taken for moves too short", "[calib][diagnostics]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 7);
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(2.0 * kPi / 180.0, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (auto& o : problem.observations) {
+    if (o.capture == 2) o.sensor_mm = turn * o.sensor_mm;
+  }
+  const ObservationIndex index = indexObservations(problem);
+  const std::vector<char> all(problem.observations.size(), 1);
+  const auto turned = turnedCapture(problem, index, all);
+  REQUIRE(turned);
+  CHECK(turned->capture == 2);
+  CHECK(turned->turn_deg == Approx(2.0).margin(0.01));
+  CHECK(std::abs(turned->axis_sensor.z()) > 0.999);
+  const SolveResult r = solveHandEye(problem);
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(contains(r.message, "capture 2 sees the board turned 2.00 deg about the sensor's optical axis"));
+  CHECK_FALSE(contains(r.message, "add a capture"));
+  // Untouched captures: nothing turned; with two captures which one turned cannot be told.
+  const HandEyeProblem fine = makeSyntheticProblem(goodCellScene(), 7);
+  CHECK_FALSE(turnedCapture(fine, indexObservations(fine), all));
+  HandEyeProblem two = makeSyntheticProblem(goodCellScene(2), 7);
+  CHECK_FALSE(turnedCapture(two, indexObservations(two), std::vector<char>(two.observations.size(), 1)));
+}
+
+TEST_CASE("a robot position 1 mm off among 3 captures: the data disagree, longer moves are not the answer",
+          "[calib][diagnostics]") {
+  HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 8);
+  problem.robot_mm[1].x() += 1.0;
+  const SolveResult r = solveHandEye(problem);
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(contains(r.message, "far above a gantry's usual 0.01-0.05 mm"));
+  CHECK(contains(r.message, "capture 1 fits worst"));
+  CHECK_FALSE(contains(r.message, "add a capture"));
 }
 
 TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar moves and compensated",

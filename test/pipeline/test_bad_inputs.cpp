@@ -282,7 +282,7 @@ OutFolder prepareOut(const BadCase& c, const fs::path& dir) {
 }
 
 /// After a failing calibrate: the earlier calibration.yaml byte for byte, nothing but report.json
-/// ("ok": false) beside it, no temporary left behind.
+/// ("ok": false, the refusal's code) and the refusal's report.html beside it, no temporary left behind.
 void checkNothingLost(const BadCase& c, const OutFolder& out) {
   if (c.out == "is_a_file" || c.out == "below_a_file") {
     const fs::path file = c.out == "is_a_file" ? out.path : out.path.parent_path();
@@ -298,12 +298,16 @@ void checkNothingLost(const BadCase& c, const OutFolder& out) {
   for (const auto& entry : fs::directory_iterator(out.path)) {
     const std::string name = entry.path().filename().string();
     INFO("--out holds " << name);
-    CHECK((out.placed.count(name) > 0 || name == "report.json"));
+    CHECK((out.placed.count(name) > 0 || name == "report.json" || name == "report.html"));
   }
   if (fs::is_regular_file(out.path / "report.json") && !out.placed.count("report.json")) {
     const auto report = nlohmann::json::parse(readBytes(out.path / "report.json"));
     CHECK(report["ok"] == false);
     CHECK(report["exit_code"] == c.exit_code);
+    CHECK(test::refusalsDocumented().count(report["refusal"]["code"].get<std::string>()) == 1);
+    if (!out.placed.count("report.html")) {
+      CHECK(readBytes(out.path / "report.html").find("<p class='big'>REFUSED</p>") != std::string::npos);
+    }
   }
 }
 
@@ -337,7 +341,11 @@ void check(const Prepared& p, const test::CliResult& r) {
   test::checkWords(c, r.output);
   if (c.exit_code != 0) {
     CHECK(r.output.find("error: ") != std::string::npos);
-    if (c.command == "calibrate") checkNothingLost(c, p.out);
+    if (c.command == "calibrate") {
+      INFO("the refusal's code line, listed in docs/refusals.md");
+      CHECK(test::refusalsDocumented().count(test::refusalCodeIn(r.output)) == 1);
+      checkNothingLost(c, p.out);
+    }
   } else if (c.command == "calibrate") {
     CHECK(readBytes(p.out.path / "calibration.yaml") != kEarlierCalibration);
   }

@@ -5,6 +5,9 @@
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/file_io.h>
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <fstream>
 
 namespace fs = std::filesystem;
@@ -200,6 +203,29 @@ TEST_CASE("loadDataset takes the folder or the file, and says when neither is th
   const auto folder = test::scratchDir("dataset_load_folder");
   fs::create_directories(folder / "dataset.yaml");
   CHECK_THROWS_WITH(loadDataset(folder), Contains("dataset.yaml") && Contains("is a folder, not a file"));
+  // A named pipe would block the read for ever: named as such instead (issue 26).
+  const auto pipe = test::scratchDir("dataset_load_fifo");
+  REQUIRE(::mkfifo((pipe / "dataset.yaml").c_str(), 0600) == 0);
+  CHECK_THROWS_WITH(loadDataset(pipe), Contains("dataset.yaml") && Contains("is a named pipe (FIFO), not a file"));
+}
+
+TEST_CASE("a second YAML document in dataset.yaml is refused at its line, an empty one is not", "[dataset]") {
+  const auto dir = test::scratchDir("dataset_second_document");
+  const std::string text = kSpecExample;
+  const auto lines = [](const std::string& s) { return std::count(s.begin(), s.end(), '\n'); };
+  // Content after '---' or '...': everything after it would be silently ignored by a YAML parser.
+  for (const char* marker : {"---", "...", "--- # the second cell"}) {
+    INFO(marker);
+    const std::string second = text + marker + "\ncaptures: []\n";
+    const std::string expected = ":" + std::to_string(lines(text) + 1) + ": a second YAML document starts here";
+    CHECK_THROWS_WITH(parseDataset(second, dir / "dataset.yaml"), Contains(expected) && Contains("one document per file"));
+  }
+  // A leading '---', a trailing one, a trailing '...' and comments after them are one document.
+  CHECK(parseDataset("---\n" + text, dir / "dataset.yaml").captures.size() == 3);
+  CHECK(parseDataset(text + "---\n# nothing more\n", dir / "dataset.yaml").captures.size() == 3);
+  CHECK(parseDataset(text + "...\n", dir / "dataset.yaml").captures.size() == 3);
+  // '---' inside a value is text, not a marker.
+  CHECK(parseDataset(text + "# ---\n", dir / "dataset.yaml").captures.size() == 3);
 }
 
 TEST_CASE("saveDataset writes what loadDataset reads back", "[dataset]") {

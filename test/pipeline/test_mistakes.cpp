@@ -56,7 +56,7 @@ const std::set<std::string> kMutations{
     "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture",
     "depth_kind",       "no_depth",           "transform_cloud",           "cloud_frame",
     "robot_frame",      "robot_axes",         "transform_touches",         "image_file",
-    "checks_relative_to_contact"};
+    "checks_relative_to_contact", "robot_scale",      "robot_copy",       "sensor_set",       "append_text"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
@@ -383,6 +383,26 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     REQUIRE(by.size() == r.size());
     for (std::size_t i = 0; i < r.size(); ++i) r[i] += by[i];
     cap["robot"] = flowVector(r);
+  } else if (kind == "robot_scale") {
+    for (auto cap : root["captures"]) {
+      if (!cap["robot"]) continue;
+      std::vector<double> r = cap["robot"].as<std::vector<double>>();
+      for (double& v : r) v *= arg.as<double>();
+      cap["robot"] = flowVector(r);
+    }
+  } else if (kind == "sensor_set") {
+    // sensor.<path> = value, the path's parts separated by dots (intrinsics.fx).
+    YAML::Node at = root["sensor"];
+    std::string path = arg["path"].as<std::string>();
+    for (std::size_t dot = path.find('.'); dot != std::string::npos; dot = path.find('.')) {
+      at.reset(at[path.substr(0, dot)]);
+      path = path.substr(dot + 1);
+    }
+    REQUIRE(at[path]);
+    at[path] = arg["value"];
+  } else if (kind == "robot_copy") {
+    const YAML::Node from = captureById(root, arg["from"].as<std::string>());
+    captureById(root, arg["to"].as<std::string>())["robot"] = flowVector(from["robot"].as<std::vector<double>>());
   } else if (kind == "swap_rows_cols") {
     if (arg.as<bool>()) {
       const YAML::Node rows = YAML::Clone(root["board"]["rows"]);
@@ -454,11 +474,18 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
 void mutateDataset(const MistakeCase& c, const fs::path& ds_dir) {
   const fs::path file = ds_dir / "dataset.yaml";
   YAML::Node root = YAML::LoadFile(file.string());
-  for (const auto& m : c.mutate) applyMutation(ds_dir, root, m);
+  std::string appended;  // append_text: raw text after the written YAML (a second document)
+  for (const auto& m : c.mutate) {
+    if (m.begin()->first.as<std::string>() == "append_text") {
+      appended += m.begin()->second.as<std::string>();
+    } else {
+      applyMutation(ds_dir, root, m);
+    }
+  }
   YAML::Emitter emitter;
   emitter << root;
   REQUIRE(emitter.good());
-  pipeline::writeFileAtomically(file, std::string(emitter.c_str()) + "\n");
+  pipeline::writeFileAtomically(file, std::string(emitter.c_str()) + "\n" + appended);
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -538,6 +565,12 @@ void check(const Prepared& p) {
   CHECK(r.code == c.exit_code);
   test::checkWords(c, r.output);
   if (c.exit_code != 0) CHECK(r.output.find("error: ") != std::string::npos);
+  // Every refusal of calibrate carries its stable code, one docs/refusals.md lists (issue 26).
+  const std::string code = test::refusalCodeIn(r.output);
+  if (c.exit_code != 0 && c.command == "calibrate") {
+    INFO("the refusal's code line (\"  code: NAME (docs/refusals.md#NAME)\")");
+    CHECK(test::refusalsDocumented().count(code) == 1);
+  }
   if (c.command != "calibrate") return;
   // --out stays coherent with what the run said: report.json valid JSON (even when a path is
   // not UTF-8), written by every run that got past reading dataset.yaml (bad input found there,
@@ -552,16 +585,23 @@ void check(const Prepared& p) {
   }
   if (json.is_object()) {
     CHECK(json["ok"] == (c.exit_code == 0));
-    if (c.exit_code != 0) CHECK(json["exit_code"] == c.exit_code);
+    if (c.exit_code != 0) {
+      CHECK(json["exit_code"] == c.exit_code);
+      CHECK(json["refusal"]["code"] == code);
+    }
   }
   if (c.exit_code == 0) {
     CHECK(fs::is_regular_file(p.out / "calibration.yaml"));
     CHECK(fs::is_regular_file(p.out / "report.html"));
     return;
   }
-  {
-    INFO("a failing run must not leave a report.html that contradicts report.json");
-    CHECK(!fs::exists(p.out / "report.html"));
+  if (fs::is_regular_file(report)) {
+    INFO("a failing run writes its refusal page: the code on top, no result on it");
+    const std::string html = readIfThere(p.out / "report.html");
+    CHECK(html.find("<p class='big'>REFUSED</p>") != std::string::npos);
+    CHECK(html.find("refusal <code>" + code + "</code>") != std::string::npos);
+    CHECK(html.find("tool_T_sensor (p_tool") == std::string::npos);
+    CHECK(html.find("base_T_sensor (p_base") == std::string::npos);
   }
   if (c.out == "after_success") {
     INFO("a failing run never touches an earlier calibration.yaml");

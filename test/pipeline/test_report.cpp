@@ -79,6 +79,7 @@ CalibrationRun fakeRun(bool ok) {
   run.ok = ok;
   run.exit_code = ok ? kExitOk : kExitNotPossible;
   run.error = ok ? "" : "contact 1 disagrees";
+  run.refusal = ok ? "" : "no_contact_consensus";
   run.timings_s = {{"load", 0.1}, {"total", 0.2}};
   run.warnings = {"a <warning>"};
   return run;
@@ -412,14 +413,28 @@ TEST_CASE("writeOutputs: all on success, on failure only report.json, an earlier
                     Contains("cannot create the output folder") && Contains("--out"));
 }
 
-TEST_CASE("writeOutputs: a failed run leaves no report.html of an earlier run, text that is not UTF-8 is replaced",
+TEST_CASE("writeOutputs: a failed run writes its refusal page over an earlier report.html, text that is not UTF-8 is "
+          "replaced",
           "[report][errors]") {
   const auto dir = test::scratchDir("outputs_stale_html");
   writeOutputs(fakeRun(true), dir, true);
   REQUIRE(fs::exists(dir / "report.html"));
   const std::string before = readFile(dir / "calibration.yaml");
   writeOutputs(fakeRun(false), dir, true);
-  CHECK_FALSE(fs::exists(dir / "report.html"));  // it described the earlier success
+  // The earlier success's page is replaced by the refusal's: its code and cause on top, no
+  // transform, no verdict, nothing that reads as a result (issue 26).
+  const std::string html = readFile(dir / "report.html");
+  CHECK_THAT(html, Contains("<p class='big'>REFUSED</p>"));
+  CHECK_THAT(html, Contains("refusal <code>no_contact_consensus</code>"));
+  CHECK_THAT(html, Contains("contact 1 disagrees"));
+  CHECK_THAT(html, Contains("No calibration.yaml was written"));
+  CHECK_THAT(html, !Contains("tool_T_sensor (p_tool"));
+  CHECK_THAT(html, !Contains("quaternion xyzw"));
+  CHECK_THAT(html, !Contains("class='verdict v-pass'"));
+  CHECK_THAT(html, Contains("<h3>capture origin</h3>"));  // what the run saw
+  const auto refusal = nlohmann::json::parse(readFile(dir / "report.json"))["refusal"];
+  CHECK(refusal["code"] == "no_contact_consensus");
+  CHECK(refusal["docs"] == "docs/refusals.md#no_contact_consensus");
   CHECK(readFile(dir / "calibration.yaml") == before);
   writeOutputs(fakeRun(true), dir, false);  // html off: an old report.html would be stale too
   CHECK_FALSE(fs::exists(dir / "report.html"));

@@ -4,7 +4,9 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <set>
 #include <string>
 #include <system_error>
 #include <vector>
@@ -47,6 +49,31 @@ inline std::filesystem::path processScratchDir(const std::string& name) {
   static std::vector<std::unique_ptr<Removed>> folders;  // destroyed at exit, each folder with it
   folders.push_back(std::make_unique<Removed>(Removed{scratchDir(name + "_" + std::to_string(::getpid()))}));
   return folders.back()->dir;
+}
+
+/// The refusal code of a command's output: NAME of its "  code: NAME (docs/refusals.md#NAME)"
+/// line (issue 26), empty when there is none.
+inline std::string refusalCodeIn(const std::string& output) {
+  const std::string tag = "  code: ";
+  for (std::size_t at = output.find(tag); at != std::string::npos; at = output.find(tag, at + 1)) {
+    if (at != 0 && output[at - 1] != '\n') continue;
+    const std::size_t begin = at + tag.size();
+    const std::size_t end = output.find(' ', begin);
+    if (end == std::string::npos) continue;
+    const std::string code = output.substr(begin, end - begin);
+    if (output.compare(end, 20 + code.size(), " (docs/refusals.md#" + code + ")") == 0) return code;
+  }
+  return {};
+}
+
+/// The codes docs/refusals.md lists: its "### NAME" headings.
+inline std::set<std::string> refusalsDocumented() {
+  std::ifstream in(sourceDir() / "docs" / "refusals.md");
+  std::set<std::string> codes;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("### ", 0) == 0) codes.insert(line.substr(4));
+  }
+  return codes;
 }
 
 }  // namespace gantrycal::test

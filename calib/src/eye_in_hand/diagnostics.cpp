@@ -1,5 +1,6 @@
 #include "gantrycal/calib/eye_in_hand/diagnostics.h"
 #include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/length_units.h"
 
 #include "common/text.h"
 
@@ -9,6 +10,7 @@
 #include <Eigen/QR>
 
 #include <cmath>
+#include <limits>
 
 namespace gantrycal::calib {
 namespace {
@@ -122,6 +124,16 @@ Eigen::Vector3d baseAxis(const Eigen::Vector3d& v, bool most) {
   return Eigen::Vector3d::Unit(best);
 }
 
+/// The foreign unit (centimetres, inches) the robot positions are in when the sensor saw the board
+/// move `ratio` times as far as they say, within 3 % (a sensor's scale is off by 1-2 % at most);
+/// metres have their own message (the clouds may be the ones in the wrong unit).
+const ForeignLengthUnit* robotUnit(double ratio) {
+  for (const ForeignLengthUnit& unit : kForeignLengthUnits) {
+    if (unit.mm_per_unit < 100.0 && std::abs(ratio / unit.mm_per_unit - 1.0) < 0.03) return &unit;
+  }
+  return nullptr;
+}
+
 }  // namespace
 
 UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& index,
@@ -164,21 +176,57 @@ UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& ind
                     "belong to the captures";
     return check;
   }
-  // Least-squares scale over the pairs whose move is at least half the longest.
-  double sr = 0.0, rr = 0.0;
-  for (int a = 0; a < n; ++a) {
-    for (int b = a + 1; b < n; ++b) {
-      const std::size_t cell = static_cast<std::size_t>(a) * n + b;
-      if (count[cell] == 0) continue;
-      const double r = (problem.robot_mm[b] - problem.robot_mm[a]).norm();
-      if (r < 0.5 * max_robot) continue;
-      sr += (sum[cell] / count[cell]) * r;
-      rr += r * r;
-      ++check.pairs_used;
+  // Least-squares scale over the pairs whose move is at least half the longest (of the pairs
+  // left when capture `skip` is left out, -1: none).
+  const auto scale = [&](int skip, int* pairs) {
+    double longest = 0.0;
+    for (int pass = 0; pass < 2; ++pass) {
+      double sr = 0.0, rr = 0.0;
+      if (pairs) *pairs = 0;
+      for (int a = 0; a < n; ++a) {
+        for (int b = a + 1; b < n; ++b) {
+          const std::size_t cell = static_cast<std::size_t>(a) * n + b;
+          if (count[cell] == 0 || a == skip || b == skip) continue;
+          const double r = (problem.robot_mm[b] - problem.robot_mm[a]).norm();
+          if (pass == 0) {
+            longest = std::max(longest, r);
+            continue;
+          }
+          if (r < 0.5 * longest) continue;
+          sr += (sum[cell] / count[cell]) * r;
+          rr += r * r;
+          if (pairs) ++*pairs;
+        }
+      }
+      if (pass == 1) return rr > 0.0 ? sr / rr : std::numeric_limits<double>::quiet_NaN();
+    }
+    return std::numeric_limits<double>::quiet_NaN();
+  };
+  const auto within = [&](double ratio) {
+    return ratio <= 1.0 + options.tolerance && ratio >= 1.0 / (1.0 + options.tolerance);
+  };
+  const double ratio = scale(-1, &check.pairs_used);
+  check.sensor_to_robot = ratio;
+  // One robot position mistyped (3300 for 330) spoils every pair with its capture: the others
+  // agree with each other. Named with its capture before any unit is blamed; the moves' check
+  // (move_consistency.h) then says by how much it is off.
+  if (!within(ratio) && n >= 3) {
+    int alone = -1, agreeing = 0;
+    for (int k = 0; k < n; ++k) {
+      int pairs = 0;
+      const double rest = scale(k, &pairs);
+      if (pairs > 0 && std::isfinite(rest) && within(rest)) {
+        alone = k;
+        ++agreeing;
+      }
+    }
+    if (agreeing == 1) {
+      check.verdict = UnitsVerdict::one_capture_off;
+      check.capture = alone;
+      check.sensor_to_robot = scale(alone, &check.pairs_used);
+      return check;
     }
   }
-  const double ratio = sr / rr;
-  check.sensor_to_robot = ratio;
   const double decades = std::log10(std::max(ratio, 1e-300));
   const std::string seen = "the sensor saw the board move " + detail::num(ratio, ratio < 0.01 ? 6 : 3) +
                            " times as far as the robot moved";
@@ -193,7 +241,12 @@ UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& ind
     check.message = seen + ": the clouds look like millimetres read as metres (set "
                            "sensor.cloud_units: mm), or the robot positions are in metres "
                            "(give them in mm)";
-  } else if (ratio > 1.0 + options.tolerance || ratio < 1.0 / (1.0 + options.tolerance)) {
+  } else if (const ForeignLengthUnit* unit = robotUnit(ratio)) {
+    check.ok = false;
+    check.verdict = UnitsVerdict::robot_in_foreign_units;
+    check.message = seen + ": the robot positions look like " + unit->name + "; give them in mm (multiply every "
+                    "captures[].robot by " + detail::num(unit->mm_per_unit, unit->mm_per_unit < 20 ? 0 : 1) + ")";
+  } else if (!within(ratio)) {
     check.ok = false;
     check.verdict = UnitsVerdict::mismatch;
     check.message = seen + ": a rigidly mounted sensor sees the board move exactly as far as "

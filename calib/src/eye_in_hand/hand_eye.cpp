@@ -429,6 +429,73 @@ std::optional<Rerun> sensorScale(const HandEyeProblem& problem, const Observatio
 
 // ---- 4. noise and observability -----------------------------------------------------------------
 
+/// "capture 'y' sees the board turned 2.00 deg ...": a gantry's head only translates.
+std::string turnedMessage(const TurnedCapture& turned, const Naming& naming) {
+  const Eigen::Vector3d& a = turned.axis_sensor;
+  const std::string about = std::abs(a.z()) > 0.9 ? "about the sensor's optical axis (z)"
+                            : std::abs(a.x()) > 0.9 ? "about the sensor's x axis"
+                            : std::abs(a.y()) > 0.9 ? "about the sensor's y axis"
+                                                    : "about the sensor's " + vec(a, 2);
+  return naming.ofCapture(turned.capture) + " sees the board turned " + num(turned.turn_deg, 2) + " deg " + about +
+         " against every other capture, which agree with each other: a gantry's head only translates, so the head "
+         "(or the sensor on it) turned, or the board moved, before that capture; fix the sensor (or the board) and "
+         "capture it again, or remove that capture";
+}
+
+/// A gantry's positions repeat to 0.01-0.05 mm: when the moves would fix the rotation at that
+/// noise but the robot's measured noise is far above it, longer moves are not the answer -- the
+/// data disagree with themselves (issue 26). The message then lists the likely causes, the
+/// capture that fits worst first; empty when the moves are what is short.
+std::string noiseNotMoves(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
+                          const Eigen::Matrix3d& rotation, const NoiseModel& measured, const SolveOptions& options,
+                          Concerns* about) {
+  constexpr double kUsualRobotMm = 0.05;  // the upper end of a gantry's repeatability
+  if (measured.robot_sigma_mm <= 3.0 * kUsualRobotMm) return {};
+  NoiseModel usual = measured;
+  usual.robot_sigma_mm = kUsualRobotMm;
+  const auto covariance = displacementRotationCovariance(problem, index, use, rotation, usual);
+  const MotionDiagnostics at_usual =
+      analyzeMotion(problem, index, use, covariance, usual, options.motion, options.naming);
+  if (!at_usual.ok) return {};
+  const Naming& naming = options.naming;
+  std::string text = "the robot's positions scatter " + num(measured.robot_sigma_mm, 2) +
+                     " mm per axis about what the sensor saw, far above a gantry's usual 0.01-0.05 mm: the data "
+                     "disagree with themselves (at the usual noise these moves fix the rotation to +-" +
+                     num(at_usual.rotation_sigma_deg, 3) + " deg; longer moves are not the answer). Likely, in order: ";
+  // Which capture: the one in the pairs whose move lengths disagree most (a mistyped number
+  // lengthens or shortens every move to it); named only when it stands out from the next.
+  const std::size_t n = problem.robot_mm.size();
+  std::vector<double> score(n, 0.0), largest(n, 0.0);
+  for (const PairMove& p : pairLengths(problem, index, use)) {
+    for (const int k : {p.a, p.b}) {
+      const auto at = static_cast<std::size_t>(k);
+      score[at] += std::abs(p.error_mm);
+      largest[at] = std::max(largest[at], std::abs(p.error_mm));
+    }
+  }
+  std::vector<std::size_t> order(n);
+  for (std::size_t k = 0; k < n; ++k) order[k] = k;
+  std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return score[x] > score[y]; });
+  if (n >= 2 && score[order[0]] > 1.3 * score[order[1]]) {
+    const int worst = static_cast<int>(order[0]);
+    text += "a mistyped robot position (" + naming.ofCapture(worst) +
+            " fits worst: its moves' lengths are off by up to " + num(largest[order[0]], 2) +
+            " mm; check its robot position); ";
+    about->captures = {worst};
+  } else if (n >= 2 && score[order[0]] > 0.0) {
+    const int a = static_cast<int>(order[0]), b = static_cast<int>(order[1]);
+    text += "a mistyped robot position (" + naming.ofCapture(a) + " or " + naming.ofCapture(b) +
+            " fit worst, as alike as each other; check their robot positions); ";
+    about->captures = {a, b};
+  } else {
+    text += "a mistyped robot position (check each capture's); ";
+  }
+  text += "the board moved between captures (check that it is fixed to the table); the head turned in a capture "
+          "(a gantry's head only translates); the robot's positions are not where it stood (read them from the "
+          "controller after it settled)";
+  return text;
+}
+
 /// Measures the noise from the displacements (`*noise`: the noise used from here on) and checks
 /// that the moves determine the rotation for it (`*rotation_covariance`, tool frame, rad^2).
 bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& index, const SolveOptions& options,
@@ -452,6 +519,15 @@ bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& i
   if (!result.motion.ok || !rotation) {
     Concerns about;
     if (!result.motion.message.empty()) about.captures = {result.motion.suggested_from_capture};
+    if (const std::optional<TurnedCapture> turned = turnedCapture(problem, index, use)) {
+      result.motion.message = turnedMessage(*turned, options.naming);
+      about.captures = {turned->capture};
+    } else if (rotation && result.motion.problem == MotionProblem::too_short) {
+      if (std::string noisy = noiseNotMoves(problem, index, use, *rotation, point, options, &about);
+          !noisy.empty()) {
+        result.motion.message = std::move(noisy);
+      }
+    }
     fail(result, Status::degenerate_motion,
          result.motion.message.empty() ? std::string("the moves do not determine the rotation") : result.motion.message,
          about);
@@ -833,6 +909,19 @@ bool checkInput(const HandEyeProblem& problem, const ObservationIndex& index, co
     return false;
   }
   if (result.units.verdict == UnitsVerdict::scale_warning) warn(result, WarningKind::units_scale, result.units.message);
+  if (const std::string same = sharedRobotPosition(problem, index, naming, &about); !same.empty()) {
+    fail(result, Status::inconsistent_moves, same, about);
+    return false;
+  }
+  if (result.units.verdict == UnitsVerdict::one_capture_off && !plan.check_moves) {
+    Concerns off;
+    off.captures = {result.units.capture};
+    fail(result, Status::inconsistent_moves,
+         "the robot position of " + naming.ofCapture(result.units.capture) +
+             " disagrees with what the sensor saw, the other captures agree with each other; check its robot position",
+         off);
+    return false;
+  }
   // 2b. robot moves against the sensor, once on the data as given (not on its corrections)
   if (plan.check_moves) {
     *rerun = checkMoves(problem, index, options, result);

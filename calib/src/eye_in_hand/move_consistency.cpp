@@ -7,6 +7,7 @@
 #include "common/text.h"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <cmath>
@@ -379,6 +380,126 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
   result.message += "; no single capture explains it: check the robot positions of every capture, and that the board "
                     "did not move between captures";
   return result;
+}
+
+std::vector<PairMove> pairLengths(const HandEyeProblem& problem, const ObservationIndex& index,
+                                  const std::vector<char>& use) {
+  std::vector<PairMove> out;
+  const int n = static_cast<int>(problem.robot_mm.size());
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      const auto [move, shared] = sensorMove(problem, index, use, a, b);
+      if (shared == 0) continue;
+      PairMove p;
+      p.a = a;
+      p.b = b;
+      p.markers = shared;
+      p.robot_mm = (problem.robot_mm[b] - problem.robot_mm[a]).norm();
+      p.sensor_mm = move.norm();
+      p.error_mm = p.sensor_mm - p.robot_mm;
+      out.push_back(p);
+    }
+  }
+  return out;
+}
+
+std::string sharedRobotPosition(const HandEyeProblem& problem, const ObservationIndex& index,
+                                const Naming& naming, Concerns* about) {
+  constexpr double kSameMm = 1.0, kMovedMm = 5.0;
+  const std::vector<char> all(problem.observations.size(), 1);
+  const int n = static_cast<int>(problem.robot_mm.size());
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) {
+      if ((problem.robot_mm[b] - problem.robot_mm[a]).norm() > kSameMm) continue;
+      const auto [move, shared] = sensorMove(problem, index, all, a, b);
+      if (shared < 3 || move.norm() <= kMovedMm) continue;
+      about->captures = {a, b};
+      return naming.ofCapture(a) + " and " + naming.ofCapture(b) + " have the same robot position " +
+             detail::vec(problem.robot_mm[a], 1) + " but the sensor saw the board " + num(move.norm(), 2) +
+             " mm apart in them: one of them was given the other's robot position; write the position each was "
+             "captured at";
+    }
+  }
+  return {};
+}
+
+std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const ObservationIndex& index,
+                                           const std::vector<char>& use, double min_turn_deg) {
+  const auto& obs = problem.observations;
+  const int n = static_cast<int>(problem.robot_mm.size());
+  if (n < 3) return std::nullopt;  // with two, which one turned cannot be told
+  // The turn of capture b against a, from the markers both saw (>= 4, not on one line).
+  const auto turn = [&](int a, int b) -> std::optional<Eigen::AngleAxisd> {
+    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pairs;
+    for (const MarkerTrack& t : index.tracks) {
+      const MarkerObservation *pa = nullptr, *pb = nullptr;
+      for (int i = t.begin; i < t.end; ++i) {
+        const int o = index.order[i];
+        if (!use[o]) continue;
+        if (obs[o].capture == a) pa = &obs[o];
+        if (obs[o].capture == b) pb = &obs[o];
+      }
+      if (pa && pb) pairs.emplace_back(pa->sensor_mm, pb->sensor_mm);
+    }
+    if (pairs.size() < 4) return std::nullopt;
+    Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
+    for (const auto& [pa, pb] : pairs) {
+      ca += pa;
+      cb += pb;
+    }
+    ca /= static_cast<double>(pairs.size());
+    cb /= static_cast<double>(pairs.size());
+    // Horn's closed form (J. Opt. Soc. Am. A 4(4), 1987, sec. 4): the rotation taking a to b is
+    // the unit quaternion of N's largest eigenvalue, N built from S = sum (a - ca)(b - cb)^T.
+    Eigen::Matrix3d s = Eigen::Matrix3d::Zero(), spread = Eigen::Matrix3d::Zero();
+    for (const auto& [pa, pb] : pairs) {
+      s += (pa - ca) * (pb - cb).transpose();
+      spread += (pa - ca) * (pa - ca).transpose();
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> shape(spread);
+    if (!(shape.eigenvalues()(1) > 1e-6 * shape.eigenvalues()(2))) return std::nullopt;  // on one line
+    Eigen::Matrix4d nm;
+    nm << s(0, 0) + s(1, 1) + s(2, 2), s(1, 2) - s(2, 1), s(2, 0) - s(0, 2), s(0, 1) - s(1, 0),  //
+        s(1, 2) - s(2, 1), s(0, 0) - s(1, 1) - s(2, 2), s(0, 1) + s(1, 0), s(2, 0) + s(0, 2),    //
+        s(2, 0) - s(0, 2), s(0, 1) + s(1, 0), -s(0, 0) + s(1, 1) - s(2, 2), s(1, 2) + s(2, 1),   //
+        s(0, 1) - s(1, 0), s(2, 0) + s(0, 2), s(1, 2) + s(2, 1), -s(0, 0) - s(1, 1) + s(2, 2);
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(nm);
+    const Eigen::Vector4d q = eig.eigenvectors().col(3);
+    return Eigen::AngleAxisd(Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized());
+  };
+  std::vector<std::optional<Eigen::AngleAxisd>> turns(static_cast<std::size_t>(n) * n);
+  for (int a = 0; a < n; ++a) {
+    for (int b = a + 1; b < n; ++b) turns[static_cast<std::size_t>(a) * n + b] = turn(a, b);
+  }
+  const auto between = [&](int a, int b) -> const std::optional<Eigen::AngleAxisd>& {
+    return turns[static_cast<std::size_t>(std::min(a, b)) * n + std::max(a, b)];
+  };
+  std::optional<TurnedCapture> found;
+  for (int k = 0; k < n; ++k) {
+    TurnedCapture c;
+    c.capture = k;
+    c.turn_deg = INFINITY;
+    bool against_all = true, others_agree = true;
+    for (int a = 0; a < n && against_all && others_agree; ++a) {
+      if (a == k) continue;
+      const auto& t = between(a, k);
+      if (!t) continue;
+      const double deg = t->angle() * kDegPerRad;
+      against_all = deg > min_turn_deg;
+      if (deg < c.turn_deg) {
+        c.turn_deg = deg;
+        c.axis_sensor = t->axis();
+      }
+      for (int b = a + 1; b < n && others_agree; ++b) {
+        if (b == k) continue;
+        if (const auto& u = between(a, b)) others_agree = u->angle() * kDegPerRad <= min_turn_deg;
+      }
+    }
+    if (!against_all || !others_agree || !std::isfinite(c.turn_deg)) continue;
+    if (found) return std::nullopt;  // two captures turned alone: not one capture's fault
+    found = c;
+  }
+  return found;
 }
 
 }  // namespace gantrycal::calib

@@ -343,7 +343,7 @@ cases:
     command: calibrate
     folder_suffix_hex: ff
     exit: 1
-    words: ["the checks disagree with the calibration", "report.json (\"ok\": false)"]
+    words: ["the checks disagree with the calibration", "report.json and report.html (\"ok\": false)"]
     absent: ["type_error", "internal error"]
   - name: batch_counts_check_failure
     what: batch over a good dataset and one whose checks are 15 mm off (the only contact's index wrong) (was counted as ok)
@@ -612,3 +612,130 @@ cases:
     exit: 1
     words: ["the checks disagree with the calibration", "check the contacts"]
     absent: ["another frame", "offsets from"]
+  # Issue 26: every refusal names the cause and an action that can work.
+  - name: robot_in_inches
+    what: every robot position in inches (was "25.406 times as far ... check the units of the clouds and of the robot positions")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_scale: 0.0393700787
+    command: calibrate
+    exit: 2
+    words: ["the robot positions look like inches", "multiply every captures[].robot by 25.4"]
+    absent: ["cloud_units"]
+  - name: robot_in_centimetres
+    what: every robot position in centimetres
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_scale: 0.1
+    command: calibrate
+    exit: 2
+    words: ["the robot positions look like centimetres", "multiply every captures[].robot by 10"]
+  - name: robot_in_metres
+    what: every robot position in metres
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_scale: 0.001
+    command: calibrate
+    exit: 2
+    words: ["1000", "the robot positions are in metres", "give them in mm"]
+  - name: robot_typo_tenfold
+    what: one robot value typed 3300 for 330, 3 captures (was "0.023 times as far ... check units", no capture named)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_offset: {capture: x, by: [2970, 0, 0]}
+    command: calibrate
+    exit: 1
+    words: ["capture 'x'", "the robot says 3030.00 mm", "the robot position of capture 'x' is off by about 2969", "check its robot position"]
+    absent: ["units", "times as far"]
+  - name: robot_typo_tenfold_of_6
+    what: one robot value typed ten times too large among 6 captures
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,60,0 --move 0,0,-40 --move -60,0,0 --move 0,-60,0
+    mutate:
+      - robot_offset: {capture: z_neg, by: [0, 0, 2763]}
+    command: calibrate
+    exit: 0
+    words: ["the robot position of capture 'z_neg' is off by about 2762", "left out"]
+  - name: robot_position_typed_twice
+    what: capture y given capture x's robot position (was "the robot did not move ... add captures moved at least 28859 mm")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_copy: {from: x, to: y}
+    command: calibrate
+    exit: 1
+    words: ["capture 'x' and capture 'y' have the same robot position", "84.8", "was given the other's robot position"]
+    absent: ["add captures moved", "did not move"]
+  - name: robot_typo_1mm_of_3
+    what: capture x's robot X typed 1 mm off, 3 captures (was "moves too short ... add a capture moved 349 mm")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - robot_offset: {capture: x, by: [1, 0, 0]}
+    command: calibrate
+    exit: 1
+    words: ["far above a gantry's usual 0.01-0.05 mm", "the data disagree with themselves", "capture 'x' fits worst", "check its robot position", "longer moves are not the answer"]
+    absent: ["add a capture moved"]
+  - name: board_nudged_of_3
+    what: the board pushed 2 mm (sensor y) before capture y, 3 captures (was "add a capture moved 543 mm along base Y")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - shift_capture: {capture: y, by: [0, 2, 0]}
+    command: calibrate
+    exit: 1
+    words: ["capture 'y'", "the board moved", "off by about 2.0", "that the board is fixed to the table"]
+    absent: ["add a capture moved"]
+  - name: head_turned_of_3
+    what: the head turned 2 deg about the sensor's axis in capture y, 3 captures (was "moves too short ... add a capture moved 150 mm")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - transform_cloud: {capture: y, matrix: [[0.99939083, -0.0348995, 0], [0.0348995, 0.99939083, 0], [0, 0, 1]]}
+    command: calibrate
+    exit: 1
+    words: ["capture 'y' sees the board turned 2.00 deg about the sensor's optical axis", "a gantry's head only translates", "capture it again"]
+    absent: ["add a capture moved"]
+  - name: depth_units_tenfold
+    what: 16-bit depth maps of 0.1 mm declared depth_units 1 (was "set board.spacing 150.00", then "contacts look like centimetres")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: depth_units, value: 1}
+    command: calibrate
+    exit: 2
+    words: ["the sensor's lengths are off, not the board", "sensor.depth_units", "0.1 would fit", "keep board.spacing: 15"]
+    absent: ["set board.spacing: 150"]
+  - name: depth_fx_ten_percent_off
+    what: the depth maps' fx given 10 % too large (was "set board.spacing 16.67")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.fx, value: 584.4}
+    command: calibrate
+    exit: 2
+    words: ["0.909 times its size along the sensor's x", "the focal lengths of sensor.intrinsics are off", "fx: 531.3"]
+    absent: ["set board.spacing", "robot position"]
+  - name: depth_intrinsics_twice_resolution
+    what: the depth maps given the intrinsics of twice their resolution (was "set board.spacing 7.60", then "0.555 times as far")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.fx, value: 1062.5}
+      - sensor_set: {path: intrinsics.fy, value: 1062.5}
+      - sensor_set: {path: intrinsics.cx, value: 399}
+      - sensor_set: {path: intrinsics.cy, value: 319}
+    command: calibrate
+    exit: 2
+    words: ["near the far corner of this 400 x 320 depth map", "the intrinsics of a 800 x 640 image", "times 0.5"]
+    absent: ["set board.spacing"]
+  - name: depth_focal_lengths_doubled
+    what: the depth maps' fx and fy doubled, cx and cy right (the grid half its size across the view)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.fx, value: 1062.5}
+      - sensor_set: {path: intrinsics.fy, value: 1062.5}
+    command: calibrate
+    exit: 2
+    words: ["the sensor's lengths are off, not the board", "the focal lengths fx, fy of sensor.intrinsics", "keep board.spacing: 15"]
+    absent: ["set board.spacing: 7"]
+  - name: second_yaml_document
+    what: a second YAML document (a '---' and more keys) appended to dataset.yaml (was silently ignored)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - append_text: "---\ncaptures: []\n"
+    command: validate
+    exit: 2
+    words: ["a second yaml document starts here", "one document per file"]

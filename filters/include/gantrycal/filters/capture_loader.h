@@ -117,8 +117,15 @@ struct Capture {
   /// Set when the given image is not pixel-aligned with the cloud's own intensity or colour
   /// (shifted, mirrored): what was seen and what to do. gantrycal refuses such a capture (exit 2).
   std::string image_problem;
-  /// The first reason to refuse the capture (frame_problem, else image_problem), empty when none.
-  const std::string& refusal() const { return frame_problem.empty() ? image_problem : frame_problem; }
+  /// Set when a depth map's intrinsics cannot be its own: the principal point (cx, cy) outside the
+  /// map, or near its far corner or a quarter of it (intrinsics for twice or half the resolution).
+  /// gantrycal refuses such a capture (exit 2).
+  std::string intrinsics_problem;
+  /// The first reason to refuse the capture (intrinsics_problem, frame_problem, then
+  /// image_problem), empty when none.
+  const std::string& refusal() const {
+    return !intrinsics_problem.empty() ? intrinsics_problem : frame_problem.empty() ? image_problem : frame_problem;
+  }
 
   std::size_t width() const { return cloud ? cloud->width : 0; }
   std::size_t height() const { return cloud ? cloud->height : 0; }

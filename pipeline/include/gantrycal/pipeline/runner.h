@@ -35,6 +35,7 @@ struct CaptureResult {
   bool ok = false;
   int exit_code = kExitOk;  ///< on failure: kExitBadInput (unreadable) or kExitNotPossible (no board)
   std::string error;        ///< on failure: names the capture and what to do
+  std::string refusal;      ///< on failure: its stable code (refusal.h, docs/refusals.md)
   std::vector<StageOutcome> stages;
   std::vector<std::string> warnings;
 
@@ -89,6 +90,7 @@ struct CalibrationRun {
   bool ok = false;
   int exit_code = kExitOk;
   std::string error;  ///< on failure: one line naming the file, capture or marker and what to do
+  std::string refusal;  ///< on failure: its stable code (refusal.h, docs/refusals.md)
   Dataset dataset;
   PipelineConfig config;
   std::vector<CaptureResult> captures;
@@ -155,10 +157,14 @@ std::vector<std::vector<calib::BoardMarkerPosition>> boardPositions(const Datase
 /// `correction`) against the declared spacing: off by more than 10 % (a factor no printer or
 /// sensor makes) is the error returned (exit 2: the board definition is wrong; set the measured
 /// value). nullopt when it is within that or too few markers are valid; `*pitch` receives the
-/// measurement.
+/// measurement. With robot moves the sensor's own lengths are the judge (issue 26): when the
+/// moves read off by the same factor as the pitch, the sensor's lengths are wrong, not the board
+/// (sensor.depth_units, sensor.intrinsics or sensor.cloud_units), and `*refusal` (when given)
+/// receives "sensor_lengths" instead of "board_spacing".
 std::optional<std::string> checkBoardSpacing(const Dataset& dataset, const std::vector<CaptureResult>& captures,
                                              calib::BoardPitch* pitch = nullptr,
-                                             const Eigen::Matrix3d& correction = Eigen::Matrix3d::Identity());
+                                             const Eigen::Matrix3d& correction = Eigen::Matrix3d::Identity(),
+                                             std::string* refusal = nullptr);
 
 /// The warning for a print scale (board vs declared beyond its noise, at least 0.1 %), nullopt
 /// when the board is as declared. `corrected`: the pitch is measured after the sensor's

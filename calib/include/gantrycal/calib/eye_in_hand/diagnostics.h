@@ -23,7 +23,9 @@ enum class UnitsVerdict {
   scale_warning,    ///< within tolerance but more than 1 % off (sensor or gantry scale error)
   cloud_in_metres,  ///< sensor displacements ~0.001x the robot's
   cloud_in_millimetres_or_robot_in_metres,  ///< sensor displacements ~1000x the robot's
+  robot_in_foreign_units,  ///< sensor displacements ~10x or ~25.4x the robot's: centimetres, inches
   mismatch,         ///< any other ratio beyond tolerance
+  one_capture_off,  ///< the ratio is right without one capture (`capture`): its robot position is off
 };
 
 struct UnitsCheck {
@@ -32,6 +34,7 @@ struct UnitsCheck {
   /// Least-squares scale s of |sensor displacement| = s |robot move| over the longer moves.
   double sensor_to_robot = 1.0;
   int pairs_used = 0;
+  int capture = -1;  ///< one_capture_off: the capture whose robot position disagrees with all others
   std::string message;  ///< what it looks like and how to set the units (empty when consistent)
 };
 

@@ -18,6 +18,7 @@
 // frame counts one axis the other way (Z downwards, an inverted axis); when none holds but one
 // least-squares s (Umeyama) makes all agree, it is a larger scale error of the sensor, not a mistake, and passes to the scale's own measurement.
 #include "gantrycal/calib/naming.h"
+#include "gantrycal/calib/common/calibration.h"
 #include "gantrycal/calib/common/noise.h"
 #include "gantrycal/calib/eye_in_hand/observation_index.h"
 #include "gantrycal/calib/eye_in_hand/problem.h"
@@ -72,5 +73,28 @@ struct MoveConsistency {
 MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const ObservationIndex& index,
                                      const std::vector<char>& use, const NoiseModel& noise,
                                      const MoveConsistencyOptions& options = {}, const Naming& naming = {});
+
+/// Every capture pair's move with the robot as the ruler (s = 1): lengths and their error
+/// (limit_mm and consistent left at their defaults).
+std::vector<PairMove> pairLengths(const HandEyeProblem& problem, const ObservationIndex& index,
+                                  const std::vector<char>& use);
+
+/// Two captures at one robot position (within 1 mm) between which the sensor saw the board move
+/// by more than 5 mm: one was given the other's position (issue 26). The message names both and
+/// what the sensor saw; empty when there are none. `*about` gets the two captures.
+std::string sharedRobotPosition(const HandEyeProblem& problem, const ObservationIndex& index,
+                                const Naming& naming, Concerns* about);
+
+/// A capture in which the board is turned against every other capture by more than
+/// `min_turn_deg` while the others agree among themselves within it: a gantry's head only
+/// translates, so the head (or the sensor on it) turned, or the board moved, before it. The turn
+/// between two captures is the Procrustes rotation of their shared markers about their centroids.
+struct TurnedCapture {
+  int capture = -1;
+  double turn_deg = 0.0;  ///< the smallest turn against another capture
+  Eigen::Vector3d axis_sensor = Eigen::Vector3d::UnitZ();  ///< about which, in the sensor frame
+};
+std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const ObservationIndex& index,
+                                           const std::vector<char>& use, double min_turn_deg = 0.3);
 
 }  // namespace gantrycal::calib
