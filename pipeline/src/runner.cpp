@@ -833,6 +833,39 @@ void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
   }
 }
 
+/// The longest move along the image's rows or columns that keeps the board of capture `c` in view,
+/// mm at the board's distance (0 when not measurable): the pinhole u = fx x / z + cx (and v) fitted
+/// to its markers gives the view's scale there; the room is the free image beside the markers'
+/// extent, less one pitch's worth of the board's border.
+double maxMoveInView(const CaptureResult& c) {
+  Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
+  double z_sum = 0.0, u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
+  int n = 0;
+  for (const auto& m : c.markers) {
+    if (!m.valid() || !(m.z > 0.0f)) continue;
+    const Eigen::Vector2d xu(m.x / m.z, 1.0), yv(m.y / m.z, 1.0);
+    au += xu * xu.transpose();
+    bu += xu * m.u;
+    av += yv * yv.transpose();
+    bv += yv * m.v;
+    z_sum += m.z;
+    u_min = std::min(u_min, static_cast<double>(m.u));
+    u_max = std::max(u_max, static_cast<double>(m.u));
+    v_min = std::min(v_min, static_cast<double>(m.v));
+    v_max = std::max(v_max, static_cast<double>(m.v));
+    ++n;
+  }
+  if (n < 6 || !(au.determinant() > 0.0) || !(av.determinant() > 0.0)) return 0.0;
+  const double fx = au.ldlt().solve(bu)(0), fy = av.ldlt().solve(bv)(0);
+  if (!(std::abs(fx) > 1.0) || !(std::abs(fy) > 1.0)) return 0.0;
+  const double z = z_sum / n;
+  const double border_u = (u_max - u_min) / 8.0, border_v = (v_max - v_min) / 8.0;  // the frame around the markers
+  const double room_u = std::max(u_min, c.width - 1.0 - u_max) - border_u;
+  const double room_v = std::max(v_min, c.height - 1.0 - v_max) - border_v;
+  return std::max({0.0, room_u * z / std::abs(fx), room_v * z / std::abs(fy)});
+}
+
 /// The sensor on the tool (calib/eye_in_hand/hand_eye.h): the moves give the rotation, the touches the
 /// translation; `pitch` is the board's measured pitch (its residual enters the checks' error).
 Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const calib::BoardPitch& pitch,
@@ -840,6 +873,13 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   const auto t_solve = Clock::now();
   const calib::HandEyeProblem problem = makeProblem(ds, run.captures);
   calib::SolveOptions solve_options = makeSolveOptions(config);
+  // How far the board can move and stay in view: a suggested move beyond it cannot work.
+  for (const auto& c : run.captures) {
+    if (c.ok) {
+      solve_options.motion.max_move_in_view_mm = maxMoveInView(c);
+      break;
+    }
+  }
   solve_options.naming = datasetNaming(ds);
   // What a marker errs by against the printed grid, its repeating bias included: part of a
   // check's predicted error (calib/common/noise.h).

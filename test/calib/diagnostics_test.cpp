@@ -80,6 +80,32 @@ TEST_CASE("moves too short for the noise are degenerate motion, longer moves or 
   CHECK(ok.ok());
 }
 
+TEST_CASE("a move that would take the board out of view is not suggested: more captures within it are",
+          "[calib][diagnostics]") {
+  SyntheticScene noisy = withMoves(goodCellScene(), {{20, 0, 0}, {0, 20, 0}});
+  noisy.sensor_sigma_mm = 0.5;
+  const HandEyeProblem problem = makeSyntheticProblem(noisy, 5);
+  const SolveResult free_view = solveHandEye(problem);
+  REQUIRE(free_view.motion.problem == MotionProblem::too_short);
+  CHECK_FALSE(free_view.motion.beyond_view);
+  const double needed = free_view.motion.suggested_move_mm;
+  INFO("needed " << needed);
+  REQUIRE(needed > 40.0);
+  CHECK(contains(free_view.message, "add a capture moved"));
+  // The board stays in view for half that: the move cannot work, captures spread over the view can.
+  SolveOptions options;
+  options.motion.max_move_in_view_mm = needed / 2.0;
+  const SolveResult r = solveHandEye(problem, options);
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.beyond_view);
+  CHECK(r.motion.suggested_captures >= 1);
+  CHECK(contains(r.message, "the board stays in view for about"));
+  CHECK(contains(r.message, "captures spread over the view"));
+  CHECK_FALSE(contains(r.message, "add a capture moved"));
+  CHECK_FALSE(contains(r.message, "(robot ["));
+}
+
 TEST_CASE("the noise that makes moves too short is the measured one, not only the prior", "[calib][diagnostics]") {
   // 20 mm moves: fine for a 0.01 mm sensor, too short for a 0.5 mm one, even with priors of 0.01.
   const SyntheticScene good = withMoves(goodCellScene(), {{20, 0, 0}, {0, 20, 0}});

@@ -338,6 +338,32 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                 detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from) +
                 (e1 < m.required_move_mm ? " and one as long along a second axis" : "");
   }
+  // An action only when it can work (issue 26): a move that would take the board out of view, or
+  // far beyond the travel the data show, is not one. More captures within the view are: the
+  // rotation's sigma falls with the square root of their number (and with the extent, here the
+  // view's).
+  const double in_view = options.max_move_in_view_mm;
+  const double travel = std::max(5.0 * e1, 500.0);  // far beyond the moves made, and any board's view
+  if (m.problem == MotionProblem::too_short && std::isfinite(m.rotation_sigma_deg) &&
+      ((in_view > 0.0 && m.suggested_move_mm > in_view) || m.suggested_move_mm > travel)) {
+    m.beyond_view = true;
+    const double reach = in_view > 0.0 ? std::min(in_view, travel) : travel;
+    const double gain = m.rotation_sigma_deg / options.max_rotation_sigma_deg * e2 / std::max(reach, e2);
+    const int now = std::max(spread.count, 1);
+    m.suggested_captures = std::max(1, static_cast<int>(std::ceil(now * gain * gain)) - now);
+    const std::string limit = in_view > 0.0 && in_view <= travel
+                                  ? "the board stays in view for about " + detail::num(in_view, 0) + " mm from " +
+                                        naming.ofCapture(from) + " (as far as the captures show the field of view)"
+                                  : "that is over 5 times the travel the captures span (and over 500 mm)";
+    m.message = "the robot moves are too short for the measured noise " + noise_text + ": they span " +
+                detail::num(e1) + " mm and " + detail::num(e2) + " mm, which leaves the rotation " + sigma_text +
+                " (limit " + detail::num(options.max_rotation_sigma_deg, 3) + " deg); a move of " +
+                detail::num(m.suggested_move_mm, 0) + " mm would fix it, but " + limit +
+                ": add about " + std::to_string(m.suggested_captures) +
+                " captures spread over the view along two directions (the rotation's sigma falls with the square "
+                "root of their number), or lower the noise (the sensor's exposure for the board, a closer board)";
+    return m;
+  }
   m.suggested_robot_mm = problem.robot_mm.empty()
                              ? Eigen::Vector3d::Zero()
                              : Eigen::Vector3d(problem.robot_mm[from] +

@@ -225,12 +225,17 @@ bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& inde
 /// Every capture pair's move against what the sensor saw (move_consistency.h), in `result.moves`.
 /// One capture off among enough others: the decision to solve without it (the capture named).
 /// A mirrored robot frame: mirrored_frame. Any other disagreement: inconsistent_moves.
+std::string turnedMessage(const TurnedCapture& turned, const Naming& naming);
+
 std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const ObservationIndex& index,
                                 const SolveOptions& options, SolveResult& result) {
   const std::vector<char> all(problem.observations.size(), 1);
   result.moves = checkMoveConsistency(problem, index, all, options.noise, options.moves, options.naming);
   if (result.moves.ok) return std::nullopt;
+  // A head turned in one capture breaks the moves too: named as such, not as its robot position.
+  const std::optional<TurnedCapture> turned = result.moves.mirrored ? std::nullopt : turnedCapture(problem, index, all);
   if (result.moves.off && result.moves.off_droppable) {
+    if (turned && turned->capture == *result.moves.off) result.moves.message = turnedMessage(*turned, options.naming);
     Rerun drop;
     drop.kind = Rerun::Kind::drop_capture;
     drop.capture = *result.moves.off;
@@ -244,8 +249,9 @@ std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const Observation
   Concerns about;
   if (result.moves.swapped) about.captures = {result.moves.swapped->first, result.moves.swapped->second};
   if (result.moves.off) about.captures = {*result.moves.off};
-  fail(result, result.moves.mirrored ? Status::mirrored_frame : Status::inconsistent_moves, result.moves.message,
-       about);
+  if (turned) about.captures = {turned->capture};
+  fail(result, result.moves.mirrored ? Status::mirrored_frame : Status::inconsistent_moves,
+       turned ? turnedMessage(*turned, options.naming) : result.moves.message, about);
   return std::nullopt;
 }
 

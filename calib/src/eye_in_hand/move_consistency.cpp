@@ -428,8 +428,14 @@ std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const 
   const auto& obs = problem.observations;
   const int n = static_cast<int>(problem.robot_mm.size());
   if (n < 3) return std::nullopt;  // with two, which one turned cannot be told
-  // The turn of capture b against a, from the markers both saw (>= 4, not on one line).
-  const auto turn = [&](int a, int b) -> std::optional<Eigen::AngleAxisd> {
+  // The turn of capture b against a, from the markers both saw (>= 4, not on one line), and the
+  // angle noise cannot explain: 8 sigma of it (sigma ~ the residual per axis over sqrt(n) times the
+  // markers' RMS distance from their centre), at least min_turn_deg.
+  struct Turn {
+    Eigen::AngleAxisd rotation;
+    double threshold_deg;
+  };
+  const auto turn = [&](int a, int b) -> std::optional<Turn> {
     std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pairs;
     for (const MarkerTrack& t : index.tracks) {
       const MarkerObservation *pa = nullptr, *pb = nullptr;
@@ -465,13 +471,18 @@ std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const 
         s(0, 1) - s(1, 0), s(2, 0) + s(0, 2), s(1, 2) + s(2, 1), -s(0, 0) - s(1, 1) + s(2, 2);
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(nm);
     const Eigen::Vector4d q = eig.eigenvectors().col(3);
-    return Eigen::AngleAxisd(Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized());
+    const Eigen::Quaterniond rotation = Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized();
+    double residual = 0.0;
+    for (const auto& [pa, pb] : pairs) residual += ((pb - cb) - rotation * (pa - ca)).squaredNorm();
+    const double count = static_cast<double>(pairs.size());
+    const double sigma_rad = std::sqrt(residual / (3.0 * count)) / std::sqrt(spread.trace());
+    return Turn{Eigen::AngleAxisd(rotation), std::max(min_turn_deg, 8.0 * sigma_rad * kDegPerRad)};
   };
-  std::vector<std::optional<Eigen::AngleAxisd>> turns(static_cast<std::size_t>(n) * n);
+  std::vector<std::optional<Turn>> turns(static_cast<std::size_t>(n) * n);
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) turns[static_cast<std::size_t>(a) * n + b] = turn(a, b);
   }
-  const auto between = [&](int a, int b) -> const std::optional<Eigen::AngleAxisd>& {
+  const auto between = [&](int a, int b) -> const std::optional<Turn>& {
     return turns[static_cast<std::size_t>(std::min(a, b)) * n + std::max(a, b)];
   };
   std::optional<TurnedCapture> found;
@@ -484,15 +495,15 @@ std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const 
       if (a == k) continue;
       const auto& t = between(a, k);
       if (!t) continue;
-      const double deg = t->angle() * kDegPerRad;
-      against_all = deg > min_turn_deg;
+      const double deg = t->rotation.angle() * kDegPerRad;
+      against_all = deg > t->threshold_deg;
       if (deg < c.turn_deg) {
         c.turn_deg = deg;
-        c.axis_sensor = t->axis();
+        c.axis_sensor = t->rotation.axis();
       }
       for (int b = a + 1; b < n && others_agree; ++b) {
         if (b == k) continue;
-        if (const auto& u = between(a, b)) others_agree = u->angle() * kDegPerRad <= min_turn_deg;
+        if (const auto& u = between(a, b)) others_agree = u->rotation.angle() * kDegPerRad <= u->threshold_deg;
       }
     }
     if (!against_all || !others_agree || !std::isfinite(c.turn_deg)) continue;

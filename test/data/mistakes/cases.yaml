@@ -739,3 +739,18 @@ cases:
     command: validate
     exit: 2
     words: ["a second yaml document starts here", "one document per file"]
+  - name: head_turned_of_6
+    what: the head turned 2 deg about the sensor's axis in capture y, 6 captures (the other 5 give the answer)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 0,60,0 --move 0,0,-40 --move -60,0,0 --move 0,-60,0
+    mutate:
+      - transform_cloud: {capture: y, matrix: [[0.99939083, -0.0348995, 0], [0.0348995, 0.99939083, 0], [0, 0, 1]]}
+    command: calibrate
+    exit: 0
+    words: ["capture 'y' sees the board turned 2.00 deg", "left out"]
+  - name: moves_short_within_view
+    what: moves of 15 mm, too short for the rotation; the move suggested keeps the board in view (the view measured from the first capture)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 15,0,0 --move 0,15,0
+    command: calibrate
+    exit: 1
+    words: ["too short for the measured noise", "add a capture moved 31 mm along base x"]
+    absent: ["the board stays in view for about"]

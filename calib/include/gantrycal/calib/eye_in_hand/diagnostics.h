@@ -63,6 +63,10 @@ enum class MotionProblem {
 struct MotionOptions {
   /// Largest acceptable predicted 1-sigma rotation error about any axis, degrees.
   double max_rotation_sigma_deg = 0.1;
+  /// The longest move from the reference capture that keeps the board in view, mm (0: not
+  /// known). A move beyond it (or beyond 5 times the robot's extent seen in the data and 500 mm)
+  /// is not suggested: more captures within the view are (issue 26).
+  double max_move_in_view_mm = 0.0;
 };
 
 struct MotionDiagnostics {
@@ -88,6 +92,10 @@ struct MotionDiagnostics {
   Eigen::Vector3d suggested_direction = Eigen::Vector3d::Zero();
   double suggested_move_mm = 0.0;
   Eigen::Vector3d suggested_robot_mm = Eigen::Vector3d::Zero();
+  /// The move needed is longer than any that keeps the board in view (or than 5 times the
+  /// robot's extent seen and 500 mm): `suggested_captures` more captures within the view instead.
+  bool beyond_view = false;
+  int suggested_captures = 0;
 };
 
 /// Rank and conditioning of the robot translations of the captures in use, and the predicted

@@ -86,7 +86,7 @@ std::string sharedRobotPosition(const HandEyeProblem& problem, const Observation
                                 const Naming& naming, Concerns* about);
 
 /// A capture in which the board is turned against every other capture by more than
-/// `min_turn_deg` while the others agree among themselves within it: a gantry's head only
+/// `min_turn_deg` and 8 sigma of the turn's noise, while the others agree among themselves: a gantry's head only
 /// translates, so the head (or the sensor on it) turned, or the board moved, before it. The turn
 /// between two captures is the Procrustes rotation of their shared markers about their centroids.
 struct TurnedCapture {
