@@ -10,6 +10,7 @@
 #include <Eigen/QR>
 
 #include <cmath>
+#include <functional>
 #include <limits>
 
 namespace gantrycal::calib {
@@ -134,6 +135,21 @@ const ForeignLengthUnit* robotUnit(double ratio) {
   return nullptr;
 }
 
+/// The one capture without which the others' scale `scale(k, &pairs)` is `within` tolerance, -1
+/// when none or more than one.
+int oneCaptureOff(int n, const std::function<double(int, int*)>& scale, const std::function<bool(double)>& within) {
+  int alone = -1, agreeing = 0;
+  for (int k = 0; k < n; ++k) {
+    int pairs = 0;
+    const double rest = scale(k, &pairs);
+    if (pairs > 0 && std::isfinite(rest) && within(rest)) {
+      alone = k;
+      ++agreeing;
+    }
+  }
+  return agreeing == 1 ? alone : -1;
+}
+
 }  // namespace
 
 UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& index,
@@ -211,16 +227,7 @@ UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& ind
   // agree with each other. Named with its capture before any unit is blamed; the moves' check
   // (move_consistency.h) then says by how much it is off.
   if (!within(ratio) && n >= 3) {
-    int alone = -1, agreeing = 0;
-    for (int k = 0; k < n; ++k) {
-      int pairs = 0;
-      const double rest = scale(k, &pairs);
-      if (pairs > 0 && std::isfinite(rest) && within(rest)) {
-        alone = k;
-        ++agreeing;
-      }
-    }
-    if (agreeing == 1) {
+    if (const int alone = oneCaptureOff(n, scale, within); alone >= 0) {
       check.verdict = UnitsVerdict::one_capture_off;
       check.capture = alone;
       check.sensor_to_robot = scale(alone, &check.pairs_used);

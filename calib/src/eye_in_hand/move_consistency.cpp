@@ -39,12 +39,12 @@ double angleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
   return std::acos(std::clamp(c, -1.0, 1.0)) * kDegPerRad;
 }
 
-/// Mean displacement p_b - p_a of the markers both captures see (sensor frame) and their count.
-std::pair<Eigen::Vector3d, int> sensorMove(const HandEyeProblem& problem, const ObservationIndex& index,
-                                           const std::vector<char>& use, int a, int b) {
+/// The sensor positions (in a, in b) of every marker both captures see, the observations `use` keeps.
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> sharedMarkers(const HandEyeProblem& problem,
+                                                                       const ObservationIndex& index,
+                                                                       const std::vector<char>& use, int a, int b) {
   const auto& obs = problem.observations;
-  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
-  int n = 0;
+  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
   for (const MarkerTrack& t : index.tracks) {
     const MarkerObservation *pa = nullptr, *pb = nullptr;
     for (int i = t.begin; i < t.end; ++i) {
@@ -53,11 +53,18 @@ std::pair<Eigen::Vector3d, int> sensorMove(const HandEyeProblem& problem, const 
       if (obs[o].capture == a) pa = &obs[o];
       if (obs[o].capture == b) pb = &obs[o];
     }
-    if (pa && pb) {
-      sum += pb->sensor_mm - pa->sensor_mm;
-      ++n;
-    }
+    if (pa && pb) out.emplace_back(pa->sensor_mm, pb->sensor_mm);
   }
+  return out;
+}
+
+/// Mean displacement p_b - p_a of the markers both captures see (sensor frame) and their count.
+std::pair<Eigen::Vector3d, int> sensorMove(const HandEyeProblem& problem, const ObservationIndex& index,
+                                           const std::vector<char>& use, int a, int b) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  const auto shared = sharedMarkers(problem, index, use, a, b);
+  for (const auto& [pa, pb] : shared) sum += pb - pa;
+  const int n = static_cast<int>(shared.size());
   return {n > 0 ? Eigen::Vector3d(sum / n) : Eigen::Vector3d::Zero(), n};
 }
 
@@ -425,7 +432,6 @@ std::string sharedRobotPosition(const HandEyeProblem& problem, const Observation
 
 std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const ObservationIndex& index,
                                            const std::vector<char>& use, double min_turn_deg) {
-  const auto& obs = problem.observations;
   const int n = static_cast<int>(problem.robot_mm.size());
   if (n < 3) return std::nullopt;  // with two, which one turned cannot be told
   // The turn of capture b against a, from the markers both saw (>= 4, not on one line), and the
@@ -436,17 +442,7 @@ std::optional<TurnedCapture> turnedCapture(const HandEyeProblem& problem, const 
     double threshold_deg;
   };
   const auto turn = [&](int a, int b) -> std::optional<Turn> {
-    std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> pairs;
-    for (const MarkerTrack& t : index.tracks) {
-      const MarkerObservation *pa = nullptr, *pb = nullptr;
-      for (int i = t.begin; i < t.end; ++i) {
-        const int o = index.order[i];
-        if (!use[o]) continue;
-        if (obs[o].capture == a) pa = &obs[o];
-        if (obs[o].capture == b) pb = &obs[o];
-      }
-      if (pa && pb) pairs.emplace_back(pa->sensor_mm, pb->sensor_mm);
-    }
+    const auto pairs = sharedMarkers(problem, index, use, a, b);
     if (pairs.size() < 4) return std::nullopt;
     Eigen::Vector3d ca = Eigen::Vector3d::Zero(), cb = Eigen::Vector3d::Zero();
     for (const auto& [pa, pb] : pairs) {
