@@ -31,6 +31,12 @@ std::string DepthIntrinsics::problem() const {
     if (!std::isfinite(v)) return "the distortion coefficients must be finite numbers";
   }
   if (fx <= 0 || fy <= 0) return "fx and fy must be positive focal lengths in pixels";
+  // As the dataset reader bounds them (docs/dataset-format.md): beyond these, no camera.
+  if (fx > 1e6 || fy > 1e6) return "fx and fy beyond 1e6 px are no sensor's focal lengths";
+  if (std::abs(cx) > 1e5 || std::abs(cy) > 1e5) return "cx and cy beyond 100000 px are no sensor's principal point";
+  for (const double v : distortion) {
+    if (std::abs(v) > 1e4) return "distortion coefficients beyond 1e4 are no lens's";
+  }
   return {};
 }
 

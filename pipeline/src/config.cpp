@@ -47,12 +47,21 @@ struct StageSyntax {
     out = static_cast<int>(v);
     return std::nullopt;
   }
-  static Refusal read(const std::string&, const std::string& value, double& out) {
+  static Refusal read(const std::string& name, const std::string& value, double& out) {
     std::size_t used = 0;
     double v = 0;
     try { v = std::stod(value, &used); } catch (const std::exception&) { used = 0; }
     if (used == 0 || used != value.size() || !std::isfinite(v)) return "expected a number";
     if (v < 0) return "must not be negative";
+    // Beyond these a value is a typo (an exponent, a missing decimal point), not a setting: refused
+    // rather than run into moves "at least 1e300 mm" long.
+    auto ends = [&](std::string_view tail) {
+      return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
+    };
+    if (ends("sigma_mm") && v > 100.0) return "is beyond any sensor's or robot's noise (100 mm); check the value";
+    if (ends("_mm") && v > 1e6) return "is beyond any gantry cell (1e6 mm, 1 km); check the value";
+    if (ends("_px") && v > 1e5) return "is beyond any image (100000 px); check the value";
+    if (v > 1e12) return "is beyond any value this parameter can take (1e12); check the value";
     out = std::stod(num(v));  // kept as it is echoed, so a report's configuration reruns the same
     return std::nullopt;
   }

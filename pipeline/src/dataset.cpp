@@ -53,8 +53,10 @@ Board readBoard(const Reader& r, const YAML::Node& node) {
   };
   auto positive_number = [&](const std::string& key) {
     const YAML::Node n = r.required(node, "board", key);
-    const double v = r.number(n, "board." + key);
+    // Beyond a metre or below a micrometre no printed board: a typo (an exponent, a decimal point).
+    const double v = r.boundedNumber(n, "board." + key, 1000.0, "mm", "any printed board's pitch (1 m)");
     if (v <= 0) r.fail(n, "board." + key, "must be a positive length in mm");
+    if (v < 1e-3) r.fail(n, "board." + key, n.Scalar() + " mm is below any printed board's pitch (0.001 mm); check the value");
     return v;
   };
 
@@ -337,6 +339,12 @@ void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
       r.fail(du, "sensor.depth_units",
              "use m, mm or a positive number of millimetres per stored value (e.g. 0.1), got '" + du.Scalar() + "'");
     }
+    // 10 m or a nanometre per stored value is no sensor's depth format (m is 1000).
+    if (*ds.depth_mm_per_unit > 1e4 || *ds.depth_mm_per_unit < 1e-6) {
+      r.fail(du, "sensor.depth_units",
+             du.Scalar() + " mm per stored value is outside any depth map's units (1e-6 to 1e4 mm; m is 1000); check "
+             "the value: 16-bit maps store 1, 0.1 or 0.25 mm per unit, float maps mm (1) or m (m)");
+    }
   }
   if (const YAML::Node dk = sensor["depth_kind"]) {
     ds.depth_kind = filters::parseDepthKind(r.string(dk, "sensor.depth_kind"));
@@ -349,10 +357,16 @@ void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
   if (const YAML::Node in = sensor["intrinsics"]) {
     r.expectKeys(in, "sensor.intrinsics", {"fx", "fy", "cx", "cy", "distortion"});
     filters::DepthIntrinsics k;
-    k.fx = r.number(r.required(in, "sensor.intrinsics", "fx"), "sensor.intrinsics.fx");
-    k.fy = r.number(r.required(in, "sensor.intrinsics", "fy"), "sensor.intrinsics.fy");
-    k.cx = r.number(r.required(in, "sensor.intrinsics", "cx"), "sensor.intrinsics.cx");
-    k.cy = r.number(r.required(in, "sensor.intrinsics", "cy"), "sensor.intrinsics.cy");
+    // Beyond these no camera (a typo: an exponent, a missing decimal point): refused here with the
+    // line rather than read as a depth map without a usable pixel.
+    auto pixels = [&](const char* key, double max_abs, const char* beyond) {
+      return r.boundedNumber(r.required(in, "sensor.intrinsics", key), std::string("sensor.intrinsics.") + key, max_abs,
+                             "px", beyond);
+    };
+    k.fx = pixels("fx", 1e6, "any sensor's focal length (1e6 px)");
+    k.fy = pixels("fy", 1e6, "any sensor's focal length (1e6 px)");
+    k.cx = pixels("cx", 1e5, "any sensor's image (100000 px)");
+    k.cy = pixels("cy", 1e5, "any sensor's image (100000 px)");
     for (const char* key : {"fx", "fy"}) {
       if (r.number(in[key], std::string("sensor.intrinsics.") + key) <= 0) {
         r.fail(in[key], std::string("sensor.intrinsics.") + key,
@@ -365,7 +379,8 @@ void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
                "expected [k1, k2, p1, p2, k3] (5 numbers, OpenCV order), got " + Reader::describe(d));
       }
       for (std::size_t i = 0; i < 5; ++i) {
-        k.distortion[i] = r.number(d[i], "sensor.intrinsics.distortion[" + std::to_string(i) + "]");
+        k.distortion[i] = r.boundedNumber(d[i], "sensor.intrinsics.distortion[" + std::to_string(i) + "]", 1e4, "",
+                                          "any lens's distortion coefficient (1e4)");
       }
     }
     ds.intrinsics = k;

@@ -85,16 +85,60 @@ struct TouchesSolved {
   const std::optional<calib::CheckGate>& check_gate;
 };
 
+/// A touch whose error sits in one of its three numbers as the user typed them (the controller's
+/// axes, robot_axes undone) while the other two agree with where the calibration puts its marker:
+/// a mistyped number, at any size. "checks[0] (dataset.yaml:42): its x reads 3353.021 where the
+/// calibration puts marker [0, 5] at x 335.302 (y and z agree within 0.08 mm): a mistyped number".
+std::optional<std::string> mistypedCoordinate(const Dataset& ds, bool check, int index, const std::string& name,
+                                              const Eigen::Vector3d& predicted_base, const calib::TouchedMarker& touch,
+                                              const char* by = "the calibration puts") {
+  const Eigen::Vector3d written = ds.robot_axes.toController(touch.base_mm);
+  const Eigen::Vector3d expected = ds.robot_axes.toController(predicted_base);
+  const Eigen::Vector3d error = written - expected;
+  Eigen::Index axis = 0;
+  const double off = error.cwiseAbs().maxCoeff(&axis);
+  double others = 0.0;
+  for (Eigen::Index i = 0; i < 3; ++i) others = std::max(others, i == axis ? 0.0 : std::abs(error(i)));
+  // Beyond any touch's error on one number, the other two within a touch's (or a small share of it).
+  if (!(off > 1.0) || !(others <= std::max(0.5, 0.02 * off))) return std::nullopt;
+  const char* names[] = {"x", "y", "z"};
+  const char* n = names[axis];
+  const auto& entries = check ? ds.checks : ds.contacts;
+  const std::string where = index >= 0 && static_cast<std::size_t>(index) < entries.size()
+                                ? fmt::format(" ({}:{})", ds.file.filename().string(), entries[static_cast<std::size_t>(index)].line)
+                                : std::string();
+  // A decimal point one place off reads 10x (or 0.1x) the value: say so.
+  const double ratio = std::abs(expected(axis)) > 1.0 ? written(axis) / expected(axis) : 0.0;
+  const bool decimal = std::abs(ratio / 10.0 - 1.0) < 0.01 || std::abs(ratio * 10.0 - 1.0) < 0.01 ||
+                       std::abs(ratio / 100.0 - 1.0) < 0.01 || std::abs(ratio * 100.0 - 1.0) < 0.01;
+  std::string other_axes;
+  for (Eigen::Index i = 0; i < 3; ++i) {
+    if (i != axis) other_axes += std::string(other_axes.empty() ? "" : " and ") + names[i];
+  }
+  return fmt::format("{}{}: its {} reads {:.3f} where {} marker {} at {} {:.3f} ({} agree within "
+                     "{:.2f} mm): a mistyped number{}; read the {} position off the controller again",
+                     name, where, n, written(axis), by, markerText(ds.board, touch.marker), n, expected(axis), other_axes,
+                     others, decimal ? " (the decimal point is off)" : "", check ? "check's" : "contact's");
+}
+
 /// Each contact left out, and each check off when only a few are, that lies on another marker
 /// than it names (`base`: every marker's predicted position): "checks[3] was touched 0.04 mm
-/// from where marker [3, 5] is, not [3, 4]: write [3, 5]".
-void nameTouchedMarkers(const std::map<int, Eigen::Vector3d>& base, const Board& board, const calib::Naming& naming,
+/// from where marker [3, 5] is, not [3, 4]: write [3, 5]"; or whose one number is mistyped
+/// (mistypedCoordinate).
+void nameTouchedMarkers(const Dataset& ds, const std::map<int, Eigen::Vector3d>& base, const calib::Naming& naming,
                         const TouchesSolved& t, std::vector<std::string>& findings) {
+  const Board& board = ds.board;
   auto name = [&](bool check, int index, const calib::TouchedMarker& touch) {
     if (const auto n = nearestMarker(base, board, touch.marker, touch.base_mm)) {
       findings.push_back(fmt::format("{} was touched {:.2f} mm from where marker {} is, not {}: write {}",
                                      touchName(naming, check, index), n->distance_mm, markerText(board, n->marker),
                                      markerText(board, touch.marker), markerText(board, n->marker)));
+      return;
+    }
+    const auto predicted = base.find(touch.marker);
+    if (predicted == base.end()) return;
+    if (auto typo = mistypedCoordinate(ds, check, index, touchName(naming, check, index), predicted->second, touch)) {
+      findings.push_back(std::move(*typo));
     }
   };
   for (const int c : t.outlier_contacts) name(false, c, t.contacts[static_cast<std::size_t>(c)]);
@@ -253,8 +297,44 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
           top->second, evaluated, d.first, d.second, contacts));
     }
   }
-  // 4. Single touches on another marker than they name.
-  nameTouchedMarkers(base, board, naming, {problem.contacts, problem.checks, result.outlier_contacts, result.checks,
+  // 4. The one contact the translation rests on mistyped: every check is off by the same vector
+  //    (they agree with each other), and that vector sits in one of the contact's numbers.
+  if (gate_failed && result.check_gate->verdict == calib::CheckVerdict::most_checks_off && problem.checks.size() >= 3 &&
+      problem.contacts.size() == result.outlier_contacts.size() + 1) {
+    int lone = 0;
+    while (std::find(result.outlier_contacts.begin(), result.outlier_contacts.end(), lone) != result.outlier_contacts.end()) {
+      ++lone;
+    }
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    double expected = 0.0;
+    int seen = 0;
+    for (const calib::CheckResult& c : result.checks) {
+      if (c.captures == 0) continue;
+      shift += c.predicted_mm - c.measured_mm;
+      expected += c.expected_error_mm;
+      ++seen;
+    }
+    if (seen >= 3) {
+      shift /= seen;
+      expected /= seen;
+      double rss = 0.0;
+      for (const calib::CheckResult& c : result.checks) {
+        if (c.captures > 0) rss += (c.predicted_mm - c.measured_mm - shift).squaredNorm();
+      }
+      const calib::TouchedMarker& contact = problem.contacts[static_cast<std::size_t>(lone)];
+      if (std::sqrt(rss / seen) <= std::max(3.0 * expected, 0.3)) {
+        if (auto typo = mistypedCoordinate(ds, false, lone, naming.ofContact(lone), contact.base_mm - shift, contact,
+                                           "the checks put")) {
+          findings.push_back(fmt::format("the checks agree with each other and are all off by [{:.2f}, {:.2f}, "
+                                         "{:.2f}] mm: the translation rests on {} alone. {}",
+                                         shift.x(), shift.y(), shift.z(), naming.ofContact(lone), *typo));
+          return findings;
+        }
+      }
+    }
+  }
+  // 5. Single touches on another marker than they name.
+  nameTouchedMarkers(ds, base, naming, {problem.contacts, problem.checks, result.outlier_contacts, result.checks,
                                            result.check_gate},
                      findings);
   return findings;
@@ -340,7 +420,7 @@ std::vector<std::string> diagnoseFixedSensorTouches(const Dataset& dataset, cons
   // marker than it names is that marker's (nearestMarker: within 0.3 pitch, 3x nearer).
   std::map<int, Eigen::Vector3d> base;
   for (const auto& m : result.markers) base[m.marker] = result.rotation * m.sensor_mm + result.translation_mm;
-  nameTouchedMarkers(base, dataset.board, naming,
+  nameTouchedMarkers(dataset, base, naming,
                      {problem.contacts, problem.checks, result.outlier_contacts, result.checks, result.check_gate},
                      findings);
   return findings;

@@ -143,6 +143,8 @@ std::string checkToleranceText(const std::string& text) {
     return "--tolerance takes a positive number of mm (the largest check error that passes), e.g. --tolerance 0.2; "
            "got '" + text + "'";
   }
+  // As --set report.tolerance_mm: beyond a kilometre a typo, and no check could ever fail.
+  if (v > 1e6) return "--tolerance " + text + " mm is beyond any gantry cell (1e6 mm, 1 km); check the value";
   return {};
 }
 

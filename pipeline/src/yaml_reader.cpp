@@ -144,6 +144,17 @@ double YamlReader::number(const YAML::Node& node, const std::string& key) const 
   return value;
 }
 
+double YamlReader::boundedNumber(const YAML::Node& node, const std::string& key, double max_abs,
+                                 const std::string& unit, const std::string& beyond) const {
+  const double value = number(node, key);
+  if (std::abs(value) > max_abs) {
+    std::ostringstream text;
+    text << value << (unit.empty() ? "" : " " + unit) << " is beyond " << beyond << "; check the value";
+    fail(node, key, text.str());
+  }
+  return value;
+}
+
 int YamlReader::integer(const YAML::Node& node, const std::string& key) const {
   if (!node.IsScalar()) fail(node, key, "expected a whole number, got " + describe(node));
   long long value = 0;
@@ -186,16 +197,8 @@ Eigen::Vector3d YamlReader::vector3(const YAML::Node& node, const std::string& k
   const Eigen::Vector3d v(number(node[0], key + "[0]"), number(node[1], key + "[1]"), number(node[2], key + "[2]"));
   // A position in mm beyond a kilometre is a typo (an exponent, a missing decimal point), not a
   // cell: refused here rather than answered with moves of 1e300 mm.
-  constexpr double kMaxMm = 1e6;
   if (unit == "mm") {
-    for (int i = 0; i < 3; ++i) {
-      if (std::abs(v(i)) > kMaxMm) {
-        std::ostringstream value;
-        value << v(i);
-        fail(node[i], key + "[" + std::to_string(i) + "]",
-             value.str() + " mm is beyond any gantry's travel (1 km); check the value");
-      }
-    }
+    for (int i = 0; i < 3; ++i) boundedNumber(node[i], key + "[" + std::to_string(i) + "]", 1e6, "mm", "any gantry's travel (1 km)");
   }
   return v;
 }

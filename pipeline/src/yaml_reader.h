@@ -70,6 +70,11 @@ class YamlReader {
 
   std::string string(const YAML::Node& node, const std::string& key) const;
   double number(const YAML::Node& node, const std::string& key) const;  ///< finite
+  /// A finite number whose magnitude is at most `max_abs`: beyond it, "file:line: 'key': 1e+300
+  /// px is beyond any <beyond> (<limit>); check the value" (a typo: an exponent, a missing decimal
+  /// point). `unit` is named after the value ("px", "mm"; may be empty).
+  double boundedNumber(const YAML::Node& node, const std::string& key, double max_abs, const std::string& unit,
+                       const std::string& beyond) const;
   int integer(const YAML::Node& node, const std::string& key) const;    ///< within +-1e9
   std::uint64_t unsignedInteger(const YAML::Node& node, const std::string& key) const;
   bool boolean(const YAML::Node& node, const std::string& key) const;  ///< true/false (yes/no, on/off)

@@ -51,6 +51,16 @@ TEST_CASE("set overrides one parameter (stage.param=value), checking its type", 
   CHECK_THROWS_WITH(config.set("segment.max_iterations=1.5"), Contains("whole number"));
   CHECK_THROWS_WITH(config.set("segment.distance_threshold_mm=abc"), Contains("expected a number"));
   CHECK_THROWS_WITH(config.set("solve.refine=maybe"), Contains("true or false"));
+  // Absurd numbers (a typo's exponent, issue 26) are refused by what the parameter is: a noise, a
+  // length, a number of pixels, anything else; the edges themselves are accepted.
+  CHECK_THROWS_WITH(config.set("solve.robot_sigma_mm=1e300"), Contains("beyond any sensor's or robot's noise (100 mm)"));
+  CHECK_THROWS_WITH(config.set("solve.sensor_sigma_mm=101"), Contains("check the value"));
+  CHECK_NOTHROW(config.set("solve.sensor_sigma_mm=100"));
+  CHECK_THROWS_WITH(config.set("segment.distance_threshold_mm=2e6"), Contains("beyond any gantry cell (1e6 mm, 1 km)"));
+  CHECK_NOTHROW(config.set("segment.min_board_size_mm=1e6"));
+  CHECK_THROWS_WITH(config.set("interpolate.ray_radius_px=1e300"), Contains("beyond any image (100000 px)"));
+  CHECK_THROWS_WITH(config.set("extract.coarse_max_pixels=1e300"), Contains("beyond any value this parameter can take"));
+  CHECK_NOTHROW(config.set("extract.coarse_max_pixels=1e12"));
   CHECK_THROWS_WITH(config.set("segment.distance_threshold_mm"), Contains("stage.param=value"));
 }
 
@@ -163,7 +173,7 @@ TEST_CASE("every field of every table round-trips through its text and the pipel
       std::vector<std::string> values = p.choices;
       if (p.type == ParamType::boolean) values = {"true", "false"};
       if (p.type == ParamType::integer) values = {"0", "7"};
-      if (p.type == ParamType::number) values = {"0", "2.5", "1.6e+06"};
+      if (p.type == ParamType::number) values = {"0", "2.5", "1.6e-05", "12.5"};  // within every bound
       for (const auto& v : values) {
         PipelineConfig config;
         config.set(stage.name, p.name, v, "test");

@@ -56,7 +56,8 @@ const std::set<std::string> kMutations{
     "drop_checks",      "blank_capture",      "capture_robot",             "shift_capture",
     "depth_kind",       "no_depth",           "transform_cloud",           "cloud_frame",
     "robot_frame",      "robot_axes",         "transform_touches",         "image_file",
-    "checks_relative_to_contact", "robot_scale",      "robot_copy",       "sensor_set",       "append_text"};
+    "checks_relative_to_contact", "robot_scale",      "robot_copy",       "sensor_set",       "append_text",
+    "touch_value"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
 std::vector<MistakeCase> loadCases() {
@@ -367,6 +368,15 @@ void applyMutation(const fs::path& ds_dir, YAML::Node& root, const YAML::Node& m
     if (arg.as<bool>()) rowsFromBottom(root, "checks");
   } else if (kind == "contact_scale") {
     scaleBase(touch(root, "contacts", arg["index"]), arg["factor"].as<double>());
+  } else if (kind == "touch_value") {
+    const std::string which = arg["which"].as<std::string>();
+    REQUIRE((which == "contacts" || which == "checks"));
+    YAML::Node entry = touch(root, which.c_str(), arg["index"]);
+    std::vector<double> b = entry["base"].as<std::vector<double>>();
+    const auto axis = arg["axis"].as<std::size_t>();
+    REQUIRE(axis < b.size());
+    b[axis] = b[axis] * (arg["times"] ? arg["times"].as<double>() : 1.0) + (arg["plus"] ? arg["plus"].as<double>() : 0.0);
+    entry["base"] = flowVector(b);
   } else if (kind == "contacts_scale" || kind == "checks_scale") {
     for (auto entry : root[kind == "contacts_scale" ? "contacts" : "checks"]) scaleBase(entry, arg.as<double>());
   } else if (kind == "swap_robot") {

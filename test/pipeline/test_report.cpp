@@ -243,6 +243,9 @@ TEST_CASE("verdict: the tolerance is a pipeline parameter, echoed in the configu
     INFO(bad);
     CHECK_THAT(checkToleranceText(bad), Contains("positive number of mm"));
   }
+  // A typo's exponent (issue 26): no check could ever fail such a tolerance.
+  CHECK_THAT(checkToleranceText("1e300"), Contains("beyond any gantry cell") && Contains("check the value"));
+  CHECK_THROWS_WITH(config.set("report.tolerance_mm=1e300"), Contains("beyond any gantry cell"));
   const auto r = test::runCli("calibrate " + (test::sourceDir() / "samples" / "demo").string() + " --tolerance -1");
   CHECK(r.code == 2);
   CHECK_THAT(r.output, Contains("--tolerance takes a positive number of mm") && Contains("'-1'"));

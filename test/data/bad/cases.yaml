@@ -417,6 +417,48 @@ cases:
     input: datasets/depth_distortion_4.yaml
     exit: 2
     words: ["depth_distortion_4.yaml:5", "sensor.intrinsics.distortion", "k1, k2, p1, p2, k3", "a list of 4"]
+  - name: depth_fy_absurd
+    what: sensor.intrinsics.fy of 1e300 (a typo's exponent)
+    command: validate
+    input: datasets/depth_fy_absurd.yaml
+    exit: 2
+    words: ["depth_fy_absurd.yaml:5", "sensor.intrinsics.fy", "1e+300 px is beyond any sensor's focal length", "check the value"]
+  - name: depth_cy_absurd
+    what: sensor.intrinsics.cy of -2.5e12
+    command: validate
+    input: datasets/depth_cy_absurd.yaml
+    exit: 2
+    words: ["depth_cy_absurd.yaml:5", "sensor.intrinsics.cy", "beyond any sensor's image", "check the value"]
+  - name: depth_distortion_absurd
+    what: a distortion coefficient of 1e300
+    command: validate
+    input: datasets/depth_distortion_absurd.yaml
+    exit: 2
+    words: ["depth_distortion_absurd.yaml:5", "sensor.intrinsics.distortion[4]", "beyond any lens's distortion coefficient"]
+  - name: depth_units_absurd
+    what: sensor.depth_units of 1e300 mm per stored value
+    command: validate
+    input: datasets/depth_units_absurd.yaml
+    exit: 2
+    words: ["depth_units_absurd.yaml:4", "sensor.depth_units", "outside any depth map's units", "check the value"]
+  - name: depth_units_tiny
+    what: sensor.depth_units of 1e-300 mm per stored value
+    command: validate
+    input: datasets/depth_units_tiny.yaml
+    exit: 2
+    words: ["depth_units_tiny.yaml:4", "sensor.depth_units", "outside any depth map's units"]
+  - name: spacing_absurd
+    what: board.spacing of 1.5e301 mm (was exit 0, the board's scale unchecked)
+    command: validate
+    input: datasets/spacing_absurd.yaml
+    exit: 2
+    words: ["spacing_absurd.yaml:9", "board.spacing", "beyond any printed board's pitch (1 m)", "check the value"]
+  - name: spacing_tiny
+    what: board.spacing of 1.5e-301 mm
+    command: validate
+    input: datasets/spacing_tiny.yaml
+    exit: 2
+    words: ["spacing_tiny.yaml:9", "board.spacing", "below any printed board's pitch"]
   - name: depth_intrinsics_unknown_key
     what: k1 given as a key of sensor.intrinsics
     command: validate

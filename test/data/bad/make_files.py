@@ -206,6 +206,8 @@ def datasets():
     dataset("unknown_key", head="format: gantrycal-dataset/1\nunit: mm\n")
     dataset("wrong_type", board=BOARD.replace("rows: 7", "rows: seven"))
     dataset("key_twice", board=BOARD.replace("spacing: 15.0", "spacing: 15.0\n  spacing: 20.0"))
+    dataset("spacing_absurd", board=BOARD.replace("spacing: 15.0", "spacing: 1.5e301"))
+    dataset("spacing_tiny", board=BOARD.replace("spacing: 15.0", "spacing: 1.5e-301"))
     dataset("duplicate_ids", captures=(capture("origin", "good_ascii.pcd", "270.0, 370.0, 347.0") +
                                        capture("x", "good_binary.pcd", "330.0, 370.0, 347.0") +
                                        capture("x", "good_compressed.pcd", "270.0, 430.0, 347.0")))
@@ -233,6 +235,13 @@ def datasets():
     depth_dataset("depth_fx_zero", head=depth_head.replace("fx: 10.0", "fx: 0"))
     depth_dataset("depth_distortion_4", head=depth_head.replace("cy: 2.5}", "cy: 2.5, distortion: [0, 0, 0, 0]}"))
     depth_dataset("depth_intrinsics_key", head=depth_head.replace("cy: 2.5}", "cy: 2.5, k1: 0.1}"))
+    # Absurd values (issue 26): a typo's exponent is refused with the line, not read as a depth map
+    # without a usable pixel.
+    depth_dataset("depth_fy_absurd", head=depth_head.replace("fy: 10.0", "fy: 1e300"))
+    depth_dataset("depth_cy_absurd", head=depth_head.replace("cy: 2.5", "cy: -2.5e12"))
+    depth_dataset("depth_distortion_absurd", head=depth_head.replace("cy: 2.5}", "cy: 2.5, distortion: [0, 0, 0, 0, 1e300]}"))
+    depth_dataset("depth_units_absurd", head=depth_head.replace("depth_units: 0.1", "depth_units: 1e300"))
+    depth_dataset("depth_units_tiny", head=depth_head.replace("depth_units: 0.1", "depth_units: 1e-300"))
     depth_dataset("depth_image_size", image="small.png")
     depth_dataset("depth_8bit", depth="grey8.png")
     depth_dataset("depth_small", depth="depth16_small.png")

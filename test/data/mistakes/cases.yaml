@@ -754,3 +754,63 @@ cases:
     exit: 1
     words: ["too short for the measured noise", "add a capture moved 31 mm along base x"]
     absent: ["the board stays in view for about"]
+  - name: depth_fx_absurd
+    what: the depth maps' fx typed 1e300 (was "0 of 63 markers usable ... ray_misses_plane", board_without_depth)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.fx, value: 1e300}
+    command: calibrate
+    exit: 2
+    words: ["sensor.intrinsics.fx", "beyond any sensor's focal length", "check the value"]
+    absent: ["markers usable", "ray_misses_plane"]
+  - name: depth_units_absurd
+    what: the depth maps' depth_units typed 1e300 (was "all 128000 depth values are holes")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: depth_units, value: 1e300}
+    command: calibrate
+    exit: 2
+    words: ["sensor.depth_units", "outside any depth map's units", "check the value"]
+    absent: ["holes"]
+  - name: board_spacing_absurd
+    what: board.spacing typed 1e300 (was exit 0, the board's scale not judged)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - board_spacing: 1e300
+    command: calibrate
+    exit: 2
+    words: ["board.spacing", "beyond any printed board's pitch", "check the value"]
+  - name: contact_value_decimal_of_4
+    what: one contact's x typed with the decimal point one place off, 4 contacts (the other 3 give the answer)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - touch_value: {which: contacts, index: 0, axis: 0, times: 10}
+    command: calibrate
+    exit: 0
+    words: ["contacts[0] (dataset.yaml:", "its x reads", "a mistyped number (the decimal point is off)", "left out"]
+  - name: check_value_decimal
+    what: one check's y typed with the decimal point one place off (was "a wrong marker index or a bad touch" only)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - touch_value: {which: checks, index: 0, axis: 1, times: 0.1}
+    command: calibrate
+    exit: 1
+    words: ["checks[0] (dataset.yaml:", "its y reads", "a mistyped number (the decimal point is off)", "read the check's position off the controller again"]
+  - name: check_value_3mm
+    what: one check's z typed 3 mm off
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
+    mutate:
+      - touch_value: {which: checks, index: 2, axis: 2, plus: 3}
+    command: calibrate
+    exit: 1
+    words: ["checks[2] (dataset.yaml:", "its z reads", "a mistyped number"]
+    absent: ["decimal point"]
+  - name: lone_contact_value_decimal
+    what: the only contact's y typed with the decimal point one place off, 12 checks (was "the checks ... were written in another frame")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contact 3,4 --checks 12
+    mutate:
+      - touch_value: {which: contacts, index: 0, axis: 1, times: 10}
+    command: calibrate
+    exit: 1
+    words: ["the checks agree with each other and are all off by", "rests on contacts[0] alone", "its y reads", "a mistyped number"]
+    absent: ["another frame"]

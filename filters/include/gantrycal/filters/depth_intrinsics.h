@@ -15,7 +15,8 @@ struct DepthIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;
   std::array<double, 5> distortion{};  ///< k1 k2 p1 p2 k3 (OpenCV order), zeros: none
 
-  /// Empty when usable, else what is wrong (fx <= 0, a value that is not finite).
+  /// Empty when usable, else what is wrong (fx <= 0, a value that is not finite, one beyond any
+  /// camera: fx or fy over 1e6 px, cx or cy over 1e5 px, a distortion coefficient over 1e4).
   std::string problem() const;
   bool operator==(const DepthIntrinsics& o) const;
   bool operator!=(const DepthIntrinsics& o) const { return !(*this == o); }
