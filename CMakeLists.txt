@@ -1,6 +1,8 @@
 cmake_minimum_required(VERSION 3.25)
 # C is enabled on purpose: Debian 12's PCL config loads VTK, whose VTK::mpi target needs MPI::MPI_C.
-project(gantrycal VERSION 0.1.0 LANGUAGES C CXX)
+# The version of the library's API and file formats (CHANGELOG.md): before 1.0 a minor version
+# is a breaking change, so the package accepts only requests of its own 0.y (SameMinorVersion).
+project(gantrycal VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -34,6 +36,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc calib3d aruco)
 find_package(PNG REQUIRED)
 find_package(TIFF 4.5 REQUIRED)  # TIFFClientOpenExt and per-handle error handlers
 find_package(JPEG REQUIRED)
+find_package(liblzf REQUIRED)  # binary_compressed PCD (filters/src/lzf.cpp)
 find_package(yaml-cpp REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
@@ -65,6 +68,6 @@ configure_package_config_file(cmake/gantrycalConfig.cmake.in
   ${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gantrycal)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfigVersion.cmake
-  COMPATIBILITY SameMajorVersion)
+  COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/gantrycalConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/gantrycal)

@@ -2,6 +2,7 @@
 #include "commands.h"
 
 #include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/junit.h>
 #include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/report.h>
 #include <gantrycal/pipeline/verdict.h>
@@ -66,7 +67,6 @@ struct BatchRow {
   }
 };
 
-std::string xmlEscape(const std::string& s) { return pipeline::htmlEscape(s); }
 
 /// Calibrates dataset i of the batch and writes its outputs; never throws for bad data (the row
 /// holds the exit code and the error).
@@ -189,31 +189,26 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
   return lines;
 }
 
-/// The JUnit XML report, one test case per dataset (--junit).
+/// The JUnit XML report, one test case per dataset (--junit), named as the dataset was given.
 /// A dataset whose verdict is NOT VERIFIED (no checks) is a skipped test case: it calibrated, but
 /// nothing measured it.
-std::string junitXml(const std::vector<BatchRow>& rows, int failed, double wall) {
-  std::size_t skipped = 0;
-  for (const auto& r : rows) skipped += r.notVerified() ? 1 : 0;
-  std::ostringstream x;
-  x << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<testsuite name=\"gantrycal batch\" tests=\"" << rows.size()
-    << "\" failures=\"" << failed << "\" skipped=\"" << skipped << "\" time=\"" << fmt::format("{:.3f}", wall)
-    << "\">\n";
+std::string junitXml(const std::vector<BatchRow>& rows, double wall) {
+  std::vector<pipeline::JunitCase> cases;
   for (const auto& r : rows) {
-    x << "  <testcase classname=\"gantrycal.calibrate\" name=\"" << xmlEscape(r.dataset) << "\" time=\""
-      << fmt::format("{:.3f}", r.seconds) << "\"";
+    pipeline::JunitCase c;
+    c.name = r.dataset;
+    c.seconds = r.seconds;
     if (r.failed()) {
-      x << ">\n    <failure message=\"" << xmlEscape(r.exit_code != kExitOk ? r.error : r.verdict->reason)
-        << "\">" << (r.exit_code != kExitOk ? fmt::format("exit code {}", r.exit_code) : std::string("verdict FAIL"))
-        << "</failure>\n  </testcase>\n";
+      c.failure_message = r.exit_code != kExitOk ? r.error : r.verdict->reason;
+      c.failure_text = r.exit_code != kExitOk
+                           ? fmt::format("exit code {}{}", r.exit_code, r.refusal.empty() ? "" : ", code: " + r.refusal)
+                           : std::string("verdict FAIL");
     } else if (r.notVerified()) {
-      x << ">\n    <skipped message=\"" << xmlEscape(r.verdict->reason) << "\"/>\n  </testcase>\n";
-    } else {
-      x << "/>\n";
+      c.skipped_message = r.verdict->reason;
     }
+    cases.push_back(std::move(c));
   }
-  x << "</testsuite>\n";
-  return x.str();
+  return pipeline::junitXml("gantrycal batch", "gantrycal.calibrate", cases, wall);
 }
 
 /// gantrycal batch: the exit code is the largest of the datasets' (kExitBadInput for a bad --set
@@ -242,7 +237,7 @@ int runBatch(const BatchArgs& a) {
   const std::vector<BatchRow> rows = runDatasets(a, config, selected);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
-  const int failed = printSummary(rows, wall);
+  printSummary(rows, wall);
   int worst = kExitOk;
   for (const auto& r : rows) {
     // A dataset that calibrated but failed its verdict: the data did not give a calibration within tolerance.
@@ -251,7 +246,7 @@ int runBatch(const BatchArgs& a) {
 
   try {
     if (!a.jsonl.empty()) pipeline::writeFileAtomically(a.jsonl, jsonLines(rows));
-    if (!a.junit.empty()) pipeline::writeFileAtomically(a.junit, junitXml(rows, failed, wall));
+    if (!a.junit.empty()) pipeline::writeFileAtomically(a.junit, junitXml(rows, wall));
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;

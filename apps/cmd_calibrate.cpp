@@ -124,7 +124,7 @@ Command addCalibrateCommand(CLI::App& root) {
                   "report.json; default: 3 x the checks' expected error)")
       ->check(pipeline::checkToleranceText);
 
-  cmd->footer(pipeline::parameterHelp());
+  cmd->footer(pipeline::parameterHelp(true));
 
   auto run = [args]() -> int {
     if (args->json) spdlog::set_level(spdlog::level::err);  // stdout carries the JSON only
@@ -185,7 +185,12 @@ Command addCalibrateCommand(CLI::App& root) {
     for (const auto& item : verdict.not_verified) spdlog::info("  not verified: {}", item);
     for (const auto& note : export_notes) spdlog::warn("note: {}", note);
     spdlog::info("wrote {}", (out / "calibration.yaml").string());
-    for (const auto format : exports) spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());
+    for (const auto format : exports) {
+      // A notation refused (a sensor correction it cannot hold) was named in a note instead.
+      if (fs::exists(out / pipeline::exportFileName(format))) {
+        spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());
+      }
+    }
     return kExitOk;
   };
   return {cmd, run};

@@ -17,6 +17,8 @@ struct ExportArgs {
   bool inverse = false;
   std::string parent;
   std::string child;
+  std::string base_frame;
+  bool rigid_part = false;
 };
 }  // namespace
 
@@ -35,8 +37,20 @@ Command addExportCommand(CLI::App& root) {
       ->check(pipeline::checkExportFormat)
       ->capture_default_str();
   cmd->add_flag("--inverse", a->inverse, "The inverse transform (sensor_T_tool, sensor_T_base)");
-  cmd->add_option("--parent", a->parent, "Name of the parent frame (default tool, or base for eye_to_hand; sensor with --inverse)");
-  cmd->add_option("--child", a->child, "Name of the child frame (default sensor; tool or base with --inverse)");
+  cmd->add_option("--parent", a->parent,
+                  "Name of the parent frame (default tool, or base for eye_to_hand; the sensor's with --inverse)");
+  cmd->add_option("--child", a->child,
+                  std::string("Name of the child frame (default sensor, for tf2 and easy_handeye2 ") +
+                      pipeline::kSensorOpticalFrame +
+                      "; tool or base with --inverse). For tf2 it must be the frame_id of the sensor's point clouds "
+                      "(their optical frame), or tf2 puts them elsewhere");
+  cmd->add_option("--base-frame", a->base_frame,
+                  "easy_handeye2: its robot_base_frame for an eye_in_hand calibration (default base; for eye_to_hand "
+                  "it is --parent)");
+  cmd->add_flag("--rigid-part", a->rigid_part,
+                "A calibration with a sensor_correction: write the rigid part in a notation that cannot hold the "
+                "correction (every one but yaml), with a comment in the file saying what it leaves out; without it "
+                "such an export is refused");
 
   auto run = [a]() -> int {
     try {
@@ -46,6 +60,8 @@ Command addExportCommand(CLI::App& root) {
       options.inverse = a->inverse;
       options.parent = a->parent;
       options.child = a->child;
+      options.base_frame = a->base_frame;
+      options.rigid_part = a->rigid_part;
       const pipeline::ExportResult out = pipeline::exportCalibration(c, options);
       for (const auto& note : out.notes) std::cerr << "note: " << note << "\n";
       std::cout << out.text << std::flush;

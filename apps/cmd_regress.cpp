@@ -2,6 +2,7 @@
 #include "commands.h"
 
 #include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/junit.h>
 #include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/report.h>
 
@@ -26,6 +27,7 @@ Command addRegressCommand(CLI::App& root) {
       "  gantrycal regress samples/demo\n"
       "  gantrycal regress /data/cells --update\n"
       "  gantrycal regress /data/cells --shard 2/4 --jsonl regress-2.jsonl   # a quarter of them\n"
+      "  gantrycal regress /data/cells --junit regress.xml                   # for a CI system's test report\n"
       "With --shard K/N only a share runs: the datasets' paths relative to DIR are sorted and every\n"
       "N-th from the K-th on is taken; the N shards' JSON lines together are the whole run's\n"
       "(docs/large-runs.md). A shard that gets no dataset exits 0.");
@@ -39,7 +41,11 @@ Command addRegressCommand(CLI::App& root) {
                   "Run only shard K of N of the datasets (K from 1): for CI matrices, Slurm arrays, GNU parallel")
       ->check(pipeline::checkShardText);
   cmd->add_option("--jsonl", *jsonl, "Write one JSON line per dataset (its comparisons) to this file");
-  auto run = [dir, update, shard_text, jsonl]() -> int {
+  auto junit = std::make_shared<std::string>();
+  cmd->add_option("--junit", *junit,
+                  "Write a JUnit XML report to this file: one test case per dataset, named by its path below DIR; "
+                  "a failure's message lists the quantities beyond their limits");
+  auto run = [dir, update, shard_text, jsonl, junit]() -> int {
     std::error_code ec;
     if (!fs::is_directory(*dir, ec)) {
       std::cerr << "error: " << *dir << ": not a folder\n";
@@ -67,9 +73,29 @@ Command addRegressCommand(CLI::App& root) {
     }
     std::string lines;
     int failed = 0;
+    std::vector<pipeline::JunitCase> cases;
+    double wall = 0.0;
     for (const auto& d : datasets) {
       const auto r = pipeline::runRegression(d, *update);
       const std::string name = nameOf(d);
+      wall += r.seconds;
+      pipeline::JunitCase test_case{name, r.seconds, std::nullopt, {}, std::nullopt};
+      if (!r.ok) {
+        // The quantities beyond their limits, each with what was expected and what came out.
+        std::string off, table;
+        int n = 0;
+        for (const auto& row : r.rows) {
+          if (row.ok) continue;
+          off += fmt::format("{}{}: expected {}, got {} (limit {})", n++ ? "; " : "", row.quantity, row.expected,
+                             row.actual, row.limit);
+          table += fmt::format("{}: expected {}, got {}, limit {}\n", row.quantity, row.expected, row.actual, row.limit);
+        }
+        test_case.failure_message = !r.error.empty() ? "the run failed: " + r.error + (off.empty() ? "" : "; " + off)
+                                                     : fmt::format("{} of {} quantities beyond their limits: {}", n,
+                                                                   r.rows.size(), off);
+        test_case.failure_text = table.empty() ? r.error : table;
+      }
+      cases.push_back(std::move(test_case));
       nlohmann::json j = {{"dataset", name}, {"ok", r.ok}, {"updated", r.updated}, {"seconds", r.seconds}};
       if (!r.error.empty()) j["error"] = r.error;
       j["rows"] = nlohmann::json::array();
@@ -89,13 +115,12 @@ Command addRegressCommand(CLI::App& root) {
       if (!r.ok && !r.error.empty()) spdlog::info("     run error: {}", r.error);
     }
     spdlog::info("{} passed, {} failed", datasets.size() - static_cast<std::size_t>(failed), failed);
-    if (!jsonl->empty()) {
-      try {
-        pipeline::writeFileAtomically(*jsonl, lines);
-      } catch (const std::exception& e) {
-        std::cerr << "error: " << e.what() << "\n";
-        return kExitBadInput;
-      }
+    try {
+      if (!jsonl->empty()) pipeline::writeFileAtomically(*jsonl, lines);
+      if (!junit->empty()) pipeline::writeFileAtomically(*junit, pipeline::junitXml("gantrycal regress", "gantrycal.regress", cases, wall));
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return kExitBadInput;
     }
     return failed ? kExitNotPossible : kExitOk;
   };

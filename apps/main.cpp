@@ -86,7 +86,7 @@ int main(int argc, char** argv) {
   // Inherited by every command added below: an option the command does not know is tried on the
   // root, so the global flags work after the command too (`gantrycal calibrate D -v`).
   root.fallthrough();
-  root.set_version_flag("--version", "gantrycal 0.1.0");
+  root.set_version_flag("--version", std::string("gantrycal ") + GANTRYCAL_VERSION);
   root.footer("Pipeline parameters (--set stage.param=value, --pipeline FILE): `gantrycal calibrate --help` lists\n"
               "every one with its default and allowed values.");
   bool quiet = false;
@@ -108,8 +108,13 @@ int main(int argc, char** argv) {
                 << "\n";
       return kExitBadInput;
     }
-    const int code = root.exit(e);
-    return code == 0 ? kExitOk : kExitBadInput;
+    if (e.get_exit_code() == static_cast<int>(CLI::ExitCodes::Success)) return root.exit(e) == 0 ? kExitOk : kExitBadInput;
+    // A usage error in gantrycal's own words, as every other error: "error: ...", and where the
+    // options are listed.
+    std::string command = "gantrycal";
+    for (const CLI::App* sub : root.get_subcommands()) command += " " + sub->get_name();
+    std::cerr << "error: " << e.what() << "; `" << command << " --help` lists the options\n";
+    return kExitBadInput;
   }
   spdlog::set_pattern("%v");
   // gantrycal reports PCL's read errors in its own words; PCL's console lines would only repeat them.

@@ -279,9 +279,10 @@ const StageSpec* findStage(const std::string& name) {
   return nullptr;
 }
 
-std::string parameterHelp() {
+std::string parameterHelp(bool pipeline_file) {
   std::ostringstream out;
-  out << "Pipeline parameters (--set stage.param=value, or a --pipeline file of format gantrycal-pipeline/1):\n";
+  out << "Pipeline parameters (--set stage.param=value"
+      << (pipeline_file ? ", or a --pipeline file of format gantrycal-pipeline/1" : "") << "):\n";
   for (const auto& stage : stageRegistry()) {
     out << "  " << stage.name << ": " << stage.help << (stage.per_capture ? " (per capture)" : "") << "\n";
     for (const auto& p : stage.params) {

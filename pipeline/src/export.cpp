@@ -256,7 +256,7 @@ std::string yamlText(const calib::RigidTransform& x, const std::string& name, co
 }
 
 std::string easyHandeyeText(const calib::RigidTransform& x, bool eye_to_hand, const std::string& parent,
-                            const std::string& child) {
+                            const std::string& child, const std::string& base_frame) {
   // easy_handeye2's .calib file (its tests/data/*.calib): the transform from the robot frame
   // (effector for eye_in_hand, base for eye_on_base) to the tracking (sensor) base frame.
   const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
@@ -264,7 +264,7 @@ std::string easyHandeyeText(const calib::RigidTransform& x, bool eye_to_hand, co
   os << "parameters:\n"
      << "  name: gantrycal\n"
      << "  calibration_type: " << (eye_to_hand ? "eye_on_base" : "eye_in_hand") << "\n"
-     << "  robot_base_frame: " << (eye_to_hand ? parent : std::string("base")) << "\n"
+     << "  robot_base_frame: " << (eye_to_hand ? parent : base_frame) << "\n"
      << "  robot_effector_frame: " << (eye_to_hand ? std::string("tool") : parent) << "\n"
      << "  tracking_base_frame: " << child << "\n"
      << "  tracking_marker_frame: board\n"
@@ -304,6 +304,39 @@ std::string storageKey(std::string name) {
   return name;
 }
 
+/// `lines` as comments in the notation's own syntax (each ending in a newline): '#' for shell,
+/// YAML and URScript, XML comments for URDF, ';' for KUKA KRL, '!' for ABB RAPID and FANUC TP.
+std::string commentLines(ExportFormat format, const std::vector<std::string>& lines) {
+  std::string out;
+  for (const std::string& line : lines) {
+    switch (format) {
+      case ExportFormat::urdf: out += "<!-- " + line + " -->\n"; break;
+      case ExportFormat::kuka: out += "; " + line + "\n"; break;
+      case ExportFormat::abb:
+      case ExportFormat::fanuc: out += "! " + line + "\n"; break;
+      default: out += "# " + line + "\n"; break;
+    }
+  }
+  return out;
+}
+
+/// How far a point `distance_mm` from the sensor along its optical axis lands from where the
+/// corrected calibration puts it when the correction C is left out: |(C - I) (0, 0, d)|.
+double uncorrectedCostMm(const SensorCorrection& c, double distance_mm) {
+  return ((c.matrix - Eigen::Matrix3d::Identity()) * Eigen::Vector3d(0, 0, distance_mm)).norm();
+}
+
+/// "scale 0.952740" or "matrix [[...], ...]".
+std::string correctionText(const SensorCorrection& c) {
+  if (c.scale) return "scale " + fixed(*c.scale, 6);
+  std::string m = "matrix [";
+  for (int i = 0; i < 3; ++i) {
+    m += std::string(i ? ", " : "") + "[" + fixed(c.matrix(i, 0), 6) + ", " + fixed(c.matrix(i, 1), 6) + ", " +
+         fixed(c.matrix(i, 2), 6) + "]";
+  }
+  return m + "]";
+}
+
 }  // namespace
 
 ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& options) {
@@ -313,17 +346,38 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
   }
   const calib::RigidTransform x = options.inverse ? c.target_T_sensor.inverse() : c.target_T_sensor;
   const std::string target = c.targetFrame();
-  const std::string parent = !options.parent.empty() ? options.parent : options.inverse ? "sensor" : target;
-  const std::string child = !options.child.empty() ? options.child : options.inverse ? target : "sensor";
+  // ROS's notations name the sensor by the frame its clouds carry (the optical frame).
+  const bool ros = options.format == ExportFormat::tf2 || options.format == ExportFormat::easy_handeye2;
+  const std::string sensor = ros ? kSensorOpticalFrame : "sensor";
+  const std::string parent = !options.parent.empty() ? options.parent : options.inverse ? sensor : target;
+  const std::string child = !options.child.empty() ? options.child : options.inverse ? target : sensor;
   const std::string name = parent + "_T_" + child;
   ExportResult out;
-  // Only calibration.yaml's own notation carries the sensor's scale correction, and only forwards.
+  // Only calibration.yaml's own notation carries the sensor's correction, and only forwards: any
+  // other leaves out what calibration.yaml applies, so it is written only when asked for (issue 27).
   const bool carries_correction = options.format == ExportFormat::yaml && !options.inverse;
+  std::string header;
   if (c.sensor_correction && !carries_correction) {
-    out.notes.push_back("this calibration corrects the sensor's scale (sensor_correction in " + c.file.string() +
-                        "); " + std::string(toString(options.format)) +
-                        " holds only the rigid part: correct the sensor's points first (p = C * p_sensor) or "
-                        "have the sensor recalibrated");
+    const SensorCorrection& sc = *c.sensor_correction;
+    const std::string format_name(toString(options.format));
+    const std::string cost = fmt::format("puts a point 400 mm from the sensor {:.2f} mm off ({:.3f} mm per 100 mm of "
+                                         "distance)",
+                                         uncorrectedCostMm(sc, 400.0), uncorrectedCostMm(sc, 100.0));
+    if (!options.rigid_part) {
+      throw ExportRefused(
+          c.file.string() + " corrects the sensor's lengths (sensor_correction: " + correctionText(sc) + "), which " +
+          format_name + (options.inverse && options.format == ExportFormat::yaml ? " with --inverse" : "") +
+          " cannot hold: its rigid part alone " + cost + ". Use --format yaml (it carries the correction) or `gantrycal locate`, have the sensor recalibrated, "
+          "or export the rigid part knowingly with --rigid-part and correct every sensor point first (p = C * "
+          "p_sensor)");
+    }
+    header = commentLines(options.format,
+                          {"gantrycal: the rigid part of " + c.transform + " only (--rigid-part). " + c.file.filename().string() +
+                               " also corrects the sensor's lengths, sensor_correction " + correctionText(sc) + ":",
+                           "correct every sensor point first (p = C * p_sensor); uncorrected, it " + cost + "."});
+    out.notes.push_back("this calibration corrects the sensor's lengths (sensor_correction in " + c.file.string() +
+                        "); " + format_name + " holds only the rigid part (--rigid-part), and says so in a comment: " +
+                        "correct the sensor's points first (p = C * p_sensor); uncorrected, it " + cost);
   }
   if (!c.robot_axes.identity()) {
     out.notes.push_back("the controller counts its axes as " + c.robot_axes.toString() +
@@ -341,11 +395,19 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
       out.text = yamlText(x, name, parent, child, carries_correction ? c.sensor_correction : std::nullopt);
       break;
     case ExportFormat::tf2:
-      out.text = "ros2 run tf2_ros static_transform_publisher --x " + metres(t.x()) + " --y " + metres(t.y()) +
+      // A script (export-tf2.sh is written executable): the child must be the frame_id of the
+      // sensor's clouds, so that tf2 puts them where the calibration does.
+      out.text = "#!/bin/sh\n" +
+                 commentLines(options.format, {name + " from gantrycal (" + c.file.filename().string() + "): " + child +
+                                                   " must be the frame_id of the sensor's point clouds (its optical "
+                                                   "frame: x right, y down, z forward); set it with --child"}) +
+                 "ros2 run tf2_ros static_transform_publisher --x " + metres(t.x()) + " --y " + metres(t.y()) +
                  " --z " + metres(t.z()) + " --qx " + unit(q.x()) + " --qy " + unit(q.y()) + " --qz " +
                  unit(q.z()) + " --qw " + unit(q.w()) + " --frame-id " + parent + " --child-frame-id " + child + "\n";
       break;
-    case ExportFormat::easy_handeye2: out.text = easyHandeyeText(x, c.eye_to_hand, parent, child); break;
+    case ExportFormat::easy_handeye2:
+      out.text = easyHandeyeText(x, c.eye_to_hand, parent, child, options.base_frame.empty() ? "base" : options.base_frame);
+      break;
     case ExportFormat::urdf:
       out.text = "<origin xyz=\"" + metres(t.x()) + " " + metres(t.y()) + " " + metres(t.z()) + "\" rpy=\"" +
                  rad(rpy.x()) + " " + rad(rpy.y()) + " " + rad(rpy.z()) + "\"/>\n";
@@ -369,6 +431,16 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
                  rad(rv.y()) + ", " + rad(rv.z()) + "]\n";
       break;
     }
+  }
+  if (!header.empty()) {
+    // After a script's shebang and after an OpenCV file's "%YAML:1.0" and "---", which come first.
+    std::size_t at = 0;
+    if (out.text.rfind("#!", 0) == 0) at = out.text.find('\n') + 1;
+    if (out.text.rfind("%YAML", 0) == 0) {
+      const std::size_t start = out.text.find("\n---");
+      at = start == std::string::npos ? out.text.find('\n') + 1 : out.text.find('\n', start + 1) + 1;
+    }
+    out.text.insert(at, header);
   }
   return out;
 }

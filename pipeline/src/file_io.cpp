@@ -37,6 +37,16 @@ fs::path writeTemporary(const fs::path& file, std::string_view content) {
     fs::remove(tmp, ignored);
     throw std::runtime_error("cannot write " + file.string() + ": " + why);
   }
+  if (content.rfind("#!", 0) == 0) {
+    // A script (export-tf2.sh): runnable by whoever may read it, as the umask left it readable.
+    std::error_code ec;
+    const fs::perms p = fs::status(tmp, ec).permissions();
+    fs::perms exec = fs::perms::none;
+    if ((p & fs::perms::owner_read) != fs::perms::none) exec |= fs::perms::owner_exec;
+    if ((p & fs::perms::group_read) != fs::perms::none) exec |= fs::perms::group_exec;
+    if ((p & fs::perms::others_read) != fs::perms::none) exec |= fs::perms::others_exec;
+    if (!ec) fs::permissions(tmp, exec, fs::perm_options::add, ec);
+  }
   return tmp;
 }
 

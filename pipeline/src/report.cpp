@@ -99,6 +99,7 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
   // A refusal has its page too: the cause on top, then what the run saw (issue 26).
   if (html) files.emplace_back(out_dir / "report.html", reportHtml(run));
   std::vector<std::string> notes;
+  std::vector<ExportFormat> written;
   if (run.ok) {
     const fs::path calibration_file = out_dir / "calibration.yaml";
     const std::string calibration_text = calibrationYaml(run);
@@ -114,9 +115,17 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
       for (const ExportFormat format : exports) {
         ExportOptions options;
         options.format = format;
-        ExportResult exported = exportCalibration(calibration, options);
-        files.emplace_back(out_dir / exportFileName(format), std::move(exported.text));
-        for (auto& note : exported.notes) notes.push_back(std::move(note));
+        try {
+          ExportResult exported = exportCalibration(calibration, options);
+          files.emplace_back(out_dir / exportFileName(format), std::move(exported.text));
+          written.push_back(format);
+          for (auto& note : exported.notes) notes.push_back(std::move(note));
+        } catch (const ExportRefused& e) {
+          // A notation that would leave out the sensor's correction is not written unasked.
+          notes.push_back(exportFileName(format) + " was not written: " + e.what() + " (`gantrycal export " +
+                          calibration_file.string() + " --format " + std::string(toString(format)) +
+                          " --rigid-part`)");
+        }
       }
     }
   }
@@ -124,7 +133,7 @@ std::vector<std::string> writeOutputs(const CalibrationRun& run, const fs::path&
   if (run.ok) {
     // Exports of an earlier calibration.yaml would contradict the new one.
     for (const ExportFormat format : allExportFormats()) {
-      if (std::find(exports.begin(), exports.end(), format) != exports.end()) continue;
+      if (std::find(written.begin(), written.end(), format) != written.end()) continue;
       std::error_code ignored;
       fs::remove(out_dir / exportFileName(format), ignored);
     }

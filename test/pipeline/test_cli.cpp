@@ -160,6 +160,19 @@ TEST_CASE("cli: regress passes on a stored expectation and fails with a table wh
   CHECK(moved.code == 1);
   CHECK_THAT(moved.output, Contains("FAIL") && Contains("translation vs expected"));
   CHECK(runCli("regress " + (root / "empty_nothing").string()).code == 2);
+
+  // --junit for a CI system (issue 27): the case named by its path below DIR, its failure's
+  // message naming the quantity that moved; a second dataset of the same folder name under
+  // another parent is a test case of its own.
+  fs::create_directories(root / "other");
+  fs::copy(dir, root / "other" / "cell", fs::copy_options::recursive);
+  const fs::path xml = root.parent_path() / "cli_regress_junit.xml";
+  const auto junit = runCli("regress " + root.string() + " --junit " + xml.string());
+  CHECK(junit.code == 1);
+  const std::string report = readFile(xml);
+  CHECK_THAT(report, Contains("<testsuite name=\"gantrycal regress\" tests=\"2\" failures=\"2\""));
+  CHECK_THAT(report, Contains("name=\"cell\"") && Contains("name=\"other/cell\""));
+  CHECK_THAT(report, Contains("<failure message=\"1 of ") && Contains("quantities beyond their limits: translation vs expected"));
 }
 
 TEST_CASE("cli: batch keeps going past a failing dataset and writes JSON lines and JUnit XML", "[cli]") {

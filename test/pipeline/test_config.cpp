@@ -199,7 +199,10 @@ TEST_CASE("--help lists every parameter with its default and allowed values", "[
     const auto cli = test::runCli(std::string(command) + " --help");
     CAPTURE(command);
     CHECK(cli.code == 0);
-    CHECK_THAT(cli.output, Contains(help.substr(0, help.find('\n'))));
+    // --pipeline is named only where it exists (calibrate's).
+    const std::string own = std::string(command) == "calibrate" ? parameterHelp(true) : help;
+    CHECK_THAT(cli.output, Contains(own.substr(0, own.find('\n'))));
+    CHECK((cli.output.find("--pipeline") != std::string::npos) == (std::string(command) == "calibrate"));
     for (const auto& stage : stageRegistry()) {
       for (const auto& p : stage.params) CHECK_THAT(cli.output, Contains(stage.name + "." + p.name + " = "));
     }

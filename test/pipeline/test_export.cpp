@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -53,14 +54,31 @@ std::string exported(const CalibrationFile& c, ExportFormat format, bool inverse
 
 const Eigen::Vector3d kT(10.0, -20.0, 300.5);
 
+/// The text after the last comment line ('#', '!', ';', '<!--') of an export: its notation.
+std::string body(const std::string& text) {
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t end = text.find('\n', at);
+    const std::string line = text.substr(at, end == std::string::npos ? std::string::npos : end - at);
+    if (!(line.rfind("#", 0) == 0 || line.rfind("! ", 0) == 0 || line.rfind("; ", 0) == 0 || line.rfind("<!--", 0) == 0)) break;
+    at = end == std::string::npos ? text.size() : end + 1;
+  }
+  return text.substr(at);
+}
+
 }  // namespace
 
 TEST_CASE("export: Rz(90 deg), t = (10, -20, 300.5) mm in every format", "[export]") {
   const CalibrationFile c = parseCalibrationYaml(calibrationText(rz90(), kT), "calibration.yaml");
   // q = (0, 0, sin 45, cos 45); rpy = (0, 0, 90 deg); rotation vector (0, 0, pi/2).
-  CHECK(exported(c, ExportFormat::tf2) ==
+  // tf2: a script whose child frame is the clouds' optical frame (issue 27), said in a comment.
+  const std::string tf2 = exported(c, ExportFormat::tf2);
+  CHECK(tf2.rfind("#!/bin/sh\n# tool_T_sensor_optical_frame from gantrycal (calibration.yaml): sensor_optical_frame must "
+                  "be the frame_id of the sensor's point clouds", 0) == 0);
+  CHECK(body(tf2) ==
         "ros2 run tf2_ros static_transform_publisher --x 0.010000000 --y -0.020000000 --z 0.300500000 "
-        "--qx 0.000000000 --qy 0.000000000 --qz 0.707106781 --qw 0.707106781 --frame-id tool --child-frame-id sensor\n");
+        "--qx 0.000000000 --qy 0.000000000 --qz 0.707106781 --qw 0.707106781 --frame-id tool --child-frame-id "
+        "sensor_optical_frame\n");
   CHECK(exported(c, ExportFormat::urdf) == "<origin xyz=\"0.010000000 -0.020000000 0.300500000\" "
                                            "rpy=\"0.000000000 0.000000000 1.570796327\"/>\n");
   CHECK(exported(c, ExportFormat::fanuc) ==
@@ -82,7 +100,7 @@ TEST_CASE("export: --inverse gives sensor_T_tool", "[export]") {
   // R^T = Rz(-90); -R^T t = -(y, -x, z) = (20, 10, -300.5).
   CHECK(exported(c, ExportFormat::fanuc, true) ==
         "X 20.000000 Y 10.000000 Z -300.500000 W 0.000000 P 0.000000 R -90.000000\n");
-  CHECK_THAT(exported(c, ExportFormat::tf2, true), Contains("--frame-id sensor --child-frame-id tool"));
+  CHECK_THAT(exported(c, ExportFormat::tf2, true), Contains("--frame-id sensor_optical_frame --child-frame-id tool\n"));
   CHECK_THROWS_WITH(exported(c, ExportFormat::easy_handeye2, true), Contains("--inverse does not apply"));
   ExportOptions o;
   o.format = ExportFormat::tf2;
@@ -99,7 +117,7 @@ TEST_CASE("export: a general rotation survives each format's own parser", "[expo
   const CalibrationFile c = parseCalibrationYaml(calibrationText(r, t), "calibration.yaml");
 
   SECTION("tf2 arguments") {
-    const std::string s = exported(c, ExportFormat::tf2);
+    const std::string s = body(exported(c, ExportFormat::tf2));
     double x, y, z, qx, qy, qz, qw;
     char parent[32], child[32];
     REQUIRE(std::sscanf(s.c_str(),
@@ -109,13 +127,21 @@ TEST_CASE("export: a general rotation survives each format's own parser", "[expo
     CHECK((Eigen::Vector3d(x, y, z) * 1000 - t).norm() < 1e-5);
     CHECK((Eigen::Quaterniond(qw, qx, qy, qz).toRotationMatrix() - r).cwiseAbs().maxCoeff() < 1e-8);
     CHECK(std::string(parent) == "tool");
-    CHECK(std::string(child) == "sensor");
+    CHECK(std::string(child) == "sensor_optical_frame");
   }
   SECTION("easy_handeye2 .calib YAML") {
     const YAML::Node n = YAML::Load(exported(c, ExportFormat::easy_handeye2));
     CHECK(n["parameters"]["calibration_type"].as<std::string>() == "eye_in_hand");
     CHECK(n["parameters"]["robot_effector_frame"].as<std::string>() == "tool");
-    CHECK(n["parameters"]["tracking_base_frame"].as<std::string>() == "sensor");
+    CHECK(n["parameters"]["tracking_base_frame"].as<std::string>() == "sensor_optical_frame");
+    CHECK(n["parameters"]["robot_base_frame"].as<std::string>() == "base");
+    ExportOptions o;
+    o.format = ExportFormat::easy_handeye2;
+    o.base_frame = "base_link";
+    o.parent = "tool0";
+    const YAML::Node named = YAML::Load(exportCalibration(c, o).text);
+    CHECK(named["parameters"]["robot_base_frame"].as<std::string>() == "base_link");
+    CHECK(named["parameters"]["robot_effector_frame"].as<std::string>() == "tool0");
     const YAML::Node tr = n["transform"]["translation"];
     const YAML::Node rot = n["transform"]["rotation"];
     CHECK((Eigen::Vector3d(tr["x"].as<double>(), tr["y"].as<double>(), tr["z"].as<double>()) * 1000 - t).norm() < 1e-5);
@@ -186,10 +212,52 @@ TEST_CASE("export: a sensor correction is carried by yaml, and named for the rig
   ExportResult y = exportCalibration(c, o);
   CHECK(y.notes.empty());
   CHECK_THAT(y.text, Contains("sensor_correction:") && Contains("scale: 1.004900000"));
+  // Every other notation (and yaml inverted) cannot hold it: refused, naming the cost and the
+  // ways out, unless the rigid part is asked for; then the file itself says what it leaves out,
+  // in its own comment syntax, and still reads as its notation (issue 27).
   o.format = ExportFormat::kuka;
-  ExportResult k = exportCalibration(c, o);
-  REQUIRE(k.notes.size() == 1);
-  CHECK_THAT(k.notes[0], Contains("correct the sensor's points first"));
+  CHECK_THROWS_AS(exportCalibration(c, o), ExportRefused);
+  CHECK_THROWS_WITH(exportCalibration(c, o),
+                    Contains("corrects the sensor's lengths (sensor_correction: scale 1.004900)") &&
+                        Contains("kuka cannot hold") && Contains("400 mm from the sensor 1.96 mm off") &&
+                        Contains("--format yaml") && Contains("--rigid-part"));
+  o.format = ExportFormat::yaml;
+  o.inverse = true;
+  CHECK_THROWS_WITH(exportCalibration(c, o), Contains("yaml with --inverse cannot hold"));
+  o.inverse = false;
+  o.rigid_part = true;
+  const CalibrationFile plain = parseCalibrationYaml(calibrationText(rz90(), kT), "calibration.yaml");
+  const std::map<ExportFormat, std::string> comment{
+      {ExportFormat::tf2, "# "}, {ExportFormat::easy_handeye2, "# "}, {ExportFormat::urdf, "<!-- "},
+      {ExportFormat::opencv, "# "}, {ExportFormat::fanuc, "! "}, {ExportFormat::kuka, "; "},
+      {ExportFormat::abb, "! "}, {ExportFormat::ur, "# "}};
+  for (const auto& [format, prefix] : comment) {
+    INFO(toString(format));
+    o.format = format;
+    const ExportResult r = exportCalibration(c, o);
+    REQUIRE(r.notes.size() == 1);
+    CHECK_THAT(r.notes[0], Contains("only the rigid part (--rigid-part)") && Contains("1.96 mm off"));
+    CHECK_THAT(r.text, Contains(prefix + "gantrycal: the rigid part of tool_T_sensor only (--rigid-part)") &&
+                           Contains("sensor_correction scale 1.004900") && Contains("1.96 mm off"));
+    // The notation itself is the rigid export's, to the byte.
+    ExportOptions rigid = o;
+    rigid.rigid_part = false;
+    const std::string without = exportCalibration(plain, rigid).text;
+    if (format == ExportFormat::opencv) {
+      cv::FileStorage fs(r.text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+      cv::Mat m;
+      fs["tool_T_sensor"] >> m;
+      REQUIRE(m.rows == 4);
+      CHECK(m.at<double>(0, 3) == Approx(10.0));
+    } else if (format == ExportFormat::easy_handeye2) {
+      CHECK(YAML::Load(r.text)["transform"]["translation"]["x"].as<double>() == Approx(0.01));
+    } else {
+      CHECK(body(r.text) == body(without));
+    }
+  }
+  // yaml carries it: never a comment there, rigid_part or not.
+  o.format = ExportFormat::yaml;
+  CHECK(exportCalibration(c, o).notes.empty());
 }
 
 TEST_CASE("export: a malformed calibration.yaml names the key", "[export]") {

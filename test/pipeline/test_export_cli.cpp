@@ -348,3 +348,44 @@ TEST_CASE("cli: locate --depth refuses what it cannot use with one message and e
   // An 8-bit image is not a depth map.
   CHECK_THAT(run(" --depth " + shellQuote((dir / "sim/captures/00_origin.png").string()) + ds), Contains("00_origin.png"));
 }
+
+TEST_CASE("cli: a calibration that corrects the sensor's lengths is not exported rigid unasked, and tf2 is a script",
+          "[cli][export]") {
+  // A sensor 0.5 % long: the solve corrects it (sensor_correction in calibration.yaml).
+  const fs::path root = test::scratchDir("export_cli_correction");
+  const fs::path ds = root / "ds", out = root / "out";
+  REQUIRE(runCli("simulate " + shellQuote(ds.string()) +
+                 " --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --depth-scale 1.005")
+              .code == 0);
+  const auto run = runCli("calibrate " + shellQuote(ds.string()) + " --out " + shellQuote(out.string()) +
+                          " --export yaml,tf2,kuka");
+  REQUIRE(run.code == 0);
+  const std::string calibration = shellQuote((out / "calibration.yaml").string());
+  REQUIRE(pipeline::loadCalibrationFile(out / "calibration.yaml").sensor_correction);
+  // calibrate writes the notation that carries it and names the others it left unwritten.
+  CHECK(fs::exists(out / "export-yaml.yaml"));
+  CHECK_FALSE(fs::exists(out / "export-tf2.sh"));
+  CHECK_FALSE(fs::exists(out / "export-kuka.txt"));
+  CHECK_THAT(run.output, Contains("export-kuka.txt was not written") && Contains("--format kuka --rigid-part"));
+  CHECK_THAT(run.output, !Contains("wrote " + (out / "export-kuka.txt").string()));
+  // export refuses (exit 2) naming the cost, and writes the rigid part when asked, saying so inside.
+  const auto refused = runCli("export " + calibration + " --format kuka");
+  CHECK(refused.code == 2);
+  CHECK_THAT(refused.output, Contains("error: ") && Contains("kuka cannot hold") && Contains("mm off"));
+  const auto rigid = runCli("export " + calibration + " --format kuka --rigid-part");
+  CHECK(rigid.code == 0);
+  CHECK_THAT(rigid.output, Contains("; gantrycal: the rigid part of tool_T_sensor only (--rigid-part)") &&
+                               Contains("{X "));
+  // A tf2 export written by calibrate is a runnable script whose child is the clouds' frame.
+  const fs::path plain = root / "plain";
+  REQUIRE(runCli("calibrate " + shellQuote((test::sourceDir() / "samples/demo").string()) + " --out " +
+                 shellQuote(plain.string()) + " -q --export tf2")
+              .code == 0);
+  const std::string script = pipeline::readFile(plain / "export-tf2.sh");
+  CHECK(script.rfind("#!/bin/sh\n", 0) == 0);
+  CHECK_THAT(script, Contains("must be the frame_id of the sensor's point clouds") &&
+                         Contains("--child-frame-id sensor_optical_frame\n"));
+  CHECK((fs::status(plain / "export-tf2.sh").permissions() & fs::perms::owner_exec) != fs::perms::none);
+  CHECK_THAT(runCli("export --help").output, Contains("frame_id of the sensor's point clouds") && Contains("--base-frame") &&
+                                                 Contains("--rigid-part"));
+}

@@ -4,6 +4,6 @@
 cmake_minimum_required(VERSION 3.25)
 project(gantrycal_cxx_consumer CXX)
 set(CMAKE_CXX_STANDARD 17)
-find_package(gantrycal 0.1 REQUIRED)
+find_package(gantrycal 0.2 REQUIRED)
 add_executable(cxx_consumer main.cpp)
 target_link_libraries(cxx_consumer PRIVATE gantrycal::pipeline gantrycal::filters gantrycal::calib)

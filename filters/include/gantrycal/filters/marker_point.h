@@ -16,7 +16,7 @@ enum class MarkerStatus : std::int32_t {
   not_measured = 1,    ///< found in the image, not interpolated (yet)
   nan_neighbour = 2,   ///< area_ratio: one of the four organized points around it is NaN
   outside_cloud = 3,   ///< its image position is outside the organized grid
-  no_valid_rays = 4,   ///< ray_plane: too few valid organized points around it to model its ray
+  no_valid_rays = 4,   ///< ray_plane: too few valid organized points around it to model its ray (or rays that do not turn with the pixel)
   ray_misses_plane = 5, ///< ray_plane: its ray is (nearly) parallel to the plane or meets it behind
   off_plane = 6        ///< the cloud around it lies off the board's plane (another surface, a bent board)
 };

@@ -119,7 +119,7 @@ const std::vector<StageSpec>& stageRegistry();
 const StageSpec* findStage(const std::string& name);
 
 /// Every stage and parameter with its type, default, allowed values and help: the text `--help`
-/// shows for --set and --pipeline.
-std::string parameterHelp();
+/// shows for --set (and --pipeline, named only for a command that has it: `pipeline_file`).
+std::string parameterHelp(bool pipeline_file = false);
 
 }  // namespace gantrycal::pipeline

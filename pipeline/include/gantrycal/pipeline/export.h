@@ -68,8 +68,28 @@ std::string exportFileName(ExportFormat format);
 struct ExportOptions {
   ExportFormat format = ExportFormat::yaml;
   bool inverse = false;  ///< the opposite direction: sensor_T_tool (sensor_T_base)
-  std::string parent;    ///< frame names; empty: tool / base and sensor, swapped by `inverse`
+  /// Frame names; empty: tool / base and sensor, swapped by `inverse` -- for tf2 and easy_handeye2
+  /// the sensor is kSensorOpticalFrame (the child must be the frame_id of the sensor's clouds).
+  std::string parent;
   std::string child;
+  /// easy_handeye2's robot_base_frame of an eye_in_hand calibration (empty: "base"); for
+  /// eye_to_hand it is the parent.
+  std::string base_frame;
+  /// A calibration with a sensor_correction in a notation that cannot carry it (all but yaml
+  /// forwards): false refuses (ExportRefused), true writes the rigid part with a comment in the
+  /// notation's own syntax saying what is left out and what it costs.
+  bool rigid_part = false;
+};
+
+/// The sensor's frame name a ROS user's clouds carry by default in tf2 and easy_handeye2: the
+/// cloud's own optical frame (x right, y down, z forward, as gantrycal's sensor frame).
+inline constexpr const char* kSensorOpticalFrame = "sensor_optical_frame";
+
+/// exportCalibration cannot write the notation asked for without losing what calibration.yaml
+/// holds (a sensor_correction in a rigid-only notation, without ExportOptions::rigid_part).
+class ExportRefused : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
 };
 
 struct ExportResult {
@@ -80,7 +100,8 @@ struct ExportResult {
 
 /// The transform of `calibration` in the notation of `options.format` (docs/outputs.md states
 /// each convention). Throws std::invalid_argument for a combination that does not exist
-/// (easy_handeye2 with inverse).
+/// (easy_handeye2 with inverse), ExportRefused for a sensor_correction the notation cannot carry
+/// (unless options.rigid_part).
 ExportResult exportCalibration(const CalibrationFile& calibration, const ExportOptions& options);
 
 /// A point seen by the sensor, in base: eye_in_hand: base = M robot + base_R_tool (R C p + t);

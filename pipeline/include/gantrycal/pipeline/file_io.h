@@ -10,7 +10,8 @@ namespace gantrycal::pipeline {
 
 /// Writes `content` to `file` atomically: a temporary file in the same folder, flushed, then
 /// renamed over `file`. Readers see the old file or the new one, never half of it. Throws
-/// std::runtime_error naming the file when the folder is missing or not writable.
+/// std::runtime_error naming the file when the folder is missing or not writable. A content that
+/// starts with "#!" (a script) is made executable for whoever may read it.
 void writeFileAtomically(const std::filesystem::path& file, std::string_view content);
 
 /// Writes several files as one: every content goes to a temporary file first, and only when all

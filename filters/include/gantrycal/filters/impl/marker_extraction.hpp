@@ -45,6 +45,7 @@ bool MarkerExtraction<PointT>::initCompute() {
 
 template <typename PointT>
 MarkerExtractionResult MarkerExtraction<PointT>::extract(MarkerCloud& markers) {
+  const detail::QuietPclConsole quiet;  // never PCL's console output (initCompute's included)
   markers.clear();
   MarkerExtractionResult result;
   result.markers_expected = board_.markerCount();

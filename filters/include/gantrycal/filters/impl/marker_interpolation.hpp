@@ -115,6 +115,10 @@ MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vect
       const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
       if (ldlt.info() == Eigen::Success) {
         const Eigen::Matrix<double, 3, 2> coef = ldlt.solve(atb);
+        // A sensor's rays turn with the pixel (by 1 / f per pixel, f < 1e6 px for any camera):
+        // points whose rays do not (every point the same) are no sensor's grid, and every marker
+        // would be measured at one point.
+        if (!(std::abs(coef(1, 0)) > 1e-6 && std::abs(coef(2, 1)) > 1e-6)) return MarkerStatus::no_valid_rays;
         const Eigen::Vector3d ray(coef(0, 0), coef(0, 1), 1.0);
         const double nr = plane_->normal.dot(ray);
         if (!(std::abs(nr) > 1e-9 * ray.norm())) return MarkerStatus::ray_misses_plane;
@@ -135,6 +139,7 @@ MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vect
 
 template <typename PointT>
 MarkerInterpolationResult MarkerInterpolation<PointT>::compute(MarkerCloud& output) {
+  const detail::QuietPclConsole quiet;  // never PCL's console output (initCompute's included)
   MarkerInterpolationResult result;
   if (!initCompute()) {
     output.clear();
@@ -172,7 +177,7 @@ MarkerInterpolationResult MarkerInterpolation<PointT>::compute(MarkerCloud& outp
       switch (status) {
         case MarkerStatus::nan_neighbour: os << " (a NaN among the 4 organized points around it; ray_plane does not need them)"; break;
         case MarkerStatus::outside_cloud: os << " (outside the organized grid)"; break;
-        case MarkerStatus::no_valid_rays: os << " (fewer than " << min_ray_points_ << " valid points within " << max_ray_radius_px_ << " px)"; break;
+        case MarkerStatus::no_valid_rays: os << " (fewer than " << min_ray_points_ << " valid points within " << max_ray_radius_px_ << " px, or points whose rays do not turn with the pixel: not a sensor's grid)"; break;
         case MarkerStatus::ray_misses_plane: os << " (its ray does not meet the board plane in front of the sensor)"; break;
         case MarkerStatus::off_plane: os << " (the cloud around it lies more than " << plane_tolerance_mm_ << " mm off the board's plane: another surface in front of or behind the board, or the board bent there)"; break;
         default: break;
