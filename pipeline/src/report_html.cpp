@@ -150,6 +150,29 @@ std::string verdictSection(const Verdict& v) {
   return h.str();
 }
 
+/// The captures a failed run blames, marked on the refusal page and linked from its banner: the
+/// one its message starts with ("capture 'x': ...", the runner's and the stages' refusals), else
+/// those the solve's refusal concerns (calib::Concerns). Others the message names only as
+/// references ("from capture 'origin'") are not.
+std::set<int> blamedCaptures(const CalibrationRun& run) {
+  std::set<int> blamed;
+  if (run.ok) return blamed;
+  const std::string prefix = "capture '";
+  if (run.error.rfind(prefix, 0) == 0) {
+    const std::size_t end = run.error.find("': ", prefix.size());
+    const std::string id = end == std::string::npos ? std::string() : run.error.substr(prefix.size(), end - prefix.size());
+    for (const auto& c : run.captures) {
+      if (c.id == id) blamed.insert(c.index);
+    }
+    return blamed;
+  }
+  const calib::Calibration* solve = run.calibration();
+  if (solve && !solve->ok() && run.refusal == refusalOf(solve->status)) {
+    blamed.insert(solve->concerns.captures.begin(), solve->concerns.captures.end());
+  }
+  return blamed;
+}
+
 /// A failed run's banner: the refusal with its code, the cause and what to do (the message), and
 /// that nothing below is a result (issue 26).
 std::string refusalSection(const CalibrationRun& run) {
@@ -159,7 +182,17 @@ std::string refusalSection(const CalibrationRun& run) {
   h << "<section id='refusal' class='verdict v-fail'><p class='big'>REFUSED</p><p>Exit " << run.exit_code
     << ", refusal <code>" << htmlEscape(name) << "</code>" << (code ? std::string(": ") + htmlEscape(code->what) : "")
     << " (docs/refusals.md#" << htmlEscape(name) << ": how to confirm it and the fix).</p><p><strong>error:</strong> "
-    << htmlEscape(run.error) << "</p><p class='scope'>No calibration.yaml was written and nothing on this page is a "
+    << htmlEscape(run.error) << "</p>";
+  std::string named;
+  const std::set<int> blamed = blamedCaptures(run);
+  for (const auto& c : run.captures) {
+    if (blamed.count(c.index)) {
+      named += std::string(named.empty() ? "" : ", ") + "<a href='#cap" + std::to_string(c.index) + "'>capture " +
+               htmlEscape(c.id) + "</a>";
+    }
+  }
+  if (!named.empty()) h << "<p>Named by the refusal, marked below: " << named << ".</p>";
+  h << "<p class='scope'>No calibration.yaml was written and nothing on this page is a "
     << "calibration: the pictures and tables below show what the run saw up to the refusal.</p></section>";
   if (!run.warnings.empty()) {
     h << "<section id='summary' class='card fail'><h2>Warnings</h2><ul>";
@@ -255,7 +288,9 @@ std::string captureCard(const CalibrationRun& run, const CaptureResult& c, const
   int used = 0;
   for (const auto& m : c.markers) used += m.valid() && !outliers.count({c.index, m.id}) ? 1 : 0;
   std::ostringstream h;
-  h << "<div id='" << card_id << "' class='card " << (c.ok ? "ok" : "fail") << "'><h3>capture " << htmlEscape(c.id)
+  const bool named = blamedCaptures(run).count(c.index) > 0;
+  h << "<div id='" << card_id << "' class='card " << (c.ok && !named ? "ok" : "fail") << (named ? " named" : "")
+    << "'><h3>capture " << htmlEscape(c.id) << (named ? " <span class='badge'>named by the refusal</span>" : "")
     << "</h3><p><code>" << htmlEscape(spec.source().string()) << "</code>";
   if (ds.mounting == Mounting::eye_in_hand) {
     h << ", robot " << fmt::format("[{:.3f}, {:.3f}, {:.3f}]", spec.robot_mm.x(), spec.robot_mm.y(), spec.robot_mm.z())

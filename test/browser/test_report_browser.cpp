@@ -234,6 +234,9 @@ TEST_CASE("browser: a refused run's page shows the refusal on top and the captur
   CHECK_THAT(r.dom, Contains("class=\"big\">REFUSED</p>") && Contains("<code>inconsistent_moves</code>") &&
                         Contains("the robot position of capture 'x' is off by about"));
   CHECK(r.dom.find("id=\"refusal\"") < r.dom.find("id=\"captures\""));
+  // The capture the refusal names is marked and linked from the banner.
+  CHECK_THAT(r.dom, Contains("Named by the refusal, marked below: <a href=\"#cap1\">capture x</a>") &&
+                        Contains("class=\"card fail named\"") && Contains("named by the refusal</span>"));
   CHECK(joined(missingIds(r.dom, {"cap0-image", "cap1-image", "cap2-image", "moves", "config"})).empty());
   CHECK(r.dom.find("tool_T_sensor (p_tool") == std::string::npos);
   CHECK(r.dom.find("id=\"verdict\"") == std::string::npos);

@@ -435,6 +435,19 @@ TEST_CASE("writeOutputs: a failed run writes its refusal page over an earlier re
   CHECK_THAT(html, !Contains("quaternion xyzw"));
   CHECK_THAT(html, !Contains("class='verdict v-pass'"));
   CHECK_THAT(html, Contains("<h3>capture origin</h3>"));  // what the run saw
+  CHECK_THAT(html, !Contains("named by the refusal"));    // this refusal names no capture
+  {
+    // A refusal that blames a capture (its message starts with it) marks its card and links it
+    // from the banner; a capture the message names only as a reference is not marked.
+    CalibrationRun named = fakeRun(false);
+    named.error = "capture 'x': from capture 'origin' the board moved 59.99 mm, the robot says 3030.00 mm: the robot "
+                  "position of capture 'x' is off by about 2970.01 mm; check its robot position";
+    const std::string page = reportHtml(named);
+    CHECK_THAT(page, Contains("Named by the refusal, marked below: <a href='#cap1'>capture x</a>."));
+    CHECK_THAT(page, Contains("<div id='cap1' class='card fail named'><h3>capture x <span class='badge'>named by the "
+                              "refusal</span></h3>"));
+    CHECK_THAT(page, Contains("<div id='cap0' class='card ok'><h3>capture origin</h3>"));
+  }
   const auto refusal = nlohmann::json::parse(readFile(dir / "report.json"))["refusal"];
   CHECK(refusal["code"] == "no_contact_consensus");
   CHECK(refusal["docs"] == "docs/refusals.md#no_contact_consensus");
