@@ -19,6 +19,16 @@ namespace {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+/// A problem whose data disagree with themselves (a turned head, a mistyped position): the solve
+/// refuses as degenerate motion naming `cause`, and never asks for longer moves, which cannot help.
+void requireDisagreementNamed(const HandEyeProblem& problem, const std::string& cause) {
+  const SolveResult r = solveHandEye(problem);
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(contains(r.message, cause));
+  CHECK_FALSE(contains(r.message, "add a capture"));
+}
+
 }  // namespace
 
 TEST_CASE("collinear moves are degenerate motion that names a perpendicular move to add", "[calib][diagnostics]") {
@@ -36,6 +46,37 @@ TEST_CASE("collinear moves are degenerate motion that names a perpendicular move
   CHECK(std::abs(r.motion.suggested_direction.x()) < 1e-12);
   CHECK(r.motion.suggested_move_mm >= 120.0);
   CHECK((r.motion.suggested_robot_mm - (scene.robot_mm[0] + r.motion.suggested_move_mm * r.motion.suggested_direction)).norm() < 1e-9);
+}
+
+TEST_CASE("a missing direction is asked for within the view: a shorter move when the noise allows, else captures",
+          "[calib][diagnostics]") {
+  const SyntheticScene scene = withMoves(goodCellScene(), {{60, 0, 0}, {120, 0, 0}});
+  const HandEyeProblem problem = makeSyntheticProblem(scene, 1);
+  REQUIRE(solveHandEye(problem).motion.suggested_move_mm >= 120.0);
+  // The board in view for 80 mm only: a move of 80 mm across fixes the rotation at this noise.
+  SolveOptions view;
+  view.motion.max_move_in_view_mm = 80.0;
+  const SolveResult within = solveHandEye(problem, view);
+  INFO(within.message);
+  REQUIRE(within.motion.problem == MotionProblem::collinear);
+  CHECK_FALSE(within.motion.beyond_view);
+  CHECK(within.motion.suggested_move_mm == 80.0);
+  CHECK(contains(within.message, "add a capture moved 80 mm along base"));
+  // A noisy sensor needs more than the view allows: several captures within it instead, no robot
+  // position out of view.
+  SyntheticScene noisy = scene;
+  noisy.sensor_sigma_mm = 3.0;
+  view.motion.max_move_in_view_mm = 40.0;
+  const SolveResult r = solveHandEye(makeSyntheticProblem(noisy, 1), view);
+  INFO(r.message);
+  REQUIRE(r.motion.problem == MotionProblem::collinear);
+  REQUIRE(r.motion.required_move_mm > 40.0);
+  CHECK(r.motion.beyond_view);
+  CHECK(r.motion.suggested_captures >= 2);
+  CHECK(contains(r.message, "the board stays in view for about 40 mm"));
+  CHECK(contains(r.message, "captures moved up to 40 mm along base"));
+  CHECK_FALSE(contains(r.message, "add a capture moved"));
+  CHECK_FALSE(contains(r.message, "(robot ["));
 }
 
 TEST_CASE("two captures at the same position leave fewer than 2 directions", "[calib][diagnostics]") {
@@ -224,11 +265,7 @@ TEST_CASE("a head turned in one capture is named, not taken for moves too short"
   CHECK(turned->capture == 2);
   CHECK(turned->turn_deg == Approx(2.0).margin(0.01));
   CHECK(std::abs(turned->axis_sensor.z()) > 0.999);
-  const SolveResult r = solveHandEye(problem);
-  INFO(r.message);
-  CHECK(r.status == Status::degenerate_motion);
-  CHECK(contains(r.message, "capture 2 sees the board turned 2.00 deg about the sensor's optical axis"));
-  CHECK_FALSE(contains(r.message, "add a capture"));
+  requireDisagreementNamed(problem, "capture 2 sees the board turned 2.00 deg about the sensor's optical axis");
   // Untouched captures: nothing turned; with two captures which one turned cannot be told.
   const HandEyeProblem fine = makeSyntheticProblem(goodCellScene(), 7);
   CHECK_FALSE(turnedCapture(fine, indexObservations(fine), all));
@@ -240,12 +277,8 @@ TEST_CASE("a robot position 1 mm off among 3 captures: the data disagree, longer
           "[calib][diagnostics]") {
   HandEyeProblem problem = makeSyntheticProblem(goodCellScene(), 8);
   problem.robot_mm[1].x() += 1.0;
-  const SolveResult r = solveHandEye(problem);
-  INFO(r.message);
-  CHECK(r.status == Status::degenerate_motion);
-  CHECK(contains(r.message, "far above a gantry's usual 0.01-0.05 mm"));
-  CHECK(contains(r.message, "capture 1 fits worst"));
-  CHECK_FALSE(contains(r.message, "add a capture"));
+  requireDisagreementNamed(problem, "far above a gantry's usual 0.01-0.05 mm");
+  requireDisagreementNamed(problem, "capture 1 fits worst");
 }
 
 TEST_CASE("gantry axis scale and squareness are estimated from >= 3 non-coplanar moves and compensated",

@@ -322,6 +322,11 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
     const Eigen::Vector3d along = spread.directions.col(0);
     m.suggested_direction = baseAxis(along, false);
     m.suggested_move_mm = std::ceil(std::max(m.required_move_mm, e1));
+    // As long as the moves made balances the two directions; within the view is enough when the
+    // noise allows it there.
+    const double view = options.max_move_in_view_mm > 0.0 ? options.max_move_in_view_mm : INFINITY;
+    const double reach = std::min(view, std::max(5.0 * e1, 500.0));
+    if (m.suggested_move_mm > reach && m.required_move_mm <= reach) m.suggested_move_mm = std::floor(reach);
     m.message = "the robot moves are collinear (all along " +
                 detail::axisName(baseAxis(along, true)) + ", direction " + detail::vec(along, 3) +
                 "; across it they span " + detail::num(e2) + " mm): fewer than 2 directions, " +
@@ -369,6 +374,30 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                 ": add about " + std::to_string(m.suggested_captures) +
                 " captures spread over the view along two directions (the rotation's sigma falls with the square "
                 "root of their number), or lower the noise (the sensor's exposure for the board, a closer board)";
+    return m;
+  }
+  // The same for a missing direction: a perpendicular move beyond the view cannot be made, more
+  // captures as far as the view allows can (the rotation's sigma about the line falls as
+  // move noise / (reach sqrt(k))).
+  if ((m.problem == MotionProblem::collinear || m.problem == MotionProblem::no_motion) &&
+      ((in_view > 0.0 && m.suggested_move_mm > in_view) || m.suggested_move_mm > travel)) {
+    m.beyond_view = true;
+    const double reach = in_view > 0.0 ? std::min(in_view, travel) : travel;
+    const double ratio = m.required_move_mm / std::max(reach, 1e-9);
+    m.suggested_captures = std::max(m.problem == MotionProblem::no_motion ? 2 : 1,
+                                    static_cast<int>(std::ceil(ratio * ratio)));
+    const std::string limit = in_view > 0.0 && in_view <= travel
+                                  ? "the board stays in view for about " + detail::num(in_view, 0) + " mm from " +
+                                        naming.ofCapture(from) + " (as far as the captures show the field of view)"
+                                  : "that is over 5 times the travel the captures span (and over 500 mm)";
+    const std::string along = m.problem == MotionProblem::no_motion
+                                  ? "along base X and along base Y"
+                                  : "along " + detail::axisName(m.suggested_direction);
+    m.message = m.message.substr(0, m.message.find("; add ")) + "; a move of " + detail::num(m.suggested_move_mm, 0) +
+                " mm " + along + " would fix it at this noise, but " + limit + ": add about " +
+                std::to_string(m.suggested_captures) + " captures moved up to " + detail::num(reach, 0) + " mm " +
+                along + " (the rotation's sigma falls with the square root of their number), or lower the noise " +
+                "(the sensor's exposure for the board, a closer board)";
     return m;
   }
   m.suggested_robot_mm = problem.robot_mm.empty()
