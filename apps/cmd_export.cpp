@@ -42,8 +42,9 @@ Command addExportCommand(CLI::App& root) {
   cmd->add_option("--child", a->child,
                   std::string("Name of the child frame (default sensor, for tf2 and easy_handeye2 ") +
                       pipeline::kSensorOpticalFrame +
-                      "; tool or base with --inverse). For tf2 it must be the frame_id of the sensor's point clouds "
-                      "(their optical frame), or tf2 puts them elsewhere");
+                      "; tool or base with --inverse). For tf2 the sensor's frame (the child; the parent with "
+                      "--inverse) must be the frame_id of the sensor's point clouds (their optical frame), or tf2 "
+                      "puts them elsewhere");
   cmd->add_option("--base-frame", a->base_frame,
                   "easy_handeye2: its robot_base_frame for an eye_in_hand calibration (default base; for eye_to_hand "
                   "it is --parent)");

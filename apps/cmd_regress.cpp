@@ -90,9 +90,11 @@ Command addRegressCommand(CLI::App& root) {
                              row.actual, row.limit);
           table += fmt::format("{}: expected {}, got {}, limit {}\n", row.quantity, row.expected, row.actual, row.limit);
         }
-        test_case.failure_message = !r.error.empty() ? "the run failed: " + r.error + (off.empty() ? "" : "; " + off)
-                                                     : fmt::format("{} of {} quantities beyond their limits: {}", n,
-                                                                   r.rows.size(), off);
+        // The quantities that failed first; the run's error (which may be the refusal expected) after.
+        test_case.failure_message =
+            n > 0 ? fmt::format("{} of {} quantities beyond their limits: {}{}", n, r.rows.size(), off,
+                                r.error.empty() ? "" : " (the run: " + r.error + ")")
+                  : "the run failed: " + r.error;
         test_case.failure_text = table.empty() ? r.error : table;
       }
       cases.push_back(std::move(test_case));

@@ -58,10 +58,10 @@ struct StageSyntax {
     auto ends = [&](std::string_view tail) {
       return name.size() >= tail.size() && name.compare(name.size() - tail.size(), tail.size(), tail) == 0;
     };
-    if (ends("sigma_mm") && v > 100.0) return "is beyond any sensor's or robot's noise (100 mm); check the value";
-    if (ends("_mm") && v > 1e6) return "is beyond any gantry cell (1e6 mm, 1 km); check the value";
-    if (ends("_px") && v > 1e5) return "is beyond any image (100000 px); check the value";
-    if (v > 1e12) return "is beyond any value this parameter can take (1e12); check the value";
+    if (ends("sigma_mm") && v > 100.0) return "that is beyond any sensor's or robot's noise (100 mm); check the value";
+    if (ends("_mm") && v > 1e6) return "that is beyond any gantry cell (1e6 mm, 1 km); check the value";
+    if (ends("_px") && v > 1e5) return "that is beyond any image (100000 px); check the value";
+    if (v > 1e12) return "that is beyond any value this parameter can take (1e12); check the value";
     out = std::stod(num(v));  // kept as it is echoed, so a report's configuration reruns the same
     return std::nullopt;
   }

@@ -54,9 +54,9 @@ Board readBoard(const Reader& r, const YAML::Node& node) {
   auto positive_number = [&](const std::string& key) {
     const YAML::Node n = r.required(node, "board", key);
     // Beyond a metre or below a micrometre no printed board: a typo (an exponent, a decimal point).
-    const double v = r.boundedNumber(n, "board." + key, 1000.0, "mm", "any printed board's pitch (1 m)");
-    if (v <= 0) r.fail(n, "board." + key, "must be a positive length in mm");
-    if (v < 1e-3) r.fail(n, "board." + key, n.Scalar() + " mm is below any printed board's pitch (0.001 mm); check the value");
+    if (r.number(n, "board." + key) <= 0) r.fail(n, "board." + key, "must be a positive length in mm");
+    const double v = r.boundedNumber(n, "board." + key, 1000.0, "mm", "any printed board's lengths (1 m)");
+    if (v < 1e-3) r.fail(n, "board." + key, n.Scalar() + " mm is below any printed board's lengths (0.001 mm); check the value");
     return v;
   };
 
@@ -360,19 +360,18 @@ void readSensor(const Reader& r, const YAML::Node& sensor, Dataset& ds) {
     // Beyond these no camera (a typo: an exponent, a missing decimal point): refused here with the
     // line rather than read as a depth map without a usable pixel.
     auto pixels = [&](const char* key, double max_abs, const char* beyond) {
-      return r.boundedNumber(r.required(in, "sensor.intrinsics", key), std::string("sensor.intrinsics.") + key, max_abs,
-                             "px", beyond);
+      const YAML::Node n = r.required(in, "sensor.intrinsics", key);
+      const bool focal = key[0] == 'f';
+      if (focal && r.number(n, std::string("sensor.intrinsics.") + key) <= 0) {
+        r.fail(n, std::string("sensor.intrinsics.") + key,
+               "must be a positive focal length in pixels (the sensor's camera matrix K[0][0], K[1][1])");
+      }
+      return r.boundedNumber(n, std::string("sensor.intrinsics.") + key, max_abs, "px", beyond);
     };
     k.fx = pixels("fx", 1e6, "any sensor's focal length (1e6 px)");
     k.fy = pixels("fy", 1e6, "any sensor's focal length (1e6 px)");
     k.cx = pixels("cx", 1e5, "any sensor's image (100000 px)");
     k.cy = pixels("cy", 1e5, "any sensor's image (100000 px)");
-    for (const char* key : {"fx", "fy"}) {
-      if (r.number(in[key], std::string("sensor.intrinsics.") + key) <= 0) {
-        r.fail(in[key], std::string("sensor.intrinsics.") + key,
-               "must be a positive focal length in pixels (the sensor's camera matrix K[0][0], K[1][1])");
-      }
-    }
     if (const YAML::Node d = in["distortion"]; d && !d.IsNull()) {
       if (!d.IsSequence() || d.size() != 5) {
         r.fail(d, "sensor.intrinsics.distortion",

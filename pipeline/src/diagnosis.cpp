@@ -99,14 +99,16 @@ std::optional<std::string> mistypedCoordinate(const Dataset& ds, bool check, int
   const double off = error.cwiseAbs().maxCoeff(&axis);
   double others = 0.0;
   for (Eigen::Index i = 0; i < 3; ++i) others = std::max(others, i == axis ? 0.0 : std::abs(error(i)));
-  // Beyond any touch's error on one number, the other two within a touch's (or a small share of it).
-  if (!(off > 1.0) || !(others <= std::max(0.5, 0.02 * off))) return std::nullopt;
+  // Beyond any touch's error on one number, the other two within a touch's.
+  if (!(off > 1.0) || !(others <= 1.0)) return std::nullopt;
   const char* names[] = {"x", "y", "z"};
   const char* n = names[axis];
   const auto& entries = check ? ds.checks : ds.contacts;
-  const std::string where = index >= 0 && static_cast<std::size_t>(index) < entries.size()
-                                ? fmt::format(" ({}:{})", ds.file.filename().string(), entries[static_cast<std::size_t>(index)].line)
-                                : std::string();
+  const bool listed = index >= 0 && static_cast<std::size_t>(index) < entries.size() &&
+                      entries[static_cast<std::size_t>(index)].line > 0 && !ds.file.empty();
+  const std::string where =
+      listed ? fmt::format(" ({}:{})", ds.file.filename().string(), entries[static_cast<std::size_t>(index)].line)
+             : std::string();
   // A decimal point one place off reads 10x (or 0.1x) the value: say so.
   const double ratio = std::abs(expected(axis)) > 1.0 ? written(axis) / expected(axis) : 0.0;
   const bool decimal = std::abs(ratio / 10.0 - 1.0) < 0.01 || std::abs(ratio * 10.0 - 1.0) < 0.01 ||
@@ -115,10 +117,20 @@ std::optional<std::string> mistypedCoordinate(const Dataset& ds, bool check, int
   for (Eigen::Index i = 0; i < 3; ++i) {
     if (i != axis) other_axes += std::string(other_axes.empty() ? "" : " and ") + names[i];
   }
+  // A decimal point off, or more than a tip can miss its marker by (10 mm), is a typo; a few mm
+  // along one axis may as well be a touch beside the marker (or a tip not seated on the board).
+  const bool typo = decimal || off >= 10.0;
   return fmt::format("{}{}: its {} reads {:.3f} where {} marker {} at {} {:.3f} ({} agree within "
-                     "{:.2f} mm): a mistyped number{}; read the {} position off the controller again",
+                     "{:.2f} mm): {}; {}",
                      name, where, n, written(axis), by, markerText(ds.board, touch.marker), n, expected(axis), other_axes,
-                     others, decimal ? " (the decimal point is off)" : "", check ? "check's" : "contact's");
+                     others,
+                     decimal ? "a mistyped number (the decimal point is off)"
+                     : typo  ? "a mistyped number"
+                             : fmt::format("off by {:.2f} mm along {} alone: a mistyped number, or the tip touched beside (or above) "
+                                           "the marker",
+                                           error(axis), n),
+                     typo ? fmt::format("read the {} position off the controller again", check ? "check's" : "contact's")
+                          : "touch it again and read the position off the controller");
 }
 
 /// Each contact left out, and each check off when only a few are, that lies on another marker

@@ -310,7 +310,13 @@ std::string commentLines(ExportFormat format, const std::vector<std::string>& li
   std::string out;
   for (const std::string& line : lines) {
     switch (format) {
-      case ExportFormat::urdf: out += "<!-- " + line + " -->\n"; break;
+      case ExportFormat::urdf: {
+        // XML forbids "--" inside a comment: each written as one dash.
+        std::string text = line;
+        for (std::size_t at = text.find("--"); at != std::string::npos; at = text.find("--", at)) text.erase(at, 1);
+        out += "<!-- " + text + " -->\n";
+        break;
+      }
       case ExportFormat::kuka: out += "; " + line + "\n"; break;
       case ExportFormat::abb:
       case ExportFormat::fanuc: out += "! " + line + "\n"; break;
@@ -363,21 +369,33 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
     const std::string cost = fmt::format("puts a point 400 mm from the sensor {:.2f} mm off ({:.3f} mm per 100 mm of "
                                          "distance)",
                                          uncorrectedCostMm(sc, 400.0), uncorrectedCostMm(sc, 100.0));
+    // Forwards the correction comes first (p = C p_sensor, then the transform); the inverse gives
+    // points in the corrected sensor frame, which C^-1 takes back to the sensor's own.
+    const std::string what = options.inverse ? "sensor_T_" + target : c.transform;  // whatever the frames' names
+    const std::string apply = options.inverse
+                                  ? "take every point it gives back to the sensor's own frame (p_sensor = C^-1 * p)"
+                                  : "correct every sensor point first (p = C * p_sensor)";
     if (!options.rigid_part) {
       throw ExportRefused(
           c.file.string() + " corrects the sensor's lengths (sensor_correction: " + correctionText(sc) + "), which " +
-          format_name + (options.inverse && options.format == ExportFormat::yaml ? " with --inverse" : "") +
-          " cannot hold: its rigid part alone " + cost + ". Use --format yaml (it carries the correction) or `gantrycal locate`, have the sensor recalibrated, "
-          "or export the rigid part knowingly with --rigid-part and correct every sensor point first (p = C * "
-          "p_sensor)");
+          format_name + (options.inverse ? " with --inverse" : "") + " cannot hold: the rigid part of " + what +
+          " alone " + cost + ". " +
+          (options.inverse ? "Use `gantrycal locate` (it applies the correction)"
+                           : "Use --format yaml (it carries the correction) or `gantrycal locate`") +
+          ", have the sensor recalibrated, or export the rigid part knowingly with --rigid-part and " + apply);
     }
     header = commentLines(options.format,
-                          {"gantrycal: the rigid part of " + c.transform + " only (--rigid-part). " + c.file.filename().string() +
-                               " also corrects the sensor's lengths, sensor_correction " + correctionText(sc) + ":",
-                           "correct every sensor point first (p = C * p_sensor); uncorrected, it " + cost + "."});
+                          {"gantrycal: the rigid part of " + what + " only (--rigid-part). " +
+                               c.file.filename().string() + " also corrects the sensor's lengths, sensor_correction " +
+                               correctionText(sc) + ":",
+                           apply + "; uncorrected, it " + cost + "."});
     out.notes.push_back("this calibration corrects the sensor's lengths (sensor_correction in " + c.file.string() +
-                        "); " + format_name + " holds only the rigid part (--rigid-part), and says so in a comment: " +
-                        "correct the sensor's points first (p = C * p_sensor); uncorrected, it " + cost);
+                        "); " + format_name + " holds only the rigid part of " + what + " (--rigid-part), and says so " +
+                        "in a comment: " + apply + "; uncorrected, it " + cost);
+  }
+  if (!options.base_frame.empty() && (options.format != ExportFormat::easy_handeye2 || c.eye_to_hand)) {
+    out.notes.push_back("--base-frame names easy_handeye2's robot_base_frame of an eye_in_hand calibration only; "
+                        "ignored here" + std::string(c.eye_to_hand ? " (for eye_to_hand that frame is --parent)" : ""));
   }
   if (!c.robot_axes.identity()) {
     out.notes.push_back("the controller counts its axes as " + c.robot_axes.toString() +
@@ -398,9 +416,11 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
       // A script (export-tf2.sh is written executable): the child must be the frame_id of the
       // sensor's clouds, so that tf2 puts them where the calibration does.
       out.text = "#!/bin/sh\n" +
-                 commentLines(options.format, {name + " from gantrycal (" + c.file.filename().string() + "): " + child +
-                                                   " must be the frame_id of the sensor's point clouds (its optical "
-                                                   "frame: x right, y down, z forward); set it with --child"}) +
+                 commentLines(options.format,
+                              {name + " from gantrycal (" + c.file.filename().string() + "): " +
+                               (options.inverse ? parent : child) +
+                               " must be the frame_id of the sensor's point clouds (its optical frame: x right, y down, z "
+                               "forward); set it with " + (options.inverse ? "--parent" : "--child")}) +
                  "ros2 run tf2_ros static_transform_publisher --x " + metres(t.x()) + " --y " + metres(t.y()) +
                  " --z " + metres(t.z()) + " --qx " + unit(q.x()) + " --qy " + unit(q.y()) + " --qz " +
                  unit(q.z()) + " --qw " + unit(q.w()) + " --frame-id " + parent + " --child-frame-id " + child + "\n";

@@ -499,6 +499,27 @@ calib::Naming datasetNaming(const Dataset& ds) {
   naming.check = [checks](int c) {
     return c >= 0 && c < checks ? "checks[" + std::to_string(c) + "]" : "check " + std::to_string(c);
   };
+  // A controller that counts its axes its own way (robot_axes) is told moves and positions in its
+  // own numbers, which is what the user types; base's in brackets.
+  if (!ds.robot_axes.identity()) {
+    const calib::RobotAxes axes = ds.robot_axes;
+    naming.direction = [axes](const Eigen::Vector3d& d) {
+      const Eigen::Vector3d c = axes.toController(d);
+      static const char* names[] = {"x", "y", "z"};
+      for (int i = 0; i < 3; ++i) {
+        if (std::abs(std::abs(c(i)) - 1.0) < 1e-9) {
+          const int b = axes.axis[static_cast<std::size_t>(i)];
+          return fmt::format("the controller's {}{} (base {}{})", c(i) < 0 ? "-" : "+", names[i], d(b) < 0 ? "-" : "",
+                             std::string(1, static_cast<char>('X' + b)));
+        }
+      }
+      return fmt::format("the controller's direction [{:.3f}, {:.3f}, {:.3f}]", c.x(), c.y(), c.z());
+    };
+    naming.robot_position = [axes](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d c = axes.toController(p);
+      return fmt::format("robot [{:.1f}, {:.1f}, {:.1f}] in the controller's axes {}", c.x(), c.y(), c.z(), axes.toString());
+    };
+  }
   return naming;
 }
 

@@ -100,7 +100,9 @@ TEST_CASE("export: --inverse gives sensor_T_tool", "[export]") {
   // R^T = Rz(-90); -R^T t = -(y, -x, z) = (20, 10, -300.5).
   CHECK(exported(c, ExportFormat::fanuc, true) ==
         "X 20.000000 Y 10.000000 Z -300.500000 W 0.000000 P 0.000000 R -90.000000\n");
-  CHECK_THAT(exported(c, ExportFormat::tf2, true), Contains("--frame-id sensor_optical_frame --child-frame-id tool\n"));
+  CHECK_THAT(exported(c, ExportFormat::tf2, true), Contains("--frame-id sensor_optical_frame --child-frame-id tool\n") &&
+                                                       Contains("sensor_optical_frame must be the frame_id") &&
+                                                       Contains("set it with --parent"));
   CHECK_THROWS_WITH(exported(c, ExportFormat::easy_handeye2, true), Contains("--inverse does not apply"));
   ExportOptions o;
   o.format = ExportFormat::tf2;
@@ -142,6 +144,11 @@ TEST_CASE("export: a general rotation survives each format's own parser", "[expo
     const YAML::Node named = YAML::Load(exportCalibration(c, o).text);
     CHECK(named["parameters"]["robot_base_frame"].as<std::string>() == "base_link");
     CHECK(named["parameters"]["robot_effector_frame"].as<std::string>() == "tool0");
+    CHECK(exportCalibration(c, o).notes.empty());
+    o.format = ExportFormat::tf2;  // --base-frame means nothing to tf2: said, not silently dropped
+    const ExportResult tf2 = exportCalibration(c, o);
+    REQUIRE(tf2.notes.size() == 1);
+    CHECK_THAT(tf2.notes[0], Contains("--base-frame names easy_handeye2's robot_base_frame") && Contains("ignored"));
     const YAML::Node tr = n["transform"]["translation"];
     const YAML::Node rot = n["transform"]["rotation"];
     CHECK((Eigen::Vector3d(tr["x"].as<double>(), tr["y"].as<double>(), tr["z"].as<double>()) * 1000 - t).norm() < 1e-5);
@@ -236,9 +243,18 @@ TEST_CASE("export: a sensor correction is carried by yaml, and named for the rig
     o.format = format;
     const ExportResult r = exportCalibration(c, o);
     REQUIRE(r.notes.size() == 1);
-    CHECK_THAT(r.notes[0], Contains("only the rigid part (--rigid-part)") && Contains("1.96 mm off"));
-    CHECK_THAT(r.text, Contains(prefix + "gantrycal: the rigid part of tool_T_sensor only (--rigid-part)") &&
+    CHECK_THAT(r.notes[0], Contains("only the rigid part of tool_T_sensor (--rigid-part)") && Contains("1.96 mm off"));
+    const std::string option = format == ExportFormat::urdf ? "-rigid-part" : "--rigid-part";
+    CHECK_THAT(r.text, Contains(prefix + "gantrycal: the rigid part of tool_T_sensor only (" + option + ")") &&
                            Contains("sensor_correction scale 1.004900") && Contains("1.96 mm off"));
+    if (format == ExportFormat::urdf) {
+      // XML forbids "--" inside a comment (xacro's parser refuses the file).
+      for (std::size_t at = r.text.find("<!--"); at != std::string::npos; at = r.text.find("<!--", at + 4)) {
+        const std::size_t end = r.text.find("-->", at + 4);
+        REQUIRE(end != std::string::npos);
+        CHECK(r.text.substr(at + 4, end - at - 4).find("--") == std::string::npos);
+      }
+    }
     // The notation itself is the rigid export's, to the byte.
     ExportOptions rigid = o;
     rigid.rigid_part = false;
@@ -255,6 +271,17 @@ TEST_CASE("export: a sensor correction is carried by yaml, and named for the rig
       CHECK(body(r.text) == body(without));
     }
   }
+  // Inverted, the rigid part gives points in the corrected sensor frame: C^-1 takes them back.
+  o.format = ExportFormat::kuka;
+  o.inverse = true;
+  const ExportResult inverse = exportCalibration(c, o);
+  CHECK_THAT(inverse.text, Contains("; gantrycal: the rigid part of sensor_T_tool only") &&
+                               Contains("p_sensor = C^-1 * p"));
+  o.rigid_part = false;
+  CHECK_THROWS_WITH(exportCalibration(c, o), Contains("kuka with --inverse cannot hold: the rigid part of sensor_T_tool") &&
+                                                 Contains("gantrycal locate") && !Contains("--format yaml"));
+  o.inverse = false;
+  o.rigid_part = true;
   // yaml carries it: never a comment there, rigid_part or not.
   o.format = ExportFormat::yaml;
   CHECK(exportCalibration(c, o).notes.empty());

@@ -315,7 +315,8 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
     m.message = "the robot did not move between the captures (largest distance " +
                 detail::num(e1) + " mm) " + noise_text +
                 ": the rotation needs moves in two directions; add captures moved at least " +
-                detail::num(m.suggested_move_mm, 0) + " mm along base X and along base Y from " +
+                detail::num(m.suggested_move_mm, 0) + " mm along " + naming.ofDirection(Eigen::Vector3d::UnitX()) +
+                " and along " + naming.ofDirection(Eigen::Vector3d::UnitY()) + " from " +
                 naming.ofCapture(from);
   } else if (e2 < std::max(3.0 * m.move_noise_mm, 0.02 * e1)) {
     m.problem = MotionProblem::collinear;
@@ -328,11 +329,11 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
     const double reach = std::min(view, std::max(5.0 * e1, 500.0));
     if (m.suggested_move_mm > reach && m.required_move_mm <= reach) m.suggested_move_mm = std::floor(reach);
     m.message = "the robot moves are collinear (all along " +
-                detail::axisName(baseAxis(along, true)) + ", direction " + detail::vec(along, 3) +
+                naming.ofDirection(baseAxis(along, true)) + ", direction " + detail::vec(along, 3) +
                 "; across it they span " + detail::num(e2) + " mm): fewer than 2 directions, " +
                 "the rotation about that line is " + sigma_text +
                 "; add a capture moved " + detail::num(m.suggested_move_mm, 0) + " mm along " +
-                detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from);
+                naming.ofDirection(m.suggested_direction) + " from " + naming.ofCapture(from);
   } else {
     m.problem = MotionProblem::too_short;
     const Eigen::Vector3d across = spread.directions.col(e1 < m.required_move_mm ? 0 : 1);
@@ -347,7 +348,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                 " mm, which leaves the rotation " + sigma_text + " (limit " +
                 detail::num(options.max_rotation_sigma_deg, 3) + " deg); add a capture moved " +
                 detail::num(m.suggested_move_mm, 0) + " mm along " +
-                detail::axisName(m.suggested_direction) + " from " + naming.ofCapture(from) +
+                naming.ofDirection(m.suggested_direction) + " from " + naming.ofCapture(from) +
                 (e1 < m.required_move_mm ? " and one as long along a second axis" : "");
   }
   // An action only when it can work (issue 26): a move that would take the board out of view, or
@@ -391,8 +392,9 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                                         naming.ofCapture(from) + " (as far as the captures show the field of view)"
                                   : "that is over 5 times the travel the captures span (and over 500 mm)";
     const std::string along = m.problem == MotionProblem::no_motion
-                                  ? "along base X and along base Y"
-                                  : "along " + detail::axisName(m.suggested_direction);
+                                  ? "along " + naming.ofDirection(Eigen::Vector3d::UnitX()) + " and along " +
+                                        naming.ofDirection(Eigen::Vector3d::UnitY())
+                                  : "along " + naming.ofDirection(m.suggested_direction);
     m.message = m.message.substr(0, m.message.find("; add ")) + "; a move of " + detail::num(m.suggested_move_mm, 0) +
                 " mm " + along + " would fix it at this noise, but " + limit + ": add about " +
                 std::to_string(m.suggested_captures) + " captures moved up to " + detail::num(reach, 0) + " mm " +
@@ -404,7 +406,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                              ? Eigen::Vector3d::Zero()
                              : Eigen::Vector3d(problem.robot_mm[from] +
                                                m.suggested_move_mm * m.suggested_direction);
-  m.message += " (robot " + detail::vec(m.suggested_robot_mm, 1) + ")";
+  m.message += " (" + naming.ofRobotPosition(m.suggested_robot_mm) + ")";
   return m;
 }
 

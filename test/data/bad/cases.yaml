@@ -452,13 +452,13 @@ cases:
     command: validate
     input: datasets/spacing_absurd.yaml
     exit: 2
-    words: ["spacing_absurd.yaml:9", "board.spacing", "beyond any printed board's pitch (1 m)", "check the value"]
+    words: ["spacing_absurd.yaml:9", "board.spacing", "beyond any printed board's lengths (1 m)", "check the value"]
   - name: spacing_tiny
     what: board.spacing of 1.5e-301 mm
     command: validate
     input: datasets/spacing_tiny.yaml
     exit: 2
-    words: ["spacing_tiny.yaml:9", "board.spacing", "below any printed board's pitch"]
+    words: ["spacing_tiny.yaml:9", "board.spacing", "below any printed board's lengths"]
   - name: depth_intrinsics_unknown_key
     what: k1 given as a key of sensor.intrinsics
     command: validate

@@ -611,7 +611,7 @@ cases:
     command: calibrate
     exit: 1
     words: ["the checks disagree with the calibration", "check the contacts"]
-    absent: ["another frame", "offsets from"]
+    absent: ["another frame", "offsets from", "a mistyped number (the decimal", "read the contact's position off the controller again"]
   # Issue 26: every refusal names the cause and an action that can work.
   - name: robot_in_inches
     what: every robot position in inches (was "25.406 times as far ... check the units of the clouds and of the robot positions")
@@ -779,7 +779,7 @@ cases:
       - board_spacing: 1e300
     command: calibrate
     exit: 2
-    words: ["board.spacing", "beyond any printed board's pitch", "check the value"]
+    words: ["board.spacing", "beyond any printed board's lengths", "check the value"]
   - name: contact_value_decimal_of_4
     what: one contact's x typed with the decimal point one place off, 4 contacts (the other 3 give the answer)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12
@@ -803,7 +803,7 @@ cases:
       - touch_value: {which: checks, index: 2, axis: 2, plus: 3}
     command: calibrate
     exit: 1
-    words: ["checks[2] (dataset.yaml:", "its z reads", "a mistyped number"]
+    words: ["checks[2] (dataset.yaml:", "its z reads", "mm along z alone", "a mistyped number, or the tip touched beside (or above) the marker"]
     absent: ["decimal point"]
   - name: lone_contact_value_decimal
     what: the only contact's y typed with the decimal point one place off, 12 checks (was "the checks ... were written in another frame")
@@ -814,3 +814,13 @@ cases:
     exit: 1
     words: ["the checks agree with each other and are all off by", "rests on contacts[0] alone", "its y reads", "a mistyped number"]
     absent: ["another frame"]
+  - name: moves_collinear_z_down
+    what: collinear moves on a controller whose Z counts downwards, declared (the move to add was given in base's numbers)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --move 60,0,0 --move 120,0,0
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+      - robot_axes: [x, y, -z]
+    command: calibrate
+    exit: 1
+    words: ["the robot moves are collinear", "along the controller's +y (base y)", "robot [270.0, 490.0, -347.0] in the controller's axes [x, y, -z]"]
+    absent: ["(robot [270.0, 490.0, 347.0])"]

@@ -115,10 +115,12 @@ MarkerStatus MarkerInterpolation<PointT>::rayPlane(float u, float v, Eigen::Vect
       const Eigen::LDLT<Eigen::Matrix3d> ldlt(ata);
       if (ldlt.info() == Eigen::Success) {
         const Eigen::Matrix<double, 3, 2> coef = ldlt.solve(atb);
-        // A sensor's rays turn with the pixel (by 1 / f per pixel, f < 1e6 px for any camera):
-        // points whose rays do not (every point the same) are no sensor's grid, and every marker
-        // would be measured at one point.
-        if (!(std::abs(coef(1, 0)) > 1e-6 && std::abs(coef(2, 1)) > 1e-6)) return MarkerStatus::no_valid_rays;
+        // A sensor's rays turn with the pixel (by 1 / f per pixel, f <= 1e6 px for any camera, in
+        // whatever orientation the cloud's axes have against the grid): points whose rays do not
+        // (every point the same) are no sensor's grid, and every marker would be measured at one
+        // point. The ray's Jacobian over (u, v) is then singular.
+        const double jacobian = coef(1, 0) * coef(2, 1) - coef(2, 0) * coef(1, 1);
+        if (!(std::abs(jacobian) > 1e-14)) return MarkerStatus::no_valid_rays;
         const Eigen::Vector3d ray(coef(0, 0), coef(0, 1), 1.0);
         const double nr = plane_->normal.dot(ray);
         if (!(std::abs(nr) > 1e-9 * ray.norm())) return MarkerStatus::ray_misses_plane;
