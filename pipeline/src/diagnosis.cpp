@@ -133,6 +133,42 @@ std::optional<std::string> mistypedCoordinate(const Dataset& ds, bool check, int
                           : "touch it again and read the position off the controller");
 }
 
+/// The one contact the translation rests on, mistyped: every check is off by the same vector
+/// (they agree with each other, within 3 x their expected error), and that vector sits in one of
+/// the contact's numbers (mistypedCoordinate). Asked when most checks are off.
+std::optional<std::string> loneContactMistyped(const Dataset& ds, const calib::HandEyeProblem& problem,
+                                               const calib::SolveResult& result, const calib::Naming& naming) {
+  if (problem.checks.size() < 3 || problem.contacts.size() != result.outlier_contacts.size() + 1) return std::nullopt;
+  int lone = 0;
+  while (std::find(result.outlier_contacts.begin(), result.outlier_contacts.end(), lone) != result.outlier_contacts.end()) {
+    ++lone;
+  }
+  Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+  double expected = 0.0;
+  int seen = 0;
+  for (const calib::CheckResult& c : result.checks) {
+    if (c.captures == 0) continue;
+    shift += c.predicted_mm - c.measured_mm;
+    expected += c.expected_error_mm;
+    ++seen;
+  }
+  if (seen < 3) return std::nullopt;
+  shift /= seen;
+  expected /= seen;
+  double rss = 0.0;
+  for (const calib::CheckResult& c : result.checks) {
+    if (c.captures > 0) rss += (c.predicted_mm - c.measured_mm - shift).squaredNorm();
+  }
+  if (!(std::sqrt(rss / seen) <= std::max(3.0 * expected, 0.3))) return std::nullopt;
+  const calib::TouchedMarker& contact = problem.contacts[static_cast<std::size_t>(lone)];
+  const auto typo = mistypedCoordinate(ds, false, lone, naming.ofContact(lone), contact.base_mm - shift, contact,
+                                       "the checks put");
+  if (!typo) return std::nullopt;
+  return fmt::format("the checks agree with each other and are all off by [{:.2f}, {:.2f}, {:.2f}] mm: the "
+                     "translation rests on {} alone. {}",
+                     shift.x(), shift.y(), shift.z(), naming.ofContact(lone), *typo);
+}
+
 /// Each contact left out, and each check off when only a few are, that lies on another marker
 /// than it names (`base`: every marker's predicted position): "checks[3] was touched 0.04 mm
 /// from where marker [3, 5] is, not [3, 4]: write [3, 5]"; or whose one number is mistyped
@@ -309,40 +345,11 @@ std::vector<std::string> diagnoseTouches(const Dataset& ds, const calib::HandEye
           top->second, evaluated, d.first, d.second, contacts));
     }
   }
-  // 4. The one contact the translation rests on mistyped: every check is off by the same vector
-  //    (they agree with each other), and that vector sits in one of the contact's numbers.
-  if (gate_failed && result.check_gate->verdict == calib::CheckVerdict::most_checks_off && problem.checks.size() >= 3 &&
-      problem.contacts.size() == result.outlier_contacts.size() + 1) {
-    int lone = 0;
-    while (std::find(result.outlier_contacts.begin(), result.outlier_contacts.end(), lone) != result.outlier_contacts.end()) {
-      ++lone;
-    }
-    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-    double expected = 0.0;
-    int seen = 0;
-    for (const calib::CheckResult& c : result.checks) {
-      if (c.captures == 0) continue;
-      shift += c.predicted_mm - c.measured_mm;
-      expected += c.expected_error_mm;
-      ++seen;
-    }
-    if (seen >= 3) {
-      shift /= seen;
-      expected /= seen;
-      double rss = 0.0;
-      for (const calib::CheckResult& c : result.checks) {
-        if (c.captures > 0) rss += (c.predicted_mm - c.measured_mm - shift).squaredNorm();
-      }
-      const calib::TouchedMarker& contact = problem.contacts[static_cast<std::size_t>(lone)];
-      if (std::sqrt(rss / seen) <= std::max(3.0 * expected, 0.3)) {
-        if (auto typo = mistypedCoordinate(ds, false, lone, naming.ofContact(lone), contact.base_mm - shift, contact,
-                                           "the checks put")) {
-          findings.push_back(fmt::format("the checks agree with each other and are all off by [{:.2f}, {:.2f}, "
-                                         "{:.2f}] mm: the translation rests on {} alone. {}",
-                                         shift.x(), shift.y(), shift.z(), naming.ofContact(lone), *typo));
-          return findings;
-        }
-      }
+  // 4. The one contact the translation rests on mistyped.
+  if (gate_failed && result.check_gate->verdict == calib::CheckVerdict::most_checks_off) {
+    if (auto lone = loneContactMistyped(ds, problem, result, naming)) {
+      findings.push_back(std::move(*lone));
+      return findings;
     }
   }
   // 5. Single touches on another marker than they name.

@@ -19,6 +19,20 @@ namespace {
 
 bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
+/// A refusal that asks for captures within the view (`limit` says how far it reaches) instead of a
+/// move beyond it, and names no robot position out of view.
+void requireCapturesWithinView(const SolveResult& r, int min_captures, const std::string& limit,
+                               const std::string& action) {
+  INFO(r.message);
+  CHECK(r.status == Status::degenerate_motion);
+  CHECK(r.motion.beyond_view);
+  CHECK(r.motion.suggested_captures >= min_captures);
+  CHECK(contains(r.message, limit));
+  CHECK(contains(r.message, action));
+  CHECK_FALSE(contains(r.message, "add a capture moved"));
+  CHECK_FALSE(contains(r.message, "(robot ["));
+}
+
 /// A problem whose data disagree with themselves (a turned head, a mistyped position): the solve
 /// refuses as degenerate motion naming `cause`, and never asks for longer moves, which cannot help.
 void requireDisagreementNamed(const HandEyeProblem& problem, const std::string& cause) {
@@ -68,15 +82,9 @@ TEST_CASE("a missing direction is asked for within the view: a shorter move when
   noisy.sensor_sigma_mm = 3.0;
   view.motion.max_move_in_view_mm = 40.0;
   const SolveResult r = solveHandEye(makeSyntheticProblem(noisy, 1), view);
-  INFO(r.message);
   REQUIRE(r.motion.problem == MotionProblem::collinear);
   REQUIRE(r.motion.required_move_mm > 40.0);
-  CHECK(r.motion.beyond_view);
-  CHECK(r.motion.suggested_captures >= 2);
-  CHECK(contains(r.message, "the board stays in view for about 40 mm"));
-  CHECK(contains(r.message, "captures moved up to 40 mm along base"));
-  CHECK_FALSE(contains(r.message, "add a capture moved"));
-  CHECK_FALSE(contains(r.message, "(robot ["));
+  requireCapturesWithinView(r, 2, "the board stays in view for about 40 mm", "captures moved up to 40 mm along base");
 }
 
 TEST_CASE("two captures at the same position leave fewer than 2 directions", "[calib][diagnostics]") {
@@ -136,15 +144,8 @@ TEST_CASE("a move that would take the board out of view is not suggested: more c
   // The board stays in view for half that: the move cannot work, captures spread over the view can.
   SolveOptions options;
   options.motion.max_move_in_view_mm = needed / 2.0;
-  const SolveResult r = solveHandEye(problem, options);
-  INFO(r.message);
-  CHECK(r.status == Status::degenerate_motion);
-  CHECK(r.motion.beyond_view);
-  CHECK(r.motion.suggested_captures >= 1);
-  CHECK(contains(r.message, "the board stays in view for about"));
-  CHECK(contains(r.message, "captures spread over the view"));
-  CHECK_FALSE(contains(r.message, "add a capture moved"));
-  CHECK_FALSE(contains(r.message, "(robot ["));
+  requireCapturesWithinView(solveHandEye(problem, options), 1, "the board stays in view for about",
+                            "captures spread over the view");
 }
 
 TEST_CASE("the noise that makes moves too short is the measured one, not only the prior", "[calib][diagnostics]") {

@@ -269,6 +269,68 @@ UnitsCheck checkUnits(const HandEyeProblem& problem, const ObservationIndex& ind
   return check;
 }
 
+namespace {
+
+/// How long a suggested move can be and still be one a user can make (issue 26): within the view
+/// the captures show (`in_view_mm`, 0: unknown) and within 5 times the travel they span (and
+/// 500 mm); `limit` says which bounds it.
+struct MoveReach {
+  double mm = 0.0;
+  std::string limit;
+};
+MoveReach moveReach(double in_view_mm, double extent_mm, const std::string& from) {
+  const double travel = std::max(5.0 * extent_mm, 500.0);  // far beyond the moves made, and any board's view
+  MoveReach r;
+  r.mm = in_view_mm > 0.0 ? std::min(in_view_mm, travel) : travel;
+  r.limit = in_view_mm > 0.0 && in_view_mm <= travel
+                ? "the board stays in view for about " + detail::num(in_view_mm, 0) + " mm from " + from +
+                      " (as far as the captures show the field of view)"
+                : "that is over 5 times the travel the captures span (and over 500 mm)";
+  return r;
+}
+
+/// An action only when it can work (issue 26): when the move analyzeMotion found is longer than
+/// `reach`, rewrites `m` to ask for more captures within it instead -- the rotation's sigma falls
+/// with the square root of their number (and with the extent, here the reach) -- and returns
+/// true. Too-short moves scale the measured sigma; a missing direction needs
+/// required_move / (reach sqrt(k)) below the limit.
+bool suggestWithinView(MotionDiagnostics& m, int captures, double e1, double e2, const MoveReach& reach,
+                       const std::string& noise_text, const std::string& sigma_text, const MotionOptions& options,
+                       const Naming& naming) {
+  if (!(m.suggested_move_mm > reach.mm)) return false;
+  const std::string lower_noise = "or lower the noise (the sensor's exposure for the board, a closer board)";
+  if (m.problem == MotionProblem::too_short) {
+    if (!std::isfinite(m.rotation_sigma_deg)) return false;
+    m.beyond_view = true;
+    const double gain = m.rotation_sigma_deg / options.max_rotation_sigma_deg * e2 / std::max(reach.mm, e2);
+    const int now = std::max(captures, 1);
+    m.suggested_captures = std::max(1, static_cast<int>(std::ceil(now * gain * gain)) - now);
+    m.message = "the robot moves are too short for the measured noise " + noise_text + ": they span " +
+                detail::num(e1) + " mm and " + detail::num(e2) + " mm, which leaves the rotation " + sigma_text +
+                " (limit " + detail::num(options.max_rotation_sigma_deg, 3) + " deg); a move of " +
+                detail::num(m.suggested_move_mm, 0) + " mm would fix it, but " + reach.limit + ": add about " +
+                std::to_string(m.suggested_captures) +
+                " captures spread over the view along two directions (the rotation's sigma falls with the square "
+                "root of their number), " + lower_noise;
+    return true;
+  }
+  m.beyond_view = true;
+  const double ratio = m.required_move_mm / std::max(reach.mm, 1e-9);
+  m.suggested_captures =
+      std::max(m.problem == MotionProblem::no_motion ? 2 : 1, static_cast<int>(std::ceil(ratio * ratio)));
+  const std::string along = m.problem == MotionProblem::no_motion
+                                ? "along " + naming.ofDirection(Eigen::Vector3d::UnitX()) + " and along " +
+                                      naming.ofDirection(Eigen::Vector3d::UnitY())
+                                : "along " + naming.ofDirection(m.suggested_direction);
+  m.message = m.message.substr(0, m.message.find("; add ")) + "; a move of " + detail::num(m.suggested_move_mm, 0) +
+              " mm " + along + " would fix it at this noise, but " + reach.limit + ": add about " +
+              std::to_string(m.suggested_captures) + " captures moved up to " + detail::num(reach.mm, 0) + " mm " +
+              along + " (the rotation's sigma falls with the square root of their number), " + lower_noise;
+  return true;
+}
+
+}  // namespace
+
 MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const ObservationIndex& index,
                                 const std::vector<char>& use,
                                 const std::optional<Eigen::Matrix3d>& rotation_covariance,
@@ -308,6 +370,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
   const std::string sigma_text =
       std::isfinite(m.rotation_sigma_deg) ? "+-" + detail::num(m.rotation_sigma_deg, 3) + " deg"
                                           : "undetermined";
+  const MoveReach reach = moveReach(options.max_move_in_view_mm, e1, naming.ofCapture(from));
   if (e1 < 3.0 * m.move_noise_mm) {
     m.problem = MotionProblem::no_motion;
     m.suggested_direction = Eigen::Vector3d::UnitX();
@@ -325,9 +388,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
     m.suggested_move_mm = std::ceil(std::max(m.required_move_mm, e1));
     // As long as the moves made balances the two directions; within the view is enough when the
     // noise allows it there.
-    const double view = options.max_move_in_view_mm > 0.0 ? options.max_move_in_view_mm : INFINITY;
-    const double reach = std::min(view, std::max(5.0 * e1, 500.0));
-    if (m.suggested_move_mm > reach && m.required_move_mm <= reach) m.suggested_move_mm = std::floor(reach);
+    if (m.suggested_move_mm > reach.mm && m.required_move_mm <= reach.mm) m.suggested_move_mm = std::floor(reach.mm);
     m.message = "the robot moves are collinear (all along " +
                 naming.ofDirection(baseAxis(along, true)) + ", direction " + detail::vec(along, 3) +
                 "; across it they span " + detail::num(e2) + " mm): fewer than 2 directions, " +
@@ -351,57 +412,7 @@ MotionDiagnostics analyzeMotion(const HandEyeProblem& problem, const Observation
                 naming.ofDirection(m.suggested_direction) + " from " + naming.ofCapture(from) +
                 (e1 < m.required_move_mm ? " and one as long along a second axis" : "");
   }
-  // An action only when it can work (issue 26): a move that would take the board out of view, or
-  // far beyond the travel the data show, is not one. More captures within the view are: the
-  // rotation's sigma falls with the square root of their number (and with the extent, here the
-  // view's).
-  const double in_view = options.max_move_in_view_mm;
-  const double travel = std::max(5.0 * e1, 500.0);  // far beyond the moves made, and any board's view
-  if (m.problem == MotionProblem::too_short && std::isfinite(m.rotation_sigma_deg) &&
-      ((in_view > 0.0 && m.suggested_move_mm > in_view) || m.suggested_move_mm > travel)) {
-    m.beyond_view = true;
-    const double reach = in_view > 0.0 ? std::min(in_view, travel) : travel;
-    const double gain = m.rotation_sigma_deg / options.max_rotation_sigma_deg * e2 / std::max(reach, e2);
-    const int now = std::max(spread.count, 1);
-    m.suggested_captures = std::max(1, static_cast<int>(std::ceil(now * gain * gain)) - now);
-    const std::string limit = in_view > 0.0 && in_view <= travel
-                                  ? "the board stays in view for about " + detail::num(in_view, 0) + " mm from " +
-                                        naming.ofCapture(from) + " (as far as the captures show the field of view)"
-                                  : "that is over 5 times the travel the captures span (and over 500 mm)";
-    m.message = "the robot moves are too short for the measured noise " + noise_text + ": they span " +
-                detail::num(e1) + " mm and " + detail::num(e2) + " mm, which leaves the rotation " + sigma_text +
-                " (limit " + detail::num(options.max_rotation_sigma_deg, 3) + " deg); a move of " +
-                detail::num(m.suggested_move_mm, 0) + " mm would fix it, but " + limit +
-                ": add about " + std::to_string(m.suggested_captures) +
-                " captures spread over the view along two directions (the rotation's sigma falls with the square "
-                "root of their number), or lower the noise (the sensor's exposure for the board, a closer board)";
-    return m;
-  }
-  // The same for a missing direction: a perpendicular move beyond the view cannot be made, more
-  // captures as far as the view allows can (the rotation's sigma about the line falls as
-  // move noise / (reach sqrt(k))).
-  if ((m.problem == MotionProblem::collinear || m.problem == MotionProblem::no_motion) &&
-      ((in_view > 0.0 && m.suggested_move_mm > in_view) || m.suggested_move_mm > travel)) {
-    m.beyond_view = true;
-    const double reach = in_view > 0.0 ? std::min(in_view, travel) : travel;
-    const double ratio = m.required_move_mm / std::max(reach, 1e-9);
-    m.suggested_captures = std::max(m.problem == MotionProblem::no_motion ? 2 : 1,
-                                    static_cast<int>(std::ceil(ratio * ratio)));
-    const std::string limit = in_view > 0.0 && in_view <= travel
-                                  ? "the board stays in view for about " + detail::num(in_view, 0) + " mm from " +
-                                        naming.ofCapture(from) + " (as far as the captures show the field of view)"
-                                  : "that is over 5 times the travel the captures span (and over 500 mm)";
-    const std::string along = m.problem == MotionProblem::no_motion
-                                  ? "along " + naming.ofDirection(Eigen::Vector3d::UnitX()) + " and along " +
-                                        naming.ofDirection(Eigen::Vector3d::UnitY())
-                                  : "along " + naming.ofDirection(m.suggested_direction);
-    m.message = m.message.substr(0, m.message.find("; add ")) + "; a move of " + detail::num(m.suggested_move_mm, 0) +
-                " mm " + along + " would fix it at this noise, but " + limit + ": add about " +
-                std::to_string(m.suggested_captures) + " captures moved up to " + detail::num(reach, 0) + " mm " +
-                along + " (the rotation's sigma falls with the square root of their number), or lower the noise " +
-                "(the sensor's exposure for the board, a closer board)";
-    return m;
-  }
+  if (suggestWithinView(m, spread.count, e1, e2, reach, noise_text, sigma_text, options, naming)) return m;
   m.suggested_robot_mm = problem.robot_mm.empty()
                              ? Eigen::Vector3d::Zero()
                              : Eigen::Vector3d(problem.robot_mm[from] +
