@@ -600,6 +600,36 @@ std::optional<double> sensorToRobot(const Dataset& ds, const std::vector<Capture
   return sr / rr;
 }
 
+/// How far apart the TCP's touches (contacts and checks) put their markers against the board's
+/// declared pitch: least squares over the pairs of distinct markers at least two pitches apart;
+/// nullopt without such a pair. The robot's ruler where no move is (a fixed sensor).
+std::optional<double> touchesToBoard(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  int sign = +1;
+  for (const auto& c : captures) {
+    if (c.ok) {
+      sign = c.row_shift_sign;
+      break;
+    }
+  }
+  std::vector<const TouchEntry*> touches;
+  for (const auto* list : {&ds.contacts, &ds.checks}) {
+    for (const auto& t : *list) touches.push_back(&t);
+  }
+  const double pitch = ds.board.pattern == Pattern::charuco ? ds.board.square_mm : ds.board.spacing_mm;
+  double rb = 0.0, bb = 0.0;
+  for (std::size_t a = 0; a < touches.size(); ++a) {
+    for (std::size_t b = a + 1; b < touches.size(); ++b) {
+      if (ds.board.index(touches[a]->marker) == ds.board.index(touches[b]->marker)) continue;
+      const double board = (ds.board.position(touches[a]->marker, sign) - ds.board.position(touches[b]->marker, sign)).norm();
+      if (!(board >= 2.0 * pitch)) continue;
+      rb += (touches[a]->base_mm - touches[b]->base_mm).norm() * board;
+      bb += board * board;
+    }
+  }
+  if (!(bb > 0.0)) return std::nullopt;
+  return rb / bb;
+}
+
 /// The depth maps' grid scale along the sensor's x and y (kx, ky: a measured length along x is kx
 /// times the true one), z taken as right: every pair of markers of a capture gives
 /// dx^2 / kx^2 + dy^2 / ky^2 = d0^2 - dz^2 with d0 their distance on the board -- linear in 1/kx^2
@@ -661,29 +691,35 @@ std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vecto
     // The robot as the judge (issue 26): a board defined wrong reads off in its pitch only; the
     // sensor's own lengths off (depth units, a focal length, cloud units) read off in the robot's
     // moves by the same factor. Only the edit the data fit is offered.
-    if (const std::optional<double> moves = sensorToRobot(ds, captures)) {
-      if (std::abs(*moves / ratio - 1.0) < 0.1) {
-        if (refusal) *refusal = "sensor_lengths";
-        const std::string seen = fmt::format(
-            "the sensor's lengths are off, not the board: the markers are {:.2f} mm apart in the clouds ({:.3f} times "
-            "{} {:g} mm) and the sensor saw the board move {:.3f} times as far as the robot moved",
-            measured_mm, ratio, what, declaredPitch(board), *moves);
-        if (!depth_maps) {
-          return seen + "; check sensor.cloud_units in dataset.yaml (the clouds' unit) and the sensor's own calibration";
-        }
-        const double units = ds.depth_mm_per_unit.value_or(1.0);
-        // A factor of ten (or 25.4) is a unit; any other a focal length.
-        const double decades = std::log10(ratio);
-        const bool unit_factor = std::abs(decades - std::round(decades)) < 0.02 || std::abs(ratio / 25.4 - 1.0) < 0.02 ||
-                                 std::abs(ratio * 25.4 - 1.0) < 0.02;
-        const std::string units_text = fmt::format("sensor.depth_units (the values read as {:g} mm each; {:.3g} would "
-                                                   "fit)", units, units / ratio);
-        const std::string focal_text = "the focal lengths fx, fy of sensor.intrinsics (off by that factor, or given "
-                                       "for another image size)";
-        return fmt::format("{}; in a depth map that is {} or {}: correct the one that is wrong, and keep {}: {:g}", seen,
-                           unit_factor ? units_text : focal_text, unit_factor ? focal_text : units_text, what,
-                           declaredPitch(board));
+    // Without moves (a fixed sensor), the touches are the robot's ruler: the TCP's positions put
+    // the touched markers as far apart as the board really has them.
+    const std::optional<double> moves = sensorToRobot(ds, captures);
+    const std::optional<double> touched = moves ? std::nullopt : touchesToBoard(ds, captures);
+    if ((moves && std::abs(*moves / ratio - 1.0) < 0.1) || (touched && std::abs(*touched - 1.0) < 0.05)) {
+      if (refusal) *refusal = "sensor_lengths";
+      const std::string seen =
+          moves ? fmt::format("the sensor's lengths are off, not the board: the markers are {:.2f} mm apart in the "
+                              "clouds ({:.3f} times {} {:g} mm) and the sensor saw the board move {:.3f} times as far "
+                              "as the robot moved",
+                              measured_mm, ratio, what, declaredPitch(board), moves.value_or(0.0))
+                : fmt::format("the sensor's lengths are off, not the board: the markers are {:.2f} mm apart in the "
+                              "clouds ({:.3f} times {} {:g} mm) but {:.3f} times it where the TCP touched them",
+                              measured_mm, ratio, what, declaredPitch(board), touched.value_or(0.0));
+      if (!depth_maps) {
+        return seen + "; check sensor.cloud_units in dataset.yaml (the clouds' unit) and the sensor's own calibration";
       }
+      const double units = ds.depth_mm_per_unit.value_or(1.0);
+      // A factor of ten (or 25.4) is a unit; any other a focal length.
+      const double decades = std::log10(ratio);
+      const bool unit_factor = std::abs(decades - std::round(decades)) < 0.02 || std::abs(ratio / 25.4 - 1.0) < 0.02 ||
+                               std::abs(ratio * 25.4 - 1.0) < 0.02;
+      const std::string units_text = fmt::format("sensor.depth_units (the values read as {:g} mm each; {:.3g} would "
+                                                 "fit)", units, units / ratio);
+      const std::string focal_text = "the focal lengths fx, fy of sensor.intrinsics (off by that factor, or given "
+                                     "for another image size)";
+      return fmt::format("{}; in a depth map that is {} or {}: correct the one that is wrong, and keep {}: {:g}", seen,
+                         unit_factor ? units_text : focal_text, unit_factor ? focal_text : units_text, what,
+                         declaredPitch(board));
     }
     // No printer or sensor is off by 10 %: the board's definition is wrong (issues 12, 18).
     return fmt::format(
@@ -692,9 +728,12 @@ std::optional<std::string> checkBoardSpacing(const Dataset& ds, const std::vecto
         "pattern with `gantrycal inspect`)",
         what, declaredPitch(board), measured_mm, pitch.markers, pitch.captures, ratio, what, measured_mm,
         board.pattern == Pattern::asymmetric_circles ? " (between neighbouring circles of one row)" : "") +
-           (depth_maps && !sensorToRobot(ds, captures)
+           (touched && std::abs(*touched / ratio - 1.0) < 0.05
+                ? fmt::format(" (the touches agree: they put the markers {:.3f} times {:g} mm apart)",
+                              touched.value_or(0.0), declaredPitch(board))
+            : depth_maps && !moves
                 ? "; in a depth map sensor.depth_units or the focal lengths of sensor.intrinsics off by that factor "
-                  "read the same (robot moves would tell which)"
+                  "read the same (robot moves, or touches of markers far apart, would tell which)"
                 : "");
   }
   return std::nullopt;
@@ -931,9 +970,116 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   return {};
 }
 
+CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, const RunOptions& options);
+
+/// A moving sensor's solve refused because its points shear with depth (calib's depth_shear, as
+/// a principal point off makes them: x' = x - (dcx / fx) z): for depth maps, the cx and cy these
+/// data fit, offered only when the whole calibration re-run with them succeeds (issue 26: an
+/// edit is suggested once the data fit it). The outcome with that said; nullopt when it does not
+/// apply or the re-run fails too.
+std::optional<Outcome> principalPointFit(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
+                                         const CalibrationRun& run, const Outcome& outcome) {
+  if (!run.eye_in_hand || !run.eye_in_hand->depth_shear || !ds.intrinsics) return std::nullopt;
+  if (!std::all_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) { return c.depth.has_value(); })) {
+    return std::nullopt;
+  }
+  const Eigen::Vector2d& k = *run.eye_in_hand->depth_shear;
+  const filters::DepthIntrinsics& given = *ds.intrinsics;
+  Dataset refit = ds;
+  filters::DepthIntrinsics& fitted = *refit.intrinsics;
+  // cx = cx' + N(0, 2) fx: the shear undone (calib/eye_in_hand/diagnostics.h, AxisDiagnostics).
+  fitted.cx = given.cx + k.x() * given.fx;
+  fitted.cy = given.cy + k.y() * given.fy;
+  const bool move_x = std::abs(fitted.cx - given.cx) >= 0.5, move_y = std::abs(fitted.cy - given.cy) >= 0.5;
+  if (!move_x && !move_y) return std::nullopt;
+  if (!move_x) fitted.cx = given.cx;
+  if (!move_y) fitted.cy = given.cy;
+  const CalibrationRun again = calibrateOnce(refit, config, options);
+  if (!again.ok || !again.eye_in_hand) return std::nullopt;
+  std::string keys;
+  if (move_x) keys += fmt::format("cx: {:.1f} (for {:g})", fitted.cx, given.cx);
+  if (move_y) keys += fmt::format("{}cy: {:.1f} (for {:g})", keys.empty() ? "" : ", ", fitted.cy, given.cy);
+  const calib::SolveResult& solve = *again.eye_in_hand;
+  std::string how = fmt::format("the robot's noise {:.3f} mm", solve.noise.robot.estimate_mm);
+  if (!solve.checks.empty()) {
+    how += fmt::format(", {} checks mean {:.3f} mm", solve.checks.size(), solve.check_mean_mm);
+  }
+  Outcome out = outcome;
+  if (run.eye_in_hand->depth_shear_explains) {
+    out = refused("depth_intrinsics", outcome.error);
+    out.error += fmt::format(". These data fit sensor.intrinsics {}: re-solved with it, the calibration succeeds ({}); "
+                             "set it if the intrinsics given are not this sensor's own at this image size, else have "
+                             "the sensor's calibration checked",
+                             keys, how);
+  } else {
+    out.error += fmt::format(". sensor.intrinsics {} would fit (re-solved with it: {})", keys, how);
+  }
+  return out;
+}
+
+/// A moving sensor's solve refused while the board reads a little longer along one of the
+/// sensor's axes than along the other (gridScaleXY; from 8 % checkBoardSpacing refuses it
+/// outright): a focal length off (fx or fy) stretches the sensor's points along that axis, and the
+/// robot's moves along it then disagree with what the sensor saw, as a mistyped robot position
+/// would. The fx or fy these data fit is offered only when the whole calibration re-run with it
+/// succeeds (issue 26); nullopt when it does not apply or the re-run fails too.
+std::optional<Outcome> focalLengthFit(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
+                                      const CalibrationRun& run) {
+  // A print is even to a fraction of a per cent along its two axes; below 1.5 % a focal length
+  // off costs less than the robot's noise over a board's width.
+  constexpr double kMinStretch = 0.015;
+  if (!run.eye_in_hand || !ds.intrinsics) return std::nullopt;
+  if (!std::all_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) { return c.depth.has_value(); })) {
+    return std::nullopt;
+  }
+  const std::optional<Eigen::Vector2d> k = gridScaleXY(boardPositions(ds, run.captures));
+  if (!k || !(std::abs(k->x() / k->y() - 1.0) > kMinStretch)) return std::nullopt;
+  const filters::DepthIntrinsics& given = *ds.intrinsics;
+  // The axis further from its declared scale is the one off; the other keeps its value.
+  const bool x_off = std::abs(k->x() - 1.0) >= std::abs(k->y() - 1.0);
+  Dataset refit = ds;
+  filters::DepthIntrinsics& fitted = *refit.intrinsics;
+  if (x_off) fitted.fx = given.fx * k->x() / k->y();
+  else fitted.fy = given.fy * k->y() / k->x();
+  const CalibrationRun again = calibrateOnce(refit, config, options);
+  if (!again.ok || !again.eye_in_hand) return std::nullopt;
+  const calib::SolveResult& solve = *again.eye_in_hand;
+  std::string how = fmt::format("the robot's noise {:.3f} mm", solve.noise.robot.estimate_mm);
+  if (!solve.checks.empty()) how += fmt::format(", {} checks mean {:.3f} mm", solve.checks.size(), solve.check_mean_mm);
+  std::string error = fmt::format(
+      "the board reads {:.3f} times its size along the sensor's x and {:.3f} times along its y, and the robot's moves "
+      "disagree with what the sensor saw: the focal length {} of sensor.intrinsics looks off. These data fit {}: {:.1f} "
+      "(for {:g}): re-solved with it, the calibration succeeds ({}); set it if the intrinsics given are not this "
+      "sensor's own at this image size, else have the sensor's calibration checked (read as given, the moves along "
+      "the sensor's {} look like a mistyped robot position)",
+      k->x(), k->y(), x_off ? "fx" : "fy", x_off ? "fx" : "fy", x_off ? fitted.fx : fitted.fy,
+      x_off ? given.fx : given.fy, how, x_off ? "x" : "y");
+  return refused("depth_intrinsics", std::move(error));
+}
+
 }  // namespace
 
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
+  CalibrationRun run = calibrateOnce(ds, config, options);
+  // A refusal only: the depth maps' intrinsics the data fit, when a re-run with them succeeds.
+  if (run.ok || !run.eye_in_hand || ds.mounting != Mounting::eye_in_hand) return run;
+  const Outcome before{run.exit_code, run.error, run.refusal};
+  std::optional<Outcome> fit;
+  if (run.eye_in_hand->depth_shear) fit = principalPointFit(ds, config, options, run, before);
+  if (!fit) fit = focalLengthFit(ds, config, options, run);
+  if (fit) {
+    if (fit->refusal == "depth_intrinsics") run.eye_in_hand->concerns = {};  // no capture is to blame
+    run.exit_code = fit->code;
+    run.error = fit->error;
+    run.refusal = fit->refusal;
+  }
+  return run;
+}
+
+namespace {
+
+/// One calibration of `ds` as given (runCalibration, without the principal point's re-run).
+CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
   const auto t_total = Clock::now();
   CalibrationRun run;
   run.dataset = ds;
@@ -970,6 +1116,8 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
   return finish(ds.mounting == Mounting::eye_to_hand ? solveFixedSensor(ds, config, run)
                                                      : solveMovingSensor(ds, config, pitch, run));
 }
+
+}  // namespace
 
 // annotateCapture: annotate.cpp.
 

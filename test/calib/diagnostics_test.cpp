@@ -396,3 +396,71 @@ TEST_CASE("malformed problems are invalid input, never a crash", "[calib][diagno
   CHECK(contains(solveHandEye(duplicate).message, "observed twice in capture 0"));
   CHECK(solveHandEye(HandEyeProblem{}).status == Status::insufficient_data);
 }
+
+TEST_CASE("a sensor whose points shear with depth is named from the moves' linear map, not as the robot",
+          "[calib][diagnostics][axes]") {
+  // A principal point 20 px off at fx 530 moves x by -20 / 530 mm per mm of z (diagnostics.h).
+  const double k = -20.0 / 530.0;
+  SyntheticScene scene = withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}, {30, 30, 80}});
+  scene.sensor_stretch(0, 2) = k;
+  const HandEyeProblem problem = makeSyntheticProblem(scene, 21);
+  const SolveResult r = solveHandEye(problem);
+  INFO(r.message);
+  CHECK_FALSE(r.ok());
+  REQUIRE(r.depth_shear.has_value());
+  CHECK(r.depth_shear->x() == Approx(k).margin(0.001));
+  CHECK(r.depth_shear->y() == Approx(0.0).margin(0.001));
+  CHECK(r.depth_shear_explains);  // five captures: the linear map leaves the robot's noise
+  CHECK(contains(r.message, "the sensor's points shear with depth"));
+  CHECK(contains(r.message, "principal point off"));
+  CHECK(r.concerns.captures.empty());  // no capture is blamed
+  REQUIRE(r.axes.has_value());
+  // The sensor's side of the map: N = I but for N(0, 2); its robot side reads as Z off square.
+  CHECK((r.axes->sensor_side - scene.sensor_stretch).cwiseAbs().maxCoeff() < 2e-3);
+  CHECK(std::hypot(r.axes->squareness_deg(1), r.axes->squareness_deg(2)) ==
+        Approx(std::atan(std::abs(k)) * kDegPerRad).margin(0.1));
+
+  // Four captures: the map fits any data exactly, a mistyped robot position as well; said so.
+  SyntheticScene four = withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}});
+  four.sensor_stretch(1, 2) = k;
+  const SolveResult r4 = solveHandEye(makeSyntheticProblem(four, 22));
+  INFO(r4.message);
+  CHECK(r4.status == Status::degenerate_motion);
+  REQUIRE(r4.depth_shear.has_value());
+  CHECK(r4.depth_shear->y() == Approx(k).margin(0.002));
+  CHECK_FALSE(r4.depth_shear_explains);
+  CHECK(contains(r4.message, "Likely, in order: the sensor's points shear with depth"));
+  CHECK(contains(r4.message, "a mistyped robot position fits as well"));
+
+  // A rigid sensor: no shear named, whatever the moves (and a robot 1 mm off in one of five
+  // captures is that capture, not a shear).
+  const SolveResult rigid = solveHandEye(makeSyntheticProblem(withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}, {30, 30, 80}}), 21));
+  CHECK(rigid.ok());
+  CHECK_FALSE(rigid.depth_shear.has_value());
+  HandEyeProblem typo = makeSyntheticProblem(withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}, {30, 30, 80}}), 23);
+  typo.robot_mm[3].x() += 1.5;
+  const SolveResult rt = solveHandEye(typo);
+  INFO(rt.message);
+  CHECK_FALSE(rt.depth_shear.has_value());
+  CHECK_FALSE(contains(rt.message, "shear"));
+}
+
+TEST_CASE("moves in one plane with a robot noisier than a gantry's ask for a move along Z", "[calib][diagnostics]") {
+  SyntheticScene scene = goodCellScene();
+  scene.robot_sigma_mm = 0.09;  // measured above the usual 0.05 mm, not so far that the data disagree
+  const SolveResult r = solveHandEye(makeSyntheticProblem(scene, 24));
+  INFO(r.message);
+  REQUIRE(r.status == Status::degenerate_motion);
+  REQUIRE(r.motion.problem == MotionProblem::too_short);
+  CHECK(r.noise.robot.estimate_mm > 0.05);
+  CHECK(contains(r.message, "a move along Z, which tells the two apart"));
+  // At a gantry's usual noise the moves are what is short: no such hint.
+  SyntheticScene usual = goodCellScene(3, 20.0);
+  usual.robot_sigma_mm = 0.03;
+  const SolveResult ru = solveHandEye(makeSyntheticProblem(usual, 24));
+  INFO(ru.message);
+  REQUIRE(ru.status == Status::degenerate_motion);
+  REQUIRE(ru.noise.robot.estimate_mm <= 0.05);
+  CHECK(contains(ru.message, "add a capture moved"));
+  CHECK_FALSE(contains(ru.message, "along Z, which tells"));
+}

@@ -461,6 +461,19 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
     const Eigen::Vector3d a = s.col(pairs[p][0]).normalized(), b = s.col(pairs[p][1]).normalized();
     axes.squareness_deg(p) = std::acos(std::clamp(a.dot(b), -1.0, 1.0)) * kDegPerRad - 90.0;
   }
+  // The sensor's side: -S = N Q (RQ through the QR of the row-reversed transpose, P the
+  // reversal: (P m)^T = Q' U' gives m = (P U'^T P) (P Q'^T)).
+  {
+    Eigen::Matrix3d p = Eigen::Matrix3d::Zero();
+    p(0, 2) = p(1, 1) = p(2, 0) = 1.0;
+    const Eigen::HouseholderQR<Eigen::Matrix3d> rq((p * m).transpose());
+    Eigen::Matrix3d n = p * Eigen::Matrix3d(rq.matrixQR().triangularView<Eigen::Upper>()).transpose() * p;
+    for (int i = 0; i < 3; ++i) {
+      if (n(i, i) < 0.0) n.col(i) *= -1.0;  // N D, D Q: the product unchanged
+    }
+    axes.sensor_side = n;
+    axes.depth_shear = Eigen::Vector2d(n(0, 2), n(1, 2)) / n(2, 2);
+  }
   // Fit residual, overall and per capture (the part shared by a capture's markers).
   std::vector<Eigen::Vector3d> capture_sum(index.captures, Eigen::Vector3d::Zero());
   std::vector<int> capture_count(index.captures, 0);
@@ -491,6 +504,9 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
   Eigen::Vector3d component;
   for (int i = 0; i < 3; ++i) component(i) = std::sqrt(capture_var * scatter_inv(i, i));
   axes.scale_sigma_ppm = component * 1e6;
+  axes.depth_shear_sigma = component.maxCoeff();
+  axes.fit_dof = std::max(dof, 0);
+  axes.capture_rms_mm = std::sqrt(fitted);
   for (int p = 0; p < 3; ++p) {
     axes.squareness_sigma_deg(p) = std::hypot(component(pairs[p][0]), component(pairs[p][1])) * kDegPerRad;
   }

@@ -220,6 +220,52 @@ bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& inde
   return true;
 }
 
+/// The upper end of a gantry's repeatability, mm.
+constexpr double kUsualRobotMm = 0.05;
+
+/// A sensor whose points shear with depth (a depth map back-projected with its principal point
+/// off) fits no rigid motion, and the robot's noise a rigid fit measures grows with it; >= 3
+/// non-coplanar moves show it as the moves' linear map read on the sensor's side
+/// (AxisDiagnostics::sensor_side, issue 26). True, with result->axes and result->depth_shear set,
+/// when the shear stands beyond its noise and beyond what a gantry's squareness could make, and
+/// the linear map leaves no more than the robot's usual noise (when it has dof to tell).
+bool depthShear(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
+                const NoiseModel& usual, SolveResult* result) {
+  // A gantry's axes are square to 0.01-0.05 deg; 0.2 deg (0.0035 mm / mm) is beyond any that
+  // positions to 0.05 mm, and a principal point 2 px off at fx 570 already.
+  constexpr double kShearFloor = 0.0035;
+  // The third direction need not fix the rotation, only show the shear beyond its sigma.
+  constexpr double kMinExtentMm = 10.0;
+  const std::optional<AxisDiagnostics> axes = estimateGantryAxes(problem, index, use, usual, kMinExtentMm);
+  if (!axes) return false;
+  const double shear = axes->depth_shear.norm();
+  if (!(shear > std::max(5.0 * axes->depth_shear_sigma, kShearFloor))) return false;
+  const bool explains = axes->fit_dof > 0 && axes->capture_rms_mm <= 2.0 * usual.robot_sigma_mm;
+  if (axes->fit_dof > 0 && !explains) return false;  // something else is off too
+  result->axes = axes;
+  result->depth_shear = axes->depth_shear;
+  result->depth_shear_explains = explains;
+  return true;
+}
+
+/// "the sensor's points shear with depth ...": the cause named first by noiseNotMoves.
+std::string shearCause(const AxisDiagnostics& axes, bool explains) {
+  const Eigen::Vector2d& k = axes.depth_shear;
+  const double deg = std::atan(k.norm()) * kDegPerRad;
+  // The same map on the robot's side: the Z axis' lean against X and Y.
+  const double lean_deg = std::hypot(axes.squareness_deg(1), axes.squareness_deg(2));
+  std::string text = "the sensor's points shear with depth: per mm along its z they move " + num(k.x(), 4) +
+                     " mm along its x and " + num(k.y(), 4) + " mm along its y (" + num(deg, 2) +
+                     " deg, 1 sigma " + num(std::atan(axes.depth_shear_sigma) * kDegPerRad, 2) +
+                     "), which a rigid sensor does not: a depth map back-projected with its principal point off (cx or "
+                     "cy of sensor.intrinsics), or a sensor whose own calibration is off; a gantry's Z axis " +
+                     num(lean_deg, 2) + " deg off square reads the same, but a gantry's axes are square to 0.01-0.05 deg";
+  text += explains ? " (these moves fit that at the robot's usual noise)"
+                   : " (with 4 captures a mistyped robot position fits as well: one more capture moved along Z, by "
+                     "another length, tells which)";
+  return text;
+}
+
 // ---- 2b. robot moves against the sensor -------------------------------------------------------------
 
 /// Every capture pair's move against what the sensor saw (move_consistency.h), in `result.moves`.
@@ -250,6 +296,18 @@ std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const Observation
   if (result.moves.swapped) about.captures = {result.moves.swapped->first, result.moves.swapped->second};
   if (result.moves.off) about.captures = {*result.moves.off};
   if (turned) about.captures = {turned->capture};
+  if (!result.moves.mirrored && !result.moves.swapped && !result.moves.off && !turned) {
+    // No capture explains it: a sensor whose points shear with depth may (issue 26).
+    NoiseModel usual = options.noise;
+    usual.robot_sigma_mm = kUsualRobotMm;
+    if (depthShear(problem, index, all, usual, &result)) {
+      const std::string& m = result.moves.message;
+      fail(result, Status::inconsistent_moves,
+           m.substr(0, m.find("; no single capture")) + ": " +
+               shearCause(*result.axes, result.depth_shear_explains));
+      return std::nullopt;
+    }
+  }
   fail(result, result.moves.mirrored ? Status::mirrored_frame : Status::inconsistent_moves,
        turned ? turnedMessage(*turned, options.naming) : result.moves.message, about);
   return std::nullopt;
@@ -454,8 +512,7 @@ std::string turnedMessage(const TurnedCapture& turned, const Naming& naming) {
 /// capture that fits worst first; empty when the moves are what is short.
 std::string noiseNotMoves(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
                           const Eigen::Matrix3d& rotation, const NoiseModel& measured, const SolveOptions& options,
-                          Concerns* about) {
-  constexpr double kUsualRobotMm = 0.05;  // the upper end of a gantry's repeatability
+                          Concerns* about, SolveResult* result) {
   if (measured.robot_sigma_mm <= 3.0 * kUsualRobotMm) return {};
   NoiseModel usual = measured;
   usual.robot_sigma_mm = kUsualRobotMm;
@@ -468,6 +525,8 @@ std::string noiseNotMoves(const HandEyeProblem& problem, const ObservationIndex&
                      " mm per axis about what the sensor saw, far above a gantry's usual 0.01-0.05 mm: the data "
                      "disagree with themselves (at the usual noise these moves fix the rotation to +-" +
                      num(at_usual.rotation_sigma_deg, 3) + " deg; longer moves are not the answer). Likely, in order: ";
+  const bool sheared = depthShear(problem, index, use, usual, result);
+  if (sheared) text += shearCause(*result->axes, result->depth_shear_explains) + "; ";
   // Which capture: the one in the pairs whose move lengths disagree most (a mistyped number
   // lengthens or shortens every move to it); named only when it stands out from the next.
   const std::size_t n = problem.robot_mm.size();
@@ -496,6 +555,7 @@ std::string noiseNotMoves(const HandEyeProblem& problem, const ObservationIndex&
   } else {
     text += "a mistyped robot position (check each capture's); ";
   }
+  if (sheared && result->depth_shear_explains) about->captures.clear();  // no capture is to blame
   text += "the board moved between captures (check that it is fixed to the table); the head turned in a capture "
           "(a gantry's head only translates); the robot's positions are not where it stood (read them from the "
           "controller after it settled)";
@@ -529,9 +589,17 @@ bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& i
       result.motion.message = turnedMessage(*turned, options.naming);
       about.captures = {turned->capture};
     } else if (rotation && result.motion.problem == MotionProblem::too_short) {
-      if (std::string noisy = noiseNotMoves(problem, index, use, *rotation, point, options, &about);
+      if (std::string noisy = noiseNotMoves(problem, index, use, *rotation, point, options, &about, &result);
           !noisy.empty()) {
         result.motion.message = std::move(noisy);
+      } else if (point.robot_sigma_mm > kUsualRobotMm && !result.motion.message.empty() &&
+                 !estimateGantryAxes(problem, index, use, point, 10.0)) {
+        // Moves in one plane cannot tell a noisy robot from a sensor whose points shear with depth
+        // (a principal point off); longer moves in that plane would calibrate on the shear.
+        result.motion.message += "; the robot's noise measured " + num(point.robot_sigma_mm, 3) +
+                                 " mm is above a gantry's usual 0.01-0.05 mm, which a sensor whose points shear with "
+                                 "depth (a principal point off) also makes: make one of the captures added a move "
+                                 "along Z, which tells the two apart";
       }
     }
     fail(result, Status::degenerate_motion,

@@ -731,6 +731,68 @@ cases:
     exit: 2
     words: ["the sensor's lengths are off, not the board", "the focal lengths fx, fy of sensor.intrinsics", "keep board.spacing: 15"]
     absent: ["set board.spacing: 7"]
+  - name: depth_cx_off_with_z_moves
+    what: the depth maps' cx 20 px off (219.5 for 199.5), five captures with two moves along Z (was "no single capture explains it")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png --move 60,0,0 --move 0,60,0 --move 0,0,40 --move 30,30,80
+    mutate:
+      - sensor_set: {path: intrinsics.cx, value: 219.5}
+    command: calibrate
+    exit: 2
+    words: ["the sensor's points shear with depth", "principal point off", "These data fit sensor.intrinsics cx: 199.", "(for 219.5)", "the calibration succeeds"]
+    absent: ["check the robot positions of every capture", "cy: "]
+  - name: depth_cy_off_one_z_move
+    what: the depth maps' cy 16 px off, four captures with one move along Z (was "the robot's positions scatter", a mistyped robot position first)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png --move 60,0,0 --move 0,60,0 --move 0,0,40
+    mutate:
+      - sensor_set: {path: intrinsics.cy, value: 143.5}
+    command: calibrate
+    exit: 1
+    words: ["Likely, in order: the sensor's points shear with depth", "a mistyped robot position fits as well", "sensor.intrinsics cy: 159.", "would fit"]
+    absent: ["cx: "]
+  - name: depth_cx_off_moves_in_one_plane
+    what: the depth maps' cx 20 px off with moves along X and Y only (was "add a capture moved 54 mm along base X", which would calibrate on the shear)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.cx, value: 219.5}
+    command: calibrate
+    exit: 1
+    words: ["is above a gantry's usual 0.01-0.05 mm", "a sensor whose points shear with depth", "a move along Z"]
+  - name: depth_fx_three_percent_off
+    what: the depth maps' fx 3 % too large (was "the robot's positions scatter 0.76 mm", a mistyped robot position first)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.fx, value: 547.2}
+    command: calibrate
+    exit: 2
+    words: ["0.971 times its size along the sensor's x", "These data fit fx: 531.", "(for 547.2)", "the calibration succeeds"]
+    absent: ["check its robot position", "fy: "]
+  - name: depth_fy_five_percent_off
+    what: the depth maps' fy 5 % too small (was "the robot position of capture 'y' is off by about 2.8 mm")
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: intrinsics.fy, value: 504.7}
+    command: calibrate
+    exit: 2
+    words: ["times along its y", "the focal length fy of sensor.intrinsics looks off", "These data fit fy: 531.", "(for 504.7)"]
+    absent: ["check its robot position"]
+  - name: fixed_sensor_depth_units_tenfold
+    what: "a fixed sensor's 16-bit depth maps of 0.1 mm declared depth_units 1 (was set board.spacing 150.00, no robot moves to tell)"
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12 --format depth_png
+    mutate:
+      - sensor_set: {path: depth_units, value: 1}
+    command: calibrate
+    exit: 2
+    words: ["the sensor's lengths are off, not the board", "where the TCP touched them", "sensor.depth_units", "0.1 would fit", "keep board.spacing: 15"]
+    absent: ["set board.spacing: 150"]
+  - name: fixed_sensor_spacing_wrong
+    what: a fixed sensor's board declared at 12 mm for 15 (the touches agree with the clouds)
+    simulate: --mounting eye_to_hand --views 3 --preset demo --width 400 --height 320 --clutter 0 --seed 12 --contacts 5 --checks 12 --format depth_png
+    mutate:
+      - board_spacing: 12
+    command: calibrate
+    exit: 2
+    words: ["set board.spacing: 15.0", "the touches agree"]
+    absent: ["depth_units", "the sensor's lengths are off"]
   - name: second_yaml_document
     what: a second YAML document (a '---' and more keys) appended to dataset.yaml (was silently ignored)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12

@@ -128,6 +128,25 @@ struct AxisDiagnostics {
   /// U: true move = U * commanded move, in the base frame fixed as above.
   Eigen::Matrix3d true_from_commanded = Eigen::Matrix3d::Identity();
   double fit_rms_mm = 0.0;  ///< RMS residual of the linear fit
+  /// The same map read on the sensor's side (issue 26): -S = N Q, N upper triangular in the
+  /// sensor's axes with a positive diagonal, Q orthogonal (an RQ decomposition). A rigid sensor on
+  /// square axes gives N = I. A depth map back-projected with its principal point off by (dcx, dcy)
+  /// px shears its points with depth: x' = (u - cx - dcx) z / fx = x - (dcx / fx) z, so
+  /// N = [[1, 0, -dcx / fx], [0, 1, -dcy / fy], [0, 0, 1]]. A gantry's Z axis as far off square
+  /// reads the same in S (the two cannot be told apart from the moves; their sizes can: a gantry's
+  /// axes are square to 0.01-0.05 deg, a principal point a few px off is degrees).
+  Eigen::Matrix3d sensor_side = Eigen::Matrix3d::Identity();
+  /// N(0, 2) / N(2, 2) and N(1, 2) / N(2, 2): how far the sensor's x and y move per mm along its z
+  /// beyond what a rigid sensor does (mm / mm).
+  Eigen::Vector2d depth_shear = Eigen::Vector2d::Zero();
+  double depth_shear_sigma = 0.0;  ///< 1 sigma of each (the largest of S's entries' sigmas)
+  /// Degrees of freedom the per-capture residual of the linear fit has: 3 (captures - 1) - 9; with
+  /// 0 (4 captures) the map fits any data exactly, a mistyped robot position included.
+  int fit_dof = 0;
+  /// The noise per axis of one capture's position the linear fit leaves (its per-capture residuals,
+  /// the mean over a capture's markers, over fit_dof), mm; 0 when fit_dof is 0. At the robot's
+  /// noise when the linear map explains the moves.
+  double capture_rms_mm = 0.0;
 };
 
 /// Estimates the axes; nullopt when the moves of the captures in use do not span three

@@ -100,6 +100,12 @@ struct SolveResult : Calibration {
   UnitsCheck units;
   MotionDiagnostics motion;
   std::optional<AxisDiagnostics> axes;  ///< when the moves span three directions
+  /// Set when a degenerate_motion refusal names the sensor's points shearing with depth
+  /// (AxisDiagnostics::depth_shear, as a principal point off makes them): x and y per mm of z.
+  std::optional<Eigen::Vector2d> depth_shear;
+  /// With depth_shear: the linear map leaves the moves at the robot's usual noise with degrees of
+  /// freedom to spare (false with 4 captures: a mistyped robot position would fit as well).
+  bool depth_shear_explains = false;
   /// The sensor's scale measured against the robot's moves on the data as given (Method::procrustes,
   /// moves in >= 2 directions); Calibration::sensor_correction says whether it was corrected.
   std::optional<SensorScale> sensor_scale;
