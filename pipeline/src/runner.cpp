@@ -877,6 +877,9 @@ void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
   const calib::SolveResult& solve = *run.eye_in_hand;
   const bool scale_refused = solve.status == calib::Status::sensor_scale_mismatch;
   const bool robot_ruler = solve.sensor_scale.has_value() && !scale_refused;
+  // A solve refused before it measured the sensor against the moves: the pitch is not yet
+  // judged (the refusal's cause may be what puts it off, a focal length for one).
+  if (!solve.ok() && !solve.sensor_scale && !scale_refused) return;
   if (robot_ruler && run.board_pitch) {
     run.board_pitch = calib::measureBoardPitch(boardPositions(ds, run.captures), solve.sensor_correction.matrix);
     run.board_pitch_corrected = true;
@@ -977,33 +980,48 @@ CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, co
 /// data fit, offered only when the whole calibration re-run with them succeeds (issue 26: an
 /// edit is suggested once the data fit it). The outcome with that said; nullopt when it does not
 /// apply or the re-run fails too.
-std::optional<Outcome> principalPointFit(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
-                                         const CalibrationRun& run, const Outcome& outcome) {
-  if (!run.eye_in_hand || !run.eye_in_hand->depth_shear || !ds.intrinsics) return std::nullopt;
-  if (!std::all_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) { return c.depth.has_value(); })) {
-    return std::nullopt;
-  }
-  const Eigen::Vector2d& k = *run.eye_in_hand->depth_shear;
+bool allDepthMaps(const Dataset& ds) {
+  return ds.intrinsics && std::all_of(ds.captures.begin(), ds.captures.end(),
+                                      [](const CaptureSpec& c) { return c.depth.has_value(); });
+}
+
+/// The calibration re-run with the principal point that undoes a shear with depth `k` (x and y
+/// per mm of z; calib/eye_in_hand/diagnostics.h, AxisDiagnostics: x' = x - (dcx / fx) z, so
+/// cx = cx' + k.x fx): the re-run, and in `keys` the values changed ("cx: 199.6 (for 219.5)").
+/// nullopt when neither moves by half a pixel.
+std::optional<CalibrationRun> rerunWithPrincipalPoint(const Dataset& ds, const PipelineConfig& config,
+                                                      const RunOptions& options, const Eigen::Vector2d& k,
+                                                      std::string* keys) {
   const filters::DepthIntrinsics& given = *ds.intrinsics;
   Dataset refit = ds;
   filters::DepthIntrinsics& fitted = *refit.intrinsics;
-  // cx = cx' + N(0, 2) fx: the shear undone (calib/eye_in_hand/diagnostics.h, AxisDiagnostics).
   fitted.cx = given.cx + k.x() * given.fx;
   fitted.cy = given.cy + k.y() * given.fy;
   const bool move_x = std::abs(fitted.cx - given.cx) >= 0.5, move_y = std::abs(fitted.cy - given.cy) >= 0.5;
   if (!move_x && !move_y) return std::nullopt;
   if (!move_x) fitted.cx = given.cx;
   if (!move_y) fitted.cy = given.cy;
-  const CalibrationRun again = calibrateOnce(refit, config, options);
-  if (!again.ok || !again.eye_in_hand) return std::nullopt;
-  std::string keys;
-  if (move_x) keys += fmt::format("cx: {:.1f} (for {:g})", fitted.cx, given.cx);
-  if (move_y) keys += fmt::format("{}cy: {:.1f} (for {:g})", keys.empty() ? "" : ", ", fitted.cy, given.cy);
-  const calib::SolveResult& solve = *again.eye_in_hand;
+  keys->clear();
+  if (move_x) *keys += fmt::format("cx: {:.1f} (for {:g})", fitted.cx, given.cx);
+  if (move_y) *keys += fmt::format("{}cy: {:.1f} (for {:g})", keys->empty() ? "" : ", ", fitted.cy, given.cy);
+  return calibrateOnce(refit, config, options);
+}
+
+/// "the robot's noise 0.012 mm, 12 checks mean 0.090 mm": what a re-run gave.
+std::string rerunGave(const calib::SolveResult& solve) {
   std::string how = fmt::format("the robot's noise {:.3f} mm", solve.noise.robot.estimate_mm);
-  if (!solve.checks.empty()) {
-    how += fmt::format(", {} checks mean {:.3f} mm", solve.checks.size(), solve.check_mean_mm);
-  }
+  if (!solve.checks.empty()) how += fmt::format(", {} checks mean {:.3f} mm", solve.checks.size(), solve.check_mean_mm);
+  return how;
+}
+
+std::optional<Outcome> principalPointFit(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
+                                         const CalibrationRun& run, const Outcome& outcome) {
+  if (!run.eye_in_hand || !run.eye_in_hand->depth_shear || !allDepthMaps(ds)) return std::nullopt;
+  std::string keys;
+  const std::optional<CalibrationRun> again =
+      rerunWithPrincipalPoint(ds, config, options, *run.eye_in_hand->depth_shear, &keys);
+  if (!again || !again->ok || !again->eye_in_hand) return std::nullopt;
+  const std::string how = rerunGave(*again->eye_in_hand);
   Outcome out = outcome;
   if (run.eye_in_hand->depth_shear_explains) {
     out = refused("depth_intrinsics", outcome.error);
@@ -1028,10 +1046,7 @@ std::optional<Outcome> focalLengthFit(const Dataset& ds, const PipelineConfig& c
   // A print is even to a fraction of a per cent along its two axes; below 1.5 % a focal length
   // off costs less than the robot's noise over a board's width.
   constexpr double kMinStretch = 0.015;
-  if (!run.eye_in_hand || !ds.intrinsics) return std::nullopt;
-  if (!std::all_of(ds.captures.begin(), ds.captures.end(), [](const CaptureSpec& c) { return c.depth.has_value(); })) {
-    return std::nullopt;
-  }
+  if (!run.eye_in_hand || !allDepthMaps(ds)) return std::nullopt;
   const std::optional<Eigen::Vector2d> k = gridScaleXY(boardPositions(ds, run.captures));
   if (!k || !(std::abs(k->x() / k->y() - 1.0) > kMinStretch)) return std::nullopt;
   const filters::DepthIntrinsics& given = *ds.intrinsics;
@@ -1043,9 +1058,7 @@ std::optional<Outcome> focalLengthFit(const Dataset& ds, const PipelineConfig& c
   else fitted.fy = given.fy * k->y() / k->x();
   const CalibrationRun again = calibrateOnce(refit, config, options);
   if (!again.ok || !again.eye_in_hand) return std::nullopt;
-  const calib::SolveResult& solve = *again.eye_in_hand;
-  std::string how = fmt::format("the robot's noise {:.3f} mm", solve.noise.robot.estimate_mm);
-  if (!solve.checks.empty()) how += fmt::format(", {} checks mean {:.3f} mm", solve.checks.size(), solve.check_mean_mm);
+  const std::string how = rerunGave(*again.eye_in_hand);
   std::string error = fmt::format(
       "the board reads {:.3f} times its size along the sensor's x and {:.3f} times along its y, and the robot's moves "
       "disagree with what the sensor saw: the focal length {} of sensor.intrinsics looks off. These data fit {}: {:.1f} "
@@ -1059,10 +1072,37 @@ std::optional<Outcome> focalLengthFit(const Dataset& ds, const PipelineConfig& c
 
 }  // namespace
 
+/// A calibration that succeeded with the sensor's points corrected by a direction-dependent
+/// stretch: when that stretch is a shear with depth (a depth map's principal point off) and the
+/// calibration re-run with the cx or cy that undoes it succeeds with the sensor rigid, the
+/// warning saying so (the result stands: the full correction models the shear).
+std::optional<std::string> correctedShear(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
+                                          const CalibrationRun& run) {
+  const calib::SolveResult& solve = *run.eye_in_hand;
+  if (!solve.sensor_correction.applied || !solve.sensor_correction.full || !solve.axes || !allDepthMaps(ds) ||
+      !calib::depthShearNotable(*solve.axes)) {
+    return std::nullopt;
+  }
+  std::string keys;
+  const std::optional<CalibrationRun> again = rerunWithPrincipalPoint(ds, config, options, solve.axes->depth_shear, &keys);
+  if (!again || !again->ok || !again->eye_in_hand || again->eye_in_hand->sensor_correction.full) return std::nullopt;
+  const Eigen::Vector2d& k = solve.axes->depth_shear;
+  return fmt::format(
+      "the sensor's correction is a shear with depth: per mm along its z its points move {:.4f} mm along its x and "
+      "{:.4f} mm along its y ({:.2f} deg), as a depth map's principal point off makes them. Re-run with "
+      "sensor.intrinsics {}, the sensor needs no direction-dependent correction ({}): set it if the intrinsics given "
+      "are not this sensor's own at this image size",
+      k.x(), k.y(), std::atan(k.norm()) * 180.0 / 3.14159265358979323846, keys, rerunGave(*again->eye_in_hand));
+}
+
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
   CalibrationRun run = calibrateOnce(ds, config, options);
-  // A refusal only: the depth maps' intrinsics the data fit, when a re-run with them succeeds.
-  if (run.ok || !run.eye_in_hand || ds.mounting != Mounting::eye_in_hand) return run;
+  if (!run.eye_in_hand || ds.mounting != Mounting::eye_in_hand) return run;
+  if (run.ok) {
+    if (std::optional<std::string> w = correctedShear(ds, config, options, run)) run.warnings.push_back(std::move(*w));
+    return run;
+  }
+  // A refusal: the depth maps' intrinsics the data fit, when a re-run with them succeeds.
   const Outcome before{run.exit_code, run.error, run.refusal};
   std::optional<Outcome> fit;
   if (run.eye_in_hand->depth_shear) fit = principalPointFit(ds, config, options, run, before);

@@ -60,8 +60,9 @@ const std::set<std::string> kMutations{
     "touch_value"};
 const std::set<std::string> kCommands{"calibrate", "validate", "batch"};
 
-std::vector<MistakeCase> loadCases() {
-  return test::loadCorpus<MistakeCase>((corpusDir() / "cases.yaml").string(), "gantrycal-mistakes/1",
+/// cases.yaml, or the held-out corpus (heldout.yaml, same format).
+std::vector<MistakeCase> loadCases(const char* file = "cases.yaml") {
+  return test::loadCorpus<MistakeCase>((corpusDir() / file).string(), "gantrycal-mistakes/1",
                                        [](const std::string& key, const YAML::Node& value, MistakeCase& c) {
                                          if (key == "simulate") {
                                            c.simulate = value.as<std::string>();
@@ -631,7 +632,9 @@ bool skipPending(const MistakeCase& c) { return test::skipPending(c, "GANTRYCAL_
 TEST_CASE("mistakes: the manifest is well formed and covers the list of issue 12", "[mistakes]") {
   const auto cases = loadCases();
   std::set<std::string> names;
-  for (const auto& c : cases) {
+  std::vector<MistakeCase> both = cases;
+  for (auto& c : loadCases("heldout.yaml")) both.push_back(std::move(c));
+  for (const auto& c : both) {
     INFO(c.where());
     test::checkCommonFields(c, names);
     CHECK(!c.simulate.empty());
@@ -666,8 +669,8 @@ TEST_CASE("mistakes: the manifest is well formed and covers the list of issue 12
   }
 }
 
-TEST_CASE("mistakes: every case simulated, mutated and run through the real binary", "[mistakes]") {
-  const auto cases = loadCases();
+/// Simulates, mutates and runs every case of `cases` not pending, then checks each.
+static void runCorpus(const std::vector<MistakeCase>& cases) {
   std::vector<const MistakeCase*> run;
   for (const auto& c : cases) {
     if (!skipPending(c)) run.push_back(&c);
@@ -711,4 +714,26 @@ TEST_CASE("mistakes: every case simulated, mutated and run through the real bina
     }
     check(p);
   }
+}
+
+TEST_CASE("mistakes: every case simulated, mutated and run through the real binary", "[mistakes]") {
+  runCorpus(loadCases());
+}
+
+TEST_CASE("mistakes held out: the same classes made another way, run through the real binary", "[mistakes]") {
+  const auto held_out = loadCases("heldout.yaml");
+  // Held out means not the development cases again: other names (their scratch folders), and
+  // none simulated exactly as a case of cases.yaml.
+  std::set<std::string> names, simulations;
+  for (const auto& c : loadCases()) {
+    names.insert(c.name);
+    simulations.insert(c.simulate);
+  }
+  for (const auto& c : held_out) {
+    INFO(c.where());
+    CHECK(names.count(c.name) == 0);
+    CHECK(simulations.count(c.simulate) == 0);
+  }
+  CHECK(held_out.size() >= 15);
+  runCorpus(held_out);
 }

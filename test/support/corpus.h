@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cstdlib>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
@@ -16,7 +17,8 @@ namespace gantrycal::test {
 
 /// What every case of either manifest has.
 struct CorpusCase {
-  int line = 0;  ///< of the entry in cases.yaml
+  int line = 0;  ///< of the entry in its manifest
+  std::string manifest = "cases.yaml";  ///< the manifest's file name
   std::string name;
   std::string what;
   std::string command;
@@ -27,7 +29,7 @@ struct CorpusCase {
   std::vector<std::string> absent;  ///< substrings the output must not contain
   std::string pending;              ///< non-empty: not checked yet, and why
 
-  std::string where() const { return "cases.yaml:" + std::to_string(line) + " '" + name + "'"; }
+  std::string where() const { return manifest + ":" + std::to_string(line) + " '" + name + "'"; }
 };
 
 inline std::vector<std::string> stringList(const YAML::Node& node) {
@@ -73,10 +75,11 @@ std::vector<Case> loadCorpus(const std::string& manifest, const std::string& for
   for (const auto& entry : root["cases"]) {
     Case c;
     c.line = entry.Mark().line + 1;
+    c.manifest = std::filesystem::path(manifest).filename().string();
     for (const auto& kv : entry) {
       const std::string key = kv.first.as<std::string>();
       if (!readCommonKey(key, kv.second, c) && !own_key(key, kv.second, c)) {
-        FAIL("cases.yaml:" << c.line << ": unknown key '" << key << "'");
+        FAIL(c.manifest << ":" << c.line << ": unknown key '" << key << "'");
       }
     }
     cases.push_back(c);

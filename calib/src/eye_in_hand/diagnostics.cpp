@@ -513,6 +513,11 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
   return axes;
 }
 
+bool depthShearNotable(const AxisDiagnostics& axes) {
+  constexpr double kShearFloor = 0.0035;  // tan(0.2 deg)
+  return axes.depth_shear.norm() > std::max(5.0 * axes.depth_shear_sigma, kShearFloor);
+}
+
 HandEyeProblem compensateGantryAxes(const HandEyeProblem& problem, const AxisDiagnostics& axes) {
   HandEyeProblem corrected = problem;
   if (problem.robot_mm.empty()) return corrected;

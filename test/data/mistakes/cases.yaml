@@ -740,6 +740,15 @@ cases:
     exit: 2
     words: ["the sensor's points shear with depth", "principal point off", "These data fit sensor.intrinsics cx: 199.", "(for 219.5)", "the calibration succeeds"]
     absent: ["check the robot positions of every capture", "cy: "]
+  - name: depth_cx_off_corrected
+    what: "the depth maps' cx 10 px off, five captures with two moves along Z: solved with a direction-dependent correction (was named principal stretches only)"
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png --move 60,0,0 --move 0,60,0 --move 0,0,40 --move 30,30,80
+    mutate:
+      - sensor_set: {path: intrinsics.cx, value: 209.5}
+    command: calibrate
+    exit: 0
+    words: ["the sensor's correction is a shear with depth", "sensor.intrinsics cx: 199.", "(for 209.5)", "PASS"]
+    absent: ["cy: "]
   - name: depth_cy_off_one_z_move
     what: the depth maps' cy 16 px off, four captures with one move along Z (was "the robot's positions scatter", a mistyped robot position first)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png --move 60,0,0 --move 0,60,0 --move 0,0,40

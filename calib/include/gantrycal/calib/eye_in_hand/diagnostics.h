@@ -158,6 +158,11 @@ std::optional<AxisDiagnostics> estimateGantryAxes(const HandEyeProblem& problem,
                                                   const std::vector<char>& use,
                                                   const NoiseModel& noise, double min_extent_mm);
 
+/// The sensor's points shear with depth beyond the shear's noise (5 sigma) and beyond what any
+/// gantry's squareness could make (0.2 deg: a gantry that positions to 0.05 mm is square to
+/// 0.01-0.05 deg; a principal point 2 px off at fx 570 already shears 0.2 deg).
+bool depthShearNotable(const AxisDiagnostics& axes);
+
 /// `problem` with every robot position, contact and check mapped through the axes:
 /// x -> robot_0 + U (x - robot_0), so that the solve runs in a metric, orthogonal base frame.
 HandEyeProblem compensateGantryAxes(const HandEyeProblem& problem, const AxisDiagnostics& axes);
