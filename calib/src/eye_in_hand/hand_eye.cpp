@@ -231,15 +231,10 @@ constexpr double kUsualRobotMm = 0.05;
 /// the linear map leaves no more than the robot's usual noise (when it has dof to tell).
 bool depthShear(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
                 const NoiseModel& usual, SolveResult* result) {
-  // A gantry's axes are square to 0.01-0.05 deg; 0.2 deg (0.0035 mm / mm) is beyond any that
-  // positions to 0.05 mm, and a principal point 2 px off at fx 570 already.
-  constexpr double kShearFloor = 0.0035;
   // The third direction need not fix the rotation, only show the shear beyond its sigma.
   constexpr double kMinExtentMm = 10.0;
   const std::optional<AxisDiagnostics> axes = estimateGantryAxes(problem, index, use, usual, kMinExtentMm);
-  if (!axes) return false;
-  const double shear = axes->depth_shear.norm();
-  if (!(shear > std::max(5.0 * axes->depth_shear_sigma, kShearFloor))) return false;
+  if (!axes || !depthShearNotable(*axes)) return false;
   const bool explains = axes->fit_dof > 0 && axes->capture_rms_mm <= 2.0 * usual.robot_sigma_mm;
   if (axes->fit_dof > 0 && !explains) return false;  // something else is off too
   result->axes = axes;
@@ -459,7 +454,7 @@ std::optional<Rerun> sensorScale(const HandEyeProblem& problem, const Observatio
           ? "the sensor's scale differs by direction: principal stretches " + vec(s.principal, 5) + " (1 sigma " +
                 vec(s.principal_sigma, 5) +
                 ") against the robot's moves (a gantry whose axes are off in scale or squareness looks the same; "
-                "compensate_axes puts it on the robot's side)"
+                "solve.compensate_axes=true puts it on the robot's side)"
            : "the sensor measures " + scaleWords(s.sensor_vs_robot) + " against the robot's moves (sensor vs robot " +
                  num(s.sensor_vs_robot, 5) + ", 1 sigma " + num(s.sigma, 5) + ")";
   if (mode == SensorScaleMode::fixed) {
@@ -629,7 +624,7 @@ std::optional<Rerun> gantryAxes(const HandEyeProblem& problem, const Observation
   if (!result.axes) {
     if (compensate) {
       warn(result, WarningKind::axes_not_compensated,
-           "compensate_axes: the moves do not span three directions (add a move along Z); not compensated");
+           "solve.compensate_axes: the moves do not span three directions (add a move along Z); not compensated");
     }
     return std::nullopt;
   }
@@ -643,15 +638,15 @@ std::optional<Rerun> gantryAxes(const HandEyeProblem& problem, const Observation
     warn(result, WarningKind::gantry_axes,
          "gantry axes: scale error X, Y, Z " + vec(a.scale_error_ppm, 0) + " ppm (1 sigma " +
              vec(a.scale_sigma_ppm, 0) + "), squareness XY, XZ, YZ " + vec(a.squareness_deg, 4) + " deg (1 sigma " +
-             vec(a.squareness_sigma_deg, 4) + "); compensate_axes corrects them");
+             vec(a.squareness_sigma_deg, 4) + "); solve.compensate_axes=true corrects them");
   }
   if (!compensate) return std::nullopt;
   Rerun compensated;
   compensated.kind = Rerun::Kind::compensate_axes;
   compensated.before = result;
   compensated.compensated_warning =
-      "solved in the axes-corrected base frame: robot positions, contacts and checks mapped through "
-      "true_from_commanded about " + options.naming.ofCapture(0);
+      "solved in the axes-corrected base frame: robot positions, contacts and checks mapped through the fitted "
+      "axes (the true move of each commanded one) about " + options.naming.ofCapture(0);
   return compensated;
 }
 
