@@ -975,11 +975,15 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
 
 CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, const RunOptions& options);
 
-/// A moving sensor's solve refused because its points shear with depth (calib's depth_shear, as
-/// a principal point off makes them: x' = x - (dcx / fx) z): for depth maps, the cx and cy these
-/// data fit, offered only when the whole calibration re-run with them succeeds (issue 26: an
-/// edit is suggested once the data fit it). The outcome with that said; nullopt when it does not
-/// apply or the re-run fails too.
+/// The options of a re-run: the same stages, no pictures (the refused or first run keeps its own).
+RunOptions rerunOptions(RunOptions options) {
+  options.annotate = false;
+  options.thumbnails = false;
+  return options;
+}
+
+
+/// Every capture a depth map, with sensor.intrinsics: the depth-map settings a re-run can try.
 bool allDepthMaps(const Dataset& ds) {
   return ds.intrinsics && std::all_of(ds.captures.begin(), ds.captures.end(),
                                       [](const CaptureSpec& c) { return c.depth.has_value(); });
@@ -1004,7 +1008,7 @@ std::optional<CalibrationRun> rerunWithPrincipalPoint(const Dataset& ds, const P
   keys->clear();
   if (move_x) *keys += fmt::format("cx: {:.1f} (for {:g})", fitted.cx, given.cx);
   if (move_y) *keys += fmt::format("{}cy: {:.1f} (for {:g})", keys->empty() ? "" : ", ", fitted.cy, given.cy);
-  return calibrateOnce(refit, config, options);
+  return calibrateOnce(refit, config, rerunOptions(options));
 }
 
 /// "the robot's noise 0.012 mm, 12 checks mean 0.090 mm": what a re-run gave.
@@ -1014,6 +1018,11 @@ std::string rerunGave(const calib::SolveResult& solve) {
   return how;
 }
 
+/// A moving sensor's solve refused because its points shear with depth (calib's depth_shear, as
+/// a principal point off makes them: x' = x - (dcx / fx) z): for depth maps, the cx and cy these
+/// data fit, offered only when the whole calibration re-run with them succeeds (issue 26: an
+/// edit is suggested once the data fit it). The outcome with that said; nullopt when it does not
+/// apply or the re-run fails too.
 std::optional<Outcome> principalPointFit(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
                                          const CalibrationRun& run, const Outcome& outcome) {
   if (!run.eye_in_hand || !run.eye_in_hand->depth_shear || !allDepthMaps(ds)) return std::nullopt;
@@ -1056,7 +1065,7 @@ std::optional<Outcome> focalLengthFit(const Dataset& ds, const PipelineConfig& c
   filters::DepthIntrinsics& fitted = *refit.intrinsics;
   if (x_off) fitted.fx = given.fx * k->x() / k->y();
   else fitted.fy = given.fy * k->y() / k->x();
-  const CalibrationRun again = calibrateOnce(refit, config, options);
+  const CalibrationRun again = calibrateOnce(refit, config, rerunOptions(options));
   if (!again.ok || !again.eye_in_hand) return std::nullopt;
   const std::string how = rerunGave(*again.eye_in_hand);
   std::string error = fmt::format(
@@ -1069,8 +1078,6 @@ std::optional<Outcome> focalLengthFit(const Dataset& ds, const PipelineConfig& c
       x_off ? given.fx : given.fy, how, x_off ? "x" : "y");
   return refused("depth_intrinsics", std::move(error));
 }
-
-}  // namespace
 
 /// A calibration that succeeded with the sensor's points corrected by a direction-dependent
 /// stretch: when that stretch is a shear with depth (a depth map's principal point off) and the
@@ -1088,31 +1095,50 @@ std::optional<std::string> correctedShear(const Dataset& ds, const PipelineConfi
   if (!again || !again->ok || !again->eye_in_hand || again->eye_in_hand->sensor_correction.full) return std::nullopt;
   const Eigen::Vector2d& k = solve.axes->depth_shear;
   return fmt::format(
-      "the sensor's correction is a shear with depth: per mm along its z its points move {:.4f} mm along its x and "
-      "{:.4f} mm along its y ({:.2f} deg), as a depth map's principal point off makes them. Re-run with "
-      "sensor.intrinsics {}, the sensor needs no direction-dependent correction ({}): set it if the intrinsics given "
-      "are not this sensor's own at this image size",
-      k.x(), k.y(), std::atan(k.norm()) * 180.0 / 3.14159265358979323846, keys, rerunGave(*again->eye_in_hand));
+      "the sensor's points are corrected by a direction-dependent stretch (sensor_correction in calibration.yaml; "
+      "uncorrected the translation would move by {:.2f} mm), and that stretch is a shear with depth: per mm along "
+      "its z its points move {:.4f} mm along its x and {:.4f} mm along its y ({:.2f} deg), as a depth map's principal "
+      "point off makes them. Re-run with sensor.intrinsics {}, the sensor needs no direction-dependent correction "
+      "({}): set it if the intrinsics given are not this sensor's own at this image size",
+      solve.sensor_correction.uncorrected_translation_shift_mm, k.x(), k.y(),
+      std::atan(k.norm()) * 180.0 / 3.14159265358979323846, keys, rerunGave(*again->eye_in_hand));
 }
 
+}  // namespace
+
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
+  const auto t0 = Clock::now();
   CalibrationRun run = calibrateOnce(ds, config, options);
   if (!run.eye_in_hand || ds.mounting != Mounting::eye_in_hand) return run;
   if (run.ok) {
-    if (std::optional<std::string> w = correctedShear(ds, config, options, run)) run.warnings.push_back(std::move(*w));
+    if (std::optional<std::string> w = correctedShear(ds, config, options, run)) {
+      // It says what the stretch is: the warning naming it by its principal stretches goes.
+      run.warnings.erase(std::remove_if(run.warnings.begin(), run.warnings.end(),
+                                        [](const std::string& x) {
+                                          return x.rfind("the sensor's scale differs by direction", 0) == 0;
+                                        }),
+                         run.warnings.end());
+      run.warnings.push_back(std::move(*w));
+      run.timings_s["total"] = secondsSince(t0);
+    }
     return run;
   }
-  // A refusal: the depth maps' intrinsics the data fit, when a re-run with them succeeds.
+  // A refusal of the moves against the sensor: the depth maps' intrinsics the data fit, when a
+  // re-run with them succeeds (any other refusal has its own cause).
+  const calib::Status status = run.eye_in_hand->status;
+  if (status != calib::Status::degenerate_motion && status != calib::Status::inconsistent_moves) return run;
   const Outcome before{run.exit_code, run.error, run.refusal};
   std::optional<Outcome> fit;
   if (run.eye_in_hand->depth_shear) fit = principalPointFit(ds, config, options, run, before);
   if (!fit) fit = focalLengthFit(ds, config, options, run);
   if (fit) {
     if (fit->refusal == "depth_intrinsics") run.eye_in_hand->concerns = {};  // no capture is to blame
+    run.eye_in_hand->message = fit->error;  // report.json's solve says what the refusal says
     run.exit_code = fit->code;
     run.error = fit->error;
     run.refusal = fit->refusal;
   }
+  run.timings_s["total"] = secondsSince(t0);
   return run;
 }
 

@@ -432,7 +432,19 @@ TEST_CASE("a sensor whose points shear with depth is named from the moves' linea
   CHECK(contains(r4.message, "Likely, in order: the sensor's points shear with depth"));
   CHECK(contains(r4.message, "a mistyped robot position fits as well"));
 
-  // A rigid sensor: no shear named, whatever the moves (and a robot 1 mm off in one of five
+  // Four captures, the board pushed 1.5 mm before the Z capture: the shear may be named, but
+  // never alone -- the board and the robot positions stay among the causes.
+  HandEyeProblem pushed = makeSyntheticProblem(withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}}), 25);
+  for (auto& o : pushed.observations) {
+    if (o.capture == 3) o.sensor_mm.x() += 1.5;
+  }
+  const SolveResult rp = solveHandEye(pushed);
+  INFO(rp.message);
+  CHECK_FALSE(rp.ok());
+  CHECK_FALSE(rp.depth_shear_explains);
+  if (rp.depth_shear) CHECK((contains(rp.message, "the board moved") || contains(rp.message, "the board did not move")));
+
+  // A rigid sensor: no shear named, whatever the moves (and a robot 1.5 mm off in one of five
   // captures is that capture, not a shear).
   const SolveResult rigid = solveHandEye(makeSyntheticProblem(withMoves(goodCellScene(), {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}, {30, 30, 80}}), 21));
   CHECK(rigid.ok());
@@ -453,14 +465,15 @@ TEST_CASE("moves in one plane with a robot noisier than a gantry's ask for a mov
   REQUIRE(r.status == Status::degenerate_motion);
   REQUIRE(r.motion.problem == MotionProblem::too_short);
   CHECK(r.noise.robot.estimate_mm > 0.05);
-  CHECK(contains(r.message, "a move along Z, which tells the two apart"));
+  CHECK(contains(r.message, "add two captures moved along Z by different lengths"));
   // At a gantry's usual noise the moves are what is short: no such hint.
   SyntheticScene usual = goodCellScene(3, 20.0);
   usual.robot_sigma_mm = 0.03;
   const SolveResult ru = solveHandEye(makeSyntheticProblem(usual, 24));
   INFO(ru.message);
   REQUIRE(ru.status == Status::degenerate_motion);
+  REQUIRE(ru.motion.problem == MotionProblem::too_short);
   REQUIRE(ru.noise.robot.estimate_mm <= 0.05);
   CHECK(contains(ru.message, "add a capture moved"));
-  CHECK_FALSE(contains(ru.message, "along Z, which tells"));
+  CHECK_FALSE(contains(ru.message, "along Z by different lengths"));
 }

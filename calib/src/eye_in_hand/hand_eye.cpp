@@ -252,8 +252,8 @@ std::string shearCause(const AxisDiagnostics& axes, bool explains) {
   std::string text = "the sensor's points shear with depth: per mm along its z they move " + num(k.x(), 4) +
                      " mm along its x and " + num(k.y(), 4) + " mm along its y (" + num(deg, 2) +
                      " deg, 1 sigma " + num(std::atan(axes.depth_shear_sigma) * kDegPerRad, 2) +
-                     "), which a rigid sensor does not: a depth map back-projected with its principal point off (cx or "
-                     "cy of sensor.intrinsics), or a sensor whose own calibration is off; a gantry's Z axis " +
+                     " deg), which a rigid sensor does not: a principal point off (in a depth map, cx or cy of "
+                     "sensor.intrinsics), or a sensor whose own calibration is off; a gantry's Z axis " +
                      num(lean_deg, 2) + " deg off square reads the same, but a gantry's axes are square to 0.01-0.05 deg";
   text += explains ? " (these moves fit that at the robot's usual noise)"
                    : " (with 4 captures a mistyped robot position fits as well: one more capture moved along Z, by "
@@ -297,9 +297,11 @@ std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const Observation
     usual.robot_sigma_mm = kUsualRobotMm;
     if (depthShear(problem, index, all, usual, &result)) {
       const std::string& m = result.moves.message;
+      // With spare dof the shear is the cause; with none (4 captures) one of several, the others kept.
       fail(result, Status::inconsistent_moves,
-           m.substr(0, m.find("; no single capture")) + ": " +
-               shearCause(*result.axes, result.depth_shear_explains));
+           result.depth_shear_explains
+               ? m.substr(0, m.find("; no single capture")) + ": " + shearCause(*result.axes, true)
+               : m + "; or " + shearCause(*result.axes, false));
       return std::nullopt;
     }
   }
@@ -593,8 +595,8 @@ bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& i
         // (a principal point off); longer moves in that plane would calibrate on the shear.
         result.motion.message += "; the robot's noise measured " + num(point.robot_sigma_mm, 3) +
                                  " mm is above a gantry's usual 0.01-0.05 mm, which a sensor whose points shear with "
-                                 "depth (a principal point off) also makes: make one of the captures added a move "
-                                 "along Z, which tells the two apart";
+                                 "depth (a principal point off) also makes and longer moves in this plane cannot "
+                                 "tell: add two captures moved along Z by different lengths as well";
       }
     }
     fail(result, Status::degenerate_motion,

@@ -747,8 +747,8 @@ cases:
       - sensor_set: {path: intrinsics.cx, value: 209.5}
     command: calibrate
     exit: 0
-    words: ["the sensor's correction is a shear with depth", "sensor.intrinsics cx: 199.", "(for 209.5)", "PASS"]
-    absent: ["cy: "]
+    words: ["that stretch is a shear with depth", "sensor.intrinsics cx: 199.", "(for 209.5)", "PASS"]
+    absent: ["principal stretches", "cy: "]
   - name: depth_cy_off_one_z_move
     what: the depth maps' cy 16 px off, four captures with one move along Z (was "the robot's positions scatter", a mistyped robot position first)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png --move 60,0,0 --move 0,60,0 --move 0,0,40
@@ -765,7 +765,7 @@ cases:
       - sensor_set: {path: intrinsics.cx, value: 219.5}
     command: calibrate
     exit: 1
-    words: ["is above a gantry's usual 0.01-0.05 mm", "a sensor whose points shear with depth", "a move along Z"]
+    words: ["is above a gantry's usual 0.01-0.05 mm", "a sensor whose points shear with depth", "add two captures moved along Z by different lengths"]
   - name: depth_fx_three_percent_off
     what: the depth maps' fx 3 % too large (was "the robot's positions scatter 0.76 mm", a mistyped robot position first)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png
