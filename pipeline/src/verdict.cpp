@@ -58,6 +58,14 @@ void verdictScope(const CalibrationRun& run, Verdict& v) {
       v.not_verified.push_back("the robot frame's handedness (the moves lie in one plane): add a capture moved "
                                "along Z");
     }
+    if (!s.handedness_from_moves) {
+      // The checks lie on the board; a principal point off shears the sensor's points with depth,
+      // which moves in one plane cannot show (issue 26): off at other depths only.
+      v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and moves "
+                               "in one plane cannot show a sensor whose points shear with depth (a principal point "
+                               "off moves them dcx / fx mm per mm of depth); add two captures moved along Z by "
+                               "different lengths");
+    }
   } else if (run.eye_to_hand) {
     v.verified.push_back("the touch frame's X and Y against the sensor's (the sensor looks down at the board)");
     if (axes) {
