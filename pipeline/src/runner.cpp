@@ -982,7 +982,6 @@ RunOptions rerunOptions(RunOptions options) {
   return options;
 }
 
-
 /// Every capture a depth map, with sensor.intrinsics: the depth-map settings a re-run can try.
 bool allDepthMaps(const Dataset& ds) {
   return ds.intrinsics && std::all_of(ds.captures.begin(), ds.captures.end(),

@@ -5,10 +5,12 @@
 #include "cli_runner.h"
 #include "test_support.h"
 
+#include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/file_io.h>
 
 #include <catch2/catch.hpp>
 
+#include <filesystem>
 #include <map>
 #include <regex>
 #include <set>
@@ -154,4 +156,47 @@ TEST_CASE("cli: a usage error is said as every error is, with where the options 
   CHECK(version.output == "gantrycal " + m[1].str() + "\n");
   // The changelog has that version's section.
   CHECK_THAT(pipeline::readFile(test::sourceDir() / "CHANGELOG.md"), Catch::Matchers::Contains("\n## " + m[1].str() + " ("));
+}
+
+TEST_CASE("messages: every stage parameter a message names exists, with a value it takes", "[docs][cli]") {
+  // Issue 26: messages use the user's words, and every option a message mentions exists. The
+  // words a user types for a stage parameter are STAGE.PARAM (`--set`, a pipeline file); each one
+  // in a string literal of the sources must be a parameter of the registry, and a value written
+  // after it ("solve.sensor_scale=fixed") one that parameter accepts.
+  namespace fs = std::filesystem;
+  const std::regex literal("\"((?:[^\"\\\\]|\\\\.)*)\"");
+  const std::regex key("\\b(load|segment|extract|plane|interpolate|solve|report)\\.([a-z_]+)\\b(=([a-z0-9_.]+))?");
+  int named = 0;
+  for (const char* dir : {"calib", "filters", "pipeline", "apps"}) {
+    for (const auto& e : fs::recursive_directory_iterator(test::sourceDir() / dir)) {
+      const std::string ext = e.path().extension().string();
+      if (!e.is_regular_file() || (ext != ".cpp" && ext != ".hpp" && ext != ".h")) continue;
+      std::istringstream in(pipeline::readFile(e.path()));
+      std::string line;
+      int number = 0;
+      while (std::getline(in, line)) {
+        ++number;
+        const auto first = line.find_first_not_of(' ');
+        if (first != std::string::npos && line.compare(first, 2, "//") == 0) continue;
+        for (std::sregex_iterator l(line.begin(), line.end(), literal), end; l != end; ++l) {
+          const std::string text = (*l)[1];
+          for (std::sregex_iterator k(text.begin(), text.end(), key); k != end; ++k) {
+            const std::string stage = (*k)[1], param = (*k)[2];
+            if (stage == "report" && (param == "html" || param == "json" || param == "css")) continue;  // files
+            INFO(e.path().string() << ":" << number << ": " << (*k)[0]);
+            const pipeline::StageSpec* spec = pipeline::findStage(stage);
+            REQUIRE(spec);
+            const pipeline::ParamSpec* p = spec->param(param);
+            CHECK(p);
+            if (p && (*k)[4].matched) {
+              pipeline::PipelineConfig config;
+              CHECK_FALSE(p->set(config, {(*k)[4].str()}));
+            }
+            ++named;
+          }
+        }
+      }
+    }
+  }
+  CHECK(named >= 8);  // the scan reads the sources (solve.robot_sigma_mm, solve.sensor_scale=fixed, ...)
 }

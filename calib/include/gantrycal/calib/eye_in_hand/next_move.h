@@ -1,0 +1,65 @@
+#pragma once
+// The next move to capture (issue 28, the capture assistant's planner): for each candidate move
+// of the head from the first capture, the rotation's covariance the displacements (2) would give
+// with that capture added, predicted from the captures so far -- the new capture's markers are
+// where the first capture saw them, moved by -R^T base_R_tool^T m (eq. (1) inverted, as
+// synthetic.cpp makes them), and the covariance is displacementRotationCovariance's
+// (refinement.h) of the problem with it. Next-best-view by the predicted covariance, as in
+// Peng & Sturm 2019 and Rojtberg & Kuijper 2019, for a head that only translates.
+//
+// Candidates: the base axes and the diagonals of X and Y, both signs, at the lengths asked for
+// (NextMoveOptions). A move to where a capture already is is not one. While the moves so far lie
+// in one plane, a move along Z is what the plan recommends even when another would shrink the
+// rotation's sigma more: only a third direction lets the moves show the robot frame's handedness
+// (handedness.h) and a sensor whose points shear with depth (diagnostics.h).
+
+#include "gantrycal/calib/common/noise.h"
+#include "gantrycal/calib/eye_in_hand/problem.h"
+
+#include <Eigen/Core>
+
+#include <vector>
+
+namespace gantrycal::calib {
+
+struct NextMoveOptions {
+  /// Lengths to try across (along X, Y and their diagonals), mm: keep them within the view the
+  /// first capture shows (the pipeline's max move in view), else the board leaves it.
+  std::vector<double> lateral_mm{20.0, 40.0, 60.0, 80.0};
+  /// Lengths to try along Z, mm (towards and away from the board, within the sensor's depth range).
+  std::vector<double> vertical_mm{20.0, 40.0};
+  /// A rotation sigma at or below this, deg, is the target reached (0: no target).
+  double target_rotation_sigma_deg = 0.0;
+};
+
+/// One candidate: the move from the first capture and the rotation's sigma with it.
+struct MovePrediction {
+  Eigen::Vector3d move_mm = Eigen::Vector3d::Zero();  ///< base frame, from the first capture
+  Eigen::Vector3d robot_mm = Eigen::Vector3d::Zero();  ///< where the head would stand
+  /// The rotation's 1 sigma about its weakest axis with this capture added, deg (infinite when
+  /// it would still not be determined).
+  double rotation_sigma_deg = 0.0;
+};
+
+struct NextMovePlan {
+  bool ok = false;  ///< false: fewer than one capture, or no candidate (the message says why)
+  std::string message;
+  /// The rotation's 1 sigma about its weakest axis from the captures so far, deg (infinite while
+  /// the moves do not determine it: fewer than two directions).
+  double rotation_sigma_deg = 0.0;
+  bool moves_in_one_plane = true;  ///< the moves so far span fewer than three directions
+  bool target_reached = false;     ///< options.target_rotation_sigma_deg reached already
+  /// Every candidate, the smallest sigma first (the shorter move first among equals).
+  std::vector<MovePrediction> candidates;
+  /// The move recommended: the best candidate, or the best along Z while the moves lie in one
+  /// plane; an index into candidates.
+  int recommended = -1;
+};
+
+/// The plan for the capture after those of `problem` (its observations and robot positions;
+/// contacts and checks are not used), with the rotation estimated so far (tool_R_sensor) and the
+/// noise the covariance assumes.
+NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor,
+                          const NoiseModel& noise, const NextMoveOptions& options = {});
+
+}  // namespace gantrycal::calib
