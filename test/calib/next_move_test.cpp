@@ -47,8 +47,8 @@ TEST_CASE("next move: after one move along X the plan asks for one across it, an
   REQUIRE(plan.ok);
   CHECK(std::isinf(plan.rotation_sigma_deg));  // one move leaves the rotation about it open
   CHECK(plan.moves_in_one_plane);
-  REQUIRE(plan.recommended == 0);
-  const MovePrediction& best = plan.candidates[0];
+  REQUIRE(plan.recommended >= 0);
+  const MovePrediction& best = plan.candidates[static_cast<std::size_t>(plan.recommended)];
   INFO("best move " << best.move_mm.transpose() << ", sigma " << best.rotation_sigma_deg);
   CHECK(std::abs(best.move_mm.normalized().x()) < 0.75);  // across the first move, not along it
   CHECK(std::isfinite(best.rotation_sigma_deg));
@@ -56,11 +56,19 @@ TEST_CASE("next move: after one move along X the plan asks for one across it, an
   for (const auto& c : plan.candidates) {
     if (c.move_mm.normalized().cross(Eigen::Vector3d::UnitX()).norm() < 1e-9) CHECK(std::isinf(c.rotation_sigma_deg));
   }
-  // The prediction is the covariance of the problem that move really makes (its markers where
-  // the sensor then sees them, with their noise).
-  const SyntheticScene three = withMoves(goodCellScene(), {{60, 0, 0}, best.move_mm});
-  const double actual = actualSigmaDeg(makeSyntheticProblem(three, 31), scene.tool_R_sensor, noise);
-  CHECK(best.rotation_sigma_deg == Approx(actual).epsilon(0.05));
+  // Each prediction is the covariance of the problem that move really makes (its markers where
+  // the sensor then sees them, with their noise); the diagonals are not mirror images of each
+  // other about the first move, so a wrong sign of the predicted shift shows.
+  int compared = 0;
+  for (const auto& c : plan.candidates) {
+    if (!std::isfinite(c.rotation_sigma_deg)) continue;
+    const SyntheticScene three = withMoves(goodCellScene(), {{60, 0, 0}, c.move_mm});
+    INFO("move " << c.move_mm.transpose());
+    CHECK(c.rotation_sigma_deg == Approx(actualSigmaDeg(makeSyntheticProblem(three, 31), scene.tool_R_sensor, noise))
+                                      .epsilon(0.01));
+    ++compared;
+  }
+  CHECK(compared >= 20);
   // Longer moves across shrink the sigma: the best is the longest offered.
   CHECK(best.move_mm.norm() == Approx(80.0));
 }
@@ -90,9 +98,31 @@ TEST_CASE("next move: with the moves in one plane the plan recommends a move alo
   const NextMovePlan after = planNextMove(makeSyntheticProblem(four, 32), four.tool_R_sensor, sceneNoise(four), loose);
   REQUIRE(after.ok);
   CHECK_FALSE(after.moves_in_one_plane);
-  CHECK(after.recommended == 0);
+  REQUIRE(after.recommended >= 0);  // within 1 % of the best, the shortest
+  const MovePrediction& pick = after.candidates[static_cast<std::size_t>(after.recommended)];
+  CHECK(pick.rotation_sigma_deg <= 1.01 * after.candidates[0].rotation_sigma_deg);
+  for (const auto& c : after.candidates) {
+    if (c.rotation_sigma_deg <= 1.01 * after.candidates[0].rotation_sigma_deg) CHECK(pick.move_mm.norm() <= c.move_mm.norm());
+  }
   CHECK(after.target_reached);
   CHECK(after.rotation_sigma_deg < plan.rotation_sigma_deg);
+}
+
+TEST_CASE("next move: moves in the XZ plane ask for a move along Y, and one line asks for none in particular",
+          "[calib][next_move]") {
+  const SyntheticScene xz = withMoves(goodCellScene(), {{60, 0, 0}, {0, 0, 40}});
+  const NextMovePlan plan = planNextMove(makeSyntheticProblem(xz, 33), xz.tool_R_sensor, sceneNoise(xz));
+  REQUIRE(plan.ok);
+  REQUIRE(std::isfinite(plan.rotation_sigma_deg));
+  CHECK(plan.moves_in_one_plane);
+  const MovePrediction& pick = plan.candidates[static_cast<std::size_t>(plan.recommended)];
+  CHECK(std::abs(pick.move_mm.normalized().y()) >= 0.5);  // out of the XZ plane
+  // Captures on one line along X: the rotation is open, and the pick is one that determines it.
+  const SyntheticScene line = withMoves(goodCellScene(), {{60, 0, 0}, {120, 0, 0}});
+  const NextMovePlan open = planNextMove(makeSyntheticProblem(line, 34), line.tool_R_sensor, sceneNoise(line));
+  REQUIRE(open.ok);
+  CHECK(std::isinf(open.rotation_sigma_deg));
+  CHECK(std::isfinite(open.candidates[static_cast<std::size_t>(open.recommended)].rotation_sigma_deg));
 }
 
 TEST_CASE("next move: the predicted sigma covers the error of the solve that follows the advice",

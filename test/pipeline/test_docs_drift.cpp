@@ -165,7 +165,9 @@ TEST_CASE("messages: every stage parameter a message names exists, with a value 
   // after it ("solve.sensor_scale=fixed") one that parameter accepts.
   namespace fs = std::filesystem;
   const std::regex literal("\"((?:[^\"\\\\]|\\\\.)*)\"");
-  const std::regex key("\\b(load|segment|extract|plane|interpolate|solve|report)\\.([a-z_]+)\\b(=([a-z0-9_.]+))?");
+  std::string stages;
+  for (const auto& stage : pipeline::stageRegistry()) stages += (stages.empty() ? "" : "|") + stage.name;
+  const std::regex key("\\b(" + stages + ")\\.([a-z0-9_]+)\\b(=([a-z0-9_.]*[a-z0-9_]))?");
   int named = 0;
   for (const char* dir : {"calib", "filters", "pipeline", "apps"}) {
     for (const auto& e : fs::recursive_directory_iterator(test::sourceDir() / dir)) {
@@ -190,7 +192,9 @@ TEST_CASE("messages: every stage parameter a message names exists, with a value 
             CHECK(p);
             if (p && (*k)[4].matched) {
               pipeline::PipelineConfig config;
-              CHECK_FALSE(p->set(config, {(*k)[4].str()}));
+              const auto refusal = p->set(config, {(*k)[4].str()});
+              INFO(refusal.value_or("accepted"));
+              CHECK_FALSE(refusal);
             }
             ++named;
           }

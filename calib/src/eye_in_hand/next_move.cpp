@@ -22,7 +22,7 @@ constexpr double kDirectionMm = 10.0;
 /// infinite when they do not determine it (moves in fewer than two directions: the covariance
 /// then holds only what the model's small terms leave of the rotation about the one move).
 double rotationSigmaDeg(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor, const NoiseModel& noise) {
-  if (problem.robot_mm.size() < 3 || !(extents(problem.robot_mm)(1) >= kDirectionMm)) {
+  if (!(extents(problem.robot_mm)(1) >= kDirectionMm)) {
     return std::numeric_limits<double>::infinity();
   }
   const ObservationIndex index = indexObservations(problem);
@@ -31,7 +31,19 @@ double rotationSigmaDeg(const HandEyeProblem& problem, const Eigen::Matrix3d& to
       displacementRotationCovariance(problem, index, use, tool_R_sensor, noise);
   if (!covariance) return std::numeric_limits<double>::infinity();
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(*covariance);
-  return std::sqrt(std::max(0.0, eig.eigenvalues()(2))) * kDegPerRad;
+  const double largest = eig.eigenvalues()(2);
+  if (!std::isfinite(largest)) return std::numeric_limits<double>::infinity();
+  return std::sqrt(std::max(0.0, largest)) * kDegPerRad;
+}
+
+/// The normal of the plane the robot positions span (the scatter's weakest direction).
+Eigen::Vector3d planeNormal(const std::vector<Eigen::Vector3d>& robot) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& r : robot) mean += r;
+  mean /= static_cast<double>(robot.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& r : robot) scatter += (r - mean) * (r - mean).transpose();
+  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
 }
 
 /// Extents of the robot positions along their principal directions, largest first, mm.
@@ -108,23 +120,32 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     plan.message = "no candidate move: give lengths to try (NextMoveOptions)";
     return plan;
   }
-  std::stable_sort(plan.candidates.begin(), plan.candidates.end(), [](const MovePrediction& a, const MovePrediction& b) {
-    // Within 1 % the shorter move is the better one: it keeps more of the board in view.
-    if (std::abs(a.rotation_sigma_deg - b.rotation_sigma_deg) > 0.01 * std::min(a.rotation_sigma_deg, b.rotation_sigma_deg)) {
-      return a.rotation_sigma_deg < b.rotation_sigma_deg;
-    }
+  std::sort(plan.candidates.begin(), plan.candidates.end(), [](const MovePrediction& a, const MovePrediction& b) {
+    if (a.rotation_sigma_deg != b.rotation_sigma_deg) return a.rotation_sigma_deg < b.rotation_sigma_deg;
     return a.move_mm.norm() < b.move_mm.norm();
   });
-  plan.recommended = 0;
-  if (plan.moves_in_one_plane && problem.robot_mm.size() >= 3) {
-    // Two directions seen already: the third is what the moves still cannot show.
-    for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
-      if (std::abs(plan.candidates[i].move_mm.z()) > 0.0) {
-        plan.recommended = static_cast<int>(i);
-        break;
-      }
+  // The recommendation: among the candidates within 1 % of the best sigma (of those out of the
+  // moves' plane while two directions are seen but not three: the third is what they still cannot
+  // show), the shortest, which keeps more of the board in view.
+  const bool want_out = plan.moves_in_one_plane && std::isfinite(plan.rotation_sigma_deg);
+  const Eigen::Vector3d normal = planeNormal(problem.robot_mm);
+  auto eligible = [&](const MovePrediction& c) {
+    return !want_out || (std::abs(c.move_mm.normalized().dot(normal)) >= 0.5 && std::isfinite(c.rotation_sigma_deg));
+  };
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& c : plan.candidates) {
+    if (eligible(c)) best = std::min(best, c.rotation_sigma_deg);
+  }
+  for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
+    const MovePrediction& c = plan.candidates[i];
+    if (!eligible(c)) continue;
+    if (!(c.rotation_sigma_deg <= 1.01 * best || c.rotation_sigma_deg == best)) continue;
+    if (plan.recommended < 0 ||
+        c.move_mm.norm() < plan.candidates[static_cast<std::size_t>(plan.recommended)].move_mm.norm()) {
+      plan.recommended = static_cast<int>(i);
     }
   }
+  if (plan.recommended < 0) plan.recommended = 0;  // no candidate out of the plane was asked for
   plan.ok = true;
   return plan;
 }

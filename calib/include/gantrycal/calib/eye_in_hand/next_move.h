@@ -8,9 +8,10 @@
 // Peng & Sturm 2019 and Rojtberg & Kuijper 2019, for a head that only translates.
 //
 // Candidates: the base axes and the diagonals of X and Y, both signs, at the lengths asked for
-// (NextMoveOptions). A move to where a capture already is is not one. While the moves so far lie
-// in one plane, a move along Z is what the plan recommends even when another would shrink the
-// rotation's sigma more: only a third direction lets the moves show the robot frame's handedness
+// (NextMoveOptions). A move to where a capture already is is not one. Once the moves span two
+// directions but not three (10 mm or more along each counts), a move out of their plane (along Z
+// for moves in X and Y) is what the plan recommends even when another would shrink the rotation's
+// sigma more: only a third direction lets the moves show the robot frame's handedness
 // (handedness.h) and a sensor whose points shear with depth (diagnostics.h).
 
 #include "gantrycal/calib/common/noise.h"
@@ -18,6 +19,7 @@
 
 #include <Eigen/Core>
 
+#include <string>
 #include <vector>
 
 namespace gantrycal::calib {
@@ -37,7 +39,7 @@ struct MovePrediction {
   Eigen::Vector3d move_mm = Eigen::Vector3d::Zero();  ///< base frame, from the first capture
   Eigen::Vector3d robot_mm = Eigen::Vector3d::Zero();  ///< where the head would stand
   /// The rotation's 1 sigma about its weakest axis with this capture added, deg (infinite when
-  /// it would still not be determined).
+  /// it would still not be determined: the moves spanning fewer than two directions of 10 mm).
   double rotation_sigma_deg = 0.0;
 };
 
@@ -45,14 +47,14 @@ struct NextMovePlan {
   bool ok = false;  ///< false: fewer than one capture, or no candidate (the message says why)
   std::string message;
   /// The rotation's 1 sigma about its weakest axis from the captures so far, deg (infinite while
-  /// the moves do not determine it: fewer than two directions).
+  /// the moves do not determine it: fewer than two directions of 10 mm or more).
   double rotation_sigma_deg = 0.0;
   bool moves_in_one_plane = true;  ///< the moves so far span fewer than three directions
   bool target_reached = false;     ///< options.target_rotation_sigma_deg reached already
   /// Every candidate, the smallest sigma first (the shorter move first among equals).
   std::vector<MovePrediction> candidates;
-  /// The move recommended: the best candidate, or the best along Z while the moves lie in one
-  /// plane; an index into candidates.
+  /// The move recommended, an index into candidates: the shortest of those within 1 % of the best
+  /// sigma -- of those out of the moves' plane while they span two directions but not three.
   int recommended = -1;
 };
 
