@@ -13,7 +13,33 @@
 namespace gantrycal::calib {
 namespace {
 
-Eigen::Vector3d extents(const std::vector<Eigen::Vector3d>& robot);
+/// The robot positions' principal directions (columns, the largest extent first) and their
+/// extents along them, mm.
+struct Spread {
+  Eigen::Matrix3d directions = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d extent = Eigen::Vector3d::Zero();
+};
+
+Spread spreadOf(const std::vector<Eigen::Vector3d>& robot) {
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (const auto& r : robot) mean += r;
+  mean /= static_cast<double>(robot.size());
+  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
+  for (const auto& r : robot) scatter += (r - mean) * (r - mean).transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+  Spread spread;
+  for (int i = 0; i < 3; ++i) {
+    const Eigen::Vector3d d = eig.eigenvectors().col(2 - i);
+    spread.directions.col(i) = d;
+    double lo = INFINITY, hi = -INFINITY;
+    for (const auto& r : robot) {
+      lo = std::min(lo, d.dot(r));
+      hi = std::max(hi, d.dot(r));
+    }
+    spread.extent(i) = hi - lo;
+  }
+  return spread;
+}
 
 /// A direction of moves shorter than this shows nothing beyond noise, mm.
 constexpr double kDirectionMm = 10.0;
@@ -22,9 +48,7 @@ constexpr double kDirectionMm = 10.0;
 /// infinite when they do not determine it (moves in fewer than two directions: the covariance
 /// then holds only what the model's small terms leave of the rotation about the one move).
 double rotationSigmaDeg(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor, const NoiseModel& noise) {
-  if (!(extents(problem.robot_mm)(1) >= kDirectionMm)) {
-    return std::numeric_limits<double>::infinity();
-  }
+  if (!(spreadOf(problem.robot_mm).extent(1) >= kDirectionMm)) return std::numeric_limits<double>::infinity();
   const ObservationIndex index = indexObservations(problem);
   const std::vector<char> use(problem.observations.size(), 1);
   const std::optional<Eigen::Matrix3d> covariance =
@@ -34,37 +58,6 @@ double rotationSigmaDeg(const HandEyeProblem& problem, const Eigen::Matrix3d& to
   const double largest = eig.eigenvalues()(2);
   if (!std::isfinite(largest)) return std::numeric_limits<double>::infinity();
   return std::sqrt(std::max(0.0, largest)) * kDegPerRad;
-}
-
-/// The normal of the plane the robot positions span (the scatter's weakest direction).
-Eigen::Vector3d planeNormal(const std::vector<Eigen::Vector3d>& robot) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& r : robot) mean += r;
-  mean /= static_cast<double>(robot.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto& r : robot) scatter += (r - mean) * (r - mean).transpose();
-  return Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d>(scatter).eigenvectors().col(0);
-}
-
-/// Extents of the robot positions along their principal directions, largest first, mm.
-Eigen::Vector3d extents(const std::vector<Eigen::Vector3d>& robot) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (const auto& r : robot) mean += r;
-  mean /= static_cast<double>(robot.size());
-  Eigen::Matrix3d scatter = Eigen::Matrix3d::Zero();
-  for (const auto& r : robot) scatter += (r - mean) * (r - mean).transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-  Eigen::Vector3d out;
-  for (int i = 0; i < 3; ++i) {
-    const Eigen::Vector3d d = eig.eigenvectors().col(2 - i);
-    double lo = INFINITY, hi = -INFINITY;
-    for (const auto& r : robot) {
-      lo = std::min(lo, d.dot(r));
-      hi = std::max(hi, d.dot(r));
-    }
-    out(i) = hi - lo;
-  }
-  return out;
 }
 
 }  // namespace
@@ -77,7 +70,8 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     return plan;
   }
   plan.rotation_sigma_deg = rotationSigmaDeg(problem, tool_R_sensor, noise);
-  plan.moves_in_one_plane = problem.robot_mm.size() < 4 || !(extents(problem.robot_mm)(2) >= kDirectionMm);
+  const Spread spread = spreadOf(problem.robot_mm);
+  plan.moves_in_one_plane = problem.robot_mm.size() < 4 || !(spread.extent(2) >= kDirectionMm);
   plan.target_reached =
       options.target_rotation_sigma_deg > 0.0 && plan.rotation_sigma_deg <= options.target_rotation_sigma_deg;
 
@@ -128,7 +122,7 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
   // moves' plane while two directions are seen but not three: the third is what they still cannot
   // show), the shortest, which keeps more of the board in view.
   const bool want_out = plan.moves_in_one_plane && std::isfinite(plan.rotation_sigma_deg);
-  const Eigen::Vector3d normal = planeNormal(problem.robot_mm);
+  const Eigen::Vector3d normal = spread.directions.col(2);  // the plane's normal
   auto eligible = [&](const MovePrediction& c) {
     return !want_out || (std::abs(c.move_mm.normalized().dot(normal)) >= 0.5 && std::isfinite(c.rotation_sigma_deg));
   };
