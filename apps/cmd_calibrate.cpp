@@ -85,7 +85,82 @@ void printSummary(const pipeline::CalibrationRun& run) {
   }
 }
 
+int runCalibrate(const CalibrateArgs& args) {
+  if (args.json) spdlog::set_level(spdlog::level::err);  // stdout carries the JSON only
+  pipeline::Dataset ds;
+  pipeline::PipelineConfig config;
+  try {
+    ds = pipeline::loadDataset(args.dataset);
+    if (!args.pipeline_file.empty()) config = pipeline::PipelineConfig::fromFile(args.pipeline_file);
+    for (const auto& s : args.sets) config.set(s);
+    if (args.best_effort) config.set("solve", "accept_best_effort", "true", "--best-effort");
+    if (args.accept_check_failures) {
+      config.set("solve", "accept_check_failures", "true", "--accept-check-failures");
+    }
+    if (args.tolerance_mm) config.report.tolerance_mm = *args.tolerance_mm;
+  } catch (const pipeline::ConfigError& e) {
+    std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("options_invalid") << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("dataset_invalid") << "\n";
+    return kExitBadInput;
+  }
+  const fs::path out = args.out.empty() ? ds.file.parent_path() / "result" : fs::path(args.out);
+  pipeline::RunOptions options;
+  options.threads = args.threads;
+  options.thumbnails = config.report.html;
+  options.thumbnail_width_px = pipeline::kReportPictureWidthPx;
+  spdlog::info("gantrycal calibrate {} ({} captures)", ds.file.string(), ds.captures.size());
+  pipeline::CalibrationRun result = pipeline::runCalibration(ds, config, options);
+  std::vector<pipeline::ExportFormat> exports;
+  for (const auto& e : args.exports) exports.push_back(*pipeline::parseExportFormat(e));
+  std::vector<std::string> export_notes;
+  try {
+    export_notes = writeOutputs(result, out, config.report.html, exports);
+  } catch (const std::logic_error& e) {
+    std::cerr << "internal error (a bug in gantrycal, please report it): " << e.what() << "\n";
+    return pipeline::kExitInternal;
+  } catch (const std::exception& e) {
+    // An unwritable --out is bad input whatever the run found: nothing of it could be kept.
+    if (!result.ok) std::cerr << "error: " << result.error << "\n" << pipeline::refusalLine(result.refusal) << "\n";
+    std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("output_unwritable") << "\n";
+    return kExitBadInput;
+  }
+  if (args.json) {
+    std::cout << pipeline::jsonText(pipeline::reportJson(result)) << "\n";
+  } else {
+    printSummary(result);
+    for (const auto& w : result.warnings) spdlog::warn("warning: {}", w);
+  }
+  if (!result.ok) {
+    std::cerr << "error: " << result.error << "\n" << pipeline::refusalLine(result.refusal) << "\n";
+    spdlog::info("wrote {}{} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string(),
+                 config.report.html ? " and report.html" : "");
+    return result.exit_code;
+  }
+  const pipeline::Verdict verdict = pipeline::runVerdict(result);
+  spdlog::info("verdict: {}: {}", pipeline::verdictLabel(verdict.state), verdict.reason);
+  for (const auto& item : verdict.verified) spdlog::info("  verified: {}", item);
+  for (const auto& item : verdict.not_verified) spdlog::info("  not verified: {}", item);
+  for (const auto& note : export_notes) spdlog::warn("note: {}", note);
+  spdlog::info("wrote {}", (out / "calibration.yaml").string());
+  for (const auto format : exports) {
+    // A notation refused (a sensor correction it cannot hold) was named in a note instead.
+    if (fs::exists(out / pipeline::exportFileName(format))) {
+      spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());
+    }
+  }
+  return kExitOk;
+}
+
 }  // namespace
+
+int calibrateDataset(const std::string& dataset, const std::string& out) {
+  CalibrateArgs args;
+  args.dataset = dataset;
+  args.out = out;
+  return runCalibrate(args);
+}
 
 Command addCalibrateCommand(CLI::App& root) {
   auto* cmd = root.add_subcommand(
@@ -126,73 +201,7 @@ Command addCalibrateCommand(CLI::App& root) {
 
   cmd->footer(pipeline::parameterHelp(true));
 
-  auto run = [args]() -> int {
-    if (args->json) spdlog::set_level(spdlog::level::err);  // stdout carries the JSON only
-    pipeline::Dataset ds;
-    pipeline::PipelineConfig config;
-    try {
-      ds = pipeline::loadDataset(args->dataset);
-      if (!args->pipeline_file.empty()) config = pipeline::PipelineConfig::fromFile(args->pipeline_file);
-      for (const auto& s : args->sets) config.set(s);
-      if (args->best_effort) config.set("solve", "accept_best_effort", "true", "--best-effort");
-      if (args->accept_check_failures) {
-        config.set("solve", "accept_check_failures", "true", "--accept-check-failures");
-      }
-      if (args->tolerance_mm) config.report.tolerance_mm = *args->tolerance_mm;
-    } catch (const pipeline::ConfigError& e) {
-      std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("options_invalid") << "\n";
-      return kExitBadInput;
-    } catch (const std::exception& e) {
-      std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("dataset_invalid") << "\n";
-      return kExitBadInput;
-    }
-    const fs::path out = args->out.empty() ? ds.file.parent_path() / "result" : fs::path(args->out);
-    pipeline::RunOptions options;
-    options.threads = args->threads;
-    options.thumbnails = config.report.html;
-    options.thumbnail_width_px = pipeline::kReportPictureWidthPx;
-    spdlog::info("gantrycal calibrate {} ({} captures)", ds.file.string(), ds.captures.size());
-    pipeline::CalibrationRun result = pipeline::runCalibration(ds, config, options);
-    std::vector<pipeline::ExportFormat> exports;
-    for (const auto& e : args->exports) exports.push_back(*pipeline::parseExportFormat(e));
-    std::vector<std::string> export_notes;
-    try {
-      export_notes = writeOutputs(result, out, config.report.html, exports);
-    } catch (const std::logic_error& e) {
-      std::cerr << "internal error (a bug in gantrycal, please report it): " << e.what() << "\n";
-      return pipeline::kExitInternal;
-    } catch (const std::exception& e) {
-      // An unwritable --out is bad input whatever the run found: nothing of it could be kept.
-      if (!result.ok) std::cerr << "error: " << result.error << "\n" << pipeline::refusalLine(result.refusal) << "\n";
-      std::cerr << "error: " << e.what() << "\n" << pipeline::refusalLine("output_unwritable") << "\n";
-      return kExitBadInput;
-    }
-    if (args->json) {
-      std::cout << pipeline::jsonText(pipeline::reportJson(result)) << "\n";
-    } else {
-      printSummary(result);
-      for (const auto& w : result.warnings) spdlog::warn("warning: {}", w);
-    }
-    if (!result.ok) {
-      std::cerr << "error: " << result.error << "\n" << pipeline::refusalLine(result.refusal) << "\n";
-      spdlog::info("wrote {}{} (\"ok\": false); calibration.yaml was not written", (out / "report.json").string(),
-                   config.report.html ? " and report.html" : "");
-      return result.exit_code;
-    }
-    const pipeline::Verdict verdict = pipeline::runVerdict(result);
-    spdlog::info("verdict: {}: {}", pipeline::verdictLabel(verdict.state), verdict.reason);
-    for (const auto& item : verdict.verified) spdlog::info("  verified: {}", item);
-    for (const auto& item : verdict.not_verified) spdlog::info("  not verified: {}", item);
-    for (const auto& note : export_notes) spdlog::warn("note: {}", note);
-    spdlog::info("wrote {}", (out / "calibration.yaml").string());
-    for (const auto format : exports) {
-      // A notation refused (a sensor correction it cannot hold) was named in a note instead.
-      if (fs::exists(out / pipeline::exportFileName(format))) {
-        spdlog::info("wrote {}", (out / pipeline::exportFileName(format)).string());
-      }
-    }
-    return kExitOk;
-  };
+  auto run = [args]() -> int { return runCalibrate(*args); };
   return {cmd, run};
 }
 

@@ -15,6 +15,7 @@ struct Command {
   std::function<int()> run;
 };
 
+Command addAssistCommand(CLI::App& root);
 Command addBatchCommand(CLI::App& root);
 Command addCalibrateCommand(CLI::App& root);
 Command addExportCommand(CLI::App& root);
@@ -23,6 +24,10 @@ Command addLocateCommand(CLI::App& root);
 Command addRegressCommand(CLI::App& root);
 Command addSimulateCommand(CLI::App& root);
 Command addValidateCommand(CLI::App& root);
+
+/// `gantrycal calibrate DATASET --out OUT` with every other option at its default: the summary
+/// printed, the outputs written; returns the exit code.
+int calibrateDataset(const std::string& dataset, const std::string& out);
 
 using pipeline::kExitBadInput;
 using pipeline::kExitNotPossible;

@@ -97,7 +97,7 @@ int main(int argc, char** argv) {
 
   const std::vector<Command> commands{addCalibrateCommand(root), addValidateCommand(root), addInspectCommand(root),
                                       addBatchCommand(root),     addRegressCommand(root),   addSimulateCommand(root),
-                                      addExportCommand(root),    addLocateCommand(root)};
+                                      addExportCommand(root),    addLocateCommand(root),    addAssistCommand(root)};
 
   try {
     root.parse(argc, argv);

@@ -590,6 +590,52 @@ Dataset loadSensorSection(const fs::path& path) {
   return ds;
 }
 
+Dataset loadSetup(const fs::path& file) {
+  std::string text;
+  try {
+    text = readFile(file);
+  } catch (const std::runtime_error& e) {
+    throw DatasetError(e.what());
+  }
+  const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/assist.md)");
+  const YAML::Node root = r.load(text);
+  if (r.isEmpty(root)) r.failFile("the file is empty; a setup holds format, board and, when needed, sensor, mounting, "
+                                  "tool_rotation and robot_axes (docs/assist.md)");
+  for (const char* key : {"captures", "contacts", "checks"}) {
+    if (root[key]) {
+      r.fail(root[key], key,
+             "a setup has no captures or touches: the assistant adds them as they are made; remove '" +
+                 std::string(key) + "' (or calibrate a finished dataset.yaml with `gantrycal calibrate`)");
+    }
+  }
+  r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes"});
+  Dataset ds;
+  ds.file = file;
+  const YAML::Node format = r.required(root, "", "format");
+  if (r.string(format, "format") != "gantrycal-dataset/1") {
+    r.fail(format, "format", "expected 'gantrycal-dataset/1', got '" + format.Scalar() + "'");
+  }
+  if (const YAML::Node units = root["units"]) {
+    if (r.string(units, "units") != "mm") r.fail(units, "units", "only 'mm' is supported in version 1");
+  }
+  if (const YAML::Node mounting = root["mounting"]) {
+    const std::string m = r.string(mounting, "mounting");
+    if (m == "eye_to_hand") {
+      ds.mounting = Mounting::eye_to_hand;
+    } else if (m != "eye_in_hand") {
+      r.fail(mounting, "mounting",
+             "use eye_in_hand (sensor on the gantry head) or eye_to_hand (sensor fixed above the work area), got '" + m +
+                 "'");
+    }
+  }
+  ds.cloud_units = filters::CloudUnits::automatic;
+  if (const YAML::Node sensor = root["sensor"]) readSensor(r, sensor, ds);
+  ds.board = readBoard(r, r.required(root, "", "board"));
+  readToolRotation(r, root, ds);
+  readRobotAxes(r, root, ds);
+  return ds;
+}
+
 namespace {
 
 void emitVector(YAML::Emitter& out, const Eigen::Vector3d& v) {

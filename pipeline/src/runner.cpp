@@ -759,6 +759,35 @@ std::optional<std::string> printScaleWarning(const Board& board, const calib::Bo
       measured, declared, 100.0 * pitch.ratio, pitch.sigma * declared, pitch.ratio < 1.0 ? "short" : "long", why_unknown);
 }
 
+double maxMoveInView(const CaptureResult& c) {
+  Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
+  Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
+  double z_sum = 0.0, u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
+  int n = 0;
+  for (const auto& m : c.markers) {
+    if (!m.valid() || !(m.z > 0.0f)) continue;
+    const Eigen::Vector2d xu(m.x / m.z, 1.0), yv(m.y / m.z, 1.0);
+    au += xu * xu.transpose();
+    bu += xu * m.u;
+    av += yv * yv.transpose();
+    bv += yv * m.v;
+    z_sum += m.z;
+    u_min = std::min(u_min, static_cast<double>(m.u));
+    u_max = std::max(u_max, static_cast<double>(m.u));
+    v_min = std::min(v_min, static_cast<double>(m.v));
+    v_max = std::max(v_max, static_cast<double>(m.v));
+    ++n;
+  }
+  if (n < 6 || !(au.determinant() > 0.0) || !(av.determinant() > 0.0)) return 0.0;
+  const double fx = au.ldlt().solve(bu)(0), fy = av.ldlt().solve(bv)(0);
+  if (!(std::abs(fx) > 1.0) || !(std::abs(fy) > 1.0)) return 0.0;
+  const double z = z_sum / n;
+  const double border_u = (u_max - u_min) / 8.0, border_v = (v_max - v_min) / 8.0;  // the frame around the markers
+  const double room_u = std::max(u_min, c.width - 1.0 - u_max) - border_u;
+  const double room_v = std::max(v_min, c.height - 1.0 - v_max) - border_v;
+  return std::max({0.0, room_u * z / std::abs(fx), room_v * z / std::abs(fy)});
+}
+
 namespace {
 
 /// How a calibration ends: its exit code and, unless ok, the one message.
@@ -896,38 +925,6 @@ void judgePrintScale(const Dataset& ds, CalibrationRun& run) {
   }
 }
 
-/// The longest move along the image's rows or columns that keeps the board of capture `c` in view,
-/// mm at the board's distance (0 when not measurable): the pinhole u = fx x / z + cx (and v) fitted
-/// to its markers gives the view's scale there; the room is the free image beside the markers'
-/// extent, less one pitch's worth of the board's border.
-double maxMoveInView(const CaptureResult& c) {
-  Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
-  double z_sum = 0.0, u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
-  int n = 0;
-  for (const auto& m : c.markers) {
-    if (!m.valid() || !(m.z > 0.0f)) continue;
-    const Eigen::Vector2d xu(m.x / m.z, 1.0), yv(m.y / m.z, 1.0);
-    au += xu * xu.transpose();
-    bu += xu * m.u;
-    av += yv * yv.transpose();
-    bv += yv * m.v;
-    z_sum += m.z;
-    u_min = std::min(u_min, static_cast<double>(m.u));
-    u_max = std::max(u_max, static_cast<double>(m.u));
-    v_min = std::min(v_min, static_cast<double>(m.v));
-    v_max = std::max(v_max, static_cast<double>(m.v));
-    ++n;
-  }
-  if (n < 6 || !(au.determinant() > 0.0) || !(av.determinant() > 0.0)) return 0.0;
-  const double fx = au.ldlt().solve(bu)(0), fy = av.ldlt().solve(bv)(0);
-  if (!(std::abs(fx) > 1.0) || !(std::abs(fy) > 1.0)) return 0.0;
-  const double z = z_sum / n;
-  const double border_u = (u_max - u_min) / 8.0, border_v = (v_max - v_min) / 8.0;  // the frame around the markers
-  const double room_u = std::max(u_min, c.width - 1.0 - u_max) - border_u;
-  const double room_v = std::max(v_min, c.height - 1.0 - v_max) - border_v;
-  return std::max({0.0, room_u * z / std::abs(fx), room_v * z / std::abs(fy)});
-}
 
 /// The sensor on the tool (calib/eye_in_hand/hand_eye.h): the moves give the rotation, the touches the
 /// translation; `pitch` is the board's measured pitch (its residual enters the checks' error).

@@ -5,6 +5,7 @@
 #include "gantrycal/calib/eye_in_hand/hand_eye.h"
 #include "gantrycal/calib/eye_in_hand/observation_index.h"
 #include "gantrycal/calib/eye_in_hand/refinement.h"
+#include "gantrycal/calib/eye_in_hand/rotation.h"
 #include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
@@ -12,7 +13,13 @@
 #include <Eigen/Eigenvalues>
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <string>
 
 using namespace gantrycal::calib;
 
@@ -98,11 +105,14 @@ TEST_CASE("next move: with the moves in one plane the plan recommends a move alo
   const NextMovePlan after = planNextMove(makeSyntheticProblem(four, 32), four.tool_R_sensor, sceneNoise(four), loose);
   REQUIRE(after.ok);
   CHECK_FALSE(after.moves_in_one_plane);
-  REQUIRE(after.recommended >= 0);  // within 1 % of the best, the shortest
+  REQUIRE(after.recommended >= 0);  // of those with 95 % of the best gain, the shortest
   const MovePrediction& pick = after.candidates[static_cast<std::size_t>(after.recommended)];
-  CHECK(pick.rotation_sigma_deg <= 1.01 * after.candidates[0].rotation_sigma_deg);
+  const auto gain = [&](const MovePrediction& c) {
+    return after.rotation_sigma_deg * after.rotation_sigma_deg - c.rotation_sigma_deg * c.rotation_sigma_deg;
+  };
+  CHECK(gain(pick) >= 0.95 * gain(after.candidates[0]));
   for (const auto& c : after.candidates) {
-    if (c.rotation_sigma_deg <= 1.01 * after.candidates[0].rotation_sigma_deg) CHECK(pick.move_mm.norm() <= c.move_mm.norm());
+    if (gain(c) >= 0.95 * gain(after.candidates[0])) CHECK(pick.move_mm.norm() <= c.move_mm.norm());
   }
   CHECK(after.target_reached);
   CHECK(after.rotation_sigma_deg < plan.rotation_sigma_deg);
@@ -166,6 +176,217 @@ TEST_CASE("next move: the predicted sigma covers the error of the solve that fol
   }
   const double rms = std::sqrt(sum / n);
   INFO("RMS Mahalanobis per dof over " << n << " cells: " << rms);
+  CHECK(rms > 0.75);
+  CHECK(rms < 1.33);
+}
+
+TEST_CASE("next move: what the rotation's uncertainty puts on a point", "[calib][next_move]") {
+  // Isotropic: sigma |q| per axis across q, sqrt(2) sigma |q| in length, whatever the direction of q.
+  const Eigen::Matrix3d iso = Eigen::Matrix3d::Identity() * 1e-8;
+  const Eigen::Matrix3d r = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  CHECK(workingPointSigmaMm(iso, r, Eigen::Vector3d(0, 0, 400)) == Approx(std::sqrt(2.0) * 1e-4 * 400).epsilon(1e-9));
+  // Monte Carlo: the RMS length of dtheta x q over draws of dtheta.
+  {
+    Eigen::Matrix3d c;
+    c << 4e-8, 1e-8, 0, 1e-8, 2e-8, -5e-9, 0, -5e-9, 1e-8;
+    const Eigen::Matrix3d l = c.llt().matrixL();
+    std::mt19937 rng(5);
+    std::normal_distribution<double> g;
+    const Eigen::Vector3d p(30, -40, 400);
+    double sum = 0.0;
+    const int draws = 20000;
+    for (int i = 0; i < draws; ++i) {
+      const Eigen::Vector3d theta = l * Eigen::Vector3d(g(rng), g(rng), g(rng));
+      sum += theta.cross(r * p).squaredNorm();
+    }
+    CHECK(workingPointSigmaMm(c, r, p) == Approx(std::sqrt(sum / draws)).epsilon(0.02));
+  }
+  // A rotation error only about the point's own direction moves it nowhere.
+  const Eigen::Vector3d q = r * Eigen::Vector3d(30, -40, 400);
+  const Eigen::Matrix3d about = q.normalized() * q.normalized().transpose() * 1e-6;
+  CHECK(workingPointSigmaMm(about, r, Eigen::Vector3d(30, -40, 400)) == Approx(0.0).margin(1e-9));
+  CHECK(std::isinf(workingPointSigmaMm(Eigen::Matrix3d::Identity() * INFINITY, r, Eigen::Vector3d(0, 0, 1))));
+  // The plan's numbers are its covariances' at the working point asked for.
+  const SyntheticScene scene = goodCellScene();
+  const HandEyeProblem problem = makeSyntheticProblem(scene, 33);
+  NextMoveOptions options;
+  options.working_points_sensor_mm = {{0, 0, 400}, {60, -45, 400}};
+  const NextMovePlan plan = planNextMove(problem, scene.tool_R_sensor, sceneNoise(scene), options);
+  REQUIRE(plan.ok);
+  const auto worst = [&](const Eigen::Matrix3d& covariance) {  // the RMS over the two
+    return std::sqrt((std::pow(workingPointSigmaMm(covariance, scene.tool_R_sensor, options.working_points_sensor_mm[0]), 2) +
+                      std::pow(workingPointSigmaMm(covariance, scene.tool_R_sensor, options.working_points_sensor_mm[1]), 2)) /
+                     2.0);
+  };
+  CHECK(plan.working_point_sigma_mm == Approx(worst(plan.rotation_covariance)));
+  for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
+    const MovePrediction& c = plan.candidates[i];
+    CHECK(c.working_point_sigma_mm == Approx(worst(c.rotation_covariance)));
+    CHECK(c.working_point_sigma_mm <= plan.working_point_sigma_mm * 1.0001);  // a capture more never hurts
+    // Ranked by what they leave on the working points.
+    if (i > 0) CHECK(c.working_point_sigma_mm >= plan.candidates[i - 1].working_point_sigma_mm);
+  }
+}
+
+namespace {
+
+/// The first capture's markers, sensor frame: the board where the work is.
+std::vector<Eigen::Vector3d> firstCaptureMarkers(const HandEyeProblem& problem) {
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& o : problem.observations) {
+    if (o.capture == 0) points.push_back(o.sensor_mm);
+  }
+  return points;
+}
+
+/// The RMS error the rotation's uncertainty puts on the first capture's markers, mm, of a real
+/// problem (its covariance at the truth, with the noise it was drawn with).
+double shareOnBoard(const HandEyeProblem& problem, const SyntheticScene& scene, const NoiseModel& noise) {
+  const ObservationIndex index = indexObservations(problem);
+  const auto covariance = displacementRotationCovariance(
+      problem, index, std::vector<char>(problem.observations.size(), 1), scene.tool_R_sensor, noise);
+  if (!covariance) return INFINITY;
+  const std::vector<Eigen::Vector3d> points = firstCaptureMarkers(problem);
+  double sum = 0.0;
+  for (const auto& p : points) sum += std::pow(workingPointSigmaMm(*covariance, scene.tool_R_sensor, p), 2);
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+/// The captures needed to bring the share to `target_mm`: the first count whose share meets it
+/// (shares[k] is the share with k + 2 captures); kMaxCaptures + 1 when none does.
+int capturesFor(const std::vector<double>& shares, double target_mm);
+
+constexpr int kMaxCaptures = 15;
+
+int capturesFor(const std::vector<double>& shares, double target_mm) {
+  for (std::size_t k = 0; k < shares.size(); ++k) {
+    if (shares[k] <= target_mm) return static_cast<int>(k) + 2;
+  }
+  return kMaxCaptures + 1;
+}
+
+}  // namespace
+
+TEST_CASE("next move: following the advice reaches a target with fewer captures than fixed patterns",
+          "[calib][next_move]") {
+  // docs/accuracy.md, "The capture assistant": 20 cells as in the coverage test (robot noise
+  // 0.02 mm). Each policy adds captures (up to 15); after each, the RMS error the rotation's
+  // uncertainty puts on the board's markers, from the covariance of the real problem. The
+  // captures each policy needs for the targets 0.14, 0.12 and 0.10 mm are compared. The advice:
+  // the first move the longest across (80 mm along X, as the assistant says), then the plan's
+  // pick (lengths 20-80 mm across, 20 and 40 along Z, the working points the first capture's
+  // markers), made with the rotation solved from the captures so far (the truth for the second
+  // move only, when one move leaves it open). The fixed x, y pattern: +X, +Y, the reference again,
+  // repeated; the fixed 6-stop pattern: +X, +Y, -Z, -X, -Y, the reference, repeated; their moves
+  // 80 mm across and 40 along Z, the longest the advice has.
+  const std::vector<double> targets{0.14, 0.12, 0.10};
+  const std::vector<Eigen::Vector3d> xy{{80, 0, 0}, {0, 80, 0}, {0, 0, 0}};
+  const std::vector<Eigen::Vector3d> six{{80, 0, 0}, {0, 80, 0}, {0, 0, -40}, {-80, 0, 0}, {0, -80, 0}, {0, 0, 0}};
+  // [policy][target]: the captures needed, summed over the cells, and the worst.
+  std::vector<std::vector<int>> total(3, std::vector<int>(targets.size(), 0)), worst = total;
+  double mahalanobis = 0.0;
+  int cells = 0;
+  for (unsigned seed = 200; seed < 220; ++seed) {
+    SyntheticScene base = goodCellScene();
+    base.robot_sigma_mm = 0.02;
+    const NoiseModel noise = sceneNoise(base);
+    auto sceneOf = [&](const std::vector<Eigen::Vector3d>& moves) {
+      SyntheticScene s = withMoves(base, moves);
+      s.robot_sigma_mm = base.robot_sigma_mm;
+      return s;
+    };
+    auto share = [&](const std::vector<Eigen::Vector3d>& moves) {
+      const SyntheticScene s = sceneOf(moves);
+      return shareOnBoard(makeSyntheticProblem(s, seed), s, noise);
+    };
+    std::vector<std::vector<double>> shares(3);
+    for (const auto* pattern : {&xy, &six}) {
+      std::vector<Eigen::Vector3d> moves;
+      auto& out = shares[pattern == &xy ? 1 : 2];
+      while (static_cast<int>(moves.size()) + 1 < kMaxCaptures) {
+        moves.push_back((*pattern)[moves.size() % pattern->size()]);
+        out.push_back(share(moves));
+      }
+    }
+    // The advice.
+    std::vector<Eigen::Vector3d> moves{{80, 0, 0}};
+    shares[0].push_back(share(moves));
+    Eigen::Matrix3d predicted = Eigen::Matrix3d::Zero();
+    while (static_cast<int>(moves.size()) + 1 < kMaxCaptures && shares[0].back() > targets.back()) {
+      const SyntheticScene s = sceneOf(moves);
+      const HandEyeProblem problem = makeSyntheticProblem(s, seed);
+      Eigen::Matrix3d rotation = s.tool_R_sensor;
+      if (moves.size() >= 2) {
+        const auto fit = fitRotation(problem, indexObservations(problem));
+        REQUIRE(fit);
+        rotation = fit->tool_R_sensor;
+      }
+      NextMoveOptions options;
+      options.working_points_sensor_mm = firstCaptureMarkers(problem);
+      const NextMovePlan plan = planNextMove(problem, rotation, noise, options);
+      REQUIRE(plan.ok);
+      const MovePrediction& pick = plan.candidates[static_cast<std::size_t>(plan.recommended)];
+      moves.push_back(pick.move_mm);
+      predicted = pick.rotation_covariance;
+      shares[0].push_back(share(moves));
+    }
+    for (std::size_t p = 0; p < 3; ++p) {
+      for (std::size_t t = 0; t < targets.size(); ++t) {
+        const int n = capturesFor(shares[p], targets[t]);
+        total[p][t] += n;
+        worst[p][t] = std::max(worst[p][t], n);
+      }
+    }
+    // The prediction of the last move against the solve that followed it.
+    const SyntheticScene s = sceneOf(moves);
+    SolveOptions options;
+    options.noise = noise;
+    const SolveResult r = solveHandEye(makeSyntheticProblem(s, seed), options);
+    INFO(r.message);
+    REQUIRE(r.ok());
+    REQUIRE(predicted.allFinite());
+    const Eigen::AngleAxisd error(r.rotation * s.tool_R_sensor.transpose());
+    const Eigen::Vector3d e = error.angle() * error.axis();
+    mahalanobis += e.dot(predicted.ldlt().solve(e)) / 3.0;
+    ++cells;
+  }
+  const double rms = std::sqrt(mahalanobis / cells);
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(2);
+  out << "captures to reach the target (mean over " << cells << " cells, worst; " << kMaxCaptures + 1 << " = not within "
+      << kMaxCaptures << ")\n  target mm      ";
+  for (const double t : targets) out << "  " << t << "       ";
+  const char* names[] = {"advice      ", "fixed x, y  ", "fixed 6-stop"};
+  for (std::size_t p = 0; p < 3; ++p) {
+    out << "\n  " << names[p] << "  ";
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      out << "  " << static_cast<double>(total[p][t]) / cells << " (" << worst[p][t] << ")";
+    }
+  }
+  out << "\nthe advice's last prediction vs the solve's rotation error: RMS Mahalanobis per dof " << rms;
+  const std::string table = out.str();
+  INFO(table);
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) std::printf("%s\n", table.c_str());
+  int advice_sum = 0, six_sum = 0;
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    INFO("target " << targets[t] << " mm");
+    CHECK(total[0][t] < total[1][t]);   // fewer than the x, y pattern at every target
+    CHECK(total[0][t] <= total[2][t]);  // never more than the 6-stop pattern,
+    CHECK(worst[0][t] <= kMaxCaptures);
+    advice_sum += total[0][t];
+    six_sum += total[2][t];
+  }
+  CHECK(advice_sum < six_sum);  // and fewer over the targets
+  // The table of docs/accuracy.md ("The capture assistant"): every draw needs the same count.
+  const int documented[3][3] = {{5, 5, 6}, {7, 9, 13}, {5, 6, 6}};
+  for (std::size_t p = 0; p < 3; ++p) {
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      INFO("policy " << names[p] << ", target " << targets[t] << " mm: update docs/accuracy.md with the test");
+      CHECK(total[p][t] == documented[p][t] * cells);
+      CHECK(worst[p][t] == documented[p][t]);
+    }
+  }
   CHECK(rms > 0.75);
   CHECK(rms < 1.33);
 }

@@ -43,21 +43,52 @@ Spread spreadOf(const std::vector<Eigen::Vector3d>& robot) {
 
 /// A direction of moves shorter than this shows nothing beyond noise, mm.
 constexpr double kDirectionMm = 10.0;
+/// A shorter move is recommended over the best when it gives this share of the best's gain.
+constexpr double kGainShare = 0.95;
 
-/// The rotation's 1 sigma about its weakest axis, deg, from the displacements of `problem`;
-/// infinite when they do not determine it (moves in fewer than two directions: the covariance
-/// then holds only what the model's small terms leave of the rotation about the one move).
-double rotationSigmaDeg(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor, const NoiseModel& noise) {
-  if (!(spreadOf(problem.robot_mm).extent(1) >= kDirectionMm)) return std::numeric_limits<double>::infinity();
+/// The rotation's covariance from the displacements of `problem`, rad^2, tool frame; infinite
+/// (on the diagonal) when they do not determine it (moves in fewer than two directions: the
+/// covariance then holds only what the model's small terms leave of the rotation about the one
+/// move).
+Eigen::Matrix3d rotationCovariance(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor,
+                                   const NoiseModel& noise) {
+  const Eigen::Matrix3d undetermined = Eigen::Matrix3d::Identity() * std::numeric_limits<double>::infinity();
+  if (!(spreadOf(problem.robot_mm).extent(1) >= kDirectionMm)) return undetermined;
   const ObservationIndex index = indexObservations(problem);
   const std::vector<char> use(problem.observations.size(), 1);
   const std::optional<Eigen::Matrix3d> covariance =
       displacementRotationCovariance(problem, index, use, tool_R_sensor, noise);
-  if (!covariance) return std::numeric_limits<double>::infinity();
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(*covariance);
-  const double largest = eig.eigenvalues()(2);
-  if (!std::isfinite(largest)) return std::numeric_limits<double>::infinity();
-  return std::sqrt(std::max(0.0, largest)) * kDegPerRad;
+  if (!covariance || !covariance->allFinite()) return undetermined;
+  return *covariance;
+}
+
+/// The 1 sigma about the weakest axis of a rotation covariance, deg.
+double sigmaDeg(const Eigen::Matrix3d& covariance) {
+  if (!covariance.allFinite()) return std::numeric_limits<double>::infinity();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(covariance);
+  return std::sqrt(std::max(0.0, eig.eigenvalues()(2))) * kDegPerRad;
+}
+
+}  // namespace
+
+double workingPointSigmaMm(const Eigen::Matrix3d& rotation_covariance, const Eigen::Matrix3d& tool_R_sensor,
+                           const Eigen::Vector3d& sensor_point_mm) {
+  if (!rotation_covariance.allFinite()) return std::numeric_limits<double>::infinity();
+  const Eigen::Vector3d q = tool_R_sensor * sensor_point_mm;
+  Eigen::Matrix3d cross;
+  cross << 0, -q.z(), q.y(), q.z(), 0, -q.x(), -q.y(), q.x(), 0;
+  return std::sqrt(std::max(0.0, (cross * rotation_covariance * cross.transpose()).trace()));
+}
+
+namespace {
+
+/// The RMS over `points` of workingPointSigmaMm, mm (0 for none).
+double pointsSigmaMm(const Eigen::Matrix3d& covariance, const Eigen::Matrix3d& tool_R_sensor,
+                     const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0.0;
+  double sum = 0.0;
+  for (const auto& p : points) sum += std::pow(workingPointSigmaMm(covariance, tool_R_sensor, p), 2);
+  return std::sqrt(sum / static_cast<double>(points.size()));
 }
 
 }  // namespace
@@ -69,7 +100,16 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     plan.message = "no capture yet: capture the board first";
     return plan;
   }
-  plan.rotation_sigma_deg = rotationSigmaDeg(problem, tool_R_sensor, noise);
+  const std::vector<Eigen::Vector3d>& points = options.working_points_sensor_mm;
+  plan.rotation_covariance = rotationCovariance(problem, tool_R_sensor, noise);
+  plan.rotation_sigma_deg = sigmaDeg(plan.rotation_covariance);
+  plan.working_point_sigma_mm = pointsSigmaMm(plan.rotation_covariance, tool_R_sensor, points);
+  // What the plan minimises: the working points' error when there are any (A-optimal over them:
+  // a plan that minimised the worst axis alone chased the rotation about the optical axis, which
+  // moves the board's points least, and needed more captures; docs/accuracy.md).
+  const auto key = [&](double rotation_sigma_deg, const Eigen::Matrix3d& covariance) {
+    return points.empty() ? rotation_sigma_deg : pointsSigmaMm(covariance, tool_R_sensor, points);
+  };
   const Spread spread = spreadOf(problem.robot_mm);
   plan.moves_in_one_plane = problem.robot_mm.size() < 4 || !(spread.extent(2) >= kDirectionMm);
   plan.target_reached =
@@ -90,19 +130,31 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
   const std::vector<Eigen::Vector3d> lateral{{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0},
                                              {r, r, 0}, {r, -r, 0}, {-r, r, 0}, {-r, -r, 0}};
   const std::vector<Eigen::Vector3d> vertical{{0, 0, 1}, {0, 0, -1}};
+  // `base` with a capture at `robot` added: the first capture's markers, shifted as eq. (1) moves them.
+  auto withCapture = [&](const HandEyeProblem& base, const Eigen::Vector3d& robot) {
+    HandEyeProblem with = base;
+    with.robot_mm.push_back(robot);
+    const int capture = static_cast<int>(base.robot_mm.size());
+    const Eigen::Vector3d shift = sensor_R_base * (robot - origin);
+    for (const auto& o : first) with.observations.push_back({capture, o.marker, o.sensor_mm - shift, o.weight});
+    return with;
+  };
+  auto standsAt = [](const HandEyeProblem& p, const Eigen::Vector3d& robot) {
+    for (const auto& existing : p.robot_mm) {
+      if ((existing - robot).norm() < 0.5 * kDirectionMm) return true;
+    }
+    return false;
+  };
   auto consider = [&](const Eigen::Vector3d& direction, double length) {
     if (!(length > 0.0)) return;
     const Eigen::Vector3d move = direction * length;
     const Eigen::Vector3d robot = origin + move;
-    for (const auto& existing : problem.robot_mm) {
-      if ((existing - robot).norm() < 0.5 * kDirectionMm) return;  // a capture stands there
-    }
-    HandEyeProblem with = problem;
-    with.robot_mm.push_back(robot);
-    const int capture = static_cast<int>(problem.robot_mm.size());
-    const Eigen::Vector3d shift = sensor_R_base * move;
-    for (const auto& o : first) with.observations.push_back({capture, o.marker, o.sensor_mm - shift, o.weight});
-    plan.candidates.push_back({move, robot, rotationSigmaDeg(with, tool_R_sensor, noise)});
+    if (standsAt(problem, robot)) return;  // a capture stands there
+    if (options.feasible && !options.feasible(move)) return;
+    const HandEyeProblem with = withCapture(problem, robot);
+    const Eigen::Matrix3d covariance = rotationCovariance(with, tool_R_sensor, noise);
+    plan.candidates.push_back({move, robot, sigmaDeg(covariance), covariance,
+                               pointsSigmaMm(covariance, tool_R_sensor, points)});
   };
   for (const auto& d : lateral) {
     for (const double l : options.lateral_mm) consider(d, l);
@@ -111,29 +163,43 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     for (const double l : options.vertical_mm) consider(d, l);
   }
   if (plan.candidates.empty()) {
-    plan.message = "no candidate move: give lengths to try (NextMoveOptions)";
+    plan.message = "no candidate move: give lengths to try (NextMoveOptions), or every one leaves what is feasible";
     return plan;
   }
-  std::sort(plan.candidates.begin(), plan.candidates.end(), [](const MovePrediction& a, const MovePrediction& b) {
-    if (a.rotation_sigma_deg != b.rotation_sigma_deg) return a.rotation_sigma_deg < b.rotation_sigma_deg;
+  const auto keyOf = [&key](const MovePrediction& c) { return key(c.rotation_sigma_deg, c.rotation_covariance); };
+  std::sort(plan.candidates.begin(), plan.candidates.end(), [&keyOf](const MovePrediction& a, const MovePrediction& b) {
+    if (keyOf(a) != keyOf(b)) return keyOf(a) < keyOf(b);
     return a.move_mm.norm() < b.move_mm.norm();
   });
-  // The recommendation: among the candidates within 1 % of the best sigma (of those out of the
-  // moves' plane while two directions are seen but not three: the third is what they still cannot
-  // show), the shortest, which keeps more of the board in view.
+  // The recommendation: among the candidates that give at least 95 % of the best one's gain (of
+  // those out of the moves' plane while two directions are seen but not three: the third is what
+  // they still cannot show), the shortest, which keeps more of the board in view. The gain is in
+  // the variance (sigma^2 now less sigma^2 after); while the rotation is still open (sigma now
+  // infinite), within 1 % of the best. (Looking two captures ahead, each of the 8 best valued by
+  // the best it leaves after one more move, chose the same moves in the study of docs/accuracy.md.)
   const bool want_out = plan.moves_in_one_plane && std::isfinite(plan.rotation_sigma_deg);
   const Eigen::Vector3d normal = spread.directions.col(2);  // the plane's normal
   auto eligible = [&](const MovePrediction& c) {
     return !want_out || (std::abs(c.move_mm.normalized().dot(normal)) >= 0.5 && std::isfinite(c.rotation_sigma_deg));
   };
-  double best = std::numeric_limits<double>::infinity();
-  for (const auto& c : plan.candidates) {
-    if (eligible(c)) best = std::min(best, c.rotation_sigma_deg);
-  }
+  std::vector<double> value(plan.candidates.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> shortlist;
   for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
+    if (!eligible(plan.candidates[i])) continue;
+    shortlist.push_back(i);
+    value[i] = keyOf(plan.candidates[i]);
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const std::size_t i : shortlist) best = std::min(best, value[i]);
+  const double now = key(plan.rotation_sigma_deg, plan.rotation_covariance);
+  auto goodEnough = [&](double v) {
+    if (v == best) return true;
+    if (!std::isfinite(now)) return v <= 1.01 * best;
+    return now * now - v * v >= kGainShare * (now * now - best * best);
+  };
+  for (const std::size_t i : shortlist) {
     const MovePrediction& c = plan.candidates[i];
-    if (!eligible(c)) continue;
-    if (!(c.rotation_sigma_deg <= 1.01 * best || c.rotation_sigma_deg == best)) continue;
+    if (!goodEnough(value[i])) continue;
     if (plan.recommended < 0 ||
         c.move_mm.norm() < plan.candidates[static_cast<std::size_t>(plan.recommended)].move_mm.norm()) {
       plan.recommended = static_cast<int>(i);

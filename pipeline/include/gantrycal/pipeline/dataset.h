@@ -117,6 +117,12 @@ Dataset loadDataset(const std::filesystem::path& path);
 /// DatasetError naming the file, line and key; also when there is no `sensor:` section.
 Dataset loadSensorSection(const std::filesystem::path& path);
 
+/// A capture session's setup (`gantrycal assist --setup FILE`, docs/assist.md): dataset.yaml's keys
+/// without captures, contacts and checks (format, board, and as needed units, mounting, sensor,
+/// tool_rotation, robot_axes), read by the same strict reader; captures, contacts or checks in it,
+/// like any other error, throw DatasetError naming the file, line and key.
+Dataset loadSetup(const std::filesystem::path& file);
+
 /// Parses dataset YAML held in memory; `file` names it in messages and anchors relative paths.
 Dataset parseDataset(const std::string& yaml_text, const std::filesystem::path& file);
 

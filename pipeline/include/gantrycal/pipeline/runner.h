@@ -174,6 +174,12 @@ inline constexpr const char* kNoRobotRuler = "without robot moves to compare wit
 std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected,
                                              const std::string& why_unknown = kNoRobotRuler);
 
+/// The longest move along the image's rows or columns that keeps the board of capture `c` in view,
+/// mm at the board's distance (0 when not measurable): the pinhole u = fx x / z + cx (and v) fitted
+/// to its markers gives the view's scale there; the room is the free image beside the markers'
+/// extent, less one pitch's worth of the board's border.
+double maxMoveInView(const CaptureResult& c);
+
 /// The per-capture stages, the board-orientation check and the solve. Never throws for bad data.
 CalibrationRun runCalibration(const Dataset& dataset, const PipelineConfig& config, const RunOptions& options = {});
 

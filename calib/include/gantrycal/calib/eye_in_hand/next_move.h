@@ -8,7 +8,10 @@
 // Peng & Sturm 2019 and Rojtberg & Kuijper 2019, for a head that only translates.
 //
 // Candidates: the base axes and the diagonals of X and Y, both signs, at the lengths asked for
-// (NextMoveOptions). A move to where a capture already is is not one. Once the moves span two
+// (NextMoveOptions), less those the caller's `feasible` refuses. A move to where a capture
+// already is is not one. They are ranked by the RMS error the rotation's covariance puts on the
+// working points (A-optimal over the board's markers; without working points, by the rotation's
+// sigma about its weakest axis). Once the moves span two
 // directions but not three (10 mm or more along each counts), a move out of their plane (along Z
 // for moves in X and Y) is what the plan recommends even when another would shrink the rotation's
 // sigma more: only a third direction lets the moves show the robot frame's handedness
@@ -19,6 +22,7 @@
 
 #include <Eigen/Core>
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -32,7 +36,22 @@ struct NextMoveOptions {
   std::vector<double> vertical_mm{20.0, 40.0};
   /// A rotation sigma at or below this, deg, is the target reached (0: no target).
   double target_rotation_sigma_deg = 0.0;
+  /// Working points in the sensor frame, mm (the first capture's markers: the board where the
+  /// work is): the rotation's error is also given as the RMS over them of what it puts on each
+  /// (workingPointSigmaMm; working_point_sigma_mm), and the candidates are ranked by that. Empty:
+  /// ranked by the rotation's sigma, working_point_sigma_mm 0.
+  std::vector<Eigen::Vector3d> working_points_sensor_mm;
+  /// When set, a candidate move (base frame, from the first capture) it returns false for is not
+  /// one: the caller's view and travel (the pipeline keeps the board in the image).
+  std::function<bool(const Eigen::Vector3d& move_mm)> feasible;
 };
+
+/// The error, mm, that a rotation covariance (rad^2, tool frame) puts on a point at
+/// `sensor_point_mm`: a rotation error dtheta moves it by dtheta x (tool_R_sensor p), so its
+/// covariance is [q]x C [q]x^T with q = tool_R_sensor p; its RMS length, sqrt(trace) (what the
+/// length of a check's error shows; infinite for an infinite covariance).
+double workingPointSigmaMm(const Eigen::Matrix3d& rotation_covariance, const Eigen::Matrix3d& tool_R_sensor,
+                           const Eigen::Vector3d& sensor_point_mm);
 
 /// One candidate: the move from the first capture and the rotation's sigma with it.
 struct MovePrediction {
@@ -41,6 +60,11 @@ struct MovePrediction {
   /// The rotation's 1 sigma about its weakest axis with this capture added, deg (infinite when
   /// it would still not be determined: the moves spanning fewer than two directions of 10 mm).
   double rotation_sigma_deg = 0.0;
+  /// The rotation's covariance with this capture added, rad^2, tool frame (infinite diagonal when
+  /// it would not be determined).
+  Eigen::Matrix3d rotation_covariance = Eigen::Matrix3d::Zero();
+  /// The RMS error that rotation error puts on NextMoveOptions::working_points_sensor_mm, mm.
+  double working_point_sigma_mm = 0.0;
 };
 
 struct NextMovePlan {
@@ -49,12 +73,17 @@ struct NextMovePlan {
   /// The rotation's 1 sigma about its weakest axis from the captures so far, deg (infinite while
   /// the moves do not determine it: fewer than two directions of 10 mm or more).
   double rotation_sigma_deg = 0.0;
+  Eigen::Matrix3d rotation_covariance = Eigen::Matrix3d::Zero();  ///< rad^2, tool frame; as the candidates'
+  double working_point_sigma_mm = 0.0;  ///< from the captures so far, as the candidates'
   bool moves_in_one_plane = true;  ///< the moves so far span fewer than three directions
   bool target_reached = false;     ///< options.target_rotation_sigma_deg reached already
-  /// Every candidate, the smallest sigma first (the shorter move first among equals).
+  /// Every candidate, the smallest sigma first (working_point_sigma_mm when working points are
+  /// given, else rotation_sigma_deg; the shorter move first among equals).
   std::vector<MovePrediction> candidates;
-  /// The move recommended, an index into candidates: the shortest of those within 1 % of the best
-  /// sigma -- of those out of the moves' plane while they span two directions but not three.
+  /// The move recommended, an index into candidates: the shortest of those that give at least
+  /// 95 % of the best one's gain in variance (sigma^2 now less sigma^2 after, in the ranking's
+  /// sigma; while the rotation is open, within 1 % of the best sigma) -- of those out of the
+  /// moves' plane while they span two directions but not three.
   int recommended = -1;
 };
 

@@ -1,0 +1,488 @@
+// gantrycal assist DIR --setup SETUP.yaml: the capture assistant at the cell (docs/assist.md). Watches
+// DIR for captures, takes each stop's robot position (typed, or appended to --input FILE), says what
+// each capture shows and what to do next, checks the touches, then writes DIR/dataset.yaml and
+// calibrates. Every event goes to DIR/assist.log, which `--replay` plays again.
+#include "commands.h"
+
+#include <gantrycal/pipeline/assist.h>
+#include <gantrycal/pipeline/file_io.h>
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <fstream>
+#include <iostream>
+#include <memory>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include <cmath>
+#include <cstdlib>
+
+#include <poll.h>
+#include <unistd.h>
+
+namespace gantrycal::app {
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr const char* kLogFormat = "# gantrycal-assist-log/1";
+
+struct AssistArgs {
+  std::string dir;
+  std::string setup;
+  std::string input;
+  double target_mm = 0.05;
+  int checks = 4;
+  int poll_ms = 250;
+  double timeout_s = 0.0;
+  bool replay = false;
+};
+
+/// Lines from standard input or from a file others append to; only whole lines (ending in a
+/// newline) are taken, so a line still being written is never read.
+class LineSource {
+ public:
+  explicit LineSource(std::string file) : file_(std::move(file)) {}
+  bool fromStdin() const { return file_.empty(); }
+  bool ended() const { return ended_; }
+  /// The whole lines that arrived, waiting up to `wait_ms` for standard input.
+  std::vector<std::string> read(int wait_ms) {
+    std::string chunk;
+    if (fromStdin()) {
+      if (!ended_) {
+        pollfd fd{STDIN_FILENO, POLLIN, 0};
+        if (::poll(&fd, 1, wait_ms) > 0) {
+          char buf[4096];
+          const ssize_t n = ::read(STDIN_FILENO, buf, sizeof(buf));
+          if (n > 0) {
+            chunk.assign(buf, static_cast<std::size_t>(n));
+          } else if (n == 0 || errno != EINTR) {
+            ended_ = true;
+          }
+        }
+      } else {
+        std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(wait_ms));
+      std::error_code ec;
+      const auto size = fs::file_size(file_, ec);
+      if (ec) {
+        if (!missing_told_) {
+          std::cerr << "waiting: " << file_ << " does not exist yet; its lines are read once it does\n";
+          missing_told_ = true;
+        }
+      } else if (size < offset_) {
+        std::cerr << "warning: " << file_ << " became shorter (rewritten, not appended to): read again from its "
+                  << "start after " << offset_ << " bytes\n";
+        offset_ = 0;
+      }
+      std::ifstream in(file_, std::ios::binary);
+      if (in && !ec) {
+        in.seekg(static_cast<std::streamoff>(offset_));
+        std::ostringstream rest;
+        rest << in.rdbuf();
+        chunk = rest.str();
+        offset_ += chunk.size();
+      }
+    }
+    pending_ += chunk;
+    std::vector<std::string> lines;
+    for (std::size_t nl; (nl = pending_.find('\n')) != std::string::npos;) {
+      lines.push_back(pending_.substr(0, nl));
+      pending_.erase(0, nl + 1);
+    }
+    if (ended_ && !pending_.empty()) {  // the last line of a closed input needs no newline
+      lines.push_back(pending_);
+      pending_.clear();
+    }
+    return lines;
+  }
+
+ private:
+  std::string file_;
+  std::size_t offset_ = 0;
+  std::string pending_;
+  bool ended_ = false;
+  bool missing_told_ = false;
+};
+
+std::string oneLine(std::string s) {
+  for (char& c : s) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  }
+  return s;
+}
+
+/// The session's end: dataset.yaml written into `out`, then the calibration of it.
+int finishSession(const pipeline::AssistSession& session, const fs::path& out, const pipeline::AssistSession::Say& say) {
+  if (session.phase() != pipeline::AssistSession::Phase::finished) return kExitNotPossible;
+  pipeline::Dataset ds = session.dataset();
+  const fs::path file = out / "dataset.yaml";
+  ds.file = file;
+  try {
+    pipeline::saveDataset(ds, file);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  say(fmt::format("wrote dataset.yaml ({} captures, {} contacts, {} checks); calibrating it as `gantrycal calibrate` "
+                  "does, into result/",
+                  ds.captures.size(), ds.contacts.size(), ds.checks.size()));
+  const int code = calibrateDataset(file.string(), (out / "result").string());
+  say(fmt::format("calibration: exit {}: {}", code,
+                  code == kExitOk           ? "calibrated (result/calibration.yaml)"
+                  : code == kExitNotPossible ? "not possible from these data (the error above says why and what to do)"
+                  : code == kExitBadInput    ? "refused (the error above says why and what to do)"
+                                             : "an internal error (a bug in gantrycal, please report it)"));
+  return code;
+}
+
+pipeline::AssistSession::Say sayer(std::vector<std::string>& transcript, std::ofstream* file) {
+  return [&transcript, file](const std::string& said) {
+    const std::string line = oneLine(said);  // one line each, so that assist.txt replays line for line
+    std::cout << line << "\n" << std::flush;
+    transcript.push_back(line);
+    if (file) *file << line << "\n" << std::flush;
+  };
+}
+
+std::string introLine(const pipeline::Dataset& setup) {
+  return fmt::format("assist: board {}, mounting {}; capture the board, {}", setup.board.describe(), pipeline::toString(setup.mounting),
+                     setup.mounting == pipeline::Mounting::eye_in_hand
+                         ? "then give each stop's robot position (X Y Z, mm, as the controller shows it)"
+                         : "as often as you like (the sensor and the board stay where they are), then `touches`");
+}
+
+int replaySession(const fs::path& dir) {
+  const fs::path log_file = dir / "assist.log";
+  std::ifstream log(log_file);
+  if (!log) {
+    std::cerr << "error: " << log_file.string() << ": not found; --replay plays the log a session wrote into DIR\n";
+    return kExitBadInput;
+  }
+  std::string line;
+  std::getline(log, line);
+  if (line != kLogFormat) {
+    std::cerr << "error: " << log_file.string() << ": not a gantrycal assist log (its first line is not '" << kLogFormat
+              << "')\n";
+    return kExitBadInput;
+  }
+  std::string setup_text;
+  pipeline::AssistOptions options;
+  std::vector<std::pair<std::string, std::string>> events;
+  while (std::getline(log, line)) {
+    const std::size_t tab = line.find('\t');
+    const std::string key = line.substr(0, tab);
+    const std::string value = tab == std::string::npos ? "" : line.substr(tab + 1);
+    if (key == "setup") {
+      setup_text += value + "\n";
+    } else if (key == "target_mm" || key == "checks") {
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      const bool whole = key == "checks" ? v == std::floor(v) && v >= 0 && v <= 50 : v > 0;
+      if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v) || !whole) {
+        std::cerr << "error: " << log_file.string() << ": '" << line << "': " << key
+                  << (key == "checks" ? " is a whole number 0-50" : " is a length above 0, mm")
+                  << "; the log is damaged (a session writes it, nothing else should)\n";
+        return kExitBadInput;
+      }
+      if (key == "checks") {
+        options.checks_wanted = static_cast<int>(v);
+      } else {
+        options.target_mm = v;
+      }
+    } else if (key == "capture" || key == "input") {
+      events.emplace_back(key, value);
+    } else {
+      std::cerr << "error: " << log_file.string() << ": '" << line << "': not a line of a gantrycal assist log "
+                << "(setup, target_mm, checks, capture, input); the log is damaged\n";
+      return kExitBadInput;
+    }
+  }
+  const fs::path out = dir / "replay";
+  pipeline::Dataset setup;
+  try {
+    fs::create_directories(out);
+    pipeline::writeFileAtomically(out / "setup.yaml", setup_text);
+    setup = pipeline::loadSetup(out / "setup.yaml");
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << log_file.string() << ": its setup: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  options.picture_dir = out;
+  std::vector<std::string> said;
+  const auto say = sayer(said, nullptr);
+  say(introLine(setup));
+  pipeline::AssistSession session(setup, pipeline::PipelineConfig{}, options, say);
+  for (const auto& [kind, value] : events) {
+    if (kind == "input") {
+      session.apply(pipeline::parseAssistInput(value, setup.board));
+      continue;
+    }
+    std::vector<std::string> f;
+    std::istringstream fields(value);
+    for (std::string s; std::getline(fields, s, '\t');) f.push_back(s);
+    if (f.size() != 4 || (f[1] != "cloud" && f[1] != "depth")) {
+      std::cerr << "error: " << log_file.string() << ": a capture line is ID, cloud or depth, FILE, IMAGE or -, "
+                << "separated by tabs; got '" << value << "'\n";
+      return kExitBadInput;
+    }
+    pipeline::CaptureSpec spec;
+    spec.id = f[0];
+    (f[1] == "depth" ? spec.depth.emplace() : spec.cloud) = dir / f[2];
+    if (f[3] != "-") spec.image = dir / f[3];
+    std::string error;
+    if (!session.addCapture(spec, &error)) {
+      std::cerr << "error: replaying " << log_file.string() << ": " << error << "\n";
+      return kExitBadInput;
+    }
+  }
+  const int code = finishSession(session, out, say);
+  std::vector<std::string> before;
+  std::ifstream transcript(dir / "assist.txt");
+  for (std::string l; std::getline(transcript, l);) before.push_back(l);
+  for (std::size_t i = 0; i < std::max(before.size(), said.size()); ++i) {
+    const std::string a = i < before.size() ? before[i] : "(nothing)";
+    const std::string b = i < said.size() ? said[i] : "(nothing)";
+    if (a != b) {
+      std::cerr << "replay: line " << i + 1 << " differs from the session's (assist.txt):\n  session: " << a
+                << "\n  replay:  " << b << "\n";
+      return kExitNotPossible;
+    }
+  }
+  if (session.phase() != pipeline::AssistSession::Phase::finished) {
+    std::cout << "replay: the same " << said.size() << " lines as the session said (assist.txt); the session did not "
+              << "finish (no `done` after the touches), so nothing was written\n";
+    return kExitNotPossible;
+  }
+  std::cout << "replay: the same " << said.size() << " lines as the session said (assist.txt); its dataset.yaml and "
+            << "result are in " << out.string() << "\n";
+  return code;
+}
+
+int runAssist(const AssistArgs& args) {
+  const fs::path dir(args.dir);
+  if (args.replay) {
+    if (!args.setup.empty() || !args.input.empty()) {
+      std::cerr << "error: --replay takes its setup and its input from DIR/assist.log; give no --setup or --input "
+                   "with it\n";
+      return kExitBadInput;
+    }
+    return replaySession(dir);
+  }
+  if (args.setup.empty()) {
+    std::cerr << "error: --setup FILE is needed: the board, the sensor and the mounting, as dataset.yaml writes them "
+                 "but without captures and touches (docs/assist.md)\n";
+    return kExitBadInput;
+  }
+  pipeline::Dataset setup;
+  std::string setup_text;
+  try {
+    setup = pipeline::loadSetup(args.setup);
+    setup_text = pipeline::readFile(args.setup);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) {
+    std::cerr << "error: " << dir.string() << ": not a folder, and it cannot be made one; give the folder the sensor's "
+              << "software writes its captures to\n";
+    return kExitBadInput;
+  }
+  if (fs::exists(dir / "assist.log", ec)) {
+    std::cerr << "error: " << (dir / "assist.log").string() << " exists: " << dir.string()
+              << " holds a session already; replay it with `gantrycal assist " << dir.string()
+              << " --replay`, or start a new session in an empty folder\n";
+    return kExitBadInput;
+  }
+  if (fs::exists(dir / "dataset.yaml", ec)) {
+    std::cerr << "error: " << (dir / "dataset.yaml").string() << " exists: the session would write its own there; "
+              << "calibrate that dataset with `gantrycal calibrate " << dir.string()
+              << "`, or start the session in a folder without one\n";
+    return kExitBadInput;
+  }
+  std::ofstream log(dir / "assist.log");
+  std::ofstream transcript_file(dir / "assist.txt");
+  if (!log || !transcript_file) {
+    std::cerr << "error: " << dir.string() << ": cannot write assist.log there; give a folder you can write to\n";
+    return kExitBadInput;
+  }
+  log << kLogFormat << "\n";
+  std::istringstream setup_lines(setup_text);
+  for (std::string l; std::getline(setup_lines, l);) log << "setup\t" << l << "\n";
+  log << "target_mm\t" << fmt::format("{}", args.target_mm) << "\nchecks\t" << args.checks << "\n" << std::flush;
+
+  pipeline::AssistOptions options;
+  options.target_mm = args.target_mm;
+  options.checks_wanted = args.checks;
+  options.picture_dir = dir / "assist";
+  std::vector<std::string> said;
+  const auto say = sayer(said, &transcript_file);
+  say(introLine(setup));
+  pipeline::AssistSession session(setup, pipeline::PipelineConfig{}, options, say);
+  pipeline::CaptureFolderWatcher watcher(dir, setup.depth_mm_per_unit && setup.intrinsics);
+  LineSource source(args.input);
+  std::vector<std::string> queue;
+  std::map<std::string, std::string> unreadable;  // capture id -> the error last said
+  std::set<std::string> held;  // lines said to be held
+  bool end_told = false;
+  std::string prompted;
+  using Clock = std::chrono::steady_clock;
+  auto last_event = Clock::now();
+  while (session.phase() != pipeline::AssistSession::Phase::finished &&
+         session.phase() != pipeline::AssistSession::Phase::quit) {
+    std::vector<std::string> rewritten;
+    for (const auto& spec : watcher.poll(&rewritten)) {
+      std::string error;
+      if (!session.addCapture(spec, &error)) {
+        if (unreadable[spec.id] != error) {
+          std::cerr << "waiting: capture '" << spec.id << "' cannot be read yet (" << oneLine(error)
+                    << "); it is read again once its files change\n";
+        }
+        unreadable[spec.id] = error;
+        watcher.retry(spec.id);
+        continue;
+      }
+      unreadable.erase(spec.id);
+      const auto files = pipeline::CaptureFolderWatcher::fileNames(spec, dir);
+      log << "capture\t" << spec.id << "\t" << (spec.depth ? "depth" : "cloud") << "\t" << files[0] << "\t"
+          << (files.size() > 1 ? files[1] : "-") << "\n"
+          << std::flush;
+      last_event = Clock::now();
+    }
+    for (const auto& id : rewritten) {
+      std::cerr << "warning: capture '" << id << "' changed after it was read: the change is not used (a capture is "
+                << "read once; let the sensor's software write each capture under a new name)\n";
+    }
+    for (auto& l : source.read(args.poll_ms)) {
+      queue.push_back(oneLine(l));
+      last_event = Clock::now();
+    }
+    // The lines in order, except that a line held (it waits for a capture, or for the captures the
+    // touches need) holds back only the lines that must follow it: positions wait for positions;
+    // the touches and `done` for each other and for the positions before them (a position given
+    // ahead names a capture still to come), while a position after a `done` typed too early goes
+    // on; every other line (quit, drop, robot ID, untouch, a mistyped line) is applied at once.
+    // The log records the order they were applied in.
+    {
+      // A capture that could not be read yet may be the one the next position is for.
+      bool positions_held = !unreadable.empty(), touches_held = false;
+      for (auto it = queue.begin(); it != queue.end();) {
+        const pipeline::AssistInput in = pipeline::parseAssistInput(*it, setup.board);
+        using K = pipeline::AssistInput::Kind;
+        // robot ID and drop may name a capture still to come; untouch a touch still held.
+        const bool position = in.kind == K::robot || in.kind == K::skip || in.kind == K::robot_for || in.kind == K::drop;
+        const bool touch = in.kind == K::touches || in.kind == K::done || in.kind == K::contact ||
+                           in.kind == K::check || in.kind == K::untouch;
+        std::string waits = session.waitsFor(in);
+        if (waits.empty() && position && positions_held && !unreadable.empty()) {
+          waits = "capture '" + unreadable.begin()->first + "', which cannot be read yet";
+        }
+        if ((position && positions_held) || (touch && (touches_held || positions_held)) || !waits.empty()) {
+          positions_held = positions_held || position;
+          touches_held = touches_held || touch;
+          if (!waits.empty() && held.insert(*it).second) {
+            std::cout << "held: '" << *it << "' waits for " << waits << std::endl;
+          }
+          ++it;
+          continue;
+        }
+        if (in.kind != K::empty) log << "input\t" << *it << "\n" << std::flush;
+        session.apply(in);
+        held.erase(*it);
+        it = queue.erase(it);
+        if (session.phase() == pipeline::AssistSession::Phase::finished ||
+            session.phase() == pipeline::AssistSession::Phase::quit) {
+          if (!queue.empty()) {
+            std::cerr << "note: " << queue.size() << " line" << (queue.size() == 1 ? "" : "s")
+                      << " after the session's end not used (the first: '" << queue.front() << "')\n";
+          }
+          break;
+        }
+        // What was held may be ready now: look from the front again.
+        it = queue.begin();
+        positions_held = touches_held = false;
+      }
+    }
+    const bool position_queued = std::any_of(queue.begin(), queue.end(), [&](const std::string& l) {
+      const auto kind = pipeline::parseAssistInput(l, setup.board).kind;
+      return kind == pipeline::AssistInput::Kind::robot || kind == pipeline::AssistInput::Kind::skip;
+    });
+    if (source.fromStdin() && source.ended() && !queue.empty() && !end_told) {
+      std::cerr << "note: the input ended with " << queue.size() << " line" << (queue.size() == 1 ? "" : "s")
+                << " waiting (the first: '" << queue.front() << "'); the session goes on as captures come (--timeout "
+                << "or Ctrl-C ends it)\n";
+      end_told = true;
+    }
+    if (source.fromStdin() && !position_queued) {
+      const auto waiting = session.waitingFor();
+      if (waiting && *waiting != prompted) {
+        std::cout << "robot position of capture '" << *waiting << "' (X Y Z, mm, as the controller shows it; or skip):"
+                  << std::endl;
+        prompted = *waiting;
+      }
+      if (source.ended() && queue.empty() && session.phase() != pipeline::AssistSession::Phase::finished) {
+        std::cerr << "error: the input ended before the session was done (`done` after the touches): nothing was "
+                     "written; the session so far is in "
+                  << (dir / "assist.log").string() << "\n";
+        return kExitNotPossible;
+      }
+    }
+    if (args.timeout_s > 0.0 &&
+        std::chrono::duration<double>(Clock::now() - last_event).count() > args.timeout_s) {
+      std::cerr << "error: nothing happened for " << args.timeout_s << " s (--timeout): stopped; nothing was written; "
+                << "the session so far is in " << (dir / "assist.log").string() << "\n";
+      return kExitNotPossible;
+    }
+  }
+  if (session.phase() == pipeline::AssistSession::Phase::quit) return kExitNotPossible;
+  return finishSession(session, dir, say);
+}
+
+}  // namespace
+
+Command addAssistCommand(CLI::App& root) {
+  auto* cmd = root.add_subcommand(
+      "assist",
+      "The capture assistant at the cell: watches DIR, where the sensor's software writes its captures; after\n"
+      "each capture (and its robot position) it says what the sensor saw, whether the position agrees, and the\n"
+      "next move to make; then which markers to touch, checking each touch; at the end it writes DIR/dataset.yaml\n"
+      "and calibrates it into DIR/result. Input lines (typed, or appended to --input FILE): X Y Z | robot ID X Y Z\n"
+      "| skip | drop ID | touches | contact ROW COL X Y Z | check ROW COL X Y Z | done | quit (docs/assist.md).\n"
+      "Every event goes to DIR/assist.log; --replay plays it again and compares with what the session said.\n"
+      "Examples:\n"
+      "  gantrycal assist /data/cell3/captures --setup cell3-setup.yaml\n"
+      "  gantrycal assist /data/cell3/captures --setup cell3-setup.yaml --input /data/cell3/robot.txt\n"
+      "  gantrycal assist /data/cell3/captures --replay");
+  auto args = std::make_shared<AssistArgs>();
+  cmd->add_option("DIR", args->dir, "The folder the sensor's software writes the captures to")->required();
+  cmd->add_option("--setup", args->setup,
+                  "The board, sensor and mounting: dataset.yaml's keys without captures and touches");
+  cmd->add_option("--input", args->input,
+                  "Read the input lines from this file as they are appended (default: typed at the prompt)");
+  cmd->add_option("--target", args->target_mm,
+                  "The rotation's share of the error on the board (RMS over its markers) at which the captures are "
+                  "enough, mm (default 0.05)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--checks", args->checks, "Markers advised as checks (default 4)")->check(CLI::Range(0, 50));
+  cmd->add_option("--poll-ms", args->poll_ms, "How often the folder and the input are looked at, ms (default 250)")
+      ->check(CLI::Range(10, 5000));
+  cmd->add_option("--timeout", args->timeout_s,
+                  "Stop (exit 1, nothing written) after this many seconds without a capture or an input line "
+                  "(default: wait for ever)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--replay", args->replay,
+                "Play DIR/assist.log again (into DIR/replay) and compare with what the session said (DIR/assist.txt)");
+  auto run = [args]() -> int { return runAssist(*args); };
+  return {cmd, run};
+}
+
+}  // namespace gantrycal::app
