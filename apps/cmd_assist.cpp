@@ -78,9 +78,11 @@ class LineSource {
           missing_told_ = true;
         }
       } else if (size < offset_) {
-        std::cerr << "warning: " << file_ << " became shorter (rewritten, not appended to): read again from its "
-                  << "start after " << offset_ << " bytes\n";
-        offset_ = 0;
+        // Lines read again would go to the wrong captures: only what is appended from now on counts.
+        std::cerr << "warning: " << file_ << " became shorter (rewritten, not appended to): its lines so far are not "
+                  << "read again; only lines appended from now on are read\n";
+        offset_ = size;
+        pending_.clear();
       }
       std::ifstream in(file_, std::ios::binary);
       if (in && !ec) {
@@ -111,6 +113,18 @@ class LineSource {
   bool ended_ = false;
   bool missing_told_ = false;
 };
+
+/// The sizes of a capture's files, "N" or "N,M" (cloud or depth first), as the log records them.
+std::string fileSizes(const pipeline::CaptureSpec& spec) {
+  std::string sizes;
+  for (const auto* file : {&spec.source(), spec.image ? &*spec.image : nullptr}) {
+    if (!file) continue;
+    std::error_code ec;
+    const auto size = fs::file_size(*file, ec);
+    sizes += (sizes.empty() ? "" : ",") + (ec ? std::string("missing") : std::to_string(size));
+  }
+  return sizes;
+}
 
 std::string oneLine(std::string s) {
   for (char& c : s) {
@@ -228,15 +242,21 @@ int replaySession(const fs::path& dir) {
     std::vector<std::string> f;
     std::istringstream fields(value);
     for (std::string s; std::getline(fields, s, '\t');) f.push_back(s);
-    if (f.size() != 4 || (f[1] != "cloud" && f[1] != "depth")) {
+    if (f.size() != 5 || (f[1] != "cloud" && f[1] != "depth")) {
       std::cerr << "error: " << log_file.string() << ": a capture line is ID, cloud or depth, FILE, IMAGE or -, "
-                << "separated by tabs; got '" << value << "'\n";
+                << "the files' sizes, separated by tabs; got '" << value << "'\n";
       return kExitBadInput;
     }
     pipeline::CaptureSpec spec;
     spec.id = f[0];
     (f[1] == "depth" ? spec.depth.emplace() : spec.cloud) = dir / f[2];
     if (f[3] != "-") spec.image = dir / f[3];
+    // The replay reads the files as they are now: the session's own, or it cannot say the same.
+    if (const std::string now = fileSizes(spec); now != f[4]) {
+      std::cerr << "error: replaying " << log_file.string() << ": capture '" << spec.id << "' is not the file the "
+                << "session read (" << f[4] << " bytes then, " << now << " now): the replay cannot reproduce it\n";
+      return kExitBadInput;
+    }
     std::string error;
     if (!session.addCapture(spec, &error)) {
       std::cerr << "error: replaying " << log_file.string() << ": " << error << "\n";
@@ -354,7 +374,7 @@ int runAssist(const AssistArgs& args) {
       unreadable.erase(spec.id);
       const auto files = pipeline::CaptureFolderWatcher::fileNames(spec, dir);
       log << "capture\t" << spec.id << "\t" << (spec.depth ? "depth" : "cloud") << "\t" << files[0] << "\t"
-          << (files.size() > 1 ? files[1] : "-") << "\n"
+          << (files.size() > 1 ? files[1] : "-") << "\t" << fileSizes(spec) << "\n"
           << std::flush;
       last_event = Clock::now();
     }

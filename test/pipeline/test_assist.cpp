@@ -462,6 +462,13 @@ TEST_CASE("assist end to end: captures written one by one, positions appended to
   const test::CliResult differs = test::runCli("assist " + test::shellQuote(watch.string()) + " --replay");
   CHECK(differs.code == 1);
   CHECK_THAT(differs.output, Contains("differs from the session's"));
+  // A capture file that is not the one the session read cannot be replayed.
+  append(watch / cell.ds.captures[2].cloud.filename(), "# more");
+  const test::CliResult changed = test::runCli("assist " + test::shellQuote(watch.string()) + " --replay");
+  CHECK(changed.code == 2);
+  CHECK_THAT(changed.output, Contains("capture '02_y' is not the file the session read"));
+  // --replay takes nothing else.
+  CHECK(test::runCli("assist " + test::shellQuote(watch.string()) + " --replay --setup x.yaml").code == 2);
 }
 
 TEST_CASE("assist end to end: the robot positions typed at the prompt", "[assist][cli]") {
