@@ -38,6 +38,8 @@ struct AssistArgs {
   std::string input;
   double target_mm = 0.05;
   int checks = 4;
+  int contacts = 2;
+  std::string travel;
   int poll_ms = 250;
   double timeout_s = 0.0;
   bool replay = false;
@@ -196,26 +198,38 @@ int replaySession(const fs::path& dir) {
     const std::string value = tab == std::string::npos ? "" : line.substr(tab + 1);
     if (key == "setup") {
       setup_text += value + "\n";
-    } else if (key == "target_mm" || key == "checks") {
+    } else if (key == "target_mm" || key == "checks" || key == "contacts") {
       char* end = nullptr;
       const double v = std::strtod(value.c_str(), &end);
-      const bool whole = key == "checks" ? v == std::floor(v) && v >= 0 && v <= 50 : v > 0;
-      if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v) || !whole) {
+      const bool count = key != "target_mm";
+      const int least = key == "checks" ? 0 : 1, most = key == "checks" ? 50 : pipeline::kMaxContactsAdvised;
+      const bool fits = count ? v == std::floor(v) && v >= least && v <= most : v > 0;
+      if (value.empty() || end != value.c_str() + value.size() || !std::isfinite(v) || !fits) {
         std::cerr << "error: " << log_file.string() << ": '" << line << "': " << key
-                  << (key == "checks" ? " is a whole number 0-50" : " is a length above 0, mm")
+                  << (count ? fmt::format(" is a whole number {}-{}", least, most) : std::string(" is a length above 0, mm"))
                   << "; the log is damaged (a session writes it, nothing else should)\n";
         return kExitBadInput;
       }
       if (key == "checks") {
         options.checks_wanted = static_cast<int>(v);
+      } else if (key == "contacts") {
+        options.contacts_wanted = static_cast<int>(v);
       } else {
         options.target_mm = v;
+      }
+    } else if (key == "travel") {
+      std::string why;
+      options.travel = pipeline::parseTravel(value, &why);
+      if (!options.travel) {
+        std::cerr << "error: " << log_file.string() << ": travel " << why
+                  << "; the log is damaged (a session writes it, nothing else should)\n";
+        return kExitBadInput;
       }
     } else if (key == "capture" || key == "input") {
       events.emplace_back(key, value);
     } else {
       std::cerr << "error: " << log_file.string() << ": '" << line << "': not a line of a gantrycal assist log "
-                << "(setup, target_mm, checks, capture, input); the log is damaged\n";
+                << "(setup, target_mm, checks, contacts, travel, capture, input); the log is damaged\n";
       return kExitBadInput;
     }
   }
@@ -286,6 +300,212 @@ int replaySession(const fs::path& dir) {
   return code;
 }
 
+/// The --setup file, checked, and its text (the log records it); false, said, when it is not given or refused.
+bool readSetupArg(const std::string& file, pipeline::Dataset& setup, std::string& setup_text) {
+  if (file.empty()) {
+    std::cerr << "error: --setup FILE is needed: the board, the sensor and the mounting, as dataset.yaml writes them "
+                 "but without captures and touches (docs/assist.md)\n";
+    return false;
+  }
+  try {
+    setup = pipeline::loadSetup(file);
+    setup_text = pipeline::readFile(file);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return false;
+  }
+  return true;
+}
+
+/// DIR made when missing; false, said, when it is no folder or holds a session or a dataset.yaml already.
+bool prepareFolder(const fs::path& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (!fs::is_directory(dir, ec)) {
+    std::cerr << "error: " << dir.string() << ": not a folder, and it cannot be made one; give the folder the sensor's "
+              << "software writes its captures to\n";
+    return false;
+  }
+  if (fs::exists(dir / "assist.log", ec)) {
+    std::cerr << "error: " << (dir / "assist.log").string() << " exists: " << dir.string()
+              << " holds a session already; replay it with `gantrycal assist " << dir.string()
+              << " --replay`, or start a new session in an empty folder\n";
+    return false;
+  }
+  if (fs::exists(dir / "dataset.yaml", ec)) {
+    std::cerr << "error: " << (dir / "dataset.yaml").string() << " exists: the session would write its own there; "
+              << "calibrate that dataset with `gantrycal calibrate " << dir.string()
+              << "`, or start the session in a folder without one\n";
+    return false;
+  }
+  return true;
+}
+
+/// The log's first lines: its format, the setup, and the options --replay needs.
+void writeLogHeader(std::ofstream& log, const std::string& setup_text, const AssistArgs& args,
+                    const std::optional<pipeline::TravelLimits>& travel) {
+  log << kLogFormat << "\n";
+  std::istringstream setup_lines(setup_text);
+  for (std::string l; std::getline(setup_lines, l);) log << "setup\t" << l << "\n";
+  log << "target_mm\t" << fmt::format("{}", args.target_mm) << "\nchecks\t" << args.checks << "\ncontacts\t"
+      << args.contacts << "\n";
+  if (travel) log << "travel\t" << pipeline::toString(*travel) << "\n";
+  log << std::flush;
+}
+
+using Clock = std::chrono::steady_clock;
+
+/// A live session's loop: what it watches, reads and writes, and its state from one look to the next.
+struct LiveLoop {
+  LiveLoop(const fs::path& dir, const pipeline::Dataset& setup, std::ofstream& log, pipeline::AssistSession& session,
+           pipeline::CaptureFolderWatcher& watcher, LineSource& source)
+      : dir(dir), setup(setup), log(log), session(session), watcher(watcher), source(source) {}
+
+  bool over() const {
+    return session.phase() == pipeline::AssistSession::Phase::finished ||
+           session.phase() == pipeline::AssistSession::Phase::quit;
+  }
+
+  const fs::path& dir;
+  const pipeline::Dataset& setup;
+  std::ofstream& log;
+  pipeline::AssistSession& session;
+  pipeline::CaptureFolderWatcher& watcher;
+  LineSource& source;
+  std::vector<std::string> queue;  // input lines not applied yet
+  std::map<std::string, std::string> unreadable;  // capture id -> the error last said
+  std::set<std::string> held;  // lines said to be held
+  bool end_told = false;
+  std::string prompted;
+  Clock::time_point last_event = Clock::now();
+};
+
+/// The captures the watcher found since the last look, given to the session and logged; one that
+/// cannot be read yet is said (again only when its error changes) and read again once its files change.
+void addNewCaptures(LiveLoop& loop) {
+  std::vector<std::string> rewritten;
+  for (const auto& spec : loop.watcher.poll(&rewritten)) {
+    std::string error;
+    if (!loop.session.addCapture(spec, &error)) {
+      if (loop.unreadable[spec.id] != error) {
+        std::cerr << "waiting: capture '" << spec.id << "' cannot be read yet (" << oneLine(error)
+                  << "); it is read again once its files change\n";
+      }
+      loop.unreadable[spec.id] = error;
+      loop.watcher.retry(spec.id);
+      continue;
+    }
+    loop.unreadable.erase(spec.id);
+    const auto files = pipeline::CaptureFolderWatcher::fileNames(spec, loop.dir);
+    loop.log << "capture\t" << spec.id << "\t" << (spec.depth ? "depth" : "cloud") << "\t" << files[0] << "\t"
+             << (files.size() > 1 ? files[1] : "-") << "\t" << fileSizes(spec) << "\n"
+             << std::flush;
+    loop.last_event = Clock::now();
+  }
+  for (const auto& id : rewritten) {
+    std::cerr << "warning: capture '" << id << "' changed after it was read: the change is not used (a capture is "
+              << "read once; let the sensor's software write each capture under a new name)\n";
+  }
+}
+
+/// The whole input lines that arrived (waiting up to `wait_ms` for standard input), queued.
+void queueInputLines(LiveLoop& loop, int wait_ms) {
+  for (auto& l : loop.source.read(wait_ms)) {
+    loop.queue.push_back(oneLine(l));
+    loop.last_event = Clock::now();
+  }
+}
+
+/// The queued lines in order, except that a line held (it waits for a capture, or for the captures the
+/// touches need) holds back only the lines that must follow it: positions wait for positions;
+/// the touches and `done` for each other and for the positions before them (a position given
+/// ahead names a capture still to come), while a position after a `done` typed too early goes
+/// on; every other line (quit, drop, robot ID, untouch, a mistyped line) is applied at once.
+/// The log records the order they were applied in.
+void applyQueuedLines(LiveLoop& loop) {
+  std::vector<std::string>& queue = loop.queue;
+  pipeline::AssistSession& session = loop.session;
+  // A capture that could not be read yet may be the one the next position is for.
+  bool positions_held = !loop.unreadable.empty(), touches_held = false;
+  for (auto it = queue.begin(); it != queue.end();) {
+    const pipeline::AssistInput in = pipeline::parseAssistInput(*it, loop.setup.board);
+    using K = pipeline::AssistInput::Kind;
+    // robot ID and drop may name a capture still to come; untouch a touch still held.
+    const bool position = in.kind == K::robot || in.kind == K::skip || in.kind == K::robot_for || in.kind == K::drop;
+    const bool touch = in.kind == K::touches || in.kind == K::done || in.kind == K::contact ||
+                       in.kind == K::check || in.kind == K::untouch;
+    std::string waits = session.waitsFor(in);
+    if (waits.empty() && position && positions_held && !loop.unreadable.empty()) {
+      waits = "capture '" + loop.unreadable.begin()->first + "', which cannot be read yet";
+    }
+    if ((position && positions_held) || (touch && (touches_held || positions_held)) || !waits.empty()) {
+      positions_held = positions_held || position;
+      touches_held = touches_held || touch;
+      if (!waits.empty() && loop.held.insert(*it).second) {
+        std::cout << "held: '" << *it << "' waits for " << waits << std::endl;
+      }
+      ++it;
+      continue;
+    }
+    if (in.kind != K::empty) loop.log << "input\t" << *it << "\n" << std::flush;
+    session.apply(in);
+    loop.held.erase(*it);
+    it = queue.erase(it);
+    if (loop.over()) {
+      if (!queue.empty()) {
+        std::cerr << "note: " << queue.size() << " line" << (queue.size() == 1 ? "" : "s")
+                  << " after the session's end not used (the first: '" << queue.front() << "')\n";
+      }
+      break;
+    }
+    // What was held may be ready now: look from the front again.
+    it = queue.begin();
+    positions_held = touches_held = false;
+  }
+}
+
+/// Typed input: the prompt for the robot position the session waits for (unless one is queued), and
+/// a note when the input ended with lines waiting. False, said, when it ended before the session was done.
+bool promptForInput(LiveLoop& loop) {
+  const std::vector<std::string>& queue = loop.queue;
+  const LineSource& source = loop.source;
+  const bool position_queued = std::any_of(queue.begin(), queue.end(), [&](const std::string& l) {
+    const auto kind = pipeline::parseAssistInput(l, loop.setup.board).kind;
+    return kind == pipeline::AssistInput::Kind::robot || kind == pipeline::AssistInput::Kind::skip;
+  });
+  if (source.fromStdin() && source.ended() && !queue.empty() && !loop.end_told) {
+    std::cerr << "note: the input ended with " << queue.size() << " line" << (queue.size() == 1 ? "" : "s")
+              << " waiting (the first: '" << queue.front() << "'); the session goes on as captures come (--timeout "
+              << "or Ctrl-C ends it)\n";
+    loop.end_told = true;
+  }
+  if (source.fromStdin() && !position_queued) {
+    const auto waiting = loop.session.waitingFor();
+    if (waiting && *waiting != loop.prompted) {
+      std::cout << "robot position of capture '" << *waiting << "' (X Y Z, mm, as the controller shows it; or skip):"
+                << std::endl;
+      loop.prompted = *waiting;
+    }
+    if (source.ended() && queue.empty() && loop.session.phase() != pipeline::AssistSession::Phase::finished) {
+      std::cerr << "error: the input ended before the session was done (`done` after the touches): nothing was "
+                   "written; the session so far is in "
+                << (loop.dir / "assist.log").string() << "\n";
+      return false;
+    }
+  }
+  return true;
+}
+
+/// True, said, when nothing happened (no capture, no input line) for `timeout_s` seconds (0: never).
+bool timedOut(const LiveLoop& loop, double timeout_s) {
+  if (timeout_s > 0.0 && std::chrono::duration<double>(Clock::now() - loop.last_event).count() > timeout_s) {
+    std::cerr << "error: nothing happened for " << timeout_s << " s (--timeout): stopped; nothing was written; "
+              << "the session so far is in " << (loop.dir / "assist.log").string() << "\n";
+    return true;
+  }
+  return false;
+}
+
 int runAssist(const AssistArgs& args) {
   const fs::path dir(args.dir);
   if (args.replay) {
@@ -296,53 +516,32 @@ int runAssist(const AssistArgs& args) {
     }
     return replaySession(dir);
   }
-  if (args.setup.empty()) {
-    std::cerr << "error: --setup FILE is needed: the board, the sensor and the mounting, as dataset.yaml writes them "
-                 "but without captures and touches (docs/assist.md)\n";
-    return kExitBadInput;
-  }
   pipeline::Dataset setup;
   std::string setup_text;
-  try {
-    setup = pipeline::loadSetup(args.setup);
-    setup_text = pipeline::readFile(args.setup);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return kExitBadInput;
+  if (!readSetupArg(args.setup, setup, setup_text)) return kExitBadInput;
+  std::optional<pipeline::TravelLimits> travel;
+  if (!args.travel.empty()) {
+    std::string why;
+    travel = pipeline::parseTravel(args.travel, &why);
+    if (!travel) {
+      std::cerr << "error: --travel " << why << "\n";
+      return kExitBadInput;
+    }
   }
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir, ec)) {
-    std::cerr << "error: " << dir.string() << ": not a folder, and it cannot be made one; give the folder the sensor's "
-              << "software writes its captures to\n";
-    return kExitBadInput;
-  }
-  if (fs::exists(dir / "assist.log", ec)) {
-    std::cerr << "error: " << (dir / "assist.log").string() << " exists: " << dir.string()
-              << " holds a session already; replay it with `gantrycal assist " << dir.string()
-              << " --replay`, or start a new session in an empty folder\n";
-    return kExitBadInput;
-  }
-  if (fs::exists(dir / "dataset.yaml", ec)) {
-    std::cerr << "error: " << (dir / "dataset.yaml").string() << " exists: the session would write its own there; "
-              << "calibrate that dataset with `gantrycal calibrate " << dir.string()
-              << "`, or start the session in a folder without one\n";
-    return kExitBadInput;
-  }
+  if (!prepareFolder(dir)) return kExitBadInput;
   std::ofstream log(dir / "assist.log");
   std::ofstream transcript_file(dir / "assist.txt");
   if (!log || !transcript_file) {
     std::cerr << "error: " << dir.string() << ": cannot write assist.log there; give a folder you can write to\n";
     return kExitBadInput;
   }
-  log << kLogFormat << "\n";
-  std::istringstream setup_lines(setup_text);
-  for (std::string l; std::getline(setup_lines, l);) log << "setup\t" << l << "\n";
-  log << "target_mm\t" << fmt::format("{}", args.target_mm) << "\nchecks\t" << args.checks << "\n" << std::flush;
+  writeLogHeader(log, setup_text, args, travel);
 
   pipeline::AssistOptions options;
   options.target_mm = args.target_mm;
   options.checks_wanted = args.checks;
+  options.contacts_wanted = args.contacts;
+  options.travel = travel;
   options.picture_dir = dir / "assist";
   std::vector<std::string> said;
   const auto say = sayer(said, &transcript_file);
@@ -350,118 +549,13 @@ int runAssist(const AssistArgs& args) {
   pipeline::AssistSession session(setup, pipeline::PipelineConfig{}, options, say);
   pipeline::CaptureFolderWatcher watcher(dir, setup.depth_mm_per_unit && setup.intrinsics);
   LineSource source(args.input);
-  std::vector<std::string> queue;
-  std::map<std::string, std::string> unreadable;  // capture id -> the error last said
-  std::set<std::string> held;  // lines said to be held
-  bool end_told = false;
-  std::string prompted;
-  using Clock = std::chrono::steady_clock;
-  auto last_event = Clock::now();
-  while (session.phase() != pipeline::AssistSession::Phase::finished &&
-         session.phase() != pipeline::AssistSession::Phase::quit) {
-    std::vector<std::string> rewritten;
-    for (const auto& spec : watcher.poll(&rewritten)) {
-      std::string error;
-      if (!session.addCapture(spec, &error)) {
-        if (unreadable[spec.id] != error) {
-          std::cerr << "waiting: capture '" << spec.id << "' cannot be read yet (" << oneLine(error)
-                    << "); it is read again once its files change\n";
-        }
-        unreadable[spec.id] = error;
-        watcher.retry(spec.id);
-        continue;
-      }
-      unreadable.erase(spec.id);
-      const auto files = pipeline::CaptureFolderWatcher::fileNames(spec, dir);
-      log << "capture\t" << spec.id << "\t" << (spec.depth ? "depth" : "cloud") << "\t" << files[0] << "\t"
-          << (files.size() > 1 ? files[1] : "-") << "\t" << fileSizes(spec) << "\n"
-          << std::flush;
-      last_event = Clock::now();
-    }
-    for (const auto& id : rewritten) {
-      std::cerr << "warning: capture '" << id << "' changed after it was read: the change is not used (a capture is "
-                << "read once; let the sensor's software write each capture under a new name)\n";
-    }
-    for (auto& l : source.read(args.poll_ms)) {
-      queue.push_back(oneLine(l));
-      last_event = Clock::now();
-    }
-    // The lines in order, except that a line held (it waits for a capture, or for the captures the
-    // touches need) holds back only the lines that must follow it: positions wait for positions;
-    // the touches and `done` for each other and for the positions before them (a position given
-    // ahead names a capture still to come), while a position after a `done` typed too early goes
-    // on; every other line (quit, drop, robot ID, untouch, a mistyped line) is applied at once.
-    // The log records the order they were applied in.
-    {
-      // A capture that could not be read yet may be the one the next position is for.
-      bool positions_held = !unreadable.empty(), touches_held = false;
-      for (auto it = queue.begin(); it != queue.end();) {
-        const pipeline::AssistInput in = pipeline::parseAssistInput(*it, setup.board);
-        using K = pipeline::AssistInput::Kind;
-        // robot ID and drop may name a capture still to come; untouch a touch still held.
-        const bool position = in.kind == K::robot || in.kind == K::skip || in.kind == K::robot_for || in.kind == K::drop;
-        const bool touch = in.kind == K::touches || in.kind == K::done || in.kind == K::contact ||
-                           in.kind == K::check || in.kind == K::untouch;
-        std::string waits = session.waitsFor(in);
-        if (waits.empty() && position && positions_held && !unreadable.empty()) {
-          waits = "capture '" + unreadable.begin()->first + "', which cannot be read yet";
-        }
-        if ((position && positions_held) || (touch && (touches_held || positions_held)) || !waits.empty()) {
-          positions_held = positions_held || position;
-          touches_held = touches_held || touch;
-          if (!waits.empty() && held.insert(*it).second) {
-            std::cout << "held: '" << *it << "' waits for " << waits << std::endl;
-          }
-          ++it;
-          continue;
-        }
-        if (in.kind != K::empty) log << "input\t" << *it << "\n" << std::flush;
-        session.apply(in);
-        held.erase(*it);
-        it = queue.erase(it);
-        if (session.phase() == pipeline::AssistSession::Phase::finished ||
-            session.phase() == pipeline::AssistSession::Phase::quit) {
-          if (!queue.empty()) {
-            std::cerr << "note: " << queue.size() << " line" << (queue.size() == 1 ? "" : "s")
-                      << " after the session's end not used (the first: '" << queue.front() << "')\n";
-          }
-          break;
-        }
-        // What was held may be ready now: look from the front again.
-        it = queue.begin();
-        positions_held = touches_held = false;
-      }
-    }
-    const bool position_queued = std::any_of(queue.begin(), queue.end(), [&](const std::string& l) {
-      const auto kind = pipeline::parseAssistInput(l, setup.board).kind;
-      return kind == pipeline::AssistInput::Kind::robot || kind == pipeline::AssistInput::Kind::skip;
-    });
-    if (source.fromStdin() && source.ended() && !queue.empty() && !end_told) {
-      std::cerr << "note: the input ended with " << queue.size() << " line" << (queue.size() == 1 ? "" : "s")
-                << " waiting (the first: '" << queue.front() << "'); the session goes on as captures come (--timeout "
-                << "or Ctrl-C ends it)\n";
-      end_told = true;
-    }
-    if (source.fromStdin() && !position_queued) {
-      const auto waiting = session.waitingFor();
-      if (waiting && *waiting != prompted) {
-        std::cout << "robot position of capture '" << *waiting << "' (X Y Z, mm, as the controller shows it; or skip):"
-                  << std::endl;
-        prompted = *waiting;
-      }
-      if (source.ended() && queue.empty() && session.phase() != pipeline::AssistSession::Phase::finished) {
-        std::cerr << "error: the input ended before the session was done (`done` after the touches): nothing was "
-                     "written; the session so far is in "
-                  << (dir / "assist.log").string() << "\n";
-        return kExitNotPossible;
-      }
-    }
-    if (args.timeout_s > 0.0 &&
-        std::chrono::duration<double>(Clock::now() - last_event).count() > args.timeout_s) {
-      std::cerr << "error: nothing happened for " << args.timeout_s << " s (--timeout): stopped; nothing was written; "
-                << "the session so far is in " << (dir / "assist.log").string() << "\n";
-      return kExitNotPossible;
-    }
+  LiveLoop loop(dir, setup, log, session, watcher, source);
+  while (!loop.over()) {
+    addNewCaptures(loop);
+    queueInputLines(loop, args.poll_ms);
+    applyQueuedLines(loop);
+    if (!promptForInput(loop)) return kExitNotPossible;
+    if (timedOut(loop, args.timeout_s)) return kExitNotPossible;
   }
   if (session.phase() == pipeline::AssistSession::Phase::quit) return kExitNotPossible;
   return finishSession(session, dir, say);
@@ -489,10 +583,16 @@ Command addAssistCommand(CLI::App& root) {
   cmd->add_option("--input", args->input,
                   "Read the input lines from this file as they are appended (default: typed at the prompt)");
   cmd->add_option("--target", args->target_mm,
-                  "The rotation's share of the error on the board (RMS over its markers) at which the captures are "
-                  "enough, mm (default 0.05)")
+                  "The calibration's predicted error on the board (RMS over its markers, rotation and translation "
+                  "with the contacts advised) at which the captures are enough, mm (default 0.05)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--checks", args->checks, "Markers advised as checks (default 4)")->check(CLI::Range(0, 50));
+  cmd->add_option("--contacts", args->contacts,
+                  "Markers advised as contacts (default 2; eye_to_hand: at least 3); the predicted error counts them")
+      ->check(CLI::Range(1, pipeline::kMaxContactsAdvised));
+  cmd->add_option("--travel", args->travel,
+                  "The gantry's travel, XMIN:XMAX,YMIN:YMAX,ZMIN:ZMAX in mm as the controller shows them: the moves "
+                  "advised stay within it (default: not known); with a negative XMIN write --travel=-100:0,...");
   cmd->add_option("--poll-ms", args->poll_ms, "How often the folder and the input are looked at, ms (default 250)")
       ->check(CLI::Range(10, 5000));
   cmd->add_option("--timeout", args->timeout_s,

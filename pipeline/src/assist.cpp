@@ -2,6 +2,7 @@
 #include <gantrycal/pipeline/assist.h>
 
 #include <gantrycal/calib/angles.h>
+#include <gantrycal/calib/common/geometry.h>
 #include <gantrycal/calib/eye_in_hand/displacement_noise.h>
 #include <gantrycal/calib/eye_in_hand/move_consistency.h>
 #include <gantrycal/calib/eye_in_hand/next_move.h>
@@ -62,7 +63,7 @@ std::string inputForms(const Board& board) {
 }
 
 /// Where the first capture's pinhole puts a point: u = fx x / z + cx (and v), fitted to its markers
-/// (as maxMoveInView does); the board in view is every marker inside the image less a border of an
+/// (fitMarkerPinhole, as maxMoveInView uses it); the board in view is every marker inside the image less a border of an
 /// eighth of the markers' extent (the board's margin).
 struct View {
   double fx = 0, cx = 0, fy = 0, cy = 0, border_u = 0, border_v = 0;
@@ -72,26 +73,10 @@ struct View {
 
 View viewOf(const CaptureResult& c) {
   View view;
-  Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
-  Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
-  double u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
-  int n = 0;
-  for (const auto& m : c.markers) {
-    if (!m.valid() || !(m.z > 0.0f)) continue;
-    const Eigen::Vector2d xu(m.x / m.z, 1.0), yv(m.y / m.z, 1.0);
-    au += xu * xu.transpose();
-    bu += xu * m.u;
-    av += yv * yv.transpose();
-    bv += yv * m.v;
-    u_min = std::min(u_min, static_cast<double>(m.u));
-    u_max = std::max(u_max, static_cast<double>(m.u));
-    v_min = std::min(v_min, static_cast<double>(m.v));
-    v_max = std::max(v_max, static_cast<double>(m.v));
-    ++n;
-  }
-  if (n < 6 || !(au.determinant() > 0.0) || !(av.determinant() > 0.0)) return view;
-  const Eigen::Vector2d pu = au.ldlt().solve(bu), pv = av.ldlt().solve(bv);
-  view = {pu(0), pu(1), pv(0), pv(1), (u_max - u_min) / 8.0, (v_max - v_min) / 8.0, c.width, c.height, true};
+  const std::optional<MarkerPinhole> pin = fitMarkerPinhole(c);
+  if (!pin) return view;
+  view = {pin->fx, pin->cx, pin->fy, pin->cy, (pin->u_max - pin->u_min) / 8.0, (pin->v_max - pin->v_min) / 8.0,
+          c.width, c.height, true};
   return view;
 }
 
@@ -114,7 +99,67 @@ bool staysInView(const CaptureResult& c, const View& view, const Eigen::Matrix3d
   return true;
 }
 
+/// The mean displacement of the markers captures `a` and `b` both saw, b's position less a's
+/// (sensor frame, mm); `shared` receives how many (0: none, and the mean is zero).
+Eigen::Vector3d meanSharedShift(const CaptureResult& a, const CaptureResult& b, int* shared) {
+  Eigen::Vector3d d = Eigen::Vector3d::Zero();
+  int n = 0;
+  for (const auto& mb : b.markers) {
+    if (!mb.valid()) continue;
+    for (const auto& ma : a.markers) {
+      if (ma.valid() && ma.id == mb.id) {
+        d += Eigen::Vector3d(mb.x - ma.x, mb.y - ma.y, mb.z - ma.z);
+        ++n;
+      }
+    }
+  }
+  if (shared) *shared = n;
+  return n > 0 ? Eigen::Vector3d(d / n) : d;
+}
+
 }  // namespace
+
+std::optional<TravelLimits> parseTravel(const std::string& text, std::string* error) {
+  const auto fail = [&](const std::string& why) -> std::optional<TravelLimits> {
+    if (error) *error = "'" + text + "': " + why + "; give XMIN:XMAX,YMIN:YMAX,ZMIN:ZMAX in mm as the controller shows "
+                        "them, e.g. 0:1200,0:800,-300:0";
+    return std::nullopt;
+  };
+  TravelLimits travel;
+  std::size_t at = 0;
+  for (int axis = 0; axis < 3; ++axis) {
+    std::size_t comma = text.find(',', at);
+    if (axis < 2 && comma == std::string::npos) return fail("three ranges are needed, one per axis");
+    if (axis == 2) {
+      if (comma != std::string::npos) return fail("more than three ranges");
+      comma = text.size();
+    }
+    const std::string range = text.substr(at, comma - at);
+    const std::size_t colon = range.find(':');
+    const char name = static_cast<char>('X' + axis);
+    if (colon == std::string::npos) return fail(std::string(1, name) + "'s range '" + range + "' has no ':'");
+    double v[2];
+    const std::string parts[2] = {range.substr(0, colon), range.substr(colon + 1)};
+    for (int k = 0; k < 2; ++k) {
+      char* end = nullptr;
+      v[k] = std::strtod(parts[k].c_str(), &end);
+      if (parts[k].empty() || end != parts[k].c_str() + parts[k].size() || !std::isfinite(v[k])) {
+        return fail(std::string(1, name) + "'s " + (k == 0 ? "minimum" : "maximum") + " '" + parts[k] +
+                    "' is not a number");
+      }
+    }
+    if (!(v[0] < v[1])) return fail(std::string(1, name) + "'s minimum is not below its maximum");
+    travel.min_mm(axis) = v[0];
+    travel.max_mm(axis) = v[1];
+    at = comma + 1;
+  }
+  return travel;
+}
+
+std::string toString(const TravelLimits& travel) {
+  return fmt::format("{}:{},{}:{},{}:{}", travel.min_mm.x(), travel.max_mm.x(), travel.min_mm.y(), travel.max_mm.y(),
+                     travel.min_mm.z(), travel.max_mm.z());
+}
 
 AssistInput parseAssistInput(const std::string& line, const Board& board) {
   AssistInput in;
@@ -139,6 +184,20 @@ AssistInput parseAssistInput(const std::string& line, const Board& board) {
       in.mm(i) = *v;
     }
     return true;
+  };
+  // The marker at t[1] (ChArUco: its id) or t[1], t[2] (row, col); the error when they are not whole numbers.
+  auto marker = [&](bool charuco) -> std::string {
+    if (charuco) {
+      const auto id = integer(t[1]);
+      if (!id) return "the marker is the ChArUco corner's id, a whole number";
+      in.marker.id = *id;
+    } else {
+      const auto row = integer(t[1]), col = integer(t[2]);
+      if (!row || !col) return "the marker's row and column are whole numbers";
+      in.marker.row = *row;
+      in.marker.col = *col;
+    }
+    return "";
   };
   const std::string& head = t[0];
   if (number(head)) {
@@ -165,16 +224,7 @@ AssistInput parseAssistInput(const std::string& line, const Board& board) {
       return invalid(charuco ? "use '" + head + " ID X Y Z': the ChArUco corner's id, then the TCP's position in mm"
                              : "use '" + head + " ROW COL X Y Z': the marker's row and column, then the TCP's position in mm");
     }
-    if (charuco) {
-      const auto id = integer(t[1]);
-      if (!id) return invalid("the marker is the ChArUco corner's id, a whole number");
-      in.marker.id = *id;
-    } else {
-      const auto row = integer(t[1]), col = integer(t[2]);
-      if (!row || !col) return invalid("the marker's row and column are whole numbers");
-      in.marker.row = *row;
-      in.marker.col = *col;
-    }
+    if (const std::string why = marker(charuco); !why.empty()) return invalid(why);
     if (!board.contains(in.marker)) {
       return invalid("marker " + in.marker.toString() + " is not on the board (" + board.describe() + ")");
     }
@@ -184,16 +234,7 @@ AssistInput parseAssistInput(const std::string& line, const Board& board) {
     in.kind = AssistInput::Kind::untouch;
     const bool charuco = board.pattern == Pattern::charuco;
     if (t.size() != (charuco ? 2u : 3u)) return invalid(charuco ? "use 'untouch ID'" : "use 'untouch ROW COL'");
-    if (charuco) {
-      const auto id = integer(t[1]);
-      if (!id) return invalid("the marker is the ChArUco corner's id, a whole number");
-      in.marker.id = *id;
-    } else {
-      const auto row = integer(t[1]), col = integer(t[2]);
-      if (!row || !col) return invalid("the marker's row and column are whole numbers");
-      in.marker.row = *row;
-      in.marker.col = *col;
-    }
+    if (const std::string why = marker(charuco); !why.empty()) return invalid(why);
     return in;
   }
   const bool one = t.size() == 1;
@@ -508,24 +549,13 @@ void AssistSession::checkStops() {
   const calib::NoiseModel noise = makeSolveOptions(config_).noise;
   if (setup_.mounting == Mounting::eye_to_hand) {
     // The board is static and the sensor fixed: every capture sees the markers where the first did.
-    const CaptureResult& a = rs.front();
-    const CaptureResult& b = rs.back();
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
     int n = 0;
-    for (const auto& mb : b.markers) {
-      if (!mb.valid()) continue;
-      for (const auto& ma : a.markers) {
-        if (ma.valid() && ma.id == mb.id) {
-          d += Eigen::Vector3d(mb.x - ma.x, mb.y - ma.y, mb.z - ma.z);
-          ++n;
-        }
-      }
-    }
-    if (n > 0 && (d / n).norm() > std::max(0.5, 10.0 * noise.sensor_sigma_mm)) {
+    const Eigen::Vector3d d = meanSharedShift(rs.front(), rs.back(), &n);
+    if (n > 0 && d.norm() > std::max(0.5, 10.0 * noise.sensor_sigma_mm)) {
       say_(fmt::format("  problem: in capture '{}' the board sits {:.2f} mm from where capture '{}' saw it: with "
                        "mounting eye_to_hand neither may move; fix the board and the sensor, then capture again and "
                        "`drop` the captures of the other position",
-                       last, (d / n).norm(), ds.captures.front().id));
+                       last, d.norm(), ds.captures.front().id));
     } else {
       say_("next: capture again (views average the noise), or type `touches` to go on to the touches");
     }
@@ -533,21 +563,9 @@ void AssistSession::checkStops() {
   }
   if (kept.size() == 2) {
     // One move: its length is all that can be compared yet (the rotation needs a second).
-    const CaptureResult& a = rs[0];
-    const CaptureResult& b = rs[1];
-    Eigen::Vector3d d = Eigen::Vector3d::Zero();
     int n = 0;
-    for (const auto& mb : b.markers) {
-      if (!mb.valid()) continue;
-      for (const auto& ma : a.markers) {
-        if (ma.valid() && ma.id == mb.id) {
-          d += Eigen::Vector3d(mb.x - ma.x, mb.y - ma.y, mb.z - ma.z);
-          ++n;
-        }
-      }
-    }
+    const Eigen::Vector3d d = meanSharedShift(rs[0], rs[1], &n);
     if (n > 0) {
-      d /= n;
       const double sensor = d.norm();
       const double robot = (ds.captures[1].robot_mm - ds.captures[0].robot_mm).norm();
       const calib::MoveConsistencyOptions limits;
@@ -612,22 +630,67 @@ std::optional<Eigen::Matrix3d> AssistSession::rotationSoFar() const {
   return fit->tool_R_sensor;
 }
 
-void AssistSession::adviseNextMove() {
-  const std::vector<std::size_t> kept = keptStops();
-  if (kept.empty()) return;
-  const CaptureResult& first = stops_[kept.front()].result;
-  const double view = maxMoveInView(first);
+std::optional<Eigen::Matrix3d> AssistSession::oneMoveRotationGuess(const Dataset& ds,
+                                                                   const std::vector<CaptureResult>& rs) const {
+  // One direction of moves: the rotation about it is open. What the plan needs of it is where the
+  // sensor sees the board: the move seen (R maps the board's shift -s onto the move) and the
+  // board's normal towards the sensor as base +Z (a board lying on the table) fix it well enough.
+  if (rs.size() < 2 || ds.captures.size() < 2) return std::nullopt;
+  const Eigen::Vector3d move = ds.captures[1].robot_mm - ds.captures[0].robot_mm;
+  int shared = 0;
+  const Eigen::Vector3d shift = meanSharedShift(rs[0], rs[1], &shared);
+  if (shared == 0 || move.norm() < 1.0 || shift.norm() < 1e-9) return std::nullopt;
   Eigen::Vector3d centre = Eigen::Vector3d::Zero();
-  Eigen::Vector3d normal_s = first.plane.normal;
   int n = 0;
-  for (const auto& m : first.markers) {
+  for (const auto& m : rs[0].markers) {
     if (m.valid()) {
       centre += Eigen::Vector3d(m.x, m.y, m.z);
       ++n;
     }
   }
+  Eigen::Vector3d normal_s = rs[0].plane.normal;
+  if (normal_s.dot(centre) > 0.0) normal_s = -normal_s;
+  const Eigen::Matrix3d tool_R_base = ds.base_R_tool.transpose();
+  const Eigen::Matrix3d h = (tool_R_base * move.normalized()) * (-shift).normalized().transpose() +
+                            (tool_R_base * Eigen::Vector3d::UnitZ()) * normal_s.normalized().transpose();
+  return calib::procrustesRotation(h);
+}
+
+std::vector<int> AssistSession::touchOrder() const {
+  const std::vector<std::size_t> kept = keptStops();
+  std::vector<int> order;
+  if (kept.empty()) return order;
+  std::vector<int> ids;
+  std::vector<Eigen::Vector3d> pos;
+  for (const auto& m : stops_[kept.front()].result.markers) {
+    if (m.valid()) {
+      ids.push_back(m.id);
+      pos.emplace_back(m.x, m.y, m.z);
+    }
+  }
+  const std::size_t want = static_cast<std::size_t>(contactsAdvised() + std::max(0, options_.checks_wanted));
+  for (const std::size_t i : calib::farthestPointOrder(pos, want)) order.push_back(ids[i]);
+  return order;
+}
+
+int AssistSession::contactsAdvised() const {
+  return std::max(options_.contacts_wanted, setup_.mounting == Mounting::eye_to_hand ? 3 : 1);
+}
+
+void AssistSession::adviseNextMove() {
+  const std::vector<std::size_t> kept = keptStops();
+  if (kept.empty()) return;
+  const CaptureResult& first = stops_[kept.front()].result;
+  const double view = maxMoveInView(first);
+  double z_sum = 0.0;
+  int n = 0;
+  for (const auto& m : first.markers) {
+    if (m.valid()) {
+      z_sum += m.z;
+      ++n;
+    }
+  }
   if (n == 0) return;
-  centre /= n;
   if (kept.size() == 1) {
     say_(view >= 10.0
              ? fmt::format("next: jog along X or Y by up to {:.0f} mm (the board stays in view), then capture",
@@ -644,49 +707,9 @@ void AssistSession::adviseNextMove() {
   }
   const calib::HandEyeProblem p = makeProblem(ds, rs);
   std::optional<Eigen::Matrix3d> rotation = rotationSoFar();
-  if (!rotation) {
-    // One direction of moves: the rotation about it is open. What the plan needs of it is where the
-    // sensor sees the board: the move seen (R maps the board's shift -s onto the move) and the
-    // board's normal towards the sensor as base +Z (a board lying on the table) fix it well enough.
-    const Eigen::Vector3d move = ds.captures[1].robot_mm - ds.captures[0].robot_mm;
-    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-    int shared = 0;
-    for (const auto& mb : rs[1].markers) {
-      if (!mb.valid()) continue;
-      for (const auto& ma : rs[0].markers) {
-        if (ma.valid() && ma.id == mb.id) {
-          shift += Eigen::Vector3d(mb.x - ma.x, mb.y - ma.y, mb.z - ma.z);
-          ++shared;
-        }
-      }
-    }
-    if (shared == 0 || move.norm() < 1.0) return;
-    if (normal_s.dot(centre) > 0.0) normal_s = -normal_s;
-    const Eigen::Matrix3d tool_R_base = ds.base_R_tool.transpose();
-    const Eigen::Matrix3d h = (tool_R_base * move.normalized()) * (-shift).normalized().transpose() +
-                              (tool_R_base * Eigen::Vector3d::UnitZ()) * normal_s.normalized().transpose();
-    rotation = calib::procrustesRotation(h);
-    if (!rotation) return;
-  }
-  calib::NextMoveOptions options;
-  options.lateral_mm.clear();
-  for (const double f : {0.25, 0.5, 0.75, 1.0}) {
-    if (view >= 10.0) options.lateral_mm.push_back(roundLength(f * view));
-  }
-  options.vertical_mm = {roundLength(0.05 * centre.z()), roundLength(0.1 * centre.z())};
-  std::sort(options.lateral_mm.begin(), options.lateral_mm.end());
-  options.lateral_mm.erase(std::unique(options.lateral_mm.begin(), options.lateral_mm.end()), options.lateral_mm.end());
-  options.vertical_mm.erase(std::unique(options.vertical_mm.begin(), options.vertical_mm.end()),
-                            options.vertical_mm.end());
-  for (const auto& m : first.markers) {
-    if (m.valid()) options.working_points_sensor_mm.emplace_back(m.x, m.y, m.z);
-  }
-  // Only moves that keep the whole board in view (the first capture's view, the rotation so far).
-  const View in_view = viewOf(first);
-  const Eigen::Matrix3d sensor_R_base = (ds.base_R_tool * *rotation).transpose();
-  options.feasible = [&first, in_view, sensor_R_base](const Eigen::Vector3d& move) {
-    return staysInView(first, in_view, sensor_R_base, move);
-  };
+  if (!rotation) rotation = oneMoveRotationGuess(ds, rs);
+  if (!rotation) return;
+  const calib::NextMoveOptions options = moveOptions(ds, first, view, z_sum / n, *rotation);
   // The noise as the solve will measure it (displacement_noise.h), once the moves show it: a
   // prediction with the priors alone would promise what a noisier cell cannot give.
   calib::NoiseModel noise = makeSolveOptions(config_).noise;
@@ -698,20 +721,65 @@ void AssistSession::adviseNextMove() {
     noise.robot_sigma_mm = measured.robot.used_mm;
   }
   const calib::NextMovePlan plan = calib::planNextMove(p, *rotation, noise, options);
+  sayPlan(plan, options, ds);
+}
+
+calib::NextMoveOptions AssistSession::moveOptions(const Dataset& ds, const CaptureResult& first, double view,
+                                                  double distance_mm, const Eigen::Matrix3d& rotation) const {
+  calib::NextMoveOptions options;
+  options.lateral_mm.clear();
+  for (const double f : {0.25, 0.5, 0.75, 1.0}) {
+    if (view >= 10.0) options.lateral_mm.push_back(roundLength(f * view));
+  }
+  std::sort(options.lateral_mm.begin(), options.lateral_mm.end());
+  options.lateral_mm.erase(std::unique(options.lateral_mm.begin(), options.lateral_mm.end()), options.lateral_mm.end());
+  options.vertical_mm = {roundLength(0.05 * distance_mm), roundLength(0.1 * distance_mm)};
+  options.vertical_mm.erase(std::unique(options.vertical_mm.begin(), options.vertical_mm.end()),
+                            options.vertical_mm.end());
+  for (const auto& m : first.markers) {
+    if (m.valid()) options.working_points_sensor_mm.emplace_back(m.x, m.y, m.z);
+  }
+  // The error predicted is the whole calibration's with the contacts the touches will advise.
+  const std::vector<int> order = touchOrder();
+  options.planned_contact_markers.assign(
+      order.begin(), order.begin() + std::min<std::ptrdiff_t>(contactsAdvised(), static_cast<std::ptrdiff_t>(order.size())));
+  // Only moves that keep the whole board in view (the first capture's view, the rotation so far)
+  // and the robot within its travel.
+  const View in_view = viewOf(first);
+  const Eigen::Matrix3d sensor_R_base = (ds.base_R_tool * rotation).transpose();
+  const Eigen::Vector3d origin = ds.captures.front().robot_mm;
+  const calib::RobotAxes axes = setup_.robot_axes;
+  const std::optional<TravelLimits> travel = options_.travel;
+  // The first capture is the session's (stops_), alive while the plan is made.
+  const CaptureResult* seen = &first;
+  options.feasible = [seen, in_view, sensor_R_base, origin, axes, travel](const Eigen::Vector3d& move) {
+    if (travel && !travel->contains(axes.toController(origin + move))) return false;
+    return staysInView(*seen, in_view, sensor_R_base, move);
+  };
+  return options;
+}
+
+void AssistSession::sayPlan(const calib::NextMovePlan& plan, const calib::NextMoveOptions& options,
+                            const Dataset& ds) {
+  const std::size_t planned = options.planned_contact_markers.size();
+  const std::string contacts = plan.includes_touches
+                                   ? fmt::format("with {} contact{}", planned, planned == 1 ? "" : "s")
+                                   : std::string("the rotation's share alone");
   const bool reached = !plan.moves_in_one_plane && plan.working_point_sigma_mm <= options_.target_mm;
   if (!plan.ok && !reached) {
     say_(fmt::format("next: no move of those tried (up to {:.0f} mm across, {:.0f} mm along Z, from capture '{}') keeps "
-                     "the board in view where no capture stands yet: capture from a stand-off with more room "
-                     "around the board, or type `done` (the rotation's error on the board now {} mm)",
+                     "the board in view{} where no capture stands yet: capture from a stand-off with more room "
+                     "around the board, or type `done` (the calibration's error on the board now {} mm, {})",
                      options.lateral_mm.empty() ? 0.0 : options.lateral_mm.back(), options.vertical_mm.back(),
-                     ds.captures.front().id, sigmaText(plan.working_point_sigma_mm, "{:.3f}")));
+                     ds.captures.front().id, options_.travel ? " and the robot within --travel" : "",
+                     sigmaText(plan.working_point_sigma_mm, "{:.3f}"), contacts));
     return;
   }
   if (reached) {
-    say_(fmt::format("target reached: the rotation's error on the board {:.3f} mm (target {:.3f} mm), "
+    say_(fmt::format("target reached: the calibration's error on the board {:.3f} mm {} (target {:.3f} mm), "
                      "rotation sigma {:.4f} deg; "
                      "type `done` to go on to the touches (more captures lower it further)",
-                     plan.working_point_sigma_mm, options_.target_mm, plan.rotation_sigma_deg));
+                     plan.working_point_sigma_mm, contacts, options_.target_mm, plan.rotation_sigma_deg));
     return;
   }
   const calib::MovePrediction& best = plan.candidates[static_cast<std::size_t>(plan.recommended)];
@@ -730,12 +798,30 @@ void AssistSession::adviseNextMove() {
     jog = fmt::format("by [{:+.1f}, {:+.1f}, {:+.1f}] mm", c.x(), c.y(), c.z());
   }
   std::string line = fmt::format(
-      "next: jog {} from capture '{}' (to robot {}): rotation sigma {} -> {} deg, on the board {} -> {} mm",
+      "next: jog {} from capture '{}' (to robot {}): rotation sigma {} -> {} deg, on the board {} -> {} mm ({})",
       jog, ds.captures.front().id, vec(setup_.robot_axes.toController(best.robot_mm)),
       sigmaText(plan.rotation_sigma_deg, "{:.4f}"), sigmaText(best.rotation_sigma_deg, "{:.4f}"),
-      sigmaText(plan.working_point_sigma_mm, "{:.3f}"), sigmaText(best.working_point_sigma_mm, "{:.3f}"));
+      sigmaText(plan.working_point_sigma_mm, "{:.3f}"), sigmaText(best.working_point_sigma_mm, "{:.3f}"), contacts);
   if (plan.moves_in_one_plane && std::isfinite(plan.rotation_sigma_deg)) {
     line += "; the moves so far lie in one plane, which cannot show the robot frame's handedness: this one leaves it";
+  }
+  // A target the touches' own noise cannot reach: more contacts, not more captures, lower it.
+  if (plan.includes_touches && plan.touch_floor_mm >= options_.target_mm) {
+    // n contacts leave sqrt(3 / n) c: below the target from n > 3 c^2 / target^2 on.
+    const double contact = makeSolveOptions(config_).noise.contact_sigma_mm;
+    const double needed = std::floor(3.0 * contact * contact / (options_.target_mm * options_.target_mm) + 1e-9) + 1.0;
+    int offered = 0;  // markers the reference capture shows
+    for (const auto& m : stops_[keptStops().front()].result.markers) offered += m.valid() ? 1 : 0;
+    const int most = std::min(kMaxContactsAdvised, offered);
+    line += fmt::format("; the touches alone leave {:.3f} mm {} ({:.3f} mm each), at or above the target {:.3f} mm "
+                        "however many captures: ",
+                        plan.touch_floor_mm, contacts, contact, options_.target_mm);
+    if (needed <= most) {
+      line += fmt::format("advise {0} or more (`--contacts {0}`) or a higher target", static_cast<int>(needed));
+    } else {
+      line += fmt::format("even {} contacts leave {:.3f} mm; set a target above that", most,
+                          std::sqrt(3.0 / std::max(1, most)) * contact);
+    }
   }
   say_(line);
 }
@@ -754,54 +840,15 @@ std::optional<Eigen::Vector3d> AssistSession::sensorPosition(int marker, std::si
 
 void AssistSession::startTouches() {
   const std::vector<std::size_t> kept = keptStops();
-  const bool fixed = setup_.mounting == Mounting::eye_to_hand;
   if (std::string why; !touchesCanStart(&why)) {
     say_("not yet: the touches need " + why);
     return;
   }
   phase_ = Phase::touches;
-  // The markers to touch: far apart on the board, seen in the reference capture. Farthest-point
-  // order: the two farthest apart first, then each the one farthest from all chosen.
+  // The markers to touch: far apart on the board, seen in the reference capture (touchOrder).
   const CaptureResult& ref = stops_[kept.front()].result;
-  std::vector<int> ids;
-  std::vector<Eigen::Vector3d> pos;
-  for (const auto& m : ref.markers) {
-    if (m.valid()) {
-      ids.push_back(m.id);
-      pos.emplace_back(m.x, m.y, m.z);
-    }
-  }
-  const int contacts = std::max(options_.contacts_wanted, fixed ? 3 : 1);
-  const std::size_t want = static_cast<std::size_t>(contacts + std::max(0, options_.checks_wanted));
-  std::vector<std::size_t> chosen;
-  double far = -1.0;
-  std::size_t fa = 0, fb = 0;
-  for (std::size_t i = 0; i < pos.size(); ++i) {
-    for (std::size_t j = i + 1; j < pos.size(); ++j) {
-      if ((pos[i] - pos[j]).norm() > far) {
-        far = (pos[i] - pos[j]).norm();
-        fa = i;
-        fb = j;
-      }
-    }
-  }
-  if (far > 0.0) chosen = {fa, fb};
-  while (chosen.size() < std::min(want, pos.size()) && !chosen.empty()) {
-    std::size_t best = 0;
-    double best_d = -1.0;
-    for (std::size_t i = 0; i < pos.size(); ++i) {
-      double d = INFINITY;
-      for (const std::size_t c : chosen) d = std::min(d, (pos[i] - pos[c]).norm());
-      if (d > best_d) {
-        best_d = d;
-        best = i;
-      }
-    }
-    if (!(best_d > 0.0)) break;
-    chosen.push_back(best);
-  }
-  advised_.clear();
-  for (const std::size_t c : chosen) advised_.push_back(ids[c]);
+  const int contacts = contactsAdvised();
+  advised_ = touchOrder();
   auto names = [&](std::size_t from, std::size_t to) {
     std::string s;
     for (std::size_t i = from; i < std::min(to, advised_.size()); ++i) {
@@ -857,7 +904,7 @@ void AssistSession::startTouches() {
   }
   const std::string form = setup_.board.pattern == Pattern::charuco ? "ID" : "ROW COL";
   const std::string as_contacts = names(0, static_cast<std::size_t>(contacts));
-  const std::string as_checks = names(static_cast<std::size_t>(contacts), want);
+  const std::string as_checks = names(static_cast<std::size_t>(contacts), advised_.size());
   say_(fmt::format("touches: touch these markers of capture '{}'{} with the TCP: as contacts {}{}. Type "
                    "`contact {} X Y Z` or `check {} X Y Z` with the TCP's position on each, then `done`",
                    stops_[kept.front()].spec.id, picture, as_contacts.empty() ? "(none found)" : as_contacts,

@@ -420,22 +420,9 @@ void readCaptureSource(const Reader& r, const YAML::Node& entry, const std::stri
   }
 }
 
-}  // namespace
-
-const char* toString(Mounting mounting) { return mounting == Mounting::eye_to_hand ? "eye_to_hand" : "eye_in_hand"; }
-const char* transformName(Mounting mounting) {
-  return mounting == Mounting::eye_to_hand ? "base_T_sensor" : "tool_T_sensor";
-}
-
-Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
-  const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/dataset-format.md)");
-  const YAML::Node root = r.load(yaml_text);  // const: a look-up of a missing key must not insert it
-  if (r.isEmpty(root)) r.failFile("the file is empty; see docs/dataset-format.md for what it holds");
-  r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes",
-                          "captures", "contacts", "checks"});
-  Dataset ds;
-  ds.file = file;
-
+/// The keys a setup (loadSetup) and a dataset (parseDataset) share, in this order: format, units,
+/// mounting, sensor, board, tool_rotation and robot_axes.
+void readSetupKeys(const Reader& r, const YAML::Node& root, Dataset& ds) {
   const YAML::Node format = r.required(root, "", "format");
   if (r.string(format, "format") != "gantrycal-dataset/1") {
     r.fail(format, "format", "expected 'gantrycal-dataset/1', got '" + format.Scalar() + "'");
@@ -453,13 +440,30 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
                  "'");
     }
   }
-  const bool fixed_sensor = ds.mounting == Mounting::eye_to_hand;
   ds.cloud_units = filters::CloudUnits::automatic;
   if (const YAML::Node sensor = root["sensor"]) readSensor(r, sensor, ds);
   ds.board = readBoard(r, r.required(root, "", "board"));
-
   readToolRotation(r, root, ds);
   readRobotAxes(r, root, ds);
+}
+
+}  // namespace
+
+const char* toString(Mounting mounting) { return mounting == Mounting::eye_to_hand ? "eye_to_hand" : "eye_in_hand"; }
+const char* transformName(Mounting mounting) {
+  return mounting == Mounting::eye_to_hand ? "base_T_sensor" : "tool_T_sensor";
+}
+
+Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
+  const auto r = YamlReader::throwing<DatasetError>(file, " (see docs/dataset-format.md)");
+  const YAML::Node root = r.load(yaml_text);  // const: a look-up of a missing key must not insert it
+  if (r.isEmpty(root)) r.failFile("the file is empty; see docs/dataset-format.md for what it holds");
+  r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes",
+                          "captures", "contacts", "checks"});
+  Dataset ds;
+  ds.file = file;
+  readSetupKeys(r, root, ds);
+  const bool fixed_sensor = ds.mounting == Mounting::eye_to_hand;
 
   const YAML::Node captures = r.required(root, "", "captures");
   if (!captures.IsSequence()) r.fail(captures, "captures", "expected a list of captures");
@@ -611,28 +615,7 @@ Dataset loadSetup(const fs::path& file) {
   r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes"});
   Dataset ds;
   ds.file = file;
-  const YAML::Node format = r.required(root, "", "format");
-  if (r.string(format, "format") != "gantrycal-dataset/1") {
-    r.fail(format, "format", "expected 'gantrycal-dataset/1', got '" + format.Scalar() + "'");
-  }
-  if (const YAML::Node units = root["units"]) {
-    if (r.string(units, "units") != "mm") r.fail(units, "units", "only 'mm' is supported in version 1");
-  }
-  if (const YAML::Node mounting = root["mounting"]) {
-    const std::string m = r.string(mounting, "mounting");
-    if (m == "eye_to_hand") {
-      ds.mounting = Mounting::eye_to_hand;
-    } else if (m != "eye_in_hand") {
-      r.fail(mounting, "mounting",
-             "use eye_in_hand (sensor on the gantry head) or eye_to_hand (sensor fixed above the work area), got '" + m +
-                 "'");
-    }
-  }
-  ds.cloud_units = filters::CloudUnits::automatic;
-  if (const YAML::Node sensor = root["sensor"]) readSensor(r, sensor, ds);
-  ds.board = readBoard(r, r.required(root, "", "board"));
-  readToolRotation(r, root, ds);
-  readRobotAxes(r, root, ds);
+  readSetupKeys(r, root, ds);
   return ds;
 }
 

@@ -759,7 +759,7 @@ std::optional<std::string> printScaleWarning(const Board& board, const calib::Bo
       measured, declared, 100.0 * pitch.ratio, pitch.sigma * declared, pitch.ratio < 1.0 ? "short" : "long", why_unknown);
 }
 
-double maxMoveInView(const CaptureResult& c) {
+std::optional<MarkerPinhole> fitMarkerPinhole(const CaptureResult& c) {
   Eigen::Matrix2d au = Eigen::Matrix2d::Zero(), av = Eigen::Matrix2d::Zero();
   Eigen::Vector2d bu = Eigen::Vector2d::Zero(), bv = Eigen::Vector2d::Zero();
   double z_sum = 0.0, u_min = INFINITY, u_max = -INFINITY, v_min = INFINITY, v_max = -INFINITY;
@@ -778,14 +778,20 @@ double maxMoveInView(const CaptureResult& c) {
     v_max = std::max(v_max, static_cast<double>(m.v));
     ++n;
   }
-  if (n < 6 || !(au.determinant() > 0.0) || !(av.determinant() > 0.0)) return 0.0;
-  const double fx = au.ldlt().solve(bu)(0), fy = av.ldlt().solve(bv)(0);
-  if (!(std::abs(fx) > 1.0) || !(std::abs(fy) > 1.0)) return 0.0;
-  const double z = z_sum / n;
-  const double border_u = (u_max - u_min) / 8.0, border_v = (v_max - v_min) / 8.0;  // the frame around the markers
-  const double room_u = std::max(u_min, c.width - 1.0 - u_max) - border_u;
-  const double room_v = std::max(v_min, c.height - 1.0 - v_max) - border_v;
-  return std::max({0.0, room_u * z / std::abs(fx), room_v * z / std::abs(fy)});
+  if (n < 6 || !(au.determinant() > 0.0) || !(av.determinant() > 0.0)) return std::nullopt;
+  const Eigen::Vector2d pu = au.ldlt().solve(bu), pv = av.ldlt().solve(bv);
+  return MarkerPinhole{pu(0), pu(1), pv(0), pv(1), u_min, u_max, v_min, v_max, z_sum / n};
+}
+
+double maxMoveInView(const CaptureResult& c) {
+  const std::optional<MarkerPinhole> pin = fitMarkerPinhole(c);
+  if (!pin || !(std::abs(pin->fx) > 1.0) || !(std::abs(pin->fy) > 1.0)) return 0.0;
+  const double z = pin->mean_z_mm;
+  // The frame around the markers: an eighth of their extent.
+  const double border_u = (pin->u_max - pin->u_min) / 8.0, border_v = (pin->v_max - pin->v_min) / 8.0;
+  const double room_u = std::max(pin->u_min, c.width - 1.0 - pin->u_max) - border_u;
+  const double room_v = std::max(pin->v_min, c.height - 1.0 - pin->v_max) - border_v;
+  return std::max({0.0, room_u * z / std::abs(pin->fx), room_v * z / std::abs(pin->fy)});
 }
 
 namespace {

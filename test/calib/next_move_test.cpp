@@ -2,6 +2,8 @@
 // problems the moves would really make, and against the errors of the solves that follow them.
 #include "gantrycal/calib/eye_in_hand/next_move.h"
 #include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/common/geometry.h"
+#include "gantrycal/calib/eye_in_hand/displacement_noise.h"
 #include "gantrycal/calib/eye_in_hand/hand_eye.h"
 #include "gantrycal/calib/eye_in_hand/observation_index.h"
 #include "gantrycal/calib/eye_in_hand/refinement.h"
@@ -380,6 +382,247 @@ TEST_CASE("next move: following the advice reaches a target with fewer captures 
   CHECK(advice_sum < six_sum);  // and fewer over the targets
   // The table of docs/accuracy.md ("The capture assistant"): every draw needs the same count.
   const int documented[3][3] = {{5, 5, 6}, {7, 9, 13}, {5, 6, 6}};
+  for (std::size_t p = 0; p < 3; ++p) {
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      INFO("policy " << names[p] << ", target " << targets[t] << " mm: update docs/accuracy.md with the test");
+      CHECK(total[p][t] == documented[p][t] * cells);
+      CHECK(worst[p][t] == documented[p][t]);
+    }
+  }
+  CHECK(rms > 0.75);
+  CHECK(rms < 1.33);
+}
+
+namespace {
+
+/// The markers the assistant advises as contacts: the `count` of the first capture farthest apart.
+std::vector<int> plannedContacts(const HandEyeProblem& problem, std::size_t count) {
+  std::vector<int> ids;
+  std::vector<Eigen::Vector3d> points;
+  for (const auto& o : problem.observations) {
+    if (o.capture == 0) {
+      ids.push_back(o.marker);
+      points.push_back(o.sensor_mm);
+    }
+  }
+  std::vector<int> out;
+  for (const std::size_t i : farthestPointOrder(points, count)) out.push_back(ids[i]);
+  return out;
+}
+
+/// The whole calibration's 1-sigma error on the first capture's markers (RMS over them of
+/// sqrt(trace(J C J^T)), J = [-B [R p]x, B]) of a real problem with its contacts, its covariance
+/// at the truth with the noise it was drawn with.
+double wholeOnBoard(const HandEyeProblem& problem, const SyntheticScene& scene, const NoiseModel& noise) {
+  const ObservationIndex index = indexObservations(problem);
+  const std::vector<char> use(problem.observations.size(), 1);
+  std::vector<int> contacts(problem.contacts.size());
+  for (std::size_t c = 0; c < contacts.size(); ++c) contacts[c] = static_cast<int>(c);
+  RefineOptions refine;
+  refine.loss = RobustLoss::none;
+  const RefinementInput input{problem, index, use, contacts, scene.tool_R_sensor, scene.tool_t_sensor_mm, noise, refine};
+  const auto covariance = handEyeCovariance(input);
+  if (!covariance || !covariance->allFinite()) return INFINITY;
+  double sum = 0.0;
+  const std::vector<Eigen::Vector3d> points = firstCaptureMarkers(problem);
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = scene.tool_R_sensor * p;
+    Eigen::Matrix3d cross;
+    cross << 0, -q.z(), q.y(), q.z(), 0, -q.x(), -q.y(), q.x(), 0;
+    Eigen::Matrix<double, 3, 6> j;
+    j.leftCols<3>() = -problem.base_R_tool * cross;
+    j.rightCols<3>() = problem.base_R_tool;
+    sum += (j * *covariance * j.transpose()).trace();
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
+}  // namespace
+
+TEST_CASE("next move: with the contacts planned the whole error on the board is the solve's own covariance's",
+          "[calib][next_move]") {
+  // The plan's whole error for each candidate against the covariance of the problem that move
+  // really makes (exact markers, so that its new capture sees what the plan assumed), with the
+  // planned contacts touched.
+  SyntheticScene scene = goodCellScene();
+  const HandEyeProblem three = makeSyntheticProblem(scene, 41, true);
+  const std::vector<int> planned = plannedContacts(three, 2);
+  REQUIRE(planned.size() == 2);
+  const NoiseModel noise = sceneNoise(scene);
+  NextMoveOptions options;
+  options.working_points_sensor_mm = firstCaptureMarkers(three);
+  options.planned_contact_markers = planned;
+  const NextMovePlan plan = planNextMove(three, scene.tool_R_sensor, noise, options);
+  REQUIRE(plan.ok);
+  CHECK(plan.includes_touches);
+  CHECK(plan.touch_floor_mm == Approx(std::sqrt(1.5) * noise.contact_sigma_mm));
+  scene.contact_markers = planned;
+  scene.check_markers.clear();
+  {
+    const HandEyeProblem now = makeSyntheticProblem(scene, 41, true);
+    CHECK(plan.working_point_sigma_mm == Approx(wholeOnBoard(now, scene, noise)).epsilon(1e-6));
+  }
+  // The rotation's share alone, without the contacts planned, is larger: its lever arm is from the
+  // sensor, while t fitted to the contacts takes most of it back on the board.
+  NextMoveOptions alone = options;
+  alone.planned_contact_markers.clear();
+  const NextMovePlan share = planNextMove(three, scene.tool_R_sensor, noise, alone);
+  CHECK_FALSE(share.includes_touches);
+  CHECK(share.touch_floor_mm == 0.0);
+  for (std::size_t i = 0; i < plan.candidates.size(); i += 5) {
+    const MovePrediction& c = plan.candidates[i];
+    INFO("candidate " << c.move_mm.transpose());
+    SyntheticScene with = scene;
+    with.robot_mm.push_back(c.robot_mm);
+    const HandEyeProblem real = makeSyntheticProblem(with, 41, true);
+    CHECK(c.working_point_sigma_mm == Approx(wholeOnBoard(real, with, noise)).epsilon(1e-3));
+    CHECK(c.working_point_sigma_mm >= plan.touch_floor_mm * 0.9);
+  }
+  // Ranked by the whole error.
+  for (std::size_t i = 1; i < plan.candidates.size(); ++i) {
+    CHECK(plan.candidates[i].working_point_sigma_mm >= plan.candidates[i - 1].working_point_sigma_mm);
+  }
+  // One move: the rotation, and so the whole error, is not determined yet.
+  SyntheticScene one = withMoves(goodCellScene(), {{60, 0, 0}});
+  const HandEyeProblem two = makeSyntheticProblem(one, 41);
+  options.working_points_sensor_mm = firstCaptureMarkers(two);
+  const NextMovePlan open = planNextMove(two, one.tool_R_sensor, noise, options);
+  REQUIRE(open.ok);
+  CHECK(std::isinf(open.working_point_sigma_mm));
+  CHECK(std::isfinite(open.candidates[static_cast<std::size_t>(open.recommended)].working_point_sigma_mm));
+}
+
+TEST_CASE("next move: the whole error predicted on the board covers the calibration's, and the advice reaches it "
+          "with fewer captures",
+          "[calib][next_move]") {
+  // docs/accuracy.md, "The capture assistant": 30 cells (robot noise 0.02 mm, twice the prior),
+  // worked as the assistant works them: the contacts planned are the two markers of the first
+  // capture farthest apart, the noise the priors (NoiseModel's defaults) until three captures
+  // measure it (measureDisplacementNoise), the rotation the truth for the second move only and
+  // fitted after that. The advice follows the plan until the whole error on the board (at the
+  // truth, from the covariance of the real problem with its contacts) meets the lowest target or
+  // 15 captures; then the planned markers are touched (contact noise 0.03 mm) and the problem
+  // solved (solveHandEye, the priors). Coverage: the error that solve's transform puts on the first
+  // capture's markers (RMS over them) over the last plan's prediction for it, RMS over the cells.
+  // Captures needed: as in the test above, for the whole error; the fixed patterns' moves the same.
+  // Targets just above the touches' own floor (sqrt(3 / 2) x 0.03 = 0.037 mm): most of the error
+  // is theirs, and every capture takes a little of the rotation's rest.
+  const std::vector<double> targets{0.045, 0.042, 0.040, 0.039};
+  const std::vector<Eigen::Vector3d> xy{{80, 0, 0}, {0, 80, 0}, {0, 0, 0}};
+  const std::vector<Eigen::Vector3d> six{{80, 0, 0}, {0, 80, 0}, {0, 0, -40}, {-80, 0, 0}, {0, -80, 0}, {0, 0, 0}};
+  std::vector<std::vector<int>> total(3, std::vector<int>(targets.size(), 0)), worst = total;
+  double ratio_sq = 0.0;
+  int cells = 0;
+  const NoiseModel prior;  // what a user states: robot 0.01 mm, half the truth
+  for (unsigned seed = 300; seed < 330; ++seed) {
+    SyntheticScene base = goodCellScene();
+    base.robot_sigma_mm = 0.02;
+    base.check_markers.clear();
+    base.contact_markers = plannedContacts(makeSyntheticProblem(base, seed), 2);
+    REQUIRE(base.contact_markers.size() == 2);
+    const NoiseModel truth = sceneNoise(base);
+    auto sceneOf = [&](const std::vector<Eigen::Vector3d>& moves) {
+      SyntheticScene s = withMoves(base, moves);
+      s.robot_sigma_mm = base.robot_sigma_mm;
+      s.contact_markers = base.contact_markers;
+      s.check_markers.clear();
+      return s;
+    };
+    auto whole = [&](const std::vector<Eigen::Vector3d>& moves) {
+      const SyntheticScene s = sceneOf(moves);
+      return wholeOnBoard(makeSyntheticProblem(s, seed), s, truth);
+    };
+    std::vector<std::vector<double>> errors(3);
+    for (const auto* pattern : {&xy, &six}) {
+      std::vector<Eigen::Vector3d> moves;
+      auto& out = errors[pattern == &xy ? 1 : 2];
+      while (static_cast<int>(moves.size()) + 1 < kMaxCaptures) {
+        moves.push_back((*pattern)[moves.size() % pattern->size()]);
+        out.push_back(whole(moves));
+      }
+    }
+    std::vector<Eigen::Vector3d> moves{{80, 0, 0}};
+    errors[0].push_back(whole(moves));
+    double predicted = INFINITY;
+    while (static_cast<int>(moves.size()) + 1 < kMaxCaptures && errors[0].back() > targets.back()) {
+      const SyntheticScene s = sceneOf(moves);
+      const HandEyeProblem problem = makeSyntheticProblem(s, seed);
+      Eigen::Matrix3d rotation = s.tool_R_sensor;
+      NoiseModel noise = prior;
+      if (moves.size() >= 2) {
+        const ObservationIndex index = indexObservations(problem);
+        const auto fit = fitRotation(problem, index);
+        REQUIRE(fit);
+        rotation = fit->tool_R_sensor;
+        const NoiseReport measured =
+            measureDisplacementNoise(problem, index, rotation, std::vector<char>(problem.observations.size(), 1), prior);
+        noise.sensor_sigma_mm = measured.sensor.used_mm;
+        noise.robot_sigma_mm = measured.robot.used_mm;
+      }
+      NextMoveOptions options;
+      options.working_points_sensor_mm = firstCaptureMarkers(problem);
+      options.planned_contact_markers = base.contact_markers;
+      const NextMovePlan plan = planNextMove(problem, rotation, noise, options);
+      REQUIRE(plan.ok);
+      const MovePrediction& pick = plan.candidates[static_cast<std::size_t>(plan.recommended)];
+      moves.push_back(pick.move_mm);
+      predicted = pick.working_point_sigma_mm;
+      errors[0].push_back(whole(moves));
+    }
+    for (std::size_t p = 0; p < 3; ++p) {
+      for (std::size_t t = 0; t < targets.size(); ++t) {
+        const int n = capturesFor(errors[p], targets[t]);
+        total[p][t] += n;
+        worst[p][t] = std::max(worst[p][t], n);
+      }
+    }
+    // The solve after the touches, against the last prediction.
+    const SyntheticScene s = sceneOf(moves);
+    const HandEyeProblem problem = makeSyntheticProblem(s, seed);
+    SolveOptions options;
+    options.noise = prior;
+    const SolveResult r = solveHandEye(problem, options);
+    INFO(r.message);
+    REQUIRE(r.ok());
+    REQUIRE(std::isfinite(predicted));
+    double sum = 0.0;
+    const std::vector<Eigen::Vector3d> points = firstCaptureMarkers(problem);
+    for (const auto& p : points) {
+      const Eigen::Vector3d e = (r.rotation * p + r.translation_mm) - (s.tool_R_sensor * p + s.tool_t_sensor_mm);
+      sum += e.squaredNorm();
+    }
+    ratio_sq += sum / static_cast<double>(points.size()) / (predicted * predicted);
+    ++cells;
+  }
+  const double rms = std::sqrt(ratio_sq / cells);
+  std::ostringstream out;
+  out.setf(std::ios::fixed);
+  out.precision(2);
+  out << "captures to reach the whole error on the board (mean over " << cells << " cells, worst; " << kMaxCaptures + 1
+      << " = not within " << kMaxCaptures << ")\n  target mm      ";
+  out.precision(3);
+  for (const double t : targets) out << "  " << t << "      ";
+  out.precision(2);
+  const char* names[] = {"advice      ", "fixed x, y  ", "fixed 6-stop"};
+  for (std::size_t p = 0; p < 3; ++p) {
+    out << "\n  " << names[p] << "  ";
+    for (std::size_t t = 0; t < targets.size(); ++t) {
+      out << "  " << static_cast<double>(total[p][t]) / cells << " (" << worst[p][t] << ")";
+    }
+  }
+  out << "\nthe solve's error on the board over the last prediction (noise measured as the assistant does): RMS "
+      << rms;
+  const std::string table = out.str();
+  INFO(table);
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) std::printf("%s\n", table.c_str());
+  for (std::size_t t = 0; t < targets.size(); ++t) {
+    INFO("target " << targets[t] << " mm");
+    CHECK(total[0][t] < total[1][t]);   // fewer than the x, y pattern at every target,
+    CHECK(total[0][t] <= total[2][t]);  // never more than the 6-stop pattern (here: as many)
+    CHECK(worst[0][t] <= kMaxCaptures);
+  }
+  // The table of docs/accuracy.md ("The whole error on the board"): every draw needs the same count.
+  const int documented[3][4] = {{5, 6, 9, 12}, {6, 9, 15, 16}, {5, 6, 9, 12}};
   for (std::size_t p = 0; p < 3; ++p) {
     for (std::size_t t = 0; t < targets.size(); ++t) {
       INFO("policy " << names[p] << ", target " << targets[t] << " mm: update docs/accuracy.md with the test");

@@ -249,6 +249,84 @@ TEST_CASE("assist session: robot positions that disagree with the sensor are nam
   CHECK_THAT(out, Contains("swapped"));
 }
 
+TEST_CASE("assist session: the advice stays within the travel, counts the contacts, and says when only more contacts "
+          "reach the target",
+          "[assist]") {
+  // --travel as typed, and what a wrong one says.
+  std::string why;
+  const auto travel = parseTravel("0:335,370:800,-100:390", &why);
+  REQUIRE(travel);
+  CHECK(travel->min_mm.isApprox(Eigen::Vector3d(0, 370, -100)));
+  CHECK(travel->max_mm.isApprox(Eigen::Vector3d(335, 800, 390)));
+  CHECK(toString(*travel) == "0:335,370:800,-100:390");
+  CHECK(travel->contains(Eigen::Vector3d(335, 370, 0)));
+  CHECK_FALSE(travel->contains(Eigen::Vector3d(336, 400, 0)));
+  CHECK_FALSE(parseTravel("0:335,370:800", &why));
+  CHECK_THAT(why, Contains("three ranges are needed"));
+  CHECK_FALSE(parseTravel("0:335,800:370,0:1", &why));
+  CHECK_THAT(why, Contains("Y's minimum is not below its maximum"));
+  CHECK_FALSE(parseTravel("0:335,370:8x0,0:1", &why));
+  CHECK_THAT(why, Contains("Y's maximum '8x0' is not a number"));
+  CHECK_FALSE(parseTravel("0:335,370:800,0:1,4:5", &why));
+  CHECK_THAT(why, Contains("more than three ranges"));
+  CHECK_FALSE(parseTravel("0-335,370:800,0:1", &why));
+  CHECK_THAT(why, Contains("X's range '0-335' has no ':'"));
+
+  SimulatorOptions o = smallCell(12);
+  o.moves_mm = {{60, 0, 0}, {0, 60, 0}, {0, 0, 40}};
+  const Cell cell = simulatedCell("assist_session_travel", o);
+  const Dataset setup = loadSetup(writeSetup(cell.ds, cell.dir / "setup.yaml"));
+  auto run = [&](const AssistOptions& options) {
+    std::vector<std::string> said;
+    AssistSession session(setup, PipelineConfig{}, options, [&](const std::string& l) { said.push_back(l); });
+    for (const auto& c : cell.ds.captures) {
+      REQUIRE(session.addCapture(c));
+      session.apply(parseAssistInput(position(c.robot_mm), setup.board));
+    }
+    return said;
+  };
+  // The travel: every move advised ends within it (the moves made stand at its edges).
+  AssistOptions limited;
+  limited.travel = travel;
+  int advised = 0;
+  for (const auto& l : run(limited)) {
+    const std::size_t at = l.find("(to robot [");
+    if (l.rfind("next: jog ", 0) != 0 || at == std::string::npos) continue;
+    INFO(l);
+    std::istringstream in(l.substr(at + 11));
+    Eigen::Vector3d robot;
+    char comma = 0;
+    in >> robot.x() >> comma >> robot.y() >> comma >> robot.z();
+    REQUIRE(in);
+    CHECK(travel->contains(robot));
+    CHECK_THAT(l, Contains("(with 2 contacts)"));
+    ++advised;
+  }
+  CHECK(advised >= 2);
+  // Contacts: the prediction counts those advised; a target the touches' own noise cannot reach
+  // (sqrt(3 / 2) x 0.03 = 0.037 mm with 2) asks for more of them, not more captures.
+  AssistOptions strict;
+  strict.target_mm = 0.03;
+  std::string all;
+  for (const auto& l : run(strict)) all += l + "\n";
+  INFO(all);
+  CHECK_THAT(all, Contains("the touches alone leave 0.037 mm with 2 contacts (0.030 mm each), at or above the target "
+                           "0.030 mm however many captures: advise 4 or more (`--contacts 4`) or a higher target"));
+  // A target no number of contacts reaches.
+  AssistOptions impossible;
+  impossible.target_mm = 0.005;
+  all.clear();
+  for (const auto& l : run(impossible)) all += l + "\n";
+  CHECK_THAT(all, Contains("however many captures: even 20 contacts leave 0.012 mm; set a target above that"));
+  AssistOptions four;
+  four.contacts_wanted = 4;
+  four.target_mm = 0.03;
+  all.clear();
+  for (const auto& l : run(four)) all += l + "\n";
+  CHECK_THAT(all, Contains("(with 4 contacts)"));
+  CHECK_THAT(all, !Contains("the touches alone leave"));
+}
+
 TEST_CASE("assist session: a capture without the board is left out, its position still taken, and drop and skip "
           "keep the pairing",
           "[assist]") {
@@ -382,7 +460,8 @@ TEST_CASE("assist end to end: captures written one by one, positions appended to
   writeFileAtomically(input, "");
   test::CliResult result;
   std::thread assistant([&] {
-    result = test::runCliUnchecked(fmt::format("assist {} --setup {} --input {} --timeout 60 --poll-ms 50",
+    result = test::runCliUnchecked(fmt::format("assist {} --setup {} --input {} --timeout 60 --poll-ms 50 "
+                                               "--contacts 2 --travel=-1000:1000,-1000:1000,-1000:1000",
                                                test::shellQuote(watch.string()), test::shellQuote(setup.string()),
                                                test::shellQuote(input.string())));
   });
@@ -446,6 +525,8 @@ TEST_CASE("assist end to end: captures written one by one, positions appended to
   }
   CHECK(written.contacts.size() == cell.ds.contacts.size());
   CHECK(written.checks.size() == cell.ds.checks.size());
+  // The log keeps the options a replay needs.
+  CHECK_THAT(readText(watch / "assist.log"), Contains("\ncontacts\t2\ntravel\t-1000:1000,-1000:1000,-1000:1000\n"));
   // The log replays the session: the same lines, the same dataset.
   const test::CliResult replay = test::runCli("assist " + test::shellQuote(watch.string()) + " --replay");
   INFO(replay.output);

@@ -49,4 +49,37 @@ double spreadCondition(const std::vector<Eigen::Vector3d>& points) {
   return s1 / s2;
 }
 
+std::vector<std::size_t> farthestPointOrder(const std::vector<Eigen::Vector3d>& points, std::size_t count) {
+  std::vector<std::size_t> chosen;
+  double far = 0.0;
+  std::size_t fa = 0, fb = 0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    for (std::size_t j = i + 1; j < points.size(); ++j) {
+      if ((points[i] - points[j]).norm() > far) {
+        far = (points[i] - points[j]).norm();
+        fa = i;
+        fb = j;
+      }
+    }
+  }
+  if (!(far > 0.0) || count == 0) return chosen;
+  chosen = {fa, fb};
+  chosen.resize(std::min<std::size_t>(2, count));
+  while (chosen.size() < std::min(count, points.size())) {
+    std::size_t best = 0;
+    double best_d = -1.0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      double d = kInf;
+      for (const std::size_t c : chosen) d = std::min(d, (points[i] - points[c]).norm());
+      if (d > best_d) {
+        best_d = d;
+        best = i;
+      }
+    }
+    if (!(best_d > 0.0)) break;
+    chosen.push_back(best);
+  }
+  return chosen;
+}
+
 }  // namespace gantrycal::calib

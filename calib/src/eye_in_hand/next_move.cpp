@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 namespace gantrycal::calib {
 namespace {
@@ -91,6 +92,57 @@ double pointsSigmaMm(const Eigen::Matrix3d& covariance, const Eigen::Matrix3d& t
   return std::sqrt(sum / static_cast<double>(points.size()));
 }
 
+/// The whole calibration's covariance (theta rad, t mm; refinement.h's two-stage estimator) that
+/// `problem` would give with contacts on `markers`, each touched where the first capture and
+/// eq. (1) put it (t = 0: the covariance does not depend on t); nullopt when the rotation is not
+/// determined (as rotationCovariance) or no planned marker is seen in the first capture.
+std::optional<Matrix6d> calibrationCovariance(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor,
+                                              const NoiseModel& noise, const std::vector<int>& markers) {
+  if (!(spreadOf(problem.robot_mm).extent(1) >= kDirectionMm)) return std::nullopt;
+  HandEyeProblem with = problem;
+  with.contacts.clear();
+  with.checks.clear();
+  for (const int marker : markers) {
+    for (const auto& o : problem.observations) {
+      if (o.capture == 0 && o.marker == marker) {
+        with.contacts.push_back({marker, problem.robot_mm[0] + problem.base_R_tool * (tool_R_sensor * o.sensor_mm)});
+        break;
+      }
+    }
+  }
+  if (with.contacts.empty()) return std::nullopt;
+  const ObservationIndex index = indexObservations(with);
+  const std::vector<char> use(with.observations.size(), 1);
+  std::vector<int> contacts(with.contacts.size());
+  for (std::size_t c = 0; c < contacts.size(); ++c) contacts[c] = static_cast<int>(c);
+  RefineOptions refine;
+  refine.loss = RobustLoss::none;  // at the prediction every residual is its noise: no outlier
+  const RefinementInput input{with, index, use, contacts, tool_R_sensor, Eigen::Vector3d::Zero(), noise, refine};
+  const std::optional<Matrix6d> covariance = handEyeCovariance(input);
+  if (!covariance || !covariance->allFinite()) return std::nullopt;
+  return covariance;
+}
+
+/// The RMS over `points` (sensor frame) of the whole calibration's 1-sigma error length at each,
+/// sqrt(trace(J C J^T)) with J = [-B [R p]x, B] (hand_eye.cpp's check rows, without the point's
+/// own measurement); infinite without a covariance.
+double pointsCalibrationSigmaMm(const std::optional<Matrix6d>& covariance, const Eigen::Matrix3d& base_R_tool,
+                                const Eigen::Matrix3d& tool_R_sensor, const std::vector<Eigen::Vector3d>& points) {
+  if (points.empty()) return 0.0;
+  if (!covariance) return std::numeric_limits<double>::infinity();
+  double sum = 0.0;
+  for (const auto& p : points) {
+    const Eigen::Vector3d q = tool_R_sensor * p;
+    Eigen::Matrix3d cross;
+    cross << 0, -q.z(), q.y(), q.z(), 0, -q.x(), -q.y(), q.x(), 0;
+    Eigen::Matrix<double, 3, 6> j;
+    j.leftCols<3>() = -base_R_tool * cross;
+    j.rightCols<3>() = base_R_tool;
+    sum += std::max(0.0, (j * *covariance * j.transpose()).trace());
+  }
+  return std::sqrt(sum / static_cast<double>(points.size()));
+}
+
 }  // namespace
 
 NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor,
@@ -103,12 +155,25 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
   const std::vector<Eigen::Vector3d>& points = options.working_points_sensor_mm;
   plan.rotation_covariance = rotationCovariance(problem, tool_R_sensor, noise);
   plan.rotation_sigma_deg = sigmaDeg(plan.rotation_covariance);
-  plan.working_point_sigma_mm = pointsSigmaMm(plan.rotation_covariance, tool_R_sensor, points);
+  // The working points' error: the rotation's share, or with the contacts planned the whole
+  // calibration's.
+  const bool whole = !points.empty() && !options.planned_contact_markers.empty();
+  const auto pointsSigma = [&](const HandEyeProblem& p, const Eigen::Matrix3d& rotation_covariance) {
+    if (!whole) return pointsSigmaMm(rotation_covariance, tool_R_sensor, points);
+    return pointsCalibrationSigmaMm(calibrationCovariance(p, tool_R_sensor, noise, options.planned_contact_markers),
+                                    p.base_R_tool, tool_R_sensor, points);
+  };
+  plan.includes_touches = whole;
+  if (whole) {
+    plan.touch_floor_mm = std::sqrt(3.0 / static_cast<double>(options.planned_contact_markers.size())) *
+                          noise.contact_sigma_mm;
+  }
+  plan.working_point_sigma_mm = pointsSigma(problem, plan.rotation_covariance);
   // What the plan minimises: the working points' error when there are any (A-optimal over them:
   // a plan that minimised the worst axis alone chased the rotation about the optical axis, which
   // moves the board's points least, and needed more captures; docs/accuracy.md).
-  const auto key = [&](double rotation_sigma_deg, const Eigen::Matrix3d& covariance) {
-    return points.empty() ? rotation_sigma_deg : pointsSigmaMm(covariance, tool_R_sensor, points);
+  const auto key = [&](double rotation_sigma_deg, double working_point_sigma_mm) {
+    return points.empty() ? rotation_sigma_deg : working_point_sigma_mm;
   };
   const Spread spread = spreadOf(problem.robot_mm);
   plan.moves_in_one_plane = problem.robot_mm.size() < 4 || !(spread.extent(2) >= kDirectionMm);
@@ -153,8 +218,7 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     if (options.feasible && !options.feasible(move)) return;
     const HandEyeProblem with = withCapture(problem, robot);
     const Eigen::Matrix3d covariance = rotationCovariance(with, tool_R_sensor, noise);
-    plan.candidates.push_back({move, robot, sigmaDeg(covariance), covariance,
-                               pointsSigmaMm(covariance, tool_R_sensor, points)});
+    plan.candidates.push_back({move, robot, sigmaDeg(covariance), covariance, pointsSigma(with, covariance)});
   };
   for (const auto& d : lateral) {
     for (const double l : options.lateral_mm) consider(d, l);
@@ -166,7 +230,7 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     plan.message = "no candidate move: give lengths to try (NextMoveOptions), or every one leaves what is feasible";
     return plan;
   }
-  const auto keyOf = [&key](const MovePrediction& c) { return key(c.rotation_sigma_deg, c.rotation_covariance); };
+  const auto keyOf = [&key](const MovePrediction& c) { return key(c.rotation_sigma_deg, c.working_point_sigma_mm); };
   std::sort(plan.candidates.begin(), plan.candidates.end(), [&keyOf](const MovePrediction& a, const MovePrediction& b) {
     if (keyOf(a) != keyOf(b)) return keyOf(a) < keyOf(b);
     return a.move_mm.norm() < b.move_mm.norm();
@@ -191,7 +255,7 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
   }
   double best = std::numeric_limits<double>::infinity();
   for (const std::size_t i : shortlist) best = std::min(best, value[i]);
-  const double now = key(plan.rotation_sigma_deg, plan.rotation_covariance);
+  const double now = key(plan.rotation_sigma_deg, plan.working_point_sigma_mm);
   auto goodEnough = [&](double v) {
     if (v == best) return true;
     if (!std::isfinite(now)) return v <= 1.01 * best;

@@ -8,6 +8,7 @@
 //
 // The session is a function of its events (captures read, lines given) only, in order: the
 // command line's folder watcher and input reader feed it, and its log replays it.
+#include <gantrycal/calib/eye_in_hand/next_move.h>
 #include <gantrycal/pipeline/config.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/runner.h>
@@ -24,16 +25,39 @@
 
 namespace gantrycal::pipeline {
 
+/// The gantry's travel, in the controller's axes as it shows them (robot_axes), mm.
+struct TravelLimits {
+  Eigen::Vector3d min_mm = Eigen::Vector3d::Zero();
+  Eigen::Vector3d max_mm = Eigen::Vector3d::Zero();
+  bool contains(const Eigen::Vector3d& controller_mm) const {
+    return (controller_mm.array() >= min_mm.array()).all() && (controller_mm.array() <= max_mm.array()).all();
+  }
+};
+
+/// Travel limits as `--travel` gives them: "XMIN:XMAX,YMIN:YMAX,ZMIN:ZMAX" (mm, controller axes,
+/// each minimum below its maximum); nullopt with `error` saying what is wrong.
+std::optional<TravelLimits> parseTravel(const std::string& text, std::string* error);
+/// The inverse of parseTravel (what the log records).
+std::string toString(const TravelLimits& travel);
+
+/// The most contacts the assistant advises (`--contacts`).
+inline constexpr int kMaxContactsAdvised = 20;
+
 struct AssistOptions {
-  /// The rotation's share of the error on the board (the RMS over the first capture's markers of
-  /// the error its uncertainty puts on each, mm) at which the captures are enough: "target
-  /// reached" (with moves in three directions).
+  /// The calibration's predicted error on the board at which the captures are enough, mm: the RMS
+  /// over the first capture's markers of the 1-sigma error the calibration would put on each,
+  /// rotation and translation, with the contacts advised (contacts_wanted, the noise's contact
+  /// prior; calib::NextMoveOptions::planned_contact_markers): "target reached" (with moves in
+  /// three directions).
   double target_mm = 0.05;
   int contacts_wanted = 2;  ///< markers advised as contacts (eye_to_hand: at least 3)
   int checks_wanted = 4;    ///< markers advised as checks
   /// Where the reference capture's annotated picture is written (reference.png): the markers'
   /// indices to touch. Empty: none written.
   std::filesystem::path picture_dir;
+  /// The moves advised keep the robot inside these (unset: no limit known; the line gives the
+  /// target position to check).
+  std::optional<TravelLimits> travel;
 };
 
 /// One line of the session's input, typed at the prompt or appended to the input file
@@ -127,6 +151,20 @@ class AssistSession {
   bool touchesCanStart(std::string* why = nullptr) const;
   std::optional<Eigen::Vector3d> sensorPosition(int marker, std::size_t* stop = nullptr) const;
   std::optional<Eigen::Matrix3d> rotationSoFar() const;
+  /// The markers to touch, seen in the reference capture (the first kept), farthest apart first:
+  /// the first contactsAdvised() of them as contacts, then the checks.
+  std::vector<int> touchOrder() const;
+  int contactsAdvised() const;
+  /// With one move the rotation about it is open: a guess good enough to plan with (the move seen,
+  /// the board's normal as base +Z); nullopt without a move or a shared marker.
+  std::optional<Eigen::Matrix3d> oneMoveRotationGuess(const Dataset& ds, const std::vector<CaptureResult>& rs) const;
+  /// The planner's candidates and what it values them by: lengths within the first capture's view,
+  /// the first capture's markers as the working points, the contacts touchOrder advises, moves that
+  /// keep the board in view (with `rotation`) and the robot within options_.travel.
+  calib::NextMoveOptions moveOptions(const Dataset& ds, const CaptureResult& first, double view, double distance_mm,
+                                     const Eigen::Matrix3d& rotation) const;
+  /// The plan's line: the move advised with the predicted errors, the target reached, or no move.
+  void sayPlan(const calib::NextMovePlan& plan, const calib::NextMoveOptions& options, const Dataset& ds);
 
   Dataset setup_;
   PipelineConfig config_;

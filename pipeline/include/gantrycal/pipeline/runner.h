@@ -174,6 +174,16 @@ inline constexpr const char* kNoRobotRuler = "without robot moves to compare wit
 std::optional<std::string> printScaleWarning(const Board& board, const calib::BoardPitch& pitch, bool corrected,
                                              const std::string& why_unknown = kNoRobotRuler);
 
+/// The pinhole u = fx x / z + cx, v = fy y / z + cy that capture `c`'s markers fit (least squares
+/// over its valid markers with depth), with their pixel extent and mean depth; nullopt for fewer
+/// than 6 such markers or a degenerate fit.
+struct MarkerPinhole {
+  double fx = 0, cx = 0, fy = 0, cy = 0;
+  double u_min = 0, u_max = 0, v_min = 0, v_max = 0;
+  double mean_z_mm = 0;
+};
+std::optional<MarkerPinhole> fitMarkerPinhole(const CaptureResult& c);
+
 /// The longest move along the image's rows or columns that keeps the board of capture `c` in view,
 /// mm at the board's distance (0 when not measurable): the pinhole u = fx x / z + cx (and v) fitted
 /// to its markers gives the view's scale there; the room is the free image beside the markers'

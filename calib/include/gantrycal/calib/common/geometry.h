@@ -3,6 +3,7 @@
 // points is. Pure functions on Eigen types.
 #include <Eigen/Core>
 
+#include <cstddef>
 #include <vector>
 
 namespace gantrycal::calib {
@@ -19,5 +20,11 @@ RigidFit fitRigidWeighted(const std::vector<Eigen::Vector3d>& from, const std::v
 /// Condition number s1 / s2 of the centred points' two largest singular values (infinite for
 /// fewer than 2 distinct points or points on one line).
 double spreadCondition(const std::vector<Eigen::Vector3d>& points);
+
+/// Up to `count` indices into `points` spread as far apart as they go (farthest-point order: the
+/// two farthest apart first, then each time the one farthest from all chosen; ties to the lower
+/// index). Empty when fewer than two distinct points; stops early when every point left
+/// coincides with a chosen one.
+std::vector<std::size_t> farthestPointOrder(const std::vector<Eigen::Vector3d>& points, std::size_t count);
 
 }  // namespace gantrycal::calib

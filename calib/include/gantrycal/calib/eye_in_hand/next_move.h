@@ -10,7 +10,8 @@
 // Candidates: the base axes and the diagonals of X and Y, both signs, at the lengths asked for
 // (NextMoveOptions), less those the caller's `feasible` refuses. A move to where a capture
 // already is is not one. They are ranked by the RMS error the rotation's covariance puts on the
-// working points (A-optimal over the board's markers; without working points, by the rotation's
+// working points (A-optimal over the board's markers; with the contacts to come planned, the whole
+// calibration's error there, translation included; without working points, by the rotation's
 // sigma about its weakest axis). Once the moves span two
 // directions but not three (10 mm or more along each counts), a move out of their plane (along Z
 // for moves in X and Y) is what the plan recommends even when another would shrink the rotation's
@@ -44,6 +45,15 @@ struct NextMoveOptions {
   /// When set, a candidate move (base frame, from the first capture) it returns false for is not
   /// one: the caller's view and travel (the pipeline keeps the board in the image).
   std::function<bool(const Eigen::Vector3d& move_mm)> feasible;
+  /// The markers the contacts will touch (ids the first capture sees: the touches the assistant
+  /// will advise). Given, with working points, working_point_sigma_mm is the whole calibration's
+  /// error at them -- the rotation's and the translation's these contacts give (the noise model's
+  /// contact noise) -- as the solve's check rows predict it (J Sigma J^T, J = [-B [R p]x, B]:
+  /// hand_eye.cpp) from the solve's own two-stage covariance (refinement.h), and the candidates
+  /// are ranked by it. The rotation's error then counts with its lever arm from the contacts (t
+  /// is fitted to them), not from the sensor. Empty: the rotation's share alone
+  /// (workingPointSigmaMm, the lever arm from the sensor).
+  std::vector<int> planned_contact_markers;
 };
 
 /// The error, mm, that a rotation covariance (rad^2, tool frame) puts on a point at
@@ -63,7 +73,9 @@ struct MovePrediction {
   /// The rotation's covariance with this capture added, rad^2, tool frame (infinite diagonal when
   /// it would not be determined).
   Eigen::Matrix3d rotation_covariance = Eigen::Matrix3d::Zero();
-  /// The RMS error that rotation error puts on NextMoveOptions::working_points_sensor_mm, mm.
+  /// The RMS error that rotation error puts on NextMoveOptions::working_points_sensor_mm, mm;
+  /// with NextMoveOptions::planned_contact_markers, the whole calibration's error there (infinite
+  /// when it would not be determined).
   double working_point_sigma_mm = 0.0;
 };
 
@@ -85,6 +97,12 @@ struct NextMovePlan {
   /// sigma; while the rotation is open, within 1 % of the best sigma) -- of those out of the
   /// moves' plane while they span two directions but not three.
   int recommended = -1;
+  /// working_point_sigma_mm counts the translation the planned contacts give (the whole error).
+  bool includes_touches = false;
+  /// What the planned contacts' own noise leaves at any point however well the rotation is known,
+  /// mm: sqrt(3 / n) x contact sigma for n contacts (0 without planned contacts). A target below it
+  /// needs more contacts, not more captures.
+  double touch_floor_mm = 0.0;
 };
 
 /// The plan for the capture after those of `problem` (its observations and robot positions;
