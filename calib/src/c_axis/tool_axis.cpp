@@ -1,0 +1,468 @@
+// The C axis that turns the tool only: calib/include/gantrycal/calib/c_axis/tool_axis.h.
+#include "gantrycal/calib/c_axis/tool_axis.h"
+#include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/common/statistics.h"
+
+#include "common/text.h"
+
+#include <ceres/ceres.h>
+#include <ceres/rotation.h>
+
+#include <Eigen/Geometry>
+#include <Eigen/SVD>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <optional>
+
+namespace gantrycal::calib {
+
+const char* toolAxisStatusName(ToolAxisStatus status) {
+  switch (status) {
+    case ToolAxisStatus::ok: return "ok";
+    case ToolAxisStatus::invalid_input: return "invalid_input";
+    case ToolAxisStatus::too_few_angles: return "too_few_angles";
+    case ToolAxisStatus::span_too_small: return "span_too_small";
+    case ToolAxisStatus::tool_on_axis: return "tool_on_axis";
+    case ToolAxisStatus::touches_disagree: return "touches_disagree";
+    case ToolAxisStatus::no_solution: return "no_solution";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using detail::num;
+
+/// The plane basis of a tilt (exp([tx, ty, 0]x) applied to e_x, e_y, e_z): e1, e2, u.
+template <typename T>
+void tiltBasis(const T* tilt, T* e1, T* e2, T* u) {
+  const T axis[3] = {tilt[0], tilt[1], T(0)};
+  const T x[3] = {T(1), T(0), T(0)}, y[3] = {T(0), T(1), T(0)}, z[3] = {T(0), T(0), T(1)};
+  ceres::AngleAxisRotatePoint(axis, x, e1);
+  ceres::AngleAxisRotatePoint(axis, y, e2);
+  ceres::AngleAxisRotatePoint(axis, z, u);
+}
+
+/// (1)'s offset (I - Rot(u, s theta)) a with a = a1 e1 + a2 e2 (u x e1 = e2, u x e2 = -e1).
+template <typename T>
+void tcpOffset(const T* tilt, const T* a, const T* scale, double theta_rad, T* out) {
+  T e1[3], e2[3], u[3];
+  tiltBasis(tilt, e1, e2, u);
+  const T phi = scale[0] * T(theta_rad);
+  const T c = T(1) - ceres::cos(phi), s = ceres::sin(phi);
+  const T k1 = a[0] * c + a[1] * s;  // along e1: a1 (1 - cos) - (-a2) sin
+  const T k2 = a[1] * c - a[0] * s;  // along e2: a2 (1 - cos) - a1 sin
+  for (int i = 0; i < 3; ++i) out[i] = k1 * e1[i] + k2 * e2[i];
+}
+
+/// One touch's residual of (2), whitened: (p_k + offset(theta_k) - q_m) / sigma.
+struct TouchCost {
+  Eigen::Vector3d robot;
+  double theta_rad;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* tilt, const T* a, const T* scale, const T* q, T* residual) const {
+    T offset[3];
+    tcpOffset(tilt, a, scale, theta_rad, offset);
+    for (int i = 0; i < 3; ++i) residual[i] = (T(robot(i)) + offset[i] - q[i]) * T(inv_sigma);
+    return true;
+  }
+};
+
+/// The angle in (-pi, pi].
+double wrap(double rad) { return std::remainder(rad, 2.0 * kPi); }
+
+/// The part of the circle the angles cover, deg: 360 less the largest gap between them (taken
+/// modulo 360); 0 for fewer than two.
+double coverageDeg(const std::vector<double>& deg) {
+  std::vector<double> on;
+  for (const double d : deg) on.push_back(d - 360.0 * std::floor(d / 360.0));
+  std::sort(on.begin(), on.end());
+  if (on.size() < 2) return 0.0;
+  double gap = on.front() + 360.0 - on.back();
+  for (std::size_t i = 1; i < on.size(); ++i) gap = std::max(gap, on[i] - on[i - 1]);
+  return 360.0 - gap;
+}
+
+/// The distinct values of `deg` (closer than `same` are one), sorted.
+std::vector<double> distinctAngles(std::vector<double> deg, double same) {
+  std::sort(deg.begin(), deg.end());
+  std::vector<double> out;
+  for (const double d : deg) {
+    if (out.empty() || d - out.back() > same) out.push_back(d);
+  }
+  return out;
+}
+
+struct Start {
+  double tilt[2] = {0, 0};
+  double a[2] = {0, 0};
+  double scale = 1.0;
+};
+
+/// Step 3: the closed-form start from the touches of the markers used (by marker slot).
+std::optional<Start> closedFormStart(const std::vector<std::vector<int>>& by_marker,
+                                     const std::vector<CAxisTouch>& touches) {
+  // The circles' plane: each marker's -p_k centred, stacked; u its least-spread direction.
+  Eigen::MatrixXd centred(0, 3);
+  std::size_t most = 0;
+  for (std::size_t m = 0; m < by_marker.size(); ++m) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int k : by_marker[m]) mean -= touches[static_cast<std::size_t>(k)].robot_mm;
+    mean /= static_cast<double>(by_marker[m].size());
+    const Eigen::Index row = centred.rows();
+    centred.conservativeResize(row + static_cast<Eigen::Index>(by_marker[m].size()), 3);
+    for (std::size_t i = 0; i < by_marker[m].size(); ++i) {
+      centred.row(row + static_cast<Eigen::Index>(i)) =
+          (-touches[static_cast<std::size_t>(by_marker[m][i])].robot_mm - mean).transpose();
+    }
+    if (by_marker[m].size() > by_marker[most].size()) most = m;
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(centred, Eigen::ComputeFullV);
+  Eigen::Vector3d u = svd.matrixV().col(2);
+  if (u.z() < 0.0) u = -u;
+  if (!u.allFinite() || !(u.z() > 0.5)) return std::nullopt;  // not an axis near the gantry's Z
+  Start start;
+  const Eigen::Vector3d axis = Eigen::Vector3d::UnitZ().cross(u);
+  if (axis.norm() > 1e-12) {
+    const Eigen::Vector3d t = axis.normalized() * std::acos(std::clamp(u.z(), -1.0, 1.0));
+    start.tilt[0] = t.x();
+    start.tilt[1] = t.y();
+  }
+  double e1[3], e2[3], uu[3];
+  tiltBasis(start.tilt, e1, e2, uu);
+  const Eigen::Map<const Eigen::Vector3d> b1(e1), b2(e2);
+  // The circle of the marker touched most, in the plane (Kasa: x^2 + y^2 + D x + E y + F = 0).
+  const std::vector<int>& ks = by_marker[most];
+  if (ks.size() < 3) return std::nullopt;
+  Eigen::MatrixXd design(static_cast<Eigen::Index>(ks.size()), 3);
+  Eigen::VectorXd rhs(static_cast<Eigen::Index>(ks.size()));
+  std::vector<Eigen::Vector2d> xy;
+  for (std::size_t i = 0; i < ks.size(); ++i) {
+    const Eigen::Vector3d v = -touches[static_cast<std::size_t>(ks[i])].robot_mm;
+    xy.emplace_back(v.dot(b1), v.dot(b2));
+  }
+  Eigen::Vector2d shift = Eigen::Vector2d::Zero();  // centred, for conditioning
+  for (const auto& p : xy) shift += p;
+  shift /= static_cast<double>(xy.size());
+  for (std::size_t i = 0; i < xy.size(); ++i) {
+    const Eigen::Vector2d p = xy[i] - shift;
+    const auto r = static_cast<Eigen::Index>(i);
+    design.row(r) << p.x(), p.y(), 1.0;
+    rhs(r) = -p.squaredNorm();
+  }
+  const Eigen::Vector3d def = design.colPivHouseholderQr().solve(rhs);
+  const Eigen::Vector2d centre(-def(0) / 2.0, -def(1) / 2.0);
+  const double r2 = centre.squaredNorm() - def(2);
+  if (!def.allFinite() || !(r2 > 0.0)) return std::nullopt;
+  const double radius = std::sqrt(r2);
+  // The angle of each touch about the centre is angle(-a) + s theta: s = +1 or -1, whichever
+  // leaves the tighter phase, then the slope by least squares on the unwrapped angles.
+  std::vector<double> psi, theta;
+  for (std::size_t i = 0; i < ks.size(); ++i) {
+    const Eigen::Vector2d d = xy[i] - shift - centre;
+    psi.push_back(std::atan2(d.y(), d.x()));
+    theta.push_back(radFromDeg(touches[static_cast<std::size_t>(ks[i])].c_deg));
+  }
+  double best_length = -1.0, phase = 0.0, sign = 1.0;
+  for (const double s : {1.0, -1.0}) {
+    double cx = 0.0, cy = 0.0;
+    for (std::size_t i = 0; i < psi.size(); ++i) {
+      cx += std::cos(psi[i] - s * theta[i]);
+      cy += std::sin(psi[i] - s * theta[i]);
+    }
+    const double length = std::hypot(cx, cy);
+    if (length > best_length) {
+      best_length = length;
+      phase = std::atan2(cy, cx);
+      sign = s;
+    }
+  }
+  double st = 0.0, sp = 0.0, stt = 0.0, stp = 0.0;
+  const double n = static_cast<double>(psi.size());
+  for (std::size_t i = 0; i < psi.size(); ++i) {
+    const double unwrapped = phase + sign * theta[i] + wrap(psi[i] - phase - sign * theta[i]);
+    st += theta[i];
+    sp += unwrapped;
+    stt += theta[i] * theta[i];
+    stp += theta[i] * unwrapped;
+  }
+  const double det = n * stt - st * st;
+  if (det > 1e-12) {
+    start.scale = (n * stp - st * sp) / det;
+    phase = (sp - start.scale * st) / n;
+  } else {
+    start.scale = sign;
+  }
+  // -a points at the phase at theta = 0.
+  start.a[0] = -radius * std::cos(phase);
+  start.a[1] = -radius * std::sin(phase);
+  return start;
+}
+
+/// sqrt(g^T C g) for the unit direction of `v` in a 2x2 covariance, or the RMS per axis when v is
+/// within its noise.
+double lengthSigma(const Eigen::Vector2d& v, const Eigen::Matrix2d& c) {
+  const double rms = std::sqrt(std::max(0.0, c.trace() / 2.0));
+  if (!(v.norm() > 3.0 * rms)) return rms;
+  const Eigen::Vector2d g = v.normalized();
+  return std::sqrt(std::max(0.0, g.dot(c * g)));
+}
+
+}  // namespace
+
+Eigen::Vector3d ToolAxisResult::tcpOffsetAt(double c_deg) const {
+  // (1) with a = -offset: a (1 - cos) - (u x a) sin.
+  const Eigen::Vector3d a = -offset_mm;
+  const double phi = encoder_scale * radFromDeg(c_deg);
+  return a * (1.0 - std::cos(phi)) - direction_base.cross(a) * std::sin(phi);
+}
+
+ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options) {
+  ToolAxisResult result;
+  result.residual_mm.assign(touches.size(), Eigen::Vector3d::Zero());
+  result.used.assign(touches.size(), 0);
+  // 1. Input.
+  if (touches.empty()) {
+    result.message = "no touch: touch one marker with the TCP at 4 or more C angles over 180 deg or more";
+    return result;
+  }
+  for (std::size_t k = 0; k < touches.size(); ++k) {
+    if (!touches[k].robot_mm.allFinite() || !std::isfinite(touches[k].c_deg)) {
+      result.message = "touch " + std::to_string(k + 1) + " has a value that is not a number";
+      return result;
+    }
+  }
+  if (!(options.touch_sigma_mm > 0.0) || !(options.robot_sigma_mm >= 0.0)) {
+    result.message = "the touch noise must be above 0 mm";
+    return result;
+  }
+  std::map<int, std::size_t> slot;
+  std::vector<std::vector<int>> all_by_marker;
+  for (std::size_t k = 0; k < touches.size(); ++k) {
+    const auto [it, added] = slot.emplace(touches[k].marker, all_by_marker.size());
+    if (added) {
+      all_by_marker.emplace_back();
+      result.markers.push_back(touches[k].marker);
+    }
+    all_by_marker[it->second].push_back(static_cast<int>(k));
+  }
+  // Markers touched twice or more carry the axis; one touched once only fixes its own q_m.
+  std::vector<std::vector<int>> by_marker;
+  std::vector<std::size_t> used_slots;
+  std::vector<double> angles;
+  const auto isKnown = [&](int marker) {
+    for (const auto& [id, base] : options.known_marker_base_mm) {
+      if (id == marker && base.allFinite()) return true;
+    }
+    return false;
+  };
+  std::size_t most_touched = 0;
+  for (std::size_t m = 0; m < all_by_marker.size(); ++m) {
+    if (all_by_marker[m].size() < 2 && !isKnown(result.markers[m])) {
+      result.warnings.push_back("marker " + std::to_string(result.markers[m]) +
+                                " is touched once: one touch of a marker says nothing about the axis; not used");
+      continue;
+    }
+    by_marker.push_back(all_by_marker[m]);
+    used_slots.push_back(m);
+    most_touched = std::max(most_touched, all_by_marker[m].size());
+    for (const int k : all_by_marker[m]) {
+      angles.push_back(touches[static_cast<std::size_t>(k)].c_deg);
+      result.used[static_cast<std::size_t>(k)] = 1;
+    }
+  }
+  const std::vector<double> distinct = distinctAngles(angles, options.same_angle_deg);
+  result.angles = static_cast<int>(distinct.size());
+  result.span_deg = coverageDeg(distinct);
+  if (result.angles < options.min_angles || most_touched < 3) {
+    result.status = ToolAxisStatus::too_few_angles;
+    result.message = result.angles < options.min_angles
+                         ? "the touches of markers touched twice or more are at " + std::to_string(result.angles) +
+                               " distinct C angle" + (result.angles == 1 ? "" : "s") + ", " +
+                               std::to_string(options.min_angles) + " or more are needed"
+                         : "no marker is touched at 3 or more C angles (the circle the TCP turns on needs 3 of one "
+                           "marker)";
+    result.message += ": touch one marker with the TCP at C = 0, 90, 180 and 270 deg (or more angles over 180 deg or "
+                      "more)";
+    return result;
+  }
+  if (result.span_deg < options.min_span_deg) {
+    result.status = ToolAxisStatus::span_too_small;
+    result.message = "the C angles cover " + num(result.span_deg, 1) + " deg of the turn, " + num(options.min_span_deg, 0) +
+                     " deg or more are needed (the circle the TCP turns on is not determined by a short arc): touch "
+                     "at angles over 180 deg or more, e.g. C = 0, 90, 180 and 270 deg";
+    return result;
+  }
+  const double sigma = std::sqrt(options.touch_sigma_mm * options.touch_sigma_mm +
+                                 options.robot_sigma_mm * options.robot_sigma_mm);
+  // 2. The TCP on the axis: the touches' scatter about each marker's mean is their noise's alone.
+  double scatter = 0.0;
+  int scatter_dof = 0;
+  for (const auto& ks : by_marker) {
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const int k : ks) mean += touches[static_cast<std::size_t>(k)].robot_mm;
+    mean /= static_cast<double>(ks.size());
+    for (const int k : ks) scatter += (touches[static_cast<std::size_t>(k)].robot_mm - mean).squaredNorm();
+    scatter_dof += 3 * (static_cast<int>(ks.size()) - 1);
+  }
+  const double rms_scatter = std::sqrt(scatter / scatter_dof);  // per axis
+  if (scatter / (sigma * sigma) <= chiSquareQuantile(options.gate_probability, scatter_dof)) {
+    result.status = ToolAxisStatus::tool_on_axis;
+    result.message = "the TCP stays where it is as C turns (the touches of each marker scatter " + num(rms_scatter, 3) +
+                     " mm per axis, as the touches' noise " + num(sigma, 3) +
+                     " mm alone does): the TCP is on the C axis, nothing needs calibrating; the axis's tilt cannot be "
+                     "measured this way (it would need a TCP off the axis)";
+    return result;
+  }
+  // 3. The start.
+  const std::optional<Start> start = closedFormStart(by_marker, touches);
+  if (!start) {
+    result.status = ToolAxisStatus::no_solution;
+    result.message = "the touches do not lie on circles about an axis near the gantry's Z: check that C turns "
+                     "about Z and that each touch's C angle is the one it was made at";
+    return result;
+  }
+  // 4. Maximum likelihood.
+  double tilt[2] = {start->tilt[0], start->tilt[1]};
+  double a[2] = {start->a[0], start->a[1]};
+  double scale = start->scale;
+  std::vector<Eigen::Vector3d> q(by_marker.size(), Eigen::Vector3d::Zero());
+  for (std::size_t m = 0; m < by_marker.size(); ++m) {
+    for (const int k : by_marker[m]) {
+      double offset[3];
+      tcpOffset(tilt, a, &scale, radFromDeg(touches[static_cast<std::size_t>(k)].c_deg), offset);
+      q[m] += touches[static_cast<std::size_t>(k)].robot_mm + Eigen::Map<Eigen::Vector3d>(offset);
+    }
+    q[m] /= static_cast<double>(by_marker[m].size());
+  }
+  // Known marker positions are held.
+  std::vector<char> known(by_marker.size(), 0);
+  for (std::size_t m = 0; m < by_marker.size(); ++m) {
+    for (const auto& [id, base] : options.known_marker_base_mm) {
+      if (id == result.markers[used_slots[m]] && base.allFinite()) {
+        q[m] = base;
+        known[m] = 1;
+      }
+    }
+  }
+  ceres::Problem problem;
+  for (std::size_t m = 0; m < by_marker.size(); ++m) {
+    for (const int k : by_marker[m]) {
+      const CAxisTouch& t = touches[static_cast<std::size_t>(k)];
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TouchCost, 3, 2, 2, 1, 3>(
+                                   new TouchCost{t.robot_mm, radFromDeg(t.c_deg), 1.0 / sigma}),
+                               nullptr, tilt, a, &scale, q[m].data());
+    }
+  }
+  for (std::size_t m = 0; m < by_marker.size(); ++m) {
+    if (known[m]) problem.SetParameterBlockConstant(q[m].data());
+  }
+  ceres::Solver::Options solver_options;
+  solver_options.linear_solver_type = ceres::DENSE_QR;
+  solver_options.max_num_iterations = 100;
+  solver_options.function_tolerance = 1e-14;
+  solver_options.gradient_tolerance = 1e-14;
+  solver_options.parameter_tolerance = 1e-13;
+  solver_options.logging_type = ceres::SILENT;
+  solver_options.num_threads = 1;
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver_options, &problem, &summary);
+  if (!summary.IsSolutionUsable()) {
+    result.status = ToolAxisStatus::no_solution;
+    result.message = "the fit of the C axis failed: " + summary.message;
+    return result;
+  }
+  ceres::Covariance::Options covariance_options;
+  covariance_options.algorithm_type = ceres::DENSE_SVD;
+  ceres::Covariance covariance(covariance_options);
+  const std::vector<std::pair<const double*, const double*>> blocks{
+      {tilt, tilt}, {tilt, a}, {tilt, &scale}, {a, a}, {a, &scale}, {&scale, &scale}};
+  if (!covariance.Compute(blocks, &problem)) {
+    result.status = ToolAxisStatus::no_solution;
+    result.message = "the C axis is not determined by these touches (its covariance is singular): touch at more "
+                     "angles over 180 deg or more";
+    return result;
+  }
+  std::vector<const double*> params{tilt, a, &scale};
+  Eigen::Matrix<double, 5, 5, Eigen::RowMajor> c;
+  covariance.GetCovarianceMatrix(params, c.data());
+  result.covariance = c;
+
+  double e1[3], e2[3], u[3];
+  tiltBasis(tilt, e1, e2, u);
+  const Eigen::Map<const Eigen::Vector3d> b1(e1), b2(e2), axis(u);
+  result.direction_base = axis;
+  result.tilt_deg = std::acos(std::clamp(axis.z(), -1.0, 1.0)) * kDegPerRad;
+  result.tilt_sigma_deg = lengthSigma(Eigen::Vector2d(tilt[0], tilt[1]), c.topLeftCorner<2, 2>()) * kDegPerRad;
+  result.tilt_azimuth_deg =
+      std::hypot(axis.x(), axis.y()) > 0.0 ? std::atan2(axis.y(), axis.x()) * kDegPerRad : 0.0;
+  result.offset_mm = -(a[0] * b1 + a[1] * b2);
+  result.radius_mm = std::hypot(a[0], a[1]);
+  result.radius_sigma_mm = lengthSigma(Eigen::Vector2d(a[0], a[1]), c.block<2, 2>(2, 2));
+  result.offset_sigma_mm = std::sqrt(std::max(0.0, c.block<2, 2>(2, 2).trace() / 2.0));
+  result.encoder_scale = scale;
+  result.encoder_scale_sigma = std::sqrt(std::max(0.0, c(4, 4)));
+  result.marker_base_mm.assign(result.markers.size(), Eigen::Vector3d::Constant(std::nan("")));
+  for (std::size_t m = 0; m < by_marker.size(); ++m) result.marker_base_mm[used_slots[m]] = q[m];
+
+  // 5. The residuals against their noise.
+  int used = 0;
+  double sum_sq = 0.0;
+  int worst = -1;
+  double worst_sigma = 0.0;
+  for (std::size_t m = 0; m < by_marker.size(); ++m) {
+    for (const int k : by_marker[m]) {
+      const CAxisTouch& t = touches[static_cast<std::size_t>(k)];
+      const Eigen::Vector3d r = t.robot_mm + result.tcpOffsetAt(t.c_deg) - q[m];
+      result.residual_mm[static_cast<std::size_t>(k)] = r;
+      sum_sq += r.squaredNorm();
+      ++used;
+      if (r.norm() / sigma > worst_sigma) {
+        worst_sigma = r.norm() / sigma;
+        worst = k;
+      }
+    }
+  }
+  result.rms_mm = std::sqrt(sum_sq / used);
+  result.chi_square = sum_sq / (sigma * sigma);
+  result.dof = 3 * used - 5 - 3 * static_cast<int>(std::count(known.begin(), known.end(), 0));
+  if (result.dof > 0) {
+    result.chi_square_threshold = chiSquareQuantile(options.gate_probability, result.dof);
+    if (result.chi_square > result.chi_square_threshold) {
+      const CAxisTouch& t = touches[static_cast<std::size_t>(worst)];
+      result.status = ToolAxisStatus::touches_disagree;
+      result.message = "the touches do not fit one turn of the C axis (RMS " + num(result.rms_mm, 3) +
+                       " mm against their noise " + num(sigma, 3) + " mm per axis); the worst, touch " +
+                       std::to_string(worst + 1) + " (marker " + std::to_string(t.marker) + " at C = " +
+                       num(t.c_deg, 2) + " deg), is " + num(result.residual_mm[static_cast<std::size_t>(worst)].norm(), 3) +
+                       " mm off: a wrong C angle, a marker touched elsewhere, or a marker that moved; touch it again";
+      return result;
+    }
+  }
+  // 6. Warnings.
+  if (result.span_deg < options.advised_span_deg) {
+    result.warnings.push_back("the C angles cover " + num(result.span_deg, 1) + " deg of the turn: touches over " +
+                              num(options.advised_span_deg, 0) + " deg or more determine the tilt (now " +
+                              num(result.tilt_sigma_deg, 4) + " deg 1 sigma) and the offset better");
+  }
+  if (scale < 0.0) {
+    result.warnings.push_back("C counts the other way: a positive C turns the tool clockwise about the axis seen from "
+                              "above (encoder scale " + num(scale, 5) + "); the result holds as measured, but check "
+                              "which way the controller counts C: the dataset's angles are meant counter-clockwise");
+  }
+  const double off = std::abs(std::abs(scale) - 1.0);
+  if (off > 3.0 * result.encoder_scale_sigma && off > 5e-4) {
+    result.warnings.push_back("the C encoder reads " + num(100.0 * std::abs(1.0 / std::abs(scale) - 1.0), 2) +
+                              " % " + (std::abs(scale) < 1.0 ? "more" : "less") + " than the axis turns (scale " +
+                              num(std::abs(scale), 5) + " +- " + num(result.encoder_scale_sigma, 5) +
+                              "): check the axis's gear ratio or steps per degree in the controller");
+  }
+  result.status = ToolAxisStatus::ok;
+  return result;
+}
+
+}  // namespace gantrycal::calib

@@ -1,0 +1,246 @@
+// The C axis that turns the tool only (calib/c_axis/tool_axis.h, issue 29): the fit against the
+// truth it was drawn from and its 1 sigma, an oracle handed the true marker positions, and every
+// refusal.
+#include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/c_axis/tool_axis.h"
+
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace gantrycal::calib;
+using Catch::Matchers::Contains;
+
+namespace {
+
+/// A C axis: direction, the TCP's offset from it at C = 0 (perpendicular to it), the encoder's scale.
+struct AxisTruth {
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();
+  double scale = 1.0;
+
+  /// (1) of tool_axis.h: the TCP from the controller's position at C = c_deg.
+  Eigen::Vector3d tcpOffsetAt(double c_deg) const {
+    const Eigen::Vector3d a = -offset_mm;
+    return a - Eigen::AngleAxisd(scale * radFromDeg(c_deg), direction) * a;
+  }
+};
+
+/// An axis tilted `tilt_deg` towards `azimuth_deg` (from base +X), the TCP `radius_mm` off it
+/// towards `offset_azimuth_deg`.
+AxisTruth axisOf(double tilt_deg, double azimuth_deg, double radius_mm, double offset_azimuth_deg, double scale) {
+  AxisTruth t;
+  const Eigen::Vector3d lean(std::cos(radFromDeg(azimuth_deg)), std::sin(radFromDeg(azimuth_deg)), 0.0);
+  t.direction = Eigen::AngleAxisd(radFromDeg(tilt_deg), Eigen::Vector3d::UnitZ().cross(lean).normalized()) *
+                Eigen::Vector3d::UnitZ();
+  Eigen::Vector3d off(std::cos(radFromDeg(offset_azimuth_deg)), std::sin(radFromDeg(offset_azimuth_deg)), 0.0);
+  off -= t.direction * t.direction.dot(off);
+  t.offset_mm = off.normalized() * radius_mm;
+  t.scale = scale;
+  return t;
+}
+
+/// Touches of each marker (fixed at `markers_base`) at each of `angles`: the controller's position
+/// that puts the TCP on it, with the touch's and the robot's noise.
+std::vector<CAxisTouch> touchesOf(const AxisTruth& truth, const std::vector<Eigen::Vector3d>& markers_base,
+                                  const std::vector<double>& angles, std::mt19937& rng, double touch_sigma = 0.03,
+                                  double robot_sigma = 0.01) {
+  std::normal_distribution<double> touch(0.0, touch_sigma), robot(0.0, robot_sigma);
+  std::vector<CAxisTouch> out;
+  for (std::size_t m = 0; m < markers_base.size(); ++m) {
+    for (const double c : angles) {
+      const Eigen::Vector3d where = markers_base[m] + Eigen::Vector3d(touch(rng), touch(rng), touch(rng));
+      CAxisTouch t;
+      t.marker = static_cast<int>(m) * 10;
+      t.c_deg = c;
+      t.robot_mm = where - truth.tcpOffsetAt(c) + Eigen::Vector3d(robot(rng), robot(rng), robot(rng));
+      out.push_back(t);
+    }
+  }
+  return out;
+}
+
+const std::vector<Eigen::Vector3d> kTwoMarkers{{250.0, 320.0, 3.0}, {370.0, 410.0, 3.0}};
+const std::vector<double> kEightAngles{0, 45, 90, 135, 180, 225, 270, 315};
+
+}  // namespace
+
+TEST_CASE("tool axis: the fit finds the axis, the offset and the encoder's scale it was drawn from",
+          "[calib][c_axis]") {
+  std::mt19937 rng(7);
+  const AxisTruth truth = axisOf(0.4, 30.0, 25.0, -60.0, 1.002);
+  const std::vector<CAxisTouch> touches = touchesOf(truth, kTwoMarkers, kEightAngles, rng);
+  const ToolAxisResult r = solveToolAxis(touches);
+  INFO(r.message);
+  REQUIRE(r.ok());
+  CHECK(r.angles == 8);
+  CHECK(r.span_deg == Approx(315.0));
+  CHECK(r.dof == 3 * 16 - 5 - 6);
+  const double off_deg = std::acos(std::min(1.0, r.direction_base.dot(truth.direction))) * kDegPerRad;
+  CHECK(off_deg < 4.0 * r.tilt_sigma_deg);
+  CHECK(r.tilt_sigma_deg > 0.0);
+  CHECK(r.tilt_sigma_deg < 0.05);
+  CHECK(r.tilt_deg == Approx(0.4).margin(4.0 * r.tilt_sigma_deg));
+  CHECK(r.tilt_azimuth_deg == Approx(30.0).margin(4.0 * r.tilt_sigma_deg / 0.4 * kDegPerRad));
+  CHECK((r.offset_mm - truth.offset_mm).norm() < 5.0 * r.offset_sigma_mm);
+  CHECK(r.radius_mm == Approx(25.0).margin(4.0 * r.radius_sigma_mm));
+  CHECK(r.encoder_scale == Approx(1.002).margin(4.0 * r.encoder_scale_sigma));
+  CHECK(r.encoder_scale_sigma < 5e-4);
+  REQUIRE(r.marker_base_mm.size() == 2);
+  CHECK((r.marker_base_mm[0] - kTwoMarkers[0]).norm() < 0.06);
+  CHECK((r.marker_base_mm[1] - kTwoMarkers[1]).norm() < 0.06);
+  CHECK(r.rms_mm < 0.08);
+  // Where the TCP stands at other angles: as the truth.
+  for (const double c : {37.5, 123.0, -80.0}) CHECK((r.tcpOffsetAt(c) - truth.tcpOffsetAt(c)).norm() < 0.05);
+  // A scale 0.2 % off its 1 sigma of < 0.05 % is said.
+  bool said = false;
+  for (const auto& w : r.warnings) said = said || w.find("the C encoder reads 0.") != std::string::npos;
+  CHECK(said);
+}
+
+TEST_CASE("tool axis: its 1 sigma covers the error, and it is within 1.25x an oracle handed the true marker "
+          "positions for held-out touches",
+          "[calib][c_axis]") {
+  // docs/accuracy.md, "The C axis that turns the tool only": 300 draws (seeds 1-300) of an axis tilted 0.3 deg,
+  // the TCP 20 mm off it, encoder scale 1; one marker touched at 6 angles over 300 deg (0, 60,
+  // ..., 300), touch noise 0.03 mm, robot 0.01 mm. The error of each draw's tilt (2 dof), offset
+  // (2) and scale (1) in units of the reported covariance: RMS Mahalanobis per dof near 1. The
+  // oracle fits the same touches with the marker's true position held. Held-out: 20 touches of the
+  // marker per draw at random C angles, the controller's position each predicts against the one
+  // drawn (its touch noise included), RMS over all. The gate is set wide here: at its 0.999 a
+  // right draw is refused one time in 1000, which the refusals' test covers.
+  ToolAxisOptions options;
+  options.gate_probability = 1.0 - 1e-9;
+  const AxisTruth truth = axisOf(0.3, 120.0, 20.0, 10.0, 1.0);
+  const std::vector<double> angles{0, 60, 120, 180, 240, 300};
+  const std::vector<Eigen::Vector3d> marker{kTwoMarkers[0]};
+  double mahalanobis = 0.0, ours_sq = 0.0, oracle_sq = 0.0, tilt_sq = 0.0, tilt_oracle_sq = 0.0;
+  int draws = 0, held = 0;
+  for (unsigned seed = 1; seed <= 300; ++seed) {
+    std::mt19937 rng(seed);
+    const std::vector<CAxisTouch> touches = touchesOf(truth, marker, angles, rng);
+    const ToolAxisResult r = solveToolAxis(touches, options);
+    INFO("seed " << seed << ": " << r.message);
+    REQUIRE(r.ok());
+    ToolAxisOptions with_truth = options;
+    with_truth.known_marker_base_mm = {{0, marker[0]}};
+    const ToolAxisResult o = solveToolAxis(touches, with_truth);
+    REQUIRE(o.ok());
+    CHECK(o.dof == 3 * 6 - 5);
+    // The error in the covariance's parameters: tilt vector, a along the fit's plane axes, s.
+    const Eigen::Vector3d lean = Eigen::Vector3d::UnitZ().cross(r.direction_base);
+    const Eigen::Vector3d lean_true = Eigen::Vector3d::UnitZ().cross(truth.direction);
+    const Eigen::Vector3d t_fit = lean.normalized() * std::asin(std::min(1.0, lean.norm()));
+    const Eigen::Vector3d t_true = lean_true.normalized() * std::asin(std::min(1.0, lean_true.norm()));
+    const Eigen::Matrix3d basis = Eigen::AngleAxisd(t_fit.norm(), t_fit.normalized()).toRotationMatrix();
+    const Eigen::Vector3d da = -(r.offset_mm - truth.offset_mm);
+    Eigen::Matrix<double, 5, 1> e;
+    e << t_fit.x() - t_true.x(), t_fit.y() - t_true.y(), da.dot(basis.col(0)), da.dot(basis.col(1)),
+        r.encoder_scale - truth.scale;
+    mahalanobis += e.dot(r.covariance.ldlt().solve(e)) / 5.0;
+    tilt_sq += std::pow(radFromDeg(r.tilt_deg) - radFromDeg(0.3), 2);
+    tilt_oracle_sq += std::pow(radFromDeg(o.tilt_deg) - radFromDeg(0.3), 2);
+    ++draws;
+    std::uniform_real_distribution<double> any(-180.0, 180.0);
+    for (int h = 0; h < 20; ++h) {
+      const std::vector<CAxisTouch> one = touchesOf(truth, marker, {any(rng)}, rng);
+      const Eigen::Vector3d ours = r.robotFor(r.marker_base_mm[0], one[0].c_deg);
+      const Eigen::Vector3d oracle = o.robotFor(marker[0], one[0].c_deg);
+      ours_sq += (ours - one[0].robot_mm).squaredNorm();
+      oracle_sq += (oracle - one[0].robot_mm).squaredNorm();
+      ++held;
+    }
+  }
+  const double rms = std::sqrt(mahalanobis / draws);
+  const double ours = std::sqrt(ours_sq / held), oracle = std::sqrt(oracle_sq / held);
+  std::ostringstream table;
+  table << "tool axis over " << draws << " draws: RMS Mahalanobis per dof " << rms << "; tilt RMS error "
+        << std::sqrt(tilt_sq / draws) * kDegPerRad << " deg (oracle " << std::sqrt(tilt_oracle_sq / draws) * kDegPerRad
+        << "); held-out touches RMS " << ours << " mm (oracle " << oracle << ", ratio " << ours / oracle << ")";
+  INFO(table.str());
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) std::printf("%s\n", table.str().c_str());
+  CHECK(rms > 0.75);
+  CHECK(rms < 1.33);
+  CHECK(ours / oracle <= 1.25);
+  CHECK(std::sqrt(tilt_sq / draws) <= 1.25 * std::sqrt(tilt_oracle_sq / draws) + radFromDeg(0.002));
+}
+
+TEST_CASE("tool axis: too few angles, a short arc, a TCP on the axis and a wrong angle are refused with what to do",
+          "[calib][c_axis]") {
+  std::mt19937 rng(11);
+  const AxisTruth truth = axisOf(0.2, 0.0, 15.0, 0.0, 1.0);
+  // Three angles.
+  ToolAxisResult r = solveToolAxis(touchesOf(truth, kTwoMarkers, {0, 120, 240}, rng));
+  CHECK(r.status == ToolAxisStatus::too_few_angles);
+  CHECK_THAT(r.message, Contains("3 distinct C angles, 4 or more are needed"));
+  // A short arc.
+  r = solveToolAxis(touchesOf(truth, kTwoMarkers, {0, 20, 40, 60}, rng));
+  CHECK(r.status == ToolAxisStatus::span_too_small);
+  CHECK_THAT(r.message, Contains("cover 60.0 deg of the turn, 90 deg or more are needed"));
+  // -170 and 170 are 20 deg apart.
+  r = solveToolAxis(touchesOf(truth, kTwoMarkers, {-170, -175, 175, 170}, rng));
+  CHECK(r.status == ToolAxisStatus::span_too_small);
+  CHECK(r.span_deg == Approx(20.0));
+  // Each marker touched twice: no circle.
+  std::vector<CAxisTouch> pairs = touchesOf(truth, {kTwoMarkers[0]}, {0, 180}, rng);
+  for (const auto& t : touchesOf(truth, {kTwoMarkers[1]}, {90, 270}, rng)) pairs.push_back({1, t.robot_mm, t.c_deg});
+  r = solveToolAxis(pairs);
+  CHECK(r.status == ToolAxisStatus::too_few_angles);
+  CHECK_THAT(r.message, Contains("no marker is touched at 3 or more C angles"));
+  // 90-180 deg: solved, with a warning.
+  r = solveToolAxis(touchesOf(truth, kTwoMarkers, {0, 40, 80, 120}, rng));
+  REQUIRE(r.ok());
+  REQUIRE_FALSE(r.warnings.empty());
+  CHECK_THAT(r.warnings.front(), Contains("the C angles cover 120.0 deg of the turn"));
+  // The TCP on the axis.
+  r = solveToolAxis(touchesOf(axisOf(0.2, 0.0, 0.0, 0.0, 1.0), kTwoMarkers, kEightAngles, rng));
+  CHECK(r.status == ToolAxisStatus::tool_on_axis);
+  CHECK_THAT(r.message, Contains("the TCP is on the C axis, nothing needs calibrating"));
+  // A TCP 0.1 mm off the axis is not on it.
+  r = solveToolAxis(touchesOf(axisOf(0.2, 0.0, 0.1, 0.0, 1.0), kTwoMarkers, kEightAngles, rng));
+  CHECK(r.ok());
+  CHECK(r.radius_mm == Approx(0.1).margin(4.0 * r.radius_sigma_mm));
+  // One touch's C angle typed wrong (135 for 180).
+  std::vector<CAxisTouch> touches = touchesOf(truth, kTwoMarkers, kEightAngles, rng);
+  touches[4].c_deg = 135.0;
+  r = solveToolAxis(touches);
+  CHECK(r.status == ToolAxisStatus::touches_disagree);
+  CHECK_THAT(r.message, Contains("the worst, touch 5 (marker 0 at C = 135.00 deg)"));
+  CHECK_THAT(r.message, Contains("a wrong C angle"));
+  // A marker touched once is not used, and said.
+  touches = touchesOf(truth, kTwoMarkers, kEightAngles, rng);
+  touches.push_back({99, {100, 100, 3}, 10.0});
+  r = solveToolAxis(touches);
+  REQUIRE(r.ok());
+  CHECK_FALSE(r.used.back());
+  bool said = false;
+  for (const auto& w : r.warnings) said = said || w.find("marker 99 is touched once") != std::string::npos;
+  CHECK(said);
+  // Not a number; none.
+  touches.back().c_deg = std::nan("");
+  CHECK(solveToolAxis(touches).status == ToolAxisStatus::invalid_input);
+  CHECK(solveToolAxis({}).status == ToolAxisStatus::invalid_input);
+}
+
+TEST_CASE("tool axis: C counted the other way is found and said, the offset still right", "[calib][c_axis]") {
+  std::mt19937 rng(5);
+  const AxisTruth truth = axisOf(0.1, 200.0, 30.0, 45.0, -1.0);
+  const ToolAxisResult r = solveToolAxis(touchesOf(truth, kTwoMarkers, kEightAngles, rng));
+  INFO(r.message);
+  REQUIRE(r.ok());
+  CHECK(r.encoder_scale == Approx(-1.0).margin(1e-3));
+  CHECK((r.offset_mm - truth.offset_mm).norm() < 0.1);
+  bool said = false;
+  for (const auto& w : r.warnings) said = said || w.find("C counts the other way") != std::string::npos;
+  CHECK(said);
+  for (const auto& w : r.warnings) CHECK(w.find("the C encoder reads") == std::string::npos);  // -1 is no scale error
+}
