@@ -260,6 +260,21 @@ int capturesFor(const std::vector<double>& shares, double target_mm);
 
 constexpr int kMaxCaptures = 15;
 
+/// The fixed patterns' value after each capture, their moves repeated up to kMaxCaptures captures:
+/// `xy`'s into out[1], `six`'s into out[2].
+template <typename Value>
+void fixedPatterns(const std::vector<Eigen::Vector3d>& xy, const std::vector<Eigen::Vector3d>& six, Value value,
+                   std::vector<std::vector<double>>& out) {
+  for (const auto* pattern : {&xy, &six}) {
+    std::vector<Eigen::Vector3d> moves;
+    auto& series = out[pattern == &xy ? 1 : 2];
+    while (static_cast<int>(moves.size()) + 1 < kMaxCaptures) {
+      moves.push_back((*pattern)[moves.size() % pattern->size()]);
+      series.push_back(value(moves));
+    }
+  }
+}
+
 int capturesFor(const std::vector<double>& shares, double target_mm) {
   for (std::size_t k = 0; k < shares.size(); ++k) {
     if (shares[k] <= target_mm) return static_cast<int>(k) + 2;
@@ -302,14 +317,7 @@ TEST_CASE("next move: following the advice reaches a target with fewer captures 
       return shareOnBoard(makeSyntheticProblem(s, seed), s, noise);
     };
     std::vector<std::vector<double>> shares(3);
-    for (const auto* pattern : {&xy, &six}) {
-      std::vector<Eigen::Vector3d> moves;
-      auto& out = shares[pattern == &xy ? 1 : 2];
-      while (static_cast<int>(moves.size()) + 1 < kMaxCaptures) {
-        moves.push_back((*pattern)[moves.size() % pattern->size()]);
-        out.push_back(share(moves));
-      }
-    }
+    fixedPatterns(xy, six, share, shares);
     // The advice.
     std::vector<Eigen::Vector3d> moves{{80, 0, 0}};
     shares[0].push_back(share(moves));
@@ -533,14 +541,7 @@ TEST_CASE("next move: the whole error predicted on the board covers the calibrat
       return wholeOnBoard(makeSyntheticProblem(s, seed), s, truth);
     };
     std::vector<std::vector<double>> errors(3);
-    for (const auto* pattern : {&xy, &six}) {
-      std::vector<Eigen::Vector3d> moves;
-      auto& out = errors[pattern == &xy ? 1 : 2];
-      while (static_cast<int>(moves.size()) + 1 < kMaxCaptures) {
-        moves.push_back((*pattern)[moves.size() % pattern->size()]);
-        out.push_back(whole(moves));
-      }
-    }
+    fixedPatterns(xy, six, whole, errors);
     std::vector<Eigen::Vector3d> moves{{80, 0, 0}};
     errors[0].push_back(whole(moves));
     double predicted = INFINITY;

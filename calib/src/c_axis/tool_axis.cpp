@@ -212,34 +212,41 @@ double lengthSigma(const Eigen::Vector2d& v, const Eigen::Matrix2d& c) {
   return std::sqrt(std::max(0.0, g.dot(c * g)));
 }
 
-}  // namespace
+/// The touches by marker: every marker's (the order they first appear), and those the fit uses
+/// (touched twice or more, or of known position) with their slots among all.
+struct Groups {
+  std::vector<std::vector<int>> by_marker;  ///< used markers: their touches
+  std::vector<std::size_t> used_slots;      ///< used markers: their index into ToolAxisResult::markers
+  std::size_t most_touched = 0;
+  std::vector<double> angles;               ///< the used touches' C angles
+};
 
-Eigen::Vector3d ToolAxisResult::tcpOffsetAt(double c_deg) const {
-  // (1) with a = -offset: a (1 - cos) - (u x a) sin.
-  const Eigen::Vector3d a = -offset_mm;
-  const double phi = encoder_scale * radFromDeg(c_deg);
-  return a * (1.0 - std::cos(phi)) - direction_base.cross(a) * std::sin(phi);
-}
-
-ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options) {
-  ToolAxisResult result;
-  result.residual_mm.assign(touches.size(), Eigen::Vector3d::Zero());
-  result.used.assign(touches.size(), 0);
-  // 1. Input.
+/// Step 1's input checks; false, with result's message, when a value is not usable.
+bool checkInput(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options, ToolAxisResult& result) {
   if (touches.empty()) {
     result.message = "no touch: touch one marker with the TCP at 4 or more C angles over 180 deg or more";
-    return result;
+    return false;
   }
   for (std::size_t k = 0; k < touches.size(); ++k) {
     if (!touches[k].robot_mm.allFinite() || !std::isfinite(touches[k].c_deg)) {
       result.message = "touch " + std::to_string(k + 1) + " has a value that is not a number";
-      return result;
+      return false;
     }
   }
   if (!(options.touch_sigma_mm > 0.0) || !(options.robot_sigma_mm >= 0.0)) {
     result.message = "the touch noise must be above 0 mm";
-    return result;
+    return false;
   }
+  return true;
+}
+
+/// Step 1's grouping (markers touched once and not known are said and left out).
+Groups groupTouches(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options, ToolAxisResult& result) {
+  Groups g;
+  std::vector<std::vector<int>>& by_marker = g.by_marker;
+  std::vector<std::size_t>& used_slots = g.used_slots;
+  std::vector<double>& angles = g.angles;
+  std::size_t& most_touched = g.most_touched;
   std::map<int, std::size_t> slot;
   std::vector<std::vector<int>> all_by_marker;
   for (std::size_t k = 0; k < touches.size(); ++k) {
@@ -251,16 +258,12 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
     all_by_marker[it->second].push_back(static_cast<int>(k));
   }
   // Markers touched twice or more carry the axis; one touched once only fixes its own q_m.
-  std::vector<std::vector<int>> by_marker;
-  std::vector<std::size_t> used_slots;
-  std::vector<double> angles;
   const auto isKnown = [&](int marker) {
     for (const auto& [id, base] : options.known_marker_base_mm) {
       if (id == marker && base.allFinite()) return true;
     }
     return false;
   };
-  std::size_t most_touched = 0;
   for (std::size_t m = 0; m < all_by_marker.size(); ++m) {
     if (all_by_marker[m].size() < 2 && !isKnown(result.markers[m])) {
       result.warnings.push_back("marker " + std::to_string(result.markers[m]) +
@@ -275,10 +278,15 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
       result.used[static_cast<std::size_t>(k)] = 1;
     }
   }
-  const std::vector<double> distinct = distinctAngles(angles, options.same_angle_deg);
+  return g;
+}
+
+/// Step 1's angles: enough of them, over enough of the turn; false, with the refusal, otherwise.
+bool checkAngles(const Groups& g, const ToolAxisOptions& options, ToolAxisResult& result) {
+  const std::vector<double> distinct = distinctAngles(g.angles, options.same_angle_deg);
   result.angles = static_cast<int>(distinct.size());
   result.span_deg = coverageDeg(distinct);
-  if (result.angles < options.min_angles || most_touched < 3) {
+  if (result.angles < options.min_angles || g.most_touched < 3) {
     result.status = ToolAxisStatus::too_few_angles;
     result.message = result.angles < options.min_angles
                          ? "the touches of markers touched twice or more are at " + std::to_string(result.angles) +
@@ -288,21 +296,25 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
                            "marker)";
     result.message += ": touch one marker with the TCP at C = 0, 90, 180 and 270 deg (or more angles over 180 deg or "
                       "more)";
-    return result;
+    return false;
   }
   if (result.span_deg < options.min_span_deg) {
     result.status = ToolAxisStatus::span_too_small;
     result.message = "the C angles cover " + num(result.span_deg, 1) + " deg of the turn, " + num(options.min_span_deg, 0) +
                      " deg or more are needed (the circle the TCP turns on is not determined by a short arc): touch "
                      "at angles over 180 deg or more, e.g. C = 0, 90, 180 and 270 deg";
-    return result;
+    return false;
   }
-  const double sigma = std::sqrt(options.touch_sigma_mm * options.touch_sigma_mm +
-                                 options.robot_sigma_mm * options.robot_sigma_mm);
+  return true;
+}
+
+/// Step 2: true, with the message, when the touches' scatter is their noise's alone.
+bool toolOnAxis(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options, double sigma,
+                ToolAxisResult& result) {
   // 2. The TCP on the axis: the touches' scatter about each marker's mean is their noise's alone.
   double scatter = 0.0;
   int scatter_dof = 0;
-  for (const auto& ks : by_marker) {
+  for (const auto& ks : g.by_marker) {
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
     for (const int k : ks) mean += touches[static_cast<std::size_t>(k)].robot_mm;
     mean /= static_cast<double>(ks.size());
@@ -316,21 +328,45 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
                      " mm per axis, as the touches' noise " + num(sigma, 3) +
                      " mm alone does): the TCP is on the C axis, nothing needs calibrating; the axis's tilt cannot be "
                      "measured this way (it would need a TCP off the axis)";
-    return result;
+    return true;
   }
+  return false;
+}
+
+/// Steps 3 and 4's state: the parameters of (2), each marker's q_m and whether it is held.
+struct Fit {
+  double tilt[2] = {0, 0};
+  double a[2] = {0, 0};
+  double scale = 1.0;
+  std::vector<Eigen::Vector3d> q;
+  std::vector<char> known;
+};
+
+/// Steps 3 and 4: the start, the maximum likelihood and the covariance, into `fit` and result's
+/// axis fields; false, with the refusal (no_solution), when either fails.
+bool fitAxis(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options, double sigma,
+             Fit& fit, ToolAxisResult& result) {
+  const std::vector<std::vector<int>>& by_marker = g.by_marker;
+  const std::vector<std::size_t>& used_slots = g.used_slots;
   // 3. The start.
   const std::optional<Start> start = closedFormStart(by_marker, touches);
   if (!start) {
     result.status = ToolAxisStatus::no_solution;
     result.message = "the touches do not lie on circles about an axis near the gantry's Z: check that C turns "
                      "about Z and that each touch's C angle is the one it was made at";
-    return result;
+    return false;
   }
   // 4. Maximum likelihood.
-  double tilt[2] = {start->tilt[0], start->tilt[1]};
-  double a[2] = {start->a[0], start->a[1]};
-  double scale = start->scale;
-  std::vector<Eigen::Vector3d> q(by_marker.size(), Eigen::Vector3d::Zero());
+  double* tilt = fit.tilt;
+  double* a = fit.a;
+  double& scale = fit.scale;
+  tilt[0] = start->tilt[0];
+  tilt[1] = start->tilt[1];
+  a[0] = start->a[0];
+  a[1] = start->a[1];
+  scale = start->scale;
+  std::vector<Eigen::Vector3d>& q = fit.q;
+  q.assign(by_marker.size(), Eigen::Vector3d::Zero());
   for (std::size_t m = 0; m < by_marker.size(); ++m) {
     for (const int k : by_marker[m]) {
       double offset[3];
@@ -340,7 +376,8 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
     q[m] /= static_cast<double>(by_marker[m].size());
   }
   // Known marker positions are held.
-  std::vector<char> known(by_marker.size(), 0);
+  std::vector<char>& known = fit.known;
+  known.assign(by_marker.size(), 0);
   for (std::size_t m = 0; m < by_marker.size(); ++m) {
     for (const auto& [id, base] : options.known_marker_base_mm) {
       if (id == result.markers[used_slots[m]] && base.allFinite()) {
@@ -374,7 +411,7 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
   if (!summary.IsSolutionUsable()) {
     result.status = ToolAxisStatus::no_solution;
     result.message = "the fit of the C axis failed: " + summary.message;
-    return result;
+    return false;
   }
   ceres::Covariance::Options covariance_options;
   covariance_options.algorithm_type = ceres::DENSE_SVD;
@@ -385,7 +422,7 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
     result.status = ToolAxisStatus::no_solution;
     result.message = "the C axis is not determined by these touches (its covariance is singular): touch at more "
                      "angles over 180 deg or more";
-    return result;
+    return false;
   }
   std::vector<const double*> params{tilt, a, &scale};
   Eigen::Matrix<double, 5, 5, Eigen::RowMajor> c;
@@ -409,7 +446,15 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
   result.marker_base_mm.assign(result.markers.size(), Eigen::Vector3d::Constant(std::nan("")));
   for (std::size_t m = 0; m < by_marker.size(); ++m) result.marker_base_mm[used_slots[m]] = q[m];
 
-  // 5. The residuals against their noise.
+  return true;
+}
+
+/// Step 5: the residuals against their noise; false, with the refusal, when they fail the gate.
+bool gateResiduals(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options,
+                   double sigma, const Fit& fit, ToolAxisResult& result) {
+  const std::vector<std::vector<int>>& by_marker = g.by_marker;
+  const std::vector<Eigen::Vector3d>& q = fit.q;
+  const std::vector<char>& known = fit.known;
   int used = 0;
   double sum_sq = 0.0;
   int worst = -1;
@@ -440,10 +485,15 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
                        std::to_string(worst + 1) + " (marker " + std::to_string(t.marker) + " at C = " +
                        num(t.c_deg, 2) + " deg), is " + num(result.residual_mm[static_cast<std::size_t>(worst)].norm(), 3) +
                        " mm off: a wrong C angle, a marker touched elsewhere, or a marker that moved; touch it again";
-      return result;
+      return false;
     }
   }
-  // 6. Warnings.
+  return true;
+}
+
+/// Step 6: what holds but should be known.
+void addWarnings(const ToolAxisOptions& options, ToolAxisResult& result) {
+  const double scale = result.encoder_scale;
   if (result.span_deg < options.advised_span_deg) {
     result.warnings.push_back("the C angles cover " + num(result.span_deg, 1) + " deg of the turn: touches over " +
                               num(options.advised_span_deg, 0) + " deg or more determine the tilt (now " +
@@ -461,6 +511,36 @@ ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolA
                               num(std::abs(scale), 5) + " +- " + num(result.encoder_scale_sigma, 5) +
                               "): check the axis's gear ratio or steps per degree in the controller");
   }
+}
+
+}  // namespace
+
+Eigen::Vector3d ToolAxisResult::tcpOffsetAt(double c_deg) const {
+  // (1) with a = -offset: a (1 - cos) - (u x a) sin.
+  const Eigen::Vector3d a = -offset_mm;
+  const double phi = encoder_scale * radFromDeg(c_deg);
+  return a * (1.0 - std::cos(phi)) - direction_base.cross(a) * std::sin(phi);
+}
+
+ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options) {
+  ToolAxisResult result;
+  result.residual_mm.assign(touches.size(), Eigen::Vector3d::Zero());
+  result.used.assign(touches.size(), 0);
+  // 1. The input, the touches by marker, the angles.
+  if (!checkInput(touches, options, result)) return result;
+  const Groups groups = groupTouches(touches, options, result);
+  if (!checkAngles(groups, options, result)) return result;
+  const double sigma = std::sqrt(options.touch_sigma_mm * options.touch_sigma_mm +
+                                 options.robot_sigma_mm * options.robot_sigma_mm);
+  // 2. The TCP on the axis: nothing to calibrate.
+  if (toolOnAxis(groups, touches, options, sigma, result)) return result;
+  // 3-4. The start, the maximum likelihood, the covariance.
+  Fit fit;
+  if (!fitAxis(groups, touches, options, sigma, fit, result)) return result;
+  // 5. The residuals against their noise.
+  if (!gateResiduals(groups, touches, options, sigma, fit, result)) return result;
+  // 6. Warnings.
+  addWarnings(options, result);
   result.status = ToolAxisStatus::ok;
   return result;
 }

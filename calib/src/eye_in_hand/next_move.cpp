@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <optional>
 
@@ -143,6 +144,46 @@ double pointsCalibrationSigmaMm(const std::optional<Matrix6d>& covariance, const
   return std::sqrt(sum / static_cast<double>(points.size()));
 }
 
+/// The recommendation (an index into plan.candidates, -1 for none eligible): `keyOf` ranks a
+/// candidate, `now` is that value without one, `normal` the moves' plane's normal and `want_out`
+/// whether only moves out of it are eligible.
+int recommend(const NextMovePlan& plan, const std::function<double(const MovePrediction&)>& keyOf, double now,
+              const Eigen::Vector3d& normal, bool want_out) {
+  int recommended = -1;
+  // The recommendation: among the candidates that give at least 95 % of the best one's gain (of
+  // those out of the moves' plane while two directions are seen but not three: the third is what
+  // they still cannot show), the shortest, which keeps more of the board in view. The gain is in
+  // the variance (sigma^2 now less sigma^2 after); while the rotation is still open (sigma now
+  // infinite), within 1 % of the best. (Looking two captures ahead, each of the 8 best valued by
+  // the best it leaves after one more move, chose the same moves in the study of docs/accuracy.md.)
+  auto eligible = [&](const MovePrediction& c) {
+    return !want_out || (std::abs(c.move_mm.normalized().dot(normal)) >= 0.5 && std::isfinite(c.rotation_sigma_deg));
+  };
+  std::vector<double> value(plan.candidates.size(), std::numeric_limits<double>::infinity());
+  std::vector<std::size_t> shortlist;
+  for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
+    if (!eligible(plan.candidates[i])) continue;
+    shortlist.push_back(i);
+    value[i] = keyOf(plan.candidates[i]);
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (const std::size_t i : shortlist) best = std::min(best, value[i]);
+  auto goodEnough = [&](double v) {
+    if (v == best) return true;
+    if (!std::isfinite(now)) return v <= 1.01 * best;
+    return now * now - v * v >= kGainShare * (now * now - best * best);
+  };
+  for (const std::size_t i : shortlist) {
+    const MovePrediction& c = plan.candidates[i];
+    if (!goodEnough(value[i])) continue;
+    if (recommended < 0 ||
+        c.move_mm.norm() < plan.candidates[static_cast<std::size_t>(recommended)].move_mm.norm()) {
+      recommended = static_cast<int>(i);
+    }
+  }
+  return recommended;
+}
+
 }  // namespace
 
 NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& tool_R_sensor,
@@ -235,40 +276,9 @@ NextMovePlan planNextMove(const HandEyeProblem& problem, const Eigen::Matrix3d& 
     if (keyOf(a) != keyOf(b)) return keyOf(a) < keyOf(b);
     return a.move_mm.norm() < b.move_mm.norm();
   });
-  // The recommendation: among the candidates that give at least 95 % of the best one's gain (of
-  // those out of the moves' plane while two directions are seen but not three: the third is what
-  // they still cannot show), the shortest, which keeps more of the board in view. The gain is in
-  // the variance (sigma^2 now less sigma^2 after); while the rotation is still open (sigma now
-  // infinite), within 1 % of the best. (Looking two captures ahead, each of the 8 best valued by
-  // the best it leaves after one more move, chose the same moves in the study of docs/accuracy.md.)
   const bool want_out = plan.moves_in_one_plane && std::isfinite(plan.rotation_sigma_deg);
-  const Eigen::Vector3d normal = spread.directions.col(2);  // the plane's normal
-  auto eligible = [&](const MovePrediction& c) {
-    return !want_out || (std::abs(c.move_mm.normalized().dot(normal)) >= 0.5 && std::isfinite(c.rotation_sigma_deg));
-  };
-  std::vector<double> value(plan.candidates.size(), std::numeric_limits<double>::infinity());
-  std::vector<std::size_t> shortlist;
-  for (std::size_t i = 0; i < plan.candidates.size(); ++i) {
-    if (!eligible(plan.candidates[i])) continue;
-    shortlist.push_back(i);
-    value[i] = keyOf(plan.candidates[i]);
-  }
-  double best = std::numeric_limits<double>::infinity();
-  for (const std::size_t i : shortlist) best = std::min(best, value[i]);
-  const double now = key(plan.rotation_sigma_deg, plan.working_point_sigma_mm);
-  auto goodEnough = [&](double v) {
-    if (v == best) return true;
-    if (!std::isfinite(now)) return v <= 1.01 * best;
-    return now * now - v * v >= kGainShare * (now * now - best * best);
-  };
-  for (const std::size_t i : shortlist) {
-    const MovePrediction& c = plan.candidates[i];
-    if (!goodEnough(value[i])) continue;
-    if (plan.recommended < 0 ||
-        c.move_mm.norm() < plan.candidates[static_cast<std::size_t>(plan.recommended)].move_mm.norm()) {
-      plan.recommended = static_cast<int>(i);
-    }
-  }
+  plan.recommended = recommend(plan, keyOf, key(plan.rotation_sigma_deg, plan.working_point_sigma_mm),
+                               spread.directions.col(2), want_out);
   if (plan.recommended < 0) plan.recommended = 0;  // no candidate out of the plane was asked for
   plan.ok = true;
   return plan;
