@@ -83,6 +83,16 @@ void printSummary(const pipeline::CalibrationRun& run) {
     spdlog::info("checks: mean {:.4f} mm, max {:.4f} mm over {} (expected {:.4f} mm)", s.check_mean_mm,
                  s.check_max_mm, s.checks.size(), s.check_expected_mm);
   }
+  if (run.c_axis && run.c_axis->ok()) {
+    const auto& a = *run.c_axis;
+    const Eigen::Vector3d o = run.dataset.robot_axes.toController(a.offset_mm);
+    spdlog::info("C axis: tilt {:.3f} deg (1 sigma {:.3f}) towards {:.0f} deg from base +X; the TCP {:.3f} mm off the "
+                 "axis (1 sigma {:.3f}), at C = 0 [{:.3f}, {:.3f}, {:.3f}] mm from it{}; encoder scale {:.5f} (1 sigma "
+                 "{:.5f}); {} angles over {:.0f} deg",
+                 a.tilt_deg, a.tilt_sigma_deg, a.tilt_azimuth_deg, a.radius_mm, a.radius_sigma_mm, o.x(), o.y(), o.z(),
+                 run.dataset.robot_axes.identity() ? "" : " in the controller's axes", a.encoder_scale,
+                 a.encoder_scale_sigma, a.angles, a.span_deg);
+  }
 }
 
 int runCalibrate(const CalibrateArgs& args) {

@@ -2,6 +2,7 @@
 // robot's base frame (docs/outputs.md, "gantrycal locate").
 #include "commands.h"
 
+#include <gantrycal/calib/angles.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/filters/pcd_writer.h>
 #include <gantrycal/pipeline/dataset.h>
@@ -16,6 +17,7 @@
 #include <iostream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -28,6 +30,7 @@ namespace fs = std::filesystem;
 struct LocateArgs {
   std::string calibration;
   std::vector<double> robot;
+  std::optional<double> c_deg;  ///< --c: the C angle the TCP is to reach the point at
   std::vector<double> point;
   std::vector<double> tool_rotation;
   std::string cloud;
@@ -155,6 +158,26 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
                            capture.valid_points, axesNote(c));
   return kExitOk;
 }
+/// `locate --c`: the controller's position that puts the TCP on the located point with C at
+/// `c_deg` (the sensor sits before C: where it sees the point does not depend on C; the TCP circles
+/// the axis), with its 1 sigma: the point's and the C axis's (tcpOffsetCovariance).
+void printRobotAtC(const pipeline::CalibrationFile& c, const pipeline::LocatedPoint& p, double c_deg) {
+  const Eigen::Vector3d robot = pipeline::robotForTcp(c, p.base_mm, c_deg);
+  std::cout << fmt::format("robot for the TCP on it at C = {:g} deg: {} mm{}", c_deg, vec(robot), axesNote(c));
+  if (c.c_axis->status == calib::ToolAxisStatus::tool_on_axis) {
+    std::cout << " (the TCP is on the C axis: as at C = 0)\n";
+    return;
+  }
+  std::cout << "\n";
+  const Eigen::Vector3d axis_only = pipeline::robotForTcpSigma(c, Eigen::Matrix3d::Zero(), c_deg);
+  if (p.covariance_mm2) {
+    std::cout << "sigma: " << vec(pipeline::robotForTcpSigma(c, *p.covariance_mm2, c_deg))
+              << " mm (the point's and the C axis's; the C axis alone " << vec(axis_only) << " mm)\n";
+  } else {
+    std::cout << "sigma: the C axis alone " << vec(axis_only) << " mm (the calibration has no uncertainty)\n";
+  }
+}
+
 }  // namespace
 
 Command addLocateCommand(CLI::App& root) {
@@ -190,6 +213,9 @@ Command addLocateCommand(CLI::App& root) {
                   "intrinsics, depth_units and depth_kind (default z) describe the depth map");
   cmd->add_option("--out", a->out,
                   "With --cloud or --depth: the PCD file to write (binary, organized, mm, base frame)");
+  cmd->add_option("--c", a->c_deg,
+                  "With --point and a calibration with a C axis (c_axis, sensor before C): the C angle, deg, at which "
+                  "the TCP is to reach the point; also prints the controller's position that puts it there");
   cmd->add_option("--tool-rotation", a->tool_rotation,
                   "base_R_tool row by row (9 numbers), as tool_rotation in dataset.yaml; default identity (with --depth "
                   "--dataset: that dataset's tool_rotation)")
@@ -204,6 +230,9 @@ Command addLocateCommand(CLI::App& root) {
                                     "not both: " + a->cloud + " and " + a->depth);
       }
       const bool whole = !a->cloud.empty() || !a->depth.empty();
+      if (a->c_deg && whole) {
+        throw std::invalid_argument("--c gives where the TCP reaches one point at that C angle: use it with --point");
+      }
       if (a->point.empty() == !whole) {
         throw std::invalid_argument("give one of --point x y z, --cloud FILE or --depth FILE --dataset DATASET.yaml "
                                     "(the last two with --out FILE.pcd)");
@@ -226,6 +255,10 @@ Command addLocateCommand(CLI::App& root) {
       // eye_to_hand: the sensor maps straight into base, no tool rotation enters.
       if (!c.eye_to_hand && !a->depth.empty() && !a->dataset.empty()) base_R_tool = datasetToolRotation(*a, base_R_tool);
       if (whole) return locateCloud(c, *a, robot, base_R_tool);
+      if (a->c_deg && !c.c_axis) {
+        // Before anything is printed: the whole answer or none.
+        pipeline::robotForTcp(c, Eigen::Vector3d::Zero(), *a->c_deg);
+      }
       const pipeline::LocatedPoint p =
           pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool);
       std::cout << "base: " << vec(p.controller_mm) << " mm" << axesNote(c) << "\n";
@@ -236,6 +269,7 @@ Command addLocateCommand(CLI::App& root) {
       } else {
         std::cout << "sigma: not estimated (the calibration has no uncertainty)\n";
       }
+      if (a->c_deg) printRobotAtC(c, p, *a->c_deg);
       return kExitOk;
     } catch (const pipeline::CalibrationFileError& e) {
       std::cerr << "error: " << e.what() << "\n";

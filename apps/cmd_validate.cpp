@@ -2,14 +2,19 @@
 #include "commands.h"
 
 #include <gantrycal/filters/capture_loader.h>
+#include <gantrycal/pipeline/c_axis.h>
 #include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/refusal.h>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace gantrycal::app {
 
@@ -36,6 +41,34 @@ Command addValidateCommand(CLI::App& root) {
     spdlog::info("{}: {} captures, board {} {} x {} ({:g} mm), {} contacts, {} checks", ds.file.string(),
                  ds.captures.size(), calib::toString(ds.board.pattern), ds.board.rows, ds.board.cols,
                  ds.board.spacing_mm, ds.contacts.size(), ds.checks.size());
+    if (ds.c_axis) {
+      // How many angles the touches give the C axis (calibrate fits it from the contacts).
+      std::vector<double> angles;
+      for (const auto& t : ds.contacts) {
+        const double c = t.c_deg.value_or(0.0);
+        if (std::none_of(angles.begin(), angles.end(), [&](double a) { return std::abs(a - c) < 0.01; })) {
+          angles.push_back(c);
+        }
+      }
+      spdlog::info("C axis: sensor {}; the contacts at {} C angle{}",
+                   ds.c_axis->automatic ? "auto" : pipeline::toString(ds.c_axis->sensor), angles.size(),
+                   angles.size() == 1 ? "" : "s");
+      // What calibrate will make of the touches (they alone decide it).
+      if (!ds.c_axis->automatic) {
+        const pipeline::CAxisPreparation c = pipeline::prepareCAxis(ds, calib::NoiseModel{});  // the default priors
+        for (const auto& w : c.warnings) spdlog::warn("warning: {}", w);
+        if (!c.refusal.empty()) {
+          std::cerr << "error: " << c.error << "\n" << pipeline::refusalLine(c.refusal) << "\n";
+          return pipeline::findRefusal(c.refusal)->exit_code;
+        }
+        if (c.axis && c.axis->ok()) {
+          spdlog::info("C axis: tilt {:.3f} deg (1 sigma {:.3f}), the TCP {:.3f} mm off it (1 sigma {:.3f}), encoder "
+                       "scale {:.5f} (1 sigma {:.5f}), with the default noise priors",
+                       c.axis->tilt_deg, c.axis->tilt_sigma_deg, c.axis->radius_mm, c.axis->radius_sigma_mm,
+                       c.axis->encoder_scale, c.axis->encoder_scale_sigma);
+        }
+      }
+    }
     for (const auto& w : ds.warnings) spdlog::warn("warning: {}", w);
     spdlog::info("{:<12} {:<22} {:>11} {:>7} {:>19} {:<26} {:<10} {}", "capture", "format", "size", "valid",
                  "depth (mm)", "image", "units", "file");

@@ -977,7 +977,7 @@ void AssistSession::checkTouch(bool contact, const MarkerRef& marker, const Eige
   }
   const double limit = std::max(1.0, 0.25 * board.spacing_mm);
   auto accept = [&](const std::string& how) {
-    touches_.push_back({contact, TouchEntry{marker, base, 0}});
+    touches_.push_back({contact, TouchEntry{marker, base, 0, std::nullopt, {}, false, Eigen::Matrix3d::Zero()}});
     say_(name + ": " + how);
   };
   const std::string earlier = touches_.size() == 1 ? "the first touch" : "a touch taken before";

@@ -118,18 +118,46 @@ MarkerRef readMarker(const Reader& r, const YAML::Node& node, const std::string&
   return ref;
 }
 
+/// The two C angles are one (within 0.01 deg, calib::ToolAxisOptions::same_angle_deg); an absent
+/// angle is C = 0.
+bool sameCAngle(const std::optional<double>& a, const std::optional<double>& b) {
+  return std::abs(a.value_or(0.0) - b.value_or(0.0)) < 0.01;
+}
+
+/// `c_deg` of a capture or touch at `path`: only with `c_axis:` (refused without, naming what to
+/// add); `required` refuses its absence.
+std::optional<double> readCAngle(const Reader& r, const YAML::Node& entry, const std::string& path, const Dataset& ds,
+                                 bool required, const char* why_required) {
+  const YAML::Node n = entry["c_deg"];
+  if (!n) {
+    if (required) {
+      r.fail(entry, path, std::string("needs 'c_deg': the C axis's reading, deg (") + why_required + ")");
+    }
+    return std::nullopt;
+  }
+  if (!ds.c_axis) {
+    r.fail(n, path + ".c_deg",
+           "a C angle needs the C axis declared: add c_axis: {sensor: before_c} (the sensor on the Z carriage, only "
+           "the tool turns) or {sensor: after_c} (the sensor turns with the tool) at the top, or remove 'c_deg'");
+  }
+  // Controllers count C over several turns; beyond 100 000 deg is a typo (an exponent, radians x 1000).
+  return r.boundedNumber(n, path + ".c_deg", 1e5, "deg", "any C axis's travel (100000 deg)");
+}
+
 std::vector<TouchEntry> readTouched(const Reader& r, const YAML::Node& list, const std::string& key,
-                                       const Board& board) {
+                                    const Dataset& ds) {
   if (!list.IsSequence()) r.fail(list, key, "expected a list of '- marker: ..., base: [x, y, z]' entries");
   std::vector<TouchEntry> out;
   for (std::size_t i = 0; i < list.size(); ++i) {
     const std::string path = key + "[" + std::to_string(i) + "]";
     const YAML::Node entry = list[i];
-    r.expectKeys(entry, path, {"marker", "base"});
+    r.expectKeys(entry, path, {"marker", "base", "c_deg"});
     TouchEntry t;
     t.line = entry.Mark().line + 1;
-    t.marker = readMarker(r, r.required(entry, path, "marker"), path + ".marker", board);
+    t.marker = readMarker(r, r.required(entry, path, "marker"), path + ".marker", ds.board);
     t.base_mm = r.vector3(r.required(entry, path, "base"), path + ".base", "mm");
+    t.c_deg = readCAngle(r, entry, path, ds, ds.c_axis.has_value(),
+                         "with c_axis every touch says at which C angle the TCP touched");
     out.push_back(t);
   }
   return out;
@@ -147,6 +175,8 @@ void checkTouchedUnits(const Reader& r, const YAML::Node& list, const std::strin
   std::size_t a = 0, b = 0;
   for (std::size_t i = 0; i < touched.size(); ++i) {
     for (std::size_t j = i + 1; j < touched.size(); ++j) {
+      // At another C angle the TCP stands elsewhere against the head (the C axis's offset).
+      if (!sameCAngle(touched[i].c_deg, touched[j].c_deg)) continue;
       const double d = (board.position(touched[i].marker) - board.position(touched[j].marker)).norm();
       if (d > best) {
         best = d;
@@ -191,7 +221,7 @@ void checkTouchedUnitsAcross(const Reader& r, const YAML::Node& root, const Data
   auto medianRatio = [&](const Entry& e, double factor) {
     std::vector<double> ratios;
     for (const Entry& o : all) {
-      if (o.touch == e.touch) continue;
+      if (o.touch == e.touch || !sameCAngle(o.touch->c_deg, e.touch->c_deg)) continue;
       const double d = (board.position(e.touch->marker) - board.position(o.touch->marker)).norm();
       if (!(d >= 2.0 * board.spacing_mm)) continue;
       ratios.push_back((factor * e.touch->base_mm - o.touch->base_mm).norm() / d);
@@ -241,7 +271,9 @@ void checkDuplicateCaptures(const YamlReader& r, const YAML::Node& list, Dataset
                "the same file as the image of capture '" + a.id + "' (line " + std::to_string(a.line) +
                    "); each capture needs the image taken with its own cloud");
       }
-      if (ds.mounting == Mounting::eye_in_hand && (a.robot_mm - b.robot_mm).norm() < 1e-3) {
+      // At one robot position and two C angles: the C axis's mounting test (checkCAxisMounting).
+      const bool turned = std::abs(a.c_deg.value_or(0.0) - b.c_deg.value_or(0.0)) >= 0.01;
+      if (ds.mounting == Mounting::eye_in_hand && (a.robot_mm - b.robot_mm).norm() < 1e-3 && !turned) {
         ds.warnings.push_back("captures '" + a.id + "' and '" + b.id +
                               "' were taken at the same robot position: a repeated view adds no move; if the robot "
                               "moved between them, correct the 'robot' of one of them");
@@ -255,24 +287,39 @@ void checkDuplicateCaptures(const YamlReader& r, const YAML::Node& list, Dataset
 /// not test the calibration independently.
 void checkDuplicateTouches(const YamlReader& r, const YAML::Node& list, const std::string& key,
                            const std::vector<TouchEntry>& touched, const Board& board) {
+  // (A marker touched at several C angles is no repeat: each angle puts the TCP elsewhere.)
   for (std::size_t j = 1; j < touched.size(); ++j) {
     for (std::size_t i = 0; i < j; ++i) {
       if (board.index(touched[i].marker) != board.index(touched[j].marker)) continue;
+      // One marker at several C angles measures the C axis (docs/dataset-format.md, "A C axis").
+      if (!sameCAngle(touched[i].c_deg, touched[j].c_deg)) continue;
       r.fail(list[j]["marker"], key + "[" + std::to_string(j) + "].marker",
              "marker " + touched[j].marker.toString() + " is already " + key + "[" + std::to_string(i) +
-                 "] (line " + std::to_string(touched[i].line) +
-                 "); give each touched marker once (average repeated touches yourself), or touch another marker");
+                 "] (line " + std::to_string(touched[i].line) + ")" +
+                 (touched[j].c_deg ? " at the same C angle" : "") +
+                 "; give each touched marker once (average repeated touches yourself), or touch another marker");
     }
   }
 }
 
 void warnChecksOnContacts(Dataset& ds) {
   for (std::size_t k = 0; k < ds.checks.size(); ++k) {
+    std::optional<std::size_t> same_angle, other_angle;
     for (std::size_t c = 0; c < ds.contacts.size(); ++c) {
       if (ds.board.index(ds.checks[k].marker) != ds.board.index(ds.contacts[c].marker)) continue;
-      ds.warnings.push_back("checks[" + std::to_string(k) + "] touches marker " + ds.checks[k].marker.toString() +
-                            ", which contacts[" + std::to_string(c) +
+      auto& slot = sameCAngle(ds.checks[k].c_deg, ds.contacts[c].c_deg) ? same_angle : other_angle;
+      if (!slot) slot = c;
+    }
+    const std::string head = "checks[" + std::to_string(k) + "] touches marker " + ds.checks[k].marker.toString() +
+                             ", which contacts[";
+    if (same_angle) {
+      ds.warnings.push_back(head + std::to_string(*same_angle) +
                             "] already touches: it does not test the calibration independently; check another marker");
+    } else if (other_angle) {
+      // At another C angle it tests where the C axis puts the TCP, not tool_T_sensor.
+      ds.warnings.push_back(head + std::to_string(*other_angle) +
+                            "] touches at another C angle: it tests the C axis only, not tool_T_sensor; check another "
+                            "marker too");
     }
   }
 }
@@ -420,6 +467,38 @@ void readCaptureSource(const Reader& r, const YAML::Node& entry, const std::stri
   }
 }
 
+/// `c_axis:` ({sensor: before_c | after_c}), when given: the head's rotary C axis.
+void readCAxis(const Reader& r, const YAML::Node& root, Dataset& ds) {
+  const YAML::Node node = root["c_axis"];
+  if (!node) return;
+  if (!node.IsMap()) {
+    r.fail(node, "c_axis", "expected {sensor: before_c} (the sensor on the Z carriage, only the tool turns with C) or "
+                           "{sensor: after_c} (the sensor turns with the tool)");
+  }
+  r.expectKeys(node, "c_axis", {"sensor"});
+  const YAML::Node sensor = r.required(node, "c_axis", "sensor");
+  const std::string where = r.string(sensor, "c_axis.sensor");
+  CAxisSpec spec;
+  spec.line = node.Mark().line + 1;
+  if (where == "after_c") {
+    spec.sensor = CAxisSensor::after_c;
+  } else if (where == "auto") {
+    spec.automatic = true;
+  } else if (where != "before_c") {
+    r.fail(sensor, "c_axis.sensor",
+           "use before_c (the sensor on the Z carriage: only the tool turns with C), after_c (the sensor on the "
+           "turning part: it turns with the tool) or auto (told by two captures at one robot position at two C "
+           "angles), got '" + where + "'");
+  }
+  if (spec.automatic && ds.mounting == Mounting::eye_to_hand) spec.automatic = false;  // a fixed sensor: before C
+  if (spec.sensor == CAxisSensor::after_c && ds.mounting == Mounting::eye_to_hand) {
+    r.fail(sensor, "c_axis.sensor",
+           "a fixed sensor (mounting: eye_to_hand) cannot turn with the C axis; use before_c (only the tool turns) or "
+           "mounting: eye_in_hand");
+  }
+  ds.c_axis = spec;
+}
+
 /// The keys a setup (loadSetup) and a dataset (parseDataset) share, in this order: format, units,
 /// mounting, sensor, board, tool_rotation and robot_axes.
 void readSetupKeys(const Reader& r, const YAML::Node& root, Dataset& ds) {
@@ -449,6 +528,7 @@ void readSetupKeys(const Reader& r, const YAML::Node& root, Dataset& ds) {
 
 }  // namespace
 
+const char* toString(CAxisSensor sensor) { return sensor == CAxisSensor::after_c ? "after_c" : "before_c"; }
 const char* toString(Mounting mounting) { return mounting == Mounting::eye_to_hand ? "eye_to_hand" : "eye_in_hand"; }
 const char* transformName(Mounting mounting) {
   return mounting == Mounting::eye_to_hand ? "base_T_sensor" : "tool_T_sensor";
@@ -459,10 +539,11 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   const YAML::Node root = r.load(yaml_text);  // const: a look-up of a missing key must not insert it
   if (r.isEmpty(root)) r.failFile("the file is empty; see docs/dataset-format.md for what it holds");
   r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes",
-                          "captures", "contacts", "checks"});
+                          "c_axis", "captures", "contacts", "checks"});
   Dataset ds;
   ds.file = file;
   readSetupKeys(r, root, ds);
+  readCAxis(r, root, ds);
   const bool fixed_sensor = ds.mounting == Mounting::eye_to_hand;
 
   const YAML::Node captures = r.required(root, "", "captures");
@@ -476,7 +557,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
              "mounting: eye_to_hand has no robot positions: the sensor is fixed and the board static, so every capture "
              "is a view of the same scene; remove 'robot' (or use mounting: eye_in_hand for a sensor on the head)");
     }
-    r.expectKeys(entry, path, {"id", "cloud", "depth", "image", "robot"});
+    r.expectKeys(entry, path, {"id", "cloud", "depth", "image", "robot", "c_deg"});
     CaptureSpec c;
     c.line = entry.Mark().line + 1;
     const YAML::Node id = r.required(entry, path, "id");
@@ -488,6 +569,8 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
     }
     readCaptureSource(r, entry, path, ds, c);
     if (!fixed_sensor) c.robot_mm = r.vector3(r.required(entry, path, "robot"), path + ".robot", "mm");
+    c.c_deg = readCAngle(r, entry, path, ds, ds.c_axis && ds.c_axis->sensor == CAxisSensor::after_c,
+                         "with c_axis: {sensor: after_c} the sensor turns with C, so every capture says its angle");
     ds.captures.push_back(c);
   }
   checkDuplicateCaptures(r, captures, ds);
@@ -515,7 +598,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
                "; at least 3 are needed: a reference and 2 moves in different directions");
   }
 
-  ds.contacts = readTouched(r, r.required(root, "", "contacts"), "contacts", ds.board);
+  ds.contacts = readTouched(r, r.required(root, "", "contacts"), "contacts", ds);
   if (ds.contacts.empty()) {
     r.fail(root["contacts"], "contacts", "is empty; touch at least one marker with the TCP and list it here");
   }
@@ -528,7 +611,7 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   checkTouchedUnits(r, root["contacts"], "contacts", ds.contacts, ds.board);
   checkDuplicateTouches(r, root["contacts"], "contacts", ds.contacts, ds.board);
   if (const YAML::Node checks = root["checks"]; checks && !checks.IsNull()) {
-    ds.checks = readTouched(r, checks, "checks", ds.board);
+    ds.checks = readTouched(r, checks, "checks", ds);
     checkTouchedUnits(r, checks, "checks", ds.checks, ds.board);
     checkDuplicateTouches(r, checks, "checks", ds.checks, ds.board);
   }
@@ -649,6 +732,7 @@ void emitTouched(YAML::Emitter& out, const char* key, const std::vector<TouchEnt
     emitMarker(out, t.marker);
     out << YAML::Key << "base" << YAML::Value;
     emitVector(out, axes.toController(t.base_mm));
+    if (t.c_deg) out << YAML::Key << "c_deg" << YAML::Value << *t.c_deg;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -722,6 +806,10 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
     }
     out << YAML::EndSeq;
   }
+  if (ds.c_axis) {
+    out << YAML::Key << "c_axis" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "sensor" << YAML::Value
+        << (ds.c_axis->automatic ? "auto" : toString(ds.c_axis->sensor)) << YAML::EndMap;
+  }
   out << YAML::Key << "captures" << YAML::Value << YAML::BeginSeq;
   for (const auto& c : ds.captures) {
     out << YAML::BeginMap;
@@ -736,6 +824,7 @@ void saveDataset(const Dataset& ds, const fs::path& file) {
       out << YAML::Key << "robot" << YAML::Value;
       emitVector(out, ds.robot_axes.toController(c.robot_mm));
     }
+    if (c.c_deg) out << YAML::Key << "c_deg" << YAML::Value << *c.c_deg;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;

@@ -92,6 +92,12 @@ struct TouchesSolved {
 std::optional<std::string> mistypedCoordinate(const Dataset& ds, bool check, int index, const std::string& name,
                                               const Eigen::Vector3d& predicted_base, const calib::TouchedMarker& touch,
                                               const char* by = "the calibration puts") {
+  // A touch the C axis moved (or several combined) no longer holds the numbers as written.
+  const std::vector<TouchEntry>& as_listed = check ? ds.checks : ds.contacts;
+  if (index >= 0 && static_cast<std::size_t>(index) < as_listed.size() &&
+      as_listed[static_cast<std::size_t>(index)].c_corrected) {
+    return std::nullopt;
+  }
   const Eigen::Vector3d written = ds.robot_axes.toController(touch.base_mm);
   const Eigen::Vector3d expected = ds.robot_axes.toController(predicted_base);
   const Eigen::Vector3d error = written - expected;

@@ -98,6 +98,67 @@ void readTransform(const YamlReader& r, const YAML::Node& root, CalibrationFile&
   }
 }
 
+/// c_axis: the C axis of calibration.yaml version 2 (written by report_calibration_yaml.cpp).
+calib::ToolAxisResult readCAxis(const YamlReader& r, const YAML::Node& node) {
+  r.expectKeys(node, "c_axis", {"sensor", "tcp_on_axis", "direction", "tilt_deg", "tilt_sigma_deg", "tilt_azimuth_deg",
+                                "tcp_offset", "tcp_offset_sigma_mm", "radius_mm", "radius_sigma_mm", "encoder_scale",
+                                "encoder_scale_sigma", "angles", "span_deg", "touch_noise_factor", "covariance"});
+  const YAML::Node sensor = r.required(node, "c_axis", "sensor");
+  if (r.string(sensor, "c_axis.sensor") != "before_c") {
+    r.fail(sensor, "c_axis.sensor", "only before_c (the sensor on the Z carriage, only the tool turns) is written");
+  }
+  calib::ToolAxisResult a;
+  a.status = calib::ToolAxisStatus::ok;
+  if (const YAML::Node on = node["tcp_on_axis"]; on && r.boolean(on, "c_axis.tcp_on_axis")) {
+    a.status = calib::ToolAxisStatus::tool_on_axis;
+    return a;  // offset zero: the TCP stays put
+  }
+  const YAML::Node direction = r.required(node, "c_axis", "direction");
+  a.direction_base = r.vector3(direction, "c_axis.direction");
+  if (std::abs(a.direction_base.norm() - 1.0) > 1e-6 || a.direction_base.z() <= 0.5) {
+    r.fail(direction, "c_axis.direction", "must be a unit vector near base +Z (the C axis turns about the gantry's Z)");
+  }
+  const YAML::Node offset = r.required(node, "c_axis", "tcp_offset");
+  a.offset_mm = r.vector3(offset, "c_axis.tcp_offset", "mm");
+  if (std::abs(a.offset_mm.dot(a.direction_base)) > 1e-6 * std::max(1.0, a.offset_mm.norm())) {
+    r.fail(offset, "c_axis.tcp_offset", "must be perpendicular to c_axis.direction (the TCP's offset from the axis)");
+  }
+  const YAML::Node scale = r.required(node, "c_axis", "encoder_scale");
+  a.encoder_scale = r.number(scale, "c_axis.encoder_scale");
+  if (!(std::abs(std::abs(a.encoder_scale) - 1.0) < 0.5)) {
+    r.fail(scale, "c_axis.encoder_scale", "must be near 1 (or near -1: C counted the other way)");
+  }
+  auto optional = [&](const char* key, double& value) {
+    if (const YAML::Node n = node[key]) value = r.number(n, std::string("c_axis.") + key);
+  };
+  optional("tilt_deg", a.tilt_deg);
+  optional("tilt_sigma_deg", a.tilt_sigma_deg);
+  optional("tilt_azimuth_deg", a.tilt_azimuth_deg);
+  optional("tcp_offset_sigma_mm", a.offset_sigma_mm);
+  optional("radius_sigma_mm", a.radius_sigma_mm);
+  optional("encoder_scale_sigma", a.encoder_scale_sigma);
+  optional("span_deg", a.span_deg);
+  optional("touch_noise_factor", a.touch_noise_factor);
+  if (const YAML::Node cov = node["covariance"]) {
+    bool ok = cov.IsSequence() && cov.size() == 5;
+    for (std::size_t i = 0; ok && i < 5; ++i) {
+      ok = cov[i].IsSequence() && cov[i].size() == 5;
+      for (std::size_t j = 0; ok && j < 5; ++j) {
+        a.covariance(static_cast<int>(i), static_cast<int>(j)) =
+            r.number(cov[i][j], fmt::format("c_axis.covariance[{}][{}]", i, j));
+      }
+    }
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(a.covariance);
+    if (!ok || (a.covariance - a.covariance.transpose()).cwiseAbs().maxCoeff() > 1e-12 ||
+        eig.eigenvalues().minCoeff() < -1e-12 * std::max(1.0, eig.eigenvalues().maxCoeff())) {
+      r.fail(cov, "c_axis.covariance", "expected 5 rows of 5 numbers, symmetric and positive semi-definite");
+    }
+  }
+  a.radius_mm = a.offset_mm.norm();
+  if (const YAML::Node n = node["angles"]) a.angles = r.integer(n, "c_axis.angles");
+  return a;
+}
+
 }  // namespace
 
 CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& file) {
@@ -106,10 +167,12 @@ CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& fi
   if (YamlReader::isEmpty(root)) r.failFile("the file is empty; it should be a calibration.yaml written by gantrycal calibrate");
   r.expectKeys(root, "", {"format", "mounting", "transform", "units", "rotation", "translation", "matrix",
                           "quaternion_xyzw", "uncertainty", "sensor_correction", "best_effort", "robot_axes",
-                          "controller_axes", "dataset", "created"});
+                          "controller_axes", "c_axis", "dataset", "created"});
   const YAML::Node format = r.required(root, "", "format");
-  if (r.string(format, "format") != "gantrycal-calibration/1") {
-    r.fail(format, "format", "expected 'gantrycal-calibration/1', got '" + format.Scalar() + "'");
+  // Version 2 is version 1 and the C axis (docs/outputs.md); both are read.
+  const std::string version = r.string(format, "format");
+  if (version != "gantrycal-calibration/1" && version != "gantrycal-calibration/2") {
+    r.fail(format, "format", "expected 'gantrycal-calibration/1' or '/2', got '" + format.Scalar() + "'");
   }
   CalibrationFile c;
   c.file = file;
@@ -139,6 +202,12 @@ CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& fi
     const auto parsed = calib::parseRobotAxes(entries, &why);
     if (!axes.IsSequence() || !parsed) r.fail(axes, "robot_axes", why);
     c.robot_axes = *parsed;
+  }
+  if (const YAML::Node axis = root["c_axis"]) {
+    if (version == "gantrycal-calibration/1") {
+      r.fail(axis, "c_axis", "is a key of format gantrycal-calibration/2; a version 1 file has no C axis");
+    }
+    c.c_axis = readCAxis(r, axis);
   }
   return c;
 }
@@ -405,6 +474,17 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
                         (c.robot_axes.leftHanded() ? " (the controller's own frame is left-handed)" : "") +
                         "; `gantrycal locate` gives points in the controller's axes");
   }
+  if (c.c_axis && c.c_axis->status == calib::ToolAxisStatus::ok) {
+    // The sensor sits before C: the transform holds at any C angle; where the TCP goes does not.
+    const calib::ToolAxisResult& a = *c.c_axis;
+    const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
+    out.notes.push_back(fmt::format(
+        "{} also holds the C axis (c_axis): the TCP turns on a circle of {:.3f} mm about an axis tilted {:.3f} deg; {} "
+        "holds only {}, which holds at any C angle. For the TCP at a C angle use `gantrycal locate --c DEG`, or give the "
+        "controller the tool's offset from the C axis at C = 0, [{:.4f}, {:.4f}, {:.4f}] mm{}",
+        c.file.string(), a.radius_mm, a.tilt_deg, toString(options.format), c.transform, o.x(), o.y(), o.z(),
+        c.robot_axes.identity() ? "" : " in the controller's axes"));
+  }
   const Eigen::Vector3d& t = x.translation_mm;
   const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
   const Eigen::Vector3d rpy = calib::rpyFromRotation(x.rotation);
@@ -481,8 +561,25 @@ LocatedPoint locatePoint(const CalibrationFile& c, const Eigen::Vector3d& sensor
     const Eigen::Matrix3d m = c.robot_axes.baseFromController();
     out.sigma_mm = cov_base.diagonal().cwiseSqrt();
     out.controller_sigma_mm = (m.transpose() * cov_base * m).diagonal().cwiseSqrt();
+    out.covariance_mm2 = cov_base;
   }
   return out;
+}
+
+Eigen::Vector3d robotForTcp(const CalibrationFile& c, const Eigen::Vector3d& target_base_mm, double c_deg) {
+  if (!c.c_axis) {
+    throw std::invalid_argument(c.file.string() +
+                                ": has no C axis (c_axis): calibrate a dataset with c_axis: {sensor: before_c} and "
+                                "one marker touched at 4 or more C angles (docs/dataset-format.md, \"A C axis\")");
+  }
+  return c.robot_axes.toController(c.c_axis->robotFor(target_base_mm, c_deg));
+}
+
+Eigen::Vector3d robotForTcpSigma(const CalibrationFile& c, const Eigen::Matrix3d& target_covariance_mm2, double c_deg) {
+  robotForTcp(c, Eigen::Vector3d::Zero(), c_deg);  // the same refusal without a C axis
+  const Eigen::Matrix3d cov = target_covariance_mm2 + c.c_axis->tcpOffsetCovariance(c_deg);
+  const Eigen::Matrix3d m = c.robot_axes.baseFromController();
+  return (m.transpose() * cov * m).diagonal().cwiseMax(0.0).cwiseSqrt();
 }
 
 }  // namespace gantrycal::pipeline

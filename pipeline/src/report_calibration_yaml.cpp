@@ -35,6 +35,57 @@ void emitRow(YAML::Emitter& out, std::initializer_list<double> values) {
   out << YAML::EndSeq;
 }
 
+/// The C axis the touches measured (sensor before C), or the TCP found on it; nullptr otherwise.
+const calib::ToolAxisResult* cAxisOf(const CalibrationRun& run) {
+  if (!run.c_axis) return nullptr;
+  const calib::ToolAxisStatus st = run.c_axis->status;
+  return st == calib::ToolAxisStatus::ok || st == calib::ToolAxisStatus::tool_on_axis ? &*run.c_axis : nullptr;
+}
+
+/// docs/outputs.md, c_axis: where the TCP goes as C turns, tcp(C) = robot + offset_at(C) (calib/c_axis/tool_axis.h (1)).
+void emitCAxis(YAML::Emitter& out, const calib::ToolAxisResult& a) {
+  out << YAML::Key << "c_axis" << YAML::Value;
+  alignedComment(out, "the TCP at C: robot + (I - Rot(direction, encoder_scale * C)) (-tcp_offset)", 1);
+  out << YAML::BeginMap << YAML::Key << "sensor" << YAML::Value << "before_c";
+  if (a.status == calib::ToolAxisStatus::tool_on_axis) {
+    out << YAML::Key << "tcp_on_axis" << YAML::Value << true;
+    alignedComment(out, "the TCP stays put as C turns: nothing to correct");
+    out << YAML::EndMap;
+    return;
+  }
+  const Eigen::Vector3d& u = a.direction_base;
+  const Eigen::Vector3d& o = a.offset_mm;
+  out << YAML::Key << "direction" << YAML::Value;
+  emitRow(out, {u.x(), u.y(), u.z()});
+  alignedComment(out, "the axis in base, unit");
+  out << YAML::Key << "tilt_deg" << YAML::Value << a.tilt_deg;
+  out << YAML::Key << "tilt_sigma_deg" << YAML::Value << a.tilt_sigma_deg;
+  out << YAML::Key << "tilt_azimuth_deg" << YAML::Value << a.tilt_azimuth_deg;
+  alignedComment(out, "where it leans, from base +X towards +Y");
+  out << YAML::Key << "tcp_offset" << YAML::Value;
+  emitRow(out, {o.x(), o.y(), o.z()});
+  alignedComment(out, "the TCP from the axis at C = 0, base, mm");
+  out << YAML::Key << "tcp_offset_sigma_mm" << YAML::Value << a.offset_sigma_mm;
+  out << YAML::Key << "radius_mm" << YAML::Value << a.radius_mm;
+  out << YAML::Key << "radius_sigma_mm" << YAML::Value << a.radius_sigma_mm;
+  out << YAML::Key << "encoder_scale" << YAML::Value << a.encoder_scale;
+  out << YAML::Key << "encoder_scale_sigma" << YAML::Value << a.encoder_scale_sigma;
+  out << YAML::Key << "angles" << YAML::Value << a.angles;
+  out << YAML::Key << "span_deg" << YAML::Value << a.span_deg;
+  out << YAML::Key << "touch_noise_factor" << YAML::Value << a.touch_noise_factor;
+  alignedComment(out, "the touches' scatter over their prior when above 1: the sigmas are widened by it");
+  out << YAML::Key << "covariance" << YAML::Value;
+  alignedComment(out, "of (tilt_x, tilt_y rad, a_1, a_2 mm, encoder_scale): calib/c_axis/tool_axis.h", 1);
+  out << YAML::Flow << YAML::BeginSeq;
+  for (int i = 0; i < 5; ++i) {
+    out << YAML::Flow << YAML::BeginSeq;
+    for (int j = 0; j < 5; ++j) out << a.covariance(i, j);
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndSeq;
+  out << YAML::EndMap;
+}
+
 }  // namespace
 
 std::string calibrationYaml(const CalibrationRun& run) {
@@ -46,7 +97,9 @@ std::string calibrationYaml(const CalibrationRun& run) {
   out.SetDoublePrecision(12);
   out.SetNullFormat(YAML::LowerNull);
   out << YAML::BeginMap;
-  out << YAML::Key << "format" << YAML::Value << "gantrycal-calibration/1";
+  // docs/outputs.md: version 2 is version 1 and the C axis; a file without one stays version 1.
+  const calib::ToolAxisResult* axis = cAxisOf(run);
+  out << YAML::Key << "format" << YAML::Value << (axis ? "gantrycal-calibration/2" : "gantrycal-calibration/1");
   // docs/outputs.md: eye_to_hand says so and names base_T_sensor; every other key is the same.
   const Mounting mounting = run.dataset.mounting;
   out << YAML::Key << "mounting" << YAML::Value << toString(mounting);
@@ -121,6 +174,7 @@ std::string calibrationYaml(const CalibrationRun& run) {
     emitRow(out, {ct.x(), ct.y(), ct.z()});
     out << YAML::EndMap;
   }
+  if (axis) emitCAxis(out, *axis);
   out << YAML::Key << "dataset" << YAML::Value << YAML::DoubleQuoted
       << fs::absolute(run.dataset.file).lexically_normal().string();
   out << YAML::Key << "created" << YAML::Value << isoNow();

@@ -523,6 +523,31 @@ std::string scalesSection(const CalibrationRun& run) {
   return h.str();
 }
 
+/// The C axis the contacts measured (sensor before C; docs/dataset-format.md, "A C axis").
+std::string cAxisSection(const CalibrationRun& run) {
+  if (!run.c_axis || !run.c_axis->ok()) return {};
+  const calib::ToolAxisResult& a = *run.c_axis;
+  std::ostringstream h;
+  h << "<section id='c-axis'><h2>C axis</h2><p>Fitted to " << a.angles << " C angles over "
+    << fmt::format("{:.0f}", a.span_deg) << " deg of the turn (residual RMS " << fmt::format("{:.3f}", a.rms_mm)
+    << " mm); every contact and check was moved to where the TCP stood at its angle.</p>"
+    << "<table><tr><th class='l'>quantity</th><th>measured</th><th>1 sigma</th><th class='l'>what it means</th></tr>";
+  auto row = [&](const char* name, const std::string& value, const std::string& sigma, const std::string& meaning) {
+    h << "<tr><td class='l'>" << name << "</td><td class='n'>" << htmlEscape(value) << "</td><td>" << htmlEscape(sigma)
+      << "</td><td class='l'>" << htmlEscape(meaning) << "</td></tr>";
+  };
+  row("tilt", fmt::format("{:.3f} deg", a.tilt_deg), fmt::format("{:.3f} deg", a.tilt_sigma_deg),
+      fmt::format("against base +Z, leaning towards {:.0f} deg from base +X", a.tilt_azimuth_deg));
+  row("TCP offset", fmt::format("[{:.3f}, {:.3f}, {:.3f}] mm", a.offset_mm.x(), a.offset_mm.y(), a.offset_mm.z()),
+      fmt::format("{:.3f} mm", a.offset_sigma_mm), "the TCP from the axis at C = 0, base");
+  row("radius", fmt::format("{:.3f} mm", a.radius_mm), fmt::format("{:.3f} mm", a.radius_sigma_mm),
+      fmt::format("the circle the TCP turns on: up to {:.3f} mm off at C = 180 deg uncorrected", 2.0 * a.radius_mm));
+  row("encoder scale", fmt::format("{:.5f}", a.encoder_scale), fmt::format("{:.5f}", a.encoder_scale_sigma),
+      a.encoder_scale < 0 ? "C counts the other way (clockwise seen from above)" : "the angle turned per degree read");
+  h << "</table></section>";
+  return h.str();
+}
+
 }  // namespace
 
 std::string reportHtml(const CalibrationRun& run) {
@@ -554,9 +579,10 @@ std::string reportHtml(const CalibrationRun& run) {
   } else {
     h << verdictSection(verdict);
     h << "<nav><a href='#summary'>Result</a><a href='#checks'>Checks</a><a href='#captures'>Captures</a>"
-      << "<a href='#residuals'>Residuals</a>" << moves_link << "<a href='#config'>Configuration</a></nav>";
+      << "<a href='#residuals'>Residuals</a>" << moves_link
+      << (run.c_axis && run.c_axis->ok() ? "<a href='#c-axis'>C axis</a>" : "") << "<a href='#config'>Configuration</a></nav>";
     h << summarySection(run) << checksSection(run, verdict) << capturesSection(run, outliers) << residualsSection(run)
-      << movesSection(run) << scalesSection(run);
+      << movesSection(run) << scalesSection(run) << cAxisSection(run);
   }
   h << "<section id='config'><h2>Pipeline configuration used</h2><pre>" << htmlEscape(run.config.toYaml()) << "</pre>";
   h << "<p>Timings (s): ";

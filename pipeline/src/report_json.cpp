@@ -241,6 +241,53 @@ json capturesJson(const Dataset& ds, const std::vector<CaptureResult>& captures,
   return out;
 }
 
+/// c_axis (docs/outputs.md): the C axis fitted to the contacts at several C angles, with each of
+/// those touches' residual when the fit ran; the axis's numbers only when it succeeded.
+json cAxisJson(const CalibrationRun& run) {
+  const Dataset& ds = run.dataset;
+  const calib::ToolAxisResult& a = *run.c_axis;
+  json out = {{"sensor", "before_c"}, {"status", calib::toolAxisStatusName(a.status)}, {"message", a.message},
+              {"angles", a.angles}, {"span_deg", a.span_deg}};
+  if (a.ok()) {
+    out["direction"] = vec(a.direction_base);
+    out["tilt_deg"] = a.tilt_deg;
+    out["tilt_sigma_deg"] = a.tilt_sigma_deg;
+    out["tilt_azimuth_deg"] = a.tilt_azimuth_deg;
+    out["tcp_offset"] = vec(a.offset_mm);
+    out["tcp_offset_sigma_mm"] = a.offset_sigma_mm;
+    out["radius_mm"] = a.radius_mm;
+    out["radius_sigma_mm"] = a.radius_sigma_mm;
+    out["encoder_scale"] = a.encoder_scale;
+    out["encoder_scale_sigma"] = a.encoder_scale_sigma;
+    out["touch_noise_factor"] = a.touch_noise_factor;
+    json markers = json::array();
+    for (std::size_t m = 0; m < a.markers.size() && m < a.marker_base_mm.size(); ++m) {
+      if (!a.marker_base_mm[m].allFinite()) continue;
+      markers.push_back({{"marker", markerName(ds.board, a.markers[m])}, {"base", vec(a.marker_base_mm[m])}});
+    }
+    out["markers"] = markers;
+  }
+  const bool fitted = a.ok() || a.status == calib::ToolAxisStatus::touches_disagree;
+  if (fitted) {
+    out["rms_mm"] = a.rms_mm;
+    out["chi_square"] = a.chi_square;
+    out["chi_square_threshold"] = a.chi_square_threshold;
+    out["dof"] = a.dof;
+    json touches = json::array();
+    for (std::size_t k = 0; k < a.residual_mm.size() && k < run.c_axis_contacts.size(); ++k) {
+      if (k < a.used.size() && !a.used[k]) continue;
+      const auto i = static_cast<std::size_t>(run.c_axis_contacts[k]);
+      if (i >= ds.contacts.size()) continue;
+      touches.push_back({{"contact", "contacts[" + std::to_string(i) + "]"},
+                         {"marker", markerName(ds.board, ds.board.index(ds.contacts[i].marker))},
+                         {"c_deg", ds.contacts[i].c_deg.value_or(0.0)},
+                         {"residual_mm", a.residual_mm[k].norm()}});
+    }
+    out["touches"] = touches;
+  }
+  return out;
+}
+
 json reportJson(const CalibrationRun& run) {
   const Dataset& ds = run.dataset;
   json report = {{"format", "gantrycal-report/1"},
@@ -264,6 +311,7 @@ json reportJson(const CalibrationRun& run) {
   report["timings_s"] = timings;
   report["config"] = run.config.values();
   report["verdict"] = verdictJson(runVerdict(run));
+  if (run.c_axis) report["c_axis"] = cAxisJson(run);
   const calib::Calibration* solved = run.calibration();
   if (!solved) {
     report["diagnostics"] = {{"scales", scalesJson(run)}};

@@ -1,6 +1,7 @@
 // The pipeline runner: per-capture stages in parallel, then the solve.
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/refusal.h>
+#include <gantrycal/pipeline/c_axis.h>
 
 #include <gantrycal/pipeline/diagnosis.h>
 
@@ -430,6 +431,18 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& ds, const PipelineCon
   return results;
 }
 
+namespace {
+
+/// What each check carries from the C axis's correction (prepareCAxis); empty when none does.
+std::vector<Eigen::Matrix3d> checkCovariances(const Dataset& ds) {
+  std::vector<Eigen::Matrix3d> out;
+  if (std::none_of(ds.checks.begin(), ds.checks.end(), [](const TouchEntry& t) { return t.c_corrected; })) return out;
+  for (const auto& t : ds.checks) out.push_back(t.c_covariance_mm2);
+  return out;
+}
+
+}  // namespace
+
 calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureResult>& captures) {
   calib::HandEyeProblem problem;
   problem.base_R_tool = ds.base_R_tool;
@@ -443,6 +456,7 @@ calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureRe
   }
   for (const auto& t : ds.contacts) problem.contacts.push_back({ds.board.index(t.marker), t.base_mm});
   for (const auto& t : ds.checks) problem.checks.push_back({ds.board.index(t.marker), t.base_mm});
+  problem.check_covariance_mm2 = checkCovariances(ds);
   return problem;
 }
 
@@ -465,6 +479,7 @@ calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& ds, const std::vecto
   for (int i = 0; i < ds.board.markerCount(); ++i) problem.board_mm.push_back(ds.board.position(i, row_shift_sign));
   for (const auto& t : ds.contacts) problem.contacts.push_back({ds.board.index(t.marker), t.base_mm});
   for (const auto& t : ds.checks) problem.checks.push_back({ds.board.index(t.marker), t.base_mm});
+  problem.check_covariance_mm2 = checkCovariances(ds);
   return problem;
 }
 
@@ -482,7 +497,16 @@ calib::Naming datasetNaming(const Dataset& ds) {
   std::vector<std::string> ids;
   for (const auto& c : ds.captures) ids.push_back(c.id);
   const calib::Board board = ds.board;
-  const int contacts = static_cast<int>(ds.contacts.size()), checks = static_cast<int>(ds.checks.size());
+  // As dataset.yaml's keys are named, or as a touch corrected for the C axis says (its label).
+  auto touchNames = [](const std::vector<TouchEntry>& list, const char* key) {
+    std::vector<std::string> out;
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      out.push_back(list[i].label.empty() ? std::string(key) + "[" + std::to_string(i) + "]" : list[i].label);
+    }
+    return out;
+  };
+  const std::vector<std::string> contact_names = touchNames(ds.contacts, "contacts");
+  const std::vector<std::string> check_names = touchNames(ds.checks, "checks");
   calib::Naming naming;
   naming.capture = [ids](int k) {
     return k >= 0 && k < static_cast<int>(ids.size()) ? "capture '" + ids[static_cast<std::size_t>(k)] + "'"
@@ -492,12 +516,13 @@ calib::Naming datasetNaming(const Dataset& ds) {
     return "marker " + (id >= 0 && id < std::max(board.markerCount(), 1) ? board.marker(id).toString()
                                                                         : std::to_string(id));
   };
-  // As dataset.yaml's keys are named.
-  naming.contact = [contacts](int c) {
-    return c >= 0 && c < contacts ? "contacts[" + std::to_string(c) + "]" : "contact " + std::to_string(c);
+  naming.contact = [contact_names](int c) {
+    return c >= 0 && c < static_cast<int>(contact_names.size()) ? contact_names[static_cast<std::size_t>(c)]
+                                                                 : "contact " + std::to_string(c);
   };
-  naming.check = [checks](int c) {
-    return c >= 0 && c < checks ? "checks[" + std::to_string(c) + "]" : "check " + std::to_string(c);
+  naming.check = [check_names](int c) {
+    return c >= 0 && c < static_cast<int>(check_names.size()) ? check_names[static_cast<std::size_t>(c)]
+                                                               : "check " + std::to_string(c);
   };
   // A controller that counts its axes its own way (robot_axes) is told moves and positions in its
   // own numbers, which is what the user types; base's in brackets.
@@ -1147,13 +1172,30 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
 namespace {
 
 /// One calibration of `ds` as given (runCalibration, without the principal point's re-run).
-CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
+CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config, const RunOptions& options) {
   const auto t_total = Clock::now();
   CalibrationRun run;
-  run.dataset = ds;
+  run.dataset = given;
   run.config = config;
-  run.captures = runCaptureStages(ds, config, options);
-  run.warnings = ds.warnings;
+  // The C axis's refusals depend on the touches alone: said before the captures are processed
+  // (a sensor declared after C only after them: they may show it is not).
+  if (given.c_axis && !given.c_axis->automatic && given.c_axis->sensor == CAxisSensor::before_c) {
+    const CAxisPreparation early = prepareCAxis(given, config.solve.noise);
+    if (!early.refusal.empty()) {
+      const Outcome outcome = refused(early.refusal.c_str(), early.error);
+      run.c_axis = early.axis;
+      run.c_axis_contacts = early.axis_contacts;
+      run.warnings = given.warnings;
+      run.warnings.insert(run.warnings.end(), early.warnings.begin(), early.warnings.end());
+      run.exit_code = outcome.code;
+      run.error = outcome.error;
+      run.refusal = outcome.refusal;
+      run.timings_s["total"] = secondsSince(t_total);
+      return run;
+    }
+  }
+  run.captures = runCaptureStages(given, config, options);
+  run.warnings = given.warnings;
   for (const char* stage : {"load", "segment", "extract", "plane", "interpolate"}) run.timings_s[stage] = 0.0;
   for (const auto& c : run.captures) {
     for (const auto& s : c.stages) run.timings_s[s.stage] += s.seconds;
@@ -1167,8 +1209,44 @@ CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, co
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
-  if (auto failed = leaveOutFailedCaptures(ds, run)) return finish(*failed);
-  if (auto same = checkDistinctCaptures(ds, run.captures)) return finish(refused("captures_identical", *same));
+  if (auto failed = leaveOutFailedCaptures(given, run)) return finish(*failed);
+  if (auto same = checkDistinctCaptures(given, run.captures)) return finish(refused("captures_identical", *same));
+  // The C axis: where the sensor sits, as declared against what the captures show (or told by
+  // them), then the touches where the TCP stood, for everything below.
+  Dataset mounted = given;
+  if (given.c_axis) {
+    std::vector<SeenMarkers> seen(run.captures.size());
+    for (std::size_t k = 0; k < run.captures.size(); ++k) {
+      for (const auto& m : run.captures[k].markers) {
+        if (!m.valid()) continue;
+        seen[k].ids.push_back(m.id);
+        seen[k].sensor_mm.emplace_back(m.x, m.y, m.z);
+      }
+    }
+    const CAxisMountEvidence mount = checkCAxisMounting(given, seen);
+    if (!mount.refusal.empty()) return finish(refused(mount.refusal.c_str(), mount.error));
+    if (given.c_axis->automatic) {
+      mounted.c_axis->sensor = *mount.seen;
+      mounted.c_axis->automatic = false;
+      run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
+    }
+  }
+  CAxisPreparation c_axis = prepareCAxis(mounted, config.solve.noise);
+  run.c_axis = std::move(c_axis.axis);
+  run.c_axis_contacts = c_axis.axis_contacts;
+  run.warnings.insert(run.warnings.end(), c_axis.warnings.begin(), c_axis.warnings.end());
+  if (!c_axis.refusal.empty()) return finish(refused(c_axis.refusal.c_str(), c_axis.error));
+  const Dataset& ds = c_axis.dataset;
+  // The touches at several C angles scattering more than the contact prior: every touch is made
+  // so, and the hand-eye solve takes them as that noisy.
+  PipelineConfig solve_config = config;
+  if (run.c_axis && run.c_axis->touch_noise_factor > 1.0) {
+    solve_config.solve.noise.contact_sigma_mm *= run.c_axis->touch_noise_factor;
+    run.warnings.push_back(fmt::format(
+        "C axis: the touches at several C angles scatter {:.2f} times what solve.contact_sigma_mm ({:g} mm) says: the "
+        "hand-eye solve takes every touch as {:.3f} mm noisy",
+        run.c_axis->touch_noise_factor, config.solve.noise.contact_sigma_mm, solve_config.solve.noise.contact_sigma_mm));
+  }
   calib::BoardPitch pitch;
   std::string spacing_refusal;
   if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch, Eigen::Matrix3d::Identity(), &spacing_refusal)) {
@@ -1181,8 +1259,8 @@ CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, co
   if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) {
     return finish(refused("board_turned", *turned));
   }
-  return finish(ds.mounting == Mounting::eye_to_hand ? solveFixedSensor(ds, config, run)
-                                                     : solveMovingSensor(ds, config, pitch, run));
+  return finish(ds.mounting == Mounting::eye_to_hand ? solveFixedSensor(ds, solve_config, run)
+                                                     : solveMovingSensor(ds, solve_config, pitch, run));
 }
 
 }  // namespace

@@ -676,6 +676,18 @@ void validateSimulatorOptions(const SimulatorOptions& options) {
 
 namespace {
 
+/// SimulatorOptions' C axis as truth: the direction (tan TX, tan TY, 1) normalized, the offset
+/// without its part along it.
+TruthCAxis simulatedCAxis(const SimulatorOptions& o) {
+  TruthCAxis axis;
+  axis.direction = Eigen::Vector3d(std::tan(o.c_tilt_deg.x() * kPi / 180.0), std::tan(o.c_tilt_deg.y() * kPi / 180.0),
+                                   1.0)
+                       .normalized();
+  axis.tcp_offset_mm = o.c_offset_mm - axis.direction * axis.direction.dot(o.c_offset_mm);
+  axis.encoder_scale = o.c_encoder_scale;
+  return axis;
+}
+
 /// What the truth records before any capture is rendered: the options, the geometry, the
 /// clutter and the touches (contact noise and injected offsets drawn here).
 void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vector<int>& contacts,
@@ -707,24 +719,42 @@ void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vect
 
   sim::Rng contact_rng(sim::streamSeed(o.seed, sim::kStreamContactNoise));
   const Eigen::Matrix3d gantry_inverse = g.gantry.inverse();
-  auto touch = [&](int index, int contact_number) {
+  if (o.c_axis) truth.c_axis = simulatedCAxis(o);
+  auto touch = [&](int index, int contact_number, std::optional<double> c_deg) {
     TruthTouch t;
     t.marker = g.board.marker(index);
     t.base_true_mm = g.markers_base[static_cast<std::size_t>(index)];
+    t.c_deg = c_deg;
     for (int a = 0; a < 3; ++a) t.noise_mm[a] = o.contact_noise_mm * contact_rng.normal();
     for (const auto& off : o.contact_offsets) {
       const bool hit = off.contact_number != 0 ? off.contact_number == contact_number
                                                : g.board.index(off.marker) == index;
       if (hit) t.offset_mm += off.offset_mm;
     }
-    // The robot reports its own axes' coordinates of where the TCP physically is.
-    t.base_reported_mm = gantry_inverse * (t.base_true_mm + t.noise_mm) + t.offset_mm;
+    // The robot reports its own axes' coordinates of where the TCP physically is at C = 0: with C
+    // turned the TCP stands tcpOffsetAt(C) from there.
+    const Eigen::Vector3d turned = truth.c_axis ? truth.c_axis->tcpOffsetAt(c_deg.value_or(0.0)) : Eigen::Vector3d::Zero();
+    t.base_reported_mm = gantry_inverse * (t.base_true_mm - turned + t.noise_mm) + t.offset_mm;
     return t;
   };
+  const std::optional<double> no_c = o.c_axis ? std::optional<double>(0.0) : std::nullopt;
+  int number = 0;
   for (std::size_t i = 0; i < contacts.size(); ++i) {
-    truth.contacts.push_back(touch(contacts[i], static_cast<int>(i) + 1));
+    if (i == 0 && o.c_axis) {
+      // The first contact's marker at every C angle: the axis's measurement.
+      for (const double c : o.c_angles_deg) truth.contacts.push_back(touch(contacts[i], ++number, c));
+    } else {
+      truth.contacts.push_back(touch(contacts[i], ++number, no_c));
+    }
   }
-  for (const int i : checks) truth.checks.push_back(touch(i, 0));
+  // Each check at an angle of its own over the whole turn (its own stream: the checks' noise
+  // stays what it is without the C axis).
+  sim::Rng c_rng(sim::streamSeed(o.seed, sim::kStreamCAngles));
+  for (const int i : checks) {
+    const std::optional<double> c =
+        o.c_axis ? std::optional<double>(std::round(36000.0 * c_rng.uniform() - 18000.0) / 100.0) : std::nullopt;
+    truth.checks.push_back(touch(i, 0, c));
+  }
 }
 
 /// `image` into `file` (PNG or TIFF, by its extension; filters/image_io.h).
@@ -881,8 +911,9 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
     if (o.depth_kind == filters::DepthKind::range) ds.depth_kind = o.depth_kind;
   }
   ds.board = g.board;
-  for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0});
-  for (const auto& t : truth.checks) ds.checks.push_back({t.marker, t.base_reported_mm, 0});
+  if (o.c_axis) ds.c_axis = CAxisSpec{CAxisSensor::before_c, 0, false};
+  for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0, t.c_deg, {}, false, Eigen::Matrix3d::Zero()});
+  for (const auto& t : truth.checks) ds.checks.push_back({t.marker, t.base_reported_mm, 0, t.c_deg, {}, false, Eigen::Matrix3d::Zero()});
 
   for (std::size_t k = 0; k < g.ids.size(); ++k) {
     const auto t0 = std::chrono::steady_clock::now();

@@ -808,6 +808,54 @@ void addContactParameters(Table& t) {
       .in("Contacts");
 }
 
+/// The C axis before the sensor (docs/simulator.md, "A C axis").
+void addCAxisParameters(Table& t) {
+  t.choice("--c-axis", GANTRYCAL_FIELD(c_axis), EnumNames<bool>{{false, "none"}, {true, "before_c"}},
+           "none | before_c: a rotary C axis turning the tool only (the sensor on the Z carriage); the first contact's "
+           "marker is touched at every --c-angle, each check at an angle drawn over the turn",
+           [](const std::string& text) { return "--c-axis: use none or before_c, got '" + text + "'"; })
+      .in("C axis");
+  t.numbers("--c-offset", GANTRYCAL_FIELD(c_offset_mm), "X,Y,Z: the TCP from the C axis at C = 0, base, mm")
+      .in("C axis")
+      .check([](const SimulatorOptions& o) {
+        return o.c_offset_mm.allFinite() && o.c_offset_mm.norm() <= 500.0
+                   ? std::string()
+                   : "the TCP's offset from the C axis must be within 500 mm (--c-offset)";
+      });
+  t.numbers("--c-tilt", GANTRYCAL_FIELD(c_tilt_deg), "TX,TY: the C axis's lean from base +Z towards +X and +Y, deg")
+      .in("C axis")
+      .check([](const SimulatorOptions& o) {
+        return o.c_tilt_deg.allFinite() && o.c_tilt_deg.cwiseAbs().maxCoeff() <= 10.0
+                   ? std::string()
+                   : "the C axis's tilt must be within +-10 deg each way (--c-tilt)";
+      });
+  t.number("--c-scale", GANTRYCAL_FIELD(c_encoder_scale),
+           "The C angle turned per degree the encoder reads (1 exact; -1: C counted the other way)")
+      .in("C axis")
+      .check([](const SimulatorOptions& o) {
+        return std::abs(std::abs(o.c_encoder_scale) - 1.0) <= 0.2
+                   ? std::string()
+                   : "the C encoder's scale must be within 0.8 to 1.2 (or -1.2 to -0.8: counted the other way) (--c-scale)";
+      });
+  t.list("--c-angle", GANTRYCAL_FIELD(c_angles_deg),
+         [](const std::string& flag, const std::string& text, const SimulatorOptions&, double& deg) {
+           return FlagSyntax::read(flag, text, deg);
+         },
+         "DEG: a C angle the first contact's marker is touched at (repeat; default 0, 60, 120, 180, 240, 300)")
+      .in("C axis")
+      .check([](const SimulatorOptions& o) {
+        for (std::size_t i = 0; i < o.c_angles_deg.size(); ++i) {
+          const double c = o.c_angles_deg[i];
+          if (!(std::abs(c) <= 1e5)) return std::string("C angles must be within +-100000 deg (--c-angle)");
+          for (std::size_t j = 0; j < i; ++j) {
+            // dataset.yaml refuses one marker touched twice at one angle.
+            if (std::abs(o.c_angles_deg[j] - c) < 0.01) return "--c-angle " + fmtNumber(c) + " is given twice";
+          }
+        }
+        return o.c_angles_deg.empty() ? std::string("give at least one --c-angle") : std::string();
+      });
+}
+
 /// What is written, and how; the choices named as their layers name them (filters::toString).
 void addOutputParameters(Table& t) {
   using filters::CloudUnits;
@@ -864,6 +912,7 @@ Table makeParameters() {
   addImageParameters(t);
   addRobotParameters(t);
   addContactParameters(t);
+  addCAxisParameters(t);
   addOutputParameters(t);
   return t;
 }
@@ -879,7 +928,7 @@ const std::vector<SimulatorParameter>& simulatorParameters() {
 
 const std::vector<std::string>& simulatorParameterGroups() {
   static const std::vector<std::string> groups{"Options", "Sensor", "Board", "Image",
-                                               "Depth",   "Robot",  "Contacts", "Output"};
+                                               "Depth",   "Robot",  "Contacts", "C axis", "Output"};
   return groups;
 }
 

@@ -69,6 +69,7 @@ enum Stream : std::uint64_t {
   kStreamClutter = 2,
   kStreamChecks = 3,
   kStreamContactNoise = 4,
+  kStreamCAngles = 5,
   kStreamHoles = 100,        // + capture
   kStreamDepthRow = 1000,    // + capture, index = row
   kStreamImageRow = 2000,    // + capture, index = row

@@ -85,6 +85,7 @@ void emitTouches(YAML::Emitter& out, const char* key, const std::vector<TruthTou
     emitVector(out, t.noise_mm);
     out << YAML::Key << "offset" << YAML::Value;
     emitVector(out, t.offset_mm);
+    if (t.c_deg) out << YAML::Key << "c_deg" << YAML::Value << *t.c_deg;
     out << YAML::EndMap;
   }
   out << YAML::EndSeq;
@@ -232,6 +233,16 @@ void saveTruth(const Truth& truth, const fs::path& file) {
 
   emitTouches(out, "contacts", truth.contacts);
   emitTouches(out, "checks", truth.checks);
+  if (truth.c_axis) {
+    out << YAML::Key << "c_axis" << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "sensor" << YAML::Value << "before_c";
+    out << YAML::Key << "direction" << YAML::Value;
+    emitVector(out, truth.c_axis->direction);
+    out << YAML::Key << "tcp_offset" << YAML::Value;
+    emitVector(out, truth.c_axis->tcp_offset_mm);
+    out << YAML::Key << "encoder_scale" << YAML::Value << truth.c_axis->encoder_scale;
+    out << YAML::EndMap;
+  }
 
   out << YAML::Key << "clutter" << YAML::Value << YAML::BeginSeq;
   for (const auto& c : truth.clutter) {
@@ -267,7 +278,7 @@ class TruthReader {
     r_.expectKeys(root, "", {"format", "command", "seed", "units", "pixel_convention", "mounting", "views",
                              "tool_T_sensor", "base_T_sensor", "base_R_tool",
                              "gantry_matrix", "intrinsics", "board", "table_z", "noise", "markers", "captures",
-                             "contacts", "checks", "clutter"});
+                             "contacts", "checks", "clutter", "c_axis"});
     expectWord(root, "", "units", "mm");
     expectWord(root, "", "pixel_convention", "center_at_integer");
 
@@ -308,6 +319,25 @@ class TruthReader {
     }
     t.contacts = touches(root, "contacts");
     t.checks = touches(root, "checks");
+    if (const YAML::Node c = root["c_axis"]) {
+      r_.expectKeys(c, "c_axis", {"sensor", "direction", "tcp_offset", "encoder_scale"});
+      expectWord(c, "c_axis", "sensor", "before_c");
+      TruthCAxis axis;
+      axis.direction = vector3(c, "c_axis", "direction");
+      axis.tcp_offset_mm = vector3(c, "c_axis", "tcp_offset");
+      axis.encoder_scale = number(c, "c_axis", "encoder_scale");
+      t.c_axis = axis;
+      // The options that made it, as far as the truth holds them.
+      o.c_axis = true;
+      o.c_offset_mm = axis.tcp_offset_mm;
+      o.c_tilt_deg = Eigen::Vector2d(std::atan2(axis.direction.x(), axis.direction.z()),
+                                     std::atan2(axis.direction.y(), axis.direction.z())) * 180.0 / 3.14159265358979323846;
+      o.c_encoder_scale = axis.encoder_scale;
+      o.c_angles_deg.clear();
+      for (const TruthTouch& touch : t.contacts) {
+        if (touch.marker == t.contacts.front().marker && touch.c_deg) o.c_angles_deg.push_back(*touch.c_deg);
+      }
+    }
     const YAML::Node clutter = r_.required(root, "", "clutter");
     r_.expectSequence(clutter, "clutter", "clutter objects");
     for (std::size_t i = 0; i < clutter.size(); ++i) {
@@ -472,13 +502,14 @@ class TruthReader {
     r_.expectSequence(list, key, "touched markers");
     for (std::size_t i = 0; i < list.size(); ++i) {
       const std::string path = key + "[" + std::to_string(i) + "]";
-      r_.expectKeys(list[i], path, {"marker", "base_true", "base_reported", "noise", "offset"});
+      r_.expectKeys(list[i], path, {"marker", "base_true", "base_reported", "noise", "offset", "c_deg"});
       TruthTouch t;
       t.marker = marker(list[i], path);
       t.base_true_mm = vector3(list[i], path, "base_true");
       t.base_reported_mm = vector3(list[i], path, "base_reported");
       t.noise_mm = vector3(list[i], path, "noise");
       t.offset_mm = vector3(list[i], path, "offset");
+      if (list[i]["c_deg"]) t.c_deg = number(list[i], path, "c_deg");
       out.push_back(t);
     }
     return out;
@@ -488,6 +519,13 @@ class TruthReader {
 };
 
 }  // namespace
+
+Eigen::Vector3d TruthCAxis::tcpOffsetAt(double c_deg) const {
+  // (1) of calib/c_axis/tool_axis.h with a = -tcp_offset: a (1 - cos) - (u x a) sin.
+  const double angle = encoder_scale * c_deg * 3.14159265358979323846 / 180.0;
+  const Eigen::Vector3d a = -tcp_offset_mm;
+  return a * (1.0 - std::cos(angle)) - direction.cross(a) * std::sin(angle);
+}
 
 Truth loadTruth(const fs::path& source) {
   const fs::path file = fs::is_directory(source) ? source / "truth.yaml" : source;

@@ -49,6 +49,22 @@ void setError(CheckResult& c, const Eigen::Vector3d& error) {
 
 }  // namespace
 
+TEST_CASE("F quantiles by the incomplete beta function match the tables", "[calib][check_gate]") {
+  // Closed forms: F(2, 2) has the CDF f / (1 + f), F(1, 1) the median 1.
+  CHECK(fQuantile(0.9, 2, 2) == Approx(9.0).epsilon(1e-8));
+  CHECK(fQuantile(0.999, 2, 2) == Approx(999.0).epsilon(1e-8));
+  CHECK(fQuantile(0.5, 1, 1) == Approx(1.0).epsilon(1e-8));
+  // Tables (e.g. NIST/SEMATECH e-Handbook 1.3.6.7.3): F(3, 7) 0.95 = 4.347, F(3, 10) 0.99 = 6.552,
+  // F(5, 20) 0.999 = 6.461, F(1, 10) 0.95 = 4.965 (= t(10) 0.975 squared), F(3, 7) 0.999 = 18.77.
+  CHECK(fQuantile(0.95, 3, 7) == Approx(4.3468).epsilon(1e-4));
+  CHECK(fQuantile(0.99, 3, 10) == Approx(6.5523).epsilon(1e-4));
+  CHECK(fQuantile(0.999, 5, 20) == Approx(6.4604).epsilon(1e-3));
+  CHECK(fQuantile(0.95, 1, 10) == Approx(4.9646).epsilon(1e-4));
+  CHECK(fQuantile(0.999, 3, 7) == Approx(18.77).epsilon(1e-3));
+  CHECK(std::isnan(fQuantile(1.0, 3, 7)));
+  CHECK(std::isnan(fQuantile(0.5, 0, 7)));
+}
+
 TEST_CASE("chi-square quantiles by Wilson-Hilferty are close to the exact ones", "[calib][check_gate]") {
   CHECK(normalQuantile(0.5) == Approx(0.0).margin(1e-12));
   CHECK(normalQuantile(0.999) == Approx(3.090232).epsilon(1e-6));

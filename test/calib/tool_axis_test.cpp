@@ -124,6 +124,7 @@ TEST_CASE("tool axis: its 1 sigma covers the error, and it is within 1.25x an or
   const std::vector<double> angles{0, 60, 120, 180, 240, 300};
   const std::vector<Eigen::Vector3d> marker{kTwoMarkers[0]};
   double mahalanobis = 0.0, ours_sq = 0.0, oracle_sq = 0.0, tilt_sq = 0.0, tilt_oracle_sq = 0.0;
+  double offset_mahalanobis = 0.0;
   int draws = 0, held = 0;
   for (unsigned seed = 1; seed <= 300; ++seed) {
     std::mt19937 rng(seed);
@@ -153,6 +154,10 @@ TEST_CASE("tool axis: its 1 sigma covers the error, and it is within 1.25x an or
     std::uniform_real_distribution<double> any(-180.0, 180.0);
     for (int h = 0; h < 20; ++h) {
       const std::vector<CAxisTouch> one = touchesOf(truth, marker, {any(rng)}, rng);
+      // Where the TCP stands at that angle against its covariance (tcpOffsetCovariance).
+      const Eigen::Vector3d d = r.tcpOffsetAt(one[0].c_deg) - truth.tcpOffsetAt(one[0].c_deg);
+      const Eigen::Matrix3d cov = r.tcpOffsetCovariance(one[0].c_deg) + 1e-12 * Eigen::Matrix3d::Identity();
+      offset_mahalanobis += d.dot(cov.ldlt().solve(d)) / 3.0;
       const Eigen::Vector3d ours = r.robotFor(r.marker_base_mm[0], one[0].c_deg);
       const Eigen::Vector3d oracle = o.robotFor(marker[0], one[0].c_deg);
       ours_sq += (ours - one[0].robot_mm).squaredNorm();
@@ -168,10 +173,67 @@ TEST_CASE("tool axis: its 1 sigma covers the error, and it is within 1.25x an or
         << "); held-out touches RMS " << ours << " mm (oracle " << oracle << ", ratio " << ours / oracle << ")";
   INFO(table.str());
   if (std::getenv("GANTRYCAL_PRINT_FIGURES")) std::printf("%s\n", table.str().c_str());
+  const double offset_rms = std::sqrt(offset_mahalanobis / held);
+  INFO("the TCP's offset at the held-out angles against tcpOffsetCovariance: RMS Mahalanobis per dof " << offset_rms);
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) {
+    std::printf("tcpOffsetCovariance at %d held-out angles: RMS Mahalanobis per dof %.3f\n", held, offset_rms);
+  }
   CHECK(rms > 0.75);
   CHECK(rms < 1.33);
+  CHECK(offset_rms > 0.75);
+  CHECK(offset_rms < 1.33);
   CHECK(ours / oracle <= 1.25);
   CHECK(std::sqrt(tilt_sq / draws) <= 1.25 * std::sqrt(tilt_oracle_sq / draws) + radFromDeg(0.002));
+}
+
+TEST_CASE("tool axis: touches noisier than their prior widen the 1 sigma, so that it still covers the error",
+          "[calib][c_axis]") {
+  // docs/accuracy.md, "The C axis that turns the tool only": 300 draws (seeds 1-300) as above, but
+  // the touches scatter 0.05 mm per axis while their prior says 0.03 (a loose tip, a soft
+  // marker). The gate is the default 0.999: beyond it, touches that all scatter alike are taken
+  // as that noisy and the sigmas follow their scatter (Birge's ratio); where one touch alone
+  // explains the excess, it is refused as a bad touch (a few draws: the price of too small a prior).
+  const AxisTruth truth = axisOf(0.3, 120.0, 20.0, 10.0, 1.0);
+  const std::vector<double> angles{0, 60, 120, 180, 240, 300};
+  const std::vector<Eigen::Vector3d> marker{kTwoMarkers[0]};
+  double mahalanobis = 0.0;
+  int draws = 0, widened = 0, said = 0, refused = 0;
+  for (unsigned seed = 1; seed <= 300; ++seed) {
+    std::mt19937 rng(seed);
+    const ToolAxisResult r = solveToolAxis(touchesOf(truth, marker, angles, rng, 0.05), ToolAxisOptions{});
+    INFO("seed " << seed << ": " << r.message);
+    if (!r.ok()) {
+      // The worst touch alone explaining the excess over a prior that is too small.
+      CHECK(r.status == ToolAxisStatus::touches_disagree);
+      ++refused;
+      continue;
+    }
+    const Eigen::Vector3d lean = Eigen::Vector3d::UnitZ().cross(r.direction_base);
+    const Eigen::Vector3d lean_true = Eigen::Vector3d::UnitZ().cross(truth.direction);
+    const Eigen::Vector3d t_fit = lean.normalized() * std::asin(std::min(1.0, lean.norm()));
+    const Eigen::Vector3d t_true = lean_true.normalized() * std::asin(std::min(1.0, lean_true.norm()));
+    const Eigen::Matrix3d basis = Eigen::AngleAxisd(t_fit.norm(), t_fit.normalized()).toRotationMatrix();
+    const Eigen::Vector3d da = -(r.offset_mm - truth.offset_mm);
+    Eigen::Matrix<double, 5, 1> e;
+    e << t_fit.x() - t_true.x(), t_fit.y() - t_true.y(), da.dot(basis.col(0)), da.dot(basis.col(1)),
+        r.encoder_scale - truth.scale;
+    mahalanobis += e.dot(r.covariance.ldlt().solve(e)) / 5.0;
+    ++draws;
+    widened += r.touch_noise_factor > 1.0 ? 1 : 0;
+    for (const auto& w : r.warnings) said += w.find("the touches scatter") != std::string::npos ? 1 : 0;
+  }
+  const double rms = std::sqrt(mahalanobis / draws);
+  INFO("RMS Mahalanobis per dof " << rms << ", widened in " << widened << ", said in " << said << ", refused "
+                                   << refused);
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) {
+    std::printf("tool axis, touches 0.05 mm against a prior of 0.03: RMS Mahalanobis per dof %.3f over %d draws solved; "
+                "widened in %d, said in %d; %d refused\n", rms, draws, widened, said, refused);
+  }
+  CHECK(rms > 0.75);
+  CHECK(rms < 1.33);
+  CHECK(widened > 200);      // the scatter is 1.6x the prior: nearly every draw measures it
+  CHECK(said > 20);          // and beyond the gate it is said
+  CHECK(refused <= 3);  // one touch taken for a bad one: at most the gate's share
 }
 
 TEST_CASE("tool axis: too few angles, a short arc, a TCP on the axis and a wrong angle are refused with what to do",
@@ -214,8 +276,42 @@ TEST_CASE("tool axis: too few angles, a short arc, a TCP on the axis and a wrong
   touches[4].c_deg = 135.0;
   r = solveToolAxis(touches);
   CHECK(r.status == ToolAxisStatus::touches_disagree);
-  CHECK_THAT(r.message, Contains("the worst, touch 5 (marker 0 at C = 135.00 deg)"));
-  CHECK_THAT(r.message, Contains("a wrong C angle"));
+  CHECK_THAT(r.message, Contains("touch 5 (marker 0 at C = 135.00 deg) stands out") && Contains("touch it again"));
+  CHECK(r.worst_touch == 4);
+  // One marker at 6 angles, one touch 1 mm off (32 sigma of the 0.03 mm noise; a C angle 3 deg off
+  // at 20 mm): it stands out against the others and is named, over 20 draws. With 7 dof left a
+  // touch 0.2 mm off cannot be told from touches that are all noisier: then the solve is not
+  // confident about it -- the offset's error at C = 180 within 3 of its (widened) sigma.
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    std::mt19937 draw(seed);
+    const std::vector<CAxisTouch> six = touchesOf(truth, {kTwoMarkers[0]}, {0, 60, 120, 180, 240, 300}, draw);
+    const std::size_t bad = seed % 6;
+    const Eigen::Vector3d along(seed % 2 ? 1.0 : -1.0, seed % 3 ? 0.5 : -0.5, 0.0);
+    std::vector<CAxisTouch> gross = six;
+    gross[bad].robot_mm += 1.0 * along.normalized();
+    const ToolAxisResult off = solveToolAxis(gross);
+    INFO("seed " << seed << ": " << off.message);
+    CHECK(off.status == ToolAxisStatus::touches_disagree);
+    CHECK(off.worst_touch == static_cast<int>(bad));
+    CHECK_THAT(off.message, Contains("stands out") && Contains("touch it again"));
+    std::vector<CAxisTouch> slight = six;
+    slight[bad].robot_mm += 0.2 * along.normalized();
+    const ToolAxisResult near = solveToolAxis(slight);
+    if (near.ok()) {
+      const Eigen::Vector3d d = near.tcpOffsetAt(180.0) - truth.tcpOffsetAt(180.0);
+      const Eigen::Matrix3d cov = near.tcpOffsetCovariance(180.0) + 1e-12 * Eigen::Matrix3d::Identity();
+      CHECK(std::sqrt(d.dot(cov.ldlt().solve(d)) / 3.0) < 3.0);
+    } else {
+      CHECK(near.status == ToolAxisStatus::touches_disagree);
+    }
+  }
+  // Touches all scattering 4 times their noise: no one stands out, refused as such.
+  {
+    std::mt19937 draw(5);
+    const ToolAxisResult noisy = solveToolAxis(touchesOf(truth, kTwoMarkers, kEightAngles, draw, 0.12, 0.04));
+    CHECK(noisy.status == ToolAxisStatus::touches_disagree);
+    CHECK_THAT(noisy.message, Contains("no one touch stands out") && Contains("seated firmly"));
+  }
   // A marker touched once is not used, and said.
   touches = touchesOf(truth, kTwoMarkers, kEightAngles, rng);
   touches.push_back({99, {100, 100, 3}, 10.0});

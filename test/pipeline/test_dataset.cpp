@@ -235,7 +235,7 @@ TEST_CASE("saveDataset writes what loadDataset reads back", "[dataset]") {
   ds.captures[1].id = "x: with: colons";
   ds.base_R_tool = Eigen::Matrix3d::Identity();
   ds.base_R_tool << 0, -1, 0, 1, 0, 0, 0, 0, 1;
-  ds.checks.push_back({MarkerRef{0, 8, -1}, Eigen::Vector3d(1.0 / 3.0, -2.5, 1e-7), 0});
+  ds.checks.push_back({MarkerRef{0, 8, -1}, Eigen::Vector3d(1.0 / 3.0, -2.5, 1e-7), 0, std::nullopt, {}, false, Eigen::Matrix3d::Zero()});
   saveDataset(ds, dir / "dataset.yaml");
   const Dataset back = loadDataset(dir);
   CHECK(back.cloud_units == filters::CloudUnits::m);

@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -33,6 +34,11 @@ const char* toolAxisStatusName(ToolAxisStatus status) {
 }
 
 namespace {
+
+/// "touch 3" (1-based) unless the caller names its touches (ToolAxisOptions::naming.contact).
+std::string touchName(const ToolAxisOptions& options, int k) {
+  return options.naming.contact ? options.naming.contact(k) : "touch " + std::to_string(k + 1);
+}
 
 using detail::num;
 
@@ -229,7 +235,7 @@ bool checkInput(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& o
   }
   for (std::size_t k = 0; k < touches.size(); ++k) {
     if (!touches[k].robot_mm.allFinite() || !std::isfinite(touches[k].c_deg)) {
-      result.message = "touch " + std::to_string(k + 1) + " has a value that is not a number";
+      result.message = touchName(options, static_cast<int>(k)) + " has a value that is not a number";
       return false;
     }
   }
@@ -266,7 +272,7 @@ Groups groupTouches(const std::vector<CAxisTouch>& touches, const ToolAxisOption
   };
   for (std::size_t m = 0; m < all_by_marker.size(); ++m) {
     if (all_by_marker[m].size() < 2 && !isKnown(result.markers[m])) {
-      result.warnings.push_back("marker " + std::to_string(result.markers[m]) +
+      result.warnings.push_back(options.naming.ofMarker(result.markers[m]) +
                                 " is touched once: one touch of a marker says nothing about the axis; not used");
       continue;
     }
@@ -449,44 +455,140 @@ bool fitAxis(const Groups& g, const std::vector<CAxisTouch>& touches, const Tool
   return true;
 }
 
-/// Step 5: the residuals against their noise; false, with the refusal, when they fail the gate.
-bool gateResiduals(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options,
-                   double sigma, const Fit& fit, ToolAxisResult& result) {
-  const std::vector<std::vector<int>>& by_marker = g.by_marker;
-  const std::vector<Eigen::Vector3d>& q = fit.q;
-  const std::vector<char>& known = fit.known;
+/// The touches' chi-square about a fit (residuals against `sigma`), and its dof.
+double chiSquareOf(const Groups& g, const std::vector<CAxisTouch>& touches, const Fit& fit, const ToolAxisResult& axis,
+                   double sigma, int* dof, std::vector<Eigen::Vector3d>* residuals = nullptr, int* worst = nullptr) {
   int used = 0;
-  double sum_sq = 0.0;
-  int worst = -1;
-  double worst_sigma = 0.0;
-  for (std::size_t m = 0; m < by_marker.size(); ++m) {
-    for (const int k : by_marker[m]) {
+  double sum_sq = 0.0, worst_sq = -1.0;
+  for (std::size_t m = 0; m < g.by_marker.size(); ++m) {
+    for (const int k : g.by_marker[m]) {
       const CAxisTouch& t = touches[static_cast<std::size_t>(k)];
-      const Eigen::Vector3d r = t.robot_mm + result.tcpOffsetAt(t.c_deg) - q[m];
-      result.residual_mm[static_cast<std::size_t>(k)] = r;
+      const Eigen::Vector3d r = t.robot_mm + axis.tcpOffsetAt(t.c_deg) - fit.q[m];
+      if (residuals) (*residuals)[static_cast<std::size_t>(k)] = r;
       sum_sq += r.squaredNorm();
       ++used;
-      if (r.norm() / sigma > worst_sigma) {
-        worst_sigma = r.norm() / sigma;
-        worst = k;
+      if (worst && r.squaredNorm() > worst_sq) {
+        worst_sq = r.squaredNorm();
+        *worst = k;
       }
     }
   }
+  *dof = 3 * used - 5 - 3 * static_cast<int>(std::count(fit.known.begin(), fit.known.end(), 0));
+  return sum_sq / (sigma * sigma);
+}
+
+/// Step 5's deletion diagnostic (Cook 1977): the chi-square of the other touches with touch `k`
+/// left out and the axis fitted to them again, and its dof; +inf when they cannot be fitted. A
+/// marker left with one touch (of unknown position) says nothing and goes too.
+double chiSquareWithout(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options,
+                        double sigma, int k, const ToolAxisResult& like, int* dof) {
+  Groups rest;
+  for (std::size_t m = 0; m < g.by_marker.size(); ++m) {
+    std::vector<int> ks;
+    for (const int j : g.by_marker[m]) {
+      if (j != k) ks.push_back(j);
+    }
+    const int marker = like.markers[g.used_slots[m]];
+    const bool known = std::any_of(options.known_marker_base_mm.begin(), options.known_marker_base_mm.end(),
+                                   [&](const auto& kb) { return kb.first == marker && kb.second.allFinite(); });
+    if (ks.size() < 2 && !known) continue;
+    rest.most_touched = std::max(rest.most_touched, ks.size());
+    rest.by_marker.push_back(ks);
+    rest.used_slots.push_back(g.used_slots[m]);
+  }
+  ToolAxisResult scratch = like;
+  Fit fit;
+  *dof = 0;
+  if (rest.by_marker.empty() || !fitAxis(rest, touches, options, sigma, fit, scratch)) {
+    return std::numeric_limits<double>::infinity();
+  }
+  return chiSquareOf(rest, touches, fit, scratch, sigma, dof);
+}
+
+/// Step 5: the residuals against their noise; false, with the refusal, when they fail the gate.
+/// Beyond it, the touch whose deletion lowers the chi-square most is tested against the others
+/// (its deletion statistic against chi-square(3) at the gate's probability shared by the touches,
+/// Bonferroni; with the others' own scatter as the noise when they too exceed their gate): it
+/// stands out, and is named; else the touches are taken as noisier than their prior when there
+/// are dof enough to measure it (8 or more) and the scatter is within max_scatter_factor.
+bool gateResiduals(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options,
+                   double sigma, const Fit& fit, ToolAxisResult& result) {
+  int worst = -1;
+  result.chi_square = chiSquareOf(g, touches, fit, result, sigma, &result.dof, &result.residual_mm, &worst);
+  int used = 0;
+  double sum_sq = 0.0;
+  for (const auto& ks : g.by_marker) {
+    for (const int k : ks) {
+      sum_sq += result.residual_mm[static_cast<std::size_t>(k)].squaredNorm();
+      ++used;
+    }
+  }
   result.rms_mm = std::sqrt(sum_sq / used);
-  result.chi_square = sum_sq / (sigma * sigma);
-  result.dof = 3 * used - 5 - 3 * static_cast<int>(std::count(known.begin(), known.end(), 0));
-  if (result.dof > 0) {
-    result.chi_square_threshold = chiSquareQuantile(options.gate_probability, result.dof);
-    if (result.chi_square > result.chi_square_threshold) {
-      const CAxisTouch& t = touches[static_cast<std::size_t>(worst)];
+  result.worst_touch = worst;
+  if (result.dof <= 0) return true;
+  result.chi_square_threshold = chiSquareQuantile(options.gate_probability, result.dof);
+  const double reduced = result.chi_square / result.dof;
+  if (result.chi_square > result.chi_square_threshold) {
+    int suspect = -1, rest_dof = 0;
+    double rest = std::numeric_limits<double>::infinity();
+    for (const auto& ks : g.by_marker) {
+      for (const int k : ks) {
+        int dof = 0;
+        const double without = chiSquareWithout(g, touches, options, sigma, k, result, &dof);
+        if (without < rest) {
+          rest = without;
+          rest_dof = dof;
+          suspect = k;
+        }
+      }
+    }
+    // The deletion statistic against the others' own scatter (never below their prior): an F(3,
+    // rest dof) test at the gate's probability shared by the touches, as the noise is not taken
+    // from the prior once the touches exceed it.
+    bool stands_out = false;
+    if (suspect >= 0 && rest_dof > 0 && std::isfinite(rest)) {
+      const double noise_sq = std::max(1.0, rest / rest_dof);
+      const double tail = (1.0 - options.gate_probability) / used;
+      const double deletion = std::max(0.0, result.chi_square - rest);
+      stands_out = (deletion / 3.0) / noise_sq > fQuantile(1.0 - tail, 3, rest_dof);
+    }
+    const bool noisier = !stands_out && result.dof >= 8 && std::sqrt(reduced) <= options.max_scatter_factor;
+    if (!noisier) {
+      const int named = stands_out ? suspect : worst;
+      result.worst_touch = named;
+      const CAxisTouch& t = touches[static_cast<std::size_t>(named)];
+      const std::string which = touchName(options, named) + " (" + options.naming.ofMarker(t.marker) + " at C = " +
+                                num(t.c_deg, 2) + " deg)";
+      const std::string off = num(result.residual_mm[static_cast<std::size_t>(named)].norm(), 3);
       result.status = ToolAxisStatus::touches_disagree;
       result.message = "the touches do not fit one turn of the C axis (RMS " + num(result.rms_mm, 3) +
-                       " mm against their noise " + num(sigma, 3) + " mm per axis); the worst, touch " +
-                       std::to_string(worst + 1) + " (marker " + std::to_string(t.marker) + " at C = " +
-                       num(t.c_deg, 2) + " deg), is " + num(result.residual_mm[static_cast<std::size_t>(worst)].norm(), 3) +
-                       " mm off: a wrong C angle, a marker touched elsewhere, or a marker that moved; touch it again";
+                       " mm against their noise " + num(sigma, 3) + " mm per axis); " +
+                       (stands_out ? which + " stands out, " + off +
+                                         " mm off, the others fitting their noise: a wrong C angle, a marker touched "
+                                         "elsewhere, or a marker that moved; check its C angle and touch it again"
+                                   : "they scatter " + num(std::sqrt(reduced), 1) +
+                                         " times their noise and no one touch stands out (the worst, " + which + ", is " +
+                                         off + " mm off): one or more bad touches (a wrong C angle, a marker touched "
+                                         "elsewhere) or touches noisier than the touch's repeatability; check the C "
+                                         "angles and touch again, with the TCP seated firmly");
       return false;
     }
+    result.warnings.push_back("the touches scatter " + num(sigma * std::sqrt(reduced), 3) + " mm per axis, more than " +
+                              "the " + num(sigma, 3) + " mm their noise was taken to be, and no one touch stands out "
+                              "clearly (one a few tenths of a mm off would look the same: check the C angles): the "
+                              "axis's 1 sigma uses what they scatter; set the touch's repeatability "
+                              "(solve.contact_sigma_mm) if that is it");
+  }
+  // The sigmas as the touches scatter when that is more than their prior (reduced chi-square
+  // above 1; Birge's ratio): never smaller than the prior gives.
+  if (reduced > 1.0) {
+    const double f = std::sqrt(reduced);
+    result.touch_noise_factor = f;
+    result.covariance *= reduced;
+    result.tilt_sigma_deg *= f;
+    result.radius_sigma_mm *= f;
+    result.offset_sigma_mm *= f;
+    result.encoder_scale_sigma *= f;
   }
   return true;
 }
@@ -520,6 +622,29 @@ Eigen::Vector3d ToolAxisResult::tcpOffsetAt(double c_deg) const {
   const Eigen::Vector3d a = -offset_mm;
   const double phi = encoder_scale * radFromDeg(c_deg);
   return a * (1.0 - std::cos(phi)) - direction_base.cross(a) * std::sin(phi);
+}
+
+Eigen::Matrix3d ToolAxisResult::tcpOffsetCovariance(double c_deg) const {
+  // The parameters of `covariance` back from the result: the tilt vector w (perpendicular to e_z)
+  // with exp([w]x) e_z = u, and a = -offset along the basis it turns e_x, e_y into. (1)'s
+  // derivatives with respect to them by Ceres' jets.
+  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ().cross(direction_base);
+  const double angle = std::atan2(n.norm(), direction_base.z());
+  const Eigen::Vector3d w = n.norm() > 0.0 ? Eigen::Vector3d(n.normalized() * angle) : Eigen::Vector3d::Zero();
+  const double tilt[2] = {w.x(), w.y()};
+  double e1[3], e2[3], u[3];
+  tiltBasis(tilt, e1, e2, u);
+  const Eigen::Vector3d a = -offset_mm;
+  using Jet = ceres::Jet<double, 5>;
+  const Jet tj[2] = {Jet(tilt[0], 0), Jet(tilt[1], 1)};
+  const Jet aj[2] = {Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e1)), 2),
+                     Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e2)), 3)};
+  const Jet sj(encoder_scale, 4);
+  Jet out[3];
+  tcpOffset(tj, aj, &sj, radFromDeg(c_deg), out);
+  Eigen::Matrix<double, 3, 5> jacobian;
+  for (int i = 0; i < 3; ++i) jacobian.row(i) = out[i].v.transpose();
+  return jacobian * covariance * jacobian.transpose();
 }
 
 ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options) {

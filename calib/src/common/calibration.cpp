@@ -90,7 +90,7 @@ std::vector<std::string> Calibration::warningMessages() const {
 
 void evaluateChecks(const std::vector<TouchedMarker>& checks, const Naming& naming, double contact_sigma_mm,
                     const std::function<std::optional<CheckPrediction>(int marker)>& predict,
-                    Calibration& result) {
+                    Calibration& result, const std::vector<Eigen::Matrix3d>& measured_covariance_mm2) {
   int seen = 0;
   for (std::size_t c = 0; c < checks.size(); ++c) {
     CheckResult row;
@@ -110,8 +110,10 @@ void evaluateChecks(const std::vector<TouchedMarker>& checks, const Naming& nami
     row.predicted_mm = p->base_mm;
     row.error_mm = p->base_mm - row.measured_mm;
     row.error_norm_mm = row.error_mm.norm();
-    row.predicted_sigma_mm = p->covariance_mm2.diagonal().cwiseSqrt();
-    row.expected_error_mm = std::sqrt(p->covariance_mm2.trace() + 3.0 * contact_sigma_mm * contact_sigma_mm);
+    Eigen::Matrix3d covariance = p->covariance_mm2;
+    if (c < measured_covariance_mm2.size()) covariance += measured_covariance_mm2[c];
+    row.predicted_sigma_mm = covariance.diagonal().cwiseSqrt();
+    row.expected_error_mm = std::sqrt(covariance.trace() + 3.0 * contact_sigma_mm * contact_sigma_mm);
     result.check_mean_mm += row.error_norm_mm;
     result.check_max_mm = std::max(result.check_max_mm, row.error_norm_mm);
     result.check_expected_mm += row.expected_error_mm;

@@ -41,6 +41,58 @@ double normalQuantile(double p) {
   return x;
 }
 
+namespace {
+
+/// The continued fraction of the incomplete beta function (Abramowitz & Stegun 26.5.8) at x,
+/// evaluated by Lentz's method; converges fast for x < (a + 1) / (a + b + 2).
+double betaFraction(double a, double b, double x) {
+  constexpr double kTiny = 1e-300, kEps = 1e-15;
+  auto guard = [](double v) { return std::abs(v) < kTiny ? kTiny : v; };
+  double c = 1.0;
+  double d = 1.0 / guard(1.0 - (a + b) * x / (a + 1.0));
+  double h = d;
+  for (int m = 1; m <= 500; ++m) {
+    const double m2 = 2.0 * m;
+    // The even step d_{2m} = m (b - m) x / ((a + 2m - 1)(a + 2m)), then the odd d_{2m+1}.
+    double term = m * (b - m) * x / ((a + m2 - 1.0) * (a + m2));
+    d = 1.0 / guard(1.0 + term * d);
+    c = guard(1.0 + term / c);
+    h *= d * c;
+    term = -(a + m) * (a + b + m) * x / ((a + m2) * (a + m2 + 1.0));
+    d = 1.0 / guard(1.0 + term * d);
+    c = guard(1.0 + term / c);
+    const double step = d * c;
+    h *= step;
+    if (std::abs(step - 1.0) < kEps) break;
+  }
+  return h;
+}
+
+/// The regularized incomplete beta function I_x(a, b).
+double incompleteBeta(double a, double b, double x) {
+  if (x <= 0.0) return 0.0;
+  if (x >= 1.0) return 1.0;
+  const double front = std::exp(std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) +
+                                b * std::log1p(-x));
+  if (x < (a + 1.0) / (a + b + 2.0)) return front * betaFraction(a, b, x) / a;
+  return 1.0 - front * betaFraction(b, a, 1.0 - x) / b;  // I_x(a, b) = 1 - I_{1-x}(b, a)
+}
+
+}  // namespace
+
+double fQuantile(double p, int d1, int d2) {
+  if (!(p > 0.0 && p < 1.0) || d1 < 1 || d2 < 1) return std::nan("");
+  const double a = 0.5 * d1, b = 0.5 * d2;
+  auto cdf = [&](double f) { return incompleteBeta(a, b, d1 * f / (d1 * f + d2)); };
+  double lo = 1e-12, hi = 1.0;
+  while (cdf(hi) < p && hi < 1e12) hi *= 2.0;
+  for (int i = 0; i < 200 && hi - lo > 1e-10 * hi; ++i) {
+    const double mid = std::sqrt(lo * hi) > 0.0 && hi / lo > 4.0 ? std::sqrt(lo * hi) : 0.5 * (lo + hi);
+    (cdf(mid) < p ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
 double chiSquareQuantile(double p, int dof) {
   if (dof <= 0) return 0.0;
   const double k = dof;

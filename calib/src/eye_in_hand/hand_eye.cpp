@@ -942,7 +942,7 @@ void checkRows(const HandEyeProblem& problem, const ObservationIndex& index, con
     }
     return out;
   };
-  evaluateChecks(problem.checks, naming, noise.contact_sigma_mm, predict, result);
+  evaluateChecks(problem.checks, naming, noise.contact_sigma_mm, predict, result, problem.check_covariance_mm2);
 }
 
 // ---- 9. the checks' gate -------------------------------------------------------------------------

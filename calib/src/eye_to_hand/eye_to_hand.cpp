@@ -646,7 +646,7 @@ void predictChecks(const EyeToHandProblem& p, const EyeToHandOptions& o, const s
     }
     return out;
   };
-  evaluateChecks(p.checks, o.naming, contact_sigma, predict, r);
+  evaluateChecks(p.checks, o.naming, contact_sigma, predict, r, p.check_covariance_mm2);
 }
 
 /// The checks' gate (common/calibration.h), with this mounting's causes of checks that are off.

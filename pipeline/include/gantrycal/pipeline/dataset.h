@@ -35,6 +35,21 @@ const char* toString(Mounting mounting);
 /// "tool_T_sensor" or "base_T_sensor".
 const char* transformName(Mounting mounting);
 
+/// Where the sensor sits against a rotary C axis about the gantry's Z (docs/dataset-format.md, "A C
+/// axis"): before_c on the Z carriage, only the tool turns with C (the TCP circles the axis);
+/// after_c on the turning part, the sensor turns with the tool.
+enum class CAxisSensor { before_c, after_c };
+const char* toString(CAxisSensor sensor);
+
+/// dataset.yaml's `c_axis:` section.
+struct CAxisSpec {
+  CAxisSensor sensor = CAxisSensor::before_c;
+  int line = 0;  ///< of the section in dataset.yaml (1-based)
+  /// `sensor: auto`: the mounting is told by the captures (pipeline/c_axis.h,
+  /// checkCAxisMounting); `sensor` is then before_c until they have.
+  bool automatic = false;
+};
+
 struct CaptureSpec {
   std::string id;
   std::filesystem::path cloud;                ///< PCD or PLY, resolved (absolute or relative to the cwd); empty for a depth capture
@@ -42,6 +57,8 @@ struct CaptureSpec {
   std::optional<std::filesystem::path> image; ///< pixel-aligned image, resolved (required with `depth`)
   Eigen::Vector3d robot_mm = Eigen::Vector3d::Zero();  ///< TCP position in base (eye_to_hand: none, zero)
   int line = 0;                               ///< line of the entry in dataset.yaml (1-based)
+  /// `c_deg`: the C axis's reading at this stop, deg (only with `c_axis:`; absent is C = 0).
+  std::optional<double> c_deg;
 
   /// The file the capture's geometry is read from: `depth` when given, else `cloud`.
   const std::filesystem::path& source() const { return depth ? *depth : cloud; }
@@ -53,6 +70,15 @@ struct TouchEntry {
   MarkerRef marker;
   Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();  ///< TCP position in base while touching (robot_axes applied)
   int line = 0;
+  /// `c_deg`: the C axis's reading while touching, deg (required with `c_axis:`, refused without).
+  std::optional<double> c_deg;
+  /// How messages name it when it is not the dataset's own entry (e.g. one marker's touches at
+  /// several C angles combined); empty: "contacts[i]" / "checks[i]".
+  std::string label;
+  /// Moved to where the TCP stood by the C axis (prepareCAxis): base_mm is no longer as written.
+  bool c_corrected = false;
+  /// What the C axis's own error adds to base_mm's (mm^2, base; zero unless c_corrected).
+  Eigen::Matrix3d c_covariance_mm2 = Eigen::Matrix3d::Zero();
 };
 
 struct Dataset {
@@ -79,13 +105,15 @@ struct Dataset {
   /// robot_mm and base_mm here is already in base (converted when read, converted back when
   /// written); outputs fed back to the controller convert with robot_axes.toController.
   calib::RobotAxes robot_axes;
-  bool robot_axes_given = false;  ///< dataset.yaml has `tool_rotation:` (even the identity)
+  bool robot_axes_given = false;  ///< dataset.yaml has `robot_axes:` (even the identity)
   std::vector<CaptureSpec> captures;
   std::vector<TouchEntry> contacts;
   std::vector<TouchEntry> checks;
   /// What the parser noticed but could accept (e.g. two captures at one robot position, a check
   /// on a contact's marker); calibrate and validate print them.
   std::vector<std::string> warnings;
+  /// `c_axis:`: the gantry head has a rotary C axis and the captures and touches give its angle.
+  std::optional<CAxisSpec> c_axis;
 
   /// sensor.depth_kind, z when not given.
   filters::DepthKind depthKind() const { return depth_kind.value_or(filters::DepthKind::z); }

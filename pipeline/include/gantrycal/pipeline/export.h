@@ -1,6 +1,7 @@
 #pragma once
-// calibration.yaml (format gantrycal-calibration/1, docs/outputs.md) read back, and written in
+// calibration.yaml (formats gantrycal-calibration/1 and /2, docs/outputs.md) read back, and written in
 // the notations of the systems it goes into: `gantrycal export` and `gantrycal locate`.
+#include <gantrycal/calib/c_axis/tool_axis.h>
 #include <gantrycal/calib/conventions.h>
 #include <gantrycal/calib/robot_axes.h>
 
@@ -42,6 +43,11 @@ struct CalibrationFile {
   /// robot_axes: how the controller counts its axes against the right-handed frame the transform
   /// is in (identity when absent). locate takes and gives positions in the controller's axes.
   calib::RobotAxes robot_axes;
+  /// c_axis (format version 2): the head's C axis, sensor before C: direction_base, offset_mm,
+  /// encoder_scale, tilt and their sigmas as the touches measured them (status ok), or the TCP on
+  /// the axis (status tool_on_axis, offset zero). tcpOffsetAt(c) is where the TCP stands at C = c
+  /// against the controller's position.
+  std::optional<calib::ToolAxisResult> c_axis;
 
   /// "tool" or "base": the frame the transform maps sensor points into.
   std::string targetFrame() const { return eye_to_hand ? "base" : "tool"; }
@@ -116,10 +122,23 @@ struct LocatedPoint {
   /// empty when calibration.yaml has none. The sensor's own noise on p is not included.
   std::optional<Eigen::Vector3d> sigma_mm;
   std::optional<Eigen::Vector3d> controller_sigma_mm;  ///< the same along the controller's axes
+  std::optional<Eigen::Matrix3d> covariance_mm2;       ///< the whole covariance, base (with sigma_mm)
 };
 /// `robot_mm`: the TCP position as the controller gives it (in its axes, robot_axes).
+/// The sensor sits before C (c_axis): where the sensor sees a point does not depend on C.
 LocatedPoint locatePoint(const CalibrationFile& calibration, const Eigen::Vector3d& sensor_mm,
                          const Eigen::Vector3d& robot_mm = Eigen::Vector3d::Zero(),
                          const Eigen::Matrix3d& base_R_tool = Eigen::Matrix3d::Identity());
+
+/// The controller's position that puts the TCP on `target_base_mm` (right-handed base) with the C
+/// axis at `c_deg` (calibration.c_axis's tcpOffsetAt; calib/c_axis/tool_axis.h), in the
+/// controller's axes (robot_axes). Throws std::invalid_argument naming calibration.yaml when it
+/// has no c_axis.
+Eigen::Vector3d robotForTcp(const CalibrationFile& calibration, const Eigen::Vector3d& target_base_mm, double c_deg);
+/// Its 1 sigma along the controller's axes: `target_covariance_mm2` (base; e.g. a located point's)
+/// plus what the C axis's error adds at `c_deg` (tcpOffsetCovariance of calibration.yaml's
+/// c_axis.covariance; zero without it). Throws as robotForTcp.
+Eigen::Vector3d robotForTcpSigma(const CalibrationFile& calibration, const Eigen::Matrix3d& target_covariance_mm2,
+                                 double c_deg);
 
 }  // namespace gantrycal::pipeline

@@ -48,6 +48,11 @@ inline constexpr RefusalCode kRefusalCodes[] = {
     {"inconsistent_moves", 1, "the robot's positions disagree with what the sensor saw"},
     {"board_moved", 1, "a fixed sensor's capture sees the board elsewhere than the others"},
     {"mirrored_frame", 2, "the robot's (or the touches') frame is mirrored against the sensor's"},
+    {"c_axis_not_measured", 1, "touches away from C = 0 while the contacts do not determine the C axis"},
+    {"c_axis_touches_disagree", 1, "the touches at several C angles do not fit one turn of the C axis"},
+    {"c_axis_mounting", 2, "c_axis's sensor (before_c, after_c) contradicts what two captures at one stop show, or "
+                           "auto cannot tell"},
+    {"c_axis_after_c", 1, "a sensor that turns with the C axis (sensor: after_c): not calibrated by this version"},
     {"internal_error", 3, "a bug in gantrycal, not a fault of the input: please report it"},
 };
 

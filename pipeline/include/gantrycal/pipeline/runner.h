@@ -1,6 +1,7 @@
 #pragma once
 // The pipeline runner: per-capture stages (load, segment, extract, plane, interpolate) for the captures
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
+#include <gantrycal/calib/c_axis/tool_axis.h>
 #include <gantrycal/calib/common/board_pitch.h>
 #include <gantrycal/calib/eye_to_hand/eye_to_hand.h>
 #include <gantrycal/calib/eye_in_hand/hand_eye.h>
@@ -112,6 +113,13 @@ struct CalibrationRun {
   /// correction when the solve made one (`board_pitch_corrected`), else in the sensor's own scale.
   std::optional<calib::BoardPitch> board_pitch;
   bool board_pitch_corrected = false;
+  /// dataset.yaml's `c_axis: {sensor: before_c}`: the C axis fitted from the contacts at their C
+  /// angles (calib/c_axis/tool_axis.h; prepareCAxis, c_axis.h). Set when the fit ran: ok (the touches were
+  /// corrected by it), tool_on_axis (nothing to correct) or a refusal; unset when every touch is
+  /// at C = 0 (nothing measured, nothing to correct).
+  std::optional<calib::ToolAxisResult> c_axis;
+  /// Per touch of the axis's fit (its residual_mm, used): the dataset's contacts[] index.
+  std::vector<int> c_axis_contacts;
 };
 
 /// Runs load, segment, extract, plane and interpolate on every capture, `options.threads` at a time.

@@ -173,6 +173,17 @@ struct SimulatorOptions {
   std::optional<double> view_margin_px;
   bool overwrite = false;        ///< write into a non-empty folder (replacing our files)
   std::string command_line;      ///< recorded in truth.yaml
+
+  // --- A rotary C axis before the sensor (docs/simulator.md, "C axis"): the tool turns about an
+  // axis near base Z, the sensor on the Z carriage does not. The first contact's marker is touched
+  // at every c_angles_deg, the other contacts at C = 0, each check at an angle drawn over the turn.
+  bool c_axis = false;
+  /// The TCP from the axis at C = 0, base, mm (its part along the axis dropped).
+  Eigen::Vector3d c_offset_mm{25.0, -10.0, 0.0};
+  /// The axis's lean from base +Z towards +X and towards +Y, deg: u = (tan TX, tan TY, 1) normalized.
+  Eigen::Vector2d c_tilt_deg{0.0, 0.0};
+  double c_encoder_scale = 1.0;  ///< the C angle turned per degree the encoder reads (-1: counted the other way)
+  std::vector<double> c_angles_deg{0.0, 60.0, 120.0, 180.0, 240.0, 300.0};  ///< distinct
 };
 
 /// The board as printed and as dataset.yaml / truth.yaml record it: for ChArUco

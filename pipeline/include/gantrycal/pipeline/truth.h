@@ -13,6 +13,7 @@
 
 #include <filesystem>
 #include <stdexcept>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -70,6 +71,18 @@ struct TruthTouch {
   Eigen::Vector3d base_reported_mm = Eigen::Vector3d::Zero();  ///< as written in dataset.yaml
   Eigen::Vector3d noise_mm = Eigen::Vector3d::Zero();          ///< contact noise drawn
   Eigen::Vector3d offset_mm = Eigen::Vector3d::Zero();         ///< injected offset (interference)
+  std::optional<double> c_deg;  ///< the C encoder's reading while touching (a simulated C axis only)
+};
+
+/// A simulated C axis before the sensor (SimulatorOptions::c_axis): the TCP at C = c stands at the
+/// controller's position plus (I - Rot(direction, encoder_scale c)) (-tcp_offset_mm)
+/// (calib/c_axis/tool_axis.h (1)).
+struct TruthCAxis {
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< unit, base
+  Eigen::Vector3d tcp_offset_mm = Eigen::Vector3d::Zero();  ///< the TCP from the axis at C = 0, perpendicular to it
+  double encoder_scale = 1.0;
+  /// Where the TCP stands at C = `c_deg` against where it stands at C = 0, base, mm.
+  Eigen::Vector3d tcpOffsetAt(double c_deg) const;
 };
 
 /// An object standing on the table.
@@ -105,6 +118,7 @@ struct Truth {
   std::vector<TruthTouch> contacts;
   std::vector<TruthTouch> checks;
   std::vector<TruthClutter> clutter;
+  std::optional<TruthCAxis> c_axis;  ///< truth.yaml's c_axis: the simulated C axis, when there is one
 };
 
 /// truth.yaml that cannot be read; the message names the file and the key at fault.

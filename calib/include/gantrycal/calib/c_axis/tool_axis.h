@@ -36,13 +36,21 @@
 //      fits, then its slope), a from the circle's radius and phase;
 //   4. maximum likelihood by Ceres over all of (2), each residual whitened by the touch's sigma
 //      (contact and robot noise per axis), and the covariance of (tilt, a, s) (ceres::Covariance);
-//   5. the residuals gated (chi-square at `gate_probability`): touches that disagree with one C
-//      rotation are named, the worst first (touches_disagree: a wrong C angle, a marker touched
-//      elsewhere, a moved marker);
+//   5. the residuals gated (chi-square at `gate_probability`): beyond it, the touch whose deletion
+//      lowers the chi-square most (the axis fitted again without it, Cook 1977) is tested against
+//      the others (its deletion statistic over their own scatter, never below the prior, against
+//      F(3, their dof) at the gate's probability shared by the touches): standing out, it is named (touches_disagree: a wrong C angle, a marker
+//      touched elsewhere, a moved marker); else touches that all scatter up to `max_scatter_factor`
+//      times their noise, with 8 dof or more to measure it, are taken as that noisy (said in a
+//      warning), and beyond that, or with fewer dof, they disagree. Every sigma is scaled by the
+//      square root of the reduced chi-square when it is above 1 (Birge's ratio): never smaller
+//      than the touches' scatter says;
 //   6. warnings: a span under `advised_span_deg`, an encoder scale off beyond its noise, C
 //      counted the other way.
 //
 // Pure maths on Eigen types, no I/O.
+#include <gantrycal/calib/naming.h>
+
 #include <Eigen/Core>
 
 #include <string>
@@ -71,6 +79,12 @@ struct ToolAxisOptions {
   std::vector<std::pair<int, Eigen::Vector3d>> known_marker_base_mm;
   /// Distinct angles: readings closer than this are one angle, deg.
   double same_angle_deg = 0.01;
+  /// How messages name a touch (naming.contact, by its index in the input; unset: "touch k+1")
+  /// and a marker (naming.marker; unset: "marker 17").
+  Naming naming;
+  /// Step 5: touches scattering up to this many times their noise (none standing out, 8 dof or
+  /// more to measure it) are taken as noisier than the prior; beyond it they disagree.
+  double max_scatter_factor = 3.0;
 };
 
 enum class ToolAxisStatus {
@@ -120,6 +134,12 @@ struct ToolAxisResult {
   int dof = 0;             ///< 3 touches - 5 - 3 markers not known
   int angles = 0;          ///< distinct C angles used
   double span_deg = 0.0;   ///< the part of the circle they cover: 360 less the largest gap between them
+  /// The touches' scatter over their noise (sqrt of the reduced chi-square) when above 1, else 1:
+  /// every sigma above is scaled by it (step 5).
+  double touch_noise_factor = 1.0;
+  /// The touch a refusal names (touches_disagree: the one standing out, else the worst), else the
+  /// one farthest from the fit; -1 before step 5.
+  int worst_touch = -1;
 
   /// Where the TCP stands at C = `c_deg`, from the controller's position: (1) less p, base, mm.
   Eigen::Vector3d tcpOffsetAt(double c_deg) const;
@@ -127,6 +147,10 @@ struct ToolAxisResult {
   Eigen::Vector3d robotFor(const Eigen::Vector3d& target_base_mm, double c_deg) const {
     return target_base_mm - tcpOffsetAt(c_deg);
   }
+  /// The covariance of tcpOffsetAt(c_deg) (mm^2, base), from `covariance` through the Jacobian of
+  /// (1) with respect to (tilt_x, tilt_y, a_1, a_2, s) (numerical, central differences): the
+  /// offset's, the tilt's and the encoder scale's errors turned by C. Zero at C = 0.
+  Eigen::Matrix3d tcpOffsetCovariance(double c_deg) const;
 };
 
 /// The C axis from the touches (the model above).

@@ -214,9 +214,12 @@ struct CheckPrediction {
 /// gives the solve's prediction of a marker, nullopt when it is not seen (the check is then named
 /// in a check_unseen warning and not evaluated). A check's expected error is
 /// sqrt(trace(covariance) + 3 contact_sigma^2): the prediction's and the touch's noise.
+/// `measured_covariance_mm2` (one per check, or empty): what a check's own base position carries
+/// beyond the touch's noise (a correction applied to it, e.g. a C axis's), added to its predicted
+/// covariance.
 void evaluateChecks(const std::vector<TouchedMarker>& checks, const Naming& naming, double contact_sigma_mm,
                     const std::function<std::optional<CheckPrediction>(int marker)>& predict,
-                    Calibration& result);
+                    Calibration& result, const std::vector<Eigen::Matrix3d>& measured_covariance_mm2 = {});
 
 /// The checks' gate (check_gate.h) on `result.checks` (the rows of `checks`, the problem's
 /// touched markers), for either mounting, with the options' probabilities and `contact_sigma_mm`

@@ -24,6 +24,9 @@ struct HandEyeProblem {
   std::vector<MarkerObservation> observations;  ///< at most one per (capture, marker)
   std::vector<TouchedMarker> contacts;  ///< touched markers used to solve the translation
   std::vector<TouchedMarker> checks;    ///< touched markers only used to report the error
+  /// Per check (or empty): what its base position carries beyond the touch's noise, mm^2 (a
+  /// correction applied to it, e.g. for a rotary C axis); part of its expected error.
+  std::vector<Eigen::Matrix3d> check_covariance_mm2;
 };
 
 }  // namespace gantrycal::calib

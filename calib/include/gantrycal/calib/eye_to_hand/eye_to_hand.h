@@ -67,6 +67,9 @@ struct EyeToHandProblem {
   std::vector<Eigen::Vector2d> board_mm;
   std::vector<TouchedMarker> contacts;  ///< used to solve
   std::vector<TouchedMarker> checks;    ///< only reported
+  /// Per check (or empty): what its base position carries beyond the touch's noise, mm^2 (a
+  /// correction applied to it, e.g. for a rotary C axis); part of its expected error.
+  std::vector<Eigen::Matrix3d> check_covariance_mm2;
 };
 
 /// CalibrationOptions (noise: sensor_sigma_mm and contact_sigma_mm; robot_sigma_mm does not

@@ -1,0 +1,702 @@
+// A gantry head's rotary C axis, sensor before C (issue 29): dataset.yaml's c_axis and c_deg, the
+// touches corrected by the axis before the hand-eye solve (prepareCAxis), calibration.yaml's
+// version 2 and `locate --c`, and the simulator's C axis through the command line against its truth.
+#include "cli_runner.h"
+#include "test_support.h"
+
+#include <gantrycal/pipeline/c_axis.h>
+#include <gantrycal/pipeline/dataset.h>
+#include <gantrycal/pipeline/export.h>
+#include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/runner.h>
+#include <gantrycal/pipeline/simulator.h>
+#include <gantrycal/pipeline/truth.h>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace fs = std::filesystem;
+using namespace gantrycal;
+using namespace gantrycal::pipeline;
+using Catch::Matchers::Contains;
+using test::runCli;
+using test::runCliUnchecked;
+
+namespace {
+
+/// A dataset of 3 captures whose touches are `touches` (the C axis declared).
+std::string datasetText(const std::string& touches, const std::string& c_axis = "c_axis: {sensor: before_c}\n",
+                        const std::string& capture_c = "") {
+  return "format: gantrycal-dataset/1\n" + c_axis +
+         "board: {pattern: chessboard, rows: 7, cols: 9, spacing: 15.0}\n"
+         "captures:\n"
+         "  - {id: origin, cloud: a.pcd, robot: [270, 370, 347]" + capture_c + "}\n"
+         "  - {id: x, cloud: b.pcd, robot: [330, 370, 347]" + capture_c + "}\n"
+         "  - {id: y, cloud: c.pcd, robot: [270, 430, 347]" + capture_c + "}\n" + touches;
+}
+
+const std::string kTouches =
+    "contacts:\n"
+    "  - {marker: [0, 0], base: [300, 400, 4], c_deg: 0}\n"
+    "  - {marker: [0, 0], base: [310, 420, 4], c_deg: 90}\n"
+    "  - {marker: [6, 8], base: [420, 310, 4], c_deg: 0}\n"
+    "checks:\n"
+    "  - {marker: [3, 4], base: [360, 360, 4], c_deg: -45.5}\n";
+
+std::string parseError(const std::string& text) {
+  try {
+    parseDataset(text, "/cell/dataset.yaml");
+  } catch (const DatasetError& e) {
+    return e.what();
+  }
+  FAIL("no DatasetError for:\n" << text);
+  return {};
+}
+
+/// A cell with a C axis: the board's markers at base (board + origin), the axis `axis`, each touch
+/// the controller's position that puts the TCP on its marker at its angle, with touch noise.
+struct CAxisCell {
+  Board board = Board::chessboard(7, 9, 15.0);
+  Eigen::Vector3d origin{250.0, 300.0, 4.0};
+  TruthCAxis axis;
+  std::mt19937_64 rng{29};
+  double sigma_mm = 0.03;
+
+  CAxisCell() {
+    axis.direction = Eigen::Vector3d(std::tan(0.3 * M_PI / 180.0), 0.0, 1.0).normalized();
+    axis.tcp_offset_mm = Eigen::Vector3d(20.0, -12.0, 0.0);
+    axis.tcp_offset_mm -= axis.direction * axis.direction.dot(axis.tcp_offset_mm);
+  }
+  Eigen::Vector3d markerBase(const MarkerRef& m) const {
+    const Eigen::Vector2d p = board.position(m);
+    return origin + Eigen::Vector3d(p.x(), p.y(), 0.0);
+  }
+  TouchEntry touch(const MarkerRef& m, double c_deg) {
+    std::normal_distribution<double> noise(0.0, sigma_mm);
+    TouchEntry t;
+    t.marker = m;
+    t.c_deg = c_deg;
+    t.base_mm = markerBase(m) - axis.tcpOffsetAt(c_deg) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+    return t;
+  }
+  /// Marker [0, 0] at 0, 60, ..., 300 deg, [6, 8] at 0; checks at -150, -20, 75 and 160 deg.
+  Dataset dataset() {
+    Dataset ds;
+    ds.file = "/cell/dataset.yaml";
+    ds.board = board;
+    ds.c_axis = CAxisSpec{CAxisSensor::before_c, 2, false};
+    for (const double c : {0.0, 60.0, 120.0, 180.0, 240.0, 300.0}) ds.contacts.push_back(touch({0, 0}, c));
+    ds.contacts.push_back(touch({6, 8}, 0.0));
+    const MarkerRef checks[] = {{3, 4}, {1, 7}, {5, 2}, {2, 2}};
+    const double angles[] = {-150.0, -20.0, 75.0, 160.0};
+    for (int k = 0; k < 4; ++k) ds.checks.push_back(touch(checks[k], angles[k]));
+    return ds;
+  }
+};
+
+calib::NoiseModel noiseOf(double sigma_mm) {
+  calib::NoiseModel n;
+  n.contact_sigma_mm = sigma_mm;
+  n.robot_sigma_mm = 0.01;
+  return n;
+}
+
+}  // namespace
+
+TEST_CASE("c axis: dataset.yaml takes c_axis and c_deg, and refuses them where they cannot be", "[c_axis][dataset]") {
+  const Dataset ds = parseDataset(datasetText(kTouches), "/cell/dataset.yaml");
+  REQUIRE(ds.c_axis);
+  CHECK(ds.c_axis->sensor == CAxisSensor::before_c);
+  CHECK(ds.c_axis->line == 2);
+  REQUIRE(ds.contacts.size() == 3);  // marker [0, 0] twice: at two angles
+  CHECK(ds.contacts[1].c_deg == 90.0);
+  CHECK(ds.checks[0].c_deg == -45.5);
+  CHECK_FALSE(ds.captures[0].c_deg);  // before C the sensor does not turn: a capture's angle is optional
+
+  // Written and read back as given.
+  const auto dir = test::scratchDir("c_axis_dataset");
+  saveDataset(ds, dir / "dataset.yaml");
+  const std::string written = readFile(dir / "dataset.yaml");
+  CHECK_THAT(written, Contains("c_axis: {sensor: before_c}"));
+  CHECK_THAT(written, Contains("c_deg: -45.5"));
+  const Dataset back = loadDataset(dir);
+  REQUIRE(back.c_axis);
+  CHECK(back.contacts[1].c_deg == 90.0);
+  CHECK(back.contacts[1].base_mm.isApprox(ds.contacts[1].base_mm));
+  // A dataset without a C axis writes no C keys.
+  const Dataset plain = parseDataset(datasetText(
+      "contacts:\n  - {marker: [0, 0], base: [300, 400, 4]}\n", ""), "/cell/dataset.yaml");
+  CHECK_FALSE(plain.c_axis);
+  saveDataset(plain, dir / "plain.yaml");
+  CHECK(readFile(dir / "plain.yaml").find("c_") == std::string::npos);
+
+  // The refusals, each naming the key and what to do.
+  CHECK_THAT(parseError(datasetText(kTouches, "")),
+             Contains("'contacts[0].c_deg'") && Contains("add c_axis: {sensor: before_c}"));
+  CHECK_THAT(parseError(datasetText("contacts:\n  - {marker: [0, 0], base: [300, 400, 4]}\n")),
+             Contains("'contacts[0]'") && Contains("needs 'c_deg'"));
+  CHECK_THAT(parseError(datasetText("contacts:\n  - {marker: [0, 0], base: [300, 400, 4], c_deg: 0}\n"
+                                    "  - {marker: [0, 0], base: [300, 400, 4], c_deg: 0.001}\n")),
+             Contains("'contacts[1].marker'") && Contains("at the same C angle"));
+  CHECK_THAT(parseError(datasetText("contacts:\n  - {marker: [0, 0], base: [300, 400, 4], c_deg: 1e7}\n")),
+             Contains("'contacts[0].c_deg'") && Contains("100000 deg"));
+  CHECK_THAT(parseError(datasetText(kTouches, "c_axis: {sensor: on_c}\n")),
+             Contains("'c_axis.sensor'") && Contains("use before_c"));
+  CHECK_THAT(parseError(datasetText(kTouches, "c_axis: before_c\n")), Contains("expected {sensor: before_c}"));
+  // After C the sensor turns with the tool: every capture says its angle.
+  CHECK_THAT(parseError(datasetText(kTouches, "c_axis: {sensor: after_c}\n")),
+             Contains("'captures[0]'") && Contains("every capture says its angle"));
+  CHECK(parseDataset(datasetText(kTouches, "c_axis: {sensor: after_c}\n", ", c_deg: 0"), "/cell/dataset.yaml")
+            .captures[2].c_deg == 0.0);
+  // A fixed sensor cannot turn with C.
+  const std::string fixed = "format: gantrycal-dataset/1\nmounting: eye_to_hand\nc_axis: {sensor: after_c}\n"
+                            "board: {pattern: chessboard, rows: 7, cols: 9, spacing: 15.0}\n"
+                            "captures:\n  - {id: a, cloud: a.pcd}\n" + kTouches;
+  CHECK_THAT(parseError(fixed), Contains("'c_axis.sensor'") && Contains("cannot turn with the C axis"));
+}
+
+TEST_CASE("c axis: prepareCAxis puts each touch where the TCP stood, from the axis the contacts measure",
+          "[c_axis][runner]") {
+  CAxisCell cell;
+  const Dataset ds = cell.dataset();
+  const CAxisPreparation p = prepareCAxis(ds, noiseOf(cell.sigma_mm));
+  INFO(p.error);
+  REQUIRE(p.refusal.empty());
+  REQUIRE(p.axis);
+  REQUIRE(p.axis->ok());
+  // The axis as the cell has it, within its own 3 sigma.
+  CHECK(std::acos(std::min(1.0, p.axis->direction_base.dot(cell.axis.direction))) * 180.0 / M_PI <
+        3.0 * p.axis->tilt_sigma_deg + 1e-9);
+  CHECK((p.axis->offset_mm - cell.axis.tcp_offset_mm).norm() < 3.0 * 1.5 * p.axis->offset_sigma_mm);
+  // One contact per marker: [0, 0] at the position its 6 touches give it, [6, 8] as touched at C = 0.
+  REQUIRE(p.dataset.contacts.size() == 2);
+  CHECK(p.dataset.contacts[0].label == "contacts[0], [1], [2], [3], [4] and [5] (marker [0, 0] at 6 C angles)");
+  CHECK((p.dataset.contacts[0].base_mm - cell.markerBase({0, 0})).norm() < 3.0 * cell.sigma_mm);
+  CHECK(p.dataset.contacts[1].label == "contacts[6]");
+  CHECK(p.dataset.contacts[1].base_mm == ds.contacts[6].base_mm);
+  // Each check where the TCP stood: within the touch noise and the axis's own error of its marker,
+  // where as written it is up to twice the TCP's radius (46.6 mm) off.
+  REQUIRE(p.dataset.checks.size() == 4);
+  for (std::size_t k = 0; k < 4; ++k) {
+    INFO("checks[" << k << "]");
+    const Eigen::Vector3d truth = cell.markerBase(ds.checks[k].marker);
+    CHECK((ds.checks[k].base_mm - truth).norm() > 5.0);
+    CHECK((p.dataset.checks[k].base_mm - truth).norm() < 4.0 * cell.sigma_mm + 2.0 * 3.0 * p.axis->offset_sigma_mm);
+    CHECK_THAT(p.dataset.checks[k].label, Contains("checks[" + std::to_string(k) + "]") && Contains("at C = "));
+    CHECK_FALSE(p.dataset.checks[k].c_deg);
+  }
+  CHECK(p.warnings.empty());
+}
+
+TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a sensor after C", "[c_axis][runner]") {
+  CAxisCell cell;
+  const calib::NoiseModel noise = noiseOf(cell.sigma_mm);
+
+  SECTION("every touch at C = 0: nothing measured, nothing corrected, said") {
+    Dataset ds = cell.dataset();
+    ds.contacts = {cell.touch({0, 0}, 0.0), cell.touch({6, 8}, 0.0)};
+    ds.checks = {cell.touch({3, 4}, 0.0)};
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal.empty());
+    CHECK_FALSE(p.axis);
+    REQUIRE(p.warnings.size() == 1);
+    CHECK_THAT(p.warnings[0], Contains("every touch is at C = 0 deg") && Contains("touch one marker at 4 or more C angles"));
+    CHECK(p.dataset.contacts[1].base_mm == ds.contacts[1].base_mm);
+  }
+  SECTION("a check away from C = 0 and no axis measured: refused, the check named") {
+    Dataset ds = cell.dataset();
+    ds.contacts = {cell.touch({0, 0}, 0.0), cell.touch({6, 8}, 0.0)};
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal == "c_axis_not_measured");
+    CHECK_THAT(p.error, Contains("checks[0] (marker [3, 4] at C = -150 deg) is a touch away from C = 0") &&
+                            Contains("touch one marker with the TCP at C = 0, 90, 180 and 270 deg"));
+  }
+  SECTION("too short an arc: refused with the solver's reason") {
+    Dataset ds = cell.dataset();
+    ds.contacts.clear();
+    for (const double c : {0.0, 20.0, 40.0, 60.0}) ds.contacts.push_back(cell.touch({0, 0}, c));
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal == "c_axis_not_measured");
+    CHECK_THAT(p.error, Contains("contacts[1] (marker [0, 0] at C = 20 deg) is a touch away from C = 0") &&
+                            Contains("cover 60.0 deg of the turn"));
+  }
+  SECTION("a C angle typed wrong: refused, the touch named by its dataset key") {
+    Dataset ds = cell.dataset();
+    for (std::size_t i = 0; i < ds.contacts.size(); ++i) ds.contacts[i].line = 10 + static_cast<int>(i);
+    ds.contacts[3].c_deg = 190.0;  // touched at 180
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal == "c_axis_touches_disagree");
+    CHECK_THAT(p.error, Contains("/cell/dataset.yaml:13: the C axis") &&
+                            Contains("contacts[3] (marker [0, 0] at C = 190.00 deg) stands out") &&
+                            Contains("touch it again"));
+  }
+  SECTION("the TCP on the axis: nothing needs calibrating, the touches used as they are") {
+    cell.axis.tcp_offset_mm.setZero();
+    const Dataset ds = cell.dataset();
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal.empty());
+    REQUIRE(p.axis);
+    CHECK(p.axis->status == calib::ToolAxisStatus::tool_on_axis);
+    REQUIRE_FALSE(p.warnings.empty());
+    CHECK_THAT(p.warnings.back(), Contains("nothing needs calibrating") && Contains("used as they are"));
+    // One contact per marker: [0, 0]'s six touches at their mean, as one contact.
+    REQUIRE(p.dataset.contacts.size() == 2);
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (int i = 0; i < 6; ++i) mean += ds.contacts[static_cast<std::size_t>(i)].base_mm / 6.0;
+    CHECK((p.dataset.contacts[0].base_mm - mean).norm() < 1e-12);
+    CHECK(p.dataset.contacts[1].base_mm == ds.contacts[6].base_mm);
+    CHECK(p.dataset.checks[2].base_mm == ds.checks[2].base_mm);
+  }
+  SECTION("a sensor after C: refused, with what can be done today") {
+    Dataset ds = cell.dataset();
+    ds.c_axis->sensor = CAxisSensor::after_c;
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal == "c_axis_after_c");
+    CHECK_THAT(p.error, Contains("/cell/dataset.yaml:2: 'c_axis'") && Contains("capture and touch at that angle only"));
+  }
+  SECTION("no C axis: the dataset as it is") {
+    Dataset ds = cell.dataset();
+    ds.c_axis.reset();
+    const CAxisPreparation p = prepareCAxis(ds, noise);
+    CHECK(p.refusal.empty());
+    CHECK_FALSE(p.axis);
+    CHECK(p.dataset.contacts.size() == ds.contacts.size());
+  }
+}
+
+TEST_CASE("c axis: calibration.yaml version 2 carries the axis, version 1 is read as before", "[c_axis][export]") {
+  const std::string head =
+      "mounting: eye_in_hand\ntransform: tool_T_sensor\nunits: mm\n"
+      "rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\ntranslation: [10, 20, 30]\n";
+  const std::string axis =
+      "c_axis:\n  sensor: before_c\n  direction: [0, 0, 1]\n  tcp_offset: [20, 0, 0]\n  tcp_offset_sigma_mm: 0.01\n"
+      "  encoder_scale: 1\n";
+  const CalibrationFile c = parseCalibrationYaml("format: gantrycal-calibration/2\n" + head + axis, "calibration.yaml");
+  REQUIRE(c.c_axis);
+  CHECK(c.c_axis->radius_mm == 20.0);
+  // The TCP 20 mm along +X of the axis at C = 0; at C = 90 it stands 20 mm along +Y of it: 20 mm
+  // back in X and 20 mm on in Y, so the controller goes 20 mm on in X and back in Y for a target.
+  const Eigen::Vector3d target(300, 400, 5);
+  CHECK(robotForTcp(c, target, 0.0).isApprox(target));
+  CHECK((robotForTcp(c, target, 90.0) - Eigen::Vector3d(320, 380, 5)).norm() < 1e-9);
+  CHECK((robotForTcp(c, target, 180.0) - Eigen::Vector3d(340, 400, 5)).norm() < 1e-9);
+  // A controller whose Z counts downwards gets its own numbers.
+  const CalibrationFile flipped =
+      parseCalibrationYaml("format: gantrycal-calibration/2\n" + head + axis + "robot_axes: [x, y, -z]\n", "c.yaml");
+  CHECK((robotForTcp(flipped, target, 90.0) - Eigen::Vector3d(320, 380, -5)).norm() < 1e-9);
+
+  const CalibrationFile v1 = parseCalibrationYaml("format: gantrycal-calibration/1\n" + head, "calibration.yaml");
+  CHECK_FALSE(v1.c_axis);
+  CHECK_THROWS_WITH(robotForTcp(v1, target, 30.0), Contains("has no C axis"));
+  auto error = [&](const std::string& text) {
+    try {
+      parseCalibrationYaml(text, "calibration.yaml");
+    } catch (const CalibrationFileError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  CHECK_THAT(error("format: gantrycal-calibration/1\n" + head + axis), Contains("'c_axis'") && Contains("version 1"));
+  CHECK_THAT(error("format: gantrycal-calibration/3\n" + head), Contains("'format'"));
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head +
+                   "c_axis: {sensor: before_c, direction: [1, 0, 0], tcp_offset: [0, 0, 20], encoder_scale: 1}\n"),
+             Contains("'c_axis.direction'"));
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head +
+                   "c_axis: {sensor: before_c, direction: [0, 0, 1], tcp_offset: [20, 0, 1], encoder_scale: 1}\n"),
+             Contains("'c_axis.tcp_offset'") && Contains("perpendicular"));
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head +
+                   "c_axis: {sensor: before_c, direction: [0, 0, 1], tcp_offset: [20, 0, 0], encoder_scale: 3}\n"),
+             Contains("'c_axis.encoder_scale'"));
+  const CalibrationFile on_axis = parseCalibrationYaml(
+      "format: gantrycal-calibration/2\n" + head + "c_axis: {sensor: before_c, tcp_on_axis: true}\n", "c.yaml");
+  REQUIRE(on_axis.c_axis);
+  CHECK(robotForTcp(on_axis, target, 137.0).isApprox(target));
+}
+
+namespace {
+
+/// The numbers in brackets on the line of `text` starting with `head`.
+Eigen::Vector3d bracketed(const std::string& text, const std::string& head) {
+  const auto at = text.find(head);
+  REQUIRE(at != std::string::npos);
+  const auto open = text.find('[', at + head.size());
+  const auto close = text.find(']', open);
+  REQUIRE(open != std::string::npos);
+  REQUIRE(close != std::string::npos);
+  std::string inside = text.substr(open + 1, close - open - 1);
+  for (char& ch : inside) ch = ch == ',' ? ' ' : ch;
+  std::istringstream in(inside);
+  Eigen::Vector3d v;
+  in >> v.x() >> v.y() >> v.z();
+  REQUIRE_FALSE(in.fail());
+  return v;
+}
+
+/// `locate --point P --robot R --c C` for 3 markers the first capture saw and 3 angles: the
+/// controller's position printed (in `axes`) against the truth's, each axis within 3.5 of its
+/// printed sigma.
+void checkLocateAtC(const fs::path& calibration, const Truth& truth, const calib::RobotAxes& axes) {
+  const TruthCapture& first = truth.captures.front();
+  const Eigen::Vector3d robot = first.robot_reported_mm;  // in base: written in the controller's axes below
+  const Eigen::Vector3d robot_numbers = axes.toController(robot);
+  for (const std::size_t m : {std::size_t{20}, std::size_t{31}, std::size_t{47}}) {
+    const Eigen::Vector3d& p = first.markers[m].sensor_mm;
+    for (const double c_deg : {-135.0, 33.0, 210.0}) {
+      const auto l = runCli(fmt::format("locate {} --robot {} {} {} --point {} {} {} --c {}",
+                                        test::shellQuote(calibration.string()), robot_numbers.x(), robot_numbers.y(),
+                                        robot_numbers.z(), p.x(), p.y(), p.z(), c_deg));
+      const std::string head = fmt::format("robot for the TCP on it at C = {:g} deg: ", c_deg);
+      const Eigen::Vector3d printed = bracketed(l.output, head);
+      const Eigen::Vector3d expected =
+          axes.toController(truth.markers_base_mm[m].second - truth.c_axis->tcpOffsetAt(c_deg));
+      const Eigen::Vector3d robot_sigma = bracketed(l.output.substr(l.output.find(head)), "sigma: ");
+      INFO("marker " << m << ", C = " << c_deg << ": " << l.output);
+      for (int i = 0; i < 3; ++i) CHECK(std::abs(printed(i) - expected(i)) < 3.5 * robot_sigma(i) + 0.005);
+    }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("cli c axis: simulate a C axis, calibrate it, and locate --c puts the TCP on held-out markers",
+          "[cli][c_axis]") {
+  const auto dir = test::scratchDir("cli_c_axis");
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = 29;
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.check_count = 6;
+  o.c_axis = true;
+  o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
+  o.c_tilt_deg = Eigen::Vector2d(0.4, -0.2);
+  o.c_encoder_scale = 1.005;
+  simulateDataset(o, dir);
+  const Truth truth = loadTruth(dir);
+  REQUIRE(truth.c_axis);
+
+  // validate says what calibrate will make of the touches.
+  const auto v = runCli("validate " + test::shellQuote(dir.string()));
+  CHECK_THAT(v.output, Contains("C axis: sensor before_c; the contacts at 6 C angles") && Contains("C axis: tilt"));
+  const auto out = dir / "out";
+  const auto r = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " + test::shellQuote(out.string()));
+  CHECK_THAT(r.output, Contains("C axis: tilt") && Contains("6 angles over 300 deg"));
+  CHECK_THAT(r.output, Contains("verdict: PASS"));
+  const CalibrationFile c = loadCalibrationFile(out / "calibration.yaml");
+  CHECK_THAT(readFile(out / "calibration.yaml"), Contains("format: gantrycal-calibration/2"));
+  REQUIRE(c.c_axis);
+  const calib::ToolAxisResult& a = *c.c_axis;
+  // Against the truth, each within 3 of its own sigma.
+  const double tilt_error_deg = std::acos(std::min(1.0, a.direction_base.dot(truth.c_axis->direction))) * 180.0 / M_PI;
+  CHECK(tilt_error_deg < 3.0 * 1.5 * a.tilt_sigma_deg);
+  CHECK(std::abs(a.radius_mm - truth.c_axis->tcp_offset_mm.norm()) < 3.0 * a.radius_sigma_mm);
+  CHECK(std::abs(a.encoder_scale - truth.c_axis->encoder_scale) < 3.0 * a.encoder_scale_sigma);
+  // The encoder's 0.5 % is beyond its noise: said.
+  CHECK_THAT(r.output, Contains("warning: C axis: the C encoder reads 0.") && Contains("less than the axis turns"));
+  const nlohmann::json report = nlohmann::json::parse(readFile(out / "report.json"));
+  CHECK(report["c_axis"]["status"] == "ok");
+  REQUIRE(report["c_axis"]["touches"].size() == 6);
+  CHECK(report["c_axis"]["touches"][1]["contact"] == "contacts[1]");
+  CHECK(report["c_axis"]["touches"][1]["c_deg"] == 60.0);
+  CHECK(report["c_axis"]["touches"][1]["residual_mm"].get<double>() < 0.3);
+  const std::string html = readFile(out / "report.html");
+  CHECK_THAT(html, Contains("<section id='c-axis'><h2>C axis</h2>") && Contains("<a href='#c-axis'>C axis</a>"));
+
+  // locate --c, as an integrator uses it: a marker the contacts did not touch, as the first
+  // capture's sensor saw it (its true sensor position), at angles the touches did not use; the
+  // controller's position printed against the truth's, within the 1 sigma printed.
+  checkLocateAtC(out / "calibration.yaml", truth, calib::RobotAxes{});
+  // The exports hold the transform, which holds at any C, and say where the axis is.
+  const auto tf2 = runCli("export " + test::shellQuote((out / "calibration.yaml").string()) + " --format tf2");
+  CHECK_THAT(tf2.output, Contains("static_transform_publisher") && Contains("also holds the C axis") &&
+                             Contains("gantrycal locate --c DEG"));
+  // A contact's C angle typed wrong: validate and calibrate refuse it before any capture is processed.
+  {
+    Dataset typo = loadDataset(dir);
+    typo.contacts[3].c_deg = 190.0;  // touched at 180
+    const auto typo_dir = dir / "typo";
+    fs::create_directories(typo_dir);
+    saveDataset(typo, typo_dir / "dataset.yaml");
+    const auto tv = runCliUnchecked("validate " + test::shellQuote(typo_dir.string()));
+    CHECK(tv.code == 1);
+    CHECK_THAT(tv.output, Contains("contacts[3] (marker [6, 0] at C = 190.00 deg) stands out") &&
+                              Contains("code: c_axis_touches_disagree"));
+    const auto tc = runCliUnchecked("calibrate " + test::shellQuote(typo_dir.string()) + " --out " +
+                                    test::shellQuote((typo_dir / "out").string()));
+    CHECK(tc.code == 1);
+    CHECK_THAT(tc.output, Contains("typo/dataset.yaml:") && Contains("stands out"));
+    CHECK_FALSE(fs::exists(typo_dir / "out" / "calibration.yaml"));
+  }
+  // --c only with --point; and a calibration without an axis says so.
+  const auto bad = runCliUnchecked("locate " + test::shellQuote((out / "calibration.yaml").string()) +
+                                   " --robot 0 0 0 --cloud x.pcd --out y.pcd --c 10");
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.output, Contains("use it with --point"));
+}
+
+namespace {
+
+/// The axis's error in the covariance's parameters (calib/c_axis/tool_axis.h: the tilt vector, a
+/// along the fit's plane axes, s), in units of that covariance, per dof.
+double mahalanobisPerDof(const calib::ToolAxisResult& r, const TruthCAxis& truth) {
+  auto tiltVector = [](const Eigen::Vector3d& u) {
+    const Eigen::Vector3d lean = Eigen::Vector3d::UnitZ().cross(u);
+    return Eigen::Vector3d(lean.normalized() * std::asin(std::min(1.0, lean.norm())));
+  };
+  const Eigen::Vector3d t_fit = tiltVector(r.direction_base), t_true = tiltVector(truth.direction);
+  const Eigen::Matrix3d basis = Eigen::AngleAxisd(t_fit.norm(), t_fit.normalized()).toRotationMatrix();
+  const Eigen::Vector3d da = -(r.offset_mm - truth.tcp_offset_mm);
+  Eigen::Matrix<double, 5, 1> e;
+  e << t_fit.x() - t_true.x(), t_fit.y() - t_true.y(), da.dot(basis.col(0)), da.dot(basis.col(1)),
+      r.encoder_scale - truth.encoder_scale;
+  return e.dot(r.covariance.ldlt().solve(e)) / 5.0;
+}
+
+}  // namespace
+
+TEST_CASE("c axis accuracy: on rendered cells the axis covers its error and comes within 1.25x an oracle, "
+          "the checks at random C angles as without an axis",
+          "[accuracy][c_axis]") {
+  // docs/accuracy.md, "The C axis that turns the tool only": 20 cells (seeds 1-20) of the demo
+  // preset at 400 x 320 px, 3 captures, 4 contacts (the first touched at 0, 60, ..., 300 deg), 6
+  // checks at random C angles; the axis tilted (0.4, -0.2) deg, the TCP (30, 12) mm off it,
+  // encoder scale 1; the contact noise 0.05 mm (the preset's) against the solve's prior 0.03.
+  // Each calibrated by runCalibration; the oracle fits the same touches with the touched
+  // marker's true position held. Held-out: 20 touches of that marker per cell at random C angles
+  // (the preset's touch noise), the controller's position each predicts against the one touched;
+  // printed also against the true position (no touch noise). The same cells without the C axis
+  // give the translation-only solve's check coverage to compare with: the checks at random C
+  // angles, corrected by the axis with its error in their expected one, are neither more nor less
+  // confident than those (within 0.75-1.33 of their ratio).
+  double mahalanobis = 0.0, ours_sq = 0.0, oracle_sq = 0.0, with_sq = 0.0, without_sq = 0.0;
+  double ours_model_sq = 0.0, oracle_model_sq = 0.0;
+  int cells = 0, held = 0, checks_with = 0, checks_without = 0;
+  std::mt19937_64 angles(29);
+  std::uniform_real_distribution<double> any(-180.0, 180.0);
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    SimulatorOptions o = simulatorPreset("demo");
+    o.seed = seed;
+    o.width_px = 400;
+    o.height_px = 320;
+    o.clutter_count = 0;
+    o.check_count = 6;
+    o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
+    o.c_tilt_deg = Eigen::Vector2d(0.4, -0.2);
+    for (const bool c_axis : {true, false}) {
+      o.c_axis = c_axis;
+      const auto dir = test::scratchDir("c_axis_accuracy_" + std::to_string(seed) + (c_axis ? "_c" : ""));
+      const SimulationResult sim = simulateDataset(o, dir);
+      const CalibrationRun run = runCalibration(sim.dataset, PipelineConfig{});
+      INFO("seed " << seed << (c_axis ? " with" : " without") << " the C axis: " << run.error);
+      REQUIRE(run.ok);
+      for (const auto& c : run.calibration()->checks) {
+        const double r = c.error_norm_mm / c.expected_error_mm;
+        (c_axis ? with_sq : without_sq) += r * r;
+        ++(c_axis ? checks_with : checks_without);
+      }
+      if (!c_axis) continue;
+      REQUIRE(run.c_axis);
+      REQUIRE(run.c_axis->ok());
+      const calib::ToolAxisResult& a = *run.c_axis;
+      mahalanobis += mahalanobisPerDof(a, *sim.truth.c_axis);
+      // The oracle: the first contact's touches with its marker's true position.
+      const Eigen::Vector3d q_true = sim.truth.contacts.front().base_true_mm;
+      const int marker = sim.dataset.board.index(sim.dataset.contacts.front().marker);
+      std::vector<calib::CAxisTouch> touches;
+      for (const auto& t : sim.dataset.contacts) {
+        if (sim.dataset.board.index(t.marker) == marker) touches.push_back({marker, t.base_mm, *t.c_deg});
+      }
+      calib::ToolAxisOptions oracle_options;
+      oracle_options.known_marker_base_mm = {{marker, q_true}};
+      const calib::ToolAxisResult oracle = calib::solveToolAxis(touches, oracle_options);
+      REQUIRE(oracle.ok());
+      std::normal_distribution<double> touch_noise(0.0, o.contact_noise_mm);
+      for (int h = 0; h < 20; ++h) {
+        const double c = any(angles);
+        const Eigen::Vector3d truth = q_true - sim.truth.c_axis->tcpOffsetAt(c);
+        const Eigen::Vector3d touched =
+            truth + Eigen::Vector3d(touch_noise(angles), touch_noise(angles), touch_noise(angles));
+        const Eigen::Vector3d ours = a.robotFor(a.marker_base_mm.front(), c);
+        const Eigen::Vector3d theirs = oracle.robotFor(q_true, c);
+        ours_sq += (ours - touched).squaredNorm();
+        oracle_sq += (theirs - touched).squaredNorm();
+        ours_model_sq += (ours - truth).squaredNorm();
+        oracle_model_sq += (theirs - truth).squaredNorm();
+        ++held;
+      }
+      ++cells;
+    }
+  }
+  const double rms = std::sqrt(mahalanobis / cells);
+  const double ours = std::sqrt(ours_sq / held), oracle = std::sqrt(oracle_sq / held);
+  const double with = std::sqrt(with_sq / checks_with), without = std::sqrt(without_sq / checks_without);
+  std::ostringstream table;
+  const double model = std::sqrt(ours_model_sq / held), oracle_model = std::sqrt(oracle_model_sq / held);
+  table << "C axis on " << cells << " rendered cells: RMS Mahalanobis per dof " << rms << "; held-out touches RMS "
+        << ours << " mm (oracle " << oracle << ", ratio " << ours / oracle << "); against the true TCP positions "
+        << model << " mm (oracle " << oracle_model << ", ratio " << model / oracle_model
+        << "); checks' error over their expected, RMS "
+        << with << " with the C axis (" << checks_with << " checks at random angles), " << without << " without ("
+        << checks_without << ")";
+  INFO(table.str());
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) std::printf("%s\n", table.str().c_str());
+  CHECK(rms > 0.75);
+  CHECK(rms < 1.33);
+  CHECK(ours / oracle <= 1.25);
+  CHECK(with < 1.33 * without);
+  CHECK(with > 0.75 * without);
+}
+
+namespace {
+
+/// A 3 x 3 grid of markers 40 mm apart, 400 mm in front of the sensor.
+SeenMarkers gridSeen() {
+  SeenMarkers s;
+  for (int i = 0; i < 9; ++i) {
+    s.ids.push_back(i);
+    s.sensor_mm.emplace_back(-40.0 + 40.0 * (i % 3), -40.0 + 40.0 * (i / 3), 400.0);
+  }
+  return s;
+}
+
+SeenMarkers transformed(const SeenMarkers& s, const Eigen::Matrix3d& r, const Eigen::Vector3d& t) {
+  SeenMarkers out = s;
+  for (auto& p : out.sensor_mm) p = r * p + t;
+  return out;
+}
+
+}  // namespace
+
+TEST_CASE("c axis: two captures at one stop and two C angles tell where the sensor sits, and refuse a wrong "
+          "declaration",
+          "[c_axis][runner]") {
+  const std::string touches = "contacts:\n  - {marker: [0, 0], base: [300, 400, 4], c_deg: 0}\n";
+  auto dataset = [&](const std::string& sensor, double c_b) {
+    return parseDataset("format: gantrycal-dataset/1\nc_axis: {sensor: " + sensor +
+                            "}\nboard: {pattern: chessboard, rows: 7, cols: 9, spacing: 15.0}\ncaptures:\n"
+                            "  - {id: origin, cloud: a.pcd, robot: [270, 370, 347], c_deg: 0}\n"
+                            "  - {id: turned, cloud: b.pcd, robot: [270, 370, 347], c_deg: " + std::to_string(c_b) +
+                            "}\n  - {id: x, cloud: c.pcd, robot: [330, 370, 347], c_deg: 0}\n"
+                            "  - {id: y, cloud: d.pcd, robot: [270, 430, 347], c_deg: 0}\n" + touches,
+                        "/cell/dataset.yaml");
+  };
+  const SeenMarkers a = gridSeen();
+  // The sensor before C: the board where it was (the sensor's noise only).
+  const SeenMarkers still = transformed(a, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0.05, -0.03, 0.02));
+  // After C, turned by 90 deg about an axis 30 mm beside the optical axis, near the view's z.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(M_PI / 2.0, Eigen::Vector3d(0.01, 0.0, 1.0).normalized()).toRotationMatrix();
+  const Eigen::Vector3d centre(30.0, 0.0, 0.0);
+  const SeenMarkers turned = transformed(a, turn, centre - turn * centre);
+  const SeenMarkers x = transformed(a, Eigen::Matrix3d::Identity(), Eigen::Vector3d(-60, 0, 0));
+  const SeenMarkers y = transformed(a, Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, -60, 0));
+
+  const CAxisMountEvidence before = checkCAxisMounting(dataset("auto", 90.0), {a, still, x, y});
+  CHECK(before.refusal.empty());
+  REQUIRE(before.seen);
+  CHECK(*before.seen == CAxisSensor::before_c);
+  CHECK_THAT(before.evidence, Contains("captures 'origin' and 'turned' (one robot position, C = 0 and 90 deg) see the "
+                                       "board in one place"));
+  const CAxisMountEvidence after = checkCAxisMounting(dataset("auto", 90.0), {a, turned, x, y});
+  REQUIRE(after.seen);
+  CHECK(*after.seen == CAxisSensor::after_c);
+  CHECK_THAT(after.evidence, Contains("turned by 90.0 deg: the sensor turns with C"));
+  // A declaration the data contradict: named, with the key to set.
+  const CAxisMountEvidence wrong = checkCAxisMounting(dataset("before_c", 90.0), {a, turned, x, y});
+  CHECK(wrong.refusal == "c_axis_mounting");
+  CHECK_THAT(wrong.error, Contains("/cell/dataset.yaml:2: 'c_axis.sensor': says before_c, but captures 'origin' and "
+                                   "'turned'") && Contains("set sensor: after_c"));
+  const CAxisMountEvidence wrong_after = checkCAxisMounting(dataset("after_c", 90.0), {a, still, x, y});
+  CHECK(wrong_after.refusal == "c_axis_mounting");
+  CHECK_THAT(wrong_after.error, Contains("says after_c") && Contains("set sensor: before_c"));
+  CHECK(checkCAxisMounting(dataset("before_c", 90.0), {a, still, x, y}).refusal.empty());
+  // The board moved between them: neither.
+  const SeenMarkers moved = transformed(a, Eigen::Matrix3d::Identity(), Eigen::Vector3d(5.0, 0.0, 0.0));
+  const CAxisMountEvidence neither = checkCAxisMounting(dataset("before_c", 90.0), {a, moved, x, y});
+  CHECK(neither.refusal == "c_axis_mounting");
+  CHECK_THAT(neither.error, Contains("5.00 mm RMS apart") && Contains("moved between them"));
+  // C angles 3 deg apart (or 360 apart) tell nothing: auto cannot decide.
+  for (const double c : {3.0, 360.0}) {
+    const CAxisMountEvidence none = checkCAxisMounting(dataset("auto", c), {a, still, x, y});
+    CHECK(none.refusal == "c_axis_mounting");
+    CHECK_THAT(none.error, Contains("auto tells where the sensor sits") && Contains("no two captures are"));
+    CHECK(checkCAxisMounting(dataset("before_c", c), {a, moved, x, y}).refusal.empty());
+  }
+}
+
+TEST_CASE("cli c axis: a controller counting its axes its own way gets the C axis in its own numbers",
+          "[cli][c_axis][robot_axes]") {
+  // The same kind of cell written for a left-handed controller whose Y counts the other way: the
+  // robot positions and touches in its numbers, c_deg as ever counter-clockwise about base +Z.
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = 41;
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.check_count = 6;
+  o.c_axis = true;
+  o.c_offset_mm = Eigen::Vector3d(-18.0, 26.0, 0.0);
+  const auto dir = test::scratchDir("cli_c_axis_robot_axes");
+  const SimulationResult sim = simulateDataset(o, dir);
+  Dataset ds = sim.dataset;
+  const auto axes = calib::parseRobotAxes({"x", "-y", "z"});
+  REQUIRE(axes);
+  ds.robot_axes = *axes;
+  ds.robot_axes_given = true;
+  saveDataset(ds, dir / "dataset.yaml");
+  const auto out = dir / "out";
+  const auto r = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " + test::shellQuote(out.string()));
+  CHECK_THAT(r.output, Contains("verdict: PASS") && Contains("in the controller's axes"));
+  const CalibrationFile c = loadCalibrationFile(out / "calibration.yaml");
+  REQUIRE(c.c_axis);
+  // The axis in the right-handed base, as the truth has it.
+  CHECK((c.c_axis->offset_mm - sim.truth.c_axis->tcp_offset_mm).norm() < 3.0 * 1.5 * c.c_axis->offset_sigma_mm);
+  checkLocateAtC(out / "calibration.yaml", sim.truth, *axes);
+}
+
+TEST_CASE("cli c axis: sensor auto is told by a capture repeated at another C angle", "[cli][c_axis]") {
+  // Two renderings of one cell (seeds 31 and 32): the second's origin capture is the first's
+  // origin seen again, its noise its own, as the sensor before C sees it after C turned 90 deg.
+  SimulatorOptions o = simulatorPreset("demo");
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.check_count = 4;
+  o.c_axis = true;
+  o.seed = 31;
+  const auto dir = test::scratchDir("cli_c_axis_auto");
+  const SimulationResult sim = simulateDataset(o, dir);
+  o.seed = 32;
+  const SimulationResult again = simulateDataset(o, dir / "again");
+  Dataset ds = sim.dataset;
+  ds.c_axis->automatic = true;
+  CaptureSpec repeat = again.dataset.captures.front();
+  repeat.id = "origin_c90";
+  repeat.c_deg = 90.0;
+  repeat.robot_mm = ds.captures.front().robot_mm;
+  ds.captures.push_back(repeat);
+  saveDataset(ds, dir / "dataset.yaml");
+  CHECK_THAT(readFile(dir / "dataset.yaml"), Contains("c_axis: {sensor: auto}") && Contains("c_deg: 90"));
+  const auto r = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " + test::shellQuote((dir / "out").string()));
+  CHECK_THAT(r.output, Contains("c_axis: sensor auto is before_c: captures 'origin' and 'origin_c90' (one robot "
+                                "position, C = 0 and 90 deg) see the board in one place"));
+  CHECK_THAT(r.output, Contains("C axis: tilt"));
+  // Declared after_c, the same data are refused with what they show.
+  ds.c_axis->automatic = false;
+  ds.c_axis->sensor = CAxisSensor::after_c;
+  for (auto& c : ds.captures) c.c_deg = c.c_deg.value_or(0.0);
+  saveDataset(ds, dir / "dataset.yaml");
+  const auto bad = runCliUnchecked("calibrate " + test::shellQuote(dir.string()) + " --out " +
+                                   test::shellQuote((dir / "out2").string()));
+  CHECK(bad.code == 2);
+  CHECK_THAT(bad.output, Contains("says after_c, but captures 'origin' and 'origin_c90'") &&
+                             Contains("code: c_axis_mounting"));
+}
