@@ -58,8 +58,9 @@ Command addValidateCommand(CLI::App& root) {
         const pipeline::CAxisPreparation c = pipeline::prepareCAxis(ds, calib::NoiseModel{});  // the default priors
         for (const auto& w : c.warnings) spdlog::warn("warning: {}", w);
         if (!c.refusal.empty()) {
-          std::cerr << "error: " << c.error << "\n" << pipeline::refusalLine(c.refusal) << "\n";
-          return pipeline::findRefusal(c.refusal)->exit_code;
+          // Said, not decided here: a pipeline file or --set may give calibrate other priors.
+          spdlog::warn("warning: with the default noise priors calibrate refuses these touches: {} ({})", c.error,
+                       pipeline::refusalLine(c.refusal));
         }
         if (c.axis && c.axis->ok()) {
           spdlog::info("C axis: tilt {:.3f} deg (1 sigma {:.3f}), the TCP {:.3f} mm off it (1 sigma {:.3f}), encoder "

@@ -39,14 +39,18 @@ std::string firstTurned(const Dataset& ds) {
   return {};
 }
 
-/// "contacts[0], [3] and [5] (marker [0, 0] at 3 C angles)".
-std::string combinedLabel(const Dataset& ds, const std::vector<std::size_t>& entries) {
+/// "contacts[0], [3] and [5] at 3 C angles" (the solver's messages add the marker).
+std::string combinedLabel(const std::vector<std::size_t>& entries) {
   std::string list = fmt::format("contacts[{}]", entries.front());
   for (std::size_t j = 1; j < entries.size(); ++j) {
     list += fmt::format("{}[{}]", j + 1 == entries.size() ? " and " : ", ", entries[j]);
   }
-  return fmt::format("{} (marker {} at {} C angles)", list, ds.contacts[entries.front()].marker.toString(),
-                     entries.size());
+  return fmt::format("{} at {} C angles", list, entries.size());
+}
+
+/// "checks[2] at C = -150 deg" (the solver's messages add the marker).
+std::string labelAt(const char* list, std::size_t i, const TouchEntry& t) {
+  return fmt::format("{}[{}] at C = {:g} deg", list, i, t.c_deg.value_or(0.0));
 }
 
 /// The solver's touch k is contacts[entry_of[k]].
@@ -160,18 +164,18 @@ void mergeTouches(const Dataset& ds, const calib::ToolAxisResult* axis, Dataset&
         for (const std::size_t i : entries) mean += ds.contacts[i].base_mm;
         e.base_mm = mean / static_cast<double>(entries.size());
       }
-      e.label = combinedLabel(ds, entries);
+      e.label = combinedLabel(entries);
       e.c_corrected = true;
     } else {
       moved(e);
-      e.label = atZero(e) ? fmt::format("contacts[{}]", first) : touchAt("contacts", first, e);
+      e.label = atZero(e) ? fmt::format("contacts[{}]", first) : labelAt("contacts", first, e);
     }
     e.c_deg.reset();
     solved.contacts.push_back(e);
   }
   for (std::size_t i = 0; i < solved.checks.size(); ++i) {
     TouchEntry& e = solved.checks[i];
-    if (!atZero(e)) e.label = touchAt("checks", i, e);
+    if (!atZero(e)) e.label = labelAt("checks", i, e);
     moved(e);
     e.c_deg.reset();
   }
@@ -181,7 +185,11 @@ void mergeTouches(const Dataset& ds, const calib::ToolAxisResult* axis, Dataset&
 
 CAxisMountEvidence checkCAxisMounting(const Dataset& ds, const std::vector<SeenMarkers>& captures) {
   CAxisMountEvidence out;
-  if (!ds.c_axis || ds.mounting == Mounting::eye_to_hand) return out;
+  if (!ds.c_axis) return out;
+  if (ds.mounting == Mounting::eye_to_hand) {
+    if (ds.c_axis->automatic) out.seen = CAxisSensor::before_c;  // a fixed sensor cannot turn with C
+    return out;
+  }
   const std::string where = fmt::format("{}:{}: 'c_axis.sensor'", ds.file.string(), ds.c_axis->line);
   const std::size_t n = std::min(ds.captures.size(), captures.size());
   for (std::size_t i = 0; i < n; ++i) {
@@ -271,7 +279,7 @@ CAxisPreparation prepareCAxis(const Dataset& ds, const calib::NoiseModel& noise)
   for (const std::string& w : axis.warnings) out.warnings.push_back("C axis: " + w);
   // A refusal naming a touch says where it is written.
   const std::string named =
-      axis.worst_touch >= 0 && static_cast<std::size_t>(axis.worst_touch) < entry_of.size()
+      axis.touch_stands_out && axis.worst_touch >= 0 && static_cast<std::size_t>(axis.worst_touch) < entry_of.size()
           ? fmt::format("{}:{}: ", ds.file.string(), ds.contacts[entry_of[static_cast<std::size_t>(axis.worst_touch)]].line)
           : where + ": ";
   switch (axis.status) {

@@ -602,9 +602,12 @@ Dataset parseDataset(const std::string& yaml_text, const fs::path& file) {
   if (ds.contacts.empty()) {
     r.fail(root["contacts"], "contacts", "is empty; touch at least one marker with the TCP and list it here");
   }
-  if (fixed_sensor && ds.contacts.size() < 3) {
+  // Touched markers, not entries: one marker touched at several C angles is one (docs: A C axis).
+  std::set<int> touched_markers;
+  for (const TouchEntry& t : ds.contacts) touched_markers.insert(ds.board.index(t.marker));
+  if (fixed_sensor && touched_markers.size() < 3) {
     r.fail(root["contacts"], "contacts",
-           "has " + std::to_string(ds.contacts.size()) +
+           "has " + std::to_string(touched_markers.size()) + (touched_markers.size() == ds.contacts.size() ? "" : " markers") +
                "; a fixed sensor (eye_to_hand) needs at least 3 touched markers not on one line, 4 or more spread over "
                "the board (its corners) so that a bad touch is found and named");
   }

@@ -1225,7 +1225,7 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     }
     const CAxisMountEvidence mount = checkCAxisMounting(given, seen);
     if (!mount.refusal.empty()) return finish(refused(mount.refusal.c_str(), mount.error));
-    if (given.c_axis->automatic) {
+    if (given.c_axis->automatic && mount.seen) {
       mounted.c_axis->sensor = *mount.seen;
       mounted.c_axis->automatic = false;
       run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
@@ -1240,11 +1240,12 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
   // The touches at several C angles scattering more than the contact prior: every touch is made
   // so, and the hand-eye solve takes them as that noisy.
   PipelineConfig solve_config = config;
-  if (run.c_axis && run.c_axis->touch_noise_factor > 1.0) {
+  // (Only when they exceed their gate: below it the widening of the axis's own sigma is chance.)
+  if (run.c_axis && run.c_axis->ok() && run.c_axis->chi_square > run.c_axis->chi_square_threshold) {
     solve_config.solve.noise.contact_sigma_mm *= run.c_axis->touch_noise_factor;
     run.warnings.push_back(fmt::format(
-        "C axis: the touches at several C angles scatter {:.2f} times what solve.contact_sigma_mm ({:g} mm) says: the "
-        "hand-eye solve takes every touch as {:.3f} mm noisy",
+        "C axis: the touches at several C angles scatter {:.2f} times their noise (solve.contact_sigma_mm {:g} mm, "
+        "with solve.robot_sigma_mm): the hand-eye solve takes every touch as {:.3f} mm noisy",
         run.c_axis->touch_noise_factor, config.solve.noise.contact_sigma_mm, solve_config.solve.noise.contact_sigma_mm));
   }
   calib::BoardPitch pitch;

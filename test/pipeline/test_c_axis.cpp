@@ -88,14 +88,15 @@ struct CAxisCell {
     t.base_mm = markerBase(m) - axis.tcpOffsetAt(c_deg) + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
     return t;
   }
-  /// Marker [0, 0] at 0, 60, ..., 300 deg, [6, 8] at 0; checks at -150, -20, 75 and 160 deg.
+  /// [6, 8] at 0, then marker [0, 0] at 0, 60, ..., 300 deg; checks at -150, -20, 75 and 160 deg.
   Dataset dataset() {
     Dataset ds;
     ds.file = "/cell/dataset.yaml";
     ds.board = board;
     ds.c_axis = CAxisSpec{CAxisSensor::before_c, 2, false};
-    for (const double c : {0.0, 60.0, 120.0, 180.0, 240.0, 300.0}) ds.contacts.push_back(touch({0, 0}, c));
+    // A contact at C = 0 first: the fit's touch k is contacts[k + 1] (the indices are mapped).
     ds.contacts.push_back(touch({6, 8}, 0.0));
+    for (const double c : {0.0, 60.0, 120.0, 180.0, 240.0, 300.0}) ds.contacts.push_back(touch({0, 0}, c));
     const MarkerRef checks[] = {{3, 4}, {1, 7}, {5, 2}, {2, 2}};
     const double angles[] = {-150.0, -20.0, 75.0, 160.0};
     for (int k = 0; k < 4; ++k) ds.checks.push_back(touch(checks[k], angles[k]));
@@ -177,12 +178,15 @@ TEST_CASE("c axis: prepareCAxis puts each touch where the TCP stood, from the ax
   CHECK(std::acos(std::min(1.0, p.axis->direction_base.dot(cell.axis.direction))) * 180.0 / M_PI <
         3.0 * p.axis->tilt_sigma_deg + 1e-9);
   CHECK((p.axis->offset_mm - cell.axis.tcp_offset_mm).norm() < 3.0 * 1.5 * p.axis->offset_sigma_mm);
-  // One contact per marker: [0, 0] at the position its 6 touches give it, [6, 8] as touched at C = 0.
+  // One contact per marker: [6, 8] as touched at C = 0, [0, 0] at the position its 6 touches give it.
   REQUIRE(p.dataset.contacts.size() == 2);
-  CHECK(p.dataset.contacts[0].label == "contacts[0], [1], [2], [3], [4] and [5] (marker [0, 0] at 6 C angles)");
-  CHECK((p.dataset.contacts[0].base_mm - cell.markerBase({0, 0})).norm() < 3.0 * cell.sigma_mm);
-  CHECK(p.dataset.contacts[1].label == "contacts[6]");
-  CHECK(p.dataset.contacts[1].base_mm == ds.contacts[6].base_mm);
+  CHECK(p.dataset.contacts[0].label == "contacts[0]");
+  CHECK(p.dataset.contacts[0].base_mm == ds.contacts[0].base_mm);
+  CHECK_FALSE(p.dataset.contacts[0].c_corrected);
+  CHECK(p.dataset.contacts[1].label == "contacts[1], [2], [3], [4], [5] and [6] at 6 C angles");
+  CHECK((p.dataset.contacts[1].base_mm - cell.markerBase({0, 0})).norm() < 3.0 * cell.sigma_mm);
+  CHECK(p.dataset.contacts[1].c_corrected);
+  REQUIRE(p.axis_contacts == std::vector<int>{1, 2, 3, 4, 5, 6});
   // Each check where the TCP stood: within the touch noise and the axis's own error of its marker,
   // where as written it is up to twice the TCP's radius (46.6 mm) off.
   REQUIRE(p.dataset.checks.size() == 4);
@@ -191,10 +195,20 @@ TEST_CASE("c axis: prepareCAxis puts each touch where the TCP stood, from the ax
     const Eigen::Vector3d truth = cell.markerBase(ds.checks[k].marker);
     CHECK((ds.checks[k].base_mm - truth).norm() > 5.0);
     CHECK((p.dataset.checks[k].base_mm - truth).norm() < 4.0 * cell.sigma_mm + 2.0 * 3.0 * p.axis->offset_sigma_mm);
-    CHECK_THAT(p.dataset.checks[k].label, Contains("checks[" + std::to_string(k) + "]") && Contains("at C = "));
+    CHECK(p.dataset.checks[k].label == "checks[" + std::to_string(k) + "] at C = " +
+                                           std::to_string(static_cast<int>(ds.checks[k].c_deg.value())) + " deg");
     CHECK_FALSE(p.dataset.checks[k].c_deg);
+    // What the axis's error adds to it: part of its expected error.
+    CHECK(p.dataset.checks[k].c_corrected);
+    const double axis_sigma = std::sqrt(p.dataset.checks[k].c_covariance_mm2.trace());
+    CHECK(axis_sigma > 0.005);
+    CHECK(axis_sigma < 0.2);
   }
   CHECK(p.warnings.empty());
+  // The hand-eye problem carries those covariances to the checks' expected error.
+  const calib::HandEyeProblem problem = makeProblem(p.dataset, {});
+  REQUIRE(problem.check_covariance_mm2.size() == 4);
+  CHECK(problem.check_covariance_mm2[1].isApprox(p.dataset.checks[1].c_covariance_mm2));
 }
 
 TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a sensor after C", "[c_axis][runner]") {
@@ -215,8 +229,10 @@ TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a
   SECTION("a check away from C = 0 and no axis measured: refused, the check named") {
     Dataset ds = cell.dataset();
     ds.contacts = {cell.touch({0, 0}, 0.0), cell.touch({6, 8}, 0.0)};
+    ds.checks[0].line = 31;
     const CAxisPreparation p = prepareCAxis(ds, noise);
     CHECK(p.refusal == "c_axis_not_measured");
+    CHECK_THAT(p.error, Contains("/cell/dataset.yaml:31: checks[0]"));
     CHECK_THAT(p.error, Contains("checks[0] (marker [3, 4] at C = -150 deg) is a touch away from C = 0") &&
                             Contains("touch one marker with the TCP at C = 0, 90, 180 and 270 deg"));
   }
@@ -232,11 +248,11 @@ TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a
   SECTION("a C angle typed wrong: refused, the touch named by its dataset key") {
     Dataset ds = cell.dataset();
     for (std::size_t i = 0; i < ds.contacts.size(); ++i) ds.contacts[i].line = 10 + static_cast<int>(i);
-    ds.contacts[3].c_deg = 190.0;  // touched at 180
+    ds.contacts[4].c_deg = 190.0;  // touched at 180
     const CAxisPreparation p = prepareCAxis(ds, noise);
     CHECK(p.refusal == "c_axis_touches_disagree");
-    CHECK_THAT(p.error, Contains("/cell/dataset.yaml:13: the C axis") &&
-                            Contains("contacts[3] (marker [0, 0] at C = 190.00 deg) stands out") &&
+    CHECK_THAT(p.error, Contains("/cell/dataset.yaml:14: the C axis") &&
+                            Contains("contacts[4] (marker [0, 0] at C = 190.00 deg) stands out") &&
                             Contains("touch it again"));
   }
   SECTION("the TCP on the axis: nothing needs calibrating, the touches used as they are") {
@@ -251,9 +267,9 @@ TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a
     // One contact per marker: [0, 0]'s six touches at their mean, as one contact.
     REQUIRE(p.dataset.contacts.size() == 2);
     Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (int i = 0; i < 6; ++i) mean += ds.contacts[static_cast<std::size_t>(i)].base_mm / 6.0;
-    CHECK((p.dataset.contacts[0].base_mm - mean).norm() < 1e-12);
-    CHECK(p.dataset.contacts[1].base_mm == ds.contacts[6].base_mm);
+    for (int i = 1; i <= 6; ++i) mean += ds.contacts[static_cast<std::size_t>(i)].base_mm / 6.0;
+    CHECK((p.dataset.contacts[1].base_mm - mean).norm() < 1e-12);
+    CHECK(p.dataset.contacts[0].base_mm == ds.contacts[0].base_mm);
     CHECK(p.dataset.checks[2].base_mm == ds.checks[2].base_mm);
   }
   SECTION("a sensor after C: refused, with what can be done today") {
@@ -427,13 +443,17 @@ TEST_CASE("cli c axis: simulate a C axis, calibrate it, and locate --c puts the 
     fs::create_directories(typo_dir);
     saveDataset(typo, typo_dir / "dataset.yaml");
     const auto tv = runCliUnchecked("validate " + test::shellQuote(typo_dir.string()));
-    CHECK(tv.code == 1);
-    CHECK_THAT(tv.output, Contains("contacts[3] (marker [6, 0] at C = 190.00 deg) stands out") &&
+    CHECK(tv.code == 0);  // the touches' verdict is calibrate's, with its priors: said here
+    CHECK_THAT(tv.output, Contains("warning: with the default noise priors calibrate refuses these touches") &&
+                              Contains("contacts[3] (marker [6, 0] at C = 190.00 deg) stands out") &&
                               Contains("code: c_axis_touches_disagree"));
     const auto tc = runCliUnchecked("calibrate " + test::shellQuote(typo_dir.string()) + " --out " +
                                     test::shellQuote((typo_dir / "out").string()));
     CHECK(tc.code == 1);
     CHECK_THAT(tc.output, Contains("typo/dataset.yaml:") && Contains("stands out"));
+    CHECK(tc.output.find("capture origin") == std::string::npos);  // refused before any capture is processed
+    const nlohmann::json refused = nlohmann::json::parse(readFile(typo_dir / "out" / "report.json"));
+    CHECK(refused["captures"].empty());
     CHECK_FALSE(fs::exists(typo_dir / "out" / "calibration.yaml"));
   }
   // --c only with --point; and a calibration without an axis says so.

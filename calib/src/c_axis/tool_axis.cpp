@@ -402,7 +402,7 @@ bool fitAxis(const Groups& g, const std::vector<CAxisTouch>& touches, const Tool
     }
   }
   for (std::size_t m = 0; m < by_marker.size(); ++m) {
-    if (known[m]) problem.SetParameterBlockConstant(q[m].data());
+    if (known[m] && problem.HasParameterBlock(q[m].data())) problem.SetParameterBlockConstant(q[m].data());
   }
   ceres::Solver::Options solver_options;
   solver_options.linear_solver_type = ceres::DENSE_QR;
@@ -491,7 +491,7 @@ double chiSquareWithout(const Groups& g, const std::vector<CAxisTouch>& touches,
     const int marker = like.markers[g.used_slots[m]];
     const bool known = std::any_of(options.known_marker_base_mm.begin(), options.known_marker_base_mm.end(),
                                    [&](const auto& kb) { return kb.first == marker && kb.second.allFinite(); });
-    if (ks.size() < 2 && !known) continue;
+    if (ks.empty() || (ks.size() < 2 && !known)) continue;
     rest.most_touched = std::max(rest.most_touched, ks.size());
     rest.by_marker.push_back(ks);
     rest.used_slots.push_back(g.used_slots[m]);
@@ -507,10 +507,10 @@ double chiSquareWithout(const Groups& g, const std::vector<CAxisTouch>& touches,
 
 /// Step 5: the residuals against their noise; false, with the refusal, when they fail the gate.
 /// Beyond it, the touch whose deletion lowers the chi-square most is tested against the others
-/// (its deletion statistic against chi-square(3) at the gate's probability shared by the touches,
-/// Bonferroni; with the others' own scatter as the noise when they too exceed their gate): it
-/// stands out, and is named; else the touches are taken as noisier than their prior when there
-/// are dof enough to measure it (8 or more) and the scatter is within max_scatter_factor.
+/// (its deletion statistic over their own scatter, never below the prior, against F(3, their dof)
+/// at the gate's probability shared by the touches, Bonferroni): it stands out, and is named; else
+/// the touches are taken as noisier than their prior when there are dof enough to measure it (8
+/// or more) and the scatter is within max_scatter_factor.
 bool gateResiduals(const Groups& g, const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options,
                    double sigma, const Fit& fit, ToolAxisResult& result) {
   int worst = -1;
@@ -561,10 +561,13 @@ bool gateResiduals(const Groups& g, const std::vector<CAxisTouch>& touches, cons
                                 num(t.c_deg, 2) + " deg)";
       const std::string off = num(result.residual_mm[static_cast<std::size_t>(named)].norm(), 3);
       result.status = ToolAxisStatus::touches_disagree;
-      result.message = "the touches do not fit one turn of the C axis (RMS " + num(result.rms_mm, 3) +
-                       " mm against their noise " + num(sigma, 3) + " mm per axis); " +
-                       (stands_out ? which + " stands out, " + off +
-                                         " mm off, the others fitting their noise: a wrong C angle, a marker touched "
+      result.touch_stands_out = stands_out;
+      const double others = std::sqrt(std::max(1.0, rest / std::max(rest_dof, 1)));
+      result.message = "the touches do not fit one turn of the C axis (they scatter " +
+                       num(sigma * std::sqrt(reduced), 3) + " mm per axis against their noise " + num(sigma, 3) +
+                       " mm); " +
+                       (stands_out ? which + " stands out, " + off + " mm off, the others scattering " +
+                                         num(others, 1) + " times their noise: a wrong C angle, a marker touched "
                                          "elsewhere, or a marker that moved; check its C angle and touch it again"
                                    : "they scatter " + num(std::sqrt(reduced), 1) +
                                          " times their noise and no one touch stands out (the worst, " + which + ", is " +

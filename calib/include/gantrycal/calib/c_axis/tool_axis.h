@@ -140,6 +140,8 @@ struct ToolAxisResult {
   /// The touch a refusal names (touches_disagree: the one standing out, else the worst), else the
   /// one farthest from the fit; -1 before step 5.
   int worst_touch = -1;
+  /// touches_disagree: worst_touch stands out against the others (else no one touch explains it).
+  bool touch_stands_out = false;
 
   /// Where the TCP stands at C = `c_deg`, from the controller's position: (1) less p, base, mm.
   Eigen::Vector3d tcpOffsetAt(double c_deg) const;
@@ -148,7 +150,7 @@ struct ToolAxisResult {
     return target_base_mm - tcpOffsetAt(c_deg);
   }
   /// The covariance of tcpOffsetAt(c_deg) (mm^2, base), from `covariance` through the Jacobian of
-  /// (1) with respect to (tilt_x, tilt_y, a_1, a_2, s) (numerical, central differences): the
+  /// (1) with respect to (tilt_x, tilt_y, a_1, a_2, s) (exact, by Ceres' jets): the
   /// offset's, the tilt's and the encoder scale's errors turned by C. Zero at C = 0.
   Eigen::Matrix3d tcpOffsetCovariance(double c_deg) const;
 };
