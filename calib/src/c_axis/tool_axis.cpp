@@ -3,6 +3,7 @@
 #include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/common/statistics.h"
 
+#include "c_axis/axis_model.h"
 #include "common/text.h"
 
 #include <ceres/ceres.h>
@@ -42,27 +43,8 @@ std::string touchName(const ToolAxisOptions& options, int k) {
 
 using detail::num;
 
-/// The plane basis of a tilt (exp([tx, ty, 0]x) applied to e_x, e_y, e_z): e1, e2, u.
-template <typename T>
-void tiltBasis(const T* tilt, T* e1, T* e2, T* u) {
-  const T axis[3] = {tilt[0], tilt[1], T(0)};
-  const T x[3] = {T(1), T(0), T(0)}, y[3] = {T(0), T(1), T(0)}, z[3] = {T(0), T(0), T(1)};
-  ceres::AngleAxisRotatePoint(axis, x, e1);
-  ceres::AngleAxisRotatePoint(axis, y, e2);
-  ceres::AngleAxisRotatePoint(axis, z, u);
-}
-
-/// (1)'s offset (I - Rot(u, s theta)) a with a = a1 e1 + a2 e2 (u x e1 = e2, u x e2 = -e1).
-template <typename T>
-void tcpOffset(const T* tilt, const T* a, const T* scale, double theta_rad, T* out) {
-  T e1[3], e2[3], u[3];
-  tiltBasis(tilt, e1, e2, u);
-  const T phi = scale[0] * T(theta_rad);
-  const T c = T(1) - ceres::cos(phi), s = ceres::sin(phi);
-  const T k1 = a[0] * c + a[1] * s;  // along e1: a1 (1 - cos) - (-a2) sin
-  const T k2 = a[1] * c - a[0] * s;  // along e2: a2 (1 - cos) - a1 sin
-  for (int i = 0; i < 3; ++i) out[i] = k1 * e1[i] + k2 * e2[i];
-}
+using detail::tcpOffset;
+using detail::tiltBasis;
 
 /// One touch's residual of (2), whitened: (p_k + offset(theta_k) - q_m) / sigma.
 struct TouchCost {
@@ -207,15 +189,6 @@ std::optional<Start> closedFormStart(const std::vector<std::vector<int>>& by_mar
   start.a[0] = -radius * std::cos(phase);
   start.a[1] = -radius * std::sin(phase);
   return start;
-}
-
-/// sqrt(g^T C g) for the unit direction of `v` in a 2x2 covariance, or the RMS per axis when v is
-/// within its noise.
-double lengthSigma(const Eigen::Vector2d& v, const Eigen::Matrix2d& c) {
-  const double rms = std::sqrt(std::max(0.0, c.trace() / 2.0));
-  if (!(v.norm() > 3.0 * rms)) return rms;
-  const Eigen::Vector2d g = v.normalized();
-  return std::sqrt(std::max(0.0, g.dot(c * g)));
 }
 
 /// The touches by marker: every marker's (the order they first appear), and those the fit uses
@@ -433,22 +406,7 @@ bool fitAxis(const Groups& g, const std::vector<CAxisTouch>& touches, const Tool
   std::vector<const double*> params{tilt, a, &scale};
   Eigen::Matrix<double, 5, 5, Eigen::RowMajor> c;
   covariance.GetCovarianceMatrix(params, c.data());
-  result.covariance = c;
-
-  double e1[3], e2[3], u[3];
-  tiltBasis(tilt, e1, e2, u);
-  const Eigen::Map<const Eigen::Vector3d> b1(e1), b2(e2), axis(u);
-  result.direction_base = axis;
-  result.tilt_deg = std::acos(std::clamp(axis.z(), -1.0, 1.0)) * kDegPerRad;
-  result.tilt_sigma_deg = lengthSigma(Eigen::Vector2d(tilt[0], tilt[1]), c.topLeftCorner<2, 2>()) * kDegPerRad;
-  result.tilt_azimuth_deg =
-      std::hypot(axis.x(), axis.y()) > 0.0 ? std::atan2(axis.y(), axis.x()) * kDegPerRad : 0.0;
-  result.offset_mm = -(a[0] * b1 + a[1] * b2);
-  result.radius_mm = std::hypot(a[0], a[1]);
-  result.radius_sigma_mm = lengthSigma(Eigen::Vector2d(a[0], a[1]), c.block<2, 2>(2, 2));
-  result.offset_sigma_mm = std::sqrt(std::max(0.0, c.block<2, 2>(2, 2).trace() / 2.0));
-  result.encoder_scale = scale;
-  result.encoder_scale_sigma = std::sqrt(std::max(0.0, c(4, 4)));
+  detail::fillAxis(tilt, a, scale, c, result);
   result.marker_base_mm.assign(result.markers.size(), Eigen::Vector3d::Constant(std::nan("")));
   for (std::size_t m = 0; m < by_marker.size(); ++m) result.marker_base_mm[used_slots[m]] = q[m];
 
@@ -631,9 +589,7 @@ Eigen::Matrix3d ToolAxisResult::tcpOffsetCovariance(double c_deg) const {
   // The parameters of `covariance` back from the result: the tilt vector w (perpendicular to e_z)
   // with exp([w]x) e_z = u, and a = -offset along the basis it turns e_x, e_y into. (1)'s
   // derivatives with respect to them by Ceres' jets.
-  const Eigen::Vector3d n = Eigen::Vector3d::UnitZ().cross(direction_base);
-  const double angle = std::atan2(n.norm(), direction_base.z());
-  const Eigen::Vector3d w = n.norm() > 0.0 ? Eigen::Vector3d(n.normalized() * angle) : Eigen::Vector3d::Zero();
+  const Eigen::Vector2d w = detail::tiltOf(direction_base);
   const double tilt[2] = {w.x(), w.y()};
   double e1[3], e2[3], u[3];
   tiltBasis(tilt, e1, e2, u);
