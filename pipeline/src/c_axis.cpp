@@ -242,9 +242,9 @@ CAxisPreparation prepareCAxis(const Dataset& ds, const calib::NoiseModel& noise)
     out.refusal = "c_axis_after_c";
     out.error = where +
                 ": a sensor that turns with the C axis (sensor: after_c) is not calibrated by this version of "
-                "gantrycal: the rotations C adds and the translation along its axis need a solve it does not have "
-                "yet. To calibrate the sensor at one C angle, capture and touch at that angle only and leave "
-                "c_axis out";
+                "gantrycal's calibrate (the library's calib::solveSensorAfterC solves it; calibrate does not run "
+                "it yet). To calibrate the sensor at one C angle, capture and touch at that angle only and leave "
+                "c_axis out; if the sensor sits on the Z carriage and only the tool turns, declare sensor: before_c";
     return out;
   }
   const std::string turned = firstTurned(ds);

@@ -1209,6 +1209,24 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
+  // A sensor declared after C: `calibrate` refuses it, and a board seen turned a quarter or more
+  // fails the capture stages (its rows and columns read swapped, or not found) with a message that
+  // is no help here; such a failure at a C angle other than 0 gives the refusal that holds, with
+  // the capture's own message. Any other failure (a file unreadable) is said as it is, and when
+  // the captures pass, the mounting check below still says first whether the data show the
+  // sensor after C at all.
+  if (given.c_axis && !given.c_axis->automatic && given.c_axis->sensor == CAxisSensor::after_c) {
+    for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
+      const CaptureResult& c = run.captures[k];
+      const bool board = c.refusal == "board_definition" || c.refusal == "board_not_found" ||
+                         c.refusal == "board_plane_not_found" || c.refusal == "board_without_depth";
+      if (c.ok || !board || given.captures[k].c_deg.value_or(0.0) == 0.0) continue;
+      const CAxisPreparation after = prepareCAxis(given, config.solve.noise);
+      return finish(refused(after.refusal.c_str(),
+                            after.error + fmt::format(" (capture '{}' at C {:g} deg: {})", c.id,
+                                                      *given.captures[k].c_deg, c.error)));
+    }
+  }
   if (auto failed = leaveOutFailedCaptures(given, run)) return finish(*failed);
   if (auto same = checkDistinctCaptures(given, run.captures)) return finish(refused("captures_identical", *same));
   // The C axis: where the sensor sits, as declared against what the captures show (or told by

@@ -86,6 +86,18 @@ std::string captureName(const Eigen::Vector3d& move) {
   return std::string(axes[axis]) + (move[axis] < 0 ? "_neg" : "");
 }
 
+/// SimulatorOptions' C axis as truth: the direction (tan TX, tan TY, 1) normalized, the offset
+/// without its part along it.
+TruthCAxis simulatedCAxis(const SimulatorOptions& o) {
+  TruthCAxis axis;
+  axis.direction = Eigen::Vector3d(std::tan(o.c_tilt_deg.x() * kPi / 180.0), std::tan(o.c_tilt_deg.y() * kPi / 180.0),
+                                   1.0)
+                       .normalized();
+  axis.tcp_offset_mm = o.c_offset_mm - axis.direction * axis.direction.dot(o.c_offset_mm);
+  axis.encoder_scale = o.c_encoder_scale;
+  return axis;
+}
+
 /// The scene and the poses, without clutter: what every check needs.
 struct Geometry {
   SensorIntrinsics intrinsics;
@@ -102,10 +114,28 @@ struct Geometry {
   std::vector<std::vector<Eigen::Vector2d>> markers_uv;
   Eigen::Vector3d board_centre = Eigen::Vector3d::Zero();  ///< the centre of the board's top, base
 
-  Eigen::Vector3d sensorOrigin(std::size_t k) const { return robot_true[k] + tool_t_sensor; }
-  /// A base point in capture k's sensor frame: p_sensor = R^T (p_base - r_k - t).
+  /// The sensor after C (--c-axis after_c): the axis it turns about, and each capture's reading.
+  std::optional<TruthCAxis> turning;
+  std::vector<double> c_deg;  ///< per capture (0 without `turning`)
+
+  /// The sensor's rotation in base at capture k: tool_R_sensor, turned by C when the sensor is
+  /// after it (calib/c_axis/sensor_after_c.h (1), base_R_tool = I).
+  Eigen::Matrix3d sensorR(std::size_t k) const {
+    return turning ? Eigen::Matrix3d(turning->turnAt(c_deg[k]) * tool_R_sensor) : tool_R_sensor;
+  }
+  /// The sensor's origin from the TCP's position at C = 0: t, or a + Rot (t - a) after C
+  /// (a = -tcp offset).
+  Eigen::Vector3d sensorOffset(std::size_t k) const {
+    if (!turning) return tool_t_sensor;
+    const Eigen::Vector3d a = -turning->tcp_offset_mm;
+    return a + turning->turnAt(c_deg[k]) * (tool_t_sensor - a);
+  }
+  Eigen::Vector3d sensorOrigin(std::size_t k) const { return robot_true[k] + sensorOffset(k); }
+  /// A base point in capture k's sensor frame: p_sensor = R_k^T (p_base - origin_k).
   Eigen::Vector3d toSensor(std::size_t k, const Eigen::Vector3d& p_base) const {
-    return tool_R_sensor.transpose() * (p_base - sensorOrigin(k));
+    // A matrix, not an expression: the same arithmetic as the rotation transposed before C.
+    const Eigen::Matrix3d sensor_R_base = sensorR(k).transpose();
+    return sensor_R_base * (p_base - sensorOrigin(k));
   }
 };
 
@@ -172,6 +202,28 @@ sim::PrintedPattern printOf(const SimulatorOptions& o) {
 
 void projectMarkers(const SimulatorOptions& o, Geometry& g);
 void checkMarkerOrder(const Geometry& g);
+
+/// The sensor after C: the origin and the first move captured again at every
+/// c_capture_angles_deg, the robot moved so that the sensor's origin is where it is at C = 0
+/// (reported = that stop's + M^-1 (t - offset(C))); each capture's reading in g.c_deg.
+void addTurnedCaptures(const SimulatorOptions& o, Geometry& g) {
+  if (o.eye_to_hand) {
+    bad("--c-axis after_c turns a sensor on the head; in eye-to-hand (--mounting eye_to_hand) it is fixed");
+  }
+  g.turning = simulatedCAxis(o);
+  g.turning->sensor_after = true;
+  const Eigen::Matrix3d gantry_inverse = g.gantry.inverse();
+  const std::size_t stops = std::min<std::size_t>(g.ids.size(), 2);  // the origin and the first move
+  for (const double c : o.c_capture_angles_deg) {
+    for (std::size_t k = 0; k < stops; ++k) {
+      g.ids.push_back("c" + fmtNumber(c) + (k == 0 ? "" : "_" + g.ids[k]));
+      g.c_deg.push_back(c);
+      const std::size_t turned = g.ids.size() - 1;
+      g.robot_reported.push_back(g.robot_reported[k] +
+                                 gantry_inverse * (g.tool_t_sensor - g.sensorOffset(turned)));
+    }
+  }
+}
 void placePlate(const SimulatorOptions& o, Geometry& g);
 
 /// Builds the geometry and checks it: the sensor looks down from above the board, every marker
@@ -208,6 +260,8 @@ Geometry buildGeometry(const SimulatorOptions& o) {
     g.ids.push_back(id);
     g.robot_reported.push_back(o.robot_origin_mm + o.moves_mm[i]);
   }
+  g.c_deg.assign(g.ids.size(), 0.0);
+  if (o.c_axis && o.c_sensor_after) addTurnedCaptures(o, g);
   sim::Rng robot_rng(sim::streamSeed(o.seed, sim::kStreamRobot));
   std::vector<Eigen::Vector3d> robot_nominal;
   for (const auto& q : g.robot_reported) {
@@ -223,10 +277,10 @@ Geometry buildGeometry(const SimulatorOptions& o) {
   s.top_z = o.table_z_mm + o.board_thickness_mm;
   s.table_reflectance = o.table_reflectance;
   s.print = printOf(o);
-  const Eigen::Vector3d axis = g.tool_R_sensor.col(2);
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
-  for (const auto& r : robot_nominal) {
-    const Eigen::Vector3d origin = r + g.tool_t_sensor;
+  for (std::size_t k = 0; k < robot_nominal.size(); ++k) {
+    const Eigen::Vector3d axis = g.sensorR(k).col(2);
+    const Eigen::Vector3d origin = robot_nominal[k] + g.sensorOffset(k);
     if (origin.z() < s.top_z + 20.0) {
       bad("the sensor (at base z " + fmtNumber(origin.z()) + " mm) is not above the board top (z " +
           fmtNumber(s.top_z) + " mm); raise the robot (--robot-origin, --move) or lower the table (--table-z)");
@@ -257,14 +311,13 @@ void projectMarkers(const SimulatorOptions& o, Geometry& g) {
   const int n_markers = s.print.markerCount();
   for (int i = 0; i < n_markers; ++i) g.markers_base.push_back(s.boardToBase(s.print.markerXY(i)));
   const double margin = o.view_margin_px.value_or(0.008 * o.width_px);
-  const Eigen::Matrix3d sensor_R_tool = g.tool_R_sensor.transpose();
   for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
     std::vector<Eigen::Vector3d> in_sensor;
     std::vector<Eigen::Vector2d> in_image;
     std::vector<std::string> outside;
     for (int i = 0; i < n_markers; ++i) {
       // p_base = r_k + R p_sensor + t  =>  p_sensor = R^T (p_base - r_k - t).
-      const Eigen::Vector3d p = sensor_R_tool * (g.markers_base[static_cast<std::size_t>(i)] - g.sensorOrigin(k));
+      const Eigen::Vector3d p = g.toSensor(k, g.markers_base[static_cast<std::size_t>(i)]);
       const Eigen::Vector2d uv = projectToImage(g.intrinsics, p);
       in_sensor.push_back(p);
       in_image.push_back(uv);
@@ -312,11 +365,10 @@ void checkMarkerOrder(const Geometry& g) {
 /// view, but detectors that need the plain rim around the pattern may fail).
 void warnBoardOutline(const Geometry& g, double margin, std::vector<std::string>& warnings) {
   const auto& box = g.scene.board_box;
-  const Eigen::Matrix3d sensor_R_tool = g.tool_R_sensor.transpose();
   for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
     for (const auto& [x, y] : {std::pair{box[0], box[1]}, std::pair{box[2], box[1]}, std::pair{box[0], box[3]},
                                std::pair{box[2], box[3]}}) {
-      const Eigen::Vector3d p = sensor_R_tool * (g.scene.boardToBase({x, y}) - g.sensorOrigin(k));
+      const Eigen::Vector3d p = g.toSensor(k, g.scene.boardToBase({x, y}));
       const Eigen::Vector2d uv = projectToImage(g.intrinsics, p);
       if (uv.x() < margin || uv.y() < margin || uv.x() > g.intrinsics.width_px - 1 - margin ||
           uv.y() > g.intrinsics.height_px - 1 - margin) {
@@ -359,7 +411,7 @@ Eigen::Vector4d viewedTable(const Geometry& g) {
     for (const auto& [u, v] : {std::pair{mu, mv}, std::pair{in.width_px - 1.0 - mu, mv},
                                std::pair{mu, in.height_px - 1.0 - mv},
                                std::pair{in.width_px - 1.0 - mu, in.height_px - 1.0 - mv}}) {
-      const Eigen::Vector3d ray = g.tool_R_sensor * backProject(in, u, v);
+      const Eigen::Vector3d ray = g.sensorR(k) * backProject(in, u, v);
       const Eigen::Vector3d o = g.sensorOrigin(k);
       const Eigen::Vector3d hit = o + ray * ((g.scene.table_z - o.z()) / ray.z());
       bounds[0] = std::min(bounds[0], hit.x());
@@ -375,7 +427,7 @@ Eigen::Vector4d viewedTable(const Geometry& g) {
 bool markersVisible(const Geometry& g, const sim::Scene& scene) {
   for (std::size_t k = 0; k < g.robot_true.size(); ++k) {
     for (const auto& p : g.markers_sensor[k]) {
-      const Eigen::Vector3d ray = g.tool_R_sensor * (p / p.z());
+      const Eigen::Vector3d ray = g.sensorR(k) * (p / p.z());
       const sim::Hit hit = scene.intersect(g.sensorOrigin(k), ray);
       if (hit.surface != sim::Surface::board_top || std::abs(hit.t - p.z()) > 1e-6) return false;
     }
@@ -388,7 +440,7 @@ std::vector<int> hiddenMarkers(const Geometry& g, const sim::Scene& scene, std::
   std::vector<int> hidden;
   for (std::size_t i = 0; i < g.markers_sensor[k].size(); ++i) {
     const Eigen::Vector3d& p = g.markers_sensor[k][i];
-    const Eigen::Vector3d ray = g.tool_R_sensor * (p / p.z());
+    const Eigen::Vector3d ray = g.sensorR(k) * (p / p.z());
     const sim::Hit hit = scene.intersect(g.sensorOrigin(k), ray);
     if (hit.surface != sim::Surface::board_top || std::abs(hit.t - p.z()) > 1e-6) hidden.push_back(static_cast<int>(i));
   }
@@ -676,18 +728,6 @@ void validateSimulatorOptions(const SimulatorOptions& options) {
 
 namespace {
 
-/// SimulatorOptions' C axis as truth: the direction (tan TX, tan TY, 1) normalized, the offset
-/// without its part along it.
-TruthCAxis simulatedCAxis(const SimulatorOptions& o) {
-  TruthCAxis axis;
-  axis.direction = Eigen::Vector3d(std::tan(o.c_tilt_deg.x() * kPi / 180.0), std::tan(o.c_tilt_deg.y() * kPi / 180.0),
-                                   1.0)
-                       .normalized();
-  axis.tcp_offset_mm = o.c_offset_mm - axis.direction * axis.direction.dot(o.c_offset_mm);
-  axis.encoder_scale = o.c_encoder_scale;
-  return axis;
-}
-
 /// What the truth records before any capture is rendered: the options, the geometry, the
 /// clutter and the touches (contact noise and injected offsets drawn here).
 void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vector<int>& contacts,
@@ -720,6 +760,7 @@ void describeTruth(const SimulatorOptions& o, const Geometry& g, const std::vect
   sim::Rng contact_rng(sim::streamSeed(o.seed, sim::kStreamContactNoise));
   const Eigen::Matrix3d gantry_inverse = g.gantry.inverse();
   if (o.c_axis) truth.c_axis = simulatedCAxis(o);
+  if (truth.c_axis) truth.c_axis->sensor_after = o.c_sensor_after;  // as g.turning
   auto touch = [&](int index, int contact_number, std::optional<double> c_deg) {
     TruthTouch t;
     t.marker = g.board.marker(index);
@@ -832,7 +873,8 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
   tc.robot_reported_mm = g.robot_reported[k];
   tc.robot_true_mm = g.robot_true[k];
   tc.holes = chooseHoles(o, g, k);
-  const sim::SensorView view{g.intrinsics, g.tool_R_sensor, g.sensorOrigin(k)};
+  if (g.turning) tc.c_deg = g.c_deg[k];
+  const sim::SensorView view{g.intrinsics, g.sensorR(k), g.sensorOrigin(k)};
   const Eigen::Vector2d band_centre = projectToImage(g.intrinsics, g.toSensor(k, g.board_centre));
   const sim::RenderedCapture r =
       sim::renderCapture(g.scene, o.render, view, o.seed, static_cast<int>(k), tc.holes, band_centre);
@@ -855,6 +897,7 @@ std::pair<CaptureSpec, TruthCapture> writeCapture(const SimulatorOptions& o, con
   spec.id = tc.id;
   spec.cloud = cloud_file;
   spec.robot_mm = tc.robot_reported_mm;
+  spec.c_deg = tc.c_deg;
   const float scale = o.cloud_units == filters::CloudUnits::m ? 0.001f : 1.0f;
   if (o.capture_format != CaptureFileFormat::pcd) {
     writeOtherFormat(o, r, dir / "captures", prefix + tc.id, scale, spec);
@@ -911,7 +954,7 @@ SimulationResult simulateDataset(const SimulatorOptions& o, const fs::path& out_
     if (o.depth_kind == filters::DepthKind::range) ds.depth_kind = o.depth_kind;
   }
   ds.board = g.board;
-  if (o.c_axis) ds.c_axis = CAxisSpec{CAxisSensor::before_c, 0, false};
+  if (o.c_axis) ds.c_axis = CAxisSpec{o.c_sensor_after ? CAxisSensor::after_c : CAxisSensor::before_c, 0, false};
   for (const auto& t : truth.contacts) ds.contacts.push_back({t.marker, t.base_reported_mm, 0, t.c_deg, {}, false, Eigen::Matrix3d::Zero()});
   for (const auto& t : truth.checks) ds.checks.push_back({t.marker, t.base_reported_mm, 0, t.c_deg, {}, false, Eigen::Matrix3d::Zero()});
 

@@ -808,13 +808,22 @@ void addContactParameters(Table& t) {
       .in("Contacts");
 }
 
-/// The C axis before the sensor (docs/simulator.md, "A C axis").
+/// The C axis, before or after the sensor (docs/simulator.md, "A C axis").
 void addCAxisParameters(Table& t) {
-  t.choice("--c-axis", GANTRYCAL_FIELD(c_axis), EnumNames<bool>{{false, "none"}, {true, "before_c"}},
-           "none | before_c: a rotary C axis turning the tool only (the sensor on the Z carriage); the first contact's "
-           "marker is touched at every --c-angle, each check at an angle drawn over the turn",
-           [](const std::string& text) { return "--c-axis: use none or before_c, got '" + text + "'"; })
-      .in("C axis");
+  t.custom("--c-axis",
+           [](const std::string&, const std::string& text, SimulatorOptions& o) -> Refusal {
+             if (text != "none" && text != "before_c" && text != "after_c") {
+               return "--c-axis: use none, before_c or after_c, got '" + text + "'";
+             }
+             o.c_axis = text != "none";
+             o.c_sensor_after = text == "after_c";
+             return std::nullopt;
+           },
+           "none | before_c | after_c: a rotary C axis turning the tool only (the sensor on the Z carriage), or the "
+           "tool and the sensor (after_c: the captures also at every --c-capture-angle); the first contact's "
+           "marker is touched at every --c-angle, each check at an angle drawn over the turn")
+      .in("C axis")
+      .shown("none");
   t.numbers("--c-offset", GANTRYCAL_FIELD(c_offset_mm), "X,Y,Z: the TCP from the C axis at C = 0, base, mm")
       .in("C axis")
       .check([](const SimulatorOptions& o) {
@@ -853,6 +862,32 @@ void addCAxisParameters(Table& t) {
           }
         }
         return o.c_angles_deg.empty() ? std::string("give at least one --c-angle") : std::string();
+      });
+  t.list("--c-capture-angle", GANTRYCAL_FIELD(c_capture_angles_deg),
+         [](const std::string& flag, const std::string& text, const SimulatorOptions&, double& deg) {
+           return FlagSyntax::read(flag, text, deg);
+         },
+         "DEG: with --c-axis after_c, a C angle the origin and the first move are captured at again (repeat; "
+         "default 90, 180, 270; the robot moved to keep the sensor over the board)")
+      .in("C axis")
+      .check([](const SimulatorOptions& o) {
+        for (std::size_t i = 0; i < o.c_capture_angles_deg.size(); ++i) {
+          const double c = o.c_capture_angles_deg[i];
+          if (!(std::abs(c) <= 1e5)) return std::string("C angles must be within +-100000 deg (--c-capture-angle)");
+          if (std::abs(c) < 0.01) {
+            return std::string("--c-capture-angle 0: the captures at C = 0 are the origin and the moves");
+          }
+          for (std::size_t j = 0; j < i; ++j) {
+            if (std::abs(o.c_capture_angles_deg[j] - c) < 0.01) {
+              return "--c-capture-angle " + fmtNumber(c) + " is given twice";
+            }
+          }
+        }
+        if (!(o.c_axis && o.c_sensor_after) && o.c_capture_angles_deg != SimulatorOptions{}.c_capture_angles_deg) {
+          return std::string("--c-capture-angle needs --c-axis after_c (the sensor turning with the tool)");
+        }
+        return o.c_sensor_after && o.c_capture_angles_deg.empty() ? std::string("give at least one --c-capture-angle")
+                                                                    : std::string();
       });
 }
 

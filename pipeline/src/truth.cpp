@@ -6,6 +6,9 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <Eigen/Geometry>
+
+#include <algorithm>
 #include <cmath>
 #include <set>
 #include <sstream>
@@ -100,6 +103,7 @@ void emitCaptures(YAML::Emitter& out, const std::vector<TruthCapture>& captures)
     emitVector(out, c.robot_reported_mm);
     out << YAML::Key << "robot_true" << YAML::Value;
     emitVector(out, c.robot_true_mm);
+    if (c.c_deg) out << YAML::Key << "c_deg" << YAML::Value << *c.c_deg;
     out << YAML::Key << "markers" << YAML::Value << YAML::BeginSeq;
     for (const auto& m : c.markers) {
       out << YAML::Flow << YAML::BeginMap;
@@ -235,7 +239,7 @@ void saveTruth(const Truth& truth, const fs::path& file) {
   emitTouches(out, "checks", truth.checks);
   if (truth.c_axis) {
     out << YAML::Key << "c_axis" << YAML::Value << YAML::BeginMap;
-    out << YAML::Key << "sensor" << YAML::Value << "before_c";
+    out << YAML::Key << "sensor" << YAML::Value << (truth.c_axis->sensor_after ? "after_c" : "before_c");
     out << YAML::Key << "direction" << YAML::Value;
     emitVector(out, truth.c_axis->direction);
     out << YAML::Key << "tcp_offset" << YAML::Value;
@@ -321,8 +325,12 @@ class TruthReader {
     t.checks = touches(root, "checks");
     if (const YAML::Node c = root["c_axis"]) {
       r_.expectKeys(c, "c_axis", {"sensor", "direction", "tcp_offset", "encoder_scale"});
-      expectWord(c, "c_axis", "sensor", "before_c");
+      const std::string sensor = r_.string(r_.required(c, "c_axis", "sensor"), "c_axis.sensor");
+      if (sensor != "before_c" && sensor != "after_c") {
+        r_.fail(c["sensor"], "c_axis.sensor", "expected before_c or after_c");
+      }
       TruthCAxis axis;
+      axis.sensor_after = sensor == "after_c";
       axis.direction = vector3(c, "c_axis", "direction");
       axis.tcp_offset_mm = vector3(c, "c_axis", "tcp_offset");
       axis.encoder_scale = number(c, "c_axis", "encoder_scale");
@@ -336,6 +344,17 @@ class TruthReader {
       o.c_angles_deg.clear();
       for (const TruthTouch& touch : t.contacts) {
         if (touch.marker == t.contacts.front().marker && touch.c_deg) o.c_angles_deg.push_back(*touch.c_deg);
+      }
+      o.c_sensor_after = axis.sensor_after;
+      if (axis.sensor_after) {
+        o.c_capture_angles_deg.clear();
+        for (const TruthCapture& capture : t.captures) {
+          if (!capture.c_deg || *capture.c_deg == 0.0) continue;
+          if (std::find(o.c_capture_angles_deg.begin(), o.c_capture_angles_deg.end(), *capture.c_deg) ==
+              o.c_capture_angles_deg.end()) {
+            o.c_capture_angles_deg.push_back(*capture.c_deg);
+          }
+        }
       }
     }
     const YAML::Node clutter = r_.required(root, "", "clutter");
@@ -463,11 +482,12 @@ class TruthReader {
   }
 
   TruthCapture capture(const YAML::Node& cn, const std::string& path) const {
-    r_.expectKeys(cn, path, {"id", "robot_reported", "robot_true", "markers", "holes"});
+    r_.expectKeys(cn, path, {"id", "robot_reported", "robot_true", "c_deg", "markers", "holes"});
     TruthCapture c;
     c.id = r_.string(r_.required(cn, path, "id"), path + ".id");
     c.robot_reported_mm = vector3(cn, path, "robot_reported");
     c.robot_true_mm = vector3(cn, path, "robot_true");
+    if (cn["c_deg"]) c.c_deg = number(cn, path, "c_deg");
     const YAML::Node ms = r_.required(cn, path, "markers");
     r_.expectSequence(ms, path + ".markers", "markers");
     for (std::size_t j = 0; j < ms.size(); ++j) {
@@ -525,6 +545,10 @@ Eigen::Vector3d TruthCAxis::tcpOffsetAt(double c_deg) const {
   const double angle = encoder_scale * c_deg * 3.14159265358979323846 / 180.0;
   const Eigen::Vector3d a = -tcp_offset_mm;
   return a * (1.0 - std::cos(angle)) - direction.cross(a) * std::sin(angle);
+}
+
+Eigen::Matrix3d TruthCAxis::turnAt(double c_deg) const {
+  return Eigen::AngleAxisd(encoder_scale * c_deg * 3.14159265358979323846 / 180.0, direction).toRotationMatrix();
 }
 
 Truth loadTruth(const fs::path& source) {

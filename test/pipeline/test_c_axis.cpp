@@ -4,6 +4,7 @@
 #include "cli_runner.h"
 #include "test_support.h"
 
+#include <gantrycal/calib/c_axis/sensor_after_c.h>
 #include <gantrycal/pipeline/c_axis.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/export.h>
@@ -719,4 +720,147 @@ TEST_CASE("cli c axis: sensor auto is told by a capture repeated at another C an
   CHECK(bad.code == 2);
   CHECK_THAT(bad.output, Contains("says after_c, but captures 'origin' and 'origin_c90'") &&
                              Contains("code: c_axis_mounting"));
+}
+
+TEST_CASE("c axis after C accuracy: on rendered cells the solve finds the sensor's pose and the axis, its 1 sigma "
+          "covering the error",
+          "[accuracy][c_axis]") {
+  // docs/accuracy.md, "The sensor that turns with the tool": 6 cells (seeds 1-6) of the demo
+  // preset with a ChArUco board (its ids hold whatever way the view turns), the sensor after C:
+  // the origin and the two moves at C = 0, the origin and the first move again at 90, 180 and 270
+  // deg (the robot moved to keep the sensor over the board), the axis tilted (0.3, -0.2) deg, the
+  // TCP (20, -8) mm off it, the encoder reading 0.2 % more than the axis turns. The capture stages
+  // as `calibrate` runs them, then calib::solveSensorAfterC on their markers (the pipeline's
+  // priors); against truth.yaml.
+  double pose_m2 = 0.0, axis_m2 = 0.0, t_sq = 0.0, tilt_sq = 0.0;
+  int cells = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    SimulatorOptions o = simulatorPreset("demo");
+    o.seed = seed;
+    o.clutter_count = 0;
+    o.check_count = 4;
+    o.board.pattern = calib::Pattern::charuco;
+    o.c_axis = true;
+    o.c_sensor_after = true;
+    o.c_offset_mm = Eigen::Vector3d(20.0, -8.0, 0.0);
+    o.c_tilt_deg = Eigen::Vector2d(0.3, -0.2);
+    o.c_encoder_scale = 1.0 / 1.002;
+    const auto dir = test::scratchDir("c_axis_after_" + std::to_string(seed));
+    const SimulationResult sim = simulateDataset(o, dir);
+    const PipelineConfig config;
+    const std::vector<CaptureResult> captures = runCaptureStages(sim.dataset, config);
+    for (const auto& c : captures) REQUIRE(c.ok);
+    calib::SensorAfterCProblem problem;
+    problem.hand_eye = makeProblem(sim.dataset, captures);
+    for (const auto& c : sim.dataset.captures) problem.capture_c_deg.push_back(c.c_deg.value_or(0.0));
+    for (const auto& t : sim.dataset.contacts) problem.contact_c_deg.push_back(t.c_deg.value_or(0.0));
+    for (const auto& t : sim.dataset.checks) problem.check_c_deg.push_back(t.c_deg.value_or(0.0));
+    REQUIRE(problem.hand_eye.contacts.size() == problem.contact_c_deg.size());
+    calib::SensorAfterCOptions options;
+    options.noise = config.solve.noise;
+    const calib::SensorAfterCResult r = calib::solveSensorAfterC(problem, options);
+    INFO("seed " << seed << ": " << r.message);
+    REQUIRE(r.ok());
+    ++cells;
+    Eigen::Matrix<double, 6, 1> e;
+    const Eigen::AngleAxisd turn(r.rotation * sim.truth.tool_R_sensor.transpose());
+    e.head<3>() = turn.angle() * turn.axis();
+    e.tail<3>() = r.translation_mm - sim.truth.tool_t_sensor_mm;
+    pose_m2 += e.dot(r.uncertainty->covariance.ldlt().solve(e)) / 6.0;
+    t_sq += e.tail<3>().squaredNorm();
+    const TruthCAxis& axis = *sim.truth.c_axis;
+    const double tilt_error_deg =
+        std::acos(std::clamp(r.axis.direction_base.dot(axis.direction), -1.0, 1.0)) * 180.0 / 3.14159265358979323846;
+    tilt_sq += tilt_error_deg * tilt_error_deg;
+    const double scale_z = (r.axis.encoder_scale - axis.encoder_scale) / r.axis.encoder_scale_sigma;
+    const double offset_z2 =
+        (r.axis.offset_mm - axis.tcp_offset_mm).squaredNorm() / std::pow(r.axis.offset_sigma_mm, 2);
+    const double tilt_z2 = std::pow(tilt_error_deg / r.axis.tilt_sigma_deg, 2);
+    axis_m2 += (scale_z * scale_z + offset_z2 + tilt_z2) / 5.0;
+    CHECK(r.check_gate);
+    CHECK(r.check_gate->pass());
+  }
+  const double pose_rms = std::sqrt(pose_m2 / cells), axis_rms = std::sqrt(axis_m2 / cells);
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) {
+    std::printf("sensor after C on %d rendered cells: RMS error translation %.4f mm, tilt %.4f deg; Mahalanobis per "
+                "dof (theta, t) %.3f, axis %.3f\n",
+                cells, std::sqrt(t_sq / cells), std::sqrt(tilt_sq / cells), pose_rms, axis_rms);
+  }
+  CHECK(pose_rms < 1.6);
+  CHECK(axis_rms < 1.6);
+}
+
+TEST_CASE("c axis after C: the simulator turns the sensor with the tool, as the solve's model has it, and its truth "
+          "reads back", "[c_axis]") {
+  SimulatorOptions o = simulatorPreset("demo");
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.check_count = 2;
+  o.c_axis = true;
+  o.c_sensor_after = true;
+  o.c_capture_angles_deg = {60.0, 150.0};
+  o.c_offset_mm = Eigen::Vector3d(20.0, -8.0, 0.0);
+  o.c_tilt_deg = Eigen::Vector2d(0.3, -0.2);
+  o.c_encoder_scale = 1.001;
+  const auto dir = test::scratchDir("c_axis_after_sim");
+  const SimulationResult sim = simulateDataset(o, dir);
+  // The origin and the two moves at C = 0, the origin and the first move at 60 and 150.
+  std::vector<double> angles;
+  for (const auto& c : sim.dataset.captures) angles.push_back(c.c_deg.value_or(-1.0));
+  CHECK(angles == std::vector<double>{0, 0, 0, 60, 60, 150, 150});
+  REQUIRE(sim.dataset.c_axis);
+  CHECK(sim.dataset.c_axis->sensor == CAxisSensor::after_c);
+  // Every marker where calib/c_axis/sensor_after_c.h (1) puts it: p + a + Rot (R x + t - a).
+  const TruthCAxis& axis = *sim.truth.c_axis;
+  CHECK(axis.sensor_after);
+  const Eigen::Vector3d a = -axis.tcp_offset_mm;
+  for (const auto& c : sim.truth.captures) {
+    REQUIRE(c.c_deg);
+    const Eigen::Matrix3d turn = axis.turnAt(*c.c_deg);
+    for (const auto& m : c.markers) {
+      const Eigen::Vector3d base =
+          c.robot_true_mm + a + turn * (sim.truth.tool_R_sensor * m.sensor_mm + sim.truth.tool_t_sensor_mm - a);
+      const auto it = std::find_if(sim.truth.markers_base_mm.begin(), sim.truth.markers_base_mm.end(),
+                                   [&](const auto& mb) { return mb.first == m.marker; });
+      REQUIRE(it != sim.truth.markers_base_mm.end());
+      CHECK((base - it->second).norm() < 1e-6);
+    }
+  }
+  // The sensor kept over the board: its origin where it is at C = 0 at that stop (to the robot's noise).
+  const Eigen::Vector3d origin0 = sim.truth.captures[0].robot_reported_mm + sim.truth.tool_t_sensor_mm;
+  const Eigen::Vector3d origin60 = sim.truth.captures[3].robot_reported_mm + a +
+                                   axis.turnAt(60.0) * (sim.truth.tool_t_sensor_mm - a);
+  CHECK((origin60 - origin0).norm() < 1e-6);
+  // truth.yaml reads back with the options that made it.
+  const Truth back = loadTruth(dir);
+  REQUIRE(back.c_axis);
+  CHECK(back.c_axis->sensor_after);
+  CHECK(back.captures[5].c_deg == Approx(150.0));
+  CHECK(back.options.c_sensor_after);
+  CHECK(back.options.c_capture_angles_deg == std::vector<double>{60.0, 150.0});
+}
+
+TEST_CASE("c axis after C: calibrate refuses a sensor after C with what holds, also when the turned board fails "
+          "the capture stages", "[c_axis]") {
+  const auto dir = test::scratchDir("cli_c_axis_after");
+  runCli("simulate " + test::shellQuote(dir.string()) +
+         " --preset demo --width 400 --height 320 --clutter 0 --checks 2 --c-axis after_c --c-capture-angle 90");
+  CHECK_THAT(readFile(dir / "dataset.yaml"), Contains("c_axis: {sensor: after_c}") && Contains("c_deg: 90"));
+  const auto r = runCliUnchecked("calibrate " + test::shellQuote(dir.string()) + " --out " +
+                                 test::shellQuote((dir / "out").string()));
+  CHECK(r.code == 1);
+  CHECK_THAT(r.output, Contains("code: c_axis_after_c") && Contains("calib::solveSensorAfterC") &&
+                           Contains("declare sensor: before_c"));
+  // The capture's own message follows, after what holds.
+  CHECK_THAT(r.output, Contains("declare sensor: before_c (capture 'c90' at C 90 deg: MarkerExtraction"));
+  // Eye to hand has no sensor on the head to turn.
+  const auto fixed = runCliUnchecked("simulate " + test::shellQuote((dir / "fixed").string()) +
+                                     " --preset demo --mounting eye_to_hand --c-axis after_c");
+  CHECK(fixed.code == 2);
+  CHECK_THAT(fixed.output, Contains("--c-axis after_c turns a sensor on the head"));
+  const auto stray = runCliUnchecked("simulate " + test::shellQuote((dir / "stray").string()) +
+                                     " --preset demo --c-capture-angle 45");
+  CHECK(stray.code == 2);
+  CHECK_THAT(stray.output, Contains("--c-capture-angle needs --c-axis after_c"));
 }

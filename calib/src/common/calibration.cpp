@@ -59,6 +59,9 @@ const char* warningKindName(WarningKind kind) {
     case WarningKind::checks_accepted: return "checks_accepted";
     case WarningKind::sensor_vs_touches: return "sensor_vs_touches";
     case WarningKind::handedness_unverified: return "handedness_unverified";
+    case WarningKind::c_encoder: return "c_encoder";
+    case WarningKind::c_turn_small: return "c_turn_small";
+    case WarningKind::contacts_scatter: return "contacts_scatter";
   }
   return "unknown";
 }

@@ -184,6 +184,13 @@ struct SimulatorOptions {
   Eigen::Vector2d c_tilt_deg{0.0, 0.0};
   double c_encoder_scale = 1.0;  ///< the C angle turned per degree the encoder reads (-1: counted the other way)
   std::vector<double> c_angles_deg{0.0, 60.0, 120.0, 180.0, 240.0, 300.0};  ///< distinct
+
+  // --- The sensor after C (--c-axis after_c; c_axis is then set too): the sensor turns with the
+  // tool. The captures at C = 0 are the origin and the moves; at each c_capture_angles_deg the
+  // origin and the first move again, the robot moved so that the sensor's origin is where it was
+  // at C = 0 (the board stays in view, turned in the image).
+  bool c_sensor_after = false;
+  std::vector<double> c_capture_angles_deg{90.0, 180.0, 270.0};  ///< distinct, none at 0
 };
 
 /// The board as printed and as dataset.yaml / truth.yaml record it: for ChArUco

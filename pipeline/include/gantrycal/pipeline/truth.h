@@ -62,6 +62,7 @@ struct TruthCapture {
   Eigen::Vector3d robot_true_mm = Eigen::Vector3d::Zero();  ///< where the TCP really was (base)
   std::vector<TruthMarkerView> markers;  ///< every marker of the board, in index order
   std::vector<TruthHole> holes;
+  std::optional<double> c_deg;  ///< the C encoder's reading at this capture (a sensor after C only)
 };
 
 /// A marker touched with the TCP (a contact or a check).
@@ -74,7 +75,7 @@ struct TruthTouch {
   std::optional<double> c_deg;  ///< the C encoder's reading while touching (a simulated C axis only)
 };
 
-/// A simulated C axis before the sensor (SimulatorOptions::c_axis): the TCP at C = c stands at the
+/// A simulated C axis (SimulatorOptions::c_axis), before or after the sensor: the TCP at C = c stands at the
 /// controller's position plus (I - Rot(direction, encoder_scale c)) (-tcp_offset_mm)
 /// (calib/c_axis/tool_axis.h (1)).
 struct TruthCAxis {
@@ -83,6 +84,10 @@ struct TruthCAxis {
   double encoder_scale = 1.0;
   /// Where the TCP stands at C = `c_deg` against where it stands at C = 0, base, mm.
   Eigen::Vector3d tcpOffsetAt(double c_deg) const;
+  /// The sensor turns with the tool (SimulatorOptions::c_sensor_after): truth.yaml's `sensor: after_c`.
+  bool sensor_after = false;
+  /// The turn at C = `c_deg`: Rot(direction, encoder_scale c_deg).
+  Eigen::Matrix3d turnAt(double c_deg) const;
 };
 
 /// An object standing on the table.

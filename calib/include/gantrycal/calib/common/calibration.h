@@ -96,6 +96,9 @@ enum class WarningKind {
   checks_accepted,         ///< the checks disagree; accepted (accept_check_failures)
   sensor_vs_touches,       ///< eye to hand: the sensor's scale against the touched markers
   handedness_unverified,   ///< the data cannot show a robot (or touch) axis that counts the other way
+  c_encoder,               ///< a C axis: its encoder's scale is off, or C counts the other way
+  c_turn_small,            ///< a C axis: the angles are too close together to determine it well
+  contacts_scatter,        ///< the contacts scatter beyond their noise, none standing out: all taken as that noisy
 };
 
 /// "capture_unshared", ... (report.json's warnings keep their messages; the kind is additive).
