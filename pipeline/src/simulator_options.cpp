@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <limits>
 #include <set>
 #include <sstream>
@@ -808,6 +809,24 @@ void addContactParameters(Table& t) {
       .in("Contacts");
 }
 
+/// A list of C angles given by `flag`, each within +-100000 deg, none given twice (0.01 deg
+/// apart at least), and each passing `also` (its message, or empty), in the order given: the first
+/// problem, or empty.
+std::string checkCAngles(const std::vector<double>& deg, const std::string& flag,
+                         const std::function<std::string(double)>& also = {}) {
+  for (std::size_t i = 0; i < deg.size(); ++i) {
+    const double c = deg[i];
+    if (!(std::abs(c) <= 1e5)) return "C angles must be within +-100000 deg (" + flag + ")";
+    if (also) {
+      if (std::string why = also(c); !why.empty()) return why;
+    }
+    for (std::size_t j = 0; j < i; ++j) {
+      if (std::abs(deg[j] - c) < 0.01) return flag + " " + fmtNumber(c) + " is given twice";
+    }
+  }
+  return std::string();
+}
+
 /// The C axis, before or after the sensor (docs/simulator.md, "A C axis").
 void addCAxisParameters(Table& t) {
   t.custom("--c-axis",
@@ -853,14 +872,9 @@ void addCAxisParameters(Table& t) {
          "DEG: a C angle the first contact's marker is touched at (repeat; default 0, 60, 120, 180, 240, 300)")
       .in("C axis")
       .check([](const SimulatorOptions& o) {
-        for (std::size_t i = 0; i < o.c_angles_deg.size(); ++i) {
-          const double c = o.c_angles_deg[i];
-          if (!(std::abs(c) <= 1e5)) return std::string("C angles must be within +-100000 deg (--c-angle)");
-          for (std::size_t j = 0; j < i; ++j) {
-            // dataset.yaml refuses one marker touched twice at one angle.
-            if (std::abs(o.c_angles_deg[j] - c) < 0.01) return "--c-angle " + fmtNumber(c) + " is given twice";
-          }
-        }
+        // Distinct: dataset.yaml refuses one marker touched twice at one angle.
+        const std::string wrong = checkCAngles(o.c_angles_deg, "--c-angle");
+        if (!wrong.empty()) return wrong;
         return o.c_angles_deg.empty() ? std::string("give at least one --c-angle") : std::string();
       });
   t.list("--c-capture-angle", GANTRYCAL_FIELD(c_capture_angles_deg),
@@ -871,18 +885,11 @@ void addCAxisParameters(Table& t) {
          "default 90, 180, 270; the robot moved to keep the sensor over the board)")
       .in("C axis")
       .check([](const SimulatorOptions& o) {
-        for (std::size_t i = 0; i < o.c_capture_angles_deg.size(); ++i) {
-          const double c = o.c_capture_angles_deg[i];
-          if (!(std::abs(c) <= 1e5)) return std::string("C angles must be within +-100000 deg (--c-capture-angle)");
-          if (std::abs(c) < 0.01) {
-            return std::string("--c-capture-angle 0: the captures at C = 0 are the origin and the moves");
-          }
-          for (std::size_t j = 0; j < i; ++j) {
-            if (std::abs(o.c_capture_angles_deg[j] - c) < 0.01) {
-              return "--c-capture-angle " + fmtNumber(c) + " is given twice";
-            }
-          }
-        }
+        const std::string wrong = checkCAngles(o.c_capture_angles_deg, "--c-capture-angle", [](double c) {
+          if (std::abs(c) >= 0.01) return std::string();
+          return std::string("--c-capture-angle 0: the captures at C = 0 are the origin and the moves");
+        });
+        if (!wrong.empty()) return wrong;
         if (!(o.c_axis && o.c_sensor_after) && o.c_capture_angles_deg != SimulatorOptions{}.c_capture_angles_deg) {
           return std::string("--c-capture-angle needs --c-axis after_c (the sensor turning with the tool)");
         }

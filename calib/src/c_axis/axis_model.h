@@ -1,7 +1,8 @@
 #pragma once
 // Internal: the C axis's geometry both mountings share (tool_axis.h's model): the tilt's
-// parameters, the basis they turn, the TCP's offset (1) and the turn about the axis, templated
-// for Ceres' jets; and the axis's fields of ToolAxisResult filled from the parameters.
+// parameters, the basis they turn, the TCP's offset (1), a touch's residual and the turn about
+// the axis, templated for Ceres' jets; and the axis's fields of ToolAxisResult filled from the
+// parameters.
 #include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/c_axis/tool_axis.h"
 
@@ -36,6 +37,21 @@ void tcpOffset(const T* tilt, const T* a, const T* scale, double theta_rad, T* o
   const T k2 = a[1] * c - a[0] * s;  // along e2: a2 (1 - cos) - a1 sin
   for (int i = 0; i < 3; ++i) out[i] = k1 * e1[i] + k2 * e2[i];
 }
+
+/// A touch's residual of tool_axis.h (2), whitened: (p + (I - Rot(u, s theta)) a - q_m) / sigma;
+/// Ceres' parameter blocks tilt (2), a (2), s (1), q_m (3).
+struct TouchCost {
+  Eigen::Vector3d robot;
+  double theta_rad;
+  double inv_sigma;
+  template <typename T>
+  bool operator()(const T* tilt, const T* a, const T* scale, const T* q, T* residual) const {
+    T offset[3];
+    tcpOffset(tilt, a, scale, theta_rad, offset);
+    for (int i = 0; i < 3; ++i) residual[i] = (T(robot(i)) + offset[i] - q[i]) * T(inv_sigma);
+    return true;
+  }
+};
 
 /// Rot(u, s theta) v: `v` turned about the tilt's axis u by the encoder's reading scaled.
 template <typename T>

@@ -54,6 +54,7 @@ Eigen::Isometry3d SensorAfterCResult::baseOffsetSensorAt(double c_deg) const {
 namespace {
 
 using detail::num;
+using detail::TouchCost;
 using detail::tcpOffset;
 using detail::tiltBasis;
 using detail::turnAboutAxis;
@@ -97,20 +98,6 @@ struct ObservationCost {
       const T a_i = a[0] * e1[i] + a[1] * e2[i];
       residual[i] = (T(robot(i)) + d[i] + a_i + turned[i] - q[i]) * T(inv_sigma);
     }
-    return true;
-  }
-};
-
-/// (2)'s residual, whitened: (p + (I - Rot(u, s phi)) a - q_m) / sigma.
-struct TouchCost {
-  Eigen::Vector3d robot;
-  double phi_rad;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* tilt, const T* a, const T* scale, const T* q, T* residual) const {
-    T offset[3];
-    tcpOffset(tilt, a, scale, phi_rad, offset);
-    for (int i = 0; i < 3; ++i) residual[i] = (T(robot(i)) + offset[i] - q[i]) * T(inv_sigma);
     return true;
   }
 };
@@ -321,18 +308,24 @@ HandEyeProblem subProblem(const HandEyeProblem& he, const std::vector<int>& capt
   return sub;
 }
 
-/// Step 2: the start.
-bool closedFormStart(State& s) {
+/// Step 2's sensor pose at each C angle in base, up to the shift every marker shares: the
+/// reference angle's from its moves, every other's by a rigid fit to the markers it put.
+struct AnglePoses {
+  std::size_t ref = 0;                ///< the angle whose moves give the rotation
+  std::vector<Eigen::Matrix3d> rot;   ///< per angle: base_R_sensor
+  std::vector<Eigen::Vector3d> shift; ///< per angle: its translation less the reference's
+  std::vector<char> fitted;           ///< per angle: rot and shift are set
+};
+
+/// Step 2, the reference angle: the most captures first, whose moves give a rotation
+/// (eye_in_hand/rotation.h); false, with the refusal, when no angle's do.
+bool referenceRotation(State& s, AnglePoses& poses) {
   const HandEyeProblem& he = s.he;
   std::vector<AngleRow>& angles = s.result.angles;
-  const Eigen::Matrix3d& B = he.base_R_tool;
-  // The reference angle: the most captures first, whose moves give a rotation.
   std::vector<std::size_t> order(angles.size());
   for (std::size_t g = 0; g < order.size(); ++g) order[g] = g;
   std::stable_sort(order.begin(), order.end(),
                    [&](std::size_t x, std::size_t y) { return angles[x].captures.size() > angles[y].captures.size(); });
-  std::optional<std::size_t> ref;
-  Eigen::Matrix3d base_R_sensor_ref = Eigen::Matrix3d::Identity();
   for (const std::size_t g : order) {
     if (angles[g].captures.size() < 3) break;
     std::vector<Eigen::Vector3d> positions;
@@ -343,41 +336,42 @@ bool closedFormStart(State& s) {
     rotation_options.min_scale_mm = 0.1 * s.options.noise.sensor_sigma_mm;
     const std::optional<RotationFit> fit = fitRotation(sub, indexObservations(sub), rotation_options);
     if (!fit) continue;
-    ref = g;
-    base_R_sensor_ref = B * fit->tool_R_sensor;
-    break;
+    poses.ref = g;
+    poses.rot[g] = he.base_R_tool * fit->tool_R_sensor;
+    poses.fitted[g] = 1;
+    return true;
   }
-  if (!ref) {
-    return fail(s, Status::degenerate_motion, AfterCReason::no_rotation,
-                "no C angle has captures moved in two non-parallel directions: at one C angle at least, capture "
-                "the board at three or more robot positions spanning two directions (as without a C axis), then "
-                "turn C for the other captures");
+  return fail(s, Status::degenerate_motion, AfterCReason::no_rotation,
+              "no C angle has captures moved in two non-parallel directions: at one C angle at least, capture "
+              "the board at three or more robot positions spanning two directions (as without a C axis), then "
+              "turn C for the other captures");
+}
+
+/// Each marker's base position, up to the shift all share, from the angles already posed.
+std::map<int, Eigen::Vector3d> markerMeans(const State& s, const AnglePoses& poses) {
+  const HandEyeProblem& he = s.he;
+  std::map<int, std::pair<Eigen::Vector3d, double>> sums;
+  for (const MarkerObservation& o : he.observations) {
+    const auto g = static_cast<std::size_t>(s.group_of[static_cast<std::size_t>(o.capture)]);
+    if (!poses.fitted[g]) continue;
+    auto& [sum, w] = sums[o.marker];
+    if (w == 0.0) sum.setZero();
+    sum += o.weight * (he.robot_mm[static_cast<std::size_t>(o.capture)] + poses.rot[g] * o.sensor_mm + poses.shift[g]);
+    w += o.weight;
   }
-  // The markers' base positions up to a common shift, from the reference angle.
-  const auto markerMeans = [&](const std::vector<Eigen::Matrix3d>& rot, const std::vector<Eigen::Vector3d>& shift,
-                               const std::vector<char>& fitted) {
-    std::map<int, std::pair<Eigen::Vector3d, double>> sums;
-    for (const MarkerObservation& o : he.observations) {
-      const auto g = static_cast<std::size_t>(s.group_of[static_cast<std::size_t>(o.capture)]);
-      if (!fitted[g]) continue;
-      auto& [sum, w] = sums[o.marker];
-      if (w == 0.0) sum.setZero();
-      sum += o.weight * (he.robot_mm[static_cast<std::size_t>(o.capture)] + rot[g] * o.sensor_mm + shift[g]);
-      w += o.weight;
-    }
-    std::map<int, Eigen::Vector3d> means;
-    for (const auto& [marker, sw] : sums) means.emplace(marker, sw.first / sw.second);
-    return means;
-  };
-  std::vector<Eigen::Matrix3d> rot(angles.size(), Eigen::Matrix3d::Identity());
-  std::vector<Eigen::Vector3d> shift(angles.size(), Eigen::Vector3d::Zero());
-  std::vector<char> fitted(angles.size(), 0);
-  rot[*ref] = base_R_sensor_ref;
-  fitted[*ref] = 1;
-  const std::map<int, Eigen::Vector3d> from_ref = markerMeans(rot, shift, fitted);
-  // Every other angle's sensor pose by a rigid fit to them.
+  std::map<int, Eigen::Vector3d> means;
+  for (const auto& [marker, sw] : sums) means.emplace(marker, sw.first / sw.second);
+  return means;
+}
+
+/// Step 2, every other angle's sensor pose by a rigid fit to the reference's markers (Umeyama
+/// 1991); false, with the refusal, when an angle shares too few of them.
+bool poseEachAngle(State& s, AnglePoses& poses) {
+  const HandEyeProblem& he = s.he;
+  std::vector<AngleRow>& angles = s.result.angles;
+  const std::map<int, Eigen::Vector3d> from_ref = markerMeans(s, poses);
   for (std::size_t g = 0; g < angles.size(); ++g) {
-    if (g == *ref) continue;
+    if (g == poses.ref) continue;
     std::vector<Eigen::Vector3d> from, to;
     std::vector<double> weights;
     std::map<int, Eigen::Vector3d> shared;
@@ -403,20 +397,30 @@ bool closedFormStart(State& s) {
                   "the captures at C " + num(angles[g].c_deg, 2) + " deg (" + which + ") see " +
                       std::to_string(shared.size()) +
                       " marker" + (shared.size() == 1 ? "" : "s") + " (or markers on one line) of those seen at C " +
-                      num(angles[*ref].c_deg, 2) + " deg: keep the board in view when turning C (move the gantry to "
+                      num(angles[poses.ref].c_deg, 2) + " deg: keep the board in view when turning C (move the gantry to "
                       "bring it back), so that three or more markers are seen at both",
                   about);
     }
     const RigidFit fit = fitRigidWeighted(from, to, weights);
-    rot[g] = fit.R;
-    shift[g] = fit.t;
-    fitted[g] = 1;
+    poses.rot[g] = fit.R;
+    poses.shift[g] = fit.t;
+    poses.fitted[g] = 1;
   }
-  // The turns: u from their rotation vectors, s from their angles against the readings.
+  return true;
+}
+
+/// Step 2, the axis: u from the relative turns' rotation vectors, s from their angles against
+/// the readings (C counted either way), tool_R_sensor at C = 0; false, with the refusal, when the
+/// sensor does not turn or not about an axis near Z.
+bool axisFromTurns(State& s, const AnglePoses& poses) {
+  std::vector<AngleRow>& angles = s.result.angles;
+  const Eigen::Matrix3d& B = s.he.base_R_tool;
+  const std::vector<Eigen::Matrix3d>& rot = poses.rot;
+  const Eigen::Matrix3d& base_R_sensor_ref = rot[poses.ref];
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
   std::vector<double> seen(angles.size(), 0.0), delta(angles.size(), 0.0);
   for (std::size_t g = 0; g < angles.size(); ++g) {
-    if (g == *ref) continue;
+    if (g == poses.ref) continue;
     const Eigen::AngleAxisd aa(rot[g] * base_R_sensor_ref.transpose());
     Eigen::Vector3d n = aa.axis();
     double phi = aa.angle();
@@ -426,7 +430,7 @@ bool closedFormStart(State& s) {
     }
     sum += std::abs(phi) * n;
     seen[g] = phi;
-    delta[g] = radFromDeg(angles[g].c_deg - angles[*ref].c_deg);
+    delta[g] = radFromDeg(angles[g].c_deg - angles[poses.ref].c_deg);
   }
   // Between every two angles: the turn seen and the readings' (step 1 found two min_turn_deg apart).
   double largest = 0.0;
@@ -469,13 +473,25 @@ bool closedFormStart(State& s) {
   // The seen turns from the first angle (step 6's table).
   for (std::size_t g = 0; g < angles.size(); ++g) angles[g].seen_turn_deg = (seen[g] - seen[0]) * kDegPerRad;
   // tool_R_sensor at C = 0.
-  const double theta_ref = radFromDeg(angles[*ref].c_deg);
+  const double theta_ref = radFromDeg(angles[poses.ref].c_deg);
   s.r0 = B.transpose() * turn(u, -scale * theta_ref) * base_R_sensor_ref;
   Params& p = s.params;
   const Eigen::Vector2d tilt = detail::tiltOf(u);
   p.tilt[0] = tilt.x();
   p.tilt[1] = tilt.y();
   p.scale = scale;
+  return true;
+}
+
+/// Step 2, the translation's start: v_perp from the turns' shifts, a and lambda from the
+/// contacts (linear), every marker's base position; the markers and captures of the fit.
+void translationStart(State& s, const AnglePoses& poses) {
+  const HandEyeProblem& he = s.he;
+  const std::vector<AngleRow>& angles = s.result.angles;
+  Params& p = s.params;
+  const double scale = p.scale;
+  const double theta_ref = radFromDeg(angles[poses.ref].c_deg);
+  const std::vector<Eigen::Vector3d>& shift = poses.shift;
   double e1[3], e2[3], uu[3];
   tiltBasis(p.tilt, e1, e2, uu);
   const Eigen::Map<const Eigen::Vector3d> b1(e1), b2(e2), axis(uu);
@@ -496,7 +512,7 @@ bool closedFormStart(State& s) {
   const Eigen::Vector3d v_perp = vperp.x() * b1 + vperp.y() * b2;
   // Every marker's base position up to the common shift w_ref = a + Rot_ref v_perp + lambda u,
   // from every angle; the contacts then give a and lambda: -Rot_phi a - lambda u = q^ + Rot_ref v_perp - p.
-  const std::map<int, Eigen::Vector3d> q_hat = markerMeans(rot, shift, fitted);
+  const std::map<int, Eigen::Vector3d> q_hat = markerMeans(s, poses);
   std::vector<Eigen::Matrix3d> rows;
   std::vector<Eigen::Vector3d> rights;
   s.contact_usable.assign(he.contacts.size(), 0);
@@ -547,6 +563,15 @@ bool closedFormStart(State& s) {
     s.seen.push_back(count[marker]);
   }
   s.d.assign(he.robot_mm.size(), Eigen::Vector3d::Zero());
+}
+
+/// Step 2: the start.
+bool closedFormStart(State& s) {
+  const std::size_t n = s.result.angles.size();
+  AnglePoses poses{0, std::vector<Eigen::Matrix3d>(n, Eigen::Matrix3d::Identity()),
+                   std::vector<Eigen::Vector3d>(n, Eigen::Vector3d::Zero()), std::vector<char>(n, 0)};
+  if (!referenceRotation(s, poses) || !poseEachAngle(s, poses) || !axisFromTurns(s, poses)) return false;
+  translationStart(s, poses);
   return true;
 }
 
@@ -688,11 +713,29 @@ struct LeftOut {
   double weight_sum = 0.0;  ///< of its observations' weights
 };
 
+/// The whole fit's parameters, put back when it goes: a refit without one capture or contact
+/// leaves the whole fit as it was.
+class KeepParameters {
+ public:
+  explicit KeepParameters(State& s) : s_(s), params_(s.params), q_(s.q), d_(s.d) {}
+  ~KeepParameters() {
+    s_.params = params_;
+    s_.q = q_;
+    s_.d = d_;
+  }
+  KeepParameters(const KeepParameters&) = delete;
+  KeepParameters& operator=(const KeepParameters&) = delete;
+
+ private:
+  State& s_;
+  const Params params_;
+  const std::vector<Eigen::Vector3d> q_, d_;
+};
+
 LeftOut leftOutCapture(State& s, std::size_t k) {
   LeftOut out;
   const HandEyeProblem& he = s.he;
-  const Params saved = s.params;
-  const std::vector<Eigen::Vector3d> saved_q = s.q, saved_d = s.d;
+  const KeepParameters keep(s);
   s.left_out = static_cast<int>(k);
   Fit fit;
   const bool solved = runFit(s, fit, true);
@@ -733,9 +776,6 @@ LeftOut leftOutCapture(State& s, std::size_t k) {
       out.tested = true;
     }
   }
-  s.params = saved;
-  s.q = saved_q;
-  s.d = saved_d;
   return out;
 }
 
@@ -825,8 +865,7 @@ std::optional<StandingOut> contactStandingOut(State& s, int contacts) {
     if (!s.contact_usable[c]) continue;
     const auto it = s.slot.find(he.contacts[c].marker);
     if (it == s.slot.end()) continue;
-    const Params saved = s.params;
-    const std::vector<Eigen::Vector3d> saved_q = s.q, saved_d = s.d;
+    const KeepParameters keep(s);
     s.left_out_contact = static_cast<int>(c);
     Fit fit;
     const bool solved = runFit(s, fit, true);
@@ -844,28 +883,18 @@ std::optional<StandingOut> contactStandingOut(State& s, int contacts) {
         best = StandingOut{static_cast<int>(c), statistic, r.norm() * s.touch_sigma};
       }
     }
-    s.params = saved;
-    s.q = saved_q;
-    s.d = saved_d;
   }
   return best;
 }
 
-/// Steps 3 and 4: the fit, the sensor's noise measured and the fit again, the captures' and the
-/// contacts' tests.
-bool fitAndTest(State& s, Fit& fit) {
+/// Step 3's sensor noise measured from the whole fit's residuals, step 4's quick look at the
+/// captures, and the fit repeated at the measured noise; false, with the refusal.
+bool sensorNoiseAndQuickLook(State& s, Fit& fit) {
   SensorAfterCResult& result = s.result;
   const NoiseModel& noise = s.options.noise;
   const Naming& naming = s.options.naming;
-  s.sensor_sigma = noise.sensor_sigma_mm;
-  s.robot_sigma = noise.robot_sigma_mm;
-  s.touch_sigma = std::hypot(noise.contact_sigma_mm, noise.robot_sigma_mm);
-  if (!runFit(s, fit)) {
-    return fail(s, Status::insufficient_data, AfterCReason::no_solution,
-                "the fit of the sensor's pose and the C axis failed: check each capture's C angle and robot position");
-  }
   // The sensor's noise from the residuals (noise.h).
-  ObservationChi chi = observationChi(s, fit);
+  const ObservationChi chi = observationChi(s, fit);
   const double measured = chi.dof > 0 ? s.sensor_sigma * std::sqrt(chi.total / chi.dof) : 0.0;
   result.noise.sensor = noiseLevel(noise.sensor_sigma_mm, measured, chi.dof, kFewNoiseDof);
   result.noise.robot = noiseLevel(noise.robot_sigma_mm, 0.0, 0, 1);
@@ -921,6 +950,14 @@ bool fitAndTest(State& s, Fit& fit) {
                   "the fit of the sensor's pose and the C axis failed at the sensor's measured noise");
     }
   }
+  return true;
+}
+
+/// Step 4's deletion test, and the robot's noise from the same offsets (the fit repeated at it
+/// when the data reject the prior); false, with the refusal.
+bool deletionAndRobotNoise(State& s, Fit& fit) {
+  SensorAfterCResult& result = s.result;
+  const NoiseModel& noise = s.options.noise;
   std::vector<LeftOut> left_out;
   if (!deletionTest(s, left_out)) return false;
   // The robot's noise from the same: each capture's offset where the others put it is its
@@ -946,6 +983,15 @@ bool fitAndTest(State& s, Fit& fit) {
       }
     }
   }
+  return true;
+}
+
+/// Step 4's contacts: their chi-square, the one standing out, or their scatter taken as noise
+/// (the fit repeated at it); the contact noise level; false, with the refusal.
+bool testContacts(State& s, Fit& fit) {
+  SensorAfterCResult& result = s.result;
+  const NoiseModel& noise = s.options.noise;
+  const Naming& naming = s.options.naming;
   // Step 4, the contacts: their chi-square against 3 (K - 1) dof.
   int contacts = 0, worst_contact = -1;
   double sum_sq = 0.0, worst_sq = -1.0;
@@ -1006,11 +1052,148 @@ bool fitAndTest(State& s, Fit& fit) {
   contact.used_mm = contact.estimate_mm = noise.contact_sigma_mm * result.touch_noise_factor;
   contact.prior_rejected = result.touch_noise_factor > 1.0 && contact.dof > 0 &&
                            sum_sq > chiSquareQuantile(kPriorTestProbability, contact.dof);
-  chi = observationChi(s, fit);
+  return true;
+}
+
+/// Steps 3 and 4: the fit, the sensor's noise measured and the fit again, the captures' and the
+/// contacts' tests.
+bool fitAndTest(State& s, Fit& fit) {
+  SensorAfterCResult& result = s.result;
+  const NoiseModel& noise = s.options.noise;
+  s.sensor_sigma = noise.sensor_sigma_mm;
+  s.robot_sigma = noise.robot_sigma_mm;
+  s.touch_sigma = std::hypot(noise.contact_sigma_mm, noise.robot_sigma_mm);
+  if (!runFit(s, fit)) {
+    return fail(s, Status::insufficient_data, AfterCReason::no_solution,
+                "the fit of the sensor's pose and the C axis failed: check each capture's C angle and robot position");
+  }
+  if (!sensorNoiseAndQuickLook(s, fit) || !deletionAndRobotNoise(s, fit) || !testContacts(s, fit)) return false;
+  const ObservationChi chi = observationChi(s, fit);
   result.chi_square = chi.total;
   result.dof = chi.dof;
   result.iterations = fit.iterations;
   return true;
+}
+
+/// Step 5's residual tables: per observation, per capture, the markers' positions.
+void residualTables(State& s, Fit& fit) {
+  SensorAfterCResult& result = s.result;
+  const HandEyeProblem& he = s.he;
+  ceres::Problem& problem = *fit.problem;
+  result.observation_residual_mm.assign(he.observations.size(), Eigen::Vector3d::Zero());
+  result.capture_rms_mm.assign(he.robot_mm.size(), 0.0);
+  std::vector<int> per(he.robot_mm.size(), 0);
+  double sum_sq = 0.0;
+  int used = 0;
+  for (std::size_t i = 0; i < he.observations.size(); ++i) {
+    if (fit.observation_blocks[i] == nullptr) continue;
+    const double w = std::sqrt(he.observations[i].weight) / s.sensor_sigma;
+    const Eigen::Vector3d r = blockResidual(problem, fit.observation_blocks[i]) / w;
+    result.observation_residual_mm[i] = r;
+    const auto k = static_cast<std::size_t>(he.observations[i].capture);
+    result.capture_rms_mm[k] += r.squaredNorm();
+    ++per[k];
+    sum_sq += r.squaredNorm();
+    ++used;
+  }
+  for (std::size_t k = 0; k < per.size(); ++k) {
+    if (per[k] > 0) result.capture_rms_mm[k] = std::sqrt(result.capture_rms_mm[k] / per[k]);
+  }
+  result.rms_mm = used > 0 ? std::sqrt(sum_sq / used) : 0.0;
+  result.robot_correction_mm = s.d;
+  for (const auto& [marker, index] : s.slot) {
+    result.markers.push_back(marker);
+    result.marker_base_mm.push_back(s.q[index]);
+  }
+}
+
+/// Step 5's contact rows; the contacts the translation rests on (said when one).
+int contactRows(State& s, Fit& fit) {
+  SensorAfterCResult& result = s.result;
+  const HandEyeProblem& he = s.he;
+  ceres::Problem& problem = *fit.problem;
+  for (std::size_t ci = 0; ci < he.contacts.size(); ++ci) {
+    ContactResult row;
+    row.contact = static_cast<int>(ci);
+    row.marker = he.contacts[ci].marker;
+    const auto it = s.slot.find(row.marker);
+    row.captures = it == s.slot.end() ? 0 : s.seen[it->second];
+    row.inlier = fit.contact_blocks[ci] != nullptr;
+    if (row.inlier) {
+      row.residual_mm = -blockResidual(problem, fit.contact_blocks[ci]) * s.touch_sigma;  // predicted - touched
+      row.residual_norm_mm = row.residual_mm.norm();
+      row.disagreement_mm = row.residual_norm_mm;
+      row.disagreement_sigma = row.residual_norm_mm / s.touch_sigma;
+      row.predicted_mm = s.q[it->second];
+    } else {
+      result.warnings.push_back({WarningKind::contact_unseen,
+                                 s.options.naming.ofContact(row.contact) + " (" +
+                                     s.options.naming.ofMarker(row.marker) +
+                                     ") is not seen in any capture and is not used",
+                                 Concerns{{}, {row.marker}, {row.contact}, {}, -1}});
+    }
+    result.contacts.push_back(row);
+  }
+  int usable = 0;
+  for (const ContactResult& row : result.contacts) usable += row.inlier ? 1 : 0;
+  result.translation_redundant = usable >= 2;
+  if (usable == 1) {
+    result.warnings.push_back({WarningKind::single_contact,
+                               "the translation along the C axis and the TCP's offset from it rest on one contact: a "
+                               "bad touch would not be found; touch two or more markers (at any C angles)",
+                               {}});
+  }
+  return usable;
+}
+
+/// Step 5's checks at their own angles: the TCP where it stood against the marker the sensor puts
+/// there, the expected error from the joint covariance of that marker and the axis.
+void checkRows(State& s, const ceres::Covariance& covariance, const std::map<int, const double*>& check_q,
+               int contacts_used) {
+  SensorAfterCResult& result = s.result;
+  const HandEyeProblem& he = s.he;
+  Params& p = s.params;
+  std::vector<TouchedMarker> checks = he.checks;
+  std::vector<std::optional<CheckPrediction>> predictions(checks.size());
+  for (std::size_t ci = 0; ci < checks.size(); ++ci) {
+    const double phi = radFromDeg(s.problem.check_c_deg[ci]);
+    double offset[3];
+    tcpOffset(p.tilt, p.a, &p.scale, phi, offset);
+    checks[ci].base_mm += Eigen::Map<Eigen::Vector3d>(offset);
+    const auto it = check_q.find(checks[ci].marker);
+    if (it == check_q.end()) continue;
+    // Cov(q_m - offset(phi)) over (tilt, a, s, q_m).
+    std::vector<const double*> four{p.tilt, p.a, &p.scale, it->second};
+    Eigen::Matrix<double, 8, 8, Eigen::RowMajor> c8;
+    covariance.GetCovarianceMatrix(four, c8.data());
+    using Jet5 = ceres::Jet<double, 5>;
+    const Jet5 t5[2] = {Jet5(p.tilt[0], 0), Jet5(p.tilt[1], 1)};
+    const Jet5 a5[2] = {Jet5(p.a[0], 2), Jet5(p.a[1], 3)};
+    const Jet5 s5(p.scale, 4);
+    Jet5 out[3];
+    tcpOffset(t5, a5, &s5, phi, out);
+    Eigen::Matrix<double, 3, 8> j = Eigen::Matrix<double, 3, 8>::Zero();
+    for (int i = 0; i < 3; ++i) j.block<1, 5>(i, 0) = -out[i].v.transpose();
+    j.block<3, 3>(0, 5) = Eigen::Matrix3d::Identity();
+    CheckPrediction prediction;
+    prediction.base_mm = Eigen::Map<const Eigen::Vector3d>(it->second);
+    // The marker's bias repeats in every capture: invisible in the fit, it moves the prediction.
+    // The contacted markers' mean bias moves the translation, and so every check (hand_eye.h's
+    // b^2 (1 + 1/K), K the contacts used).
+    const double bias = s.options.noise.marker_bias_sigma_mm;
+    const double bias_sq = bias * bias * (1.0 + 1.0 / std::max(1, contacts_used));
+    prediction.covariance_mm2 =
+        j * Eigen::Matrix<double, 8, 8>(c8) * j.transpose() + bias_sq * Eigen::Matrix3d::Identity();
+    prediction.captures = s.seen[s.slot.at(checks[ci].marker)];
+    predictions[ci] = prediction;
+  }
+  // evaluateChecks asks for one prediction per check, in order (the angle makes a marker's
+  // prediction differ between its checks).
+  std::size_t next = 0;
+  evaluateChecks(checks, s.options.naming, s.touch_sigma,
+                 [&](int) { return next < predictions.size() ? predictions[next++] : std::nullopt; }, result,
+                 he.check_covariance_mm2);
+  s.adjusted_checks = std::move(checks);
 }
 
 /// Step 5: the covariance, the result's fields, the checks.
@@ -1086,108 +1269,9 @@ bool finish(State& s, Fit& fit) {
     row.residual_deg = wrap(radFromDeg(row.seen_turn_deg - p.scale * (row.c_deg - result.angles.front().c_deg))) *
                        kDegPerRad;
   }
-  // Residual tables.
-  result.observation_residual_mm.assign(he.observations.size(), Eigen::Vector3d::Zero());
-  result.capture_rms_mm.assign(he.robot_mm.size(), 0.0);
-  std::vector<int> per(he.robot_mm.size(), 0);
-  double sum_sq = 0.0;
-  int used = 0;
-  for (std::size_t i = 0; i < he.observations.size(); ++i) {
-    if (fit.observation_blocks[i] == nullptr) continue;
-    const double w = std::sqrt(he.observations[i].weight) / s.sensor_sigma;
-    const Eigen::Vector3d r = blockResidual(problem, fit.observation_blocks[i]) / w;
-    result.observation_residual_mm[i] = r;
-    const auto k = static_cast<std::size_t>(he.observations[i].capture);
-    result.capture_rms_mm[k] += r.squaredNorm();
-    ++per[k];
-    sum_sq += r.squaredNorm();
-    ++used;
-  }
-  for (std::size_t k = 0; k < per.size(); ++k) {
-    if (per[k] > 0) result.capture_rms_mm[k] = std::sqrt(result.capture_rms_mm[k] / per[k]);
-  }
-  result.rms_mm = used > 0 ? std::sqrt(sum_sq / used) : 0.0;
-  result.robot_correction_mm = s.d;
-  for (const auto& [marker, index] : s.slot) {
-    result.markers.push_back(marker);
-    result.marker_base_mm.push_back(s.q[index]);
-  }
-  // Contacts.
-  for (std::size_t ci = 0; ci < he.contacts.size(); ++ci) {
-    ContactResult row;
-    row.contact = static_cast<int>(ci);
-    row.marker = he.contacts[ci].marker;
-    const auto it = s.slot.find(row.marker);
-    row.captures = it == s.slot.end() ? 0 : s.seen[it->second];
-    row.inlier = fit.contact_blocks[ci] != nullptr;
-    if (row.inlier) {
-      row.residual_mm = -blockResidual(problem, fit.contact_blocks[ci]) * s.touch_sigma;  // predicted - touched
-      row.residual_norm_mm = row.residual_mm.norm();
-      row.disagreement_mm = row.residual_norm_mm;
-      row.disagreement_sigma = row.residual_norm_mm / s.touch_sigma;
-      row.predicted_mm = s.q[it->second];
-    } else {
-      result.warnings.push_back({WarningKind::contact_unseen,
-                                 s.options.naming.ofContact(row.contact) + " (" +
-                                     s.options.naming.ofMarker(row.marker) +
-                                     ") is not seen in any capture and is not used",
-                                 Concerns{{}, {row.marker}, {row.contact}, {}, -1}});
-    }
-    result.contacts.push_back(row);
-  }
-  int usable = 0;
-  for (const ContactResult& row : result.contacts) usable += row.inlier ? 1 : 0;
-  const int contacts_used = usable;
-  result.translation_redundant = usable >= 2;
-  if (usable == 1) {
-    result.warnings.push_back({WarningKind::single_contact,
-                               "the translation along the C axis and the TCP's offset from it rest on one contact: a "
-                               "bad touch would not be found; touch two or more markers (at any C angles)",
-                               {}});
-  }
-  // Checks at their own angles: the TCP where it stood against the marker the sensor puts there.
-  std::vector<TouchedMarker> checks = he.checks;
-  std::vector<std::optional<CheckPrediction>> predictions(checks.size());
-  for (std::size_t ci = 0; ci < checks.size(); ++ci) {
-    const double phi = radFromDeg(s.problem.check_c_deg[ci]);
-    double offset[3];
-    tcpOffset(p.tilt, p.a, &p.scale, phi, offset);
-    checks[ci].base_mm += Eigen::Map<Eigen::Vector3d>(offset);
-    const auto it = check_q.find(checks[ci].marker);
-    if (it == check_q.end()) continue;
-    // Cov(q_m - offset(phi)) over (tilt, a, s, q_m).
-    std::vector<const double*> four{p.tilt, p.a, &p.scale, it->second};
-    Eigen::Matrix<double, 8, 8, Eigen::RowMajor> c8;
-    covariance.GetCovarianceMatrix(four, c8.data());
-    using Jet5 = ceres::Jet<double, 5>;
-    const Jet5 t5[2] = {Jet5(p.tilt[0], 0), Jet5(p.tilt[1], 1)};
-    const Jet5 a5[2] = {Jet5(p.a[0], 2), Jet5(p.a[1], 3)};
-    const Jet5 s5(p.scale, 4);
-    Jet5 out[3];
-    tcpOffset(t5, a5, &s5, phi, out);
-    Eigen::Matrix<double, 3, 8> j = Eigen::Matrix<double, 3, 8>::Zero();
-    for (int i = 0; i < 3; ++i) j.block<1, 5>(i, 0) = -out[i].v.transpose();
-    j.block<3, 3>(0, 5) = Eigen::Matrix3d::Identity();
-    CheckPrediction prediction;
-    prediction.base_mm = Eigen::Map<const Eigen::Vector3d>(it->second);
-    // The marker's bias repeats in every capture: invisible in the fit, it moves the prediction.
-    // The contacted markers' mean bias moves the translation, and so every check (hand_eye.h's
-    // b^2 (1 + 1/K), K the contacts used).
-    const double bias = s.options.noise.marker_bias_sigma_mm;
-    const double bias_sq = bias * bias * (1.0 + 1.0 / std::max(1, contacts_used));
-    prediction.covariance_mm2 =
-        j * Eigen::Matrix<double, 8, 8>(c8) * j.transpose() + bias_sq * Eigen::Matrix3d::Identity();
-    prediction.captures = s.seen[s.slot.at(checks[ci].marker)];
-    predictions[ci] = prediction;
-  }
-  if (!result.translation_fixed) return true;  // the TCP's offset unknown: no check can be judged
-  // evaluateChecks asks for one prediction per check, in order (the angle makes a marker's
-  // prediction differ between its checks).
-  std::size_t next = 0;
-  evaluateChecks(checks, s.options.naming, s.touch_sigma,
-                 [&](int) { return next < predictions.size() ? predictions[next++] : std::nullopt; }, result,
-                 he.check_covariance_mm2);
-  s.adjusted_checks = std::move(checks);
+  residualTables(s, fit);
+  const int contacts_used = contactRows(s, fit);
+  if (result.translation_fixed) checkRows(s, covariance, check_q, contacts_used);  // else no check can be judged
   return true;
 }
 

@@ -42,23 +42,9 @@ std::string touchName(const ToolAxisOptions& options, int k) {
 }
 
 using detail::num;
-
+using detail::TouchCost;
 using detail::tcpOffset;
 using detail::tiltBasis;
-
-/// One touch's residual of (2), whitened: (p_k + offset(theta_k) - q_m) / sigma.
-struct TouchCost {
-  Eigen::Vector3d robot;
-  double theta_rad;
-  double inv_sigma;
-  template <typename T>
-  bool operator()(const T* tilt, const T* a, const T* scale, const T* q, T* residual) const {
-    T offset[3];
-    tcpOffset(tilt, a, scale, theta_rad, offset);
-    for (int i = 0; i < 3; ++i) residual[i] = (T(robot(i)) + offset[i] - q[i]) * T(inv_sigma);
-    return true;
-  }
-};
 
 /// The angle in (-pi, pi].
 double wrap(double rad) { return std::remainder(rad, 2.0 * kPi); }
