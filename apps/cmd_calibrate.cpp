@@ -83,7 +83,17 @@ void printSummary(const pipeline::CalibrationRun& run) {
     spdlog::info("checks: mean {:.4f} mm, max {:.4f} mm over {} (expected {:.4f} mm)", s.check_mean_mm,
                  s.check_max_mm, s.checks.size(), s.check_expected_mm);
   }
-  if (run.c_axis && run.c_axis->ok()) {
+  if (run.after_c && run.c_axis && run.c_axis->ok()) {
+    const auto& a = *run.c_axis;
+    const Eigen::Vector3d o = run.dataset.robot_axes.toController(a.offset_mm);
+    spdlog::info("C axis (the sensor turns with the tool; tool_T_sensor is at C = 0): tilt {:.3f} deg (1 sigma {:.3f}) "
+                 "towards {:.0f} deg from base +X; the TCP {:.3f} mm off the axis (1 sigma {:.3f}), at C = 0 [{:.3f}, "
+                 "{:.3f}, {:.3f}] mm from it{}; the sensor's origin {:.3f} mm off it; encoder scale {:.5f} (1 sigma "
+                 "{:.5f}); captures at {} angles, turns up to {:.0f} deg apart",
+                 a.tilt_deg, a.tilt_sigma_deg, a.tilt_azimuth_deg, a.radius_mm, a.radius_sigma_mm, o.x(), o.y(), o.z(),
+                 run.dataset.robot_axes.identity() ? "" : " in the controller's axes", run.after_c->sensor_radius_mm,
+                 a.encoder_scale, a.encoder_scale_sigma, run.after_c->angles.size(), run.after_c->span_deg);
+  } else if (run.c_axis && run.c_axis->ok()) {
     const auto& a = *run.c_axis;
     const Eigen::Vector3d o = run.dataset.robot_axes.toController(a.offset_mm);
     spdlog::info("C axis: tilt {:.3f} deg (1 sigma {:.3f}) towards {:.0f} deg from base +X; the TCP {:.3f} mm off the "

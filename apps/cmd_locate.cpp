@@ -31,6 +31,7 @@ struct LocateArgs {
   std::string calibration;
   std::vector<double> robot;
   std::optional<double> c_deg;  ///< --c: the C angle the TCP is to reach the point at
+  std::optional<double> seen_c_deg;  ///< --seen-c: the C angle the sensor saw it at (a sensor after C)
   std::vector<double> point;
   std::vector<double> tool_rotation;
   std::string cloud;
@@ -146,7 +147,7 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   for (auto& p : base.points) {
     if (!std::isfinite(p.x)) continue;
     const Eigen::Vector3d q =
-        pipeline::locatePoint(c, p.getVector3fMap().cast<double>(), robot, base_R_tool).controller_mm;
+        pipeline::locatePoint(c, p.getVector3fMap().cast<double>(), robot, base_R_tool, a.seen_c_deg).controller_mm;
     p.getVector3fMap() = q.cast<float>();
   }
   base.sensor_origin_ = Eigen::Vector4f::Zero();
@@ -159,9 +160,17 @@ int locateCloud(const pipeline::CalibrationFile& c, const LocateArgs& a, const E
   return kExitOk;
 }
 /// `locate --c`: the controller's position that puts the TCP on the located point with C at
-/// `c_deg` (the sensor sits before C: where it sees the point does not depend on C; the TCP circles
-/// the axis), with its 1 sigma: the point's and the C axis's (tcpOffsetCovariance).
-void printRobotAtC(const pipeline::CalibrationFile& c, const pipeline::LocatedPoint& p, double c_deg) {
+/// `c_deg` (the TCP circles the axis), with its 1 sigma: the point's and the C axis's
+/// (tcpOffsetCovariance). Before C where the sensor sees the point does not depend on C; after C
+/// (`seen`: the point as the sensor saw it, base_R_tool, --seen-c) both depend on the axis, their
+/// errors taken jointly (seenReachCovariance).
+struct SeenPoint {
+  Eigen::Vector3d sensor_mm;
+  Eigen::Matrix3d base_R_tool;
+  double c_deg = 0.0;
+};
+void printRobotAtC(const pipeline::CalibrationFile& c, const pipeline::LocatedPoint& p, double c_deg,
+                   const std::optional<SeenPoint>& seen) {
   const Eigen::Vector3d robot = pipeline::robotForTcp(c, p.base_mm, c_deg);
   std::cout << fmt::format("robot for the TCP on it at C = {:g} deg: {} mm{}", c_deg, vec(robot), axesNote(c));
   if (c.c_axis->status == calib::ToolAxisStatus::tool_on_axis) {
@@ -170,6 +179,16 @@ void printRobotAtC(const pipeline::CalibrationFile& c, const pipeline::LocatedPo
   }
   std::cout << "\n";
   const Eigen::Vector3d axis_only = pipeline::robotForTcpSigma(c, Eigen::Matrix3d::Zero(), c_deg);
+  if (seen) {
+    if (const auto joint = pipeline::seenReachCovariance(c, seen->sensor_mm, seen->base_R_tool, seen->c_deg, c_deg)) {
+      std::cout << "sigma: " << vec(pipeline::controllerSigma(c, *joint))
+                << " mm (the calibration's and the C axis's, jointly; the TCP's offset alone " << vec(axis_only)
+                << " mm)\n";
+    } else {
+      std::cout << "sigma: not estimated (the calibration has no c_axis.joint_covariance)\n";
+    }
+    return;
+  }
   if (p.covariance_mm2) {
     std::cout << "sigma: " << vec(pipeline::robotForTcpSigma(c, *p.covariance_mm2, c_deg))
               << " mm (the point's and the C axis's; the C axis alone " << vec(axis_only) << " mm)\n";
@@ -188,6 +207,7 @@ Command addLocateCommand(CLI::App& root) {
       "--robot the TCP position when the sensor saw it; eye_to_hand: base = R p + t. A sensor\n"
       "correction in the calibration is applied to p first. With robot_axes in the calibration,\n"
       "--robot and the output are in the controller's axes, as the controller gives and takes them.\n"
+      "A sensor that turns with a C axis (c_axis.sensor: after_c) needs --seen-c, the C angle it saw at.\n"
       "Prints the 1-sigma propagated from the calibration's uncertainty.\n"
       "Examples:\n"
       "  gantrycal locate result/calibration.yaml --robot 270 370 347 --point 12.5 -3.1 402.7\n"
@@ -214,8 +234,11 @@ Command addLocateCommand(CLI::App& root) {
   cmd->add_option("--out", a->out,
                   "With --cloud or --depth: the PCD file to write (binary, organized, mm, base frame)");
   cmd->add_option("--c", a->c_deg,
-                  "With --point and a calibration with a C axis (c_axis, sensor before C): the C angle, deg, at which "
-                  "the TCP is to reach the point; also prints the controller's position that puts it there");
+                  "With --point and a calibration with a C axis (c_axis): the C angle, deg, at which the TCP is to "
+                  "reach the point; also prints the controller's position that puts it there");
+  cmd->add_option("--seen-c", a->seen_c_deg,
+                  "With a calibration whose sensor turns with the C axis (c_axis.sensor: after_c; required then): the "
+                  "C angle, deg, the sensor saw the point (or the cloud) at");
   cmd->add_option("--tool-rotation", a->tool_rotation,
                   "base_R_tool row by row (9 numbers), as tool_rotation in dataset.yaml; default identity (with --depth "
                   "--dataset: that dataset's tool_rotation)")
@@ -260,16 +283,24 @@ Command addLocateCommand(CLI::App& root) {
         pipeline::robotForTcp(c, Eigen::Vector3d::Zero(), *a->c_deg);
       }
       const pipeline::LocatedPoint p =
-          pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool);
+          pipeline::locatePoint(c, Eigen::Vector3d(a->point[0], a->point[1], a->point[2]), robot, base_R_tool,
+                                a->seen_c_deg);
       std::cout << "base: " << vec(p.controller_mm) << " mm" << axesNote(c) << "\n";
       if (p.controller_sigma_mm) {
         std::cout << "sigma: " << vec(*p.controller_sigma_mm)
                   << " mm (1 sigma from the calibration's uncertainty; the sensor's own noise on the point is not "
                      "included)\n";
       } else {
-        std::cout << "sigma: not estimated (the calibration has no uncertainty)\n";
+        std::cout << (c.c_sensor_after ? "sigma: not estimated (the calibration has no c_axis.joint_covariance)\n"
+                                       : "sigma: not estimated (the calibration has no uncertainty)\n");
       }
-      if (a->c_deg) printRobotAtC(c, p, *a->c_deg);
+      if (a->c_deg) {
+        const std::optional<SeenPoint> seen =
+            a->seen_c_deg ? std::optional<SeenPoint>(SeenPoint{Eigen::Vector3d(a->point[0], a->point[1], a->point[2]),
+                                                               base_R_tool, *a->seen_c_deg})
+                          : std::nullopt;
+        printRobotAtC(c, p, *a->c_deg, seen);
+      }
       return kExitOk;
     } catch (const pipeline::CalibrationFileError& e) {
       std::cerr << "error: " << e.what() << "\n";

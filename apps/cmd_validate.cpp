@@ -1,6 +1,7 @@
 // gantrycal validate DATASET: parses the dataset and loads every capture, printing what was found.
 #include "commands.h"
 
+#include <gantrycal/calib/c_axis/sensor_after_c.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/c_axis.h>
 #include <gantrycal/pipeline/dataset.h>
@@ -50,14 +51,31 @@ Command addValidateCommand(CLI::App& root) {
           angles.push_back(c);
         }
       }
-      spdlog::info("C axis: sensor {}; the contacts at {} C angle{}",
+      std::vector<double> capture_angles;
+      for (const auto& c : ds.captures) {
+        const double a = c.c_deg.value_or(0.0);
+        if (std::none_of(capture_angles.begin(), capture_angles.end(), [&](double x) { return std::abs(x - a) < 0.01; })) {
+          capture_angles.push_back(a);
+        }
+      }
+      spdlog::info("C axis: sensor {}; the contacts at {} C angle{}, the captures at {}",
                    ds.c_axis->automatic ? "auto" : pipeline::toString(ds.c_axis->sensor), angles.size(),
-                   angles.size() == 1 ? "" : "s");
-      // What calibrate will make of the touches (they alone decide it).
+                   angles.size() == 1 ? "" : "s", capture_angles.size());
+      const int needed = calib::SensorAfterCOptions{}.min_angles;
+      if (!ds.c_axis->automatic && ds.c_axis->sensor == pipeline::CAxisSensor::after_c &&
+          static_cast<int>(capture_angles.size()) < needed) {
+        spdlog::warn("warning: a sensor after C needs captures at {} or more C angles (two of them 20 to 160 deg "
+                     "apart); these are at {}: calibrate refuses them",
+                     needed, capture_angles.size());
+      }
+      // What calibrate will make of the touches before C (they alone decide it), or of the board after C.
       if (!ds.c_axis->automatic) {
         const pipeline::CAxisPreparation c = pipeline::prepareCAxis(ds, calib::NoiseModel{});  // the default priors
         for (const auto& w : c.warnings) spdlog::warn("warning: {}", w);
-        if (!c.refusal.empty()) {
+        if (c.refusal == "c_axis_after_c") {
+          spdlog::warn("warning: calibrate refuses this board with a sensor after C: {} ({})", c.error,
+                       pipeline::refusalLine(c.refusal));
+        } else if (!c.refusal.empty()) {
           // Said, not decided here: a pipeline file or --set may give calibrate other priors.
           spdlog::warn("warning: with the default noise priors calibrate refuses these touches: {} ({})", c.error,
                        pipeline::refusalLine(c.refusal));

@@ -239,12 +239,20 @@ CAxisPreparation prepareCAxis(const Dataset& ds, const calib::NoiseModel& noise)
   if (!ds.c_axis) return out;
   const std::string where = fmt::format("{}:{}: 'c_axis'", ds.file.string(), ds.c_axis->line);
   if (ds.c_axis->sensor == CAxisSensor::after_c) {
-    out.refusal = "c_axis_after_c";
-    out.error = where +
-                ": a sensor that turns with the C axis (sensor: after_c) is not calibrated by this version of "
-                "gantrycal's calibrate (the library's calib::solveSensorAfterC solves it; calibrate does not run "
-                "it yet). To calibrate the sensor at one C angle, capture and touch at that angle only and leave "
-                "c_axis out; if the sensor sits on the Z carriage and only the tool turns, declare sensor: before_c";
+    // The touches stay as touched: the sensor-after-C solve applies the axis itself
+    // (calib/c_axis/sensor_after_c.h (2)). Its captures see the board turned by C, which only a
+    // board whose markers carry their own ids follows.
+    if (ds.board.isGrid()) {
+      out.refusal = "c_axis_after_c";
+      out.error = fmt::format(
+          "{}: a sensor that turns with the C axis sees the board turned by C, and a {} numbers its markers from the "
+          "corner its image shows first: at another C angle each marker would carry another's index (turned a "
+          "quarter, its rows and columns read swapped). Use a ChArUco board (board: pattern: charuco; its corners "
+          "keep their ids at any turn); or capture and touch at one C angle only and leave c_axis out (the "
+          "calibration then holds at that angle); if the sensor sits on the Z carriage and only the tool turns, "
+          "declare sensor: before_c",
+          where, ds.board.describe());
+    }
     return out;
   }
   const std::string turned = firstTurned(ds);

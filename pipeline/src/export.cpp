@@ -99,17 +99,46 @@ void readTransform(const YamlReader& r, const YAML::Node& root, CalibrationFile&
 }
 
 /// c_axis: the C axis of calibration.yaml version 2 (written by report_calibration_yaml.cpp).
-calib::ToolAxisResult readCAxis(const YamlReader& r, const YAML::Node& node) {
+/// An N x N covariance (rows of numbers, symmetric, positive semi-definite) at `key`.
+template <int N>
+Eigen::Matrix<double, N, N> readCovariance(const YamlReader& r, const YAML::Node& cov, const std::string& key) {
+  Eigen::Matrix<double, N, N> m = Eigen::Matrix<double, N, N>::Zero();
+  bool ok = cov.IsSequence() && cov.size() == N;
+  for (std::size_t i = 0; ok && i < N; ++i) {
+    ok = cov[i].IsSequence() && cov[i].size() == N;
+    for (std::size_t j = 0; ok && j < N; ++j) {
+      m(static_cast<int>(i), static_cast<int>(j)) = r.number(cov[i][j], fmt::format("{}[{}][{}]", key, i, j));
+    }
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, N, N>> eig(m);
+  if (!ok || (m - m.transpose()).cwiseAbs().maxCoeff() > 1e-12 * std::max(1.0, m.cwiseAbs().maxCoeff()) ||
+      eig.eigenvalues().minCoeff() < -1e-12 * std::max(1.0, eig.eigenvalues().maxCoeff())) {
+    r.fail(cov, key, fmt::format("expected {} rows of {} numbers, symmetric and positive semi-definite", N, N));
+  }
+  return m;
+}
+
+/// `*sensor_after`: c_axis.sensor is after_c (the sensor turns with the tool); `*joint` its
+/// joint_covariance when given (after_c only).
+calib::ToolAxisResult readCAxis(const YamlReader& r, const YAML::Node& node, bool* sensor_after,
+                                std::optional<Eigen::Matrix<double, 11, 11>>* joint) {
   r.expectKeys(node, "c_axis", {"sensor", "tcp_on_axis", "direction", "tilt_deg", "tilt_sigma_deg", "tilt_azimuth_deg",
                                 "tcp_offset", "tcp_offset_sigma_mm", "radius_mm", "radius_sigma_mm", "encoder_scale",
-                                "encoder_scale_sigma", "angles", "span_deg", "touch_noise_factor", "covariance"});
+                                "encoder_scale_sigma", "angles", "span_deg", "touch_noise_factor", "covariance",
+                                "joint_covariance"});
   const YAML::Node sensor = r.required(node, "c_axis", "sensor");
-  if (r.string(sensor, "c_axis.sensor") != "before_c") {
-    r.fail(sensor, "c_axis.sensor", "only before_c (the sensor on the Z carriage, only the tool turns) is written");
+  const std::string where = r.string(sensor, "c_axis.sensor");
+  if (where != "before_c" && where != "after_c") {
+    r.fail(sensor, "c_axis.sensor",
+           "use before_c (the sensor on the Z carriage, only the tool turns) or after_c (the sensor turns with it)");
   }
+  *sensor_after = where == "after_c";
   calib::ToolAxisResult a;
   a.status = calib::ToolAxisStatus::ok;
   if (const YAML::Node on = node["tcp_on_axis"]; on && r.boolean(on, "c_axis.tcp_on_axis")) {
+    if (*sensor_after) {
+      r.fail(on, "c_axis.tcp_on_axis", "is written for sensor: before_c only (after C the sensor's turn needs the axis)");
+    }
     a.status = calib::ToolAxisStatus::tool_on_axis;
     return a;  // offset zero: the TCP stays put
   }
@@ -139,20 +168,12 @@ calib::ToolAxisResult readCAxis(const YamlReader& r, const YAML::Node& node) {
   optional("encoder_scale_sigma", a.encoder_scale_sigma);
   optional("span_deg", a.span_deg);
   optional("touch_noise_factor", a.touch_noise_factor);
-  if (const YAML::Node cov = node["covariance"]) {
-    bool ok = cov.IsSequence() && cov.size() == 5;
-    for (std::size_t i = 0; ok && i < 5; ++i) {
-      ok = cov[i].IsSequence() && cov[i].size() == 5;
-      for (std::size_t j = 0; ok && j < 5; ++j) {
-        a.covariance(static_cast<int>(i), static_cast<int>(j)) =
-            r.number(cov[i][j], fmt::format("c_axis.covariance[{}][{}]", i, j));
-      }
+  if (const YAML::Node cov = node["covariance"]) a.covariance = readCovariance<5>(r, cov, "c_axis.covariance");
+  if (const YAML::Node cov = node["joint_covariance"]) {
+    if (!*sensor_after) {
+      r.fail(cov, "c_axis.joint_covariance", "is written for sensor: after_c only (before C the transform does not turn)");
     }
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 5, 5>> eig(a.covariance);
-    if (!ok || (a.covariance - a.covariance.transpose()).cwiseAbs().maxCoeff() > 1e-12 ||
-        eig.eigenvalues().minCoeff() < -1e-12 * std::max(1.0, eig.eigenvalues().maxCoeff())) {
-      r.fail(cov, "c_axis.covariance", "expected 5 rows of 5 numbers, symmetric and positive semi-definite");
-    }
+    *joint = readCovariance<11>(r, cov, "c_axis.joint_covariance");
   }
   a.radius_mm = a.offset_mm.norm();
   if (const YAML::Node n = node["angles"]) a.angles = r.integer(n, "c_axis.angles");
@@ -207,7 +228,10 @@ CalibrationFile parseCalibrationYaml(const std::string& text, const fs::path& fi
     if (version == "gantrycal-calibration/1") {
       r.fail(axis, "c_axis", "is a key of format gantrycal-calibration/2; a version 1 file has no C axis");
     }
-    c.c_axis = readCAxis(r, axis);
+    c.c_axis = readCAxis(r, axis, &c.c_sensor_after, &c.c_joint_covariance);
+    if (c.c_sensor_after && c.eye_to_hand) {
+      r.fail(axis["sensor"], "c_axis.sensor", "after_c is a sensor on the head; an eye_to_hand sensor does not turn with C");
+    }
   }
   return c;
 }
@@ -474,7 +498,19 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
                         (c.robot_axes.leftHanded() ? " (the controller's own frame is left-handed)" : "") +
                         "; `gantrycal locate` gives points in the controller's axes");
   }
-  if (c.c_axis && c.c_axis->status == calib::ToolAxisStatus::ok) {
+  if (c.c_axis && c.c_sensor_after) {
+    // The sensor turns with the tool: the transform is the sensor in the tool frame that turns with C.
+    const calib::ToolAxisResult& a = *c.c_axis;
+    const Eigen::Vector3d u = c.robot_axes.toController(a.direction_base);
+    const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
+    out.notes.push_back(fmt::format(
+        "{} also holds the C axis (c_axis), and the sensor turns with the tool about it: {} holds {} in the tool frame "
+        "that turns with C (as the controller's tool frame at C = 0), so a tf tree puts it below the C joint (axis "
+        "[{:.6f}, {:.6f}, {:.6f}], the TCP [{:.4f}, {:.4f}, {:.4f}] mm from it at C = 0{}); for a point the sensor saw "
+        "at a C angle use `gantrycal locate --seen-c DEG`, for the TCP at one `--c DEG`",
+        c.file.string(), toString(options.format), c.transform, u.x(), u.y(), u.z(), o.x(), o.y(), o.z(),
+        c.robot_axes.identity() ? "" : " in the controller's axes"));
+  } else if (c.c_axis && c.c_axis->status == calib::ToolAxisStatus::ok) {
     // The sensor sits before C: the transform holds at any C angle; where the TCP goes does not.
     const calib::ToolAxisResult& a = *c.c_axis;
     const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
@@ -545,14 +581,69 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
   return out;
 }
 
+namespace {
+
+/// calibration.yaml's sensor after C as calib::TurningSensor (its joint covariance zero when absent).
+calib::TurningSensor turningSensorOf(const CalibrationFile& c, const Eigen::Matrix3d& base_R_tool) {
+  calib::TurningSensor sensor;
+  sensor.base_R_tool = base_R_tool;
+  sensor.tool_R_sensor = c.target_T_sensor.rotation;
+  sensor.tool_t_sensor_mm = c.target_T_sensor.translation_mm;
+  sensor.axis = *c.c_axis;
+  if (c.c_joint_covariance) sensor.covariance = *c.c_joint_covariance;
+  return sensor;
+}
+
+}  // namespace
+
+Eigen::Vector3d controllerSigma(const CalibrationFile& c, const Eigen::Matrix3d& base_covariance_mm2) {
+  const Eigen::Matrix3d m = c.robot_axes.baseFromController();
+  return (m.transpose() * base_covariance_mm2 * m).diagonal().cwiseMax(0.0).cwiseSqrt();
+}
+
+std::optional<Eigen::Matrix3d> seenReachCovariance(const CalibrationFile& c, const Eigen::Vector3d& sensor_mm,
+                                                   const Eigen::Matrix3d& base_R_tool, double seen_c_deg,
+                                                   double reach_c_deg) {
+  if (!c.c_sensor_after || !c.c_axis || !c.c_joint_covariance) return std::nullopt;
+  const Eigen::Vector3d corrected = c.sensor_correction ? Eigen::Vector3d(c.sensor_correction->matrix * sensor_mm)
+                                                        : sensor_mm;
+  return turningSensorOf(c, base_R_tool).locateCovariance(corrected, seen_c_deg, reach_c_deg);
+}
+
 LocatedPoint locatePoint(const CalibrationFile& c, const Eigen::Vector3d& sensor_mm, const Eigen::Vector3d& robot_mm,
-                         const Eigen::Matrix3d& base_R_tool) {
+                         const Eigen::Matrix3d& base_R_tool, std::optional<double> seen_c_deg) {
+  const bool turning = c.c_sensor_after && c.c_axis && !c.eye_to_hand;
+  if (turning && !seen_c_deg) {
+    throw std::invalid_argument(c.file.string() +
+                                ": the sensor turns with the C axis (c_axis.sensor: after_c), so where it sees a point "
+                                "depends on the C angle: give the C angle it saw the point at (--seen-c DEG)");
+  }
+  if (!turning && seen_c_deg) {
+    throw std::invalid_argument(c.file.string() + ": the sensor does not turn with a C axis (" +
+                                (c.c_axis ? "c_axis.sensor: before_c" : "no c_axis") +
+                                "): where it sees a point holds at any C angle; leave out --seen-c");
+  }
   const Eigen::Vector3d corrected = c.sensor_correction ? Eigen::Vector3d(c.sensor_correction->matrix * sensor_mm)
                                                         : sensor_mm;
   const Eigen::Vector3d in_target = c.target_T_sensor.apply(corrected);
   const Eigen::Matrix3d base_R_target = c.eye_to_hand ? Eigen::Matrix3d::Identity() : base_R_tool;
   LocatedPoint out;
-  out.base_mm = (c.eye_to_hand ? Eigen::Vector3d::Zero() : c.robot_axes.toBase(robot_mm)) + base_R_target * in_target;
+  const Eigen::Vector3d robot = c.eye_to_hand ? Eigen::Vector3d::Zero() : c.robot_axes.toBase(robot_mm);
+  if (turning) {
+    // After C (sensor_after_c.h (1)): the point as the sensor at C = 0 would put it, turned about
+    // the axis; its covariance jointly from the transform's and the axis's errors.
+    const calib::TurningSensor sensor = turningSensorOf(c, base_R_tool);
+    out.base_mm = robot + sensor.locate(corrected, *seen_c_deg);
+    out.controller_mm = c.robot_axes.toController(out.base_mm);
+    if (c.c_joint_covariance) {
+      const Eigen::Matrix3d cov_base = sensor.locateCovariance(corrected, *seen_c_deg);
+      out.sigma_mm = cov_base.diagonal().cwiseMax(0.0).cwiseSqrt();
+      out.controller_sigma_mm = controllerSigma(c, cov_base);
+      out.covariance_mm2 = cov_base;
+    }
+    return out;
+  }
+  out.base_mm = robot + base_R_target * in_target;
   out.controller_mm = c.robot_axes.toController(out.base_mm);
   if (c.rotation_sigma_deg && c.translation_sigma_mm) {
     const Eigen::Matrix3d cov_target = calib::pointCovariance(c.target_T_sensor.rotation * corrected,
@@ -570,7 +661,8 @@ Eigen::Vector3d robotForTcp(const CalibrationFile& c, const Eigen::Vector3d& tar
   if (!c.c_axis) {
     throw std::invalid_argument(c.file.string() +
                                 ": has no C axis (c_axis): calibrate a dataset with c_axis: {sensor: before_c} and "
-                                "one marker touched at 4 or more C angles (docs/dataset-format.md, \"A C axis\")");
+                                "one marker touched at 4 or more C angles, or {sensor: after_c} with captures at 3 or "
+                                "more C angles and a touch (docs/dataset-format.md, \"A C axis\")");
   }
   return c.robot_axes.toController(c.c_axis->robotFor(target_base_mm, c_deg));
 }

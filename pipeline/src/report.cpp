@@ -60,6 +60,11 @@ const calib::SolveResult& movesOf(const CalibrationRun& run) {
   return run.eye_in_hand ? *run.eye_in_hand : kNoMoves;
 }
 
+std::string methodOf(const CalibrationRun& run) {
+  if (run.eye_in_hand) return calib::methodName(run.eye_in_hand->method);
+  return run.after_c ? "sensor_after_c" : "eye_to_hand";
+}
+
 Eigen::Quaterniond quaternion(const Eigen::Matrix3d& r) {
   Eigen::Quaterniond q(r);
   q.normalize();

@@ -35,18 +35,26 @@ void emitRow(YAML::Emitter& out, std::initializer_list<double> values) {
   out << YAML::EndSeq;
 }
 
-/// The C axis the touches measured (sensor before C), or the TCP found on it; nullptr otherwise.
+/// The C axis the touches measured (sensor before C), or the TCP found on it, or the axis the
+/// sensor after C turns about; nullptr otherwise.
 const calib::ToolAxisResult* cAxisOf(const CalibrationRun& run) {
+  if (run.after_c) return run.after_c->ok() ? &run.after_c->axis : nullptr;
   if (!run.c_axis) return nullptr;
   const calib::ToolAxisStatus st = run.c_axis->status;
   return st == calib::ToolAxisStatus::ok || st == calib::ToolAxisStatus::tool_on_axis ? &*run.c_axis : nullptr;
 }
 
 /// docs/outputs.md, c_axis: where the TCP goes as C turns, tcp(C) = robot + offset_at(C) (calib/c_axis/tool_axis.h (1)).
-void emitCAxis(YAML::Emitter& out, const calib::ToolAxisResult& a) {
+/// After C (calib/c_axis/sensor_after_c.h (1)) the sensor turns about the same axis: its comment says so.
+/// `joint`: after C, the pose's and the axis's joint covariance (calib::TurningSensor's), else null.
+void emitCAxis(YAML::Emitter& out, const calib::ToolAxisResult& a, bool sensor_after,
+               const Eigen::Matrix<double, 11, 11>* joint) {
   out << YAML::Key << "c_axis" << YAML::Value;
   alignedComment(out, "the TCP at C: robot + (I - Rot(direction, encoder_scale * C)) (-tcp_offset)", 1);
-  out << YAML::BeginMap << YAML::Key << "sensor" << YAML::Value << "before_c";
+  out << YAML::BeginMap << YAML::Key << "sensor" << YAML::Value << (sensor_after ? "after_c" : "before_c");
+  if (sensor_after) {
+    alignedComment(out, "the sensor turns with the tool: tool_T_sensor is at C = 0, the tool frame turns with C");
+  }
   if (a.status == calib::ToolAxisStatus::tool_on_axis) {
     out << YAML::Key << "tcp_on_axis" << YAML::Value << true;
     alignedComment(out, "the TCP stays put as C turns: nothing to correct");
@@ -83,6 +91,20 @@ void emitCAxis(YAML::Emitter& out, const calib::ToolAxisResult& a) {
     out << YAML::EndSeq;
   }
   out << YAML::EndSeq;
+  if (joint) {
+    out << YAML::Key << "joint_covariance" << YAML::Value;
+    alignedComment(out,
+                   "of (theta_x, theta_y, theta_z rad, tilt_x, tilt_y rad, a_1, a_2 mm, encoder_scale, v_1, v_2, "
+                   "v_along mm): calib/c_axis/sensor_after_c.h, TurningSensor",
+                   1);
+    out << YAML::Flow << YAML::BeginSeq;
+    for (int i = 0; i < 11; ++i) {
+      out << YAML::Flow << YAML::BeginSeq;
+      for (int j = 0; j < 11; ++j) out << (*joint)(i, j);
+      out << YAML::EndSeq;
+    }
+    out << YAML::EndSeq;
+  }
   out << YAML::EndMap;
 }
 
@@ -127,9 +149,7 @@ std::string calibrationYaml(const CalibrationRun& run) {
     out << YAML::EndMap;
   } else {
     out << YAML::Key << "uncertainty" << YAML::Value << YAML::Null;
-    alignedComment(out, "not estimated by method '" +
-                            std::string(run.eye_in_hand ? calib::methodName(run.eye_in_hand->method) : "eye_to_hand") +
-                            "'");
+    alignedComment(out, "not estimated by method '" + reporting::methodOf(run) + "'");
   }
   if (s.sensor_correction.applied) {
     // docs/outputs.md, sensor_correction: p = C * p_sensor, then p_tool = rotation * p + translation.
@@ -165,7 +185,8 @@ std::string calibrationYaml(const CalibrationRun& run) {
     out << YAML::Key << "controller_axes" << YAML::Value;
     alignedComment(out, mounting == Mounting::eye_to_hand
                             ? "p_controller = matrix * p_sensor + translation"
-                            : "p_controller = robot + matrix * p_sensor + translation",
+                        : run.after_c ? "p_controller = robot + matrix * p_sensor + translation, at C = 0 (locate --seen-c)"
+                                      : "p_controller = robot + matrix * p_sensor + translation",
                    1);
     out << YAML::BeginMap << YAML::Key << "matrix" << YAML::Value << YAML::Flow << YAML::BeginSeq;
     for (int i = 0; i < 3; ++i) emitRow(out, {cm(i, 0), cm(i, 1), cm(i, 2)});
@@ -174,7 +195,10 @@ std::string calibrationYaml(const CalibrationRun& run) {
     emitRow(out, {ct.x(), ct.y(), ct.z()});
     out << YAML::EndMap;
   }
-  if (axis) emitCAxis(out, *axis);
+  if (axis) {
+    const bool after = run.after_c.has_value();
+    emitCAxis(out, *axis, after, after && run.after_c->uncertainty ? &run.after_c->joint_covariance : nullptr);
+  }
   out << YAML::Key << "dataset" << YAML::Value << YAML::DoubleQuoted
       << fs::absolute(run.dataset.file).lexically_normal().string();
   out << YAML::Key << "created" << YAML::Value << isoNow();

@@ -43,6 +43,8 @@ std::vector<const calib::CheckResult*> seenChecks(const calib::Calibration& s);
 /// The moves' diagnostics of a run (the eye-in-hand solve's result); a fixed sensor has none: an
 /// empty one, whose keys report.json still writes (docs/outputs.md).
 const calib::SolveResult& movesOf(const CalibrationRun& run);
+/// report.json's solve.method: the eye-in-hand method, "eye_to_hand" or "sensor_after_c".
+std::string methodOf(const CalibrationRun& run);
 
 /// The (capture, marker) observations the eye-in-hand solve left out as outliers of the rotation
 /// fit; empty without one (a fixed sensor, or before the solve).

@@ -101,10 +101,16 @@ std::vector<std::vector<double>> captureResiduals(const CalibrationRun& run,
   std::vector<std::vector<std::pair<int, Eigen::Vector3d>>> base(run.captures.size());
   for (std::size_t k = 0; k < run.captures.size(); ++k) {
     const CaptureResult& c = run.captures[k];
-    const Eigen::Vector3d robot = ds.captures[static_cast<std::size_t>(c.index)].robot_mm;
+    const CaptureSpec& spec = ds.captures[static_cast<std::size_t>(c.index)];
+    const Eigen::Vector3d robot = spec.robot_mm;
+    // A sensor after C: its pose at the capture's C angle (sensor_after_c.h (1)).
+    const std::optional<Eigen::Isometry3d> turned =
+        run.after_c && run.after_c->ok() ? std::optional<Eigen::Isometry3d>(run.after_c->baseOffsetSensorAt(spec.c_deg.value_or(0.0)))
+                                         : std::nullopt;
     for (const auto& m : c.markers) {
       if (!m.valid() || m.id < 0 || m.id >= markers) continue;
-      const Eigen::Vector3d b = robot + r * Eigen::Vector3d(m.x, m.y, m.z);
+      const Eigen::Vector3d p(m.x, m.y, m.z);
+      const Eigen::Vector3d b = robot + (turned ? Eigen::Vector3d(*turned * p) : Eigen::Vector3d(r * p));
       base[k].emplace_back(m.id, b);
       if (outliers.count({c.index, m.id})) continue;
       sum[static_cast<std::size_t>(m.id)] += b;
@@ -213,6 +219,7 @@ std::string summarySection(const CalibrationRun& run) {
     const Eigen::Quaterniond q = quaternion(s.rotation);
     h << (run.dataset.mounting == Mounting::eye_to_hand ? "<p>base_T_sensor (p_base = R p_sensor + t, mm)"
                                                         : "<p>tool_T_sensor (p_tool = R p_sensor + t, mm)");
+    if (run.after_c) h << " at C = 0, the sensor turning with the tool about the <a href='#c-axis'>C axis</a>";
     if (s.best_effort) h << " — <strong class='warn'>BEST EFFORT: the contacts disagree</strong>";
     h << "</p><div class='scroll'><table><tr><th colspan='3'>R</th><th>t (mm)</th></tr>";
     for (int i = 0; i < 3; ++i) {
@@ -450,20 +457,38 @@ std::string residualsSection(const CalibrationRun& run) {
   const Dataset& ds = run.dataset;
   std::ostringstream h;
   h << "<section id='residuals'><h2>Residuals</h2><div class='row'>";
-  const int markers = std::max(ds.board.markerCount(), 1);
-  std::vector<BoardCell> cells(static_cast<std::size_t>(markers));
-  double top = 0.0;
-  const std::set<int> outlier_markers(moves.outlier_markers.begin(), moves.outlier_markers.end());
-  for (const auto& m : moves.displacement.markers) {
-    if (m.marker < 0 || m.marker >= markers) continue;
-    const bool outlier = outlier_markers.count(m.marker) > 0;
-    cells[static_cast<std::size_t>(m.marker)] = {outlier ? BoardCell::left_out : BoardCell::value, m.rms_mm,
-                                                 outlier ? "outlier in some capture" : ""};
-    if (!outlier) top = std::max(top, m.rms_mm);
+  if (run.after_c) {
+    // The sensor after C: each capture against the whole fit at its C angle (sensor_after_c.h (1)).
+    const calib::SensorAfterCResult& r = *run.after_c;
+    std::vector<std::string> ids;
+    std::vector<double> rms;
+    std::vector<bool> worst;
+    for (std::size_t k = 0; k < r.capture_rms_mm.size() && k < ds.captures.size(); ++k) {
+      ids.push_back(fmt::format("{} ({:g} deg)", ds.captures[k].id, ds.captures[k].c_deg.value_or(0.0)));
+      rms.push_back(r.capture_rms_mm[k]);
+      worst.push_back(!r.ok() && r.concerns.captures == std::vector<int>{static_cast<int>(k)});
+    }
+    h << barChart("capture-rms",
+                  fmt::format("Per capture (at its C angle): its markers' residual RMS against the fit (mm); overall "
+                              "RMS {:.4f} mm; red: the capture the refusal names",
+                              r.rms_mm),
+                  ids, rms, worst);
+  } else {
+    const int markers = std::max(ds.board.markerCount(), 1);
+    std::vector<BoardCell> cells(static_cast<std::size_t>(markers));
+    double top = 0.0;
+    const std::set<int> outlier_markers(moves.outlier_markers.begin(), moves.outlier_markers.end());
+    for (const auto& m : moves.displacement.markers) {
+      if (m.marker < 0 || m.marker >= markers) continue;
+      const bool outlier = outlier_markers.count(m.marker) > 0;
+      cells[static_cast<std::size_t>(m.marker)] = {outlier ? BoardCell::left_out : BoardCell::value, m.rms_mm,
+                                                   outlier ? "outlier in some capture" : ""};
+      if (!outlier) top = std::max(top, m.rms_mm);
+    }
+    h << boardMap(ds.board, cells, niceCeil(top), "marker-rms",
+                  fmt::format("Displacement residual per marker, RMS over {} capture pairs (mm); overall RMS {:.4f} mm",
+                              moves.displacement.pairs.size(), moves.displacement.rms_mm));
   }
-  h << boardMap(ds.board, cells, niceCeil(top), "marker-rms",
-                fmt::format("Displacement residual per marker, RMS over {} capture pairs (mm); overall RMS {:.4f} mm",
-                            moves.displacement.pairs.size(), moves.displacement.rms_mm));
   std::vector<std::string> labels;
   std::vector<double> values;
   std::vector<bool> flagged;
@@ -472,7 +497,9 @@ std::string residualsSection(const CalibrationRun& run) {
     values.push_back(c.disagreement_mm);
     flagged.push_back(!c.inlier);
   }
-  h << barChart("contacts", "Contact disagreement with the consensus translation (mm); red: outside the consensus",
+  h << barChart("contacts",
+                run.after_c ? "Contact residual against the fit at its C angle (mm); red: left out"
+                            : "Contact disagreement with the consensus translation (mm); red: outside the consensus",
                 labels, values, flagged)
     << "</div></section>";
   return h.str();
@@ -523,15 +550,25 @@ std::string scalesSection(const CalibrationRun& run) {
   return h.str();
 }
 
-/// The C axis the contacts measured (sensor before C; docs/dataset-format.md, "A C axis").
+/// The C axis the contacts measured (sensor before C), or the sensor's turns and the touches (after
+/// C; docs/dataset-format.md, "A C axis").
 std::string cAxisSection(const CalibrationRun& run) {
   if (!run.c_axis || !run.c_axis->ok()) return {};
   const calib::ToolAxisResult& a = *run.c_axis;
+  const calib::SensorAfterCResult* after = run.after_c ? &*run.after_c : nullptr;
   std::ostringstream h;
-  h << "<section id='c-axis'><h2>C axis</h2><p>Fitted to " << a.angles << " C angles over "
-    << fmt::format("{:.0f}", a.span_deg) << " deg of the turn (residual RMS " << fmt::format("{:.3f}", a.rms_mm)
-    << " mm); every contact and check was moved to where the TCP stood at its angle.</p>"
-    << "<table><tr><th class='l'>quantity</th><th>measured</th><th>1 sigma</th><th class='l'>what it means</th></tr>";
+  h << "<section id='c-axis'><h2>C axis</h2><p>";
+  if (after) {
+    h << "The sensor turns with the tool: the captures at " << after->angles.size() << " C angles (turns up to "
+      << fmt::format("{:.0f}", after->span_deg) << " deg apart; residual RMS " << fmt::format("{:.3f}", after->rms_mm)
+      << " mm) give the rotation, the axis and the sensor's position across it, the touches at their own angles "
+      << "the rest; tool_T_sensor is the sensor's pose at C = 0.</p>";
+  } else {
+    h << "Fitted to " << a.angles << " C angles over " << fmt::format("{:.0f}", a.span_deg)
+      << " deg of the turn (residual RMS " << fmt::format("{:.3f}", a.rms_mm)
+      << " mm); every contact and check was moved to where the TCP stood at its angle.</p>";
+  }
+  h << "<table><tr><th class='l'>quantity</th><th>measured</th><th>1 sigma</th><th class='l'>what it means</th></tr>";
   auto row = [&](const char* name, const std::string& value, const std::string& sigma, const std::string& meaning) {
     h << "<tr><td class='l'>" << name << "</td><td class='n'>" << htmlEscape(value) << "</td><td>" << htmlEscape(sigma)
       << "</td><td class='l'>" << htmlEscape(meaning) << "</td></tr>";
@@ -544,7 +581,26 @@ std::string cAxisSection(const CalibrationRun& run) {
       fmt::format("the circle the TCP turns on: up to {:.3f} mm off at C = 180 deg uncorrected", 2.0 * a.radius_mm));
   row("encoder scale", fmt::format("{:.5f}", a.encoder_scale), fmt::format("{:.5f}", a.encoder_scale_sigma),
       a.encoder_scale < 0 ? "C counts the other way (clockwise seen from above)" : "the angle turned per degree read");
-  h << "</table></section>";
+  if (after) {
+    const Eigen::Vector3d& v = after->sensor_offset_from_axis_mm;
+    row("sensor's radius", fmt::format("{:.3f} mm", after->sensor_radius_mm), "",
+        fmt::format("the sensor frame's origin from the axis at C = 0: [{:.3f}, {:.3f}, {:.3f}] mm, base", v.x(), v.y(),
+                    v.z()));
+  }
+  h << "</table>";
+  if (after) {
+    // The encoder check: per C angle, the turn the sensor saw against the reading.
+    h << "<p>The encoder check: per C angle read, the turn the sensor saw from the first angle, and what it "
+      << "differs by from the encoder scale times the reading (within its noise when the encoder reads true).</p>"
+      << "<table><tr><th>C read</th><th>captures</th><th>turn seen</th><th>seen - scale x read</th></tr>";
+    for (const calib::AngleRow& row_at : after->angles) {
+      h << "<tr><td class='n'>" << fmt::format("{:.2f} deg", row_at.c_deg) << "</td><td class='n'>"
+        << row_at.captures.size() << "</td><td class='n'>" << fmt::format("{:.3f} deg", row_at.seen_turn_deg)
+        << "</td><td class='n'>" << fmt::format("{:+.4f} deg", row_at.residual_deg) << "</td></tr>";
+    }
+    h << "</table>";
+  }
+  h << "</section>";
   return h.str();
 }
 
@@ -567,7 +623,8 @@ std::string reportHtml(const CalibrationRun& run) {
     // Only what the solve got to: checks predicted, contacts weighed, moves analysed.
     const calib::Calibration* s = run.calibration();
     const bool checked = s && !seenChecks(*s).empty();
-    const bool weighed = s && !s->contacts.empty() && !movesOf(run).displacement.markers.empty();
+    const bool weighed = s && !s->contacts.empty() &&
+                         (!movesOf(run).displacement.markers.empty() || (run.after_c && !run.after_c->capture_rms_mm.empty()));
     const bool moved = s != nullptr;
     h << refusalSection(run) << "<nav><a href='#refusal'>Refusal</a>" << (checked ? "<a href='#checks'>Checks</a>" : "")
       << "<a href='#captures'>Captures</a>" << (weighed ? "<a href='#residuals'>Residuals</a>" : "")

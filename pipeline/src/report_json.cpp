@@ -18,6 +18,7 @@ using reporting::finiteOrNull;
 using reporting::isoNow;
 using reporting::markerName;
 using reporting::mat;
+using reporting::methodOf;
 using reporting::movesOf;
 using reporting::outlierObservations;
 using reporting::quaternion;
@@ -288,6 +289,73 @@ json cAxisJson(const CalibrationRun& run) {
   return out;
 }
 
+/// c_axis of a sensor after C (docs/outputs.md): the axis as before C, what the captures measure
+/// of the sensor's turn, and the encoder check per C angle.
+json afterCJson(const CalibrationRun& run) {
+  const Dataset& ds = run.dataset;
+  const calib::SensorAfterCResult& r = *run.after_c;
+  const calib::ToolAxisResult& a = r.axis;
+  json out = {{"sensor", "after_c"},
+              // ok; else the solve's reason, or its status when a later gate (the checks') refused.
+              {"status", r.ok() ? std::string("ok")
+                                : r.reason != calib::AfterCReason::none ? std::string(calib::afterCReasonName(r.reason))
+                                                                       : std::string(calib::statusName(r.status))},
+              {"message", r.message},
+              {"angles", r.angles.size()},
+              {"span_deg", r.span_deg},
+              {"turn_deg", r.turn_deg},
+              {"translation_fixed", r.translation_fixed}};
+  // The axis once the fit ran (its tilt and scale also without a touch; its offset only with one).
+  const bool fitted = a.ok() || r.reason == calib::AfterCReason::translation_unfixed;
+  if (fitted) {
+    out["direction"] = vec(a.direction_base);
+    out["tilt_deg"] = a.tilt_deg;
+    out["tilt_sigma_deg"] = a.tilt_sigma_deg;
+    out["tilt_azimuth_deg"] = a.tilt_azimuth_deg;
+    out["encoder_scale"] = a.encoder_scale;
+    out["encoder_scale_sigma"] = a.encoder_scale_sigma;
+    out["sensor_offset_from_axis"] = vec(r.sensor_offset_from_axis_mm);
+    out["sensor_radius_mm"] = r.sensor_radius_mm;
+    if (r.translation_fixed) {
+      out["tcp_offset"] = vec(a.offset_mm);
+      out["tcp_offset_sigma_mm"] = a.offset_sigma_mm;
+      out["radius_mm"] = a.radius_mm;
+      out["radius_sigma_mm"] = a.radius_sigma_mm;
+    } else {
+      out["tcp_offset"] = nullptr;
+    }
+    out["touch_noise_factor"] = r.touch_noise_factor;
+    out["rms_mm"] = r.rms_mm;
+    out["chi_square"] = r.chi_square;
+    out["dof"] = r.dof;
+  }
+  json angles = json::array();
+  for (const calib::AngleRow& row : r.angles) {
+    json ids = json::array();
+    for (const int k : row.captures) {
+      if (k >= 0 && static_cast<std::size_t>(k) < ds.captures.size()) ids.push_back(ds.captures[static_cast<std::size_t>(k)].id);
+    }
+    json entry = {{"c_deg", row.c_deg}, {"captures", ids}};
+    if (fitted) {
+      entry["seen_turn_deg"] = row.seen_turn_deg;
+      entry["residual_deg"] = row.residual_deg;
+    }
+    angles.push_back(entry);
+  }
+  out["encoder"] = angles;
+  if (fitted) {
+    json captures = json::array();
+    for (std::size_t k = 0; k < ds.captures.size() && k < r.capture_rms_mm.size(); ++k) {
+      json row = {{"capture", ds.captures[k].id}, {"c_deg", ds.captures[k].c_deg.value_or(0.0)},
+                  {"rms_mm", r.capture_rms_mm[k]}};
+      if (k < r.robot_correction_mm.size()) row["robot_correction"] = vec(r.robot_correction_mm[k]);
+      captures.push_back(row);
+    }
+    out["captures"] = captures;
+  }
+  return out;
+}
+
 json reportJson(const CalibrationRun& run) {
   const Dataset& ds = run.dataset;
   json report = {{"format", "gantrycal-report/1"},
@@ -311,7 +379,11 @@ json reportJson(const CalibrationRun& run) {
   report["timings_s"] = timings;
   report["config"] = run.config.values();
   report["verdict"] = verdictJson(runVerdict(run));
-  if (run.c_axis) report["c_axis"] = cAxisJson(run);
+  if (run.after_c) {
+    report["c_axis"] = afterCJson(run);
+  } else if (run.c_axis) {
+    report["c_axis"] = cAxisJson(run);
+  }
   const calib::Calibration* solved = run.calibration();
   if (!solved) {
     report["diagnostics"] = {{"scales", scalesJson(run)}};
@@ -321,7 +393,7 @@ json reportJson(const CalibrationRun& run) {
   const calib::Calibration& s = *solved;
   const calib::SolveResult& m = movesOf(run);
   report["solve"] = {{"status", calib::statusName(s.status)},
-                     {"method", run.eye_in_hand ? calib::methodName(m.method) : "eye_to_hand"},
+                     {"method", methodOf(run)},
                      {"message", s.message},
                      {"refined", m.refined},
                      {"best_effort", s.best_effort},

@@ -38,6 +38,11 @@ double secondsSince(Clock::time_point t0) {
 }
 
 /// "capture 'x': " + message.
+/// Two C readings that are one angle (as calib::SensorAfterCOptions::same_angle_deg has it).
+bool sameCAngle(double a_deg, double b_deg) {
+  return std::abs(a_deg - b_deg) < calib::SensorAfterCOptions{}.same_angle_deg;
+}
+
 std::string forCapture(const CaptureSpec& spec, const std::string& message) {
   return "capture '" + spec.id + "': " + message;
 }
@@ -294,6 +299,17 @@ CaptureResult processCapture(const Dataset& ds, int index, const PipelineConfig&
   return CaptureRun(ds, index, config, options).run();
 }
 
+/// A capture's grid axes in the sensor frame, from all its valid markers with their board
+/// positions (equation (1) of calib/common/board_consistency.h).
+calib::BoardAxes boardAxesOf(const Board& board, const CaptureResult& c) {
+  std::vector<calib::BoardMarkerPosition> positions;
+  for (const auto& m : c.markers) {
+    if (!m.valid()) continue;
+    positions.push_back({board.position(MarkerRef{m.row, m.col, m.id}, c.row_shift_sign), Eigen::Vector3d(m.x, m.y, m.z)});
+  }
+  return calib::fitBoardAxes(positions);
+}
+
 /// The error of a capture whose board is turned or mirrored relative to the reference capture.
 std::string turnedBoardMessage(const Dataset& ds, const CaptureResult& c, const CaptureResult& reference,
                                const std::string& turn, const std::string& evidence) {
@@ -321,16 +337,8 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   const bool charuco = board.pattern == Pattern::charuco;
   const CaptureResult& reference = captures.front();  // indices are defined by the first capture's image
 
-  // 1. The grid axes in the sensor frame, from all valid markers with their board positions
-  //    (equation (1) of calib/common/board_consistency.h); markers missing in a capture do not matter.
-  auto axesOf = [&](const CaptureResult& c) {
-    std::vector<calib::BoardMarkerPosition> positions;
-    for (const auto& m : c.markers) {
-      if (!m.valid()) continue;
-      positions.push_back({board.position(MarkerRef{m.row, m.col, m.id}, c.row_shift_sign), Eigen::Vector3d(m.x, m.y, m.z)});
-    }
-    return calib::fitBoardAxes(positions);
-  };
+  // 1. The grid axes in the sensor frame (boardAxesOf); markers missing in a capture do not matter.
+  auto axesOf = [&](const CaptureResult& c) { return boardAxesOf(board, c); };
   const std::string rows_dir =
       charuco ? fmt::format("corner 0 to {}", board.cols - 1) : fmt::format("[0, 0] to [0, {}]", board.cols - 1);
   const std::string cols_dir = charuco ? fmt::format("corner 0 to {}", (board.rows - 1) * board.cols)
@@ -461,6 +469,21 @@ calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureRe
 }
 
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config) { return config.solve; }
+
+calib::SensorAfterCProblem makeSensorAfterCProblem(const Dataset& ds, const std::vector<CaptureResult>& captures) {
+  calib::SensorAfterCProblem problem;
+  problem.hand_eye = makeProblem(ds, captures);
+  for (const auto& c : ds.captures) problem.capture_c_deg.push_back(c.c_deg.value_or(0.0));
+  for (const auto& t : ds.contacts) problem.contact_c_deg.push_back(t.c_deg.value_or(0.0));
+  for (const auto& t : ds.checks) problem.check_c_deg.push_back(t.c_deg.value_or(0.0));
+  return problem;
+}
+
+calib::SensorAfterCOptions makeSensorAfterCOptions(const PipelineConfig& config) {
+  calib::SensorAfterCOptions options;
+  static_cast<calib::CalibrationOptions&>(options) = config.solve;
+  return options;
+}
 
 calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& ds, const std::vector<CaptureResult>& captures) {
   calib::EyeToHandProblem problem;
@@ -598,10 +621,13 @@ namespace {
 /// capture pairs moved >= 10 mm, the markers both saw), nullopt without such a pair.
 std::optional<double> sensorToRobot(const Dataset& ds, const std::vector<CaptureResult>& captures) {
   if (ds.mounting != Mounting::eye_in_hand) return std::nullopt;
+  // A sensor that turns with C sees a pair at two C angles turned, not only moved.
+  const bool turning = ds.c_axis && ds.c_axis->sensor == CAxisSensor::after_c;
   double sr = 0.0, rr = 0.0;
   for (std::size_t a = 0; a < captures.size(); ++a) {
     for (std::size_t b = a + 1; b < captures.size(); ++b) {
       if (!captures[a].ok || !captures[b].ok) continue;
+      if (turning && !sameCAngle(ds.captures[a].c_deg.value_or(0.0), ds.captures[b].c_deg.value_or(0.0))) continue;
       const double robot = (ds.captures[b].robot_mm - ds.captures[a].robot_mm).norm();
       if (!(robot >= 10.0)) continue;
       std::map<int, Eigen::Vector3d> seen;
@@ -1001,6 +1027,100 @@ Outcome solveMovingSensor(const Dataset& ds, const PipelineConfig& config, const
   return {};
 }
 
+/// checkBoardOrientation, for a sensor that turns with C among the captures at each C angle (the
+/// first at that angle the reference): between angles the board is seen turned by C.
+std::optional<std::string> checkOrientationPerAngle(const Dataset& ds, const std::vector<CaptureResult>& captures,
+                                                    std::vector<std::string>* warnings) {
+  if (!ds.c_axis || ds.c_axis->sensor != CAxisSensor::after_c) return checkBoardOrientation(ds, captures, warnings);
+  std::vector<double> angles;
+  for (const auto& c : ds.captures) {
+    const double a = c.c_deg.value_or(0.0);
+    if (std::none_of(angles.begin(), angles.end(), [&](double x) { return sameCAngle(x, a); })) angles.push_back(a);
+  }
+  for (const double a : angles) {
+    std::vector<CaptureResult> at;
+    for (std::size_t k = 0; k < captures.size() && k < ds.captures.size(); ++k) {
+      if (sameCAngle(ds.captures[k].c_deg.value_or(0.0), a) && captures[k].ok) at.push_back(captures[k]);
+    }
+    if (auto turned = checkBoardOrientation(ds, at, warnings)) return turned;
+  }
+  return std::nullopt;
+}
+
+/// Each capture's valid markers, what checkCAxisMounting compares.
+std::vector<SeenMarkers> seenMarkers(const std::vector<CaptureResult>& captures) {
+  std::vector<SeenMarkers> seen(captures.size());
+  for (std::size_t k = 0; k < captures.size(); ++k) {
+    for (const auto& m : captures[k].markers) {
+      if (!m.valid()) continue;
+      seen[k].ids.push_back(m.id);
+      seen[k].sensor_mm.emplace_back(m.x, m.y, m.z);
+    }
+  }
+  return seen;
+}
+
+/// A sensor declared before C whose capture at another C angle sees the board turned by about
+/// that angle (within a quarter of it, checkCAxisMounting's rule) against the first capture: the
+/// sensor turns with C (c_axis_mounting's message; `told_auto`: `sensor: auto` found it before C, so
+/// the captures contradict each other), nullopt otherwise.
+std::optional<std::string> turnedWithC(const Dataset& ds, const std::vector<CaptureResult>& captures, bool told_auto) {
+  if (!ds.c_axis || ds.c_axis->sensor != CAxisSensor::before_c || captures.empty() || !captures[0].ok) {
+    return std::nullopt;
+  }
+  const calib::BoardAxes reference = boardAxesOf(ds.board, captures[0]);
+  if (!reference.ok) return std::nullopt;
+  const double c0 = ds.captures[0].c_deg.value_or(0.0);
+  for (std::size_t k = 1; k < captures.size() && k < ds.captures.size(); ++k) {
+    const double c = ds.captures[k].c_deg.value_or(0.0);
+    const double turn = std::abs(std::remainder(c - c0, 360.0));
+    if (!captures[k].ok || turn < 5.0) continue;
+    const calib::BoardAxes axes = boardAxesOf(ds.board, captures[k]);
+    if (!axes.ok) continue;
+    const calib::BoardAxesComparison cmp = calib::compareBoardAxes(reference, axes);
+    const bool turned = cmp.turn == calib::BoardTurn::turned || cmp.turn == calib::BoardTurn::turned_180;
+    if (!turned || std::abs(cmp.rotation_deg - turn) > turn / 4.0) continue;
+    return fmt::format(
+        "{}:{}: 'c_axis': {}, but capture '{}' (C {:g} deg) sees the board turned by {:.1f} deg against capture '{}' "
+        "(C {:g} deg), as C turned: {}",
+        ds.file.string(), ds.c_axis->line, told_auto ? "sensor auto found the sensor before C" : "says before_c",
+        captures[k].id, c, cmp.rotation_deg, captures[0].id, c0,
+        told_auto ? "the captures contradict each other (the board or the sensor moved between them); fix it and "
+                    "capture again, or declare the mounting"
+                  : "the sensor turns with the tool; set sensor: after_c (or auto)");
+  }
+  return std::nullopt;
+}
+
+/// The refusal code of a failed sensor-after-C solve: a sensor that does not turn is declared
+/// where it is not (c_axis_mounting); every other by its status.
+const char* afterCRefusal(const calib::SensorAfterCResult& r) {
+  return r.reason == calib::AfterCReason::sensor_not_turning ? "c_axis_mounting" : refusalOf(r.status);
+}
+
+/// The sensor that turns with the tool (calib/c_axis/sensor_after_c.h): the captures at several C
+/// angles give the rotation, the axis and the sensor's position across it; the touches at theirs
+/// the rest.
+Outcome solveTurningSensor(const Dataset& ds, const PipelineConfig& config, CalibrationRun& run) {
+  const auto t_solve = Clock::now();
+  const calib::SensorAfterCProblem problem = makeSensorAfterCProblem(ds, run.captures);
+  calib::SensorAfterCOptions options = makeSensorAfterCOptions(config);
+  options.naming = datasetNaming(ds);
+  // What a marker errs by against the printed grid: part of a check's predicted error.
+  if (run.board_pitch && run.board_pitch->measured) options.noise.marker_bias_sigma_mm = run.board_pitch->residual_rms_mm;
+  run.after_c = calib::solveSensorAfterC(problem, options);
+  run.timings_s["solve"] = secondsSince(t_solve);
+  const calib::SensorAfterCResult& r = *run.after_c;
+  for (const auto& w : r.warnings) run.warnings.push_back(w.message);
+  // The robot's moves are compared with the sensor's at one C angle only: the pitch is the sensor's.
+  if (run.board_pitch) {
+    if (auto w = printScaleWarning(ds.board, *run.board_pitch, false)) run.warnings.push_back(*w);
+  }
+  if (r.axis.ok()) run.c_axis = r.axis;
+  if (!r.ok()) return refused(afterCRefusal(r), r.message);
+  return {};
+}
+
 CalibrationRun calibrateOnce(const Dataset& ds, const PipelineConfig& config, const RunOptions& options);
 
 /// The options of a re-run: the same stages, no pictures (the refused or first run keeps its own).
@@ -1209,23 +1329,34 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
-  // A sensor declared after C: `calibrate` refuses it, and a board seen turned a quarter or more
-  // fails the capture stages (its rows and columns read swapped, or not found) with a message that
-  // is no help here; such a failure at a C angle other than 0 gives the refusal that holds, with
-  // the capture's own message. Any other failure (a file unreadable) is said as it is, and when
-  // the captures pass, the mounting check below still says first whether the data show the
-  // sensor after C at all.
-  if (given.c_axis && !given.c_axis->automatic && given.c_axis->sensor == CAxisSensor::after_c) {
+  // A sensor declared after C with a grid board: refused (prepareCAxis), unless the captures show
+  // the sensor before C, which is then what holds; a turned grid may fail the capture stages
+  // (its rows and columns read swapped), whose message then follows.
+  if (given.c_axis && !given.c_axis->automatic && given.c_axis->sensor == CAxisSensor::after_c &&
+      given.board.isGrid()) {
+    auto boardFailed = [](const CaptureResult& c) {
+      return c.refusal == "board_definition" || c.refusal == "board_not_found" ||
+             c.refusal == "board_plane_not_found" || c.refusal == "board_without_depth";
+    };
+    // Any other failure (an unreadable capture) is said as it is (leaveOutFailedCaptures' order).
+    for (const int code : {kExitInternal, kExitBadInput}) {
+      for (const auto& c : run.captures) {
+        if (!c.ok && c.exit_code == code && !boardFailed(c)) return finish(Outcome{c.exit_code, c.error, c.refusal});
+      }
+    }
+    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
+    if (!mount.refusal.empty() && mount.seen == CAxisSensor::before_c) {
+      return finish(refused(mount.refusal.c_str(), mount.error));
+    }
+    const CAxisPreparation grid = prepareCAxis(given, config.solve.noise);
+    std::string error = grid.error;
     for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
       const CaptureResult& c = run.captures[k];
-      const bool board = c.refusal == "board_definition" || c.refusal == "board_not_found" ||
-                         c.refusal == "board_plane_not_found" || c.refusal == "board_without_depth";
-      if (c.ok || !board || given.captures[k].c_deg.value_or(0.0) == 0.0) continue;
-      const CAxisPreparation after = prepareCAxis(given, config.solve.noise);
-      return finish(refused(after.refusal.c_str(),
-                            after.error + fmt::format(" (capture '{}' at C {:g} deg: {})", c.id,
-                                                      *given.captures[k].c_deg, c.error)));
+      if (c.ok || !boardFailed(c) || given.captures[k].c_deg.value_or(0.0) == 0.0) continue;
+      error += fmt::format(" (capture '{}' at C {:g} deg: {})", c.id, *given.captures[k].c_deg, c.error);
+      break;
     }
+    return finish(refused(grid.refusal.c_str(), error));
   }
   if (auto failed = leaveOutFailedCaptures(given, run)) return finish(*failed);
   if (auto same = checkDistinctCaptures(given, run.captures)) return finish(refused("captures_identical", *same));
@@ -1233,21 +1364,16 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
   // them), then the touches where the TCP stood, for everything below.
   Dataset mounted = given;
   if (given.c_axis) {
-    std::vector<SeenMarkers> seen(run.captures.size());
-    for (std::size_t k = 0; k < run.captures.size(); ++k) {
-      for (const auto& m : run.captures[k].markers) {
-        if (!m.valid()) continue;
-        seen[k].ids.push_back(m.id);
-        seen[k].sensor_mm.emplace_back(m.x, m.y, m.z);
-      }
-    }
-    const CAxisMountEvidence mount = checkCAxisMounting(given, seen);
+    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
     if (!mount.refusal.empty()) return finish(refused(mount.refusal.c_str(), mount.error));
     if (given.c_axis->automatic && mount.seen) {
       mounted.c_axis->sensor = *mount.seen;
       mounted.c_axis->automatic = false;
       run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
     }
+  }
+  if (auto with_c = turnedWithC(mounted, run.captures, given.c_axis && given.c_axis->automatic)) {
+    return finish(refused("c_axis_mounting", *with_c));
   }
   CAxisPreparation c_axis = prepareCAxis(mounted, config.solve.noise);
   run.c_axis = std::move(c_axis.axis);
@@ -1275,9 +1401,10 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
   if (pitch.measured) run.board_pitch = pitch;
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
-  if (auto turned = checkBoardOrientation(ds, run.captures, &run.warnings)) {
+  if (auto turned = checkOrientationPerAngle(ds, run.captures, &run.warnings)) {
     return finish(refused("board_turned", *turned));
   }
+  if (ds.c_axis && ds.c_axis->sensor == CAxisSensor::after_c) return finish(solveTurningSensor(ds, solve_config, run));
   return finish(ds.mounting == Mounting::eye_to_hand ? solveFixedSensor(ds, solve_config, run)
                                                      : solveMovingSensor(ds, solve_config, pitch, run));
 }

@@ -39,6 +39,13 @@ const char* verdictLabel(Verdict::State state) {
 
 namespace {
 
+/// The checks lie on the board; a principal point off shears the sensor's points with depth,
+/// which moves in one plane cannot show (issue 26): off at other depths only.
+constexpr const char* kOtherDepths =
+    "points at other depths than the board's: the checks all lie on the board, and moves in one plane cannot show a "
+    "sensor whose points shear with depth (a principal point off moves them dcx / fx mm per mm of depth); add two "
+    "captures moved along Z by different lengths";
+
 /// What the data verified of the frames, and what no data can show (Verdict::verified).
 void verdictScope(const CalibrationRun& run, Verdict& v) {
   const bool axes = run.dataset.robot_axes_given;
@@ -58,14 +65,16 @@ void verdictScope(const CalibrationRun& run, Verdict& v) {
       v.not_verified.push_back("the robot frame's handedness (the moves lie in one plane): add a capture moved "
                                "along Z");
     }
-    if (!s.handedness_from_moves) {
-      // The checks lie on the board; a principal point off shears the sensor's points with depth,
-      // which moves in one plane cannot show (issue 26): off at other depths only.
-      v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and moves "
-                               "in one plane cannot show a sensor whose points shear with depth (a principal point "
-                               "off moves them dcx / fx mm per mm of depth); add two captures moved along Z by "
-                               "different lengths");
-    }
+    if (!s.handedness_from_moves) v.not_verified.push_back(kOtherDepths);
+  } else if (run.after_c) {
+    // The sensor after C: its solve takes the robot's frame as declared and measures no shear.
+    v.not_verified.push_back(
+        "the robot frame's handedness against the sensor's: the sensor-after-C solve does not test it" +
+        (axes ? " (robot_axes " + run.dataset.robot_axes.toString() + " is taken as declared)"
+              : std::string("; declare robot_axes in dataset.yaml if the controller counts an axis the other way")));
+    v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and the "
+                             "sensor-after-C solve does not test a sensor whose points shear with depth (a principal "
+                             "point off moves them dcx / fx mm per mm of depth)");
   } else if (run.eye_to_hand) {
     v.verified.push_back("the touch frame's X and Y against the sensor's (the sensor looks down at the board)");
     if (axes) {
@@ -113,7 +122,7 @@ Verdict runVerdict(const CalibrationRun& run) {
   }
   if (v.tolerance_mm <= 0) {
     v.reason = "Not verified: the checks have no expected error to derive a tolerance from (method '" +
-               std::string(calib::methodName(movesOf(run).method)) + "'); give one with --tolerance MM.";
+               reporting::methodOf(run) + "'); give one with --tolerance MM.";
     return v;
   }
   const calib::CheckResult* worst = seen.front();

@@ -3,6 +3,7 @@
 // random C angles against an oracle handed the true marker positions, and every refusal.
 #include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/c_axis/sensor_after_c.h"
+#include "gantrycal/calib/conventions.h"
 #include "gantrycal/calib/eye_in_hand/synthetic.h"
 
 #include <catch2/catch.hpp>
@@ -305,24 +306,39 @@ TEST_CASE("sensor after C: a robot without recording noise, and contacts noisier
     CHECK(errorOf(r, cell).tail<3>().norm() < 0.1);
     for (const Eigen::Vector3d& d : r.robot_correction_mm) CHECK(d.norm() == 0.0);
   }
-  SECTION("10 contacts scattering 2x their prior: taken as that noisy, said") {
+  SECTION("10 contacts scattering 2x their prior, one draw: taken as that noisy, said") {
     AfterCCell cell = cellOf(0.3, 22.0, 1.0, 10);
     cell.contact_sigma_mm = 0.06;
     SensorAfterCOptions options = optionsOf(cell);
     options.noise.contact_sigma_mm = 0.03;
-    int widened = 0, said = 0, ok = 0;
-    for (std::uint32_t seed = 40; seed < 50; ++seed) {
-      const SensorAfterCResult r = solveSensorAfterC(drawOf(cell, defaultStops(), seed).problem, options);
-      if (!r.ok()) continue;
-      ++ok;
-      widened += r.touch_noise_factor > 1.3 ? 1 : 0;
-      for (const Warning& w : r.warnings) said += w.kind == WarningKind::contacts_scatter ? 1 : 0;
-      CHECK(r.noise.contact.used_mm == Approx(0.03 * r.touch_noise_factor));
-    }
-    CHECK(ok == 10);
-    CHECK(widened >= 8);
-    CHECK(said >= 5);
+    const SensorAfterCResult r = solveSensorAfterC(drawOf(cell, defaultStops(), 40).problem, options);
+    INFO(r.message);
+    REQUIRE(r.ok());
+    CHECK(r.touch_noise_factor > 1.3);
+    CHECK(r.noise.contact.used_mm == Approx(0.03 * r.touch_noise_factor));
   }
+}
+
+// The rates below (10 draws each) are statistics: the sanitizer pass leaves them out (scripts/test),
+// the single draws above run there.
+TEST_CASE("sensor after C rates: 10 contacts scattering 2x their prior are taken as that noisy, said",
+          "[calib][c_axis]") {
+  AfterCCell cell = cellOf(0.3, 22.0, 1.0, 10);
+  cell.contact_sigma_mm = 0.06;
+  SensorAfterCOptions options = optionsOf(cell);
+  options.noise.contact_sigma_mm = 0.03;
+  int widened = 0, said = 0, ok = 0;
+  for (std::uint32_t seed = 40; seed < 50; ++seed) {
+    const SensorAfterCResult r = solveSensorAfterC(drawOf(cell, defaultStops(), seed).problem, options);
+    if (!r.ok()) continue;
+    ++ok;
+    widened += r.touch_noise_factor > 1.3 ? 1 : 0;
+    for (const Warning& w : r.warnings) said += w.kind == WarningKind::contacts_scatter ? 1 : 0;
+    CHECK(r.noise.contact.used_mm == Approx(0.03 * r.touch_noise_factor));
+  }
+  CHECK(ok == 10);
+  CHECK(widened >= 8);
+  CHECK(said >= 5);
 }
 
 TEST_CASE("sensor after C: a capture whose robot position is recorded 0.5 mm off is named", "[calib][c_axis]") {
@@ -454,6 +470,62 @@ TEST_CASE("sensor after C accuracy: over many draws the 1 sigma covers the error
   CHECK(exact_rms / exact_oracle_rms < 1.4);  // the marker's own 3 unknowns: what the oracle is handed
 }
 
+TEST_CASE("sensor after C accuracy: a point the sensor sees at a C angle is located within the 1 sigma of "
+          "TurningSensor's joint covariance", "[calib][c_axis][accuracy]") {
+  // 40 draws of random cells (as above); per draw the check markers as the sensor sees them
+  // (noise-free) at random C angles, located in base (TurningSensor::locate) and the controller's
+  // position for the TCP on them at another random angle: their errors against the truth over
+  // locateCovariance, RMS Mahalanobis per dof. The turned point's errors and the axis's are
+  // correlated (the touch fixes both): summing them as independent would overstate the sigma up
+  // to sqrt(5) times at C = 180.
+  std::mt19937 rng(4029);
+  std::uniform_real_distribution<double> tilt(0.0, 0.5), radius(5.0, 40.0), scale(0.995, 1.005),
+      angle(0.0, 360.0);
+  double seen_m2 = 0.0, reach_m2 = 0.0, independent_m2 = 0.0;
+  int points = 0;
+  for (int d = 0; d < 40; ++d) {
+    const AfterCCell cell = cellOf(tilt(rng), radius(rng), scale(rng));
+    const Draw draw = drawOf(cell, defaultStops(), 7000 + static_cast<std::uint32_t>(d), {0.0, 90.0, 200.0, 300.0}, {});
+    const SensorAfterCResult r = solveSensorAfterC(draw.problem, optionsOf(cell));
+    if (!r.ok()) continue;
+    const TurningSensor sensor = r.turningSensor();
+    const Eigen::Vector3d robot = draw.problem.hand_eye.robot_mm.front();
+    for (int h = 0; h < 8; ++h) {
+      const int marker = cell.scene.check_markers[static_cast<std::size_t>(h)];
+      const Eigen::Vector3d q = draw.truth_markers[static_cast<std::size_t>(marker)];
+      const double seen = angle(rng), reach = angle(rng);
+      const Eigen::Vector3d x = cell.sensorAt(seen).inverse() * (q - robot);
+      const Eigen::Vector3d e_seen = robot + sensor.locate(x, seen) - q;
+      const Eigen::Matrix3d c_seen = sensor.locateCovariance(x, seen);
+      seen_m2 += e_seen.dot(c_seen.ldlt().solve(e_seen)) / 3.0;
+      const Eigen::Vector3d e_reach = robot + sensor.locate(x, seen, reach) - (q - cell.tcpOffsetAt(reach));
+      reach_m2 += e_reach.dot(sensor.locateCovariance(x, seen, reach).ldlt().solve(e_reach)) / 3.0;
+      // The same with the pose's and the axis's errors summed as independent (what it must not be).
+      const Eigen::Matrix3d turn = r.axis.turnAt(seen);
+      const Eigen::Vector3d w = r.base_R_tool * (r.rotation * x + r.translation_mm);
+      const Eigen::Matrix3d pose = pointCovariance(r.rotation * x, r.uncertainty->translation_mm,
+                                                   radFromDeg(r.uncertainty->rotation_deg));
+      const Eigen::Matrix3d independent =
+          turn * r.base_R_tool * pose * r.base_R_tool.transpose() * turn.transpose() + r.axis.carriedCovariance(w, seen);
+      independent_m2 += e_seen.dot(independent.ldlt().solve(e_seen)) / 3.0;
+      ++points;
+    }
+  }
+  const double seen_rms = std::sqrt(seen_m2 / points), reach_rms = std::sqrt(reach_m2 / points),
+               independent_rms = std::sqrt(independent_m2 / points);
+  if (std::getenv("GANTRYCAL_PRINT_FIGURES")) {
+    std::printf("sensor after C, %d located points: RMS Mahalanobis per dof %.3f (seen), %.3f (the TCP on it at "
+                "another angle); summed as independent %.3f\n",
+                points, seen_rms, reach_rms, independent_rms);
+  }
+  REQUIRE(points >= 300);
+  CHECK(seen_rms > 0.75);
+  CHECK(seen_rms < 1.33);
+  CHECK(reach_rms > 0.75);
+  CHECK(reach_rms < 1.33);
+  CHECK(independent_rms < 0.75);  // overstated: why calibration.yaml carries the joint covariance
+}
+
 TEST_CASE("sensor after C accuracy: a sensor noisier than its prior is measured, the 1 sigma still covering the "
           "error",
           "[calib][c_axis][accuracy]") {
@@ -482,7 +554,7 @@ TEST_CASE("sensor after C accuracy: a sensor noisier than its prior is measured,
   CHECK(rms > 0.7);
 }
 
-TEST_CASE("sensor after C: a robot position 0.2 mm off (20 sigma) is named by leaving it out", "[calib][c_axis]") {
+TEST_CASE("sensor after C rates: a robot position 0.2 mm off (20 sigma) is named by leaving it out", "[calib][c_axis]") {
   // In the whole fit the axis's parameters take up part of one capture's offset; left out, the
   // others put its markers where they are, 0.2 mm from where its robot says (0.1 mm: 8 of 10).
   const AfterCCell cell = cellOf(0.3, 22.0, 1.0);
@@ -496,7 +568,7 @@ TEST_CASE("sensor after C: a robot position 0.2 mm off (20 sigma) is named by le
   CHECK(named == 10);
 }
 
-TEST_CASE("sensor after C: one contact 0.3 mm off among six is named by leaving it out", "[calib][c_axis]") {
+TEST_CASE("sensor after C rates: one contact 0.3 mm off among six is named by leaving it out", "[calib][c_axis]") {
   // Six contacts (15 dof): scatter alone would be taken as noise up to 3x; one that stands out
   // against the others is named instead.
   const AfterCCell cell = cellOf(0.3, 22.0, 1.0, 6);

@@ -340,3 +340,65 @@ TEST_CASE("tool axis: C counted the other way is found and said, the offset stil
   CHECK(said);
   for (const auto& w : r.warnings) CHECK(w.find("the C encoder reads") == std::string::npos);  // -1 is no scale error
 }
+
+namespace {
+
+/// The axis of (tilt_x, tilt_y rad, a_1, a_2 mm, s), as tool_axis.h parametrizes its covariance.
+ToolAxisResult axisOf(const Eigen::Matrix<double, 5, 1>& x) {
+  const Eigen::Vector3d tilt(x(0), x(1), 0.0);
+  const Eigen::Matrix3d basis =
+      tilt.norm() > 0.0 ? Eigen::AngleAxisd(tilt.norm(), tilt.normalized()).toRotationMatrix() : Eigen::Matrix3d::Identity();
+  ToolAxisResult a;
+  a.status = ToolAxisStatus::ok;
+  a.direction_base = basis.col(2);
+  a.offset_mm = -(x(2) * basis.col(0) + x(3) * basis.col(1));
+  a.encoder_scale = x(4);
+  return a;
+}
+
+}  // namespace
+
+TEST_CASE("tool axis: a point carried by the turning part goes about the axis, its covariance the axis's through "
+          "the turn", "[calib][c_axis]") {
+  Eigen::Matrix<double, 5, 1> x;
+  x << 0.004, -0.003, -20.0, 8.0, 1.002;
+  ToolAxisResult a = axisOf(x);
+  // A covariance with correlations (positive definite).
+  Eigen::Matrix<double, 5, 5> l = Eigen::Matrix<double, 5, 5>::Zero();
+  l.diagonal() << 1e-4, 2e-4, 0.02, 0.03, 1e-4;
+  l(2, 0) = 1e-3;
+  l(4, 3) = 2e-5;
+  a.covariance = l * l.transpose();
+  const Eigen::Vector3d w(40.0, -70.0, 55.0);
+  // At C = 0 the point stays; the turn keeps its distance from the axis and its height along it.
+  CHECK((a.carriedAt(w, 0.0) - w).norm() < 1e-12);
+  CHECK(a.carriedCovariance(w, 0.0).norm() < 1e-18);
+  const Eigen::Vector3d axis_point = -a.offset_mm;
+  for (const double c : {37.5, 90.0, -150.0}) {
+    const Eigen::Vector3d moved = a.carriedAt(w, c);
+    const Eigen::Vector3d u = a.direction_base;
+    auto across = [&](const Eigen::Vector3d& p) {
+      const Eigen::Vector3d d = p - axis_point;
+      return Eigen::Vector3d(d - d.dot(u) * u);
+    };
+    CHECK(across(moved).norm() == Approx(across(w).norm()).epsilon(1e-12));
+    CHECK((moved - axis_point).dot(u) == Approx((w - axis_point).dot(u)).epsilon(1e-12));
+    // The turn seen between the two: s c about u.
+    const double seen = std::atan2(u.dot(across(w).cross(across(moved))), across(w).dot(across(moved)));
+    CHECK(seen == Approx(std::remainder(radFromDeg(1.002 * c), 2.0 * 3.14159265358979323846)).epsilon(1e-9));
+    // The covariance against the Jacobian by central differences.
+    Eigen::Matrix<double, 3, 5> jacobian;
+    for (int i = 0; i < 5; ++i) {
+      const double h = i == 2 || i == 3 ? 1e-4 : 1e-7;
+      Eigen::Matrix<double, 5, 1> up = x, down = x;
+      up(i) += h;
+      down(i) -= h;
+      jacobian.col(i) = (axisOf(up).carriedAt(w, c) - axisOf(down).carriedAt(w, c)) / (2.0 * h);
+    }
+    const Eigen::Matrix3d expected = jacobian * a.covariance * jacobian.transpose();
+    INFO("C = " << c);
+    CHECK((a.carriedCovariance(w, c) - expected).norm() < 1e-6 * expected.norm());
+    // turnAt is the rotation carriedAt applies.
+    CHECK((a.turnAt(c) * (w - axis_point) + axis_point - moved).norm() < 1e-9);
+  }
+}

@@ -273,12 +273,28 @@ TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a
     CHECK(p.dataset.contacts[0].base_mm == ds.contacts[0].base_mm);
     CHECK(p.dataset.checks[2].base_mm == ds.checks[2].base_mm);
   }
-  SECTION("a sensor after C: refused, with what can be done today") {
+  SECTION("a sensor after C: the touches as touched (the after-C solve applies the axis); a grid board refused") {
     Dataset ds = cell.dataset();
     ds.c_axis->sensor = CAxisSensor::after_c;
-    const CAxisPreparation p = prepareCAxis(ds, noise);
-    CHECK(p.refusal == "c_axis_after_c");
-    CHECK_THAT(p.error, Contains("/cell/dataset.yaml:2: 'c_axis'") && Contains("capture and touch at that angle only"));
+    REQUIRE(ds.board.isGrid());
+    const CAxisPreparation grid = prepareCAxis(ds, noise);
+    CHECK(grid.refusal == "c_axis_after_c");
+    CHECK_THAT(grid.error, Contains("/cell/dataset.yaml:2: 'c_axis'") && Contains("Use a ChArUco board") &&
+                               Contains("capture and touch at one C angle only"));
+    ds.board = calib::Board::charuco(8, 6, 20.0, 15.0, "DICT_5X5_100");
+    ds.contacts.resize(2);
+    for (std::size_t i = 0; i < 2; ++i) {
+      ds.contacts[i].marker = MarkerRef{0, 0, 3};
+      ds.contacts[i].c_deg = 90.0 * static_cast<double>(i + 1);
+    }
+    ds.contacts[1].base_mm = Eigen::Vector3d(4, 5, 6);
+    ds.checks.clear();
+    const CAxisPreparation charuco = prepareCAxis(ds, noise);
+    CHECK(charuco.refusal.empty());
+    CHECK_FALSE(charuco.axis);
+    REQUIRE(charuco.dataset.contacts.size() == 2);
+    CHECK(charuco.dataset.contacts[1].base_mm == Eigen::Vector3d(4, 5, 6));
+    CHECK_FALSE(charuco.dataset.contacts[1].c_corrected);
   }
   SECTION("no C axis: the dataset as it is") {
     Dataset ds = cell.dataset();
@@ -337,6 +353,46 @@ TEST_CASE("c axis: calibration.yaml version 2 carries the axis, version 1 is rea
       "format: gantrycal-calibration/2\n" + head + "c_axis: {sensor: before_c, tcp_on_axis: true}\n", "c.yaml");
   REQUIRE(on_axis.c_axis);
   CHECK(robotForTcp(on_axis, target, 137.0).isApprox(target));
+  CHECK_FALSE(on_axis.c_sensor_after);
+  // A sensor after C: the same axis, the sensor turning about it (sensor_after_c.h (1)); located
+  // points need the C angle they were seen at.
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head +
+                   "c_axis: {sensor: sideways, direction: [0, 0, 1], tcp_offset: [20, 0, 0], encoder_scale: 1}\n"),
+             Contains("'c_axis.sensor'") && Contains("after_c"));
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head + "c_axis: {sensor: after_c, tcp_on_axis: true}\n"),
+             Contains("'c_axis.tcp_on_axis'") && Contains("before_c only"));
+  const CalibrationFile after = parseCalibrationYaml(
+      "format: gantrycal-calibration/2\n" + head +
+          "c_axis: {sensor: after_c, direction: [0, 0, 1], tcp_offset: [20, 0, 0], encoder_scale: 1}\n",
+      "after.yaml");
+  REQUIRE(after.c_axis);
+  CHECK(after.c_sensor_after);
+  CHECK_FALSE(after.c_joint_covariance);
+  CHECK_THAT(error("format: gantrycal-calibration/2\nmounting: eye_to_hand\ntransform: base_T_sensor\nunits: mm\n"
+                   "rotation: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\ntranslation: [10, 20, 30]\n"
+                   "c_axis: {sensor: after_c, direction: [0, 0, 1], tcp_offset: [20, 0, 0], encoder_scale: 1}\n"),
+             Contains("'c_axis.sensor'") && Contains("eye_to_hand sensor does not turn"));
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head +
+                   "c_axis: {sensor: before_c, direction: [0, 0, 1], tcp_offset: [20, 0, 0], encoder_scale: 1, "
+                   "joint_covariance: [[1]]}\n"),
+             Contains("'c_axis.joint_covariance'") && Contains("after_c only"));
+  CHECK_THAT(error("format: gantrycal-calibration/2\n" + head +
+                   "c_axis: {sensor: after_c, direction: [0, 0, 1], tcp_offset: [20, 0, 0], encoder_scale: 1, "
+                   "joint_covariance: [[1, 2], [2, 1]]}\n"),
+             Contains("'c_axis.joint_covariance'") && Contains("11 rows of 11"));
+  CHECK_THROWS_WITH(locatePoint(after, Eigen::Vector3d(1, 2, 300), target), Contains("after.yaml") && Contains("--seen-c"));
+  CHECK_THROWS_WITH(locatePoint(c, Eigen::Vector3d(1, 2, 300), target, Eigen::Matrix3d::Identity(), 90.0),
+                    Contains("leave out --seen-c"));
+  // At C = 0 as without an axis; at 180 the point turned half about the axis through the robot
+  // position less the TCP's offset.
+  const Eigen::Vector3d p(1, 2, 300);
+  const LocatedPoint at0 = locatePoint(after, p, target, Eigen::Matrix3d::Identity(), 0.0);
+  const LocatedPoint plain = locatePoint(v1, p, target);
+  CHECK((at0.base_mm - plain.base_mm).norm() < 1e-9);
+  const LocatedPoint at180 = locatePoint(after, p, target, Eigen::Matrix3d::Identity(), 180.0);
+  const Eigen::Vector3d axis_at = target - Eigen::Vector3d(20, 0, 0);
+  const Eigen::Vector3d half = plain.base_mm - axis_at;
+  CHECK((at180.base_mm - (axis_at + Eigen::Vector3d(-half.x(), -half.y(), half.z()))).norm() < 1e-9);
 }
 
 namespace {
@@ -462,6 +518,11 @@ TEST_CASE("cli c axis: simulate a C axis, calibrate it, and locate --c puts the 
                                    " --robot 0 0 0 --cloud x.pcd --out y.pcd --c 10");
   CHECK(bad.code == 2);
   CHECK_THAT(bad.output, Contains("use it with --point"));
+  // The sensor before C sees a point where it is at any C: --seen-c is for a sensor after C.
+  const auto seen = runCliUnchecked("locate " + test::shellQuote((out / "calibration.yaml").string()) +
+                                    " --robot 0 0 0 --point 1 2 300 --seen-c 90");
+  CHECK(seen.code == 2);
+  CHECK_THAT(seen.output, Contains("c_axis.sensor: before_c") && Contains("leave out --seen-c"));
 }
 
 namespace {
@@ -730,8 +791,8 @@ TEST_CASE("c axis after C accuracy: on rendered cells the solve finds the sensor
   // the origin and the two moves at C = 0, the origin and the first move again at 90, 180 and 270
   // deg (the robot moved to keep the sensor over the board), the axis tilted (0.3, -0.2) deg, the
   // TCP (20, -8) mm off it, the encoder reading 0.2 % more than the axis turns. The capture stages
-  // as `calibrate` runs them, then calib::solveSensorAfterC on their markers (the pipeline's
-  // priors); against truth.yaml.
+  // as `calibrate` runs them, then calib::solveSensorAfterC on their markers (the problem and the
+  // pipeline's priors as `calibrate` makes them); against truth.yaml.
   double pose_m2 = 0.0, axis_m2 = 0.0, t_sq = 0.0, tilt_sq = 0.0;
   int cells = 0;
   for (std::uint64_t seed = 1; seed <= 6; ++seed) {
@@ -750,15 +811,10 @@ TEST_CASE("c axis after C accuracy: on rendered cells the solve finds the sensor
     const PipelineConfig config;
     const std::vector<CaptureResult> captures = runCaptureStages(sim.dataset, config);
     for (const auto& c : captures) REQUIRE(c.ok);
-    calib::SensorAfterCProblem problem;
-    problem.hand_eye = makeProblem(sim.dataset, captures);
-    for (const auto& c : sim.dataset.captures) problem.capture_c_deg.push_back(c.c_deg.value_or(0.0));
-    for (const auto& t : sim.dataset.contacts) problem.contact_c_deg.push_back(t.c_deg.value_or(0.0));
-    for (const auto& t : sim.dataset.checks) problem.check_c_deg.push_back(t.c_deg.value_or(0.0));
+    const calib::SensorAfterCProblem problem = makeSensorAfterCProblem(sim.dataset, captures);
     REQUIRE(problem.hand_eye.contacts.size() == problem.contact_c_deg.size());
-    calib::SensorAfterCOptions options;
-    options.noise = config.solve.noise;
-    const calib::SensorAfterCResult r = calib::solveSensorAfterC(problem, options);
+    REQUIRE(problem.capture_c_deg.size() == sim.dataset.captures.size());
+    const calib::SensorAfterCResult r = calib::solveSensorAfterC(problem, makeSensorAfterCOptions(config));
     INFO("seed " << seed << ": " << r.message);
     REQUIRE(r.ok());
     ++cells;
@@ -841,19 +897,151 @@ TEST_CASE("c axis after C: the simulator turns the sensor with the tool, as the 
   CHECK(back.options.c_capture_angles_deg == std::vector<double>{60.0, 150.0});
 }
 
-TEST_CASE("c axis after C: calibrate refuses a sensor after C with what holds, also when the turned board fails "
-          "the capture stages", "[c_axis]") {
+TEST_CASE("cli c axis after C: calibrate a sensor that turns with the tool, locate what it saw at its C angle, and "
+          "refuse what cannot be calibrated", "[cli][c_axis]") {
   const auto dir = test::scratchDir("cli_c_axis_after");
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = 31;
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.check_count = 4;
+  o.board.pattern = calib::Pattern::charuco;
+  o.c_axis = true;
+  o.c_sensor_after = true;
+  o.c_offset_mm = Eigen::Vector3d(20.0, -8.0, 0.0);
+  o.c_tilt_deg = Eigen::Vector2d(0.3, -0.2);
+  o.c_encoder_scale = 1.002;
+  simulateDataset(o, dir);
+  const Truth truth = loadTruth(dir);
+  REQUIRE(truth.c_axis);
+  const auto v = runCli("validate " + test::shellQuote(dir.string()));
+  CHECK_THAT(v.output, Contains("C axis: sensor after_c; the contacts at 6 C angles, the captures at 4"));
+
+  const auto out = dir / "out";
+  const auto r = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " + test::shellQuote(out.string()));
+  CHECK_THAT(r.output, Contains("verdict: PASS") && Contains("C axis (the sensor turns with the tool") &&
+                           Contains("captures at 4 angles"));
+  // The encoder's 0.2 % is beyond its noise: said.
+  CHECK_THAT(r.output, Contains("warning: the C encoder reads 0.20 % less than the sensor saw C turn"));
+  const std::string yaml = readFile(out / "calibration.yaml");
+  CHECK_THAT(yaml, Contains("format: gantrycal-calibration/2") && Contains("sensor: after_c"));
+  const CalibrationFile c = loadCalibrationFile(out / "calibration.yaml");
+  REQUIRE(c.c_axis);
+  CHECK(c.c_sensor_after);
+  // tool_T_sensor at C = 0 and the axis against the truth, within 3.5 of their own sigma.
+  REQUIRE(c.translation_sigma_mm);
+  const Eigen::Vector3d dt = c.target_T_sensor.translation_mm - truth.tool_t_sensor_mm;
+  for (int i = 0; i < 3; ++i) CHECK(std::abs(dt(i)) < 3.5 * (*c.translation_sigma_mm)(i));
+  const calib::ToolAxisResult& a = *c.c_axis;
+  CHECK(std::abs(a.encoder_scale - truth.c_axis->encoder_scale) < 3.5 * a.encoder_scale_sigma);
+  CHECK(std::abs(a.radius_mm - truth.c_axis->tcp_offset_mm.norm()) < 3.5 * a.radius_sigma_mm);
+  const double tilt_error_deg = std::acos(std::min(1.0, a.direction_base.dot(truth.c_axis->direction))) * 180.0 / M_PI;
+  CHECK(tilt_error_deg < 3.5 * 1.5 * a.tilt_sigma_deg);
+
+  const nlohmann::json report = nlohmann::json::parse(readFile(out / "report.json"));
+  CHECK(report["solve"]["method"] == "sensor_after_c");
+  CHECK(report["c_axis"]["sensor"] == "after_c");
+  CHECK(report["c_axis"]["status"] == "ok");
+  CHECK(report["c_axis"]["translation_fixed"] == true);
+  REQUIRE(report["c_axis"]["encoder"].size() == 4);
+  CHECK(report["c_axis"]["encoder"][1]["c_deg"] == 90.0);
+  CHECK(report["c_axis"]["encoder"][1]["captures"] == nlohmann::json::array({"c90", "c90_x"}));
+  // What the encoder reads 90, the axis turns 90 x 1.002: the sensor saw it.
+  CHECK(report["c_axis"]["encoder"][1]["seen_turn_deg"].get<double>() == Approx(90.18).margin(0.03));
+  CHECK(report["c_axis"]["sensor_radius_mm"].get<double>() > 10.0);
+  const std::string html = readFile(out / "report.html");
+  CHECK_THAT(html, Contains("<section id='c-axis'><h2>C axis</h2><p>The sensor turns with the tool") &&
+                       Contains("sensor's radius") && Contains("<th>turn seen</th>"));
+
+  // locate --seen-c, as an integrator uses it: markers as the sensor saw them at C = 180 (their
+  // true sensor positions), in base against the truth, within the 1 sigma printed.
+  const TruthCapture& turned = truth.captures[5];
+  REQUIRE(turned.c_deg);
+  CHECK(*turned.c_deg == 180.0);
+  const std::string calibration = test::shellQuote((out / "calibration.yaml").string());
+  for (const std::size_t m : {std::size_t{3}, std::size_t{17}, std::size_t{30}}) {
+    const Eigen::Vector3d& p = turned.markers[m].sensor_mm;
+    const Eigen::Vector3d& robot = turned.robot_reported_mm;
+    const auto l = runCli(fmt::format("locate {} --robot {} {} {} --point {} {} {} --seen-c {}", calibration, robot.x(),
+                                      robot.y(), robot.z(), p.x(), p.y(), p.z(), *turned.c_deg));
+    const Eigen::Vector3d printed = bracketed(l.output, "base: ");
+    const Eigen::Vector3d sigma = bracketed(l.output, "sigma: ");
+    const Eigen::Vector3d expected = truth.markers_base_mm[m].second;
+    INFO("marker " << m << ": " << l.output);
+    for (int i = 0; i < 3; ++i) CHECK(std::abs(printed(i) - expected(i)) < 3.5 * sigma(i) + 0.02);
+  }
+  REQUIRE(c.c_joint_covariance);
+  {
+    // --c after --seen-c: the controller's position for the TCP on the point at another angle,
+    // its 1 sigma the joint one (the TCP's offset and the turned point share the axis's error).
+    const Eigen::Vector3d& p = turned.markers[17].sensor_mm;
+    const Eigen::Vector3d& robot = turned.robot_reported_mm;
+    const auto l = runCli(fmt::format("locate {} --robot {} {} {} --point {} {} {} --seen-c 180 --c 45", calibration,
+                                      robot.x(), robot.y(), robot.z(), p.x(), p.y(), p.z()));
+    const std::string head = "robot for the TCP on it at C = 45 deg: ";
+    const Eigen::Vector3d printed = bracketed(l.output, head);
+    const Eigen::Vector3d sigma = bracketed(l.output.substr(l.output.find(head)), "sigma: ");
+    const Eigen::Vector3d expected = truth.markers_base_mm[17].second - truth.c_axis->tcpOffsetAt(45.0);
+    INFO(l.output);
+    CHECK_THAT(l.output, Contains("the calibration's and the C axis's, jointly"));
+    for (int i = 0; i < 3; ++i) CHECK(std::abs(printed(i) - expected(i)) < 3.5 * sigma(i) + 0.02);
+  }
+  // Without the C angle it was seen at, no answer.
+  const auto unseen = runCliUnchecked("locate " + calibration + " --robot 0 0 0 --point 1 2 300");
+  CHECK(unseen.code == 2);
+  CHECK_THAT(unseen.output, Contains("the sensor turns with the C axis") && Contains("--seen-c DEG"));
+  // The exports hold tool_T_sensor in the tool frame that turns with C, and say so.
+  const auto tf2 = runCli("export " + calibration + " --format tf2");
+  CHECK_THAT(tf2.output, Contains("static_transform_publisher") && Contains("the sensor turns with the tool about it") &&
+                             Contains("locate --seen-c DEG"));
+
+  // A capture's C angle typed wrong is named, with what to check.
+  {
+    Dataset typo = loadDataset(dir);
+    typo.captures[6].c_deg = 183.0;  // captured at 180
+    const auto typo_dir = dir / "typo";
+    fs::create_directories(typo_dir);
+    saveDataset(typo, typo_dir / "dataset.yaml");
+    const auto t = runCliUnchecked("calibrate " + test::shellQuote(typo_dir.string()) + " --out " +
+                                   test::shellQuote((typo_dir / "out").string()));
+    CHECK(t.code == 1);
+    CHECK_THAT(t.output, Contains("capture 'c180_x' (C 183.00 deg") && Contains("Check its C angle") &&
+                             Contains("code: inconsistent_moves"));
+    CHECK_FALSE(fs::exists(typo_dir / "out" / "calibration.yaml"));
+  }
+  // Declared before C, the same captures show the sensor turning: refused with what they show.
+  {
+    Dataset before = loadDataset(dir);
+    before.c_axis->sensor = CAxisSensor::before_c;
+    const auto before_dir = dir / "before";
+    fs::create_directories(before_dir);
+    saveDataset(before, before_dir / "dataset.yaml");
+    const auto b = runCliUnchecked("calibrate " + test::shellQuote(before_dir.string()) + " --out " +
+                                   test::shellQuote((before_dir / "out").string()));
+    CHECK(b.code == 2);
+    CHECK_THAT(b.output, Contains("code: c_axis_mounting") && Contains("set sensor: after_c"));
+  }
+}
+
+TEST_CASE("cli c axis after C: a grid board is refused with what to use, also when the turned board fails the "
+          "capture stages", "[cli][c_axis]") {
+  const auto dir = test::scratchDir("cli_c_axis_after_grid");
   runCli("simulate " + test::shellQuote(dir.string()) +
          " --preset demo --width 400 --height 320 --clutter 0 --checks 2 --c-axis after_c --c-capture-angle 90");
   CHECK_THAT(readFile(dir / "dataset.yaml"), Contains("c_axis: {sensor: after_c}") && Contains("c_deg: 90"));
+  const auto v = runCli("validate " + test::shellQuote(dir.string()));
+  CHECK_THAT(v.output, Contains("warning: calibrate refuses this board with a sensor after C") &&
+                           Contains("code: c_axis_after_c"));
   const auto r = runCliUnchecked("calibrate " + test::shellQuote(dir.string()) + " --out " +
                                  test::shellQuote((dir / "out").string()));
   CHECK(r.code == 1);
-  CHECK_THAT(r.output, Contains("code: c_axis_after_c") && Contains("calib::solveSensorAfterC") &&
-                           Contains("declare sensor: before_c"));
+  CHECK_THAT(r.output, Contains("code: c_axis_after_c") && Contains("chessboard (inner corners)") &&
+                           Contains("Use a ChArUco board") && Contains("declare sensor: before_c"));
   // The capture's own message follows, after what holds.
   CHECK_THAT(r.output, Contains("declare sensor: before_c (capture 'c90' at C 90 deg: MarkerExtraction"));
+  const nlohmann::json refused = nlohmann::json::parse(readFile(dir / "out" / "report.json"));
+  CHECK(refused["refusal"]["code"] == "c_axis_after_c");
   // Eye to hand has no sensor on the head to turn.
   const auto fixed = runCliUnchecked("simulate " + test::shellQuote((dir / "fixed").string()) +
                                      " --preset demo --mounting eye_to_hand --c-axis after_c");

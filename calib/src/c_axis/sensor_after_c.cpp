@@ -53,6 +53,79 @@ Eigen::Isometry3d SensorAfterCResult::baseOffsetSensorAt(double c_deg) const {
 
 namespace {
 
+/// TurningSensor's (1) over its covariance's parameters (theta, tilt, a, s, v_perp, v_along), at
+/// the point `rx` = R p (tool frame), templated for Ceres' jets.
+template <typename T>
+void locateModel(const Eigen::Matrix3d& base_R_tool, const Eigen::Vector3d& rx, double seen_rad, double reach_rad,
+                 bool reach, const T* theta, const T* tilt, const T* a, const T* scale, const T* vperp,
+                 const T* along, T* out) {
+  const T x[3] = {T(rx.x()), T(rx.y()), T(rx.z())};
+  T y[3];
+  ceres::AngleAxisRotatePoint(theta, x, y);
+  T e1[3], e2[3], u[3];
+  detail::tiltBasis(tilt, e1, e2, u);
+  T w[3];
+  for (int i = 0; i < 3; ++i) {
+    w[i] = T(base_R_tool(i, 0)) * y[0] + T(base_R_tool(i, 1)) * y[1] + T(base_R_tool(i, 2)) * y[2] +
+           vperp[0] * e1[i] + vperp[1] * e2[i] + along[0] * u[i];
+  }
+  T turned[3];
+  detail::turnAboutAxis(tilt, scale, seen_rad, w, turned);
+  for (int i = 0; i < 3; ++i) out[i] = a[0] * e1[i] + a[1] * e2[i] + turned[i];
+  if (reach) {
+    T offset[3];
+    detail::tcpOffset(tilt, a, scale, reach_rad, offset);
+    for (int i = 0; i < 3; ++i) out[i] -= offset[i];
+  }
+}
+
+}  // namespace
+
+Eigen::Vector3d TurningSensor::locate(const Eigen::Vector3d& sensor_mm, double seen_c_deg,
+                                      std::optional<double> reach_c_deg) const {
+  const Eigen::Vector3d w = base_R_tool * (tool_R_sensor * sensor_mm + tool_t_sensor_mm);
+  Eigen::Vector3d out = axis.carriedAt(w, seen_c_deg);
+  if (reach_c_deg) out -= axis.tcpOffsetAt(*reach_c_deg);
+  return out;
+}
+
+Eigen::Matrix3d TurningSensor::locateCovariance(const Eigen::Vector3d& sensor_mm, double seen_c_deg,
+                                                std::optional<double> reach_c_deg) const {
+  // The parameters back from the fields: the tilt and its basis, a = -offset along it, v = B t - a.
+  const Eigen::Vector2d tv = detail::tiltOf(axis.direction_base);
+  const double tilt[2] = {tv.x(), tv.y()};
+  double e1[3], e2[3], u[3];
+  detail::tiltBasis(tilt, e1, e2, u);
+  const Eigen::Map<const Eigen::Vector3d> b1(e1), b2(e2), bu(u);
+  const Eigen::Vector3d a = -axis.offset_mm;
+  const Eigen::Vector3d v = base_R_tool * tool_t_sensor_mm - a;
+  using Jet = ceres::Jet<double, 11>;
+  const Jet theta[3] = {Jet(0.0, 0), Jet(0.0, 1), Jet(0.0, 2)};
+  const Jet tj[2] = {Jet(tilt[0], 3), Jet(tilt[1], 4)};
+  const Jet aj[2] = {Jet(a.dot(b1), 5), Jet(a.dot(b2), 6)};
+  const Jet sj(axis.encoder_scale, 7);
+  const Jet vj[2] = {Jet(v.dot(b1), 8), Jet(v.dot(b2), 9)};
+  const Jet lj(v.dot(bu), 10);
+  Jet out[3];
+  locateModel(base_R_tool, tool_R_sensor * sensor_mm, radFromDeg(seen_c_deg), radFromDeg(reach_c_deg.value_or(0.0)),
+              reach_c_deg.has_value(), theta, tj, aj, &sj, vj, &lj, out);
+  Eigen::Matrix<double, 3, 11> jacobian;
+  for (int i = 0; i < 3; ++i) jacobian.row(i) = out[i].v.transpose();
+  return jacobian * covariance * jacobian.transpose();
+}
+
+TurningSensor SensorAfterCResult::turningSensor() const {
+  TurningSensor t;
+  t.base_R_tool = base_R_tool;
+  t.tool_R_sensor = rotation;
+  t.tool_t_sensor_mm = translation_mm;
+  t.axis = axis;
+  t.covariance = joint_covariance;
+  return t;
+}
+
+namespace {
+
 using detail::num;
 using detail::TouchCost;
 using detail::tcpOffset;
@@ -1249,6 +1322,11 @@ bool finish(State& s, Fit& fit) {
   for (int i = 0; i < 3; ++i) jacobian.row(3 + i) = tjet[i].v.transpose();
   const Eigen::Matrix<double, 11, 11> c = c11;
   result.uncertainty = uncertaintyOf(jacobian * c * jacobian.transpose());
+  // The joint covariance in TurningSensor's parameters: theta for omega, v_perp and lambda as they are.
+  Eigen::Matrix<double, 11, 11> to_theta = Eigen::Matrix<double, 11, 11>::Identity();
+  to_theta.topLeftCorner<3, 3>() = jacobian.topLeftCorner<3, 3>();
+  const Eigen::Matrix<double, 11, 11> joint = to_theta * c * to_theta.transpose();
+  result.joint_covariance = 0.5 * (joint + joint.transpose());
   // The axis.
   Eigen::Matrix<double, 5, 5> axis_covariance = c.block<5, 5>(3, 3);
   detail::fillAxis(p.tilt, p.a, p.scale, axis_covariance, result.axis);
@@ -1256,6 +1334,7 @@ bool finish(State& s, Fit& fit) {
   if (!result.translation_fixed) {
     result.axis.message = "the TCP's offset from the C axis is not measured: no contact is seen by the sensor";
     result.uncertainty.reset();  // the translation along the axis has none: it is not measured
+    result.joint_covariance.setZero();
   }
   result.axis.angles = static_cast<int>(result.angles.size());
   result.axis.span_deg = result.span_deg;

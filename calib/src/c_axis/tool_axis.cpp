@@ -592,6 +592,37 @@ Eigen::Matrix3d ToolAxisResult::tcpOffsetCovariance(double c_deg) const {
   return jacobian * covariance * jacobian.transpose();
 }
 
+Eigen::Matrix3d ToolAxisResult::turnAt(double c_deg) const {
+  return Eigen::AngleAxisd(encoder_scale * radFromDeg(c_deg), direction_base).toRotationMatrix();
+}
+
+Eigen::Vector3d ToolAxisResult::carriedAt(const Eigen::Vector3d& w_mm, double c_deg) const {
+  const Eigen::Vector3d a = -offset_mm;
+  return a + turnAt(c_deg) * (w_mm - a);
+}
+
+Eigen::Matrix3d ToolAxisResult::carriedCovariance(const Eigen::Vector3d& w_mm, double c_deg) const {
+  // As tcpOffsetCovariance: a + Rot(u, s c)(w - a) = Rot w + (I - Rot) a, by jets in
+  // (tilt, a_1, a_2, s).
+  const Eigen::Vector2d tv = detail::tiltOf(direction_base);
+  const double tilt[2] = {tv.x(), tv.y()};
+  double e1[3], e2[3], u[3];
+  tiltBasis(tilt, e1, e2, u);
+  const Eigen::Vector3d a = -offset_mm;
+  using Jet = ceres::Jet<double, 5>;
+  const Jet tj[2] = {Jet(tilt[0], 0), Jet(tilt[1], 1)};
+  const Jet aj[2] = {Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e1)), 2),
+                     Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e2)), 3)};
+  const Jet sj(encoder_scale, 4);
+  Jet offset[3], turned[3];
+  tcpOffset(tj, aj, &sj, radFromDeg(c_deg), offset);
+  const Jet w[3] = {Jet(w_mm.x()), Jet(w_mm.y()), Jet(w_mm.z())};
+  detail::turnAboutAxis(tj, &sj, radFromDeg(c_deg), w, turned);
+  Eigen::Matrix<double, 3, 5> jacobian;
+  for (int i = 0; i < 3; ++i) jacobian.row(i) = (turned[i] + offset[i]).v.transpose();
+  return jacobian * covariance * jacobian.transpose();
+}
+
 ToolAxisResult solveToolAxis(const std::vector<CAxisTouch>& touches, const ToolAxisOptions& options) {
   ToolAxisResult result;
   result.residual_mm.assign(touches.size(), Eigen::Vector3d::Zero());

@@ -65,9 +65,11 @@ CAxisMountEvidence checkCAxisMounting(const Dataset& dataset, const std::vector<
 /// labelled with the entries it comes from. Without `c_axis` the dataset as it is. When every
 /// touch is at C = 0 nothing is measured and nothing corrected (a warning says so); when the fit
 /// finds the TCP on the axis the touches are used as they are, a marker's touches at several
-/// angles as one contact at their mean. Refusals name the file and line of the touch at fault. Refusals (the result's `refusal`): c_axis_not_measured (touches away from
-/// C = 0 and an axis the contacts do not determine), c_axis_touches_disagree, c_axis_after_c (a
-/// sensor that turns with C: not calibrated by this version), invalid_input.
+/// angles as one contact at their mean. Refusals name the file and line of the touch at fault.
+/// A sensor after C: the dataset as it is (the after-C solve takes the touches as touched), or the
+/// refusal c_axis_after_c for a grid board (its numbering does not follow the turned views).
+/// Refusals (the result's `refusal`): c_axis_not_measured (touches away from C = 0 and an axis
+/// the contacts do not determine), c_axis_touches_disagree, c_axis_after_c, invalid_input.
 CAxisPreparation prepareCAxis(const Dataset& dataset, const calib::NoiseModel& noise);
 
 }  // namespace gantrycal::pipeline

@@ -1,6 +1,7 @@
 #pragma once
 // calibration.yaml (formats gantrycal-calibration/1 and /2, docs/outputs.md) read back, and written in
 // the notations of the systems it goes into: `gantrycal export` and `gantrycal locate`.
+#include <gantrycal/calib/c_axis/sensor_after_c.h>
 #include <gantrycal/calib/c_axis/tool_axis.h>
 #include <gantrycal/calib/conventions.h>
 #include <gantrycal/calib/robot_axes.h>
@@ -43,11 +44,18 @@ struct CalibrationFile {
   /// robot_axes: how the controller counts its axes against the right-handed frame the transform
   /// is in (identity when absent). locate takes and gives positions in the controller's axes.
   calib::RobotAxes robot_axes;
-  /// c_axis (format version 2): the head's C axis, sensor before C: direction_base, offset_mm,
+  /// c_axis (format version 2): the head's C axis (sensor before or after C): direction_base, offset_mm,
   /// encoder_scale, tilt and their sigmas as the touches measured them (status ok), or the TCP on
   /// the axis (status tool_on_axis, offset zero). tcpOffsetAt(c) is where the TCP stands at C = c
   /// against the controller's position.
   std::optional<calib::ToolAxisResult> c_axis;
+  /// c_axis.sensor: after_c: the sensor turns with the tool about that axis, tool_T_sensor is its
+  /// pose at C = 0 (calib/c_axis/sensor_after_c.h (1)), so where it sees a point depends on the C
+  /// angle it saw it at (locatePoint's seen_c_deg).
+  bool c_sensor_after = false;
+  /// c_axis.joint_covariance (after_c): the transform's and the axis's joint covariance
+  /// (calib::TurningSensor::covariance); unset: the 1 sigma of a located point is not estimated.
+  std::optional<Eigen::Matrix<double, 11, 11>> c_joint_covariance;
 
   /// "tool" or "base": the frame the transform maps sensor points into.
   std::string targetFrame() const { return eye_to_hand ? "base" : "tool"; }
@@ -125,16 +133,31 @@ struct LocatedPoint {
   std::optional<Eigen::Matrix3d> covariance_mm2;       ///< the whole covariance, base (with sigma_mm)
 };
 /// `robot_mm`: the TCP position as the controller gives it (in its axes, robot_axes).
-/// The sensor sits before C (c_axis): where the sensor sees a point does not depend on C.
+/// The sensor before C (c_axis): where the sensor sees a point does not depend on C. The sensor
+/// after C (c_sensor_after): `seen_c_deg`, the C angle the sensor saw the point at, is required
+/// (std::invalid_argument naming calibration.yaml without it) and base = M robot +
+/// a + Rot(u, s C)(base_R_tool (R C p + t) - a) (sensor_after_c.h (1)); its covariance from
+/// c_axis.joint_covariance (calib::TurningSensor::locateCovariance; none without it).
+/// `seen_c_deg` with any other calibration is refused the same way.
 LocatedPoint locatePoint(const CalibrationFile& calibration, const Eigen::Vector3d& sensor_mm,
                          const Eigen::Vector3d& robot_mm = Eigen::Vector3d::Zero(),
-                         const Eigen::Matrix3d& base_R_tool = Eigen::Matrix3d::Identity());
+                         const Eigen::Matrix3d& base_R_tool = Eigen::Matrix3d::Identity(),
+                         std::optional<double> seen_c_deg = std::nullopt);
 
 /// The controller's position that puts the TCP on `target_base_mm` (right-handed base) with the C
 /// axis at `c_deg` (calibration.c_axis's tcpOffsetAt; calib/c_axis/tool_axis.h), in the
 /// controller's axes (robot_axes). Throws std::invalid_argument naming calibration.yaml when it
 /// has no c_axis.
 Eigen::Vector3d robotForTcp(const CalibrationFile& calibration, const Eigen::Vector3d& target_base_mm, double c_deg);
+/// A sensor after C (c_sensor_after): the covariance (base) of the controller's position that puts
+/// the TCP at C = `reach_c_deg` on the point the sensor saw at `sensor_mm` with C at `seen_c_deg`:
+/// the transform's and the axis's errors jointly (calib::TurningSensor::locateCovariance), the
+/// sensor correction applied to the point first; nullopt without c_axis.joint_covariance.
+std::optional<Eigen::Matrix3d> seenReachCovariance(const CalibrationFile& calibration, const Eigen::Vector3d& sensor_mm,
+                                                   const Eigen::Matrix3d& base_R_tool, double seen_c_deg,
+                                                   double reach_c_deg);
+/// A base covariance's 1 sigma along the controller's axes (robot_axes).
+Eigen::Vector3d controllerSigma(const CalibrationFile& calibration, const Eigen::Matrix3d& base_covariance_mm2);
 /// Its 1 sigma along the controller's axes: `target_covariance_mm2` (base; e.g. a located point's)
 /// plus what the C axis's error adds at `c_deg` (tcpOffsetCovariance of calibration.yaml's
 /// c_axis.covariance; zero without it). Throws as robotForTcp.

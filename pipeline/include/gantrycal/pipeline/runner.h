@@ -1,6 +1,7 @@
 #pragma once
 // The pipeline runner: per-capture stages (load, segment, extract, plane, interpolate) for the captures
 // in parallel, then the solve, once. Every stage's time and outcome is recorded.
+#include <gantrycal/calib/c_axis/sensor_after_c.h>
 #include <gantrycal/calib/c_axis/tool_axis.h>
 #include <gantrycal/calib/common/board_pitch.h>
 #include <gantrycal/calib/eye_to_hand/eye_to_hand.h>
@@ -101,9 +102,11 @@ struct CalibrationRun {
   const calib::Calibration* calibration() const {
     if (eye_in_hand) return &*eye_in_hand;
     if (eye_to_hand) return &*eye_to_hand;
+    if (after_c) return &*after_c;
     return nullptr;
   }
-  /// mounting: eye_in_hand: the moving sensor's solve, with its diagnostics (calib/eye_in_hand/hand_eye.h).
+  /// mounting: eye_in_hand (without a sensor after C): the moving sensor's solve, with its
+  /// diagnostics (calib/eye_in_hand/hand_eye.h).
   std::optional<calib::SolveResult> eye_in_hand;
   /// mounting: eye_to_hand: the fixed sensor's solve, with its diagnostics (calib/eye_to_hand/eye_to_hand.h).
   std::optional<calib::EyeToHandResult> eye_to_hand;
@@ -120,6 +123,11 @@ struct CalibrationRun {
   std::optional<calib::ToolAxisResult> c_axis;
   /// Per touch of the axis's fit (its residual_mm, used): the dataset's contacts[] index.
   std::vector<int> c_axis_contacts;
+  /// dataset.yaml's `c_axis: {sensor: after_c}` (declared, or told by the captures): the solve of
+  /// the sensor that turns with the tool (calib/c_axis/sensor_after_c.h), tool_T_sensor at C = 0
+  /// and the axis from the captures at their C angles and the touches at theirs. `c_axis` then
+  /// holds its axis when it succeeded.
+  std::optional<calib::SensorAfterCResult> after_c;
 };
 
 /// Runs load, segment, extract, plane and interpolate on every capture, `options.threads` at a time.
@@ -130,6 +138,12 @@ std::vector<CaptureResult> runCaptureStages(const Dataset& dataset, const Pipeli
 /// The hand-eye problem of the captures' markers, the robot positions and the touched markers.
 calib::HandEyeProblem makeProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
 calib::SolveOptions makeSolveOptions(const PipelineConfig& config);
+
+/// The sensor-after-C problem (calib/c_axis/sensor_after_c.h): makeProblem's, with each capture's,
+/// contact's and check's C angle (c_deg; absent: 0); the touches as touched.
+calib::SensorAfterCProblem makeSensorAfterCProblem(const Dataset& dataset, const std::vector<CaptureResult>& captures);
+/// Its options from the pipeline's solve settings (noise priors, consensus, checks).
+calib::SensorAfterCOptions makeSensorAfterCOptions(const PipelineConfig& config);
 
 /// The eye-to-hand problem (calib/eye_to_hand/eye_to_hand.h): the captures' markers, the board's declared
 /// positions (as read in the first usable capture) and the touched markers.

@@ -65,6 +65,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -126,6 +127,29 @@ struct AngleRow {
   double residual_deg = 0.0;
 };
 
+/// Where a sensor after C puts what it sees, from what calibration.yaml holds of the solve: the
+/// pose at C = 0, the axis and their joint covariance (pipeline/export.h's locate reads it back).
+struct TurningSensor {
+  Eigen::Matrix3d base_R_tool = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d tool_R_sensor = Eigen::Matrix3d::Identity();  ///< R of (1), at C = 0
+  Eigen::Vector3d tool_t_sensor_mm = Eigen::Vector3d::Zero();    ///< t of (1)
+  ToolAxisResult axis;  ///< direction_base, offset_mm (= -a), encoder_scale
+  /// The joint covariance of (theta rad: R's error exp([theta]x) R, tool frame; tilt_x, tilt_y rad
+  /// and a_1, a_2 mm as ToolAxisResult::covariance's; s; v_1, v_2 mm: v = B t - a along e_1, e_2;
+  /// v_along mm: along u). Zero: not known.
+  Eigen::Matrix<double, 11, 11> covariance = Eigen::Matrix<double, 11, 11>::Zero();
+
+  /// (1) less the robot's position: where a point seen at `sensor_mm` with C at `seen_c_deg` is,
+  /// a + Rot(u, s c) (B (R p + t) - a); less the TCP's offset at `reach_c_deg` when given (what
+  /// the controller's position must be for the TCP on it at that angle, tool_axis.h (1)).
+  Eigen::Vector3d locate(const Eigen::Vector3d& sensor_mm, double seen_c_deg,
+                         std::optional<double> reach_c_deg = std::nullopt) const;
+  /// Its covariance from `covariance` (exact Jacobian by Ceres' jets; the sensor's and the
+  /// robot's own noise on this point not included).
+  Eigen::Matrix3d locateCovariance(const Eigen::Vector3d& sensor_mm, double seen_c_deg,
+                                   std::optional<double> reach_c_deg = std::nullopt) const;
+};
+
 struct SensorAfterCResult : Calibration {
   SensorAfterCResult() { frame = TargetFrame::tool; }
 
@@ -168,6 +192,12 @@ struct SensorAfterCResult : Calibration {
   /// The sensor's pose in the tool frame at C = 0 turned to C = `c_deg`: base_T_sensor less the
   /// robot's position, i.e. p_base = robot + (result of this) * p_sensor.
   Eigen::Isometry3d baseOffsetSensorAt(double c_deg) const;
+
+  /// The joint covariance of the pose and the axis (TurningSensor::covariance's parameters), set
+  /// with `uncertainty` (zero without it).
+  Eigen::Matrix<double, 11, 11> joint_covariance = Eigen::Matrix<double, 11, 11>::Zero();
+  /// The result as a TurningSensor (its pose, axis and joint covariance).
+  TurningSensor turningSensor() const;
 };
 
 /// The sensor-after-C solve (the model above). Never throws on bad data.

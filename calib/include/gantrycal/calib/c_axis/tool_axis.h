@@ -153,6 +153,16 @@ struct ToolAxisResult {
   /// (1) with respect to (tilt_x, tilt_y, a_1, a_2, s) (exact, by Ceres' jets): the
   /// offset's, the tilt's and the encoder scale's errors turned by C. Zero at C = 0.
   Eigen::Matrix3d tcpOffsetCovariance(double c_deg) const;
+
+  /// Rot(u, s c_deg): how C turns what it carries (base frame).
+  Eigen::Matrix3d turnAt(double c_deg) const;
+  /// Where a point carried by the turning part goes at C = `c_deg`, both relative to the
+  /// controller's position: `w_mm` is where it is at C = 0, the result a + Rot(u, s c)(w - a)
+  /// with a = -offset_mm (sensor_after_c.h (1): the sensor turns with the tool). At C = 0, w.
+  Eigen::Vector3d carriedAt(const Eigen::Vector3d& w_mm, double c_deg) const;
+  /// The covariance of carriedAt(w_mm, c_deg) from the axis's `covariance` alone (w held; exact
+  /// Jacobian by Ceres' jets, as tcpOffsetCovariance). Zero at C = 0.
+  Eigen::Matrix3d carriedCovariance(const Eigen::Vector3d& w_mm, double c_deg) const;
 };
 
 /// The C axis from the touches (the model above).
