@@ -438,6 +438,39 @@ std::string correctionText(const SensorCorrection& c) {
 
 }  // namespace
 
+namespace {
+
+/// exportCalibration's note on the C axis: after C the transform is in the tool frame that turns
+/// with C; before C it holds at any angle while the TCP does not. nullopt without an axis measured.
+std::optional<std::string> cAxisNote(const CalibrationFile& c, ExportFormat format) {
+  if (c.c_axis && c.c_sensor_after) {
+    // The sensor turns with the tool: the transform is the sensor in the tool frame that turns with C.
+    const calib::ToolAxisResult& a = *c.c_axis;
+    const Eigen::Vector3d u = c.robot_axes.toController(a.direction_base);
+    const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
+    return fmt::format(
+        "{} also holds the C axis (c_axis), and the sensor turns with the tool about it: {} holds {} in the tool frame "
+        "that turns with C (as the controller's tool frame at C = 0), so a tf tree puts it below the C joint (axis "
+        "[{:.6f}, {:.6f}, {:.6f}], the TCP [{:.4f}, {:.4f}, {:.4f}] mm from it at C = 0{}); for a point the sensor saw "
+        "at a C angle use `gantrycal locate --seen-c DEG`, for the TCP at one `--c DEG`",
+        c.file.string(), toString(format), c.transform, u.x(), u.y(), u.z(), o.x(), o.y(), o.z(),
+        c.robot_axes.identity() ? "" : " in the controller's axes");
+  } else if (c.c_axis && c.c_axis->status == calib::ToolAxisStatus::ok) {
+    // The sensor sits before C: the transform holds at any C angle; where the TCP goes does not.
+    const calib::ToolAxisResult& a = *c.c_axis;
+    const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
+    return fmt::format(
+        "{} also holds the C axis (c_axis): the TCP turns on a circle of {:.3f} mm about an axis tilted {:.3f} deg; {} "
+        "holds only {}, which holds at any C angle. For the TCP at a C angle use `gantrycal locate --c DEG`, or give the "
+        "controller the tool's offset from the C axis at C = 0, [{:.4f}, {:.4f}, {:.4f}] mm{}",
+        c.file.string(), a.radius_mm, a.tilt_deg, toString(format), c.transform, o.x(), o.y(), o.z(),
+        c.robot_axes.identity() ? "" : " in the controller's axes");
+  }
+  return std::nullopt;
+}
+
+}  // namespace
+
 ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& options) {
   if (options.inverse && options.format == ExportFormat::easy_handeye2) {
     throw std::invalid_argument("easy_handeye2 stores the transform from the robot frame to the sensor; "
@@ -498,29 +531,7 @@ ExportResult exportCalibration(const CalibrationFile& c, const ExportOptions& op
                         (c.robot_axes.leftHanded() ? " (the controller's own frame is left-handed)" : "") +
                         "; `gantrycal locate` gives points in the controller's axes");
   }
-  if (c.c_axis && c.c_sensor_after) {
-    // The sensor turns with the tool: the transform is the sensor in the tool frame that turns with C.
-    const calib::ToolAxisResult& a = *c.c_axis;
-    const Eigen::Vector3d u = c.robot_axes.toController(a.direction_base);
-    const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
-    out.notes.push_back(fmt::format(
-        "{} also holds the C axis (c_axis), and the sensor turns with the tool about it: {} holds {} in the tool frame "
-        "that turns with C (as the controller's tool frame at C = 0), so a tf tree puts it below the C joint (axis "
-        "[{:.6f}, {:.6f}, {:.6f}], the TCP [{:.4f}, {:.4f}, {:.4f}] mm from it at C = 0{}); for a point the sensor saw "
-        "at a C angle use `gantrycal locate --seen-c DEG`, for the TCP at one `--c DEG`",
-        c.file.string(), toString(options.format), c.transform, u.x(), u.y(), u.z(), o.x(), o.y(), o.z(),
-        c.robot_axes.identity() ? "" : " in the controller's axes"));
-  } else if (c.c_axis && c.c_axis->status == calib::ToolAxisStatus::ok) {
-    // The sensor sits before C: the transform holds at any C angle; where the TCP goes does not.
-    const calib::ToolAxisResult& a = *c.c_axis;
-    const Eigen::Vector3d o = c.robot_axes.toController(a.offset_mm);
-    out.notes.push_back(fmt::format(
-        "{} also holds the C axis (c_axis): the TCP turns on a circle of {:.3f} mm about an axis tilted {:.3f} deg; {} "
-        "holds only {}, which holds at any C angle. For the TCP at a C angle use `gantrycal locate --c DEG`, or give the "
-        "controller the tool's offset from the C axis at C = 0, [{:.4f}, {:.4f}, {:.4f}] mm{}",
-        c.file.string(), a.radius_mm, a.tilt_deg, toString(options.format), c.transform, o.x(), o.y(), o.z(),
-        c.robot_axes.identity() ? "" : " in the controller's axes"));
-  }
+  if (auto note = cAxisNote(c, options.format)) out.notes.push_back(*note);
   const Eigen::Vector3d& t = x.translation_mm;
   const Eigen::Quaterniond q = calib::quaternionFromRotation(x.rotation);
   const Eigen::Vector3d rpy = calib::rpyFromRotation(x.rotation);

@@ -242,6 +242,16 @@ json capturesJson(const Dataset& ds, const std::vector<CaptureResult>& captures,
   return out;
 }
 
+/// The axis's direction, tilt and encoder scale with their sigmas (both mountings' c_axis).
+void axisDirectionJson(const calib::ToolAxisResult& a, json& out) {
+  out["direction"] = vec(a.direction_base);
+  out["tilt_deg"] = a.tilt_deg;
+  out["tilt_sigma_deg"] = a.tilt_sigma_deg;
+  out["tilt_azimuth_deg"] = a.tilt_azimuth_deg;
+  out["encoder_scale"] = a.encoder_scale;
+  out["encoder_scale_sigma"] = a.encoder_scale_sigma;
+}
+
 /// c_axis (docs/outputs.md): the C axis fitted to the contacts at several C angles, with each of
 /// those touches' residual when the fit ran; the axis's numbers only when it succeeded.
 json cAxisJson(const CalibrationRun& run) {
@@ -250,16 +260,11 @@ json cAxisJson(const CalibrationRun& run) {
   json out = {{"sensor", "before_c"}, {"status", calib::toolAxisStatusName(a.status)}, {"message", a.message},
               {"angles", a.angles}, {"span_deg", a.span_deg}};
   if (a.ok()) {
-    out["direction"] = vec(a.direction_base);
-    out["tilt_deg"] = a.tilt_deg;
-    out["tilt_sigma_deg"] = a.tilt_sigma_deg;
-    out["tilt_azimuth_deg"] = a.tilt_azimuth_deg;
+    axisDirectionJson(a, out);
     out["tcp_offset"] = vec(a.offset_mm);
     out["tcp_offset_sigma_mm"] = a.offset_sigma_mm;
     out["radius_mm"] = a.radius_mm;
     out["radius_sigma_mm"] = a.radius_sigma_mm;
-    out["encoder_scale"] = a.encoder_scale;
-    out["encoder_scale_sigma"] = a.encoder_scale_sigma;
     out["touch_noise_factor"] = a.touch_noise_factor;
     json markers = json::array();
     for (std::size_t m = 0; m < a.markers.size() && m < a.marker_base_mm.size(); ++m) {
@@ -308,12 +313,7 @@ json afterCJson(const CalibrationRun& run) {
   // The axis once the fit ran (its tilt and scale also without a touch; its offset only with one).
   const bool fitted = a.ok() || r.reason == calib::AfterCReason::translation_unfixed;
   if (fitted) {
-    out["direction"] = vec(a.direction_base);
-    out["tilt_deg"] = a.tilt_deg;
-    out["tilt_sigma_deg"] = a.tilt_sigma_deg;
-    out["tilt_azimuth_deg"] = a.tilt_azimuth_deg;
-    out["encoder_scale"] = a.encoder_scale;
-    out["encoder_scale_sigma"] = a.encoder_scale_sigma;
+    axisDirectionJson(a, out);
     out["sensor_offset_from_axis"] = vec(r.sensor_offset_from_axis_mm);
     out["sensor_radius_mm"] = r.sensor_radius_mm;
     if (r.translation_fixed) {

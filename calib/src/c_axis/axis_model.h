@@ -100,4 +100,22 @@ inline Eigen::Vector2d tiltOf(const Eigen::Vector3d& u) {
   return n.norm() > 0.0 ? Eigen::Vector2d((n.normalized() * angle).head<2>()) : Eigen::Vector2d::Zero();
 }
 
+/// ToolAxisResult::covariance's parameters (tilt_x, tilt_y, a_1, a_2, s) back from the result's
+/// fields (the tilt whose basis turns e_z into direction_base, a = -offset along that basis), as
+/// jets with the derivatives first .. first + 4.
+template <int N>
+void axisJets(const ToolAxisResult& r, int first, ceres::Jet<double, N>* tilt, ceres::Jet<double, N>* a,
+              ceres::Jet<double, N>* scale) {
+  const Eigen::Vector2d tv = tiltOf(r.direction_base);
+  const double t[2] = {tv.x(), tv.y()};
+  double e1[3], e2[3], u[3];
+  tiltBasis(t, e1, e2, u);
+  const Eigen::Vector3d av = -r.offset_mm;
+  tilt[0] = ceres::Jet<double, N>(t[0], first);
+  tilt[1] = ceres::Jet<double, N>(t[1], first + 1);
+  a[0] = ceres::Jet<double, N>(av.dot(Eigen::Map<const Eigen::Vector3d>(e1)), first + 2);
+  a[1] = ceres::Jet<double, N>(av.dot(Eigen::Map<const Eigen::Vector3d>(e2)), first + 3);
+  *scale = ceres::Jet<double, N>(r.encoder_scale, first + 4);
+}
+
 }  // namespace gantrycal::calib::detail

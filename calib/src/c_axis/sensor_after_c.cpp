@@ -91,21 +91,19 @@ Eigen::Vector3d TurningSensor::locate(const Eigen::Vector3d& sensor_mm, double s
 
 Eigen::Matrix3d TurningSensor::locateCovariance(const Eigen::Vector3d& sensor_mm, double seen_c_deg,
                                                 std::optional<double> reach_c_deg) const {
-  // The parameters back from the fields: the tilt and its basis, a = -offset along it, v = B t - a.
+  // The parameters back from the fields: the axis's (axisJets), v = B t - a along its basis.
+  using Jet = ceres::Jet<double, 11>;
+  const Jet theta[3] = {Jet(0.0, 0), Jet(0.0, 1), Jet(0.0, 2)};
+  Jet tj[2], aj[2], sj;
+  detail::axisJets(axis, 3, tj, aj, &sj);
   const Eigen::Vector2d tv = detail::tiltOf(axis.direction_base);
   const double tilt[2] = {tv.x(), tv.y()};
   double e1[3], e2[3], u[3];
   detail::tiltBasis(tilt, e1, e2, u);
-  const Eigen::Map<const Eigen::Vector3d> b1(e1), b2(e2), bu(u);
-  const Eigen::Vector3d a = -axis.offset_mm;
-  const Eigen::Vector3d v = base_R_tool * tool_t_sensor_mm - a;
-  using Jet = ceres::Jet<double, 11>;
-  const Jet theta[3] = {Jet(0.0, 0), Jet(0.0, 1), Jet(0.0, 2)};
-  const Jet tj[2] = {Jet(tilt[0], 3), Jet(tilt[1], 4)};
-  const Jet aj[2] = {Jet(a.dot(b1), 5), Jet(a.dot(b2), 6)};
-  const Jet sj(axis.encoder_scale, 7);
-  const Jet vj[2] = {Jet(v.dot(b1), 8), Jet(v.dot(b2), 9)};
-  const Jet lj(v.dot(bu), 10);
+  const Eigen::Vector3d v = base_R_tool * tool_t_sensor_mm + axis.offset_mm;
+  const Jet vj[2] = {Jet(v.dot(Eigen::Map<const Eigen::Vector3d>(e1)), 8),
+                     Jet(v.dot(Eigen::Map<const Eigen::Vector3d>(e2)), 9)};
+  const Jet lj(v.dot(Eigen::Map<const Eigen::Vector3d>(u)), 10);
   Jet out[3];
   locateModel(base_R_tool, tool_R_sensor * sensor_mm, radFromDeg(seen_c_deg), radFromDeg(reach_c_deg.value_or(0.0)),
               reach_c_deg.has_value(), theta, tj, aj, &sj, vj, &lj, out);

@@ -572,19 +572,11 @@ Eigen::Vector3d ToolAxisResult::tcpOffsetAt(double c_deg) const {
 }
 
 Eigen::Matrix3d ToolAxisResult::tcpOffsetCovariance(double c_deg) const {
-  // The parameters of `covariance` back from the result: the tilt vector w (perpendicular to e_z)
-  // with exp([w]x) e_z = u, and a = -offset along the basis it turns e_x, e_y into. (1)'s
-  // derivatives with respect to them by Ceres' jets.
-  const Eigen::Vector2d w = detail::tiltOf(direction_base);
-  const double tilt[2] = {w.x(), w.y()};
-  double e1[3], e2[3], u[3];
-  tiltBasis(tilt, e1, e2, u);
-  const Eigen::Vector3d a = -offset_mm;
+  // The parameters of `covariance` back from the result (axisJets); (1)'s derivatives with
+  // respect to them by Ceres' jets.
   using Jet = ceres::Jet<double, 5>;
-  const Jet tj[2] = {Jet(tilt[0], 0), Jet(tilt[1], 1)};
-  const Jet aj[2] = {Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e1)), 2),
-                     Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e2)), 3)};
-  const Jet sj(encoder_scale, 4);
+  Jet tj[2], aj[2], sj;
+  detail::axisJets(*this, 0, tj, aj, &sj);
   Jet out[3];
   tcpOffset(tj, aj, &sj, radFromDeg(c_deg), out);
   Eigen::Matrix<double, 3, 5> jacobian;
@@ -604,16 +596,9 @@ Eigen::Vector3d ToolAxisResult::carriedAt(const Eigen::Vector3d& w_mm, double c_
 Eigen::Matrix3d ToolAxisResult::carriedCovariance(const Eigen::Vector3d& w_mm, double c_deg) const {
   // As tcpOffsetCovariance: a + Rot(u, s c)(w - a) = Rot w + (I - Rot) a, by jets in
   // (tilt, a_1, a_2, s).
-  const Eigen::Vector2d tv = detail::tiltOf(direction_base);
-  const double tilt[2] = {tv.x(), tv.y()};
-  double e1[3], e2[3], u[3];
-  tiltBasis(tilt, e1, e2, u);
-  const Eigen::Vector3d a = -offset_mm;
   using Jet = ceres::Jet<double, 5>;
-  const Jet tj[2] = {Jet(tilt[0], 0), Jet(tilt[1], 1)};
-  const Jet aj[2] = {Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e1)), 2),
-                     Jet(a.dot(Eigen::Map<const Eigen::Vector3d>(e2)), 3)};
-  const Jet sj(encoder_scale, 4);
+  Jet tj[2], aj[2], sj;
+  detail::axisJets(*this, 0, tj, aj, &sj);
   Jet offset[3], turned[3];
   tcpOffset(tj, aj, &sj, radFromDeg(c_deg), offset);
   const Jet w[3] = {Jet(w_mm.x()), Jet(w_mm.y()), Jet(w_mm.z())};
