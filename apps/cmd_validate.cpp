@@ -2,6 +2,7 @@
 #include "commands.h"
 
 #include <gantrycal/calib/c_axis/sensor_after_c.h>
+#include <gantrycal/calib/c_axis/turned_numbering.h>
 #include <gantrycal/filters/capture_loader.h>
 #include <gantrycal/pipeline/c_axis.h>
 #include <gantrycal/pipeline/dataset.h>
@@ -67,6 +68,29 @@ Command addValidateCommand(CLI::App& root) {
         spdlog::warn("warning: a sensor after C needs captures at {} or more C angles (two of them 20 to 160 deg "
                      "apart); these are at {}: calibrate refuses them",
                      needed, capture_angles.size());
+      }
+      // A grid seen turned is numbered from the moves at each C angle (calib/c_axis/turned_numbering.h).
+      if (!ds.c_axis->automatic && ds.c_axis->sensor == pipeline::CAxisSensor::after_c &&
+          (ds.board.pattern == calib::Pattern::chessboard || ds.board.pattern == calib::Pattern::circles)) {
+        const double min_move = calib::TurnedNumberingOptions{}.min_move_mm;
+        for (const double a : capture_angles) {
+          double longest = 0.0;
+          std::string at;
+          for (const auto& c : ds.captures) {
+            if (std::abs(std::remainder(c.c_deg.value_or(0.0) - a, 360.0)) >= 0.01) continue;
+            at += (at.empty() ? "'" : ", '") + c.id + "'";
+            for (const auto& d : ds.captures) {
+              if (std::abs(std::remainder(d.c_deg.value_or(0.0) - a, 360.0)) >= 0.01) continue;
+              longest = std::max(longest, (d.robot_mm - c.robot_mm).head<2>().norm());
+            }
+          }
+          if (longest >= min_move) continue;
+          spdlog::warn("warning: calibrate refuses this dataset: at C {:g} deg ({}) no two captures are {:g} mm or "
+                       "more apart in the XY plane, and a {} turned by C is numbered from the robot's moves at each "
+                       "angle; capture the board there at a second robot position moved in X or Y ({})",
+                       a, at, min_move, ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid",
+                       pipeline::refusalLine("c_axis_after_c"));
+        }
       }
       // What calibrate will make of the touches before C (they alone decide it), or of the board after C.
       if (!ds.c_axis->automatic) {

@@ -159,14 +159,20 @@ bool fitHomography(const std::vector<Eigen::Vector2d>& src, const std::vector<Ei
 /// grids) the one whose column and row directions best agree with +u and +v is taken.
 /// `*alignment`: the chosen order's cos(column direction, +u) + cos(row direction, +v), 2 for a
 /// grid square to the image; below 1 the declared rows run along +u (rows and cols swapped).
+/// `turned` (a view turned by a C axis, MarkerExtraction::setTurnedViews): the same directions
+/// turned by 90 deg (column direction along +v, row direction along -u) are a second target,
+/// the better of the two taken: a proper turn of the upright numbering either way.
 std::vector<cv::Point2f> canonicalGrid(const std::vector<cv::Point2f>& pts, int rows, int cols, bool asymmetric,
-                                       double* alignment) {
+                                       double* alignment, bool turned = false) {
   struct Map { bool transpose, flip_r, flip_c; };
   std::vector<Map> maps;
   for (int t = 0; t < ((rows == cols && !asymmetric) ? 2 : 1); ++t)
     for (int fr = 0; fr < 2; ++fr)
       for (int fc = 0; fc < 2; ++fc) maps.push_back({t == 1, fr == 1, fc == 1});
   const int row_step = asymmetric ? 2 : 1;  // rows of the same stagger phase
+  // The targets (column direction, row direction): upright, and turned 90 deg.
+  std::vector<std::pair<cv::Point2d, cv::Point2d>> targets = {{{1, 0}, {0, 1}}};
+  if (turned && !asymmetric && rows != cols) targets.push_back({{0, 1}, {-1, 0}});
   double best_score = -1e30;
   std::vector<cv::Point2f> best;
   for (const auto& m : maps) {
@@ -182,10 +188,12 @@ std::vector<cv::Point2f> canonicalGrid(const std::vector<cv::Point2f>& pts, int 
       for (int c = 0; c + 1 < cols; ++c) du += cv::Point2d(g[r * cols + c + 1] - g[r * cols + c]);
     for (int r = 0; r + row_step < rows; ++r)
       for (int c = 0; c < cols; ++c) dv += cv::Point2d(g[(r + row_step) * cols + c] - g[r * cols + c]);
-    const double score = du.x / std::max(1e-9, cv::norm(du)) + dv.y / std::max(1e-9, cv::norm(dv));
-    if (score > best_score) {
-      best_score = score;
-      best = std::move(g);
+    for (const auto& [tu, tv] : targets) {
+      const double score = du.dot(tu) / std::max(1e-9, cv::norm(du)) + dv.dot(tv) / std::max(1e-9, cv::norm(dv));
+      if (score > best_score) {
+        best_score = score;
+        best = g;
+      }
     }
   }
   if (alignment) *alignment = best_score;
@@ -731,7 +739,7 @@ void detectGrid(const ExtractionSettings& settings, const SearchImages& s, Marke
   std::vector<cv::Point2f> full = found.points;
   for (auto& p : full) p = s.toFull(p);
   double alignment = 2.0;
-  std::vector<cv::Point2f> pts = canonicalGrid(full, board.rows, board.cols, asymmetric, &alignment);
+  std::vector<cv::Point2f> pts = canonicalGrid(full, board.rows, board.cols, asymmetric, &alignment, settings.turned_views);
   if (board.rows != board.cols && alignment < 1.0) {
     // The grid's rows run along +u: the image shows a cols x rows board (issue 12, part 4).
     result.board_definition_wrong = true;

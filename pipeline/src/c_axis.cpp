@@ -1,6 +1,7 @@
 // A dataset's C axis before the hand-eye solve (c_axis.h; docs/dataset-format.md, "A C axis").
 #include <gantrycal/pipeline/c_axis.h>
 #include <gantrycal/calib/angles.h>
+#include <gantrycal/calib/c_axis/turned_numbering.h>
 
 #include <fmt/format.h>
 
@@ -85,17 +86,23 @@ struct PairView {
   std::string text;
 };
 
-PairView comparePair(const CaptureSpec& a, const CaptureSpec& b, const SeenMarkers& ma, const SeenMarkers& mb) {
-  PairView view;
-  const double turn = turnDeg(a.c_deg.value_or(0.0), b.c_deg.value_or(0.0));
+/// The RMS distance of the markers two captures share and the angle of the rigid motion (Umeyama
+/// 1991) between them, b's ids mapped by `map` (empty: as they are); nullopt below 4 shared.
+std::optional<std::pair<double, double>> pairMotion(const SeenMarkers& ma, const SeenMarkers& mb,
+                                                    const std::vector<int>& map) {
   std::vector<Eigen::Vector3d> pa, pb;
   for (std::size_t i = 0; i < ma.ids.size(); ++i) {
-    const auto it = std::find(mb.ids.begin(), mb.ids.end(), ma.ids[i]);
-    if (it == mb.ids.end()) continue;
-    pa.push_back(ma.sensor_mm[i]);
-    pb.push_back(mb.sensor_mm[static_cast<std::size_t>(it - mb.ids.begin())]);
+    for (std::size_t j = 0; j < mb.ids.size(); ++j) {
+      const int id = map.empty() || mb.ids[j] < 0 || mb.ids[j] >= static_cast<int>(map.size())
+                         ? mb.ids[j]
+                         : map[static_cast<std::size_t>(mb.ids[j])];
+      if (id != ma.ids[i]) continue;
+      pa.push_back(ma.sensor_mm[i]);
+      pb.push_back(mb.sensor_mm[j]);
+      break;
+    }
   }
-  if (pa.size() < 4) return view;
+  if (pa.size() < 4) return std::nullopt;
   Eigen::Matrix3Xd src(3, static_cast<Eigen::Index>(pa.size())), dst(3, static_cast<Eigen::Index>(pa.size()));
   double sq = 0.0;
   for (std::size_t i = 0; i < pa.size(); ++i) {
@@ -103,10 +110,31 @@ PairView comparePair(const CaptureSpec& a, const CaptureSpec& b, const SeenMarke
     dst.col(static_cast<Eigen::Index>(i)) = pb[i];
     sq += (pb[i] - pa[i]).squaredNorm();
   }
-  const double apart_mm = std::sqrt(sq / static_cast<double>(pa.size()));
-  // Umeyama 1991: the rigid motion of the board in the sensor's view from one capture to the other.
   const Eigen::Matrix4d t = Eigen::umeyama(src, dst, false);
-  const double turned_deg = Eigen::AngleAxisd(Eigen::Matrix3d(t.topLeftCorner<3, 3>())).angle() * calib::kDegPerRad;
+  return std::make_pair(std::sqrt(sq / static_cast<double>(pa.size())),
+                        Eigen::AngleAxisd(Eigen::Matrix3d(t.topLeftCorner<3, 3>())).angle() * calib::kDegPerRad);
+}
+
+PairView comparePair(const Board& board, const CaptureSpec& a, const CaptureSpec& b, const SeenMarkers& ma,
+                     const SeenMarkers& mb) {
+  PairView view;
+  const double turn = turnDeg(a.c_deg.value_or(0.0), b.c_deg.value_or(0.0));
+  const auto as_seen = pairMotion(ma, mb, {});
+  if (!as_seen) return view;
+  const double apart_mm = as_seen->first;
+  double turned_deg = as_seen->second;
+  // A grid numbered as each image shows it: a view turned by C may carry the numbering turned by
+  // the board's own symmetry (calib/c_axis/turned_numbering.h), so the turn is looked for with
+  // each of them.
+  if (apart_mm >= 1.0) {
+    for (const int q : calib::boardQuarterTurns(board)) {
+      if (q == 0) continue;
+      const auto mapped = pairMotion(ma, mb, calib::turnedIds(board, q));
+      if (mapped && std::abs(mapped->second - std::abs(turn)) < std::abs(turned_deg - std::abs(turn))) {
+        turned_deg = mapped->second;
+      }
+    }
+  }
   const std::string pair = fmt::format("captures '{}' and '{}' (one robot position, C = {:g} and {:g} deg)", a.id, b.id,
                                        a.c_deg.value_or(0.0), b.c_deg.value_or(0.0));
   if (apart_mm < 1.0) {
@@ -198,7 +226,7 @@ CAxisMountEvidence checkCAxisMounting(const Dataset& ds, const std::vector<SeenM
       const CaptureSpec& b = ds.captures[j];
       if ((a.robot_mm - b.robot_mm).norm() > 0.05) continue;
       if (std::abs(turnDeg(a.c_deg.value_or(0.0), b.c_deg.value_or(0.0))) < 5.0) continue;
-      const PairView view = comparePair(a, b, captures[i], captures[j]);
+      const PairView view = comparePair(ds.board, a, b, captures[i], captures[j]);
       if (view.moved) {
         out.refusal = "c_axis_mounting";
         out.error = view.text + ": the board (or the sensor on its mount) moved between them; fix it and capture "
@@ -240,17 +268,18 @@ CAxisPreparation prepareCAxis(const Dataset& ds, const calib::NoiseModel& noise)
   const std::string where = fmt::format("{}:{}: 'c_axis'", ds.file.string(), ds.c_axis->line);
   if (ds.c_axis->sensor == CAxisSensor::after_c) {
     // The touches stay as touched: the sensor-after-C solve applies the axis itself
-    // (calib/c_axis/sensor_after_c.h (2)). Its captures see the board turned by C, which only a
-    // board whose markers carry their own ids follows.
-    if (ds.board.isGrid()) {
+    // (calib/c_axis/sensor_after_c.h (2)). Its captures see the board turned by C: a ChArUco
+    // board's corners keep their ids, a chessboard or symmetric circle grid is renumbered from the
+    // moves at each angle (calib/c_axis/turned_numbering.h); an asymmetric grid is not.
+    if (ds.board.pattern == Pattern::asymmetric_circles) {
       out.refusal = "c_axis_after_c";
       out.error = fmt::format(
-          "{}: a sensor that turns with the C axis sees the board turned by C, and a {} numbers its markers from the "
-          "corner its image shows first: at another C angle each marker would carry another's index (turned a "
-          "quarter, its rows and columns read swapped). Use a ChArUco board (board: pattern: charuco; its corners "
-          "keep their ids at any turn); or capture and touch at one C angle only and leave c_axis out (the "
-          "calibration then holds at that angle); if the sensor sits on the Z carriage and only the tool turns, "
-          "declare sensor: before_c",
+          "{}: a sensor that turns with the C axis sees the board turned by C, and an asymmetric circle grid ({}) is not numbered "
+          "the same way in every view (its staggered rows read as columns a quarter turn on). Use a ChArUco board "
+          "(board: pattern: charuco; its corners keep their ids at any turn), a chessboard or a symmetric circle "
+          "grid (with a robot move across Z at every C angle); or capture and touch at one C angle only and leave "
+          "c_axis out (the calibration then holds at that angle); if the sensor sits on the Z carriage and only the "
+          "tool turns, declare sensor: before_c",
           where, ds.board.describe());
     }
     return out;

@@ -60,6 +60,7 @@ json captureJson(const Dataset& ds, const CaptureResult& c, const std::set<std::
                            : c.found_in_region == 0 ? json("whole image")
                                                     : json(fmt::format("segment {}", c.found_in_region - 1))},
               {"markers_off_plane", c.markers_off_plane},
+              {"numbering_turn_deg", 90 * c.numbering_quarters},
               {"size", json::array({c.width, c.height})},
               {"valid_ratio", c.valid_ratio},
               {"depth_mm", json::array({c.depth_min_mm, c.depth_max_mm})},

@@ -5,6 +5,7 @@
 
 #include <gantrycal/pipeline/diagnosis.h>
 
+#include <gantrycal/calib/c_axis/turned_numbering.h>
 #include <gantrycal/calib/common/board_consistency.h>
 #include <gantrycal/filters/board_plane_estimation.h>
 #include <gantrycal/filters/capture_loader.h>
@@ -25,6 +26,7 @@
 #include <map>
 #include <mutex>
 #include <optional>
+#include <regex>
 #include <stdexcept>
 #include <thread>
 
@@ -43,12 +45,60 @@ bool sameCAngle(double a_deg, double b_deg) {
   return std::abs(a_deg - b_deg) < calib::SensorAfterCOptions{}.same_angle_deg;
 }
 
+/// A grid board seen by a sensor declared after C: its views are numbered as their images show
+/// them, turned too (MarkerExtraction::setTurnedViews), and renumbered across the captures
+/// (numberTurnedGrid). Asymmetric circle grids are refused (prepareCAxis).
+bool gridTurnsWithC(const Dataset& ds) {
+  return ds.c_axis && !ds.c_axis->automatic && ds.c_axis->sensor == CAxisSensor::after_c &&
+         (ds.board.pattern == Pattern::chessboard || ds.board.pattern == Pattern::circles);
+}
+
 std::string forCapture(const CaptureSpec& spec, const std::string& message) {
   return "capture '" + spec.id + "': " + message;
 }
 
 /// JPEG quality of report.html's capture pictures (markers and indices stay sharp at 82).
 constexpr int kThumbnailJpegQuality = 82;
+
+/// How a capture is loaded: the dataset's options with the `load` stage's.
+filters::CaptureLoadOptions loadOptions(const Dataset& ds, const CaptureSpec& spec, const PipelineConfig& config) {
+  filters::CaptureLoadOptions load = captureLoadOptions(ds, spec);
+  load.units = config.load.cloud_units.value_or(ds.cloud_units);
+  load.verify_frame = config.load.verify_frame;
+  load.verify_image = config.load.verify_image;
+  return load;
+}
+
+/// The annotated image and its thumbnail of `result` on `capture` (RunOptions::annotate, thumbnails).
+void drawImages(const filters::Capture& capture, const RunOptions& options, CaptureResult& result) {
+  if (!options.annotate && !options.thumbnails) return;
+  // The thumbnail alone (calibrate, batch) is drawn at its own size, not shrunk from a
+  // full-size annotated image (15 MB at 5 MP).
+  const double zoom = capture.image.cols > 0
+                          ? std::min(1.0, options.thumbnail_width_px / static_cast<double>(capture.image.cols))
+                          : 1.0;
+  cv::Mat annotated = annotateCapture(capture.image, *capture.cloud, result, options.annotate ? 1.0 : zoom);
+  result.thumbnail_jpeg.clear();
+  if (options.thumbnails && !annotated.empty()) {
+    cv::Mat small;
+    const double scale = std::min(1.0, options.thumbnail_width_px / static_cast<double>(annotated.cols));
+    if (scale < 1)
+      cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
+    else
+      small = annotated;
+    // JPEG at moderate quality, as report.html embeds it: a 1024 px wide picture of a grey
+    // image is a tenth of its PNG (and the report keeps one per capture until it is written).
+    if (small.channels() == 4) cv::cvtColor(small, small, cv::COLOR_BGRA2BGR);
+    if (small.depth() == CV_16U) small.convertTo(small, CV_8U, 1.0 / 257.0);
+    try {
+      const std::vector<std::uint8_t> jpeg = filters::encodeJpeg(small, kThumbnailJpegQuality);
+      result.thumbnail_jpeg.assign(jpeg.begin(), jpeg.end());
+    } catch (const filters::ImageIoError&) {
+      // a type JPEG cannot hold: no thumbnail
+    }
+  }
+  if (options.annotate) result.annotated = annotated;
+}
 
 /// One capture through load, segment, extract and interpolate; each step records its outcome in
 /// `result` and returns false when the capture cannot go on.
@@ -90,11 +140,7 @@ class CaptureRun {
     const auto t0 = Clock::now();
     try {
       // PCD, organized PLY or depth map + intrinsics (docs/dataset-format.md, capture formats).
-      filters::CaptureLoadOptions load = captureLoadOptions(ds_, spec_);
-      load.units = config_.load.cloud_units.value_or(ds_.cloud_units);
-      load.verify_frame = config_.load.verify_frame;
-      load.verify_image = config_.load.verify_image;
-      capture_ = filters::loadCapture(spec_.source(), load);
+      capture_ = filters::loadCapture(spec_.source(), loadOptions(ds_, spec_, config_));
     } catch (const filters::CaptureLoadError& e) {
       return fail("load", secondsSince(t0), "capture_unreadable", e.what());
     }
@@ -145,6 +191,10 @@ class CaptureRun {
     filters::configure(ext, config_.extract, ds_.board);
     ext.setBoardRegions(segments_.regions());
     ext.setCaptureName(spec_.id);
+    // Away from the first capture's C angle only: the first numbers the board for the touches, as
+    // its image shows it upright (a view there with rows and columns swapped is a board definition's).
+    ext.setTurnedViews(gridTurnsWithC(ds_) && !ds_.captures.empty() &&
+                       !sameCAngle(spec_.c_deg.value_or(0.0), ds_.captures.front().c_deg.value_or(0.0)));
     found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
     const filters::MarkerExtractionResult extracted = ext.extract(*found_);
     result_.markers_expected = extracted.markers_expected;
@@ -254,34 +304,7 @@ class CaptureRun {
   }
 
   /// The annotated image and its thumbnail, of whatever the stages found.
-  void makeImages() {
-    if (!options_.annotate && !options_.thumbnails) return;
-    // The thumbnail alone (calibrate, batch) is drawn at its own size, not shrunk from a
-    // full-size annotated image (15 MB at 5 MP).
-    const double zoom = capture_.image.cols > 0
-                            ? std::min(1.0, options_.thumbnail_width_px / static_cast<double>(capture_.image.cols))
-                            : 1.0;
-    cv::Mat annotated = annotateCapture(capture_.image, *capture_.cloud, result_, options_.annotate ? 1.0 : zoom);
-    if (options_.thumbnails && !annotated.empty()) {
-      cv::Mat small;
-      const double scale = std::min(1.0, options_.thumbnail_width_px / static_cast<double>(annotated.cols));
-      if (scale < 1)
-        cv::resize(annotated, small, cv::Size(), scale, scale, cv::INTER_AREA);
-      else
-        small = annotated;
-      // JPEG at moderate quality, as report.html embeds it: a 1024 px wide picture of a grey
-      // image is a tenth of its PNG (and the report keeps one per capture until it is written).
-      if (small.channels() == 4) cv::cvtColor(small, small, cv::COLOR_BGRA2BGR);
-      if (small.depth() == CV_16U) small.convertTo(small, CV_8U, 1.0 / 257.0);
-      try {
-        const std::vector<std::uint8_t> jpeg = filters::encodeJpeg(small, kThumbnailJpegQuality);
-        result_.thumbnail_jpeg.assign(jpeg.begin(), jpeg.end());
-      } catch (const filters::ImageIoError&) {
-        // a type JPEG cannot hold: no thumbnail
-      }
-    }
-    if (options_.annotate) result_.annotated = annotated;
-  }
+  void makeImages() { drawImages(capture_, options_, result_); }
 
   const Dataset& ds_;
   const CaptureSpec& spec_;
@@ -323,6 +346,44 @@ std::string turnedBoardMessage(const Dataset& ds, const CaptureResult& c, const 
       "between captures, so {}. Check that the camera's flip and rotate settings (such as ReverseX / ReverseY) are "
       "the same for every capture, keep the board fixed on the table, and capture again",
       c.id, turn, reference.id, evidence, consequence);
+}
+
+/// A chessboard with rows + cols odd shows its half turn by the square outside marker [0, 0]
+/// (its corner squares differ in colour, marker_extraction.h): the first capture whose square
+/// differs from the first's. `renumbered`: the captures were renumbered from the moves at their C
+/// angles (numberTurnedGrid), whose numbering the square then contradicts.
+std::optional<std::string> cornerShadeTurned(const Dataset& ds, const std::vector<CaptureResult>& captures,
+                                             std::vector<std::string>* warnings, bool renumbered) {
+  const Board& board = ds.board;
+  const CaptureResult& reference = captures.front();
+  for (const auto& c : captures) {
+    if (warnings && c.ok && c.corner_square == filters::SquareShade::unknown)
+      warnings->push_back(fmt::format("capture '{}': the shade of the square outside marker [0, 0] could not be read, "
+                                      "so a board turned 180 deg would not be seen in it", c.id));
+  }
+  for (std::size_t k = 1; k < captures.size(); ++k) {
+    const CaptureResult& c = captures[k];
+    if (!c.ok) continue;  // left out (runCalibration)
+    if (c.corner_square == filters::SquareShade::unknown || reference.corner_square == filters::SquareShade::unknown) continue;
+    if (c.corner_square == reference.corner_square) continue;
+    if (renumbered) {
+      const auto at = static_cast<std::size_t>(c.index);
+      return fmt::format(
+          "capture '{}' (C {:g} deg): numbered from the robot's moves at its C angle, its board shows the square outside "
+          "marker [0, 0] {} where capture '{}' shows it {}: with {} x {} inner corners, rows + cols odd, the moves put the "
+          "board half a turn from where it lies. A robot position at that angle is not the one it was captured at, or "
+          "the board moved on the table: check them and capture again",
+          c.id, at < ds.captures.size() ? ds.captures[at].c_deg.value_or(0.0) : 0.0, toString(c.corner_square),
+          reference.id, toString(reference.corner_square), board.rows, board.cols);
+    }
+    return turnedBoardMessage(
+        ds, c, reference, "turned 180 deg",
+        fmt::format("the square diagonally outside marker [0, 0] is {} here and {} in capture '{}' while the grid "
+                    "axes agree; with {} x {} inner corners, rows + cols odd, that is a 180 deg turn on the table",
+                    toString(c.corner_square), toString(reference.corner_square), reference.id, board.rows,
+                    board.cols));
+  }
+  return std::nullopt;
 }
 
 }  // namespace
@@ -370,24 +431,7 @@ std::optional<std::string> checkBoardOrientation(const Dataset& ds, const std::v
   // 2. A symmetric grid turned 180 deg on the table has the same axes; where the board shows its
   //    orientation, that is compared too (docs/dataset-format.md, "Which marker is which").
   if (board.pattern == Pattern::chessboard && (board.rows + board.cols) % 2 == 1) {
-    // The corner squares of a board with rows + cols odd differ in colour (marker_extraction.h).
-    for (const auto& c : captures) {
-      if (c.ok && c.corner_square == filters::SquareShade::unknown)
-        warn(fmt::format("capture '{}': the shade of the square outside marker [0, 0] could not be read, so a board "
-                         "turned 180 deg would not be seen in it", c.id));
-    }
-    for (std::size_t k = 1; k < captures.size(); ++k) {
-      const CaptureResult& c = captures[k];
-      if (!c.ok) continue;  // left out (runCalibration)
-      if (c.corner_square == filters::SquareShade::unknown || reference.corner_square == filters::SquareShade::unknown) continue;
-      if (c.corner_square == reference.corner_square) continue;
-      return turnedBoardMessage(
-          ds, c, reference, "turned 180 deg",
-          fmt::format("the square diagonally outside marker [0, 0] is {} here and {} in capture '{}' while the grid "
-                      "axes agree; with {} x {} inner corners, rows + cols odd, that is a 180 deg turn on the table",
-                      toString(c.corner_square), toString(reference.corner_square), reference.id, board.rows,
-                      board.cols));
-    }
+    if (auto turned = cornerShadeTurned(ds, captures, warnings, false)) return turned;
   } else if (board.pattern == Pattern::asymmetric_circles && board.rows % 2 == 1) {
     // With an odd number of staggered rows the first and last rows are shifted the same way, so
     // turning the board 180 deg reverses the shift of row 1 against row 0.
@@ -1044,6 +1088,17 @@ std::optional<std::string> checkOrientationPerAngle(const Dataset& ds, const std
     }
     if (auto turned = checkBoardOrientation(ds, at, warnings)) return turned;
   }
+  // A grid renumbered across the angles (numberTurnedGrid): its half turn against the shade of
+  // the square outside [0, 0], where the board shows it.
+  if (gridTurnsWithC(ds) && ds.board.pattern == Pattern::chessboard && (ds.board.rows + ds.board.cols) % 2 == 1) {
+    std::vector<CaptureResult> ok;
+    for (const auto& c : captures) {
+      if (c.ok) ok.push_back(c);
+    }
+    if (!ok.empty() && ok.front().index == 0) {
+      if (auto turned = cornerShadeTurned(ds, ok, nullptr, true)) return turned;
+    }
+  }
   return std::nullopt;
 }
 
@@ -1088,6 +1143,95 @@ std::optional<std::string> turnedWithC(const Dataset& ds, const std::vector<Capt
         told_auto ? "the captures contradict each other (the board or the sensor moved between them); fix it and "
                     "capture again, or declare the mounting"
                   : "the sensor turns with the tool; set sensor: after_c (or auto)");
+  }
+  return std::nullopt;
+}
+
+/// The square outside marker [0, 0] of a chessboard renumbered by `quarters` quarter turns: the
+/// one outside the corner marker that becomes [0, 0], of the other shade when the corners' squares
+/// are an odd number of squares apart (rows or cols, counted in squares between them).
+filters::SquareShade turnedCornerSquare(const Board& board, filters::SquareShade shade, int quarters) {
+  if (shade == filters::SquareShade::unknown || quarters % 4 == 0) return shade;
+  const std::vector<int> ids = calib::turnedIds(board, quarters);
+  const auto corner = static_cast<int>(std::find(ids.begin(), ids.end(), 0) - ids.begin());
+  const int r = corner / board.cols, c = corner % board.cols;
+  const int apart = (r == 0 ? 0 : board.rows) + (c == 0 ? 0 : board.cols);
+  if (apart % 2 == 0) return shade;
+  return shade == filters::SquareShade::dark ? filters::SquareShade::light : filters::SquareShade::dark;
+}
+
+/// `text` with every "marker [r, c]" renamed by `ids` (turnedIds): a capture's own lines after
+/// its renumbering.
+std::string renamedMarkers(const std::string& text, const Board& board, const std::vector<int>& ids) {
+  static const std::regex name(R"(marker \[(\d+), (\d+)\])");
+  std::string out;
+  auto last = text.cbegin();
+  for (std::sregex_iterator it(text.begin(), text.end(), name), end; it != end; ++it) {
+    const int id = std::stoi((*it)[1]) * board.cols + std::stoi((*it)[2]);
+    out.append(last, (*it)[0].first);
+    if (id >= 0 && id < static_cast<int>(ids.size())) {
+      const int to = ids[static_cast<std::size_t>(id)];
+      out += fmt::format("marker [{}, {}]", to / board.cols, to % board.cols);
+    } else {
+      out.append((*it)[0].first, (*it)[0].second);
+    }
+    last = (*it)[0].second;
+  }
+  out.append(last, text.cend());
+  return out;
+}
+
+/// A grid board seen by a sensor after C (gridTurnsWithC): every capture renumbered to the first
+/// capture's numbering (calib/c_axis/turned_numbering.h), its pictures redrawn; the refusal when
+/// the moves cannot tell a turned view's numbering (c_axis_after_c) or none fits them.
+std::optional<Outcome> numberTurnedGrid(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
+                                        CalibrationRun& run) {
+  calib::TurnedNumberingOptions o;
+  o.naming = datasetNaming(ds);
+  o.sensor_sigma_mm = config.solve.noise.sensor_sigma_mm;
+  o.same_angle_deg = calib::SensorAfterCOptions{}.same_angle_deg;
+  const calib::TurnedNumbering numbering =
+      calib::resolveTurnedNumbering(makeSensorAfterCProblem(ds, run.captures), ds.board, o);
+  if (!numbering.ok()) {
+    // No move to tell the numbering (or a grid that cannot be numbered) is this code's; moves that
+    // disagree, too few markers or no rotation are the status's.
+    const bool unnumbered = numbering.reason == calib::TurnedNumberingReason::no_move_at_angle ||
+                            numbering.reason == calib::TurnedNumberingReason::invalid_input;
+    return refused(unnumbered ? "c_axis_after_c" : refusalOf(numbering.status), numbering.message);
+  }
+  for (CaptureResult& c : run.captures) {
+    const auto k = static_cast<std::size_t>(c.index);
+    const int q = k < numbering.quarters.size() ? numbering.quarters[k] : 0;
+    if (!c.ok || q == 0) continue;
+    const std::vector<int> ids = calib::turnedIds(ds.board, q);
+    for (auto& m : c.markers) {
+      if (m.id < 0 || m.id >= static_cast<int>(ids.size())) continue;
+      m.id = ids[static_cast<std::size_t>(m.id)];
+      m.row = m.id / ds.board.cols;
+      m.col = m.id % ds.board.cols;
+    }
+    // Row-major again, as the extraction gives them.
+    std::sort(c.markers.begin(), c.markers.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    c.corner_square = turnedCornerSquare(ds.board, c.corner_square, q);
+    c.numbering_quarters = q;
+    for (std::string& line : c.unusable) line = renamedMarkers(line, ds.board, ids);
+    // Its own lines, and the run's copies of them.
+    const std::string own = "capture '" + c.id + "': ";
+    for (std::string& line : run.warnings) {
+      if (line.rfind(own, 0) == 0 && std::find(c.warnings.begin(), c.warnings.end(), line) != c.warnings.end()) {
+        line = renamedMarkers(line, ds.board, ids);
+      }
+    }
+    for (std::string& line : c.warnings) line = renamedMarkers(line, ds.board, ids);
+    if (!options.annotate && !options.thumbnails) continue;
+    try {
+      const filters::Capture capture = filters::loadCapture(ds.captures[k].source(), loadOptions(ds, ds.captures[k], config));
+      drawImages(capture, options, c);
+    } catch (const std::exception&) {
+      // loaded once already; without it the pictures keep the image's own numbering
+      c.thumbnail_jpeg.clear();
+      c.annotated = cv::Mat();
+    }
   }
   return std::nullopt;
 }
@@ -1329,11 +1473,11 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
-  // A sensor declared after C with a grid board: refused (prepareCAxis), unless the captures show
-  // the sensor before C, which is then what holds; a turned grid may fail the capture stages
-  // (its rows and columns read swapped), whose message then follows.
+  // A sensor declared after C with an asymmetric circle grid: refused (prepareCAxis), unless the
+  // captures show the sensor before C, which is then what holds; a turned grid may fail the
+  // capture stages, whose message then follows.
   if (given.c_axis && !given.c_axis->automatic && given.c_axis->sensor == CAxisSensor::after_c &&
-      given.board.isGrid()) {
+      given.board.pattern == Pattern::asymmetric_circles) {
     auto boardFailed = [](const CaptureResult& c) {
       return c.refusal == "board_definition" || c.refusal == "board_not_found" ||
              c.refusal == "board_plane_not_found" || c.refusal == "board_without_depth";
@@ -1358,8 +1502,32 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     }
     return finish(refused(grid.refusal.c_str(), error));
   }
+  // `sensor: auto` with a grid: a view a quarter turn off reads as rows and columns swapped, which
+  // a sensor after C makes (declared, such views are numbered: gridTurnsWithC).
+  if (given.c_axis && given.c_axis->automatic && given.board.isGrid() && !given.captures.empty()) {
+    for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
+      CaptureResult& c = run.captures[k];
+      if (c.ok || c.refusal != "board_definition" ||
+          sameCAngle(given.captures[k].c_deg.value_or(0.0), given.captures[0].c_deg.value_or(0.0))) {
+        continue;
+      }
+      c.error += fmt::format("; or, if the sensor turns with C (captured here at C {:g} deg), declare c_axis: {{sensor: "
+                             "after_c}}: a grid's turned views are then numbered from the moves at each angle",
+                             given.captures[k].c_deg.value_or(0.0));
+    }
+  }
   if (auto failed = leaveOutFailedCaptures(given, run)) return finish(*failed);
   if (auto same = checkDistinctCaptures(given, run.captures)) return finish(refused("captures_identical", *same));
+  // A grid seen turned: every capture numbered as the first before anything compares markers;
+  // unless two captures at one stop show the sensor before C (their views alike, numbered alike),
+  // which is then what holds.
+  if (gridTurnsWithC(given)) {
+    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
+    if (!mount.refusal.empty() && mount.seen == CAxisSensor::before_c) {
+      return finish(refused(mount.refusal.c_str(), mount.error));
+    }
+    if (auto numbering = numberTurnedGrid(given, config, options, run)) return finish(*numbering);
+  }
   // The C axis: where the sensor sits, as declared against what the captures show (or told by
   // them), then the touches where the TCP stood, for everything below.
   Dataset mounted = given;
@@ -1371,6 +1539,11 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
       mounted.c_axis->automatic = false;
       run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
     }
+  }
+  // Told after C by auto: a grid is numbered as the first capture now (its views at a quarter turn
+  // off, read as rows and columns swapped, were refused above: declare after_c for those).
+  if (!gridTurnsWithC(given) && gridTurnsWithC(mounted)) {
+    if (auto numbering = numberTurnedGrid(mounted, config, options, run)) return finish(*numbering);
   }
   if (auto with_c = turnedWithC(mounted, run.captures, given.c_axis && given.c_axis->automatic)) {
     return finish(refused("c_axis_mounting", *with_c));

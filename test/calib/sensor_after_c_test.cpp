@@ -3,6 +3,7 @@
 // random C angles against an oracle handed the true marker positions, and every refusal.
 #include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/c_axis/sensor_after_c.h"
+#include "gantrycal/calib/c_axis/turned_numbering.h"
 #include "gantrycal/calib/conventions.h"
 #include "gantrycal/calib/eye_in_hand/synthetic.h"
 
@@ -583,4 +584,246 @@ TEST_CASE("sensor after C rates: one contact 0.3 mm off among six is named by le
                  : 0;
   }
   CHECK(named >= 9);
+}
+
+// ------------------------------------------------------------------ a grid seen turned (turned_numbering.h)
+
+namespace {
+
+Board gridOf(const AfterCCell& cell) {
+  Board board;
+  board.pattern = Pattern::chessboard;
+  board.rows = cell.scene.rows;
+  board.cols = cell.scene.cols;
+  board.spacing_mm = cell.scene.spacing_mm;
+  return board;
+}
+
+/// `problem` as the images would number it: capture k's ids turned by seen_quarters[k] (1).
+SensorAfterCProblem numberedAsSeen(SensorAfterCProblem problem, const Board& board, const std::vector<int>& seen_quarters) {
+  return renumbered(problem, board, seen_quarters);
+}
+
+/// Every stop of defaultStops with a move at every angle (270 gains one).
+std::vector<Stop> movedAtEveryAngle() {
+  std::vector<Stop> stops = defaultStops();
+  stops.push_back({270, {30, -40, 0}});
+  return stops;
+}
+
+}  // namespace
+
+TEST_CASE("turned numbering: the board's turns onto itself as id maps", "[calib][c_axis]") {
+  Board grid;
+  grid.pattern = Pattern::chessboard;
+  grid.rows = 7;
+  grid.cols = 9;
+  grid.spacing_mm = 15.0;
+  CHECK(boardQuarterTurns(grid) == std::vector<int>{0, 2});
+  const std::vector<int> half = turnedIds(grid, 2);
+  CHECK(half[0] == 62);                         // [0, 0] -> [6, 8]
+  CHECK(half[static_cast<std::size_t>(1 * 9 + 2)] == 5 * 9 + 6);  // [1, 2] -> [5, 6]
+  for (int i = 0; i < 63; ++i) CHECK(half[static_cast<std::size_t>(half[static_cast<std::size_t>(i)])] == i);
+  // The half turn is a turn: every marker's board position turned by 180 deg about the centre.
+  const Eigen::Vector2d centre = 0.5 * (grid.position(0) + grid.position(62));
+  for (int i = 0; i < 63; ++i) {
+    CHECK((grid.position(half[static_cast<std::size_t>(i)]) - centre + (grid.position(i) - centre)).norm() < 1e-9);
+  }
+  Board square = grid;
+  square.cols = 7;
+  CHECK(boardQuarterTurns(square) == std::vector<int>{0, 1, 2, 3});
+  const std::vector<int> q1 = turnedIds(square, 1), q2 = turnedIds(square, 2), q3 = turnedIds(square, 3);
+  const Eigen::Vector2d mid = 0.5 * (square.position(0) + square.position(48));
+  for (int i = 0; i < 49; ++i) {
+    const auto u = static_cast<std::size_t>(i);
+    CHECK(q1[static_cast<std::size_t>(q1[u])] == q2[u]);  // T T = T^2
+    CHECK(q1[static_cast<std::size_t>(q2[u])] == q3[u]);
+    CHECK(q1[static_cast<std::size_t>(q3[u])] == i);      // T^4 = 1
+    // T turns the board by +90 deg (x along the columns, y along the rows).
+    const Eigen::Vector2d p = square.position(i) - mid, t = square.position(q1[u]) - mid;
+    CHECK((t - Eigen::Vector2d(-p.y(), p.x())).norm() < 1e-9);
+  }
+  Board charuco = Board::charuco(8, 6, 20.0, 15.0, "DICT_5X5_100");
+  CHECK(boardQuarterTurns(charuco) == std::vector<int>{0});
+  Board asymmetric = grid;
+  asymmetric.pattern = Pattern::asymmetric_circles;
+  CHECK(boardQuarterTurns(asymmetric) == std::vector<int>{0});
+}
+
+TEST_CASE("turned numbering: each capture's numbering is told from the moves at its C angle", "[calib][c_axis]") {
+  const AfterCCell cell = cellOf(0.3, 22.0, 1.0);
+  const Board board = gridOf(cell);
+  const Draw draw = drawOf(cell, movedAtEveryAngle(), 21);
+  // As the images number them: the reference as it is, the turned views half a turn off or not,
+  // one capture at an angle off its angle's first.
+  const std::vector<int> seen = {0, 2, 0, 2, 2, 0, 2, 2, 2};
+  const SensorAfterCProblem as_seen = numberedAsSeen(draw.problem, board, seen);
+  TurnedNumberingOptions options;
+  options.sensor_sigma_mm = cell.sensor_sigma_mm;
+  const TurnedNumbering t = resolveTurnedNumbering(as_seen, board, options);
+  INFO(t.message);
+  REQUIRE(t.ok());
+  CHECK(t.reference_capture == 0);
+  CHECK(t.rotation_angle == 0);
+  REQUIRE(t.quarters.size() == seen.size());
+  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
+  REQUIRE(t.angles.size() == 4);
+  for (const TurnedAngle& a : t.angles) {
+    CHECK(a.resolved);
+    if (a.c_deg == 0.0) continue;  // the reference's angle
+    CHECK(a.misfit_deg < 2.0);
+    CHECK(a.next_misfit_deg > 170.0);
+    CHECK(std::abs(std::remainder(a.turn_deg - a.c_deg, 360.0)) < 1.0);
+  }
+  // Renumbered, the problem is the truth's again, and the after-C solve finds the truth.
+  const SensorAfterCProblem fixed = renumbered(as_seen, board, t.quarters);
+  REQUIRE(fixed.hand_eye.observations.size() == draw.problem.hand_eye.observations.size());
+  for (std::size_t i = 0; i < fixed.hand_eye.observations.size(); ++i) {
+    CHECK(fixed.hand_eye.observations[i].marker == draw.problem.hand_eye.observations[i].marker);
+  }
+  const SensorAfterCResult r = solveSensorAfterC(fixed, optionsOf(cell));
+  REQUIRE(r.ok());
+  CHECK(errorOf(r, cell).tail<3>().norm() < 0.1);
+  // As seen, a half turn off at some angles, the solve fits a wrong turn or refuses: never the truth.
+  const SensorAfterCResult wrong = solveSensorAfterC(as_seen, optionsOf(cell));
+  CHECK((!wrong.ok() || errorOf(wrong, cell).tail<3>().norm() > 1.0));
+}
+
+TEST_CASE("turned numbering: a square grid's quarter turns, and C counted the other way", "[calib][c_axis]") {
+  AfterCCell cell = cellOf(0.0, 15.0, -1.0);
+  cell.scene.rows = 7;
+  cell.scene.cols = 7;
+  const Board board = gridOf(cell);
+  const Draw draw = drawOf(cell, movedAtEveryAngle(), 22, {}, {});
+  const std::vector<int> seen = {0, 0, 0, 1, 3, 2, 2, 3, 1};
+  TurnedNumberingOptions options;
+  options.sensor_sigma_mm = cell.sensor_sigma_mm;
+  const TurnedNumbering t = resolveTurnedNumbering(numberedAsSeen(draw.problem, board, seen), board, options);
+  INFO(t.message);
+  REQUIRE(t.ok());
+  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
+  // The moves show the sensor turning the other way round from the readings.
+  for (const TurnedAngle& a : t.angles) {
+    if (a.c_deg == 0.0) continue;  // the reference's angle
+    CHECK(std::abs(std::remainder(a.turn_deg + a.c_deg, 360.0)) < 1.0);
+    CHECK(a.misfit_deg < 2.0);
+    CHECK(a.next_misfit_deg > 80.0);
+  }
+}
+
+TEST_CASE("turned numbering: an angle without a move across Z, or moves that fit no numbering, are refused",
+          "[calib][c_axis]") {
+  const AfterCCell cell = cellOf(0.3, 22.0, 1.0);
+  const Board board = gridOf(cell);
+  TurnedNumberingOptions options;
+  options.sensor_sigma_mm = cell.sensor_sigma_mm;
+  options.naming.capture = [](int k) { return "capture 'k" + std::to_string(k) + "'"; };
+  SECTION("one capture at 270 deg") {
+    const Draw draw = drawOf(cell, defaultStops(), 23);
+    const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(t.status == Status::insufficient_data);
+    CHECK(t.reason == TurnedNumberingReason::no_move_at_angle);
+    CHECK_THAT(t.message, Contains("the captures at C 270.00 deg (capture 'k7') have no robot move of 10 mm") &&
+                              Contains("a chessboard's corners lie the same way turned 180 deg") &&
+                              Contains("use a ChArUco board"));
+    CHECK(t.concerns.captures == std::vector<int>{7});
+  }
+  SECTION("a move along Z only at 90 deg") {
+    std::vector<Stop> stops = movedAtEveryAngle();
+    stops[4].move_mm = {0, 0, 40};
+    const TurnedNumbering t = resolveTurnedNumbering(drawOf(cell, stops, 24).problem, board, options);
+    CHECK(t.reason == TurnedNumberingReason::no_move_at_angle);
+    CHECK_THAT(t.message, Contains("C 90.00 deg (capture 'k3', capture 'k4')"));
+  }
+  SECTION("the move at 90 deg recorded a quarter turn off, or X and Y swapped on a square grid") {
+    Draw draw = drawOf(cell, movedAtEveryAngle(), 25);
+    Eigen::Vector3d& robot = draw.problem.hand_eye.robot_mm[4];
+    const Eigen::Vector3d move = robot - draw.problem.hand_eye.robot_mm[3];
+    robot = draw.problem.hand_eye.robot_mm[3] + Eigen::Vector3d(-move.y(), move.x(), move.z());
+    const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(t.status == Status::inconsistent_moves);
+    CHECK(t.reason == TurnedNumberingReason::moves_disagree);
+    CHECK_THAT(t.message, Contains("the moves at C 90.00 deg (capture 'k3', capture 'k4') show the sensor turned") &&
+                              Contains("while C turned 90.00 deg"));
+    // A square grid's numbering a quarter off would fit a move with X and Y swapped: refused too.
+    AfterCCell square = cell;
+    square.scene.rows = square.scene.cols = 7;
+    std::vector<Stop> along_x = movedAtEveryAngle();
+    along_x[4].move_mm = {50, 0, 0};
+    Draw sq = drawOf(square, along_x, 27, {}, {});
+    Eigen::Vector3d& r4 = sq.problem.hand_eye.robot_mm[4];
+    const Eigen::Vector3d m4 = r4 - sq.problem.hand_eye.robot_mm[3];
+    r4 = sq.problem.hand_eye.robot_mm[3] + Eigen::Vector3d(m4.y(), m4.x(), m4.z());
+    const TurnedNumbering ts = resolveTurnedNumbering(sq.problem, gridOf(square), options);
+    CHECK(ts.reason == TurnedNumberingReason::moves_disagree);
+  }
+  SECTION("a move the sensor did not see as long as the robot's") {
+    Draw draw = drawOf(cell, movedAtEveryAngle(), 28);
+    draw.problem.hand_eye.robot_mm[6] += Eigen::Vector3d(25.0, 0.0, 0.0);
+    const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(t.reason == TurnedNumberingReason::moves_disagree);
+    CHECK_THAT(t.message, Contains("between capture 'k5' and capture 'k6' (C 180.00 deg)") &&
+                              Contains("is not the position it was captured at"));
+  }
+  SECTION("the board turned 45 deg on the table for the captures at 90 deg: no numbering fits") {
+    Draw draw = drawOf(cell, movedAtEveryAngle(), 29);
+    const Eigen::Vector3d normal = cell.sensorAt(90.0).linear().transpose() * Eigen::Vector3d::UnitZ();
+    const Eigen::Matrix3d spin = Eigen::AngleAxisd(radFromDeg(45.0), normal).toRotationMatrix();
+    for (const int k : {3, 4}) {
+      Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+      int count = 0;
+      for (const MarkerObservation& o : draw.problem.hand_eye.observations) {
+        if (o.capture != k) continue;
+        centre += o.sensor_mm;
+        ++count;
+      }
+      centre /= count;
+      for (MarkerObservation& o : draw.problem.hand_eye.observations) {
+        if (o.capture == k) o.sensor_mm = centre + spin * (o.sensor_mm - centre);
+      }
+    }
+    const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(t.status == Status::inconsistent_moves);
+    CHECK(t.reason == TurnedNumberingReason::no_numbering_fits);
+    CHECK_THAT(t.message, Contains("C 90.00 deg") && Contains("however its markers are numbered"));
+  }
+  SECTION("the first capture sees too few markers") {
+    Draw draw = drawOf(cell, movedAtEveryAngle(), 30);
+    auto& obs = draw.problem.hand_eye.observations;
+    int kept = 0;
+    obs.erase(std::remove_if(obs.begin(), obs.end(), [&](const MarkerObservation& o) { return o.capture == 0 && kept++ >= 2; }),
+              obs.end());
+    const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(t.reason == TurnedNumberingReason::capture_unnumbered);
+    CHECK_THAT(t.message, Contains("capture 'k0', the first, numbers the board's markers for the touches") &&
+                              Contains("2 markers with depth"));
+  }
+  SECTION("an asymmetric circle grid, and ChArUco (nothing to resolve)") {
+    const Draw draw = drawOf(cell, movedAtEveryAngle(), 26);
+    Board asymmetric = board;
+    asymmetric.pattern = Pattern::asymmetric_circles;
+    CHECK(resolveTurnedNumbering(draw.problem, asymmetric, options).status == Status::invalid_input);
+    const TurnedNumbering c = resolveTurnedNumbering(draw.problem, Board::charuco(10, 8, 15.0, 11.0, "DICT_5X5_100"), options);
+    CHECK(c.ok());
+    CHECK(std::all_of(c.quarters.begin(), c.quarters.end(), [](int q) { return q == 0; }));
+  }
+}
+
+TEST_CASE("turned numbering: the first capture at an angle whose moves do not give the rotation", "[calib][c_axis]") {
+  const AfterCCell cell = cellOf(0.3, 22.0, 1.0);
+  const Board board = gridOf(cell);
+  // Capture 0 at C = 90 with one move; the rotation from the three captures at C = 0.
+  const std::vector<Stop> stops = {{90, {0, 0, 0}},    {90, {40, 30, 0}},  {0, {0, 0, 0}},   {0, {60, 0, 0}},
+                                   {0, {0, 60, 0}},    {180, {0, 0, 0}},   {180, {-30, 40, 0}}, {270, {0, 0, 0}},
+                                   {270, {30, -40, 0}}};
+  const Draw draw = drawOf(cell, stops, 31);
+  const std::vector<int> seen = {0, 0, 2, 2, 2, 0, 2, 2, 0};
+  TurnedNumberingOptions options;
+  options.sensor_sigma_mm = cell.sensor_sigma_mm;
+  const TurnedNumbering t = resolveTurnedNumbering(numberedAsSeen(draw.problem, board, seen), board, options);
+  INFO(t.message);
+  REQUIRE(t.ok());
+  CHECK(t.reference_capture == 0);
+  CHECK(t.rotation_angle == 1);  // C = 0, the second angle met
+  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
 }

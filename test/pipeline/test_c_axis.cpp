@@ -273,13 +273,17 @@ TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a
     CHECK(p.dataset.contacts[0].base_mm == ds.contacts[0].base_mm);
     CHECK(p.dataset.checks[2].base_mm == ds.checks[2].base_mm);
   }
-  SECTION("a sensor after C: the touches as touched (the after-C solve applies the axis); a grid board refused") {
+  SECTION("a sensor after C: the touches as touched (the after-C solve applies the axis); an asymmetric grid refused") {
     Dataset ds = cell.dataset();
     ds.c_axis->sensor = CAxisSensor::after_c;
-    REQUIRE(ds.board.isGrid());
+    REQUIRE(ds.board.pattern == Pattern::chessboard);
+    // A chessboard is renumbered from the moves at each angle (the runner): not refused here.
+    CHECK(prepareCAxis(ds, noise).refusal.empty());
+    ds.board.pattern = Pattern::asymmetric_circles;
     const CAxisPreparation grid = prepareCAxis(ds, noise);
     CHECK(grid.refusal == "c_axis_after_c");
-    CHECK_THAT(grid.error, Contains("/cell/dataset.yaml:2: 'c_axis'") && Contains("Use a ChArUco board") &&
+    CHECK_THAT(grid.error, Contains("/cell/dataset.yaml:2: 'c_axis'") && Contains("an asymmetric circle grid") &&
+                               Contains("Use a ChArUco board") && Contains("a chessboard or a symmetric circle grid") &&
                                Contains("capture and touch at one C angle only"));
     ds.board = calib::Board::charuco(8, 6, 20.0, 15.0, "DICT_5X5_100");
     ds.contacts.resize(2);
@@ -1024,24 +1028,89 @@ TEST_CASE("cli c axis after C: calibrate a sensor that turns with the tool, loca
   }
 }
 
-TEST_CASE("cli c axis after C: a grid board is refused with what to use, also when the turned board fails the "
-          "capture stages", "[cli][c_axis]") {
+TEST_CASE("cli c axis after C: a chessboard seen turned is numbered from the moves at each angle, an angle "
+          "without a move and an asymmetric grid are refused with what to do", "[cli][c_axis]") {
   const auto dir = test::scratchDir("cli_c_axis_after_grid");
   runCli("simulate " + test::shellQuote(dir.string()) +
-         " --preset demo --width 400 --height 320 --clutter 0 --checks 2 --c-axis after_c --c-capture-angle 90");
-  CHECK_THAT(readFile(dir / "dataset.yaml"), Contains("c_axis: {sensor: after_c}") && Contains("c_deg: 90"));
+         " --preset demo --width 400 --height 320 --clutter 0 --checks 6 --c-axis after_c --c-tilt 0.3,-0.2 --rows 6");
+  // 6 x 9 inner corners, rows + cols odd: the square outside [0, 0] also checks the renumbering.
+  CHECK_THAT(readFile(dir / "dataset.yaml"), Contains("c_axis: {sensor: after_c}") && Contains("pattern: chessboard") &&
+                                                 Contains("rows: 6"));
+  const Truth truth = loadTruth(dir);
   const auto v = runCli("validate " + test::shellQuote(dir.string()));
-  CHECK_THAT(v.output, Contains("warning: calibrate refuses this board with a sensor after C") &&
-                           Contains("code: c_axis_after_c"));
-  const auto r = runCliUnchecked("calibrate " + test::shellQuote(dir.string()) + " --out " +
-                                 test::shellQuote((dir / "out").string()));
-  CHECK(r.code == 1);
-  CHECK_THAT(r.output, Contains("code: c_axis_after_c") && Contains("chessboard (inner corners)") &&
-                           Contains("Use a ChArUco board") && Contains("declare sensor: before_c"));
-  // The capture's own message follows, after what holds.
-  CHECK_THAT(r.output, Contains("declare sensor: before_c (capture 'c90' at C 90 deg: MarkerExtraction"));
-  const nlohmann::json refused = nlohmann::json::parse(readFile(dir / "out" / "report.json"));
-  CHECK(refused["refusal"]["code"] == "c_axis_after_c");
+  CHECK_THAT(v.output, !Contains("calibrate refuses"));
+  const auto r = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " + test::shellQuote((dir / "out").string()));
+  CHECK_THAT(r.output, Contains("verdict: PASS") && Contains("captures at 4 angles"));
+  const CalibrationFile c = loadCalibrationFile(dir / "out" / "calibration.yaml");
+  REQUIRE(c.translation_sigma_mm);
+  const Eigen::Vector3d dt = c.target_T_sensor.translation_mm - truth.tool_t_sensor_mm;
+  for (int i = 0; i < 3; ++i) CHECK(std::abs(dt(i)) < 3.5 * (*c.translation_sigma_mm)(i));
+  // Each capture's renumbering, as the moves at its angle told it: at 90 and 270 deg the 7 x 9
+  // board reads as 9 x 7 (a quarter turn) and is numbered as turned (setTurnedViews), which is
+  // the reference's turned by 0 or 180 deg.
+  const nlohmann::json report = nlohmann::json::parse(readFile(dir / "out" / "report.json"));
+  std::map<std::string, int> turn;
+  for (const auto& cap : report["captures"]) turn[cap["id"].get<std::string>()] = cap["numbering_turn_deg"].get<int>();
+  for (const char* id : {"origin", "x", "y", "c90", "c90_x", "c180", "c180_x", "c270", "c270_x"}) REQUIRE(turn.count(id));
+  CHECK(turn["origin"] == 0);
+  CHECK(turn["x"] == 0);
+  for (const auto& [id, deg] : turn) CHECK((deg == 0 || deg == 180));
+  CHECK(turn["c90"] == turn["c90_x"]);
+  CHECK(turn["c180"] == 180);  // the view half a turn round, numbered top-left as seen
+  CHECK(turn["c180_x"] == 180);
+  CHECK(turn["c270"] == turn["c270_x"]);
+  // The markers of a turned capture carry the reference's indices: each seen at C = 180 is where
+  // the truth puts the marker of that index, in base (a half turn off would be ~100 mm off).
+  const nlohmann::json& c180 = report["captures"][5];
+  REQUIRE(c180["id"] == "c180");
+  int located = 0;
+  for (const auto& m : c180["markers"]) {
+    if (!m["used"].get<bool>()) continue;
+    const Eigen::Vector3d p(m["sensor"][0].get<double>(), m["sensor"][1].get<double>(), m["sensor"][2].get<double>());
+    const LocatedPoint base = locatePoint(c, p, truth.captures[5].robot_reported_mm, Eigen::Matrix3d::Identity(), 180.0);
+    for (const auto& [ref, true_mm] : truth.markers_base_mm) {
+      if (ref.row != m["marker"][0].get<int>() || ref.col != m["marker"][1].get<int>()) continue;
+      CHECK((base.base_mm - true_mm).norm() < 0.3);
+      ++located;
+    }
+  }
+  CHECK(located > 20);
+
+  // Without a move at 90 deg: refused, the angle and its capture named, validate warning first.
+  {
+    Dataset one = loadDataset(dir);
+    one.captures.erase(one.captures.begin() + 4);  // c90_x
+    const auto one_dir = dir / "one";
+    fs::create_directories(one_dir);
+    saveDataset(one, one_dir / "dataset.yaml");
+    const auto w = runCli("validate " + test::shellQuote(one_dir.string()));
+    CHECK_THAT(w.output, Contains("warning: calibrate refuses this dataset: at C 90 deg ('c90') no two captures are 10 mm") &&
+                             Contains("code: c_axis_after_c"));
+    const auto o = runCliUnchecked("calibrate " + test::shellQuote(one_dir.string()) + " --out " +
+                                   test::shellQuote((one_dir / "out").string()));
+    CHECK(o.code == 1);
+    CHECK_THAT(o.output, Contains("the captures at C 90.00 deg (capture 'c90') have no robot move of 10 mm") &&
+                             Contains("a chessboard's corners lie the same way turned 180 deg") &&
+                             Contains("code: c_axis_after_c"));
+    CHECK_FALSE(fs::exists(one_dir / "out" / "calibration.yaml"));
+  }
+  // An asymmetric circle grid: refused before the solve, the turned capture's own message after it.
+  {
+    const auto asym = dir / "asymmetric";
+    runCli("simulate " + test::shellQuote(asym.string()) +
+           " --preset demo --width 400 --height 320 --clutter 0 --checks 2 --c-axis after_c --c-capture-angle 90 "
+           "--pattern asymmetric_circles --rows 4 --cols 7");
+    const auto va = runCli("validate " + test::shellQuote(asym.string()));
+    CHECK_THAT(va.output, Contains("warning: calibrate refuses this board with a sensor after C") &&
+                              Contains("code: c_axis_after_c"));
+    const auto ra = runCliUnchecked("calibrate " + test::shellQuote(asym.string()) + " --out " +
+                                    test::shellQuote((asym / "out").string()));
+    CHECK(ra.code == 1);
+    CHECK_THAT(ra.output, Contains("code: c_axis_after_c") && Contains("an asymmetric circle grid (4 x 7") &&
+                              Contains("declare sensor: before_c (capture 'c90' at C 90 deg: MarkerExtraction"));
+    const nlohmann::json refused = nlohmann::json::parse(readFile(asym / "out" / "report.json"));
+    CHECK(refused["refusal"]["code"] == "c_axis_after_c");
+  }
   // Eye to hand has no sensor on the head to turn.
   const auto fixed = runCliUnchecked("simulate " + test::shellQuote((dir / "fixed").string()) +
                                      " --preset demo --mounting eye_to_hand --c-axis after_c");

@@ -89,6 +89,7 @@ struct ExtractionSettings {
   /// What was searched, for messages ("searched the whole image and, before it, 2 candidate
   /// regions ..."); empty for a single search.
   std::string searched;
+  bool turned_views = false;    ///< MarkerExtraction::setTurnedViews
 };
 struct DetectedMarker {
   double u = 0, v = 0;
@@ -169,6 +170,16 @@ class MarkerExtraction : public pcl::PCLBase<PointT> {
   void setMinCharucoCorners(int corners) { min_charuco_corners_ = corners; }
   int getMinCharucoCorners() const { return min_charuco_corners_; }
 
+  /// Grids seen turned (default false): a sensor that turns with a C axis sees the board at any
+  /// angle, a rows x cols board at 90 deg as cols x rows. Off, such a view is refused as a board
+  /// definition with rows and cols swapped; on, it is numbered as the upright view turned by 90
+  /// deg ([0, 0] the corner whose rows run down the image, along +v, and columns to the left,
+  /// along -u), so that every view's numbering is the board's own up to a turn of the board onto
+  /// itself (180 deg; 90 deg for square grids), which the caller resolves across the captures
+  /// (calib/c_axis/turned_numbering.h). Asymmetric circle grids are not turned.
+  void setTurnedViews(bool turned) { turned_views_ = turned; }
+  bool getTurnedViews() const { return turned_views_; }
+
   /// Names the capture in messages (e.g. its dataset id).
   void setCaptureName(const std::string& name) { capture_name_ = name; }
   const std::string& getCaptureName() const { return capture_name_; }
@@ -196,6 +207,7 @@ class MarkerExtraction : public pcl::PCLBase<PointT> {
   double coarse_max_pixels_ = MarkerExtractionOptions{}.coarse_max_pixels;
   int min_charuco_corners_ = MarkerExtractionOptions{}.min_charuco_corners;
   std::string capture_name_;
+  bool turned_views_ = false;
 };
 
 /// The one way gantrycal sets up the stage (its runner, benchmarks and accuracy tests): the board

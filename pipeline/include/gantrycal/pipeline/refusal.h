@@ -52,8 +52,8 @@ inline constexpr RefusalCode kRefusalCodes[] = {
     {"c_axis_touches_disagree", 1, "the touches at several C angles do not fit one turn of the C axis"},
     {"c_axis_mounting", 2, "c_axis's sensor (before_c, after_c) contradicts what two captures at one stop show, or "
                            "auto cannot tell"},
-    {"c_axis_after_c", 1, "a sensor that turns with the C axis (sensor: after_c) and a grid board, whose numbering "
-     "does not follow the turned views: use a ChArUco board"},
+    {"c_axis_after_c", 1, "a sensor that turns with the C axis (sensor: after_c) and a grid board whose turned views "
+     "cannot be numbered: an asymmetric circle grid, or a C angle without a robot move across Z"},
     {"internal_error", 3, "a bug in gantrycal, not a fault of the input: please report it"},
 };
 

@@ -78,6 +78,10 @@ struct CaptureResult {
   cv::Mat annotated;          ///< the image with what was found drawn on it (RunOptions::annotate)
   std::string thumbnail_jpeg;  ///< the annotated picture for report.html, JPEG (RunOptions::thumbnails)
   double seconds = 0.0;
+  /// A grid board seen by a sensor after C: the quarter turns its markers were renumbered by to
+  /// the first capture's numbering (calib/c_axis/turned_numbering.h; 0: as its image numbered
+  /// them). `markers`, `corner_square` and the pictures are the renumbered ones.
+  int numbering_quarters = 0;
 };
 
 struct RunOptions {

@@ -92,6 +92,7 @@ MarkerExtractionResult MarkerExtraction<PointT>::extract(MarkerCloud& markers) {
   settings.polarity = polarity_;
   settings.coarse_max_pixels = coarse_max_pixels_;
   settings.min_charuco_corners = min_charuco_corners_;
+  settings.turned_views = turned_views_;
   settings.label = label();
   std::vector<detail::DetectedMarker> found;
   int searched = 0;

@@ -1,0 +1,379 @@
+// A grid board seen turned by a sensor after C: calib/include/gantrycal/calib/c_axis/turned_numbering.h.
+#include "gantrycal/calib/c_axis/turned_numbering.h"
+#include "gantrycal/calib/angles.h"
+#include "gantrycal/calib/common/board_consistency.h"
+#include "gantrycal/calib/common/geometry.h"
+#include "gantrycal/calib/eye_in_hand/observation_index.h"
+#include "gantrycal/calib/eye_in_hand/rotation.h"
+
+#include "common/text.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <optional>
+
+namespace gantrycal::calib {
+using detail::num;
+
+std::vector<int> boardQuarterTurns(const Board& board) {
+  if (board.pattern == Pattern::charuco || board.pattern == Pattern::asymmetric_circles) return {0};
+  if (board.rows == board.cols) return {0, 1, 2, 3};
+  return {0, 2};
+}
+
+std::vector<int> turnedIds(const Board& board, int quarters) {
+  const int n = board.markerCount();
+  std::vector<int> ids(static_cast<std::size_t>(std::max(n, 0)));
+  const int turns = ((quarters % 4) + 4) % 4;
+  for (int i = 0; i < n; ++i) {
+    int r = i / board.cols, c = i % board.cols;
+    if (board.rows == board.cols) {
+      for (int q = 0; q < turns; ++q) {
+        const int r2 = c, c2 = board.cols - 1 - r;  // T: a quarter turn (square grids)
+        r = r2;
+        c = c2;
+      }
+    } else if (turns == 2) {
+      r = board.rows - 1 - r;  // T^2: the half turn
+      c = board.cols - 1 - c;
+    }
+    ids[static_cast<std::size_t>(i)] = board.pattern == Pattern::charuco ? i : r * board.cols + c;
+  }
+  return ids;
+}
+
+SensorAfterCProblem renumbered(const SensorAfterCProblem& problem, const Board& board, const std::vector<int>& quarters) {
+  SensorAfterCProblem out = problem;
+  std::map<int, std::vector<int>> maps;
+  for (MarkerObservation& o : out.hand_eye.observations) {
+    const auto k = static_cast<std::size_t>(o.capture);
+    const int q = k < quarters.size() ? quarters[k] : 0;
+    if (q == 0) continue;
+    auto it = maps.find(q);
+    if (it == maps.end()) it = maps.emplace(q, turnedIds(board, q)).first;
+    if (o.marker >= 0 && o.marker < static_cast<int>(it->second.size())) o.marker = it->second[static_cast<std::size_t>(o.marker)];
+  }
+  return out;
+}
+
+namespace {
+
+/// A capture's markers, ids as it numbered them.
+struct View {
+  std::vector<int> ids;
+  std::vector<Eigen::Vector3d> sensor_mm;
+  std::vector<double> weights;
+};
+
+/// The board's frame in the sensor frame (columns: along a row, along a column, the normal) from
+/// a view's markers with their ids mapped by `map`; nullopt when its axes are not determined.
+std::optional<Eigen::Matrix3d> boardFrame(const Board& board, const View& view, const std::vector<int>& map) {
+  std::vector<BoardMarkerPosition> positions;
+  for (std::size_t i = 0; i < view.ids.size(); ++i) {
+    const int id = view.ids[i];
+    if (id < 0 || id >= static_cast<int>(map.size())) continue;
+    positions.push_back({board.position(map[static_cast<std::size_t>(id)]), view.sensor_mm[i]});
+  }
+  const BoardAxes axes = fitBoardAxes(positions);
+  if (!axes.ok) return std::nullopt;
+  Eigen::Matrix3d f;
+  const Eigen::Vector3d x = axes.along_row.normalized();
+  const Eigen::Vector3d z = x.cross(axes.along_column).normalized();
+  f.col(0) = x;
+  f.col(1) = z.cross(x);
+  f.col(2) = z;
+  return f;
+}
+
+double angleBetween(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  return Eigen::AngleAxisd(a * b.transpose()).angle() * kDegPerRad;
+}
+
+/// The names of `captures`, "capture 'a', capture 'b'".
+std::string captureNames(const Naming& naming, const std::vector<int>& captures) {
+  std::string out;
+  for (std::size_t i = 0; i < captures.size(); ++i) out += (i ? ", " : "") + naming.ofCapture(captures[i]);
+  return out;
+}
+
+}  // namespace
+
+TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const Board& board,
+                                       const TurnedNumberingOptions& options) {
+  TurnedNumbering out;
+  const HandEyeProblem& he = problem.hand_eye;
+  const std::size_t n = he.robot_mm.size();
+  out.quarters.assign(n, 0);
+  auto fail = [&](Status status, TurnedNumberingReason reason, std::string message, std::vector<int> captures = {}) {
+    out.status = status;
+    out.reason = reason;
+    out.message = std::move(message);
+    out.concerns.captures = std::move(captures);
+    return out;
+  };
+  if (problem.capture_c_deg.size() != n) {
+    return fail(Status::invalid_input, TurnedNumberingReason::invalid_input, "one C angle per capture is needed");
+  }
+  if (board.pattern == Pattern::asymmetric_circles) {
+    return fail(Status::invalid_input, TurnedNumberingReason::invalid_input,
+                "an asymmetric circle grid turned by C is not numbered the same way in every view: use a ChArUco "
+                "board, a chessboard or a symmetric circle grid");
+  }
+  const std::vector<int> turns = boardQuarterTurns(board);
+  if (turns.size() == 1) return out;
+  std::vector<std::vector<int>> maps(4);
+  for (const int q : turns) maps[static_cast<std::size_t>(q)] = turnedIds(board, q);
+
+  std::vector<View> views(n);
+  for (const MarkerObservation& o : he.observations) {
+    if (o.capture < 0 || o.capture >= static_cast<int>(n) || !o.sensor_mm.allFinite()) continue;
+    View& v = views[static_cast<std::size_t>(o.capture)];
+    v.ids.push_back(o.marker);
+    v.sensor_mm.push_back(o.sensor_mm);
+    v.weights.push_back(o.weight);
+  }
+  // Each capture's board frame with each numbering. The first capture numbers the board for the
+  // touches; a capture whose markers give no frame cannot be numbered: both refused.
+  std::vector<std::vector<std::optional<Eigen::Matrix3d>>> frames(n, std::vector<std::optional<Eigen::Matrix3d>>(4));
+  for (std::size_t k = 0; k < n; ++k) {
+    if (views[k].ids.size() >= 3) {
+      for (const int q : turns) frames[k][static_cast<std::size_t>(q)] = boardFrame(board, views[k], maps[static_cast<std::size_t>(q)]);
+    }
+    if (frames[k][0] || (k > 0 && views[k].ids.empty())) continue;
+    const std::string seen = std::to_string(views[k].ids.size()) + " marker" + (views[k].ids.size() == 1 ? "" : "s") +
+                             " with depth" + (views[k].ids.size() >= 3 ? ", on one line," : "");
+    return fail(Status::insufficient_data, TurnedNumberingReason::capture_unnumbered,
+                k == 0 ? options.naming.ofCapture(0) + ", the first, numbers the board's markers for the touches, and it "
+                             "sees " + seen + ": 3 or more off one line are needed. Capture it again with the board in "
+                             "view (or put another capture first)"
+                       : options.naming.ofCapture(static_cast<int>(k)) + " sees " + seen +
+                             ": too few to tell which marker is which in a grid turned by C (3 or more off one line "
+                             "are needed). Capture it again with the board in view, or leave it out",
+                {static_cast<int>(k)});
+  }
+  out.reference_capture = 0;
+
+  // Step 1: the angles, and each capture's numbering against its angle's first.
+  std::vector<int> angle_of(n, -1);
+  for (std::size_t k = 0; k < n; ++k) {
+    if (!frames[k][0]) continue;
+    const double c = problem.capture_c_deg[k];
+    std::size_t g = 0;
+    while (g < out.angles.size() && !(std::abs(std::remainder(out.angles[g].c_deg - c, 360.0)) <= options.same_angle_deg)) ++g;
+    if (g == out.angles.size()) {
+      out.angles.push_back({});
+      out.angles.back().c_deg = c;
+    }
+    out.angles[g].captures.push_back(static_cast<int>(k));
+    angle_of[k] = static_cast<int>(g);
+  }
+  // The reference capture leads its angle; every other angle its first capture.
+  const auto ref_angle = static_cast<std::size_t>(angle_of[static_cast<std::size_t>(out.reference_capture)]);
+  auto leaderOf = [&](std::size_t g) {
+    return g == ref_angle ? out.reference_capture : out.angles[g].captures.front();
+  };
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    const auto leader = static_cast<std::size_t>(leaderOf(g));
+    for (const int k : out.angles[g].captures) {
+      if (static_cast<std::size_t>(k) == leader) continue;
+      double best = std::numeric_limits<double>::infinity();
+      for (const int q : turns) {
+        const auto& f = frames[static_cast<std::size_t>(k)][static_cast<std::size_t>(q)];
+        if (!f) continue;
+        const double a = angleBetween(*f, *frames[leader][0]);
+        if (a < best) {
+          best = a;
+          out.quarters[static_cast<std::size_t>(k)] = q;
+        }
+      }
+      // A view no numbering matches (mirrored) stays as it is: the board-orientation check says so.
+      if (!(best <= options.max_misfit_deg)) out.quarters[static_cast<std::size_t>(k)] = 0;
+    }
+  }
+  // The views with step 1's numbering.
+  auto mapped = [&](std::size_t k) {
+    View v = views[k];
+    const std::vector<int>& map = maps[static_cast<std::size_t>(out.quarters[k])];
+    for (int& id : v.ids) id = id >= 0 && id < static_cast<int>(map.size()) ? map[static_cast<std::size_t>(id)] : id;
+    return v;
+  };
+
+  // Step 2: base_R_sensor at the angle with the most captures whose moves span two directions.
+  std::vector<std::size_t> order(out.angles.size());
+  for (std::size_t g = 0; g < order.size(); ++g) order[g] = g;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return out.angles[a].captures.size() > out.angles[b].captures.size();
+  });
+  Eigen::Matrix3d r_ref = Eigen::Matrix3d::Identity();
+  for (const std::size_t g : order) {
+    const TurnedAngle& angle = out.angles[g];
+    if (angle.captures.size() < 3) break;
+    std::vector<Eigen::Vector3d> positions;
+    HandEyeProblem sub;
+    sub.base_R_tool = he.base_R_tool;
+    for (const int k : angle.captures) {
+      const View v = mapped(static_cast<std::size_t>(k));
+      const int local = static_cast<int>(sub.robot_mm.size());
+      sub.robot_mm.push_back(he.robot_mm[static_cast<std::size_t>(k)]);
+      positions.push_back(sub.robot_mm.back());
+      for (std::size_t i = 0; i < v.ids.size(); ++i) sub.observations.push_back({local, v.ids[i], v.sensor_mm[i], v.weights[i]});
+    }
+    if (!(spreadCondition(positions) < 1e3)) continue;
+    RotationFitOptions rotation_options;
+    rotation_options.min_scale_mm = 0.1 * options.sensor_sigma_mm;
+    const std::optional<RotationFit> fit = fitRotation(sub, indexObservations(sub), rotation_options);
+    if (!fit) continue;
+    r_ref = he.base_R_tool * fit->tool_R_sensor;
+    out.rotation_angle = static_cast<int>(g);
+    break;
+  }
+  if (out.angles.size() < 2) return out;  // nothing turned (the after-C solve refuses one angle)
+  if (out.rotation_angle < 0) {
+    return fail(Status::degenerate_motion, TurnedNumberingReason::no_rotation,
+                "no C angle has captures moved in two non-parallel directions: at one C angle at least, capture "
+                "the board at three or more robot positions spanning two directions (as without a C axis), then "
+                "turn C for the other captures");
+  }
+
+  // Step 3: every angle's base_R_sensor from its moves. Each move's length as seen against the
+  // robot's (a move the sensor did not see, or a robot position typed wrong, would give a turn
+  // of noise), the pairs' turns against each other, and the turn against the readings' (either
+  // way, the encoder's scale within 20 %).
+  std::vector<std::optional<Eigen::Matrix3d>> rot(out.angles.size());
+  rot[static_cast<std::size_t>(out.rotation_angle)] = r_ref;
+  out.angles[static_cast<std::size_t>(out.rotation_angle)].resolved = true;
+  std::vector<char> unshared(out.angles.size(), 0);
+  const double c_rot = out.angles[static_cast<std::size_t>(out.rotation_angle)].c_deg;
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    if (rot[g]) continue;
+    const std::vector<int>& at = out.angles[g].captures;
+    double sin_sum = 0.0, cos_sum = 0.0, longest = 0.0;
+    std::vector<std::pair<double, std::pair<int, int>>> pair_turns;  // rad, the pair
+    for (std::size_t i = 0; i < at.size(); ++i) {
+      const View a = mapped(static_cast<std::size_t>(at[i]));
+      for (std::size_t j = i + 1; j < at.size(); ++j) {
+        const View b = mapped(static_cast<std::size_t>(at[j]));
+        Eigen::Vector3d d = Eigen::Vector3d::Zero();
+        int shared = 0;
+        for (std::size_t x = 0; x < a.ids.size(); ++x) {
+          const auto it = std::find(b.ids.begin(), b.ids.end(), a.ids[x]);
+          if (it == b.ids.end()) continue;
+          d += b.sensor_mm[static_cast<std::size_t>(it - b.ids.begin())] - a.sensor_mm[x];
+          ++shared;
+        }
+        const Eigen::Vector3d move =
+            -(he.robot_mm[static_cast<std::size_t>(at[j])] - he.robot_mm[static_cast<std::size_t>(at[i])]);
+        if (move.head<2>().norm() < options.min_move_mm) continue;
+        if (shared < 3) {
+          unshared[g] = 1;
+          continue;
+        }
+        d /= shared;
+        const std::string pair = options.naming.ofCapture(at[i]) + " and " + options.naming.ofCapture(at[j]);
+        if (std::abs(d.norm() - move.norm()) > 0.05 * move.norm() + 0.5) {
+          return fail(Status::inconsistent_moves, TurnedNumberingReason::moves_disagree,
+                      "the sensor saw the board move " + num(d.norm(), 1) + " mm between " + pair + " (C " +
+                          num(out.angles[g].c_deg, 2) + " deg) while their robot positions are " + num(move.norm(), 1) +
+                          " mm apart: one of them is not the position it was captured at (or the board moved)",
+                      {at[i], at[j]});
+        }
+        const Eigen::Vector3d e = r_ref * d;  // eye_in_hand/rotation.h (2), at step 2's angle
+        const Eigen::Vector2d eh = e.head<2>(), mh = move.head<2>();
+        longest = std::max(longest, mh.norm());
+        sin_sum += eh.x() * mh.y() - eh.y() * mh.x();
+        cos_sum += eh.dot(mh);
+        pair_turns.push_back({std::atan2(eh.x() * mh.y() - eh.y() * mh.x(), eh.dot(mh)), {at[i], at[j]}});
+      }
+    }
+    if (longest < options.min_move_mm) continue;
+    const double theta = std::atan2(sin_sum, cos_sum);
+    for (const auto& [turn, pair] : pair_turns) {
+      if (std::abs(std::remainder(turn - theta, 2.0 * kPi)) * kDegPerRad <= options.max_pair_spread_deg) continue;
+      return fail(Status::inconsistent_moves, TurnedNumberingReason::moves_disagree,
+                  "the moves at C " + num(out.angles[g].c_deg, 2) + " deg disagree on the sensor's turn: " +
+                      options.naming.ofCapture(pair.first) + " to " + options.naming.ofCapture(pair.second) +
+                      " shows it turned " + num(turn * kDegPerRad, 1) + " deg about Z, the angle's moves together " +
+                      num(theta * kDegPerRad, 1) + " deg: a robot position at that angle is not the one it was captured at",
+                  {pair.first, pair.second});
+    }
+    const double reading = out.angles[g].c_deg - c_rot;
+    const double allowed = options.min_turn_agreement_deg + 0.2 * std::abs(reading);
+    const double off = std::min(std::abs(std::remainder(theta * kDegPerRad - reading, 360.0)),
+                                std::abs(std::remainder(theta * kDegPerRad + reading, 360.0)));
+    if (off > allowed) {
+      return fail(Status::inconsistent_moves, TurnedNumberingReason::moves_disagree,
+                  "the moves at C " + num(out.angles[g].c_deg, 2) + " deg (" + captureNames(options.naming, at) +
+                      ") show the sensor turned " + num(theta * kDegPerRad, 1) + " deg about Z from C " + num(c_rot, 2) +
+                      " deg, while C turned " + num(reading, 2) + " deg (either way): their robot positions are not the "
+                      "ones they were captured at (X and Y swapped, an axis's sign), or their C angle is not",
+                  at);
+    }
+    out.angles[g].turn_deg = theta * kDegPerRad;
+    out.angles[g].resolved = true;
+    rot[g] = Eigen::Matrix3d(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ())) * r_ref;
+  }
+
+  // Step 4: each angle's numbering, the board put where the reference capture saw it.
+  const std::string looks_alike = std::string(board.pattern == Pattern::chessboard ? "a chessboard's corners" : "a circle grid's circles") +
+                                  " lie the same way turned 180 deg" + (board.rows == board.cols ? " (or 90 deg: it is square)" : "");
+  auto unresolved = [&](std::size_t g) {
+    const TurnedAngle& angle = out.angles[g];
+    const std::string where = "the captures at C " + num(angle.c_deg, 2) + " deg (" + captureNames(options.naming, angle.captures) + ")";
+    if (unshared[g]) {
+      return fail(Status::insufficient_data, TurnedNumberingReason::no_move_at_angle,
+                  where + " share fewer than 3 markers across their moves: " + looks_alike +
+                      ", so which marker is which in a view turned by C is told only by a move at that angle with the "
+                      "board in view at both ends. Move less, so that the board stays in view, or use a ChArUco board",
+                  angle.captures);
+    }
+    return fail(Status::insufficient_data, TurnedNumberingReason::no_move_at_angle,
+                where + " have no robot move of " + num(options.min_move_mm, 0) + " mm or more in the XY plane between them: " +
+                    looks_alike + ", so which marker is which in a view turned by C is told only by a move at that angle. "
+                    "Capture the board at C " + num(angle.c_deg, 2) +
+                    " deg at a second robot position moved in X or Y, or use a ChArUco board (its markers carry their ids)",
+                angle.captures);
+  };
+  if (!rot[ref_angle]) return unresolved(ref_angle);
+  const Eigen::Matrix3d reference = *rot[ref_angle] * *frames[static_cast<std::size_t>(out.reference_capture)][0];
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    if (g == ref_angle) continue;
+    if (!rot[g]) return unresolved(g);
+    TurnedAngle& angle = out.angles[g];
+    const auto leader = static_cast<std::size_t>(leaderOf(g));
+    double best = std::numeric_limits<double>::infinity(), next = std::numeric_limits<double>::infinity();
+    for (const int q : turns) {
+      const auto& f = frames[leader][static_cast<std::size_t>(q)];
+      if (!f) continue;
+      const double a = angleBetween(*rot[g] * *f, reference);
+      if (a < best) {
+        next = best;
+        best = a;
+        angle.quarters = q;
+      } else if (a < next) {
+        next = a;
+      }
+    }
+    angle.misfit_deg = best;
+    angle.next_misfit_deg = next;
+    if (!(best <= options.max_misfit_deg)) {
+      return fail(Status::inconsistent_moves, TurnedNumberingReason::no_numbering_fits,
+                  "the captures at C " + num(angle.c_deg, 2) + " deg (" + captureNames(options.naming, angle.captures) +
+                      ") see the board " + num(best, 1) + " deg or more turned from where their moves (the sensor turned " +
+                      num(angle.turn_deg, 1) + " deg about Z from C " + num(c_rot, 2) + " deg) and " + options.naming.ofCapture(out.reference_capture) +
+                      " put it, however its markers are numbered: a robot position of these captures is not the one "
+                      "they were taken at, or the board moved between them and the others",
+                  angle.captures);
+    }
+    for (const int k : angle.captures) {
+      int& q = out.quarters[static_cast<std::size_t>(k)];
+      q = (q + angle.quarters) % 4;
+    }
+  }
+  return out;
+}
+
+}  // namespace gantrycal::calib
