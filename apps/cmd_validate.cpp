@@ -55,7 +55,8 @@ Command addValidateCommand(CLI::App& root) {
       std::vector<double> capture_angles;
       for (const auto& c : ds.captures) {
         const double a = c.c_deg.value_or(0.0);
-        if (std::none_of(capture_angles.begin(), capture_angles.end(), [&](double x) { return std::abs(x - a) < 0.01; })) {
+        if (std::none_of(capture_angles.begin(), capture_angles.end(),
+                         [&](double x) { return std::abs(std::remainder(x - a, 360.0)) < 0.01; })) {
           capture_angles.push_back(a);
         }
       }

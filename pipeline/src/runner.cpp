@@ -1193,11 +1193,15 @@ std::optional<Outcome> numberTurnedGrid(const Dataset& ds, const PipelineConfig&
   const calib::TurnedNumbering numbering =
       calib::resolveTurnedNumbering(makeSensorAfterCProblem(ds, run.captures), ds.board, o);
   if (!numbering.ok()) {
-    // No move to tell the numbering (or a grid that cannot be numbered) is this code's; moves that
-    // disagree, too few markers or no rotation are the status's.
-    const bool unnumbered = numbering.reason == calib::TurnedNumberingReason::no_move_at_angle ||
-                            numbering.reason == calib::TurnedNumberingReason::invalid_input;
-    return refused(unnumbered ? "c_axis_after_c" : refusalOf(numbering.status), numbering.message);
+    // Data that cannot tell a grid's numbering are c_axis_after_c's; a view turned at one C angle
+    // board_turned's; moves that disagree, too few markers or no rotation the status's.
+    using Reason = calib::TurnedNumberingReason;
+    const char* code = numbering.reason == Reason::no_move_at_angle || numbering.reason == Reason::direction_unconfirmed
+                           ? "c_axis_after_c"
+                       : numbering.reason == Reason::turned_within_angle ? "board_turned"
+                       : numbering.reason == Reason::invalid_input       ? "internal_error"
+                                                                         : refusalOf(numbering.status);
+    return refused(code, numbering.message);
   }
   for (CaptureResult& c : run.captures) {
     const auto k = static_cast<std::size_t>(c.index);
@@ -1518,16 +1522,6 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
   }
   if (auto failed = leaveOutFailedCaptures(given, run)) return finish(*failed);
   if (auto same = checkDistinctCaptures(given, run.captures)) return finish(refused("captures_identical", *same));
-  // A grid seen turned: every capture numbered as the first before anything compares markers;
-  // unless two captures at one stop show the sensor before C (their views alike, numbered alike),
-  // which is then what holds.
-  if (gridTurnsWithC(given)) {
-    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
-    if (!mount.refusal.empty() && mount.seen == CAxisSensor::before_c) {
-      return finish(refused(mount.refusal.c_str(), mount.error));
-    }
-    if (auto numbering = numberTurnedGrid(given, config, options, run)) return finish(*numbering);
-  }
   // The C axis: where the sensor sits, as declared against what the captures show (or told by
   // them), then the touches where the TCP stood, for everything below.
   Dataset mounted = given;
@@ -1539,11 +1533,6 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
       mounted.c_axis->automatic = false;
       run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
     }
-  }
-  // Told after C by auto: a grid is numbered as the first capture now (its views at a quarter turn
-  // off, read as rows and columns swapped, were refused above: declare after_c for those).
-  if (!gridTurnsWithC(given) && gridTurnsWithC(mounted)) {
-    if (auto numbering = numberTurnedGrid(mounted, config, options, run)) return finish(*numbering);
   }
   if (auto with_c = turnedWithC(mounted, run.captures, given.c_axis && given.c_axis->automatic)) {
     return finish(refused("c_axis_mounting", *with_c));
@@ -1572,6 +1561,13 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     return finish(refused(spacing_refusal.c_str(), *spacing));
   }
   if (pitch.measured) run.board_pitch = pitch;
+  // A grid seen by a sensor after C (declared, or told by auto): every capture numbered as the
+  // first (the mount check above allows for the grid's symmetry, the spacing check does not
+  // depend on it; a sensor whose lengths are off is said there, not as a move that disagrees).
+  // Views a quarter turn off with auto were refused as rows and columns swapped: declare after_c.
+  if (gridTurnsWithC(ds)) {
+    if (auto numbering = numberTurnedGrid(ds, config, options, run)) return finish(*numbering);
+  }
   // Before the solve: a capture turned or mirrored against the first would give every marker a
   // wrong index, and the solve a wrong result or a misleading error.
   if (auto turned = checkOrientationPerAngle(ds, run.captures, &run.warnings)) {

@@ -744,7 +744,8 @@ TEST_CASE("turned numbering: an angle without a move across Z, or moves that fit
     CHECK(t.status == Status::inconsistent_moves);
     CHECK(t.reason == TurnedNumberingReason::moves_disagree);
     CHECK_THAT(t.message, Contains("the moves at C 90.00 deg (capture 'k3', capture 'k4') show the sensor turned") &&
-                              Contains("while C turned 90.00 deg"));
+                              Contains("by 180.0 deg (C turned 90.00)") &&
+                              Contains("while the other angles' moves show C counted as declared"));
     // A square grid's numbering a quarter off would fit a move with X and Y swapped: refused too.
     AfterCCell square = cell;
     square.scene.rows = square.scene.cols = 7;
@@ -797,6 +798,34 @@ TEST_CASE("turned numbering: an angle without a move across Z, or moves that fit
     CHECK(t.reason == TurnedNumberingReason::capture_unnumbered);
     CHECK_THAT(t.message, Contains("capture 'k0', the first, numbers the board's markers for the touches") &&
                               Contains("2 markers with depth"));
+  }
+  SECTION("which way C turns resting on one pair of captures, and that pair's robot positions swapped") {
+    // C = 0, 90 and 180 deg, two captures at 90: refused (a swap there would go unseen).
+    std::vector<Stop> stops = defaultStops();
+    stops.pop_back();  // no capture at 270
+    const TurnedNumbering t = resolveTurnedNumbering(drawOf(cell, stops, 32).problem, board, options);
+    CHECK(t.reason == TurnedNumberingReason::direction_unconfirmed);
+    CHECK_THAT(t.message, Contains("which way C turns the sensor rests on the moves at C 90.00 deg alone") &&
+                              Contains("at a third robot position off the line of the others"));
+    // With 270 deg moved too, the pair at 90 swapped is refused: the angles disagree on C's direction.
+    Draw draw = drawOf(cell, movedAtEveryAngle(), 33);
+    std::swap(draw.problem.hand_eye.robot_mm[3], draw.problem.hand_eye.robot_mm[4]);
+    const TurnedNumbering swapped = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(swapped.reason == TurnedNumberingReason::moves_disagree);
+    // Either way round one angle is off: both are named.
+    CHECK_THAT(swapped.message, Contains("the moves at C 90.00 deg (capture 'k3', capture 'k4') and C 270.00 deg") &&
+                                    Contains("no one way of counting C fits every angle's moves") &&
+                                    Contains("two positions swapped"));
+  }
+  SECTION("two captures at one C angle, one of them mirrored") {
+    Draw draw = drawOf(cell, movedAtEveryAngle(), 34);
+    for (MarkerObservation& o : draw.problem.hand_eye.observations) {
+      if (o.capture == 6) o.sensor_mm.x() = -o.sensor_mm.x();
+    }
+    const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
+    CHECK(t.reason == TurnedNumberingReason::turned_within_angle);
+    CHECK_THAT(t.message, Contains("capture 'k6' sees the board turned or mirrored against capture 'k5' at the same C "
+                                   "angle (180.00 deg)"));
   }
   SECTION("an asymmetric circle grid, and ChArUco (nothing to resolve)") {
     const Draw draw = drawOf(cell, movedAtEveryAngle(), 26);

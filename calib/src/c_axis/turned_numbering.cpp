@@ -190,8 +190,15 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
           out.quarters[static_cast<std::size_t>(k)] = q;
         }
       }
-      // A view no numbering matches (mirrored) stays as it is: the board-orientation check says so.
-      if (!(best <= options.max_misfit_deg)) out.quarters[static_cast<std::size_t>(k)] = 0;
+      if (!(best <= options.max_misfit_deg)) {
+        return fail(Status::inconsistent_moves, TurnedNumberingReason::turned_within_angle,
+                    options.naming.ofCapture(k) + " sees the board turned or mirrored against " +
+                        options.naming.ofCapture(static_cast<int>(leader)) + " at the same C angle (" +
+                        num(out.angles[g].c_deg, 2) + " deg): no turn of the board onto itself matches them (the "
+                        "nearest " + num(best, 1) + " deg off). The image was flipped (a camera flip setting such as "
+                        "ReverseX) or the board moved between them: keep both as they were and capture again",
+                    {static_cast<int>(leader), k});
+      }
     }
   }
   // The views with step 1's numbering.
@@ -241,16 +248,20 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
 
   // Step 3: every angle's base_R_sensor from its moves. Each move's length as seen against the
   // robot's (a move the sensor did not see, or a robot position typed wrong, would give a turn
-  // of noise), the pairs' turns against each other, and the turn against the readings' (either
-  // way, the encoder's scale within 20 %).
+  // of noise), the pairs' turns against each other, then the turns against the readings' with
+  // one direction of C for all angles (the encoder's scale within 20 %).
   std::vector<std::optional<Eigen::Matrix3d>> rot(out.angles.size());
-  rot[static_cast<std::size_t>(out.rotation_angle)] = r_ref;
-  out.angles[static_cast<std::size_t>(out.rotation_angle)].resolved = true;
-  std::vector<char> unshared(out.angles.size(), 0);
-  const double c_rot = out.angles[static_cast<std::size_t>(out.rotation_angle)].c_deg;
+  std::vector<double> theta(out.angles.size(), 0.0);
+  std::vector<char> unshared(out.angles.size(), 0), spans(out.angles.size(), 0);
+  const auto rotation_angle = static_cast<std::size_t>(out.rotation_angle);
+  rot[rotation_angle] = r_ref;
+  out.angles[rotation_angle].resolved = true;
+  const double c_rot = out.angles[rotation_angle].c_deg;
   for (std::size_t g = 0; g < out.angles.size(); ++g) {
-    if (rot[g]) continue;
     const std::vector<int>& at = out.angles[g].captures;
+    std::vector<Eigen::Vector3d> positions;
+    for (const int k : at) positions.push_back(he.robot_mm[static_cast<std::size_t>(k)]);
+    spans[g] = at.size() >= 3 && spreadCondition(positions) < 1e3;
     double sin_sum = 0.0, cos_sum = 0.0, longest = 0.0;
     std::vector<std::pair<double, std::pair<int, int>>> pair_turns;  // rad, the pair
     for (std::size_t i = 0; i < at.size(); ++i) {
@@ -267,9 +278,8 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
         }
         const Eigen::Vector3d move =
             -(he.robot_mm[static_cast<std::size_t>(at[j])] - he.robot_mm[static_cast<std::size_t>(at[i])]);
-        if (move.head<2>().norm() < options.min_move_mm) continue;
         if (shared < 3) {
-          unshared[g] = 1;
+          if (move.head<2>().norm() >= options.min_move_mm) unshared[g] = 1;
           continue;
         }
         d /= shared;
@@ -281,6 +291,7 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
                           " mm apart: one of them is not the position it was captured at (or the board moved)",
                       {at[i], at[j]});
         }
+        if (move.head<2>().norm() < options.min_move_mm) continue;
         const Eigen::Vector3d e = r_ref * d;  // eye_in_hand/rotation.h (2), at step 2's angle
         const Eigen::Vector2d eh = e.head<2>(), mh = move.head<2>();
         longest = std::max(longest, mh.norm());
@@ -289,32 +300,75 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
         pair_turns.push_back({std::atan2(eh.x() * mh.y() - eh.y() * mh.x(), eh.dot(mh)), {at[i], at[j]}});
       }
     }
-    if (longest < options.min_move_mm) continue;
-    const double theta = std::atan2(sin_sum, cos_sum);
+    if (rot[g] || longest < options.min_move_mm) continue;
+    theta[g] = std::atan2(sin_sum, cos_sum);
     for (const auto& [turn, pair] : pair_turns) {
-      if (std::abs(std::remainder(turn - theta, 2.0 * kPi)) * kDegPerRad <= options.max_pair_spread_deg) continue;
+      if (std::abs(std::remainder(turn - theta[g], 2.0 * kPi)) * kDegPerRad <= options.max_pair_spread_deg) continue;
       return fail(Status::inconsistent_moves, TurnedNumberingReason::moves_disagree,
                   "the moves at C " + num(out.angles[g].c_deg, 2) + " deg disagree on the sensor's turn: " +
                       options.naming.ofCapture(pair.first) + " to " + options.naming.ofCapture(pair.second) +
                       " shows it turned " + num(turn * kDegPerRad, 1) + " deg about Z, the angle's moves together " +
-                      num(theta * kDegPerRad, 1) + " deg: a robot position at that angle is not the one it was captured at",
+                      num(theta[g] * kDegPerRad, 1) + " deg: a robot position at that angle is not the one it was captured at",
                   {pair.first, pair.second});
     }
-    const double reading = out.angles[g].c_deg - c_rot;
-    const double allowed = options.min_turn_agreement_deg + 0.2 * std::abs(reading);
-    const double off = std::min(std::abs(std::remainder(theta * kDegPerRad - reading, 360.0)),
-                                std::abs(std::remainder(theta * kDegPerRad + reading, 360.0)));
-    if (off > allowed) {
-      return fail(Status::inconsistent_moves, TurnedNumberingReason::moves_disagree,
-                  "the moves at C " + num(out.angles[g].c_deg, 2) + " deg (" + captureNames(options.naming, at) +
-                      ") show the sensor turned " + num(theta * kDegPerRad, 1) + " deg about Z from C " + num(c_rot, 2) +
-                      " deg, while C turned " + num(reading, 2) + " deg (either way): their robot positions are not the "
-                      "ones they were captured at (X and Y swapped, an axis's sign), or their C angle is not",
-                  at);
-    }
-    out.angles[g].turn_deg = theta * kDegPerRad;
+    out.angles[g].turn_deg = theta[g] * kDegPerRad;
     out.angles[g].resolved = true;
-    rot[g] = Eigen::Matrix3d(Eigen::AngleAxisd(theta, Eigen::Vector3d::UnitZ())) * r_ref;
+    rot[g] = Eigen::Matrix3d(Eigen::AngleAxisd(theta[g], Eigen::Vector3d::UnitZ())) * r_ref;
+  }
+  // One direction of C for every angle: the turns against the readings (wrapped) either way, the
+  // one most angles follow kept; each angle within min_turn_agreement_deg + 20 % of its reading's turn.
+  auto readingOf = [&](std::size_t g) { return std::remainder(out.angles[g].c_deg - c_rot, 360.0); };
+  auto offOf = [&](std::size_t g, double sign) {
+    return std::abs(std::remainder(theta[g] * kDegPerRad - sign * readingOf(g), 360.0));
+  };
+  std::vector<std::size_t> telling;  // the angles that tell the direction: 20 to 160 deg from step 2's
+  std::vector<std::size_t> fits[2];  // per direction (as declared, the other way): the angles within
+  double cost[2] = {0.0, 0.0};
+  auto within = [&](std::size_t g, double sign) {
+    return offOf(g, sign) <= options.min_turn_agreement_deg + 0.2 * std::abs(readingOf(g));
+  };
+  int turned = 0;
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    if (g == rotation_angle || !rot[g]) continue;
+    ++turned;
+    for (int w = 0; w < 2; ++w) {
+      const double sign = w == 0 ? 1.0 : -1.0;
+      cost[w] += std::pow(offOf(g, sign), 2);
+      if (within(g, sign)) fits[w].push_back(g);
+    }
+    const double r = std::abs(readingOf(g));
+    if (r >= 20.0 && r <= 160.0) telling.push_back(g);
+  }
+  // The direction most angles follow (the smaller misfit when as many follow each).
+  const int w = fits[1].size() > fits[0].size() || (fits[1].size() == fits[0].size() && cost[1] < cost[0]) ? 1 : 0;
+  const double sign = w == 0 ? 1.0 : -1.0;
+  if (static_cast<int>(fits[w].size()) < turned) {
+    std::vector<std::size_t> off;
+    for (std::size_t g = 0; g < out.angles.size(); ++g) {
+      if (g == rotation_angle || !rot[g]) continue;
+      // Either way as many angles fit: every angle off in one of them is a suspect.
+      if (!within(g, sign) || (fits[0].size() == fits[1].size() && !within(g, -sign))) off.push_back(g);
+    }
+    std::string which, seen_turns;
+    std::vector<int> concerned;
+    for (std::size_t i = 0; i < off.size(); ++i) {
+      const TurnedAngle& a = out.angles[off[i]];
+      which += (i ? (i + 1 == off.size() ? " and " : ", ") : "") + std::string("C ") + num(a.c_deg, 2) + " deg (" +
+               captureNames(options.naming, a.captures) + ")";
+      seen_turns += (i ? (i + 1 == off.size() ? " and " : ", ") : "") + num(theta[off[i]] * kDegPerRad, 1) +
+                    " deg (C turned " + num(readingOf(off[i]), 2) + ")";
+      concerned.insert(concerned.end(), a.captures.begin(), a.captures.end());
+    }
+    const bool ambiguous = fits[0].size() == fits[1].size();
+    return fail(Status::inconsistent_moves, TurnedNumberingReason::moves_disagree,
+                "the moves at " + which + " show the sensor turned about Z from C " + num(c_rot, 2) + " deg by " + seen_turns +
+                    (ambiguous ? ", and no one way of counting C fits every angle's moves"
+                               : std::string(" while the other angles' moves show C counted ") +
+                                     (sign > 0 ? "as declared" : "the other way")) +
+                    ": the robot positions at " + (off.size() > 1 ? "one of these angles" : "that angle") +
+                    " are not the ones they were captured at (X and Y swapped, an axis's sign, two positions swapped), "
+                    "or its C angle is not",
+                concerned);
   }
 
   // Step 4: each angle's numbering, the board put where the reference capture saw it.
@@ -338,6 +392,24 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
                 angle.captures);
   };
   if (!rot[ref_angle]) return unresolved(ref_angle);
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    if (!rot[g]) return unresolved(g);
+  }
+  // Which way C turns, resting on one pair of captures alone: a pair's robot positions swapped
+  // turn the move round, and a grid's numbering half a turn off with it (both fit C counted the
+  // other way). A second angle that tells the direction, or three positions off one line there,
+  // show such a swap.
+  if (telling.size() == 1 && !spans[telling.front()]) {
+    const TurnedAngle& angle = out.angles[telling.front()];
+    return fail(Status::insufficient_data, TurnedNumberingReason::direction_unconfirmed,
+                "which way C turns the sensor rests on the moves at C " + num(angle.c_deg, 2) + " deg alone (" +
+                    captureNames(options.naming, angle.captures) +
+                    "), and with a grid board two of their robot positions swapped would turn that round unseen (the "
+                    "numbering half a turn off fits it). Capture the board at C " + num(angle.c_deg, 2) +
+                    " deg at a third robot position off the line of the others, or at another C angle 20 to 160 deg "
+                    "from C " + num(c_rot, 2) + " deg (with a move there), or use a ChArUco board",
+                angle.captures);
+  }
   const Eigen::Matrix3d reference = *rot[ref_angle] * *frames[static_cast<std::size_t>(out.reference_capture)][0];
   for (std::size_t g = 0; g < out.angles.size(); ++g) {
     if (g == ref_angle) continue;

@@ -28,9 +28,13 @@
 //   3. every other angle's turn about Z from its moves against it: theta = atan2(sum (e x -m).z,
 //      sum e . -m) over the angle's pairs of captures, e = base_R_sensor_ref d, horizontal parts
 //      (the axis's tilt, a few degrees at most, moves theta by its square); each move's length as
-//      seen within 5 % + 0.5 mm of the robot's, every pair's turn within max_pair_spread_deg of
-//      theta, and theta within min_turn_agreement_deg + 20 % of the readings' turn (either way),
-//      else refused (moves_disagree): a wrong numbering is never taken from moves that disagree;
+//      seen within 5 % + 0.5 mm of the robot's (at every angle), every pair's turn within
+//      max_pair_spread_deg of theta, and every angle's theta within min_turn_agreement_deg + 20 %
+//      of its reading's turn (wrapped) with one direction of C for all, else refused
+//      (moves_disagree): a wrong numbering is never taken from moves that disagree. When that
+//      direction rests on one angle 20 to 160 deg from step 2's with no three positions off one
+//      line, refused (direction_unconfirmed): two robot positions swapped there would turn the
+//      move round, and the numbering half a turn off would fit it with C counted the other way;
 //   4. per angle the k whose board frame in base, base_R_sensor F(k), is nearest the reference
 //      capture's: within max_misfit_deg (the alternatives are 90 or 180 deg away).
 //
@@ -82,7 +86,9 @@ enum class TurnedNumberingReason {
   no_rotation,         ///< no angle's moves give a rotation (degenerate_motion, as the after-C solve's)
   no_move_at_angle,    ///< an angle's captures have no move across Z to tell their numbering (insufficient_data)
   moves_disagree,      ///< step 3's checks: a move's length, the pairs' turns, the turn against C (inconsistent_moves)
-  no_numbering_fits    ///< no numbering puts the board where the reference saw it (inconsistent_moves)
+  no_numbering_fits,   ///< no numbering puts the board where the reference saw it (inconsistent_moves)
+  turned_within_angle,    ///< two captures at one C angle see the board turned or mirrored (inconsistent_moves)
+  direction_unconfirmed   ///< C's direction rests on one pair of captures alone (insufficient_data)
 };
 
 /// Step 3 and 4's row: one C angle.
@@ -106,7 +112,7 @@ struct TurnedNumbering {
   int reference_capture = -1;  ///< capture 0 once it has markers: the numbering every other takes
   int rotation_angle = -1;     ///< step 2's angle (index into angles); -1: no angle's moves gave one
   /// Per capture: the quarter turns (1) its markers' ids are to be mapped by (turnedIds), 0 for a
-  /// capture without markers (and for all with one C angle only: nothing turned).
+  /// capture without markers. With one C angle only, step 1's alone (nothing turned by C).
   std::vector<int> quarters;
   std::vector<TurnedAngle> angles;  ///< per distinct C angle, in order of first capture
 };
