@@ -1201,7 +1201,9 @@ std::optional<Outcome> numberTurnedGrid(const Dataset& ds, const PipelineConfig&
                        : numbering.reason == Reason::turned_within_angle ? "board_turned"
                        : numbering.reason == Reason::invalid_input       ? "internal_error"
                                                                          : refusalOf(numbering.status);
-    return refused(code, numbering.message);
+    return refused(code, numbering.reason == Reason::invalid_input
+                             ? "internal error (a bug in gantrycal, please report it): " + numbering.message
+                             : numbering.message);
   }
   for (CaptureResult& c : run.captures) {
     const auto k = static_cast<std::size_t>(c.index);

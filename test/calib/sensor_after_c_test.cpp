@@ -806,7 +806,20 @@ TEST_CASE("turned numbering: an angle without a move across Z, or moves that fit
     const TurnedNumbering t = resolveTurnedNumbering(drawOf(cell, stops, 32).problem, board, options);
     CHECK(t.reason == TurnedNumberingReason::direction_unconfirmed);
     CHECK_THAT(t.message, Contains("which way C turns the sensor rests on the moves at C 90.00 deg alone") &&
-                              Contains("at a third robot position off the line of the others"));
+                              Contains("whose robot positions lie on one line") &&
+                              Contains("at a robot position off that line"));
+    // At 45 deg instead a swap there would fit neither direction: not refused.
+    std::vector<Stop> at45 = stops;
+    at45[3].c_deg = at45[4].c_deg = 45.0;
+    const TurnedNumbering t45 = resolveTurnedNumbering(drawOf(cell, at45, 35).problem, board, options);
+    INFO(t45.message);
+    CHECK(t45.ok());
+    // Three positions off one line at 90 deg: not refused either.
+    std::vector<Stop> three = stops;
+    three.push_back({90, {-30, 40, 0}});
+    const TurnedNumbering t3 = resolveTurnedNumbering(drawOf(cell, three, 36).problem, board, options);
+    INFO(t3.message);
+    CHECK(t3.ok());
     // With 270 deg moved too, the pair at 90 swapped is refused: the angles disagree on C's direction.
     Draw draw = drawOf(cell, movedAtEveryAngle(), 33);
     std::swap(draw.problem.hand_eye.robot_mm[3], draw.problem.hand_eye.robot_mm[4]);

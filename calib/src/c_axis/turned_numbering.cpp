@@ -259,9 +259,7 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
   const double c_rot = out.angles[rotation_angle].c_deg;
   for (std::size_t g = 0; g < out.angles.size(); ++g) {
     const std::vector<int>& at = out.angles[g].captures;
-    std::vector<Eigen::Vector3d> positions;
-    for (const int k : at) positions.push_back(he.robot_mm[static_cast<std::size_t>(k)]);
-    spans[g] = at.size() >= 3 && spreadCondition(positions) < 1e3;
+    std::vector<double> directions;  // of the usable moves in the XY plane, rad
     double sin_sum = 0.0, cos_sum = 0.0, longest = 0.0;
     std::vector<std::pair<double, std::pair<int, int>>> pair_turns;  // rad, the pair
     for (std::size_t i = 0; i < at.size(); ++i) {
@@ -298,6 +296,16 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
         sin_sum += eh.x() * mh.y() - eh.y() * mh.x();
         cos_sum += eh.dot(mh);
         pair_turns.push_back({std::atan2(eh.x() * mh.y() - eh.y() * mh.x(), eh.dot(mh)), {at[i], at[j]}});
+        directions.push_back(std::atan2(mh.y(), mh.x()));
+      }
+    }
+    // Two moves 30 to 150 deg apart in the XY plane: two robot positions swapped then turn one
+    // pair's move differently from another's, which the pairs' agreement shows (a third position
+    // on or near their line would not: the swap then reverses every move alike).
+    for (std::size_t i = 0; i < directions.size() && !spans[g]; ++i) {
+      for (std::size_t j = i + 1; j < directions.size(); ++j) {
+        const double apart = std::abs(std::remainder(directions[i] - directions[j], 2.0 * kPi)) * kDegPerRad;
+        if (apart >= 30.0 && apart <= 150.0) spans[g] = 1;
       }
     }
     if (rot[g] || longest < options.min_move_mm) continue;
@@ -321,9 +329,8 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
   auto offOf = [&](std::size_t g, double sign) {
     return std::abs(std::remainder(theta[g] * kDegPerRad - sign * readingOf(g), 360.0));
   };
-  std::vector<std::size_t> telling;  // the angles that tell the direction: 20 to 160 deg from step 2's
   std::vector<std::size_t> fits[2];  // per direction (as declared, the other way): the angles within
-  double cost[2] = {0.0, 0.0};
+  std::vector<std::size_t> telling;  // the angles whose turn fits one direction only
   auto within = [&](std::size_t g, double sign) {
     return offOf(g, sign) <= options.min_turn_agreement_deg + 0.2 * std::abs(readingOf(g));
   };
@@ -331,16 +338,12 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
   for (std::size_t g = 0; g < out.angles.size(); ++g) {
     if (g == rotation_angle || !rot[g]) continue;
     ++turned;
-    for (int w = 0; w < 2; ++w) {
-      const double sign = w == 0 ? 1.0 : -1.0;
-      cost[w] += std::pow(offOf(g, sign), 2);
-      if (within(g, sign)) fits[w].push_back(g);
-    }
-    const double r = std::abs(readingOf(g));
-    if (r >= 20.0 && r <= 160.0) telling.push_back(g);
+    if (within(g, 1.0)) fits[0].push_back(g);
+    if (within(g, -1.0)) fits[1].push_back(g);
+    if (within(g, 1.0) != within(g, -1.0)) telling.push_back(g);
   }
-  // The direction most angles follow (the smaller misfit when as many follow each).
-  const int w = fits[1].size() > fits[0].size() || (fits[1].size() == fits[0].size() && cost[1] < cost[0]) ? 1 : 0;
+  // The direction most angles follow.
+  const int w = fits[1].size() > fits[0].size() ? 1 : 0;
   const double sign = w == 0 ? 1.0 : -1.0;
   if (static_cast<int>(fits[w].size()) < turned) {
     std::vector<std::size_t> off;
@@ -365,9 +368,10 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
                     (ambiguous ? ", and no one way of counting C fits every angle's moves"
                                : std::string(" while the other angles' moves show C counted ") +
                                      (sign > 0 ? "as declared" : "the other way")) +
-                    ": the robot positions at " + (off.size() > 1 ? "one of these angles" : "that angle") +
-                    " are not the ones they were captured at (X and Y swapped, an axis's sign, two positions swapped), "
-                    "or its C angle is not",
+                    ": the robot positions at " +
+                    (off.size() == 1 ? "that angle are" : ambiguous ? "one of these angles are" : "these angles are") +
+                    " not the ones they were captured at (X and Y swapped, an axis's sign, two positions swapped), or "
+                    "the C angle is not",
                 concerned);
   }
 
@@ -395,20 +399,23 @@ TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const
   for (std::size_t g = 0; g < out.angles.size(); ++g) {
     if (!rot[g]) return unresolved(g);
   }
-  // Which way C turns, resting on one pair of captures alone: a pair's robot positions swapped
-  // turn the move round, and a grid's numbering half a turn off with it (both fit C counted the
-  // other way). A second angle that tells the direction, or three positions off one line there,
-  // show such a swap.
+  // Which way C turns, told by one angle alone whose moves cannot show two robot positions
+  // swapped: a swap there turns its moves round (theta + 180 deg), and when that fits C counted
+  // the other way (near a quarter turn), the numbering half a turn off fits it too.
   if (telling.size() == 1 && !spans[telling.front()]) {
-    const TurnedAngle& angle = out.angles[telling.front()];
-    return fail(Status::insufficient_data, TurnedNumberingReason::direction_unconfirmed,
-                "which way C turns the sensor rests on the moves at C " + num(angle.c_deg, 2) + " deg alone (" +
-                    captureNames(options.naming, angle.captures) +
-                    "), and with a grid board two of their robot positions swapped would turn that round unseen (the "
-                    "numbering half a turn off fits it). Capture the board at C " + num(angle.c_deg, 2) +
-                    " deg at a third robot position off the line of the others, or at another C angle 20 to 160 deg "
-                    "from C " + num(c_rot, 2) + " deg (with a move there), or use a ChArUco board",
-                angle.captures);
+    const std::size_t g = telling.front();
+    const double flipped = std::abs(std::remainder(theta[g] * kDegPerRad + 180.0 + sign * readingOf(g), 360.0));
+    if (flipped <= options.min_turn_agreement_deg + 0.2 * std::abs(readingOf(g))) {
+      const TurnedAngle& angle = out.angles[g];
+      return fail(Status::insufficient_data, TurnedNumberingReason::direction_unconfirmed,
+                  "which way C turns the sensor rests on the moves at C " + num(angle.c_deg, 2) + " deg alone (" +
+                      captureNames(options.naming, angle.captures) +
+                      "), whose robot positions lie on one line: two of them swapped would turn that round unseen "
+                      "(with a grid board the numbering half a turn off fits it). Capture the board at C " +
+                      num(angle.c_deg, 2) + " deg at a robot position off that line, or at another C angle (with a "
+                      "move there) whose turn tells the direction (e.g. 45 or 270 deg with 0 and 90), or use a ChArUco board",
+                  angle.captures);
+    }
   }
   const Eigen::Matrix3d reference = *rot[ref_angle] * *frames[static_cast<std::size_t>(out.reference_capture)][0];
   for (std::size_t g = 0; g < out.angles.size(); ++g) {

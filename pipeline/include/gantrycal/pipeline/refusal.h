@@ -53,7 +53,8 @@ inline constexpr RefusalCode kRefusalCodes[] = {
     {"c_axis_mounting", 2, "c_axis's sensor (before_c, after_c) contradicts what two captures at one stop show, or "
                            "auto cannot tell"},
     {"c_axis_after_c", 1, "a sensor that turns with the C axis (sensor: after_c) and a grid board whose turned views "
-     "cannot be numbered: an asymmetric circle grid, or a C angle without a robot move across Z"},
+     "cannot be numbered: an asymmetric circle grid, a C angle without a robot move in the XY plane, or C's direction "
+     "resting on moves along one line at one angle"},
     {"internal_error", 3, "a bug in gantrycal, not a fault of the input: please report it"},
 };
 

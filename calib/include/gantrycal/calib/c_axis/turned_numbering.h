@@ -32,9 +32,10 @@
 //      max_pair_spread_deg of theta, and every angle's theta within min_turn_agreement_deg + 20 %
 //      of its reading's turn (wrapped) with one direction of C for all, else refused
 //      (moves_disagree): a wrong numbering is never taken from moves that disagree. When that
-//      direction rests on one angle 20 to 160 deg from step 2's with no three positions off one
-//      line, refused (direction_unconfirmed): two robot positions swapped there would turn the
-//      move round, and the numbering half a turn off would fit it with C counted the other way;
+//      direction rests on one angle alone (the only one whose turn fits one direction) whose moves
+//      lie on one line (none 30 to 150 deg apart), and its turn half a turn round fits the other
+//      direction (near a quarter turn), refused (direction_unconfirmed): two robot positions
+//      swapped there would turn the move round, and the numbering half a turn off would fit it;
 //   4. per angle the k whose board frame in base, base_R_sensor F(k), is nearest the reference
 //      capture's: within max_misfit_deg (the alternatives are 90 or 180 deg away).
 //
@@ -88,7 +89,7 @@ enum class TurnedNumberingReason {
   moves_disagree,      ///< step 3's checks: a move's length, the pairs' turns, the turn against C (inconsistent_moves)
   no_numbering_fits,   ///< no numbering puts the board where the reference saw it (inconsistent_moves)
   turned_within_angle,    ///< two captures at one C angle see the board turned or mirrored (inconsistent_moves)
-  direction_unconfirmed   ///< C's direction rests on one pair of captures alone (insufficient_data)
+  direction_unconfirmed   ///< C's direction rests on moves along one line at one angle (insufficient_data)
 };
 
 /// Step 3 and 4's row: one C angle.
