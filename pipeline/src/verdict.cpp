@@ -67,11 +67,24 @@ void verdictScope(const CalibrationRun& run, Verdict& v) {
     }
     if (!s.handedness_from_moves) v.not_verified.push_back(kOtherDepths);
   } else if (run.after_c) {
-    // The sensor after C: its solve takes the robot's frame as declared and measures no shear.
-    v.not_verified.push_back(
-        "the robot frame's handedness against the sensor's: the sensor-after-C solve does not test it" +
-        (axes ? " (robot_axes " + run.dataset.robot_axes.toString() + " is taken as declared)"
-              : std::string("; declare robot_axes in dataset.yaml if the controller counts an axis the other way")));
+    // The sensor after C: its moves at one C angle, or the head's side at every capture at its
+    // own angle (sensor_after_c.h); it measures no shear with depth.
+    const calib::SensorAfterCResult& s = *run.after_c;
+    if (s.handedness_from_moves) {
+      v.verified.push_back("the robot frame's handedness against the sensor's, from the moves in 3 directions at one "
+                           "C angle" + declared);
+    } else if (s.head_side.checked) {
+      v.verified.push_back("the robot frame's handedness against the sensor's, from the TCP being on the sensor's "
+                           "side of the board at every capture, each at its C angle" + declared +
+                           "; the moves lie in one plane at every C angle and cannot show it themselves: a capture "
+                           "moved along Z would");
+    } else {
+      v.not_verified.push_back(
+          "the robot frame's handedness against the sensor's: the moves lie in one plane at every C angle and no "
+          "touch fixes the TCP's side of the board" +
+          (axes ? " (robot_axes " + run.dataset.robot_axes.toString() + " is taken as declared)"
+                : std::string("; declare robot_axes in dataset.yaml if the controller counts an axis the other way")));
+    }
     v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and the "
                              "sensor-after-C solve does not test a sensor whose points shear with depth (a principal "
                              "point off moves them dcx / fx mm per mm of depth)");

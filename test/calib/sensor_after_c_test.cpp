@@ -297,6 +297,75 @@ TEST_CASE("sensor after C: a sensor that does not turn with C is told to be befo
   CHECK_THAT(r.message, Contains("sensor: before_c"));
 }
 
+namespace {
+
+/// `draw` as a controller that counts base axis `axis` the other way records it: that component
+/// of every robot position, contact and check negated (the C readings as the encoder gave them).
+Draw mirroredAlong(Draw draw, int axis) {
+  HandEyeProblem& he = draw.problem.hand_eye;
+  for (Eigen::Vector3d& p : he.robot_mm) p(axis) = -p(axis);
+  for (TouchedMarker& t : he.contacts) t.base_mm(axis) = -t.base_mm(axis);
+  for (TouchedMarker& t : he.checks) t.base_mm(axis) = -t.base_mm(axis);
+  return draw;
+}
+
+}  // namespace
+
+TEST_CASE("sensor after C: a robot frame mirrored against the sensor's is refused, from the moves or the head's side",
+          "[calib][c_axis]") {
+  const AfterCCell cell = cellOf(0.3, 22.0, 1.0);
+  SECTION("the truth: the head on the sensor's side at every capture, the moves in one plane cannot show it") {
+    const SensorAfterCResult r = solveSensorAfterC(drawOf(cell, defaultStops(), 31).problem, optionsOf(cell));
+    INFO(r.message);
+    REQUIRE(r.ok());
+    CHECK(r.head_side.checked);
+    CHECK(r.head_side.ok);
+    CHECK(r.head_side.sensor_looks_down);
+    CHECK(r.head_side.tcp_mm > 100.0);  // the TCP above the board, as the head touches it
+    CHECK_FALSE(r.handedness_from_moves);
+  }
+  SECTION("moves in one plane, Z counted downwards: the TCP behind the board") {
+    const SensorAfterCResult r =
+        solveSensorAfterC(mirroredAlong(drawOf(cell, defaultStops(), 32), 2).problem, optionsOf(cell));
+    CHECK(r.status == Status::mirrored_frame);
+    CHECK(reasonOf(r) == "mirrored_frame");
+    CHECK_THAT(r.message, Contains("behind the board") && Contains("Z axis counts downwards") &&
+                              Contains("robot_axes: [x, y, -z]"));
+    CHECK(r.head_side.checked);
+    CHECK_FALSE(r.head_side.ok);
+    CHECK(r.head_side.tcp_mm < -100.0);
+    REQUIRE(r.concerns.captures.size() == 1);
+    CHECK_FALSE(r.axis.ok());  // fitted in a mirrored frame: not to be used
+    CHECK_FALSE(r.uncertainty.has_value());
+  }
+  SECTION("moves in one plane, Y counted the other way: the sensor looking up, the turns reversed") {
+    const SensorAfterCResult r =
+        solveSensorAfterC(mirroredAlong(drawOf(cell, defaultStops(), 33), 1).problem, optionsOf(cell));
+    CHECK(r.status == Status::mirrored_frame);
+    CHECK_THAT(r.message, Contains("X or Y axis counts the other way") && Contains("counted the other way (encoder"));
+    CHECK(r.head_side.sensor_looks_up);
+  }
+  SECTION("moves in 3 directions at one C angle: the moves themselves are a mirror image") {
+    std::vector<Stop> stops = defaultStops();
+    stops.insert(stops.begin() + 3, Stop{0.0, {0, 0, 40}});
+    const SensorAfterCResult truth = solveSensorAfterC(drawOf(cell, stops, 34).problem, optionsOf(cell));
+    INFO(truth.message);
+    REQUIRE(truth.ok());
+    CHECK(truth.handedness_from_moves);
+    CHECK(truth.head_side.ok);
+    const SensorAfterCResult r = solveSensorAfterC(mirroredAlong(drawOf(cell, stops, 34), 2).problem, optionsOf(cell));
+    CHECK(r.status == Status::mirrored_frame);
+    CHECK_THAT(r.message, Contains("at C = 0.00 deg the robot's moves are a mirror image") && Contains("robot_axes"));
+    CHECK(r.concerns.captures == std::vector<int>{0, 1, 2, 3});
+  }
+  SECTION("without a touch the head's side is not checked, the translation not given") {
+    const SensorAfterCResult r =
+        solveSensorAfterC(mirroredAlong(drawOf(cell, defaultStops(), 35, {}), 2).problem, optionsOf(cell));
+    CHECK(reasonOf(r) == "translation_unfixed");
+    CHECK_FALSE(r.head_side.checked);
+  }
+}
+
 TEST_CASE("sensor after C: a robot without recording noise, and contacts noisier than their prior", "[calib][c_axis]") {
   SECTION("robot_sigma_mm 0: the captures' robot positions are held") {
     AfterCCell cell = cellOf(0.3, 22.0, 1.0);

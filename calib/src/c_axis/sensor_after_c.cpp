@@ -3,6 +3,7 @@
 #include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/common/geometry.h"
 #include "gantrycal/calib/common/statistics.h"
+#include "gantrycal/calib/eye_in_hand/move_consistency.h"
 #include "gantrycal/calib/eye_in_hand/observation_index.h"
 #include "gantrycal/calib/eye_in_hand/rotation.h"
 
@@ -37,6 +38,7 @@ const char* afterCReasonName(AfterCReason reason) {
     case AfterCReason::capture_disagrees: return "capture_disagrees";
     case AfterCReason::contacts_disagree: return "contacts_disagree";
     case AfterCReason::no_solution: return "no_solution";
+    case AfterCReason::mirrored_frame: return "mirrored_frame";
   }
   return "unknown";
 }
@@ -356,6 +358,36 @@ bool checkInput(State& s) {
                     " to " + num(180.0 - min_turn, 0) + " deg apart (a half turn alone cannot tell which way C "
                     "counts; turns of " + num(s.options.advised_turn_deg, 0) + " deg or more determine the axis "
                     "better), keeping the board in view");
+  }
+  return true;
+}
+
+/// The observations of the captures of angle `g` (State::group_of).
+std::vector<char> observationsAt(const State& s, int g) {
+  std::vector<char> use(s.he.observations.size(), 0);
+  for (std::size_t i = 0; i < use.size(); ++i) {
+    use[i] = s.group_of[static_cast<std::size_t>(s.he.observations[i].capture)] == g ? 1 : 0;
+  }
+  return use;
+}
+
+/// Step 1b: the moves at each C angle whose captures span 3 directions show a mirrored robot
+/// frame themselves (move_consistency.h's first hypothesis: they agree only once one robot axis
+/// is negated), before the turns are read (a mirror makes them look about an axis off Z, or
+/// counted the other way). Moves that disagree otherwise are left to step 4, which names the
+/// capture.
+bool movesHandedness(State& s) {
+  const ObservationIndex index = indexObservations(s.he);
+  const std::vector<AngleRow>& angles = s.result.angles;
+  for (std::size_t g = 0; g < angles.size(); ++g) {
+    if (!spansThreeDirections(s.he, angles[g].captures)) continue;
+    const MoveConsistency moves = checkMoveConsistency(s.he, index, observationsAt(s, static_cast<int>(g)),
+                                                       s.options.noise, {}, s.options.naming);
+    if (moves.mirrored) {
+      return fail(s, Status::mirrored_frame, AfterCReason::mirrored_frame,
+                  "at C = " + num(angles[g].c_deg, 2) + " deg " + moves.message, Concerns{angles[g].captures, {}, {}, {}, -1});
+    }
+    if (moves.checked && moves.ok) s.result.handedness_from_moves = true;
   }
   return true;
 }
@@ -1352,6 +1384,42 @@ bool finish(State& s, Fit& fit) {
   return true;
 }
 
+/// Step 5b: the TCP on the sensor's side of the board at every capture (handedness.h), each
+/// capture's sensor pose and TCP offset turned to its C angle: in base axes the sensor's pose is
+/// baseOffsetSensorAt(c) and the TCP is at (I - Rot(u, s c)) a from the controller's position
+/// ((1), (2)), so checkHeadSide takes base_R_tool = I, tool_R_sensor its rotation and
+/// tool_t_sensor the sensor's origin less the TCP's. A mirrored robot frame whose moves lie in one
+/// plane fits the captures and the touches as well as the truth, with the board between the TCP
+/// and the sensor (a Z counted downwards), or the sensor looking up at it (X or Y inverted).
+bool headSide(State& s) {
+  SensorAfterCResult& result = s.result;
+  if (!result.translation_fixed) return true;
+  HandEyeProblem in_base = s.he;
+  in_base.base_R_tool.setIdentity();
+  const Eigen::Vector3d a = -result.axis.offset_mm;
+  for (std::size_t g = 0; g < result.angles.size(); ++g) {
+    const double c_deg = result.angles[g].c_deg;
+    const Eigen::Isometry3d sensor = result.baseOffsetSensorAt(c_deg);
+    const Eigen::AngleAxisd turn(result.axis.encoder_scale * radFromDeg(c_deg), result.axis.direction_base);
+    const Eigen::Vector3d tcp = a - turn * a;
+    const HeadSide side = checkHeadSide(in_base, observationsAt(s, static_cast<int>(g)), sensor.linear(),
+                                        sensor.translation() - tcp, {}, s.options.naming);
+    if (!side.checked) continue;
+    if (!result.head_side.checked || (result.head_side.ok && !side.ok)) result.head_side = side;
+    if (!side.ok) break;
+  }
+  if (result.head_side.ok) return true;
+  std::string message = result.head_side.message;
+  if (result.axis.encoder_scale < 0.0) {
+    message += "; the sensor's turns also look counted the other way (encoder scale " +
+               num(result.axis.encoder_scale, 3) + "): a mirrored frame reverses them, so fix the axes first";
+  }
+  result.axis.status = ToolAxisStatus::no_solution;  // fitted in a mirrored frame: not to be used
+  result.uncertainty.reset();
+  return fail(s, Status::mirrored_frame, AfterCReason::mirrored_frame, message,
+              Concerns{{result.head_side.capture}, {}, {}, {}, -1});
+}
+
 /// Step 6: the encoder's warnings.
 void encoderWarnings(State& s) {
   SensorAfterCResult& result = s.result;
@@ -1387,11 +1455,11 @@ void encoderWarnings(State& s) {
 SensorAfterCResult solveSensorAfterC(const SensorAfterCProblem& problem, const SensorAfterCOptions& options) {
   SensorAfterCResult result;
   State s(problem, options, result);
-  if (!checkInput(s)) return result;
+  if (!checkInput(s) || !movesHandedness(s)) return result;
   if (!closedFormStart(s)) return result;
   Fit fit;
   if (!fitAndTest(s, fit)) return result;
-  if (!finish(s, fit)) return result;
+  if (!finish(s, fit) || !headSide(s)) return result;
   encoderWarnings(s);
   if (result.translation_fixed &&
       !gateCalibrationChecks(s.adjusted_checks, options, s.touch_sigma,

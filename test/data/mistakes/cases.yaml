@@ -486,6 +486,25 @@ cases:
     exit: 0
     words: ["verdict: PASS"]
     absent: ["behind the board"]
+  - name: after_c_robot_z_down_moves_xy
+    what: a sensor after C on a gantry whose Z counts downwards, moves x, y only at each C angle (was PASS, tool_T_sensor 688 mm off along z)
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --pattern charuco --c-axis after_c
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+    command: calibrate
+    exit: 2
+    words: ["mm behind the board", "z axis counts downwards", "robot_axes: [x, y, -z]", "code: mirrored_frame"]
+    absent: ["PASS"]
+  - name: after_c_robot_z_down_declared
+    what: the same sensor after C with Z counting downwards declared by robot_axes [x, y, -z]
+    simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --pattern charuco --c-axis after_c
+    mutate:
+      - robot_frame: {axes: [x, y, -z]}
+      - robot_axes: [x, y, -z]
+    command: calibrate
+    exit: 0
+    words: ["verdict: PASS", "from the TCP being on the sensor's side of the board at every capture, each at its C angle"]
+    absent: ["behind the board"]
   - name: robot_axes_misdeclared
     what: robot_axes [x, y, -z] declared for a controller whose Z counts upwards, moves x, y only
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12

@@ -58,9 +58,18 @@
 //   6. the encoder check: per C angle the turn the sensor saw against the reading (AngleRow), and
 //      warnings for a scale off beyond its noise or C counted the other way.
 //
+// The robot frame's handedness (eye_in_hand/handedness.h): a mirrored frame (a Z counted
+// downwards, an inverted X or Y) turns the moves at one C angle into their mirror image, which
+// moves in one plane fit as well as the truth (a reflection in a plane is a rotation), and the
+// turns then look counted the other way. Step 1 tests the moves of every C angle whose captures
+// span 3 directions (move_consistency.h's mirror hypothesis); step 5b, with the translation
+// fixed, puts the TCP and the sensor at each capture's C angle and refuses a TCP behind the board
+// (the head touches the board from the sensor's side).
+//
 // Pure maths on Eigen types, no I/O.
 #include "gantrycal/calib/c_axis/tool_axis.h"
 #include "gantrycal/calib/common/calibration.h"
+#include "gantrycal/calib/eye_in_hand/handedness.h"
 #include "gantrycal/calib/eye_in_hand/problem.h"
 
 #include <Eigen/Core>
@@ -113,6 +122,7 @@ enum class AfterCReason {
   capture_disagrees,      ///< one capture stands out (step 4; inconsistent_moves)
   contacts_disagree,      ///< the contacts disagree beyond their noise (no_contact_consensus)
   no_solution,            ///< the fit failed (insufficient_data)
+  mirrored_frame,         ///< the robot's frame mirrored against the sensor's (step 1 or 5b; mirrored_frame)
 };
 
 const char* afterCReasonName(AfterCReason reason);
@@ -198,6 +208,14 @@ struct SensorAfterCResult : Calibration {
   Eigen::Matrix<double, 11, 11> joint_covariance = Eigen::Matrix<double, 11, 11>::Zero();
   /// The result as a TurningSensor (its pose, axis and joint covariance).
   TurningSensor turningSensor() const;
+
+  /// The robot frame's handedness against the sensor's, from the moves (step 1): a C angle's
+  /// captures move in 3 directions and agree as given (a mirror image is refused, mirrored_frame).
+  bool handedness_from_moves = false;
+  /// Step 5b (handedness.h): the TCP on the sensor's side of the board at every capture, each at
+  /// its own C angle (the sensor's pose and the TCP's offset from the axis turned to it); checked
+  /// only with the translation fixed. Not ok: refused, mirrored_frame.
+  HeadSide head_side;
 };
 
 /// The sensor-after-C solve (the model above). Never throws on bad data.
