@@ -1309,7 +1309,7 @@ std::optional<CalibrationRun> rerunWithPrincipalPoint(const Dataset& ds, const P
 }
 
 /// "the robot's noise 0.012 mm, 12 checks mean 0.090 mm": what a re-run gave.
-std::string rerunGave(const calib::SolveResult& solve) {
+std::string rerunGave(const calib::Calibration& solve) {
   std::string how = fmt::format("the robot's noise {:.3f} mm", solve.noise.robot.estimate_mm);
   if (!solve.checks.empty()) how += fmt::format(", {} checks mean {:.3f} mm", solve.checks.size(), solve.check_mean_mm);
   return how;
@@ -1322,14 +1322,19 @@ std::string rerunGave(const calib::SolveResult& solve) {
 /// apply or the re-run fails too.
 std::optional<Outcome> principalPointFit(const Dataset& ds, const PipelineConfig& config, const RunOptions& options,
                                          const CalibrationRun& run, const Outcome& outcome) {
-  if (!run.eye_in_hand || !run.eye_in_hand->depth_shear || !allDepthMaps(ds)) return std::nullopt;
+  // The translation-only solve's shear, or the sensor-after-C solve's at one C angle (which it
+  // names only where the shear explains the moves).
+  const std::optional<Eigen::Vector2d> shear = run.eye_in_hand ? run.eye_in_hand->depth_shear
+                                               : run.after_c  ? run.after_c->depth_shear
+                                                              : std::nullopt;
+  const bool explains = run.eye_in_hand ? run.eye_in_hand->depth_shear_explains : true;
+  if (!shear || !allDepthMaps(ds)) return std::nullopt;
   std::string keys;
-  const std::optional<CalibrationRun> again =
-      rerunWithPrincipalPoint(ds, config, options, *run.eye_in_hand->depth_shear, &keys);
-  if (!again || !again->ok || !again->eye_in_hand) return std::nullopt;
-  const std::string how = rerunGave(*again->eye_in_hand);
+  const std::optional<CalibrationRun> again = rerunWithPrincipalPoint(ds, config, options, *shear, &keys);
+  if (!again || !again->ok || !again->calibration()) return std::nullopt;
+  const std::string how = rerunGave(*again->calibration());
   Outcome out = outcome;
-  if (run.eye_in_hand->depth_shear_explains) {
+  if (explains) {
     out = refused("depth_intrinsics", outcome.error);
     out.error += fmt::format(". These data fit sensor.intrinsics {}: re-solved with it, the calibration succeeds ({}); "
                              "set it if the intrinsics given are not this sensor's own at this image size, else have "
@@ -1406,6 +1411,20 @@ std::optional<std::string> correctedShear(const Dataset& ds, const PipelineConfi
 CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, const RunOptions& options) {
   const auto t0 = Clock::now();
   CalibrationRun run = calibrateOnce(ds, config, options);
+  if (run.after_c && !run.ok && run.after_c->depth_shear) {
+    // The sensor after C refused for a shear with depth at one C angle: the depth maps'
+    // principal point the data fit, as for the translation-only solve below.
+    const Outcome before{run.exit_code, run.error, run.refusal};
+    if (std::optional<Outcome> fit = principalPointFit(ds, config, options, run, before)) {
+      run.after_c->concerns = {};
+      run.after_c->message = fit->error;
+      run.exit_code = fit->code;
+      run.error = fit->error;
+      run.refusal = fit->refusal;
+      run.timings_s["total"] = secondsSince(t0);
+    }
+    return run;
+  }
   if (!run.eye_in_hand || ds.mounting != Mounting::eye_in_hand) return run;
   if (run.ok) {
     if (std::optional<std::string> w = correctedShear(ds, config, options, run)) {

@@ -51,43 +51,48 @@ void verdictScope(const CalibrationRun& run, Verdict& v) {
   const bool axes = run.dataset.robot_axes_given;
   const std::string declared =
       axes ? " (as robot_axes " + run.dataset.robot_axes.toString() + " declares the controller's axes)" : "";
+  const calib::Naming naming = datasetNaming(run.dataset);
   if (run.eye_in_hand) {
     const calib::SolveResult& s = *run.eye_in_hand;
     if (s.handedness_from_moves) {
       v.verified.push_back("the robot frame's handedness against the sensor's, from the moves in 3 directions" +
                            declared);
-    } else if (s.head_side.checked) {
+    } else if (s.head_side.decisive) {
       v.verified.push_back("the robot frame's handedness against the sensor's, from the TCP being on the sensor's "
                            "side of the board at every capture" + declared +
                            "; the moves lie in one plane and cannot show it themselves: a capture moved along Z "
                            "would");
     } else {
-      v.not_verified.push_back("the robot frame's handedness (the moves lie in one plane): add a capture moved "
-                               "along Z");
+      v.not_verified.push_back("the robot frame's handedness (the moves lie in one plane, and " +
+                               calib::headSideUndecided(s.head_side, naming) + "): add a capture moved along Z");
     }
     if (!s.handedness_from_moves) v.not_verified.push_back(kOtherDepths);
   } else if (run.after_c) {
     // The sensor after C: its moves at one C angle, or the head's side at every capture at its
-    // own angle (sensor_after_c.h); it measures no shear with depth.
+    // own angle (sensor_after_c.h).
     const calib::SensorAfterCResult& s = *run.after_c;
     if (s.handedness_from_moves) {
       v.verified.push_back("the robot frame's handedness against the sensor's, from the moves in 3 directions at one "
                            "C angle" + declared);
-    } else if (s.head_side.checked) {
+    } else if (s.head_side.decisive) {
       v.verified.push_back("the robot frame's handedness against the sensor's, from the TCP being on the sensor's "
                            "side of the board at every capture, each at its C angle" + declared +
                            "; the moves lie in one plane at every C angle and cannot show it themselves: a capture "
                            "moved along Z would");
     } else {
       v.not_verified.push_back(
-          "the robot frame's handedness against the sensor's: the moves lie in one plane at every C angle and no "
-          "touch fixes the TCP's side of the board" +
+          "the robot frame's handedness against the sensor's: the moves lie in one plane at every C angle, and " +
+          calib::headSideUndecided(s.head_side, naming) + "; add a capture moved along Z" +
           (axes ? " (robot_axes " + run.dataset.robot_axes.toString() + " is taken as declared)"
                 : std::string("; declare robot_axes in dataset.yaml if the controller counts an axis the other way")));
     }
-    v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and the "
-                             "sensor-after-C solve does not test a sensor whose points shear with depth (a principal "
-                             "point off moves them dcx / fx mm per mm of depth)");
+    // With moves in 3 directions at one C angle the solve tests a shear with depth (depth_shear).
+    if (!s.handedness_from_moves) {
+      v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and moves "
+                               "in one plane at every C angle cannot show a sensor whose points shear with depth (a "
+                               "principal point off moves them dcx / fx mm per mm of depth); at one C angle add two "
+                               "captures moved along Z by different lengths");
+    }
   } else if (run.eye_to_hand) {
     v.verified.push_back("the touch frame's X and Y against the sensor's (the sensor looks down at the board)");
     if (axes) {

@@ -156,13 +156,94 @@ TEST_CASE("the head's side of the board: a TCP at the board passes, one behind i
     const Eigen::Vector3d t = scene.tool_t_sensor_mm + (d_tcp - tcp_above_board_mm) * normal_in_tool;
     return checkHeadSide(p, use, scene.tool_R_sensor, t);
   };
+  CHECK(truth.decisive);                   // ~345 mm in front: a mirror would put it as far behind
+  CHECK(headSideUndecided(truth).empty());
   CHECK(sideWith(0.0).ok);                 // the tool tip on the board
   CHECK(sideWith(-0.8 * margin).ok);       // within the margin
+  // Within the margin in front of it, or on it: a mirror would put it within the margin behind,
+  // which passes too, so the side tells nothing.
+  for (const double above : {0.0, 0.8 * margin, -0.8 * margin}) {
+    const HeadSide near = sideWith(above);
+    INFO(above);
+    CHECK(near.ok);
+    CHECK_FALSE(near.decisive);
+    CHECK(near.near_tcp_mm == Approx(above).margin(0.5));
+    CHECK(near.near_margin_mm == Approx(margin).margin(1.0));
+    CHECK_THAT(headSideUndecided(near), Catch::Matchers::Contains("mm in front of the board at capture") &&
+                                            Catch::Matchers::Contains("a mirrored frame would put it as far behind"));
+  }
+  CHECK(sideWith(1.5 * margin).decisive);
   const HeadSide behind = sideWith(-1.5 * margin);
   CHECK_FALSE(behind.ok);
+  CHECK_FALSE(behind.decisive);
   CHECK(behind.tcp_mm == Approx(-1.5 * margin).margin(0.5));
   // Markers on one line or fewer than 3: nothing to check.
   HandEyeProblem line = p;
   line.observations.resize(2);
-  CHECK_FALSE(checkHeadSide(line, std::vector<char>(2, 1), scene.tool_R_sensor, scene.tool_t_sensor_mm).checked);
+  const HeadSide none = checkHeadSide(line, std::vector<char>(2, 1), scene.tool_R_sensor, scene.tool_t_sensor_mm);
+  CHECK_FALSE(none.checked);
+  CHECK_FALSE(none.decisive);
+  CHECK_THAT(headSideUndecided(none), Catch::Matchers::Contains("no capture sees 3 markers off one line"));
+  // One row of markers with sensor noise across it: no plane (its normal would be arbitrary).
+  HandEyeProblem row = p;
+  row.observations.clear();
+  for (const MarkerObservation& o : p.observations) {
+    if (o.capture == 0 && o.marker < scene.cols) row.observations.push_back(o);
+  }
+  REQUIRE(row.observations.size() >= 3);
+  for (std::size_t i = 0; i < row.observations.size(); ++i) {
+    row.observations[i].sensor_mm += Eigen::Vector3d(0.0, (i % 2 == 0 ? 0.1 : -0.1), 0.0);
+  }
+  CHECK_FALSE(checkHeadSide(row, std::vector<char>(row.observations.size(), 1), scene.tool_R_sensor,
+                            scene.tool_t_sensor_mm).checked);
+}
+
+TEST_CASE("the head's side of the board: a TCP at the board's height when capturing cannot show a mirror, said",
+          "[calib][handedness]") {
+  // The TCP 8 mm above the board at every capture (a tool as long as the sensor's standoff).
+  SyntheticScene scene = goodCellScene(3);
+  const double drop = scene.robot_mm.front().z() - 4.0 - 8.0;
+  scene.tool_t_sensor_mm.z() += drop;
+  for (Eigen::Vector3d& r : scene.robot_mm) r.z() -= drop;
+  const HandEyeProblem truth = makeSyntheticProblem(scene, 14);
+  const SolveResult good = solveHandEye(truth);
+  INFO(good.message);
+  REQUIRE(good.ok());
+  CHECK(good.head_side.ok);
+  CHECK_FALSE(good.head_side.decisive);
+  bool said = false;
+  for (const Warning& w : good.warnings) {
+    said |= w.kind == WarningKind::handedness_unverified && contains(w.message, "mm in front of the board");
+  }
+  CHECK(said);
+  // Its mirror fits as well: not refused, and not claimed either (the same warning).
+  const SolveResult mirrored = solveHandEye(inControllerAxes(truth, axesOf({"x", "y", "-z"})));
+  INFO(mirrored.message);
+  REQUIRE(mirrored.ok());
+  CHECK_FALSE(mirrored.head_side.decisive);
+  said = false;
+  for (const Warning& w : mirrored.warnings) said |= w.kind == WarningKind::handedness_unverified;
+  CHECK(said);
+}
+
+TEST_CASE("moves mirrored with one capture alone out of the others' plane: that capture's position is named too",
+          "[calib][handedness]") {
+  // Four captures in one plane and one moved along Z: the Z move reversed (a typo) is the mirror.
+  const SyntheticScene scene =
+      withMoves(goodCellScene(5), {{60, 0, 0}, {0, 45, 0}, {40, 40, 0}, {0, 0, 30}});
+  HandEyeProblem typo = makeSyntheticProblem(scene, 15);
+  typo.robot_mm[4].z() -= 60.0;  // recorded 30 mm below where it was, not 30 above
+  const SolveResult r = solveHandEye(typo);
+  INFO(r.message);
+  CHECK(r.status == Status::mirrored_frame);
+  CHECK(contains(r.message, "mirror image of what the sensor saw"));
+  CHECK(contains(r.message, "or else the robot position of capture 4 is off: it is the only capture out of the "
+                            "others' plane"));
+  // Four captures, each alone out of the plane of the other three: all named.
+  HandEyeProblem four = makeSyntheticProblem(withMoves(goodCellScene(4), {{60, 0, 0}, {0, 45, 0}, {0, 0, 40}}), 16);
+  four.robot_mm[3].z() -= 80.0;
+  const SolveResult f = solveHandEye(four);
+  INFO(f.message);
+  CHECK(f.status == Status::mirrored_frame);
+  CHECK(contains(f.message, "capture 0, capture 1, capture 2 or capture 3 is off: each is alone"));
 }

@@ -322,7 +322,9 @@ TEST_CASE("sensor after C: a robot frame mirrored against the sensor's is refuse
     CHECK(r.head_side.ok);
     CHECK(r.head_side.sensor_looks_down);
     CHECK(r.head_side.tcp_mm > 100.0);  // the TCP above the board, as the head touches it
+    CHECK(r.head_side.decisive);
     CHECK_FALSE(r.handedness_from_moves);
+    for (const Warning& w : r.warnings) CHECK(w.kind != WarningKind::handedness_unverified);
   }
   SECTION("moves in one plane, Z counted downwards: the TCP behind the board") {
     const SensorAfterCResult r =
@@ -358,11 +360,77 @@ TEST_CASE("sensor after C: a robot frame mirrored against the sensor's is refuse
     CHECK_THAT(r.message, Contains("at C = 0.00 deg the robot's moves are a mirror image") && Contains("robot_axes"));
     CHECK(r.concerns.captures == std::vector<int>{0, 1, 2, 3});
   }
+  SECTION("one capture alone out of the others' plane at C = 0 with its Z move reversed: it is named with the mirror") {
+    std::vector<Stop> stops = defaultStops();
+    stops.insert(stops.begin() + 3, {Stop{0.0, {40, 40, 0}}, Stop{0.0, {0, 0, 30}}});
+    Draw draw = drawOf(cell, stops, 36);
+    const SensorAfterCResult truth = solveSensorAfterC(draw.problem, optionsOf(cell));
+    INFO(truth.message);
+    REQUIRE(truth.ok());
+    CHECK(truth.handedness_from_moves);
+    draw.problem.hand_eye.robot_mm[4].z() -= 60.0;  // recorded 30 mm below where it was
+    const SensorAfterCResult r = solveSensorAfterC(draw.problem, optionsOf(cell));
+    CHECK(r.status == Status::mirrored_frame);
+    CHECK_THAT(r.message, Contains("or else the robot position of capture 4 is off: it is the only capture out of "
+                                   "the others' plane"));
+  }
+  SECTION("the TCP at the board's height when capturing: the head's side cannot tell, said, for the truth and its "
+          "mirror alike") {
+    AfterCCell near = cell;
+    const double drop = near.scene.robot_mm.front().z() - 4.0 - 8.0;
+    near.scene.tool_t_sensor_mm.z() += drop;
+    for (Eigen::Vector3d& p : near.scene.robot_mm) p.z() -= drop;
+    for (const int axis : {-1, 2}) {
+      const Draw draw = drawOf(near, defaultStops(), 37);
+      const SensorAfterCResult r =
+          solveSensorAfterC(axis < 0 ? draw.problem : mirroredAlong(draw, axis).problem, optionsOf(near));
+      INFO(axis << ": " << r.message);
+      REQUIRE(r.ok());
+      CHECK(r.head_side.ok);
+      CHECK_FALSE(r.head_side.decisive);
+      CHECK(std::abs(r.head_side.near_tcp_mm) < 15.0);
+      bool said = false;
+      for (const Warning& w : r.warnings) {
+        said |= w.kind == WarningKind::handedness_unverified && w.message.find("mm in front of the board at capture") !=
+                                                                    std::string::npos;
+      }
+      CHECK(said);
+    }
+  }
   SECTION("without a touch the head's side is not checked, the translation not given") {
     const SensorAfterCResult r =
         solveSensorAfterC(mirroredAlong(drawOf(cell, defaultStops(), 35, {}), 2).problem, optionsOf(cell));
     CHECK(reasonOf(r) == "translation_unfixed");
     CHECK_FALSE(r.head_side.checked);
+  }
+}
+
+TEST_CASE("sensor after C: a sensor whose points shear with depth is named from the moves in 3 directions at one angle",
+          "[calib][c_axis]") {
+  const AfterCCell cell = cellOf(0.3, 22.0, 1.0);
+  std::vector<Stop> stops = defaultStops();
+  stops.insert(stops.begin() + 3, {Stop{0.0, {40, 40, 0}}, Stop{0.0, {0, 0, 40}}, Stop{0.0, {30, 30, 80}}});
+  const Draw rigid = drawOf(cell, stops, 38);
+  const SensorAfterCResult truth = solveSensorAfterC(rigid.problem, optionsOf(cell));
+  INFO(truth.message);
+  REQUIRE(truth.ok());
+  CHECK(truth.handedness_from_moves);
+  CHECK_FALSE(truth.depth_shear.has_value());
+  // x' = x + k z, as a depth map back-projected with its principal point 10 px off at fx 530.
+  for (const double k : {0.019, -0.038}) {
+    Draw sheared = rigid;
+    for (MarkerObservation& o : sheared.problem.hand_eye.observations) o.sensor_mm.x() += k * o.sensor_mm.z();
+    const SensorAfterCResult r = solveSensorAfterC(sheared.problem, optionsOf(cell));
+    INFO(k << ": " << r.message);
+    CHECK(r.status == Status::inconsistent_moves);
+    CHECK(reasonOf(r) == "depth_shear");
+    REQUIRE(r.depth_shear.has_value());
+    CHECK(r.depth_shear->x() == Approx(k).margin(0.003));
+    CHECK(std::abs(r.depth_shear->y()) < 0.003);
+    CHECK_FALSE(r.handedness_from_moves);
+    CHECK_THAT(r.message, Contains("at C = 0.00 deg") && Contains("the sensor's points shear with depth") &&
+                              Contains("principal point off"));
+    CHECK(r.concerns.captures.empty());  // no capture is to blame
   }
 }
 

@@ -8,6 +8,7 @@
 #include "gantrycal/calib/eye_in_hand/rotation.h"
 
 #include "c_axis/axis_model.h"
+#include "eye_in_hand/depth_shear.h"
 #include "common/text.h"
 
 #include <ceres/ceres.h>
@@ -39,6 +40,7 @@ const char* afterCReasonName(AfterCReason reason) {
     case AfterCReason::contacts_disagree: return "contacts_disagree";
     case AfterCReason::no_solution: return "no_solution";
     case AfterCReason::mirrored_frame: return "mirrored_frame";
+    case AfterCReason::depth_shear: return "depth_shear";
   }
   return "unknown";
 }
@@ -374,20 +376,47 @@ std::vector<char> observationsAt(const State& s, int g) {
 /// Step 1b: the moves at each C angle whose captures span 3 directions show a mirrored robot
 /// frame themselves (move_consistency.h's first hypothesis: they agree only once one robot axis
 /// is negated), before the turns are read (a mirror makes them look about an axis off Z, or
-/// counted the other way). Moves that disagree otherwise are left to step 4, which names the
-/// capture.
-bool movesHandedness(State& s) {
+/// counted the other way); moves that disagree while no one capture (nor two swapped) explains
+/// it, and that a shear with depth fits at the robot's usual noise, are a sensor whose points
+/// shear (depth_shear.h; step 4 would name the capture moved farthest along Z). Moves that
+/// disagree otherwise are left to step 4, which names the capture.
+bool movesAtEachAngle(State& s) {
   const ObservationIndex index = indexObservations(s.he);
   const std::vector<AngleRow>& angles = s.result.angles;
+  HandEyeProblem flipped = s.he;  // the robot's Z negated: a mirror of every move
+  for (Eigen::Vector3d& p : flipped.robot_mm) p.z() = -p.z();
   for (std::size_t g = 0; g < angles.size(); ++g) {
     if (!spansThreeDirections(s.he, angles[g].captures)) continue;
-    const MoveConsistency moves = checkMoveConsistency(s.he, index, observationsAt(s, static_cast<int>(g)),
-                                                       s.options.noise, {}, s.options.naming);
+    const std::vector<char> use = observationsAt(s, static_cast<int>(g));
+    const MoveConsistency moves = checkMoveConsistency(s.he, index, use, s.options.noise, {}, s.options.naming);
     if (moves.mirrored) {
       return fail(s, Status::mirrored_frame, AfterCReason::mirrored_frame,
                   "at C = " + num(angles[g].c_deg, 2) + " deg " + moves.message, Concerns{angles[g].captures, {}, {}, {}, -1});
     }
-    if (moves.checked && moves.ok) s.result.handedness_from_moves = true;
+    // The handedness shown only where the mirror of these moves would have disagreed (a third
+    // direction short against the floors fits either way).
+    if (moves.checked && moves.ok && !checkMoveConsistency(flipped, index, use, s.options.noise).ok) {
+      s.result.handedness_from_moves = true;
+    }
+    // A shear with depth beyond its noise, whether or not it takes the moves past their floors
+    // (this solve takes the sensor as rigid: with one, a point at another depth than the board's
+    // is off by the shear per mm of depth).
+    if (!moves.checked || moves.swapped || moves.off) continue;
+    NoiseModel usual = s.options.noise;
+    usual.robot_sigma_mm = detail::kUsualRobotMm;
+    const std::optional<detail::DepthShearFinding> shear = detail::findDepthShear(s.he, index, use, usual);
+    if (!shear || !shear->explains) continue;
+    s.result.handedness_from_moves = false;
+    s.result.depth_shear = shear->axes.depth_shear;
+    const std::string& m = moves.message;
+    const std::string at = "at C = " + num(angles[g].c_deg, 2) + " deg ";
+    return fail(s, Status::inconsistent_moves, AfterCReason::depth_shear,
+                moves.ok ? at + "the captures moved in 3 directions show it: " +
+                               detail::depthShearCause(shear->axes, true) +
+                               "; the sensor-after-C solve takes the sensor as rigid, so a point at another depth "
+                               "than the board's would be off by that much per mm"
+                         : at + m.substr(0, m.find("; no single capture")) + ": " +
+                               detail::depthShearCause(shear->axes, true));
   }
   return true;
 }
@@ -1384,30 +1413,19 @@ bool finish(State& s, Fit& fit) {
   return true;
 }
 
-/// Step 5b: the TCP on the sensor's side of the board at every capture (handedness.h), each
-/// capture's sensor pose and TCP offset turned to its C angle: in base axes the sensor's pose is
-/// baseOffsetSensorAt(c) and the TCP is at (I - Rot(u, s c)) a from the controller's position
-/// ((1), (2)), so checkHeadSide takes base_R_tool = I, tool_R_sensor its rotation and
-/// tool_t_sensor the sensor's origin less the TCP's. A mirrored robot frame whose moves lie in one
-/// plane fits the captures and the touches as well as the truth, with the board between the TCP
-/// and the sensor (a Z counted downwards), or the sensor looking up at it (X or Y inverted).
+/// Step 5b: the TCP on the sensor's side of the board at every capture (handedness.h). The TCP
+/// and the sensor turn together: at C = c the sensor's origin is Rot B t from the TCP and its
+/// axes Rot B R ((1), (2): robot + a + Rot (B t - a) less robot + (I - Rot) a), so in the
+/// sensor's frame the TCP is at -R^T t at every C angle, and checkHeadSide on the captures as
+/// they are (tool_T_sensor at C = 0) tests every capture at its own angle. A mirrored robot frame
+/// whose moves lie in one plane fits the captures and the touches as well as the truth, with the
+/// board between the TCP and the sensor (a Z counted downwards), or the sensor looking up at it
+/// (X or Y inverted).
 bool headSide(State& s) {
   SensorAfterCResult& result = s.result;
   if (!result.translation_fixed) return true;
-  HandEyeProblem in_base = s.he;
-  in_base.base_R_tool.setIdentity();
-  const Eigen::Vector3d a = -result.axis.offset_mm;
-  for (std::size_t g = 0; g < result.angles.size(); ++g) {
-    const double c_deg = result.angles[g].c_deg;
-    const Eigen::Isometry3d sensor = result.baseOffsetSensorAt(c_deg);
-    const Eigen::AngleAxisd turn(result.axis.encoder_scale * radFromDeg(c_deg), result.axis.direction_base);
-    const Eigen::Vector3d tcp = a - turn * a;
-    const HeadSide side = checkHeadSide(in_base, observationsAt(s, static_cast<int>(g)), sensor.linear(),
-                                        sensor.translation() - tcp, {}, s.options.naming);
-    if (!side.checked) continue;
-    if (!result.head_side.checked || (result.head_side.ok && !side.ok)) result.head_side = side;
-    if (!side.ok) break;
-  }
+  const std::vector<char> all(s.he.observations.size(), 1);
+  result.head_side = checkHeadSide(s.he, all, result.rotation, result.translation_mm, {}, s.options.naming);
   if (result.head_side.ok) return true;
   std::string message = result.head_side.message;
   if (result.axis.encoder_scale < 0.0) {
@@ -1455,7 +1473,7 @@ void encoderWarnings(State& s) {
 SensorAfterCResult solveSensorAfterC(const SensorAfterCProblem& problem, const SensorAfterCOptions& options) {
   SensorAfterCResult result;
   State s(problem, options, result);
-  if (!checkInput(s) || !movesHandedness(s)) return result;
+  if (!checkInput(s) || !movesAtEachAngle(s)) return result;
   if (!closedFormStart(s)) return result;
   Fit fit;
   if (!fitAndTest(s, fit)) return result;
@@ -1492,6 +1510,15 @@ SensorAfterCResult solveSensorAfterC(const SensorAfterCProblem& problem, const S
         "the axis and the TCP's offset from it come only from a touch, so no translation is given. Touch one "
         "marker the sensor sees (or more) with the TCP and add it as a contact";
     return result;
+  }
+  if (!result.handedness_from_moves && !result.head_side.decisive) {
+    result.warnings.push_back({WarningKind::handedness_unverified,
+                               "the moves lie in one plane at every C angle, so they cannot show a robot axis that "
+                               "counts the other way (a Z counted downwards, an inverted axis), and " +
+                                   headSideUndecided(result.head_side, options.naming) +
+                                   "; the checks on the board's plane cannot show it either: at one C angle add a "
+                                   "capture moved along Z (e.g. 40 mm)",
+                               {}});
   }
   result.status = Status::ok;
   return result;

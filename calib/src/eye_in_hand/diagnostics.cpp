@@ -2,6 +2,8 @@
 #include "gantrycal/calib/angles.h"
 #include "gantrycal/calib/length_units.h"
 
+#include "eye_in_hand/depth_shear.h"
+
 #include "common/text.h"
 
 #include <Eigen/Cholesky>
@@ -528,5 +530,38 @@ HandEyeProblem compensateGantryAxes(const HandEyeProblem& problem, const AxisDia
   for (auto& c : corrected.checks) c.base_mm = origin + u * (c.base_mm - origin);
   return corrected;
 }
+
+namespace detail {
+
+// depth_shear.h. The third direction need not fix the rotation, only show the shear beyond its sigma.
+std::optional<DepthShearFinding> findDepthShear(const HandEyeProblem& problem, const ObservationIndex& index,
+                                                const std::vector<char>& use, const NoiseModel& usual) {
+  constexpr double kMinExtentMm = 10.0;
+  const std::optional<AxisDiagnostics> axes = estimateGantryAxes(problem, index, use, usual, kMinExtentMm);
+  if (!axes || !depthShearNotable(*axes)) return std::nullopt;
+  const bool explains = axes->fit_dof > 0 && axes->capture_rms_mm <= 2.0 * usual.robot_sigma_mm;
+  if (axes->fit_dof > 0 && !explains) return std::nullopt;  // something else is off too
+  return DepthShearFinding{*axes, explains};
+}
+
+// depth_shear.h: the cause named first by noiseNotMoves and by the moves' check.
+std::string depthShearCause(const AxisDiagnostics& axes, bool explains) {
+  const Eigen::Vector2d& k = axes.depth_shear;
+  const double deg = std::atan(k.norm()) * kDegPerRad;
+  // The same map on the robot's side: the Z axis' lean against X and Y.
+  const double lean_deg = std::hypot(axes.squareness_deg(1), axes.squareness_deg(2));
+  std::string text = "the sensor's points shear with depth: per mm along its z they move " + num(k.x(), 4) +
+                     " mm along its x and " + num(k.y(), 4) + " mm along its y (" + num(deg, 2) +
+                     " deg, 1 sigma " + num(std::atan(axes.depth_shear_sigma) * kDegPerRad, 2) +
+                     " deg), which a rigid sensor does not: a principal point off (in a depth map, cx or cy of "
+                     "sensor.intrinsics), or a sensor whose own calibration is off; a gantry's Z axis " +
+                     num(lean_deg, 2) + " deg off square reads the same, but a gantry's axes are square to 0.01-0.05 deg";
+  text += explains ? " (these moves fit that at the robot's usual noise)"
+                   : " (with 4 captures a mistyped robot position fits as well: one more capture moved along Z, by "
+                     "another length, tells which)";
+  return text;
+}
+
+}  // namespace detail
 
 }  // namespace gantrycal::calib

@@ -6,6 +6,7 @@
 
 #include "gantrycal/calib/angles.h"
 
+#include "eye_in_hand/depth_shear.h"
 #include "eye_in_hand/model.h"
 #include "eye_in_hand/paper_method.h"
 #include "common/text.h"
@@ -220,45 +221,16 @@ bool checkEnoughData(const HandEyeProblem& problem, const ObservationIndex& inde
   return true;
 }
 
-/// The upper end of a gantry's repeatability, mm.
-constexpr double kUsualRobotMm = 0.05;
-
-/// A sensor whose points shear with depth (a depth map back-projected with its principal point
-/// off) fits no rigid motion, and the robot's noise a rigid fit measures grows with it; >= 3
-/// non-coplanar moves show it as the moves' linear map read on the sensor's side
-/// (AxisDiagnostics::sensor_side, issue 26). True, with result->axes and result->depth_shear set,
-/// when the shear stands beyond its noise and beyond what a gantry's squareness could make, and
-/// the linear map leaves no more than the robot's usual noise (when it has dof to tell).
+/// A sensor whose points shear with depth (depth_shear.h): true, with result->axes and
+/// result->depth_shear set, when findDepthShear finds it.
 bool depthShear(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
                 const NoiseModel& usual, SolveResult* result) {
-  // The third direction need not fix the rotation, only show the shear beyond its sigma.
-  constexpr double kMinExtentMm = 10.0;
-  const std::optional<AxisDiagnostics> axes = estimateGantryAxes(problem, index, use, usual, kMinExtentMm);
-  if (!axes || !depthShearNotable(*axes)) return false;
-  const bool explains = axes->fit_dof > 0 && axes->capture_rms_mm <= 2.0 * usual.robot_sigma_mm;
-  if (axes->fit_dof > 0 && !explains) return false;  // something else is off too
-  result->axes = axes;
-  result->depth_shear = axes->depth_shear;
-  result->depth_shear_explains = explains;
+  const std::optional<detail::DepthShearFinding> found = detail::findDepthShear(problem, index, use, usual);
+  if (!found) return false;
+  result->axes = found->axes;
+  result->depth_shear = found->axes.depth_shear;
+  result->depth_shear_explains = found->explains;
   return true;
-}
-
-/// "the sensor's points shear with depth ...": the cause named first by noiseNotMoves.
-std::string shearCause(const AxisDiagnostics& axes, bool explains) {
-  const Eigen::Vector2d& k = axes.depth_shear;
-  const double deg = std::atan(k.norm()) * kDegPerRad;
-  // The same map on the robot's side: the Z axis' lean against X and Y.
-  const double lean_deg = std::hypot(axes.squareness_deg(1), axes.squareness_deg(2));
-  std::string text = "the sensor's points shear with depth: per mm along its z they move " + num(k.x(), 4) +
-                     " mm along its x and " + num(k.y(), 4) + " mm along its y (" + num(deg, 2) +
-                     " deg, 1 sigma " + num(std::atan(axes.depth_shear_sigma) * kDegPerRad, 2) +
-                     " deg), which a rigid sensor does not: a principal point off (in a depth map, cx or cy of "
-                     "sensor.intrinsics), or a sensor whose own calibration is off; a gantry's Z axis " +
-                     num(lean_deg, 2) + " deg off square reads the same, but a gantry's axes are square to 0.01-0.05 deg";
-  text += explains ? " (these moves fit that at the robot's usual noise)"
-                   : " (with 4 captures a mistyped robot position fits as well: one more capture moved along Z, by "
-                     "another length, tells which)";
-  return text;
 }
 
 // ---- 2b. robot moves against the sensor -------------------------------------------------------------
@@ -294,14 +266,14 @@ std::optional<Rerun> checkMoves(const HandEyeProblem& problem, const Observation
   if (!result.moves.mirrored && !result.moves.swapped && !result.moves.off && !turned) {
     // No capture explains it: a sensor whose points shear with depth may (issue 26).
     NoiseModel usual = options.noise;
-    usual.robot_sigma_mm = kUsualRobotMm;
+    usual.robot_sigma_mm = detail::kUsualRobotMm;
     if (depthShear(problem, index, all, usual, &result)) {
       const std::string& m = result.moves.message;
       // With spare dof the shear is the cause; with none (4 captures) one of several, the others kept.
       fail(result, Status::inconsistent_moves,
            result.depth_shear_explains
-               ? m.substr(0, m.find("; no single capture")) + ": " + shearCause(*result.axes, true)
-               : m + "; or " + shearCause(*result.axes, false));
+               ? m.substr(0, m.find("; no single capture")) + ": " + detail::depthShearCause(*result.axes, true)
+               : m + "; or " + detail::depthShearCause(*result.axes, false));
       return std::nullopt;
     }
   }
@@ -510,9 +482,9 @@ std::string turnedMessage(const TurnedCapture& turned, const Naming& naming) {
 std::string noiseNotMoves(const HandEyeProblem& problem, const ObservationIndex& index, const std::vector<char>& use,
                           const Eigen::Matrix3d& rotation, const NoiseModel& measured, const SolveOptions& options,
                           Concerns* about, SolveResult* result) {
-  if (measured.robot_sigma_mm <= 3.0 * kUsualRobotMm) return {};
+  if (measured.robot_sigma_mm <= 3.0 * detail::kUsualRobotMm) return {};
   NoiseModel usual = measured;
-  usual.robot_sigma_mm = kUsualRobotMm;
+  usual.robot_sigma_mm = detail::kUsualRobotMm;
   const auto covariance = displacementRotationCovariance(problem, index, use, rotation, usual);
   const MotionDiagnostics at_usual =
       analyzeMotion(problem, index, use, covariance, usual, options.motion, options.naming);
@@ -523,7 +495,7 @@ std::string noiseNotMoves(const HandEyeProblem& problem, const ObservationIndex&
                      "disagree with themselves (at the usual noise these moves fix the rotation to +-" +
                      num(at_usual.rotation_sigma_deg, 3) + " deg; longer moves are not the answer). Likely, in order: ";
   const bool sheared = depthShear(problem, index, use, usual, result);
-  if (sheared) text += shearCause(*result->axes, result->depth_shear_explains) + "; ";
+  if (sheared) text += detail::depthShearCause(*result->axes, result->depth_shear_explains) + "; ";
   // Which capture: the one in the pairs whose move lengths disagree most (a mistyped number
   // lengthens or shortens every move to it); named only when it stands out from the next.
   const std::size_t n = problem.robot_mm.size();
@@ -589,7 +561,7 @@ bool checkObservability(const HandEyeProblem& problem, const ObservationIndex& i
       if (std::string noisy = noiseNotMoves(problem, index, use, *rotation, point, options, &about, &result);
           !noisy.empty()) {
         result.motion.message = std::move(noisy);
-      } else if (point.robot_sigma_mm > kUsualRobotMm && !result.motion.message.empty() &&
+      } else if (point.robot_sigma_mm > detail::kUsualRobotMm && !result.motion.message.empty() &&
                  !estimateGantryAxes(problem, index, use, point, 10.0)) {
         // Moves in one plane cannot tell a noisy robot from a sensor whose points shear with depth
         // (a principal point off); longer moves in that plane would calibrate on the shear.
@@ -1043,11 +1015,11 @@ void solveTranslation(const HandEyeProblem& problem, const ObservationIndex& ind
             t.best_effort ? static_cast<int>(t.usable.size()) : static_cast<int>(t.inliers.size()), result);
   // 9. the checks against their predicted error
   if (!gateTheChecks(problem, options, noise, result)) return;
-  if (!result.handedness_from_moves && !result.head_side.checked) {
+  if (!result.handedness_from_moves && !result.head_side.decisive) {
     warn(result, WarningKind::handedness_unverified,
          "the moves lie in one plane, so they cannot show a robot axis that counts the other way (a Z counted "
-         "downwards, an inverted axis), and no capture sees 3 markers off one line to check the head's side of the "
-         "board; the checks on the board's plane cannot show it either: add a capture moved along Z (e.g. 40 mm)");
+         "downwards, an inverted axis), and " + headSideUndecided(result.head_side, naming) +
+             "; the checks on the board's plane cannot show it either: add a capture moved along Z (e.g. 40 mm)");
   }
   result.status = Status::ok;
 }

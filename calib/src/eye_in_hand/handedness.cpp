@@ -15,7 +15,7 @@ using detail::num;
 namespace {
 
 /// The plane of capture k's markers in the sensor frame: centroid and unit normal towards the
-/// sensor's origin; false with fewer than 3 markers or markers on one line.
+/// sensor's origin; false with fewer than 3 markers or markers on (or within 2 mm RMS of) one line.
 bool capturePlane(const HandEyeProblem& problem, const std::vector<char>& use, int k, Eigen::Vector3d* centroid,
                   Eigen::Vector3d* normal) {
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();
@@ -34,7 +34,13 @@ bool capturePlane(const HandEyeProblem& problem, const std::vector<char>& use, i
     scatter += d * d.transpose();
   }
   const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
-  if (!(eig.eigenvalues()(1) > 1e-6 * eig.eigenvalues()(2))) return false;  // on one line
+  // On one line, or nearly: the markers' width across it (RMS) must stand well above a sensor's
+  // noise for their plane's normal to mean anything (a row of markers a fraction of a mm wide
+  // would tilt it arbitrarily).
+  constexpr double kMinWidthMm = 2.0;
+  if (!(eig.eigenvalues()(1) > 1e-6 * eig.eigenvalues()(2)) || !(eig.eigenvalues()(1) > n * kMinWidthMm * kMinWidthMm)) {
+    return false;
+  }
   Eigen::Vector3d nrm = eig.eigenvectors().col(0);
   if (nrm.dot(-c) < 0.0) nrm = -nrm;
   *centroid = c;
@@ -53,7 +59,7 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
   side.sensor_looks_up = view.z() > 0.5;
   side.sensor_looks_down = view.z() < -0.5;
   const Eigen::Vector3d tcp_in_sensor = -tool_R_sensor.transpose() * tool_t_sensor_mm;
-  double worst = INFINITY;
+  double worst = INFINITY, nearest = INFINITY;
   for (int k = 0; k < static_cast<int>(problem.robot_mm.size()); ++k) {
     Eigen::Vector3d c, n;
     if (!capturePlane(problem, use, k, &c, &n)) continue;
@@ -67,7 +73,14 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
       side.tcp_mm = d_tcp;
       side.sensor_mm = d_sensor;
     }
+    if (d_tcp - margin < nearest) {
+      nearest = d_tcp - margin;
+      side.near_capture = k;
+      side.near_tcp_mm = d_tcp;
+      side.near_margin_mm = margin;
+    }
   }
+  side.decisive = side.checked && worst >= 0.0 && nearest > 0.0;
   if (!side.checked || worst >= 0.0) return side;
   side.ok = false;
   std::string cause, key;
@@ -93,6 +106,14 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
                  " (the robot positions and touches stay as the controller gave them); if the robot positions and "
                  "the touches were recorded in different frames (a user or work frame), record both in one";
   return side;
+}
+
+std::string headSideUndecided(const HeadSide& side, const Naming& naming) {
+  if (side.decisive) return {};
+  if (!side.checked) return "no capture sees 3 markers off one line to check the head's side of the board";
+  return "the TCP is " + num(side.near_tcp_mm, 1) + " mm in front of the board at " + naming.ofCapture(side.near_capture) +
+         " when capturing, within the " + num(side.near_margin_mm, 1) + " mm the head's side of the board allows, "
+         "where a mirrored frame would put it as far behind: the TCP's side cannot show it either";
 }
 
 Eigen::Vector3d robotSpread(const HandEyeProblem& problem, const std::vector<int>& captures) {

@@ -287,6 +287,26 @@ Eigen::Vector3d offsetFromOthers(const HandEyeProblem& problem, const Observatio
 
 }  // namespace
 
+namespace {
+
+/// The captures among `captures` (spanning 3 directions) without each of which the others' robot
+/// positions lie in one plane spanning 2 directions (the spread's criterion of
+/// spansThreeDirections): a mirror of the moves is that capture's position reflected through it.
+std::vector<int> offPlaneAlone(const HandEyeProblem& problem, const std::vector<int>& captures) {
+  std::vector<int> alone;
+  for (const int k : captures) {
+    std::vector<int> rest;
+    for (const int q : captures) {
+      if (q != k) rest.push_back(q);
+    }
+    const Eigen::Vector3d ev = robotSpread(problem, rest);
+    if (rest.size() >= 3 && ev(0) <= 1e-3 * ev(2) && ev(1) > 1e-3 * ev(2)) alone.push_back(k);
+  }
+  return alone;
+}
+
+}  // namespace
+
 MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const ObservationIndex& index,
                                      const std::vector<char>& use, const NoiseModel& noise,
                                      const MoveConsistencyOptions& options, const Naming& naming) {
@@ -321,6 +341,22 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
       if (swapped) {
         result.message += "; or else the robot positions of " + naming.ofCapture(swapped->first) + " and " +
                           naming.ofCapture(swapped->second) + " are swapped (exchanged, the moves agree too)";
+      }
+      const std::vector<int> lone = offPlaneAlone(problem, all.captures);
+      if (lone.size() == 1) {
+        // One capture off the others' plane: its move out of it reversed is the same mirror.
+        result.message += "; or else the robot position of " + naming.ofCapture(lone.front()) +
+                          " is off: it is the only capture out of the others' plane, and its move out of it "
+                          "reversed looks the same as a mirror (check its robot position first; if it is right, "
+                          "declare the axes)";
+      } else if (!lone.empty()) {
+        std::string names;
+        for (std::size_t i = 0; i < lone.size(); ++i) {
+          names += (i == 0 ? "" : i + 1 == lone.size() ? " or " : ", ") + naming.ofCapture(lone[i]);
+        }
+        result.message += "; or else the robot position of " + names +
+                          " is off: each is alone out of the plane of the others, and its move out of it reversed "
+                          "looks the same as a mirror (check them first; more captures moved along Z tell which)";
       }
       return result;
     }

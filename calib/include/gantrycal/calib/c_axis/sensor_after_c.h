@@ -62,9 +62,11 @@
 // downwards, an inverted X or Y) turns the moves at one C angle into their mirror image, which
 // moves in one plane fit as well as the truth (a reflection in a plane is a rotation), and the
 // turns then look counted the other way. Step 1 tests the moves of every C angle whose captures
-// span 3 directions (move_consistency.h's mirror hypothesis); step 5b, with the translation
-// fixed, puts the TCP and the sensor at each capture's C angle and refuses a TCP behind the board
-// (the head touches the board from the sensor's side).
+// span 3 directions (move_consistency.h's mirror hypothesis; moves that disagree otherwise, no
+// one capture explaining it, are tested for a sensor whose points shear with depth, as the
+// translation-only solve does, issue 26); step 5b, with the translation fixed, refuses a TCP
+// behind the board at any capture (the head touches the board from the sensor's side; the TCP and
+// the sensor turn together, so their relative pose is the same at every C angle).
 //
 // Pure maths on Eigen types, no I/O.
 #include "gantrycal/calib/c_axis/tool_axis.h"
@@ -123,6 +125,7 @@ enum class AfterCReason {
   contacts_disagree,      ///< the contacts disagree beyond their noise (no_contact_consensus)
   no_solution,            ///< the fit failed (insufficient_data)
   mirrored_frame,         ///< the robot's frame mirrored against the sensor's (step 1 or 5b; mirrored_frame)
+  depth_shear,            ///< the sensor's points shear with depth, told at one C angle (step 1; inconsistent_moves)
 };
 
 const char* afterCReasonName(AfterCReason reason);
@@ -210,12 +213,19 @@ struct SensorAfterCResult : Calibration {
   TurningSensor turningSensor() const;
 
   /// The robot frame's handedness against the sensor's, from the moves (step 1): a C angle's
-  /// captures move in 3 directions and agree as given (a mirror image is refused, mirrored_frame).
+  /// captures move in 3 directions and agree as given while their mirror would not (a mirror
+  /// image is refused, mirrored_frame).
   bool handedness_from_moves = false;
-  /// Step 5b (handedness.h): the TCP on the sensor's side of the board at every capture, each at
-  /// its own C angle (the sensor's pose and the TCP's offset from the axis turned to it); checked
-  /// only with the translation fixed. Not ok: refused, mirrored_frame.
+  /// Step 5b (handedness.h): the TCP on the sensor's side of the board at every capture (the TCP
+  /// and the sensor turn together, so in the sensor's frame the TCP is at -R^T t at every C
+  /// angle); checked only with the translation fixed. Not ok: refused, mirrored_frame. Neither
+  /// this decisive nor handedness_from_moves: a warning (handedness_unverified).
   HeadSide head_side;
+  /// Step 1 (depth_shear): x and y per mm of z by which the sensor's points shear with depth (a
+  /// depth map's principal point off), from the moves at a C angle whose captures span 3
+  /// directions and disagree with what the sensor saw, no one capture explaining it
+  /// (eye_in_hand/diagnostics.h, AxisDiagnostics::depth_shear).
+  std::optional<Eigen::Vector2d> depth_shear;
 };
 
 /// The sensor-after-C solve (the model above). Never throws on bad data.

@@ -11,9 +11,12 @@
 //
 //   d_tcp = n . (-R^T t - c),   d_sensor = n . (0 - c) > 0,
 //
-// and a mirrored robot frame puts the translation where d_tcp < 0 by about twice the working
-// distance: with Z counted downwards the touches put the board above the head, with X or Y
-// inverted the rotation turns the sensor to look up at the board from below.
+// and a mirrored robot frame puts the TCP as far behind the board as it truly is in front of it
+// (d_tcp -> -d_tcp, the translation off by twice that along the board's normal): with Z counted
+// downwards the touches put the board above the head, with X or Y inverted the rotation turns the
+// sensor to look up at the board from below. So the test tells the handedness only where the
+// TCP stands farther in front of the board than the margin at every capture (`decisive`); a TCP
+// at the board's height when capturing cannot show it.
 #include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/eye_in_hand/problem.h"
 
@@ -38,6 +41,13 @@ struct HeadSide {
   bool sensor_looks_up = false;   ///< the sensor's optical axis points up in base (z > 0.5)
   bool sensor_looks_down = false; ///< ... points down in base (z < -0.5)
   std::string message;            ///< when !ok: what is wrong and the key to set
+  /// ok, and the TCP more than the margin in front of the board at every capture: a mirrored
+  /// frame would have put it as far behind, so the test shows the handedness. ok but not
+  /// decisive: the TCP too near the board's plane at `near_capture` to tell.
+  bool decisive = false;
+  int near_capture = -1;       ///< the capture where the TCP is nearest the margin (checked)
+  double near_tcp_mm = 0.0;    ///< its signed distance there
+  double near_margin_mm = 0.0; ///< and the margin there
 };
 
 /// The side of the board the TCP is on, at every capture with markers in `use`, for the solve's
@@ -45,6 +55,11 @@ struct HeadSide {
 HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& use,
                        const Eigen::Matrix3d& tool_R_sensor, const Eigen::Vector3d& tool_t_sensor_mm,
                        const HeadSideOptions& options = {}, const Naming& naming = {});
+
+/// Why the head's side of the board does not show the handedness (`side` checked or not, ok
+/// but not decisive): "no capture sees 3 markers off one line ..." or "the TCP is 4.0 mm in front
+/// of the board at capture 'x' when capturing, within the 20.3 mm ...". Empty when decisive.
+std::string headSideUndecided(const HeadSide& side, const Naming& naming = {});
 
 /// The eigenvalues (ascending) of the scatter of the robot positions of `captures` (mm^2).
 Eigen::Vector3d robotSpread(const HandEyeProblem& problem, const std::vector<int>& captures);
