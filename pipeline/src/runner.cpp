@@ -1332,6 +1332,10 @@ std::optional<Outcome> principalPointFit(const Dataset& ds, const PipelineConfig
   std::string keys;
   const std::optional<CalibrationRun> again = rerunWithPrincipalPoint(ds, config, options, *shear, &keys);
   if (!again || !again->ok || !again->calibration()) return std::nullopt;
+  // After C the shear is named from the moves alone (a gantry's Z off square fits one too):
+  // the cx or cy is offered only when the re-run leaves the robot at a gantry's usual noise.
+  constexpr double kUsualRobotMm = 0.05;
+  if (run.after_c && !(again->calibration()->noise.robot.estimate_mm <= 3.0 * kUsualRobotMm)) return std::nullopt;
   const std::string how = rerunGave(*again->calibration());
   Outcome out = outcome;
   if (explains) {

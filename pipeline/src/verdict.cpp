@@ -81,17 +81,21 @@ void verdictScope(const CalibrationRun& run, Verdict& v) {
                            "moved along Z would");
     } else {
       v.not_verified.push_back(
-          "the robot frame's handedness against the sensor's: the moves lie in one plane at every C angle, and " +
+          "the robot frame's handedness against the sensor's: the moves cannot show it (they lie in one plane at every "
+          "C angle, or a move along Z is too short to tell from its mirror), and " +
           calib::headSideUndecided(s.head_side, naming) + "; add a capture moved along Z" +
           (axes ? " (robot_axes " + run.dataset.robot_axes.toString() + " is taken as declared)"
                 : std::string("; declare robot_axes in dataset.yaml if the controller counts an axis the other way")));
     }
-    // With moves in 3 directions at one C angle the solve tests a shear with depth (depth_shear).
-    if (!s.handedness_from_moves) {
-      v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and moves "
-                               "in one plane at every C angle cannot show a sensor whose points shear with depth (a "
-                               "principal point off moves them dcx / fx mm per mm of depth); at one C angle add two "
-                               "captures moved along Z by different lengths");
+    // With 5 or more captures in 3 directions at one C angle the solve tests a shear with depth.
+    if (s.depth_shear) {
+      v.not_verified.push_back("points at other depths than the board's: the moves fit a sensor whose points shear "
+                               "with depth (the warning above), which the sensor-after-C solve takes as rigid");
+    } else if (!s.depth_shear_tested) {
+      v.not_verified.push_back("points at other depths than the board's: the checks all lie on the board, and the "
+                               "moves cannot show a sensor whose points shear with depth (a principal point off moves "
+                               "them dcx / fx mm per mm of depth): at one C angle capture the board at five or more "
+                               "robot positions, two of them moved along Z by different lengths");
     }
   } else if (run.eye_to_hand) {
     v.verified.push_back("the touch frame's X and Y against the sensor's (the sensor looks down at the board)");

@@ -169,8 +169,10 @@ TEST_CASE("the head's side of the board: a TCP at the board passes, one behind i
     CHECK_FALSE(near.decisive);
     CHECK(near.near_tcp_mm == Approx(above).margin(0.5));
     CHECK(near.near_margin_mm == Approx(margin).margin(1.0));
-    CHECK_THAT(headSideUndecided(near), Catch::Matchers::Contains("mm in front of the board at capture") &&
-                                            Catch::Matchers::Contains("a mirrored frame would put it as far behind"));
+    CHECK_THAT(headSideUndecided(near),
+               Catch::Matchers::Contains("the TCP is within the margin of the board's plane at every capture") &&
+                   Catch::Matchers::Contains(above >= 0.0 ? "in front of it, at capture" : "behind it, at capture") &&
+                   Catch::Matchers::Contains("a mirrored frame would put it as far on the other side"));
   }
   CHECK(sideWith(1.5 * margin).decisive);
   const HeadSide behind = sideWith(-1.5 * margin);
@@ -213,7 +215,7 @@ TEST_CASE("the head's side of the board: a TCP at the board's height when captur
   CHECK_FALSE(good.head_side.decisive);
   bool said = false;
   for (const Warning& w : good.warnings) {
-    said |= w.kind == WarningKind::handedness_unverified && contains(w.message, "mm in front of the board");
+    said |= w.kind == WarningKind::handedness_unverified && contains(w.message, "within the margin of the board's plane");
   }
   CHECK(said);
   // Its mirror fits as well: not refused, and not claimed either (the same warning).
@@ -245,5 +247,5 @@ TEST_CASE("moves mirrored with one capture alone out of the others' plane: that 
   const SolveResult f = solveHandEye(four);
   INFO(f.message);
   CHECK(f.status == Status::mirrored_frame);
-  CHECK(contains(f.message, "capture 0, capture 1, capture 2 or capture 3 is off: each is alone"));
+  CHECK(contains(f.message, "or else one robot position is off: with 4 captures any one of them reflected"));
 }

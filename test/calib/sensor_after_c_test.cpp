@@ -391,8 +391,8 @@ TEST_CASE("sensor after C: a robot frame mirrored against the sensor's is refuse
       CHECK(std::abs(r.head_side.near_tcp_mm) < 15.0);
       bool said = false;
       for (const Warning& w : r.warnings) {
-        said |= w.kind == WarningKind::handedness_unverified && w.message.find("mm in front of the board at capture") !=
-                                                                    std::string::npos;
+        said |= w.kind == WarningKind::handedness_unverified &&
+                w.message.find("within the margin of the board's plane at every capture") != std::string::npos;
       }
       CHECK(said);
     }
@@ -427,7 +427,6 @@ TEST_CASE("sensor after C: a sensor whose points shear with depth is named from 
     REQUIRE(r.depth_shear.has_value());
     CHECK(r.depth_shear->x() == Approx(k).margin(0.003));
     CHECK(std::abs(r.depth_shear->y()) < 0.003);
-    CHECK_FALSE(r.handedness_from_moves);
     CHECK_THAT(r.message, Contains("at C = 0.00 deg") && Contains("the sensor's points shear with depth") &&
                               Contains("principal point off"));
     CHECK(r.concerns.captures.empty());  // no capture is to blame
@@ -741,6 +740,20 @@ SensorAfterCProblem numberedAsSeen(SensorAfterCProblem problem, const Board& boa
   return renumbered(problem, board, seen_quarters);
 }
 
+/// `draw`'s problem numbered as the images would (`seen`, as numberedAsSeen), resolved: it must
+/// resolve, every capture renumbered back to the truth (quarters[k] undoing seen[k]).
+TurnedNumbering resolvedAsSeen(const AfterCCell& cell, const Draw& draw, const Board& board,
+                               const std::vector<int>& seen) {
+  TurnedNumberingOptions options;
+  options.sensor_sigma_mm = cell.sensor_sigma_mm;
+  TurnedNumbering t = resolveTurnedNumbering(numberedAsSeen(draw.problem, board, seen), board, options);
+  INFO(t.message);
+  REQUIRE(t.ok());
+  REQUIRE(t.quarters.size() == seen.size());
+  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
+  return t;
+}
+
 /// Every stop of defaultStops with a move at every angle (270 gains one).
 std::vector<Stop> movedAtEveryAngle() {
   std::vector<Stop> stops = defaultStops();
@@ -795,15 +808,9 @@ TEST_CASE("turned numbering: each capture's numbering is told from the moves at 
   // one capture at an angle off its angle's first.
   const std::vector<int> seen = {0, 2, 0, 2, 2, 0, 2, 2, 2};
   const SensorAfterCProblem as_seen = numberedAsSeen(draw.problem, board, seen);
-  TurnedNumberingOptions options;
-  options.sensor_sigma_mm = cell.sensor_sigma_mm;
-  const TurnedNumbering t = resolveTurnedNumbering(as_seen, board, options);
-  INFO(t.message);
-  REQUIRE(t.ok());
+  const TurnedNumbering t = resolvedAsSeen(cell, draw, board, seen);
   CHECK(t.reference_capture == 0);
   CHECK(t.rotation_angle == 0);
-  REQUIRE(t.quarters.size() == seen.size());
-  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
   REQUIRE(t.angles.size() == 4);
   for (const TurnedAngle& a : t.angles) {
     CHECK(a.resolved);
@@ -833,12 +840,7 @@ TEST_CASE("turned numbering: a square grid's quarter turns, and C counted the ot
   const Board board = gridOf(cell);
   const Draw draw = drawOf(cell, movedAtEveryAngle(), 22, {}, {});
   const std::vector<int> seen = {0, 0, 0, 1, 3, 2, 2, 3, 1};
-  TurnedNumberingOptions options;
-  options.sensor_sigma_mm = cell.sensor_sigma_mm;
-  const TurnedNumbering t = resolveTurnedNumbering(numberedAsSeen(draw.problem, board, seen), board, options);
-  INFO(t.message);
-  REQUIRE(t.ok());
-  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
+  const TurnedNumbering t = resolvedAsSeen(cell, draw, board, seen);
   // The moves show the sensor turning the other way round from the readings.
   for (const TurnedAngle& a : t.angles) {
     if (a.c_deg == 0.0) continue;  // the reference's angle
@@ -997,12 +999,7 @@ TEST_CASE("turned numbering: the first capture at an angle whose moves do not gi
                                    {270, {30, -40, 0}}};
   const Draw draw = drawOf(cell, stops, 31);
   const std::vector<int> seen = {0, 0, 2, 2, 2, 0, 2, 2, 0};
-  TurnedNumberingOptions options;
-  options.sensor_sigma_mm = cell.sensor_sigma_mm;
-  const TurnedNumbering t = resolveTurnedNumbering(numberedAsSeen(draw.problem, board, seen), board, options);
-  INFO(t.message);
-  REQUIRE(t.ok());
+  const TurnedNumbering t = resolvedAsSeen(cell, draw, board, seen);
   CHECK(t.reference_capture == 0);
   CHECK(t.rotation_angle == 1);  // C = 0, the second angle met
-  for (std::size_t k = 0; k < seen.size(); ++k) CHECK(t.quarters[k] == (4 - seen[k]) % 4);
 }

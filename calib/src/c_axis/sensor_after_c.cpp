@@ -249,6 +249,10 @@ struct State {
   int left_out_contact = -1;  ///< and the contact
   std::vector<TouchedMarker> adjusted_checks;  ///< step 5: the checks where the TCP stood
   double robot_sigma = 0.0;  ///< the robot's recording noise the fit uses (the prior, or measured)
+  // Step 1b: a shear with depth the moves at one C angle fit, not refused there (its moves agree
+  // within their floors, or too few captures to tell it from one robot position off).
+  std::optional<detail::DepthShearFinding> shear;
+  int shear_angle = -1;
 };
 
 bool fail(State& s, Status status, AfterCReason reason, std::string message, Concerns concerns = {}) {
@@ -398,25 +402,28 @@ bool movesAtEachAngle(State& s) {
     if (moves.checked && moves.ok && !checkMoveConsistency(flipped, index, use, s.options.noise).ok) {
       s.result.handedness_from_moves = true;
     }
-    // A shear with depth beyond its noise, whether or not it takes the moves past their floors
-    // (this solve takes the sensor as rigid: with one, a point at another depth than the board's
-    // is off by the shear per mm of depth).
+    // A shear with depth (depth_shear.h): refused where the moves disagree and it explains them,
+    // as the translation-only solve does; else kept for later (a warning, or the cause offered
+    // when step 4 names a capture of this angle).
     if (!moves.checked || moves.swapped || moves.off) continue;
     NoiseModel usual = s.options.noise;
     usual.robot_sigma_mm = detail::kUsualRobotMm;
+    const std::optional<AxisDiagnostics> axes = estimateGantryAxes(s.he, index, use, usual, 10.0);
+    if (axes && axes->fit_dof > 0 && !depthShearNotable(*axes)) s.result.depth_shear_tested = true;
     const std::optional<detail::DepthShearFinding> shear = detail::findDepthShear(s.he, index, use, usual);
-    if (!shear || !shear->explains) continue;
-    s.result.handedness_from_moves = false;
+    if (!shear) continue;
+    if (moves.ok || !shear->explains) {
+      if (!s.shear) {
+        s.shear = shear;
+        s.shear_angle = static_cast<int>(g);
+      }
+      continue;
+    }
     s.result.depth_shear = shear->axes.depth_shear;
     const std::string& m = moves.message;
-    const std::string at = "at C = " + num(angles[g].c_deg, 2) + " deg ";
     return fail(s, Status::inconsistent_moves, AfterCReason::depth_shear,
-                moves.ok ? at + "the captures moved in 3 directions show it: " +
-                               detail::depthShearCause(shear->axes, true) +
-                               "; the sensor-after-C solve takes the sensor as rigid, so a point at another depth "
-                               "than the board's would be off by that much per mm"
-                         : at + m.substr(0, m.find("; no single capture")) + ": " +
-                               detail::depthShearCause(shear->axes, true));
+                "at C = " + num(angles[g].c_deg, 2) + " deg " + m.substr(0, m.find("; no single capture")) + ": " +
+                    detail::depthShearCause(shear->axes, true));
   }
   return true;
 }
@@ -1438,6 +1445,30 @@ bool headSide(State& s) {
               Concerns{{result.head_side.capture}, {}, {}, {}, -1});
 }
 
+/// Step 4 named a capture of the angle whose moves fit a shear with depth (step 1b): a sensor
+/// whose points shear reads, there, as that capture's robot position off (the capture moved
+/// farthest along Z stands out). With spare captures to tell them apart the shear is the cause
+/// (depth_shear); with none it is offered beside the capture.
+void shearBehindCapture(State& s) {
+  SensorAfterCResult& result = s.result;
+  if (!s.shear || result.reason != AfterCReason::capture_disagrees) return;
+  const std::vector<int>& at = result.angles[static_cast<std::size_t>(s.shear_angle)].captures;
+  const bool there = std::any_of(result.concerns.captures.begin(), result.concerns.captures.end(),
+                                 [&](int k) { return std::find(at.begin(), at.end(), k) != at.end(); });
+  if (!there) return;
+  const std::string c = num(result.angles[static_cast<std::size_t>(s.shear_angle)].c_deg, 2);
+  if (!s.shear->explains) {
+    result.message += "; or, at C = " + c + " deg, " + detail::depthShearCause(s.shear->axes, false);
+    return;
+  }
+  result.depth_shear = s.shear->axes.depth_shear;
+  result.reason = AfterCReason::depth_shear;
+  result.message = "at C = " + c + " deg the captures moved in 3 directions show that " +
+                   detail::depthShearCause(s.shear->axes, true) +
+                   "; read as a rigid sensor, one capture stands out instead: " + result.message;
+  result.concerns = {};
+}
+
 /// Step 6: the encoder's warnings.
 void encoderWarnings(State& s) {
   SensorAfterCResult& result = s.result;
@@ -1476,7 +1507,10 @@ SensorAfterCResult solveSensorAfterC(const SensorAfterCProblem& problem, const S
   if (!checkInput(s) || !movesAtEachAngle(s)) return result;
   if (!closedFormStart(s)) return result;
   Fit fit;
-  if (!fitAndTest(s, fit)) return result;
+  if (!fitAndTest(s, fit)) {
+    shearBehindCapture(s);
+    return result;
+  }
   if (!finish(s, fit) || !headSide(s)) return result;
   encoderWarnings(s);
   if (result.translation_fixed &&
@@ -1511,10 +1545,24 @@ SensorAfterCResult solveSensorAfterC(const SensorAfterCProblem& problem, const S
         "marker the sensor sees (or more) with the TCP and add it as a contact";
     return result;
   }
+  if (s.shear && s.shear->explains) {
+    // The moves agree within their floors, but fit a shear with depth: the result holds at the
+    // board's depth; elsewhere a point is off by the shear per mm of depth.
+    result.depth_shear = s.shear->axes.depth_shear;
+    result.warnings.push_back(
+        {WarningKind::depth_shear,
+         "at C = " + num(result.angles[static_cast<std::size_t>(s.shear_angle)].c_deg, 2) +
+             " deg the captures moved in 3 directions show that " + detail::depthShearCause(s.shear->axes, true) +
+             ". The sensor-after-C solve takes the sensor as rigid: the result holds at the board's depth, a point "
+             "at another depth is off by that much per mm of depth; check the sensor's intrinsics (a depth map's cx "
+             "and cy) or its own calibration",
+         {}});
+  }
   if (!result.handedness_from_moves && !result.head_side.decisive) {
     result.warnings.push_back({WarningKind::handedness_unverified,
-                               "the moves lie in one plane at every C angle, so they cannot show a robot axis that "
-                               "counts the other way (a Z counted downwards, an inverted axis), and " +
+                               "the moves cannot show a robot axis that counts the other way (a Z counted "
+                               "downwards, an inverted axis): they lie in one plane at every C angle, or a move "
+                               "along Z is too short to tell from its mirror; and " +
                                    headSideUndecided(result.head_side, options.naming) +
                                    "; the checks on the board's plane cannot show it either: at one C angle add a "
                                    "capture moved along Z (e.g. 40 mm)",

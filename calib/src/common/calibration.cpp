@@ -62,6 +62,7 @@ const char* warningKindName(WarningKind kind) {
     case WarningKind::c_encoder: return "c_encoder";
     case WarningKind::c_turn_small: return "c_turn_small";
     case WarningKind::contacts_scatter: return "contacts_scatter";
+    case WarningKind::depth_shear: return "depth_shear";
   }
   return "unknown";
 }

@@ -59,7 +59,7 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
   side.sensor_looks_up = view.z() > 0.5;
   side.sensor_looks_down = view.z() < -0.5;
   const Eigen::Vector3d tcp_in_sensor = -tool_R_sensor.transpose() * tool_t_sensor_mm;
-  double worst = INFINITY, nearest = INFINITY;
+  double worst = INFINITY, farthest = -INFINITY;
   for (int k = 0; k < static_cast<int>(problem.robot_mm.size()); ++k) {
     Eigen::Vector3d c, n;
     if (!capturePlane(problem, use, k, &c, &n)) continue;
@@ -73,14 +73,15 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
       side.tcp_mm = d_tcp;
       side.sensor_mm = d_sensor;
     }
-    if (d_tcp - margin < nearest) {
-      nearest = d_tcp - margin;
+    if (d_tcp - margin > farthest) {
+      farthest = d_tcp - margin;
       side.near_capture = k;
       side.near_tcp_mm = d_tcp;
       side.near_margin_mm = margin;
     }
   }
-  side.decisive = side.checked && worst >= 0.0 && nearest > 0.0;
+  // A mirror flips every capture's d_tcp: refused at any capture whose TCP is truly beyond the margin.
+  side.decisive = side.checked && worst >= 0.0 && farthest > 0.0;
   if (!side.checked || worst >= 0.0) return side;
   side.ok = false;
   std::string cause, key;
@@ -111,9 +112,11 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
 std::string headSideUndecided(const HeadSide& side, const Naming& naming) {
   if (side.decisive) return {};
   if (!side.checked) return "no capture sees 3 markers off one line to check the head's side of the board";
-  return "the TCP is " + num(side.near_tcp_mm, 1) + " mm in front of the board at " + naming.ofCapture(side.near_capture) +
-         " when capturing, within the " + num(side.near_margin_mm, 1) + " mm the head's side of the board allows, "
-         "where a mirrored frame would put it as far behind: the TCP's side cannot show it either";
+  return "the TCP is within the margin of the board's plane at every capture (at most " +
+         num(std::abs(side.near_tcp_mm), 1) + " mm " + (side.near_tcp_mm >= 0.0 ? "in front of" : "behind") +
+         " it, at " + naming.ofCapture(side.near_capture) + ", where the head's side allows " +
+         num(side.near_margin_mm, 1) + " mm), where a mirrored frame would put it as far on the other side: the "
+         "TCP's side cannot show it either";
 }
 
 Eigen::Vector3d robotSpread(const HandEyeProblem& problem, const std::vector<int>& captures) {

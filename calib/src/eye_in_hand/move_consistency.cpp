@@ -349,6 +349,11 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
                           " is off: it is the only capture out of the others' plane, and its move out of it "
                           "reversed looks the same as a mirror (check its robot position first; if it is right, "
                           "declare the axes)";
+      } else if (!lone.empty() && lone.size() == all.captures.size()) {
+        // Four captures: each alone out of the plane of the other three.
+        result.message += "; or else one robot position is off: with " + std::to_string(lone.size()) +
+                          " captures any one of them reflected through the plane of the others looks the same as a "
+                          "mirror (check them first; a fifth capture moved along Z tells which)";
       } else if (!lone.empty()) {
         std::string names;
         for (std::size_t i = 0; i < lone.size(); ++i) {

@@ -778,14 +778,14 @@ cases:
     words: ["Likely, in order: the sensor's points shear with depth", "a mistyped robot position fits as well", "sensor.intrinsics cy: 159.", "would fit"]
     absent: ["cx: "]
   - name: after_c_depth_cx_off_with_z_moves
-    what: a sensor after C, the depth maps' cx 10 px off, two moves along Z at C = 0 (was "capture 'm4' disagrees, its robot position 1.06 mm off")
+    what: a sensor after C, the depth maps' cx 10 px off, two moves along Z at C = 0 (was "capture 'm4' disagrees, its robot position 1.06 mm off", named alone)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --pattern charuco --c-axis after_c --format depth_png --move 60,0,0 --move 0,60,0 --move 0,0,40 --move 30,30,80
     mutate:
       - sensor_set: {path: intrinsics.cx, value: 209.5}
     command: calibrate
     exit: 2
-    words: ["at c = 0.00 deg the captures moved in 3 directions show it", "the sensor's points shear with depth", "These data fit sensor.intrinsics cx: 199.", "(for 209.5)", "the calibration succeeds", "code: depth_intrinsics"]
-    absent: ["disagrees with the others", "PASS"]
+    words: ["at c = 0.00 deg the captures moved in 3 directions show that the sensor's points shear with depth", "one capture stands out instead", "These data fit sensor.intrinsics cx: 199.", "(for 209.5)", "the calibration succeeds", "code: depth_intrinsics"]
+    absent: ["PASS", "code: inconsistent_moves"]
   - name: depth_cx_off_moves_in_one_plane
     what: the depth maps' cx 20 px off with moves along X and Y only (was "add a capture moved 54 mm along base X", which would calibrate on the shear)
     simulate: --preset demo --width 400 --height 320 --clutter 0 --seed 12 --checks 12 --format depth_png

@@ -221,11 +221,16 @@ struct SensorAfterCResult : Calibration {
   /// angle); checked only with the translation fixed. Not ok: refused, mirrored_frame. Neither
   /// this decisive nor handedness_from_moves: a warning (handedness_unverified).
   HeadSide head_side;
-  /// Step 1 (depth_shear): x and y per mm of z by which the sensor's points shear with depth (a
-  /// depth map's principal point off), from the moves at a C angle whose captures span 3
-  /// directions and disagree with what the sensor saw, no one capture explaining it
-  /// (eye_in_hand/diagnostics.h, AxisDiagnostics::depth_shear).
+  /// Step 1: x and y per mm of z by which the sensor's points shear with depth (a depth map's
+  /// principal point off, or the gantry's Z off square: eye_in_hand/diagnostics.h,
+  /// AxisDiagnostics::depth_shear), from the moves at a C angle whose captures span 3 directions,
+  /// beyond its noise and fitting them at the robot's usual noise. Refused (depth_shear) where
+  /// those moves disagree with what the sensor saw, or where step 4 would name one of those
+  /// captures instead; else a warning (depth_shear) with the result.
   std::optional<Eigen::Vector2d> depth_shear;
+  /// Step 1 tested a shear with depth with degrees of freedom to spare (5 or more captures at a C
+  /// angle spanning 3 directions, their moves agreeing) and found none beyond its noise.
+  bool depth_shear_tested = false;
 };
 
 /// The sensor-after-C solve (the model above). Never throws on bad data.

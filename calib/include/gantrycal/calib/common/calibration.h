@@ -99,6 +99,7 @@ enum class WarningKind {
   c_encoder,               ///< a C axis: its encoder's scale is off, or C counts the other way
   c_turn_small,            ///< a C axis: the angles are too close together to determine it well
   contacts_scatter,        ///< the contacts scatter beyond their noise, none standing out: all taken as that noisy
+  depth_shear,             ///< the moves fit a sensor whose points shear with depth (sensor after C)
 };
 
 /// "capture_unshared", ... (report.json's warnings keep their messages; the kind is additive).

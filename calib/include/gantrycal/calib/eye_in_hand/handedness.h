@@ -15,8 +15,9 @@
 // (d_tcp -> -d_tcp, the translation off by twice that along the board's normal): with Z counted
 // downwards the touches put the board above the head, with X or Y inverted the rotation turns the
 // sensor to look up at the board from below. So the test tells the handedness only where the
-// TCP stands farther in front of the board than the margin at every capture (`decisive`); a TCP
-// at the board's height when capturing cannot show it.
+// TCP stands farther in front of the board than the margin at one capture at least (`decisive`:
+// the mirror would put it beyond the margin behind there); a TCP at the board's height when
+// capturing cannot show it.
 #include "gantrycal/calib/naming.h"
 #include "gantrycal/calib/eye_in_hand/problem.h"
 
@@ -41,11 +42,11 @@ struct HeadSide {
   bool sensor_looks_up = false;   ///< the sensor's optical axis points up in base (z > 0.5)
   bool sensor_looks_down = false; ///< ... points down in base (z < -0.5)
   std::string message;            ///< when !ok: what is wrong and the key to set
-  /// ok, and the TCP more than the margin in front of the board at every capture: a mirrored
-  /// frame would have put it as far behind, so the test shows the handedness. ok but not
-  /// decisive: the TCP too near the board's plane at `near_capture` to tell.
+  /// ok, and the TCP more than the margin in front of the board at one capture at least: a
+  /// mirrored frame would have put it as far behind there, so the test shows the handedness. ok
+  /// but not decisive: the TCP within the margin of the board's plane at every capture.
   bool decisive = false;
-  int near_capture = -1;       ///< the capture where the TCP is nearest the margin (checked)
+  int near_capture = -1;       ///< the capture where the TCP is farthest beyond its margin (checked)
   double near_tcp_mm = 0.0;    ///< its signed distance there
   double near_margin_mm = 0.0; ///< and the margin there
 };
@@ -57,8 +58,9 @@ HeadSide checkHeadSide(const HandEyeProblem& problem, const std::vector<char>& u
                        const HeadSideOptions& options = {}, const Naming& naming = {});
 
 /// Why the head's side of the board does not show the handedness (`side` checked or not, ok
-/// but not decisive): "no capture sees 3 markers off one line ..." or "the TCP is 4.0 mm in front
-/// of the board at capture 'x' when capturing, within the 20.3 mm ...". Empty when decisive.
+/// but not decisive): "no capture sees 3 markers off one line ..." or "the TCP is within the
+/// margin of the board's plane at every capture (at most 8.0 mm in front of it, at capture 'x',
+/// ...". Empty when decisive.
 std::string headSideUndecided(const HeadSide& side, const Naming& naming = {});
 
 /// The eigenvalues (ascending) of the scatter of the robot positions of `captures` (mm^2).
