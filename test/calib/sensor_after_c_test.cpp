@@ -431,6 +431,28 @@ TEST_CASE("sensor after C: a sensor whose points shear with depth is named from 
                               Contains("principal point off"));
     CHECK(r.concerns.captures.empty());  // no capture is to blame
   }
+  CHECK(truth.depth_shear_tested);
+  // 4 captures in 3 directions at C = 0 (a shear there cannot be told from one position off), 5 at
+  // C = 90: the angle that tells it is the one heard, and nothing is counted as tested.
+  std::vector<Stop> two = {{0, {0, 0, 0}},    {0, {60, 0, 0}},     {0, {0, 60, 0}},      {0, {0, 0, 40}},
+                           {90, {0, 0, 0}},   {90, {40, 30, 0}},   {90, {-30, 40, 0}},   {90, {0, 0, 40}},
+                           {90, {20, 20, 80}}, {180, {0, 0, 0}},   {180, {-30, 40, 0}},  {270, {0, 0, 0}}};
+  const Draw both = drawOf(cell, two, 39);
+  const SensorAfterCResult clean = solveSensorAfterC(both.problem, optionsOf(cell));
+  INFO(clean.message);
+  REQUIRE(clean.ok());
+  CHECK(clean.depth_shear_tested);
+  Draw sheared = both;
+  for (MarkerObservation& o : sheared.problem.hand_eye.observations) o.sensor_mm.x() += 0.019 * o.sensor_mm.z();
+  const SensorAfterCResult r = solveSensorAfterC(sheared.problem, optionsOf(cell));
+  INFO(r.message);
+  CHECK_FALSE(r.depth_shear_tested);
+  REQUIRE(r.depth_shear.has_value());
+  CHECK(r.depth_shear->x() == Approx(0.019).margin(0.004));
+  bool warned = false;
+  for (const Warning& w : r.warnings) warned |= w.kind == WarningKind::depth_shear;
+  CHECK((reasonOf(r) == "depth_shear" || (r.ok() && warned)));
+  if (!r.ok()) CHECK_THAT(r.message, Contains("at C = 90.00 deg"));
 }
 
 TEST_CASE("sensor after C: a robot without recording noise, and contacts noisier than their prior", "[calib][c_axis]") {

@@ -389,6 +389,7 @@ bool movesAtEachAngle(State& s) {
   const std::vector<AngleRow>& angles = s.result.angles;
   HandEyeProblem flipped = s.he;  // the robot's Z negated: a mirror of every move
   for (Eigen::Vector3d& p : flipped.robot_mm) p.z() = -p.z();
+  bool tested_clean = false;  // an angle's moves agreeing, with spare dof, and no shear beyond its noise
   for (std::size_t g = 0; g < angles.size(); ++g) {
     if (!spansThreeDirections(s.he, angles[g].captures)) continue;
     const std::vector<char> use = observationsAt(s, static_cast<int>(g));
@@ -409,11 +410,12 @@ bool movesAtEachAngle(State& s) {
     NoiseModel usual = s.options.noise;
     usual.robot_sigma_mm = detail::kUsualRobotMm;
     const std::optional<AxisDiagnostics> axes = estimateGantryAxes(s.he, index, use, usual, 10.0);
-    if (axes && axes->fit_dof > 0 && !depthShearNotable(*axes)) s.result.depth_shear_tested = true;
+    if (moves.ok && axes && axes->fit_dof > 0 && !depthShearNotable(*axes)) tested_clean = true;
     const std::optional<detail::DepthShearFinding> shear = detail::findDepthShear(s.he, index, use, usual);
     if (!shear) continue;
     if (moves.ok || !shear->explains) {
-      if (!s.shear) {
+      // The first that explains its moves kept (one that does not only offered beside a capture).
+      if (!s.shear || (!s.shear->explains && shear->explains)) {
         s.shear = shear;
         s.shear_angle = static_cast<int>(g);
       }
@@ -425,6 +427,8 @@ bool movesAtEachAngle(State& s) {
                 "at C = " + num(angles[g].c_deg, 2) + " deg " + m.substr(0, m.find("; no single capture")) + ": " +
                     detail::depthShearCause(shear->axes, true));
   }
+  // Tested only where no angle showed a shear (one kept is warned or named, never verified).
+  s.result.depth_shear_tested = tested_clean && !s.shear;
   return true;
 }
 

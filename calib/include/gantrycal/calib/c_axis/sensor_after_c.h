@@ -125,7 +125,7 @@ enum class AfterCReason {
   contacts_disagree,      ///< the contacts disagree beyond their noise (no_contact_consensus)
   no_solution,            ///< the fit failed (insufficient_data)
   mirrored_frame,         ///< the robot's frame mirrored against the sensor's (step 1 or 5b; mirrored_frame)
-  depth_shear,            ///< the sensor's points shear with depth, told at one C angle (step 1; inconsistent_moves)
+  depth_shear,            ///< the sensor's points shear with depth, told at one C angle (steps 1 and 4; inconsistent_moves)
 };
 
 const char* afterCReasonName(AfterCReason reason);
@@ -229,7 +229,8 @@ struct SensorAfterCResult : Calibration {
   /// captures instead; else a warning (depth_shear) with the result.
   std::optional<Eigen::Vector2d> depth_shear;
   /// Step 1 tested a shear with depth with degrees of freedom to spare (5 or more captures at a C
-  /// angle spanning 3 directions, their moves agreeing) and found none beyond its noise.
+  /// angle spanning 3 directions, their moves agreeing) and found none beyond its noise there nor
+  /// at any other angle.
   bool depth_shear_tested = false;
 };
 
