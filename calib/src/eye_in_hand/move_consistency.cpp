@@ -305,6 +305,32 @@ std::vector<int> offPlaneAlone(const HandEyeProblem& problem, const std::vector<
   return alone;
 }
 
+/// What a mirror of the moves also fits when captures lie alone out of the others' plane
+/// (offPlaneAlone): "; or else the robot position of ... is off ...", empty when none does.
+std::string offPlaneNote(const HandEyeProblem& problem, const std::vector<int>& captures, const Naming& naming) {
+  const std::vector<int> lone = offPlaneAlone(problem, captures);
+  if (lone.size() == 1) {
+    // One capture off the others' plane: its move out of it reversed is the same mirror.
+    return "; or else the robot position of " + naming.ofCapture(lone.front()) +
+           " is off: it is the only capture out of the others' plane, and its move out of it reversed looks the "
+           "same as a mirror (check its robot position first; if it is right, declare the axes)";
+  }
+  if (!lone.empty() && lone.size() == captures.size()) {
+    // Four captures: each alone out of the plane of the other three.
+    return "; or else one robot position is off: with " + std::to_string(lone.size()) +
+           " captures any one of them reflected through the plane of the others looks the same as a mirror (check "
+           "them first; a fifth capture moved along Z tells which)";
+  }
+  if (lone.empty()) return {};
+  std::string names;
+  for (std::size_t i = 0; i < lone.size(); ++i) {
+    names += (i == 0 ? "" : i + 1 == lone.size() ? " or " : ", ") + naming.ofCapture(lone[i]);
+  }
+  return "; or else the robot position of " + names +
+         " is off: each is alone out of the plane of the others, and its move out of it reversed looks the same as "
+         "a mirror (check them first; more captures moved along Z tell which)";
+}
+
 }  // namespace
 
 MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const ObservationIndex& index,
@@ -342,27 +368,7 @@ MoveConsistency checkMoveConsistency(const HandEyeProblem& problem, const Observ
         result.message += "; or else the robot positions of " + naming.ofCapture(swapped->first) + " and " +
                           naming.ofCapture(swapped->second) + " are swapped (exchanged, the moves agree too)";
       }
-      const std::vector<int> lone = offPlaneAlone(problem, all.captures);
-      if (lone.size() == 1) {
-        // One capture off the others' plane: its move out of it reversed is the same mirror.
-        result.message += "; or else the robot position of " + naming.ofCapture(lone.front()) +
-                          " is off: it is the only capture out of the others' plane, and its move out of it "
-                          "reversed looks the same as a mirror (check its robot position first; if it is right, "
-                          "declare the axes)";
-      } else if (!lone.empty() && lone.size() == all.captures.size()) {
-        // Four captures: each alone out of the plane of the other three.
-        result.message += "; or else one robot position is off: with " + std::to_string(lone.size()) +
-                          " captures any one of them reflected through the plane of the others looks the same as a "
-                          "mirror (check them first; a fifth capture moved along Z tells which)";
-      } else if (!lone.empty()) {
-        std::string names;
-        for (std::size_t i = 0; i < lone.size(); ++i) {
-          names += (i == 0 ? "" : i + 1 == lone.size() ? " or " : ", ") + naming.ofCapture(lone[i]);
-        }
-        result.message += "; or else the robot position of " + names +
-                          " is off: each is alone out of the plane of the others, and its move out of it reversed "
-                          "looks the same as a mirror (check them first; more captures moved along Z tell which)";
-      }
+      result.message += offPlaneNote(problem, all.captures, naming);
       return result;
     }
   }
