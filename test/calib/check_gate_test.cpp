@@ -172,3 +172,50 @@ TEST_CASE("solves of good synthetic cells pass the gate over many draws", "[cali
   CHECK(evaluated == 80);
   CHECK(failed <= 1);
 }
+
+TEST_CASE("the touch noise measured from the checks holds when the prediction's own error is as large as the "
+          "touches'",
+          "[calib][check_gate]") {
+  // 16 checks whose prediction carries 0.04 mm per axis (e.g. a C axis's offset at the check's
+  // angle) touched with 0.05 mm of noise against a prior of 0.03: the gate must measure the 0.05
+  // (the median of the squared deviations is 0.4549 of their whole variance, not of the touch's
+  // part alone) and name no good check as wrong beyond its quantile's rate.
+  const double predicted = 0.04, touch = 0.05;
+  double sum = 0.0;
+  int failed = 0;
+  const int draws = 400;
+  for (int seed = 1; seed <= draws; ++seed) {
+    std::mt19937 rng(static_cast<std::uint32_t>(seed));
+    std::normal_distribution<double> noise(0.0, std::hypot(predicted, touch));
+    std::vector<CheckResult> checks(16);
+    for (std::size_t k = 0; k < checks.size(); ++k) {
+      CheckResult& c = checks[k];
+      c.check = c.marker = static_cast<int>(k);
+      c.captures = 3;
+      c.measured_mm = Eigen::Vector3d(15.0 * static_cast<double>(k % 4), 15.0 * static_cast<double>(k / 4), 3.0);
+      setError(c, Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+      c.predicted_sigma_mm = Eigen::Vector3d::Constant(predicted);
+    }
+    const CheckGate gate = gateChecks(checks, {});
+    sum += gate.touch_measured_mm;
+    failed += gate.pass() ? 0 : 1;
+  }
+  const double mean = sum / draws;
+  INFO("mean measured touch noise " << mean << " mm, gate failed " << failed << " of " << draws);
+  // 0.044 mm here (16 checks: their deviations about their own median are a little smaller than
+  // about the truth, and a median of 48 is a noisy scale); 0.018 mm when each check's predicted
+  // variance was subtracted before the median.
+  CHECK(mean == Approx(touch).epsilon(0.12));
+  // 7 of the 400 good draws fail here, where the measured noise came out low by chance (60, 15 %,
+  // with the estimate above that was 0.018 mm); at the gate's quantiles alone about 0.4 % would.
+  CHECK(failed <= 8);
+
+  // The predicted error alone explaining the scatter measures no touch noise beyond it.
+  std::vector<CheckResult> quiet(8);
+  for (std::size_t k = 0; k < quiet.size(); ++k) {
+    quiet[k].captures = 2;
+    quiet[k].predicted_sigma_mm = Eigen::Vector3d::Constant(0.1);
+    setError(quiet[k], Eigen::Vector3d::Constant(0.001 * static_cast<double>(k)));
+  }
+  CHECK(gateChecks(quiet, {}).touch_measured_mm == 0.0);
+}

@@ -71,29 +71,53 @@ Eigen::Vector3d medianShift(const std::vector<CheckResult>& checks) {
   return shift;
 }
 
-/// The touch noise per axis from the checks' scatter about their median shift: the median of
-/// the squared deviations over that of chi-square(1) (0.4549), less the predicted part.
+/// The touch noise per axis from the checks' scatter about their median shift: the t with
+///
+///   median over checks k and axes i of d_ki^2 / (predicted_sigma_ki^2 + t^2) = 0.4549,
+///
+/// the median of chi-square(1) (each deviation d_ki is then normal with its whole variance), found
+/// by bisection (the left side falls as t grows); 0 when the predicted variances alone already
+/// explain the scatter. Subtracting the predicted variance from each d^2 before taking the median
+/// instead would understate t^2 by about 1.2 predicted variances (the median of a chi-square(1)
+/// draw scaled by v is 0.4549 v, not v), and a gate that takes touches as less noisy than they are
+/// names good checks as wrong.
 double measuredTouchNoise(const std::vector<CheckResult>& checks) {
-  std::vector<int> rows;
-  for (std::size_t k = 0; k < checks.size(); ++k) {
-    if (checks[k].captures > 0) rows.push_back(static_cast<int>(k));
-  }
-  if (rows.size() < 4) return 0.0;
-  std::vector<double> excess;
+  constexpr double kMedianChiSquare1 = 0.4549364;
+  std::vector<double> d2, p2;  // squared deviations and predicted variances, per check and axis
   for (int i = 0; i < 3; ++i) {
     std::vector<double> e;
-    for (const int k : rows) e.push_back(checks[static_cast<std::size_t>(k)].error_mm(i));
+    for (const CheckResult& c : checks) {
+      if (c.captures > 0) e.push_back(c.error_mm(i));
+    }
+    if (e.size() < 4) return 0.0;
     std::nth_element(e.begin(), e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2), e.end());
     const double median = e[e.size() / 2];
-    for (const int k : rows) {
-      const CheckResult& c = checks[static_cast<std::size_t>(k)];
+    for (const CheckResult& c : checks) {
+      if (c.captures == 0) continue;
       const double d = c.error_mm(i) - median;
-      excess.push_back(d * d - c.predicted_sigma_mm(i) * c.predicted_sigma_mm(i));
+      d2.push_back(d * d);
+      p2.push_back(c.predicted_sigma_mm(i) * c.predicted_sigma_mm(i));
     }
   }
-  std::nth_element(excess.begin(), excess.begin() + static_cast<std::ptrdiff_t>(excess.size() / 2), excess.end());
-  const double var = excess[excess.size() / 2] / 0.4549;
-  return var > 0.0 ? std::sqrt(var) : 0.0;
+  auto medianRatio = [&](double t2) {
+    std::vector<double> r(d2.size());
+    for (std::size_t j = 0; j < d2.size(); ++j) {
+      const double v = p2[j] + t2;
+      r[j] = v > 0.0 ? d2[j] / v : (d2[j] == 0.0 ? 0.0 : std::numeric_limits<double>::infinity());
+    }
+    std::nth_element(r.begin(), r.begin() + static_cast<std::ptrdiff_t>(r.size() / 2), r.end());
+    return r[r.size() / 2];
+  };
+  if (medianRatio(0.0) <= kMedianChiSquare1) return 0.0;
+  // At t^2 = median(d^2) / 0.4549 every ratio is at most d^2 / t^2, so their median is at most 0.4549.
+  std::vector<double> sorted = d2;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2), sorted.end());
+  double lo = 0.0, hi = sorted[sorted.size() / 2] / kMedianChiSquare1;
+  for (int it = 0; it < 60 && hi - lo > 1e-12 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (medianRatio(mid) > kMedianChiSquare1 ? lo : hi) = mid;
+  }
+  return std::sqrt(0.5 * (lo + hi));
 }
 
 }  // namespace

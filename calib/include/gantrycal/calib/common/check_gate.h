@@ -45,7 +45,8 @@ struct CheckResult {
 struct CheckGateOptions {
   double contact_sigma_mm = 0.03;      ///< touch noise per axis, mm (the solve's contact noise)
   /// With >= 4 checks, the touch noise is also measured from the checks' own scatter about their
-  /// common shift (robustly: the median, so a few wrong checks do not inflate it) and the larger
+  /// common shift (robustly: the noise t at which the median of their squared deviations over
+  /// predicted variance + t^2 is chi-square(1)'s median, so a few wrong checks do not inflate it) and the larger
   /// of the two used, at most `max_touch_factor` x contact_sigma_mm: a prior that is too
   /// optimistic for the cell's touches does not fail good calibrations, and checks that scatter
   /// more than touches do still fail.
