@@ -53,6 +53,7 @@ struct BatchRow {
   std::string transform;  ///< whose translation t is: tool_T_sensor, or base_T_sensor (eye_to_hand)
   std::string out;
   std::optional<pipeline::Verdict> verdict;  ///< when the dataset was calibrated (or its run failed)
+  nlohmann::json c_axis;  ///< report.json's c_axis, null without a C axis
 
   /// A failed row: the run failed, or its verdict is FAIL (a check beyond the tolerance).
   bool failed() const {
@@ -90,6 +91,7 @@ BatchRow runDataset(const BatchArgs& a, const pipeline::PipelineConfig& config, 
     row.error = result.error;
     row.refusal = result.refusal;
     row.verdict = pipeline::runVerdict(result);
+    row.c_axis = pipeline::cAxisReportJson(result);
     if (result.ok) {
       const gantrycal::calib::Calibration& c = *result.calibration();
       row.check_mean_mm = c.check_mean_mm;
@@ -174,6 +176,7 @@ std::string jsonLines(const std::vector<BatchRow>& rows) {
     nlohmann::json j = {{"dataset", r.dataset}, {"ok", r.exit_code == kExitOk}, {"exit_code", r.exit_code},
                         {"seconds", r.seconds}, {"out", r.out}};
     if (r.verdict) j["verdict"] = pipeline::verdictJson(*r.verdict);
+    if (!r.c_axis.is_null()) j["c_axis"] = r.c_axis;
     if (r.exit_code == kExitOk) {
       j["transform"] = r.transform;
       j["translation"] = {r.t.x(), r.t.y(), r.t.z()};

@@ -25,21 +25,53 @@ double rotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   return Eigen::AngleAxisd(a.transpose() * b).angle() * calib::kDegPerRad;
 }
 
+namespace {
+
+/// map[key]; an optional key written with no value counts as left out.
+YAML::Node given(const YAML::Node& map, const char* key) {
+  const YAML::Node n = map[key];
+  return n && !n.IsNull() ? n : YAML::Node(YAML::NodeType::Undefined);
+}
+
+/// expected.yaml's c_axis (regression.h): tcp_on_axis: true alone, or the axis's three values.
+ExpectedCAxis readCAxis(const YamlReader& r, const YAML::Node& node) {
+  r.expectKeys(node, "c_axis", {"tcp_on_axis", "direction", "tcp_offset", "encoder_scale"});
+  ExpectedCAxis a;
+  if (const YAML::Node n = given(node, "tcp_on_axis")) a.tcp_on_axis = r.boolean(n, "c_axis.tcp_on_axis");
+  if (a.tcp_on_axis) {
+    for (const char* key : {"direction", "tcp_offset", "encoder_scale"}) {
+      if (given(node, key)) {
+        r.fail(node[key], std::string("c_axis.") + key,
+               "a run that found the TCP on the axis measured no axis; remove direction, tcp_offset and "
+               "encoder_scale (or tcp_on_axis)");
+      }
+    }
+    return a;
+  }
+  const YAML::Node direction = r.required(node, "c_axis", "direction");
+  a.direction = r.vector3(direction, "c_axis.direction");
+  if (std::abs(a.direction.norm() - 1.0) > 1e-6) {
+    r.fail(direction, "c_axis.direction",
+           fmt::format("expected a unit vector (calibration.yaml's c_axis.direction), got one of length {:.6g}",
+                       a.direction.norm()));
+  }
+  a.tcp_offset_mm = r.vector3(r.required(node, "c_axis", "tcp_offset"), "c_axis.tcp_offset", "mm");
+  a.encoder_scale = r.number(r.required(node, "c_axis", "encoder_scale"), "c_axis.encoder_scale");
+  return a;
+}
+
+}  // namespace
+
 Expectation loadExpectation(const fs::path& file) {
   const auto r = YamlReader::throwing<ExpectationError>(file, " (see gantrycal/pipeline/regression.h)");
   const YAML::Node root = r.loadFile();  // const: a look-up of a missing key must not insert it
   if (r.isEmpty(root)) r.failFile("the file is empty; expected 'format: gantrycal-expected/1'");
   r.expectKeys(root, "", {"format", "exit_code", "error_contains", "set", "rotation", "translation",
-                          "check_mean_mm", "check_max_mm", "tolerance", "truth"});
+                          "check_mean_mm", "check_max_mm", "tolerance", "truth", "c_axis"});
   const YAML::Node format = r.required(root, "", "format");
   if (r.string(format, "format") != "gantrycal-expected/1") {
     r.fail(format, "format", "expected 'gantrycal-expected/1', got '" + format.Scalar() + "'");
   }
-  // An optional key written with no value counts as left out.
-  auto given = [](const YAML::Node& map, const char* key) {
-    const YAML::Node n = map[key];
-    return n && !n.IsNull() ? n : YAML::Node(YAML::NodeType::Undefined);
-  };
   Expectation e;
   if (const YAML::Node n = given(root, "exit_code")) e.exit_code = r.integer(n, "exit_code");
   if (const YAML::Node n = given(root, "error_contains")) e.error_contains = r.string(n, "error_contains");
@@ -51,18 +83,30 @@ Expectation loadExpectation(const fs::path& file) {
   if (const YAML::Node n = given(root, "translation")) e.translation_mm = r.vector3(n, "translation", "mm");
   if (const YAML::Node n = given(root, "check_mean_mm")) e.check_mean_mm = r.number(n, "check_mean_mm");
   if (const YAML::Node n = given(root, "check_max_mm")) e.check_max_mm = r.number(n, "check_max_mm");
+  if (const YAML::Node n = given(root, "c_axis")) e.c_axis = readCAxis(r, n);
   if (const YAML::Node tol = given(root, "tolerance")) {
-    r.expectKeys(tol, "tolerance", {"rotation_deg", "translation_mm", "check_mm"});
+    r.expectKeys(tol, "tolerance", {"rotation_deg", "translation_mm", "check_mm", "c_axis_deg", "tcp_offset_mm",
+                                    "encoder_scale"});
     if (const YAML::Node n = given(tol, "rotation_deg")) e.tolerance_rotation_deg = r.number(n, "tolerance.rotation_deg");
     if (const YAML::Node n = given(tol, "translation_mm")) {
       e.tolerance_translation_mm = r.number(n, "tolerance.translation_mm");
     }
     if (const YAML::Node n = given(tol, "check_mm")) e.tolerance_check_mm = r.number(n, "tolerance.check_mm");
+    if (const YAML::Node n = given(tol, "c_axis_deg")) e.tolerance_c_axis_deg = r.number(n, "tolerance.c_axis_deg");
+    if (const YAML::Node n = given(tol, "tcp_offset_mm")) {
+      e.tolerance_tcp_offset_mm = r.number(n, "tolerance.tcp_offset_mm");
+    }
+    if (const YAML::Node n = given(tol, "encoder_scale")) {
+      e.tolerance_encoder_scale = r.number(n, "tolerance.encoder_scale");
+    }
   }
   if (const YAML::Node truth = given(root, "truth")) {
-    r.expectKeys(truth, "truth", {"rotation_deg", "translation_mm"});
+    r.expectKeys(truth, "truth", {"rotation_deg", "translation_mm", "c_axis_deg", "tcp_offset_mm", "encoder_scale"});
     if (const YAML::Node n = given(truth, "rotation_deg")) e.truth_rotation_deg = r.number(n, "truth.rotation_deg");
     if (const YAML::Node n = given(truth, "translation_mm")) e.truth_translation_mm = r.number(n, "truth.translation_mm");
+    if (const YAML::Node n = given(truth, "c_axis_deg")) e.truth_c_axis_deg = r.number(n, "truth.c_axis_deg");
+    if (const YAML::Node n = given(truth, "tcp_offset_mm")) e.truth_tcp_offset_mm = r.number(n, "truth.tcp_offset_mm");
+    if (const YAML::Node n = given(truth, "encoder_scale")) e.truth_encoder_scale = r.number(n, "truth.encoder_scale");
   }
   return e;
 }
@@ -88,13 +132,42 @@ void saveExpectation(const Expectation& e, const fs::path& file) {
   }
   if (e.check_mean_mm) out << YAML::Key << "check_mean_mm" << YAML::Value << *e.check_mean_mm;
   if (e.check_max_mm) out << YAML::Key << "check_max_mm" << YAML::Value << *e.check_max_mm;
+  auto vector = [&](const char* key, const Eigen::Vector3d& v) {
+    out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z() << YAML::EndSeq;
+  };
+  if (e.c_axis) {
+    out << YAML::Key << "c_axis" << YAML::Value << YAML::BeginMap;
+    if (e.c_axis->tcp_on_axis) {
+      out << YAML::Key << "tcp_on_axis" << YAML::Value << true;
+    } else {
+      vector("direction", e.c_axis->direction);
+      vector("tcp_offset", e.c_axis->tcp_offset_mm);
+      out << YAML::Key << "encoder_scale" << YAML::Value << e.c_axis->encoder_scale;
+    }
+    out << YAML::EndMap;
+  }
   out << YAML::Key << "tolerance" << YAML::Value << YAML::BeginMap << YAML::Key << "rotation_deg" << YAML::Value
       << e.tolerance_rotation_deg << YAML::Key << "translation_mm" << YAML::Value << e.tolerance_translation_mm
-      << YAML::Key << "check_mm" << YAML::Value << e.tolerance_check_mm << YAML::EndMap;
-  if (e.truth_rotation_deg || e.truth_translation_mm) {
+      << YAML::Key << "check_mm" << YAML::Value << e.tolerance_check_mm;
+  const Expectation defaults;
+  // Only with a C axis (or tolerances of one given): an expected.yaml without one keeps its bytes.
+  if (e.c_axis || e.tolerance_c_axis_deg != defaults.tolerance_c_axis_deg ||
+      e.tolerance_tcp_offset_mm != defaults.tolerance_tcp_offset_mm ||
+      e.tolerance_encoder_scale != defaults.tolerance_encoder_scale) {
+    out << YAML::Key << "c_axis_deg" << YAML::Value << e.tolerance_c_axis_deg << YAML::Key << "tcp_offset_mm"
+        << YAML::Value << e.tolerance_tcp_offset_mm << YAML::Key << "encoder_scale" << YAML::Value
+        << e.tolerance_encoder_scale;
+  }
+  out << YAML::EndMap;
+  const std::pair<const char*, const std::optional<double>*> truth[] = {
+      {"rotation_deg", &e.truth_rotation_deg},   {"translation_mm", &e.truth_translation_mm},
+      {"c_axis_deg", &e.truth_c_axis_deg},       {"tcp_offset_mm", &e.truth_tcp_offset_mm},
+      {"encoder_scale", &e.truth_encoder_scale}};
+  if (std::any_of(std::begin(truth), std::end(truth), [](const auto& t) { return t.second->has_value(); })) {
     out << YAML::Key << "truth" << YAML::Value << YAML::BeginMap;
-    if (e.truth_rotation_deg) out << YAML::Key << "rotation_deg" << YAML::Value << *e.truth_rotation_deg;
-    if (e.truth_translation_mm) out << YAML::Key << "translation_mm" << YAML::Value << *e.truth_translation_mm;
+    for (const auto& [key, bound] : truth) {
+      if (*bound) out << YAML::Key << key << YAML::Value << **bound;
+    }
     out << YAML::EndMap;
   }
   out << YAML::EndMap;
@@ -165,13 +238,156 @@ std::string shardKey(const fs::path& dataset) {
   return s.empty() ? "." : s;
 }
 
+namespace {
+
+using Rows = std::vector<RegressionRow>;
+
+void addRow(Rows& rows, std::string quantity, std::string expected, std::string actual, std::string limit, bool ok) {
+  rows.push_back({std::move(quantity), std::move(expected), std::move(actual), std::move(limit), ok});
+}
+
+/// The angle between two axis directions, deg (either sign of one: an axis).
+double axisAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  return std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) * calib::kDegPerRad;
+}
+
+/// A distance within its bound: "0", the distance, "<= bound".
+void addDistance(Rows& rows, std::string quantity, double d, double bound) {
+  addRow(rows, std::move(quantity), "0", fmt::format("{:.5f}", d), fmt::format("<= {}", bound), d <= bound);
+}
+
+/// An encoder scale against another: the two values and "+- bound".
+void addScale(Rows& rows, std::string quantity, double expected, double actual, double bound) {
+  addRow(rows, std::move(quantity), fmt::format("{:.7f}", expected), fmt::format("{:.7f}", actual),
+         fmt::format("+- {}", bound), std::abs(actual - expected) <= bound);
+}
+
+/// What a run's C axis is, for the "C axis" row: measured, the TCP on the axis, or why not.
+std::string cAxisState(const CalibrationRun& run) {
+  if (const calib::ToolAxisResult* a = run.measuredCAxis()) {
+    return a->status == calib::ToolAxisStatus::tool_on_axis ? "TCP on the axis" : "measured";
+  }
+  if (run.c_axis) return std::string("not measured (") + calib::toolAxisStatusName(run.c_axis->status) + ")";
+  return "none";
+}
+
+void compareWithExpected(const Expectation& e, const calib::Calibration& s, Rows& rows) {
+  if (e.rotation) {
+    addDistance(rows, "rotation vs expected (deg)", rotationAngleDeg(*e.rotation, s.rotation), e.tolerance_rotation_deg);
+  }
+  if (e.translation_mm) {
+    addDistance(rows, "translation vs expected (mm)", (*e.translation_mm - s.translation_mm).norm(),
+                e.tolerance_translation_mm);
+  }
+  if (e.check_mean_mm) {
+    addRow(rows, "check mean (mm)", fmt::format("{:.5f}", *e.check_mean_mm), fmt::format("{:.5f}", s.check_mean_mm),
+           fmt::format("<= {:.5f}", *e.check_mean_mm + e.tolerance_check_mm),
+           s.check_mean_mm <= *e.check_mean_mm + e.tolerance_check_mm);
+  }
+  if (e.check_max_mm) {
+    addRow(rows, "check max (mm)", fmt::format("{:.5f}", *e.check_max_mm), fmt::format("{:.5f}", s.check_max_mm),
+           fmt::format("<= {:.5f}", *e.check_max_mm + e.tolerance_check_mm),
+           s.check_max_mm <= *e.check_max_mm + e.tolerance_check_mm);
+  }
+}
+
+/// The C axis against the stored one: the state (measured, TCP on the axis), then each value.
+/// An axis the run measured that expected.yaml does not hold (written before 0.2.10, or a C axis
+/// added to the dataset) is listed, not failed: --update stores it.
+void compareCAxis(const Expectation& e, const CalibrationRun& run, Rows& rows) {
+  const calib::ToolAxisResult* a = run.measuredCAxis();
+  if (!e.c_axis) {
+    if (a) addRow(rows, "C axis", "(not stored)", cAxisState(run), "--update stores it", true);
+    return;
+  }
+  const std::string stored = e.c_axis->tcp_on_axis ? "TCP on the axis" : "measured";
+  const std::string state = cAxisState(run);
+  addRow(rows, "C axis", stored, state, "equal", state == stored);
+  if (state != stored || e.c_axis->tcp_on_axis) return;
+  addDistance(rows, "C axis vs expected (deg)", axisAngleDeg(e.c_axis->direction, a->direction_base),
+              e.tolerance_c_axis_deg);
+  addDistance(rows, "TCP offset vs expected (mm)", (e.c_axis->tcp_offset_mm - a->offset_mm).norm(),
+              e.tolerance_tcp_offset_mm);
+  addScale(rows, "encoder scale vs expected", e.c_axis->encoder_scale, a->encoder_scale, e.tolerance_encoder_scale);
+}
+
+/// The transform and the C axis against truth.yaml, where expected.yaml bounds them.
+void compareWithTruth(const Expectation& e, const CalibrationRun& run, const fs::path& file, Rows& rows) {
+  const bool axis_bounded = e.truth_c_axis_deg || e.truth_tcp_offset_mm || e.truth_encoder_scale;
+  if (!(e.truth_rotation_deg || e.truth_translation_mm || axis_bounded) || !fs::exists(file)) return;
+  Truth truth;
+  try {
+    truth = loadTruth(file);
+  } catch (const std::exception& ex) {
+    addRow(rows, "truth.yaml", "readable", ex.what(), "readable", false);
+    return;
+  }
+  const calib::Calibration& s = *run.calibration();
+  if (e.truth_rotation_deg) {
+    addDistance(rows, "rotation vs truth (deg)", rotationAngleDeg(truth.tool_R_sensor, s.rotation), *e.truth_rotation_deg);
+  }
+  if (e.truth_translation_mm) {
+    addDistance(rows, "translation vs truth (mm)", (truth.tool_t_sensor_mm - s.translation_mm).norm(),
+                *e.truth_translation_mm);
+  }
+  if (!axis_bounded) return;
+  const calib::ToolAxisResult* a = run.measuredCAxis();
+  if (!truth.c_axis || !a || a->status != calib::ToolAxisStatus::ok) {
+    // Bounds on an axis that one side does not have: the dataset or its expectation is wrong.
+    addRow(rows, "C axis vs truth", "an axis in both", fmt::format("truth.yaml: {}, run: {}",
+                                                                   truth.c_axis ? "an axis" : "none", cAxisState(run)),
+           "both", false);
+    return;
+  }
+  if (e.truth_c_axis_deg) {
+    addDistance(rows, "C axis vs truth (deg)", axisAngleDeg(truth.c_axis->direction, a->direction_base),
+                *e.truth_c_axis_deg);
+  }
+  if (e.truth_tcp_offset_mm) {
+    addDistance(rows, "TCP offset vs truth (mm)", (truth.c_axis->tcp_offset_mm - a->offset_mm).norm(),
+                *e.truth_tcp_offset_mm);
+  }
+  if (e.truth_encoder_scale) {
+    addScale(rows, "encoder scale vs truth", truth.c_axis->encoder_scale, a->encoder_scale, *e.truth_encoder_scale);
+  }
+}
+
+/// expected.yaml as this run would write it: its exit code and results, the rest kept.
+Expectation updatedExpectation(const Expectation& expected, const CalibrationRun& run) {
+  Expectation fresh = expected;
+  fresh.exit_code = run.exit_code;
+  fresh.rotation.reset();
+  fresh.translation_mm.reset();
+  fresh.check_mean_mm.reset();
+  fresh.check_max_mm.reset();
+  fresh.c_axis.reset();
+  if (!run.ok) return fresh;
+  const calib::Calibration& c = *run.calibration();
+  fresh.rotation = c.rotation;
+  fresh.translation_mm = c.translation_mm;
+  if (!c.checks.empty()) {
+    fresh.check_mean_mm = c.check_mean_mm;
+    fresh.check_max_mm = c.check_max_mm;
+  }
+  if (const calib::ToolAxisResult* a = run.measuredCAxis()) {
+    ExpectedCAxis stored;
+    stored.tcp_on_axis = a->status == calib::ToolAxisStatus::tool_on_axis;
+    if (!stored.tcp_on_axis) {
+      stored.direction = a->direction_base;
+      stored.tcp_offset_mm = a->offset_mm;
+      stored.encoder_scale = a->encoder_scale;
+    }
+    fresh.c_axis = stored;
+  }
+  return fresh;
+}
+
+}  // namespace
+
 RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
   const auto t0 = std::chrono::steady_clock::now();
   RegressionResult result;
   result.dataset = dir;
-  auto row = [&](std::string quantity, std::string expected, std::string actual, std::string limit, bool ok) {
-    result.rows.push_back({std::move(quantity), std::move(expected), std::move(actual), std::move(limit), ok});
-  };
   Expectation expected;
   CalibrationRun run;
   try {
@@ -198,73 +414,24 @@ RegressionResult runRegression(const fs::path& dir, bool update, int threads) {
   result.error = run.error;
 
   if (update) {
-    Expectation fresh = expected;
-    fresh.exit_code = run.exit_code;
-    fresh.rotation.reset();
-    fresh.translation_mm.reset();
-    fresh.check_mean_mm.reset();
-    fresh.check_max_mm.reset();
-    if (run.ok) {
-      const calib::Calibration& c = *run.calibration();
-      fresh.rotation = c.rotation;
-      fresh.translation_mm = c.translation_mm;
-      if (!c.checks.empty()) {
-        fresh.check_mean_mm = c.check_mean_mm;
-        fresh.check_max_mm = c.check_max_mm;
-      }
-    }
-    saveExpectation(fresh, dir / "expected.yaml");
-    expected = fresh;
+    expected = updatedExpectation(expected, run);
+    saveExpectation(expected, dir / "expected.yaml");
     result.updated = true;
   }
 
-  row("exit code", std::to_string(expected.exit_code), std::to_string(run.exit_code), "equal",
-      run.exit_code == expected.exit_code);
+  Rows& rows = result.rows;
+  addRow(rows, "exit code", std::to_string(expected.exit_code), std::to_string(run.exit_code), "equal",
+         run.exit_code == expected.exit_code);
   if (!expected.error_contains.empty()) {
-    row("error names", expected.error_contains, run.error.empty() ? "(none)" : run.error, "contains",
-        run.error.find(expected.error_contains) != std::string::npos);
+    addRow(rows, "error names", expected.error_contains, run.error.empty() ? "(none)" : run.error, "contains",
+           run.error.find(expected.error_contains) != std::string::npos);
   }
   if (run.ok && run.calibration()) {
-    const calib::Calibration& s = *run.calibration();
-    if (expected.rotation) {
-      const double d = rotationAngleDeg(*expected.rotation, s.rotation);
-      row("rotation vs expected (deg)", "0", fmt::format("{:.5f}", d), fmt::format("<= {}", expected.tolerance_rotation_deg),
-          d <= expected.tolerance_rotation_deg);
-    }
-    if (expected.translation_mm) {
-      const double d = (*expected.translation_mm - s.translation_mm).norm();
-      row("translation vs expected (mm)", "0", fmt::format("{:.5f}", d),
-          fmt::format("<= {}", expected.tolerance_translation_mm), d <= expected.tolerance_translation_mm);
-    }
-    if (expected.check_mean_mm) {
-      row("check mean (mm)", fmt::format("{:.5f}", *expected.check_mean_mm), fmt::format("{:.5f}", s.check_mean_mm),
-          fmt::format("<= {:.5f}", *expected.check_mean_mm + expected.tolerance_check_mm),
-          s.check_mean_mm <= *expected.check_mean_mm + expected.tolerance_check_mm);
-    }
-    if (expected.check_max_mm) {
-      row("check max (mm)", fmt::format("{:.5f}", *expected.check_max_mm), fmt::format("{:.5f}", s.check_max_mm),
-          fmt::format("<= {:.5f}", *expected.check_max_mm + expected.tolerance_check_mm),
-          s.check_max_mm <= *expected.check_max_mm + expected.tolerance_check_mm);
-    }
-    if ((expected.truth_rotation_deg || expected.truth_translation_mm) && fs::exists(dir / "truth.yaml")) {
-      try {
-        const Truth truth = loadTruth(dir / "truth.yaml");
-        if (expected.truth_rotation_deg) {
-          const double d = rotationAngleDeg(truth.tool_R_sensor, s.rotation);
-          row("rotation vs truth (deg)", "0", fmt::format("{:.5f}", d), fmt::format("<= {}", *expected.truth_rotation_deg),
-              d <= *expected.truth_rotation_deg);
-        }
-        if (expected.truth_translation_mm) {
-          const double d = (truth.tool_t_sensor_mm - s.translation_mm).norm();
-          row("translation vs truth (mm)", "0", fmt::format("{:.5f}", d),
-              fmt::format("<= {}", *expected.truth_translation_mm), d <= *expected.truth_translation_mm);
-        }
-      } catch (const std::exception& e) {
-        row("truth.yaml", "readable", e.what(), "readable", false);
-      }
-    }
+    compareWithExpected(expected, *run.calibration(), rows);
+    compareCAxis(expected, run, rows);
+    compareWithTruth(expected, run, dir / "truth.yaml", rows);
   }
-  result.ok = std::all_of(result.rows.begin(), result.rows.end(), [](const RegressionRow& r) { return r.ok; });
+  result.ok = std::all_of(rows.begin(), rows.end(), [](const RegressionRow& r) { return r.ok; });
   result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return result;
 }

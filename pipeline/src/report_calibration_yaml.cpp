@@ -35,15 +35,6 @@ void emitRow(YAML::Emitter& out, std::initializer_list<double> values) {
   out << YAML::EndSeq;
 }
 
-/// The C axis the touches measured (sensor before C), or the TCP found on it, or the axis the
-/// sensor after C turns about; nullptr otherwise.
-const calib::ToolAxisResult* cAxisOf(const CalibrationRun& run) {
-  if (run.after_c) return run.after_c->ok() ? &run.after_c->axis : nullptr;
-  if (!run.c_axis) return nullptr;
-  const calib::ToolAxisStatus st = run.c_axis->status;
-  return st == calib::ToolAxisStatus::ok || st == calib::ToolAxisStatus::tool_on_axis ? &*run.c_axis : nullptr;
-}
-
 /// docs/outputs.md, c_axis: where the TCP goes as C turns, tcp(C) = robot + offset_at(C) (calib/c_axis/tool_axis.h (1)).
 /// After C (calib/c_axis/sensor_after_c.h (1)) the sensor turns about the same axis: its comment says so.
 /// `joint`: after C, the pose's and the axis's joint covariance (calib::TurningSensor's), else null.
@@ -120,7 +111,7 @@ std::string calibrationYaml(const CalibrationRun& run) {
   out.SetNullFormat(YAML::LowerNull);
   out << YAML::BeginMap;
   // docs/outputs.md: version 2 is version 1 and the C axis; a file without one stays version 1.
-  const calib::ToolAxisResult* axis = cAxisOf(run);
+  const calib::ToolAxisResult* axis = run.measuredCAxis();
   out << YAML::Key << "format" << YAML::Value << (axis ? "gantrycal-calibration/2" : "gantrycal-calibration/1");
   // docs/outputs.md: eye_to_hand says so and names base_T_sensor; every other key is the same.
   const Mounting mounting = run.dataset.mounting;

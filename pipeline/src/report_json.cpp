@@ -357,6 +357,12 @@ json afterCJson(const CalibrationRun& run) {
   return out;
 }
 
+json cAxisReportJson(const CalibrationRun& run) {
+  if (run.after_c) return afterCJson(run);
+  if (run.c_axis) return cAxisJson(run);
+  return nullptr;
+}
+
 json reportJson(const CalibrationRun& run) {
   const Dataset& ds = run.dataset;
   json report = {{"format", "gantrycal-report/1"},
@@ -380,11 +386,7 @@ json reportJson(const CalibrationRun& run) {
   report["timings_s"] = timings;
   report["config"] = run.config.values();
   report["verdict"] = verdictJson(runVerdict(run));
-  if (run.after_c) {
-    report["c_axis"] = afterCJson(run);
-  } else if (run.c_axis) {
-    report["c_axis"] = cAxisJson(run);
-  }
+  if (json c = cAxisReportJson(run); !c.is_null()) report["c_axis"] = std::move(c);
   const calib::Calibration* solved = run.calibration();
   if (!solved) {
     report["diagnostics"] = {{"scales", scalesJson(run)}};

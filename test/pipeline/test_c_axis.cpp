@@ -4,11 +4,13 @@
 #include "cli_runner.h"
 #include "test_support.h"
 
+#include <gantrycal/calib/angles.h>
 #include <gantrycal/calib/c_axis/sensor_after_c.h>
 #include <gantrycal/pipeline/c_axis.h>
 #include <gantrycal/pipeline/dataset.h>
 #include <gantrycal/pipeline/export.h>
 #include <gantrycal/pipeline/file_io.h>
+#include <gantrycal/pipeline/regression.h>
 #include <gantrycal/pipeline/runner.h>
 #include <gantrycal/pipeline/simulator.h>
 #include <gantrycal/pipeline/truth.h>
@@ -20,6 +22,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
@@ -1120,4 +1123,126 @@ TEST_CASE("cli c axis after C: a chessboard seen turned is numbered from the mov
                                      " --preset demo --c-capture-angle 45");
   CHECK(stray.code == 2);
   CHECK_THAT(stray.output, Contains("--c-capture-angle needs --c-axis after_c"));
+}
+
+namespace {
+
+/// The row of `r` for `quantity` (a failed REQUIRE when there is none).
+const RegressionRow& rowOf(const RegressionResult& r, const std::string& quantity) {
+  for (const auto& row : r.rows) {
+    if (row.quantity == quantity) return row;
+  }
+  FAIL("no row '" << quantity << "'");
+  return r.rows.front();
+}
+
+}  // namespace
+
+TEST_CASE("c axis: regress stores the axis and fails when its direction, the TCP's offset or the encoder's scale "
+          "moves, and batch's JSON lines carry it",
+          "[c_axis][regression][cli]") {
+  const auto dir = test::scratchDir("regress_c_axis");
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = 33;
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.c_axis = true;
+  o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
+  o.c_tilt_deg = Eigen::Vector2d(0.4, -0.2);
+  o.c_encoder_scale = 1.005;
+  simulateDataset(o, dir);
+  // batch --jsonl: the axis as report.json has it.
+  const auto out = test::scratchDir("regress_c_axis_batch");
+  const auto batch = runCli("batch " + test::shellQuote(dir.string()) + " --out-root " + test::shellQuote(out.string()) +
+                            " --jsonl " + test::shellQuote((out / "runs.jsonl").string()));
+  INFO(batch.output);
+  const auto line = nlohmann::json::parse(readFile(out / "runs.jsonl"));
+  REQUIRE(line.contains("c_axis"));
+  CHECK(line["c_axis"]["sensor"] == "before_c");
+  CHECK(line["c_axis"]["status"] == "ok");
+  CHECK(line["c_axis"]["encoder_scale"].get<double>() == Approx(1.005).margin(0.003));
+  fs::remove_all(out);
+
+  const fs::path file = dir / "expected.yaml";
+  writeFileAtomically(file, "format: gantrycal-expected/1\nexit_code: 0\n");
+
+  // An expectation written before the axis was stored: the axis is listed, not failed.
+  const RegressionResult before = runRegression(dir, false);
+  CHECK(before.ok);
+  CHECK(rowOf(before, "C axis").expected == "(not stored)");
+  CHECK(rowOf(before, "C axis").actual == "measured");
+
+  // --update stores it as calibration.yaml says it (the encoder's scale near the truth's 1.005).
+  REQUIRE(runRegression(dir, true).ok);
+  const Expectation stored = loadExpectation(file);
+  REQUIRE(stored.c_axis);
+  CHECK_FALSE(stored.c_axis->tcp_on_axis);
+  CHECK(stored.c_axis->encoder_scale == Approx(1.005).margin(0.003));
+  CHECK((stored.c_axis->tcp_offset_mm.head<2>() - Eigen::Vector2d(30.0, 12.0)).norm() < 0.5);
+  CHECK_THAT(readFile(file), Contains("c_axis:\n  direction: [") && Contains("c_axis_deg: 0.002"));
+  const RegressionResult same = runRegression(dir, false);
+  CHECK(same.ok);
+  CHECK(rowOf(same, "C axis").actual == "measured");
+  CHECK(rowOf(same, "C axis vs expected (deg)").ok);
+
+  // Each quantity moved just past its tolerance fails alone, and only its row.
+  auto failsOnly = [&](const std::string& quantity, const std::function<void(Expectation&)>& move) {
+    Expectation e = stored;
+    move(e);
+    saveExpectation(e, file);
+    const RegressionResult r = runRegression(dir, false);
+    CHECK_FALSE(r.ok);
+    for (const auto& row : r.rows) {
+      INFO(row.quantity << ": " << row.actual << " (" << row.limit << ")");
+      CHECK(row.ok == (row.quantity != quantity));
+    }
+  };
+  failsOnly("C axis vs expected (deg)", [](Expectation& e) {
+    e.c_axis->direction = Eigen::AngleAxisd(0.003 / calib::kDegPerRad, Eigen::Vector3d::UnitX()) * e.c_axis->direction;
+  });
+  failsOnly("TCP offset vs expected (mm)", [](Expectation& e) { e.c_axis->tcp_offset_mm.y() += 0.012; });
+  failsOnly("encoder scale vs expected", [](Expectation& e) { e.c_axis->encoder_scale -= 1.2e-5; });
+  // Stored as the TCP on the axis while this run measured an offset: the state row fails.
+  failsOnly("C axis", [](Expectation& e) {
+    ExpectedCAxis on_axis;
+    on_axis.tcp_on_axis = true;
+    e.c_axis = on_axis;
+  });
+  // The tolerances are kept by --update.
+  {
+    Expectation e = stored;
+    e.tolerance_encoder_scale = 2e-5;
+    e.truth_encoder_scale = 0.003;
+    saveExpectation(e, file);
+    REQUIRE(runRegression(dir, true).ok);
+    const Expectation kept = loadExpectation(file);
+    CHECK(kept.tolerance_encoder_scale == 2e-5);
+    CHECK(kept.truth_encoder_scale == 0.003);
+  }
+
+  // Against truth.yaml: within bounds of a few sigma it passes; a bound tighter than the error fails.
+  Expectation e = stored;
+  e.truth_c_axis_deg = 0.5;
+  e.truth_tcp_offset_mm = 0.5;
+  e.truth_encoder_scale = 0.003;
+  saveExpectation(e, file);
+  const RegressionResult truthful = runRegression(dir, false);
+  CHECK(truthful.ok);
+  const double tilt_error_deg = std::stod(rowOf(truthful, "C axis vs truth (deg)").actual);
+  CHECK(tilt_error_deg > 0.0);
+  CHECK(rowOf(truthful, "encoder scale vs truth").expected == "1.0050000");
+  e.truth_c_axis_deg = tilt_error_deg / 2;
+  saveExpectation(e, file);
+  CHECK_FALSE(rowOf(runRegression(dir, false), "C axis vs truth (deg)").ok);
+
+  // Bounds on an axis where the dataset has none: said, not skipped.
+  const auto plain = test::scratchDir("regress_c_axis_none");
+  o.c_axis = false;
+  simulateDataset(o, plain);
+  writeFileAtomically(plain / "expected.yaml",
+                      "format: gantrycal-expected/1\nexit_code: 0\ntruth:\n  c_axis_deg: 0.1\n");
+  const RegressionResult none = runRegression(plain, false);
+  CHECK_FALSE(none.ok);
+  CHECK(rowOf(none, "C axis vs truth").actual == "truth.yaml: none, run: none");
 }

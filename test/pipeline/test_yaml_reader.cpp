@@ -110,8 +110,32 @@ TEST_CASE("expected.yaml is read strictly: unknown keys refused, file:line:key n
 
   const std::string f = file.string();
   CHECK(errorOfFile("format: gantrycal-expected/1\nexitcode: 0\n") ==
-        f + ":2: 'exitcode': unknown key; the keys allowed here are: check_max_mm, check_mean_mm, error_contains, "
-            "exit_code, format, rotation, set, tolerance, translation, truth");
+        f + ":2: 'exitcode': unknown key; the keys allowed here are: c_axis, check_max_mm, check_mean_mm, "
+            "error_contains, exit_code, format, rotation, set, tolerance, translation, truth");
+  // The C axis (regression.h): the axis's three values, or the TCP on it alone.
+  writeFileAtomically(file,
+                      "format: gantrycal-expected/1\nc_axis:\n  direction: [0, 0.6, 0.8]\n  tcp_offset: [20, 0, 0]\n"
+                      "  encoder_scale: 1.002\ntolerance:\n  encoder_scale: 0.0001\ntruth:\n  c_axis_deg: 0.2\n");
+  const Expectation axis = loadExpectation(file);
+  REQUIRE(axis.c_axis);
+  CHECK(axis.c_axis->direction.y() == 0.6);
+  CHECK(axis.c_axis->tcp_offset_mm.x() == 20.0);
+  CHECK(axis.c_axis->encoder_scale == 1.002);
+  CHECK(axis.tolerance_encoder_scale == 0.0001);
+  CHECK(axis.tolerance_c_axis_deg == 0.002);  // the default
+  CHECK(axis.truth_c_axis_deg == 0.2);
+  CHECK(!axis.truth_encoder_scale);
+  writeFileAtomically(file, "format: gantrycal-expected/1\nc_axis: {tcp_on_axis: true}\n");
+  CHECK(loadExpectation(file).c_axis->tcp_on_axis);
+  CHECK(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  direction: [0, 0, 2]\n  tcp_offset: [1, 0, 0]\n"
+                    "  encoder_scale: 1\n") ==
+        f + ":3: 'c_axis.direction': expected a unit vector (calibration.yaml's c_axis.direction), got one of length 2");
+  CHECK_THAT(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  direction: [0, 0, 1]\n  tcp_offset: [1, 0, 0]\n"),
+             Contains("'c_axis.encoder_scale': missing"));
+  CHECK_THAT(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  tcp_on_axis: true\n  encoder_scale: 1\n"),
+             Contains(f + ":4: 'c_axis.encoder_scale': a run that found the TCP on the axis measured no axis"));
+  CHECK_THAT(errorOfFile("format: gantrycal-expected/1\ntruth:\n  axis_deg: 1\n"),
+             Contains("'truth.axis_deg': unknown key"));
   CHECK_THAT(errorOfFile("format: gantrycal-expected/1\ntolerance:\n  rotation: 1\n"),
              Contains(f + ":3: 'tolerance.rotation': unknown key"));
   CHECK(errorOfFile("format: gantrycal-expected/1\ntranslation: [1, 2]\n") ==

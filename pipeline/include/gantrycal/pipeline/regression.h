@@ -18,6 +18,22 @@
 //   truth:                            # optional: bounds against truth.yaml
 //     rotation_deg: 0.01
 //     translation_mm: 0.05
+//
+// A dataset with a C axis (dataset.yaml's c_axis) whose run measured one also stores it, as
+// calibration.yaml's c_axis says it (both mountings), and its tolerances and truth bounds:
+//
+//   c_axis:                           # or c_axis: {tcp_on_axis: true} (nothing measured)
+//     direction: [ux, uy, uz]         # the axis in base, unit
+//     tcp_offset: [x, y, z]           # the TCP from the axis at C = 0, base, mm
+//     encoder_scale: 1.0002
+//   tolerance:
+//     c_axis_deg: 0.002               # the direction's turn from the stored one
+//     tcp_offset_mm: 0.01
+//     encoder_scale: 0.00001
+//   truth:
+//     c_axis_deg: 0.2
+//     tcp_offset_mm: 0.3
+//     encoder_scale: 0.001
 #include <gantrycal/pipeline/runner.h>
 
 #include <Eigen/Core>
@@ -29,6 +45,14 @@
 #include <vector>
 
 namespace gantrycal::pipeline {
+
+/// expected.yaml's c_axis: the C axis a run measured (calibration.yaml's c_axis).
+struct ExpectedCAxis {
+  bool tcp_on_axis = false;  ///< the run found the TCP on the axis: nothing else is stored
+  Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< unit, base
+  Eigen::Vector3d tcp_offset_mm = Eigen::Vector3d::Zero();
+  double encoder_scale = 1.0;
+};
 
 struct Expectation {
   int exit_code = 0;
@@ -43,6 +67,14 @@ struct Expectation {
   double tolerance_check_mm = 0.005;
   std::optional<double> truth_rotation_deg;
   std::optional<double> truth_translation_mm;
+  /// Unset: not stored (no C axis, or an expected.yaml written before gantrycal 0.2.10).
+  std::optional<ExpectedCAxis> c_axis;
+  double tolerance_c_axis_deg = 0.002;
+  double tolerance_tcp_offset_mm = 0.01;
+  double tolerance_encoder_scale = 1e-5;
+  std::optional<double> truth_c_axis_deg;
+  std::optional<double> truth_tcp_offset_mm;
+  std::optional<double> truth_encoder_scale;
 };
 
 /// An expected.yaml that cannot be read: the message names the file, the line and the key.

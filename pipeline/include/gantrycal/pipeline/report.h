@@ -20,6 +20,10 @@ std::string calibrationYaml(const CalibrationRun& run);
 /// report.json (format gantrycal-report/1): everything the run found, ok or not.
 nlohmann::json reportJson(const CalibrationRun& run);
 
+/// report.json's c_axis (docs/outputs.md) of a dataset with a C axis, ok or not (also in
+/// `batch --jsonl`); null when the run has none.
+nlohmann::json cAxisReportJson(const CalibrationRun& run);
+
 /// The captures array of report.json (also written by `inspect`).
 nlohmann::json capturesJson(const Dataset& dataset, const std::vector<CaptureResult>& captures,
                             const std::optional<calib::SolveResult>& solve);

@@ -132,6 +132,16 @@ struct CalibrationRun {
   /// and the axis from the captures at their C angles and the touches at theirs. `c_axis` then
   /// holds its axis when it succeeded.
   std::optional<calib::SensorAfterCResult> after_c;
+
+  /// The C axis this run measured, as calibration.yaml's c_axis writes it: before C the touches'
+  /// axis (ok, or tool_on_axis: the TCP found on it), after C the axis the sensor turns about
+  /// (when that solve succeeded); null otherwise (no C axis, or its fit refused).
+  const calib::ToolAxisResult* measuredCAxis() const {
+    if (after_c) return after_c->ok() ? &after_c->axis : nullptr;
+    if (!c_axis) return nullptr;
+    const calib::ToolAxisStatus st = c_axis->status;
+    return st == calib::ToolAxisStatus::ok || st == calib::ToolAxisStatus::tool_on_axis ? &*c_axis : nullptr;
+  }
 };
 
 /// Runs load, segment, extract, plane and interpolate on every capture, `options.threads` at a time.
