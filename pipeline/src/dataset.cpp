@@ -698,6 +698,15 @@ Dataset loadSetup(const fs::path& file) {
                  std::string(key) + "' (or calibrate a finished dataset.yaml with `gantrycal calibrate`)");
     }
   }
+  if (root["c_axis"]) {
+    // A sensor before C captures as without one, so a session at C = 0 is a whole calibration; its
+    // axis needs touches at C angles, which the assistant does not take yet.
+    r.fail(root["c_axis"], "c_axis",
+           "the assistant does not take a C axis yet; remove 'c_axis' and make the session at C = 0 "
+           "(a sensor before C captures as without one), then add c_axis and the touches at other C "
+           "angles (each with its c_deg) to the dataset.yaml it writes and run `gantrycal calibrate` "
+           "(docs/dataset-format.md, \"A C axis\"); a sensor after C: write dataset.yaml by hand");
+  }
   r.expectKeys(root, "", {"format", "units", "mounting", "sensor", "board", "tool_rotation", "robot_axes"});
   Dataset ds;
   ds.file = file;

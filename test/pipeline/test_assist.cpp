@@ -391,6 +391,12 @@ TEST_CASE("assist setup: dataset.yaml's keys without captures and touches", "[as
                       "format: gantrycal-dataset/1\nboard:\n  pattern: circles\n  rows: 4\n  cols: 5\n"
                       "  spacing: 20\ncaptures: []\n");
   CHECK_THROWS_WITH(loadSetup(dir / "with_captures.yaml"), Contains("a setup has no captures or touches"));
+  // A C axis: said at its line, with how to make the session anyway.
+  writeFileAtomically(dir / "with_c.yaml", "format: gantrycal-dataset/1\nboard:\n  pattern: circles\n  rows: 4\n"
+                                           "  cols: 5\n  spacing: 20\nc_axis: {sensor: before_c}\n");
+  CHECK_THROWS_WITH(loadSetup(dir / "with_c.yaml"),
+                    Contains((dir / "with_c.yaml").string() + ":7: 'c_axis': the assistant does not take a C axis yet") &&
+                        Contains("make the session at C = 0") && Contains("run `gantrycal calibrate`"));
   writeFileAtomically(dir / "unknown.yaml", "format: gantrycal-dataset/1\nbord: {}\n");
   CHECK_THROWS_AS(loadSetup(dir / "unknown.yaml"), DatasetError);
 }
