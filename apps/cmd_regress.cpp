@@ -112,7 +112,8 @@ Command addRegressCommand(CLI::App& root) {
       spdlog::info("     {:<32} {:>14} {:>14} {:>16}", "quantity", "expected", "actual", "limit");
       for (const auto& row : r.rows) {
         spdlog::info("  {}  {:<32} {:>14} {:>14} {:>16}", row.ok ? " " : "!", row.quantity, row.expected,
-                     row.actual.size() > 14 ? row.actual.substr(0, 11) + "..." : row.actual, row.limit);
+                     // A failed row's value in full: it may be what says why (a state, a refusal).
+                     row.ok && row.actual.size() > 14 ? row.actual.substr(0, 11) + "..." : row.actual, row.limit);
       }
       if (!r.ok && !r.error.empty()) spdlog::info("     run error: {}", r.error);
     }

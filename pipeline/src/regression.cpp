@@ -35,8 +35,14 @@ YAML::Node given(const YAML::Node& map, const char* key) {
 
 /// expected.yaml's c_axis (regression.h): tcp_on_axis: true alone, or the axis's three values.
 ExpectedCAxis readCAxis(const YamlReader& r, const YAML::Node& node) {
-  r.expectKeys(node, "c_axis", {"tcp_on_axis", "direction", "tcp_offset", "encoder_scale"});
+  r.expectKeys(node, "c_axis", {"sensor", "tcp_on_axis", "direction", "tcp_offset", "encoder_scale"});
   ExpectedCAxis a;
+  if (const YAML::Node n = given(node, "sensor")) {
+    a.sensor = r.string(n, "c_axis.sensor");
+    if (a.sensor != "before_c" && a.sensor != "after_c") {
+      r.fail(n, "c_axis.sensor", "expected before_c or after_c, got '" + a.sensor + "'");
+    }
+  }
   if (const YAML::Node n = given(node, "tcp_on_axis")) a.tcp_on_axis = r.boolean(n, "c_axis.tcp_on_axis");
   if (a.tcp_on_axis) {
     for (const char* key : {"direction", "tcp_offset", "encoder_scale"}) {
@@ -50,13 +56,18 @@ ExpectedCAxis readCAxis(const YamlReader& r, const YAML::Node& node) {
   }
   const YAML::Node direction = r.required(node, "c_axis", "direction");
   a.direction = r.vector3(direction, "c_axis.direction");
-  if (std::abs(a.direction.norm() - 1.0) > 1e-6) {
+  if (std::abs(a.direction.norm() - 1.0) > 1e-3) {
     r.fail(direction, "c_axis.direction",
-           fmt::format("expected a unit vector (calibration.yaml's c_axis.direction), got one of length {:.6g}",
+           fmt::format("expected a unit vector (calibration.yaml's c_axis.direction), got one of length {:.9f}",
                        a.direction.norm()));
   }
+  a.direction.normalize();
   a.tcp_offset_mm = r.vector3(r.required(node, "c_axis", "tcp_offset"), "c_axis.tcp_offset", "mm");
   a.encoder_scale = r.number(r.required(node, "c_axis", "encoder_scale"), "c_axis.encoder_scale");
+  if (a.direction.z() < 0.0) {  // the same turn, as the solves write it (tool_axis.h: z positive)
+    a.direction = -a.direction;
+    a.encoder_scale = -a.encoder_scale;
+  }
   return a;
 }
 
@@ -137,6 +148,7 @@ void saveExpectation(const Expectation& e, const fs::path& file) {
   };
   if (e.c_axis) {
     out << YAML::Key << "c_axis" << YAML::Value << YAML::BeginMap;
+    if (!e.c_axis->sensor.empty()) out << YAML::Key << "sensor" << YAML::Value << e.c_axis->sensor;
     if (e.c_axis->tcp_on_axis) {
       out << YAML::Key << "tcp_on_axis" << YAML::Value << true;
     } else {
@@ -246,10 +258,22 @@ void addRow(Rows& rows, std::string quantity, std::string expected, std::string 
   rows.push_back({std::move(quantity), std::move(expected), std::move(actual), std::move(limit), ok});
 }
 
-/// The angle between two axis directions, deg (either sign of one: an axis).
+/// The angle between two axis directions, deg. Both are as the solves write them (z positive, the
+/// turn's sense in the encoder scale's sign), so a direction turned round is 180 deg off.
 double axisAngleDeg(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
-  return std::atan2(a.cross(b).norm(), std::abs(a.dot(b))) * calib::kDegPerRad;
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * calib::kDegPerRad;
 }
+
+/// The two TCP offsets' difference across `axis` (unit): the offset is perpendicular to its own
+/// axis, so along it the difference is only the tilt's error times the radius, which the
+/// direction's row holds; across it is what tcp_offset_sigma_mm states.
+double offsetAcrossDistance(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d d = a - b;
+  return (d - d.dot(axis) * axis).norm();
+}
+
+/// Which side of C the run's sensor is: after_c when that solve ran, else before_c.
+std::string sensorSide(const CalibrationRun& run) { return run.after_c ? "after_c" : "before_c"; }
 
 /// A distance within its bound: "0", the distance, "<= bound".
 void addDistance(Rows& rows, std::string quantity, double d, double bound) {
@@ -268,8 +292,12 @@ std::string cAxisState(const CalibrationRun& run) {
     return a->status == calib::ToolAxisStatus::tool_on_axis ? "TCP on the axis" : "measured";
   }
   if (run.c_axis) return std::string("not measured (") + calib::toolAxisStatusName(run.c_axis->status) + ")";
+  if (run.dataset.c_axis) return "not measured (no touch away from C = 0)";
   return "none";
 }
+
+/// expected.yaml's state of the axis, as cAxisState says a run's.
+std::string storedState(const ExpectedCAxis& a) { return a.tcp_on_axis ? "TCP on the axis" : "measured"; }
 
 void compareWithExpected(const Expectation& e, const calib::Calibration& s, Rows& rows) {
   if (e.rotation) {
@@ -300,14 +328,18 @@ void compareCAxis(const Expectation& e, const CalibrationRun& run, Rows& rows) {
     if (a) addRow(rows, "C axis", "(not stored)", cAxisState(run), "--update stores it", true);
     return;
   }
-  const std::string stored = e.c_axis->tcp_on_axis ? "TCP on the axis" : "measured";
+  const std::string stored = storedState(*e.c_axis);
   const std::string state = cAxisState(run);
   addRow(rows, "C axis", stored, state, "equal", state == stored);
+  if (!e.c_axis->sensor.empty() && a) {
+    const std::string side = sensorSide(run);
+    addRow(rows, "C axis sensor", e.c_axis->sensor, side, "equal", side == e.c_axis->sensor);
+  }
   if (state != stored || e.c_axis->tcp_on_axis) return;
   addDistance(rows, "C axis vs expected (deg)", axisAngleDeg(e.c_axis->direction, a->direction_base),
               e.tolerance_c_axis_deg);
-  addDistance(rows, "TCP offset vs expected (mm)", (e.c_axis->tcp_offset_mm - a->offset_mm).norm(),
-              e.tolerance_tcp_offset_mm);
+  addDistance(rows, "TCP offset vs expected (mm)",
+              offsetAcrossDistance(e.c_axis->tcp_offset_mm, a->offset_mm, a->direction_base), e.tolerance_tcp_offset_mm);
   addScale(rows, "encoder scale vs expected", e.c_axis->encoder_scale, a->encoder_scale, e.tolerance_encoder_scale);
 }
 
@@ -344,7 +376,8 @@ void compareWithTruth(const Expectation& e, const CalibrationRun& run, const fs:
                 *e.truth_c_axis_deg);
   }
   if (e.truth_tcp_offset_mm) {
-    addDistance(rows, "TCP offset vs truth (mm)", (truth.c_axis->tcp_offset_mm - a->offset_mm).norm(),
+    addDistance(rows, "TCP offset vs truth (mm)",
+                offsetAcrossDistance(truth.c_axis->tcp_offset_mm, a->offset_mm, a->direction_base),
                 *e.truth_tcp_offset_mm);
   }
   if (e.truth_encoder_scale) {
@@ -371,6 +404,7 @@ Expectation updatedExpectation(const Expectation& expected, const CalibrationRun
   }
   if (const calib::ToolAxisResult* a = run.measuredCAxis()) {
     ExpectedCAxis stored;
+    stored.sensor = sensorSide(run);
     stored.tcp_on_axis = a->status == calib::ToolAxisStatus::tool_on_axis;
     if (!stored.tcp_on_axis) {
       stored.direction = a->direction_base;

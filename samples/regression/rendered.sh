@@ -69,8 +69,9 @@ scene noisy_tof          -- --seed 113 --depth-noise 1.0 --dark-depth-noise-fact
 # A rotary C axis (issue 29), leaning 0.3 deg towards +X and 0.2 deg towards -Y, the TCP 31.6 mm off
 # it, the encoder reading 0.1 % short. Before C the tool turns and the sensor does not: the first
 # contact's marker touched at six C angles gives the axis, the TCP's offset and the encoder's scale.
-# Their truth bounds in expected.yaml are about 4 of the calibration's printed 1 sigma (this draw's
-# encoder scale lies 3.5 sigma from the truth; after C the captures measure the axis 15x better).
+# Their truth bounds in expected.yaml are about 4 of the calibration's printed 1 sigma (the tilt's,
+# the offset's across the axis over its two directions, the encoder scale's; this draw's encoder
+# scale lies 3.5 sigma from the truth); after C the captures measure the axis 15x better.
 scene c_axis_before      -- --seed 114 --c-axis before_c --c-offset 30,10,0 --c-tilt 0.3,-0.2 --c-scale 1.001
 # After C the sensor turns with the tool: the origin and the first move captured again at C = 90,
 # 180 and 270 (the chessboard numbered as each turned view shows it, renumbered from the moves).

@@ -1178,9 +1178,10 @@ TEST_CASE("c axis: regress stores the axis and fails when its direction, the TCP
   const Expectation stored = loadExpectation(file);
   REQUIRE(stored.c_axis);
   CHECK_FALSE(stored.c_axis->tcp_on_axis);
+  CHECK(stored.c_axis->sensor == "before_c");
   CHECK(stored.c_axis->encoder_scale == Approx(1.005).margin(0.003));
   CHECK((stored.c_axis->tcp_offset_mm.head<2>() - Eigen::Vector2d(30.0, 12.0)).norm() < 0.5);
-  CHECK_THAT(readFile(file), Contains("c_axis:\n  direction: [") && Contains("c_axis_deg: 0.002"));
+  CHECK_THAT(readFile(file), Contains("c_axis:\n  sensor: before_c\n  direction: [") && Contains("c_axis_deg: 0.002"));
   const RegressionResult same = runRegression(dir, false);
   CHECK(same.ok);
   CHECK(rowOf(same, "C axis").actual == "measured");
@@ -1203,6 +1204,16 @@ TEST_CASE("c axis: regress stores the axis and fails when its direction, the TCP
   });
   failsOnly("TCP offset vs expected (mm)", [](Expectation& e) { e.c_axis->tcp_offset_mm.y() += 0.012; });
   failsOnly("encoder scale vs expected", [](Expectation& e) { e.c_axis->encoder_scale -= 1.2e-5; });
+  // The direction turned round alone is the turn the other way (read as -u with -scale, z up).
+  failsOnly("encoder scale vs expected", [](Expectation& e) { e.c_axis->direction = -e.c_axis->direction; });
+  failsOnly("C axis sensor", [](Expectation& e) { e.c_axis->sensor = "after_c"; });
+  {  // ... and with the scale's sign too it is the same turn: nothing moved.
+    Expectation e = stored;
+    e.c_axis->direction = -e.c_axis->direction;
+    e.c_axis->encoder_scale = -e.c_axis->encoder_scale;
+    saveExpectation(e, file);
+    CHECK(runRegression(dir, false).ok);
+  }
   // Stored as the TCP on the axis while this run measured an offset: the state row fails.
   failsOnly("C axis", [](Expectation& e) {
     ExpectedCAxis on_axis;
@@ -1236,9 +1247,27 @@ TEST_CASE("c axis: regress stores the axis and fails when its direction, the TCP
   saveExpectation(e, file);
   CHECK_FALSE(rowOf(runRegression(dir, false), "C axis vs truth (deg)").ok);
 
+  // The TCP on the axis (no offset): stored as such, and compared as such.
+  const auto on_axis = test::scratchDir("regress_c_axis_on_axis");
+  o.c_offset_mm = Eigen::Vector3d::Zero();
+  simulateDataset(o, on_axis);
+  writeFileAtomically(on_axis / "expected.yaml", "format: gantrycal-expected/1\nexit_code: 0\n");
+  REQUIRE(runRegression(on_axis, true).ok);
+  CHECK_THAT(readFile(on_axis / "expected.yaml"), Contains("c_axis:\n  sensor: before_c\n  tcp_on_axis: true\n"));
+  const RegressionResult on = runRegression(on_axis, false);
+  CHECK(on.ok);
+  CHECK(rowOf(on, "C axis").actual == "TCP on the axis");
+  Expectation measured = loadExpectation(on_axis / "expected.yaml");
+  measured.c_axis = stored.c_axis;  // stored as measured: the run's TCP on the axis fails the state row
+  saveExpectation(measured, on_axis / "expected.yaml");
+  const RegressionResult moved_off = runRegression(on_axis, false);
+  CHECK_FALSE(moved_off.ok);
+  CHECK_FALSE(rowOf(moved_off, "C axis").ok);
+
   // Bounds on an axis where the dataset has none: said, not skipped.
   const auto plain = test::scratchDir("regress_c_axis_none");
   o.c_axis = false;
+  o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
   simulateDataset(o, plain);
   writeFileAtomically(plain / "expected.yaml",
                       "format: gantrycal-expected/1\nexit_code: 0\ntruth:\n  c_axis_deg: 0.1\n");

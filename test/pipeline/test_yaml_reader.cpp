@@ -127,9 +127,26 @@ TEST_CASE("expected.yaml is read strictly: unknown keys refused, file:line:key n
   CHECK(!axis.truth_encoder_scale);
   writeFileAtomically(file, "format: gantrycal-expected/1\nc_axis: {tcp_on_axis: true}\n");
   CHECK(loadExpectation(file).c_axis->tcp_on_axis);
+  // A direction rounded by hand is taken (made unit); one pointing down is the same turn as its
+  // opposite with the scale's sign turned.
+  writeFileAtomically(file, "format: gantrycal-expected/1\nc_axis:\n  sensor: after_c\n  direction: [0, 0, -0.9999]\n"
+                            "  tcp_offset: [1, 0, 0]\n  encoder_scale: 1.001\n");
+  const Expectation down = loadExpectation(file);
+  CHECK(down.c_axis->sensor == "after_c");
+  CHECK(down.c_axis->direction.isApprox(Eigen::Vector3d::UnitZ()));
+  CHECK(down.c_axis->encoder_scale == -1.001);
+  CHECK_THAT(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  sensor: before\n  tcp_on_axis: true\n"),
+             Contains("'c_axis.sensor': expected before_c or after_c, got 'before'"));
+  // Without a C axis nothing of one is written: such an expected.yaml keeps its bytes.
+  Expectation plain;
+  plain.translation_mm = Eigen::Vector3d(1, 2, 3);
+  saveExpectation(plain, file);
+  CHECK(readFile(file).find("c_axis") == std::string::npos);
+  CHECK(readFile(file).find("encoder_scale") == std::string::npos);
   CHECK(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  direction: [0, 0, 2]\n  tcp_offset: [1, 0, 0]\n"
                     "  encoder_scale: 1\n") ==
-        f + ":3: 'c_axis.direction': expected a unit vector (calibration.yaml's c_axis.direction), got one of length 2");
+        f + ":3: 'c_axis.direction': expected a unit vector (calibration.yaml's c_axis.direction), got one of length "
+            "2.000000000");
   CHECK_THAT(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  direction: [0, 0, 1]\n  tcp_offset: [1, 0, 0]\n"),
              Contains("'c_axis.encoder_scale': missing"));
   CHECK_THAT(errorOfFile("format: gantrycal-expected/1\nc_axis:\n  tcp_on_axis: true\n  encoder_scale: 1\n"),

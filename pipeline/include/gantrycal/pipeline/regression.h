@@ -19,16 +19,19 @@
 //     rotation_deg: 0.01
 //     translation_mm: 0.05
 //
-// A dataset with a C axis (dataset.yaml's c_axis) whose run measured one also stores it, as
-// calibration.yaml's c_axis says it (both mountings), and its tolerances and truth bounds:
+// A dataset with a C axis (dataset.yaml's c_axis) whose run measured one also stores it: the
+// sensor's side and calibration.yaml's c_axis direction, tcp_offset and encoder_scale (both
+// mountings), and its tolerances and truth bounds:
 //
-//   c_axis:                           # or c_axis: {tcp_on_axis: true} (nothing measured)
-//     direction: [ux, uy, uz]         # the axis in base, unit
+//   c_axis:                           # or c_axis: {sensor: before_c, tcp_on_axis: true} (nothing measured)
+//     sensor: before_c                # or after_c (optional when read: then not compared)
+//     direction: [ux, uy, uz]         # the axis in base, unit (within 1e-3; one with z < 0 is
+//                                     # read as -direction with -encoder_scale, the same turn)
 //     tcp_offset: [x, y, z]           # the TCP from the axis at C = 0, base, mm
 //     encoder_scale: 1.0002
 //   tolerance:
 //     c_axis_deg: 0.002               # the direction's turn from the stored one
-//     tcp_offset_mm: 0.01
+//     tcp_offset_mm: 0.01             # the offsets' difference across the run's axis
 //     encoder_scale: 0.00001
 //   truth:
 //     c_axis_deg: 0.2
@@ -48,6 +51,7 @@ namespace gantrycal::pipeline {
 
 /// expected.yaml's c_axis: the C axis a run measured (calibration.yaml's c_axis).
 struct ExpectedCAxis {
+  std::string sensor;        ///< "before_c" or "after_c"; empty: not compared
   bool tcp_on_axis = false;  ///< the run found the TCP on the axis: nothing else is stored
   Eigen::Vector3d direction = Eigen::Vector3d::UnitZ();  ///< unit, base
   Eigen::Vector3d tcp_offset_mm = Eigen::Vector3d::Zero();

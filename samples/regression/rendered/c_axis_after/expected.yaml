@@ -5,6 +5,7 @@ translation: [48.3092756161, -31.701888159, 62.3921172982]
 check_mean_mm: 0.0870651866273
 check_max_mm: 0.137956344524
 c_axis:
+  sensor: after_c
   direction: [0.00524515350468, -0.00354194176346, 0.999979971306]
   tcp_offset: [29.9952459728, 10.0019851476, -0.121905662237]
   encoder_scale: 1.00099989927
@@ -20,4 +21,4 @@ truth:
   translation_mm: 0.6
   c_axis_deg: 0.015
   tcp_offset_mm: 0.1
-  encoder_scale: 5e-05
+  encoder_scale: 2.5e-05

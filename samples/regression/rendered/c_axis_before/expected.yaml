@@ -5,6 +5,7 @@ translation: [48.3258982624, -31.5763474907, 62.4518502584]
 check_mean_mm: 0.176467993139
 check_max_mm: 0.429581950014
 c_axis:
+  sensor: before_c
   direction: [0.00368896419405, -0.00328808186389, 0.999987789956]
   tcp_offset: [29.9924557374, 9.86253261106, -0.0782132356837]
   encoder_scale: 1.00239221688
@@ -19,5 +20,5 @@ truth:
   rotation_deg: 0.1
   translation_mm: 0.6
   c_axis_deg: 0.2
-  tcp_offset_mm: 0.2
+  tcp_offset_mm: 0.17
   encoder_scale: 0.0016
