@@ -183,7 +183,7 @@ TEST_CASE("the touch noise measured from the checks holds when the prediction's 
   const double predicted = 0.04, touch = 0.05;
   double sum = 0.0;
   int failed = 0;
-  const int draws = 400;
+  const int draws = 2000;
   for (int seed = 1; seed <= draws; ++seed) {
     std::mt19937 rng(static_cast<std::uint32_t>(seed));
     std::normal_distribution<double> noise(0.0, std::hypot(predicted, touch));
@@ -202,13 +202,14 @@ TEST_CASE("the touch noise measured from the checks holds when the prediction's 
   }
   const double mean = sum / draws;
   INFO("mean measured touch noise " << mean << " mm, gate failed " << failed << " of " << draws);
-  // 0.044 mm here (16 checks: their deviations about their own median are a little smaller than
-  // about the truth, and a median of 48 is a noisy scale); 0.018 mm when each check's predicted
-  // variance was subtracted before the median.
-  CHECK(mean == Approx(touch).epsilon(0.12));
-  // 7 of the 400 good draws fail here, where the measured noise came out low by chance (60, 15 %,
-  // with the estimate above that was 0.018 mm); at the gate's quantiles alone about 0.4 % would.
-  CHECK(failed <= 8);
+  // About 0.0447 mm over many draws (16 checks: their deviations about their own median are a
+  // little smaller than about the truth); 0.018 mm when each check's predicted variance was
+  // subtracted before the median.
+  CHECK(mean > 0.042);
+  CHECK(mean < 0.048);
+  // About 3 % of good draws fail (where the measured noise, a median of 48 squares, comes out low
+  // by chance); 15 % did with the estimate that was 0.018 mm.
+  CHECK(failed < draws / 20);
 
   // The predicted error alone explaining the scatter measures no touch noise beyond it.
   std::vector<CheckResult> quiet(8);
@@ -218,4 +219,31 @@ TEST_CASE("the touch noise measured from the checks holds when the prediction's 
     setError(quiet[k], Eigen::Vector3d::Constant(0.001 * static_cast<double>(k)));
   }
   CHECK(gateChecks(quiet, {}).touch_measured_mm == 0.0);
+}
+
+TEST_CASE("a check off by a marker pitch or by 0.3 mm stands out among touches as noisy as their prior",
+          "[calib][check_gate]") {
+  // 16 checks, 0.01 mm predicted error, touches of the prior's 0.03 mm; one check off by 15 mm (a
+  // wrong marker index) or by 0.3 mm in a random direction (a bad touch).
+  auto named = [](double off_mm, int draws) {
+    int found = 0;
+    for (int seed = 1; seed <= draws; ++seed) {
+      std::mt19937 rng(static_cast<std::uint32_t>(1000 + seed));
+      std::normal_distribution<double> noise(0.0, std::hypot(0.01, 0.03));
+      std::vector<CheckResult> checks(16);
+      for (std::size_t k = 0; k < checks.size(); ++k) {
+        checks[k].check = checks[k].marker = static_cast<int>(k);
+        checks[k].captures = 3;
+        setError(checks[k], Eigen::Vector3d(noise(rng), noise(rng), noise(rng)));
+        checks[k].predicted_sigma_mm = Eigen::Vector3d::Constant(0.01);
+      }
+      Eigen::Vector3d direction(noise(rng), noise(rng), noise(rng));
+      setError(checks[5], checks[5].error_mm + off_mm * direction.normalized());
+      const CheckGate gate = gateChecks(checks, {});
+      found += gate.verdict == CheckVerdict::few_checks_off && gate.off.size() == 1 && gate.off[0] == 5 ? 1 : 0;
+    }
+    return found;
+  };
+  CHECK(named(15.0, 200) == 200);
+  CHECK(named(0.3, 200) >= 190);  // 0.3 mm is 5.8 of the 0.052 mm expected per check
 }
