@@ -493,6 +493,18 @@ std::vector<Eigen::Matrix3d> checkCovariances(const Dataset& ds) {
   return out;
 }
 
+/// The same for the contacts: what a contact touched once at a C angle other than 0 carries from
+/// the axis's offset there (prepareCAxis); empty when none does.
+std::vector<Eigen::Matrix3d> contactCovariances(const Dataset& ds) {
+  std::vector<Eigen::Matrix3d> out;
+  if (std::none_of(ds.contacts.begin(), ds.contacts.end(),
+                   [](const TouchEntry& t) { return !t.c_covariance_mm2.isZero(); })) {
+    return out;
+  }
+  for (const auto& t : ds.contacts) out.push_back(t.c_covariance_mm2);
+  return out;
+}
+
 }  // namespace
 
 calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureResult>& captures) {
@@ -509,6 +521,7 @@ calib::HandEyeProblem makeProblem(const Dataset& ds, const std::vector<CaptureRe
   for (const auto& t : ds.contacts) problem.contacts.push_back({ds.board.index(t.marker), t.base_mm});
   for (const auto& t : ds.checks) problem.checks.push_back({ds.board.index(t.marker), t.base_mm});
   problem.check_covariance_mm2 = checkCovariances(ds);
+  problem.contact_covariance_mm2 = contactCovariances(ds);
   return problem;
 }
 
@@ -547,6 +560,7 @@ calib::EyeToHandProblem makeEyeToHandProblem(const Dataset& ds, const std::vecto
   for (const auto& t : ds.contacts) problem.contacts.push_back({ds.board.index(t.marker), t.base_mm});
   for (const auto& t : ds.checks) problem.checks.push_back({ds.board.index(t.marker), t.base_mm});
   problem.check_covariance_mm2 = checkCovariances(ds);
+  problem.contact_covariance_mm2 = contactCovariances(ds);
   return problem;
 }
 

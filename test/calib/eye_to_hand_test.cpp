@@ -480,3 +480,25 @@ TEST_CASE("eye_to_hand: the sensor's scale is measured against the touches and n
     }
   }
 }
+
+TEST_CASE("eye_to_hand: a contact carrying a correction's covariance (a C axis's offset) weighs by it",
+          "[calib][eye_to_hand][c_axis]") {
+  const CellNoise n;
+  int left_out_plain = 0;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    std::mt19937 rng(seed);
+    const Cell cell = makeCell(rng, 1.0);
+    EyeToHandProblem p = makeProblem(cell, n, rng, cornerMarkers(), checkMarkers());
+    p.contacts[3].base_mm += Eigen::Vector3d(0.0, 1.0, 0.0);  // moved by a correction of 0.5 mm sigma
+    const EyeToHandResult plain = solveEyeToHand(p, optionsFor(n));
+    left_out_plain += plain.ok() && !plain.contacts[3].inlier ? 1 : 0;
+    p.contact_covariance_mm2.assign(p.contacts.size(), Eigen::Matrix3d::Zero());
+    p.contact_covariance_mm2[3] = Eigen::Matrix3d::Identity() * 0.25;
+    const EyeToHandResult r = solveEyeToHand(p, optionsFor(n));
+    INFO("seed " << seed << ": " << r.message);
+    REQUIRE(r.ok());
+    CHECK(r.contacts[3].inlier);
+    CHECK(r.outlier_contacts.empty());
+  }
+  CHECK(left_out_plain >= 8);
+}

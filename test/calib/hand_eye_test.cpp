@@ -155,3 +155,49 @@ TEST_CASE("tool_T_sensor maps sensor points into the tool frame", "[calib][hand_
   CHECK(std::string(statusName(Status::no_contact_consensus)) == "no_contact_consensus");
   CHECK(std::string(methodName(Method::paper)) == "paper");
 }
+
+TEST_CASE("a contact carrying a correction's covariance (a C axis's offset) weighs by it and is not called an "
+          "outlier for it",
+          "[calib][hand_eye][c_axis]") {
+  // One contact: the translation rests on it, so its added 0.1 mm per axis is the translation's.
+  {
+    const SyntheticScene scene = goodCellScene(3, 60.0, 1);
+    HandEyeProblem p = makeSyntheticProblem(scene, 7);
+    const SolveResult plain = solveHandEye(p);
+    p.contact_covariance_mm2 = {Eigen::Matrix3d::Identity() * 0.01};
+    const SolveResult weighed = solveHandEye(p);
+    REQUIRE(plain.ok());
+    REQUIRE(weighed.ok());
+    REQUIRE(plain.uncertainty);
+    REQUIRE(weighed.uncertainty);
+    for (int i = 0; i < 3; ++i) {
+      const double added = std::pow(weighed.uncertainty->translation_mm(i), 2) - std::pow(plain.uncertainty->translation_mm(i), 2);
+      CHECK(added == Approx(0.01).epsilon(0.05));
+    }
+  }
+  // Four contacts, the first moved 0.4 mm by a correction whose 1 sigma is 0.2 mm per axis: taken
+  // as touched with that noise, it agrees; with the touch's noise alone it is left out.
+  int left_out_plain = 0, left_out_weighed = 0;
+  for (std::uint32_t seed = 1; seed <= 20; ++seed) {
+    const SyntheticScene scene = goodCellScene(3, 60.0, 4);
+    HandEyeProblem p = makeSyntheticProblem(scene, seed);
+    const SolveResult unmoved = solveHandEye(p);
+    REQUIRE(unmoved.ok());
+    p.contacts[0].base_mm += Eigen::Vector3d(0.4, 0.0, 0.0);
+    const SolveResult plain = solveHandEye(p);
+    p.contact_covariance_mm2.assign(p.contacts.size(), Eigen::Matrix3d::Zero());
+    p.contact_covariance_mm2[0] = Eigen::Matrix3d::Identity() * 0.04;
+    const SolveResult weighed = solveHandEye(p);
+    REQUIRE(weighed.ok());
+    INFO("seed " << seed);
+    left_out_plain += plain.ok() && !plain.contacts[0].inlier ? 1 : 0;
+    left_out_weighed += weighed.contacts[0].inlier ? 0 : 1;
+    CHECK(weighed.contacts[0].disagreement_sigma < 3.0);
+    // Weighed by its 0.2 mm (against 0.03 mm for the others) it moves the translation by a few
+    // hundredths (through the rotation the contacts also inform), where an equal share would
+    // move it by 0.1 mm.
+    CHECK((weighed.translation_mm - unmoved.translation_mm).norm() < 0.05);
+  }
+  CHECK(left_out_plain >= 18);
+  CHECK(left_out_weighed == 0);
+}

@@ -213,6 +213,31 @@ TEST_CASE("c axis: prepareCAxis puts each touch where the TCP stood, from the ax
   const calib::HandEyeProblem problem = makeProblem(p.dataset, {});
   REQUIRE(problem.check_covariance_mm2.size() == 4);
   CHECK(problem.check_covariance_mm2[1].isApprox(p.dataset.checks[1].c_covariance_mm2));
+  CHECK(problem.contact_covariance_mm2.empty());  // no contact touched once away from C = 0
+}
+
+TEST_CASE("c axis: a contact touched once away from C = 0 is moved by the axis and weighed by its error there",
+          "[c_axis][runner]") {
+  CAxisCell cell;
+  Dataset ds = cell.dataset();
+  ds.contacts.push_back(cell.touch({6, 0}, 180.0));
+  const CAxisPreparation p = prepareCAxis(ds, noiseOf(cell.sigma_mm));
+  INFO(p.error);
+  REQUIRE(p.refusal.empty());
+  REQUIRE(p.dataset.contacts.size() == 3);
+  const TouchEntry& turned = p.dataset.contacts[2];
+  CHECK(turned.label == "contacts[7] at C = 180 deg");
+  CHECK((turned.base_mm - cell.markerBase({6, 0})).norm() < 4.0 * cell.sigma_mm + 3.0 * 2.0 * p.axis->offset_sigma_mm);
+  // At a half turn the axis's error is twice its offset's: it weighs the contact in the solves.
+  const double axis_sigma = std::sqrt(turned.c_covariance_mm2.trace() / 2.0);
+  CHECK(axis_sigma == Approx(2.0 * p.axis->offset_sigma_mm).epsilon(0.3));
+  for (const auto& problem_covariances :
+       {makeProblem(p.dataset, {}).contact_covariance_mm2, makeEyeToHandProblem(p.dataset, {}).contact_covariance_mm2}) {
+    REQUIRE(problem_covariances.size() == 3);
+    CHECK(problem_covariances[0].isZero());
+    CHECK(problem_covariances[1].isZero());  // [0, 0] at its 6 angles: the position the fit gives it
+    CHECK(problem_covariances[2].isApprox(turned.c_covariance_mm2));
+  }
 }
 
 TEST_CASE("c axis: prepareCAxis says what the touches cannot give, and refuses a sensor after C", "[c_axis][runner]") {

@@ -67,7 +67,9 @@ std::vector<ContactTerm> buildContactTerms(const HandEyeProblem& problem,
     // The marker's base position eliminated: contact noise plus its mean's sensor noise (the
     // robot's part is modelled by the d_k).
     const double s = noise.sensor_sigma_mm;
-    t.inv_sigma = 1.0 / std::sqrt(noise.contact_sigma_mm * noise.contact_sigma_mm + s * s / w_sum);
+    t.inv_sigma = 1.0 / std::sqrt(noise.contact_sigma_mm * noise.contact_sigma_mm +
+                                  extraTouchVariance(problem.contact_covariance_mm2, static_cast<std::size_t>(c)) +
+                                  s * s / w_sum);
     terms.push_back(std::move(t));
   }
   return terms;

@@ -103,6 +103,8 @@ std::optional<Matrix6d> calibrationCovariance(const HandEyeProblem& problem, con
   HandEyeProblem with = problem;
   with.contacts.clear();
   with.checks.clear();
+  with.contact_covariance_mm2.clear();  // the planned contacts are touched at C = 0
+  with.check_covariance_mm2.clear();
   for (const int marker : markers) {
     for (const auto& o : problem.observations) {
       if (o.capture == 0 && o.marker == marker) {

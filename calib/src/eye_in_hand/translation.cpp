@@ -106,8 +106,8 @@ std::vector<ContactEstimate> estimateContactTranslations(const HandEyeProblem& p
       e.spread_mm = std::max(e.spread_mm, (ct.tool_t_sensor_mm - e.tool_t_sensor_mm).norm());
     }
     const double s = noise.sensor_sigma_mm, r = noise.robot_sigma_mm, q = noise.contact_sigma_mm;
-    e.sigma_mm = std::sqrt(q * q + s * s * sensor_factor / (w_sum * w_sum) +
-                           r * r * robot_factor / (w_sum * w_sum));
+    e.sigma_mm = std::sqrt(q * q + extraTouchVariance(problem.contact_covariance_mm2, c) +
+                           s * s * sensor_factor / (w_sum * w_sum) + r * r * robot_factor / (w_sum * w_sum));
   }
   return estimates;
 }

@@ -326,6 +326,7 @@ struct Touch {
   int contact = 0;
   const EyeToHandMarker* marker = nullptr;
   Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();
+  double extra_var_mm2 = 0.0;  ///< beyond the touch's noise (EyeToHandProblem::contact_covariance_mm2)
 };
 
 struct SetFit {
@@ -335,7 +336,7 @@ struct SetFit {
 };
 
 double touchVar(const Touch& t, double contact_sigma) {
-  return contact_sigma * contact_sigma + t.marker->sigma_mm * t.marker->sigma_mm;
+  return contact_sigma * contact_sigma + t.extra_var_mm2 + t.marker->sigma_mm * t.marker->sigma_mm;
 }
 
 Eigen::Matrix<double, 3, 6> jacobian(const Eigen::Matrix3d& R, const Eigen::Vector3d& x) {
@@ -702,7 +703,8 @@ std::vector<Touch> seenTouches(const EyeToHandProblem& p, const EyeToHandOptions
     const auto it = by_id.find(row.marker);
     if (it != by_id.end()) {
       row.captures = it->second->captures;
-      touches.push_back({static_cast<int>(c), it->second, p.contacts[c].base_mm});
+      touches.push_back({static_cast<int>(c), it->second, p.contacts[c].base_mm,
+                         extraTouchVariance(p.contact_covariance_mm2, c)});
     } else {
       warn(r, WarningKind::contact_unseen,
            o.naming.ofContact(row.contact) + " (" + o.naming.ofMarker(row.marker) +

@@ -3,6 +3,9 @@
 // eye to hand). All lengths are millimetres.
 #include <Eigen/Core>
 
+#include <cstddef>
+#include <vector>
+
 namespace gantrycal::calib {
 
 /// One marker as seen in one capture.
@@ -19,5 +22,13 @@ struct TouchedMarker {
   int marker = 0;
   Eigen::Vector3d base_mm = Eigen::Vector3d::Zero();
 };
+
+/// Touch k's variance beyond the touch's own noise, per axis (mm^2): the mean of the diagonal of
+/// `covariance_mm2[k]` (a correction applied to its position, e.g. a rotary C axis's offset at the
+/// angle it was touched at; the solves weigh a touch by one variance per axis); 0 when the list
+/// is empty or shorter.
+inline double extraTouchVariance(const std::vector<Eigen::Matrix3d>& covariance_mm2, std::size_t k) {
+  return k < covariance_mm2.size() ? covariance_mm2[k].trace() / 3.0 : 0.0;
+}
 
 }  // namespace gantrycal::calib

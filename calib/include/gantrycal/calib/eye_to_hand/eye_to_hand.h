@@ -70,6 +70,9 @@ struct EyeToHandProblem {
   /// Per check (or empty): what its base position carries beyond the touch's noise, mm^2 (a
   /// correction applied to it, e.g. for a rotary C axis); part of its expected error.
   std::vector<Eigen::Matrix3d> check_covariance_mm2;
+  /// Per contact (or empty): the same for a contact (a contact touched once at a C angle other
+  /// than 0, moved by the axis's offset there): it weighs the contact (extraTouchVariance).
+  std::vector<Eigen::Matrix3d> contact_covariance_mm2;
 };
 
 /// CalibrationOptions (noise: sensor_sigma_mm and contact_sigma_mm; robot_sigma_mm does not
