@@ -20,6 +20,125 @@
 
 namespace gantrycal::app {
 
+namespace {
+
+/// The distinct values of `angles`, deg, in the order first met; two within 0.01 deg (`modulo`:
+/// apart by a multiple of 360 too) are one.
+std::vector<double> distinctAngles(const std::vector<double>& angles, bool modulo) {
+  std::vector<double> out;
+  for (const double a : angles) {
+    if (std::none_of(out.begin(), out.end(), [&](double x) {
+          return std::abs(modulo ? std::remainder(x - a, 360.0) : x - a) < 0.01;
+        })) {
+      out.push_back(a);
+    }
+  }
+  return out;
+}
+
+/// A grid seen turned by C is numbered from the moves at each C angle
+/// (calib/c_axis/turned_numbering.h): an angle without a move across Z is refused by calibrate.
+void warnTurnedGridMoves(const pipeline::Dataset& ds, const std::vector<double>& capture_angles) {
+  const double min_move = calib::TurnedNumberingOptions{}.min_move_mm;
+  auto at = [](const pipeline::CaptureSpec& c, double a) {
+    return std::abs(std::remainder(c.c_deg.value_or(0.0) - a, 360.0)) < 0.01;
+  };
+  for (const double a : capture_angles) {
+    double longest = 0.0;
+    std::string names;
+    for (const auto& c : ds.captures) {
+      if (!at(c, a)) continue;
+      names += (names.empty() ? "'" : ", '") + c.id + "'";
+      for (const auto& d : ds.captures) {
+        if (at(d, a)) longest = std::max(longest, (d.robot_mm - c.robot_mm).head<2>().norm());
+      }
+    }
+    if (longest >= min_move) continue;
+    spdlog::warn("warning: calibrate refuses this dataset: at C {:g} deg ({}) no two captures are {:g} mm or "
+                 "more apart in the XY plane, and a {} turned by C is numbered from the robot's moves at each "
+                 "angle; capture the board there at a second robot position moved in X or Y ({})",
+                 a, names, min_move, ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid",
+                 pipeline::refusalLine("c_axis_after_c"));
+  }
+}
+
+/// What calibrate will make of the touches before C (they alone decide it), or of the board after C.
+void reportCAxisPreparation(const pipeline::Dataset& ds) {
+  const pipeline::CAxisPreparation c = pipeline::prepareCAxis(ds, calib::NoiseModel{});  // the default priors
+  for (const auto& w : c.warnings) spdlog::warn("warning: {}", w);
+  if (c.refusal == "c_axis_after_c") {
+    spdlog::warn("warning: calibrate refuses this board with a sensor after C: {} ({})", c.error,
+                 pipeline::refusalLine(c.refusal));
+  } else if (!c.refusal.empty()) {
+    // Said, not decided here: a pipeline file or --set may give calibrate other priors.
+    spdlog::warn("warning: with the default noise priors calibrate refuses these touches: {} ({})", c.error,
+                 pipeline::refusalLine(c.refusal));
+  }
+  if (c.axis && c.axis->ok()) {
+    spdlog::info("C axis: tilt {:.3f} deg (1 sigma {:.3f}), the TCP {:.3f} mm off it (1 sigma {:.3f}), encoder "
+                 "scale {:.5f} (1 sigma {:.5f}), with the default noise priors",
+                 c.axis->tilt_deg, c.axis->tilt_sigma_deg, c.axis->radius_mm, c.axis->radius_sigma_mm,
+                 c.axis->encoder_scale, c.axis->encoder_scale_sigma);
+  }
+}
+
+/// The C axis's lines: the angles the touches and captures give, and what calibrate will refuse.
+void reportCAxis(const pipeline::Dataset& ds) {
+  std::vector<double> touched, captured;
+  for (const auto& t : ds.contacts) touched.push_back(t.c_deg.value_or(0.0));
+  for (const auto& c : ds.captures) captured.push_back(c.c_deg.value_or(0.0));
+  const std::vector<double> angles = distinctAngles(touched, false);  // calibrate fits the axis from the contacts
+  const std::vector<double> capture_angles = distinctAngles(captured, true);
+  spdlog::info("C axis: sensor {}; the contacts at {} C angle{}, the captures at {}",
+               ds.c_axis->automatic ? "auto" : pipeline::toString(ds.c_axis->sensor), angles.size(),
+               angles.size() == 1 ? "" : "s", capture_angles.size());
+  if (ds.c_axis->automatic) return;
+  if (ds.c_axis->sensor == pipeline::CAxisSensor::after_c) {
+    const int needed = calib::SensorAfterCOptions{}.min_angles;
+    if (static_cast<int>(capture_angles.size()) < needed) {
+      spdlog::warn("warning: a sensor after C needs captures at {} or more C angles (two of them 20 to 160 deg "
+                   "apart); these are at {}: calibrate refuses them",
+                   needed, capture_angles.size());
+    }
+    if (ds.board.pattern == calib::Pattern::chessboard || ds.board.pattern == calib::Pattern::circles) {
+      warnTurnedGridMoves(ds, capture_angles);
+    }
+  }
+  reportCAxisPreparation(ds);
+}
+
+/// Loads every capture as calibrate does (PCD, organized PLY or depth map + intrinsics), one line
+/// each; returns how many failed and the first one's message.
+int loadCaptures(const pipeline::Dataset& ds, std::string& first_error) {
+  spdlog::info("{:<12} {:<22} {:>11} {:>7} {:>19} {:<26} {:<10} {}", "capture", "format", "size", "valid",
+               "depth (mm)", "image", "units", "file");
+  int failures = 0;
+  for (const auto& c : ds.captures) {
+    const filters::CaptureLoadOptions opts = pipeline::captureLoadOptions(ds, c);
+    try {
+      const filters::Capture cap = filters::loadCapture(c.source(), opts);
+      // As calibrate: a cloud not in its sensor's camera frame, or a declared unit the data
+      // contradict, is bad input, not a warning.
+      if (!cap.refusal().empty()) throw filters::CaptureLoadError(cap.refusal());
+      if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
+      const std::string units = fmt::format("{}{}", toString(cap.units),
+                                            cap.units_decided_automatically ? " (auto)" : "");
+      spdlog::info("{:<12} {:<22} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {:<10} {}", c.id,
+                   cap.format_description, fmt::format("{}x{}", cap.width(), cap.height()), 100.0 * cap.validRatio(),
+                   cap.depth_min_mm, cap.depth_max_mm, cap.image_description, units, c.source().filename().string());
+      for (const auto& w : cap.warnings) spdlog::warn("  warning: capture '{}': {}", c.id, w);
+    } catch (const filters::CaptureLoadError& e) {
+      ++failures;
+      const std::string msg = fmt::format("capture '{}' ({}:{}): {}", c.id, ds.file.string(), c.line, e.what());
+      if (first_error.empty()) first_error = msg;
+      spdlog::info("{:<12} FAILED: {}", c.id, e.what());
+    }
+  }
+  return failures;
+}
+
+}  // namespace
+
 Command addValidateCommand(CLI::App& root) {
   auto* cmd = root.add_subcommand(
       "validate",
@@ -43,103 +162,10 @@ Command addValidateCommand(CLI::App& root) {
     spdlog::info("{}: {} captures, board {} {} x {} ({:g} mm), {} contacts, {} checks", ds.file.string(),
                  ds.captures.size(), calib::toString(ds.board.pattern), ds.board.rows, ds.board.cols,
                  ds.board.spacing_mm, ds.contacts.size(), ds.checks.size());
-    if (ds.c_axis) {
-      // How many angles the touches give the C axis (calibrate fits it from the contacts).
-      std::vector<double> angles;
-      for (const auto& t : ds.contacts) {
-        const double c = t.c_deg.value_or(0.0);
-        if (std::none_of(angles.begin(), angles.end(), [&](double a) { return std::abs(a - c) < 0.01; })) {
-          angles.push_back(c);
-        }
-      }
-      std::vector<double> capture_angles;
-      for (const auto& c : ds.captures) {
-        const double a = c.c_deg.value_or(0.0);
-        if (std::none_of(capture_angles.begin(), capture_angles.end(),
-                         [&](double x) { return std::abs(std::remainder(x - a, 360.0)) < 0.01; })) {
-          capture_angles.push_back(a);
-        }
-      }
-      spdlog::info("C axis: sensor {}; the contacts at {} C angle{}, the captures at {}",
-                   ds.c_axis->automatic ? "auto" : pipeline::toString(ds.c_axis->sensor), angles.size(),
-                   angles.size() == 1 ? "" : "s", capture_angles.size());
-      const int needed = calib::SensorAfterCOptions{}.min_angles;
-      if (!ds.c_axis->automatic && ds.c_axis->sensor == pipeline::CAxisSensor::after_c &&
-          static_cast<int>(capture_angles.size()) < needed) {
-        spdlog::warn("warning: a sensor after C needs captures at {} or more C angles (two of them 20 to 160 deg "
-                     "apart); these are at {}: calibrate refuses them",
-                     needed, capture_angles.size());
-      }
-      // A grid seen turned is numbered from the moves at each C angle (calib/c_axis/turned_numbering.h).
-      if (!ds.c_axis->automatic && ds.c_axis->sensor == pipeline::CAxisSensor::after_c &&
-          (ds.board.pattern == calib::Pattern::chessboard || ds.board.pattern == calib::Pattern::circles)) {
-        const double min_move = calib::TurnedNumberingOptions{}.min_move_mm;
-        for (const double a : capture_angles) {
-          double longest = 0.0;
-          std::string at;
-          for (const auto& c : ds.captures) {
-            if (std::abs(std::remainder(c.c_deg.value_or(0.0) - a, 360.0)) >= 0.01) continue;
-            at += (at.empty() ? "'" : ", '") + c.id + "'";
-            for (const auto& d : ds.captures) {
-              if (std::abs(std::remainder(d.c_deg.value_or(0.0) - a, 360.0)) >= 0.01) continue;
-              longest = std::max(longest, (d.robot_mm - c.robot_mm).head<2>().norm());
-            }
-          }
-          if (longest >= min_move) continue;
-          spdlog::warn("warning: calibrate refuses this dataset: at C {:g} deg ({}) no two captures are {:g} mm or "
-                       "more apart in the XY plane, and a {} turned by C is numbered from the robot's moves at each "
-                       "angle; capture the board there at a second robot position moved in X or Y ({})",
-                       a, at, min_move, ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid",
-                       pipeline::refusalLine("c_axis_after_c"));
-        }
-      }
-      // What calibrate will make of the touches before C (they alone decide it), or of the board after C.
-      if (!ds.c_axis->automatic) {
-        const pipeline::CAxisPreparation c = pipeline::prepareCAxis(ds, calib::NoiseModel{});  // the default priors
-        for (const auto& w : c.warnings) spdlog::warn("warning: {}", w);
-        if (c.refusal == "c_axis_after_c") {
-          spdlog::warn("warning: calibrate refuses this board with a sensor after C: {} ({})", c.error,
-                       pipeline::refusalLine(c.refusal));
-        } else if (!c.refusal.empty()) {
-          // Said, not decided here: a pipeline file or --set may give calibrate other priors.
-          spdlog::warn("warning: with the default noise priors calibrate refuses these touches: {} ({})", c.error,
-                       pipeline::refusalLine(c.refusal));
-        }
-        if (c.axis && c.axis->ok()) {
-          spdlog::info("C axis: tilt {:.3f} deg (1 sigma {:.3f}), the TCP {:.3f} mm off it (1 sigma {:.3f}), encoder "
-                       "scale {:.5f} (1 sigma {:.5f}), with the default noise priors",
-                       c.axis->tilt_deg, c.axis->tilt_sigma_deg, c.axis->radius_mm, c.axis->radius_sigma_mm,
-                       c.axis->encoder_scale, c.axis->encoder_scale_sigma);
-        }
-      }
-    }
+    if (ds.c_axis) reportCAxis(ds);
     for (const auto& w : ds.warnings) spdlog::warn("warning: {}", w);
-    spdlog::info("{:<12} {:<22} {:>11} {:>7} {:>19} {:<26} {:<10} {}", "capture", "format", "size", "valid",
-                 "depth (mm)", "image", "units", "file");
-    int failures = 0;
     std::string first_error;
-    for (const auto& c : ds.captures) {
-      // PCD, organized PLY or depth map + intrinsics, as calibrate loads them.
-      const filters::CaptureLoadOptions opts = pipeline::captureLoadOptions(ds, c);
-      try {
-        const filters::Capture cap = filters::loadCapture(c.source(), opts);
-        // As calibrate: a cloud not in its sensor's camera frame, or a declared unit the data
-        // contradict, is bad input, not a warning.
-        if (!cap.refusal().empty()) throw filters::CaptureLoadError(cap.refusal());
-        if (!cap.units_conflict.empty()) throw filters::CaptureLoadError(cap.units_conflict);
-        const std::string units = fmt::format("{}{}", toString(cap.units),
-                                              cap.units_decided_automatically ? " (auto)" : "");
-        spdlog::info("{:<12} {:<22} {:>11} {:>6.1f}% {:>8.1f} .. {:>7.1f} {:<26} {:<10} {}", c.id,
-                     cap.format_description, fmt::format("{}x{}", cap.width(), cap.height()), 100.0 * cap.validRatio(),
-                     cap.depth_min_mm, cap.depth_max_mm, cap.image_description, units, c.source().filename().string());
-        for (const auto& w : cap.warnings) spdlog::warn("  warning: capture '{}': {}", c.id, w);
-      } catch (const filters::CaptureLoadError& e) {
-        ++failures;
-        const std::string msg = fmt::format("capture '{}' ({}:{}): {}", c.id, ds.file.string(), c.line, e.what());
-        if (first_error.empty()) first_error = msg;
-        spdlog::info("{:<12} FAILED: {}", c.id, e.what());
-      }
-    }
+    const int failures = loadCaptures(ds, first_error);
     if (failures > 0) {
       std::cerr << "error: " << first_error
                 << (failures > 1 ? fmt::format(" (and {} more captures failed)", failures - 1) : "") << "\n";
