@@ -499,6 +499,9 @@ TEST_CASE("eye_to_hand: a contact carrying a correction's covariance (a C axis's
     REQUIRE(r.ok());
     CHECK(r.contacts[3].inlier);
     CHECK(r.outlier_contacts.empty());
+    // Its 1 mm lies at 2 of its 0.5 mm sigma: the touch noise measured stays near the touches' own
+    // (0.4 mm when its residual was set against the marker's variance alone).
+    CHECK(r.noise.contact.measured_mm < 3.0 * n.touch);
   }
   CHECK(left_out_plain >= 8);
 }

@@ -193,6 +193,9 @@ TEST_CASE("a contact carrying a correction's covariance (a C axis's offset) weig
     left_out_plain += plain.ok() && !plain.contacts[0].inlier ? 1 : 0;
     left_out_weighed += weighed.contacts[0].inlier ? 0 : 1;
     CHECK(weighed.contacts[0].disagreement_sigma < 3.0);
+    // The touch noise measured from the contacts' scatter, each over its own variance: the 0.4 mm
+    // lies within the moved contact's 0.2 mm, so no more than the touches' own is measured.
+    CHECK(weighed.noise.contact.measured_mm < 0.06);
     // Weighed by its 0.2 mm (against 0.03 mm for the others) it moves the translation by a few
     // hundredths (through the rotation the contacts also inform), where an equal share would
     // move it by 0.1 mm.
@@ -200,4 +203,13 @@ TEST_CASE("a contact carrying a correction's covariance (a C axis's offset) weig
   }
   CHECK(left_out_plain >= 18);
   CHECK(left_out_weighed == 0);
+
+  // A covariance list that does not match the contacts, or is no covariance, is invalid input.
+  HandEyeProblem p = makeSyntheticProblem(goodCellScene(3, 60.0, 4), 3);
+  p.contact_covariance_mm2 = {Eigen::Matrix3d::Identity()};
+  CHECK(solveHandEye(p).status == Status::invalid_input);
+  CHECK_THAT(solveHandEye(p).message, Catch::Matchers::Contains("contact_covariance_mm2 holds 1 matrices for 4 touches"));
+  p.contact_covariance_mm2.assign(4, Eigen::Matrix3d::Zero());
+  p.contact_covariance_mm2[2](1, 1) = -0.01;
+  CHECK(solveHandEye(p).status == Status::invalid_input);
 }

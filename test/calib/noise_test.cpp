@@ -192,3 +192,21 @@ TEST_CASE("noise-level coverage report", "[.noise_report]") {
   }
 }
 
+
+TEST_CASE("a noise level from residuals of different known variances solves their chi-square", "[calib][noise]") {
+  // Equal known parts: the familiar sqrt(sum r2 / dof - v).
+  CHECK(noiseFromResiduals({0.01, 0.02, 0.03}, {0.001, 0.001, 0.001}, 6) ==
+        Approx(std::sqrt(0.06 / 6 - 0.001)).epsilon(1e-9));
+  // Unequal: a residual within its own large variance does not raise the level of the others.
+  const std::vector<double> r2{0.0027, 0.0027, 0.0027, 1.0};
+  const std::vector<double> v{0.0, 0.0, 0.0, 0.25};
+  const double s = noiseFromResiduals(r2, v, 9);
+  double chi = 0.0;
+  for (std::size_t i = 0; i < r2.size(); ++i) chi += r2[i] / (s * s + v[i]);
+  CHECK(chi == Approx(9.0).epsilon(1e-9));
+  CHECK(s < 0.05);  // the equal-variance formula (sum / dof - mean v) would give 0.22 mm
+  // Nothing beyond the known parts, no degrees of freedom, or nothing to measure: 0.
+  CHECK(noiseFromResiduals({0.001, 0.001}, {0.01, 0.01}, 3) == 0.0);
+  CHECK(noiseFromResiduals({0.1}, {0.0}, 0) == 0.0);
+  CHECK(noiseFromResiduals({}, {}, 3) == 0.0);
+}

@@ -6,8 +6,33 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace gantrycal::calib {
+
+double noiseFromResiduals(const std::vector<double>& r2, const std::vector<double>& v, int dof) {
+  if (dof <= 0 || r2.empty() || r2.size() != v.size()) return 0.0;
+  auto chi = [&](double s2) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < r2.size(); ++i) {
+      const double var = s2 + v[i];
+      sum += var > 0.0 ? r2[i] / var : (r2[i] > 0.0 ? std::numeric_limits<double>::infinity() : 0.0);
+    }
+    return sum;
+  };
+  const double n = static_cast<double>(dof);
+  if (!(chi(0.0) > n)) return 0.0;
+  // At s^2 = sum r2 / dof every term is at most r2_i / s^2, so the sum is at most dof.
+  double lo = 0.0, hi = 0.0;
+  for (const double x : r2) hi += x;
+  hi /= n;
+  if (!std::isfinite(hi)) return hi;
+  for (int it = 0; it < 100 && hi - lo > 1e-12 * hi; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (chi(mid) > n ? lo : hi) = mid;
+  }
+  return std::sqrt(0.5 * (lo + hi));
+}
 
 NoiseLevel noiseLevel(double prior_mm, double measured_mm, int dof, int min_dof) {
   NoiseLevel l;

@@ -135,7 +135,12 @@ std::string validateData(const HandEyeProblem& problem, const Naming& naming, Co
     return "at most " + std::to_string(kMaxContacts) + " contacts (got " +
            std::to_string(problem.contacts.size()) + ")";
   }
-  return {};
+  if (std::string wrong = touchCovarianceProblem(problem.contact_covariance_mm2, problem.contacts.size(),
+                                                 "contact_covariance_mm2");
+      !wrong.empty()) {
+    return wrong;
+  }
+  return touchCovarianceProblem(problem.check_covariance_mm2, problem.checks.size(), "check_covariance_mm2");
 }
 
 /// Empty when the options are usable, otherwise what is wrong.
@@ -699,16 +704,18 @@ void chooseTranslation(const HandEyeProblem& problem, const SolveOptions& option
 /// The contact noise measured from the spread of >= 3 agreeing contacts (into `result.noise`
 /// and, with >= 6 degrees of freedom, into `noise`).
 void measureContactNoise(const Translation& t, SolveResult& result, NoiseModel& noise) {
-  double spread = 0.0, other = 0.0;
+  // Each contact's estimate against the consensus, over its variance beside the touch's own (the
+  // sensor's and robot's share, and what a correction adds, e.g. a C axis's offset at its angle):
+  // the touch noise at which they scatter as chi-square(3 (n - 1)).
+  std::vector<double> r2, other;
   for (const int c : t.inliers) {
-    spread += (t.estimates[c].tool_t_sensor_mm - t.tool_t_sensor_mm).squaredNorm();
-    other += t.estimates[c].sigma_mm * t.estimates[c].sigma_mm - noise.contact_sigma_mm * noise.contact_sigma_mm;
+    r2.push_back((t.estimates[c].tool_t_sensor_mm - t.tool_t_sensor_mm).squaredNorm());
+    other.push_back(std::max(0.0, t.estimates[c].sigma_mm * t.estimates[c].sigma_mm -
+                                      noise.contact_sigma_mm * noise.contact_sigma_mm));
   }
   const int dof = 3 * (static_cast<int>(t.inliers.size()) - 1);
-  const double n_in = static_cast<double>(t.inliers.size());
   // The prior tested against the measurement, as the robot's (noise.h): with 4 contacts nu = 9.
-  result.noise.contact = noiseLevel(result.noise.contact.prior_mm, std::sqrt(std::max(0.0, spread / dof - other / n_in)),
-                                    dof, 6);
+  result.noise.contact = noiseLevel(result.noise.contact.prior_mm, noiseFromResiduals(r2, other, dof), dof, 6);
   noise.contact_sigma_mm = result.noise.contact.used_mm;
 }
 

@@ -93,7 +93,11 @@ std::string validate(const EyeToHandProblem& p, const EyeToHandOptions& o, Conce
   for (const Eigen::Vector2d& b : p.board_mm) {
     if (!b.allFinite()) return "a board position is not finite";
   }
-  return {};
+  if (std::string wrong = touchCovarianceProblem(p.contact_covariance_mm2, p.contacts.size(), "contact_covariance_mm2");
+      !wrong.empty()) {
+    return wrong;
+  }
+  return touchCovarianceProblem(p.check_covariance_mm2, p.checks.size(), "check_covariance_mm2");
 }
 
 // ---- 2. markers averaged, captures against each other, the sensor's noise ------------------------
@@ -721,16 +725,19 @@ std::vector<Touch> seenTouches(const EyeToHandProblem& p, const EyeToHandOptions
 double fitInliers(const std::vector<Touch>& touches, const std::vector<int>& inliers, const EyeToHandOptions& o,
                   EyeToHandResult& r) {
   SetFit f = fitSet(touches, inliers, o.noise.contact_sigma_mm);
-  double rss = 0.0, marker_var = 0.0;
+  // The residuals over their variance beside the touch's own (the marker's, and what a correction
+  // adds, e.g. a C axis's offset at its angle): the touch noise at which they are chi-square(3n - 6).
+  std::vector<double> r2, other;
   for (const int i : inliers) {
-    rss += residualOf(f, touches[static_cast<std::size_t>(i)]).squaredNorm();
-    marker_var += std::pow(touches[static_cast<std::size_t>(i)].marker->sigma_mm, 2);
+    const Touch& t = touches[static_cast<std::size_t>(i)];
+    r2.push_back(residualOf(f, t).squaredNorm());
+    other.push_back(t.marker->sigma_mm * t.marker->sigma_mm + t.extra_var_mm2);
   }
   const int dof = 3 * static_cast<int>(inliers.size()) - 6;
   NoiseLevel& cn = r.noise.contact;
   cn.prior_mm = o.noise.contact_sigma_mm;
   cn.dof = dof;
-  cn.measured_mm = dof > 0 ? std::sqrt(std::max(0.0, rss / dof - marker_var / static_cast<double>(inliers.size()))) : 0.0;
+  cn.measured_mm = noiseFromResiduals(r2, other, dof);
   cn.used_mm = dof >= 3 ? std::max(cn.prior_mm, cn.measured_mm) : cn.prior_mm;
   r.noise.robot = NoiseLevel{};
   f = fitSet(touches, inliers, cn.used_mm);

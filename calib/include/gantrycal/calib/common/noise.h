@@ -54,6 +54,16 @@ constexpr double kPriorTestProbability = 0.95;
 /// measured * sqrt(dof / (dof - 2)); otherwise max(prior, measured).
 NoiseLevel noiseLevel(double prior_mm, double measured_mm, int dof, int min_dof);
 
+/// A noise level measured from residuals of different variances: the s (per axis, mm) at which
+///
+///   sum_i r2_i / (s^2 + v_i) = dof,
+///
+/// the chi-square of residuals i (r2_i: squared length, summed over their axes) whose variance
+/// per axis is s^2 plus their other, known part v_i (e.g. a touch's noise s beside a marker's
+/// own or a correction's). Bisection (the sum falls as s grows); 0 when the known parts alone
+/// explain the residuals or dof <= 0. With every v_i equal it is sqrt(sum r2 / dof - v).
+double noiseFromResiduals(const std::vector<double>& r2, const std::vector<double>& v, int dof);
+
 /// Below this many degrees of freedom a rejected prior leaves the stated 1 sigma itself
 /// uncertain by a factor the user should hear about (fewDofWarning).
 constexpr int kFewNoiseDof = 6;

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include <cstddef>
+#include <string>
 #include <vector>
 
 namespace gantrycal::calib {
@@ -29,6 +30,24 @@ struct TouchedMarker {
 /// is empty or shorter.
 inline double extraTouchVariance(const std::vector<Eigen::Matrix3d>& covariance_mm2, std::size_t k) {
   return k < covariance_mm2.size() ? covariance_mm2[k].trace() / 3.0 : 0.0;
+}
+
+/// Empty when `covariance_mm2` (a problem's check_covariance_mm2 or contact_covariance_mm2, named
+/// `what`) is empty or holds one finite matrix with a diagonal >= 0 per touch of `touches`;
+/// otherwise what is wrong (the solves refuse it as invalid input).
+inline std::string touchCovarianceProblem(const std::vector<Eigen::Matrix3d>& covariance_mm2, std::size_t touches,
+                                          const std::string& what) {
+  if (covariance_mm2.empty()) return {};
+  if (covariance_mm2.size() != touches) {
+    return what + " holds " + std::to_string(covariance_mm2.size()) + " matrices for " + std::to_string(touches) +
+           " touches (one per touch, or none)";
+  }
+  for (std::size_t k = 0; k < touches; ++k) {
+    if (!covariance_mm2[k].allFinite() || (covariance_mm2[k].diagonal().array() < 0.0).any()) {
+      return what + "[" + std::to_string(k) + "] is not a covariance (not finite, or a variance below 0)";
+    }
+  }
+  return {};
 }
 
 }  // namespace gantrycal::calib
