@@ -2,7 +2,7 @@ cmake_minimum_required(VERSION 3.25)
 # C is enabled on purpose: Debian 12's PCL config loads VTK, whose VTK::mpi target needs MPI::MPI_C.
 # The version of the library's API and file formats (CHANGELOG.md): before 1.0 a minor version
 # is a breaking change, so the package accepts only requests of its own 0.y (SameMinorVersion).
-project(gantrycal VERSION 0.2.10 LANGUAGES C CXX)
+project(gantrycal VERSION 0.2.11 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)

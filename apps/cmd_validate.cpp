@@ -37,28 +37,46 @@ std::vector<double> distinctAngles(const std::vector<double>& angles, bool modul
 }
 
 /// A grid seen turned by C is numbered from the moves at each C angle
-/// (calib/c_axis/turned_numbering.h): an angle without a move across Z is refused by calibrate.
-void warnTurnedGridMoves(const pipeline::Dataset& ds, const std::vector<double>& capture_angles) {
-  const double min_move = calib::TurnedNumberingOptions{}.min_move_mm;
-  auto at = [](const pipeline::CaptureSpec& c, double a) {
-    return std::abs(std::remainder(c.c_deg.value_or(0.0) - a, 360.0)) < 0.01;
+/// (calib/c_axis/turned_numbering.h): what calibrate refuses of that, told from the robot
+/// positions and C readings alone (calib::forecastTurnedNumbering): every angle without a move
+/// across Z, no angle whose moves give the rotation, and which way C turns resting on moves
+/// along one line.
+void warnTurnedGridMoves(const pipeline::Dataset& ds) {
+  calib::TurnedNumberingOptions options;
+  options.same_angle_deg = calib::SensorAfterCOptions{}.same_angle_deg;
+  std::vector<double> c_deg;
+  std::vector<Eigen::Vector3d> robot_mm;
+  for (const auto& c : ds.captures) {
+    c_deg.push_back(c.c_deg.value_or(0.0));
+    robot_mm.push_back(c.robot_mm);
+  }
+  const calib::TurnedNumberingForecast f = calib::forecastTurnedNumbering(c_deg, robot_mm, options);
+  auto names = [&](const calib::TurnedAngle& angle) {
+    std::string out;
+    for (const int k : angle.captures) out += (out.empty() ? "'" : ", '") + ds.captures[static_cast<std::size_t>(k)].id + "'";
+    return out;
   };
-  for (const double a : capture_angles) {
-    double longest = 0.0;
-    std::string names;
-    for (const auto& c : ds.captures) {
-      if (!at(c, a)) continue;
-      names += (names.empty() ? "'" : ", '") + c.id + "'";
-      for (const auto& d : ds.captures) {
-        if (at(d, a)) longest = std::max(longest, (d.robot_mm - c.robot_mm).head<2>().norm());
-      }
-    }
-    if (longest >= min_move) continue;
+  const char* grid = ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid";
+  for (std::size_t g = 0; g < f.angles.size() && g < f.longest_move_mm.size(); ++g) {
+    if (f.angles.size() < 2 || f.longest_move_mm[g] >= options.min_move_mm) continue;
     spdlog::warn("warning: calibrate refuses this dataset: at C {:g} deg ({}) no two captures are {:g} mm or "
                  "more apart in the XY plane, and a {} turned by C is numbered from the robot's moves at each "
                  "angle; capture the board there at a second robot position moved in X or Y ({})",
-                 a, names, min_move, ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid",
+                 f.angles[g].c_deg, names(f.angles[g]), options.min_move_mm, grid,
                  pipeline::refusalLine("c_axis_after_c"));
+  }
+  if (f.reason == calib::TurnedNumberingReason::no_rotation) {
+    spdlog::warn("warning: calibrate refuses this dataset: no C angle has captures at three robot positions or more "
+                 "off one line, which the rotation is measured from before a {} turned by C can be numbered; at one "
+                 "C angle capture the board at three or more robot positions spanning two directions ({})",
+                 grid, pipeline::refusalLine(pipeline::refusalOf(calib::Status::degenerate_motion)));
+  } else if (f.reason == calib::TurnedNumberingReason::direction_unconfirmed) {
+    const calib::TurnedAngle& angle = f.angles[static_cast<std::size_t>(f.angle)];
+    spdlog::warn("warning: calibrate refuses this dataset: which way C turns the sensor would rest on the moves at C "
+                 "{:g} deg alone ({}), whose robot positions lie on one line (two of them swapped would turn it "
+                 "round unseen, and a {} numbered half a turn off would fit it); capture the board there at a robot "
+                 "position off that line, or at another C angle with a move (e.g. 45 or 270 deg with 0 and 90) ({})",
+                 angle.c_deg, names(angle), grid, pipeline::refusalLine("c_axis_after_c"));
   }
 }
 
@@ -92,7 +110,17 @@ void reportCAxis(const pipeline::Dataset& ds) {
   spdlog::info("C axis: sensor {}; the contacts at {} C angle{}, the captures at {}",
                ds.c_axis->automatic ? "auto" : pipeline::toString(ds.c_axis->sensor), angles.size(),
                angles.size() == 1 ? "" : "s", capture_angles.size());
-  if (ds.c_axis->automatic) return;
+  if (ds.c_axis->automatic) {
+    // What auto decides from is known before any capture is read.
+    if (pipeline::mountingPairs(ds).empty()) {
+      spdlog::warn("warning: calibrate refuses this dataset: sensor auto tells where the sensor sits from two captures "
+                   "at one robot position at C angles 5 deg or more apart, and no two captures are; capture the board "
+                   "twice at one stop (at C = 0 and an angle that keeps it in view, e.g. 20 deg), or declare the "
+                   "mounting ({})",
+                   pipeline::refusalLine("c_axis_mounting"));
+    }
+    return;
+  }
   if (ds.c_axis->sensor == pipeline::CAxisSensor::after_c) {
     const int needed = calib::SensorAfterCOptions{}.min_angles;
     if (static_cast<int>(capture_angles.size()) < needed) {
@@ -101,7 +129,7 @@ void reportCAxis(const pipeline::Dataset& ds) {
                    needed, capture_angles.size());
     }
     if (ds.board.pattern == calib::Pattern::chessboard || ds.board.pattern == calib::Pattern::circles) {
-      warnTurnedGridMoves(ds, capture_angles);
+      warnTurnedGridMoves(ds);
     }
   }
   reportCAxisPreparation(ds);

@@ -219,38 +219,46 @@ CAxisMountEvidence checkCAxisMounting(const Dataset& ds, const std::vector<SeenM
     return out;
   }
   const std::string where = fmt::format("{}:{}: 'c_axis.sensor'", ds.file.string(), ds.c_axis->line);
-  const std::size_t n = std::min(ds.captures.size(), captures.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::size_t j = i + 1; j < n; ++j) {
-      const CaptureSpec& a = ds.captures[i];
-      const CaptureSpec& b = ds.captures[j];
-      if ((a.robot_mm - b.robot_mm).norm() > 0.05) continue;
-      if (std::abs(turnDeg(a.c_deg.value_or(0.0), b.c_deg.value_or(0.0))) < 5.0) continue;
-      const PairView view = comparePair(ds.board, a, b, captures[i], captures[j]);
-      if (view.moved) {
-        out.refusal = "c_axis_mounting";
-        out.error = view.text + ": the board (or the sensor on its mount) moved between them; fix it and capture "
-                                "again, or remove one of them";
-        return out;
-      }
-      if (!view.seen) continue;
-      if (out.seen && *out.seen != *view.seen) {
-        out.refusal = "c_axis_mounting";
-        out.error = out.evidence + ", but " + view.text + ": the board (or the sensor) moved between some of them; "
-                                                          "fix it and capture again";
-        return out;
-      }
-      if (!out.seen) {
-        out.seen = view.seen;
-        out.evidence = view.text;
-      }
+  const std::vector<std::pair<int, int>> pairs = mountingPairs(ds);
+  for (const auto& [ia, ib] : pairs) {
+    const auto i = static_cast<std::size_t>(ia), j = static_cast<std::size_t>(ib);
+    if (j >= captures.size()) continue;
+    const PairView view = comparePair(ds.board, ds.captures[i], ds.captures[j], captures[i], captures[j]);
+    if (view.moved) {
+      out.refusal = "c_axis_mounting";
+      out.error = view.text + ": the board (or the sensor on its mount) moved between them; fix it and capture "
+                              "again, or remove one of them";
+      return out;
+    }
+    if (!view.seen) continue;
+    if (out.seen && *out.seen != *view.seen) {
+      out.refusal = "c_axis_mounting";
+      out.error = out.evidence + ", but " + view.text + ": the board (or the sensor) moved between some of them; "
+                                                        "fix it and capture again";
+      return out;
+    }
+    if (!out.seen) {
+      out.seen = view.seen;
+      out.evidence = view.text;
     }
   }
   if (ds.c_axis->automatic && !out.seen) {
     out.refusal = "c_axis_mounting";
-    out.error = where + ": auto tells where the sensor sits from two captures at one robot position at C angles 5 deg "
-                        "or more apart, and no two captures are: capture the board twice at one stop, at C = 0 and "
-                        "90 deg, or say sensor: before_c (on the Z carriage) or after_c (turning with the tool)";
+    const std::string how =
+        "capture the board twice at one stop, at C = 0 and at an angle 5 deg or more away that keeps it in view "
+        "(a sensor turning with C swings about the axis: 20 deg is often enough), or say sensor: before_c (on the Z "
+        "carriage) or after_c (turning with the tool)";
+    if (pairs.empty()) {
+      out.error = where + ": auto tells where the sensor sits from two captures at one robot position at C angles 5 "
+                          "deg or more apart, and no two captures are: " + how;
+    } else {
+      const CaptureSpec& a = ds.captures[static_cast<std::size_t>(pairs.front().first)];
+      const CaptureSpec& b = ds.captures[static_cast<std::size_t>(pairs.front().second)];
+      out.error = fmt::format("{}: auto tells where the sensor sits from two captures at one robot position at C "
+                              "angles 5 deg or more apart, and no such pair shares 4 markers with depth (captures "
+                              "'{}' and '{}', C = {:g} and {:g} deg): {}",
+                              where, a.id, b.id, a.c_deg.value_or(0.0), b.c_deg.value_or(0.0), how);
+    }
     return out;
   }
   if (!ds.c_axis->automatic && out.seen && *out.seen != ds.c_axis->sensor) {
@@ -259,6 +267,20 @@ CAxisMountEvidence checkCAxisMounting(const Dataset& ds, const std::vector<SeenM
                             out.evidence, toString(*out.seen));
   }
   return out;
+}
+
+std::vector<std::pair<int, int>> mountingPairs(const Dataset& ds) {
+  std::vector<std::pair<int, int>> pairs;
+  for (std::size_t i = 0; i < ds.captures.size(); ++i) {
+    for (std::size_t j = i + 1; j < ds.captures.size(); ++j) {
+      const CaptureSpec& a = ds.captures[i];
+      const CaptureSpec& b = ds.captures[j];
+      if ((a.robot_mm - b.robot_mm).norm() > 0.05) continue;
+      if (std::abs(turnDeg(a.c_deg.value_or(0.0), b.c_deg.value_or(0.0))) < 5.0) continue;
+      pairs.emplace_back(static_cast<int>(i), static_cast<int>(j));
+    }
+  }
+  return pairs;
 }
 
 CAxisPreparation prepareCAxis(const Dataset& ds, const calib::NoiseModel& noise) {

@@ -53,6 +53,17 @@ bool gridTurnsWithC(const Dataset& ds) {
          (ds.board.pattern == Pattern::chessboard || ds.board.pattern == Pattern::circles);
 }
 
+/// A grid board whose views may be turned by C: declared after C (gridTurnsWithC), or `sensor:
+/// auto`, which tells the mounting only from the captures. Their views away from the first
+/// capture's C angle are numbered turned too where the image shows the board a quarter turn round
+/// (MarkerExtraction::setTurnedViews): for a sensor after C that is its turn, renumbered once auto
+/// has told it (numberTurnedGrid); for a sensor before C the board turned, which the mounting and
+/// orientation checks refuse with what they show.
+bool gridMayTurnWithC(const Dataset& ds) {
+  return ds.c_axis && (ds.c_axis->automatic || ds.c_axis->sensor == CAxisSensor::after_c) &&
+         (ds.board.pattern == Pattern::chessboard || ds.board.pattern == Pattern::circles);
+}
+
 std::string forCapture(const CaptureSpec& spec, const std::string& message) {
   return "capture '" + spec.id + "': " + message;
 }
@@ -193,7 +204,7 @@ class CaptureRun {
     ext.setCaptureName(spec_.id);
     // Away from the first capture's C angle only: the first numbers the board for the touches, as
     // its image shows it upright (a view there with rows and columns swapped is a board definition's).
-    ext.setTurnedViews(gridTurnsWithC(ds_) && !ds_.captures.empty() &&
+    ext.setTurnedViews(gridMayTurnWithC(ds_) && !ds_.captures.empty() &&
                        !sameCAngle(spec_.c_deg.value_or(0.0), ds_.captures.front().c_deg.value_or(0.0)));
     found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
     const filters::MarkerExtractionResult extracted = ext.extract(*found_);
@@ -1545,17 +1556,18 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     }
     return finish(refused(grid.refusal.c_str(), error));
   }
-  // `sensor: auto` with a grid: a view a quarter turn off reads as rows and columns swapped, which
-  // a sensor after C makes (declared, such views are numbered: gridTurnsWithC).
-  if (given.c_axis && given.c_axis->automatic && given.board.isGrid() && !given.captures.empty()) {
+  // `sensor: auto` with an asymmetric circle grid: a view a quarter turn off reads as rows and
+  // columns swapped (its staggered rows cannot be numbered turned), which a sensor after C makes.
+  if (given.c_axis && given.c_axis->automatic && given.board.pattern == Pattern::asymmetric_circles &&
+      !given.captures.empty()) {
     for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
       CaptureResult& c = run.captures[k];
       if (c.ok || c.refusal != "board_definition" ||
           sameCAngle(given.captures[k].c_deg.value_or(0.0), given.captures[0].c_deg.value_or(0.0))) {
         continue;
       }
-      c.error += fmt::format("; or, if the sensor turns with C (captured here at C {:g} deg), declare c_axis: {{sensor: "
-                             "after_c}}: a grid's turned views are then numbered from the moves at each angle",
+      c.error += fmt::format("; or the sensor turns with C (captured here at C {:g} deg), which an asymmetric circle "
+                             "grid cannot be numbered for: use a ChArUco board, a chessboard or a symmetric circle grid",
                              given.captures[k].c_deg.value_or(0.0));
     }
   }
@@ -1603,7 +1615,7 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
   // A grid seen by a sensor after C (declared, or told by auto): every capture numbered as the
   // first (the mount check above allows for the grid's symmetry, the spacing check does not
   // depend on it; a sensor whose lengths are off is said there, not as a move that disagrees).
-  // Views a quarter turn off with auto were refused as rows and columns swapped: declare after_c.
+  // With auto, views a quarter turn off were numbered turned already (gridMayTurnWithC).
   if (gridTurnsWithC(ds)) {
     if (auto numbering = numberTurnedGrid(ds, config, options, run)) return finish(*numbering);
   }

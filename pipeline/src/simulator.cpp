@@ -205,7 +205,8 @@ void checkMarkerOrder(const Geometry& g);
 
 /// The sensor after C: the origin and the first move captured again at every
 /// c_capture_angles_deg, the robot moved so that the sensor's origin is where it is at C = 0
-/// (reported = that stop's + M^-1 (t - offset(C))); each capture's reading in g.c_deg.
+/// (reported = that stop's + M^-1 (t - offset(C))), then the origin at every c_still_angles_deg
+/// unmoved; each capture's reading in g.c_deg.
 void addTurnedCaptures(const SimulatorOptions& o, Geometry& g) {
   if (o.eye_to_hand) {
     bad("--c-axis after_c turns a sensor on the head; in eye-to-hand (--mounting eye_to_hand) it is fixed");
@@ -222,6 +223,12 @@ void addTurnedCaptures(const SimulatorOptions& o, Geometry& g) {
       g.robot_reported.push_back(g.robot_reported[k] +
                                  gantry_inverse * (g.tool_t_sensor - g.sensorOffset(turned)));
     }
+  }
+  // The origin again at the origin's robot position, C turned: the sensor swings about the axis.
+  for (const double c : o.c_still_angles_deg) {
+    g.ids.push_back("c" + fmtNumber(c) + "_still");
+    g.c_deg.push_back(c);
+    g.robot_reported.push_back(g.robot_reported.front());
   }
 }
 void placePlate(const SimulatorOptions& o, Geometry& g);

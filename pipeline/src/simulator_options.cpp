@@ -896,6 +896,24 @@ void addCAxisParameters(Table& t) {
         return o.c_sensor_after && o.c_capture_angles_deg.empty() ? std::string("give at least one --c-capture-angle")
                                                                     : std::string();
       });
+  t.list("--c-still-angle", GANTRYCAL_FIELD(c_still_angles_deg),
+         [](const std::string& flag, const std::string& text, const SimulatorOptions&, double& deg) {
+           return FlagSyntax::read(flag, text, deg);
+         },
+         "DEG: with --c-axis after_c, a C angle the origin is captured at again without moving the robot "
+         "(repeat; none by default): two captures at one stop, from which c_axis: {sensor: auto} tells the mounting")
+      .in("C axis")
+      .check([](const SimulatorOptions& o) {
+        const std::string wrong = checkCAngles(o.c_still_angles_deg, "--c-still-angle", [](double c) {
+          if (std::abs(std::remainder(c, 360.0)) >= 0.01) return std::string();
+          return std::string("--c-still-angle ") + fmtNumber(c) + ": the origin at C = 0 is captured already";
+        });
+        if (!wrong.empty()) return wrong;
+        if (!(o.c_axis && o.c_sensor_after) && !o.c_still_angles_deg.empty()) {
+          return std::string("--c-still-angle needs --c-axis after_c (the sensor turning with the tool)");
+        }
+        return std::string();
+      });
 }
 
 /// What is written, and how; the choices named as their layers name them (filters::toString).

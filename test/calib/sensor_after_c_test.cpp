@@ -262,10 +262,15 @@ TEST_CASE("sensor after C: too few C angles, too close, or no moves at one angle
   }
   SECTION("no angle with two move directions") {
     const std::vector<Stop> stops{{0, {0, 0, 0}}, {0, {60, 0, 0}}, {90, {0, 0, 0}}, {90, {0, 60, 0}}, {180, {0, 0, 0}}};
-    const SensorAfterCResult r = solveSensorAfterC(drawOf(cell, stops, 3).problem, optionsOf(cell));
+    const Draw draw = drawOf(cell, stops, 3);
+    const SensorAfterCResult r = solveSensorAfterC(draw.problem, optionsOf(cell));
     CHECK(r.status == Status::degenerate_motion);
     CHECK(reasonOf(r) == "no_rotation");
     CHECK_THAT(r.message, Contains("two non-parallel directions"));
+    // What a grid board's numbering would refuse first, told from the positions (validate).
+    const TurnedNumberingForecast f = forecastTurnedNumbering(draw.problem.capture_c_deg, draw.problem.hand_eye.robot_mm);
+    CHECK(f.reason == TurnedNumberingReason::no_rotation);
+    CHECK(f.rotation_angle == -1);
   }
   SECTION("sizes that do not match") {
     Draw draw = drawOf(cell, defaultStops(), 4);
@@ -884,6 +889,13 @@ TEST_CASE("turned numbering: an angle without a move across Z, or moves that fit
     const TurnedNumbering t = resolveTurnedNumbering(draw.problem, board, options);
     CHECK(t.status == Status::insufficient_data);
     CHECK(t.reason == TurnedNumberingReason::no_move_at_angle);
+    // Forecast from the robot positions and C readings alone (validate), the same angle named.
+    const TurnedNumberingForecast f =
+        forecastTurnedNumbering(draw.problem.capture_c_deg, draw.problem.hand_eye.robot_mm, options);
+    CHECK(f.reason == TurnedNumberingReason::no_move_at_angle);
+    REQUIRE(f.angle >= 0);
+    CHECK(f.angles[static_cast<std::size_t>(f.angle)].c_deg == 270.0);
+    CHECK(f.longest_move_mm[static_cast<std::size_t>(f.angle)] == 0.0);
     CHECK_THAT(t.message, Contains("the captures at C 270.00 deg (capture 'k7') have no robot move of 10 mm") &&
                               Contains("a chessboard's corners lie the same way turned 180 deg") &&
                               Contains("use a ChArUco board"));
@@ -962,27 +974,45 @@ TEST_CASE("turned numbering: an angle without a move across Z, or moves that fit
   }
   SECTION("which way C turns resting on one pair of captures, and that pair's robot positions swapped") {
     // C = 0, 90 and 180 deg, two captures at 90: refused (a swap there would go unseen).
+    // validate forecasts each of these from the robot positions and C readings alone.
+    auto forecast = [&](const Draw& d) {
+      return forecastTurnedNumbering(d.problem.capture_c_deg, d.problem.hand_eye.robot_mm, options);
+    };
     std::vector<Stop> stops = defaultStops();
     stops.pop_back();  // no capture at 270
-    const TurnedNumbering t = resolveTurnedNumbering(drawOf(cell, stops, 32).problem, board, options);
+    const Draw one_line = drawOf(cell, stops, 32);
+    const TurnedNumbering t = resolveTurnedNumbering(one_line.problem, board, options);
     CHECK(t.reason == TurnedNumberingReason::direction_unconfirmed);
     CHECK_THAT(t.message, Contains("which way C turns the sensor rests on the moves at C 90.00 deg alone") &&
                               Contains("whose robot positions lie on one line") &&
                               Contains("at a robot position off that line"));
+    const TurnedNumberingForecast f = forecast(one_line);
+    CHECK(f.reason == TurnedNumberingReason::direction_unconfirmed);
+    REQUIRE(f.angle >= 0);
+    CHECK(f.angles[static_cast<std::size_t>(f.angle)].c_deg == 90.0);
+    CHECK(f.angles[static_cast<std::size_t>(f.rotation_angle)].c_deg == 0.0);
     // At 45 deg instead a swap there would fit neither direction: not refused.
     std::vector<Stop> at45 = stops;
     at45[3].c_deg = at45[4].c_deg = 45.0;
-    const TurnedNumbering t45 = resolveTurnedNumbering(drawOf(cell, at45, 35).problem, board, options);
+    const Draw d45 = drawOf(cell, at45, 35);
+    const TurnedNumbering t45 = resolveTurnedNumbering(d45.problem, board, options);
     INFO(t45.message);
     CHECK(t45.ok());
+    CHECK(forecast(d45).reason == TurnedNumberingReason::none);
     // Three positions off one line at 90 deg: not refused either.
     std::vector<Stop> three = stops;
     three.push_back({90, {-30, 40, 0}});
-    const TurnedNumbering t3 = resolveTurnedNumbering(drawOf(cell, three, 36).problem, board, options);
+    const Draw d3 = drawOf(cell, three, 36);
+    const TurnedNumbering t3 = resolveTurnedNumbering(d3.problem, board, options);
     INFO(t3.message);
     CHECK(t3.ok());
+    CHECK(forecast(d3).reason == TurnedNumberingReason::none);
     // With 270 deg moved too, the pair at 90 swapped is refused: the angles disagree on C's direction.
     Draw draw = drawOf(cell, movedAtEveryAngle(), 33);
+    const TurnedNumberingForecast every = forecast(draw);
+    CHECK(every.reason == TurnedNumberingReason::none);
+    CHECK(every.angles.size() == 4);
+    for (const double longest : every.longest_move_mm) CHECK(longest >= 10.0);
     std::swap(draw.problem.hand_eye.robot_mm[3], draw.problem.hand_eye.robot_mm[4]);
     const TurnedNumbering swapped = resolveTurnedNumbering(draw.problem, board, options);
     CHECK(swapped.reason == TurnedNumberingReason::moves_disagree);

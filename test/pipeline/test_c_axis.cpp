@@ -1122,6 +1122,25 @@ TEST_CASE("cli c axis after C: a chessboard seen turned is numbered from the mov
                              Contains("code: c_axis_after_c"));
     CHECK_FALSE(fs::exists(one_dir / "out" / "calibration.yaml"));
   }
+  // Without the angle at 270 deg, which way C turns rests on the two captures at 90 deg alone,
+  // on one line: refused, validate saying so first from the robot positions alone.
+  {
+    Dataset no270 = loadDataset(dir);
+    no270.captures.erase(no270.captures.begin() + 7, no270.captures.begin() + 9);  // c270, c270_x
+    REQUIRE(no270.captures.back().id == "c180_x");
+    const auto no270_dir = dir / "no270";
+    fs::create_directories(no270_dir);
+    saveDataset(no270, no270_dir / "dataset.yaml");
+    const auto w = runCli("validate " + test::shellQuote(no270_dir.string()));
+    CHECK_THAT(w.output, Contains("warning: calibrate refuses this dataset: which way C turns the sensor would rest on "
+                                  "the moves at C 90 deg alone ('c90', 'c90_x')") &&
+                             Contains("code: c_axis_after_c"));
+    const auto o = runCliUnchecked("calibrate " + test::shellQuote(no270_dir.string()) + " --out " +
+                                   test::shellQuote((no270_dir / "out").string()));
+    CHECK(o.code == 1);
+    CHECK_THAT(o.output, Contains("which way C turns the sensor rests on the moves at C 90.00 deg alone") &&
+                             Contains("code: c_axis_after_c"));
+  }
   // An asymmetric circle grid: refused before the solve, the turned capture's own message after it.
   {
     const auto asym = dir / "asymmetric";
@@ -1148,6 +1167,58 @@ TEST_CASE("cli c axis after C: a chessboard seen turned is numbered from the mov
                                      " --preset demo --c-capture-angle 45");
   CHECK(stray.code == 2);
   CHECK_THAT(stray.output, Contains("--c-capture-angle needs --c-axis after_c"));
+}
+
+TEST_CASE("cli c axis: sensor auto tells a turning sensor from a capture repeated at one stop, and numbers a "
+          "chessboard seen a quarter turned as declared after C does",
+          "[cli][c_axis]") {
+  // A 6 x 9 chessboard after C: at 90 and 270 deg it reads as 9 x 7, which auto once refused as
+  // rows and columns swapped. The origin is captured again at C = 20 deg without moving the robot.
+  const auto dir = test::scratchDir("cli_c_axis_auto_grid");
+  runCli("simulate " + test::shellQuote(dir.string()) +
+         " --preset demo --width 400 --height 320 --clutter 0 --checks 4 --c-axis after_c --rows 6 --c-tilt 0.3,-0.2"
+         " --c-capture-angle 20 --c-capture-angle 90 --c-capture-angle 180 --c-capture-angle 270 --c-still-angle 20");
+  Dataset ds = loadDataset(dir);
+  REQUIRE(ds.captures.back().id == "c20_still");
+  CHECK((ds.captures.back().robot_mm - ds.captures.front().robot_mm).norm() < 1e-9);
+  CHECK(ds.captures.back().c_deg == 20.0);
+  const auto declared = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " +
+                               test::shellQuote((dir / "declared").string()));
+  CHECK_THAT(declared.output, Contains("verdict: PASS"));
+  ds.c_axis->automatic = true;
+  saveDataset(ds, dir / "dataset.yaml");
+  REQUIRE_THAT(readFile(dir / "dataset.yaml"), Contains("c_axis: {sensor: auto}"));
+  const auto v = runCli("validate " + test::shellQuote(dir.string()));
+  CHECK_THAT(v.output, !Contains("calibrate refuses"));
+  const auto r = runCli("calibrate " + test::shellQuote(dir.string()) + " --out " + test::shellQuote((dir / "auto").string()));
+  CHECK_THAT(r.output, Contains("warning: c_axis: sensor auto is after_c: captures 'origin' and 'c20_still' (one robot "
+                                "position, C = 0 and 20 deg) see the board turned by 2") &&
+                           Contains("verdict: PASS") && Contains("captures at 5 angles"));
+  // The same calibration as declared, the quarter-turned views renumbered by a turn of the board.
+  const CalibrationFile a = loadCalibrationFile(dir / "auto" / "calibration.yaml");
+  const CalibrationFile d = loadCalibrationFile(dir / "declared" / "calibration.yaml");
+  CHECK((a.target_T_sensor.translation_mm - d.target_T_sensor.translation_mm).norm() < 1e-9);
+  CHECK((a.target_T_sensor.rotation - d.target_T_sensor.rotation).norm() < 1e-12);
+  REQUIRE(a.c_axis);
+  REQUIRE(d.c_axis);
+  CHECK((a.c_axis->direction_base - d.c_axis->direction_base).norm() < 1e-12);
+  const nlohmann::json report = nlohmann::json::parse(readFile(dir / "auto" / "report.json"));
+  for (const auto& cap : report["captures"]) {
+    const int deg = cap["numbering_turn_deg"].get<int>();
+    CHECK((deg == 0 || deg == 180));
+  }
+  // Without the capture repeated at one stop auto cannot tell: validate says so first.
+  ds.captures.pop_back();
+  saveDataset(ds, dir / "dataset.yaml");
+  const auto w = runCli("validate " + test::shellQuote(dir.string()));
+  CHECK_THAT(w.output, Contains("warning: calibrate refuses this dataset: sensor auto tells where the sensor sits") &&
+                           Contains("code: c_axis_mounting"));
+  const auto n = runCliUnchecked("calibrate " + test::shellQuote(dir.string()) + " --out " +
+                                 test::shellQuote((dir / "none").string()));
+  CHECK(n.code == 2);
+  CHECK_THAT(n.output, Contains("no two captures are: capture the board twice at one stop") &&
+                           Contains("code: c_axis_mounting"));
+  CHECK_FALSE(fs::exists(dir / "none" / "calibration.yaml"));
 }
 
 namespace {

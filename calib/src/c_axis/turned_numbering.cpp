@@ -46,6 +46,93 @@ std::vector<int> turnedIds(const Board& board, int quarters) {
   return ids;
 }
 
+TurnedNumberingForecast forecastTurnedNumbering(const std::vector<double>& capture_c_deg,
+                                                const std::vector<Eigen::Vector3d>& robot_mm,
+                                                const TurnedNumberingOptions& options) {
+  TurnedNumberingForecast out;
+  const std::size_t n = std::min(capture_c_deg.size(), robot_mm.size());
+  // Step 1's angles.
+  for (std::size_t k = 0; k < n; ++k) {
+    const double c = capture_c_deg[k];
+    std::size_t g = 0;
+    while (g < out.angles.size() && !(std::abs(std::remainder(out.angles[g].c_deg - c, 360.0)) <= options.same_angle_deg)) ++g;
+    if (g == out.angles.size()) {
+      out.angles.push_back({});
+      out.angles.back().c_deg = c;
+    }
+    out.angles[g].captures.push_back(static_cast<int>(k));
+  }
+  // Step 3's moves per angle (for every angle, whatever step 2 finds): the longest across Z, and
+  // whether two span 30 to 150 deg.
+  std::vector<char> spans(out.angles.size(), 0);
+  out.longest_move_mm.assign(out.angles.size(), 0.0);
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    const std::vector<int>& at = out.angles[g].captures;
+    std::vector<double> directions;
+    for (std::size_t i = 0; i < at.size(); ++i) {
+      for (std::size_t j = i + 1; j < at.size(); ++j) {
+        const Eigen::Vector2d m =
+            (robot_mm[static_cast<std::size_t>(at[i])] - robot_mm[static_cast<std::size_t>(at[j])]).head<2>();
+        if (m.norm() < options.min_move_mm) continue;
+        out.longest_move_mm[g] = std::max(out.longest_move_mm[g], m.norm());
+        directions.push_back(std::atan2(m.y(), m.x()));
+      }
+    }
+    for (std::size_t i = 0; i < directions.size() && !spans[g]; ++i) {
+      for (std::size_t j = i + 1; j < directions.size(); ++j) {
+        const double apart = std::abs(std::remainder(directions[i] - directions[j], 2.0 * kPi)) * kDegPerRad;
+        if (apart >= 30.0 && apart <= 150.0) spans[g] = 1;
+      }
+    }
+  }
+  if (out.angles.size() < 2) return out;  // nothing turned
+  // Step 2's angle: the most captures (3 or more) not on one line, the first of equals.
+  std::vector<std::size_t> order(out.angles.size());
+  for (std::size_t g = 0; g < order.size(); ++g) order[g] = g;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return out.angles[a].captures.size() > out.angles[b].captures.size();
+  });
+  for (const std::size_t g : order) {
+    if (out.angles[g].captures.size() < 3) break;
+    std::vector<Eigen::Vector3d> positions;
+    for (const int k : out.angles[g].captures) positions.push_back(robot_mm[static_cast<std::size_t>(k)]);
+    if (!(spreadCondition(positions) < 1e3)) continue;
+    out.rotation_angle = static_cast<int>(g);
+    break;
+  }
+  if (out.rotation_angle < 0) {
+    out.reason = TurnedNumberingReason::no_rotation;
+    return out;
+  }
+  // Step 4 refuses an angle without a move first (in order: the first capture's angle leads).
+  const auto rotation_angle = static_cast<std::size_t>(out.rotation_angle);
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    if (g == rotation_angle || out.longest_move_mm[g] >= options.min_move_mm) continue;
+    out.reason = TurnedNumberingReason::no_move_at_angle;
+    out.angle = static_cast<int>(g);
+    return out;
+  }
+  // The one direction of C (oneDirectionOfC, directionConfirmed) with each turn as its reading.
+  const double c_rot = out.angles[rotation_angle].c_deg;
+  std::vector<std::size_t> telling;
+  for (std::size_t g = 0; g < out.angles.size(); ++g) {
+    if (g == rotation_angle) continue;
+    const double reading = std::remainder(out.angles[g].c_deg - c_rot, 360.0);
+    const double tolerance = options.min_turn_agreement_deg + 0.2 * std::abs(reading);
+    if (!(std::abs(std::remainder(2.0 * reading, 360.0)) <= tolerance)) telling.push_back(g);
+  }
+  if (telling.size() == 1 && !spans[telling.front()]) {
+    const std::size_t g = telling.front();
+    const double reading = std::remainder(out.angles[g].c_deg - c_rot, 360.0);
+    const double tolerance = options.min_turn_agreement_deg + 0.2 * std::abs(reading);
+    if (std::abs(std::remainder(2.0 * reading + 180.0, 360.0)) <= tolerance) {
+      out.reason = TurnedNumberingReason::direction_unconfirmed;
+      out.angle = static_cast<int>(g);
+    }
+  }
+  return out;
+}
+
 SensorAfterCProblem renumbered(const SensorAfterCProblem& problem, const Board& board, const std::vector<int>& quarters) {
   SensorAfterCProblem out = problem;
   std::map<int, std::vector<int>> maps;

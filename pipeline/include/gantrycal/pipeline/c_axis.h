@@ -56,6 +56,11 @@ struct CAxisMountEvidence {
 /// `c_axis`, nothing.
 CAxisMountEvidence checkCAxisMounting(const Dataset& dataset, const std::vector<SeenMarkers>& captures);
 
+/// The pairs of captures checkCAxisMounting compares, as indices into dataset.captures (i < j):
+/// one robot position (within 0.05 mm), C angles 5 deg or more apart (modulo 360). None, and
+/// `sensor: auto` is refused.
+std::vector<std::pair<int, int>> mountingPairs(const Dataset& dataset);
+
 /// dataset.yaml's `c_axis: {sensor: before_c}`: fits the axis (calib::solveToolAxis, the noise
 /// priors' contact and robot sigma) to the contacts at their C angles and returns the dataset the
 /// hand-eye solve takes: each marker touched at several angles becomes one contact at the base

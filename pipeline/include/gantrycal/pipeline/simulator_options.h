@@ -191,6 +191,10 @@ struct SimulatorOptions {
   // at C = 0 (the board stays in view, turned in the image).
   bool c_sensor_after = false;
   std::vector<double> c_capture_angles_deg{90.0, 180.0, 270.0};  ///< distinct, none at 0
+  /// After C: the origin captured again at each of these C angles without moving the robot
+  /// (capture 'c<DEG>_still'; the board must stay in view): two captures at one stop, from which
+  /// `c_axis: {sensor: auto}` tells that the sensor turns with C. Distinct, none at 0.
+  std::vector<double> c_still_angles_deg;
 };
 
 /// The board as printed and as dataset.yaml / truth.yaml record it: for ChArUco

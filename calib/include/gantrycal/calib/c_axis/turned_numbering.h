@@ -123,6 +123,27 @@ struct TurnedNumbering {
 TurnedNumbering resolveTurnedNumbering(const SensorAfterCProblem& problem, const Board& board,
                                        const TurnedNumberingOptions& options = {});
 
+/// What steps 2-4 can tell before any capture is read (`validate`), from the captures' C readings
+/// and robot positions alone, each capture taken as seeing the board and every angle's moves as
+/// turning the sensor by its reading (C counted as declared, the encoder exact).
+struct TurnedNumberingForecast {
+  /// none, or the refusal these positions make: no_rotation (step 2), no_move_at_angle (an angle
+  /// without a move of min_move_mm across Z), direction_unconfirmed (step 3).
+  TurnedNumberingReason reason = TurnedNumberingReason::none;
+  std::vector<TurnedAngle> angles;  ///< c_deg and captures, grouped as step 1 (in order of first capture)
+  std::vector<double> longest_move_mm;  ///< per angle: its longest move across Z (the XY part), mm
+  int rotation_angle = -1;  ///< step 2's angle as the positions choose it (its rotation fit may still fail)
+  int angle = -1;           ///< the angle `reason` concerns (index into angles)
+};
+
+/// resolveTurnedNumbering's refusals that rest on the robot positions and C readings alone, in
+/// the order it makes them. Steps 2 and 3 as above, with every pair of captures sharing markers:
+/// a refusal forecast is made with the captures' own data too; none forecast can still be one
+/// (markers not shared across a move, moves that disagree, a rotation fit that fails).
+TurnedNumberingForecast forecastTurnedNumbering(const std::vector<double>& capture_c_deg,
+                                                const std::vector<Eigen::Vector3d>& robot_mm,
+                                                const TurnedNumberingOptions& options = {});
+
 /// `problem` with each capture's observation ids mapped by `quarters` (turnedIds).
 SensorAfterCProblem renumbered(const SensorAfterCProblem& problem, const Board& board, const std::vector<int>& quarters);
 
