@@ -1489,6 +1489,97 @@ CalibrationRun runCalibration(const Dataset& ds, const PipelineConfig& config, c
 
 namespace {
 
+/// A sensor declared after C with an asymmetric circle grid (prepareCAxis refuses it, its turned
+/// views cannot be numbered): refused with the first turned capture's own failure, unless the
+/// captures show the sensor before C (then the mounting's refusal) or one of them is unreadable
+/// (said as it is, leaveOutFailedCaptures' order); nullopt for any other dataset.
+std::optional<Outcome> refuseAfterCAsymmetricGrid(const Dataset& given, const PipelineConfig& config,
+                                                  const CalibrationRun& run) {
+  if (!given.c_axis || given.c_axis->automatic || given.c_axis->sensor != CAxisSensor::after_c ||
+      given.board.pattern != Pattern::asymmetric_circles) {
+    return std::nullopt;
+  }
+  auto boardFailed = [](const CaptureResult& c) {
+    return c.refusal == "board_definition" || c.refusal == "board_not_found" || c.refusal == "board_plane_not_found" ||
+           c.refusal == "board_without_depth";
+  };
+  for (const int code : {kExitInternal, kExitBadInput}) {
+    for (const auto& c : run.captures) {
+      if (!c.ok && c.exit_code == code && !boardFailed(c)) return Outcome{c.exit_code, c.error, c.refusal};
+    }
+  }
+  const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
+  if (!mount.refusal.empty() && mount.seen == CAxisSensor::before_c) return refused(mount.refusal.c_str(), mount.error);
+  const CAxisPreparation grid = prepareCAxis(given, config.solve.noise);
+  std::string error = grid.error;
+  for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
+    const CaptureResult& c = run.captures[k];
+    if (c.ok || !boardFailed(c) || given.captures[k].c_deg.value_or(0.0) == 0.0) continue;
+    error += fmt::format(" (capture '{}' at C {:g} deg: {})", c.id, *given.captures[k].c_deg, c.error);
+    break;
+  }
+  return refused(grid.refusal.c_str(), error);
+}
+
+/// `sensor: auto` with an asymmetric circle grid: a view a quarter turn off reads as rows and
+/// columns swapped (its staggered rows cannot be numbered turned), which a sensor after C makes:
+/// such a capture's error away from the first capture's C angle says so.
+void explainAutoAsymmetricGrid(const Dataset& given, CalibrationRun& run) {
+  if (!given.c_axis || !given.c_axis->automatic || given.board.pattern != Pattern::asymmetric_circles ||
+      given.captures.empty()) {
+    return;
+  }
+  for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
+    CaptureResult& c = run.captures[k];
+    if (c.ok || c.refusal != "board_definition" ||
+        sameCAngle(given.captures[k].c_deg.value_or(0.0), given.captures[0].c_deg.value_or(0.0))) {
+      continue;
+    }
+    c.error += fmt::format("; or the sensor turns with C (captured here at C {:g} deg), which an asymmetric circle "
+                           "grid cannot be numbered for: use a ChArUco board, a chessboard or a symmetric circle grid",
+                           given.captures[k].c_deg.value_or(0.0));
+  }
+}
+
+/// The C axis between the captures and the solve: where the sensor sits, as declared against
+/// what the captures show (or told by them, `sensor: auto`), then the touches where the TCP stood
+/// (prepareCAxis, into `prepared`: its dataset is the one the solve takes, its axis in `run`), and
+/// `solve_config`, the config the solve takes: `config` with the contact prior widened when the
+/// touches at several C angles scatter more than it. The refusal, if any.
+std::optional<Outcome> mountCAxis(const Dataset& given, const PipelineConfig& config, CalibrationRun& run,
+                                  CAxisPreparation& prepared, PipelineConfig& solve_config) {
+  Dataset mounted = given;
+  if (given.c_axis) {
+    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
+    if (!mount.refusal.empty()) return refused(mount.refusal.c_str(), mount.error);
+    if (given.c_axis->automatic && mount.seen) {
+      mounted.c_axis->sensor = *mount.seen;
+      mounted.c_axis->automatic = false;
+      run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
+    }
+  }
+  if (auto with_c = turnedWithC(mounted, run.captures, given.c_axis && given.c_axis->automatic)) {
+    return refused("c_axis_mounting", *with_c);
+  }
+  prepared = prepareCAxis(mounted, config.solve.noise);
+  run.c_axis = std::move(prepared.axis);
+  run.c_axis_contacts = prepared.axis_contacts;
+  run.warnings.insert(run.warnings.end(), prepared.warnings.begin(), prepared.warnings.end());
+  if (!prepared.refusal.empty()) return refused(prepared.refusal.c_str(), prepared.error);
+  // The touches at several C angles scattering more than the contact prior: every touch is made
+  // so, and the hand-eye solve takes them as that noisy (only when they exceed their gate: below
+  // it the widening of the axis's own sigma is chance).
+  solve_config = config;
+  if (run.c_axis && run.c_axis->ok() && run.c_axis->chi_square > run.c_axis->chi_square_threshold) {
+    solve_config.solve.noise.contact_sigma_mm *= run.c_axis->touch_noise_factor;
+    run.warnings.push_back(fmt::format(
+        "C axis: the touches at several C angles scatter {:.2f} times their noise (solve.contact_sigma_mm {:g} mm, "
+        "with solve.robot_sigma_mm): the hand-eye solve takes every touch as {:.3f} mm noisy",
+        run.c_axis->touch_noise_factor, config.solve.noise.contact_sigma_mm, solve_config.solve.noise.contact_sigma_mm));
+  }
+  return std::nullopt;
+}
+
 /// One calibration of `ds` as given (runCalibration, without the principal point's re-run).
 CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config, const RunOptions& options) {
   const auto t_total = Clock::now();
@@ -1527,84 +1618,14 @@ CalibrationRun calibrateOnce(const Dataset& given, const PipelineConfig& config,
     run.timings_s["total"] = secondsSince(t_total);
     return run;
   };
-  // A sensor declared after C with an asymmetric circle grid: refused (prepareCAxis), unless the
-  // captures show the sensor before C, which is then what holds; a turned grid may fail the
-  // capture stages, whose message then follows.
-  if (given.c_axis && !given.c_axis->automatic && given.c_axis->sensor == CAxisSensor::after_c &&
-      given.board.pattern == Pattern::asymmetric_circles) {
-    auto boardFailed = [](const CaptureResult& c) {
-      return c.refusal == "board_definition" || c.refusal == "board_not_found" ||
-             c.refusal == "board_plane_not_found" || c.refusal == "board_without_depth";
-    };
-    // Any other failure (an unreadable capture) is said as it is (leaveOutFailedCaptures' order).
-    for (const int code : {kExitInternal, kExitBadInput}) {
-      for (const auto& c : run.captures) {
-        if (!c.ok && c.exit_code == code && !boardFailed(c)) return finish(Outcome{c.exit_code, c.error, c.refusal});
-      }
-    }
-    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
-    if (!mount.refusal.empty() && mount.seen == CAxisSensor::before_c) {
-      return finish(refused(mount.refusal.c_str(), mount.error));
-    }
-    const CAxisPreparation grid = prepareCAxis(given, config.solve.noise);
-    std::string error = grid.error;
-    for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
-      const CaptureResult& c = run.captures[k];
-      if (c.ok || !boardFailed(c) || given.captures[k].c_deg.value_or(0.0) == 0.0) continue;
-      error += fmt::format(" (capture '{}' at C {:g} deg: {})", c.id, *given.captures[k].c_deg, c.error);
-      break;
-    }
-    return finish(refused(grid.refusal.c_str(), error));
-  }
-  // `sensor: auto` with an asymmetric circle grid: a view a quarter turn off reads as rows and
-  // columns swapped (its staggered rows cannot be numbered turned), which a sensor after C makes.
-  if (given.c_axis && given.c_axis->automatic && given.board.pattern == Pattern::asymmetric_circles &&
-      !given.captures.empty()) {
-    for (std::size_t k = 0; k < run.captures.size() && k < given.captures.size(); ++k) {
-      CaptureResult& c = run.captures[k];
-      if (c.ok || c.refusal != "board_definition" ||
-          sameCAngle(given.captures[k].c_deg.value_or(0.0), given.captures[0].c_deg.value_or(0.0))) {
-        continue;
-      }
-      c.error += fmt::format("; or the sensor turns with C (captured here at C {:g} deg), which an asymmetric circle "
-                             "grid cannot be numbered for: use a ChArUco board, a chessboard or a symmetric circle grid",
-                             given.captures[k].c_deg.value_or(0.0));
-    }
-  }
+  if (auto refusal = refuseAfterCAsymmetricGrid(given, config, run)) return finish(*refusal);
+  explainAutoAsymmetricGrid(given, run);
   if (auto failed = leaveOutFailedCaptures(given, run)) return finish(*failed);
   if (auto same = checkDistinctCaptures(given, run.captures)) return finish(refused("captures_identical", *same));
-  // The C axis: where the sensor sits, as declared against what the captures show (or told by
-  // them), then the touches where the TCP stood, for everything below.
-  Dataset mounted = given;
-  if (given.c_axis) {
-    const CAxisMountEvidence mount = checkCAxisMounting(given, seenMarkers(run.captures));
-    if (!mount.refusal.empty()) return finish(refused(mount.refusal.c_str(), mount.error));
-    if (given.c_axis->automatic && mount.seen) {
-      mounted.c_axis->sensor = *mount.seen;
-      mounted.c_axis->automatic = false;
-      run.warnings.push_back(fmt::format("c_axis: sensor auto is {}: {}", toString(*mount.seen), mount.evidence));
-    }
-  }
-  if (auto with_c = turnedWithC(mounted, run.captures, given.c_axis && given.c_axis->automatic)) {
-    return finish(refused("c_axis_mounting", *with_c));
-  }
-  CAxisPreparation c_axis = prepareCAxis(mounted, config.solve.noise);
-  run.c_axis = std::move(c_axis.axis);
-  run.c_axis_contacts = c_axis.axis_contacts;
-  run.warnings.insert(run.warnings.end(), c_axis.warnings.begin(), c_axis.warnings.end());
-  if (!c_axis.refusal.empty()) return finish(refused(c_axis.refusal.c_str(), c_axis.error));
+  CAxisPreparation c_axis;
+  PipelineConfig solve_config;
+  if (auto refusal = mountCAxis(given, config, run, c_axis, solve_config)) return finish(*refusal);
   const Dataset& ds = c_axis.dataset;
-  // The touches at several C angles scattering more than the contact prior: every touch is made
-  // so, and the hand-eye solve takes them as that noisy.
-  PipelineConfig solve_config = config;
-  // (Only when they exceed their gate: below it the widening of the axis's own sigma is chance.)
-  if (run.c_axis && run.c_axis->ok() && run.c_axis->chi_square > run.c_axis->chi_square_threshold) {
-    solve_config.solve.noise.contact_sigma_mm *= run.c_axis->touch_noise_factor;
-    run.warnings.push_back(fmt::format(
-        "C axis: the touches at several C angles scatter {:.2f} times their noise (solve.contact_sigma_mm {:g} mm, "
-        "with solve.robot_sigma_mm): the hand-eye solve takes every touch as {:.3f} mm noisy",
-        run.c_axis->touch_noise_factor, config.solve.noise.contact_sigma_mm, solve_config.solve.noise.contact_sigma_mm));
-  }
   calib::BoardPitch pitch;
   std::string spacing_refusal;
   if (auto spacing = checkBoardSpacing(ds, run.captures, &pitch, Eigen::Matrix3d::Identity(), &spacing_refusal)) {

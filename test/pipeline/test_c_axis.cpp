@@ -470,21 +470,28 @@ void checkLocateAtC(const fs::path& calibration, const Truth& truth, const calib
   }
 }
 
+/// The demo's cell at 400 x 320 on a clear table with a C axis before the sensor: the axis tilted
+/// (0.4, -0.2) deg, the TCP (30, 12) mm off it, the encoder reading 0.5 % more than the axis turns.
+SimulatorOptions beforeCDemoCell(std::uint64_t seed) {
+  SimulatorOptions o = simulatorPreset("demo");
+  o.seed = seed;
+  o.width_px = 400;
+  o.height_px = 320;
+  o.clutter_count = 0;
+  o.c_axis = true;
+  o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
+  o.c_tilt_deg = Eigen::Vector2d(0.4, -0.2);
+  o.c_encoder_scale = 1.005;
+  return o;
+}
+
 }  // namespace
 
 TEST_CASE("cli c axis: simulate a C axis, calibrate it, and locate --c puts the TCP on held-out markers",
           "[cli][c_axis]") {
   const auto dir = test::scratchDir("cli_c_axis");
-  SimulatorOptions o = simulatorPreset("demo");
-  o.seed = 29;
-  o.width_px = 400;
-  o.height_px = 320;
-  o.clutter_count = 0;
+  SimulatorOptions o = beforeCDemoCell(29);
   o.check_count = 6;
-  o.c_axis = true;
-  o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
-  o.c_tilt_deg = Eigen::Vector2d(0.4, -0.2);
-  o.c_encoder_scale = 1.005;
   simulateDataset(o, dir);
   const Truth truth = loadTruth(dir);
   REQUIRE(truth.c_axis);
@@ -1238,15 +1245,7 @@ TEST_CASE("c axis: regress stores the axis and fails when its direction, the TCP
           "moves, and batch's JSON lines carry it",
           "[c_axis][regression][cli]") {
   const auto dir = test::scratchDir("regress_c_axis");
-  SimulatorOptions o = simulatorPreset("demo");
-  o.seed = 33;
-  o.width_px = 400;
-  o.height_px = 320;
-  o.clutter_count = 0;
-  o.c_axis = true;
-  o.c_offset_mm = Eigen::Vector3d(30.0, 12.0, 0.0);
-  o.c_tilt_deg = Eigen::Vector2d(0.4, -0.2);
-  o.c_encoder_scale = 1.005;
+  SimulatorOptions o = beforeCDemoCell(33);
   simulateDataset(o, dir);
   // batch --jsonl: the axis as report.json has it.
   const auto out = test::scratchDir("regress_c_axis_batch");
