@@ -15,6 +15,7 @@
 #include <fstream>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <set>
 #include <sstream>
 #include <thread>
@@ -175,29 +176,36 @@ std::string introLine(const pipeline::Dataset& setup) {
                          : "as often as you like (the sensor and the board stay where they are), then `touches`");
 }
 
-int replaySession(const fs::path& dir) {
-  const fs::path log_file = dir / "assist.log";
+/// An assist.log read back: its setup's text, the options it recorded, and its events in order
+/// ("capture" or "input", with the rest of the line).
+struct AssistLog {
+  std::string setup_text;
+  pipeline::AssistOptions options;
+  std::vector<std::pair<std::string, std::string>> events;
+};
+
+/// `log_file` read back; nullopt, said, when it is missing or damaged.
+std::optional<AssistLog> readAssistLog(const fs::path& log_file) {
   std::ifstream log(log_file);
   if (!log) {
     std::cerr << "error: " << log_file.string() << ": not found; --replay plays the log a session wrote into DIR\n";
-    return kExitBadInput;
+    return std::nullopt;
   }
   std::string line;
   std::getline(log, line);
   if (line != kLogFormat) {
     std::cerr << "error: " << log_file.string() << ": not a gantrycal assist log (its first line is not '" << kLogFormat
               << "')\n";
-    return kExitBadInput;
+    return std::nullopt;
   }
-  std::string setup_text;
-  pipeline::AssistOptions options;
-  std::vector<std::pair<std::string, std::string>> events;
+  AssistLog out;
+  pipeline::AssistOptions& options = out.options;
   while (std::getline(log, line)) {
     const std::size_t tab = line.find('\t');
     const std::string key = line.substr(0, tab);
     const std::string value = tab == std::string::npos ? "" : line.substr(tab + 1);
     if (key == "setup") {
-      setup_text += value + "\n";
+      out.setup_text += value + "\n";
     } else if (key == "target_mm" || key == "checks" || key == "contacts") {
       char* end = nullptr;
       const double v = std::strtod(value.c_str(), &end);
@@ -208,7 +216,7 @@ int replaySession(const fs::path& dir) {
         std::cerr << "error: " << log_file.string() << ": '" << line << "': " << key
                   << (count ? fmt::format(" is a whole number {}-{}", least, most) : std::string(" is a length above 0, mm"))
                   << "; the log is damaged (a session writes it, nothing else should)\n";
-        return kExitBadInput;
+        return std::nullopt;
       }
       if (key == "checks") {
         options.checks_wanted = static_cast<int>(v);
@@ -223,61 +231,53 @@ int replaySession(const fs::path& dir) {
       if (!options.travel) {
         std::cerr << "error: " << log_file.string() << ": travel " << why
                   << "; the log is damaged (a session writes it, nothing else should)\n";
-        return kExitBadInput;
+        return std::nullopt;
       }
     } else if (key == "capture" || key == "input") {
-      events.emplace_back(key, value);
+      out.events.emplace_back(key, value);
     } else {
       std::cerr << "error: " << log_file.string() << ": '" << line << "': not a line of a gantrycal assist log "
                 << "(setup, target_mm, checks, contacts, travel, capture, input); the log is damaged\n";
-      return kExitBadInput;
+      return std::nullopt;
     }
   }
-  const fs::path out = dir / "replay";
-  pipeline::Dataset setup;
-  try {
-    fs::create_directories(out);
-    pipeline::writeFileAtomically(out / "setup.yaml", setup_text);
-    setup = pipeline::loadSetup(out / "setup.yaml");
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << log_file.string() << ": its setup: " << e.what() << "\n";
-    return kExitBadInput;
+  return out;
+}
+
+/// A capture line of the log (ID, cloud or depth, FILE, IMAGE or -, the files' sizes) given to
+/// `session` again, its files read as they are now; false, said, when the line is damaged, the
+/// files are not the ones the session read, or the session refuses the capture.
+bool replayCapture(pipeline::AssistSession& session, const fs::path& dir, const fs::path& log_file,
+                   const std::string& value) {
+  std::vector<std::string> f;
+  std::istringstream fields(value);
+  for (std::string s; std::getline(fields, s, '\t');) f.push_back(s);
+  if (f.size() != 5 || (f[1] != "cloud" && f[1] != "depth")) {
+    std::cerr << "error: " << log_file.string() << ": a capture line is ID, cloud or depth, FILE, IMAGE or -, "
+              << "the files' sizes, separated by tabs; got '" << value << "'\n";
+    return false;
   }
-  options.picture_dir = out;
-  std::vector<std::string> said;
-  const auto say = sayer(said, nullptr);
-  say(introLine(setup));
-  pipeline::AssistSession session(setup, pipeline::PipelineConfig{}, options, say);
-  for (const auto& [kind, value] : events) {
-    if (kind == "input") {
-      session.apply(pipeline::parseAssistInput(value, setup.board));
-      continue;
-    }
-    std::vector<std::string> f;
-    std::istringstream fields(value);
-    for (std::string s; std::getline(fields, s, '\t');) f.push_back(s);
-    if (f.size() != 5 || (f[1] != "cloud" && f[1] != "depth")) {
-      std::cerr << "error: " << log_file.string() << ": a capture line is ID, cloud or depth, FILE, IMAGE or -, "
-                << "the files' sizes, separated by tabs; got '" << value << "'\n";
-      return kExitBadInput;
-    }
-    pipeline::CaptureSpec spec;
-    spec.id = f[0];
-    (f[1] == "depth" ? spec.depth.emplace() : spec.cloud) = dir / f[2];
-    if (f[3] != "-") spec.image = dir / f[3];
-    // The replay reads the files as they are now: the session's own, or it cannot say the same.
-    if (const std::string now = fileSizes(spec); now != f[4]) {
-      std::cerr << "error: replaying " << log_file.string() << ": capture '" << spec.id << "' is not the file the "
-                << "session read (" << f[4] << " bytes then, " << now << " now): the replay cannot reproduce it\n";
-      return kExitBadInput;
-    }
-    std::string error;
-    if (!session.addCapture(spec, &error)) {
-      std::cerr << "error: replaying " << log_file.string() << ": " << error << "\n";
-      return kExitBadInput;
-    }
+  pipeline::CaptureSpec spec;
+  spec.id = f[0];
+  (f[1] == "depth" ? spec.depth.emplace() : spec.cloud) = dir / f[2];
+  if (f[3] != "-") spec.image = dir / f[3];
+  // The replay reads the files as they are now: the session's own, or it cannot say the same.
+  if (const std::string now = fileSizes(spec); now != f[4]) {
+    std::cerr << "error: replaying " << log_file.string() << ": capture '" << spec.id << "' is not the file the "
+              << "session read (" << f[4] << " bytes then, " << now << " now): the replay cannot reproduce it\n";
+    return false;
   }
-  const int code = finishSession(session, out, say);
+  std::string error;
+  if (!session.addCapture(spec, &error)) {
+    std::cerr << "error: replaying " << log_file.string() << ": " << error << "\n";
+    return false;
+  }
+  return true;
+}
+
+/// Whether the replay said what the session did (DIR/assist.txt), line by line; the first
+/// difference said.
+bool sameAsTranscript(const fs::path& dir, const std::vector<std::string>& said) {
   std::vector<std::string> before;
   std::ifstream transcript(dir / "assist.txt");
   for (std::string l; std::getline(transcript, l);) before.push_back(l);
@@ -287,9 +287,40 @@ int replaySession(const fs::path& dir) {
     if (a != b) {
       std::cerr << "replay: line " << i + 1 << " differs from the session's (assist.txt):\n  session: " << a
                 << "\n  replay:  " << b << "\n";
-      return kExitNotPossible;
+      return false;
     }
   }
+  return true;
+}
+
+int replaySession(const fs::path& dir) {
+  const fs::path log_file = dir / "assist.log";
+  std::optional<AssistLog> log = readAssistLog(log_file);
+  if (!log) return kExitBadInput;
+  const fs::path out = dir / "replay";
+  pipeline::Dataset setup;
+  try {
+    fs::create_directories(out);
+    pipeline::writeFileAtomically(out / "setup.yaml", log->setup_text);
+    setup = pipeline::loadSetup(out / "setup.yaml");
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << log_file.string() << ": its setup: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  log->options.picture_dir = out;
+  std::vector<std::string> said;
+  const auto say = sayer(said, nullptr);
+  say(introLine(setup));
+  pipeline::AssistSession session(setup, pipeline::PipelineConfig{}, log->options, say);
+  for (const auto& [kind, value] : log->events) {
+    if (kind == "input") {
+      session.apply(pipeline::parseAssistInput(value, setup.board));
+    } else if (!replayCapture(session, dir, log_file, value)) {
+      return kExitBadInput;
+    }
+  }
+  const int code = finishSession(session, out, say);
+  if (!sameAsTranscript(dir, said)) return kExitNotPossible;
   if (session.phase() != pipeline::AssistSession::Phase::finished) {
     std::cout << "replay: the same " << said.size() << " lines as the session said (assist.txt); the session did not "
               << "finish (no `done` after the touches), so nothing was written\n";
