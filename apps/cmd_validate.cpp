@@ -40,8 +40,8 @@ std::vector<double> distinctAngles(const std::vector<double>& angles, bool modul
 /// (calib/c_axis/turned_numbering.h): what calibrate refuses of that, told from the robot
 /// positions and C readings alone (calib::forecastTurnedNumbering): every angle without a move
 /// across Z, no angle whose moves give the rotation, and which way C turns resting on moves
-/// along one line.
-void warnTurnedGridMoves(const pipeline::Dataset& ds) {
+/// along one line. `refuses`: how each warning says it ("calibrate refuses this dataset").
+void warnTurnedGridMoves(const pipeline::Dataset& ds, const std::string& refuses) {
   calib::TurnedNumberingOptions options;
   options.same_angle_deg = calib::SensorAfterCOptions{}.same_angle_deg;
   std::vector<double> c_deg;
@@ -57,26 +57,29 @@ void warnTurnedGridMoves(const pipeline::Dataset& ds) {
     return out;
   };
   const char* grid = ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid";
+  // Step 2's angle needs no move across Z of its own (its rotation comes from its positions).
   for (std::size_t g = 0; g < f.angles.size() && g < f.longest_move_mm.size(); ++g) {
-    if (f.angles.size() < 2 || f.longest_move_mm[g] >= options.min_move_mm) continue;
-    spdlog::warn("warning: calibrate refuses this dataset: at C {:g} deg ({}) no two captures are {:g} mm or "
-                 "more apart in the XY plane, and a {} turned by C is numbered from the robot's moves at each "
-                 "angle; capture the board there at a second robot position moved in X or Y ({})",
-                 f.angles[g].c_deg, names(f.angles[g]), options.min_move_mm, grid,
+    if (f.angles.size() < 2 || f.longest_move_mm[g] >= options.min_move_mm || static_cast<int>(g) == f.rotation_angle) {
+      continue;
+    }
+    spdlog::warn("warning: {}: at C {:g} deg ({}) no two captures are {:g} mm or more apart in the XY plane, and a "
+                 "{} turned by C is numbered from the robot's moves at each angle; capture the board there at a "
+                 "second robot position moved in X or Y ({})",
+                 refuses, f.angles[g].c_deg, names(f.angles[g]), options.min_move_mm, grid,
                  pipeline::refusalLine("c_axis_after_c"));
   }
   if (f.reason == calib::TurnedNumberingReason::no_rotation) {
-    spdlog::warn("warning: calibrate refuses this dataset: no C angle has captures at three robot positions or more "
-                 "off one line, which the rotation is measured from before a {} turned by C can be numbered; at one "
-                 "C angle capture the board at three or more robot positions spanning two directions ({})",
-                 grid, pipeline::refusalLine(pipeline::refusalOf(calib::Status::degenerate_motion)));
+    spdlog::warn("warning: {}: no C angle has captures at three robot positions or more off one line, which the "
+                 "rotation is measured from before a {} turned by C can be numbered; at one C angle capture the "
+                 "board at three or more robot positions spanning two directions ({})",
+                 refuses, grid, pipeline::refusalLine(pipeline::refusalOf(calib::Status::degenerate_motion)));
   } else if (f.reason == calib::TurnedNumberingReason::direction_unconfirmed) {
     const calib::TurnedAngle& angle = f.angles[static_cast<std::size_t>(f.angle)];
-    spdlog::warn("warning: calibrate refuses this dataset: which way C turns the sensor would rest on the moves at C "
-                 "{:g} deg alone ({}), whose robot positions lie on one line (two of them swapped would turn it "
-                 "round unseen, and a {} numbered half a turn off would fit it); capture the board there at a robot "
-                 "position off that line, or at another C angle with a move (e.g. 45 or 270 deg with 0 and 90) ({})",
-                 angle.c_deg, names(angle), grid, pipeline::refusalLine("c_axis_after_c"));
+    spdlog::warn("warning: {}: which way C turns the sensor would rest on the moves at C {:g} deg alone ({}), whose "
+                 "robot positions lie on one line (two of them swapped would turn it round unseen, and a {} numbered "
+                 "half a turn off would fit it); capture the board there at a robot position off that line, or at "
+                 "another C angle with a move (e.g. 45 or 270 deg with 0 and 90) ({})",
+                 refuses, angle.c_deg, names(angle), grid, pipeline::refusalLine("c_axis_after_c"));
   }
 }
 
@@ -110,14 +113,18 @@ void reportCAxis(const pipeline::Dataset& ds) {
   spdlog::info("C axis: sensor {}; the contacts at {} C angle{}, the captures at {}",
                ds.c_axis->automatic ? "auto" : pipeline::toString(ds.c_axis->sensor), angles.size(),
                angles.size() == 1 ? "" : "s", capture_angles.size());
+  const bool grid = ds.board.pattern == calib::Pattern::chessboard || ds.board.pattern == calib::Pattern::circles;
   if (ds.c_axis->automatic) {
-    // What auto decides from is known before any capture is read.
+    // What auto decides from is known before any capture is read; what it decides is not.
     if (pipeline::mountingPairs(ds).empty()) {
       spdlog::warn("warning: calibrate refuses this dataset: sensor auto tells where the sensor sits from two captures "
                    "at one robot position at C angles 5 deg or more apart, and no two captures are; capture the board "
-                   "twice at one stop (at C = 0 and an angle that keeps it in view, e.g. 20 deg), or declare the "
+                   "twice at one stop (at C = 0 and an angle that keeps it in view, e.g. 20 deg{}), or declare the "
                    "mounting ({})",
+                   grid ? "; with a grid board also a second robot position moved in X or Y at that angle" : "",
                    pipeline::refusalLine("c_axis_mounting"));
+    } else if (grid) {
+      warnTurnedGridMoves(ds, "if sensor auto finds the sensor after C, calibrate refuses this dataset");
     }
     return;
   }
@@ -128,9 +135,7 @@ void reportCAxis(const pipeline::Dataset& ds) {
                    "apart); these are at {}: calibrate refuses them",
                    needed, capture_angles.size());
     }
-    if (ds.board.pattern == calib::Pattern::chessboard || ds.board.pattern == calib::Pattern::circles) {
-      warnTurnedGridMoves(ds);
-    }
+    if (grid) warnTurnedGridMoves(ds, "calibrate refuses this dataset");
   }
   reportCAxisPreparation(ds);
 }

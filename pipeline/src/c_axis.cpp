@@ -245,9 +245,12 @@ CAxisMountEvidence checkCAxisMounting(const Dataset& ds, const std::vector<SeenM
   if (ds.c_axis->automatic && !out.seen) {
     out.refusal = "c_axis_mounting";
     const std::string how =
-        "capture the board twice at one stop, at C = 0 and at an angle 5 deg or more away that keeps it in view "
-        "(a sensor turning with C swings about the axis: 20 deg is often enough), or say sensor: before_c (on the Z "
-        "carriage) or after_c (turning with the tool)";
+        std::string("capture the board twice at one stop, at C = 0 and at an angle 5 deg or more away that keeps it "
+                    "in view (a sensor turning with C swings about the axis: 20 deg is often enough") +
+        (ds.board.pattern == Pattern::chessboard || ds.board.pattern == Pattern::circles
+             ? "; with a grid board also a second robot position moved in X or Y at that angle"
+             : "") +
+        "), or say sensor: before_c (on the Z carriage) or after_c (turning with the tool)";
     if (pairs.empty()) {
       out.error = where + ": auto tells where the sensor sits from two captures at one robot position at C angles 5 "
                           "deg or more apart, and no two captures are: " + how;

@@ -56,9 +56,9 @@ bool gridTurnsWithC(const Dataset& ds) {
 /// A grid board whose views may be turned by C: declared after C (gridTurnsWithC), or `sensor:
 /// auto`, which tells the mounting only from the captures. Their views away from the first
 /// capture's C angle are numbered turned too where the image shows the board a quarter turn round
-/// (MarkerExtraction::setTurnedViews): for a sensor after C that is its turn, renumbered once auto
-/// has told it (numberTurnedGrid); for a sensor before C the board turned, which the mounting and
-/// orientation checks refuse with what they show.
+/// (MarkerExtraction::setTurnedViews; with auto only where the upright numbering is refused): for
+/// a sensor after C that is its turn, renumbered once auto has told it (numberTurnedGrid); for a
+/// sensor before C the board turned, which the mounting and orientation checks refuse.
 bool gridMayTurnWithC(const Dataset& ds) {
   return ds.c_axis && (ds.c_axis->automatic || ds.c_axis->sensor == CAxisSensor::after_c) &&
          (ds.board.pattern == Pattern::chessboard || ds.board.pattern == Pattern::circles);
@@ -204,10 +204,20 @@ class CaptureRun {
     ext.setCaptureName(spec_.id);
     // Away from the first capture's C angle only: the first numbers the board for the touches, as
     // its image shows it upright (a view there with rows and columns swapped is a board definition's).
-    ext.setTurnedViews(gridMayTurnWithC(ds_) && !ds_.captures.empty() &&
-                       !sameCAngle(spec_.c_deg.value_or(0.0), ds_.captures.front().c_deg.value_or(0.0)));
+    const bool may_turn = gridMayTurnWithC(ds_) && !ds_.captures.empty() &&
+                          !sameCAngle(spec_.c_deg.value_or(0.0), ds_.captures.front().c_deg.value_or(0.0));
+    ext.setTurnedViews(may_turn && gridTurnsWithC(ds_));
     found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
-    const filters::MarkerExtractionResult extracted = ext.extract(*found_);
+    filters::MarkerExtractionResult extracted = ext.extract(*found_);
+    // `sensor: auto`: numbered turned only where the upright numbering is refused (rows and columns
+    // swapped), so that a sensor before C, which sees the board alike at every C angle, numbers
+    // every view as the first capture does (at a board near 45 deg in the image the better of the
+    // two would follow the noise).
+    if (!extracted && extracted.board_definition_wrong && may_turn && !gridTurnsWithC(ds_)) {
+      ext.setTurnedViews(true);
+      found_ = pcl::make_shared<pcl::PointCloud<filters::PointMarker>>();
+      extracted = ext.extract(*found_);
+    }
     result_.markers_expected = extracted.markers_expected;
     if (!extracted) {
       return fail("extract", secondsSince(t0), extracted.board_definition_wrong ? "board_definition" : "board_not_found",

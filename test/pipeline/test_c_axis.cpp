@@ -750,7 +750,19 @@ TEST_CASE("c axis: two captures at one stop and two C angles tell where the sens
     CHECK(none.refusal == "c_axis_mounting");
     CHECK_THAT(none.error, Contains("auto tells where the sensor sits") && Contains("no two captures are"));
     CHECK(checkCAxisMounting(dataset("before_c", c), {a, moved, x, y}).refusal.empty());
+    CHECK(mountingPairs(dataset("auto", c)).empty());
   }
+  // A pair at one stop whose second capture sees 3 markers: named, not said to be missing.
+  CHECK(mountingPairs(dataset("auto", 90.0)) == std::vector<std::pair<int, int>>{{0, 1}});
+  SeenMarkers few = still;
+  few.ids.resize(3);
+  few.sensor_mm.resize(3);
+  const CAxisMountEvidence unseen = checkCAxisMounting(dataset("auto", 90.0), {a, few, x, y});
+  CHECK(unseen.refusal == "c_axis_mounting");
+  CHECK_FALSE(unseen.seen);
+  CHECK_THAT(unseen.error, Contains("no such pair shares 4 markers with depth (captures 'origin' and 'turned', C = 0 "
+                                    "and 90 deg)") &&
+                               Contains("with a grid board also a second robot position moved in X or Y"));
 }
 
 TEST_CASE("cli c axis: a controller counting its axes its own way gets the C axis in its own numbers",
@@ -1213,6 +1225,26 @@ TEST_CASE("cli c axis: sensor auto tells a turning sensor from a capture repeate
   for (const auto& cap : report["captures"]) {
     const int deg = cap["numbering_turn_deg"].get<int>();
     CHECK((deg == 0 || deg == 180));
+  }
+  // The pair's angle without a move of its own: told after C, the grid cannot be numbered there;
+  // validate says so first, as what follows if auto finds the sensor after C.
+  {
+    Dataset alone = ds;
+    alone.captures.erase(alone.captures.begin() + 3, alone.captures.begin() + 5);  // c20, c20_x
+    REQUIRE(alone.captures[3].id == "c90");
+    const auto alone_dir = dir / "alone";
+    fs::create_directories(alone_dir);
+    saveDataset(alone, alone_dir / "dataset.yaml");
+    const auto wa = runCli("validate " + test::shellQuote(alone_dir.string()));
+    CHECK_THAT(wa.output, Contains("warning: if sensor auto finds the sensor after C, calibrate refuses this dataset: "
+                                   "at C 20 deg ('c20_still') no two captures are 10 mm") &&
+                              Contains("code: c_axis_after_c"));
+    const auto ra = runCliUnchecked("calibrate " + test::shellQuote(alone_dir.string()) + " --out " +
+                                    test::shellQuote((alone_dir / "out").string()));
+    CHECK(ra.code == 1);
+    CHECK_THAT(ra.output, Contains("sensor auto is after_c") &&
+                              Contains("the captures at C 20.00 deg (capture 'c20_still') have no robot move of 10 mm") &&
+                              Contains("code: c_axis_after_c"));
   }
   // Without the capture repeated at one stop auto cannot tell: validate says so first.
   ds.captures.pop_back();

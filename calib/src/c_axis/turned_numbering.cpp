@@ -46,6 +46,23 @@ std::vector<int> turnedIds(const Board& board, int quarters) {
   return ids;
 }
 
+namespace {
+
+/// Capture k, read at C `c_deg`, added to its angle's captures (step 1: readings within
+/// `same_angle_deg`, modulo 360, are one angle; a new one after the others); its index.
+std::size_t addToAngle(std::vector<TurnedAngle>& angles, int k, double c_deg, double same_angle_deg) {
+  std::size_t g = 0;
+  while (g < angles.size() && !(std::abs(std::remainder(angles[g].c_deg - c_deg, 360.0)) <= same_angle_deg)) ++g;
+  if (g == angles.size()) {
+    angles.push_back({});
+    angles.back().c_deg = c_deg;
+  }
+  angles[g].captures.push_back(k);
+  return g;
+}
+
+}  // namespace
+
 TurnedNumberingForecast forecastTurnedNumbering(const std::vector<double>& capture_c_deg,
                                                 const std::vector<Eigen::Vector3d>& robot_mm,
                                                 const TurnedNumberingOptions& options) {
@@ -53,14 +70,7 @@ TurnedNumberingForecast forecastTurnedNumbering(const std::vector<double>& captu
   const std::size_t n = std::min(capture_c_deg.size(), robot_mm.size());
   // Step 1's angles.
   for (std::size_t k = 0; k < n; ++k) {
-    const double c = capture_c_deg[k];
-    std::size_t g = 0;
-    while (g < out.angles.size() && !(std::abs(std::remainder(out.angles[g].c_deg - c, 360.0)) <= options.same_angle_deg)) ++g;
-    if (g == out.angles.size()) {
-      out.angles.push_back({});
-      out.angles.back().c_deg = c;
-    }
-    out.angles[g].captures.push_back(static_cast<int>(k));
+    addToAngle(out.angles, static_cast<int>(k), capture_c_deg[k], options.same_angle_deg);
   }
   // Step 3's moves per angle (for every angle, whatever step 2 finds): the longest across Z, and
   // whether two span 30 to 150 deg.
@@ -285,15 +295,8 @@ bool numberWithinAngles(Resolve& s) {
   s.angle_of.assign(s.n, -1);
   for (std::size_t k = 0; k < s.n; ++k) {
     if (!s.frames[k][0]) continue;
-    const double c = s.problem.capture_c_deg[k];
-    std::size_t g = 0;
-    while (g < out.angles.size() && !(std::abs(std::remainder(out.angles[g].c_deg - c, 360.0)) <= options.same_angle_deg)) ++g;
-    if (g == out.angles.size()) {
-      out.angles.push_back({});
-      out.angles.back().c_deg = c;
-    }
-    out.angles[g].captures.push_back(static_cast<int>(k));
-    s.angle_of[k] = static_cast<int>(g);
+    s.angle_of[k] = static_cast<int>(addToAngle(out.angles, static_cast<int>(k), s.problem.capture_c_deg[k],
+                                                options.same_angle_deg));
   }
   s.ref_angle = static_cast<std::size_t>(s.angle_of[static_cast<std::size_t>(out.reference_capture)]);
   for (std::size_t g = 0; g < out.angles.size(); ++g) {
