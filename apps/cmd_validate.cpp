@@ -121,10 +121,13 @@ void reportCAxis(const pipeline::Dataset& ds) {
                    "at one robot position at C angles 5 deg or more apart, and no two captures are; capture the board "
                    "twice at one stop (at C = 0 and an angle that keeps it in view, e.g. 20 deg{}), or declare the "
                    "mounting ({})",
-                   grid ? "; with a grid board also a second robot position moved in X or Y at that angle" : "",
+                   grid ? "; with a grid board and a sensor turning with C, also a second robot position moved in "
+                          "X or Y at that angle"
+                        : "",
                    pipeline::refusalLine("c_axis_mounting"));
     } else if (grid) {
-      warnTurnedGridMoves(ds, "if sensor auto finds the sensor after C, calibrate refuses this dataset");
+      warnTurnedGridMoves(ds, "if sensor auto finds the sensor after C (a sensor on the Z carriage needs none of "
+                              "this: declare sensor: before_c if it sits there), calibrate refuses this dataset");
     }
     return;
   }

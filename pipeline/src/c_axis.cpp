@@ -248,7 +248,8 @@ CAxisMountEvidence checkCAxisMounting(const Dataset& ds, const std::vector<SeenM
         std::string("capture the board twice at one stop, at C = 0 and at an angle 5 deg or more away that keeps it "
                     "in view (a sensor turning with C swings about the axis: 20 deg is often enough") +
         (ds.board.pattern == Pattern::chessboard || ds.board.pattern == Pattern::circles
-             ? "; with a grid board also a second robot position moved in X or Y at that angle"
+             ? "; with a grid board and a sensor turning with C, also a second robot position moved in X or Y "
+               "at that angle"
              : "") +
         "), or say sensor: before_c (on the Z carriage) or after_c (turning with the tool)";
     if (pairs.empty()) {

@@ -762,7 +762,7 @@ TEST_CASE("c axis: two captures at one stop and two C angles tell where the sens
   CHECK_FALSE(unseen.seen);
   CHECK_THAT(unseen.error, Contains("no such pair shares 4 markers with depth (captures 'origin' and 'turned', C = 0 "
                                     "and 90 deg)") &&
-                               Contains("with a grid board also a second robot position moved in X or Y"));
+                               Contains("with a grid board and a sensor turning with C, also a second robot position moved in X or Y"));
 }
 
 TEST_CASE("cli c axis: a controller counting its axes its own way gets the C axis in its own numbers",
@@ -1236,8 +1236,9 @@ TEST_CASE("cli c axis: sensor auto tells a turning sensor from a capture repeate
     fs::create_directories(alone_dir);
     saveDataset(alone, alone_dir / "dataset.yaml");
     const auto wa = runCli("validate " + test::shellQuote(alone_dir.string()));
-    CHECK_THAT(wa.output, Contains("warning: if sensor auto finds the sensor after C, calibrate refuses this dataset: "
-                                   "at C 20 deg ('c20_still') no two captures are 10 mm") &&
+    CHECK_THAT(wa.output, Contains("warning: if sensor auto finds the sensor after C (a sensor on the Z carriage needs "
+                                   "none of this: declare sensor: before_c if it sits there), calibrate refuses this "
+                                   "dataset: at C 20 deg ('c20_still') no two captures are 10 mm") &&
                               Contains("code: c_axis_after_c"));
     const auto ra = runCliUnchecked("calibrate " + test::shellQuote(alone_dir.string()) + " --out " +
                                     test::shellQuote((alone_dir / "out").string()));
