@@ -36,12 +36,13 @@ std::vector<double> distinctAngles(const std::vector<double>& angles, bool modul
   return out;
 }
 
-/// A grid seen turned by C is numbered from the moves at each C angle
-/// (calib/c_axis/turned_numbering.h): what calibrate refuses of that, told from the robot
-/// positions and C readings alone (calib::forecastTurnedNumbering): every angle without a move
-/// across Z, no angle whose moves give the rotation, and which way C turns resting on moves
-/// along one line. `refuses`: how each warning says it ("calibrate refuses this dataset").
-void warnTurnedGridMoves(const pipeline::Dataset& ds, const std::string& refuses) {
+/// What calibrate refuses of a sensor after C, told from the robot positions and C readings alone
+/// (calib::forecastTurnedNumbering): no angle whose moves give the rotation (any board: the
+/// after-C solve measures it at one angle first); with a grid, numbered from the moves at each C
+/// angle (calib/c_axis/turned_numbering.h), also every angle without a move across Z and which
+/// way C turns resting on moves along one line. `refuses`: how each warning says it ("calibrate
+/// refuses this dataset").
+void warnTurnedViews(const pipeline::Dataset& ds, const std::string& refuses) {
   calib::TurnedNumberingOptions options;
   options.same_angle_deg = calib::SensorAfterCOptions{}.same_angle_deg;
   std::vector<double> c_deg;
@@ -56,6 +57,13 @@ void warnTurnedGridMoves(const pipeline::Dataset& ds, const std::string& refuses
     for (const int k : angle.captures) out += (out.empty() ? "'" : ", '") + ds.captures[static_cast<std::size_t>(k)].id + "'";
     return out;
   };
+  if (f.reason == calib::TurnedNumberingReason::no_rotation) {
+    spdlog::warn("warning: {}: no C angle has captures at three robot positions or more off one line, which the "
+                 "rotation is measured from before the other angles; at one C angle capture the board at three or "
+                 "more robot positions spanning two directions ({})",
+                 refuses, pipeline::refusalLine(pipeline::refusalOf(calib::Status::degenerate_motion)));
+  }
+  if (ds.board.pattern != calib::Pattern::chessboard && ds.board.pattern != calib::Pattern::circles) return;
   const char* grid = ds.board.pattern == calib::Pattern::chessboard ? "chessboard" : "circle grid";
   // Step 2's angle needs no move across Z of its own (its rotation comes from its positions).
   for (std::size_t g = 0; g < f.angles.size() && g < f.longest_move_mm.size(); ++g) {
@@ -68,12 +76,7 @@ void warnTurnedGridMoves(const pipeline::Dataset& ds, const std::string& refuses
                  refuses, f.angles[g].c_deg, names(f.angles[g]), options.min_move_mm, grid,
                  pipeline::refusalLine("c_axis_after_c"));
   }
-  if (f.reason == calib::TurnedNumberingReason::no_rotation) {
-    spdlog::warn("warning: {}: no C angle has captures at three robot positions or more off one line, which the "
-                 "rotation is measured from before a {} turned by C can be numbered; at one C angle capture the "
-                 "board at three or more robot positions spanning two directions ({})",
-                 refuses, grid, pipeline::refusalLine(pipeline::refusalOf(calib::Status::degenerate_motion)));
-  } else if (f.reason == calib::TurnedNumberingReason::direction_unconfirmed) {
+  if (f.reason == calib::TurnedNumberingReason::direction_unconfirmed) {
     const calib::TurnedAngle& angle = f.angles[static_cast<std::size_t>(f.angle)];
     spdlog::warn("warning: {}: which way C turns the sensor would rest on the moves at C {:g} deg alone ({}), whose "
                  "robot positions lie on one line (two of them swapped would turn it round unseen, and a {} numbered "
@@ -125,9 +128,9 @@ void reportCAxis(const pipeline::Dataset& ds) {
                           "X or Y at that angle"
                         : "",
                    pipeline::refusalLine("c_axis_mounting"));
-    } else if (grid) {
-      warnTurnedGridMoves(ds, "if sensor auto finds the sensor after C (a sensor on the Z carriage needs none of "
-                              "this: declare sensor: before_c if it sits there), calibrate refuses this dataset");
+    } else {
+      warnTurnedViews(ds, "if sensor auto finds the sensor after C (a sensor on the Z carriage needs none of this: "
+                          "declare sensor: before_c if it sits there), calibrate refuses this dataset");
     }
     return;
   }
@@ -138,7 +141,7 @@ void reportCAxis(const pipeline::Dataset& ds) {
                    "apart); these are at {}: calibrate refuses them",
                    needed, capture_angles.size());
     }
-    if (grid) warnTurnedGridMoves(ds, "calibrate refuses this dataset");
+    warnTurnedViews(ds, "calibrate refuses this dataset");
   }
   reportCAxisPreparation(ds);
 }

@@ -437,6 +437,62 @@ TEST_CASE("MarkerExtraction orders markers canonically: [0, 0] top-left, stable 
   }
 }
 
+TEST_CASE("MarkerExtraction numbers a view turned by a C axis only with setTurnedViews: the better of upright and "
+          "turned then, a quarter-turned view refused as rows and cols swapped without",
+          "[filters][extraction][order]") {
+  // A 7 x 9 chessboard rolled by phi in the image, its centre on the optical axis. Which rendered
+  // marker each numbering calls [0, 0] (0: the rendered first, 62: the rendered last): upright,
+  // the column direction nearest +u; turned, nearest +v (the upright numbering turned a quarter).
+  // Between 45 and 60 deg the two differ while both are accepted, which is why `sensor: auto`
+  // asks for the turned numbering only where the upright one is refused (pipeline/src/runner.cpp).
+  const Board board = Board::chessboard(7, 9, 20.0);
+  struct Case {
+    double phi_deg;
+    bool upright_ok;
+    int upright_first, turned_first;
+  };
+  for (const Case& c : {Case{-50.0, true, 0, 62}, Case{50.0, true, 0, 0}, Case{-75.0, false, -1, 62},
+                        Case{75.0, false, -1, 0}, Case{10.0, true, 0, 0}}) {
+    CAPTURE(c.phi_deg);
+    SyntheticScene s;
+    s.board = board;
+    s.R = rotationXYZdeg(0.0, 0.0, c.phi_deg);
+    s.t = Eigen::Vector3d(0.0, 0.0, 400.0) - s.R * Eigen::Vector3d(4 * 20.0, 3 * 20.0, 0.0);
+    const auto capture = renderScene(s);
+    // The rendered marker nearest the extraction's [0, 0].
+    auto firstOf = [&](const pcl::PointCloud<PointMarker>& m) {
+      REQUIRE(m.size() == 63);
+      int best = -1;
+      double d_best = 1e9;
+      for (std::size_t i = 0; i < capture.true_uv.size(); ++i) {
+        const double d = (Eigen::Vector2d(m[0].u, m[0].v) - capture.true_uv[i]).norm();
+        if (d < d_best) {
+          d_best = d;
+          best = static_cast<int>(i);
+        }
+      }
+      CHECK(d_best < 0.2);
+      return best;
+    };
+    for (const bool turned : {false, true}) {
+      CAPTURE(turned);
+      MarkerExtraction<pcl::PointXYZ> ext;
+      setInputs(ext, capture.cloud, capture.image, board);
+      ext.setTurnedViews(turned);
+      pcl::PointCloud<PointMarker> markers;
+      const auto r = ext.extract(markers);
+      if (!turned && !c.upright_ok) {
+        CHECK_FALSE(r.ok);
+        CHECK(r.board_definition_wrong);
+        CHECK_THAT(r.message, Catch::Contains("swap rows and cols"));
+        continue;
+      }
+      REQUIRE(r.ok);
+      CHECK(firstOf(markers) == (turned ? c.turned_first : c.upright_first));
+    }
+  }
+}
+
 TEST_CASE("MarkerExtraction on a large image: coarse pass plus full-resolution refinement", "[filters][extraction]") {
   for (const auto& board : {Board::chessboard(7, 9, 20.0), Board::circles(7, 9, 20.0)}) {
     CAPTURE(gantrycal::calib::toString(board.pattern));

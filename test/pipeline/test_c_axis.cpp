@@ -1061,6 +1061,24 @@ TEST_CASE("cli c axis after C: calibrate a sensor that turns with the tool, loca
                              Contains("code: inconsistent_moves"));
     CHECK_FALSE(fs::exists(typo_dir / "out" / "calibration.yaml"));
   }
+  // Two captures at C = 0 only: no angle's moves give the rotation; validate says so first.
+  {
+    Dataset two = loadDataset(dir);
+    REQUIRE(two.captures[2].id == "y");
+    two.captures.erase(two.captures.begin() + 2);
+    const auto two_dir = dir / "two";
+    fs::create_directories(two_dir);
+    saveDataset(two, two_dir / "dataset.yaml");
+    const auto w = runCli("validate " + test::shellQuote(two_dir.string()));
+    CHECK_THAT(w.output, Contains("warning: calibrate refuses this dataset: no C angle has captures at three robot "
+                                  "positions or more off one line") &&
+                             Contains("code: degenerate_motion"));
+    const auto t = runCliUnchecked("calibrate " + test::shellQuote(two_dir.string()) + " --out " +
+                                   test::shellQuote((two_dir / "out").string()));
+    CHECK(t.code == 1);
+    CHECK_THAT(t.output, Contains("no C angle has captures moved in two non-parallel directions") &&
+                             Contains("code: degenerate_motion"));
+  }
   // Declared before C, the same captures show the sensor turning: refused with what they show.
   {
     Dataset before = loadDataset(dir);
